@@ -1,0 +1,62 @@
+// SPDX-License-Identifier: Apache-2.0
+// Simple dual-port RAM: one write port, one registered read port, one clock; infers block RAM.
+//
+// Read latency is one clock: rd_data shows mem[rd_addr] one cycle after rd_en is high, and
+// holds its value while rd_en is low (the output register is enabled by rd_en, which maps to
+// the block RAM's output-register enable / clock enable).
+//
+// Read-during-write to the same address returns the OLD data (read-first). Both always_ff
+// blocks sample the array before the non-blocking write lands, so simulation behaves this way,
+// and Yosys maps a non-transparent read port onto RAMB18E1/RAMB36E1 (xc6v) and DP16KD (ECP5)
+// natively. Callers that need the new data must bypass it themselves.
+//
+// The array has no reset and no initial value (block RAM cannot be reset); rd_data is not reset
+// either, so callers track validity separately.
+module tarmac_sdp_ram #(
+  parameter int DATA_W = 8,               // word width in bits
+  parameter int DEPTH  = 1024,            // number of words (need not be a power of two)
+  parameter int ADDR_W = $clog2(DEPTH)    // address width; derived, override only to widen
+) (
+  input  logic              clk,
+  input  logic              wr_en,
+  /* verilator lint_off UNUSEDSIGNAL */  // high address bits are unused when ADDR_W is widened
+  input  logic [ADDR_W-1:0] wr_addr,
+  input  logic [DATA_W-1:0] wr_data,
+  input  logic              rd_en,
+  input  logic [ADDR_W-1:0] rd_addr,
+  /* verilator lint_on UNUSEDSIGNAL */
+  output logic [DATA_W-1:0] rd_data
+);
+
+  if (DATA_W < 1) begin : gen_bad_width
+    $fatal(1, "tarmac_sdp_ram: DATA_W must be >= 1 (got %0d)", DATA_W);
+  end
+  if (DEPTH < 2) begin : gen_bad_depth
+    $fatal(1, "tarmac_sdp_ram: DEPTH must be >= 2 (got %0d)", DEPTH);
+  end
+  if ((64'd1 << ADDR_W) < 64'(DEPTH)) begin : gen_bad_addr
+    $fatal(1, "tarmac_sdp_ram: ADDR_W=%0d cannot address DEPTH=%0d words", ADDR_W, DEPTH);
+  end
+
+  localparam int IdxW = (DEPTH > 1) ? $clog2(DEPTH) : 1;  // bits that select a word
+
+  logic [DATA_W-1:0] mem_q [DEPTH];
+  logic [IdxW-1:0]   wr_idx, rd_idx;
+
+  // A widened ADDR_W only adds high bits that are zero for every valid address.
+  assign wr_idx = wr_addr[IdxW-1:0];
+  assign rd_idx = rd_addr[IdxW-1:0];
+
+  always_ff @(posedge clk) begin
+    if (wr_en) begin
+      mem_q[wr_idx] <= wr_data;
+    end
+  end
+
+  always_ff @(posedge clk) begin
+    if (rd_en) begin
+      rd_data <= mem_q[rd_idx];
+    end
+  end
+
+endmodule
