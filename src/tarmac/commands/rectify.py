@@ -1,6 +1,75 @@
-"""``tarmac rectify``: (being written in this session)."""
+"""``tarmac rectify``: rectify a stereo pair with the remap core (§4.6).
+
+Takes the two files written by ``tarmac calibrate --stereo`` (each with its camera's
+rectification R and projection P). After rectification, a scene point appears on the
+same row in both outputs. ``--compare`` writes the rectified pair side by side with
+horizontal lines every 32 rows, to check by eye.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from tarmac.calib.tables import BACKENDS
 
 
 def register(sub):
-    p = sub.add_parser("rectify", help="(not yet available)")
-    p.set_defaults(func=lambda args: print("tarmac rectify: not yet available") or 1)
+    p = sub.add_parser(
+        "rectify",
+        help="rectify a stereo pair (golden model or RTL) from two stereo calibration files",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("--calib-left", required=True, metavar="L.yaml", help="left camera file (with R and P)")
+    p.add_argument("--calib-right", required=True, metavar="R.yaml", help="right camera file (with R and P)")
+    p.add_argument("left", metavar="LEFT", help="left image")
+    p.add_argument("right", metavar="RIGHT", help="right image")
+    p.add_argument("out_left", metavar="OUT_L", help="rectified left image")
+    p.add_argument("out_right", metavar="OUT_R", help="rectified right image")
+    p.add_argument("--backend", choices=BACKENDS, default="model",
+                   help="model = golden model on the CPU (default); rtl = the Verilator-simulated core")
+    p.add_argument("--n-lines", type=int, default=256, help="N_LINES of the core (sets its reach; default 256)")
+    p.add_argument("--allow-reach-fill", action="store_true",
+                   help="write pixels beyond the core's reach as fill instead of failing")
+    p.add_argument("--fill", type=int, default=0, help="value of pixels with no source (0 … 255, default 0)")
+    p.add_argument("--compare", metavar="PNG", help="also write the rectified pair side by side with row lines")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from tarmac.calib.camfile import load_calibration
+    from tarmac.calib.images import check_size, read_image, side_by_side, write_image
+    from tarmac.calib.tables import remap_frame, undistort_table
+    from tarmac.commands.table import describe
+    from tarmac.errors import TarmacError
+
+    if not 0 <= args.fill <= 255:
+        raise TarmacError(f"--fill must be 0 … 255 (got {args.fill})")
+    outs = []
+    for side, cal_path, in_path, out_path in (("left", args.calib_left, args.left, args.out_left),
+                                              ("right", args.calib_right, args.right, args.out_right)):
+        cal = load_calibration(cal_path)
+        if cal.R is None or cal.P is None:
+            raise TarmacError(f"calibration file {cal_path} has no rectification_matrix/projection_matrix "
+                              "(make it with tarmac calibrate --stereo)")
+        img = read_image(in_path)
+        check_size(img, cal, in_path, cal_path)
+        table, stats = undistort_table(cal, rectify=True, n_lines=args.n_lines,
+                                       allow_reach_fill=args.allow_reach_fill)
+        t0 = time.perf_counter()
+        out, _info = remap_frame(img, table, backend=args.backend, n_lines=args.n_lines, fill=args.fill)
+        dt = time.perf_counter() - t0
+        write_image(out_path, out)
+        print(f"{side} {in_path}: {describe(stats)}; {args.backend} {dt * 1e3:.1f} ms -> {out_path}")
+        outs.append(out)
+    if args.compare:
+        if outs[0].shape[:2] != outs[1].shape[:2]:
+            raise TarmacError("--compare needs both images of the same size")
+        pic = side_by_side(outs, ["left rectified", "right rectified"])
+        pic[np.arange(16, pic.shape[0], 32)] = (0, 255, 0)
+        write_image(args.compare, pic)
+        print(f"wrote {args.compare}")
+    return 0

@@ -1,6 +1,59 @@
-"""``tarmac undistort``: (being written in this session)."""
+"""``tarmac undistort``: correct the lens distortion of an image with the remap core.
+
+The table is made from the calibration file (as ``tarmac table``) and applied by the
+bit-exact golden model (``--backend model``, default, on the CPU) or by the simulated
+RTL core (``--backend rtl``, Verilator). Grayscale images take the mono8 path, colour
+images the RGB888 path. The image must have the calibration's size.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from tarmac.calib.tables import BACKENDS
+from tarmac.commands.table import add_table_options, describe
 
 
 def register(sub):
-    p = sub.add_parser("undistort", help="(not yet available)")
-    p.set_defaults(func=lambda args: print("tarmac undistort: not yet available") or 1)
+    p = sub.add_parser(
+        "undistort",
+        help="undistort an image (golden model or RTL) from a calibration file",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("--calib", required=True, metavar="CAM.yaml", help="calibration file (OpenCV YAML)")
+    p.add_argument("input", metavar="IN", help="input image (8-bit grayscale or colour)")
+    p.add_argument("output", metavar="OUT", help="output image")
+    p.add_argument("--backend", choices=BACKENDS, default="model",
+                   help="model = golden model on the CPU (default); rtl = the Verilator-simulated core")
+    add_table_options(p, rectify_option=False)
+    p.add_argument("--fill", type=int, default=0, help="value of pixels with no source (0 … 255, default 0)")
+    p.add_argument("--compare", metavar="PNG", help="also write a before/after side-by-side picture")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from tarmac.calib.camfile import load_calibration
+    from tarmac.calib.images import check_size, read_image, side_by_side, write_image
+    from tarmac.calib.tables import remap_frame, undistort_table
+    from tarmac.errors import TarmacError
+
+    if not 0 <= args.fill <= 255:
+        raise TarmacError(f"--fill must be 0 … 255 (got {args.fill})")
+    cal = load_calibration(args.calib)
+    img = read_image(args.input)
+    check_size(img, cal, args.input, args.calib)
+    table, stats = undistort_table(cal, new_camera=args.new_camera, alpha=args.alpha, n_lines=args.n_lines,
+                                   allow_reach_fill=args.allow_reach_fill)
+    t0 = time.perf_counter()
+    out, info = remap_frame(img, table, backend=args.backend, n_lines=args.n_lines, fill=args.fill)
+    dt = time.perf_counter() - t0
+    write_image(args.output, out)
+    kind = "RGB888" if img.ndim == 3 else "mono8"
+    print(f"{args.input} {img.shape[1]}x{img.shape[0]} {kind}: {describe(stats)}")
+    print(f"remapped by the {args.backend} in {dt * 1e3:.1f} ms -> {args.output}")
+    if args.compare:
+        write_image(args.compare, side_by_side([img, out], ["input", "undistorted"]))
+        print(f"wrote {args.compare}")
+    return 0

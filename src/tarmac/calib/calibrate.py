@@ -1,0 +1,266 @@
+"""Chessboard calibration of one camera or a stereo pair (OpenCV), as the thesis's §2.3 / §4.6.
+
+The lens model is OpenCV's 5-coefficient one (k1, k2, p1, p2, k3), which is the
+thesis's "6th-order" radial + tangential model (§2.3). Board size is given as the
+number of *inner* corners (cols × rows), the square size in millimetres, so the
+translation vectors and the stereo baseline come out in millimetres.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from tarmac.calib.camfile import CameraCalibration
+from tarmac.errors import TarmacError
+
+#: Fewest boards accepted for a calibration. Zhang's method needs 3 views for the 5
+#: intrinsics plus distortion to be determined at all; fewer gives a meaningless fit.
+MIN_BOARDS = 3
+
+_SUBPIX_CRITERIA = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 30, 1e-3)
+
+
+@dataclass
+class CalibrationReport:
+    """What a calibration found, per image and overall."""
+
+    rms: float
+    names: list[str]  # every image given, in order
+    found: list[bool]  # board found in that image
+    per_image_rms: dict[str, float]  # reprojection RMS (px) of each image used
+    image_size: tuple[int, int]
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def not_found(self) -> list[str]:
+        return [n for n, f in zip(self.names, self.found) if not f]
+
+    @property
+    def n_used(self) -> int:
+        return sum(self.found)
+
+
+def parse_board(text: str) -> tuple[int, int]:
+    """Parse ``COLSxROWS`` (inner corners), e.g. ``9x6``."""
+    parts = str(text).lower().replace("×", "x").split("x")
+    try:
+        cols, rows = (int(p) for p in parts)
+    except ValueError:
+        raise TarmacError(f"board must be COLSxROWS inner corners, e.g. 9x6 (got '{text}')") from None
+    if cols < 2 or rows < 2:
+        raise TarmacError(f"board needs at least 2x2 inner corners (got {cols}x{rows})")
+    return cols, rows
+
+
+def read_gray_images(paths) -> tuple[list[np.ndarray], list[str]]:
+    """Read images as 8-bit grayscale; a missing or unreadable file is a TarmacError."""
+    images, names = [], []
+    for p in paths:
+        p = Path(p)
+        if not p.is_file():
+            raise TarmacError(f"image {p} does not exist")
+        img = cv2.imread(str(p), cv2.IMREAD_GRAYSCALE)
+        if img is None or img.size == 0:
+            raise TarmacError(f"image {p} could not be read (not an image, or corrupt)")
+        images.append(img)
+        names.append(str(p))
+    return images, names
+
+
+def board_points(board: tuple[int, int], square: float) -> np.ndarray:
+    """The board's inner corners in its own plane (z = 0), in the order OpenCV finds them."""
+    cols, rows = board
+    obj = np.zeros((rows * cols, 3), np.float32)
+    obj[:, :2] = np.mgrid[0:cols, 0:rows].T.reshape(-1, 2) * float(square)
+    return obj
+
+
+def find_corners(gray: np.ndarray, board: tuple[int, int]) -> np.ndarray | None:
+    """Inner corners (N×1×2 float32, sub-pixel) of the chessboard, or None if not found."""
+    if gray.ndim == 3:
+        gray = cv2.cvtColor(gray, cv2.COLOR_BGR2GRAY)
+    flags = cv2.CALIB_CB_ADAPTIVE_THRESH | cv2.CALIB_CB_NORMALIZE_IMAGE
+    ok, corners = cv2.findChessboardCorners(gray, board, flags=flags)
+    if not ok:
+        return None
+    # Refinement window: OpenCV's sample uses 11 (half size); keep it inside one square
+    # so a small board in the image is not pulled towards its neighbour corners.
+    c = corners.reshape(-1, 2)
+    d = np.linalg.norm(np.diff(c.reshape(board[1], board[0], 2), axis=1), axis=2).min()
+    half = int(max(2, min(11, d * 0.4)))
+    cv2.cornerSubPix(gray, corners, (half, half), (-1, -1), _SUBPIX_CRITERIA)
+    return corners
+
+
+def _check_sizes(images, names, what="image"):
+    if not images:
+        raise TarmacError(f"no {what}s given")
+    sizes = {(im.shape[1], im.shape[0]) for im in images}
+    if len(sizes) > 1:
+        first = (images[0].shape[1], images[0].shape[0])
+        for im, n in zip(images, names):
+            if (im.shape[1], im.shape[0]) != first:
+                raise TarmacError(
+                    f"{what}s have different sizes: {names[0]} is {first[0]}x{first[1]}, "
+                    f"{n} is {im.shape[1]}x{im.shape[0]}"
+                )
+    return (images[0].shape[1], images[0].shape[0])
+
+
+def detect_all(images, names, board, progress=False, desc="corners"):
+    """Corners of every image (None where the board was not found)."""
+    it = zip(images, names)
+    if progress:
+        from tqdm import tqdm
+
+        it = tqdm(list(it), desc=desc, unit="img", leave=False)
+    return [find_corners(im, board) for im, _ in it]
+
+
+def _per_view_rms(obj, img_pts, K, D, rvecs, tvecs):
+    errs = []
+    for o, p, r, t in zip(obj, img_pts, rvecs, tvecs):
+        proj, _ = cv2.projectPoints(o, r, t, K, D)
+        errs.append(float(np.sqrt(np.mean(np.sum((proj.reshape(-1, 2) - p.reshape(-1, 2)) ** 2, axis=1)))))
+    return errs
+
+
+def calibrate_camera(
+    images: list[np.ndarray],
+    board: tuple[int, int] = (9, 6),
+    square: float = 25.0,
+    *,
+    names: list[str] | None = None,
+    progress: bool = False,
+    corners: list | None = None,
+) -> tuple[CameraCalibration, CalibrationReport]:
+    """Calibrate one camera from chessboard views.
+
+    Parameters
+    ----------
+    images : list of np.ndarray
+        8-bit views (grayscale or BGR), all the same size.
+    board : (cols, rows)
+        Inner corners per row and per column.
+    square : float
+        Square side in millimetres.
+    names : list of str, optional
+        Labels for the report (default ``image0``, ``image1`` …).
+    progress : bool
+        Show a tqdm bar during corner detection.
+    corners : list, optional
+        Pre-detected corners (as :func:`detect_all` returns), to skip detection.
+
+    Returns
+    -------
+    (CameraCalibration, CalibrationReport)
+
+    Raises
+    ------
+    TarmacError
+        No images, mixed sizes, or fewer than :data:`MIN_BOARDS` boards found.
+    """
+    names = list(names) if names is not None else [f"image{i}" for i in range(len(images))]
+    size = _check_sizes(images, names)
+    if corners is None:
+        corners = detect_all(images, names, board, progress)
+    found = [c is not None for c in corners]
+    if sum(found) < MIN_BOARDS:
+        raise TarmacError(
+            f"a {board[0]}x{board[1]} board was found in {sum(found)} of {len(images)} images; "
+            f"at least {MIN_BOARDS} are needed"
+        )
+    objp = board_points(board, square)
+    obj = [objp for f in found if f]
+    pts = [c for c in corners if c is not None]
+    rms, K, D, rvecs, tvecs = cv2.calibrateCamera(obj, pts, size, None, None)
+    used = [n for n, f in zip(names, found) if f]
+    per = dict(zip(used, _per_view_rms(obj, pts, K, D, rvecs, tvecs)))
+    cal = CameraCalibration(K, D.ravel()[:5], size, rms=float(rms))
+    report = CalibrationReport(float(rms), names, found, per, size)
+    return cal, report
+
+
+def calibrate_stereo(
+    left: list[np.ndarray],
+    right: list[np.ndarray],
+    board: tuple[int, int] = (9, 6),
+    square: float = 25.0,
+    *,
+    left_names: list[str] | None = None,
+    right_names: list[str] | None = None,
+    alpha: float = 0.0,
+    progress: bool = False,
+) -> tuple[CameraCalibration, CameraCalibration, dict]:
+    """Calibrate a stereo pair and compute its rectification (§4.6).
+
+    Each camera is calibrated alone (:func:`calibrate_camera`), then
+    ``cv2.stereoCalibrate`` with fixed intrinsics gives the rotation R and translation T
+    (mm) of the right camera relative to the left, and ``cv2.stereoRectify``
+    (``CALIB_ZERO_DISPARITY``, ``alpha``: 0 keeps only valid pixels, 1 keeps all source
+    pixels) gives each camera's rectification R1/R2 and projection P1/P2.
+
+    The left calibration's ``extra`` holds ``stereo_R``, ``stereo_T``, ``stereo_E``,
+    ``stereo_F``, ``disparity_to_depth_Q`` and ``stereo_rms_reprojection_error``.
+
+    Returns
+    -------
+    (left CameraCalibration, right CameraCalibration, report dict)
+        The report has ``left`` and ``right`` (:class:`CalibrationReport`), ``pairs``
+        (pairs with the board in both views), ``stereo_rms``, ``baseline_mm``.
+    """
+    if len(left) != len(right):
+        raise TarmacError(f"stereo needs as many left images as right ones (got {len(left)} and {len(right)})")
+    left_names = list(left_names) if left_names is not None else [f"left{i}" for i in range(len(left))]
+    right_names = list(right_names) if right_names is not None else [f"right{i}" for i in range(len(right))]
+    size_l = _check_sizes(left, left_names, "left image")
+    size_r = _check_sizes(right, right_names, "right image")
+    if size_l != size_r:
+        raise TarmacError(f"left images are {size_l[0]}x{size_l[1]} but right images are {size_r[0]}x{size_r[1]}")
+    cl = detect_all(left, left_names, board, progress, "left corners")
+    cr = detect_all(right, right_names, board, progress, "right corners")
+    cal_l, rep_l = calibrate_camera(left, board, square, names=left_names, corners=cl)
+    cal_r, rep_r = calibrate_camera(right, board, square, names=right_names, corners=cr)
+    both = [i for i in range(len(left)) if cl[i] is not None and cr[i] is not None]
+    if len(both) < MIN_BOARDS:
+        raise TarmacError(f"the board was found in both views of only {len(both)} pairs; at least {MIN_BOARDS} are needed")
+    objp = board_points(board, square)
+    res = cv2.stereoCalibrate(
+        [objp] * len(both),
+        [cl[i] for i in both],
+        [cr[i] for i in both],
+        cal_l.camera_matrix,
+        cal_l.dist_coeffs,
+        cal_r.camera_matrix,
+        cal_r.dist_coeffs,
+        size_l,
+        flags=cv2.CALIB_FIX_INTRINSIC,
+        criteria=(cv2.TERM_CRITERIA_COUNT + cv2.TERM_CRITERIA_EPS, 100, 1e-6),
+    )
+    srms, _, _, _, _, R, T, E, F = res[:9]
+    R1, R2, P1, P2, Q, _, _ = cv2.stereoRectify(
+        cal_l.camera_matrix, cal_l.dist_coeffs, cal_r.camera_matrix, cal_r.dist_coeffs, size_l, R, T,
+        flags=cv2.CALIB_ZERO_DISPARITY, alpha=float(alpha),
+    )
+    cal_l.R, cal_l.P = R1, P1
+    cal_r.R, cal_r.P = R2, P2
+    cal_l.extra = {
+        "stereo_R": R,
+        "stereo_T": T.reshape(3, 1),
+        "stereo_E": E,
+        "stereo_F": F,
+        "disparity_to_depth_Q": Q,
+        "stereo_rms_reprojection_error": float(srms),
+    }
+    report = {
+        "left": rep_l,
+        "right": rep_r,
+        "pairs": [(left_names[i], right_names[i]) for i in both],
+        "stereo_rms": float(srms),
+        "baseline_mm": float(np.linalg.norm(T)),
+    }
+    return cal_l, cal_r, report
