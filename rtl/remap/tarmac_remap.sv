@@ -1,0 +1,730 @@
+// SPDX-License-Identifier: Apache-2.0
+// Table-driven remap (lens undistortion, rectification): bilinear, one pixel per clock.
+//
+// Contract: docs/cores/remap.md (thesis §2.3 eq. 2.3-2.8, §4.2.1). In short:
+//
+// * Input lines go into a circular buffer of N_LINES lines split into four block-RAM banks by
+//   (global row parity, column parity), so the four neighbours A, B, C, D of a source point are
+//   always in four different banks and are read in the same clock.
+// * Rows are numbered globally (modulo 2^GW) across frames, so the input of frame k+1 can fill
+//   the buffer while the output of frame k drains. Two counters arbitrate the buffer:
+//   `rows_done_q` (input rows fully written) gates the output, `rel_q` (output rows whose reads
+//   have all been issued to the RAM) gates the input.
+// * The output pipeline advances as one block whenever the output register slice has room
+//   (`adv`, a register), so no combinational path runs from m_axis_tready into the datapath.
+// * Per-frame settings travel in a two-entry descriptor table written at the input start of
+//   frame and read by the output side; an entry is freed when its last pixel leaves.
+module tarmac_remap #(
+  parameter int DATA_W  = 8,     // pixel width: 8 (mono8) or 24 (RGB888); any multiple of 8 works
+  parameter int MAX_W   = 1024,  // largest run-time width; even, 4 .. 2048
+  parameter int MAX_H   = 1024,  // largest run-time height; 1 .. 4096
+  parameter int N_LINES = 256    // lines in the circular buffer; power of two, 8 .. 512
+) (
+  input  logic                       clk,
+  input  logic                       rst,
+
+  input  logic [$clog2(MAX_W+1)-1:0] cfg_width,
+  input  logic [$clog2(MAX_H+1)-1:0] cfg_height,
+  input  logic [DATA_W-1:0]          cfg_fill,
+
+  input  logic [DATA_W-1:0]          s_axis_tdata,
+  input  logic                       s_axis_tvalid,
+  output logic                       s_axis_tready,
+  input  logic                       s_axis_tuser,
+  input  logic                       s_axis_tlast,
+
+  input  logic [31:0]                s_coef_tdata,
+  input  logic                       s_coef_tvalid,
+  output logic                       s_coef_tready,
+  input  logic                       s_coef_tuser,
+
+  output logic [DATA_W-1:0]          m_axis_tdata,
+  output logic                       m_axis_tvalid,
+  input  logic                       m_axis_tready,
+  output logic                       m_axis_tuser,
+  output logic                       m_axis_tlast,
+
+  input  logic                       err_clear,
+  output logic [3:0]                 status_err
+);
+
+  // ------------------------------------------------------------------ parameters
+  localparam int WW      = $clog2(MAX_W + 1);        // width of cfg_width
+  localparam int HW      = $clog2(MAX_H + 1);        // width of cfg_height
+  localparam int YW      = (HW + 2 > 10) ? HW + 2 : 10;  // signed row arithmetic (y, H-1-y, s9 dy)
+  localparam int NCH     = DATA_W / 8;               // 8-bit channels, each interpolated alone
+  localparam int LW      = $clog2(N_LINES);          // buffer slot index
+  localparam int NP      = N_LINES / 2;              // slot pairs = words per column per bank
+  localparam int PW      = LW - 1;                   // slot-pair index
+  localparam int HALF_W  = MAX_W / 2;                // columns per bank (column parity split)
+  localparam int CW      = $clog2(HALF_W);           // bank column index
+  localparam int DEPTH   = NP * HALF_W;              // words per bank
+  localparam int AW      = $clog2(DEPTH);            // bank address
+  localparam int REACH_UP   = N_LINES / 2 - 1;       // datasheet "Parameters"
+  localparam int REACH_DOWN = N_LINES / 2 - 2;
+  // Global row counters: differences stay within MAX_H + N_LINES (see rows_done_q / rel_q).
+  localparam int GW      = $clog2(MAX_H + N_LINES) + 2;
+
+  if (DATA_W < 8 || DATA_W % 8 != 0) begin : gen_bad_data_w
+    $fatal(1, "tarmac_remap: DATA_W must be a multiple of 8 (got %0d)", DATA_W);
+  end
+  if (MAX_W < 4 || MAX_W > 2048 || MAX_W % 2 != 0) begin : gen_bad_max_w
+    $fatal(1, "tarmac_remap: MAX_W must be even and within 4..2048 (got %0d)", MAX_W);
+  end
+  if (MAX_H < 1 || MAX_H > 4096) begin : gen_bad_max_h
+    $fatal(1, "tarmac_remap: MAX_H must be within 1..4096 (got %0d)", MAX_H);
+  end
+  if (N_LINES < 8 || N_LINES > 512 || (N_LINES & (N_LINES - 1)) != 0) begin : gen_bad_n_lines
+    $fatal(1, "tarmac_remap: N_LINES must be a power of two within 8..512 (got %0d)", N_LINES);
+  end
+
+  // (pair * HALF_W) as a sum of shifted copies: a constant multiply that synthesis turns into
+  // at most popcount(HALF_W) - 1 adders (one for 640 pixels, none for powers of two).
+  function automatic logic [AW-1:0] pair_base(input logic [PW-1:0] pair);
+    logic [AW-1:0] acc;
+    acc = '0;
+    for (int i = 0; i < 12; i++) begin
+      if (((HALF_W >> i) & 1) != 0) begin
+        acc = acc + (AW'(pair) << i);
+      end
+    end
+    return acc;
+  endfunction
+
+  // ------------------------------------------------------------------ shared state
+  logic [GW-1:0] rows_done_q;  // input rows complete (global count)
+  logic [GW-1:0] rel_q;        // output rows whose buffer reads are all issued (global count)
+  logic          adv;          // the output pipeline moves this clock
+
+  // Frame descriptors: written at the input SOF, consumed by the output side.
+  logic [1:0]          desc_full_q;   // entry holds a frame not yet fully output
+  logic [1:0]          desc_ready_q;  // entry complete and not yet picked up by the output
+  logic [1:0]          desc_prep_q;   // entry written last clock: derived values pending
+  logic [WW-1:0]       desc_w_q    [2];
+  logic [HW-1:0]       desc_h_q    [2];
+  logic [DATA_W-1:0]   desc_fill_q [2];
+  logic [GW-1:0]       desc_base_q [2];  // global index of the frame's row 0
+  logic [GW-1:0]       desc_need_q [2];  // rows_done needed before output row 0
+  logic [GW-1:0]       desc_end_q  [2];  // base + H
+
+  logic [3:0] err_set;
+  logic [3:0] err_q;
+
+  // ================================================================== input side
+  logic [DATA_W+1:0] in_beat;
+  logic              in_valid;
+  logic              in_take;
+  logic [DATA_W-1:0] in_data;
+  logic              in_user, in_last;
+
+  tarmac_skid_buffer #(
+    .DATA_W(DATA_W + 2)
+  ) u_in_skid (
+    .clk     (clk),
+    .rst     (rst),
+    .s_data  ({s_axis_tuser, s_axis_tlast, s_axis_tdata}),
+    .s_valid (s_axis_tvalid),
+    .s_ready (s_axis_tready),
+    .m_data  (in_beat),
+    .m_valid (in_valid),
+    .m_ready (in_take)
+  );
+
+  assign {in_user, in_last, in_data} = in_beat;
+
+  logic              in_run_q, in_run_d;     // inside a frame (after its SOF)
+  logic [WW-1:0]     in_x_q, in_x_d;
+  logic [HW-1:0]     in_y_q, in_y_d;
+  logic [WW-1:0]     in_wm1_q, in_wm1_d;     // W - 1 of the frame being written
+  logic [HW-1:0]     in_hm1_q, in_hm1_d;     // H - 1
+  logic [GW-1:0]     in_base_q, in_base_d;   // global index of its row 0
+  logic [GW-1:0]     rows_done_d;
+  logic [AW-1:0]     wr_base_q, wr_base_d;   // (slot >> 1) * HALF_W of the row being written
+  logic              drop_q, drop_d;         // dropping the tail of an over-long line
+  logic              stale_q, stale_d;       // wr_base_q must be recomputed after a row jump
+  logic              in_ptr_q, in_ptr_d;     // descriptor entry of the next SOF
+  logic              desc_wr;
+  logic [WW-1:0]     cfg_w_eff;
+  logic [HW-1:0]     cfg_h_eff;
+  logic              wr_ok;
+  logic [GW-1:0]     in_lead;
+  logic              px_write;
+  logic [WW-1:0]     px_col;
+  logic [HW-1:0]     px_row;
+  logic [WW-1:0]     px_wm1;
+  logic [HW-1:0]     px_hm1;
+  logic [LW-1:0]     slot_next;
+
+  logic [3:0]        wr_en_q;
+  logic [AW-1:0]     wr_addr_q;
+  logic [DATA_W-1:0] wr_data_q;
+
+  // A size outside 1..MAX is clamped (datasheet "Malformed input").
+  always_comb begin
+    cfg_w_eff = cfg_width;
+    if (cfg_width == '0) begin
+      cfg_w_eff = WW'(1);
+    end else if (cfg_width > WW'(MAX_W)) begin
+      cfg_w_eff = WW'(MAX_W);
+    end
+    cfg_h_eff = cfg_height;
+    if (cfg_height == '0) begin
+      cfg_h_eff = HW'(1);
+    end else if (cfg_height > HW'(MAX_H)) begin
+      cfg_h_eff = HW'(MAX_H);
+    end
+  end
+
+  // Row g (= rows_done_q) may be written once every output row up to g - N_LINES/2 - 1 has
+  // been read: its slot then holds no row any pending output row can reach (REACH_UP).
+  assign in_lead = rows_done_q - rel_q;
+  assign wr_ok   = (in_lead <= GW'(NP));
+
+  always_comb begin
+    in_run_d    = in_run_q;
+    in_x_d      = in_x_q;
+    in_y_d      = in_y_q;
+    in_wm1_d    = in_wm1_q;
+    in_hm1_d    = in_hm1_q;
+    in_base_d   = in_base_q;
+    rows_done_d = rows_done_q;
+    wr_base_d   = wr_base_q;
+    drop_d      = drop_q;
+    stale_d     = stale_q;
+    in_ptr_d    = in_ptr_q;
+    desc_wr     = 1'b0;
+    in_take     = 1'b0;
+    px_write    = 1'b0;
+    px_col      = in_x_q;
+    px_row      = in_y_q;
+    px_wm1      = in_wm1_q;
+    px_hm1      = in_hm1_q;
+    err_set[1:0] = 2'b00;
+    slot_next   = rows_done_q[LW-1:0] + LW'(1);
+
+    if (!in_run_q && stale_q) begin
+      // One idle clock after a row jump: rebuild the write base with the constant multiply.
+      wr_base_d = pair_base(rows_done_q[LW-1:1]);
+      stale_d   = 1'b0;
+    end
+
+    if (in_valid) begin
+      if (drop_q && !in_user) begin
+        // Tail of a line that had no tlast at column W-1: drop up to and including its tlast.
+        in_take = 1'b1;
+        if (in_last) begin
+          drop_d = 1'b0;
+        end
+      end else if (!in_run_q) begin
+        if (!in_user) begin
+          in_take    = 1'b1;  // pixel before a start of frame
+          err_set[1] = 1'b1;
+        end else if (!desc_full_q[in_ptr_q] && !stale_q && wr_ok) begin
+          in_take   = 1'b1;
+          px_write  = 1'b1;
+          desc_wr   = 1'b1;
+          drop_d    = 1'b0;
+          px_col    = '0;
+          px_row    = '0;
+          px_wm1    = cfg_w_eff - WW'(1);
+          px_hm1    = cfg_h_eff - HW'(1);
+          in_run_d  = 1'b1;
+          in_x_d    = '0;
+          in_y_d    = '0;
+          in_wm1_d  = px_wm1;
+          in_hm1_d  = px_hm1;
+          in_base_d = rows_done_q;
+          in_ptr_d  = ~in_ptr_q;
+        end
+      end else if (in_user) begin
+        // SOF in mid-frame: end this frame (its missing rows count as complete, with stale
+        // contents) and leave the beat for the idle state to start the next one.
+        err_set[1]  = 1'b1;
+        in_run_d    = 1'b0;
+        drop_d      = 1'b0;
+        rows_done_d = in_base_q + GW'(in_hm1_q) + GW'(1);
+        stale_d     = 1'b1;
+      end else if (wr_ok) begin
+        in_take  = 1'b1;
+        px_write = 1'b1;
+      end
+    end
+
+    if (px_write) begin
+      if (in_last || px_col == px_wm1) begin
+        // Row complete: normal end, early tlast (rest padded with stale pixels), or cut.
+        if (in_last != (px_col == px_wm1)) begin
+          err_set[0] = 1'b1;
+        end
+        if (!in_last) begin
+          drop_d = 1'b1;
+        end
+        in_x_d      = '0;
+        rows_done_d = rows_done_q + GW'(1);
+        if (slot_next == '0) begin
+          wr_base_d = '0;
+        end else if (!slot_next[0]) begin
+          wr_base_d = wr_base_q + AW'(HALF_W);
+        end
+        if (px_row == px_hm1) begin
+          in_run_d = 1'b0;
+        end else begin
+          in_y_d = px_row + HW'(1);
+        end
+      end else begin
+        in_x_d = px_col + WW'(1);
+      end
+    end
+  end
+
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      in_run_q    <= 1'b0;
+      in_x_q      <= '0;
+      in_y_q      <= '0;
+      in_wm1_q    <= '0;
+      in_hm1_q    <= '0;
+      in_base_q   <= '0;
+      rows_done_q <= '0;
+      wr_base_q   <= '0;
+      drop_q      <= 1'b0;
+      stale_q     <= 1'b0;
+      in_ptr_q    <= 1'b0;
+      wr_en_q     <= '0;
+    end else begin
+      in_run_q    <= in_run_d;
+      in_x_q      <= in_x_d;
+      in_y_q      <= in_y_d;
+      in_wm1_q    <= in_wm1_d;
+      in_hm1_q    <= in_hm1_d;
+      in_base_q   <= in_base_d;
+      rows_done_q <= rows_done_d;
+      wr_base_q   <= wr_base_d;
+      drop_q      <= drop_d;
+      stale_q     <= stale_d;
+      in_ptr_q    <= in_ptr_d;
+      for (int k = 0; k < 4; k++) begin
+        // bank k = {row parity, column parity}
+        wr_en_q[k] <= px_write && (k == {30'd0, rows_done_q[0], px_col[0]});
+      end
+    end
+  end
+
+  // The row counts as done in the clock its last pixel is taken; the RAM write lands one
+  // clock later, still before the earliest read it enables (issue -> read is three clocks).
+  always_ff @(posedge clk) begin
+    wr_addr_q <= wr_base_q + AW'(px_col >> 1);
+    wr_data_q <= in_data;
+  end
+
+  // ================================================================== descriptors
+  always_ff @(posedge clk) begin
+    for (int e = 0; e < 2; e++) begin
+      if (desc_wr && in_ptr_q == e[0]) begin
+        desc_w_q[e]    <= cfg_w_eff;
+        desc_h_q[e]    <= cfg_h_eff;
+        desc_fill_q[e] <= cfg_fill;
+        desc_base_q[e] <= rows_done_q;
+      end
+      if (desc_prep_q[e]) begin
+        // Output row 0 needs input rows 0 .. min(REACH_DOWN + 1, H - 1).
+        desc_need_q[e] <= desc_base_q[e] +
+                          ((desc_h_q[e] < HW'(NP)) ? GW'(desc_h_q[e]) : GW'(NP));
+        desc_end_q[e]  <= desc_base_q[e] + GW'(desc_h_q[e]);
+      end
+    end
+  end
+
+  logic       out_load;      // the output side picks up descriptor entry out_ptr_q
+  logic       out_ptr_q;
+  logic       exit_eof;      // last pixel of a frame leaves the pipeline
+  logic       exit_tag;
+
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      desc_full_q  <= '0;
+      desc_ready_q <= '0;
+      desc_prep_q  <= '0;
+    end else begin
+      for (int e = 0; e < 2; e++) begin
+        desc_prep_q[e] <= desc_wr && in_ptr_q == e[0];
+        if (desc_wr && in_ptr_q == e[0]) begin
+          desc_full_q[e] <= 1'b1;
+        end else if (exit_eof && exit_tag == e[0]) begin
+          desc_full_q[e] <= 1'b0;
+        end
+        if (desc_prep_q[e]) begin
+          desc_ready_q[e] <= 1'b1;
+        end else if (out_load && out_ptr_q == e[0]) begin
+          desc_ready_q[e] <= 1'b0;
+        end
+      end
+    end
+  end
+
+  // ================================================================== output issue
+  logic [32:0] coef_beat;
+  logic        coef_valid;
+  logic        coef_take;
+  logic [31:0] coef_word;
+  logic        coef_user;
+
+  tarmac_skid_buffer #(
+    .DATA_W(33)
+  ) u_coef_skid (
+    .clk     (clk),
+    .rst     (rst),
+    .s_data  ({s_coef_tuser, s_coef_tdata}),
+    .s_valid (s_coef_tvalid),
+    .s_ready (s_coef_tready),
+    .m_data  (coef_beat),
+    .m_valid (coef_valid),
+    .m_ready (coef_take)
+  );
+
+  assign {coef_user, coef_word} = coef_beat;
+
+  // Word fields (datasheet "Coefficient word").
+  logic [10:0]   c_x0;
+  logic [8:0]    c_dy;
+  logic [5:0]    c_fx, c_fy;
+  logic [YW-1:0] c_dy_s;
+  assign c_x0   = coef_word[31:21];
+  assign c_dy   = coef_word[20:12];
+  assign c_fx   = coef_word[11:6];
+  assign c_fy   = coef_word[5:0];
+  assign c_dy_s = YW'(signed'(c_dy));
+
+  logic          run_q;            // a frame is being issued
+  logic          tag_q;            // its descriptor entry
+  logic [WW-1:0] cur_w_q;
+  logic [WW-1:0] cur_wm1_q;
+  logic [WW-1:0] ox_q;             // output column
+  logic [YW-1:0] hy_q;             // H - 1 - y
+  logic [YW-1:0] ny_q;             // -y
+  logic [LW-1:0] oslot_q;          // buffer slot of output row y (global row mod N_LINES)
+  logic [GW-1:0] need_q;           // rows_done needed for output row y
+  logic [GW-1:0] end_q;            // base + H
+  logic          pad_q;            // rest of the frame is fill (coefficient tuser came early)
+  logic [GW-1:0] row_margin;
+  logic          row_ok;
+  logic          first_px, eol_px, eof_px;
+  logic          fire;             // a pixel enters the pipeline
+  logic          fire_fill;        // ... forced to fill
+  logic          err_coef;
+
+  assign row_margin = rows_done_q - need_q;
+  assign row_ok     = !row_margin[GW-1];
+  assign first_px   = (ox_q == '0) && (ny_q == '0);
+  assign eol_px     = (ox_q == cur_wm1_q);
+  assign eof_px     = eol_px && (hy_q == '0);
+  assign out_load   = !run_q && desc_ready_q[out_ptr_q];
+
+  always_comb begin
+    fire      = 1'b0;
+    fire_fill = 1'b0;
+    coef_take = 1'b0;
+    err_coef  = 1'b0;
+    if (run_q && adv && row_ok) begin
+      if (pad_q) begin
+        fire      = 1'b1;
+        fire_fill = 1'b1;
+      end else if (coef_valid) begin
+        if (first_px && !coef_user) begin
+          coef_take = 1'b1;  // stray word before the frame's first: drop it
+          err_coef  = 1'b1;
+        end else if (!first_px && coef_user) begin
+          fire      = 1'b1;  // next frame's first word: keep it, fill the rest of this frame
+          fire_fill = 1'b1;
+          err_coef  = 1'b1;
+        end else begin
+          coef_take = 1'b1;
+          fire      = 1'b1;
+        end
+      end
+    end
+  end
+
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      run_q     <= 1'b0;
+      tag_q     <= 1'b0;
+      out_ptr_q <= 1'b0;
+      pad_q     <= 1'b0;
+    end else if (out_load) begin
+      run_q <= 1'b1;
+      tag_q <= out_ptr_q;
+      pad_q <= 1'b0;
+    end else if (fire) begin
+      if (fire_fill) begin
+        pad_q <= 1'b1;
+      end
+      if (eof_px) begin
+        run_q     <= 1'b0;
+        pad_q     <= 1'b0;
+        out_ptr_q <= ~out_ptr_q;
+      end
+    end
+  end
+
+  always_ff @(posedge clk) begin
+    if (out_load) begin
+      cur_w_q   <= desc_w_q[out_ptr_q];
+      cur_wm1_q <= desc_w_q[out_ptr_q] - WW'(1);
+      ox_q      <= '0;
+      hy_q      <= YW'(desc_h_q[out_ptr_q]) - YW'(1);
+      ny_q      <= '0;
+      oslot_q   <= desc_base_q[out_ptr_q][LW-1:0];
+      need_q    <= desc_need_q[out_ptr_q];
+      end_q     <= desc_end_q[out_ptr_q];
+    end else if (fire) begin
+      if (eol_px) begin
+        ox_q    <= '0;
+        hy_q    <= hy_q - YW'(1);
+        ny_q    <= ny_q - YW'(1);
+        oslot_q <= oslot_q + LW'(1);
+        // Row y + 1 needs rows up to min(y + REACH_DOWN + 2, H - 1): one more, or the end.
+        if (need_q != end_q) begin
+          need_q <= need_q + GW'(1);
+        end
+      end else begin
+        ox_q <= ox_q + WW'(1);
+      end
+    end
+  end
+
+  // ---- decode (issue -> q1): fill tests against registered row bounds, no adder in front
+  logic          reach_bad, x_out, y_out, x_last, y_last;
+  assign reach_bad = (signed'(c_dy_s) < signed'(YW'(-REACH_UP))) ||
+                     (signed'(c_dy_s) > signed'(YW'(REACH_DOWN)));
+  assign x_out     = ({1'b0, c_x0} >= 12'(cur_w_q));
+  assign x_last    = ({1'b0, c_x0} == 12'(cur_wm1_q));
+  assign y_out     = (signed'(c_dy_s) < signed'(ny_q)) || (signed'(c_dy_s) > signed'(hy_q));
+  assign y_last    = (c_dy_s == hy_q);
+  assign err_set[2] = err_coef;
+  assign err_set[3] = fire && !fire_fill && reach_bad;
+
+  // Pipeline flags carried with every pixel: {tag, sof, eol, eof}.
+  localparam int FW = 4;
+
+  logic          q1_v, q2_v, q3_v, q4_v, q5_v, q6_v, q7_v, q8_v;
+  logic [FW-1:0] q1_f, q2_f, q3_f, q4_f, q5_f, q6_f, q7_f, q8_f;
+  logic          q1_fill, q2_fill, q3_fill, q4_fill, q5_fill, q6_fill, q7_fill;
+  logic          q1_xb, q1_yb;
+  logic [5:0]    q1_fx, q1_fy;
+  logic [10:0]   q1_x0;
+  logic [LW-1:0] q1_slot;
+
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      q1_v <= 1'b0;
+    end else if (adv) begin
+      q1_v <= fire;
+    end
+  end
+
+  always_ff @(posedge clk) begin
+    if (adv) begin
+      q1_f    <= {tag_q, first_px, eol_px, eof_px};
+      q1_fill <= fire_fill || reach_bad || x_out || y_out;
+      q1_xb   <= x_last;
+      q1_yb   <= y_last;
+      q1_fx   <= c_fx;
+      q1_fy   <= c_fy;
+      q1_x0   <= c_x0;
+      q1_slot <= oslot_q + c_dy[LW-1:0];
+    end
+  end
+
+  // ---- q1 -> q2: borders, per-bank 1-D weights, bank row/column indices
+  // Bank {r, c}: r = slot parity, c = column parity. A sits in bank {slot[0], x0[0]}; the bank
+  // of the other parity holds the neighbour row (B) or column (C), so each bank just takes the
+  // weight of whichever role it plays: no data multiplexer after the RAM.
+  logic [6:0]    q2_wy [2];
+  logic [6:0]    q2_wx [2];
+  logic [PW-1:0] q2_pair [2];
+  logic [CW-1:0] q2_col [2];
+  logic [5:0]    fx_e, fy_e;
+  logic [PW-1:0] pair_b;  // slot pair of row y0 + 1
+  logic [10:0]   col_c;   // column index of x0 + 1 in its bank (1024 for x0 = 2047)
+
+  assign fx_e   = q1_xb ? 6'd0 : q1_fx;   // border: no right neighbour (replicate)
+  assign fy_e   = q1_yb ? 6'd0 : q1_fy;   // border: no lower neighbour
+  assign pair_b = PW'((q1_slot + LW'(1)) >> 1);
+  assign col_c  = 11'((12'(q1_x0) + 12'd1) >> 1);
+
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      q2_v <= 1'b0;
+    end else if (adv) begin
+      q2_v <= q1_v;
+    end
+  end
+
+  always_ff @(posedge clk) begin
+    if (adv) begin
+      q2_f    <= q1_f;
+      q2_fill <= q1_fill;
+      for (int r = 0; r < 2; r++) begin
+        q2_wy[r] <= (q1_slot[0] == r[0]) ? (7'd64 - {1'b0, fy_e}) : {1'b0, fy_e};
+        q2_wx[r] <= (q1_x0[0] == r[0])   ? (7'd64 - {1'b0, fx_e}) : {1'b0, fx_e};
+      end
+      // Even-slot bank: row y0 if its slot is even, else row y0 + 1 (wraps modulo N_LINES).
+      q2_pair[0] <= pair_b;
+      q2_pair[1] <= q1_slot[LW-1:1];
+      // Reads of filled pixels, and the absent right neighbour of column MAX_W - 1, use
+      // column 0: in range, and weighted 0 or discarded.
+      q2_col[0] <= (q1_fill || (col_c >= 11'(HALF_W))) ? '0 : CW'(col_c);
+      q2_col[1] <= (q1_fill || ({1'b0, q1_x0[10:1]} >= 11'(HALF_W))) ? '0 : CW'(q1_x0[10:1]);
+    end
+  end
+
+  // ---- q2 -> q3: 2-D weights (eq. 2.4-2.7), bank row bases
+  logic [12:0]   q3_w [4];
+  logic [AW-1:0] q3_base [2];
+  logic [CW-1:0] q3_col [2];
+
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      q3_v <= 1'b0;
+    end else if (adv) begin
+      q3_v <= q2_v;
+    end
+  end
+
+  always_ff @(posedge clk) begin
+    if (adv) begin
+      q3_f    <= q2_f;
+      q3_fill <= q2_fill;
+      for (int k = 0; k < 4; k++) begin
+        q3_w[k] <= 13'(q2_wy[k / 2]) * 13'(q2_wx[k % 2]);
+      end
+      for (int r = 0; r < 2; r++) begin
+        q3_base[r] <= pair_base(q2_pair[r]);
+        q3_col[r]  <= q2_col[r];
+      end
+    end
+  end
+
+  // ---- q3: address the four banks; q4: RAM output
+  logic [AW-1:0]     rd_addr [4];
+  logic [DATA_W-1:0] rd_data [4];
+  logic [12:0]       q4_w [4];
+
+  for (genvar k = 0; k < 4; k++) begin : gen_bank
+    assign rd_addr[k] = q3_base[k / 2] + AW'(q3_col[k % 2]);
+
+    tarmac_sdp_ram #(
+      .DATA_W (DATA_W),
+      .DEPTH  (DEPTH)
+    ) u_ram (
+      .clk     (clk),
+      .wr_en   (wr_en_q[k]),
+      .wr_addr (wr_addr_q),
+      .wr_data (wr_data_q),
+      .rd_en   (adv),
+      .rd_addr (rd_addr[k]),
+      .rd_data (rd_data[k])
+    );
+  end
+
+  // An output row is released when its last pixel's reads are issued; the sdp RAM is
+  // read-first, so a write in that same clock edge could not disturb them anyway.
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      rel_q <= '0;
+    end else if (adv && q3_v && q3_f[1]) begin
+      rel_q <= rel_q + GW'(1);
+    end
+  end
+
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      q4_v <= 1'b0;
+      q5_v <= 1'b0;
+      q6_v <= 1'b0;
+      q7_v <= 1'b0;
+      q8_v <= 1'b0;
+    end else if (adv) begin
+      q4_v <= q3_v;
+      q5_v <= q4_v;
+      q6_v <= q5_v;
+      q7_v <= q6_v;
+      q8_v <= q7_v;
+    end
+  end
+
+  always_ff @(posedge clk) begin
+    if (adv) begin
+      q4_f    <= q3_f;
+      q4_fill <= q3_fill;
+      q4_w    <= q3_w;
+      q5_f    <= q4_f;
+      q5_fill <= q4_fill;
+      q6_f    <= q5_f;
+      q6_fill <= q5_fill;
+      q7_f    <= q6_f;
+      q7_fill <= q6_fill;
+      q8_f    <= q7_f;
+    end
+  end
+
+  // ---- q5: registered RAM data (multiplier input register), q6: products,
+  //      q7: pair sums, q8: P = (sum + 2048) >> 12 (eq. 2.3, round half up) or fill
+  logic [DATA_W-1:0] q8_pix;
+
+  for (genvar ch = 0; ch < NCH; ch++) begin : gen_ch
+    logic [7:0]  q5_d [4];
+    logic [12:0] q5_w [4];
+    logic [20:0] q6_p [4];
+    logic [21:0] q7_s [2];
+
+    always_ff @(posedge clk) begin
+      if (adv) begin
+        for (int k = 0; k < 4; k++) begin
+          q5_d[k] <= rd_data[k][8*ch +: 8];
+          q5_w[k] <= q4_w[k];
+          q6_p[k] <= 21'(q5_d[k]) * 21'(q5_w[k]);
+        end
+        q7_s[0] <= 22'(q6_p[0]) + 22'(q6_p[1]);
+        q7_s[1] <= 22'(q6_p[2]) + 22'(q6_p[3]) + 22'd2048;
+        q8_pix[8*ch +: 8] <= q7_fill ? desc_fill_q[q7_f[3]][8*ch +: 8]
+                                     : 8'((q7_s[0] + q7_s[1]) >> 12);
+      end
+    end
+  end
+
+  assign exit_eof = adv && q8_v && q8_f[0];
+  assign exit_tag = q8_f[3];
+
+  // ---- output slice: its registered ready is the pipeline's advance
+  logic [DATA_W+1:0] m_beat;
+
+  tarmac_skid_buffer #(
+    .DATA_W(DATA_W + 2)
+  ) u_out_skid (
+    .clk     (clk),
+    .rst     (rst),
+    .s_data  ({q8_f[2], q8_f[1], q8_pix}),
+    .s_valid (q8_v),
+    .s_ready (adv),
+    .m_data  (m_beat),
+    .m_valid (m_axis_tvalid),
+    .m_ready (m_axis_tready)
+  );
+
+  assign {m_axis_tuser, m_axis_tlast, m_axis_tdata} = m_beat;
+
+  // ================================================================== status
+  // A flag raised in the clock of err_clear survives it.
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      err_q <= '0;
+    end else begin
+      err_q <= (err_clear ? 4'b0000 : err_q) | err_set;
+    end
+  end
+
+  assign status_err = err_q;
+
+endmodule
