@@ -143,15 +143,17 @@ def simulate_imu(profile: TaxiProfile, t_start: float, t_end: float, *, rate: fl
 
 
 def dead_reckon(t, speed, yaw_rate, x0=0.0, y0=0.0, yaw0=0.0):
-    """Integrate (speed, yaw rate) held over each interval ``[t_k, t_k+1]`` (exact arcs for a
-    constant pair; straight when the yaw rate is ~0).  Returns x, y, yaw at every ``t``."""
+    """Integrate (speed, yaw rate) over each interval ``[t_k, t_k+1]`` using the mean of the two
+    end samples, as an exact arc (straight when the yaw rate is ~0).  Returns x, y, yaw at
+    every ``t``."""
     t = np.asarray(t, dtype=np.float64)
     n = t.size
     x, y, yaw = np.empty(n), np.empty(n), np.empty(n)
     x[0], y[0], yaw[0] = x0, y0, yaw0
     for k in range(n - 1):
         dt = t[k + 1] - t[k]
-        v, w = speed[k], yaw_rate[k]
+        v = 0.5 * (speed[k] + speed[k + 1])
+        w = 0.5 * (yaw_rate[k] + yaw_rate[k + 1])
         dth = w * dt
         if abs(dth) < 1e-9:
             dx = v * dt * np.cos(yaw[k] + dth / 2)

@@ -6,9 +6,12 @@ Frames and conventions (shared with the renderer, ``docs/scene.md``):
 * vehicle frame: ``x`` forward, ``y`` left, ``z`` up, origin on the ground under the vehicle;
 * a pose is ``T_world_vehicle`` (4x4): a point ``p_v`` in the vehicle frame is ``T @ p_v`` in the world.
 
-The route starts at the origin heading ``+x``, runs straight for :data:`STRAIGHT_M` metres, turns
-90 degrees to the LEFT on a circle of radius :data:`TURN_RADIUS_M`, entered and left through
-curvature ramps of :data:`TRANSITION_M` metres, then runs straight along ``+y`` for ever.
+The route starts at the origin heading ``+x`` along the line ``y = 0``, turns 90 degrees to the
+LEFT and runs along the line ``x = STRAIGHT_M + TURN_RADIUS_M`` (180 m) towards ``+y`` for ever:
+the same two straights as a plain arc of radius :data:`TURN_RADIUS_M` from ``(150, 0)`` to
+``(180, 30)`` (the airport's taxiway, ``tarmac.scene.world``).  The turn is a circle of that
+radius entered and left through curvature ramps of :data:`TRANSITION_M` metres, so the ramps
+start about 6 m before x = 150 and the centreline stays within 0.25 m of the plain arc.
 
 Smoothness. The curvature along the route, ``kappa(s)``, ramps between 0 and ``1/R`` with the
 quintic "smootherstep" ``S(u) = 10u^3 - 15u^4 + 6u^5`` (``S' = S'' = 0`` at both ends), so
@@ -34,7 +37,8 @@ import numpy as np
 
 from tarmac.errors import TarmacError
 
-#: Length of the first straight, along +x, before the turn's entry ramp (m).
+#: Where a plain arc of radius TURN_RADIUS_M would leave the first straight (m); the second
+#: straight is the line x = STRAIGHT_M + TURN_RADIUS_M.
 STRAIGHT_M = 150.0
 #: Radius of the circular part of the 90-degree left turn (m).
 TURN_RADIUS_M = 30.0
@@ -87,9 +91,19 @@ class TaxiRoute:
         self.transition = float(transition)
         self.kappa_max = 1.0 / self.radius
         arc = np.pi / 2 * self.radius - self.transition
-        if arc <= 0 or straight < 0:
+        if arc <= 0:
             raise ValueError("route: the curvature ramps are longer than the whole turn")
-        self.s0 = float(straight)
+        # Entry ramp start: the turn (ramps + arc) spans D along x from it, D > R; put it so the
+        # second straight is the line x = straight + radius.
+        self._build(0.0, arc)
+        self.corner_x = float(straight) + self.radius
+        s0 = self.corner_x - self._p3[0]
+        if s0 < 0:
+            raise ValueError("route: first straight too short for the turn")
+        self._build(s0, arc)
+
+    def _build(self, s0, arc):
+        self.s0 = float(s0)
         self.s1 = self.s0 + self.transition
         self.s2 = self.s1 + arc
         self.s3 = self.s2 + self.transition
