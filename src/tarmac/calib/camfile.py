@@ -94,6 +94,12 @@ def load_calibration(path: str | Path) -> CameraCalibration:
         fs = cv2.FileStorage(str(path), cv2.FILE_STORAGE_READ)
     except cv2.error as exc:
         raise TarmacError(f"calibration file {path} is not OpenCV FileStorage YAML/XML: {exc.msg.strip()}") from None
+    except SystemError as exc:
+        # cv2's binding reports some parser failures (e.g. binary garbage) as SystemError
+        # wrapping the cv2.error.
+        cause = exc.__cause__ or exc.__context__
+        why = cause.msg.strip() if isinstance(cause, cv2.error) else "parse error"
+        raise TarmacError(f"calibration file {path} is not OpenCV FileStorage YAML/XML: {why}") from None
     if not fs.isOpened():
         raise TarmacError(f"calibration file {path} could not be opened as OpenCV FileStorage")
     try:
@@ -103,7 +109,10 @@ def load_calibration(path: str | Path) -> CameraCalibration:
                 if required:
                     raise TarmacError(f"calibration file {path}: node '{name}' is missing")
                 return None
-            m = node.mat()
+            try:
+                m = node.mat()
+            except cv2.error:
+                m = None
             if m is None:
                 raise TarmacError(f"calibration file {path}: node '{name}' is not a matrix")
             m = np.asarray(m, dtype=np.float64)
@@ -121,13 +130,21 @@ def load_calibration(path: str | Path) -> CameraCalibration:
                 if required:
                     raise TarmacError(f"calibration file {path}: node '{name}' is missing")
                 return None
+            if not node.isReal() and not node.isInt():
+                raise TarmacError(f"calibration file {path}: node '{name}' is not a number")
             return node.real()
 
         K = mat("camera_matrix", (3, 3))
         dist_node = fs.getNode("distortion_coefficients")
         if dist_node.empty():
             raise TarmacError(f"calibration file {path}: node 'distortion_coefficients' is missing")
-        d = np.asarray(dist_node.mat(), dtype=np.float64).ravel()
+        try:
+            d = dist_node.mat()
+        except cv2.error:
+            d = None
+        if d is None:
+            raise TarmacError(f"calibration file {path}: node 'distortion_coefficients' is not a matrix")
+        d = np.asarray(d, dtype=np.float64).ravel()
         if d.size not in (4, 5, 8, 12, 14):
             raise TarmacError(f"calibration file {path}: 'distortion_coefficients' has {d.size} values (expected 4, 5, 8, 12 or 14)")
         w = scalar("image_width")
