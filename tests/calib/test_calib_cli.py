@@ -135,8 +135,8 @@ def test_rectify_cli(chess, shared_data, tmp_path, capsys):
     np.testing.assert_array_equal(cv2.imread(str(tmp_path / "ol.png"), cv2.IMREAD_UNCHANGED), remap_model(left, tl))
     assert (tmp_path / "or.png").is_file() and (tmp_path / "pair.png").is_file()
     # A mono calibration has no R/P.
-    cal_l.R = cal_l.P = None
-    save_calibration(tmp_path / "mono.yaml", cal_l)
+    mono = CameraCalibration(cal_l.camera_matrix, cal_l.dist_coeffs, cal_l.image_size)
+    save_calibration(tmp_path / "mono.yaml", mono)
     code, _, err = run(["rectify", "--calib-left", tmp_path / "mono.yaml", "--calib-right", tmp_path / "r.yaml",
                         chess / "left03.jpg", chess / "right03.jpg", tmp_path / "a.png", tmp_path / "b.png"], capsys)
     assert code == 2 and "mono.yaml" in err and "projection_matrix" in err
