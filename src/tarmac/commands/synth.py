@@ -1,6 +1,78 @@
-"""``tarmac synth``: (being written in this session)."""
+"""``tarmac synth``: synthesize a core for Virtex-6 (resources) or ECP5 (resources + Fmax)."""
+
+from __future__ import annotations
+
+import json
+import shlex
+import sys
+from pathlib import Path
+
+from tarmac import synth
+from tarmac.errors import TarmacError
 
 
 def register(sub):
-    p = sub.add_parser("synth", help="(not yet available)")
-    p.set_defaults(func=lambda args: print("tarmac synth: not yet available") or 1)
+    p = sub.add_parser(
+        "synth",
+        help="synthesize a core: resources (xc6v, ecp5) and Fmax (ecp5)",
+        description=(
+            "Run Yosys (and nextpnr-ecp5 for --target ecp5) on a core and report its "
+            "resources; logs go to build/synth/<core>_<config>_<target>/."
+        ),
+    )
+    p.add_argument("core", metavar="CORE", nargs="?",
+                   help="core name (see --list), e.g. remap or common/sdp_ram")
+    p.add_argument("--target", choices=synth.TARGETS, default="xc6v",
+                   help="xc6v: Virtex-6 resource counts; ecp5: place and route, Fmax "
+                        "(default: %(default)s)")
+    p.add_argument("--config", metavar="NAME",
+                   help="named parameter configuration of the core (default: the core's own)")
+    p.add_argument("--param", metavar="K=V", action="append", default=[],
+                   help="override one parameter (integer); repeatable, applied after --config")
+    p.add_argument("--json", metavar="FILE", type=Path, help="write the full report as JSON")
+    p.add_argument("--freq", metavar="MHZ", type=float, default=synth.DEFAULT_FREQ_MHZ,
+                   help="ECP5 clock target in MHz (default: %(default)g)")
+    p.add_argument("--seed", metavar="N", type=int, default=1,
+                   help="nextpnr placement seed (default: %(default)s)")
+    p.add_argument("--timeout", metavar="S", type=float, default=synth.DEFAULT_TIMEOUT_S,
+                   help="give up when a tool runs longer than this (default: %(default)g s)")
+    p.add_argument("--list", action="store_true", help="list the cores and their configurations")
+    p.set_defaults(func=run)
+
+
+def _list() -> int:
+    for core in synth.CORES.values():
+        cfgs = ", ".join(f"{n}" + (" (default)" if n == core.default_config else "")
+                         for n in (core.configs or {"default": {}}))
+        print(f"{core.name:<20} {core.top:<22} {cfgs}")
+    return 0
+
+
+def run(args) -> int:
+    if args.list:
+        return _list()
+    if not args.core:
+        raise TarmacError("give a CORE (tarmac synth --list shows them)")
+    core = synth.get_core(args.core)
+    config = args.config or core.default_config
+    params = core.config_params(config)
+    extra = dict(synth.parse_param(p) for p in args.param)
+    params.update(extra)
+    if extra:
+        config = config + "+" + "+".join(f"{k}={v}" for k, v in extra.items())
+    job = synth.SynthJob(
+        top=core.top, target=args.target, params=params, core=core.name, config=config,
+        freq_mhz=args.freq, seed=args.seed, timeout_s=args.timeout,
+    )
+    report = synth.run_synth(job)
+    argv = ["tarmac", "synth", *sys.argv[2:]] if sys.argv[1:2] == ["synth"] else None
+    report["command"] = shlex.join(argv) if argv else None
+    print(synth.format_table(report))
+    if args.json:
+        try:
+            args.json.parent.mkdir(parents=True, exist_ok=True)
+            args.json.write_text(json.dumps(report, indent=2) + "\n")
+        except OSError as exc:
+            raise TarmacError(f"cannot write {args.json}: {exc}") from None
+        print(f"report written to {args.json}")
+    return 0

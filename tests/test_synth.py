@@ -1,0 +1,238 @@
+"""Synthesis flow: report parsers on saved tool output, and real Yosys/nextpnr runs.
+
+The ``synth`` tests run the tools on tiny blocks (a few seconds each); the remap-sized
+runs are ``slow``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import pytest
+
+from tarmac import cli, synth
+from tarmac.errors import TarmacError
+
+FIXTURES = Path(__file__).parent / "synth_fixtures"
+
+
+def _fixture_job(top: str, target: str, tmp_path: Path, **kw) -> synth.SynthJob:
+    return synth.SynthJob(
+        top=top, target=target, sources=synth.find_sources(top, [FIXTURES]),
+        build_dir=tmp_path / f"{top}_{target}", **kw,
+    )
+
+
+# ------------------------------------------------------------------ parsers (no tools)
+
+
+def test_parse_yosys_stat_hierarchical_totals():
+    stat = json.loads((FIXTURES / "mac_xc6v_hier.stat.json").read_text())
+    cells = synth.parse_yosys_stat(stat)
+    # The DSP lives in the submodule; the instance itself is not a cell type.
+    assert cells == {"DSP48E1": 1, "FDRE": 32}
+
+
+def test_parse_yosys_stat_without_design_section_sums_modules():
+    stat = {"modules": {"\\top": {"num_cells_by_type": {"LUT6": 3, "sub": 1}},
+                        "\\sub": {"num_cells_by_type": {"LUT6": 2, "FDRE": 4}}}}
+    assert synth.parse_yosys_stat(stat) == {"FDRE": 4, "LUT6": 5}
+
+
+def test_xc6v_resources_columns():
+    cells = {"FDRE": 10, "FDSE": 2, "FDCE": 1, "LUT1": 1, "LUT3": 4, "LUT6": 5,
+             "SRLC32E": 2, "RAM64M": 3, "RAM32X1D": 1, "CARRY4": 7, "MUXF7": 9,
+             "RAMB36E1": 3, "RAMB18E1": 3, "DSP48E1": 4}
+    r = synth.xc6v_resources(cells)
+    assert (r["ff"], r["lut"], r["srl"], r["lutram"]) == (13, 10, 2, 4)
+    assert (r["ramb36e1"], r["ramb18e1"], r["bram36_equiv"], r["dsp48e1"]) == (3, 3, 4.5, 4)
+    assert r["carry4"] == 7
+
+
+def test_parse_nextpnr_report_failing_clock():
+    rep = json.loads((FIXTURES / "mac_ecp5_400mhz.report.json").read_text())
+    p = synth.parse_nextpnr_report(rep)
+    assert p["utilization"]["MULT18X18D"] == 1
+    assert p["utilization"]["TRELLIS_FF"] == 64
+    assert p["fmax"]["clk"]["constraint_mhz"] == 400.0
+    assert 150.0 < p["fmax"]["clk"]["achieved_mhz"] < 400.0
+    cp = p["critical_path"]
+    assert cp["delay_ns"] == pytest.approx(cp["logic_ns"] + cp["routing_ns"], abs=2e-3)
+    # The path's period agrees with the reported Fmax (single clock, no other path).
+    assert 1000.0 / cp["delay_ns"] == pytest.approx(p["fmax"]["clk"]["achieved_mhz"], rel=1e-3)
+    assert any("tarmac_fixture_mul.sv" in s for s in cp["hdl_sources"])
+
+
+def test_parse_nextpnr_log_takes_post_route_figure():
+    text = (FIXTURES / "mac_ecp5_400mhz.nextpnr.log").read_text()
+    fmax = synth.parse_nextpnr_log(text)
+    # The log has a pre-route estimate (212.72 MHz) then the routed result (187.34 MHz).
+    assert "212.72 MHz" in text
+    assert fmax == {"clk": {"achieved_mhz": 187.34, "constraint_mhz": 400.0, "pass": False}}
+    rep = json.loads((FIXTURES / "mac_ecp5_400mhz.report.json").read_text())
+    assert fmax["clk"]["achieved_mhz"] == pytest.approx(rep["fmax"]["clk"]["achieved"], abs=0.01)
+
+
+def test_parse_nextpnr_log_pass_and_several_clocks():
+    text = ("Info: Max frequency for clock 'clk': 300.00 MHz (PASS at 150.00 MHz)\n"
+            "Info: Max frequency for clock 'pix_clk$glb': 99.50 MHz (FAIL at 100.00 MHz)\n")
+    assert synth.parse_nextpnr_log(text) == {
+        "clk": {"achieved_mhz": 300.0, "constraint_mhz": 150.0, "pass": True},
+        "pix_clk$glb": {"achieved_mhz": 99.5, "constraint_mhz": 100.0, "pass": False},
+    }
+
+
+def test_find_sources_orders_dependencies_first(tmp_path):
+    assert [p.name for p in synth.find_sources("tarmac_fixture_mac", [FIXTURES])] == [
+        "tarmac_fixture_mul.sv", "tarmac_fixture_mac.sv"]
+    (tmp_path / "tarmac_a.sv").write_text("module tarmac_a; tarmac_b u_b(); endmodule\n")
+    (tmp_path / "tarmac_b.sv").write_text(
+        "// uses tarmac_c only in a comment\nmodule tarmac_b; tarmac_p_pkg::t x; endmodule\n")
+    (tmp_path / "tarmac_c.sv").write_text("module tarmac_c; endmodule\n")
+    (tmp_path / "tarmac_p_pkg.sv").write_text("package tarmac_p_pkg; endpackage\n")
+    assert [p.name for p in synth.find_sources("tarmac_a", [tmp_path])] == [
+        "tarmac_p_pkg.sv", "tarmac_b.sv", "tarmac_a.sv"]
+    with pytest.raises(TarmacError, match="tarmac_zz"):
+        synth.find_sources("tarmac_zz", [tmp_path])
+
+
+def test_registry_and_params():
+    remap = synth.get_core("remap")
+    assert remap.config_params("xga") == {"MAX_W": 1024, "MAX_H": 768, "N_LINES": 256, "DATA_W": 8}
+    assert remap.config_params("vga")["MAX_W"] == 640
+    with pytest.raises(TarmacError, match="no configuration 'qvga'"):
+        remap.config_params("qvga")
+    with pytest.raises(TarmacError, match="unknown core"):
+        synth.get_core("nope")
+    assert synth.parse_param("MAX_W=0x400") == ("MAX_W", 1024)
+    for bad in ("MAX_W", "MAX_W=wide", "1X=3"):
+        with pytest.raises(TarmacError):
+            synth.parse_param(bad)
+
+
+def test_yosys_script_sets_all_params_in_one_chparam():
+    job = synth.SynthJob(top="tarmac_x", target="xc6v", params={"A": 1, "B": 2})
+    script = synth.yosys_script(job, [Path("/r/tarmac_x.sv")], "s.json", "n.json")
+    assert "chparam -set A 1 -set B 2 tarmac_x" in script
+    assert script.count("chparam") == 1
+    assert "synth_xilinx -family xc6v -top tarmac_x -flatten -noiopad -noclkbuf" in script
+
+
+# ------------------------------------------------------------------ real tool runs
+
+
+@pytest.mark.synth
+@pytest.mark.parametrize("target", synth.TARGETS)
+def test_two_stage_register_exact_ff_count(target, tmp_path):
+    r = synth.run_synth(_fixture_job("tarmac_fixture_pipe2", target, tmp_path,
+                                     params={"DATA_W": 7}))
+    assert r["resources"]["ff"] == 14
+    if target == "xc6v":
+        assert r["resources"]["lut"] == 0 and r["resources"]["srl"] == 0
+    else:
+        assert r["resources"]["lut4"] == 0
+        assert r["timing"]["fmax_mhz"] > synth.DEFAULT_FREQ_MHZ
+
+
+@pytest.mark.synth
+@pytest.mark.parametrize("target", synth.TARGETS)
+def test_multiplier_maps_to_one_dsp(target, tmp_path):
+    r = synth.run_synth(_fixture_job("tarmac_fixture_mac", target, tmp_path))
+    res = r["resources"]
+    if target == "xc6v":
+        assert res["dsp48e1"] == 1
+        assert res["lut"] == 0
+    else:
+        assert res["mult18x18d"] == 1
+        assert res["comb"] < 8  # no soft multiplier
+        t = r["timing"]
+        assert set(t["fmax"]) == {"clk"}
+        assert t["fmax_mhz"] > 0 and t["met"] == (t["fmax_mhz"] >= 150.0)
+        assert t["critical_path"]["delay_ns"] > 0
+
+
+@pytest.mark.synth
+def test_ecp5_missed_target_is_a_result_not_an_error(tmp_path):
+    r = synth.run_synth(_fixture_job("tarmac_fixture_mac", "ecp5", tmp_path, freq_mhz=900.0))
+    assert r["timing"]["met"] is False
+    assert 0 < r["timing"]["fmax_mhz"] < 900.0
+    assert r["timing"]["critical_path"]["hdl_sources"]
+
+
+@pytest.mark.synth
+def test_sdp_ram_infers_block_ram_xc6v(tmp_path):
+    job = synth.SynthJob(top="tarmac_sdp_ram", target="xc6v",
+                         params={"DEPTH": 1024, "DATA_W": 8}, build_dir=tmp_path / "ram")
+    res = synth.run_synth(job)["resources"]
+    assert res["ramb18e1"] + res["ramb36e1"] >= 1
+    assert res["lutram"] == 0 and res["lut"] <= 4 and res["ff"] <= 4
+
+
+@pytest.mark.synth
+def test_sdp_ram_infers_block_ram_ecp5_via_cli(tmp_path, capsys):
+    out = tmp_path / "ram.json"
+    rc = cli.main(["synth", "common/sdp_ram", "--config", "1kx8", "--target", "ecp5",
+                   "--json", str(out)])
+    assert rc == 0
+    r = json.loads(out.read_text())
+    assert r["core"] == "common/sdp_ram" and r["config"] == "1kx8"
+    assert r["params"] == {"DEPTH": 1024, "DATA_W": 8}
+    assert r["resources"]["dp16kd"] >= 1 and r["resources"]["ramw"] == 0
+    assert r["timing"]["fmax"]["clk"]["achieved_mhz"] > 0
+    assert r["tools"]["yosys"].startswith("Yosys ") and "nextpnr" in r["tools"]["nextpnr"]
+    assert "DP16KD" in capsys.readouterr().out
+
+
+@pytest.mark.synth
+def test_tool_failure_is_a_clean_error_with_log(tmp_path):
+    bad = tmp_path / "tarmac_broken.sv"
+    bad.write_text("module tarmac_broken(input logic clk);\n  this is not verilog;\nendmodule\n")
+    job = synth.SynthJob(top="tarmac_broken", target="xc6v", sources=[bad],
+                         build_dir=tmp_path / "b")
+    with pytest.raises(TarmacError) as exc:
+        synth.run_synth(job)
+    msg = str(exc.value)
+    assert "yosys failed" in msg and "tarmac_broken.sv:2" in msg
+    assert str(tmp_path / "b" / "yosys.log") in msg
+
+
+@pytest.mark.synth
+def test_cli_rejects_unknown_parameter(tmp_path, capsys):
+    rc = cli.main(["synth", "common/skid_buffer", "--param", "NOT_A_PARAM=3"])
+    assert rc == 2
+    assert "NOT_A_PARAM" in capsys.readouterr().err
+
+
+# ------------------------------------------------------------------ remap-sized (slow)
+
+
+def _remap_ready() -> bool:
+    try:
+        synth.find_sources("tarmac_remap")
+    except TarmacError:
+        return False
+    return True
+
+
+@pytest.mark.slow
+@pytest.mark.synth
+@pytest.mark.skipif(not _remap_ready(), reason="rtl/remap/tarmac_remap.sv not present")
+@pytest.mark.parametrize("target", synth.TARGETS)
+def test_remap_vga_buffer_lands_in_block_ram(target, tmp_path):
+    core = synth.get_core("remap")
+    params = core.config_params("vga")
+    r = synth.run_synth(synth.SynthJob(top=core.top, target=target, params=params,
+                                       core="remap", config="vga", build_dir=tmp_path / "r"))
+    bits = params["N_LINES"] * params["MAX_W"] * params["DATA_W"]
+    res = r["resources"]
+    if target == "xc6v":
+        # 8-bit words use 32 Kbit of each RAMB36 (4K x 8 of its 4K x 9 mode).
+        assert res["bram36_equiv"] >= math.ceil(bits / 32768)
+        assert res["lutram"] == 0
+        assert res["dsp48e1"] >= 1
+    else:
+        assert res["dp16kd"] >= math.ceil(bits / 16384)
+        assert res["ramw"] == 0
+        assert r["timing"]["fmax_mhz"] > 0
