@@ -100,7 +100,7 @@ def test_noise_free_imu_integrates_to_the_trajectory():
     # gyro z integrated (trapezoid) gives the true heading
     dt = np.diff(imu.t)
     yaw = np.concatenate([[0.0], np.cumsum(0.5 * (imu.gyro[1:, 2] + imu.gyro[:-1, 2]) * dt)])
-    assert np.abs(yaw - gt.yaw).max() < 1e-4
+    assert np.abs(yaw - gt.yaw).max() < 1e-5
     # accelerometer minus gravity, rotated by the integrated heading and integrated twice, gives
     # the true positions (which come from the route's quadrature, not from the accelerations)
     f = imu.accel.copy()
@@ -110,8 +110,8 @@ def test_noise_free_imu_integrates_to_the_trajectory():
     aw = np.column_stack([c * f[:, 0] - s * f[:, 1], s * f[:, 0] + c * f[:, 1]])
     v = np.concatenate([[[0.0, 0.0]], np.cumsum(0.5 * (aw[1:] + aw[:-1]) * dt[:, None], axis=0)])
     p = np.concatenate([[[0.0, 0.0]], np.cumsum(0.5 * (v[1:] + v[:-1]) * dt[:, None], axis=0)])
-    assert np.abs(v - gt.velocity[:, :2]).max() < 5e-3
-    assert np.abs(p - gt.position[:, :2]).max() < 0.05  # over ~350 m of route
+    assert np.abs(v - gt.velocity[:, :2]).max() < 1e-4
+    assert np.abs(p - gt.position[:, :2]).max() < 1e-3  # over ~290 m of route
 
 
 def test_imu_noise_statistics_and_seeding():
@@ -141,7 +141,7 @@ def test_odometry():
     perfect = simulate_odometry(prof, t, noise=ODOMETRY_PERFECT)
     assert np.array_equal(perfect.speed, gt.speed) and np.array_equal(perfect.yaw_rate, gt.yaw_rate)
     # dead reckoning of exact samples (trapezoid per frame interval) follows the route closely
-    assert np.hypot(perfect.x - gt.position[:, 0], perfect.y - gt.position[:, 1]).max() < 0.05
+    assert np.hypot(perfect.x - gt.position[:, 0], perfect.y - gt.position[:, 1]).max() < 5e-3
     assert np.abs(perfect.yaw - gt.yaw).max() < 1e-3
     noisy = simulate_odometry(prof, t, seed=1)
     assert noisy.speed[0] == 0.0 and noisy.yaw_rate[0] == 0.0  # encoders read zero at rest

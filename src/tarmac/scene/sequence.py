@@ -673,24 +673,26 @@ def _csv(header, columns, *, sep=",", comment=False) -> bytes:
 
 
 def prepare_output_dir(out_dir, *, force: bool = False) -> Path:
-    """Create ``out_dir``; refuse a non-empty one unless ``force``, which removes only the entries
-    a sequence writer owns (:data:`OWNED_ENTRIES`) and then requires the folder to be empty."""
+    """Create ``out_dir``; refuse a non-empty one unless ``force``.  With ``force`` the folder may
+    only hold the entries a sequence writer owns (:data:`OWNED_ENTRIES`; ``tarmac show``
+    outputs are not among them): they are removed; anything else makes it refuse, before
+    deleting anything."""
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise TarmacError(f"output {out} exists and is not a folder")
     if out.is_dir() and any(out.iterdir()):
         if not force:
             raise TarmacError(f"output folder {out} is not empty (use --force to overwrite a sequence there)")
+        foreign = sorted(p.name for p in out.iterdir() if p.name not in OWNED_ENTRIES)
+        if foreign:
+            raise TarmacError(f"output folder {out} holds files that are not part of a sequence "
+                              f"({', '.join(foreign[:5])}); refusing to overwrite it even with --force")
         for name in OWNED_ENTRIES:
             p = out / name
             if p.is_dir():
                 shutil.rmtree(p)
             elif p.exists():
                 p.unlink()
-        left = sorted(p.name for p in out.iterdir())
-        if left:
-            raise TarmacError(f"output folder {out} holds files that are not part of a sequence "
-                              f"({', '.join(left[:5])}); refusing to mix them with a new sequence")
     out.mkdir(parents=True, exist_ok=True)
     return out
 
