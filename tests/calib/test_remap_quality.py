@@ -1,0 +1,117 @@
+"""Quality of the remap model on real chessboard images, against float references.
+
+Error bounds (datasheet "Quality against float reference"):
+
+* Against exact float bilinear interpolation at the same float point: the word moves the
+  point by at most 1/128 px per axis (q = round(s·64)); a bilinear surface's slope along
+  an axis is at most 255 levels/px, so the value moves by at most 2·255/128 = 3.98; the
+  final rounding adds ≤ 0.5 — hence |model − float| < 4.5, i.e. ≤ 4 levels.
+* Against ``cv2.remap`` (INTER_LINEAR): OpenCV may itself quantise the point (to 1/32 px
+  in its fixed-point path, INTER_TAB_SIZE = 32) and rounds: ≤ 2·255·(1/128 + 1/64) + 1
+  = 12.95, so ≤ 12 levels. Both bounds are reached only at a full-contrast step seen at
+  the worst sub-pixel phase; the means are far smaller, and < 0.5 is asserted (half a
+  level: the rounding alone gives 0.25 on average).
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import pytest
+
+from _chess import BOARD, mono_calibration, stereo_calibration
+from tarmac.calib.quality import bilinear_float, row_alignment, straightness
+from tarmac.calib.tables import undistort_maps, undistort_table
+from tarmac.models.remap import FILL_WORD, remap_model
+
+
+def test_model_against_float_references(shared_data):
+    images, names, cal, _ = mono_calibration(shared_data)
+    mx, my = undistort_maps(cal)
+    table, _ = undistort_table(cal)
+    inside = table != FILL_WORD
+    assert inside.mean() > 0.99
+    worst_float = worst_cv = 0
+    means = []
+    for img in images:
+        out = remap_model(img, table)
+        ref = bilinear_float(img, mx, my)
+        cv = cv2.remap(img, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+        e_float = np.abs(out - ref)[inside]
+        e_cv = np.abs(out.astype(int) - cv)[inside]
+        worst_float = max(worst_float, e_float.max())
+        worst_cv = max(worst_cv, e_cv.max())
+        means.append((e_float.mean(), e_cv.mean()))
+        assert e_float.mean() < 0.5 and e_cv.mean() < 0.5
+    assert worst_float < 4.5
+    assert worst_cv <= 12
+    # The model is not merely within bounds but close: a wrong rounding or a swapped
+    # weight shows up as a mean error of several levels.
+    assert np.mean([m[1] for m in means]) < 0.1
+
+
+def test_fill_matches_constant_border(shared_data):
+    images, _, cal, _ = mono_calibration(shared_data)
+    img = images[0]
+    table, stats = undistort_table(cal, new_camera="optimal", alpha=1.0)
+    assert stats["fill_fraction"] > 0.02  # alpha = 1 keeps all source pixels: black corners
+    mx, my = undistort_maps(cal, new_camera="optimal", alpha=1.0)
+    out = remap_model(img, table, fill=17)
+    filled = table == FILL_WORD
+    assert np.all(out[filled] == 17)
+    cv = cv2.remap(img, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=17)
+    h, w = img.shape
+    far = (mx < -1) | (my < -1) | (mx > w) | (my > h)  # no in-frame neighbour for cv2 either
+    assert far.sum() > 0 and np.all(cv[far] == 17) and np.all(filled[far])
+    ok = ~filled
+    assert np.abs(out.astype(int) - cv)[ok & (mx >= 1) & (my >= 1) & (mx <= w - 2) & (my <= h - 2)].max() <= 12
+
+
+def test_rgb_against_cv2(shared_data):
+    images, _, cal, _ = mono_calibration(shared_data)
+    rgb = np.ascontiguousarray(np.dstack(images[:3]))  # three real views as three channels
+    mx, my = undistort_maps(cal)
+    table, _ = undistort_table(cal)
+    out = remap_model(rgb, table)
+    cv = cv2.remap(rgb, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+    err = np.abs(out.astype(int) - cv)
+    assert out.shape == rgb.shape and err.max() <= 12 and err.mean() < 0.1
+    for c in range(3):
+        np.testing.assert_array_equal(out[:, :, c], remap_model(images[c], table))
+
+
+def test_lines_are_straight_after_correction(shared_data):
+    images, names, cal, _ = mono_calibration(shared_data)
+    table, _ = undistort_table(cal)
+    before, after = [], []
+    for img, name in zip(images, names):
+        b = straightness(img, BOARD)
+        a = straightness(remap_model(img, table), BOARD)
+        assert b is not None and a is not None, name
+        before.append(b)
+        after.append(a)
+        assert a < 0.5 * b, (name, b, a)
+    # Distorted: corners lie 0.4 … 0.9 px off straight lines (RMS); corrected: at the
+    # level of the corner detector's own noise (≈ 0.1 px).
+    assert np.mean(before) > 0.4
+    assert np.mean(after) < 0.15 and np.mean(after) < 0.2 * np.mean(before)
+
+
+def test_rectified_pair_rows_align(shared_data):
+    left, right, cal_l, cal_r, _ = stereo_calibration(shared_data)
+    tl, _ = undistort_table(cal_l, rectify=True)
+    tr, _ = undistort_table(cal_r, rectify=True)
+    raw, rect = [], []
+    for a, b in zip(left, right):
+        d_raw = row_alignment(a, b, BOARD)
+        d = row_alignment(remap_model(a, tl), remap_model(b, tr), BOARD)
+        assert d is not None and d_raw is not None
+        raw.append(d_raw)
+        rect.append(d)
+        assert np.abs(d).mean() < 0.25
+    raw, rect = np.concatenate(raw), np.concatenate(rect)
+    # Rectified: matching corners on the same row within 0.5 px (95 % of 702 corners; the
+    # stereo calibration's own RMS reprojection error is 0.24 px), none beyond 1 px.
+    assert np.percentile(np.abs(rect), 95) < 0.5
+    assert np.abs(rect).max() < 1.0
+    assert np.abs(raw).mean() > 5 * np.abs(rect).mean()
