@@ -57,7 +57,7 @@ ODOMETRY_POSE_COLUMNS = ("x", "y", "yaw")
 LANDMARK_COLUMNS = ("id", "kind", "x", "y", "z")
 #: Everything a writer creates (and ``--force`` may remove) at the top of a sequence folder.
 OWNED_ENTRIES = ("ir", "vis", "truth", "calib", "extrinsics.yaml", "groundtruth.csv", "odometry.csv",
-                 "imu.csv", "landmarks.csv", "meta.yaml")
+                 "imu.csv", "landmarks.csv", "meta.yaml", "rig.yaml", "ir_poses.csv", "vis_poses.csv")
 
 _FRAME_RE = re.compile(r"^(\d{6})\.png$")
 _PNG_SIG = b"\x89PNG\r\n\x1a\n"

@@ -1,0 +1,198 @@
+"""Generate synthetic airport sequences and calibration-rig image sets on disk.
+
+Determinism: everything is a function of ``(preset, frames, seed, scale, start, fps)``. Each
+frame's temporal noise comes from a generator seeded with ``(seed, frame, camera)``, so a frame
+does not depend on which frames were rendered before it; PNGs carry no time stamps (OpenCV
+writes none), CSV floats are written with ``repr`` (shortest exact form), YAML with sorted keys.
+Same arguments -> byte-identical files.
+
+Crash safety: the tables (``groundtruth.csv``, IMU, odometry, landmarks, ``meta.yaml``) are
+written first and every file goes through a temporary name and a rename, so an interrupted run
+leaves whole frames only, and the validator reports the sequence as incomplete (fewer frames
+than ``groundtruth.csv`` rows).
+"""
+
+from __future__ import annotations
+
+import zlib
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from tarmac.errors import TarmacError
+from tarmac.scene.imu import ImuNoise, OdometryNoise, simulate_imu, simulate_odometry
+from tarmac.scene.sequence import Landmarks, SequenceWriter, atomic_write_bytes, encode_png, prepare_output_dir
+from tarmac.scene.trajectory import taxi_trajectory
+
+#: Name of each camera in the sequence -> its index in the noise seeds.
+_CAMERA_INDEX = {"ir": 1, "vis": 2}
+
+
+def scene_cameras(scale: float = 1.0, cameras=("ir", "vis")) -> dict:
+    """The rig's cameras (``tarmac.scene.cameras`` defaults), optionally on a smaller sensor."""
+    from tarmac.scene.cameras import default_ir_camera, default_vis_camera
+
+    if not (0.05 <= scale <= 1.0):
+        raise TarmacError(f"scale must be in [0.05, 1] (got {scale})")
+    make = {"ir": default_ir_camera, "vis": default_vis_camera}
+    out = {}
+    for name in cameras:
+        if name not in make:
+            raise TarmacError(f"unknown camera '{name}' (choose from ir, vis)")
+        cam = make[name]()
+        out[name] = cam if scale == 1.0 else cam.scaled(scale)
+    return out
+
+
+def frame_rng(seed: int, frame: int, camera: str) -> np.random.Generator:
+    return np.random.default_rng(np.random.SeedSequence([int(seed), int(frame), _CAMERA_INDEX[camera]]))
+
+
+def render_views(airport, cams: dict, weather, T_world_vehicle, *, frame: int, seed: int, nuc_period: int = 0):
+    """Render every camera at one pose: ``(images, truth)`` as the sequence writer takes them
+    (visible converted from the renderer's RGB to OpenCV's BGR)."""
+    from tarmac.scene.render import render_frame
+
+    images, truth = {}, {}
+    for name, cam in cams.items():
+        out = render_frame(airport, T_world_vehicle, cam, weather, frame_index=frame,
+                           rng=frame_rng(seed, frame, name), nuc_period=nuc_period)
+        img = out["image"]
+        if name == "vis":
+            img = cv2.cvtColor(img, cv2.COLOR_RGB2BGR) if img.ndim == 3 else img
+        images[name] = img
+        oid = np.asarray(out["object_id"])
+        if oid.size and (oid.min() < 0 or oid.max() > 65535):
+            raise TarmacError("object ids must fit in 16 bits for the truth PNGs")
+        truth[name] = dict(obstacle=np.asarray(out["obstacle_mask"]) > 0, ground=np.asarray(out["ground_mask"]) > 0,
+                           object_id=oid.astype(np.uint16), depth=out["depth"])
+    return images, truth
+
+
+def _plain(x):
+    """Make numbers/tuples YAML-safe (plain Python types)."""
+    if isinstance(x, dict):
+        return {str(k): _plain(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple, np.ndarray)):
+        return [_plain(v) for v in x]
+    if isinstance(x, (bool, np.bool_)):
+        return bool(x)
+    if isinstance(x, (int, np.integer)):
+        return int(x)
+    if isinstance(x, (float, np.floating)):
+        return float(x)
+    return x
+
+
+def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progress: bool = True,
+                      nuc_period: int | None = None, scale: float = 1.0, start: float = 0.0,
+                      fps: float = 30.0, imu_rate: float = 200.0, force: bool = False,
+                      cameras=("ir", "vis")) -> Path:
+    """Render a sequence of ``frames`` frames of the taxi route in weather ``preset`` into ``out_dir``.
+
+    Parameters
+    ----------
+    preset : "clear" | "night" | "fog" | "night-fog" | "rain"
+    seed : airport layout (obstacles, textures), speed profile, sensor noise, IMU/odometry noise
+    nuc_period : LWIR NUC shutter frame every this many frames (None/0: never)
+    scale : sensor size factor (1 = full size; smaller for quick tests), same lenses and mounts
+    start : time (s) of the first frame along the route (0 = vehicle at rest at the origin)
+    force : overwrite an existing sequence folder (see ``prepare_output_dir``)
+    """
+    from tarmac.scene.weather import get_weather
+    from tarmac.scene.world import build_airport
+
+    try:
+        from tqdm import tqdm
+    except ImportError:  # pragma: no cover - tqdm is a declared dependency
+        tqdm = None
+    weather = get_weather(preset)
+    frames = int(frames)
+    nuc = int(nuc_period or 0)
+    if nuc < 0:
+        raise TarmacError(f"nuc period must be >= 0 (got {nuc_period})")
+    cams = scene_cameras(scale, cameras)
+    traj = taxi_trajectory(frames, fps=fps, seed=seed, t0=start)
+    airport = build_airport(seed)
+    writer = SequenceWriter(out_dir, {n: c.calib for n, c in cams.items()},
+                            {n: c.T_vehicle_camera for n, c in cams.items()}, force=force)
+    imu_noise, odo_noise = ImuNoise(), OdometryNoise()
+    imu = simulate_imu(traj.profile, traj.times[0], traj.times[-1], rate=imu_rate, noise=imu_noise, seed=seed)
+    odo = simulate_odometry(traj.profile, traj.times, noise=odo_noise, seed=seed)
+    lm = airport.landmarks()
+    writer.write_groundtruth(traj.times, traj.poses)
+    writer.write_imu(imu)
+    writer.write_odometry(odo)
+    writer.write_landmarks(Landmarks(np.asarray(lm["id"]).astype(np.int64), [str(k) for k in lm["kind"]],
+                                     np.column_stack([lm["x"], lm["y"], lm["z"]])))
+    writer.write_meta(_plain({
+        "generator": "tarmac scene",
+        "preset": preset, "seed": int(seed), "frames": frames, "fps": float(fps), "start_time": float(start),
+        "scale": float(scale), "nuc_period": nuc,
+        "cameras": list(cams), "image_size": {n: list(c.calib.image_size) for n, c in cams.items()},
+        "vis_channel_order": "BGR",
+        "depth": "float32 metres along the camera z axis, 0 = no surface (sky)",
+        "imu_rate": float(imu_rate), "imu_noise": imu_noise.as_dict(),
+        "imu_initial_bias": {"gyro": imu.gyro_bias[0], "accel": imu.accel_bias[0]},
+        "odometry_noise": odo_noise.as_dict(),
+        "weather": {"visibility_m": getattr(weather, "visibility_m", None)},
+    }))
+    it = range(frames)
+    bar = tqdm(it, desc=f"tarmac scene {preset}", unit="frame", disable=not progress) if tqdm else it
+    for i in bar:
+        images, truth = render_views(airport, cams, weather, traj.poses[i], frame=i, seed=seed, nuc_period=nuc)
+        writer.write_frame(i, images, truth)
+    return writer.root
+
+
+def generate_rig(out_dir, *, camera: str = "both", views: int = 12, seed: int = 0, board=(9, 6),
+                 square_m: float = 0.1, scale: float = 1.0, force: bool = False, progress: bool = True) -> Path:
+    """Render chessboard views for calibrating each camera.
+
+    Writes ``<cam>/NNNNNN.png`` (8-bit grey: the visible image's luma, the LWIR counts through
+    the renderer's percentile stretch, as a thermal camera exports calibration shots),
+    ``calib/<cam>.yaml`` (the true calibration, for comparison), ``<cam>_poses.csv`` (true
+    ``T_camera_board`` per view as TUM rows) and ``rig.yaml`` (board, square).
+    """
+    from tarmac.scene.render import ir_to_uint8
+    from tarmac.scene.rig import render_rig_views
+    from tarmac.scene.sequence import _csv, quat_from_matrix
+    from tarmac.calib.camfile import save_calibration
+    import os
+    import yaml
+
+    names = {"both": ("ir", "vis"), "ir": ("ir",), "vis": ("vis",)}.get(camera)
+    if names is None:
+        raise TarmacError(f"--camera must be ir, vis or both (got {camera})")
+    if int(views) < 3:
+        raise TarmacError(f"a calibration needs at least 3 views (got {views})")
+    cams = scene_cameras(scale, names)
+    root = prepare_output_dir(out_dir, force=force)
+    (root / "calib").mkdir(exist_ok=True)
+    for name, cam in cams.items():
+        (root / name).mkdir(exist_ok=True)
+        tmp = root / "calib" / f".{name}.tmp.yaml"
+        save_calibration(tmp, cam.calib)
+        os.replace(tmp, root / "calib" / f"{name}.yaml")
+        rig_seed = int(seed) * 7 + _CAMERA_INDEX[name]
+        views_out = render_rig_views(cam, board=tuple(board), square_m=square_m, n_views=int(views), seed=rig_seed)
+        rows_t, rows_T = [], []
+        for k, (img, T_cb, _corners) in enumerate(views_out):
+            if img.dtype == np.uint16:
+                img = ir_to_uint8(img)
+            elif img.ndim == 3:
+                img = cv2.cvtColor(img, cv2.COLOR_RGB2GRAY)
+            atomic_write_bytes(root / name / f"{k:06d}.png", encode_png(np.ascontiguousarray(img)))
+            rows_t.append(float(k))
+            rows_T.append(np.asarray(T_cb, dtype=np.float64))
+        T = np.array(rows_T).reshape(-1, 4, 4)
+        q = quat_from_matrix(T[:, :3, :3])
+        cols = [np.array(rows_t), T[:, 0, 3], T[:, 1, 3], T[:, 2, 3], q[:, 0], q[:, 1], q[:, 2], q[:, 3]]
+        atomic_write_bytes(root / f"{name}_poses.csv", _csv(("view", "x", "y", "z", "qx", "qy", "qz", "qw"), cols,
+                                                           sep=" ", comment=True))
+    meta = {"generator": "tarmac scene --calibration-rig", "board": list(board), "square_m": float(square_m),
+            "square_mm": float(square_m) * 1000.0, "views": int(views), "seed": int(seed),
+            "cameras": list(cams), "scale": float(scale)}
+    atomic_write_bytes(root / "rig.yaml", yaml.safe_dump(meta, sort_keys=True).encode())
+    return root

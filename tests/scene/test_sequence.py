@@ -1,0 +1,174 @@
+"""Rendered sequences through the files on disk: exact geometry, depth, determinism.
+
+Everything here goes through ``generate_sequence`` -> files -> ``load_sequence`` and uses only
+what a user of the folder has: ``landmarks.csv``, ``groundtruth.csv``, ``calib/*.yaml``,
+``extrinsics.yaml`` and OpenCV's own projection.  Sensors at half size keep it quick; the
+lenses and mounts are the full-size ones (``SceneCamera.scaled``).
+"""
+
+from __future__ import annotations
+
+import hashlib
+
+import cv2
+import numpy as np
+import pytest
+
+from tarmac.scene.generate import generate_sequence
+from tarmac.scene.sequence import load_sequence, validate_sequence
+
+SCALE = 0.5
+#: Tolerances of the light-centroid check (px): the visible camera images a light as a bright
+#: disc on a dark night background; in LWIR the lamp housing is a faint warm spot among
+#: fixed-pattern and temporal noise, so single centroids scatter more.
+VIS_TOL_PX = 0.5
+IR_MEDIAN_TOL_PX = 0.5
+IR_MAX_TOL_PX = 2.0
+
+
+@pytest.fixture(scope="module")
+def night(tmp_path_factory):
+    """Two sequences at night, one on the first straight and one in the turn."""
+    out = []
+    for start in (0.0, 30.0):
+        root = tmp_path_factory.mktemp("night") / "seq"
+        generate_sequence(root, preset="night", frames=2, seed=3, scale=SCALE, start=start, progress=False)
+        out.append(load_sequence(root, decode="all"))
+    return out
+
+
+def _project(seq, cam, i, P):
+    T_cw = np.linalg.inv(seq.poses[i] @ seq.T_vehicle_camera[cam])
+    cal = seq.calib[cam]
+    rvec, _ = cv2.Rodrigues(T_cw[:3, :3])
+    uv, _ = cv2.projectPoints(P.reshape(-1, 1, 3), rvec, T_cw[:3, 3], cal.camera_matrix, cal.dist_coeffs)
+    z = P @ T_cw[2, :3] + T_cw[2, 3]
+    return uv.reshape(-1, 2), z
+
+
+def _light_centroid_errors(seq, cam, i):
+    """Offsets (px) between projected landmark lights and the centroid of their rendered blob,
+    for lights closer than 80 m, inside the image, isolated from other lights, with no obstacle
+    in their window (occlusion)."""
+    keep = np.array([k.startswith("light") for k in seq.landmarks.kinds])
+    P = seq.landmarks.xyz[keep]
+    uv, z = _project(seq, cam, i, P)
+    cal = seq.calib[cam]
+    W, H = cal.image_size
+    radius_px = cal.camera_matrix[0, 0] * 0.12 / np.maximum(z, 0.5)  # discs of ~0.12 m radius
+    half = np.ceil(2 * radius_px + 3).astype(int)
+    inside = (z > 1) & (z < 80) & (uv[:, 0] > half) & (uv[:, 0] < W - 1 - half) & (uv[:, 1] > half) & (uv[:, 1] < H - 1 - half)
+    img = seq.image(cam, i).astype(np.float64)
+    if img.ndim == 3:
+        img = img.sum(axis=2)
+    obstacle = seq.truth(i, cam).obstacle
+    errors = []
+    for j in np.nonzero(inside)[0]:
+        h = half[j]
+        others = np.hypot(*(uv[inside] - uv[j]).T)
+        if np.sort(others)[1] < 2 * h + 2:
+            continue
+        iu, iv = int(round(uv[j, 0])), int(round(uv[j, 1]))
+        if obstacle[iv - h:iv + h + 1, iu - h:iu + h + 1].any():
+            continue
+        win = img[iv - h:iv + h + 1, iu - h:iu + h + 1]
+        yy, xx = np.mgrid[-h:h + 1, -h:h + 1]
+        border = np.zeros(win.shape, bool)
+        border[[0, -1]] = True
+        border[:, [0, -1]] = True
+        # background: a plane fitted to the window's border (the ground brightens downwards)
+        A = np.column_stack([np.ones(border.sum()), xx[border], yy[border]])
+        c, *_ = np.linalg.lstsq(A, win[border], rcond=None)
+        r = win - (c[0] + c[1] * xx + c[2] * yy)
+        w = np.where(r > 0.5 * r.max(), r, 0.0)
+        assert w.sum() > 0, f"{cam} frame {i}: no blob at the projection of a light"
+        errors.append(np.hypot((w * xx).sum() / w.sum() + iu - uv[j, 0], (w * yy).sum() / w.sum() + iv - uv[j, 1]))
+    return np.array(errors)
+
+
+def test_landmark_lights_land_on_their_pixels(night):
+    vis, ir = [], []
+    for seq in night:
+        for i in range(len(seq)):
+            vis.append(_light_centroid_errors(seq, "vis", i))
+            ir.append(_light_centroid_errors(seq, "ir", i))
+    vis, ir = np.concatenate(vis), np.concatenate(ir)
+    assert vis.size >= 20 and ir.size >= 20  # enough isolated lights seen
+    assert vis.max() < VIS_TOL_PX, vis
+    assert np.median(ir) < IR_MEDIAN_TOL_PX and ir.max() < IR_MAX_TOL_PX, ir
+
+
+def test_a_wrong_pose_is_detected(night):
+    """The check above is sensitive: a 0.3 deg yaw error in the pose moves lights by ~2 px."""
+    seq = night[0]
+    good = _light_centroid_errors(seq, "vis", 0)
+    yaw = np.radians(0.3)
+    R = np.array([[np.cos(yaw), -np.sin(yaw), 0], [np.sin(yaw), np.cos(yaw), 0], [0, 0, 1]])
+    saved = seq.poses[0].copy()
+    try:
+        seq.poses[0, :3, :3] = R @ seq.poses[0, :3, :3]
+        with pytest.raises(AssertionError):
+            bad = _light_centroid_errors(seq, "vis", 0)
+            assert bad.max() < VIS_TOL_PX
+    finally:
+        seq.poses[0] = saved
+    assert good.max() < VIS_TOL_PX
+
+
+@pytest.mark.parametrize("cam", ["vis", "ir"])
+def test_depth_agrees_with_pose(night, cam):
+    """Back-project ground pixels with the calibration file, intersect with z = 0 using the
+    ground-truth pose and extrinsics: the stored depth is that intersection's camera z."""
+    for seq in night:
+        cal = seq.calib[cam]
+        W, H = cal.image_size
+        for i in range(len(seq)):
+            t = seq.truth(i, cam)
+            assert t.ground.any() and not (t.ground & t.obstacle).any()
+            v, u = np.nonzero(t.ground)
+            sel = np.linspace(0, u.size - 1, 4000).astype(int)
+            u, v = u[sel], v[sel]
+            xy = cv2.undistortPoints(np.column_stack([u, v]).astype(np.float64).reshape(-1, 1, 2),
+                                     cal.camera_matrix, cal.dist_coeffs,
+                                     criteria=(cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 100, 1e-12)).reshape(-1, 2)
+            rays = np.column_stack([xy, np.ones(len(xy))])  # z = 1: the ray parameter is the depth
+            T_wc = seq.poses[i] @ seq.T_vehicle_camera[cam]
+            d_world = rays @ T_wc[:3, :3].T
+            depth = -T_wc[2, 3] / d_world[:, 2]
+            stored = t.depth[v, u]
+            rel = np.abs(stored - depth) / depth
+            assert np.all(depth > 0)
+            assert np.median(rel) < 1e-5 and rel.max() < 1e-3, (cam, i, rel.max())
+            # no surface (sky) is stored as 0, obstacles lie in front of the ground behind them
+            sky = ~t.ground & ~t.obstacle
+            assert np.all(t.depth[sky] == 0) and np.all(t.depth[t.obstacle] > 0)
+
+
+def _hashes(root):
+    return {str(p.relative_to(root)): hashlib.sha256(p.read_bytes()).hexdigest()
+            for p in sorted(root.rglob("*")) if p.is_file()}
+
+
+def test_same_seed_identical_files(tmp_path):
+    a, b, c = tmp_path / "a", tmp_path / "b", tmp_path / "c"
+    for root, seed in ((a, 1), (b, 1), (c, 2)):
+        generate_sequence(root, preset="fog", frames=2, seed=seed, scale=0.25, progress=False)
+    ha, hb, hc = _hashes(a), _hashes(b), _hashes(c)
+    assert len(ha) > 20 and ha == hb
+    assert ha.keys() == hc.keys()
+    differ = {k for k in ha if ha[k] != hc[k]}
+    # a different seed changes the images, the motion and the sensors' noise
+    for k in ("ir/000000.png", "vis/000001.png", "groundtruth.csv", "imu.csv", "odometry.csv", "meta.yaml"):
+        assert k in differ
+    validate_sequence(c)
+
+
+def test_refuses_to_overwrite(tmp_path):
+    from tarmac.errors import TarmacError
+
+    root = tmp_path / "s"
+    generate_sequence(root, preset="clear", frames=1, scale=0.25, progress=False)
+    with pytest.raises(TarmacError, match="not empty"):
+        generate_sequence(root, preset="clear", frames=1, scale=0.25, progress=False)
+    generate_sequence(root, preset="rain", frames=1, scale=0.25, progress=False, force=True)
+    assert load_sequence(root).meta["preset"] == "rain"
