@@ -26,6 +26,7 @@ the file of every ``tarmac_*`` identifier that appears in it (dependencies first
 from __future__ import annotations
 
 import datetime as _dt
+import importlib.metadata
 import json
 import os
 import re
@@ -280,7 +281,11 @@ def tool_version(name: str) -> str:
         version = m.group(1) + ")"
     m = re.search(r"\(Version ([^)]+)\)", version)
     if m:
-        version = f"nextpnr-ecp5 {m.group(1)}"
+        version = m.group(1)  # "nextpnr-0.11.1"
+    try:
+        version += f" [PyPI {name} {importlib.metadata.version(name)}]"
+    except importlib.metadata.PackageNotFoundError:
+        pass
     _VERSION_CACHE[name] = version
     return version
 
@@ -629,3 +634,56 @@ def format_table(report: dict) -> str:
     rows = summary_rows(report)
     w = max(len(k) for k, _ in rows)
     return "\n".join(f"{k:<{w}}  {v}" for k, v in rows)
+
+
+def _params_text(report: dict) -> str:
+    return " ".join(f"{k}={v}" for k, v in report.get("params", {}).items()) or "(defaults)"
+
+
+def _report_order(report: dict) -> tuple:
+    names = list(CORES)
+    core = report.get("core")
+    if core in CORES:
+        cfgs = list(CORES[core].configs)
+        cfg = report.get("config")
+        return (names.index(core), cfgs.index(cfg) if cfg in cfgs else len(cfgs), str(cfg))
+    return (len(names), 0, str(core or report.get("top")))
+
+
+def markdown_summary(reports: list[dict]) -> str:
+    """Markdown tables (one per target) of saved reports, in registry order."""
+    reports = sorted(reports, key=_report_order)
+    out: list[str] = []
+    xc = [r for r in reports if r.get("target") == "xc6v"]
+    ec = [r for r in reports if r.get("target") == "ecp5"]
+    if xc:
+        out += [
+            "| core | config | parameters | FF | LUT | SRL | LUT-RAM | RAMB36E1 | RAMB18E1 | DSP48E1 |",
+            "|---|---|---|---:|---:|---:|---:|---:|---:|---:|",
+        ]
+        for r in xc:
+            s = r["resources"]
+            out.append(
+                f"| {r.get('core') or r['top']} | {r.get('config')} | {_params_text(r)} "
+                f"| {s['ff']} | {s['lut']} | {s['srl']} | {s['lutram']} "
+                f"| {s['ramb36e1']} | {s['ramb18e1']} | {s['dsp48e1']} |"
+            )
+    if ec:
+        if out:
+            out.append("")
+        out += [
+            "| core | config | parameters | TRELLIS_COMB | LUT4 | TRELLIS_FF | DP16KD "
+            "| MULT18X18D | Fmax (MHz) | target (MHz) |",
+            "|---|---|---|---:|---:|---:|---:|---:|---:|---:|",
+        ]
+        for r in ec:
+            s, t = r["resources"], r["timing"]
+            fmax = "—" if t["fmax_mhz"] is None else f"{t['fmax_mhz']:.1f}"
+            if t["fmax_mhz"] is not None and not t["met"]:
+                fmax += " (missed)"
+            out.append(
+                f"| {r.get('core') or r['top']} | {r.get('config')} | {_params_text(r)} "
+                f"| {s['comb']} | {s['lut4']} | {s['ff']} | {s['dp16kd']} "
+                f"| {s['mult18x18d']} | {fmax} | {t['target_mhz']:g} |"
+            )
+    return "\n".join(out)

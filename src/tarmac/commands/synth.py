@@ -37,6 +37,10 @@ def register(sub):
     p.add_argument("--timeout", metavar="S", type=float, default=synth.DEFAULT_TIMEOUT_S,
                    help="give up when a tool runs longer than this (default: %(default)g s)")
     p.add_argument("--list", action="store_true", help="list the cores and their configurations")
+    p.add_argument("--list-configs", metavar="CORE",
+                   help="print the configuration names of CORE, one a line (for scripts)")
+    p.add_argument("--summary", metavar="REPORT", nargs="+", type=Path,
+                   help="print a Markdown table of saved JSON reports instead of running")
     p.set_defaults(func=run)
 
 
@@ -51,6 +55,19 @@ def _list() -> int:
 def run(args) -> int:
     if args.list:
         return _list()
+    if args.list_configs:
+        core = synth.get_core(args.list_configs)
+        print("\n".join(core.configs or ["default"]))
+        return 0
+    if args.summary:
+        reports = []
+        for path in args.summary:
+            try:
+                reports.append(json.loads(path.read_text()))
+            except (OSError, ValueError) as exc:
+                raise TarmacError(f"cannot read report {path}: {exc}") from None
+        print(synth.markdown_summary(reports))
+        return 0
     if not args.core:
         raise TarmacError("give a CORE (tarmac synth --list shows them)")
     core = synth.get_core(args.core)
