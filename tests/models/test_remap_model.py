@@ -278,7 +278,10 @@ def random_table(rng, h, w, n_lines):
     return table
 
 
-@pytest.mark.parametrize("shape,n_lines", [((17, 23), 8), ((31, 9), 16), ((40, 40), 256), ((5, 64, 3), 8), ((12, 15, 3), 32)])
+@pytest.mark.parametrize(
+    "shape,n_lines",
+    [((17, 23), 8), ((31, 9), 16), ((40, 40), 256), ((1, 7), 8), ((6, 1), 8), ((5, 64, 3), 8), ((12, 15, 3), 32), ((1, 1, 3), 8)],
+)
 def test_fast_model_equals_reference_loop(shape, n_lines):
     rng = np.random.default_rng(sum(shape) + n_lines)
     img = rng.integers(0, 256, shape, dtype=np.uint8)

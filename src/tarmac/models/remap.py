@@ -18,6 +18,7 @@ The fast engine is a Numba kernel (integer arithmetic only, exactly as the RTL);
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 from numba import njit
 
@@ -142,87 +143,111 @@ def encode_maps(map_x, map_y, *, n_lines: int = 256, fill_beyond_reach: bool = F
     return table, stats
 
 
-@njit(cache=True, nogil=True, boundscheck=False)
-def _decode(word, y, w, h, reach_up, span):
-    # -> (status, x0, y0, x1, y1, fx, fy); status 0 = interpolate, 1 = fill, 2 = fill + reach flag.
-    # Unsigned compares fold the two-sided tests (dy in reach, 0 <= y0 < H) into one each.
-    x0 = np.intp(word >> np.uint32(21))
-    dy = np.intp(((word >> np.uint32(12)) & np.uint32(0x1FF)) ^ np.uint32(0x100)) - 0x100
-    fx = np.int32((word >> np.uint32(6)) & np.uint32(63))
-    fy = np.int32(word & np.uint32(63))
-    y0 = y + dy
-    if np.uint32(dy + reach_up) > span:
-        return 2, 0, 0, 0, 0, 0, 0
-    if x0 >= w or np.uint32(y0) >= np.uint32(h):
-        return 1, 0, 0, 0, 0, 0, 0
-    # Border rule: the last column/row has no right/lower neighbour (replicate).
-    x1 = x0 + 1
-    if x0 == w - 1:
-        fx = 0
-        x1 = x0
-    y1 = y0 + 1
-    if y0 == h - 1:
-        fy = 0
-        y1 = y0
-    return 0, x0, y0, x1, y1, fx, fy
+# The engine works a row at a time in three loops, so that two of them vectorise (SIMD):
+#   1. decode the row's words into a flat source index (−1 = fill) and the two
+#      fractions, with the fill tests and the border rule applied (branch-free);
+#   2. gather one 32-bit "quad" per pixel — the four neighbours A, C, B, D packed
+#      into one word by _quads beforehand — the only scalar loop;
+#   3. weights and sum (eq. 2.3–2.7), regrouped per row as
+#      ((A·(64−fx) + C·fx)·(64−fy) + (B·(64−fx) + D·fx)·fy + 2048) >> 12,
+#      which is exactly the datasheet's A·S + B·T + C·U + D·V in integers.
+# At the last column/row the quad repeats A (resp. A, C): the border rule has already
+# made the weight of the missing neighbour zero, so its value never counts.
 
 
 @njit(cache=True, nogil=True, boundscheck=False)
-def _remap_mono(src, table, out, reach_up, reach_down, fill):
-    h, w = src.shape
-    span = np.uint32(reach_up + reach_down)
-    count = 0
-    first = -1
+def _quads(plane, q):
+    # plane: H×W uint8 (may be a strided channel view); q: H×W uint32 = A | C<<8 | B<<16 | D<<24.
+    h, w = plane.shape
     for y in range(h):
-        trow = table[y]
-        orow = out[y]
-        for x in range(w):
-            st, x0, y0, x1, y1, fx, fy = _decode(trow[x], y, w, h, reach_up, span)
-            if st != 0:
-                if st == 2:
-                    if count == 0:
-                        first = y * w + x
-                    count += 1
-                orow[x] = fill[0]
-                continue
-            gx = np.int32(64) - fx
-            gy = np.int32(64) - fy
-            r0 = src[y0]
-            r1 = src[y1]
-            # A·S + B·T + C·U + D·V regrouped per row: exact in integers, same sum.
-            top = np.int32(r0[x0]) * gx + np.int32(r0[x1]) * fx
-            bot = np.int32(r1[x0]) * gx + np.int32(r1[x1]) * fx
-            orow[x] = np.uint8((top * gy + bot * fy + np.int32(2048)) >> np.int32(12))
-    return count, first
+        y1 = y + 1 if y < h - 1 else y
+        r0 = plane[y]
+        r1 = plane[y1]
+        qr = q[y]
+        for x in range(w - 1):
+            qr[x] = (np.uint32(r0[x]) | (np.uint32(r0[x + 1]) << np.uint32(8))
+                     | (np.uint32(r1[x]) << np.uint32(16)) | (np.uint32(r1[x + 1]) << np.uint32(24)))
+        x = w - 1
+        qr[x] = (np.uint32(r0[x]) | (np.uint32(r0[x]) << np.uint32(8))
+                 | (np.uint32(r1[x]) << np.uint32(16)) | (np.uint32(r1[x]) << np.uint32(24)))
 
 
 @njit(cache=True, nogil=True, boundscheck=False)
-def _remap_rgb(src, table, out, reach_up, reach_down, fill):
-    h, w, nc = src.shape
-    span = np.uint32(reach_up + reach_down)
-    count = 0
-    first = -1
+def _decode_row(trow, y, w, h, stride, reach_up, span, idx, frac):
+    # Fill tests (datasheet step 1) and border rule (step 2) for one output row.
+    # idx[x] = y0·stride + x0, or −1 for fill; frac[x] = fx << 6 | fy after the border rule.
+    # Returns how many words have dy beyond the reach.
+    count = np.int32(0)
+    for x in range(w):
+        word = trow[x]
+        x0 = np.int32(word >> np.uint32(21))
+        dy = np.int32(((word >> np.uint32(12)) & np.uint32(0x1FF)) ^ np.uint32(0x100)) - np.int32(0x100)
+        fx = word & np.uint32(0xFC0)
+        fy = word & np.uint32(0x3F)
+        y0 = np.int32(y) + dy
+        # Unsigned compares fold the two-sided tests (−REACH_UP ≤ dy ≤ REACH_DOWN, 0 ≤ y0 < H).
+        in_reach = np.uint32(dy + np.int32(reach_up)) <= span
+        ok = in_reach & (x0 < np.int32(w)) & (np.uint32(y0) < np.uint32(h))
+        count += np.int32(not in_reach)
+        fx = fx if x0 < np.int32(w - 1) else np.uint32(0)
+        fy = fy if y0 < np.int32(h - 1) else np.uint32(0)
+        idx[x] = (y0 * np.int32(stride) + x0) if ok else np.int32(-1)
+        frac[x] = fx | fy
+    return count
+
+
+@njit(cache=True, nogil=True, boundscheck=False)
+def _gather(qf, idx, g):
+    for x in range(idx.shape[0]):
+        i = idx[x]
+        g[x] = qf[i] if i >= 0 else np.uint32(0)
+
+
+@njit(cache=True, nogil=True, boundscheck=False)
+def _first_reach(table, reach_up, span):
+    h, w = table.shape
     for y in range(h):
-        trow = table[y]
-        orow = out[y]
         for x in range(w):
-            st, x0, y0, x1, y1, fx, fy = _decode(trow[x], y, w, h, reach_up, span)
-            if st != 0:
-                if st == 2:
-                    if count == 0:
-                        first = y * w + x
-                    count += 1
-                for c in range(nc):
-                    orow[x, c] = fill[c]
-                continue
-            gx = np.int32(64) - fx
-            gy = np.int32(64) - fy
-            r0 = src[y0]
-            r1 = src[y1]
-            for c in range(nc):
-                top = np.int32(r0[x0, c]) * gx + np.int32(r0[x1, c]) * fx
-                bot = np.int32(r1[x0, c]) * gx + np.int32(r1[x1, c]) * fx
-                orow[x, c] = np.uint8((top * gy + bot * fy + np.int32(2048)) >> np.int32(12))
+            dy = np.int32(((table[y, x] >> np.uint32(12)) & np.uint32(0x1FF)) ^ np.uint32(0x100)) - np.int32(0x100)
+            if np.uint32(dy + np.int32(reach_up)) > span:
+                return y * w + x
+    return -1
+
+
+@njit(cache=True, nogil=True, boundscheck=False)
+def _combine(g, frac, idx, fill, orow):
+    # Weights and sum (datasheet steps 3–4) for one row; vectorises.
+    for x in range(orow.shape[0]):
+        v = g[x]
+        fx = np.int32(frac[x] >> np.uint32(6))
+        fy = np.int32(frac[x] & np.uint32(63))
+        gx = np.int32(64) - fx
+        top = np.int32(v & np.uint32(255)) * gx + np.int32((v >> np.uint32(8)) & np.uint32(255)) * fx
+        bot = np.int32((v >> np.uint32(16)) & np.uint32(255)) * gx + np.int32(v >> np.uint32(24)) * fx
+        p = np.uint8((top * (np.int32(64) - fy) + bot * fy + np.int32(2048)) >> np.int32(12))
+        orow[x] = p if idx[x] >= 0 else fill
+
+
+@njit(cache=True, nogil=True, boundscheck=False)
+def _remap_planes(planes, table, outs, reach_up, reach_down, fill):
+    # planes, outs: tuples of H×W uint8 planes (1 for mono8, 3 for RGB888: each channel
+    # is interpolated alone, with the same words). Returns (reach count, first index).
+    h, w = planes[0].shape
+    nc = len(planes)
+    span = np.uint32(reach_up + reach_down)
+    q = np.empty((nc, h * w), np.uint32)
+    for c in range(nc):
+        _quads(planes[c], q[c].reshape(h, w))
+    idx = np.empty(w, np.int32)
+    frac = np.empty(w, np.uint32)
+    g = np.empty(w, np.uint32)
+    count = 0
+    for y in range(h):
+        count += _decode_row(table[y], y, w, h, w, reach_up, span, idx, frac)
+        for c in range(nc):
+            _gather(q[c], idx, g)
+            _combine(g, frac, idx, fill[c], outs[c][y])
+    first = _first_reach(table, reach_up, span) if count else -1
     return count, first
 
 
@@ -273,9 +298,9 @@ def remap_model(frame, table, *, n_lines: int = 256, fill=0, return_flags: bool 
     if frame.dtype != np.uint8:
         raise ValueError(f"frame must be uint8 (mono8 or RGB888), got dtype {frame.dtype}")
     if frame.ndim == 2:
-        src = frame[:, :, None]
+        nc = 1
     elif frame.ndim == 3 and frame.shape[2] == 3:
-        src = frame
+        nc = 3
     else:
         raise ValueError(f"frame must be H×W (mono8) or H×W×3 (RGB888), got shape {frame.shape}")
     h, w = frame.shape[:2]
@@ -286,20 +311,21 @@ def remap_model(frame, table, *, n_lines: int = 256, fill=0, return_flags: bool 
     if table.shape != (h, w):
         raise ValueError(f"table shape {table.shape} does not match the image size (H, W) = {(h, w)}")
     up, down = reach(n_lines)
-    nc = src.shape[2]
     fill_arr = np.broadcast_to(np.asarray(fill, dtype=np.int64), (nc,)) if np.ndim(fill) == 0 else np.asarray(fill, dtype=np.int64)
     if fill_arr.shape != (nc,) or fill_arr.min() < 0 or fill_arr.max() > 255:
         raise ValueError(f"fill must be an int 0..255 or {nc} such values, got {fill!r}")
     fill_u8 = np.ascontiguousarray(fill_arr, dtype=np.uint8)
-    src = np.ascontiguousarray(src)
     tab = np.ascontiguousarray(table)
     if frame.ndim == 2:
-        src = np.ascontiguousarray(frame)
-        out = np.empty_like(src)
-        count, first = _remap_mono(src, tab, out, up, down, fill_u8)
+        out = np.empty((h, w), np.uint8)
+        count, first = _remap_planes((np.ascontiguousarray(frame),), tab, (out,), up, down, fill_u8)
     else:
-        out = np.empty_like(src)
-        count, first = _remap_rgb(src, tab, out, up, down, fill_u8)
+        # Planar in the kernel: cv2.split/merge are SIMD copies, and the planes let the
+        # arithmetic loop vectorise.
+        planes = tuple(np.ascontiguousarray(p) for p in cv2.split(np.ascontiguousarray(frame)))
+        outs = tuple(np.empty((h, w), np.uint8) for _ in range(3))
+        count, first = _remap_planes(planes, tab, outs, up, down, fill_u8)
+        out = cv2.merge(outs)
     if not return_flags:
         return out
     flags = {
