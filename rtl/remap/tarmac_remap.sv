@@ -141,6 +141,8 @@ module tarmac_remap #(
   logic [GW-1:0]     rows_done_d;
   logic [AW-1:0]     wr_base_q, wr_base_d;   // (slot >> 1) * HALF_W of the row being written
   logic              drop_q, drop_d;         // dropping the tail of an over-long line
+  logic              in_any_q, in_any_d;     // a pixel of row rows_done_q has been taken ...
+  logic [WW-1:0]     in_lastc_q, in_lastc_d; // ... and this is the last column taken
   logic              stale_q, stale_d;       // wr_base_q must be recomputed after a row jump
   logic              in_ptr_q, in_ptr_d;     // descriptor entry of the next SOF
   logic              desc_wr;
@@ -190,6 +192,8 @@ module tarmac_remap #(
     rows_done_d = rows_done_q;
     wr_base_d   = wr_base_q;
     drop_d      = drop_q;
+    in_any_d    = in_any_q;
+    in_lastc_d  = in_lastc_q;
     stale_d     = stale_q;
     in_ptr_d    = in_ptr_q;
     desc_wr     = 1'b0;
@@ -244,6 +248,7 @@ module tarmac_remap #(
         drop_d      = 1'b0;
         rows_done_d = in_base_q + GW'(in_hm1_q) + GW'(1);
         stale_d     = 1'b1;
+        in_any_d    = 1'b0;
       end else if (wr_ok) begin
         in_take  = 1'b1;
         px_write = 1'b1;
@@ -260,6 +265,7 @@ module tarmac_remap #(
           drop_d = 1'b1;
         end
         in_x_d      = '0;
+        in_any_d    = 1'b0;
         rows_done_d = rows_done_q + GW'(1);
         if (slot_next == '0) begin
           wr_base_d = '0;
@@ -272,7 +278,9 @@ module tarmac_remap #(
           in_y_d = px_row + HW'(1);
         end
       end else begin
-        in_x_d = px_col + WW'(1);
+        in_x_d     = px_col + WW'(1);
+        in_any_d   = 1'b1;
+        in_lastc_d = px_col;
       end
     end
   end
@@ -288,6 +296,8 @@ module tarmac_remap #(
       rows_done_q <= '0;
       wr_base_q   <= '0;
       drop_q      <= 1'b0;
+      in_any_q    <= 1'b0;
+      in_lastc_q  <= '0;
       stale_q     <= 1'b0;
       in_ptr_q    <= 1'b0;
       wr_en_q     <= '0;
@@ -301,6 +311,8 @@ module tarmac_remap #(
       rows_done_q <= rows_done_d;
       wr_base_q   <= wr_base_d;
       drop_q      <= drop_d;
+      in_any_q    <= in_any_d;
+      in_lastc_q  <= in_lastc_d;
       stale_q     <= stale_d;
       in_ptr_q    <= in_ptr_d;
       for (int k = 0; k < 4; k++) begin
@@ -403,18 +415,27 @@ module tarmac_remap #(
   logic [YW-1:0] hy_q;             // H - 1 - y
   logic [YW-1:0] ny_q;             // -y
   logic [LW-1:0] oslot_q;          // buffer slot of output row y (global row mod N_LINES)
-  logic [GW-1:0] need_q;           // rows_done needed for output row y
+  logic [YW-1:0] hym1_q;           // H - 2 - y
+  logic [GW-1:0] need_q;           // rows_done once the farthest row output row y reaches is in
+  logic [GW-1:0] needm1_q;         // need_q - 1: all but that farthest row are in
   logic [GW-1:0] end_q;            // base + H
   logic          pad_q;            // rest of the frame is fill (coefficient tuser came early)
-  logic [GW-1:0] row_margin;
-  logic          row_ok;
+  logic [GW-1:0] margin_all, margin_lo;
+  logic          row_full;         // every row output row y can reach is in the buffer
+  logic          row_lo;           // all but the farthest, which is being written
+  logic          far_px;           // the pixel reads that farthest row ...
+  logic          col_ok;           // ... and its columns there are written
+  logic          clipped;          // the farthest row is the frame's last
   logic          first_px, eol_px, eof_px;
   logic          fire;             // a pixel enters the pipeline
   logic          fire_fill;        // ... forced to fill
   logic          err_coef;
 
-  assign row_margin = rows_done_q - need_q;
-  assign row_ok     = !row_margin[GW-1];
+  assign margin_all = rows_done_q - need_q;
+  assign margin_lo  = rows_done_q - needm1_q;
+  assign row_full   = !margin_all[GW-1];
+  assign row_lo     = !margin_lo[GW-1];
+  assign clipped    = (need_q == end_q);
   assign first_px   = (ox_q == '0) && (ny_q == '0);
   assign eol_px     = (ox_q == cur_wm1_q);
   assign eof_px     = eol_px && (hy_q == '0);
@@ -425,11 +446,11 @@ module tarmac_remap #(
     fire_fill = 1'b0;
     coef_take = 1'b0;
     err_coef  = 1'b0;
-    if (run_q && adv && row_ok) begin
-      if (pad_q) begin
-        fire      = 1'b1;
-        fire_fill = 1'b1;
-      end else if (coef_valid) begin
+    if (run_q && adv && pad_q) begin
+      fire      = 1'b1;  // no buffer read: needs no row
+      fire_fill = 1'b1;
+    end else if (run_q && adv && row_lo && (row_full || !far_px || col_ok)) begin
+      if (coef_valid) begin
         if (first_px && !coef_user) begin
           coef_take = 1'b1;  // stray word before the frame's first: drop it
           err_coef  = 1'b1;
@@ -473,19 +494,23 @@ module tarmac_remap #(
       cur_wm1_q <= desc_w_q[out_ptr_q] - WW'(1);
       ox_q      <= '0;
       hy_q      <= YW'(desc_h_q[out_ptr_q]) - YW'(1);
+      hym1_q    <= YW'(desc_h_q[out_ptr_q]) - YW'(2);
       ny_q      <= '0;
       oslot_q   <= desc_base_q[out_ptr_q][LW-1:0];
       need_q    <= desc_need_q[out_ptr_q];
+      needm1_q  <= desc_need_q[out_ptr_q] - GW'(1);
       end_q     <= desc_end_q[out_ptr_q];
     end else if (fire) begin
       if (eol_px) begin
         ox_q    <= '0;
         hy_q    <= hy_q - YW'(1);
+        hym1_q  <= hym1_q - YW'(1);
         ny_q    <= ny_q - YW'(1);
         oslot_q <= oslot_q + LW'(1);
         // Row y + 1 needs rows up to min(y + REACH_DOWN + 2, H - 1): one more, or the end.
         if (need_q != end_q) begin
-          need_q <= need_q + GW'(1);
+          need_q   <= need_q + GW'(1);
+          needm1_q <= need_q;
         end
       end else begin
         ox_q <= ox_q + WW'(1);
@@ -501,6 +526,14 @@ module tarmac_remap #(
   assign x_last    = ({1'b0, c_x0} == 12'(cur_wm1_q));
   assign y_out     = (signed'(c_dy_s) < signed'(ny_q)) || (signed'(c_dy_s) > signed'(hy_q));
   assign y_last    = (c_dy_s == hy_q);
+  // Farthest row: y + REACH_DOWN + 1 (read as B at dy = REACH_DOWN), or, when that is past
+  // the frame, row H - 1 (read at dy = H-1-y as A, at dy = H-2-y as B). Filled pixels
+  // are not exempt: they wait at most until that row is complete, and the path is shorter.
+  assign far_px    = clipped ? ((c_dy_s == hy_q) || (c_dy_s == hym1_q))
+                             : (c_dy_s == YW'(REACH_DOWN));
+  // Columns x0 and x0 + 1 (x0 alone at the right border) must have been taken.
+  assign col_ok    = in_any_q && (x_last ? ({1'b0, c_x0} <= 12'(in_lastc_q))
+                                         : ({1'b0, c_x0} <  12'(in_lastc_q)));
   assign err_set[2] = err_coef;
   assign err_set[3] = fire && !fire_fill && reach_bad;
 
