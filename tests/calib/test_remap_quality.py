@@ -115,3 +115,17 @@ def test_rectified_pair_rows_align(shared_data):
     assert np.percentile(np.abs(rect), 95) < 0.5
     assert np.abs(rect).max() < 1.0
     assert np.abs(raw).mean() > 5 * np.abs(rect).mean()
+
+
+@pytest.mark.slow
+def test_lines_straight_leave_one_out(shared_data):
+    """Each view corrected by a calibration of the other 12: no help from fitting itself."""
+    from tarmac.calib.calibrate import calibrate_camera
+
+    images, names, _, _ = mono_calibration(shared_data)
+    for i, (img, name) in enumerate(zip(images, names)):
+        cal, _ = calibrate_camera([v for j, v in enumerate(images) if j != i], BOARD, 25.0)
+        table, _ = undistort_table(cal)
+        b = straightness(img, BOARD)
+        a = straightness(remap_model(img, table), BOARD)
+        assert a < 0.5 * b and a < 0.2, (name, b, a)
