@@ -236,3 +236,28 @@ def test_remap_vga_buffer_lands_in_block_ram(target, tmp_path):
         assert res["dp16kd"] >= math.ceil(bits / 16384)
         assert res["ramw"] == 0
         assert r["timing"]["fmax_mhz"] > 0
+
+
+def test_markdown_summary_orders_by_registry_and_flags_missed_timing():
+    def xc(cfg, ff):
+        return {"core": "common/sdp_ram", "config": cfg, "target": "xc6v", "top": "t",
+                "params": {"DEPTH": 1}, "resources": {
+                    "ff": ff, "lut": 2, "srl": 0, "lutram": 0, "ramb36e1": 3, "ramb18e1": 1,
+                    "dsp48e1": 0}}
+    ec = {"core": "remap", "config": "xga", "target": "ecp5", "top": "tarmac_remap",
+          "params": {}, "resources": {"comb": 10, "lut4": 9, "ff": 8, "dp16kd": 128,
+                                      "mult18x18d": 4},
+          "timing": {"fmax_mhz": 121.04, "met": False, "target_mhz": 150.0}}
+    text = synth.markdown_summary([xc("32kx8", 5), ec, xc("1kx8", 7)])
+    lines = text.splitlines()
+    rows = [ln for ln in lines if ln.startswith("| common") or ln.startswith("| remap")]
+    assert rows[0].startswith("| common/sdp_ram | 1kx8 |") and "| 7 | 2 |" in rows[0]
+    assert rows[1].startswith("| common/sdp_ram | 32kx8 |")
+    assert "| 128 | 4 | 121.0 (missed) | 150 |" in rows[2]
+    assert "(defaults)" in rows[2]
+
+
+def test_cli_list_configs(capsys):
+    assert cli.main(["synth", "--list-configs", "remap"]) == 0
+    assert capsys.readouterr().out.split() == ["vga", "xga", "vga_rgb"]
+    assert cli.main(["synth", "--list-configs", "nope"]) == 2

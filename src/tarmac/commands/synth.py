@@ -36,6 +36,9 @@ def register(sub):
                    help="nextpnr placement seed (default: %(default)s)")
     p.add_argument("--timeout", metavar="S", type=float, default=synth.DEFAULT_TIMEOUT_S,
                    help="give up when a tool runs longer than this (default: %(default)g s)")
+    p.add_argument("--rtl-rev", metavar="REV",
+                   help="synthesize rtl/ as committed in git revision REV (e.g. HEAD) "
+                        "instead of the work tree")
     p.add_argument("--list", action="store_true", help="list the cores and their configurations")
     p.add_argument("--list-configs", metavar="CORE",
                    help="print the configuration names of CORE, one a line (for scripts)")
@@ -81,6 +84,8 @@ def run(args) -> int:
         top=core.top, target=args.target, params=params, core=core.name, config=config,
         freq_mhz=args.freq, seed=args.seed, timeout_s=args.timeout,
     )
+    if args.rtl_rev:
+        job.rtl_dir, job.rtl_commit = synth.snapshot_rtl(args.rtl_rev)
     report = synth.run_synth(job)
     argv = ["tarmac", "synth", *sys.argv[2:]] if sys.argv[1:2] == ["synth"] else None
     report["command"] = shlex.join(argv) if argv else None
