@@ -178,3 +178,16 @@ def test_wrong_image_size_and_corrupt_image(small_cal, tmp_path, capsys):
     cv2.imwrite(str(tmp_path / "deep.png"), np.zeros((120, 160), np.uint16))
     code, _, err = run(["undistort", "--calib", calpath, tmp_path / "deep.png", tmp_path / "o.png"], capsys)
     assert code == 2 and "uint16" in err
+
+
+@pytest.mark.rtl
+def test_undistort_rtl_backend_equals_model(small_cal, tmp_path, capsys):
+    """End to end through the Verilator-built core: the same pixels as the golden model."""
+    calpath, imgpath, cal, img = small_cal
+    code, out, err = run(["undistort", "--calib", calpath, imgpath, tmp_path / "rtl.png", "--backend", "rtl"], capsys)
+    assert code == 0, err
+    table, _ = undistort_table(cal)
+    got = cv2.imread(str(tmp_path / "rtl.png"), cv2.IMREAD_UNCHANGED)
+    want = remap_model(img, table)
+    mism = np.argwhere(got != want)
+    assert mism.size == 0, f"first mismatch at (x, y) = {tuple(mism[0][::-1])}: rtl {got[tuple(mism[0])]}, model {want[tuple(mism[0])]}"

@@ -167,5 +167,20 @@ def remap_frame(frame: np.ndarray, table: np.ndarray, *, backend: str = "model",
             raise TarmacError(
                 f"--backend rtl needs the RTL simulation wrapper tarmac.sim.remap_rtl, which is not available ({exc})"
             ) from None
-        return run_remap_rtl(frame, table, n_lines=n_lines, fill=fill)
+        try:
+            return run_remap_rtl(frame, table, n_lines=n_lines, fill=fill)
+        except TarmacError:
+            raise
+        except Exception as exc:  # build or simulation failure: one line for the user
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+            raise TarmacError(f"the RTL backend failed: {first}") from exc
     raise TarmacError(f"backend must be one of {', '.join(BACKENDS)} (got '{backend}')")
+
+
+def warm_up(frame: np.ndarray, backend: str = "model") -> None:
+    """Load the model's compiled kernel for this image kind, so a timing excludes it."""
+    if backend == "model":
+        from tarmac.models.remap import pack_words, remap_model
+
+        tiny = np.zeros((2, 2) + frame.shape[2:], np.uint8)
+        remap_model(tiny, pack_words([[0, 1], [0, 1]], 0, 0, 0))

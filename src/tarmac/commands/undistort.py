@@ -36,7 +36,7 @@ def register(sub):
 def run(args) -> int:
     from tarmac.calib.camfile import load_calibration
     from tarmac.calib.images import check_size, read_image, side_by_side, write_image
-    from tarmac.calib.tables import remap_frame, undistort_table
+    from tarmac.calib.tables import remap_frame, undistort_table, warm_up
     from tarmac.errors import TarmacError
 
     if not 0 <= args.fill <= 255:
@@ -46,6 +46,7 @@ def run(args) -> int:
     check_size(img, cal, args.input, args.calib)
     table, stats = undistort_table(cal, new_camera=args.new_camera, alpha=args.alpha, n_lines=args.n_lines,
                                    allow_reach_fill=args.allow_reach_fill)
+    warm_up(img, args.backend)
     t0 = time.perf_counter()
     out, info = remap_frame(img, table, backend=args.backend, n_lines=args.n_lines, fill=args.fill)
     dt = time.perf_counter() - t0
