@@ -97,7 +97,7 @@ def test_pack_range_checks(fields):
 def test_reach_values():
     assert reach(256) == (127, 126)
     assert reach(8) == (3, 2)
-    for bad in (4, 100, 0):
+    for bad in (4, 100, 0, 1 << 17):
         with pytest.raises(ValueError, match="power of two"):
             reach(bad)
 

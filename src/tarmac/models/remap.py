@@ -39,8 +39,9 @@ def reach(n_lines: int) -> tuple[int, int]:
     ``REACH_UP = N_LINES/2 − 1``, ``REACH_DOWN = N_LINES/2 − 2`` (datasheet "Parameters").
     """
     n_lines = int(n_lines)
-    if n_lines < 8 or n_lines & (n_lines - 1):
-        raise ValueError(f"n_lines must be a power of two >= 8, got {n_lines}")
+    if n_lines < 8 or n_lines & (n_lines - 1) or n_lines > 65536:
+        # (above 512 lines the reach exceeds what the word's s9 dy can ask for anyway)
+        raise ValueError(f"n_lines must be a power of two from 8 to 65536, got {n_lines}")
     return n_lines // 2 - 1, n_lines // 2 - 2
 
 
@@ -157,7 +158,7 @@ def encode_maps(map_x, map_y, *, n_lines: int = 256, fill_beyond_reach: bool = F
 
 @njit(cache=True, nogil=True, boundscheck=False)
 def _quads(plane, q):
-    # plane: H×W uint8 (may be a strided channel view); q: H×W uint32 = A | C<<8 | B<<16 | D<<24.
+    # plane: H×W uint8; q: H×W uint32 = A | C<<8 | B<<16 | D<<24 (the four neighbours).
     h, w = plane.shape
     for y in range(h):
         y1 = y + 1 if y < h - 1 else y
