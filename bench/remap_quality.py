@@ -60,11 +60,16 @@ def main():
     a = np.array(agg)
     out.append(f"| **all** | {a[:, 0].max():.3f} | {a[:, 1].mean():.3f} | {int(a[:, 2].max())} | {a[:, 3].mean():.4f} | "
                f"{100 * a[:, 4].mean():.2f} % |")
+    nn = [cv2.remap(img, mx, my, cv2.INTER_NEAREST, borderMode=cv2.BORDER_REPLICATE) for img in left]
+    en = [np.abs(n_ - bilinear_float(img, mx, my))[inside] for n_, img in zip(nn, left)]
+    out += ["", "Without interpolation (thesis Fig. 5.3: nearest neighbour, `cv2.remap` INTER_NEAREST) the same",
+            f"comparison with float64 bilinear gives max {max(e.max() for e in en):.1f}, mean "
+            f"{np.mean([e.mean() for e in en]):.3f} levels."]
     out += ["", "## 2. Straight lines (RMS distance of corners from row/column lines, px)", "",
             "The leave-one-out column corrects each view with a calibration made from the other 12 views,",
             "so that the view being measured did not take part in its own calibration.", "",
-            "| image | distorted | corrected | corrected, leave-one-out |", "|---|---|---|---|"]
-    sb, sa, so = [], [], []
+            "| image | distorted | corrected | corrected, leave-one-out | nearest neighbour |", "|---|---|---|---|---|"]
+    sb, sa, so, sn = [], [], [], []
     for i, (img, o, name) in enumerate(zip(left, corrected, ln)):
         others = [v for j, v in enumerate(left) if j != i]
         cal_o, _ = calibrate_camera(others, BOARD, 25.0)
@@ -73,8 +78,10 @@ def main():
         sb.append(b)
         sa.append(c)
         so.append(d)
-        out.append(f"| {Path(name).name} | {b:.3f} | {c:.3f} | {d:.3f} |")
-    out.append(f"| **mean** | {np.mean(sb):.3f} | {np.mean(sa):.3f} | {np.mean(so):.3f} |")
+        e = straightness(nn[i], BOARD)
+        sn.append(e)
+        out.append(f"| {Path(name).name} | {b:.3f} | {c:.3f} | {d:.3f} | {e:.3f} |")
+    out.append(f"| **mean** | {np.mean(sb):.3f} | {np.mean(sa):.3f} | {np.mean(so):.3f} | {np.mean(sn):.3f} |")
     cal_l, cal_r, srep = calibrate_stereo(left, right, BOARD, 25.0, left_names=ln, right_names=rn)
     tl, _ = undistort_table(cal_l, rectify=True)
     tr, _ = undistort_table(cal_r, rectify=True)
