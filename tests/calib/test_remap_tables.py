@@ -142,3 +142,22 @@ def test_rtl_backend_contract_and_failure(monkeypatch):
     mod.run_remap_rtl = fake_fail
     with pytest.raises(TarmacError, match=r"^the RTL backend failed: Verilator build failed$"):
         remap_frame(img, table, backend="rtl")
+
+
+def test_sinusoid_warp_table():
+    from tarmac.calib.tables import sinusoid_maps
+    from tarmac.models.remap import encode_maps, remap_model
+
+    mx, my = sinusoid_maps(160, 64, amplitude=5.0, period=37.3)
+    table, stats = encode_maps(mx, my)
+    assert stats["dy_min"] == -5 and stats["dy_max"] == 5
+    _, _, fx, fy = unpack_words(table)
+    assert len(np.unique(fy[table != FILL_WORD])) > 48  # (nearly) every fractional phase occurs
+    # A horizontal ramp I = x seen through the warp: rows are all alike, so the value is
+    # (64·(64·x0 + fx) + 2048) >> 12 = x0 + (fx >= 32) wherever x0 < W − 1.
+    img = np.tile(np.arange(160, dtype=np.uint8), (64, 1))
+    out = remap_model(img, table)
+    x0, _, fx, _ = unpack_words(table)
+    ok = (table != FILL_WORD) & (x0 < 159)
+    assert ok.mean() > 0.9
+    np.testing.assert_array_equal(out[ok], (x0 + (fx >= 32))[ok])

@@ -95,6 +95,19 @@ def undistort_table(
     return table, stats
 
 
+def sinusoid_maps(width: int, height: int, amplitude: float = 6.0, period: float = 80.0):
+    """Float maps of the sinusoidal test warp of the thesis (§5.1, Fig. 5.4).
+
+    ``xs = x + a·sin(2π·y/period)``, ``ys = y + a·sin(2π·x/period)``: every row is bent
+    up and down by up to ``amplitude`` rows, which exercises the line buffer's reach in
+    both directions and every fractional phase (a table only, no camera).
+    """
+    yy, xx = np.mgrid[0:height, 0:width].astype(np.float64)
+    map_x = xx + amplitude * np.sin(2 * np.pi * yy / period)
+    map_y = yy + amplitude * np.sin(2 * np.pi * xx / period)
+    return map_x.astype(np.float32), map_y.astype(np.float32)
+
+
 def save_table(path: str | Path, table: np.ndarray) -> None:
     """Save a table as ``.npy`` (uint32 H×W)."""
     path = Path(path)
