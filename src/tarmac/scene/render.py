@@ -478,9 +478,9 @@ def _sensor_fpn(camera: SceneCamera):
     if f is None:
         H, W = camera.height, camera.width
         rng = np.random.default_rng(np.random.SeedSequence([zlib.crc32(camera.name.encode()), W, H]))
-        gain = 1.0 + 0.012 * rng.standard_normal((H, W))
-        offset = 12.0 * rng.standard_normal((H, W)) + 18.0 * rng.standard_normal(W)[None, :]
-        offset += 25.0 * np.sin(np.linspace(0, 3 * np.pi, W))[None, :] * 0.3
+        gain = 1.0 + 0.02 * rng.standard_normal((H, W))
+        offset = 4.0 * rng.standard_normal((H, W)) + 6.0 * rng.standard_normal(W)[None, :]
+        offset += 8.0 * np.sin(np.linspace(0, 3 * np.pi, W))[None, :]
         v, u = np.mgrid[0:H, 0:W].astype(np.float64)
         vig = np.ones((H, W))
         s = 0.11 * np.hypot(W, H)
@@ -645,7 +645,7 @@ def _shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
 
 def _shade_ir(airport, camera, T_wv, weather: Weather, geo, rng, nuc: bool) -> np.ndarray:
     H, W = camera.height, camera.width
-    gain_map, offset_map, vig = _sensor_fpn(camera)
+    _, _, vig = _sensor_fpn(camera)
     netd_counts = weather.ir_netd_K * 30.0
     if nuc:
         counts = np.full((H, W), float(temperature_to_counts(weather.air_temp_K + 4.0)))
@@ -697,7 +697,19 @@ def _shade_ir(airport, camera, T_wv, weather: Weather, geo, rng, nuc: bool) -> n
             _splat(Lr, u, v, sig, sig, max(dL, 0.0))
         Lr = cv2.GaussianBlur(Lr, (0, 0), 0.7)
         counts = IR_OFFSET + IR_GAIN * Lr * vig
-    counts = counts * gain_map + offset_map + netd_counts * rng.standard_normal((H, W))
+    return apply_ir_sensor(camera, counts, rng, netd_counts)
+
+
+def apply_ir_sensor(camera: SceneCamera, counts: np.ndarray, rng: np.random.Generator, noise_counts: float) -> np.ndarray:
+    """Residual non-uniformity (after the core's factory NUC), temporal noise, 14-bit clip.
+
+    The per-pixel gain error acts on the deviation from the 300 K reference level, which is
+    where a factory two-point correction leaves it small; the offsets (per pixel and per
+    column, the readout's column amplifiers) are fixed per camera.
+    """
+    gain_map, offset_map, _ = _sensor_fpn(camera)
+    ref = float(temperature_to_counts(300.0))
+    counts = ref + (counts - ref) * gain_map + offset_map + noise_counts * rng.standard_normal(counts.shape)
     return np.clip(np.round(counts), 0, IR_MAX_COUNT).astype(np.uint16)
 
 

@@ -60,12 +60,12 @@ _DAY = dict(sun=True, ambient=0.45, sun_irradiance=0.75, sky_zenith_rgb=(0.25, 0
             sky_horizon_rgb=(0.72, 0.80, 0.92), air_temp_K=291.0, sky_temp_K=240.0,
             ground_temp_K=301.0, grass_temp_K=295.0, exposure=0.9)
 _NIGHT = dict(sun=False, ambient=0.004, sun_irradiance=0.0, sky_zenith_rgb=(0.0003, 0.0004, 0.0008),
-              sky_horizon_rgb=(0.0012, 0.0012, 0.0016), air_temp_K=283.0, sky_temp_K=235.0,
-              ground_temp_K=285.5, grass_temp_K=280.0, exposure=40.0, read_noise=0.006)
+              sky_horizon_rgb=(0.0009, 0.0009, 0.0012), air_temp_K=283.0, sky_temp_K=235.0,
+              ground_temp_K=285.5, grass_temp_K=280.0, exposure=25.0, read_noise=0.006)
 _FOG_DAY = dict(_DAY, sun=False, ambient=0.35, sun_irradiance=0.0, sky_zenith_rgb=(0.62, 0.63, 0.65),
                 sky_horizon_rgb=(0.62, 0.63, 0.65), sky_temp_K=289.5, ground_temp_K=290.5, grass_temp_K=289.0,
                 exposure=1.1)
-_FOG_NIGHT = dict(_NIGHT, sky_zenith_rgb=(0.002, 0.002, 0.0022), sky_horizon_rgb=(0.002, 0.002, 0.0022),
+_FOG_NIGHT = dict(_NIGHT, sky_zenith_rgb=(0.001, 0.001, 0.0011), sky_horizon_rgb=(0.001, 0.001, 0.0011),
                   sky_temp_K=282.5, ground_temp_K=284.0, grass_temp_K=282.5)
 _RAIN = dict(_DAY, sun=False, ambient=0.3, sun_irradiance=0.0, sky_zenith_rgb=(0.38, 0.40, 0.44),
              sky_horizon_rgb=(0.5, 0.52, 0.55), air_temp_K=287.0, sky_temp_K=275.0, ground_temp_K=287.5,

@@ -220,7 +220,9 @@ def build_airport(seed: int = 0) -> Airport:
         x0 = x + 0.6 + 0.3 * k
         y = -hy
         while y + 0.9 <= hy + 1e-9:
-            markings.append(Marking("holding_dash", YELLOW, rect(x0, y, x0 + 0.15, y + 0.9), landmark=True))
+            clear_of_centreline = y > 0.2 or y + 0.9 < -0.2  # corners on the centreline are ambiguous
+            markings.append(Marking("holding_dash", YELLOW, rect(x0, y, x0 + 0.15, y + 0.9),
+                                    landmark=clear_of_centreline))
             y += 1.8
 
     # --- runway: white side stripes 0.9 m, dashed centreline 30 m / 20 m gaps, 0.9 m wide
