@@ -1,6 +1,92 @@
-"""``tarmac scene``: (being written in this session)."""
+"""``tarmac scene``: render a synthetic airport sequence (or calibration-rig views) to a folder.
+
+A sequence (format: ``docs/scene.md``, section *Sequence format*)::
+
+    tarmac scene --preset {clear,night,fog,night-fog,rain} --frames N [--seed S] OUT_DIR
+
+The vehicle starts at rest and taxis along the route at 30 Hz (about 25 s to the turn, which
+it leaves about 45 s in; ``--start`` skips ahead). Both cameras are rendered at full size
+unless ``--scale`` shrinks the sensors. Chessboard views for ``tarmac calibrate``::
+
+    tarmac scene --calibration-rig [--camera ir|vis|both] [--views 15] OUT_DIR
+    tarmac calibrate OUT_DIR/vis/*.png --board 9x6 --square 40 -o vis.yaml
+
+writes ``OUT_DIR/<cam>/NNNNNN.png`` (8-bit grey) and the true ``OUT_DIR/calib/<cam>.yaml``.
+The same arguments always give byte-identical files. A non-empty OUT_DIR is refused unless
+``--force`` (which replaces a previous sequence, never other files).
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from tarmac.errors import TarmacError
+
+PRESETS = ("clear", "night", "fog", "night-fog", "rain")
 
 
 def register(sub):
-    p = sub.add_parser("scene", help="(not yet available)")
-    p.set_defaults(func=lambda args: print("tarmac scene: not yet available") or 1)
+    p = sub.add_parser("scene", help="render a synthetic airport sequence (IR + visible + ground truth) or a calibration rig",
+                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("out_dir", metavar="OUT_DIR", help="output folder (created; must be empty unless --force)")
+    p.add_argument("--preset", choices=PRESETS, default="clear", help="weather (default: clear)")
+    p.add_argument("--frames", type=int, metavar="N", help="number of frames at 30 Hz (required for a sequence)")
+    p.add_argument("--seed", type=int, default=0, help="airport layout, speeds and sensor noise (default 0)")
+    p.add_argument("--start", type=float, default=0.0, metavar="SECONDS",
+                   help="time along the route of the first frame (default 0: at rest at the start)")
+    p.add_argument("--scale", type=float, default=1.0,
+                   help="sensor size factor, same lenses (default 1 = full size: IR 1024x768, visible 960x720)")
+    p.add_argument("--nuc-period", type=int, default=0, metavar="K",
+                   help="LWIR NUC shutter frame every K frames (default 0: none)")
+    p.add_argument("--calibration-rig", action="store_true", help="render chessboard views instead of a sequence")
+    p.add_argument("--camera", choices=("ir", "vis", "both"), default="both", help="rig: which camera(s) (default both)")
+    p.add_argument("--views", type=int, default=15, help="rig: chessboard views per camera (default 15)")
+    p.add_argument("--board", default="9x6", metavar="COLSxROWS", help="rig: inner corners (default 9x6)")
+    p.add_argument("--square", type=float, default=None, metavar="MM",
+                   help="rig: square side in mm (default: 40 for the visible board, 30 for the IR one)")
+    p.add_argument("--force", action="store_true", help="replace a sequence already in OUT_DIR")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def _board(text: str) -> tuple[int, int]:
+    try:
+        cols, rows = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise TarmacError(f"--board: expected COLSxROWS such as 9x6 (got {text!r})") from None
+    if cols < 3 or rows < 3 or cols == rows:
+        raise TarmacError(f"--board: need at least 3x3 inner corners and COLS != ROWS (got {text})")
+    return cols, rows
+
+
+def run(args) -> int:
+    from tarmac.scene.generate import generate_rig, generate_sequence, rig_square_m
+    from tarmac.scene.sequence import validate_sequence
+
+    if args.calibration_rig:
+        if args.frames is not None:
+            raise TarmacError("--frames is for sequences; a rig takes --views")
+        if args.square is not None and not args.square > 0:
+            raise TarmacError(f"--square must be positive (got {args.square})")
+        root = generate_rig(args.out_dir, camera=args.camera, views=args.views, seed=args.seed,
+                            board=_board(args.board), square_m=None if args.square is None else args.square / 1000.0,
+                            scale=args.scale, force=args.force, progress=not args.no_progress)
+        cams = ["ir", "vis"] if args.camera == "both" else [args.camera]
+        print(f"wrote {args.views} chessboard views per camera ({', '.join(cams)}) to {root}")
+        for c in cams:
+            sq = args.square if args.square is not None else rig_square_m(c) * 1000.0
+            print(f"  tarmac calibrate {root / c}/*.png --board {args.board} --square {sq:g} -o {c}.yaml"
+                  f"   (true calibration: {root / 'calib' / (c + '.yaml')})")
+        return 0
+    if args.frames is None:
+        raise TarmacError("--frames N is required (or --calibration-rig)")
+    if args.frames < 1:
+        raise TarmacError(f"--frames must be at least 1 (got {args.frames})")
+    if args.nuc_period < 0:
+        raise TarmacError(f"--nuc-period must be >= 0 (got {args.nuc_period})")
+    root = generate_sequence(args.out_dir, preset=args.preset, frames=args.frames, seed=args.seed,
+                             progress=not args.no_progress, nuc_period=args.nuc_period, scale=args.scale,
+                             start=args.start, force=args.force)
+    rep = validate_sequence(root, decode="none")
+    print(rep.describe())
+    return 0

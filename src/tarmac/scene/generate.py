@@ -103,10 +103,8 @@ def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progr
     from tarmac.scene.weather import get_weather
     from tarmac.scene.world import build_airport
 
-    try:
-        from tqdm import tqdm
-    except ImportError:  # pragma: no cover - tqdm is a declared dependency
-        tqdm = None
+    from tqdm import tqdm
+
     weather = get_weather(preset)
     frames = int(frames)
     nuc = int(nuc_period or 0)
@@ -138,22 +136,27 @@ def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progr
         "odometry_noise": odo_noise.as_dict(),
         "weather": {"visibility_m": getattr(weather, "visibility_m", None)},
     }))
-    it = range(frames)
-    bar = tqdm(it, desc=f"tarmac scene {preset}", unit="frame", disable=not progress) if tqdm else it
-    for i in bar:
+    for i in tqdm(range(frames), desc=f"tarmac scene {preset}", unit="frame", disable=not progress):
         images, truth = render_views(airport, cams, weather, traj.poses[i], frame=i, seed=seed, nuc_period=nuc)
         writer.write_frame(i, images, truth)
     return writer.root
 
 
+def rig_square_m(camera: str) -> float:
+    """Default chessboard square (m): the renderer's printed board (vis) or heated PCB (ir)."""
+    return 0.04 if camera == "vis" else 0.03
+
+
 def generate_rig(out_dir, *, camera: str = "both", views: int = 12, seed: int = 0, board=(9, 6),
-                 square_m: float = 0.1, scale: float = 1.0, force: bool = False, progress: bool = True) -> Path:
+                 square_m: float | None = None, scale: float = 1.0, force: bool = False,
+                 progress: bool = True) -> Path:
     """Render chessboard views for calibrating each camera.
 
     Writes ``<cam>/NNNNNN.png`` (8-bit grey: the visible image's luma, the LWIR counts through
     the renderer's percentile stretch, as a thermal camera exports calibration shots),
     ``calib/<cam>.yaml`` (the true calibration, for comparison), ``<cam>_poses.csv`` (true
-    ``T_camera_board`` per view as TUM rows) and ``rig.yaml`` (board, square).
+    ``T_camera_board`` per view as TUM-like rows ``view x y z qx qy qz qw``, metres) and
+    ``rig.yaml`` (board, square per camera).  ``square_m`` None: :func:`rig_square_m`.
     """
     from tarmac.scene.render import ir_to_uint8
     from tarmac.scene.rig import render_rig_views
@@ -168,6 +171,9 @@ def generate_rig(out_dir, *, camera: str = "both", views: int = 12, seed: int = 
     if int(views) < 3:
         raise TarmacError(f"a calibration needs at least 3 views (got {views})")
     cams = scene_cameras(scale, names)
+    squares = {n: float(square_m) if square_m is not None else rig_square_m(n) for n in names}
+    if not all(q > 0 for q in squares.values()):
+        raise TarmacError(f"square size must be positive (got {square_m})")
     root = prepare_output_dir(out_dir, force=force)
     (root / "calib").mkdir(exist_ok=True)
     for name, cam in cams.items():
@@ -176,7 +182,9 @@ def generate_rig(out_dir, *, camera: str = "both", views: int = 12, seed: int = 
         save_calibration(tmp, cam.calib)
         os.replace(tmp, root / "calib" / f"{name}.yaml")
         rig_seed = int(seed) * 7 + _CAMERA_INDEX[name]
-        views_out = render_rig_views(cam, board=tuple(board), square_m=square_m, n_views=int(views), seed=rig_seed)
+        if progress:
+            print(f"rendering {views} chessboard views for the {name} camera ...", flush=True)
+        views_out = render_rig_views(cam, board=tuple(board), square_m=squares[name], n_views=int(views), seed=rig_seed)
         rows_t, rows_T = [], []
         for k, (img, T_cb, _corners) in enumerate(views_out):
             if img.dtype == np.uint16:
@@ -191,8 +199,8 @@ def generate_rig(out_dir, *, camera: str = "both", views: int = 12, seed: int = 
         cols = [np.array(rows_t), T[:, 0, 3], T[:, 1, 3], T[:, 2, 3], q[:, 0], q[:, 1], q[:, 2], q[:, 3]]
         atomic_write_bytes(root / f"{name}_poses.csv", _csv(("view", "x", "y", "z", "qx", "qy", "qz", "qw"), cols,
                                                            sep=" ", comment=True))
-    meta = {"generator": "tarmac scene --calibration-rig", "board": list(board), "square_m": float(square_m),
-            "square_mm": float(square_m) * 1000.0, "views": int(views), "seed": int(seed),
+    meta = {"generator": "tarmac scene --calibration-rig", "board": list(board),
+            "square_mm": {n: q * 1000.0 for n, q in squares.items()}, "views": int(views), "seed": int(seed),
             "cameras": list(cams), "scale": float(scale)}
     atomic_write_bytes(root / "rig.yaml", yaml.safe_dump(meta, sort_keys=True).encode())
     return root
