@@ -4,8 +4,8 @@ A sequence (format: ``docs/scene.md``, section *Sequence format*)::
 
     tarmac scene --preset {clear,night,fog,night-fog,rain} --frames N [--seed S] OUT_DIR
 
-The vehicle starts at rest and taxis along the route at 30 Hz (about 25 s to the turn, which
-it leaves about 45 s in; ``--start`` skips ahead). Both cameras are rendered at full size
+The vehicle starts at rest and taxis along the route at 30 Hz (it enters the turn 23-25 s in and
+leaves it 34-38 s in; ``--start`` skips ahead). Both cameras are rendered at full size
 unless ``--scale`` shrinks the sensors. Chessboard views for ``tarmac calibrate``::
 
     tarmac scene --calibration-rig [--camera ir|vis|both] [--views 15] OUT_DIR

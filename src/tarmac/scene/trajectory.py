@@ -329,7 +329,7 @@ def taxi_trajectory(n_frames: int, *, fps: float = 30.0, seed: int = 0, t0: floa
     """Vehicle states at the frame times ``t0 + i / fps``, ``i = 0 .. n_frames-1``.
 
     At ``t0 = 0`` the vehicle is at rest at the origin heading +x; it reaches cruise speed after
-    :data:`T_START` s, enters the turn about 25 s in, and leaves it heading +y about 45 s in.
+    :data:`T_START` s, enters the turn 23-25 s in and leaves it heading +y 34-38 s in (seed-dependent).
     """
     if int(n_frames) < 1:
         raise TarmacError(f"the number of frames must be at least 1 (got {n_frames})")
