@@ -181,13 +181,31 @@ def test_wrong_image_size_and_corrupt_image(small_cal, tmp_path, capsys):
 
 
 @pytest.mark.rtl
-def test_undistort_rtl_backend_equals_model(small_cal, tmp_path, capsys):
-    """End to end through the Verilator-built core: the same pixels as the golden model."""
+@pytest.mark.slow  # one Verilator build per pixel format (≈ 30 s each) the first time
+@pytest.mark.parametrize("colour", [False, True], ids=["mono8", "rgb888"])
+def test_undistort_rtl_backend_equals_model(small_cal, tmp_path, capsys, colour):
+    """End to end through the Verilator-built core: the same pixels as the golden model.
+
+    64 lines (reach −31 … +30) are plenty for this table (dy −7 … +7) and keep the
+    core's buffer below the image height. The colour case uses alpha = 1, so that the
+    corners are fill pixels."""
     calpath, imgpath, cal, img = small_cal
-    code, out, err = run(["undistort", "--calib", calpath, imgpath, tmp_path / "rtl.png", "--backend", "rtl"], capsys)
+    extra = []
+    if colour:
+        img = np.dstack([img, 255 - img, img // 2])  # RGB as the commands see it
+        imgpath = tmp_path / "colour.png"
+        cv2.imwrite(str(imgpath), img[:, :, ::-1])
+        extra = ["--new-camera", "optimal", "--alpha", "1", "--fill", "7"]
+    code, out, err = run(["undistort", "--calib", calpath, imgpath, tmp_path / "rtl.png", "--backend", "rtl",
+                          "--n-lines", "64", *extra], capsys)
     assert code == 0, err
-    table, _ = undistort_table(cal)
+    table, stats = undistort_table(cal, n_lines=64, **({"new_camera": "optimal", "alpha": 1.0} if colour else {}))
+    if colour:
+        assert stats["filled"] > 0
     got = cv2.imread(str(tmp_path / "rtl.png"), cv2.IMREAD_UNCHANGED)
-    want = remap_model(img, table)
+    if colour:
+        got = got[:, :, ::-1]
+    want = remap_model(img, table, fill=7 if colour else 0)
     mism = np.argwhere(got != want)
-    assert mism.size == 0, f"first mismatch at (x, y) = {tuple(mism[0][::-1])}: rtl {got[tuple(mism[0])]}, model {want[tuple(mism[0])]}"
+    assert mism.size == 0, (f"first mismatch at (x, y) = {tuple(mism[0][1::-1])}: "
+                            f"rtl {got[tuple(mism[0])]}, model {want[tuple(mism[0])]}")
