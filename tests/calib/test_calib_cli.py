@@ -59,6 +59,14 @@ def test_calibrate_stereo_cli(chess, tmp_path, capsys):
     T = fs.getNode("stereo_T").mat()
     fs.release()
     assert T.shape == (3, 1) and abs(T[0, 0]) > 50  # mm
+    # The stereo file drives a rectification table; a mono file cannot.
+    code, out, err = run(["table", "--calib", tmp_path / "rig_left.yaml", "--rectify", "-o", tmp_path / "l.npy"], capsys)
+    assert code == 0, err
+    want, _ = undistort_table(left, rectify=True)
+    np.testing.assert_array_equal(np.load(tmp_path / "l.npy"), want)
+    save_calibration(tmp_path / "mono.yaml", CameraCalibration(left.camera_matrix, left.dist_coeffs, left.image_size))
+    code, _, err = run(["table", "--calib", tmp_path / "mono.yaml", "--rectify", "-o", tmp_path / "m.npy"], capsys)
+    assert code == 2 and "rectification_matrix" in err
 
 
 def test_calibrate_cli_errors(chess, tmp_path, capsys):
