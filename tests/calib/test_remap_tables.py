@@ -161,3 +161,18 @@ def test_sinusoid_warp_table():
     ok = (table != FILL_WORD) & (x0 < 159)
     assert ok.mean() > 0.9
     np.testing.assert_array_equal(out[ok], (x0 + (fx >= 32))[ok])
+
+
+def test_table_beyond_the_word_is_an_error(monkeypatch):
+    import tarmac.calib.tables as tables
+
+    h, w = 600, 4
+    yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
+    map_y = yy.copy()
+    map_y[0, 0] = 300.0
+    monkeypatch.setattr(tables, "undistort_maps", lambda cal, **kw: (xx, map_y))
+    cal = CameraCalibration(np.eye(3), np.zeros(5), (w, h))
+    with pytest.raises(TarmacError, match="cannot encode"):
+        tables.undistort_table(cal, n_lines=1024)
+    table, stats = tables.undistort_table(cal, n_lines=1024, allow_reach_fill=True)
+    assert table[0, 0] == FILL_WORD and stats["filled"] == 1

@@ -329,3 +329,15 @@ def test_non_contiguous_input():
     big = rng.integers(0, 256, (20, 30), dtype=np.uint8)
     view = big[::2, ::3]
     np.testing.assert_array_equal(remap_model(view, identity_table(*view.shape)), view)
+
+
+def test_encode_maps_dy_beyond_the_word():
+    h, w = 600, 4
+    yy, xx = np.mgrid[0:h, 0:w].astype(np.float64)
+    map_y = yy.copy()
+    map_y[0, 0] = 300.0  # dy = +300: no s9 field holds it
+    map_y[599, 1] = 599.0 - 256  # dy = −256: the s9 minimum, fits
+    table, stats = encode_maps(xx, map_y, n_lines=1024)
+    assert table[0, 0] == FILL_WORD and stats["beyond_format"] == 1 and stats["filled"] == 1
+    assert stats["beyond_reach"] == 0  # a 1024-line core would reach ±510
+    assert [int(v) for v in unpack_words(table[599, 1])] == [1, -256, 0, 0]

@@ -91,6 +91,11 @@ def undistort_table(
             f"(dy {stats['dy_min']} … {stats['dy_max']}, reach −{stats['reach_up']} … +{stats['reach_down']}); "
             "use more lines (--n-lines) or --allow-reach-fill to write them as fill"
         )
+    if stats["beyond_format"] and not allow_reach_fill:
+        raise TarmacError(
+            f"{stats['beyond_format']} pixels need source rows more than 255 rows away (dy {stats['dy_min']} … "
+            f"{stats['dy_max']}), which the coefficient word cannot encode; use --allow-reach-fill to write them as fill"
+        )
     stats["fill_fraction"] = stats["filled"] / stats["pixels"]
     return table, stats
 

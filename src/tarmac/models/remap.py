@@ -105,7 +105,8 @@ def encode_maps(map_x, map_y, *, n_lines: int = 256, fill_beyond_reach: bool = F
     stats : dict
         ``filled`` (pixels written as fill, any reason), ``outside`` (source outside the
         frame), ``beyond_reach`` (in-frame sources whose dy exceeds the core's reach,
-        whether or not they were filled), ``dy_min``/``dy_max`` (over the in-frame sources,
+        whether or not they were filled), ``beyond_format`` (in-frame sources whose dy
+        does not fit s9, always filled), ``dy_min``/``dy_max`` (over the in-frame sources,
         None if there are none), ``reach_up``/``reach_down``, ``pixels``.
     """
     mx = np.asarray(map_x, dtype=np.float64)
@@ -136,6 +137,7 @@ def encode_maps(map_x, map_y, *, n_lines: int = 256, fill_beyond_reach: bool = F
         "filled": int(fill.sum()),
         "outside": int(outside.sum()),
         "beyond_reach": int(beyond.sum()),
+        "beyond_format": int(unrepresentable.sum()),
         "dy_min": int(dys.min()) if dys.size else None,
         "dy_max": int(dys.max()) if dys.size else None,
         "reach_up": up,
