@@ -84,8 +84,8 @@ def _board_outline(board, square_m, margin_sq: float) -> np.ndarray:
 def sample_board_poses(camera: SceneCamera, board, square_m: float, n_views: int, rng: np.random.Generator,
                        max_tilt_deg: float = 40.0, fill=(0.2, 0.7)) -> list[np.ndarray]:
     """Random ``T_camera_board`` (board -> camera) with the whole board (and its frame, plus half
-    a square of quiet zone) inside the image, tilts within ``max_tilt_deg`` and the board width
-    covering ``fill`` of the image width."""
+    a square of quiet zone) inside the image, tilts within ``max_tilt_deg`` about the board's
+    axes, and the projected board (with its frame) spanning ``fill`` of the image width."""
     K = camera.calib.camera_matrix
     W, H = camera.width, camera.height
     nx, ny = board
@@ -103,8 +103,10 @@ def sample_board_poses(camera: SceneCamera, board, square_m: float, n_views: int
         R = _rot(ax, ay, az)
         f_fill = rng.uniform(*fill)
         Z = K[0, 0] * width_m / (f_fill * W)
-        # aim the board centre at a random undistorted direction inside the field
-        xn, yn = rng.uniform(-0.75, 0.75) * (W / 2) / K[0, 0], rng.uniform(-0.75, 0.75) * (H / 2) / K[1, 1]
+        # aim the board centre at a random direction; bigger boards stay nearer the centre
+        spread = 1.0 - 0.8 * f_fill
+        xn = rng.uniform(-spread, spread) * (W / 2) / K[0, 0]
+        yn = rng.uniform(-spread, spread) * (H / 2) / K[1, 1]
         c_cam = np.array([xn * Z, yn * Z, Z])
         t = c_cam - R @ centre
         Pc = outline @ R.T + t
@@ -118,6 +120,9 @@ def sample_board_poses(camera: SceneCamera, board, square_m: float, n_views: int
             continue
         if uv[:, 0].min() < 2 or uv[:, 1].min() < 2 or uv[:, 0].max() > W - 3 or uv[:, 1].max() > H - 3:
             continue
+        seen = (uv[:, 0].max() - uv[:, 0].min()) / W  # the board's (frame included) share of the width
+        if not fill[0] <= seen <= fill[1]:
+            continue
         T = np.eye(4)
         T[:3, :3] = R
         T[:3, 3] = t
@@ -126,17 +131,28 @@ def sample_board_poses(camera: SceneCamera, board, square_m: float, n_views: int
 
 
 def _board_coverage(camera: SceneCamera, T_cb: np.ndarray, board, square_m: float, ss: int):
-    """Per-pixel coverage of (dark squares, board incl. frame), each in [0, 1], by supersampling."""
+    """Per-pixel coverage of (dark squares, board incl. frame), each in [0, 1], by supersampling.
+
+    Only the board's pixel bounding box (its projected outline, padded) is sampled.
+    """
     rays = _subpixel_rays(camera, ss)
     R = T_cb[:3, :3]
     t = T_cb[:3, 3]
     n = R[:, 2]
     nx, ny = board
-    dark = np.zeros((camera.height, camera.width), np.float32)
+    H, W = camera.height, camera.width
+    dark = np.zeros((H, W), np.float32)
     onb = np.zeros_like(dark)
+    rvec, _ = cv2.Rodrigues(R)
+    uv, _ = cv2.projectPoints(_board_outline(board, square_m, 0.0), rvec, t, camera.calib.camera_matrix,
+                              camera.calib.dist_coeffs)
+    uv = uv.reshape(-1, 2)
+    u0, v0 = np.maximum(np.floor(uv.min(axis=0)).astype(int) - 3, 0)
+    u1, v1 = np.minimum(np.ceil(uv.max(axis=0)).astype(int) + 4, [W, H])
+    sub = (slice(v0, v1), slice(u0, u1))
     for k in range(rays.shape[0]):
-        x = rays[k, ..., 0].astype(np.float64)
-        y = rays[k, ..., 1].astype(np.float64)
+        x = rays[k][sub][..., 0].astype(np.float64)
+        y = rays[k][sub][..., 1].astype(np.float64)
         denom = n[0] * x + n[1] * y + n[2]
         with np.errstate(divide="ignore", invalid="ignore"):
             lam = (n @ t) / denom
@@ -148,8 +164,8 @@ def _board_coverage(camera: SceneCamera, T_cb: np.ndarray, board, square_m: floa
         j = np.floor(by / square_m) + 1
         in_sq = valid & (i >= 0) & (i <= nx) & (j >= 0) & (j <= ny)
         in_board = valid & (i >= -1) & (i <= nx + 1) & (j >= -1) & (j <= ny + 1)
-        dark += in_sq & (np.mod(i + j, 2) == 0)
-        onb += in_board
+        dark[sub] += in_sq & (np.mod(i + j, 2) == 0)
+        onb[sub] += in_board
     return dark / rays.shape[0], onb / rays.shape[0]
 
 
