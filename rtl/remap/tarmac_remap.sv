@@ -88,7 +88,7 @@ module tarmac_remap #(
         acc = acc + (AW'(pair) << i);
       end
     end
-    return acc;
+    pair_base = acc;
   endfunction
 
   // ------------------------------------------------------------------ shared state
@@ -100,14 +100,15 @@ module tarmac_remap #(
   logic [1:0]          desc_full_q;   // entry holds a frame not yet fully output
   logic [1:0]          desc_ready_q;  // entry complete and not yet picked up by the output
   logic [1:0]          desc_prep_q;   // entry written last clock: derived values pending
-  logic [WW-1:0]       desc_w_q    [2];
-  logic [HW-1:0]       desc_h_q    [2];
-  logic [DATA_W-1:0]   desc_fill_q [2];
-  logic [GW-1:0]       desc_base_q [2];  // global index of the frame's row 0
-  logic [GW-1:0]       desc_need_q [2];  // rows_done needed before output row 0
-  logic [GW-1:0]       desc_end_q  [2];  // base + H
+  logic [1:0][WW-1:0] desc_w_q;
+  logic [1:0][HW-1:0] desc_h_q;
+  logic [1:0][DATA_W-1:0] desc_fill_q;
+  logic [1:0][GW-1:0] desc_base_q;  // global index of the frame's row 0
+  logic [1:0][GW-1:0] desc_need_q;  // rows_done needed before output row 0
+  logic [1:0][GW-1:0] desc_end_q;  // base + H
 
   logic [3:0] err_set;
+  logic [1:0] err_in;      // input-side flags (bits 1:0)
   logic [3:0] err_q;
 
   // ================================================================== input side
@@ -203,7 +204,7 @@ module tarmac_remap #(
     px_row      = in_y_q;
     px_wm1      = in_wm1_q;
     px_hm1      = in_hm1_q;
-    err_set[1:0] = 2'b00;
+    err_in      = 2'b00;
     slot_next   = rows_done_q[LW-1:0] + LW'(1);
 
     if (!in_run_q && stale_q) begin
@@ -222,7 +223,7 @@ module tarmac_remap #(
       end else if (!in_run_q) begin
         if (!in_user) begin
           in_take    = 1'b1;  // pixel before a start of frame
-          err_set[1] = 1'b1;
+          err_in[1]  = 1'b1;
         end else if (!desc_full_q[in_ptr_q] && !stale_q && wr_ok) begin
           in_take   = 1'b1;
           px_write  = 1'b1;
@@ -243,7 +244,7 @@ module tarmac_remap #(
       end else if (in_user) begin
         // SOF in mid-frame: end this frame (its missing rows count as complete, with stale
         // contents) and leave the beat for the idle state to start the next one.
-        err_set[1]  = 1'b1;
+        err_in[1]   = 1'b1;
         in_run_d    = 1'b0;
         drop_d      = 1'b0;
         rows_done_d = in_base_q + GW'(in_hm1_q) + GW'(1);
@@ -259,7 +260,7 @@ module tarmac_remap #(
       if (in_last || px_col == px_wm1) begin
         // Row complete: normal end, early tlast (rest padded with stale pixels), or cut.
         if (in_last != (px_col == px_wm1)) begin
-          err_set[0] = 1'b1;
+          err_in[0] = 1'b1;
         end
         if (!in_last) begin
           drop_d = 1'b1;
@@ -534,8 +535,7 @@ module tarmac_remap #(
   // Columns x0 and x0 + 1 (x0 alone at the right border) must have been taken.
   assign col_ok    = in_any_q && (x_last ? ({1'b0, c_x0} <= 12'(in_lastc_q))
                                          : ({1'b0, c_x0} <  12'(in_lastc_q)));
-  assign err_set[2] = err_coef;
-  assign err_set[3] = fire && !fire_fill && reach_bad;
+  assign err_set = {fire && !fire_fill && reach_bad, err_coef, err_in};
 
   // Pipeline flags carried with every pixel: {tag, sof, eol, eof}.
   localparam int FW = 4;
@@ -573,10 +573,10 @@ module tarmac_remap #(
   // Bank {r, c}: r = slot parity, c = column parity. A sits in bank {slot[0], x0[0]}; the bank
   // of the other parity holds the neighbour row (B) or column (C), so each bank just takes the
   // weight of whichever role it plays: no data multiplexer after the RAM.
-  logic [6:0]    q2_wy [2];
-  logic [6:0]    q2_wx [2];
-  logic [PW-1:0] q2_pair [2];
-  logic [CW-1:0] q2_col [2];
+  logic [1:0][6:0] q2_wy;
+  logic [1:0][6:0] q2_wx;
+  logic [1:0][PW-1:0] q2_pair;
+  logic [1:0][CW-1:0] q2_col;
   logic [5:0]    fx_e, fy_e;
   logic [PW-1:0] pair_b;  // slot pair of row y0 + 1
   logic [10:0]   col_c;   // column index of x0 + 1 in its bank (1024 for x0 = 2047)
@@ -613,9 +613,9 @@ module tarmac_remap #(
   end
 
   // ---- q2 -> q3: 2-D weights (eq. 2.4-2.7), bank row bases
-  logic [12:0]   q3_w [4];
-  logic [AW-1:0] q3_base [2];
-  logic [CW-1:0] q3_col [2];
+  logic [3:0][12:0] q3_w;
+  logic [1:0][AW-1:0] q3_base;
+  logic [1:0][CW-1:0] q3_col;
 
   always_ff @(posedge clk) begin
     if (rst) begin
@@ -640,9 +640,9 @@ module tarmac_remap #(
   end
 
   // ---- q3: address the four banks; q4: RAM output
-  logic [AW-1:0]     rd_addr [4];
-  logic [DATA_W-1:0] rd_data [4];
-  logic [12:0]       q4_w [4];
+  logic [3:0][AW-1:0] rd_addr;
+  logic [3:0][DATA_W-1:0] rd_data;
+  logic [3:0][12:0] q4_w;
 
   for (genvar k = 0; k < 4; k++) begin : gen_bank
     assign rd_addr[k] = q3_base[k / 2] + AW'(q3_col[k % 2]);
@@ -707,7 +707,7 @@ module tarmac_remap #(
   logic [DATA_W-1:0] q8_pix;
 
   for (genvar ch = 0; ch < NCH; ch++) begin : gen_ch
-    logic [7:0]  q5_d [4];
+    logic [7:0]  q5_d [4];  // unpacked: Yosys cannot size packed arrays declared in a generate block
     logic [12:0] q5_w [4];
     logic [20:0] q6_p [4];
     logic [21:0] q7_s [2];
