@@ -80,3 +80,22 @@ def test_calibrate_recovers_the_rendered_lens(rig, tmp_path, cam, square):
     assert abs(Ke[0, 0] / Kt[0, 0] - 1) < FOCAL_REL_TOL and abs(Ke[1, 1] / Kt[1, 1] - 1) < FOCAL_REL_TOL
     assert np.hypot(Ke[0, 2] - Kt[0, 2], Ke[1, 2] - Kt[1, 2]) < CENTRE_TOL_PX
     assert abs(est.dist_coeffs[0] - true.dist_coeffs[0]) < K1_ABS_TOL
+
+
+def test_show_real_layout_without_truth(tmp_path, capsys):
+    """A drive with only an IR camera, calibration and extrinsics (no truth, no tables)."""
+    import shutil
+
+    seq = tmp_path / "drive"
+    assert main(["scene", "--frames", "2", "--scale", "0.25", "--no-progress", str(seq)]) == 0
+    for name in ("truth", "vis"):
+        shutil.rmtree(seq / name)
+    for name in ("calib/vis.yaml", "meta.yaml", "groundtruth.csv", "imu.csv", "odometry.csv", "landmarks.csv"):
+        (seq / name).unlink()
+    capsys.readouterr()
+    sheet = tmp_path / "drive.png"
+    assert main(["show", str(seq), "-o", str(sheet)]) == 0
+    out = capsys.readouterr().out
+    assert "cameras: ir 256x192" in out and "absent (optional): groundtruth.csv" in out
+    img = cv2.imread(str(sheet))
+    assert img is not None and img.shape[0] == 2 * (240 + 22) + 4
