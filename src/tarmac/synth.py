@@ -142,14 +142,25 @@ CORES: dict[str, Core] = {
         Core(
             "common/sync_fifo",
             "tarmac_sync_fifo",
-            {},
-            description="synchronous FIFO",
+            {
+                # A short FIFO (distributed RAM or flip-flops) and a deep one (block RAM).
+                "32x10": {"DEPTH": 32, "DATA_W": 10},
+                "512x10": {"DEPTH": 512, "DATA_W": 10},
+                "2048x26": {"DEPTH": 2048, "DATA_W": 26},
+            },
+            default_config="512x10",
+            description="synchronous first-word-fall-through FIFO",
         ),
         Core(
             "common/line_buffer",
             "tarmac_line_buffer",
-            {},
-            description="video line buffer",
+            {
+                # 3x3 windows (Sobel) and 5x5 windows (Harris, thesis §4.8 / Fig. 4.39), XGA.
+                "xga_3": {"MAX_W": 1024, "LINES": 3, "DATA_W": 8},
+                "xga_5": {"MAX_W": 1024, "LINES": 5, "DATA_W": 8},
+            },
+            default_config="xga_3",
+            description="video line buffer (vertical window)",
         ),
     )
 }
@@ -380,6 +391,9 @@ def _critical_path(paths: list[dict], fmax: dict) -> dict | None:
     for s in steps:
         for src in s.get("sources", []):
             src = src.replace(root, "")
+            # Yosys's own techmap files (/share/...) say nothing about the design.
+            if src.startswith("/share/") or src in sources:
+                continue
             if src not in sources:
                 sources.append(src)
     first, last = steps[0], steps[-1]
@@ -511,6 +525,18 @@ def source_provenance(sources: list[Path]) -> dict | None:
             "outside_checkout": outside}
 
 
+def snapshot_provenance(commit: str, paths: list[str]) -> dict:
+    """Provenance of sources taken from a snapshot of ``commit`` (paths as in the commit)."""
+    try:
+        p = subprocess.run(["git", "-C", str(REPO_ROOT), "log", "-1", "--format=%H %s", commit,
+                            "--", *paths], capture_output=True, text=True, timeout=60,
+                           check=False)
+        last = p.stdout.strip() or None
+    except (OSError, subprocess.TimeoutExpired):
+        last = None
+    return {"snapshot_of_commit": commit, "last_commit_touching_sources": last}
+
+
 def snapshot_rtl(rev: str) -> tuple[Path, str]:
     """Extract ``rtl/`` as of git revision ``rev`` into the build folder.
 
@@ -622,7 +648,7 @@ def run_synth(job: SynthJob) -> dict:
         "params": dict(job.params),
         "sources": shown,
         "sources_git": (
-            {"snapshot_of_commit": job.rtl_commit} if job.rtl_commit
+            snapshot_provenance(job.rtl_commit, shown) if job.rtl_commit
             else source_provenance(sources)
         ),
         "date": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
