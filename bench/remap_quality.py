@@ -60,6 +60,10 @@ def main():
     a = np.array(agg)
     out.append(f"| **all** | {a[:, 0].max():.3f} | {a[:, 1].mean():.3f} | {int(a[:, 2].max())} | {a[:, 3].mean():.4f} | "
                f"{100 * a[:, 4].mean():.2f} % |")
+    ecf = [np.abs(cv2.remap(img, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+                  - bilinear_float(img, mx, my))[inside] for img in left]
+    out += ["", f"For reference, `cv2.remap` INTER_LINEAR itself against float64 bilinear: max "
+            f"{max(e.max() for e in ecf):.3f}, mean {np.mean([e.mean() for e in ecf]):.3f} levels."]
     nn = [cv2.remap(img, mx, my, cv2.INTER_NEAREST, borderMode=cv2.BORDER_REPLICATE) for img in left]
     en = [np.abs(n_ - bilinear_float(img, mx, my))[inside] for n_, img in zip(nn, left)]
     out += ["", "Without interpolation (thesis Fig. 5.3: nearest neighbour, `cv2.remap` INTER_NEAREST) the same",
