@@ -402,3 +402,46 @@ def test_camera_below_ground_is_refused(airport, vis_small):
     T[2, 3] = -5.0
     with pytest.raises(TarmacError, match="above the ground"):
         R.render_frame(airport, T, vis_small, PRESETS["clear"])
+
+
+def _inside(p: Primitive, q: np.ndarray) -> np.ndarray:
+    x, y, z = q[..., 0] - p.cx, q[..., 1] - p.cy, q[..., 2]
+    inz = (z >= p.z0) & (z <= p.z1)
+    if p.shape == "box":
+        c, s = np.cos(p.yaw), np.sin(p.yaw)
+        return inz & (np.abs(c * x + s * y) <= p.hx) & (np.abs(-s * x + c * y) <= p.hy)
+    r = np.hypot(x, y)
+    if p.shape == "cylinder":
+        return inz & (r <= p.hx)
+    return inz & (r <= p.hx * (p.z1 - z) / (p.z1 - p.z0))
+
+
+def test_sun_shadows_are_where_the_sun_is_blocked(airport, vis_small):
+    T = pose(0.0, 0.0, 0.0)
+    geo = R.cast(airport, vis_small, T)
+    sh = R.ground_shadow(airport, vis_small, geo)
+    assert sh.sum() > 200
+    assert not (sh & (geo["kind"] != R.KIND_GROUND)).any()
+    pts_sh = geo["points"][sh]
+    lo, hi = pts_sh.min(axis=0) - 1.0, pts_sh.max(axis=0) + 1.0
+    lit = (geo["kind"] == R.KIND_GROUND) & ~sh & np.all((geo["points"] >= lo) & (geo["points"] <= hi), axis=-1)
+    rng = np.random.default_rng(0)
+    steps = np.linspace(0.0, 15.0, 3001)[None, :, None] * R.SUN_DIR
+
+    def blocked(pts):
+        q = pts[:, None, :] + steps
+        hit = np.zeros(len(pts), bool)
+        for ob in airport.obstacles:
+            for p in ob.primitives:
+                hit |= _inside(p, q).any(axis=1)
+        return hit
+
+    a = pts_sh[rng.choice(len(pts_sh), min(400, len(pts_sh)), replace=False)]
+    pl = geo["points"][lit]
+    b = pl[rng.choice(len(pl), min(400, len(pl)), replace=False)]
+    assert blocked(a).mean() > 0.98  # (round solids' shadows are 48-gons: a sliver may differ)
+    assert blocked(b).mean() < 0.02
+    # shadowed asphalt is darker in the image
+    out = R.render_frame(airport, T, vis_small, PRESETS["clear"], rng=np.random.default_rng(0))
+    g = out["image"].astype(float).mean(axis=2)
+    assert g[sh].mean() < 0.8 * g[lit].mean()

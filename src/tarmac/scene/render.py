@@ -396,6 +396,57 @@ def cast(airport: Airport, camera: SceneCamera, T_world_vehicle: np.ndarray) -> 
                 points=points, dirs=d, origin=o, T_cw=T_cw, rays=rays)
 
 
+def _primitive_samples(p: Primitive) -> np.ndarray:
+    """Points whose convex hull is the primitive (box) or encloses it within 1 % (round solids)."""
+    if p.shape == "box":
+        return primitive_box_corners(p)
+    a = np.linspace(0.0, 2 * np.pi, 48, endpoint=False)
+    r = p.hx / np.cos(np.pi / 48)  # circumscribed polygon
+    ring = np.column_stack([p.cx + r * np.cos(a), p.cy + r * np.sin(a)])
+    base = np.column_stack([ring, np.full(len(a), p.z0)])
+    if p.shape == "cone":
+        return np.vstack([base, [[p.cx, p.cy, p.z1]]])
+    return np.vstack([base, np.column_stack([ring, np.full(len(a), p.z1)])])
+
+
+def ground_shadow(airport: Airport, camera: SceneCamera, geo: dict, sun_dir: np.ndarray = SUN_DIR) -> np.ndarray:
+    """(H, W) bool: ground pixels in an obstacle's shadow (sun as a directional source).
+
+    Each primitive's shadow on ``z = 0`` is the convex hull of its points projected along the sun
+    direction (exact for boxes, a 48-gon for round solids); ground hit points are tested against
+    it inside the hull's pixel window.
+    """
+    H, W = camera.height, camera.width
+    shadow = np.zeros((H, W), bool)
+    if sun_dir[2] <= 0:
+        return shadow
+    ground = geo["kind"] == KIND_GROUND
+    pts = geo["points"]
+    for _, p in geo["prims"]:
+        q = _primitive_samples(p)
+        g = q[:, :2] - (q[:, 2:3] / sun_dir[2]) * sun_dir[:2]
+        hull = cv2.convexHull(g.astype(np.float64).astype(np.float32)).reshape(-1, 2).astype(np.float64)
+        if len(hull) < 3:
+            continue
+        win = _pixel_window(camera, geo["T_cw"], np.column_stack([hull, np.zeros(len(hull))]))
+        if win is None:
+            continue
+        v0, v1, u0, u1 = win
+        gm = ground[v0:v1, u0:u1]
+        if not gm.any():
+            continue
+        x = pts[v0:v1, u0:u1, 0]
+        y = pts[v0:v1, u0:u1, 1]
+        # convexHull returns the hull in a consistent orientation: inside = same side of every edge
+        e0 = hull
+        e1 = np.roll(hull, -1, axis=0)
+        cross = [(b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0]) for a, b in zip(e0, e1)]
+        cross = np.stack(cross)
+        inside = np.all(cross >= 0, axis=0) | np.all(cross <= 0, axis=0)
+        shadow[v0:v1, u0:u1] |= inside & gm
+    return shadow
+
+
 # ----------------------------------------------------------------------------- shading helpers
 
 
@@ -578,7 +629,11 @@ def _shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
         yellow = yellow * 0.8
         white = white * 0.8
     alb = alb * (1 - paint[0] - paint[1]).clip(0, 1)[:, None] + yellow * paint[0][:, None] + white * paint[1][:, None]
-    Lg = alb * (E_amb + E_sun * max(SUN_DIR[2], 0.0))
+    if E_sun > 0:
+        lit = ~ground_shadow(airport, camera, geo)[sel]
+        Lg = alb * (E_amb + E_sun * max(SUN_DIR[2], 0.0) * lit)[:, None]
+    else:
+        Lg = alb * E_amb
     if weather.rain and weather.wet_reflectance > 0:
         cos_i = np.abs(d[sel][:, 2]) / np.linalg.norm(d[sel], axis=-1)
         fres = 0.02 + 0.98 * (1 - cos_i) ** 5
@@ -660,6 +715,8 @@ def _shade_ir(airport, camera, T_wv, weather: Weather, geo, rng, nuc: bool) -> n
         Tg = weather.grass_temp_K + (weather.ground_temp_K - weather.grass_temp_K) * pave + 1.6 * nz
         paint_cov = np.clip(paint[0] + paint[1], 0, 1)
         Tg = Tg - (1.2 if weather.sun else 0.3) * paint_cov
+        if weather.sun:  # shaded asphalt lags the sunlit one by a few kelvin
+            Tg = Tg - 3.0 * pave * ground_shadow(airport, camera, geo)[sel]
         eps = (0.97 + (0.95 - 0.97) * pave) * (1 - paint_cov) + 0.91 * paint_cov
         if weather.rain:
             eps = np.full_like(eps, 0.96)
