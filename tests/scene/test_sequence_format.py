@@ -1,9 +1,11 @@
-"""Sequence folder format without the renderer: write -> load round trip and validator messages."""
+"""Sequence folder format without the renderer: write -> load round trip, validator messages,
+and a real recording (EuRoC) laid out the same way."""
 
 from __future__ import annotations
 
 import shutil
 
+import cv2
 import numpy as np
 import pytest
 
@@ -268,3 +270,27 @@ def test_writer_refuses_non_empty_dir(seq_dir):
                                     "vis": [np.zeros(VIS_SIZE[::-1] + (3,), np.uint8)] * 2},
           truth=None, times=None, poses=None)
     assert validate_sequence(root).frames == 2  # old frames 2, 3 and their truth are gone
+
+
+def test_real_euroc_recording_loads(shared_data, tmp_path):
+    """A real recording (EuRoC V1_01, 10 frames) laid out as a sequence loads and is checked."""
+    from tarmac.scene.euroc import import_euroc
+
+    src = shared_data("vo_euroc_v1_01_static")
+    root = import_euroc(src, tmp_path / "euroc")
+    rep = validate_sequence(root)
+    assert rep.cameras == ("vis",) and rep.frames == 10 and rep.image_size == {"vis": (752, 480)}
+    assert "groundtruth.csv" in rep.present and "imu.csv" in rep.present and "truth/vis/" in rep.absent
+    seq = load_sequence(root)
+    img = seq.vis(3)
+    assert img.dtype == np.uint8 and img.shape == (480, 752)
+    ref = cv2.imread(str(sorted((src / "mav0" / "cam0" / "data").glob("*.png"))[3]), cv2.IMREAD_UNCHANGED)
+    assert np.array_equal(img, ref)
+    assert seq.calib["vis"].camera_matrix[0, 0] == pytest.approx(458.654)
+    assert seq.calib["vis"].dist_coeffs[0] == pytest.approx(-0.28340811)
+    assert seq.times[0] == pytest.approx(1403715273.262143, abs=1e-6)
+    assert np.allclose(np.diff(seq.times), 0.05, atol=1e-6)  # 20 Hz
+    # the MAV is static on the ground here: GT moves by millimetres, the IMU reads ~1 g
+    assert np.ptp(seq.poses[:, :3, 3], axis=0).max() < 0.01
+    assert np.linalg.norm(seq.imu.accel, axis=1).mean() == pytest.approx(9.81, abs=0.2)
+    assert seq.T_vehicle_camera["vis"][0, 3] == pytest.approx(-0.0216401454975)
