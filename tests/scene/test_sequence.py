@@ -172,3 +172,28 @@ def test_refuses_to_overwrite(tmp_path):
         generate_sequence(root, preset="clear", frames=1, scale=0.25, progress=False)
     generate_sequence(root, preset="rain", frames=1, scale=0.25, progress=False, force=True)
     assert load_sequence(root).meta["preset"] == "rain"
+
+
+def test_interrupted_generation_leaves_whole_frames(tmp_path, monkeypatch):
+    """An interruption after two frames: no half-written file, and the validator says the
+    sequence is incomplete."""
+    import tarmac.scene.generate as gen
+    from tarmac.errors import TarmacError
+
+    real = gen.render_views
+    calls = []
+
+    def flaky(*args, **kw):
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        calls.append(1)
+        return real(*args, **kw)
+
+    monkeypatch.setattr(gen, "render_views", flaky)
+    root = tmp_path / "s"
+    with pytest.raises(KeyboardInterrupt):
+        generate_sequence(root, preset="clear", frames=5, scale=0.25, progress=False)
+    assert not list(root.rglob("*.tmp"))
+    assert sorted(p.name for p in (root / "ir").iterdir()) == ["000000.png", "000001.png"]
+    with pytest.raises(TarmacError, match="groundtruth.csv has 5 poses but the sequence has 2 frames.*interrupted"):
+        validate_sequence(root)

@@ -414,8 +414,11 @@ def _scan(path, decode: str):
     if gt_path.is_file():
         gt = _read_table(gt_path, root, GT_COLUMNS, header=False)
         if gt["_rows"] != n:
+            hint = ""
+            if gt["_rows"] > n and (root / "meta.yaml").is_file():
+                hint = "; an interrupted 'tarmac scene'? run it again with --force"
             raise TarmacError(f"groundtruth.csv has {gt['_rows']} poses but the sequence has {n} frames "
-                              f"(one TUM row per frame)")
+                              f"(one TUM row per frame){hint}")
         q = np.column_stack([gt[c] for c in ("qx", "qy", "qz", "qw")])
         bad = np.nonzero(np.abs(np.linalg.norm(q, axis=1) - 1.0) > 1e-3)[0]
         if bad.size:
