@@ -397,9 +397,18 @@ class AxisSink:
         Cycle numbers of each received frame's first and last beat.
     """
 
-    def __init__(self, dut: Any, prefix: str, clk: Any, stall: Stall | None = None) -> None:
+    def __init__(self, dut: Any, prefix: str, clk: Any, stall: Stall | None = None,
+                 sideband: Sequence[str] = ()) -> None:
         self.stall = stall or Stall("none")
         self._r_data = _reader(getattr(dut, f"{prefix}_tdata"))
+        #: Extra DUT outputs captured with every beat (full signal names, e.g. "m_rows_valid").
+        self.sideband_names = tuple(sideband)
+        self._r_side = [_reader(getattr(dut, n)) for n in self.sideband_names]
+        self._side: list[list[int]] = [[] for _ in self.sideband_names]
+        #: Sideband values of the last recv_frame / recv_beats, by name.
+        self.last_sideband: dict[str, np.ndarray] = {}
+        #: Cycle numbers of the first and last beat of the last recv_frame / recv_beats.
+        self.last_cycles: tuple[int, int] | None = None
         self._r_valid = _reader(getattr(dut, f"{prefix}_tvalid"))
         self._w_ready = _writer(getattr(dut, f"{prefix}_tready"))
         self._r_user = _reader(getattr(dut, f"{prefix}_tuser")) if _has(dut, f"{prefix}_tuser") else None
@@ -434,6 +443,8 @@ class AxisSink:
             self._user.append(self._r_user() & 1 if self._r_user is not None else 0)
             self._last.append(self._r_last() if self._r_last is not None else 0)
             self._cycles.append(self._loop.cycle)
+            for r, lst in zip(self._r_side, self._side):
+                lst.append(r())
             if len(self._data) >= self._want:
                 self._got.set()
 
@@ -461,12 +472,27 @@ class AxisSink:
             # Wake at least every 4096 cycles to check the deadline.
             await First(self._got.wait(), ClockCycles(self._loop.clk, min(4096, left)))
 
-    async def recv_beats(self, n: int, timeout_cycles: int | None = None) -> list[tuple[int, int, int]]:
-        """Return the next ``n`` beats as ``(data, tuser, tlast)``; raise TimeoutError."""
-        await self._wait_beats(n, timeout_cycles)
+    def _consume(self, n: int, shape: tuple[int, ...]) -> tuple[int, int]:
         a, b = self._head, self._head + n
         self._head = b
-        return list(zip(self._data[a:b], self._user[a:b], self._last[a:b]))
+        self.last_sideband = {
+            name: np.array(lst[a:b], dtype=np.int64).reshape(shape)
+            for name, lst in zip(self.sideband_names, self._side)
+        }
+        self.last_cycles = (self._cycles[a], self._cycles[b - 1]) if n else None
+        return a, b
+
+    async def recv_beats(self, n: int, timeout_cycles: int | None = None) -> np.ndarray:
+        """Return the next ``n`` beats as an ``n x 3`` int64 array of (data, tuser, tlast).
+
+        ``timeout_cycles`` defaults to ``64*n + 100000``; TimeoutError when exceeded.
+        """
+        if timeout_cycles is None:
+            timeout_cycles = 64 * n + 100_000
+        await self._wait_beats(n, timeout_cycles)
+        a, b = self._consume(n, (n,))
+        return np.array([self._data[a:b], self._user[a:b], self._last[a:b]],
+                        dtype=np.int64).T.reshape(n, 3)
 
     async def recv_frame(self, width: int, height: int,
                          timeout_cycles: int | None = None) -> np.ndarray:
@@ -481,8 +507,7 @@ class AxisSink:
         if timeout_cycles is None:
             timeout_cycles = 64 * n + 100_000
         await self._wait_beats(n, timeout_cycles)
-        a, b = self._head, self._head + n
-        self._head = b
+        a, b = self._consume(n, (height, width))
         frame_no = len(self.frame_cycles)
         data = np.array(self._data[a:b], dtype=np.int64).reshape(height, width)
         user = np.array(self._user[a:b], dtype=np.int64)
@@ -596,7 +621,12 @@ def first_mismatch(got: np.ndarray, want: np.ndarray) -> str | None:
     if diff.size == 0:
         return None
     idx = tuple(int(i) for i in diff[0])
-    where = f"(y={idx[0]}, x={idx[1]})" if got.ndim == 2 else str(idx)
+    if got.ndim == 2:
+        where = f"(y={idx[0]}, x={idx[1]})"
+    elif got.ndim == 3:
+        where = f"(frame={idx[0]}, y={idx[1]}, x={idx[2]})"
+    else:
+        where = str(idx)
     return (f"{len(diff)} mismatches; first at {where}: got {int(got[idx])}, "
             f"expected {int(want[idx])}")
 
