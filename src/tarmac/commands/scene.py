@@ -19,6 +19,7 @@ The same arguments always give byte-identical files. A non-empty OUT_DIR is refu
 from __future__ import annotations
 
 import argparse
+import time
 
 from tarmac.errors import TarmacError
 
@@ -84,9 +85,12 @@ def run(args) -> int:
         raise TarmacError(f"--frames must be at least 1 (got {args.frames})")
     if args.nuc_period < 0:
         raise TarmacError(f"--nuc-period must be >= 0 (got {args.nuc_period})")
+    t0 = time.perf_counter()
     root = generate_sequence(args.out_dir, preset=args.preset, frames=args.frames, seed=args.seed,
                              progress=not args.no_progress, nuc_period=args.nuc_period, scale=args.scale,
                              start=args.start, force=args.force)
+    dt = time.perf_counter() - t0
     rep = validate_sequence(root, decode="none")
     print(rep.describe())
+    print(f"rendered {args.frames} frames in {dt:.1f} s ({args.frames / dt:.2f} frames/s)")
     return 0

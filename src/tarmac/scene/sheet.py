@@ -106,7 +106,7 @@ def frame_row(seq: Sequence, i: int, tile_height: int = 240) -> np.ndarray:
     vis = seq.vis(i) if "vis" in seq.cameras else None
     tiles.append(_label(_fit(_bgr(stretch_to_uint8(ir)), tile_height), f"IR #{i}{t}") if ir is not None
                  else _label(_blank(tile_height, tile_height * 4 // 3, "no IR"), "IR"))
-    tiles.append(_label(_fit(_bgr(vis), tile_height), f"visible #{i}") if vis is not None
+    tiles.append(_label(_fit(_bgr(vis), tile_height), f"visible #{i}" + ("" if ir is not None else t)) if vis is not None
                  else _label(_blank(tile_height, tile_height * 4 // 3, "no visible"), "visible"))
     cam = "vis" if vis is not None and seq.has_truth("vis") else ("ir" if seq.has_truth("ir") else None)
     if cam is None:
