@@ -569,12 +569,13 @@ module tarmac_remap #(
     end
   end
 
-  // ---- q1 -> q2: borders, per-bank 1-D weights, bank row/column indices
+  // ---- q1 -> q2: borders, the one weight product V = fx*fy, bank row/column indices
   // Bank {r, c}: r = slot parity, c = column parity. A sits in bank {slot[0], x0[0]}; the bank
   // of the other parity holds the neighbour row (B) or column (C), so each bank just takes the
   // weight of whichever role it plays: no data multiplexer after the RAM.
-  logic [1:0][6:0] q2_wy;
-  logic [1:0][6:0] q2_wx;
+  logic [5:0]    q2_fx, q2_fy;
+  logic [11:0]   q2_vw;              // V = fx*fy (eq. 2.7)
+  logic          q2_pa, q2_px;       // parities of A's slot and column
   logic [1:0][PW-1:0] q2_pair;
   logic [1:0][CW-1:0] q2_col;
   logic [5:0]    fx_e, fy_e;
@@ -598,10 +599,11 @@ module tarmac_remap #(
     if (adv) begin
       q2_f    <= q1_f;
       q2_fill <= q1_fill;
-      for (int r = 0; r < 2; r++) begin
-        q2_wy[r] <= (q1_slot[0] == r[0]) ? (7'd64 - {1'b0, fy_e}) : {1'b0, fy_e};
-        q2_wx[r] <= (q1_x0[0] == r[0])   ? (7'd64 - {1'b0, fx_e}) : {1'b0, fx_e};
-      end
+      q2_fx   <= fx_e;
+      q2_fy   <= fy_e;
+      q2_vw   <= 12'(fx_e) * 12'(fy_e);
+      q2_pa   <= q1_slot[0];
+      q2_px   <= q1_x0[0];
       // Even-slot bank: row y0 if its slot is even, else row y0 + 1 (wraps modulo N_LINES).
       q2_pair[0] <= pair_b;
       q2_pair[1] <= q1_slot[LW-1:1];
@@ -612,8 +614,15 @@ module tarmac_remap #(
     end
   end
 
-  // ---- q2 -> q3: 2-D weights (eq. 2.4-2.7), bank row bases
+  // ---- q2 -> q3: 2-D weights (eq. 2.4-2.7) from V alone: U = 64fx - V, T = 64fy - V,
+  //      S = 4096 - 64fx - 64fy + V (one 6x6 product instead of four 7x7); bank row bases
   logic [3:0][12:0] q3_w;
+  logic [12:0]      w_s, w_t, w_u, w_v;
+
+  assign w_v = 13'(q2_vw);
+  assign w_u = {1'b0, q2_fx, 6'd0} - w_v;
+  assign w_t = {1'b0, q2_fy, 6'd0} - w_v;
+  assign w_s = 13'd4096 - {1'b0, q2_fx, 6'd0} - {1'b0, q2_fy, 6'd0} + w_v;
   logic [1:0][AW-1:0] q3_base;
   logic [1:0][CW-1:0] q3_col;
 
@@ -630,7 +639,16 @@ module tarmac_remap #(
       q3_f    <= q2_f;
       q3_fill <= q2_fill;
       for (int k = 0; k < 4; k++) begin
-        q3_w[k] <= 13'(q2_wy[k / 2]) * 13'(q2_wx[k % 2]);
+        // bank k = {r, c}: top row when r is A's slot parity, left column when c is x0's
+        if ((k / 2 == 32'(q2_pa)) && (k % 2 == 32'(q2_px))) begin
+          q3_w[k] <= w_s;  // A
+        end else if (k % 2 == 32'(q2_px)) begin
+          q3_w[k] <= w_t;  // B: lower row, same column
+        end else if (k / 2 == 32'(q2_pa)) begin
+          q3_w[k] <= w_u;  // C: same row, right column
+        end else begin
+          q3_w[k] <= w_v;  // D
+        end
       end
       for (int r = 0; r < 2; r++) begin
         q3_base[r] <= pair_base(q2_pair[r]);
