@@ -204,7 +204,8 @@ def _light_centroids(airport, cam, T, weather, min_peak=10.0):
                    airport.bounds, airport.cache)
     a = R.render_frame(airport, T, cam, weather, rng=np.random.default_rng(3))
     b = R.render_frame(dark, T, cam, weather, rng=np.random.default_rng(3))
-    diff = a["image"].astype(np.float64).sum(axis=2) - b["image"].astype(np.float64).sum(axis=2)
+    ia, ib = a["image"].astype(np.float64), b["image"].astype(np.float64)
+    diff = ia.sum(axis=2) - ib.sum(axis=2) if ia.ndim == 3 else ia - ib
     P = np.array([lt.position for lt in airport.lights])
     uv, z, vis = cam.project(P, T)
     res = []
@@ -228,9 +229,12 @@ def _light_centroids(airport, cam, T, weather, min_peak=10.0):
     return res
 
 
-def test_lights_render_at_their_projected_centres(airport, vis_small):
+@pytest.mark.parametrize("band", ["vis", "ir"])
+def test_lights_render_at_their_projected_centres(airport, vis_small, ir_small, band):
+    """Visible: the lamps' emission; LWIR: their warm housings (320 K)."""
     T = pose(3.0, 0.5, 2.0)
-    res = _light_centroids(airport, vis_small, T, PRESETS["clear"])
+    cam = vis_small if band == "vis" else ir_small
+    res = _light_centroids(airport, cam, T, PRESETS["night" if band == "ir" else "clear"])
     found = [(c, p) for _, c, p in res if c is not None]
     assert len(found) >= 5 and len(found) == len(res), "every visible light must show"
     err = max(np.hypot(*(c - p)) for c, p in found)
@@ -445,3 +449,21 @@ def test_sun_shadows_are_where_the_sun_is_blocked(airport, vis_small):
     out = R.render_frame(airport, T, vis_small, PRESETS["clear"], rng=np.random.default_rng(0))
     g = out["image"].astype(float).mean(axis=2)
     assert g[sh].mean() < 0.8 * g[lit].mean()
+
+
+def test_the_wing_is_an_elevated_obstacle(airport, vis_small):
+    """The parked aircraft's wing hangs 3.3-3.7 m above the taxiway, above the cameras: its
+    pixels are above the horizon yet at finite depth, which no flat-ground reading explains."""
+    cam = vis_small
+    T = pose(118.0, 2.0, -10.0)
+    out = R.render_frame(airport, T, cam, PRESETS["clear"], rng=np.random.default_rng(0))
+    wing = next(o for o in airport.obstacles if o.cls == "wing")
+    v, u = np.nonzero(out["object_id"] == wing.id)
+    assert len(u) > 300
+    T_wc = cam.T_world_camera(T)
+    d = independent_rays(cam, u, v)
+    pts = (d * out["depth"][v, u].astype(np.float64)[:, None]) @ T_wc[:3, :3].T + T_wc[:3, 3]
+    assert pts[:, 2].min() > 3.3 - 1e-4 and pts[:, 2].max() < 3.7 + 1e-4
+    assert ((d @ T_wc[:3, :3].T)[:, 2] > 0).all() and np.isfinite(out["depth"][v, u]).all()
+    # part of it overhangs the taxiway (|y| < 9 m)
+    assert (np.abs(pts[:, 1]) < 9.0).sum() > 50
