@@ -28,6 +28,7 @@ import fcntl
 import hashlib
 import json
 import os
+import re
 import shutil
 import tempfile
 import xml.etree.ElementTree as ET
@@ -225,6 +226,14 @@ def _failure_messages(results_xml: Path) -> list[str]:
     return msgs
 
 
+def _exit_code(exc: BaseException | None) -> int | None:
+    """Exit status from the runner's SystemExit or its RuntimeError("... return code: N")."""
+    if isinstance(exc, SystemExit):
+        return exc.code if isinstance(exc.code, int) else None
+    m = re.search(r"return code:?\s*(-?\d+)", str(exc))
+    return int(m.group(1)) if m else None
+
+
 def _count_tests(results_xml: Path) -> int:
     try:
         return sum(1 for _ in ET.parse(results_xml).getroot().iter("testcase"))
@@ -324,7 +333,7 @@ def run_sim(
         elif n_tests == 0 and sim_exit is None:
             why = f"no cocotb test ran (module {tb_module!r}, testcase {testcase!r})"
         else:
-            code = getattr(sim_exit, "code", None)
+            code = _exit_code(sim_exit)
             why = f"simulator exited with {code!r}"
             if code == 124:
                 why += f" (wall-clock timeout of {timeout_s:g} s)"
