@@ -149,3 +149,16 @@ def test_odometry():
     assert 0.0 < err[-1] < 20.0  # drifts, but stays an odometer
     x, y, yaw = dead_reckon(t, noisy.speed, noisy.yaw_rate)
     assert np.allclose(x, noisy.x) and np.allclose(yaw, noisy.yaw)
+
+
+def test_route_follows_the_airport_taxiway():
+    """The vehicle's centreline stays within 0.15 m of the centreline the airport is laid along
+    (a plain arc; ours has curvature ramps), all the way along the route."""
+    from tarmac.scene.world import route_centreline
+
+    ref = route_centreline(step=0.05, start=0.0)
+    r = TaxiRoute()
+    length = r.s3 + (ref[:, 1].max() - r.position(np.array([r.s3]))[0, 1])  # to the end of the taxiway
+    pts = r.position(np.arange(0.0, length, 0.25))
+    d = np.sqrt(((pts[:, None, :] - ref[None, :, :]) ** 2).sum(axis=2)).min(axis=1)
+    assert d.max() < 0.15

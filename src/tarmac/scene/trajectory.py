@@ -11,7 +11,7 @@ LEFT and runs along the line ``x = STRAIGHT_M + TURN_RADIUS_M`` (180 m) towards 
 the same two straights as a plain arc of radius :data:`TURN_RADIUS_M` from ``(150, 0)`` to
 ``(180, 30)`` (the airport's taxiway, ``tarmac.scene.world``).  The turn is a circle of that
 radius entered and left through curvature ramps of :data:`TRANSITION_M` metres, so the ramps
-start about 6 m before x = 150 and the centreline stays within 0.25 m of the plain arc.
+start about 6 m before x = 150 and the centreline stays within 0.15 m of the plain arc.
 
 Smoothness. The curvature along the route, ``kappa(s)``, ramps between 0 and ``1/R`` with the
 quintic "smootherstep" ``S(u) = 10u^3 - 15u^4 + 6u^5`` (``S' = S'' = 0`` at both ends), so
