@@ -467,3 +467,27 @@ def test_the_wing_is_an_elevated_obstacle(airport, vis_small):
     assert ((d @ T_wc[:3, :3].T)[:, 2] > 0).all() and np.isfinite(out["depth"][v, u]).all()
     # part of it overhangs the taxiway (|y| < 9 m)
     assert (np.abs(pts[:, 1]) < 9.0).sum() > 50
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_obstacles_leave_the_route_free_but_crowd_it(seed):
+    """Ground obstacles come within 3 m of the route (detection has work to do) but none is
+    within 1.2 m of it (the camera vehicle never drives through one)."""
+    ap = build_airport(seed)
+    c = ap.route
+    near = []
+    for ob in ap.obstacles:
+        for p in ob.primitives:
+            if p.z0 > 2.0:
+                continue  # the wing passes overhead
+            if p.shape == "box":
+                q = primitive_box_corners(p)[:4, :2]
+                g = np.linspace(0.0, 1.0, 41)[:, None]
+                edge = np.concatenate([q[i] + (q[(i + 1) % 4] - q[i]) * g for i in range(4)])
+                d = np.min(np.hypot(c[None, :, 0] - edge[:, None, 0], c[None, :, 1] - edge[:, None, 1]))
+            else:
+                d = np.min(np.hypot(c[:, 0] - p.cx, c[:, 1] - p.cy)) - p.hx
+            assert d > 1.2, (ob.id, ob.cls, d)
+            assert not _inside(p, np.column_stack([c, np.full(len(c), 0.5 * (p.z0 + p.z1))])).any()
+            near.append(d < 3.0)
+    assert sum(near) >= 3

@@ -289,11 +289,13 @@ def build_airport(seed: int = 0) -> Airport:
     paint_yellow = (0.55, 0.42, 0.05)
     paint_white = (0.7, 0.7, 0.68)
     hivis = (0.8, 0.3, 0.03)
-    # service vehicles (tugs, a fuel truck, a van); warm engines
+    # service vehicles (tugs, a fuel truck, a van); warm engines. Obstacles "on the path" leave
+    # the route's +-1.2 m swept by the camera vehicle free, so a sequence never drives through one.
+
     for (x, y, L, W, H, yaw, col, T) in (
-            (18.0, 2.5, 3.6, 1.9, 1.6, 0.15, paint_yellow, 312.0),   # tug half on the path, before the hold
+            (18.0, 2.8, 3.6, 1.9, 1.6, 0.15, paint_yellow, 312.0),   # tug half on the path, before the hold
             (45.0, -14.0, 8.0, 2.5, 3.0, 0.0, paint_white, 303.0),   # fuel truck on the runway shoulder
-            (180.5, 85.0, 4.5, 2.0, 1.9, 1.5, paint_white, 315.0),   # van on the path, second straight
+            (182.9, 85.0, 4.5, 2.0, 1.9, 1.5, paint_white, 315.0),   # van half on the path, second straight
             (193.5, 130.0, 6.0, 2.4, 2.6, 1.57, paint_yellow, 306.0)):
         add_obs("vehicle", Material(jit(T, 2.0), 0.92, col),
                 [Primitive("box", jit(x, 0.3), jit(y, 0.3), 0.0, H, L / 2, W / 2, jit(yaw, 0.05))])
@@ -302,7 +304,7 @@ def build_airport(seed: int = 0) -> Airport:
         add_obs("person", Material(jit(305.5, 1.0), 0.98, hivis),
                 [Primitive("cylinder", jit(x, 0.2), jit(y, 0.2), 0.0, jit(1.78, 0.08), 0.22)])
     # traffic cones 0.75 m, base radius 0.18 m
-    for (x, y) in ((12.0, -4.0), (12.0, 4.5), (52.0, 1.0), (110.0, -2.0), (183.0, 60.0), (176.5, 140.0)):
+    for (x, y) in ((12.0, -4.0), (12.0, 4.5), (52.0, 1.6), (110.0, -2.0), (183.0, 60.0), (176.5, 140.0)):
         add_obs("cone", Material(jit(296.0, 1.5), 0.95, (0.85, 0.2, 0.03)),
                 [Primitive("cone", jit(x, 0.1), jit(y, 0.1), 0.0, 0.75, 0.18)])
     # parked aircraft south of the first straight: fuselage along x, left wing overhanging the taxiway
