@@ -333,9 +333,9 @@ def _intersect(p: Primitive, o: np.ndarray, d: np.ndarray):
                 ok = (disc >= 0) & (root > 1e-6) & (z >= p.z0) & (z <= p.z1) & (root < t)
                 t = np.where(ok, root, t)
             tt = np.where(np.isfinite(t), t, 0.0)
-            px, py, pz = ox + tt * dx, oy + tt * dy, oz + tt * dz
-            n = np.stack([px, py, kk * (p.z1 - pz) * (p.hx / np.sqrt(kk)) / p.hx], axis=-1)
-            n[..., 2] = np.sqrt(px * px + py * py) * np.sqrt(kk)
+            px, py = ox + tt * dx, oy + tt * dy
+            # gradient of x^2 + y^2 - k^2 (z1 - z)^2, using r = k (z1 - z) on the surface
+            n = np.stack([px, py, np.sqrt(kk) * np.sqrt(px * px + py * py)], axis=-1)
             n /= np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-12)
         else:
             raise TarmacError(f"unknown primitive shape {p.shape!r}")
