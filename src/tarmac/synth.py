@@ -408,6 +408,12 @@ def _critical_path(paths: list[dict], fmax: dict) -> dict | None:
         "end": f"{last['to']['cell']}.{last['to']['port']}",
         "nets": [s["net"] for s in steps if s.get("type") == "routing" and "net" in s],
         "hdl_sources": sources,
+        # Each hop: clk-to-q / logic / routing / setup, its delay, and the cell it ends in.
+        "steps": [
+            {"type": s.get("type"), "delay_ns": round(float(s.get("delay", 0.0)), 3),
+             "to": f"{s['to']['cell']}.{s['to']['port']}"}
+            for s in steps
+        ],
     }
 
 
@@ -685,6 +691,11 @@ def run_synth(job: SynthJob) -> dict:
         "family": "ecp5", "device": ECP5_DEVICE["device"], "package": ECP5_DEVICE["package"],
         "speed": ECP5_DEVICE["speed"], "out_of_context": True, "seed": job.seed,
     }
+    cp = pnr["critical_path"]
+    if cp and job.rtl_commit and job.rtl_dir:
+        # Name snapshot sources by their path in the commit, as the report's "sources" does.
+        snap = os.path.relpath(Path(job.rtl_dir).resolve().parent, out.resolve()) + "/"
+        cp["hdl_sources"] = [h.replace(snap, "") for h in cp["hdl_sources"]]
     report["resources"] = ecp5_resources(pnr["utilization"], cells)
     report["utilization"] = {k: v for k, v in pnr["utilization"].items() if v}
     report["timing"] = {
