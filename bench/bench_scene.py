@@ -10,9 +10,9 @@ encoding of images and masks, depth .npy, atomic renames). One end-to-end
 camera is a warm-up (ray tables and ground maps are cached per camera/airport) and is timed
 separately.
 
-Peer, measured in the same run: ``cv2.remap`` of a 1024x768 RGB frame (float maps,
-INTER_LINEAR), a fixed, well-known per-pixel operation, so figures from other machines can be
-compared through the ratio.
+Peer, measured in the same run before and after each preset: ``cv2.remap`` of a 1024x768 RGB
+frame (float maps, INTER_LINEAR), a fixed, well-known per-pixel operation, so figures from
+other machines can be compared through the ratio.
 """
 
 from __future__ import annotations
@@ -88,20 +88,19 @@ def main():
     args = ap.parse_args()
     tmp = Path(tempfile.mkdtemp(prefix="bench_scene_"))
     try:
-        peer = remap_peer()
         rows = []
         for preset in PRESETS:
+            peer = remap_peer()  # just before each preset: the load of the shared machine drifts
             med, warm = bench_preset(preset, args.frames, args.start, args.seed, tmp)
+            peer = min(peer, remap_peer())
             total = med["ir"] + med["vis"] + med["write"]
-            rows.append((preset, med, warm, total))
+            rows.append((preset, med, warm, total, peer))
             print(f"{preset}: ir {med['ir'] * 1e3:.0f} ms, vis {med['vis'] * 1e3:.0f} ms, write {med['write'] * 1e3:.0f} ms "
                   f"-> {1 / total:.2f} frames/s", flush=True)
         t = time.perf_counter()
         generate_sequence(tmp / "e2e", preset="clear", frames=args.frames, seed=args.seed, start=args.start,
                           progress=False)
         e2e = (time.perf_counter() - t) / args.frames
-        peer2 = remap_peer()
-        peer_best = min(peer, peer2)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     lines = [
@@ -110,21 +109,22 @@ def main():
         f"Command: `python bench/bench_scene.py --frames {args.frames} --start {args.start:g}`; median over "
         f"{args.frames} frames (poses from t = {args.start:g} s on the route, seed {args.seed}) after one warm-up frame.",
         "",
-        "| preset | LWIR 1024×768 ms | visible 960×720 ms | write ms | frames/s (both cameras + truth + write) | warm-up frame s (ir, vis) | frame / cv2.remap |",
-        "|---|---:|---:|---:|---:|---|---:|",
+        "| preset | LWIR 1024×768 ms | visible 960×720 ms | write ms | frames/s (both cameras + truth + write) "
+        "| warm-up frame s (ir, vis) | cv2.remap peer ms | frame / remap |",
+        "|---|---:|---:|---:|---:|---|---:|---:|",
     ]
-    for preset, med, warm, total in rows:
+    for preset, med, warm, total, peer in rows:
         lines.append(f"| {preset} | {med['ir'] * 1e3:.0f} | {med['vis'] * 1e3:.0f} | {med['write'] * 1e3:.0f} | "
-                     f"{1 / total:.2f} | {warm['ir']:.2f}, {warm['vis']:.2f} | {total / peer_best:.0f} |")
+                     f"{1 / total:.2f} | {warm['ir']:.2f}, {warm['vis']:.2f} | {peer * 1e3:.2f} | {total / peer:.0f} |")
     la = os.getloadavg()
     lines += [
         "",
         f"End to end, `generate_sequence(preset='clear', frames={args.frames})` including airport build, trajectory, "
         f"IMU/odometry, tables and warm-up: {e2e:.2f} s/frame ({1 / e2e:.2f} frames/s).",
         "",
-        f"Peer (same run): `cv2.remap` 1024×768 RGB, float maps, INTER_LINEAR: {peer * 1e3:.2f} ms at the start, "
-        f"{peer2 * 1e3:.2f} ms at the end. The last column is (one sequence frame) / (the faster of the two remap "
-        f"figures). On a loaded shared machine the figures move by tens of per cent between runs.",
+        "Peer (same run): `cv2.remap` of a 1024×768 RGB frame, float maps, INTER_LINEAR, median of 20, timed just "
+        "before and just after each preset (the faster of the two is shown); the last column is (one sequence "
+        "frame) / (one remap). On a loaded shared machine the figures move by tens of per cent between runs.",
         "",
         "Machine:",
         f"* CPU: {platform.processor() or platform.machine()} ({_cpu_name()}), {os.cpu_count()} logical cores, "
