@@ -52,8 +52,8 @@ ECP5_DEVICE = {"device": "LFE5U-85F", "option": "--85k", "package": "CABGA381", 
 #: well over 100 frames/s, the thesis's goal in §4.2.1).
 DEFAULT_FREQ_MHZ = 150.0
 
-#: Lines of a failing tool's log quoted in the error message.
-LOG_TAIL_LINES = 10
+#: Lines at the end of a failing tool's log searched for its error message.
+LOG_TAIL_LINES = 30
 
 #: Seconds a tool may run before the flow gives up (remap-sized cores take minutes).
 DEFAULT_TIMEOUT_S = 3600.0
@@ -263,12 +263,14 @@ def _run(argv: list[str], log: Path, cwd: Path, timeout: float, what: str) -> in
 
 
 def _fail(what: str, log: Path, rc: int) -> TarmacError:
+    """One line: the tool's first ERROR line of the log's tail (else its last line) + log."""
     tail = _tail(log)
     errors = [ln for ln in tail.splitlines() if "ERROR" in ln]
     first = errors[0].strip() if errors else (tail.splitlines()[-1].strip() if tail else "")
-    return TarmacError(
-        f"{what} failed (exit {rc}): {first}\n--- last lines of {log} ---\n{tail}"
-    )
+    # The tools see sources by paths relative to the log's folder; name them as the user does.
+    first = re.sub(r"(?:\.\./)+[^\s:'`]+",
+                   lambda m: _rel((log.parent / m.group(0)).resolve()), first)
+    return TarmacError(f"{what} failed (exit {rc}): {first} (log: {log})")
 
 
 _VERSION_CACHE: dict[str, str] = {}
