@@ -23,8 +23,8 @@ TOL_CORNER = 0.5
 
 
 def _detect(img):
-    g = cv2.cvtColor(img, cv2.COLOR_RGB2GRAY) if img.ndim == 3 else ir_to_uint8(img, 0.5, 99.9)
-    ok, c = cv2.findChessboardCorners(g, BOARD, flags=cv2.CALIB_CB_ADAPTIVE_THRESH)
+    g = cv2.cvtColor(img, cv2.COLOR_RGB2GRAY) if img.ndim == 3 else ir_to_uint8(img)
+    ok, c = cv2.findChessboardCorners(g, BOARD)  # OpenCV's default flags, as a user would call it
     if not ok:
         return None
     crit = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 50, 1e-4)

@@ -184,11 +184,12 @@ def render_rig_view(camera: SceneCamera, T_camera_board: np.ndarray, *, board=(9
         g = np.round(255 * np.clip(I, 0, 1) ** (1 / 2.2)).astype(np.uint8)
         return np.repeat(g[..., None], 3, axis=2)
     # heated PCB: copper (frame + light squares) at 325 K, eps 0.6 (tinned); FR4 at 299 K, eps 0.9;
-    # lab wall at 295 K; reflections of the 295 K room
+    # shot outdoors against a sunlit wall at 303 K (warmer than the FR4, so the dark squares are
+    # darker than the background, as on a printed board); the board reflects a 295 K surround
     room = band_radiance(295.0)
     L_cu = 0.6 * band_radiance(325.0) + 0.4 * room
     L_fr4 = 0.9 * band_radiance(299.0) + 0.1 * room
-    L = room * (1 - onb) + L_cu * (onb - dark) + L_fr4 * dark
+    L = band_radiance(303.0) * (1 - onb) + L_cu * (onb - dark) + L_fr4 * dark
     L = cv2.GaussianBlur(L.astype(np.float64), (0, 0), 0.9)  # heat spreading in the board + optics
     _, _, vig = _sensor_fpn(camera)
     return apply_ir_sensor(camera, IR_OFFSET + IR_GAIN * L * vig, rng, 1.5)
