@@ -419,7 +419,7 @@ class AxisSink:
         self._last: list[int] = []
         self._cycles: list[int] = []
         self._head = 0  # first unconsumed beat
-        self._want = 0  # recv_* waits until len(_data) >= _want
+        self._want = 1 << 62  # recv_* waits until len(_data) >= _want
         self._got = Event()
         self._ready = 0
         self.errors: list[str] = []
@@ -471,6 +471,7 @@ class AxisSink:
                 )
             # Wake at least every 4096 cycles to check the deadline.
             await First(self._got.wait(), ClockCycles(self._loop.clk, min(4096, left)))
+        self._want = 1 << 62  # nobody waiting: sample() need not signal
 
     def _consume(self, n: int, shape: tuple[int, ...]) -> tuple[int, int]:
         a, b = self._head, self._head + n

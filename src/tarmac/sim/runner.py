@@ -300,7 +300,12 @@ def run_sim(
     # The runner takes a command prefix only from the environment; `timeout` kills a hung
     # simulator (TERM, then KILL 10 s later).
     old_prefix = os.environ.get("SIM_CMD_PREFIX")
-    os.environ["SIM_CMD_PREFIX"] = f"timeout -k 10 {max(1, int(timeout_s))} " + (old_prefix or "")
+    timeout_exe = shutil.which("timeout")
+    if timeout_exe is None:
+        raise SimulationFailed("coreutils `timeout` not found: needed to bound simulation time")
+    os.environ["SIM_CMD_PREFIX"] = (
+        f"{timeout_exe} -k 10 {max(1, int(timeout_s))} " + (old_prefix or "")
+    )
     sim_exit: BaseException | None = None
     try:
         runner.test(
