@@ -11,7 +11,8 @@ k1 = −0.28 as the OpenCV chessboard camera, output camera = input camera):
 * ``remap_model`` (Numba, integer arithmetic, bit-exact with the RTL).
 
 OpenCV is limited to one thread (``cv2.setNumThreads(1)``) since the model is single
-threaded; each figure is the median of ``--repeats`` calls after a warm-up.
+threaded; each figure is the median of ``--repeats`` calls after a warm-up, the peers'
+calls interleaved.
 """
 
 from __future__ import annotations
@@ -54,14 +55,18 @@ def test_frames(w, h):
     return views[0], np.ascontiguousarray(np.dstack(views)), source
 
 
-def median_time(fn, repeats):
-    fn()
-    ts = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
+def median_times(fns, repeats):
+    """Median time of each function; the calls are interleaved (a, b, c, a, b, c, …) so
+    that a change in the machine's load during the run hits every peer alike."""
+    for fn in fns:
         fn()
-        ts.append(time.perf_counter() - t0)
-    return float(np.median(ts))
+    ts = [[] for _ in fns]
+    for _ in range(repeats):
+        for fn, t in zip(fns, ts):
+            t0 = time.perf_counter()
+            fn()
+            t.append(time.perf_counter() - t0)
+    return [float(np.median(t)) for t in ts]
 
 
 def cpu_model():
@@ -88,17 +93,18 @@ def main():
         table, _ = encode_maps(mx, my)
         mono, rgb, source = test_frames(w, h)
         for kind, img in (("mono8", mono), ("RGB888", rgb)):
-            t_float = median_time(lambda: cv2.remap(img, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE),
-                                  args.repeats)
-            t_fixed = median_time(lambda: cv2.remap(img, m1, m2, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE),
-                                  args.repeats)
-            t_model = median_time(lambda: remap_model(img, table), args.repeats)
+            t_float, t_fixed, t_model = median_times([
+                lambda: cv2.remap(img, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE),
+                lambda: cv2.remap(img, m1, m2, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE),
+                lambda: remap_model(img, table),
+            ], args.repeats)
             rows.append((f"{w}×{h}", kind, t_float, t_fixed, t_model, w * h))
     load = os.getloadavg() if hasattr(os, "getloadavg") else (float("nan"),) * 3
     lines = [
         "# remap golden model speed",
         "",
-        f"Command: `python bench/bench_remap.py --repeats {args.repeats}`; median of {args.repeats} calls after a warm-up.",
+        f"Command: `python bench/bench_remap.py --repeats {args.repeats}`; median of {args.repeats} calls after a warm-up, "
+        "the three peers' calls interleaved.",
         "",
         "| size | format | cv2.remap float maps ms | cv2.remap fixed maps ms | model ms | model Mpx/s | model / float | model / fixed |",
         "|---|---|---|---|---|---|---|---|",
