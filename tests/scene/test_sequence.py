@@ -28,9 +28,9 @@ IR_MAX_TOL_PX = 2.0
 
 @pytest.fixture(scope="module")
 def night(tmp_path_factory):
-    """Two sequences at night, one on the first straight and one in the turn."""
+    """Three two-frame sequences at night: at rest, on the first straight, in the turn."""
     out = []
-    for start in (0.0, 30.0):
+    for start in (0.0, 15.0, 30.0):
         root = tmp_path_factory.mktemp("night") / "seq"
         generate_sequence(root, preset="night", frames=2, seed=3, scale=SCALE, start=start, progress=False)
         out.append(load_sequence(root, decode="all"))
@@ -93,7 +93,7 @@ def test_landmark_lights_land_on_their_pixels(night):
             vis.append(_light_centroid_errors(seq, "vis", i))
             ir.append(_light_centroid_errors(seq, "ir", i))
     vis, ir = np.concatenate(vis), np.concatenate(ir)
-    assert vis.size >= 20 and ir.size >= 20  # enough isolated lights seen
+    assert vis.size >= 20 and ir.size >= 20, (vis.size, ir.size)  # enough isolated lights seen
     assert vis.max() < VIS_TOL_PX, vis
     assert np.median(ir) < IR_MEDIAN_TOL_PX and ir.max() < IR_MAX_TOL_PX, ir
 

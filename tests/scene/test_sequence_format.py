@@ -242,18 +242,38 @@ def test_csv_missing_column_and_bad_rows(seq_dir):
 
 def test_truth_and_meta_checks(seq_dir):
     root, _ = seq_dir
-    (root / "truth" / "vis" / "000001_depth.npy").unlink()
-    _expect(root, r"truth/vis/000001_depth\.npy is missing")
+    (root / "truth" / "vis" / "000001_depth.tiff").unlink()
+    _expect(root, r"truth/vis/000001_depth\.tiff is missing")
     _make(root, force=True)
-    p = root / "truth" / "ir" / "000002_depth.npy"
+    p = root / "truth" / "ir" / "000002_depth.tiff"
     p.write_bytes(p.read_bytes()[:-10])
-    _expect(root, r"truth/ir/000002_depth\.npy: truncated \.npy")
+    _expect(root, r"truth/ir/000002_depth\.tiff: truncated TIFF", decode="none")
+    _make(root, force=True)
+    cv2.imwrite(str(p), np.zeros(IR_SIZE[::-1], np.uint16))
+    _expect(root, r"truth/ir/000002_depth\.tiff: depth must be single-channel float32 30x40 .*found 1-channel uint16")
+    _make(root, force=True)
+    d = np.full(IR_SIZE[::-1], np.inf, np.float32)
+    cv2.imwrite(str(p), d)
+    _expect(root, r"truth/ir/000002_depth\.tiff: depth has negative or non-finite values")
     _make(root, force=True)
     m = root / "meta.yaml"
     m.write_text(m.read_text().replace(f"frames: {N}", "frames: 9"))
     _expect(root, "meta.yaml says 9 frames but the folders hold 4")
     (root / "ir" / ".000001.png.tmp").write_bytes(b"x")
     _expect(root, r"ir/\.000001\.png\.tmp: left-over temporary file")
+
+
+def test_depth_as_npy_is_read_too(seq_dir):
+    """Depth maps from other tools may come as float32 .npy instead of TIFF."""
+    root, args = seq_dir
+    for i in range(N):
+        (root / "truth" / "vis" / f"{i:06d}_depth.tiff").unlink()
+        np.save(root / "truth" / "vis" / f"{i:06d}_depth.npy", args["truth"]["vis"][i]["depth"])
+    seq = load_sequence(root, decode="all")
+    assert np.array_equal(seq.truth(2, "vis").depth, args["truth"]["vis"][2]["depth"])
+    p = root / "truth" / "vis" / "000001_depth.npy"
+    p.write_bytes(p.read_bytes()[:-10])
+    _expect(root, r"truth/vis/000001_depth\.npy: truncated \.npy")
 
 
 def test_writer_refuses_non_empty_dir(seq_dir):

@@ -13,7 +13,8 @@ The format is described file by file in ``docs/scene.md`` (section *Sequence for
       imu.csv                  t,gx,gy,gz,ax,ay,az
       landmarks.csv            id,kind,x,y,z (world frame)
       truth/<cam>/NNNNNN_obstacle.png, _ground.png (uint8 0/255), _object.png (uint16 ids),
-                 NNNNNN_depth.npy (float32 metres along the optical axis, 0 = no surface)
+                 NNNNNN_depth.tiff (float32 metres along the optical axis, 0 = no surface;
+                 deflate + floating-point predictor, exact; ``.npy`` also read)
       meta.yaml                generator settings (synthetic sequences)
 
 At least one camera folder, its calibration and its extrinsics are required; everything else is
@@ -24,7 +25,6 @@ naming the file and what is wrong with it.
 
 from __future__ import annotations
 
-import io
 import os
 import re
 import shutil
@@ -43,13 +43,18 @@ FORMAT_NAME = "tarmac-sequence"
 FORMAT_VERSION = 1
 #: Camera folders the format knows, in the order they are listed.
 CAMERAS = ("ir", "vis")
-#: Per-frame truth files per camera: suffix -> (kind, description).
+#: Per-frame truth files per camera: kind -> accepted extensions (the writer uses the first).
 TRUTH_FILES = {
-    "obstacle": ".png",
-    "ground": ".png",
-    "object": ".png",
-    "depth": ".npy",
+    "obstacle": (".png",),
+    "ground": (".png",),
+    "object": (".png",),
+    "depth": (".tiff", ".npy"),
 }
+#: How depth TIFFs are written: deflate with the floating-point predictor (lossless, ~6x smaller
+#: than raw float32 on these scenes; libtiff writes no time stamp, so files are reproducible).
+DEPTH_TIFF_PARAMS = [cv2.IMWRITE_TIFF_COMPRESSION, cv2.IMWRITE_TIFF_COMPRESSION_ADOBE_DEFLATE,
+                     cv2.IMWRITE_TIFF_PREDICTOR, cv2.IMWRITE_TIFF_PREDICTOR_FLOATINGPOINT,
+                     cv2.IMWRITE_TIFF_COMPRESSION_LEVEL, 3]
 GT_COLUMNS = ("t", "x", "y", "z", "qx", "qy", "qz", "qw")
 IMU_COLUMNS = ("t", "gx", "gy", "gz", "ax", "ay", "az")
 ODOMETRY_COLUMNS = ("t", "speed", "yaw_rate")
@@ -239,15 +244,96 @@ def _npy_header(path: Path, root: Path):
     return shape, dtype
 
 
+_TIFF_TYPES = {3: ("H", 2), 4: ("I", 4)}  # SHORT, LONG
+
+
+def tiff_header(path: Path, root: Path | None = None) -> dict:
+    """Tags of a TIFF's first image (width, height, bits, sample format, samples per pixel) from
+    its header; checks that every strip/tile the file points to lies inside it (a truncated file
+    fails).  Raises TarmacError."""
+    import struct
+
+    name = _rel(root, path) if root is not None else str(path)
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise TarmacError(f"{name}: cannot be read ({exc.strerror})") from None
+    if len(data) < 8 or data[:4] not in (b"II*\x00", b"MM\x00*"):
+        raise TarmacError(f"{name}: not a TIFF file ({len(data)} bytes, bad signature)")
+    e = "<" if data[:2] == b"II" else ">"
+    ifd = struct.unpack(e + "I", data[4:8])[0]
+    if ifd + 2 > len(data):
+        raise TarmacError(f"{name}: truncated TIFF (directory beyond the end of the file)")
+    n = struct.unpack(e + "H", data[ifd:ifd + 2])[0]
+    if ifd + 2 + 12 * n > len(data):
+        raise TarmacError(f"{name}: truncated TIFF (directory beyond the end of the file)")
+    tags = {}
+    for k in range(n):
+        tag, typ, count, value = struct.unpack(e + "HHII", data[ifd + 2 + 12 * k: ifd + 14 + 12 * k])
+        if typ not in _TIFF_TYPES:
+            continue
+        fmt, size = _TIFF_TYPES[typ]
+        if count * size <= 4:
+            raw = data[ifd + 10 + 12 * k: ifd + 10 + 12 * k + count * size]
+        else:
+            if value + count * size > len(data):
+                raise TarmacError(f"{name}: truncated TIFF (tag {tag} data beyond the end of the file)")
+            raw = data[value:value + count * size]
+        tags[tag] = struct.unpack(e + fmt * count, raw)
+    for off_tag, len_tag in ((273, 279), (324, 325)):  # strips, tiles
+        if off_tag in tags and len_tag in tags:
+            end = max(o + c for o, c in zip(tags[off_tag], tags[len_tag]))
+            if end > len(data):
+                raise TarmacError(f"{name}: truncated TIFF ({len(data)} bytes, image data runs to {end})")
+    try:
+        return {"width": tags[256][0], "height": tags[257][0], "bits": tags.get(258, (1,))[0],
+                "format": tags.get(339, (1,))[0], "channels": tags.get(277, (1,))[0]}
+    except KeyError:
+        raise TarmacError(f"{name}: TIFF without image width/height tags") from None
+
+
 def _check_depth(path: Path, size, root: Path, decode: bool):
-    shape, dtype = _npy_header(path, root)
-    if dtype != np.float32 or shape != (size[1], size[0]):
-        raise TarmacError(f"{_rel(root, path)}: depth must be float32 {size[1]}x{size[0]} (rows x cols), "
-                          f"found {dtype} {'x'.join(map(str, shape))}")
+    if path.suffix == ".npy":
+        shape, dtype = _npy_header(path, root)
+        ok = dtype == np.float32 and shape == (size[1], size[0])
+        found = f"{dtype} {'x'.join(map(str, shape))}"
+    else:
+        t = tiff_header(path, root)
+        ok = t["bits"] == 32 and t["format"] == 3 and t["channels"] == 1 and (t["width"], t["height"]) == tuple(size)
+        kind = "float" if t["format"] == 3 else ("int" if t["format"] == 2 else "uint")
+        found = f"{t['channels']}-channel {kind}{t['bits']} {t['height']}x{t['width']}"
+    if not ok:
+        raise TarmacError(f"{_rel(root, path)}: depth must be single-channel float32 {size[1]}x{size[0]} "
+                          f"(rows x cols), found {found}")
     if decode:
-        d = np.load(path)
+        d = read_depth(path, root)
         if not np.all(np.isfinite(d)) or np.any(d < 0):
             raise TarmacError(f"{_rel(root, path)}: depth has negative or non-finite values")
+
+
+def read_depth(path: Path, root: Path | None = None) -> np.ndarray:
+    """Depth map (float32) from a ``.tiff`` or ``.npy`` truth file."""
+    name = _rel(root, path) if root is not None else str(path)
+    if path.suffix == ".npy":
+        try:
+            d = np.load(path, allow_pickle=False)
+        except (OSError, ValueError) as exc:
+            raise TarmacError(f"{name}: corrupt .npy ({exc})") from None
+    else:
+        d = cv2.imdecode(np.fromfile(path, dtype=np.uint8), cv2.IMREAD_UNCHANGED)
+        if d is None:
+            raise TarmacError(f"{name}: corrupt TIFF (decoding failed)")
+    if d.dtype != np.float32 or d.ndim != 2:
+        raise TarmacError(f"{name}: depth must be single-channel float32 (found {d.dtype} {d.shape})")
+    return d
+
+
+def _truth_file(tdir: Path, i: int, kind: str) -> Path | None:
+    for ext in TRUTH_FILES[kind]:
+        p = tdir / f"{i:06d}_{kind}{ext}"
+        if p.is_file():
+            return p
+    return None
 
 
 def _split(line: str) -> list[str]:
@@ -466,15 +552,16 @@ def _scan(path, decode: str):
         for p in tdir.iterdir():
             if p.name.endswith(".tmp"):
                 raise TarmacError(f"{_rel(root, p)}: left-over temporary file (an interrupted write?)")
-        kinds = [k for k, ext in TRUTH_FILES.items() if (tdir / f"000000_{k}{ext}").is_file()]
+        kinds = [k for k in TRUTH_FILES if _truth_file(tdir, 0, k) is not None]
         if not kinds:
             raise TarmacError(f"truth/{cam}/ holds no truth files (expected 000000_obstacle.png, ...)")
         for i in range(n):
             full = decode == "all" or (decode == "first" and i == 0)
             for k in kinds:
-                f = tdir / f"{i:06d}_{k}{TRUTH_FILES[k]}"
-                if not f.is_file():
-                    raise TarmacError(f"{_rel(root, f)} is missing (truth/{cam}/ has {k} files for other frames)")
+                f = _truth_file(tdir, i, k)
+                if f is None:
+                    missing = tdir / f"{i:06d}_{k}{_truth_file(tdir, 0, k).suffix}"
+                    raise TarmacError(f"{_rel(root, missing)} is missing (truth/{cam}/ has {k} files for other frames)")
                 if k == "depth":
                     _check_depth(f, sizes[cam], root, full)
                 else:
@@ -508,8 +595,8 @@ def validate_sequence(path, *, decode: str = "all") -> SequenceReport:
     ----------
     decode : "all" | "first" | "none"
         Which frames are fully decoded. Every PNG is always checked from its header (size, bit
-        depth, channels) and its end (IEND chunk, so truncation is caught) and every ``.npy``
-        from its header and length; decoding also catches corrupted data inside a file.
+        depth, channels) and its end (IEND chunk, so truncation is caught), every depth TIFF from
+        its tags and strip table (truncation caught) and every ``.npy`` from its header and length; decoding also catches corrupted data inside a file.
     """
     if decode not in ("all", "first", "none"):
         raise ValueError("decode must be 'all', 'first' or 'none'")
@@ -613,8 +700,8 @@ class Sequence:
             return _decode_png(p, self.path) if p.is_file() else None
 
         obst, ground, obj = png("obstacle"), png("ground"), png("object")
-        dp = tdir / f"{i:06d}_depth.npy"
-        depth = np.load(dp) if dp.is_file() else None
+        dp = _truth_file(tdir, i, "depth")
+        depth = read_depth(dp, self.path) if dp is not None else None
         return FrameTruth(obstacle=None if obst is None else obst > 0,
                           ground=None if ground is None else ground > 0,
                           depth=depth, object_id=obj)
@@ -652,12 +739,6 @@ def encode_png(img: np.ndarray) -> bytes:
     if not ok:
         raise TarmacError("PNG encoding failed")
     return buf.tobytes()
-
-
-def _npy_bytes(a: np.ndarray) -> bytes:
-    bio = io.BytesIO()
-    np.save(bio, np.ascontiguousarray(a), allow_pickle=False)
-    return bio.getvalue()
 
 
 def _fmt(x) -> str:
@@ -758,7 +839,10 @@ class SequenceWriter:
         if t.get("depth") is not None:
             d = np.asarray(t["depth"], dtype=np.float32)
             d = np.where(np.isfinite(d) & (d > 0), d, np.float32(0.0)).astype(np.float32)
-            atomic_write_bytes(tdir / f"{i:06d}_depth.npy", _npy_bytes(d))
+            ok, buf = cv2.imencode(".tiff", d, DEPTH_TIFF_PARAMS)
+            if not ok:
+                raise TarmacError("TIFF encoding of the depth map failed")
+            atomic_write_bytes(tdir / f"{i:06d}_depth.tiff", buf.tobytes())
 
     def write_groundtruth(self, times, poses) -> None:
         poses = np.asarray(poses, dtype=np.float64).reshape(-1, 4, 4)
