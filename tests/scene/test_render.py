@@ -216,7 +216,7 @@ def _light_centroids(airport, cam, T, weather, min_peak=10.0):
         iu, iv = int(round(uv[i, 0])), int(round(uv[i, 1]))
         if a["depth"][iv, iu] < z[i] - 0.3:
             continue  # hidden behind an obstacle
-        r = 5
+        r = 5 + int(np.ceil(cam.calib.camera_matrix[0, 0] * airport.lights[i].radius_m / z[i]))  # whole disc
         if not (r <= iu < cam.width - r and r <= iv < cam.height - r):
             continue
         win = np.clip(diff[iv - r:iv + r + 1, iu - r:iu + r + 1], 0, None)
@@ -238,7 +238,7 @@ def test_lights_render_at_their_projected_centres(airport, vis_small, ir_small, 
     found = [(c, p) for _, c, p in res if c is not None]
     assert len(found) >= 5 and len(found) == len(res), "every visible light must show"
     err = max(np.hypot(*(c - p)) for c, p in found)
-    assert err < 1.0, f"light centroid {err:.2f} px from its projection"
+    assert err < 0.5, f"light centroid {err:.2f} px from its projection"
 
 
 def test_marking_corners_land_on_their_pixels(airport, vis_small):

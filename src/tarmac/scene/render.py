@@ -495,6 +495,31 @@ def _splat(img: np.ndarray, u: float, v: float, sigma_u: float, sigma_v: float, 
         img[v0:v1, u0:u1] += g * amp
 
 
+def _disc(img: np.ndarray, u: float, v: float, r: float, amp) -> None:
+    """Add an anti-aliased disc of radius ``r`` px and radiance ``amp`` centred at (u, v)."""
+    H, W = img.shape[:2]
+    u0, u1 = max(0, int(np.floor(u - r - 1))), min(W, int(np.ceil(u + r + 1)) + 1)
+    v0, v1 = max(0, int(np.floor(v - r - 1))), min(H, int(np.ceil(v + r + 1)) + 1)
+    if u0 >= u1 or v0 >= v1:
+        return
+    gv, gu = np.mgrid[v0:v1, u0:u1]
+    cov = np.clip(r + 0.5 - np.hypot(gu - u, gv - v), 0.0, 1.0)
+    if img.ndim == 3:
+        img[v0:v1, u0:u1] += cov[..., None] * np.asarray(amp)[None, None, :]
+    else:
+        img[v0:v1, u0:u1] += cov * amp
+
+
+def _light(img: np.ndarray, u: float, v: float, r_px: float, radiance) -> None:
+    """A light of projected radius ``r_px``: an anti-aliased disc when it spans pixels, else a
+    0.7 px Gaussian carrying the disc's flux (pi r^2 radiance)."""
+    if r_px >= 1.0:
+        _disc(img, u, v, r_px, radiance)
+    else:
+        sig = 0.7
+        _splat(img, u, v, sig, sig, np.asarray(radiance) * r_px ** 2 / (2 * sig ** 2))
+
+
 def _visible_lights(airport: Airport, camera: SceneCamera, T_world_vehicle, geo: dict, mirror: bool = False):
     """Projected lights not hidden by geometry: list of (light, u, v, depth_z, distance)."""
     if not airport.lights:
@@ -671,10 +696,10 @@ def _shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
     for lt, u, v, z, dl in _visible_lights(airport, camera, T_wv, geo):
         tr = np.exp(-weather.beta_vis * dl)
         r_px = f * lt.radius_m / z
-        sig = max(0.7, r_px / 1.5)
-        # flux-conserving: a disc smaller than a pixel spreads its flux over the PSF
-        amp = lt.intensity * np.array(lt.color) * tr * min(1.0, r_px ** 2 / (2 * sig ** 2))
-        _splat(L, u, v, sig, sig, amp)
+        _light(L, u, v, r_px, lt.intensity * np.array(lt.color) * tr)
+        # lens bloom: a faint halo that keeps a saturated light's colour visible at night
+        hs = max(1.5, 1.5 * r_px)
+        _splat(L, u, v, hs, hs, 0.01 * lt.intensity * np.array(lt.color) * tr)
         if weather.beta_vis * 50 > 0.5:  # forward-scattering glow around lights in fog
             gs = max(2.0, f * 0.6 / z)
             _splat(L, u, v, gs, gs, 0.01 * lt.intensity * np.array(lt.color) * tr * (1 - tr))
@@ -747,11 +772,9 @@ def _shade_ir(airport, camera, T_wv, weather: Weather, geo, rng, nuc: bool) -> n
         for lt, u, v, z, dl in _visible_lights(airport, camera, T_wv, geo):
             tr = np.exp(-weather.beta_ir * dl)
             r_px = f * lt.radius_m / z
-            sig = max(0.7, r_px / 1.5)
-            frac = min(1.0, r_px ** 2 / (2 * sig ** 2))
             iu, iv = int(np.clip(round(u), 0, W - 1)), int(np.clip(round(v), 0, H - 1))
-            dL = (band_radiance(lt.temperature_K) - Lr[iv, iu]) * tr * frac
-            _splat(Lr, u, v, sig, sig, max(dL, 0.0))
+            dL = (band_radiance(lt.temperature_K) - Lr[iv, iu]) * tr
+            _light(Lr, u, v, r_px, max(dL, 0.0))
         Lr = cv2.GaussianBlur(Lr, (0, 0), 0.7)
         counts = IR_OFFSET + IR_GAIN * Lr * vig
     return apply_ir_sensor(camera, counts, rng, netd_counts)

@@ -252,7 +252,7 @@ def build_airport(seed: int = 0) -> Airport:
         lid += 1
 
     s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(route, axis=0), axis=1))])
-    blue, green, red, white = (0.15, 0.35, 1.0), (0.2, 1.0, 0.35), (1.0, 0.08, 0.05), (1.0, 0.95, 0.85)
+    blue, green, red, white = (0.03, 0.25, 1.0), (0.03, 1.0, 0.3), (1.0, 0.03, 0.01), (1.0, 0.95, 0.85)
     for side in (-1.0, 1.0):
         edge = offset_line(route, side * (TAXIWAY_HALF_WIDTH + 1.5))
         on_curve = (route[:, 0] > STRAIGHT1) & (route[:, 1] < TURN_RADIUS)
