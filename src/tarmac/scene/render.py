@@ -559,9 +559,9 @@ def _sensor_fpn(camera: SceneCamera):
         offset += 8.0 * np.sin(np.linspace(0, 3 * np.pi, W))[None, :]
         v, u = np.mgrid[0:H, 0:W].astype(np.float64)
         vig = np.ones((H, W))
-        s = 0.11 * np.hypot(W, H)
+        s = 0.075 * np.hypot(W, H)
         for cu, cv in ((0, 0), (W - 1, 0), (0, H - 1), (W - 1, H - 1)):
-            depth = 0.12 + 0.04 * rng.random()
+            depth = 0.15 + 0.07 * rng.random()
             vig -= depth * np.exp(-((u - cu) ** 2 + (v - cv) ** 2) / (2 * s * s))
         f = (gain, offset, vig)
         camera.__dict__[key] = f
