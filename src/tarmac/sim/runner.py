@@ -31,6 +31,7 @@ import os
 import re
 import shutil
 import tempfile
+import threading
 import xml.etree.ElementTree as ET
 from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
@@ -47,6 +48,9 @@ DEFAULT_TIMEOUT_S = 1800.0
 _MARKER = ".tarmac_build_ok"
 _ENV_IN = "TARMAC_SIM_IN"
 _ENV_OUT = "TARMAC_SIM_OUT"
+# The runner reads its command prefix from os.environ; threads running simulations at once
+# would see each other's prefix, so the environment edit and the run are serialised.
+_ENV_LOCK = threading.Lock()
 
 
 class BuildFailed(RuntimeError):
@@ -299,9 +303,11 @@ def run_sim(
     runner = get_runner("verilator")
     # The runner takes a command prefix only from the environment; `timeout` kills a hung
     # simulator (TERM, then KILL 10 s later).
+    _ENV_LOCK.acquire()
     old_prefix = os.environ.get("SIM_CMD_PREFIX")
     timeout_exe = shutil.which("timeout")
     if timeout_exe is None:
+        _ENV_LOCK.release()
         raise SimulationFailed("coreutils `timeout` not found: needed to bound simulation time")
     os.environ["SIM_CMD_PREFIX"] = (
         f"{timeout_exe} -k 10 {max(1, int(timeout_s))} " + (old_prefix or "")
@@ -329,6 +335,7 @@ def run_sim(
             os.environ.pop("SIM_CMD_PREFIX", None)
         else:
             os.environ["SIM_CMD_PREFIX"] = old_prefix
+        _ENV_LOCK.release()
 
     failures = _failure_messages(results_xml)
     n_tests = _count_tests(results_xml)
