@@ -66,9 +66,10 @@ def radiance_to_temperature(L) -> np.ndarray:
     return np.interp(np.asarray(L, dtype=np.float64), _L_TABLE, _T_TABLE)
 
 
-#: Detector response: counts = IR_OFFSET + IR_GAIN * L, ~30 counts/K around 300 K, 300 K -> 8000.
+#: Detector response: counts = IR_OFFSET + IR_GAIN * L, IR_COUNTS_PER_K around 300 K, 300 K -> 8000.
+IR_COUNTS_PER_K = 30.0
 _dLdT = (band_radiance(300.5) - band_radiance(299.5))
-IR_GAIN = float(30.0 / _dLdT)
+IR_GAIN = float(IR_COUNTS_PER_K / _dLdT)
 IR_OFFSET = float(8000.0 - IR_GAIN * band_radiance(300.0))
 IR_MAX_COUNT = 16383
 
@@ -712,9 +713,10 @@ def _shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
     I = L * weather.exposure
     if weather.rain:
         streak = np.zeros((H, W), np.float32)
+        scale = W / 960.0
         for _ in range(int(rng.integers(25, 45))):
             x0, y0 = rng.uniform(0, W), rng.uniform(0, H)
-            ln = rng.uniform(15, 45)
+            ln = rng.uniform(15, 45) * scale
             cv2.line(streak, (int(x0), int(y0)), (int(x0 + 0.15 * ln), int(y0 + ln)), 1.0, 1, cv2.LINE_AA)
         I = I * (1 - 0.25 * streak[..., None]) + 0.25 * streak[..., None] * 0.8
     I = np.clip(I, 0.0, None)
@@ -726,7 +728,7 @@ def _shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
 def _shade_ir(airport, camera, T_wv, weather: Weather, geo, rng, nuc: bool) -> np.ndarray:
     H, W = camera.height, camera.width
     _, _, vig = _sensor_fpn(camera)
-    netd_counts = weather.ir_netd_K * 30.0
+    netd_counts = weather.ir_netd_K * IR_COUNTS_PER_K
     if nuc:
         counts = np.full((H, W), float(temperature_to_counts(weather.air_temp_K + 4.0)))
     else:
@@ -760,7 +762,9 @@ def _shade_ir(airport, camera, T_wv, weather: Weather, geo, rng, nuc: bool) -> n
                 eo[m] = ob.material.emissivity
             if weather.sun:
                 To = To + 4.0 * np.clip(nrm @ SUN_DIR, 0.0, None)
-            L_env = band_radiance(_sky_temp(weather, np.full(pidx.size, 0.3)) * 0.5 + 0.5 * weather.air_temp_K)
+            # reflected surround: half sky (at 17 deg elevation), half ground/air temperature
+            T_env = 0.5 * _sky_temp(weather, np.full(pidx.size, 0.3)) + 0.5 * weather.air_temp_K
+            L_env = band_radiance(T_env)
             Lr[obs] = eo * band_radiance(To) + (1 - eo) * L_env
         ray_len = np.linalg.norm(geo["rays"], axis=-1)
         dist = np.where(np.isfinite(geo["t"]), geo["t"] * ray_len, np.inf)
