@@ -60,6 +60,12 @@ module tarmac_remap #(
   localparam int CW      = $clog2(HALF_W);           // bank column index
   localparam int DEPTH   = NP * HALF_W;              // words per bank
   localparam int AW      = $clog2(DEPTH);            // bank address
+  // Banks are built of sub-RAMs of SUB_DEPTH words (2048: one DP16KD / RAMB18 at 9 bits).
+  localparam int SUB_AW    = (AW < 11) ? AW : 11;
+  localparam int SUB_DEPTH = 1 << SUB_AW;
+  localparam int NSUB      = (DEPTH + SUB_DEPTH - 1) / SUB_DEPTH;
+  localparam int NPAIR     = (NSUB + 1) / 2;
+  localparam int SW        = (NSUB > 1) ? $clog2(NSUB) : 1;
   localparam int REACH_UP   = N_LINES / 2 - 1;       // datasheet "Parameters"
   localparam int REACH_DOWN = N_LINES / 2 - 2;
   // Global row counters: differences stay within MAX_H + N_LINES (see rows_done_q / rel_q).
@@ -342,7 +348,7 @@ module tarmac_remap #(
       if (desc_prep_q[e]) begin
         // Output row 0 needs input rows 0 .. min(REACH_DOWN + 1, H - 1).
         desc_need_q[e] <= desc_base_q[e] +
-                          ((desc_h_q[e] < HW'(NP)) ? GW'(desc_h_q[e]) : GW'(NP));
+                          ((GW'(desc_h_q[e]) < GW'(NP)) ? GW'(desc_h_q[e]) : GW'(NP));
         desc_end_q[e]  <= desc_base_q[e] + GW'(desc_h_q[e]);
       end
     end
@@ -540,9 +546,9 @@ module tarmac_remap #(
   // Pipeline flags carried with every pixel: {tag, sof, eol, eof}.
   localparam int FW = 4;
 
-  logic          q1_v, q2_v, q3_v, q4_v, q5_v, q6_v, q7_v, q8_v;
-  logic [FW-1:0] q1_f, q2_f, q3_f, q4_f, q5_f, q6_f, q7_f, q8_f;
-  logic          q1_fill, q2_fill, q3_fill, q4_fill, q5_fill, q6_fill, q7_fill;
+  logic          q1_v, q2_v, q3_v, q4_v, q5_v, q6_v, q7_v, q8_v, q9_v;
+  logic [FW-1:0] q1_f, q2_f, q3_f, q4_f, q5_f, q6_f, q7_f, q8_f, q9_f;
+  logic          q1_fill, q2_fill, q3_fill, q4_fill, q5_fill, q6_fill, q7_fill, q8_fill;
   logic          q1_xb, q1_yb;
   logic [5:0]    q1_fx, q1_fy;
   logic [10:0]   q1_x0;
@@ -569,14 +575,14 @@ module tarmac_remap #(
     end
   end
 
-  // ---- q1 -> q2: borders, the one weight product V = fx*fy, bank row/column indices
+  // ---- q1 -> q2: borders, the one weight product V = fx*fy, bank row bases and columns
   // Bank {r, c}: r = slot parity, c = column parity. A sits in bank {slot[0], x0[0]}; the bank
   // of the other parity holds the neighbour row (B) or column (C), so each bank just takes the
   // weight of whichever role it plays: no data multiplexer after the RAM.
   logic [5:0]    q2_fx, q2_fy;
   logic [11:0]   q2_vw;              // V = fx*fy (eq. 2.7)
   logic          q2_pa, q2_px;       // parities of A's slot and column
-  logic [1:0][PW-1:0] q2_pair;
+  logic [1:0][AW-1:0] q2_base;       // (slot pair) * HALF_W per row parity
   logic [1:0][CW-1:0] q2_col;
   logic [5:0]    fx_e, fy_e;
   logic [PW-1:0] pair_b;  // slot pair of row y0 + 1
@@ -605,8 +611,8 @@ module tarmac_remap #(
       q2_pa   <= q1_slot[0];
       q2_px   <= q1_x0[0];
       // Even-slot bank: row y0 if its slot is even, else row y0 + 1 (wraps modulo N_LINES).
-      q2_pair[0] <= pair_b;
-      q2_pair[1] <= q1_slot[LW-1:1];
+      q2_base[0] <= pair_base(pair_b);
+      q2_base[1] <= pair_base(q1_slot[LW-1:1]);
       // Reads of filled pixels, and the absent right neighbour of column MAX_W - 1, use
       // column 0: in range, and weighted 0 or discarded.
       q2_col[0] <= (q1_fill || (col_c >= 11'(HALF_W))) ? '0 : CW'(col_c);
@@ -615,16 +621,15 @@ module tarmac_remap #(
   end
 
   // ---- q2 -> q3: 2-D weights (eq. 2.4-2.7) from V alone: U = 64fx - V, T = 64fy - V,
-  //      S = 4096 - 64fx - 64fy + V (one 6x6 product instead of four 7x7); bank row bases
+  //      S = 4096 - 64fx - 64fy + V (one 6x6 product instead of four 7x7); bank addresses
   logic [3:0][12:0] q3_w;
+  logic [3:0][AW-1:0] q3_addr;
   logic [12:0]      w_s, w_t, w_u, w_v;
 
   assign w_v = 13'(q2_vw);
   assign w_u = {1'b0, q2_fx, 6'd0} - w_v;
   assign w_t = {1'b0, q2_fy, 6'd0} - w_v;
   assign w_s = 13'd4096 - {1'b0, q2_fx, 6'd0} - {1'b0, q2_fy, 6'd0} + w_v;
-  logic [1:0][AW-1:0] q3_base;
-  logic [1:0][CW-1:0] q3_col;
 
   always_ff @(posedge clk) begin
     if (rst) begin
@@ -649,34 +654,60 @@ module tarmac_remap #(
         end else begin
           q3_w[k] <= w_v;  // D
         end
-      end
-      for (int r = 0; r < 2; r++) begin
-        q3_base[r] <= pair_base(q2_pair[r]);
-        q3_col[r]  <= q2_col[r];
+        q3_addr[k] <= q2_base[k / 2] + AW'(q2_col[k % 2]);
       end
     end
   end
 
-  // ---- q3: address the four banks; q4: RAM output
-  logic [3:0][AW-1:0] rd_addr;
-  logic [3:0][DATA_W-1:0] rd_data;
-  logic [3:0][12:0] q4_w;
+  // ---- q3: read the four banks; q4: block-RAM outputs; q5: pairs of sub-RAMs merged;
+  //      q6: one word per bank. A bank is split into sub-RAMs of SUB_DEPTH words (one
+  //      ECP5 DP16KD in 9-bit mode, half a RAMB36) whose outputs are registered after at
+  //      most a 2:1 multiplexer: the slow block-RAM clock-to-output never meets a wide
+  //      multiplexer in the same clock.
+  logic [3:0][12:0] q4_w, q5_w, q6_w;
+  logic [3:0][DATA_W-1:0] q6_d;
 
   for (genvar k = 0; k < 4; k++) begin : gen_bank
-    assign rd_addr[k] = q3_base[k / 2] + AW'(q3_col[k % 2]);
+    logic [NSUB*DATA_W-1:0]  sub_data;   // flat: Yosys cannot size packed arrays declared here
+    logic [NPAIR*DATA_W-1:0] q5_pair;
+    logic [SW-1:0]           q4_sel;
+    logic [SW-1:0]           q5_sel;
+    logic [SW-1:0]           wr_sel;
+    logic [SW-1:0]           rd_sel;
 
-    tarmac_sdp_ram #(
-      .DATA_W (DATA_W),
-      .DEPTH  (DEPTH)
-    ) u_ram (
-      .clk     (clk),
-      .wr_en   (wr_en_q[k]),
-      .wr_addr (wr_addr_q),
-      .wr_data (wr_data_q),
-      .rd_en   (adv),
-      .rd_addr (rd_addr[k]),
-      .rd_data (rd_data[k])
-    );
+    assign wr_sel = SW'(wr_addr_q >> SUB_AW);
+    assign rd_sel = SW'(q3_addr[k] >> SUB_AW);
+
+    for (genvar s = 0; s < NSUB; s++) begin : gen_sub
+      tarmac_sdp_ram #(
+        .DATA_W (DATA_W),
+        .DEPTH  ((s == NSUB - 1) ? DEPTH - s * SUB_DEPTH : SUB_DEPTH),
+        .ADDR_W (SUB_AW)
+      ) u_ram (
+        .clk     (clk),
+        .wr_en   (wr_en_q[k] && (NSUB == 1 || wr_sel == SW'(s))),
+        .wr_addr (SUB_AW'(wr_addr_q)),
+        .wr_data (wr_data_q),
+        .rd_en   (adv),
+        .rd_addr (SUB_AW'(q3_addr[k])),
+        .rd_data (sub_data[s*DATA_W +: DATA_W])
+      );
+    end
+
+    always_ff @(posedge clk) begin
+      if (adv) begin
+        q4_sel <= rd_sel;
+        q5_sel <= q4_sel >> 1;
+        for (int g = 0; g < NPAIR; g++) begin
+          if (2 * g + 1 < NSUB && q4_sel[0]) begin
+            q5_pair[g*DATA_W +: DATA_W] <= sub_data[(2*g+1)*DATA_W +: DATA_W];
+          end else begin
+            q5_pair[g*DATA_W +: DATA_W] <= sub_data[(2*g)*DATA_W +: DATA_W];
+          end
+        end
+        q6_d[k] <= q5_pair[32'(q5_sel)*DATA_W +: DATA_W];
+      end
+    end
   end
 
   // An output row is released when its last pixel's reads are issued; the sdp RAM is
@@ -696,12 +727,14 @@ module tarmac_remap #(
       q6_v <= 1'b0;
       q7_v <= 1'b0;
       q8_v <= 1'b0;
+      q9_v <= 1'b0;
     end else if (adv) begin
       q4_v <= q3_v;
       q5_v <= q4_v;
       q6_v <= q5_v;
       q7_v <= q6_v;
       q8_v <= q7_v;
+      q9_v <= q8_v;
     end
   end
 
@@ -712,41 +745,41 @@ module tarmac_remap #(
       q4_w    <= q3_w;
       q5_f    <= q4_f;
       q5_fill <= q4_fill;
+      q5_w    <= q4_w;
       q6_f    <= q5_f;
       q6_fill <= q5_fill;
+      q6_w    <= q5_w;
       q7_f    <= q6_f;
       q7_fill <= q6_fill;
       q8_f    <= q7_f;
+      q8_fill <= q7_fill;
+      q9_f    <= q8_f;
     end
   end
 
-  // ---- q5: registered RAM data (multiplier input register), q6: products,
-  //      q7: pair sums, q8: P = (sum + 2048) >> 12 (eq. 2.3, round half up) or fill
-  logic [DATA_W-1:0] q8_pix;
+  // ---- q7: products, q8: pair sums, q9: P = (sum + 2048) >> 12 (eq. 2.3, round half up)
+  //      or the frame's fill
+  logic [DATA_W-1:0] q9_pix;
 
   for (genvar ch = 0; ch < NCH; ch++) begin : gen_ch
-    logic [7:0]  q5_d [4];  // unpacked: Yosys cannot size packed arrays declared in a generate block
-    logic [12:0] q5_w [4];
-    logic [20:0] q6_p [4];
-    logic [21:0] q7_s [2];
+    logic [20:0] q7_p [4];  // unpacked: Yosys cannot size packed arrays declared here
+    logic [21:0] q8_s [2];
 
     always_ff @(posedge clk) begin
       if (adv) begin
         for (int k = 0; k < 4; k++) begin
-          q5_d[k] <= rd_data[k][8*ch +: 8];
-          q5_w[k] <= q4_w[k];
-          q6_p[k] <= 21'(q5_d[k]) * 21'(q5_w[k]);
+          q7_p[k] <= 21'(q6_d[k][8*ch +: 8]) * 21'(q6_w[k]);
         end
-        q7_s[0] <= 22'(q6_p[0]) + 22'(q6_p[1]);
-        q7_s[1] <= 22'(q6_p[2]) + 22'(q6_p[3]) + 22'd2048;
-        q8_pix[8*ch +: 8] <= q7_fill ? desc_fill_q[q7_f[3]][8*ch +: 8]
-                                     : 8'((q7_s[0] + q7_s[1]) >> 12);
+        q8_s[0] <= 22'(q7_p[0]) + 22'(q7_p[1]);
+        q8_s[1] <= 22'(q7_p[2]) + 22'(q7_p[3]) + 22'd2048;
+        q9_pix[8*ch +: 8] <= q8_fill ? desc_fill_q[q8_f[3]][8*ch +: 8]
+                                     : 8'((q8_s[0] + q8_s[1]) >> 12);
       end
     end
   end
 
-  assign exit_eof = adv && q8_v && q8_f[0];
-  assign exit_tag = q8_f[3];
+  assign exit_eof = adv && q9_v && q9_f[0];
+  assign exit_tag = q9_f[3];
 
   // ---- output slice: its registered ready is the pipeline's advance
   logic [DATA_W+1:0] m_beat;
@@ -756,8 +789,8 @@ module tarmac_remap #(
   ) u_out_skid (
     .clk     (clk),
     .rst     (rst),
-    .s_data  ({q8_f[2], q8_f[1], q8_pix}),
-    .s_valid (q8_v),
+    .s_data  ({q9_f[2], q9_f[1], q9_pix}),
+    .s_valid (q9_v),
     .s_ready (adv),
     .m_data  (m_beat),
     .m_valid (m_axis_tvalid),
