@@ -66,6 +66,20 @@ def test_rays_are_the_exact_inverse_of_projectpoints(make):
     assert r_img < cam.r_monotone
 
 
+@pytest.mark.parametrize("make", [default_vis_camera, default_ir_camera])
+def test_calibration_file_describes_the_camera_exactly(make, tmp_path):
+    """What a sequence stores (``save_calibration``) reproduces the rendering projection."""
+    from tarmac.calib.camfile import load_calibration, save_calibration
+
+    cam = make().scaled(0.25)
+    save_calibration(tmp_path / "c.yaml", cam.calib)
+    back = load_calibration(tmp_path / "c.yaml")
+    assert back.image_size == cam.calib.image_size
+    uv, _ = cv2.projectPoints(cam.rays().reshape(-1, 1, 3), np.zeros(3), np.zeros(3), back.camera_matrix, back.dist_coeffs)
+    v, u = np.mgrid[0:cam.height, 0:cam.width]
+    assert np.abs(uv.reshape(cam.height, cam.width, 2) - np.stack([u, v], axis=-1)).max() < 1e-6
+
+
 def test_vis_camera_matches_the_thesis_camera():
     cam = default_vis_camera()
     assert (cam.width, cam.height) == (960, 720)
