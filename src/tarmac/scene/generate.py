@@ -100,10 +100,10 @@ def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progr
     start : time (s) of the first frame along the route (0 = vehicle at rest at the origin)
     force : overwrite an existing sequence folder (see ``prepare_output_dir``)
     """
+    from tqdm import tqdm
+
     from tarmac.scene.weather import get_weather
     from tarmac.scene.world import build_airport
-
-    from tqdm import tqdm
 
     weather = get_weather(preset)
     frames = int(frames)
@@ -158,12 +158,14 @@ def generate_rig(out_dir, *, camera: str = "both", views: int = 12, seed: int = 
     ``T_camera_board`` per view as TUM-like rows ``view x y z qx qy qz qw``, metres) and
     ``rig.yaml`` (board, square per camera).  ``square_m`` None: :func:`rig_square_m`.
     """
+    import os
+
+    import yaml
+
+    from tarmac.calib.camfile import save_calibration
     from tarmac.scene.render import ir_to_uint8
     from tarmac.scene.rig import render_rig_views
     from tarmac.scene.sequence import _csv, quat_from_matrix
-    from tarmac.calib.camfile import save_calibration
-    import os
-    import yaml
 
     names = {"both": ("ir", "vis"), "ir": ("ir",), "vis": ("vis",)}.get(camera)
     if names is None:
