@@ -296,6 +296,10 @@ class AxisSource:
         self._idle.set()
         self.beats_sent = 0
         self._w_valid(0)
+        for w in (self._w_user, self._w_last):
+            if w is not None:
+                w(0)
+        self._cur = (None, 0, 0)
         self._loop = _loop_for(clk)
         self._loop.agents.append(self)
 
