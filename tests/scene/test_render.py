@@ -368,6 +368,26 @@ def test_rain_mirrors_lights_in_the_wet_ground(airport, vis_small):
 # ----------------------------------------------------------------------------- determinism, LWIR sensor
 
 
+def test_rain_mirrors_obstacles_but_not_the_truth(airport, vis_small):
+    """Wet pavement shows the tug's mirror image below it; the truth there stays 'ground'."""
+    T = pose(3.0, 0.5, 2.0)
+    wet = PRESETS["rain"]
+    a = R.render_frame(airport, T, vis_small, wet, rng=np.random.default_rng(0))
+    b = R.render_frame(airport, T, vis_small, replace(wet, wet_reflectance=0.0), rng=np.random.default_rng(0))
+    geo = R.cast(airport, vis_small, T)
+    tm, pm, _ = R.mirror_cast(vis_small, geo, geo["kind"] == R.KIND_GROUND)
+    tug = airport.obstacles[0]
+    tug_prims = [gi for gi, (ob, _) in enumerate(geo["prims"]) if ob.id == tug.id]
+    m = np.isin(pm, tug_prims)
+    assert m.sum() > 100
+    assert (a["ground_mask"][m] == 1).all() and (a["object_id"][m] == 0).all()
+    # the mirrored ray really meets the tug: its hit point lies on the tug's surface
+    P = geo["origin"] * [1, 1, -1] + tm[m][:, None] * (geo["dirs"][m] * [1, 1, -1])
+    assert _surface_distance(tug.primitives[0], P).max() < 1e-6
+    yellow = lambda img: (img[..., 0].astype(float) - img[..., 2].astype(float))[m].mean()  # noqa: E731
+    assert yellow(a["image"]) > yellow(b["image"]) + 10
+
+
 @pytest.mark.parametrize("band", ["vis", "ir"])
 def test_same_seed_gives_identical_frames(airport, vis_small, ir_small, band):
     cam = vis_small if band == "vis" else ir_small

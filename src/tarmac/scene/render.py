@@ -448,6 +448,40 @@ def ground_shadow(airport: Airport, camera: SceneCamera, geo: dict, sun_dir: np.
     return shadow
 
 
+def mirror_cast(camera: SceneCamera, geo: dict, select: np.ndarray):
+    """Obstacles seen in the ground mirror: for the ground pixels ``select``, the reflected ray
+    (direction with ``z`` negated, from the ground hit) is the ray of the camera mirrored in
+    ``z = 0``, so every primitive is intersected with that ray, inside the pixel window of the
+    primitive's mirror image seen by the real camera.
+
+    Returns ``(t, prim, normal)``: ray parameter of the mirrored hit (inf = the sky is
+    reflected), global primitive index (-1), world normal at the hit.
+    """
+    H, W = camera.height, camera.width
+    o = geo["origin"] * [1.0, 1.0, -1.0]
+    d = geo["dirs"] * [1.0, 1.0, -1.0]
+    t = np.full((H, W), np.inf)
+    prim = np.full((H, W), -1, np.int32)
+    normal = np.zeros((H, W, 3))
+    for gi, (_, p) in enumerate(geo["prims"]):
+        corners = primitive_box_corners(p) * [1.0, 1.0, -1.0]
+        win = _pixel_window(camera, geo["T_cw"], corners)
+        if win is None:
+            continue
+        v0, v1, u0, u1 = win
+        sel = select[v0:v1, u0:u1]
+        if not sel.any():
+            continue
+        tp, n_p, _ = _intersect(p, o, d[v0:v1, u0:u1])
+        sub_t = t[v0:v1, u0:u1]
+        better = sel & (tp < sub_t)
+        if better.any():
+            sub_t[better] = tp[better]
+            prim[v0:v1, u0:u1][better] = gi
+            normal[v0:v1, u0:u1][better] = n_p[better]
+    return t, prim, normal
+
+
 # ----------------------------------------------------------------------------- shading helpers
 
 
@@ -664,7 +698,19 @@ def _shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
         cos_i = np.abs(d[sel][:, 2]) / np.linalg.norm(d[sel], axis=-1)
         fres = 0.02 + 0.98 * (1 - cos_i) ** 5
         refl = weather.wet_reflectance * np.clip(fres * 4.0, 0.05, 1.0) * pave
-        Lg = Lg * (1 - refl[:, None]) + _sky_vis(weather, -elev[sel]) * refl[:, None]
+        mirrored = _sky_vis(weather, -elev[sel])
+        # obstacles mirrored by the wet pavement (what disturbs IPM in rain, §5.5.1)
+        tm, pm, nm = mirror_cast(camera, geo, sel & np.isfinite(geo["t"]) & (kind == KIND_GROUND))
+        hit = pm[sel] >= 0
+        if hit.any():
+            albm = np.array([geo["prims"][gi][0].material.albedo for gi in range(len(geo["prims"]))])[pm[sel][hit]]
+            nmh = nm[sel][hit]
+            Lm = albm * (E_amb * (0.55 + 0.45 * nmh[:, 2]) + E_sun * np.clip(nmh @ SUN_DIR, 0.0, None))[:, None]
+            # the reflected path beyond the ground point is attenuated like any other
+            extra = (tm[sel][hit] - geo["t"][sel][hit]) * ray_len[sel][hit]
+            tr_m = np.exp(-weather.beta_vis * extra)[:, None]
+            mirrored[hit] = Lm * tr_m + np.array(weather.sky_horizon_rgb) * (1 - tr_m)
+        Lg = Lg * (1 - refl[:, None]) + mirrored * refl[:, None]
     L[sel] = Lg
     # obstacles
     obs = np.nonzero(kind == KIND_OBSTACLE)
