@@ -525,3 +525,30 @@ def test_obstacles_leave_the_route_free_but_crowd_it(seed):
             assert not _inside(p, np.column_stack([c, np.full(len(c), 0.5 * (p.z0 + p.z1))])).any()
             near.append(d < 3.0)
     assert sum(near) >= 3
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("make", [default_vis_camera, default_ir_camera])
+def test_full_size_geometry(airport, make):
+    """The lean tests' checks on the full-size sensors: obstacle pixels on their surfaces,
+    ground depth analytic, lights at their projections."""
+    cam = make()
+    for where in ((0.0, 0.0, 0.0), (118.0, 2.0, -10.0), (178.0, 55.0, 90.0)):
+        T = pose(*where)
+        out = R.render_frame(airport, T, cam, PRESETS["clear"], rng=np.random.default_rng(0))
+        T_wc = cam.T_world_camera(T)
+        v, u = np.nonzero(out["object_id"])
+        pts = (independent_rays(cam, u, v) * out["depth"][v, u].astype(np.float64)[:, None]) @ T_wc[:3, :3].T + T_wc[:3, 3]
+        for oid in np.unique(out["object_id"][v, u]):
+            sel = out["object_id"][v, u] == oid
+            res = np.min([_surface_distance(p, pts[sel]) for p in airport.obstacle_by_id(int(oid)).primitives], axis=0)
+            assert (res <= 1e-5 * out["depth"][v, u][sel] + 1e-5).all(), oid
+        vg, ug = np.nonzero(out["ground_mask"])
+        k = np.random.default_rng(1).choice(len(ug), 5000, replace=False)
+        dw = independent_rays(cam, ug[k], vg[k]) @ T_wc[:3, :3].T
+        t = -T_wc[2, 3] / dw[:, 2]
+        assert (np.abs(out["depth"][vg[k], ug[k]] - t) / t).max() < 1e-5
+    res = _light_centroids(airport, cam, pose(3.0, 0.5, 2.0), PRESETS["clear" if cam.band == "vis" else "night"])
+    found = [(c, p) for _, c, p in res if c is not None]
+    assert len(found) >= 5 and len(found) == len(res)
+    assert max(np.hypot(*(c - p)) for c, p in found) < 0.5
