@@ -76,7 +76,10 @@ def bench_preset(preset, frames, start, seed, tmp):
         w.write_frame(i, images, truth)
         if i:
             per["write"].append(time.perf_counter() - t)
-    return {k: float(np.median(v)) for k, v in per.items()}, warm
+    size = sum(p.stat().st_size for d in ("ir", "vis", "truth") for p in (tmp / preset / d).rglob("*") if p.is_file())
+    med = {k: float(np.median(v)) for k, v in per.items()}
+    med["mb"] = size / (frames + 1) / 1e6
+    return med, warm
 
 
 def main():
@@ -110,17 +113,21 @@ def main():
         f"{args.frames} frames (poses from t = {args.start:g} s on the route, seed {args.seed}) after one warm-up frame.",
         "",
         "| preset | LWIR 1024×768 ms | visible 960×720 ms | write ms | frames/s (both cameras + truth + write) "
-        "| warm-up frame s (ir, vis) | cv2.remap peer ms | frame / remap |",
-        "|---|---:|---:|---:|---:|---|---:|---:|",
+        "| warm-up frame s (ir, vis) | MB on disk / frame | cv2.remap peer ms | frame / remap |",
+        "|---|---:|---:|---:|---:|---|---:|---:|---:|",
     ]
     for preset, med, warm, total, peer in rows:
         lines.append(f"| {preset} | {med['ir'] * 1e3:.0f} | {med['vis'] * 1e3:.0f} | {med['write'] * 1e3:.0f} | "
-                     f"{1 / total:.2f} | {warm['ir']:.2f}, {warm['vis']:.2f} | {peer * 1e3:.2f} | {total / peer:.0f} |")
+                     f"{1 / total:.2f} | {warm['ir']:.2f}, {warm['vis']:.2f} | {med['mb']:.2f} | {peer * 1e3:.2f} | "
+                     f"{total / peer:.0f} |")
     la = os.getloadavg()
     lines += [
         "",
         f"End to end, `generate_sequence(preset='clear', frames={args.frames})` including airport build, trajectory, "
         f"IMU/odometry, tables and warm-up: {e2e:.2f} s/frame ({1 / e2e:.2f} frames/s).",
+        "",
+        "`write` is the frame's share of `SequenceWriter.write_frame`: two 16/8-bit PNG images, six mask PNGs and two "
+        "lossless float32 depth TIFFs (deflate + floating-point predictor, the larger part of the time and of the disk).",
         "",
         "Peer (same run): `cv2.remap` of a 1024×768 RGB frame, float maps, INTER_LINEAR, median of 20, timed just "
         "before and just after each preset (the faster of the two is shown); the last column is (one sequence "
