@@ -127,7 +127,7 @@ def main():
         f"IMU/odometry, tables and warm-up: {e2e:.2f} s/frame ({1 / e2e:.2f} frames/s).",
         "",
         "`write` is the frame's share of `SequenceWriter.write_frame`: two 16/8-bit PNG images, six mask PNGs and two "
-        "lossless float32 depth TIFFs (deflate + floating-point predictor, the larger part of the time and of the disk).",
+        "lossless float32 depth TIFFs (deflate + floating-point predictor), each through a temporary file and a rename.",
         "",
         "Peer (same run): `cv2.remap` of a 1024×768 RGB frame, float maps, INTER_LINEAR, median of 20, timed just "
         "before and just after each preset (the faster of the two is shown); the last column is (one sequence "
