@@ -804,7 +804,7 @@ def _shade_ir(airport, camera, T_wv, weather: Weather, geo, rng, nuc: bool) -> n
             for gi in np.unique(pidx):
                 ob, p = geo["prims"][gi]
                 m = pidx == gi
-                To[m] = ob.material.temperature_K
+                To[m] = ob.material.temperature_K + p.dT_K
                 eo[m] = ob.material.emissivity
             if weather.sun:
                 To = To + 4.0 * np.clip(nrm @ SUN_DIR, 0.0, None)

@@ -52,6 +52,7 @@ class Primitive:
     hy: float = 0.0
     yaw: float = 0.0
     face_pattern: str | None = None  # box only: pattern printed on the local +-x faces (signs)
+    dT_K: float = 0.0  # LWIR: this part is warmer than the obstacle's material (an engine)
 
 
 @dataclass
@@ -315,7 +316,7 @@ def build_airport(seed: int = 0) -> Airport:
         Primitive("box", 138.5, fus_y + 2.5, 0.0, 3.3, 0.2, 0.2),             # main gear legs
         Primitive("box", 138.5, fus_y - 2.5, 0.0, 3.3, 0.2, 0.2),
         Primitive("box", 122.0, fus_y, 0.0, 1.3, 0.15, 0.15),                 # nose gear
-        Primitive("cylinder", 136.0, fus_y + 10.0, 1.2, 3.3, 1.2),            # engine nacelle (warm)
+        Primitive("cylinder", 136.0, fus_y + 10.0, 1.2, 3.3, 1.2, dT_K=25.0),  # engine nacelle, still warm
     ])
     add_obs("wing", Material(jit(287.5, 0.5), 0.88, (0.75, 0.76, 0.78)), [
         Primitive("box", 139.0, fus_y + 12.5, 3.3, 3.7, 3.0, 10.5),          # root y=-24.5 .. tip y=-3.5
