@@ -42,7 +42,7 @@ def run(args) -> int:
     if not args.fps > 0:
         raise TarmacError(f"--fps must be positive (got {args.fps})")
     seq_dir = Path(args.seq_dir)
-    seq = load_sequence(seq_dir, decode="first" if args.quick else "all")
+    seq = load_sequence(seq_dir, decode="first" if args.quick else "all", progress=True)
     print(seq.report.describe())
     out = Path(args.output) if args.output else seq_dir.resolve().with_name(seq_dir.resolve().name + "_sheet.png")
     if out.suffix.lower() != ".png":

@@ -459,8 +459,13 @@ def _load_extrinsics(path: Path, root: Path, cameras) -> dict:
 # ---------------------------------------------------------------------------------------------
 # validation
 # ---------------------------------------------------------------------------------------------
-def _scan(path, decode: str):
+def _scan(path, decode: str, progress: bool = False):
     """Validate the folder; returns (report, parsed parts) for the loader."""
+    from tqdm import tqdm
+
+    def frames_of(desc):
+        return tqdm(range(n), desc=desc, unit="frame", disable=not progress or n < 2, leave=False)
+
     root = Path(path)
     if not root.exists():
         raise TarmacError(f"sequence folder {root} does not exist")
@@ -490,7 +495,7 @@ def _scan(path, decode: str):
 
     # Frames: header checks of every file; decoding of all (decode="all") or the first ("first").
     for cam in cameras:
-        for i in range(n):
+        for i in frames_of(f"checking {cam}/"):
             full = decode == "all" or (decode == "first" and i == 0)
             _check_png(root / cam / f"{i:06d}.png", cam, sizes[cam], root, full)
 
@@ -555,7 +560,7 @@ def _scan(path, decode: str):
         kinds = [k for k in TRUTH_FILES if _truth_file(tdir, 0, k) is not None]
         if not kinds:
             raise TarmacError(f"truth/{cam}/ holds no truth files (expected 000000_obstacle.png, ...)")
-        for i in range(n):
+        for i in frames_of(f"checking truth/{cam}/"):
             full = decode == "all" or (decode == "first" and i == 0)
             for k in kinds:
                 f = _truth_file(tdir, i, k)
@@ -588,7 +593,7 @@ def _scan(path, decode: str):
     return report, parts
 
 
-def validate_sequence(path, *, decode: str = "all") -> SequenceReport:
+def validate_sequence(path, *, decode: str = "all", progress: bool = False) -> SequenceReport:
     """Check every file of a sequence folder; raise TarmacError naming the first problem.
 
     Parameters
@@ -596,11 +601,13 @@ def validate_sequence(path, *, decode: str = "all") -> SequenceReport:
     decode : "all" | "first" | "none"
         Which frames are fully decoded. Every PNG is always checked from its header (size, bit
         depth, channels) and its end (IEND chunk, so truncation is caught), every depth TIFF from
-        its tags and strip table (truncation caught) and every ``.npy`` from its header and length; decoding also catches corrupted data inside a file.
+        its tags and strip table (truncation caught) and every ``.npy`` from its header and
+        length; decoding also catches corrupted data inside a file.
+    progress : show tqdm bars (stderr) while the frames are checked
     """
     if decode not in ("all", "first", "none"):
         raise ValueError("decode must be 'all', 'first' or 'none'")
-    return _scan(path, decode)[0]
+    return _scan(path, decode, progress)[0]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -622,10 +629,10 @@ class Sequence:
     meta : dict (empty for real sequences)
     """
 
-    def __init__(self, path, *, decode: str = "first"):
+    def __init__(self, path, *, decode: str = "first", progress: bool = False):
         from tarmac.scene.imu import ImuData, OdometryData
 
-        self.report, parts = _scan(path, decode)
+        self.report, parts = _scan(path, decode, progress)
         self.path = self.report.path
         self.cameras = parts["cameras"]
         self.calib = parts["calib"]
@@ -713,12 +720,12 @@ class Sequence:
         return self.poses[self._index(i)] @ self.T_vehicle_camera[camera]
 
 
-def load_sequence(path, *, decode: str = "first") -> Sequence:
+def load_sequence(path, *, decode: str = "first", progress: bool = False) -> Sequence:
     """Validate (every file's header and length; decode the first frame by default) and open a
     sequence folder.  Raises TarmacError with the file and the problem."""
     if decode not in ("all", "first", "none"):
         raise ValueError("decode must be 'all', 'first' or 'none'")
-    return Sequence(path, decode=decode)
+    return Sequence(path, decode=decode, progress=progress)
 
 
 # ---------------------------------------------------------------------------------------------
