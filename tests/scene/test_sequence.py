@@ -197,3 +197,32 @@ def test_interrupted_generation_leaves_whole_frames(tmp_path, monkeypatch):
     assert sorted(p.name for p in (root / "ir").iterdir()) == ["000000.png", "000001.png"]
     with pytest.raises(TarmacError, match="groundtruth.csv has 5 poses but the sequence has 2 frames.*interrupted"):
         validate_sequence(root)
+
+
+@pytest.mark.parametrize("cam", ["vis", "ir"])
+def test_marking_corner_landmarks_lie_on_the_rendered_ground(night, cam):
+    """Ground landmarks (marking corners, z = 0) projected with the files' pose and calibration
+    fall on ground pixels whose stored depth brackets the landmark's own camera depth.
+
+    This ties landmarks, poses, extrinsics and depth together in height and tilt (raising the
+    corners by 0.3 m fails every one of them); a shift along the ground plane stays consistent
+    with a flat ground, which the light-centroid test above covers instead."""
+    checked = 0
+    for seq in night:
+        keep = np.array([k.startswith("corner") for k in seq.landmarks.kinds])
+        P = seq.landmarks.xyz[keep]
+        assert np.all(P[:, 2] == 0.0)
+        W, H = seq.calib[cam].image_size
+        for i in range(len(seq)):
+            uv, z = _project(seq, cam, i, P)
+            t = seq.truth(i, cam)
+            inside = (z > 1) & (uv[:, 0] >= 1) & (uv[:, 0] <= W - 2) & (uv[:, 1] >= 1) & (uv[:, 1] <= H - 2)
+            for (u, v), zj in zip(uv[inside], z[inside]):
+                iu, iv = int(round(u)), int(round(v))
+                if t.obstacle[iv - 1:iv + 2, iu - 1:iu + 2].any():
+                    continue  # hidden or at an obstacle's edge
+                assert t.ground[iv, iu]
+                win = t.depth[iv - 1:iv + 2, iu - 1:iu + 2]
+                assert win.min() * (1 - 1e-4) <= zj <= win.max() * (1 + 1e-4), (cam, i, zj, win)
+                checked += 1
+    assert checked >= 20, checked
