@@ -64,8 +64,8 @@ module tarmac_remap #(
   localparam int SUB_AW    = (AW < 11) ? AW : 11;
   localparam int SUB_DEPTH = 1 << SUB_AW;
   localparam int NSUB      = (DEPTH + SUB_DEPTH - 1) / SUB_DEPTH;
-  localparam int NPAIR     = (NSUB + 1) / 2;
-  localparam int SW        = (NSUB > 1) ? $clog2(NSUB) : 1;
+  localparam int NGRP      = (NSUB + 3) / 4;             // first multiplexer level: 4 to 1
+  localparam int SW        = (NSUB > 4) ? $clog2(NSUB) : 2;
   localparam int REACH_UP   = N_LINES / 2 - 1;       // datasheet "Parameters"
   localparam int REACH_DOWN = N_LINES / 2 - 2;
   // Global row counters: differences stay within MAX_H + N_LINES (see rows_done_q / rel_q).
@@ -157,6 +157,8 @@ module tarmac_remap #(
   logic [HW-1:0]     cfg_h_eff;
   logic              wr_ok;
   logic [GW-1:0]     in_lead;
+  logic              lead_ok0_q, lead_ok1_q;  // lead <= N/2, lead <= N/2 - 1, a clock late
+  logic              row_inc_q, row_inc_d;    // rows_done_q went up by one last clock
   logic              px_write;
   logic [WW-1:0]     px_col;
   logic [HW-1:0]     px_row;
@@ -186,8 +188,16 @@ module tarmac_remap #(
 
   // Row g (= rows_done_q) may be written once every output row up to g - N_LINES/2 - 1 has
   // been read: its slot then holds no row any pending output row can reach (REACH_UP).
+  // The test runs on registered copies (timing): rel_q only grows, so a late copy errs on the
+  // safe side, and when rows_done_q has just gone up by one the stricter copy applies.
+  // After a row jump the idle clock (stale_q) lets both copies catch up.
   assign in_lead = rows_done_q - rel_q;
-  assign wr_ok   = (in_lead <= GW'(NP));
+  assign wr_ok   = row_inc_q ? lead_ok1_q : lead_ok0_q;
+
+  always_ff @(posedge clk) begin
+    lead_ok0_q <= (in_lead <= GW'(NP));
+    lead_ok1_q <= (in_lead <= GW'(NP - 1));
+  end
 
   always_comb begin
     in_run_d    = in_run_q;
@@ -203,6 +213,7 @@ module tarmac_remap #(
     in_lastc_d  = in_lastc_q;
     stale_d     = stale_q;
     in_ptr_d    = in_ptr_q;
+    row_inc_d   = 1'b0;
     desc_wr     = 1'b0;
     in_take     = 1'b0;
     px_write    = 1'b0;
@@ -273,6 +284,7 @@ module tarmac_remap #(
         end
         in_x_d      = '0;
         in_any_d    = 1'b0;
+        row_inc_d   = 1'b1;
         rows_done_d = rows_done_q + GW'(1);
         if (slot_next == '0) begin
           wr_base_d = '0;
@@ -307,6 +319,7 @@ module tarmac_remap #(
       in_lastc_q  <= '0;
       stale_q     <= 1'b0;
       in_ptr_q    <= 1'b0;
+      row_inc_q   <= 1'b0;
       wr_en_q     <= '0;
     end else begin
       in_run_q    <= in_run_d;
@@ -322,6 +335,7 @@ module tarmac_remap #(
       in_lastc_q  <= in_lastc_d;
       stale_q     <= stale_d;
       in_ptr_q    <= in_ptr_d;
+      row_inc_q   <= row_inc_d;
       for (int k = 0; k < 4; k++) begin
         // bank k = {row parity, column parity}
         wr_en_q[k] <= px_write && (k == {30'd0, rows_done_q[0], px_col[0]});
@@ -424,10 +438,12 @@ module tarmac_remap #(
   logic [LW-1:0] oslot_q;          // buffer slot of output row y (global row mod N_LINES)
   logic [YW-1:0] hym1_q;           // H - 2 - y
   logic [GW-1:0] need_q;           // rows_done once the farthest row output row y reaches is in
-  logic [GW-1:0] needm1_q;         // need_q - 1: all but that farthest row are in
   logic [GW-1:0] end_q;            // base + H
   logic          pad_q;            // rest of the frame is fill (coefficient tuser came early)
-  logic [GW-1:0] margin_all, margin_lo;
+  logic [GW-1:0] margin;           // rows_done - need
+  logic          m_ge0_q, m_ge1_q, m_gem1_q;  // margin >= 0, >= 1, >= -1, a clock late
+  logic          need_inc_q;       // need_q went up by one last clock
+  logic          load_q;           // a frame was loaded last clock: the copies are stale
   logic          row_full;         // every row output row y can reach is in the buffer
   logic          row_lo;           // all but the farthest, which is being written
   logic          far_px;           // the pixel reads that farthest row ...
@@ -438,10 +454,17 @@ module tarmac_remap #(
   logic          fire_fill;        // ... forced to fill
   logic          err_coef;
 
-  assign margin_all = rows_done_q - need_q;
-  assign margin_lo  = rows_done_q - needm1_q;
-  assign row_full   = !margin_all[GW-1];
-  assign row_lo     = !margin_lo[GW-1];
+  // Registered copies of the row tests (timing); rows_done_q only grows, so late copies err
+  // on the safe side, and when need_q has just gone up the next-stricter copy applies.
+  assign margin   = rows_done_q - need_q;
+  assign row_full = need_inc_q ? m_ge1_q : m_ge0_q;
+  assign row_lo   = need_inc_q ? m_ge0_q : m_gem1_q;
+
+  always_ff @(posedge clk) begin
+    m_ge0_q  <= !margin[GW-1];
+    m_ge1_q  <= !margin[GW-1] && (margin != '0);
+    m_gem1_q <= !margin[GW-1] || (margin == '1);
+  end
   assign clipped    = (need_q == end_q);
   assign first_px   = (ox_q == '0) && (ny_q == '0);
   assign eol_px     = (ox_q == cur_wm1_q);
@@ -456,7 +479,7 @@ module tarmac_remap #(
     if (run_q && adv && pad_q) begin
       fire      = 1'b1;  // no buffer read: needs no row
       fire_fill = 1'b1;
-    end else if (run_q && adv && row_lo && (row_full || !far_px || col_ok)) begin
+    end else if (run_q && !load_q && adv && row_lo && (row_full || !far_px || col_ok)) begin
       if (coef_valid) begin
         if (first_px && !coef_user) begin
           coef_take = 1'b1;  // stray word before the frame's first: drop it
@@ -496,6 +519,16 @@ module tarmac_remap #(
   end
 
   always_ff @(posedge clk) begin
+    if (rst) begin
+      load_q     <= 1'b0;
+      need_inc_q <= 1'b0;
+    end else begin
+      load_q     <= out_load;
+      need_inc_q <= !out_load && fire && eol_px && (need_q != end_q);
+    end
+  end
+
+  always_ff @(posedge clk) begin
     if (out_load) begin
       cur_w_q   <= desc_w_q[out_ptr_q];
       cur_wm1_q <= desc_w_q[out_ptr_q] - WW'(1);
@@ -505,7 +538,6 @@ module tarmac_remap #(
       ny_q      <= '0;
       oslot_q   <= desc_base_q[out_ptr_q][LW-1:0];
       need_q    <= desc_need_q[out_ptr_q];
-      needm1_q  <= desc_need_q[out_ptr_q] - GW'(1);
       end_q     <= desc_end_q[out_ptr_q];
     end else if (fire) begin
       if (eol_px) begin
@@ -516,8 +548,7 @@ module tarmac_remap #(
         oslot_q <= oslot_q + LW'(1);
         // Row y + 1 needs rows up to min(y + REACH_DOWN + 2, H - 1): one more, or the end.
         if (need_q != end_q) begin
-          need_q   <= need_q + GW'(1);
-          needm1_q <= need_q;
+          need_q <= need_q + GW'(1);
         end
       end else begin
         ox_q <= ox_q + WW'(1);
@@ -546,9 +577,9 @@ module tarmac_remap #(
   // Pipeline flags carried with every pixel: {tag, sof, eol, eof}.
   localparam int FW = 4;
 
-  logic          q1_v, q2_v, q3_v, q4_v, q5_v, q6_v, q7_v, q8_v, q9_v;
-  logic [FW-1:0] q1_f, q2_f, q3_f, q4_f, q5_f, q6_f, q7_f, q8_f, q9_f;
-  logic          q1_fill, q2_fill, q3_fill, q4_fill, q5_fill, q6_fill, q7_fill, q8_fill;
+  logic          q1_v, q2_v, q3_v, q4_v, q5_v, q6_v, q7_v, q8_v, q9_v, q10_v;
+  logic [FW-1:0] q1_f, q2_f, q3_f, q4_f, q5_f, q6_f, q7_f, q8_f, q9_f, q10_f;
+  logic          q1_fill, q2_fill, q3_fill, q4_fill, q5_fill, q6_fill, q7_fill, q8_fill, q9_fill;
   logic          q1_xb, q1_yb;
   logic [5:0]    q1_fx, q1_fy;
   logic [10:0]   q1_x0;
@@ -659,21 +690,21 @@ module tarmac_remap #(
     end
   end
 
-  // ---- q3: read the four banks; q4: block-RAM outputs; q5: pairs of sub-RAMs merged;
-  //      q6: one word per bank. A bank is split into sub-RAMs of SUB_DEPTH words (one
-  //      ECP5 DP16KD in 9-bit mode, half a RAMB36) whose outputs are registered after at
-  //      most a 2:1 multiplexer: the slow block-RAM clock-to-output never meets a wide
-  //      multiplexer in the same clock.
-  logic [3:0][12:0] q4_w, q5_w, q6_w;
-  logic [3:0][DATA_W-1:0] q6_d;
+  // ---- q3: read the four banks; q4: block-RAM outputs; q5: registered as they are;
+  //      q6: one of each four sub-RAMs; q7: one word per bank. A bank is built of sub-RAMs
+  //      of SUB_DEPTH words (one ECP5 DP16KD in 9-bit mode, one RAMB18) spread over the die:
+  //      the slow block-RAM clock-to-output (4.3 ns on ECP5) only drives a register placed
+  //      next to it, and the multiplexer tree that gathers the words is pipelined.
+  logic [3:0][12:0] q4_w, q5_w, q6_w, q7_w;
+  logic [3:0][DATA_W-1:0] q7_d;
 
   for (genvar k = 0; k < 4; k++) begin : gen_bank
-    logic [NSUB*DATA_W-1:0]  sub_data;   // flat: Yosys cannot size packed arrays declared here
-    logic [NPAIR*DATA_W-1:0] q5_pair;
-    logic [SW-1:0]           q4_sel;
-    logic [SW-1:0]           q5_sel;
-    logic [SW-1:0]           wr_sel;
-    logic [SW-1:0]           rd_sel;
+    logic [NSUB*DATA_W-1:0] sub_data;   // flat: Yosys cannot size packed arrays declared here
+    logic [NSUB*DATA_W-1:0] q5_sub;
+    logic [NGRP*DATA_W-1:0] q6_grp;
+    logic [SW-1:0]          q4_sel, q5_sel, q6_sel;
+    logic [SW-1:0]          wr_sel;
+    logic [SW-1:0]          rd_sel;
 
     assign wr_sel = SW'(wr_addr_q >> SUB_AW);
     assign rd_sel = SW'(q3_addr[k] >> SUB_AW);
@@ -697,15 +728,18 @@ module tarmac_remap #(
     always_ff @(posedge clk) begin
       if (adv) begin
         q4_sel <= rd_sel;
-        q5_sel <= q4_sel >> 1;
-        for (int g = 0; g < NPAIR; g++) begin
-          if (2 * g + 1 < NSUB && q4_sel[0]) begin
-            q5_pair[g*DATA_W +: DATA_W] <= sub_data[(2*g+1)*DATA_W +: DATA_W];
-          end else begin
-            q5_pair[g*DATA_W +: DATA_W] <= sub_data[(2*g)*DATA_W +: DATA_W];
+        q5_sel <= q4_sel;
+        q5_sub <= sub_data;
+        q6_sel <= q5_sel >> 2;
+        for (int g = 0; g < NGRP; g++) begin
+          q6_grp[g*DATA_W +: DATA_W] <= q5_sub[(4*g)*DATA_W +: DATA_W];
+          for (int j = 1; j < 4; j++) begin
+            if (4 * g + j < NSUB && q5_sel[1:0] == 2'(j)) begin
+              q6_grp[g*DATA_W +: DATA_W] <= q5_sub[(4*g+j)*DATA_W +: DATA_W];
+            end
           end
         end
-        q6_d[k] <= q5_pair[32'(q5_sel)*DATA_W +: DATA_W];
+        q7_d[k] <= q6_grp[32'(q6_sel)*DATA_W +: DATA_W];
       end
     end
   end
@@ -722,19 +756,21 @@ module tarmac_remap #(
 
   always_ff @(posedge clk) begin
     if (rst) begin
-      q4_v <= 1'b0;
-      q5_v <= 1'b0;
-      q6_v <= 1'b0;
-      q7_v <= 1'b0;
-      q8_v <= 1'b0;
-      q9_v <= 1'b0;
+      q4_v  <= 1'b0;
+      q5_v  <= 1'b0;
+      q6_v  <= 1'b0;
+      q7_v  <= 1'b0;
+      q8_v  <= 1'b0;
+      q9_v  <= 1'b0;
+      q10_v <= 1'b0;
     end else if (adv) begin
-      q4_v <= q3_v;
-      q5_v <= q4_v;
-      q6_v <= q5_v;
-      q7_v <= q6_v;
-      q8_v <= q7_v;
-      q9_v <= q8_v;
+      q4_v  <= q3_v;
+      q5_v  <= q4_v;
+      q6_v  <= q5_v;
+      q7_v  <= q6_v;
+      q8_v  <= q7_v;
+      q9_v  <= q8_v;
+      q10_v <= q9_v;
     end
   end
 
@@ -751,35 +787,38 @@ module tarmac_remap #(
       q6_w    <= q5_w;
       q7_f    <= q6_f;
       q7_fill <= q6_fill;
+      q7_w    <= q6_w;
       q8_f    <= q7_f;
       q8_fill <= q7_fill;
       q9_f    <= q8_f;
+      q9_fill <= q8_fill;
+      q10_f   <= q9_f;
     end
   end
 
-  // ---- q7: products, q8: pair sums, q9: P = (sum + 2048) >> 12 (eq. 2.3, round half up)
+  // ---- q8: products, q9: pair sums, q10: P = (sum + 2048) >> 12 (eq. 2.3, round half up)
   //      or the frame's fill
-  logic [DATA_W-1:0] q9_pix;
+  logic [DATA_W-1:0] q10_pix;
 
   for (genvar ch = 0; ch < NCH; ch++) begin : gen_ch
-    logic [20:0] q7_p [4];  // unpacked: Yosys cannot size packed arrays declared here
-    logic [21:0] q8_s [2];
+    logic [20:0] q8_p [4];  // unpacked: Yosys cannot size packed arrays declared here
+    logic [21:0] q9_s [2];
 
     always_ff @(posedge clk) begin
       if (adv) begin
         for (int k = 0; k < 4; k++) begin
-          q7_p[k] <= 21'(q6_d[k][8*ch +: 8]) * 21'(q6_w[k]);
+          q8_p[k] <= 21'(q7_d[k][8*ch +: 8]) * 21'(q7_w[k]);
         end
-        q8_s[0] <= 22'(q7_p[0]) + 22'(q7_p[1]);
-        q8_s[1] <= 22'(q7_p[2]) + 22'(q7_p[3]) + 22'd2048;
-        q9_pix[8*ch +: 8] <= q8_fill ? desc_fill_q[q8_f[3]][8*ch +: 8]
-                                     : 8'((q8_s[0] + q8_s[1]) >> 12);
+        q9_s[0] <= 22'(q8_p[0]) + 22'(q8_p[1]);
+        q9_s[1] <= 22'(q8_p[2]) + 22'(q8_p[3]) + 22'd2048;
+        q10_pix[8*ch +: 8] <= q9_fill ? desc_fill_q[q9_f[3]][8*ch +: 8]
+                                      : 8'((q9_s[0] + q9_s[1]) >> 12);
       end
     end
   end
 
-  assign exit_eof = adv && q9_v && q9_f[0];
-  assign exit_tag = q9_f[3];
+  assign exit_eof = adv && q10_v && q10_f[0];
+  assign exit_tag = q10_f[3];
 
   // ---- output slice: its registered ready is the pipeline's advance
   logic [DATA_W+1:0] m_beat;
@@ -789,8 +828,8 @@ module tarmac_remap #(
   ) u_out_skid (
     .clk     (clk),
     .rst     (rst),
-    .s_data  ({q9_f[2], q9_f[1], q9_pix}),
-    .s_valid (q9_v),
+    .s_data  ({q10_f[2], q10_f[1], q10_pix}),
+    .s_valid (q10_v),
     .s_ready (adv),
     .m_data  (m_beat),
     .m_valid (m_axis_tvalid),
