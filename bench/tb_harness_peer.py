@@ -39,13 +39,13 @@ async def stream_bytes(dut):
             cycles += 1
 
     cocotb.start_soon(count())
-    t0 = time.perf_counter()
+    t0, p0 = time.perf_counter(), time.process_time()
     await src.send(payload)
     # No tlast on the skid buffer: every beat is a frame of its own to the sink; read()
     # collects bytes across frames.
     got = bytearray()
     while len(got) < len(payload):
         got += bytes(await snk.read())
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - p0
     assert bytes(got) == payload, "cocotbext-axi peer: data mismatch"
-    sim_outputs(wall_s=wall, n_cycles=cycles)
+    sim_outputs(wall_s=wall, cpu_s=cpu, n_cycles=cycles)

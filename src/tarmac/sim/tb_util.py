@@ -85,11 +85,12 @@ async def stream_plain(dut: Any, cfg: dict[str, Any], extra_agents: Any = None) 
     snk = AxisSink(ports, "m_axis", dut.clk, make_stall(cfg["snk_stall"], cfg["seed"] + 1))
     holder["mon_in"] = AxisMonitor(ports, "s_axis", dut.clk)
     holder["mon_out"] = AxisMonitor(ports, "m_axis", dut.clk)
-    t0, c0 = time.perf_counter(), current_cycle(dut.clk)
+    t0, p0, c0 = time.perf_counter(), time.process_time(), current_cycle(dut.clk)
     out = await run_frames(src, snk, cfg["frames"])
-    wall, n_cycles = time.perf_counter() - t0, current_cycle(dut.clk) - c0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - p0
+    n_cycles = current_cycle(dut.clk) - c0
     errors = holder["mon_in"].errors + holder["mon_out"].errors + snk.errors
     if extra is not None:
         errors += extra.errors
     return {"frames": out, "cycles": np.array(snk.frame_cycles, dtype=np.int64),
-            "wall_s": wall, "n_cycles": n_cycles, "errors": "\n".join(errors)}
+            "wall_s": wall, "cpu_s": cpu, "n_cycles": n_cycles, "errors": "\n".join(errors)}
