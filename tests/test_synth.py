@@ -261,3 +261,54 @@ def test_cli_list_configs(capsys):
     assert cli.main(["synth", "--list-configs", "remap"]) == 0
     assert capsys.readouterr().out.split() == ["vga", "xga", "vga_rgb"]
     assert cli.main(["synth", "--list-configs", "nope"]) == 2
+
+
+# ------------------------------------------------------------------ committed reports
+
+REPORTS = sorted((Path(synth.REPO_ROOT) / "syn" / "reports").glob("*.json"))
+
+
+def test_committed_reports_are_complete():
+    assert REPORTS, "syn/reports/ holds no report"
+    names = {p.stem for p in REPORTS}
+    for core, cfg in (("common_sdp_ram", "1kx8"), ("common_skid_buffer", "w10"),
+                      ("remap", "vga"), ("remap", "xga")):
+        for target in synth.TARGETS:
+            assert f"{core}_{cfg}_{target}" in names
+
+
+@pytest.mark.parametrize("path", REPORTS, ids=[p.stem for p in REPORTS])
+def test_committed_report_is_consistent(path):
+    r = json.loads(path.read_text())
+    assert path.stem == f"{r['core'].replace('/', '_')}_{r['config']}_{r['target']}"
+    assert r["params"] == synth.get_core(r["core"]).config_params(r["config"])
+    assert r["sources_git"]["snapshot_of_commit"], "made from the work tree, not a commit"
+    res = r["resources"]
+    assert all(v >= 0 for v in res.values())
+    p = r["params"]
+    words = p.get("DEPTH")
+    if r["core"] == "remap":
+        words = p["N_LINES"] * p["MAX_W"]
+    if r["core"] in ("common/sdp_ram", "remap"):
+        bits = words * p["DATA_W"]
+        # Block RAM is never below its capacity floor (8-bit words: 32 Kibit per RAMB36E1,
+        # 16 Kibit per DP16KD), and the array is not in distributed RAM.
+        if r["target"] == "xc6v":
+            assert res["bram36_equiv"] * 32768 >= bits
+            assert res["lutram"] == 0
+        else:
+            assert res["dp16kd"] * 16384 >= bits
+            assert res["ramw"] == 0
+    if r["target"] == "ecp5":
+        t = r["timing"]
+        assert t["fmax_mhz"] == min(v["achieved_mhz"] for v in t["fmax"].values())
+        assert t["met"] == (t["fmax_mhz"] >= t["target_mhz"])
+        assert t["critical_path"]["delay_ns"] == pytest.approx(1000.0 / t["fmax_mhz"], rel=1e-3)
+
+
+def test_readme_tables_match_the_reports():
+    readme = (Path(synth.REPO_ROOT) / "syn" / "README.md").read_text()
+    table = synth.markdown_summary([json.loads(p.read_text()) for p in REPORTS])
+    missing = [row for row in table.splitlines() if row.startswith("| ") and row not in readme]
+    assert not missing, "syn/README.md is out of date; paste `tarmac synth --summary`:\n" + \
+        "\n".join(missing)
