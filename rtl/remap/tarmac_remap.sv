@@ -139,52 +139,52 @@ module tarmac_remap #(
 
   assign {in_user, in_last, in_data} = in_beat;
 
+  // Settings are registered first (timing) and clamped: a size outside 1..MAX becomes the
+  // nearest valid one. The start of frame takes the registered copy, so cfg_* must be
+  // stable from the clock before the SOF beat is taken.
+  logic [WW-1:0]     cfg_w_q, cfg_wm1_q;
+  logic [HW-1:0]     cfg_h_q, cfg_hm1_q;
+  logic [DATA_W-1:0] cfg_fill_q;
+  logic              cfg_w1_q, cfg_h1_q;     // width / height is 1
+
+  always_ff @(posedge clk) begin
+    cfg_w_q    <= (cfg_width == '0) ? WW'(1) : (cfg_width > WW'(MAX_W)) ? WW'(MAX_W) : cfg_width;
+    cfg_h_q    <= (cfg_height == '0) ? HW'(1) : (cfg_height > HW'(MAX_H)) ? HW'(MAX_H) : cfg_height;
+    cfg_fill_q <= cfg_fill;
+    cfg_wm1_q  <= cfg_w_q - WW'(1);
+    cfg_hm1_q  <= cfg_h_q - HW'(1);
+    cfg_w1_q   <= (cfg_w_q == WW'(1));
+    cfg_h1_q   <= (cfg_h_q == HW'(1));
+  end
+
   logic              in_run_q, in_run_d;     // inside a frame (after its SOF)
-  logic [WW-1:0]     in_x_q, in_x_d;
-  logic [HW-1:0]     in_y_q, in_y_d;
+  logic [WW-1:0]     in_x_q, in_x_d;         // next column
+  logic [WW-1:0]     in_left_q, in_left_d;   // columns after it in the line (W - 1 - x)
+  logic [HW-1:0]     in_rows_q, in_rows_d;   // rows after the current one (H - 1 - y)
   logic [WW-1:0]     in_wm1_q, in_wm1_d;     // W - 1 of the frame being written
-  logic [HW-1:0]     in_hm1_q, in_hm1_d;     // H - 1
-  logic [GW-1:0]     in_base_q, in_base_d;   // global index of its row 0
+  logic [GW-1:0]     in_end_q, in_end_d;     // global index one past its last row
   logic [GW-1:0]     rows_done_d;
-  logic [AW-1:0]     wr_base_q, wr_base_d;   // (slot >> 1) * HALF_W of the row being written
   logic              drop_q, drop_d;         // dropping the tail of an over-long line
   logic              in_any_q, in_any_d;     // a pixel of row rows_done_q has been taken ...
   logic [WW-1:0]     in_lastc_q, in_lastc_d; // ... and this is the last column taken
-  logic              stale_q, stale_d;       // wr_base_q must be recomputed after a row jump
+  logic              stale_q, stale_d;       // one idle clock after a row jump
   logic              in_ptr_q, in_ptr_d;     // descriptor entry of the next SOF
   logic              desc_wr;
-  logic [WW-1:0]     cfg_w_eff;
-  logic [HW-1:0]     cfg_h_eff;
   logic              wr_ok;
   logic [GW-1:0]     in_lead;
   logic              lead_ok0_q, lead_ok1_q;  // lead <= N/2, lead <= N/2 - 1, a clock late
   logic              row_inc_q, row_inc_d;    // rows_done_q went up by one last clock
-  logic              px_write;
+  logic              px_write, px_sof, px_eol, px_lastrow;
   logic [WW-1:0]     px_col;
-  logic [HW-1:0]     px_row;
-  logic [WW-1:0]     px_wm1;
-  logic [HW-1:0]     px_hm1;
-  logic [LW-1:0]     slot_next;
 
+  // Write pipeline: A = bank, slot pair, column, data; B = address (constant multiply).
+  logic [3:0]        wa_en_q;
+  logic [PW-1:0]     wa_pair_q;
+  logic [CW-1:0]     wa_col_q;
+  logic [DATA_W-1:0] wa_data_q;
   logic [3:0]        wr_en_q;
   logic [AW-1:0]     wr_addr_q;
   logic [DATA_W-1:0] wr_data_q;
-
-  // A size outside 1..MAX is clamped (datasheet "Malformed input").
-  always_comb begin
-    cfg_w_eff = cfg_width;
-    if (cfg_width == '0) begin
-      cfg_w_eff = WW'(1);
-    end else if (cfg_width > WW'(MAX_W)) begin
-      cfg_w_eff = WW'(MAX_W);
-    end
-    cfg_h_eff = cfg_height;
-    if (cfg_height == '0) begin
-      cfg_h_eff = HW'(1);
-    end else if (cfg_height > HW'(MAX_H)) begin
-      cfg_h_eff = HW'(MAX_H);
-    end
-  end
 
   // Row g (= rows_done_q) may be written once every output row up to g - N_LINES/2 - 1 has
   // been read: its slot then holds no row any pending output row can reach (REACH_UP).
@@ -202,33 +202,22 @@ module tarmac_remap #(
   always_comb begin
     in_run_d    = in_run_q;
     in_x_d      = in_x_q;
-    in_y_d      = in_y_q;
+    in_left_d   = in_left_q;
+    in_rows_d   = in_rows_q;
     in_wm1_d    = in_wm1_q;
-    in_hm1_d    = in_hm1_q;
-    in_base_d   = in_base_q;
+    in_end_d    = in_end_q;
     rows_done_d = rows_done_q;
-    wr_base_d   = wr_base_q;
     drop_d      = drop_q;
     in_any_d    = in_any_q;
     in_lastc_d  = in_lastc_q;
-    stale_d     = stale_q;
+    stale_d     = 1'b0;
     in_ptr_d    = in_ptr_q;
     row_inc_d   = 1'b0;
     desc_wr     = 1'b0;
     in_take     = 1'b0;
     px_write    = 1'b0;
-    px_col      = in_x_q;
-    px_row      = in_y_q;
-    px_wm1      = in_wm1_q;
-    px_hm1      = in_hm1_q;
+    px_sof      = 1'b0;
     err_in      = 2'b00;
-    slot_next   = rows_done_q[LW-1:0] + LW'(1);
-
-    if (!in_run_q && stale_q) begin
-      // One idle clock after a row jump: rebuild the write base with the constant multiply.
-      wr_base_d = pair_base(rows_done_q[LW-1:1]);
-      stale_d   = 1'b0;
-    end
 
     if (in_valid) begin
       if (drop_q && !in_user) begin
@@ -239,23 +228,17 @@ module tarmac_remap #(
         end
       end else if (!in_run_q) begin
         if (!in_user) begin
-          in_take    = 1'b1;  // pixel before a start of frame
-          err_in[1]  = 1'b1;
+          in_take   = 1'b1;  // pixel before a start of frame
+          err_in[1] = 1'b1;
         end else if (!desc_full_q[in_ptr_q] && !stale_q && wr_ok) begin
           in_take   = 1'b1;
           px_write  = 1'b1;
+          px_sof    = 1'b1;
           desc_wr   = 1'b1;
           drop_d    = 1'b0;
-          px_col    = '0;
-          px_row    = '0;
-          px_wm1    = cfg_w_eff - WW'(1);
-          px_hm1    = cfg_h_eff - HW'(1);
           in_run_d  = 1'b1;
-          in_x_d    = '0;
-          in_y_d    = '0;
-          in_wm1_d  = px_wm1;
-          in_hm1_d  = px_hm1;
-          in_base_d = rows_done_q;
+          in_wm1_d  = cfg_wm1_q;
+          in_end_d  = rows_done_q + GW'(cfg_h_q);
           in_ptr_d  = ~in_ptr_q;
         end
       end else if (in_user) begin
@@ -264,40 +247,44 @@ module tarmac_remap #(
         err_in[1]   = 1'b1;
         in_run_d    = 1'b0;
         drop_d      = 1'b0;
-        rows_done_d = in_base_q + GW'(in_hm1_q) + GW'(1);
-        stale_d     = 1'b1;
         in_any_d    = 1'b0;
+        rows_done_d = in_end_q;
+        stale_d     = 1'b1;
       end else if (wr_ok) begin
         in_take  = 1'b1;
         px_write = 1'b1;
       end
     end
 
+    px_col     = px_sof ? '0 : in_x_q;
+    px_eol     = px_sof ? cfg_w1_q : (in_left_q == '0);
+    px_lastrow = px_sof ? cfg_h1_q : (in_rows_q == '0);
+
     if (px_write) begin
-      if (in_last || px_col == px_wm1) begin
+      if (px_sof) begin
+        in_rows_d = cfg_hm1_q;
+      end
+      if (in_last || px_eol) begin
         // Row complete: normal end, early tlast (rest padded with stale pixels), or cut.
-        if (in_last != (px_col == px_wm1)) begin
+        if (in_last != px_eol) begin
           err_in[0] = 1'b1;
         end
         if (!in_last) begin
           drop_d = 1'b1;
         end
         in_x_d      = '0;
+        in_left_d   = px_sof ? cfg_wm1_q : in_wm1_q;
         in_any_d    = 1'b0;
         row_inc_d   = 1'b1;
         rows_done_d = rows_done_q + GW'(1);
-        if (slot_next == '0) begin
-          wr_base_d = '0;
-        end else if (!slot_next[0]) begin
-          wr_base_d = wr_base_q + AW'(HALF_W);
-        end
-        if (px_row == px_hm1) begin
+        if (px_lastrow) begin
           in_run_d = 1'b0;
         end else begin
-          in_y_d = px_row + HW'(1);
+          in_rows_d = (px_sof ? cfg_hm1_q : in_rows_q) - HW'(1);
         end
       end else begin
         in_x_d     = px_col + WW'(1);
+        in_left_d  = (px_sof ? cfg_wm1_q : in_left_q) - WW'(1);
         in_any_d   = 1'b1;
         in_lastc_d = px_col;
       end
@@ -308,28 +295,27 @@ module tarmac_remap #(
     if (rst) begin
       in_run_q    <= 1'b0;
       in_x_q      <= '0;
-      in_y_q      <= '0;
+      in_left_q   <= '0;
+      in_rows_q   <= '0;
       in_wm1_q    <= '0;
-      in_hm1_q    <= '0;
-      in_base_q   <= '0;
+      in_end_q    <= '0;
       rows_done_q <= '0;
-      wr_base_q   <= '0;
       drop_q      <= 1'b0;
       in_any_q    <= 1'b0;
       in_lastc_q  <= '0;
       stale_q     <= 1'b0;
       in_ptr_q    <= 1'b0;
       row_inc_q   <= 1'b0;
+      wa_en_q     <= '0;
       wr_en_q     <= '0;
     end else begin
       in_run_q    <= in_run_d;
       in_x_q      <= in_x_d;
-      in_y_q      <= in_y_d;
+      in_left_q   <= in_left_d;
+      in_rows_q   <= in_rows_d;
       in_wm1_q    <= in_wm1_d;
-      in_hm1_q    <= in_hm1_d;
-      in_base_q   <= in_base_d;
+      in_end_q    <= in_end_d;
       rows_done_q <= rows_done_d;
-      wr_base_q   <= wr_base_d;
       drop_q      <= drop_d;
       in_any_q    <= in_any_d;
       in_lastc_q  <= in_lastc_d;
@@ -338,25 +324,29 @@ module tarmac_remap #(
       row_inc_q   <= row_inc_d;
       for (int k = 0; k < 4; k++) begin
         // bank k = {row parity, column parity}
-        wr_en_q[k] <= px_write && (k == {30'd0, rows_done_q[0], px_col[0]});
+        wa_en_q[k] <= px_write && (k == {30'd0, rows_done_q[0], px_col[0]});
       end
+      wr_en_q <= wa_en_q;
     end
   end
 
-  // The row counts as done in the clock its last pixel is taken; the RAM write lands one
-  // clock later, still before the earliest read it enables (issue -> read is three clocks).
+  // The row counts as done in the clock its last pixel is taken; the RAM write lands two
+  // clocks later, still before the earliest read it enables (take -> read is five clocks).
   always_ff @(posedge clk) begin
-    wr_addr_q <= wr_base_q + AW'(px_col >> 1);
-    wr_data_q <= in_data;
+    wa_pair_q <= rows_done_q[LW-1:1];
+    wa_col_q  <= CW'(px_col >> 1);
+    wa_data_q <= in_data;
+    wr_addr_q <= pair_base(wa_pair_q) + AW'(wa_col_q);
+    wr_data_q <= wa_data_q;
   end
 
   // ================================================================== descriptors
   always_ff @(posedge clk) begin
     for (int e = 0; e < 2; e++) begin
       if (desc_wr && in_ptr_q == e[0]) begin
-        desc_w_q[e]    <= cfg_w_eff;
-        desc_h_q[e]    <= cfg_h_eff;
-        desc_fill_q[e] <= cfg_fill;
+        desc_w_q[e]    <= cfg_w_q;
+        desc_h_q[e]    <= cfg_h_q;
+        desc_fill_q[e] <= cfg_fill_q;
         desc_base_q[e] <= rows_done_q;
       end
       if (desc_prep_q[e]) begin
