@@ -49,10 +49,11 @@ def _side_by_side(before: np.ndarray, after: np.ndarray, labels=("input", "corre
 
 
 def _correct(image: np.ndarray, cal, backend: str) -> tuple[np.ndarray, float]:
-    from tarmac.calib.tables import undistort_table
+    from tarmac.calib.tables import undistort_table, warm_up
     from tarmac.models.remap import remap_model
 
     table, _ = undistort_table(cal)
+    warm_up(image, backend)  # time the correction, not the loading of the compiled kernel
     t0 = time.perf_counter()
     if backend == "rtl":
         from tarmac.sim.remap_rtl import run_remap_rtl
