@@ -10,7 +10,9 @@ what=${1:-all}
 
 run() {  # core config target
     name=$(echo "$1" | tr / _)_$2_$3
-    "$TARMAC" synth "$1" --config "$2" --target "$3" --rtl-rev "$REV" \
+    seeds=""
+    [ "$3" = ecp5 ] && seeds="--seeds 1,2,3"  # Fmax: the median of three placements
+    "$TARMAC" synth "$1" --config "$2" --target "$3" --rtl-rev "$REV" $seeds \
         --json "syn/reports/$name.json"
 }
 
@@ -32,3 +34,7 @@ for t in xc6v ecp5; do
         for c in vga xga; do run remap "$c" "$t"; done
     fi
 done
+# RGB888 needs 240 DP16KD, more than the LFE5U-85F has (208): Virtex-6 counts only.
+if [ "$what" = remap ] || [ "$what" = all ]; then
+    run remap vga_rgb xc6v
+fi

@@ -312,3 +312,18 @@ def test_readme_tables_match_the_reports():
     missing = [row for row in table.splitlines() if row.startswith("| ") and row not in readme]
     assert not missing, "syn/README.md is out of date; paste `tarmac synth --summary`:\n" + \
         "\n".join(missing)
+
+
+@pytest.mark.synth
+def test_several_seeds_report_the_median_run(tmp_path):
+    r = synth.run_synth(_fixture_job("tarmac_fixture_mac", "ecp5", tmp_path, seeds=[3, 1, 2]))
+    t = r["timing"]
+    runs = t["seeds"]
+    assert [x["seed"] for x in runs] == [3, 1, 2]
+    fm = sorted(x["fmax_mhz"] for x in runs)
+    assert t["fmax_mhz"] == fm[1]
+    assert t["seed"] == r["device"]["seed"] == next(x["seed"] for x in runs
+                                                    if x["fmax_mhz"] == fm[1])
+    assert len([c for c in r["commands"] if "--seed" in c]) == 3
+    assert "3 seeds]" in synth.markdown_summary([{**r, "core": "common/sdp_ram",
+                                                  "config": "1kx8"}])

@@ -34,6 +34,9 @@ def register(sub):
                    help="ECP5 clock target in MHz (default: %(default)g)")
     p.add_argument("--seed", metavar="N", type=int, default=1,
                    help="nextpnr placement seed (default: %(default)s)")
+    p.add_argument("--seeds", metavar="N,N,...",
+                   help="place and route with each seed and report the median run "
+                        "(Fmax varies by 10-20 %% between seeds); overrides --seed")
     p.add_argument("--timeout", metavar="S", type=float, default=synth.DEFAULT_TIMEOUT_S,
                    help="give up when a tool runs longer than this (default: %(default)g s)")
     p.add_argument("--rtl-rev", metavar="REV",
@@ -53,6 +56,18 @@ def _list() -> int:
                          for n in (core.configs or {"default": {}}))
         print(f"{core.name:<20} {core.top:<22} {cfgs}")
     return 0
+
+
+def _seeds(text: str | None) -> list[int]:
+    if not text:
+        return []
+    try:
+        seeds = [int(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise TarmacError(f"--seeds {text!r}: expected integers separated by commas") from None
+    if not seeds:
+        raise TarmacError("--seeds: give at least one seed")
+    return seeds
 
 
 def run(args) -> int:
@@ -82,7 +97,7 @@ def run(args) -> int:
         config = config + "+" + "+".join(f"{k}={v}" for k, v in extra.items())
     job = synth.SynthJob(
         top=core.top, target=args.target, params=params, core=core.name, config=config,
-        freq_mhz=args.freq, seed=args.seed, timeout_s=args.timeout,
+        freq_mhz=args.freq, seed=args.seed, seeds=_seeds(args.seeds), timeout_s=args.timeout,
     )
     if args.rtl_rev:
         job.rtl_dir, job.rtl_commit = synth.snapshot_rtl(args.rtl_rev)
