@@ -16,7 +16,8 @@ Two targets, both from PyPI-packaged open tools:
 
 nextpnr exits with an error when the ``--freq`` target is not met; the flow always passes
 ``--timing-allow-fail`` and reads the achieved Fmax from the JSON report instead, so a
-missed target is a result, not a failure.
+missed target is a result, not a failure. Placement is random and Fmax moves between seeds;
+with several seeds (``SynthJob.seeds``) the report is that of the median run.
 
 Sources are found from the top module's name: every ``rtl/**/tarmac_*.sv`` file is named
 after the module (or package) it defines, so the flow reads the top's file and, recursively,
