@@ -327,3 +327,10 @@ def test_several_seeds_report_the_median_run(tmp_path):
     assert len([c for c in r["commands"] if "--seed" in c]) == 3
     assert "3 seeds]" in synth.markdown_summary([{**r, "core": "common/sdp_ram",
                                                   "config": "1kx8"}])
+
+
+@pytest.mark.synth
+def test_tool_timeout_is_a_clean_error(tmp_path):
+    job = _fixture_job("tarmac_fixture_pipe2", "xc6v", tmp_path, timeout_s=0.05)
+    with pytest.raises(TarmacError, match=r"yosys did not finish within 0.05 s; log: .*yosys\.out"):
+        synth.run_synth(job)

@@ -257,7 +257,7 @@ def _run(argv: list[str], log: Path, cwd: Path, timeout: float, what: str) -> in
                 argv, cwd=cwd, stdout=fh, stderr=subprocess.STDOUT, timeout=timeout, check=False
             )
         except subprocess.TimeoutExpired:
-            raise TarmacError(f"{what} did not finish within {timeout:.0f} s; log: {log}") from None
+            raise TarmacError(f"{what} did not finish within {timeout:g} s; log: {log}") from None
         except OSError as exc:
             raise TarmacError(f"cannot run {what} ({argv[0]}): {exc}") from None
     return proc.returncode
