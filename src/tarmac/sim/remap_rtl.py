@@ -208,7 +208,8 @@ def run_remap_rtl(frame, table, *, n_lines: int = 256, max_w: int | None = None,
     out : np.ndarray
         Same shape and dtype as ``frame``.
     info : dict
-        ``status_err`` (after the frame), ``cycles`` (first, last output beat), ``n_cycles``,
+        ``status_err`` (after the frame), ``reach_error`` (its bit 3, as the model's flag),
+        ``cycles`` (first, last output beat), ``n_cycles``,
         ``wall_s``, ``parameters``.
 
     Raises
@@ -243,8 +244,10 @@ def run_remap_rtl(frame, table, *, n_lines: int = 256, max_w: int | None = None,
     res = run_script(script, params, stalls=stalls, seed=seed)
     if res["errors"]:
         raise SimulationFailed(f"RTL stream protocol errors:\n{res['errors']}")
+    status = int(res["status"][0])
     info = {
-        "status_err": int(res["status"][0]),
+        "status_err": status,
+        "reach_error": bool(status & 8),  # as the model's flag of the same name
         "cycles": tuple(int(c) for c in res["cycles"][0]),
         "n_cycles": int(res["n_cycles"]),
         "wall_s": float(res["wall_s"]),
