@@ -685,8 +685,20 @@ module tarmac_remap #(
   //      of SUB_DEPTH words (one ECP5 DP16KD in 9-bit mode, one RAMB18) spread over the die:
   //      the slow block-RAM clock-to-output (4.3 ns on ECP5) only drives a register placed
   //      next to it, and the multiplexer tree that gathers the words is pipelined.
+  //      The RAMs read every clock (rd_en high: a held read port would cost Yosys a bypass
+  //      register and multiplexer per data bit); during a stall they re-read the address of
+  //      the pixel in q4, whose rows cannot be overwritten yet (released only after q4).
   logic [3:0][12:0] q4_w, q5_w, q6_w, q7_w;
   logic [3:0][DATA_W-1:0] q7_d;
+  logic [3:0][AW-1:0] q4_addr, ram_addr;
+
+  always_ff @(posedge clk) begin
+    if (adv) begin
+      q4_addr <= q3_addr;
+    end
+  end
+
+  assign ram_addr = adv ? q3_addr : q4_addr;
 
   for (genvar k = 0; k < 4; k++) begin : gen_bank
     logic [NSUB*DATA_W-1:0] sub_data;   // flat: Yosys cannot size packed arrays declared here
@@ -697,7 +709,7 @@ module tarmac_remap #(
     logic [SW-1:0]          rd_sel;
 
     assign wr_sel = SW'(wr_addr_q >> SUB_AW);
-    assign rd_sel = SW'(q3_addr[k] >> SUB_AW);
+    assign rd_sel = SW'(q3_addr[k] >> SUB_AW);  // of the pixel moving into q4
 
     for (genvar s = 0; s < NSUB; s++) begin : gen_sub
       tarmac_sdp_ram #(
@@ -709,8 +721,8 @@ module tarmac_remap #(
         .wr_en   (wr_en_q[k] && (NSUB == 1 || wr_sel == SW'(s))),
         .wr_addr (SUB_AW'(wr_addr_q)),
         .wr_data (wr_data_q),
-        .rd_en   (adv),
-        .rd_addr (SUB_AW'(q3_addr[k])),
+        .rd_en   (1'b1),
+        .rd_addr (SUB_AW'(ram_addr[k])),
         .rd_data (sub_data[s*DATA_W +: DATA_W])
       );
     end
@@ -734,12 +746,12 @@ module tarmac_remap #(
     end
   end
 
-  // An output row is released when its last pixel's reads are issued; the sdp RAM is
-  // read-first, so a write in that same clock edge could not disturb them anyway.
+  // An output row is released when its last pixel leaves q4: from then on no stalled pixel
+  // re-reads its rows. The sdp RAM is read-first, so a write in that same edge is harmless.
   always_ff @(posedge clk) begin
     if (rst) begin
       rel_q <= '0;
-    end else if (adv && q3_v && q3_f[1]) begin
+    end else if (adv && q4_v && q4_f[1]) begin
       rel_q <= rel_q + GW'(1);
     end
   end
