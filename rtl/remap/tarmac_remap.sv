@@ -567,9 +567,9 @@ module tarmac_remap #(
   // Pipeline flags carried with every pixel: {tag, sof, eol, eof}.
   localparam int FW = 4;
 
-  logic          q1_v, q2_v, q3_v, q4_v, q5_v, q6_v, q7_v, q8_v, q9_v, q10_v;
-  logic [FW-1:0] q1_f, q2_f, q3_f, q4_f, q5_f, q6_f, q7_f, q8_f, q9_f, q10_f;
-  logic          q1_fill, q2_fill, q3_fill, q4_fill, q5_fill, q6_fill, q7_fill, q8_fill, q9_fill;
+  logic          q1_v, q2_v, q3_v, q4_v, q5_v, q6_v, q7_v, q8_v, q9_v, q10_v, q11_v;
+  logic [FW-1:0] q1_f, q2_f, q3_f, q4_f, q5_f, q6_f, q7_f, q8_f, q9_f, q10_f, q11_f;
+  logic          q1_fill, q2_fill, q3_fill, q4_fill, q5_fill, q6_fill, q7_fill, q8_fill, q9_fill, q10_fill;
   logic          q1_xb, q1_yb;
   logic [5:0]    q1_fx, q1_fy;
   logic [10:0]   q1_x0;
@@ -765,6 +765,7 @@ module tarmac_remap #(
       q8_v  <= 1'b0;
       q9_v  <= 1'b0;
       q10_v <= 1'b0;
+      q11_v <= 1'b0;
     end else if (adv) begin
       q4_v  <= q3_v;
       q5_v  <= q4_v;
@@ -773,6 +774,7 @@ module tarmac_remap #(
       q8_v  <= q7_v;
       q9_v  <= q8_v;
       q10_v <= q9_v;
+      q11_v <= q10_v;
     end
   end
 
@@ -795,32 +797,38 @@ module tarmac_remap #(
       q9_f    <= q8_f;
       q9_fill <= q8_fill;
       q10_f   <= q9_f;
+      q10_fill <= q9_fill;
+      q11_f   <= q10_f;
     end
   end
 
-  // ---- q8: products, q9: pair sums, q10: P = (sum + 2048) >> 12 (eq. 2.3, round half up)
-  //      or the frame's fill
-  logic [DATA_W-1:0] q10_pix;
+  // ---- q8: multiplier inputs registered again (placed next to the DSPs), q9: products,
+  //      q10: pair sums, q11: P = (sum + 2048) >> 12 (eq. 2.3, round half up) or the fill
+  logic [DATA_W-1:0] q11_pix;
 
   for (genvar ch = 0; ch < NCH; ch++) begin : gen_ch
-    logic [20:0] q8_p [4];  // unpacked: Yosys cannot size packed arrays declared here
-    logic [21:0] q9_s [2];
+    logic [7:0]  q8_d [4];  // unpacked: Yosys cannot size packed arrays declared here
+    logic [12:0] q8_w [4];
+    logic [20:0] q9_p [4];
+    logic [21:0] q10_s [2];
 
     always_ff @(posedge clk) begin
       if (adv) begin
         for (int k = 0; k < 4; k++) begin
-          q8_p[k] <= 21'(q7_d[k][8*ch +: 8]) * 21'(q7_w[k]);
+          q8_d[k] <= q7_d[k][8*ch +: 8];
+          q8_w[k] <= q7_w[k];
+          q9_p[k] <= 21'(q8_d[k]) * 21'(q8_w[k]);
         end
-        q9_s[0] <= 22'(q8_p[0]) + 22'(q8_p[1]);
-        q9_s[1] <= 22'(q8_p[2]) + 22'(q8_p[3]) + 22'd2048;
-        q10_pix[8*ch +: 8] <= q9_fill ? desc_fill_q[q9_f[3]][8*ch +: 8]
-                                      : 8'((q9_s[0] + q9_s[1]) >> 12);
+        q10_s[0] <= 22'(q9_p[0]) + 22'(q9_p[1]);
+        q10_s[1] <= 22'(q9_p[2]) + 22'(q9_p[3]) + 22'd2048;
+        q11_pix[8*ch +: 8] <= q10_fill ? desc_fill_q[q10_f[3]][8*ch +: 8]
+                                       : 8'((q10_s[0] + q10_s[1]) >> 12);
       end
     end
   end
 
-  assign exit_eof = adv && q10_v && q10_f[0];
-  assign exit_tag = q10_f[3];
+  assign exit_eof = adv && q11_v && q11_f[0];
+  assign exit_tag = q11_f[3];
 
   // ---- output slice: its registered ready is the pipeline's advance
   logic [DATA_W+1:0] m_beat;
@@ -830,8 +838,8 @@ module tarmac_remap #(
   ) u_out_skid (
     .clk     (clk),
     .rst     (rst),
-    .s_data  ({q10_f[2], q10_f[1], q10_pix}),
-    .s_valid (q10_v),
+    .s_data  ({q11_f[2], q11_f[1], q11_pix}),
+    .s_valid (q11_v),
     .s_ready (adv),
     .m_data  (m_beat),
     .m_valid (m_axis_tvalid),
