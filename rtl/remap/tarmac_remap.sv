@@ -165,8 +165,6 @@ module tarmac_remap #(
   logic [GW-1:0]     in_end_q, in_end_d;     // global index one past its last row
   logic [GW-1:0]     rows_done_d;
   logic              drop_q, drop_d;         // dropping the tail of an over-long line
-  logic              in_any_q, in_any_d;     // a pixel of row rows_done_q has been taken ...
-  logic [WW-1:0]     in_lastc_q, in_lastc_d; // ... and this is the last column taken
   logic              stale_q, stale_d;       // one idle clock after a row jump
   logic              in_ptr_q, in_ptr_d;     // descriptor entry of the next SOF
   logic              desc_wr;
@@ -208,8 +206,6 @@ module tarmac_remap #(
     in_end_d    = in_end_q;
     rows_done_d = rows_done_q;
     drop_d      = drop_q;
-    in_any_d    = in_any_q;
-    in_lastc_d  = in_lastc_q;
     stale_d     = 1'b0;
     in_ptr_d    = in_ptr_q;
     row_inc_d   = 1'b0;
@@ -247,7 +243,6 @@ module tarmac_remap #(
         err_in[1]   = 1'b1;
         in_run_d    = 1'b0;
         drop_d      = 1'b0;
-        in_any_d    = 1'b0;
         rows_done_d = in_end_q;
         stale_d     = 1'b1;
       end else if (wr_ok) begin
@@ -274,7 +269,6 @@ module tarmac_remap #(
         end
         in_x_d      = '0;
         in_left_d   = px_sof ? cfg_wm1_q : in_wm1_q;
-        in_any_d    = 1'b0;
         row_inc_d   = 1'b1;
         rows_done_d = rows_done_q + GW'(1);
         if (px_lastrow) begin
@@ -285,8 +279,6 @@ module tarmac_remap #(
       end else begin
         in_x_d     = px_col + WW'(1);
         in_left_d  = (px_sof ? cfg_wm1_q : in_left_q) - WW'(1);
-        in_any_d   = 1'b1;
-        in_lastc_d = px_col;
       end
     end
   end
@@ -301,8 +293,6 @@ module tarmac_remap #(
       in_end_q    <= '0;
       rows_done_q <= '0;
       drop_q      <= 1'b0;
-      in_any_q    <= 1'b0;
-      in_lastc_q  <= '0;
       stale_q     <= 1'b0;
       in_ptr_q    <= 1'b0;
       row_inc_q   <= 1'b0;
@@ -317,8 +307,6 @@ module tarmac_remap #(
       in_end_q    <= in_end_d;
       rows_done_q <= rows_done_d;
       drop_q      <= drop_d;
-      in_any_q    <= in_any_d;
-      in_lastc_q  <= in_lastc_d;
       stale_q     <= stale_d;
       in_ptr_q    <= in_ptr_d;
       row_inc_q   <= row_inc_d;
@@ -436,8 +424,7 @@ module tarmac_remap #(
   logic          load_q;           // a frame was loaded last clock: the copies are stale
   logic          row_full;         // every row output row y can reach is in the buffer
   logic          row_lo;           // all but the farthest, which is being written
-  logic          far_px;           // the pixel reads that farthest row ...
-  logic          col_ok;           // ... and its columns there are written
+  logic          far_px;           // the pixel reads that farthest row
   logic          clipped;          // the farthest row is the frame's last
   logic          first_px, eol_px, eof_px;
   logic          fire;             // a pixel enters the pipeline
@@ -469,7 +456,7 @@ module tarmac_remap #(
     if (run_q && adv && pad_q) begin
       fire      = 1'b1;  // no buffer read: needs no row
       fire_fill = 1'b1;
-    end else if (run_q && !load_q && adv && row_lo && (row_full || !far_px || col_ok)) begin
+    end else if (run_q && !load_q && adv && row_lo && (row_full || !far_px)) begin
       if (coef_valid) begin
         if (first_px && !coef_user) begin
           coef_take = 1'b1;  // stray word before the frame's first: drop it
@@ -555,13 +542,11 @@ module tarmac_remap #(
   assign y_out     = (signed'(c_dy_s) < signed'(ny_q)) || (signed'(c_dy_s) > signed'(hy_q));
   assign y_last    = (c_dy_s == hy_q);
   // Farthest row: y + REACH_DOWN + 1 (read as B at dy = REACH_DOWN), or, when that is past
-  // the frame, row H - 1 (read at dy = H-1-y as A, at dy = H-2-y as B). Filled pixels
-  // are not exempt: they wait at most until that row is complete, and the path is shorter.
+  // the frame, row H - 1 (read at dy = H-1-y as A, at dy = H-2-y as B). A pixel reading it
+  // waits until it is complete. Filled pixels are not exempt: the path stays short (equality
+  // tests only), and smooth tables never come that close to the reach.
   assign far_px    = clipped ? ((c_dy_s == hy_q) || (c_dy_s == hym1_q))
                              : (c_dy_s == YW'(REACH_DOWN));
-  // Columns x0 and x0 + 1 (x0 alone at the right border) must have been taken.
-  assign col_ok    = in_any_q && (x_last ? ({1'b0, c_x0} <= 12'(in_lastc_q))
-                                         : ({1'b0, c_x0} <  12'(in_lastc_q)));
   assign err_set = {fire && !fire_fill && reach_bad, err_coef, err_in};
 
   // Pipeline flags carried with every pixel: {tag, sof, eol, eof}.
