@@ -183,6 +183,9 @@ module tarmac_remap #(
   logic [3:0]        wr_en_q;
   logic [AW-1:0]     wr_addr_q;
   logic [DATA_W-1:0] wr_data_q;
+  // C = one registered write enable per sub-RAM (placed next to it), address and data.
+  logic [SUB_AW-1:0] wc_addr_q;
+  logic [DATA_W-1:0] wc_data_q;
 
   // Row g (= rows_done_q) may be written once every output row up to g - N_LINES/2 - 1 has
   // been read: its slot then holds no row any pending output row can reach (REACH_UP).
@@ -318,7 +321,7 @@ module tarmac_remap #(
     end
   end
 
-  // The row counts as done in the clock its last pixel is taken; the RAM write lands two
+  // The row counts as done in the clock its last pixel is taken; the RAM write lands three
   // clocks later, still before the earliest read it enables (take -> read is five clocks).
   always_ff @(posedge clk) begin
     wa_pair_q <= rows_done_q[LW-1:1];
@@ -326,6 +329,8 @@ module tarmac_remap #(
     wa_data_q <= in_data;
     wr_addr_q <= pair_base(wa_pair_q) + AW'(wa_col_q);
     wr_data_q <= wa_data_q;
+    wc_addr_q <= SUB_AW'(wr_addr_q);
+    wc_data_q <= wr_data_q;
   end
 
   // ================================================================== descriptors
@@ -693,7 +698,19 @@ module tarmac_remap #(
     logic [SW-1:0]          wr_sel;
     logic [SW-1:0]          rd_sel;
 
+    logic [NSUB-1:0]        wc_en_q;
+
     assign wr_sel = SW'(wr_addr_q >> SUB_AW);
+
+    always_ff @(posedge clk) begin
+      if (rst) begin
+        wc_en_q <= '0;
+      end else begin
+        for (int s = 0; s < NSUB; s++) begin
+          wc_en_q[s] <= wr_en_q[k] && (NSUB == 1 || wr_sel == SW'(s));
+        end
+      end
+    end
     assign rd_sel = SW'(q3_addr[k] >> SUB_AW);  // of the pixel moving into q4
 
     for (genvar s = 0; s < NSUB; s++) begin : gen_sub
@@ -703,9 +720,9 @@ module tarmac_remap #(
         .ADDR_W (SUB_AW)
       ) u_ram (
         .clk     (clk),
-        .wr_en   (wr_en_q[k] && (NSUB == 1 || wr_sel == SW'(s))),
-        .wr_addr (SUB_AW'(wr_addr_q)),
-        .wr_data (wr_data_q),
+        .wr_en   (wc_en_q[s]),
+        .wr_addr (wc_addr_q),
+        .wr_data (wc_data_q),
         .rd_en   (1'b1),
         .rd_addr (SUB_AW'(ram_addr[k])),
         .rd_data (sub_data[s*DATA_W +: DATA_W])
