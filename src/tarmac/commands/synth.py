@@ -36,7 +36,7 @@ def register(sub):
                    help="nextpnr placement seed (default: %(default)s)")
     p.add_argument("--seeds", metavar="N,N,...",
                    help="place and route with each seed and report the median run "
-                        "(Fmax varies by 10-20 %% between seeds); overrides --seed")
+                        "(Fmax can move by 20 %% between seeds); overrides --seed")
     p.add_argument("--timeout", metavar="S", type=float, default=synth.DEFAULT_TIMEOUT_S,
                    help="give up when a tool runs longer than this (default: %(default)g s)")
     p.add_argument("--rtl-rev", metavar="REV",
