@@ -10,12 +10,19 @@
 // and Yosys maps a non-transparent read port onto RAMB18E1/RAMB36E1 (xc6v) and DP16KD (ECP5)
 // natively. Callers that need the new data must bypass it themselves.
 //
+// RW_CHECK = 0 waives that rule for callers that never use the data of a read
+// that collides with a write (the remap core: the row being written is never in reach). The
+// array then carries Yosys's no_rw_check, which lets ECP5 use a bare DP16KD instead of a
+// bypass register and multiplexer on the read path (measured: remap VGA 127 -> 151 MHz).
+// Simulation still returns the old data; hardware may return either.
+//
 // The array has no reset and no initial value (block RAM cannot be reset); rd_data is not reset
 // either, so callers track validity separately.
 module tarmac_sdp_ram #(
   parameter int DATA_W = 8,               // word width in bits
   parameter int DEPTH  = 1024,            // number of words (need not be a power of two)
-  parameter int ADDR_W = $clog2(DEPTH)    // address width; derived, override only to widen
+  parameter int ADDR_W = $clog2(DEPTH),   // address width; derived, override only to widen
+  parameter bit RW_CHECK = 1'b1          // 1: a read colliding with a write returns the old word; 0: undefined (caller never uses it)
 ) (
   input  logic              clk,
   input  logic              wr_en,
@@ -40,22 +47,41 @@ module tarmac_sdp_ram #(
 
   localparam int IdxW = (DEPTH > 1) ? $clog2(DEPTH) : 1;  // bits that select a word
 
-  logic [DATA_W-1:0] mem_q [DEPTH];
   logic [IdxW-1:0]   wr_idx, rd_idx;
 
   // A widened ADDR_W only adds high bits that are zero for every valid address.
   assign wr_idx = wr_addr[IdxW-1:0];
   assign rd_idx = rd_addr[IdxW-1:0];
 
-  always_ff @(posedge clk) begin
-    if (wr_en) begin
-      mem_q[wr_idx] <= wr_data;
-    end
-  end
+  // The two branches differ only in the attribute on the array (attributes cannot be
+  // parameterised).
+  if (!RW_CHECK) begin : gen_no_rw_check
+    (* no_rw_check *) logic [DATA_W-1:0] mem_q [DEPTH];
 
-  always_ff @(posedge clk) begin
-    if (rd_en) begin
-      rd_data <= mem_q[rd_idx];
+    always_ff @(posedge clk) begin
+      if (wr_en) begin
+        mem_q[wr_idx] <= wr_data;
+      end
+    end
+
+    always_ff @(posedge clk) begin
+      if (rd_en) begin
+        rd_data <= mem_q[rd_idx];
+      end
+    end
+  end else begin : gen_read_old
+    logic [DATA_W-1:0] mem_q [DEPTH];
+
+    always_ff @(posedge clk) begin
+      if (wr_en) begin
+        mem_q[wr_idx] <= wr_data;
+      end
+    end
+
+    always_ff @(posedge clk) begin
+      if (rd_en) begin
+        rd_data <= mem_q[rd_idx];
+      end
     end
   end
 

@@ -717,7 +717,9 @@ module tarmac_remap #(
       tarmac_sdp_ram #(
         .DATA_W (DATA_W),
         .DEPTH  ((s == NSUB - 1) ? DEPTH - s * SUB_DEPTH : SUB_DEPTH),
-        .ADDR_W (SUB_AW)
+        .ADDR_W (SUB_AW),
+        // the row being written is never in reach, so a colliding read is never used
+        .RW_CHECK (1'b0)
       ) u_ram (
         .clk     (clk),
         .wr_en   (wc_en_q[s]),
