@@ -299,7 +299,11 @@ def test_committed_report_is_consistent(path):
         else:
             assert res["dp16kd"] * 16384 >= bits
             assert res["ramw"] == 0
-    if r["target"] == "ecp5":
+    if r["target"] == "ecp5" and not r["timing"]["fmax"]:
+        # Only a block with no register-to-register path may lack a clock figure.
+        assert r["resources"]["ff"] == 0 and r["timing"]["met"] is None
+        assert r["timing"]["fmax_mhz"] is None
+    elif r["target"] == "ecp5":
         t = r["timing"]
         assert t["fmax_mhz"] == min(v["achieved_mhz"] for v in t["fmax"].values())
         assert t["met"] == (t["fmax_mhz"] >= t["target_mhz"])

@@ -125,6 +125,8 @@ CORES: dict[str, Core] = {
                 "4kx8": {"DEPTH": 4096, "DATA_W": 8},
                 "32kx8": {"DEPTH": 32768, "DATA_W": 8},
                 "64kx8": {"DEPTH": 65536, "DATA_W": 8},
+                # Collision rule waived: no read-first emulation around the block RAM.
+                "1kx8_nrw": {"DEPTH": 1024, "DATA_W": 8, "RW_CHECK": 0},
             },
             default_config="1kx8",
             description="simple dual-port block RAM",
@@ -723,7 +725,9 @@ def run_synth(job: SynthJob) -> dict:
         "seed": seed,
         "fmax": pnr["fmax"],
         "fmax_mhz": min((v["achieved_mhz"] for v in pnr["fmax"].values()), default=None),
-        "met": all(v["achieved_mhz"] >= job.freq_mhz for v in pnr["fmax"].values()),
+        # No clocked register-to-register path (e.g. a bare block RAM): nothing to meet.
+        "met": (all(v["achieved_mhz"] >= job.freq_mhz for v in pnr["fmax"].values())
+                if pnr["fmax"] else None),
         "critical_path": pnr["critical_path"],
     }
     if len(runs) > 1:
