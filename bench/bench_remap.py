@@ -23,6 +23,8 @@ import platform
 import time
 from pathlib import Path
 
+from machine import cpu_model  # bench/machine.py: scripts run from bench/
+
 import cv2
 import numba
 import numpy as np
@@ -67,16 +69,6 @@ def median_times(fns, repeats):
             fn()
             t.append(time.perf_counter() - t0)
     return [float(np.median(t)) for t in ts]
-
-
-def cpu_model():
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 def main():

@@ -25,6 +25,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from machine import cpu_model  # bench/machine.py: scripts run from bench/
+
 import cv2
 import numpy as np
 
@@ -134,7 +136,7 @@ def main():
         "frame) / (one remap). On a loaded shared machine the figures move by tens of per cent between runs.",
         "",
         "Machine:",
-        f"* CPU: {platform.processor() or platform.machine()} ({_cpu_name()}), {os.cpu_count()} logical cores, "
+        f"* CPU: {platform.processor() or platform.machine()} ({cpu_model()}), {os.cpu_count()} logical cores, "
         f"shared with other jobs (load average at the end {la[0]:.2f} / {la[1]:.2f} / {la[2]:.2f})",
         f"* Python {platform.python_version()}, NumPy {np.__version__}, OpenCV {cv2.__version__} "
         f"(default threads: {cv2.getNumThreads()}); the renderer is NumPy, single-threaded apart from OpenCV calls",
@@ -143,16 +145,6 @@ def main():
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text("\n".join(lines) + "\n")
     print(f"wrote {args.out}")
-
-
-def _cpu_name():
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return "unknown"
 
 
 if __name__ == "__main__":
