@@ -53,35 +53,23 @@ module tarmac_sdp_ram #(
   assign wr_idx = wr_addr[IdxW-1:0];
   assign rd_idx = rd_addr[IdxW-1:0];
 
-  // The two branches differ only in the attribute on the array (attributes cannot be
-  // parameterised).
-  if (!RW_CHECK) begin : gen_no_rw_check
+  // The two alternatives differ only in the attribute on the array (attributes cannot be
+  // parameterised); they share the block name, so the ports below reach either one.
+  if (!RW_CHECK) begin : gen_mem
     (* no_rw_check *) logic [DATA_W-1:0] mem_q [DEPTH];
-
-    always_ff @(posedge clk) begin
-      if (wr_en) begin
-        mem_q[wr_idx] <= wr_data;
-      end
-    end
-
-    always_ff @(posedge clk) begin
-      if (rd_en) begin
-        rd_data <= mem_q[rd_idx];
-      end
-    end
-  end else begin : gen_read_old
+  end else begin : gen_mem
     logic [DATA_W-1:0] mem_q [DEPTH];
+  end
 
-    always_ff @(posedge clk) begin
-      if (wr_en) begin
-        mem_q[wr_idx] <= wr_data;
-      end
+  always_ff @(posedge clk) begin
+    if (wr_en) begin
+      gen_mem.mem_q[wr_idx] <= wr_data;
     end
+  end
 
-    always_ff @(posedge clk) begin
-      if (rd_en) begin
-        rd_data <= mem_q[rd_idx];
-      end
+  always_ff @(posedge clk) begin
+    if (rd_en) begin
+      rd_data <= gen_mem.mem_q[rd_idx];
     end
   end
 
