@@ -254,6 +254,32 @@ def _remap_planes(planes, table, outs, reach_up, reach_down, fill):
     return count, first
 
 
+def check_frame_and_table(frame, table) -> tuple[np.ndarray, np.ndarray, int]:
+    """Check an image and its coefficient table as the core takes them (model and RTL alike).
+
+    Returns ``(frame, table, channels)`` as arrays; raises ValueError naming what is wrong.
+    """
+    frame = np.asarray(frame)
+    table = np.asarray(table)
+    if frame.dtype != np.uint8:
+        raise ValueError(f"frame must be uint8 (mono8 or RGB888), got dtype {frame.dtype}")
+    if frame.ndim == 2:
+        nc = 1
+    elif frame.ndim == 3 and frame.shape[2] == 3:
+        nc = 3
+    else:
+        raise ValueError(f"frame must be H×W (mono8) or H×W×3 (RGB888), got shape {frame.shape}")
+    h, w = frame.shape[:2]
+    if h < 1 or w < 1:
+        raise ValueError(f"frame must not be empty, got shape {frame.shape}")
+    if table.dtype != np.uint32:
+        raise ValueError(f"table must be uint32 coefficient words, got dtype {table.dtype}")
+    if table.shape != (h, w):
+        raise ValueError(f"table shape {table.shape} does not match the image size (H, W) = {(h, w)}: "
+                         "the table must have the image's size")
+    return frame, table, nc
+
+
 def remap_model(frame, table, *, n_lines: int = 256, fill=0, return_flags: bool = False):
     """Run the remap core's arithmetic on one frame.
 
@@ -296,23 +322,8 @@ def remap_model(frame, table, *, n_lines: int = 256, fill=0, return_flags: bool 
     The model has no latency: the RTL's line delay (≈ REACH_DOWN + 2 lines) and its
     stall behaviour do not change the pixel values, only when they appear.
     """
-    frame = np.asarray(frame)
-    table = np.asarray(table)
-    if frame.dtype != np.uint8:
-        raise ValueError(f"frame must be uint8 (mono8 or RGB888), got dtype {frame.dtype}")
-    if frame.ndim == 2:
-        nc = 1
-    elif frame.ndim == 3 and frame.shape[2] == 3:
-        nc = 3
-    else:
-        raise ValueError(f"frame must be H×W (mono8) or H×W×3 (RGB888), got shape {frame.shape}")
+    frame, table, nc = check_frame_and_table(frame, table)
     h, w = frame.shape[:2]
-    if h < 1 or w < 1:
-        raise ValueError(f"frame must not be empty, got shape {frame.shape}")
-    if table.dtype != np.uint32:
-        raise ValueError(f"table must be uint32 coefficient words, got dtype {table.dtype}")
-    if table.shape != (h, w):
-        raise ValueError(f"table shape {table.shape} does not match the image size (H, W) = {(h, w)}")
     up, down = reach(n_lines)
     fill_arr = np.broadcast_to(np.asarray(fill, dtype=np.int64), (nc,)) if np.ndim(fill) == 0 else np.asarray(fill, dtype=np.int64)
     if fill_arr.shape != (nc,) or fill_arr.min() < 0 or fill_arr.max() > 255:

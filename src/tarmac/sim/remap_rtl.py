@@ -15,6 +15,7 @@ import numpy as np
 
 from tarmac import paths
 from tarmac.errors import TarmacError
+from tarmac.models.remap import check_frame_and_table
 from tarmac.sim.axis import STALL_KINDS, pack_rgb, unpack_rgb
 from tarmac.sim.runner import SimulationFailed, run_sim
 
@@ -194,21 +195,13 @@ def run_remap_rtl(frame, table, *, n_lines: int = 256, max_w: int | None = None,
         Bad image or table (shape, dtype, size beyond the parameters), or a protocol
         violation seen by the stream monitors.
     """
-    f = np.asarray(frame)
-    t = np.asarray(table)
-    if f.dtype != np.uint8 or not (f.ndim == 2 or (f.ndim == 3 and f.shape[2] == 3)):
-        raise TarmacError(f"the RTL backend takes uint8 H×W or H×W×3 images, got {f.dtype} {f.shape}")
+    try:
+        f, t, channels = check_frame_and_table(frame, table)
+    except ValueError as exc:
+        raise TarmacError(f"RTL backend: {exc}") from None
     h, w = f.shape[:2]
-    if h < 1 or w < 1:
-        raise TarmacError(f"empty image {f.shape}")
-    if t.dtype != np.uint32:
-        raise TarmacError(f"coefficient table must be uint32 words, got dtype {t.dtype}")
-    if t.shape != (h, w):
-        raise TarmacError(f"coefficient table is {t.shape[1] if t.ndim > 1 else '?'}x{t.shape[0]} "
-                          f"(W×H) but the image is {w}x{h}: the table must have the image's size")
     if w > 2047:
         raise TarmacError(f"image width {w} exceeds the core's 2047-column reach")
-    channels = 3 if f.ndim == 3 else 1
     params = parameters(channels, max_w if max_w is not None else w,
                         max_h if max_h is not None else h, n_lines)
     if w > params["MAX_W"] or h > params["MAX_H"]:
