@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from tarmac.paths import RTL_DIR
-from tarmac.sim.axis import STALL_KINDS
+from tarmac.sim.axis import STALL_KINDS, cycles_per_beat
 from tarmac.sim.runner import run_sim
 
 SOURCES = [RTL_DIR / "common" / n for n in
@@ -108,8 +108,8 @@ def test_stalls(lines, src_stall, snk_stall):
     out = run(lines, 64, beats, w, h, src_stall, snk_stall)
     check(out, beats, lines, 64, width=w)
     if src_stall == snk_stall == "none":
-        for first, last in out["cycles"]:
-            assert (last - first + 1) / (w * h) == 1.0, "expected exactly 1.00 cycle per pixel"
+        rates = cycles_per_beat(out["cycles"], w * h)
+        assert rates and all(r == 1.0 for r in rates), f"expected exactly 1.00 cycle per pixel, got {rates}"
 
 
 @pytest.mark.rtl

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from tarmac.paths import RTL_DIR
-from tarmac.sim.axis import STALL_KINDS, first_mismatch
+from tarmac.sim.axis import STALL_KINDS, cycles_per_beat, first_mismatch
 from tarmac.sim.runner import run_sim
 
 SOURCES = [RTL_DIR / "common" / "tarmac_sdp_ram.sv", RTL_DIR / "common" / "tarmac_sync_fifo.sv"]
@@ -32,9 +32,8 @@ def check(out: dict, frames: np.ndarray, depth: int, stalls: tuple[str, str]) ->
     assert msg is None, f"depth {depth}, stalls {stalls}: {msg}"
     assert out["max_count"] <= depth
     if stalls == ("none", "none"):
-        n_beats = frames[0].size
-        for first, last in out["cycles"]:
-            assert (last - first + 1) / n_beats == 1.0, "expected exactly 1.00 cycle per beat"
+        rates = cycles_per_beat(out["cycles"], frames[0].size)
+        assert rates and all(r == 1.0 for r in rates), f"expected exactly 1.00 cycle per beat, got {rates}"
 
 
 @pytest.mark.rtl

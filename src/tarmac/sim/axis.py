@@ -636,7 +636,13 @@ def first_mismatch(got: np.ndarray, want: np.ndarray) -> str | None:
             f"expected {int(want[idx])}")
 
 
+def cycles_per_beat(frame_cycles, n_beats: int) -> list[float]:
+    """Clocks per beat of each received frame, from the sink's (first, last) beat cycles."""
+    return [(last - first + 1) / n_beats for first, last in frame_cycles]
+
+
 __all__: Sequence[str] = (
     "STALL_KINDS", "Stall", "make_stall", "AxisSource", "AxisSink", "AxisMonitor",
     "pack_rgb", "unpack_rgb", "start_clock_and_reset", "current_cycle", "first_mismatch",
+    "cycles_per_beat",
 )
