@@ -15,6 +15,7 @@ import cv2
 import numpy as np
 
 from tarmac.calib.camfile import CameraCalibration
+from tarmac.calib.images import decode_image
 from tarmac.errors import TarmacError
 
 #: Fewest boards accepted for a calibration. Zhang's method needs 3 views for the 5
@@ -61,12 +62,7 @@ def read_gray_images(paths) -> tuple[list[np.ndarray], list[str]]:
     images, names = [], []
     for p in paths:
         p = Path(p)
-        if not p.is_file():
-            raise TarmacError(f"image {p} does not exist")
-        img = cv2.imread(str(p), cv2.IMREAD_GRAYSCALE)
-        if img is None or img.size == 0:
-            raise TarmacError(f"image {p} could not be read (not an image, or corrupt)")
-        images.append(img)
+        images.append(decode_image(p, cv2.IMREAD_GRAYSCALE))
         names.append(str(p))
     return images, names
 

@@ -10,6 +10,17 @@ import numpy as np
 from tarmac.errors import TarmacError
 
 
+def decode_image(path: str | Path, flags: int = cv2.IMREAD_UNCHANGED) -> np.ndarray:
+    """``cv2.imread`` that raises TarmacError for a missing, unreadable or corrupt file."""
+    path = Path(path)
+    if not path.is_file():
+        raise TarmacError(f"image {path} does not exist")
+    img = cv2.imread(str(path), flags)
+    if img is None or img.size == 0:
+        raise TarmacError(f"image {path} could not be read (not an image, or corrupt)")
+    return img
+
+
 def read_image(path: str | Path) -> np.ndarray:
     """Read an 8-bit image: H×W (grayscale) or H×W×3 **RGB** (colour; alpha dropped).
 
@@ -19,11 +30,7 @@ def read_image(path: str | Path) -> np.ndarray:
         Missing, unreadable or corrupt file, or a sample depth other than 8 bits.
     """
     path = Path(path)
-    if not path.is_file():
-        raise TarmacError(f"image {path} does not exist")
-    img = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
-    if img is None or img.size == 0:
-        raise TarmacError(f"image {path} could not be read (not an image, or corrupt)")
+    img = decode_image(path, cv2.IMREAD_UNCHANGED)
     if img.dtype != np.uint8:
         raise TarmacError(f"image {path} has {img.dtype} samples; the remap core takes 8-bit mono or RGB")
     if img.ndim == 3:
