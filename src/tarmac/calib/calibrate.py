@@ -83,13 +83,28 @@ def find_corners(gray: np.ndarray, board: tuple[int, int]) -> np.ndarray | None:
     ok, corners = cv2.findChessboardCorners(gray, board, flags=flags)
     if not ok:
         return None
-    # Refinement window: OpenCV's sample uses 11 (half size); keep it inside one square
-    # so a small board in the image is not pulled towards its neighbour corners.
-    c = corners.reshape(-1, 2)
-    d = np.linalg.norm(np.diff(c.reshape(board[1], board[0], 2), axis=1), axis=2).min()
-    half = int(max(2, min(11, d * 0.4)))
+    half = subpix_half_window(corners, board)
     cv2.cornerSubPix(gray, corners, (half, half), (-1, -1), _SUBPIX_CRITERIA)
     return corners
+
+
+def subpix_half_window(corners: np.ndarray, board: tuple[int, int]) -> int:
+    """Half size (px) of the ``cornerSubPix`` window for a board seen with these corners.
+
+    ``cornerSubPix`` takes every gradient in the window as evidence for the corner, so
+    the window must hold only the four squares around it. The outermost squares of a
+    printed board are often cut short: in OpenCV's stereo set (view right05) the board's
+    edge lies less than half a square beyond the outer inner corners, and a window of
+    half 0.4 × the spacing along the board's rows (11 px there) reached that edge and
+    pulled three corners off by 2.1, 2.6 and 3.8 px.
+    A third of the smallest spacing between neighbouring corners, measured along both
+    board directions (a tilted board is foreshortened along one of them), keeps the
+    window clear of such an edge with room for the edge's blur; between 2 px (the least
+    that still averages a few gradients) and OpenCV's customary 11.
+    """
+    grid = corners.reshape(board[1], board[0], 2).astype(np.float64)
+    d = min(np.linalg.norm(np.diff(grid, axis=1), axis=2).min(), np.linalg.norm(np.diff(grid, axis=0), axis=2).min())
+    return int(max(2, min(11, d / 3.0)))
 
 
 def _check_sizes(images, names, what="image"):
