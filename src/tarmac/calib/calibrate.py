@@ -196,6 +196,38 @@ def calibrate_camera(
     return cal, report
 
 
+#: A stereo pair whose per-view reprojection RMS (either camera) exceeds this multiple
+#: of the median over all views is dropped and the rig calibrated again without it. With
+#: detection noise alone a view's RMS over 2·54 residuals scatters by about ±15 % around
+#: the median (0.16 … 0.30 px for 0.18 px in OpenCV's set); a view at 2.5× has some
+#: corners that are not where the board put them (a mis-refined corner, motion blur, a
+#: pair not taken at the same instant), and one such view tilts R and T for all others.
+OUTLIER_VIEW_FACTOR = 2.5
+
+_STEREO_CRITERIA = (cv2.TERM_CRITERIA_COUNT + cv2.TERM_CRITERIA_EPS, 100, 1e-6)
+
+
+def _stereo_fit(objp, cl, cr, pairs, cal_l, cal_r, size):
+    """Joint refinement of both cameras' intrinsics and the extrinsics R, T on ``pairs``."""
+    res = cv2.stereoCalibrateExtended(
+        [objp] * len(pairs),
+        [cl[i] for i in pairs],
+        [cr[i] for i in pairs],
+        cal_l.camera_matrix.copy(),
+        cal_l.dist_coeffs.reshape(1, -1).copy(),
+        cal_r.camera_matrix.copy(),
+        cal_r.dist_coeffs.reshape(1, -1).copy(),
+        size,
+        None,
+        None,
+        flags=cv2.CALIB_USE_INTRINSIC_GUESS,
+        criteria=_STEREO_CRITERIA,
+    )
+    srms, K1, D1, K2, D2, R, T, E, F = res[:9]
+    per_view = np.asarray(res[-1], np.float64).reshape(len(pairs), 2)
+    return float(srms), K1, D1.ravel()[:5], K2, D2.ravel()[:5], R, T, E, F, per_view
+
+
 def calibrate_stereo(
     left: list[np.ndarray],
     right: list[np.ndarray],
@@ -206,23 +238,36 @@ def calibrate_stereo(
     right_names: list[str] | None = None,
     alpha: float = 0.0,
     progress: bool = False,
+    reject_outliers: bool = True,
 ) -> tuple[CameraCalibration, CameraCalibration, dict]:
     """Calibrate a stereo pair and compute its rectification (§4.6).
 
-    Each camera is calibrated alone (:func:`calibrate_camera`), then
-    ``cv2.stereoCalibrate`` with fixed intrinsics gives the rotation R and translation T
-    (mm) of the right camera relative to the left, and ``cv2.stereoRectify``
-    (``CALIB_ZERO_DISPARITY``, ``alpha``: 0 keeps only valid pixels, 1 keeps all source
-    pixels) gives each camera's rectification R1/R2 and projection P1/P2.
+    Each camera is first calibrated alone (:func:`calibrate_camera`, every view where
+    its board was found); then ``cv2.stereoCalibrate`` refines both cameras' intrinsics
+    together with the rotation R and translation T (mm) of the right camera relative to
+    the left (``CALIB_USE_INTRINSIC_GUESS``: one least-squares fit of all parameters to
+    all corners of the pairs, rather than R, T fitted to intrinsics each camera guessed
+    alone). A pair whose per-view RMS in either camera exceeds
+    :data:`OUTLIER_VIEW_FACTOR` × the median is then dropped (``reject_outliers``) and
+    the whole calibration, single-camera fits included, is done again without it, once.
+    ``cv2.stereoRectify`` (``CALIB_ZERO_DISPARITY``, ``alpha``: 0 keeps only valid
+    pixels, 1 keeps all source pixels) finally gives each camera's rectification R1/R2
+    and projection P1/P2.
 
-    The left calibration's ``extra`` holds ``stereo_R``, ``stereo_T``, ``stereo_E``,
-    ``stereo_F``, ``disparity_to_depth_Q`` and ``stereo_rms_reprojection_error``.
+    The calibrations hold the jointly refined intrinsics, and as ``rms`` each camera's
+    RMS reprojection error in the stereo fit. The left calibration's ``extra`` holds
+    ``stereo_R``, ``stereo_T``, ``stereo_E``, ``stereo_F``, ``disparity_to_depth_Q`` and
+    ``stereo_rms_reprojection_error``.
 
     Returns
     -------
     (left CameraCalibration, right CameraCalibration, report dict)
-        The report has ``left`` and ``right`` (:class:`CalibrationReport`), ``pairs``
-        (pairs with the board in both views), ``stereo_rms``, ``baseline_mm``.
+        The report has ``left`` and ``right`` (:class:`CalibrationReport` of the
+        single-camera fits the stereo fit started from), ``pairs`` (pairs used: board
+        found in both views and not dropped), ``per_pair_rms`` ((left, right) px of each
+        pair used), ``dropped`` (list of ``(left name, right name, left px, right px)``:
+        the pairs rejected as outliers, with their RMS in the first fit), ``stereo_rms``,
+        ``baseline_mm``.
     """
     if len(left) != len(right):
         raise TarmacError(f"stereo needs as many left images as right ones (got {len(left)} and {len(right)})")
@@ -234,28 +279,34 @@ def calibrate_stereo(
         raise TarmacError(f"left images are {size_l[0]}x{size_l[1]} but right images are {size_r[0]}x{size_r[1]}")
     cl = detect_all(left, left_names, board, progress, "left corners")
     cr = detect_all(right, right_names, board, progress, "right corners")
-    cal_l, rep_l = calibrate_camera(left, board, square, names=left_names, corners=cl)
-    cal_r, rep_r = calibrate_camera(right, board, square, names=right_names, corners=cr)
     both = [i for i in range(len(left)) if cl[i] is not None and cr[i] is not None]
     if len(both) < MIN_BOARDS:
         raise TarmacError(f"the board was found in both views of only {len(both)} pairs; at least {MIN_BOARDS} are needed")
     objp = board_points(board, square)
-    res = cv2.stereoCalibrate(
-        [objp] * len(both),
-        [cl[i] for i in both],
-        [cr[i] for i in both],
-        cal_l.camera_matrix,
-        cal_l.dist_coeffs,
-        cal_r.camera_matrix,
-        cal_r.dist_coeffs,
-        size_l,
-        flags=cv2.CALIB_FIX_INTRINSIC,
-        criteria=(cv2.TERM_CRITERIA_COUNT + cv2.TERM_CRITERIA_EPS, 100, 1e-6),
-    )
-    srms, _, _, _, _, R, T, E, F = res[:9]
+    dropped_idx: list[int] = []
+    dropped: list[tuple[str, str, float, float]] = []
+    for _ in range(2):  # the first fit, and at most one more without the outliers
+        keep_l = [c if i not in dropped_idx else None for i, c in enumerate(cl)]
+        keep_r = [c if i not in dropped_idx else None for i, c in enumerate(cr)]
+        cal_l, rep_l = calibrate_camera(left, board, square, names=left_names, corners=keep_l)
+        cal_r, rep_r = calibrate_camera(right, board, square, names=right_names, corners=keep_r)
+        pairs = [i for i in both if i not in dropped_idx]
+        srms, K1, D1, K2, D2, R, T, E, F, per_view = _stereo_fit(objp, cl, cr, pairs, cal_l, cal_r, size_l)
+        if dropped_idx or not reject_outliers:
+            break
+        limit = OUTLIER_VIEW_FACTOR * float(np.median(per_view))
+        bad = [k for k in range(len(pairs)) if per_view[k].max() > limit]
+        if not bad or len(pairs) - len(bad) < MIN_BOARDS:
+            break
+        dropped_idx = [pairs[k] for k in bad]
+        dropped = [(left_names[pairs[k]], right_names[pairs[k]], float(per_view[k, 0]), float(per_view[k, 1]))
+                   for k in bad]
+    cal_l.camera_matrix, cal_l.dist_coeffs = K1, D1
+    cal_r.camera_matrix, cal_r.dist_coeffs = K2, D2
+    cal_l.rms = float(np.sqrt(np.mean(per_view[:, 0] ** 2)))
+    cal_r.rms = float(np.sqrt(np.mean(per_view[:, 1] ** 2)))
     R1, R2, P1, P2, Q, _, _ = cv2.stereoRectify(
-        cal_l.camera_matrix, cal_l.dist_coeffs, cal_r.camera_matrix, cal_r.dist_coeffs, size_l, R, T,
-        flags=cv2.CALIB_ZERO_DISPARITY, alpha=float(alpha),
+        K1, D1, K2, D2, size_l, R, T, flags=cv2.CALIB_ZERO_DISPARITY, alpha=float(alpha),
     )
     cal_l.R, cal_l.P = R1, P1
     cal_r.R, cal_r.P = R2, P2
@@ -270,7 +321,9 @@ def calibrate_stereo(
     report = {
         "left": rep_l,
         "right": rep_r,
-        "pairs": [(left_names[i], right_names[i]) for i in both],
+        "pairs": [(left_names[i], right_names[i]) for i in pairs],
+        "per_pair_rms": {(left_names[i], right_names[i]): (float(a), float(b)) for i, (a, b) in zip(pairs, per_view)},
+        "dropped": dropped,
         "stereo_rms": float(srms),
         "baseline_mm": float(np.linalg.norm(T)),
     }

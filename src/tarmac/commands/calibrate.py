@@ -11,7 +11,8 @@ Stereo pair (left and right lists in the same order, one pair per index)::
 writes ``stereo_left.yaml`` and ``stereo_right.yaml`` (a ``.yaml`` suffix on ``-o`` is
 dropped first). Each file holds its camera's intrinsics plus the rectification R and
 projection P (for ``tarmac rectify`` / ``tarmac table --rectify``); the left file also
-holds the stereo extrinsics ``stereo_R``, ``stereo_T`` (mm), E, F and Q.
+holds the stereo extrinsics ``stereo_R``, ``stereo_T`` (mm), E, F and Q. A pair whose
+reprojection error is far above the others' is dropped, and listed in the output.
 """
 
 from __future__ import annotations
@@ -59,7 +60,13 @@ def _print_cal(cal):
 
 
 def run(args) -> int:
-    from tarmac.calib.calibrate import calibrate_camera, calibrate_stereo, parse_board, read_gray_images
+    from tarmac.calib.calibrate import (
+        OUTLIER_VIEW_FACTOR,
+        calibrate_camera,
+        calibrate_stereo,
+        parse_board,
+        read_gray_images,
+    )
     from tarmac.calib.camfile import save_calibration
 
     board = parse_board(args.board)
@@ -87,7 +94,11 @@ def run(args) -> int:
         print("right camera:")
         _print_cal(cal_r)
         _print_report(rep["right"], "right: ")
-        print(f"stereo: {len(rep['pairs'])} pairs, RMS {rep['stereo_rms']:.4f} px, baseline {rep['baseline_mm']:.2f} mm")
+        for ln_, rn_, el, er in rep["dropped"]:
+            print(f"  dropped pair {ln_} / {rn_}: RMS {el:.3f} / {er:.3f} px in the first fit "
+                  f"(over {OUTLIER_VIEW_FACTOR:g}x the median view)")
+        print(f"stereo: {len(rep['pairs'])} pairs, RMS {rep['stereo_rms']:.4f} px, baseline {rep['baseline_mm']:.2f} mm"
+              + (f", {len(rep['dropped'])} pair(s) dropped as outliers" if rep["dropped"] else ""))
         print(f"wrote {pl} and {pr}")
         return 0
     if args.left or args.right:
