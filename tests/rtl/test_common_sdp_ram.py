@@ -1,4 +1,6 @@
-"""tarmac_sdp_ram: registered read, hold while rd_en is low, read-during-write gives OLD data."""
+"""tarmac_sdp_ram (one-clock read) and tarmac_sdp_ram_oreg (read latch + output register):
+registered reads that hold while their enables are low; a read during a write to the same
+address gives the OLD word (the oreg RAM only promises that in simulation)."""
 
 from __future__ import annotations
 
@@ -7,36 +9,46 @@ import pytest
 
 from tarmac.paths import RTL_DIR
 from tarmac.sim.runner import run_sim
+from tarmac.sim.tb_sdp_ram import TAIL
 
-SOURCES = [RTL_DIR / "common" / "tarmac_sdp_ram.sv"]
+SOURCES = {"tarmac_sdp_ram": [RTL_DIR / "common" / "tarmac_sdp_ram.sv"],
+           "tarmac_sdp_ram_oreg": [RTL_DIR / "common" / "tarmac_sdp_ram_oreg.sv"]}
 
 
-def sdp_ram_model(wr_en, wr_addr, wr_data, rd_en, rd_addr) -> np.ndarray:
+def sdp_ram_model(wr_en, wr_addr, wr_data, rd_en, rd_addr, out_en=None) -> np.ndarray:
     """rd_data as sampled at each rising edge k (see tb_sdp_ram), -1 where undefined.
 
-    At each edge the read port registers mem[rd_addr] (when rd_en) from the array *before*
-    that edge's write lands, then the write (when wr_en) updates the array.
+    At each edge the read port takes mem[rd_addr] (when rd_en) from the array *before* that
+    edge's write lands, then the write (when wr_en) updates the array. With ``out_en`` the
+    read goes into a latch, and the output register takes the latch's previous value at
+    edges where out_en is high.
     """
     n = len(wr_en)
     mem: dict[int, int] = {}
-    reg = -1
-    out = np.full(n + 2, -1, dtype=np.int64)
+    latch = outreg = -1
+    out = np.full(n + TAIL, -1, dtype=np.int64)
     # Inputs of cycle c act at edge c + 1; the tb samples at edge k the register set at k - 1.
     regs_after = []
     for c in range(n):
+        if out_en is not None and out_en[c]:
+            outreg = latch
         if rd_en[c]:
-            reg = mem.get(int(rd_addr[c]), -1)
+            latch = mem.get(int(rd_addr[c]), -1)
         if wr_en[c]:
             mem[int(wr_addr[c])] = int(wr_data[c])
-        regs_after.append(reg)
+        regs_after.append(latch if out_en is None else outreg)
     for k in range(2, n + 2):
         out[k] = regs_after[k - 2]
     return out
 
 
 @pytest.mark.rtl
-@pytest.mark.parametrize(("data_w", "depth", "p_en"), [(8, 1024, 0.7), (18, 40, 0.5), (36, 512, 0.9)])
-def test_random_ports(data_w, depth, p_en):
+@pytest.mark.parametrize(("top", "data_w", "depth", "p_en"), [
+    ("tarmac_sdp_ram", 8, 1024, 0.7), ("tarmac_sdp_ram", 18, 40, 0.5),
+    ("tarmac_sdp_ram", 36, 512, 0.9),
+    ("tarmac_sdp_ram_oreg", 8, 2048, 0.7), ("tarmac_sdp_ram_oreg", 24, 1000, 0.5),
+])
+def test_random_ports(top, data_w, depth, p_en):
     rng = np.random.default_rng(depth)
     n = 6000
     wr_en = (rng.random(n) < p_en).astype(np.int64)
@@ -49,11 +61,13 @@ def test_random_ports(data_w, depth, p_en):
     rd_addr[:20] = depth - 1  # the last word too
     wr_addr[:10] = depth - 1
     wr_data = rng.integers(0, 1 << min(data_w, 62), size=n)
-    got = run_sim("tarmac_sdp_ram", SOURCES, {"DATA_W": data_w, "DEPTH": depth},
-                  "tarmac.sim.tb_sdp_ram",
-                  {"wr_en": wr_en, "wr_addr": wr_addr, "wr_data": wr_data,
-                   "rd_en": rd_en, "rd_addr": rd_addr}, timeout_s=300)["rd_data"]
-    want = sdp_ram_model(wr_en, wr_addr, wr_data, rd_en, rd_addr)
+    ports = {"wr_en": wr_en, "wr_addr": wr_addr, "wr_data": wr_data,
+             "rd_en": rd_en, "rd_addr": rd_addr}
+    if top == "tarmac_sdp_ram_oreg":
+        ports["out_en"] = (rng.random(n) < p_en).astype(np.int64)
+    got = run_sim(top, SOURCES[top], {"DATA_W": data_w, "DEPTH": depth},
+                  "tarmac.sim.tb_sdp_ram", ports, timeout_s=300)["rd_data"]
+    want = sdp_ram_model(**ports)
     known = want >= 0
     same_addr = int(np.sum(wr_en & rd_en & (wr_addr == rd_addr)))
     assert same_addr > 100, "the sequence must exercise read-during-write"
