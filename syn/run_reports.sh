@@ -22,7 +22,7 @@ committed() {  # path: is it in $REV?
 
 for t in xc6v ecp5; do
     if [ "$what" = common ] || [ "$what" = all ]; then
-        for b in sdp_ram skid_buffer sync_fifo line_buffer; do
+        for b in sdp_ram sdp_ram_oreg skid_buffer sync_fifo line_buffer; do
             if committed "rtl/common/tarmac_$b.sv"; then
                 for c in $("$TARMAC" synth --list-configs "common/$b"); do
                     run "common/$b" "$c" "$t"

@@ -271,7 +271,8 @@ REPORTS = sorted((Path(synth.REPO_ROOT) / "syn" / "reports").glob("*.json"))
 def test_committed_reports_are_complete():
     assert REPORTS, "syn/reports/ holds no report"
     names = {p.stem for p in REPORTS}
-    for core, cfg in (("common_sdp_ram", "1kx8"), ("common_skid_buffer", "w10"),
+    for core, cfg in (("common_sdp_ram", "1kx8"), ("common_sdp_ram_oreg", "2kx8"),
+                      ("common_skid_buffer", "w10"),
                       ("remap", "vga"), ("remap", "xga")):
         for target in synth.TARGETS:
             assert f"{core}_{cfg}_{target}" in names
@@ -289,7 +290,7 @@ def test_committed_report_is_consistent(path):
     words = p.get("DEPTH")
     if r["core"] == "remap":
         words = p["N_LINES"] * p["MAX_W"]
-    if r["core"] in ("common/sdp_ram", "remap"):
+    if r["core"] in ("common/sdp_ram", "common/sdp_ram_oreg", "remap"):
         bits = words * p["DATA_W"]
         # Block RAM is never below its capacity floor (8-bit words: 32 Kibit per RAMB36E1,
         # 16 Kibit per DP16KD), and the array is not in distributed RAM.

@@ -132,6 +132,19 @@ CORES: dict[str, Core] = {
             description="simple dual-port block RAM",
         ),
         Core(
+            "common/sdp_ram_oreg",
+            "tarmac_sdp_ram_oreg",
+            {
+                # One block RAM at x9 (the remap core's sub-RAM), three side by side (RGB888),
+                # one at x18.
+                "2kx8": {"DEPTH": 2048, "DATA_W": 8},
+                "2kx24": {"DEPTH": 2048, "DATA_W": 24},
+                "1kx16": {"DEPTH": 1024, "DATA_W": 16},
+            },
+            default_config="2kx8",
+            description="simple dual-port block RAM with its output register",
+        ),
+        Core(
             "common/skid_buffer",
             "tarmac_skid_buffer",
             {
@@ -478,6 +491,18 @@ class SynthJob:
     rtl_dir: Path | None = None
     #: Git commit the ``rtl_dir`` snapshot was taken from (recorded in the report).
     rtl_commit: str | None = None
+    #: Define ``TARMAC_TARGET_<TARGET>`` so the RTL may instantiate the target's primitives
+    #: (block RAM output registers, see rtl/common/tarmac_sdp_ram_oreg.sv); False reads the
+    #: portable code only.
+    primitives: bool = True
+    #: ECP5: place and route after Yosys; False stops at the netlist (``netlist.json`` in the
+    #: build folder), e.g. to inspect the mapping without timing.
+    pnr: bool = True
+
+
+def target_define(target: str) -> str:
+    """The Verilog macro that tells the RTL which device family it is built for."""
+    return f"TARMAC_TARGET_{target.upper()}"
 
 
 def parse_param(text: str) -> tuple[str, int]:
@@ -586,7 +611,8 @@ def snapshot_rtl(rev: str) -> tuple[Path, str]:
 
 
 def yosys_script(job: SynthJob, sources: list[Path], stat_json: str, netlist_json: str) -> str:
-    lines = [f"read_verilog -sv {' '.join(_quote(str(s)) for s in sources)}"]
+    define = f"-D{target_define(job.target)} " if job.primitives else ""
+    lines = [f"read_verilog -sv {define}{' '.join(_quote(str(s)) for s in sources)}"]
     if job.params:
         # One chparam for all: each chparam call re-derives the module from its AST with
         # only the parameters it names.
@@ -595,6 +621,7 @@ def yosys_script(job: SynthJob, sources: list[Path], stat_json: str, netlist_jso
     if job.target == "xc6v":
         # Out of context: no I/O pads, no BUFG; flattened so stat counts the whole core.
         lines.append(f"synth_xilinx -family xc6v -top {job.top} -flatten -noiopad -noclkbuf")
+        lines.append(f"write_json {netlist_json}")
     elif job.target == "ecp5":
         lines.append(f"synth_ecp5 -top {job.top} -json {netlist_json}")
     else:
@@ -676,6 +703,8 @@ def run_synth(job: SynthJob) -> dict:
     if job.target == "xc6v":
         report["device"] = {"family": "virtex6", "note": "resource counts only, no timing"}
         report["resources"] = xc6v_resources(cells)
+        return report
+    if not job.pnr:
         return report
 
     seeds = list(dict.fromkeys(job.seeds or [job.seed]))
