@@ -670,14 +670,14 @@ module tarmac_remap #(
     end
   end
 
-  // ---- q3: read the four banks; q4: block-RAM outputs; q5: registered as they are;
-  //      q6: one of each four sub-RAMs; q7: one word per bank. A bank is built of sub-RAMs
-  //      of SUB_DEPTH words (one ECP5 DP16KD in 9-bit mode, one RAMB18) spread over the die:
-  //      the slow block-RAM clock-to-output (4.3 ns on ECP5) only drives a register placed
-  //      next to it, and the multiplexer tree that gathers the words is pipelined.
-  //      The RAMs read every clock (rd_en high: a held read port would cost Yosys a bypass
-  //      register and multiplexer per data bit); during a stall they re-read the address of
-  //      the pixel in q4, whose rows cannot be overwritten yet (released only after q4).
+  // ---- q3: read the four banks; q4: block-RAM read latches; q5: the block RAMs' own output
+  //      registers; q6: one of each four sub-RAMs; q7: one word per bank. A bank is built of
+  //      sub-RAMs of SUB_DEPTH words (one ECP5 DP16KD in 9-bit mode, one RAMB18) spread over
+  //      the die: the slow read latch (4.3 ns clock to output on ECP5) drives only the
+  //      output register inside the same block RAM (0.7 ns), and the multiplexer tree that
+  //      gathers the words is pipelined. The latches read every clock (rd_en high); during a
+  //      stall they re-read the address of the pixel in q4, whose rows cannot be overwritten
+  //      yet (released only after q4), and the output registers hold (out_en = adv).
   logic [3:0][12:0] q4_w, q5_w, q6_w, q7_w;
   logic [3:0][DATA_W-1:0] q7_d;
   logic [3:0][AW-1:0] q4_addr, ram_addr;
@@ -691,8 +691,7 @@ module tarmac_remap #(
   assign ram_addr = adv ? q3_addr : q4_addr;
 
   for (genvar k = 0; k < 4; k++) begin : gen_bank
-    logic [NSUB*DATA_W-1:0] sub_data;   // flat: Yosys cannot size packed arrays declared here
-    logic [NSUB*DATA_W-1:0] q5_sub;
+    logic [NSUB*DATA_W-1:0] q5_sub;     // flat: Yosys cannot size packed arrays declared here
     logic [NGRP*DATA_W-1:0] q6_grp;
     logic [SW-1:0]          q4_sel, q5_sel, q6_sel;
     logic [SW-1:0]          wr_sel;
@@ -713,13 +712,13 @@ module tarmac_remap #(
     end
     assign rd_sel = SW'(q3_addr[k] >> SUB_AW);  // of the pixel moving into q4
 
+    // The row being written is never in reach, so a read colliding with a write (whose
+    // word the RAM leaves undefined) is never used.
     for (genvar s = 0; s < NSUB; s++) begin : gen_sub
-      tarmac_sdp_ram #(
+      tarmac_sdp_ram_oreg #(
         .DATA_W (DATA_W),
         .DEPTH  ((s == NSUB - 1) ? DEPTH - s * SUB_DEPTH : SUB_DEPTH),
-        .ADDR_W (SUB_AW),
-        // the row being written is never in reach, so a colliding read is never used
-        .RW_CHECK (1'b0)
+        .ADDR_W (SUB_AW)
       ) u_ram (
         .clk     (clk),
         .wr_en   (wc_en_q[s]),
@@ -727,7 +726,8 @@ module tarmac_remap #(
         .wr_data (wc_data_q),
         .rd_en   (1'b1),
         .rd_addr (SUB_AW'(ram_addr[k])),
-        .rd_data (sub_data[s*DATA_W +: DATA_W])
+        .out_en  (adv),
+        .rd_data (q5_sub[s*DATA_W +: DATA_W])
       );
     end
 
@@ -735,7 +735,6 @@ module tarmac_remap #(
       if (adv) begin
         q4_sel <= rd_sel;
         q5_sel <= q4_sel;
-        q5_sub <= sub_data;
         q6_sel <= q5_sel >> 2;
         for (int g = 0; g < NGRP; g++) begin
           q6_grp[g*DATA_W +: DATA_W] <= q5_sub[(4*g)*DATA_W +: DATA_W];
