@@ -196,13 +196,19 @@ def calibrate_camera(
     return cal, report
 
 
-#: A stereo pair whose per-view reprojection RMS (either camera) exceeds this multiple
-#: of the median over all views is dropped and the rig calibrated again without it. With
-#: detection noise alone a view's RMS over 2·54 residuals scatters by about ±15 % around
-#: the median (0.16 … 0.30 px for 0.18 px in OpenCV's set); a view at 2.5× has some
-#: corners that are not where the board put them (a mis-refined corner, motion blur, a
-#: pair not taken at the same instant), and one such view tilts R and T for all others.
+#: A stereo pair whose per-view reprojection RMS (either camera) exceeds both this multiple
+#: of the median over all views and :data:`OUTLIER_VIEW_MIN_PX` is dropped, and the rig
+#: calibrated again without it. Views of a sound set scatter up to about 1.7× the median
+#: (OpenCV's stereo set: 0.16 … 0.30 px around 0.18 px); a view far beyond has corners that
+#: are not where the board put them (a mis-refined corner, motion blur, a pair not taken at
+#: the same instant), and one such view tilts R and T for all the others. Right05 of the
+#: OpenCV set, refined with a window reaching the board's edge, stood at 0.65 px (3.3×).
 OUTLIER_VIEW_FACTOR = 2.5
+
+#: The absolute floor of the outlier test (px): with very clean corners (the synthetic rig,
+#: median 0.035 px) views scatter by a larger factor (up to 2.7×), and a view at 0.1 px is
+#: no outlier. A third of a pixel is above the noise of any correctly found corner.
+OUTLIER_VIEW_MIN_PX = 0.3
 
 _STEREO_CRITERIA = (cv2.TERM_CRITERIA_COUNT + cv2.TERM_CRITERIA_EPS, 100, 1e-6)
 
@@ -248,7 +254,8 @@ def calibrate_stereo(
     the left (``CALIB_USE_INTRINSIC_GUESS``: one least-squares fit of all parameters to
     all corners of the pairs, rather than R, T fitted to intrinsics each camera guessed
     alone). A pair whose per-view RMS in either camera exceeds
-    :data:`OUTLIER_VIEW_FACTOR` × the median is then dropped (``reject_outliers``) and
+    :data:`OUTLIER_VIEW_FACTOR` × the median and :data:`OUTLIER_VIEW_MIN_PX` is then
+    dropped (``reject_outliers``) and
     the whole calibration, single-camera fits included, is done again without it, once.
     ``cv2.stereoRectify`` (``CALIB_ZERO_DISPARITY``, ``alpha``: 0 keeps only valid
     pixels, 1 keeps all source pixels) finally gives each camera's rectification R1/R2
@@ -294,7 +301,7 @@ def calibrate_stereo(
         srms, K1, D1, K2, D2, R, T, E, F, per_view = _stereo_fit(objp, cl, cr, pairs, cal_l, cal_r, size_l)
         if dropped_idx or not reject_outliers:
             break
-        limit = OUTLIER_VIEW_FACTOR * float(np.median(per_view))
+        limit = max(OUTLIER_VIEW_FACTOR * float(np.median(per_view)), OUTLIER_VIEW_MIN_PX)
         bad = [k for k in range(len(pairs)) if per_view[k].max() > limit]
         if not bad or len(pairs) - len(bad) < MIN_BOARDS:
             break

@@ -62,6 +62,7 @@ def _print_cal(cal):
 def run(args) -> int:
     from tarmac.calib.calibrate import (
         OUTLIER_VIEW_FACTOR,
+        OUTLIER_VIEW_MIN_PX,
         calibrate_camera,
         calibrate_stereo,
         parse_board,
@@ -96,7 +97,7 @@ def run(args) -> int:
         _print_report(rep["right"], "right: ")
         for ln_, rn_, el, er in rep["dropped"]:
             print(f"  dropped pair {ln_} / {rn_}: RMS {el:.3f} / {er:.3f} px in the first fit "
-                  f"(over {OUTLIER_VIEW_FACTOR:g}x the median view)")
+                  f"(over {OUTLIER_VIEW_FACTOR:g}x the median view and {OUTLIER_VIEW_MIN_PX:g} px)")
         print(f"stereo: {len(rep['pairs'])} pairs, RMS {rep['stereo_rms']:.4f} px, baseline {rep['baseline_mm']:.2f} mm"
               + (f", {len(rep['dropped'])} pair(s) dropped as outliers" if rep["dropped"] else ""))
         print(f"wrote {pl} and {pr}")

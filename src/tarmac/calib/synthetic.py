@@ -1,0 +1,180 @@
+"""A synthetic stereo rig with exactly known calibration, for checking the calibration chain.
+
+Two visible cameras (OpenCV pinhole + 5-coefficient distortion, k1 ≈ −0.27 like the
+OpenCV stereo sample's cameras) 83 mm apart, slightly rotated against each other, see the
+same chessboard at the same instant. The board's geometry comes from the scene
+renderer's calibration-rig mode (``tarmac.scene.rig``: a 9 × 6 board with one square of
+frame, its coverage of each pixel sampled by ``ss × ss`` exact inverse-distortion rays);
+the image is composed here as a camera makes it: reflectance under a lamp's fall-off, a
+textured background, the lens's point-spread function (Gaussian, ``psf_sigma`` px), then
+photon and read noise, gamma and 8 bits. The rig mode's own composition has no PSF and
+3 × 3 rays; its corners then carry a rendering error of 0.075 px (std per axis, measured
+with :func:`tarmac.calib.calibrate.find_corners` against the truth) — edges as sharp as
+the sub-pixel sampling is coarse. With 4 × 4 rays and σ = 0.8 px the error is 0.036 px,
+well below the ≈ 0.085 px the detector shows on OpenCV's real JPEG pairs.
+
+Because the images are made from the calibration, whatever a calibration of them gets
+wrong is the calibration code's error and the corner detector's noise; nothing is
+unknown about the lens.
+
+Units: the board, the poses and the baseline are in millimetres, as
+:mod:`tarmac.calib.calibrate` takes them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from tarmac.calib.camfile import CameraCalibration
+from tarmac.errors import TarmacError
+from tarmac.scene.cameras import SceneCamera, make_transform
+from tarmac.scene.rig import _board_coverage, board_object_points
+
+
+@dataclass
+class StereoRig:
+    """Two cameras and the pose of the right one: ``x_right = R @ x_left + T`` (T in mm)."""
+
+    left: CameraCalibration
+    right: CameraCalibration
+    R: np.ndarray
+    T: np.ndarray
+
+    def scene_cameras(self) -> tuple[SceneCamera, SceneCamera]:
+        """The renderer's cameras (the left at the origin of the vehicle frame, metres)."""
+        Rt = np.asarray(self.R).T
+        T_vehicle_right = make_transform(Rt, -Rt @ (np.asarray(self.T, np.float64).ravel() / 1000.0))
+        return (SceneCamera("left", self.left, np.eye(4), "vis"),
+                SceneCamera("right", self.right, T_vehicle_right, "vis"))
+
+    def rectified(self, alpha: float = 0.0) -> tuple[CameraCalibration, CameraCalibration]:
+        """The true calibrations with the rectification ``cv2.stereoRectify`` makes of the truth."""
+        size = self.left.image_size
+        R1, R2, P1, P2, _, _, _ = cv2.stereoRectify(
+            self.left.camera_matrix, self.left.dist_coeffs, self.right.camera_matrix, self.right.dist_coeffs,
+            size, np.asarray(self.R, np.float64), np.asarray(self.T, np.float64).reshape(3, 1),
+            flags=cv2.CALIB_ZERO_DISPARITY, alpha=float(alpha),
+        )
+        return (CameraCalibration(self.left.camera_matrix, self.left.dist_coeffs, size, R=R1, P=P1),
+                CameraCalibration(self.right.camera_matrix, self.right.dist_coeffs, size, R=R2, P=P2))
+
+
+def default_stereo_rig() -> StereoRig:
+    """A 640×480 rig like OpenCV's stereo sample: f ≈ 535 px, k1 ≈ −0.27, baseline 83 mm.
+
+    The two cameras differ (focal length, principal point, distortion) and are rotated by
+    about 0.8° against each other, so that the rectification has something to correct.
+    """
+    size = (640, 480)
+    left = CameraCalibration([[535.0, 0, 323.4], [0, 534.2, 240.8], [0, 0, 1]],
+                             [-0.27, 0.05, 0.0012, -0.0004, 0.05], size)
+    right = CameraCalibration([[538.5, 0, 316.2], [0, 537.9, 245.1], [0, 0, 1]],
+                              [-0.262, 0.03, -0.0008, 0.0006, 0.08], size)
+    R, _ = cv2.Rodrigues(np.array([0.004, -0.012, 0.003]))
+    return StereoRig(left, right, R, np.array([-83.0, 0.6, 1.4]))
+
+
+def _outline_mm(board: tuple[int, int], square: float, margin: float) -> np.ndarray:
+    """Points around the board's printed area (squares + one square of frame) plus ``margin`` squares."""
+    nx, ny = board
+    a = -(2.0 + margin) * square
+    bx, by = (nx + 1.0 + margin) * square, (ny + 1.0 + margin) * square
+    s = np.linspace(0.0, 1.0, 9)
+    pts = np.concatenate([np.column_stack([a + (bx - a) * s, np.full_like(s, a)]),
+                          np.column_stack([np.full_like(s, bx), a + (by - a) * s]),
+                          np.column_stack([bx - (bx - a) * s, np.full_like(s, by)]),
+                          np.column_stack([np.full_like(s, a), by - (by - a) * s])])
+    return np.column_stack([pts, np.zeros(len(pts))])
+
+
+def _inside(cal: CameraCalibration, r_monotone: float, pts_cam: np.ndarray) -> bool:
+    if np.any(pts_cam[:, 2] < 50.0):
+        return False
+    r = np.hypot(pts_cam[:, 0], pts_cam[:, 1]) / pts_cam[:, 2]
+    if np.any(r >= r_monotone):
+        return False
+    uv, _ = cv2.projectPoints(pts_cam.reshape(-1, 1, 3), np.zeros(3), np.zeros(3), cal.camera_matrix, cal.dist_coeffs)
+    uv = uv.reshape(-1, 2)
+    w, h = cal.image_size
+    return bool(uv[:, 0].min() >= 2 and uv[:, 1].min() >= 2 and uv[:, 0].max() <= w - 3 and uv[:, 1].max() <= h - 3)
+
+
+def sample_stereo_poses(rig: StereoRig, n_views: int, rng: np.random.Generator, *, board=(9, 6),
+                        square: float = 25.0, max_tilt_deg: float = 35.0, distance=(420.0, 700.0)) -> list[np.ndarray]:
+    """``T_left_board`` (4×4, mm) of ``n_views`` boards seen whole by both cameras.
+
+    Tilts uniform within ``max_tilt_deg`` about the board's axes, roll within ±15°, the
+    board's centre at ``distance`` mm along a random direction; the board, its frame and
+    half a square of quiet zone must lie inside both images (and inside both distortion
+    models' monotone range).
+    """
+    if n_views < 1:
+        raise TarmacError(f"n_views must be >= 1, got {n_views}")
+    cam_l, cam_r = rig.scene_cameras()
+    K = rig.left.camera_matrix
+    w, h = rig.left.image_size
+    centre = np.array([(board[0] - 1) / 2 * square, (board[1] - 1) / 2 * square, 0.0])
+    outline = _outline_mm(board, square, 0.5)
+    Rlr, Tlr = np.asarray(rig.R, np.float64), np.asarray(rig.T, np.float64).ravel()
+    poses: list[np.ndarray] = []
+    for _ in range(500 * n_views):
+        if len(poses) == n_views:
+            break
+        ax, ay = np.radians(rng.uniform(-max_tilt_deg, max_tilt_deg, 2))
+        az = np.radians(rng.uniform(-15.0, 15.0))
+        Rb = (cv2.Rodrigues(np.array([0.0, 0.0, az]))[0] @ cv2.Rodrigues(np.array([0.0, ay, 0.0]))[0]
+              @ cv2.Rodrigues(np.array([ax, 0.0, 0.0]))[0])
+        z = rng.uniform(*distance)
+        c = np.array([rng.uniform(-0.35, 0.35) * w / K[0, 0] * z, rng.uniform(-0.3, 0.3) * h / K[1, 1] * z, z])
+        t = c - Rb @ centre
+        pl = outline @ Rb.T + t
+        if _inside(rig.left, cam_l.r_monotone, pl) and _inside(rig.right, cam_r.r_monotone, pl @ Rlr.T + Tlr):
+            poses.append(make_transform(Rb, t))
+    if len(poses) < n_views:
+        raise TarmacError(f"could not place {n_views} boards inside both images of the rig")
+    return poses
+
+
+def render_board_view(camera: SceneCamera, T_camera_board: np.ndarray, rng: np.random.Generator, *,
+                      board=(9, 6), square: float = 25.0, ss: int = 4, psf_sigma: float = 0.8) -> np.ndarray:
+    """One 8-bit grayscale view of the board (``T_camera_board``: board → camera, mm)."""
+    # The coverage is unit-free: the pose's translation and the square share one unit.
+    dark, onb = _board_coverage(camera, T_camera_board, board, square, ss)
+    h, w = camera.height, camera.width
+    v, u = np.mgrid[0:h, 0:w].astype(np.float32)
+    shading = 1.0 - 0.15 * (((u - w / 2) / w) ** 2 + ((v - h / 2) / h) ** 2)  # lamp fall-off
+    background = 0.35 + 0.05 * np.sin(u / 37.0) * np.cos(v / 53.0)
+    refl = background * (1 - onb) + 0.85 * (onb - dark) + 0.04 * dark  # white 0.85, black 0.04
+    irr = refl * shading
+    if psf_sigma > 0:
+        irr = cv2.GaussianBlur(irr, (0, 0), float(psf_sigma))
+    irr = irr + rng.standard_normal((h, w)).astype(np.float32) * np.sqrt(0.003 ** 2 * irr + 0.002 ** 2)
+    return np.round(255 * np.clip(irr, 0, 1) ** (1 / 2.2)).astype(np.uint8)
+
+
+def render_stereo_views(rig: StereoRig, n_views: int = 15, *, seed: int = 0, board=(9, 6), square: float = 25.0,
+                        ss: int = 4, psf_sigma: float = 0.8, poses: list[np.ndarray] | None = None):
+    """Rendered pairs: ``(left images, right images, T_left_board list, left truth, right truth)``.
+
+    Images are 8-bit grayscale (:func:`render_board_view`). The truth is each view's inner
+    corners (N×2 px, OpenCV's object-point order) projected with ``cv2.projectPoints``
+    through the true calibration. ``poses`` (``T_left_board``, mm) replaces the random
+    ones of :func:`sample_stereo_poses`.
+    """
+    rng = np.random.default_rng(seed)
+    if poses is None:
+        poses = sample_stereo_poses(rig, n_views, rng, board=board, square=square)
+    cam_l, cam_r = rig.scene_cameras()
+    T_rl = make_transform(np.asarray(rig.R, np.float64), np.asarray(rig.T, np.float64).ravel())
+    obj = board_object_points(board, square)
+    left, right, truth_l, truth_r = [], [], [], []
+    for T_lb in poses:
+        for cam, T_cb, imgs, truth in ((cam_l, T_lb, left, truth_l), (cam_r, T_rl @ T_lb, right, truth_r)):
+            imgs.append(render_board_view(cam, T_cb, rng, board=board, square=square, ss=ss, psf_sigma=psf_sigma))
+            rvec, _ = cv2.Rodrigues(T_cb[:3, :3])
+            uv, _ = cv2.projectPoints(obj, rvec, T_cb[:3, 3], cam.calib.camera_matrix, cam.calib.dist_coeffs)
+            truth.append(uv.reshape(-1, 2))
+    return left, right, list(poses), truth_l, truth_r
