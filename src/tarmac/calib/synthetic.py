@@ -10,8 +10,9 @@ textured background, the lens's point-spread function (Gaussian, ``psf_sigma`` p
 photon and read noise, gamma and 8 bits. The rig mode's own composition has no PSF and
 3 × 3 rays; its corners then carry a rendering error of 0.075 px (std per axis, measured
 with :func:`tarmac.calib.calibrate.find_corners` against the truth) — edges as sharp as
-the sub-pixel sampling is coarse. With 4 × 4 rays and σ = 0.8 px the error is 0.036 px,
-well below the ≈ 0.085 px the detector shows on OpenCV's real JPEG pairs.
+the sub-pixel sampling is coarse. With 4 × 4 rays and σ = 0.8 px it is 0.03 … 0.04 px,
+below the ≈ 0.09 px per corner and image that the row offsets of OpenCV's real JPEG
+pairs imply (``bench/remap_quality.py``).
 
 Because the images are made from the calibration, whatever a calibration of them gets
 wrong is the calibration code's error and the corner detector's noise; nothing is
@@ -30,6 +31,7 @@ import numpy as np
 
 from tarmac.calib.camfile import CameraCalibration
 from tarmac.errors import TarmacError
+from tarmac.models.remap import FILL_WORD, ONE, unpack_words
 from tarmac.scene.cameras import SceneCamera, make_transform
 from tarmac.scene.rig import _board_coverage, board_object_points
 
@@ -103,11 +105,13 @@ def _inside(cal: CameraCalibration, r_monotone: float, pts_cam: np.ndarray) -> b
 
 
 def sample_stereo_poses(rig: StereoRig, n_views: int, rng: np.random.Generator, *, board=(9, 6),
-                        square: float = 25.0, max_tilt_deg: float = 35.0, distance=(420.0, 700.0)) -> list[np.ndarray]:
+                        square: float = 25.0, max_tilt_deg: float = 35.0, distance=(320.0, 520.0)) -> list[np.ndarray]:
     """``T_left_board`` (4×4, mm) of ``n_views`` boards seen whole by both cameras.
 
     Tilts uniform within ``max_tilt_deg`` about the board's axes, roll within ±15°, the
-    board's centre at ``distance`` mm along a random direction; the board, its frame and
+    board's centre at ``distance`` mm along a random direction (at 320 … 520 mm the 9 × 6
+    board of 25 mm squares spans 35 … 60 % of the width, as in OpenCV's stereo set, with
+    corners 20 … 40 px apart); the board, its frame and
     half a square of quiet zone must lie inside both images (and inside both distortion
     models' monotone range).
     """
@@ -178,3 +182,41 @@ def render_stereo_views(rig: StereoRig, n_views: int = 15, *, seed: int = 0, boa
             uv, _ = cv2.projectPoints(obj, rvec, T_cb[:3, 3], cam.calib.camera_matrix, cam.calib.dist_coeffs)
             truth.append(uv.reshape(-1, 2))
     return left, right, list(poses), truth_l, truth_r
+
+
+def table_positions(table: np.ndarray, points: np.ndarray, guess: np.ndarray) -> np.ndarray:
+    """Where source points land in the output of a coefficient table (N×2 px, NaN if nowhere).
+
+    The table gives each output pixel ``o`` its source point ``s(o)`` as the core reads
+    it (1/64 px, ``tarmac.models.remap``); a feature at source point ``p`` shows in the
+    output where ``s(o) = p``, with ``s`` interpolated bilinearly between pixels. Solved
+    by Newton's method from ``guess`` (e.g. ``cv2.undistortPoints`` of the float
+    calibration). This follows a point through the fixed-point table exactly, without a
+    corner detector in the way.
+    """
+    x0, dy, fx, fy = unpack_words(table)
+    h, w = table.shape
+    sx = x0 + fx / ONE
+    sy = np.arange(h)[:, None] + dy + fy / ONE
+    bad = np.asarray(table) == FILL_WORD
+    sx, sy = np.where(bad, np.nan, sx), np.where(bad, np.nan, sy)
+    out = np.full((len(points), 2), np.nan)
+    for k, (p, o) in enumerate(zip(np.asarray(points, np.float64), np.asarray(guess, np.float64).copy())):
+        for _ in range(8):
+            i, j = int(np.floor(o[0])), int(np.floor(o[1]))
+            if not (0 <= i < w - 1 and 0 <= j < h - 1):
+                break
+            a, b = o[0] - i, o[1] - j
+            cx, cy = sx[j:j + 2, i:i + 2], sy[j:j + 2, i:i + 2]
+            wts = np.array([[(1 - a) * (1 - b), a * (1 - b)], [(1 - a) * b, a * b]])
+            s = np.array([(wts * cx).sum(), (wts * cy).sum()])
+            jac = np.array([[(cx[:, 1] - cx[:, 0]) @ [1 - b, b], (cx[1] - cx[0]) @ [1 - a, a]],
+                            [(cy[:, 1] - cy[:, 0]) @ [1 - b, b], (cy[1] - cy[0]) @ [1 - a, a]]])
+            if not np.all(np.isfinite(jac)):
+                break
+            step = np.linalg.solve(jac, s - p)
+            o = o - step
+            if np.abs(step).max() < 1e-6:
+                out[k] = o
+                break
+    return out
