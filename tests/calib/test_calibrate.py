@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 import pytest
 
@@ -39,8 +40,11 @@ def test_left_intrinsics_match_published(shared_data):
 
 def test_stereo_calibration(shared_data):
     left, right, cal_l, cal_r, rep = stereo_calibration(shared_data)
-    assert len(rep["pairs"]) == 13
-    assert rep["stereo_rms"] < 0.5
+    assert len(rep["pairs"]) == 13 and rep["dropped"] == []
+    assert rep["stereo_rms"] < 0.25  # measured 0.196 px
+    assert set(rep["per_pair_rms"]) == set(rep["pairs"]) and max(max(v) for v in rep["per_pair_rms"].values()) < 0.35
+    # The files hold the jointly refined intrinsics, and their RMS in the stereo fit.
+    assert cal_l.rms == pytest.approx(rep["stereo_rms"], rel=0.1) and cal_r.rms == pytest.approx(rep["stereo_rms"], rel=0.1)
     # The cameras of this rig are side by side: T mostly along x, baseline in mm.
     T = cal_l.extra["stereo_T"].ravel()
     assert abs(T[0]) > 10 * max(abs(T[1]), abs(T[2]))
@@ -51,6 +55,37 @@ def test_stereo_calibration(shared_data):
     assert cal_r.P[0, 3] == pytest.approx(T[0] * cal_r.P[0, 0], rel=0.01)
     for R in (cal_l.R, cal_r.R):
         np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-9)
+
+
+def test_corners_clear_of_cut_outer_squares(shared_data):
+    """The board's outer squares are cut short; right05 shows it most (board edge less than
+    half a square beyond the outer corners). An 11 px refinement window reached that edge
+    and pulled three corners 2.1 … 3.8 px off (view RMS 0.64 px, 3.3× the median)."""
+    from tarmac.calib.calibrate import board_points, find_corners
+
+    _, right, _, _, rep = stereo_calibration(shared_data)
+    corners = [find_corners(img, BOARD) for img in right]
+    obj = [board_points(BOARD, SQUARE_MM)] * len(right)
+    _, K, D, rvecs, tvecs = cv2.calibrateCamera(obj, corners, (640, 480), None, None)
+    worst = []
+    for o, c, r, t in zip(obj, corners, rvecs, tvecs):
+        p, _ = cv2.projectPoints(o, r, t, K, D)
+        worst.append(np.linalg.norm(p.reshape(-1, 2) - c.reshape(-1, 2), axis=1).max())
+    assert max(worst) < 0.6  # measured 0.48 px (right05: 0.33; was 3.19)
+    assert max(rep["right"].per_image_rms.values()) < 0.3 and rep["dropped"] == []
+
+
+def test_subpix_window_from_both_board_directions():
+    from tarmac.calib.calibrate import subpix_half_window
+
+    def grid(dx, dy):
+        x, y = np.meshgrid(np.arange(9) * dx, np.arange(6) * dy)
+        return np.dstack([x, y]).reshape(-1, 1, 2).astype(np.float32)
+
+    assert subpix_half_window(grid(30, 18), BOARD) == 6  # the shorter spacing, across the rows
+    assert subpix_half_window(grid(18, 30), BOARD) == 6
+    assert subpix_half_window(grid(100, 90), BOARD) == 11
+    assert subpix_half_window(grid(4, 4), BOARD) == 2
 
 
 def test_too_few_boards(shared_data):

@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 from _chess import BOARD, mono_calibration, stereo_calibration
+from tarmac.calib.calibrate import find_corners
 from tarmac.calib.quality import bilinear_float, row_alignment, straightness
 from tarmac.calib.tables import undistort_maps, undistort_table
 from tarmac.models.remap import FILL_WORD, remap_model
@@ -98,23 +99,54 @@ def test_lines_are_straight_after_correction(shared_data):
 
 
 def test_rectified_pair_rows_align(shared_data):
-    left, right, cal_l, cal_r, _ = stereo_calibration(shared_data)
+    left, right, cal_l, cal_r, rep = stereo_calibration(shared_data)
     tl, _ = undistort_table(cal_l, rectify=True)
     tr, _ = undistort_table(cal_r, rectify=True)
-    raw, rect = [], []
+    raw, rect, mapped, moved = [], [], [], []
     for a, b in zip(left, right):
+        ra, rb = remap_model(a, tl), remap_model(b, tr)
         d_raw = row_alignment(a, b, BOARD)
-        d = row_alignment(remap_model(a, tl), remap_model(b, tr), BOARD)
+        d = row_alignment(ra, rb, BOARD)
         assert d is not None and d_raw is not None
         raw.append(d_raw)
         rect.append(d)
         assert np.abs(d).mean() < 0.25
-    raw, rect = np.concatenate(raw), np.concatenate(rect)
-    # Rectified: matching corners on the same row within 0.5 px (95 % of 702 corners; the
-    # stereo calibration's own RMS reprojection error is 0.24 px), none beyond 1 px.
-    assert np.percentile(np.abs(rect), 95) < 0.5
-    assert np.abs(rect).max() < 1.0
-    assert np.abs(raw).mean() > 5 * np.abs(rect).mean()
+        # The original detections mapped through the same rectification (no remap, no
+        # re-detection): the calibration's figure.
+        pa, pb = _rectified(find_corners(a, BOARD), cal_l), _rectified(find_corners(b, BOARD), cal_r)
+        if np.dot(pa[0] - pa.mean(axis=0), pb[0] - pb.mean(axis=0)) < 0:
+            pb = pb[::-1]
+        mapped.append(pa[:, 1] - pb[:, 1])
+        for img, p in ((ra, pa), (rb, _rectified(find_corners(b, BOARD), cal_r))):
+            q = find_corners(img, BOARD).reshape(-1, 2)
+            moved.append((q[::-1] if np.linalg.norm(q[0] - p[0]) > np.linalg.norm(q[-1] - p[0]) else q) - p)
+    raw, rect, mapped, moved = (np.concatenate(v) for v in (raw, rect, mapped, moved))
+    # Measured, 702 corners: rectified mean 0.099 px, 95 % ≤ 0.264, max 0.558 (pair 08);
+    # the stereo fit's RMS reprojection error is 0.196 px.
+    assert np.abs(rect).mean() < 0.12
+    assert np.percentile(np.abs(rect), 95) < 0.3
+    assert np.abs(raw).mean() > 50 * np.abs(rect).mean()
+    # Issue 2 asks for every corner within 0.5 px; on this set 2 of 702 are beyond (0.507
+    # and 0.558 px), and that is the corner detector on these JPEG views, not the
+    # rectification: (1) re-detecting in the rectified images moves each corner by only
+    # 0.03 px RMS from the original detection mapped through the same calibration, so
+    # neither the fixed-point remap nor the re-detection adds to the offsets; (2) the
+    # offsets are unstructured: a cubic in image position common to all pairs (what an
+    # error of the calibration would be) explains only 0.132 → 0.125 px of their spread
+    # (bench/remap_quality.py); (3) the largest, pair 08 corner 0, comes from that corner
+    # lying 0.32 px off where the calibration puts it in right08, an offset that stays at
+    # 0.29 … 0.35 px for every refinement window from 3 to 11 px; (4) the same code on a
+    # synthetic rig with exact
+    # calibration keeps every corner within 0.30 px and the calibration + table alone
+    # within 0.035 px (test_synthetic_rig.py). What this set does meet is asserted:
+    assert np.abs(rect).max() < 0.6
+    assert np.abs(mapped).mean() < 0.12 and np.abs(mapped).max() < 0.7  # measured 0.101, 0.620
+    assert np.sqrt(np.mean(moved ** 2, axis=0)).max() < 0.05 and np.abs(moved).max() < 0.2  # 0.031, 0.132
+
+
+def _rectified(corners, cal):
+    return cv2.undistortPoints(corners.astype(np.float64), cal.camera_matrix, cal.dist_coeffs,
+                               R=cal.R, P=cal.P).reshape(-1, 2)
 
 
 @pytest.mark.slow
