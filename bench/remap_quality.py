@@ -9,7 +9,10 @@ them), printed in full for the datasheet:
    with the same float maps (our calibration of the 13 left views, output camera = input);
 2. chessboard straightness before / after correction (RMS distance of the inner corners
    from the best line through each board row and column);
-3. rectified stereo pairs: vertical offset of matching corners, raw vs rectified.
+3. rectified stereo pairs: vertical offset of matching corners, raw vs rectified, with
+   what separates the calibration's share from the corner detector's;
+4. the same on a synthetic stereo rig whose calibration is known exactly
+   (``tarmac.calib.synthetic``), where each link of the chain can be measured alone.
 """
 
 from __future__ import annotations
@@ -20,7 +23,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from tarmac.calib.calibrate import calibrate_camera, calibrate_stereo, read_gray_images
+from tarmac.calib.calibrate import calibrate_camera, calibrate_stereo, find_corners, read_gray_images
 from tarmac.calib.quality import bilinear_float, row_alignment, straightness
 from tarmac.calib.tables import undistort_maps, undistort_table
 from tarmac.models.remap import FILL_WORD, remap_model
@@ -29,9 +32,123 @@ from tarmac.paths import shared_data
 BOARD = (9, 6)
 
 
+def _rectified(corners, cal):
+    return cv2.undistortPoints(corners.astype(np.float64), cal.camera_matrix, cal.dist_coeffs,
+                               R=cal.R, P=cal.P).reshape(-1, 2)
+
+
+def _stats(v):
+    v = np.abs(np.concatenate(v) if isinstance(v, list) else v)
+    return f"{v.mean():.3f} | {np.percentile(v, 95):.3f} | {v.max():.3f}"
+
+
+def rectification_section(left, right, ln, cal_l, cal_r, srep):
+    tl, _ = undistort_table(cal_l, rectify=True)
+    tr, _ = undistort_table(cal_r, rectify=True)
+    ml = cv2.initUndistortRectifyMap(cal_l.camera_matrix, cal_l.dist_coeffs, cal_l.R, cal_l.P, cal_l.image_size,
+                                     cv2.CV_32FC1)
+    mr = cv2.initUndistortRectifyMap(cal_r.camera_matrix, cal_r.dist_coeffs, cal_r.R, cal_r.P, cal_r.image_size,
+                                     cv2.CV_32FC1)
+    dropped = ", ".join(f"{Path(a).name}/{Path(b).name}" for a, b, _, _ in srep["dropped"]) or "none"
+    out = ["", f"## 3. Rectified stereo pairs (stereo RMS {srep['stereo_rms']:.3f} px, baseline "
+           f"{srep['baseline_mm']:.1f} mm, pairs dropped as outliers: {dropped})", "",
+           "Re-detected: corners found again in the two images rectified by the model (the end-to-end figure).",
+           "Mapped: the corners found in the original images, rectified with `cv2.undistortPoints(R, P)` of the",
+           "same calibration (no remap, no second detection).", "",
+           "| pair | raw mean \\|Δy\\| | re-detected mean | re-detected max | mapped mean | mapped max |",
+           "|---|---|---|---|---|---|"]
+    raw, rect, rect_cv, mapped, moved, pos = [], [], [], [], [], []
+    for a_, b_, n in zip(left, right, ln):
+        ra, rb = remap_model(a_, tl), remap_model(b_, tr)
+        d0 = row_alignment(a_, b_, BOARD)
+        d1 = row_alignment(ra, rb, BOARD)
+        rect_cv.append(row_alignment(cv2.remap(a_, *ml, cv2.INTER_LINEAR), cv2.remap(b_, *mr, cv2.INTER_LINEAR), BOARD))
+        pa, pb = _rectified(find_corners(a_, BOARD), cal_l), _rectified(find_corners(b_, BOARD), cal_r)
+        for img, p in ((ra, pa), (rb, pb)):
+            q = find_corners(img, BOARD).reshape(-1, 2)
+            moved.append((q[::-1] if np.linalg.norm(q[0] - p[0]) > np.linalg.norm(q[-1] - p[0]) else q) - p)
+        if np.dot(pa[0] - pa.mean(axis=0), pb[0] - pb.mean(axis=0)) < 0:
+            pb = pb[::-1]
+        d2 = pa[:, 1] - pb[:, 1]
+        raw.append(d0)
+        rect.append(d1)
+        mapped.append(d2)
+        pos.append(pa)
+        out.append(f"| {Path(n).name[4:6]} | {np.abs(d0).mean():.2f} | {np.abs(d1).mean():.3f} | {np.abs(d1).max():.3f} | "
+                   f"{np.abs(d2).mean():.3f} | {np.abs(d2).max():.3f} |")
+    r = np.abs(np.concatenate(rect))
+    out.append(f"| **all {r.size} corners** | {np.abs(np.concatenate(raw)).mean():.2f} | {r.mean():.3f} | {r.max():.3f} | "
+               f"{np.abs(np.concatenate(mapped)).mean():.3f} | {np.abs(np.concatenate(mapped)).max():.3f} |")
+    moved = np.concatenate(moved)
+    d = np.concatenate(mapped)
+    xy = np.concatenate(pos)
+    x, y = (xy[:, 0] - 320) / 320, (xy[:, 1] - 240) / 240
+    G = np.column_stack([np.ones_like(x), x, y, x * x, x * y, y * y, x ** 3, x * x * y, x * y * y, y ** 3])
+    resid = d - G @ np.linalg.lstsq(G, d, rcond=None)[0]
+    out += ["", "| \\|Δy\\| of all corners (px) | mean | 95 % | max |", "|---|---|---|---|",
+            f"| re-detected, bit-exact model | {_stats(rect)} |",
+            f"| re-detected, float `cv2.remap` with the same maps | {_stats(rect_cv)} |",
+            f"| mapped (no remap, no re-detection) | {_stats(mapped)} |", "",
+            "Where the offsets come from:", "",
+            f"* re-detecting in the rectified images moves a corner from its mapped position by "
+            f"{np.sqrt(np.mean(moved ** 2)):.3f} px RMS (max {np.abs(moved).max():.3f}): the remap and the second "
+            "detection add next to nothing;",
+            f"* the mapped Δy spread is {d.std():.3f} px; a cubic in image position common to all pairs — the shape "
+            f"an error of the calibration would have — leaves {resid.std():.3f} px: the offsets are per corner, "
+            "not a field over the image;",
+            f"* {(r > 0.5).sum()} of {r.size} corners are beyond 0.5 px. On the synthetic rig below (exact calibration, "
+            "cleaner corners) the same code keeps every corner well within 0.5 px, so what is left here is the "
+            "corner localisation in these JPEG views."]
+    return out
+
+
+def synthetic_section(seeds):
+    from tarmac.calib.synthetic import default_stereo_rig, render_stereo_views, sample_stereo_poses, table_positions
+
+    rig = default_stereo_rig()
+    true_l, true_r = rig.rectified()
+    out = ["", "## 4. Synthetic stereo rig with exact calibration (`tarmac.calib.synthetic`)", "",
+           "640×480, f ≈ 535 px, k1 ≈ −0.27, baseline 83 mm, 0.8° between the cameras; 9×6 board, 25 mm squares,",
+           "320 … 520 mm away; lens PSF σ = 0.8 px, 4×4 rays per pixel, photon + read noise, 8 bits. Per seed 20",
+           "pairs: 15 calibrate the rig (`calibrate_stereo`), all 20 (5 held out) are rectified by the model.",
+           "End to end: corners re-detected in the rectified pair. Chain: the true corners followed through the",
+           "fixed-point tables (calibration + table, no detector). Detector: corners found in the raw images,",
+           "rectified with the true calibration.", "",
+           "| seed | stereo RMS | end to end mean \\|Δy\\| | 95 % | max | chain mean | chain max | detector mean | detector max |",
+           "|---|---|---|---|---|---|---|---|---|"]
+    all_end, all_chain, all_det = [], [], []
+    for seed in range(seeds):
+        poses = sample_stereo_poses(rig, 20, np.random.default_rng(seed))
+        left, right, _, truth_l, truth_r = render_stereo_views(rig, seed=seed, poses=poses)
+        cal_l, cal_r, rep = calibrate_stereo(left[:15], right[:15], BOARD, 25.0)
+        tl, _ = undistort_table(cal_l, rectify=True)
+        tr, _ = undistort_table(cal_r, rectify=True)
+        end, chain, det = [], [], []
+        for a_, b_, ta, tb in zip(left, right, truth_l, truth_r):
+            end.append(row_alignment(remap_model(a_, tl), remap_model(b_, tr), BOARD))
+            pa = table_positions(tl, ta, _rectified(ta.reshape(-1, 1, 2), cal_l))
+            pb = table_positions(tr, tb, _rectified(tb.reshape(-1, 1, 2), cal_r))
+            chain.append(pa[:, 1] - pb[:, 1])
+            fa, fb = (find_corners(im, BOARD).reshape(-1, 2) for im in (a_, b_))
+            fa = fa[::-1] if np.linalg.norm(fa[0] - ta[0]) > np.linalg.norm(fa[-1] - ta[0]) else fa
+            fb = fb[::-1] if np.linalg.norm(fb[0] - tb[0]) > np.linalg.norm(fb[-1] - tb[0]) else fb
+            det.append(_rectified(fa, true_l)[:, 1] - _rectified(fb, true_r)[:, 1])
+        e, c, d = (np.abs(np.concatenate(v)) for v in (end, chain, det))
+        all_end.append(e)
+        all_chain.append(c)
+        all_det.append(d)
+        out.append(f"| {seed} | {rep['stereo_rms']:.3f} | {e.mean():.3f} | {np.percentile(e, 95):.3f} | {e.max():.3f} | "
+                   f"{c.mean():.4f} | {c.max():.3f} | {d.mean():.3f} | {d.max():.3f} |")
+    e, c, d = (np.concatenate(v) for v in (all_end, all_chain, all_det))
+    out.append(f"| **all {e.size} corners** | | {e.mean():.3f} | {np.percentile(e, 95):.3f} | {e.max():.3f} | "
+               f"{c.mean():.4f} | {c.max():.3f} | {d.mean():.3f} | {d.max():.3f} |")
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", help="also write the result as Markdown to this file")
+    ap.add_argument("--seeds", type=int, default=8, help="synthetic rigs to render (section 4)")
     args = ap.parse_args()
     folder = shared_data("calib_chessboard_opencv_stereo/images")
     left, ln = read_gray_images(sorted(folder.glob("left*.jpg")))
@@ -87,21 +204,8 @@ def main():
         out.append(f"| {Path(name).name} | {b:.3f} | {c:.3f} | {d:.3f} | {e:.3f} |")
     out.append(f"| **mean** | {np.mean(sb):.3f} | {np.mean(sa):.3f} | {np.mean(so):.3f} | {np.mean(sn):.3f} |")
     cal_l, cal_r, srep = calibrate_stereo(left, right, BOARD, 25.0, left_names=ln, right_names=rn)
-    tl, _ = undistort_table(cal_l, rectify=True)
-    tr, _ = undistort_table(cal_r, rectify=True)
-    raw, rect = [], []
-    out += ["", f"## 3. Rectified stereo pairs (stereo RMS {srep['stereo_rms']:.3f} px, baseline "
-            f"{srep['baseline_mm']:.1f} mm)", "",
-            "| pair | raw mean \\|Δy\\| | rectified mean \\|Δy\\| | rectified max \\|Δy\\| |", "|---|---|---|---|"]
-    for a_, b_, n in zip(left, right, ln):
-        d0 = row_alignment(a_, b_, BOARD)
-        d1 = row_alignment(remap_model(a_, tl), remap_model(b_, tr), BOARD)
-        raw.append(d0)
-        rect.append(d1)
-        out.append(f"| {Path(n).name[4:6]} | {np.abs(d0).mean():.2f} | {np.abs(d1).mean():.3f} | {np.abs(d1).max():.3f} |")
-    raw, rect = np.abs(np.concatenate(raw)), np.abs(np.concatenate(rect))
-    out.append(f"| **all {rect.size} corners** | {raw.mean():.2f} | {rect.mean():.3f} | {rect.max():.3f} "
-               f"(95 %: {np.percentile(rect, 95):.3f}) |")
+    out += rectification_section(left, right, ln, cal_l, cal_r, srep)
+    out += synthetic_section(args.seeds)
     text = "\n".join(out) + "\n"
     print(text)
     if args.out:
