@@ -149,6 +149,30 @@ def _unsynchronised(rig_views, k, shift_mm):
     return left[:N_CAL], right[:N_CAL]
 
 
+def test_table_positions_follow_the_fixed_point_words(rig_views, rig_calibration):
+    """A point through the table lands where the float rectification puts it, give or take
+    the word's 1/64 px quantisation (≤ 1/128 px per axis after rounding)."""
+    _, _, _, _, truth_l, _ = rig_views
+    cal_l, _, _ = rig_calibration
+    table, _ = undistort_table(cal_l, rectify=True)
+    exact = _rectified_y(truth_l[0], cal_l)
+    got = table_positions(table, truth_l[0], exact + 0.7)  # start 0.7 px away on both axes
+    dev = np.abs(got - exact)
+    assert np.all(np.isfinite(got))
+    assert dev.max() < 0.012  # 1/128 px in the source, times the map's scale (≈ 1); measured 0.007
+    assert dev.max() > 1e-4  # the words' quantisation does show: not the float solution itself
+
+
+def test_pose_sampler_errors():
+    from tarmac.errors import TarmacError
+
+    rig = default_stereo_rig()
+    with pytest.raises(TarmacError, match="n_views"):
+        sample_stereo_poses(rig, 0, np.random.default_rng(0))
+    with pytest.raises(TarmacError, match="inside both images"):
+        sample_stereo_poses(rig, 1, np.random.default_rng(0), distance=(60.0, 80.0))  # too near to fit
+
+
 def test_outlier_pair_is_dropped(rig_views, rig_calibration):
     left, right = _unsynchronised(rig_views, 4, 1.5)
     cal_l, cal_r, rep = calibrate_stereo(left, right, BOARD, 25.0, left_names=[f"l{i}" for i in range(N_CAL)],
