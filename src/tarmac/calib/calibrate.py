@@ -206,8 +206,9 @@ def calibrate_camera(
 OUTLIER_VIEW_FACTOR = 2.5
 
 #: The absolute floor of the outlier test (px): with very clean corners (the synthetic rig,
-#: median 0.035 px) views scatter by a larger factor (up to 2.7×), and a view at 0.1 px is
-#: no outlier. A third of a pixel is above the noise of any correctly found corner.
+#: median 0.035 px) views scatter by a larger factor (up to 2.6×), and a view at 0.1 px is
+#: no outlier. The floor keeps the test to views that are poor in absolute terms too:
+#: 0.3 px is the top of what the OpenCV set's sound views show (0.16 … 0.30 px).
 OUTLIER_VIEW_MIN_PX = 0.3
 
 _STEREO_CRITERIA = (cv2.TERM_CRITERIA_COUNT + cv2.TERM_CRITERIA_EPS, 100, 1e-6)
