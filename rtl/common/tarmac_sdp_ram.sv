@@ -14,7 +14,9 @@
 // that collides with a write (the remap core: the row being written is never in reach). The
 // array then carries Yosys's no_rw_check, which lets ECP5 use a bare DP16KD instead of a
 // bypass register and multiplexer on the read path (measured: remap VGA 127 -> 151 MHz).
-// Simulation still returns the old data; hardware may return either.
+// Hardware may then return the old word or the new one; simulation returns neither but the
+// inverse of the word being written, so a caller that does use such a read fails its
+// bit-exact tests instead of passing on the simulator's luck.
 //
 // The array has no reset and no initial value (block RAM cannot be reset); rd_data is not reset
 // either, so callers track validity separately.
@@ -70,6 +72,11 @@ module tarmac_sdp_ram #(
   always_ff @(posedge clk) begin
     if (rd_en) begin
       rd_data <= gen_mem.mem_q[rd_idx];
+`ifndef SYNTHESIS
+      if (!RW_CHECK && wr_en && wr_idx == rd_idx) begin
+        rd_data <= ~wr_data;  // undefined in hardware: poison it (see the header)
+      end
+`endif
     end
   end
 

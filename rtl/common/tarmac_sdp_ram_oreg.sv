@@ -20,7 +20,8 @@
 // Yosys's own block-RAM mapping (tests/test_sdp_ram_oreg_synth.py compares the two netlists).
 //
 // A read that collides with a write to the same address returns an undefined word (the array
-// carries Yosys's no_rw_check; simulation returns the old word). Callers must never use it.
+// carries Yosys's no_rw_check). Callers must never use it; simulation returns the inverse of
+// the word being written, so a caller that does fails its bit-exact tests.
 // No reset, no initial value: callers track validity.
 module tarmac_sdp_ram_oreg #(
   parameter int DATA_W = 8,               // word width in bits
@@ -172,6 +173,11 @@ module tarmac_sdp_ram_oreg #(
     always_ff @(posedge clk) begin
       if (rd_en) begin
         lat_q <= mem_q[rd_idx];
+`ifndef SYNTHESIS
+        if (wr_en && wr_idx == rd_idx) begin
+          lat_q <= ~wr_data;  // undefined in hardware: poison it (see the header)
+        end
+`endif
       end
     end
 

@@ -1,6 +1,7 @@
 """tarmac_sdp_ram (one-clock read) and tarmac_sdp_ram_oreg (read latch + output register):
 registered reads that hold while their enables are low; a read during a write to the same
-address gives the OLD word (the oreg RAM only promises that in simulation)."""
+address gives the OLD word, or, where the rule is waived (RW_CHECK=0, the oreg RAM), the
+simulation's poison word (the written word inverted)."""
 
 from __future__ import annotations
 
@@ -15,15 +16,18 @@ SOURCES = {"tarmac_sdp_ram": [RTL_DIR / "common" / "tarmac_sdp_ram.sv"],
            "tarmac_sdp_ram_oreg": [RTL_DIR / "common" / "tarmac_sdp_ram_oreg.sv"]}
 
 
-def sdp_ram_model(wr_en, wr_addr, wr_data, rd_en, rd_addr, out_en=None) -> np.ndarray:
+def sdp_ram_model(wr_en, wr_addr, wr_data, rd_en, rd_addr, out_en=None, *, data_w=8,
+                  read_first=True) -> np.ndarray:
     """rd_data as sampled at each rising edge k (see tb_sdp_ram), -1 where undefined.
 
     At each edge the read port takes mem[rd_addr] (when rd_en) from the array *before* that
     edge's write lands, then the write (when wr_en) updates the array. With ``out_en`` the
     read goes into a latch, and the output register takes the latch's previous value at
-    edges where out_en is high.
+    edges where out_en is high. Without ``read_first`` (RW_CHECK=0, and the oreg RAM) a read
+    colliding with a write is undefined; simulation returns the written word inverted.
     """
     n = len(wr_en)
+    mask = (1 << data_w) - 1
     mem: dict[int, int] = {}
     latch = outreg = -1
     out = np.full(n + TAIL, -1, dtype=np.int64)
@@ -34,6 +38,8 @@ def sdp_ram_model(wr_en, wr_addr, wr_data, rd_en, rd_addr, out_en=None) -> np.nd
             outreg = latch
         if rd_en[c]:
             latch = mem.get(int(rd_addr[c]), -1)
+            if not read_first and wr_en[c] and wr_addr[c] == rd_addr[c]:
+                latch = ~int(wr_data[c]) & mask
         if wr_en[c]:
             mem[int(wr_addr[c])] = int(wr_data[c])
         regs_after.append(latch if out_en is None else outreg)
@@ -43,12 +49,12 @@ def sdp_ram_model(wr_en, wr_addr, wr_data, rd_en, rd_addr, out_en=None) -> np.nd
 
 
 @pytest.mark.rtl
-@pytest.mark.parametrize(("top", "data_w", "depth", "p_en"), [
-    ("tarmac_sdp_ram", 8, 1024, 0.7), ("tarmac_sdp_ram", 18, 40, 0.5),
-    ("tarmac_sdp_ram", 36, 512, 0.9),
-    ("tarmac_sdp_ram_oreg", 8, 2048, 0.7), ("tarmac_sdp_ram_oreg", 24, 1000, 0.5),
+@pytest.mark.parametrize(("top", "data_w", "depth", "p_en", "rw_check"), [
+    ("tarmac_sdp_ram", 8, 1024, 0.7, 1), ("tarmac_sdp_ram", 18, 40, 0.5, 1),
+    ("tarmac_sdp_ram", 36, 512, 0.9, 1), ("tarmac_sdp_ram", 10, 1000, 0.7, 0),
+    ("tarmac_sdp_ram_oreg", 8, 2048, 0.7, 0), ("tarmac_sdp_ram_oreg", 24, 1000, 0.5, 0),
 ])
-def test_random_ports(top, data_w, depth, p_en):
+def test_random_ports(top, data_w, depth, p_en, rw_check):
     rng = np.random.default_rng(depth)
     n = 6000
     wr_en = (rng.random(n) < p_en).astype(np.int64)
@@ -65,9 +71,12 @@ def test_random_ports(top, data_w, depth, p_en):
              "rd_en": rd_en, "rd_addr": rd_addr}
     if top == "tarmac_sdp_ram_oreg":
         ports["out_en"] = (rng.random(n) < p_en).astype(np.int64)
-    got = run_sim(top, SOURCES[top], {"DATA_W": data_w, "DEPTH": depth},
-                  "tarmac.sim.tb_sdp_ram", ports, timeout_s=300)["rd_data"]
-    want = sdp_ram_model(**ports)
+    params = {"DATA_W": data_w, "DEPTH": depth}
+    if top == "tarmac_sdp_ram" and not rw_check:
+        params["RW_CHECK"] = 0
+    got = run_sim(top, SOURCES[top], params, "tarmac.sim.tb_sdp_ram", ports,
+                  timeout_s=300)["rd_data"]
+    want = sdp_ram_model(**ports, data_w=data_w, read_first=bool(rw_check))
     known = want >= 0
     same_addr = int(np.sum(wr_en & rd_en & (wr_addr == rd_addr)))
     assert same_addr > 100, "the sequence must exercise read-during-write"
