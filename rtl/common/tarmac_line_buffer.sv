@@ -128,9 +128,12 @@ module tarmac_line_buffer #(
     assign wr_data = a_pix_q;
   end
 
+  // A read of the address being written takes the bypass word (a_byp_q), never the RAM's,
+  // so the RAM's read-first rule can be waived (no second bypass after the RAM).
   tarmac_sdp_ram #(
-    .DATA_W (MemW),
-    .DEPTH  (MAX_W)
+    .DATA_W   (MemW),
+    .DEPTH    (MAX_W),
+    .RW_CHECK (1'b0)
   ) u_ram (
     .clk     (clk),
     .wr_en   (wr_en),

@@ -65,9 +65,13 @@ module tarmac_sync_fifo #(
     issue = (ram_count_q != '0) && (occupied <= 3'd1);
   end
 
+  // A read never meets a write to its address: a word is read only once it is in the RAM
+  // (ram_count > 0), and the write pointer reaches the read pointer only when the RAM is full,
+  // when s_ready is low. So the read-first rule can be waived (no bypass after the RAM).
   tarmac_sdp_ram #(
-    .DATA_W (DATA_W),
-    .DEPTH  (DEPTH)
+    .DATA_W   (DATA_W),
+    .DEPTH    (DEPTH),
+    .RW_CHECK (1'b0)
   ) u_ram (
     .clk     (clk),
     .wr_en   (push),
