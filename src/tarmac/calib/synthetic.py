@@ -33,7 +33,7 @@ from tarmac.calib.camfile import CameraCalibration
 from tarmac.errors import TarmacError
 from tarmac.models.remap import FILL_WORD, ONE, unpack_words
 from tarmac.scene.cameras import SceneCamera, make_transform
-from tarmac.scene.rig import _board_coverage, board_object_points
+from tarmac.scene.rig import board_coverage, board_object_points
 
 
 @dataclass
@@ -146,7 +146,7 @@ def render_board_view(camera: SceneCamera, T_camera_board: np.ndarray, rng: np.r
                       board=(9, 6), square: float = 25.0, ss: int = 4, psf_sigma: float = 0.8) -> np.ndarray:
     """One 8-bit grayscale view of the board (``T_camera_board``: board → camera, mm)."""
     # The coverage is unit-free: the pose's translation and the square share one unit.
-    dark, onb = _board_coverage(camera, T_camera_board, board, square, ss)
+    dark, onb = board_coverage(camera, T_camera_board, board, square, ss)
     h, w = camera.height, camera.width
     v, u = np.mgrid[0:h, 0:w].astype(np.float32)
     shading = 1.0 - 0.15 * (((u - w / 2) / w) ** 2 + ((v - h / 2) / h) ** 2)  # lamp fall-off

@@ -130,7 +130,7 @@ def sample_board_poses(camera: SceneCamera, board, square_m: float, n_views: int
     return poses
 
 
-def _board_coverage(camera: SceneCamera, T_cb: np.ndarray, board, square_m: float, ss: int):
+def board_coverage(camera: SceneCamera, T_cb: np.ndarray, board, square_m: float, ss: int):
     """Per-pixel coverage of (dark squares, board incl. frame), each in [0, 1], by supersampling.
 
     Only the board's pixel bounding box (its projected outline, padded) is sampled.
@@ -172,7 +172,7 @@ def _board_coverage(camera: SceneCamera, T_cb: np.ndarray, board, square_m: floa
 def render_rig_view(camera: SceneCamera, T_camera_board: np.ndarray, *, board=(9, 6), square_m: float,
                     rng: np.random.Generator, ss: int = 3) -> np.ndarray:
     """One anti-aliased view of the board (vis: uint8 RGB, ir: uint16 counts)."""
-    dark, onb = _board_coverage(camera, T_camera_board, board, square_m, ss)
+    dark, onb = board_coverage(camera, T_camera_board, board, square_m, ss)
     H, W = camera.height, camera.width
     v, u = np.mgrid[0:H, 0:W].astype(np.float32)
     shading = 1.0 - 0.15 * (((u - W / 2) / W) ** 2 + ((v - H / 2) / H) ** 2)  # lamp falloff
