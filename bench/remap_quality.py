@@ -189,8 +189,9 @@ def main():
     out += ["", "## 2. Straight lines (RMS distance of corners from row/column lines, px)", "",
             "The leave-one-out column corrects each view with a calibration made from the other 12 views,",
             "so that the view being measured did not take part in its own calibration.", "",
-            "| image | distorted | corrected | corrected, leave-one-out | nearest neighbour |", "|---|---|---|---|---|"]
-    sb, sa, so, sn = [], [], [], []
+            "| image | distorted | corrected | corrected, leave-one-out | nearest neighbour | float `cv2.remap` |",
+            "|---|---|---|---|---|---|"]
+    sb, sa, so, sn, sf = [], [], [], [], []
     for i, (img, o, name) in enumerate(zip(left, corrected, ln)):
         others = [v for j, v in enumerate(left) if j != i]
         cal_o, _ = calibrate_camera(others, BOARD, 25.0)
@@ -201,8 +202,13 @@ def main():
         so.append(d)
         e = straightness(nn[i], BOARD)
         sn.append(e)
-        out.append(f"| {Path(name).name} | {b:.3f} | {c:.3f} | {d:.3f} | {e:.3f} |")
-    out.append(f"| **mean** | {np.mean(sb):.3f} | {np.mean(sa):.3f} | {np.mean(so):.3f} | {np.mean(sn):.3f} |")
+        f = straightness(cv2.remap(img, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE), BOARD)
+        sf.append(f)
+        out.append(f"| {Path(name).name} | {b:.3f} | {c:.3f} | {d:.3f} | {e:.3f} | {f:.3f} |")
+    out.append(f"| **mean** | {np.mean(sb):.3f} | {np.mean(sa):.3f} | {np.mean(so):.3f} | {np.mean(sn):.3f} | "
+               f"{np.mean(sf):.3f} |")
+    out += ["", f"Model and float `cv2.remap` differ by {max(abs(x - y) for x, y in zip(sa, sf)):.4f} px at most per view "
+            f"(means {np.mean(sa):.4f} and {np.mean(sf):.4f}): the residual is the corner detector's, not the remap's."]
     cal_l, cal_r, srep = calibrate_stereo(left, right, BOARD, 25.0, left_names=ln, right_names=rn)
     out += rectification_section(left, right, ln, cal_l, cal_r, srep)
     out += synthetic_section(args.seeds)
