@@ -85,6 +85,19 @@ def rectification_section(left, right, ln, cal_l, cal_r, srep):
     x, y = (xy[:, 0] - 320) / 320, (xy[:, 1] - 240) / 240
     G = np.column_stack([np.ones_like(x), x, y, x * x, x * y, y * y, x ** 3, x * x * y, x * y * y, y ** 3])
     resid = d - G @ np.linalg.lstsq(G, d, rcond=None)[0]
+    # A plane per pair: a rigid rig rectified once cannot tilt differently in each pair, so
+    # tilts well beyond their standard error mean the pairs disagree with each other.
+    tilts, plane_res = [], []
+    for dp, pp in zip(rect, pos):
+        xp = (pp[:, 0] - 320) / 320
+        A = np.column_stack([np.ones_like(xp), xp, (pp[:, 1] - 240) / 240])
+        coef, *_ = np.linalg.lstsq(A, dp, rcond=None)
+        res_p = dp - A @ coef
+        se = np.sqrt(res_p.var(ddof=3) * np.linalg.inv(A.T @ A)[1, 1])
+        tilts.append((2 * coef[1], 2 * se))  # change of Δy across the image width
+        plane_res.append(res_p)
+    tilts = np.array(tilts)
+    plane_res = np.abs(np.concatenate(plane_res))
     out += ["", "| \\|Δy\\| of all corners (px) | mean | 95 % | max |", "|---|---|---|---|",
             f"| re-detected, bit-exact model | {_stats(rect)} |",
             f"| re-detected, float `cv2.remap` with the same maps | {_stats(rect_cv)} |",
@@ -96,6 +109,14 @@ def rectification_section(left, right, ln, cal_l, cal_r, srep):
             f"* the mapped Δy spread is {d.std():.3f} px; a cubic in image position common to all pairs — the shape "
             f"an error of the calibration would have — leaves {resid.std():.3f} px: the offsets are per corner, "
             "not a field over the image;",
+            f"* fitted per pair, Δy changes across the image width by {tilts[:, 0].min():+.2f} … "
+            f"{tilts[:, 0].max():+.2f} px (mean {tilts[:, 0].mean():+.2f}, standard deviation "
+            f"{tilts[:, 0].std():.2f}; a tilt's standard error from its 54 corners ≈ {np.median(tilts[:, 1]):.2f} px). "
+            "One rig rectified once has one tilt for all pairs; a spread of tilts this far beyond their errors means the "
+            "pairs disagree with each other (the board moving between the two exposures, or a per-image bias of "
+            "the detector), which no calibration can remove. Without each pair's "
+            f"plane the re-detected offsets are {plane_res.mean():.3f} px mean, {plane_res.max():.3f} px max "
+            "(a diagnosis, not a figure of the product);",
             f"* {(r > 0.5).sum()} of {r.size} corners are beyond 0.5 px. On the synthetic rig below (exact calibration, "
             "cleaner corners) the same code keeps every corner well within 0.5 px, so what is left here is the "
             "corner localisation in these JPEG views."]
