@@ -8,18 +8,23 @@
 // Slices whose m_rows_valid bit is 0 hold rows of the previous frame (or power-up garbage):
 // border handling (replicate, zero, skip) is the windowed core's choice.
 //
-// Storage is one tarmac_sdp_ram of MAX_W words of (LINES-1)*DATA_W bits: word x holds the
-// pixels of the last LINES-1 rows at column x. Each accepted pixel reads its word, and when the
-// column leaves the read stage the word is written back shifted by one row with the new pixel
-// at the bottom. A one-word bypass covers a read of the address being written in the same
-// cycle (only possible for one-pixel lines).
+// Storage is one tarmac_sdp_ram_oreg of MAX_W words of (LINES-1)*DATA_W bits: word x holds
+// the pixels of the last LINES-1 rows at column x. Each accepted pixel reads its word (two
+// clocks: the RAM's read latch is stage B, its output register stage A), and when the column
+// leaves stage A the word is written back shifted by one row with the new pixel at the bottom.
+// The output register keeps the block RAM's slow read latch off every fabric path (ECP5).
+// A read can miss a write of the same column that is still in flight (lines of one or two
+// pixels, or an over-long line): a bypass carries the newest such word instead, taken at
+// the read (the write landing in that clock) and again on the move into stage A (the write
+// of the pixel just ahead).
 //
 // Line length follows the stream: x returns to 0 after tlast and at tuser (start of frame), so
 // any run-time width up to MAX_W works without configuration. A line longer than MAX_W keeps
 // writing its last column and sets err_long_line (sticky until err_clear or rst).
 //
-// Throughput one pixel per clock; latency two clocks (RAM read, output register); s_axis_tready
-// and every output come from registers.
+// Throughput one pixel per clock; latency three clocks (RAM read latch, RAM output register,
+// output slice); every output comes from a register, s_axis_tready from registers through
+// two gates.
 module tarmac_line_buffer #(
   parameter int DATA_W = 8,     // pixel width in bits
   parameter int MAX_W  = 1024,  // longest line, >= 2
@@ -68,15 +73,24 @@ module tarmac_line_buffer #(
   logic [RowW-1:0]   pix_row;
   logic              err_q, err_d;
 
-  // ---- read stage (one pixel whose RAM word is being read)
+  // ---- stage B (its word is in the RAM's read latch) and stage A (in its output register)
+  logic              b_valid_q, b_valid_d;
+  logic [DATA_W-1:0] b_pix_q;
+  logic [XW-1:0]     b_x_q;
+  logic [RowW-1:0]   b_row_q;
+  logic              b_user_q, b_last_q;
+  logic              b_byp_q;           // its column was written as it was read: b_byp_word_q
+  logic [MemW-1:0]   b_byp_word_q;
+  logic              b_move;            // B moves into A
   logic              a_valid_q, a_valid_d;
   logic [DATA_W-1:0] a_pix_q;
   logic [XW-1:0]     a_x_q;
   logic [RowW-1:0]   a_row_q;
   logic              a_user_q, a_last_q;
-  logic              a_byp_q;           // the word read was being written: use a_byp_word_q
+  logic              a_byp_q;           // the RAM word is stale: use a_byp_word_q
   logic [MemW-1:0]   a_byp_word_q;
-  logic              a_take;            // the column moves into the output register
+  logic              a_take;            // the column moves into the output register slice
+  logic              hit_b;             // the column written this clock is B's
 
   logic              wr_en;
   logic [XW-1:0]     wr_addr;
@@ -89,7 +103,9 @@ module tarmac_line_buffer #(
   logic              skid_ready;
   logic [LINES-1:0]  a_rows_valid;
 
-  assign s_axis_tready = !a_valid_q || skid_ready;
+  assign a_take        = a_valid_q && skid_ready;
+  assign b_move        = b_valid_q && (!a_valid_q || a_take);
+  assign s_axis_tready = !b_valid_q || b_move;
   assign accept        = s_axis_tvalid && s_axis_tready;
 
   // A start of frame restarts both counters at this very pixel.
@@ -116,8 +132,7 @@ module tarmac_line_buffer #(
     end
   end
 
-  // ---- RAM: read on accept, write back when the column leaves the read stage
-  assign a_take  = a_valid_q && skid_ready;
+  // ---- RAM: read on accept, write back when the column leaves stage A
   assign a_word  = a_byp_q ? a_byp_word_q : rd_data;
   assign wr_en   = a_take;
   assign wr_addr = a_x_q;
@@ -130,10 +145,11 @@ module tarmac_line_buffer #(
 
   // A read of the address being written takes the bypass word (a_byp_q), never the RAM's,
   // so the RAM's read-first rule can be waived (no second bypass after the RAM).
-  tarmac_sdp_ram #(
-    .DATA_W   (MemW),
-    .DEPTH    (MAX_W),
-    .RW_CHECK (1'b0)
+  // A read colliding with the write in the same clock gets an undefined word from the RAM;
+  // it is never used (b_byp_q), as the RAM requires.
+  tarmac_sdp_ram_oreg #(
+    .DATA_W (MemW),
+    .DEPTH  (MAX_W)
   ) u_ram (
     .clk     (clk),
     .wr_en   (wr_en),
@@ -141,12 +157,19 @@ module tarmac_line_buffer #(
     .wr_data (wr_data),
     .rd_en   (accept),
     .rd_addr (pix_x),
+    .out_en  (b_move),
     .rd_data (rd_data)
   );
 
   always_comb begin
-    a_valid_d = a_valid_q;
+    b_valid_d = b_valid_q;
     if (accept) begin
+      b_valid_d = 1'b1;
+    end else if (b_move) begin
+      b_valid_d = 1'b0;
+    end
+    a_valid_d = a_valid_q;
+    if (b_move) begin
       a_valid_d = 1'b1;
     end else if (a_take) begin
       a_valid_d = 1'b0;
@@ -158,25 +181,40 @@ module tarmac_line_buffer #(
       x_q       <= '0;
       row_q     <= '0;
       err_q     <= 1'b0;
+      b_valid_q <= 1'b0;
       a_valid_q <= 1'b0;
     end else begin
       x_q       <= x_d;
       row_q     <= row_d;
       err_q     <= err_d;
+      b_valid_q <= b_valid_d;
       a_valid_q <= a_valid_d;
     end
   end
 
-  // Stage registers load together with the RAM read (rd_data holds while rd_en is low).
+  // Stage B loads with the RAM read, stage A with the RAM's output register. The newest
+  // write to a stage's column wins: the one landing as A loads, else the one landing at the
+  // read.
+  assign hit_b = wr_en && (wr_addr == b_x_q);
+
   always_ff @(posedge clk) begin
     if (accept) begin
-      a_pix_q      <= s_axis_tdata;
-      a_x_q        <= pix_x;
-      a_row_q      <= pix_row;
-      a_user_q     <= s_axis_tuser;
-      a_last_q     <= s_axis_tlast;
-      a_byp_q      <= wr_en && (wr_addr == pix_x);
-      a_byp_word_q <= wr_data;
+      b_pix_q      <= s_axis_tdata;
+      b_x_q        <= pix_x;
+      b_row_q      <= pix_row;
+      b_user_q     <= s_axis_tuser;
+      b_last_q     <= s_axis_tlast;
+      b_byp_q      <= wr_en && (wr_addr == pix_x);
+      b_byp_word_q <= wr_data;
+    end
+    if (b_move) begin
+      a_pix_q      <= b_pix_q;
+      a_x_q        <= b_x_q;
+      a_row_q      <= b_row_q;
+      a_user_q     <= b_user_q;
+      a_last_q     <= b_last_q;
+      a_byp_q      <= hit_b || b_byp_q;
+      a_byp_word_q <= hit_b ? wr_data : b_byp_word_q;
     end
   end
 

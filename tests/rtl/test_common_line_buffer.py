@@ -10,7 +10,7 @@ from tarmac.sim.axis import STALL_KINDS, cycles_per_beat
 from tarmac.sim.runner import run_sim
 
 SOURCES = [RTL_DIR / "common" / n for n in
-           ("tarmac_sdp_ram.sv", "tarmac_skid_buffer.sv", "tarmac_line_buffer.sv")]
+           ("tarmac_sdp_ram_oreg.sv", "tarmac_skid_buffer.sv", "tarmac_line_buffer.sv")]
 DATA_W = 8
 
 
@@ -113,13 +113,15 @@ def test_stalls(lines, src_stall, snk_stall):
 
 
 @pytest.mark.rtl
-@pytest.mark.parametrize("w", [1, 2, 64])
+@pytest.mark.parametrize("w", [1, 2, 3, 64])
 def test_widths(w):
-    """One-pixel lines (the read/write bypass), two-pixel lines and lines of exactly MAX_W."""
+    """Lines of one, two and three pixels (a read meets writes of its column still in flight:
+    the bypasses) and lines of exactly MAX_W."""
     rng = np.random.default_rng(w)
     frames = rng.integers(0, 256, size=(2, 7, w), dtype=np.int64)
     beats = frames_to_beats(frames)
-    for src, snk in (("none", "none"), ("random", "random")):
+    for src, snk in (("none", "none"), ("random", "random"), ("periodic", "none"),
+                     ("none", "periodic")):
         out = run(3, 64, beats, w, 7, src, snk, seed=w)
         check(out, beats, 3, 64, width=w)
 
