@@ -24,17 +24,12 @@ import cv2
 import numpy as np
 
 from tarmac.calib.calibrate import calibrate_camera, calibrate_stereo, find_corners, read_gray_images
-from tarmac.calib.quality import bilinear_float, row_alignment, straightness
+from tarmac.calib.quality import bilinear_float, match_order, rectified_points, row_alignment, straightness
 from tarmac.calib.tables import undistort_maps, undistort_table
 from tarmac.models.remap import FILL_WORD, remap_model
 from tarmac.paths import shared_data
 
 BOARD = (9, 6)
-
-
-def _rectified(corners, cal):
-    return cv2.undistortPoints(corners.astype(np.float64), cal.camera_matrix, cal.dist_coeffs,
-                               R=cal.R, P=cal.P).reshape(-1, 2)
 
 
 def _stats(v):
@@ -63,13 +58,10 @@ def rectification_section(left, right, ln, cal_l, cal_r, srep):
         d0 = row_alignment(a_, b_, BOARD)
         d1 = row_alignment(ra, rb, BOARD)
         rect_cv.append(row_alignment(cv2.remap(a_, *ml, cv2.INTER_LINEAR), cv2.remap(b_, *mr, cv2.INTER_LINEAR), BOARD))
-        pa, pb = _rectified(find_corners(a_, BOARD), cal_l), _rectified(find_corners(b_, BOARD), cal_r)
+        pa, pb = rectified_points(find_corners(a_, BOARD), cal_l), rectified_points(find_corners(b_, BOARD), cal_r)
         for img, p in ((ra, pa), (rb, pb)):
-            q = find_corners(img, BOARD).reshape(-1, 2)
-            moved.append((q[::-1] if np.linalg.norm(q[0] - p[0]) > np.linalg.norm(q[-1] - p[0]) else q) - p)
-        if np.dot(pa[0] - pa.mean(axis=0), pb[0] - pb.mean(axis=0)) < 0:
-            pb = pb[::-1]
-        d2 = pa[:, 1] - pb[:, 1]
+            moved.append(match_order(find_corners(img, BOARD), p) - p)
+        d2 = pa[:, 1] - match_order(pb, pa)[:, 1]
         raw.append(d0)
         rect.append(d1)
         mapped.append(d2)
@@ -124,10 +116,10 @@ def rectification_section(left, right, ln, cal_l, cal_r, srep):
 
 
 def synthetic_section(seeds):
-    from tarmac.calib.synthetic import default_stereo_rig, render_stereo_views, sample_stereo_poses, table_positions
+    from tarmac.calib.synthetic import (default_stereo_rig, rectification_figures, render_stereo_views,
+                                        sample_stereo_poses)
 
     rig = default_stereo_rig()
-    true_l, true_r = rig.rectified()
     out = ["", "## 4. Synthetic stereo rig with exact calibration (`tarmac.calib.synthetic`)", "",
            "640×480, f ≈ 535 px, k1 ≈ −0.27, baseline 83 mm, 0.8° between the cameras; 9×6 board, 25 mm squares,",
            "320 … 520 mm away; lens PSF σ = 0.8 px, 4×4 rays per pixel, photon + read noise, 8 bits. Per seed 20",
@@ -142,19 +134,7 @@ def synthetic_section(seeds):
         poses = sample_stereo_poses(rig, 20, np.random.default_rng(seed))
         left, right, _, truth_l, truth_r = render_stereo_views(rig, seed=seed, poses=poses)
         cal_l, cal_r, rep = calibrate_stereo(left[:15], right[:15], BOARD, 25.0)
-        tl, _ = undistort_table(cal_l, rectify=True)
-        tr, _ = undistort_table(cal_r, rectify=True)
-        end, chain, det = [], [], []
-        for a_, b_, ta, tb in zip(left, right, truth_l, truth_r):
-            end.append(row_alignment(remap_model(a_, tl), remap_model(b_, tr), BOARD))
-            pa = table_positions(tl, ta, _rectified(ta.reshape(-1, 1, 2), cal_l))
-            pb = table_positions(tr, tb, _rectified(tb.reshape(-1, 1, 2), cal_r))
-            chain.append(pa[:, 1] - pb[:, 1])
-            fa, fb = (find_corners(im, BOARD).reshape(-1, 2) for im in (a_, b_))
-            fa = fa[::-1] if np.linalg.norm(fa[0] - ta[0]) > np.linalg.norm(fa[-1] - ta[0]) else fa
-            fb = fb[::-1] if np.linalg.norm(fb[0] - tb[0]) > np.linalg.norm(fb[-1] - tb[0]) else fb
-            det.append(_rectified(fa, true_l)[:, 1] - _rectified(fb, true_r)[:, 1])
-        e, c, d = (np.abs(np.concatenate(v)) for v in (end, chain, det))
+        e, c, d = rectification_figures(rig, left, right, truth_l, truth_r, cal_l, cal_r, BOARD)
         all_end.append(e)
         all_chain.append(c)
         all_det.append(d)

@@ -21,7 +21,7 @@ import pytest
 
 from _chess import BOARD, mono_calibration, stereo_calibration
 from tarmac.calib.calibrate import find_corners
-from tarmac.calib.quality import bilinear_float, row_alignment, straightness
+from tarmac.calib.quality import bilinear_float, match_order, rectified_points, row_alignment, straightness
 from tarmac.calib.tables import undistort_maps, undistort_table
 from tarmac.models.remap import FILL_WORD, remap_model
 
@@ -113,13 +113,10 @@ def test_rectified_pair_rows_align(shared_data):
         assert np.abs(d).mean() < 0.25
         # The original detections mapped through the same rectification (no remap, no
         # re-detection): the calibration's figure.
-        pa, pb = _rectified(find_corners(a, BOARD), cal_l), _rectified(find_corners(b, BOARD), cal_r)
-        if np.dot(pa[0] - pa.mean(axis=0), pb[0] - pb.mean(axis=0)) < 0:
-            pb = pb[::-1]
-        mapped.append(pa[:, 1] - pb[:, 1])
-        for img, p in ((ra, pa), (rb, _rectified(find_corners(b, BOARD), cal_r))):
-            q = find_corners(img, BOARD).reshape(-1, 2)
-            moved.append((q[::-1] if np.linalg.norm(q[0] - p[0]) > np.linalg.norm(q[-1] - p[0]) else q) - p)
+        pa, pb = rectified_points(find_corners(a, BOARD), cal_l), rectified_points(find_corners(b, BOARD), cal_r)
+        mapped.append(pa[:, 1] - match_order(pb, pa)[:, 1])
+        for img, p in ((ra, pa), (rb, pb)):
+            moved.append(match_order(find_corners(img, BOARD), p) - p)
     raw, rect, mapped, moved = (np.concatenate(v) for v in (raw, rect, mapped, moved))
     # Measured, 702 corners: rectified mean 0.099 px, 95 % ≤ 0.264, max 0.558 (pair 08);
     # the stereo fit's RMS reprojection error is 0.196 px.
@@ -142,11 +139,6 @@ def test_rectified_pair_rows_align(shared_data):
     assert np.abs(rect).max() < 0.6
     assert np.abs(mapped).mean() < 0.12 and np.abs(mapped).max() < 0.7  # measured 0.101, 0.620
     assert np.sqrt(np.mean(moved ** 2, axis=0)).max() < 0.05 and np.abs(moved).max() < 0.2  # 0.031, 0.132
-
-
-def _rectified(corners, cal):
-    return cv2.undistortPoints(corners.astype(np.float64), cal.camera_matrix, cal.dist_coeffs,
-                               R=cal.R, P=cal.P).reshape(-1, 2)
 
 
 @pytest.mark.slow

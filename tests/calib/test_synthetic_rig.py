@@ -18,16 +18,16 @@ import numpy as np
 import pytest
 
 from tarmac.calib.calibrate import OUTLIER_VIEW_MIN_PX, calibrate_stereo, find_corners
-from tarmac.calib.quality import row_alignment
+from tarmac.calib.quality import match_order, rectified_points
 from tarmac.calib.synthetic import (
     default_stereo_rig,
+    rectification_figures,
     render_board_view,
     render_stereo_views,
     sample_stereo_poses,
     table_positions,
 )
 from tarmac.calib.tables import undistort_table
-from tarmac.models.remap import remap_model
 
 BOARD = (9, 6)
 N_CAL = 15
@@ -51,41 +51,13 @@ def rig_calibration(rig_views):
     return calibrate_stereo(left[:N_CAL], right[:N_CAL], BOARD, 25.0)
 
 
-def _ordered(found, truth):
-    c = found.reshape(-1, 2).astype(np.float64)
-    return c[::-1] if np.linalg.norm(c[0] - truth[0]) > np.linalg.norm(c[-1] - truth[0]) else c
-
-
-def _rectified_y(points, cal):
-    p = np.asarray(points, np.float64).reshape(-1, 1, 2)
-    return cv2.undistortPoints(p, cal.camera_matrix, cal.dist_coeffs, R=cal.R, P=cal.P).reshape(-1, 2)
-
-
-def _figures(rig, left, right, truth_l, truth_r, cal_l, cal_r):
-    """|Δy| per corner: end to end, chain without detector, detector without chain."""
-    tl, _ = undistort_table(cal_l, rectify=True)
-    tr, _ = undistort_table(cal_r, rectify=True)
-    true_l, true_r = rig.rectified()
-    end, chain, detector = [], [], []
-    for a, b, ta, tb in zip(left, right, truth_l, truth_r):
-        d = row_alignment(remap_model(a, tl), remap_model(b, tr), BOARD)
-        assert d is not None
-        end.append(d)
-        pa = table_positions(tl, ta, _rectified_y(ta, cal_l))
-        pb = table_positions(tr, tb, _rectified_y(tb, cal_r))
-        chain.append(pa[:, 1] - pb[:, 1])
-        fa, fb = _ordered(find_corners(a, BOARD), ta), _ordered(find_corners(b, BOARD), tb)
-        detector.append(_rectified_y(fa, true_l)[:, 1] - _rectified_y(fb, true_r)[:, 1])
-    return [np.abs(np.concatenate(v)) for v in (end, chain, detector)]
-
-
 def test_rendered_corners_match_truth(rig_views):
     _, left, right, _, truth_l, truth_r = rig_views
     err = []
     for img, truth in zip(left + right, truth_l + truth_r):
         c = find_corners(img, BOARD)
         assert c is not None
-        err.append(_ordered(c, truth) - truth)
+        err.append(match_order(c, truth) - truth)
     err = np.concatenate(err)
     # Detector + rendering error: measured 0.033 px per axis (std), bias < 0.001 px, max 0.19 px.
     assert err.std(axis=0).max() < 0.05
@@ -113,7 +85,7 @@ def test_rectified_rows_align_within_half_a_pixel(rig_views, rig_calibration):
     """Issue 2: matched corners of the rectified pair on the same row within 0.5 px."""
     rig, left, right, _, truth_l, truth_r = rig_views
     cal_l, cal_r, _ = rig_calibration
-    end, chain, detector = _figures(rig, left, right, truth_l, truth_r, cal_l, cal_r)
+    end, chain, detector = rectification_figures(rig, left, right, truth_l, truth_r, cal_l, cal_r)
     assert end.size == (N_CAL + 5) * BOARD[0] * BOARD[1]
     # End to end, 1080 corners, the 5 held-out pairs included. Measured: mean 0.036,
     # 95 % ≤ 0.10, max 0.21 px (seeds 0 … 7: max 0.21 … 0.30 px, mean 0.035 … 0.039).
@@ -131,7 +103,7 @@ def test_held_out_pairs_as_good_as_calibration_pairs(rig_views, rig_calibration)
     rig, left, right, _, truth_l, truth_r = rig_views
     cal_l, cal_r, _ = rig_calibration
     n = N_CAL * BOARD[0] * BOARD[1]
-    end, chain, _ = _figures(rig, left, right, truth_l, truth_r, cal_l, cal_r)
+    end, chain, _ = rectification_figures(rig, left, right, truth_l, truth_r, cal_l, cal_r)
     assert chain[n:].max() < 0.1
     assert end[n:].mean() < 1.5 * end[:n].mean() + 0.01
 
@@ -155,7 +127,7 @@ def test_table_positions_follow_the_fixed_point_words(rig_views, rig_calibration
     _, _, _, _, truth_l, _ = rig_views
     cal_l, _, _ = rig_calibration
     table, _ = undistort_table(cal_l, rectify=True)
-    exact = _rectified_y(truth_l[0], cal_l)
+    exact = rectified_points(truth_l[0], cal_l)
     got = table_positions(table, truth_l[0], exact + 0.7)  # start 0.7 px away on both axes
     dev = np.abs(got - exact)
     assert np.all(np.isfinite(got))
@@ -214,5 +186,5 @@ def test_rectified_rows_align_other_rigs(seed):
     rig, left, right, _, truth_l, truth_r = _views(seed)
     cal_l, cal_r, rep = calibrate_stereo(left[:N_CAL], right[:N_CAL], BOARD, 25.0)
     assert rep["dropped"] == []
-    end, chain, _ = _figures(rig, left, right, truth_l, truth_r, cal_l, cal_r)
+    end, chain, _ = rectification_figures(rig, left, right, truth_l, truth_r, cal_l, cal_r)
     assert end.max() < 0.5 and chain.max() < 0.1

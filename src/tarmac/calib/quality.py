@@ -5,14 +5,37 @@
 * :func:`straightness` — how far chessboard corners lie from straight lines (a lens
   with distortion bends them; a correct undistortion straightens them);
 * :func:`row_alignment` — vertical offsets of matching chessboard corners in a
-  rectified stereo pair (zero for a perfect rectification, §4.6).
+  rectified stereo pair (zero for a perfect rectification, §4.6);
+* :func:`rectified_points` — points of a raw image moved through a calibration's
+  rectification (no remap, no re-detection);
+* :func:`match_order` — one detection's corners put in another's order.
 """
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 
 from tarmac.calib.calibrate import find_corners
+from tarmac.calib.camfile import CameraCalibration
+
+
+def match_order(points: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    """``points`` (N×2) in the corner order of ``reference`` (N×2), as float64.
+
+    OpenCV may start a view's corner list at the opposite corner of the board; that
+    shows as the first corners lying on opposite sides of their boards' centres.
+    """
+    p = np.asarray(points, np.float64).reshape(-1, 2)
+    r = np.asarray(reference, np.float64).reshape(-1, 2)
+    return p[::-1] if np.dot(p[0] - p.mean(axis=0), r[0] - r.mean(axis=0)) < 0 else p
+
+
+def rectified_points(points: np.ndarray, cal: CameraCalibration) -> np.ndarray:
+    """Pixel points (N×2) of the raw image where the rectified image shows them
+    (``cv2.undistortPoints`` with the calibration's R and P)."""
+    p = np.asarray(points, np.float64).reshape(-1, 1, 2)
+    return cv2.undistortPoints(p, cal.camera_matrix, cal.dist_coeffs, R=cal.R, P=cal.P).reshape(-1, 2)
 
 
 def bilinear_float(img: np.ndarray, map_x: np.ndarray, map_y: np.ndarray) -> np.ndarray:
@@ -54,14 +77,11 @@ def straightness(gray: np.ndarray, board: tuple[int, int]) -> float | None:
 def row_alignment(left: np.ndarray, right: np.ndarray, board: tuple[int, int]) -> np.ndarray | None:
     """``y_left − y_right`` (px) of each matching inner corner; None if a board is missing.
 
-    The two detections are put in the same corner order first: OpenCV may start a
-    view's list at the opposite corner of the board, which shows as the first corner
-    lying on opposite sides of the board's centre.
+    The two detections are put in the same corner order first (:func:`match_order`).
     """
     a, b = find_corners(left, board), find_corners(right, board)
     if a is None or b is None:
         return None
-    a, b = a.reshape(-1, 2).astype(np.float64), b.reshape(-1, 2).astype(np.float64)
-    if np.dot(a[0] - a.mean(axis=0), b[0] - b.mean(axis=0)) < 0:
-        b = b[::-1]
+    a = np.asarray(a, np.float64).reshape(-1, 2)
+    b = match_order(b, a)
     return a[:, 1] - b[:, 1]

@@ -220,3 +220,38 @@ def table_positions(table: np.ndarray, points: np.ndarray, guess: np.ndarray) ->
                 out[k] = o
                 break
     return out
+
+
+def rectification_figures(rig: StereoRig, left, right, truth_l, truth_r,
+                          cal_l: CameraCalibration, cal_r: CameraCalibration, board=(9, 6)):
+    """|Δy| (px) of every corner of rendered pairs rectified with a calibration of them.
+
+    Returns three flat arrays:
+
+    * end to end: corners re-detected in the pair rectified by the bit-exact model;
+    * chain: the true corners followed through the fixed-point tables
+      (:func:`table_positions`: calibration + table, no detector);
+    * detector: corners found in the raw images, rectified with the true calibration
+      (the detector alone).
+    """
+    from tarmac.calib.calibrate import find_corners
+    from tarmac.calib.quality import match_order, rectified_points, row_alignment
+    from tarmac.calib.tables import undistort_table
+    from tarmac.models.remap import remap_model
+
+    tl, _ = undistort_table(cal_l, rectify=True)
+    tr, _ = undistort_table(cal_r, rectify=True)
+    true_l, true_r = rig.rectified()
+    end, chain, detector = [], [], []
+    for a, b, ta, tb in zip(left, right, truth_l, truth_r):
+        d = row_alignment(remap_model(a, tl), remap_model(b, tr), board)
+        if d is None:
+            raise TarmacError("the board was not found in a rectified rendered pair")
+        end.append(d)
+        pa = table_positions(tl, ta, rectified_points(ta, cal_l))
+        pb = table_positions(tr, tb, rectified_points(tb, cal_r))
+        chain.append(pa[:, 1] - pb[:, 1])
+        fa, fb = match_order(find_corners(a, board), ta), match_order(find_corners(b, board), tb)
+        detector.append(rectified_points(fa, true_l)[:, 1] - rectified_points(fb, true_r)[:, 1])
+    return tuple(np.abs(np.concatenate(v)) for v in (end, chain, detector))
+
