@@ -33,7 +33,7 @@ from tarmac.calib.camfile import CameraCalibration
 from tarmac.errors import TarmacError
 from tarmac.models.remap import FILL_WORD, ONE, unpack_words
 from tarmac.scene.cameras import SceneCamera, make_transform
-from tarmac.scene.rig import board_coverage, board_object_points
+from tarmac.scene.rig import board_coverage, board_object_points, board_outline, board_rotation
 
 
 @dataclass
@@ -79,19 +79,6 @@ def default_stereo_rig() -> StereoRig:
     return StereoRig(left, right, R, np.array([-83.0, 0.6, 1.4]))
 
 
-def _outline_mm(board: tuple[int, int], square: float, margin: float) -> np.ndarray:
-    """Points around the board's printed area (squares + one square of frame) plus ``margin`` squares."""
-    nx, ny = board
-    a = -(2.0 + margin) * square
-    bx, by = (nx + 1.0 + margin) * square, (ny + 1.0 + margin) * square
-    s = np.linspace(0.0, 1.0, 9)
-    pts = np.concatenate([np.column_stack([a + (bx - a) * s, np.full_like(s, a)]),
-                          np.column_stack([np.full_like(s, bx), a + (by - a) * s]),
-                          np.column_stack([bx - (bx - a) * s, np.full_like(s, by)]),
-                          np.column_stack([np.full_like(s, a), by - (by - a) * s])])
-    return np.column_stack([pts, np.zeros(len(pts))])
-
-
 def _inside(cal: CameraCalibration, r_monotone: float, pts_cam: np.ndarray) -> bool:
     if np.any(pts_cam[:, 2] < 50.0):
         return False
@@ -121,7 +108,7 @@ def sample_stereo_poses(rig: StereoRig, n_views: int, rng: np.random.Generator, 
     K = rig.left.camera_matrix
     w, h = rig.left.image_size
     centre = np.array([(board[0] - 1) / 2 * square, (board[1] - 1) / 2 * square, 0.0])
-    outline = _outline_mm(board, square, 0.5)
+    outline = board_outline(board, square, 1.5)  # squares, one square of frame, half a square of quiet zone
     Rlr, Tlr = np.asarray(rig.R, np.float64), np.asarray(rig.T, np.float64).ravel()
     poses: list[np.ndarray] = []
     for _ in range(500 * n_views):
@@ -129,8 +116,7 @@ def sample_stereo_poses(rig: StereoRig, n_views: int, rng: np.random.Generator, 
             break
         ax, ay = np.radians(rng.uniform(-max_tilt_deg, max_tilt_deg, 2))
         az = np.radians(rng.uniform(-15.0, 15.0))
-        Rb = (cv2.Rodrigues(np.array([0.0, 0.0, az]))[0] @ cv2.Rodrigues(np.array([0.0, ay, 0.0]))[0]
-              @ cv2.Rodrigues(np.array([ax, 0.0, 0.0]))[0])
+        Rb = board_rotation(ax, ay, az)
         z = rng.uniform(*distance)
         c = np.array([rng.uniform(-0.35, 0.35) * w / K[0, 0] * z, rng.uniform(-0.3, 0.3) * h / K[1, 1] * z, z])
         t = c - Rb @ centre

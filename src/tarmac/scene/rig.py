@@ -61,14 +61,17 @@ def _subpixel_rays(camera: SceneCamera, ss: int) -> np.ndarray:
     return out
 
 
-def _rot(ax: float, ay: float, az: float) -> np.ndarray:
+def board_rotation(ax: float, ay: float, az: float) -> np.ndarray:
+    """Board tilt: ``Rz(az) @ Ry(ay) @ Rx(ax)`` (radians)."""
     R, _ = cv2.Rodrigues(np.array([ax, 0.0, 0.0]))
     Ry, _ = cv2.Rodrigues(np.array([0.0, ay, 0.0]))
     Rz, _ = cv2.Rodrigues(np.array([0.0, 0.0, az]))
     return Rz @ Ry @ R
 
 
-def _board_outline(board, square_m, margin_sq: float) -> np.ndarray:
+def board_outline(board, square_m, margin_sq: float) -> np.ndarray:
+    """36 points (board frame, z = 0) on a rectangle one square beyond the outer inner
+    corners (the edge of the outer squares) plus ``margin_sq`` squares."""
     nx, ny = board
     a = -(1.0 + margin_sq) * square_m
     bx = (nx + margin_sq) * square_m
@@ -91,7 +94,7 @@ def sample_board_poses(camera: SceneCamera, board, square_m: float, n_views: int
     nx, ny = board
     width_m = (nx + 3) * square_m
     centre = np.array([(nx - 1) / 2 * square_m, (ny - 1) / 2 * square_m, 0.0])
-    outline = _board_outline(board, square_m, 1.5)
+    outline = board_outline(board, square_m, 1.5)
     poses = []
     tries = 0
     while len(poses) < n_views:
@@ -100,7 +103,7 @@ def sample_board_poses(camera: SceneCamera, board, square_m: float, n_views: int
             raise TarmacError(f"could not place {n_views} chessboard views inside the {camera.name} image")
         ax, ay = np.radians(rng.uniform(-max_tilt_deg, max_tilt_deg, 2))
         az = np.radians(rng.uniform(-20, 20))
-        R = _rot(ax, ay, az)
+        R = board_rotation(ax, ay, az)
         f_fill = rng.uniform(*fill)
         Z = K[0, 0] * width_m / (f_fill * W)
         # aim the board centre at a random direction; bigger boards stay nearer the centre
@@ -144,7 +147,7 @@ def board_coverage(camera: SceneCamera, T_cb: np.ndarray, board, square_m: float
     dark = np.zeros((H, W), np.float32)
     onb = np.zeros_like(dark)
     rvec, _ = cv2.Rodrigues(R)
-    uv, _ = cv2.projectPoints(_board_outline(board, square_m, 0.0), rvec, t, camera.calib.camera_matrix,
+    uv, _ = cv2.projectPoints(board_outline(board, square_m, 0.0), rvec, t, camera.calib.camera_matrix,
                               camera.calib.dist_coeffs)
     uv = uv.reshape(-1, 2)
     u0, v0 = np.maximum(np.floor(uv.min(axis=0)).astype(int) - 3, 0)
