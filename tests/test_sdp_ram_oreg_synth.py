@@ -19,6 +19,7 @@ from tarmac import synth
 from tarmac.paths import RTL_DIR
 
 SOURCE = RTL_DIR / "common" / "tarmac_sdp_ram_oreg.sv"
+SOURCES = [RTL_DIR / "common" / "tarmac_sdp_ram.sv", SOURCE]
 
 RAM_TYPE = {"ecp5": "DP16KD", "xc6v": "RAMB18E1"}
 # Flip-flop cell -> (data in, data out, clock enable) pins.
@@ -35,7 +36,7 @@ FREE_PARAMS = {"RESETMODE", "ASYNC_RESET_RELEASE", "CLKAMUX", "CLKBMUX", "SRVAL_
 
 def netlist(target: str, params: dict, primitives: bool, out) -> dict:
     job = synth.SynthJob(top="tarmac_sdp_ram_oreg", target=target, params=params,
-                         sources=[SOURCE], build_dir=out, primitives=primitives, pnr=False)
+                         sources=SOURCES, build_dir=out, primitives=primitives, pnr=False)
     synth.run_synth(job)
     data = json.loads((out / "netlist.json").read_text())
     return data["modules"]["tarmac_sdp_ram_oreg"]

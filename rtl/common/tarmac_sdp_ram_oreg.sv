@@ -55,11 +55,6 @@ module tarmac_sdp_ram_oreg #(
   localparam int TAW  = (TW == 18) ? 10 : 11;             // primitive word-address bits
   localparam int NT   = (DATA_W + TW - 1) / TW;           // tiles side by side
 
-  logic [IdxW-1:0] wr_idx, rd_idx;
-
-  assign wr_idx = wr_addr[IdxW-1:0];
-  assign rd_idx = rd_addr[IdxW-1:0];
-
 `ifdef TARMAC_TARGET_ECP5
   localparam bit Vendor = (DEPTH <= 2048);
   localparam bit ByteEnInAddr = 1'b1;
@@ -75,6 +70,10 @@ module tarmac_sdp_ram_oreg #(
     // Tiles of TW bits; the top tile's spare bits are written 0 and never read.
     logic [NT*TW-1:0] wr_word, rd_word;
     logic [TAW-1:0]   wa, ra;
+    logic [IdxW-1:0]  wr_idx, rd_idx;
+
+    assign wr_idx  = wr_addr[IdxW-1:0];
+    assign rd_idx  = rd_addr[IdxW-1:0];
 
     assign wr_word = (NT * TW)'(wr_data);
     assign wa      = TAW'(wr_idx);
@@ -161,29 +160,28 @@ module tarmac_sdp_ram_oreg #(
 `endif
     end
   end else begin : gen_infer
-    (* no_rw_check *) logic [DATA_W-1:0] mem_q [DEPTH];
-    logic [DATA_W-1:0] lat_q;   // the RAM's read latch
+    // The read latch is tarmac_sdp_ram's registered read (collision rule waived, and
+    // poisoned in simulation there); the output register is an ordinary flip-flop.
+    logic [DATA_W-1:0] lat;
 
-    always_ff @(posedge clk) begin
-      if (wr_en) begin
-        mem_q[wr_idx] <= wr_data;
-      end
-    end
-
-    always_ff @(posedge clk) begin
-      if (rd_en) begin
-        lat_q <= mem_q[rd_idx];
-`ifndef SYNTHESIS
-        if (wr_en && wr_idx == rd_idx) begin
-          lat_q <= ~wr_data;  // undefined in hardware: poison it (see the header)
-        end
-`endif
-      end
-    end
+    tarmac_sdp_ram #(
+      .DATA_W   (DATA_W),
+      .DEPTH    (DEPTH),
+      .ADDR_W   (ADDR_W),
+      .RW_CHECK (1'b0)
+    ) u_array (
+      .clk     (clk),
+      .wr_en   (wr_en),
+      .wr_addr (wr_addr),
+      .wr_data (wr_data),
+      .rd_en   (rd_en),
+      .rd_addr (rd_addr),
+      .rd_data (lat)
+    );
 
     always_ff @(posedge clk) begin
       if (out_en) begin
-        rd_data <= lat_q;
+        rd_data <= lat;
       end
     end
   end

@@ -10,7 +10,8 @@ from tarmac.sim.axis import STALL_KINDS, cycles_per_beat
 from tarmac.sim.runner import run_sim
 
 SOURCES = [RTL_DIR / "common" / n for n in
-           ("tarmac_sdp_ram_oreg.sv", "tarmac_skid_buffer.sv", "tarmac_line_buffer.sv")]
+           ("tarmac_sdp_ram.sv", "tarmac_sdp_ram_oreg.sv", "tarmac_skid_buffer.sv",
+            "tarmac_line_buffer.sv")]
 DATA_W = 8
 
 

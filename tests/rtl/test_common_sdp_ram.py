@@ -13,7 +13,8 @@ from tarmac.sim.runner import run_sim
 from tarmac.sim.tb_sdp_ram import TAIL
 
 SOURCES = {"tarmac_sdp_ram": [RTL_DIR / "common" / "tarmac_sdp_ram.sv"],
-           "tarmac_sdp_ram_oreg": [RTL_DIR / "common" / "tarmac_sdp_ram_oreg.sv"]}
+           "tarmac_sdp_ram_oreg": [RTL_DIR / "common" / "tarmac_sdp_ram.sv",
+                                   RTL_DIR / "common" / "tarmac_sdp_ram_oreg.sv"]}
 
 
 def sdp_ram_model(wr_en, wr_addr, wr_data, rd_en, rd_addr, out_en=None, *, data_w=8,

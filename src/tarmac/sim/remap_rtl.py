@@ -25,6 +25,7 @@ def sources() -> list:
     """RTL files of the core, dependencies first."""
     return [
         paths.RTL_DIR / "common" / "tarmac_skid_buffer.sv",
+        paths.RTL_DIR / "common" / "tarmac_sdp_ram.sv",
         paths.RTL_DIR / "common" / "tarmac_sdp_ram_oreg.sv",
         paths.RTL_DIR / "remap" / "tarmac_remap.sv",
     ]
