@@ -16,7 +16,6 @@ from cocotbext.axi import AxiStreamBus, AxiStreamSink, AxiStreamSource
 
 from tarmac.sim.axis import start_clock_and_reset
 from tarmac.sim.runner import sim_inputs, sim_outputs
-from tarmac.sim.tb_util import PortAlias
 
 
 @cocotb.test()
@@ -24,9 +23,7 @@ async def stream_bytes(dut):
     """Send ``n_beats`` bytes as one AXI-Stream frame and receive them back."""
     cfg = sim_inputs()
     await start_clock_and_reset(dut)
-    ports = PortAlias(dut, {"s_axis_tdata": "s_data", "s_axis_tvalid": "s_valid",
-                            "s_axis_tready": "s_ready", "m_axis_tdata": "m_data",
-                            "m_axis_tvalid": "m_valid", "m_axis_tready": "m_ready"})
+    ports = dut
     src = AxiStreamSource(AxiStreamBus.from_prefix(ports, "s_axis"), dut.clk, dut.rst)
     snk = AxiStreamSink(AxiStreamBus.from_prefix(ports, "m_axis"), dut.clk, dut.rst)
     payload = bytes(cfg["data"].astype("uint8").tolist())

@@ -232,12 +232,12 @@ module tarmac_line_buffer #(
   ) u_out (
     .clk     (clk),
     .rst     (rst),
-    .s_data  (skid_in),
-    .s_valid (a_valid_q),
-    .s_ready (skid_ready),
-    .m_data  (skid_out),
-    .m_valid (m_axis_tvalid),
-    .m_ready (m_axis_tready)
+    .s_axis_tdata  (skid_in),
+    .s_axis_tvalid (a_valid_q),
+    .s_axis_tready (skid_ready),
+    .m_axis_tdata  (skid_out),
+    .m_axis_tvalid (m_axis_tvalid),
+    .m_axis_tready (m_axis_tready)
   );
 
   assign m_axis_tdata  = skid_out[LINES*DATA_W-1:0];

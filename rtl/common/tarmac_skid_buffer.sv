@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: Apache-2.0
-// AXI4-Stream register slice (skid buffer): full throughput, every output and s_ready registered.
+// AXI4-Stream register slice (skid buffer): full throughput, every output and s_axis_tready registered.
 //
-// Two data registers: the output register (m_data) and a skid register that catches the one
-// beat accepted in the cycle when m_ready falls while s_ready (a register, so one cycle late)
-// is still high. s_ready is computed from the registered state only, so no combinational path
-// runs from m_ready to s_ready or from s_valid to m_valid: the slice cuts both the forward and
+// Two data registers: the output register (m_axis_tdata) and a skid register that catches the one
+// beat accepted in the cycle when m_axis_tready falls while s_axis_tready (a register, so one cycle late)
+// is still high. s_axis_tready is computed from the registered state only, so no combinational path
+// runs from m_axis_tready to s_axis_tready or from s_axis_tvalid to m_axis_tvalid: the slice cuts both the forward and
 // the backward timing paths. Latency is one clock; throughput one beat per clock. Sideband
 // signals (tuser, tlast, ...) are packed into the data bus by the user.
 module tarmac_skid_buffer #(
@@ -12,12 +12,12 @@ module tarmac_skid_buffer #(
 ) (
   input  logic              clk,
   input  logic              rst,      // synchronous, active high; empties the slice
-  input  logic [DATA_W-1:0] s_data,
-  input  logic              s_valid,
-  output logic              s_ready,
-  output logic [DATA_W-1:0] m_data,
-  output logic              m_valid,
-  input  logic              m_ready
+  input  logic [DATA_W-1:0] s_axis_tdata,
+  input  logic              s_axis_tvalid,
+  output logic              s_axis_tready,
+  output logic [DATA_W-1:0] m_axis_tdata,
+  output logic              m_axis_tvalid,
+  input  logic              m_axis_tready
 );
 
   if (DATA_W < 1) begin : gen_bad_width
@@ -37,17 +37,17 @@ module tarmac_skid_buffer #(
     skid_valid_d = skid_valid_q;
 
     if (ready_q) begin
-      // The source may present a beat; it is accepted when s_valid is high.
-      if (m_ready || !out_valid_q) begin
+      // The source may present a beat; it is accepted when s_axis_tvalid is high.
+      if (m_axis_tready || !out_valid_q) begin
         // Output register frees up (or is empty): the beat goes straight to it.
-        out_valid_d = s_valid;
-        out_data_d  = s_data;
+        out_valid_d = s_axis_tvalid;
+        out_data_d  = s_axis_tdata;
       end else begin
         // Output is stalled: the beat lands in the skid register.
-        skid_valid_d = s_valid;
-        skid_data_d  = s_data;
+        skid_valid_d = s_axis_tvalid;
+        skid_data_d  = s_axis_tdata;
       end
-    end else if (m_ready) begin
+    end else if (m_axis_tready) begin
       // Not accepting, skid register full: drain it into the output register.
       out_valid_d  = skid_valid_q;
       out_data_d   = skid_data_q;
@@ -77,8 +77,8 @@ module tarmac_skid_buffer #(
     skid_data_q <= skid_data_d;
   end
 
-  assign s_ready = ready_q;
-  assign m_data  = out_data_q;
-  assign m_valid = out_valid_q;
+  assign s_axis_tready = ready_q;
+  assign m_axis_tdata  = out_data_q;
+  assign m_axis_tvalid = out_valid_q;
 
 endmodule

@@ -3,12 +3,12 @@
 //
 // Words are written into a simple dual-port RAM (block RAM for large DEPTH*DATA_W, LUT RAM or
 // flip-flops for small ones: Yosys chooses) and prefetched into a two-word output queue, so
-// m_data/m_valid come from registers and one word per clock flows when neither side stalls.
-// s_ready is a register (count of the next cycle < DEPTH); m_valid is "output queue not empty",
-// decoded from a register. No combinational path runs from m_ready to s_ready or back.
+// m_axis_tdata/m_axis_tvalid come from registers and one word per clock flows when neither side stalls.
+// s_axis_tready is a register (count of the next cycle < DEPTH); m_axis_tvalid is "output queue not empty",
+// decoded from a register. No combinational path runs from m_axis_tready to s_axis_tready or back.
 //
 // count is the number of words held (RAM + in-flight read + output queue), 0 ... DEPTH; exactly
-// DEPTH words are accepted while m_ready stays low. Latency from s to m on an empty FIFO is
+// DEPTH words are accepted while m_axis_tready stays low. Latency from s to m on an empty FIFO is
 // three clocks (RAM write, RAM read, output register).
 module tarmac_sync_fifo #(
   parameter int DATA_W = 8,   // word width in bits
@@ -16,12 +16,12 @@ module tarmac_sync_fifo #(
 ) (
   input  logic                       clk,
   input  logic                       rst,      // synchronous, active high; empties the FIFO
-  input  logic [DATA_W-1:0]          s_data,
-  input  logic                       s_valid,
-  output logic                       s_ready,
-  output logic [DATA_W-1:0]          m_data,
-  output logic                       m_valid,
-  input  logic                       m_ready,
+  input  logic [DATA_W-1:0]          s_axis_tdata,
+  input  logic                       s_axis_tvalid,
+  output logic                       s_axis_tready,
+  output logic [DATA_W-1:0]          m_axis_tdata,
+  output logic                       m_axis_tvalid,
+  input  logic                       m_axis_tready,
   output logic [$clog2(DEPTH+1)-1:0] count
 );
 
@@ -46,7 +46,7 @@ module tarmac_sync_fifo #(
   logic [CountW-1:0] count_q, count_d;          // all words held
   logic              rd_pending_q;              // a RAM read was issued last cycle
   logic [1:0]        q_count_q, q_count_d;      // words in the output queue (0..2)
-  logic [DATA_W-1:0] out0_q, out0_d;            // head of the queue (m_data)
+  logic [DATA_W-1:0] out0_q, out0_d;            // head of the queue (m_axis_tdata)
   logic [DATA_W-1:0] out1_q, out1_d;
   logic              ready_q;
 
@@ -54,8 +54,8 @@ module tarmac_sync_fifo #(
   logic [DATA_W-1:0] rd_data;
   logic [1:0]        q_after_pop;
 
-  assign push = s_valid && ready_q;
-  assign pop  = (q_count_q != 2'd0) && m_ready;
+  assign push = s_axis_tvalid && ready_q;
+  assign pop  = (q_count_q != 2'd0) && m_axis_tready;
 
   // Issue a read only when its word is sure to find room in the queue next cycle:
   // after this cycle's pop and the arrival of the read in flight, at most one word may remain.
@@ -67,7 +67,7 @@ module tarmac_sync_fifo #(
 
   // A read never meets a write to its address: a word is read only once it is in the RAM
   // (ram_count > 0), and the write pointer reaches the read pointer only when the RAM is full,
-  // when s_ready is low. So the read-first rule can be waived (no bypass after the RAM).
+  // when s_axis_tready is low. So the read-first rule can be waived (no bypass after the RAM).
   tarmac_sdp_ram #(
     .DATA_W   (DATA_W),
     .DEPTH    (DEPTH),
@@ -76,7 +76,7 @@ module tarmac_sync_fifo #(
     .clk     (clk),
     .wr_en   (push),
     .wr_addr (wr_ptr_q),
-    .wr_data (s_data),
+    .wr_data (s_axis_tdata),
     .rd_en   (issue),
     .rd_addr (rd_ptr_q),
     .rd_data (rd_data)
@@ -140,9 +140,9 @@ module tarmac_sync_fifo #(
     out1_q <= out1_d;
   end
 
-  assign s_ready = ready_q;
-  assign m_valid = q_count_q != 2'd0;
-  assign m_data  = out0_q;
+  assign s_axis_tready = ready_q;
+  assign m_axis_tvalid = q_count_q != 2'd0;
+  assign m_axis_tdata  = out0_q;
   assign count   = count_q;
 
 endmodule

@@ -129,12 +129,12 @@ module tarmac_remap #(
   ) u_in_skid (
     .clk     (clk),
     .rst     (rst),
-    .s_data  ({s_axis_tuser, s_axis_tlast, s_axis_tdata}),
-    .s_valid (s_axis_tvalid),
-    .s_ready (s_axis_tready),
-    .m_data  (in_beat),
-    .m_valid (in_valid),
-    .m_ready (in_take)
+    .s_axis_tdata  ({s_axis_tuser, s_axis_tlast, s_axis_tdata}),
+    .s_axis_tvalid (s_axis_tvalid),
+    .s_axis_tready (s_axis_tready),
+    .m_axis_tdata  (in_beat),
+    .m_axis_tvalid (in_valid),
+    .m_axis_tready (in_take)
   );
 
   assign {in_user, in_last, in_data} = in_beat;
@@ -390,12 +390,12 @@ module tarmac_remap #(
   ) u_coef_skid (
     .clk     (clk),
     .rst     (rst),
-    .s_data  ({s_coef_tuser, s_coef_tdata}),
-    .s_valid (s_coef_tvalid),
-    .s_ready (s_coef_tready),
-    .m_data  (coef_beat),
-    .m_valid (coef_valid),
-    .m_ready (coef_take)
+    .s_axis_tdata  ({s_coef_tuser, s_coef_tdata}),
+    .s_axis_tvalid (s_coef_tvalid),
+    .s_axis_tready (s_coef_tready),
+    .m_axis_tdata  (coef_beat),
+    .m_axis_tvalid (coef_valid),
+    .m_axis_tready (coef_take)
   );
 
   assign {coef_user, coef_word} = coef_beat;
@@ -841,12 +841,12 @@ module tarmac_remap #(
   ) u_out_skid (
     .clk     (clk),
     .rst     (rst),
-    .s_data  ({q11_f[2], q11_f[1], q11_pix}),
-    .s_valid (q11_v),
-    .s_ready (adv),
-    .m_data  (m_beat),
-    .m_valid (m_axis_tvalid),
-    .m_ready (m_axis_tready)
+    .s_axis_tdata  ({q11_f[2], q11_f[1], q11_pix}),
+    .s_axis_tvalid (q11_v),
+    .s_axis_tready (adv),
+    .m_axis_tdata  (m_beat),
+    .m_axis_tvalid (m_axis_tvalid),
+    .m_axis_tready (m_axis_tready)
   );
 
   assign {m_axis_tuser, m_axis_tlast, m_axis_tdata} = m_beat;

@@ -13,17 +13,20 @@ import sys
 from tarmac import __version__
 from tarmac.errors import TarmacError
 
-#: Sub-command modules, in the order ``tarmac --help`` lists them.
-COMMANDS = [
-    "demo",
-    "calibrate",
-    "table",
-    "undistort",
-    "rectify",
-    "synth",
-    "scene",
-    "show",
-]
+#: Commands listed first by ``tarmac --help``, in this order (the main job, then the camera
+#: and remap tools); every other module of :mod:`tarmac.commands` follows by name, so a new
+#: command is one new module and no edit here.
+FIRST = ["demo", "calibrate", "table", "undistort", "rectify", "synth", "scene", "show"]
+
+
+def command_modules() -> list[str]:
+    """Names of the sub-command modules under :mod:`tarmac.commands`, in help order."""
+    import pkgutil  # noqa: PLC0415
+
+    import tarmac.commands as pkg  # noqa: PLC0415
+
+    found = sorted(m.name for m in pkgutil.iter_modules(pkg.__path__) if not m.name.startswith("_"))
+    return [n for n in FIRST if n in found] + [n for n in found if n not in FIRST]
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -33,7 +36,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"tarmac {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for name in COMMANDS:
+    for name in command_modules():
         importlib.import_module(f"tarmac.commands.{name}").register(sub)
     return parser
 

@@ -14,7 +14,6 @@ import cocotb
 
 from tarmac.sim.axis import AxisSink, start_clock_and_reset
 from tarmac.sim.runner import sim_inputs, sim_outputs
-from tarmac.sim.tb_util import PLAIN_PORTS, PortAlias
 
 
 @cocotb.test()
@@ -35,7 +34,7 @@ async def fails(dut):
 async def sink_timeout(dut):
     """No source: the sink must time out after the given cycles."""
     await start_clock_and_reset(dut)
-    snk = AxisSink(PortAlias(dut, PLAIN_PORTS), "m_axis", dut.clk)
+    snk = AxisSink(dut, "m_axis", dut.clk)
     await snk.recv_frame(4, 4, timeout_cycles=500)
     sim_outputs(unreachable=1)
 

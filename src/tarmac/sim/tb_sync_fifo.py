@@ -21,7 +21,7 @@ from cocotb.triggers import ClockCycles
 
 from tarmac.sim.axis import AxisSink, AxisSource, Stall, start_clock_and_reset
 from tarmac.sim.runner import sim_inputs, sim_outputs
-from tarmac.sim.tb_util import PLAIN_PORTS, PortAlias, stream_plain
+from tarmac.sim.tb_util import stream_plain
 
 
 class _CountChecker:
@@ -83,7 +83,7 @@ async def capacity(dut):
     cfg = sim_inputs()
     depth = int(cfg["depth"])
     await start_clock_and_reset(dut)
-    ports = PortAlias(dut, PLAIN_PORTS)
+    ports = dut
     src = AxisSource(ports, "s_axis", dut.clk, Stall("none"), video=False)
     hold = _Hold()
     snk = AxisSink(ports, "m_axis", dut.clk, hold)  # type: ignore[arg-type]

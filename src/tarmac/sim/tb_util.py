@@ -16,40 +16,6 @@ from tarmac.sim.axis import (
     start_clock_and_reset,
 )
 
-#: Port map of the plain-named blocks (skid buffer, FIFO): s_data/s_valid/... as s_axis_t*.
-PLAIN_PORTS = {
-    "s_axis_tdata": "s_data", "s_axis_tvalid": "s_valid", "s_axis_tready": "s_ready",
-    "m_axis_tdata": "m_data", "m_axis_tvalid": "m_valid", "m_axis_tready": "m_ready",
-}
-
-
-class PortAlias:
-    """Present a DUT under other port names: ``PortAlias(dut, {"s_axis_tdata": "s_data"})``.
-
-    The AXI-Stream agents look ports up as ``{prefix}_tdata`` etc.; blocks whose ports are
-    named differently (``s_data``, ``s_valid``) are wrapped with this. Names not in the map
-    fall through to the DUT; a name mapped to ``None`` is reported missing.
-    """
-
-    def __init__(self, dut: Any, names: dict[str, str | None]) -> None:
-        self._dut = dut
-        self._names = names
-
-    def __getattr__(self, name: str) -> Any:
-        if name in ("_dut", "_names"):  # not yet set (during copy/unpickle)
-            raise AttributeError(name)
-        if name in self._names:
-            real = self._names[name]
-            if real is None:
-                raise AttributeError(name)
-            return getattr(self._dut, real)
-        return getattr(self._dut, name)
-
-    def __dir__(self) -> list[str]:  # cocotb_bus looks signals up through dir()
-        hidden = {k for k, v in self._names.items() if v is None}
-        return sorted((set(dir(self._dut)) | set(self._names)) - hidden)
-
-
 async def run_frames(src: Any, snk: Any, frames: np.ndarray) -> np.ndarray:
     """Send N frames (N x H x W) through ``src`` and receive as many from ``snk``.
 
@@ -69,7 +35,7 @@ async def run_frames(src: Any, snk: Any, frames: np.ndarray) -> np.ndarray:
 
 
 async def stream_plain(dut: Any, cfg: dict[str, Any], extra_agents: Any = None) -> dict[str, Any]:
-    """Stream ``cfg["frames"]`` through a plain-named 1-in/1-out block (skid buffer, FIFO).
+    """Stream ``cfg["frames"]`` through a 1-in/1-out block with a packed payload (skid buffer, FIFO).
 
     ``cfg``: ``frames`` (N x H x W words, sent as raw beats: sideband is packed in the word by
     the caller), ``src_stall``, ``snk_stall``, ``seed``. ``extra_agents(ports, mon_in,
@@ -77,7 +43,7 @@ async def stream_plain(dut: Any, cfg: dict[str, Any], extra_agents: Any = None) 
     Returns the outputs dict for :func:`tarmac.sim.runner.sim_outputs`.
     """
     await start_clock_and_reset(dut)
-    ports = PortAlias(dut, PLAIN_PORTS)
+    ports = dut
     holder: dict[str, Any] = {}
     extra = extra_agents(ports, holder) if extra_agents is not None else None
     src = AxisSource(ports, "s_axis", dut.clk, make_stall(cfg["src_stall"], cfg["seed"]),
