@@ -25,6 +25,7 @@ sys.path.insert(0, str(HERE))  # the peer testbench module lives here; run_sim p
 
 from tarmac.paths import RTL_DIR  # noqa: E402
 from tarmac.sim.runner import run_sim  # noqa: E402
+from tarmac.sim.video_tb import VideoTB  # noqa: E402
 
 SKID = [RTL_DIR / "common" / "tarmac_skid_buffer.sv"]
 REPEAT = 3
@@ -42,11 +43,14 @@ def main() -> int:
         return min(runs, key=lambda r: r["cpu_s"])
 
     for src, snk in [("none", "none"), ("random", "random"), ("periodic", "random")]:
-        out = best("tarmac.sim.tb_skid_buffer",
-                   {"frames": frame, "src_stall": src, "snk_stall": snk, "seed": 1})
-        assert np.array_equal(out["frames"], frame) and out["errors"] == ""
-        rows.append((f"tarmac agents, src={src} snk={snk}", out["n_cycles"], out["wall_s"],
-                     out["cpu_s"]))
+        # The declarative testbench (tarmac.sim.tb_video), as every core test runs it.
+        tb = VideoTB("tarmac_skid_buffer", {"DATA_W": 8}, sources=SKID)
+        tb.frame(frame[0]).expect(h, w)
+        runs = [tb.run((src, snk), seed=1) for _ in range(REPEAT)]
+        res = min(runs, key=lambda r: r.cpu_s)
+        assert np.array_equal(res.frames["m_axis"][0], frame[0]) and res.errors == ""
+        rows.append((f"tarmac agents, src={src} snk={snk}", res.n_cycles, res.wall_s,
+                     res.cpu_s))
     peer = best("tb_harness_peer", {"data": frame.ravel()})
     rows.append(("cocotbext-axi 0.1.28 source/sink, no stalls", peer["n_cycles"], peer["wall_s"],
                  peer["cpu_s"]))

@@ -1,7 +1,7 @@
 """Peer for bench/harness_speed.py: the same skid-buffer stream through cocotbext-axi.
 
 cocotbext-axi's AxiStreamSource/Sink (one coroutine each, per-beat objects) carry the same
-number of beats as the tarmac agents do in ``tarmac.sim.tb_skid_buffer``; the benchmark
+number of beats as the tarmac agents do in ``tarmac.sim.tb_video``; the benchmark
 compares simulated cycles per wall-clock second. No stalls (cocotbext's pause generators
 are not used), so the comparison is against tarmac's no-stall run.
 """

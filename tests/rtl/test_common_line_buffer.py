@@ -5,115 +5,77 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tarmac.paths import RTL_DIR
-from tarmac.sim.axis import STALL_KINDS, cycles_per_beat
-from tarmac.sim.runner import run_sim
+from tarmac.models.line_buffer import line_buffer_columns, line_buffer_model
+from tarmac.sim.check import assert_stream, frames_to_beats
+from tarmac.sim.video_tb import Out, VideoTB, unpack_lanes
 
-SOURCES = [RTL_DIR / "common" / n for n in
-           ("tarmac_sdp_ram.sv", "tarmac_sdp_ram_oreg.sv", "tarmac_skid_buffer.sv",
-            "tarmac_line_buffer.sv")]
+pytestmark = pytest.mark.rtl
 DATA_W = 8
 
 
-def line_buffer_model(beats: np.ndarray, lines: int, max_w: int):
-    """Bit-exact model of tarmac_line_buffer on any beat stream.
-
-    Parameters
-    ----------
-    beats : (N, 3) int array of (pixel, tuser, tlast).
-
-    Returns
-    -------
-    cols : (N, lines) int64, cols[k, i] = pixel (x, y - i) for beat k, or -1 where the RAM
-        word was never written since reset (the hardware's value is then undefined).
-    flags : (N, 3) int64, (tuser, tlast, rows_valid) of each output beat.
-    err : int, the sticky long-line flag after the stream.
-
-    The column address follows the stream: 0 at tuser, +1 per pixel, back to 0 after tlast,
-    held at max_w - 1 (and err set) when a line runs longer; the row counter restarts at
-    tuser and counts lines (saturating at lines - 1); rows_valid bit i = (i <= row).
-    """
-    ram: dict[int, list[int]] = {}
-    x = row = err = 0
-    cols = np.full((len(beats), lines), -1, dtype=np.int64)
-    flags = np.zeros((len(beats), 3), dtype=np.int64)
-    for k, (d, u, last) in enumerate(np.asarray(beats, dtype=np.int64).tolist()):
-        px, prow = (0, 0) if u else (x, row)
-        word = ram.get(px, [-1] * (lines - 1))
-        cols[k] = [d] + word
-        flags[k] = (u, last, sum(1 << i for i in range(lines) if i <= prow))
-        ram[px] = [d] + word[:-1]
-        if last:
-            x, row = 0, min(prow + 1, lines - 1)
-        else:
-            row = prow
-            if px == max_w - 1:
-                err = 1
-            else:
-                x = px + 1
-    return cols, flags, err
+def run(lines: int, max_w: int, beats: np.ndarray, width: int, height: int, stalls,
+        seed: int = 3):
+    """Stream ``beats``: as whole frames when ``width`` > 0 (framing checked), else raw."""
+    tb = VideoTB("tarmac_line_buffer", {"DATA_W": DATA_W, "MAX_W": max_w, "LINES": lines},
+                 outputs=[Out("m_axis", lanes=lines, bits=DATA_W, sideband=("m_rows_valid",))],
+                 status=["err_long_line"], pins={"err_clear": 0})
+    tb.beats(beats)
+    if width:
+        for _ in range(len(beats) // (width * height)):
+            tb.expect(height, width)
+    else:
+        tb.expect_beats(len(beats))
+    return tb.run(stalls, seed, timeout_s=300)
 
 
-def frames_to_beats(frames: np.ndarray) -> np.ndarray:
-    n, h, w = frames.shape
-    k = np.arange(h * w)
-    user = np.tile((k == 0).astype(np.int64), n)
-    last = np.tile((k % w == w - 1).astype(np.int64), n)
-    return np.stack([frames.reshape(-1), user, last], axis=1)
-
-
-def unpack_cols(words: np.ndarray, lines: int) -> np.ndarray:
-    words = np.asarray(words, dtype=np.int64)
-    return np.stack([(words >> (DATA_W * i)) & ((1 << DATA_W) - 1) for i in range(lines)], axis=1)
-
-
-def run(lines: int, max_w: int, beats: np.ndarray, width: int, height: int,
-        src: str, snk: str, seed: int = 3) -> dict:
-    return run_sim("tarmac_line_buffer", SOURCES,
-                   {"DATA_W": DATA_W, "MAX_W": max_w, "LINES": lines},
-                   "tarmac.sim.tb_line_buffer",
-                   {"beats": beats, "width": width, "height": height,
-                    "src_stall": src, "snk_stall": snk, "seed": seed}, timeout_s=300)
-
-
-def check(out: dict, beats: np.ndarray, lines: int, max_w: int, width: int = 0) -> None:
-    assert out["errors"] == "", out["errors"]
+def check(res, beats: np.ndarray, lines: int, max_w: int, width: int = 0) -> None:
+    """Every known column slice, tuser/tlast/rows_valid of every beat, the flag at the end."""
+    assert res.errors == "", res.errors
     want_cols, want_flags, want_err = line_buffer_model(beats, lines, max_w)
-    got = out["out"]
-    assert got.shape == (len(beats), 4), f"got {got.shape[0]} output beats for {len(beats)} inputs"
-    got_cols = unpack_cols(got[:, 0], lines)
-    known = want_cols >= 0
-    bad = np.argwhere(known & (got_cols != want_cols))
+    out = res.frames["m_axis"]
+    if width:
+        got_cols = np.concatenate([f.reshape(-1, lines) for f in out])
+        # whole frames: the sink checked tuser/tlast against the framing rule
+        got_flags = np.stack([beats[:, 1], beats[:, 2]], axis=1)
+    else:
+        got_cols = unpack_lanes(out[0][:, 0], lines, DATA_W)
+        got_flags = out[0][:, 1:3]
+    rows_valid = np.concatenate([np.ravel(v) for v in res.sideband["m_axis"]["m_rows_valid"]])
+    assert len(got_cols) == len(beats), f"got {len(got_cols)} output beats for {len(beats)} inputs"
+    bad = np.argwhere((want_cols >= 0) & (got_cols != want_cols))
     if bad.size:
         k, i = (int(v) for v in bad[0])
         where = f"beat {k}" + (f" (x={k % width}, y={(k // width)})" if width else "")
         pytest.fail(f"{len(bad)} column mismatches; first at {where}, slice {i} (row y-{i}): "
                     f"got {got_cols[k, i]}, expected {want_cols[k, i]}")
+    got_flags = np.concatenate([got_flags, rows_valid[:, None]], axis=1)
     for j, name in enumerate(("tuser", "tlast", "rows_valid")):
-        bad = np.flatnonzero(got[:, 1 + j] != want_flags[:, j])
+        bad = np.flatnonzero(got_flags[:, j] != want_flags[:, j])
         assert bad.size == 0, (f"{name}: {bad.size} mismatches; first at beat {bad[0]}: "
-                               f"got {got[bad[0], 1 + j]}, expected {want_flags[bad[0], j]}")
-    assert out["err_long_line"] == want_err
+                               f"got {got_flags[bad[0], j]}, expected {want_flags[bad[0], j]}")
+    assert res.final["err_long_line"] == want_err
 
 
-@pytest.mark.rtl
-@pytest.mark.parametrize("snk_stall", STALL_KINDS)
-@pytest.mark.parametrize("src_stall", STALL_KINDS)
 @pytest.mark.parametrize("lines", [3, 5])
-def test_stalls(lines, src_stall, snk_stall):
+def test_stalls(lines, stalls2):
     """Three 37x9 frames (below MAX_W=64): every column exact, framing exact, 1.00 cycle/pixel."""
     rng = np.random.default_rng(lines)
     h, w = 9, 37
     frames = rng.integers(0, 256, size=(3, h, w), dtype=np.int64)
     beats = frames_to_beats(frames)
-    out = run(lines, 64, beats, w, h, src_stall, snk_stall)
-    check(out, beats, lines, 64, width=w)
-    if src_stall == snk_stall == "none":
-        rates = cycles_per_beat(out["cycles"], w * h)
-        assert rates and all(r == 1.0 for r in rates), f"expected exactly 1.00 cycle per pixel, got {rates}"
+    res = run(lines, 64, beats, w, h, stalls2)
+    check(res, beats, lines, 64, width=w)
+    # The frame face of the model: slices above the frame (rows_valid bit 0) hold the
+    # previous frame in the RTL and 0 in the model; the rows_valid masks must agree.
+    want = [line_buffer_columns(f, lines) for f in frames]
+    for k, (cols, valid) in enumerate(want):
+        side = res.sideband["m_axis"]["m_rows_valid"][k]
+        assert (side == valid).all(), f"frame {k}: rows_valid differs from the frame model"
+        bits = (side[..., None] >> np.arange(lines)) & 1
+        res.frames["m_axis"][k] = np.where(bits == 1, res.frames["m_axis"][k], 0)
+    assert_stream(res, [c for c, _ in want], stalls=stalls2)
 
 
-@pytest.mark.rtl
 @pytest.mark.parametrize("w", [1, 2, 3, 64])
 def test_widths(w):
     """Lines of one, two and three pixels (a read meets writes of its column still in flight:
@@ -121,14 +83,12 @@ def test_widths(w):
     rng = np.random.default_rng(w)
     frames = rng.integers(0, 256, size=(2, 7, w), dtype=np.int64)
     beats = frames_to_beats(frames)
-    for src, snk in (("none", "none"), ("random", "random"), ("periodic", "none"),
-                     ("none", "periodic")):
-        out = run(3, 64, beats, w, 7, src, snk, seed=w)
-        check(out, beats, 3, 64, width=w)
+    for stalls in (("none", "none"), ("random", "random"), ("periodic", "none"),
+                   ("none", "periodic")):
+        check(run(3, 64, beats, w, 7, stalls, seed=w), beats, 3, 64, width=w)
 
 
-@pytest.mark.rtl
-@pytest.mark.parametrize("stalls", [("none", "none"), ("random", "periodic")])
+@pytest.mark.parametrize("stalls", [("none", "none"), ("random", "periodic")], ids="-".join)
 def test_malformed(stalls):
     """Short lines, a missing tlast (line too long for MAX_W), a tuser mid-frame, no tuser."""
     rng = np.random.default_rng(7)
@@ -147,16 +107,14 @@ def test_malformed(stalls):
         line(20), line(7, last=False),           # line cut by ...
         line(20, user=True), line(20), line(20), # ... a new start of frame
     ])
-    out = run(4, 64, beats, 0, 0, *stalls)
-    check(out, beats, 4, 64)
-    assert out["err_long_line"] == 1
+    res = run(4, 64, beats, 0, 0, stalls)
+    check(res, beats, 4, 64)
+    assert res.final["err_long_line"] == 1
 
 
-@pytest.mark.rtl
 @pytest.mark.slow
 def test_vga_frames_random():
     rng = np.random.default_rng(0)
     frames = rng.integers(0, 256, size=(2, 480, 640), dtype=np.int64)
     beats = frames_to_beats(frames)
-    out = run(5, 1024, beats, 640, 480, "random", "random")
-    check(out, beats, 5, 1024, width=640)
+    check(run(5, 1024, beats, 640, 480, ("random", "random")), beats, 5, 1024, width=640)

@@ -5,16 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tarmac.paths import RTL_DIR
-from tarmac.sim.axis import STALL_KINDS, cycles_per_beat, first_mismatch
-from tarmac.sim.runner import run_sim
+from tarmac.models.passthrough import skid_buffer_model
+from tarmac.sim.axis import frame_flags
+from tarmac.sim.check import SMOKE2, assert_stream
+from tarmac.sim.video_tb import VideoTB
 
-SOURCES = [RTL_DIR / "common" / "tarmac_skid_buffer.sv"]
-
-
-def skid_model(frames: np.ndarray) -> np.ndarray:
-    """A register slice changes nothing: the output stream is the input stream."""
-    return np.array(frames, dtype=np.int64, copy=True)
+pytestmark = pytest.mark.rtl
 
 
 def packed_frames(data_w: int, n: int, h: int, w: int, seed: int) -> np.ndarray:
@@ -23,50 +19,30 @@ def packed_frames(data_w: int, n: int, h: int, w: int, seed: int) -> np.ndarray:
     if data_w <= 2:
         return rng.integers(0, 1 << data_w, size=(n, h, w), dtype=np.int64)
     pix = rng.integers(0, 1 << (data_w - 2), size=(n, h, w), dtype=np.int64)
-    last = np.zeros((n, h, w), dtype=np.int64)
-    last[:, :, -1] = 1
-    user = np.zeros((n, h, w), dtype=np.int64)
-    user[:, 0, 0] = 1
+    user, last = (f.reshape(n, h, w) for f in frame_flags(h, w, n))
     return pix | (last << (data_w - 2)) | (user << (data_w - 1))
 
 
-def check(out: dict, frames: np.ndarray, stalls: tuple[str, str]) -> None:
-    assert out["errors"] == "", out["errors"]
-    msg = first_mismatch(out["frames"], skid_model(frames))
-    assert msg is None, f"stalls {stalls}: {msg}"
-    if stalls == ("none", "none"):
-        rates = cycles_per_beat(out["cycles"], frames[0].size)
-        assert rates and all(r == 1.0 for r in rates), f"expected exactly 1.00 cycle per beat, got {rates}"
+def run(data_w: int, frames: np.ndarray, stalls, seed: int):
+    # The slice has no tuser/tlast ports: frames are plain word streams.
+    tb = VideoTB("tarmac_skid_buffer", {"DATA_W": data_w})
+    for f in frames:
+        tb.frame(f).expect(*f.shape)
+    res = tb.run(stalls, seed, timeout_s=600)
+    assert_stream(res, list(skid_buffer_model(frames)), stalls=stalls)
 
 
-@pytest.mark.rtl
-@pytest.mark.parametrize("snk_stall", STALL_KINDS)
-@pytest.mark.parametrize("src_stall", STALL_KINDS)
-def test_stalls(src_stall, snk_stall):
-    frames = packed_frames(10, 2, 24, 40, seed=11)
-    out = run_sim("tarmac_skid_buffer", SOURCES, {"DATA_W": 10}, "tarmac.sim.tb_skid_buffer",
-                  {"frames": frames, "src_stall": src_stall, "snk_stall": snk_stall, "seed": 5},
-                  timeout_s=300)
-    check(out, frames, (src_stall, snk_stall))
+def test_stalls(stalls2):
+    run(10, packed_frames(10, 2, 24, 40, seed=11), stalls2, seed=5)
 
 
-@pytest.mark.rtl
 @pytest.mark.parametrize("data_w", [1, 33])
-@pytest.mark.parametrize("stalls", [("none", "none"), ("random", "random")])
+@pytest.mark.parametrize("stalls", SMOKE2, ids="-".join)
 def test_widths(data_w, stalls):
-    frames = packed_frames(data_w, 1, 16, 32, seed=data_w)
-    out = run_sim("tarmac_skid_buffer", SOURCES, {"DATA_W": data_w}, "tarmac.sim.tb_skid_buffer",
-                  {"frames": frames, "src_stall": stalls[0], "snk_stall": stalls[1], "seed": 2},
-                  timeout_s=300)
-    check(out, frames, stalls)
+    run(data_w, packed_frames(data_w, 1, 16, 32, seed=data_w), stalls, seed=2)
 
 
-@pytest.mark.rtl
 @pytest.mark.slow
-@pytest.mark.parametrize("stalls", [("random", "random"), ("periodic", "random")])
+@pytest.mark.parametrize("stalls", [("random", "random"), ("periodic", "random")], ids="-".join)
 def test_vga_frame(stalls):
-    frames = packed_frames(10, 1, 480, 640, seed=3)
-    out = run_sim("tarmac_skid_buffer", SOURCES, {"DATA_W": 10}, "tarmac.sim.tb_skid_buffer",
-                  {"frames": frames, "src_stall": stalls[0], "snk_stall": stalls[1], "seed": 9},
-                  timeout_s=600)
-    check(out, frames, stalls)
+    run(10, packed_frames(10, 1, 480, 640, seed=3), stalls, seed=9)

@@ -9,16 +9,14 @@ mono/RGB (N_LINES 256) for the real images.
 
 from __future__ import annotations
 
-import itertools
-
 import cv2
 import numpy as np
 import pytest
 
 from tarmac.calib.camfile import load_calibration
 from tarmac.models.remap import FILL_WORD, encode_maps, pack_words, reach, remap_model
-from tarmac.sim.axis import STALL_KINDS
-from tarmac.sim.remap_rtl import RemapScript, parameters, run_remap_rtl, run_script, to_words
+from tarmac.sim.check import SMOKE3, STALLS3, assert_stream, frames_to_beats, mismatch, stall_id
+from tarmac.sim.remap_rtl import parameters, remap_tb, run_remap_rtl, run_tb, settings, to_words
 
 pytestmark = pytest.mark.rtl
 
@@ -26,32 +24,19 @@ W, H, NL = 48, 32, 16
 SMALL = {1: parameters(1, W, H, NL), 3: parameters(3, W, H, NL)}
 BIG_MONO = parameters(1, 1024, 768, 256)
 BIG_RGB = parameters(3, 800, 640, 256)
-ALL_STALLS = list(itertools.product(STALL_KINDS, repeat=3))
+ALL_STALLS = STALLS3
 
 
 # --------------------------------------------------------------------------- helpers
 
 
-def describe_mismatch(got: np.ndarray, want: np.ndarray, what: str) -> str | None:
-    """First differing pixel (coordinates, both values) or None when equal."""
-    if got.shape != want.shape:
-        return f"{what}: shape {got.shape} != {want.shape}"
-    bad = np.argwhere(got != want)
-    if bad.size == 0:
-        return None
-    y, x = int(bad[0][0]), int(bad[0][1])
-    return (f"{what}: {len({(int(b[0]), int(b[1])) for b in bad})} pixels differ; first at "
-            f"x={x}, y={y}: rtl {got[y, x].tolist()}, model {want[y, x].tolist()}")
-
-
-def assert_frames(res: dict, expected: list, skip: set = frozenset()) -> None:
-    assert res["errors"] == "", f"stream monitor/sink errors:\n{res['errors']}"
-    assert len(res["frames"]) == len(expected)
-    for k, (got, want) in enumerate(zip(res["frames"], expected)):
-        if k in skip:
-            continue
-        msg = describe_mismatch(got, want, f"frame {k}")
-        assert msg is None, msg
+def add(tb, img, tab=None, fill=0):
+    """Queue a pixel frame with its settings, its table (if any) and its output frame."""
+    h, w = img.shape[:2]
+    tb.frame(img, settings(w, h, fill, 3 if img.ndim == 3 else 1))
+    if tab is not None:
+        tb.frame(tab, port="s_coef")
+    return tb.expect(h, w)
 
 
 def random_image(rng, channels: int, h: int = H, w: int = W) -> np.ndarray:
@@ -98,12 +83,12 @@ def model(frame, table, n_lines, fill):
 
 
 @pytest.mark.parametrize("channels", [1, 3], ids=["mono8", "rgb888"])
-@pytest.mark.parametrize("stalls", ALL_STALLS, ids=["-".join(s) for s in ALL_STALLS])
-def test_random_frames(channels, stalls):
+def test_random_frames(channels, stalls3):
     """Two frames back to back, random pixels, tables of every word kind, every stall mix."""
+    stalls = stalls3
     idx = ALL_STALLS.index(stalls)
     rng = np.random.default_rng(1000 * channels + idx)
-    script = RemapScript(channels)
+    script = remap_tb(SMALL[channels])
     expected, reach_flag = [], False
     fills = [0, 200] if channels == 1 else [(10, 20, 30), 255]
     for k in range(2):
@@ -112,11 +97,11 @@ def test_random_frames(channels, stalls):
         out, flags = model(img, tab, NL, fills[k])
         expected.append(out)
         reach_flag |= flags["reach_error"]
-        script.frame(img, fills[k]).coef(tab).expect(H, W)
-    res = run_script(script, SMALL[channels], stalls=stalls, seed=idx)
-    assert_frames(res, expected)
+        add(script, img, tab, fills[k])
+    res = run_tb(script, SMALL[channels], stalls=stalls, seed=idx)
+    assert_stream(res, expected)
     # status_err: only the reach flag (bit 3) may be set, and only if the model says so.
-    seen = int(np.bitwise_or.reduce(res["status"])) | int(res["status_final"])
+    seen = int(np.bitwise_or.reduce(res.status["status_err"])) | res.final["status_err"]
     assert seen == (8 if reach_flag else 0), f"status_err {seen:#x}, model reach {reach_flag}"
 
 
@@ -174,20 +159,17 @@ def _run_real(shared_data, name, stalls):
     h, w = img.shape[:2]
     want, flags = model(img, table, params["N_LINES"], fill)
     channels = 3 if img.ndim == 3 else 1
-    res = run_script(RemapScript(channels).frame(img, fill).coef(table).expect(h, w), params,
-                     stalls=stalls, seed=7)
-    assert_frames(res, [want])
-    assert int(res["status"][0]) == 0 and not flags["reach_error"]
-    first, last = (int(c) for c in res["cycles"][0])
-    if stalls == ("none", "none", "none"):
-        # 1 clock per output pixel within the frame (these tables never wait for a column).
-        assert last - first + 1 == w * h, f"{last - first + 1} clocks for {w * h} pixels"
+    res = run_tb(add(remap_tb(params), img, table, fill), params, stalls=stalls, seed=7)
+    # Without stalls: 1 clock per output pixel within the frame (these tables never wait
+    # for a column).
+    assert_stream(res, [want], stalls=stalls)
+    assert int(res.status["status_err"][0]) == 0 and not flags["reach_error"]
 
 
-DEFAULT_REAL = [("none", "none", "none"), ("random", "random", "random")]
+DEFAULT_REAL = SMOKE3
 
 
-@pytest.mark.parametrize("stalls", DEFAULT_REAL, ids=["-".join(s) for s in DEFAULT_REAL])
+@pytest.mark.parametrize("stalls", DEFAULT_REAL, ids=stall_id)
 @pytest.mark.parametrize("name", list(REAL))
 def test_real_image(shared_data, name, stalls):
     _run_real(shared_data, name, stalls)
@@ -197,7 +179,7 @@ SLOW_REAL = [s for s in ALL_STALLS if s not in DEFAULT_REAL]
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("stalls", SLOW_REAL, ids=["-".join(s) for s in SLOW_REAL])
+@pytest.mark.parametrize("stalls", SLOW_REAL, ids=stall_id)
 @pytest.mark.parametrize("name", list(REAL))
 def test_real_image_all_stalls(shared_data, name, stalls):
     _run_real(shared_data, name, stalls)
@@ -211,7 +193,7 @@ def test_run_remap_rtl_api():
     # MAX_W/MAX_H given so that the small build is reused; their defaults are checked below.
     out, info = run_remap_rtl(img, tab, n_lines=NL, max_w=W, max_h=H, fill=9)
     want = remap_model(img, tab, n_lines=NL, fill=9)
-    assert describe_mismatch(out, want, "run_remap_rtl") is None
+    assert mismatch(out, want, "run_remap_rtl") is None
     assert info["parameters"] == SMALL[1] and info["status_err"] == 0
     assert parameters(1, 31, 20, NL) == {"DATA_W": 8, "MAX_W": 32, "MAX_H": 20, "N_LINES": NL}
     from tarmac.errors import TarmacError  # noqa: PLC0415
@@ -239,18 +221,17 @@ def _smooth_table(h, w, n_lines, phase):
 def test_throughput_back_to_back():
     """No stalls: exactly one clock per output pixel within each frame; report back to back."""
     rng = np.random.default_rng(3)
-    script, expected = RemapScript(1), []
+    script, expected = remap_tb(SMALL[1]), []
     n = 3
     for k in range(n):
         img = random_image(rng, 1)
         tab = _smooth_table(H, W, NL, k / n)
         expected.append(remap_model(img, tab, n_lines=NL))
-        script.frame(img).coef(tab).expect(H, W)
-    res = run_script(script, SMALL[1])
-    assert_frames(res, expected)
-    cyc = res["cycles"]
+        add(script, img, tab)
+    res = run_tb(script, SMALL[1])
+    assert_stream(res, expected, stalls=("none", "none", "none"))  # W*H clocks per frame
+    cyc = res.cycles["m_axis"]
     per_frame = [int(b - a + 1) for a, b in cyc]
-    assert per_frame == [W * H] * n, f"clocks per frame {per_frame}, want {W * H}"
     total = int(cyc[-1][1] - cyc[0][0] + 1)
     ratio = total / (n * W * H)
     print(f"\nremap throughput {W}x{H}, N_LINES {NL}: {per_frame} clocks per frame, "
@@ -268,12 +249,7 @@ def _good(rng):
 
 
 def _beats(words: np.ndarray):
-    h, w = words.shape
-    out = []
-    for y in range(h):
-        for x in range(w):
-            out.append([int(words[y, x]), int(x == 0 and y == 0), int(x == w - 1)])
-    return out
+    return frames_to_beats(words).tolist()
 
 
 MALFORMED = ["short_line", "missing_tlast", "missing_sof", "sof_mid_frame"]
@@ -288,7 +264,7 @@ def test_malformed(case, stalls):
     bad_img, bad_tab, _ = _good(rng)
     img, tab, want = _good(rng)
     beats = _beats(to_words(bad_img))
-    script = RemapScript(1)
+    script = remap_tb(SMALL[1])
     if case == "short_line":
         row = 5 * W
         del beats[row + 30:row + W]  # row 5 ends after 30 pixels
@@ -307,19 +283,20 @@ def test_malformed(case, stalls):
     else:
         del beats[10 * W:]  # 10 rows, then the next frame's SOF
         bit, bad_output = 2, True
-    script.beats(beats, W, H)
+    script.beats(beats, settings(W, H, 0, 1))
     if bad_output:
-        script.coef(bad_tab).expect(H, W)
-    script.frame(img).coef(tab).expect(H, W)
-    res = run_script(script, SMALL[1], stalls=stalls, seed=11)
-    good = len(res["frames"]) - 1
-    assert_frames(res, ([None] if bad_output else []) + [want], skip={0} if bad_output else set())
-    status, cleared = res["status"].tolist(), res["status_cleared"].tolist()
+        script.frame(bad_tab, port="s_coef").expect(H, W)
+    add(script, img, tab)
+    res = run_tb(script, SMALL[1], stalls=stalls, seed=11)
+    good = len(res.frames["m_axis"]) - 1
+    assert_stream(res, ([None] if bad_output else []) + [want])
+    status = res.status["status_err"].tolist()
+    cleared = res.status_cleared["status_err"].tolist()
     # The flag is raised before the first frame out is complete (the bad input precedes it).
     assert status[0] == bit, f"status_err after frame 0: {status[0]:#x}, want {bit:#x}"
     assert cleared[0] == 0, f"err_clear left {cleared[0]:#x}"
     assert status[good] == (bit if good == 0 else 0)
-    assert res["status_final"] == 0
+    assert res.final["status_err"] == 0
 
 
 def test_coefficient_tuser_misplaced():
@@ -330,17 +307,16 @@ def test_coefficient_tuser_misplaced():
     want = [remap_model(i, t, n_lines=NL, fill=50) for i, t in zip(imgs, tabs)]
     long_tab = np.concatenate([tabs[0].ravel(), tabs[0].ravel()[:7]])  # 7 stray words after
     short_tab = tabs[1].ravel()[:-10]  # 10 words short: frame 1 ends in fill
-    script = RemapScript(1)
+    script = remap_tb(SMALL[1])
     for i in imgs:
-        script.frame(i, 50)
-    script.coef(long_tab.reshape(1, -1)).coef(short_tab.reshape(1, -1)).coef(tabs[2])
-    for _ in range(3):
-        script.expect(H, W)
-    res = run_script(script, SMALL[1], stalls=("random", "random", "random"), seed=3)
+        add(script, i, fill=50)
+    for t in (long_tab.reshape(1, -1), short_tab.reshape(1, -1), tabs[2]):
+        script.frame(t, port="s_coef")
+    res = run_tb(script, SMALL[1], stalls=("random", "random", "random"), seed=3)
     want[1] = want[1].copy()
     want[1].ravel()[-10:] = 50
-    assert_frames(res, want)
-    assert int(np.bitwise_or.reduce(res["status"])) == 4
+    assert_stream(res, want)
+    assert int(np.bitwise_or.reduce(res.status["status_err"])) == 4
 
 
 # --------------------------------------------------------------------------- cfg changes
@@ -351,12 +327,12 @@ def test_coefficient_tuser_misplaced():
 def test_size_change_between_frames(stalls):
     """Frames of different sizes (and fills) in one run; each sized by its own cfg."""
     rng = np.random.default_rng(8)
-    script, expected = RemapScript(1), []
+    script, expected = remap_tb(SMALL[1]), []
     for k, (h, w, fill) in enumerate([(32, 48, 0), (24, 40, 99), (9, 6, 7), (32, 48, 255)]):
         img = random_image(rng, 1, h, w)
         tab = random_table(rng, h, w, NL, beyond_reach=False)
         expected.append(remap_model(img, tab, n_lines=NL, fill=fill))
-        script.frame(img, fill).coef(tab).expect(h, w)
-    res = run_script(script, SMALL[1], stalls=stalls, seed=4)
-    assert_frames(res, expected)
-    assert int(np.bitwise_or.reduce(res["status"])) == 0
+        add(script, img, tab, fill)
+    res = run_tb(script, SMALL[1], stalls=stalls, seed=4)
+    assert_stream(res, expected)
+    assert int(np.bitwise_or.reduce(res.status["status_err"])) == 0

@@ -225,6 +225,23 @@ def current_cycle(clk: Any) -> int:
 # --------------------------------------------------------------------------- helpers
 
 
+def frame_flags(height: int, width: int, n_frames: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """The video framing rule: ``(tuser, tlast)`` of every beat of ``n_frames`` HxW frames.
+
+    tuser (bit 0, start of frame) is 1 on the first beat of each frame, tlast (end of line)
+    on the last beat of each row; both are int64 arrays of ``n_frames * height * width``
+    beats in raster order. The one place the rule is written: the source, the sink's
+    framing check, the models that work on beat streams and the tests all call it.
+    """
+    k = np.arange(int(height) * int(width))
+    user = (k == 0).astype(np.int64)
+    last = ((k % max(int(width), 1)) == int(width) - 1).astype(np.int64)
+    if n_frames != 1:
+        user, last = np.tile(user, n_frames), np.tile(last, n_frames)
+    return user, last
+
+
+
 def pack_rgb(img: np.ndarray) -> np.ndarray:
     """Pack an HxWx3 uint8 image into HxW int64 words, channel c in bits 8c+7:8c."""
     img = np.asarray(img)
@@ -289,6 +306,8 @@ class AxisSource:
         self._user: list[int] = []
         self._last: list[int] = []
         self._idx = 0
+        self._gap = 0  # idle clocks still owed to an on_next_segment hook
+        self._post: Callable[[], None] | None = None  # runs when the next beat is accepted
         self._valid = 0  # a beat is on offer (not yet taken)
         self._wire = 0  # what tvalid is driven to
         self._cur = (None, None, None)  # last written (data, user, last)
@@ -313,10 +332,8 @@ class AxisSource:
         n = h * w
         data = f.astype(np.int64).ravel().tolist()
         if self.video:
-            user = [0] * n
-            if n:
-                user[0] = 1
-            last = ((np.arange(n) % w) == (w - 1)).astype(np.int64).tolist()
+            u, l = frame_flags(h, w)
+            user, last = u.tolist(), l.tolist()
         else:
             user = [0] * n
             last = [0] * n
@@ -328,6 +345,20 @@ class AxisSource:
         self._queue([int(b[0]) for b in beats], [int(b[1]) for b in beats],
                     [int(b[2]) for b in beats])
 
+    def on_next_segment(self, hook: Callable[[], None], gap: int = 0,
+                        after_first: Callable[[], None] | None = None) -> None:
+        """Call ``hook()`` when the *next* queued frame/beat list starts, then idle ``gap`` clocks.
+
+        The hook runs in the clock loop's drive phase of the first cycle in which every
+        earlier beat has been accepted, so a write it makes (per-frame settings) is what the
+        DUT sees from that clock on; with ``gap = 1`` the settings stand one clock before the
+        segment's first beat (its start of frame) is offered. ``after_first()`` runs in the
+        sample phase of the clock edge at which that first beat is accepted (its handshake),
+        before any later beat is offered. Queue the hooks just before their segment.
+        """
+        self._segments.append((None, hook, (int(gap), after_first)))
+        self._idle.clear()
+
     def _queue(self, data: list[int], user: list[int], last: list[int]) -> None:
         if data:
             self._segments.append((data, user, last))
@@ -335,7 +366,8 @@ class AxisSource:
 
     @property
     def idle(self) -> bool:
-        return self._valid == 0 and self._idx >= len(self._data) and not self._segments
+        return (self._valid == 0 and self._idx >= len(self._data) and not self._segments
+                and not self._gap)
 
     async def wait_idle(self) -> None:
         """Wait until every queued beat has been accepted."""
@@ -349,20 +381,48 @@ class AxisSource:
             self._valid = 0
             self._idx += 1
             self.beats_sent += 1
+            if self._post is not None:
+                self._post()
+                self._post = None
 
     def drive(self) -> None:
         if self._valid:
             return  # beat on offer, not taken yet: hold everything
         if self._idx >= len(self._data):
             if not self._segments:
+                self._gap = 0  # a gap only ever precedes a beat
                 if self._wire:
                     self._w_valid(0)
                     self._wire = 0
                 if not self._idle.is_set():
                     self._idle.set()
                 return
-            self._data, self._user, self._last = self._segments.popleft()
+            data, user, last = self._segments.popleft()
+            while data is None:  # hooks queued before this segment (settings writes)
+                user()
+                self._gap = max(self._gap, last[0])
+                self._post = last[1]
+                if not self._segments:
+                    break
+                data, user, last = self._segments.popleft()
+            if data is None:
+                self._data, self._user, self._last = [], [], []
+            else:
+                self._data, self._user, self._last = data, user, last
             self._idx = 0
+            if not self._data:
+                if self._gap:
+                    self._gap -= 1
+                if self._wire:
+                    self._w_valid(0)
+                    self._wire = 0
+                return
+        if self._gap:
+            self._gap -= 1
+            if self._wire:
+                self._w_valid(0)
+                self._wire = 0
+            return
         if self.stall.stall():
             if self._wire:
                 self._w_valid(0)
@@ -517,9 +577,7 @@ class AxisSink:
         data = np.array(self._data[a:b], dtype=np.int64).reshape(height, width)
         user = np.array(self._user[a:b], dtype=np.int64)
         last = np.array(self._last[a:b], dtype=np.int64)
-        k = np.arange(n)
-        want_user = (k == 0).astype(np.int64)
-        want_last = ((k % width) == width - 1).astype(np.int64)
+        want_user, want_last = frame_flags(height, width)
         bad = []
         if self._r_user is not None:
             bad += [(i, "tuser", user[i], want_user[i]) for i in np.flatnonzero(user != want_user)]
@@ -644,5 +702,5 @@ def cycles_per_beat(frame_cycles, n_beats: int) -> list[float]:
 __all__: Sequence[str] = (
     "STALL_KINDS", "Stall", "make_stall", "AxisSource", "AxisSink", "AxisMonitor",
     "pack_rgb", "unpack_rgb", "start_clock_and_reset", "current_cycle", "first_mismatch",
-    "cycles_per_beat",
+    "cycles_per_beat", "frame_flags",
 )

@@ -5,7 +5,7 @@ Two halves talk through files:
 * the *caller* (a pytest test, ``tarmac ... --backend rtl``) calls :func:`run_sim` with a
   dict of inputs (NumPy arrays, scalars, strings); they go to ``inputs.npz`` in a fresh
   run folder whose path is passed to the simulator in ``$TARMAC_SIM_IN``;
-* the *testbench* (a cocotb module such as ``tarmac.sim.tb_skid_buffer``) reads them with
+* the *testbench* (a cocotb module such as ``tarmac.sim.tb_video``) reads them with
   :func:`sim_inputs`, drives the DUT, and stores its results with :func:`sim_outputs`
   into ``$TARMAC_SIM_OUT``; :func:`run_sim` returns that dict.
 
@@ -287,7 +287,7 @@ def run_sim(
     toplevel, sources, parameters, build_args
         As for :func:`build`.
     tb_module
-        Importable name of the cocotb test module, e.g. ``"tarmac.sim.tb_skid_buffer"``.
+        Importable name of the cocotb test module, e.g. ``"tarmac.sim.tb_video"``.
     inputs
         Values for the testbench (NumPy arrays, numbers, strings), read there with
         :func:`sim_inputs`.
