@@ -421,7 +421,7 @@ def test_ir_radiometry_and_sensor(airport, ir_small):
     assert img[m].mean() > np.median(img[out["ground_mask"] == 1]) + 100
     assert img.max() <= R.IR_MAX_COUNT
     # dark corner spots: a uniform scene (the NUC shutter is not behind the lens) vs the corners
-    _, _, vig = R._sensor_fpn(ir_small)
+    _, _, vig = R.sensor_fpn(ir_small)
     h, w = vig.shape
     assert vig[:8, :8].mean() < 0.9 < vig[h // 2 - 4:h // 2 + 4, w // 2 - 4:w // 2 + 4].mean()
     # NUC shutter frames: the last frame of every period, uniform up to the fixed pattern

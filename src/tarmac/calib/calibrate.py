@@ -15,7 +15,7 @@ import cv2
 import numpy as np
 
 from tarmac.calib.camfile import CameraCalibration
-from tarmac.calib.images import decode_image
+from tarmac.images import decode_image
 from tarmac.errors import TarmacError
 
 #: Fewest boards accepted for a calibration. Zhang's method needs 3 views for the 5

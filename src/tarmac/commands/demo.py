@@ -110,6 +110,7 @@ def run(args) -> int:
     # 2. Real chessboard with OpenCV's published calibration, when the shared data is here.
     from tarmac.paths import DataNotFound, shared_data
     from tarmac.calib.camfile import load_calibration
+    from tarmac.images import decode_image
 
     try:
         img_path = shared_data("calib_chessboard_opencv_stereo/images/left01.jpg")
@@ -117,9 +118,7 @@ def run(args) -> int:
     except DataNotFound as exc:
         print(f"real chessboard skipped: {exc}")
     else:
-        gray = cv2.imread(str(img_path), cv2.IMREAD_GRAYSCALE)
-        if gray is None:
-            raise TarmacError(f"cannot decode {img_path}")
+        gray = decode_image(img_path, cv2.IMREAD_GRAYSCALE)
         cal = load_calibration(cal_path)  # OpenCV's own sample file: same node names as ours
         corrected, dt = _correct(gray, cal, args.backend)
         path = out_dir / "chessboard_left01_undistort.png"

@@ -41,7 +41,8 @@ def register(sub):
 
 def run(args) -> int:
     from tarmac.calib.camfile import load_calibration
-    from tarmac.calib.images import check_size, read_image, side_by_side, write_image
+    from tarmac.calib.images import check_size, side_by_side
+    from tarmac.images import read_image, write_image
     from tarmac.calib.tables import remap_frame, undistort_table, warm_up
     from tarmac.commands.table import describe
     from tarmac.errors import TarmacError

@@ -31,7 +31,7 @@ from tarmac.errors import TarmacError
 VIS_CORNER_DISTORTION = 0.28
 
 
-def _distort(x, y, d):
+def distort(x, y, d):
     """OpenCV's 5-coefficient model on normalised coordinates (same formula as projectPoints)."""
     k1, k2, p1, p2, k3 = d
     r2 = x * x + y * y
@@ -64,7 +64,7 @@ def undistort_normalized(xd: np.ndarray, yd: np.ndarray, dist: np.ndarray, *, to
     x = xd.copy()
     y = yd.copy()
     for _ in range(max_iter):
-        fx, fy = _distort(x, y, dist)
+        fx, fy = distort(x, y, dist)
         ex = fx - xd
         ey = fy - yd
         if np.max(np.abs(ex), initial=0.0) < tol and np.max(np.abs(ey), initial=0.0) < tol:

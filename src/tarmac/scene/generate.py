@@ -14,7 +14,6 @@ than ``groundtruth.csv`` rows).
 
 from __future__ import annotations
 
-import zlib
 from pathlib import Path
 
 import cv2
@@ -165,7 +164,7 @@ def generate_rig(out_dir, *, camera: str = "both", views: int = 12, seed: int = 
     from tarmac.calib.camfile import save_calibration
     from tarmac.scene.render import ir_to_uint8
     from tarmac.scene.rig import render_rig_views
-    from tarmac.scene.sequence import _csv, quat_from_matrix
+    from tarmac.scene.sequence import csv_bytes, quat_from_matrix
 
     names = {"both": ("ir", "vis"), "ir": ("ir",), "vis": ("vis",)}.get(camera)
     if names is None:
@@ -199,7 +198,7 @@ def generate_rig(out_dir, *, camera: str = "both", views: int = 12, seed: int = 
         T = np.array(rows_T).reshape(-1, 4, 4)
         q = quat_from_matrix(T[:, :3, :3])
         cols = [np.array(rows_t), T[:, 0, 3], T[:, 1, 3], T[:, 2, 3], q[:, 0], q[:, 1], q[:, 2], q[:, 3]]
-        atomic_write_bytes(root / f"{name}_poses.csv", _csv(("view", "x", "y", "z", "qx", "qy", "qz", "qw"), cols,
+        atomic_write_bytes(root / f"{name}_poses.csv", csv_bytes(("view", "x", "y", "z", "qx", "qy", "qz", "qw"), cols,
                                                            sep=" ", comment=True))
     meta = {"generator": "tarmac scene --calibration-rig", "board": list(board),
             "square_mm": {n: q * 1000.0 for n, q in squares.items()}, "views": int(views), "seed": int(seed),

@@ -25,7 +25,7 @@ import numpy as np
 
 from tarmac.errors import TarmacError
 from tarmac.scene.cameras import SceneCamera, undistort_normalized
-from tarmac.scene.render import IR_GAIN, IR_OFFSET, _sensor_fpn, apply_ir_sensor, band_radiance
+from tarmac.scene.render import IR_GAIN, IR_OFFSET, sensor_fpn, apply_ir_sensor, band_radiance
 
 
 def board_object_points(board: tuple[int, int], square_m: float) -> np.ndarray:
@@ -194,7 +194,7 @@ def render_rig_view(camera: SceneCamera, T_camera_board: np.ndarray, *, board=(9
     L_fr4 = 0.9 * band_radiance(299.0) + 0.1 * room
     L = band_radiance(303.0) * (1 - onb) + L_cu * (onb - dark) + L_fr4 * dark
     L = cv2.GaussianBlur(L.astype(np.float64), (0, 0), 0.9)  # heat spreading in the board + optics
-    _, _, vig = _sensor_fpn(camera)
+    _, _, vig = sensor_fpn(camera)
     return apply_ir_sensor(camera, IR_OFFSET + IR_GAIN * L * vig, rng, 1.5)
 
 

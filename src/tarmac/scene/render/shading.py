@@ -1,0 +1,342 @@
+"""Shading per band (visible RGB, LWIR counts), lights, and the sensor models."""
+
+from __future__ import annotations
+
+import zlib
+
+import cv2
+import numpy as np
+
+from tarmac.scene.cameras import SceneCamera
+from tarmac.scene.weather import Weather
+from tarmac.scene.world import Airport, Primitive
+from tarmac.scene.render.radiometry import (
+    IR_COUNTS_PER_K, IR_GAIN, IR_MAX_COUNT, IR_OFFSET, band_radiance, temperature_to_counts,
+)
+from tarmac.scene.render.ground import SUN_DIR, ground_maps, value_noise
+from tarmac.scene.render.raycast import (
+    KIND_GROUND, KIND_OBSTACLE, KIND_SKY, ground_shadow, mirror_cast,
+)
+
+
+def _sky_vis(weather: Weather, elev: np.ndarray) -> np.ndarray:
+    zen = np.array(weather.sky_zenith_rgb)
+    hor = np.array(weather.sky_horizon_rgb)
+    w = 1.0 - np.exp(-np.maximum(elev, 0.0) / 0.25)
+    return hor + (zen - hor) * w[..., None]
+
+
+def _sky_temp(weather: Weather, elev: np.ndarray) -> np.ndarray:
+    w = 1.0 - np.exp(-np.maximum(elev, 0.0) / 0.2)
+    return weather.air_temp_K - (weather.air_temp_K - weather.sky_temp_K) * w
+
+
+def _elevation(d: np.ndarray) -> np.ndarray:
+    return np.arcsin(np.clip(d[..., 2] / np.linalg.norm(d, axis=-1), -1.0, 1.0))
+
+
+_PATTERN_FG = {"mandatory": (0.8, 0.8, 0.78), "location": (0.6, 0.45, 0.05), "direction": (0.02, 0.02, 0.02)}
+
+
+def _face_glyphs(fy: np.ndarray, fz: np.ndarray, p: Primitive) -> np.ndarray:
+    """Procedural inscription on a sign face: a row of block 'letters' with a border."""
+    zc = 0.5 * (p.z0 + p.z1)
+    hz = 0.5 * (p.z1 - p.z0)
+    border = (np.abs(fy) > p.hy - 0.05) | (np.abs(fz - zc) > hz - 0.05)
+    letters = (np.abs(fz - zc) < 0.5 * hz) & (np.abs(fy) < 0.8 * p.hy) & (np.mod(fy + 10.0, 0.22) < 0.14)
+    return border | letters
+
+
+def _splat(img: np.ndarray, u: float, v: float, sigma_u: float, sigma_v: float, amp) -> None:
+    """Add an anisotropic Gaussian of peak ``amp`` (scalar or per-channel) centred at (u, v)."""
+    H, W = img.shape[:2]
+    ru, rv = 4.0 * sigma_u + 1, 4.0 * sigma_v + 1
+    u0, u1 = max(0, int(np.floor(u - ru))), min(W, int(np.ceil(u + ru)) + 1)
+    v0, v1 = max(0, int(np.floor(v - rv))), min(H, int(np.ceil(v + rv)) + 1)
+    if u0 >= u1 or v0 >= v1:
+        return
+    gu = np.exp(-0.5 * ((np.arange(u0, u1) - u) / sigma_u) ** 2)
+    gv = np.exp(-0.5 * ((np.arange(v0, v1) - v) / sigma_v) ** 2)
+    g = gv[:, None] * gu[None, :]
+    if img.ndim == 3:
+        img[v0:v1, u0:u1] += g[..., None] * np.asarray(amp)[None, None, :]
+    else:
+        img[v0:v1, u0:u1] += g * amp
+
+
+def _disc(img: np.ndarray, u: float, v: float, r: float, amp) -> None:
+    """Add an anti-aliased disc of radius ``r`` px and radiance ``amp`` centred at (u, v)."""
+    H, W = img.shape[:2]
+    u0, u1 = max(0, int(np.floor(u - r - 1))), min(W, int(np.ceil(u + r + 1)) + 1)
+    v0, v1 = max(0, int(np.floor(v - r - 1))), min(H, int(np.ceil(v + r + 1)) + 1)
+    if u0 >= u1 or v0 >= v1:
+        return
+    gv, gu = np.mgrid[v0:v1, u0:u1]
+    cov = np.clip(r + 0.5 - np.hypot(gu - u, gv - v), 0.0, 1.0)
+    if img.ndim == 3:
+        img[v0:v1, u0:u1] += cov[..., None] * np.asarray(amp)[None, None, :]
+    else:
+        img[v0:v1, u0:u1] += cov * amp
+
+
+def _light(img: np.ndarray, u: float, v: float, r_px: float, radiance) -> None:
+    """A light of projected radius ``r_px``: an anti-aliased disc when it spans pixels, else a
+    0.7 px Gaussian carrying the disc's flux (pi r^2 radiance)."""
+    if r_px >= 1.0:
+        _disc(img, u, v, r_px, radiance)
+    else:
+        sig = 0.7
+        _splat(img, u, v, sig, sig, np.asarray(radiance) * r_px ** 2 / (2 * sig ** 2))
+
+
+def _visible_lights(airport: Airport, camera: SceneCamera, T_world_vehicle, geo: dict, mirror: bool = False):
+    """Projected lights not hidden by geometry: list of (light, u, v, depth_z, distance)."""
+    if not airport.lights:
+        return []
+    P = np.array([lt.position for lt in airport.lights])
+    if mirror:
+        P = P * [1.0, 1.0, -1.0]
+    uv, z, vis = camera.project(P, T_world_vehicle)
+    out = []
+    t = geo["t"]
+    kind = geo["kind"]
+    o = geo["origin"]
+    for i in np.nonzero(vis)[0]:
+        u, v = uv[i]
+        iu = int(np.clip(np.rint(u), 0, camera.width - 1))
+        iv = int(np.clip(np.rint(v), 0, camera.height - 1))
+        lt = airport.lights[i]
+        if mirror:
+            if kind[iv, iu] != KIND_GROUND:
+                continue
+        elif t[iv, iu] < z[i] - max(0.25, 0.01 * z[i]) and kind[iv, iu] == KIND_OBSTACLE:
+            continue
+        dist = float(np.linalg.norm(P[i] - o))
+        out.append((lt, float(u), float(v), float(z[i]), dist))
+    return out
+
+
+def sensor_fpn(camera: SceneCamera):
+    """Fixed-pattern non-uniformity and vignette of an LWIR camera, fixed per camera name."""
+    key = "_ir_fpn"
+    f = camera.__dict__.get(key)
+    if f is None:
+        H, W = camera.height, camera.width
+        rng = np.random.default_rng(np.random.SeedSequence([zlib.crc32(camera.name.encode()), W, H]))
+        gain = 1.0 + 0.02 * rng.standard_normal((H, W))
+        offset = 4.0 * rng.standard_normal((H, W)) + 6.0 * rng.standard_normal(W)[None, :]
+        offset += 8.0 * np.sin(np.linspace(0, 3 * np.pi, W))[None, :]
+        v, u = np.mgrid[0:H, 0:W].astype(np.float64)
+        vig = np.ones((H, W))
+        s = 0.075 * np.hypot(W, H)
+        for cu, cv in ((0, 0), (W - 1, 0), (0, H - 1), (W - 1, H - 1)):
+            depth = 0.15 + 0.07 * rng.random()
+            vig -= depth * np.exp(-((u - cu) ** 2 + (v - cv) ** 2) / (2 * s * s))
+        f = (gain, offset, vig)
+        camera.__dict__[key] = f
+    return f
+
+
+def _ground_fields(airport: Airport, geo: dict, weather: Weather):
+    """Per-ground-pixel texture: pavement coverage, (yellow, white) paint coverage, noise."""
+    gm = ground_maps(airport)
+    sel = geo["kind"] == KIND_GROUND
+    pts = geo["points"][sel]
+    x, y = pts[:, 0], pts[:, 1]
+    pave = gm.pavement(x, y).astype(np.float32)
+    paint = gm.markings(x, y)
+    lat = gm.lattice
+    depth = geo["t"][sel]
+    fine = np.clip(1.0 - depth / 40.0, 0.0, 1.0).astype(np.float32)
+    n = (0.5 * value_noise(lat, x, y, 3.1) + 0.3 * value_noise(lat, x + 17.3, y - 5.1, 0.7)
+         + 0.2 * fine * value_noise(lat, x - 3.7, y + 9.9, 0.13) + 0.1 * (1 - fine)) - 0.5
+    return sel, x, y, pave, paint, n.astype(np.float32)
+
+
+def shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
+    H, W = camera.height, camera.width
+    L = np.zeros((H, W, 3))
+    kind = geo["kind"]
+    d = geo["dirs"]
+    ray_len = np.linalg.norm(geo["rays"], axis=-1)
+    elev = _elevation(d)
+    E_amb = weather.ambient
+    E_sun = weather.sun_irradiance if weather.sun else 0.0
+    # sky
+    sky = kind == KIND_SKY
+    L[sky] = _sky_vis(weather, elev[sky])
+    # ground
+    sel, x, y, pave, paint, nz = _ground_fields(airport, geo, weather)
+    asphalt = np.array([0.11, 0.11, 0.115]) * (1.0 + 0.6 * nz[:, None])
+    grass = np.array([0.09, 0.16, 0.05]) * (1.0 + 0.9 * nz[:, None])
+    if weather.rain:
+        asphalt *= 0.55
+        grass *= 0.7
+    alb = grass + (asphalt - grass) * pave[:, None]
+    yellow = np.array([0.55, 0.40, 0.04]) * (0.9 + 0.2 * nz[:, None])
+    white = np.array([0.72, 0.72, 0.70]) * (0.9 + 0.2 * nz[:, None])
+    if weather.rain:
+        yellow = yellow * 0.8
+        white = white * 0.8
+    alb = alb * (1 - paint[0] - paint[1]).clip(0, 1)[:, None] + yellow * paint[0][:, None] + white * paint[1][:, None]
+    if E_sun > 0:
+        lit = ~ground_shadow(airport, camera, geo)[sel]
+        Lg = alb * (E_amb + E_sun * max(SUN_DIR[2], 0.0) * lit)[:, None]
+    else:
+        Lg = alb * E_amb
+    if weather.rain and weather.wet_reflectance > 0:
+        cos_i = np.abs(d[sel][:, 2]) / np.linalg.norm(d[sel], axis=-1)
+        fres = 0.02 + 0.98 * (1 - cos_i) ** 5
+        refl = weather.wet_reflectance * np.clip(fres * 4.0, 0.05, 1.0) * pave
+        mirrored = _sky_vis(weather, -elev[sel])
+        # obstacles mirrored by the wet pavement (what disturbs IPM in rain, §5.5.1)
+        tm, pm, nm = mirror_cast(camera, geo, sel & np.isfinite(geo["t"]) & (kind == KIND_GROUND))
+        hit = pm[sel] >= 0
+        if hit.any():
+            albm = np.array([geo["prims"][gi][0].material.albedo for gi in range(len(geo["prims"]))])[pm[sel][hit]]
+            nmh = nm[sel][hit]
+            Lm = albm * (E_amb * (0.55 + 0.45 * nmh[:, 2]) + E_sun * np.clip(nmh @ SUN_DIR, 0.0, None))[:, None]
+            # the reflected path beyond the ground point is attenuated like any other
+            extra = (tm[sel][hit] - geo["t"][sel][hit]) * ray_len[sel][hit]
+            tr_m = np.exp(-weather.beta_vis * extra)[:, None]
+            mirrored[hit] = Lm * tr_m + np.array(weather.sky_horizon_rgb) * (1 - tr_m)
+        Lg = Lg * (1 - refl[:, None]) + mirrored * refl[:, None]
+    L[sel] = Lg
+    # obstacles
+    obs = np.nonzero(kind == KIND_OBSTACLE)
+    if obs[0].size:
+        pidx = geo["prim"][obs]
+        nrm = geo["normal"][obs]
+        albo = np.zeros((pidx.size, 3))
+        for gi in np.unique(pidx):
+            ob, p = geo["prims"][gi]
+            m = pidx == gi
+            albo[m] = ob.material.albedo
+            if p.face_pattern is not None:
+                f = geo["face"][obs][m]
+                on_face = np.isfinite(f[:, 0])
+                gl = np.zeros(on_face.shape, bool)
+                gl[on_face] = _face_glyphs(f[on_face, 0], f[on_face, 1], p)
+                sub = albo[m]
+                sub[gl] = _PATTERN_FG[p.face_pattern]
+                albo[m] = sub
+        shade = E_amb * (0.55 + 0.45 * nrm[:, 2]) + E_sun * np.clip(nrm @ SUN_DIR, 0.0, None)
+        L[obs] = albo * shade[:, None]
+    # Koschmieder (per pixel, Euclidean distance along the ray)
+    dist = np.where(np.isfinite(geo["t"]), geo["t"] * ray_len, np.inf)
+    trans = np.exp(-weather.beta_vis * dist)
+    air = np.array(weather.sky_horizon_rgb)
+    nsky = ~sky
+    L[nsky] = L[nsky] * trans[nsky][:, None] + air * (1 - trans[nsky][:, None])
+    # lights (emissive discs of fixed metric size), their halo in fog, their wet mirror image
+    f = camera.calib.camera_matrix[0, 0]
+    for lt, u, v, z, dl in _visible_lights(airport, camera, T_wv, geo):
+        tr = np.exp(-weather.beta_vis * dl)
+        r_px = f * lt.radius_m / z
+        _light(L, u, v, r_px, lt.intensity * np.array(lt.color) * tr)
+        # lens bloom: a faint halo that keeps a saturated light's colour visible at night
+        hs = max(1.5, 1.5 * r_px)
+        _splat(L, u, v, hs, hs, 0.01 * lt.intensity * np.array(lt.color) * tr)
+        if weather.beta_vis * 50 > 0.5:  # forward-scattering glow around lights in fog
+            gs = max(2.0, f * 0.6 / z)
+            _splat(L, u, v, gs, gs, 0.01 * lt.intensity * np.array(lt.color) * tr * (1 - tr))
+    if weather.rain and weather.wet_reflectance > 0:
+        for lt, u, v, z, dl in _visible_lights(airport, camera, T_wv, geo, mirror=True):
+            tr = np.exp(-weather.beta_vis * dl)
+            sig = max(0.8, f * lt.radius_m / z / 1.5)
+            _splat(L, u, v, sig, 3.5 * sig, weather.wet_reflectance * 0.5 * lt.intensity * np.array(lt.color) * tr)
+    # sensor: exposure, noise, gamma
+    I = L * weather.exposure
+    if weather.rain:
+        streak = np.zeros((H, W), np.float32)
+        scale = W / 960.0
+        for _ in range(int(rng.integers(25, 45))):
+            x0, y0 = rng.uniform(0, W), rng.uniform(0, H)
+            ln = rng.uniform(15, 45) * scale
+            cv2.line(streak, (int(x0), int(y0)), (int(x0 + 0.15 * ln), int(y0 + ln)), 1.0, 1, cv2.LINE_AA)
+        I = I * (1 - 0.25 * streak[..., None]) + 0.25 * streak[..., None] * 0.8
+    I = np.clip(I, 0.0, None)
+    noise = rng.standard_normal((H, W, 3)) * np.sqrt(weather.shot_noise ** 2 * np.minimum(I, 1.0) + weather.read_noise ** 2)
+    I = np.clip(I + noise, 0.0, 1.0)
+    return np.round(255.0 * I ** (1 / 2.2)).astype(np.uint8)
+
+
+def shade_ir(airport, camera, T_wv, weather: Weather, geo, rng, nuc: bool) -> np.ndarray:
+    H, W = camera.height, camera.width
+    _, _, vig = sensor_fpn(camera)
+    netd_counts = weather.ir_netd_K * IR_COUNTS_PER_K
+    if nuc:
+        counts = np.full((H, W), float(temperature_to_counts(weather.air_temp_K + 4.0)))
+    else:
+        kind = geo["kind"]
+        d = geo["dirs"]
+        elev = _elevation(d)
+        Lr = np.zeros((H, W))
+        sky = kind == KIND_SKY
+        Lr[sky] = band_radiance(_sky_temp(weather, elev[sky]))
+        sel, x, y, pave, paint, nz = _ground_fields(airport, geo, weather)
+        Tg = weather.grass_temp_K + (weather.ground_temp_K - weather.grass_temp_K) * pave + 1.6 * nz
+        paint_cov = np.clip(paint[0] + paint[1], 0, 1)
+        Tg = Tg - (1.2 if weather.sun else 0.3) * paint_cov
+        if weather.sun:  # shaded asphalt lags the sunlit one by a few kelvin
+            Tg = Tg - 3.0 * pave * ground_shadow(airport, camera, geo)[sel]
+        eps = (0.97 + (0.95 - 0.97) * pave) * (1 - paint_cov) + 0.91 * paint_cov
+        if weather.rain:
+            eps = np.full_like(eps, 0.96)
+        L_refl = band_radiance(_sky_temp(weather, -elev[sel]))
+        Lr[sel] = eps * band_radiance(Tg) + (1 - eps) * L_refl
+        obs = np.nonzero(kind == KIND_OBSTACLE)
+        if obs[0].size:
+            pidx = geo["prim"][obs]
+            nrm = geo["normal"][obs]
+            To = np.zeros(pidx.size)
+            eo = np.zeros(pidx.size)
+            for gi in np.unique(pidx):
+                ob, p = geo["prims"][gi]
+                m = pidx == gi
+                To[m] = ob.material.temperature_K + p.dT_K
+                eo[m] = ob.material.emissivity
+            if weather.sun:
+                To = To + 4.0 * np.clip(nrm @ SUN_DIR, 0.0, None)
+            # reflected surround: half sky (at 17 deg elevation), half ground/air temperature
+            T_env = 0.5 * _sky_temp(weather, np.full(pidx.size, 0.3)) + 0.5 * weather.air_temp_K
+            L_env = band_radiance(T_env)
+            Lr[obs] = eo * band_radiance(To) + (1 - eo) * L_env
+        ray_len = np.linalg.norm(geo["rays"], axis=-1)
+        dist = np.where(np.isfinite(geo["t"]), geo["t"] * ray_len, np.inf)
+        trans = np.exp(-weather.beta_ir * dist)
+        L_air = float(band_radiance(weather.air_temp_K))
+        nsky = ~sky
+        Lr[nsky] = Lr[nsky] * trans[nsky] + L_air * (1 - trans[nsky])
+        f = camera.calib.camera_matrix[0, 0]
+        for lt, u, v, z, dl in _visible_lights(airport, camera, T_wv, geo):
+            tr = np.exp(-weather.beta_ir * dl)
+            r_px = f * lt.radius_m / z
+            iu, iv = int(np.clip(round(u), 0, W - 1)), int(np.clip(round(v), 0, H - 1))
+            dL = (band_radiance(lt.temperature_K) - Lr[iv, iu]) * tr
+            _light(Lr, u, v, r_px, max(dL, 0.0))
+        Lr = cv2.GaussianBlur(Lr, (0, 0), 0.7)
+        counts = IR_OFFSET + IR_GAIN * Lr * vig
+    return apply_ir_sensor(camera, counts, rng, netd_counts)
+
+
+def apply_ir_sensor(camera: SceneCamera, counts: np.ndarray, rng: np.random.Generator, noise_counts: float) -> np.ndarray:
+    """Residual non-uniformity (after the core's factory NUC), temporal noise, 14-bit clip.
+
+    The per-pixel gain error acts on the deviation from the 300 K reference level, which is
+    where a factory two-point correction leaves it small; the offsets (per pixel and per
+    column, the readout's column amplifiers) are fixed per camera.
+    """
+    gain_map, offset_map, _ = sensor_fpn(camera)
+    ref = float(temperature_to_counts(300.0))
+    counts = ref + (counts - ref) * gain_map + offset_map + noise_counts * rng.standard_normal(counts.shape)
+    return np.clip(np.round(counts), 0, IR_MAX_COUNT).astype(np.uint16)
+
+
+def ir_to_uint8(counts: np.ndarray, lo_pct: float = 1.0, hi_pct: float = 99.0) -> np.ndarray:
+    """Percentile stretch of LWIR counts to 8 bits, for display and 8-bit detectors."""
+    c = np.asarray(counts, dtype=np.float64)
+    lo, hi = np.percentile(c, [lo_pct, hi_pct])
+    if hi <= lo:
+        hi = lo + 1.0
+    return np.clip(np.round(255.0 * (c - lo) / (hi - lo)), 0, 255).astype(np.uint8)

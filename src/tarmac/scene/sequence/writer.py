@@ -1,0 +1,203 @@
+"""Writing sequence folders: atomic files, tables, :class:`SequenceWriter`."""
+
+from __future__ import annotations
+
+import os
+import shutil
+from pathlib import Path
+
+import cv2
+import numpy as np
+import yaml
+
+from tarmac import __version__
+from tarmac.calib.camfile import save_calibration
+from tarmac.errors import TarmacError
+from tarmac.scene.sequence.format import (
+    CAMERAS, DEPTH_TIFF_PARAMS, FORMAT_NAME, FORMAT_VERSION, GT_COLUMNS, IMU_COLUMNS,
+    LANDMARK_COLUMNS, Landmarks, ODOMETRY_COLUMNS, ODOMETRY_POSE_COLUMNS, OWNED_ENTRIES,
+)
+from tarmac.scene.sequence.quaternions import quat_from_matrix
+
+
+def atomic_write_bytes(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` through a hidden temporary file and a rename, so a reader never
+    sees a half-written file (an interrupted run leaves only ``.NAME.tmp``)."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp")
+    with open(tmp, "wb") as f:
+        f.write(data)
+    os.replace(tmp, path)
+
+
+def encode_png(img: np.ndarray) -> bytes:
+    ok, buf = cv2.imencode(".png", img, [cv2.IMWRITE_PNG_COMPRESSION, 3])
+    if not ok:
+        raise TarmacError("PNG encoding failed")
+    return buf.tobytes()
+
+
+def _fmt(x) -> str:
+    """Shortest text that reads back to the same float64 (deterministic, exact)."""
+    return repr(float(x))
+
+
+def csv_bytes(header, columns, *, sep=",", comment=False) -> bytes:
+    cols = [np.asarray(c) for c in columns]
+    n = cols[0].shape[0]
+    head = ("# " + " ".join(header)) if comment else sep.join(header)
+    lines = [head]
+    for i in range(n):
+        lines.append(sep.join(c[i] if c.dtype.kind in "US" else _fmt(c[i]) for c in cols))
+    return ("\n".join(lines) + "\n").encode()
+
+
+def prepare_output_dir(out_dir, *, force: bool = False) -> Path:
+    """Create ``out_dir``; refuse a non-empty one unless ``force``.  With ``force`` the folder may
+    only hold the entries a sequence writer owns (:data:`OWNED_ENTRIES`; ``tarmac show``
+    outputs are not among them): they are removed; anything else makes it refuse, before
+    deleting anything."""
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise TarmacError(f"output {out} exists and is not a folder")
+    if out.is_dir() and any(out.iterdir()):
+        if not force:
+            raise TarmacError(f"output folder {out} is not empty (use --force to overwrite a sequence there)")
+        foreign = sorted(p.name for p in out.iterdir() if p.name not in OWNED_ENTRIES)
+        if foreign:
+            raise TarmacError(f"output folder {out} holds files that are not part of a sequence "
+                              f"({', '.join(foreign[:5])}); refusing to overwrite it even with --force")
+        for name in OWNED_ENTRIES:
+            p = out / name
+            if p.is_dir():
+                shutil.rmtree(p)
+            elif p.exists():
+                p.unlink()
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
+class SequenceWriter:
+    """Writes a sequence folder frame by frame (each file atomically).
+
+    Parameters
+    ----------
+    out_dir : folder (see :func:`prepare_output_dir` for ``force``)
+    calib : camera name ("ir"/"vis") -> CameraCalibration
+    T_vehicle_camera : camera name -> 4x4
+    """
+
+    def __init__(self, out_dir, calib: dict, T_vehicle_camera: dict, *, force: bool = False):
+        unknown = [c for c in calib if c not in CAMERAS]
+        if unknown or not calib:
+            raise TarmacError(f"cameras must be among {', '.join(CAMERAS)} (got {', '.join(calib) or 'none'})")
+        self.root = prepare_output_dir(out_dir, force=force)
+        self.cameras = tuple(c for c in CAMERAS if c in calib)
+        self.calib = calib
+        for cam in self.cameras:
+            (self.root / cam).mkdir()
+        (self.root / "calib").mkdir()
+        for cam in self.cameras:
+            tmp = self.root / "calib" / f".{cam}.tmp.yaml"
+            save_calibration(tmp, calib[cam])
+            os.replace(tmp, self.root / "calib" / f"{cam}.yaml")
+        fs = cv2.FileStorage(".yaml", cv2.FILE_STORAGE_WRITE | cv2.FILE_STORAGE_MEMORY)
+        for cam in self.cameras:
+            fs.write(f"T_vehicle_{cam}", np.asarray(T_vehicle_camera[cam], dtype=np.float64).reshape(4, 4))
+        atomic_write_bytes(self.root / "extrinsics.yaml", fs.releaseAndGetString().encode())
+
+    def write_frame(self, i: int, images: dict, truth: dict | None = None) -> None:
+        """Write frame ``i``: ``images[camera]`` (IR uint16 (H, W); visible uint8 (H, W, 3) BGR or
+        (H, W)) and optionally ``truth[camera]`` = dict with any of ``obstacle``, ``ground`` (bool),
+        ``object_id`` (uint16), ``depth`` (float32 m, 0 = no surface)."""
+        for cam in self.cameras:
+            img = np.asarray(images[cam])
+            w, h = self.calib[cam].image_size
+            if img.shape[:2] != (h, w):
+                raise TarmacError(f"{cam} frame {i}: image is {img.shape[1]}x{img.shape[0]}, calibration {w}x{h}")
+            if cam == "ir" and (img.dtype != np.uint16 or img.ndim != 2):
+                raise TarmacError(f"ir frame {i}: must be uint16 single-channel (got {img.dtype} {img.shape})")
+            if cam == "vis" and img.dtype != np.uint8:
+                raise TarmacError(f"vis frame {i}: must be uint8 (got {img.dtype})")
+            if truth and cam in truth:
+                self._write_truth(cam, i, truth[cam])
+            atomic_write_bytes(self.root / cam / f"{i:06d}.png", encode_png(img))
+
+    def _write_truth(self, cam, i, t):
+        tdir = self.root / "truth" / cam
+        tdir.mkdir(parents=True, exist_ok=True)
+        if t.get("obstacle") is not None:
+            atomic_write_bytes(tdir / f"{i:06d}_obstacle.png", encode_png(np.where(t["obstacle"], 255, 0).astype(np.uint8)))
+        if t.get("ground") is not None:
+            atomic_write_bytes(tdir / f"{i:06d}_ground.png", encode_png(np.where(t["ground"], 255, 0).astype(np.uint8)))
+        if t.get("object_id") is not None:
+            atomic_write_bytes(tdir / f"{i:06d}_object.png", encode_png(np.asarray(t["object_id"]).astype(np.uint16)))
+        if t.get("depth") is not None:
+            d = np.asarray(t["depth"], dtype=np.float32)
+            d = np.where(np.isfinite(d) & (d > 0), d, np.float32(0.0)).astype(np.float32)
+            ok, buf = cv2.imencode(".tiff", d, DEPTH_TIFF_PARAMS)
+            if not ok:
+                raise TarmacError("TIFF encoding of the depth map failed")
+            atomic_write_bytes(tdir / f"{i:06d}_depth.tiff", buf.tobytes())
+
+    def write_groundtruth(self, times, poses) -> None:
+        poses = np.asarray(poses, dtype=np.float64).reshape(-1, 4, 4)
+        q = quat_from_matrix(poses[:, :3, :3])
+        cols = [times, poses[:, 0, 3], poses[:, 1, 3], poses[:, 2, 3], q[:, 0], q[:, 1], q[:, 2], q[:, 3]]
+        atomic_write_bytes(self.root / "groundtruth.csv", csv_bytes(GT_COLUMNS, cols, sep=" ", comment=True))
+
+    def write_imu(self, imu) -> None:
+        cols = [imu.t, *imu.gyro.T, *imu.accel.T]
+        atomic_write_bytes(self.root / "imu.csv", csv_bytes(IMU_COLUMNS, cols))
+
+    def write_odometry(self, odo) -> None:
+        names, cols = list(ODOMETRY_COLUMNS), [odo.t, odo.speed, odo.yaw_rate]
+        if odo.x is not None:
+            names += list(ODOMETRY_POSE_COLUMNS)
+            cols += [odo.x, odo.y, odo.yaw]
+        atomic_write_bytes(self.root / "odometry.csv", csv_bytes(names, cols))
+
+    def write_landmarks(self, landmarks: Landmarks) -> None:
+        kinds = np.asarray(landmarks.kinds, dtype=str)
+        if any(("," in k) or (" " in k) or not k for k in kinds):
+            raise TarmacError("landmark kinds must be non-empty words without commas or spaces")
+        ids = np.asarray(landmarks.ids).astype(np.int64).astype(str)
+        cols = [ids, kinds, *np.asarray(landmarks.xyz, dtype=np.float64).T]
+        atomic_write_bytes(self.root / "landmarks.csv", csv_bytes(LANDMARK_COLUMNS, cols))
+
+    def write_meta(self, meta: dict) -> None:
+        m = {"format": FORMAT_NAME, "format_version": FORMAT_VERSION, "tarmac_version": __version__}
+        m.update(meta)
+        text = yaml.safe_dump(m, sort_keys=True, default_flow_style=False)
+        atomic_write_bytes(self.root / "meta.yaml", text.encode())
+
+
+def write_sequence(out_dir, *, calib: dict, T_vehicle_camera: dict, images: dict, truth: dict | None = None,
+                   times=None, poses=None, imu=None, odometry=None, landmarks: Landmarks | None = None,
+                   meta: dict | None = None, force: bool = False) -> Path:
+    """Write a whole in-memory sequence.
+
+    ``images[camera]`` is a list of frames; ``truth[camera]`` (optional) a list of per-frame dicts
+    (see :meth:`SequenceWriter.write_frame`); ``times``/``poses`` give ``groundtruth.csv``.
+    """
+    w = SequenceWriter(out_dir, calib, T_vehicle_camera, force=force)
+    counts = {c: len(images[c]) for c in w.cameras}
+    if len(set(counts.values())) != 1:
+        raise TarmacError("write_sequence: cameras have different frame counts: " + str(counts))
+    n = counts[w.cameras[0]]
+    for i in range(n):
+        w.write_frame(i, {c: images[c][i] for c in w.cameras},
+                      None if truth is None else {c: truth[c][i] for c in truth})
+    if poses is not None:
+        if times is None or len(times) != n or len(poses) != n:
+            raise TarmacError("write_sequence: need one time and one pose per frame")
+        w.write_groundtruth(times, poses)
+    if imu is not None:
+        w.write_imu(imu)
+    if odometry is not None:
+        w.write_odometry(odometry)
+    if landmarks is not None:
+        w.write_landmarks(landmarks)
+    if meta is not None:
+        w.write_meta(dict(meta, frames=n))
+    return w.root
