@@ -14,6 +14,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from tarmac.calib import lens
 from tarmac.calib.camfile import CameraCalibration
 from tarmac.images import decode_image
 from tarmac.errors import TarmacError
@@ -132,10 +133,10 @@ def detect_all(images, names, board, progress=False, desc="corners"):
     return [find_corners(im, board) for im, _ in it]
 
 
-def _per_view_rms(obj, img_pts, K, D, rvecs, tvecs):
+def _per_view_rms(obj, img_pts, K, D, rvecs, tvecs, model="plumb_bob"):
     errs = []
     for o, p, r, t in zip(obj, img_pts, rvecs, tvecs):
-        proj, _ = cv2.projectPoints(o, r, t, K, D)
+        proj = lens.project_points(o, r, t, K, D, model)
         errs.append(float(np.sqrt(np.mean(np.sum((proj.reshape(-1, 2) - p.reshape(-1, 2)) ** 2, axis=1)))))
     return errs
 
@@ -148,6 +149,7 @@ def calibrate_camera(
     names: list[str] | None = None,
     progress: bool = False,
     corners: list | None = None,
+    model: str = "plumb_bob",
 ) -> tuple[CameraCalibration, CalibrationReport]:
     """Calibrate one camera from chessboard views.
 
@@ -165,6 +167,10 @@ def calibrate_camera(
         Show a tqdm bar during corner detection.
     corners : list, optional
         Pre-detected corners (as :func:`detect_all` returns), to skip detection.
+    model : str
+        Lens model (:mod:`tarmac.calib.lens`): ``plumb_bob`` (``cv2.calibrateCamera``),
+        ``rational`` (``CALIB_RATIONAL_MODEL``) or ``fisheye`` (``cv2.fisheye.calibrate``
+        with the extrinsics recomputed at each step and no skew).
 
     Returns
     -------
@@ -188,10 +194,24 @@ def calibrate_camera(
     objp = board_points(board, square)
     obj = [objp for f in found if f]
     pts = [c for c in corners if c is not None]
-    rms, K, D, rvecs, tvecs = cv2.calibrateCamera(obj, pts, size, None, None)
+    model = lens.model_name(model)
+    try:
+        if model == "fisheye":
+            flags = cv2.fisheye.CALIB_RECOMPUTE_EXTRINSIC | cv2.fisheye.CALIB_FIX_SKEW
+            rms, K, D, rvecs, tvecs = cv2.fisheye.calibrate(
+                [o.reshape(-1, 1, 3).astype(np.float64) for o in obj],
+                [p.reshape(-1, 1, 2).astype(np.float64) for p in pts], size, None, None,
+                flags=flags, criteria=_FISHEYE_CRITERIA)
+            D = D.ravel()[:4]
+        else:
+            flags = cv2.CALIB_RATIONAL_MODEL if model == "rational" else 0
+            rms, K, D, rvecs, tvecs = cv2.calibrateCamera(obj, pts, size, None, None, flags=flags)
+            D = D.ravel()[:lens.MODELS[model][0]]
+    except cv2.error as exc:
+        raise TarmacError(f"the {model} calibration did not converge: {exc.msg.strip()}") from None
     used = [n for n, f in zip(names, found) if f]
-    per = dict(zip(used, _per_view_rms(obj, pts, K, D, rvecs, tvecs)))
-    cal = CameraCalibration(K, D.ravel()[:5], size, rms=float(rms))
+    per = dict(zip(used, _per_view_rms(obj, pts, K, D, rvecs, tvecs, model)))
+    cal = CameraCalibration(K, D, size, rms=float(rms), model=model)
     report = CalibrationReport(float(rms), names, found, per, size)
     return cal, report
 
@@ -211,6 +231,7 @@ OUTLIER_VIEW_FACTOR = 2.5
 #: 0.3 px is the top of what the OpenCV set's sound views show (0.16 … 0.30 px).
 OUTLIER_VIEW_MIN_PX = 0.3
 
+_FISHEYE_CRITERIA = (cv2.TERM_CRITERIA_COUNT + cv2.TERM_CRITERIA_EPS, 200, 1e-10)
 _STEREO_CRITERIA = (cv2.TERM_CRITERIA_COUNT + cv2.TERM_CRITERIA_EPS, 100, 1e-6)
 
 

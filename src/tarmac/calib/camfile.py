@@ -4,7 +4,10 @@ One file describes one camera::
 
     image_width, image_height       int
     camera_matrix                   3x3 (K, eq. 2.2)
-    distortion_coefficients         1x5 (k1, k2, p1, p2, k3: the thesis's 6th-order model, §2.3)
+    distortion_coefficients         1xN, N from the model (plumb_bob: k1, k2, p1, p2, k3, the
+                                    thesis's 6th-order model, §2.3; rational: 8; fisheye: 4)
+    distortion_model                string (optional): plumb_bob (absent), rational or fisheye;
+                                    see :mod:`tarmac.calib.lens`
     rectification_matrix            3x3 R (optional, stereo)
     projection_matrix               3x4 P (optional, stereo)
     rms_reprojection_error          float (optional)
@@ -20,6 +23,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from tarmac.calib import lens
 from tarmac.errors import TarmacError
 
 
@@ -34,13 +38,18 @@ class CameraCalibration:
     P: np.ndarray | None = None
     rms: float | None = None
     extra: dict = field(default_factory=dict)  # other matrices/scalars kept verbatim
+    #: Lens model of ``dist_coeffs`` (:mod:`tarmac.calib.lens`); None: from their count.
+    model: str | None = None
 
     def __post_init__(self):
         self.camera_matrix = np.asarray(self.camera_matrix, dtype=np.float64).reshape(3, 3)
         d = np.asarray(self.dist_coeffs, dtype=np.float64).ravel()
-        if d.size < 5:
-            d = np.concatenate([d, np.zeros(5 - d.size)])
-        self.dist_coeffs = d
+        if self.model is None:
+            self.model = lens.guess_model(d.size)
+            if self.model == "plumb_bob" and d.size < 5:  # the old files' short forms
+                d = np.concatenate([d, np.zeros(5 - d.size)])
+        self.model = lens.model_name(self.model)
+        self.dist_coeffs = lens.check_coeffs(self.model, d)
         self.image_size = (int(self.image_size[0]), int(self.image_size[1]))
         if self.R is not None:
             self.R = np.asarray(self.R, dtype=np.float64).reshape(3, 3)
@@ -66,6 +75,8 @@ def save_calibration(path: str | Path, cal: CameraCalibration) -> None:
         fs.write("image_height", cal.height)
         fs.write("camera_matrix", cal.camera_matrix)
         fs.write("distortion_coefficients", cal.dist_coeffs.reshape(1, -1))
+        if cal.model != lens.DEFAULT_MODEL:  # absent means plumb_bob: old readers still work
+            fs.write("distortion_model", cal.model)
         if cal.R is not None:
             fs.write("rectification_matrix", cal.R)
         if cal.P is not None:
@@ -147,6 +158,18 @@ def load_calibration(path: str | Path) -> CameraCalibration:
         d = np.asarray(d, dtype=np.float64).ravel()
         if d.size not in (4, 5, 8, 12, 14):
             raise TarmacError(f"calibration file {path}: 'distortion_coefficients' has {d.size} values (expected 4, 5, 8, 12 or 14)")
+        model_node = fs.getNode("distortion_model")
+        model = None
+        if not model_node.empty():
+            if not model_node.isString():
+                raise TarmacError(f"calibration file {path}: node 'distortion_model' is not a string")
+            model = model_node.string()
+        try:
+            model = lens.model_name(model) if model is not None else None
+            if model is not None:
+                d = lens.check_coeffs(model, d)
+        except TarmacError as exc:
+            raise TarmacError(f"calibration file {path}: {exc}") from None
         w = scalar("image_width")
         h = scalar("image_height")
         if not (w >= 1 and h >= 1 and w == int(w) and h == int(h)):
@@ -158,4 +181,4 @@ def load_calibration(path: str | Path) -> CameraCalibration:
         rms = scalar("rms_reprojection_error", required=False)
     finally:
         fs.release()
-    return CameraCalibration(K, d, (int(w), int(h)), R=R, P=P, rms=rms)
+    return CameraCalibration(K, d, (int(w), int(h)), R=R, P=P, rms=rms, model=model)

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import cv2
 import numpy as np
 
+from tarmac.calib import lens
 from tarmac.calib.camfile import CameraCalibration
 from tarmac.errors import TarmacError
 from tarmac.models.remap import encode_maps
@@ -32,8 +32,7 @@ def new_camera_matrix(cal: CameraCalibration, new_camera: str = "same", alpha: f
     if new_camera == "optimal":
         if not 0.0 <= alpha <= 1.0:
             raise TarmacError(f"--alpha must be between 0 and 1 (got {alpha})")
-        K, _ = cv2.getOptimalNewCameraMatrix(cal.camera_matrix, cal.dist_coeffs, cal.image_size, float(alpha), cal.image_size)
-        return K
+        return lens.optimal_new_camera(cal.camera_matrix, cal.dist_coeffs, cal.model, cal.image_size, alpha)
     raise TarmacError(f"new camera must be one of {', '.join(NEW_CAMERA_CHOICES)} (got '{new_camera}')")
 
 
@@ -52,7 +51,7 @@ def undistort_maps(cal: CameraCalibration, *, rectify: bool = False, new_camera:
         R, newK = cal.R, cal.P
     else:
         R, newK = None, new_camera_matrix(cal, new_camera, alpha)
-    return cv2.initUndistortRectifyMap(cal.camera_matrix, cal.dist_coeffs, R, newK, cal.image_size, cv2.CV_32FC1)
+    return lens.undistort_rectify_map(cal.camera_matrix, cal.dist_coeffs, cal.model, R, newK, cal.image_size)
 
 
 def undistort_table(

@@ -40,6 +40,9 @@ def register(sub):
     p.add_argument("--right", nargs="+", default=[], metavar="R", help="right images, same order (with --stereo)")
     p.add_argument("--alpha", type=float, default=0.0,
                    help="stereo rectification scaling: 0 = only valid pixels (default), 1 = all source pixels")
+    p.add_argument("--model", default="plumb_bob", choices=("plumb_bob", "rational", "fisheye"),
+                   help="lens model: plumb_bob (k1 k2 p1 p2 k3, default), rational (8 coefficients) "
+                        "or fisheye (cv2.fisheye, k1..k4, for wide-angle lenses); one camera only")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -55,8 +58,11 @@ def _print_report(rep, label=""):
 
 def _print_cal(cal):
     K, d = cal.camera_matrix, cal.dist_coeffs
-    print(f"  fx {K[0, 0]:.3f}  fy {K[1, 1]:.3f}  cx {K[0, 2]:.3f}  cy {K[1, 2]:.3f}")
-    print("  k1 {:.6f}  k2 {:.6f}  p1 {:.6f}  p2 {:.6f}  k3 {:.6f}".format(*d[:5]))
+    print(f"  fx {K[0, 0]:.3f}  fy {K[1, 1]:.3f}  cx {K[0, 2]:.3f}  cy {K[1, 2]:.3f}  ({cal.model} model)")
+    names = {"fisheye": ("k1", "k2", "k3", "k4"),
+             "rational": ("k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6")}.get(
+                 cal.model, ("k1", "k2", "p1", "p2", "k3"))
+    print("  " + "  ".join(f"{n} {v:.6f}" for n, v in zip(names, d)))
 
 
 def run(args) -> int:
@@ -79,6 +85,8 @@ def run(args) -> int:
             raise TarmacError("with --stereo give the images with --left and --right, not as plain arguments")
         if not args.left or not args.right:
             raise TarmacError("--stereo needs --left and --right image lists")
+        if args.model != "plumb_bob":
+            raise TarmacError(f"--stereo calibrates the plumb_bob model only (got --model {args.model})")
         left, ln = read_gray_images(args.left)
         right, rn = read_gray_images(args.right)
         cal_l, cal_r, rep = calibrate_stereo(left, right, board, args.square, left_names=ln, right_names=rn,
@@ -107,7 +115,7 @@ def run(args) -> int:
     if not args.images:
         raise TarmacError("no images given")
     images, names = read_gray_images(args.images)
-    cal, rep = calibrate_camera(images, board, args.square, names=names, progress=progress)
+    cal, rep = calibrate_camera(images, board, args.square, names=names, progress=progress, model=args.model)
     save_calibration(args.output, cal)
     _print_cal(cal)
     _print_report(rep)
