@@ -1,0 +1,1 @@
+"""Evaluation: objective metrics of the pipeline outputs against references or truth."""
