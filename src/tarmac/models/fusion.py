@@ -187,10 +187,14 @@ def fuse_frame(ir: np.ndarray, vis: np.ndarray, settings: FusionSettings = Fusio
     return out
 
 
-def fuse_sequence(irs, viss, settings) -> list[np.ndarray]:
-    """Fuse frames in order as the core does, IR statistics handed from each frame to the next.
+def fuse_sequence(irs, viss, settings, stats_from=None) -> list[np.ndarray]:
+    """Fuse frames in order as the core does, IR statistics handed from frame to frame.
 
     ``settings`` is one :class:`FusionSettings` for all frames or a list, one per frame.
+    ``stats_from[k]`` is the index of the frame whose statistics frame ``k`` uses (``None``:
+    none yet); by default the previous frame's, which is what the core does when every
+    vertical blanking is at least the statistics engine's latency (the datasheet's minimum).
+    With shorter blanking the core keeps older statistics; the RTL tests give the index.
     """
     irs, viss = list(irs), list(viss)
     if len(irs) != len(viss):
@@ -198,8 +202,9 @@ def fuse_sequence(irs, viss, settings) -> list[np.ndarray]:
     per = list(settings) if isinstance(settings, (list, tuple)) else [settings] * len(irs)
     if len(per) != len(irs):
         raise TarmacError(f"{len(per)} settings for {len(irs)} frames")
-    out, stats = [], None
-    for ir, vis, s in zip(irs, viss, per):
-        out.append(fuse_frame(ir, vis, s, stats))
-        stats = ir_stats(ir)
-    return out
+    src = list(stats_from) if stats_from is not None else [None] + list(range(len(irs) - 1))
+    if len(src) != len(irs) or any(j is not None and not 0 <= j < k for k, j in enumerate(src)):
+        raise TarmacError(f"stats_from must name an earlier frame for each frame (got {src})")
+    stats = [ir_stats(ir) for ir in irs]
+    return [fuse_frame(ir, vis, s, None if j is None else stats[j])
+            for ir, vis, s, j in zip(irs, viss, per, src)]
