@@ -41,6 +41,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from tarmac.errors import TarmacError
@@ -50,6 +51,7 @@ MODES = {"ycbcr": 0, "hsv": 1, "inlay": 2, "max": 3}
 
 #: 256-entry reciprocal table of the HSV mode: round(65536 / d), 0 for d = 0 (17 bits wide).
 R16 = np.array([0] + [(65536 + d // 2) // d for d in range(1, 256)], dtype=np.int64)
+R16_32 = R16.astype(np.int32)  # products stay below 2^31 (|num| <= 255, R16 <= 65536)
 
 
 @dataclass(frozen=True)
@@ -96,10 +98,6 @@ def luma(vis: np.ndarray) -> np.ndarray:
     return (77 * v[..., 0] + 150 * v[..., 1] + 29 * v[..., 2] + 128) >> 8
 
 
-def _add_luma(vis: np.ndarray, delta: np.ndarray) -> np.ndarray:
-    return np.clip(vis.astype(np.int32) + delta[..., None], 0, 255).astype(np.uint8)
-
-
 def _isqrt(x: np.ndarray) -> np.ndarray:
     """floor(sqrt(x)) for non-negative integers (exact, as the core's bit-serial root)."""
     x = np.asarray(x, dtype=np.int64)
@@ -121,42 +119,86 @@ def ir_stats(ir: np.ndarray) -> IrStats:
 
 def hot_mask(ir: np.ndarray, stats: IrStats | None, k4: int) -> np.ndarray:
     """Pixels the inlay mode inlays: 16 IR > m16 + ((k4 sigma16) >> 2); none without stats."""
-    if stats is None:
-        return np.zeros(np.shape(ir), dtype=bool)
-    return 16 * np.asarray(ir, dtype=np.int64) > stats.m16 + ((k4 * stats.sigma16) >> 2)
+    return 16 * np.asarray(ir, dtype=np.int64) > threshold16(stats, k4)
 
 
-def _rgb_to_hsv(vis: np.ndarray):
-    v = vis.astype(np.int64)
-    r, g, b = v[..., 0], v[..., 1], v[..., 2]
-    mx = np.maximum(np.maximum(r, g), b)
-    mn = np.minimum(np.minimum(r, g), b)
-    delta = mx - mn
-    s = (delta * R16[mx] + 128) >> 8
-    # Sector base and signed numerator of the hexcone, the first maximum in R, G, B order.
-    is_r = mx == r
-    is_g = ~is_r & (mx == g)
-    base = np.where(is_r, 0, np.where(is_g, 512, 1024))
-    num = np.where(is_r, g - b, np.where(is_g, b - r, r - g))
-    frac = (num * R16[delta] + 128) >> 8  # -256..256
-    h = np.where(delta == 0, 0, (base + frac) % 1536)
-    return h, s, mx
+# One compiled loop per mode (the mode holds for a frame), each the core's arithmetic of the
+# module docstring on flat pixel arrays.
+@numba.njit(cache=True, nogil=True)
+def _luma_kernel(ir, vis, use_max, w, out):  # pragma: no cover - compiled
+    for k in range(ir.size):
+        i = np.int32(ir[k])
+        r, g, b = np.int32(vis[3 * k]), np.int32(vis[3 * k + 1]), np.int32(vis[3 * k + 2])
+        y = (77 * r + 150 * g + 29 * b + 128) >> 8
+        if use_max:
+            yf = i if i > y else y
+        else:
+            yf = (w * i + (256 - w) * y + 128) >> 8
+        d = yf - y
+        out[3 * k] = min(max(r + d, 0), 255)
+        out[3 * k + 1] = min(max(g + d, 0), 255)
+        out[3 * k + 2] = min(max(b + d, 0), 255)
 
 
-def _hsv_to_rgb(h, s, v) -> np.ndarray:
-    sector = h >> 8
-    f = h & 255
-    p = (v * (256 - s)) >> 8
-    q = (v * (256 - ((s * f) >> 8))) >> 8
-    t = (v * (256 - ((s * (256 - f)) >> 8))) >> 8
-    choices = [(v, t, p), (q, v, p), (p, v, t), (p, q, v), (t, p, v), (v, p, q)]
-    out = np.zeros(h.shape + (3,), dtype=np.int64)
-    for k, (cr, cg, cb) in enumerate(choices):
-        sel = sector == k
-        out[..., 0] = np.where(sel, cr, out[..., 0])
-        out[..., 1] = np.where(sel, cg, out[..., 1])
-        out[..., 2] = np.where(sel, cb, out[..., 2])
-    return out.astype(np.uint8)
+@numba.njit(cache=True, nogil=True)
+def _inlay_kernel(ir, vis, w, thr, out):  # pragma: no cover - compiled
+    for k in range(ir.size):
+        i = np.int32(ir[k])
+        r, g, b = np.int32(vis[3 * k]), np.int32(vis[3 * k + 1]), np.int32(vis[3 * k + 2])
+        if 16 * i > thr:
+            out[3 * k] = i if i > r else r
+            out[3 * k + 1] = (g * (256 - w)) >> 8
+            out[3 * k + 2] = (b * (256 - w)) >> 8
+        else:
+            out[3 * k], out[3 * k + 1], out[3 * k + 2] = r, g, b
+
+
+@numba.njit(cache=True, nogil=True)
+def _hsv_kernel(ir, vis, w, recip, out):  # pragma: no cover - compiled
+    for k in range(ir.size):
+        i = np.int32(ir[k])
+        r, g, b = np.int32(vis[3 * k]), np.int32(vis[3 * k + 1]), np.int32(vis[3 * k + 2])
+        mx = max(r, max(g, b))
+        dl = mx - min(r, min(g, b))
+        s = (dl * recip[mx] + 128) >> 8
+        hue = np.int32(0)
+        if dl != 0:
+            if mx == r:
+                base, num = 0, g - b
+            elif mx == g:
+                base, num = 512, b - r
+            else:
+                base, num = 1024, r - g
+            hue = base + ((num * recip[dl] + 128) >> 8)
+            if hue < 0:
+                hue += 1536
+        h2 = (w * 6 * i + (256 - w) * hue + 128) >> 8
+        sector, f = h2 >> 8, h2 & 255
+        p = (mx * (256 - s)) >> 8
+        q = (mx * (256 - ((s * f) >> 8))) >> 8
+        t = (mx * (256 - ((s * (256 - f)) >> 8))) >> 8
+        if sector == 0:
+            cr, cg, cb = mx, t, p
+        elif sector == 1:
+            cr, cg, cb = q, mx, p
+        elif sector == 2:
+            cr, cg, cb = p, mx, t
+        elif sector == 3:
+            cr, cg, cb = p, q, mx
+        elif sector == 4:
+            cr, cg, cb = t, p, mx
+        else:
+            cr, cg, cb = mx, p, q
+        out[3 * k], out[3 * k + 1], out[3 * k + 2] = cr, cg, cb
+
+
+#: Threshold the inlay mode compares 16 IR with when there are no statistics (never exceeded).
+NO_STATS_THRESHOLD = 0xFFFF
+
+
+def threshold16(stats: IrStats | None, k4: int) -> int:
+    """The inlay threshold of a frame: m16 + ((k4 sigma16) >> 2), or never without stats."""
+    return NO_STATS_THRESHOLD if stats is None else stats.m16 + ((int(k4) * stats.sigma16) >> 2)
 
 
 def fuse_frame(ir: np.ndarray, vis: np.ndarray, settings: FusionSettings = FusionSettings(),
@@ -164,26 +206,23 @@ def fuse_frame(ir: np.ndarray, vis: np.ndarray, settings: FusionSettings = Fusio
     """Fuse one aligned pair (IR H×W uint8, visible H×W×3 uint8 RGB) -> H×W×3 uint8 RGB.
 
     ``stats`` are the previous IR frame's (:func:`ir_stats`), used by the inlay mode only.
+
+    Examples
+    --------
+    >>> ir = np.full((2, 2), 200, np.uint8); vis = np.zeros((2, 2, 3), np.uint8)
+    >>> fuse_frame(ir, vis, FusionSettings("max"))[0, 0].tolist()
+    [200, 200, 200]
     """
     ir, vis = _check_pair(ir, vis)
+    out = np.empty_like(vis)
+    i, v, o = np.ascontiguousarray(ir).ravel(), np.ascontiguousarray(vis).ravel(), out.reshape(-1)
     w = int(settings.weight)
-    mode = settings.mode
-    if mode in ("ycbcr", "max"):
-        y = luma(vis)
-        i = ir.astype(np.int32)
-        yf = (w * i + (256 - w) * y + 128) >> 8 if mode == "ycbcr" else np.maximum(i, y)
-        return _add_luma(vis, yf - y)
-    if mode == "hsv":
-        h, s, v = _rgb_to_hsv(vis)
-        h2 = (w * 6 * ir.astype(np.int64) + (256 - w) * h + 128) >> 8
-        return _hsv_to_rgb(h2, s, v)
-    # inlay
-    hot = hot_mask(ir, stats, settings.k4)
-    out = vis.copy()
-    keep = 256 - w
-    out[..., 0] = np.where(hot, np.maximum(vis[..., 0], ir), vis[..., 0])
-    out[..., 1] = np.where(hot, (vis[..., 1].astype(np.int32) * keep) >> 8, vis[..., 1])
-    out[..., 2] = np.where(hot, (vis[..., 2].astype(np.int32) * keep) >> 8, vis[..., 2])
+    if settings.mode in ("ycbcr", "max"):
+        _luma_kernel(i, v, settings.mode == "max", w, o)
+    elif settings.mode == "inlay":
+        _inlay_kernel(i, v, w, threshold16(stats, settings.k4), o)
+    else:
+        _hsv_kernel(i, v, w, R16_32, o)
     return out
 
 
