@@ -23,10 +23,9 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))  # the peer testbench module lives here; run_sim passes sys.path on
 
-from tarmac.paths import RTL_DIR  # noqa: E402
-from tarmac.sim.runner import run_sim  # noqa: E402
+from tarmac.sim.runner import core_sources, run_sim  # noqa: E402
 
-SKID = [RTL_DIR / "common" / "tarmac_skid_buffer.sv"]
+SKID = core_sources("common/skid_buffer")
 REPEAT = 3
 
 

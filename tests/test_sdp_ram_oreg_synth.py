@@ -15,11 +15,10 @@ import json
 
 import pytest
 
-from tarmac import synth
-from tarmac.paths import RTL_DIR
+from tarmac import syn as synth
 
-SOURCE = RTL_DIR / "common" / "tarmac_sdp_ram_oreg.sv"
-SOURCES = [RTL_DIR / "common" / "tarmac_sdp_ram.sv", SOURCE]
+SOURCES = synth.core_sources("common/sdp_ram_oreg")
+SOURCE = SOURCES[-1]
 
 RAM_TYPE = {"ecp5": "DP16KD", "xc6v": "RAMB18E1"}
 # Flip-flop cell -> (data in, data out, clock enable) pins.

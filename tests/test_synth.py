@@ -12,15 +12,18 @@ from pathlib import Path
 
 import pytest
 
-from tarmac import cli, synth
+from tarmac import cli
+from tarmac import syn as synth
 from tarmac.errors import TarmacError
 
 FIXTURES = Path(__file__).parent / "synth_fixtures"
 
 
 def _fixture_job(top: str, target: str, tmp_path: Path, **kw) -> synth.SynthJob:
+    """A job on a fixture core of tests/synth_fixtures, sources from its .core."""
+    core = "fixture/" + top.removeprefix("tarmac_fixture_")
     return synth.SynthJob(
-        top=top, target=target, sources=synth.find_sources(top, [FIXTURES]),
+        top=top, target=target, sources=synth.core_sources(core, FIXTURES),
         build_dir=tmp_path / f"{top}_{target}", **kw,
     )
 
@@ -84,25 +87,19 @@ def test_parse_nextpnr_log_pass_and_several_clocks():
     }
 
 
-def test_find_sources_orders_dependencies_first(tmp_path):
-    assert [p.name for p in synth.find_sources("tarmac_fixture_mac", [FIXTURES])] == [
+def test_fixture_core_sources_dependencies_first():
+    assert [p.name for p in synth.core_sources("fixture/mac", FIXTURES)] == [
         "tarmac_fixture_mul.sv", "tarmac_fixture_mac.sv"]
-    (tmp_path / "tarmac_a.sv").write_text("module tarmac_a; tarmac_b u_b(); endmodule\n")
-    (tmp_path / "tarmac_b.sv").write_text(
-        "// uses tarmac_c only in a comment\nmodule tarmac_b; tarmac_p_pkg::t x; endmodule\n")
-    (tmp_path / "tarmac_c.sv").write_text("module tarmac_c; endmodule\n")
-    (tmp_path / "tarmac_p_pkg.sv").write_text("package tarmac_p_pkg; endpackage\n")
-    assert [p.name for p in synth.find_sources("tarmac_a", [tmp_path])] == [
-        "tarmac_p_pkg.sv", "tarmac_b.sv", "tarmac_a.sv"]
-    with pytest.raises(TarmacError, match="tarmac_zz"):
-        synth.find_sources("tarmac_zz", [tmp_path])
+    assert synth.get_core("tarmac:fixture:pipe2", FIXTURES).config_params("w7") == {"DATA_W": 7}
 
 
-def test_registry_and_params():
+def test_core_descriptions_and_params():
     remap = synth.get_core("remap")
     assert remap.config_params("xga") == {"MAX_W": 1024, "MAX_H": 768, "N_LINES": 256, "DATA_W": 8}
     assert remap.config_params("vga")["MAX_W"] == 640
-    with pytest.raises(TarmacError, match="no configuration 'qvga'"):
+    assert remap.syn_configs["vga_rgb"].targets == ("xc6v",)  # 240 DP16KD > 208 on ECP5
+    assert remap.default_config == "vga"
+    with pytest.raises(TarmacError, match="no synthesis configuration 'qvga'"):
         remap.config_params("qvga")
     with pytest.raises(TarmacError, match="unknown core"):
         synth.get_core("nope")
@@ -163,7 +160,7 @@ def test_ecp5_missed_target_is_a_result_not_an_error(tmp_path):
 
 @pytest.mark.synth
 def test_sdp_ram_infers_block_ram_xc6v(tmp_path):
-    job = synth.SynthJob(top="tarmac_sdp_ram", target="xc6v",
+    job = synth.SynthJob(top="tarmac_sdp_ram", target="xc6v", core="common/sdp_ram",
                          params={"DEPTH": 1024, "DATA_W": 8}, build_dir=tmp_path / "ram")
     res = synth.run_synth(job)["resources"]
     assert res["ramb18e1"] + res["ramb36e1"] >= 1
@@ -210,7 +207,7 @@ def test_cli_rejects_unknown_parameter(tmp_path, capsys):
 
 def _remap_ready() -> bool:
     try:
-        synth.find_sources("tarmac_remap")
+        synth.core_sources("remap")
     except TarmacError:
         return False
     return True
@@ -263,6 +260,15 @@ def test_cli_list_configs(capsys):
     assert cli.main(["synth", "--list-configs", "nope"]) == 2
 
 
+def test_cli_list_is_what_run_reports_runs(capsys):
+    assert cli.main(["synth", "--list"]) == 0
+    rows = [ln.split() for ln in capsys.readouterr().out.splitlines()]
+    assert ["remap", "vga_rgb", "xc6v"] in rows and ["remap", "xga", "xc6v,ecp5"] in rows
+    # One report per listed (core, config, target), and no report that is not listed.
+    listed = {f"{c.replace('/', '_')}_{cfg}_{t}" for c, cfg, ts in rows for t in ts.split(",")}
+    assert listed == {p.stem for p in REPORTS}
+
+
 # ------------------------------------------------------------------ committed reports
 
 REPORTS = sorted((Path(synth.REPO_ROOT) / "syn" / "reports").glob("*.json"))
@@ -282,7 +288,10 @@ def test_committed_reports_are_complete():
 def test_committed_report_is_consistent(path):
     r = json.loads(path.read_text())
     assert path.stem == f"{r['core'].replace('/', '_')}_{r['config']}_{r['target']}"
-    assert r["params"] == synth.get_core(r["core"]).config_params(r["config"])
+    # Every committed figure was made from the configuration the .core describes today,
+    # on a target it lists.
+    cfg = synth.get_core(r["core"]).syn_configs[r["config"]]
+    assert r["params"] == cfg.params and r["target"] in cfg.targets
     assert r["sources_git"]["snapshot_of_commit"], "made from the work tree, not a commit"
     res = r["resources"]
     assert all(v >= 0 for v in res.values())

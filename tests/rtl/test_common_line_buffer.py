@@ -5,13 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tarmac.paths import RTL_DIR
 from tarmac.sim.axis import STALL_KINDS, cycles_per_beat
-from tarmac.sim.runner import run_sim
+from tarmac.sim.runner import core_sources, run_sim
 
-SOURCES = [RTL_DIR / "common" / n for n in
-           ("tarmac_sdp_ram.sv", "tarmac_sdp_ram_oreg.sv", "tarmac_skid_buffer.sv",
-            "tarmac_line_buffer.sv")]
+SOURCES = core_sources("common/line_buffer")
 DATA_W = 8
 
 

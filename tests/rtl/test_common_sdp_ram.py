@@ -8,13 +8,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tarmac.paths import RTL_DIR
-from tarmac.sim.runner import run_sim
+from tarmac.sim.runner import core_sources, run_sim
 from tarmac.sim.tb_sdp_ram import TAIL
 
-SOURCES = {"tarmac_sdp_ram": [RTL_DIR / "common" / "tarmac_sdp_ram.sv"],
-           "tarmac_sdp_ram_oreg": [RTL_DIR / "common" / "tarmac_sdp_ram.sv",
-                                   RTL_DIR / "common" / "tarmac_sdp_ram_oreg.sv"]}
+SOURCES = {"tarmac_sdp_ram": core_sources("common/sdp_ram"),
+           "tarmac_sdp_ram_oreg": core_sources("common/sdp_ram_oreg")}
 
 
 def sdp_ram_model(wr_en, wr_addr, wr_data, rd_en, rd_addr, out_en=None, *, data_w=8,

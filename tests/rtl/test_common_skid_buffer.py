@@ -5,11 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tarmac.paths import RTL_DIR
 from tarmac.sim.axis import STALL_KINDS, cycles_per_beat, first_mismatch
-from tarmac.sim.runner import run_sim
+from tarmac.sim.runner import core_sources, run_sim
 
-SOURCES = [RTL_DIR / "common" / "tarmac_skid_buffer.sv"]
+SOURCES = core_sources("common/skid_buffer")
 
 
 def skid_model(frames: np.ndarray) -> np.ndarray:

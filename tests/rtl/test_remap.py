@@ -19,13 +19,17 @@ from tarmac.calib.camfile import load_calibration
 from tarmac.models.remap import FILL_WORD, encode_maps, pack_words, reach, remap_model
 from tarmac.sim.axis import STALL_KINDS
 from tarmac.sim.remap_rtl import RemapScript, parameters, run_remap_rtl, run_script, to_words
+from tarmac.syn.cores import get_core
+
+CORE = get_core("remap")
 
 pytestmark = pytest.mark.rtl
 
 W, H, NL = 48, 32, 16
-SMALL = {1: parameters(1, W, H, NL), 3: parameters(3, W, H, NL)}
-BIG_MONO = parameters(1, 1024, 768, 256)
-BIG_RGB = parameters(3, 800, 640, 256)
+# The builds are the test configurations of rtl/remap/tarmac_remap.core.
+SMALL = {1: CORE.test_params("small_mono"), 3: CORE.test_params("small_rgb")}
+BIG_MONO = CORE.test_params("big_mono")
+BIG_RGB = CORE.test_params("big_rgb")
 ALL_STALLS = list(itertools.product(STALL_KINDS, repeat=3))
 
 

@@ -7,11 +7,10 @@ import time
 import numpy as np
 import pytest
 
-from tarmac.paths import RTL_DIR
 from tarmac.sim import runner
-from tarmac.sim.runner import SimulationFailed, build, build_hash, run_sim
+from tarmac.sim.runner import SimulationFailed, build, build_hash, core_sources, run_sim
 
-SKID = [RTL_DIR / "common" / "tarmac_skid_buffer.sv"]
+SKID = core_sources("common/skid_buffer")
 TB = "tarmac.sim.tb_selftest"
 
 

@@ -7,7 +7,7 @@ import shlex
 import sys
 from pathlib import Path
 
-from tarmac import synth
+from tarmac import syn as synth
 from tarmac.errors import TarmacError
 
 
@@ -21,12 +21,14 @@ def register(sub):
         ),
     )
     p.add_argument("core", metavar="CORE", nargs="?",
-                   help="core name (see --list), e.g. remap or common/sdp_ram")
+                   help="core name (see --list), e.g. remap or common/sdp_ram: the core "
+                        "described by rtl/**/*.core")
     p.add_argument("--target", choices=synth.TARGETS, default="xc6v",
                    help="xc6v: Virtex-6 resource counts; ecp5: place and route, Fmax "
                         "(default: %(default)s)")
     p.add_argument("--config", metavar="NAME",
-                   help="named parameter configuration of the core (default: the core's own)")
+                   help="named parameter configuration (a syn_NAME target of the core's .core; "
+                        "default: the one marked default there)")
     p.add_argument("--param", metavar="K=V", action="append", default=[],
                    help="override one parameter (integer); repeatable, applied after --config")
     p.add_argument("--json", metavar="FILE", type=Path, help="write the full report as JSON")
@@ -42,7 +44,10 @@ def register(sub):
     p.add_argument("--rtl-rev", metavar="REV",
                    help="synthesize rtl/ as committed in git revision REV (e.g. HEAD) "
                         "instead of the work tree")
-    p.add_argument("--list", action="store_true", help="list the cores and their configurations")
+    p.add_argument("--list", action="store_true",
+                   help="print every core, synthesis configuration and its targets, one "
+                        "'CORE CONFIG TARGET,TARGET' a line (what syn/run_reports.sh runs; "
+                        "with --rtl-rev: as described in that commit)")
     p.add_argument("--list-configs", metavar="CORE",
                    help="print the configuration names of CORE, one a line (for scripts)")
     p.add_argument("--summary", metavar="REPORT", nargs="+", type=Path,
@@ -50,11 +55,12 @@ def register(sub):
     p.set_defaults(func=run)
 
 
-def _list() -> int:
-    for core in synth.CORES.values():
-        cfgs = ", ".join(f"{n}" + (" (default)" if n == core.default_config else "")
-                         for n in (core.configs or {"default": {}}))
-        print(f"{core.name:<20} {core.top:<22} {cfgs}")
+def _list(root: Path | None) -> int:
+    jobs = synth.syn_jobs(root)
+    w = max((len(c) for c, _, _ in jobs), default=0)
+    wc = max((len(c) for _, c, _ in jobs), default=0)
+    for core, cfg, targets in jobs:
+        print(f"{core:<{w}}  {cfg:<{wc}}  {','.join(targets)}")
     return 0
 
 
@@ -71,11 +77,14 @@ def _seeds(text: str | None) -> list[int]:
 
 
 def run(args) -> int:
+    rtl_dir = rtl_commit = None
+    if args.rtl_rev:
+        rtl_dir, rtl_commit = synth.snapshot_rtl(args.rtl_rev)
     if args.list:
-        return _list()
+        return _list(rtl_dir)
     if args.list_configs:
-        core = synth.get_core(args.list_configs)
-        print("\n".join(core.configs or ["default"]))
+        core = synth.get_core(args.list_configs, rtl_dir)
+        print("\n".join(core.syn_configs or ["default"]))
         return 0
     if args.summary:
         reports = []
@@ -88,7 +97,7 @@ def run(args) -> int:
         return 0
     if not args.core:
         raise TarmacError("give a CORE (tarmac synth --list shows them)")
-    core = synth.get_core(args.core)
+    core = synth.get_core(args.core, rtl_dir)
     config = args.config or core.default_config
     params = core.config_params(config)
     extra = dict(synth.parse_param(p) for p in args.param)
@@ -98,9 +107,8 @@ def run(args) -> int:
     job = synth.SynthJob(
         top=core.top, target=args.target, params=params, core=core.name, config=config,
         freq_mhz=args.freq, seed=args.seed, seeds=_seeds(args.seeds), timeout_s=args.timeout,
+        rtl_dir=rtl_dir, rtl_commit=rtl_commit,
     )
-    if args.rtl_rev:
-        job.rtl_dir, job.rtl_commit = synth.snapshot_rtl(args.rtl_rev)
     report = synth.run_synth(job)
     argv = ["tarmac", "synth", *sys.argv[2:]] if sys.argv[1:2] == ["synth"] else None
     report["command"] = shlex.join(argv) if argv else None

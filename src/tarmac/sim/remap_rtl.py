@@ -13,22 +13,16 @@ from typing import Any
 
 import numpy as np
 
-from tarmac import paths
 from tarmac.errors import TarmacError
 from tarmac.models.remap import check_frame_and_table
 from tarmac.sim.axis import STALL_KINDS, pack_rgb, unpack_rgb
-from tarmac.sim.runner import SimulationFailed, run_sim
+from tarmac.sim.runner import SimulationFailed, core_sources, run_sim
 
 TOPLEVEL = "tarmac_remap"
 TB_MODULE = "tarmac.sim.tb_remap"
 def sources() -> list:
-    """RTL files of the core, dependencies first."""
-    return [
-        paths.RTL_DIR / "common" / "tarmac_skid_buffer.sv",
-        paths.RTL_DIR / "common" / "tarmac_sdp_ram.sv",
-        paths.RTL_DIR / "common" / "tarmac_sdp_ram_oreg.sv",
-        paths.RTL_DIR / "remap" / "tarmac_remap.sv",
-    ]
+    """RTL files of the core, dependencies first (from rtl/remap/tarmac_remap.core)."""
+    return core_sources("remap")
 
 
 def fill_word(fill, channels: int) -> int:

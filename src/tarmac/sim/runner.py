@@ -18,6 +18,11 @@ Verilator and cocotb versions, so an unchanged configuration is never rebuilt. C
 builders (pytest-xdist workers) serialise on a lock file per hash and publish a finished
 build by an atomic rename, so nobody ever sees half a build.
 
+A core's top module, sources and test configurations come from its ``.core`` description
+(:mod:`tarmac.syn.cores`): :func:`core_sources`, :func:`build_core` and :func:`run_core`
+take a core name (``"remap"``, ``"common/skid_buffer"``) and a test configuration name
+(a ``test_<name>`` target of the .core) or explicit parameters.
+
 Nothing here imports cocotb at module level: the caller's side runs outside a simulator.
 """
 
@@ -216,6 +221,49 @@ def _wheel_make_fixes():
             os.environ.pop("MAKEFLAGS", None)
         else:
             os.environ["MAKEFLAGS"] = old
+
+
+# --------------------------------------------------------------------------- cores
+
+
+def core_sources(core: str) -> list[Path]:
+    """Source files of a described core and its dependencies, dependencies first."""
+    from tarmac.syn.cores import core_sources as _sources  # noqa: PLC0415
+
+    return _sources(core)
+
+
+def core_spec(core: str, config: str | Mapping[str, Any] | None = None
+              ) -> tuple[str, list[Path], dict[str, Any]]:
+    """``(toplevel, sources, parameters)`` of a core in a test configuration.
+
+    ``config`` is the name of a ``test_<name>`` target of the core's .core, a mapping of
+    parameters, or ``None`` (the module's defaults).
+    """
+    from tarmac.syn.cores import get_core  # noqa: PLC0415
+
+    desc = get_core(core)
+    if config is None:
+        params: dict[str, Any] = {}
+    elif isinstance(config, str):
+        params = desc.test_params(config)
+    else:
+        params = dict(config)
+    return desc.top, core_sources(core), params
+
+
+def build_core(core: str, config: str | Mapping[str, Any] | None = None, *,
+               build_args: Sequence[str] = (), waves: bool | None = None) -> Path:
+    """:func:`build` a core by name, e.g. ``build_core("remap", "small_mono")``."""
+    top, sources, params = core_spec(core, config)
+    return build(top, sources, params, build_args=build_args, waves=waves)
+
+
+def run_core(core: str, config: str | Mapping[str, Any] | None, tb_module: str,
+             inputs: Mapping[str, Any] | None = None, **kw: Any) -> dict[str, Any]:
+    """:func:`run_sim` on a core by name and test configuration (or parameters)."""
+    top, sources, params = core_spec(core, config)
+    return run_sim(top, sources, params, tb_module, inputs, **kw)
 
 
 # --------------------------------------------------------------------------- run
