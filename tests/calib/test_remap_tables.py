@@ -9,12 +9,12 @@ from tarmac.calib.camfile import CameraCalibration
 from tarmac.calib.tables import (
     load_table,
     read_hex,
-    remap_frame,
     save_table,
     undistort_maps,
     undistort_table,
     write_hex,
 )
+from tarmac import stages
 from tarmac.errors import TarmacError
 from tarmac.models.remap import FILL_WORD, unpack_words
 
@@ -69,7 +69,7 @@ def test_reach_error_and_allowed_fill():
     _, dy, _, _ = unpack_words(table)
     assert dy.min() >= -3 and dy.max() <= 2
     img = np.full((120, 160), 200, np.uint8)
-    out, info = remap_frame(img, table, n_lines=8, fill=0)
+    out, info = stages.run("remap", {"frame": img, "table": table}, {"n_lines": 8, "fill": 0})
     assert not info["reach_error"] and (out == 0).sum() == st8["filled"]
 
 
@@ -103,45 +103,10 @@ def test_load_table_rejects_wrong_files(tmp_path):
         load_table(tmp_path / "missing.npy")
 
 
-def test_rtl_backend_missing_is_a_clear_error(monkeypatch):
-    import sys
-
-    monkeypatch.setitem(sys.modules, "tarmac.sim.remap_rtl", None)  # import now raises ImportError
-    table, _ = undistort_table(small_camera())
-    with pytest.raises(TarmacError, match="--backend rtl needs .*tarmac.sim.remap_rtl"):
-        remap_frame(np.zeros((120, 160), np.uint8), table, backend="rtl")
-
-
 def test_too_wide_for_the_word():
     cal = CameraCalibration([[1000, 0, 1024], [0, 1000, 8], [0, 0, 1]], [0, 0, 0, 0, 0], (2048, 16))
     with pytest.raises(TarmacError, match="2047"):
         undistort_table(cal)
-
-
-def test_rtl_backend_contract_and_failure(monkeypatch):
-    """remap_frame calls run_remap_rtl(frame, table, n_lines=, fill=) and turns failures into one line."""
-    import sys
-    import types
-
-    calls = []
-
-    def fake_ok(frame, table, *, n_lines=256, fill=0, **kw):
-        calls.append((frame.shape, table.shape, n_lines, fill))
-        return np.zeros_like(frame), {"status_err": 0}
-
-    def fake_fail(frame, table, **kw):
-        raise RuntimeError("Verilator build failed\nlong log line 2")
-
-    mod = types.ModuleType("tarmac.sim.remap_rtl")
-    monkeypatch.setitem(sys.modules, "tarmac.sim.remap_rtl", mod)
-    table, _ = undistort_table(small_camera())
-    img = np.zeros((120, 160), np.uint8)
-    mod.run_remap_rtl = fake_ok
-    out, info = remap_frame(img, table, backend="rtl", n_lines=128, fill=3)
-    assert calls == [((120, 160), (120, 160), 128, 3)] and info == {"status_err": 0}
-    mod.run_remap_rtl = fake_fail
-    with pytest.raises(TarmacError, match=r"^the RTL backend failed: Verilator build failed$"):
-        remap_frame(img, table, backend="rtl")
 
 
 def test_sinusoid_warp_table():

@@ -20,6 +20,7 @@ import cv2
 import numpy as np
 
 from tarmac.errors import TarmacError
+from tarmac.stages import BACKENDS
 
 
 def register(sub):
@@ -29,7 +30,7 @@ def register(sub):
         description=__doc__,
     )
     p.add_argument("out_dir", nargs="?", default="out/demo", help="folder for the pictures (default: out/demo)")
-    p.add_argument("--backend", choices=["model", "rtl"], default="model",
+    p.add_argument("--backend", choices=BACKENDS, default="model",
                    help="model = bit-exact golden model on the CPU (default); rtl = the Verilator-built core")
     p.add_argument("--preset", default="fog", help="weather preset of the synthetic frame (default: fog)")
     p.set_defaults(func=run)
@@ -49,18 +50,14 @@ def _side_by_side(before: np.ndarray, after: np.ndarray, labels=("input", "corre
 
 
 def _correct(image: np.ndarray, cal, backend: str) -> tuple[np.ndarray, float]:
-    from tarmac.calib.tables import undistort_table, warm_up
-    from tarmac.models.remap import remap_model
+    from tarmac import stages
+    from tarmac.calib.tables import undistort_table
 
     table, _ = undistort_table(cal)
-    warm_up(image, backend)  # time the correction, not the loading of the compiled kernel
+    inputs = {"frame": image, "table": table}
+    stages.warm_up("remap", inputs, {}, backend)  # time the correction, not the kernel's loading
     t0 = time.perf_counter()
-    if backend == "rtl":
-        from tarmac.sim.remap_rtl import run_remap_rtl
-
-        out, _info = run_remap_rtl(image, table)
-    else:
-        out = remap_model(image, table)
+    out, _info = stages.run("remap", inputs, {}, backend=backend)
     return out, time.perf_counter() - t0
 
 

@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from tarmac.calib.tables import BACKENDS
+from tarmac.stages import BACKENDS
 
 
 def register(sub):
@@ -40,10 +40,11 @@ def register(sub):
 
 
 def run(args) -> int:
+    from tarmac import stages
     from tarmac.calib.camfile import load_calibration
     from tarmac.calib.images import check_size, side_by_side
+    from tarmac.calib.tables import undistort_table
     from tarmac.images import read_image, write_image
-    from tarmac.calib.tables import remap_frame, undistort_table, warm_up
     from tarmac.commands.table import describe
     from tarmac.errors import TarmacError
 
@@ -60,9 +61,11 @@ def run(args) -> int:
         check_size(img, cal, in_path, cal_path)
         table, stats = undistort_table(cal, rectify=True, n_lines=args.n_lines,
                                        allow_reach_fill=args.allow_reach_fill)
-        warm_up(img, args.backend)
+        inputs = {"frame": img, "table": table}
+        settings = {"n_lines": args.n_lines, "fill": args.fill}
+        stages.warm_up("remap", inputs, settings, args.backend)
         t0 = time.perf_counter()
-        out, _info = remap_frame(img, table, backend=args.backend, n_lines=args.n_lines, fill=args.fill)
+        out, _info = stages.run("remap", inputs, settings, backend=args.backend)
         dt = time.perf_counter() - t0
         write_image(out_path, out)
         print(f"{side} {in_path}: {describe(stats)}; {args.backend} {dt * 1e3:.1f} ms -> {out_path}")

@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from tarmac.calib.tables import BACKENDS
+from tarmac.stages import BACKENDS
 from tarmac.commands.table import add_table_options, describe
 
 
@@ -34,10 +34,11 @@ def register(sub):
 
 
 def run(args) -> int:
+    from tarmac import stages
     from tarmac.calib.camfile import load_calibration
     from tarmac.calib.images import check_size, side_by_side
+    from tarmac.calib.tables import undistort_table
     from tarmac.images import read_image, write_image
-    from tarmac.calib.tables import remap_frame, undistort_table, warm_up
     from tarmac.errors import TarmacError
 
     if not 0 <= args.fill <= 255:
@@ -47,9 +48,10 @@ def run(args) -> int:
     check_size(img, cal, args.input, args.calib)
     table, stats = undistort_table(cal, new_camera=args.new_camera, alpha=args.alpha, n_lines=args.n_lines,
                                    allow_reach_fill=args.allow_reach_fill)
-    warm_up(img, args.backend)
+    inputs, settings = {"frame": img, "table": table}, {"n_lines": args.n_lines, "fill": args.fill}
+    stages.warm_up("remap", inputs, settings, args.backend)
     t0 = time.perf_counter()
-    out, info = remap_frame(img, table, backend=args.backend, n_lines=args.n_lines, fill=args.fill)
+    out, info = stages.run("remap", inputs, settings, backend=args.backend)
     dt = time.perf_counter() - t0
     write_image(args.output, out)
     kind = "RGB888" if img.ndim == 3 else "mono8"

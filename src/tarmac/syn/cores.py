@@ -185,7 +185,10 @@ def parse_core(path: Path) -> Core:
     if not isinstance(doc, dict) or not isinstance(doc.get("name"), str):
         raise TarmacError(f"{path}: no 'name: vendor:library:name:version'")
     vlnv = doc["name"]
-    name = tarmac_name(vlnv)
+    try:
+        name = tarmac_name(vlnv)
+    except TarmacError as exc:
+        raise TarmacError(f"{path}: name: {exc}") from None
     declared = doc.get("parameters") or {}
     filesets = doc.get("filesets") or {}
     targets = doc.get("targets") or {}
@@ -204,7 +207,11 @@ def parse_core(path: Path) -> Core:
             raise TarmacError(f"{path}: target 'default' uses fileset {fs_name!r}, "
                               "which is not defined")
         files += _file_entries(path, fs_name, fs)
-        depends += [_vln(d) for d in fs.get("depend") or []]
+        for d in fs.get("depend") or []:
+            try:
+                depends.append(_vln(str(d)))
+            except TarmacError as exc:
+                raise TarmacError(f"{path}: fileset {fs_name!r}: depend: {exc}") from None
     syn: dict[str, SynConfig] = {}
     tests: dict[str, dict[str, int | str]] = {}
     default_cfgs = []
