@@ -267,6 +267,11 @@ def test_cli_list_is_what_run_reports_runs(capsys):
     # One report per listed (core, config, target), and no report that is not listed.
     listed = {f"{c.replace('/', '_')}_{cfg}_{t}" for c, cfg, ts in rows for t in ts.split(",")}
     assert listed == {p.stem for p in REPORTS}
+    # With --rtl-rev the list is that of the commit's .core files (HEAD has them; the work
+    # tree's may be edited, so only the format and a stable entry are compared).
+    assert cli.main(["synth", "--list", "--rtl-rev", "HEAD"]) == 0
+    head = [ln.split() for ln in capsys.readouterr().out.splitlines()]
+    assert ["remap", "vga", "xc6v,ecp5"] in head and all(len(r) == 3 for r in head)
 
 
 # ------------------------------------------------------------------ committed reports
