@@ -11,21 +11,12 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from tarmac import paths
 from tarmac.errors import TarmacError
 from tarmac.models.fusion import MODES, FusionSettings
 from tarmac.sim.axis import pack_rgb, unpack_rgb
-from tarmac.sim.runner import run_sim
+from tarmac.sim.runner import run_core
 
-TOPLEVEL = "tarmac_fusion"
 TB_MODULE = "tarmac.sim.tb_fusion"
-
-
-def sources() -> list:
-    """RTL files of the core, dependencies first."""
-    return [paths.RTL_DIR / "common" / "tarmac_skid_buffer.sv",
-            paths.RTL_DIR / "fusion" / "tarmac_fusion_stats.sv",
-            paths.RTL_DIR / "fusion" / "tarmac_fusion.sv"]
 
 
 def run_fusion(irs: Sequence[np.ndarray], viss: Sequence[np.ndarray], settings, *,
@@ -71,6 +62,6 @@ def run_fusion(irs: Sequence[np.ndarray], viss: Sequence[np.ndarray], settings, 
         stall_ir=stalls[0], stall_vis=stalls[1], stall_out=stalls[2], seed=int(seed),
         timeout_cycles=int(timeout_cycles or 20 * (w * h + 200) + 2000),
     )
-    res = run_sim(TOPLEVEL, sources(), {"MAX_W": max_w, "MAX_H": max_h}, TB_MODULE, inputs, seed=seed)
+    res = run_core("fusion", {"MAX_W": max_w, "MAX_H": max_h}, TB_MODULE, inputs, seed=seed)
     res["rgb"] = [unpack_rgb(f) for f in np.asarray(res["frames"]).reshape(-1, h, w)]
     return res
