@@ -23,11 +23,10 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))  # the peer testbench module lives here; run_sim passes sys.path on
 
-from tarmac.paths import RTL_DIR  # noqa: E402
-from tarmac.sim.runner import run_sim  # noqa: E402
+from tarmac.sim.runner import core_sources, run_sim  # noqa: E402
 from tarmac.sim.video_tb import VideoTB  # noqa: E402
 
-SKID = [RTL_DIR / "common" / "tarmac_skid_buffer.sv"]
+SKID = core_sources("common/skid_buffer")
 REPEAT = 3
 
 
@@ -44,7 +43,7 @@ def main() -> int:
 
     for src, snk in [("none", "none"), ("random", "random"), ("periodic", "random")]:
         # The declarative testbench (tarmac.sim.tb_video), as every core test runs it.
-        tb = VideoTB("tarmac_skid_buffer", {"DATA_W": 8}, sources=SKID)
+        tb = VideoTB("common/skid_buffer", {"DATA_W": 8})
         tb.frame(frame[0]).expect(h, w)
         runs = [tb.run((src, snk), seed=1) for _ in range(REPEAT)]
         res = min(runs, key=lambda r: r.cpu_s)

@@ -16,7 +16,7 @@ DATA_W = 8
 def run(lines: int, max_w: int, beats: np.ndarray, width: int, height: int, stalls,
         seed: int = 3):
     """Stream ``beats``: as whole frames when ``width`` > 0 (framing checked), else raw."""
-    tb = VideoTB("tarmac_line_buffer", {"DATA_W": DATA_W, "MAX_W": max_w, "LINES": lines},
+    tb = VideoTB("common/line_buffer", {"DATA_W": DATA_W, "MAX_W": max_w, "LINES": lines},
                  outputs=[Out("m_axis", lanes=lines, bits=DATA_W, sideband=("m_rows_valid",))],
                  status=["err_long_line"], pins={"err_clear": 0})
     tb.beats(beats)

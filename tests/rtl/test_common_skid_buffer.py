@@ -25,7 +25,7 @@ def packed_frames(data_w: int, n: int, h: int, w: int, seed: int) -> np.ndarray:
 
 def run(data_w: int, frames: np.ndarray, stalls, seed: int):
     # The slice has no tuser/tlast ports: frames are plain word streams.
-    tb = VideoTB("tarmac_skid_buffer", {"DATA_W": data_w})
+    tb = VideoTB("common/skid_buffer", {"DATA_W": data_w})
     for f in frames:
         tb.frame(f).expect(*f.shape)
     res = tb.run(stalls, seed, timeout_s=600)

@@ -7,8 +7,8 @@ import pytest
 
 from tarmac.models.passthrough import sync_fifo_model
 from tarmac.sim.check import STALLS2, assert_stream, mismatch, stall_id
-from tarmac.sim.runner import run_sim
-from tarmac.sim.video_tb import VideoTB, sources
+from tarmac.sim.runner import core_sources, run_sim
+from tarmac.sim.video_tb import VideoTB
 
 pytestmark = pytest.mark.rtl
 DATA_W = 12
@@ -16,7 +16,7 @@ DATA_W = 12
 
 def run(depth: int, frames: np.ndarray, stalls) -> None:
     # `count` is checked every clock: words accepted minus words delivered, never > depth.
-    tb = VideoTB("tarmac_sync_fifo", {"DATA_W": DATA_W, "DEPTH": depth},
+    tb = VideoTB("common/sync_fifo", {"DATA_W": DATA_W, "DEPTH": depth},
                  occupancy={"count": ("s_axis", "m_axis")})
     for f in frames:
         tb.frame(f).expect(*f.shape)
@@ -36,7 +36,7 @@ def test_stalls(depth, stalls):
 def test_capacity(depth):
     """With the output blocked exactly DEPTH words go in; all come out in order afterwards."""
     words = np.arange(depth + 8, dtype=np.int64) * 37 % (1 << DATA_W)
-    out = run_sim("tarmac_sync_fifo", sources("tarmac_sync_fifo"),
+    out = run_sim("tarmac_sync_fifo", core_sources("common/sync_fifo"),
                   {"DATA_W": DATA_W, "DEPTH": depth}, "tarmac.sim.tb_sync_fifo",
                   {"words": words, "depth": depth}, testcase="capacity", timeout_s=300)
     assert out["errors"] == "", out["errors"]

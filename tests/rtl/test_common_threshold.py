@@ -22,7 +22,7 @@ pytestmark = pytest.mark.rtl
 def tb(data_w: int = 8, cfg_lead: int = 1, scramble: bool = True) -> VideoTB:
     # cfg_scramble: the pins are complemented right after each SOF handshake, so a core
     # that does not use what it captured there fails.
-    return VideoTB("tarmac_threshold", {"DATA_W": data_w},
+    return VideoTB("common/threshold", f"w{data_w}",
                    inputs=[In("s_axis", cfg_lead=cfg_lead, cfg_scramble=scramble)],
                    status=["status_err"], clear="err_clear")
 

@@ -17,13 +17,17 @@ from tarmac.calib.camfile import load_calibration
 from tarmac.models.remap import FILL_WORD, encode_maps, pack_words, reach, remap_model
 from tarmac.sim.check import SMOKE3, STALLS3, assert_stream, frames_to_beats, mismatch, stall_id
 from tarmac.sim.remap_rtl import parameters, remap_tb, run_remap_rtl, run_tb, settings, to_words
+from tarmac.syn.cores import get_core
+
+CORE = get_core("remap")
 
 pytestmark = pytest.mark.rtl
 
 W, H, NL = 48, 32, 16
-SMALL = {1: parameters(1, W, H, NL), 3: parameters(3, W, H, NL)}
-BIG_MONO = parameters(1, 1024, 768, 256)
-BIG_RGB = parameters(3, 800, 640, 256)
+# The builds are the test configurations of rtl/remap/tarmac_remap.core.
+SMALL = {1: CORE.test_params("small_mono"), 3: CORE.test_params("small_rgb")}
+BIG_MONO = CORE.test_params("big_mono")
+BIG_RGB = CORE.test_params("big_rgb")
 ALL_STALLS = STALLS3
 
 

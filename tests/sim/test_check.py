@@ -52,7 +52,7 @@ def test_lanes_round_trip():
 
 
 def test_ragged_script_serialises_without_pickle():
-    tb = VideoTB("dut", {}, inputs=[In("s_axis"), In("s_coef")], status=["status_err"])
+    tb = VideoTB("common/skid_buffer", {}, inputs=[In("s_axis"), In("s_coef")], status=["status_err"])
     tb.frame(np.ones((2, 3)), {"cfg_width": 3}).beats([(5, 1, 0), (6, 0, 1)], {"cfg_width": 2})
     tb.frame(np.arange(7)[None], port="s_coef")
     tb.expect(2, 3).expect_beats(2)

@@ -19,7 +19,7 @@ from tarmac.sim.axis import pack_rgb
 from tarmac.sim.runner import SimulationFailed
 from tarmac.sim.video_tb import In, Out, Result, VideoTB
 
-TOPLEVEL = "tarmac_remap"
+CORE = "remap"
 #: ``tarmac_remap`` reads ``cfg_*`` when the start of frame leaves its input slice, not at
 #: the port's handshake (issue 7): until that is fixed the harness changes the settings only
 #: once every earlier pixel has been taken, and 4 clocks later (cfg_when="idle").
@@ -56,7 +56,7 @@ def remap_tb(params: dict[str, int], *, cfg_when: str = CFG_WHEN,
     ``tb.expect(h, w)``; frames come back as uint8 images (H×W or H×W×3).
     """
     channels = params["DATA_W"] // 8
-    return VideoTB(TOPLEVEL, params,
+    return VideoTB(CORE, params,
                    inputs=[In("s_axis", lanes=channels, bits=8, cfg_when=cfg_when,
                               cfg_lead=cfg_lead), In("s_coef")],
                    outputs=[Out("m_axis", lanes=channels, bits=8, dtype=np.uint8)],

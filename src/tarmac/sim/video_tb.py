@@ -7,7 +7,7 @@ receives every output with :class:`~tarmac.sim.axis.AxisSink`, puts an
 counts, status samples and every protocol error. A new pixel or windowed core needs no
 testbench module of its own::
 
-    tb = VideoTB("tarmac_threshold", {"DATA_W": 8},
+    tb = VideoTB("common/threshold", {"DATA_W": 8},
                  inputs=[In("s_axis")], outputs=[Out("m_axis")],
                  status=["status_err"], clear="err_clear")
     tb.frame(img, cfg={"cfg_thresh": 100, "cfg_lo": 0, "cfg_hi": 255})
@@ -36,18 +36,11 @@ from typing import Any
 import numpy as np
 
 from tarmac.sim.axis import STALL_KINDS
-from tarmac.sim.runner import run_sim
+from tarmac.sim.runner import core_spec, run_sim
 
 TB_MODULE = "tarmac.sim.tb_video"
 
 _FRAME, _BEATS = 0, 1
-
-
-def sources(top: str) -> list[Path]:
-    """RTL files of ``top``, dependencies first (the one place tests look sources up)."""
-    from tarmac.synth import find_sources  # noqa: PLC0415 - the flow's lookup, imported late
-
-    return find_sources(top)
 
 
 def pack_lanes(frame: np.ndarray, lanes: int, bits: int) -> np.ndarray:
@@ -199,8 +192,10 @@ class VideoTB:
 
     Parameters
     ----------
-    toplevel, parameters
-        Top module and its parameter overrides.
+    core, config
+        The core's Tarmac name (``"remap"``, ``"common/line_buffer"``: its ``.core`` gives
+        the top module and the sources, dependencies first) and a test configuration: the
+        name of a ``test_<name>`` target of that .core, or a dict of parameters.
     inputs, outputs
         :class:`In` / :class:`Out` ports (or bare prefixes). Stalls and seeds are given to
         :meth:`run` in this order: inputs then outputs; port i gets seed ``seed + i``.
@@ -214,18 +209,19 @@ class VideoTB:
         ``{pin: (in_prefix, out_prefix)}``: check every clock that the pin equals the beats
         accepted on the input minus those delivered on the output (a FIFO's ``count``).
     sources
-        RTL files; default :func:`sources` (``toplevel`` and what it uses).
+        RTL files replacing the .core's list (e.g. a modified copy of one file); the
+        top module stays the .core's.
     """
 
-    def __init__(self, toplevel: str, parameters: Mapping[str, Any] | None = None, *,
+    def __init__(self, core: str, config: str | Mapping[str, Any] | None = None, *,
                  inputs: Sequence[In | str] = ("s_axis",),
                  outputs: Sequence[Out | str] = ("m_axis",),
                  status: Sequence[str] = (), clear: str | None = None,
                  pins: Mapping[str, int] | None = None,
                  occupancy: Mapping[str, tuple[str, str]] | None = None,
                  sources: Sequence[Path] | None = None) -> None:
-        self.toplevel = toplevel
-        self.parameters = dict(parameters or {})
+        self.core = core
+        self.toplevel, core_srcs, self.parameters = core_spec(core, config)
         self.inputs = [p if isinstance(p, In) else In(p) for p in inputs]
         self.outputs = [p if isinstance(p, Out) else Out(p) for p in outputs]
         if not self.inputs or not self.outputs:
@@ -236,7 +232,7 @@ class VideoTB:
         if clear is not None:
             self.pins.setdefault(clear, 0)
         self.occupancy = dict(occupancy or {})
-        self._sources = list(sources) if sources is not None else None
+        self._sources = list(sources) if sources is not None else core_srcs
         self._segs: dict[str, list[_Seg]] = {p.prefix: [] for p in self.inputs}
         self._exp: dict[str, list[tuple[int, int, int]]] = {p.prefix: [] for p in self.outputs}
 
@@ -368,8 +364,7 @@ class VideoTB:
         beat of the largest plus 100 000); ``settle`` is how long the harness watches for
         stray beats after the last expectation.
         """
-        srcs = self._sources if self._sources is not None else sources(self.toplevel)
-        raw = run_sim(self.toplevel, srcs, self.parameters, TB_MODULE,
+        raw = run_sim(self.toplevel, self._sources, self.parameters, TB_MODULE,
                       self.serialise(stalls, seed, timeout_cycles, settle), timeout_s=timeout_s,
                       keep=keep)
         return self._decode(raw)
@@ -427,4 +422,4 @@ def _cat(parts: list[np.ndarray]) -> np.ndarray:
     return np.concatenate(parts).astype(np.int64) if parts else np.zeros(0, dtype=np.int64)
 
 
-__all__ = ["In", "Out", "Result", "VideoTB", "pack_lanes", "unpack_lanes", "sources"]
+__all__ = ["In", "Out", "Result", "VideoTB", "pack_lanes", "unpack_lanes"]
