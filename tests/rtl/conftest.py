@@ -15,27 +15,19 @@ import pytest
 from tarmac.sim.check import SMOKE2, SMOKE3, STALLS2, STALLS3, assert_stream, stall_id
 
 
-@pytest.fixture(params=STALLS2, ids=stall_id)
-def stalls2(request):
-    """(input, output) stall kinds, every combination."""
-    return request.param
+def _stalls_fixture(params: list, doc: str):
+    @pytest.fixture(params=params, ids=stall_id)
+    def fixture(request):
+        return request.param
+
+    fixture.__doc__ = doc
+    return fixture
 
 
-@pytest.fixture(params=STALLS3, ids=stall_id)
-def stalls3(request):
-    """(input, second input, output) stall kinds, every combination."""
-    return request.param
-
-
-@pytest.fixture(params=SMOKE2, ids=stall_id)
-def stalls_smoke2(request):
-    return request.param
-
-
-@pytest.fixture(params=SMOKE3, ids=stall_id)
-def stalls_smoke3(request):
-    return request.param
-
+stalls2 = _stalls_fixture(STALLS2, "(input, output) stall kinds, every combination.")
+stalls3 = _stalls_fixture(STALLS3, "(input, second input, output) stall kinds, every combination.")
+stalls_smoke2 = _stalls_fixture(SMOKE2, "(input, output): none everywhere, random everywhere.")
+stalls_smoke3 = _stalls_fixture(SMOKE3, "Three ports: none everywhere, random everywhere.")
 
 
 @pytest.fixture

@@ -675,22 +675,31 @@ class AxisMonitor:
         pass
 
 
+def first_difference(got: np.ndarray, want: np.ndarray) -> tuple[int, tuple[int, ...]] | None:
+    """``(number of differing elements, index of the first)`` of two equal-shape arrays,
+    or None when they are equal."""
+    diff = np.argwhere(np.asarray(got) != np.asarray(want))
+    if diff.size == 0:
+        return None
+    return len(diff), tuple(int(i) for i in diff[0])
+
+
 def first_mismatch(got: np.ndarray, want: np.ndarray) -> str | None:
     """Describe the first differing element of two equal-shape arrays (None if equal)."""
     got, want = np.asarray(got), np.asarray(want)
     if got.shape != want.shape:
         return f"shape {got.shape} != expected {want.shape}"
-    diff = np.argwhere(got != want)
-    if diff.size == 0:
+    found = first_difference(got, want)
+    if found is None:
         return None
-    idx = tuple(int(i) for i in diff[0])
+    n, idx = found
     if got.ndim == 2:
         where = f"(y={idx[0]}, x={idx[1]})"
     elif got.ndim == 3:
         where = f"(frame={idx[0]}, y={idx[1]}, x={idx[2]})"
     else:
         where = str(idx)
-    return (f"{len(diff)} mismatches; first at {where}: got {int(got[idx])}, "
+    return (f"{n} mismatches; first at {where}: got {int(got[idx])}, "
             f"expected {int(want[idx])}")
 
 
@@ -702,5 +711,5 @@ def cycles_per_beat(frame_cycles, n_beats: int) -> list[float]:
 __all__: Sequence[str] = (
     "STALL_KINDS", "Stall", "make_stall", "AxisSource", "AxisSink", "AxisMonitor",
     "pack_rgb", "unpack_rgb", "start_clock_and_reset", "current_cycle", "first_mismatch",
-    "cycles_per_beat", "frame_flags",
+    "cycles_per_beat", "frame_flags", "first_difference",
 )

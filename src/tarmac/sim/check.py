@@ -13,7 +13,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from tarmac.sim.axis import STALL_KINDS, frame_flags
+from tarmac.sim.axis import STALL_KINDS, first_difference, frame_flags
 from tarmac.sim.video_tb import Result
 
 STALLS2 = list(itertools.product(STALL_KINDS, repeat=2))
@@ -41,15 +41,15 @@ def mismatch(got: np.ndarray, want: np.ndarray, what: str = "frame") -> str | No
     got, want = np.asarray(got), np.asarray(want)
     if got.shape != want.shape:
         return f"{what}: shape {got.shape}, expected {want.shape}"
-    bad = np.argwhere(got != want)
-    if bad.size == 0:
+    found = first_difference(got, want)
+    if found is None:
         return None
-    idx = tuple(int(i) for i in bad[0])
+    n, idx = found
     names = ("y", "x", "c") if got.ndim <= 3 else tuple(f"i{k}" for k in range(got.ndim))
     where = ", ".join(f"{n}={i}" for n, i in zip(names, idx))
     if got.ndim == 1:
         where = f"beat {idx[0]}"
-    return (f"{what}: {len(bad)} values differ; first at ({where}): rtl {got[idx].tolist()}, "
+    return (f"{what}: {n} values differ; first at ({where}): rtl {got[idx].tolist()}, "
             f"model {want[idx].tolist()}")
 
 

@@ -238,20 +238,10 @@ class VideoTB:
 
     # ------------------------------------------------------------------ script
     def _in(self, port: str | None) -> In:
-        if port is None:
-            return self.inputs[0]
-        for p in self.inputs:
-            if p.prefix == port:
-                return p
-        raise KeyError(f"no input port {port!r} (have {[p.prefix for p in self.inputs]})")
+        return _pick(self.inputs, port, "input")
 
     def _out(self, port: str | None) -> Out:
-        if port is None:
-            return self.outputs[0]
-        for p in self.outputs:
-            if p.prefix == port:
-                return p
-        raise KeyError(f"no output port {port!r} (have {[p.prefix for p in self.outputs]})")
+        return _pick(self.outputs, port, "output")
 
     def frame(self, image: np.ndarray, cfg: Mapping[str, int] | None = None, *,
               port: str | None = None) -> VideoTB:
@@ -412,6 +402,16 @@ class VideoTB:
             wall_s=float(raw["wall_s"]), cpu_s=float(raw["cpu_s"]),
             max_occupancy={n: int(occ[k]) for k, n in enumerate(self.occupancy)},
             beat_counts=counts, raw=raw)
+
+
+def _pick(ports: list, name: str | None, kind: str):
+    """The port named ``name`` (default the first one)."""
+    if name is None:
+        return ports[0]
+    for p in ports:
+        if p.prefix == name:
+            return p
+    raise KeyError(f"no {kind} port {name!r} (have {[p.prefix for p in ports]})")
 
 
 def _cfg(cfg: Mapping[str, int] | None) -> dict[str, int] | None:
