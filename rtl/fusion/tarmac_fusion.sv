@@ -193,7 +193,11 @@ module tarmac_fusion #(
   always_comb begin
     mx1   = (p1_r >= p1_g) ? ((p1_r >= p1_b) ? p1_r : p1_b) : ((p1_g >= p1_b) ? p1_g : p1_b);
     mn1   = (p1_r <= p1_g) ? ((p1_r <= p1_b) ? p1_r : p1_b) : ((p1_g <= p1_b) ? p1_g : p1_b);
-    y_sum = 16'd77 * 16'(p1_r) + 16'd150 * 16'(p1_g) + 16'd29 * 16'(p1_b) + 16'd128;
+    // 77 R + 150 G + 29 B + 128, constants as shifts (77 = 64+8+4+1, 150 = 128+16+4+2,
+    // 29 = 16+8+4+1): adders, no multiplier.
+    y_sum = (16'(p1_r) << 6) + (16'(p1_r) << 3) + (16'(p1_r) << 2) + 16'(p1_r)
+          + (16'(p1_g) << 7) + (16'(p1_g) << 4) + (16'(p1_g) << 2) + (16'(p1_g) << 1)
+          + (16'(p1_b) << 4) + (16'(p1_b) << 3) + (16'(p1_b) << 2) + 16'(p1_b) + 16'd128;
   end
   always_ff @(posedge clk) begin
     if (adv) begin
@@ -234,14 +238,6 @@ module tarmac_fusion #(
   logic signed [8:0] p3_num;
   logic        p3_hot;
   logic [16:0] p3_rmx, p3_rdl;
-  // Full-width products: the low byte is the rounding remainder (>> 8) and the top bits are
-  // zero by the ranges in tarmac.models.fusion.
-  /* verilator lint_off UNUSEDSIGNAL */
-  logic [16:0] mix_y;
-  /* verilator lint_on UNUSEDSIGNAL */
-  always_comb begin
-    mix_y = 17'(p2_w) * 17'(p2_ir) + 17'(9'd256 - p2_w) * 17'(p2_y) + 17'd128;
-  end
   always_ff @(posedge clk) begin
     if (adv) begin
       p3_ir   <= p2_ir;
@@ -258,7 +254,7 @@ module tarmac_fusion #(
       p3_hot  <= p2_hot;
       p3_rmx  <= recip_rom[p2_mx];
       p3_rdl  <= recip_rom[p2_dl];
-      p3_yf   <= (p2_mode == 2'd3) ? ((p2_ir > p2_y) ? p2_ir : p2_y) : mix_y[15:8];
+      p3_yf   <= (p2_ir > p2_y) ? p2_ir : p2_y;  // the max mode's luma (ycbcr's is mixed in p5)
     end
   end
 
@@ -314,8 +310,13 @@ module tarmac_fusion #(
   /* verilator lint_off UNUSEDSIGNAL */
   logic [20:0] mix_h;
   /* verilator lint_on UNUSEDSIGNAL */
+  logic [10:0] mix_a, mix_b;
   always_comb begin
-    mix_h = 21'(p4_w) * 21'(11'(p4_ir) * 11'd6) + 21'(9'd256 - p4_w) * 21'(p4_h) + 21'd128;
+    // One pair of multipliers for both mixing modes (the mode holds for a frame):
+    // ycbcr mixes IR with Y, hsv mixes the IR's hue 6 IR (= 4 IR + 2 IR) with H.
+    mix_a = (p4_mode == 2'd1) ? (11'(p4_ir) << 2) + (11'(p4_ir) << 1) : 11'(p4_ir);
+    mix_b = (p4_mode == 2'd1) ? p4_h : 11'(p4_y);
+    mix_h = 21'(p4_w) * 21'(mix_a) + 21'(9'd256 - p4_w) * 21'(mix_b) + 21'd128;
   end
   always_ff @(posedge clk) begin
     if (adv) begin
@@ -325,7 +326,7 @@ module tarmac_fusion #(
       p5_b    <= p4_b;
       p5_y    <= p4_y;
       p5_v    <= p4_mx;
-      p5_yf   <= p4_yf;
+      p5_yf   <= (p4_mode == 2'd0) ? mix_h[15:8] : p4_yf;
       p5_mode <= p4_mode;
       p5_w    <= p4_w;
       p5_hot  <= p4_hot;
@@ -378,22 +379,28 @@ module tarmac_fusion #(
   // Full-width products: the low byte is the rounding remainder (>> 8) and the top bits are
   // zero by the ranges in tarmac.models.fusion.
   /* verilator lint_off UNUSEDSIGNAL */
-  logic [16:0] q_prod, t_prod, gd_prod, bd_prod;
+  logic [16:0] q_prod, t_prod;
   /* verilator lint_on UNUSEDSIGNAL */
+  logic [7:0]  q_a, t_a;
+  logic [8:0]  q_b, t_b;
   logic signed [9:0] dy;
   logic [23:0] luma_rgb, inlay_rgb;
   function automatic logic [7:0] sat8(input logic signed [9:0] x);
     sat8 = (x < 0) ? 8'd0 : (x > 10'sd255) ? 8'd255 : x[7:0];
   endfunction
   always_comb begin
-    q_prod  = 17'(p6_v) * 17'(9'd256 - 9'(p6_sf));
-    t_prod  = 17'(p6_v) * 17'(9'd256 - p6_sf2);
-    gd_prod = 17'(p6_g) * 17'(9'd256 - p6_w);
-    bd_prod = 17'(p6_b) * 17'(9'd256 - p6_w);
+    // Two multipliers serve hsv (q, t) and inlay (the dimmed G, B): one mode per frame, so
+    // their operands are multiplexed rather than the products.
+    q_a     = (p6_mode == 2'd1) ? p6_v : p6_g;
+    t_a     = (p6_mode == 2'd1) ? p6_v : p6_b;
+    q_b     = (p6_mode == 2'd1) ? 9'd256 - 9'(p6_sf) : 9'd256 - p6_w;
+    t_b     = (p6_mode == 2'd1) ? 9'd256 - p6_sf2 : 9'd256 - p6_w;
+    q_prod  = 17'(q_a) * 17'(q_b);
+    t_prod  = 17'(t_a) * 17'(t_b);
     dy        = $signed({2'b0, p6_yf}) - $signed({2'b0, p6_y});
     luma_rgb  = {sat8($signed({2'b0, p6_b}) + dy), sat8($signed({2'b0, p6_g}) + dy),
                  sat8($signed({2'b0, p6_r}) + dy)};
-    inlay_rgb = p6_hot ? {bd_prod[15:8], gd_prod[15:8], (p6_ir > p6_r) ? p6_ir : p6_r}
+    inlay_rgb = p6_hot ? {t_prod[15:8], q_prod[15:8], (p6_ir > p6_r) ? p6_ir : p6_r}
                        : {p6_b, p6_g, p6_r};
   end
   always_ff @(posedge clk) begin

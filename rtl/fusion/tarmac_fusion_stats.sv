@@ -85,8 +85,13 @@ module tarmac_fusion_stats #(
   assign div_a   = NA'(n_q) << step_q;
   assign div_b   = NB'(n_q) << step_q;
   assign cand    = root_q | (12'd1 << step_q[3:0]);
-  assign cand_sq = 24'(cand) * 24'(cand);
-  assign var_d   = {1'b0, qb_q} - 25'(24'(qa_q) * 24'(qa_q));
+  // One squarer: m16^2 in the clock that forms the variance, the root candidate after.
+  logic [11:0] sq_in;
+  logic [23:0] sq;
+  assign sq_in   = (state_q == S_ROOT && step_q == 5'd12) ? qa_q : cand;
+  assign sq      = 24'(sq_in) * 24'(sq_in);
+  assign cand_sq = sq;
+  assign var_d   = {1'b0, qb_q} - {1'b0, sq};
 
   always_ff @(posedge clk) begin
     if (rst) begin

@@ -25,8 +25,8 @@ def register(sub):
                    help="IR share 0..256 (ycbcr, hsv) or inlay strength (default 128)")
     p.add_argument("--k4", type=int, default=6,
                    help="inlay threshold in quarter sigmas above the mean, 0..15 (default 6 = 1.5 sigma)")
-    p.add_argument("--backend", choices=("model",), default="model",
-                   help="golden model (the RTL backend comes with the fusion core)")
+    p.add_argument("--backend", choices=("model", "rtl"), default="model",
+                   help="golden model (default) or the tarmac_fusion RTL under Verilator")
     p.set_defaults(func=run)
 
 
@@ -51,12 +51,17 @@ def load_pair(ir_path, vis_path):
 
 
 def run(args) -> int:
+    from tarmac import stages
     from tarmac.images import write_image
-    from tarmac.models.fusion import FusionSettings, fuse_frame, ir_stats
+    from tarmac.models.fusion import FusionSettings
 
-    settings = FusionSettings(args.mode, args.weight, args.k4)
+    FusionSettings(args.mode, args.weight, args.k4)  # checks the values before any work
     ir, vis = load_pair(args.ir, args.vis)
-    out = fuse_frame(ir, vis, settings, ir_stats(ir))
+    # The frame twice: the second sees the first's IR statistics (the inlay mode's input).
+    frames, _ = stages.run("fusion", {"irs": [ir, ir], "viss": [vis, vis]},
+                           {"mode": args.mode, "weight": args.weight, "k4": args.k4},
+                           backend=args.backend)
+    out = frames[1]
     write_image(args.output, out)
     print(f"fused {ir.shape[1]}x{ir.shape[0]} ({args.mode}) -> {Path(args.output)}")
     return 0
