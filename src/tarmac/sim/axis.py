@@ -307,7 +307,7 @@ class AxisSource:
         self._last: list[int] = []
         self._idx = 0
         self._gap = 0  # idle clocks still owed to an on_next_segment hook
-        self._post: Callable[[], None] | None = None  # runs when the next beat is accepted
+        self._post: Callable[[], None] | None = None  # runs at the next SOF handshake
         self._valid = 0  # a beat is on offer (not yet taken)
         self._wire = 0  # what tvalid is driven to
         self._cur = (None, None, None)  # last written (data, user, last)
@@ -346,17 +346,18 @@ class AxisSource:
                     [int(b[2]) for b in beats])
 
     def on_next_segment(self, hook: Callable[[], None], gap: int = 0,
-                        after_first: Callable[[], None] | None = None) -> None:
+                        after_sof: Callable[[], None] | None = None) -> None:
         """Call ``hook()`` when the *next* queued frame/beat list starts, then idle ``gap`` clocks.
 
         The hook runs in the clock loop's drive phase of the first cycle in which every
         earlier beat has been accepted, so a write it makes (per-frame settings) is what the
         DUT sees from that clock on; with ``gap = 1`` the settings stand one clock before the
-        segment's first beat (its start of frame) is offered. ``after_first()`` runs in the
-        sample phase of the clock edge at which that first beat is accepted (its handshake),
-        before any later beat is offered. Queue the hooks just before their segment.
+        segment's first beat (its start of frame) is offered. ``after_sof()`` runs in the
+        sample phase of the clock edge at which the segment's first beat with tuser set is
+        accepted (its start-of-frame handshake), before any later beat is offered. Queue the
+        hooks just before their segment.
         """
-        self._segments.append((None, hook, (int(gap), after_first)))
+        self._segments.append((None, hook, (int(gap), after_sof)))
         self._idle.clear()
 
     def _queue(self, data: list[int], user: list[int], last: list[int]) -> None:
@@ -381,7 +382,7 @@ class AxisSource:
             self._valid = 0
             self._idx += 1
             self.beats_sent += 1
-            if self._post is not None:
+            if self._post is not None and self._user[self._idx - 1]:
                 self._post()
                 self._post = None
 

@@ -163,7 +163,7 @@ async def video(dut):
                 given.update(want)
                 full = dict(given)
                 src.on_next_segment(lambda c=full: settings.write(c), gap=lead,
-                                    after_first=lambda c=full: settings.write(_complement(dut, c)))
+                                    after_sof=lambda c=full: settings.write(_complement(dut, c)))
                 settings.now.update(full)
                 change = {}
             else:

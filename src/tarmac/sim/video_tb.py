@@ -90,10 +90,10 @@ class In:
         then write and queue (for a core that still reads settings further down its
         pipeline). Settings equal to those already applied are not rewritten (no gap).
     cfg_scramble
-        With ``"sof"``: right after each start-of-frame handshake, drive every setting pin
-        to its bitwise complement until the next frame's settings are written, proving
-        that the core uses what it captured at the handshake (a core that reads the pins
-        later, or never captures them, then fails). Every frame gets its settings written
+        With ``"sof"``: right after each segment's first start-of-frame handshake, drive
+        every setting pin to its bitwise complement until the next segment's settings are
+        written, proving that the core uses what it captured at the handshake (a core that
+        reads the pins later, or never captures them, then fails). Every frame gets its settings written
         (the last ones given, for a segment without ``cfg``), so every frame starts with a
         gap of ``cfg_lead`` clocks.
     """
