@@ -340,3 +340,22 @@ def test_size_change_between_frames(stalls):
     res = run_tb(script, SMALL[1], stalls=stalls, seed=4)
     assert_stream(res, expected)
     assert int(np.bitwise_or.reduce(res.status["status_err"])) == 0
+
+
+@pytest.mark.xfail(strict=True, reason="issue 7: tarmac_remap reads cfg_* when the SOF leaves "
+                   "its input slice, not at the s_axis handshake (kit-rtl fixes it; then drop "
+                   "this marker and switch remap_rtl.CFG_WHEN to 'sof')")
+def test_issue7_settings_one_clock_before_sof():
+    """Three 1x1 frames (fill 5) then a 2x1 frame (fill 6), identity tables, each frame's
+    settings written one clock before its SOF is offered: five beats, each frame its own."""
+    script, expected = remap_tb(SMALL[1], cfg_when="sof", cfg_lead=1), []
+    for pix, fill in [([[10]], 5), ([[20]], 5), ([[30]], 5), ([[40, 50]], 6)]:
+        img = np.array(pix, dtype=np.uint8)
+        h, w = img.shape
+        zero = np.zeros((h, w), dtype=np.int64)
+        tab = pack_words(np.arange(w)[None].repeat(h, 0), zero, zero, zero).astype(np.uint32)
+        expected.append(remap_model(img, tab, n_lines=NL, fill=fill))
+        add(script, img, tab, fill)
+    res = run_tb(script, SMALL[1])
+    assert_stream(res, expected)
+    assert res.status["status_err"].tolist() == [0, 0, 0, 0]

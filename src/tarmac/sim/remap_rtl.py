@@ -48,17 +48,20 @@ def settings(width: int, height: int, fill, channels: int) -> dict[str, int]:
 
 
 def remap_tb(params: dict[str, int], *, cfg_when: str = CFG_WHEN,
-             cfg_lead: int = CFG_LEAD) -> VideoTB:
+             cfg_lead: int = CFG_LEAD, cfg_scramble: bool = False) -> VideoTB:
     """The declarative testbench of one remap build (``channels`` from ``DATA_W``).
 
     Queue pixel frames with ``tb.frame(img, settings(w, h, fill, ch))`` (or raw beats with
     ``tb.beats``), tables with ``tb.frame(table, port="s_coef")``, outputs with
     ``tb.expect(h, w)``; frames come back as uint8 images (H×W or H×W×3).
+    ``cfg_when="sof", cfg_lead=1`` (and ``cfg_scramble=True``) give the house rule's
+    timing: each frame's settings one clock before its SOF is offered (and complemented
+    right after its SOF handshake), see :class:`tarmac.sim.video_tb.In`.
     """
     channels = params["DATA_W"] // 8
     return VideoTB(CORE, params,
                    inputs=[In("s_axis", lanes=channels, bits=8, cfg_when=cfg_when,
-                              cfg_lead=cfg_lead), In("s_coef")],
+                              cfg_lead=cfg_lead, cfg_scramble=cfg_scramble), In("s_coef")],
                    outputs=[Out("m_axis", lanes=channels, bits=8, dtype=np.uint8)],
                    status=["status_err"], clear="err_clear")
 
