@@ -1,0 +1,309 @@
+"""Bit-exact golden model of ``tarmac_warp`` (homography warp with a line cache).
+
+The contract is ``docs/cores/warp.md``. The core maps every output pixel back into the source
+(inverse mapping, thesis Fig. 4.13 b) with the projective division of eq. 2.24 done in fixed
+point, writes the result as the remap core's 32-bit coefficient word and lets the remap
+datapath (line cache of ``N_LINES`` lines, bilinear interpolation, fill) produce the pixel.
+So this model is: :func:`warp_words` (the coordinate generator, this file) followed by
+:func:`tarmac.models.remap.remap_model` (the shared back end).
+
+Arithmetic per output pixel ``(x, y)`` (all integers; ``>>`` is an arithmetic shift = floor):
+
+1. ``X = n00·x + n01·y + n02``, ``Y = n10·x + n11·y + n12`` (numerators, 2^-28 units, 48-bit),
+   ``D = d0·x + d1·y + d2`` (denominator, 2^-36 units, 40-bit). The core adds the
+   coefficients incrementally (no multiplier); the sums are exact, so there is no drift.
+2. ``D ≤ 0`` (behind the source camera) → fill.
+3. ``B = bitlength(D)``; ``Dm = (D·2^23) >> (B−1)`` ∈ [2^23, 2^24) (D normalised to 24 bits);
+   ``Xn = (X·2^17) >> (B−1)``, ``Yn`` likewise. ``X`` overflows (→ fill) when
+   ``sig(X) > B + 4``, ``sig`` = bits of ``X`` without its sign; then ``|x_s| ≥ 2^12``.
+4. Reciprocal ``R ≈ 2^47 / Dm`` by a 1024-entry seed table and one Newton step:
+   ``r0 = SEED[(Dm >> 13) & 1023]`` with ``SEED[i] = round(2^25 / (2049 + 2i))``,
+   ``δ = (2^37 − Dm·r0) >> 10``, ``R = (r0 << 10) + ((r0·δ) >> 17)``.
+5. ``qx = (Xn·R) >> 23`` — the source column in 1/1024 px — and
+   ``wx = (qx + 8) >> 4`` in 1/64 px (round half up); the same for the row.
+6. Fill when ``wx < 0``, ``wx > 64·(Ws − 1)``, ``wy < 0`` or ``wy > 64·(Hs − 1)``
+   (``Ws × Hs`` the source size); else the word ``x0 = wx >> 6``, ``fx = wx & 63``,
+   ``fy = wy & 63``, ``dy = (wy >> 6) − y`` saturated to the word's s9 (−256 … 255; a
+   saturated ``dy`` is beyond the reach of every core, which then fills and flags it).
+
+The host side (:func:`quantize`) turns ``H`` (``cv2.warpPerspective``'s meaning: source →
+output) into the core's coefficients: ``M = H⁻¹``, signed and scaled so that ``D`` is
+positive where the source is in front and its largest value over the output frame's corners
+is 1, then rounded to the formats above.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from tarmac.errors import TarmacError
+from tarmac.models.remap import FILL_WORD, reach, remap_model
+
+#: Fraction bits of the numerator coefficients (rows 0, 1 of M) and of the denominator (row 2).
+FN, FD = 28, 36
+#: Register widths (signed) of numerator and denominator coefficients and accumulators.
+NW, DW = 48, 40
+#: Fraction bits of the division result before the word's rounding to 1/64.
+QFRAC = 10
+#: Seed table of the reciprocal (datasheet "Projective division").
+SEED_BITS = 10
+SEED = np.array([((1 << 26) + (2049 + 2 * i)) // (2 * (2049 + 2 * i)) for i in range(1 << SEED_BITS)],
+                dtype=np.int64)
+#: Largest source or output dimension (the word's x0 field; column 2047 stays outside).
+MAX_DIM_W, MAX_DIM_H = 2047, 4096
+# Corner bounds the host guarantees (one bit of headroom below the register range).
+_N_LIMIT, _D_LIMIT = 1 << (NW - 2), 1 << (DW - 2)
+
+
+@dataclass(frozen=True)
+class WarpCoefficients:
+    """The nine fixed-point coefficients the core loads for one frame.
+
+    ``n`` = rows 0 and 1 of the output → source matrix in 2^-28 units (int64, 2×3), ``d`` =
+    row 2 in 2^-36 units (3,); ``out_size`` the output frame and ``src_size`` the source
+    image ``(W, H)`` they were made for.
+    """
+
+    n: np.ndarray
+    d: np.ndarray
+    out_size: tuple[int, int]
+    src_size: tuple[int, int]
+
+    def registers(self) -> list[int]:
+        """``[m00, m01, m02, m10, m11, m12, m20, m21, m22]`` as Python ints (the cfg ports)."""
+        return [int(v) for v in self.n.ravel()] + [int(v) for v in self.d]
+
+    def matrix(self) -> np.ndarray:
+        """The quantised output → source matrix as floats (what the core really uses)."""
+        return np.vstack([self.n.astype(np.float64) / 2.0 ** FN, self.d.astype(np.float64) / 2.0 ** FD])
+
+
+def _check_size(size, what: str) -> tuple[int, int]:
+    try:
+        w, h = (int(a) for a in size)
+    except (TypeError, ValueError):
+        raise TarmacError(f"{what} must be (width, height), got {size!r}") from None
+    if not (1 <= w <= MAX_DIM_W and 1 <= h <= MAX_DIM_H):
+        raise TarmacError(f"{what} {w}x{h} is out of range (1..{MAX_DIM_W} wide, 1..{MAX_DIM_H} high)")
+    return w, h
+
+
+def quantize(h_src_to_out, out_size, src_size=None) -> WarpCoefficients:
+    """Coefficients of the core for homography ``H`` (source → output) and an output size.
+
+    Raises :class:`TarmacError` when ``H`` is not a finite invertible 3×3 matrix, or when it is
+    so extreme that the numerators exceed the core's range at the output corners
+    (``|x_s·d| ≥ 2^18`` px with ``d`` normalised to ≤ 1).
+    """
+    w, h = _check_size(out_size, "output size")
+    ws, hs = _check_size(src_size if src_size is not None else out_size, "source size")
+    H = np.asarray(h_src_to_out, dtype=np.float64)
+    if H.shape != (3, 3) or not np.all(np.isfinite(H)):
+        raise TarmacError(f"homography must be a finite 3x3 matrix, got shape {H.shape}")
+    try:
+        M = np.linalg.inv(H)
+    except np.linalg.LinAlgError:
+        raise TarmacError("homography is singular") from None
+    if not np.all(np.isfinite(M)) or np.linalg.cond(H) > 1e14:
+        raise TarmacError("homography is singular")
+    # The core runs the generator over its whole frame (the output may be a crop of it).
+    fw, fh = frame_size((ws, hs), (w, h))
+    corners = np.array([[0, 0, 1], [fw - 1, 0, 1], [0, fh - 1, 1], [fw - 1, fh - 1, 1]], dtype=np.float64)
+    dc = corners @ M[2]
+    if np.all(dc < 0) or (np.any(dc < 0) and np.any(dc > 0) and (H @ [(ws - 1) / 2, (hs - 1) / 2, 1.0])[2] < 0):
+        # The side of the horizon the source centre lies on is "in front" (D > 0).
+        M = -M
+        dc = -dc
+    dmax = dc.max()
+    if not dmax > 0:
+        raise TarmacError("homography: no output corner sees the front of the source")
+    M = M / dmax
+    n = np.round(M[:2] * 2.0 ** FN)
+    d = np.round(M[2] * 2.0 ** FD)
+    xc = corners @ n.T  # numerators at the corners (exact in float64: < 2^53)
+    if np.abs(xc).max() >= _N_LIMIT or np.abs(n).max() >= _N_LIMIT:
+        raise TarmacError("homography: source coordinates at the output corners are beyond the core's "
+                          f"range (|x_s·d| must stay below 2^{NW - 2 - FN} px)")
+    if np.abs(corners @ d).max() >= _D_LIMIT or np.abs(d).max() >= _D_LIMIT:
+        raise TarmacError("homography: denominator beyond the core's range")
+    return WarpCoefficients(n.astype(np.int64), d.astype(np.int64), (w, h), (ws, hs))
+
+
+@njit(cache=True, inline="always")
+def _bitlength_from(v, b):
+    # Bit length of v > 0, starting the search at a guess b: D changes slowly along a row,
+    # so the guess of the previous pixel is almost always right (amortised O(1)).
+    while b < 63 and v >= (np.int64(1) << b):
+        b += 1
+    while b > 1 and v < (np.int64(1) << (b - 1)):
+        b -= 1
+    return b
+
+
+@njit(cache=True, inline="always")
+def _divide(X, Y, D, b, seed):
+    """Steps 3-5 for D > 0 with bit length b: (qx, qy, ok), qx/qy in 1/1024 px."""
+    lim = np.int64(1) << (b + 4)
+    if X >= lim or X < -lim or Y >= lim or Y < -lim:
+        return 0, 0, False  # sig(X) > B + 4: |source| >= 2^12 px
+    sh = b - 1
+    dm = (D << 23) >> sh
+    r0 = seed[(dm >> 13) & 1023]
+    dl = ((np.int64(1) << 37) - dm * r0) >> 10
+    r = (r0 << 10) + ((r0 * dl) >> 17)
+    return (((X << 17) >> sh) * r) >> 23, (((Y << 17) >> sh) * r) >> 23, True
+
+
+@njit(cache=True, nogil=True, boundscheck=False)
+def _words(n, d, w, h, ws, hs, seed, out):
+    # One thread: on a shared machine the threads of a parallel loop cost more than they give.
+    xmax = 64 * (ws - 1)
+    ymax = 64 * (hs - 1)
+    for y in range(h):
+        X = n[0, 1] * y + n[0, 2]
+        Y = n[1, 1] * y + n[1, 2]
+        D = d[1] * y + d[2]
+        b = 1
+        for x in range(w):
+            word = np.uint32(FILL_WORD)
+            if D > 0:
+                b = _bitlength_from(D, b)
+                qx, qy, ok = _divide(X, Y, D, b, seed)
+                if ok:
+                    wx = (qx + 8) >> 4
+                    wy = (qy + 8) >> 4
+                    if wx >= 0 and wx <= xmax and wy >= 0 and wy <= ymax:
+                        dy = (wy >> 6) - y
+                        dy = min(max(dy, -256), 255)
+                        word = np.uint32(((wx >> 6) << 21) | ((dy & 511) << 12) | ((wx & 63) << 6) | (wy & 63))
+            out[y, x] = word
+            X += n[0, 0]
+            Y += n[1, 0]
+            D += d[0]
+
+
+@njit(cache=True, nogil=True, boundscheck=False)
+def _points(n, d, w, h, seed, qx_out, qy_out, ok_out):
+    # Direct products instead of the running sums: the same integers (a check of the
+    # incremental form), used for the error figures.
+    for y in range(h):
+        for x in range(w):
+            X = n[0, 0] * x + n[0, 1] * y + n[0, 2]
+            Y = n[1, 0] * x + n[1, 1] * y + n[1, 2]
+            D = d[0] * x + d[1] * y + d[2]
+            ok_out[y, x] = False
+            if D > 0:
+                qx, qy, ok = _divide(X, Y, D, _bitlength_from(D, 1), seed)
+                qx_out[y, x], qy_out[y, x], ok_out[y, x] = qx, qy, ok
+
+
+def warp_words(coefs: WarpCoefficients) -> np.ndarray:
+    """The coefficient words the core's generator emits for one frame (uint32, H×W)."""
+    w, h = coefs.out_size
+    ws, hs = coefs.src_size
+    out = np.empty((h, w), dtype=np.uint32)
+    _words(np.ascontiguousarray(coefs.n), np.ascontiguousarray(coefs.d), w, h, ws, hs, SEED, out)
+    return out
+
+
+def source_points(coefs: WarpCoefficients):
+    """The division's result before the word's rounding: ``(xs, ys, ok)``, xs/ys in pixels
+    (multiples of 1/1024), ``ok`` False where the core fills for D ≤ 0 or overflow."""
+    w, h = coefs.out_size
+    qx = np.zeros((h, w), np.int64)
+    qy = np.zeros((h, w), np.int64)
+    ok = np.zeros((h, w), np.bool_)
+    _points(np.ascontiguousarray(coefs.n), np.ascontiguousarray(coefs.d), w, h, SEED, qx, qy, ok)
+    return qx / 2.0 ** QFRAC, qy / 2.0 ** QFRAC, ok
+
+
+def exact_points(h_src_to_out, out_size):
+    """Float64 source point of every output pixel (``cv2.warpPerspective``'s mapping) and
+    the in-front mask ``D > 0`` with the sign convention of :func:`quantize`."""
+    w, h = out_size
+    M = np.linalg.inv(np.asarray(h_src_to_out, dtype=np.float64))
+    u, v = np.meshgrid(np.arange(w, dtype=np.float64), np.arange(h, dtype=np.float64))
+    X = M[0, 0] * u + M[0, 1] * v + M[0, 2]
+    Y = M[1, 0] * u + M[1, 1] * v + M[1, 2]
+    D = M[2, 0] * u + M[2, 1] * v + M[2, 2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return X / D, Y / D, D
+
+
+def check_frame(frame) -> tuple[np.ndarray, int]:
+    """mono8 H×W or RGB888 H×W×3 uint8, else TarmacError; returns ``(frame, channels)``."""
+    f = np.asarray(frame)
+    if f.dtype != np.uint8:
+        raise TarmacError(f"warp: image must be 8-bit (mono8 or RGB888), got dtype {f.dtype}")
+    if f.ndim == 2:
+        nc = 1
+    elif f.ndim == 3 and f.shape[2] == 3:
+        nc = 3
+    else:
+        raise TarmacError(f"warp: image must be H×W (mono8) or H×W×3 (RGB888), got shape {f.shape}")
+    _check_size((f.shape[1], f.shape[0]), "image size")
+    return f, nc
+
+
+def frame_size(src_size, out_size) -> tuple[int, int]:
+    """The core's frame (``cfg_width × cfg_height``) for a source and an output size: the
+    output is a crop of a frame at least as large as the source (datasheet "Sizes")."""
+    return max(src_size[0], out_size[0]), max(src_size[1], out_size[1])
+
+
+def warp_model(frame, h_src_to_out, *, size=None, n_lines: int = 256, fill=0, return_flags: bool = False):
+    """Warp ``frame`` by homography ``H`` (source → output) as the core does.
+
+    Parameters
+    ----------
+    frame : np.ndarray
+        uint8 H×W (mono8) or H×W×3 (RGB888).
+    h_src_to_out : array_like, 3×3
+        ``cv2.warpPerspective``'s matrix (source pixel → output pixel), or a
+        :class:`WarpCoefficients` already quantised for this frame.
+    size : (W, H), optional
+        Output size (default: the input's).
+    n_lines : int
+        The core's line cache (reach ``−(N/2 − 1) … N/2 − 2`` rows around the output row).
+    fill : int or 3 ints
+        ``cfg_fill`` for pixels with no source: outside the image, behind the camera, or
+        beyond the cache's reach (those also raise ``reach_error``).
+
+    Returns
+    -------
+    out : np.ndarray
+        uint8, ``size`` (H×W or H×W×3).
+    flags : dict, with ``return_flags``
+        The remap back end's flags (``reach_error``, ``reach_pixels``, ``first_reach_pixel``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> img = (np.arange(64 * 48) % 251).astype(np.uint8).reshape(48, 64)
+    >>> warp_model(img, np.eye(3)).tolist() == img.tolist()
+    True
+    """
+    f, nc = check_frame(frame)
+    src = (f.shape[1], f.shape[0])
+    if isinstance(h_src_to_out, WarpCoefficients):
+        coefs = h_src_to_out
+        if coefs.src_size != src:
+            raise TarmacError(f"warp: coefficients were made for a {coefs.src_size} source, image is {src}")
+    else:
+        coefs = quantize(h_src_to_out, size if size is not None else src, src)
+    out_w, out_h = coefs.out_size
+    fw, fh = frame_size(src, coefs.out_size)
+    reach(n_lines)
+    words = warp_words(WarpCoefficients(coefs.n, coefs.d, (fw, fh), src))
+    if (fw, fh) != src:
+        pad = np.zeros((fh, fw) + f.shape[2:], np.uint8)
+        pad[: src[1], : src[0]] = f
+        f = pad
+    res = remap_model(f, words, n_lines=n_lines, fill=fill, return_flags=return_flags)
+    out, flags = res if return_flags else (res, None)
+    out = np.ascontiguousarray(out[:out_h, :out_w])
+    return (out, flags) if return_flags else out
