@@ -29,9 +29,13 @@ def _as_h(h, name: str = "H") -> np.ndarray:
 
 
 def normalize(h) -> np.ndarray:
-    """Scale ``h`` so that ``h[2, 2] = 1`` (when it is not 0; otherwise unit Frobenius norm)."""
+    """Scale ``h`` by a positive factor so that ``|h[2, 2]| = 1`` (unit norm if ``h33 = 0``).
+
+    The sign is kept: it says which side of the horizon is in front (``w > 0``), which the warp
+    core and :func:`homography_maps` use to leave the back side unfilled.
+    """
     h = np.asarray(h, dtype=np.float64)
-    return h / h[2, 2] if abs(h[2, 2]) > 1e-12 * np.abs(h).max() else h / np.linalg.norm(h)
+    return h / abs(h[2, 2]) if abs(h[2, 2]) > 1e-12 * np.abs(h).max() else h / np.linalg.norm(h)
 
 
 def apply(h, pts) -> np.ndarray:
@@ -305,3 +309,45 @@ def load_homography(path) -> np.ndarray:
 def save_homography(path, h) -> None:
     """Write a 3×3 matrix as text (``load_homography`` reads it back exactly)."""
     np.savetxt(path, _as_h(h), fmt="%.17g")
+
+
+def rotation_about(center, angle_rad: float, scale: float = 1.0, shift=(0.0, 0.0)) -> np.ndarray:
+    """Similarity that rotates by ``angle_rad`` about ``center`` (pixels), scales and shifts."""
+    cx, cy = center
+    c, s = scale * np.cos(angle_rad), scale * np.sin(angle_rad)
+    return np.array([[c, -s, cx - c * cx + s * cy + shift[0]], [s, c, cy - s * cx - c * cy + shift[1]], [0, 0, 1.0]])
+
+
+def tilt(size, pitch_rad: float, yaw_rad: float = 0.0, f: float | None = None) -> np.ndarray:
+    """Perspective of an image seen by a camera rotated by pitch/yaw about its centre
+    (``H = K R K⁻¹``): the keystone of a tilted view."""
+    w, h = size
+    f = float(f if f is not None else max(w, h))
+    K = np.array([[f, 0, (w - 1) / 2], [0, f, (h - 1) / 2], [0, 0, 1.0]])
+    cp, sp, cy, sy = np.cos(pitch_rad), np.sin(pitch_rad), np.cos(yaw_rad), np.sin(yaw_rad)
+    R = np.array([[1, 0, 0], [0, cp, -sp], [0, sp, cp]]) @ np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
+    return normalize(K @ R @ np.linalg.inv(K))
+
+
+def random_homography(kind: str, size, rng: np.random.Generator) -> np.ndarray:
+    """A random test homography for an image of ``size = (W, H)``.
+
+    ``kind``: ``"rotation"`` (±8°, scale 0.9–1.1, shift a few pixels), ``"perspective"`` (a
+    random 4-corner perturbation of up to 12 % of the size), ``"birdseye"`` (strong keystone:
+    a 25–40° pitch, the top of the output stretched), ``"far"`` (a vertical shift of 60–90 %
+    of the height: rows beyond any small cache's reach).
+    """
+    w, h = size
+    c = ((w - 1) / 2, (h - 1) / 2)
+    if kind == "rotation":
+        return rotation_about(c, np.radians(rng.uniform(-8, 8)), rng.uniform(0.9, 1.1), rng.uniform(-3, 3, 2))
+    if kind == "perspective":
+        src = np.array([[0, 0], [w - 1, 0], [w - 1, h - 1], [0, h - 1]], dtype=np.float64)
+        dst = src + rng.uniform(-0.12, 0.12, (4, 2)) * [w, h]
+        return homography_dlt(src, dst)
+    if kind == "birdseye":
+        return tilt(size, np.radians(rng.uniform(25, 40)) * rng.choice([-1, 1]), np.radians(rng.uniform(-5, 5)),
+                    f=max(w, h) * rng.uniform(0.8, 1.2))
+    if kind == "far":
+        return rotation_about(c, np.radians(rng.uniform(-2, 2)), 1.0, (rng.uniform(-2, 2), rng.choice([-1, 1]) * rng.uniform(0.6, 0.9) * h))
+    raise ValueError(f"unknown kind {kind!r}")

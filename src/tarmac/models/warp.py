@@ -114,8 +114,9 @@ def quantize(h_src_to_out, out_size, src_size=None) -> WarpCoefficients:
     fw, fh = frame_size((ws, hs), (w, h))
     corners = np.array([[0, 0, 1], [fw - 1, 0, 1], [0, fh - 1, 1], [fw - 1, fh - 1, 1]], dtype=np.float64)
     dc = corners @ M[2]
-    if np.all(dc < 0) or (np.any(dc < 0) and np.any(dc > 0) and (H @ [(ws - 1) / 2, (hs - 1) / 2, 1.0])[2] < 0):
-        # The side of the horizon the source centre lies on is "in front" (D > 0).
+    if np.all(dc < 0):
+        # H and −H are the same map; with the whole frame on one side of the horizon that side
+        # is the front. (With the horizon in the frame, H's own sign says which side is.)
         M = -M
         dc = -dc
     dmax = dc.max()
