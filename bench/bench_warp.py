@@ -1,0 +1,119 @@
+"""Speed of the warp golden model against cv2.warpPerspective, on one core.
+
+    python bench/bench_warp.py [--repeats 30] [--out bench/results/warp.md]
+
+Peers, measured in the same run on the same frames and homographies (a 5° rotation with 5 %
+zoom, and a bird's-eye keystone of a 30° pitch):
+
+* ``cv2.warpPerspective`` INTER_LINEAR, BORDER_CONSTANT (OpenCV's fixed-point bilinear path,
+  1/32 px interpolation table);
+* ``warp_model`` (Numba, integer arithmetic, bit-exact with the RTL): the coordinate
+  generator (``warp_words``) then the remap back end (``remap_model``), timed whole and
+  split into the two stages.
+
+OpenCV is limited to one thread (``cv2.setNumThreads(1)``) since the model is single threaded;
+each figure is the median of ``--repeats`` calls after a warm-up, the peers' calls interleaved.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import time
+from pathlib import Path
+
+from machine import cpu_model  # bench/machine.py: scripts run from bench/
+
+import cv2
+import numba
+import numpy as np
+
+from tarmac.geometry.homography import rotation_about, tilt
+from tarmac.models.remap import remap_model
+from tarmac.models.warp import quantize, warp_model, warp_words
+
+SIZES = [(640, 480), (1024, 768)]
+
+
+def frames(w, h):
+    try:
+        from tarmac.paths import shared_data
+
+        img = cv2.imread(str(shared_data("homography_oxford_graf/graf/img1.png")), cv2.IMREAD_COLOR)
+        img = cv2.resize(cv2.cvtColor(img, cv2.COLOR_BGR2RGB), (w, h), interpolation=cv2.INTER_AREA)
+        source = "homography_oxford_graf img1 (scaled)"
+    except Exception:
+        rng = np.random.default_rng(0)
+        img = cv2.GaussianBlur(rng.integers(0, 256, (h, w, 3), dtype=np.uint8), (7, 7), 2)
+        source = "random blurred texture (shared data absent)"
+    return np.ascontiguousarray(cv2.cvtColor(img, cv2.COLOR_RGB2GRAY)), np.ascontiguousarray(img), source
+
+
+def median_times(fns, repeats):
+    for fn in fns:
+        fn()
+    ts = [[] for _ in fns]
+    for _ in range(repeats):
+        for fn, t in zip(fns, ts):
+            t0 = time.perf_counter()
+            fn()
+            t.append(time.perf_counter() - t0)
+    return [float(np.median(t)) for t in ts]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--repeats", type=int, default=30)
+    ap.add_argument("--out", help="also write the result as Markdown to this file")
+    args = ap.parse_args()
+    cv2.setNumThreads(1)
+    rows, source = [], ""
+    for w, h in SIZES:
+        mono, rgb, source = frames(w, h)
+        hs = {"rotation 5°": rotation_about(((w - 1) / 2, (h - 1) / 2), np.radians(5), 1.05),
+              "bird's eye 30°": tilt((w, h), np.radians(-30), f=w)}
+        for hname, H in hs.items():
+            co = quantize(H, (w, h))
+            words = warp_words(co)
+            for kind, img in (("mono8", mono), ("RGB888", rgb)):
+                t_cv, t_model, t_words, t_remap = median_times([
+                    lambda: cv2.warpPerspective(img, H, (w, h), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT),
+                    lambda: warp_model(img, co),
+                    lambda: warp_words(co),
+                    lambda: remap_model(img, words),
+                ], args.repeats)
+                rows.append((f"{w}×{h}", hname, kind, t_cv, t_model, t_words, t_remap, w * h))
+    load = os.getloadavg()
+    lines = [
+        "# warp golden model speed",
+        "",
+        f"Command: `python bench/bench_warp.py --repeats {args.repeats}` (from `bench/`); median of {args.repeats} "
+        "calls after a warm-up, the peers' calls interleaved.",
+        "",
+        "| size | homography | format | cv2.warpPerspective ms | model ms | of which coordinates ms | of which remap ms | model Mpx/s | model / cv2 |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for size, hname, kind, tc, tm, tw, tr, n in rows:
+        lines.append(f"| {size} | {hname} | {kind} | {tc * 1e3:.2f} | {tm * 1e3:.2f} | {tw * 1e3:.2f} | {tr * 1e3:.2f} | "
+                     f"{n / tm / 1e6:.0f} | {tm / tc:.2f} |")
+    lines += [
+        "",
+        "Ratios are time ratios (> 1: the model is slower).",
+        "",
+        "Machine:",
+        f"* CPU: {cpu_model()}, {os.cpu_count()} logical cores visible, shared with other jobs "
+        f"(load average at the end {load[0]:.2f} / {load[1]:.2f} / {load[2]:.2f})",
+        "* OpenCV threads: 1 (cv2.setNumThreads(1)); the model is single-threaded Numba",
+        f"* Python {platform.python_version()}, NumPy {np.__version__}, Numba {numba.__version__}, OpenCV {cv2.__version__}",
+        f"* frames: {source}",
+    ]
+    text = "\n".join(lines) + "\n"
+    print(text)
+    if args.out:
+        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.out).write_text(text, encoding="utf-8")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,226 @@
+"""RTL of ``tarmac_warp`` against the golden model ``tarmac.models.warp.warp_model``.
+
+Every output frame is compared whole, bit for bit; the stream monitors must stay silent;
+stalls none/periodic/random on the input and the output. Small builds (48x32, N_LINES 16)
+carry the random cases, one large build (1024x768, N_LINES 256) the real images.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import cv2
+import numpy as np
+import pytest
+
+from tarmac.errors import TarmacError
+from tarmac.geometry import homography as g
+from tarmac.models import warp as wm
+from tarmac.sim.axis import STALL_KINDS
+from tarmac.sim.remap_rtl import to_words
+from tarmac.sim.warp_rtl import WarpScript, parameters, run_script, run_warp_rtl
+
+pytestmark = pytest.mark.rtl
+
+W, H, NL = 48, 32, 16
+SMALL = {1: parameters(1, W, H, NL), 3: parameters(3, W, H, NL)}
+BIG = parameters(1, 1024, 768, 256)
+ALL_STALLS = list(itertools.product(STALL_KINDS, repeat=2))
+
+
+def describe_mismatch(got, want, what):
+    if got.shape != want.shape:
+        return f"{what}: shape {got.shape} != {want.shape}"
+    bad = np.argwhere(got != want)
+    if bad.size == 0:
+        return None
+    y, x = int(bad[0][0]), int(bad[0][1])
+    return (f"{what}: {len({(int(b[0]), int(b[1])) for b in bad})} pixels differ; first at x={x}, y={y}: "
+            f"rtl {got[y, x].tolist()}, model {want[y, x].tolist()}")
+
+
+def assert_frames(res, expected, skip=frozenset()):
+    assert res["errors"] == "", f"stream monitor/sink errors:\n{res['errors']}"
+    assert len(res["frames"]) == len(expected)
+    for k, (got, want) in enumerate(zip(res["frames"], expected)):
+        if k not in skip:
+            msg = describe_mismatch(got, want, f"frame {k}")
+            assert msg is None, msg
+
+
+def image(rng, channels, h=H, w=W):
+    return rng.integers(0, 256, (h, w) if channels == 1 else (h, w, 3), dtype=np.uint8)
+
+
+def cases(rng, size):
+    """One homography of each kind, plus one that reaches beyond the cache."""
+    return [g.random_homography(k, size, rng) for k in ("rotation", "perspective", "birdseye", "far")]
+
+
+RGB_STALLS = [("none", "none"), ("random", "random"), ("periodic", "random")]
+RANDOM_CASES = [(1, s) for s in ALL_STALLS] + [(3, s) for s in RGB_STALLS]
+
+
+@pytest.mark.parametrize("channels, stalls", RANDOM_CASES,
+                         ids=[f"{'mono' if c == 1 else 'rgb'}-{'-'.join(s)}" for c, s in RANDOM_CASES])
+def test_random_frames(channels, stalls):
+    """Four frames back to back, each with its own H (rotation, perspective, bird's eye, beyond
+    the cache), then a smaller frame with a source smaller than the frame; flags as the model's."""
+    rng = np.random.default_rng(10 * ALL_STALLS.index(stalls) + channels)
+    script, want, flags = WarpScript(channels), [], []
+    for k, Hm in enumerate(cases(rng, (W, H))):
+        img = image(rng, channels)
+        co = wm.quantize(Hm, (W, H))
+        fill = int(rng.integers(0, 256))
+        out, fl = wm.warp_model(img, co, n_lines=NL, fill=fill, return_flags=True)
+        script.frame(img, co, fill).expect(H, W)
+        want.append(out)
+        flags.append(fl["reach_error"])
+    # 40x24 frame whose source is the top-left 30x20 (the rest of the frame is never sampled)
+    img = image(rng, channels, 24, 40)
+    co = wm.quantize(g.random_homography("perspective", (30, 20), rng), (30, 20), (30, 20))
+    co = wm.WarpCoefficients(co.n, co.d, (40, 24), (30, 20))
+    src = np.ascontiguousarray(img[:20, :30])
+    script.frame(img, co, 5).expect(24, 40)
+    want.append(wm.warp_model(src, co, n_lines=NL, fill=5))
+    flags.append(None)
+    res = run_script(script, SMALL[channels], stalls=stalls, seed=3)
+    assert_frames(res, want)
+    assert flags[3], "the 'far' case must reach beyond the 16-line cache"
+    st = [int(v) for v in res["status"]]
+    assert all(v & 7 == 0 for v in st), st
+    # status[k] is read after frame k's last beat, when frame k+1's first words may already
+    # have been issued: a frame is checked alone where its successor raises nothing.
+    for k in range(4):
+        if flags[k]:
+            assert st[k] & 8, f"frame {k}: model reaches beyond the cache, status_err {st[k]:#x}"
+        elif not (k + 1 < 4 and flags[k + 1]):
+            assert not st[k] & 8, f"frame {k}: status_err {st[k]:#x}, the model reaches nothing"
+
+
+def test_throughput_back_to_back():
+    """No stall: every frame takes exactly W·H clocks from its first to its last beat."""
+    rng = np.random.default_rng(9)
+    script, want = WarpScript(1), []
+    for Hm in cases(rng, (W, H))[:3]:
+        img = image(rng, 1)
+        co = wm.quantize(Hm, (W, H))
+        script.frame(img, co).expect(H, W)
+        want.append(wm.warp_model(img, co, n_lines=NL))
+    res = run_script(script, SMALL[1])
+    assert_frames(res, want)
+    per_frame = (res["cycles"][:, 1] - res["cycles"][:, 0] + 1).tolist()
+    total = int(res["cycles"][-1, 1] - res["cycles"][0, 0] + 1)
+    print(f"\nwarp throughput: {per_frame} clocks per {W * H}-pixel frame; 3 frames in {total} clocks")
+    assert per_frame == [W * H] * 3
+
+
+def test_tiny_frames_each_with_its_own_settings():
+    """1x1, 2x1, 1x3, 3x2 frames back to back, each with a different H and fill."""
+    rng = np.random.default_rng(12)
+    script, want = WarpScript(1), []
+    for (w, h) in [(1, 1), (2, 1), (1, 3), (3, 2), (1, 1)]:
+        img = image(rng, 1, h, w)
+        Hm = g.rotation_about(((w - 1) / 2, (h - 1) / 2), rng.uniform(-0.5, 0.5), 1.0, rng.uniform(-1, 1, 2))
+        co = wm.quantize(Hm, (w, h))
+        fill = int(rng.integers(0, 256))
+        script.frame(img, co, fill).expect(h, w)
+        want.append(wm.warp_model(img, co, n_lines=NL, fill=fill))
+    for stalls in [("none", "none"), ("random", "random")]:
+        assert_frames(run_script(script, SMALL[1], stalls=stalls, seed=1), want)
+
+
+MALFORMED = ["short_line", "missing_tlast", "missing_sof", "sof_mid_frame"]
+
+
+def _beats(words):
+    h, w = words.shape
+    return [[int(v), int(i == 0), int(i % w == w - 1)] for i, v in enumerate(words.ravel())]
+
+
+@pytest.mark.parametrize("stalls", [("none", "none"), ("random", "random")], ids=["none", "random"])
+@pytest.mark.parametrize("case", MALFORMED)
+def test_malformed(case, stalls):
+    """A bad frame, then a good one: no hang, good frame exact, the flag set and cleared."""
+    rng = np.random.default_rng(MALFORMED.index(case))
+    co = wm.quantize(g.random_homography("rotation", (W, H), rng), (W, H))
+    img = image(rng, 1)
+    beats = _beats(to_words(image(rng, 1)))
+    if case == "short_line":
+        del beats[5 * W + 30:6 * W]
+        beats[5 * W + 29][2] = 1
+        bit, bad_output = 1, True
+    elif case == "missing_tlast":
+        beats[7 * W + W - 1][2] = 0
+        extra = [[int(v), 0, 0] for v in rng.integers(0, 256, 5)]
+        extra[-1][2] = 1
+        beats[8 * W:8 * W] = extra
+        bit, bad_output = 1, True
+    elif case == "missing_sof":
+        beats[0][1] = 0
+        bit, bad_output = 2, False
+    else:
+        del beats[10 * W:]
+        bit, bad_output = 2, True
+    script = WarpScript(1).beats(beats, W, H, co)
+    if bad_output:
+        script.expect(H, W)
+    script.frame(img, co).expect(H, W)
+    res = run_script(script, SMALL[1], stalls=stalls, seed=11)
+    good = len(res["frames"]) - 1
+    assert_frames(res, ([None] if bad_output else []) + [wm.warp_model(img, co, n_lines=NL)],
+                  skip={0} if bad_output else set())
+    status, cleared = res["status"].tolist(), res["status_cleared"].tolist()
+    assert status[0] == bit, f"status_err after frame 0: {status[0]:#x}, want {bit:#x}"
+    assert cleared[0] == 0
+    assert status[good] == (bit if good == 0 else 0)
+    assert res["status_final"] == 0
+
+
+def _real_cases(shared_data):
+    graf = shared_data("homography_oxford_graf/graf")
+    chess = shared_data("calib_chessboard_opencv_stereo/images/left01.jpg")
+    fish = shared_data("fisheye_ocamcalib/test_fisheye.jpg")
+    g1 = cv2.imread(str(graf / "img1.png"), cv2.IMREAD_GRAYSCALE)
+    H12 = np.loadtxt(graf / "H1to2p")
+    c = cv2.imread(str(chess), cv2.IMREAD_GRAYSCALE)
+    f = cv2.imread(str(fish), cv2.IMREAD_GRAYSCALE)
+    return {
+        "graf_H1to2p": (g1, H12),
+        "chessboard_birdseye": (c, g.tilt((c.shape[1], c.shape[0]), np.radians(-30), f=700)),
+        "fisheye_rotation": (f, g.rotation_about((f.shape[1] / 2, f.shape[0] / 2), np.radians(7), 1.05)),
+    }
+
+
+REAL = ["graf_H1to2p", "chessboard_birdseye", "fisheye_rotation"]
+REAL_STALLS = [("none", "none"), ("random", "random"), ("periodic", "periodic"), ("none", "random"), ("random", "none")]
+
+
+@pytest.mark.parametrize("stalls", REAL_STALLS, ids=["-".join(s) for s in REAL_STALLS])
+@pytest.mark.parametrize("name", REAL)
+def test_real_image(shared_data, name, stalls, request):
+    """Real images at full size on the 1024x768 build; no stall: exactly W·H clocks."""
+    default = (name, stalls) in {("chessboard_birdseye", ("none", "none")), ("graf_H1to2p", ("random", "random"))}
+    if not default and "slow" not in request.config.getoption("-m", default=""):
+        pytest.skip("full-size image under this stall mix: -m slow")
+    img, Hm = _real_cases(shared_data)[name]
+    want, flags = wm.warp_model(img, Hm, n_lines=256, fill=0, return_flags=True)
+    got, info = run_warp_rtl(img, Hm, n_lines=256, max_w=BIG["MAX_W"], max_h=BIG["MAX_H"], stalls=stalls, seed=5)
+    msg = describe_mismatch(got, want, name)
+    assert msg is None, msg
+    assert info["reach_error"] == flags["reach_error"]
+    if stalls == ("none", "none"):
+        assert info["cycles"][1] - info["cycles"][0] + 1 == img.size
+
+
+def test_run_warp_rtl_sizes_and_errors():
+    rng = np.random.default_rng(3)
+    img = image(rng, 1, 20, 30)
+    Hm = g.rotation_about((15, 10), 0.2, 1.2, (4, 2))
+    for size in [(40, 24), (20, 12)]:  # larger output (padded source), smaller (crop)
+        got, _ = run_warp_rtl(img, Hm, size=size, n_lines=16, max_w=W, max_h=H)
+        np.testing.assert_array_equal(got, wm.warp_model(img, Hm, size=size, n_lines=16))
+    with pytest.raises(TarmacError, match="8-bit"):
+        run_warp_rtl(img.astype(np.uint16), Hm)
+    with pytest.raises(TarmacError, match="larger than"):
+        run_warp_rtl(img, Hm, size=(60, 20), max_w=W, max_h=H, n_lines=16)
