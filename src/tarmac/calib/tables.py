@@ -10,9 +10,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import cv2
 import numpy as np
 
+from tarmac.calib import lens
 from tarmac.calib.camfile import CameraCalibration
 from tarmac.errors import TarmacError
 from tarmac.models.remap import encode_maps
@@ -32,8 +32,7 @@ def new_camera_matrix(cal: CameraCalibration, new_camera: str = "same", alpha: f
     if new_camera == "optimal":
         if not 0.0 <= alpha <= 1.0:
             raise TarmacError(f"--alpha must be between 0 and 1 (got {alpha})")
-        K, _ = cv2.getOptimalNewCameraMatrix(cal.camera_matrix, cal.dist_coeffs, cal.image_size, float(alpha), cal.image_size)
-        return K
+        return lens.optimal_new_camera(cal.camera_matrix, cal.dist_coeffs, cal.model, cal.image_size, alpha)
     raise TarmacError(f"new camera must be one of {', '.join(NEW_CAMERA_CHOICES)} (got '{new_camera}')")
 
 
@@ -52,7 +51,7 @@ def undistort_maps(cal: CameraCalibration, *, rectify: bool = False, new_camera:
         R, newK = cal.R, cal.P
     else:
         R, newK = None, new_camera_matrix(cal, new_camera, alpha)
-    return cv2.initUndistortRectifyMap(cal.camera_matrix, cal.dist_coeffs, R, newK, cal.image_size, cv2.CV_32FC1)
+    return lens.undistort_rectify_map(cal.camera_matrix, cal.dist_coeffs, cal.model, R, newK, cal.image_size)
 
 
 def undistort_table(
@@ -160,45 +159,3 @@ def read_hex(path: str | Path, shape: tuple[int, int]) -> np.ndarray:
     if vals.size and vals.max() > 0xFFFFFFFF:
         raise TarmacError(f"hex file {path} has a word wider than 32 bits")
     return vals.astype(np.uint32).reshape(shape)
-
-
-BACKENDS = ("model", "rtl")
-
-
-def remap_frame(frame: np.ndarray, table: np.ndarray, *, backend: str = "model", n_lines: int = 256, fill: int = 0):
-    """Apply a table to one frame with the golden model or the simulated RTL core.
-
-    Returns ``(out, info)``; ``info`` has ``reach_error`` for the model, and whatever
-    :func:`tarmac.sim.remap_rtl.run_remap_rtl` reports for the RTL.
-    """
-    if backend == "model":
-        from tarmac.models.remap import remap_model
-
-        try:
-            return remap_model(frame, table, n_lines=n_lines, fill=fill, return_flags=True)
-        except ValueError as exc:
-            raise TarmacError(str(exc)) from None
-    if backend == "rtl":
-        try:
-            from tarmac.sim.remap_rtl import run_remap_rtl
-        except ImportError as exc:
-            raise TarmacError(
-                f"--backend rtl needs the RTL simulation wrapper tarmac.sim.remap_rtl, which is not available ({exc})"
-            ) from None
-        try:
-            return run_remap_rtl(frame, table, n_lines=n_lines, fill=fill)
-        except TarmacError:
-            raise
-        except Exception as exc:  # build or simulation failure: one line for the user
-            first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-            raise TarmacError(f"the RTL backend failed: {first}") from exc
-    raise TarmacError(f"backend must be one of {', '.join(BACKENDS)} (got '{backend}')")
-
-
-def warm_up(frame: np.ndarray, backend: str = "model") -> None:
-    """Load the model's compiled kernel for this image kind, so a timing excludes it."""
-    if backend == "model":
-        from tarmac.models.remap import pack_words, remap_model
-
-        tiny = np.zeros((2, 2) + frame.shape[2:], np.uint8)
-        remap_model(tiny, pack_words([[0, 1], [0, 1]], 0, 0, 0))
