@@ -13,13 +13,11 @@ from typing import Any
 
 import numpy as np
 
-from tarmac import paths
 from tarmac.errors import TarmacError
 from tarmac.models.warp import WarpCoefficients, check_frame, frame_size, quantize
 from tarmac.sim.axis import STALL_KINDS, unpack_rgb
 from tarmac.sim.remap_rtl import fill_word, to_words
-from tarmac.sim.remap_rtl import sources as remap_sources
-from tarmac.sim.runner import SimulationFailed, run_sim
+from tarmac.sim.runner import SimulationFailed, core_sources, run_sim
 from tarmac.sim.tb_warp import CFG_PORTS
 
 TOPLEVEL = "tarmac_warp"
@@ -27,9 +25,8 @@ TB_MODULE = "tarmac.sim.tb_warp"
 
 
 def sources() -> list:
-    """RTL files of the core, dependencies first."""
-    return remap_sources() + [paths.RTL_DIR / "warp" / "tarmac_warp_coord.sv",
-                              paths.RTL_DIR / "warp" / "tarmac_warp.sv"]
+    """RTL files of the core, dependencies first (from rtl/warp/tarmac_warp.core)."""
+    return core_sources("warp")
 
 
 def parameters(channels: int, max_w: int, max_h: int, n_lines: int) -> dict[str, int]:
