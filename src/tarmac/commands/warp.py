@@ -45,10 +45,11 @@ def register(sub):
 
 
 def run(args) -> int:
-    from tarmac.calib.images import read_image, write_image
+    from tarmac import stages
+    from tarmac.images import read_image, write_image
     from tarmac.errors import TarmacError
     from tarmac.geometry.homography import load_homography
-    from tarmac.models.warp import quantize, warp_model
+    from tarmac.models.warp import quantize
 
     if not 0 <= args.fill <= 255:
         raise TarmacError(f"--fill must be 0 … 255 (got {args.fill})")
@@ -60,16 +61,13 @@ def run(args) -> int:
     src = (img.shape[1], img.shape[0])
     size = args.size or src
     coefs = quantize(H, size, src)
-    t0 = time.perf_counter()
+    inputs, settings = {"frame": img, "homography": coefs}, {"n_lines": n, "fill": args.fill}
     if args.backend == "model":
-        out, flags = warp_model(img, coefs, n_lines=n, fill=args.fill, return_flags=True)
-        reach = flags["reach_pixels"]
-    else:
-        from tarmac.sim.warp_rtl import run_warp_rtl
-
-        out, info = run_warp_rtl(img, coefs, n_lines=n, fill=args.fill)
-        reach = "some" if info["reach_error"] else 0
+        stages.warm_up("warp", inputs, settings)
+    t0 = time.perf_counter()
+    out, info = stages.run("warp", inputs, settings, backend=args.backend)
     dt = time.perf_counter() - t0
+    reach = info["reach_pixels"] if "reach_pixels" in info else ("some" if info["reach_error"] else "none")
     write_image(args.output, out)
     kind = "RGB888" if img.ndim == 3 else "mono8"
     print(f"{args.input} {src[0]}x{src[1]} {kind} -> {size[0]}x{size[1]}; "

@@ -320,13 +320,17 @@ def rotation_about(center, angle_rad: float, scale: float = 1.0, shift=(0.0, 0.0
 
 def tilt(size, pitch_rad: float, yaw_rad: float = 0.0, f: float | None = None) -> np.ndarray:
     """Perspective of an image seen by a camera rotated by pitch/yaw about its centre
-    (``H = K R K⁻¹``): the keystone of a tilted view."""
+    (``H = K R K⁻¹``), shifted so the image centre stays in place: the keystone of a tilted
+    view."""
     w, h = size
     f = float(f if f is not None else max(w, h))
     K = np.array([[f, 0, (w - 1) / 2], [0, f, (h - 1) / 2], [0, 0, 1.0]])
     cp, sp, cy, sy = np.cos(pitch_rad), np.sin(pitch_rad), np.cos(yaw_rad), np.sin(yaw_rad)
     R = np.array([[1, 0, 0], [0, cp, -sp], [0, sp, cp]]) @ np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
-    return normalize(K @ R @ np.linalg.inv(K))
+    h_rot = K @ R @ np.linalg.inv(K)
+    c = apply(h_rot, [[(w - 1) / 2, (h - 1) / 2]])[0]
+    back = np.array([[1, 0, (w - 1) / 2 - c[0]], [0, 1, (h - 1) / 2 - c[1]], [0, 0, 1.0]])
+    return normalize(back @ h_rot)
 
 
 def random_homography(kind: str, size, rng: np.random.Generator) -> np.ndarray:
