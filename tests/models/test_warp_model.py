@@ -90,7 +90,10 @@ def test_rgb_is_three_planes():
 def test_behind_the_camera_is_filled():
     # a strong tilt puts the horizon inside the output: above it D <= 0
     size = (200, 160)
-    H = g.tilt(size, np.radians(60), f=100)
+    K = np.array([[100.0, 0, 100], [0, 100, 80], [0, 0, 1]])
+    a = np.radians(60)
+    R = np.array([[1, 0, 0], [0, np.cos(a), -np.sin(a)], [0, np.sin(a), np.cos(a)]])
+    H = K @ R @ np.linalg.inv(K)  # a camera turned by 60°: its horizon crosses the output
     img = np.full((160, 200), 200, np.uint8)
     ex, ey, D = wm.exact_points(H, size)
     assert (D <= 0).any() and (D > 0).any()

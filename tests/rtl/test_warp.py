@@ -196,13 +196,15 @@ REAL = ["graf_H1to2p", "chessboard_birdseye", "fisheye_rotation"]
 REAL_STALLS = [("none", "none"), ("random", "random"), ("periodic", "periodic"), ("none", "random"), ("random", "none")]
 
 
-@pytest.mark.parametrize("stalls", REAL_STALLS, ids=["-".join(s) for s in REAL_STALLS])
-@pytest.mark.parametrize("name", REAL)
-def test_real_image(shared_data, name, stalls, request):
+DEFAULT_REAL = {("chessboard_birdseye", ("none", "none")), ("graf_H1to2p", ("random", "random"))}
+REAL_CASES = [pytest.param(n, s, id=f"{n}-{'-'.join(s)}",
+                           marks=() if (n, s) in DEFAULT_REAL else pytest.mark.slow)
+              for n in REAL for s in REAL_STALLS]
+
+
+@pytest.mark.parametrize("name, stalls", REAL_CASES)
+def test_real_image(shared_data, name, stalls):
     """Real images at full size on the 1024x768 build; no stall: exactly W·H clocks."""
-    default = (name, stalls) in {("chessboard_birdseye", ("none", "none")), ("graf_H1to2p", ("random", "random"))}
-    if not default and "slow" not in request.config.getoption("-m", default=""):
-        pytest.skip("full-size image under this stall mix: -m slow")
     img, Hm = _real_cases(shared_data)[name]
     want, flags = wm.warp_model(img, Hm, n_lines=256, fill=0, return_flags=True)
     got, info = run_warp_rtl(img, Hm, n_lines=256, max_w=BIG["MAX_W"], max_h=BIG["MAX_H"], stalls=stalls, seed=5)
