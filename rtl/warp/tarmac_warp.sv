@@ -54,17 +54,17 @@ module tarmac_warp #(
   end
 
   function automatic logic [WW-1:0] clamp_w(input logic [WW-1:0] v);
-    return (v == '0) ? WW'(1) : (v > WW'(MAX_W)) ? WW'(MAX_W) : v;
+    clamp_w = (v == '0) ? WW'(1) : (v > WW'(MAX_W)) ? WW'(MAX_W) : v;
   endfunction
   function automatic logic [HW-1:0] clamp_h(input logic [HW-1:0] v);
-    return (v == '0) ? HW'(1) : (v > HW'(MAX_H)) ? HW'(MAX_H) : v;
+    clamp_h = (v == '0) ? HW'(1) : (v > HW'(MAX_H)) ? HW'(MAX_H) : v;
   endfunction
 
   // ------------------------------------------------------------------ settings FIFO
   // One entry per input start of frame. The input is held while the FIFO is full: four
   // frames taken but not yet started by the generator. That never deadlocks: a frame's
   // coefficients need only rows that came in before the next start of frame.
-  logic [EW-1:0] set_mem [DEPTH];
+  logic [EW-1:0] set_mem [0:DEPTH-1];
   logic [1:0] wr_ptr_q, rd_ptr_q;
   logic [2:0] count_q;
   logic       full_q;

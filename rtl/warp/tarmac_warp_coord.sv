@@ -54,12 +54,12 @@ module tarmac_warp_coord #(
     for (int i = 0; i < NW; i++) begin
       if (v[i]) b = 6'(i + 1);
     end
-    return b;
+    bitlen = b;
   endfunction
 
   // Reciprocal seeds, SEED[i] = round(2^25 / (2049 + 2i)) ~ 2^14 / (1 + (i + 0.5)/1024):
   // the midpoint of each of the 1024 mantissa intervals (model: SEED).
-  logic [13:0] seed_rom [1024];
+  logic [13:0] seed_rom [0:1023];
   initial begin
     for (int i = 0; i < 1024; i++) begin
       seed_rom[i] = 14'(((1 << 26) + (2049 + 2 * i)) / (2 * (2049 + 2 * i)));
@@ -257,7 +257,7 @@ module tarmac_warp_coord #(
     dy = $signed({1'b0, wy[19:6]}) - $signed({1'b0, 14'(y)});
     if (dy < -15'sd256) dy = -15'sd256;
     if (dy > 15'sd255) dy = 15'sd255;
-    return in_src ? {wx[16:6], dy[8:0], wx[5:0], wy[5:0]} : FILL_WORD;
+    make_word = in_src ? {wx[16:6], dy[8:0], wx[5:0], wy[5:0]} : FILL_WORD;
   endfunction
 
   // ------------------------------------------------------------------ output slice

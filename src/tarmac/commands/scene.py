@@ -39,6 +39,10 @@ def register(sub):
                    help="sensor size factor, same lenses (default 1 = full size: IR 1024x768, visible 960x720)")
     p.add_argument("--nuc-period", type=int, default=0, metavar="K",
                    help="LWIR NUC shutter frame every K frames (default 0: none)")
+    p.add_argument("--stereo", action="store_true",
+                   help="also render the right visible camera vis_right/ (stereo IPM, census stereo)")
+    p.add_argument("--baseline", type=float, default=None, metavar="M",
+                   help="with --stereo: distance from vis to vis_right in metres (default 0.3)")
     p.add_argument("--calibration-rig", action="store_true", help="render chessboard views instead of a sequence")
     p.add_argument("--camera", choices=("ir", "vis", "both"), default="both", help="rig: which camera(s) (default both)")
     p.add_argument("--views", type=int, default=15, help="rig: chessboard views per camera (default 15)")
@@ -85,10 +89,13 @@ def run(args) -> int:
         raise TarmacError(f"--frames must be at least 1 (got {args.frames})")
     if args.nuc_period < 0:
         raise TarmacError(f"--nuc-period must be >= 0 (got {args.nuc_period})")
+    if args.baseline is not None and not args.stereo:
+        raise TarmacError("--baseline is for --stereo")
+    cams = ("ir", "vis", "vis_right") if args.stereo else ("ir", "vis")
     t0 = time.perf_counter()
     root = generate_sequence(args.out_dir, preset=args.preset, frames=args.frames, seed=args.seed,
                              progress=not args.no_progress, nuc_period=args.nuc_period, scale=args.scale,
-                             start=args.start, force=args.force)
+                             start=args.start, force=args.force, cameras=cams, baseline=args.baseline)
     dt = time.perf_counter() - t0
     rep = validate_sequence(root, decode="none")
     print(rep.describe())

@@ -221,6 +221,22 @@ def default_vis_camera() -> SceneCamera:
     return SceneCamera("vis", _vis_intrinsics(), make_transform(R, [1.5, 0.0, 1.6]), "vis")
 
 
+#: Default baseline (m) of the optional right visible camera: the thesis's stereo rigs (§4.6)
+#: use a few decimetres; 0.3 m gives 7 px of disparity at 30 m with f = 740 px.
+DEFAULT_VIS_BASELINE = 0.3
+
+
+def default_vis_right_camera(baseline: float = DEFAULT_VIS_BASELINE) -> SceneCamera:
+    """Second visible camera for stereo: the visible camera's twin (same lens, same pitch),
+    ``baseline`` metres to its right (vehicle ``−y``), optical axes parallel."""
+    if not 0.01 <= float(baseline) <= 5.0:
+        raise TarmacError(f"stereo baseline must be within 0.01 .. 5 m (got {baseline})")
+    left = default_vis_camera()
+    T = left.T_vehicle_camera.copy()
+    T[1, 3] -= float(baseline)
+    return SceneCamera("vis_right", _vis_intrinsics(), T, "vis")
+
+
 def default_ir_camera() -> SceneCamera:
     """FLIR-ATS-like 1024x768 LWIR camera (12 mm lens, 17 um pitch -> f = 706 px, §5.9.1.7).
 

@@ -25,20 +25,25 @@ from tarmac.scene.sequence import Landmarks, SequenceWriter, atomic_write_bytes,
 from tarmac.scene.trajectory import taxi_trajectory
 
 #: Name of each camera in the sequence -> its index in the noise seeds.
-_CAMERA_INDEX = {"ir": 1, "vis": 2}
+_CAMERA_INDEX = {"ir": 1, "vis": 2, "vis_right": 3}
 
 
-def scene_cameras(scale: float = 1.0, cameras=("ir", "vis")) -> dict:
-    """The rig's cameras (``tarmac.scene.cameras`` defaults), optionally on a smaller sensor."""
-    from tarmac.scene.cameras import default_ir_camera, default_vis_camera
+def scene_cameras(scale: float = 1.0, cameras=("ir", "vis"), baseline: float | None = None) -> dict:
+    """The rig's cameras (``tarmac.scene.cameras`` defaults), optionally on a smaller sensor.
+
+    ``vis_right`` is the optional right visible camera, ``baseline`` m to the right of ``vis``.
+    """
+    from tarmac.scene.cameras import (
+        DEFAULT_VIS_BASELINE, default_ir_camera, default_vis_camera, default_vis_right_camera)
 
     if not (0.05 <= scale <= 1.0):
         raise TarmacError(f"scale must be in [0.05, 1] (got {scale})")
-    make = {"ir": default_ir_camera, "vis": default_vis_camera}
+    b = DEFAULT_VIS_BASELINE if baseline is None else baseline
+    make = {"ir": default_ir_camera, "vis": default_vis_camera, "vis_right": lambda: default_vis_right_camera(b)}
     out = {}
     for name in cameras:
         if name not in make:
-            raise TarmacError(f"unknown camera '{name}' (choose from ir, vis)")
+            raise TarmacError(f"unknown camera '{name}' (choose from ir, vis, vis_right)")
         cam = make[name]()
         out[name] = cam if scale == 1.0 else cam.scaled(scale)
     return out
@@ -58,7 +63,7 @@ def render_views(airport, cams: dict, weather, T_world_vehicle, *, frame: int, s
         out = render_frame(airport, T_world_vehicle, cam, weather, frame_index=frame,
                            rng=frame_rng(seed, frame, name), nuc_period=nuc_period)
         img = out["image"]
-        if name == "vis":
+        if cam.band == "vis":
             img = cv2.cvtColor(img, cv2.COLOR_RGB2BGR) if img.ndim == 3 else img
         images[name] = img
         oid = np.asarray(out["object_id"])
@@ -87,7 +92,7 @@ def _plain(x):
 def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progress: bool = True,
                       nuc_period: int | None = None, scale: float = 1.0, start: float = 0.0,
                       fps: float = 30.0, imu_rate: float = 200.0, force: bool = False,
-                      cameras=("ir", "vis")) -> Path:
+                      cameras=("ir", "vis"), baseline: float | None = None) -> Path:
     """Render a sequence of ``frames`` frames of the taxi route in weather ``preset`` into ``out_dir``.
 
     Parameters
@@ -98,6 +103,8 @@ def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progr
     scale : sensor size factor (1 = full size; smaller for quick tests), same lenses and mounts
     start : time (s) of the first frame along the route (0 = vehicle at rest at the origin)
     force : overwrite an existing sequence folder (see ``prepare_output_dir``)
+    cameras : any of "ir", "vis", "vis_right" (the right visible camera, for stereo)
+    baseline : distance (m) from "vis" to "vis_right" (default ``DEFAULT_VIS_BASELINE``)
     """
     from tqdm import tqdm
 
@@ -109,7 +116,7 @@ def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progr
     nuc = int(nuc_period or 0)
     if nuc < 0:
         raise TarmacError(f"nuc period must be >= 0 (got {nuc_period})")
-    cams = scene_cameras(scale, cameras)
+    cams = scene_cameras(scale, cameras, baseline)
     traj = taxi_trajectory(frames, fps=fps, seed=seed, t0=start)
     airport = build_airport(seed)
     writer = SequenceWriter(out_dir, {n: c.calib for n, c in cams.items()},
@@ -127,7 +134,10 @@ def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progr
         "generator": "tarmac scene",
         "preset": preset, "seed": int(seed), "frames": frames, "fps": float(fps), "start_time": float(start),
         "scale": float(scale), "nuc_period": nuc,
-        "cameras": list(cams), "image_size": {n: list(c.calib.image_size) for n, c in cams.items()},
+        "cameras": list(cams),
+        **({"stereo_baseline_m": float(-cams["vis_right"].T_vehicle_camera[1, 3] + cams["vis"].T_vehicle_camera[1, 3])}
+           if "vis_right" in cams and "vis" in cams else {}),
+        "image_size": {n: list(c.calib.image_size) for n, c in cams.items()},
         "vis_channel_order": "BGR",
         "depth": "float32 metres along the camera z axis, 0 = no surface (sky)",
         "imu_rate": float(imu_rate), "imu_noise": imu_noise.as_dict(),

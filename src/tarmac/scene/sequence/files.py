@@ -47,6 +47,7 @@ _PNG_KINDS = {
     # what: (allowed (bit depth, colour type) pairs, description)
     "ir": ({(16, 0)}, "16-bit single-channel"),
     "vis": ({(8, 0), (8, 2)}, "8-bit grey or colour"),
+    "vis_right": ({(8, 0), (8, 2)}, "8-bit grey or colour"),
     "mask": ({(8, 0)}, "8-bit single-channel"),
     "object": ({(16, 0)}, "16-bit single-channel"),
 }

@@ -13,7 +13,7 @@ import numpy as np
 FORMAT_NAME = "tarmac-sequence"
 FORMAT_VERSION = 1
 #: Camera folders the format knows, in the order they are listed.
-CAMERAS = ("ir", "vis")
+CAMERAS = ("ir", "vis", "vis_right")  # vis_right: optional second visible camera (stereo)
 #: Per-frame truth files per camera: kind -> accepted extensions (the writer uses the first).
 TRUTH_FILES = {
     "obstacle": (".png",),
@@ -32,7 +32,7 @@ ODOMETRY_COLUMNS = ("t", "speed", "yaw_rate")
 ODOMETRY_POSE_COLUMNS = ("x", "y", "yaw")
 LANDMARK_COLUMNS = ("id", "kind", "x", "y", "z")
 #: Everything a writer creates (and ``--force`` may remove) at the top of a sequence folder.
-OWNED_ENTRIES = ("ir", "vis", "truth", "calib", "extrinsics.yaml", "groundtruth.csv", "odometry.csv",
+OWNED_ENTRIES = ("ir", "vis", "vis_right", "truth", "calib", "extrinsics.yaml", "groundtruth.csv", "odometry.csv",
                  "imu.csv", "landmarks.csv", "meta.yaml", "rig.yaml", "ir_poses.csv", "vis_poses.csv")
 
 FRAME_RE = re.compile(r"^(\d{6})\.png$")

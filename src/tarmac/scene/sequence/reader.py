@@ -91,6 +91,10 @@ class Sequence:
     def vis(self, i: int) -> np.ndarray:
         return self.image("vis", i)
 
+    def vis_right(self, i: int) -> np.ndarray:
+        """Frame ``i`` of the optional right visible camera (stereo sequences)."""
+        return self.image("vis_right", i)
+
     def has_truth(self, camera: str = "vis") -> bool:
         return (self.path / "truth" / camera).is_dir()
 

@@ -117,7 +117,7 @@ class SequenceWriter:
                 raise TarmacError(f"{cam} frame {i}: image is {img.shape[1]}x{img.shape[0]}, calibration {w}x{h}")
             if cam == "ir" and (img.dtype != np.uint16 or img.ndim != 2):
                 raise TarmacError(f"ir frame {i}: must be uint16 single-channel (got {img.dtype} {img.shape})")
-            if cam == "vis" and img.dtype != np.uint8:
+            if cam in ("vis", "vis_right") and img.dtype != np.uint8:
                 raise TarmacError(f"vis frame {i}: must be uint8 (got {img.dtype})")
             if truth and cam in truth:
                 self._write_truth(cam, i, truth[cam])
