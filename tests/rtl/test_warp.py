@@ -196,7 +196,7 @@ REAL = ["graf_H1to2p", "chessboard_birdseye", "fisheye_rotation"]
 REAL_STALLS = [("none", "none"), ("random", "random"), ("periodic", "periodic"), ("none", "random"), ("random", "none")]
 
 
-DEFAULT_REAL = {("chessboard_birdseye", ("none", "none")), ("graf_H1to2p", ("random", "random"))}
+DEFAULT_REAL = {("chessboard_birdseye", ("none", "none")), ("chessboard_birdseye", ("random", "random"))}
 REAL_CASES = [pytest.param(n, s, id=f"{n}-{'-'.join(s)}",
                            marks=() if (n, s) in DEFAULT_REAL else pytest.mark.slow)
               for n in REAL for s in REAL_STALLS]
