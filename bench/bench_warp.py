@@ -13,6 +13,9 @@ zoom, and a bird's-eye keystone of a 30° pitch):
 
 OpenCV is limited to one thread (``cv2.setNumThreads(1)``) since the model is single threaded;
 each figure is the median of ``--repeats`` calls after a warm-up, the peers' calls interleaved.
+Times are the calling thread's CPU time (``time.thread_time``): on a machine shared by many
+jobs the wall time of a 10 ms call includes other jobs' time slices and that of a 1 ms call
+mostly does not, which biases a wall-clock ratio; the wall-clock medians are reported too.
 """
 
 from __future__ import annotations
@@ -50,15 +53,15 @@ def frames(w, h):
     return np.ascontiguousarray(cv2.cvtColor(img, cv2.COLOR_RGB2GRAY)), np.ascontiguousarray(img), source
 
 
-def median_times(fns, repeats):
+def median_times(fns, repeats, clock=time.thread_time):
     for fn in fns:
         fn()
     ts = [[] for _ in fns]
     for _ in range(repeats):
         for fn, t in zip(fns, ts):
-            t0 = time.perf_counter()
+            t0 = clock()
             fn()
-            t.append(time.perf_counter() - t0)
+            t.append(clock() - t0)
     return [float(np.median(t)) for t in ts]
 
 
@@ -83,7 +86,10 @@ def main():
                     lambda: warp_words(co),
                     lambda: remap_model(img, words),
                 ], args.repeats)
-                rows.append((f"{w}×{h}", hname, kind, t_cv, t_model, t_words, t_remap, w * h))
+                w_cv, w_model = median_times([
+                    lambda: cv2.warpPerspective(img, H, (w, h), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT),
+                    lambda: warp_model(img, co)], args.repeats, clock=time.perf_counter)
+                rows.append((f"{w}×{h}", hname, kind, t_cv, t_model, t_words, t_remap, w * h, w_model / w_cv))
     load = os.getloadavg()
     lines = [
         "# warp golden model speed",
@@ -91,12 +97,14 @@ def main():
         f"Command: `python bench/bench_warp.py --repeats {args.repeats}` (from `bench/`); median of {args.repeats} "
         "calls after a warm-up, the peers' calls interleaved.",
         "",
-        "| size | homography | format | cv2.warpPerspective ms | model ms | of which coordinates ms | of which remap ms | model Mpx/s | model / cv2 |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "CPU time per call (ms):",
+        "",
+        "| size | homography | format | cv2.warpPerspective | model (fused) | coordinates alone (`warp_words`) | remap alone (`remap_model`) | model Mpx/s | model / cv2 | same, wall clock |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
-    for size, hname, kind, tc, tm, tw, tr, n in rows:
+    for size, hname, kind, tc, tm, tw, tr, n, wall in rows:
         lines.append(f"| {size} | {hname} | {kind} | {tc * 1e3:.2f} | {tm * 1e3:.2f} | {tw * 1e3:.2f} | {tr * 1e3:.2f} | "
-                     f"{n / tm / 1e6:.0f} | {tm / tc:.2f} |")
+                     f"{n / tm / 1e6:.0f} | {tm / tc:.2f} | {wall:.2f} |")
     lines += [
         "",
         "Ratios are time ratios (> 1: the model is slower).",

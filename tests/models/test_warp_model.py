@@ -156,3 +156,17 @@ def test_quantize_errors():
         wm.quantize(np.diag([1e-7, 1e-7, 1.0]), (100, 100))
     with pytest.raises(TarmacError, match="8-bit"):
         wm.warp_model(np.zeros((4, 4), np.uint16), np.eye(3))
+
+
+@pytest.mark.parametrize("channels", [1, 3])
+def test_fused_kernel_is_words_then_remap(channels):
+    """warp_model (generator and remap fused per row) == remap_model(frame, warp_words(...))."""
+    rng = np.random.default_rng(8)
+    shape = (90, 120) if channels == 1 else (90, 120, 3)
+    for kind in ("rotation", "perspective", "birdseye", "far"):
+        img = rng.integers(0, 256, shape, dtype=np.uint8)
+        co = wm.quantize(g.random_homography(kind, (120, 90), rng), (120, 90))
+        out, flags = wm.warp_model(img, co, n_lines=32, fill=17, return_flags=True)
+        ref, rflags = remap_model(img, wm.warp_words(co), n_lines=32, fill=17, return_flags=True)
+        np.testing.assert_array_equal(out, ref)
+        assert flags == rflags

@@ -37,11 +37,15 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 from numba import njit
 
 from tarmac.errors import TarmacError
-from tarmac.models.remap import FILL_WORD, reach, remap_model
+from tarmac.models.remap import FILL_WORD, reach
+# The remap back end's row kernels: the fused warp kernel runs exactly remap_model's
+# arithmetic on each row of generated words.
+from tarmac.models.remap import _combine, _decode_row, _gather, _quads  # noqa: PLC2701
 
 #: Fraction bits of the numerator coefficients (rows 0, 1 of M) and of the denominator (row 2).
 FN, FD = 28, 36
@@ -160,31 +164,67 @@ def _divide(X, Y, D, b, seed):
 
 
 @njit(cache=True, nogil=True, boundscheck=False)
+def _word_row(n, d, y, w, xmax, ymax, seed, out):
+    """The generator's words of output row ``y`` (datasheet steps 1-6) into ``out[:w]``."""
+    X = n[0, 1] * y + n[0, 2]
+    Y = n[1, 1] * y + n[1, 2]
+    D = d[1] * y + d[2]
+    b = 1
+    for x in range(w):
+        word = np.uint32(FILL_WORD)
+        if D > 0:
+            b = _bitlength_from(D, b)
+            qx, qy, ok = _divide(X, Y, D, b, seed)
+            if ok:
+                wx = (qx + 8) >> 4
+                wy = (qy + 8) >> 4
+                if wx >= 0 and wx <= xmax and wy >= 0 and wy <= ymax:
+                    dy = (wy >> 6) - y
+                    dy = min(max(dy, -256), 255)
+                    word = np.uint32(((wx >> 6) << 21) | ((dy & 511) << 12) | ((wx & 63) << 6) | (wy & 63))
+        out[x] = word
+        X += n[0, 0]
+        Y += n[1, 0]
+        D += d[0]
+
+
+@njit(cache=True, nogil=True, boundscheck=False)
 def _words(n, d, w, h, ws, hs, seed, out):
     # One thread: on a shared machine the threads of a parallel loop cost more than they give.
-    xmax = 64 * (ws - 1)
-    ymax = 64 * (hs - 1)
     for y in range(h):
-        X = n[0, 1] * y + n[0, 2]
-        Y = n[1, 1] * y + n[1, 2]
-        D = d[1] * y + d[2]
-        b = 1
-        for x in range(w):
-            word = np.uint32(FILL_WORD)
-            if D > 0:
-                b = _bitlength_from(D, b)
-                qx, qy, ok = _divide(X, Y, D, b, seed)
-                if ok:
-                    wx = (qx + 8) >> 4
-                    wy = (qy + 8) >> 4
-                    if wx >= 0 and wx <= xmax and wy >= 0 and wy <= ymax:
-                        dy = (wy >> 6) - y
-                        dy = min(max(dy, -256), 255)
-                        word = np.uint32(((wx >> 6) << 21) | ((dy & 511) << 12) | ((wx & 63) << 6) | (wy & 63))
-            out[y, x] = word
-            X += n[0, 0]
-            Y += n[1, 0]
-            D += d[0]
+        _word_row(n, d, y, w, 64 * (ws - 1), 64 * (hs - 1), seed, out[y])
+
+
+@njit(cache=True, nogil=True, boundscheck=False)
+def _warp_planes(planes, n, d, ws, hs, seed, outs, reach_up, reach_down, fill):
+    # The generator and the remap back end fused row by row (same kernels as remap_model,
+    # so the result is remap_model(frame, warp_words(...)) by construction): a row of words
+    # never leaves the L1 cache. Returns (reach count, first reach index).
+    h, w = planes[0].shape
+    nc = len(planes)
+    span = np.uint32(reach_up + reach_down)
+    q = np.empty((nc, h * w), np.uint32)
+    for c in range(nc):
+        _quads(planes[c], q[c].reshape(h, w))
+    words = np.empty(w, np.uint32)
+    idx = np.empty(w, np.int32)
+    frac = np.empty(w, np.uint32)
+    g = np.empty(w, np.uint32)
+    count, first = 0, -1
+    for y in range(h):
+        _word_row(n, d, y, w, 64 * (ws - 1), 64 * (hs - 1), seed, words)
+        k = _decode_row(words, y, w, h, w, reach_up, span, idx, frac)
+        if k and first < 0:
+            for x in range(w):
+                dy = np.int32(((words[x] >> np.uint32(12)) & np.uint32(0x1FF)) ^ np.uint32(0x100)) - np.int32(0x100)
+                if np.uint32(dy + np.int32(reach_up)) > span:
+                    first = y * w + x
+                    break
+        count += k
+        for c in range(nc):
+            _gather(q[c], idx, g)
+            _combine(g, frac, idx, fill[c], outs[c][y])
+    return count, first
 
 
 @njit(cache=True, nogil=True, boundscheck=False)
@@ -298,13 +338,23 @@ def warp_model(frame, h_src_to_out, *, size=None, n_lines: int = 256, fill=0, re
         coefs = quantize(h_src_to_out, size if size is not None else src, src)
     out_w, out_h = coefs.out_size
     fw, fh = frame_size(src, coefs.out_size)
-    reach(n_lines)
-    words = warp_words(WarpCoefficients(coefs.n, coefs.d, (fw, fh), src))
+    up, down = reach(n_lines)
+    fill_arr = np.broadcast_to(np.asarray(fill, dtype=np.int64), (nc,)) if np.ndim(fill) == 0 else np.asarray(fill, dtype=np.int64)
+    if fill_arr.shape != (nc,) or fill_arr.min() < 0 or fill_arr.max() > 255:
+        raise TarmacError(f"warp: fill must be an int 0..255 or {nc} such values, got {fill!r}")
     if (fw, fh) != src:
         pad = np.zeros((fh, fw) + f.shape[2:], np.uint8)
         pad[: src[1], : src[0]] = f
         f = pad
-    res = remap_model(f, words, n_lines=n_lines, fill=fill, return_flags=return_flags)
-    out, flags = res if return_flags else (res, None)
+    if nc == 1:
+        planes = (np.ascontiguousarray(f),)
+    else:
+        planes = tuple(np.ascontiguousarray(p) for p in cv2.split(np.ascontiguousarray(f)))
+    outs = tuple(np.empty((fh, fw), np.uint8) for _ in planes)
+    count, first = _warp_planes(planes, np.ascontiguousarray(coefs.n), np.ascontiguousarray(coefs.d), src[0], src[1],
+                                SEED, outs, up, down, np.ascontiguousarray(fill_arr, dtype=np.uint8))
+    out = outs[0] if nc == 1 else cv2.merge(outs)
     out = np.ascontiguousarray(out[:out_h, :out_w])
+    flags = {"reach_error": bool(count > 0), "reach_pixels": int(count),
+             "first_reach_pixel": (int(first % fw), int(first // fw)) if count else None}
     return (out, flags) if return_flags else out
