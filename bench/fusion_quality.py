@@ -40,6 +40,23 @@ def sheet(ir, vis, title_px: int = 22) -> np.ndarray:
     return np.vstack(rows)
 
 
+def synthetic_pair(preset: str, tmp: Path):
+    """One registered (IR 8-bit, visible RGB) pair of a rendered airport frame, full size."""
+    from tarmac.commands.fuse import ir_to_8bit
+    from tarmac.geometry.registration import pad_to, registration_for_sequence
+    from tarmac.models.remap import remap_model
+    from tarmac.scene.generate import generate_sequence
+    from tarmac.scene.sequence import load_sequence
+
+    seq = load_sequence(generate_sequence(tmp / preset, preset=preset, frames=1, start=12.0,
+                                          progress=False))
+    reg = registration_for_sequence(seq)
+    ir8, _ = ir_to_8bit(seq.ir(0))
+    ir = remap_model(pad_to(ir8, reg.out_size), reg.ir_table)
+    vis = remap_model(pad_to(np.ascontiguousarray(seq.vis(0)[..., ::-1]), reg.out_size), reg.vis_table)
+    return ir, vis
+
+
 def main() -> int:
     lines = ["# Fusion quality (bench/fusion_quality.py)", "", machine_line(), "",
              "Mean over the pairs; Tarmac modes through the bit-exact model at their default "
@@ -62,6 +79,16 @@ def main() -> int:
         pic = REPO_ROOT / "docs" / "cores" / "img" / f"fusion_{s.split('_')[-1]}_{name}.jpg"
         cv2.imwrite(str(pic), cv2.cvtColor(sheet(ir, vis, 18), cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, 88])
         print(f"wrote {pic}")
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        for preset in ("night", "fog"):
+            ir, vis = synthetic_pair(preset, Path(tmp))
+            ir = cv2.resize(ir, (320, 240), interpolation=cv2.INTER_AREA)
+            vis = cv2.resize(vis, (320, 240), interpolation=cv2.INTER_AREA)
+            pic = REPO_ROOT / "docs" / "cores" / "img" / f"fusion_scene_{preset}.jpg"
+            cv2.imwrite(str(pic), cv2.cvtColor(sheet(ir, vis, 18), cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, 88])
+            print(f"wrote {pic}")
     return 0
 
 
