@@ -7,9 +7,9 @@
 //   m16     = floor(16 * sum / n)                          (12-bit quotient, 12 steps)
 //   q256    = floor(256 * sumsq / n)                       (24-bit quotient, 24 steps, in parallel)
 //   sigma16 = isqrt(max(q256 - m16^2, 0))                  (12 steps)
-// exactly as tarmac.models.fusion.ir_stats. Restoring division needs no divider: both quotients
-// are bounded (the mean is at most 255), so each step compares with the divisor shifted by the
-// quotient bit's weight. A frame_done while the engine runs restarts it with the new frame
+// exactly as tarmac.models.fusion.ir_stats: StatsClocks = 24 + 2 + 12 = 38. Restoring division
+// needs no divider: both quotients are bounded (the mean is at most 255), so each step compares
+// with the divisor shifted by the quotient bit's weight. A frame_done while the engine runs restarts it with the new frame
 // (the unfinished statistics are dropped, never mixed).
 module tarmac_fusion_stats #(
   parameter int PIX_W = 20  // bits of the pixel count n (n <= 2^PIX_W - 1)
@@ -63,35 +63,32 @@ module tarmac_fusion_stats #(
   end
 
   // ----------------------------------------------------------------------- engine
-  typedef enum logic [1:0] {S_IDLE, S_DIV, S_ROOT} state_e;
+  // Every step is one compare-and-subtract: the divisors are kept pre-shifted (n << k,
+  // shifted right by one each clock) and the root is taken digit by digit, two bits of the
+  // variance per step, so no clock holds a barrel shifter or a multiplier in a loop (ECP5:
+  // 80 MHz with n << step and cand^2 computed in the step). m16^2 is formed once, over two
+  // clocks (registered product, then the subtraction).
+  typedef enum logic [2:0] {S_IDLE, S_DIV, S_SQ, S_VAR, S_ROOT} state_e;
   state_e           state_q;
-  logic [4:0]       step_q;       // quotient / root bit being decided
-  logic [NA-1:0]    rem_a_q;
-  logic [NB-1:0]    rem_b_q;
-  logic [PIX_W-1:0] n_q;
+  logic [4:0]       step_q;
+  logic [NA-1:0]    rem_a_q, div_a_q;
+  logic [NB-1:0]    rem_b_q, div_b_q;
   logic [11:0]      qa_q;
   logic [23:0]      qb_q;
-  logic [23:0]      var_q;
+  logic [23:0]      sq_q;     // m16^2
+  logic [23:0]      var_q;    // the variance, consumed two bits per root step from the top
+  // Root remainder: at most 2 * root, and the root (sigma16) at most 2040 (an 8-bit frame's
+  // deviation is at most 127.5), so 12 bits.
+  logic [11:0]      rrem_q;
   logic [11:0]      root_q;
   logic [11:0]      m16_q, sigma16_q;
   logic             valid_q;
 
-  logic [NA-1:0] div_a;
-  logic [NB-1:0] div_b;
-  logic [11:0]   cand;
-  logic [23:0]   cand_sq;
-  logic [24:0]   var_d;
-
-  assign div_a   = NA'(n_q) << step_q;
-  assign div_b   = NB'(n_q) << step_q;
-  assign cand    = root_q | (12'd1 << step_q[3:0]);
-  // One squarer: m16^2 in the clock that forms the variance, the root candidate after.
-  logic [11:0] sq_in;
-  logic [23:0] sq;
-  assign sq_in   = (state_q == S_ROOT && step_q == 5'd12) ? qa_q : cand;
-  assign sq      = 24'(sq_in) * 24'(sq_in);
-  assign cand_sq = sq;
-  assign var_d   = {1'b0, qb_q} - {1'b0, sq};
+  logic [24:0] var_d;
+  logic [13:0] rrem_sh, trial;
+  assign var_d   = {1'b0, qb_q} - {1'b0, sq_q};
+  assign rrem_sh = {rrem_q, var_q[23:22]};
+  assign trial   = {root_q, 2'b01};
 
   always_ff @(posedge clk) begin
     if (rst) begin
@@ -102,17 +99,21 @@ module tarmac_fusion_stats #(
       sigma16_q <= '0;
       rem_a_q   <= '0;
       rem_b_q   <= '0;
-      n_q       <= '0;
+      div_a_q   <= '0;
+      div_b_q   <= '0;
       qa_q      <= '0;
       qb_q      <= '0;
+      sq_q      <= '0;
       var_q     <= '0;
+      rrem_q    <= '0;
       root_q    <= '0;
     end else if (frame_done && sumn != '0) begin
       state_q <= S_DIV;
       step_q  <= 5'd23;
       rem_a_q <= NA'(sum1) << 4;
       rem_b_q <= NB'(sum2) << 8;
-      n_q     <= sumn;
+      div_a_q <= NA'(sumn) << 11;
+      div_b_q <= NB'(sumn) << 23;
       qa_q    <= '0;
       qb_q    <= '0;
     end else begin
@@ -120,36 +121,44 @@ module tarmac_fusion_stats #(
         S_IDLE: ;
         S_DIV: begin
           // Quotient bit step of q256 (24 bits) and, from step 11 down, of m16 (12 bits).
-          if (rem_b_q >= div_b) begin
-            rem_b_q          <= rem_b_q - div_b;
-            qb_q[step_q]     <= 1'b1;
+          qb_q <= {qb_q[22:0], rem_b_q >= div_b_q};
+          if (rem_b_q >= div_b_q) rem_b_q <= rem_b_q - div_b_q;
+          div_b_q <= div_b_q >> 1;
+          if (step_q < 5'd12) begin
+            qa_q <= {qa_q[10:0], rem_a_q >= div_a_q};
+            if (rem_a_q >= div_a_q) rem_a_q <= rem_a_q - div_a_q;
+            div_a_q <= div_a_q >> 1;
           end
-          if (step_q < 5'd12 && rem_a_q >= div_a) begin
-            rem_a_q          <= rem_a_q - div_a;
-            qa_q[step_q[3:0]] <= 1'b1;
-          end
-          if (step_q == '0) begin
-            state_q <= S_ROOT;
-            step_q  <= 5'd12;  // one clock to form the variance, then root bits 11 .. 0
-          end else begin
-            step_q <= step_q - 5'd1;
-          end
+          if (step_q == '0) state_q <= S_SQ;
+          else step_q <= step_q - 5'd1;
+        end
+        S_SQ: begin
+          sq_q    <= 24'(qa_q) * 24'(qa_q);
+          state_q <= S_VAR;
+        end
+        S_VAR: begin
+          var_q   <= var_d[24] ? 24'd0 : var_d[23:0];  // floors can make it dip below 0
+          rrem_q  <= '0;
+          root_q  <= '0;
+          step_q  <= 5'd11;
+          state_q <= S_ROOT;
         end
         S_ROOT: begin
-          if (step_q == 5'd12) begin
-            var_q  <= var_d[24] ? 24'd0 : var_d[23:0];  // floors can make it dip below 0
-            root_q <= '0;
-            step_q <= 5'd11;
+          var_q <= var_q << 2;
+          if (rrem_sh >= trial) begin
+            rrem_q <= 12'(rrem_sh - trial);
+            root_q <= {root_q[10:0], 1'b1};
           end else begin
-            if (cand_sq <= var_q) root_q <= cand;
-            if (step_q == '0) begin
-              state_q   <= S_IDLE;
-              valid_q   <= 1'b1;
-              m16_q     <= qa_q;
-              sigma16_q <= (cand_sq <= var_q) ? cand : root_q;
-            end else begin
-              step_q <= step_q - 5'd1;
-            end
+            rrem_q <= rrem_sh[11:0];
+            root_q <= {root_q[10:0], 1'b0};
+          end
+          if (step_q == '0) begin
+            state_q   <= S_IDLE;
+            valid_q   <= 1'b1;
+            m16_q     <= qa_q;
+            sigma16_q <= {root_q[10:0], rrem_sh >= trial};
+          end else begin
+            step_q <= step_q - 5'd1;
           end
         end
         default: state_q <= S_IDLE;

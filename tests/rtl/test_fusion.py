@@ -222,3 +222,18 @@ def test_real_tno_full_size(shared_data, mode):
     res = run_fusion([ir, ir], [vis, vis], sets, stalls=("random", "random", "random"), **BIG)
     assert_frames(res, fuse_sequence([ir, ir], [vis, vis], sets))
     assert ir_stats(ir).sigma16 > 0
+
+
+def test_statistics_at_the_extremes():
+    """Deviation 0 (flat frames at 0 and 255) and the largest an 8-bit frame has (half 0, half
+    255: sigma 127.5, sigma16 2040): the engine's widths hold both ends."""
+    rng = np.random.default_rng(13)
+    half = np.zeros((H, W), np.uint8)
+    half[:, W // 2:] = 255
+    irs = [np.zeros((H, W), np.uint8), np.full((H, W), 255, np.uint8), half, half,
+           rng.integers(0, 256, (H, W), dtype=np.uint8)]
+    viss = [rng.integers(0, 256, (H, W, 3), dtype=np.uint8) for _ in irs]
+    assert ir_stats(half).sigma16 == 2040
+    sets = [FusionSettings("inlay", weight=256, k4=k) for k in (0, 3, 0, 15, 1)]
+    res = run_fusion(irs, viss, sets)
+    assert_frames(res, fuse_sequence(irs, viss, sets))
