@@ -1,7 +1,9 @@
 """RTL of ``tarmac_fusion`` against the golden model ``tarmac.models.fusion``.
 
-Whole frames are compared bit for bit (packed RGB words); the stream monitors on the three
-ports must stay silent. Small builds (MAX 64x48) for random frames under every stall mix,
+Through the declarative testbench (``tarmac.sim.fusion_rtl.run_fusion`` on ``VideoTB``):
+whole frames compared bit for bit, monitors silent on the three ports, no stray beat, and the
+settings pins scrambled right after each start-of-frame handshake (so a core that read them
+later would fail). Small builds (MAX 64x48) for random frames under every stall mix,
 back-to-back frames, settings changes and malformed input; one full-size build (1024x768)
 for the real pairs.
 """
@@ -14,8 +16,9 @@ import numpy as np
 import pytest
 
 from tarmac.models.fusion import MODES, FusionSettings, fuse_sequence, ir_stats
-from tarmac.sim.axis import STALL_KINDS, first_mismatch, pack_rgb
-from tarmac.sim.fusion_rtl import run_fusion
+from tarmac.sim.axis import STALL_KINDS, pack_rgb
+from tarmac.sim.check import assert_stream, mismatch
+from tarmac.sim.fusion_rtl import OUT, run_fusion
 
 pytestmark = pytest.mark.rtl
 
@@ -24,9 +27,10 @@ ALL_STALLS = list(itertools.product(STALL_KINDS, repeat=3))
 DEFAULT_STALLS = [("none", "none", "none"), ("random", "random", "random"),
                   ("periodic", "random", "none"), ("none", "periodic", "random"),
                   ("random", "none", "periodic")]
-#: Statistics engine latency bound of the datasheet: blanking (clocks from a frame's last
-#: beat to the next start of frame) from which the next frame sees this frame's statistics.
-MIN_BLANK = 40
+#: The datasheet's minimum blanking: clocks from a frame's last IR handshake to the next
+#: frame's SOF handshake from which the next frame sees this frame's statistics. With
+#: ``lead`` idle clocks after the last handshake, the SOF handshake comes ``lead + 1`` later.
+MIN_BLANK = 39
 
 
 def random_pairs(rng, n, h=H, w=W):
@@ -43,13 +47,8 @@ def every_mode(rng, n):
             for k in range(n)]
 
 
-def assert_frames(res, want, what=""):
-    assert res["errors"] == "", f"stream monitor/sink errors:\n{res['errors']}"
-    got = np.asarray(res["frames"])
-    assert got.shape[0] == len(want), f"{got.shape[0]} frames received, {len(want)} expected"
-    for k, f in enumerate(want):
-        msg = first_mismatch(got[k], pack_rgb(f))
-        assert msg is None, f"{what}frame {k}: {msg}"
+def flags(res) -> int:
+    return int(res.final["status_err"])
 
 
 def _random_case(stalls):
@@ -58,8 +57,8 @@ def _random_case(stalls):
     irs, viss = random_pairs(rng, 5)
     sets = every_mode(rng, 5)
     res = run_fusion(irs, viss, sets, stalls=stalls, seed=idx)
-    assert_frames(res, fuse_sequence(irs, viss, sets), f"stalls {stalls}: ")
-    assert int(res["status_final"]) == 0
+    assert_stream(res, fuse_sequence(irs, viss, sets))
+    assert flags(res) == 0
 
 
 @pytest.mark.parametrize("stalls", DEFAULT_STALLS, ids=["-".join(s) for s in DEFAULT_STALLS])
@@ -82,7 +81,7 @@ def test_inlay_inlays_and_uses_the_previous_frame():
     sets = [FusionSettings("inlay", weight=256, k4=4)] * 3
     res = run_fusion(irs, viss, sets)
     want = fuse_sequence(irs, viss, sets)
-    assert_frames(res, want)
+    assert_stream(res, want)
     assert np.array_equal(want[0], viss[0])  # no statistics yet: nothing inlaid
     assert (want[1] != viss[1]).any(axis=2).sum() >= (H // 3) * (W // 3)  # the warm patch
 
@@ -91,10 +90,9 @@ def test_one_pixel_per_clock_back_to_back():
     rng = np.random.default_rng(7)
     irs, viss = random_pairs(rng, 4)
     sets = [FusionSettings("max")] * 4
-    res = run_fusion(irs, viss, sets, gaps=[-1] * 4)
-    assert_frames(res, fuse_sequence(irs, viss, sets))
-    cyc = np.asarray(res["cycles"])
-    assert all(last - first + 1 == W * H for first, last in cyc), cyc.tolist()
+    res = run_fusion(irs, viss, sets, lead=0)
+    assert_stream(res, fuse_sequence(irs, viss, sets), stalls=("none",) * 3)
+    cyc = res.cycles[OUT]
     assert all(cyc[k + 1][0] == cyc[k][1] + 1 for k in range(len(cyc) - 1)), "gap between frames"
 
 
@@ -104,21 +102,26 @@ def test_statistics_need_the_minimum_blanking():
     rng = np.random.default_rng(8)
     irs, viss = random_pairs(rng, 4)
     sets = [FusionSettings("inlay", weight=200, k4=2)] * 4
-    late = run_fusion(irs, viss, sets, gaps=[-1] * 4)
-    assert_frames(late, fuse_sequence(irs, viss, sets, stats_from=[None, None, 0, 1]), "late: ")
-    assert int(late["status_final"]) & 0b010
-    # The testbench offers the SOF two clocks after the gap it waits.
-    ok = run_fusion(irs, viss, sets, gaps=[0] + [MIN_BLANK - 2] * 3)
-    assert_frames(ok, fuse_sequence(irs, viss, sets), "blanking: ")
-    assert int(ok["status_final"]) == 0
+    late = run_fusion(irs, viss, sets, lead=0)
+    assert_stream(late, fuse_sequence(irs, viss, sets, stats_from=[None, None, 0, 1]))
+    assert flags(late) & 0b010
+    ok = run_fusion(irs, viss, sets, lead=MIN_BLANK - 1)
+    assert_stream(ok, fuse_sequence(irs, viss, sets))
+    assert flags(ok) == 0
+    # One clock less and the statistics miss each next frame: the bound is exact.
+    short = run_fusion(irs, viss, sets, lead=MIN_BLANK - 2)
+    assert_stream(short, fuse_sequence(irs, viss, sets, stats_from=[None, None, 0, 1]))
+    assert flags(short) & 0b010
 
 
 def test_settings_change_while_output_blocked():
+    """Back to back with the output stalling: each frame's settings are written while the core
+    holds its input back, and scrambled right after the SOF handshake."""
     rng = np.random.default_rng(9)
     irs, viss = random_pairs(rng, 4)
     sets = every_mode(rng, 4)
-    res = run_fusion(irs, viss, sets, gaps=[-1] * 4, hold_out=30, stalls=("random", "random", "none"))
-    assert_frames(res, fuse_sequence(irs, viss, sets, stats_from=[None, None, 0, 1]))
+    res = run_fusion(irs, viss, sets, lead=0, stalls=("random", "random", "random"))
+    assert_stream(res, fuse_sequence(irs, viss, sets, stats_from=[None, None, 0, 1]))
 
 
 @pytest.mark.parametrize("size", [(1, 1), (2, 1), (1, 2), (3, 2)], ids=lambda s: f"{s[1]}x{s[0]}")
@@ -131,9 +134,9 @@ def test_tiny_frames_get_their_own_settings(size):
     # the engine's timing, which the blanking test covers.
     modes = ["ycbcr", "max", "hsv", "max", "ycbcr", "hsv"]
     sets = [FusionSettings(m, weight=int(rng.integers(0, 257))) for m in modes]
-    res = run_fusion(irs, viss, sets, gaps=[-1] * 6)
-    assert_frames(res, fuse_sequence(irs, viss, sets))
-    assert int(res["status_final"]) & 0b001 == 0
+    res = run_fusion(irs, viss, sets, lead=0)
+    assert_stream(res, fuse_sequence(irs, viss, sets))
+    assert flags(res) & 0b001 == 0
 
 
 def test_streams_out_of_step_resynchronise():
@@ -150,15 +153,14 @@ def test_streams_out_of_step_resynchronise():
     raw_vis = [(int(vis0[i]), *framing[i]) for i in range(n - 5)]
     s0 = FusionSettings("ycbcr", weight=90)
     sets = [FusionSettings("max")]
-    res = run_fusion([irs[1]], [viss[1]], sets, gaps=[-1], raw_ir=raw_ir, raw_vis=raw_vis,
+    res = run_fusion([irs[1]], [viss[1]], sets, lead=0, raw_ir=raw_ir, raw_vis=raw_vis,
                      raw_settings=s0, raw_expect=n - 5)
     want0 = pack_rgb(fuse_sequence([irs[0]], [viss[0]], [s0])[0]).ravel()[: n - 5]
-    raw = np.asarray(res["raw_out"])  # (data, tuser, tlast) per beat
-    assert first_mismatch(raw[:, 0], want0) is None
+    raw = res.frames[OUT][0]  # (data, tuser, tlast) per beat
+    assert mismatch(raw[:, 0], want0) is None
     assert raw[0, 1] == 1 and raw[1:, 1].sum() == 0
-    assert_frames(res, fuse_sequence([irs[1]], [viss[1]], sets))
-    assert int(res["status"][-1]) & 0b001, "out-of-step streams not flagged"
-    assert int(res["extra_beats"]) == 0
+    assert_stream(res, [None] + fuse_sequence([irs[1]], [viss[1]], sets))
+    assert flags(res) & 0b001, "out-of-step streams not flagged"
 
 
 def test_short_frame_drops_its_statistics():
@@ -172,14 +174,14 @@ def test_short_frame_drops_its_statistics():
     beats = n - W  # one line short of cfg_height
     framing = [(int(i == 0), int(i % W == W - 1)) for i in range(beats)]
     s = FusionSettings("inlay", weight=256, k4=0)
-    res = run_fusion([irs[1]], [viss[1]], [s], gaps=[MIN_BLANK],
+    res = run_fusion([irs[1]], [viss[1]], [s], lead=MIN_BLANK,
                      raw_ir=[(int(ir0[i]), *framing[i]) for i in range(beats)],
                      raw_vis=[(int(vis0[i]), *framing[i]) for i in range(beats)],
                      raw_settings=s, raw_height=H, raw_expect=beats)
-    raw = np.asarray(res["raw_out"])
-    assert first_mismatch(raw[:, 0], pack_rgb(viss[0]).ravel()[:beats]) is None  # no stats yet
-    assert_frames(res, [viss[1]])  # no statistics: the visible frame unchanged
-    assert int(res["status"][-1]) & 0b100
+    raw = res.frames[OUT][0]
+    assert mismatch(raw[:, 0], pack_rgb(viss[0]).ravel()[:beats]) is None  # no stats yet
+    assert_stream(res, [None, viss[1]])  # no statistics: the visible frame unchanged
+    assert flags(res) & 0b100
 
 
 # --------------------------------------------------------------------------- real pairs
@@ -206,10 +208,7 @@ def test_real_roadscene_sequence(shared_data, stalls):
     irs, viss = _real_sequence(shared_data, ["FLIR_08865", "FLIR_00006", "FLIR_09437"])
     sets = [FusionSettings("inlay"), FusionSettings("hsv"), FusionSettings("max")]
     res = run_fusion(irs, viss, sets, stalls=stalls, seed=3, **BIG)
-    assert_frames(res, fuse_sequence(irs, viss, sets))
-    if stalls[0] == "none":
-        first, last = np.asarray(res["cycles"])[0]
-        assert last - first + 1 == 320 * 240
+    assert_stream(res, fuse_sequence(irs, viss, sets), stalls=stalls)
 
 
 @pytest.mark.slow
@@ -220,7 +219,7 @@ def test_real_tno_full_size(shared_data, mode):
     ir, vis = load_pair(shared_data("ir_vis_tno/ir/01.png"), shared_data("ir_vis_tno/vis/01.png"))
     sets = [FusionSettings(mode)] * 2
     res = run_fusion([ir, ir], [vis, vis], sets, stalls=("random", "random", "random"), **BIG)
-    assert_frames(res, fuse_sequence([ir, ir], [vis, vis], sets))
+    assert_stream(res, fuse_sequence([ir, ir], [vis, vis], sets))
     assert ir_stats(ir).sigma16 > 0
 
 
@@ -236,4 +235,16 @@ def test_statistics_at_the_extremes():
     assert ir_stats(half).sigma16 == 2040
     sets = [FusionSettings("inlay", weight=256, k4=k) for k in (0, 3, 0, 15, 1)]
     res = run_fusion(irs, viss, sets)
-    assert_frames(res, fuse_sequence(irs, viss, sets))
+    assert_stream(res, fuse_sequence(irs, viss, sets))
+
+
+def test_stage_entry_point_rtl_equals_model():
+    """tarmac.stages.run("fusion", ..., backend="rtl") (what tarmac fuse --backend rtl runs)."""
+    from tarmac import stages
+
+    rng = np.random.default_rng(14)
+    irs, viss = random_pairs(rng, 2, h=8, w=10)
+    settings = {"mode": "inlay", "weight": 180, "k4": 3}
+    rtl, info = stages.run("fusion", {"irs": irs, "viss": viss}, settings, backend="rtl")
+    model, _ = stages.run("fusion", {"irs": irs, "viss": viss}, settings, backend="model")
+    assert all(np.array_equal(a, b) for a, b in zip(rtl, model)) and info["status"] == 0

@@ -25,10 +25,10 @@ def model(inputs, settings):
 
 def rtl(inputs, settings):
     """tarmac_fusion under Verilator (blanking above the statistics engine's latency)."""
-    from tarmac.sim.fusion_rtl import run_fusion  # noqa: PLC0415
+    from tarmac.sim.fusion_rtl import OUT, run_fusion  # noqa: PLC0415
 
     irs = list(inputs["irs"])
     h, w = irs[0].shape
     res = run_fusion(irs, list(inputs["viss"]), _settings(settings), max_w=max(w, 1),
                      max_h=max(h, 1))
-    return res["rgb"], {"status": int(res["status_final"]), "cycles": res["cycles"]}
+    return res.frames[OUT], {"status": res.final["status_err"], "cycles": res.cycles[OUT]}
