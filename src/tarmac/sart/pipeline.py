@@ -1,0 +1,421 @@
+"""The LDF frame loop of ``tarmac run`` (thesis Fig. 5.32, 5.37): a list of stages per frame.
+
+Each stage is a named step with a kind:
+
+* ``core`` — a Tarmac core applied through :func:`tarmac.stages.run` with the run's backend
+  (``model`` or ``rtl``), so the frames are exactly what the cores' tests check;
+* ``host`` — software the thesis runs beside the FPGA (truth read-out, envelope, pose, HMI);
+* ``placeholder`` — stands in for a core that has not landed (said in ``run.json``).
+
+Stages whose cores are not in ``tarmac.stages`` yet (CLAHE, Harris/BRIEF, Sobel, IPM, SLAM)
+are listed as *absent*; :data:`PLUGGABLE` says where each goes in the loop, so adding one is
+an adapter here and nothing else.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+
+from tarmac import stages
+from tarmac.errors import TarmacError
+from tarmac.sart import hmi
+from tarmac.sart.aircraft import CLEAR, ZONE_NAMES, Envelope
+
+#: Cores of the SART LDF that plug into the loop once their stage exists on main, and where.
+PLUGGABLE = {
+    "clahe": "IR 16 -> 8 bit (pre-histogram + CLAHE), replaces the percentile-stretch placeholder",
+    "harris": "points on the undistorted visible frame, after remap_vis (-> SLAM)",
+    "brief": "descriptors of the Harris points (active search for SLAM)",
+    "sobel": "contours of the fused view, drawn on the display",
+    "ipm": "obstacle mask from |H[I_n] - I_n-1| on the bird's-eye view (-> detection rate)",
+    "slam": "EKF-SLAM pose (-> replaces the odometry / ground-truth pose on the display)",
+}
+#: The display's bird's-eye view: 48 m wide (an A320's 35.8 m span with margins), 2..62 m ahead.
+BEV_X, BEV_Y, BEV_RES = (2.0, 62.0), (-24.0, 24.0), 0.125
+#: A NUC shutter frame is flat: its 1..99 % spread falls below this share of the last scene frames'.
+NUC_SPREAD_RATIO = 0.25
+#: A frame-time gap above this many nominal periods means frames were dropped.
+GAP_FACTOR = 1.5
+
+
+@dataclass
+class StageInfo:
+    name: str
+    kind: str  # core | host | placeholder
+    core: str | None
+    note: str
+
+
+@dataclass
+class FrameResult:
+    """Everything one frame produced (arrays are dropped before ``run.json``)."""
+
+    index: int
+    time: float | None
+    flags: int = 0
+    frames_lost_before: int = 0
+    zone: int = CLEAR
+    pose: tuple | None = None  # (x, y, yaw) from the pose source
+    pose_truth: tuple | None = None
+    obstacles: list = field(default_factory=list)
+    core_flags: dict = field(default_factory=dict)
+    times_ms: dict = field(default_factory=dict)
+    truth_obstacle_pixels: int | None = None
+    arrays: dict = field(default_factory=dict)
+
+
+def _yaw(T) -> float:
+    return float(np.arctan2(T[1, 0], T[0, 0]))
+
+
+def percentile_stretch(ir16: np.ndarray) -> np.ndarray:
+    """Placeholder for pre-histogram + CLAHE: map the 1..99 % range of the frame (on a 1-in-16
+    pixel sample) linearly onto 0..255 with integer arithmetic (floor), clipped."""
+    sample = ir16[::4, ::4]
+    lo, hi = (int(v) for v in np.percentile(sample, (1.0, 99.0)))
+    span = max(hi - lo, 1)
+    x = np.clip(ir16.astype(np.int64) - lo, 0, span)
+    return ((x * 255) // span).astype(np.uint8)
+
+
+def ir_spread(ir16: np.ndarray) -> float:
+    lo, hi = np.percentile(ir16[::4, ::4], (1.0, 99.0))
+    return float(hi - lo)
+
+
+def frame_gaps(times) -> np.ndarray:
+    """Frames lost before each frame (0 for the first), from the frame times."""
+    if times is None or len(times) < 2:
+        return np.zeros(0 if times is None else len(times), np.int64)
+    dt = np.diff(np.asarray(times, dtype=np.float64))
+    nominal = float(np.median(dt))
+    lost = np.where(dt > GAP_FACTOR * nominal, np.rint(dt / nominal) - 1, 0).astype(np.int64)
+    return np.r_[0, lost]
+
+
+def _pad_to(img: np.ndarray, h: int, w: int) -> np.ndarray:
+    if img.shape[0] == h and img.shape[1] == w:
+        return img
+    out = np.zeros((h, w) + img.shape[2:], img.dtype)
+    out[: img.shape[0], : img.shape[1]] = img[:h, :w]
+    return out
+
+
+def registration_tables(seq, n_lines: int = 256):
+    """Remap tables of the IR and visible cameras onto the visible camera's undistorted view.
+
+    The IR table maps the ground plane (``tarmac.geometry.ground``); it has the size of the
+    frame the core streams, ``max(IR, visible)`` per axis, the registered view being its
+    top-left visible-sized window (the rest is fill), as the warp core does with its frames.
+    Returns ``(ir_table, vis_table, info)``.
+    """
+    from tarmac.calib.tables import undistort_table
+    from tarmac.geometry.ground import registration_maps
+    from tarmac.models.remap import encode_maps
+
+    cal_ir, cal_vis = seq.calib["ir"], seq.calib["vis"]
+    mx, my = registration_maps(cal_ir, seq.T_vehicle_camera["ir"], cal_vis, seq.T_vehicle_camera["vis"])
+    wv, hv = cal_vis.image_size
+    wi, hi = cal_ir.image_size
+    fw, fh = max(wv, wi), max(hv, hi)
+    big_x = np.full((fh, fw), -1.0, np.float32)
+    big_y = np.full((fh, fw), -1.0, np.float32)
+    big_x[:hv, :wv], big_y[:hv, :wv] = mx, my
+    ir_table, ir_stats = encode_maps(big_x, big_y, n_lines=n_lines, fill_beyond_reach=True)
+    vis_table, vis_stats = undistort_table(cal_vis, n_lines=n_lines, allow_reach_fill=True)
+    info = {"ir_frame": [fw, fh], "view": [wv, hv],
+            "ir_fill_fraction": float(np.mean(ir_table[:hv, :wv] == 0xFFE00000)),
+            "ir_beyond_reach": int(ir_stats["beyond_reach"]),
+            "vis_fill_fraction": float(vis_stats["fill_fraction"]),
+            "vis_beyond_reach": int(vis_stats["beyond_reach"])}
+    return ir_table, vis_table, info
+
+
+def table_source_points(table: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Source coordinates ``(xs, ys)`` a coefficient table asks for (NaN where fill)."""
+    from tarmac.models.remap import FILL_WORD, ONE, unpack_words
+
+    x0, dy, fx, fy = unpack_words(table)
+    yy = np.arange(table.shape[0])[:, None]
+    xs = x0 + fx / ONE
+    ys = yy + dy + fy / ONE
+    fill = table == FILL_WORD
+    return np.where(fill, np.nan, xs), np.where(fill, np.nan, ys)
+
+
+def registration_error(seq, ir_table, frame: int = 0, step: int = 2) -> dict:
+    """Where the IR table sends ground pixels vs where the IR camera really sees them.
+
+    From the renderer's truth (visible ground mask and depth), each ground pixel of the
+    visible camera's undistorted grid (every ``step``-th) is lifted to 3-D, moved into the IR
+    camera by the extrinsics and projected through the IR lens; the error is the distance
+    from that pixel to the source point the table's coefficient word encodes. Independent of
+    the homography: it uses depth, not the plane.
+    """
+    from tarmac.calib.tables import undistort_maps
+
+    cal_ir, cal_vis = seq.calib["ir"], seq.calib["vis"]
+    truth = seq.truth(frame, "vis")
+    if truth.depth is None or truth.ground is None:
+        raise TarmacError("registration error needs the visible camera's depth and ground truth")
+    wv, hv = cal_vis.image_size
+    vx, vy = undistort_maps(cal_vis)
+    depth = cv2.remap(truth.depth.astype(np.float32), vx, vy, cv2.INTER_LINEAR, borderValue=0)
+    # only where the four source pixels of the interpolation are all ground
+    ground = cv2.erode(truth.ground.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
+    gmask = cv2.remap(ground.astype(np.uint8), vx, vy, cv2.INTER_NEAREST, borderValue=0) > 0
+    sel = np.zeros((hv, wv), bool)
+    sel[::step, ::step] = True
+    sel &= gmask & (depth > 0)
+    xs, ys = table_source_points(ir_table[:hv, :wv])
+    sel &= np.isfinite(xs)
+    v, u = np.nonzero(sel)
+    K = cal_vis.camera_matrix
+    d = depth[v, u].astype(np.float64)
+    p_vis = np.stack([(u - K[0, 2]) / K[0, 0] * d, (v - K[1, 2]) / K[1, 1] * d, d], axis=1)
+    T = np.linalg.inv(seq.T_vehicle_camera["ir"]) @ seq.T_vehicle_camera["vis"]
+    p_ir = p_vis @ T[:3, :3].T + T[:3, 3]
+    ahead = p_ir[:, 2] > 0.1
+    r, _ = cv2.projectPoints(p_ir[ahead], np.zeros(3), np.zeros(3), cal_ir.camera_matrix, cal_ir.dist_coeffs)
+    r = r.reshape(-1, 2)
+    err = np.hypot(xs[v[ahead], u[ahead]] - r[:, 0], ys[v[ahead], u[ahead]] - r[:, 1])
+    inside = (r[:, 0] >= 0) & (r[:, 0] <= cal_ir.width - 1) & (r[:, 1] >= 0) & (r[:, 1] <= cal_ir.height - 1)
+    err = err[inside]
+    if err.size == 0:
+        raise TarmacError("registration error: no ground pixel seen by both cameras")
+    return {"frame": frame, "pixels": int(err.size), "mean_px": float(err.mean()),
+            "p95_px": float(np.percentile(err, 95)), "max_px": float(err.max())}
+
+
+class Pipeline:
+    """The per-frame LDF of one sequence (both cameras ``ir`` and ``vis`` required)."""
+
+    def __init__(self, seq, envelope: Envelope, *, backend: str = "model", fusion_mode: str = "max"):
+        for cam in ("ir", "vis"):
+            if cam not in seq.cameras:
+                raise TarmacError(f"{seq.path}: tarmac run needs the ir/ and vis/ cameras "
+                                  f"(this sequence has {', '.join(seq.cameras)})")
+        self.seq, self.envelope, self.backend, self.fusion_mode = seq, envelope, backend, fusion_mode
+        self.cal_vis = seq.calib["vis"]
+        self.T_vis = seq.T_vehicle_camera["vis"]
+        self.ir_table, self.vis_table, self.table_info = registration_tables(seq)
+        self.has_truth = seq.has_truth("vis")
+        self.rays = None
+        if self.has_truth:
+            from tarmac.geometry.ground import pixel_rays
+            self.rays = pixel_rays(self.cal_vis)
+        self.available = stages.list_stages()
+        self.gaps = frame_gaps(seq.times)
+        self.pose_source = self._pose_source()
+        from tarmac.geometry.homography import BirdsEye
+        self.bev = BirdsEye(BEV_X, BEV_Y, BEV_RES)
+        self.bev_h = self.bev.homography(self.cal_vis.camera_matrix, self.T_vis)
+        self.stages = self._stage_list()
+        self._spreads: list[float] = []
+        self._ir_prev: np.ndarray | None = None
+
+    # -- the stage list ------------------------------------------------------------------------
+    def _pose_source(self) -> str:
+        od = self.seq.odometry
+        if od is not None and od.x is not None:
+            return "odometry"
+        if self.seq.poses is not None:
+            return "ground truth"
+        return "none"
+
+    def _stage_list(self):
+        s = []
+        if "clahe" in self.available:
+            s.append((StageInfo("ir_8bit", "core", "clahe", "pre-histogram + CLAHE (16 -> 8 bit)"), self._ir_clahe))
+        else:
+            s.append((StageInfo("ir_8bit", "placeholder", None,
+                                "percentile stretch 1..99 % -> 0..255 (stands in for prehist + CLAHE)"),
+                      self._ir_stretch))
+        s.append((StageInfo("remap_ir", "core", "remap", "IR lens + ground registration onto the visible view"),
+                  self._remap_ir))
+        s.append((StageInfo("remap_vis", "core", "remap", "visible lens correction"), self._remap_vis))
+        s.append((StageInfo("fusion", "core", "fusion", f"mode {self.fusion_mode}"), self._fusion))
+        if "warp" in self.available:
+            s.append((StageInfo("birdseye", "core", "warp", "bird's-eye view of the fused frame"), self._birdseye))
+        if self.has_truth:
+            s.append((StageInfo("obstacles", "host", None,
+                                "ground-truth obstacles (no detector stage yet): outlines and footprints"),
+                      self._truth_obstacles))
+        s.append((StageInfo("envelope", "host", None,
+                            f"{self.envelope.aircraft} wing/gear corridor, {self.envelope.lookahead:g} m ahead"),
+                  self._envelope))
+        s.append((StageInfo("pose", "host", None, f"pose from {self.pose_source} (no SLAM stage yet)"), self._pose))
+        s.append((StageInfo("hmi", "host", None, "1152x864 display frame with 30 result lines"), self._hmi))
+        return s
+
+    def stage_report(self) -> dict:
+        return {"ran": [vars(i) for i, _ in self.stages],
+                "absent": {k: v for k, v in PLUGGABLE.items() if k not in self.available},
+                "available_on_this_checkout": self.available}
+
+    def warm_up(self):
+        """Compile the model kernels once so the first frame's stage times are not compile times."""
+        if self.backend != "model":
+            return
+        stages.warm_up("remap", {"frame": np.zeros((2, 2), np.uint8), "table": np.zeros((2, 2), np.uint32)})
+        stages.warm_up("remap", {"frame": np.zeros((2, 2, 3), np.uint8), "table": np.zeros((2, 2), np.uint32)})
+        stages.run("fusion", {"irs": [np.zeros((2, 2), np.uint8)], "viss": [np.zeros((2, 2, 3), np.uint8)]},
+                   {"mode": self.fusion_mode})
+        if "warp" in self.available:
+            stages.warm_up("warp", {"frame": np.zeros((4, 4, 3), np.uint8), "homography": np.eye(3)})
+
+    # -- stages --------------------------------------------------------------------------------
+    def _nuc_check(self, f) -> bool:
+        spread = ir_spread(f["ir16"])
+        ref = float(np.median(self._spreads[-8:])) if self._spreads else None
+        if ref is not None and spread < NUC_SPREAD_RATIO * ref:
+            f["flags"] |= hmi.FLAG_NUC
+            return True
+        self._spreads.append(spread)
+        return False
+
+    def _hold_or(self, f, make):
+        if self._nuc_check(f):
+            # the shutter frame carries no scene: the display keeps the last scene frame
+            f["ir8"] = self._ir_prev if self._ir_prev is not None else np.zeros_like(f["ir16"], np.uint8)
+            return
+        f["ir8"] = make(f["ir16"])
+        self._ir_prev = f["ir8"]
+
+    def _ir_stretch(self, f):
+        f["flags"] |= hmi.FLAG_IR_PLACEHOLDER
+        self._hold_or(f, percentile_stretch)
+
+    def _ir_clahe(self, f):  # pragma: no cover - once the CLAHE stage lands on main
+        st = stages.get_stage("clahe")
+        key = st.inputs[0]
+        self._hold_or(f, lambda ir: stages.run("clahe", {key: ir}, {}, backend=self.backend)[0])
+
+    def _remap_ir(self, f):
+        fh, fw = self.ir_table.shape
+        out, info = stages.run("remap", {"frame": _pad_to(f["ir8"], fh, fw), "table": self.ir_table},
+                               {"fill": 0}, backend=self.backend)
+        wv, hv = self.cal_vis.image_size
+        f["ir_reg"] = np.ascontiguousarray(out[:hv, :wv])
+        f["core_flags"]["remap_ir"] = _flags(info)
+
+    def _remap_vis(self, f):
+        rgb = cv2.cvtColor(f["vis"], cv2.COLOR_BGR2RGB) if f["vis"].ndim == 3 else cv2.cvtColor(f["vis"], cv2.COLOR_GRAY2RGB)
+        out, info = stages.run("remap", {"frame": rgb, "table": self.vis_table}, {"fill": 0}, backend=self.backend)
+        f["vis_u"] = out
+        f["core_flags"]["remap_vis"] = _flags(info)
+
+    def _fusion(self, f):
+        out, info = stages.run("fusion", {"irs": [f["ir_reg"]], "viss": [f["vis_u"]]},
+                               {"mode": self.fusion_mode}, backend=self.backend)
+        f["fused"] = out[0]
+        f["core_flags"]["fusion"] = _flags(info)
+
+    def _birdseye(self, f):
+        out, info = stages.run("warp", {"frame": f["fused"], "homography": self.bev_h},
+                               {"size": self.bev.size}, backend=self.backend)
+        f["bev"] = out
+        f["core_flags"]["warp"] = _flags(info)
+
+    def _truth_obstacles(self, f):
+        truth = self.seq.truth(f["index"], "vis")
+        f["flags"] |= hmi.FLAG_TRUTH_OBSTACLES
+        obs = []
+        if truth.obstacle is None or truth.object_id is None or truth.depth is None:
+            f["obstacles"] = obs
+            return
+        mask = truth.obstacle
+        f["truth_obstacle_pixels"] = int(mask.sum())
+        K = self.cal_vis.camera_matrix
+        from tarmac.geometry.ground import undistort_pixels, vehicle_points
+        for oid in np.unique(truth.object_id[mask]):
+            m = mask & (truth.object_id == oid)
+            pts = vehicle_points(self.rays, truth.depth, m, self.T_vis)
+            low = pts[pts[:, 2] <= self.envelope.max_height] if len(pts) else pts
+            cs, _ = cv2.findContours(m.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+            outlines = []
+            for c in cs:
+                n = undistort_pixels(self.cal_vis, c.reshape(-1, 2))
+                outlines.append(n * [K[0, 0], K[1, 1]] + [K[0, 2], K[1, 2]])
+            allp = np.concatenate(outlines) if outlines else np.zeros((0, 2))
+            obs.append({
+                "id": int(oid), "source": "truth", "pixels": int(m.sum()),
+                "zone": int(self.envelope.zone_of_points(low)),
+                "x_near": float(low[:, 0].min()) if len(low) else float("nan"),
+                "x_far": float(low[:, 0].max()) if len(low) else float("nan"),
+                "y_min": float(low[:, 1].min()) if len(low) else float("nan"),
+                "y_max": float(low[:, 1].max()) if len(low) else float("nan"),
+                "bbox": [float(allp[:, 0].min()), float(allp[:, 1].min()),
+                         float(allp[:, 0].max()), float(allp[:, 1].max())] if len(allp) else [0, 0, 0, 0],
+                "_outlines": outlines, "_ground": low[:, :2][:: max(1, len(low) // 400)],
+            })
+        f["obstacles"] = obs
+
+    def _envelope(self, f):
+        f["zone"] = max([o["zone"] for o in f.get("obstacles", [])], default=CLEAR)
+        if f["zone"] != CLEAR:
+            f["flags"] |= hmi.FLAG_WARNING
+
+    def _pose(self, f):
+        i = f["index"]
+        f["flags"] |= hmi.FLAG_POSE_NOT_SLAM
+        if self.seq.poses is not None:
+            T = self.seq.poses[i]
+            f["pose_truth"] = (float(T[0, 3]), float(T[1, 3]), _yaw(T))
+        od = self.seq.odometry
+        if self.pose_source == "odometry":
+            f["pose"] = (float(od.x[i]), float(od.y[i]), float(od.yaw[i]))
+        elif self.pose_source == "ground truth":
+            f["pose"] = f["pose_truth"]
+
+    def _hmi(self, f):
+        f["display"] = hmi.compose(f, self)
+
+    # -- the loop ------------------------------------------------------------------------------
+    def run_frame(self, i: int, keep_arrays: bool = False) -> FrameResult:
+        t0 = time.perf_counter()
+        f = {"index": i, "flags": 0, "core_flags": {}, "obstacles": [],
+             "time": None if self.seq.times is None else float(self.seq.times[i]),
+             "ir16": self.seq.ir(i), "vis": self.seq.vis(i)}
+        lost = int(self.gaps[i]) if len(self.gaps) else 0
+        if lost:
+            f["flags"] |= hmi.FLAG_GAP
+        f["lost"] = lost
+        times = {"load": (time.perf_counter() - t0) * 1e3}
+        for info, fn in self.stages:
+            t = time.perf_counter()
+            fn(f)
+            times[info.name] = (time.perf_counter() - t) * 1e3
+        r = FrameResult(index=i, time=f["time"], flags=f["flags"], frames_lost_before=lost,
+                        zone=f.get("zone", CLEAR), pose=f.get("pose"), pose_truth=f.get("pose_truth"),
+                        obstacles=f["obstacles"], core_flags=f["core_flags"], times_ms=times,
+                        truth_obstacle_pixels=f.get("truth_obstacle_pixels"))
+        r.arrays["display"] = f["display"]
+        if keep_arrays:
+            for k in ("ir8", "ir_reg", "vis_u", "fused", "bev"):
+                if k in f:
+                    r.arrays[k] = f[k]
+        return r
+
+
+def _flags(info: dict) -> dict:
+    """The status flags a stage reported, as plain JSON values (arrays summarised)."""
+    out = {}
+    for k, v in (info or {}).items():
+        if isinstance(v, (bool, np.bool_)):
+            out[k] = bool(v)
+        elif isinstance(v, (int, np.integer)):
+            out[k] = int(v)
+        elif isinstance(v, (float, np.floating)):
+            out[k] = float(v)
+        elif isinstance(v, str):
+            out[k] = v
+    return out
+
+
+def zone_name(z: int) -> str:
+    return ZONE_NAMES[int(z)]
