@@ -39,6 +39,8 @@ def register(sub):
                    help="sensor size factor, same lenses (default 1 = full size: IR 1024x768, visible 960x720)")
     p.add_argument("--nuc-period", type=int, default=0, metavar="K",
                    help="LWIR NUC shutter frame every K frames (default 0: none)")
+    p.add_argument("--drop", default="", metavar="K[,K...]",
+                   help="camera frames lost in transmission (not written; a time-stamp gap in the sequence)")
     p.add_argument("--stereo", action="store_true",
                    help="also render the right visible camera vis_right/ (stereo IPM, census stereo)")
     p.add_argument("--baseline", type=float, default=None, metavar="M",
@@ -92,10 +94,15 @@ def run(args) -> int:
     if args.baseline is not None and not args.stereo:
         raise TarmacError("--baseline is for --stereo")
     cams = ("ir", "vis", "vis_right") if args.stereo else ("ir", "vis")
+    try:
+        drops = [int(v) for v in args.drop.split(",") if v.strip()]
+    except ValueError:
+        raise TarmacError(f"--drop: expected frame numbers such as 5,12 (got {args.drop!r})") from None
     t0 = time.perf_counter()
     root = generate_sequence(args.out_dir, preset=args.preset, frames=args.frames, seed=args.seed,
                              progress=not args.no_progress, nuc_period=args.nuc_period, scale=args.scale,
-                             start=args.start, force=args.force, cameras=cams, baseline=args.baseline)
+                             start=args.start, force=args.force, cameras=cams, baseline=args.baseline,
+                             drop_frames=drops)
     dt = time.perf_counter() - t0
     rep = validate_sequence(root, decode="none")
     print(rep.describe())

@@ -1,7 +1,8 @@
 """The ground plane seen by a camera rig: registration homography, rays, footprints.
 
-Shared by ``tarmac run`` (IR → visible registration, obstacle footprints, the bird's-eye
-envelope) and available to the warp / IPM work. Conventions are those of
+Shared by ``tarmac run`` (obstacle footprints from truth depth, the bird's-eye envelope) and
+available to the warp / IPM work; the IR → visible registration tables are
+:mod:`tarmac.geometry.registration`. Conventions are those of
 :mod:`tarmac.geometry.homography` (vehicle frame ``x`` forward, ``y`` left, ``z`` up, ground
 ``z = 0``; OpenCV camera frame; ``T_vehicle_camera`` maps camera points to vehicle points).
 """
@@ -10,36 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tarmac.errors import TarmacError
-from tarmac.geometry.homography import apply, ground_homography
-
-
-def registration_homography(K_src, T_vehicle_src, K_dst, T_vehicle_dst) -> np.ndarray:
-    """Homography from the *undistorted* source view to the *undistorted* destination view
-    that lines up the ground plane (eq. 2.25 with both cameras at one vehicle pose).
-
-    Exact for points on the ground; a point at height ``z`` is off by its parallax, which
-    grows with the baseline between the cameras and shrinks with distance (§2.7).
-    """
-    return ground_homography(K_src, T_vehicle_src, None, K_dst, T_vehicle_dst, None)
-
-
-def registration_maps(cal_src, T_vehicle_src, cal_dst, T_vehicle_dst):
-    """Float maps (``cv2.remap``'s) from the destination camera's undistorted grid to the
-    source camera's raw (distorted) pixels through the ground plane: one table both corrects
-    the source lens and registers it (§5.5, Fig. 5.16).
-
-    Returns ``map_x, map_y`` float32 of the destination's ``(H, W)``; −1 where the ground
-    point is behind the source camera.
-    """
-    from tarmac.geometry.homography import homography_maps
-
-    if cal_src.model != "plumb_bob":
-        raise TarmacError(f"ground registration supports the 5-coefficient lens model only "
-                          f"(the source camera is {cal_src.model})")
-    h = registration_homography(cal_src.camera_matrix, T_vehicle_src, cal_dst.camera_matrix, T_vehicle_dst)
-    return homography_maps(h, cal_dst.image_size, camera_matrix=cal_src.camera_matrix,
-                           dist_coeffs=cal_src.dist_coeffs)
+from tarmac.geometry.homography import apply
 
 
 def pixel_rays(cal) -> np.ndarray:

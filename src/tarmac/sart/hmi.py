@@ -138,8 +138,8 @@ ZONE_COLOURS = {0: (80, 220, 80), 1: (255, 190, 0), 2: (255, 40, 40)}  # RGB
 
 def results_of(f: dict, pipeline) -> dict:
     """The HMI result record of a frame in the pipeline's state dict."""
-    sx = VIEW[2] / pipeline.cal_vis.width
-    sy = VIEW[3] / pipeline.cal_vis.height
+    sx = VIEW[2] / pipeline.view_size[0]
+    sy = VIEW[3] / pipeline.view_size[1]
     obs = []
     for o in f.get("obstacles", []):
         b = o["bbox"]
@@ -157,7 +157,7 @@ def compose(f: dict, pipeline) -> np.ndarray:
         f["flags"] |= FLAG_CORE_ERROR
     img = np.zeros((HEIGHT, WIDTH, 3), np.uint8)
     x, y, w, h = VIEW
-    sx, sy = w / pipeline.cal_vis.width, h / pipeline.cal_vis.height
+    sx, sy = w / pipeline.view_size[0], h / pipeline.view_size[1]
     view = cv2.resize(f["fused"], (w, h), interpolation=cv2.INTER_AREA)
     for o in f.get("obstacles", []):
         col = ZONE_COLOURS[o["zone"]]

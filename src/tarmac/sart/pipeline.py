@@ -72,16 +72,6 @@ def _yaw(T) -> float:
     return float(np.arctan2(T[1, 0], T[0, 0]))
 
 
-def percentile_stretch(ir16: np.ndarray) -> np.ndarray:
-    """Placeholder for pre-histogram + CLAHE: map the 1..99 % range of the frame (on a 1-in-16
-    pixel sample) linearly onto 0..255 with integer arithmetic (floor), clipped."""
-    sample = ir16[::4, ::4]
-    lo, hi = (int(v) for v in np.percentile(sample, (1.0, 99.0)))
-    span = max(hi - lo, 1)
-    x = np.clip(ir16.astype(np.int64) - lo, 0, span)
-    return ((x * 255) // span).astype(np.uint8)
-
-
 def ir_spread(ir16: np.ndarray) -> float:
     lo, hi = np.percentile(ir16[::4, ::4], (1.0, 99.0))
     return float(hi - lo)
@@ -97,73 +87,24 @@ def frame_gaps(times) -> np.ndarray:
     return np.r_[0, lost]
 
 
-def _pad_to(img: np.ndarray, h: int, w: int) -> np.ndarray:
-    if img.shape[0] == h and img.shape[1] == w:
-        return img
-    out = np.zeros((h, w) + img.shape[2:], img.dtype)
-    out[: img.shape[0], : img.shape[1]] = img[:h, :w]
-    return out
-
-
-def registration_tables(seq, n_lines: int = 256):
-    """Remap tables of the IR and visible cameras onto the visible camera's undistorted view.
-
-    The IR table maps the ground plane (``tarmac.geometry.ground``); it has the size of the
-    frame the core streams, ``max(IR, visible)`` per axis, the registered view being its
-    top-left visible-sized window (the rest is fill), as the warp core does with its frames.
-    Returns ``(ir_table, vis_table, info)``.
-    """
-    from tarmac.calib.tables import undistort_table
-    from tarmac.geometry.ground import registration_maps
-    from tarmac.models.remap import encode_maps
-
-    cal_ir, cal_vis = seq.calib["ir"], seq.calib["vis"]
-    mx, my = registration_maps(cal_ir, seq.T_vehicle_camera["ir"], cal_vis, seq.T_vehicle_camera["vis"])
-    wv, hv = cal_vis.image_size
-    wi, hi = cal_ir.image_size
-    fw, fh = max(wv, wi), max(hv, hi)
-    big_x = np.full((fh, fw), -1.0, np.float32)
-    big_y = np.full((fh, fw), -1.0, np.float32)
-    big_x[:hv, :wv], big_y[:hv, :wv] = mx, my
-    ir_table, ir_stats = encode_maps(big_x, big_y, n_lines=n_lines, fill_beyond_reach=True)
-    vis_table, vis_stats = undistort_table(cal_vis, n_lines=n_lines, allow_reach_fill=True)
-    info = {"ir_frame": [fw, fh], "view": [wv, hv],
-            "ir_fill_fraction": float(np.mean(ir_table[:hv, :wv] == 0xFFE00000)),
-            "ir_beyond_reach": int(ir_stats["beyond_reach"]),
-            "vis_fill_fraction": float(vis_stats["fill_fraction"]),
-            "vis_beyond_reach": int(vis_stats["beyond_reach"])}
-    return ir_table, vis_table, info
-
-
-def table_source_points(table: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Source coordinates ``(xs, ys)`` a coefficient table asks for (NaN where fill)."""
-    from tarmac.models.remap import FILL_WORD, ONE, unpack_words
-
-    x0, dy, fx, fy = unpack_words(table)
-    yy = np.arange(table.shape[0])[:, None]
-    xs = x0 + fx / ONE
-    ys = yy + dy + fy / ONE
-    fill = table == FILL_WORD
-    return np.where(fill, np.nan, xs), np.where(fill, np.nan, ys)
-
-
-def registration_error(seq, ir_table, frame: int = 0, step: int = 2) -> dict:
+def registration_error(seq, reg, frame: int = 0, step: int = 2) -> dict:
     """Where the IR table sends ground pixels vs where the IR camera really sees them.
 
     From the renderer's truth (visible ground mask and depth), each ground pixel of the
-    visible camera's undistorted grid (every ``step``-th) is lifted to 3-D, moved into the IR
+    registration's output grid (the visible camera's undistorted view, ``reg.K_out``) (every ``step``-th) is lifted to 3-D, moved into the IR
     camera by the extrinsics and projected through the IR lens; the error is the distance
     from that pixel to the source point the table's coefficient word encodes. Independent of
     the homography: it uses depth, not the plane.
     """
-    from tarmac.calib.tables import undistort_maps
+    from tarmac.geometry.registration import table_source_points
 
     cal_ir, cal_vis = seq.calib["ir"], seq.calib["vis"]
     truth = seq.truth(frame, "vis")
     if truth.depth is None or truth.ground is None:
         raise TarmacError("registration error needs the visible camera's depth and ground truth")
-    wv, hv = cal_vis.image_size
-    vx, vy = undistort_maps(cal_vis)
+    wv, hv = reg.out_size
+    vx, vy = cv2.initUndistortRectifyMap(cal_vis.camera_matrix, cal_vis.dist_coeffs, None, reg.K_out,
+                                         (wv, hv), cv2.CV_32FC1)
     depth = cv2.remap(truth.depth.astype(np.float32), vx, vy, cv2.INTER_LINEAR, borderValue=0)
     # only where the four source pixels of the interpolation are all ground
     ground = cv2.erode(truth.ground.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
@@ -171,10 +112,10 @@ def registration_error(seq, ir_table, frame: int = 0, step: int = 2) -> dict:
     sel = np.zeros((hv, wv), bool)
     sel[::step, ::step] = True
     sel &= gmask & (depth > 0)
-    xs, ys = table_source_points(ir_table[:hv, :wv])
-    sel &= np.isfinite(xs)
+    xs, ys, valid = table_source_points(reg.ir_table)
+    sel &= valid
     v, u = np.nonzero(sel)
-    K = cal_vis.camera_matrix
+    K = reg.K_out
     d = depth[v, u].astype(np.float64)
     p_vis = np.stack([(u - K[0, 2]) / K[0, 0] * d, (v - K[1, 2]) / K[1, 1] * d, d], axis=1)
     T = np.linalg.inv(seq.T_vehicle_camera["ir"]) @ seq.T_vehicle_camera["vis"]
@@ -200,9 +141,16 @@ class Pipeline:
                 raise TarmacError(f"{seq.path}: tarmac run needs the ir/ and vis/ cameras "
                                   f"(this sequence has {', '.join(seq.cameras)})")
         self.seq, self.envelope, self.backend, self.fusion_mode = seq, envelope, backend, fusion_mode
+        from tarmac.geometry.registration import registration_for_sequence
+
         self.cal_vis = seq.calib["vis"]
         self.T_vis = seq.T_vehicle_camera["vis"]
-        self.ir_table, self.vis_table, self.table_info = registration_tables(seq)
+        self.reg = registration_for_sequence(seq)
+        #: the common view every stage after the remaps works in (size and camera matrix)
+        self.view_size, self.K_view = self.reg.out_size, self.reg.K_out
+        st = self.reg.stats
+        self.table_info = {"view": list(self.view_size),
+                           **{f"{c}_{k}": int(st[c][k]) for c in ("ir", "vis") for k in ("outside", "beyond_reach")}}
         self.has_truth = seq.has_truth("vis")
         self.rays = None
         if self.has_truth:
@@ -213,7 +161,7 @@ class Pipeline:
         self.pose_source = self._pose_source()
         from tarmac.geometry.homography import BirdsEye
         self.bev = BirdsEye(BEV_X, BEV_Y, BEV_RES)
-        self.bev_h = self.bev.homography(self.cal_vis.camera_matrix, self.T_vis)
+        self.bev_h = self.bev.homography(self.K_view, self.T_vis)
         self.stages = self._stage_list()
         self._spreads: list[float] = []
         self._ir_prev: np.ndarray | None = None
@@ -233,7 +181,7 @@ class Pipeline:
             s.append((StageInfo("ir_8bit", "core", "clahe", "pre-histogram + CLAHE (16 -> 8 bit)"), self._ir_clahe))
         else:
             s.append((StageInfo("ir_8bit", "placeholder", None,
-                                "percentile stretch 1..99 % -> 0..255 (stands in for prehist + CLAHE)"),
+                                "percentile stretch 1..99 % -> 0..255 (tarmac.scene.render.ir_to_uint8; stands in for prehist + CLAHE)"),
                       self._ir_stretch))
         s.append((StageInfo("remap_ir", "core", "remap", "IR lens + ground registration onto the visible view"),
                   self._remap_ir))
@@ -287,25 +235,29 @@ class Pipeline:
         self._ir_prev = f["ir8"]
 
     def _ir_stretch(self, f):
+        from tarmac.scene.render import ir_to_uint8  # the renderer's display mapping, as tarmac fuse
+
         f["flags"] |= hmi.FLAG_IR_PLACEHOLDER
-        self._hold_or(f, percentile_stretch)
+        self._hold_or(f, ir_to_uint8)
 
     def _ir_clahe(self, f):  # pragma: no cover - once the CLAHE stage lands on main
-        st = stages.get_stage("clahe")
-        key = st.inputs[0]
-        self._hold_or(f, lambda ir: stages.run("clahe", {key: ir}, {}, backend=self.backend)[0])
+        # the CLAHE entry point as ``tarmac fuse --sequence`` calls it (a list of 16-bit frames)
+        self._hold_or(f, lambda ir: stages.run("clahe", {"frames": [ir]}, backend=self.backend)[0][0])
 
     def _remap_ir(self, f):
-        fh, fw = self.ir_table.shape
-        out, info = stages.run("remap", {"frame": _pad_to(f["ir8"], fh, fw), "table": self.ir_table},
+        from tarmac.geometry.registration import pad_to
+
+        out, info = stages.run("remap", {"frame": pad_to(f["ir8"], self.view_size), "table": self.reg.ir_table},
                                {"fill": 0}, backend=self.backend)
-        wv, hv = self.cal_vis.image_size
-        f["ir_reg"] = np.ascontiguousarray(out[:hv, :wv])
+        f["ir_reg"] = out
         f["core_flags"]["remap_ir"] = _flags(info)
 
     def _remap_vis(self, f):
         rgb = cv2.cvtColor(f["vis"], cv2.COLOR_BGR2RGB) if f["vis"].ndim == 3 else cv2.cvtColor(f["vis"], cv2.COLOR_GRAY2RGB)
-        out, info = stages.run("remap", {"frame": rgb, "table": self.vis_table}, {"fill": 0}, backend=self.backend)
+        from tarmac.geometry.registration import pad_to
+
+        out, info = stages.run("remap", {"frame": pad_to(rgb, self.view_size), "table": self.reg.vis_table},
+                               {"fill": 0}, backend=self.backend)
         f["vis_u"] = out
         f["core_flags"]["remap_vis"] = _flags(info)
 
@@ -330,7 +282,7 @@ class Pipeline:
             return
         mask = truth.obstacle
         f["truth_obstacle_pixels"] = int(mask.sum())
-        K = self.cal_vis.camera_matrix
+        K = self.K_view
         from tarmac.geometry.ground import undistort_pixels, vehicle_points
         for oid in np.unique(truth.object_id[mask]):
             m = mask & (truth.object_id == oid)

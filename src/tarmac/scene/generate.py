@@ -92,7 +92,7 @@ def _plain(x):
 def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progress: bool = True,
                       nuc_period: int | None = None, scale: float = 1.0, start: float = 0.0,
                       fps: float = 30.0, imu_rate: float = 200.0, force: bool = False,
-                      cameras=("ir", "vis"), baseline: float | None = None) -> Path:
+                      cameras=("ir", "vis"), baseline: float | None = None, drop_frames=()) -> Path:
     """Render a sequence of ``frames`` frames of the taxi route in weather ``preset`` into ``out_dir``.
 
     Parameters
@@ -105,6 +105,10 @@ def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progr
     force : overwrite an existing sequence folder (see ``prepare_output_dir``)
     cameras : any of "ir", "vis", "vis_right" (the right visible camera, for stereo)
     baseline : distance (m) from "vis" to "vis_right" (default ``DEFAULT_VIS_BASELINE``)
+    drop_frames : camera frame numbers (0-based, on the camera's own 1/fps clock) lost in
+        transmission: they are not written, so the sequence's frame times jump there (a
+        time-stamp gap, as a real recorder shows a dropped frame); ``frames`` frames are
+        still written. The cameras' frame counters (NUC period, noise seeds) keep counting.
     """
     from tqdm import tqdm
 
@@ -117,7 +121,16 @@ def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progr
     if nuc < 0:
         raise TarmacError(f"nuc period must be >= 0 (got {nuc_period})")
     cams = scene_cameras(scale, cameras, baseline)
-    traj = taxi_trajectory(frames, fps=fps, seed=seed, t0=start)
+    drops = sorted({int(k) for k in drop_frames})
+    if drops and (drops[0] < 1 or drops[-1] >= frames + len(drops) - 1):
+        raise TarmacError(f"dropped frames must lie strictly inside the sequence's camera frames "
+                          f"1 .. {frames + len(drops) - 2} (got {drops})")
+    counter = np.array([k for k in range(frames + len(drops)) if k not in set(drops)])
+    traj = taxi_trajectory(frames, fps=fps, seed=seed, t0=start)  # (also checks fps and start)
+    if drops:
+        from tarmac.scene.trajectory import taxi_profile
+
+        traj = taxi_profile(seed).sample(float(start) + counter / float(fps))
     airport = build_airport(seed)
     writer = SequenceWriter(out_dir, {n: c.calib for n, c in cams.items()},
                             {n: c.T_vehicle_camera for n, c in cams.items()}, force=force)
@@ -133,7 +146,7 @@ def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progr
     writer.write_meta(_plain({
         "generator": "tarmac scene",
         "preset": preset, "seed": int(seed), "frames": frames, "fps": float(fps), "start_time": float(start),
-        "scale": float(scale), "nuc_period": nuc,
+        "scale": float(scale), "nuc_period": nuc, "dropped_frames": drops,
         "cameras": list(cams),
         **({"stereo_baseline_m": float(-cams["vis_right"].T_vehicle_camera[1, 3] + cams["vis"].T_vehicle_camera[1, 3])}
            if "vis_right" in cams and "vis" in cams else {}),
@@ -146,7 +159,8 @@ def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progr
         "weather": {"visibility_m": getattr(weather, "visibility_m", None)},
     }))
     for i in tqdm(range(frames), desc=f"tarmac scene {preset}", unit="frame", disable=not progress):
-        images, truth = render_views(airport, cams, weather, traj.poses[i], frame=i, seed=seed, nuc_period=nuc)
+        images, truth = render_views(airport, cams, weather, traj.poses[i], frame=int(counter[i]), seed=seed,
+                                     nuc_period=nuc)
         writer.write_frame(i, images, truth)
     return writer.root
 
