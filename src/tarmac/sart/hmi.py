@@ -178,9 +178,11 @@ def compose(f: dict, pipeline) -> np.ndarray:
     for o in f.get("obstacles", []):
         g = o.get("_ground")
         if g is not None and len(g):
-            p = np.round(pipeline.bev.pixel_of_ground(g)).astype(np.int32)
-            ok = (p[:, 0] >= 0) & (p[:, 0] < bw) & (p[:, 1] >= 0) & (p[:, 1] < bh)
-            bev[p[ok, 1], p[ok, 0]] = ZONE_COLOURS[o["zone"]]
+            p = np.round(pipeline.bev.pixel_of_ground(g) * (bw / pipeline.bev.width)).astype(np.int32)
+            if np.all((p[:, 1] < 0) | (p[:, 1] >= bh)):
+                continue  # beyond the view: its label would be clutter
+            hull = cv2.convexHull(p.reshape(-1, 1, 2))
+            cv2.fillConvexPoly(bev, hull, ZONE_COLOURS[o["zone"]], cv2.LINE_AA)
     if f.get("zone", 0):
         cv2.rectangle(bev, (0, 0), (bw - 1, 34), (200, 0, 0), -1)
         _text(bev, f"WARNING: OBSTACLE IN {'GEAR TRACK' if f['zone'] == 2 else 'WINGSPAN'}", (8, 24), 0.6, (255, 255, 255), 2)

@@ -87,6 +87,27 @@ def frame_gaps(times) -> np.ndarray:
     return np.r_[0, lost]
 
 
+def bev_cache_lines(h_src_to_out, out_size, src_size) -> int:
+    """The warp core's cache (a power of two >= 256 lines) that reaches every source row the
+    bird's-eye view reads: a view that looks far ahead compresses many source rows into few
+    output rows, so the rows it reads run ahead of the rows it writes."""
+    from tarmac.geometry.homography import homography_maps
+    from tarmac.models.remap import reach
+
+    mx, my = homography_maps(h_src_to_out, out_size)
+    ws, hs = src_size
+    ok = (mx >= 0) & (mx <= ws - 1) & (my >= 0) & (my <= hs - 1)
+    dy = np.floor(my) - np.arange(out_size[1])[:, None]
+    dy = dy[ok]
+    n = 256
+    while dy.size and n < 4096:
+        up, down = reach(n)
+        if dy.min() >= -up and dy.max() <= down:
+            break
+        n *= 2
+    return n
+
+
 def registration_error(seq, reg, frame: int = 0, step: int = 2) -> dict:
     """Where the IR table sends ground pixels vs where the IR camera really sees them.
 
@@ -162,6 +183,8 @@ class Pipeline:
         from tarmac.geometry.homography import BirdsEye
         self.bev = BirdsEye(BEV_X, BEV_Y, BEV_RES)
         self.bev_h = self.bev.homography(self.K_view, self.T_vis)
+        self.bev_n_lines = bev_cache_lines(self.bev_h, self.bev.size, self.view_size)
+        self.table_info["birdseye_n_lines"] = self.bev_n_lines
         self.stages = self._stage_list()
         self._spreads: list[float] = []
         self._ir_prev: np.ndarray | None = None
@@ -269,7 +292,7 @@ class Pipeline:
 
     def _birdseye(self, f):
         out, info = stages.run("warp", {"frame": f["fused"], "homography": self.bev_h},
-                               {"size": self.bev.size}, backend=self.backend)
+                               {"size": self.bev.size, "n_lines": self.bev_n_lines}, backend=self.backend)
         f["bev"] = out
         f["core_flags"]["warp"] = _flags(info)
 
