@@ -213,6 +213,8 @@ class Pipeline:
         if "warp" in self.available:
             s.append((StageInfo("birdseye", "core", "warp", "bird's-eye view of the fused frame"), self._birdseye))
         if self.has_truth:
+            s.append((StageInfo("truth_read", "host", None, "read the visible camera's truth files (masks, depth)"),
+                      self._truth_read))
             s.append((StageInfo("obstacles", "host", None,
                                 "ground-truth obstacles (no detector stage yet): outlines and footprints"),
                       self._truth_obstacles))
@@ -296,8 +298,11 @@ class Pipeline:
         f["bev"] = out
         f["core_flags"]["warp"] = _flags(info)
 
+    def _truth_read(self, f):
+        f["truth"] = self.seq.truth(f["index"], "vis")
+
     def _truth_obstacles(self, f):
-        truth = self.seq.truth(f["index"], "vis")
+        truth = f["truth"]
         f["flags"] |= hmi.FLAG_TRUTH_OBSTACLES
         obs = []
         if truth.obstacle is None or truth.object_id is None or truth.depth is None:
@@ -306,19 +311,29 @@ class Pipeline:
         mask = truth.obstacle
         f["truth_obstacle_pixels"] = int(mask.sum())
         K = self.K_view
-        from tarmac.geometry.ground import undistort_pixels, vehicle_points
-        for oid in np.unique(truth.object_id[mask]):
-            m = mask & (truth.object_id == oid)
-            pts = vehicle_points(self.rays, truth.depth, m, self.T_vis)
-            low = pts[pts[:, 2] <= self.envelope.max_height] if len(pts) else pts
-            cs, _ = cv2.findContours(m.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+        from tarmac.geometry.ground import undistort_pixels
+
+        # every obstacle pixel once (not one full-frame pass per object): lift to the vehicle frame
+        ys, xs = np.nonzero(mask & (truth.depth > 0))
+        ids = truth.object_id[ys, xs]
+        T = np.asarray(self.T_vis, dtype=np.float64)
+        pv = (self.rays[ys, xs] * truth.depth[ys, xs, None].astype(np.float64)) @ T[:3, :3].T + T[:3, 3]
+        order = np.argsort(ids, kind="stable")
+        uids, starts = np.unique(ids[order], return_index=True)
+        for oid, lo, hi in zip(uids, starts, np.r_[starts[1:], len(order)]):
+            sel = order[lo:hi]
+            pts = pv[sel]
+            low = pts[pts[:, 2] <= self.envelope.max_height]
+            y0, y1, x0, x1 = ys[sel].min(), ys[sel].max() + 1, xs[sel].min(), xs[sel].max() + 1
+            crop = (mask[y0:y1, x0:x1] & (truth.object_id[y0:y1, x0:x1] == oid)).astype(np.uint8)
+            cs, _ = cv2.findContours(crop, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE, offset=(int(x0), int(y0)))
             outlines = []
             for c in cs:
                 n = undistort_pixels(self.cal_vis, c.reshape(-1, 2))
                 outlines.append(n * [K[0, 0], K[1, 1]] + [K[0, 2], K[1, 2]])
             allp = np.concatenate(outlines) if outlines else np.zeros((0, 2))
             obs.append({
-                "id": int(oid), "source": "truth", "pixels": int(m.sum()),
+                "id": int(oid), "source": "truth", "pixels": int(hi - lo),
                 "zone": int(self.envelope.zone_of_points(low)),
                 "x_near": float(low[:, 0].min()) if len(low) else float("nan"),
                 "x_far": float(low[:, 0].max()) if len(low) else float("nan"),
