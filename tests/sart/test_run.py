@@ -185,3 +185,28 @@ def test_not_a_sequence_is_a_clear_error(tmp_path):
     p = subprocess.run([sys.executable, "-m", "tarmac.cli", "run", str(tmp_path / "nothere"), "-o",
                         str(tmp_path / "o2")], capture_output=True, text=True)
     assert p.returncode != 0 and "not a folder" in p.stderr
+
+
+def test_cli_on_a_sequence_and_on_the_builtin(sequence, tmp_path):
+    p = subprocess.run([sys.executable, "-m", "tarmac.cli", "run", str(sequence), "-o", str(tmp_path / "a"),
+                        "--frames", "2", "--no-progress"], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert "2 of 10 frames" in p.stdout and "registration of ground pixels" in p.stdout
+    assert len(json.loads((tmp_path / "a" / "run.json").read_text())["frames"]) == 2
+    p = subprocess.run([sys.executable, "-m", "tarmac.cli", "run", str(sequence), "--preset", "fog",
+                        "-o", str(tmp_path / "b")], capture_output=True, text=True)
+    assert p.returncode != 0 and "--preset is for the built-in sequence" in p.stderr
+    p = subprocess.run([sys.executable, "-m", "tarmac.cli", "run", "-o", str(tmp_path / "c"), "--frames", "2",
+                        "--no-progress"], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    doc = json.loads((tmp_path / "c" / "run.json").read_text())
+    assert doc["metrics"]["frames"] == 2 and (tmp_path / "c" / "sequence" / "meta.yaml").is_file()
+    assert doc["metrics"]["registration_ground_error_ir_px"]["max_px"] < 1.0
+
+
+def test_dropped_frames_must_lie_inside_the_sequence(tmp_path):
+    from tarmac.scene.generate import generate_sequence
+
+    for bad in ((0,), (9,)):
+        with pytest.raises(TarmacError, match="dropped frames must lie strictly inside"):
+            generate_sequence(tmp_path / "x", preset="clear", frames=9, scale=0.1, progress=False, drop_frames=bad)

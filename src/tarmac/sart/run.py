@@ -34,14 +34,18 @@ def builtin_sequence(out_dir: Path, *, preset: str = "night-fog", frames: int | 
 
 
 def _key_frames(results, n_frames):
+    """Frames the report shows: first, each NUC frame, each frame after a gap, the first
+    warning, last (a frame already chosen keeps its first label)."""
     keys = {0: "first frame"}
+    warned = False
     for r in results:
-        if r.flags & hmi.FLAG_NUC and "nuc" not in keys.values():
+        if r.flags & hmi.FLAG_NUC:
             keys.setdefault(r.index, "NUC shutter frame (IR held)")
-        if r.frames_lost_before and r.index not in keys:
-            keys[r.index] = f"after {r.frames_lost_before} dropped frame(s)"
-        if r.zone and "first envelope warning" not in keys.values() and r.index not in keys:
-            keys[r.index] = "first envelope warning"
+        if r.frames_lost_before:
+            keys.setdefault(r.index, f"after {r.frames_lost_before} dropped frame(s)")
+        if r.zone and not warned:
+            warned = True
+            keys.setdefault(r.index, "first envelope warning")
     keys.setdefault(n_frames - 1, "last frame")
     return dict(sorted(keys.items()))
 
