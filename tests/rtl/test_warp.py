@@ -226,3 +226,27 @@ def test_run_warp_rtl_sizes_and_errors():
         run_warp_rtl(img.astype(np.uint16), Hm)
     with pytest.raises(TarmacError, match="larger than"):
         run_warp_rtl(img, Hm, size=(60, 20), max_w=W, max_h=H, n_lines=16)
+
+
+@pytest.mark.parametrize("stalls", [("none", "none"), ("random", "random")], ids=["none", "random"])
+@pytest.mark.parametrize("shape", [(H, W), (1, 1), (2, 3)], ids=["48x32", "1x1", "3x2"])
+def test_homography_taken_at_its_own_sof(shape, stalls):
+    """The H ports hold frame i's matrix only while its SOF beat is on offer, random values in
+    every other clock: every frame still gets its own H (a capture one clock early or late
+    fails: checked by a mutant that took cfg_m00 one clock late)."""
+    rng = np.random.default_rng(31 + shape[0])
+    h, w = shape
+    script, want = WarpScript(1), []
+    script.late_settings = True
+    for k in range(6):
+        img = image(rng, 1, h, w)
+        Hm = g.rotation_about(((w - 1) / 2, (h - 1) / 2), rng.uniform(-0.6, 0.6), rng.uniform(0.8, 1.2), rng.uniform(-2, 2, 2))
+        if h > 1 and k % 2:
+            Hm = g.random_homography(("perspective", "birdseye")[k % 4 // 2], (w, h), rng)
+        if h == 1:  # a one-pixel source: either the pixel itself or nothing (fill)
+            Hm = np.eye(3) if k % 2 == 0 else g.rotation_about((0, 0), 0.0, 1.0, (5, 0))
+        co = wm.quantize(Hm, (w, h))
+        script.frame(img, co, 3).expect(h, w)
+        want.append(wm.warp_model(img, co, n_lines=NL, fill=3))
+    assert len({tuple(x.ravel()) for x in want}) > 1
+    assert_frames(run_script(script, SMALL[1], stalls=stalls, seed=2), want)

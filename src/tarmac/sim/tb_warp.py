@@ -11,6 +11,10 @@ runner's npz file; see :class:`tarmac.sim.warp_rtl.WarpScript`):
   the frame size when the SOF beat leaves its input slice);
 * output frame ``k``: ``out_h[k]`` x ``out_w[k]``.
 
+With ``late_settings`` = 1 (every segment a well-formed frame of the same size and fill) the
+homography ports carry frame i's matrix only while frame i's SOF beat is on offer, random values
+in every other clock: the core must take each frame's homography at its SOF handshake.
+
 Stalls ``stall_in``, ``stall_out`` with ``seed``; ``timeout_cycles`` bounds each frame.
 Outputs as :mod:`tarmac.sim.tb_remap`: ``out_data``, ``cycles``, ``status``,
 ``status_cleared``, ``status_final``, ``errors``, ``n_cycles``, ``wall_s``.
@@ -65,6 +69,39 @@ async def _feed(dut, src: AxisSource, cfg: dict) -> None:
                                cfg["in_last"][off:off + n].tolist()))
 
 
+class _LateSettings:
+    """Clock-loop agent: the homography ports hold frame i's matrix only while frame i's SOF
+    beat is on offer, and random values in every other clock (so a capture one clock early or
+    late takes garbage). Size and fill stay constant (the remap back end samples those)."""
+
+    def __init__(self, dut, src: AxisSource, cfg: dict, rng: np.random.Generator) -> None:
+        self.dut, self.src, self.rng = dut, src, rng
+        kinds = np.atleast_1d(cfg["in_kind"])
+        self.settings = np.asarray(cfg["cfg"]).reshape(len(kinds), len(CFG_PORTS))
+        frames = []
+        for i in range(len(kinds)):
+            assert int(kinds[i]) == 0, "late_settings takes well-formed frames only"
+            off, h, w = int(cfg["in_off"][i]), int(cfg["in_h"][i]), int(cfg["in_w"][i])
+            frames.append(np.asarray(cfg["in_data"][off:off + h * w]).reshape(h, w))
+        assert len({tuple(r[:5]) for r in self.settings.tolist()}) == 1, "late_settings: one size and fill"
+        self.sof_at = {int(b): j for j, b in enumerate(np.cumsum([0] + [f.size for f in frames])[:-1])}
+        for f in frames:
+            src.send_frame(f)
+        self.done = False
+
+    def sample(self) -> None:
+        pass
+
+    def drive(self) -> None:
+        # runs after the source's drive: it knows which beat is on offer in the coming clock
+        j = self.sof_at.get(self.src.beats_sent) if self.src._valid else None
+        if j is not None:
+            _set_cfg(self.dut, self.settings[j])
+        else:
+            _set_cfg(self.dut, list(self.settings[0][:5]) + [int(v) for v in self.rng.integers(-2**39, 2**39, 9)])
+        self.done = self.src.idle
+
+
 @cocotb.test()
 async def warp_script(dut):
     """Run the script; record frames, cycles and flags."""
@@ -81,7 +118,17 @@ async def warp_script(dut):
     snk = AxisSink(dut, "m_axis", dut.clk, make_stall(str(cfg["stall_out"]), seed + 2))
     monitors = [AxisMonitor(dut, p, dut.clk) for p in ("s_axis", "m_axis")]
     t0, c0 = time.perf_counter(), current_cycle(dut.clk)
-    feeder = cocotb.start_soon(_feed(dut, src, cfg))
+    if int(cfg.get("late_settings", 0)):
+        late = _LateSettings(dut, src, cfg, np.random.default_rng(seed + 7))
+        src._loop.agents.append(late)
+
+        async def _wait_late():
+            while not late.done:
+                await RisingEdge(dut.clk)
+
+        feeder = cocotb.start_soon(_wait_late())
+    else:
+        feeder = cocotb.start_soon(_feed(dut, src, cfg))
 
     timeout = int(cfg["timeout_cycles"])
     out_h = np.atleast_1d(cfg["out_h"])

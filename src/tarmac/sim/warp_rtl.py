@@ -83,6 +83,8 @@ class WarpScript:
     def outputs(self) -> list[tuple[int, int]]:
         return list(self._out)
 
+    late_settings = False  #: see tarmac.sim.tb_warp: settings written after the previous SOF
+
     def inputs(self, stalls: Sequence[str], seed: int, timeout_cycles: int) -> dict[str, Any]:
         if not self._in or not self._out:
             raise ValueError("a script needs at least one input segment and one output frame")
@@ -100,6 +102,7 @@ class WarpScript:
             "out_w": np.asarray([o[1] for o in self._out], dtype=np.int64),
             "stall_in": stalls[0], "stall_out": stalls[1],
             "seed": int(seed), "timeout_cycles": int(timeout_cycles),
+            "late_settings": int(self.late_settings),
         }
 
 
