@@ -128,7 +128,7 @@ module tarmac_warp_coord #(
 
   // ------------------------------------------------------------------ pipeline
   // Valid bits and the carried frame data (row, first-word flag, source limits).
-  localparam int NS = 12;
+  localparam int NS = 13;
   logic [NS:1] v_q;
   logic [NS:1] sof_q;
   logic [HW-1:0] y_p [NS:1];
@@ -172,18 +172,25 @@ module tarmac_warp_coord #(
   logic       ok4_q;
   logic signed [22:0] xn4_q, yn4_q;
   logic [23:0] dm4_q;
-  // p5: seed read; p6: Dm·r0; p7: delta; p8: r0·delta; p9: R; p10: products; p11: rounding.
-  logic       ok5_q, ok6_q, ok7_q, ok8_q, ok9_q, ok10_q, ok11_q;
+  // p5: seed read; p6: Dm·r0 (two partial products); p7: delta; p8: r0·delta; p9: R;
+  // p10: partial products of Xn·R, Yn·R; p11: their sums; p12: rounding; p13: the word.
+  // The wide products are split at bit 17 of the unsigned operand, so each partial product fits
+  // one DSP48E1 (25x18) and the sum of the partial products gets a stage of its own (timing).
+  logic       ok5_q, ok6_q, ok7_q, ok8_q, ok9_q, ok10_q, ok11_q, ok12_q;
   logic signed [22:0] xn5_q, yn5_q, xn6_q, yn6_q, xn7_q, yn7_q, xn8_q, yn8_q, xn9_q, yn9_q;
   logic [23:0] dm5_q;
   logic [13:0] r05_q, r06_q, r07_q, r08_q;
-  logic [37:0] t6_q;
+  logic [30:0] t6l_q;          // Dm[16:0]·r0
+  logic [20:0] t6h_q;          // Dm[23:17]·r0
   logic signed [17:0] dl7_q;
   logic signed [32:0] p8_q;
   logic [24:0] r9_q;
-  logic signed [47:0] px10_q, py10_q;
-  logic signed [20:0] wx11_q, wy11_q;
-  logic [31:0] word12_q;
+  // R = Rh·2^17 + Rl (Rl = R[16:0], Rh = R[24:17])
+  logic signed [40:0] pxl_q, pyl_q;   // Xn·Rl (s23 x u17)
+  logic signed [31:0] pxh_q, pyh_q;   // Xn·Rh (s23 x u8)
+  logic signed [47:0] px11_q, py11_q;
+  logic signed [20:0] wx12_q, wy12_q;
+  logic [31:0] word13_q;
 
   always_ff @(posedge clk) begin
     if (adv) begin
@@ -219,12 +226,13 @@ module tarmac_warp_coord #(
       ok6_q <= ok5_q;
       xn6_q <= xn5_q;  yn6_q <= yn5_q;
       r06_q <= r05_q;
-      t6_q  <= 38'(dm5_q) * 38'(r05_q);
+      t6l_q <= 31'(dm5_q[16:0]) * 31'(r05_q);
+      t6h_q <= 21'(dm5_q[23:17]) * 21'(r05_q);
       // p7: delta = (2^37 - t) >> 10 (fits s18: |delta| < 2^16, datasheet)
       ok7_q <= ok6_q;
       xn7_q <= xn6_q;  yn7_q <= yn6_q;
       r07_q <= r06_q;
-      dl7_q <= 18'((39'sd1 <<< 37) - $signed({1'b0, t6_q}) >>> 10);
+      dl7_q <= 18'((39'sd1 <<< 37) - $signed({1'b0, 38'(t6l_q) + (38'(t6h_q) << 17)}) >>> 10);
       // p8: r0·delta
       ok8_q <= ok7_q;
       xn8_q <= xn7_q;  yn8_q <= yn7_q;
@@ -234,16 +242,22 @@ module tarmac_warp_coord #(
       ok9_q <= ok8_q;
       xn9_q <= xn8_q;  yn9_q <= yn8_q;
       r9_q  <= 25'({1'b0, r08_q, 10'b0}) + 25'(p8_q >>> 17);
-      // p10: the source point times 2^33 (step 5)
+      // p10: partial products of the source point times 2^33 (step 5)
       ok10_q <= ok9_q;
-      px10_q <= 48'(xn9_q) * $signed({23'b0, r9_q});
-      py10_q <= 48'(yn9_q) * $signed({23'b0, r9_q});
-      // p11: (q + 8) >> 4 with q = p >> 23, i.e. 1/64 px rounded half up
+      pxl_q <= 41'(xn9_q) * $signed({24'b0, r9_q[16:0]});
+      pyl_q <= 41'(yn9_q) * $signed({24'b0, r9_q[16:0]});
+      pxh_q <= 32'(xn9_q) * $signed({24'b0, r9_q[24:17]});
+      pyh_q <= 32'(yn9_q) * $signed({24'b0, r9_q[24:17]});
+      // p11: Xn·R = Xn·Rl + Xn·Rh·2^17
       ok11_q <= ok10_q;
-      wx11_q <= 21'(((px10_q >>> 23) + 48'sd8) >>> 4);
-      wy11_q <= 21'(((py10_q >>> 23) + 48'sd8) >>> 4);
-      // p12: fill test against the source (step 6) and the word
-      word12_q <= make_word(ok11_q, wx11_q, wy11_q, y_p[11], swm1_p[11], shm1_p[11]);
+      px11_q <= 48'(pxl_q) + (48'(pxh_q) <<< 17);
+      py11_q <= 48'(pyl_q) + (48'(pyh_q) <<< 17);
+      // p12: (q + 8) >> 4 with q = p >> 23, i.e. 1/64 px rounded half up
+      ok12_q <= ok11_q;
+      wx12_q <= 21'(((px11_q >>> 23) + 48'sd8) >>> 4);
+      wy12_q <= 21'(((py11_q >>> 23) + 48'sd8) >>> 4);
+      // p13: fill test against the source (step 6) and the word
+      word13_q <= make_word(ok12_q, wx12_q, wy12_q, y_p[12], swm1_p[12], shm1_p[12]);
     end
   end
 
@@ -267,7 +281,7 @@ module tarmac_warp_coord #(
   ) u_out_skid (
     .clk           (clk),
     .rst           (rst),
-    .s_axis_tdata  ({sof_q[NS], word12_q}),
+    .s_axis_tdata  ({sof_q[NS], word13_q}),
     .s_axis_tvalid (v_q[NS]),
     .s_axis_tready (out_ready),
     .m_axis_tdata  ({m_coef_tuser, m_coef_tdata}),
