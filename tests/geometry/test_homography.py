@@ -150,3 +150,29 @@ def test_load_save_homography(tmp_path):
         g.load_homography(p)
     with pytest.raises(TarmacError, match="cannot read"):
         g.load_homography(tmp_path / "missing.txt")
+
+
+def test_cache_row_offset_lets_a_birdseye_view_reach_its_rows():
+    """The scene's visible camera, 5-30 m at 0.1 m/px: without an offset the rows are out of
+    the 256-line cache's reach; shifted down by the offset, none is."""
+    from tarmac.models.warp import warp_model
+    from tarmac.scene.cameras import default_vis_camera
+
+    cam = default_vis_camera()
+    K = cam.calib.camera_matrix
+    bev = g.BirdsEye((5.0, 30.0), (-8.0, 8.0), 0.1)
+    H = bev.homography(K, cam.T_vehicle_camera)
+    src = cv2.GaussianBlur(np.random.default_rng(0).integers(1, 256, (720, 960), dtype=np.uint8), (5, 5), 1.5)
+    ref = cv2.warpPerspective(src, H, bev.size, flags=cv2.INTER_LINEAR)
+    vis = bev.visible(K, cam.T_vehicle_camera, (960, 720))
+    inner = cv2.erode(vis.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
+    plain = warp_model(src, H, size=bev.size, n_lines=256)
+    assert (plain[inner] == 0).mean() > 0.5  # most of the view is beyond the reach: filled
+    H2, frame, off, fits = g.cache_row_offset(H, bev.size, (960, 720), 256)
+    assert fits and off > 0 and frame == (bev.width, bev.height + off)
+    out = warp_model(src, H2, size=frame, n_lines=256)[off:]
+    d = np.abs(out.astype(int) - ref)[inner]
+    assert (out[inner] == 0).sum() == 0 and d.max() <= 12 and d.mean() < 1.0
+    # 0.05 m/px spreads the rows over more than 256 lines
+    bev2 = g.BirdsEye((5.0, 30.0), (-8.0, 8.0), 0.05)
+    assert not g.cache_row_offset(bev2.homography(K, cam.T_vehicle_camera), bev2.size, (960, 720), 256)[3]

@@ -355,3 +355,37 @@ def random_homography(kind: str, size, rng: np.random.Generator) -> np.ndarray:
     if kind == "far":
         return rotation_about(c, np.radians(rng.uniform(-2, 2)), 1.0, (rng.uniform(-2, 2), rng.choice([-1, 1]) * rng.uniform(0.6, 0.9) * h))
     raise ValueError(f"unknown kind {kind!r}")
+
+
+def cache_row_offset(h_src_to_out, out_size, src_size, n_lines: int = 256):
+    """Place an output image lower in the warp core's frame so its rows reach their sources.
+
+    The warp core serves output row ``y`` from source rows ``y − REACH_UP … y + REACH_DOWN``
+    (``N_LINES/2 − 1``, ``N_LINES/2 − 2``). A bird's-eye view reads source rows far below its
+    own row numbers (a forward camera's ground fills the lower half of the image), so most of it
+    would be filled. Shifting the output down by ``offset`` rows (``H' = T(0, offset) · H``,
+    frame ``W × (offset + H_out)``, then cropping rows ``offset …``) centres the needed rows on
+    the cache. Returns ``(H', frame_size, offset, fits)``; ``fits`` is False when the spread of
+    source rows over the output exceeds the cache (then a larger ``n_lines`` is needed).
+    """
+    h = _as_h(h_src_to_out)
+    w_out, h_out = (int(a) for a in out_size)
+    ws, hs = (int(a) for a in src_size)
+    up, down = n_lines // 2 - 1, n_lines // 2 - 2
+    m = np.linalg.inv(h)
+    u, v = np.meshgrid(np.arange(w_out, dtype=np.float64), np.arange(h_out, dtype=np.float64))
+    q = np.stack([u, v, np.ones_like(u)], -1) @ m.T
+    front = q[..., 2] > 1e-12
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xs, ys = q[..., 0] / q[..., 2], q[..., 1] / q[..., 2]
+    ok = front & (xs >= 0) & (xs <= ws - 1) & (ys >= 0) & (ys <= hs - 1)
+    if not ok.any():
+        return h, (w_out, h_out), 0, True
+    dy = np.floor(ys[ok]) - v[ok]
+    lo, hi = dy.min(), dy.max()
+    # smallest offset that brings the largest dy within REACH_DOWN (never negative: the frame
+    # only grows), then centred if there is room
+    offset = int(max(0, np.ceil(hi - down)))
+    fits = (hi - offset) <= down and (lo - offset) >= -up
+    shift = np.array([[1.0, 0, 0], [0, 1.0, offset], [0, 0, 1.0]])
+    return shift @ h, (w_out, h_out + offset), offset, bool(fits)
