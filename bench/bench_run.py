@@ -123,7 +123,25 @@ def main(argv=None) -> int:
              f"| **whole frame** | **{total_model:.1f}** ({1e3 / total_model:.1f} frames/s) | | |",
              f"| cores only ({', '.join(core)}) | {core_model:.1f} ({1e3 / core_model:.1f} frames/s) | "
              f"{core_cv:.1f} ({1e3 / core_cv:.1f} frames/s) | {core_model / core_cv:.2f} |", "",
-             f"Renderer (both cameras, full size, with truth): {render_fps:.2f} frames/s.", ""]
+             f"Renderer (both cameras, full size, with truth): {render_fps:.2f} frames/s.", "",
+             "## What stands in the way of 30 frames/s (33.3 ms per frame)", ""]
+    ranked = sorted(model.items(), key=lambda kv: -kv[1])
+    lines += ["Stages by cost: " + ", ".join(f"{k} {v:.1f} ms" for k, v in ranked[:6]) + ".", "",
+              f"* The five core stages alone take {core_model:.1f} ms on the models (one thread), "
+              f"{core_cv:.1f} ms as OpenCV calls (" + ("within" if core_cv <= 33.3 else "beyond")
+              + f" the budget on one thread of this shared machine): the models are {core_model / core_cv:.1f}x "
+              "slower than OpenCV, as the bit-exact integer arithmetic of the cores.",
+              "* `load` (PNG decoding of a 16-bit IR and a colour frame) and `truth_read` (three truth PNGs and a "
+              "deflate TIFF) are file I/O of the synthetic sequence; a camera link has neither.",
+              "* `ir_8bit` is the placeholder's float `np.percentile` over the whole frame; the CLAHE core "
+              "replaces it.",
+              "* `birdseye`: the warp model streams its frame at max(source, output) = the whole view, "
+              "so it costs a full-frame pass for a 384x480 output; `fusion` is the bit-exact Numba loop "
+              "(`bench/results/fusion.md`).",
+              "* `hmi` (resize, outlines, text with OpenCV, the binary lines) is host drawing and could run on "
+              "the second core beside the next frame's stages.",
+              "* On the FPGA every core streams at 1 pixel/clock: 1024x768 at the ECP5 Fmax of remap "
+              "(>= 150 MHz, `syn/`) is about 5.2 ms per frame, the cores running concurrently.", ""]
     args.out.write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0

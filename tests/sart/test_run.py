@@ -210,3 +210,10 @@ def test_dropped_frames_must_lie_inside_the_sequence(tmp_path):
     for bad in ((0,), (9,)):
         with pytest.raises(TarmacError, match="dropped frames must lie strictly inside"):
             generate_sequence(tmp_path / "x", preset="clear", frames=9, scale=0.1, progress=False, drop_frames=bad)
+
+
+def test_scene_drop_option_is_parsed(tmp_path):
+    p = subprocess.run([sys.executable, "-m", "tarmac.cli", "scene", "--frames", "2", "--drop", "a,b",
+                        str(tmp_path / "s")], capture_output=True, text=True)
+    assert p.returncode != 0 and "--drop: expected frame numbers" in p.stderr
+    assert not (tmp_path / "s").exists()

@@ -38,6 +38,8 @@ PLUGGABLE = {
 BEV_X, BEV_Y, BEV_RES = (2.0, 62.0), (-24.0, 24.0), 0.125
 #: A NUC shutter frame is flat: its 1..99 % spread falls below this share of the last scene frames'.
 NUC_SPREAD_RATIO = 0.25
+#: The warp core's largest cache (``tarmac.models.warp``).
+WARP_MAX_LINES = 512
 #: A frame-time gap above this many nominal periods means frames were dropped.
 GAP_FACTOR = 1.5
 
@@ -88,9 +90,10 @@ def frame_gaps(times) -> np.ndarray:
 
 
 def bev_cache_lines(h_src_to_out, out_size, src_size) -> int:
-    """The warp core's cache (a power of two >= 256 lines) that reaches every source row the
-    bird's-eye view reads: a view that looks far ahead compresses many source rows into few
-    output rows, so the rows it reads run ahead of the rows it writes."""
+    """The warp core's cache (a power of two from 256 to the core's 512 lines) that reaches
+    every source row the bird's-eye view reads: a view that looks far ahead compresses many
+    source rows into few output rows, so the rows it reads run ahead of the rows it writes.
+    Past 512 lines the rows out of reach are filled and the core's reach flag says so."""
     from tarmac.geometry.homography import homography_maps
     from tarmac.models.remap import reach
 
@@ -100,7 +103,7 @@ def bev_cache_lines(h_src_to_out, out_size, src_size) -> int:
     dy = np.floor(my) - np.arange(out_size[1])[:, None]
     dy = dy[ok]
     n = 256
-    while dy.size and n < 4096:
+    while dy.size and n < WARP_MAX_LINES:
         up, down = reach(n)
         if dy.min() >= -up and dy.max() <= down:
             break
@@ -183,8 +186,7 @@ class Pipeline:
         from tarmac.geometry.homography import BirdsEye
         self.bev = BirdsEye(BEV_X, BEV_Y, BEV_RES)
         self.bev_h = self.bev.homography(self.K_view, self.T_vis)
-        self.bev_n_lines = bev_cache_lines(self.bev_h, self.bev.size, self.view_size)
-        self.table_info["birdseye_n_lines"] = self.bev_n_lines
+        self._place_birdseye()
         self.stages = self._stage_list()
         self._spreads: list[float] = []
         self._ir_prev: np.ndarray | None = None
@@ -224,6 +226,21 @@ class Pipeline:
         s.append((StageInfo("pose", "host", None, f"pose from {self.pose_source} (no SLAM stage yet)"), self._pose))
         s.append((StageInfo("hmi", "host", None, "1152x864 display frame with 30 result lines"), self._hmi))
         return s
+
+    def _place_birdseye(self):
+        """Where the bird's-eye view sits in the warp core's frame: shifted down so that a
+        256-line cache reaches its source rows (``cache_row_offset``, the warp work's), else
+        at the top with the smallest cache that reaches them."""
+        from tarmac.geometry.homography import cache_row_offset
+
+        h2, size, offset, fits = cache_row_offset(self.bev_h, self.bev.size, self.view_size, 256)
+        if fits:
+            self.bev_core_h, self.bev_frame, self.bev_offset, self.bev_n_lines = h2, size, offset, 256
+        else:
+            self.bev_core_h, self.bev_frame, self.bev_offset = self.bev_h, self.bev.size, 0
+            self.bev_n_lines = bev_cache_lines(self.bev_h, self.bev.size, self.view_size)
+        self.table_info["birdseye"] = {"n_lines": self.bev_n_lines, "row_offset": int(self.bev_offset),
+                                       "frame": [int(v) for v in self.bev_frame]}
 
     def stage_report(self) -> dict:
         return {"ran": [vars(i) for i, _ in self.stages],
@@ -293,9 +310,10 @@ class Pipeline:
         f["core_flags"]["fusion"] = _flags(info)
 
     def _birdseye(self, f):
-        out, info = stages.run("warp", {"frame": f["fused"], "homography": self.bev_h},
-                               {"size": self.bev.size, "n_lines": self.bev_n_lines}, backend=self.backend)
-        f["bev"] = out
+        out, info = stages.run("warp", {"frame": f["fused"], "homography": self.bev_core_h},
+                               {"size": tuple(self.bev_frame), "n_lines": self.bev_n_lines}, backend=self.backend)
+        w, h = self.bev.size
+        f["bev"] = np.ascontiguousarray(out[self.bev_offset:self.bev_offset + h, :w])
         f["core_flags"]["warp"] = _flags(info)
 
     def _truth_read(self, f):
