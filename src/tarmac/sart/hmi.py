@@ -133,6 +133,8 @@ def _text(img, s, org, scale=0.5, color=(255, 255, 255), thick=1):
     cv2.putText(img, s, org, cv2.FONT_HERSHEY_SIMPLEX, scale, color, thick, cv2.LINE_AA)
 
 
+#: Obstacles farther than this are outlined on the fused view without a label (clutter).
+LABEL_RANGE_M = 80.0
 ZONE_COLOURS = {0: (80, 220, 80), 1: (255, 190, 0), 2: (255, 40, 40)}  # RGB
 
 
@@ -165,7 +167,8 @@ def compose(f: dict, pipeline) -> np.ndarray:
             pts = np.round(c * [sx, sy]).astype(np.int32).reshape(-1, 1, 2)
             cv2.polylines(view, [pts], True, col, 2, cv2.LINE_AA)
         b = o["bbox"]
-        _text(view, f"truth #{o['id']} {o['x_near']:.0f} m", (int(b[0] * sx), max(12, int(b[1] * sy) - 4)), 0.42, col)
+        if o["zone"] or o["x_near"] < LABEL_RANGE_M:  # far obstacles keep their outline, not a label
+            _text(view, f"truth #{o['id']} {o['x_near']:.0f} m", (int(b[0] * sx), max(12, int(b[1] * sy) - 4)), 0.42, col)
     _text(view, "fused IR+VIS (max)  obstacles: TRUTH outlines (no detector yet)", (6, h - 8), 0.45, (255, 255, 0))
     img[y:y + h, x:x + w] = view
 
