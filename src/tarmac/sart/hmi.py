@@ -155,7 +155,8 @@ def results_of(f: dict, pipeline) -> dict:
 def compose(f: dict, pipeline) -> np.ndarray:
     """The display frame (binary result lines + picture) of one processed frame."""
     env = pipeline.envelope
-    if any(v.get("error") or v.get("reach_error") for v in f["core_flags"].values()):
+    # a core's sticky error / reach flags, or a non-zero RTL status word
+    if any(v.get("error") or v.get("reach_error") or v.get("status") for v in f["core_flags"].values()):
         f["flags"] |= FLAG_CORE_ERROR
     img = np.zeros((HEIGHT, WIDTH, 3), np.uint8)
     x, y, w, h = VIEW
