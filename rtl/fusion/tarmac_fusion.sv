@@ -58,7 +58,7 @@ module tarmac_fusion #(
 
   localparam int PixW   = $clog2(MAX_W * MAX_H + 1);
   localparam int RowW   = $clog2(MAX_H + 1);
-  localparam int Stages = 8;  // registers from the join to the output skid buffer
+  localparam int Stages = 11;  // registers from the join to the output skid buffer
   localparam logic [15:0] NoneHot = 16'hFFFF;  // threshold no 16*IR (<= 4080) exceeds
 
   // ----------------------------------------------------------------------- join
@@ -160,6 +160,22 @@ module tarmac_fusion #(
     end
   end
 
+  // Fields carried unchanged down the pipeline: c<k> holds them for stage k (aligned with
+  // the p<k> registers); a field is born at the stage that computes it (y at 4, ymax at 5).
+  typedef struct packed {
+    logic [7:0] ir, r, g, b;
+    logic [1:0] mode;
+    logic [8:0] w;
+    logic       hot;
+    logic [7:0] v, y, ymax;
+  } carry_t;
+  carry_t c2, c3, c4, c5, c6, c7, c8, c9;
+  // The last stage reads only some of the carried fields.
+  /* verilator lint_off UNUSEDSIGNAL */
+  carry_t c10;
+  /* verilator lint_on UNUSEDSIGNAL */
+  carry_t c2_d, c4_d, c5_d;
+
   // p1: the joined beat and its frame's settings.
   logic [7:0]  p1_ir, p1_r, p1_g, p1_b;
   logic [1:0]  p1_mode;
@@ -177,40 +193,29 @@ module tarmac_fusion #(
     end
   end
 
-  // p2: luma, hexcone extremes, inlay decision.
-  logic [7:0]  p2_ir, p2_r, p2_g, p2_b, p2_y, p2_mx, p2_dl;
-  logic [1:0]  p2_mode;
-  logic [8:0]  p2_w;
+  // Every multiplier sits alone between two registers (its operands registered, its full
+  // product registered; the rounding shift and any sum in the next stage): ECP5 reached 90 MHz
+  // with a multiply and its sum in one clock. Fields a stage does not change ride along in
+  // the `c<k>` registers below.
+
+  // p2: weighted colour terms (shift-add: 77 = 64+8+4+1, 150 = 128+16+4+2, 29 = 16+8+4+1),
+  // hexcone extremes.
+  logic [15:0] p2_yr, p2_yg, p2_yb;
+  logic [7:0]  p2_mx, p2_dl;
   logic [10:0] p2_base;
   logic signed [8:0] p2_num;
-  logic        p2_hot;
   logic [7:0]  mx1, mn1;
-  // Full-width products: the low byte is the rounding remainder (>> 8) and the top bits are
-  // zero by the ranges in tarmac.models.fusion.
-  /* verilator lint_off UNUSEDSIGNAL */
-  logic [15:0] y_sum;
-  /* verilator lint_on UNUSEDSIGNAL */
   always_comb begin
-    mx1   = (p1_r >= p1_g) ? ((p1_r >= p1_b) ? p1_r : p1_b) : ((p1_g >= p1_b) ? p1_g : p1_b);
-    mn1   = (p1_r <= p1_g) ? ((p1_r <= p1_b) ? p1_r : p1_b) : ((p1_g <= p1_b) ? p1_g : p1_b);
-    // 77 R + 150 G + 29 B + 128, constants as shifts (77 = 64+8+4+1, 150 = 128+16+4+2,
-    // 29 = 16+8+4+1): adders, no multiplier.
-    y_sum = (16'(p1_r) << 6) + (16'(p1_r) << 3) + (16'(p1_r) << 2) + 16'(p1_r)
-          + (16'(p1_g) << 7) + (16'(p1_g) << 4) + (16'(p1_g) << 2) + (16'(p1_g) << 1)
-          + (16'(p1_b) << 4) + (16'(p1_b) << 3) + (16'(p1_b) << 2) + 16'(p1_b) + 16'd128;
+    mx1 = (p1_r >= p1_g) ? ((p1_r >= p1_b) ? p1_r : p1_b) : ((p1_g >= p1_b) ? p1_g : p1_b);
+    mn1 = (p1_r <= p1_g) ? ((p1_r <= p1_b) ? p1_r : p1_b) : ((p1_g <= p1_b) ? p1_g : p1_b);
   end
   always_ff @(posedge clk) begin
     if (adv) begin
-      p2_ir   <= p1_ir;
-      p2_r    <= p1_r;
-      p2_g    <= p1_g;
-      p2_b    <= p1_b;
-      p2_mode <= p1_mode;
-      p2_w    <= p1_w;
-      p2_y    <= y_sum[15:8];
-      p2_mx   <= mx1;
-      p2_dl   <= mx1 - mn1;
-      p2_hot  <= {4'd0, p1_ir, 4'd0} > p1_thr;
+      p2_yr  <= (16'(p1_r) << 6) + (16'(p1_r) << 3) + (16'(p1_r) << 2) + 16'(p1_r);
+      p2_yg  <= (16'(p1_g) << 7) + (16'(p1_g) << 4) + (16'(p1_g) << 2) + (16'(p1_g) << 1);
+      p2_yb  <= (16'(p1_b) << 4) + (16'(p1_b) << 3) + (16'(p1_b) << 2) + 16'(p1_b);
+      p2_mx  <= mx1;
+      p2_dl  <= mx1 - mn1;
       // First maximum in R, G, B order picks the hexcone sector (as the model).
       if (mx1 == p1_r) begin
         p2_base <= 11'd0;
@@ -225,210 +230,236 @@ module tarmac_fusion #(
     end
   end
 
-  // p3: reciprocal lookups (256-entry ROMs, round(65536 / d)) and the luma mix.
+  // p3: luma, reciprocal lookups (256-entry ROMs, round(65536 / d)).
   logic [16:0] recip_rom [256];
   for (genvar d = 0; d < 256; d++) begin : gen_recip
     assign recip_rom[d] = (d == 0) ? 17'd0 : 17'((65536 + d / 2) / d);
   end
-
-  logic [7:0]  p3_ir, p3_r, p3_g, p3_b, p3_y, p3_mx, p3_dl, p3_yf;
-  logic [1:0]  p3_mode;
-  logic [8:0]  p3_w;
+  logic [7:0]  p3_y, p3_dl;
   logic [10:0] p3_base;
   logic signed [8:0] p3_num;
-  logic        p3_hot;
   logic [16:0] p3_rmx, p3_rdl;
+  // Full-width sums and products: the low byte is the rounding remainder (>> 8) and the top
+  // bits are zero by the ranges in tarmac.models.fusion.
+  /* verilator lint_off UNUSEDSIGNAL */
+  logic [15:0] y_sum;
+  /* verilator lint_on UNUSEDSIGNAL */
+  assign y_sum = p2_yr + p2_yg + p2_yb + 16'd128;
   always_ff @(posedge clk) begin
     if (adv) begin
-      p3_ir   <= p2_ir;
-      p3_r    <= p2_r;
-      p3_g    <= p2_g;
-      p3_b    <= p2_b;
-      p3_y    <= p2_y;
-      p3_mx   <= p2_mx;
+      p3_y    <= y_sum[15:8];
       p3_dl   <= p2_dl;
-      p3_mode <= p2_mode;
-      p3_w    <= p2_w;
       p3_base <= p2_base;
       p3_num  <= p2_num;
-      p3_hot  <= p2_hot;
       p3_rmx  <= recip_rom[p2_mx];
       p3_rdl  <= recip_rom[p2_dl];
-      p3_yf   <= (p2_ir > p2_y) ? p2_ir : p2_y;  // the max mode's luma (ycbcr's is mixed in p5)
     end
   end
 
-  // p4: saturation and hue.
-  logic [7:0]  p4_ir, p4_r, p4_g, p4_b, p4_y, p4_mx, p4_yf;
-  logic [1:0]  p4_mode;
-  logic [8:0]  p4_w, p4_s;
-  logic [10:0] p4_h;
-  logic        p4_hot;
-  // Full-width products: the low byte is the rounding remainder (>> 8) and the top bits are
-  // zero by the ranges in tarmac.models.fusion.
+  // p4: saturation and hue products; the max mode's luma.
+  logic [24:0] p4_sraw;
+  logic signed [26:0] p4_fraw;
+  logic [10:0] p4_base;
+  logic        p4_gray;
+  logic [7:0]  p4_ymax;
+  always_ff @(posedge clk) begin
+    if (adv) begin
+      p4_sraw <= 25'(p3_dl) * 25'(p3_rmx);
+      p4_fraw <= 27'(p3_num) * 27'($signed({1'b0, p3_rdl}));
+      p4_base <= p3_base;
+      p4_gray <= p3_dl == 8'd0;
+      p4_ymax <= (c3.ir > p3_y) ? c3.ir : p3_y;
+    end
+  end
+
+  // p5: S and H (rounded, hue wrapped to 0..1535).
+  logic [8:0]  p5_s;
+  logic [10:0] p5_h;
   /* verilator lint_off UNUSEDSIGNAL */
-  logic [24:0] s_prod;
-  /* verilator lint_on UNUSEDSIGNAL */
-  // Full-width products: the low byte is the rounding remainder (>> 8) and the top bits are
-  // zero by the ranges in tarmac.models.fusion.
-  /* verilator lint_off UNUSEDSIGNAL */
-  logic signed [26:0] f_prod;
+  logic [24:0] s_round;
+  logic signed [26:0] f_round;
   /* verilator lint_on UNUSEDSIGNAL */
   logic signed [11:0] h_raw;
   always_comb begin
-    s_prod = 25'(p3_dl) * 25'(p3_rmx) + 25'd128;
-    f_prod = 27'(p3_num) * 27'($signed({1'b0, p3_rdl})) + 27'sd128;
-    h_raw  = $signed({1'b0, p3_base}) + 12'(f_prod >>> 8);
+    s_round = p4_sraw + 25'd128;
+    f_round = p4_fraw + 27'sd128;
+    h_raw   = $signed({1'b0, p4_base}) + 12'(f_round >>> 8);
   end
   always_ff @(posedge clk) begin
     if (adv) begin
-      p4_ir   <= p3_ir;
-      p4_r    <= p3_r;
-      p4_g    <= p3_g;
-      p4_b    <= p3_b;
-      p4_y    <= p3_y;
-      p4_mx   <= p3_mx;
-      p4_yf   <= p3_yf;
-      p4_mode <= p3_mode;
-      p4_w    <= p3_w;
-      p4_hot  <= p3_hot;
-      p4_s    <= s_prod[16:8];
-      if (p3_dl == 8'd0) p4_h <= 11'd0;
-      else if (h_raw < 0) p4_h <= 11'(h_raw + 12'sd1536);
-      else p4_h <= 11'(h_raw);
+      p5_s <= s_round[16:8];
+      if (p4_gray) p5_h <= 11'd0;
+      else if (h_raw < 0) p5_h <= 11'(h_raw + 12'sd1536);
+      else p5_h <= 11'(h_raw);
     end
   end
 
-  // p5: the IR as a hue, mixed with the visible hue.
-  logic [7:0]  p5_ir, p5_r, p5_g, p5_b, p5_y, p5_v, p5_yf;
-  logic [1:0]  p5_mode;
-  logic [8:0]  p5_w, p5_s;
-  logic [10:0] p5_h;
-  logic        p5_hot;
-  // Full-width products: the low byte is the rounding remainder (>> 8) and the top bits are
-  // zero by the ranges in tarmac.models.fusion.
-  /* verilator lint_off UNUSEDSIGNAL */
-  logic [20:0] mix_h;
-  /* verilator lint_on UNUSEDSIGNAL */
+  // p6: the mix products (ycbcr: IR with Y; hsv: the IR's hue 6 IR with H), one pair of
+  // multipliers for both (the mode holds for a frame); 256 - S for the HSV products.
+  logic [19:0] p6_ma, p6_mb;
+  logic [8:0]  p6_s, p6_nots;
   logic [10:0] mix_a, mix_b;
   always_comb begin
-    // One pair of multipliers for both mixing modes (the mode holds for a frame):
-    // ycbcr mixes IR with Y, hsv mixes the IR's hue 6 IR (= 4 IR + 2 IR) with H.
-    mix_a = (p4_mode == 2'd1) ? (11'(p4_ir) << 2) + (11'(p4_ir) << 1) : 11'(p4_ir);
-    mix_b = (p4_mode == 2'd1) ? p4_h : 11'(p4_y);
-    mix_h = 21'(p4_w) * 21'(mix_a) + 21'(9'd256 - p4_w) * 21'(mix_b) + 21'd128;
+    mix_a = (c5.mode == 2'd1) ? (11'(c5.ir) << 2) + (11'(c5.ir) << 1) : 11'(c5.ir);
+    mix_b = (c5.mode == 2'd1) ? p5_h : 11'(c5.y);
   end
   always_ff @(posedge clk) begin
     if (adv) begin
-      p5_ir   <= p4_ir;
-      p5_r    <= p4_r;
-      p5_g    <= p4_g;
-      p5_b    <= p4_b;
-      p5_y    <= p4_y;
-      p5_v    <= p4_mx;
-      p5_yf   <= (p4_mode == 2'd0) ? mix_h[15:8] : p4_yf;
-      p5_mode <= p4_mode;
-      p5_w    <= p4_w;
-      p5_hot  <= p4_hot;
-      p5_s    <= p4_s;
-      p5_h    <= mix_h[18:8];
+      p6_ma   <= 20'(c5.w) * 20'(mix_a);
+      p6_mb   <= 20'(9'd256 - c5.w) * 20'(mix_b);
+      p6_s    <= p5_s;
+      p6_nots <= 9'd256 - p5_s;
     end
   end
 
-  // p6: HSV -> RGB products, first half (p and the two saturation-by-fraction terms).
-  logic [7:0]  p6_ir, p6_r, p6_g, p6_b, p6_y, p6_v, p6_yf, p6_p, p6_sf;
-  logic [8:0]  p6_sf2;
-  logic [1:0]  p6_mode;
-  logic [8:0]  p6_w;
-  logic [2:0]  p6_sec;
-  logic        p6_hot;
-  // Full-width products: the low byte is the rounding remainder (>> 8) and the top bits are
-  // zero by the ranges in tarmac.models.fusion.
+  // p7: the mixed luma (ycbcr) or hue (hsv).
+  logic [10:0] p7_h2;
+  logic [8:0]  p7_s, p7_nots;
   /* verilator lint_off UNUSEDSIGNAL */
-  logic [16:0] p_prod, sf_prod, sf2_prod;
+  logic [20:0] mix_sum;
   /* verilator lint_on UNUSEDSIGNAL */
-  always_comb begin
-    p_prod   = 17'(p5_v) * 17'(9'd256 - p5_s);
-    sf_prod  = 17'(p5_s) * 17'(p5_h[7:0]);
-    sf2_prod = 17'(p5_s) * 17'(9'd256 - 9'(p5_h[7:0]));
-  end
+  assign mix_sum = 21'(p6_ma) + 21'(p6_mb) + 21'd128;
   always_ff @(posedge clk) begin
     if (adv) begin
-      p6_ir   <= p5_ir;
-      p6_r    <= p5_r;
-      p6_g    <= p5_g;
-      p6_b    <= p5_b;
-      p6_y    <= p5_y;
-      p6_v    <= p5_v;
-      p6_yf   <= p5_yf;
-      p6_mode <= p5_mode;
-      p6_w    <= p5_w;
-      p6_hot  <= p5_hot;
-      p6_sec  <= p5_h[10:8];
-      p6_p    <= p_prod[15:8];
-      p6_sf   <= sf_prod[15:8];
-      p6_sf2  <= sf2_prod[16:8];
+      p7_h2   <= mix_sum[18:8];
+      p7_s    <= p6_s;
+      p7_nots <= p6_nots;
     end
   end
 
-  // p7: q and t, and the other modes' channels.
-  logic [7:0]  p7_v, p7_p, p7_q, p7_t;
-  logic [2:0]  p7_sec;
-  logic [1:0]  p7_mode;
-  logic [23:0] p7_other;  // ycbcr / max / inlay result
-  // Full-width products: the low byte is the rounding remainder (>> 8) and the top bits are
-  // zero by the ranges in tarmac.models.fusion.
+  // p8: HSV -> RGB first products (p = V(256 - S), S f); the luma modes' colour.
   /* verilator lint_off UNUSEDSIGNAL */
-  logic [16:0] q_prod, t_prod;
+  logic [16:0] p8_praw;  // V (256 - S) <= 255 * 256: bits 15:8, the rest rounding
   /* verilator lint_on UNUSEDSIGNAL */
-  logic [7:0]  q_a, t_a;
-  logic [8:0]  q_b, t_b;
+  logic [16:0] p8_sfraw;
+  logic [8:0]  p8_s;
+  logic [2:0]  p8_sec;
+  logic [23:0] p8_luma;
+  logic [7:0]  yf7;
   logic signed [9:0] dy;
-  logic [23:0] luma_rgb, inlay_rgb;
   function automatic logic [7:0] sat8(input logic signed [9:0] x);
     sat8 = (x < 0) ? 8'd0 : (x > 10'sd255) ? 8'd255 : x[7:0];
   endfunction
   always_comb begin
-    // Two multipliers serve hsv (q, t) and inlay (the dimmed G, B): one mode per frame, so
-    // their operands are multiplexed rather than the products.
-    q_a     = (p6_mode == 2'd1) ? p6_v : p6_g;
-    t_a     = (p6_mode == 2'd1) ? p6_v : p6_b;
-    q_b     = (p6_mode == 2'd1) ? 9'd256 - 9'(p6_sf) : 9'd256 - p6_w;
-    t_b     = (p6_mode == 2'd1) ? 9'd256 - p6_sf2 : 9'd256 - p6_w;
-    q_prod  = 17'(q_a) * 17'(q_b);
-    t_prod  = 17'(t_a) * 17'(t_b);
-    dy        = $signed({2'b0, p6_yf}) - $signed({2'b0, p6_y});
-    luma_rgb  = {sat8($signed({2'b0, p6_b}) + dy), sat8($signed({2'b0, p6_g}) + dy),
-                 sat8($signed({2'b0, p6_r}) + dy)};
-    inlay_rgb = p6_hot ? {t_prod[15:8], q_prod[15:8], (p6_ir > p6_r) ? p6_ir : p6_r}
-                       : {p6_b, p6_g, p6_r};
+    yf7 = (c7.mode == 2'd0) ? p7_h2[7:0] : c7.ymax;
+    dy  = $signed({2'b0, yf7}) - $signed({2'b0, c7.y});
   end
   always_ff @(posedge clk) begin
     if (adv) begin
-      p7_v     <= p6_v;
-      p7_p     <= p6_p;
-      p7_q     <= q_prod[15:8];
-      p7_t     <= t_prod[15:8];
-      p7_sec   <= p6_sec;
-      p7_mode  <= p6_mode;
-      p7_other <= (p6_mode == 2'd2) ? inlay_rgb : luma_rgb;
+      p8_praw  <= 17'(c7.v) * 17'(p7_nots);
+      p8_sfraw <= 17'(p7_s) * 17'(p7_h2[7:0]);
+      p8_s     <= p7_s;
+      p8_sec   <= p7_h2[10:8];
+      p8_luma  <= {sat8($signed({2'b0, c7.b}) + dy), sat8($signed({2'b0, c7.g}) + dy),
+                   sat8($signed({2'b0, c7.r}) + dy)};
     end
   end
 
-  // p8: the hexcone sector's channel order, and the output word.
-  logic [23:0] p8_rgb, hsv_rgb;
+  // p9: S f and S (256 - f) (= 256 S - S f), and the operands of the last two multipliers:
+  // hsv's q = V(256 - S f) and t = V(256 - S(256 - f)), or the inlay's dimmed G and B.
+  logic [7:0]  p9_p, p9_qa, p9_ta;
+  logic [8:0]  p9_qb, p9_tb;
+  logic [2:0]  p9_sec;
+  logic [23:0] p9_luma;
+  logic [7:0]  sf;
+  logic [8:0]  sf2;
+  /* verilator lint_off UNUSEDSIGNAL */
+  logic [16:0] sf2_raw;
+  /* verilator lint_on UNUSEDSIGNAL */
   always_comb begin
-    unique case (p7_sec)
-      3'd0:    hsv_rgb = {p7_p, p7_t, p7_v};
-      3'd1:    hsv_rgb = {p7_p, p7_v, p7_q};
-      3'd2:    hsv_rgb = {p7_t, p7_v, p7_p};
-      3'd3:    hsv_rgb = {p7_v, p7_q, p7_p};
-      3'd4:    hsv_rgb = {p7_v, p7_p, p7_t};
-      default: hsv_rgb = {p7_q, p7_p, p7_v};
-    endcase
+    sf      = p8_sfraw[15:8];
+    sf2_raw = {p8_s, 8'd0} - p8_sfraw;
+    sf2     = sf2_raw[16:8];
   end
   always_ff @(posedge clk) begin
-    if (adv) p8_rgb <= (p7_mode == 2'd1) ? hsv_rgb : p7_other;
+    if (adv) begin
+      p9_p    <= p8_praw[15:8];
+      p9_sec  <= p8_sec;
+      p9_luma <= p8_luma;
+      if (c8.mode == 2'd1) begin
+        p9_qa <= c8.v;
+        p9_ta <= c8.v;
+        p9_qb <= 9'd256 - 9'(sf);
+        p9_tb <= 9'd256 - sf2;
+      end else begin
+        p9_qa <= c8.g;
+        p9_ta <= c8.b;
+        p9_qb <= 9'd256 - c8.w;
+        p9_tb <= 9'd256 - c8.w;
+      end
+    end
+  end
+
+  // p10: the last products.
+  /* verilator lint_off UNUSEDSIGNAL */
+  logic [16:0] p10_qraw, p10_traw;  // products <= 255 * 256: bits 15:8, the rest rounding
+  /* verilator lint_on UNUSEDSIGNAL */
+  logic [7:0]  p10_p;
+  logic [2:0]  p10_sec;
+  logic [23:0] p10_luma;
+  always_ff @(posedge clk) begin
+    if (adv) begin
+      p10_qraw <= 17'(p9_qa) * 17'(p9_qb);
+      p10_traw <= 17'(p9_ta) * 17'(p9_tb);
+      p10_p    <= p9_p;
+      p10_sec  <= p9_sec;
+      p10_luma <= p9_luma;
+    end
+  end
+
+  // p11: the hexcone sector's channel order, the inlay, and the output word.
+  logic [23:0] p11_rgb, hsv_rgb, inlay_rgb;
+  logic [7:0]  q8, t8;
+  always_comb begin
+    q8 = p10_qraw[15:8];
+    t8 = p10_traw[15:8];
+    unique case (p10_sec)
+      3'd0:    hsv_rgb = {p10_p, t8, c10.v};
+      3'd1:    hsv_rgb = {p10_p, c10.v, q8};
+      3'd2:    hsv_rgb = {t8, c10.v, p10_p};
+      3'd3:    hsv_rgb = {c10.v, q8, p10_p};
+      3'd4:    hsv_rgb = {c10.v, p10_p, t8};
+      default: hsv_rgb = {q8, p10_p, c10.v};
+    endcase
+    inlay_rgb = c10.hot ? {t8, q8, (c10.ir > c10.r) ? c10.ir : c10.r} : {c10.b, c10.g, c10.r};
+  end
+  always_ff @(posedge clk) begin
+    if (adv) begin
+      unique case (c10.mode)
+        2'd1:    p11_rgb <= hsv_rgb;
+        2'd2:    p11_rgb <= inlay_rgb;
+        default: p11_rgb <= p10_luma;
+      endcase
+    end
+  end
+
+  always_comb begin
+    c2_d      = '0;
+    c2_d.ir   = p1_ir;
+    c2_d.r    = p1_r;
+    c2_d.g    = p1_g;
+    c2_d.b    = p1_b;
+    c2_d.mode = p1_mode;
+    c2_d.w    = p1_w;
+    c2_d.hot  = {4'd0, p1_ir, 4'd0} > p1_thr;
+    c2_d.v    = mx1;
+    c4_d      = c3;
+    c4_d.y    = p3_y;
+    c5_d      = c4;
+    c5_d.ymax = p4_ymax;
+  end
+  always_ff @(posedge clk) begin
+    if (adv) begin
+      c2  <= c2_d;
+      c3  <= c2;
+      c4  <= c4_d;
+      c5  <= c5_d;
+      c6  <= c5;
+      c7  <= c6;
+      c8  <= c7;
+      c9  <= c8;
+      c10 <= c9;
+    end
   end
 
   // ----------------------------------------------------------------------- output
@@ -438,7 +469,7 @@ module tarmac_fusion #(
   ) u_out (
     .clk           (clk),
     .rst           (rst),
-    .s_axis_tdata  ({u_q[Stages-1], l_q[Stages-1], p8_rgb}),
+    .s_axis_tdata  ({u_q[Stages-1], l_q[Stages-1], p11_rgb}),
     .s_axis_tvalid (v_q[Stages-1]),
     .s_axis_tready (adv),
     .m_axis_tdata  (m_beat),
