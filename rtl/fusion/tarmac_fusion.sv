@@ -8,8 +8,8 @@
 // advances on the output skid buffer's registered ready, so m_axis_tready reaches no input.
 //
 // Settings (cfg_mode, cfg_weight, cfg_k4, cfg_height) are captured at the IR port's
-// start-of-frame handshake and hold for that frame. The inlay mode's threshold is formed at
-// that same handshake from the statistics of the last IR frame whose statistics engine had
+// start-of-frame handshake and hold for that frame. The inlay mode's threshold is formed from
+// what that same handshake captured of the statistics of the last IR frame whose statistics engine had
 // finished (tarmac_fusion_stats: StatsClocks of vertical blanking after the frame's last
 // pixel); a frame whose SOF comes earlier keeps older statistics and raises status_err[1].
 //
@@ -76,23 +76,22 @@ module tarmac_fusion #(
   // ----------------------------------------------------------------------- settings per frame
   logic [1:0]      mode_q;
   logic [8:0]      weight_q;
-  logic [15:0]     thr_q;
+  // The frame's statistics and k, captured at its SOF handshake (the threshold is formed from
+  // them two pipeline stages later, so no multiply or add sits on the capture path).
+  logic [11:0]     m16_f, sigma16_f;
+  logic [3:0]      k4_f;
+  logic            stats_f;
   logic [RowW-1:0] height_q, row_q;
   logic            in_frame_q;  // a frame is open (its SOF was taken, its last line not yet)
   logic            sof;
   logic [1:0]      mode_b;
   logic [8:0]      weight_b;
-  logic [15:0]     thr_b, thr_new;
   logic            stats_busy, stats_valid;
   logic [11:0]     m16, sigma16;
-  logic [15:0]     k_sigma;
 
   assign sof      = take && s_ir_axis_tuser;
-  assign k_sigma  = 16'(cfg_k4) * 16'(sigma16);
-  assign thr_new  = stats_valid ? 16'(m16) + (k_sigma >> 2) : NoneHot;
   assign mode_b   = sof ? cfg_mode   : mode_q;
   assign weight_b = sof ? cfg_weight : weight_q;
-  assign thr_b    = sof ? thr_new    : thr_q;
 
   // Frame end for the statistics: the tlast of line cfg_height - 1.
   logic line_end, frame_done, short_frame, late_stats, step_err;
@@ -106,15 +105,23 @@ module tarmac_fusion #(
     if (rst) begin
       mode_q     <= '0;
       weight_q   <= '0;
-      thr_q      <= NoneHot;
+      m16_f      <= '0;
+      sigma16_f  <= '0;
+      k4_f       <= '0;
+      stats_f    <= 1'b0;
       height_q   <= '0;
       row_q      <= '0;
       in_frame_q <= 1'b0;
     end else if (take) begin
       mode_q   <= mode_b;
       weight_q <= weight_b;
-      thr_q    <= thr_b;
-      if (sof) height_q <= cfg_height;
+      if (sof) begin
+        height_q  <= cfg_height;
+        m16_f     <= m16;
+        sigma16_f <= sigma16;
+        k4_f      <= cfg_k4;
+        stats_f   <= stats_valid;
+      end
       if (frame_done) begin
         in_frame_q <= 1'b0;
       end else if (sof) begin
@@ -180,7 +187,6 @@ module tarmac_fusion #(
   logic [7:0]  p1_ir, p1_r, p1_g, p1_b;
   logic [1:0]  p1_mode;
   logic [8:0]  p1_w;
-  logic [15:0] p1_thr;
   always_ff @(posedge clk) begin
     if (adv) begin
       p1_ir   <= s_ir_axis_tdata;
@@ -189,7 +195,6 @@ module tarmac_fusion #(
       p1_b    <= s_vis_axis_tdata[23:16];
       p1_mode <= mode_b;
       p1_w    <= weight_b;
-      p1_thr  <= thr_b;
     end
   end
 
@@ -227,6 +232,20 @@ module tarmac_fusion #(
         p2_base <= 11'd1024;
         p2_num  <= $signed({1'b0, p1_r}) - $signed({1'b0, p1_g});
       end
+    end
+  end
+
+  // The inlay threshold of the pixel at each stage: k sigma at 2, the sum at 3, the
+  // comparison born into the carry at 4 (the frame's captured values hold for the pixels in p1).
+  logic [15:0] p2_ks, p3_thr;
+  logic [11:0] p2_m16;
+  logic        p2_stats;
+  always_ff @(posedge clk) begin
+    if (adv) begin
+      p2_ks    <= 16'(k4_f) * 16'(sigma16_f);
+      p2_m16   <= m16_f;
+      p2_stats <= stats_f;
+      p3_thr   <= p2_stats ? 16'(p2_m16) + (p2_ks >> 2) : NoneHot;
     end
   end
 
@@ -441,10 +460,11 @@ module tarmac_fusion #(
     c2_d.b    = p1_b;
     c2_d.mode = p1_mode;
     c2_d.w    = p1_w;
-    c2_d.hot  = {4'd0, p1_ir, 4'd0} > p1_thr;
+    c2_d.hot  = 1'b0;
     c2_d.v    = mx1;
     c4_d      = c3;
     c4_d.y    = p3_y;
+    c4_d.hot  = {4'd0, c3.ir, 4'd0} > p3_thr;
     c5_d      = c4;
     c5_d.ymax = p4_ymax;
   end
