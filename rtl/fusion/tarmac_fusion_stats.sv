@@ -7,7 +7,7 @@
 //   m16     = floor(16 * sum / n)                          (12-bit quotient, 12 steps)
 //   q256    = floor(256 * sumsq / n)                       (24-bit quotient, 24 steps, in parallel)
 //   sigma16 = isqrt(max(q256 - m16^2, 0))                  (12 steps)
-// exactly as tarmac.models.fusion.ir_stats: StatsClocks = 24 + 2 + 12 = 38. Restoring division
+// exactly as tarmac.models.fusion.ir_stats: StatsClocks = 1 + 24 + 2 + 12 = 39. Restoring division
 // needs no divider: both quotients are bounded (the mean is at most 255), so each step compares
 // with the divisor shifted by the quotient bit's weight. A frame_done while the engine runs restarts it with the new frame
 // (the unfinished statistics are dropped, never mixed).
@@ -48,6 +48,15 @@ module tarmac_fusion_stats #(
       sum2 = sum2 + S2W'(16'(pix) * 16'(pix));
       sumn = sumn + PIX_W'(1);
     end
+  end
+
+  // The engine starts one clock after the frame's last pixel, from the registered totals: the
+  // end-of-frame decision (line count against cfg_height) then never reaches the engine's
+  // 44-bit registers in the same clock.
+  logic start_q;
+  always_ff @(posedge clk) begin
+    if (rst) start_q <= 1'b0;
+    else start_q <= frame_done;
   end
 
   always_ff @(posedge clk) begin
@@ -107,13 +116,13 @@ module tarmac_fusion_stats #(
       var_q     <= '0;
       rrem_q    <= '0;
       root_q    <= '0;
-    end else if (frame_done && sumn != '0) begin
+    end else if (start_q && accn_q != '0) begin
       state_q <= S_DIV;
       step_q  <= 5'd23;
-      rem_a_q <= NA'(sum1) << 4;
-      rem_b_q <= NB'(sum2) << 8;
-      div_a_q <= NA'(sumn) << 11;
-      div_b_q <= NB'(sumn) << 23;
+      rem_a_q <= NA'(acc1_q) << 4;
+      rem_b_q <= NB'(acc2_q) << 8;
+      div_a_q <= NA'(accn_q) << 11;
+      div_b_q <= NB'(accn_q) << 23;
       qa_q    <= '0;
       qb_q    <= '0;
     end else begin
@@ -166,7 +175,7 @@ module tarmac_fusion_stats #(
     end
   end
 
-  assign busy        = state_q != S_IDLE;
+  assign busy        = state_q != S_IDLE || start_q;  // a start pending counts
   assign stats_valid = valid_q;
   assign m16         = m16_q;
   assign sigma16     = sigma16_q;
