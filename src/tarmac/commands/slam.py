@@ -1,0 +1,74 @@
+"""``tarmac slam``: monocular EKF-SLAM (RT-SLAM style) over a sequence folder.
+
+    tarmac slam SEQ_DIR -o OUT_DIR [--camera ir|vis] [--motion imu|odometry|none] [--backend model]
+                        [--fault drop:K] [--fault flat:K] [--fault gain:K:A:B]
+
+writes ``OUT_DIR/trajectory.tum`` (vehicle in the world frame, TUM), ``dead_reckoning.tum`` (the
+same motion model without vision), ``landmarks.csv`` (map), ``frames.csv`` (per-frame statistics,
+step timings and events such as gap / flat / lost) and ``stats.yaml``.  The filter starts at the
+ground-truth pose of the first frame when the sequence has one (else the identity).
+``--backend rtl`` (active search in the RTL core) is not built yet and is refused.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from tarmac.errors import TarmacError
+
+
+def register(sub):
+    p = sub.add_parser("slam", help="EKF-SLAM over a sequence: TUM trajectory, landmark map, statistics",
+                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("seq_dir", metavar="SEQ_DIR")
+    p.add_argument("-o", "--out", required=True, metavar="OUT_DIR")
+    p.add_argument("--camera", choices=("ir", "vis"), default="ir")
+    p.add_argument("--motion", choices=("imu", "odometry", "none"), default="odometry")
+    p.add_argument("--backend", choices=("model", "rtl"), default="model")
+    p.add_argument("--max-landmarks", type=int, default=30)
+    p.add_argument("--frames", type=int, default=None, metavar="N", help="only the first N frames")
+    p.add_argument("--fault", action="append", default=[], metavar="SPEC",
+                   help="inject a fault: drop:K, flat:K, gain:K:A:B (repeatable)")
+    p.add_argument("--seed", type=int, default=0, help="RANSAC seed (default 0)")
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from tarmac.scene.sequence import load_sequence
+    from tarmac.slam import features
+    from tarmac.slam.output import write_all
+    from tarmac.slam.run import Slam, SlamConfig, parse_faults
+
+    if args.backend == "rtl":
+        raise TarmacError("--backend rtl: the active-search core is not built yet (use --backend model)")
+    if args.max_landmarks < 1:
+        raise TarmacError("--max-landmarks must be >= 1")
+    cfg = SlamConfig(camera=args.camera, motion=args.motion, max_landmarks=args.max_landmarks, seed=args.seed,
+                     faults=parse_faults(args.fault))
+    seq = load_sequence(args.seq_dir)
+    if args.frames is not None:
+        if args.frames < 1:
+            raise TarmacError("--frames must be >= 1")
+        seq._n = min(seq._n, args.frames)
+    slam = Slam(seq, cfg)
+    t0 = time.perf_counter()
+    traj, dr, rows, lm = slam.run(progress=not args.no_progress)
+    dt = time.perf_counter() - t0
+    events = [f"{r['frame']}:{r['events']}" for r in rows if r["events"]]
+    summary = dict(sequence=str(seq.path), camera=cfg.camera, motion=cfg.motion, backend=args.backend,
+                   feature_detector=features.BACKEND, frames=len(rows), max_landmarks=cfg.max_landmarks,
+                   landmarks_initialised=len(lm), faults=list(args.fault),
+                   mean_matched=float(sum(r["matched"] for r in rows) / len(rows)),
+                   mean_inliers=float(sum(r["inliers"] for r in rows) / len(rows)),
+                   frames_lost=sum("lost" in r["events"] for r in rows),
+                   events=events, seconds=round(dt, 2), frames_per_second=round(len(rows) / dt, 2))
+    out = Path(args.out)
+    write_all(out, traj, dr, rows, lm, summary)
+    print(f"{len(rows)} frames, {len(lm)} landmarks initialised, mean {summary['mean_inliers']:.1f} inliers/frame, "
+          f"{summary['frames_lost']} frames lost, {summary['frames_per_second']} frames/s -> {out}")
+    if events:
+        print("events: " + "; ".join(events[:12]) + (" ..." if len(events) > 12 else ""))
+    return 0

@@ -1,0 +1,220 @@
+"""EKF-SLAM state, motion models and measurement model (RT-SLAM style, thesis §2.12, §4.7).
+
+State ``x``: robot ``[p (3), q (4: w x y z, vehicle -> world), v (3, world)]`` then, per landmark,
+an anchored inverse-depth point ``[x0 (3), az, el, rho]``: the world point is
+``x0 + m(az, el) / rho`` with ``m = [cos el cos az, cos el sin az, sin el]`` (world z up), x0 the
+camera centre when the point was first seen.  The covariance ``P`` is full; the map is bounded
+(``max_landmarks``) so the cost per frame stays constant.  Jacobians are central differences,
+vectorised over landmarks (a landmark's projection depends only on the robot and itself).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+NR = 10   # robot state size
+NL = 6    # landmark state size
+GRAVITY = np.array([0.0, 0.0, -9.81])
+
+
+def quat_mul(a, b):
+    w1, x1, y1, z1 = a
+    w2, x2, y2, z2 = b
+    return np.array([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])
+
+
+def quat_exp(v):
+    a = float(np.linalg.norm(v))
+    if a < 1e-12:
+        return np.array([1.0, 0.5 * v[0], 0.5 * v[1], 0.5 * v[2]])
+    s = np.sin(0.5 * a) / a
+    return np.array([np.cos(0.5 * a), s * v[0], s * v[1], s * v[2]])
+
+
+def rot(q):
+    """Rotation matrix of a (not necessarily unit) quaternion w x y z: normalised first, so that
+    numerical Jacobians see the constraint."""
+    w, x, y, z = q / np.linalg.norm(q)
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+
+
+def quat_from_rot(R):
+    from tarmac.scene.sequence import quat_from_matrix
+    x, y, z, w = quat_from_matrix(R[None])[0]
+    return np.array([w, x, y, z])
+
+
+def direction(az, el):
+    ce = np.cos(el)
+    return np.stack([ce * np.cos(az), ce * np.sin(az), np.sin(el)], axis=-1)
+
+
+class Camera:
+    """Pinhole camera (undistorted images) mounted on the vehicle."""
+
+    def __init__(self, K, size, T_vehicle_camera):
+        self.K = np.asarray(K, float)
+        self.fx, self.fy, self.cx, self.cy = self.K[0, 0], self.K[1, 1], self.K[0, 2], self.K[1, 2]
+        self.w, self.h = int(size[0]), int(size[1])
+        self.R_vc = np.asarray(T_vehicle_camera, float)[:3, :3]
+        self.t_vc = np.asarray(T_vehicle_camera, float)[:3, 3]
+
+    def world_pose(self, r):
+        """(R_wc, t_wc) of the camera for robot state r."""
+        R_wv = rot(r[3:7])
+        return R_wv @ self.R_vc, r[:3] + R_wv @ self.t_vc
+
+
+def project(cam: Camera, r, L):
+    """Pixels (N, 2) and camera depth sign (N,) of landmarks L (N, 6) seen from robot state r."""
+    R_wc, t_wc = cam.world_pose(r)
+    m = direction(L[:, 3], L[:, 4])
+    hc = (L[:, 5:6] * (L[:, :3] - t_wc) + m) @ R_wc  # = R_cw (rho (x0 - t) + m), rows
+    z = hc[:, 2]
+    zs = np.where(np.abs(z) < 1e-9, 1e-9, z)
+    u = cam.fx * hc[:, 0] / zs + cam.cx
+    v = cam.fy * hc[:, 1] / zs + cam.cy
+    return np.column_stack([u, v]), z
+
+
+def project_jac(cam: Camera, r, L, eps=1e-6):
+    """h (N,2), depth (N,), dh/dr (N,2,10), dh/dL (N,2,6) by central differences."""
+    h, z = project(cam, r, L)
+    n = len(L)
+    Hr = np.empty((n, 2, NR))
+    for k in range(NR):
+        d = np.zeros(NR)
+        d[k] = eps
+        Hr[:, :, k] = (project(cam, r + d, L)[0] - project(cam, r - d, L)[0]) / (2 * eps)
+    Hl = np.empty((n, 2, NL))
+    for k in range(NL):
+        d = np.zeros(NL)
+        d[k] = eps
+        Hl[:, :, k] = (project(cam, r, L + d)[0] - project(cam, r, L - d)[0]) / (2 * eps)
+    return h, z, Hr, Hl
+
+
+def init_landmark(cam: Camera, r, uv, rho):
+    """Landmark parameters from robot state r, pixel uv and inverse depth rho."""
+    R_wc, t_wc = cam.world_pose(r)
+    d = R_wc @ np.array([(uv[0] - cam.cx) / cam.fx, (uv[1] - cam.cy) / cam.fy, 1.0])
+    return np.array([t_wc[0], t_wc[1], t_wc[2], np.arctan2(d[1], d[0]), np.arctan2(d[2], np.hypot(d[0], d[1])), rho])
+
+
+def numjac(f, x0, eps=1e-6):
+    y0 = f(x0)
+    J = np.empty((len(y0), len(x0)))
+    for k in range(len(x0)):
+        d = np.zeros(len(x0))
+        d[k] = eps
+        J[:, k] = (f(x0 + d) - f(x0 - d)) / (2 * eps)
+    return J
+
+
+# ---------------------------------------------------------------- motion models
+
+def step_odometry(r, u, dt):
+    """Wheel odometry u = (speed, yaw_rate) over dt: forward along the vehicle x axis, yaw about
+    its z axis (planar unicycle in the vehicle frame)."""
+    q = r[3:7] / np.linalg.norm(r[3:7])
+    p = r[:3] + rot(q) @ np.array([u[0] * dt, 0.0, 0.0])
+    q = quat_mul(q, quat_exp(np.array([0.0, 0.0, u[1] * dt])))
+    v = rot(q) @ np.array([u[0], 0.0, 0.0])
+    return np.concatenate([p, q, v])
+
+
+def step_imu(r, u, dt):
+    """Strapdown step with u = (gyro 3, accel 3) in the vehicle frame (biases not estimated)."""
+    q = r[3:7] / np.linalg.norm(r[3:7])
+    a_w = rot(q) @ u[3:6] + GRAVITY
+    v = r[7:10] + a_w * dt
+    p = r[:3] + r[7:10] * dt + 0.5 * a_w * dt * dt
+    q = quat_mul(q, quat_exp(u[:3] * dt))
+    return np.concatenate([p, q, v])
+
+
+def step_constant_velocity(r, u, dt):
+    """No motion sensor: constant velocity, constant orientation (u unused)."""
+    return np.concatenate([r[:3] + r[7:10] * dt, r[3:7], r[7:10]])
+
+
+class EKF:
+    """Robot + landmark state with a full covariance."""
+
+    def __init__(self, r0, P0):
+        self.x = np.asarray(r0, float).copy()
+        self.P = np.asarray(P0, float).copy()
+
+    @property
+    def n_landmarks(self):
+        return (len(self.x) - NR) // NL
+
+    def landmarks(self):
+        return self.x[NR:].reshape(-1, NL)
+
+    def lm_slice(self, i):
+        return slice(NR + NL * i, NR + NL * (i + 1))
+
+    def predict(self, step, u, dt, Qu, Qadd):
+        """Propagate the robot through ``step(r, u, dt)``; Qu: input noise covariance,
+        Qadd: additive robot noise (10x10) for what the model ignores (bumps, roll, pitch)."""
+        r = self.x[:NR]
+        F = numjac(lambda s: step(s, u, dt), r)
+        G = numjac(lambda uu: step(r, uu, dt), np.asarray(u, float))
+        self.x[:NR] = step(r, u, dt)
+        P = self.P
+        P[:NR, :] = F @ P[:NR, :]
+        P[:, :NR] = P[:, :NR] @ F.T
+        P[:NR, :NR] += G @ Qu @ G.T + Qadd
+        self.normalise()
+
+    def normalise(self):
+        self.x[3:7] /= np.linalg.norm(self.x[3:7])
+
+    def add_landmark(self, lm, Jr, Jz, R, sigma_rho):
+        """Append landmark ``lm`` with Jacobians to the robot (6x10) and pixel (6x2); the inverse
+        depth has its own prior ``sigma_rho``."""
+        n = len(self.x)
+        Prr = self.P[:NR, :NR]
+        Pll = Jr @ Prr @ Jr.T + Jz @ R @ Jz.T
+        Pll[5, 5] += sigma_rho ** 2
+        Plx = Jr @ self.P[:NR, :]
+        P = np.zeros((n + NL, n + NL))
+        P[:n, :n] = self.P
+        P[n:, :n] = Plx
+        P[:n, n:] = Plx.T
+        P[n:, n:] = Pll
+        self.P = P
+        self.x = np.concatenate([self.x, lm])
+
+    def remove_landmarks(self, idx):
+        if not len(idx):
+            return
+        keep = np.ones(len(self.x), bool)
+        for i in idx:
+            keep[self.lm_slice(i)] = False
+        self.x = self.x[keep]
+        self.P = self.P[np.ix_(keep, keep)]
+
+    def dense_H(self, rows, Hr, Hl):
+        """Stack per-landmark Jacobians into a (2k, n) matrix."""
+        H = np.zeros((2 * len(rows), len(self.x)))
+        for j, i in enumerate(rows):
+            H[2 * j:2 * j + 2, :NR] = Hr[j]
+            H[2 * j:2 * j + 2, self.lm_slice(i)] = Hl[j]
+        return H
+
+    def update(self, H, y, R):
+        """Standard EKF update with innovation y (Joseph form for a symmetric, positive P)."""
+        PHt = self.P @ H.T
+        S = H @ PHt + R
+        K = np.linalg.solve(S, PHt.T).T
+        self.x = self.x + K @ y
+        IKH = np.eye(len(self.x)) - K @ H
+        self.P = IKH @ self.P @ IKH.T + K @ R @ K.T
+        self.P = 0.5 * (self.P + self.P.T)
+        self.normalise()
+        return S

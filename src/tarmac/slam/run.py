@@ -1,0 +1,388 @@
+"""The SLAM loop over a sequence folder: prediction from odometry / IMU / nothing, active search by
+fixed-point ZNCC in the predicted 3-sigma boxes, 1-point RANSAC, landmark management, faults.
+
+Faults handled (each logged in the per-frame ``events`` column):
+
+* ``gap``: frame timestamps further apart than 1.5 nominal periods (a dropped frame): the
+  prediction integrates every motion sample over the whole gap, search boxes grow with it.
+* ``flat``: an image with (almost) no contrast (NUC shutter frame): no search, no new landmark,
+  prediction only.
+* ``lost``: fewer than 2 landmarks matched: prediction only, the map ages.
+* gain jumps of the thermal camera need no special case: ZNCC is invariant to gain and offset;
+  the statistics show the match rate across them.
+
+Fault injection for tests and the robustness table (``faults``): ``drop:K`` removes frame K,
+``flat:K`` replaces frame K by a constant image, ``gain:K:A:B`` maps every frame from K on through
+``clip(A * img + B)`` (8-bit).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+
+from tarmac.errors import TarmacError
+from tarmac.slam import ekf as E
+from tarmac.slam import features, zncc
+
+
+@dataclass
+class SlamConfig:
+    camera: str = "ir"
+    motion: str = "odometry"
+    max_landmarks: int = 30
+    new_per_frame: int = 6
+    tile: int = 48
+    min_score: float = 0.80        # ZNCC acceptance (x 16384 in the fixed-point score)
+    pixel_sigma: float = 1.0
+    box_max: int = 24              # half-size cap of a search box (px)
+    box_min: int = 3
+    rho0: float = 0.05             # initial inverse depth (1/m) and its sigma
+    sigma_rho: float = 0.08
+    ransac_hyp: int = 20
+    ransac_px: float = 2.0
+    rescue_chi2: float = 5.99      # 95 % for 2 dof
+    drop_ratio: float = 0.4        # landmarks matched in less than this share of >= 6 searches go
+    seed: int = 0
+    faults: list = field(default_factory=list)
+
+
+def to8(img: np.ndarray) -> np.ndarray:
+    """8-bit view of a frame: visible BGR -> grey; 16-bit LWIR -> linear 0.5..99.5 % stretch
+    (the display AGC)."""
+    if img.ndim == 3:
+        img = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
+    if img.dtype == np.uint8:
+        return img
+    lo, hi = np.percentile(img[::4, ::4], (0.5, 99.5))
+    if hi <= lo:
+        return np.full(img.shape, 128, np.uint8)
+    return np.clip((img.astype(np.float32) - lo) * (255.0 / (hi - lo)), 0, 255).astype(np.uint8)
+
+
+def parse_faults(items):
+    out = []
+    for s in items or []:
+        p = s.split(":")
+        try:
+            if p[0] in ("drop", "flat") and len(p) == 2:
+                out.append((p[0], int(p[1])))
+            elif p[0] == "gain" and len(p) == 4:
+                out.append(("gain", int(p[1]), float(p[2]), float(p[3])))
+            else:
+                raise ValueError
+        except ValueError:
+            raise TarmacError(f"--fault {s!r}: expected drop:K, flat:K or gain:K:A:B") from None
+    return out
+
+
+class Motion:
+    """Motion samples between two frame times for the chosen model."""
+
+    def __init__(self, seq, kind):
+        self.kind = kind
+        if kind == "odometry":
+            if seq.odometry is None:
+                raise TarmacError(f"{seq.path}: --motion odometry needs odometry.csv")
+            o = seq.odometry
+            self.t = np.asarray(o.t, float)
+            self.u = np.column_stack([o.speed, o.yaw_rate])
+            self.step = E.step_odometry
+            self.Qu = np.diag([0.05 ** 2 + (5e-3 * 10) ** 2, (5e-3) ** 2 + (2e-3) ** 2])
+        elif kind == "imu":
+            if seq.imu is None:
+                raise TarmacError(f"{seq.path}: --motion imu needs imu.csv")
+            self.t = np.asarray(seq.imu.t, float)
+            self.u = np.column_stack([seq.imu.gyro, seq.imu.accel])
+            self.step = E.step_imu
+            rate = 1.0 / np.median(np.diff(self.t))
+            g, a = 1.7e-4 * np.sqrt(rate) + 1e-3, 1e-3 * np.sqrt(rate) + 2e-2
+            self.Qu = np.diag([g * g] * 3 + [a * a] * 3)
+        elif kind == "none":
+            self.t, self.u, self.step = None, None, E.step_constant_velocity
+            self.Qu = np.zeros((1, 1))
+        else:
+            raise TarmacError(f"unknown motion model {kind!r}")
+
+    def samples(self, t0, t1):
+        """(u, dt) steps covering (t0, t1]."""
+        if self.t is None:
+            return [(np.zeros(1), t1 - t0)]
+        idx = np.nonzero((self.t > t0 + 1e-9) & (self.t <= t1 + 1e-9))[0]
+        out, tp = [], t0
+        for k in idx:
+            out.append((self.u[k], self.t[k] - tp))
+            tp = self.t[k]
+        if t1 - tp > 1e-6:
+            out.append((self.u[max(idx[-1] if len(idx) else np.searchsorted(self.t, t0) - 1, 0)], t1 - tp))
+        return out
+
+    def q_add(self, dt):
+        """Additive robot noise per step: what the model leaves out."""
+        if self.kind == "odometry":   # height, roll, pitch bumps
+            s = np.array([0.02, 0.02, 0.05, 0, 0.003, 0.003, 0.002, 0.1, 0.1, 0.1]) ** 2
+        elif self.kind == "imu":
+            s = np.array([0.01] * 3 + [0.0] + [1e-3] * 3 + [0.05] * 3) ** 2
+        else:                          # constant velocity: acceleration and turn as noise
+            s = np.array([0.05] * 3 + [0.0] + [0.02] * 3 + [1.5] * 3) ** 2
+        return np.diag(s * dt)
+
+
+class Slam:
+    def __init__(self, seq, cfg: SlamConfig):
+        if cfg.camera not in seq.cameras:
+            raise TarmacError(f"{seq.path}: no {cfg.camera}/ camera in this sequence (has {', '.join(seq.cameras)})")
+        if seq.times is None:
+            raise TarmacError(f"{seq.path}: no frame times (groundtruth.csv or meta fps)")
+        self.seq, self.cfg = seq, cfg
+        cal = seq.calib[cfg.camera]
+        K = np.asarray(cal.camera_matrix, float)
+        size = tuple(int(s) for s in cal.image_size)
+        dist = np.asarray(cal.dist_coeffs, float).ravel()
+        self.maps = cv2.initUndistortRectifyMap(K, dist, None, K, size, cv2.CV_16SC2)
+        self.cam = E.Camera(K, size, seq.T_vehicle_camera[cfg.camera])
+        self.motion = Motion(seq, cfg.motion)
+        self.rng = np.random.default_rng(cfg.seed)
+        self.R1 = np.eye(2) * cfg.pixel_sigma ** 2
+        self.faults = cfg.faults
+
+    # ------------------------------------------------------------ frames
+    def frames(self):
+        """(index, time, 8-bit undistorted image, injected-fault tags)."""
+        drop = {f[1] for f in self.faults if f[0] == "drop"}
+        flat = {f[1] for f in self.faults if f[0] == "flat"}
+        gains = [f for f in self.faults if f[0] == "gain"]
+        for i in range(len(self.seq)):
+            if i in drop:
+                continue
+            raw = self.seq.image(self.cfg.camera, i)
+            if raw.ndim == 3:
+                raw = cv2.cvtColor(raw, cv2.COLOR_BGR2GRAY)
+            tags = []
+            if i in flat:
+                raw = np.full_like(raw, int(raw.mean()))
+            lo, hi = np.percentile(raw[::4, ::4], (0.5, 99.5))
+            spread = float(hi - lo)
+            img = to8(raw)
+            if i in flat:
+                tags.append("inject-flat")
+            for _, k, a, b in gains:
+                if i >= k:
+                    img = np.clip(a * img.astype(np.float32) + b, 0, 255).astype(np.uint8)
+                    if i == k:
+                        tags.append(f"inject-gain{a:g}")
+            img = cv2.remap(img, *self.maps, cv2.INTER_LINEAR)
+            yield i, float(self.seq.times[i]), img, tags, spread
+
+    def initial_state(self, t0):
+        T = self.seq.poses[0] if self.seq.poses is not None else np.eye(4)
+        q = E.quat_from_rot(T[:3, :3])
+        v = np.zeros(3)
+        if self.seq.odometry is not None:
+            k = int(np.argmin(np.abs(np.asarray(self.seq.odometry.t) - t0)))
+            v = T[:3, :3] @ np.array([self.seq.odometry.speed[k], 0.0, 0.0])
+        r0 = np.concatenate([T[:3, 3], q, v])
+        P0 = np.diag([1e-6] * 7 + [0.1 ** 2] * 3)
+        return r0, P0
+
+    # ------------------------------------------------------------ run
+    def run(self, progress=False):
+        from tqdm import tqdm
+
+        cfg = self.cfg
+        traj, dr, rows, lm_log = [], [], [], {}
+        ekf = dr_ekf = None
+        meta = []          # per landmark: dict(id, sig, searched, matched, born)
+        next_id = 0
+        t_prev = None
+        period = float(np.median(np.diff(self.seq.times))) if len(self.seq) > 1 else 1 / 30
+        it = self.frames()
+        spread_ref = None
+        for i, t, img, tags, spread in tqdm(it, total=len(self.seq), desc="tarmac slam", unit="frame", disable=not progress):
+            ev = list(tags)
+            tm = {}
+            c0 = time.perf_counter()
+            if ekf is None:
+                r0, P0 = self.initial_state(t)
+                ekf, dr_x = E.EKF(r0, P0), r0.copy()
+            else:
+                if t - t_prev > 1.5 * period:
+                    ev.append(f"gap{t - t_prev:.3f}s")
+                Qa = self.motion.q_add(t - t_prev)
+                steps = self.motion.samples(t_prev, t)
+                for u, dt in steps:
+                    ekf.predict(self.motion.step, u, dt, self.motion.Qu, Qa * (dt / max(t - t_prev, 1e-9)))
+                    dr_x = self.motion.step(dr_x, u, dt)
+            t_prev = t
+            c1 = time.perf_counter()
+            tm["predict"] = c1 - c0
+            stat = dict(frame=i, t=t, searched=0, matched=0, inliers=0, rescued=0, new=0, deleted=0)
+            # flat = NUC shutter frame: raw contrast collapses against the recent frames' (the
+            # 8-bit stretch would blow its noise up to full range)
+            flat = spread_ref is not None and spread < 0.3 * spread_ref or spread == 0
+            if not flat:
+                spread_ref = spread if spread_ref is None else 0.8 * spread_ref + 0.2 * spread
+            if flat:
+                ev.append("flat")
+            else:
+                self._observe(ekf, img, meta, stat, ev, tm)
+            c2 = time.perf_counter()
+            # landmark management: out of view / unreliable go, free slots get new points
+            gone = self._prune(ekf, meta)
+            stat["deleted"] = len(gone)
+            for j in sorted(gone, reverse=True):
+                m = meta.pop(j)
+                lm_log[m["id"]] = dict(m, state=ekf.landmarks()[j].copy())
+            ekf.remove_landmarks(gone)
+            if not flat and ekf.n_landmarks < cfg.max_landmarks:
+                next_id = self._init_landmarks(ekf, img, meta, stat, next_id, i)
+            tm["manage"] = time.perf_counter() - c2
+            stat["landmarks"] = ekf.n_landmarks
+            stat["events"] = " ".join(ev)
+            stat.update({f"ms_{k}": 1e3 * v for k, v in tm.items()})
+            rows.append(stat)
+            traj.append((t, ekf.x[:E.NR].copy()))
+            dr.append((t, dr_x.copy()))
+        if ekf is None:
+            raise TarmacError(f"{self.seq.path}: no frames to process")
+        for j, m in enumerate(meta):
+            lm_log[m["id"]] = dict(m, state=ekf.landmarks()[j].copy())
+        return traj, dr, rows, lm_log
+
+    # ------------------------------------------------------------ steps
+    def _predict_all(self, ekf):
+        L = ekf.landmarks()
+        if not len(L):
+            return None
+        h, z, Hr, Hl = E.project_jac(self.cam, ekf.x[:E.NR], L)
+        return h, z, Hr, Hl
+
+    def _visible(self, h, z, margin=6):
+        return (z > 1e-3) & (h[:, 0] > margin) & (h[:, 0] < self.cam.w - 1 - margin) & \
+               (h[:, 1] > margin) & (h[:, 1] < self.cam.h - 1 - margin)
+
+    def _S(self, ekf, i, Hr, Hl):
+        H = np.hstack([Hr, Hl])
+        idx = np.r_[0:E.NR, ekf.lm_slice(i)]
+        return H @ ekf.P[np.ix_(idx, idx)] @ H.T + self.R1
+
+    def _observe(self, ekf, img, meta, stat, ev, tm):
+        cfg = self.cfg
+        c0 = time.perf_counter()
+        pr = self._predict_all(ekf)
+        if pr is None:
+            return
+        h, z, Hr, Hl = pr
+        vis = self._visible(h, z)
+        obs = []   # (landmark index, measured uv)
+        thr = int(round(cfg.min_score * zncc.ONE))
+        for i in np.nonzero(vis)[0]:
+            S = self._S(ekf, i, Hr[i], Hl[i])
+            hw = int(np.clip(np.ceil(3 * np.sqrt(S[0, 0])), cfg.box_min, cfg.box_max))
+            hh = int(np.clip(np.ceil(3 * np.sqrt(S[1, 1])), cfg.box_min, cfg.box_max))
+            cx, cy = int(round(h[i, 0])), int(round(h[i, 1]))
+            res = zncc.search(meta[i]["sig"], img, cx - hw, cy - hh, cx + hw, cy + hh)
+            meta[i]["searched"] += 1
+            stat["searched"] += 1
+            if res is None:
+                continue
+            x, y, best, second, dx, dy = res
+            if best >= thr:
+                obs.append((i, np.array([x + dx, y + dy])))
+        stat["matched"] = len(obs)
+        c1 = time.perf_counter()
+        tm["search"] = c1 - c0
+        if len(obs) < 2:
+            ev.append("lost")
+            tm["update"] = 0.0
+            return
+        # 1-point RANSAC (Civera et al.): a state from one match, consensus of the others
+        idx = np.array([o[0] for o in obs])
+        zs = np.array([o[1] for o in obs])
+        best_in = None
+        r = ekf.x[:E.NR]
+        L = ekf.landmarks()
+        hyps = self.rng.permutation(len(obs))[:cfg.ransac_hyp]
+        for k in hyps:
+            i = idx[k]
+            H = ekf.dense_H([i], Hr[i][None], Hl[i][None])
+            PHt = ekf.P @ H.T
+            K = np.linalg.solve(H @ PHt + self.R1, PHt.T).T
+            xs = ekf.x + K @ (zs[k] - h[i])
+            rs, Ls = xs[:E.NR], xs[E.NR:].reshape(-1, E.NL)
+            hp, _ = E.project(self.cam, rs, Ls[idx])
+            inl = np.nonzero(np.linalg.norm(hp - zs, axis=1) < cfg.ransac_px)[0]
+            if best_in is None or len(inl) > len(best_in):
+                best_in = inl
+        rows = list(idx[best_in])
+        H = ekf.dense_H(rows, Hr[idx[best_in]], Hl[idx[best_in]])
+        y = (zs[best_in] - h[idx[best_in]]).ravel()
+        ekf.update(H, y, np.eye(len(y)) * cfg.pixel_sigma ** 2)
+        stat["inliers"] = len(rows)
+        for i in rows:
+            meta[i]["matched"] += 1
+        # rescue the high-innovation matches that the updated state now explains
+        rest = [k for k in range(len(obs)) if k not in set(best_in)]
+        if rest:
+            h2, z2, Hr2, Hl2 = E.project_jac(self.cam, ekf.x[:E.NR], ekf.landmarks()[idx[rest]])
+            ok = []
+            for j, k in enumerate(rest):
+                S = self._S(ekf, idx[k], Hr2[j], Hl2[j])
+                e = zs[k] - h2[j]
+                if e @ np.linalg.solve(S, e) < cfg.rescue_chi2:
+                    ok.append(j)
+            if ok:
+                rr = [idx[rest[j]] for j in ok]
+                H = ekf.dense_H(rr, Hr2[ok], Hl2[ok])
+                y = np.concatenate([zs[rest[j]] - h2[j] for j in ok])
+                ekf.update(H, y, np.eye(len(y)) * cfg.pixel_sigma ** 2)
+                for i in rr:
+                    meta[i]["matched"] += 1
+                stat["rescued"] = len(ok)
+        tm["update"] = time.perf_counter() - c1
+
+    def _prune(self, ekf, meta):
+        L = ekf.landmarks()
+        if not len(L):
+            return []
+        h, z = E.project(self.cam, ekf.x[:E.NR], L)
+        vis = self._visible(h, z)
+        gone = []
+        for j, m in enumerate(meta):
+            bad = m["searched"] >= 6 and m["matched"] < self.cfg.drop_ratio * m["searched"]
+            if not vis[j] or bad or L[j, 5] < -0.02:
+                gone.append(j)
+        return gone
+
+    def _init_landmarks(self, ekf, img, meta, stat, next_id, frame):
+        cfg = self.cfg
+        pts = features.detect(img, tile=cfg.tile, border=zncc.HALF + 8)
+        if not len(pts):
+            return next_id
+        occupied = set()
+        L = ekf.landmarks()
+        if len(L):
+            h, z = E.project(self.cam, ekf.x[:E.NR], L)
+            for (u, v), zz in zip(h, z):
+                if zz > 0:
+                    occupied.add((int(u) // cfg.tile, int(v) // cfg.tile))
+        free = [p for p in pts if (int(p[0]) // cfg.tile, int(p[1]) // cfg.tile) not in occupied]
+        room = min(cfg.max_landmarks - ekf.n_landmarks, cfg.new_per_frame)
+        r = ekf.x[:E.NR]
+        for x, y, _ in free[:room]:
+            xi, yi = int(round(x)), int(round(y))
+            sig = img[yi - zncc.HALF:yi + zncc.HALF + 1, xi - zncc.HALF:xi + zncc.HALF + 1].copy()
+            if sig.shape != (zncc.PATCH, zncc.PATCH) or sig.std() < 4:
+                continue
+            uv = np.array([xi, yi], float)
+            lm = E.init_landmark(self.cam, r, uv, cfg.rho0)
+            Jr = E.numjac(lambda s: E.init_landmark(self.cam, s, uv, cfg.rho0), r)
+            Jz = E.numjac(lambda q: E.init_landmark(self.cam, r, q, cfg.rho0), uv)
+            ekf.add_landmark(lm, Jr, Jz, self.R1, cfg.sigma_rho)
+            meta.append(dict(id=next_id, sig=sig, searched=0, matched=0, born=frame))
+            next_id += 1
+            stat["new"] += 1
+        return next_id
