@@ -38,7 +38,7 @@ def register(sub):
 
 def run(args) -> int:
     from tarmac.scene.sequence import load_sequence
-    from tarmac.slam import features
+    from tarmac.slam import features, single_thread_blas
     from tarmac.slam.output import write_all
     from tarmac.slam.run import Slam, SlamConfig, parse_faults
 
@@ -48,6 +48,7 @@ def run(args) -> int:
         raise TarmacError("--max-landmarks must be >= 1")
     cfg = SlamConfig(camera=args.camera, motion=args.motion, max_landmarks=args.max_landmarks, seed=args.seed,
                      faults=parse_faults(args.fault))
+    single_thread_blas()
     seq = load_sequence(args.seq_dir)
     if args.frames is not None:
         if args.frames < 1:

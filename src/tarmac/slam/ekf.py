@@ -118,9 +118,10 @@ def numjac(f, x0, eps=1e-6):
 
 def step_odometry(r, u, dt):
     """Wheel odometry u = (speed, yaw_rate) over dt: forward along the vehicle x axis, yaw about
-    its z axis (planar unicycle in the vehicle frame)."""
+    its z axis (planar unicycle in the vehicle frame; the chord follows the mid-step heading, so a
+    constant turn is integrated without the forward-Euler bias)."""
     q = r[3:7] / np.linalg.norm(r[3:7])
-    p = r[:3] + rot(q) @ np.array([u[0] * dt, 0.0, 0.0])
+    p = r[:3] + rot(quat_mul(q, quat_exp(np.array([0.0, 0.0, 0.5 * u[1] * dt])))) @ np.array([u[0] * dt, 0.0, 0.0])
     q = quat_mul(q, quat_exp(np.array([0.0, 0.0, u[1] * dt])))
     v = rot(q) @ np.array([u[0], 0.0, 0.0])
     return np.concatenate([p, q, v])
@@ -208,13 +209,13 @@ class EKF:
         return H
 
     def update(self, H, y, R):
-        """Standard EKF update with innovation y (Joseph form for a symmetric, positive P)."""
+        """EKF update with innovation y: P <- P - K S K^T, symmetrised (the Joseph form costs two
+        more n^3 products for no measured gain at this map size)."""
         PHt = self.P @ H.T
         S = H @ PHt + R
         K = np.linalg.solve(S, PHt.T).T
         self.x = self.x + K @ y
-        IKH = np.eye(len(self.x)) - K @ H
-        self.P = IKH @ self.P @ IKH.T + K @ R @ K.T
+        self.P = self.P - K @ PHt.T
         self.P = 0.5 * (self.P + self.P.T)
         self.normalise()
         return S

@@ -35,7 +35,7 @@ class SlamConfig:
     motion: str = "odometry"
     max_landmarks: int = 30
     new_per_frame: int = 6
-    tile: int = 48
+    tile: int = 0                  # tile side for new points (0: image width / 12)
     min_score: float = 0.80        # ZNCC acceptance (x 16384 in the fixed-point score)
     pixel_sigma: float = 1.0
     box_max: int = 24              # half-size cap of a search box (px)
@@ -148,6 +148,8 @@ class Slam:
         self.rng = np.random.default_rng(cfg.seed)
         self.R1 = np.eye(2) * cfg.pixel_sigma ** 2
         self.faults = cfg.faults
+        if not cfg.tile:
+            cfg.tile = max(16, int(round(size[0] / 12)))
 
     # ------------------------------------------------------------ frames
     def frames(self):

@@ -1,0 +1,177 @@
+"""EKF-SLAM host: the fixed-point ZNCC model, the measurement model, and whole runs on a small
+rendered sequence with injected faults (gap, flat NUC frame, thermal gain jump)."""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from tarmac.slam import ekf as E
+from tarmac.slam import zncc
+
+
+# ------------------------------------------------------------------ ZNCC model
+
+def test_isqrt_exact():
+    rng = np.random.default_rng(1)
+    x = np.concatenate([rng.integers(0, 2 ** 56, 5000, dtype=np.int64), np.arange(0, 2000),
+                        np.array([(2 ** 28 - 1) ** 2, (2 ** 28 - 1) ** 2 - 1, 2 ** 56 - 1])]).astype(np.int64)
+    got = zncc.isqrt64(x)
+    want = np.array([math.isqrt(int(v)) for v in x])
+    assert np.array_equal(got, want)
+
+
+def test_zncc_matches_float_and_bounds():
+    rng = np.random.default_rng(2)
+    sig = rng.integers(0, 256, (11, 11), dtype=np.uint8)
+    region = rng.integers(0, 256, (30, 40), dtype=np.uint8)
+    region[7:18, 9:20] = sig
+    s = zncc.zncc_map(sig, region)
+    assert s.shape == (20, 30) and s.dtype == np.int32
+    assert s[7, 9] == zncc.ONE and s.max() == zncc.ONE and s.min() >= -zncc.ONE
+    for (y, x) in [(0, 0), (3, 17), (19, 29)]:
+        ref = zncc.zncc_reference(sig, region[y:y + 11, x:x + 11])
+        assert abs(s[y, x] / zncc.ONE - ref) <= 1.5 / zncc.ONE
+
+
+def test_zncc_gain_offset_and_flat():
+    rng = np.random.default_rng(3)
+    sig = rng.integers(40, 200, (11, 11), dtype=np.uint8)
+    win = np.clip(0.5 * sig.astype(float) + 30, 0, 255).round().astype(np.uint8)  # a gain jump
+    assert zncc.zncc_map(sig, win)[0, 0] > 0.99 * zncc.ONE
+    inv = (255 - sig).astype(np.uint8)
+    assert zncc.zncc_map(sig, inv)[0, 0] == -zncc.ONE
+    assert zncc.zncc_map(sig, np.full((11, 11), 77, np.uint8))[0, 0] == 0  # NUC frame: no match
+
+
+def test_search_finds_patch_with_subpixel():
+    rng = np.random.default_rng(4)
+    img = (rng.random((80, 100)) * 255).astype(np.uint8)
+    import cv2
+    img = cv2.GaussianBlur(img, (0, 0), 1.5)
+    sig = img[40 - 5:40 + 6, 55 - 5:55 + 6].copy()
+    x, y, best, second, dx, dy = zncc.search(sig, img, 45, 30, 65, 50)
+    assert (x, y, best) == (55, 40, zncc.ONE) and second < best and abs(dx) < 0.05 and abs(dy) < 0.05
+    assert zncc.search(sig, img, 200, 200, 210, 210) is None
+
+
+# ------------------------------------------------------------------ measurement model
+
+def _cam():
+    T = np.eye(4)
+    T[:3, :3] = np.array([[0, 0, 1], [-1, 0, 0], [0, -1, 0]], float)  # camera z = vehicle x
+    T[:3, 3] = [1.5, 0, 1.7]
+    return E.Camera(np.array([[350, 0, 256], [0, 350, 192], [0, 0, 1.0]]), (512, 384), T)
+
+
+def test_landmark_init_reprojects_and_jacobian():
+    cam = _cam()
+    r = np.array([3.0, -1.0, 0.0, *E.quat_exp(np.array([0, 0, 0.3])), 5.0, 1.0, 0.0])
+    lm = E.init_landmark(cam, r, np.array([300.0, 150.0]), 0.1)
+    h, z = E.project(cam, r, lm[None])
+    assert z[0] > 0 and np.allclose(h[0], [300, 150], atol=1e-9)
+    # world point at depth 1/rho along the ray, from another pose: the same pixel as a pinhole
+    p = lm[:3] + E.direction(lm[3], lm[4]) / lm[5]
+    r2 = r.copy()
+    r2[:3] += [2.0, 0.5, 0.0]
+    R_wc, t_wc = cam.world_pose(r2)
+    pc = R_wc.T @ (p - t_wc)
+    h2, _ = E.project(cam, r2, lm[None])
+    assert np.allclose(h2[0], [350 * pc[0] / pc[2] + 256, 350 * pc[1] / pc[2] + 192], atol=1e-9)
+    _, _, Hr, Hl = E.project_jac(cam, r2, lm[None])
+    d = np.zeros(E.NL)
+    d[5] = 1e-4
+    dh = E.project(cam, r2, (lm + d)[None])[0][0] - h2[0]
+    assert np.allclose(Hl[0] @ d, dh, rtol=1e-3, atol=1e-7)
+
+
+def test_odometry_step_straight_and_turn():
+    r = np.array([0, 0, 0, 1, 0, 0, 0, 0, 0, 0], float)
+    for _ in range(30):
+        r = E.step_odometry(r, np.array([10.0, 0.0]), 1 / 30)
+    assert np.allclose(r[:3], [10, 0, 0]) and np.allclose(r[7:], [10, 0, 0])
+    r = np.array([0, 0, 0, 1, 0, 0, 0, 0, 0, 0], float)
+    for _ in range(300):
+        r = E.step_odometry(r, np.array([1.0, np.pi / 10]), 1 / 30)  # half circle, radius 10/pi
+    assert np.allclose(r[:2], [0, 2 * 10 / np.pi], atol=1e-3)
+
+
+# ------------------------------------------------------------------ whole runs
+
+@pytest.fixture(scope="module")
+def small_seq(tmp_path_factory):
+    """A 24-frame quarter-size drive (IR + visible), moving (starts 12 s along the route)."""
+    from tarmac.scene.generate import generate_sequence
+    out = tmp_path_factory.mktemp("slamseq") / "seq"
+    generate_sequence(out, preset="clear", frames=24, seed=0, progress=False, scale=0.25, start=12.0)
+    return out
+
+
+def _run(seq_dir, out, *extra):
+    env = dict(os.environ, MPLBACKEND="Agg")
+    return subprocess.run([sys.executable, "-m", "tarmac.cli", "slam", str(seq_dir), "-o", str(out), "--no-progress",
+                           *extra], capture_output=True, text=True, env=env)
+
+
+def _pos_err(out, seq):
+    from tarmac.scene.sequence import load_sequence
+    s = load_sequence(seq)
+    est = np.loadtxt(out / "trajectory.tum")
+    gt_t = s.times
+    idx = np.searchsorted(gt_t, est[:, 0] - 1e-6)
+    return np.linalg.norm(est[:, 1:4] - s.poses[idx, :3, 3], axis=1), est
+
+
+@pytest.mark.parametrize("camera", ["ir", "vis"])
+def test_slam_run_tracks(small_seq, tmp_path, camera):
+    out = tmp_path / "o"
+    p = _run(small_seq, out, "--camera", camera)
+    assert p.returncode == 0, p.stderr
+    for f in ("trajectory.tum", "dead_reckoning.tum", "frames.csv", "landmarks.csv", "stats.yaml"):
+        assert (out / f).is_file()
+    err, est = _pos_err(out, small_seq)
+    assert len(est) == 24 and err.max() < 0.5
+    import csv
+    rows = list(csv.DictReader((out / "frames.csv").read_text().splitlines()))
+    assert sum(int(r["inliers"]) for r in rows[2:]) / (len(rows) - 2) >= 3  # it really observes
+    assert max(int(r["landmarks"]) for r in rows) <= 30
+
+
+def test_slam_faults_predict_through(small_seq, tmp_path):
+    out = tmp_path / "f"
+    p = _run(small_seq, out, "--camera", "ir", "--fault", "drop:8", "--fault", "flat:12", "--fault", "gain:16:0.6:40")
+    assert p.returncode == 0, p.stderr
+    import csv
+    rows = {int(r["frame"]): r for r in csv.DictReader((out / "frames.csv").read_text().splitlines())}
+    assert 8 not in rows and "gap" in rows[9]["events"]
+    assert "flat" in rows[12]["events"] and rows[12]["searched"] == "0" and rows[12]["new"] == "0"
+    assert "inject-gain" in rows[16]["events"] and int(rows[17]["inliers"]) >= 3  # ZNCC ignores the gain jump
+    err, _ = _pos_err(out, small_seq)
+    assert err.max() < 0.5
+
+
+def test_slam_eval_writes_metrics(small_seq, tmp_path):
+    out = tmp_path / "e"
+    assert _run(small_seq, out, "--camera", "ir").returncode == 0
+    env = dict(os.environ, MPLBACKEND="Agg")
+    p = subprocess.run([sys.executable, "-m", "tarmac.cli", "slam-eval", str(out), str(small_seq)],
+                       capture_output=True, text=True, env=env)
+    assert p.returncode == 0, p.stderr
+    import yaml
+    rep = yaml.safe_load((out / "eval.yaml").read_text())
+    assert rep["slam"]["poses"] == 24 and 0 <= rep["slam"]["ate_rmse_m"] < 0.5
+    assert (out / "trajectory.png").stat().st_size > 1000
+
+
+def test_slam_bad_input(small_seq, tmp_path):
+    p = _run(small_seq, tmp_path / "x", "--backend", "rtl")
+    assert p.returncode != 0 and "not built" in p.stderr and not (tmp_path / "x").exists()
+    p = _run(small_seq, tmp_path / "y", "--fault", "bogus")
+    assert p.returncode != 0 and "--fault" in p.stderr and not (tmp_path / "y").exists()
+    p = _run(tmp_path / "nope", tmp_path / "z")
+    assert p.returncode != 0 and not (tmp_path / "z").exists()
