@@ -1,0 +1,88 @@
+"""Frames per second of the whole EKF-SLAM step (model front-end: fixed-point ZNCC active search,
+1-point RANSAC, EKF update, landmark management), one core, 30 landmarks in the map.
+
+    .venv/bin/python bench/bench_slam.py SEQ_DIR [--camera ir] [--frames 150] [--out bench/results/slam.md]
+
+Frames are decoded, stretched to 8 bits and undistorted BEFORE timing (that is the pixel
+pipeline's job in the FPGA); the timed loop is what the host processor runs per frame.  Peer of
+the active search in the same run: ``cv2.matchTemplate(TM_CCOEFF_NORMED)`` (float ZNCC) over the
+same search boxes (recorded by the model run).  BLAS and OpenCV are held to one thread.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from machine import machine_line  # bench/machine.py: scripts run from bench/
+
+import cv2
+import numpy as np
+
+from tarmac.scene.sequence import load_sequence
+from tarmac.slam import single_thread_blas, zncc
+from tarmac.slam.run import Slam, SlamConfig
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("seq_dir")
+    ap.add_argument("--camera", default="ir")
+    ap.add_argument("--frames", type=int, default=150)
+    ap.add_argument("--out")
+    args = ap.parse_args()
+    single_thread_blas()
+    cv2.setNumThreads(1)
+    seq = load_sequence(args.seq_dir)
+    seq._n = min(seq._n, args.frames)
+    slam = Slam(seq, SlamConfig(camera=args.camera, max_landmarks=30))
+    frames = list(slam.frames())
+    boxes = []
+    real_search = zncc.search
+
+    def spy(sig, img, x0, y0, x1, y1):
+        boxes.append((sig, img, x0, y0, x1, y1))
+        return real_search(sig, img, x0, y0, x1, y1)
+
+    slam.frames = lambda: iter(frames)
+    t0 = time.perf_counter()
+    import tarmac.slam.run as R
+    R.zncc.search = spy
+    try:
+        _, _, rows, _ = slam.run()
+    finally:
+        R.zncc.search = real_search
+    total = time.perf_counter() - t0
+    n = len(rows)
+    steady = [r for r in rows if r["landmarks"] >= 25]
+    ms = {k: float(np.mean([r.get(f"ms_{k}", 0.0) for r in rows])) for k in ("predict", "search", "update", "manage")}
+    # peer: float ZNCC of OpenCV over the same boxes
+    t1 = time.perf_counter()
+    for sig, img, x0, y0, x1, y1 in boxes:
+        h, w = img.shape
+        x0, y0, x1, y1 = max(x0, 5), max(y0, 5), min(x1, w - 6), min(y1, h - 6)
+        if x1 >= x0 and y1 >= y0:
+            cv2.matchTemplate(img[y0 - 5:y1 + 6, x0 - 5:x1 + 6], sig, cv2.TM_CCOEFF_NORMED)
+    t_cv = time.perf_counter() - t1
+    t2 = time.perf_counter()
+    for sig, img, x0, y0, x1, y1 in boxes:
+        real_search(sig, img, x0, y0, x1, y1)
+    t_model = time.perf_counter() - t2
+    text = "\n".join([
+        "# EKF-SLAM step speed (bench/bench_slam.py)", "", f"* {machine_line()}",
+        f"* Sequence {seq.path.name}, camera {args.camera}, {n} frames, map bounded at 30 landmarks; "
+        f"{len(steady)} frames with >= 25 landmarks; mean {np.mean([r['landmarks'] for r in rows]):.1f} landmarks, "
+        f"{np.mean([r['searched'] for r in rows]):.1f} searches, {np.mean([r['inliers'] for r in rows]):.1f} inliers per frame.",
+        "", "| step | mean ms / frame |", "|---|---:|",
+        *[f"| {k} | {v:.2f} |" for k, v in ms.items()],
+        f"| **whole step** | **{1e3 * total / n:.2f}** ({n / total:.1f} frames/s) |", "",
+        f"Active search alone, {len(boxes)} boxes: fixed-point model {1e3 * t_model / n:.2f} ms/frame, "
+        f"cv2.matchTemplate float ZNCC {1e3 * t_cv / n:.2f} ms/frame (model / OpenCV = {t_model / max(t_cv, 1e-9):.1f}x).", ""])
+    print(text)
+    if args.out:
+        Path(args.out).write_text(text, encoding="utf-8")
+
+
+if __name__ == "__main__":
+    main()
