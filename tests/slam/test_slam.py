@@ -175,3 +175,17 @@ def test_slam_bad_input(small_seq, tmp_path):
     assert p.returncode != 0 and "--fault" in p.stderr and not (tmp_path / "y").exists()
     p = _run(tmp_path / "nope", tmp_path / "z")
     assert p.returncode != 0 and not (tmp_path / "z").exists()
+
+
+def test_euroc_static_stays_put(shared_data, tmp_path):
+    """Real EuRoC V1_01 frames while the MAV sits on the ground: the estimate must not wander
+    (indoor depth prior: 3 m; constant-velocity motion from rest)."""
+    from tarmac.scene.euroc import import_euroc
+    src = shared_data("vo_euroc_v1_01_static")
+    seq = import_euroc(src, tmp_path / "seq")
+    out = tmp_path / "o"
+    p = _run(seq, out, "--camera", "vis", "--motion", "none", "--rho0", "0.3", "--sigma-rho", "0.3")
+    assert p.returncode == 0, p.stderr
+    est = np.loadtxt(out / "trajectory.tum")
+    assert len(est) >= 10
+    assert np.linalg.norm(est[:, 1:4] - est[0, 1:4], axis=1).max() < 0.01

@@ -28,6 +28,8 @@ def register(sub):
     p.add_argument("--motion", choices=("imu", "odometry", "none"), default="odometry")
     p.add_argument("--backend", choices=("model", "rtl"), default="model")
     p.add_argument("--max-landmarks", type=int, default=30)
+    p.add_argument("--rho0", type=float, default=0.05, help="initial inverse depth of a new landmark, 1/m (default 0.05: 20 m)")
+    p.add_argument("--sigma-rho", type=float, default=0.08, help="its standard deviation, 1/m (default 0.08)")
     p.add_argument("--frames", type=int, default=None, metavar="N", help="only the first N frames")
     p.add_argument("--fault", action="append", default=[], metavar="SPEC",
                    help="inject a fault: drop:K, flat:K, gain:K:A:B (repeatable)")
@@ -44,10 +46,12 @@ def run(args) -> int:
 
     if args.backend == "rtl":
         raise TarmacError("--backend rtl: the active-search core is not built yet (use --backend model)")
+    if not (args.rho0 >= 0 and args.sigma_rho > 0):
+        raise TarmacError("--rho0 must be >= 0 and --sigma-rho > 0")
     if args.max_landmarks < 1:
         raise TarmacError("--max-landmarks must be >= 1")
     cfg = SlamConfig(camera=args.camera, motion=args.motion, max_landmarks=args.max_landmarks, seed=args.seed,
-                     faults=parse_faults(args.fault))
+                     rho0=args.rho0, sigma_rho=args.sigma_rho, faults=parse_faults(args.fault))
     single_thread_blas()
     seq = load_sequence(args.seq_dir)
     if args.frames is not None:

@@ -34,6 +34,9 @@ def evaluate(est_path, gt_path, delta_frames: int = 30) -> dict:
     ref = fi.read_tum_trajectory_file(str(gt_path))
     est = fi.read_tum_trajectory_file(str(est_path))
     ref, est = sync.associate_trajectories(ref, est, max_diff=0.01)
+    # before alignment: how far each moved from its own start (the "stays put" check)
+    excursion = {k: float(np.linalg.norm(tr.positions_xyz - tr.positions_xyz[0], axis=1).max())
+                 for k, tr in (("estimate", est), ("ground_truth", ref))}
     if est.num_poses < 3:
         raise TarmacError(f"{est_path}: fewer than 3 poses match the ground truth in time")
     from evo.core.geometry import GeometryException
@@ -55,6 +58,7 @@ def evaluate(est_path, gt_path, delta_frames: int = 30) -> dict:
     rpe.process_data((ref, est))
     out["rpe_frames"] = int(d)
     out["rpe_rmse_m"] = float(rpe.get_statistic(metrics.StatisticsType.rmse))
+    out["max_excursion_m"] = excursion
     out["ate_percent"] = 100.0 * out["ate_rmse_m"] / max(out["distance_m"], 1e-9)
     return out, ref, est
 
