@@ -189,3 +189,25 @@ def test_euroc_static_stays_put(shared_data, tmp_path):
     est = np.loadtxt(out / "trajectory.tum")
     assert len(est) >= 10
     assert np.linalg.norm(est[:, 1:4] - est[0, 1:4], axis=1).max() < 0.01
+
+
+def test_zncc_map_equals_direct_integer_formula():
+    """The fast path (running sums + float64 product) is the integer definition, bit for bit."""
+    rng = np.random.default_rng(5)
+    for trial in range(20):
+        sig = rng.integers(0, 256, (11, 11), dtype=np.uint8)
+        if trial % 5 == 0:
+            sig[:] = 255 if trial % 2 else sig[0, 0]  # flat signatures
+        h, w = rng.integers(11, 60, 2)
+        reg = rng.integers(0, 256, (h, w), dtype=np.uint8)
+        if trial % 3 == 0:
+            reg[:20, :20] = 0  # flat windows
+        a = sig.astype(np.int64)
+        W = np.lib.stride_tricks.sliding_window_view(reg.astype(np.int64), (11, 11))
+        sa, saa = int(a.sum()), int((a * a).sum())
+        sb, sbb = W.sum((2, 3)), (W * W).sum((2, 3))
+        sab = np.einsum("ijkl,kl->ij", W, a)
+        num = 121 * sab - sa * sb
+        den = np.array([[math.isqrt(int(v)) for v in row] for row in (121 * saa - sa * sa) * (121 * sbb - sb * sb)])
+        want = np.where(den == 0, 0, np.sign(num) * ((np.abs(num) << 14) // np.where(den == 0, 1, den)))
+        assert np.array_equal(zncc.zncc_map(sig, reg), want)

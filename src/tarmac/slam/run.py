@@ -310,9 +310,10 @@ class Slam:
         hyps = self.rng.permutation(len(obs))[:cfg.ransac_hyp]
         for k in hyps:
             i = idx[k]
-            H = ekf.dense_H([i], Hr[i][None], Hl[i][None])
-            PHt = ekf.P @ H.T
-            K = np.linalg.solve(H @ PHt + self.R1, PHt.T).T
+            sl = ekf.lm_slice(i)
+            PHt = ekf.P[:, :E.NR] @ Hr[i].T + ekf.P[:, sl] @ Hl[i].T   # only H's non-zero columns
+            S = Hr[i] @ PHt[:E.NR] + Hl[i] @ PHt[sl] + self.R1
+            K = np.linalg.solve(S, PHt.T).T
             xs = ekf.x + K @ (zs[k] - h[i])
             rs, Ls = xs[:E.NR], xs[E.NR:].reshape(-1, E.NL)
             hp, _ = E.project(self.cam, rs, Ls[idx])

@@ -46,11 +46,17 @@ def zncc_map(sig: np.ndarray, region: np.ndarray) -> np.ndarray:
         raise ValueError("zncc_map: 11x11 uint8 signature and uint8 region expected")
     n = PATCH * PATCH
     a = sig.astype(np.int64)
-    win = np.lib.stride_tricks.sliding_window_view(region.astype(np.int64), (PATCH, PATCH))
     sa, saa = int(a.sum()), int((a * a).sum())
-    sb = win.sum(axis=(2, 3))
-    sbb = np.einsum("ijkl,ijkl->ij", win, win)
-    sab = np.einsum("ijkl,kl->ij", win, a)
+    # box sums from 2-D running sums (exact int64); the cross term as a float64 matrix-vector
+    # product, exact because every partial sum is an integer below 2^23 (<< 2^53)
+    r = region.astype(np.int64)
+    def box(img):
+        c = np.zeros((img.shape[0] + 1, img.shape[1] + 1), np.int64)
+        c[1:, 1:] = img.cumsum(0).cumsum(1)
+        return c[PATCH:, PATCH:] - c[:-PATCH, PATCH:] - c[PATCH:, :-PATCH] + c[:-PATCH, :-PATCH]
+    sb, sbb = box(r), box(r * r)
+    win = np.lib.stride_tricks.sliding_window_view(region.astype(np.float64), (PATCH, PATCH))
+    sab = np.rint(np.tensordot(win, a.astype(np.float64), axes=([2, 3], [0, 1]))).astype(np.int64)
     num = n * sab - sa * sb
     va = n * saa - sa * sa
     vb = n * sbb - sb * sb
