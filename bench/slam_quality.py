@@ -1,0 +1,52 @@
+"""ATE / RPE table of tarmac slam on rendered sequences, IR and visible, next to dead reckoning.
+
+    .venv/bin/python bench/slam_quality.py RUNS_DIR SEQ_DIR... [--out docs/slam_results_table.md]
+
+For each sequence and camera: ``tarmac slam SEQ -o RUNS_DIR/<name>_<cam> --camera <cam>``
+(odometry motion, skipped if that run exists) then ``tarmac slam-eval``; one Markdown row each.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import yaml
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("runs")
+    ap.add_argument("seqs", nargs="+")
+    ap.add_argument("--cameras", default="ir,vis")
+    ap.add_argument("--out")
+    args = ap.parse_args()
+    env = dict(os.environ, MPLBACKEND="Agg")
+    tarmac = [sys.executable, "-m", "tarmac.cli"]
+    rows = ["| sequence | frames (s) | distance m | camera | ATE RMSE m | ATE % | RPE 1 s m | DR ATE m | DR RPE 1 s m | DR / SLAM ATE | inliers / frame | lost frames |",
+            "|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for seq in args.seqs:
+        seq = Path(seq)
+        for cam in args.cameras.split(","):
+            out = Path(args.runs) / f"{seq.name}_{cam}"
+            if not (out / "trajectory.tum").is_file():
+                subprocess.run([*tarmac, "slam", str(seq), "-o", str(out), "--camera", cam, "--no-progress"],
+                               check=True, env=env)
+            subprocess.run([*tarmac, "slam-eval", str(out), str(seq)], check=True, env=env, capture_output=True)
+            ev = yaml.safe_load((out / "eval.yaml").read_text())
+            st = yaml.safe_load((out / "stats.yaml").read_text())
+            s, d = ev["slam"], ev["dead_reckoning"]
+            rows.append(f"| {seq.name} | {st['frames']} ({st['frames'] / 30:.1f}) | {s['distance_m']:.1f} | {cam} | "
+                        f"{s['ate_rmse_m']:.3f} | {s['ate_percent']:.2f} | {s['rpe_rmse_m']:.3f} | {d['ate_rmse_m']:.3f} | "
+                        f"{d['rpe_rmse_m']:.3f} | {ev['ate_ratio_dr_over_slam']:.2f} | {st['mean_inliers']:.1f} | {st['frames_lost']} |")
+            print(rows[-1], flush=True)
+    text = "\n".join(rows) + "\n"
+    if args.out:
+        Path(args.out).write_text(text, encoding="utf-8")
+
+
+if __name__ == "__main__":
+    main()
