@@ -3,8 +3,8 @@ active-search core will implement bit for bit.
 
 Definition (all integer, 8-bit pixels a = signature, b = image window, n = 121):
 
-    Sa = sum a, Sb = sum b, Saa = sum a^2, Sbb = sum b^2, Sab = sum a*b       (exact, < 2^31)
-    num = n*Sab - Sa*Sb                                                      (signed, |num| < 2^34)
+    Sa = sum a, Sb = sum b, Saa = sum a^2, Sbb = sum b^2, Sab = sum a*b       (exact, < 2^23)
+    num = n*Sab - Sa*Sb                                                      (signed, |num| < 2^30)
     va  = n*Saa - Sa^2,  vb = n*Sbb - Sb^2                                   (>= 0, < 2^28)
     den = isqrt(va * vb)      floor of the exact square root of a < 2^56 product
     score = 0                                if den == 0 (flat patch or flat window)
