@@ -211,3 +211,22 @@ def test_zncc_map_equals_direct_integer_formula():
         den = np.array([[math.isqrt(int(v)) for v in row] for row in (121 * saa - sa * sa) * (121 * sbb - sb * sb)])
         want = np.where(den == 0, 0, np.sign(num) * ((np.abs(num) << 14) // np.where(den == 0, 1, den)))
         assert np.array_equal(zncc.zncc_map(sig, reg), want)
+
+
+def test_rendered_nuc_and_dropped_frames(tmp_path):
+    """Faults rendered by the scene generator (NUC shutter frames, frames lost in transmission)
+    are recognised from the data alone: flat by contrast, gap by time stamps."""
+    from tarmac.scene.generate import generate_sequence
+    seq = generate_sequence(tmp_path / "seq", preset="night", frames=18, seed=1, progress=False, scale=0.25,
+                            start=12.0, nuc_period=8, drop_frames=(11,), cameras=("ir",))
+    out = tmp_path / "o"
+    p = _run(seq, out, "--camera", "ir")
+    assert p.returncode == 0, p.stderr
+    import csv
+    rows = list(csv.DictReader((out / "frames.csv").read_text().splitlines()))
+    assert len(rows) == 18  # every written frame is processed
+    ev = {int(r["frame"]): r["events"] for r in rows if r["events"]}
+    assert [k for k, e in ev.items() if "flat" in e] == [7, 14]   # NUC frames, numbered as written
+    assert [k for k, e in ev.items() if "gap" in e] == [11]
+    err, _ = _pos_err(out, seq)
+    assert err.max() < 0.5
