@@ -22,6 +22,8 @@ def main():
     ap.add_argument("runs")
     ap.add_argument("seqs", nargs="+")
     ap.add_argument("--cameras", default="ir,vis")
+    ap.add_argument("--tag", default="", help="suffix of the run folders (runs with other settings)")
+    ap.add_argument("--slam-args", default="", help="extra tarmac slam arguments, e.g. '--ground-sigma 0.02'")
     ap.add_argument("--out")
     args = ap.parse_args()
     env = dict(os.environ, MPLBACKEND="Agg")
@@ -31,9 +33,9 @@ def main():
     for seq in args.seqs:
         seq = Path(seq)
         for cam in args.cameras.split(","):
-            out = Path(args.runs) / f"{seq.name}_{cam}"
+            out = Path(args.runs) / f"{seq.name}_{cam}{args.tag}"
             if not (out / "trajectory.tum").is_file():
-                subprocess.run([*tarmac, "slam", str(seq), "-o", str(out), "--camera", cam, "--no-progress"],
+                subprocess.run([*tarmac, "slam", str(seq), "-o", str(out), "--camera", cam, "--no-progress", *args.slam_args.split()],
                                check=True, env=env)
             subprocess.run([*tarmac, "slam-eval", str(out), str(seq)], check=True, env=env, capture_output=True)
             ev = yaml.safe_load((out / "eval.yaml").read_text())

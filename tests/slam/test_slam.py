@@ -173,6 +173,8 @@ def test_slam_bad_input(small_seq, tmp_path):
     assert p.returncode != 0 and "not built" in p.stderr and not (tmp_path / "x").exists()
     p = _run(small_seq, tmp_path / "y", "--fault", "bogus")
     assert p.returncode != 0 and "--fault" in p.stderr and not (tmp_path / "y").exists()
+    p = _run(small_seq, tmp_path / "g", "--ground-sigma", "-1")
+    assert p.returncode != 0 and "--ground-sigma" in p.stderr and not (tmp_path / "g").exists()
     p = _run(tmp_path / "nope", tmp_path / "z")
     assert p.returncode != 0 and not (tmp_path / "z").exists()
 
@@ -230,3 +232,11 @@ def test_rendered_nuc_and_dropped_frames(tmp_path):
     assert [k for k, e in ev.items() if "gap" in e] == [11]
     err, _ = _pos_err(out, seq)
     assert err.max() < 0.5
+
+
+def test_ground_vehicle_height(small_seq, tmp_path):
+    """--ground-sigma holds the height of a taxiing vehicle (the apron is flat)."""
+    out = tmp_path / "g"
+    assert _run(small_seq, out, "--camera", "ir", "--ground-sigma", "0.02").returncode == 0
+    err, est = _pos_err(out, small_seq)
+    assert np.abs(est[:, 3] - est[0, 3]).max() < 0.05 and err.max() < 0.5

@@ -30,6 +30,8 @@ def register(sub):
     p.add_argument("--max-landmarks", type=int, default=30)
     p.add_argument("--rho0", type=float, default=0.05, help="initial inverse depth of a new landmark, 1/m (default 0.05: 20 m)")
     p.add_argument("--sigma-rho", type=float, default=0.08, help="its standard deviation, 1/m (default 0.08)")
+    p.add_argument("--ground-sigma", type=float, default=0.0, metavar="M",
+                   help="ground vehicle: hold the height to the start's within M metres (default 0: off)")
     p.add_argument("--frames", type=int, default=None, metavar="N", help="only the first N frames")
     p.add_argument("--fault", action="append", default=[], metavar="SPEC",
                    help="inject a fault: drop:K, flat:K, gain:K:A:B (repeatable)")
@@ -48,10 +50,12 @@ def run(args) -> int:
         raise TarmacError("--backend rtl: the active-search core is not built yet (use --backend model)")
     if not (args.rho0 >= 0 and args.sigma_rho > 0):
         raise TarmacError("--rho0 must be >= 0 and --sigma-rho > 0")
+    if args.ground_sigma < 0:
+        raise TarmacError("--ground-sigma must be >= 0")
     if args.max_landmarks < 1:
         raise TarmacError("--max-landmarks must be >= 1")
     cfg = SlamConfig(camera=args.camera, motion=args.motion, max_landmarks=args.max_landmarks, seed=args.seed,
-                     rho0=args.rho0, sigma_rho=args.sigma_rho, faults=parse_faults(args.fault))
+                     rho0=args.rho0, ground_sigma=args.ground_sigma, sigma_rho=args.sigma_rho, faults=parse_faults(args.fault))
     single_thread_blas()
     seq = load_sequence(args.seq_dir)
     if args.frames is not None:
@@ -63,7 +67,7 @@ def run(args) -> int:
     traj, dr, rows, lm = slam.run(progress=not args.no_progress)
     dt = time.perf_counter() - t0
     events = [f"{r['frame']}:{r['events']}" for r in rows if r["events"]]
-    summary = dict(sequence=str(seq.path), camera=cfg.camera, motion=cfg.motion, backend=args.backend,
+    summary = dict(sequence=str(seq.path), camera=cfg.camera, motion=cfg.motion, ground_sigma=cfg.ground_sigma, backend=args.backend,
                    feature_detector=features.BACKEND, frames=len(rows), max_landmarks=cfg.max_landmarks,
                    landmarks_initialised=len(lm), faults=list(args.fault),
                    mean_matched=float(sum(r["matched"] for r in rows) / len(rows)),

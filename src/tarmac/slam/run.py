@@ -46,6 +46,7 @@ class SlamConfig:
     ransac_px: float = 2.0
     rescue_chi2: float = 5.99      # 95 % for 2 dof
     drop_ratio: float = 0.4        # landmarks matched in less than this share of >= 6 searches go
+    ground_sigma: float = 0.0      # > 0: ground vehicle, height held to the start's (m, pseudo-measurement)
     seed: int = 0
     faults: list = field(default_factory=list)
 
@@ -210,6 +211,7 @@ class Slam:
             if ekf is None:
                 r0, P0 = self.initial_state(t)
                 ekf, dr_x = E.EKF(r0, P0), r0.copy()
+                z_ground = float(r0[2])
             else:
                 if t - t_prev > 1.5 * period:
                     ev.append(f"gap{t - t_prev:.3f}s")
@@ -231,6 +233,11 @@ class Slam:
                 ev.append("flat")
             else:
                 self._observe(ekf, img, meta, stat, ev, tm)
+            if cfg.ground_sigma > 0:
+                # a taxiing aircraft stays on the (flat) apron: its height is a measurement too
+                H = np.zeros((1, len(ekf.x)))
+                H[0, 2] = 1.0
+                ekf.update(H, np.array([z_ground - ekf.x[2]]), np.array([[cfg.ground_sigma ** 2]]))
             c2 = time.perf_counter()
             # landmark management: out of view / unreliable go, free slots get new points
             gone = self._prune(ekf, meta)
