@@ -1,0 +1,553 @@
+// SPDX-License-Identifier: Apache-2.0
+// Infrared front-end: 16->10-bit pre-histogram and CLAHE (10->8 bits), one pixel per clock.
+//
+// Thesis §4.2.2: the histograms of frame N (one 1024-bin histogram per TILE_W x TILE_H
+// tile, in one block RAM) are turned into LUTs during the vertical blanking after it
+// (tarmac_clahe_build) and applied to frame N+1 by bilinear interpolation between the four
+// neighbouring tile LUTs (four parity banks, so the four reads of a pixel hit four RAMs; two
+// pages each, ping-pong). The pre-histogram keeps the 10 bits from the most significant set
+// bit of the last committed frame's maximum (§4.2.2.1), so the stream never waits for it;
+// the LUTs remember the shift they were built with and the lookup uses that one, so a
+// change of scope never misaligns a LUT. Contract, arithmetic and timing: docs/cores/clahe.md;
+// bit-exact model: tarmac.models.clahe.
+//
+// Pixel path: S0 (input register, position) -> S1 (tile, weights, LUT addresses) ->
+// S2 (LUT block RAM read) -> S3 (horizontal lerp) -> S4 (vertical lerp, rounding) ->
+// skid buffer. All stages advance together when the skid buffer can take a beat.
+module tarmac_clahe #(
+  parameter int MAX_W  = 1024,  // widest frame (cfg_width <= MAX_W)
+  parameter int MAX_H  = 768,   // tallest frame
+  parameter int TILE_W = 256,   // tile width, power of two 2..256 (thesis: 256)
+  parameter int TILE_H = 256    // tile height, power of two 2..256
+) (
+  input  logic        clk,
+  input  logic        rst,            // synchronous, active high; starts the histogram clear
+  // per-frame settings, captured at the input's start-of-frame handshake
+  input  logic [15:0] cfg_width,      // 1 .. MAX_W
+  input  logic [15:0] cfg_height,     // 1 .. MAX_H
+  input  logic [15:0] cfg_clip,       // clip factor, Q8.8: 1 + alpha/100*(Smax-1) (eq. 2.16)
+  input  logic [2:0]  cfg_smooth,     // LUT temporal smoothing 2^-k (0 = off)
+  input  logic [10:0] cfg_flat_bins,  // flat frame below this many significant bins (0 = off)
+  // 16-bit thermal video in
+  input  logic [15:0] s_axis_tdata,
+  input  logic        s_axis_tvalid,
+  output logic        s_axis_tready,
+  input  logic        s_axis_tuser,   // start of frame
+  input  logic        s_axis_tlast,   // end of line
+  // 8-bit enhanced video out
+  output logic [7:0]  m_axis_tdata,
+  output logic        m_axis_tvalid,
+  input  logic        m_axis_tready,
+  output logic        m_axis_tuser,
+  output logic        m_axis_tlast,
+  // status
+  output logic [2:0]  status_err,     // sticky: [0] malformed frame, [1] short blanking, [2] flat frame
+  input  logic        err_clear,      // clears status_err
+  output logic        status_busy,    // LUT build or histogram clear in progress
+  output logic        status_lut_valid  // LUTs exist (the output is equalised)
+);
+
+  localparam int Bins    = 1024;
+  localparam int TWL     = $clog2(TILE_W);
+  localparam int THL     = $clog2(TILE_H);
+  localparam int FBX     = TWL + 1;                 // weight bits: 1/(2*TILE_W) steps
+  localparam int FBY     = THL + 1;
+  localparam int MaxNtx  = (MAX_W + TILE_W - 1) / TILE_W;
+  localparam int MaxNty  = (MAX_H + TILE_H - 1) / TILE_H;
+  localparam int HX      = (MaxNtx + 1) / 2;
+  localparam int HY      = (MaxNty + 1) / 2;
+  localparam int CntW    = $clog2(TILE_W * TILE_H + 1);
+  localparam int HDepth  = MaxNtx * MaxNty * Bins;
+  localparam int HAddrW  = $clog2(HDepth);
+  localparam int PageW   = HX * HY * Bins;          // words of one LUT page per bank
+  localparam int LDepth  = 2 * PageW;
+  localparam int LAddrW  = $clog2(LDepth);
+  localparam int ResetShift = 6;
+
+  if (TILE_W < 2 || TILE_W > 256 || (TILE_W & (TILE_W - 1)) != 0) begin : gen_bad_tw
+    $fatal(1, "tarmac_clahe: TILE_W must be a power of two within 2..256 (got %0d)", TILE_W);
+  end
+  if (TILE_H < 2 || TILE_H > 256 || (TILE_H & (TILE_H - 1)) != 0) begin : gen_bad_th
+    $fatal(1, "tarmac_clahe: TILE_H must be a power of two within 2..256 (got %0d)", TILE_H);
+  end
+  if (MAX_W < 1 || MAX_W > 32767 || MAX_H < 1 || MAX_H > 32767) begin : gen_bad_max
+    $fatal(1, "tarmac_clahe: MAX_W, MAX_H must be within 1..32767 (got %0d, %0d)", MAX_W, MAX_H);
+  end
+
+  // ------------------------------------------------------------------ state between frames
+  logic        active_page_q;   // LUT page the pixels read
+  logic        lut_valid_q;
+  logic [2:0]  lut_shift_q;     // pre-histogram shift the committed LUTs were built with
+  logic [15:0] lut_ntx_q, lut_nty_q;
+  logic [2:0]  hist_shift_q;    // pre-histogram shift of the next frame's histograms
+  logic        hist_dirty_q;    // histogram RAM holds counts of no complete clean frame
+  logic        in_frame_q;
+  logic [15:0] x_q, y_q;        // position of the next pixel
+  logic        frame_err_q;
+  logic [15:0] max_q;           // maximum of the current frame (16-bit)
+  logic [2:0]  err_q;
+  logic        start_q, start_clear_q;
+  // settings of the current input frame
+  logic [15:0] f_w_q, f_h_q, f_clip_q, f_ntx_q, f_nty_q;
+  logic [2:0]  f_smooth_q, f_hs_q, f_lks_q;
+  logic [10:0] f_flat_q;
+  logic        f_clean_q, f_page_q, f_lkv_q;
+
+  logic        adv;             // the pixel pipeline moves
+  logic        hs;              // input handshake
+  logic        build_busy, build_done, build_commit, build_flat;
+  logic        busy;            // a build is running or about to start
+
+  assign hs   = s_axis_tvalid && adv;
+  assign busy = build_busy || start_q || start_clear_q;
+
+  // ------------------------------------------------------------------ input beat decode
+  logic        sof, take, row_end, frame_end, beat_err;
+  logic [15:0] px, py, cur_w, cur_h, cur_ntx, cur_nty;
+  logic [2:0]  cur_hs, cur_lks;
+  logic        cur_page, cur_lkv;
+  logic [15:0] new_ntx, new_nty;
+
+  assign new_ntx = 16'((32'(cfg_width) + 32'(TILE_W) - 32'd1) >> TWL);
+  assign new_nty = 16'((32'(cfg_height) + 32'(TILE_H) - 32'd1) >> THL);
+
+  always_comb begin
+    sof      = s_axis_tuser;
+    take     = sof || in_frame_q;
+    px       = sof ? 16'd0 : x_q;
+    py       = sof ? 16'd0 : y_q;
+    cur_w    = sof ? cfg_width : f_w_q;
+    cur_h    = sof ? cfg_height : f_h_q;
+    cur_ntx  = sof ? new_ntx : f_ntx_q;
+    cur_nty  = sof ? new_nty : f_nty_q;
+    cur_hs   = sof ? hist_shift_q : f_hs_q;
+    cur_lks  = sof ? lut_shift_q : f_lks_q;
+    cur_page = sof ? active_page_q : f_page_q;
+    cur_lkv  = sof ? (lut_valid_q && lut_ntx_q == new_ntx && lut_nty_q == new_nty) : f_lkv_q;
+    row_end  = s_axis_tlast || (px == cur_w - 16'd1);
+    frame_end = take && row_end && (py == cur_h - 16'd1);
+    // a beat outside any frame, a start of frame cutting the previous one short, or a
+    // tlast that disagrees with the width
+    beat_err = !take || (sof && in_frame_q) || (take && (s_axis_tlast != (px == cur_w - 16'd1)));
+  end
+
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      in_frame_q    <= 1'b0;
+      x_q           <= '0;
+      y_q           <= '0;
+      frame_err_q   <= 1'b0;
+      err_q         <= '0;
+      start_q       <= 1'b0;
+      start_clear_q <= 1'b1;   // clear the histogram RAM after reset
+      hist_dirty_q  <= 1'b1;
+      f_clean_q     <= 1'b0;
+    end else begin
+      start_q       <= 1'b0;
+      start_clear_q <= 1'b0;
+      if (err_clear) err_q <= '0;
+      if (build_done) hist_dirty_q <= 1'b0;
+      if (build_flat) err_q[2] <= 1'b1;
+      if (hs) begin
+        if (beat_err) err_q[0] <= 1'b1;
+        if (sof) begin
+          if (busy) err_q[1] <= 1'b1;      // blanking too short: the build is abandoned
+          f_clean_q <= !busy && !hist_dirty_q && !in_frame_q;
+          if (busy || in_frame_q) hist_dirty_q <= 1'b1;
+          f_w_q      <= cfg_width;
+          f_h_q      <= cfg_height;
+          f_clip_q   <= cfg_clip;
+          f_smooth_q <= cfg_smooth;
+          f_flat_q   <= cfg_flat_bins;
+          f_ntx_q    <= new_ntx;
+          f_nty_q    <= new_nty;
+          f_hs_q     <= cur_hs;
+          f_lks_q    <= cur_lks;
+          f_page_q   <= cur_page;
+          f_lkv_q    <= cur_lkv;
+          frame_err_q <= 1'b0;
+        end
+        if (take) begin
+          if (beat_err) frame_err_q <= 1'b1;
+          if (row_end) begin
+            x_q <= '0;
+            if (frame_end) begin
+              in_frame_q <= 1'b0;
+              // Build from a clean, well-formed frame; otherwise only clear the RAM.
+              if ((sof ? (!busy && !hist_dirty_q && !in_frame_q) : f_clean_q)
+                  && !(sof ? 1'b0 : frame_err_q) && !beat_err) begin
+                start_q <= 1'b1;
+              end else begin
+                start_clear_q <= 1'b1;
+              end
+            end else begin
+              in_frame_q <= 1'b1;
+              y_q <= py + 16'd1;
+            end
+          end else begin
+            in_frame_q <= 1'b1;
+            x_q <= px + 16'd1;
+          end
+        end
+      end
+    end
+  end
+
+  // frame maximum (for the next scope) and the LUT state, updated at commit
+  always_ff @(posedge clk) begin
+    if (hs && take) max_q <= (sof || s_axis_tdata > max_q) ? s_axis_tdata : max_q;
+  end
+
+  logic [2:0] max_shift;
+  always_comb begin
+    max_shift = 3'd0;
+    for (int b = 10; b < 16; b++) begin
+      if (max_q[b]) max_shift = 3'(b - 9);
+    end
+  end
+
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      active_page_q <= 1'b0;
+      lut_valid_q   <= 1'b0;
+      lut_shift_q   <= 3'(ResetShift);
+      hist_shift_q  <= 3'(ResetShift);
+      lut_ntx_q     <= '0;
+      lut_nty_q     <= '0;
+    end else if (build_commit) begin
+      active_page_q <= !active_page_q;
+      lut_valid_q   <= 1'b1;
+      lut_shift_q   <= f_hs_q;
+      lut_ntx_q     <= f_ntx_q;
+      lut_nty_q     <= f_nty_q;
+      if (max_q != 16'd0) hist_shift_q <= max_shift;
+    end
+  end
+
+  // ------------------------------------------------------------------ histogram RAM
+  // Read-modify-write at one pixel per clock: h0 reads, h1 writes count+1. A pixel right
+  // behind one of the same bin reads before that write lands: forward it from w_q.
+  logic              h0_v_q, h1_v_q, w_v_q;
+  logic [HAddrW-1:0] h0_a_q, h1_a_q, w_a_q;
+  logic [CntW-1:0]   w_d_q, h_rd_data, h1_new;
+  logic [9:0]        h_bin;
+  logic [15:0]       h_shifted;
+  logic [HAddrW-1:0] h_addr;
+  logic              bh_rd_en, bh_wr_en;
+  logic [HAddrW-1:0] bh_rd_addr, bh_wr_addr;
+
+  assign h_shifted = s_axis_tdata >> cur_hs;
+  assign h_bin     = (h_shifted > 16'd1023) ? 10'd1023 : h_shifted[9:0];
+  assign h_addr    = HAddrW'((32'(py >> THL) * 32'(MaxNtx) + 32'(px >> TWL)) * 32'(Bins) + 32'(h_bin));
+
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      h0_v_q <= 1'b0;
+      h1_v_q <= 1'b0;
+      w_v_q  <= 1'b0;
+    end else begin
+      h0_v_q <= hs && take;
+      h1_v_q <= h0_v_q;
+      w_v_q  <= h1_v_q;
+    end
+    h0_a_q <= h_addr;
+    h1_a_q <= h0_a_q;
+    w_a_q  <= h1_a_q;
+    w_d_q  <= h1_new;
+  end
+
+  assign h1_new = ((w_v_q && w_a_q == h1_a_q) ? w_d_q : h_rd_data) + CntW'(1);
+
+  tarmac_sdp_ram #(.DATA_W(CntW), .DEPTH(HDepth), .RW_CHECK(1'b0)) u_hist (
+    .clk     (clk),
+    .wr_en   (h1_v_q || bh_wr_en),
+    .wr_addr (h1_v_q ? h1_a_q : bh_wr_addr),
+    .wr_data (h1_v_q ? h1_new : CntW'(0)),
+    .rd_en   (h0_v_q || bh_rd_en),
+    .rd_addr (h0_v_q ? h0_a_q : bh_rd_addr),
+    .rd_data (h_rd_data)
+  );
+
+  // ------------------------------------------------------------------ LUT build
+  logic              l_own, bl_rd_en, bl_wr_en;
+  logic [1:0]        bl_bank;
+  logic [LAddrW-1:0] bl_rd_addr, bl_wr_addr;
+  logic [7:0]        bl_wr_data;
+  logic [31:0]       lut_rd_data;
+  logic              pipe_empty;
+  logic              s0_v_q, s1_v_q, s2_v_q, s3_v_q, s4_v_q;
+
+  assign pipe_empty = !s0_v_q && !s1_v_q && !s2_v_q;
+
+  tarmac_clahe_build #(
+    .TILE_W (TILE_W), .TILE_H (TILE_H), .MAX_NTX (MaxNtx), .MAX_NTY (MaxNty),
+    .HX (HX), .HY (HY), .CNT_W (CntW), .HADDR_W (HAddrW), .LADDR_W (LAddrW)
+  ) u_build (
+    .clk         (clk),
+    .rst         (rst),
+    .start       (start_q),
+    .start_clear (start_clear_q),
+    .cancel      (hs && sof && busy),
+    .f_w         (f_w_q),
+    .f_h         (f_h_q),
+    .f_clip      (f_clip_q),
+    .f_smooth    (f_smooth_q),
+    .f_flat      (f_flat_q),
+    .f_ntx       (f_ntx_q),
+    .f_nty       (f_nty_q),
+    .smooth_ok   (lut_valid_q && lut_shift_q == f_hs_q && lut_ntx_q == f_ntx_q && lut_nty_q == f_nty_q),
+    .pipe_empty  (pipe_empty),
+    .active_page (active_page_q),
+    .h_rd_en     (bh_rd_en),
+    .h_rd_addr   (bh_rd_addr),
+    .h_rd_data   (h_rd_data),
+    .h_wr_en     (bh_wr_en),
+    .h_wr_addr   (bh_wr_addr),
+    .l_own       (l_own),
+    .l_bank      (bl_bank),
+    .l_rd_en     (bl_rd_en),
+    .l_rd_addr   (bl_rd_addr),
+    .l_rd_data   (lut_rd_data),
+    .l_wr_en     (bl_wr_en),
+    .l_wr_addr   (bl_wr_addr),
+    .l_wr_data   (bl_wr_data),
+    .busy        (build_busy),
+    .done        (build_done),
+    .commit      (build_commit),
+    .flat        (build_flat)
+  );
+
+  // ------------------------------------------------------------------ pixel pipeline
+  logic        skid_ready;
+  assign adv = skid_ready;
+  assign s_axis_tready = adv;
+
+  // S0: the accepted beat with its position and its frame's lookup settings
+  logic [15:0] s0_pix_q, s0_x_q, s0_y_q, s0_ntx_q, s0_nty_q;
+  logic [2:0]  s0_lks_q;
+  logic        s0_page_q, s0_lkv_q, s0_user_q, s0_last_q;
+
+  always_ff @(posedge clk) begin
+    if (rst) s0_v_q <= 1'b0;
+    else if (adv) s0_v_q <= s_axis_tvalid && take;
+    if (adv) begin
+      s0_pix_q  <= s_axis_tdata;
+      s0_x_q    <= px;
+      s0_y_q    <= py;
+      s0_ntx_q  <= cur_ntx;
+      s0_nty_q  <= cur_nty;
+      s0_lks_q  <= cur_lks;
+      s0_page_q <= cur_page;
+      s0_lkv_q  <= cur_lkv;
+      s0_user_q <= sof;
+      s0_last_q <= row_end;
+    end
+  end
+
+  // S1: tile pair and weight per axis. Pixel centre at 2x+1 in half pixels, tile t's centre
+  // at (2t+1)*TILE: d = 2x + 1 - TILE, t0 = d >> FBX (arithmetic), weight of t0+1 = d mod 2*TILE.
+  logic signed [17:0] dx, dy;
+  logic signed [17:0] tx0, ty0;
+  logic [FBX-1:0]     fx;
+  logic [FBY-1:0]     fy;
+  logic [9:0]         s0_v10;
+  logic [15:0]        s0_sh;
+
+  assign dx  = 18'sd2 * $signed({2'b00, s0_x_q}) + 18'sd1 - 18'(TILE_W);
+  assign dy  = 18'sd2 * $signed({2'b00, s0_y_q}) + 18'sd1 - 18'(TILE_H);
+  assign tx0 = dx >>> FBX;
+  assign ty0 = dy >>> FBY;
+  assign fx  = dx[FBX-1:0];
+  assign fy  = dy[FBY-1:0];
+  assign s0_sh  = s0_pix_q >> s0_lks_q;
+  assign s0_v10 = (s0_sh > 16'd1023) ? 10'd1023 : s0_sh[9:0];
+
+  // clamp a tile index into 0 .. n-1 (the value read there is ignored when out of range)
+  function automatic logic [15:0] clamp_tile(input logic signed [17:0] t, input logic [15:0] n);
+    if (t < 0) return 16'd0;
+    if (t > $signed({2'b00, n}) - 18'sd1) return n - 16'd1;
+    return 16'(t);
+  endfunction
+
+  logic [15:0] xe, xo, ye, yo;  // even / odd tile of each axis pair, clamped
+  always_comb begin
+    xe = clamp_tile(tx0[0] ? tx0 + 18'sd1 : tx0, s0_ntx_q);
+    xo = clamp_tile(tx0[0] ? tx0 : tx0 + 18'sd1, s0_ntx_q);
+    ye = clamp_tile(ty0[0] ? ty0 + 18'sd1 : ty0, s0_nty_q);
+    yo = clamp_tile(ty0[0] ? ty0 : ty0 + 18'sd1, s0_nty_q);
+  end
+
+  // word of tile (tx, ty) in its parity bank: page, tile (ty/2, tx/2), bin
+  function automatic logic [LAddrW-1:0] lut_addr(input logic page, input logic [15:0] ty,
+                                                 input logic [15:0] tx, input logic [9:0] v);
+    return LAddrW'(32'(page) * 32'(PageW) + (32'(ty >> 1) * 32'(HX) + 32'(tx >> 1)) * 32'(Bins) + 32'(v));
+  endfunction
+
+  logic [LAddrW-1:0] s1_addr_q [4];
+  logic [FBX-1:0]    s1_fx_q;
+  logic [FBY-1:0]    s1_fy_q;
+  logic              s1_xodd_q, s1_yodd_q, s1_xl_q, s1_xr_q, s1_yt_q, s1_yb_q;
+  logic              s1_lkv_q, s1_user_q, s1_last_q;
+  logic [7:0]        s1_lin_q;
+
+  always_ff @(posedge clk) begin
+    if (rst) s1_v_q <= 1'b0;
+    else if (adv) s1_v_q <= s0_v_q;
+    if (adv) begin
+      s1_addr_q[0] <= lut_addr(s0_page_q, ye, xe, s0_v10);
+      s1_addr_q[1] <= lut_addr(s0_page_q, ye, xo, s0_v10);
+      s1_addr_q[2] <= lut_addr(s0_page_q, yo, xe, s0_v10);
+      s1_addr_q[3] <= lut_addr(s0_page_q, yo, xo, s0_v10);
+      s1_fx_q   <= fx;
+      s1_fy_q   <= fy;
+      s1_xodd_q <= tx0[0];
+      s1_yodd_q <= ty0[0];
+      s1_xl_q   <= tx0 < 0;
+      s1_xr_q   <= tx0 + 18'sd1 > $signed({2'b00, s0_ntx_q}) - 18'sd1;
+      s1_yt_q   <= ty0 < 0;
+      s1_yb_q   <= ty0 + 18'sd1 > $signed({2'b00, s0_nty_q}) - 18'sd1;
+      s1_lkv_q  <= s0_lkv_q;
+      s1_lin_q  <= s0_v10[9:2];
+      s1_user_q <= s0_user_q;
+      s1_last_q <= s0_last_q;
+    end
+  end
+
+  // S2: the four LUT banks (bank b = {y parity, x parity}), read port shared with the build
+  logic [7:0] lut_q [4];
+  genvar gb;
+  for (gb = 0; gb < 4; gb++) begin : gen_bank
+    tarmac_sdp_ram #(.DATA_W(8), .DEPTH(LDepth), .RW_CHECK(1'b0)) u_lut (
+      .clk     (clk),
+      .wr_en   (bl_wr_en && bl_bank == 2'(gb)),
+      .wr_addr (bl_wr_addr),
+      .wr_data (bl_wr_data),
+      .rd_en   (l_own ? (bl_rd_en && bl_bank == 2'(gb)) : adv),
+      .rd_addr (l_own ? bl_rd_addr : s1_addr_q[gb]),
+      .rd_data (lut_q[gb])
+    );
+    assign lut_rd_data[8*gb +: 8] = lut_q[gb];
+  end
+
+  logic [FBX-1:0] s2_fx_q;
+  logic [FBY-1:0] s2_fy_q;
+  logic           s2_xodd_q, s2_yodd_q, s2_xl_q, s2_xr_q, s2_yt_q, s2_yb_q;
+  logic           s2_lkv_q, s2_user_q, s2_last_q;
+  logic [7:0]     s2_lin_q;
+
+  always_ff @(posedge clk) begin
+    if (rst) s2_v_q <= 1'b0;
+    else if (adv) s2_v_q <= s1_v_q;
+    if (adv) begin
+      s2_fx_q   <= s1_fx_q;
+      s2_fy_q   <= s1_fy_q;
+      s2_xodd_q <= s1_xodd_q;
+      s2_yodd_q <= s1_yodd_q;
+      s2_xl_q   <= s1_xl_q;
+      s2_xr_q   <= s1_xr_q;
+      s2_yt_q   <= s1_yt_q;
+      s2_yb_q   <= s1_yb_q;
+      s2_lkv_q  <= s1_lkv_q;
+      s2_lin_q  <= s1_lin_q;
+      s2_user_q <= s1_user_q;
+      s2_last_q <= s1_last_q;
+    end
+  end
+
+  // S3: pick the four values (a b / c d = tiles (x0,y0) (x1,y0) / (x0,y1) (x1,y1)), clamp
+  // the borders (an out-of-range tile takes its in-range neighbour's value), lerp in x
+  logic [7:0] row0_e, row0_o, row1_e, row1_o;  // row of tile y0 / y1, even / odd x bank
+  logic [7:0] va, vb, vc, vd, va0, vb0, vc0, vd0;
+  logic signed [8+FBX+1:0] top_d, bot_d;
+
+  always_comb begin
+    // y0 even -> row y0 in banks 0/1; y0 odd -> banks 2/3
+    row0_e = s2_yodd_q ? lut_q[2] : lut_q[0];
+    row0_o = s2_yodd_q ? lut_q[3] : lut_q[1];
+    row1_e = s2_yodd_q ? lut_q[0] : lut_q[2];
+    row1_o = s2_yodd_q ? lut_q[1] : lut_q[3];
+    va0 = s2_xodd_q ? row0_o : row0_e;
+    vb0 = s2_xodd_q ? row0_e : row0_o;
+    vc0 = s2_xodd_q ? row1_o : row1_e;
+    vd0 = s2_xodd_q ? row1_e : row1_o;
+    // x borders: the missing tile of a row takes its neighbour's value
+    va = s2_xl_q ? vb0 : va0;
+    vb = s2_xr_q ? va0 : vb0;
+    vc = s2_xl_q ? vd0 : vc0;
+    vd = s2_xr_q ? vc0 : vd0;
+    // y borders: the missing row takes the other row
+    if (s2_yt_q) begin
+      va = vc;
+      vb = vd;
+    end
+    if (s2_yb_q) begin
+      vc = va;
+      vd = vb;
+    end
+    top_d = $signed({2'b00, va, {FBX{1'b0}}})
+          + $signed({2'b00, vb} - {2'b00, va}) * $signed({1'b0, s2_fx_q});
+    bot_d = $signed({2'b00, vc, {FBX{1'b0}}})
+          + $signed({2'b00, vd} - {2'b00, vc}) * $signed({1'b0, s2_fx_q});
+  end
+
+  logic signed [8+FBX+1:0] s3_top_q, s3_bot_q;
+  logic [FBY-1:0]          s3_fy_q;
+  logic                    s3_lkv_q, s3_user_q, s3_last_q;
+  logic [7:0]              s3_lin_q;
+
+  always_ff @(posedge clk) begin
+    if (rst) s3_v_q <= 1'b0;
+    else if (adv) s3_v_q <= s2_v_q;
+    if (adv) begin
+      s3_top_q  <= top_d;
+      s3_bot_q  <= bot_d;
+      s3_fy_q   <= s2_fy_q;
+      s3_lkv_q  <= s2_lkv_q;
+      s3_lin_q  <= s2_lin_q;
+      s3_user_q <= s2_user_q;
+      s3_last_q <= s2_last_q;
+    end
+  end
+
+  // S4: lerp in y, one rounding (half up) for both axes
+  localparam int AccW = 8 + FBX + FBY + 3;
+  /* verilator lint_off UNUSEDSIGNAL */  // the rounded-off fraction and the sign/guard bits
+  logic signed [AccW-1:0] acc;
+  /* verilator lint_on UNUSEDSIGNAL */
+  logic [7:0]             interp;
+  assign acc = (AccW'(s3_top_q) <<< FBY) + AccW'(s3_bot_q - s3_top_q) * $signed({1'b0, s3_fy_q})
+             + (AccW'(1) <<< (FBX + FBY - 1));
+  assign interp = acc[FBX+FBY +: 8];
+
+  logic [7:0] s4_d_q;
+  logic       s4_user_q, s4_last_q;
+  always_ff @(posedge clk) begin
+    if (rst) s4_v_q <= 1'b0;
+    else if (adv) s4_v_q <= s3_v_q;
+    if (adv) begin
+      s4_d_q    <= s3_lkv_q ? interp : s3_lin_q;
+      s4_user_q <= s3_user_q;
+      s4_last_q <= s3_last_q;
+    end
+  end
+
+  logic [9:0] skid_out;
+  tarmac_skid_buffer #(.DATA_W(10)) u_skid (
+    .clk           (clk),
+    .rst           (rst),
+    .s_axis_tdata  ({s4_user_q, s4_last_q, s4_d_q}),
+    .s_axis_tvalid (s4_v_q),
+    .s_axis_tready (skid_ready),
+    .m_axis_tdata  (skid_out),
+    .m_axis_tvalid (m_axis_tvalid),
+    .m_axis_tready (m_axis_tready)
+  );
+  assign m_axis_tdata = skid_out[7:0];
+  assign m_axis_tlast = skid_out[8];
+  assign m_axis_tuser = skid_out[9];
+
+  assign status_err       = err_q;
+  assign status_busy      = busy;
+  assign status_lut_valid = lut_valid_q;
+
+endmodule
