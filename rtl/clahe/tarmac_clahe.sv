@@ -187,6 +187,7 @@ module tarmac_clahe #(
           end else begin
             in_frame_q <= 1'b1;
             x_q <= px + 16'd1;
+            y_q <= py;  // a start of frame restarts the rows
           end
         end
       end

@@ -44,9 +44,10 @@ R_FRAC = 24  #: fraction bits of the LUT normalisation reciprocal
 CLIP_FRAC = 8  #: cfg_clip is Q8.8
 FLAG_MALFORMED, FLAG_SHORT_BLANK, FLAG_FLAT = 1, 2, 4
 
-#: Default settings: α = 40, Smax = 4 (clip 2.2 × the uniform bin), smoothing off,
+#: Default settings: α = 50, Smax = 64 (clip 32.5 × the uniform bin: the MSB scope leaves
+#: most of the 1024 bins empty on thermal data, see the datasheet), smoothing off,
 #: flat-frame detection below 4 significant bins.
-DEFAULT_ALPHA, DEFAULT_SMAX, DEFAULT_FLAT_BINS = 40.0, 4.0, 4
+DEFAULT_ALPHA, DEFAULT_SMAX, DEFAULT_FLAT_BINS = 50.0, 64.0, 4
 
 
 def clip_factor(alpha: float, smax: float) -> int:
@@ -84,22 +85,27 @@ def check_tile(tile_w: int, tile_h: int) -> None:
             raise ValueError(f"{name} must be a power of two within 2..256, got {t}")
 
 
-def build_clocks(n_tiles: int) -> int:
-    """Clocks the LUT build of ``n_tiles`` tiles keeps the core busy (datasheet "Blanking").
+#: Clocks per tile of a normal build (RTL FSM ``tarmac_clahe_build``): set-up 3, pass A
+#: 1024 reads + 1 tail, divider hand-over 1 + 33, drain check 1, pass B 1024 reads + 5
+#: pipeline, next-tile 1.
+TILE_CLOCKS = 3 + BINS + 1 + 1 + 33 + 1 + BINS + 5 + 1
+#: Fixed clocks around a build: start pulse 1, pre-wait 3 (last histogram writes land), finish 1.
+BUILD_OVERHEAD = 5
 
-    Measured on the RTL by ``tests/rtl/test_clahe.py::test_build_clocks``.
+
+def build_clocks(n_tiles: int) -> int:
+    """Clocks ``status_busy`` stays high for the LUT build of ``n_tiles`` tiles.
+
+    This is the minimum vertical blanking: idle input clocks between the last pixel of a
+    frame and the next start of frame. Checked on the RTL by
+    ``tests/rtl/test_clahe.py::test_build_clocks_and_blanking_boundary``.
     """
-    return 4 + n_tiles * TILE_CLOCKS + 2
+    return BUILD_OVERHEAD + n_tiles * TILE_CLOCKS
 
 
 def clear_clocks(max_tiles: int) -> int:
     """Clocks of the clear-only sweep (after reset, a malformed or a dirty frame)."""
-    return 4 + max_tiles * BINS + 2
-
-
-#: Clocks per tile of a normal build: set-up, pass A (1024 reads + pipeline), the
-#: excess/nb division (32 steps), pass B (1024 reads + pipeline) — see the RTL FSM.
-TILE_CLOCKS = 2 + (BINS + 3) + 34 + (BINS + 5)
+    return BUILD_OVERHEAD + max_tiles * BINS
 
 
 # --------------------------------------------------------------------------- kernels
