@@ -3,7 +3,7 @@
 // blanking and writes the LUTs of the next frame (thesis §4.2.2.2, steps 1-5).
 //
 // Per tile of n pixels (tiles in raster order; widths and rounding as docs/cores/clahe.md):
-//   set-up  beta = max(1, (n*clip) >> 18) (eq. 2.16, clip in Q8.8), thr = n >> 8,
+//   set-up  beta = max(1, (n*clip) >> 18) (eq. 2.16, clip in Q8.8), thr = n >> 12,
 //           divider: R = (255 << 24) / n (runs during pass A)
 //   pass A  read the 1024 bins: E = sum max(h - beta, 0), nb = #{h < beta},
 //           spread = #{h > thr} (flat-frame detection)
@@ -138,14 +138,21 @@ module tarmac_clahe_build #(
   assign psum = {1'b0, phi_q} + {1'b0, plo_q} + 49'(1 << (RFrac - 1));
   assign raw3 = psum[RFrac +: 8];
 
-  // Temporal smoothing (shift-based): (old*(2^k - 1) + new + 2^(k-1)) >> k.
-  /* verilator lint_off UNUSEDSIGNAL */  // after >> k the sum fits 8 bits
-  logic [15:0] blend_sum;
+  // Temporal smoothing: move the old entry towards the new one by max(1, (|d| + 2^(k-1)) >> k)
+  // (a plain (old*(2^k - 1) + new) >> k would stall up to 2^(k-1) levels short).
+  logic signed [8:0] sm_d;
+  logic [7:0]        sm_mag;
+  /* verilator lint_off UNUSEDSIGNAL */  // after >> k the step fits 8 bits
+  logic [8:0]        sm_round;
   /* verilator lint_on UNUSEDSIGNAL */
-  logic [7:0]  blended;
-  assign blend_sum = ((16'(old4_q) << f_smooth) - 16'(old4_q) + 16'(raw4_q)
-                      + ((16'd1 << f_smooth) >> 1)) >> f_smooth;
-  assign blended = (f_smooth != 3'd0 && smooth_ok) ? blend_sum[7:0] : raw4_q;
+  logic [7:0]        sm_step;
+  logic [7:0]        blended;
+  assign sm_d     = $signed({1'b0, raw4_q}) - $signed({1'b0, old4_q});
+  assign sm_mag   = sm_d[8] ? 8'(-sm_d) : sm_d[7:0];
+  assign sm_round = (9'(sm_mag) + ((9'd1 << f_smooth) >> 1)) >> f_smooth;
+  assign sm_step  = (sm_round[7:0] == 8'd0 && sm_mag != 8'd0) ? 8'd1 : sm_round[7:0];
+  assign blended  = (f_smooth == 3'd0 || !smooth_ok) ? raw4_q
+                  : (sm_d[8] ? old4_q - sm_step : old4_q + sm_step);
 
   always_comb begin
     h_rd_en   = 1'b0;
@@ -233,7 +240,7 @@ module tarmac_clahe_build #(
         S_BETA: begin
           beta_q  <= (((33'(n_q) * 33'(f_clip)) >> 18) == 33'd0) ? CNT_W'(1)
                                                                  : CNT_W'((33'(n_q) * 33'(f_clip)) >> 18);
-          thr_q   <= n_q >> 8;
+          thr_q   <= n_q >> 12;
           e_q     <= '0;
           nb_q    <= '0;
           s_q     <= '0;

@@ -19,11 +19,12 @@ start of frame:
   ``h' = beta`` where ``h ≥ beta`` else ``min(h + incr, beta)`` (second excess dropped),
   inclusive CDF ``c``, ``R = (255·2²⁴) // n``, ``lut = (c·R + 2²³) >> 24`` (cdf_min = 0;
   for ``n = 2¹⁶`` this is ``round(255·c/2¹⁶)``, the thesis's shift);
-  smoothing ``k > 0``: ``lut = (old·(2ᵏ−1) + lut + 2ᵏ⁻¹) >> k`` when the old LUTs have the
-  same grid and shift;
+  smoothing ``k > 0`` when the old LUTs have the same grid and shift: each entry moves
+  from ``old`` towards ``lut`` by ``max(1, (|lut − old| + 2ᵏ⁻¹) >> k)`` (never past it),
+  so a still scene converges to its own LUTs exactly;
 * **commit** when the build completed before frame k+1's start of frame, frame k's
   histograms were clean and the frame was well formed and not flat
-  (``max over tiles of #{bins with h > n >> 8} < flat_bins``): the LUTs are used from frame
+  (``max over tiles of #{bins with h > n >> 12} < flat_bins``): the LUTs are used from frame
   k+1 on, ``lut_shift = hist_shift``, and ``hist_shift`` follows frame k's maximum.
 
 The fast engine is three Numba kernels (histogram, build, apply); :class:`ClaheModel` keeps
@@ -108,6 +109,18 @@ def clear_clocks(max_tiles: int) -> int:
     return BUILD_OVERHEAD + max_tiles * BINS
 
 
+def smooth_step(old: np.ndarray, new: np.ndarray, k: int) -> np.ndarray:
+    """Temporal LUT smoothing: move ``old`` towards ``new`` by about ``2^-k`` of the gap.
+
+    The step is ``max(1, (|d| + 2^(k-1)) >> k)`` with ``d = new - old`` (0 when d = 0): a
+    plain ``(old·(2^k − 1) + new) >> k`` would stall up to 2^(k−1) levels short.
+    """
+    d = np.asarray(new, dtype=np.int64) - np.asarray(old, dtype=np.int64)
+    mag = np.abs(d)
+    step = np.maximum((mag + (1 << (k - 1))) >> k, (mag > 0).astype(np.int64))
+    return np.asarray(old, dtype=np.int64) + np.sign(d) * step
+
+
 # --------------------------------------------------------------------------- kernels
 
 
@@ -142,7 +155,7 @@ def _build(hist, width, height, tile_w, tile_h, clip):
             beta = (n * clip) >> 18
             if beta < 1:
                 beta = 1
-            thr = n >> 8
+            thr = n >> 12
             e = 0
             nb = 0
             s = 0
@@ -312,8 +325,7 @@ class ClaheModel:
             else:
                 new = raw
                 if smooth and self.lut is not None and self.lut.shape == raw.shape and self.lut_shift == hs:
-                    k = int(smooth)
-                    new = (self.lut * ((1 << k) - 1) + raw + (1 << (k - 1))) >> k
+                    new = smooth_step(self.lut, raw, int(smooth))
                 commit = {"lut": new, "shift": hs, "max": int(mx)}
         self._pending = {"commit": commit, "dirty_after": False}
         return out
