@@ -113,6 +113,16 @@ CORES: dict[str, Core] = {
             default_config="vga",
             description="table-driven remap (distortion correction, rectification)",
         ),
+        # Temporary entry until the core kit's .core discovery lands on main (the same
+        # configuration is in rtl/clahe/tarmac_clahe.core as target syn_xga).
+        Core(
+            "clahe",
+            "tarmac_clahe",
+            # The thesis's configuration: 1024x768 frames, 256x256 tiles (4x3, §4.2.2.2).
+            {"xga": {"MAX_W": 1024, "MAX_H": 768, "TILE_W": 256, "TILE_H": 256}},
+            default_config="xga",
+            description="IR front-end: 16->10-bit pre-histogram and CLAHE",
+        ),
         Core(
             "common/sdp_ram",
             "tarmac_sdp_ram",
