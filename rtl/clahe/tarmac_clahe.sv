@@ -365,9 +365,9 @@ module tarmac_clahe #(
 
   // clamp a tile index into 0 .. n-1 (the value read there is ignored when out of range)
   function automatic logic [15:0] clamp_tile(input logic signed [17:0] t, input logic [15:0] n);
-    if (t < 0) return 16'd0;
-    if (t > $signed({2'b00, n}) - 18'sd1) return n - 16'd1;
-    return 16'(t);
+    if (t < 0) clamp_tile = 16'd0;
+    else if (t > $signed({2'b00, n}) - 18'sd1) clamp_tile = n - 16'd1;
+    else clamp_tile = t[15:0];
   endfunction
 
   logic [15:0] xe, xo, ye, yo;  // even / odd tile of each axis pair, clamped
@@ -381,7 +381,7 @@ module tarmac_clahe #(
   // word of tile (tx, ty) in its parity bank: page, tile (ty/2, tx/2), bin
   function automatic logic [LAddrW-1:0] lut_addr(input logic page, input logic [15:0] ty,
                                                  input logic [15:0] tx, input logic [9:0] v);
-    return LAddrW'(32'(page) * 32'(PageW) + (32'(ty >> 1) * 32'(HX) + 32'(tx >> 1)) * 32'(Bins) + 32'(v));
+    lut_addr = LAddrW'(32'(page) * 32'(PageW) + (32'(ty >> 1) * 32'(HX) + 32'(tx >> 1)) * 32'(Bins) + 32'(v));
   endfunction
 
   logic [LAddrW-1:0] s1_addr_q [4];
