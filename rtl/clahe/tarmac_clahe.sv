@@ -12,7 +12,8 @@
 // bit-exact model: tarmac.models.clahe.
 //
 // Pixel path: S0 (input register, position) -> S1 (tile, weights, LUT addresses) ->
-// S2 (LUT block RAM read) -> S3 (horizontal lerp) -> S4 (vertical lerp, rounding) ->
+// S2 (LUT block RAM read) -> S2R (read word registered) -> S3A (select, borders) ->
+// S3B (horizontal lerp) -> S4A (vertical difference) -> S4B (vertical lerp, rounding) ->
 // skid buffer. All stages advance together when the skid buffer can take a beat.
 module tarmac_clahe #(
   parameter int MAX_W  = 1024,  // widest frame (cfg_width <= MAX_W)
@@ -226,11 +227,12 @@ module tarmac_clahe #(
   end
 
   // ------------------------------------------------------------------ histogram RAM
-  // Read-modify-write at one pixel per clock: h0 reads, h1 writes count+1. A pixel right
-  // behind one of the same bin reads before that write lands: forward it from w_q.
-  logic              h0_v_q, h1_v_q, w_v_q;
-  logic [HAddrW-1:0] h0_a_q, h1_a_q, w_a_q;
-  logic [CntW-1:0]   w_d_q, h_rd_data, h1_new;
+  // Read-modify-write at one pixel per clock: h0 reads, the word is registered (hd_q, h2),
+  // h2 writes count+1. The two pixels right behind one of the same bin read before its
+  // write lands: forward the last two writes (w1 newer than w2).
+  logic              h0_v_q, h1_v_q, h2_v_q, w1_v_q, w2_v_q;
+  logic [HAddrW-1:0] h0_a_q, h1_a_q, h2_a_q, w1_a_q, w2_a_q;
+  logic [CntW-1:0]   w1_d_q, w2_d_q, h_rd_data, hd_q, h2_new;
   logic [9:0]        h_bin;
   logic [15:0]       h_shifted;
   logic [HAddrW-1:0] h_addr;
@@ -245,25 +247,34 @@ module tarmac_clahe #(
     if (rst) begin
       h0_v_q <= 1'b0;
       h1_v_q <= 1'b0;
-      w_v_q  <= 1'b0;
+      h2_v_q <= 1'b0;
+      w1_v_q <= 1'b0;
+      w2_v_q <= 1'b0;
     end else begin
       h0_v_q <= hs && take;
       h1_v_q <= h0_v_q;
-      w_v_q  <= h1_v_q;
+      h2_v_q <= h1_v_q;
+      w1_v_q <= h2_v_q;
+      w2_v_q <= w1_v_q;
     end
     h0_a_q <= h_addr;
     h1_a_q <= h0_a_q;
-    w_a_q  <= h1_a_q;
-    w_d_q  <= h1_new;
+    h2_a_q <= h1_a_q;
+    hd_q   <= h_rd_data;
+    w1_a_q <= h2_a_q;
+    w1_d_q <= h2_new;
+    w2_a_q <= w1_a_q;
+    w2_d_q <= w1_d_q;
   end
 
-  assign h1_new = ((w_v_q && w_a_q == h1_a_q) ? w_d_q : h_rd_data) + CntW'(1);
+  assign h2_new = ((w1_v_q && w1_a_q == h2_a_q) ? w1_d_q
+                 : (w2_v_q && w2_a_q == h2_a_q) ? w2_d_q : hd_q) + CntW'(1);
 
   tarmac_sdp_ram #(.DATA_W(CntW), .DEPTH(HDepth), .RW_CHECK(1'b0)) u_hist (
     .clk     (clk),
-    .wr_en   (h1_v_q || bh_wr_en),
-    .wr_addr (h1_v_q ? h1_a_q : bh_wr_addr),
-    .wr_data (h1_v_q ? h1_new : CntW'(0)),
+    .wr_en   (h2_v_q || bh_wr_en),
+    .wr_addr (h2_v_q ? h2_a_q : bh_wr_addr),
+    .wr_data (h2_v_q ? h2_new : CntW'(0)),
     .rd_en   (h0_v_q || bh_rd_en),
     .rd_addr (h0_v_q ? h0_a_q : bh_rd_addr),
     .rd_data (h_rd_data)
@@ -276,9 +287,9 @@ module tarmac_clahe #(
   logic [7:0]        bl_wr_data;
   logic [31:0]       lut_rd_data;
   logic              pipe_empty;
-  logic              s0_v_q, s1_v_q, s2_v_q, s3_v_q, s4_v_q;
+  logic              s0_v_q, s1_v_q, s2_v_q, s2r_v_q, s4_v_q;
 
-  assign pipe_empty = !s0_v_q && !s1_v_q && !s2_v_q;
+  assign pipe_empty = !s0_v_q && !s1_v_q && !s2_v_q && !s2r_v_q;
 
   tarmac_clahe_build #(
     .TILE_W (TILE_W), .TILE_H (TILE_H), .MAX_NTX (MaxNtx), .MAX_NTY (MaxNty),
@@ -301,7 +312,7 @@ module tarmac_clahe #(
     .active_page (active_page_q),
     .h_rd_en     (bh_rd_en),
     .h_rd_addr   (bh_rd_addr),
-    .h_rd_data   (h_rd_data),
+    .h_rd_data   (hd_q),
     .h_wr_en     (bh_wr_en),
     .h_wr_addr   (bh_wr_addr),
     .l_own       (l_own),
@@ -414,8 +425,11 @@ module tarmac_clahe #(
     end
   end
 
-  // S2: the four LUT banks (bank b = {y parity, x parity}), read port shared with the build
+  // S2: the four LUT banks (bank b = {y parity, x parity}), read port shared with the build.
+  // The read word is registered once more (S2R) before any logic: a deep block RAM's
+  // clock-to-output plus its bank multiplexer is most of a 150 MHz cycle on ECP5.
   logic [7:0] lut_q [4];
+  logic [7:0] lut_r_q [4];
   genvar gb;
   for (gb = 0; gb < 4; gb++) begin : gen_bank
     tarmac_sdp_ram #(.DATA_W(8), .DEPTH(LDepth), .RW_CHECK(1'b0)) u_lut (
@@ -427,96 +441,123 @@ module tarmac_clahe #(
       .rd_addr (l_own ? bl_rd_addr : s1_addr_q[gb]),
       .rd_data (lut_q[gb])
     );
-    assign lut_rd_data[8*gb +: 8] = lut_q[gb];
+    always_ff @(posedge clk) begin
+      if (l_own || adv) lut_r_q[gb] <= lut_q[gb];
+    end
+    assign lut_rd_data[8*gb +: 8] = lut_r_q[gb];
   end
 
-  logic [FBX-1:0] s2_fx_q;
-  logic [FBY-1:0] s2_fy_q;
-  logic           s2_xodd_q, s2_yodd_q, s2_xl_q, s2_xr_q, s2_yt_q, s2_yb_q;
-  logic           s2_lkv_q, s2_user_q, s2_last_q;
-  logic [7:0]     s2_lin_q;
+  // control of the pixel whose LUT words are in lut_q (S2) and in lut_r_q (S2R)
+  typedef struct packed {
+    logic [FBX-1:0] fx;
+    logic [FBY-1:0] fy;
+    logic           xodd, yodd, xl, xr, yt, yb, lkv, user, last;
+    logic [7:0]     lin;
+  } ctl_t;
+  ctl_t s1_ctl, s2_ctl_q, s2r_ctl_q;
+  assign s1_ctl = {s1_fx_q, s1_fy_q, s1_xodd_q, s1_yodd_q, s1_xl_q, s1_xr_q, s1_yt_q, s1_yb_q,
+                   s1_lkv_q, s1_user_q, s1_last_q, s1_lin_q};  // field order of ctl_t
 
   always_ff @(posedge clk) begin
-    if (rst) s2_v_q <= 1'b0;
-    else if (adv) s2_v_q <= s1_v_q;
+    if (rst) begin
+      s2_v_q  <= 1'b0;
+      s2r_v_q <= 1'b0;
+    end else if (adv) begin
+      s2_v_q  <= s1_v_q;
+      s2r_v_q <= s2_v_q;
+    end
     if (adv) begin
-      s2_fx_q   <= s1_fx_q;
-      s2_fy_q   <= s1_fy_q;
-      s2_xodd_q <= s1_xodd_q;
-      s2_yodd_q <= s1_yodd_q;
-      s2_xl_q   <= s1_xl_q;
-      s2_xr_q   <= s1_xr_q;
-      s2_yt_q   <= s1_yt_q;
-      s2_yb_q   <= s1_yb_q;
-      s2_lkv_q  <= s1_lkv_q;
-      s2_lin_q  <= s1_lin_q;
-      s2_user_q <= s1_user_q;
-      s2_last_q <= s1_last_q;
+      s2_ctl_q  <= s1_ctl;
+      s2r_ctl_q <= s2_ctl_q;
     end
   end
 
-  // S3: pick the four values (a b / c d = tiles (x0,y0) (x1,y0) / (x0,y1) (x1,y1)), clamp
-  // the borders (an out-of-range tile takes its in-range neighbour's value), lerp in x
+  // S3A: pick the four values (a b / c d = tiles (x0,y0) (x1,y0) / (x0,y1) (x1,y1)) and
+  // clamp the borders (a missing tile takes its in-range neighbour's value)
   logic [7:0] row0_e, row0_o, row1_e, row1_o;  // row of tile y0 / y1, even / odd x bank
   logic [7:0] va, vb, vc, vd, va0, vb0, vc0, vd0;
-  logic signed [8+FBX+1:0] top_d, bot_d;
 
   always_comb begin
     // y0 even -> row y0 in banks 0/1; y0 odd -> banks 2/3
-    row0_e = s2_yodd_q ? lut_q[2] : lut_q[0];
-    row0_o = s2_yodd_q ? lut_q[3] : lut_q[1];
-    row1_e = s2_yodd_q ? lut_q[0] : lut_q[2];
-    row1_o = s2_yodd_q ? lut_q[1] : lut_q[3];
-    va0 = s2_xodd_q ? row0_o : row0_e;
-    vb0 = s2_xodd_q ? row0_e : row0_o;
-    vc0 = s2_xodd_q ? row1_o : row1_e;
-    vd0 = s2_xodd_q ? row1_e : row1_o;
-    // x borders: the missing tile of a row takes its neighbour's value
-    va = s2_xl_q ? vb0 : va0;
-    vb = s2_xr_q ? va0 : vb0;
-    vc = s2_xl_q ? vd0 : vc0;
-    vd = s2_xr_q ? vc0 : vd0;
-    // y borders: the missing row takes the other row
-    if (s2_yt_q) begin
+    row0_e = s2r_ctl_q.yodd ? lut_r_q[2] : lut_r_q[0];
+    row0_o = s2r_ctl_q.yodd ? lut_r_q[3] : lut_r_q[1];
+    row1_e = s2r_ctl_q.yodd ? lut_r_q[0] : lut_r_q[2];
+    row1_o = s2r_ctl_q.yodd ? lut_r_q[1] : lut_r_q[3];
+    va0 = s2r_ctl_q.xodd ? row0_o : row0_e;
+    vb0 = s2r_ctl_q.xodd ? row0_e : row0_o;
+    vc0 = s2r_ctl_q.xodd ? row1_o : row1_e;
+    vd0 = s2r_ctl_q.xodd ? row1_e : row1_o;
+    va = s2r_ctl_q.xl ? vb0 : va0;
+    vb = s2r_ctl_q.xr ? va0 : vb0;
+    vc = s2r_ctl_q.xl ? vd0 : vc0;
+    vd = s2r_ctl_q.xr ? vc0 : vd0;
+    if (s2r_ctl_q.yt) begin
       va = vc;
       vb = vd;
     end
-    if (s2_yb_q) begin
+    if (s2r_ctl_q.yb) begin
       vc = va;
       vd = vb;
     end
-    top_d = $signed({2'b00, va, {FBX{1'b0}}})
-          + $signed({2'b00, vb} - {2'b00, va}) * $signed({1'b0, s2_fx_q});
-    bot_d = $signed({2'b00, vc, {FBX{1'b0}}})
-          + $signed({2'b00, vd} - {2'b00, vc}) * $signed({1'b0, s2_fx_q});
   end
 
-  logic signed [8+FBX+1:0] s3_top_q, s3_bot_q;
-  logic [FBY-1:0]          s3_fy_q;
-  logic                    s3_lkv_q, s3_user_q, s3_last_q;
-  logic [7:0]              s3_lin_q;
-
+  logic              s3a_v_q;
+  logic [7:0]        s3a_a_q, s3a_c_q;
+  logic signed [8:0] s3a_dab_q, s3a_dcd_q;
+  ctl_t              s3a_ctl_q;
   always_ff @(posedge clk) begin
-    if (rst) s3_v_q <= 1'b0;
-    else if (adv) s3_v_q <= s2_v_q;
+    if (rst) s3a_v_q <= 1'b0;
+    else if (adv) s3a_v_q <= s2r_v_q;
     if (adv) begin
-      s3_top_q  <= top_d;
-      s3_bot_q  <= bot_d;
-      s3_fy_q   <= s2_fy_q;
-      s3_lkv_q  <= s2_lkv_q;
-      s3_lin_q  <= s2_lin_q;
-      s3_user_q <= s2_user_q;
-      s3_last_q <= s2_last_q;
+      s3a_a_q   <= va;
+      s3a_c_q   <= vc;
+      s3a_dab_q <= $signed({1'b0, vb}) - $signed({1'b0, va});
+      s3a_dcd_q <= $signed({1'b0, vd}) - $signed({1'b0, vc});
+      s3a_ctl_q <= s2r_ctl_q;
     end
   end
 
-  // S4: lerp in y, one rounding (half up) for both axes
+  // S3B: lerp in x (exact): top = a*2T + (b - a)*fx
+  logic signed [8+FBX+1:0] top_d, bot_d;
+  assign top_d = $signed({2'b00, s3a_a_q, {FBX{1'b0}}}) + s3a_dab_q * $signed({1'b0, s3a_ctl_q.fx});
+  assign bot_d = $signed({2'b00, s3a_c_q, {FBX{1'b0}}}) + s3a_dcd_q * $signed({1'b0, s3a_ctl_q.fx});
+
+  logic                    s3_v_q;
+  logic signed [8+FBX+1:0] s3_top_q, s3_bot_q;
+  ctl_t                    s3_ctl_q;
+  always_ff @(posedge clk) begin
+    if (rst) s3_v_q <= 1'b0;
+    else if (adv) s3_v_q <= s3a_v_q;
+    if (adv) begin
+      s3_top_q <= top_d;
+      s3_bot_q <= bot_d;
+      s3_ctl_q <= s3a_ctl_q;
+    end
+  end
+
+  // S4A: the vertical difference; S4B: lerp in y, one rounding (half up) for both axes
+  logic                    s4a_v_q;
+  logic signed [8+FBX+1:0] s4a_top_q;
+  logic signed [8+FBX+2:0] s4a_d_q;
+  /* verilator lint_off UNUSEDSIGNAL */  // the last stage uses only part of the control word
+  ctl_t                    s4a_ctl_q;
+  /* verilator lint_on UNUSEDSIGNAL */
+  always_ff @(posedge clk) begin
+    if (rst) s4a_v_q <= 1'b0;
+    else if (adv) s4a_v_q <= s3_v_q;
+    if (adv) begin
+      s4a_top_q <= s3_top_q;
+      s4a_d_q   <= (8 + FBX + 3)'(s3_bot_q) - (8 + FBX + 3)'(s3_top_q);
+      s4a_ctl_q <= s3_ctl_q;
+    end
+  end
+
   localparam int AccW = 8 + FBX + FBY + 3;
   /* verilator lint_off UNUSEDSIGNAL */  // the rounded-off fraction and the sign/guard bits
   logic signed [AccW-1:0] acc;
   /* verilator lint_on UNUSEDSIGNAL */
   logic [7:0]             interp;
-  assign acc = (AccW'(s3_top_q) <<< FBY) + AccW'(s3_bot_q - s3_top_q) * $signed({1'b0, s3_fy_q})
+  assign acc = (AccW'(s4a_top_q) <<< FBY) + AccW'(s4a_d_q) * $signed({1'b0, s4a_ctl_q.fy})
              + (AccW'(1) <<< (FBX + FBY - 1));
   assign interp = acc[FBX+FBY +: 8];
 
@@ -524,11 +565,11 @@ module tarmac_clahe #(
   logic       s4_user_q, s4_last_q;
   always_ff @(posedge clk) begin
     if (rst) s4_v_q <= 1'b0;
-    else if (adv) s4_v_q <= s3_v_q;
+    else if (adv) s4_v_q <= s4a_v_q;
     if (adv) begin
-      s4_d_q    <= s3_lkv_q ? interp : s3_lin_q;
-      s4_user_q <= s3_user_q;
-      s4_last_q <= s3_last_q;
+      s4_d_q    <= s4a_ctl_q.lkv ? interp : s4a_ctl_q.lin;
+      s4_user_q <= s4a_ctl_q.user;
+      s4_last_q <= s4a_ctl_q.last;
     end
   end
 

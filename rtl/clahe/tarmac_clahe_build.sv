@@ -43,14 +43,14 @@ module tarmac_clahe_build #(
   input  logic               active_page,  // page the pixels read (the build writes the other)
   output logic               h_rd_en,
   output logic [HADDR_W-1:0] h_rd_addr,
-  input  logic [CNT_W-1:0]   h_rd_data,
+  input  logic [CNT_W-1:0]   h_rd_data,    // the word two clocks after the read
   output logic               h_wr_en,
   output logic [HADDR_W-1:0] h_wr_addr,
   output logic               l_own,        // the build drives the LUT read ports
   output logic [1:0]         l_bank,       // bank of the current tile (read and write)
   output logic               l_rd_en,
   output logic [LADDR_W-1:0] l_rd_addr,
-  input  logic [31:0]        l_rd_data,    // the four banks' read data, bank b in [8b+7:8b]
+  input  logic [31:0]        l_rd_data,    // the four banks' words two clocks after the read, bank b in [8b+7:8b]
   output logic               l_wr_en,
   output logic [LADDR_W-1:0] l_wr_addr,
   output logic [7:0]         l_wr_data,
@@ -64,10 +64,11 @@ module tarmac_clahe_build #(
   localparam int NTiles  = MAX_NTX * MAX_NTY;
   localparam int RFrac   = 24;
   localparam int PreWait = 3;   // lets the last pixels' histogram writes land first
-  localparam int BTail   = 5;   // pass B pipeline depth after the last read
+  localparam int ATail   = 2;   // read latency of the histogram words (RAM + register)
+  localparam int BTail   = 6;   // pass B pipeline depth after the last read
 
   typedef enum logic [3:0] {
-    S_IDLE, S_PRE, S_CLEAR, S_INIT, S_NT, S_BETA, S_PASSA, S_ATAIL, S_DIVR, S_DIV,
+    S_IDLE, S_PRE, S_CLEAR, S_INIT, S_NT, S_BETA, S_BETA2, S_PASSA, S_ATAIL, S_DIVR, S_DIV,
     S_DRAIN, S_PASSB, S_BTAIL, S_NEXT, S_FINISH
   } state_e;
 
@@ -85,10 +86,11 @@ module tarmac_clahe_build #(
   logic [10:0]      nb_q, s_q, fs_q;
   logic [31:0]      r_q;
   logic [CNT_W-1:0] incr_q;
-  logic             a_v_q;
+  logic             a_v1_q, a_v_q;
+  logic [14:0]      nclip_q;    // (n*clip) >> 18
   // pass B pipeline
-  logic             b1_v_q, b2_v_q, b3_v_q, b4_v_q;
-  logic [9:0]       b1_i_q, b2_i_q, b3_i_q, b4_i_q;
+  logic             b0_v_q, b1_v_q, b2_v_q, b3_v_q, b4_v_q;
+  logic [9:0]       b0_i_q, b1_i_q, b2_i_q, b3_i_q, b4_i_q;
   logic [CNT_W-1:0] cdf_q;
   logic [7:0]       old2_q, old3_q, old4_q;
   logic [47:0]      plo_q, phi_q;
@@ -197,14 +199,18 @@ module tarmac_clahe_build #(
   always_ff @(posedge clk) begin
     if (rst || cancel) begin
       state_q <= S_IDLE;
+      a_v1_q  <= 1'b0;
       a_v_q   <= 1'b0;
+      b0_v_q  <= 1'b0;
       b1_v_q  <= 1'b0;
       b2_v_q  <= 1'b0;
       b3_v_q  <= 1'b0;
       b4_v_q  <= 1'b0;
     end else begin
-      a_v_q  <= (state_q == S_PASSA);
-      b1_v_q <= (state_q == S_PASSB);
+      a_v1_q <= (state_q == S_PASSA);
+      a_v_q  <= a_v1_q;
+      b0_v_q <= (state_q == S_PASSB);
+      b1_v_q <= b0_v_q;
       b2_v_q <= b1_v_q;
       b3_v_q <= b2_v_q;
       b4_v_q <= b3_v_q;
@@ -238,9 +244,12 @@ module tarmac_clahe_build #(
           state_q <= S_BETA;
         end
         S_BETA: begin
-          beta_q  <= (((33'(n_q) * 33'(f_clip)) >> 18) == 33'd0) ? CNT_W'(1)
-                                                                 : CNT_W'((33'(n_q) * 33'(f_clip)) >> 18);
+          nclip_q <= 15'((33'(n_q) * 33'(f_clip)) >> 18);
           thr_q   <= n_q >> 12;
+          state_q <= S_BETA2;
+        end
+        S_BETA2: begin
+          beta_q  <= (nclip_q == 15'd0) ? CNT_W'(1) : CNT_W'(nclip_q);
           e_q     <= '0;
           nb_q    <= '0;
           s_q     <= '0;
@@ -249,9 +258,15 @@ module tarmac_clahe_build #(
         end
         S_PASSA: begin
           i_q <= i_q + 1'b1;
-          if (i_q == 11'(Bins - 1)) state_q <= S_ATAIL;
+          if (i_q == 11'(Bins - 1)) begin
+            state_q <= S_ATAIL;
+            wait_q  <= 3'(ATail - 1);
+          end
         end
-        S_ATAIL: state_q <= S_DIVR;
+        S_ATAIL: begin
+          wait_q <= wait_q - 1'b1;
+          if (wait_q == 3'd0) state_q <= S_DIVR;
+        end
         S_DIVR: begin
           if (!div_busy) begin
             r_q     <= div_quo;
@@ -305,7 +320,8 @@ module tarmac_clahe_build #(
 
   // Pass B data pipeline (no reset: qualified by the b*_v_q bits).
   always_ff @(posedge clk) begin
-    b1_i_q <= i_q[9:0];
+    b0_i_q <= i_q[9:0];
+    b1_i_q <= b0_i_q;
     b2_i_q <= b1_i_q;
     b3_i_q <= b2_i_q;
     b4_i_q <= b3_i_q;

@@ -119,7 +119,7 @@ def test_one_pixel_per_clock():
         assert (last - first + 1) == 48 * 64, f"frame {k}: {last - first + 1} clocks for {48 * 64} pixels"
     # latency: input SOF handshake to output SOF beat
     lat = res["cycles"][:, 0] - res["sof_cycles"]
-    assert list(lat) == [6, 6, 6]
+    assert list(lat) == [9, 9, 9]
 
 
 # --------------------------------------------------------------------------- blanking

@@ -86,10 +86,10 @@ def check_tile(tile_w: int, tile_h: int) -> None:
             raise ValueError(f"{name} must be a power of two within 2..256, got {t}")
 
 
-#: Clocks per tile of a normal build (RTL FSM ``tarmac_clahe_build``): set-up 3, pass A
-#: 1024 reads + 1 tail, divider hand-over 1 + 33, drain check 1, pass B 1024 reads + 5
+#: Clocks per tile of a normal build (RTL FSM ``tarmac_clahe_build``): set-up 4, pass A
+#: 1024 reads + 2 tail, divider hand-over 1 + 33, drain check 1, pass B 1024 reads + 6
 #: pipeline, next-tile 1.
-TILE_CLOCKS = 3 + BINS + 1 + 1 + 33 + 1 + BINS + 5 + 1
+TILE_CLOCKS = 4 + BINS + 2 + 1 + 33 + 1 + BINS + 6 + 1
 #: Fixed clocks around a build: start pulse 1, pre-wait 3 (last histogram writes land), finish 1.
 BUILD_OVERHEAD = 5
 
