@@ -192,7 +192,7 @@ def test_cli_enhance(tmp_path, shared_data):
     # 8-bit and colour inputs: a clear error, nothing written
     cv2.imwrite(str(tmp_path / "g8.png"), np.zeros((8, 8), np.uint8))
     cv2.imwrite(str(tmp_path / "c16.png"), np.zeros((8, 8, 3), np.uint16))
-    for bad, word in (("g8.png", "uint8"), ("c16.png", "channels")):
+    for bad, word in (("g8.png", "uint8"), ("c16.png", "channel")):
         o = tmp_path / f"out_{bad}"
         p = subprocess.run(run + [str(tmp_path / bad), str(o)], capture_output=True, text=True)
         assert p.returncode != 0 and word in p.stderr and not o.exists()

@@ -47,23 +47,13 @@ def register(sub):
 
 
 def read_frame16(path: Path):
-    """Read a 16-bit single-channel PNG/TIFF; TarmacError for anything else."""
-    import numpy as np
-
-    from tarmac.calib.images import decode_image
+    """Read a 16-bit single-channel PNG/TIFF (``tarmac.images.read_mono16``); TarmacError otherwise."""
     from tarmac.errors import TarmacError
+    from tarmac.images import read_mono16
 
     if path.suffix.lower() not in SUFFIXES:
         raise TarmacError(f"{path}: expected a 16-bit PNG or TIFF (got '{path.suffix}')")
-    img = decode_image(path)
-    if img.ndim == 3 and img.shape[2] == 1:
-        img = img[:, :, 0]
-    if img.ndim != 2:
-        raise TarmacError(f"{path}: has {img.shape[2]} channels; the IR front-end takes one 16-bit channel")
-    if img.dtype != np.uint16:
-        raise TarmacError(f"{path}: has {img.dtype} samples; the IR front-end takes 16-bit thermal frames "
-                          f"(an 8-bit image has already lost the dynamic range)")
-    return img
+    return read_mono16(path)
 
 
 def _list_inputs(folder: Path) -> list[Path]:
@@ -81,6 +71,7 @@ def run(args) -> int:
     import cv2
     from tqdm import tqdm
 
+    from tarmac import stages
     from tarmac.errors import TarmacError
     from tarmac.models.clahe import ClaheModel, check_tile, clip_factor
 
@@ -111,18 +102,17 @@ def run(args) -> int:
     max_w = max(f.shape[1] for f in frames)
     max_h = max(f.shape[0] for f in frames)
     seq = [f for f in frames for _ in range(repeat)]
+    settings = {"clip": clip, "smooth": args.smooth, "flat_bins": args.flat_bins, "tile": args.tile}
     t0 = time.perf_counter()
-    if args.backend == "model":
+    if args.backend == "model" and len(seq) > 1 and repeat == 1:
+        # frame by frame for the progress bar; the same model the stage runs
         m = ClaheModel(args.tile, args.tile, max_w, max_h)
         results = [m.frame(f, clip=clip, smooth=args.smooth, flat_bins=args.flat_bins)
-                   for f in tqdm(seq, desc="enhance", unit="frame", disable=len(seq) < 2 or repeat > 1)]
+                   for f in tqdm(seq, desc="enhance", unit="frame")]
         flags = m.flags
     else:
-        from tarmac.sim.clahe_rtl import run_clahe_rtl
-
-        results, info = run_clahe_rtl(seq, clip=clip, smooth=args.smooth, flat_bins=args.flat_bins,
-                                      tile=(args.tile, args.tile), max_size=(max_w, max_h))
-        flags = info["status_err"]
+        results, info = stages.run("clahe", {"frames": seq}, settings, backend=args.backend)
+        flags = info["flags"]
     dt = time.perf_counter() - t0
     results = results[repeat - 1::repeat]
     if args.sequence:

@@ -13,26 +13,18 @@ from typing import Any
 
 import numpy as np
 
-from tarmac import paths
 from tarmac.errors import TarmacError
 from tarmac.models.clahe import BINS, build_clocks, clear_clocks, grid
 from tarmac.sim.axis import STALL_KINDS
-from tarmac.sim.runner import SimulationFailed, run_sim
+from tarmac.sim.runner import SimulationFailed, core_sources, run_sim
 
 TOPLEVEL = "tarmac_clahe"
 TB_MODULE = "tarmac.sim.tb_clahe"
 
 
 def sources() -> list:
-    """RTL files of the core, dependencies first."""
-    c = paths.RTL_DIR / "clahe"
-    return [
-        paths.RTL_DIR / "common" / "tarmac_sdp_ram.sv",
-        paths.RTL_DIR / "common" / "tarmac_skid_buffer.sv",
-        c / "tarmac_clahe_div.sv",
-        c / "tarmac_clahe_build.sv",
-        c / "tarmac_clahe.sv",
-    ]
+    """RTL files of the core, dependencies first (from ``rtl/clahe/tarmac_clahe.core``)."""
+    return core_sources("clahe")
 
 
 def parameters(max_w: int, max_h: int, tile_w: int, tile_h: int) -> dict[str, int]:
