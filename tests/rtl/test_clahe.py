@@ -364,3 +364,16 @@ def test_csq_full_resolution(shared_data):
                          ids=["-".join(s) for s in STALLS if s != ("none", "none")])
 def test_csq_full_resolution_stalls(shared_data, stalls):
     _full_res(shared_data, stalls)
+
+
+def test_stage_rtl_backend_equals_model(shared_data):
+    """``tarmac.stages.run("clahe", ...)`` (what ``tarmac enhance --backend rtl`` runs)."""
+    from tarmac import stages
+
+    crops = csq_crops(shared_data)
+    settings = {"clip": clip_factor(50, 64), "smooth": 1, "flat_bins": 4, "tile": 16}
+    want, info_m = stages.run("clahe", {"frames": crops}, settings, backend="model")
+    got, info_r = stages.run("clahe", {"frames": crops}, settings, backend="rtl")
+    for k, (g, w) in enumerate(zip(got, want)):
+        assert (msg := first_diff(g, w, f"frame {k}")) is None, msg
+    assert info_r["flags"] == info_m["flags"] == 0
