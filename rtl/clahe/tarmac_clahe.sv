@@ -109,16 +109,23 @@ module tarmac_clahe #(
   logic        cur_page, cur_lkv;
   logic [15:0] new_ntx, new_nty;
 
-  assign new_ntx = 16'((32'(cfg_width) + 32'(TILE_W) - 32'd1) >> TWL);
-  assign new_nty = 16'((32'(cfg_height) + 32'(TILE_H) - 32'd1) >> THL);
+  // A size outside 1 .. MAX is clamped into it and the frame counts as malformed (the
+  // histogram and LUT addresses must stay inside their RAMs whatever the settings).
+  logic [15:0] new_w, new_h;
+  logic        cfg_bad;
+  assign new_w   = (cfg_width == 16'd0) ? 16'd1 : (cfg_width > 16'(MAX_W) ? 16'(MAX_W) : cfg_width);
+  assign new_h   = (cfg_height == 16'd0) ? 16'd1 : (cfg_height > 16'(MAX_H) ? 16'(MAX_H) : cfg_height);
+  assign cfg_bad = (new_w != cfg_width) || (new_h != cfg_height);
+  assign new_ntx = 16'((32'(new_w) + 32'(TILE_W) - 32'd1) >> TWL);
+  assign new_nty = 16'((32'(new_h) + 32'(TILE_H) - 32'd1) >> THL);
 
   always_comb begin
     sof      = s_axis_tuser;
     take     = sof || in_frame_q;
     px       = sof ? 16'd0 : x_q;
     py       = sof ? 16'd0 : y_q;
-    cur_w    = sof ? cfg_width : f_w_q;
-    cur_h    = sof ? cfg_height : f_h_q;
+    cur_w    = sof ? new_w : f_w_q;
+    cur_h    = sof ? new_h : f_h_q;
     cur_ntx  = sof ? new_ntx : f_ntx_q;
     cur_nty  = sof ? new_nty : f_nty_q;
     cur_hs   = sof ? hist_shift_q : f_hs_q;
@@ -127,9 +134,10 @@ module tarmac_clahe #(
     cur_lkv  = sof ? (lut_valid_q && lut_ntx_q == new_ntx && lut_nty_q == new_nty) : f_lkv_q;
     row_end  = s_axis_tlast || (px == cur_w - 16'd1);
     frame_end = take && row_end && (py == cur_h - 16'd1);
-    // a beat outside any frame, a start of frame cutting the previous one short, or a
-    // tlast that disagrees with the width
-    beat_err = !take || (sof && in_frame_q) || (take && (s_axis_tlast != (px == cur_w - 16'd1)));
+    // a beat outside any frame, a start of frame cutting the previous one short or with a
+    // size out of range, or a tlast that disagrees with the width
+    beat_err = !take || (sof && (in_frame_q || cfg_bad))
+            || (take && (s_axis_tlast != (px == cur_w - 16'd1)));
   end
 
   always_ff @(posedge clk) begin
@@ -155,8 +163,8 @@ module tarmac_clahe #(
           if (busy) err_q[1] <= 1'b1;      // blanking too short: the build is abandoned
           f_clean_q <= !busy && !hist_dirty_q && !in_frame_q;
           if (busy || in_frame_q) hist_dirty_q <= 1'b1;
-          f_w_q      <= cfg_width;
-          f_h_q      <= cfg_height;
+          f_w_q      <= new_w;
+          f_h_q      <= new_h;
           f_clip_q   <= cfg_clip;
           f_smooth_q <= cfg_smooth;
           f_flat_q   <= cfg_flat_bins;

@@ -377,3 +377,26 @@ def test_stage_rtl_backend_equals_model(shared_data):
     for k, (g, w) in enumerate(zip(got, want)):
         assert (msg := first_diff(g, w, f"frame {k}")) is None, msg
     assert info_r["flags"] == info_m["flags"] == 0
+
+
+def test_size_out_of_range_is_clamped_and_flagged():
+    """cfg_width beyond MAX_W (and a zero height) : clamped, flagged, no commit, no hang."""
+    rng = np.random.default_rng(17)
+    f = [hdr_frame(rng, 24, 40) for _ in range(3)]
+    c = clip_factor(50, 16)
+    big = clear_clocks(12) + 64
+    script, model, expected = ClaheScript(), model_for(SMALL), []
+    script.frame(f[0], clip=c, gap=reset_wait(SMALL))
+    expected.append(model.frame(f[0], clip=c, flat_bins=0))
+    # 24 rows of 40 with tlast, announced as 100 wide (MAX_W is 64): every row ends early
+    script.beats(_beats(f[1]), width=100, height=24, clip=c, gap=min_gap(SMALL, 40, 24),
+                 expect_beats=24 * 40)
+    model.malformed(completed=True)
+    # a zero height is one row: 40 beats, then the rest lies outside any frame
+    script.beats(_beats(f[1])[:80], width=40, height=0, clip=c, gap=big, expect_beats=40)
+    model.malformed(completed=True)
+    script.frame(f[2], clip=c, gap=big)
+    expected += [None, None, model.frame(f[2], clip=c, flat_bins=0)]
+    res = run_script(script, SMALL, stalls=("random", "random"), seed=8)
+    assert_outputs(res, expected)
+    assert res["status"][1] & FLAG_MALFORMED
