@@ -546,7 +546,7 @@ module tarmac_clahe #(
   // S4A: the vertical difference; S4B: lerp in y, one rounding (half up) for both axes
   logic                    s4a_v_q;
   logic signed [8+FBX+1:0] s4a_top_q;
-  logic signed [8+FBX+2:0] s4a_d_q;
+  logic signed [8+FBX:0]   s4a_d_q;   // |bot - top| <= 255 * 2^FBX: 18 bits for 256 (one DSP)
   /* verilator lint_off UNUSEDSIGNAL */  // the last stage uses only part of the control word
   ctl_t                    s4a_ctl_q;
   /* verilator lint_on UNUSEDSIGNAL */
@@ -555,7 +555,7 @@ module tarmac_clahe #(
     else if (adv) s4a_v_q <= s3_v_q;
     if (adv) begin
       s4a_top_q <= s3_top_q;
-      s4a_d_q   <= (8 + FBX + 3)'(s3_bot_q) - (8 + FBX + 3)'(s3_top_q);
+      s4a_d_q   <= (8 + FBX + 1)'(s3_bot_q - s3_top_q);
       s4a_ctl_q <= s3_ctl_q;
     end
   end
@@ -565,8 +565,9 @@ module tarmac_clahe #(
   logic signed [AccW-1:0] acc;
   /* verilator lint_on UNUSEDSIGNAL */
   logic [7:0]             interp;
-  assign acc = (AccW'(s4a_top_q) <<< FBY) + AccW'(s4a_d_q) * $signed({1'b0, s4a_ctl_q.fy})
-             + (AccW'(1) <<< (FBX + FBY - 1));
+  logic signed [8+FBX+FBY+1:0] yprod;  // product at its own width: one multiplier
+  assign yprod = s4a_d_q * $signed({1'b0, s4a_ctl_q.fy});
+  assign acc = (AccW'(s4a_top_q) <<< FBY) + AccW'(yprod) + (AccW'(1) <<< (FBX + FBY - 1));
   assign interp = acc[FBX+FBY +: 8];
 
   logic [7:0] s4_d_q;
