@@ -1,0 +1,154 @@
+"""BRIEF descriptors (thesis §2.10.2, §4.7.4) and a Hamming matcher, bit-exact integers.
+
+One seeded generator (:func:`pattern`) is the single source of the comparison pairs: the
+model reads it directly and ``python -m tarmac.models.brief --sv OUT.sv`` writes the same
+table as a SystemVerilog package for the RTL (``rtl/harris/tarmac_brief_pattern_pkg.sv``;
+a test checks the committed file is up to date).
+
+Descriptor of a point (x, y), ``n_bits`` = 256 or 128 (the 128-bit one is the first 128
+pairs of the 256-bit pattern, so the two are consistent):
+
+* smoothing: the 5x5 binomial ``[1 4 6 4 1]^T [1 4 6 4 1] / 256`` rounded
+  (``(s + 128) >> 8``), as BRIEF smooths before comparing (Calonder et al. 2010);
+* bit i = 1 when ``S(x + dx1_i, y + dy1_i) < S(x + dx2_i, y + dy2_i)``;
+* pairs: isotropic Gaussian offsets of sigma = PATCH / 5 (BRIEF's G II), rounded, clipped
+  to the patch radius (PATCH = 25: radius 12), a pair of equal points redrawn;
+* only points whose patch and smoothing stay inside the frame get a descriptor
+  (``RADIUS + 2`` pixels from every edge).
+
+The descriptor as an integer has bit i = test i; as hex (``to_hex``) it is written most
+significant digit first; as bytes (matching) bit i is bit i % 8 of byte i // 8.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+SEED = 20120901  # fixed: changing it changes every descriptor and the RTL package
+PATCH = 25
+RADIUS = PATCH // 2
+SMOOTH_RADIUS = 2
+MARGIN = RADIUS + SMOOTH_RADIUS
+N_BITS = (128, 256)
+
+
+def pattern(n_bits: int = 256, seed: int = SEED) -> np.ndarray:
+    """The comparison pairs, ``n_bits x 4`` int64: ``dx1, dy1, dx2, dy2``."""
+    if n_bits not in N_BITS:
+        raise ValueError(f"n_bits must be 128 or 256 (got {n_bits})")
+    rng = np.random.default_rng(seed)
+    pairs = []
+    while len(pairs) < 256:
+        d = np.clip(np.rint(rng.normal(0.0, PATCH / 5.0, 4)), -RADIUS, RADIUS).astype(np.int64)
+        if d[0] == d[2] and d[1] == d[3]:
+            continue
+        pairs.append(d)
+    return np.array(pairs[:n_bits])
+
+
+def smooth(img: np.ndarray) -> np.ndarray:
+    """5x5 binomial smoothing, rounded, uint8 (the 2-px border keeps the input)."""
+    img = np.asarray(img)
+    if img.ndim != 2 or img.dtype != np.uint8:
+        raise ValueError(f"expected an H x W uint8 image, got {img.dtype} {img.shape}")
+    k = np.array([1, 4, 6, 4, 1], np.int64)
+    f = img.astype(np.int64)
+    h, w = f.shape
+    out = img.copy()
+    if h < 5 or w < 5:
+        return out
+    rows = sum(k[i] * f[:, i:w - 4 + i] for i in range(5))
+    s = sum(k[j] * rows[j:h - 4 + j] for j in range(5))
+    out[2:h - 2, 2:w - 2] = ((s + 128) >> 8).astype(np.uint8)
+    return out
+
+
+def describe(img: np.ndarray, xs, ys, n_bits: int = 256) -> tuple[np.ndarray, np.ndarray]:
+    """Descriptors of points (xs, ys) of an 8-bit grey image.
+
+    Returns ``(desc, ok)``: ``desc`` is N x n_bits/8 uint8 (bit i in byte i//8, bit i%8),
+    ``ok`` marks the points far enough from the border to have one (others are all zero).
+    """
+    pat = pattern(n_bits)
+    s = smooth(img).astype(np.int16)
+    h, w = s.shape
+    xs = np.asarray(xs, np.int64)
+    ys = np.asarray(ys, np.int64)
+    ok = (xs >= MARGIN) & (ys >= MARGIN) & (xs < w - MARGIN) & (ys < h - MARGIN)
+    xc = np.where(ok, xs, MARGIN)[:, None]
+    yc = np.where(ok, ys, MARGIN)[:, None]
+    a = s[yc + pat[:, 1], xc + pat[:, 0]]
+    b = s[yc + pat[:, 3], xc + pat[:, 2]]
+    bits = (a < b) & ok[:, None]
+    return np.packbits(bits, axis=1, bitorder="little"), ok
+
+
+def to_hex(desc_row: np.ndarray) -> str:
+    """A descriptor (bytes) as hex, most significant digit first (bit 0 = last digit's LSB)."""
+    return bytes(desc_row[::-1]).hex()
+
+
+def hamming(d1: np.ndarray, d2: np.ndarray) -> np.ndarray:
+    """All pairwise Hamming distances (N1 x N2 int64) between two sets of descriptors."""
+    a = np.ascontiguousarray(d1).view(np.uint64) if d1.shape[1] % 8 == 0 else d1
+    b = np.ascontiguousarray(d2).view(np.uint64) if d2.shape[1] % 8 == 0 else d2
+    return np.bitwise_count(a[:, None, :] ^ b[None, :, :]).sum(axis=2).astype(np.int64)
+
+
+def match(d1: np.ndarray, d2: np.ndarray, max_distance: int | None = None,
+          cross_check: bool = True) -> np.ndarray:
+    """Nearest-neighbour matches by Hamming distance: M x 3 int64 (i1, i2, distance).
+
+    With ``cross_check`` a pair is kept only when each is the other's nearest (as OpenCV's
+    ``BFMatcher(NORM_HAMMING, crossCheck=True)``); ``max_distance`` drops weaker matches.
+    Ties go to the lowest index.
+    """
+    if len(d1) == 0 or len(d2) == 0:
+        return np.zeros((0, 3), np.int64)
+    dist = hamming(d1, d2)
+    j = dist.argmin(axis=1)
+    i = np.arange(len(d1))
+    keep = np.ones(len(d1), bool)
+    if cross_check:
+        keep &= dist.argmin(axis=0)[j] == i
+    d = dist[i, j]
+    if max_distance is not None:
+        keep &= d <= max_distance
+    return np.stack([i[keep], j[keep], d[keep]], axis=1)
+
+
+def sv_package(seed: int = SEED) -> str:
+    """The pattern as the SystemVerilog package the RTL includes (generated text)."""
+    pat = pattern(256, seed)
+    lines = [
+        "// SPDX-License-Identifier: Apache-2.0",
+        "// BRIEF comparison pairs: GENERATED by `python -m tarmac.models.brief --sv` from",
+        f"// tarmac.models.brief.pattern(seed={seed}); do not edit (tests/models/test_brief.py checks it).",
+        "// Pair i compares S(x + DX1[i], y + DY1[i]) < S(x + DX2[i], y + DY2[i]); the 128-bit",
+        "// descriptor uses pairs 0 ... 127.",
+        "package tarmac_brief_pattern_pkg;",
+        f"  localparam int PATCH  = {PATCH};",
+        f"  localparam int RADIUS = {RADIUS};",
+        "  localparam int N_PAIRS = 256;",
+    ]
+    for k, name in enumerate(("DX1", "DY1", "DX2", "DY2")):
+        vals = ", ".join(str(int(v)) for v in pat[:, k])
+        lines.append(f"  localparam int {name} [N_PAIRS] = '{{{vals}}};")
+    lines.append("endpackage")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description="write the BRIEF pattern as a SystemVerilog package")
+    ap.add_argument("--sv", type=Path, required=True, help="output .sv file")
+    args = ap.parse_args(argv)
+    args.sv.write_text(sv_package())
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,260 @@
+"""Bit-exact golden model of ``tarmac_harris`` (Harris response and best point per tile).
+
+Contract: ``docs/cores/harris.md``. Arithmetic (thesis §2.10.1, §4.7.3; every value an
+integer, widths are the RTL's):
+
+* gradients, eq. 2.28/2.29 (applied as convolutions: right minus left, bottom minus top)::
+
+      Ix = sum_j I(x+1, y+j) - I(x-1, y+j)    Iy = sum_i I(x+i, y+1) - I(x+i, y-1)   (s11)
+
+* products ``Ix^2``, ``Iy^2`` (u20) and ``Ix*Iy`` (s21);
+* Gaussian weight w (eq. 4.3, DESIGN.md's corrected mask ``[10 16 10; 16 26 16; 10 16 10]``,
+  sum 130) and the scale of M: ``A = (sum w*Ix^2 + 2^10) >> 11`` i.e. the Gaussian's /128
+  and a further /16 that puts the entries of M in 16/17 bits (one 18x18 multiplier each);
+  the same for ``C`` (Iy^2) and ``B`` (Ix*Iy, arithmetic shift): A, C u16, B s17;
+* response (eq. 2.31-2.33): ``R = A*C - B*B - ((K_NUM * (A+C)^2) >> K_SHIFT)``, int32
+  (k = K_NUM / 2^K_SHIFT, default 41/1024 = 0.0400);
+* border: R = 0 where the 5x5 neighbourhood of the centre leaves the frame (2 px).
+
+Best point per tile (Algorithm 1): the frame is cut in ``2^TILE_LOG2`` squares (the last
+row/column of tiles may be partial), tile index ``ty * TILES_X + tx`` with ``TILES_X =
+ceil(MAX_W / T)``; in raster order the first pixel of a tile initialises its point and a
+later pixel replaces it only when its response is strictly greater. Border pixels take part
+with the response ``INT32_MIN`` (they never win against an inner pixel). A point is valid
+when its response is above ``INT32_MIN`` and at least ``threshold``.
+
+Beyond the RTL (model only, ``k_best``): 3x3 non-maximum suppression and the K best points
+per tile.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+#: Gaussian mask (eq. 4.3 as corrected in DESIGN.md), applied /128.
+GAUSS = np.array([[10, 16, 10], [16, 26, 16], [10, 16, 10]], dtype=np.int64)
+#: Right shift from the weighted product sums to the entries of M: 7 (/128) + 4 (scale).
+M_SHIFT = 11
+#: Default k = 41/1024 = 0.0400 (thesis: k between 0.04 and 0.06).
+K_NUM, K_SHIFT = 41, 10
+TILE_LOG2 = 7
+INT32_MIN = -(1 << 31)
+RADIUS = 2  # 5x5 neighbourhood: 3x3 gradient + 3x3 Gaussian
+
+
+def check_k(k_num: int, k_shift: int) -> None:
+    """k must be in (0, 1/8]: above 1/8 the response can leave int32."""
+    if not (0 < k_num and 0 <= k_shift <= 24 and k_num * 8 <= (1 << k_shift)):
+        raise ValueError(f"k = K_NUM / 2^K_SHIFT must be in (0, 1/8] (got {k_num}/2^{k_shift})")
+
+
+def check_image(img) -> np.ndarray:
+    img = np.asarray(img)
+    if img.ndim != 2 or img.dtype != np.uint8:
+        raise ValueError(f"expected an H x W uint8 image, got {img.dtype} {img.shape}")
+    return img
+
+
+@njit(cache=True)
+def _gradients(img, ix, iy):
+    h, w = img.shape
+    for y in range(1, h - 1):
+        r0 = img[y - 1]
+        r1 = img[y]
+        r2 = img[y + 1]
+        for x in range(1, w - 1):
+            ix[y, x] = (np.int32(r0[x + 1]) + r1[x + 1] + r2[x + 1]) - (np.int32(r0[x - 1]) + r1[x - 1] + r2[x - 1])
+            iy[y, x] = (np.int32(r2[x - 1]) + r2[x] + r2[x + 1]) - (np.int32(r0[x - 1]) + r0[x] + r0[x + 1])
+
+
+@njit(cache=True)
+def _gauss(p, y, x):
+    """sum w * p over the 3x3 around (y, x), w = GAUSS (int64)."""
+    corners = np.int64(p[y - 1, x - 1]) + p[y - 1, x + 1] + p[y + 1, x - 1] + p[y + 1, x + 1]
+    edges = np.int64(p[y - 1, x]) + p[y + 1, x] + p[y, x - 1] + p[y, x + 1]
+    return 10 * corners + 16 * edges + 26 * np.int64(p[y, x])
+
+
+@njit(cache=True)
+def _response(ix, iy, k_num, k_shift, out):
+    h, w = ix.shape
+    # products fit int32 (u20, s21)
+    pxx = ix * ix
+    pyy = iy * iy
+    pxy = ix * iy
+    half = np.int64(1) << (M_SHIFT - 1)
+    for y in range(2, h - 2):
+        for x in range(2, w - 2):
+            a = (_gauss(pxx, y, x) + half) >> M_SHIFT
+            c = (_gauss(pyy, y, x) + half) >> M_SHIFT
+            b = (_gauss(pxy, y, x) + half) >> M_SHIFT
+            t = a + c
+            out[y, x] = a * c - b * b - ((k_num * t * t) >> k_shift)
+
+
+def gradients(img) -> tuple[np.ndarray, np.ndarray]:
+    """Ix, Iy (int32, centred; 0 on the 1-pixel border) of an H x W uint8 image."""
+    img = check_image(img)
+    ix = np.zeros(img.shape, np.int32)
+    iy = np.zeros(img.shape, np.int32)
+    _gradients(img, ix, iy)
+    return ix, iy
+
+
+def response(img, k_num: int = K_NUM, k_shift: int = K_SHIFT) -> np.ndarray:
+    """Harris response R (int32, centred: ``R[y, x]`` is the response of pixel (x, y)).
+
+    Examples
+    --------
+    >>> img = np.zeros((8, 8), np.uint8); img[4:, 4:] = 200
+    >>> divmod(int(response(img).argmax()), 8)  # the corner pixel (4, 4)
+    (4, 4)
+    """
+    check_k(k_num, k_shift)
+    ix, iy = gradients(img)
+    out = np.zeros(ix.shape, np.int32)
+    _response(ix, iy, np.int64(k_num), np.int64(k_shift), out)
+    return out
+
+
+@dataclass
+class TilePoints:
+    """Best point of every tile of a frame (arrays indexed by tile index)."""
+
+    x: np.ndarray          # int64, column of the point (input pixel coordinates)
+    y: np.ndarray          # int64
+    response: np.ndarray   # int64
+    valid: np.ndarray      # bool
+    tiles_x: int           # tile columns of the index (ceil(MAX_W / T))
+    grid: tuple[int, int]  # tiles of this frame: (rows, columns)
+
+    def in_frame(self) -> np.ndarray:
+        """Indices of the tiles that exist in this frame, in index order."""
+        ty, tx = np.mgrid[0:self.grid[0], 0:self.grid[1]]
+        return (ty * self.tiles_x + tx).ravel()
+
+    def points(self) -> list[dict]:
+        """Valid points as ``{"x", "y", "response", "tile"}`` dicts, tile order."""
+        return [{"x": int(self.x[t]), "y": int(self.y[t]), "response": int(self.response[t]),
+                 "tile": int(t)} for t in self.in_frame() if self.valid[t]]
+
+
+@njit(cache=True)
+def _tiles(r, inner, tile_log2, tiles_x, n_tiles, bx, by, br):
+    h, w = r.shape
+    for y in range(h):
+        ty = y >> tile_log2
+        for x in range(w):
+            tx = x >> tile_log2
+            t = ty * tiles_x + tx
+            v = np.int64(r[y, x]) if inner[y, x] else np.int64(-(1 << 31))
+            first = ((x & ((1 << tile_log2) - 1)) == 0) and ((y & ((1 << tile_log2) - 1)) == 0)
+            if first or br[t] < v:
+                br[t] = v
+                bx[t] = x
+                by[t] = y
+
+
+def tile_best(r: np.ndarray, tile_log2: int = TILE_LOG2, max_w: int | None = None,
+              threshold: int = INT32_MIN) -> TilePoints:
+    """Algorithm 1 on a centred response image (see the module docstring)."""
+    from tarmac.models.window import inner_mask
+
+    r = np.asarray(r)
+    h, w = r.shape
+    t = 1 << tile_log2
+    max_w = w if max_w is None else max_w
+    tiles_x = -(-max_w // t)
+    grid = (-(-h // t), -(-w // t))
+    n = grid[0] * tiles_x
+    bx = np.zeros(n, np.int64)
+    by = np.zeros(n, np.int64)
+    br = np.full(n, INT32_MIN, np.int64)
+    _tiles(r, inner_mask(h, w, RADIUS), tile_log2, tiles_x, n, bx, by, br)
+    valid = (br > INT32_MIN) & (br >= threshold)
+    return TilePoints(bx, by, br, valid, tiles_x, grid)
+
+
+def k_best(r: np.ndarray, tile_log2: int = TILE_LOG2, k: int = 1, nms: bool = True,
+           threshold: int = INT32_MIN) -> list[dict]:
+    """Model-only extension: the K strongest points per tile, after 3x3 NMS when asked.
+
+    A pixel survives NMS when its response is >= its 8 neighbours' and > those before it in
+    raster order (ties go to the first). Border pixels never take part. Returns point dicts
+    (``x``, ``y``, ``response``, ``tile``), best first within each tile, tile order.
+    """
+    from tarmac.models.window import inner_mask
+
+    r = np.asarray(r, dtype=np.int64)
+    h, w = r.shape
+    keep = inner_mask(h, w, RADIUS) & (r >= threshold)
+    if nms:
+        pad = np.pad(r, 1, constant_values=INT32_MIN - 1)
+        for dy in (-1, 0, 1):
+            for dx in (-1, 0, 1):
+                if dy == dx == 0:
+                    continue
+                nb = pad[1 + dy:1 + dy + h, 1 + dx:1 + dx + w]
+                before = dy < 0 or (dy == 0 and dx < 0)
+                keep &= (r > nb) if before else (r >= nb)
+    t = 1 << tile_log2
+    tiles_x = -(-w // t)
+    ys, xs = np.nonzero(keep)
+    tid = (ys >> tile_log2) * tiles_x + (xs >> tile_log2)
+    resp = r[ys, xs]
+    order = np.lexsort((xs, ys, -resp, tid))  # tile, best first, raster on ties
+    out, count = [], {}
+    for i in order:
+        c = count.get(int(tid[i]), 0)
+        if c < k:
+            count[int(tid[i])] = c + 1
+            out.append({"x": int(xs[i]), "y": int(ys[i]), "response": int(resp[i]), "tile": int(tid[i])})
+    return out
+
+
+def float_response(img, k: float = 0.04) -> np.ndarray:
+    """Float reference (cv2.cornerHarris-style) with the same kernels and the thesis's float mask.
+
+    Gradients with eq. 2.28/2.29, products, the float Gaussian of eq. 4.3
+    (0.0751 / 0.1238 / 0.2042), ``R = det - k trace^2``; float64, centred, 0 on the 2-px
+    border. On the fixed-point scale R_float ~ 256 * R (M is 16x smaller in the core).
+    """
+    import cv2
+
+    f = check_image(img).astype(np.float64)
+    kx = np.array([[-1, 0, 1]] * 3, np.float64)
+    ix = cv2.filter2D(f, -1, kx, borderType=cv2.BORDER_CONSTANT)
+    iy = cv2.filter2D(f, -1, kx.T.copy(), borderType=cv2.BORDER_CONSTANT)
+    g = np.array([[0.0751, 0.1238, 0.0751], [0.1238, 0.2042, 0.1238], [0.0751, 0.1238, 0.0751]])
+    a = cv2.filter2D(ix * ix, -1, g, borderType=cv2.BORDER_CONSTANT)
+    c = cv2.filter2D(iy * iy, -1, g, borderType=cv2.BORDER_CONSTANT)
+    b = cv2.filter2D(ix * iy, -1, g, borderType=cv2.BORDER_CONSTANT)
+    r = a * c - b * b - k * (a + c) ** 2
+    from tarmac.models.window import inner_mask
+
+    r[~inner_mask(*r.shape, RADIUS)] = 0.0
+    return r
+
+
+def float_tile_best(rf: np.ndarray, tile_log2: int = TILE_LOG2) -> TilePoints:
+    """Per-tile argmax of a float response, same tiling and tie rule as :func:`tile_best`."""
+    from tarmac.models.window import inner_mask
+
+    h, w = rf.shape
+    t = 1 << tile_log2
+    gy, gx = -(-h // t), -(-w // t)
+    x = np.zeros(gy * gx, np.int64)
+    y = np.zeros(gy * gx, np.int64)
+    v = np.zeros(gy * gx, np.float64)
+    m = np.where(inner_mask(h, w, RADIUS), rf, -np.inf)
+    for ty in range(gy):
+        for tx in range(gx):
+            blk = m[ty * t:(ty + 1) * t, tx * t:(tx + 1) * t]
+            k = int(np.argmax(blk))
+            yy, xx = divmod(k, blk.shape[1])
+            i = ty * gx + tx
+            x[i], y[i], v[i] = tx * t + xx, ty * t + yy, blk[yy, xx]
+    return TilePoints(x, y, v, np.isfinite(v), gx, (gy, gx))

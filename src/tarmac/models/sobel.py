@@ -1,0 +1,84 @@
+"""Bit-exact golden model of ``tarmac_sobel`` (Sobel contours packed beside RGB, §4.8).
+
+Contract: ``docs/cores/sobel.md``. Per pixel (all integers):
+
+* grey level of the RGB888 input (BT.601, weights summing to 256):
+  ``Y = (77 R + 150 G + 29 B + 128) >> 8`` (u8; R = G = B = v gives Y = v);
+* gradients eq. 2.34/2.35 on Y (correlation: right minus left, bottom minus top), s11;
+* magnitude ``|Gx| + |Gy|`` (eq. 4.4 as corrected in DESIGN.md), u11, saturated to 255;
+* contour byte: the magnitude when ``threshold == 0``, else 255 where magnitude >= threshold
+  and 0 elsewhere;
+* border: magnitude 0 where the 3x3 neighbourhood leaves the frame (1 px);
+* output word (u32): ``contour << 24 | B << 16 | G << 8 | R`` (channel c of the input in bits
+  8c+7:8c, as ``tarmac.sim.axis.pack_rgb``), centred.
+
+In the stream the core emits the word of centre (x-1, y-1) at position (x, y)
+(``tarmac.models.window.delay_to_stream(words, 1)``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+RADIUS = 1
+
+
+def grey(rgb: np.ndarray) -> np.ndarray:
+    """BT.601 grey level of an H x W x 3 uint8 image (channels R, G, B), uint8."""
+    c = rgb.astype(np.int32)
+    return ((77 * c[..., 0] + 150 * c[..., 1] + 29 * c[..., 2] + 128) >> 8).astype(np.uint8)
+
+
+@njit(cache=True)
+def _magnitude(y, out):
+    h, w = y.shape
+    for j in range(1, h - 1):
+        r0 = y[j - 1]
+        r1 = y[j]
+        r2 = y[j + 1]
+        for i in range(1, w - 1):
+            gx = (np.int32(r0[i + 1]) + 2 * np.int32(r1[i + 1]) + r2[i + 1]) \
+                - (np.int32(r0[i - 1]) + 2 * np.int32(r1[i - 1]) + r2[i - 1])
+            gy = (np.int32(r2[i - 1]) + 2 * np.int32(r2[i]) + r2[i + 1]) \
+                - (np.int32(r0[i - 1]) + 2 * np.int32(r0[i]) + r0[i + 1])
+            m = abs(gx) + abs(gy)
+            out[j, i] = 255 if m > 255 else m
+
+
+def magnitude(y: np.ndarray) -> np.ndarray:
+    """``min(|Gx| + |Gy|, 255)`` of an H x W uint8 grey image (uint8, centred, 0 on the border)."""
+    y = np.asarray(y)
+    if y.ndim != 2 or y.dtype != np.uint8:
+        raise ValueError(f"expected an H x W uint8 image, got {y.dtype} {y.shape}")
+    out = np.zeros(y.shape, np.uint8)
+    _magnitude(y, out)
+    return out
+
+
+def contour(mag: np.ndarray, threshold: int = 0) -> np.ndarray:
+    """Contour byte from the magnitude: itself (threshold 0) or 0/255 at ``mag >= threshold``."""
+    if not 0 <= threshold <= 255:
+        raise ValueError(f"threshold must be 0 ... 255 (got {threshold})")
+    if threshold == 0:
+        return mag.copy()
+    return np.where(mag >= threshold, 255, 0).astype(np.uint8)
+
+
+def sobel_words(rgb: np.ndarray, threshold: int = 0) -> np.ndarray:
+    """Packed 32-bit words (uint32, centred) of an H x W x 3 uint8 image: contour | B | G | R."""
+    rgb = np.asarray(rgb)
+    if rgb.ndim == 2:
+        rgb = np.repeat(rgb[..., None], 3, axis=2)
+    if rgb.ndim != 3 or rgb.shape[2] != 3 or rgb.dtype != np.uint8:
+        raise ValueError(f"expected an H x W x 3 uint8 image, got {rgb.dtype} {rgb.shape}")
+    c = contour(magnitude(grey(rgb)), threshold).astype(np.uint32)
+    p = rgb.astype(np.uint32)
+    return (c << 24) | (p[..., 2] << 16) | (p[..., 1] << 8) | p[..., 0]
+
+
+def stream_words(rgb: np.ndarray, threshold: int = 0) -> np.ndarray:
+    """What the core emits, position by position (int64): the centred words delayed by (1, 1)."""
+    from tarmac.models.window import delay_to_stream
+
+    return delay_to_stream(sobel_words(rgb, threshold).astype(np.int64), RADIUS)
