@@ -17,10 +17,10 @@ integer, widths are the RTL's):
 * border: R = 0 where the 5x5 neighbourhood of the centre leaves the frame (2 px).
 
 Best point per tile (Algorithm 1): the frame is cut in ``2^TILE_LOG2`` squares (the last
-row/column of tiles may be partial), tile index ``ty * TILES_X + tx`` with ``TILES_X =
-ceil(MAX_W / T)``; in raster order the first pixel of a tile initialises its point and a
-later pixel replaces it only when its response is strictly greater. Border pixels take part
-with the response ``INT32_MIN`` (they never win against an inner pixel). A point is valid
+row/column of tiles may be partial), tile index ``ty * TILES_X + tx``; in raster order the first pixel of a tile initialises its point and a
+later pixel replaces it only when its response is strictly greater. The tiles cover the
+centres 0 ... W-3 x 0 ... H-3 (those the stream visits) and ``TILES_X = ceil((MAX_W-2)/T)``.
+Border pixels take part with the response ``INT32_MIN`` (they never win against an inner pixel). A point is valid
 when its response is above ``INT32_MIN`` and at least ``threshold``.
 
 Beyond the RTL (model only, ``k_best``): 3x3 non-maximum suppression and the K best points
@@ -158,22 +158,36 @@ def _tiles(r, inner, tile_log2, tiles_x, n_tiles, bx, by, br):
                 by[t] = y
 
 
+def tiles_x_of(max_w: int, tile_log2: int = TILE_LOG2) -> int:
+    """Tile columns of the index for frames up to ``max_w`` (RTL ``TILES_X``)."""
+    t = 1 << tile_log2
+    return max(1, -(-(max_w - 2) // t))
+
+
 def tile_best(r: np.ndarray, tile_log2: int = TILE_LOG2, max_w: int | None = None,
               threshold: int = INT32_MIN) -> TilePoints:
-    """Algorithm 1 on a centred response image (see the module docstring)."""
+    """Algorithm 1 on a centred response image (see the module docstring).
+
+    The tiles cover the centres the stream visits, columns 0 ... W-3 and rows 0 ... H-3 (the
+    last two rows and columns are border in any case): ``ceil((W-2)/T)`` x ``ceil((H-2)/T)``
+    tiles, none when W or H < 3.
+    """
     from tarmac.models.window import inner_mask
 
     r = np.asarray(r)
     h, w = r.shape
     t = 1 << tile_log2
     max_w = w if max_w is None else max_w
-    tiles_x = -(-max_w // t)
-    grid = (-(-h // t), -(-w // t))
-    n = grid[0] * tiles_x
+    tiles_x = tiles_x_of(max_w, tile_log2)
+    grid = (max(0, -(-(h - 2) // t)), max(0, -(-(w - 2) // t)))
+    n = max(1, -(-(max(h, 3) - 2) // t)) * tiles_x
     bx = np.zeros(n, np.int64)
     by = np.zeros(n, np.int64)
     br = np.full(n, INT32_MIN, np.int64)
-    _tiles(r, inner_mask(h, w, RADIUS), tile_log2, tiles_x, n, bx, by, br)
+    if grid[0] and grid[1]:
+        inner = inner_mask(h, w, RADIUS)
+        _tiles(np.ascontiguousarray(r[:h - 2, :w - 2]), np.ascontiguousarray(inner[:h - 2, :w - 2]),
+               tile_log2, tiles_x, n, bx, by, br)
     valid = (br > INT32_MIN) & (br >= threshold)
     return TilePoints(bx, by, br, valid, tiles_x, grid)
 

@@ -1,0 +1,194 @@
+// SPDX-License-Identifier: Apache-2.0
+// Harris arithmetic unit (thesis Fig. 4.40): response R of one pixel per clock from 5x5 windows.
+//
+// Nine register stages, all advancing together on `en` (the caller's stall); `s_valid`
+// travels beside the data, and an SB_W-bit sideband travels with it unchanged.
+// The window (tarmac_window, SIZE 5) ending at input pixel (x, y) gives R of the centre
+// (x-2, y-2): its gradient column x-1 (rows y-3 ... y-1) is computed here, and the products
+// of the previous two columns are kept in a three-column shift register that moves once per
+// valid beat (so only nine multipliers: three rows x Ix^2, Iy^2, IxIy).
+// Arithmetic and widths: tarmac.models.harris / docs/cores/harris.md:
+//   s1 Ix, Iy s11 (eq. 2.28/2.29)      s2 products u20 / s21       s3 product column shift
+//   s4 corner / edge / centre sums     s5 A, C u16, B s17 = (sum w.P + 2^10) >> 11 (eq. 4.3)
+//   s6 A*C, B*B, T = A + C             s7 D = AC - BB (s32), T^2 u34
+//   s8 KT = (K_NUM * T^2) >> K_SHIFT   s9 R = D - KT, s32
+module tarmac_harris_response #(
+  parameter int K_NUM   = 41,  // k = K_NUM / 2^K_SHIFT, at most 1/8 (R stays in 32 bits)
+  parameter int K_SHIFT = 10,
+  parameter int SB_W    = 1    // sideband width
+) (
+  input  logic            clk,
+  input  logic            rst,
+  input  logic            en,          // all stages advance
+  input  logic [199:0]    s_win,       // 5x5 x 8 bits, tarmac_window layout
+  input  logic            s_valid,
+  input  logic [SB_W-1:0] s_sb,
+  output logic signed [31:0] m_r,
+  output logic            m_valid,
+  output logic [SB_W-1:0] m_sb
+);
+
+  if (K_NUM < 1 || K_SHIFT < 0 || K_SHIFT > 24 || (K_NUM * 8) > (1 << K_SHIFT)) begin : gen_bad_k
+    $fatal(1, "tarmac_harris_response: k = %0d / 2^%0d must be in (0, 1/8]", K_NUM, K_SHIFT);
+  end
+
+  localparam int NS = 9;
+
+  logic [NS:1]     v_q;
+  logic [SB_W-1:0] sb_q [NS];
+
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      v_q <= '0;
+    end else if (en) begin
+      v_q <= {v_q[NS-1:1], s_valid};
+    end
+  end
+  always_ff @(posedge clk) begin
+    if (en) begin
+      sb_q[0] <= s_sb;
+      for (int i = 1; i < NS; i++) sb_q[i] <= sb_q[i-1];
+    end
+  end
+
+  function automatic logic signed [10:0] px(input logic [199:0] w, input int r, input int c);
+    return 11'(signed'({1'b0, w[8*(r*5 + c) +: 8]}));
+  endfunction
+
+  // ---- s1: gradients of column 3 (pixel x-1), rows 1..3
+  logic signed [10:0] ix_q [3], iy_q [3];
+  always_ff @(posedge clk) begin
+    if (en) begin
+      for (int k = 0; k < 3; k++) begin
+        ix_q[k] <= (px(s_win, k, 4) + px(s_win, k+1, 4) + px(s_win, k+2, 4))
+                 - (px(s_win, k, 2) + px(s_win, k+1, 2) + px(s_win, k+2, 2));
+        iy_q[k] <= (px(s_win, k+2, 2) + px(s_win, k+2, 3) + px(s_win, k+2, 4))
+                 - (px(s_win, k, 2) + px(s_win, k, 3) + px(s_win, k, 4));
+      end
+    end
+  end
+
+  // ---- s2: products (one multiplier each)
+  logic        [19:0] pxx_q [3], pyy_q [3];
+  logic signed [20:0] pxy_q [3];
+  always_ff @(posedge clk) begin
+    if (en) begin
+      for (int k = 0; k < 3; k++) begin
+        pxx_q[k] <= 20'(ix_q[k] * ix_q[k]);
+        pyy_q[k] <= 20'(iy_q[k] * iy_q[k]);
+        pxy_q[k] <= 21'(ix_q[k] * iy_q[k]);
+      end
+    end
+  end
+
+  // ---- s3: three product columns (col 2 = newest, pixel x-1; col 1 = the centre's, x-2)
+  logic        [19:0] cxx_q [3][3], cyy_q [3][3];   // [column][row]
+  logic signed [20:0] cxy_q [3][3];
+  always_ff @(posedge clk) begin
+    if (en && v_q[2]) begin
+      for (int k = 0; k < 3; k++) begin
+        for (int c = 0; c < 2; c++) begin
+          cxx_q[c][k] <= cxx_q[c+1][k];
+          cyy_q[c][k] <= cyy_q[c+1][k];
+          cxy_q[c][k] <= cxy_q[c+1][k];
+        end
+        cxx_q[2][k] <= pxx_q[k];
+        cyy_q[2][k] <= pyy_q[k];
+        cxy_q[2][k] <= pxy_q[k];
+      end
+    end
+  end
+
+  // ---- s4: corner, edge and centre sums of the 3x3 products
+  logic        [21:0] xx_cor_q, xx_edg_q, yy_cor_q, yy_edg_q;
+  logic        [19:0] xx_ctr_q, yy_ctr_q;
+  logic signed [22:0] xy_cor_q, xy_edg_q;
+  logic signed [20:0] xy_ctr_q;
+  always_ff @(posedge clk) begin
+    if (en) begin
+      xx_cor_q <= 22'(cxx_q[0][0]) + 22'(cxx_q[2][0]) + 22'(cxx_q[0][2]) + 22'(cxx_q[2][2]);
+      xx_edg_q <= 22'(cxx_q[1][0]) + 22'(cxx_q[1][2]) + 22'(cxx_q[0][1]) + 22'(cxx_q[2][1]);
+      xx_ctr_q <= cxx_q[1][1];
+      yy_cor_q <= 22'(cyy_q[0][0]) + 22'(cyy_q[2][0]) + 22'(cyy_q[0][2]) + 22'(cyy_q[2][2]);
+      yy_edg_q <= 22'(cyy_q[1][0]) + 22'(cyy_q[1][2]) + 22'(cyy_q[0][1]) + 22'(cyy_q[2][1]);
+      yy_ctr_q <= cyy_q[1][1];
+      xy_cor_q <= 23'(cxy_q[0][0]) + 23'(cxy_q[2][0]) + 23'(cxy_q[0][2]) + 23'(cxy_q[2][2]);
+      xy_edg_q <= 23'(cxy_q[1][0]) + 23'(cxy_q[1][2]) + 23'(cxy_q[0][1]) + 23'(cxy_q[2][1]);
+      xy_ctr_q <= cxy_q[1][1];
+    end
+  end
+
+  // ---- s5: Gaussian weights 10 / 16 / 26 (eq. 4.3, shifts and adds), /128 and /16, rounded
+  logic        [26:0] sxx, syy;
+  logic signed [27:0] sxy;
+  logic        [15:0] a_q, c_q;
+  logic signed [16:0] b_q;
+  assign sxx = (27'(xx_cor_q) << 3) + (27'(xx_cor_q) << 1) + (27'(xx_edg_q) << 4)
+             + (27'(xx_ctr_q) << 4) + (27'(xx_ctr_q) << 3) + (27'(xx_ctr_q) << 1);
+  assign syy = (27'(yy_cor_q) << 3) + (27'(yy_cor_q) << 1) + (27'(yy_edg_q) << 4)
+             + (27'(yy_ctr_q) << 4) + (27'(yy_ctr_q) << 3) + (27'(yy_ctr_q) << 1);
+  assign sxy = (28'(xy_cor_q) <<< 3) + (28'(xy_cor_q) <<< 1) + (28'(xy_edg_q) <<< 4)
+             + (28'(xy_ctr_q) <<< 4) + (28'(xy_ctr_q) <<< 3) + (28'(xy_ctr_q) <<< 1);
+  logic        [26:0] sxx_r, syy_r;
+  logic signed [27:0] sxy_r;
+  assign sxx_r = sxx + 27'd1024;
+  assign syy_r = syy + 27'd1024;
+  assign sxy_r = sxy + 28'sd1024;
+  always_ff @(posedge clk) begin
+    if (en) begin
+      a_q <= sxx_r[26:11];
+      c_q <= syy_r[26:11];
+      b_q <= sxy_r[27:11];
+    end
+  end
+
+  // ---- s6: A*C, B*B, trace
+  logic [31:0] ac_q, bb_q;
+  logic [16:0] t_q;
+  always_ff @(posedge clk) begin
+    if (en) begin
+      ac_q <= 32'(a_q) * 32'(c_q);
+      bb_q <= 32'(b_q * b_q);
+      t_q  <= 17'(a_q) + 17'(c_q);
+    end
+  end
+
+  // ---- s7: det, trace^2
+  logic signed [32:0] d7_q;
+  logic        [33:0] tt_q;
+  always_ff @(posedge clk) begin
+    if (en) begin
+      d7_q <= signed'({1'b0, ac_q}) - signed'({1'b0, bb_q});
+      tt_q <= 34'(t_q) * 34'(t_q);
+    end
+  end
+
+  // ---- s8: k * trace^2 as a multiply and a shift
+  localparam int KTW = 34 + $clog2(K_NUM + 1);
+  logic signed [32:0] d8_q;
+  logic        [33:0] kt_q;
+  logic        [KTW-1:0] ktf;
+  assign ktf = KTW'(tt_q) * KTW'(K_NUM);
+  always_ff @(posedge clk) begin
+    if (en) begin
+      d8_q <= d7_q;
+      kt_q <= 34'(ktf >> K_SHIFT);
+    end
+  end
+
+  // ---- s9: response (fits 32 bits for k <= 1/8)
+  logic signed [33:0] r9;
+  logic signed [31:0] r_q;
+  assign r9 = 34'(d8_q) - signed'({1'b0, kt_q[32:0]});
+  always_ff @(posedge clk) begin
+    if (en) r_q <= r9[31:0];
+  end
+
+  assign m_r     = r_q;
+  assign m_valid = v_q[NS];
+  assign m_sb    = sb_q[NS-1];
+
+  logic unused;
+  assign unused = ^{r9[33:32], kt_q[33], ktf[KTW-1 -: 1], sxx_r[10:0], syy_r[10:0], sxy_r[10:0]};
+
+endmodule

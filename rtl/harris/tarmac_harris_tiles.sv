@@ -1,0 +1,196 @@
+// SPDX-License-Identifier: Apache-2.0
+// Harris sort unit (thesis §4.7.3, Algorithm 1): best response per power-of-two tile, results
+// in two banks used ping-pong.
+//
+// Per valid centre (cx, cy): the best point of the current row segment of its tile (the
+// pixels of one row inside one tile) is kept in a register: the segment's first pixel loads
+// it, a later one replaces it only with a strictly greater response. At the segment's end
+// the segment best is merged (two clocks later, so the 32-bit compares sit in different
+// clocks) with the tile's running best of the rows above (one register per tile column),
+// the earlier point winning a tie: together that is Algorithm 1 in raster order. The tile's
+// first row starts a fresh running best (its first pixel initialises the point). On the
+// tile's last row the merged point is written into the write bank at tile index
+// ty * TILES_X + tx with its valid bit (response above INT32_MIN, and >= the frame's
+// threshold). At the frame's last pixel the banks swap: the bank the host reads (rd_*) only
+// ever changes from one complete frame to the next complete frame, in one clock.
+module tarmac_harris_tiles #(
+  parameter int XW        = 11,  // coordinate bits
+  parameter int YW        = 10,
+  parameter int TILE_LOG2 = 7,   // tile side 2^TILE_LOG2
+  parameter int TILES_X   = 8,   // tile columns of the index (MAX_W)
+  parameter int TILES_Y   = 6,
+  localparam int NT  = TILES_X * TILES_Y,
+  localparam int TAW = (NT > 1) ? $clog2(NT) : 1,
+  localparam int EW  = 1 + 32 + XW + YW,            // bank entry: valid, R, x, y
+  localparam int TXW = (TILES_X > 1) ? $clog2(TILES_X) : 1,
+  localparam int TYW = (TILES_Y > 1) ? $clog2(TILES_Y) : 1
+) (
+  input  logic                 clk,
+  input  logic                 rst,
+  input  logic                 s_valid,      // one centre (or frame end) this clock
+  input  logic signed [31:0]   s_r,          // response, INT32_MIN on the border
+  input  logic                 s_c_ok,       // a centre of the frame (cx, cy >= 0)
+  input  logic [XW-1:0]        s_cx,
+  input  logic [YW-1:0]        s_cy,
+  input  logic                 s_seg_start,
+  input  logic                 s_seg_end,
+  input  logic                 s_row0,       // first row of its tile
+  input  logic                 s_row_end,    // last row of its tile
+  input  logic                 s_eof,        // last pixel of the frame
+  input  logic signed [31:0]   s_thr,
+  input  logic [XW-1:0]        s_ntx,        // tiles of this frame
+  input  logic [YW-1:0]        s_nty,
+  input  logic                 rd_en,
+  input  logic [TAW-1:0]       rd_addr,
+  output logic [EW-1:0]        rd_data,      // {valid, R, x, y}, one clock after rd_en
+  output logic [15:0]          rd_frame,     // res_frame when that read was made
+  output logic [15:0]          res_frame,    // frames published since reset
+  output logic [XW-1:0]        res_tiles_x,  // tile grid of the published frame
+  output logic [YW-1:0]        res_tiles_y
+);
+
+  if (TILE_LOG2 < 2 || TILE_LOG2 >= XW || TILE_LOG2 >= YW) begin : gen_bad_tile
+    $fatal(1, "tarmac_harris_tiles: TILE_LOG2 must be 2 ... %0d (got %0d)", XW - 1, TILE_LOG2);
+  end
+
+  localparam logic signed [31:0] RMin = 32'sh8000_0000;
+
+  // ---- segment best
+  logic signed [31:0] seg_r_q, seg_r_d;
+  logic [XW-1:0]      seg_x_q, seg_x_d;
+  logic [YW-1:0]      seg_y_q, seg_y_d;
+  logic               live;
+
+  assign live = s_valid && s_c_ok;
+  always_comb begin
+    seg_r_d = seg_r_q;
+    seg_x_d = seg_x_q;
+    seg_y_d = seg_y_q;
+    if (s_seg_start || seg_r_q < s_r) begin
+      seg_r_d = s_r;
+      seg_x_d = s_cx;
+      seg_y_d = s_cy;
+    end
+  end
+  always_ff @(posedge clk) begin
+    if (live) begin
+      seg_r_q <= seg_r_d;
+      seg_x_q <= seg_x_d;
+      seg_y_q <= seg_y_d;
+    end
+  end
+
+  // ---- running best per tile column (rows above in this tile row)
+  logic signed [31:0] acc_r [TILES_X];
+  logic [XW-1:0]      acc_x [TILES_X];
+  logic [YW-1:0]      acc_y [TILES_X];
+
+  // ---- merge request (t1), merge and write (t2)
+  logic               t1_q, t1_merge_q, t1_row0_q, t1_rend_q, t1_eof_q;
+  logic signed [31:0] t1_r_q, t1_ar_q, t1_thr_q;
+  logic [XW-1:0]      t1_x_q, t1_ax_q, t1_ntx_q;
+  logic [YW-1:0]      t1_y_q, t1_ay_q, t1_nty_q;
+  logic [TXW-1:0]     t1_tx_q, tx;
+  logic [TYW-1:0]     t1_ty_q;
+
+  // cx <= MAX_W - 3, so the tile column fits TXW bits (the bits above are zero)
+  assign tx = TXW'(s_cx >> TILE_LOG2);
+
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      t1_q <= 1'b0;
+    end else begin
+      t1_q <= s_valid && ((s_c_ok && s_seg_end) || s_eof);
+    end
+  end
+  always_ff @(posedge clk) begin
+    if (s_valid) begin
+      t1_merge_q <= s_c_ok && s_seg_end;
+      t1_row0_q  <= s_row0;
+      t1_rend_q  <= s_row_end;
+      t1_eof_q   <= s_eof;
+      t1_r_q     <= seg_r_d;
+      t1_x_q     <= seg_x_d;
+      t1_y_q     <= seg_y_d;
+      t1_tx_q    <= tx;
+      t1_ty_q    <= TYW'(s_cy >> TILE_LOG2);
+      t1_ar_q    <= acc_r[tx];
+      t1_ax_q    <= acc_x[tx];
+      t1_ay_q    <= acc_y[tx];
+      t1_thr_q   <= s_thr;
+      t1_ntx_q   <= s_ntx;
+      t1_nty_q   <= s_nty;
+    end
+  end
+
+  logic               keep_acc;
+  logic signed [31:0] f_r;
+  logic [XW-1:0]      f_x;
+  logic [YW-1:0]      f_y;
+  logic               f_valid;
+  logic               wr_en;
+  logic [TAW-1:0]     wr_tile;
+
+  assign keep_acc = !t1_row0_q && !(t1_ar_q < t1_r_q);
+  assign f_r      = keep_acc ? t1_ar_q : t1_r_q;
+  assign f_x      = keep_acc ? t1_ax_q : t1_x_q;
+  assign f_y      = keep_acc ? t1_ay_q : t1_y_q;
+  assign f_valid  = (f_r != RMin) && (f_r >= t1_thr_q);
+  assign wr_en    = t1_q && t1_merge_q && t1_rend_q;
+  assign wr_tile  = TAW'(32'(t1_ty_q) * TILES_X + 32'(t1_tx_q));
+
+  always_ff @(posedge clk) begin
+    if (t1_q && t1_merge_q) begin
+      acc_r[t1_tx_q] <= f_r;
+      acc_x[t1_tx_q] <= f_x;
+      acc_y[t1_tx_q] <= f_y;
+    end
+  end
+
+  // ---- banks
+  logic           wr_bank_q;
+  logic [15:0]    frame_q, rd_frame_q;
+  logic [XW-1:0]  pub_ntx_q;
+  logic [YW-1:0]  pub_nty_q;
+
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      wr_bank_q <= 1'b0;
+      frame_q   <= '0;
+      pub_ntx_q <= '0;
+      pub_nty_q <= '0;
+    end else if (t1_q && t1_eof_q) begin
+      wr_bank_q <= !wr_bank_q;
+      frame_q   <= frame_q + 1'b1;
+      pub_ntx_q <= t1_ntx_q;
+      pub_nty_q <= t1_nty_q;
+    end
+  end
+  always_ff @(posedge clk) begin
+    if (rd_en) rd_frame_q <= frame_q;
+  end
+
+  // Host reads the published bank (!wr_bank_q), the core writes the other: never the same word.
+  tarmac_sdp_ram #(
+    .DATA_W   (EW),
+    .DEPTH    (2 * (1 << TAW)),
+    .RW_CHECK (0)
+  ) u_banks (
+    .clk     (clk),
+    .wr_en   (wr_en),
+    .wr_addr ({wr_bank_q, wr_tile}),
+    .wr_data ({f_valid, f_r, f_x, f_y}),
+    .rd_en   (rd_en),
+    .rd_addr ({!wr_bank_q, rd_addr}),
+    .rd_data (rd_data)
+  );
+
+  assign rd_frame    = rd_frame_q;
+  assign res_frame   = frame_q;
+  assign res_tiles_x = pub_ntx_q;
+  assign res_tiles_y = pub_nty_q;
+
+  logic unused;
+  assign unused = ^{s_cx[TILE_LOG2-1:0], s_cy[TILE_LOG2-1:0]};
+
+endmodule
