@@ -1,5 +1,5 @@
 """Run the ``tarmac_harris`` RTL (Verilator + cocotb): the ``--backend rtl`` of ``tarmac
-corners`` and the driver of its tests. Testbench: :mod:`tarmac.sim.tb_harris`.
+corners`` and the driver of its tests. Testbench: :mod:`tarmac.sim.tb_video`.
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from tarmac.models import harris as hm
 from tarmac.sim.runner import run_sim
 
 TOPLEVEL = "tarmac_harris"
-TB_MODULE = "tarmac.sim.tb_harris"
+TB_MODULE = "tarmac.sim.tb_video"
 
 
 def sources() -> list:
@@ -79,7 +79,8 @@ def run(script: HarrisRun, params: dict[str, int], *, src_stall="none", snk_stal
         scramble=False, read_tiles=True, frame_len=0, timeout_s=1800) -> dict:
     tiles = list(range(n_tiles(params))) if read_tiles else []
     res = run_sim(TOPLEVEL, sources(), params, TB_MODULE, {
-        "beats": np.concatenate(script.beats), "settings": np.array(script.settings, np.int64).reshape(-1, 3),
+        "beats": np.concatenate(script.beats), "setting_names": "cfg_width,cfg_height,cfg_threshold",
+        "settings": np.array(script.settings, np.int64).reshape(-1, 3),
         "n_out": script.n_out, "frame_len": frame_len, "tiles": np.array(tiles, np.int64),
         "src_stall": src_stall, "snk_stall": snk_stall, "seed": seed, "scramble": int(scramble),
     }, timeout_s=timeout_s)
