@@ -229,12 +229,17 @@ def k_best(r: np.ndarray, tile_log2: int = TILE_LOG2, k: int = 1, nms: bool = Tr
     return out
 
 
-def float_response(img, k: float = 0.04) -> np.ndarray:
-    """Float reference (cv2.cornerHarris-style) with the same kernels and the thesis's float mask.
+#: The thesis's float Gaussian (eq. 4.3, left side).
+FLOAT_GAUSS = np.array([[0.0751, 0.1238, 0.0751], [0.1238, 0.2042, 0.1238], [0.0751, 0.1238, 0.0751]])
 
-    Gradients with eq. 2.28/2.29, products, the float Gaussian of eq. 4.3
-    (0.0751 / 0.1238 / 0.2042), ``R = det - k trace^2``; float64, centred, 0 on the 2-px
-    border. On the fixed-point scale R_float ~ 256 * R (M is 16x smaller in the core).
+
+def float_response(img, k: float = K_NUM / 2**K_SHIFT, mask: np.ndarray = FLOAT_GAUSS) -> np.ndarray:
+    """Float reference (cv2.cornerHarris-style) with the same kernels.
+
+    Gradients with eq. 2.28/2.29, products, a float Gaussian (default the thesis's float mask
+    0.0751 / 0.1238 / 0.2042 of eq. 4.3; ``GAUSS / 128`` isolates the rounding),
+    ``R = det - k trace^2``; float64, centred, 0 on the 2-px border. On the fixed-point
+    scale R_float ~ 256 * R (the core's M is 16x smaller).
     """
     import cv2
 
@@ -242,7 +247,7 @@ def float_response(img, k: float = 0.04) -> np.ndarray:
     kx = np.array([[-1, 0, 1]] * 3, np.float64)
     ix = cv2.filter2D(f, -1, kx, borderType=cv2.BORDER_CONSTANT)
     iy = cv2.filter2D(f, -1, kx.T.copy(), borderType=cv2.BORDER_CONSTANT)
-    g = np.array([[0.0751, 0.1238, 0.0751], [0.1238, 0.2042, 0.1238], [0.0751, 0.1238, 0.0751]])
+    g = np.asarray(mask, np.float64)
     a = cv2.filter2D(ix * ix, -1, g, borderType=cv2.BORDER_CONSTANT)
     c = cv2.filter2D(iy * iy, -1, g, borderType=cv2.BORDER_CONSTANT)
     b = cv2.filter2D(ix * iy, -1, g, borderType=cv2.BORDER_CONSTANT)
