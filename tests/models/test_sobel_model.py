@@ -12,8 +12,8 @@ from tarmac.models.window import inner_mask
 
 def test_magnitude_is_opencv_sobel_l1_saturated(shared_data):
     img = cv2.imread(str(shared_data("homography_oxford_graf/graf/img1.png")), cv2.IMREAD_GRAYSCALE)
-    gx = cv2.Sobel(img, cv2.CV_32S, 1, 0, ksize=3).astype(np.int64)
-    gy = cv2.Sobel(img, cv2.CV_32S, 0, 1, ksize=3).astype(np.int64)
+    gx = cv2.Sobel(img, cv2.CV_16S, 1, 0, ksize=3).astype(np.int64)
+    gy = cv2.Sobel(img, cv2.CV_16S, 0, 1, ksize=3).astype(np.int64)
     ref = np.minimum(np.abs(gx) + np.abs(gy), 255)
     m = sm.magnitude(img)
     inner = inner_mask(*img.shape, 1)
