@@ -113,6 +113,31 @@ CORES: dict[str, Core] = {
             default_config="vga",
             description="table-driven remap (distortion correction, rectification)",
         ),
+        # Temporary entries until the core kit's .core discovery lands on main (issue 7):
+        # the same configurations as rtl/harris/tarmac_harris.core, rtl/sobel/tarmac_sobel.core
+        # and rtl/common/tarmac_window.core.
+        Core(
+            "harris",
+            "tarmac_harris",
+            {"xga": {"MAX_W": 1024, "MAX_H": 768, "TILE_LOG2": 7, "K_NUM": 41, "K_SHIFT": 10}},
+            default_config="xga",
+            description="Harris response and best point per tile (ping-pong banks)",
+        ),
+        Core(
+            "sobel",
+            "tarmac_sobel",
+            {"xga": {"MAX_W": 1024, "MAX_H": 768}},
+            default_config="xga",
+            description="Sobel contour byte beside RGB888",
+        ),
+        Core(
+            "common/window",
+            "tarmac_window",
+            {"xga_5": {"MAX_W": 1024, "MAX_H": 768, "SIZE": 5, "DATA_W": 8, "CFG_W": 1},
+             "xga_3x32": {"MAX_W": 1024, "MAX_H": 768, "SIZE": 3, "DATA_W": 32, "CFG_W": 8}},
+            default_config="xga_5",
+            description="SIZE x SIZE window per clock",
+        ),
         Core(
             "common/sdp_ram",
             "tarmac_sdp_ram",
