@@ -131,7 +131,8 @@ def test_float_reference_agreement(shared_data):
         rf128 = hm.float_response(img, mask=hm.GAUSS / 128.0)
         a = hm.tile_best(r, 7)
         b = hm.float_tile_best(rf128, 7)
-        ok = (np.abs(a.x[a.in_frame()] - b.x) <= 1) & (np.abs(a.y[a.in_frame()] - b.y) <= 1)
+        idx = a.in_frame()
+        ok = (np.abs(a.x[idx] - b.x[idx]) <= 1) & (np.abs(a.y[idx] - b.y[idx]) <= 1)
         same += int(ok.sum())
         total += ok.size
         inner = inner_mask(*r.shape, 2)

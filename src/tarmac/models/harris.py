@@ -71,26 +71,29 @@ def _gradients(img, ix, iy):
 
 
 @njit(cache=True)
-def _gauss(p, y, x):
-    """sum w * p over the 3x3 around (y, x), w = GAUSS (int64)."""
-    corners = np.int64(p[y - 1, x - 1]) + p[y - 1, x + 1] + p[y + 1, x - 1] + p[y + 1, x + 1]
-    edges = np.int64(p[y - 1, x]) + p[y + 1, x] + p[y, x - 1] + p[y, x + 1]
-    return 10 * corners + 16 * edges + 26 * np.int64(p[y, x])
-
-
-@njit(cache=True)
 def _response(ix, iy, k_num, k_shift, out):
     h, w = ix.shape
-    # products fit int32 (u20, s21)
+    # products fit int32 (u20, s21), and so do their weighted sums (< 2^27)
     pxx = ix * ix
     pyy = iy * iy
     pxy = ix * iy
     half = np.int64(1) << (M_SHIFT - 1)
+    vxx = np.empty(w, np.int64)
+    vyy = np.empty(w, np.int64)
+    vxy = np.empty(w, np.int64)
     for y in range(2, h - 2):
+        # column sums of three rows; the mask is 10 * box + 6 * plus + 10 * centre
+        for x in range(1, w - 1):
+            vxx[x] = np.int64(pxx[y - 1, x]) + pxx[y, x] + pxx[y + 1, x]
+            vyy[x] = np.int64(pyy[y - 1, x]) + pyy[y, x] + pyy[y + 1, x]
+            vxy[x] = np.int64(pxy[y - 1, x]) + pxy[y, x] + pxy[y + 1, x]
         for x in range(2, w - 2):
-            a = (_gauss(pxx, y, x) + half) >> M_SHIFT
-            c = (_gauss(pyy, y, x) + half) >> M_SHIFT
-            b = (_gauss(pxy, y, x) + half) >> M_SHIFT
+            sxx = 10 * (vxx[x - 1] + vxx[x] + vxx[x + 1]) + 6 * (vxx[x] + pxx[y, x - 1] + pxx[y, x + 1]) + 10 * np.int64(pxx[y, x])
+            syy = 10 * (vyy[x - 1] + vyy[x] + vyy[x + 1]) + 6 * (vyy[x] + pyy[y, x - 1] + pyy[y, x + 1]) + 10 * np.int64(pyy[y, x])
+            sxy = 10 * (vxy[x - 1] + vxy[x] + vxy[x + 1]) + 6 * (vxy[x] + pxy[y, x - 1] + pxy[y, x + 1]) + 10 * np.int64(pxy[y, x])
+            a = (sxx + half) >> M_SHIFT
+            c = (syy + half) >> M_SHIFT
+            b = (sxy + half) >> M_SHIFT
             t = a + c
             out[y, x] = a * c - b * b - ((k_num * t * t) >> k_shift)
 
@@ -259,21 +262,24 @@ def float_response(img, k: float = K_NUM / 2**K_SHIFT, mask: np.ndarray = FLOAT_
 
 
 def float_tile_best(rf: np.ndarray, tile_log2: int = TILE_LOG2) -> TilePoints:
-    """Per-tile argmax of a float response, same tiling and tie rule as :func:`tile_best`."""
+    """Per-tile argmax of a float response, same tiles (centres 0 ... W-3) and tie rule as
+    :func:`tile_best`; indexed like it with ``max_w = W``."""
     from tarmac.models.window import inner_mask
 
     h, w = rf.shape
     t = 1 << tile_log2
-    gy, gx = -(-h // t), -(-w // t)
-    x = np.zeros(gy * gx, np.int64)
-    y = np.zeros(gy * gx, np.int64)
-    v = np.zeros(gy * gx, np.float64)
-    m = np.where(inner_mask(h, w, RADIUS), rf, -np.inf)
+    gy, gx = max(0, -(-(h - 2) // t)), max(0, -(-(w - 2) // t))
+    tiles_x = tiles_x_of(w, tile_log2)
+    n = max(1, gy) * tiles_x
+    x = np.zeros(n, np.int64)
+    y = np.zeros(n, np.int64)
+    v = np.full(n, -np.inf)
+    m = np.where(inner_mask(h, w, RADIUS), rf, -np.inf)[:h - 2, :w - 2]
     for ty in range(gy):
         for tx in range(gx):
             blk = m[ty * t:(ty + 1) * t, tx * t:(tx + 1) * t]
             k = int(np.argmax(blk))
             yy, xx = divmod(k, blk.shape[1])
-            i = ty * gx + tx
+            i = ty * tiles_x + tx
             x[i], y[i], v[i] = tx * t + xx, ty * t + yy, blk[yy, xx]
-    return TilePoints(x, y, v, np.isfinite(v), gx, (gy, gx))
+    return TilePoints(x, y, v, np.isfinite(v), tiles_x, (gy, gx))

@@ -65,6 +65,25 @@ def contour(mag: np.ndarray, threshold: int = 0) -> np.ndarray:
     return np.where(mag >= threshold, 255, 0).astype(np.uint8)
 
 
+@njit(cache=True)
+def _words(rgb, threshold, out):
+    h, w = rgb.shape[:2]
+    y = np.empty((h, w), np.uint8)
+    for j in range(h):
+        for i in range(w):
+            y[j, i] = (77 * np.int32(rgb[j, i, 0]) + 150 * np.int32(rgb[j, i, 1])
+                       + 29 * np.int32(rgb[j, i, 2]) + 128) >> 8
+    mag = np.zeros((h, w), np.uint8)
+    _magnitude(y, mag)
+    for j in range(h):
+        for i in range(w):
+            m = np.uint32(mag[j, i])
+            if threshold != 0:
+                m = np.uint32(255) if m >= threshold else np.uint32(0)
+            out[j, i] = (m << 24) | (np.uint32(rgb[j, i, 2]) << 16) | (np.uint32(rgb[j, i, 1]) << 8) \
+                | np.uint32(rgb[j, i, 0])
+
+
 def sobel_words(rgb: np.ndarray, threshold: int = 0) -> np.ndarray:
     """Packed 32-bit words (uint32, centred) of an H x W x 3 uint8 image: contour | B | G | R."""
     rgb = np.asarray(rgb)
@@ -72,9 +91,11 @@ def sobel_words(rgb: np.ndarray, threshold: int = 0) -> np.ndarray:
         rgb = np.repeat(rgb[..., None], 3, axis=2)
     if rgb.ndim != 3 or rgb.shape[2] != 3 or rgb.dtype != np.uint8:
         raise ValueError(f"expected an H x W x 3 uint8 image, got {rgb.dtype} {rgb.shape}")
-    c = contour(magnitude(grey(rgb)), threshold).astype(np.uint32)
-    p = rgb.astype(np.uint32)
-    return (c << 24) | (p[..., 2] << 16) | (p[..., 1] << 8) | p[..., 0]
+    if not 0 <= threshold <= 255:
+        raise ValueError(f"threshold must be 0 ... 255 (got {threshold})")
+    out = np.empty(rgb.shape[:2], np.uint32)
+    _words(np.ascontiguousarray(rgb), np.uint32(threshold), out)
+    return out
 
 
 def stream_words(rgb: np.ndarray, threshold: int = 0) -> np.ndarray:
