@@ -32,6 +32,17 @@ module tarmac_harris_response #(
     $fatal(1, "tarmac_harris_response: k = %0d / 2^%0d must be in (0, 1/8]", K_NUM, K_SHIFT);
   end
 
+  // Size casts go through named widths: Yosys 0.70 reads 11'(x) as a malformed literal.
+  localparam int W17 = 17;
+  localparam int W20 = 20;
+  localparam int W21 = 21;
+  localparam int W22 = 22;
+  localparam int W23 = 23;
+  localparam int W27 = 27;
+  localparam int W28 = 28;
+  localparam int W32 = 32;
+  localparam int W34 = 34;
+
   localparam int NS = 9;
 
   logic [NS:1]     v_q;
@@ -51,8 +62,8 @@ module tarmac_harris_response #(
     end
   end
 
-  function automatic logic signed [10:0] px(input logic [199:0] w, input int r, input int c);
-    return 11'(signed'({1'b0, w[8*(r*5 + c) +: 8]}));
+  function automatic logic signed [10:0] px(input logic [199:0] w, input integer r, input integer c);
+    px = $signed({3'b000, w[8*(r*5 + c) +: 8]});
   endfunction
 
   // ---- s1: gradients of column 3 (pixel x-1), rows 1..3
@@ -74,9 +85,9 @@ module tarmac_harris_response #(
   always_ff @(posedge clk) begin
     if (en) begin
       for (int k = 0; k < 3; k++) begin
-        pxx_q[k] <= 20'(ix_q[k] * ix_q[k]);
-        pyy_q[k] <= 20'(iy_q[k] * iy_q[k]);
-        pxy_q[k] <= 21'(ix_q[k] * iy_q[k]);
+        pxx_q[k] <= W20'(ix_q[k] * ix_q[k]);
+        pyy_q[k] <= W20'(iy_q[k] * iy_q[k]);
+        pxy_q[k] <= W21'(ix_q[k] * iy_q[k]);
       end
     end
   end
@@ -106,14 +117,14 @@ module tarmac_harris_response #(
   logic signed [20:0] xy_ctr_q;
   always_ff @(posedge clk) begin
     if (en) begin
-      xx_cor_q <= 22'(cxx_q[0][0]) + 22'(cxx_q[2][0]) + 22'(cxx_q[0][2]) + 22'(cxx_q[2][2]);
-      xx_edg_q <= 22'(cxx_q[1][0]) + 22'(cxx_q[1][2]) + 22'(cxx_q[0][1]) + 22'(cxx_q[2][1]);
+      xx_cor_q <= W22'(cxx_q[0][0]) + W22'(cxx_q[2][0]) + W22'(cxx_q[0][2]) + W22'(cxx_q[2][2]);
+      xx_edg_q <= W22'(cxx_q[1][0]) + W22'(cxx_q[1][2]) + W22'(cxx_q[0][1]) + W22'(cxx_q[2][1]);
       xx_ctr_q <= cxx_q[1][1];
-      yy_cor_q <= 22'(cyy_q[0][0]) + 22'(cyy_q[2][0]) + 22'(cyy_q[0][2]) + 22'(cyy_q[2][2]);
-      yy_edg_q <= 22'(cyy_q[1][0]) + 22'(cyy_q[1][2]) + 22'(cyy_q[0][1]) + 22'(cyy_q[2][1]);
+      yy_cor_q <= W22'(cyy_q[0][0]) + W22'(cyy_q[2][0]) + W22'(cyy_q[0][2]) + W22'(cyy_q[2][2]);
+      yy_edg_q <= W22'(cyy_q[1][0]) + W22'(cyy_q[1][2]) + W22'(cyy_q[0][1]) + W22'(cyy_q[2][1]);
       yy_ctr_q <= cyy_q[1][1];
-      xy_cor_q <= 23'(cxy_q[0][0]) + 23'(cxy_q[2][0]) + 23'(cxy_q[0][2]) + 23'(cxy_q[2][2]);
-      xy_edg_q <= 23'(cxy_q[1][0]) + 23'(cxy_q[1][2]) + 23'(cxy_q[0][1]) + 23'(cxy_q[2][1]);
+      xy_cor_q <= W23'(cxy_q[0][0]) + W23'(cxy_q[2][0]) + W23'(cxy_q[0][2]) + W23'(cxy_q[2][2]);
+      xy_edg_q <= W23'(cxy_q[1][0]) + W23'(cxy_q[1][2]) + W23'(cxy_q[0][1]) + W23'(cxy_q[2][1]);
       xy_ctr_q <= cxy_q[1][1];
     end
   end
@@ -123,12 +134,12 @@ module tarmac_harris_response #(
   logic signed [27:0] sxy;
   logic        [15:0] a_q, c_q;
   logic signed [16:0] b_q;
-  assign sxx = (27'(xx_cor_q) << 3) + (27'(xx_cor_q) << 1) + (27'(xx_edg_q) << 4)
-             + (27'(xx_ctr_q) << 4) + (27'(xx_ctr_q) << 3) + (27'(xx_ctr_q) << 1);
-  assign syy = (27'(yy_cor_q) << 3) + (27'(yy_cor_q) << 1) + (27'(yy_edg_q) << 4)
-             + (27'(yy_ctr_q) << 4) + (27'(yy_ctr_q) << 3) + (27'(yy_ctr_q) << 1);
-  assign sxy = (28'(xy_cor_q) <<< 3) + (28'(xy_cor_q) <<< 1) + (28'(xy_edg_q) <<< 4)
-             + (28'(xy_ctr_q) <<< 4) + (28'(xy_ctr_q) <<< 3) + (28'(xy_ctr_q) <<< 1);
+  assign sxx = (W27'(xx_cor_q) << 3) + (W27'(xx_cor_q) << 1) + (W27'(xx_edg_q) << 4)
+             + (W27'(xx_ctr_q) << 4) + (W27'(xx_ctr_q) << 3) + (W27'(xx_ctr_q) << 1);
+  assign syy = (W27'(yy_cor_q) << 3) + (W27'(yy_cor_q) << 1) + (W27'(yy_edg_q) << 4)
+             + (W27'(yy_ctr_q) << 4) + (W27'(yy_ctr_q) << 3) + (W27'(yy_ctr_q) << 1);
+  assign sxy = (W28'(xy_cor_q) <<< 3) + (W28'(xy_cor_q) <<< 1) + (W28'(xy_edg_q) <<< 4)
+             + (W28'(xy_ctr_q) <<< 4) + (W28'(xy_ctr_q) <<< 3) + (W28'(xy_ctr_q) <<< 1);
   logic        [26:0] sxx_r, syy_r;
   logic signed [27:0] sxy_r;
   assign sxx_r = sxx + 27'd1024;
@@ -147,9 +158,9 @@ module tarmac_harris_response #(
   logic [16:0] t_q;
   always_ff @(posedge clk) begin
     if (en) begin
-      ac_q <= 32'(a_q) * 32'(c_q);
-      bb_q <= 32'(b_q * b_q);
-      t_q  <= 17'(a_q) + 17'(c_q);
+      ac_q <= W32'(a_q) * W32'(c_q);
+      bb_q <= W32'(b_q * b_q);
+      t_q  <= W17'(a_q) + W17'(c_q);
     end
   end
 
@@ -159,7 +170,7 @@ module tarmac_harris_response #(
   always_ff @(posedge clk) begin
     if (en) begin
       d7_q <= signed'({1'b0, ac_q}) - signed'({1'b0, bb_q});
-      tt_q <= 34'(t_q) * 34'(t_q);
+      tt_q <= W34'(t_q) * W34'(t_q);
     end
   end
 
@@ -172,14 +183,14 @@ module tarmac_harris_response #(
   always_ff @(posedge clk) begin
     if (en) begin
       d8_q <= d7_q;
-      kt_q <= 34'(ktf >> K_SHIFT);
+      kt_q <= W34'(ktf >> K_SHIFT);
     end
   end
 
   // ---- s9: response (fits 32 bits for k <= 1/8)
   logic signed [33:0] r9;
   logic signed [31:0] r_q;
-  assign r9 = 34'(d8_q) - signed'({1'b0, kt_q[32:0]});
+  assign r9 = W34'(d8_q) - signed'({1'b0, kt_q[32:0]});
   always_ff @(posedge clk) begin
     if (en) r_q <= r9[31:0];
   end

@@ -53,6 +53,9 @@ module tarmac_harris_tiles #(
     $fatal(1, "tarmac_harris_tiles: TILE_LOG2 must be 2 ... %0d (got %0d)", XW - 1, TILE_LOG2);
   end
 
+  // Size casts go through named widths: Yosys 0.70 reads 11'(x) as a malformed literal.
+  localparam int W32 = 32;
+
   localparam logic signed [31:0] RMin = 32'sh8000_0000;
 
   // ---- segment best
@@ -137,7 +140,7 @@ module tarmac_harris_tiles #(
   assign f_y      = keep_acc ? t1_ay_q : t1_y_q;
   assign f_valid  = (f_r != RMin) && (f_r >= t1_thr_q);
   assign wr_en    = t1_q && t1_merge_q && t1_rend_q;
-  assign wr_tile  = TAW'(32'(t1_ty_q) * TILES_X + 32'(t1_tx_q));
+  assign wr_tile  = TAW'(W32'(t1_ty_q) * TILES_X + W32'(t1_tx_q));
 
   always_ff @(posedge clk) begin
     if (t1_q && t1_merge_q) begin

@@ -32,11 +32,16 @@ module tarmac_sobel #(
   output logic          err_frame
 );
 
+  // Size casts go through named widths: Yosys 0.70 reads 11'(x) as a malformed literal.
+  localparam int W11 = 11;
+  localparam int W12 = 12;
+  localparam int W16 = 16;
+
   // ---- grey level (constant multiplies: shifts and adds)
   logic [15:0] ysum;
   logic [31:0] pix;
-  assign ysum = 16'(s_axis_tdata[7:0]) * 16'd77 + 16'(s_axis_tdata[15:8]) * 16'd150
-              + 16'(s_axis_tdata[23:16]) * 16'd29 + 16'd128;
+  assign ysum = W16'(s_axis_tdata[7:0]) * 16'd77 + W16'(s_axis_tdata[15:8]) * 16'd150
+              + W16'(s_axis_tdata[23:16]) * 16'd29 + 16'd128;
   assign pix  = {s_axis_tdata, ysum[15:8]};
 
   logic [287:0]   win;
@@ -78,8 +83,8 @@ module tarmac_sobel #(
     .err_frame     (err_frame)
   );
 
-  function automatic logic signed [10:0] yv(input logic [287:0] w, input int r, input int c);
-    return 11'(signed'({1'b0, w[32*(r*3 + c) +: 8]}));
+  function automatic logic signed [10:0] yv(input logic [287:0] w, input integer r, input integer c);
+    yv = $signed({3'b000, w[32*(r*3 + c) +: 8]});
   endfunction
 
   // ---- stage 1: gradients
@@ -114,9 +119,9 @@ module tarmac_sobel #(
   logic [11:0] mag;
   logic [7:0]  sat, cbyte;
   logic [31:0] word;
-  assign ax    = gx_q[10] ? 11'(-gx_q) : 11'(gx_q);
-  assign ay    = gy_q[10] ? 11'(-gy_q) : 11'(gy_q);
-  assign mag   = 12'(ax) + 12'(ay);
+  assign ax    = gx_q[10] ? W11'(-gx_q) : W11'(gx_q);
+  assign ay    = gy_q[10] ? W11'(-gy_q) : W11'(gy_q);
+  assign mag   = W12'(ax) + W12'(ay);
   assign sat   = (mag > 12'd255) ? 8'd255 : mag[7:0];
   assign cbyte = !full1_q ? 8'd0 : (thr1_q == 8'd0) ? sat : ((sat >= thr1_q) ? 8'd255 : 8'd0);
   assign word  = has1_q ? {cbyte, rgb1_q} : 32'd0;
