@@ -130,6 +130,8 @@ def sv_package(seed: int = SEED) -> str:
         f"// tarmac.models.brief.pattern(seed={seed}); do not edit (tests/models/test_brief.py checks it).",
         "// Pair i compares S(x + DX1[i], y + DY1[i]) < S(x + DX2[i], y + DY2[i]); the 128-bit",
         "// descriptor uses pairs 0 ... 127.",
+        "// A table: each user reads the entries it needs, so unused ones are not a defect.",
+        "/* verilator lint_off UNUSEDPARAM */",
         "package tarmac_brief_pattern_pkg;",
         f"  localparam int PATCH  = {PATCH};",
         f"  localparam int RADIUS = {RADIUS};",
@@ -139,6 +141,7 @@ def sv_package(seed: int = SEED) -> str:
         vals = ", ".join(str(int(v)) for v in pat[:, k])
         lines.append(f"  localparam int {name} [N_PAIRS] = '{{{vals}}};")
     lines.append("endpackage")
+    lines.append("/* verilator lint_on UNUSEDPARAM */")
     return "\n".join(lines) + "\n"
 
 
