@@ -14,6 +14,7 @@ module tarmac_harris #(
   parameter int TILE_LOG2 = 7,     // tile side 2^TILE_LOG2 (thesis: 128)
   parameter int K_NUM     = 41,    // k = K_NUM / 2^K_SHIFT (0.0400)
   parameter int K_SHIFT   = 10,
+  parameter int NMS       = 0,     // 1: only 3x3 local maxima compete in a tile (beyond the thesis)
   localparam int XW      = $clog2(MAX_W + 1),
   localparam int YW      = $clog2(MAX_H + 1),
   localparam int TILE    = 1 << TILE_LOG2,
@@ -55,7 +56,7 @@ module tarmac_harris #(
 
   // ---- memory unit
   logic [199:0]       win;
-  logic               win_valid, win_user, win_last, win_full, win_eof, adv;
+  logic               win_valid, win_user, win_last, win_full, win_eof, adv, out_ready;
   logic [XW-1:0]      win_x, win_w;
   logic [YW-1:0]      win_y, win_h;
   logic signed [31:0] win_thr;
@@ -93,29 +94,14 @@ module tarmac_harris #(
     .err_frame     (err_frame)
   );
 
-  // ---- tile bookkeeping of the centre (x-2, y-2), computed once at the window
-  localparam int SBW = 2 + 7 + XW + YW + 32 + XW + YW;
-  logic [XW-1:0] cx, ntx;
-  logic [YW-1:0] cy, nty;
-  logic          c_ok, seg_start, seg_end, row0, row_end;
-  logic [SBW-1:0] sb_in, sb_out;
-
-  assign c_ok      = (win_x >= XW'(2)) && (win_y >= YW'(2));
-  assign cx        = win_x - XW'(2);
-  assign cy        = win_y - YW'(2);
-  assign seg_start = (cx[TILE_LOG2-1:0] == '0);
-  assign seg_end   = (cx[TILE_LOG2-1:0] == '1) || win_last;
-  assign row0      = (cy[TILE_LOG2-1:0] == '0);
-  assign row_end   = (cy[TILE_LOG2-1:0] == '1) || (win_y == win_h - 1'b1);
-  // tiles of the frame: centres 0 ... W-3 (none when W < 3)
-  assign ntx = (win_w >= XW'(3)) ? XW'((win_w - XW'(2) + XW'(TILE - 1)) >> TILE_LOG2) : '0;
-  assign nty = (win_h >= YW'(3)) ? YW'((win_h - YW'(2) + YW'(TILE - 1)) >> TILE_LOG2) : '0;
-  assign sb_in = {win_user, win_last, win_full, c_ok, seg_start, seg_end, row0, row_end, win_eof,
-                  cx, cy, win_thr, ntx, nty};
-
-  // ---- arithmetic unit
+  // ---- sideband through the arithmetic unit
+  localparam int SBW = 3 + XW + YW + XW + YW + 32;
+  logic [SBW-1:0]     sb_out;
   logic signed [31:0] r;
-  logic               r_valid;
+  logic               r_valid, o_user, o_last, o_full, nms_ready;
+  logic [XW-1:0]      o_x, o_w;
+  logic [YW-1:0]      o_y, o_h;
+  logic signed [31:0] o_thr;
 
   tarmac_harris_response #(
     .K_NUM   (K_NUM),
@@ -127,20 +113,138 @@ module tarmac_harris #(
     .en      (adv),
     .s_win   (win),
     .s_valid (win_valid),
-    .s_sb    (sb_in),
+    .s_sb    ({win_user, win_last, win_full, win_x, win_y, win_w, win_h, win_thr}),
     .m_r     (r),
     .m_valid (r_valid),
     .m_sb    (sb_out)
   );
+  assign {o_user, o_last, o_full, o_x, o_y, o_w, o_h, o_thr} = sb_out;
 
-  logic               o_user, o_last, o_full, o_c_ok, o_seg_start, o_seg_end, o_row0, o_row_end;
-  logic               o_eof;
-  logic [XW-1:0]      o_cx, o_ntx;
-  logic [YW-1:0]      o_cy, o_nty;
-  logic signed [31:0] o_thr;
+  // ---- candidates for the sort unit: every centre, or the 3x3 local maxima
+  logic               t_valid, t_c_ok, t_seg_start, t_seg_end, t_row0, t_row_end, t_eof;
+  logic signed [31:0] t_r, t_thr;
+  logic [XW-1:0]      t_cx, t_ntx;
+  logic [YW-1:0]      t_cy, t_nty;
 
-  assign {o_user, o_last, o_full, o_c_ok, o_seg_start, o_seg_end, o_row0, o_row_end, o_eof,
-          o_cx, o_cy, o_thr, o_ntx, o_nty} = sb_out;
+  if (NMS == 0) begin : gen_all
+    // the response stream's position (x, y) is the window's: centre (x-2, y-2)
+    tarmac_harris_place #(
+      .XW (XW), .YW (YW), .TILE_LOG2 (TILE_LOG2), .OFS (2)
+    ) u_place (
+      .x (o_x), .y (o_y), .w (o_w), .h (o_h), .last (o_last),
+      .c_ok (t_c_ok), .cx (t_cx), .cy (t_cy), .seg_start (t_seg_start), .seg_end (t_seg_end),
+      .row0 (t_row0), .row_end (t_row_end), .ntx (t_ntx), .nty (t_nty)
+    );
+    assign t_valid   = r_valid && adv;
+    assign t_r       = o_full ? r : 32'sh8000_0000;
+    assign t_eof     = o_last && (o_y == o_h - 1'b1);
+    assign t_thr     = o_thr;
+    assign nms_ready = 1'b1;
+  end else begin : gen_nms
+    // A 3x3 window on the response stream (border 0, as it leaves the core): its centre is
+    // the image centre (x-3, y-3) of the window stream's (x, y). It survives when its
+    // response is > those of the 4 neighbours before it in raster order and >= the 4 after.
+    logic [287:0]       nw;
+    logic               nw_valid, nw_user, nw_last, nw_full, nw_eof;
+    logic [XW-1:0]      nw_x, nw_w;
+    logic [YW-1:0]      nw_y, nw_h;
+    logic [31:0]        nw_thr;
+    logic               nw_err;
+    logic               p_c_ok, p_seg_start, p_seg_end, p_row0, p_row_end;
+    logic [XW-1:0]      p_cx, p_ntx;
+    logic [YW-1:0]      p_cy, p_nty;
+    logic signed [31:0] c, n [8];
+    logic               is_max, inner;
+
+    tarmac_window #(
+      .DATA_W (32),
+      .MAX_W  (MAX_W),
+      .MAX_H  (MAX_H),
+      .SIZE   (3),
+      .CFG_W  (32)
+    ) u_nms_window (
+      .clk           (clk),
+      .rst           (rst),
+      .cfg_width     (o_w),
+      .cfg_height    (o_h),
+      .s_cfg         (o_thr),
+      .s_axis_tdata  (o_full ? r : 32'sd0),
+      .s_axis_tvalid (r_valid && out_ready),   // with the slice's: both take the beat or neither
+      .s_axis_tready (nms_ready),
+      .s_axis_tuser  (o_user),
+      .s_axis_tlast  (o_last),
+      .m_axis_tdata  (nw),
+      .m_axis_tvalid (nw_valid),
+      .m_axis_tready (1'b1),
+      .m_axis_tuser  (nw_user),
+      .m_axis_tlast  (nw_last),
+      .m_x           (nw_x),
+      .m_y           (nw_y),
+      .m_full        (nw_full),
+      .m_eof         (nw_eof),
+      .m_width       (nw_w),
+      .m_height      (nw_h),
+      .m_cfg         (nw_thr),
+      .err_clear     (err_clear),
+      .err_frame     (nw_err)        // cannot happen: the response stream is well formed
+    );
+
+    tarmac_harris_place #(
+      .XW (XW), .YW (YW), .TILE_LOG2 (TILE_LOG2), .OFS (3)
+    ) u_place (
+      .x (nw_x), .y (nw_y), .w (nw_w), .h (nw_h), .last (nw_last),
+      .c_ok (p_c_ok), .cx (p_cx), .cy (p_cy), .seg_start (p_seg_start), .seg_end (p_seg_end),
+      .row0 (p_row0), .row_end (p_row_end), .ntx (p_ntx), .nty (p_nty)
+    );
+
+    assign c    = nw[32*4 +: 32];
+    assign n[0] = nw[32*0 +: 32];
+    assign n[1] = nw[32*1 +: 32];
+    assign n[2] = nw[32*2 +: 32];
+    assign n[3] = nw[32*3 +: 32];
+    assign n[4] = nw[32*5 +: 32];
+    assign n[5] = nw[32*6 +: 32];
+    assign n[6] = nw[32*7 +: 32];
+    assign n[7] = nw[32*8 +: 32];
+    assign is_max = (c > n[0]) && (c > n[1]) && (c > n[2]) && (c > n[3])
+                 && (c >= n[4]) && (c >= n[5]) && (c >= n[6]) && (c >= n[7]);
+    // inner centre: 2 <= cx, cy (the right/bottom limits hold by construction)
+    assign inner  = (nw_x >= XW'(5)) && (nw_y >= YW'(5));
+
+    // one register stage: the eight compares and the sort unit's compare in different clocks
+    logic               q_valid, q_c_ok, q_seg_start, q_seg_end, q_row0, q_row_end, q_eof;
+    logic signed [31:0] q_r, q_thr;
+    logic [XW-1:0]      q_cx, q_ntx;
+    logic [YW-1:0]      q_cy, q_nty;
+    always_ff @(posedge clk) begin
+      if (rst) begin
+        q_valid <= 1'b0;
+      end else begin
+        q_valid <= nw_valid;
+      end
+    end
+    always_ff @(posedge clk) begin
+      q_r         <= (inner && is_max) ? c : 32'sh8000_0000;
+      q_c_ok      <= p_c_ok;
+      q_cx        <= p_cx;
+      q_cy        <= p_cy;
+      q_seg_start <= p_seg_start;
+      q_seg_end   <= p_seg_end;
+      q_row0      <= p_row0;
+      q_row_end   <= p_row_end;
+      q_eof       <= nw_eof;
+      q_thr       <= nw_thr;
+      q_ntx       <= p_ntx;
+      q_nty       <= p_nty;
+    end
+    assign t_valid = q_valid;
+    assign {t_r, t_c_ok, t_cx, t_cy, t_seg_start, t_seg_end, t_row0, t_row_end, t_eof, t_thr,
+            t_ntx, t_nty} = {q_r, q_c_ok, q_cx, q_cy, q_seg_start, q_seg_end, q_row0, q_row_end,
+                             q_eof, q_thr, q_ntx, q_nty};
+
+    logic unused_nms;
+    assign unused_nms = ^{nw_user, nw_full, nw_err, o_x, o_y};
+  end
 
   // ---- sort unit
   tarmac_harris_tiles #(
@@ -152,19 +256,19 @@ module tarmac_harris #(
   ) u_tiles (
     .clk         (clk),
     .rst         (rst),
-    .s_valid     (r_valid && adv),
-    .s_r         (o_full ? r : 32'sh8000_0000),
-    .s_c_ok      (o_c_ok),
-    .s_cx        (o_cx),
-    .s_cy        (o_cy),
-    .s_seg_start (o_seg_start),
-    .s_seg_end   (o_seg_end),
-    .s_row0      (o_row0),
-    .s_row_end   (o_row_end),
-    .s_eof       (o_eof),
-    .s_thr       (o_thr),
-    .s_ntx       (o_ntx),
-    .s_nty       (o_nty),
+    .s_valid     (t_valid),
+    .s_r         (t_r),
+    .s_c_ok      (t_c_ok),
+    .s_cx        (t_cx),
+    .s_cy        (t_cy),
+    .s_seg_start (t_seg_start),
+    .s_seg_end   (t_seg_end),
+    .s_row0      (t_row0),
+    .s_row_end   (t_row_end),
+    .s_eof       (t_eof),
+    .s_thr       (t_thr),
+    .s_ntx       (t_ntx),
+    .s_nty       (t_nty),
     .rd_en       (rd_en),
     .rd_addr     (rd_addr),
     .rd_data     (rd_data),
@@ -174,7 +278,8 @@ module tarmac_harris #(
     .res_tiles_y (res_tiles_y)
   );
 
-  // ---- response stream (border 0); its register slice's tready is the pipeline's advance
+  // ---- response stream (border 0); the pipeline advances when its slice (and the NMS
+  // window) can take a beat
   logic [33:0] out_word;
 
   tarmac_skid_buffer #(
@@ -183,13 +288,17 @@ module tarmac_harris #(
     .clk           (clk),
     .rst           (rst),
     .s_axis_tdata  ({o_user, o_last, o_full ? r : 32'sd0}),
-    .s_axis_tvalid (r_valid),
-    .s_axis_tready (adv),
+    .s_axis_tvalid (r_valid && nms_ready),
+    .s_axis_tready (out_ready),
     .m_axis_tdata  (out_word),
     .m_axis_tvalid (m_axis_tvalid),
     .m_axis_tready (m_axis_tready)
   );
 
+  assign adv          = out_ready && nms_ready;
+
+  logic unused;
+  assign unused = win_eof;  // the frame's end is found again where the sort unit needs it
   assign m_axis_tdata = out_word[31:0];
   assign m_axis_tlast = out_word[32];
   assign m_axis_tuser = out_word[33];

@@ -23,6 +23,11 @@ from tarmac.sim.harris_rtl import HarrisRun, bank_mismatches, frame_beats, param
 pytestmark = pytest.mark.rtl
 
 SMALL = parameters(40, 30, 3)
+SMALL_NMS = parameters(40, 30, 3, nms=1)
+STALL_MIXES = list(itertools.product(STALL_KINDS, repeat=2))
+# every stall mix without NMS; with NMS (its own window, same unit) three of them
+CASES = [(SMALL, a, b) for a, b in STALL_MIXES] + \
+        [(SMALL_NMS, a, b) for a, b in (("none", "none"), ("random", "random"), ("periodic", "random"))]
 REAL = [("homography_oxford_graf/graf/img1.png", 0), ("ir_vis_roadscene/ir/FLIR_00006.jpg", 0),
         ("stereo_middlebury", 1)]
 
@@ -46,7 +51,7 @@ def check_frames(res: dict, imgs: list, params: dict, thresholds: list) -> list:
         r = hm.response(img, params["K_NUM"], params["K_SHIFT"])
         msg = first_diff(got, delay_to_stream(r.astype(np.int64), 2), f"frame {k} response")
         assert msg is None, msg
-        expected.append(hm.tile_best(r, params["TILE_LOG2"], params["MAX_W"], thr))
+        expected.append(hm.tile_best(r, params["TILE_LOG2"], params["MAX_W"], thr, bool(params["NMS"])))
     return expected
 
 
@@ -65,23 +70,25 @@ def load_grey(shared_data, rel: str) -> np.ndarray:
     return img
 
 
-@pytest.mark.parametrize("src_stall,snk_stall", list(itertools.product(STALL_KINDS, repeat=2)))
-def test_random_frames(src_stall, snk_stall):
+@pytest.mark.parametrize("params,src_stall,snk_stall", CASES,
+                         ids=[f"nms{p['NMS']}-{a}-{b}" for p, a, b in CASES])
+def test_random_frames(params, src_stall, snk_stall):
     """Three random frames of three sizes with three thresholds, back to back."""
     rng = np.random.default_rng(hash((src_stall, snk_stall)) % 2**32)
     imgs = [rng.integers(0, 256, (30, 40), dtype=np.uint8),
             (rng.random((21, 33)) < 0.5).astype(np.uint8) * 255,   # hard corners everywhere
             rng.integers(0, 256, (17, 40), dtype=np.uint8)]
     # third frame: a threshold at the median of its tiles' best responses
-    best = hm.tile_best(hm.response(imgs[2]), 3, 40)
-    thr = [hm.INT32_MIN, 0, int(np.median(best.response[best.in_frame()]))]
+    best = hm.tile_best(hm.response(imgs[2]), 3, 40, nms=bool(params["NMS"]))
+    ok = best.response[best.in_frame()]
+    thr = [hm.INT32_MIN, 0, int(np.median(ok[ok > hm.INT32_MIN]))]
     s = HarrisRun()
     for img, t in zip(imgs, thr):
         s.frame(img, t)
-    res = run(s, SMALL, src_stall=src_stall, snk_stall=snk_stall, seed=3, scramble=True,
+    res = run(s, params, src_stall=src_stall, snk_stall=snk_stall, seed=3, scramble=True,
               frame_len=0)
-    expected = check_frames(res, imgs, SMALL, thr)
-    bad = bank_mismatches(res, SMALL, expected)
+    expected = check_frames(res, imgs, params, thr)
+    bad = bank_mismatches(res, params, expected)
     assert not bad, "\n".join(bad)
     assert res["res_frame"] == 3
     assert tuple(res["res_tiles"]) == expected[-1].grid[::-1]
@@ -137,7 +144,8 @@ def test_real_image_crops(shared_data, stall):
     assert res["res_frame"] == 3
 
 
-def test_tiny_frames_and_borders():
+@pytest.mark.parametrize("params", [SMALL, SMALL_NMS], ids=["nms0", "nms1"])
+def test_tiny_frames_and_borders(params):
     """1x1 ... 5x5 and thin frames: no centre or a single one; settings per frame."""
     rng = np.random.default_rng(2)
     shapes = [(1, 1), (2, 2), (3, 3), (1, 40), (30, 1), (5, 5), (3, 40), (30, 3), (6, 9)]
@@ -145,17 +153,19 @@ def test_tiny_frames_and_borders():
     s = HarrisRun()
     for img in imgs:
         s.frame(img, 0)
-    res = run(s, SMALL, src_stall="random", snk_stall="random", seed=9, scramble=True)
-    expected = check_frames(res, imgs, SMALL, [0] * len(imgs))
-    assert not bank_mismatches(res, SMALL, expected)
+    res = run(s, params, src_stall="random", snk_stall="random", seed=9, scramble=True)
+    expected = check_frames(res, imgs, params, [0] * len(imgs))
+    assert not bank_mismatches(res, params, expected)
     assert res["res_frame"] == len(imgs)
     assert tuple(res["res_tiles"]) == (1, 1)  # 6x9: one centre row band, one column band
-    assert expected[0].grid == (0, 0) and expected[2].grid == (1, 1)
+    assert expected[0].grid == (0, 0) and expected[2].grid == ((1, 1) if not params["NMS"] else (0, 0))
 
 
-def test_malformed_frames_do_not_leak():
+@pytest.mark.parametrize("params", [SMALL, SMALL_NMS], ids=["nms0", "nms1"])
+def test_malformed_frames_do_not_leak(params):
     """Junk before a SOF, a frame cut by the next SOF, misplaced tlast: flagged, no hang,
     the following frames exact, the cut frame never published."""
+    nms = bool(params["NMS"])
     rng = np.random.default_rng(8)
     a, c, d, e = (rng.integers(0, 256, (30, 40), dtype=np.uint8) for _ in range(4))
     b = rng.integers(0, 256, (30, 40), dtype=np.uint8)
@@ -170,7 +180,7 @@ def test_malformed_frames_do_not_leak():
     bad_last[39, 2] = 0                              # missing tlast
     s.raw(bad_last, d.size, [(40, 30, hm.INT32_MIN)])
     s.frame(e)
-    res = run(s, SMALL, src_stall="random", snk_stall="periodic", seed=6)
+    res = run(s, params, src_stall="random", snk_stall="periodic", seed=6)
     assert res["errors"] == "", res["errors"]
     assert res["err_frame"] == 1
     resp = res["response"]
@@ -184,10 +194,10 @@ def test_malformed_frames_do_not_leak():
         r = hm.response(img)
         msg = first_diff(got, delay_to_stream(r.astype(np.int64), 2), f"frame {k}")
         assert msg is None, msg
-        expected.append(hm.tile_best(r, 3, 40))
-    first = hm.tile_best(hm.response(a), 3, 40)
+        expected.append(hm.tile_best(r, 3, 40, nms=nms))
+    first = hm.tile_best(hm.response(a), 3, 40, nms=nms)
     assert res["res_frame"] == 4                     # a, c, d, e; never b
-    assert not bank_mismatches(res, SMALL, [first] + expected)
+    assert not bank_mismatches(res, params, [first] + expected)
 
 
 @pytest.mark.slow

@@ -167,29 +167,54 @@ def tiles_x_of(max_w: int, tile_log2: int = TILE_LOG2) -> int:
     return max(1, -(-(max_w - 2) // t))
 
 
+def local_max(r: np.ndarray) -> np.ndarray:
+    """3x3 non-maximum suppression: R > its 4 neighbours before it in raster order and >=
+    the 4 after (ties go to the first); False on the 1-px frame edge."""
+    r = np.asarray(r, np.int64)
+    h, w = r.shape
+    keep = np.zeros((h, w), bool)
+    if h < 3 or w < 3:
+        return keep
+    c = r[1:-1, 1:-1]
+    k = np.ones(c.shape, bool)
+    for dy in (-1, 0, 1):
+        for dx in (-1, 0, 1):
+            if dy == dx == 0:
+                continue
+            nb = r[1 + dy:h - 1 + dy, 1 + dx:w - 1 + dx]
+            k &= (c > nb) if (dy < 0 or (dy == 0 and dx < 0)) else (c >= nb)
+    keep[1:-1, 1:-1] = k
+    return keep
+
+
 def tile_best(r: np.ndarray, tile_log2: int = TILE_LOG2, max_w: int | None = None,
-              threshold: int = INT32_MIN) -> TilePoints:
+              threshold: int = INT32_MIN, nms: bool = False) -> TilePoints:
     """Algorithm 1 on a centred response image (see the module docstring).
 
     The tiles cover the centres the stream visits, columns 0 ... W-3 and rows 0 ... H-3 (the
     last two rows and columns are border in any case): ``ceil((W-2)/T)`` x ``ceil((H-2)/T)``
-    tiles, none when W or H < 3.
+    tiles, none when W or H < 3. With ``nms`` (RTL ``NMS = 1``) only 3x3 local maxima
+    (:func:`local_max`) take part, and the centres span 0 ... W-4 x 0 ... H-4 (the NMS window
+    lags one more pixel and row): ``ceil((W-3)/T)`` x ``ceil((H-3)/T)`` tiles.
     """
     from tarmac.models.window import inner_mask
 
     r = np.asarray(r)
     h, w = r.shape
     t = 1 << tile_log2
+    ofs = 3 if nms else 2
     max_w = w if max_w is None else max_w
     tiles_x = tiles_x_of(max_w, tile_log2)
-    grid = (max(0, -(-(h - 2) // t)), max(0, -(-(w - 2) // t)))
+    grid = (max(0, -(-(h - ofs) // t)), max(0, -(-(w - ofs) // t)))
     n = max(1, -(-(max(h, 3) - 2) // t)) * tiles_x
     bx = np.zeros(n, np.int64)
     by = np.zeros(n, np.int64)
     br = np.full(n, INT32_MIN, np.int64)
     if grid[0] and grid[1]:
-        inner = inner_mask(h, w, RADIUS)
-        _tiles(np.ascontiguousarray(r[:h - 2, :w - 2]), np.ascontiguousarray(inner[:h - 2, :w - 2]),
+        cand = inner_mask(h, w, RADIUS)
+        if nms:
+            cand &= local_max(r)
+        _tiles(np.ascontiguousarray(r[:h - ofs, :w - ofs]), np.ascontiguousarray(cand[:h - ofs, :w - ofs]),
                tile_log2, tiles_x, n, bx, by, br)
     valid = (br > INT32_MIN) & (br >= threshold)
     return TilePoints(bx, by, br, valid, tiles_x, grid)
