@@ -119,7 +119,8 @@ CORES: dict[str, Core] = {
         Core(
             "harris",
             "tarmac_harris",
-            {"xga": {"MAX_W": 1024, "MAX_H": 768, "TILE_LOG2": 7, "K_NUM": 41, "K_SHIFT": 10}},
+            {"xga": {"MAX_W": 1024, "MAX_H": 768, "TILE_LOG2": 7, "K_NUM": 41, "K_SHIFT": 10, "NMS": 0},
+             "xga_nms": {"MAX_W": 1024, "MAX_H": 768, "TILE_LOG2": 7, "K_NUM": 41, "K_SHIFT": 10, "NMS": 1}},
             default_config="xga",
             description="Harris response and best point per tile (ping-pong banks)",
         ),
