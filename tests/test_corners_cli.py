@@ -35,12 +35,23 @@ def test_corners_json(tmp_path, small):
 
 
 @pytest.mark.rtl
-def test_corners_rtl_backend_agrees(tmp_path, small):
+@pytest.mark.parametrize("nms", [[], ["--nms"]], ids=["all", "nms"])
+def test_corners_rtl_backend_agrees(tmp_path, small, nms):
     a, b = tmp_path / "a.json", tmp_path / "b.json"
-    assert main(["corners", str(small), str(tmp_path / "a.png"), "--json", str(a), "--tile", "8"]) == 0
+    assert main(["corners", str(small), str(tmp_path / "a.png"), "--json", str(a), "--tile", "8", *nms]) == 0
     assert main(["corners", str(small), str(tmp_path / "b.png"), "--json", str(b), "--tile", "8",
-                 "--backend", "rtl"]) == 0
+                 "--backend", "rtl", *nms]) == 0
     assert json.loads(a.read_text()) == json.loads(b.read_text())
+
+
+def test_corners_k_best(tmp_path, small):
+    js = tmp_path / "k.json"
+    assert main(["corners", str(small), str(tmp_path / "k.png"), "--json", str(js), "--tile", "16",
+                 "--nms", "--k", "3"]) == 0
+    pts = json.loads(js.read_text())
+    tiles = [p["tile"] for p in pts]
+    assert max(tiles.count(t) for t in set(tiles)) == 3
+    assert main(["corners", str(small), str(tmp_path / "r.png"), "--k", "2", "--backend", "rtl"]) != 0
 
 
 @pytest.mark.rtl

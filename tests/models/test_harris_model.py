@@ -101,20 +101,23 @@ def test_tile_best_is_the_first_maximum(shape, tile_log2):
         assert (tp.x[t], tp.y[t], tp.response[t], tp.valid[t]) == (x, y, v, ok)
 
 
-def test_k_best_and_nms():
+@pytest.mark.parametrize("nms", [False, True])
+def test_k_best_and_nms(nms):
     rng = np.random.default_rng(4)
-    img = cv2.GaussianBlur(rng.integers(0, 256, (64, 64), dtype=np.uint8), (5, 5), 1.5)
+    img = cv2.GaussianBlur(rng.integers(0, 256, (64, 70), dtype=np.uint8), (5, 5), 1.5)
     r = hm.response(img)
-    pts = hm.k_best(r, 5, k=3)
-    assert len(pts) == 4 * 3
+    thr = int(np.percentile(r, 80))
+    # K = 1 is Algorithm 1 (with the same candidates)
+    assert hm.k_best(r, 4, 1, nms, thr) == hm.tile_best(r, 4, threshold=thr, nms=nms).points()
+    pts = hm.k_best(r, 5, k=3, nms=nms)
+    per_tile = {}
     for p in pts:
+        per_tile.setdefault(p["tile"], []).append(p["response"])
         y, x = p["y"], p["x"]
-        assert r[y, x] == r[y - 1:y + 2, x - 1:x + 2].max()   # a local maximum
-    one = hm.k_best(r, 5, k=1, nms=False)
-    tp = hm.tile_best(r, 5)
-    # without NMS, K = 1 is Algorithm 1 except the tiles' unused 2-px band at the right/bottom
-    for p in one:
-        assert p["response"] == tp.response[p["tile"]] or p["x"] >= 62 or p["y"] >= 62
+        if nms:
+            assert r[y, x] == r[y - 1:y + 2, x - 1:x + 2].max()   # a local maximum
+    assert all(v == sorted(v, reverse=True) and len(v) <= 3 for v in per_tile.values())
+    assert hm.local_max(r)[2:-2, 2:-2].sum() < r[2:-2, 2:-2].size / 4
 
 
 def graf(shared_data, n: int) -> np.ndarray:

@@ -23,8 +23,8 @@ centres 0 ... W-3 x 0 ... H-3 (those the stream visits) and ``TILES_X = ceil((MA
 Border pixels take part with the response ``INT32_MIN`` (they never win against an inner pixel). A point is valid
 when its response is above ``INT32_MIN`` and at least ``threshold``.
 
-Beyond the RTL (model only, ``k_best``): 3x3 non-maximum suppression and the K best points
-per tile.
+Beyond the thesis: 3x3 non-maximum suppression (model and RTL, ``nms``) and the K best points
+per tile (model only, ``k_best``).
 """
 
 from __future__ import annotations
@@ -221,30 +221,30 @@ def tile_best(r: np.ndarray, tile_log2: int = TILE_LOG2, max_w: int | None = Non
 
 
 def k_best(r: np.ndarray, tile_log2: int = TILE_LOG2, k: int = 1, nms: bool = True,
-           threshold: int = INT32_MIN) -> list[dict]:
-    """Model-only extension: the K strongest points per tile, after 3x3 NMS when asked.
+           threshold: int = INT32_MIN, max_w: int | None = None) -> list[dict]:
+    """Model-only extension (not in the RTL): the K strongest points of every tile.
 
-    A pixel survives NMS when its response is >= its 8 neighbours' and > those before it in
-    raster order (ties go to the first). Border pixels never take part. Returns point dicts
-    (``x``, ``y``, ``response``, ``tile``), best first within each tile, tile order.
+    Same tiles and candidates as :func:`tile_best` (with ``nms``: the 3x3 local maxima);
+    points below ``threshold`` are dropped; within a tile, best response first, raster order
+    on ties. ``k = 1`` gives exactly the valid points of :func:`tile_best`. Returns point
+    dicts (``x``, ``y``, ``response``, ``tile``) in tile order.
     """
     from tarmac.models.window import inner_mask
 
+    if k < 1:
+        raise ValueError(f"k must be >= 1 (got {k})")
     r = np.asarray(r, dtype=np.int64)
     h, w = r.shape
-    keep = inner_mask(h, w, RADIUS) & (r >= threshold)
+    ofs = 3 if nms else 2
+    if h <= ofs or w <= ofs:
+        return []
+    cand = inner_mask(h, w, RADIUS) & (r >= threshold)
     if nms:
-        pad = np.pad(r, 1, constant_values=INT32_MIN - 1)
-        for dy in (-1, 0, 1):
-            for dx in (-1, 0, 1):
-                if dy == dx == 0:
-                    continue
-                nb = pad[1 + dy:1 + dy + h, 1 + dx:1 + dx + w]
-                before = dy < 0 or (dy == 0 and dx < 0)
-                keep &= (r > nb) if before else (r >= nb)
-    t = 1 << tile_log2
-    tiles_x = -(-w // t)
-    ys, xs = np.nonzero(keep)
+        cand &= local_max(r)
+    cand[h - ofs:, :] = False
+    cand[:, w - ofs:] = False
+    tiles_x = tiles_x_of(w if max_w is None else max_w, tile_log2)
+    ys, xs = np.nonzero(cand)
     tid = (ys >> tile_log2) * tiles_x + (xs >> tile_log2)
     resp = r[ys, xs]
     order = np.lexsort((xs, ys, -resp, tid))  # tile, best first, raster on ties
