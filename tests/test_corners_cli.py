@@ -44,14 +44,17 @@ def test_corners_rtl_backend_agrees(tmp_path, small, nms):
     assert json.loads(a.read_text()) == json.loads(b.read_text())
 
 
+@pytest.mark.rtl
 def test_corners_k_best(tmp_path, small):
-    js = tmp_path / "k.json"
-    assert main(["corners", str(small), str(tmp_path / "k.png"), "--json", str(js), "--tile", "16",
-                 "--nms", "--k", "3"]) == 0
-    pts = json.loads(js.read_text())
+    a, b = tmp_path / "a.json", tmp_path / "b.json"
+    for js, backend in ((a, "model"), (b, "rtl")):
+        assert main(["corners", str(small), str(tmp_path / "k.png"), "--json", str(js), "--tile", "8",
+                     "--nms", "--k", "4", "--backend", backend]) == 0
+    pts = json.loads(a.read_text())
+    assert pts == json.loads(b.read_text())
     tiles = [p["tile"] for p in pts]
-    assert max(tiles.count(t) for t in set(tiles)) == 3
-    assert main(["corners", str(small), str(tmp_path / "r.png"), "--k", "2", "--backend", "rtl"]) != 0
+    assert max(tiles.count(t) for t in set(tiles)) == 4
+    assert main(["corners", str(small), str(tmp_path / "r.png"), "--k", "3"]) != 0
 
 
 @pytest.mark.rtl

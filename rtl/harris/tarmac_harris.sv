@@ -15,6 +15,7 @@ module tarmac_harris #(
   parameter int K_NUM     = 41,    // k = K_NUM / 2^K_SHIFT (0.0400)
   parameter int K_SHIFT   = 10,
   parameter int NMS       = 0,     // 1: only 3x3 local maxima compete in a tile (beyond the thesis)
+  parameter int K_BEST    = 1,     // points kept per tile: 1 (Algorithm 1) or a power of two
   localparam int XW      = $clog2(MAX_W + 1),
   localparam int YW      = $clog2(MAX_H + 1),
   localparam int TILE    = 1 << TILE_LOG2,
@@ -22,6 +23,7 @@ module tarmac_harris #(
   localparam int TILES_Y = (MAX_H - 2 + TILE - 1) / TILE,
   localparam int NT      = TILES_X * TILES_Y,
   localparam int TAW     = (NT > 1) ? $clog2(NT) : 1,
+  localparam int RAW     = TAW + ((K_BEST > 1) ? $clog2(K_BEST) : 0),  // {tile, slot}
   localparam int EW      = 1 + 32 + XW + YW
 ) (
   input  logic                 clk,
@@ -40,7 +42,7 @@ module tarmac_harris #(
   output logic                 m_axis_tuser,
   output logic                 m_axis_tlast,
   input  logic                 rd_en,          // result bank read port (published frame)
-  input  logic [TAW-1:0]       rd_addr,        // tile index ty * TILES_X + tx
+  input  logic [RAW-1:0]       rd_addr,        // tile ty * TILES_X + tx (then the slot, K_BEST > 1)
   output logic [EW-1:0]        rd_data,        // {valid, R[31:0], x[XW], y[YW]}, 1 clock later
   output logic [15:0]          rd_frame,       // res_frame at that read
   output logic [15:0]          res_frame,      // frames published since reset
@@ -247,36 +249,70 @@ module tarmac_harris #(
   end
 
   // ---- sort unit
-  tarmac_harris_tiles #(
-    .XW        (XW),
-    .YW        (YW),
-    .TILE_LOG2 (TILE_LOG2),
-    .TILES_X   (TILES_X),
-    .TILES_Y   (TILES_Y)
-  ) u_tiles (
-    .clk         (clk),
-    .rst         (rst),
-    .s_valid     (t_valid),
-    .s_r         (t_r),
-    .s_c_ok      (t_c_ok),
-    .s_cx        (t_cx),
-    .s_cy        (t_cy),
-    .s_seg_start (t_seg_start),
-    .s_seg_end   (t_seg_end),
-    .s_row0      (t_row0),
-    .s_row_end   (t_row_end),
-    .s_eof       (t_eof),
-    .s_thr       (t_thr),
-    .s_ntx       (t_ntx),
-    .s_nty       (t_nty),
-    .rd_en       (rd_en),
-    .rd_addr     (rd_addr),
-    .rd_data     (rd_data),
-    .rd_frame    (rd_frame),
-    .res_frame   (res_frame),
-    .res_tiles_x (res_tiles_x),
-    .res_tiles_y (res_tiles_y)
-  );
+  if (K_BEST == 1) begin : gen_best
+    tarmac_harris_tiles #(
+      .XW        (XW),
+      .YW        (YW),
+      .TILE_LOG2 (TILE_LOG2),
+      .TILES_X   (TILES_X),
+      .TILES_Y   (TILES_Y)
+    ) u_tiles (
+      .clk         (clk),
+      .rst         (rst),
+      .s_valid     (t_valid),
+      .s_r         (t_r),
+      .s_c_ok      (t_c_ok),
+      .s_cx        (t_cx),
+      .s_cy        (t_cy),
+      .s_seg_start (t_seg_start),
+      .s_seg_end   (t_seg_end),
+      .s_row0      (t_row0),
+      .s_row_end   (t_row_end),
+      .s_eof       (t_eof),
+      .s_thr       (t_thr),
+      .s_ntx       (t_ntx),
+      .s_nty       (t_nty),
+      .rd_en       (rd_en),
+      .rd_addr     (rd_addr),
+      .rd_data     (rd_data),
+      .rd_frame    (rd_frame),
+      .res_frame   (res_frame),
+      .res_tiles_x (res_tiles_x),
+      .res_tiles_y (res_tiles_y)
+    );
+  end else begin : gen_k_best
+    tarmac_harris_tiles_k #(
+      .XW        (XW),
+      .YW        (YW),
+      .TILE_LOG2 (TILE_LOG2),
+      .TILES_X   (TILES_X),
+      .TILES_Y   (TILES_Y),
+      .K         (K_BEST)
+    ) u_tiles (
+      .clk         (clk),
+      .rst         (rst),
+      .s_valid     (t_valid),
+      .s_r         (t_r),
+      .s_c_ok      (t_c_ok),
+      .s_cx        (t_cx),
+      .s_cy        (t_cy),
+      .s_seg_start (t_seg_start),
+      .s_seg_end   (t_seg_end),
+      .s_row0      (t_row0),
+      .s_row_end   (t_row_end),
+      .s_eof       (t_eof),
+      .s_thr       (t_thr),
+      .s_ntx       (t_ntx),
+      .s_nty       (t_nty),
+      .rd_en       (rd_en),
+      .rd_addr     (rd_addr),
+      .rd_data     (rd_data),
+      .rd_frame    (rd_frame),
+      .res_frame   (res_frame),
+      .res_tiles_x (res_tiles_x),
+      .res_tiles_y (res_tiles_y)
+    );
+  end
 
   // ---- response stream (border 0); the pipeline advances when its slice (and the NMS
   // window) can take a beat

@@ -18,16 +18,19 @@ import pytest
 from tarmac.models import harris as hm
 from tarmac.models.window import delay_to_stream
 from tarmac.sim.axis import STALL_KINDS
-from tarmac.sim.harris_rtl import HarrisRun, bank_mismatches, frame_beats, parameters, run
+from tarmac.sim.harris_rtl import HarrisRun, bank_mismatches, expected_points, frame_beats, parameters, run
 
 pytestmark = pytest.mark.rtl
 
 SMALL = parameters(40, 30, 3)
 SMALL_NMS = parameters(40, 30, 3, nms=1)
+SMALL_K4 = parameters(40, 30, 3, k_best=4)
+SMALL_NMS_K4 = parameters(40, 30, 3, nms=1, k_best=4)
 STALL_MIXES = list(itertools.product(STALL_KINDS, repeat=2))
 # every stall mix without NMS; with NMS (its own window, same unit) three of them
 CASES = [(SMALL, a, b) for a, b in STALL_MIXES] + \
-        [(SMALL_NMS, a, b) for a, b in (("none", "none"), ("random", "random"), ("periodic", "random"))]
+        [(SMALL_NMS, a, b) for a, b in (("none", "none"), ("random", "random"), ("periodic", "random"))] + \
+        [(SMALL_K4, "random", "random"), (SMALL_NMS_K4, "none", "none"), (SMALL_NMS_K4, "random", "periodic")]
 REAL = [("homography_oxford_graf/graf/img1.png", 0), ("ir_vis_roadscene/ir/FLIR_00006.jpg", 0),
         ("stereo_middlebury", 1)]
 
@@ -71,7 +74,7 @@ def load_grey(shared_data, rel: str) -> np.ndarray:
 
 
 @pytest.mark.parametrize("params,src_stall,snk_stall", CASES,
-                         ids=[f"nms{p['NMS']}-{a}-{b}" for p, a, b in CASES])
+                         ids=[f"nms{p['NMS']}-k{p['K_BEST']}-{a}-{b}" for p, a, b in CASES])
 def test_random_frames(params, src_stall, snk_stall):
     """Three random frames of three sizes with three thresholds, back to back."""
     rng = np.random.default_rng(hash((src_stall, snk_stall)) % 2**32)
@@ -80,7 +83,7 @@ def test_random_frames(params, src_stall, snk_stall):
             rng.integers(0, 256, (17, 40), dtype=np.uint8)]
     # third frame: a threshold at the median of its tiles' best responses
     best = hm.tile_best(hm.response(imgs[2]), 3, 40, nms=bool(params["NMS"]))
-    ok = best.response[best.in_frame()]
+    ok = best.response[best.in_frame()]   # (K = 1 points: a threshold some K-best slots pass)
     thr = [hm.INT32_MIN, 0, int(np.median(ok[ok > hm.INT32_MIN]))]
     s = HarrisRun()
     for img, t in zip(imgs, thr):
@@ -88,6 +91,8 @@ def test_random_frames(params, src_stall, snk_stall):
     res = run(s, params, src_stall=src_stall, snk_stall=snk_stall, seed=3, scramble=True,
               frame_len=0)
     expected = check_frames(res, imgs, params, thr)
+    if params["K_BEST"] > 1:
+        expected = [expected_points(img, params, t) for img, t in zip(imgs, thr)]
     bad = bank_mismatches(res, params, expected)
     assert not bad, "\n".join(bad)
     assert res["res_frame"] == 3
@@ -95,6 +100,8 @@ def test_random_frames(params, src_stall, snk_stall):
     # frame 1's results were read while frame 2 was written and frame 2's while 3 was
     fr = res["reads"][:, 0]
     assert (fr == 1).sum() > 100 and (fr == 2).sum() > 100
+    if params["K_BEST"] > 1:   # some tiles hold fewer than K candidates after NMS
+        assert any(0 < e.valid[e.in_frame()].sum() < e.in_frame().size for e in expected)
     assert any(e.valid.any() and not e.valid[e.in_frame()].all() for e in expected[2:]), \
         "the threshold case should keep some tiles and drop others"
 
@@ -104,19 +111,25 @@ def checkerboard(h: int, w: int, period: int) -> np.ndarray:
     return ((((y // period) + (x // period)) % 2) * 200 + 20).astype(np.uint8)
 
 
-def test_ties_go_to_the_first_pixel():
+@pytest.mark.parametrize("params", [SMALL, SMALL_K4], ids=["k1", "k4"])
+def test_ties_go_to_the_first_pixel(params):
     """A periodic pattern repeats the same response along rows and down columns: Algorithm 1
-    keeps the first in raster order, inside a row segment and across the tile's rows."""
+    keeps the first in raster order, inside a row segment and across the tile's rows (and
+    the K-best lists order equal responses the same way)."""
     imgs = [checkerboard(30, 40, 3), checkerboard(30, 40, 2)]
-    res = run(HarrisRun().frame(imgs[0]).frame(imgs[1]), SMALL, src_stall="random", seed=12)
-    expected = check_frames(res, imgs, SMALL, [hm.INT32_MIN] * 2)
+    res = run(HarrisRun().frame(imgs[0]).frame(imgs[1]), params, src_stall="random", seed=12)
+    expected = check_frames(res, imgs, params, [hm.INT32_MIN] * 2)
+    if params["K_BEST"] > 1:
+        expected = [expected_points(img, params) for img in imgs]
+        assert not bank_mismatches(res, params, expected)
+        return
     for e, img in zip(expected, imgs):
         r = hm.response(img)
         t = e.tiles_x + 1                            # an inner tile: (1, 1)
         blk = r[8:16, 8:16]
         assert (blk == blk.max()).sum() > 1          # the tie exists
         assert (e.y[t], e.x[t]) == tuple(int(v) + 8 for v in np.argwhere(blk == blk.max())[0])
-    assert not bank_mismatches(res, SMALL, expected)
+    assert not bank_mismatches(res, params, expected)
 
 
 def test_throughput_one_pixel_per_clock():
@@ -161,7 +174,7 @@ def test_tiny_frames_and_borders(params):
     assert expected[0].grid == (0, 0) and expected[2].grid == ((1, 1) if not params["NMS"] else (0, 0))
 
 
-@pytest.mark.parametrize("params", [SMALL, SMALL_NMS], ids=["nms0", "nms1"])
+@pytest.mark.parametrize("params", [SMALL, SMALL_NMS, SMALL_NMS_K4], ids=["nms0", "nms1", "nms1-k4"])
 def test_malformed_frames_do_not_leak(params):
     """Junk before a SOF, a frame cut by the next SOF, misplaced tlast: flagged, no hang,
     the following frames exact, the cut frame never published."""
@@ -194,8 +207,8 @@ def test_malformed_frames_do_not_leak(params):
         r = hm.response(img)
         msg = first_diff(got, delay_to_stream(r.astype(np.int64), 2), f"frame {k}")
         assert msg is None, msg
-        expected.append(hm.tile_best(r, 3, 40, nms=nms))
-    first = hm.tile_best(hm.response(a), 3, 40, nms=nms)
+        expected.append(expected_points(img, params))
+    first = expected_points(a, params)
     assert res["res_frame"] == 4                     # a, c, d, e; never b
     assert not bank_mismatches(res, params, [first] + expected)
 

@@ -29,7 +29,7 @@ def register(sub):
     p.add_argument("--nms", action="store_true",
                    help="only 3x3 local maxima compete in a tile (the core's NMS = 1)")
     p.add_argument("--k", type=int, default=1,
-                   help="K best points per tile (default 1; K > 1 is model-only: the RTL keeps one)")
+                   help="K best points per tile: 1 (default, Algorithm 1) or a power of two up to 16")
     p.add_argument("--brief", type=int, choices=(128, 256), default=None,
                    help="add a BRIEF descriptor of this many bits to each point")
     p.add_argument("--backend", choices=("model", "rtl"), default="model",
@@ -71,20 +71,18 @@ def run(args) -> int:
     thr = hm.INT32_MIN if args.threshold is None else args.threshold
     if not hm.INT32_MIN <= thr < 2**31:
         raise TarmacError(f"--threshold must fit 32 bits signed (got {thr})")
-    if args.k < 1 or (args.k > 1 and args.backend == "rtl"):
-        raise TarmacError(f"--k must be >= 1, and 1 with --backend rtl (got {args.k}): "
-                          "the core keeps the best point of each tile")
+    if args.k < 1 or args.k > 16 or args.k & (args.k - 1):
+        raise TarmacError(f"--k must be 1, 2, 4, 8 or 16 (got {args.k})")
     tile_log2 = t.bit_length() - 1
     if args.backend == "rtl":
         from tarmac.sim.harris_rtl import corners_rtl
 
-        _, tp = corners_rtl(grey, tile_log2, thr, args.nms)
+        _, tp = corners_rtl(grey, tile_log2, thr, args.nms, args.k)
+    elif args.k > 1:
+        tp = hm.tile_k_best(hm.response(grey), tile_log2, args.k, w, thr, args.nms)
     else:
         tp = hm.tile_best(hm.response(grey), tile_log2, w, thr, args.nms)
-    if args.k > 1:
-        points = hm.k_best(hm.response(grey), tile_log2, args.k, args.nms, thr)
-    else:
-        points = tp.points()
+    points = tp.points()
     if args.brief:
         import numpy as np
 

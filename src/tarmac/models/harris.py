@@ -131,18 +131,20 @@ class TilePoints:
     y: np.ndarray          # int64
     response: np.ndarray   # int64
     valid: np.ndarray      # bool
-    tiles_x: int           # tile columns of the index (ceil(MAX_W / T))
+    tiles_x: int           # tile columns of the index (ceil((MAX_W - 2) / T))
     grid: tuple[int, int]  # tiles of this frame: (rows, columns)
+    k: int = 1             # slots per tile: entry tile * k + slot (best first)
 
     def in_frame(self) -> np.ndarray:
-        """Indices of the tiles that exist in this frame, in index order."""
+        """Entry indices of the tiles that exist in this frame, in index order."""
         ty, tx = np.mgrid[0:self.grid[0], 0:self.grid[1]]
-        return (ty * self.tiles_x + tx).ravel()
+        t = (ty * self.tiles_x + tx).ravel()
+        return (t[:, None] * self.k + np.arange(self.k)[None, :]).ravel()
 
     def points(self) -> list[dict]:
         """Valid points as ``{"x", "y", "response", "tile"}`` dicts, tile order."""
-        return [{"x": int(self.x[t]), "y": int(self.y[t]), "response": int(self.response[t]),
-                 "tile": int(t)} for t in self.in_frame() if self.valid[t]]
+        return [{"x": int(self.x[e]), "y": int(self.y[e]), "response": int(self.response[e]),
+                 "tile": int(e) // self.k} for e in self.in_frame() if self.valid[e]]
 
 
 @njit(cache=True)
@@ -259,6 +261,27 @@ def k_best(r: np.ndarray, tile_log2: int = TILE_LOG2, k: int = 1, nms: bool = Tr
 
 #: The thesis's float Gaussian (eq. 4.3, left side).
 FLOAT_GAUSS = np.array([[0.0751, 0.1238, 0.0751], [0.1238, 0.2042, 0.1238], [0.0751, 0.1238, 0.0751]])
+
+
+def tile_k_best(r: np.ndarray, tile_log2: int = TILE_LOG2, k: int = 4, max_w: int | None = None,
+                threshold: int = INT32_MIN, nms: bool = False) -> TilePoints:
+    """The RTL's K-best banks (``K_BEST = k`` >= 2): per tile the k best candidates (same
+    tiles and candidates as :func:`tile_best`), best first, raster order on ties; a slot is
+    valid when its response >= ``threshold``; empty slots are (invalid, INT32_MIN, 0, 0)."""
+    r = np.asarray(r)
+    h, w = r.shape
+    base = tile_best(r, tile_log2, max_w, INT32_MIN, nms)
+    n = len(base.x)
+    x = np.zeros(n * k, np.int64)
+    y = np.zeros(n * k, np.int64)
+    resp = np.full(n * k, INT32_MIN, np.int64)
+    fill = {}
+    for p in k_best(r, tile_log2, k, nms, INT32_MIN, max_w):
+        e = p["tile"] * k + fill.get(p["tile"], 0)
+        fill[p["tile"]] = fill.get(p["tile"], 0) + 1
+        x[e], y[e], resp[e] = p["x"], p["y"], p["response"]
+    valid = (resp > INT32_MIN) & (resp >= threshold)
+    return TilePoints(x, y, resp, valid, base.tiles_x, base.grid, k)
 
 
 def float_response(img, k: float = K_NUM / 2**K_SHIFT, mask: np.ndarray = FLOAT_GAUSS) -> np.ndarray:

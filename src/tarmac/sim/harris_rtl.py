@@ -20,14 +20,15 @@ def sources() -> list:
     c, h = paths.RTL_DIR / "common", paths.RTL_DIR / "harris"
     return [c / "tarmac_skid_buffer.sv", c / "tarmac_sdp_ram.sv", c / "tarmac_sdp_ram_oreg.sv",
             c / "tarmac_line_buffer.sv", c / "tarmac_window.sv",
-            h / "tarmac_harris_response.sv", h / "tarmac_harris_tiles.sv", h / "tarmac_harris_place.sv",
+            h / "tarmac_harris_response.sv", h / "tarmac_harris_tiles.sv", h / "tarmac_harris_tiles_k.sv",
+            h / "tarmac_harris_place.sv",
             h / "tarmac_harris.sv"]
 
 
 def parameters(max_w: int, max_h: int, tile_log2: int = hm.TILE_LOG2, k_num: int = hm.K_NUM,
-               k_shift: int = hm.K_SHIFT, nms: int = 0) -> dict[str, int]:
+               k_shift: int = hm.K_SHIFT, nms: int = 0, k_best: int = 1) -> dict[str, int]:
     return {"MAX_W": max_w, "MAX_H": max_h, "TILE_LOG2": tile_log2, "K_NUM": k_num, "K_SHIFT": k_shift,
-            "NMS": nms}
+            "NMS": nms, "K_BEST": k_best}
 
 
 def coord_bits(max_w: int, max_h: int) -> tuple[int, int]:
@@ -36,7 +37,8 @@ def coord_bits(max_w: int, max_h: int) -> tuple[int, int]:
 
 def n_tiles(params: dict[str, int]) -> int:
     t = 1 << params["TILE_LOG2"]
-    return hm.tiles_x_of(params["MAX_W"], params["TILE_LOG2"]) * max(1, -(-(params["MAX_H"] - 2) // t))
+    return hm.tiles_x_of(params["MAX_W"], params["TILE_LOG2"]) * max(1, -(-(params["MAX_H"] - 2) // t)) \
+        * params.get("K_BEST", 1)
 
 
 def decode_entry(word: int, params: dict[str, int]) -> tuple[bool, int, int, int]:
@@ -94,6 +96,9 @@ def run(script: HarrisRun, params: dict[str, int], *, src_stall="none", snk_stal
 
 def expected_points(img: np.ndarray, params: dict[str, int], threshold: int = hm.INT32_MIN) -> hm.TilePoints:
     r = hm.response(img, params["K_NUM"], params["K_SHIFT"])
+    if params.get("K_BEST", 1) > 1:
+        return hm.tile_k_best(r, params["TILE_LOG2"], params["K_BEST"], params["MAX_W"], threshold,
+                              bool(params["NMS"]))
     return hm.tile_best(r, params["TILE_LOG2"], params["MAX_W"], threshold, bool(params["NMS"]))
 
 
@@ -120,15 +125,15 @@ def bank_mismatches(res: dict, params: dict, expected: list[hm.TilePoints]) -> l
 
 
 def corners_rtl(img: np.ndarray, tile_log2: int, threshold: int = hm.INT32_MIN,
-                nms: bool = False) -> tuple[np.ndarray, hm.TilePoints]:
+                nms: bool = False, k: int = 1) -> tuple[np.ndarray, hm.TilePoints]:
     """One image through the RTL: (centred response, tile points read from the bank)."""
     h, w = img.shape
-    params = parameters(max(w, 8), max(h, 8), tile_log2, nms=int(nms))
+    params = parameters(max(w, 8), max(h, 8), tile_log2, nms=int(nms), k_best=k)
     res = run(HarrisRun().frame(img, threshold), params)
     stream = res["response"].reshape(h, w)
     centred = np.zeros((h, w), np.int32)
     centred[:h - 2, :w - 2] = stream[2:, 2:]
-    tp = hm.tile_best(centred, tile_log2, params["MAX_W"], threshold, nms)  # shapes, grid
+    tp = expected_points(img, params, threshold)   # its shapes and grid; entries replaced below
     got = {}
     for fr, addr, word in res["reads"]:
         if fr == 1:
