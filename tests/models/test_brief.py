@@ -67,7 +67,7 @@ def test_hamming_matcher():
 
 def test_graf_matching_rate(shared_data):
     """Harris points (4 best per 64x64 tile, NMS) + BRIEF-256 on graf 1 -> 2: the share of
-    matches the ground-truth homography confirms (3 px). Measured 0.44 (ORB on the same pair:
+    matches the ground-truth homography confirms (3 px). Measured 0.43 (ORB on the same pair:
     0.90, see bench/results/harris_quality.md); the floor guards against a broken descriptor
     (random matching gives about 0.01)."""
     from tarmac.models.brief_eval import match_pair
