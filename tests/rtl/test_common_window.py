@@ -6,15 +6,12 @@ import numpy as np
 import pytest
 
 from tarmac.models.window import full_mask, stream_windows
-from tarmac.paths import RTL_DIR
 from tarmac.sim.harris_rtl import frame_beats
-from tarmac.sim.runner import run_sim
+from tarmac.sim.runner import core_sources, run_sim
 
 pytestmark = pytest.mark.rtl
 
-SOURCES = [RTL_DIR / "common" / n for n in ("tarmac_skid_buffer.sv", "tarmac_sdp_ram.sv",
-                                            "tarmac_sdp_ram_oreg.sv", "tarmac_line_buffer.sv",
-                                            "tarmac_window.sv")]
+SOURCES = core_sources("common/window")
 CASES = {3: 4, 5: 2}   # SIZE -> DATA_W (a window must fit 63 bits)
 
 

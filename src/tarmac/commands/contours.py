@@ -32,7 +32,6 @@ def run(args) -> int:
     import numpy as np
 
     from tarmac.images import read_image, write_image
-    from tarmac.models import sobel as sm
 
     if not 0 <= args.threshold <= 255:
         raise TarmacError(f"--threshold must be 0 ... 255 (got {args.threshold})")
@@ -41,14 +40,11 @@ def run(args) -> int:
     h, w = rgb.shape[:2]
     if h < 3 or w < 3:
         raise TarmacError(f"image {args.input} is {w}x{h}: the 3x3 operator needs at least 3x3")
-    if args.backend == "rtl":
-        if w > 2048 or h > 2048:
-            raise TarmacError(f"image {args.input} is {w}x{h}: the RTL backend takes up to 2048x2048")
-        from tarmac.sim.sobel_rtl import contours_rtl
+    if args.backend == "rtl" and (w > 2048 or h > 2048):
+        raise TarmacError(f"image {args.input} is {w}x{h}: the RTL backend takes up to 2048x2048")
+    from tarmac import stages
 
-        words = contours_rtl(rgb, args.threshold)
-    else:
-        words = sm.sobel_words(rgb, args.threshold)
+    words, _ = stages.run("sobel", {"rgb": rgb}, {"threshold": args.threshold}, backend=args.backend)
     contour = (words >> 24).astype(np.uint8)
     overlay = None
     if args.overlay:

@@ -69,19 +69,15 @@ def run(args) -> int:
     if args.backend == "rtl" and (w > 2048 or h > 2048):
         raise TarmacError(f"image {args.input} is {w}x{h}: the RTL backend takes up to 2048x2048")
     thr = hm.INT32_MIN if args.threshold is None else args.threshold
-    if not hm.INT32_MIN <= thr < 2**31:
+    if not hm.INT32_MIN <= thr < 2**31:  # the core's cfg_threshold is 32 bits signed
         raise TarmacError(f"--threshold must fit 32 bits signed (got {thr})")
     if args.k < 1 or args.k > 16 or args.k & (args.k - 1):
         raise TarmacError(f"--k must be 1, 2, 4, 8 or 16 (got {args.k})")
-    tile_log2 = t.bit_length() - 1
-    if args.backend == "rtl":
-        from tarmac.sim.harris_rtl import corners_rtl
+    from tarmac import stages
 
-        _, tp = corners_rtl(grey, tile_log2, thr, args.nms, args.k)
-    elif args.k > 1:
-        tp = hm.tile_k_best(hm.response(grey), tile_log2, args.k, w, thr, args.nms)
-    else:
-        tp = hm.tile_best(hm.response(grey), tile_log2, w, thr, args.nms)
+    tp, _ = stages.run("harris", {"image": grey},
+                       {"tile_log2": t.bit_length() - 1, "threshold": args.threshold, "nms": args.nms,
+                        "k": args.k}, backend=args.backend)
     points = tp.points()
     if args.brief:
         import numpy as np

@@ -8,7 +8,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from tarmac import paths
 from tarmac.models import harris as hm
 from tarmac.sim.runner import run_sim
 
@@ -17,12 +16,10 @@ TB_MODULE = "tarmac.sim.tb_video"
 
 
 def sources() -> list:
-    c, h = paths.RTL_DIR / "common", paths.RTL_DIR / "harris"
-    return [c / "tarmac_skid_buffer.sv", c / "tarmac_sdp_ram.sv", c / "tarmac_sdp_ram_oreg.sv",
-            c / "tarmac_line_buffer.sv", c / "tarmac_window.sv",
-            h / "tarmac_harris_response.sv", h / "tarmac_harris_tiles.sv", h / "tarmac_harris_tiles_k.sv",
-            h / "tarmac_harris_place.sv",
-            h / "tarmac_harris.sv"]
+    """RTL files of the core, dependencies first (from rtl/harris/tarmac_harris.core)."""
+    from tarmac.sim.runner import core_sources  # noqa: PLC0415
+
+    return core_sources("harris")
 
 
 def parameters(max_w: int, max_h: int, tile_log2: int = hm.TILE_LOG2, k_num: int = hm.K_NUM,

@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from tarmac import paths
 from tarmac.sim.axis import pack_rgb
 from tarmac.sim.harris_rtl import frame_beats
 from tarmac.sim.runner import run_sim
@@ -16,9 +15,10 @@ TB_MODULE = "tarmac.sim.tb_video"
 
 
 def sources() -> list:
-    c = paths.RTL_DIR / "common"
-    return [c / "tarmac_skid_buffer.sv", c / "tarmac_sdp_ram.sv", c / "tarmac_sdp_ram_oreg.sv",
-            c / "tarmac_line_buffer.sv", c / "tarmac_window.sv", paths.RTL_DIR / "sobel" / "tarmac_sobel.sv"]
+    """RTL files of the core, dependencies first (from rtl/sobel/tarmac_sobel.core)."""
+    from tarmac.sim.runner import core_sources  # noqa: PLC0415
+
+    return core_sources("sobel")
 
 
 def as_rgb(img: np.ndarray) -> np.ndarray:
