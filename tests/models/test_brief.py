@@ -22,8 +22,14 @@ def test_pattern_is_fixed_and_shared():
 
 def test_rtl_package_is_up_to_date():
     path = RTL_DIR / "harris" / "tarmac_brief_pattern_pkg.sv"
-    assert path.read_text() == brief.sv_package(), (
-        f"{path} is stale: run python -m tarmac.models.brief --sv {path}")
+    text = path.read_text()
+    assert text == brief.sv_package(), f"{path} is stale: run python -m tarmac.models.brief --sv {path}"
+    # and the RTL's fields decode to the model's pairs
+    pat = brief.pattern(256)
+    for k, name in enumerate(("DX1", "DY1", "DX2", "DY2")):
+        word = int(text.split(f"{name} = 1280'h")[1].split(";")[0], 16)
+        got = [((word >> (5 * i)) & 0x1F) - (32 if (word >> (5 * i)) & 0x10 else 0) for i in range(256)]
+        assert got == pat[:, k].tolist()
 
 
 def test_descriptor_bits_by_hand():
