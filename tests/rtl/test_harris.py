@@ -24,13 +24,12 @@ pytestmark = pytest.mark.rtl
 
 SMALL = parameters(40, 30, 3)
 SMALL_NMS = parameters(40, 30, 3, nms=1)
-SMALL_K4 = parameters(40, 30, 3, k_best=4)
 SMALL_NMS_K4 = parameters(40, 30, 3, nms=1, k_best=4)
 STALL_MIXES = list(itertools.product(STALL_KINDS, repeat=2))
 # every stall mix without NMS; with NMS (its own window, same unit) three of them
 CASES = [(SMALL, a, b) for a, b in STALL_MIXES] + \
         [(SMALL_NMS, a, b) for a, b in (("none", "none"), ("random", "random"), ("periodic", "random"))] + \
-        [(SMALL_K4, "random", "random"), (SMALL_NMS_K4, "none", "none"), (SMALL_NMS_K4, "random", "periodic")]
+        [(SMALL_NMS_K4, "none", "none"), (SMALL_NMS_K4, "random", "random"), (SMALL_NMS_K4, "random", "periodic")]
 REAL = [("homography_oxford_graf/graf/img1.png", 0), ("ir_vis_roadscene/ir/FLIR_00006.jpg", 0),
         ("stereo_middlebury", 1)]
 
@@ -111,7 +110,7 @@ def checkerboard(h: int, w: int, period: int) -> np.ndarray:
     return ((((y // period) + (x // period)) % 2) * 200 + 20).astype(np.uint8)
 
 
-@pytest.mark.parametrize("params", [SMALL, SMALL_K4], ids=["k1", "k4"])
+@pytest.mark.parametrize("params", [SMALL, SMALL_NMS_K4], ids=["k1", "nms1-k4"])
 def test_ties_go_to_the_first_pixel(params):
     """A periodic pattern repeats the same response along rows and down columns: Algorithm 1
     keeps the first in raster order, inside a row segment and across the tile's rows (and
