@@ -1,5 +1,5 @@
 """Run the ``tarmac_harris`` RTL (Verilator + cocotb): the ``--backend rtl`` of ``tarmac
-corners`` and the driver of its tests. Testbench: :mod:`tarmac.sim.tb_video`.
+corners`` and the driver of its tests. Testbench: :mod:`tarmac.sim.tb_windowed`.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ from tarmac.models import harris as hm
 from tarmac.sim.runner import run_sim
 
 TOPLEVEL = "tarmac_harris"
-TB_MODULE = "tarmac.sim.tb_video"
+TB_MODULE = "tarmac.sim.tb_windowed"
 
 
 def sources() -> list:

@@ -1,5 +1,5 @@
 """Run the ``tarmac_sobel`` RTL (Verilator + cocotb): ``tarmac contours --backend rtl`` and
-its tests. Testbench: :mod:`tarmac.sim.tb_video`.
+its tests. Testbench: :mod:`tarmac.sim.tb_windowed`.
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from tarmac.sim.harris_rtl import frame_beats
 from tarmac.sim.runner import run_sim
 
 TOPLEVEL = "tarmac_sobel"
-TB_MODULE = "tarmac.sim.tb_video"
+TB_MODULE = "tarmac.sim.tb_windowed"
 
 
 def sources() -> list:
