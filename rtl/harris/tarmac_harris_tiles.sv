@@ -5,8 +5,8 @@
 // Per valid centre (cx, cy): the best point of the current row segment of its tile (the
 // pixels of one row inside one tile) is kept in a register: the segment's first pixel loads
 // it, a later one replaces it only with a strictly greater response. At the segment's end
-// the segment best is merged (two clocks later, so the 32-bit compares sit in different
-// clocks) with the tile's running best of the rows above (one register per tile column),
+// the segment best is merged (over three clocks, so the 32-bit compares sit in different
+// clocks: ECP5 100.8 -> see syn/reports) with the tile's running best of the rows above (one register per tile column),
 // the earlier point winning a tie: together that is Algorithm 1 in raster order. The tile's
 // first row starts a fresh running best (its first pixel initialises the point). On the
 // tile's last row the merged point is written into the write bank at tile index
@@ -126,27 +126,49 @@ module tarmac_harris_tiles #(
     end
   end
 
+  // t2: the merged point (one 32-bit compare after t1's registers)
   logic               keep_acc;
-  logic signed [31:0] f_r;
-  logic [XW-1:0]      f_x;
-  logic [YW-1:0]      f_y;
+  logic               t2_q, t2_merge_q, t2_rend_q, t2_eof_q;
+  logic signed [31:0] t2_r_q, t2_thr_q;
+  logic [XW-1:0]      t2_x_q, t2_ntx_q;
+  logic [YW-1:0]      t2_y_q, t2_nty_q;
+  logic [TXW-1:0]     t2_tx_q;
+  logic [TYW-1:0]     t2_ty_q;
+
+  assign keep_acc = !t1_row0_q && !(t1_ar_q < t1_r_q);
+
+  always_ff @(posedge clk) begin
+    if (rst) t2_q <= 1'b0;
+    else     t2_q <= t1_q;
+  end
+  always_ff @(posedge clk) begin
+    t2_merge_q <= t1_merge_q;
+    t2_rend_q  <= t1_rend_q;
+    t2_eof_q   <= t1_eof_q;
+    t2_r_q     <= keep_acc ? t1_ar_q : t1_r_q;
+    t2_x_q     <= keep_acc ? t1_ax_q : t1_x_q;
+    t2_y_q     <= keep_acc ? t1_ay_q : t1_y_q;
+    t2_thr_q   <= t1_thr_q;
+    t2_tx_q    <= t1_tx_q;
+    t2_ty_q    <= t1_ty_q;
+    t2_ntx_q   <= t1_ntx_q;
+    t2_nty_q   <= t1_nty_q;
+  end
+
+  // t3 (into the running best and the bank): the valid bit (the threshold compare)
   logic               f_valid;
   logic               wr_en;
   logic [TAW-1:0]     wr_tile;
 
-  assign keep_acc = !t1_row0_q && !(t1_ar_q < t1_r_q);
-  assign f_r      = keep_acc ? t1_ar_q : t1_r_q;
-  assign f_x      = keep_acc ? t1_ax_q : t1_x_q;
-  assign f_y      = keep_acc ? t1_ay_q : t1_y_q;
-  assign f_valid  = (f_r != RMin) && (f_r >= t1_thr_q);
-  assign wr_en    = t1_q && t1_merge_q && t1_rend_q;
-  assign wr_tile  = TAW'(W32'(t1_ty_q) * TILES_X + W32'(t1_tx_q));
+  assign f_valid  = (t2_r_q != RMin) && (t2_r_q >= t2_thr_q);
+  assign wr_en    = t2_q && t2_merge_q && t2_rend_q;
+  assign wr_tile  = TAW'(W32'(t2_ty_q) * TILES_X + W32'(t2_tx_q));
 
   always_ff @(posedge clk) begin
-    if (t1_q && t1_merge_q) begin
-      acc_r[t1_tx_q] <= f_r;
-      acc_x[t1_tx_q] <= f_x;
-      acc_y[t1_tx_q] <= f_y;
+    if (t2_q && t2_merge_q) begin
+      acc_r[t2_tx_q] <= t2_r_q;
+      acc_x[t2_tx_q] <= t2_x_q;
+      acc_y[t2_tx_q] <= t2_y_q;
     end
   end
 
@@ -162,11 +184,11 @@ module tarmac_harris_tiles #(
       frame_q   <= '0;
       pub_ntx_q <= '0;
       pub_nty_q <= '0;
-    end else if (t1_q && t1_eof_q) begin
+    end else if (t2_q && t2_eof_q) begin
       wr_bank_q <= !wr_bank_q;
       frame_q   <= frame_q + 1'b1;
-      pub_ntx_q <= t1_ntx_q;
-      pub_nty_q <= t1_nty_q;
+      pub_ntx_q <= t2_ntx_q;
+      pub_nty_q <= t2_nty_q;
     end
   end
   always_ff @(posedge clk) begin
@@ -182,7 +204,7 @@ module tarmac_harris_tiles #(
     .clk     (clk),
     .wr_en   (wr_en),
     .wr_addr ({wr_bank_q, wr_tile}),
-    .wr_data ({f_valid, f_r, f_x, f_y}),
+    .wr_data ({f_valid, t2_r_q, t2_x_q, t2_y_q}),
     .rd_en   (rd_en),
     .rd_addr ({!wr_bank_q, rd_addr}),
     .rd_data (rd_data)

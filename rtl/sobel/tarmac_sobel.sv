@@ -114,17 +114,40 @@ module tarmac_sobel #(
     end
   end
 
-  // ---- stage 2 (into the output slice): magnitude, contour byte, word
+  // ---- stage 2: magnitude, saturated (the threshold compare gets its own clock: ECP5 119.9
+  // MHz with both in one)
   logic [10:0] ax, ay;
   logic [11:0] mag;
-  logic [7:0]  sat, cbyte;
+  logic        v2_q, u2_q, l2_q, full2_q, has2_q;
+  logic [7:0]  sat2_q, thr2_q;
+  logic [23:0] rgb2_q;
+  assign ax  = gx_q[10] ? W11'(-gx_q) : W11'(gx_q);
+  assign ay  = gy_q[10] ? W11'(-gy_q) : W11'(gy_q);
+  assign mag = W12'(ax) + W12'(ay);
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      v2_q <= 1'b0;
+    end else if (adv) begin
+      v2_q <= v1_q;
+    end
+  end
+  always_ff @(posedge clk) begin
+    if (adv) begin
+      sat2_q  <= (mag > 12'd255) ? 8'd255 : mag[7:0];
+      u2_q    <= u1_q;
+      l2_q    <= l1_q;
+      full2_q <= full1_q;
+      has2_q  <= has1_q;
+      thr2_q  <= thr1_q;
+      rgb2_q  <= rgb1_q;
+    end
+  end
+
+  // ---- stage 3 (into the output slice): contour byte, word
+  logic [7:0]  cbyte;
   logic [31:0] word;
-  assign ax    = gx_q[10] ? W11'(-gx_q) : W11'(gx_q);
-  assign ay    = gy_q[10] ? W11'(-gy_q) : W11'(gy_q);
-  assign mag   = W12'(ax) + W12'(ay);
-  assign sat   = (mag > 12'd255) ? 8'd255 : mag[7:0];
-  assign cbyte = !full1_q ? 8'd0 : (thr1_q == 8'd0) ? sat : ((sat >= thr1_q) ? 8'd255 : 8'd0);
-  assign word  = has1_q ? {cbyte, rgb1_q} : 32'd0;
+  assign cbyte = !full2_q ? 8'd0 : (thr2_q == 8'd0) ? sat2_q : ((sat2_q >= thr2_q) ? 8'd255 : 8'd0);
+  assign word  = has2_q ? {cbyte, rgb2_q} : 32'd0;
 
   logic [33:0] out_word;
   tarmac_skid_buffer #(
@@ -132,8 +155,8 @@ module tarmac_sobel #(
   ) u_out (
     .clk           (clk),
     .rst           (rst),
-    .s_axis_tdata  ({u1_q, l1_q, word}),
-    .s_axis_tvalid (v1_q),
+    .s_axis_tdata  ({u2_q, l2_q, word}),
+    .s_axis_tvalid (v2_q),
     .s_axis_tready (adv),
     .m_axis_tdata  (out_word),
     .m_axis_tvalid (m_axis_tvalid),
