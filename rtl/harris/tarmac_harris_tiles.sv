@@ -5,8 +5,8 @@
 // Per valid centre (cx, cy): the best point of the current row segment of its tile (the
 // pixels of one row inside one tile) is kept in a register: the segment's first pixel loads
 // it, a later one replaces it only with a strictly greater response. At the segment's end
-// the segment best is merged (over three clocks, so the 32-bit compares sit in different
-// clocks: ECP5 100.8 -> see syn/reports) with the tile's running best of the rows above (one register per tile column),
+// the segment best is merged (over three clocks: the tie compare, then the threshold compare,
+// each in its own clock; with both in one clock ECP5 reached 100.8 MHz) with the tile's running best of the rows above (one register per tile column),
 // the earlier point winning a tie: together that is Algorithm 1 in raster order. The tile's
 // first row starts a fresh running best (its first pixel initialises the point). On the
 // tile's last row the merged point is written into the write bank at tile index
