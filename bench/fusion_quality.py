@@ -51,7 +51,7 @@ def synthetic_pair(preset: str, tmp: Path):
     seq = load_sequence(generate_sequence(tmp / preset, preset=preset, frames=1, start=12.0,
                                           progress=False))
     reg = registration_for_sequence(seq)
-    ir8, _ = ir_to_8bit(seq.ir(0))
+    ir8 = ir_to_8bit([seq.ir(0)] * 3)[0][-1]  # the third: the steady state of a still frame
     ir = remap_model(pad_to(ir8, reg.out_size), reg.ir_table)
     vis = remap_model(pad_to(np.ascontiguousarray(seq.vis(0)[..., ::-1]), reg.out_size), reg.vis_table)
     return ir, vis

@@ -47,9 +47,10 @@ def test_registration_of_ground_pixels_is_below_a_pixel(run):
 def test_fused_frames_are_the_stage_functions_applied_by_hand(run, sequence):
     from tarmac.geometry.registration import pad_to, registration_for_sequence
     from tarmac.models.fusion import FusionSettings, fuse_frame
+    from tarmac.models.clahe import ClaheModel
     from tarmac.models.remap import remap_model
-    from tarmac.scene.render import ir_to_uint8
     from tarmac.scene.sequence import load_sequence
+    from tarmac.stages.clahe import SETTINGS as CS
 
     _, doc = run
     seq = load_sequence(sequence)
@@ -57,10 +58,14 @@ def test_fused_frames_are_the_stage_functions_applied_by_hand(run, sequence):
     results = doc["_results"]
     nuc = [r.index for r in results if r.flags & hmi.FLAG_NUC]
     ir8_prev = None
+    clahe = None
     for r in results:
-        ir8 = ir_to_uint8(seq.ir(r.index))
         if r.index in nuc:
-            ir8 = ir8_prev  # the shutter frame is replaced by the last scene frame
+            ir8 = ir8_prev  # the shutter frame is replaced by the last scene frame (and CLAHE
+        else:  # never sees it: one core, state across the scene frames)
+            ir16 = seq.ir(r.index)
+            clahe = clahe or ClaheModel(CS["tile"], CS["tile"], ir16.shape[1], ir16.shape[0])
+            ir8 = clahe.frame(ir16, clip=CS["clip"], smooth=CS["smooth"], flat_bins=CS["flat_bins"])
         ir_reg = remap_model(pad_to(ir8, reg.out_size), reg.ir_table)
         vis = remap_model(pad_to(cv2.cvtColor(seq.vis(r.index), cv2.COLOR_BGR2RGB), reg.out_size), reg.vis_table)
         fused = fuse_frame(ir_reg, vis, FusionSettings("max"))

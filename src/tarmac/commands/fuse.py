@@ -3,7 +3,7 @@
 ``tarmac fuse --sequence SEQ_DIR OUT_DIR`` registers and fuses a whole sequence: both cameras
 are remapped onto the visible camera's undistorted view (one table per camera from the
 sequence's calibration and extrinsics, :mod:`tarmac.geometry.registration`), the 16-bit IR is
-brought to 8 bits first, and every frame is fused in order (the inlay mode hands its IR
+brought to 8 bits first by the CLAHE stage over the whole sequence, and every frame is fused in order (the inlay mode hands its IR
 statistics from frame to frame, as the core does)."""
 
 from __future__ import annotations
@@ -62,17 +62,13 @@ def load_pair(ir_path, vis_path):
     return ir, vis
 
 
-def ir_to_8bit(counts):
-    """The IR front-end before fusion: the CLAHE stage when the core is present, else a
-    1-99 % percentile stretch (the scene renderer's display mapping). Returns (8-bit, name)."""
+def ir_to_8bit(frames, backend: str = "model"):
+    """The IR front-end before fusion, over a whole sequence (CLAHE applies frame N's LUTs to
+    frame N+1): the CLAHE stage. Returns (list of 8-bit frames, name)."""
     from tarmac import stages
 
-    if "clahe" in stages.list_stages():
-        out, _ = stages.run("clahe", {"frames": [counts]}, backend="model")
-        return out[0], "clahe"
-    from tarmac.scene.render import ir_to_uint8
-
-    return ir_to_uint8(counts), "percentile stretch (no CLAHE stage)"
+    out, _ = stages.run("clahe", {"frames": list(frames)}, backend=backend)
+    return out, "clahe"
 
 
 def run_sequence(args) -> int:
@@ -98,9 +94,10 @@ def run_sequence(args) -> int:
         raise TarmacError("--frames must be at least 1")
     settings = {"mode": args.mode, "weight": args.weight, "k4": args.k4}
     remap = {"n_lines": args.n_lines, "fill": 0}
-    irs, viss, errs, front = [], [], [], None
+    irs, viss, errs = [], [], []
+    ir8s, front = ir_to_8bit([seq.ir(i) for i in range(n)], args.backend)
     for i in tqdm(range(n), desc="register", unit="frame", disable=args.no_progress):
-        ir8, front = ir_to_8bit(seq.ir(i))
+        ir8 = ir8s[i]
         irs.append(stages.run("remap", {"frame": pad_to(ir8, reg.out_size), "table": reg.ir_table}, remap,
                               backend=args.backend)[0])
         vis = seq.vis(i)

@@ -282,9 +282,21 @@ class Pipeline:
         f["flags"] |= hmi.FLAG_IR_PLACEHOLDER
         self._hold_or(f, ir_to_uint8)
 
-    def _ir_clahe(self, f):  # pragma: no cover - once the CLAHE stage lands on main
-        # the CLAHE entry point as ``tarmac fuse --sequence`` calls it (a list of 16-bit frames)
-        self._hold_or(f, lambda ir: stages.run("clahe", {"frames": [ir]}, backend=self.backend)[0][0])
+    def _ir_clahe(self, f):
+        # CLAHE applies frame N's LUTs to frame N+1, so the core's state must live across the
+        # sequence: one ClaheModel (the bit-exact model of tarmac.stages.clahe) for the run.
+        # With --backend rtl too: the CLAHE RTL is simulated on whole sequences
+        # (tarmac enhance --sequence --backend rtl, tests/rtl/test_clahe.py), not frame by frame.
+        from tarmac.models.clahe import ClaheModel
+        from tarmac.stages.clahe import SETTINGS as CLAHE_SETTINGS
+
+        if getattr(self, "_clahe", None) is None:
+            h, w = f["ir16"].shape
+            t = CLAHE_SETTINGS["tile"]
+            self._clahe = ClaheModel(t, t, w, h)
+        cs = CLAHE_SETTINGS
+        self._hold_or(f, lambda ir: self._clahe.frame(ir, clip=cs["clip"], smooth=cs["smooth"],
+                                                       flat_bins=cs["flat_bins"]))
 
     def _remap_ir(self, f):
         from tarmac.geometry.registration import pad_to
