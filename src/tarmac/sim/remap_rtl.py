@@ -53,11 +53,13 @@ class RemapScript:
     and packed into stream words here.
     """
 
-    def __init__(self, channels: int = 1) -> None:
+    def __init__(self, channels: int = 1, *, scramble_cfg: bool = False) -> None:
         if channels not in (1, 3):
             raise ValueError(f"channels must be 1 or 3, got {channels}")
         self.channels = channels
-        self._in: list[tuple[int, int, int, int, int, int]] = []  # kind, off, len, w, h, fill
+        #: drive random values on cfg_* after every SOF handshake (see tb_remap)
+        self.scramble_cfg = bool(scramble_cfg)
+        self._in: list[tuple[int, int, int, int, int, int, int]] = []  # kind, off, len, w, h, fill, lead
         self._data: list[np.ndarray] = []
         self._user: list[np.ndarray] = []
         self._last: list[np.ndarray] = []
@@ -67,27 +69,37 @@ class RemapScript:
         self._nc = 0
         self._out: list[tuple[int, int]] = []
 
-    def _add(self, kind: int, data, user, last, w: int, h: int, fill) -> None:
+    def _add(self, kind: int, data, user, last, w: int, h: int, fill, lead) -> None:
         data = np.asarray(data, dtype=np.int64).ravel()
-        self._in.append((kind, self._n, data.size, int(w), int(h), fill_word(fill, self.channels)))
+        lead = -1 if lead is None else int(lead)
+        if lead == 0 or lead < -1:
+            raise ValueError(f"cfg lead must be None or >= 1 clocks, got {lead}")
+        self._in.append((kind, self._n, data.size, int(w), int(h), fill_word(fill, self.channels),
+                         lead))
         self._data.append(data)
         self._user.append(np.asarray(user, dtype=np.int64).ravel())
         self._last.append(np.asarray(last, dtype=np.int64).ravel())
         self._n += data.size
 
-    def frame(self, image: np.ndarray, fill=0) -> RemapScript:
-        """A well-formed input frame (cfg set to its size and ``fill``)."""
+    def frame(self, image: np.ndarray, fill=0, *, lead: int | None = None) -> RemapScript:
+        """A well-formed input frame (cfg set to its size and ``fill``).
+
+        ``lead``: None = settings written well before and held well after the frame's
+        start (the previous segments are drained first when they change); N >= 1 = written
+        once the previous segments are taken, N clocks before this frame's first beat is
+        offered, with no wait for the core to take anything.
+        """
         words = to_words(image)
         h, w = words.shape
         z = np.zeros(words.size, dtype=np.int64)
-        self._add(0, words, z, z, w, h, fill)
+        self._add(0, words, z, z, w, h, fill, lead)
         return self
 
     def beats(self, beats: Iterable[tuple[int, int, int]], width: int, height: int,
-              fill=0) -> RemapScript:
+              fill=0, *, lead: int | None = None) -> RemapScript:
         """Raw input beats ``(word, tuser, tlast)`` sent with cfg = ``width`` x ``height``."""
         b = np.asarray(list(beats), dtype=np.int64).reshape(-1, 3)
-        self._add(1, b[:, 0], b[:, 1], b[:, 2], width, height, fill)
+        self._add(1, b[:, 0], b[:, 1], b[:, 2], width, height, fill, lead)
         return self
 
     def coef(self, table: np.ndarray) -> RemapScript:
@@ -119,7 +131,8 @@ class RemapScript:
         cat = (lambda xs: np.concatenate(xs) if xs else np.zeros(0, dtype=np.int64))
         return {
             "in_kind": seg[:, 0], "in_off": seg[:, 1], "in_len": seg[:, 2],
-            "in_w": seg[:, 3], "in_h": seg[:, 4], "in_fill": seg[:, 5],
+            "in_w": seg[:, 3], "in_h": seg[:, 4], "in_fill": seg[:, 5], "in_lead": seg[:, 6],
+            "cfg_scramble": int(self.scramble_cfg),
             "in_data": cat(self._data), "in_user": cat(self._user), "in_last": cat(self._last),
             "coef_off": np.asarray([c[0] for c in self._coef], dtype=np.int64),
             "coef_h": np.asarray([c[1] for c in self._coef], dtype=np.int64),

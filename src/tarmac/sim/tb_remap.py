@@ -7,9 +7,15 @@ all stored flat (``run_sim`` inputs go through an npz file, so no ragged lists):
   words from ``in_data[in_off[i]:]``, tuser/tlast set by the source), 1 = raw beats
   (``in_len[i]`` beats: data, tuser, tlast from ``in_data``/``in_user``/``in_last`` at
   ``in_off[i]``), for malformed frames. ``cfg_width``/``cfg_height``/``cfg_fill`` are set to
-  ``in_w``/``in_h``/``in_fill`` before a segment is queued; when they change, the testbench
-  first waits until the previous segments have been taken (the core samples them at the
-  start of frame), otherwise segments are queued back to back;
+  ``in_w``/``in_h``/``in_fill`` before a segment is queued. ``in_lead[i]`` says when:
+  -1 = when they change, first wait until the previous segments have been taken and a few
+  clocks more, otherwise queue back to back (settings stable long before and after every
+  start of frame); N >= 1 = wait until the previous segments have been taken, write the
+  settings, and offer the segment's first beat N clocks later (the core must capture them
+  at that beat's handshake, however long it is then held back);
+* ``cfg_scramble``: after every start-of-frame handshake on ``s_axis`` the cfg pins are
+  driven with random values until the next segment's settings are written, so a core that
+  reads them at any other time than its SOF handshake gets garbage;
 * coefficient frames ``j``: ``coef_h[j]`` x ``coef_w[j]`` words from ``coef_data`` at
   ``coef_off[j]``, tuser on word 0, all queued at the start;
 * output frames ``k``: ``out_h[k]`` x ``out_w[k]``, received in order.
@@ -37,6 +43,7 @@ from tarmac.sim.axis import (
     AxisMonitor,
     AxisSink,
     AxisSource,
+    _loop_for,
     current_cycle,
     make_stall,
     start_clock_and_reset,
@@ -48,12 +55,48 @@ def _read(sig) -> int:
     return int(sig.value)
 
 
+class _CfgScrambler:
+    """Agent on the sources' clock loop: random cfg pins right after each s_axis SOF handshake.
+
+    It samples the handshake in the same phase as :class:`AxisSource` (after the edge,
+    before anyone drives), so it sees exactly the handshakes the source counts.
+    """
+
+    def __init__(self, dut, seed: int) -> None:
+        self.dut = dut
+        self.rng = np.random.default_rng(seed)
+        self.fire = False
+        loop = _loop_for(dut.clk)
+        loop.agents.append(self)
+
+    def sample(self) -> None:
+        d = self.dut
+        self.fire = bool(int(d.s_axis_tvalid.value) and int(d.s_axis_tready.value)
+                         and int(d.s_axis_tuser.value))
+
+    def drive(self) -> None:
+        if self.fire:
+            d = self.dut
+            for sig in (d.cfg_width, d.cfg_height, d.cfg_fill):
+                sig.value = int(self.rng.integers(0, 1 << len(sig)))
+
+
 async def _feed_inputs(dut, src: AxisSource, cfg: dict) -> None:
     kinds = np.atleast_1d(cfg["in_kind"])
+    leads = np.atleast_1d(cfg["in_lead"]) if "in_lead" in cfg else np.full(len(kinds), -1)
     current = None
     for i, kind in enumerate(kinds):
         want = (int(cfg["in_w"][i]), int(cfg["in_h"][i]), int(cfg["in_fill"][i]))
-        if want != current:
+        lead = int(leads[i])
+        if lead >= 1:
+            # Settings for this segment only once the previous ones are all taken: they may
+            # still sit inside the core, which must already have captured their settings.
+            await src.wait_idle()
+            dut.cfg_width.value, dut.cfg_height.value, dut.cfg_fill.value = want
+            current = want
+            if lead > 1:
+                await ClockCycles(dut.clk, lead - 1)
+        elif want != current:
             if current is not None:
                 # The core samples cfg_* when the SOF beat leaves its input slice: let every
                 # queued beat go, then a few clocks more.
@@ -61,6 +104,7 @@ async def _feed_inputs(dut, src: AxisSource, cfg: dict) -> None:
                 await ClockCycles(dut.clk, 4)
             dut.cfg_width.value, dut.cfg_height.value, dut.cfg_fill.value = want
             current = want
+        # (queued now, the first beat is offered at the next clock edge)
         off = int(cfg["in_off"][i])
         if int(kind) == 0:
             h, w = int(cfg["in_h"][i]), int(cfg["in_w"][i])
@@ -90,6 +134,8 @@ async def remap_script(dut):
     coef = AxisSource(dut, "s_coef", dut.clk, make_stall(str(cfg["stall_coef"]), seed + 1))
     snk = AxisSink(dut, "m_axis", dut.clk, make_stall(str(cfg["stall_out"]), seed + 2))
     monitors = [AxisMonitor(dut, p, dut.clk) for p in ("s_axis", "s_coef", "m_axis")]
+    if int(cfg.get("cfg_scramble", 0)):
+        _CfgScrambler(dut, seed + 3)
 
     coef_h = np.atleast_1d(cfg["coef_h"])
     for j in range(len(coef_h)):
