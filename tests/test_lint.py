@@ -17,6 +17,8 @@ from tarmac.paths import RTL_DIR
 from tarmac.sim.toolchain import setup_verilator
 
 SV_FILES = sorted(RTL_DIR.rglob("*.sv"))
+# Verilator finds modules on the -y path but not packages: they are named first.
+PACKAGES = sorted(RTL_DIR.rglob("*_pkg.sv"))
 _MODULE_RE = re.compile(r"^\s*module\s+(\w+)", re.MULTILINE)
 
 
@@ -38,6 +40,7 @@ def test_verilator_lint(sv: Path):
         # The file's own module when it is named after the file, else its first module.
         top = sv.stem if sv.stem in modules else modules[0]
         cmd += ["--top-module", top]
+    cmd += [str(p) for p in PACKAGES if p != sv]
     cmd.append(str(sv))
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     report = (proc.stdout + proc.stderr).strip()

@@ -21,14 +21,16 @@ from tarmac.sim.runner import SimulationFailed, run_sim
 
 TOPLEVEL = "tarmac_remap"
 TB_MODULE = "tarmac.sim.tb_remap"
+
+
 def sources() -> list:
-    """RTL files of the core, dependencies first."""
-    return [
-        paths.RTL_DIR / "common" / "tarmac_skid_buffer.sv",
-        paths.RTL_DIR / "common" / "tarmac_sdp_ram.sv",
-        paths.RTL_DIR / "common" / "tarmac_sdp_ram_oreg.sv",
-        paths.RTL_DIR / "remap" / "tarmac_remap.sv",
-    ]
+    """RTL files of the core, dependencies first (as in rtl/remap/tarmac_remap.core)."""
+    common = ["tarmac_round_pkg", "tarmac_skid_buffer", "tarmac_sdp_ram", "tarmac_sdp_ram_oreg",
+              "tarmac_delay", "tarmac_bilinear_weights", "tarmac_bilinear"]
+    remap = ["tarmac_remap_writer", "tarmac_remap_desc", "tarmac_remap_issue",
+             "tarmac_remap_banks", "tarmac_remap_interp", "tarmac_remap"]
+    return ([paths.RTL_DIR / "common" / f"{n}.sv" for n in common]
+            + [paths.RTL_DIR / "remap" / f"{n}.sv" for n in remap])
 
 
 def fill_word(fill, channels: int) -> int:
