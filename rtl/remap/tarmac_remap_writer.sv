@@ -59,18 +59,32 @@ module tarmac_remap_writer #(
   localparam int CW = $clog2(MAX_W / 2);
   localparam int GW = $clog2(MAX_H + N_LINES) + 2;
 
-  logic [DATA_W+1:0] in_beat;
+  // Per-frame settings are captured at the s_axis SOF handshake: they enter the input slice
+  // with every beat (only the SOF beat's copy is used), clamped on the way in (a size outside
+  // 1..MAX becomes the nearest valid one), so a frame waiting in the slice keeps its own
+  // settings whatever cfg_* does meanwhile.
+  localparam int BW = WW + HW + DATA_W + 2 + DATA_W;  // {w, h, fill, tuser, tlast, data}
+
+  logic [WW-1:0]     cap_w;
+  logic [HW-1:0]     cap_h;
+  logic [BW-1:0]     in_beat;
   logic              in_valid;
   logic              in_take;
   logic [DATA_W-1:0] in_data;
   logic              in_user, in_last;
+  logic [WW-1:0]     sof_w;      // settings of the frame whose SOF is at the slice output
+  logic [HW-1:0]     sof_h;
+  logic [DATA_W-1:0] sof_fill;
+
+  assign cap_w = (cfg_width == '0) ? WW'(1) : (cfg_width > WW'(MAX_W)) ? WW'(MAX_W) : cfg_width;
+  assign cap_h = (cfg_height == '0) ? HW'(1) : (cfg_height > HW'(MAX_H)) ? HW'(MAX_H) : cfg_height;
 
   tarmac_skid_buffer #(
-    .DATA_W(DATA_W + 2)
+    .DATA_W(BW)
   ) u_in_skid (
-    .clk     (clk),
-    .rst     (rst),
-    .s_axis_tdata  ({s_axis_tuser, s_axis_tlast, s_axis_tdata}),
+    .clk           (clk),
+    .rst           (rst),
+    .s_axis_tdata  ({cap_w, cap_h, cfg_fill, s_axis_tuser, s_axis_tlast, s_axis_tdata}),
     .s_axis_tvalid (s_axis_tvalid),
     .s_axis_tready (s_axis_tready),
     .m_axis_tdata  (in_beat),
@@ -78,25 +92,7 @@ module tarmac_remap_writer #(
     .m_axis_tready (in_take)
   );
 
-  assign {in_user, in_last, in_data} = in_beat;
-
-  // Settings are registered first (timing) and clamped: a size outside 1..MAX becomes the
-  // nearest valid one. The start of frame takes the registered copy, so cfg_* must be
-  // stable from the clock before the SOF beat is taken.
-  logic [WW-1:0]     cfg_w_q, cfg_wm1_q;
-  logic [HW-1:0]     cfg_h_q, cfg_hm1_q;
-  logic [DATA_W-1:0] cfg_fill_q;
-  logic              cfg_w1_q, cfg_h1_q;     // width / height is 1
-
-  always_ff @(posedge clk) begin
-    cfg_w_q    <= (cfg_width == '0) ? WW'(1) : (cfg_width > WW'(MAX_W)) ? WW'(MAX_W) : cfg_width;
-    cfg_h_q    <= (cfg_height == '0) ? HW'(1) : (cfg_height > HW'(MAX_H)) ? HW'(MAX_H) : cfg_height;
-    cfg_fill_q <= cfg_fill;
-    cfg_wm1_q  <= cfg_w_q - WW'(1);
-    cfg_hm1_q  <= cfg_h_q - HW'(1);
-    cfg_w1_q   <= (cfg_w_q == WW'(1));
-    cfg_h1_q   <= (cfg_h_q == HW'(1));
-  end
+  assign {sof_w, sof_h, sof_fill, in_user, in_last, in_data} = in_beat;
 
   logic [GW-1:0]     rows_done_q;            // input rows complete (global count)
   logic              in_run_q, in_run_d;     // inside a frame (after its SOF)
@@ -171,8 +167,8 @@ module tarmac_remap_writer #(
           desc_wr   = 1'b1;
           drop_d    = 1'b0;
           in_run_d  = 1'b1;
-          in_wm1_d  = cfg_wm1_q;
-          in_end_d  = rows_done_q + GW'(cfg_h_q);
+          in_wm1_d  = sof_w - WW'(1);
+          in_end_d  = rows_done_q + GW'(sof_h);
           in_ptr_d  = ~in_ptr_q;
         end
       end else if (in_user) begin
@@ -190,12 +186,12 @@ module tarmac_remap_writer #(
     end
 
     px_col     = px_sof ? '0 : in_x_q;
-    px_eol     = px_sof ? cfg_w1_q : (in_left_q == '0);
-    px_lastrow = px_sof ? cfg_h1_q : (in_rows_q == '0);
+    px_eol     = px_sof ? (sof_w == WW'(1)) : (in_left_q == '0);
+    px_lastrow = px_sof ? (sof_h == HW'(1)) : (in_rows_q == '0);
 
     if (px_write) begin
       if (px_sof) begin
-        in_rows_d = cfg_hm1_q;
+        in_rows_d = sof_h - HW'(1);
       end
       if (in_last || px_eol) begin
         // Row complete: normal end, early tlast (rest padded with stale pixels), or cut.
@@ -206,17 +202,17 @@ module tarmac_remap_writer #(
           drop_d = 1'b1;
         end
         in_x_d      = '0;
-        in_left_d   = px_sof ? cfg_wm1_q : in_wm1_q;
+        in_left_d   = px_sof ? sof_w - WW'(1) : in_wm1_q;
         row_inc_d   = 1'b1;
         rows_done_d = rows_done_q + GW'(1);
         if (px_lastrow) begin
           in_run_d = 1'b0;
         end else begin
-          in_rows_d = (px_sof ? cfg_hm1_q : in_rows_q) - HW'(1);
+          in_rows_d = px_sof ? sof_h - HW'(2) : in_rows_q - HW'(1);
         end
       end else begin
         in_x_d     = px_col + WW'(1);
-        in_left_d  = (px_sof ? cfg_wm1_q : in_left_q) - WW'(1);
+        in_left_d  = px_sof ? sof_w - WW'(2) : in_left_q - WW'(1);
       end
     end
   end
@@ -265,9 +261,9 @@ module tarmac_remap_writer #(
 
   assign rows_done = rows_done_q;
   assign desc_ptr  = in_ptr_q;
-  assign desc_w    = cfg_w_q;
-  assign desc_h    = cfg_h_q;
-  assign desc_fill = cfg_fill_q;
+  assign desc_w    = sof_w;
+  assign desc_h    = sof_h;
+  assign desc_fill = sof_fill;
   assign wa_en     = wa_en_q;
   assign wa_pair   = wa_pair_q;
   assign wa_col    = wa_col_q;
