@@ -24,39 +24,35 @@ module tarmac_delay #(
     $fatal(1, "tarmac_delay: DEPTH must be >= 0 (got %0d)", DEPTH);
   end
 
+  // Flat, and declared outside the generate blocks: Yosys cannot size packed arrays there.
+  localparam int NS = (DEPTH > 0) ? DEPTH : 1;
+  logic [NS*DATA_W-1:0] stage_q;  // stage i in bits i*DATA_W +: DATA_W
+
   if (DEPTH == 0) begin : gen_wire
     assign q = d;
-    // rst, en are unused here by definition
-    logic unused;
-    assign unused = ^{rst, en};
+    logic unused;  // clk, rst, en and the stage are unused by definition
+    assign unused = ^{clk, rst, en, stage_q};
+    assign stage_q = '0;
   end else begin : gen_line
-    logic [DEPTH-1:0][DATA_W-1:0] stage_q;
-
     if (RESET) begin : gen_rst
       always_ff @(posedge clk) begin
         if (rst) begin
           stage_q <= '0;
         end else if (en) begin
-          stage_q[0] <= d;
-          for (int i = 1; i < DEPTH; i++) begin
-            stage_q[i] <= stage_q[i-1];
-          end
+          stage_q <= (NS*DATA_W)'({stage_q, d});  // shift by one stage, oldest out
         end
       end
     end else begin : gen_norst
       always_ff @(posedge clk) begin
         if (en) begin
-          stage_q[0] <= d;
-          for (int i = 1; i < DEPTH; i++) begin
-            stage_q[i] <= stage_q[i-1];
-          end
+          stage_q <= (NS*DATA_W)'({stage_q, d});  // shift by one stage, oldest out
         end
       end
       logic unused;
       assign unused = rst;
     end
 
-    assign q = stage_q[DEPTH-1];
+    assign q = stage_q[NS*DATA_W-1 -: DATA_W];
   end
 
 endmodule

@@ -22,6 +22,8 @@ import cv2
 import numpy as np
 from numba import njit
 
+from tarmac.models.bilinear import bilinear_px
+
 #: Fraction bits per axis, fixed by the word format (datasheet "Coefficient word").
 FRAC_BITS = 6
 ONE = 1 << FRAC_BITS  # 64: the "1" of eq. 2.4–2.7
@@ -219,15 +221,15 @@ def _first_reach(table, reach_up, span):
 
 @njit(cache=True, nogil=True, boundscheck=False)
 def _combine(g, frac, idx, fill, orow):
-    # Weights and sum (datasheet steps 3–4) for one row; vectorises.
+    # Weights and sum (datasheet steps 3–4) for one row, by the shared bilinear model
+    # (tarmac.models.bilinear: the arithmetic of rtl/common/tarmac_bilinear.sv); vectorises.
     for x in range(orow.shape[0]):
         v = g[x]
         fx = np.int32(frac[x] >> np.uint32(6))
         fy = np.int32(frac[x] & np.uint32(63))
-        gx = np.int32(64) - fx
-        top = np.int32(v & np.uint32(255)) * gx + np.int32((v >> np.uint32(8)) & np.uint32(255)) * fx
-        bot = np.int32((v >> np.uint32(16)) & np.uint32(255)) * gx + np.int32(v >> np.uint32(24)) * fx
-        p = np.uint8((top * (np.int32(64) - fy) + bot * fy + np.int32(2048)) >> np.int32(12))
+        p = np.uint8(bilinear_px(np.int32(v & np.uint32(255)), np.int32((v >> np.uint32(16)) & np.uint32(255)),
+                                 np.int32((v >> np.uint32(8)) & np.uint32(255)), np.int32(v >> np.uint32(24)),
+                                 fx, fy))
         orow[x] = p if idx[x] >= 0 else fill
 
 
