@@ -24,7 +24,9 @@
 // and here: the side-band delay lines of the read pipeline, row release, output slice,
 // status flags.
 module tarmac_remap #(
-  parameter int DATA_W  = 8,     // pixel width: 8 (mono8) or 24 (RGB888); any multiple of 8 works
+  // Ranges: tarmac.models.remap.PARAMS (the checks below say the same; a test elaborates
+  // both sides of every bound).
+  parameter int DATA_W  = 8,     // pixel width: 8 (mono8) or 24 (RGB888); a multiple of 8, 8 .. 32
   parameter int MAX_W   = 1024,  // largest run-time width; even, 4 .. 2048
   parameter int MAX_H   = 1024,  // largest run-time height; 1 .. 4096
   parameter int N_LINES = 256    // lines in the circular buffer; power of two, 8 .. 512
@@ -66,8 +68,8 @@ module tarmac_remap #(
   // Global row counters: differences stay within MAX_H + N_LINES (see rows_done / rel_q).
   localparam int GW  = $clog2(MAX_H + N_LINES) + 2;
 
-  if (DATA_W < 8 || DATA_W % 8 != 0) begin : gen_bad_data_w
-    $fatal(1, "tarmac_remap: DATA_W must be a multiple of 8 (got %0d)", DATA_W);
+  if (DATA_W < 8 || DATA_W > 32 || DATA_W % 8 != 0) begin : gen_bad_data_w
+    $fatal(1, "tarmac_remap: DATA_W must be a multiple of 8 within 8..32 (got %0d)", DATA_W);
   end
   if (MAX_W < 4 || MAX_W > 2048 || MAX_W % 2 != 0) begin : gen_bad_max_w
     $fatal(1, "tarmac_remap: MAX_W must be even and within 4..2048 (got %0d)", MAX_W);

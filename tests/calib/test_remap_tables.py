@@ -173,6 +173,6 @@ def test_table_beyond_the_word_is_an_error(monkeypatch):
     monkeypatch.setattr(tables, "undistort_maps", lambda cal, **kw: (xx, map_y))
     cal = CameraCalibration(np.eye(3), np.zeros(5), (w, h))
     with pytest.raises(TarmacError, match="cannot encode"):
-        tables.undistort_table(cal, n_lines=1024)
-    table, stats = tables.undistort_table(cal, n_lines=1024, allow_reach_fill=True)
+        tables.undistort_table(cal, n_lines=512)
+    table, stats = tables.undistort_table(cal, n_lines=512, allow_reach_fill=True)
     assert table[0, 0] == FILL_WORD and stats["filled"] == 1

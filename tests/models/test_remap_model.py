@@ -337,7 +337,9 @@ def test_encode_maps_dy_beyond_the_word():
     map_y = yy.copy()
     map_y[0, 0] = 300.0  # dy = +300: no s9 field holds it
     map_y[599, 1] = 599.0 - 256  # dy = −256: the s9 minimum, fits
-    table, stats = encode_maps(xx, map_y, n_lines=1024)
+    table, stats = encode_maps(xx, map_y, n_lines=512)
     assert table[0, 0] == FILL_WORD and stats["beyond_format"] == 1 and stats["filled"] == 1
-    assert stats["beyond_reach"] == 0  # a 1024-line core would reach ±510
+    # the largest core (512 lines) reaches −255 … +254: both words are beyond it, only the
+    # one the word cannot hold is filled without fill_beyond_reach
+    assert stats["beyond_reach"] == 2
     assert [int(v) for v in unpack_words(table[599, 1])] == [1, -256, 0, 0]

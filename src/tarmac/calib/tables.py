@@ -85,16 +85,18 @@ def undistort_table(
         table, stats = encode_maps(map_x, map_y, n_lines=n_lines, fill_beyond_reach=allow_reach_fill)
     except ValueError as exc:
         raise TarmacError(str(exc)) from None
+    # A dy the word cannot hold is also beyond every core's reach (N_LINES <= 512): say the
+    # more specific thing first.
+    if stats["beyond_format"] and not allow_reach_fill:
+        raise TarmacError(
+            f"{stats['beyond_format']} pixels need source rows more than 255 rows away (dy {stats['dy_min']} … "
+            f"{stats['dy_max']}), which the coefficient word cannot encode; use --allow-reach-fill to write them as fill"
+        )
     if stats["beyond_reach"] and not allow_reach_fill:
         raise TarmacError(
             f"{stats['beyond_reach']} pixels need source rows beyond the reach of a {n_lines}-line core "
             f"(dy {stats['dy_min']} … {stats['dy_max']}, reach −{stats['reach_up']} … +{stats['reach_down']}); "
             "use more lines (--n-lines) or --allow-reach-fill to write them as fill"
-        )
-    if stats["beyond_format"] and not allow_reach_fill:
-        raise TarmacError(
-            f"{stats['beyond_format']} pixels need source rows more than 255 rows away (dy {stats['dy_min']} … "
-            f"{stats['dy_max']}), which the coefficient word cannot encode; use --allow-reach-fill to write them as fill"
         )
     stats["fill_fraction"] = stats["filled"] / stats["pixels"]
     return table, stats

@@ -30,21 +30,75 @@ ONE = 1 << FRAC_BITS  # 64: the "1" of eq. 2.4–2.7
 #: Canonical fill word: x0 = 2047, dy = 0, fx = fy = 0 (outside every frame ≤ 2047 wide).
 FILL_WORD = 0xFFE00000
 
-X0_MAX = (1 << 11) - 1  # 2047
-DY_MIN, DY_MAX = -(1 << 8), (1 << 8) - 1  # s9: −256 … 255
+#: The coefficient word's fields: name -> (lsb, width, signed). The one description of the
+#: format: pack/unpack and the limits below use it, and tests/rtl/test_remap_params.py
+#: checks the RTL's slices against it.
+WORD_FIELDS = {"x0": (21, 11, False), "dy": (12, 9, True), "fx": (6, 6, False), "fy": (0, 6, False)}
+
+X0_MAX = (1 << WORD_FIELDS["x0"][1]) - 1  # 2047
+DY_MIN, DY_MAX = -(1 << (WORD_FIELDS["dy"][1] - 1)), (1 << (WORD_FIELDS["dy"][1] - 1)) - 1  # −256 … 255
 F_MAX = ONE - 1  # 63
+
+
+class ParamSpec:
+    """Range of one core parameter: ``lo .. hi``, optionally a power of two or a multiple."""
+
+    def __init__(self, lo: int, hi: int, *, pow2: bool = False, multiple: int = 1,
+                 meaning: str = "") -> None:
+        self.lo, self.hi, self.pow2, self.multiple, self.meaning = lo, hi, pow2, multiple, meaning
+
+    def ok(self, v: int) -> bool:
+        return (self.lo <= v <= self.hi and v % self.multiple == 0
+                and (not self.pow2 or v & (v - 1) == 0))
+
+    def describe(self) -> str:
+        kind = "a power of two" if self.pow2 else (
+            f"a multiple of {self.multiple}" if self.multiple > 1 else "an integer")
+        return f"{kind} within {self.lo}..{self.hi}"
+
+
+#: The core's parameter ranges: what tarmac_remap.sv supports (its $fatal checks say the
+#: same; tests/rtl/test_remap_params.py elaborates both sides of every bound, and checks
+#: the datasheet's table). N_LINES stops at 512 because the word's s9 dy cannot ask for
+#: more (REACH_UP = 255 at 512 lines).
+PARAMS = {
+    "DATA_W": ParamSpec(8, 32, multiple=8, meaning="pixel width: 8 = mono8, 24 = RGB888"),
+    "MAX_W": ParamSpec(4, 2048, multiple=2, meaning="largest run-time width"),
+    "MAX_H": ParamSpec(1, 4096, meaning="largest run-time height"),
+    "N_LINES": ParamSpec(8, 512, pow2=True, meaning="lines in the circular buffer"),
+}
+
+
+def check_params(**params: int) -> dict[str, int]:
+    """Validate core parameters against :data:`PARAMS`; return them as ints.
+
+    >>> check_params(N_LINES=256)
+    {'N_LINES': 256}
+
+    Raises
+    ------
+    ValueError
+        Naming the parameter out of range, its value and the range.
+    """
+    out = {}
+    for name, v in params.items():
+        if name not in PARAMS:
+            raise ValueError(f"unknown remap parameter {name!r} (known: {', '.join(PARAMS)})")
+        spec = PARAMS[name]
+        if isinstance(v, bool) or int(v) != v or not spec.ok(int(v)):
+            raise ValueError(f"{name} must be {spec.describe()}, got {v!r}")
+        out[name] = int(v)
+    return out
 
 
 def reach(n_lines: int) -> tuple[int, int]:
     """Return ``(REACH_UP, REACH_DOWN)`` of a core with ``n_lines`` buffer lines.
 
-    ``REACH_UP = N_LINES/2 − 1``, ``REACH_DOWN = N_LINES/2 − 2`` (datasheet "Parameters").
+    ``REACH_UP = N_LINES/2 − 1``, ``REACH_DOWN = N_LINES/2 − 2`` (datasheet "Parameters");
+    ``n_lines`` is checked against :data:`PARAMS` (a power of two within 8..512).
     """
-    n_lines = int(n_lines)
-    if n_lines < 8 or n_lines & (n_lines - 1) or n_lines > 65536:
-        # (above 512 lines the reach exceeds what the word's s9 dy can ask for anyway)
-        raise ValueError(f"n_lines must be a power of two from 8 to 65536, got {n_lines}")
-    return n_lines // 2 - 1, n_lines // 2 - 2
+    n = check_params(N_LINES=n_lines)["N_LINES"]
+    return n // 2 - 1, n // 2 - 2
 
 
 def pack_words(x0, dy, fx, fy) -> np.ndarray:
@@ -55,11 +109,14 @@ def pack_words(x0, dy, fx, fy) -> np.ndarray:
     ValueError
         If a field is outside its range: x0 0…2047, dy −256…255, fx/fy 0…63.
     """
-    x0, dy, fx, fy = (np.asarray(a, dtype=np.int64) for a in (x0, dy, fx, fy))
-    for name, a, lo, hi in (("x0", x0, 0, X0_MAX), ("dy", dy, DY_MIN, DY_MAX), ("fx", fx, 0, F_MAX), ("fy", fy, 0, F_MAX)):
+    vals = {"x0": x0, "dy": dy, "fx": fx, "fy": fy}
+    w = np.zeros(np.broadcast(*(np.asarray(v) for v in vals.values())).shape, dtype=np.int64)
+    for name, (lsb, width, signed) in WORD_FIELDS.items():
+        a = np.asarray(vals[name], dtype=np.int64)
+        lo, hi = (-(1 << (width - 1)), (1 << (width - 1)) - 1) if signed else (0, (1 << width) - 1)
         if a.size and (a.min() < lo or a.max() > hi):
             raise ValueError(f"{name} out of range {lo}..{hi} (got {a.min()}..{a.max()})")
-    w = (x0 << 21) | ((dy & 0x1FF) << 12) | (fx << 6) | fy
+        w = w | ((a & ((1 << width) - 1)) << lsb)
     return w.astype(np.uint32)
 
 
@@ -78,11 +135,11 @@ def unpack_words(table) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
         if t.size and (t.min() < 0 or t.max() > 0xFFFFFFFF):
             raise ValueError("coefficient words must be in 0 .. 0xFFFFFFFF")
     w = t.astype(np.int64)
-    x0 = (w >> 21) & 0x7FF
-    dy = (w >> 12) & 0x1FF
-    dy = np.where(dy >= 256, dy - 512, dy)
-    fx = (w >> 6) & 0x3F
-    fy = w & 0x3F
+    out = []
+    for lsb, width, signed in WORD_FIELDS.values():
+        f = (w >> lsb) & ((1 << width) - 1)
+        out.append(np.where(f >= (1 << (width - 1)), f - (1 << width), f) if signed else f)
+    x0, dy, fx, fy = out
     return x0, dy, fx, fy
 
 

@@ -15,7 +15,7 @@ import numpy as np
 
 from tarmac import paths
 from tarmac.errors import TarmacError
-from tarmac.models.remap import check_frame_and_table
+from tarmac.models.remap import check_frame_and_table, check_params
 from tarmac.sim.axis import STALL_KINDS, pack_rgb, unpack_rgb
 from tarmac.sim.runner import SimulationFailed, run_sim
 
@@ -148,9 +148,16 @@ class RemapScript:
 
 
 def parameters(channels: int, max_w: int, max_h: int, n_lines: int) -> dict[str, int]:
-    """The core's parameters for a configuration (MAX_W rounded up to even, at least 4)."""
+    """The core's parameters for a configuration (MAX_W rounded up to even, at least 4).
+
+    Raises
+    ------
+    ValueError
+        A parameter outside ``tarmac.models.remap.PARAMS``.
+    """
     mw = max(4, int(max_w) + (int(max_w) & 1))
-    return {"DATA_W": 8 * channels, "MAX_W": mw, "MAX_H": max(1, int(max_h)), "N_LINES": int(n_lines)}
+    return check_params(DATA_W=8 * channels, MAX_W=mw, MAX_H=max(1, int(max_h)),
+                        N_LINES=int(n_lines))
 
 
 def run_script(script: RemapScript, params: dict[str, int], *,
@@ -218,13 +225,14 @@ def run_remap_rtl(frame, table, *, n_lines: int = 256, max_w: int | None = None,
     h, w = f.shape[:2]
     if w > 2047:
         raise TarmacError(f"image width {w} exceeds the core's 2047-column reach")
-    params = parameters(channels, max_w if max_w is not None else w,
-                        max_h if max_h is not None else h, n_lines)
+    try:
+        params = parameters(channels, max_w if max_w is not None else w,
+                            max_h if max_h is not None else h, n_lines)
+    except ValueError as exc:
+        raise TarmacError(f"RTL backend: {exc}") from None
     if w > params["MAX_W"] or h > params["MAX_H"]:
         raise TarmacError(f"image {w}x{h} is larger than MAX_W x MAX_H = "
                           f"{params['MAX_W']}x{params['MAX_H']}")
-    if n_lines < 8 or n_lines > 512 or n_lines & (n_lines - 1):
-        raise TarmacError(f"n_lines must be a power of two within 8..512, got {n_lines}")
     script = RemapScript(channels).frame(f, fill).coef(t).expect(h, w)
     res = run_script(script, params, stalls=stalls, seed=seed)
     if res["errors"]:
