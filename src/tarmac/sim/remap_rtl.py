@@ -13,24 +13,18 @@ from typing import Any
 
 import numpy as np
 
-from tarmac import paths
 from tarmac.errors import TarmacError
 from tarmac.models.remap import check_frame_and_table, check_params
 from tarmac.sim.axis import STALL_KINDS, pack_rgb, unpack_rgb
-from tarmac.sim.runner import SimulationFailed, run_sim
+from tarmac.sim.runner import SimulationFailed, core_sources, run_sim
 
 TOPLEVEL = "tarmac_remap"
 TB_MODULE = "tarmac.sim.tb_remap"
 
 
 def sources() -> list:
-    """RTL files of the core, dependencies first (as in rtl/remap/tarmac_remap.core)."""
-    common = ["tarmac_round_pkg", "tarmac_skid_buffer", "tarmac_sdp_ram", "tarmac_sdp_ram_oreg",
-              "tarmac_delay", "tarmac_bilinear_weights", "tarmac_bilinear"]
-    remap = ["tarmac_remap_writer", "tarmac_remap_desc", "tarmac_remap_issue",
-             "tarmac_remap_banks", "tarmac_remap_interp", "tarmac_remap"]
-    return ([paths.RTL_DIR / "common" / f"{n}.sv" for n in common]
-            + [paths.RTL_DIR / "remap" / f"{n}.sv" for n in remap])
+    """RTL files of the core, dependencies first (from rtl/remap/tarmac_remap.core)."""
+    return core_sources("remap")
 
 
 def fill_word(fill, channels: int) -> int:
