@@ -52,7 +52,11 @@ def test_every_rtl_block_is_described():
 
 def test_remap_sources_top_and_configurations():
     assert [p.name for p in cores.core_sources("remap")] == [
-        "tarmac_skid_buffer.sv", "tarmac_sdp_ram.sv", "tarmac_sdp_ram_oreg.sv", "tarmac_remap.sv"]
+        "tarmac_round_pkg.sv", "tarmac_skid_buffer.sv", "tarmac_sdp_ram.sv",
+        "tarmac_sdp_ram_oreg.sv", "tarmac_delay.sv", "tarmac_bilinear_weights.sv",
+        "tarmac_bilinear.sv", "tarmac_remap_writer.sv", "tarmac_remap_desc.sv",
+        "tarmac_remap_issue.sv", "tarmac_remap_banks.sv", "tarmac_remap_interp.sv",
+        "tarmac_remap.sv"]
     assert cores.core_top("remap") == "tarmac_remap"
     assert cores.get_core("tarmac:core:remap") is cores.get_core("remap")
     assert cores.get_core("tarmac:core:remap:0.1.0").name == "remap"

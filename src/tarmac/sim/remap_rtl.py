@@ -14,16 +14,16 @@ from collections.abc import Sequence
 import numpy as np
 
 from tarmac.errors import TarmacError
-from tarmac.models.remap import check_frame_and_table
+from tarmac.models.remap import check_frame_and_table, check_params
 from tarmac.sim.axis import pack_rgb
 from tarmac.sim.runner import SimulationFailed
 from tarmac.sim.video_tb import In, Out, Result, VideoTB
 
 CORE = "remap"
-#: ``tarmac_remap`` reads ``cfg_*`` when the start of frame leaves its input slice, not at
-#: the port's handshake (issue 7): until that is fixed the harness changes the settings only
-#: once every earlier pixel has been taken, and 4 clocks later (cfg_when="idle").
-CFG_WHEN, CFG_LEAD = "idle", 4
+#: ``tarmac_remap`` captures ``cfg_*`` at the ``s_axis`` start-of-frame handshake (the house
+#: rule, issue 7), so the harness writes each frame's settings one clock before its SOF is
+#: offered, whatever is still inside the core.
+CFG_WHEN, CFG_LEAD = "sof", 1
 
 
 def fill_word(fill, channels: int) -> int:
@@ -81,9 +81,16 @@ def run_tb(tb: VideoTB, params: dict[str, int], *,
 
 
 def parameters(channels: int, max_w: int, max_h: int, n_lines: int) -> dict[str, int]:
-    """The core's parameters for a configuration (MAX_W rounded up to even, at least 4)."""
+    """The core's parameters for a configuration (MAX_W rounded up to even, at least 4).
+
+    Raises
+    ------
+    ValueError
+        A parameter outside ``tarmac.models.remap.PARAMS``.
+    """
     mw = max(4, int(max_w) + (int(max_w) & 1))
-    return {"DATA_W": 8 * channels, "MAX_W": mw, "MAX_H": max(1, int(max_h)), "N_LINES": int(n_lines)}
+    return check_params(DATA_W=8 * channels, MAX_W=mw, MAX_H=max(1, int(max_h)),
+                        N_LINES=int(n_lines))
 
 
 def run_remap_rtl(frame, table, *, n_lines: int = 256, max_w: int | None = None,
@@ -127,13 +134,14 @@ def run_remap_rtl(frame, table, *, n_lines: int = 256, max_w: int | None = None,
     h, w = f.shape[:2]
     if w > 2047:
         raise TarmacError(f"image width {w} exceeds the core's 2047-column reach")
-    params = parameters(channels, max_w if max_w is not None else w,
-                        max_h if max_h is not None else h, n_lines)
+    try:
+        params = parameters(channels, max_w if max_w is not None else w,
+                            max_h if max_h is not None else h, n_lines)
+    except ValueError as exc:
+        raise TarmacError(f"RTL backend: {exc}") from None
     if w > params["MAX_W"] or h > params["MAX_H"]:
         raise TarmacError(f"image {w}x{h} is larger than MAX_W x MAX_H = "
                           f"{params['MAX_W']}x{params['MAX_H']}")
-    if n_lines < 8 or n_lines > 512 or n_lines & (n_lines - 1):
-        raise TarmacError(f"n_lines must be a power of two within 8..512, got {n_lines}")
     tb = remap_tb(params).frame(f, settings(w, h, fill, channels)).frame(t, port="s_coef")
     res = run_tb(tb.expect(h, w), params, stalls=stalls, seed=seed)
     if res.errors:
