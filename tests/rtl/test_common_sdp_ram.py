@@ -9,15 +9,33 @@ import numpy as np
 import pytest
 
 from tarmac.sim.runner import core_sources, run_sim
-from tarmac.sim.tb_sdp_ram import TAIL
+
+ENABLES = ("wr_en", "rd_en", "out_en")
+TAIL = 3  # edges sampled after the last input cycle: the deepest read latency + 1
 
 SOURCES = {"tarmac_sdp_ram": core_sources("common/sdp_ram"),
            "tarmac_sdp_ram_oreg": core_sources("common/sdp_ram_oreg")}
 
 
+def run_ports(top: str, params: dict, ports: dict) -> np.ndarray:
+    """rd_data at edges 0 .. n + TAIL - 1 on the per-cycle testbench tarmac.sim.tb_vectors.
+
+    The port values of the n cycles are followed by TAIL - 1 cycles with every enable low
+    and the other ports held, so the last reads reach rd_data.
+    """
+    n = len(ports["wr_en"])
+    pad = {p: np.concatenate([v, np.zeros(TAIL - 1, dtype=np.int64) if p in ENABLES
+                              else np.full(TAIL - 1, v[-1], dtype=np.int64)])
+           for p, v in ports.items()}
+    res = run_sim(top, SOURCES[top], params, "tarmac.sim.tb_vectors",
+                  {"in_names": ",".join(pad), "out_names": "rd_data",
+                   **{f"in_{p}": v for p, v in pad.items()}}, timeout_s=300)
+    return np.asarray(res["out_rd_data"], dtype=np.int64)[:n + TAIL]
+
+
 def sdp_ram_model(wr_en, wr_addr, wr_data, rd_en, rd_addr, out_en=None, *, data_w=8,
                   read_first=True) -> np.ndarray:
-    """rd_data as sampled at each rising edge k (see tb_sdp_ram), -1 where undefined.
+    """rd_data as sampled at each rising edge k (see tb_vectors), -1 where undefined.
 
     At each edge the read port takes mem[rd_addr] (when rd_en) from the array *before* that
     edge's write lands, then the write (when wr_en) updates the array. With ``out_en`` the
@@ -73,8 +91,7 @@ def test_random_ports(top, data_w, depth, p_en, rw_check):
     params = {"DATA_W": data_w, "DEPTH": depth}
     if top == "tarmac_sdp_ram" and not rw_check:
         params["RW_CHECK"] = 0
-    got = run_sim(top, SOURCES[top], params, "tarmac.sim.tb_sdp_ram", ports,
-                  timeout_s=300)["rd_data"]
+    got = run_ports(top, params, ports)
     want = sdp_ram_model(**ports, data_w=data_w, read_first=bool(rw_check))
     known = want >= 0
     same_addr = int(np.sum(wr_en & rd_en & (wr_addr == rd_addr)))
