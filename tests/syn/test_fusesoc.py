@@ -48,8 +48,14 @@ def test_remap_lints_clean_through_fusesoc():
     run_dir = build_root / "tarmac_core_remap_0.1.0" / "lint-verilator"
     vc = (run_dir / "tarmac_core_remap_0.1.0.vc").read_text()
     files = [ln.rsplit("/", 1)[-1] for ln in vc.splitlines() if ln.endswith(".sv")]
-    assert sorted(files) == ["tarmac_remap.sv", "tarmac_sdp_ram.sv", "tarmac_sdp_ram_oreg.sv",
-                             "tarmac_skid_buffer.sv"] and files[-1] == "tarmac_remap.sv"
+    assert sorted(files) == sorted([
+        "tarmac_round_pkg.sv", "tarmac_skid_buffer.sv", "tarmac_sdp_ram.sv",
+        "tarmac_sdp_ram_oreg.sv", "tarmac_delay.sv", "tarmac_bilinear_weights.sv",
+        "tarmac_bilinear.sv", "tarmac_remap_writer.sv", "tarmac_remap_desc.sv",
+        "tarmac_remap_issue.sv", "tarmac_remap_banks.sv", "tarmac_remap_interp.sv",
+        "tarmac_remap.sv"]) and files[-1] == "tarmac_remap.sv"
+    # the package before its users (Verilator needs it first)
+    assert files.index("tarmac_round_pkg.sv") < files.index("tarmac_bilinear.sv")
     assert "--top-module tarmac_remap" in vc
     assert "VERILATOR_OPTIONS := -Wall" in (run_dir / "config.mk").read_text()
     assert "%Warning" not in log and "%Error" not in log
