@@ -1,0 +1,472 @@
+"""Bit-exact golden model of ``tarmac_census``: Census-transform stereo disparity (§2.8, §4.6).
+
+The contract is ``docs/cores/census.md``. In short, for a rectified pair (left L, right R,
+8-bit grey, same size) and a :class:`StereoConfig`:
+
+1. **Census code** of every pixel whose ``WIN_W x WIN_H`` window lies inside the image: one
+   bit per window pixel except the centre, ``1`` when that pixel is darker than the centre
+   (``p < c``), first bit (raster order: top row first, left to right) in the MSB.
+   ``NB = WIN_W*WIN_H - 1`` bits (24, 48, 62).
+2. **Cost** ``C(x, y, d) = popcount(CL(x, y) ^ CR(x - d, y))``, ``d = 0 … D-1``; a cost whose
+   left or right code is missing (window off the image) is ``NB``, the worst match.
+3. **Aggregation** (option): ``none`` (the thesis's core); ``box``: sum over a
+   ``(2b+1)²`` box; ``sgm``: semi-global path costs (Hirschmüller's recurrence, integer P1, P2)
+   along 1 … 4 *causal* paths (left→right, top→bottom, top-left→bottom-right,
+   top-right→bottom-left: the ones a raster stream can follow) summed.
+4. **Winner-take-all** ``dL = argmin_d S(d)`` (ties: the smallest d).
+5. **Invalid** (output 0) at the left border ``x < rx + b + D - 1`` (the full range cannot be
+   searched), where the window or box leaves the image, when the **uniqueness** test fails
+   (``100 * S2 <= (100 + U) * S(dL)``, ``S2`` the best cost with ``|d - dL| > 1``), or when the
+   **left-right check** fails: the right image's own winner ``dR(xr) = argmin_d S(xr + d, d)``
+   (over the columns that exist) at ``xr = x - dL`` differs from ``dL`` by more than ``LR``.
+6. **Sub-pixel**: parabola through ``S(dL-1), S(dL), S(dL+1)``, the offset in 1/16 px rounded
+   half away from zero: ``q = (16|m-p| + den) // (2 den)``, ``den = m + p - 2 S(dL)``
+   (``q = 0`` when ``den = 0`` or dL is 0 or D-1); output ``16 dL ± q``, and at least 1 so
+   that 0 keeps meaning invalid (OpenCV's ×16 convention, ``uint16``).
+7. **Median** (option): 3×3 median of the ×16 map (invalid zeros included), 0 on the map's
+   one-pixel frame.
+
+:func:`stereo_model` returns the map aligned with the left image. The RTL streams the same
+map delayed by ``(shift_x, shift_y)`` pixels (its windows are anchored at the newest pixel, so
+it never waits for rows after the frame): :func:`to_stream` gives that frame.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+#: Census windows the core supports (width, height).
+WINDOWS = ((5, 5), (7, 7), (9, 7))
+AGGREGATIONS = ("none", "box", "sgm")
+#: SGM paths in the order they are added (``paths = k`` uses the first k).
+SGM_PATHS = ("left-right", "top-bottom", "topleft-bottomright", "topright-bottomleft")
+D_MIN, D_MAX = 16, 128
+INVALID = 0
+
+
+@dataclass(frozen=True)
+class StereoConfig:
+    """Parameters of the core (RTL parameters and per-frame ``cfg_*`` settings).
+
+    Attributes
+    ----------
+    disparities : int
+        D, disparities searched in parallel: a multiple of 8 in 16 … 128 (RTL ``D``).
+    window : tuple
+        Census window (width, height), one of :data:`WINDOWS` (RTL ``WIN_W``, ``WIN_H``).
+    aggregation : str
+        ``none``, ``box`` or ``sgm`` (RTL ``AGG``).
+    box_radius : int
+        b of the ``(2b+1)²`` box, 1 … 3 (``box`` only).
+    paths : int
+        SGM paths 1 … 4 (``sgm`` only), see :data:`SGM_PATHS`.
+    p1, p2 : int
+        SGM penalties for a disparity step of 1 and of more than 1, 0 … 63, ``p1 <= p2``.
+    uniqueness : int
+        U in percent, 0 … 100; 0 switches the test off.
+    lr_max : int
+        Largest accepted ``|dL - dR|``, 0 … 3; -1 switches the left-right check off.
+    subpixel : bool
+        Parabola refinement in 1/16 px (off: ``16 dL``).
+    median : bool
+        3×3 median post-filter.
+    """
+
+    disparities: int = 64
+    window: tuple = (5, 5)
+    aggregation: str = "none"
+    box_radius: int = 2
+    paths: int = 2
+    p1: int = 4
+    p2: int = 24
+    uniqueness: int = 0
+    lr_max: int = -1
+    subpixel: bool = True
+    median: bool = True
+    _checked: bool = field(default=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "window", tuple(int(v) for v in self.window))
+        check_config(self)
+
+    @property
+    def bits(self) -> int:
+        """NB, bits of a census code (also the cost of a missing match)."""
+        return self.window[0] * self.window[1] - 1
+
+    @property
+    def agg_radius(self) -> int:
+        """b: extra border of the aggregation (box only)."""
+        return self.box_radius if self.aggregation == "box" else 0
+
+    @property
+    def shift_x(self) -> int:
+        """Columns by which the RTL's output stream lags the left image."""
+        return self.window[0] // 2 + self.agg_radius + (1 if self.median else 0)
+
+    @property
+    def shift_y(self) -> int:
+        """Rows by which the RTL's output stream lags the left image."""
+        return self.window[1] // 2 + self.agg_radius + (1 if self.median else 0)
+
+    @property
+    def left_border(self) -> int:
+        """First column (aligned with the left image) that can hold a valid disparity."""
+        return self.window[0] // 2 + self.agg_radius + self.disparities - 1
+
+    def label(self) -> str:
+        """Short name of the setting, as the accuracy table prints it."""
+        w = f"{self.window[0]}x{self.window[1]}"
+        agg = {"none": "", "box": f" box{2 * self.box_radius + 1}",
+               "sgm": f" sgm{self.paths}"}[self.aggregation]
+        return f"census {w}{agg} D{self.disparities}"
+
+
+def check_config(cfg: StereoConfig) -> None:
+    """Raise ValueError naming the first parameter out of its range (one place for all)."""
+    d = cfg.disparities
+    if not isinstance(d, (int, np.integer)) or d % 8 or not D_MIN <= d <= D_MAX:
+        raise ValueError(f"disparities must be a multiple of 8 in {D_MIN} … {D_MAX} (got {d})")
+    if tuple(cfg.window) not in WINDOWS:
+        raise ValueError(f"window must be one of {', '.join(f'{a}x{b}' for a, b in WINDOWS)} (got {cfg.window})")
+    if cfg.aggregation not in AGGREGATIONS:
+        raise ValueError(f"aggregation must be one of {', '.join(AGGREGATIONS)} (got '{cfg.aggregation}')")
+    if not 1 <= cfg.box_radius <= 3:
+        raise ValueError(f"box_radius must be 1 … 3 (got {cfg.box_radius})")
+    if not 1 <= cfg.paths <= 4:
+        raise ValueError(f"paths must be 1 … 4 (got {cfg.paths})")
+    if not (0 <= cfg.p1 <= cfg.p2 <= 63):
+        raise ValueError(f"SGM penalties need 0 <= p1 <= p2 <= 63 (got p1={cfg.p1}, p2={cfg.p2})")
+    if not 0 <= cfg.uniqueness <= 100:
+        raise ValueError(f"uniqueness must be 0 … 100 percent (got {cfg.uniqueness})")
+    if not -1 <= cfg.lr_max <= 3:
+        raise ValueError(f"lr_max must be -1 (off) or 0 … 3 (got {cfg.lr_max})")
+
+
+def parse_window(text: str) -> tuple[int, int]:
+    """``"7x7"`` -> ``(7, 7)``; ValueError for anything that is not a supported window."""
+    try:
+        w, h = (int(v) for v in str(text).lower().split("x"))
+    except ValueError:
+        raise ValueError(f"window must be WxH, one of {', '.join(f'{a}x{b}' for a, b in WINDOWS)} "
+                         f"(got '{text}')") from None
+    if (w, h) not in WINDOWS:
+        raise ValueError(f"window must be one of {', '.join(f'{a}x{b}' for a, b in WINDOWS)} (got '{text}')")
+    return w, h
+
+
+# --------------------------------------------------------------------------- kernels
+
+
+@njit(cache=True)
+def _popcount64(v):
+    # SWAR popcount; LLVM turns this idiom into the CPU's popcnt instruction.
+    v = v - ((v >> np.uint64(1)) & np.uint64(0x5555555555555555))
+    v = (v & np.uint64(0x3333333333333333)) + ((v >> np.uint64(2)) & np.uint64(0x3333333333333333))
+    v = (v + (v >> np.uint64(4))) & np.uint64(0x0F0F0F0F0F0F0F0F)
+    return (v * np.uint64(0x0101010101010101)) >> np.uint64(56)
+
+
+@njit(cache=True)
+def _census(img, ww, wh):
+    """Census codes (uint64 H×W); 0 where the window leaves the image."""
+    h, w = img.shape
+    rx, ry = ww // 2, wh // 2
+    out = np.zeros((h, w), np.uint64)
+    for y in range(ry, h - ry):
+        for x in range(rx, w - rx):
+            c = img[y, x]
+            code = np.uint64(0)
+            for j in range(-ry, ry + 1):
+                for i in range(-rx, rx + 1):
+                    if i == 0 and j == 0:
+                        continue
+                    code = (code << np.uint64(1)) | np.uint64(img[y + j, x + i] < c)
+            out[y, x] = code
+    return out
+
+
+@njit(cache=True)
+def _cost_row(cl, cr, y, rx, w, dmax, nb, out):
+    """out[x, d] = C(x, y, d) for every column (NB where a code is missing)."""
+    for x in range(w):
+        for d in range(dmax):
+            out[x, d] = nb
+    for x in range(rx, w - rx):
+        a = cl[y, x]
+        top = min(dmax, x - rx + 1)  # right codes exist down to column rx
+        for d in range(top):
+            out[x, d] = _popcount64(a ^ cr[y, x - d])
+
+
+@njit(cache=True)
+def _sgm_step(c_row, prev, pmin, p1, p2, dmax, out):
+    """One SGM path step for one pixel: out[d] from its predecessor's costs ``prev``."""
+    for d in range(dmax):
+        best = prev[d]
+        if d > 0 and prev[d - 1] + p1 < best:
+            best = prev[d - 1] + p1
+        if d < dmax - 1 and prev[d + 1] + p1 < best:
+            best = prev[d + 1] + p1
+        if pmin + p2 < best:
+            best = pmin + p2
+        out[d] = c_row[d] + best - pmin
+
+
+@njit(cache=True)
+def _rowmin(a, dmax):
+    m = a[0]
+    for d in range(1, dmax):
+        if a[d] < m:
+            m = a[d]
+    return m
+
+
+@njit(cache=True)
+def _stereo(cl, cr, ww, wh, dmax, agg, b, paths, p1, p2, uniq, lr, subpix, nb):
+    """Disparity ×16 (uint16 H×W, aligned with the left image), before the median."""
+    h, w = cl.shape
+    rx, ry = ww // 2, wh // 2
+    out = np.zeros((h, w), np.uint16)
+    y0, y1 = ry, h - 1 - ry          # rows with census codes
+    x0, x1 = rx, w - 1 - rx          # columns with left codes
+    if y1 < y0 or x1 < x0:
+        return out
+    # aggregated region (box: the box must lie on coded pixels)
+    ay0, ay1, ax0, ax1 = y0 + b, y1 - b, x0 + b, x1 - b
+    crow = np.zeros((w, dmax), np.int32)
+    s = np.zeros((w, dmax), np.int32)
+    # box: ring of the last 2b+1 cost rows and their column sums
+    k = 2 * b + 1
+    ring = np.zeros((k, w, dmax), np.int32)
+    colsum = np.zeros((w, dmax), np.int32)
+    # sgm: path costs of the previous row (top paths) and of the previous pixel (left path)
+    lprev = np.zeros((4, w, dmax), np.int32)
+    lcur = np.zeros((4, w, dmax), np.int32)
+    pm_prev = np.zeros((4, w), np.int32)
+    tmp = np.zeros(dmax, np.int32)
+    rbest = np.zeros(w, np.int64)
+    for y in range(y0, y1 + 1):
+        _cost_row(cl, cr, y, rx, w, dmax, nb, crow)
+        if agg == 1:
+            slot = (y - y0) % k
+            for x in range(w):
+                for d in range(dmax):
+                    colsum[x, d] += crow[x, d] - ring[slot, x, d]
+                    ring[slot, x, d] = crow[x, d]
+            if y - y0 < 2 * b:
+                continue
+            yc = y - b
+            for x in range(ax0, ax1 + 1):
+                for d in range(dmax):
+                    acc = 0
+                    for i in range(-b, b + 1):
+                        acc += colsum[x + i, d]
+                    s[x, d] = acc
+        elif agg == 2:
+            yc = y
+            first_row = y == y0
+            for x in range(x0, x1 + 1):
+                for d in range(dmax):
+                    s[x, d] = 0
+                for p in range(paths):
+                    if p == 0:
+                        has = x > x0
+                        px = x - 1
+                    elif p == 1:
+                        has = not first_row
+                        px = x
+                    elif p == 2:
+                        has = (not first_row) and x > x0
+                        px = x - 1
+                    else:
+                        has = (not first_row) and x < x1
+                        px = x + 1
+                    if not has:
+                        for d in range(dmax):
+                            lcur[p, x, d] = crow[x, d]
+                    elif p == 0:
+                        _sgm_step(crow[x], lcur[0, px], pm_prev[0, px], p1, p2, dmax, lcur[0, x])
+                    else:
+                        _sgm_step(crow[x], lprev[p, px], pm_prev[p, px], p1, p2, dmax, lcur[p, x])
+                    for d in range(dmax):
+                        s[x, d] += lcur[p, x, d]
+                # the left path's minimum is needed by the next pixel of this row; the top
+                # paths' minima by the next row: kept per column, refreshed below
+                pm_prev[0, x] = _rowmin(lcur[0, x], dmax)
+            for p in range(1, paths):
+                for x in range(x0, x1 + 1):
+                    pm_prev[p, x] = _rowmin(lcur[p, x], dmax)
+                    for d in range(dmax):
+                        lprev[p, x, d] = lcur[p, x, d]
+        else:
+            yc = y
+            for x in range(x0, x1 + 1):
+                for d in range(dmax):
+                    s[x, d] = crow[x, d]
+        if yc < ay0 or yc > ay1:
+            continue
+        # right image's winners: right pixel xr gathers S(xr + d, d) over columns that exist
+        for xr in range(ax0, ax1 + 1):
+            rbest[xr] = -1
+        for x in range(ax0, ax1 + 1):
+            for d in range(dmax):
+                xr = x - d
+                if xr < ax0:
+                    break
+                v = (np.int64(s[x, d]) << 8) | d
+                if rbest[xr] < 0 or v < rbest[xr]:
+                    rbest[xr] = v
+        xl = ax0 + dmax - 1
+        for x in range(xl, ax1 + 1):
+            sx = s[x]
+            best = (np.int64(sx[0]) << 8)
+            for d in range(1, dmax):
+                v = (np.int64(sx[d]) << 8) | d
+                if v < best:
+                    best = v
+            dl = best & 255
+            cbest = best >> 8
+            if uniq > 0:
+                c2 = np.int64(1) << 40
+                for d in range(dmax):
+                    if (d < dl - 1 or d > dl + 1) and sx[d] < c2:
+                        c2 = sx[d]
+                if 100 * c2 <= (100 + uniq) * cbest:
+                    continue
+            if lr >= 0:
+                dr = rbest[x - dl] & 255
+                if abs(dr - dl) > lr:
+                    continue
+            val = 16 * dl
+            if subpix and dl > 0 and dl < dmax - 1:
+                m = np.int64(sx[dl - 1])
+                p = np.int64(sx[dl + 1])
+                den = m + p - 2 * cbest
+                if den > 0:
+                    num = m - p
+                    q = (16 * abs(num) + den) // (2 * den)
+                    val = val + q if num > 0 else val - q
+            out[yc, x] = max(val, 1)
+    return out
+
+
+@njit(cache=True)
+def _median3(img):
+    h, w = img.shape
+    out = np.zeros((h, w), np.uint16)
+    win = np.zeros(9, np.uint16)
+    for y in range(1, h - 1):
+        for x in range(1, w - 1):
+            k = 0
+            for j in range(-1, 2):
+                for i in range(-1, 2):
+                    win[k] = img[y + j, x + i]
+                    k += 1
+            # insertion sort of 9: small and branch-predictable enough
+            for a in range(1, 9):
+                v = win[a]
+                c = a - 1
+                while c >= 0 and win[c] > v:
+                    win[c + 1] = win[c]
+                    c -= 1
+                win[c + 1] = v
+            out[y, x] = win[4]
+    return out
+
+
+# --------------------------------------------------------------------------- public API
+
+
+def to_grey(img: np.ndarray) -> np.ndarray:
+    """uint8 grey from grey or RGB (ITU-R BT.601 weights, as ``cv2.cvtColor`` RGB2GRAY)."""
+    import cv2
+
+    a = np.asarray(img)
+    if a.dtype != np.uint8:
+        raise ValueError(f"images must be 8-bit (got {a.dtype})")
+    if a.ndim == 3 and a.shape[2] == 3:
+        return cv2.cvtColor(a, cv2.COLOR_RGB2GRAY)
+    if a.ndim != 2:
+        raise ValueError(f"images must be H×W grey or H×W×3 RGB (got shape {a.shape})")
+    return np.ascontiguousarray(a)
+
+
+def check_pair(left, right) -> tuple[np.ndarray, np.ndarray]:
+    """Grey uint8 copies of a pair; ValueError when sizes differ or a side is too small."""
+    lg, rg = to_grey(left), to_grey(right)
+    if lg.shape != rg.shape:
+        raise ValueError(f"left image is {lg.shape[1]}x{lg.shape[0]} but right image is "
+                         f"{rg.shape[1]}x{rg.shape[0]}: a stereo pair must have one size")
+    if lg.shape[0] < 2 or lg.shape[1] < 2:
+        raise ValueError(f"images of {lg.shape[1]}x{lg.shape[0]} are too small")
+    return lg, rg
+
+
+def census_transform(img: np.ndarray, window=(5, 5)) -> np.ndarray:
+    """Census codes (uint64 H×W, 0 where the window leaves the image), step 1 above."""
+    w, h = tuple(window)
+    if (w, h) not in WINDOWS:
+        raise ValueError(f"window must be one of {WINDOWS} (got {window})")
+    return _census(to_grey(img), w, h)
+
+
+def stereo_model(left, right, cfg: StereoConfig | None = None) -> np.ndarray:
+    """Disparity ×16 (uint16 H×W, 0 = invalid) of a rectified pair, aligned with the left image.
+
+    Parameters
+    ----------
+    left, right : np.ndarray
+        uint8 H×W grey or H×W×3 RGB (converted to grey), the same size.
+    cfg : StereoConfig
+        Core settings (default: 5×5, D = 64, no aggregation, uniqueness 10 %, LR 1,
+        sub-pixel, median).
+
+    Examples
+    --------
+    >>> d16 = stereo_model(left, right, StereoConfig(disparities=64))
+    >>> disparity_px = d16 / 16.0   # where d16 > 0
+    """
+    cfg = cfg or StereoConfig()
+    lg, rg = check_pair(left, right)
+    ww, wh = cfg.window
+    cl, cr = _census(lg, ww, wh), _census(rg, ww, wh)
+    agg = AGGREGATIONS.index(cfg.aggregation)
+    d16 = _stereo(cl, cr, ww, wh, cfg.disparities, agg, cfg.agg_radius, cfg.paths,
+                  cfg.p1, cfg.p2, cfg.uniqueness, cfg.lr_max, cfg.subpixel, cfg.bits)
+    if cfg.median:
+        d16 = _median3(d16)
+    return d16
+
+
+def to_stream(d16: np.ndarray, cfg: StereoConfig) -> np.ndarray:
+    """The frame the RTL streams out: the aligned map delayed by (shift_y, shift_x), zeros in."""
+    out = np.zeros_like(d16)
+    sy, sx = cfg.shift_y, cfg.shift_x
+    h, w = d16.shape
+    if sy < h and sx < w:
+        out[sy:, sx:] = d16[:h - sy, :w - sx]
+    return out
+
+
+def from_stream(frame: np.ndarray, cfg: StereoConfig) -> np.ndarray:
+    """Inverse of :func:`to_stream` (the columns and rows the stream never carries are 0)."""
+    out = np.zeros_like(frame)
+    sy, sx = cfg.shift_y, cfg.shift_x
+    h, w = frame.shape
+    if sy < h and sx < w:
+        out[:h - sy, :w - sx] = frame[sy:, sx:]
+    return out
+
+
+def colorize(d16: np.ndarray, disparities: int) -> np.ndarray:
+    """RGB picture of a ×16 map: turbo colour map over 0 … D px, invalid pixels black."""
+    import cv2
+
+    v = np.clip(d16.astype(np.float32) * (255.0 / (16.0 * disparities)), 0, 255).astype(np.uint8)
+    pic = cv2.applyColorMap(v, cv2.COLORMAP_TURBO)[:, :, ::-1].copy()
+    pic[d16 == INVALID] = 0
+    return pic
