@@ -175,17 +175,27 @@ def _census(img, ww, wh):
     """Census codes (uint64 H×W); 0 where the window leaves the image."""
     h, w = img.shape
     rx, ry = ww // 2, wh // 2
+    n = w - 2 * rx
     out = np.zeros((h, w), np.uint64)
+    if n <= 0:
+        return out
+    acc = np.zeros(n, np.uint64)
+    # Loops over slices from 0: Numba then knows no index is negative (no wrap-around code)
+    # and LLVM vectorises them, one window offset at a time over the whole row.
     for y in range(ry, h - ry):
-        for x in range(rx, w - rx):
-            c = img[y, x]
-            code = np.uint64(0)
-            for j in range(-ry, ry + 1):
-                for i in range(-rx, rx + 1):
-                    if i == 0 and j == 0:
-                        continue
-                    code = (code << np.uint64(1)) | np.uint64(img[y + j, x + i] < c)
-            out[y, x] = code
+        c = img[y, rx:w - rx]
+        for x in range(n):
+            acc[x] = 0
+        for j in range(-ry, ry + 1):
+            for i in range(-rx, rx + 1):
+                if i == 0 and j == 0:
+                    continue
+                src = img[y + j, rx + i:rx + i + n]
+                for x in range(n):
+                    acc[x] = (acc[x] << np.uint64(1)) | np.uint64(src[x] < c[x])
+        o = out[y, rx:w - rx]
+        for x in range(n):
+            o[x] = acc[x]
     return out
 
 
@@ -193,26 +203,26 @@ def _census(img, ww, wh):
 def _cost_row(cl, cr, y, rx, w, dmax, nb, out):
     """out[x, d] = C(x, y, d) for every column (NB where a code is missing)."""
     for x in range(w):
-        for d in range(dmax):
+        top = 0
+        if rx <= x <= w - 1 - rx:
+            top = min(dmax, x - rx + 1)  # right codes exist down to column rx
+            a = cl[y, x]
+            ref = cr[y]
+            for d in range(top):
+                out[x, d] = _popcount64(a ^ ref[x - d])
+        for d in range(top, dmax):
             out[x, d] = nb
-    for x in range(rx, w - rx):
-        a = cl[y, x]
-        top = min(dmax, x - rx + 1)  # right codes exist down to column rx
-        for d in range(top):
-            out[x, d] = _popcount64(a ^ cr[y, x - d])
 
 
 @njit(cache=True)
 def _sgm_step(c_row, prev, pmin, p1, p2, dmax, out):
     """One SGM path step for one pixel: out[d] from its predecessor's costs ``prev``."""
     for d in range(dmax):
-        best = prev[d]
-        if d > 0 and prev[d - 1] + p1 < best:
-            best = prev[d - 1] + p1
-        if d < dmax - 1 and prev[d + 1] + p1 < best:
-            best = prev[d + 1] + p1
-        if pmin + p2 < best:
-            best = pmin + p2
+        best = min(prev[d], pmin + p2)
+        if d > 0:
+            best = min(best, prev[d - 1] + p1)
+        if d < dmax - 1:
+            best = min(best, prev[d + 1] + p1)
         out[d] = c_row[d] + best - pmin
 
 
@@ -220,14 +230,119 @@ def _sgm_step(c_row, prev, pmin, p1, p2, dmax, out):
 def _rowmin(a, dmax):
     m = a[0]
     for d in range(1, dmax):
-        if a[d] < m:
-            m = a[d]
+        m = min(m, a[d])
     return m
 
 
 @njit(cache=True)
-def _stereo(cl, cr, ww, wh, dmax, agg, b, paths, p1, p2, uniq, lr, subpix, nb):
-    """Disparity ×16 (uint16 H×W, aligned with the left image), before the median."""
+def _cost_row_t(cl, cr, y, rx, w, dmax, nb, out):
+    """Transposed :func:`_cost_row`: out[d, x] (the loop over x vectorises)."""
+    for d in range(dmax):
+        o = out[d]
+        lo = min(rx + d, w)             # first column whose right code x - d exists
+        hi = max(lo, w - rx)
+        for x in range(lo):
+            o[x] = nb
+        a = cl[y, lo:hi]
+        r = cr[y, lo - d:hi - d]
+        oo = o[lo:hi]
+        for x in range(hi - lo):
+            oo[x] = _popcount64(a[x] ^ r[x])
+        for x in range(hi, w):
+            o[x] = nb
+
+
+@njit(cache=True)
+def _decide_row(st, yc, ax0, ax1, dmax, uniq, lr, subpix, out, rbest, best, c2):
+    """Steps 4–6 for one row of aggregated costs ``st`` (D×W int32) into ``out[yc]``.
+
+    ``rbest``, ``best``, ``c2`` are W-long int32 scratch rows. Hot loops run over slices
+    from 0 so that they vectorise (see :func:`_census`).
+    """
+    big = np.int32(0x7FFFFFFF)
+    xl = ax0 + dmax - 1
+    if xl > ax1:
+        return
+    n = ax1 + 1 - xl
+    bs = best[xl:ax1 + 1]
+    cs = c2[xl:ax1 + 1]
+    for x in range(n):
+        bs[x] = big
+        cs[x] = big
+    for d in range(dmax):
+        row = st[d, xl:ax1 + 1]
+        for x in range(n):
+            bs[x] = min(bs[x], (row[x] << 8) | d)   # ties: the smallest d
+    if uniq > 0:
+        for d in range(dmax):
+            row = st[d, xl:ax1 + 1]
+            for x in range(n):
+                dl = bs[x] & 255
+                v = row[x] if (d < dl - 1 or d > dl + 1) else big
+                cs[x] = min(cs[x], v)
+    if lr >= 0:
+        # right image's winners: right pixel xr gathers S(xr + d, d) over columns that exist
+        for xr in range(ax0, ax1 + 1):
+            rbest[xr] = big
+        for d in range(dmax):
+            nr = ax1 + 1 - d - ax0
+            if nr <= 0:
+                break
+            row = st[d, ax0 + d:ax1 + 1]
+            rb = rbest[ax0:ax0 + nr]
+            for x in range(nr):
+                rb[x] = min(rb[x], (row[x] << 8) | d)
+    o = out[yc, xl:ax1 + 1]
+    # Branch-free over a slice so that it vectorises. The rounding division is done in
+    # float64: both operands are below 2**26, so floor(a / b) is exact.
+    for x in range(n):
+        dl = bs[x] & 255
+        cbest = bs[x] >> 8
+        ok = True
+        if uniq > 0:
+            ok = 100 * np.int64(cs[x]) > (100 + uniq) * np.int64(cbest)
+        if lr >= 0:
+            ok = ok and abs((rbest[x + xl - dl] & 255) - dl) <= lr
+        val = 16 * dl
+        if subpix:
+            inner = dl > 0 and dl < dmax - 1
+            dm = dl - 1 if inner else dl
+            dp = dl + 1 if inner else dl
+            m = st[dm, x + xl]
+            p = st[dp, x + xl]
+            den = m + p - 2 * cbest
+            num = m - p
+            q = np.int32(np.floor((16.0 * abs(num) + den) / (2.0 * max(den, 1))))
+            q = q if den > 0 else 0
+            val = val + q if num > 0 else val - q
+        o[x] = max(val, 1) if ok else 0
+
+
+@njit(cache=True)
+def _stereo_plain(cl, cr, ww, wh, dmax, uniq, lr, subpix, nb):
+    """No aggregation: row by row in blocks (the rows are independent)."""
+    h, w = cl.shape
+    rx, ry = ww // 2, wh // 2
+    out = np.zeros((h, w), np.uint16)
+    y0, y1, x0, x1 = ry, h - 1 - ry, rx, w - 1 - rx
+    if y1 < y0 or x1 < x0:
+        return out
+    n = y1 - y0 + 1
+    nchunk = min(n, 16)
+    for c in range(nchunk):
+        crow = np.zeros((dmax, w), np.int32)
+        rbest = np.zeros(w, np.int32)
+        best = np.zeros(w, np.int32)
+        c2 = np.zeros(w, np.int32)
+        for y in range(y0 + c * n // nchunk, y0 + (c + 1) * n // nchunk):
+            _cost_row_t(cl, cr, y, rx, w, dmax, nb, crow)
+            _decide_row(crow, y, x0, x1, dmax, uniq, lr, subpix, out, rbest, best, c2)
+    return out
+
+
+@njit(cache=True)
+def _stereo_agg(cl, cr, ww, wh, dmax, agg, b, paths, p1, p2, uniq, lr, subpix, nb):
+    """Box (agg 1) or SGM (agg 2) aggregation, rows in raster order as the core runs them."""
     h, w = cl.shape
     rx, ry = ww // 2, wh // 2
     out = np.zeros((h, w), np.uint16)
@@ -237,18 +352,19 @@ def _stereo(cl, cr, ww, wh, dmax, agg, b, paths, p1, p2, uniq, lr, subpix, nb):
         return out
     # aggregated region (box: the box must lie on coded pixels)
     ay0, ay1, ax0, ax1 = y0 + b, y1 - b, x0 + b, x1 - b
+    if ay1 < ay0 or ax1 < ax0:
+        return out
     crow = np.zeros((w, dmax), np.int32)
     s = np.zeros((w, dmax), np.int32)
-    # box: ring of the last 2b+1 cost rows and their column sums
+    rbest = np.zeros(w, np.int32)
+    best = np.zeros(w, np.int32)
+    c2 = np.zeros(w, np.int32)
     k = 2 * b + 1
-    ring = np.zeros((k, w, dmax), np.int32)
-    colsum = np.zeros((w, dmax), np.int32)
-    # sgm: path costs of the previous row (top paths) and of the previous pixel (left path)
-    lprev = np.zeros((4, w, dmax), np.int32)
+    ring = np.zeros((k, w, dmax), np.int32)     # box: the last 2b+1 cost rows
+    colsum = np.zeros((w, dmax), np.int32)      # box: their column sums
+    lprev = np.zeros((4, w, dmax), np.int32)    # sgm: path costs of the previous row
     lcur = np.zeros((4, w, dmax), np.int32)
-    pm_prev = np.zeros((4, w), np.int32)
-    tmp = np.zeros(dmax, np.int32)
-    rbest = np.zeros(w, np.int64)
+    pm_prev = np.zeros((4, w), np.int32)        # sgm: their minima over d
     for y in range(y0, y1 + 1):
         _cost_row(cl, cr, y, rx, w, dmax, nb, crow)
         if agg == 1:
@@ -262,11 +378,11 @@ def _stereo(cl, cr, ww, wh, dmax, agg, b, paths, p1, p2, uniq, lr, subpix, nb):
             yc = y - b
             for x in range(ax0, ax1 + 1):
                 for d in range(dmax):
-                    acc = 0
-                    for i in range(-b, b + 1):
-                        acc += colsum[x + i, d]
-                    s[x, d] = acc
-        elif agg == 2:
+                    s[x, d] = 0
+                for i in range(-b, b + 1):
+                    for d in range(dmax):
+                        s[x, d] += colsum[x + i, d]
+        else:
             yc = y
             first_row = y == y0
             for x in range(x0, x1 + 1):
@@ -274,17 +390,13 @@ def _stereo(cl, cr, ww, wh, dmax, agg, b, paths, p1, p2, uniq, lr, subpix, nb):
                     s[x, d] = 0
                 for p in range(paths):
                     if p == 0:
-                        has = x > x0
-                        px = x - 1
+                        has, px = x > x0, x - 1
                     elif p == 1:
-                        has = not first_row
-                        px = x
+                        has, px = not first_row, x
                     elif p == 2:
-                        has = (not first_row) and x > x0
-                        px = x - 1
+                        has, px = (not first_row) and x > x0, x - 1
                     else:
-                        has = (not first_row) and x < x1
-                        px = x + 1
+                        has, px = (not first_row) and x < x1, x + 1
                     if not has:
                         for d in range(dmax):
                             lcur[p, x, d] = crow[x, d]
@@ -294,87 +406,62 @@ def _stereo(cl, cr, ww, wh, dmax, agg, b, paths, p1, p2, uniq, lr, subpix, nb):
                         _sgm_step(crow[x], lprev[p, px], pm_prev[p, px], p1, p2, dmax, lcur[p, x])
                     for d in range(dmax):
                         s[x, d] += lcur[p, x, d]
-                # the left path's minimum is needed by the next pixel of this row; the top
-                # paths' minima by the next row: kept per column, refreshed below
+                # the left path's minimum is needed by the next pixel of this row
                 pm_prev[0, x] = _rowmin(lcur[0, x], dmax)
+            # the top paths' minima and costs by the next row
             for p in range(1, paths):
                 for x in range(x0, x1 + 1):
                     pm_prev[p, x] = _rowmin(lcur[p, x], dmax)
                     for d in range(dmax):
                         lprev[p, x, d] = lcur[p, x, d]
-        else:
-            yc = y
-            for x in range(x0, x1 + 1):
-                for d in range(dmax):
-                    s[x, d] = crow[x, d]
-        if yc < ay0 or yc > ay1:
-            continue
-        # right image's winners: right pixel xr gathers S(xr + d, d) over columns that exist
-        for xr in range(ax0, ax1 + 1):
-            rbest[xr] = -1
-        for x in range(ax0, ax1 + 1):
-            for d in range(dmax):
-                xr = x - d
-                if xr < ax0:
-                    break
-                v = (np.int64(s[x, d]) << 8) | d
-                if rbest[xr] < 0 or v < rbest[xr]:
-                    rbest[xr] = v
-        xl = ax0 + dmax - 1
-        for x in range(xl, ax1 + 1):
-            sx = s[x]
-            best = (np.int64(sx[0]) << 8)
-            for d in range(1, dmax):
-                v = (np.int64(sx[d]) << 8) | d
-                if v < best:
-                    best = v
-            dl = best & 255
-            cbest = best >> 8
-            if uniq > 0:
-                c2 = np.int64(1) << 40
-                for d in range(dmax):
-                    if (d < dl - 1 or d > dl + 1) and sx[d] < c2:
-                        c2 = sx[d]
-                if 100 * c2 <= (100 + uniq) * cbest:
-                    continue
-            if lr >= 0:
-                dr = rbest[x - dl] & 255
-                if abs(dr - dl) > lr:
-                    continue
-            val = 16 * dl
-            if subpix and dl > 0 and dl < dmax - 1:
-                m = np.int64(sx[dl - 1])
-                p = np.int64(sx[dl + 1])
-                den = m + p - 2 * cbest
-                if den > 0:
-                    num = m - p
-                    q = (16 * abs(num) + den) // (2 * den)
-                    val = val + q if num > 0 else val - q
-            out[yc, x] = max(val, 1)
+        if ay0 <= yc <= ay1:
+            _decide_row(np.ascontiguousarray(s.T), yc, ax0, ax1, dmax, uniq, lr, subpix, out,
+                        rbest, best, c2)
     return out
 
 
 @njit(cache=True)
+def _sort2(a, b):
+    return min(a, b), max(a, b)
+
+
+@njit(cache=True)
 def _median3(img):
+    """3×3 median by Paeth's 19-exchange network, row by row (the loop over x vectorises)."""
     h, w = img.shape
     out = np.zeros((h, w), np.uint16)
-    win = np.zeros(9, np.uint16)
+    if h < 3 or w < 3:
+        return out
+    n = w - 2
     for y in range(1, h - 1):
-        for x in range(1, w - 1):
-            k = 0
-            for j in range(-1, 2):
-                for i in range(-1, 2):
-                    win[k] = img[y + j, x + i]
-                    k += 1
-            # insertion sort of 9: small and branch-predictable enough
-            for a in range(1, 9):
-                v = win[a]
-                c = a - 1
-                while c >= 0 and win[c] > v:
-                    win[c + 1] = win[c]
-                    c -= 1
-                win[c + 1] = v
-            out[y, x] = win[4]
+        a0, a1, a2 = img[y - 1, 0:n], img[y - 1, 1:n + 1], img[y - 1, 2:n + 2]
+        b0, b1, b2 = img[y, 0:n], img[y, 1:n + 1], img[y, 2:n + 2]
+        c0, c1, c2 = img[y + 1, 0:n], img[y + 1, 1:n + 1], img[y + 1, 2:n + 2]
+        o = out[y, 1:n + 1]
+        for x in range(n):
+            p0, p1, p2 = a0[x], a1[x], a2[x]
+            p3, p4, p5 = b0[x], b1[x], b2[x]
+            p6, p7, p8 = c0[x], c1[x], c2[x]
+            p1, p2 = _sort2(p1, p2)
+            p4, p5 = _sort2(p4, p5)
+            p7, p8 = _sort2(p7, p8)
+            p0, p1 = _sort2(p0, p1)
+            p3, p4 = _sort2(p3, p4)
+            p6, p7 = _sort2(p6, p7)
+            p1, p2 = _sort2(p1, p2)
+            p4, p5 = _sort2(p4, p5)
+            p7, p8 = _sort2(p7, p8)
+            p0, p3 = _sort2(p0, p3)
+            p5, p8 = _sort2(p5, p8)
+            p4, p7 = _sort2(p4, p7)
+            p3, p6 = _sort2(p3, p6)
+            p1, p4 = _sort2(p1, p4)
+            p2, p5 = _sort2(p2, p5)
+            p4, p7 = _sort2(p4, p7)
+            p4, p2 = _sort2(p4, p2)
+            p6, p4 = _sort2(p6, p4)
+            p4, p2 = _sort2(p4, p2)
+            o[x] = p4
     return out
 
 
@@ -435,8 +522,12 @@ def stereo_model(left, right, cfg: StereoConfig | None = None) -> np.ndarray:
     ww, wh = cfg.window
     cl, cr = _census(lg, ww, wh), _census(rg, ww, wh)
     agg = AGGREGATIONS.index(cfg.aggregation)
-    d16 = _stereo(cl, cr, ww, wh, cfg.disparities, agg, cfg.agg_radius, cfg.paths,
-                  cfg.p1, cfg.p2, cfg.uniqueness, cfg.lr_max, cfg.subpixel, cfg.bits)
+    if agg == 0:
+        d16 = _stereo_plain(cl, cr, ww, wh, cfg.disparities, cfg.uniqueness, cfg.lr_max,
+                            cfg.subpixel, cfg.bits)
+    else:
+        d16 = _stereo_agg(cl, cr, ww, wh, cfg.disparities, agg, cfg.agg_radius, cfg.paths,
+                          cfg.p1, cfg.p2, cfg.uniqueness, cfg.lr_max, cfg.subpixel, cfg.bits)
     if cfg.median:
         d16 = _median3(d16)
     return d16
