@@ -561,3 +561,62 @@ def colorize(d16: np.ndarray, disparities: int) -> np.ndarray:
     pic = cv2.applyColorMap(v, cv2.COLORMAP_TURBO)[:, :, ::-1].copy()
     pic[d16 == INVALID] = 0
     return pic
+
+
+def framing_model(l_beats, r_beats, cfg_w, cfg_h, max_w: int, max_h: int):
+    """Which input beats the core passes on, and its sticky error bits (datasheet "Framing").
+
+    Parameters
+    ----------
+    l_beats, r_beats : (N, 3) int arrays of (pixel, tuser, tlast), the joined beat pairs.
+    cfg_w, cfg_h : (N,) ints, ``cfg_width``/``cfg_height`` seen by each beat.
+    max_w, max_h : the core's MAX_W, MAX_H.
+
+    Returns
+    -------
+    passed : (N,) bool, the beats that enter the core (one output beat each).
+    err : int, ``status_err`` (bit 0 line length, 1 start of frame, 2 left/right framing,
+        3 size out of range).
+
+    A start of frame opens a frame of the current cfg size; a beat that disagrees with it
+    (tlast early or late, the right stream's tuser/tlast different from the left's, a size
+    of 0 or beyond MAX) is dropped with its error bit set, and so is everything up to the
+    next start of frame. A non-SOF beat where a frame should start is dropped (bit 1), and
+    a start of frame inside a frame cuts that frame short (bit 1).
+    """
+    lb = np.asarray(l_beats, dtype=np.int64).reshape(-1, 3)
+    rb = np.asarray(r_beats, dtype=np.int64).reshape(-1, 3)
+    passed = np.zeros(len(lb), dtype=bool)
+    sync, cx, cy, w, h, err = False, 0, 0, 1, 1, 0
+    for k in range(len(lb)):
+        sof, last = int(lb[k, 1]), int(lb[k, 2])
+        at_start = cx == 0 and cy == 0
+        cw, ch = int(cfg_w[k]), int(cfg_h[k])
+        fw, fh = (cw, ch) if sof else (w, h)
+        exp_last = (cw == 1) if sof else (cx == w - 1)
+        e = 0
+        inframe = sof or (sync and not at_start)
+        if sof:
+            if sync and not at_start:
+                e |= 2
+            if not (1 <= cw <= max_w and 1 <= ch <= max_h):
+                e |= 8
+        elif sync and at_start:
+            e |= 2
+        if inframe and (int(rb[k, 1]) != sof or int(rb[k, 2]) != last):
+            e |= 4
+        elif inframe and last != int(exp_last):
+            e |= 1
+        err |= e
+        if e:
+            sync, cx, cy = False, 0, 0
+        elif inframe:
+            passed[k] = True
+            sync, w, h = True, fw, fh
+            y = 0 if sof else cy
+            x = 0 if sof else cx
+            if exp_last:
+                cx, cy = 0, (0 if y == fh - 1 else y + 1)
+            else:
+                cx, cy = x + 1, y
+    return passed, err

@@ -1,0 +1,553 @@
+// SPDX-License-Identifier: Apache-2.0
+// Census-transform stereo disparity, one pixel pair per clock (thesis §2.8, §4.6, §5.6).
+//
+// Contract: docs/cores/census.md; golden model src/tarmac/models/census.py. In short:
+//
+// * The two rectified 8-bit streams are joined beat by beat and stored side by side in one
+//   tarmac_line_buffer of WIN_H lines (16-bit words), so both windows come from one RAM.
+// * Census code of each window (NB = WIN_W*WIN_H-1 bits, bit = neighbour < centre, raster
+//   order MSB first). The right image's codes wait in a shift register of D-1 entries, so
+//   every clock sees CR(x), CR(x-1) ... CR(x-D+1) and D Hamming costs are computed at once.
+// * Winner-take-all tree (ties to the smaller disparity), then a second tree for the
+//   uniqueness test (best cost with |d - dL| > 1), and the parabola sub-pixel offset from the
+//   winner's neighbours in 1/16 px. Output: disparity x 16 (0 = invalid).
+// * Windows are anchored at the newest pixel: output pixel (x, y) belongs to the window
+//   centred at (x - WIN_W/2, y - WIN_H/2) (plus one more row and column with MEDIAN), so the
+//   core never waits for rows after the frame and keeps one output beat per input beat.
+// * The pipeline after the line buffer advances as one block (`adv`): when its last stage
+//   is empty or is taken.
+// * Per-frame settings (cfg_uniqueness, cfg_subpixel) are captured at the input start of
+//   frame and travel with the frame (a small queue across the line buffer, then with every
+//   stage). cfg_width/cfg_height check the framing.
+// * Malformed input (tlast early or late, missing or early tuser, left/right framing that
+//   disagrees, a size out of range) sets a sticky status_err bit and drops input until the
+//   next start of frame; nothing hangs.
+module tarmac_census #(
+  parameter int MAX_W  = 1024,  // largest run-time width, 16 .. 4096
+  parameter int MAX_H  = 1024,  // largest run-time height, 1 .. 4096
+  parameter int D      = 64,    // disparities searched in parallel, multiple of 8, 16 .. 128
+  parameter int WIN_W  = 5,     // census window width: 5, 7 or 9
+  parameter int WIN_H  = 5,     // census window height: 5 or 7
+  parameter int MEDIAN = 1      // 1: 3x3 median post-filter
+) (
+  input  logic                       clk,
+  input  logic                       rst,
+
+  input  logic [$clog2(MAX_W+1)-1:0] cfg_width,
+  input  logic [$clog2(MAX_H+1)-1:0] cfg_height,
+  input  logic [6:0]                 cfg_uniqueness,  // percent, 0 = off (values > 100 act as 100)
+  input  logic                       cfg_subpixel,
+
+  input  logic [7:0]                 s_axis_l_tdata,
+  input  logic                       s_axis_l_tvalid,
+  output logic                       s_axis_l_tready,
+  input  logic                       s_axis_l_tuser,
+  input  logic                       s_axis_l_tlast,
+
+  input  logic [7:0]                 s_axis_r_tdata,
+  input  logic                       s_axis_r_tvalid,
+  output logic                       s_axis_r_tready,
+  input  logic                       s_axis_r_tuser,
+  input  logic                       s_axis_r_tlast,
+
+  output logic [15:0]                m_axis_tdata,    // disparity x 16, 0 = invalid
+  output logic                       m_axis_tvalid,
+  input  logic                       m_axis_tready,
+  output logic                       m_axis_tuser,
+  output logic                       m_axis_tlast,
+
+  input  logic                       err_clear,
+  output logic [3:0]                 status_err       // [0] line length [1] start of frame
+                                                      // [2] left/right framing [3] size
+);
+
+  // ------------------------------------------------------------------ parameters
+  localparam int RX   = WIN_W / 2;
+  localparam int NB   = WIN_W * WIN_H - 1;         // census bits
+  localparam int CW   = $clog2(NB + 2);            // cost width: 0 .. NB and a pad above NB
+  localparam int DN   = 1 << $clog2(D);            // tree size (D padded to a power of two)
+  localparam int DW   = $clog2(DN);                // disparity index bits
+  localparam int OW   = 11;                        // 16*(D-1) + 8 < 2048 for D <= 128
+  localparam int XW   = $clog2(MAX_W + 1);
+  localparam int HW   = $clog2(MAX_H + 1);
+  localparam int BORDER = 2 * RX + D - 1;          // first stream column with a valid result
+  localparam int XE   = XW + 8;                    // column compares against constants up to 2^XE
+  localparam logic [CW-1:0] PAD = '1;              // never wins, never a neighbour
+
+  if (!((WIN_W == 5 && WIN_H == 5) || (WIN_W == 7 && WIN_H == 7) || (WIN_W == 9 && WIN_H == 7)))
+  begin : gen_bad_window
+    $fatal(1, "tarmac_census: window must be 5x5, 7x7 or 9x7 (got %0dx%0d)", WIN_W, WIN_H);
+  end
+  if (D < 16 || D > 128 || D % 8 != 0) begin : gen_bad_d
+    $fatal(1, "tarmac_census: D must be a multiple of 8 within 16..128 (got %0d)", D);
+  end
+  if (MAX_W < 16 || MAX_W > 4096) begin : gen_bad_max_w
+    $fatal(1, "tarmac_census: MAX_W must be within 16..4096 (got %0d)", MAX_W);
+  end
+  if (MAX_H < 1 || MAX_H > 4096) begin : gen_bad_max_h
+    $fatal(1, "tarmac_census: MAX_H must be within 1..4096 (got %0d)", MAX_H);
+  end
+  if (MEDIAN != 0 && MEDIAN != 1) begin : gen_bad_median
+    $fatal(1, "tarmac_census: MEDIAN must be 0 or 1 (got %0d)", MEDIAN);
+  end
+
+  // ================================================================== input: join + framing
+  logic          lb_s_ready;
+  logic          both, take, pass, sof;
+  logic          sync_q, sync_d;
+  logic [XW-1:0] cx_q, cx_d, w_q, w_d, fw;
+  logic [HW-1:0] cy_q, cy_d, h_q, h_d, fh;
+  logic          exp_last, at_start, size_ok;
+  logic [3:0]    err_q, err_set;
+  logic [1:0]    lb_long;
+
+  assign both            = s_axis_l_tvalid && s_axis_r_tvalid;
+  assign take            = both && lb_s_ready;
+  assign s_axis_l_tready = s_axis_r_tvalid && lb_s_ready;
+  assign s_axis_r_tready = s_axis_l_tvalid && lb_s_ready;
+  assign sof             = s_axis_l_tuser;
+  assign at_start        = (cx_q == '0) && (cy_q == '0);
+  assign size_ok         = (cfg_width != '0) && (cfg_width <= XW'(MAX_W)) &&
+                           (cfg_height != '0) && (cfg_height <= HW'(MAX_H));
+  // The frame this beat belongs to: a start of frame opens a new one with the cfg values.
+  assign fw       = sof ? cfg_width : w_q;
+  assign fh       = sof ? cfg_height : h_q;
+  assign exp_last = sof ? (cfg_width == XW'(1)) : (cx_q == w_q - 1'b1);
+
+  always_comb begin
+    sync_d  = sync_q;
+    cx_d    = cx_q;
+    cy_d    = cy_q;
+    w_d     = w_q;
+    h_d     = h_q;
+    pass    = 1'b0;
+    err_set = '0;
+    if (sof) begin
+      if (sync_q && !at_start) err_set[1] = 1'b1;  // the previous frame was cut short
+      if (!size_ok) err_set[3] = 1'b1;
+    end else if (sync_q && at_start) begin
+      err_set[1] = 1'b1;                            // a beat where a start of frame was due
+    end
+    if ((sof || (sync_q && !at_start)) &&
+        ((s_axis_r_tuser != s_axis_l_tuser) || (s_axis_r_tlast != s_axis_l_tlast))) begin
+      err_set[2] = 1'b1;
+    end else if ((sof || (sync_q && !at_start)) && (s_axis_l_tlast != exp_last)) begin
+      err_set[0] = 1'b1;
+    end
+    if (err_set != '0) begin
+      sync_d = 1'b0;                                // drop until the next start of frame
+      cx_d   = '0;
+      cy_d   = '0;
+    end else if (sof || (sync_q && !at_start)) begin
+      pass   = 1'b1;
+      sync_d = 1'b1;
+      w_d    = fw;
+      h_d    = fh;
+      if (exp_last) begin
+        cx_d = '0;
+        cy_d = (sof ? HW'(0) : cy_q) + 1'b1;
+        if ((sof ? HW'(0) : cy_q) == fh - 1'b1) cy_d = '0;  // frame complete
+      end else begin
+        cx_d = (sof ? XW'(0) : cx_q) + 1'b1;
+        cy_d = sof ? HW'(0) : cy_q;
+      end
+    end
+  end
+
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      sync_q <= 1'b0;
+      cx_q   <= '0;
+      cy_q   <= '0;
+      w_q    <= XW'(1);
+      h_q    <= HW'(1);
+      err_q  <= '0;
+    end else begin
+      if (take) begin
+        sync_q <= sync_d;
+        cx_q   <= cx_d;
+        cy_q   <= cy_d;
+        w_q    <= w_d;
+        h_q    <= h_d;
+      end
+      err_q <= (err_clear ? 4'b0 : err_q) | (take ? err_set : 4'b0) | {|lb_long, 3'b000};
+    end
+  end
+  assign status_err = err_q;
+
+  // ---- per-frame settings queue across the line buffer (at most 4 starts of frame inside it)
+  localparam int QW = 8;
+  logic [3:0][QW-1:0] cfgq_q;
+  logic [1:0]    cfgq_wr_q, cfgq_rd_q;
+  logic [QW-1:0] cfg_head, cfg_cur_q;
+  logic [6:0]    uniq_in;
+  logic          lb_m_valid, lb_m_user, lb_m_last;
+  logic [WIN_H*16-1:0] lb_m_data;
+  logic [WIN_H-1:0]    lb_m_rows;
+  logic          adv;
+
+  assign uniq_in  = (cfg_uniqueness > 7'd100) ? 7'd100 : cfg_uniqueness;
+  assign cfg_head = cfgq_q[cfgq_rd_q];
+
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      cfgq_wr_q <= '0;
+      cfgq_rd_q <= '0;
+    end else begin
+      if (take && pass && sof) cfgq_wr_q <= cfgq_wr_q + 1'b1;
+      if (adv && lb_m_valid && lb_m_user) cfgq_rd_q <= cfgq_rd_q + 1'b1;
+    end
+  end
+  always_ff @(posedge clk) begin
+    if (take && pass && sof) cfgq_q[cfgq_wr_q] <= {cfg_subpixel, uniq_in};
+    if (adv && lb_m_valid && lb_m_user) cfg_cur_q <= cfg_head;
+  end
+
+  tarmac_line_buffer #(
+    .DATA_W (16),
+    .MAX_W  (MAX_W),
+    .LINES  (WIN_H)
+  ) u_lines (
+    .clk           (clk),
+    .rst           (rst),
+    .s_axis_tdata  ({s_axis_r_tdata, s_axis_l_tdata}),
+    .s_axis_tvalid (both && pass),
+    .s_axis_tready (lb_s_ready),
+    .s_axis_tuser  (sof),
+    .s_axis_tlast  (exp_last),
+    .m_axis_tdata  (lb_m_data),
+    .m_axis_tvalid (lb_m_valid),
+    .m_axis_tready (adv),
+    .m_axis_tuser  (lb_m_user),
+    .m_axis_tlast  (lb_m_last),
+    .m_rows_valid  (lb_m_rows),
+    .err_clear     (err_clear),
+    .err_long_line (lb_long[0])
+  );
+
+  // ================================================================== stage W: windows
+  logic [WIN_W-1:0][WIN_H*8-1:0] wl_q;  // column 0 is the newest; slice r is row y - r
+  logic [WIN_W-1:0][WIN_H*8-1:0] wr_q;
+  logic [XW-1:0]      xnext_q, col;
+  logic               w_user_q, w_last_q, w_rows_q;
+  logic [XW-1:0]      w_x_q;
+  logic [QW-1:0]      w_cfg_q;
+  logic [WIN_H*8-1:0] col_l, col_r;
+
+  assign col = lb_m_user ? '0 : xnext_q;
+  for (genvar r = 0; r < WIN_H; r++) begin : gen_split
+    assign col_l[8*r +: 8] = lb_m_data[16*r +: 8];
+    assign col_r[8*r +: 8] = lb_m_data[16*r + 8 +: 8];
+  end
+
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      xnext_q <= '0;
+    end else if (adv && lb_m_valid) begin
+      xnext_q <= lb_m_last ? '0 : col + 1'b1;
+    end
+  end
+  always_ff @(posedge clk) begin
+    if (adv && lb_m_valid) begin
+      wl_q     <= {wl_q[WIN_W-2:0], col_l};
+      wr_q     <= {wr_q[WIN_W-2:0], col_r};
+      w_x_q    <= col;
+      w_user_q <= lb_m_user;
+      w_last_q <= lb_m_last;
+      w_rows_q <= &lb_m_rows;
+      w_cfg_q  <= lb_m_user ? cfg_head : cfg_cur_q;
+    end
+  end
+
+  // ================================================================== stage C: census codes
+  logic [NB-1:0] code_l, code_r;
+  localparam int CENTRE = NB / 2;  // raster index of the centre pixel
+
+  for (genvar jj = 0; jj < WIN_H; jj++) begin : gen_cj
+    for (genvar ii = 0; ii < WIN_W; ii++) begin : gen_ci
+      localparam int KK = jj * WIN_W + ii;
+      // raster (ii, jj) from the top-left is column WIN_W-1-ii, row WIN_H-1-jj of the window
+      if (KK != CENTRE) begin : gen_bit
+        localparam int K = (KK < CENTRE) ? KK : KK - 1;
+        assign code_l[NB-1-K] = wl_q[WIN_W-1-ii][8*(WIN_H-1-jj) +: 8]
+                                < wl_q[RX][8*(WIN_H/2) +: 8];
+        assign code_r[NB-1-K] = wr_q[WIN_W-1-ii][8*(WIN_H-1-jj) +: 8]
+                                < wr_q[RX][8*(WIN_H/2) +: 8];
+      end
+    end
+  end
+
+  logic [NB-1:0] c_l_q, c_r_q;
+  logic          c_valid_q, c_user_q, c_last_q, c_rows_q;
+  logic [XW-1:0] c_x_q;
+  logic [QW-1:0] c_cfg_q;
+  logic [D-2:0][NB-1:0] rsh_q;       // right codes of the previous D-1 beats, newest first
+
+  always_ff @(posedge clk) begin
+    if (adv) begin
+      c_l_q    <= code_l;
+      c_r_q    <= code_r;
+      c_x_q    <= w_x_q;
+      c_user_q <= w_user_q;
+      c_last_q <= w_last_q;
+      c_rows_q <= w_rows_q;
+      c_cfg_q  <= w_cfg_q;
+    end
+    if (adv && c_valid_q) begin
+      rsh_q <= {rsh_q[D-3:0], c_r_q};
+    end
+  end
+
+  // ================================================================== stage P: D Hamming costs
+  function automatic logic [CW-1:0] popcount(input logic [NB-1:0] v);
+    // balanced adder tree over the NB bits
+    logic [CW-1:0] s [64];
+    for (int i = 0; i < 64; i++) s[i] = (i < NB) ? CW'(v[i]) : '0;
+    for (int n = 32; n >= 1; n = n / 2) begin
+      for (int i = 0; i < n; i++) s[i] = s[2*i] + s[2*i+1];
+    end
+    popcount = s[0];
+  endfunction
+
+  logic [DN*CW-1:0] cost_d, p_cost_q;
+  logic             p_valid_q, p_user_q, p_last_q, p_ok_q;
+  logic [QW-1:0]    p_cfg_q;
+
+  for (genvar d = 0; d < DN; d++) begin : gen_cost
+    if (d >= D) begin : gen_pad
+      assign cost_d[CW*d +: CW] = PAD;
+    end else if (d == 0) begin : gen_d0
+      assign cost_d[CW*d +: CW] = (XE'(c_x_q) >= XE'(WIN_W - 1)) ? popcount(c_l_q ^ c_r_q) : CW'(NB);
+    end else begin : gen_dk
+      assign cost_d[CW*d +: CW] = (XE'(c_x_q) >= XE'(WIN_W - 1 + d)) ? popcount(c_l_q ^ rsh_q[d-1])
+                                                               : CW'(NB);
+    end
+  end
+
+  always_ff @(posedge clk) begin
+    if (adv) begin
+      p_cost_q <= cost_d;
+      p_user_q <= c_user_q;
+      p_last_q <= c_last_q;
+      p_ok_q   <= c_rows_q && (XE'(c_x_q) >= XE'(BORDER));
+      p_cfg_q  <= c_cfg_q;
+    end
+  end
+
+  // ================================================================== stage T: winner-take-all
+  localparam int S1W = DN * CW + 3 + QW;
+  logic [CW-1:0]    t_best;
+  logic [DW-1:0]    t_idx;
+  logic [S1W-1:0]   t_side;
+  logic [DN*CW-1:0] t_cost;
+  logic             t_user, t_last, t_ok;
+  logic [QW-1:0]    t_cfg;
+
+  tarmac_census_tree #(
+    .N      (DN),
+    .COST_W (CW),
+    .SIDE_W (S1W)
+  ) u_wta (
+    .clk       (clk),
+    .en        (adv),
+    .costs     (p_cost_q),
+    .side      ({p_cost_q, p_user_q, p_last_q, p_ok_q, p_cfg_q}),
+    .best_cost (t_best),
+    .best_idx  (t_idx),
+    .side_out  (t_side)
+  );
+  assign {t_cost, t_user, t_last, t_ok, t_cfg} = t_side;
+
+  // ================================================================== stage M: neighbours, mask
+  logic [DN*CW-1:0] masked;
+  logic [CW-1:0]    nb_m, nb_p;
+  logic             inner;
+
+  assign inner = (t_idx != '0) && (t_idx != DW'(D - 1));
+  always_comb begin : neighbours
+    int dl;
+    dl   = int'(t_idx);
+    nb_m = t_best;
+    nb_p = t_best;
+    for (int d = 0; d < DN; d++) begin
+      if (inner && d == dl - 1) nb_m = t_cost[CW*d +: CW];
+      if (inner && d == dl + 1) nb_p = t_cost[CW*d +: CW];
+      // candidates of the uniqueness test: |d - dL| > 1
+      masked[CW*d +: CW] = (d < dl - 1 || d > dl + 1) ? t_cost[CW*d +: CW] : PAD;
+    end
+  end
+
+  logic [DN*CW-1:0] m_masked_q;
+  logic [CW-1:0]    m_best_q, m_nbm_q, m_nbp_q;
+  logic [DW-1:0]    m_idx_q;
+  logic             m_user_q, m_last_q, m_ok_q;
+  logic [QW-1:0]    m_cfg_q;
+
+  always_ff @(posedge clk) begin
+    if (adv) begin
+      m_masked_q <= masked;
+      m_best_q   <= t_best;
+      m_idx_q    <= t_idx;
+      m_nbm_q    <= nb_m;
+      m_nbp_q    <= nb_p;
+      m_user_q   <= t_user;
+      m_last_q   <= t_last;
+      m_ok_q     <= t_ok;
+      m_cfg_q    <= t_cfg;
+    end
+  end
+
+  // ---- sub-pixel offset q = (16|m - p| + den) / (2 den), den = m + p - 2 best (0 .. 8)
+  localparam int NW = CW + 6;  // 16 * |num| + den < 18 * 2^CW
+  logic [CW+1:0] den;
+  logic [CW-1:0] num_abs;
+  logic          num_pos;
+  logic [3:0]    q_off;
+
+  assign den     = {2'b00, m_nbm_q} + {2'b00, m_nbp_q} - {1'b0, m_best_q, 1'b0};
+  assign num_pos = m_nbm_q > m_nbp_q;
+  assign num_abs = num_pos ? m_nbm_q - m_nbp_q : m_nbp_q - m_nbm_q;
+
+  always_comb begin : divide
+    logic [NW-1:0] rem;
+    logic [NW-1:0] dv;
+    rem   = (NW'(num_abs) << 4) + NW'(den);
+    q_off = '0;
+    // restoring division, quotient bits 3 .. 0 (the quotient never exceeds 8)
+    for (int b = 3; b >= 0; b--) begin
+      dv = NW'(den) << (b + 1);
+      if (den != '0 && rem >= dv) begin
+        rem      = rem - dv;
+        q_off[b] = 1'b1;
+      end
+    end
+  end
+
+  // ================================================================== stage U: uniqueness tree
+  localparam int S2W = CW + DW + 4 + 1 + 3 + QW;
+  logic [CW-1:0]  u_c2;
+  logic [DW-1:0]  u_idx_unused;
+  logic [S2W-1:0] u_side;
+  logic [CW-1:0]  u_best;
+  logic [DW-1:0]  u_dl;
+  logic [3:0]     u_q;
+  logic           u_pos, u_user, u_last, u_ok;
+  logic [QW-1:0]  u_cfg;
+
+  tarmac_census_tree #(
+    .N      (DN),
+    .COST_W (CW),
+    .SIDE_W (S2W)
+  ) u_second (
+    .clk       (clk),
+    .en        (adv),
+    .costs     (m_masked_q),
+    .side      ({m_best_q, m_idx_q, q_off, num_pos, m_user_q, m_last_q, m_ok_q, m_cfg_q}),
+    .best_cost (u_c2),
+    .best_idx  (u_idx_unused),
+    .side_out  (u_side)
+  );
+  assign {u_best, u_dl, u_q, u_pos, u_user, u_last, u_ok, u_cfg} = u_side;
+
+  // ================================================================== stage F: decision
+  logic          uniq_ok;
+  logic [6:0]    u_pct;
+  logic          u_sp;
+  logic [OW-1:0] val, f_data_d;
+  logic [CW+6:0] lhs;   // 100 * c2
+  logic [CW+7:0] rhs;   // (100 + U) * best
+
+  assign {u_sp, u_pct} = u_cfg;
+  assign lhs     = (CW + 7)'(u_c2) * (CW + 7)'(100);
+  assign rhs     = (CW + 8)'(u_best) * (CW + 8)'(7'd100 + u_pct);
+  assign uniq_ok = (u_pct == '0) || ((CW + 8)'(lhs) > rhs);
+
+  always_comb begin : decide
+    val = OW'(u_dl) << 4;
+    if (u_sp) begin
+      val = u_pos ? val + OW'(u_q) : val - OW'(u_q);
+    end
+    f_data_d = (u_ok && uniq_ok) ? ((val == '0) ? OW'(1) : val) : '0;
+  end
+
+  logic          f_valid_q, f_user_q, f_last_q;
+  logic [OW-1:0] f_data_q;
+  logic          seg_ready;
+
+  always_ff @(posedge clk) begin
+    if (adv) begin
+      f_data_q <= f_data_d;
+      f_user_q <= u_user;
+      f_last_q <= u_last;
+    end
+  end
+
+  // ---- valid bits of the whole block: W, C, P, tree 1, M, tree 2, F (v_q[0]: stage W)
+  localparam int TS    = ($clog2(DN) + 1) / 2;   // stages of one tree
+  localparam int DEPTH = 3 + TS + 1 + TS + 1;
+  logic [DEPTH-1:0] v_q;
+
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      v_q <= '0;
+    end else if (adv) begin
+      v_q <= {v_q[DEPTH-2:0], lb_m_valid};
+    end
+  end
+  assign c_valid_q = v_q[1];
+  assign p_valid_q = v_q[2];
+  assign f_valid_q = v_q[DEPTH-1];
+  assign adv       = !f_valid_q || seg_ready;
+
+  // ================================================================== output
+  logic [OW-1:0] o_data;
+  logic          o_valid, o_user, o_last;
+
+  if (MEDIAN == 1) begin : gen_median
+    tarmac_census_median #(
+      .DATA_W (OW),
+      .MAX_W  (MAX_W)
+    ) u_median (
+      .clk           (clk),
+      .rst           (rst),
+      .s_axis_tdata  (f_data_q),
+      .s_axis_tvalid (f_valid_q),
+      .s_axis_tready (seg_ready),
+      .s_axis_tuser  (f_user_q),
+      .s_axis_tlast  (f_last_q),
+      .m_axis_tdata  (o_data),
+      .m_axis_tvalid (o_valid),
+      .m_axis_tready (m_axis_tready),
+      .m_axis_tuser  (o_user),
+      .m_axis_tlast  (o_last),
+      .err_clear     (err_clear),
+      .err_long_line (lb_long[1])
+    );
+  end else begin : gen_direct
+    logic [OW+1:0] skid_out;
+    tarmac_skid_buffer #(
+      .DATA_W (OW + 2)
+    ) u_out (
+      .clk           (clk),
+      .rst           (rst),
+      .s_axis_tdata  ({f_user_q, f_last_q, f_data_q}),
+      .s_axis_tvalid (f_valid_q),
+      .s_axis_tready (seg_ready),
+      .m_axis_tdata  (skid_out),
+      .m_axis_tvalid (o_valid),
+      .m_axis_tready (m_axis_tready)
+    );
+    assign {o_user, o_last, o_data} = skid_out;
+    assign lb_long[1] = 1'b0;
+  end
+
+  assign m_axis_tdata  = {{(16 - OW){1'b0}}, o_data};
+  assign m_axis_tvalid = o_valid;
+  assign m_axis_tuser  = o_user;
+  assign m_axis_tlast  = o_last;
+
+  // The second tree's index is not needed (only its cost); p_valid_q documents the stage.
+  logic unused;
+  assign unused = ^{u_idx_unused, p_valid_q};
+
+endmodule
