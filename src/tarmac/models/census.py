@@ -25,6 +25,7 @@ The contract is ``docs/cores/census.md``. In short, for a rectified pair (left L
    that 0 keeps meaning invalid (OpenCV's ×16 convention, ``uint16``).
 7. **Median** (option): 3×3 median of the ×16 map (invalid zeros included), 0 on the map's
    one-pixel frame.
+8. The last ``shift_y`` rows and ``shift_x`` columns are 0: the core never outputs them.
 
 :func:`stereo_model` returns the map aligned with the left image. The RTL streams the same
 map delayed by ``(shift_x, shift_y)`` pixels (its windows are anchored at the newest pixel, so
@@ -483,13 +484,13 @@ def to_grey(img: np.ndarray) -> np.ndarray:
 
 
 def check_pair(left, right) -> tuple[np.ndarray, np.ndarray]:
-    """Grey uint8 copies of a pair; ValueError when sizes differ or a side is too small."""
+    """Grey uint8 copies of a pair; ValueError when the sizes differ or the images are empty."""
     lg, rg = to_grey(left), to_grey(right)
     if lg.shape != rg.shape:
         raise ValueError(f"left image is {lg.shape[1]}x{lg.shape[0]} but right image is "
                          f"{rg.shape[1]}x{rg.shape[0]}: a stereo pair must have one size")
-    if lg.shape[0] < 2 or lg.shape[1] < 2:
-        raise ValueError(f"images of {lg.shape[1]}x{lg.shape[0]} are too small")
+    if lg.size == 0:
+        raise ValueError("the images are empty")
     return lg, rg
 
 
@@ -530,6 +531,10 @@ def stereo_model(left, right, cfg: StereoConfig | None = None) -> np.ndarray:
                           cfg.p1, cfg.p2, cfg.uniqueness, cfg.lr_max, cfg.subpixel, cfg.bits)
     if cfg.median:
         d16 = _median3(d16)
+    # The core's windows end at the newest pixel, so its stream never reaches the last
+    # shift_y rows and shift_x columns of the map (only the median could fill one of them).
+    d16[d16.shape[0] - cfg.shift_y:, :] = 0
+    d16[:, d16.shape[1] - cfg.shift_x:] = 0
     return d16
 
 
