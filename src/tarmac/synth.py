@@ -113,6 +113,20 @@ CORES: dict[str, Core] = {
             default_config="vga",
             description="table-driven remap (distortion correction, rectification)",
         ),
+        # Temporary entry until the core kit reads rtl/census/tarmac_census.core.
+        Core(
+            "census",
+            "tarmac_census",
+            {
+                # VGA with 64 disparities, the reference point (5x5 default window,
+                # median on); 9x7 window; 128 disparities.
+                "vga": {"MAX_W": 640, "MAX_H": 480, "D": 64, "WIN_W": 5, "WIN_H": 5, "MEDIAN": 1},
+                "vga_9x7": {"MAX_W": 640, "MAX_H": 480, "D": 64, "WIN_W": 9, "WIN_H": 7, "MEDIAN": 1},
+                "vga_d128": {"MAX_W": 640, "MAX_H": 480, "D": 128, "WIN_W": 5, "WIN_H": 5, "MEDIAN": 1},
+            },
+            default_config="vga",
+            description="census stereo disparity (Hamming WTA, uniqueness, sub-pixel, median)",
+        ),
         Core(
             "common/sdp_ram",
             "tarmac_sdp_ram",
