@@ -101,9 +101,17 @@ def eval_mask(known: np.ndarray, disparities: int) -> np.ndarray:
 
 def bad_rate(d16: np.ndarray, gt: np.ndarray, mask: np.ndarray, invalid: np.ndarray) -> float:
     """Percent of ``mask`` pixels with ``|d - gt| > 1`` or invalid."""
+    return rates(d16, gt, mask, invalid)[0]
+
+
+def rates(d16, gt, mask, invalid) -> tuple[float, float, float]:
+    """(bad %, density %, bad % among the valid ones) over ``mask``."""
     err = np.abs(d16.astype(np.float32) / 16.0 - gt)
-    bad = (err > 1.0) | invalid
-    return 100.0 * float(bad[mask].mean())
+    wrong = err > 1.0
+    bad = wrong | invalid
+    valid = mask & ~invalid
+    return (100.0 * float(bad[mask].mean()), 100.0 * float(valid.sum() / max(mask.sum(), 1)),
+            100.0 * float(wrong[valid].mean()) if valid.any() else 0.0)
 
 
 def opencv_bm(left, right, disparities: int, block: int = 9) -> np.ndarray:
@@ -125,12 +133,27 @@ def shipped_settings(disparities: int) -> list[StereoConfig]:
         StereoConfig(window=(5, 5), **base),
         StereoConfig(window=(7, 7), **base),
         StereoConfig(window=(9, 7), **base),
+        StereoConfig(window=(9, 7), uniqueness=10, **base),
+        StereoConfig(window=(9, 7), lr_max=1, **base),
+        StereoConfig(window=(9, 7), median=False, **base),
         StereoConfig(window=(5, 5), aggregation="box", box_radius=2, **base),
         StereoConfig(window=(5, 5), aggregation="sgm", paths=1, **base),
         StereoConfig(window=(5, 5), aggregation="sgm", paths=2, **base),
         StereoConfig(window=(5, 5), aggregation="sgm", paths=4, **base),
-        StereoConfig(window=(9, 7), aggregation="sgm", paths=4, p1=8, p2=40, **base),
+        StereoConfig(window=(5, 5), aggregation="sgm", paths=4, lr_max=1, **base),
     ]
+
+
+def setting_label(c: StereoConfig) -> str:
+    """The setting with its non-default checks, as the table prints it."""
+    extra = []
+    if c.uniqueness:
+        extra.append(f"uniq {c.uniqueness} %")
+    if c.lr_max >= 0:
+        extra.append(f"LR {c.lr_max}")
+    if not c.median:
+        extra.append("no median")
+    return c.label() + (" + " + ", ".join(extra) if extra else "")
 
 
 def evaluate(root: Path, disparities_list=(64, 128), settings=None, progress=None):
@@ -144,29 +167,40 @@ def evaluate(root: Path, disparities_list=(64, 128), settings=None, progress=Non
         cfgs = settings(D) if settings else shipped_settings(D)
         matchers = [("cv2.StereoBM 9x9", lambda L, R: opencv_bm(L, R, D), "opencv"),
                     ("cv2.StereoSGBM 5x5", lambda L, R: opencv_sgbm(L, R, D), "opencv")]
-        matchers += [(c.label(), (lambda c: lambda L, R: stereo_model(L, R, c))(c), "census") for c in cfgs]
+        matchers += [(setting_label(c), (lambda c: lambda L, R: stereo_model(L, R, c))(c), "census")
+                     for c in cfgs]
+        for L, R in [(v[1], v[2]) for v in data.values()][:1]:
+            for c in cfgs:
+                stereo_model(L, R, c)  # compile every kernel before timing
         for label, fn, kind in matchers:
-            per, ms = {}, 0.0
+            per, dens, bov, ms = {}, [], [], 0.0
             for name, (f, L, R, gt, known) in data.items():
                 t0 = time.perf_counter()
                 d = fn(L, R)
                 ms += (time.perf_counter() - t0) * 1e3
                 invalid = d <= 0 if kind == "census" else d < 0
-                per[name] = bad_rate(np.maximum(d, 0), gt, eval_mask(known, D), invalid)
+                b, de, bv = rates(np.maximum(d, 0), gt, eval_mask(known, D), invalid)
+                per[name] = b
+                dens.append(de)
+                bov.append(bv)
                 if progress:
                     progress()
-            rows.append((D, label, per, float(np.mean(list(per.values()))), ms))
+            rows.append((D, label, per, float(np.mean(list(per.values()))), ms,
+                         float(np.mean(dens)), float(np.mean(bov))))
     return rows, {name: v[0] for name, v in data.items()} if rows else {}
 
 
 def format_table(rows, scales_by_d) -> str:
     names = [p.name for p in PAIRS]
-    lines = ["| D | matcher | " + " | ".join(names) + " | mean | time (ms, 3 pairs) |",
-             "|---|---|" + "---|" * len(names) + "---|---|"]
-    for D, label, per, mean, ms in rows:
+    lines = ["| D | matcher | " + " | ".join(names) + " | **mean** | density % | bad of valid % | ms (3 pairs) |",
+             "|---|---|" + "---|" * len(names) + "---|---|---|---|"]
+    for D, label, per, mean, ms, dens, bov in rows:
         lines.append(f"| {D} | {label} | " + " | ".join(f"{per[n]:.1f}" for n in names)
-                     + f" | **{mean:.1f}** | {ms:.0f} |")
+                     + f" | **{mean:.1f}** | {dens:.0f} | {bov:.1f} | {ms:.0f} |")
     sc = "; ".join(f"D={D}: " + ", ".join(f"{n} 1/{f}" for n, f in s.items()) for D, s in scales_by_d.items())
     lines.append("")
-    lines.append(f"Bad-pixel rate in percent (error > 1 px or invalid; non-occluded; border excluded). Sizes: {sc}.")
+    lines.append("Bad-pixel rate in percent (error > 1 px or invalid; non-occluded pixels; the left D columns "
+                 f"and {BORDER} px on the other sides excluded). Density: valid outputs among the evaluated "
+                 "pixels; bad of valid: error > 1 px among those. Times: one thread for the census model, "
+                 f"OpenCV with its default threads, the machine shared. Sizes: {sc}.")
     return "\n".join(lines)
