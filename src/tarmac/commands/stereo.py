@@ -15,7 +15,7 @@ import argparse
 import time
 from pathlib import Path
 
-from tarmac.calib.tables import BACKENDS
+from tarmac.stages import BACKENDS
 from tarmac.models.census import AGGREGATIONS
 
 
@@ -72,9 +72,10 @@ def register(sub):
 
 def rectify_pair(left, right, cal_left_path, cal_right_path, backend: str, n_lines: int = 256):
     """Undistort + rectify a grey pair through the remap core (model or RTL); returns both."""
+    from tarmac import stages
     from tarmac.calib.camfile import load_calibration
     from tarmac.calib.images import check_size
-    from tarmac.calib.tables import remap_frame, undistort_table
+    from tarmac.calib.tables import undistort_table
     from tarmac.errors import TarmacError
 
     outs = []
@@ -85,39 +86,36 @@ def rectify_pair(left, right, cal_left_path, cal_right_path, backend: str, n_lin
                               "(make it with tarmac calibrate --stereo)")
         check_size(img, cal, f"{name} image", path)
         table, _stats = undistort_table(cal, rectify=True, n_lines=n_lines, allow_reach_fill=True)
-        out, _info = remap_frame(img, table, backend=backend, n_lines=n_lines, fill=0)
+        out, _info = stages.run("remap", {"frame": img, "table": table}, {"n_lines": n_lines, "fill": 0},
+                                backend=backend)
         outs.append(out)
     return outs[0], outs[1]
 
 
 def disparity(left, right, cfg, backend: str = "model"):
-    """Disparity ×16 of a rectified grey pair on a backend, aligned with the left image."""
-    from tarmac.errors import TarmacError
-    from tarmac.models.census import stereo_model
+    """``(d16, seconds)``: disparity ×16 of a rectified grey pair on a backend, aligned with
+    the left image, and the time of the run itself (compiled kernels loaded first)."""
+    from dataclasses import asdict
 
-    if backend == "model":
-        return stereo_model(left, right, cfg)
-    if backend == "rtl":
-        try:
-            from tarmac.sim.census_rtl import run_census_rtl
-        except ImportError as exc:
-            raise TarmacError(f"--backend rtl needs tarmac.sim.census_rtl ({exc})") from None
-        try:
-            d16, _info = run_census_rtl(left, right, cfg)
-        except TarmacError:
-            raise
-        except Exception as exc:  # build or simulation failure: one line for the user
-            first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-            raise TarmacError(f"the RTL backend failed: {first}") from exc
-        return d16
-    raise TarmacError(f"backend must be one of {', '.join(BACKENDS)} (got '{backend}')")
+    from tarmac import stages
+    from tarmac.errors import TarmacError
+    from tarmac.sim.census_rtl import rtl_supports
+
+    if backend == "rtl" and rtl_supports(cfg):
+        raise TarmacError(f"--backend rtl: {rtl_supports(cfg)}")
+    settings = {k: v for k, v in asdict(cfg).items() if not k.startswith("_")}
+    inputs = {"left": left, "right": right}
+    stages.warm_up("census", inputs, settings, backend)
+    t0 = time.perf_counter()
+    d16, _info = stages.run("census", inputs, settings, backend=backend)
+    return d16, time.perf_counter() - t0
 
 
 def run(args) -> int:
     import cv2
     import numpy as np
 
-    from tarmac.calib.images import read_image, write_image
+    from tarmac.images import read_image, write_image
     from tarmac.errors import TarmacError
     from tarmac.models.census import check_pair, colorize
 
@@ -136,9 +134,7 @@ def run(args) -> int:
     if args.calib_left:
         left, right = rectify_pair(left, right, args.calib_left, args.calib_right, args.backend, args.n_lines)
         print(f"rectified both images ({args.backend}) in {time.perf_counter() - t0:.2f} s")
-    t1 = time.perf_counter()
-    d16 = disparity(left, right, cfg, args.backend)
-    dt = time.perf_counter() - t1
+    d16, dt = disparity(left, right, cfg, args.backend)
     color = out.with_name(out.stem + "_color.png")
     out.parent.mkdir(parents=True, exist_ok=True)
     if not cv2.imwrite(str(out), d16.astype(np.uint16)):

@@ -13,22 +13,18 @@ from typing import Any
 
 import numpy as np
 
-from tarmac import paths
 from tarmac.errors import TarmacError
 from tarmac.models.census import StereoConfig, check_pair, framing_model, from_stream
 from tarmac.sim.axis import STALL_KINDS
-from tarmac.sim.runner import SimulationFailed, run_sim
+from tarmac.sim.runner import SimulationFailed, core_sources, run_sim
 
 TOPLEVEL = "tarmac_census"
 TB_MODULE = "tarmac.sim.tb_census"
 
 
 def sources() -> list:
-    """RTL files of the core, dependencies first."""
-    c, s = paths.RTL_DIR / "common", paths.RTL_DIR / "census"
-    return [c / "tarmac_skid_buffer.sv", c / "tarmac_sdp_ram.sv", c / "tarmac_sdp_ram_oreg.sv",
-            c / "tarmac_line_buffer.sv", s / "tarmac_census_tree.sv", s / "tarmac_census_median.sv",
-            s / "tarmac_census.sv"]
+    """RTL files of the core, dependencies first (from rtl/census/tarmac_census.core)."""
+    return core_sources("census")
 
 
 def rtl_supports(cfg: StereoConfig) -> str | None:
