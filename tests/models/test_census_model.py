@@ -107,10 +107,12 @@ def ref_stereo(left, right, cfg: StereoConfig):
     return out
 
 
-def textured_pair(rng, h, w, shift):
-    left = cv2.GaussianBlur(rng.integers(0, 256, (h, w), dtype=np.uint8), (3, 3), 0.8)
+def textured_pair(rng, h, w, shift, blur=0.8, noise=3):
+    left = rng.integers(0, 256, (h, w), dtype=np.uint8)
+    if blur:
+        left = cv2.GaussianBlur(left, (3, 3), blur)
     right = np.roll(left, -shift, axis=1)
-    noise = rng.integers(-3, 4, (h, w))
+    noise = rng.integers(-noise, noise + 1, (h, w))
     return left, np.clip(right.astype(int) + noise, 0, 255).astype(np.uint8)
 
 
@@ -143,17 +145,20 @@ def test_model_matches_reference(kw):
 
 def test_known_shift_is_found_and_left_border_is_invalid():
     rng = np.random.default_rng(1)
-    left, right = textured_pair(rng, 60, 120, 11)
+    left, right = textured_pair(rng, 60, 120, 11, blur=0, noise=2)
     cfg = StereoConfig(disparities=32, median=False)
     d = stereo_model(left, right, cfg)
     assert not d[:, :cfg.left_border].any()
     inner = d[3:-3, cfg.left_border:-3]
     assert (inner > 0).mean() > 0.99
-    assert np.mean(np.abs(inner / 16.0 - 11) <= 1.0) > 0.99
-    # the parabola through census costs is biased ("pixel locking"), within half a pixel
-    assert np.mean(np.abs(inner / 16.0 - 11) <= 0.5) > 0.9
+    # On white noise about 1 pixel in 12 is a local extremum (census code all 0 or all 1), and
+    # matches any other extremum at zero cost: the window alone cannot tell them apart.
     d_int = stereo_model(left, right, StereoConfig(disparities=32, median=False, subpixel=False))
-    assert np.mean(d_int[3:-3, cfg.left_border:-3] == 16 * 11) > 0.99
+    assert np.mean(d_int[3:-3, cfg.left_border:-3] == 16 * 11) > 0.93
+    assert np.mean(np.abs(inner / 16.0 - 11) <= 1.0) > 0.93
+    # the median removes those isolated errors
+    dm = stereo_model(left, right, StereoConfig(disparities=32))[4:-4, cfg.left_border + 1:-4]
+    assert np.mean(np.abs(dm / 16.0 - 11) <= 0.5) > 0.99
 
 
 def test_subpixel_is_near_float_parabola():
