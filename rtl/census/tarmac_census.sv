@@ -28,7 +28,8 @@ module tarmac_census #(
   parameter int D      = 64,    // disparities searched in parallel, multiple of 8, 16 .. 128
   parameter int WIN_W  = 5,     // census window width: 5, 7 or 9
   parameter int WIN_H  = 5,     // census window height: 5 or 7
-  parameter int MEDIAN = 1      // 1: 3x3 median post-filter
+  parameter int MEDIAN = 1,     // 1: 3x3 median post-filter
+  parameter int AGG    = 0      // cost aggregation: 0 none, 1 SGM along the left-to-right path
 ) (
   input  logic                       clk,
   input  logic                       rst,
@@ -37,6 +38,8 @@ module tarmac_census #(
   input  logic [$clog2(MAX_H+1)-1:0] cfg_height,
   input  logic [6:0]                 cfg_uniqueness,  // percent, 0 = off (values > 100 act as 100)
   input  logic                       cfg_subpixel,
+  input  logic [5:0]                 cfg_p1,          // SGM penalty of a 1-disparity step (AGG = 1)
+  input  logic [5:0]                 cfg_p2,          // SGM penalty of a larger step, >= cfg_p1 (AGG = 1)
 
   input  logic [7:0]                 s_axis_l_tdata,
   input  logic                       s_axis_l_tvalid,
@@ -64,7 +67,9 @@ module tarmac_census #(
   // ------------------------------------------------------------------ parameters
   localparam int RX   = WIN_W / 2;
   localparam int NB   = WIN_W * WIN_H - 1;         // census bits
-  localparam int CW   = $clog2(NB + 2);            // cost width: 0 .. NB and a pad above NB
+  localparam int CC   = $clog2(NB + 2);            // census cost width: 0 .. NB and a pad above NB
+  // Width of the costs the trees compare: census costs, or SGM path costs (<= NB + 63 < 255).
+  localparam int CW   = (AGG == 1) ? 8 : CC;
   localparam int DN   = 1 << $clog2(D);            // tree size (D padded to a power of two)
   localparam int DW   = $clog2(DN);                // disparity index bits
   localparam int OW   = 11;                        // 16*(D-1) + 8 < 2048 for D <= 128
@@ -86,6 +91,9 @@ module tarmac_census #(
   end
   if (MAX_H < 1 || MAX_H > 4096) begin : gen_bad_max_h
     $fatal(1, "tarmac_census: MAX_H must be within 1..4096 (got %0d)", MAX_H);
+  end
+  if (AGG != 0 && AGG != 1) begin : gen_bad_agg
+    $fatal(1, "tarmac_census: AGG must be 0 or 1 (got %0d)", AGG);
   end
   if (MEDIAN != 0 && MEDIAN != 1) begin : gen_bad_median
     $fatal(1, "tarmac_census: MEDIAN must be 0 or 1 (got %0d)", MEDIAN);
@@ -176,7 +184,7 @@ module tarmac_census #(
   assign status_err = err_q;
 
   // ---- per-frame settings queue across the line buffer (at most 4 starts of frame inside it)
-  localparam int QW = 8;
+  localparam int QW = 20;  // {p2, p1, subpixel, uniqueness}
   logic [3:0][QW-1:0] cfgq_q;
   logic [1:0]    cfgq_wr_q, cfgq_rd_q;
   logic [QW-1:0] cfg_head, cfg_cur_q;
@@ -199,7 +207,7 @@ module tarmac_census #(
     end
   end
   always_ff @(posedge clk) begin
-    if (take && pass && sof) cfgq_q[cfgq_wr_q] <= {cfg_subpixel, uniq_in};
+    if (take && pass && sof) cfgq_q[cfgq_wr_q] <= {cfg_p2, cfg_p1, cfg_subpixel, uniq_in};
     if (adv && lb_m_valid && lb_m_user) cfg_cur_q <= cfg_head;
   end
 
@@ -300,7 +308,7 @@ module tarmac_census #(
 
   // ================================================================== stage P: D Hamming costs
   function automatic logic [CW-1:0] popcount(input logic [NB-1:0] v);
-    // balanced adder tree over the NB bits
+    // balanced adder tree over the NB bits (CW >= CC bits hold every sum)
     logic [CW-1:0] s [64];
     for (int i = 0; i < 64; i++) s[i] = (i < NB) ? CW'(v[i]) : '0;
     for (int n = 32; n >= 1; n = n / 2) begin
@@ -312,6 +320,7 @@ module tarmac_census #(
   logic [DN*CW-1:0] cost_d, p_cost_q;
   logic             p_valid_q, p_user_q, p_last_q, p_ok_q;
   logic [QW-1:0]    p_cfg_q;
+  logic [XW-1:0]    p_x_q;
 
   for (genvar d = 0; d < DN; d++) begin : gen_cost
     if (d >= D) begin : gen_pad
@@ -331,7 +340,80 @@ module tarmac_census #(
       p_last_q <= c_last_q;
       p_ok_q   <= c_rows_q && (XE'(c_x_q) >= XE'(BORDER));
       p_cfg_q  <= c_cfg_q;
+      p_x_q    <= c_x_q;
     end
+  end
+
+  // ================================================================== stage G: SGM path (AGG = 1)
+  logic [DN*CW-1:0] a_cost;                // the costs the trees see
+  logic             a_user, a_last, a_ok;
+  logic [QW-1:0]    a_cfg;
+
+  if (AGG == 1) begin : gen_sgm
+    // L(x, d) = C(x, d) + min(L(x-1, d), L(x-1, d+-1) + P1, m + P2) - m, m = min_k L(x-1, k),
+    // afresh (L = C) at the first column with a census code. L_q holds the path costs of the
+    // previous valid pixel: the recurrence closes in one clock (the core's longest path).
+    logic [DN*CW-1:0] l_q, l_d;
+    logic             g_user_q, g_last_q, g_ok_q;
+    logic [QW-1:0]    g_cfg_q;
+    logic [CW-1:0]    m, p1, p2;
+    logic             fresh;
+
+    function automatic logic [CW-1:0] vmin(input logic [DN*CW-1:0] v);
+      // balanced min over the D real entries
+      logic [CW-1:0] t [DN];
+      for (int i = 0; i < DN; i++) t[i] = (i < D) ? v[CW*i +: CW] : '1;
+      for (int n = DN / 2; n >= 1; n = n / 2) begin
+        for (int i = 0; i < n; i++) t[i] = (t[2*i+1] < t[2*i]) ? t[2*i+1] : t[2*i];
+      end
+      vmin = t[0];
+    endfunction
+
+    assign m     = vmin(l_q);
+    assign p1    = CW'(p_cfg_q[13:8]);
+    assign p2    = CW'(p_cfg_q[19:14]);
+    assign fresh = (p_x_q == XW'(WIN_W - 1));
+
+    always_comb begin : path
+      logic [CW:0] best, cand;
+      best = '0;
+      cand = '0;
+      for (int d = 0; d < DN; d++) begin
+        if (d >= D) begin
+          l_d[CW*d +: CW] = PAD;
+        end else if (fresh) begin
+          l_d[CW*d +: CW] = p_cost_q[CW*d +: CW];
+        end else begin
+          best = {1'b0, m} + {1'b0, p2};
+          cand = {1'b0, l_q[CW*d +: CW]};
+          if (cand < best) best = cand;
+          if (d > 0) begin
+            cand = {1'b0, l_q[CW*(d-1) +: CW]} + {1'b0, p1};
+            if (cand < best) best = cand;
+          end
+          if (d < D - 1) begin
+            cand = {1'b0, l_q[CW*(d+1) +: CW]} + {1'b0, p1};
+            if (cand < best) best = cand;
+          end
+          l_d[CW*d +: CW] = CW'({1'b0, p_cost_q[CW*d +: CW]} + best - {1'b0, m});
+        end
+      end
+    end
+
+    always_ff @(posedge clk) begin
+      if (adv && p_valid_q) l_q <= l_d;
+      if (adv) begin
+        g_user_q <= p_user_q;
+        g_last_q <= p_last_q;
+        g_ok_q   <= p_ok_q;
+        g_cfg_q  <= p_cfg_q;
+      end
+    end
+    assign a_cost = l_q;
+    assign {a_user, a_last, a_ok, a_cfg} = {g_user_q, g_last_q, g_ok_q, g_cfg_q};
+  end else begin : gen_no_agg
+    assign a_cost = p_cost_q;
+    assign {a_user, a_last, a_ok, a_cfg} = {p_user_q, p_last_q, p_ok_q, p_cfg_q};
   end
 
   // ================================================================== stage T: winner-take-all
@@ -350,8 +432,8 @@ module tarmac_census #(
   ) u_wta (
     .clk       (clk),
     .en        (adv),
-    .costs     (p_cost_q),
-    .side      ({p_cost_q, p_user_q, p_last_q, p_ok_q, p_cfg_q}),
+    .costs     (a_cost),
+    .side      ({a_cost, a_user, a_last, a_ok, a_cfg}),
     .best_cost (t_best),
     .best_idx  (t_idx),
     .side_out  (t_side)
@@ -457,7 +539,7 @@ module tarmac_census #(
   logic [CW+6:0] lhs;   // 100 * c2
   logic [CW+7:0] rhs;   // (100 + U) * best
 
-  assign {u_sp, u_pct} = u_cfg;
+  assign {u_sp, u_pct} = u_cfg[7:0];
   assign lhs     = (CW + 7)'(u_c2) * (CW + 7)'(100);
   assign rhs     = (CW + 8)'(u_best) * (CW + 8)'(7'd100 + u_pct);
   assign uniq_ok = (u_pct == '0) || ((CW + 8)'(lhs) > rhs);
@@ -482,9 +564,9 @@ module tarmac_census #(
     end
   end
 
-  // ---- valid bits of the whole block: W, C, P, tree 1, M, tree 2, F (v_q[0]: stage W)
+  // ---- valid bits of the whole block: W, C, P, (G), tree 1, M, tree 2, F (v_q[0]: stage W)
   localparam int TS    = ($clog2(DN) + 1) / 2;   // stages of one tree
-  localparam int DEPTH = 3 + TS + 1 + TS + 1;
+  localparam int DEPTH = 3 + AGG + TS + 1 + TS + 1;
   logic [DEPTH-1:0] v_q;
 
   always_ff @(posedge clk) begin
@@ -546,8 +628,9 @@ module tarmac_census #(
   assign m_axis_tuser  = o_user;
   assign m_axis_tlast  = o_last;
 
-  // The second tree's index is not needed (only its cost); p_valid_q documents the stage.
+  // The second tree's index is not needed (only its cost); without AGG the path's inputs
+  // (stage P's valid bit and column, the penalties) are not either.
   logic unused;
-  assign unused = ^{u_idx_unused, p_valid_q};
+  assign unused = ^{u_idx_unused, u_cfg[QW-1:8], p_valid_q, p_x_q};
 
 endmodule

@@ -29,8 +29,9 @@ def sources() -> list:
 
 def rtl_supports(cfg: StereoConfig) -> str | None:
     """Why the RTL cannot run ``cfg`` (None when it can)."""
-    if cfg.aggregation != "none":
-        return f"aggregation '{cfg.aggregation}' is in the model only; the RTL core has none"
+    if cfg.aggregation == "box" or (cfg.aggregation == "sgm" and cfg.paths != 1):
+        what = "box" if cfg.aggregation == "box" else f"sgm with {cfg.paths} paths"
+        return f"aggregation {what} is in the model only; the RTL core has none or sgm with 1 path"
     if cfg.lr_max >= 0:
         return "the left-right check is in the model only (lr_max must be -1 for the RTL)"
     return None
@@ -38,7 +39,8 @@ def rtl_supports(cfg: StereoConfig) -> str | None:
 
 def parameters(cfg: StereoConfig, max_w: int, max_h: int) -> dict[str, int]:
     return {"MAX_W": max(16, int(max_w)), "MAX_H": max(1, int(max_h)), "D": cfg.disparities,
-            "WIN_W": cfg.window[0], "WIN_H": cfg.window[1], "MEDIAN": int(cfg.median)}
+            "WIN_W": cfg.window[0], "WIN_H": cfg.window[1], "MEDIAN": int(cfg.median),
+            "AGG": int(cfg.aggregation == "sgm")}
 
 
 def frame_beats(img: np.ndarray) -> np.ndarray:
@@ -54,27 +56,28 @@ class CensusScript:
 
     def __init__(self, max_w: int, max_h: int) -> None:
         self.max_w, self.max_h = max_w, max_h
-        self._segs: list[tuple[int, int, int, int, int, int]] = []  # off, len, w, h, u, sp
+        self._segs: list[tuple[int, ...]] = []  # off, len, w, h, u, sp, p1, p2
         self._l: list[np.ndarray] = []
         self._r: list[np.ndarray] = []
         self._n = 0
 
     def beats(self, l_beats, r_beats, width: int, height: int, uniqueness: int = 0,
-              subpixel: bool = True) -> CensusScript:
+              subpixel: bool = True, p1: int = 4, p2: int = 24) -> CensusScript:
         lb = np.asarray(l_beats, np.int64).reshape(-1, 3)
         rb = np.asarray(r_beats, np.int64).reshape(-1, 3)
         if lb.shape != rb.shape:
             raise ValueError("left and right segments need the same number of beats")
-        self._segs.append((self._n, len(lb), int(width), int(height), int(uniqueness), int(subpixel)))
+        self._segs.append((self._n, len(lb), int(width), int(height), int(uniqueness), int(subpixel),
+                           int(p1), int(p2)))
         self._l.append(lb)
         self._r.append(rb)
         self._n += len(lb)
         return self
 
     def frame(self, left: np.ndarray, right: np.ndarray, uniqueness: int = 0,
-              subpixel: bool = True) -> CensusScript:
+              subpixel: bool = True, p1: int = 4, p2: int = 24) -> CensusScript:
         h, w = left.shape
-        return self.beats(frame_beats(left), frame_beats(right), w, h, uniqueness, subpixel)
+        return self.beats(frame_beats(left), frame_beats(right), w, h, uniqueness, subpixel, p1, p2)
 
     def expected(self) -> tuple[np.ndarray, int]:
         """(passed mask over all beats, status_err) from the framing model."""
@@ -87,10 +90,10 @@ class CensusScript:
         for k in stalls:
             if k not in STALL_KINDS:
                 raise ValueError(f"stall kind {k!r} not in {STALL_KINDS}")
-        seg = np.asarray(self._segs, np.int64).reshape(-1, 6)
+        seg = np.asarray(self._segs, np.int64).reshape(-1, 8)
         lb, rb = np.concatenate(self._l), np.concatenate(self._r)
         return {"seg_off": seg[:, 0], "seg_len": seg[:, 1], "seg_w": seg[:, 2], "seg_h": seg[:, 3],
-                "seg_u": seg[:, 4], "seg_sp": seg[:, 5],
+                "seg_u": seg[:, 4], "seg_sp": seg[:, 5], "seg_p1": seg[:, 6], "seg_p2": seg[:, 7],
                 "l_data": lb[:, 0], "l_user": lb[:, 1], "l_last": lb[:, 2],
                 "r_data": rb[:, 0], "r_user": rb[:, 1], "r_last": rb[:, 2],
                 "n_out": int(n_out), "stall_l": stalls[0], "stall_r": stalls[1], "stall_out": stalls[2],
@@ -128,7 +131,8 @@ def run_census_rtl(left, right, cfg: StereoConfig, *, stalls: Sequence[str] = ("
     if w < 16 or w > 4096 or h > 4096:
         raise TarmacError(f"image {w}x{h}: the RTL core takes widths 16 … 4096 and heights up to 4096")
     params = parameters(cfg, w, h)
-    script = CensusScript(params["MAX_W"], params["MAX_H"]).frame(lg, rg, cfg.uniqueness, cfg.subpixel)
+    script = CensusScript(params["MAX_W"], params["MAX_H"]).frame(lg, rg, cfg.uniqueness, cfg.subpixel,
+                                                                  cfg.p1, cfg.p2)
     res = run_script(script, params, stalls=stalls, seed=seed)
     if res["errors"]:
         raise SimulationFailed(f"RTL stream protocol errors:\n{res['errors']}")

@@ -2,7 +2,7 @@
 
 Inputs (flat arrays, see :class:`tarmac.sim.census_rtl.CensusScript`): segments ``i`` with
 ``seg_off``/``seg_len`` into the beat arrays ``l_data``, ``l_user``, ``l_last``, ``r_data``,
-``r_user``, ``r_last`` and the settings ``seg_w``, ``seg_h``, ``seg_u``, ``seg_sp`` put on
+``r_user``, ``r_last`` and the settings ``seg_w``, ``seg_h``, ``seg_u``, ``seg_sp``, ``seg_p1``, ``seg_p2`` put on
 ``cfg_*`` before the segment is queued (when they change, the testbench first lets every
 queued beat go: the core samples them at the start of frame). ``n_out`` output beats are
 expected; ``stall_l``, ``stall_r``, ``stall_out``, ``seed``, ``timeout_cycles``.
@@ -29,13 +29,14 @@ async def _feed(dut, srcs, cfg) -> None:
     current = None
     offs, lens = np.atleast_1d(cfg["seg_off"]), np.atleast_1d(cfg["seg_len"])
     for i in range(len(offs)):
-        want = tuple(int(np.atleast_1d(cfg[k])[i]) for k in ("seg_w", "seg_h", "seg_u", "seg_sp"))
+        want = tuple(int(np.atleast_1d(cfg[k])[i]) for k in ("seg_w", "seg_h", "seg_u", "seg_sp", "seg_p1", "seg_p2"))
         if want != current:
             if current is not None:
                 for s in srcs:
                     await s.wait_idle()
                 await ClockCycles(dut.clk, 4)
-            dut.cfg_width.value, dut.cfg_height.value, dut.cfg_uniqueness.value, dut.cfg_subpixel.value = want
+            (dut.cfg_width.value, dut.cfg_height.value, dut.cfg_uniqueness.value, dut.cfg_subpixel.value,
+             dut.cfg_p1.value, dut.cfg_p2.value) = want
             current = want
         a, n = int(offs[i]), int(lens[i])
         for s, side in zip(srcs, "lr"):
@@ -53,6 +54,8 @@ async def census_script(dut):
     dut.cfg_height.value = int(np.atleast_1d(cfg["seg_h"])[0])
     dut.cfg_uniqueness.value = 0
     dut.cfg_subpixel.value = 1
+    dut.cfg_p1.value = 4
+    dut.cfg_p2.value = 24
     dut.err_clear.value = 0
     dut.s_axis_l_tvalid.value = 0
     dut.s_axis_r_tvalid.value = 0
