@@ -138,6 +138,7 @@ def shipped_settings(disparities: int) -> list[StereoConfig]:
         StereoConfig(window=(9, 7), median=False, **base),
         StereoConfig(window=(5, 5), aggregation="box", box_radius=2, **base),
         StereoConfig(window=(5, 5), aggregation="sgm", paths=1, **base),
+        StereoConfig(window=(9, 7), aggregation="sgm", paths=1, **base),
         StereoConfig(window=(5, 5), aggregation="sgm", paths=2, **base),
         StereoConfig(window=(5, 5), aggregation="sgm", paths=4, **base),
         StereoConfig(window=(5, 5), aggregation="sgm", paths=4, lr_max=1, **base),
@@ -153,7 +154,10 @@ def setting_label(c: StereoConfig) -> str:
         extra.append(f"LR {c.lr_max}")
     if not c.median:
         extra.append("no median")
-    return c.label() + (" + " + ", ".join(extra) if extra else "")
+    from tarmac.sim.census_rtl import rtl_supports
+
+    where = "RTL" if rtl_supports(c) is None else "model"
+    return c.label() + (" + " + ", ".join(extra) if extra else "") + f" ({where})"
 
 
 def evaluate(root: Path, disparities_list=(64, 128), settings=None, progress=None):
@@ -201,6 +205,7 @@ def format_table(rows, scales_by_d) -> str:
     lines.append("")
     lines.append("Bad-pixel rate in percent (error > 1 px or invalid; non-occluded pixels; the left D columns "
                  f"and {BORDER} px on the other sides excluded). Density: valid outputs among the evaluated "
-                 "pixels; bad of valid: error > 1 px among those. Times: one thread for the census model, "
+                 "pixels; bad of valid: error > 1 px among those. (RTL): a setting the RTL core runs; (model): "
+                 "in the golden model only. Times: one thread for the census model, "
                  f"OpenCV with its default threads, the machine shared. Sizes: {sc}.")
     return "\n".join(lines)

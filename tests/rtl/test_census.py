@@ -2,9 +2,10 @@
 
 Every output frame is compared whole, bit for bit, with ``to_stream(stereo_model(...))``;
 the stream monitors on the three ports must stay silent. Builds are cached per parameter
-set; the default run uses two: SMALL (5x5, D = 16, median, 48x24) for random pairs, stalls,
-settings, tiny and malformed frames, and CROP (9x7, D = 32, no median) for real Middlebury
-crops. Full-size pairs and the PICASSO chain are ``slow``.
+set; the default run uses two: SMALL (5x5, D = 16, median, no aggregation, 48x24) for random
+pairs, stalls, settings, tiny and malformed frames, and CROP (9x7, D = 32, no median, SGM along
+the left-to-right path, 112x64) for real Middlebury crops, random pairs under stalls and tiny
+frames. Full-size pairs and the PICASSO chain are ``slow``.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ pytestmark = pytest.mark.rtl
 W, H = 48, 24
 SMALL_CFG = StereoConfig(disparities=16, window=(5, 5), median=True)
 SMALL = parameters(SMALL_CFG, W, H)
-CROP_CFG = StereoConfig(disparities=32, window=(9, 7), median=False)
+CROP_CFG = StereoConfig(disparities=32, window=(9, 7), median=False, aggregation="sgm", paths=1)
 CROP_W, CROP_H = 112, 64
 CROP = parameters(CROP_CFG, CROP_W, CROP_H)
 ALL_STALLS = list(itertools.product(STALL_KINDS, repeat=3))
@@ -51,16 +52,17 @@ def random_pair(rng, h=H, w=W, shift=5):
     return left, np.clip(right.astype(np.int64) + noise, 0, 255).astype(np.uint8)
 
 
-def cfg_with(base: StereoConfig, uniqueness: int, subpixel: bool) -> StereoConfig:
+def cfg_with(base: StereoConfig, uniqueness: int, subpixel: bool, p1: int = 4, p2: int = 24) -> StereoConfig:
     return StereoConfig(disparities=base.disparities, window=base.window, median=base.median,
-                        uniqueness=uniqueness, subpixel=subpixel)
+                        aggregation=base.aggregation, paths=base.paths,
+                        uniqueness=uniqueness, subpixel=subpixel, p1=p1, p2=p2)
 
 
 def check_frames(res, params, frames, base: StereoConfig, skip=()):
-    """``frames``: list of (left, right, uniqueness, subpixel) sent as whole frames in order."""
+    """``frames``: list of (left, right, uniqueness, subpixel[, p1, p2]) sent in order."""
     assert res["errors"] == "", res["errors"]
     out, pos = res["out"], 0
-    for k, (left, right, u, sp) in enumerate(frames):
+    for k, (left, right, u, sp, *pen) in enumerate(frames):
         h, w = left.shape
         n = h * w
         beats = out[pos:pos + n]
@@ -69,7 +71,7 @@ def check_frames(res, params, frames, base: StereoConfig, skip=()):
             continue
         ref = frame_beats(np.zeros((h, w), np.int64))
         assert np.array_equal(beats[:, 1:], ref[:, 1:]), f"frame {k}: tuser/tlast out of place"
-        want = to_stream(stereo_model(left, right, cfg_with(base, u, sp)), base)
+        want = to_stream(stereo_model(left, right, cfg_with(base, u, sp, *pen)), base)
         msg = first_mismatch(beats[:, 0].reshape(h, w), want.astype(np.int64), f"frame {k}")
         assert msg is None, msg
     assert pos == len(out)
@@ -98,6 +100,25 @@ def test_random_pairs_every_stall_mix(stalls):
         script.frame(left, right, u, sp)
     res = run_script(script, SMALL, stalls=stalls, seed=5)
     check_frames(res, SMALL, frames, SMALL_CFG)
+
+
+@pytest.mark.parametrize("stalls", [("none", "none", "none"), ("random", "periodic", "random")],
+                         ids=["none", "random-periodic-random"])
+def test_sgm_path_random_pairs(stalls):
+    """AGG = 1: the left-to-right SGM path, penalties changed per frame, tiny frames between."""
+    rng = np.random.default_rng(21)
+    frames = [random_pair(rng, CROP_H, CROP_W, 13) + (0, True, 4, 24),
+              (rng.integers(0, 256, (1, 1), dtype=np.uint8), rng.integers(0, 256, (1, 1), dtype=np.uint8),
+               0, True, 1, 2),
+              random_pair(rng, CROP_H, CROP_W, 3) + (10, True, 8, 40),
+              (rng.integers(0, 256, (9, 17), dtype=np.uint8), rng.integers(0, 256, (9, 17), dtype=np.uint8),
+               0, False, 0, 63),
+              random_pair(rng, CROP_H, CROP_W, 20) + (0, False, 2, 16)]
+    script = CensusScript(CROP["MAX_W"], CROP["MAX_H"])
+    for f in frames:
+        script.frame(*f)
+    res = run_script(script, CROP, stalls=stalls, seed=6)
+    check_frames(res, CROP, frames, CROP_CFG)
 
 
 def test_one_pixel_per_clock():
