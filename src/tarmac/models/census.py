@@ -217,14 +217,23 @@ def _cost_row(cl, cr, y, rx, w, dmax, nb, out):
 
 @njit(cache=True)
 def _sgm_step(c_row, prev, pmin, p1, p2, dmax, out):
-    """One SGM path step for one pixel: out[d] from its predecessor's costs ``prev``."""
+    """One SGM path step for one pixel: out[d] from its predecessor's costs ``prev``.
+
+    Written as whole-vector passes over slices from 0 (they vectorise; see :func:`_census`).
+    """
+    cap = pmin + p2
     for d in range(dmax):
-        best = min(prev[d], pmin + p2)
-        if d > 0:
-            best = min(best, prev[d - 1] + p1)
-        if d < dmax - 1:
-            best = min(best, prev[d + 1] + p1)
-        out[d] = c_row[d] + best - pmin
+        out[d] = min(prev[d], cap)
+    up = out[1:dmax]          # d >= 1 takes prev[d - 1] + P1
+    lo = prev[0:dmax - 1]
+    for d in range(dmax - 1):
+        up[d] = min(up[d], lo[d] + p1)
+    dn = out[0:dmax - 1]      # d <= D - 2 takes prev[d + 1] + P1
+    hi = prev[1:dmax]
+    for d in range(dmax - 1):
+        dn[d] = min(dn[d], hi[d] + p1)
+    for d in range(dmax):
+        out[d] = c_row[d] + out[d] - pmin
 
 
 @njit(cache=True)
