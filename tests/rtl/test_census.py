@@ -296,3 +296,17 @@ def test_stereo_command_rtl_backend(tmp_path):
     got = cv2.imread(str(tmp_path / "rtl.png"), cv2.IMREAD_UNCHANGED)
     want = cv2.imread(str(tmp_path / "model.png"), cv2.IMREAD_UNCHANGED)
     assert np.array_equal(got, want) and (want > 0).any()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("agg", [0, 1])
+def test_128_disparities(agg):
+    """D = 128 (a 192x20 random pair with a 70-pixel shift), with and without the SGM path."""
+    rng = np.random.default_rng(40)
+    left, right = random_pair(rng, 20, 192, 70)
+    cfg = StereoConfig(disparities=128, aggregation="sgm" if agg else "none", paths=1, uniqueness=5)
+    d16, info = run_census_rtl(left, right, cfg, stalls=("random", "random", "random"), seed=3)
+    want = stereo_model(left, right, cfg)
+    msg = first_mismatch(d16.astype(np.int64), want.astype(np.int64), "D=128")
+    assert msg is None, msg
+    assert np.mean(np.abs(want[want > 0] / 16.0 - 70) <= 1) > 0.8
