@@ -203,16 +203,18 @@ def _census(img, ww, wh):
 @njit(cache=True)
 def _cost_row(cl, cr, y, rx, w, dmax, nb, out):
     """out[x, d] = C(x, y, d) for every column (NB where a code is missing)."""
+    ref = cr[y]
     for x in range(w):
+        o = out[x]
         top = 0
         if rx <= x <= w - 1 - rx:
             top = min(dmax, x - rx + 1)  # right codes exist down to column rx
             a = cl[y, x]
-            ref = cr[y]
+            r = ref[x - top + 1:x + 1][::-1]   # r[d] = CR(x - d), indices from 0 (vectorises)
             for d in range(top):
-                out[x, d] = _popcount64(a ^ ref[x - d])
+                o[d] = _popcount64(a ^ r[d])
         for d in range(top, dmax):
-            out[x, d] = nb
+            o[d] = nb
 
 
 @njit(cache=True)
@@ -366,6 +368,7 @@ def _stereo_agg(cl, cr, ww, wh, dmax, agg, b, paths, p1, p2, uniq, lr, subpix, n
         return out
     crow = np.zeros((w, dmax), np.int32)
     s = np.zeros((w, dmax), np.int32)
+    st = np.zeros((dmax, w), np.int32)          # s transposed for the decision
     rbest = np.zeros(w, np.int32)
     best = np.zeros(w, np.int32)
     c2 = np.zeros(w, np.int32)
@@ -425,8 +428,11 @@ def _stereo_agg(cl, cr, ww, wh, dmax, agg, b, paths, p1, p2, uniq, lr, subpix, n
                     for d in range(dmax):
                         lprev[p, x, d] = lcur[p, x, d]
         if ay0 <= yc <= ay1:
-            _decide_row(np.ascontiguousarray(s.T), yc, ax0, ax1, dmax, uniq, lr, subpix, out,
-                        rbest, best, c2)
+            for x in range(w):
+                sx = s[x]
+                for d in range(dmax):
+                    st[d, x] = sx[d]
+            _decide_row(st, yc, ax0, ax1, dmax, uniq, lr, subpix, out, rbest, best, c2)
     return out
 
 
