@@ -353,6 +353,19 @@ def _stereo_plain(cl, cr, ww, wh, dmax, uniq, lr, subpix, nb):
 
 
 @njit(cache=True)
+def _transpose(a, out):
+    """out[d, x] = a[x, d], in 16x16 tiles (cache-friendly both ways)."""
+    n, m = a.shape
+    for x0 in range(0, n, 16):
+        x1 = min(n, x0 + 16)
+        for d0 in range(0, m, 16):
+            d1 = min(m, d0 + 16)
+            for x in range(x0, x1):
+                for d in range(d0, d1):
+                    out[d, x] = a[x, d]
+
+
+@njit(cache=True)
 def _stereo_agg(cl, cr, ww, wh, dmax, agg, b, paths, p1, p2, uniq, lr, subpix, nb):
     """Box (agg 1) or SGM (agg 2) aggregation, rows in raster order as the core runs them."""
     h, w = cl.shape
@@ -428,10 +441,7 @@ def _stereo_agg(cl, cr, ww, wh, dmax, agg, b, paths, p1, p2, uniq, lr, subpix, n
                     for d in range(dmax):
                         lprev[p, x, d] = lcur[p, x, d]
         if ay0 <= yc <= ay1:
-            for x in range(w):
-                sx = s[x]
-                for d in range(dmax):
-                    st[d, x] = sx[d]
+            _transpose(s, st)
             _decide_row(st, yc, ax0, ax1, dmax, uniq, lr, subpix, out, rbest, best, c2)
     return out
 
