@@ -446,14 +446,19 @@ module tarmac_census #(
   logic             inner;
 
   assign inner = (t_idx != '0) && (t_idx != DW'(D - 1));
-  always_comb begin : neighbours
+  // The winner's neighbours by a variable index into the packed cost vector (a balanced
+  // log2(D)-level multiplexer; a priority chain over d here was the ECP5 critical path).
+  logic [DN-1:0][CW-1:0] t_cost_v;
+  logic [DW-1:0]         idx_m, idx_p;
+  assign t_cost_v = t_cost;
+  assign idx_m    = t_idx - 1'b1;
+  assign idx_p    = t_idx + 1'b1;
+  assign nb_m     = inner ? t_cost_v[idx_m] : t_best;
+  assign nb_p     = inner ? t_cost_v[idx_p] : t_best;
+  always_comb begin : mask
     int dl;
-    dl   = int'(t_idx);
-    nb_m = t_best;
-    nb_p = t_best;
+    dl = int'(t_idx);
     for (int d = 0; d < DN; d++) begin
-      if (inner && d == dl - 1) nb_m = t_cost[CW*d +: CW];
-      if (inner && d == dl + 1) nb_p = t_cost[CW*d +: CW];
       // candidates of the uniqueness test: |d - dL| > 1
       masked[CW*d +: CW] = (d < dl - 1 || d > dl + 1) ? t_cost[CW*d +: CW] : PAD;
     end
