@@ -175,6 +175,7 @@ module tarmac_fusion #(
     logic [8:0] w;
     logic       hot;
     logic [7:0] v, y, ymax;
+    logic [10:0] ir6;  // 6 IR: the IR as a hue (hsv mode), formed early off the multiplier path
   } carry_t;
   carry_t c2, c3, c4, c5, c6, c7, c8, c9;
   // The last stage reads only some of the carried fields.
@@ -319,7 +320,7 @@ module tarmac_fusion #(
   logic [8:0]  p6_s, p6_nots;
   logic [10:0] mix_a, mix_b;
   always_comb begin
-    mix_a = (c5.mode == 2'd1) ? (11'(c5.ir) << 2) + (11'(c5.ir) << 1) : 11'(c5.ir);
+    mix_a = (c5.mode == 2'd1) ? c5.ir6 : 11'(c5.ir);
     mix_b = (c5.mode == 2'd1) ? p5_h : 11'(c5.y);
   end
   always_ff @(posedge clk) begin
@@ -462,6 +463,7 @@ module tarmac_fusion #(
     c2_d.w    = p1_w;
     c2_d.hot  = 1'b0;
     c2_d.v    = mx1;
+    c2_d.ir6  = (11'(p1_ir) << 2) + (11'(p1_ir) << 1);
     c4_d      = c3;
     c4_d.y    = p3_y;
     c4_d.hot  = {4'd0, c3.ir, 4'd0} > p3_thr;
