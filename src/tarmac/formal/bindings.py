@@ -1,0 +1,191 @@
+"""Property bindings: ``*.formal.yaml`` manifests found next to the RTL, no central registry.
+
+A manifest says which checker module is bound (SystemVerilog ``bind``) into every instance of
+which design module, which of the module's parameters the checker receives, the design
+sources, and the proofs to run::
+
+    module: tarmac_skid_buffer
+    checker: tarmac_skid_buffer_checker        # <checker>.sv in the manifest's folder
+    forward: [DATA_W]
+    sources: [../tarmac_skid_buffer.sv]        # relative to the manifest, dependencies first
+    proofs:
+      - {name: w4, mode: prove, depth: 6, parameters: {DATA_W: 4}}
+
+The same binding serves the proofs and the simulations: :func:`sim_extras` adds the checker
+sources and a generated bind file to a Verilator build of any design that contains a bound
+module, so every cocotb test also checks the properties (``--assert``).
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from tarmac import paths
+from tarmac.errors import TarmacError
+
+#: The shared property modules every checker instantiates (rtl/common).
+PROP_SOURCES = [
+    paths.RTL_DIR / "common" / "tarmac_axis_props.sv",
+    paths.RTL_DIR / "common" / "tarmac_axis_flow_props.sv",
+]
+MANIFEST_GLOB = "*.formal.yaml"
+
+
+@dataclass(frozen=True)
+class Proof:
+    """One SymbiYosys job: a mode (``prove`` = k-induction, ``bmc``), a depth, parameters."""
+
+    name: str
+    mode: str
+    depth: int
+    parameters: dict[str, int]
+    slow: bool = False
+    #: Extra assumptions for this proof only (``define`` names passed as ``-D``).
+    defines: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Binding:
+    """A checker bound into every instance of a design module."""
+
+    name: str                      # short core name, e.g. "skid_buffer", "remap"
+    module: str
+    checker: str
+    forward: tuple[str, ...]
+    sources: tuple[Path, ...]      # design sources, dependencies first
+    checker_sources: tuple[Path, ...]
+    proofs: tuple[Proof, ...]
+    manifest: Path
+    connect: dict[str, str] = field(default_factory=dict)  # explicit port -> expression
+    properties: tuple[str, ...] = ("stable", "reset", "count", "order", "resp", "inv")
+
+    def bind_text(self) -> str:
+        """The ``bind`` statement: forwarded parameters, ports by name plus explicit ones."""
+        params = ", ".join(f".{p}({p})" for p in self.forward)
+        extra = "".join(f", .{k}({v})" for k, v in self.connect.items())
+        ptxt = f" #({params})" if params else ""
+        return f"bind {self.module} {self.checker}{ptxt} u_formal_{self.checker} (.*{extra});\n"
+
+
+def _short_name(manifest: Path) -> str:
+    return manifest.name[: -len(".formal.yaml")]
+
+
+def _load(manifest: Path) -> Binding:
+    try:
+        doc = yaml.safe_load(manifest.read_text())
+    except yaml.YAMLError as exc:
+        raise TarmacError(f"{manifest}: not valid YAML ({exc})") from None
+    missing = [k for k in ("module", "checker", "sources") if k not in (doc or {})]
+    if missing:
+        raise TarmacError(f"{manifest}: missing key(s) {', '.join(missing)}")
+    here = manifest.parent
+    sources = tuple((here / s).resolve() for s in doc["sources"])
+    checker_file = here / f"{doc['checker']}.sv"
+    extra = tuple((here / s).resolve() for s in doc.get("checker_sources", []))
+    for p in (*sources, checker_file, *extra):
+        if not p.is_file():
+            raise TarmacError(f"{manifest}: source {p} does not exist")
+    proofs = []
+    for i, pr in enumerate(doc.get("proofs", [])):
+        mode = pr.get("mode", "prove")
+        if mode not in ("prove", "bmc"):
+            raise TarmacError(f"{manifest}: proof {i}: mode must be prove or bmc, not {mode!r}")
+        proofs.append(Proof(
+            name=str(pr.get("name", f"p{i}")),
+            mode=mode,
+            depth=int(pr.get("depth", 20)),
+            parameters={k: int(v) for k, v in (pr.get("parameters") or {}).items()},
+            slow=bool(pr.get("slow", False)),
+            defines=tuple(pr.get("defines", [])),
+        ))
+    return Binding(
+        name=str(doc.get("name", _short_name(manifest))),
+        module=doc["module"],
+        checker=doc["checker"],
+        forward=tuple(doc.get("forward", [])),
+        sources=sources,
+        checker_sources=(*PROP_SOURCES, *extra, checker_file),
+        proofs=tuple(proofs),
+        manifest=manifest,
+        connect=dict(doc.get("connect") or {}),
+        **({"properties": tuple(doc["properties"])} if "properties" in doc else {}),
+    )
+
+
+def bindings(rtl_dir: Path | None = None) -> dict[str, Binding]:
+    """Every manifest under ``rtl_dir`` (default: the repository's rtl/), by core name."""
+    root = rtl_dir or paths.RTL_DIR
+    out: dict[str, Binding] = {}
+    for m in sorted(root.rglob(MANIFEST_GLOB)):
+        b = _load(m)
+        if b.name in out:
+            raise TarmacError(f"two formal manifests named {b.name!r}: {out[b.name].manifest}, {m}")
+        out[b.name] = b
+    return out
+
+
+def _modules_in(sources: list[Path]) -> set[str]:
+    import re  # noqa: PLC0415
+
+    names: set[str] = set()
+    for s in sources:
+        names.update(re.findall(r"^\s*module\s+(\w+)", Path(s).read_text(), re.MULTILINE))
+    return names
+
+
+def write_bind_file(selected: list[Binding], out_dir: Path) -> Path:
+    """Write the bind statements of ``selected`` to a file named after their content."""
+    text = "// Generated by tarmac.formal.bindings: property checkers bound into the design.\n"
+    text += "".join(b.bind_text() for b in selected)
+    key = hashlib.sha256(text.encode()).hexdigest()[:12]
+    out_dir.mkdir(parents=True, exist_ok=True)
+    path = out_dir / f"tarmac_formal_bind_{key}.sv"
+    if not path.is_file():
+        tmp = path.with_suffix(".tmp")
+        tmp.write_text(text)
+        tmp.replace(path)
+    return path
+
+
+def sim_extras(sources: list[Path], rtl_dir: Path | None = None) -> tuple[list[Path], list[str]]:
+    """Checker sources, bind file and Verilator options for a simulation build of ``sources``.
+
+    Returns ``([], [])`` when no module of the design has a binding, and when
+    ``$TARMAC_SIM_PROPS`` is ``0`` (to time a build without them).
+    """
+    import os  # noqa: PLC0415
+
+    if os.environ.get("TARMAC_SIM_PROPS", "1") == "0":
+        return [], []
+    present = _modules_in(sources)
+    selected = [b for b in bindings(rtl_dir).values() if b.module in present]
+    if not selected:
+        return [], []
+    extra: list[Path] = []
+    for b in selected:
+        for s in b.checker_sources:
+            if s not in extra and s not in sources:
+                extra.append(s)
+    bind = write_bind_file(selected, paths.BUILD_DIR / "formal" / "bind")
+    # Checkers read internal registers by name through `.*`: some go unused in a given
+    # configuration, which is no defect of the design.
+    return [*extra, bind], ["--assert", "-Wno-UNUSEDSIGNAL"]
+
+
+def get(name: str) -> Binding:
+    """The binding of core ``name``, or a TarmacError listing the known ones."""
+    all_b = bindings()
+    if name not in all_b:
+        raise TarmacError(f"no formal binding named {name!r}; known: {', '.join(sorted(all_b))}")
+    return all_b[name]
+
+
+def describe(b: Binding) -> dict[str, Any]:
+    return {"name": b.name, "module": b.module, "checker": b.checker,
+            "proofs": [p.name for p in b.proofs]}
