@@ -55,7 +55,11 @@ module tarmac_axis_flow_props #(
   logic             track_q;
   logic [OCC_W-1:0] ahead_q;
   logic [KEY_W-1:0] key_q;
-  logic [7:0]       wait_q, wait_in_q;  // consecutive clocks without the awaited event
+  // Counters of consecutive clocks without the awaited event, saturating one past the bound.
+  localparam int RespMax = (RESP > RESP_IN) ? RESP : RESP_IN;
+  localparam int WaitW   = $clog2(RespMax + 2);
+  localparam logic [WaitW-1:0] WaitTop = WaitW'(RespMax + 1);
+  logic [WaitW-1:0] wait_q, wait_in_q;
   logic             match;              // the output beat of this clock is the tracked one
 
   assign match = track_q && out_beat && (ahead_q == '0);
@@ -81,8 +85,16 @@ module tarmac_axis_flow_props #(
         ahead_q <= inside_q - OCC_W'(out_beat);
         key_q   <= in_key;
       end
-      wait_q    <= (in_valid && out_ready && !out_beat && wait_q != 8'hff) ? wait_q + 8'd1 : 8'd0;
-      wait_in_q <= (out_ready && !in_ready && wait_in_q != 8'hff) ? wait_in_q + 8'd1 : 8'd0;
+      if (in_valid && out_ready && !out_beat) begin
+        wait_q <= (wait_q == WaitTop) ? wait_q : wait_q + WaitW'(1);
+      end else begin
+        wait_q <= '0;
+      end
+      if (out_ready && !in_ready) begin
+        wait_in_q <= (wait_in_q == WaitTop) ? wait_in_q : wait_in_q + WaitW'(1);
+      end else begin
+        wait_in_q <= '0;
+      end
     end
   end
 
@@ -101,11 +113,20 @@ module tarmac_axis_flow_props #(
         order_key:   assert (!match || out_key == key_q);
         order_ahead: assert (!track_q || ahead_q < inside_q);
       end
-      if (RESP > 0) begin
-        resp_out: assert (wait_q < 8'(RESP));
+    end
+  end
+
+  if (RESP > 0) begin : gen_resp
+    always_ff @(posedge clk) begin
+      if (f_started_q && !rst) begin
+        resp_out: assert (wait_q < WaitW'(RESP));
       end
-      if (RESP_IN > 0) begin
-        resp_in: assert (wait_in_q < 8'(RESP_IN));
+    end
+  end
+  if (RESP_IN > 0) begin : gen_resp_in
+    always_ff @(posedge clk) begin
+      if (f_started_q && !rst) begin
+        resp_in: assert (wait_in_q < WaitW'(RESP_IN));
       end
     end
   end

@@ -88,6 +88,7 @@ module tarmac_line_buffer_checker #(
   assign unused = ^{s_end, m_end, f_inside, f_skid_data, MW};
   assign n_out  = 4'(f_out_valid) + 4'(f_skid_valid);
 
+`ifndef TARMAC_FORMAL_NO_INV  // broken variants are shown to fail the contract alone
   always_ff @(posedge clk) begin
     if (!rst) begin
       inv_slice: assert (!f_skid_valid || f_out_valid);
@@ -105,5 +106,6 @@ module tarmac_line_buffer_checker #(
       end
     end
   end
+`endif
 
 endmodule

@@ -63,7 +63,9 @@ module tarmac_sdp_ram_checker #(
 
   always_ff @(posedge clk) begin
     ram_read: assert (!f_exp_known_q || rd_data == f_exp_q);
+`ifndef TARMAC_FORMAL_NO_INV
     inv_array: assert (f_array_ok);
+`endif
   end
 
 endmodule

@@ -66,8 +66,12 @@ module tarmac_sdp_ram_oreg_checker #(
 
   always_ff @(posedge clk) begin
     ram_read: assert (!f_out_known_q || rd_data == f_out_q);
+`ifndef TARMAC_FORMAL_NO_INV
     inv_latch: assert (!f_lat_known_q || f_lat == f_lat_q);
+`endif
+`ifndef TARMAC_FORMAL_NO_INV
     inv_array: assert (f_array_ok);
+`endif
   end
 
 endmodule

@@ -62,6 +62,7 @@ module tarmac_skid_buffer_checker #(
   logic unused;
   assign unused = ^{s_end, m_end};
 
+`ifndef TARMAC_FORMAL_NO_INV  // broken variants are shown to fail the contract alone
   always_ff @(posedge clk) begin
     if (!rst) begin
       inv_order: assert (!skid_valid_q || out_valid_q);
@@ -70,5 +71,6 @@ module tarmac_skid_buffer_checker #(
       inv_inside: assert (f_inside <= 3'd2);
     end
   end
+`endif
 
 endmodule

@@ -70,17 +70,18 @@ module tarmac_sync_fifo_checker #(
 
   // ---- invariants for induction
   logic [OccW-1:0]   q_n;        // words in the output queue and the read in flight
-  logic [OccW-1:0]   ram_pos;    // tracked word's place in the RAM, counted from rd_ptr
+  logic [AddrW:0]    ram_pos;    // tracked word's place in the RAM, counted from rd_ptr
   logic [AddrW:0]    ram_idx;
   logic [AddrW-1:0]  wr_expect;
   logic unused;
 
   assign q_n     = OccW'(q_count_q) + OccW'(rd_pending_q);
-  assign ram_pos = f_ahead - q_n;
+  assign ram_pos = (AddrW + 1)'(f_ahead - q_n);
   assign ram_idx = (AddrW + 1)'(rd_ptr_q) + (AddrW + 1)'(ram_pos);
   assign wr_expect = AddrW'(((AddrW + 1)'(rd_ptr_q) + (AddrW + 1)'(ram_count_q)) % (AddrW + 1)'(DEPTH));
   assign unused  = ^{s_end, m_end, f_inside};
 
+`ifndef TARMAC_FORMAL_NO_INV  // broken variants are shown to fail the contract alone
   always_ff @(posedge clk) begin
     if (!rst) begin
       inv_split:  assert (OccW'(count) == OccW'(ram_count_q) + q_n);
@@ -100,5 +101,6 @@ module tarmac_sync_fifo_checker #(
       end
     end
   end
+`endif
 
 endmodule

@@ -13,6 +13,7 @@ checkers' free choices (an undriven wire with that attribute) become ``$anyseq``
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import fcntl
 import os
 import re
@@ -136,7 +137,7 @@ def job_text(b: Binding, proof: Proof, sources: list[Path], bind_file: Path) -> 
         f"depth {proof.depth}",
         "",
         "[engines]",
-        "smtbmc z3",
+        f"smtbmc {proof.solver}",
         "",
         "[script]",
         f"read_slang -j 1 {defines} {gparams} --top {b.module} {files}",
@@ -170,10 +171,12 @@ def run_proof(
     variant: str = "",
     timeout_s: float = DEFAULT_TIMEOUT_S,
     depth: int | None = None,
+    solver: str | None = None,
 ) -> Result:
     """Run one proof of binding ``b`` (optionally on a patched copy of its sources)."""
-    if depth is not None:
-        proof = Proof(proof.name, proof.mode, depth, proof.parameters, proof.slow, proof.defines)
+    if depth is not None or solver is not None:
+        proof = dataclasses.replace(proof, depth=depth or proof.depth,
+                                    solver=solver or proof.solver)
     tag = f"{b.name}_{proof.name}" + (f"_{variant}" if variant else "")
     workdir = paths.BUILD_DIR / "formal" / tag
     if workdir.exists():

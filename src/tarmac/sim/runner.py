@@ -158,6 +158,12 @@ def build(
     parameters = dict(parameters or {})
     waves = _waves_requested() if waves is None else waves
     sources = [Path(s).resolve() for s in sources]
+    # Stream-contract checkers bound into the design's modules (tarmac.formal.bindings):
+    # every simulation also checks the formal properties as Verilator assertions.
+    from tarmac.formal.bindings import sim_extras  # noqa: PLC0415
+
+    prop_sources, prop_args = sim_extras(sources)
+    sources, build_args = [*sources, *prop_sources], [*build_args, *prop_args]
     missing = [str(s) for s in sources if not s.is_file()]
     if missing:
         raise BuildFailed(f"source files missing: {', '.join(missing)}")

@@ -1,0 +1,61 @@
+"""Deliberately broken variants: each kind of property must reject one (docs/formal.md).
+
+Each variant is a textual patch of one design source, applied to a copy in the build folder
+only; the proof runs bounded (``bmc``) without the induction invariants (define
+``TARMAC_FORMAL_NO_INV``), so it is the contract properties themselves that fail.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from tarmac.formal.sby import Patch
+
+
+@dataclass(frozen=True)
+class Variant:
+    name: str
+    core: str          # binding name
+    proof: str         # proof whose parameters it uses
+    kind: str          # property kind that must fail
+    what: str          # the defect, in words
+    patches: tuple[Patch, ...]
+    depth: int = 10
+    slow: bool = False
+
+
+_SKID = "tarmac_skid_buffer.sv"
+_FIFO = "tarmac_sync_fifo.sv"
+_REMAP = "tarmac_remap.sv"
+
+VARIANTS: tuple[Variant, ...] = (
+    Variant("drop", "skid_buffer", "w4", "count",
+            "the skid register never loads: the beat taken while the output stalls is lost",
+            (Patch(_SKID, "        skid_valid_d = s_axis_tvalid;", "        skid_valid_d = 1'b0;"),)),
+    Variant("stall_data", "skid_buffer", "w4", "stable",
+            "the output register changes tdata while the output is stalled",
+            (Patch(_SKID, "    out_data_q  <= out_data_d;",
+                   "    out_data_q  <= (out_valid_q && !m_axis_tready) ? ~out_data_q : out_data_d;"),)),
+    Variant("reset_valid", "skid_buffer", "w4", "reset",
+            "reset sets m_axis_tvalid instead of clearing it",
+            (Patch(_SKID, "      out_valid_q  <= 1'b0;", "      out_valid_q  <= 1'b1;"),)),
+    Variant("deadlock", "skid_buffer", "w4", "resp",
+            "s_axis_tready never rises: the slice accepts nothing (a deadlock)",
+            (Patch(_SKID, "    ready_d = !skid_valid_d;", "    ready_d = 1'b0;"),)),
+    Variant("duplicate", "sync_fifo", "d4", "order",
+            "a pop leaves the head word in place: it is sent twice, the next one never "
+            "(the count port still agrees)",
+            (Patch(_FIFO, "      out0_d      = out1_q;\n", ""),)),
+    Variant("long_line", "remap", "w8h4n8", "geom",
+            "output lines of W + 1 beats (tlast one column late)",
+            (Patch(_REMAP, "assign eol_px     = (ox_q == cur_wm1_q);",
+                   "assign eol_px     = (ox_q == cur_w_q);"),),
+            depth=24, slow=True),
+)
+
+
+def get(name: str) -> Variant:
+    for v in VARIANTS:
+        if v.name == name:
+            return v
+    raise KeyError(name)

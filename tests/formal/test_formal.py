@@ -1,0 +1,80 @@
+"""Formal proofs of the stream contract (docs/formal.md): the proofs pass, broken variants fail.
+
+The common blocks prove by k-induction in seconds (default run); remap's bounded check and its
+broken variant take minutes and are marked slow.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from tarmac.formal import bindings, sby, variants
+
+BINDINGS = bindings.bindings()
+PROOFS = [(b.name, p.name) for b in BINDINGS.values() for p in b.proofs]
+
+
+def _proof(core: str, name: str):
+    b = BINDINGS[core]
+    return b, next(p for p in b.proofs if p.name == name)
+
+
+def test_every_block_is_bound():
+    """Every common block and core on main has a binding (a new core adds its own manifest)."""
+    modules = {b.module for b in BINDINGS.values()}
+    for m in ("tarmac_skid_buffer", "tarmac_sync_fifo", "tarmac_line_buffer", "tarmac_sdp_ram",
+              "tarmac_sdp_ram_oreg", "tarmac_remap"):
+        assert m in modules, f"{m} has no *.formal.yaml binding"
+
+
+def test_bind_text():
+    b = BINDINGS["sync_fifo"]
+    text = b.bind_text()
+    assert text.startswith("bind tarmac_sync_fifo tarmac_sync_fifo_checker #(.DATA_W(DATA_W), "
+                           ".DEPTH(DEPTH))"), text
+    assert ".f_mem(u_ram.gen_mem.mem_q)" in text
+
+
+@pytest.mark.formal
+@pytest.mark.parametrize(
+    "core,proof",
+    [pytest.param(c, p, marks=[pytest.mark.slow] if _proof(c, p)[1].slow else [])
+     for c, p in PROOFS],
+    ids=[f"{c}-{p}" for c, p in PROOFS],
+)
+def test_proof(core, proof):
+    b, pr = _proof(core, proof)
+    r = sby.run_proof(b, pr)
+    assert r.status == "PASS", (
+        f"{core}:{proof} {r.status}: failed {r.failed} at step {r.step}, trace {r.trace}\n"
+        f"{r.log_tail}")
+    assert r.cell("stable") == ("proven" if pr.mode == "prove" else f"bounded to depth {pr.depth}")
+
+
+@pytest.mark.formal
+@pytest.mark.parametrize(
+    "variant",
+    [pytest.param(v, marks=[pytest.mark.slow] if v.slow else []) for v in variants.VARIANTS],
+    ids=[f"{v.core}-{v.name}" for v in variants.VARIANTS],
+)
+def test_broken_variant_is_rejected(variant):
+    """Each kind of property rejects a deliberately broken copy, with a trace."""
+    b, pr = _proof(variant.core, variant.proof)
+    pr = dataclasses.replace(pr, mode="bmc", depth=variant.depth,
+                             defines=(*pr.defines, "TARMAC_FORMAL_NO_INV"))
+    r = sby.run_proof(b, pr, patches=list(variant.patches), variant=variant.name)
+    assert r.status == "FAIL", f"{variant.name}: {r.status}, expected FAIL\n{r.log_tail}"
+    assert variant.kind in r.failed_kinds(), (
+        f"{variant.name}: failed {r.failed}, expected a {variant.kind}_* property")
+    assert r.trace is not None and r.trace.is_file(), f"no trace: {r.trace}"
+    assert r.cell(variant.kind).startswith("FAILED at step")
+
+
+@pytest.mark.formal
+def test_patch_must_apply():
+    b, pr = _proof("skid_buffer", "w4")
+    with pytest.raises(Exception, match="text not found"):
+        sby.run_proof(b, pr, patches=[sby.Patch("tarmac_skid_buffer.sv", "no such line", "")],
+                      variant="nopatch")

@@ -1,0 +1,49 @@
+"""The formal properties run in simulation too: a violation fails the cocotb test.
+
+tarmac.sim.runner adds the bound checkers of any module in a design to its Verilator build
+(``--assert``), so every RTL test also checks the stream contract at full size. Here a copy of
+the skid buffer that changes tdata while stalled (a fault the beat-by-beat comparison of the
+testbench alone would blame on the data, not on the protocol) must stop the simulation with
+the property's name.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tarmac.formal.bindings import sim_extras
+from tarmac.paths import RTL_DIR
+from tarmac.sim.runner import SimulationFailed, run_sim
+
+SKID = RTL_DIR / "common" / "tarmac_skid_buffer.sv"
+
+
+def _frames() -> np.ndarray:
+    rng = np.random.default_rng(4)
+    return rng.integers(0, 1 << 10, size=(1, 6, 8), dtype=np.int64)
+
+
+def test_sim_extras_bind_the_checkers():
+    srcs, args = sim_extras([SKID])
+    names = [p.name for p in srcs]
+    assert "tarmac_skid_buffer_checker.sv" in names and "tarmac_axis_props.sv" in names
+    assert "--assert" in args
+    bind = srcs[-1].read_text()
+    assert "bind tarmac_skid_buffer tarmac_skid_buffer_checker #(.DATA_W(DATA_W))" in bind
+    assert sim_extras([RTL_DIR / "common" / "tarmac_sdp_ram.sv"])[0][-1].read_text().count("bind") == 1
+
+
+@pytest.mark.rtl
+@pytest.mark.formal
+def test_sim_property_violation_fails_the_test(tmp_path):
+    bad = SKID.read_text().replace(
+        "    out_data_q  <= out_data_d;",
+        "    out_data_q  <= (out_valid_q && !m_axis_tready) ? ~out_data_q : out_data_d;")
+    assert bad != SKID.read_text()
+    src = tmp_path / SKID.name
+    src.write_text(bad)
+    with pytest.raises(SimulationFailed, match="stable_out"):
+        run_sim("tarmac_skid_buffer", [src], {"DATA_W": 10}, "tarmac.sim.tb_skid_buffer",
+                {"frames": _frames(), "src_stall": "none", "snk_stall": "random", "seed": 5},
+                timeout_s=300)
