@@ -25,7 +25,7 @@ def test_every_block_is_bound():
     """Every common block and core on main has a binding (a new core adds its own manifest)."""
     modules = {b.module for b in BINDINGS.values()}
     for m in ("tarmac_skid_buffer", "tarmac_sync_fifo", "tarmac_line_buffer", "tarmac_sdp_ram",
-              "tarmac_sdp_ram_oreg", "tarmac_remap"):
+              "tarmac_sdp_ram_oreg", "tarmac_remap", "tarmac_fusion"):
         assert m in modules, f"{m} has no *.formal.yaml binding"
 
 
@@ -75,6 +75,27 @@ def test_broken_variant_is_rejected(variant):
 @pytest.mark.formal
 def test_patch_must_apply():
     b, pr = _proof("skid_buffer", "w4")
-    with pytest.raises(Exception, match="text not found"):
+    with pytest.raises(Exception, match="text not found in exactly one source"):
         sby.run_proof(b, pr, patches=[sby.Patch("tarmac_skid_buffer.sv", "no such line", "")],
                       variant="nopatch")
+
+
+@pytest.mark.formal
+def test_prove_command_table(capsys):
+    from tarmac.cli import main
+
+    assert main(["prove", "skid_buffer"]) == 0
+    out = capsys.readouterr().out
+    lines = {ln.split()[0]: ln for ln in out.splitlines() if ln.strip()}
+    for kind in ("stable", "reset", "count", "order", "resp", "inv"):
+        assert "proven" in lines[kind], out
+    assert "skid_buffer:w4: PASS (prove" in out
+
+
+@pytest.mark.formal
+def test_prove_command_broken_exit_status(capsys):
+    from tarmac.cli import main
+
+    assert main(["prove", "sync_fifo", "--broken"]) == 0   # every variant rejected
+    out = capsys.readouterr().out
+    assert "sync_fifo:duplicate" in out and "rejected" in out and "NOT REJECTED" not in out

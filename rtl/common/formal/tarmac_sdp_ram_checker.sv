@@ -20,7 +20,9 @@ module tarmac_sdp_ram_checker #(
   input logic              rd_en,
   input logic [ADDR_W-1:0] rd_addr,
   input logic [DATA_W-1:0] rd_data,
+  /* verilator lint_off UNUSEDSIGNAL */  // read by the proof-only array invariant
   input logic [DATA_W-1:0] f_mem [DEPTH]
+  /* verilator lint_on UNUSEDSIGNAL */
 );
 
   localparam int IdxW = $clog2(DEPTH);
@@ -51,6 +53,9 @@ module tarmac_sdp_ram_checker #(
   end
 
   // One assertion over the whole array (a labelled assertion inside a loop would repeat its name).
+  // Proofs only: a loop over every word in every clock would slow a simulation of remap's
+  // 128 sub-RAMs down by orders of magnitude, and the invariant is a proof aid.
+`ifdef FORMAL
   logic f_array_ok;
   always_comb begin
     f_array_ok = 1'b1;
@@ -60,11 +65,14 @@ module tarmac_sdp_ram_checker #(
       end
     end
   end
+`endif
 
   always_ff @(posedge clk) begin
     ram_read: assert (!f_exp_known_q || rd_data == f_exp_q);
+`ifdef FORMAL
 `ifndef TARMAC_FORMAL_NO_INV
     inv_array: assert (f_array_ok);
+`endif
 `endif
   end
 

@@ -20,7 +20,9 @@ module tarmac_sdp_ram_oreg_checker #(
   input logic              out_en,
   input logic [DATA_W-1:0] rd_data,
   input logic [DATA_W-1:0] f_lat,
+  /* verilator lint_off UNUSEDSIGNAL */  // read by the proof-only array invariant
   input logic [DATA_W-1:0] f_mem [DEPTH]
+  /* verilator lint_on UNUSEDSIGNAL */
 );
 
   localparam int IdxW = $clog2(DEPTH);
@@ -54,6 +56,9 @@ module tarmac_sdp_ram_oreg_checker #(
   end
 
   // One assertion over the whole array (a labelled assertion inside a loop would repeat its name).
+  // Proofs only: a loop over every word in every clock would slow a simulation of remap's
+  // 128 sub-RAMs down by orders of magnitude, and the invariant is a proof aid.
+`ifdef FORMAL
   logic f_array_ok;
   always_comb begin
     f_array_ok = 1'b1;
@@ -63,14 +68,17 @@ module tarmac_sdp_ram_oreg_checker #(
       end
     end
   end
+`endif
 
   always_ff @(posedge clk) begin
     ram_read: assert (!f_out_known_q || rd_data == f_out_q);
 `ifndef TARMAC_FORMAL_NO_INV
     inv_latch: assert (!f_lat_known_q || f_lat == f_lat_q);
 `endif
+`ifdef FORMAL
 `ifndef TARMAC_FORMAL_NO_INV
     inv_array: assert (f_array_ok);
+`endif
 `endif
   end
 

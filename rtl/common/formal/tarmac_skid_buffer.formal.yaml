@@ -1,9 +1,8 @@
 # Formal binding of tarmac_skid_buffer (docs/formal.md "Adding properties to a core").
 name: skid_buffer
-module: tarmac_skid_buffer             # every instance of it gets the checker
+core: common/skid_buffer               # sources and top from its .core; every instance gets the checker
 checker: tarmac_skid_buffer_checker    # in this folder; ports named after the module's signals
 forward: [DATA_W]                      # parameters passed from the bound instance
-sources: [../tarmac_skid_buffer.sv]    # design files, dependencies first
 proofs:
   - name: w4
     mode: prove                        # k-induction

@@ -1,10 +1,9 @@
 # Formal binding of tarmac_sync_fifo (docs/formal.md "Adding properties to a core").
 name: sync_fifo
-module: tarmac_sync_fifo
+core: common/sync_fifo
 checker: tarmac_sync_fifo_checker
 forward: [DATA_W, DEPTH]
 connect: {f_mem: u_ram.gen_mem.mem_q}   # the RAM array, for the induction invariant
-sources: [../tarmac_sdp_ram.sv, ../tarmac_sync_fifo.sv]
 proofs:
   - name: d4
     mode: prove

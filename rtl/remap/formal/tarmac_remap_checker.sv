@@ -116,8 +116,20 @@ module tarmac_remap_checker #(
     .f_track (f_track), .f_ahead (f_ahead), .f_key (f_key), .f_inside (f_inside)
   );
 
+  // Output frames completed since reset (saturating): the cover proof shows how deep a
+  // bounded check must go before two whole frames have left the core.
+  logic [1:0] f_done_q;
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      f_done_q <= '0;
+    end else if (m_end && f_done_q != 2'd3) begin
+      f_done_q <= f_done_q + 2'd1;
+    end
+  end
+
   always_ff @(posedge clk) begin
     if (!rst) begin
+      cover_two_frames: cover (f_done_q == 2'd2);
       // An output beat belongs to a frame some input SOF started: none is invented.
       geom_owed: assert (!m_axis_tvalid || q_n_q != 4'd0);
       geom_frames: assert (q_n_q <= 4'(QD - 1));

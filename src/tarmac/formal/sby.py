@@ -30,7 +30,7 @@ from tarmac.formal.bindings import Binding, Proof, write_bind_file
 
 LOCK_PATH = Path("/tmp/tarmac-synth.lock")
 #: Property kinds, from the assertion labels' prefixes (docs/formal.md).
-KINDS = ("stable", "reset", "geom", "count", "order", "resp", "ram", "inv")
+KINDS = ("stable", "reset", "geom", "count", "order", "resp", "ram", "inv", "cover")
 DEFAULT_TIMEOUT_S = 1800.0
 
 
@@ -38,7 +38,7 @@ DEFAULT_TIMEOUT_S = 1800.0
 class Patch:
     """A textual change of one design source, applied to a copy for a broken variant."""
 
-    file: str   # file name, e.g. "tarmac_skid_buffer.sv"
+    file: str   # file name, e.g. "tarmac_skid_buffer.sv"; "" = the source holding ``old``
     old: str
     new: str
 
@@ -58,12 +58,23 @@ class Result:
     trace: Path | None = None
     step: int | None = None          # step of the failure in the trace
     log_tail: str = ""
+    caveats: dict[str, str] = field(default_factory=dict)
+    covered: dict[str, int] = field(default_factory=dict)   # cover label -> step reached
 
     def failed_kinds(self) -> set[str]:
         return {kind_of(label) for label in self.failed}
 
     def cell(self, kind: str) -> str:
         """Table entry of one property kind."""
+        if (kind == "cover") != (self.mode == "cover"):
+            return "-"
+        if self.status == "PASS" and kind in self.caveats:
+            return f"not covered: {self.caveats[kind]}"
+        if self.status == "PASS" and self.mode == "cover":
+            steps = ", ".join(f"{k} at step {v}" for k, v in self.covered.items())
+            return f"reached: {steps}" if steps else "reached"
+        if self.status == "FAIL" and self.mode == "cover" and not self.failed:
+            return f"NOT reached within depth {self.depth}"
         if self.status == "PASS":
             return "proven" if self.mode == "prove" else f"bounded to depth {self.depth}"
         if self.status == "FAIL" and kind in self.failed_kinds():
@@ -94,35 +105,54 @@ def _bin(name: str) -> str:
     return found
 
 
+_LOCK_DEPTH = 0
+
+
 @contextlib.contextmanager
 def machine_lock():
-    with open(LOCK_PATH, "a+") as fh:
-        fcntl.flock(fh, fcntl.LOCK_EX)
+    """Hold the machine's tool lock; re-entrant, so a batch of proofs waits for it once."""
+    global _LOCK_DEPTH  # noqa: PLW0603
+    if _LOCK_DEPTH:
+        _LOCK_DEPTH += 1
         try:
             yield
         finally:
+            _LOCK_DEPTH -= 1
+        return
+    with open(LOCK_PATH, "a+") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        _LOCK_DEPTH = 1
+        try:
+            yield
+        finally:
+            _LOCK_DEPTH = 0
             fcntl.flock(fh, fcntl.LOCK_UN)
 
 
 def _apply_patches(sources: list[Path], patches: list[Patch], dst: Path) -> list[Path]:
+    """Copies of ``sources`` with ``patches`` applied (a patch with no file name goes to the
+    one source that holds its text, so it survives a core being split into files)."""
     if not patches:
         return sources
+    texts = {s: s.read_text() for s in sources}
+    for p in patches:
+        if p.file:
+            hits = [s for s in sources if s.name == p.file]
+            if not hits:
+                raise TarmacError(f"patch for {p.file}: not among the sources")
+        else:
+            hits = [s for s in sources if p.old in texts[s]]
+        hits = [s for s in hits if p.old in texts[s]]
+        if len(hits) != 1:
+            raise TarmacError(f"patch {p.old!r}: text not found in exactly one source "
+                              f"({len(hits)} hits)")
+        texts[hits[0]] = texts[hits[0]].replace(p.old, p.new)
     dst.mkdir(parents=True, exist_ok=True)
     out = []
-    todo = {p.file for p in patches}
     for s in sources:
-        text = s.read_text()
-        for p in patches:
-            if p.file == s.name:
-                if p.old not in text:
-                    raise TarmacError(f"patch for {s.name}: text not found: {p.old!r}")
-                text = text.replace(p.old, p.new)
-                todo.discard(p.file)
         copy = dst / s.name
-        copy.write_text(text)
+        copy.write_text(texts[s])
         out.append(copy)
-    if todo:
-        raise TarmacError(f"patch for a file not among the sources: {', '.join(sorted(todo))}")
     return out
 
 
@@ -148,6 +178,7 @@ def job_text(b: Binding, proof: Proof, sources: list[Path], bind_file: Path) -> 
 
 
 _FAIL_RE = re.compile(r"summary:\s+failed (?:assertion|assumption) [^.\s]+\.\\?(\S+) at \S+ step (\d+)")
+_COVER_RE = re.compile(r"Reached cover statement at [^.\s]+\.\\?(\S+) .*?in step (\d+)")
 _TRACE_RE = re.compile(r"summary: counterexample trace(?: \[\w+\])?: (\S+)")
 
 
@@ -158,6 +189,8 @@ def _parse(result: Result, log: str) -> None:
             result.failed.append(label)
         step = int(m.group(2))
         result.step = step if result.step is None else min(result.step, step)
+    for m in _COVER_RE.finditer(log):
+        result.covered.setdefault(m.group(1), int(m.group(2)))
     traces = _TRACE_RE.findall(log)
     if traces:
         result.trace = Path(traces[0])
@@ -212,6 +245,6 @@ def run_proof(
         status = words[0] if words else "ERROR"
     res = Result(core=b.name, proof=proof.name, mode=proof.mode, depth=proof.depth,
                  status=status, seconds=seconds, workdir=workdir,
-                 log_tail="\n".join(out.splitlines()[-25:]))
+                 log_tail="\n".join(out.splitlines()[-25:]), caveats=dict(proof.caveats))
     _parse(res, out)
     return res

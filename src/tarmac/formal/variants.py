@@ -26,7 +26,7 @@ class Variant:
 
 _SKID = "tarmac_skid_buffer.sv"
 _FIFO = "tarmac_sync_fifo.sv"
-_REMAP = "tarmac_remap.sv"
+_REMAP = ""  # whichever remap source holds the line (the core is being split into files)
 
 VARIANTS: tuple[Variant, ...] = (
     Variant("drop", "skid_buffer", "w4", "count",
