@@ -31,7 +31,9 @@ def test_sim_extras_bind_the_checkers():
     assert "--assert" in args
     bind = srcs[-1].read_text()
     assert "bind tarmac_skid_buffer tarmac_skid_buffer_checker #(.DATA_W(DATA_W))" in bind
-    assert sim_extras([RTL_DIR / "common" / "tarmac_sdp_ram.sv"])[0][-1].read_text().count("bind") == 1
+    ram_bind = sim_extras([RTL_DIR / "common" / "tarmac_sdp_ram.sv"])[0][-1].read_text()
+    assert [ln.split()[1] for ln in ram_bind.splitlines() if ln.startswith("bind ")] == \
+        ["tarmac_sdp_ram"]
 
 
 @pytest.mark.rtl

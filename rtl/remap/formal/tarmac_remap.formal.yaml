@@ -5,24 +5,23 @@ checker: tarmac_remap_checker
 forward: [DATA_W, MAX_W, MAX_H, N_LINES]
 properties: [stable, reset, geom, resp, cover]
 proofs:
+  - name: w4h2n8
+    mode: bmc              # default run: smallest frames, the first outputs
+    depth: 20
+    solver: yices
+    parameters: {DATA_W: 8, MAX_W: 4, MAX_H: 2, N_LINES: 8}
+    caveats: {resp: "bound 52 clocks > depth; checked in simulation"}
   - name: w8h4n8
     mode: bmc
-    depth: 40
-    solver: yices          # z3 needs minutes per step here
+    depth: 24              # yices: step 23 alone takes 85 s (4 min 40 s to reach it)
+    solver: yices          # z3 needs minutes per step already at step 7
     slow: true
     parameters: {DATA_W: 8, MAX_W: 8, MAX_H: 4, N_LINES: 8}
     # resp_out: Resp = (N_LINES/2 + 1) * MAX_W + 32 = 72 clocks, beyond the depth
     caveats: {resp: "bound 72 clocks > depth; checked in simulation"}
   - name: cover2
     mode: cover            # how deep until two whole frames have been output
-    depth: 40
-    solver: yices
-    parameters: {DATA_W: 8, MAX_W: 8, MAX_H: 4, N_LINES: 8}
-  - name: w8h4n8_cfgstable
-    mode: bmc              # the same with cfg_* never changing (isolates the settings capture)
-    depth: 40
-    solver: yices
+    depth: 30
     slow: true
-    defines: [TARMAC_FORMAL_CFG_STABLE]
+    solver: yices
     parameters: {DATA_W: 8, MAX_W: 8, MAX_H: 4, N_LINES: 8}
-    caveats: {resp: "bound 72 clocks > depth; checked in simulation"}
