@@ -25,7 +25,7 @@ def test_every_block_is_bound():
     """Every common block and core on main has a binding (a new core adds its own manifest)."""
     modules = {b.module for b in BINDINGS.values()}
     for m in ("tarmac_skid_buffer", "tarmac_sync_fifo", "tarmac_line_buffer", "tarmac_sdp_ram",
-              "tarmac_sdp_ram_oreg", "tarmac_remap", "tarmac_fusion"):
+              "tarmac_sdp_ram_oreg", "tarmac_remap", "tarmac_fusion", "tarmac_warp"):
         assert m in modules, f"{m} has no *.formal.yaml binding"
 
 
