@@ -2,7 +2,7 @@
 name: fusion
 core: fusion
 checker: tarmac_fusion_checker
-forward: [MAX_W, MAX_H]
+forward: [MAX_W, MAX_H, Stages]      # Stages: the core's localparam
 connect: {f_out_valid: u_out.out_valid_q, f_skid_valid: u_out.skid_valid_q}
 properties: [stable, reset, count, order, resp]
 proofs:

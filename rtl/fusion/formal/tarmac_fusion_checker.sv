@@ -9,8 +9,9 @@
 // * resp: while both heads are valid and agree on tuser (a pair can be joined) and the output
 //   is ready, an output beat at least every Resp clocks.
 module tarmac_fusion_checker #(
-  parameter int MAX_W = 1024,  // as the bound instance
-  parameter int MAX_H = 768
+  parameter int MAX_W  = 1024,  // as the bound instance
+  parameter int MAX_H  = 768,
+  parameter int Stages = 11     // the core's pipeline depth (its localparam, forwarded by the bind)
 ) (
   input logic        clk,
   input logic        rst,
@@ -30,13 +31,13 @@ module tarmac_fusion_checker #(
   input logic        m_axis_tuser,
   input logic        m_axis_tlast,
   input logic        take,          // a pair is joined this clock
-  input logic [7:0]  v_q,           // pipeline valid bits (Stages = 8)
+  input logic [Stages-1:0] v_q,     // pipeline valid bits
   input logic        f_out_valid,   // u_out.out_valid_q
   input logic        f_skid_valid   // u_out.skid_valid_q
 );
 
-  // Response bound: the 8 pipeline registers and the output slice (ready a clock after reset).
-  localparam int Resp = 8 + 4;
+  // Response bound: the pipeline registers and the output slice (ready a clock after reset).
+  localparam int Resp = Stages + 4;
   localparam int Unused = MAX_W + MAX_H;  // the contract does not depend on the frame size
 
 `ifdef FORMAL
@@ -48,7 +49,7 @@ module tarmac_fusion_checker #(
 
   logic ir_beat, vis_beat, m_beat, e0, e1, e2;
   logic f_track;
-  logic [4:0] f_ahead, f_inside, occ;
+  logic [5:0] f_ahead, f_inside, occ;
   logic [1:0] f_key;
   logic unused;
 
@@ -71,14 +72,14 @@ module tarmac_fusion_checker #(
   );
 
   always_comb begin
-    occ = 5'(f_out_valid) + 5'(f_skid_valid);
-    for (int k = 0; k < 8; k++) begin
-      occ = occ + 5'(v_q[k]);
+    occ = 6'(f_out_valid) + 6'(f_skid_valid);
+    for (int k = 0; k < Stages; k++) begin
+      occ = occ + 6'(v_q[k]);
     end
   end
 
   tarmac_axis_flow_props #(
-    .KEY_W (2), .CAP (10), .OCC_W (5), .RESP (Resp), .RESP_IN (0)
+    .KEY_W (2), .CAP (Stages + 2), .OCC_W (6), .RESP (Resp), .RESP_IN (0)
   ) u_flow (
     .clk (clk), .rst (rst), .pick (f_pick),
     .in_beat (take && !rst), .in_key ({s_ir_axis_tuser, s_ir_axis_tlast}),

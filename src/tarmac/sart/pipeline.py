@@ -1,0 +1,429 @@
+"""The LDF frame loop of ``tarmac run`` (thesis Fig. 5.32, 5.37): a list of stages per frame.
+
+Each stage is a named step with a kind:
+
+* ``core`` — a Tarmac core applied through :func:`tarmac.stages.run` with the run's backend
+  (``model`` or ``rtl``), so the frames are exactly what the cores' tests check;
+* ``host`` — software the thesis runs beside the FPGA (truth read-out, envelope, pose, HMI);
+* ``placeholder`` — stands in for a core that has not landed (said in ``run.json``).
+
+Stages whose cores are not in ``tarmac.stages`` yet (CLAHE, Harris/BRIEF, Sobel, IPM, SLAM)
+are listed as *absent*; :data:`PLUGGABLE` says where each goes in the loop, so adding one is
+an adapter here and nothing else.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+
+from tarmac import stages
+from tarmac.errors import TarmacError
+from tarmac.sart import hmi
+from tarmac.sart.aircraft import CLEAR, ZONE_NAMES, Envelope
+
+#: Cores of the SART LDF that plug into the loop once their stage exists on main, and where.
+PLUGGABLE = {
+    "clahe": "IR 16 -> 8 bit (pre-histogram + CLAHE), replaces the percentile-stretch placeholder",
+    "harris": "points on the undistorted visible frame, after remap_vis (-> SLAM)",
+    "brief": "descriptors of the Harris points (active search for SLAM)",
+    "sobel": "contours of the fused view, drawn on the display",
+    "ipm": "obstacle mask from |H[I_n] - I_n-1| on the bird's-eye view (-> detection rate)",
+    "slam": "EKF-SLAM pose (-> replaces the odometry / ground-truth pose on the display)",
+}
+#: The display's bird's-eye view: 48 m wide (an A320's 35.8 m span with margins), 2..62 m ahead.
+BEV_X, BEV_Y, BEV_RES = (2.0, 62.0), (-24.0, 24.0), 0.125
+#: A NUC shutter frame is flat: its 1..99 % spread falls below this share of the last scene frames'.
+NUC_SPREAD_RATIO = 0.25
+#: The warp core's largest cache (``tarmac.models.warp``).
+WARP_MAX_LINES = 512
+#: A frame-time gap above this many nominal periods means frames were dropped.
+GAP_FACTOR = 1.5
+
+
+@dataclass
+class StageInfo:
+    name: str
+    kind: str  # core | host | placeholder
+    core: str | None
+    note: str
+
+
+@dataclass
+class FrameResult:
+    """Everything one frame produced (arrays are dropped before ``run.json``)."""
+
+    index: int
+    time: float | None
+    flags: int = 0
+    frames_lost_before: int = 0
+    zone: int = CLEAR
+    pose: tuple | None = None  # (x, y, yaw) from the pose source
+    pose_truth: tuple | None = None
+    obstacles: list = field(default_factory=list)
+    core_flags: dict = field(default_factory=dict)
+    times_ms: dict = field(default_factory=dict)
+    truth_obstacle_pixels: int | None = None
+    arrays: dict = field(default_factory=dict)
+
+
+def _yaw(T) -> float:
+    return float(np.arctan2(T[1, 0], T[0, 0]))
+
+
+def ir_spread(ir16: np.ndarray) -> float:
+    lo, hi = np.percentile(ir16[::4, ::4], (1.0, 99.0))
+    return float(hi - lo)
+
+
+def frame_gaps(times) -> np.ndarray:
+    """Frames lost before each frame (0 for the first), from the frame times."""
+    if times is None or len(times) < 2:
+        return np.zeros(0 if times is None else len(times), np.int64)
+    dt = np.diff(np.asarray(times, dtype=np.float64))
+    nominal = float(np.median(dt))
+    lost = np.where(dt > GAP_FACTOR * nominal, np.rint(dt / nominal) - 1, 0).astype(np.int64)
+    return np.r_[0, lost]
+
+
+def bev_cache_lines(h_src_to_out, out_size, src_size) -> int:
+    """The warp core's cache (a power of two from 256 to the core's 512 lines) that reaches
+    every source row the bird's-eye view reads: a view that looks far ahead compresses many
+    source rows into few output rows, so the rows it reads run ahead of the rows it writes.
+    Past 512 lines the rows out of reach are filled and the core's reach flag says so."""
+    from tarmac.geometry.homography import homography_maps
+    from tarmac.models.remap import reach
+
+    mx, my = homography_maps(h_src_to_out, out_size)
+    ws, hs = src_size
+    ok = (mx >= 0) & (mx <= ws - 1) & (my >= 0) & (my <= hs - 1)
+    dy = np.floor(my) - np.arange(out_size[1])[:, None]
+    dy = dy[ok]
+    n = 256
+    while dy.size and n < WARP_MAX_LINES:
+        up, down = reach(n)
+        if dy.min() >= -up and dy.max() <= down:
+            break
+        n *= 2
+    return n
+
+
+def registration_error(seq, reg, frame: int = 0, step: int = 2) -> dict:
+    """Where the IR table sends ground pixels vs where the IR camera really sees them.
+
+    From the renderer's truth (visible ground mask and depth), each ground pixel of the
+    registration's output grid (the visible camera's undistorted view, ``reg.K_out``) (every ``step``-th) is lifted to 3-D, moved into the IR
+    camera by the extrinsics and projected through the IR lens; the error is the distance
+    from that pixel to the source point the table's coefficient word encodes. Independent of
+    the homography: it uses depth, not the plane.
+    """
+    from tarmac.geometry.registration import table_source_points
+
+    cal_ir, cal_vis = seq.calib["ir"], seq.calib["vis"]
+    truth = seq.truth(frame, "vis")
+    if truth.depth is None or truth.ground is None:
+        raise TarmacError("registration error needs the visible camera's depth and ground truth")
+    wv, hv = reg.out_size
+    vx, vy = cv2.initUndistortRectifyMap(cal_vis.camera_matrix, cal_vis.dist_coeffs, None, reg.K_out,
+                                         (wv, hv), cv2.CV_32FC1)
+    depth = cv2.remap(truth.depth.astype(np.float32), vx, vy, cv2.INTER_LINEAR, borderValue=0)
+    # only where the four source pixels of the interpolation are all ground
+    ground = cv2.erode(truth.ground.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
+    gmask = cv2.remap(ground.astype(np.uint8), vx, vy, cv2.INTER_NEAREST, borderValue=0) > 0
+    sel = np.zeros((hv, wv), bool)
+    sel[::step, ::step] = True
+    sel &= gmask & (depth > 0)
+    xs, ys, valid = table_source_points(reg.ir_table)
+    sel &= valid
+    v, u = np.nonzero(sel)
+    K = reg.K_out
+    d = depth[v, u].astype(np.float64)
+    p_vis = np.stack([(u - K[0, 2]) / K[0, 0] * d, (v - K[1, 2]) / K[1, 1] * d, d], axis=1)
+    T = np.linalg.inv(seq.T_vehicle_camera["ir"]) @ seq.T_vehicle_camera["vis"]
+    p_ir = p_vis @ T[:3, :3].T + T[:3, 3]
+    ahead = p_ir[:, 2] > 0.1
+    r, _ = cv2.projectPoints(p_ir[ahead], np.zeros(3), np.zeros(3), cal_ir.camera_matrix, cal_ir.dist_coeffs)
+    r = r.reshape(-1, 2)
+    err = np.hypot(xs[v[ahead], u[ahead]] - r[:, 0], ys[v[ahead], u[ahead]] - r[:, 1])
+    inside = (r[:, 0] >= 0) & (r[:, 0] <= cal_ir.width - 1) & (r[:, 1] >= 0) & (r[:, 1] <= cal_ir.height - 1)
+    err = err[inside]
+    if err.size == 0:
+        raise TarmacError("registration error: no ground pixel seen by both cameras")
+    return {"frame": frame, "pixels": int(err.size), "mean_px": float(err.mean()),
+            "p95_px": float(np.percentile(err, 95)), "max_px": float(err.max())}
+
+
+class Pipeline:
+    """The per-frame LDF of one sequence (both cameras ``ir`` and ``vis`` required)."""
+
+    def __init__(self, seq, envelope: Envelope, *, backend: str = "model", fusion_mode: str = "max"):
+        for cam in ("ir", "vis"):
+            if cam not in seq.cameras:
+                raise TarmacError(f"{seq.path}: tarmac run needs the ir/ and vis/ cameras "
+                                  f"(this sequence has {', '.join(seq.cameras)})")
+        self.seq, self.envelope, self.backend, self.fusion_mode = seq, envelope, backend, fusion_mode
+        from tarmac.geometry.registration import registration_for_sequence
+
+        self.cal_vis = seq.calib["vis"]
+        self.T_vis = seq.T_vehicle_camera["vis"]
+        self.reg = registration_for_sequence(seq)
+        #: the common view every stage after the remaps works in (size and camera matrix)
+        self.view_size, self.K_view = self.reg.out_size, self.reg.K_out
+        st = self.reg.stats
+        self.table_info = {"view": list(self.view_size),
+                           **{f"{c}_{k}": int(st[c][k]) for c in ("ir", "vis") for k in ("outside", "beyond_reach")}}
+        self.has_truth = seq.has_truth("vis")
+        self.rays = None
+        if self.has_truth:
+            from tarmac.geometry.ground import pixel_rays
+            self.rays = pixel_rays(self.cal_vis)
+        self.available = stages.list_stages()
+        self.gaps = frame_gaps(seq.times)
+        self.pose_source = self._pose_source()
+        from tarmac.geometry.homography import BirdsEye
+        self.bev = BirdsEye(BEV_X, BEV_Y, BEV_RES)
+        self.bev_h = self.bev.homography(self.K_view, self.T_vis)
+        self._place_birdseye()
+        self.stages = self._stage_list()
+        self._spreads: list[float] = []
+        self._ir_prev: np.ndarray | None = None
+
+    # -- the stage list ------------------------------------------------------------------------
+    def _pose_source(self) -> str:
+        od = self.seq.odometry
+        if od is not None and od.x is not None:
+            return "odometry"
+        if self.seq.poses is not None:
+            return "ground truth"
+        return "none"
+
+    def _stage_list(self):
+        s = []
+        if "clahe" in self.available:
+            s.append((StageInfo("ir_8bit", "core", "clahe", "pre-histogram + CLAHE (16 -> 8 bit)"), self._ir_clahe))
+        else:
+            s.append((StageInfo("ir_8bit", "placeholder", None,
+                                "percentile stretch 1..99 % -> 0..255 (tarmac.scene.render.ir_to_uint8; stands in for prehist + CLAHE)"),
+                      self._ir_stretch))
+        s.append((StageInfo("remap_ir", "core", "remap", "IR lens + ground registration onto the visible view"),
+                  self._remap_ir))
+        s.append((StageInfo("remap_vis", "core", "remap", "visible lens correction"), self._remap_vis))
+        s.append((StageInfo("fusion", "core", "fusion", f"mode {self.fusion_mode}"), self._fusion))
+        if "warp" in self.available:
+            s.append((StageInfo("birdseye", "core", "warp", "bird's-eye view of the fused frame"), self._birdseye))
+        if self.has_truth:
+            s.append((StageInfo("truth_read", "host", None, "read the visible camera's truth files (masks, depth)"),
+                      self._truth_read))
+            s.append((StageInfo("obstacles", "host", None,
+                                "ground-truth obstacles (no detector stage yet): outlines and footprints"),
+                      self._truth_obstacles))
+        s.append((StageInfo("envelope", "host", None,
+                            f"{self.envelope.aircraft} wing/gear corridor, {self.envelope.lookahead:g} m ahead"),
+                  self._envelope))
+        s.append((StageInfo("pose", "host", None, f"pose from {self.pose_source} (no SLAM stage yet)"), self._pose))
+        s.append((StageInfo("hmi", "host", None, "1152x864 display frame with 30 result lines"), self._hmi))
+        return s
+
+    def _place_birdseye(self):
+        """Where the bird's-eye view sits in the warp core's frame: shifted down so that a
+        256-line cache reaches its source rows (``cache_row_offset``, the warp work's), else
+        at the top with the smallest cache that reaches them."""
+        from tarmac.geometry.homography import cache_row_offset
+
+        h2, size, offset, fits = cache_row_offset(self.bev_h, self.bev.size, self.view_size, 256)
+        if fits:
+            self.bev_core_h, self.bev_frame, self.bev_offset, self.bev_n_lines = h2, size, offset, 256
+        else:
+            self.bev_core_h, self.bev_frame, self.bev_offset = self.bev_h, self.bev.size, 0
+            self.bev_n_lines = bev_cache_lines(self.bev_h, self.bev.size, self.view_size)
+        self.table_info["birdseye"] = {"n_lines": self.bev_n_lines, "row_offset": int(self.bev_offset),
+                                       "frame": [int(v) for v in self.bev_frame]}
+
+    def stage_report(self) -> dict:
+        return {"ran": [vars(i) for i, _ in self.stages],
+                "absent": {k: v for k, v in PLUGGABLE.items() if k not in self.available},
+                "available_on_this_checkout": self.available}
+
+    def warm_up(self):
+        """Compile the model kernels once so the first frame's stage times are not compile times."""
+        if self.backend != "model":
+            return
+        stages.warm_up("remap", {"frame": np.zeros((2, 2), np.uint8), "table": np.zeros((2, 2), np.uint32)})
+        stages.warm_up("remap", {"frame": np.zeros((2, 2, 3), np.uint8), "table": np.zeros((2, 2), np.uint32)})
+        stages.run("fusion", {"irs": [np.zeros((2, 2), np.uint8)], "viss": [np.zeros((2, 2, 3), np.uint8)]},
+                   {"mode": self.fusion_mode})
+        if "warp" in self.available:
+            stages.warm_up("warp", {"frame": np.zeros((4, 4, 3), np.uint8), "homography": np.eye(3)})
+
+    # -- stages --------------------------------------------------------------------------------
+    def _nuc_check(self, f) -> bool:
+        spread = ir_spread(f["ir16"])
+        ref = float(np.median(self._spreads[-8:])) if self._spreads else None
+        if ref is not None and spread < NUC_SPREAD_RATIO * ref:
+            f["flags"] |= hmi.FLAG_NUC
+            return True
+        self._spreads.append(spread)
+        return False
+
+    def _hold_or(self, f, make):
+        if self._nuc_check(f):
+            # the shutter frame carries no scene: the display keeps the last scene frame
+            f["ir8"] = self._ir_prev if self._ir_prev is not None else np.zeros_like(f["ir16"], np.uint8)
+            return
+        f["ir8"] = make(f["ir16"])
+        self._ir_prev = f["ir8"]
+
+    def _ir_stretch(self, f):
+        from tarmac.scene.render import ir_to_uint8  # the renderer's display mapping, as tarmac fuse
+
+        f["flags"] |= hmi.FLAG_IR_PLACEHOLDER
+        self._hold_or(f, ir_to_uint8)
+
+    def _ir_clahe(self, f):  # pragma: no cover - once the CLAHE stage lands on main
+        # the CLAHE entry point as ``tarmac fuse --sequence`` calls it (a list of 16-bit frames)
+        self._hold_or(f, lambda ir: stages.run("clahe", {"frames": [ir]}, backend=self.backend)[0][0])
+
+    def _remap_ir(self, f):
+        from tarmac.geometry.registration import pad_to
+
+        out, info = stages.run("remap", {"frame": pad_to(f["ir8"], self.view_size), "table": self.reg.ir_table},
+                               {"fill": 0}, backend=self.backend)
+        f["ir_reg"] = out
+        f["core_flags"]["remap_ir"] = _flags(info)
+
+    def _remap_vis(self, f):
+        rgb = cv2.cvtColor(f["vis"], cv2.COLOR_BGR2RGB) if f["vis"].ndim == 3 else cv2.cvtColor(f["vis"], cv2.COLOR_GRAY2RGB)
+        from tarmac.geometry.registration import pad_to
+
+        out, info = stages.run("remap", {"frame": pad_to(rgb, self.view_size), "table": self.reg.vis_table},
+                               {"fill": 0}, backend=self.backend)
+        f["vis_u"] = out
+        f["core_flags"]["remap_vis"] = _flags(info)
+
+    def _fusion(self, f):
+        out, info = stages.run("fusion", {"irs": [f["ir_reg"]], "viss": [f["vis_u"]]},
+                               {"mode": self.fusion_mode}, backend=self.backend)
+        f["fused"] = out[0]
+        f["core_flags"]["fusion"] = _flags(info)
+
+    def _birdseye(self, f):
+        out, info = stages.run("warp", {"frame": f["fused"], "homography": self.bev_core_h},
+                               {"size": tuple(self.bev_frame), "n_lines": self.bev_n_lines}, backend=self.backend)
+        w, h = self.bev.size
+        f["bev"] = np.ascontiguousarray(out[self.bev_offset:self.bev_offset + h, :w])
+        f["core_flags"]["warp"] = _flags(info)
+
+    def _truth_read(self, f):
+        f["truth"] = self.seq.truth(f["index"], "vis")
+
+    def _truth_obstacles(self, f):
+        truth = f["truth"]
+        f["flags"] |= hmi.FLAG_TRUTH_OBSTACLES
+        obs = []
+        if truth.obstacle is None or truth.object_id is None or truth.depth is None:
+            f["obstacles"] = obs
+            return
+        mask = truth.obstacle
+        f["truth_obstacle_pixels"] = int(mask.sum())
+        K = self.K_view
+        from tarmac.geometry.ground import undistort_pixels
+
+        # every obstacle pixel once (not one full-frame pass per object): lift to the vehicle frame
+        ys, xs = np.nonzero(mask & (truth.depth > 0))
+        ids = truth.object_id[ys, xs]
+        T = np.asarray(self.T_vis, dtype=np.float64)
+        pv = (self.rays[ys, xs] * truth.depth[ys, xs, None].astype(np.float64)) @ T[:3, :3].T + T[:3, 3]
+        order = np.argsort(ids, kind="stable")
+        uids, starts = np.unique(ids[order], return_index=True)
+        for oid, lo, hi in zip(uids, starts, np.r_[starts[1:], len(order)]):
+            sel = order[lo:hi]
+            pts = pv[sel]
+            low = pts[pts[:, 2] <= self.envelope.max_height]
+            y0, y1, x0, x1 = ys[sel].min(), ys[sel].max() + 1, xs[sel].min(), xs[sel].max() + 1
+            crop = (mask[y0:y1, x0:x1] & (truth.object_id[y0:y1, x0:x1] == oid)).astype(np.uint8)
+            cs, _ = cv2.findContours(crop, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE, offset=(int(x0), int(y0)))
+            outlines = []
+            for c in cs:
+                n = undistort_pixels(self.cal_vis, c.reshape(-1, 2))
+                outlines.append(n * [K[0, 0], K[1, 1]] + [K[0, 2], K[1, 2]])
+            allp = np.concatenate(outlines) if outlines else np.zeros((0, 2))
+            obs.append({
+                "id": int(oid), "source": "truth", "pixels": int(hi - lo),
+                "zone": int(self.envelope.zone_of_points(low)),
+                "x_near": float(low[:, 0].min()) if len(low) else float("nan"),
+                "x_far": float(low[:, 0].max()) if len(low) else float("nan"),
+                "y_min": float(low[:, 1].min()) if len(low) else float("nan"),
+                "y_max": float(low[:, 1].max()) if len(low) else float("nan"),
+                "bbox": [float(allp[:, 0].min()), float(allp[:, 1].min()),
+                         float(allp[:, 0].max()), float(allp[:, 1].max())] if len(allp) else [0, 0, 0, 0],
+                "_outlines": outlines, "_ground": low[:, :2][:: max(1, len(low) // 400)],
+            })
+        f["obstacles"] = obs
+
+    def _envelope(self, f):
+        f["zone"] = max([o["zone"] for o in f.get("obstacles", [])], default=CLEAR)
+        if f["zone"] != CLEAR:
+            f["flags"] |= hmi.FLAG_WARNING
+
+    def _pose(self, f):
+        i = f["index"]
+        f["flags"] |= hmi.FLAG_POSE_NOT_SLAM
+        if self.seq.poses is not None:
+            T = self.seq.poses[i]
+            f["pose_truth"] = (float(T[0, 3]), float(T[1, 3]), _yaw(T))
+        od = self.seq.odometry
+        if self.pose_source == "odometry":
+            f["pose"] = (float(od.x[i]), float(od.y[i]), float(od.yaw[i]))
+        elif self.pose_source == "ground truth":
+            f["pose"] = f["pose_truth"]
+
+    def _hmi(self, f):
+        f["display"] = hmi.compose(f, self)
+
+    # -- the loop ------------------------------------------------------------------------------
+    def run_frame(self, i: int, keep_arrays: bool = False) -> FrameResult:
+        t0 = time.perf_counter()
+        f = {"index": i, "flags": 0, "core_flags": {}, "obstacles": [],
+             "time": None if self.seq.times is None else float(self.seq.times[i]),
+             "ir16": self.seq.ir(i), "vis": self.seq.vis(i)}
+        lost = int(self.gaps[i]) if len(self.gaps) else 0
+        if lost:
+            f["flags"] |= hmi.FLAG_GAP
+        f["lost"] = lost
+        times = {"load": (time.perf_counter() - t0) * 1e3}
+        for info, fn in self.stages:
+            t = time.perf_counter()
+            fn(f)
+            times[info.name] = (time.perf_counter() - t) * 1e3
+        r = FrameResult(index=i, time=f["time"], flags=f["flags"], frames_lost_before=lost,
+                        zone=f.get("zone", CLEAR), pose=f.get("pose"), pose_truth=f.get("pose_truth"),
+                        obstacles=f["obstacles"], core_flags=f["core_flags"], times_ms=times,
+                        truth_obstacle_pixels=f.get("truth_obstacle_pixels"))
+        r.arrays["display"] = f["display"]
+        if keep_arrays:
+            for k in ("ir8", "ir_reg", "vis_u", "fused", "bev"):
+                if k in f:
+                    r.arrays[k] = f[k]
+        return r
+
+
+def _flags(info: dict) -> dict:
+    """The status flags a stage reported, as plain JSON values (arrays summarised)."""
+    out = {}
+    for k, v in (info or {}).items():
+        if isinstance(v, (bool, np.bool_)):
+            out[k] = bool(v)
+        elif isinstance(v, (int, np.integer)):
+            out[k] = int(v)
+        elif isinstance(v, (float, np.floating)):
+            out[k] = float(v)
+        elif isinstance(v, str):
+            out[k] = v
+    return out
+
+
+def zone_name(z: int) -> str:
+    return ZONE_NAMES[int(z)]
