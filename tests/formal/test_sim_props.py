@@ -14,7 +14,8 @@ import pytest
 
 from tarmac.formal.bindings import sim_extras
 from tarmac.paths import RTL_DIR
-from tarmac.sim.runner import SimulationFailed, run_sim
+from tarmac.sim.runner import SimulationFailed
+from tarmac.sim.video_tb import VideoTB
 
 SKID = RTL_DIR / "common" / "tarmac_skid_buffer.sv"
 
@@ -45,7 +46,19 @@ def test_sim_property_violation_fails_the_test(tmp_path):
     assert bad != SKID.read_text()
     src = tmp_path / SKID.name
     src.write_text(bad)
+    tb = VideoTB("common/skid_buffer", {"DATA_W": 10}, sources=[src])
+    f = _frames()[0]
+    tb.frame(f).expect(*f.shape)
     with pytest.raises(SimulationFailed, match="stable_out"):
-        run_sim("tarmac_skid_buffer", [src], {"DATA_W": 10}, "tarmac.sim.tb_skid_buffer",
-                {"frames": _frames(), "src_stall": "none", "snk_stall": "random", "seed": 5},
-                timeout_s=300)
+        tb.run(("none", "random"), 5, timeout_s=300)
+
+
+@pytest.mark.rtl
+@pytest.mark.formal
+def test_sim_unbroken_passes_with_checkers():
+    """The same run on the real skid buffer passes: the checker is not what fails."""
+    tb = VideoTB("common/skid_buffer", {"DATA_W": 10})
+    f = _frames()[0]
+    tb.frame(f).expect(*f.shape)
+    res = tb.run(("none", "random"), 5, timeout_s=300)
+    assert np.array_equal(res.frames["m_axis"][0], f)
