@@ -6,10 +6,9 @@ forward: [DATA_W, MAX_W, MAX_H, N_LINES]
 properties: [stable, reset, geom, resp, cover]
 proofs:
   - name: w4h2n8
-    mode: bmc              # smallest frames, the first outputs
+    mode: bmc              # default run (24 s): smallest frames, the first outputs
     depth: 20
     solver: yices
-    slow: true             # not yet timed (the machine's lock was busy): move to the default run once it is
     parameters: {DATA_W: 8, MAX_W: 4, MAX_H: 2, N_LINES: 8}
     caveats: {resp: "bound 52 clocks > depth; checked in simulation"}
   - name: w8h4n8
