@@ -264,9 +264,13 @@ def test_cli_list_is_what_run_reports_runs(capsys):
     assert cli.main(["synth", "--list"]) == 0
     rows = [ln.split() for ln in capsys.readouterr().out.splitlines()]
     assert ["remap", "vga_rgb", "xc6v"] in rows and ["remap", "xga", "xc6v,ecp5"] in rows
-    # One report per listed (core, config, target), and no report that is not listed.
-    listed = {f"{c.replace('/', '_')}_{cfg}_{t}" for c, cfg, ts in rows for t in ts.split(",")}
+    # One report per listed (core, config, target), and no report that is not listed; a
+    # target the .core marks pending (tools.tarmac.pending: not run yet) has none.
+    pending = {(c, cfg, t) for c, cfg, _ in rows for t in synth.get_core(c).syn_configs[cfg].pending}
+    listed = {f"{c.replace('/', '_')}_{cfg}_{t}" for c, cfg, ts in rows for t in ts.split(",")
+              if (c, cfg, t) not in pending}
     assert listed == {p.stem for p in REPORTS}
+    assert not any(f"{c.replace('/', '_')}_{cfg}_{t}" in {p.stem for p in REPORTS} for c, cfg, t in pending)
     # With --rtl-rev the list is that of the commit's .core files (HEAD has them; the work
     # tree's may be edited, so only the format and a stable entry are compared).
     assert cli.main(["synth", "--list", "--rtl-rev", "HEAD"]) == 0

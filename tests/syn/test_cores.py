@@ -42,9 +42,12 @@ def test_every_rtl_block_is_described():
     assert {"remap", "common/sdp_ram", "common/sdp_ram_oreg", "common/skid_buffer",
             "common/sync_fifo", "common/line_buffer"} <= set(found)
     described = {f for c in found.values() for f in c.files}
-    # Every SystemVerilog file under rtl/ belongs to some core's description.
-    assert set(RTL_DIR.rglob("*.sv")) <= described, \
-        sorted(str(p) for p in set(RTL_DIR.rglob("*.sv")) - described)
+    # Every SystemVerilog file under rtl/ belongs to some core's description, but for the
+    # formal checkers (rtl/**/formal/, described by their *.formal.yaml manifests).
+    rtl = {p for p in RTL_DIR.rglob("*.sv") if "formal" not in p.relative_to(RTL_DIR).parts}
+    assert rtl <= described, sorted(str(p) for p in rtl - described)
+    for chk in RTL_DIR.rglob("formal/*_checker.sv"):
+        assert chk.with_name(chk.name.replace("_checker.sv", ".formal.yaml")).is_file(), chk
     for c in found.values():
         assert c.path.parent == c.files[-1].parent  # next to its RTL
         assert c.top == c.files[-1].stem  # house rule: the module is named after its file

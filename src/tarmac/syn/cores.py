@@ -54,6 +54,9 @@ class SynConfig:
     #: ``tarmac synth --target`` values this configuration is reported on.
     targets: tuple[str, ...] = SYN_TARGETS
     description: str = ""
+    #: Targets of ``targets`` whose report is not committed yet (``tools.tarmac.pending``):
+    #: ``syn/run_reports.sh`` still runs them; the report check does not expect them.
+    pending: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -232,7 +235,11 @@ def parse_core(path: Path) -> Core:
             if bad or not tg:
                 raise TarmacError(f"{path}: target {tname!r}: tools.tarmac.targets {list(tg)} "
                                   f"(choose from {', '.join(SYN_TARGETS)})")
-            syn[cfg] = SynConfig(cfg, params, tg, str(t.get("description", "")))
+            pend = tuple(tarmac.get("pending", ()))
+            if any(x not in tg for x in pend):
+                raise TarmacError(f"{path}: target {tname!r}: tools.tarmac.pending {list(pend)} "
+                                  f"must be among its targets {list(tg)}")
+            syn[cfg] = SynConfig(cfg, params, tg, str(t.get("description", "")), pend)
             if tarmac.get("default"):
                 default_cfgs.append(cfg)
         elif tname.startswith(_TEST_PREFIX):
