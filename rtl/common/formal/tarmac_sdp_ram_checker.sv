@@ -34,7 +34,10 @@ module tarmac_sdp_ram_checker #(
   logic [IdxW-1:0]   wr_idx, rd_idx;
   logic              collide;
 
+  // A RAM of more than 8192 words makes this fill a wide replication, which is what it is.
+  /* verilator lint_off WIDTHCONCAT */
   initial f_known_q = '0;      // nothing written at power-up
+  /* verilator lint_on WIDTHCONCAT */
   initial f_exp_known_q = 1'b0;
 
   assign wr_idx  = wr_addr[IdxW-1:0];

@@ -33,7 +33,10 @@ module tarmac_sdp_ram_oreg_checker #(
   logic              f_lat_known_q, f_out_known_q;
   logic [IdxW-1:0]   wr_idx, rd_idx;
 
+  // A RAM of more than 8192 words makes this fill a wide replication, which is what it is.
+  /* verilator lint_off WIDTHCONCAT */
   initial f_known_q = '0;
+  /* verilator lint_on WIDTHCONCAT */
   initial f_lat_known_q = 1'b0;
   initial f_out_known_q = 1'b0;
 
