@@ -251,15 +251,9 @@ module tarmac_fusion #(
   end
 
   // p3: luma, reciprocal lookups (256-entry ROMs, round(65536 / d)).
-  // Two copies of the table, read through a registered address as block-RAM ROMs: as LUTs
-  // the 256-entry decode alone took 7.5 ns on ECP5 (134 MHz).
-  logic [16:0] recip_mx_rom [256];
-  logic [16:0] recip_dl_rom [256];
-  initial begin
-    for (int d = 0; d < 256; d++) begin
-      recip_mx_rom[d] = (d == 0) ? 17'd0 : 17'((65536 + d / 2) / d);
-      recip_dl_rom[d] = (d == 0) ? 17'd0 : 17'((65536 + d / 2) / d);
-    end
+  logic [16:0] recip_rom [256];
+  for (genvar d = 0; d < 256; d++) begin : gen_recip
+    assign recip_rom[d] = (d == 0) ? 17'd0 : 17'((65536 + d / 2) / d);
   end
   logic [7:0]  p3_y, p3_dl;
   logic [10:0] p3_base;
@@ -271,19 +265,14 @@ module tarmac_fusion #(
   logic [15:0] y_sum;
   /* verilator lint_on UNUSEDSIGNAL */
   assign y_sum = p2_yr + p2_yg + p2_yb + 16'd128;
-  // The ROM reads, alone in their process (a block-RAM read port with its clock enable).
-  always_ff @(posedge clk) begin
-    if (adv) begin
-      p3_rmx <= recip_mx_rom[p2_mx];
-      p3_rdl <= recip_dl_rom[p2_dl];
-    end
-  end
   always_ff @(posedge clk) begin
     if (adv) begin
       p3_y    <= y_sum[15:8];
       p3_dl   <= p2_dl;
       p3_base <= p2_base;
       p3_num  <= p2_num;
+      p3_rmx  <= recip_rom[p2_mx];
+      p3_rdl  <= recip_rom[p2_dl];
     end
   end
 
