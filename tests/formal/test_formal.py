@@ -36,8 +36,6 @@ def test_every_block_is_bound():
 #: Tops that have no binding yet, with the reason; each is a known gap named in docs/formal.md,
 #: and the test below fails as soon as one gets a binding (so the list cannot go stale).
 NOT_YET_BOUND = {
-    # two joined input streams (like fusion, which has its own checker): no checker for it yet
-    "tarmac_ipm_diff": "two-input video core; needs a two-input checker like fusion's",
     # six streams and an AXI4-Lite port: its cores are bound inside it in simulation
     "tarmac_sart_top": "system top; its cores carry their own bindings in simulation",
 }

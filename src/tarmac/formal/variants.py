@@ -28,6 +28,7 @@ _SKID = "tarmac_skid_buffer.sv"
 _FIFO = "tarmac_sync_fifo.sv"
 _THRESH = "tarmac_threshold.sv"
 _WINDOW = "tarmac_window.sv"
+_IPM_DIFF = "tarmac_ipm_diff.sv"
 _REMAP = ""  # whichever remap source holds the line (the core is being split into files)
 
 VARIANTS: tuple[Variant, ...] = (
@@ -61,6 +62,10 @@ VARIANTS: tuple[Variant, ...] = (
             "the settings FIFO reads as full forever: a SOF is never accepted and the input hangs",
             (Patch(_WINDOW, "assign fifo_full = (fifo_wp_q - fifo_rp_q) == (FifoAW + 1)'(FifoD);",
                    "assign fifo_full = 1'b1;"),), depth=12),
+    Variant("presof_pixels", "ipm_diff", "d10", "count",
+            "pairs taken before the first SOF go down the pipeline: output beats for input "
+            "the core must drop",
+            (Patch(_IPM_DIFF, "      v1_q <= both && keep;", "      v1_q <= both;"),)),
     Variant("long_line", "remap", "w8h4n8", "geom",
             "output lines of W + 1 beats (tlast one column late)",
             (Patch(_REMAP, "assign eol_px     = (ox_q == cur_wm1_q);",

@@ -1,0 +1,10 @@
+# Formal binding of tarmac_ipm_diff (docs/formal.md "Adding properties to a new core").
+name: ipm_diff
+core: ipm_diff
+checker: tarmac_ipm_diff_checker
+connect: {f_out_valid: u_out.out_valid_q, f_skid_valid: u_out.skid_valid_q}
+properties: [stable, reset, count, order, resp]
+proofs:
+  # The pipeline holds at most 6 beats: depth 10 already fills, drains and refills it.
+  - {name: d10, mode: bmc, depth: 10, solver: yices}
+  - {name: d24, mode: bmc, depth: 24, solver: yices, slow: true}

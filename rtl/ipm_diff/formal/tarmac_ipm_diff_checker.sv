@@ -1,0 +1,104 @@
+// SPDX-License-Identifier: Apache-2.0
+// Stream-contract checker of tarmac_ipm_diff, bound into every instance
+// (tarmac_ipm_diff.formal.yaml).
+//
+// * s_a_axis, s_b_axis: handshake rules assumed, framing free (the core joins any two streams
+//   beat by beat); m_axis: handshake rules asserted.
+// * count/order: one output beat per joined pair taken inside a frame (`acc && keep`: pairs
+//   before the first SOF are dropped, datasheet "Malformed input"), in order, carrying a's
+//   tuser/tlast. Occupancy = the four stage valid bits plus the output slice (through the bind).
+// * join: a's and b's ready are one signal, so a pair is taken on both inputs in one clock.
+// * resp: while both inputs are valid inside a frame and the output is ready, an output beat
+//   at least every Resp clocks; the join ready (`adv`: each input's tready is `adv` and the
+//   other's tvalid) within RespIn clocks of a ready output.
+module tarmac_ipm_diff_checker (
+  input logic       clk,
+  input logic       rst,
+  input logic [7:0] s_a_axis_tdata,
+  input logic       s_a_axis_tvalid,
+  input logic       s_a_axis_tready,
+  input logic       s_a_axis_tuser,
+  input logic       s_a_axis_tlast,
+  input logic [7:0] s_b_axis_tdata,
+  input logic       s_b_axis_tvalid,
+  input logic       s_b_axis_tready,
+  input logic       s_b_axis_tuser,
+  input logic       s_b_axis_tlast,
+  input logic [7:0] m_axis_tdata,
+  input logic       m_axis_tvalid,
+  input logic       m_axis_tready,
+  input logic       m_axis_tuser,
+  input logic       m_axis_tlast,
+  input logic       acc,           // a pair is taken this clock
+  input logic       keep,          // ... and it belongs to a frame (SOF or a frame is open)
+  input logic       adv,           // the pipeline moves: both inputs ready when both are valid
+  input logic       v1_q,          // stage valid bits
+  input logic       v2_q,
+  input logic       v3_q,
+  input logic       v4_q,
+  input logic       f_out_valid,   // u_out.out_valid_q
+  input logic       f_skid_valid   // u_out.skid_valid_q
+);
+
+  // Four stages and the output slice (ready a clock after reset).
+  localparam int Stages = 4;
+  localparam int Resp   = Stages + 4;
+  localparam int RespIn = 3;
+
+`ifdef FORMAL
+  (* anyseq *) logic f_pick;
+`else
+  logic f_pick;
+  assign f_pick = 1'b1;
+`endif
+
+  logic a_beat, b_beat, m_beat, e0, e1, e2;
+  logic f_track;
+  logic [3:0] f_ahead, f_inside, occ;
+  logic [1:0] f_key;
+  logic unused;
+
+  tarmac_axis_props #(.DATA_W(8), .INPUT(1'b1)) u_a (
+    .clk (clk), .rst (rst), .tdata (s_a_axis_tdata), .tvalid (s_a_axis_tvalid),
+    .tready (s_a_axis_tready), .tuser (s_a_axis_tuser), .tlast (s_a_axis_tlast),
+    .frame_w ('0), .frame_h ('0), .beat (a_beat), .frame_end (e0)
+  );
+
+  tarmac_axis_props #(.DATA_W(8), .INPUT(1'b1)) u_b (
+    .clk (clk), .rst (rst), .tdata (s_b_axis_tdata), .tvalid (s_b_axis_tvalid),
+    .tready (s_b_axis_tready), .tuser (s_b_axis_tuser), .tlast (s_b_axis_tlast),
+    .frame_w ('0), .frame_h ('0), .beat (b_beat), .frame_end (e1)
+  );
+
+  tarmac_axis_props #(.DATA_W(8), .INPUT(1'b0)) u_m (
+    .clk (clk), .rst (rst), .tdata (m_axis_tdata), .tvalid (m_axis_tvalid),
+    .tready (m_axis_tready), .tuser (m_axis_tuser), .tlast (m_axis_tlast),
+    .frame_w ('0), .frame_h ('0), .beat (m_beat), .frame_end (e2)
+  );
+
+  assign occ = 4'(v1_q) + 4'(v2_q) + 4'(v3_q) + 4'(v4_q) + 4'(f_out_valid) + 4'(f_skid_valid);
+
+  tarmac_axis_flow_props #(
+    .KEY_W (2), .CAP (Stages + 2), .OCC_W (4), .RESP (Resp), .RESP_IN (RespIn)
+  ) u_flow (
+    .clk (clk), .rst (rst), .pick (f_pick),
+    .in_beat (acc && keep && !rst), .in_key ({s_a_axis_tuser, s_a_axis_tlast}),
+    .in_valid (s_a_axis_tvalid && s_b_axis_tvalid && keep),
+    .in_ready (adv),
+    .out_beat (m_beat), .out_key ({m_axis_tuser, m_axis_tlast}), .out_ready (m_axis_tready),
+    .occupancy (occ),
+    .f_track (f_track), .f_ahead (f_ahead), .f_key (f_key), .f_inside (f_inside)
+  );
+
+  assign unused = ^{e0, e1, e2, f_track, f_ahead, f_inside, f_key, s_b_axis_tuser,
+                    s_b_axis_tlast};
+
+  always_ff @(posedge clk) begin
+    if (!rst) begin
+      // The join: both inputs are handshaken together, or neither.
+      count_join: assert (a_beat == b_beat);
+      count_take: assert (acc == a_beat);
+    end
+  end
+
+endmodule
