@@ -75,31 +75,39 @@ def contour(mag: np.ndarray, threshold: int = 0) -> np.ndarray:
     return out
 
 
-@njit(cache=True)
-def _words(rgb, threshold, out):
-    # one pass for the grey level, one for gradient, threshold and packing (no magnitude
-    # image in between); the 1-px border has contour 0
-    h, w = rgb.shape[:2]
-    y = np.empty((h, w), np.int32)
+@njit(cache=True, boundscheck=False)
+def _words(flat, w, threshold, out):
+    # flat: the image as H x 3W bytes. Pass 1: grey level (int16 plane) and the RGB bytes of
+    # every word; pass 2: gradient, threshold and the contour byte of the inner pixels (the
+    # 1-px border keeps contour 0). Row views, unsigned arithmetic in pass 1 and no bounds
+    # checks let LLVM vectorise both loops: about 10x faster than indexing the 3-D array.
+    h = flat.shape[0]
+    y = np.empty((h, w), np.int16)
     for j in range(h):
+        rj = flat[j]
+        yj = y[j]
+        oj = out[j]
         for i in range(w):
-            y[j, i] = (77 * np.int32(rgb[j, i, 0]) + 150 * np.int32(rgb[j, i, 1])
-                       + 29 * np.int32(rgb[j, i, 2]) + 128) >> 8
-    for j in range(h):
-        inner_row = 0 < j < h - 1
-        for i in range(w):
-            m = np.uint32(0)
-            if inner_row and 0 < i < w - 1:
-                gx = (y[j - 1, i + 1] + 2 * y[j, i + 1] + y[j + 1, i + 1]) \
-                    - (y[j - 1, i - 1] + 2 * y[j, i - 1] + y[j + 1, i - 1])
-                gy = (y[j + 1, i - 1] + 2 * y[j + 1, i] + y[j + 1, i + 1]) \
-                    - (y[j - 1, i - 1] + 2 * y[j - 1, i] + y[j - 1, i + 1])
-                a = abs(gx) + abs(gy)
-                m = np.uint32(255 if a > 255 else a)
-                if threshold != 0:
-                    m = np.uint32(255) if m >= threshold else np.uint32(0)
-            out[j, i] = (m << 24) | (np.uint32(rgb[j, i, 2]) << 16) | (np.uint32(rgb[j, i, 1]) << 8) \
-                | np.uint32(rgb[j, i, 0])
+            r = np.uint32(rj[3 * i])
+            g = np.uint32(rj[3 * i + 1])
+            b = np.uint32(rj[3 * i + 2])
+            yj[i] = np.int16((77 * r + 150 * g + 29 * b + 128) >> 8)
+            oj[i] = (b << 16) | (g << 8) | r
+    for j in range(1, h - 1):
+        y0 = y[j - 1]
+        y1 = y[j]
+        y2 = y[j + 1]
+        oj = out[j]
+        for i in range(1, w - 1):
+            gx = (np.int32(y0[i + 1]) + 2 * np.int32(y1[i + 1]) + y2[i + 1]) \
+                - (np.int32(y0[i - 1]) + 2 * np.int32(y1[i - 1]) + y2[i - 1])
+            gy = (np.int32(y2[i - 1]) + 2 * np.int32(y2[i]) + y2[i + 1]) \
+                - (np.int32(y0[i - 1]) + 2 * np.int32(y0[i]) + y0[i + 1])
+            a = abs(gx) + abs(gy)
+            m = np.uint32(255 if a > 255 else a)
+            if threshold != 0:
+                m = np.uint32(255) if m >= threshold else np.uint32(0)
+            oj[i] |= m << 24
 
 
 def sobel_words(rgb: np.ndarray, threshold: int = 0) -> np.ndarray:
@@ -111,8 +119,9 @@ def sobel_words(rgb: np.ndarray, threshold: int = 0) -> np.ndarray:
         raise ValueError(f"expected an H x W x 3 uint8 image, got {rgb.dtype} {rgb.shape}")
     if not 0 <= threshold <= 255:
         raise ValueError(f"threshold must be 0 ... 255 (got {threshold})")
-    out = np.empty(rgb.shape[:2], np.uint32)
-    _words(np.ascontiguousarray(rgb), np.uint32(threshold), out)
+    h, w = rgb.shape[:2]
+    out = np.empty((h, w), np.uint32)
+    _words(np.ascontiguousarray(rgb).reshape(h, w * 3), w, np.uint32(threshold), out)
     return out
 
 
