@@ -83,6 +83,51 @@ def picture(path: Path, items, scale: int = 2) -> None:
     cv2.imwrite(str(path), np.hstack(tiles))
 
 
+def motion_picture(runs, probe_runs, pics) -> None:
+    """Clear, mono: the frame where a 0.5 degree yaw error adds most false alarms."""
+    ipm, gt, fr, ob, dets = probe_runs["mono, motion +0.5°"]
+    ipm0, gt0, _, _, dets0 = runs[("clear", "mono")]
+    i = max((k for k in dets if k in dets0), key=lambda k: dets[k][1].false_alarms - dets0[k][1].false_alarms)
+    picture(IMG / "ipm_mono_motion_error.png", [("true motion", dets0[i][0], gt0.region(i)),
+                                                ("yaw +0.5 deg", dets[i][0], gt.region(i))])
+    pics.append(f"* `docs/cores/img/ipm_mono_motion_error.png`: clear, mono, frame {i}, true motion vs a yaw 0.5° "
+                f"off: the far ground, markings and lights stop cancelling ({dets0[i][1].false_alarms} → "
+                f"{dets[i][1].false_alarms} false alarms; the objects 'detected' then are partly hit by them).")
+
+
+def reflection_picture(runs, pics) -> None:
+    """Rain, per mode: the frame with most false alarms, its camera view beside its grid, and
+    the grid of the same frame in clear weather when that scene ran (same route, same poses)."""
+    for mode in ("stereo", "mono"):
+        if ("rain", mode) not in runs:
+            continue
+        ipm, gt, fr, ob, dets = runs[("rain", mode)]
+        i = max(dets, key=lambda k: dets[k][1].false_alarms)
+        cam = ipm.seq.image("vis", i).copy()
+        cv2.putText(cam, f"rain, camera, frame {i}", (4, 16), cv2.FONT_HERSHEY_SIMPLEX, 0.45,
+                    (255, 255, 0), 1, cv2.LINE_AA)
+        tiles = [cam]
+        items = [(f"rain, {mode}: {dets[i][1].false_alarms} false alarms", dets[i][0], gt.region(i))]
+        clear = runs.get(("clear", mode))
+        if clear and i in clear[4]:
+            items.append((f"clear, same frame: {clear[4][i][1].false_alarms}", clear[4][i][0],
+                          clear[1].region(i)))
+        for title, d, region in items:
+            g = cv2.cvtColor(overlay(d, region), cv2.COLOR_RGB2BGR)
+            g = cv2.resize(g, (int(g.shape[1] * cam.shape[0] / g.shape[0]), cam.shape[0]),
+                           interpolation=cv2.INTER_NEAREST)
+            cv2.putText(g, title, (4, 16), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (255, 255, 0), 1, cv2.LINE_AA)
+            tiles.append(g)
+        name = f"ipm_{mode}_rain_reflections.png"
+        cv2.imwrite(str(IMG / name), np.hstack(tiles))
+        pics.append(f"* `docs/cores/img/{name}`: rain, {mode}, frame {i} (the most false alarms of the run): "
+                    "the wet pavement mirrors the lights and the obstacles; a mirror image lies below the "
+                    "ground, so it moves between views (stereo) or frames (mono) like an object and does "
+                    f"not cancel: {dets[i][1].false_alarms} false alarm(s)"
+                    + (f" against {clear[4][i][1].false_alarms} on the same frame in clear weather."
+                       if clear and i in clear[4] else "."))
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--scenes", type=Path, default=ROOT / "build" / "ipm_scenes")
@@ -99,13 +144,15 @@ def main(argv=None) -> int:
         for mode in ("mono", "stereo"):
             runs[(preset, mode)] = run(seq, IpmSettings(mode=mode), args.every)
             print(preset, mode, summary(runs[(preset, mode)][2], runs[(preset, mode)][3]), flush=True)
-    clear = load_sequence(args.scenes / "clear")
     probes = {
         "mono, odometry motion": IpmSettings(mode="mono", motion="odometry"),
         "mono, motion +0.2 m": IpmSettings(mode="mono", motion_error=(0.2, 0.0, 0.0)),
         "mono, motion +0.5°": IpmSettings(mode="mono", motion_error=(0.0, 0.0, 0.5)),
     }
-    probe_runs = {k: run(clear, s, args.every) for k, s in probes.items()}
+    probe_runs = {}
+    if "clear" in args.presets:
+        clear = load_sequence(args.scenes / "clear")
+        probe_runs = {k: run(clear, s, args.every) for k, s in probes.items()}
 
     L = ["# IPM obstacle detection on the synthetic scenes (mono vs stereo)", "",
          machine_line(), "",
@@ -150,9 +197,10 @@ def main(argv=None) -> int:
                      f"{min(o.bottom_m for o in sel):.1f}–{max(o.bottom_m for o in sel):.1f} |")
     L += ["", "## Ego-motion probes (clear, mono)", "",
           "| run | objects detected | false alarms / frame | false-alarm pixel rate |", "|---|---|---|---|"]
-    s0 = summary(runs[("clear", "mono")][2], runs[("clear", "mono")][3])
-    L.append(f"| mono, true motion | {100 * s0['detection_rate']:.0f} % | {s0['false_alarms_per_frame']:.2f} | "
-             f"{100 * s0['fp_pixel_rate']:.2f} % |")
+    s0 = summary(runs[("clear", "mono")][2], runs[("clear", "mono")][3]) if probe_runs else None
+    if s0:
+        L.append(f"| mono, true motion | {100 * s0['detection_rate']:.0f} % | {s0['false_alarms_per_frame']:.2f} | "
+                 f"{100 * s0['fp_pixel_rate']:.2f} % |")
     for k, (_, _, fr, ob, _) in probe_runs.items():
         s = summary(fr, ob)
         L.append(f"| {k} | {100 * s['detection_rate']:.0f} % | {s['false_alarms_per_frame']:.2f} | "
@@ -160,7 +208,7 @@ def main(argv=None) -> int:
 
     # ---- pictures: the frame with most misses, most false alarms, and the motion probe
     pics = []
-    for mode in ("mono", "stereo"):
+    for mode in ("mono", "stereo") if probe_runs else ():
         ipm, gt, fr, ob, dets = runs[("clear", mode)]
         miss = max(dets, key=lambda i: sum(not o.detected for o in dets[i][2]))
         fa = max(dets, key=lambda i: dets[i][1].false_alarms)
@@ -171,14 +219,9 @@ def main(argv=None) -> int:
             picture(IMG / name, [(f"{mode} frame {i}", d, gt.region(i))])
             pics.append(f"* `docs/cores/img/{name}`: clear, {mode}, frame {i}: missed {missed}; "
                         f"{f.false_alarms} false alarm(s).")
-    ipm, gt, fr, ob, dets = probe_runs["mono, motion +0.5°"]
-    ipm0, gt0, _, _, dets0 = runs[("clear", "mono")]
-    i = max((k for k in dets if k in dets0), key=lambda k: dets[k][1].false_alarms - dets0[k][1].false_alarms)
-    picture(IMG / "ipm_mono_motion_error.png", [("true motion", dets0[i][0], gt0.region(i)),
-                                                ("yaw +0.5 deg", dets[i][0], gt.region(i))])
-    pics.append(f"* `docs/cores/img/ipm_mono_motion_error.png`: clear, mono, frame {i}, true motion vs a yaw 0.5° "
-                f"off: the far ground, markings and lights stop cancelling ({dets0[i][1].false_alarms} → "
-                f"{dets[i][1].false_alarms} false alarms; the objects 'detected' then are partly hit by them).")
+    if probe_runs:
+        motion_picture(runs, probe_runs, pics)
+    reflection_picture(runs, pics)
     if ("clear_17s", "stereo") in runs:
         ipm, gt, fr, ob, dets = runs[("clear_17s", "stereo")]
         cands = [k for k in dets if any(not o.scored and o.cls == "wing" for o in dets[k][2])]
