@@ -11,6 +11,9 @@ from tarmac.errors import TarmacError
 from tarmac.scene.cameras import SceneCamera, distort
 from tarmac.scene.world import Airport, Primitive, primitive_box_corners
 from tarmac.scene.render.ground import SUN_DIR
+from tarmac.scene.render.kernels import (
+    SHAPE_BOX, SHAPE_CONE, SHAPE_CYLINDER, intersect_window, shadow_window,
+)
 
 
 KIND_SKY, KIND_GROUND, KIND_OBSTACLE = 0, 1, 2
@@ -146,6 +149,32 @@ def _intersect(p: Primitive, o: np.ndarray, d: np.ndarray):
     return t, n, face
 
 
+_NO_SELECT = np.ones((1, 1), bool)
+_NO_KIND = np.zeros((1, 1), np.uint8)
+_NO_ID = np.zeros((1, 1), np.int32)
+_NO_FACE = np.zeros((1, 1, 2))
+_SHAPES = {"box": SHAPE_BOX, "cylinder": SHAPE_CYLINDER, "cone": SHAPE_CONE}
+
+
+def _intersect_into(p: Primitive, o, d, win, t, kind, object_id, prim, normal, face, obj_id: int, gi: int,
+                    select=None) -> int:
+    """:func:`_intersect` inside the pixel window ``win``, written into the hit buffers where
+    nearer than ``t`` (the Numba kernel ``kernels.intersect_window``, same arithmetic;
+    ``kind``/``object_id``/``face`` None: not written; ``select``: only these pixels)."""
+    shape = _SHAPES.get(p.shape)
+    if shape is None:
+        raise TarmacError(f"unknown primitive shape {p.shape!r}")
+    v0, v1, u0, u1 = win
+    hy = (p.hx / (p.z1 - p.z0)) ** 2 if shape == SHAPE_CONE else p.hy
+    c, s = (np.cos(p.yaw), np.sin(p.yaw)) if shape == SHAPE_BOX else (1.0, 0.0)
+    return intersect_window(shape, float(p.cx), float(p.cy), float(p.z0), float(p.z1), float(p.hx), float(hy),
+                            float(c), float(s), p.face_pattern is not None, np.asarray(o, np.float64), d,
+                            v0, v1, u0, u1, t, _NO_KIND if kind is None else kind,
+                            _NO_ID if object_id is None else object_id, prim, normal,
+                            _NO_FACE if face is None else face, KIND_OBSTACLE, int(obj_id), int(gi),
+                            _NO_SELECT if select is None else select)
+
+
 def cast(airport: Airport, camera: SceneCamera, T_world_vehicle: np.ndarray) -> dict:
     """Geometry of one view: nearest hit per pixel.
 
@@ -172,28 +201,14 @@ def cast(airport: Airport, camera: SceneCamera, T_world_vehicle: np.ndarray) -> 
     normal = np.zeros((H, W, 3))
     normal[..., 2] = 1.0
     face = np.full((H, W, 2), np.nan)
-    gi = 0
     prims = []
     for ob in airport.obstacles:
         for p in ob.primitives:
+            gi = len(prims)
             prims.append((ob, p))
             win = _pixel_window(camera, T_cw, primitive_box_corners(p))
             if win is not None:
-                v0, v1, u0, u1 = win
-                tp, n_p, f_p = _intersect(p, o, d[v0:v1, u0:u1])
-                sub_t = t[v0:v1, u0:u1]
-                better = tp < sub_t
-                if np.any(better):
-                    sub_t[better] = tp[better]
-                    kind[v0:v1, u0:u1][better] = KIND_OBSTACLE
-                    object_id[v0:v1, u0:u1][better] = ob.id
-                    prim_idx[v0:v1, u0:u1][better] = gi
-                    normal[v0:v1, u0:u1][better] = n_p[better]
-                    if f_p is not None:
-                        face[v0:v1, u0:u1][better] = f_p[better]
-                    else:
-                        face[v0:v1, u0:u1][better] = np.nan
-            gi += 1
+                _intersect_into(p, o, d, win, t, kind, object_id, prim_idx, normal, face, ob.id, gi)
     tt = np.where(np.isfinite(t), t, 0.0)
     points = o + tt[..., None] * d
     return dict(t=t, kind=kind, object_id=object_id, prim=prim_idx, prims=prims, normal=normal, face=face,
@@ -239,15 +254,8 @@ def ground_shadow(airport: Airport, camera: SceneCamera, geo: dict, sun_dir: np.
         gm = ground[v0:v1, u0:u1]
         if not gm.any():
             continue
-        x = pts[v0:v1, u0:u1, 0]
-        y = pts[v0:v1, u0:u1, 1]
         # convexHull returns the hull in a consistent orientation: inside = same side of every edge
-        e0 = hull
-        e1 = np.roll(hull, -1, axis=0)
-        cross = [(b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0]) for a, b in zip(e0, e1)]
-        cross = np.stack(cross)
-        inside = np.all(cross >= 0, axis=0) | np.all(cross <= 0, axis=0)
-        shadow[v0:v1, u0:u1] |= inside & gm
+        shadow_window(np.ascontiguousarray(hull), pts, ground, v0, v1, u0, u1, shadow)
     return shadow
 
 
@@ -272,14 +280,7 @@ def mirror_cast(camera: SceneCamera, geo: dict, select: np.ndarray):
         if win is None:
             continue
         v0, v1, u0, u1 = win
-        sel = select[v0:v1, u0:u1]
-        if not sel.any():
+        if not select[v0:v1, u0:u1].any():
             continue
-        tp, n_p, _ = _intersect(p, o, d[v0:v1, u0:u1])
-        sub_t = t[v0:v1, u0:u1]
-        better = sel & (tp < sub_t)
-        if better.any():
-            sub_t[better] = tp[better]
-            prim[v0:v1, u0:u1][better] = gi
-            normal[v0:v1, u0:u1][better] = n_p[better]
+        _intersect_into(p, o, d, win, t, None, None, prim, normal, None, 0, gi, select=select)
     return t, prim, normal

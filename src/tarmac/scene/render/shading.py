@@ -13,7 +13,8 @@ from tarmac.scene.world import Airport, Primitive
 from tarmac.scene.render.radiometry import (
     IR_COUNTS_PER_K, IR_GAIN, IR_MAX_COUNT, IR_OFFSET, band_radiance, temperature_to_counts,
 )
-from tarmac.scene.render.ground import SUN_DIR, ground_maps, value_noise
+from tarmac.scene.render.ground import MARK_RES, PAVE_RES, SUN_DIR, ground_maps
+from tarmac.scene.render.kernels import ground_fields
 from tarmac.scene.render.raycast import (
     KIND_GROUND, KIND_OBSTACLE, KIND_SKY, ground_shadow, mirror_cast,
 )
@@ -143,14 +144,12 @@ def _ground_fields(airport: Airport, geo: dict, weather: Weather):
     sel = geo["kind"] == KIND_GROUND
     pts = geo["points"][sel]
     x, y = pts[:, 0], pts[:, 1]
-    pave = gm.pavement(x, y).astype(np.float32)
-    paint = gm.markings(x, y)
-    lat = gm.lattice
-    depth = geo["t"][sel]
-    fine = np.clip(1.0 - depth / 40.0, 0.0, 1.0).astype(np.float32)
-    n = (0.5 * value_noise(lat, x, y, 3.1) + 0.3 * value_noise(lat, x + 17.3, y - 5.1, 0.7)
-         + 0.2 * fine * value_noise(lat, x - 3.7, y + 9.9, 0.13) + 0.1 * (1 - fine)) - 0.5
-    return sel, x, y, pave, paint, n.astype(np.float32)
+    # pavement (bilinear), paint (bilinear on the 4 cm raster) and
+    # n = 0.5 noise(3.1 m) + 0.3 noise(0.7 m) + 0.2 fine noise(0.13 m) + 0.1 (1 - fine) - 0.5,
+    # fine = clip(1 - depth / 40 m, 0, 1): one Numba pass (kernels.ground_fields)
+    pave, paint, n = ground_fields(np.ascontiguousarray(x), np.ascontiguousarray(y), geo["t"][sel], gm.pave,
+                                   gm.x0, gm.y0, PAVE_RES, gm.slot, gm.tiles, gm.x0, gm.y0, MARK_RES, gm.lattice)
+    return sel, x, y, pave, paint, n
 
 
 def shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
