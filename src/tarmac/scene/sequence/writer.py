@@ -30,10 +30,49 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
     os.replace(tmp, path)
 
 
-def encode_png(img: np.ndarray) -> bytes:
-    ok, buf = cv2.imencode(".png", img, [cv2.IMWRITE_PNG_COMPRESSION, 3])
+def encode_png(img: np.ndarray, params=None) -> bytes:
+    """PNG bytes of ``img`` (zlib level 3 unless ``params``: OpenCV ``IMWRITE_PNG_*`` flags)."""
+    ok, buf = cv2.imencode(".png", img, [cv2.IMWRITE_PNG_COMPRESSION, 3] if params is None else params)
     if not ok:
         raise TarmacError("PNG encoding failed")
+    return buf.tobytes()
+
+
+#: PNG settings of the sequence writer, chosen by measurement (``bench/results/scene.md``):
+#: camera frames are noisy, so deflate's string matching finds little and Huffman coding of the
+#: row-filtered bytes alone gives the same size 2-4x faster (one fixed filter: the adaptive
+#: choice per row costs more than it saves); masks and ids are long runs (run-length deflate,
+#: unfiltered / left-difference rows). Lossless whatever the settings, read by any PNG decoder.
+PNG_FRAME_PARAMS = {
+    "colour": [cv2.IMWRITE_PNG_COMPRESSION, 1, cv2.IMWRITE_PNG_STRATEGY, cv2.IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY,
+               cv2.IMWRITE_PNG_FILTER, cv2.IMWRITE_PNG_FILTER_SUB],
+    "grey": [cv2.IMWRITE_PNG_COMPRESSION, 1, cv2.IMWRITE_PNG_STRATEGY, cv2.IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY,
+             cv2.IMWRITE_PNG_FILTER, cv2.IMWRITE_PNG_FILTER_UP],
+    "mask": [cv2.IMWRITE_PNG_COMPRESSION, 1, cv2.IMWRITE_PNG_STRATEGY, cv2.IMWRITE_PNG_STRATEGY_RLE,
+             cv2.IMWRITE_PNG_FILTER, cv2.IMWRITE_PNG_FILTER_NONE],
+    "labels": [cv2.IMWRITE_PNG_COMPRESSION, 1, cv2.IMWRITE_PNG_STRATEGY, cv2.IMWRITE_PNG_STRATEGY_RLE,
+               cv2.IMWRITE_PNG_FILTER, cv2.IMWRITE_PNG_FILTER_SUB],
+}
+
+_POOL = None
+
+
+def _encoder_pool():
+    """Threads encoding one frame's files side by side (OpenCV's encoders release the GIL)."""
+    global _POOL
+    if _POOL is None:
+        from concurrent.futures import ThreadPoolExecutor
+
+        _POOL = ThreadPoolExecutor(max_workers=max(1, min(4, os.cpu_count() or 1)), thread_name_prefix="tarmac-png")
+    return _POOL
+
+
+def _encode_depth(depth) -> bytes:
+    d = np.asarray(depth, dtype=np.float32)
+    d = np.where(np.isfinite(d) & (d > 0), d, np.float32(0.0)).astype(np.float32)
+    ok, buf = cv2.imencode(".tiff", d, DEPTH_TIFF_PARAMS)
+    if not ok:
+        raise TarmacError("TIFF encoding of the depth map failed")
     return buf.tobytes()
 
 
@@ -109,7 +148,11 @@ class SequenceWriter:
     def write_frame(self, i: int, images: dict, truth: dict | None = None) -> None:
         """Write frame ``i``: ``images[camera]`` (IR uint16 (H, W); visible uint8 (H, W, 3) BGR or
         (H, W)) and optionally ``truth[camera]`` = dict with any of ``obstacle``, ``ground`` (bool),
-        ``object_id`` (uint16), ``depth`` (float32 m, 0 = no surface)."""
+        ``object_id`` (uint16), ``depth`` (float32 m, 0 = no surface).
+
+        The files are encoded side by side on a few threads, then written one by one (each
+        camera's truth before its image), each through a temporary name and a rename."""
+        jobs = []  # (path, function, argument): encoded in parallel, written in this order
         for cam in self.cameras:
             img = np.asarray(images[cam])
             w, h = self.calib[cam].image_size
@@ -120,25 +163,31 @@ class SequenceWriter:
             if cam in ("vis", "vis_right") and img.dtype != np.uint8:
                 raise TarmacError(f"vis frame {i}: must be uint8 (got {img.dtype})")
             if truth and cam in truth:
-                self._write_truth(cam, i, truth[cam])
-            atomic_write_bytes(self.root / cam / f"{i:06d}.png", encode_png(img))
+                jobs += self._truth_jobs(cam, i, truth[cam])
+            params = PNG_FRAME_PARAMS["colour" if img.ndim == 3 else "grey"]
+            jobs.append((self.root / cam / f"{i:06d}.png", encode_png, (img, params)))
+        pool = _encoder_pool()
+        futures = [pool.submit(fn, *args) for _, fn, args in jobs]
+        blobs = [f.result() for f in futures]
+        for (path, _, _), data in zip(jobs, blobs):
+            atomic_write_bytes(path, data)
 
-    def _write_truth(self, cam, i, t):
+    def _truth_jobs(self, cam, i, t):
         tdir = self.root / "truth" / cam
         tdir.mkdir(parents=True, exist_ok=True)
+        jobs = []
         if t.get("obstacle") is not None:
-            atomic_write_bytes(tdir / f"{i:06d}_obstacle.png", encode_png(np.where(t["obstacle"], 255, 0).astype(np.uint8)))
+            jobs.append((tdir / f"{i:06d}_obstacle.png", encode_png,
+                         (np.where(t["obstacle"], 255, 0).astype(np.uint8), PNG_FRAME_PARAMS["mask"])))
         if t.get("ground") is not None:
-            atomic_write_bytes(tdir / f"{i:06d}_ground.png", encode_png(np.where(t["ground"], 255, 0).astype(np.uint8)))
+            jobs.append((tdir / f"{i:06d}_ground.png", encode_png,
+                         (np.where(t["ground"], 255, 0).astype(np.uint8), PNG_FRAME_PARAMS["mask"])))
         if t.get("object_id") is not None:
-            atomic_write_bytes(tdir / f"{i:06d}_object.png", encode_png(np.asarray(t["object_id"]).astype(np.uint16)))
+            jobs.append((tdir / f"{i:06d}_object.png", encode_png,
+                         (np.asarray(t["object_id"]).astype(np.uint16), PNG_FRAME_PARAMS["labels"])))
         if t.get("depth") is not None:
-            d = np.asarray(t["depth"], dtype=np.float32)
-            d = np.where(np.isfinite(d) & (d > 0), d, np.float32(0.0)).astype(np.float32)
-            ok, buf = cv2.imencode(".tiff", d, DEPTH_TIFF_PARAMS)
-            if not ok:
-                raise TarmacError("TIFF encoding of the depth map failed")
-            atomic_write_bytes(tdir / f"{i:06d}_depth.tiff", buf.tobytes())
+            jobs.append((tdir / f"{i:06d}_depth.tiff", _encode_depth, (t["depth"],)))
+        return jobs
 
     def write_groundtruth(self, times, poses) -> None:
         poses = np.asarray(poses, dtype=np.float64).reshape(-1, 4, 4)
