@@ -280,3 +280,211 @@ def shadow_window(hull, pts, ground, v0, v1, u0, u1, shadow):
                     break
             if all_ge or all_le:
                 shadow[v, u] = True
+
+
+@njit(inline="always", **_JIT)
+def _glyph(fy, fz, hy, z0, z1):
+    """``shading._face_glyphs`` at one point."""
+    zc = 0.5 * (z0 + z1)
+    hz = 0.5 * (z1 - z0)
+    border = (abs(fy) > hy - 0.05) or (abs(fz - zc) > hz - 0.05)
+    letters = (abs(fz - zc) < 0.5 * hz) and (abs(fy) < 0.8 * hy) and (np.mod(fy + 10.0, 0.22) < 0.14)
+    return border or letters
+
+
+@njit(**_JIT)
+def shade_vis_surfaces(kind, prim, normal, face, w_sky, trans, zen, hor, air, pave, paint, nz, lit, refl, mirrored,
+                       rain, wet, e_amb, e_sun, sun_lit, sun_dir, prim_albedo, prim_pattern, prim_geom, pattern_fg, out):
+    """Linear visible radiance of sky, ground and obstacles with Koschmieder attenuation, into
+    ``out`` (H, W, 3): the arithmetic of ``shading.shade_vis`` before the lights.
+
+    ``w_sky``, ``trans``: the sky gradient weight and the transmittance per pixel (computed by
+    NumPy, whose transcendental functions the images are defined with); ground fields (``pave``,
+    ``paint``, ``nz``, ``lit``, ``refl``, ``mirrored``) are per ground pixel in raster order;
+    ``prim_*`` per global primitive (albedo, pattern index or -1, (hy, z0, z1))."""
+    H, W = kind.shape
+    k = 0
+    one = _F32(1.0)
+    s0 = sun_dir[0]
+    s1 = sun_dir[1]
+    s2 = sun_dir[2]
+    for v in range(H):
+        for u in range(W):
+            kd = kind[v, u]
+            if kd == 0:
+                w = w_sky[v, u]
+                for c in range(3):
+                    out[v, u, c] = hor[c] + (zen[c] - hor[c]) * w
+                continue
+            if kd == 1:
+                n = nz[k]
+                pv = pave[k]
+                p0 = paint[0, k]
+                p1 = paint[1, k]
+                fa = np.float64(one + _F32(0.6) * n)
+                fg = np.float64(one + _F32(0.9) * n)
+                fp = np.float64(_F32(0.9) + _F32(0.2) * n)
+                cov = min(max(one - p0 - p1, _F32(0.0)), one)
+                if lit[k]:
+                    lf = e_amb + sun_lit * 1.0
+                else:
+                    lf = e_amb + sun_lit * 0.0
+                for c in range(3):
+                    if c == 2:
+                        ac, gc, yc, wc = 0.115, 0.05, 0.04, 0.70
+                    elif c == 1:
+                        ac, gc, yc, wc = 0.11, 0.16, 0.40, 0.72
+                    else:
+                        ac, gc, yc, wc = 0.11, 0.09, 0.55, 0.72
+                    asph = ac * fa
+                    grass = gc * fg
+                    yel = yc * fp
+                    wht = wc * fp
+                    if rain:
+                        asph *= 0.55
+                        grass *= 0.7
+                        yel = yel * 0.8
+                        wht = wht * 0.8
+                    alb = grass + (asph - grass) * pv
+                    alb = alb * cov + yel * p0 + wht * p1
+                    if e_sun > 0:
+                        lg = alb * lf
+                    else:
+                        lg = alb * e_amb
+                    if wet:
+                        lg = lg * (1 - refl[k]) + mirrored[k, c] * refl[k]
+                    out[v, u, c] = lg
+                k += 1
+            else:
+                gi = prim[v, u]
+                n0 = normal[v, u, 0]
+                n1 = normal[v, u, 1]
+                n2 = normal[v, u, 2]
+                pat = prim_pattern[gi]
+                glyph = False
+                if pat >= 0:
+                    fy = face[v, u, 0]
+                    if np.isfinite(fy):
+                        glyph = _glyph(fy, face[v, u, 1], prim_geom[gi, 0], prim_geom[gi, 1], prim_geom[gi, 2])
+                shade = e_amb * (0.55 + 0.45 * n2) + e_sun * max(n0 * s0 + n1 * s1 + n2 * s2, 0.0)
+                for c in range(3):
+                    a = pattern_fg[pat, c] if glyph else prim_albedo[gi, c]
+                    out[v, u, c] = a * shade
+            tr = trans[v, u]
+            for c in range(3):
+                out[v, u, c] = out[v, u, c] * tr + air[c] * (1 - tr)
+
+
+@njit(**_JIT)
+def norm3(a):
+    """Euclidean norm over the last axis of (H, W, 3) (``np.linalg.norm(a, axis=-1)``)."""
+    H, W, _ = a.shape
+    out = np.empty((H, W))
+    for v in range(H):
+        for u in range(W):
+            x = a[v, u, 0]
+            y = a[v, u, 1]
+            z = a[v, u, 2]
+            out[v, u] = math.sqrt(x * x + y * y + z * z)
+    return out
+
+
+@njit(**_JIT)
+def ir_temperatures(kind, prim, normal, t_sky, pave, paint, nz, shadow, grass_K, d_ground_K, paint_dK, shade_K,
+                    rain, sun, sun_dir, prim_temp, prim_emis, T, eps):
+    """Surface temperature ``T`` and emissivity ``eps`` per pixel (H, W) for the LWIR band: the
+    arithmetic of ``shading.shade_ir`` (ground in float32 as there, obstacles in float64);
+    sky pixels take ``t_sky``. Ground fields are per ground pixel in raster order."""
+    H, W = kind.shape
+    k = 0
+    one = _F32(1.0)
+    g = _F32(grass_K)
+    dg = _F32(d_ground_K)
+    pk = _F32(paint_dK)
+    sk = _F32(shade_K)
+    e_grass = _F32(0.97)
+    e_slope = _F32(0.95 - 0.97)
+    e_paint = _F32(0.91)
+    s0 = sun_dir[0]
+    s1 = sun_dir[1]
+    s2 = sun_dir[2]
+    for v in range(H):
+        for u in range(W):
+            kd = kind[v, u]
+            if kd == 0:
+                T[v, u] = t_sky[v, u]
+                eps[v, u] = 1.0
+            elif kd == 1:
+                pv = pave[k]
+                cov = min(max(paint[0, k] + paint[1, k], _F32(0.0)), one)
+                tg = (g + dg * pv) + _F32(1.6) * nz[k]
+                tg = tg - pk * cov
+                if sun:
+                    tg = tg - (sk * pv) * (one if shadow[k] else _F32(0.0))
+                if rain:
+                    e = _F32(0.96)
+                else:
+                    e = (e_grass + e_slope * pv) * (one - cov) + e_paint * cov
+                T[v, u] = tg
+                eps[v, u] = e
+                k += 1
+            else:
+                gi = prim[v, u]
+                to = prim_temp[gi]
+                if sun:
+                    to = to + 4.0 * max(normal[v, u, 0] * s0 + normal[v, u, 1] * s1 + normal[v, u, 2] * s2, 0.0)
+                T[v, u] = to
+                eps[v, u] = prim_emis[gi]
+
+
+@njit(**_JIT)
+def ir_radiance(kind, lb, eps, l_refl, l_env, trans, l_air, out):
+    """Band radiance seen per pixel: ``eps L(T) + (1 - eps) L_refl`` (ground: the mirrored sky,
+    obstacles: the surround ``l_env``), then Koschmieder with the air's own radiance."""
+    H, W = kind.shape
+    k = 0
+    for v in range(H):
+        for u in range(W):
+            kd = kind[v, u]
+            if kd == 0:
+                out[v, u] = lb[v, u]
+                continue
+            e = eps[v, u]
+            if kd == 1:
+                # the ground's emissivity is float32 in shade_ir: 1 - eps in float32
+                e32 = _F32(e)
+                x = e32 * lb[v, u] + (_F32(1.0) - e32) * l_refl[k]
+                k += 1
+            else:
+                x = e * lb[v, u] + (1 - e) * l_env
+            tr = trans[v, u]
+            out[v, u] = x * tr + l_air * (1 - tr)
+
+
+@njit(**_JIT)
+def hit_points(t, d, o, kind, ground_kind):
+    """World hit points ``o + t d`` ((H, W, 3); 0 in place of t where t is inf) and the ground
+    pixels' x, y and t in raster order."""
+    H, W = t.shape
+    pts = np.empty((H, W, 3))
+    n = 0
+    for v in range(H):
+        for u in range(W):
+            if kind[v, u] == ground_kind:
+                n += 1
+    gx = np.empty(n)
+    gy = np.empty(n)
+    gt = np.empty(n)
+    k = 0
+    for v in range(H):
+        for u in range(W):
+            tv = t[v, u]
+            tt = tv if np.isfinite(tv) else 0.0
+            for c in range(3):
+                pts[v, u, c] = o[c] + tt * d[v, u, c]
+            if kind[v, u] == ground_kind:
+                gx[k] = pts[v, u, 0]
+                gy[k] = pts[v, u, 1]
+                gt[k] = tv
+                k += 1
+    return pts, gx, gy, gt

@@ -12,7 +12,7 @@ from tarmac.scene.cameras import SceneCamera, distort
 from tarmac.scene.world import Airport, Primitive, primitive_box_corners
 from tarmac.scene.render.ground import SUN_DIR
 from tarmac.scene.render.kernels import (
-    SHAPE_BOX, SHAPE_CONE, SHAPE_CYLINDER, intersect_window, shadow_window,
+    SHAPE_BOX, SHAPE_CONE, SHAPE_CYLINDER, hit_points, intersect_window, shadow_window,
 )
 
 
@@ -209,10 +209,10 @@ def cast(airport: Airport, camera: SceneCamera, T_world_vehicle: np.ndarray) -> 
             win = _pixel_window(camera, T_cw, primitive_box_corners(p))
             if win is not None:
                 _intersect_into(p, o, d, win, t, kind, object_id, prim_idx, normal, face, ob.id, gi)
-    tt = np.where(np.isfinite(t), t, 0.0)
-    points = o + tt[..., None] * d
+    # points = o + t d (0 for t = inf), and the ground pixels' (x, y, t) in raster order
+    points, gx, gy, gt = hit_points(t, d, np.asarray(o, np.float64), kind, KIND_GROUND)
     return dict(t=t, kind=kind, object_id=object_id, prim=prim_idx, prims=prims, normal=normal, face=face,
-                points=points, dirs=d, origin=o, T_cw=T_cw, rays=rays)
+                points=points, dirs=d, origin=o, T_cw=T_cw, rays=rays, ground_xyt=(gx, gy, gt))
 
 
 def _primitive_samples(p: Primitive) -> np.ndarray:

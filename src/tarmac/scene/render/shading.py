@@ -14,7 +14,9 @@ from tarmac.scene.render.radiometry import (
     IR_COUNTS_PER_K, IR_GAIN, IR_MAX_COUNT, IR_OFFSET, band_radiance, temperature_to_counts,
 )
 from tarmac.scene.render.ground import MARK_RES, PAVE_RES, SUN_DIR, ground_maps
-from tarmac.scene.render.kernels import ground_fields
+from tarmac.scene.render.kernels import (
+    ground_fields, ir_radiance, ir_temperatures, norm3, shade_vis_surfaces,
+)
 from tarmac.scene.render.raycast import (
     KIND_GROUND, KIND_OBSTACLE, KIND_SKY, ground_shadow, mirror_cast,
 )
@@ -142,47 +144,56 @@ def _ground_fields(airport: Airport, geo: dict, weather: Weather):
     """Per-ground-pixel texture: pavement coverage, (yellow, white) paint coverage, noise."""
     gm = ground_maps(airport)
     sel = geo["kind"] == KIND_GROUND
-    pts = geo["points"][sel]
-    x, y = pts[:, 0], pts[:, 1]
+    x, y, depth = geo["ground_xyt"]  # (the ground pixels' geo["points"][sel] and geo["t"][sel])
     # pavement (bilinear), paint (bilinear on the 4 cm raster) and
     # n = 0.5 noise(3.1 m) + 0.3 noise(0.7 m) + 0.2 fine noise(0.13 m) + 0.1 (1 - fine) - 0.5,
     # fine = clip(1 - depth / 40 m, 0, 1): one Numba pass (kernels.ground_fields)
-    pave, paint, n = ground_fields(np.ascontiguousarray(x), np.ascontiguousarray(y), geo["t"][sel], gm.pave,
-                                   gm.x0, gm.y0, PAVE_RES, gm.slot, gm.tiles, gm.x0, gm.y0, MARK_RES, gm.lattice)
+    pave, paint, n = ground_fields(x, y, depth, gm.pave, gm.x0, gm.y0, PAVE_RES, gm.slot, gm.tiles, gm.x0, gm.y0,
+                                   MARK_RES, gm.lattice)
     return sel, x, y, pave, paint, n
+
+
+def _ray_len(camera: SceneCamera) -> np.ndarray:
+    """Length of every pixel's camera-frame ray (x, y, 1), cached per camera."""
+    r = camera.__dict__.get("_ray_len")
+    if r is None:
+        r = norm3(camera.rays())
+        camera.__dict__["_ray_len"] = r
+    return r
+
+
+def _prim_tables(geo: dict):
+    """Per global primitive: albedo (P, 3), printed-face pattern index (-1 = none), (hy, z0, z1)."""
+    prims = geo["prims"]
+    alb = np.array([ob.material.albedo for ob, _ in prims], np.float64).reshape(-1, 3)
+    pat = np.array([-1 if p.face_pattern is None else list(_PATTERN_FG).index(p.face_pattern) for _, p in prims],
+                   np.int64)
+    gm = np.array([(p.hy, p.z0, p.z1) for _, p in prims], np.float64).reshape(-1, 3)
+    return alb, pat, gm
+
+
+_PATTERN_FG_TABLE = np.array(list(_PATTERN_FG.values()), np.float64)
 
 
 def shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
     H, W = camera.height, camera.width
-    L = np.zeros((H, W, 3))
     kind = geo["kind"]
     d = geo["dirs"]
-    ray_len = np.linalg.norm(geo["rays"], axis=-1)
-    elev = _elevation(d)
+    ray_len = _ray_len(camera)
+    elev = np.arcsin(np.clip(d[..., 2] / norm3(d), -1.0, 1.0))  # _elevation
     E_amb = weather.ambient
     E_sun = weather.sun_irradiance if weather.sun else 0.0
-    # sky
     sky = kind == KIND_SKY
-    L[sky] = _sky_vis(weather, elev[sky])
-    # ground
+    # sky gradient weight and Koschmieder transmittance (Euclidean distance along the ray),
+    # full-frame NumPy (the transcendental functions the images are defined with)
+    w_sky = 1.0 - np.exp(-np.maximum(elev, 0.0) / 0.25)
+    dist = np.where(np.isfinite(geo["t"]), geo["t"] * ray_len, np.inf)
+    trans = np.exp(-weather.beta_vis * dist)
+    # ground texture fields, per ground pixel in raster order
     sel, x, y, pave, paint, nz = _ground_fields(airport, geo, weather)
-    asphalt = np.array([0.11, 0.11, 0.115]) * (1.0 + 0.6 * nz[:, None])
-    grass = np.array([0.09, 0.16, 0.05]) * (1.0 + 0.9 * nz[:, None])
-    if weather.rain:
-        asphalt *= 0.55
-        grass *= 0.7
-    alb = grass + (asphalt - grass) * pave[:, None]
-    yellow = np.array([0.55, 0.40, 0.04]) * (0.9 + 0.2 * nz[:, None])
-    white = np.array([0.72, 0.72, 0.70]) * (0.9 + 0.2 * nz[:, None])
-    if weather.rain:
-        yellow = yellow * 0.8
-        white = white * 0.8
-    alb = alb * (1 - paint[0] - paint[1]).clip(0, 1)[:, None] + yellow * paint[0][:, None] + white * paint[1][:, None]
-    if E_sun > 0:
-        lit = ~ground_shadow(airport, camera, geo)[sel]
-        Lg = alb * (E_amb + E_sun * max(SUN_DIR[2], 0.0) * lit)[:, None]
-    else:
-        Lg = alb * E_amb
+    lit = ~ground_shadow(airport, camera, geo)[sel] if E_sun > 0 else np.ones(pave.shape, bool)
+    refl = np.zeros(1)
+    mirrored = np.zeros((1, 3))
     if weather.rain and weather.wet_reflectance > 0:
         cos_i = np.abs(d[sel][:, 2]) / np.linalg.norm(d[sel], axis=-1)
         fres = 0.02 + 0.98 * (1 - cos_i) ** 5
@@ -199,34 +210,17 @@ def shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
             extra = (tm[sel][hit] - geo["t"][sel][hit]) * ray_len[sel][hit]
             tr_m = np.exp(-weather.beta_vis * extra)[:, None]
             mirrored[hit] = Lm * tr_m + np.array(weather.sky_horizon_rgb) * (1 - tr_m)
-        Lg = Lg * (1 - refl[:, None]) + mirrored * refl[:, None]
-    L[sel] = Lg
-    # obstacles
-    obs = np.nonzero(kind == KIND_OBSTACLE)
-    if obs[0].size:
-        pidx = geo["prim"][obs]
-        nrm = geo["normal"][obs]
-        albo = np.zeros((pidx.size, 3))
-        for gi in np.unique(pidx):
-            ob, p = geo["prims"][gi]
-            m = pidx == gi
-            albo[m] = ob.material.albedo
-            if p.face_pattern is not None:
-                f = geo["face"][obs][m]
-                on_face = np.isfinite(f[:, 0])
-                gl = np.zeros(on_face.shape, bool)
-                gl[on_face] = _face_glyphs(f[on_face, 0], f[on_face, 1], p)
-                sub = albo[m]
-                sub[gl] = _PATTERN_FG[p.face_pattern]
-                albo[m] = sub
-        shade = E_amb * (0.55 + 0.45 * nrm[:, 2]) + E_sun * np.clip(nrm @ SUN_DIR, 0.0, None)
-        L[obs] = albo * shade[:, None]
-    # Koschmieder (per pixel, Euclidean distance along the ray)
-    dist = np.where(np.isfinite(geo["t"]), geo["t"] * ray_len, np.inf)
-    trans = np.exp(-weather.beta_vis * dist)
-    air = np.array(weather.sky_horizon_rgb)
-    nsky = ~sky
-    L[nsky] = L[nsky] * trans[nsky][:, None] + air * (1 - trans[nsky][:, None])
+    # sky, ground (albedo of grass / asphalt / paint, ambient + sun outside shadows, wet mirror),
+    # obstacles (material albedo or printed glyphs; ambient by the normal's z, sun by n . s),
+    # then L = L0 t + L_air (1 - t): one Numba pass (kernels.shade_vis_surfaces)
+    L = np.empty((H, W, 3))
+    alb, pat, gm = _prim_tables(geo)
+    shade_vis_surfaces(kind, geo["prim"], geo["normal"], geo["face"], w_sky, trans,
+                       np.array(weather.sky_zenith_rgb, np.float64), np.array(weather.sky_horizon_rgb, np.float64),
+                       np.array(weather.sky_horizon_rgb, np.float64), pave, paint, nz, lit,
+                       np.ascontiguousarray(refl, np.float64), np.ascontiguousarray(mirrored, np.float64),
+                       bool(weather.rain), bool(weather.rain and weather.wet_reflectance > 0), float(E_amb), float(E_sun),
+                       float(E_sun * max(SUN_DIR[2], 0.0)), SUN_DIR, alb, pat, gm, _PATTERN_FG_TABLE, L)
     # lights (emissive discs of fixed metric size), their halo in fog, their wet mirror image
     f = camera.calib.camera_matrix[0, 0]
     for lt, u, v, z, dl in _visible_lights(airport, camera, T_wv, geo):
@@ -269,44 +263,35 @@ def shade_ir(airport, camera, T_wv, weather: Weather, geo, rng, nuc: bool) -> np
     else:
         kind = geo["kind"]
         d = geo["dirs"]
-        elev = _elevation(d)
-        Lr = np.zeros((H, W))
-        sky = kind == KIND_SKY
-        Lr[sky] = band_radiance(_sky_temp(weather, elev[sky]))
+        elev = np.arcsin(np.clip(d[..., 2] / norm3(d), -1.0, 1.0))  # _elevation
         sel, x, y, pave, paint, nz = _ground_fields(airport, geo, weather)
-        Tg = weather.grass_temp_K + (weather.ground_temp_K - weather.grass_temp_K) * pave + 1.6 * nz
-        paint_cov = np.clip(paint[0] + paint[1], 0, 1)
-        Tg = Tg - (1.2 if weather.sun else 0.3) * paint_cov
-        if weather.sun:  # shaded asphalt lags the sunlit one by a few kelvin
-            Tg = Tg - 3.0 * pave * ground_shadow(airport, camera, geo)[sel]
-        eps = (0.97 + (0.95 - 0.97) * pave) * (1 - paint_cov) + 0.91 * paint_cov
-        if weather.rain:
-            eps = np.full_like(eps, 0.96)
+        shadow = ground_shadow(airport, camera, geo)[sel] if weather.sun else np.zeros(1, bool)
+        # surface temperature and emissivity per pixel (kernels.ir_temperatures):
+        #   ground: T = T_grass + (T_asphalt - T_grass) pave + 1.6 noise - (1.2 K sun | 0.3 K) paint
+        #           - 3 K pave in shadow (shaded asphalt lags the sunlit one by a few kelvin),
+        #           eps = (0.97 + (0.95 - 0.97) pave) (1 - paint) + 0.91 paint (0.96 wet),
+        #   obstacles: the material's + the part's dT (+ 4 K max(n . s, 0) in sun),
+        #   sky: the sky temperature of the elevation
+        T = np.empty((H, W))
+        eps = np.empty((H, W))
+        prims = geo["prims"]
+        prim_temp = np.array([ob.material.temperature_K + p.dT_K for ob, p in prims], np.float64)
+        prim_emis = np.array([ob.material.emissivity for ob, _ in prims], np.float64)
+        ir_temperatures(kind, geo["prim"], geo["normal"], _sky_temp(weather, elev), pave, paint, nz, shadow,
+                        float(weather.grass_temp_K), float(weather.ground_temp_K - weather.grass_temp_K),
+                        1.2 if weather.sun else 0.3, 3.0, bool(weather.rain), bool(weather.sun), SUN_DIR,
+                        prim_temp, prim_emis, T, eps)
+        # Planck band radiance of all temperatures at once (table lookup), reflected sky of the
+        # ground, reflected surround of obstacles: half sky (at 17 deg elevation), half air
+        LB = band_radiance(T)
         L_refl = band_radiance(_sky_temp(weather, -elev[sel]))
-        Lr[sel] = eps * band_radiance(Tg) + (1 - eps) * L_refl
-        obs = np.nonzero(kind == KIND_OBSTACLE)
-        if obs[0].size:
-            pidx = geo["prim"][obs]
-            nrm = geo["normal"][obs]
-            To = np.zeros(pidx.size)
-            eo = np.zeros(pidx.size)
-            for gi in np.unique(pidx):
-                ob, p = geo["prims"][gi]
-                m = pidx == gi
-                To[m] = ob.material.temperature_K + p.dT_K
-                eo[m] = ob.material.emissivity
-            if weather.sun:
-                To = To + 4.0 * np.clip(nrm @ SUN_DIR, 0.0, None)
-            # reflected surround: half sky (at 17 deg elevation), half ground/air temperature
-            T_env = 0.5 * _sky_temp(weather, np.full(pidx.size, 0.3)) + 0.5 * weather.air_temp_K
-            L_env = band_radiance(T_env)
-            Lr[obs] = eo * band_radiance(To) + (1 - eo) * L_env
-        ray_len = np.linalg.norm(geo["rays"], axis=-1)
-        dist = np.where(np.isfinite(geo["t"]), geo["t"] * ray_len, np.inf)
+        T_env = 0.5 * _sky_temp(weather, np.full(1, 0.3)) + 0.5 * weather.air_temp_K
+        L_env = float(band_radiance(T_env)[0])
+        dist = np.where(np.isfinite(geo["t"]), geo["t"] * _ray_len(camera), np.inf)
         trans = np.exp(-weather.beta_ir * dist)
         L_air = float(band_radiance(weather.air_temp_K))
-        nsky = ~sky
-        Lr[nsky] = Lr[nsky] * trans[nsky] + L_air * (1 - trans[nsky])
+        Lr = np.empty((H, W))
+        ir_radiance(kind, LB, eps, L_refl, L_env, trans, L_air, Lr)
         f = camera.calib.camera_matrix[0, 0]
         for lt, u, v, z, dl in _visible_lights(airport, camera, T_wv, geo):
             tr = np.exp(-weather.beta_ir * dl)
