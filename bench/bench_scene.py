@@ -1,6 +1,7 @@
 """Rendering speed of synthetic sequences at full size, per weather preset, both cameras.
 
-    /work/venv/bin/python bench/bench_scene.py [--frames 8] [--start 20] [--out bench/results/scene.md]
+    python bench/bench_scene.py [--frames 8] [--start 20] [--out bench/results/scene.md]
+                                [--baseline-src DIR] [--baseline-name NAME]
 
 For each preset, the generator's own loop is timed piece by piece on the same poses
 (``--frames`` frames from ``--start`` s along the route, so the turn and the runway crossing
@@ -9,6 +10,13 @@ encoding of images and masks, depth .npy, atomic renames). One end-to-end
 ``generate_sequence`` (clear) run checks that the pieces add up. The first frame of each
 camera is a warm-up (ray tables and ground maps are cached per camera/airport) and is timed
 separately.
+
+Every stage is timed twice: wall clock (what a user waits on this machine) and the process's
+CPU time (all its threads; on a shared machine far less disturbed by the other jobs than the
+wall clock). ``--baseline-src DIR`` also times another version of the renderer in the same run:
+``DIR`` is a source tree (e.g. ``git worktree add /tmp/old <commit>`` or ``git archive``) whose
+``src`` goes first on ``PYTHONPATH`` of a child process running this script; its rows are shown
+next to this tree's, preset by preset, alternating which version runs first.
 
 Peer, measured in the same run before and after each preset: ``cv2.remap`` of a 1024x768 RGB
 frame (float maps, INTER_LINEAR), a fixed, well-known per-pixel operation, so figures from
@@ -28,6 +36,7 @@ from pathlib import Path
 from machine import cpu_model  # bench/machine.py: scripts run from bench/
 
 import cv2
+import numba
 import numpy as np
 
 from tarmac.scene.generate import generate_sequence, render_views, scene_cameras
@@ -60,28 +69,63 @@ def bench_preset(preset, frames, start, seed, tmp):
     traj = taxi_trajectory(frames + 1, seed=seed, t0=start)
     w = SequenceWriter(tmp / preset, {n: c.calib for n, c in cams.items()},
                        {n: c.T_vehicle_camera for n, c in cams.items()})
-    per = {"ir": [], "vis": [], "write": []}
+    per = {k: [] for k in ("ir", "vis", "both", "write", "ir_cpu", "vis_cpu", "both_cpu", "write_cpu")}
     warm = {}
     for i in range(frames + 1):
         images, truth = {}, {}
         for name in ("ir", "vis"):
-            t = time.perf_counter()
+            t, c = time.perf_counter(), time.process_time()
             im, tr = render_views(airport, {name: cams[name]}, weather, traj.poses[i], frame=i, seed=seed)
-            dt = time.perf_counter() - t
+            dt, dc = time.perf_counter() - t, time.process_time() - c
             images.update(im)
             truth.update(tr)
             if i == 0:
                 warm[name] = dt
             else:
                 per[name].append(dt)
-        t = time.perf_counter()
+                per[name + "_cpu"].append(dc)
+        # both cameras as the generator renders them (on threads since the Numba renderer)
+        t, c = time.perf_counter(), time.process_time()
+        render_views(airport, cams, weather, traj.poses[i], frame=i, seed=seed)
+        if i:
+            per["both"].append(time.perf_counter() - t)
+            per["both_cpu"].append(time.process_time() - c)
+        t, c = time.perf_counter(), time.process_time()
         w.write_frame(i, images, truth)
         if i:
             per["write"].append(time.perf_counter() - t)
+            per["write_cpu"].append(time.process_time() - c)
     size = sum(p.stat().st_size for d in ("ir", "vis", "truth") for p in (tmp / preset / d).rglob("*") if p.is_file())
     med = {k: float(np.median(v)) for k, v in per.items()}
     med["mb"] = size / (frames + 1) / 1e6
     return med, warm
+
+
+def _fps(med):
+    """frames/s from wall clock (both cameras as render_views does it + write) and from CPU time."""
+    return 1 / (med["both"] + med["write"]), 1 / (med["both_cpu"] + med["write_cpu"])
+
+
+def _row_line(label, med, warm, peer):
+    fw, fc = _fps(med)
+    ms = " | ".join(f"{med[k] * 1e3:.0f} ({med[k + '_cpu'] * 1e3:.0f})" for k in ("ir", "vis", "both", "write"))
+    return (f"| {label} | {ms} | **{fw:.2f}** | {fc:.2f} | {warm['ir']:.2f}, {warm['vis']:.2f} | {med['mb']:.2f} | "
+            f"{peer * 1e3:.2f} | {1 / fw / peer:.0f} |")
+
+
+def _run_baseline(src: Path, preset, args, tmp):
+    """This script on another source tree, in a child process; returns its (med, warm, peer)."""
+    import json
+    import subprocess
+    import sys
+
+    out = tmp / f"baseline_{preset}.json"
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(src / "src"), os.environ.get("PYTHONPATH", "")]))
+    subprocess.run([sys.executable, str(Path(__file__).resolve()), "--presets", preset, "--frames", str(args.frames),
+                    "--start", str(args.start), "--seed", str(args.seed), "--json", str(out), "--no-e2e"],
+                   env=env, check=True, cwd=Path(__file__).resolve().parent)
+    r = json.loads(out.read_text())[0]
+    return r["med"], r["warm"], r["peer"]
 
 
 def main():
@@ -89,47 +133,78 @@ def main():
     ap.add_argument("--frames", type=int, default=8)
     ap.add_argument("--start", type=float, default=20.0)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--presets", default=",".join(PRESETS), help="comma-separated weather presets")
+    ap.add_argument("--baseline-src", type=Path, default=None,
+                    help="source tree of another renderer version to time in the same run")
+    ap.add_argument("--baseline-name", default="baseline", help="label of the baseline rows")
+    ap.add_argument("--json", type=Path, default=None, help=argparse.SUPPRESS)  # child of --baseline-src
+    ap.add_argument("--no-e2e", action="store_true", help="skip the end-to-end generate_sequence run")
     ap.add_argument("--out", default=str(Path(__file__).resolve().parent / "results" / "scene.md"))
     args = ap.parse_args()
+    presets = [p for p in args.presets.split(",") if p]
     tmp = Path(tempfile.mkdtemp(prefix="bench_scene_"))
+    e2e = None
     try:
         rows = []
-        for preset in PRESETS:
+        for k, preset in enumerate(presets):
+            base = None
+            if args.baseline_src is not None and k % 2 == 0:
+                base = _run_baseline(args.baseline_src, preset, args, tmp)
             peer = remap_peer()  # just before each preset: the load of the shared machine drifts
             med, warm = bench_preset(preset, args.frames, args.start, args.seed, tmp)
             peer = min(peer, remap_peer())
-            total = med["ir"] + med["vis"] + med["write"]
-            rows.append((preset, med, warm, total, peer))
-            print(f"{preset}: ir {med['ir'] * 1e3:.0f} ms, vis {med['vis'] * 1e3:.0f} ms, write {med['write'] * 1e3:.0f} ms "
-                  f"-> {1 / total:.2f} frames/s", flush=True)
-        t = time.perf_counter()
-        generate_sequence(tmp / "e2e", preset="clear", frames=args.frames, seed=args.seed, start=args.start,
-                          progress=False)
-        e2e = (time.perf_counter() - t) / args.frames
+            if args.baseline_src is not None and k % 2 == 1:
+                base = _run_baseline(args.baseline_src, preset, args, tmp)
+            rows.append((preset, med, warm, peer, base))
+            fw, fc = _fps(med)
+            print(f"{preset}: ir {med['ir'] * 1e3:.0f} ms, vis {med['vis'] * 1e3:.0f} ms, both {med['both'] * 1e3:.0f} ms, "
+                  f"write {med['write'] * 1e3:.0f} ms -> {fw:.2f} frames/s (from CPU time {fc:.2f})"
+                  + (f"; {args.baseline_name}: {_fps(base[0])[0]:.2f} ({_fps(base[0])[1]:.2f})" if base else ""),
+                  flush=True)
+        if args.json is not None:
+            import json
+
+            args.json.write_text(json.dumps([dict(preset=p, med=m, warm=w, peer=pe) for p, m, w, pe, _ in rows]))
+            return
+        if not args.no_e2e:
+            t = time.perf_counter()
+            generate_sequence(tmp / "e2e", preset="clear", frames=args.frames, seed=args.seed, start=args.start,
+                              progress=False)
+            e2e = (time.perf_counter() - t) / args.frames
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     lines = [
         "# Synthetic scene rendering speed (full size, both cameras)",
         "",
-        f"Command: `python bench/bench_scene.py --frames {args.frames} --start {args.start:g}`; median over "
-        f"{args.frames} frames (poses from t = {args.start:g} s on the route, seed {args.seed}) after one warm-up frame.",
+        f"Command: `python bench/bench_scene.py --frames {args.frames} --start {args.start:g}"
+        + (f" --baseline-src <{args.baseline_name}>" if args.baseline_src is not None else "")
+        + f"`; median over {args.frames} frames (poses from t = {args.start:g} s on the route, seed {args.seed}) "
+        "after one warm-up frame.",
         "",
-        "| preset | LWIR 1024×768 ms | visible 960×720 ms | write ms | frames/s (both cameras + truth + write) "
-        "| warm-up frame s (ir, vis) | MB on disk / frame | cv2.remap peer ms | frame / remap |",
-        "|---|---:|---:|---:|---:|---|---:|---:|---:|",
+        "Each time is wall clock, with the process's CPU time (all threads) in brackets. *both* is one call of "
+        "`render_views` for the two cameras (what `generate_sequence` does: the cameras on threads since the Numba "
+        "renderer, one after the other before); frames/s = 1 / (both + write), wall clock; *from CPU time* is the "
+        "same from CPU time, what one otherwise idle core gives (on a loaded shared machine the wall figure is "
+        "lower, on an idle multi-core one higher).",
+        "",
+        "| preset | LWIR 1024×768 ms | visible 960×720 ms | both cameras ms | write ms | frames/s (both cameras + "
+        "truth + write) | frames/s from CPU time | warm-up frame s (ir, vis) | MB on disk / frame | cv2.remap peer ms "
+        "| frame / remap |",
+        "|---|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|",
     ]
-    for preset, med, warm, total, peer in rows:
-        lines.append(f"| {preset} | {med['ir'] * 1e3:.0f} | {med['vis'] * 1e3:.0f} | {med['write'] * 1e3:.0f} | "
-                     f"{1 / total:.2f} | {warm['ir']:.2f}, {warm['vis']:.2f} | {med['mb']:.2f} | {peer * 1e3:.2f} | "
-                     f"{total / peer:.0f} |")
+    for preset, med, warm, peer, base in rows:
+        lines.append(_row_line(preset, med, warm, peer))
+        if base is not None:
+            lines.append(_row_line(f"{preset}, {args.baseline_name}", *base))
     la = os.getloadavg()
+    if e2e is not None:
+        lines += ["", f"End to end, `generate_sequence(preset='clear', frames={args.frames})` including airport build, "
+                  f"trajectory, IMU/odometry, tables and warm-up: {e2e:.2f} s/frame ({1 / e2e:.2f} frames/s)."]
     lines += [
         "",
-        f"End to end, `generate_sequence(preset='clear', frames={args.frames})` including airport build, trajectory, "
-        f"IMU/odometry, tables and warm-up: {e2e:.2f} s/frame ({1 / e2e:.2f} frames/s).",
-        "",
         "`write` is the frame's share of `SequenceWriter.write_frame`: two 16/8-bit PNG images, six mask PNGs and two "
-        "lossless float32 depth TIFFs (deflate + floating-point predictor), each through a temporary file and a rename.",
+        "lossless float32 depth TIFFs (deflate + floating-point predictor), encoded side by side on a few threads, "
+        "each written through a temporary file and a rename.",
         "",
         "Peer (same run): `cv2.remap` of a 1024×768 RGB frame, float maps, INTER_LINEAR, median of 20, timed just "
         "before and just after each preset (the faster of the two is shown); the last column is (one sequence "
@@ -138,8 +213,9 @@ def main():
         "Machine:",
         f"* CPU: {platform.processor() or platform.machine()} ({cpu_model()}), {os.cpu_count()} logical cores, "
         f"shared with other jobs (load average at the end {la[0]:.2f} / {la[1]:.2f} / {la[2]:.2f})",
-        f"* Python {platform.python_version()}, NumPy {np.__version__}, OpenCV {cv2.__version__} "
-        f"(default threads: {cv2.getNumThreads()}); the renderer is NumPy, single-threaded apart from OpenCV calls",
+        f"* Python {platform.python_version()}, NumPy {np.__version__}, Numba {numba.__version__}, OpenCV "
+        f"{cv2.__version__} (default threads: {cv2.getNumThreads()}); the renderer is NumPy + single-threaded "
+        "Numba kernels, the writer encodes on up to 4 threads",
         f"* Date: {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}",
     ]
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)

@@ -53,15 +53,43 @@ def frame_rng(seed: int, frame: int, camera: str) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence([int(seed), int(frame), _CAMERA_INDEX[camera]]))
 
 
-def render_views(airport, cams: dict, weather, T_world_vehicle, *, frame: int, seed: int, nuc_period: int = 0):
-    """Render every camera at one pose: ``(images, truth)`` as the sequence writer takes them
-    (visible converted from the renderer's RGB to OpenCV's BGR)."""
-    from tarmac.scene.render import render_frame
+_RENDER_POOL = None
 
+
+def _render_pool():
+    """Threads rendering a pose's cameras side by side (the renderer's Numba kernels and big NumPy
+    operations release the GIL); each camera has its own noise generator, so the frames do
+    not depend on the scheduling."""
+    global _RENDER_POOL
+    if _RENDER_POOL is None:
+        import os
+        from concurrent.futures import ThreadPoolExecutor
+
+        _RENDER_POOL = ThreadPoolExecutor(max_workers=max(1, min(4, os.cpu_count() or 1)),
+                                          thread_name_prefix="tarmac-render")
+    return _RENDER_POOL
+
+
+def render_views(airport, cams: dict, weather, T_world_vehicle, *, frame: int, seed: int, nuc_period: int = 0,
+                 parallel: bool = True):
+    """Render every camera at one pose: ``(images, truth)`` as the sequence writer takes them
+    (visible converted from the renderer's RGB to OpenCV's BGR). ``parallel``: the cameras
+    are rendered on a few threads (same frames either way)."""
+    from tarmac.scene.render import ground_maps, render_frame
+
+    def one(name, cam):
+        return render_frame(airport, T_world_vehicle, cam, weather, frame_index=frame,
+                            rng=frame_rng(seed, frame, name), nuc_period=nuc_period)
+
+    if parallel and len(cams) > 1:
+        ground_maps(airport)  # the airport's static ground maps, built once before the threads share them
+        futures = {name: _render_pool().submit(one, name, cam) for name, cam in cams.items()}
+        outs = {name: f.result() for name, f in futures.items()}
+    else:
+        outs = {name: one(name, cam) for name, cam in cams.items()}
     images, truth = {}, {}
     for name, cam in cams.items():
-        out = render_frame(airport, T_world_vehicle, cam, weather, frame_index=frame,
-                           rng=frame_rng(seed, frame, name), nuc_period=nuc_period)
+        out = outs[name]
         img = out["image"]
         if cam.band == "vis":
             img = cv2.cvtColor(img, cv2.COLOR_RGB2BGR) if img.ndim == 3 else img

@@ -35,7 +35,7 @@ def _sky_temp(weather: Weather, elev: np.ndarray) -> np.ndarray:
 
 
 def _elevation(d: np.ndarray) -> np.ndarray:
-    return np.arcsin(np.clip(d[..., 2] / np.linalg.norm(d, axis=-1), -1.0, 1.0))
+    return np.arcsin(np.clip(d[..., 2] / norm3(d), -1.0, 1.0))
 
 
 _PATTERN_FG = {"mandatory": (0.8, 0.8, 0.78), "location": (0.6, 0.45, 0.05), "direction": (0.02, 0.02, 0.02)}
@@ -180,7 +180,7 @@ def shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
     kind = geo["kind"]
     d = geo["dirs"]
     ray_len = _ray_len(camera)
-    elev = np.arcsin(np.clip(d[..., 2] / norm3(d), -1.0, 1.0))  # _elevation
+    elev = _elevation(d)
     E_amb = weather.ambient
     E_sun = weather.sun_irradiance if weather.sun else 0.0
     sky = kind == KIND_SKY
@@ -263,7 +263,7 @@ def shade_ir(airport, camera, T_wv, weather: Weather, geo, rng, nuc: bool) -> np
     else:
         kind = geo["kind"]
         d = geo["dirs"]
-        elev = np.arcsin(np.clip(d[..., 2] / norm3(d), -1.0, 1.0))  # _elevation
+        elev = _elevation(d)
         sel, x, y, pave, paint, nz = _ground_fields(airport, geo, weather)
         shadow = ground_shadow(airport, camera, geo)[sel] if weather.sun else np.zeros(1, bool)
         # surface temperature and emissivity per pixel (kernels.ir_temperatures):

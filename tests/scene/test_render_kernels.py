@@ -1,0 +1,81 @@
+"""The renderer's Numba kernels against the NumPy expressions they replace: bit-identical."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tarmac.scene.render import ground as G
+from tarmac.scene.render import kernels as K
+from tarmac.scene.render import raycast as RC
+from tarmac.scene.world import Primitive, build_airport
+
+
+@pytest.fixture(scope="module")
+def airport():
+    return build_airport(0)
+
+
+PRIMS = [
+    Primitive("box", 3.0, -1.0, 0.0, 2.5, 1.5, 0.8, yaw=0.4, face_pattern="mandatory"),
+    Primitive("box", -2.0, 4.0, 0.5, 1.2, 0.3, 2.0, yaw=-1.1),
+    Primitive("cylinder", 1.0, 2.0, 0.0, 1.8, 0.35),
+    Primitive("cylinder", 0.5, -3.0, 2.0, 3.0, 1.2),  # raised: seen from below and the side
+    Primitive("cone", -1.5, -1.5, 0.0, 1.4, 0.9),
+]
+
+
+@pytest.mark.parametrize("p", PRIMS, ids=lambda p: f"{p.shape}-{p.z0}")
+def test_intersect_kernel_equals_numpy(p):
+    rng = np.random.default_rng(7)
+    o = np.array([p.cx - 9.0, p.cy + 1.5, 1.7])
+    # rays towards points around the primitive: about half hit it
+    target = np.stack([p.cx + rng.uniform(-2.5, 2.5, (40, 50)), p.cy + rng.uniform(-2.5, 2.5, (40, 50)),
+                       rng.uniform(p.z0 - 1.0, p.z1 + 1.0, (40, 50))], axis=-1)
+    d = target - o
+    d[3, 4] = [1.0, 0.0, 0.0]  # axis-parallel rays: the slab test's guarded divisions
+    d[5, 6] = [0.0, 1.0, 0.0]
+    t_ref, n_ref, f_ref = RC._intersect(p, o, d)
+    H, W = d.shape[:2]
+    t = np.full((H, W), np.inf)
+    kind = np.zeros((H, W), np.uint8)
+    oid = np.zeros((H, W), np.int32)
+    prim = np.full((H, W), -1, np.int32)
+    normal = np.zeros((H, W, 3))
+    face = np.full((H, W, 2), -5.0)
+    n = RC._intersect_into(p, o, d, (0, H, 0, W), t, kind, oid, prim, normal, face, 9, 3)
+    hit = np.isfinite(t_ref)
+    assert 50 < n == hit.sum() < H * W - 50  # many rays hit, many miss
+    assert np.array_equal(t, t_ref)
+    assert np.array_equal(normal[hit], n_ref[hit])
+    assert np.all(kind[hit] == RC.KIND_OBSTACLE) and np.all(oid[hit] == 9) and np.all(prim[hit] == 3)
+    assert np.all(kind[~hit] == 0) and np.all(prim[~hit] == -1) and np.all(face[~hit] == -5.0)
+    if f_ref is not None:
+        assert np.array_equal(face[hit], f_ref[hit], equal_nan=True)
+        assert np.isfinite(face[hit][:, 0]).any() and np.isnan(face[hit][:, 0]).any()
+    else:
+        assert np.all(np.isnan(face[hit]))
+
+
+def test_ground_fields_kernel_equals_numpy(airport):
+    gm = G.ground_maps(airport)
+    rng = np.random.default_rng(3)
+    # points along the route (markings, pavement edges) and scattered over the airport
+    x = np.concatenate([rng.uniform(-5, 200, 20000), rng.uniform(-30, 30, 5000) + 30.0])
+    y = np.concatenate([rng.uniform(-40, 60, 20000), rng.uniform(-12, 12, 5000)])
+    depth = rng.uniform(1.0, 90.0, x.size)
+    pave, paint, nz = K.ground_fields(x, y, depth, gm.pave, gm.x0, gm.y0, G.PAVE_RES, gm.slot, gm.tiles,
+                                      gm.x0, gm.y0, G.MARK_RES, gm.lattice)
+    assert np.array_equal(pave, gm.pavement(x, y).astype(np.float32))
+    ref_paint = gm.markings(x, y)
+    assert np.array_equal(paint, ref_paint) and (ref_paint > 0.5).any()
+    lat = gm.lattice
+    fine = np.clip(1.0 - depth / 40.0, 0.0, 1.0).astype(np.float32)
+    ref = (0.5 * G.value_noise(lat, x, y, 3.1) + 0.3 * G.value_noise(lat, x + 17.3, y - 5.1, 0.7)
+           + 0.2 * fine * G.value_noise(lat, x - 3.7, y + 9.9, 0.13) + 0.1 * (1 - fine)) - 0.5
+    assert np.array_equal(nz, ref.astype(np.float32))
+
+
+def test_norm3_equals_numpy():
+    a = np.random.default_rng(1).standard_normal((30, 20, 3))
+    assert np.array_equal(K.norm3(a), np.linalg.norm(a, axis=-1))
