@@ -488,3 +488,60 @@ def hit_points(t, d, o, kind, ground_kind):
                 gt[k] = tv
                 k += 1
     return pts, gx, gy, gt
+
+
+@njit(**_JIT)
+def vis_exposure_noise(L, exposure, streak, normals, shot2, read2, out):
+    """Visible sensor before the gamma: ``I = max(L exposure [streaks], 0)``, shot + read noise
+    ``sigma = sqrt(shot^2 min(I, 1) + read^2)`` from the given standard normals, clipped to [0, 1]
+    (the arithmetic of ``shading.shade_vis``; ``streak`` of shape (1, 1): no rain)."""
+    H, W, C = L.shape
+    rain = streak.shape[0] > 1
+    for v in range(H):
+        for u in range(W):
+            if rain:
+                s = streak[v, u]
+                a = 1 - _F32(0.25) * s
+                b = (_F32(0.25) * s) * _F32(0.8)
+            for c in range(C):
+                i = L[v, u, c] * exposure
+                if rain:
+                    i = i * a + b
+                i = max(i, 0.0)
+                sig = math.sqrt(shot2 * min(i, 1.0) + read2)
+                out[v, u, c] = min(max(i + normals[v, u, c] * sig, 0.0), 1.0)
+
+
+@njit(**_JIT)
+def ir_counts(Lr, vig, gain_map, offset_map, normals, noise_counts, offset, gain, ref, max_count, out):
+    """LWIR detector: ``counts = offset + gain L vig``, residual non-uniformity about the 300 K
+    level ``ref``, temporal noise, rounding (half to even) and the 14-bit clip, into uint16
+    (the arithmetic of ``shading.shade_ir`` and ``apply_ir_sensor``)."""
+    H, W = Lr.shape
+    for v in range(H):
+        for u in range(W):
+            c = offset + gain * Lr[v, u] * vig[v, u]
+            c = ref + (c - ref) * gain_map[v, u] + offset_map[v, u] + noise_counts * normals[v, u]
+            c = np.rint(c)
+            out[v, u] = np.uint16(min(max(c, 0.0), max_count))
+
+
+@njit(**_JIT)
+def ground_plane_hits(d, oz, ground_kind, sky_kind):
+    """Hit buffers initialised with the ground plane ``z = 0``: ``t = -oz / d_z`` for rays going
+    down (``d_z < -1e-12``), else inf (sky); ids 0, primitive -1, normal +z, no face."""
+    H, W, _ = d.shape
+    t = np.empty((H, W))
+    kind = np.empty((H, W), np.uint8)
+    object_id = np.zeros((H, W), np.int32)
+    prim = np.full((H, W), -1, np.int32)
+    normal = np.zeros((H, W, 3))
+    face = np.full((H, W, 2), np.nan)
+    for v in range(H):
+        for u in range(W):
+            dz = d[v, u, 2]
+            tg = -oz / dz if dz < -1e-12 else np.inf
+            t[v, u] = tg
+            kind[v, u] = ground_kind if np.isfinite(tg) else sky_kind
+            normal[v, u, 2] = 1.0
+    return t, kind, object_id, prim, normal, face

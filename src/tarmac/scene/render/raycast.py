@@ -12,7 +12,7 @@ from tarmac.scene.cameras import SceneCamera, distort
 from tarmac.scene.world import Airport, Primitive, primitive_box_corners
 from tarmac.scene.render.ground import SUN_DIR
 from tarmac.scene.render.kernels import (
-    SHAPE_BOX, SHAPE_CONE, SHAPE_CYLINDER, hit_points, intersect_window, shadow_window,
+    SHAPE_BOX, SHAPE_CONE, SHAPE_CYLINDER, ground_plane_hits, hit_points, intersect_window, shadow_window,
 )
 
 
@@ -191,16 +191,8 @@ def cast(airport: Airport, camera: SceneCamera, T_world_vehicle: np.ndarray) -> 
         raise TarmacError(f"camera {camera.name} is at height {o[2]:.3f} m, must be above the ground")
     rays = camera.rays()
     d = rays @ R.T
-    H, W = camera.height, camera.width
-    with np.errstate(divide="ignore", invalid="ignore"):
-        tg = np.where(d[..., 2] < -1e-12, -o[2] / d[..., 2], np.inf)
-    t = tg.copy()
-    kind = np.where(np.isfinite(tg), KIND_GROUND, KIND_SKY).astype(np.uint8)
-    object_id = np.zeros((H, W), np.int32)
-    prim_idx = np.full((H, W), -1, np.int32)
-    normal = np.zeros((H, W, 3))
-    normal[..., 2] = 1.0
-    face = np.full((H, W, 2), np.nan)
+    # the ground plane z = 0 first (t = -o_z / d_z for rays going down, else sky), then the obstacles
+    t, kind, object_id, prim_idx, normal, face = ground_plane_hits(d, float(o[2]), KIND_GROUND, KIND_SKY)
     prims = []
     for ob in airport.obstacles:
         for p in ob.primitives:

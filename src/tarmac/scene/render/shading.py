@@ -15,7 +15,7 @@ from tarmac.scene.render.radiometry import (
 )
 from tarmac.scene.render.ground import MARK_RES, PAVE_RES, SUN_DIR, ground_maps
 from tarmac.scene.render.kernels import (
-    ground_fields, ir_radiance, ir_temperatures, norm3, shade_vis_surfaces,
+    ground_fields, ir_counts, ir_radiance, ir_temperatures, norm3, shade_vis_surfaces, vis_exposure_noise,
 )
 from tarmac.scene.render.raycast import (
     KIND_GROUND, KIND_OBSTACLE, KIND_SKY, ground_shadow, mirror_cast,
@@ -238,8 +238,8 @@ def shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
             tr = np.exp(-weather.beta_vis * dl)
             sig = max(0.8, f * lt.radius_m / z / 1.5)
             _splat(L, u, v, sig, 3.5 * sig, weather.wet_reflectance * 0.5 * lt.intensity * np.array(lt.color) * tr)
-    # sensor: exposure, noise, gamma
-    I = L * weather.exposure
+    # sensor: exposure, rain streaks on the lens, shot + read noise (kernels.vis_exposure_noise), gamma
+    streak = np.zeros((1, 1), np.float32)
     if weather.rain:
         streak = np.zeros((H, W), np.float32)
         scale = W / 960.0
@@ -247,10 +247,9 @@ def shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
             x0, y0 = rng.uniform(0, W), rng.uniform(0, H)
             ln = rng.uniform(15, 45) * scale
             cv2.line(streak, (int(x0), int(y0)), (int(x0 + 0.15 * ln), int(y0 + ln)), 1.0, 1, cv2.LINE_AA)
-        I = I * (1 - 0.25 * streak[..., None]) + 0.25 * streak[..., None] * 0.8
-    I = np.clip(I, 0.0, None)
-    noise = rng.standard_normal((H, W, 3)) * np.sqrt(weather.shot_noise ** 2 * np.minimum(I, 1.0) + weather.read_noise ** 2)
-    I = np.clip(I + noise, 0.0, 1.0)
+    I = np.empty_like(L)
+    vis_exposure_noise(L, float(weather.exposure), streak, rng.standard_normal((H, W, 3)),
+                       float(weather.shot_noise ** 2), float(weather.read_noise ** 2), I)
     return np.round(255.0 * I ** (1 / 2.2)).astype(np.uint8)
 
 
@@ -300,7 +299,12 @@ def shade_ir(airport, camera, T_wv, weather: Weather, geo, rng, nuc: bool) -> np
             dL = (band_radiance(lt.temperature_K) - Lr[iv, iu]) * tr
             _light(Lr, u, v, r_px, max(dL, 0.0))
         Lr = cv2.GaussianBlur(Lr, (0, 0), 0.7)
-        counts = IR_OFFSET + IR_GAIN * Lr * vig
+        # counts = IR_OFFSET + IR_GAIN L vig, then apply_ir_sensor's arithmetic (kernels.ir_counts)
+        gain_map, offset_map, _ = sensor_fpn(camera)
+        out = np.empty((H, W), np.uint16)
+        ir_counts(Lr, vig, gain_map, offset_map, rng.standard_normal((H, W)), float(netd_counts), IR_OFFSET, IR_GAIN,
+                  float(temperature_to_counts(300.0)), float(IR_MAX_COUNT), out)
+        return out
     return apply_ir_sensor(camera, counts, rng, netd_counts)
 
 
