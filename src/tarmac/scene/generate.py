@@ -186,10 +186,20 @@ def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progr
         "odometry_noise": odo_noise.as_dict(),
         "weather": {"visibility_m": getattr(weather, "visibility_m", None)},
     }))
-    for i in tqdm(range(frames), desc=f"tarmac scene {preset}", unit="frame", disable=not progress):
-        images, truth = render_views(airport, cams, weather, traj.poses[i], frame=int(counter[i]), seed=seed,
-                                     nuc_period=nuc)
-        writer.write_frame(i, images, truth)
+    # frame i is written on a background thread while frame i + 1 renders (one write at a time,
+    # in order; every file still goes through a temporary name and a rename)
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="tarmac-write") as background:
+        pending = None
+        for i in tqdm(range(frames), desc=f"tarmac scene {preset}", unit="frame", disable=not progress):
+            images, truth = render_views(airport, cams, weather, traj.poses[i], frame=int(counter[i]), seed=seed,
+                                         nuc_period=nuc)
+            if pending is not None:
+                pending.result()
+            pending = background.submit(writer.write_frame, i, images, truth)
+        if pending is not None:
+            pending.result()
     return writer.root
 
 
