@@ -298,12 +298,14 @@ def shade_vis_surfaces(kind, prim, normal, face, w_sky, trans, zen, hor, air, pa
     """Linear visible radiance of sky, ground and obstacles with Koschmieder attenuation, into
     ``out`` (H, W, 3): the arithmetic of ``shading.shade_vis`` before the lights.
 
-    ``w_sky``, ``trans``: the sky gradient weight and the transmittance per pixel (computed by
-    NumPy, whose transcendental functions the images are defined with); ground fields (``pave``,
+    ``w_sky`` (per sky pixel in raster order), ``trans`` (H, W): the sky gradient weight and the
+    transmittance (computed by NumPy, whose transcendental functions the images are defined
+    with); ground fields (``pave``,
     ``paint``, ``nz``, ``lit``, ``refl``, ``mirrored``) are per ground pixel in raster order;
     ``prim_*`` per global primitive (albedo, pattern index or -1, (hy, z0, z1))."""
     H, W = kind.shape
     k = 0
+    j = 0
     one = _F32(1.0)
     s0 = sun_dir[0]
     s1 = sun_dir[1]
@@ -312,7 +314,8 @@ def shade_vis_surfaces(kind, prim, normal, face, w_sky, trans, zen, hor, air, pa
         for u in range(W):
             kd = kind[v, u]
             if kd == 0:
-                w = w_sky[v, u]
+                w = w_sky[j]
+                j += 1
                 for c in range(3):
                     out[v, u, c] = hor[c] + (zen[c] - hor[c]) * w
                 continue
@@ -394,9 +397,11 @@ def ir_temperatures(kind, prim, normal, t_sky, pave, paint, nz, shadow, grass_K,
                     rain, sun, sun_dir, prim_temp, prim_emis, T, eps):
     """Surface temperature ``T`` and emissivity ``eps`` per pixel (H, W) for the LWIR band: the
     arithmetic of ``shading.shade_ir`` (ground in float32 as there, obstacles in float64);
-    sky pixels take ``t_sky``. Ground fields are per ground pixel in raster order."""
+    sky pixels take ``t_sky``. Ground fields and ``t_sky`` are per ground / sky pixel in raster
+    order."""
     H, W = kind.shape
     k = 0
+    j = 0
     one = _F32(1.0)
     g = _F32(grass_K)
     dg = _F32(d_ground_K)
@@ -412,8 +417,9 @@ def ir_temperatures(kind, prim, normal, t_sky, pave, paint, nz, shadow, grass_K,
         for u in range(W):
             kd = kind[v, u]
             if kd == 0:
-                T[v, u] = t_sky[v, u]
+                T[v, u] = t_sky[j]
                 eps[v, u] = 1.0
+                j += 1
             elif kd == 1:
                 pv = pave[k]
                 cov = min(max(paint[0, k] + paint[1, k], _F32(0.0)), one)

@@ -186,7 +186,7 @@ def shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
     sky = kind == KIND_SKY
     # sky gradient weight and Koschmieder transmittance (Euclidean distance along the ray),
     # full-frame NumPy (the transcendental functions the images are defined with)
-    w_sky = 1.0 - np.exp(-np.maximum(elev, 0.0) / 0.25)
+    w_sky = 1.0 - np.exp(-np.maximum(elev[sky], 0.0) / 0.25)
     dist = np.where(np.isfinite(geo["t"]), geo["t"] * ray_len, np.inf)
     trans = np.exp(-weather.beta_vis * dist)
     # ground texture fields, per ground pixel in raster order
@@ -247,10 +247,13 @@ def shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
             x0, y0 = rng.uniform(0, W), rng.uniform(0, H)
             ln = rng.uniform(15, 45) * scale
             cv2.line(streak, (int(x0), int(y0)), (int(x0 + 0.15 * ln), int(y0 + ln)), 1.0, 1, cv2.LINE_AA)
-    I = np.empty_like(L)
+    I = L  # (in place: each pixel is read before it is written)
     vis_exposure_noise(L, float(weather.exposure), streak, rng.standard_normal((H, W, 3)),
                        float(weather.shot_noise ** 2), float(weather.read_noise ** 2), I)
-    return np.round(255.0 * I ** (1 / 2.2)).astype(np.uint8)
+    # round(255 I^(1/2.2)) to 8 bits, in place
+    np.power(I, 1 / 2.2, out=I)
+    np.multiply(255.0, I, out=I)
+    return np.rint(I, out=I).astype(np.uint8)
 
 
 def shade_ir(airport, camera, T_wv, weather: Weather, geo, rng, nuc: bool) -> np.ndarray:
@@ -276,8 +279,8 @@ def shade_ir(airport, camera, T_wv, weather: Weather, geo, rng, nuc: bool) -> np
         prims = geo["prims"]
         prim_temp = np.array([ob.material.temperature_K + p.dT_K for ob, p in prims], np.float64)
         prim_emis = np.array([ob.material.emissivity for ob, _ in prims], np.float64)
-        ir_temperatures(kind, geo["prim"], geo["normal"], _sky_temp(weather, elev), pave, paint, nz, shadow,
-                        float(weather.grass_temp_K), float(weather.ground_temp_K - weather.grass_temp_K),
+        ir_temperatures(kind, geo["prim"], geo["normal"], _sky_temp(weather, elev[kind == KIND_SKY]), pave, paint,
+                        nz, shadow, float(weather.grass_temp_K), float(weather.ground_temp_K - weather.grass_temp_K),
                         1.2 if weather.sun else 0.3, 3.0, bool(weather.rain), bool(weather.sun), SUN_DIR,
                         prim_temp, prim_emis, T, eps)
         # Planck band radiance of all temperatures at once (table lookup), reflected sky of the
