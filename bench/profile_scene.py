@@ -35,7 +35,7 @@ STAGES = (
     ("mirror_cast", "wet-ground mirror rays (rain only)"),
     ("shade", "the rest of shading: sky, albedo, lighting, Koschmieder, lights, sensor noise, gamma / counts"),
     ("frame", "render_frame / render_views: truth masks, ids, BGR conversion"),
-    ("write", "SequenceWriter.write_frame: PNG/TIFF encoding (threads) and atomic file writes"),
+    ("write", "SequenceWriter.write_frame: PNG/TIFF encoding (on threads in the new writer) and atomic file writes"),
 )
 
 
