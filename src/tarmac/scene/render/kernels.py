@@ -100,6 +100,8 @@ def ground_fields(x, y, depth, pave_map, pave_x0, pave_y0, pave_res, slot, tiles
             s = 0
             if tx >= 0 and tx < ntx and ty >= 0 and ty < nty:
                 s = slot[ty, tx]
+            if s == 0:
+                continue  # the empty tile (all 0): adds exactly 0
             ly = cy - ty * T
             lx = cx - tx * T
             acc0 += w * _F32(tiles[s, 0, ly, lx])
