@@ -40,9 +40,10 @@ def encode_png(img: np.ndarray, params=None) -> bytes:
 
 #: PNG settings of the sequence writer, chosen by measurement (``bench/results/scene.md``):
 #: camera frames are noisy, so deflate's string matching finds little and Huffman coding of the
-#: row-filtered bytes alone gives the same size 2-4x faster (one fixed filter: the adaptive
-#: choice per row costs more than it saves); masks and ids are long runs (run-length deflate,
-#: unfiltered / left-difference rows). Lossless whatever the settings, read by any PNG decoder.
+#: row-filtered bytes alone is 3.6-4x faster than zlib level 3 at about the same size (LWIR +2 %,
+#: visible -15 %; one fixed filter: the adaptive choice per row costs more than it saves); masks
+#: and ids are long runs (run-length deflate, unfiltered / left-difference rows). Lossless
+#: whatever the settings, read by any PNG decoder.
 PNG_FRAME_PARAMS = {
     "colour": [cv2.IMWRITE_PNG_COMPRESSION, 1, cv2.IMWRITE_PNG_STRATEGY, cv2.IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY,
                cv2.IMWRITE_PNG_FILTER, cv2.IMWRITE_PNG_FILTER_SUB],
