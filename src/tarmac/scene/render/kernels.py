@@ -1,0 +1,555 @@
+"""Numba kernels of the renderer's per-pixel loops (ground texture, ray/primitive hits, shadows).
+
+Each kernel does, pixel by pixel, exactly the arithmetic of the NumPy expression it replaces
+(same operations in the same order and the same float32/float64 types, no fast-math), so the
+rendered images and the truth are unchanged; the gain is that no full-frame temporaries are
+allocated and a pixel's work stops as soon as it is decided.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+_F32 = np.float32
+_JIT = dict(cache=True, nogil=True, boundscheck=False, error_model="numpy")
+
+SHAPE_BOX, SHAPE_CYLINDER, SHAPE_CONE = 0, 1, 2
+
+
+@njit(inline="always", **_JIT)
+def _smooth(f):
+    return f * f * (3 - 2 * f)
+
+
+@njit(inline="always", **_JIT)
+def _value_noise(lat, x, y, cell):
+    gx = x / cell
+    gy = y / cell
+    fx0 = math.floor(gx)
+    fy0 = math.floor(gy)
+    fx = _smooth(gx - fx0)
+    fy = _smooth(gy - fy0)
+    ix = np.int64(fx0) & 255
+    iy = np.int64(fy0) & 255
+    ix1 = (ix + 1) & 255
+    iy1 = (iy + 1) & 255
+    a = lat[iy, ix]
+    b = lat[iy, ix1]
+    c = lat[iy1, ix]
+    d = lat[iy1, ix1]
+    return (a + (b - a) * fx) * (1 - fy) + (c + (d - c) * fx) * fy
+
+
+@njit(**_JIT)
+def ground_fields(x, y, depth, pave_map, pave_x0, pave_y0, pave_res, slot, tiles, mark_x0, mark_y0,
+                  mark_res, lat):
+    """Pavement coverage, (yellow, white) paint coverage and the texture noise at ground points.
+
+    The same numbers as ``GroundMaps.pavement``, ``GroundMaps.markings`` and the three octaves
+    of ``value_noise`` in ``shading._ground_fields``."""
+    n = x.shape[0]
+    pave = np.empty(n, np.float32)
+    paint = np.empty((2, n), np.float32)
+    noise = np.empty(n, np.float32)
+    ph, pw = pave_map.shape
+    nty, ntx = slot.shape
+    T = tiles.shape[2]
+    one = _F32(1.0)
+    for k in range(n):
+        xk = x[k]
+        yk = y[k]
+        # pavement: bilinear on the coverage raster (ground._bilinear)
+        gx = min(max((xk - pave_x0) / pave_res - 0.5, 0.0), pw - 1.001)
+        gy = min(max((yk - pave_y0) / pave_res - 0.5, 0.0), ph - 1.001)
+        ix = np.int64(gx)
+        iy = np.int64(gy)
+        fx = gx - ix
+        fy = gy - iy
+        a = pave_map[iy, ix]
+        b = pave_map[iy, ix + 1]
+        c = pave_map[iy + 1, ix]
+        d = pave_map[iy + 1, ix + 1]
+        pave[k] = _F32((a + (b - a) * fx) * (1 - fy) + (c + (d - c) * fx) * fy)
+        # markings: bilinear on the tiled 4 cm coverage raster (GroundMaps.markings)
+        gx = (xk - mark_x0) / mark_res - 0.5
+        gy = (yk - mark_y0) / mark_res - 0.5
+        mx = np.int64(math.floor(gx))
+        my = np.int64(math.floor(gy))
+        wx = _F32(gx - mx)
+        wy = _F32(gy - my)
+        acc0 = _F32(0.0)
+        acc1 = _F32(0.0)
+        for corner in range(4):
+            dy = corner >> 1
+            dx = corner & 1
+            if corner == 0:
+                w = (one - wx) * (one - wy)
+            elif corner == 1:
+                w = wx * (one - wy)
+            elif corner == 2:
+                w = (one - wx) * wy
+            else:
+                w = wx * wy
+            cx = mx + dx
+            cy = my + dy
+            tx = cx // T
+            ty = cy // T
+            s = 0
+            if tx >= 0 and tx < ntx and ty >= 0 and ty < nty:
+                s = slot[ty, tx]
+            if s == 0:
+                continue  # the empty tile (all 0): adds exactly 0
+            ly = cy - ty * T
+            lx = cx - tx * T
+            acc0 += w * _F32(tiles[s, 0, ly, lx])
+            acc1 += w * _F32(tiles[s, 1, ly, lx])
+        paint[0, k] = acc0 / _F32(255.0)
+        paint[1, k] = acc1 / _F32(255.0)
+        # three octaves of value noise, the finest faded out with distance
+        fine = _F32(min(max(1.0 - depth[k] / 40.0, 0.0), 1.0))
+        v = (0.5 * _value_noise(lat, xk, yk, 3.1) + 0.3 * _value_noise(lat, xk + 17.3, yk - 5.1, 0.7)
+             + (_F32(0.2) * fine) * _value_noise(lat, xk - 3.7, yk + 9.9, 0.13) + _F32(0.1) * (one - fine)) - 0.5
+        noise[k] = _F32(v)
+    return pave, paint, noise
+
+
+@njit(inline="always", **_JIT)
+def _sign(v):
+    if v > 0:
+        return 1.0
+    if v < 0:
+        return -1.0
+    return v  # 0.0, -0.0 or nan, as np.sign
+
+
+@njit(**_JIT)
+def intersect_window(shape, cx, cy, z0, z1, hx, hy, cos_yaw, sin_yaw, want_face, o, d, v0, v1, u0, u1,
+                     t, kind, object_id, prim, normal, face, kind_value, obj_value, prim_value, select):
+    """Ray/primitive hits inside the pixel window ``[v0, v1) x [u0, u1)``: where the hit is nearer
+    than ``t``, write it (``t``, ``kind``, ``object_id``, ``prim``, ``normal``, ``face``).
+
+    Arithmetic of ``raycast._intersect`` (slab test of the oriented box, the cylinder's side and
+    caps, the cone's two roots). ``select`` (bool (H, W), or (1, 1) for all) restricts the
+    pixels; ``kind``/``object_id``/``face`` of shape (1, 1) (or (1, 1, 2)) are not written.
+    Returns the number of pixels written."""
+    ox = o[0] - cx
+    oy = o[1] - cy
+    oz = o[2]
+    inf = np.inf
+    use_sel = select.shape[0] > 1
+    write_kind = kind.shape[0] > 1
+    write_face = face.shape[0] > 1
+    count = 0
+    lox = cos_yaw * ox + sin_yaw * oy
+    loy = -sin_yaw * ox + cos_yaw * oy
+    for v in range(v0, v1):
+        for u in range(u0, u1):
+            if use_sel and not select[v, u]:
+                continue
+            dx = d[v, u, 0]
+            dy = d[v, u, 1]
+            dz = d[v, u, 2]
+            th = inf
+            n0 = 0.0
+            n1 = 0.0
+            n2 = 0.0
+            f0 = np.nan
+            f1 = np.nan
+            if shape == SHAPE_BOX:
+                ldx = cos_yaw * dx + sin_yaw * dy
+                ldy = -sin_yaw * dx + cos_yaw * dy
+                tn = -inf
+                tf = inf
+                axis = 0
+                for ax in range(3):
+                    if ax == 0:
+                        oo, dd, a, b = lox, ldx, -hx, hx
+                    elif ax == 1:
+                        oo, dd, a, b = loy, ldy, -hy, hy
+                    else:
+                        oo, dd, a, b = oz, dz, z0, z1
+                    if abs(dd) < 1e-12:
+                        dd = 1e-12
+                    t1 = (a - oo) / dd
+                    t2 = (b - oo) / dd
+                    lo = min(t1, t2)
+                    hi = max(t1, t2)
+                    if ax == 0 or lo > tn:
+                        tn = lo
+                        axis = ax
+                    tf = min(tf, hi)
+                if tn <= tf and tn > 1e-6:
+                    th = tn
+                    l0 = -_sign(ldx) if axis == 0 else 0.0
+                    l1 = -_sign(ldy) if axis == 1 else 0.0
+                    l2 = -_sign(dz) if axis == 2 else 0.0
+                    n0 = cos_yaw * l0 - sin_yaw * l1
+                    n1 = sin_yaw * l0 + cos_yaw * l1
+                    n2 = l2
+                    if want_face:
+                        if axis == 0:
+                            f0 = loy + tn * ldy
+                        f1 = oz + tn * dz
+            elif shape == SHAPE_CYLINDER:
+                r = hx
+                a = dx * dx + dy * dy
+                b = 2 * (ox * dx + oy * dy)
+                cc = ox * ox + oy * oy - r * r
+                disc = b * b - 4 * a * cc
+                sq = math.sqrt(max(disc, 0.0))
+                ts = (-b - sq) / (2 * a)
+                zs = oz + ts * dz
+                if disc >= 0 and ts > 1e-6 and zs >= z0 and zs <= z1 and a > 1e-18:
+                    th = ts
+                    n0 = (ox + ts * dx) / r
+                    n1 = (oy + ts * dy) / r
+                for cap in range(2):
+                    zc = z1 if cap == 0 else z0
+                    tc = (zc - oz) / dz
+                    px = ox + tc * dx
+                    py = oy + tc * dy
+                    if tc > 1e-6 and px * px + py * py <= r * r and tc < th:
+                        th = tc
+                        n0 = 0.0
+                        n1 = 0.0
+                        n2 = 1.0 if cap == 0 else -1.0
+            else:
+                kk = hy  # (hx / (z1 - z0)) ** 2, computed by the caller
+                w = z1 - oz
+                a = dx * dx + dy * dy - kk * dz * dz
+                b = 2 * (ox * dx + oy * dy + kk * w * dz)
+                cc = ox * ox + oy * oy - kk * w * w
+                disc = b * b - 4 * a * cc
+                sq = math.sqrt(max(disc, 0.0))
+                for root_i in range(2):
+                    root = (-b - sq) / (2 * a) if root_i == 0 else (-b + sq) / (2 * a)
+                    z = oz + root * dz
+                    if disc >= 0 and root > 1e-6 and z >= z0 and z <= z1 and root < th:
+                        th = root
+                if th < inf:
+                    px = ox + th * dx
+                    py = oy + th * dy
+                    m0 = px
+                    m1 = py
+                    m2 = math.sqrt(kk) * math.sqrt(px * px + py * py)
+                    nn = max(math.sqrt(m0 * m0 + m1 * m1 + m2 * m2), 1e-12)
+                    n0 = m0 / nn
+                    n1 = m1 / nn
+                    n2 = m2 / nn
+            if th < t[v, u]:
+                t[v, u] = th
+                prim[v, u] = prim_value
+                normal[v, u, 0] = n0
+                normal[v, u, 1] = n1
+                normal[v, u, 2] = n2
+                if write_kind:
+                    kind[v, u] = kind_value
+                    object_id[v, u] = obj_value
+                if write_face:
+                    face[v, u, 0] = f0
+                    face[v, u, 1] = f1
+                count += 1
+    return count
+
+
+@njit(**_JIT)
+def shadow_window(hull, pts, ground, v0, v1, u0, u1, shadow):
+    """``shadow |= ground & (point inside the convex polygon hull)`` in the window (the test of
+    ``raycast.ground_shadow``: the same side of every edge, boundary included)."""
+    m = hull.shape[0]
+    for v in range(v0, v1):
+        for u in range(u0, u1):
+            if not ground[v, u] or shadow[v, u]:
+                continue
+            x = pts[v, u, 0]
+            y = pts[v, u, 1]
+            all_ge = True
+            all_le = True
+            for e in range(m):
+                a0 = hull[e, 0]
+                a1 = hull[e, 1]
+                b0 = hull[(e + 1) % m, 0]
+                b1 = hull[(e + 1) % m, 1]
+                cr = (b0 - a0) * (y - a1) - (b1 - a1) * (x - a0)
+                if cr < 0:
+                    all_ge = False
+                if cr > 0:
+                    all_le = False
+                if not (all_ge or all_le):
+                    break
+            if all_ge or all_le:
+                shadow[v, u] = True
+
+
+@njit(inline="always", **_JIT)
+def _glyph(fy, fz, hy, z0, z1):
+    """``shading._face_glyphs`` at one point."""
+    zc = 0.5 * (z0 + z1)
+    hz = 0.5 * (z1 - z0)
+    border = (abs(fy) > hy - 0.05) or (abs(fz - zc) > hz - 0.05)
+    letters = (abs(fz - zc) < 0.5 * hz) and (abs(fy) < 0.8 * hy) and (np.mod(fy + 10.0, 0.22) < 0.14)
+    return border or letters
+
+
+@njit(**_JIT)
+def shade_vis_surfaces(kind, prim, normal, face, w_sky, trans, zen, hor, air, pave, paint, nz, lit, refl, mirrored,
+                       rain, wet, e_amb, e_sun, sun_lit, sun_dir, prim_albedo, prim_pattern, prim_geom, pattern_fg, out):
+    """Linear visible radiance of sky, ground and obstacles with Koschmieder attenuation, into
+    ``out`` (H, W, 3): the arithmetic of ``shading.shade_vis`` before the lights.
+
+    ``w_sky`` (per sky pixel in raster order), ``trans`` (H, W): the sky gradient weight and the
+    transmittance (computed by NumPy, whose transcendental functions the images are defined
+    with); ground fields (``pave``,
+    ``paint``, ``nz``, ``lit``, ``refl``, ``mirrored``) are per ground pixel in raster order;
+    ``prim_*`` per global primitive (albedo, pattern index or -1, (hy, z0, z1))."""
+    H, W = kind.shape
+    k = 0
+    j = 0
+    one = _F32(1.0)
+    s0 = sun_dir[0]
+    s1 = sun_dir[1]
+    s2 = sun_dir[2]
+    for v in range(H):
+        for u in range(W):
+            kd = kind[v, u]
+            if kd == 0:
+                w = w_sky[j]
+                j += 1
+                for c in range(3):
+                    out[v, u, c] = hor[c] + (zen[c] - hor[c]) * w
+                continue
+            if kd == 1:
+                n = nz[k]
+                pv = pave[k]
+                p0 = paint[0, k]
+                p1 = paint[1, k]
+                fa = np.float64(one + _F32(0.6) * n)
+                fg = np.float64(one + _F32(0.9) * n)
+                fp = np.float64(_F32(0.9) + _F32(0.2) * n)
+                cov = min(max(one - p0 - p1, _F32(0.0)), one)
+                if lit[k]:
+                    lf = e_amb + sun_lit * 1.0
+                else:
+                    lf = e_amb + sun_lit * 0.0
+                for c in range(3):
+                    if c == 2:
+                        ac, gc, yc, wc = 0.115, 0.05, 0.04, 0.70
+                    elif c == 1:
+                        ac, gc, yc, wc = 0.11, 0.16, 0.40, 0.72
+                    else:
+                        ac, gc, yc, wc = 0.11, 0.09, 0.55, 0.72
+                    asph = ac * fa
+                    grass = gc * fg
+                    yel = yc * fp
+                    wht = wc * fp
+                    if rain:
+                        asph *= 0.55
+                        grass *= 0.7
+                        yel = yel * 0.8
+                        wht = wht * 0.8
+                    alb = grass + (asph - grass) * pv
+                    alb = alb * cov + yel * p0 + wht * p1
+                    if e_sun > 0:
+                        lg = alb * lf
+                    else:
+                        lg = alb * e_amb
+                    if wet:
+                        lg = lg * (1 - refl[k]) + mirrored[k, c] * refl[k]
+                    out[v, u, c] = lg
+                k += 1
+            else:
+                gi = prim[v, u]
+                n0 = normal[v, u, 0]
+                n1 = normal[v, u, 1]
+                n2 = normal[v, u, 2]
+                pat = prim_pattern[gi]
+                glyph = False
+                if pat >= 0:
+                    fy = face[v, u, 0]
+                    if np.isfinite(fy):
+                        glyph = _glyph(fy, face[v, u, 1], prim_geom[gi, 0], prim_geom[gi, 1], prim_geom[gi, 2])
+                shade = e_amb * (0.55 + 0.45 * n2) + e_sun * max(n0 * s0 + n1 * s1 + n2 * s2, 0.0)
+                for c in range(3):
+                    a = pattern_fg[pat, c] if glyph else prim_albedo[gi, c]
+                    out[v, u, c] = a * shade
+            tr = trans[v, u]
+            for c in range(3):
+                out[v, u, c] = out[v, u, c] * tr + air[c] * (1 - tr)
+
+
+@njit(**_JIT)
+def norm3(a):
+    """Euclidean norm over the last axis of (H, W, 3) (``np.linalg.norm(a, axis=-1)``)."""
+    H, W, _ = a.shape
+    out = np.empty((H, W))
+    for v in range(H):
+        for u in range(W):
+            x = a[v, u, 0]
+            y = a[v, u, 1]
+            z = a[v, u, 2]
+            out[v, u] = math.sqrt(x * x + y * y + z * z)
+    return out
+
+
+@njit(**_JIT)
+def ir_temperatures(kind, prim, normal, t_sky, pave, paint, nz, shadow, grass_K, d_ground_K, paint_dK, shade_K,
+                    rain, sun, sun_dir, prim_temp, prim_emis, T, eps):
+    """Surface temperature ``T`` and emissivity ``eps`` per pixel (H, W) for the LWIR band: the
+    arithmetic of ``shading.shade_ir`` (ground in float32 as there, obstacles in float64);
+    sky pixels take ``t_sky``. Ground fields and ``t_sky`` are per ground / sky pixel in raster
+    order."""
+    H, W = kind.shape
+    k = 0
+    j = 0
+    one = _F32(1.0)
+    g = _F32(grass_K)
+    dg = _F32(d_ground_K)
+    pk = _F32(paint_dK)
+    sk = _F32(shade_K)
+    e_grass = _F32(0.97)
+    e_slope = _F32(0.95 - 0.97)
+    e_paint = _F32(0.91)
+    s0 = sun_dir[0]
+    s1 = sun_dir[1]
+    s2 = sun_dir[2]
+    for v in range(H):
+        for u in range(W):
+            kd = kind[v, u]
+            if kd == 0:
+                T[v, u] = t_sky[j]
+                eps[v, u] = 1.0
+                j += 1
+            elif kd == 1:
+                pv = pave[k]
+                cov = min(max(paint[0, k] + paint[1, k], _F32(0.0)), one)
+                tg = (g + dg * pv) + _F32(1.6) * nz[k]
+                tg = tg - pk * cov
+                if sun:
+                    tg = tg - (sk * pv) * (one if shadow[k] else _F32(0.0))
+                if rain:
+                    e = _F32(0.96)
+                else:
+                    e = (e_grass + e_slope * pv) * (one - cov) + e_paint * cov
+                T[v, u] = tg
+                eps[v, u] = e
+                k += 1
+            else:
+                gi = prim[v, u]
+                to = prim_temp[gi]
+                if sun:
+                    to = to + 4.0 * max(normal[v, u, 0] * s0 + normal[v, u, 1] * s1 + normal[v, u, 2] * s2, 0.0)
+                T[v, u] = to
+                eps[v, u] = prim_emis[gi]
+
+
+@njit(**_JIT)
+def ir_radiance(kind, lb, eps, l_refl, l_env, trans, l_air, out):
+    """Band radiance seen per pixel: ``eps L(T) + (1 - eps) L_refl`` (ground: the mirrored sky,
+    obstacles: the surround ``l_env``), then Koschmieder with the air's own radiance."""
+    H, W = kind.shape
+    k = 0
+    for v in range(H):
+        for u in range(W):
+            kd = kind[v, u]
+            if kd == 0:
+                out[v, u] = lb[v, u]
+                continue
+            e = eps[v, u]
+            if kd == 1:
+                # the ground's emissivity is float32 in shade_ir: 1 - eps in float32
+                e32 = _F32(e)
+                x = e32 * lb[v, u] + (_F32(1.0) - e32) * l_refl[k]
+                k += 1
+            else:
+                x = e * lb[v, u] + (1 - e) * l_env
+            tr = trans[v, u]
+            out[v, u] = x * tr + l_air * (1 - tr)
+
+
+@njit(**_JIT)
+def hit_points(t, d, o, kind, ground_kind):
+    """World hit points ``o + t d`` ((H, W, 3); 0 in place of t where t is inf) and the ground
+    pixels' x, y and t in raster order."""
+    H, W = t.shape
+    pts = np.empty((H, W, 3))
+    n = 0
+    for v in range(H):
+        for u in range(W):
+            if kind[v, u] == ground_kind:
+                n += 1
+    gx = np.empty(n)
+    gy = np.empty(n)
+    gt = np.empty(n)
+    k = 0
+    for v in range(H):
+        for u in range(W):
+            tv = t[v, u]
+            tt = tv if np.isfinite(tv) else 0.0
+            for c in range(3):
+                pts[v, u, c] = o[c] + tt * d[v, u, c]
+            if kind[v, u] == ground_kind:
+                gx[k] = pts[v, u, 0]
+                gy[k] = pts[v, u, 1]
+                gt[k] = tv
+                k += 1
+    return pts, gx, gy, gt
+
+
+@njit(**_JIT)
+def vis_exposure_noise(L, exposure, streak, normals, shot2, read2, out):
+    """Visible sensor before the gamma: ``I = max(L exposure [streaks], 0)``, shot + read noise
+    ``sigma = sqrt(shot^2 min(I, 1) + read^2)`` from the given standard normals, clipped to [0, 1]
+    (the arithmetic of ``shading.shade_vis``; ``streak`` of shape (1, 1): no rain)."""
+    H, W, C = L.shape
+    rain = streak.shape[0] > 1
+    for v in range(H):
+        for u in range(W):
+            if rain:
+                s = streak[v, u]
+                a = 1 - _F32(0.25) * s
+                b = (_F32(0.25) * s) * _F32(0.8)
+            for c in range(C):
+                i = L[v, u, c] * exposure
+                if rain:
+                    i = i * a + b
+                i = max(i, 0.0)
+                sig = math.sqrt(shot2 * min(i, 1.0) + read2)
+                out[v, u, c] = min(max(i + normals[v, u, c] * sig, 0.0), 1.0)
+
+
+@njit(**_JIT)
+def ir_counts(Lr, vig, gain_map, offset_map, normals, noise_counts, offset, gain, ref, max_count, out):
+    """LWIR detector: ``counts = offset + gain L vig``, residual non-uniformity about the 300 K
+    level ``ref``, temporal noise, rounding (half to even) and the 14-bit clip, into uint16
+    (the arithmetic of ``shading.shade_ir`` and ``apply_ir_sensor``)."""
+    H, W = Lr.shape
+    for v in range(H):
+        for u in range(W):
+            c = offset + gain * Lr[v, u] * vig[v, u]
+            c = ref + (c - ref) * gain_map[v, u] + offset_map[v, u] + noise_counts * normals[v, u]
+            c = np.rint(c)
+            out[v, u] = np.uint16(min(max(c, 0.0), max_count))
+
+
+@njit(**_JIT)
+def ground_plane_hits(d, oz, ground_kind, sky_kind):
+    """Hit buffers initialised with the ground plane ``z = 0``: ``t = -oz / d_z`` for rays going
+    down (``d_z < -1e-12``), else inf (sky); ids 0, primitive -1, normal +z, no face."""
+    H, W, _ = d.shape
+    t = np.empty((H, W))
+    kind = np.empty((H, W), np.uint8)
+    object_id = np.zeros((H, W), np.int32)
+    prim = np.full((H, W), -1, np.int32)
+    normal = np.zeros((H, W, 3))
+    face = np.full((H, W, 2), np.nan)
+    for v in range(H):
+        for u in range(W):
+            dz = d[v, u, 2]
+            tg = -oz / dz if dz < -1e-12 else np.inf
+            t[v, u] = tg
+            kind[v, u] = ground_kind if np.isfinite(tg) else sky_kind
+            normal[v, u, 2] = 1.0
+    return t, kind, object_id, prim, normal, face
