@@ -40,6 +40,8 @@ BEV_X, BEV_Y, BEV_RES = (2.0, 62.0), (-24.0, 24.0), 0.125
 NUC_SPREAD_RATIO = 0.25
 #: The warp core's largest cache (``tarmac.models.warp``).
 WARP_MAX_LINES = 512
+#: Sobel contours drawn on the display: magnitude |Gx| + |Gy| at or above this.
+SOBEL_THRESHOLD = 96
 #: A frame-time gap above this many nominal periods means frames were dropped.
 GAP_FACTOR = 1.5
 
@@ -67,6 +69,10 @@ class FrameResult:
     core_flags: dict = field(default_factory=dict)
     times_ms: dict = field(default_factory=dict)
     truth_obstacle_pixels: int | None = None
+    truth_obstacles: list = field(default_factory=list)  # metrics only
+    truth_zone: int | None = None
+    score: dict | None = None  # IPM detections against the truth (tarmac.ipm.truth)
+    slam: dict | None = None  # the filter's statistics and pose sigmas
     arrays: dict = field(default_factory=dict)
 
 
@@ -182,17 +188,40 @@ class Pipeline:
             self.rays = pixel_rays(self.cal_vis)
         self.available = stages.list_stages()
         self.gaps = frame_gaps(seq.times)
-        self.pose_source = self._pose_source()
         from tarmac.geometry.homography import BirdsEye
         self.bev = BirdsEye(BEV_X, BEV_Y, BEV_RES)
         self.bev_h = self.bev.homography(self.K_view, self.T_vis)
         self._place_birdseye()
+        # SLAM on the visible view after the remap core, new landmarks from the Harris core
+        self.slam = None
+        w = self.view_size[0]
+        self.harris_tile_log2 = int(np.clip(round(np.log2(max(w, 16) / 12)), 4, 7))
+        if "harris" in self.available and seq.times is not None and len(seq) > 1:
+            from tarmac.sart.slam_step import SlamStep
+            self.slam = SlamStep(seq, self.K_view, self.view_size, self.T_vis, tile=1 << self.harris_tile_log2)
+        self.pose_source = self._pose_source()
+        # mono IPM on the bird's-eye view, ego motion from dead reckoning (else the SLAM pose)
+        self.ipm = None
+        self.ipm_motion = "none"
+        if {"warp", "ipm_diff", "morph"} <= set(self.available):
+            from tarmac.sart.detect import BevIpm
+            od = seq.odometry
+            self.ipm_motion = "odometry" if od is not None and od.x is not None else (
+                "slam" if self.slam is not None else "none")
+            if self.ipm_motion != "none":
+                self.ipm = BevIpm(self.bev, self._bev_valid(), backend="model" if backend == "model" else backend)
+        self.scorer = None
+        if self.ipm is not None and self.has_truth and seq.poses is not None:
+            from tarmac.sart.detect import truth_scorer
+            self.scorer = truth_scorer(seq, self.bev, self.ipm.s.step)
         self.stages = self._stage_list()
         self._spreads: list[float] = []
         self._ir_prev: np.ndarray | None = None
 
     # -- the stage list ------------------------------------------------------------------------
     def _pose_source(self) -> str:
+        if self.slam is not None:
+            return "slam"
         od = self.seq.odometry
         if od is not None and od.x is not None:
             return "odometry"
@@ -214,16 +243,35 @@ class Pipeline:
         s.append((StageInfo("fusion", "core", "fusion", f"mode {self.fusion_mode}"), self._fusion))
         if "warp" in self.available:
             s.append((StageInfo("birdseye", "core", "warp", "bird's-eye view of the fused frame"), self._birdseye))
+        if self.slam is not None:
+            s.append((StageInfo("harris", "core", "harris",
+                                f"Harris points (tile {1 << self.harris_tile_log2} px) + BRIEF-256 on the visible view"),
+                      self._harris))
+            s.append((StageInfo("slam", "host", None,
+                                "EKF-SLAM (tarmac.slam): active search by ZNCC, new landmarks from the Harris points"),
+                      self._slam))
+        s.append((StageInfo("sobel", "core", "sobel", f"contours of the fused view (threshold {SOBEL_THRESHOLD})"),
+                  self._sobel))
+        if self.ipm is not None:
+            s.append((StageInfo("ipm", "core", "warp+ipm_diff+morph",
+                                f"mono IPM on the bird's-eye view: frame n against n-{self.ipm.s.step} "
+                                f"(ego motion from {self.ipm_motion}), |a-b| >= {self.ipm.s.thresh}, "
+                                f"erode {self.ipm.s.erode} / dilate {self.ipm.s.dilate}, blobs >= {self.ipm.s.min_area} px"),
+                      self._ipm))
         if self.has_truth:
-            s.append((StageInfo("truth_read", "host", None, "read the visible camera's truth files (masks, depth)"),
+            s.append((StageInfo("truth_read", "host", None, "read the visible camera's truth files (masks, depth): metrics only"),
                       self._truth_read))
-            s.append((StageInfo("obstacles", "host", None,
-                                "ground-truth obstacles (no detector stage yet): outlines and footprints"),
+            s.append((StageInfo("truth_obstacles", "host", None,
+                                "ground-truth obstacles (outlines, footprints, zone): metrics only, not displayed"),
                       self._truth_obstacles))
+            if self.ipm is not None and self.seq.poses is not None:
+                s.append((StageInfo("truth_score", "host", None,
+                                    "IPM detections against the truth on the grid (tarmac.ipm.truth): metrics only"),
+                          self._truth_score))
         s.append((StageInfo("envelope", "host", None,
                             f"{self.envelope.aircraft} wing/gear corridor, {self.envelope.lookahead:g} m ahead"),
                   self._envelope))
-        s.append((StageInfo("pose", "host", None, f"pose from {self.pose_source} (no SLAM stage yet)"), self._pose))
+        s.append((StageInfo("pose", "host", None, f"pose from {self.pose_source}"), self._pose))
         s.append((StageInfo("hmi", "host", None, "1152x864 display frame with 30 result lines"), self._hmi))
         return s
 
@@ -328,15 +376,102 @@ class Pipeline:
         f["bev"] = np.ascontiguousarray(out[self.bev_offset:self.bev_offset + h, :w])
         f["core_flags"]["warp"] = _flags(info)
 
+    def _bev_valid(self) -> np.ndarray:
+        """Grid pixels of the bird's-eye view that the visible camera fills (its remap table
+        onto the view, then the warp onto the grid, both models: a fixed ROM in hardware)."""
+        from tarmac.geometry.registration import pad_to
+
+        seen = []
+        for cam, table in (("vis", self.reg.vis_table), ("ir", self.reg.ir_table)):
+            cal = self.seq.calib[cam]
+            white = np.full((cal.height, cal.width), 255, np.uint8)
+            out, _ = stages.run("remap", {"frame": pad_to(white, self.view_size), "table": table}, {"fill": 0})
+            seen.append(out)
+        # both cameras: the fused view changes character at the IR image's border, which is fixed
+        # in the vehicle frame and so moves against the ground between two frames
+        both = np.where((seen[0] == 255) & (seen[1] == 255), 255, 0).astype(np.uint8)
+        out, _ = stages.run("warp", {"frame": np.repeat(both[..., None], 3, axis=2), "homography": self.bev_core_h},
+                            {"size": tuple(self.bev_frame), "n_lines": self.bev_n_lines, "fill": 0})
+        bw, bh = self.bev.size
+        return out[self.bev_offset:self.bev_offset + bh, :bw, 0] == 255
+
+    def _harris(self, f):
+        from tarmac.sart.detect import grey
+
+        g = grey(f["vis_u"])
+        f["grey"] = g
+        tp, info = stages.run("harris", {"image": g}, {"tile_log2": self.harris_tile_log2, "brief": 256},
+                              backend=self.backend)
+        e = tp.in_frame()
+        e = e[tp.valid[e]]
+        resp = tp.response[e]
+        # the tiles' best points above 1 % of the frame's best (tarmac.slam.features' rule), strongest first
+        keep = resp > max(0, 0.01 * float(resp.max())) if len(resp) else np.zeros(0, bool)
+        order = np.argsort(-resp[keep], kind="stable")
+        ee = e[keep][order]
+        f["points"] = np.c_[tp.x[ee], tp.y[ee]].astype(np.float64)
+        described = np.asarray(info.get("described", np.zeros(0, bool)))
+        f["core_flags"]["harris"] = {"points": int(len(ee)),
+                                     "brief_described": int(described[ee].sum()) if described.size else 0}
+
+    def _slam(self, f):
+        flat = bool(f["grey"][::4, ::4].std() < 1.0)  # a visible frame without contrast: prediction only
+        r = self.slam.step(f["index"], f["time"], f["grey"], f["points"], flat)
+        f["slam"] = r
+        f["pose"] = r["pose"]
+        st = r["stat"]
+        f["core_flags"]["slam"] = {"landmarks": int(st["landmarks"]), "matched": int(st["matched"]),
+                                   "inliers": int(st["inliers"]), "new": int(st["new"])}
+        if r["lost"] or flat:
+            f["flags"] |= hmi.FLAG_SLAM_LOST
+
+    def _sobel(self, f):
+        words, _ = stages.run("sobel", {"rgb": f["fused"]}, {"threshold": SOBEL_THRESHOLD}, backend=self.backend)
+        f["contour"] = (words >> 24).astype(np.uint8)
+        f["core_flags"]["sobel"] = {"contour_px": int(np.count_nonzero(f["contour"]))}
+
+    def _ego_pose(self, f):
+        i = f["index"]
+        if self.ipm_motion == "odometry":
+            od = self.seq.odometry
+            return float(od.x[i]), float(od.y[i]), float(od.yaw[i])
+        return f.get("pose")
+
+    def _ipm(self, f):
+        from tarmac.sart.detect import obstacles_of, pose_matrix
+
+        p = self._ego_pose(f)
+        det, infos = self.ipm.detect(f["index"], f["bev"], None if p is None else pose_matrix(*p))
+        f["ipm"] = det
+        if det is None:
+            f["core_flags"]["ipm"] = {"primed": 0}
+            f["obstacles"] = []
+            return
+        f["core_flags"]["ipm"] = {"primed": 1, "blobs": len(det["blobs"]), **_flags(infos.get("warp"))}
+        # the grid pixel -> view pixel map: the bird's-eye homography inverted
+        g2v = np.linalg.inv(self.bev_h)
+        f["obstacles"] = obstacles_of(det, self.envelope, g2v)
+
+    def _truth_score(self, f):
+        det = f.get("ipm")
+        if det is None:
+            return
+        from tarmac.sart.detect import _Det
+
+        fs, objs = self.scorer.score(_Det(det))
+        f["score"] = {"objects": fs.objects, "detected": fs.detected, "blobs": fs.blobs,
+                      "false_alarms": fs.false_alarms, "fp_px": fs.fp_px, "free_px": fs.free_px, "iou": fs.iou,
+                      "per_object": [{"id": o.id, "cls": o.cls, "range_m": o.range_m, "detected": bool(o.detected),
+                                      "scored": bool(o.scored)} for o in objs]}
+
     def _truth_read(self, f):
         f["truth"] = self.seq.truth(f["index"], "vis")
 
     def _truth_obstacles(self, f):
         truth = f["truth"]
-        f["flags"] |= hmi.FLAG_TRUTH_OBSTACLES
         obs = []
         if truth.obstacle is None or truth.object_id is None or truth.depth is None:
-            f["obstacles"] = obs
+            f["truth_obstacles"] = obs
             return
         mask = truth.obstacle
         f["truth_obstacle_pixels"] = int(mask.sum())
@@ -373,16 +508,23 @@ class Pipeline:
                          float(allp[:, 0].max()), float(allp[:, 1].max())] if len(allp) else [0, 0, 0, 0],
                 "_outlines": outlines, "_ground": low[:, :2][:: max(1, len(low) // 400)],
             })
-        f["obstacles"] = obs
+        f["truth_obstacles"] = obs
 
     def _envelope(self, f):
+        if self.ipm is None and "truth_obstacles" in f:
+            # no detector on this checkout: the display shows the truth, labelled so
+            f["obstacles"] = f["truth_obstacles"]
+            f["flags"] |= hmi.FLAG_TRUTH_OBSTACLES
+        if "truth_obstacles" in f:
+            f["truth_zone"] = max([o["zone"] for o in f["truth_obstacles"]], default=CLEAR)
         f["zone"] = max([o["zone"] for o in f.get("obstacles", [])], default=CLEAR)
         if f["zone"] != CLEAR:
             f["flags"] |= hmi.FLAG_WARNING
 
     def _pose(self, f):
         i = f["index"]
-        f["flags"] |= hmi.FLAG_POSE_NOT_SLAM
+        if self.pose_source != "slam":
+            f["flags"] |= hmi.FLAG_POSE_NOT_SLAM
         if self.seq.poses is not None:
             T = self.seq.poses[i]
             f["pose_truth"] = (float(T[0, 3]), float(T[1, 3]), _yaw(T))
@@ -413,10 +555,14 @@ class Pipeline:
         r = FrameResult(index=i, time=f["time"], flags=f["flags"], frames_lost_before=lost,
                         zone=f.get("zone", CLEAR), pose=f.get("pose"), pose_truth=f.get("pose_truth"),
                         obstacles=f["obstacles"], core_flags=f["core_flags"], times_ms=times,
-                        truth_obstacle_pixels=f.get("truth_obstacle_pixels"))
+                        truth_obstacle_pixels=f.get("truth_obstacle_pixels"),
+                        truth_obstacles=f.get("truth_obstacles", []), truth_zone=f.get("truth_zone"),
+                        score=f.get("score"),
+                        slam=None if "slam" not in f else {"sigma": f["slam"]["sigma"], **{
+                            k: v for k, v in f["slam"]["stat"].items() if k not in ("frame", "t")}})
         r.arrays["display"] = f["display"]
         if keep_arrays:
-            for k in ("ir8", "ir_reg", "vis_u", "fused", "bev"):
+            for k in ("ir8", "ir_reg", "vis_u", "fused", "bev", "contour", "points"):
                 if k in f:
                     r.arrays[k] = f[k]
         return r

@@ -97,7 +97,9 @@ def run_sequence(seq_dir, out_dir, *, frames: int | None = None, backend: str = 
             video.write(hmi.picture_form(r.arrays["display"], res))
             results.append(r)
             if not keep_arrays:
-                r.arrays = {"display": r.arrays["display"]} if i in (0, n - 1) or r.flags & (hmi.FLAG_NUC | hmi.FLAG_GAP | hmi.FLAG_WARNING) else {}
+                first_warning = bool(r.zone) and not any(q.zone for q in results[:-1])
+                keep = i in (0, n - 1) or first_warning or r.flags & (hmi.FLAG_NUC | hmi.FLAG_GAP)
+                r.arrays = {"display": r.arrays["display"]} if keep else {}
     finally:
         video.close()
     wall = time.perf_counter() - t0
@@ -105,9 +107,7 @@ def run_sequence(seq_dir, out_dir, *, frames: int | None = None, backend: str = 
     key_imgs = {}
     for i, label in keys.items():
         r = results[i]
-        disp = r.arrays.get("display")
-        if disp is None:
-            disp = pipe.run_frame(i).arrays["display"]
+        disp = r.arrays["display"]  # kept in the loop (the filters' state forbids a re-run)
         outputs.save_png(out / f"hmi_{i:06d}.png", disp)  # exact: the result lines decode
         pic = hmi.picture_form(disp, hmi.decode_results(disp))
         outputs.save_png(out / f"frame_{i:06d}.png", pic)
@@ -135,15 +135,53 @@ def _document(seq, pipe, results, n, wall, backend, env, notes, keys) -> dict:
                        "pose": r.pose, "pose_truth": r.pose_truth, "n_obstacles": len(r.obstacles),
                        "obstacles": [{k: v for k, v in o.items() if not k.startswith("_")} for o in r.obstacles],
                        "truth_obstacle_pixels": r.truth_obstacle_pixels, "core_flags": r.core_flags,
+                       "truth_zone": r.truth_zone, "detection": r.score, "slam": r.slam,
                        "times_ms": r.times_ms})
     names = list(results[0].times_ms) if results else []
     stage_ms = {k: float(np.mean([r.times_ms[k] for r in results])) for k in names}
     metrics = {"frames": n, "wall_s": wall, "frames_per_s": n / wall if wall > 0 else None,
                "nuc_frames": [r.index for r in results if r.flags & hmi.FLAG_NUC],
                "gaps": {str(r.index): r.frames_lost_before for r in results if r.frames_lost_before},
-               "warning_frames": [r.index for r in results if r.zone],
-               "detection": "not measured: no obstacle detector stage on this checkout (IPM / stereo); "
-                            "obstacles shown are ground truth"}
+               "warning_frames": [r.index for r in results if r.zone]}
+    scored = [r.score for r in results if r.score is not None]
+    if pipe.ipm is None:
+        metrics["detection"] = ("not measured: the IPM cores (warp, ipm_diff, morph) are not on this checkout; "
+                                "obstacles shown are ground truth")
+    elif not scored:
+        metrics["detection"] = ("not measured: no truth on this sequence" if not pipe.has_truth or seq.poses is None
+                                else f"not measured: fewer than {pipe.ipm.s.step + 1} frames")
+    else:
+        objs = [o for sc in scored for o in sc["per_object"] if o["scored"]]
+        free = sum(sc["free_px"] for sc in scored)
+        by_cls = {}
+        for o in objs:
+            d = by_cls.setdefault(o["cls"], [0, 0])
+            d[0] += 1
+            d[1] += int(o["detected"])
+        metrics["detection"] = {
+            "frames_scored": len(scored), "object_frames": len(objs), "detected": sum(o["detected"] for o in objs),
+            "detection_rate": (sum(o["detected"] for o in objs) / len(objs)) if objs else None,
+            "false_alarms": sum(sc["false_alarms"] for sc in scored),
+            "false_alarms_per_frame": sum(sc["false_alarms"] for sc in scored) / len(scored),
+            "fp_pixel_rate": sum(sc["fp_px"] for sc in scored) / max(1, free),
+            "objects_detected_at_least_once": sorted({o["id"] for o in objs if o["detected"]}),
+            "objects_scored": sorted({o["id"] for o in objs}),
+            "by_class": {k: {"object_frames": v[0], "detected": v[1]} for k, v in sorted(by_cls.items())},
+            "unscored_no_region": sorted({o["id"] for sc in scored for o in sc["per_object"] if not o["scored"]}),
+            "scoring": "tarmac.ipm.truth on the display's grid: an object is detected when the mask covers >= 20 px "
+                       "or 10 % of its region; a blob < 10 % inside every region is a false alarm"}
+        tz = [(r.truth_zone, r.zone) for r in results if r.truth_zone is not None and r.score is not None]
+        metrics["warning_vs_truth"] = {
+            "frames": len(tz), "truth_in_envelope": sum(a > 0 for a, _ in tz),
+            "warned_and_truth": sum(a > 0 and b > 0 for a, b in tz),
+            "warned_without_truth": sum(a == 0 and b > 0 for a, b in tz),
+            "note": "truth counts every obstacle point <= 6 m high in the corridor, wings included, "
+                    "which IPM cannot see (nothing of them on the ground)"}
+    slam_rows = [r.slam for r in results if r.slam is not None]
+    if slam_rows:
+        metrics["slam"] = {"mean_landmarks": float(np.mean([s_["landmarks"] for s_ in slam_rows])),
+                           "mean_matched": float(np.mean([s_["matched"] for s_ in slam_rows])),
+                           "lost_frames": [r.index for r in results if r.flags & hmi.FLAG_SLAM_LOST]}
     nuc_meta = int(seq.meta.get("nuc_period", 0) or 0)
     if nuc_meta:
         metrics["nuc_frames_expected"] = "every %d-th camera frame (meta.yaml nuc_period)" % nuc_meta
@@ -162,7 +200,14 @@ def _document(seq, pipe, results, n, wall, backend, env, notes, keys) -> dict:
         if len(est):
             e = np.hypot(*(est - gt).T)
             metrics["pose_error_m"] = {"source": pipe.pose_source, "ate_rmse": float(np.sqrt(np.mean(e ** 2))),
-                                       "max": float(e.max()), "final": float(e[-1])}
+                                       "max": float(e.max()), "final": float(e[-1]),
+                                       "path_length_m": float(np.sum(np.hypot(*np.diff(gt, axis=0).T))) if len(gt) > 1 else 0.0,
+                                       "alignment": "none (the filter starts at the first frame's true pose)"}
+            od = seq.odometry
+            if od is not None and od.x is not None and pipe.pose_source != "odometry":
+                idx = [r.index for r in results if r.pose_truth is not None]
+                eo = np.hypot(np.asarray(od.x)[idx] - gt[:, 0], np.asarray(od.y)[idx] - gt[:, 1])
+                metrics["pose_error_m"]["odometry_ate_rmse"] = float(np.sqrt(np.mean(eo ** 2)))
     summary = (f"{seq.path}: {n} of {len(seq)} frames, backend {backend}, aircraft {env.aircraft} "
                f"(span {env.span} m, track {env.track} m, {env.lookahead:g} m ahead); {n / wall:.2f} frames/s; "
                f"{len(metrics['warning_frames'])} frames with an envelope warning, "
