@@ -16,8 +16,11 @@ def _record(n_obst=3, seed=0):
             "y_min": float(np.float32(rng.uniform(-30, 0))), "y_max": float(np.float32(rng.uniform(0, 30))),
             "bbox": [int(v) for v in rng.integers(0, 1152, 4)], "pixels": int(rng.integers(0, 2**32))}
            for _ in range(n_obst)]
-    return {"frame": 123456, "time": 17.0333333333, "pose": (113.25, -0.5, 0.125), "pose_source": "odometry",
-            "zone": WING, "flags": hmi.FLAG_NUC | hmi.FLAG_WARNING, "frames_lost_before": 2, "obstacles": obs}
+    ldf = {"landmarks": 30, "matched": 27, "inliers": 25, "points": 19, "contour_px": 70000, "blobs": 3,
+           "sigma": tuple(float(np.float32(v)) for v in (0.02, 0.03, 0.0025))}
+    return {"frame": 123456, "time": 17.0333333333, "pose": (113.25, -0.5, 0.125), "pose_source": "slam",
+            "zone": WING, "flags": hmi.FLAG_NUC | hmi.FLAG_WARNING | hmi.FLAG_SLAM_LOST, "frames_lost_before": 2,
+            "ldf": ldf, "obstacles": obs}
 
 
 def _frame_with(rec):
@@ -42,15 +45,20 @@ def test_layout_offsets_are_the_documented_ones():
     rec = _record(1)
     b = hmi.encode_results(rec)
     assert b[:8] == b"TARMACHM"
-    assert int.from_bytes(b[8:10], "little") == 1 and int.from_bytes(b[10:12], "little") == 64
+    assert int.from_bytes(b[8:10], "little") == 2 and int.from_bytes(b[10:12], "little") == 64
     assert int.from_bytes(b[12:16], "little") == rec["frame"]
     assert np.frombuffer(b[16:48], "<f8").tolist() == [rec["time"], *rec["pose"]]
-    assert b[48] == hmi.POSE_SOURCES["odometry"] and b[49] == WING
+    assert b[48] == hmi.POSE_SOURCES["slam"] == 3 and b[49] == WING
     assert int.from_bytes(b[50:52], "little") == 1
     assert int.from_bytes(b[52:56], "little") == rec["flags"]
     assert int.from_bytes(b[56:58], "little") == 2
-    assert len(b) == 64 + 32
-    assert int.from_bytes(b[64:66], "little") == rec["obstacles"][0]["id"]
+    assert len(b) == 64 + 28 + 32
+    # the LDF block: landmarks, matched, inliers, points (u16), contour pixels (u32), blobs, 0 (u16), sigmas (f32)
+    assert np.frombuffer(b[64:72], "<u2").tolist() == [30, 27, 25, 19]
+    assert int.from_bytes(b[72:76], "little") == 70000
+    assert np.frombuffer(b[76:80], "<u2").tolist() == [3, 0]
+    assert np.frombuffer(b[80:92], "<f4").tolist() == list(rec["ldf"]["sigma"])
+    assert int.from_bytes(b[92:94], "little") == rec["obstacles"][0]["id"]
 
 
 def test_corruption_and_picture_form_are_refused():

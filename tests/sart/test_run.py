@@ -13,8 +13,8 @@ from tarmac.errors import TarmacError
 from tarmac.sart import hmi
 from tarmac.sart.aircraft import CLEAR
 
-N = 10  # frames written; camera frame 3 is dropped, camera frame 5 is a NUC shutter frame
-NUC_PERIOD, DROP = 6, 3
+N = 16  # frames written; camera frame 3 is dropped, camera frame 11 is a NUC shutter frame
+NUC_PERIOD, DROP = 12, 3
 
 
 @pytest.fixture(scope="module")
@@ -50,6 +50,8 @@ def test_fused_frames_are_the_stage_functions_applied_by_hand(run, sequence):
     from tarmac.models.clahe import ClaheModel
     from tarmac.models.remap import remap_model
     from tarmac.scene.sequence import load_sequence
+    from tarmac.models.sobel import sobel_words
+    from tarmac.sart.pipeline import SOBEL_THRESHOLD
     from tarmac.stages.clahe import SETTINGS as CS
 
     _, doc = run
@@ -71,6 +73,8 @@ def test_fused_frames_are_the_stage_functions_applied_by_hand(run, sequence):
         fused = fuse_frame(ir_reg, vis, FusionSettings("max"))
         assert np.array_equal(r.arrays["ir_reg"], ir_reg), r.index
         assert np.array_equal(r.arrays["fused"], fused), r.index
+        # the display's contours are the Sobel model's contour byte of the fused frame
+        assert np.array_equal(r.arrays["contour"], (sobel_words(fused, SOBEL_THRESHOLD) >> 24).astype(np.uint8))
         ir8_prev = ir8
     # the IR really is registered: where the visible ground is bright paint, so is the fused frame
     assert not np.array_equal(results[0].arrays["fused"], results[0].arrays["vis_u"])
@@ -79,7 +83,7 @@ def test_fused_frames_are_the_stage_functions_applied_by_hand(run, sequence):
 def test_nuc_and_dropped_frame_are_found_and_reported(run, sequence):
     out, doc = run
     m = doc["metrics"]
-    # camera frame 5 (NUC) is sequence frame 4 after the dropped camera frame 3
+    # camera frame 11 (NUC) is sequence frame 10 after the dropped camera frame 3
     assert m["nuc_frames"] == [NUC_PERIOD - 1 - 1]
     assert m["gaps"] == {str(DROP): 1}
     assert m["dropped_frames_in_meta"] == [DROP]
@@ -108,7 +112,7 @@ def test_envelope_warning_against_the_world_geometry(run, sequence):
     must_warn = 0
     for r in doc["_results"]:
         Tvw = np.linalg.inv(seq.poses[r.index])
-        found = {o["id"]: o["zone"] for o in r.obstacles}
+        found = {o["id"]: o["zone"] for o in r.truth_obstacles}
         for oid, corners in boxes.items():
             pv = corners @ Tvw[:3, :3].T + Tvw[:3, 3]
             inside = ((pv[:, 0] > env.x_min + 1) & (pv[:, 0] < env.x_min + env.lookahead - 1)
@@ -125,7 +129,8 @@ def test_envelope_warning_against_the_world_geometry(run, sequence):
             if found.get(oid, CLEAR) != CLEAR:
                 assert pv[:, 0].max() > env.x_min and pv[:, 0].min() < env.x_min + env.lookahead, (r.index, oid)
                 assert pv[:, 1].min() < env.span / 2 and pv[:, 1].max() > -env.span / 2, (r.index, oid)
-        assert bool(r.flags & hmi.FLAG_WARNING) == any(z != CLEAR for z in found.values())
+        assert r.truth_zone == max(found.values(), default=CLEAR)
+        assert bool(r.flags & hmi.FLAG_WARNING) == (r.zone != CLEAR)  # the display warns on the detections
     assert must_warn >= N  # the wing across the taxiway is inside on every frame
 
 
@@ -134,14 +139,15 @@ def test_outputs_are_complete_and_readable(run):
     on_disk = json.loads((out / "run.json").read_text())
     assert len(on_disk["frames"]) == N
     stage_names = [s["name"] for s in on_disk["stages"]["ran"]]
-    assert stage_names[:4] == ["ir_8bit", "remap_ir", "remap_vis", "fusion"]
+    assert stage_names[:3] == ["ir_8bit", "remap_ir", "remap_vis"]
+    assert {"harris", "slam", "fusion", "sobel", "birdseye", "ipm", "hmi"} <= set(stage_names)
     for f in on_disk["frames"]:
-        assert set(f["times_ms"]) == {"load", *stage_names}
+        assert set(f["times_ms"]) == {"load", "frame", *stage_names}
         assert set(f["core_flags"]) >= {"remap_ir", "remap_vis", "fusion"}
         assert f["core_flags"]["remap_ir"]["reach_error"] is False
         assert f["pose"] is not None and f["pose_truth"] is not None
     assert on_disk["stages"]["ran"][0]["kind"] in ("placeholder", "core")
-    assert on_disk["metrics"]["pose_error_m"]["ate_rmse"] < 0.5  # odometry over 1/3 s
+    assert on_disk["pose_source"] == "slam"
     # the exact display PNGs decode to what run.json says
     for k in on_disk["key_frames"]:
         img = cv2.cvtColor(cv2.imread(str(out / f"hmi_{int(k):06d}.png")), cv2.COLOR_BGR2RGB)
@@ -149,6 +155,8 @@ def test_outputs_are_complete_and_readable(run):
         f = on_disk["frames"][int(k)]
         assert rec["frame"] == int(k) and rec["flags"] == f["flags"] and len(rec["obstacles"]) == f["n_obstacles"]
         assert rec["pose"] == pytest.approx(tuple(f["pose"]))
+        assert rec["pose_source"] == "slam" and rec["ldf"]["landmarks"] == f["slam"]["landmarks"]
+        assert all(o["source"] == "detector" for o in rec["obstacles"])
     cap = cv2.VideoCapture(str(out / "display.mp4"))
     frames = []
     while True:
@@ -175,7 +183,9 @@ def test_a_drive_without_truth_runs_and_says_so(sequence, tmp_path):
     doc = run_sequence(real, tmp_path / "out", frames=3, progress=False, log=said.append)
     assert len(said) == 1 and "no ground truth" in said[0]
     assert "registration_ground_error_ir_px" not in doc["metrics"] and "pose_error_m" not in doc["metrics"]
-    assert doc["pose_source"] == "odometry"
+    # the filter still runs (the frame times come from the odometry): started at the identity
+    assert doc["pose_source"] in ("slam", "odometry")
+    assert "detection" in doc["metrics"] and "not measured" in doc["metrics"]["detection"]
     assert (tmp_path / "out" / "report.html").is_file()
 
 
@@ -196,7 +206,7 @@ def test_cli_on_a_sequence_and_on_the_builtin(sequence, tmp_path):
     p = subprocess.run([sys.executable, "-m", "tarmac.cli", "run", str(sequence), "-o", str(tmp_path / "a"),
                         "--frames", "2", "--no-progress"], capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
-    assert "2 of 10 frames" in p.stdout and "registration of ground pixels" in p.stdout
+    assert f"2 of {N} frames" in p.stdout and "registration of ground pixels" in p.stdout
     assert len(json.loads((tmp_path / "a" / "run.json").read_text())["frames"]) == 2
     p = subprocess.run([sys.executable, "-m", "tarmac.cli", "run", str(sequence), "--preset", "fog",
                         "-o", str(tmp_path / "b")], capture_output=True, text=True)
@@ -222,3 +232,61 @@ def test_scene_drop_option_is_parsed(tmp_path):
                         str(tmp_path / "s")], capture_output=True, text=True)
     assert p.returncode != 0 and "--drop: expected frame numbers" in p.stderr
     assert not (tmp_path / "s").exists()
+
+
+def _person_in_vehicle_frame(seq, k):
+    """The person standing 4 m left of the taxiway's centre line (world id 6), vehicle frame."""
+    from tarmac.scene.world import build_airport
+
+    o = {o.id: o for o in build_airport(0).obstacles}[6]
+    assert o.cls == "person"
+    p = o.primitives[0]
+    Tvw = np.linalg.inv(seq.poses[k])
+    return Tvw[:3, :3] @ np.array([p.cx, p.cy, 0.0]) + Tvw[:3, 3]
+
+
+def test_ipm_detects_the_person_in_the_wingspan(run, sequence):
+    """The mono IPM obstacles against the truth: the person 21 m ahead, 4 m left is found on
+    every frame IPM runs, by a blob on its bearing beyond its foot (mono IPM responds along
+    the obstacle's "shadow": its body above the ground lands farther out on the grid)."""
+    from tarmac.scene.sequence import load_sequence
+
+    _, doc = run
+    seq = load_sequence(sequence)
+    d = doc["metrics"]["detection"]
+    # mono IPM needs frame n - 4, and neither n nor n - 4 may be the NUC frame (10) or one of the
+    # CLAHE core's first two frames (no table yet)
+    nuc = doc["metrics"]["nuc_frames"]
+    expect = [i for i in range(N) if i - 4 >= 2 and i not in nuc and i - 4 not in nuc]
+    assert [r.index for r in doc["_results"] if r.score] == expect
+    for r in doc["_results"]:
+        assert (r.score is None) == (r.core_flags["ipm"]["primed"] == 0)
+    assert 6 in d["objects_detected_at_least_once"]
+    per = [(r, o) for r in doc["_results"] if r.score for o in r.score["per_object"] if o["id"] == 6]
+    assert len(per) == len(expect) and sum(o["detected"] for _, o in per) >= len(expect) - 1  # measured: all
+    assert d["false_alarms_per_frame"] < 4 and d["fp_pixel_rate"] < 0.01  # measured 2.1, 0.34 %
+    hits = 0
+    for r, o in per:
+        if not o["detected"]:
+            continue
+        px, py, _ = _person_in_vehicle_frame(seq, r.index)
+        bearing = np.arctan2(py, px)
+        for b in r.obstacles:
+            g = b["_ground"]
+            on_ray = np.abs(np.arctan2(g[:, 1], g[:, 0]) - bearing) < np.radians(2.0)
+            if on_ray.mean() > 0.5 and b["x_near"] > px - 1.0:
+                hits += 1
+                break
+    assert hits >= len(expect) - 1
+
+
+def test_slam_pose_against_the_ground_truth(run):
+    """The pose on the display is the EKF-SLAM's (Harris points, ZNCC active search): its
+    error stays within centimetres over the 4 m driven, through the dropped frame."""
+    _, doc = run
+    e = doc["metrics"]["pose_error_m"]
+    assert e["source"] == "slam" and e["path_length_m"] > 3.5
+    assert e["ate_rmse"] < 0.05 and e["max"] < 0.1, e  # measured 0.008 / 0.014 m
+    s = doc["metrics"]["slam"]
+    assert s["mean_matched"] > 10 and not s["lost_frames"]
+    assert all(r.slam["landmarks"] > 0 for r in doc["_results"])

@@ -25,6 +25,7 @@ import numpy as np
 from tarmac import stages
 from tarmac.geometry.homography import planar_motion, relative_planar_motion
 from tarmac.ipm.pipeline import IpmSettings, morph_aligned
+from tarmac.models.ipm_diff import photometric_gain_offset
 
 #: The part of a blob that counts for its zone: grid points up to this far beyond its nearest.
 FOOT_M = 1.5
@@ -58,16 +59,20 @@ class BevIpm:
         A = self.view.A
         return np.linalg.inv(A) @ np.linalg.inv(planar_motion(dx, dy, dyaw)) @ A
 
-    def detect(self, i: int, bev_rgb: np.ndarray, pose_T: np.ndarray | None):
-        """Blobs of frame ``i`` (None while frame ``i - step`` is not there), with the core
-        flags. ``pose_T``: the vehicle's 4x4 pose for the ego motion (dead reckoning)."""
+    def detect(self, i: int, bev_rgb: np.ndarray, pose_T: np.ndarray | None, usable: bool = True):
+        """Blobs of frame ``i`` (None while frame ``i - step`` is not there or either frame is
+        not ``usable``), with the core flags. ``pose_T``: the vehicle's 4x4 pose for the ego
+        motion. ``usable`` False: the frame's view is not the scene of its instant (an IR NUC
+        frame holds the last scene frame's IR; the CLAHE core's first frame has no table yet)."""
         a = grey(bev_rgb)
-        self.history[i] = (a, pose_T)
+        self.history[i] = (a, pose_T, usable)
         for k in [k for k in self.history if k < i - self.s.step]:
             del self.history[k]
         prev = self.history.get(i - self.s.step)
         if prev is None or pose_T is None or prev[1] is None:
-            return None, {}
+            return None, {"reason": "no frame n-%d yet" % self.s.step}
+        if not (usable and prev[2]):
+            return None, {"reason": "frame n or n-%d not usable (NUC / CLAHE start)" % self.s.step}
         mot = relative_planar_motion(prev[1], pose_T)
         H = self.grid_motion(*mot)
         wset = {"size": None, "n_lines": self.s.n_lines, "fill": 0}
@@ -75,7 +80,11 @@ class BevIpm:
         vprev, _ = stages.run("warp", {"frame": self.valid.astype(np.uint8) * 255, "homography": H}, wset,
                               backend="model")
         valid = self.valid & (vprev == 255)
-        raw, dinfo = stages.run("ipm_diff", {"a": a, "b": b}, {"thresh": self.s.thresh}, backend=self.backend)
+        # the two instants' photometry matched (CLAHE's tables and the cameras' gains move)
+        gain, offset = photometric_gain_offset(a, b, valid)
+        raw, dinfo = stages.run("ipm_diff", {"a": a, "b": b}, {"thresh": self.s.thresh, "gain": gain, "offset": offset},
+                                backend=self.backend)
+        dinfo = {**dinfo, "gain": gain, "offset": offset}
         m = np.where(valid, raw, 0).astype(np.uint8)
         if self.s.erode:
             m = morph_aligned(m, self.s.erode, "erode", self.backend)
@@ -122,6 +131,29 @@ def obstacles_of(det, envelope, view_of_grid: np.ndarray) -> list[dict]:
     return out
 
 
+class TruthCache:
+    """The sequence with its last few truth reads kept (the scoring reads frame ``n`` and
+    ``n - step`` again; reading the truth files is the costly part)."""
+
+    def __init__(self, seq, keep: int = 8):
+        self._seq, self._keep, self._memo = seq, keep, {}
+
+    def __getattr__(self, name):
+        return getattr(self._seq, name)
+
+    def put(self, i, cam, t):
+        self._memo[(i, cam)] = t
+        while len(self._memo) > self._keep:
+            self._memo.pop(next(iter(self._memo)))
+
+    def truth(self, i, cam="vis"):
+        t = self._memo.get((i, cam))
+        if t is None:
+            t = self._seq.truth(i, cam)
+            self.put(i, cam, t)
+        return t
+
+
 class _Grid:
     """What :class:`tarmac.ipm.truth.GridTruth` reads of an ``Ipm``: the grid, the mono
     step, the visible camera's lens + homography maps onto the grid."""
@@ -142,7 +174,8 @@ class _Grid:
 
 
 def truth_scorer(seq, bev, step):
-    """A ``GridTruth`` on the run's grid (the scoring of ``tarmac ipm``, ``tarmac.ipm.truth``)."""
+    """A ``GridTruth`` on the run's grid (the scoring of ``tarmac ipm``, ``tarmac.ipm.truth``);
+    ``seq`` a :class:`TruthCache` to share its reads."""
     from tarmac.ipm.truth import GridTruth
 
     return GridTruth(_Grid(seq, bev, step))

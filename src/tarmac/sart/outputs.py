@@ -113,7 +113,36 @@ def plots(doc: dict) -> dict:
     ax.set_title("trajectory")
     out["trajectory"] = _fig_uri(fig)
     plt.close(fig)
-    names = [n for n in frames[0]["times_ms"]] if frames else []
+    sc = [(f["index"], f["detection"]) for f in frames if f.get("detection")]
+    if sc:
+        fig, ax = plt.subplots(figsize=(7, 3))
+        i = [k for k, _ in sc]
+        ax.plot(i, [d["detected"] / d["objects"] if d["objects"] else np.nan for _, d in sc], "g.-",
+                label="detection rate (objects detected / scored)")
+        ax2 = ax.twinx()
+        ax2.bar(i, [d["false_alarms"] for _, d in sc], color="r", alpha=0.35, width=0.8, label="false alarms")
+        ax.set_ylim(-0.05, 1.05)
+        ax.set_xlabel("frame")
+        ax.set_ylabel("detection rate")
+        ax2.set_ylabel("false alarms (blobs)")
+        ax.set_title("IPM obstacles against the truth, per frame")
+        h1, l1 = ax.get_legend_handles_labels()
+        h2, l2 = ax2.get_legend_handles_labels()
+        ax.legend(h1 + h2, l1 + l2, fontsize=7, loc="lower right")
+        out["detection"] = _fig_uri(fig)
+        plt.close(fig)
+    pe = [(f["index"], np.hypot(f["pose"][0] - f["pose_truth"][0], f["pose"][1] - f["pose_truth"][1]))
+          for f in frames if f.get("pose") and f.get("pose_truth")]
+    if pe:
+        fig, ax = plt.subplots(figsize=(7, 2.6))
+        ax.plot([k for k, _ in pe], [e for _, e in pe], "r.-")
+        ax.set_xlabel("frame")
+        ax.set_ylabel("position error (m)")
+        ax.set_title(f"pose ({doc['pose_source']}) against the ground truth")
+        ax.grid(alpha=0.3)
+        out["pose_error"] = _fig_uri(fig)
+        plt.close(fig)
+    names = [n for n in frames[0]["times_ms"] if n != "frame"] if frames else []
     fig, ax = plt.subplots(figsize=(7, 3.5))
     idx = [f["index"] for f in frames]
     bottom = np.zeros(len(frames))
@@ -123,7 +152,9 @@ def plots(doc: dict) -> dict:
         bottom += v
     ax.set_xlabel("frame")
     ax.set_ylabel("ms")
-    ax.set_title("time per stage per frame")
+    if frames and "frame" in frames[0]["times_ms"]:
+        ax.plot(idx, [f["times_ms"]["frame"] for f in frames], "k.-", lw=1, label="frame (wall; lanes overlap)")
+    ax.set_title("time per stage per frame (stacked: the sum of the stages)")
     ax.legend(fontsize=7, ncol=3)
     out["stage_times"] = _fig_uri(fig)
     plt.close(fig)
@@ -151,8 +182,32 @@ def write_report(path: Path, doc: dict, key_frames: dict) -> None:
     if st["absent"]:
         parts.append("<p>Not on this checkout (their place in the loop is kept): "
                      + "; ".join(f"<b>{html.escape(k)}</b>: {html.escape(v)}" for k, v in st["absent"].items()) + "</p>")
+    head = []
+    if isinstance(m.get("detection"), dict):
+        d = m["detection"]
+        rate = "-" if d["detection_rate"] is None else f"{100 * d['detection_rate']:.0f} %"
+        head.append(f"obstacles (IPM): detected {d['detected']} of {d['object_frames']} object-frames ({rate}) over "
+                    f"{d['frames_scored']} scored frames; {d['false_alarms_per_frame']:.2f} false alarms per frame; "
+                    f"false-alarm pixel rate {100 * d['fp_pixel_rate']:.2f} %")
+    elif "detection" in m:
+        head.append("obstacles: " + str(m["detection"]))
+    if "pose_error_m" in m:
+        e = m["pose_error_m"]
+        extra = f" (odometry alone: {e['odometry_ate_rmse']:.3f} m)" if "odometry_ate_rmse" in e else ""
+        head.append(f"pose ({e['source']}): ATE {e['ate_rmse']:.3f} m RMSE, max {e['max']:.3f} m, final "
+                    f"{e['final']:.3f} m over {e.get('path_length_m', 0):.1f} m{extra}")
+    faults = []
+    faults.append("NUC shutter frames: " + (", ".join(str(k) for k in m["nuc_frames"]) if m["nuc_frames"] else "none")
+                  + " (IR held from the last scene frame; SLAM runs on the visible view)")
+    faults.append("dropped frames: " + (", ".join(f"{v} dropped frame(s) before frame {k}" for k, v in m["gaps"].items())
+                                        if m["gaps"] else "none") + " (found from the frame times; SLAM predicts over the gap)")
+    parts.append("<h2>Results</h2><ul>" + "".join(f"<li>{html.escape(t)}</li>" for t in head + faults) + "</ul>")
     parts.append("<h2>Metrics</h2>" + _table([(k, json.dumps(_clean(v))) for k, v in m.items()], ("metric", "value")))
     parts.append(f"<h2>Trajectory</h2><img alt='trajectory' src='{p['trajectory']}'>")
+    if "pose_error" in p:
+        parts.append(f"<img alt='pose error' src='{p['pose_error']}'>")
+    if "detection" in p:
+        parts.append(f"<h2>Detection and false alarms per frame</h2><img alt='detection' src='{p['detection']}'>")
     parts.append(f"<h2>Time per stage</h2><img alt='stage times' src='{p['stage_times']}'>")
     parts.append("<h2>Key frames</h2>")
     for label, img in key_frames.items():
@@ -161,12 +216,17 @@ def write_report(path: Path, doc: dict, key_frames: dict) -> None:
     rows = []
     for f in doc["frames"]:
         core = "; ".join(f"{c}: " + (",".join(f"{k}={v}" for k, v in fl.items()) or "ok") for c, fl in f["core_flags"].items())
+        d = f.get("detection")
+        perr = "-"
+        if f.get("pose") and f.get("pose_truth"):
+            perr = f"{np.hypot(f['pose'][0] - f['pose_truth'][0], f['pose'][1] - f['pose_truth'][1]):.3f}"
         rows.append((f["index"], "-" if f["time"] is None else f"{f['time']:.3f}", " ".join(hmi.flag_names(f["flags"])),
                      f["frames_lost_before"], f["zone_name"], f["n_obstacles"],
-                     "-" if f.get("truth_obstacle_pixels") is None else f["truth_obstacle_pixels"],
-                     f"{sum(f['times_ms'].values()):.1f}", core))
+                     "-" if not d else f"{d['detected']}/{d['objects']}", "-" if not d else d["false_alarms"],
+                     perr, f"{f['times_ms'].get('frame', sum(f['times_ms'].values())):.1f}", core))
     parts.append("<h2>Per frame</h2>" + _table(rows, ("frame", "t (s)", "status flags", "lost before", "envelope",
-                                                       "obstacles", "truth obstacle px", "ms", "core flags")))
+                                                       "obstacles", "detected / truth objects", "false alarms",
+                                                       "pose error (m)", "ms", "core flags")))
     style = ("body{font-family:sans-serif;margin:1.5em;max-width:1100px}table{border-collapse:collapse;font-size:12px}"
              "td,th{border:1px solid #bbb;padding:2px 6px}img{max-width:100%}figure{display:inline-block;margin:4px}")
     page = (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>Tarmac SART run</title>"

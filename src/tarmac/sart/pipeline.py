@@ -165,7 +165,8 @@ def registration_error(seq, reg, frame: int = 0, step: int = 2) -> dict:
 class Pipeline:
     """The per-frame LDF of one sequence (both cameras ``ir`` and ``vis`` required)."""
 
-    def __init__(self, seq, envelope: Envelope, *, backend: str = "model", fusion_mode: str = "max"):
+    def __init__(self, seq, envelope: Envelope, *, backend: str = "model", fusion_mode: str = "max",
+                 threads: int = 2):
         for cam in ("ir", "vis"):
             if cam not in seq.cameras:
                 raise TarmacError(f"{seq.path}: tarmac run needs the ir/ and vis/ cameras "
@@ -211,9 +212,16 @@ class Pipeline:
             if self.ipm_motion != "none":
                 self.ipm = BevIpm(self.bev, self._bev_valid(), backend="model" if backend == "model" else backend)
         self.scorer = None
+        from tarmac.sart.detect import TruthCache
+        self.truth_seq = TruthCache(seq)
         if self.ipm is not None and self.has_truth and seq.poses is not None:
             from tarmac.sart.detect import truth_scorer
-            self.scorer = truth_scorer(seq, self.bev, self.ipm.s.step)
+            self.scorer = truth_scorer(self.truth_seq, self.bev, self.ipm.s.step)
+        #: 2: the visible lane (remap_vis, Harris, SLAM, truth) on a second thread beside the
+        #: IR / fusion / bird's-eye / IPM lane, and the next frame's files read ahead; 1: in order
+        self.threads = int(threads)
+        self._pool = None
+        self._next = None
         self.stages = self._stage_list()
         self._spreads: list[float] = []
         self._ir_prev: np.ndarray | None = None
@@ -305,6 +313,18 @@ class Pipeline:
                    {"mode": self.fusion_mode})
         if "warp" in self.available:
             stages.warm_up("warp", {"frame": np.zeros((4, 4, 3), np.uint8), "homography": np.eye(3)})
+            stages.warm_up("warp", {"frame": np.zeros((4, 4), np.uint8), "homography": np.eye(3)})
+        if "clahe" in self.available:
+            stages.warm_up("clahe", {"frames": [np.zeros((2, 2), np.uint16)]})
+        z = np.zeros((64, 64), np.uint8)
+        if self.slam is not None:
+            stages.run("harris", {"image": z}, {"tile_log2": 4, "brief": 256})
+        stages.run("sobel", {"rgb": np.zeros((8, 8, 3), np.uint8)}, {"threshold": SOBEL_THRESHOLD})
+        if self.ipm is not None:
+            stages.run("ipm_diff", {"a": z, "b": z}, {"thresh": 16})
+            for k in (self.ipm.s.erode, self.ipm.s.dilate):
+                if k:
+                    stages.run("morph", {"frame": z}, {"size": k, "op": "erode"})
 
     # -- stages --------------------------------------------------------------------------------
     def _nuc_check(self, f) -> bool:
@@ -343,6 +363,9 @@ class Pipeline:
             t = CLAHE_SETTINGS["tile"]
             self._clahe = ClaheModel(t, t, w, h)
         cs = CLAHE_SETTINGS
+        # no table yet (the first frames after reset): the core's linear mapping, not the scene's
+        # equalised view (IPM skips such frames)
+        f["ir_first"] = self._clahe.lut is None
         self._hold_or(f, lambda ir: self._clahe.frame(ir, clip=cs["clip"], smooth=cs["smooth"],
                                                        flat_bins=cs["flat_bins"]))
 
@@ -423,7 +446,7 @@ class Pipeline:
         f["core_flags"]["slam"] = {"landmarks": int(st["landmarks"]), "matched": int(st["matched"]),
                                    "inliers": int(st["inliers"]), "new": int(st["new"])}
         if r["lost"] or flat:
-            f["flags"] |= hmi.FLAG_SLAM_LOST
+            f["slam_lost"] = True  # merged into the flags by the other lane (no shared read-modify-write)
 
     def _sobel(self, f):
         words, _ = stages.run("sobel", {"rgb": f["fused"]}, {"threshold": SOBEL_THRESHOLD}, backend=self.backend)
@@ -441,13 +464,15 @@ class Pipeline:
         from tarmac.sart.detect import obstacles_of, pose_matrix
 
         p = self._ego_pose(f)
-        det, infos = self.ipm.detect(f["index"], f["bev"], None if p is None else pose_matrix(*p))
+        usable = not (f["flags"] & hmi.FLAG_NUC) and not f.get("ir_first")
+        det, infos = self.ipm.detect(f["index"], f["bev"], None if p is None else pose_matrix(*p), usable)
         f["ipm"] = det
         if det is None:
-            f["core_flags"]["ipm"] = {"primed": 0}
+            f["core_flags"]["ipm"] = {"primed": 0, "reason": infos.get("reason", "")}
             f["obstacles"] = []
             return
-        f["core_flags"]["ipm"] = {"primed": 1, "blobs": len(det["blobs"]), **_flags(infos.get("warp"))}
+        f["core_flags"]["ipm"] = {"primed": 1, "blobs": len(det["blobs"]), "gain": infos["ipm_diff"]["gain"],
+                                  "offset": infos["ipm_diff"]["offset"], **_flags(infos.get("warp"))}
         # the grid pixel -> view pixel map: the bird's-eye homography inverted
         g2v = np.linalg.inv(self.bev_h)
         f["obstacles"] = obstacles_of(det, self.envelope, g2v)
@@ -465,7 +490,11 @@ class Pipeline:
                                       "scored": bool(o.scored)} for o in objs]}
 
     def _truth_read(self, f):
-        f["truth"] = self.seq.truth(f["index"], "vis")
+        t = f.pop("truth_pre", None)
+        if t is None:
+            t = self.seq.truth(f["index"], "vis")
+        self.truth_seq.put(f["index"], "vis", t)
+        f["truth"] = t
 
     def _truth_obstacles(self, f):
         truth = f["truth"]
@@ -525,6 +554,8 @@ class Pipeline:
         i = f["index"]
         if self.pose_source != "slam":
             f["flags"] |= hmi.FLAG_POSE_NOT_SLAM
+        if f.get("slam_lost"):
+            f["flags"] |= hmi.FLAG_SLAM_LOST
         if self.seq.poses is not None:
             T = self.seq.poses[i]
             f["pose_truth"] = (float(T[0, 3]), float(T[1, 3]), _yaw(T))
@@ -538,20 +569,82 @@ class Pipeline:
         f["display"] = hmi.compose(f, self)
 
     # -- the loop ------------------------------------------------------------------------------
+    #: The visible lane: stages that only need the visible frame (and the truth files).
+    LANE_B = ("remap_vis", "harris", "slam", "truth_read", "truth_obstacles")
+
+    def _waits(self) -> dict:
+        """Stage of the main lane -> what it waits for in the visible lane."""
+        w = {"fusion": "remap_vis", "truth_score": "*", "envelope": "*", "pose": "*", "hmi": "*"}
+        if self.ipm_motion == "slam":
+            w["ipm"] = "slam"
+        return w
+
+    def _load(self, i):
+        return self.seq.ir(i), self.seq.vis(i), (self.seq.truth(i, "vis") if self.has_truth else None)
+
+    def close(self):
+        if self._pool is not None:
+            self._pool.shutdown(wait=True)
+            self._pool = None
+
     def run_frame(self, i: int, keep_arrays: bool = False) -> FrameResult:
+        import threading
+        from concurrent.futures import ThreadPoolExecutor
+
         t0 = time.perf_counter()
+        if self.threads > 1 and self._pool is None:
+            self._pool = ThreadPoolExecutor(2, thread_name_prefix="tarmac-run")
+        if self._next is not None and self._next[0] == i:
+            ir16, vis, truth = self._next[1].result()
+        else:
+            ir16, vis, truth = self._load(i)
+        self._next = None
+        if self._pool is not None and i + 1 < len(self.seq):
+            self._next = (i + 1, self._pool.submit(self._load, i + 1))  # read ahead beside this frame
         f = {"index": i, "flags": 0, "core_flags": {}, "obstacles": [],
              "time": None if self.seq.times is None else float(self.seq.times[i]),
-             "ir16": self.seq.ir(i), "vis": self.seq.vis(i)}
+             "ir16": ir16, "vis": vis}
+        if truth is not None:
+            f["truth_pre"] = truth
         lost = int(self.gaps[i]) if len(self.gaps) else 0
         if lost:
             f["flags"] |= hmi.FLAG_GAP
         f["lost"] = lost
         times = {"load": (time.perf_counter() - t0) * 1e3}
-        for info, fn in self.stages:
-            t = time.perf_counter()
-            fn(f)
-            times[info.name] = (time.perf_counter() - t) * 1e3
+        if self._pool is None:
+            for info, fn in self.stages:
+                t = time.perf_counter()
+                fn(f)
+                times[info.name] = (time.perf_counter() - t) * 1e3
+        else:
+            lane_b = [(info, fn) for info, fn in self.stages if info.name in self.LANE_B]
+            done = {info.name: threading.Event() for info, _ in lane_b}
+
+            def run_b():
+                for info, fn in lane_b:
+                    t = time.perf_counter()
+                    fn(f)
+                    times[info.name] = (time.perf_counter() - t) * 1e3
+                    done[info.name].set()
+
+            fut = self._pool.submit(run_b)
+            waits = self._waits()
+            for info, fn in self.stages:
+                if info.name in self.LANE_B:
+                    continue
+                w = waits.get(info.name)
+                if w == "*":
+                    fut.result()
+                elif w in done:
+                    while not done[w].wait(0.02):
+                        if fut.done():
+                            fut.result()  # the visible lane failed: raise its error here
+                            break
+                t = time.perf_counter()
+                fn(f)
+                times[info.name] = (time.perf_counter() - t) * 1e3
+            fut.result()
+        times["frame"] = (time.perf_counter() - t0) * 1e3
         r = FrameResult(index=i, time=f["time"], flags=f["flags"], frames_lost_before=lost,
                         zone=f.get("zone", CLEAR), pose=f.get("pose"), pose_truth=f.get("pose_truth"),
                         obstacles=f["obstacles"], core_flags=f["core_flags"], times_ms=times,

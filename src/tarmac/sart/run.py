@@ -102,6 +102,7 @@ def run_sequence(seq_dir, out_dir, *, frames: int | None = None, backend: str = 
                 r.arrays = {"display": r.arrays["display"]} if keep else {}
     finally:
         video.close()
+        pipe.close()
     wall = time.perf_counter() - t0
     keys = _key_frames(results, n)
     key_imgs = {}
