@@ -4,14 +4,17 @@
 
 Without SEQ_DIR it first renders the built-in sequence into OUT_DIR/sequence: 40 frames of
 the synthetic airport (default weather night-fog) at half sensor size (IR 512x384, visible
-480x360), taxiing at ~7 m/s from 16.5 s into the route towards an aircraft wing across the
-taxiway, with one IR NUC shutter frame and one dropped frame; about a minute on 2 cores.
+480x360), taxiing at ~7 m/s from 16.5 s into the route past a person 4 m left of the centre
+line towards an aircraft wing across the taxiway, with one IR NUC shutter frame and one dropped
+frame; about a minute and a half on 2 cores.
 With SEQ_DIR it runs on that sequence folder (``docs/scene.md``), a real drive without
 ground truth included (the metrics that need truth are then skipped, said once).
 
-Per frame, through ``tarmac.stages``: IR 16 -> 8 bit, remap of both cameras onto the visible
-camera's undistorted view (lens + ground registration), fusion (max), bird's-eye view, then
-the obstacles, the aircraft's envelope, the pose and the pilot's display (``docs/hmi.md``).
+Per frame, through ``tarmac.stages``: IR pre-histogram + CLAHE, remap of both cameras onto the
+visible camera's undistorted view (lens + ground registration), Harris/BRIEF points into the
+EKF-SLAM pose, fusion (max), Sobel contours, bird's-eye view, mono-IPM obstacles (warp,
+ipm_diff, morph), the aircraft's envelope and the pilot's display (``docs/hmi.md``); the
+ground truth, when the sequence has it, only scores the detections and the trajectory.
 Writes OUT_DIR/display.mp4, hmi_NNNNNN.png (exact display frames) and frame_NNNNNN.png
 (picture form) of the key frames, run.json and report.html.
 """
@@ -70,5 +73,9 @@ def run(args) -> int:
         print(f"registration of ground pixels (IR px vs truth depth): mean {r['mean_px']:.3f}, max {r['max_px']:.3f}")
     if "pose_error_m" in m:
         print(f"pose ({m['pose_error_m']['source']}) vs ground truth: ATE {m['pose_error_m']['ate_rmse']:.3f} m")
+    d = m.get("detection")
+    if isinstance(d, dict) and d["detection_rate"] is not None:
+        print(f"obstacles (IPM) vs truth: {100 * d['detection_rate']:.0f} % of {d['object_frames']} object-frames "
+              f"detected, {d['false_alarms_per_frame']:.2f} false alarms per frame")
     print(f"wrote {out / 'display.mp4'}, {out / 'report.html'}, {out / 'run.json'}")
     return 0

@@ -197,10 +197,10 @@ def write_report(path: Path, doc: dict, key_frames: dict) -> None:
         head.append(f"pose ({e['source']}): ATE {e['ate_rmse']:.3f} m RMSE, max {e['max']:.3f} m, final "
                     f"{e['final']:.3f} m over {e.get('path_length_m', 0):.1f} m{extra}")
     faults = []
-    faults.append("NUC shutter frames: " + (", ".join(str(k) for k in m["nuc_frames"]) if m["nuc_frames"] else "none")
+    faults.append("NUC shutter frames: " + (", ".join(str(k) for k in m.get("nuc_frames", [])) or "none")
                   + " (IR held from the last scene frame; SLAM runs on the visible view)")
-    faults.append("dropped frames: " + (", ".join(f"{v} dropped frame(s) before frame {k}" for k, v in m["gaps"].items())
-                                        if m["gaps"] else "none") + " (found from the frame times; SLAM predicts over the gap)")
+    faults.append("dropped frames: " + (", ".join(f"{v} dropped frame(s) before frame {k}"
+                                                  for k, v in m.get("gaps", {}).items()) or "none") + " (found from the frame times; SLAM predicts over the gap)")
     parts.append("<h2>Results</h2><ul>" + "".join(f"<li>{html.escape(t)}</li>" for t in head + faults) + "</ul>")
     parts.append("<h2>Metrics</h2>" + _table([(k, json.dumps(_clean(v))) for k, v in m.items()], ("metric", "value")))
     parts.append(f"<h2>Trajectory</h2><img alt='trajectory' src='{p['trajectory']}'>")

@@ -166,12 +166,14 @@ class Pipeline:
     """The per-frame LDF of one sequence (both cameras ``ir`` and ``vis`` required)."""
 
     def __init__(self, seq, envelope: Envelope, *, backend: str = "model", fusion_mode: str = "max",
-                 threads: int = 2):
+                 threads: int = 2, metrics: bool = True):
         for cam in ("ir", "vis"):
             if cam not in seq.cameras:
                 raise TarmacError(f"{seq.path}: tarmac run needs the ir/ and vis/ cameras "
                                   f"(this sequence has {', '.join(seq.cameras)})")
         self.seq, self.envelope, self.backend, self.fusion_mode = seq, envelope, backend, fusion_mode
+        #: False: no truth stages (what a camera link runs; the benchmark)
+        self.metrics = bool(metrics)
         from tarmac.geometry.registration import registration_for_sequence
 
         self.cal_vis = seq.calib["vis"]
@@ -182,7 +184,7 @@ class Pipeline:
         st = self.reg.stats
         self.table_info = {"view": list(self.view_size),
                            **{f"{c}_{k}": int(st[c][k]) for c in ("ir", "vis") for k in ("outside", "beyond_reach")}}
-        self.has_truth = seq.has_truth("vis")
+        self.has_truth = seq.has_truth("vis") and self.metrics
         self.rays = None
         if self.has_truth:
             from tarmac.geometry.ground import pixel_rays
