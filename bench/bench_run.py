@@ -47,7 +47,7 @@ def _run(seq, threads, frames):
 
     pipe = Pipeline(seq, envelope_for("A320"), threads=threads, metrics=False)
     pipe.warm_up()
-    per, walls, cpus, full = {}, [], [], []
+    per, cpu, walls, cpus, full = {}, {}, [], [], []
     for i in range(frames):
         c0 = time.process_time()
         r = pipe.run_frame(i)
@@ -57,8 +57,10 @@ def _run(seq, threads, frames):
             full.append(i)
             for k, v in r.times_ms.items():
                 per.setdefault(k, []).append(v)
+            for k, v in r.cpu_ms.items():
+                cpu.setdefault(k, []).append(v)
     pipe.close()
-    return pipe, per, walls, cpus, full
+    return pipe, (per, cpu), walls, cpus, full
 
 
 def main(argv=None) -> int:
@@ -78,9 +80,10 @@ def main(argv=None) -> int:
         generate_sequence(Path(tmp) / "s", preset="night-fog", frames=args.frames, start=16.5, progress=False)
         render_fps = args.frames / (time.perf_counter() - t0)
         seq = load_sequence(Path(tmp) / "s")
-        pipe, per, walls1, cpus1, full = _run(seq, 1, args.frames)
+        pipe, (per, cpu), walls1, cpus1, full = _run(seq, 1, args.frames)
         _, _, walls2, cpus2, full2 = _run(seq, 2, args.frames)
         model = {k: float(np.median(v)) for k, v in per.items() if k != "frame"}
+        model_cpu = {k: float(np.median(v)) for k, v in cpu.items()}
         seq_frame = float(np.median([walls1[i] for i in full]))
         two_frame = float(np.median([walls2[i] for i in full2]))
         cpu1 = float(np.median([cpus1[i] for i in full]))
@@ -129,6 +132,14 @@ def main(argv=None) -> int:
             m = cv2.dilate(cv2.erode(m, np.ones((3, 3), np.uint8)), np.ones((5, 5), np.uint8))
             return cv2.connectedComponentsWithStats(m, connectivity=8)
 
+        def cpu_ms(fn, n=10):
+            out = []
+            for _ in range(n):
+                c = time.thread_time()
+                fn()
+                out.append((time.thread_time() - c) * 1e3)
+            return float(np.median(out))
+
         peers = {
             "ir_8bit": median_ms(ir_8bit, 10),
             "remap_ir": median_ms(lambda: cv2.remap(irp, *ir_maps, cv2.INTER_LINEAR), 10),
@@ -139,31 +150,45 @@ def main(argv=None) -> int:
             "birdseye": median_ms(lambda: cv2.warpPerspective(fused, pipe.bev_h, pipe.bev.size), 10),
             "ipm": median_ms(ipm, 10),
         }
+        peer_fns = {"ir_8bit": ir_8bit, "remap_ir": lambda: cv2.remap(irp, *ir_maps, cv2.INTER_LINEAR),
+                    "remap_vis": lambda: cv2.remap(rgb, *vis_maps, cv2.INTER_LINEAR),
+                    "fusion": lambda: cv_max(ir_reg, vis_u), "harris": lambda: cv2.cornerHarris(grey, 3, 3, 0.04),
+                    "sobel": sobel, "birdseye": lambda: cv2.warpPerspective(fused, pipe.bev_h, pipe.bev.size),
+                    "ipm": ipm}
+        peers_cpu = {k: cpu_ms(fn) for k, fn in peer_fns.items()}
     rows = []
     for k, v in model.items():
-        p = peers.get(k)
-        rows.append(f"| {k} | {v:.2f} | " + ("— (same host code)" if p is None else f"{p:.2f}")
-                    + " | " + ("" if not p else f"{v / p:.2f}") + " |")
+        p, c, pc = peers.get(k), model_cpu.get(k), peers_cpu.get(k)
+        rows.append(f"| {k} | {v:.2f} | " + ("—" if c is None else f"{c:.2f}") + " | "
+                    + ("— (same host code)" if p is None else f"{p:.2f} | {pc:.2f}")
+                    + ("" if p is not None else " | ") + " | " + ("" if not pc or not c else f"{c / pc:.2f}") + " |")
     core = [k for k in peers if k in model]
-    core_model = sum(model[k] for k in core)
-    core_cv = sum(peers[k] for k in core)
+    core_model = sum(model_cpu[k] for k in core)
+    core_cv = sum(peers_cpu[k] for k in core)
     stage_sum = sum(model.values())
+    stage_cpu = sum(model_cpu.values())
     w, h = reg.out_size
     lines = ["# `tarmac run` frame at full size, stage by stage (bench/bench_run.py)", "", machine_line(), "",
              f"IR 1024x768 + visible 960x720 (night-fog, rendered), common view {w}x{h}; {args.frames} frames, "
              f"medians over the {len(full)} frames where every stage runs (frames {full[0]}..{full[-1]}); "
              "model backend, no truth stages; OpenCV one thread.", "",
-             "| stage | model (ms) | OpenCV peer (ms) | model / OpenCV |", "|---|---:|---:|---:|", *rows,
-             f"| sum of the stages | {stage_sum:.1f} | | |",
-             f"| cores only ({', '.join(core)}) | {core_model:.1f} ({1e3 / core_model:.1f} frames/s) | "
+             "The machine was shared (load average in the header's run far above its 2 cores): wall times "
+             "measure the share this process got, CPU times (`time.thread_time` of the thread that ran the "
+             "stage) the work. The ratio column compares CPU times.", "",
+             "| stage | model wall (ms) | model CPU (ms) | OpenCV wall (ms) | OpenCV CPU (ms) | model / OpenCV (CPU) |",
+             "|---|---:|---:|---:|---:|---:|", *rows,
+             f"| sum of the stages | {stage_sum:.1f} | {stage_cpu:.1f} | | | |",
+             f"| cores only ({', '.join(core)}), CPU | | {core_model:.1f} ({1e3 / core_model:.1f} frames/s) | | "
              f"{core_cv:.1f} ({1e3 / core_cv:.1f} frames/s) | {core_model / core_cv:.2f} |", "",
              "| whole frame | wall (ms) | frames/s | CPU time of the process (ms) |", "|---|---:|---:|---:|",
              f"| in order, one thread | {seq_frame:.1f} | {1e3 / seq_frame:.2f} | {cpu1:.1f} |",
              f"| two lanes on two threads + read-ahead | {two_frame:.1f} | {1e3 / two_frame:.2f} | {cpu2:.1f} |", "",
              f"Renderer (both cameras, full size, with truth): {render_fps:.2f} frames/s.", "",
              "## What stands in the way of 30 frames/s (33.3 ms per frame)", ""]
-    ranked = sorted(model.items(), key=lambda kv: -kv[1])
-    lines += ["Stages by cost: " + ", ".join(f"{k} {v:.1f} ms" for k, v in ranked[:7]) + ".", ""]
+    ranked = sorted(model_cpu.items(), key=lambda kv: -kv[1])
+    lines += ["Stages by CPU time: " + ", ".join(f"{k} {v:.1f} ms" for k, v in ranked[:8]) + ".", ""]
+    import os
+    lines += [f"Load average at the end of the run: {os.getloadavg()[0]:.1f} (2 cores).", ""]
     args.out.write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0

@@ -18,7 +18,7 @@ def test_rtl_backend_gives_the_model_frames(tmp_path):
     env = envelope_for("A320")
     m = Pipeline(seq, env, backend="model").run_frame(0, keep_arrays=True)
     r = Pipeline(seq, env, backend="rtl").run_frame(0, keep_arrays=True)
-    for k in ("ir_reg", "vis_u", "fused", "bev"):
+    for k in ("ir_reg", "vis_u", "fused", "bev", "contour"):
         assert np.array_equal(m.arrays[k], r.arrays[k]), k
     assert r.core_flags["fusion"]["status"] == 0
     assert [(o["id"], o["zone"]) for o in r.obstacles] == [(o["id"], o["zone"]) for o in m.obstacles]

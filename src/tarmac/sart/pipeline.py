@@ -73,6 +73,7 @@ class FrameResult:
     truth_zone: int | None = None
     score: dict | None = None  # IPM detections against the truth (tarmac.ipm.truth)
     slam: dict | None = None  # the filter's statistics and pose sigmas
+    cpu_ms: dict = field(default_factory=dict)  # thread CPU time per stage
     arrays: dict = field(default_factory=dict)
 
 
@@ -470,14 +471,18 @@ class Pipeline:
         det, infos = self.ipm.detect(f["index"], f["bev"], None if p is None else pose_matrix(*p), usable)
         f["ipm"] = det
         if det is None:
-            f["core_flags"]["ipm"] = {"primed": 0, "reason": infos.get("reason", "")}
-            f["obstacles"] = []
+            # the display keeps the last detection through a frame IPM cannot compare (no flicker
+            # of the warning across a NUC frame); it is not scored
+            held = getattr(self, "_last_obstacles", None)
+            f["core_flags"]["ipm"] = {"primed": 0, "held": int(held is not None), "reason": infos.get("reason", "")}
+            f["obstacles"] = list(held or [])
             return
         f["core_flags"]["ipm"] = {"primed": 1, "blobs": len(det["blobs"]), "gain": infos["ipm_diff"]["gain"],
                                   "offset": infos["ipm_diff"]["offset"], **_flags(infos.get("warp"))}
         # the grid pixel -> view pixel map: the bird's-eye homography inverted
         g2v = np.linalg.inv(self.bev_h)
         f["obstacles"] = obstacles_of(det, self.envelope, g2v)
+        self._last_obstacles = f["obstacles"]
 
     def _truth_score(self, f):
         det = f.get("ipm")
@@ -613,20 +618,23 @@ class Pipeline:
             f["flags"] |= hmi.FLAG_GAP
         f["lost"] = lost
         times = {"load": (time.perf_counter() - t0) * 1e3}
+        cpu = {}  # CPU time of the thread that ran each stage (a loaded machine's wall time is not the work)
         if self._pool is None:
             for info, fn in self.stages:
-                t = time.perf_counter()
+                t, c = time.perf_counter(), time.thread_time()
                 fn(f)
                 times[info.name] = (time.perf_counter() - t) * 1e3
+                cpu[info.name] = (time.thread_time() - c) * 1e3
         else:
             lane_b = [(info, fn) for info, fn in self.stages if info.name in self.LANE_B]
             done = {info.name: threading.Event() for info, _ in lane_b}
 
             def run_b():
                 for info, fn in lane_b:
-                    t = time.perf_counter()
+                    t, c = time.perf_counter(), time.thread_time()
                     fn(f)
                     times[info.name] = (time.perf_counter() - t) * 1e3
+                    cpu[info.name] = (time.thread_time() - c) * 1e3
                     done[info.name].set()
 
             fut = self._pool.submit(run_b)
@@ -642,9 +650,10 @@ class Pipeline:
                         if fut.done():
                             fut.result()  # the visible lane failed: raise its error here
                             break
-                t = time.perf_counter()
+                t, c = time.perf_counter(), time.thread_time()
                 fn(f)
                 times[info.name] = (time.perf_counter() - t) * 1e3
+                cpu[info.name] = (time.thread_time() - c) * 1e3
             fut.result()
         times["frame"] = (time.perf_counter() - t0) * 1e3
         r = FrameResult(index=i, time=f["time"], flags=f["flags"], frames_lost_before=lost,
@@ -655,6 +664,7 @@ class Pipeline:
                         score=f.get("score"),
                         slam=None if "slam" not in f else {"sigma": f["slam"]["sigma"], **{
                             k: v for k, v in f["slam"]["stat"].items() if k not in ("frame", "t")}})
+        r.cpu_ms = cpu
         r.arrays["display"] = f["display"]
         if keep_arrays:
             for k in ("ir8", "ir_reg", "vis_u", "fused", "bev", "contour", "points"):
