@@ -188,6 +188,32 @@ def main(argv=None) -> int:
     ranked = sorted(model_cpu.items(), key=lambda kv: -kv[1])
     lines += ["Stages by CPU time: " + ", ".join(f"{k} {v:.1f} ms" for k, v in ranked[:8]) + ".", ""]
     import os
+
+    from tarmac.sart.pipeline import Pipeline as _P
+
+    lane_b = sum(model_cpu.get(k, 0.0) for k in _P.LANE_B)
+    lane_a = stage_cpu - lane_b
+    bound = max(lane_a, lane_b)
+    lines += [f"* The work: {stage_cpu:.0f} ms of CPU per frame for the stages ({1e3 / stage_cpu:.1f} frames/s on "
+              f"one idle core), of which the cores' models {core_model:.0f} ms (their OpenCV peers "
+              f"{core_cv:.0f} ms), the SLAM filter {model_cpu.get('slam', 0):.0f} ms (Python / NumPy EKF, "
+              f"30 landmarks) and the display {model_cpu.get('hmi', 0):.0f} ms.",
+              f"* Two lanes: the visible lane (remap_vis, Harris, SLAM) {lane_b:.0f} ms, the other "
+              f"{lane_a:.0f} ms; on two idle cores a frame could take no less than {bound:.0f} ms "
+              f"({1e3 / bound:.1f} frames/s) — the GIL-holding stages (Harris, Sobel, the filter, the display) "
+              "serialise part of that. On this shared machine the lanes' gain is the wall-time row above.",
+              "* For 30 frames/s (33 ms) the CPU work must shrink about "
+              f"{stage_cpu / 33.3 / 2:.1f}x even with both cores: Harris (a Numba loop "
+              f"{model_cpu['harris'] / peers_cpu['harris']:.1f}x its OpenCV peer, no `nogil`), the filter "
+              "(numerical Jacobians, a full covariance update per frame), the display (OpenCV drawing and "
+              "the map crop), the bird's-eye view (the warp model streams its frame at max(source, output), "
+              "the whole 1024x768 view for a 384x480 output: "
+              f"{model_cpu['birdseye'] / peers_cpu['birdseye']:.0f}x `warpPerspective`).",
+              "* `load` is PNG decoding of the synthetic sequence (read ahead on a third thread in the two-lane "
+              "run); a camera link has none.",
+              "* On the FPGA every core streams at 1 pixel/clock: 1024x768 at the ECP5 Fmax of remap "
+              "(>= 150 MHz, `syn/`) is about 5.2 ms per frame, the cores running concurrently; the host keeps "
+              "SLAM and the display.", ""]
     lines += [f"Load average at the end of the run: {os.getloadavg()[0]:.1f} (2 cores).", ""]
     args.out.write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
