@@ -290,3 +290,23 @@ def test_slam_pose_against_the_ground_truth(run):
     s = doc["metrics"]["slam"]
     assert s["mean_matched"] > 10 and not s["lost_frames"]
     assert all(r.slam["landmarks"] > 0 for r in doc["_results"])
+
+
+def test_two_lanes_give_the_frames_of_one_thread(sequence):
+    """The visible lane on its own thread and the read-ahead change nothing: display frames,
+    poses, flags and scores equal the in-order run, through the IPM's first frame (6)."""
+    from tarmac.sart.aircraft import envelope_for
+    from tarmac.sart.pipeline import Pipeline
+    from tarmac.scene.sequence import load_sequence
+
+    seq = load_sequence(sequence)
+    out = {}
+    for th in (1, 2):
+        p = Pipeline(seq, envelope_for("A320"), threads=th)
+        p.warm_up()
+        out[th] = [p.run_frame(i) for i in range(7)]
+        p.close()
+    for a, b in zip(out[1], out[2]):
+        assert np.array_equal(a.arrays["display"], b.arrays["display"]), a.index
+        assert (a.pose, a.flags, a.zone, a.score) == (b.pose, b.flags, b.zone, b.score), a.index
+    assert out[2][6].score is not None

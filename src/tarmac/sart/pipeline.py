@@ -40,6 +40,8 @@ BEV_X, BEV_Y, BEV_RES = (2.0, 62.0), (-24.0, 24.0), 0.125
 NUC_SPREAD_RATIO = 0.25
 #: The warp core's largest cache (``tarmac.models.warp``).
 WARP_MAX_LINES = 512
+#: The order of the cores' status flags on the display and in ``run.json``.
+CORE_FLAG_ORDER = ("clahe", "remap_ir", "remap_vis", "fusion", "harris", "slam", "sobel", "warp", "ipm")
 #: Sobel contours drawn on the display: magnitude |Gx| + |Gy| at or above this.
 SOBEL_THRESHOLD = 96
 #: A frame-time gap above this many nominal periods means frames were dropped.
@@ -573,6 +575,10 @@ class Pipeline:
             f["pose"] = f["pose_truth"]
 
     def _hmi(self, f):
+        # one order for the cores' flags whatever lane finished first (the display and run.json
+        # are the same with one thread or two)
+        rank = {k: n for n, k in enumerate(CORE_FLAG_ORDER)}
+        f["core_flags"] = dict(sorted(f["core_flags"].items(), key=lambda kv: (rank.get(kv[0], len(rank)), kv[0])))
         f["display"] = hmi.compose(f, self)
 
     # -- the loop ------------------------------------------------------------------------------
