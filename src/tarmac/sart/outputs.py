@@ -201,6 +201,11 @@ def write_report(path: Path, doc: dict, key_frames: dict) -> None:
                   + " (IR held from the last scene frame; SLAM runs on the visible view)")
     faults.append("dropped frames: " + (", ".join(f"{v} dropped frame(s) before frame {k}"
                                                   for k, v in m.get("gaps", {}).items()) or "none") + " (found from the frame times; SLAM predicts over the gap)")
+    skipped = [(f["index"], f["core_flags"]["ipm"].get("reason", "")) for f in doc["frames"]
+               if f.get("core_flags", {}).get("ipm", {}).get("primed") == 0]
+    if skipped:
+        faults.append("IPM not compared on frames " + ", ".join(f"{k} ({r})" for k, r in skipped)
+                      + "; the display holds the last detection there")
     parts.append("<h2>Results</h2><ul>" + "".join(f"<li>{html.escape(t)}</li>" for t in head + faults) + "</ul>")
     parts.append("<h2>Metrics</h2>" + _table([(k, json.dumps(_clean(v))) for k, v in m.items()], ("metric", "value")))
     parts.append(f"<h2>Trajectory</h2><img alt='trajectory' src='{p['trajectory']}'>")
