@@ -7,9 +7,10 @@ Each stage is a named step with a kind:
 * ``host`` — software the thesis runs beside the FPGA (truth read-out, envelope, pose, HMI);
 * ``placeholder`` — stands in for a core that has not landed (said in ``run.json``).
 
-Stages whose cores are not in ``tarmac.stages`` yet (CLAHE, Harris/BRIEF, Sobel, IPM, SLAM)
-are listed as *absent*; :data:`PLUGGABLE` says where each goes in the loop, so adding one is
-an adapter here and nothing else.
+The parts of the LDF in :data:`PLUGGABLE` (CLAHE, Harris/BRIEF, Sobel, IPM, SLAM) run when their
+cores are in ``tarmac.stages`` and the sequence allows them (SLAM needs frame times, IPM an ego
+motion); otherwise they are listed as *absent* in ``run.json`` and the loop falls back (percentile
+stretch, odometry pose, truth obstacles labelled as such).
 """
 
 from __future__ import annotations
@@ -303,9 +304,17 @@ class Pipeline:
         self.table_info["birdseye"] = {"n_lines": self.bev_n_lines, "row_offset": int(self.bev_offset),
                                        "frame": [int(v) for v in self.bev_frame]}
 
+    def _runs(self, part: str) -> bool:
+        """Whether a part of the LDF runs in this loop (its cores exist and the sequence allows it)."""
+        if part in ("harris", "brief", "slam"):
+            return self.slam is not None
+        if part == "ipm":
+            return self.ipm is not None
+        return part in self.available
+
     def stage_report(self) -> dict:
         return {"ran": [vars(i) for i, _ in self.stages],
-                "absent": {k: v for k, v in PLUGGABLE.items() if k not in self.available},
+                "absent": {k: v for k, v in PLUGGABLE.items() if not self._runs(k)},
                 "available_on_this_checkout": self.available}
 
     def warm_up(self):

@@ -81,9 +81,9 @@ def run_sequence(seq_dir, out_dir, *, frames: int | None = None, backend: str = 
         notes.append("no groundtruth.csv: trajectory error skipped")
     absent = pipe.stage_report()["absent"]
     if absent:
-        notes.append("stages not on this checkout: " + ", ".join(absent)
-                     + "; obstacles are ground-truth outlines and the pose is "
-                     + pipe.pose_source + " until their cores land")
+        notes.append("not run on this checkout / sequence: " + ", ".join(absent) + " (run.json stages.absent; "
+                     f"the pose is from {pipe.pose_source}"
+                     + (", the obstacles are ground-truth outlines" if pipe.ipm is None else "") + ")")
     out.mkdir(parents=True, exist_ok=True)
     pipe.warm_up()
     video = outputs.VideoWriter(out / outputs.VIDEO_NAME, fps=_fps(seq))
