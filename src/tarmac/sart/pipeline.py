@@ -7,9 +7,10 @@ Each stage is a named step with a kind:
 * ``host`` — software the thesis runs beside the FPGA (truth read-out, envelope, pose, HMI);
 * ``placeholder`` — stands in for a core that has not landed (said in ``run.json``).
 
-Stages whose cores are not in ``tarmac.stages`` yet (CLAHE, Harris/BRIEF, Sobel, IPM, SLAM)
-are listed as *absent*; :data:`PLUGGABLE` says where each goes in the loop, so adding one is
-an adapter here and nothing else.
+The parts of the LDF in :data:`PLUGGABLE` (CLAHE, Harris/BRIEF, Sobel, IPM, SLAM) run when their
+cores are in ``tarmac.stages`` and the sequence allows them (SLAM needs frame times, IPM an ego
+motion); otherwise they are listed as *absent* in ``run.json`` and the loop falls back (percentile
+stretch, odometry pose, truth obstacles labelled as such).
 """
 
 from __future__ import annotations
@@ -40,6 +41,10 @@ BEV_X, BEV_Y, BEV_RES = (2.0, 62.0), (-24.0, 24.0), 0.125
 NUC_SPREAD_RATIO = 0.25
 #: The warp core's largest cache (``tarmac.models.warp``).
 WARP_MAX_LINES = 512
+#: The order of the cores' status flags on the display and in ``run.json``.
+CORE_FLAG_ORDER = ("clahe", "remap_ir", "remap_vis", "fusion", "harris", "slam", "sobel", "warp", "ipm")
+#: Sobel contours drawn on the display: magnitude |Gx| + |Gy| at or above this.
+SOBEL_THRESHOLD = 96
 #: A frame-time gap above this many nominal periods means frames were dropped.
 GAP_FACTOR = 1.5
 
@@ -67,6 +72,11 @@ class FrameResult:
     core_flags: dict = field(default_factory=dict)
     times_ms: dict = field(default_factory=dict)
     truth_obstacle_pixels: int | None = None
+    truth_obstacles: list = field(default_factory=list)  # metrics only
+    truth_zone: int | None = None
+    score: dict | None = None  # IPM detections against the truth (tarmac.ipm.truth)
+    slam: dict | None = None  # the filter's statistics and pose sigmas
+    cpu_ms: dict = field(default_factory=dict)  # thread CPU time per stage
     arrays: dict = field(default_factory=dict)
 
 
@@ -159,12 +169,15 @@ def registration_error(seq, reg, frame: int = 0, step: int = 2) -> dict:
 class Pipeline:
     """The per-frame LDF of one sequence (both cameras ``ir`` and ``vis`` required)."""
 
-    def __init__(self, seq, envelope: Envelope, *, backend: str = "model", fusion_mode: str = "max"):
+    def __init__(self, seq, envelope: Envelope, *, backend: str = "model", fusion_mode: str = "max",
+                 threads: int = 2, metrics: bool = True):
         for cam in ("ir", "vis"):
             if cam not in seq.cameras:
                 raise TarmacError(f"{seq.path}: tarmac run needs the ir/ and vis/ cameras "
                                   f"(this sequence has {', '.join(seq.cameras)})")
         self.seq, self.envelope, self.backend, self.fusion_mode = seq, envelope, backend, fusion_mode
+        #: False: no truth stages (what a camera link runs; the benchmark)
+        self.metrics = bool(metrics)
         from tarmac.geometry.registration import registration_for_sequence
 
         self.cal_vis = seq.calib["vis"]
@@ -175,24 +188,54 @@ class Pipeline:
         st = self.reg.stats
         self.table_info = {"view": list(self.view_size),
                            **{f"{c}_{k}": int(st[c][k]) for c in ("ir", "vis") for k in ("outside", "beyond_reach")}}
-        self.has_truth = seq.has_truth("vis")
+        self.has_truth = seq.has_truth("vis") and self.metrics
         self.rays = None
         if self.has_truth:
             from tarmac.geometry.ground import pixel_rays
             self.rays = pixel_rays(self.cal_vis)
         self.available = stages.list_stages()
         self.gaps = frame_gaps(seq.times)
-        self.pose_source = self._pose_source()
         from tarmac.geometry.homography import BirdsEye
         self.bev = BirdsEye(BEV_X, BEV_Y, BEV_RES)
         self.bev_h = self.bev.homography(self.K_view, self.T_vis)
         self._place_birdseye()
+        # SLAM on the visible view after the remap core, new landmarks from the Harris core
+        self.slam = None
+        w = self.view_size[0]
+        self.harris_tile_log2 = int(np.clip(round(np.log2(max(w, 16) / 12)), 4, 7))
+        if "harris" in self.available and seq.times is not None and len(seq) > 1:
+            from tarmac.sart.slam_step import SlamStep
+            self.slam = SlamStep(seq, self.K_view, self.view_size, self.T_vis, tile=1 << self.harris_tile_log2)
+        self.pose_source = self._pose_source()
+        # mono IPM on the bird's-eye view, ego motion from dead reckoning (else the SLAM pose)
+        self.ipm = None
+        self.ipm_motion = "none"
+        if {"warp", "ipm_diff", "morph"} <= set(self.available):
+            from tarmac.sart.detect import BevIpm
+            od = seq.odometry
+            self.ipm_motion = "odometry" if od is not None and od.x is not None else (
+                "slam" if self.slam is not None else "none")
+            if self.ipm_motion != "none":
+                self.ipm = BevIpm(self.bev, self._bev_valid(), backend="model" if backend == "model" else backend)
+        self.scorer = None
+        from tarmac.sart.detect import TruthCache
+        self.truth_seq = TruthCache(seq)
+        if self.ipm is not None and self.has_truth and seq.poses is not None:
+            from tarmac.sart.detect import truth_scorer
+            self.scorer = truth_scorer(self.truth_seq, self.bev, self.ipm.s.step)
+        #: 2: the visible lane (remap_vis, Harris, SLAM, truth) on a second thread beside the
+        #: IR / fusion / bird's-eye / IPM lane, and the next frame's files read ahead; 1: in order
+        self.threads = int(threads)
+        self._pool = None
+        self._next = None
         self.stages = self._stage_list()
         self._spreads: list[float] = []
         self._ir_prev: np.ndarray | None = None
 
     # -- the stage list ------------------------------------------------------------------------
     def _pose_source(self) -> str:
+        if self.slam is not None:
+            return "slam"
         od = self.seq.odometry
         if od is not None and od.x is not None:
             return "odometry"
@@ -214,16 +257,35 @@ class Pipeline:
         s.append((StageInfo("fusion", "core", "fusion", f"mode {self.fusion_mode}"), self._fusion))
         if "warp" in self.available:
             s.append((StageInfo("birdseye", "core", "warp", "bird's-eye view of the fused frame"), self._birdseye))
+        if self.slam is not None:
+            s.append((StageInfo("harris", "core", "harris",
+                                f"Harris points (tile {1 << self.harris_tile_log2} px) + BRIEF-256 on the visible view"),
+                      self._harris))
+            s.append((StageInfo("slam", "host", None,
+                                "EKF-SLAM (tarmac.slam): active search by ZNCC, new landmarks from the Harris points"),
+                      self._slam))
+        s.append((StageInfo("sobel", "core", "sobel", f"contours of the fused view (threshold {SOBEL_THRESHOLD})"),
+                  self._sobel))
+        if self.ipm is not None:
+            s.append((StageInfo("ipm", "core", "warp+ipm_diff+morph",
+                                f"mono IPM on the bird's-eye view: frame n against n-{self.ipm.s.step} "
+                                f"(ego motion from {self.ipm_motion}), |a-b| >= {self.ipm.s.thresh}, "
+                                f"erode {self.ipm.s.erode} / dilate {self.ipm.s.dilate}, blobs >= {self.ipm.s.min_area} px"),
+                      self._ipm))
         if self.has_truth:
-            s.append((StageInfo("truth_read", "host", None, "read the visible camera's truth files (masks, depth)"),
+            s.append((StageInfo("truth_read", "host", None, "read the visible camera's truth files (masks, depth): metrics only"),
                       self._truth_read))
-            s.append((StageInfo("obstacles", "host", None,
-                                "ground-truth obstacles (no detector stage yet): outlines and footprints"),
+            s.append((StageInfo("truth_obstacles", "host", None,
+                                "ground-truth obstacles (outlines, footprints, zone): metrics only, not displayed"),
                       self._truth_obstacles))
+            if self.ipm is not None and self.seq.poses is not None:
+                s.append((StageInfo("truth_score", "host", None,
+                                    "IPM detections against the truth on the grid (tarmac.ipm.truth): metrics only"),
+                          self._truth_score))
         s.append((StageInfo("envelope", "host", None,
                             f"{self.envelope.aircraft} wing/gear corridor, {self.envelope.lookahead:g} m ahead"),
                   self._envelope))
-        s.append((StageInfo("pose", "host", None, f"pose from {self.pose_source} (no SLAM stage yet)"), self._pose))
+        s.append((StageInfo("pose", "host", None, f"pose from {self.pose_source}"), self._pose))
         s.append((StageInfo("hmi", "host", None, "1152x864 display frame with 30 result lines"), self._hmi))
         return s
 
@@ -242,9 +304,17 @@ class Pipeline:
         self.table_info["birdseye"] = {"n_lines": self.bev_n_lines, "row_offset": int(self.bev_offset),
                                        "frame": [int(v) for v in self.bev_frame]}
 
+    def _runs(self, part: str) -> bool:
+        """Whether a part of the LDF runs in this loop (its cores exist and the sequence allows it)."""
+        if part in ("harris", "brief", "slam"):
+            return self.slam is not None
+        if part == "ipm":
+            return self.ipm is not None
+        return part in self.available
+
     def stage_report(self) -> dict:
         return {"ran": [vars(i) for i, _ in self.stages],
-                "absent": {k: v for k, v in PLUGGABLE.items() if k not in self.available},
+                "absent": {k: v for k, v in PLUGGABLE.items() if not self._runs(k)},
                 "available_on_this_checkout": self.available}
 
     def warm_up(self):
@@ -257,6 +327,18 @@ class Pipeline:
                    {"mode": self.fusion_mode})
         if "warp" in self.available:
             stages.warm_up("warp", {"frame": np.zeros((4, 4, 3), np.uint8), "homography": np.eye(3)})
+            stages.warm_up("warp", {"frame": np.zeros((4, 4), np.uint8), "homography": np.eye(3)})
+        if "clahe" in self.available:
+            stages.warm_up("clahe", {"frames": [np.zeros((2, 2), np.uint16)]})
+        z = np.zeros((64, 64), np.uint8)
+        if self.slam is not None:
+            stages.run("harris", {"image": z}, {"tile_log2": 4, "brief": 256})
+        stages.run("sobel", {"rgb": np.zeros((8, 8, 3), np.uint8)}, {"threshold": SOBEL_THRESHOLD})
+        if self.ipm is not None:
+            stages.run("ipm_diff", {"a": z, "b": z}, {"thresh": 16})
+            for k in (self.ipm.s.erode, self.ipm.s.dilate):
+                if k:
+                    stages.run("morph", {"frame": z}, {"size": k, "op": "erode"})
 
     # -- stages --------------------------------------------------------------------------------
     def _nuc_check(self, f) -> bool:
@@ -295,6 +377,9 @@ class Pipeline:
             t = CLAHE_SETTINGS["tile"]
             self._clahe = ClaheModel(t, t, w, h)
         cs = CLAHE_SETTINGS
+        # no table yet (the first frames after reset): the core's linear mapping, not the scene's
+        # equalised view (IPM skips such frames)
+        f["ir_first"] = self._clahe.lut is None
         self._hold_or(f, lambda ir: self._clahe.frame(ir, clip=cs["clip"], smooth=cs["smooth"],
                                                        flat_bins=cs["flat_bins"]))
 
@@ -328,15 +413,112 @@ class Pipeline:
         f["bev"] = np.ascontiguousarray(out[self.bev_offset:self.bev_offset + h, :w])
         f["core_flags"]["warp"] = _flags(info)
 
+    def _bev_valid(self) -> np.ndarray:
+        """Grid pixels of the bird's-eye view that the visible camera fills (its remap table
+        onto the view, then the warp onto the grid, both models: a fixed ROM in hardware)."""
+        from tarmac.geometry.registration import pad_to
+
+        seen = []
+        for cam, table in (("vis", self.reg.vis_table), ("ir", self.reg.ir_table)):
+            cal = self.seq.calib[cam]
+            white = np.full((cal.height, cal.width), 255, np.uint8)
+            out, _ = stages.run("remap", {"frame": pad_to(white, self.view_size), "table": table}, {"fill": 0})
+            seen.append(out)
+        # both cameras: the fused view changes character at the IR image's border, which is fixed
+        # in the vehicle frame and so moves against the ground between two frames
+        both = np.where((seen[0] == 255) & (seen[1] == 255), 255, 0).astype(np.uint8)
+        out, _ = stages.run("warp", {"frame": np.repeat(both[..., None], 3, axis=2), "homography": self.bev_core_h},
+                            {"size": tuple(self.bev_frame), "n_lines": self.bev_n_lines, "fill": 0})
+        bw, bh = self.bev.size
+        return out[self.bev_offset:self.bev_offset + bh, :bw, 0] == 255
+
+    def _harris(self, f):
+        from tarmac.sart.detect import grey
+
+        g = grey(f["vis_u"])
+        f["grey"] = g
+        tp, info = stages.run("harris", {"image": g}, {"tile_log2": self.harris_tile_log2, "brief": 256},
+                              backend=self.backend)
+        e = tp.in_frame()
+        e = e[tp.valid[e]]
+        resp = tp.response[e]
+        # the tiles' best points above 1 % of the frame's best (tarmac.slam.features' rule), strongest first
+        keep = resp > max(0, 0.01 * float(resp.max())) if len(resp) else np.zeros(0, bool)
+        order = np.argsort(-resp[keep], kind="stable")
+        ee = e[keep][order]
+        f["points"] = np.c_[tp.x[ee], tp.y[ee]].astype(np.float64)
+        described = np.asarray(info.get("described", np.zeros(0, bool)))
+        f["core_flags"]["harris"] = {"points": int(len(ee)),
+                                     "brief_described": int(described[ee].sum()) if described.size else 0}
+
+    def _slam(self, f):
+        flat = bool(f["grey"][::4, ::4].std() < 1.0)  # a visible frame without contrast: prediction only
+        r = self.slam.step(f["index"], f["time"], f["grey"], f["points"], flat)
+        f["slam"] = r
+        f["pose"] = r["pose"]
+        st = r["stat"]
+        f["core_flags"]["slam"] = {"landmarks": int(st["landmarks"]), "matched": int(st["matched"]),
+                                   "inliers": int(st["inliers"]), "new": int(st["new"])}
+        if r["lost"] or flat:
+            f["slam_lost"] = True  # merged into the flags by the other lane (no shared read-modify-write)
+
+    def _sobel(self, f):
+        words, _ = stages.run("sobel", {"rgb": f["fused"]}, {"threshold": SOBEL_THRESHOLD}, backend=self.backend)
+        f["contour"] = (words >> 24).astype(np.uint8)
+        f["core_flags"]["sobel"] = {"contour_px": int(np.count_nonzero(f["contour"]))}
+
+    def _ego_pose(self, f):
+        i = f["index"]
+        if self.ipm_motion == "odometry":
+            od = self.seq.odometry
+            return float(od.x[i]), float(od.y[i]), float(od.yaw[i])
+        return f.get("pose")
+
+    def _ipm(self, f):
+        from tarmac.sart.detect import obstacles_of, pose_matrix
+
+        p = self._ego_pose(f)
+        usable = not (f["flags"] & hmi.FLAG_NUC) and not f.get("ir_first")
+        det, infos = self.ipm.detect(f["index"], f["bev"], None if p is None else pose_matrix(*p), usable)
+        f["ipm"] = det
+        if det is None:
+            # the display keeps the last detection through a frame IPM cannot compare (no flicker
+            # of the warning across a NUC frame); it is not scored
+            held = getattr(self, "_last_obstacles", None)
+            f["core_flags"]["ipm"] = {"primed": 0, "held": int(held is not None), "reason": infos.get("reason", "")}
+            f["obstacles"] = list(held or [])
+            return
+        f["core_flags"]["ipm"] = {"primed": 1, "blobs": len(det["blobs"]), "gain": infos["ipm_diff"]["gain"],
+                                  "offset": infos["ipm_diff"]["offset"], **_flags(infos.get("warp"))}
+        # the grid pixel -> view pixel map: the bird's-eye homography inverted
+        g2v = np.linalg.inv(self.bev_h)
+        f["obstacles"] = obstacles_of(det, self.envelope, g2v)
+        self._last_obstacles = f["obstacles"]
+
+    def _truth_score(self, f):
+        det = f.get("ipm")
+        if det is None:
+            return
+        from tarmac.sart.detect import _Det
+
+        fs, objs = self.scorer.score(_Det(det))
+        f["score"] = {"objects": fs.objects, "detected": fs.detected, "blobs": fs.blobs,
+                      "false_alarms": fs.false_alarms, "fp_px": fs.fp_px, "free_px": fs.free_px, "iou": fs.iou,
+                      "per_object": [{"id": o.id, "cls": o.cls, "range_m": o.range_m, "detected": bool(o.detected),
+                                      "scored": bool(o.scored)} for o in objs]}
+
     def _truth_read(self, f):
-        f["truth"] = self.seq.truth(f["index"], "vis")
+        t = f.pop("truth_pre", None)
+        if t is None:
+            t = self.seq.truth(f["index"], "vis")
+        self.truth_seq.put(f["index"], "vis", t)
+        f["truth"] = t
 
     def _truth_obstacles(self, f):
         truth = f["truth"]
-        f["flags"] |= hmi.FLAG_TRUTH_OBSTACLES
         obs = []
         if truth.obstacle is None or truth.object_id is None or truth.depth is None:
-            f["obstacles"] = obs
+            f["truth_obstacles"] = obs
             return
         mask = truth.obstacle
         f["truth_obstacle_pixels"] = int(mask.sum())
@@ -373,16 +555,25 @@ class Pipeline:
                          float(allp[:, 0].max()), float(allp[:, 1].max())] if len(allp) else [0, 0, 0, 0],
                 "_outlines": outlines, "_ground": low[:, :2][:: max(1, len(low) // 400)],
             })
-        f["obstacles"] = obs
+        f["truth_obstacles"] = obs
 
     def _envelope(self, f):
+        if self.ipm is None and "truth_obstacles" in f:
+            # no detector on this checkout: the display shows the truth, labelled so
+            f["obstacles"] = f["truth_obstacles"]
+            f["flags"] |= hmi.FLAG_TRUTH_OBSTACLES
+        if "truth_obstacles" in f:
+            f["truth_zone"] = max([o["zone"] for o in f["truth_obstacles"]], default=CLEAR)
         f["zone"] = max([o["zone"] for o in f.get("obstacles", [])], default=CLEAR)
         if f["zone"] != CLEAR:
             f["flags"] |= hmi.FLAG_WARNING
 
     def _pose(self, f):
         i = f["index"]
-        f["flags"] |= hmi.FLAG_POSE_NOT_SLAM
+        if self.pose_source != "slam":
+            f["flags"] |= hmi.FLAG_POSE_NOT_SLAM
+        if f.get("slam_lost"):
+            f["flags"] |= hmi.FLAG_SLAM_LOST
         if self.seq.poses is not None:
             T = self.seq.poses[i]
             f["pose_truth"] = (float(T[0, 3]), float(T[1, 3]), _yaw(T))
@@ -393,30 +584,105 @@ class Pipeline:
             f["pose"] = f["pose_truth"]
 
     def _hmi(self, f):
+        # one order for the cores' flags whatever lane finished first (the display and run.json
+        # are the same with one thread or two)
+        rank = {k: n for n, k in enumerate(CORE_FLAG_ORDER)}
+        f["core_flags"] = dict(sorted(f["core_flags"].items(), key=lambda kv: (rank.get(kv[0], len(rank)), kv[0])))
         f["display"] = hmi.compose(f, self)
 
     # -- the loop ------------------------------------------------------------------------------
+    #: The visible lane: stages that only need the visible frame (and the truth files).
+    LANE_B = ("remap_vis", "harris", "slam", "truth_read", "truth_obstacles")
+
+    def _waits(self) -> dict:
+        """Stage of the main lane -> what it waits for in the visible lane."""
+        w = {"fusion": "remap_vis", "truth_score": "*", "envelope": "*", "pose": "*", "hmi": "*"}
+        if self.ipm_motion == "slam":
+            w["ipm"] = "slam"
+        return w
+
+    def _load(self, i):
+        return self.seq.ir(i), self.seq.vis(i), (self.seq.truth(i, "vis") if self.has_truth else None)
+
+    def close(self):
+        if self._pool is not None:
+            self._pool.shutdown(wait=True)
+            self._pool = None
+
     def run_frame(self, i: int, keep_arrays: bool = False) -> FrameResult:
+        import threading
+        from concurrent.futures import ThreadPoolExecutor
+
         t0 = time.perf_counter()
+        if self.threads > 1 and self._pool is None:
+            self._pool = ThreadPoolExecutor(2, thread_name_prefix="tarmac-run")
+        if self._next is not None and self._next[0] == i:
+            ir16, vis, truth = self._next[1].result()
+        else:
+            ir16, vis, truth = self._load(i)
+        self._next = None
+        if self._pool is not None and i + 1 < len(self.seq):
+            self._next = (i + 1, self._pool.submit(self._load, i + 1))  # read ahead beside this frame
         f = {"index": i, "flags": 0, "core_flags": {}, "obstacles": [],
              "time": None if self.seq.times is None else float(self.seq.times[i]),
-             "ir16": self.seq.ir(i), "vis": self.seq.vis(i)}
+             "ir16": ir16, "vis": vis}
+        if truth is not None:
+            f["truth_pre"] = truth
         lost = int(self.gaps[i]) if len(self.gaps) else 0
         if lost:
             f["flags"] |= hmi.FLAG_GAP
         f["lost"] = lost
         times = {"load": (time.perf_counter() - t0) * 1e3}
-        for info, fn in self.stages:
-            t = time.perf_counter()
-            fn(f)
-            times[info.name] = (time.perf_counter() - t) * 1e3
+        cpu = {}  # CPU time of the thread that ran each stage (a loaded machine's wall time is not the work)
+        if self._pool is None:
+            for info, fn in self.stages:
+                t, c = time.perf_counter(), time.thread_time()
+                fn(f)
+                times[info.name] = (time.perf_counter() - t) * 1e3
+                cpu[info.name] = (time.thread_time() - c) * 1e3
+        else:
+            lane_b = [(info, fn) for info, fn in self.stages if info.name in self.LANE_B]
+            done = {info.name: threading.Event() for info, _ in lane_b}
+
+            def run_b():
+                for info, fn in lane_b:
+                    t, c = time.perf_counter(), time.thread_time()
+                    fn(f)
+                    times[info.name] = (time.perf_counter() - t) * 1e3
+                    cpu[info.name] = (time.thread_time() - c) * 1e3
+                    done[info.name].set()
+
+            fut = self._pool.submit(run_b)
+            waits = self._waits()
+            for info, fn in self.stages:
+                if info.name in self.LANE_B:
+                    continue
+                w = waits.get(info.name)
+                if w == "*":
+                    fut.result()
+                elif w in done:
+                    while not done[w].wait(0.02):
+                        if fut.done():
+                            fut.result()  # the visible lane failed: raise its error here
+                            break
+                t, c = time.perf_counter(), time.thread_time()
+                fn(f)
+                times[info.name] = (time.perf_counter() - t) * 1e3
+                cpu[info.name] = (time.thread_time() - c) * 1e3
+            fut.result()
+        times["frame"] = (time.perf_counter() - t0) * 1e3
         r = FrameResult(index=i, time=f["time"], flags=f["flags"], frames_lost_before=lost,
                         zone=f.get("zone", CLEAR), pose=f.get("pose"), pose_truth=f.get("pose_truth"),
                         obstacles=f["obstacles"], core_flags=f["core_flags"], times_ms=times,
-                        truth_obstacle_pixels=f.get("truth_obstacle_pixels"))
+                        truth_obstacle_pixels=f.get("truth_obstacle_pixels"),
+                        truth_obstacles=f.get("truth_obstacles", []), truth_zone=f.get("truth_zone"),
+                        score=f.get("score"),
+                        slam=None if "slam" not in f else {"sigma": f["slam"]["sigma"], **{
+                            k: v for k, v in f["slam"]["stat"].items() if k not in ("frame", "t")}})
+        r.cpu_ms = cpu
         r.arrays["display"] = f["display"]
         if keep_arrays:
-            for k in ("ir8", "ir_reg", "vis_u", "fused", "bev"):
+            for k in ("ir8", "ir_reg", "vis_u", "fused", "bev", "contour", "points"):
                 if k in f:
                     r.arrays[k] = f[k]
         return r
