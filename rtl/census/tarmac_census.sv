@@ -306,41 +306,84 @@ module tarmac_census #(
     end
   end
 
-  // ================================================================== stage P: D Hamming costs
-  function automatic logic [CW-1:0] popcount(input logic [NB-1:0] v);
-    // balanced adder tree over the NB bits (CW >= CC bits hold every sum)
-    logic [CW-1:0] s [64];
-    for (int i = 0; i < 64; i++) s[i] = (i < NB) ? CW'(v[i]) : '0;
-    for (int n = 32; n >= 1; n = n / 2) begin
-      for (int i = 0; i < n; i++) s[i] = s[2*i] + s[2*i+1];
+  // ================================================================== stages P1-P3: D Hamming costs
+  // popcount(CL ^ CR(x-d)) in three clocks: P1 counts the XOR bits in groups of three (one
+  // 6-input function per sum bit), P2 adds the groups in chunks of four (two adder levels),
+  // P3 adds the chunks (one level at 5x5, three at 9x7) and applies the border (C = NB
+  // where the right code does not exist).
+  localparam int NG  = (NB + 2) / 3;          // groups of three bits (2-bit counts)
+  localparam int NCH = (NG + 3) / 4;          // chunks of four groups (sums <= 12, 4 bits)
+
+  function automatic logic [2*NG-1:0] group_counts(input logic [NB-1:0] v);
+    logic [3*NG-1:0] x;
+    x = (3 * NG)'(v);
+    for (int g = 0; g < NG; g++) begin
+      // full adder of bits 3g .. 3g+2: {carry, sum}
+      group_counts[2*g]   = x[3*g] ^ x[3*g+1] ^ x[3*g+2];
+      group_counts[2*g+1] = (x[3*g] & x[3*g+1]) | (x[3*g] & x[3*g+2]) | (x[3*g+1] & x[3*g+2]);
     end
-    popcount = s[0];
   endfunction
 
+  function automatic logic [4*NCH-1:0] chunk_sums(input logic [2*NG-1:0] gc);
+    logic [3:0] s [4];
+    for (int c = 0; c < NCH; c++) begin
+      for (int k = 0; k < 4; k++) s[k] = (4 * c + k < NG) ? 4'(gc[2*(4*c+k) +: 2]) : 4'd0;
+      chunk_sums[4*c +: 4] = (s[0] + s[1]) + (s[2] + s[3]);
+    end
+  endfunction
+
+  function automatic logic [CC-1:0] chunk_total(input logic [4*NCH-1:0] cs);
+    // balanced sum of the NCH chunk sums (NCH <= 8)
+    logic [CC-1:0] t [8];
+    for (int i = 0; i < 8; i++) t[i] = (i < NCH) ? CC'(cs[4*i +: 4]) : '0;
+    for (int n = 4; n >= 1; n = n / 2) begin
+      for (int i = 0; i < n; i++) t[i] = t[2*i] + t[2*i+1];
+    end
+    chunk_total = t[0];
+  endfunction
+
+  logic [D-1:0][2*NG-1:0]  p1_g_q;
+  logic [D-1:0]            p1_xv_q, p2_xv_q;
+  logic [D-1:0][4*NCH-1:0] p2_s_q;
+  logic [1:0]              p1_user_q, p1_last_q, p1_ok_q, p1_fresh_q;  // [0] P1, [1] P2
+  logic [1:0][QW-1:0]      p1_cfg_q;
+
+  always_ff @(posedge clk) begin
+    if (adv) begin
+      for (int d = 0; d < D; d++) begin
+        p1_g_q[d]  <= group_counts(c_l_q ^ ((d == 0) ? c_r_q : rsh_q[(d == 0) ? 0 : d - 1]));
+        p1_xv_q[d] <= XE'(c_x_q) >= XE'(WIN_W - 1 + d);
+        p2_s_q[d]  <= chunk_sums(p1_g_q[d]);
+      end
+      p2_xv_q       <= p1_xv_q;
+      p1_user_q     <= {p1_user_q[0], c_user_q};
+      p1_last_q     <= {p1_last_q[0], c_last_q};
+      p1_ok_q       <= {p1_ok_q[0], c_rows_q && (XE'(c_x_q) >= XE'(BORDER))};
+      p1_fresh_q    <= {p1_fresh_q[0], c_x_q == XW'(WIN_W - 1)};
+      p1_cfg_q      <= {p1_cfg_q[0], c_cfg_q};
+    end
+  end
+
   logic [DN*CW-1:0] cost_d, p_cost_q;
-  logic             p_valid_q, p_user_q, p_last_q, p_ok_q;
+  logic             p_valid_q, p_user_q, p_last_q, p_ok_q, p_fresh_q;
   logic [QW-1:0]    p_cfg_q;
-  logic [XW-1:0]    p_x_q;
 
   for (genvar d = 0; d < DN; d++) begin : gen_cost
     if (d >= D) begin : gen_pad
       assign cost_d[CW*d +: CW] = PAD;
-    end else if (d == 0) begin : gen_d0
-      assign cost_d[CW*d +: CW] = (XE'(c_x_q) >= XE'(WIN_W - 1)) ? popcount(c_l_q ^ c_r_q) : CW'(NB);
     end else begin : gen_dk
-      assign cost_d[CW*d +: CW] = (XE'(c_x_q) >= XE'(WIN_W - 1 + d)) ? popcount(c_l_q ^ rsh_q[d-1])
-                                                               : CW'(NB);
+      assign cost_d[CW*d +: CW] = p2_xv_q[d] ? CW'(chunk_total(p2_s_q[d])) : CW'(NB);
     end
   end
 
   always_ff @(posedge clk) begin
     if (adv) begin
-      p_cost_q <= cost_d;
-      p_user_q <= c_user_q;
-      p_last_q <= c_last_q;
-      p_ok_q   <= c_rows_q && (XE'(c_x_q) >= XE'(BORDER));
-      p_cfg_q  <= c_cfg_q;
-      p_x_q    <= c_x_q;
+      p_cost_q  <= cost_d;
+      p_user_q  <= p1_user_q[1];
+      p_last_q  <= p1_last_q[1];
+      p_ok_q    <= p1_ok_q[1];
+      p_fresh_q <= p1_fresh_q[1];
+      p_cfg_q   <= p1_cfg_q[1];
     end
   end
 
@@ -372,7 +415,7 @@ module tarmac_census #(
     assign m     = vmin(l_q);
     assign p1    = CW'(p_cfg_q[13:8]);
     assign p2    = CW'(p_cfg_q[19:14]);
-    assign fresh = (p_x_q == XW'(WIN_W - 1));
+    assign fresh = p_fresh_q;
 
     always_comb begin : path
       logic [CW:0] best, cand;
@@ -417,51 +460,58 @@ module tarmac_census #(
   end
 
   // ================================================================== stage T: winner-take-all
+  // Every candidate carries its neighbours' costs (its own at d = 0 and d = D-1, where the
+  // sub-pixel step is off), so the winner's come out of the tree with it: no D-way
+  // multiplexer after the tree.
+  localparam int LV  = $clog2(DN);              // tree levels = clocks per tree
   localparam int S1W = DN * CW + 3 + QW;
-  logic [CW-1:0]    t_best;
-  logic [DW-1:0]    t_idx;
-  logic [S1W-1:0]   t_side;
-  logic [DN*CW-1:0] t_cost;
-  logic             t_user, t_last, t_ok;
-  logic [QW-1:0]    t_cfg;
+  logic [DN*2*CW-1:0] a_pay;
+  logic [CW-1:0]      t_best;
+  logic [DW-1:0]      t_idx;
+  logic [2*CW-1:0]    t_pay;
+  logic [S1W-1:0]     t_side;
+  logic [DN*CW-1:0]   t_cost;
+  logic               t_user, t_last, t_ok;
+  logic [QW-1:0]      t_cfg;
+
+  for (genvar d = 0; d < DN; d++) begin : gen_pay
+    if (d >= D) begin : gen_pad
+      assign a_pay[2*CW*d +: 2*CW] = {PAD, PAD};
+    end else if (d == 0 || d == D - 1) begin : gen_edge
+      assign a_pay[2*CW*d +: 2*CW] = {2{a_cost[CW*d +: CW]}};
+    end else begin : gen_inner
+      // {cost(d + 1), cost(d - 1)}
+      assign a_pay[2*CW*d +: 2*CW] = {a_cost[CW*(d+1) +: CW], a_cost[CW*(d-1) +: CW]};
+    end
+  end
 
   tarmac_census_tree #(
     .N      (DN),
     .COST_W (CW),
+    .PAY_W  (2 * CW),
     .SIDE_W (S1W)
   ) u_wta (
     .clk       (clk),
     .en        (adv),
     .costs     (a_cost),
+    .pay       (a_pay),
     .side      ({a_cost, a_user, a_last, a_ok, a_cfg}),
     .best_cost (t_best),
     .best_idx  (t_idx),
+    .best_pay  (t_pay),
     .side_out  (t_side)
   );
   assign {t_cost, t_user, t_last, t_ok, t_cfg} = t_side;
 
-  // ================================================================== stage M: neighbours, mask
+  // ================================================================== stage M: mask
+  // Candidates of the uniqueness test: |d - dL| > 1, decoded from dL directly (d is a
+  // constant per entry: three 6-input compares and an AND per cost bit).
   logic [DN*CW-1:0] masked;
-  logic [CW-1:0]    nb_m, nb_p;
-  logic             inner;
-
-  assign inner = (t_idx != '0) && (t_idx != DW'(D - 1));
-  // The winner's neighbours by a variable index into the packed cost vector (a balanced
-  // log2(D)-level multiplexer; a priority chain over d here was the ECP5 critical path).
-  logic [DN-1:0][CW-1:0] t_cost_v;
-  logic [DW-1:0]         idx_m, idx_p;
-  assign t_cost_v = t_cost;
-  assign idx_m    = t_idx - 1'b1;
-  assign idx_p    = t_idx + 1'b1;
-  assign nb_m     = inner ? t_cost_v[idx_m] : t_best;
-  assign nb_p     = inner ? t_cost_v[idx_p] : t_best;
-  always_comb begin : mask
-    int dl;
-    dl = int'(t_idx);
-    for (int d = 0; d < DN; d++) begin
-      // candidates of the uniqueness test: |d - dL| > 1
-      masked[CW*d +: CW] = (d < dl - 1 || d > dl + 1) ? t_cost[CW*d +: CW] : PAD;
-    end
+  for (genvar d = 0; d < DN; d++) begin : gen_mask
+    logic near;
+    assign near = (t_idx == DW'(d)) || ((d > 0) && (t_idx == DW'(d - 1))) ||
+                  ((d < DN - 1) && (t_idx == DW'(d + 1)));
+    assign masked[CW*d +: CW] = near ? PAD : t_cost[CW*d +: CW];
   end
 
   logic [DN*CW-1:0] m_masked_q;
@@ -475,8 +525,7 @@ module tarmac_census #(
       m_masked_q <= masked;
       m_best_q   <= t_best;
       m_idx_q    <= t_idx;
-      m_nbm_q    <= nb_m;
-      m_nbp_q    <= nb_p;
+      {m_nbp_q, m_nbm_q} <= t_pay;
       m_user_q   <= t_user;
       m_last_q   <= t_last;
       m_ok_q     <= t_ok;
@@ -484,77 +533,141 @@ module tarmac_census #(
     end
   end
 
-  // ---- sub-pixel offset q = (16|m - p| + den) / (2 den), den = m + p - 2 best (0 .. 8)
-  localparam int NW = CW + 6;  // 16 * |num| + den < 18 * 2^CW
-  logic [CW+1:0] den;
-  logic [CW-1:0] num_abs;
-  logic          num_pos;
-  logic [3:0]    q_off;
-
-  assign den     = {2'b00, m_nbm_q} + {2'b00, m_nbp_q} - {1'b0, m_best_q, 1'b0};
-  assign num_pos = m_nbm_q > m_nbp_q;
-  assign num_abs = num_pos ? m_nbm_q - m_nbp_q : m_nbp_q - m_nbm_q;
-
-  always_comb begin : divide
-    logic [NW-1:0] rem;
-    logic [NW-1:0] dv;
-    rem   = (NW'(num_abs) << 4) + NW'(den);
-    q_off = '0;
-    // restoring division, quotient bits 3 .. 0 (the quotient never exceeds 8)
-    for (int b = 3; b >= 0; b--) begin
-      dv = NW'(den) << (b + 1);
-      if (den != '0 && rem >= dv) begin
-        rem      = rem - dv;
-        q_off[b] = 1'b1;
-      end
-    end
-  end
-
   // ================================================================== stage U: uniqueness tree
-  localparam int S2W = CW + DW + 4 + 1 + 3 + QW;
+  localparam int S2W = DW + 3 + 8;
   logic [CW-1:0]  u_c2;
   logic [DW-1:0]  u_idx_unused;
+  logic           u_pay_unused;
   logic [S2W-1:0] u_side;
-  logic [CW-1:0]  u_best;
   logic [DW-1:0]  u_dl;
-  logic [3:0]     u_q;
-  logic           u_pos, u_user, u_last, u_ok;
-  logic [QW-1:0]  u_cfg;
+  logic           u_user, u_last, u_ok, u_sp;
+  logic [6:0]     u_pct;
 
   tarmac_census_tree #(
     .N      (DN),
     .COST_W (CW),
+    .PAY_W  (1),
     .SIDE_W (S2W)
   ) u_second (
     .clk       (clk),
     .en        (adv),
     .costs     (m_masked_q),
-    .side      ({m_best_q, m_idx_q, q_off, num_pos, m_user_q, m_last_q, m_ok_q, m_cfg_q}),
+    .pay       ('0),
+    .side      ({m_idx_q, m_user_q, m_last_q, m_ok_q, m_cfg_q[7:0]}),
     .best_cost (u_c2),
     .best_idx  (u_idx_unused),
+    .best_pay  (u_pay_unused),
     .side_out  (u_side)
   );
-  assign {u_best, u_dl, u_q, u_pos, u_user, u_last, u_ok, u_cfg} = u_side;
+  assign {u_dl, u_user, u_last, u_ok, u_sp, u_pct} = u_side;
 
-  // ================================================================== stage F: decision
-  logic          uniq_ok;
-  logic [6:0]    u_pct;
-  logic          u_sp;
-  logic [OW-1:0] val, f_data_d;
-  logic [CW+6:0] lhs;   // 100 * c2
-  logic [CW+7:0] rhs;   // (100 + U) * best
+  // ---- beside the second tree (LV clocks, LV >= 4): the sub-pixel offset and (100+U)*C(dL)
+  // Sub-pixel: q = (16|m - p| + den) div (2 den), den = m + p - 2 C(dL) >= |m - p|, so
+  // q = #{k = 1 .. 8 : (2k - 1) den <= 16 |m - p|} (0 when den = 0): eight compares
+  // against constant multiples of den instead of a four-step division.
+  // Uniqueness product: (100 + U) * C(dL) as shifted partial products added in three clocks
+  // (no multiplier block, no long carry path).
+  localparam int DNW = CW + 2;            // den <= 2 * (2^CW - 1)
+  localparam int MW  = DNW + 4;           // 15 * den, 16 * |m - p|
+  localparam int RW  = CW + 8;            // (100 + U) * C(dL) < 200 * 2^CW
+  logic [DNW-1:0]      s0_den_q;
+  logic [CW-1:0]       s0_num_q;
+  logic                s0_pos_q;
+  logic [3:0][RW-1:0]  s0_pp_q;
+  logic [7:0][MW-1:0]  s1_mul_q;
+  logic [MW-1:0]       s1_num16_q;
+  logic                s1_pos_q, s1_dz_q;
+  logic [1:0][RW-1:0]  s1_pp_q;
+  logic [3:0]          s2_q_q;
+  logic                s2_pos_q;
+  logic [RW-1:0]       s2_rhs_q;
 
-  assign {u_sp, u_pct} = u_cfg[7:0];
-  assign lhs     = (CW + 7)'(u_c2) * (CW + 7)'(100);
-  assign rhs     = (CW + 8)'(u_best) * (CW + 8)'(7'd100 + u_pct);
-  assign uniq_ok = (u_pct == '0) || ((CW + 8)'(lhs) > rhs);
+  logic [7:0]          fac;                // 100 + U, at most 200
+  logic [7:0][RW-1:0]  rows;
+  assign fac = 8'd100 + {1'b0, m_cfg_q[6:0]};
+  for (genvar j = 0; j < 8; j++) begin : gen_rows
+    assign rows[j] = fac[j] ? (RW'(m_best_q) << j) : '0;
+  end
 
-  always_comb begin : decide
+  logic [MW-1:0] dn;
+  logic [3:0]    q_count;
+  assign dn = MW'(s0_den_q);
+  always_comb begin : count
+    // the compares are monotone in k (the multiples grow): the last one that holds is q
+    q_count = '0;
+    for (int k = 0; k < 8; k++) begin
+      if (s1_num16_q >= s1_mul_q[k]) q_count = 4'(k + 1);
+    end
+  end
+
+  always_ff @(posedge clk) begin
+    if (adv) begin
+      // stage 0: den, |m - p|, sign; partial products in pairs
+      s0_den_q <= {2'b00, m_nbm_q} + {2'b00, m_nbp_q} - {1'b0, m_best_q, 1'b0};
+      s0_pos_q <= m_nbm_q > m_nbp_q;
+      s0_num_q <= (m_nbm_q > m_nbp_q) ? m_nbm_q - m_nbp_q : m_nbp_q - m_nbm_q;
+      for (int i = 0; i < 4; i++) s0_pp_q[i] <= rows[2*i] + rows[2*i+1];
+      // stage 1: (2k - 1) * den for k = 1 .. 8, 16 |m - p|
+      s1_mul_q[0] <= dn;
+      s1_mul_q[1] <= (dn << 1) + dn;
+      s1_mul_q[2] <= (dn << 2) + dn;
+      s1_mul_q[3] <= (dn << 3) - dn;
+      s1_mul_q[4] <= (dn << 3) + dn;
+      s1_mul_q[5] <= (dn << 3) + ((dn << 1) + dn);
+      s1_mul_q[6] <= (dn << 3) + ((dn << 2) + dn);
+      s1_mul_q[7] <= (dn << 4) - dn;
+      s1_num16_q  <= MW'(s0_num_q) << 4;
+      s1_pos_q    <= s0_pos_q;
+      s1_dz_q     <= s0_den_q == '0;
+      s1_pp_q[0]  <= s0_pp_q[0] + s0_pp_q[1];
+      s1_pp_q[1]  <= s0_pp_q[2] + s0_pp_q[3];
+      // stage 2: the count, the product
+      s2_q_q   <= s1_dz_q ? 4'd0 : q_count;
+      s2_pos_q <= s1_pos_q;
+      s2_rhs_q <= s1_pp_q[0] + s1_pp_q[1];
+    end
+  end
+
+  // the offset and the product wait for the tree (LV - 3 more clocks)
+  for (genvar k = 0; k <= LV - 3; k++) begin : gen_sdelay
+    logic [RW+4:0] q;
+    if (k == 0) begin : gen_src
+      assign q = {s2_pos_q, s2_q_q, s2_rhs_q};
+    end else begin : gen_reg
+      always_ff @(posedge clk) begin
+        if (adv) q <= gen_sdelay[k-1].q;
+      end
+    end
+  end
+  logic          u_pos;
+  logic [3:0]    u_q;
+  logic [RW-1:0] u_rhs;
+  assign {u_pos, u_q, u_rhs} = gen_sdelay[LV-3].q;
+
+  // ================================================================== stages F1, F2: decision
+  // F1: 100 * C2 (shifts and adds), the output value 16 dL +- q; F2: the uniqueness compare.
+  logic [RW-1:0] f1_lhs_q, f1_rhs_q;
+  logic [OW-1:0] f1_val_q;
+  logic          f1_ok_q, f1_uoff_q, f1_user_q, f1_last_q;
+  logic [OW-1:0] val;
+
+  always_comb begin : value
     val = OW'(u_dl) << 4;
     if (u_sp) begin
       val = u_pos ? val + OW'(u_q) : val - OW'(u_q);
     end
-    f_data_d = (u_ok && uniq_ok) ? ((val == '0) ? OW'(1) : val) : '0;
+  end
+
+  always_ff @(posedge clk) begin
+    if (adv) begin
+      f1_lhs_q  <= (RW'(u_c2) << 6) + ((RW'(u_c2) << 5) + (RW'(u_c2) << 2));
+      f1_rhs_q  <= u_rhs;
+      f1_val_q  <= (val == '0) ? OW'(1) : val;
+      f1_ok_q   <= u_ok;
+      f1_uoff_q <= u_pct == '0;
+      f1_user_q <= u_user;
+      f1_last_q <= u_last;
+    end
   end
 
   logic          f_valid_q, f_user_q, f_last_q;
@@ -563,15 +676,15 @@ module tarmac_census #(
 
   always_ff @(posedge clk) begin
     if (adv) begin
-      f_data_q <= f_data_d;
-      f_user_q <= u_user;
-      f_last_q <= u_last;
+      f_data_q <= (f1_ok_q && (f1_uoff_q || f1_lhs_q > f1_rhs_q)) ? f1_val_q : '0;
+      f_user_q <= f1_user_q;
+      f_last_q <= f1_last_q;
     end
   end
 
-  // ---- valid bits of the whole block: W, C, P, (G), tree 1, M, tree 2, F (v_q[0]: stage W)
-  localparam int TS    = ($clog2(DN) + 1) / 2;   // stages of one tree
-  localparam int DEPTH = 3 + AGG + TS + 1 + TS + 1;
+  // ---- valid bits of the whole block: W, C, P1, P2, P (G), tree 1, M, tree 2, F1, F
+  // (v_q[0]: stage W)
+  localparam int DEPTH = 5 + AGG + LV + 1 + LV + 2;
   logic [DEPTH-1:0] v_q;
 
   always_ff @(posedge clk) begin
@@ -582,7 +695,7 @@ module tarmac_census #(
     end
   end
   assign c_valid_q = v_q[1];
-  assign p_valid_q = v_q[2];
+  assign p_valid_q = v_q[4];
   assign f_valid_q = v_q[DEPTH-1];
   assign adv       = !f_valid_q || seg_ready;
 
@@ -636,6 +749,6 @@ module tarmac_census #(
   // The second tree's index is not needed (only its cost); without AGG the path's inputs
   // (stage P's valid bit and column, the penalties) are not either.
   logic unused;
-  assign unused = ^{u_idx_unused, u_cfg[QW-1:8], p_valid_q, p_x_q};
+  assign unused = ^{u_idx_unused, u_pay_unused, m_cfg_q[QW-1:8], p_valid_q, p_fresh_q};
 
 endmodule

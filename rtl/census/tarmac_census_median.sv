@@ -4,8 +4,8 @@
 // For stream pixel (x, y) the output is the median of the 3x3 block whose newest pixel is
 // (x, y) (so centred on (x-1, y-1)), or 0 when the block does not lie inside the frame
 // (x < 2 or y < 2). Window columns come from tarmac_line_buffer (3 lines). Paeth's
-// 19-exchange selection network in two register stages (column sorts, then the merge).
-// Latency: line buffer (3) + window (1) + 2 = 6 clocks; one pixel per clock.
+// 19-exchange selection network, one exchange level per clock (nine levels).
+// Latency: line buffer (3) + window (1) + 9 = 13 clocks to the output slice; one pixel per clock.
 module tarmac_census_median #(
   parameter int DATA_W = 11,   // sample width
   parameter int MAX_W  = 1024  // longest line
@@ -59,8 +59,7 @@ module tarmac_census_median #(
   logic [2:0][3*DATA_W-1:0] win_q;  // column 0 the newest
   logic                w_valid_q, w_user_q, w_last_q, w_ok_q;
   logic [XW-1:0]       xnext_q, col;
-  logic                s1_valid_q, s1_user_q, s1_last_q, s1_ok_q;
-  logic [8:0][DATA_W-1:0] s1_q;
+  logic [8:0]          lv_valid_q;  // the nine exchange levels
   logic                o_valid_q, o_user_q, o_last_q;
   logic [DATA_W-1:0]   o_data_q;
   logic                skid_ready;
@@ -72,12 +71,10 @@ module tarmac_census_median #(
     if (rst) begin
       xnext_q    <= '0;
       w_valid_q  <= 1'b0;
-      s1_valid_q <= 1'b0;
-      o_valid_q  <= 1'b0;
+      lv_valid_q <= '0;
     end else if (adv) begin
       w_valid_q  <= lb_valid;
-      s1_valid_q <= w_valid_q;
-      o_valid_q  <= s1_valid_q;
+      lv_valid_q <= {lv_valid_q[7:0], w_valid_q};
       if (lb_valid) begin
         xnext_q <= lb_last ? '0 : col + 1'b1;
       end
@@ -95,50 +92,92 @@ module tarmac_census_median #(
     end
   end
 
-  // ---- stage 1: sort each column (three exchanges per column, depth 3)
-  // {max, min} of two samples: one exchange of the network
-  function automatic logic [2*DATA_W-1:0] mm(input logic [DATA_W-1:0] a, input logic [DATA_W-1:0] b);
-    mm = (b < a) ? {a, b} : {b, a};
+  // ---- Paeth's network, one exchange level per clock (nine levels: three sort the columns,
+  // six merge; the median ends in element 4). Exchange (lo, hi) puts the smaller sample in
+  // lo and the larger in hi. The last level also applies the frame border.
+  localparam int NL = 9;
+
+  // exchange k (0 .. 2) of level l as {lo, hi}; 15 = none
+  function automatic logic [7:0] xchg(input int l, input int k);
+    logic [23:0] t;
+    case (l)
+      0, 2:    t = {4'd1, 4'd2, 4'd4, 4'd5, 4'd7, 4'd8};
+      1:       t = {4'd0, 4'd1, 4'd3, 4'd4, 4'd6, 4'd7};
+      3:       t = {4'd0, 4'd3, 4'd5, 4'd8, 4'd4, 4'd7};
+      4:       t = {4'd3, 4'd6, 4'd1, 4'd4, 4'd2, 4'd5};
+      5:       t = {4'd4, 4'd7, 8'hff, 8'hff};
+      6, 8:    t = {4'd4, 4'd2, 8'hff, 8'hff};
+      default: t = {4'd6, 4'd4, 8'hff, 8'hff};  // level 7
+    endcase
+    xchg = t[8*(2-k) +: 8];
   endfunction
 
-  logic [8:0][DATA_W-1:0] p;
-  always_comb begin : col_sort
-    for (int c = 0; c < 3; c++) begin
-      for (int r = 0; r < 3; r++) begin
-        p[3*c+r] = win_q[c][DATA_W*r +: DATA_W];
+  // the partner of element i at level l (15: none) and whether i takes the smaller sample
+  function automatic logic [4:0] role(input int l, input int i);
+    logic [7:0] e;
+    role = {1'b0, 4'd15};
+    for (int k = 0; k < 3; k++) begin
+      e = xchg(l, k);
+      if (e != 8'hff && int'(e[7:4]) == i) role = {1'b1, e[3:0]};
+      if (e != 8'hff && int'(e[3:0]) == i) role = {1'b0, e[7:4]};
+    end
+  endfunction
+
+  logic [9*DATA_W-1:0] p0;
+  for (genvar c = 0; c < 3; c++) begin : gen_p0c
+    for (genvar r = 0; r < 3; r++) begin : gen_p0r
+      assign p0[DATA_W*(3*c+r) +: DATA_W] = win_q[c][DATA_W*r +: DATA_W];
+    end
+  end
+
+  for (genvar l = 0; l < NL; l++) begin : gen_lvl
+    logic [9*DATA_W-1:0] in, nx, q;
+    logic                in_user, in_last, in_ok, user_q, last_q, ok_q;
+    if (l == 0) begin : gen_first
+      assign in      = p0;
+      assign in_user = w_user_q;
+      assign in_last = w_last_q;
+      assign in_ok   = w_ok_q;
+    end else begin : gen_next
+      assign in      = gen_lvl[l-1].q;
+      assign in_user = gen_lvl[l-1].user_q;
+      assign in_last = gen_lvl[l-1].last_q;
+      assign in_ok   = gen_lvl[l-1].ok_q;
+    end
+    for (genvar i = 0; i < 9; i++) begin : gen_el
+      localparam logic [4:0] R = role(l, i);
+      localparam int         P = int'(R[3:0]);
+      logic [DATA_W-1:0] a;
+      assign a = in[DATA_W*i +: DATA_W];
+      if (P == 15) begin : gen_pass
+        assign nx[DATA_W*i +: DATA_W] = a;
+      end else if (R[4]) begin : gen_lo
+        logic [DATA_W-1:0] b;
+        assign b = in[DATA_W*P +: DATA_W];
+        assign nx[DATA_W*i +: DATA_W] = (b < a) ? b : a;
+      end else begin : gen_hi
+        logic [DATA_W-1:0] b;
+        assign b = in[DATA_W*P +: DATA_W];
+        assign nx[DATA_W*i +: DATA_W] = (a < b) ? b : a;
       end
     end
-    {p[2], p[1]} = mm(p[1], p[2]); {p[5], p[4]} = mm(p[4], p[5]); {p[8], p[7]} = mm(p[7], p[8]);
-    {p[1], p[0]} = mm(p[0], p[1]); {p[4], p[3]} = mm(p[3], p[4]); {p[7], p[6]} = mm(p[6], p[7]);
-    {p[2], p[1]} = mm(p[1], p[2]); {p[5], p[4]} = mm(p[4], p[5]); {p[8], p[7]} = mm(p[7], p[8]);
-  end
-
-  always_ff @(posedge clk) begin
-    if (adv) begin
-      s1_q      <= p;
-      s1_user_q <= w_user_q;
-      s1_last_q <= w_last_q;
-      s1_ok_q   <= w_ok_q;
+    always_ff @(posedge clk) begin
+      if (adv) begin
+        q      <= nx;
+        user_q <= in_user;
+        last_q <= in_last;
+        ok_q   <= in_ok;
+      end
     end
   end
 
-  // ---- stage 2: merge (ten exchanges); the median ends in q[4]
-  logic [8:0][DATA_W-1:0] q;
-  always_comb begin : merge
-    q = s1_q;
-    {q[3], q[0]} = mm(q[0], q[3]); {q[8], q[5]} = mm(q[5], q[8]); {q[7], q[4]} = mm(q[4], q[7]);
-    {q[6], q[3]} = mm(q[3], q[6]); {q[4], q[1]} = mm(q[1], q[4]); {q[5], q[2]} = mm(q[2], q[5]);
-    {q[7], q[4]} = mm(q[4], q[7]); {q[2], q[4]} = mm(q[4], q[2]); {q[4], q[6]} = mm(q[6], q[4]);
-    {q[2], q[4]} = mm(q[4], q[2]);
-  end
-
-  always_ff @(posedge clk) begin
-    if (adv) begin
-      o_data_q <= s1_ok_q ? q[4] : '0;
-      o_user_q <= s1_user_q;
-      o_last_q <= s1_last_q;
-    end
-  end
+  assign o_valid_q = lv_valid_q[NL-1];
+  assign o_data_q = gen_lvl[NL-1].ok_q ? gen_lvl[NL-1].q[DATA_W*4 +: DATA_W] : '0;
+  assign o_user_q = gen_lvl[NL-1].user_q;
+  assign o_last_q = gen_lvl[NL-1].last_q;
+  // only the median (element 4) of the last level is used
+  logic unused_lvl;
+  assign unused_lvl = ^gen_lvl[NL-1].q;
 
   // ---- output register slice
   logic [DATA_W+1:0] skid_out;
