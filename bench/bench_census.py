@@ -55,7 +55,7 @@ def main():
         left, right, src = pair(w, h)
         bm = cv2.StereoBM_create(numDisparities=D, blockSize=9)
         sg = cv2.StereoSGBM_create(0, D, 5, P1=200, P2=800, disp12MaxDiff=1, uniquenessRatio=10)
-        c55 = StereoConfig(disparities=D)
+        c55 = StereoConfig(disparities=D, window=(5, 5))
         c97 = StereoConfig(disparities=D, window=(9, 7))
         sgm = StereoConfig(disparities=D, aggregation="sgm", paths=2)
         t = median_times([lambda: bm.compute(left, right), lambda: stereo_model(left, right, c55),

@@ -102,10 +102,10 @@ def main():
     matchers = [("cv2.StereoBM 9x9", lambda L, R: cv2.StereoBM_create(D, 9).compute(L, R), False),
                 ("cv2.StereoSGBM 5x5", lambda L, R: cv2.StereoSGBM_create(0, D, 5, P1=200, P2=800, disp12MaxDiff=1,
                                                                            uniquenessRatio=10).compute(L, R), False)]
-    for label, cfg in (("census 5x5 (RTL)", StereoConfig(disparities=D)),
+    for label, cfg in (("census 5x5 (RTL)", StereoConfig(disparities=D, window=(5, 5))),
                        ("census 9x7 (RTL)", StereoConfig(disparities=D, window=(9, 7))),
-                       ("census 5x5 + SGM path (RTL)", StereoConfig(disparities=D, aggregation="sgm", paths=1)),
-                       ("census 5x5 + SGM 2 paths (model)", StereoConfig(disparities=D, aggregation="sgm", paths=2))):
+                       ("census 5x5 + SGM path (RTL)", StereoConfig(disparities=D, window=(5, 5), aggregation="sgm", paths=1)),
+                       ("census 5x5 + SGM 2 paths (model)", StereoConfig(disparities=D, window=(5, 5), aggregation="sgm", paths=2))):
         matchers.append((label, (lambda c: lambda L, R: stereo_model(L, R, c))(cfg), True))
     rows = evaluate(data, D, args.baseline, matchers)
     lines = ["# census stereo: depth error on the synthetic airport scenes", "",

@@ -26,8 +26,8 @@ module tarmac_census #(
   parameter int MAX_W  = 1024,  // largest run-time width, 16 .. 4096
   parameter int MAX_H  = 1024,  // largest run-time height, 1 .. 4096
   parameter int D      = 64,    // disparities searched in parallel, multiple of 8, 16 .. 128
-  parameter int WIN_W  = 5,     // census window width: 5, 7 or 9
-  parameter int WIN_H  = 5,     // census window height: 5 or 7
+  parameter int WIN_W  = 9,     // census window width: 9 (default), 7 or 5
+  parameter int WIN_H  = 7,     // census window height: 7 (default) or 5
   parameter int MEDIAN = 1,     // 1: 3x3 median post-filter
   parameter int AGG    = 0      // cost aggregation: 0 none, 1 SGM along the left-to-right path
 ) (
@@ -417,28 +417,41 @@ module tarmac_census #(
     assign p2    = CW'(p_cfg_q[19:14]);
     assign fresh = p_fresh_q;
 
+    // Written so that little follows m inside the loop: with A = min(L(d), L(d+-1) + P1)
+    // (independent of m), L = C + min(A - m, P2), i.e. C + A - m when A + 2^(CW+1) - P2 <
+    // m + 2^(CW+1), else C + P2 -- one subtraction and one compare side by side after the
+    // min tree, instead of an add, three compares and two adds in a row.
     always_comb begin : path
-      logic [CW:0] best, cand;
-      best = '0;
+      logic [CW:0]   a, cand;
+      logic [CW+1:0] ca, lhs, rhs, x, y;
+      a    = '0;
       cand = '0;
+      ca   = '0;
+      lhs  = '0;
+      rhs  = '0;
+      x    = '0;
+      y    = '0;
       for (int d = 0; d < DN; d++) begin
         if (d >= D) begin
           l_d[CW*d +: CW] = PAD;
         end else if (fresh) begin
           l_d[CW*d +: CW] = p_cost_q[CW*d +: CW];
         end else begin
-          best = {1'b0, m} + {1'b0, p2};
-          cand = {1'b0, l_q[CW*d +: CW]};
-          if (cand < best) best = cand;
+          a = {1'b0, l_q[CW*d +: CW]};
           if (d > 0) begin
             cand = {1'b0, l_q[CW*(d-1) +: CW]} + {1'b0, p1};
-            if (cand < best) best = cand;
+            if (cand < a) a = cand;
           end
           if (d < D - 1) begin
             cand = {1'b0, l_q[CW*(d+1) +: CW]} + {1'b0, p1};
-            if (cand < best) best = cand;
+            if (cand < a) a = cand;
           end
-          l_d[CW*d +: CW] = CW'({1'b0, p_cost_q[CW*d +: CW]} + best - {1'b0, m});
+          ca  = {2'b00, p_cost_q[CW*d +: CW]} + {1'b0, a};
+          lhs = {1'b0, a} + {2'b10, {CW{1'b0}}} - {2'b00, p2};
+          rhs = {2'b10, m};
+          x   = ca - {2'b00, m};
+          y   = {2'b00, p_cost_q[CW*d +: CW]} + {2'b00, p2};
+          l_d[CW*d +: CW] = CW'((lhs < rhs) ? x : y);
         end
       end
     end

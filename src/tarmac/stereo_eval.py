@@ -126,19 +126,29 @@ def opencv_sgbm(left, right, disparities: int, block: int = 5) -> np.ndarray:
     return sg.compute(left, right)
 
 
-#: The settings we ship (each row of the table), by D.
-def shipped_settings(disparities: int) -> list[StereoConfig]:
+#: The settings we ship: what the RTL core runs and the datasheet recommends (the default
+#: 9x7 window, and the SGM path with either window). Each beats cv2.StereoBM at D = 64 and
+#: 128 on these pairs (docs/cores/census.md, "Accuracy"); plain 5x5 and 7x7 windows do not
+#: at every D and are measured below as explored settings only.
+def shipped(c: StereoConfig) -> bool:
+    plain = c.uniqueness == 0 and c.lr_max < 0 and c.median and c.subpixel
+    return plain and ((c.window == (9, 7) and c.aggregation == "none")
+                      or (c.aggregation == "sgm" and c.paths == 1 and c.window in ((5, 5), (9, 7))))
+
+
+#: Every setting of the table, by D: the shipped ones first, then the explored ones.
+def table_settings(disparities: int) -> list[StereoConfig]:
     base = dict(disparities=disparities)
     return [
+        StereoConfig(window=(9, 7), **base),
+        StereoConfig(window=(5, 5), aggregation="sgm", paths=1, **base),
+        StereoConfig(window=(9, 7), aggregation="sgm", paths=1, **base),
         StereoConfig(window=(5, 5), **base),
         StereoConfig(window=(7, 7), **base),
-        StereoConfig(window=(9, 7), **base),
         StereoConfig(window=(9, 7), uniqueness=10, **base),
         StereoConfig(window=(9, 7), lr_max=1, **base),
         StereoConfig(window=(9, 7), median=False, **base),
         StereoConfig(window=(5, 5), aggregation="box", box_radius=2, **base),
-        StereoConfig(window=(5, 5), aggregation="sgm", paths=1, **base),
-        StereoConfig(window=(9, 7), aggregation="sgm", paths=1, **base),
         StereoConfig(window=(5, 5), aggregation="sgm", paths=2, **base),
         StereoConfig(window=(5, 5), aggregation="sgm", paths=4, **base),
         StereoConfig(window=(5, 5), aggregation="sgm", paths=4, lr_max=1, **base),
@@ -157,7 +167,8 @@ def setting_label(c: StereoConfig) -> str:
     from tarmac.sim.census_rtl import rtl_supports
 
     where = "RTL" if rtl_supports(c) is None else "model"
-    return c.label() + (" + " + ", ".join(extra) if extra else "") + f" ({where})"
+    tag = "**shipped**, RTL" if shipped(c) else where
+    return c.label() + (" + " + ", ".join(extra) if extra else "") + f" ({tag})"
 
 
 def evaluate(root: Path, disparities_list=(64, 128), settings=None, progress=None):
@@ -168,7 +179,7 @@ def evaluate(root: Path, disparities_list=(64, 128), settings=None, progress=Non
         for p in PAIRS:
             f = scale_for(p, D)
             data[p.name] = (f,) + load_pair(root, p, f)
-        cfgs = settings(D) if settings else shipped_settings(D)
+        cfgs = settings(D) if settings else table_settings(D)
         matchers = [("cv2.StereoBM 9x9", lambda L, R: opencv_bm(L, R, D), "opencv"),
                     ("cv2.StereoSGBM 5x5", lambda L, R: opencv_sgbm(L, R, D), "opencv")]
         matchers += [(setting_label(c), (lambda c: lambda L, R: stereo_model(L, R, c))(c), "census")
@@ -205,7 +216,8 @@ def format_table(rows, scales_by_d) -> str:
     lines.append("")
     lines.append("Bad-pixel rate in percent (error > 1 px or invalid; non-occluded pixels; the left D columns "
                  f"and {BORDER} px on the other sides excluded). Density: valid outputs among the evaluated "
-                 "pixels; bad of valid: error > 1 px among those. (RTL): a setting the RTL core runs; (model): "
+                 "pixels; bad of valid: error > 1 px among those. (**shipped**, RTL): a setting we ship (the RTL "
+                 "runs it, the default 9x7 first); (RTL): the RTL runs it but we do not recommend it; (model): "
                  "in the golden model only. Times: one thread for the census model, "
                  f"OpenCV with its default threads, the machine shared. Sizes: {sc}.")
     return "\n".join(lines)

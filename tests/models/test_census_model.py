@@ -137,7 +137,7 @@ SETTINGS = [
 def test_model_matches_reference(kw):
     rng = np.random.default_rng(5)
     left, right = textured_pair(rng, 18, 44, 6)
-    cfg = StereoConfig(disparities=16, **kw)
+    cfg = StereoConfig(**{"disparities": 16, "window": (5, 5), **kw})
     got, want = stereo_model(left, right, cfg), ref_stereo(left, right, cfg)
     bad = np.argwhere(got != want)
     assert bad.size == 0, f"{len(bad)} differ, first {tuple(bad[0])}: {got[tuple(bad[0])]} vs {want[tuple(bad[0])]}"
@@ -146,18 +146,18 @@ def test_model_matches_reference(kw):
 def test_known_shift_is_found_and_left_border_is_invalid():
     rng = np.random.default_rng(1)
     left, right = textured_pair(rng, 60, 120, 11, blur=0, noise=2)
-    cfg = StereoConfig(disparities=32, median=False)
+    cfg = StereoConfig(disparities=32, window=(5, 5), median=False)
     d = stereo_model(left, right, cfg)
     assert not d[:, :cfg.left_border].any()
     inner = d[3:-3, cfg.left_border:-3]
     assert (inner > 0).mean() > 0.99
     # On white noise about 1 pixel in 12 is a local extremum (census code all 0 or all 1), and
     # matches any other extremum at zero cost: the window alone cannot tell them apart.
-    d_int = stereo_model(left, right, StereoConfig(disparities=32, median=False, subpixel=False))
+    d_int = stereo_model(left, right, StereoConfig(disparities=32, window=(5, 5), median=False, subpixel=False))
     assert np.mean(d_int[3:-3, cfg.left_border:-3] == 16 * 11) > 0.93
     assert np.mean(np.abs(inner / 16.0 - 11) <= 1.0) > 0.93
     # the median removes those isolated errors
-    dm = stereo_model(left, right, StereoConfig(disparities=32))[4:-4, cfg.left_border + 1:-4]
+    dm = stereo_model(left, right, StereoConfig(disparities=32, window=(5, 5)))[4:-4, cfg.left_border + 1:-4]
     assert np.mean(np.abs(dm / 16.0 - 11) <= 0.5) > 0.99
 
 
@@ -217,6 +217,6 @@ def test_accuracy_aims_on_cones(shared_data):
 
     bm, sg = bad(opencv_bm(L, R, 64), False), bad(opencv_sgbm(L, R, 64), False)
     c97 = bad(stereo_model(L, R, StereoConfig(window=(9, 7))), True)
-    sgm = bad(stereo_model(L, R, StereoConfig(aggregation="sgm", paths=2)), True)
+    sgm = bad(stereo_model(L, R, StereoConfig(window=(5, 5), aggregation="sgm", paths=2)), True)
     assert c97 < bm, (c97, bm)
     assert sgm < sg, (sgm, sg)

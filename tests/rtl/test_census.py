@@ -251,7 +251,7 @@ def test_picasso_chain(shared_data, tmp_path):
     cl, cr = tmp_path / "st_left.yaml", tmp_path / "st_right.yaml"
     left = cv2.imread(lefts[0], cv2.IMREAD_GRAYSCALE)
     right = cv2.imread(rights[0], cv2.IMREAD_GRAYSCALE)
-    cfg = StereoConfig(disparities=64)
+    cfg = StereoConfig(disparities=64, window=(5, 5))
     ml, mr = rectify_pair(left, right, cl, cr, "model")
     rl, rr = rectify_pair(left, right, cl, cr, "rtl")
     assert np.array_equal(ml, rl) and np.array_equal(mr, rr)
@@ -272,7 +272,7 @@ def test_stereo_command_rtl_backend(tmp_path):
     cv2.imwrite(str(tmp_path / "r.png"), right)
     for backend in ("rtl", "model"):
         assert main(["stereo", str(tmp_path / "l.png"), str(tmp_path / "r.png"), str(tmp_path / f"{backend}.png"),
-                     "-D", "16", "--uniqueness", "10", "--backend", backend]) == 0
+                     "-D", "16", "--window", "5x5", "--uniqueness", "10", "--backend", backend]) == 0
     got = cv2.imread(str(tmp_path / "rtl.png"), cv2.IMREAD_UNCHANGED)
     want = cv2.imread(str(tmp_path / "model.png"), cv2.IMREAD_UNCHANGED)
     assert np.array_equal(got, want) and (want > 0).any()
@@ -284,7 +284,8 @@ def test_128_disparities(agg):
     """D = 128 (a 192x20 random pair with a 70-pixel shift), with and without the SGM path."""
     rng = np.random.default_rng(40)
     left, right = random_pair(rng, 20, 192, 70)
-    cfg = StereoConfig(disparities=128, aggregation="sgm" if agg else "none", paths=1, uniqueness=5)
+    cfg = StereoConfig(disparities=128, window=(5, 5), aggregation="sgm" if agg else "none", paths=1,
+                       uniqueness=5)
     d16, info = run_census_rtl(left, right, cfg, stalls=("random", "random", "random"), seed=3)
     want = stereo_model(left, right, cfg)
     msg = mismatch(d16.astype(np.int64), want.astype(np.int64), "D=128")

@@ -23,7 +23,8 @@ def add_core_options(p) -> None:
     """Options that set a :class:`tarmac.models.census.StereoConfig` (shared with stereo-eval)."""
     p.add_argument("--disparities", "-D", type=int, default=64,
                    help="disparities searched, a multiple of 8 in 16 … 128 (default 64)")
-    p.add_argument("--window", default="5x5", help="census window: 5x5 (default), 7x7 or 9x7")
+    p.add_argument("--window", default="9x7",
+                   help="census window: 9x7 (default; beats cv2.StereoBM at D = 64 and 128), 7x7 or 5x5")
     p.add_argument("--aggregation", choices=AGGREGATIONS, default="none",
                    help="cost aggregation: none (default, the thesis's core), box, sgm")
     p.add_argument("--box-radius", type=int, default=2, help="box aggregation radius b, box (2b+1)² (default 2)")

@@ -31,7 +31,7 @@ def run(args) -> int:
 
     from tarmac import paths
     from tarmac.errors import TarmacError
-    from tarmac.stereo_eval import PAIRS, evaluate, format_table, scale_for, shipped_settings
+    from tarmac.stereo_eval import PAIRS, evaluate, format_table, scale_for, table_settings
 
     if args.data:
         root = Path(args.data)
@@ -45,7 +45,7 @@ def run(args) -> int:
     for D in args.disparities:
         if D % 8 or not 16 <= D <= 128:
             raise TarmacError(f"disparities must be multiples of 8 in 16 … 128 (got {D})")
-    total = sum((len(shipped_settings(D)) + 2) * len(PAIRS) for D in args.disparities)
+    total = sum((len(table_settings(D)) + 2) * len(PAIRS) for D in args.disparities)
     with tqdm(total=total, desc="stereo-eval", unit="run", leave=False) as bar:
         rows, _ = evaluate(root, args.disparities, progress=bar.update)
     scales = {D: {p.name: scale_for(p, D) for p in PAIRS} for D in args.disparities}

@@ -77,7 +77,7 @@ class StereoConfig:
     """
 
     disparities: int = 64
-    window: tuple = (5, 5)
+    window: tuple = (9, 7)
     aggregation: str = "none"
     box_radius: int = 2
     paths: int = 2

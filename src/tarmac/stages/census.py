@@ -7,7 +7,7 @@ import numpy as np
 #: ``left``, ``right``: a rectified pair, uint8 H×W grey (or RGB, converted to grey).
 INPUTS = ("left", "right")
 #: The fields of :class:`tarmac.models.census.StereoConfig`, with its defaults.
-SETTINGS = {"disparities": 64, "window": (5, 5), "aggregation": "none", "box_radius": 2, "paths": 2,
+SETTINGS = {"disparities": 64, "window": (9, 7), "aggregation": "none", "box_radius": 2, "paths": 2,
             "p1": 4, "p2": 24, "uniqueness": 0, "lr_max": -1, "subpixel": True, "median": True}
 
 
