@@ -102,7 +102,7 @@ def test_one_pixel_per_clock_through_the_stage():
     the output frame takes exactly W*H clocks from first to last beat."""
     rng = np.random.default_rng(2)
     left, right = random_pair(rng)
-    d16, info = stages.run("census", {"left": left, "right": right}, {"disparities": 16},
+    d16, info = stages.run("census", {"left": left, "right": right}, {"disparities": 16, "window": (5, 5)},
                            backend="rtl")
     first, last = info["cycles"]
     assert last - first + 1 == W * H, f"{W * H} beats in {last - first + 1} clocks"
