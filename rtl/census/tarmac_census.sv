@@ -110,9 +110,13 @@ module tarmac_census #(
   logic [1:0]    lb_long;
 
   assign both            = s_axis_l_tvalid && s_axis_r_tvalid;
-  assign take            = both && lb_s_ready;
-  assign s_axis_l_tready = s_axis_r_tvalid && lb_s_ready;
-  assign s_axis_r_tready = s_axis_l_tvalid && lb_s_ready;
+  // An input register slice (in_ready a register) cuts the framing logic from the line buffer.
+  logic          in_ready, in_valid;
+  logic [17:0]   in_word;
+  logic [XW-1:0] wm1_q;  // w_q - 1, registered (the compare below has no subtraction)
+  assign take            = both && in_ready;
+  assign s_axis_l_tready = s_axis_r_tvalid && in_ready;
+  assign s_axis_r_tready = s_axis_l_tvalid && in_ready;
   assign sof             = s_axis_l_tuser;
   assign at_start        = (cx_q == '0) && (cy_q == '0);
   assign size_ok         = (cfg_width != '0) && (cfg_width <= XW'(MAX_W)) &&
@@ -120,7 +124,7 @@ module tarmac_census #(
   // The frame this beat belongs to: a start of frame opens a new one with the cfg values.
   assign fw       = sof ? cfg_width : w_q;
   assign fh       = sof ? cfg_height : h_q;
-  assign exp_last = sof ? (cfg_width == XW'(1)) : (cx_q == w_q - 1'b1);
+  assign exp_last = sof ? (cfg_width == XW'(1)) : (cx_q == wm1_q);
 
   always_comb begin
     sync_d  = sync_q;
@@ -168,6 +172,7 @@ module tarmac_census #(
       cx_q   <= '0;
       cy_q   <= '0;
       w_q    <= XW'(1);
+      wm1_q  <= '0;
       h_q    <= HW'(1);
       err_q  <= '0;
     end else begin
@@ -176,6 +181,7 @@ module tarmac_census #(
         cx_q   <= cx_d;
         cy_q   <= cy_d;
         w_q    <= w_d;
+        wm1_q  <= w_d - 1'b1;
         h_q    <= h_d;
       end
       err_q <= (err_clear ? 4'b0 : err_q) | (take ? err_set : 4'b0) | {|lb_long, 3'b000};
@@ -183,10 +189,11 @@ module tarmac_census #(
   end
   assign status_err = err_q;
 
-  // ---- per-frame settings queue across the line buffer (at most 4 starts of frame inside it)
+  // ---- per-frame settings queue across the input slice and the line buffer (at most 6
+  // starts of frame inside them: 2 in the slice, 4 in the line buffer)
   localparam int QW = 20;  // {p2, p1, subpixel, uniqueness}
-  logic [3:0][QW-1:0] cfgq_q;
-  logic [1:0]    cfgq_wr_q, cfgq_rd_q;
+  logic [7:0][QW-1:0] cfgq_q;
+  logic [2:0]    cfgq_wr_q, cfgq_rd_q;
   logic [QW-1:0] cfg_head, cfg_cur_q;
   logic [6:0]    uniq_in;
   logic          lb_m_valid, lb_m_user, lb_m_last;
@@ -211,6 +218,19 @@ module tarmac_census #(
     if (adv && lb_m_valid && lb_m_user) cfg_cur_q <= cfg_head;
   end
 
+  tarmac_skid_buffer #(
+    .DATA_W (18)
+  ) u_in (
+    .clk           (clk),
+    .rst           (rst),
+    .s_axis_tdata  ({sof, exp_last, s_axis_r_tdata, s_axis_l_tdata}),
+    .s_axis_tvalid (both && pass),
+    .s_axis_tready (in_ready),
+    .m_axis_tdata  (in_word),
+    .m_axis_tvalid (in_valid),
+    .m_axis_tready (lb_s_ready)
+  );
+
   tarmac_line_buffer #(
     .DATA_W (16),
     .MAX_W  (MAX_W),
@@ -218,11 +238,11 @@ module tarmac_census #(
   ) u_lines (
     .clk           (clk),
     .rst           (rst),
-    .s_axis_tdata  ({s_axis_r_tdata, s_axis_l_tdata}),
-    .s_axis_tvalid (both && pass),
+    .s_axis_tdata  (in_word[15:0]),
+    .s_axis_tvalid (in_valid),
     .s_axis_tready (lb_s_ready),
-    .s_axis_tuser  (sof),
-    .s_axis_tlast  (exp_last),
+    .s_axis_tuser  (in_word[17]),
+    .s_axis_tlast  (in_word[16]),
     .m_axis_tdata  (lb_m_data),
     .m_axis_tvalid (lb_m_valid),
     .m_axis_tready (adv),
