@@ -202,7 +202,14 @@ module tarmac_census #(
   logic          adv;
 
   assign uniq_in  = (cfg_uniqueness > 7'd100) ? 7'd100 : cfg_uniqueness;
-  assign cfg_head = cfgq_q[cfgq_rd_q];
+  // entry selection by decoded compares (a variable index into the packed array becomes an
+  // index-times-width multiplier in Yosys, mapped to a MULT18X18D on ECP5)
+  always_comb begin : head
+    cfg_head = '0;
+    for (int i = 0; i < 8; i++) begin
+      if (cfgq_rd_q == 3'(i)) cfg_head = cfgq_q[i];
+    end
+  end
 
   always_ff @(posedge clk) begin
     if (rst) begin
@@ -214,7 +221,9 @@ module tarmac_census #(
     end
   end
   always_ff @(posedge clk) begin
-    if (take && pass && sof) cfgq_q[cfgq_wr_q] <= {cfg_p2, cfg_p1, cfg_subpixel, uniq_in};
+    for (int i = 0; i < 8; i++) begin
+      if (take && pass && sof && cfgq_wr_q == 3'(i)) cfgq_q[i] <= {cfg_p2, cfg_p1, cfg_subpixel, uniq_in};
+    end
     if (adv && lb_m_valid && lb_m_user) cfg_cur_q <= cfg_head;
   end
 
