@@ -94,7 +94,7 @@ def test_odometry_step_straight_and_turn():
     r = np.array([0, 0, 0, 1, 0, 0, 0, 0, 0, 0], float)
     for _ in range(30):
         r = E.step_odometry(r, np.array([10.0, 0.0]), 1 / 30)
-    assert np.allclose(r[:3], [10, 0, 0]) and np.allclose(r[7:], [10, 0, 0])
+    assert np.allclose(r[:3], [10, 0, 0]) and np.allclose(r[7:10], [10, 0, 0])
     r = np.array([0, 0, 0, 1, 0, 0, 0, 0, 0, 0], float)
     for _ in range(300):
         r = E.step_odometry(r, np.array([1.0, np.pi / 10]), 1 / 30)  # half circle, radius 10/pi

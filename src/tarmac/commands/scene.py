@@ -31,7 +31,9 @@ def register(sub):
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("out_dir", metavar="OUT_DIR", help="output folder (created; must be empty unless --force)")
     p.add_argument("--preset", choices=PRESETS, default="clear", help="weather (default: clear)")
-    p.add_argument("--frames", type=int, metavar="N", help="number of frames at 30 Hz (required for a sequence)")
+    p.add_argument("--frames", type=int, metavar="N", help="number of frames (required for a sequence)")
+    p.add_argument("--fps", type=float, default=30.0, metavar="HZ",
+                   help="camera frame rate (default 30; lower renders long drives in fewer frames)")
     p.add_argument("--seed", type=int, default=0, help="airport layout, speeds and sensor noise (default 0)")
     p.add_argument("--start", type=float, default=0.0, metavar="SECONDS",
                    help="time along the route of the first frame (default 0: at rest at the start)")
@@ -41,6 +43,11 @@ def register(sub):
                    help="LWIR NUC shutter frame every K frames (default 0: none)")
     p.add_argument("--drop", default="", metavar="K[,K...]",
                    help="camera frames lost in transmission (not written; a time-stamp gap in the sequence)")
+    p.add_argument("--blur", default="", metavar="K[,K...]",
+                   help="camera frames with horizontal motion blur (a jolt during the exposure)")
+    p.add_argument("--blur-px", type=int, default=9, metavar="N", help="motion blur length in pixels (default 9)")
+    p.add_argument("--gain-jump", default="", metavar="K:A",
+                   help="thermal AGC gain switch by factor A from camera frame K on")
     p.add_argument("--stereo", action="store_true",
                    help="also render the right visible camera vis_right/ (stereo IPM, census stereo)")
     p.add_argument("--baseline", type=float, default=None, metavar="M",
@@ -89,6 +96,8 @@ def run(args) -> int:
         raise TarmacError("--frames N is required (or --calibration-rig)")
     if args.frames < 1:
         raise TarmacError(f"--frames must be at least 1 (got {args.frames})")
+    if not args.fps > 0:
+        raise TarmacError(f"--fps must be positive (got {args.fps})")
     if args.nuc_period < 0:
         raise TarmacError(f"--nuc-period must be >= 0 (got {args.nuc_period})")
     if args.baseline is not None and not args.stereo:
@@ -98,11 +107,23 @@ def run(args) -> int:
         drops = [int(v) for v in args.drop.split(",") if v.strip()]
     except ValueError:
         raise TarmacError(f"--drop: expected frame numbers such as 5,12 (got {args.drop!r})") from None
+    try:
+        blurs = [int(v) for v in args.blur.split(",") if v.strip()]
+    except ValueError:
+        raise TarmacError(f"--blur: expected frame numbers such as 5,12 (got {args.blur!r})") from None
+    gain = None
+    if args.gain_jump:
+        try:
+            k, a = args.gain_jump.split(":")
+            gain = (int(k), float(a))
+        except ValueError:
+            raise TarmacError(f"--gain-jump: expected K:A such as 40:0.6 (got {args.gain_jump!r})") from None
     t0 = time.perf_counter()
     root = generate_sequence(args.out_dir, preset=args.preset, frames=args.frames, seed=args.seed,
                              progress=not args.no_progress, nuc_period=args.nuc_period, scale=args.scale,
                              start=args.start, force=args.force, cameras=cams, baseline=args.baseline,
-                             drop_frames=drops)
+                             drop_frames=drops, fps=args.fps,
+                             blur_frames=blurs, blur_px=args.blur_px, gain_jump=gain)
     dt = time.perf_counter() - t0
     rep = validate_sequence(root, decode="none")
     print(rep.describe())

@@ -32,6 +32,11 @@ def register(sub):
     p.add_argument("--sigma-rho", type=float, default=0.08, help="its standard deviation, 1/m (default 0.08)")
     p.add_argument("--ground-sigma", type=float, default=0.0, metavar="M",
                    help="ground vehicle: hold the height to the start's within M metres (default 0: off)")
+    p.add_argument("--ground-points", type=float, default=0.0, metavar="M",
+                   help="flat ground: start landmarks below the horizon on the ground plane and hold confirmed "
+                        "ground points to it within M metres (metric scale from the camera height; default 0: off)")
+    p.add_argument("--no-bias", action="store_true",
+                   help="leave the IMU biases / odometry yaw-rate bias and speed scale out of the state")
     p.add_argument("--frames", type=int, default=None, metavar="N", help="only the first N frames")
     p.add_argument("--fault", action="append", default=[], metavar="SPEC",
                    help="inject a fault: drop:K, flat:K, gain:K:A:B (repeatable)")
@@ -50,12 +55,13 @@ def run(args) -> int:
         raise TarmacError("--backend rtl: the active-search core is not built yet (use --backend model)")
     if not (args.rho0 >= 0 and args.sigma_rho > 0):
         raise TarmacError("--rho0 must be >= 0 and --sigma-rho > 0")
-    if args.ground_sigma < 0:
-        raise TarmacError("--ground-sigma must be >= 0")
+    if args.ground_sigma < 0 or args.ground_points < 0:
+        raise TarmacError("--ground-sigma and --ground-points must be >= 0")
     if args.max_landmarks < 1:
         raise TarmacError("--max-landmarks must be >= 1")
     cfg = SlamConfig(camera=args.camera, motion=args.motion, max_landmarks=args.max_landmarks, seed=args.seed,
-                     rho0=args.rho0, ground_sigma=args.ground_sigma, sigma_rho=args.sigma_rho, faults=parse_faults(args.fault))
+                     rho0=args.rho0, ground_sigma=args.ground_sigma, ground_points=args.ground_points,
+                     estimate_bias=not args.no_bias, sigma_rho=args.sigma_rho, faults=parse_faults(args.fault))
     single_thread_blas()
     seq = load_sequence(args.seq_dir)
     if args.frames is not None:
@@ -67,12 +73,17 @@ def run(args) -> int:
     traj, dr, rows, lm = slam.run(progress=not args.no_progress)
     dt = time.perf_counter() - t0
     events = [f"{r['frame']}:{r['events']}" for r in rows if r["events"]]
-    summary = dict(sequence=str(seq.path), camera=cfg.camera, motion=cfg.motion, ground_sigma=cfg.ground_sigma, backend=args.backend,
+    summary = dict(sequence=str(seq.path), camera=cfg.camera, motion=cfg.motion, ground_sigma=cfg.ground_sigma, ground_points=cfg.ground_points,
+                   estimate_bias=cfg.estimate_bias, backend=args.backend,
                    feature_detector=features.BACKEND, frames=len(rows), max_landmarks=cfg.max_landmarks,
                    landmarks_initialised=len(lm), faults=list(args.fault),
                    mean_matched=float(sum(r["matched"] for r in rows) / len(rows)),
                    mean_inliers=float(sum(r["inliers"] for r in rows) / len(rows)),
                    frames_lost=sum("lost" in r["events"] for r in rows),
+                   ground_points_confirmed=int(sum(r.get("ground", 0) for r in rows)),
+                   final_robot_state=dict(gyro_bias=[round(float(v), 6) for v in traj[-1][1][10:13]],
+                                          accel_bias=[round(float(v), 5) for v in traj[-1][1][13:16]],
+                                          speed_scale=round(float(traj[-1][1][16]), 5)),
                    events=events, seconds=round(dt, 2), frames_per_second=round(len(rows) / dt, 2))
     out = Path(args.out)
     write_all(out, traj, dr, rows, lm, summary)

@@ -92,7 +92,8 @@ def _plain(x):
 def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progress: bool = True,
                       nuc_period: int | None = None, scale: float = 1.0, start: float = 0.0,
                       fps: float = 30.0, imu_rate: float = 200.0, force: bool = False,
-                      cameras=("ir", "vis"), baseline: float | None = None, drop_frames=()) -> Path:
+                      cameras=("ir", "vis"), baseline: float | None = None, drop_frames=(),
+                      blur_frames=(), blur_px: int = 9, gain_jump: tuple | None = None) -> Path:
     """Render a sequence of ``frames`` frames of the taxi route in weather ``preset`` into ``out_dir``.
 
     Parameters
@@ -109,6 +110,12 @@ def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progr
         transmission: they are not written, so the sequence's frame times jump there (a
         time-stamp gap, as a real recorder shows a dropped frame); ``frames`` frames are
         still written. The cameras' frame counters (NUC period, noise seeds) keep counting.
+    blur_frames : camera frame numbers rendered with motion blur (a jolt of the mount during the
+        exposure): every camera's image is averaged along a horizontal line of ``blur_px`` pixels
+        (:func:`motion_blur`).
+    gain_jump : ``(K, A)``: from camera frame K on, the thermal camera's automatic gain control
+        has switched gain by the factor A about the frame mean (:func:`ir_gain_jump`), as when a
+        hot object enters the view; the visible camera is unchanged.
     """
     from tqdm import tqdm
 
@@ -126,6 +133,11 @@ def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progr
         raise TarmacError(f"dropped frames must lie strictly inside the sequence's camera frames "
                           f"1 .. {frames + len(drops) - 2} (got {drops})")
     counter = np.array([k for k in range(frames + len(drops)) if k not in set(drops)])
+    blurs = sorted({int(k) for k in blur_frames})
+    if int(blur_px) < 2 and blurs:
+        raise TarmacError(f"motion blur length must be at least 2 px (got {blur_px})")
+    if gain_jump is not None and not (len(gain_jump) == 2 and gain_jump[1] > 0):
+        raise TarmacError(f"gain jump: expected (frame, factor > 0) (got {gain_jump})")
     traj = taxi_trajectory(frames, fps=fps, seed=seed, t0=start)  # (also checks fps and start)
     if drops:
         from tarmac.scene.trajectory import taxi_profile
@@ -147,6 +159,8 @@ def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progr
         "generator": "tarmac scene",
         "preset": preset, "seed": int(seed), "frames": frames, "fps": float(fps), "start_time": float(start),
         "scale": float(scale), "nuc_period": nuc, "dropped_frames": drops,
+        **({"blurred_frames": blurs, "blur_px": int(blur_px)} if blurs else {}),
+        **({"ir_gain_jump": {"frame": int(gain_jump[0]), "factor": float(gain_jump[1])}} if gain_jump else {}),
         "cameras": list(cams),
         **({"stereo_baseline_m": float(-cams["vis_right"].T_vehicle_camera[1, 3] + cams["vis"].T_vehicle_camera[1, 3])}
            if "vis_right" in cams and "vis" in cams else {}),
@@ -161,8 +175,29 @@ def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progr
     for i in tqdm(range(frames), desc=f"tarmac scene {preset}", unit="frame", disable=not progress):
         images, truth = render_views(airport, cams, weather, traj.poses[i], frame=int(counter[i]), seed=seed,
                                      nuc_period=nuc)
+        k = int(counter[i])
+        if k in blurs:
+            images = {n: motion_blur(im, blur_px) for n, im in images.items()}
+        if gain_jump is not None and k >= int(gain_jump[0]) and "ir" in images:
+            images["ir"] = ir_gain_jump(images["ir"], float(gain_jump[1]))
         writer.write_frame(i, images, truth)
     return writer.root
+
+
+def motion_blur(img: np.ndarray, length: int) -> np.ndarray:
+    """Horizontal motion blur: the mean over ``length`` pixels along each row (a box PSF, the
+    image of a point swept during the exposure), same dtype."""
+    k = np.full((1, int(length)), 1.0 / int(length), np.float32)
+    out = cv2.filter2D(img.astype(np.float32), -1, k, borderType=cv2.BORDER_REPLICATE)
+    info = np.iinfo(img.dtype)
+    return np.clip(np.rint(out), info.min, info.max).astype(img.dtype)
+
+
+def ir_gain_jump(counts: np.ndarray, factor: float) -> np.ndarray:
+    """LWIR counts after an AGC gain switch: ``mean + factor * (c - mean)``, clipped to 16 bits."""
+    c = counts.astype(np.float64)
+    m = c.mean()
+    return np.clip(np.rint(m + factor * (c - m)), 0, 65535).astype(counts.dtype)
 
 
 def rig_square_m(camera: str) -> float:

@@ -1,6 +1,9 @@
 """EKF-SLAM state, motion models and measurement model (RT-SLAM style, thesis §2.12, §4.7).
 
-State ``x``: robot ``[p (3), q (4: w x y z, vehicle -> world), v (3, world)]`` then, per landmark,
+State ``x``: robot ``[p (3), q (4: w x y z, vehicle -> world), v (3, world), b_g (3), b_a (3), k (1)]``
+(:data:`NR` = 17: gyro and accelerometer biases, random walks, used by the IMU model; the
+odometry model uses ``b_g[2]`` as the yaw-rate bias of its gyro/wheel yaw rate and ``k`` as the
+speed-scale error of its wheel speed) then, per landmark,
 an anchored inverse-depth point ``[x0 (3), az, el, rho]``: the world point is
 ``x0 + m(az, el) / rho`` with ``m = [cos el cos az, cos el sin az, sin el]`` (world z up), x0 the
 camera centre when the point was first seen.  The covariance ``P`` is full; the map is bounded
@@ -12,7 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
-NR = 10   # robot state size
+NR = 17   # robot state size: p 0:3, q 3:7, v 7:10, b_g 10:13, b_a 13:16, k 16
+NPOSE = 7  # the projection depends on p and q only
 NL = 6    # landmark state size
 GRAVITY = np.array([0.0, 0.0, -9.81])
 
@@ -81,11 +85,13 @@ def project(cam: Camera, r, L):
 
 
 def project_jac(cam: Camera, r, L, eps=1e-6):
-    """h (N,2), depth (N,), dh/dr (N,2,10), dh/dL (N,2,6) by central differences."""
+    """h (N,2), depth (N,), dh/dr (N,2,NR), dh/dL (N,2,6) by central differences (over p and q
+    only: the projection does not depend on velocity, biases or scale)."""
+    r = _robot(r)
     h, z = project(cam, r, L)
     n = len(L)
-    Hr = np.empty((n, 2, NR))
-    for k in range(NR):
+    Hr = np.zeros((n, 2, NR))
+    for k in range(NPOSE):
         d = np.zeros(NR)
         d[k] = eps
         Hr[:, :, k] = (project(cam, r + d, L)[0] - project(cam, r - d, L)[0]) / (2 * eps)
@@ -116,30 +122,55 @@ def numjac(f, x0, eps=1e-6):
 
 # ---------------------------------------------------------------- motion models
 
+def _robot(r):
+    """Pad a pose-velocity state (10) with zero biases and scale (legacy callers)."""
+    r = np.asarray(r, float)
+    return r if len(r) >= NR else np.concatenate([r, np.zeros(NR - len(r))])
+
+
 def step_odometry(r, u, dt):
-    """Wheel odometry u = (speed, yaw_rate) over dt: forward along the vehicle x axis, yaw about
-    its z axis (planar unicycle in the vehicle frame; the chord follows the mid-step heading, so a
-    constant turn is integrated without the forward-Euler bias)."""
+    """Wheel odometry u = (speed, yaw_rate) over dt: forward along the vehicle x axis at
+    ``speed (1 + k)``, yaw about its z axis at ``yaw_rate - b_g[2]`` (planar unicycle in the
+    vehicle frame; the chord follows the mid-step heading, so a constant turn is integrated
+    without the forward-Euler bias).  Biases and scale are constant (their random walk is in the
+    additive noise)."""
+    r = _robot(r)
     q = r[3:7] / np.linalg.norm(r[3:7])
-    p = r[:3] + rot(quat_mul(q, quat_exp(np.array([0.0, 0.0, 0.5 * u[1] * dt])))) @ np.array([u[0] * dt, 0.0, 0.0])
-    q = quat_mul(q, quat_exp(np.array([0.0, 0.0, u[1] * dt])))
-    v = rot(q) @ np.array([u[0], 0.0, 0.0])
-    return np.concatenate([p, q, v])
+    sp, w = u[0] * (1.0 + r[16]), u[1] - r[12]
+    p = r[:3] + rot(quat_mul(q, quat_exp(np.array([0.0, 0.0, 0.5 * w * dt])))) @ np.array([sp * dt, 0.0, 0.0])
+    q = quat_mul(q, quat_exp(np.array([0.0, 0.0, w * dt])))
+    v = rot(q) @ np.array([sp, 0.0, 0.0])
+    return np.concatenate([p, q, v, r[10:NR]])
 
 
 def step_imu(r, u, dt):
-    """Strapdown step with u = (gyro 3, accel 3) in the vehicle frame (biases not estimated)."""
+    """Strapdown step with u = (gyro 3, accel 3) in the vehicle frame, corrected by the state's
+    biases: ``w = gyro - b_g``, ``f = accel - b_a``."""
+    r = _robot(r)
     q = r[3:7] / np.linalg.norm(r[3:7])
-    a_w = rot(q) @ u[3:6] + GRAVITY
+    a_w = rot(q) @ (u[3:6] - r[13:16]) + GRAVITY
     v = r[7:10] + a_w * dt
     p = r[:3] + r[7:10] * dt + 0.5 * a_w * dt * dt
-    q = quat_mul(q, quat_exp(u[:3] * dt))
-    return np.concatenate([p, q, v])
+    q = quat_mul(q, quat_exp((u[:3] - r[10:13]) * dt))
+    return np.concatenate([p, q, v, r[10:NR]])
 
 
 def step_constant_velocity(r, u, dt):
     """No motion sensor: constant velocity, constant orientation (u unused)."""
-    return np.concatenate([r[:3] + r[7:10] * dt, r[3:7], r[7:10]])
+    r = _robot(r)
+    return np.concatenate([r[:3] + r[7:10] * dt, r[3:7], r[7:NR]])
+
+
+def ground_height(L):
+    """World height of landmarks L (N, 6): ``x0_z + sin(el) / rho``, with its Jacobian (N, 6)."""
+    rho = np.where(np.abs(L[:, 5]) < 1e-9, 1e-9, L[:, 5])
+    se, ce = np.sin(L[:, 4]), np.cos(L[:, 4])
+    z = L[:, 2] + se / rho
+    J = np.zeros((len(L), NL))
+    J[:, 2] = 1.0
+    J[:, 4] = ce / rho
+    J[:, 5] = -se / rho ** 2
+    return z, J
 
 
 class EKF:

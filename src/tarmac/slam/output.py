@@ -10,7 +10,7 @@ import yaml
 
 from tarmac.slam import ekf as E
 
-FRAME_COLUMNS = ["frame", "t", "landmarks", "searched", "matched", "inliers", "rescued", "new", "deleted",
+FRAME_COLUMNS = ["frame", "t", "landmarks", "searched", "matched", "inliers", "rescued", "new", "deleted", "ground",
                  "ms_predict", "ms_search", "ms_update", "ms_manage", "events"]
 
 
@@ -36,7 +36,7 @@ def write_map(path, lm_log):
     frame of birth and match counts."""
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["id", "x", "y", "z", "rho", "born", "searched", "matched"])
+        w.writerow(["id", "x", "y", "z", "rho", "born", "searched", "matched", "ground"])
         for k in sorted(lm_log):
             m = lm_log[k]
             s = m["state"]

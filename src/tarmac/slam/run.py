@@ -47,6 +47,9 @@ class SlamConfig:
     rescue_chi2: float = 5.99      # 95 % for 2 dof
     drop_ratio: float = 0.4        # landmarks matched in less than this share of >= 6 searches go
     ground_sigma: float = 0.0      # > 0: ground vehicle, height held to the start's (m, pseudo-measurement)
+    ground_points: float = 0.0     # > 0: landmarks on the flat ground, held to it within this (m): metric scale
+    ground_range: float = 60.0     # ground-plane depth prior only for rays meeting the ground nearer than this
+    estimate_bias: bool = True     # IMU biases / odometry yaw bias and speed scale in the state
     seed: int = 0
     faults: list = field(default_factory=list)
 
@@ -81,10 +84,15 @@ def parse_faults(items):
 
 
 class Motion:
-    """Motion samples between two frame times for the chosen model."""
+    """Motion samples between two frame times for the chosen model, with its noise: input noise
+    ``Qu``, additive robot noise :meth:`q_add` and the prior of the bias / scale states
+    (:attr:`P_bias`, the diagonal of state 10:17)."""
 
-    def __init__(self, seq, kind):
+    def __init__(self, seq, kind, estimate_bias=True):
         self.kind = kind
+        meta = getattr(seq, "meta", None) or {}
+        self.walk = np.zeros(7)          # random walk (per sqrt s) of b_g, b_a, k
+        self.P_bias = np.zeros(7)        # prior variance of b_g, b_a, k (0: not estimated)
         if kind == "odometry":
             if seq.odometry is None:
                 raise TarmacError(f"{seq.path}: --motion odometry needs odometry.csv")
@@ -93,6 +101,12 @@ class Motion:
             self.u = np.column_stack([o.speed, o.yaw_rate])
             self.step = E.step_odometry
             self.Qu = np.diag([0.05 ** 2 + (5e-3 * 10) ** 2, (5e-3) ** 2 + (2e-3) ** 2])
+            if estimate_bias:   # yaw-rate bias (b_g z) and speed scale (k), constant per drive
+                n = meta.get("odometry_noise") or {}
+                self.P_bias[2] = float(n.get("yaw_rate_bias_sigma", 2e-3)) ** 2
+                self.P_bias[6] = float(n.get("speed_scale_sigma", 5e-3)) ** 2
+                self.walk[2], self.walk[6] = 1e-5, 1e-5
+                self.Qu = np.diag([0.05 ** 2, 5e-3 ** 2])
         elif kind == "imu":
             if seq.imu is None:
                 raise TarmacError(f"{seq.path}: --motion imu needs imu.csv")
@@ -100,7 +114,16 @@ class Motion:
             self.u = np.column_stack([seq.imu.gyro, seq.imu.accel])
             self.step = E.step_imu
             rate = 1.0 / np.median(np.diff(self.t))
-            g, a = 1.7e-4 * np.sqrt(rate) + 1e-3, 1e-3 * np.sqrt(rate) + 2e-2
+            n = meta.get("imu_noise") or {}
+            gd, ad = float(n.get("gyro_noise_density", 1.7e-4)), float(n.get("accel_noise_density", 1e-3))
+            if estimate_bias:   # biases in the state: turn-on prior, random walk
+                g, a = gd * np.sqrt(rate) * 1.5, ad * np.sqrt(rate) * 1.5
+                self.P_bias[:3] = float(n.get("gyro_bias_sigma", 1e-3)) ** 2
+                self.P_bias[3:6] = float(n.get("accel_bias_sigma", 2e-2)) ** 2
+                self.walk[:3] = float(n.get("gyro_bias_walk", 2e-5))
+                self.walk[3:6] = float(n.get("accel_bias_walk", 2e-4))
+            else:               # biases folded into the white noise (the session-7 model)
+                g, a = gd * np.sqrt(rate) + 1e-3, ad * np.sqrt(rate) + 2e-2
             self.Qu = np.diag([g * g] * 3 + [a * a] * 3)
         elif kind == "none":
             self.t, self.u, self.step = None, None, E.step_constant_velocity
@@ -115,21 +138,25 @@ class Motion:
         idx = np.nonzero((self.t > t0 + 1e-9) & (self.t <= t1 + 1e-9))[0]
         out, tp = [], t0
         for k in idx:
-            out.append((self.u[k], self.t[k] - tp))
+            # odometry comes at the frame times (5-30 Hz): the interval's mean of its two end
+            # samples (trapezoid, as the generator's dead reckoning); the end sample alone
+            # overshoots by a dt / 2 each step while the vehicle accelerates
+            u = 0.5 * (self.u[k - 1] + self.u[k]) if self.kind == "odometry" and k > 0 else self.u[k]
+            out.append((u, self.t[k] - tp))
             tp = self.t[k]
         if t1 - tp > 1e-6:
             out.append((self.u[max(idx[-1] if len(idx) else np.searchsorted(self.t, t0) - 1, 0)], t1 - tp))
         return out
 
     def q_add(self, dt):
-        """Additive robot noise per step: what the model leaves out."""
+        """Additive robot noise per step: what the model leaves out, and the bias random walks."""
         if self.kind == "odometry":   # height, roll, pitch bumps
             s = np.array([0.02, 0.02, 0.05, 0, 0.003, 0.003, 0.002, 0.1, 0.1, 0.1]) ** 2
         elif self.kind == "imu":
             s = np.array([0.01] * 3 + [0.0] + [1e-3] * 3 + [0.05] * 3) ** 2
         else:                          # constant velocity: acceleration and turn as noise
             s = np.array([0.05] * 3 + [0.0] + [0.02] * 3 + [1.5] * 3) ** 2
-        return np.diag(s * dt)
+        return np.diag(np.concatenate([s, self.walk ** 2]) * dt)
 
 
 class Slam:
@@ -145,7 +172,7 @@ class Slam:
         dist = np.asarray(cal.dist_coeffs, float).ravel()
         self.maps = cv2.initUndistortRectifyMap(K, dist, None, K, size, cv2.CV_16SC2)
         self.cam = E.Camera(K, size, seq.T_vehicle_camera[cfg.camera])
-        self.motion = Motion(seq, cfg.motion)
+        self.motion = Motion(seq, cfg.motion, cfg.estimate_bias)
         self.rng = np.random.default_rng(cfg.seed)
         self.R1 = np.eye(2) * cfg.pixel_sigma ** 2
         self.faults = cfg.faults
@@ -187,8 +214,8 @@ class Slam:
         if self.seq.odometry is not None:
             k = int(np.argmin(np.abs(np.asarray(self.seq.odometry.t) - t0)))
             v = T[:3, :3] @ np.array([self.seq.odometry.speed[k], 0.0, 0.0])
-        r0 = np.concatenate([T[:3, 3], q, v])
-        P0 = np.diag([1e-6] * 7 + [0.1 ** 2] * 3)
+        r0 = np.concatenate([T[:3, 3], q, v, np.zeros(7)])
+        P0 = np.diag(np.concatenate([[1e-6] * 7, [0.1 ** 2] * 3, self.motion.P_bias]))
         return r0, P0
 
     # ------------------------------------------------------------ run
@@ -211,7 +238,8 @@ class Slam:
             if ekf is None:
                 r0, P0 = self.initial_state(t)
                 ekf, dr_x = E.EKF(r0, P0), r0.copy()
-                z_ground = float(r0[2])
+                z_ground = float(r0[2])      # the vehicle frame's origin is on the ground
+                self.z_ground = z_ground
             else:
                 if t - t_prev > 1.5 * period:
                     ev.append(f"gap{t - t_prev:.3f}s")
@@ -233,6 +261,8 @@ class Slam:
                 ev.append("flat")
             else:
                 self._observe(ekf, img, meta, stat, ev, tm)
+            if cfg.ground_points > 0 and not flat:
+                stat["ground"] = self._ground_points(ekf, meta, z_ground)
             if cfg.ground_sigma > 0:
                 # a taxiing aircraft stays on the (flat) apron: its height is a measurement too
                 H = np.zeros((1, len(ekf.x)))
@@ -354,6 +384,42 @@ class Slam:
                 stat["rescued"] = len(ok)
         tm["update"] = time.perf_counter() - c1
 
+    def _ground_points(self, ekf, meta, z_ground):
+        """Hold tracked landmarks that lie on the flat ground to it: the camera's height above the
+        ground is known (extrinsics), so this makes the metric scale observable to the camera
+        alone (the odometry's speed-scale error then shows).  A candidate (initialised on the
+        ground, :meth:`_init_landmarks`) is confirmed once it has been matched
+        4 times, vision alone knows its height within 0.3 m (1 sigma), and
+        that height agrees with the ground at chi^2 < 3.84 (1 dof); then one pseudo-measurement
+        ``rho (z0 - z_g) + sin(el) = 0`` (linear in rho) with sigma ``ground_points * rho``.
+        Points above the ground (cones, boxes, lights on masts) fail the test and stay free."""
+        cfg = self.cfg
+        done = 0
+        for j, m in enumerate(meta):
+            if m.get("ground") != "candidate" or m["matched"] < 4:
+                continue
+            sl = ekf.lm_slice(j)
+            L = ekf.x[sl]
+            zc, J = E.ground_height(L[None])
+            Pll = ekf.P[sl, sl]
+            var = float(J[0] @ Pll @ J[0])
+            if var > 0.3 ** 2:
+                continue                      # too uncertain to tell ground from obstacle yet
+            e = z_ground - float(zc[0])
+            if e * e / (var + cfg.ground_points ** 2) > 3.84:
+                m["ground"] = "rejected"
+                continue
+            rho = L[5]
+            h = rho * (L[2] - z_ground) + np.sin(L[4])
+            H = np.zeros((1, len(ekf.x)))
+            H[0, sl.start + 2] = rho
+            H[0, sl.start + 4] = np.cos(L[4])
+            H[0, sl.start + 5] = L[2] - z_ground
+            ekf.update(H, np.array([-h]), np.array([[(cfg.ground_points * rho) ** 2]]))
+            m["ground"] = "ground"
+            done += 1
+        return done
+
     def _prune(self, ekf, meta):
         L = ekf.landmarks()
         if not len(L):
@@ -382,17 +448,30 @@ class Slam:
         free = [p for p in pts if (int(p[0]) // cfg.tile, int(p[1]) // cfg.tile) not in occupied]
         room = min(cfg.max_landmarks - ekf.n_landmarks, cfg.new_per_frame)
         r = ekf.x[:E.NR]
+        R_wc, t_wc = self.cam.world_pose(r)
         for x, y, _ in free[:room]:
             xi, yi = int(round(x)), int(round(y))
             sig = img[yi - zncc.HALF:yi + zncc.HALF + 1, xi - zncc.HALF:xi + zncc.HALF + 1].copy()
             if sig.shape != (zncc.PATCH, zncc.PATCH) or sig.std() < 4:
                 continue
             uv = np.array([xi, yi], float)
-            lm = E.init_landmark(self.cam, r, uv, cfg.rho0)
-            Jr = E.numjac(lambda s: E.init_landmark(self.cam, s, uv, cfg.rho0), r)
-            Jz = E.numjac(lambda q: E.init_landmark(self.cam, r, q, cfg.rho0), uv)
+            rho0, ground = cfg.rho0, False
+            if cfg.ground_points > 0:
+                # a ray below the horizon that meets the ground plane near enough: start the point
+                # there (a point above the ground is nearer, i.e. larger rho, and the filter
+                # moves it; only confirmed points get the ground constraint, _ground_points)
+                d = R_wc @ np.array([(xi - self.cam.cx) / self.cam.fx, (yi - self.cam.cy) / self.cam.fy, 1.0])
+                d /= np.linalg.norm(d)
+                if d[2] < -1e-3:
+                    dist = (self.z_ground - t_wc[2]) / d[2]
+                    if 0 < dist < cfg.ground_range:
+                        rho0, ground = 1.0 / dist, True
+            lm = E.init_landmark(self.cam, r, uv, rho0)
+            Jr = E.numjac(lambda s: E.init_landmark(self.cam, s, uv, rho0), r)
+            Jz = E.numjac(lambda q: E.init_landmark(self.cam, r, q, rho0), uv)
             ekf.add_landmark(lm, Jr, Jz, self.R1, cfg.sigma_rho)
-            meta.append(dict(id=next_id, sig=sig, searched=0, matched=0, born=frame))
+            meta.append(dict(id=next_id, sig=sig, searched=0, matched=0, born=frame,
+                             ground="candidate" if ground else ""))
             next_id += 1
             stat["new"] += 1
         return next_id
