@@ -215,12 +215,15 @@ def test_zncc_map_equals_direct_integer_formula():
         assert np.array_equal(zncc.zncc_map(sig, reg), want)
 
 
-def test_rendered_nuc_and_dropped_frames(tmp_path):
-    """Faults rendered by the scene generator (NUC shutter frames, frames lost in transmission)
-    are recognised from the data alone: flat by contrast, gap by time stamps."""
+def test_rendered_faults_nuc_drop_blur_gain(tmp_path):
+    """Faults rendered by the scene generator (NUC shutter frames, a frame lost in transmission,
+    motion blur, a thermal AGC gain switch) are recognised from the data alone (flat by contrast,
+    gap by time stamps, blur by gradients, gain by the raw contrast jump), the filter predicts
+    through them and stays on the ground truth."""
     from tarmac.scene.generate import generate_sequence
     seq = generate_sequence(tmp_path / "seq", preset="night", frames=18, seed=1, progress=False, scale=0.25,
-                            start=12.0, nuc_period=8, drop_frames=(11,), cameras=("ir",))
+                            start=12.0, nuc_period=8, drop_frames=(11,), cameras=("ir",),
+                            blur_frames=(4,), blur_px=9, gain_jump=(10, 0.6))
     out = tmp_path / "o"
     p = _run(seq, out, "--camera", "ir")
     assert p.returncode == 0, p.stderr
@@ -230,8 +233,23 @@ def test_rendered_nuc_and_dropped_frames(tmp_path):
     ev = {int(r["frame"]): r["events"] for r in rows if r["events"]}
     assert [k for k, e in ev.items() if "flat" in e] == [7, 14]   # NUC frames, numbered as written
     assert [k for k, e in ev.items() if "gap" in e] == [11]
+    assert [k for k, e in ev.items() if "blur" in e] == [4]
+    assert [k for k, e in ev.items() if "gain" in e] == [10]
+    assert int(rows[4]["new"]) == 0                                # no signature from a blurred frame
+    assert all(int(rows[k]["matched"]) >= 2 for k in (4, 10, 11))  # tracking goes on through them
     err, _ = _pos_err(out, seq)
     assert err.max() < 0.5
+
+
+def test_generator_blur_and_gain_jump():
+    from tarmac.scene.generate import ir_gain_jump, motion_blur
+    img = np.zeros((5, 20), np.uint8)
+    img[:, 10] = 90
+    b = motion_blur(img, 9)
+    assert b.dtype == np.uint8 and np.array_equal(b[:, 6:15], np.full((5, 9), 10)) and b[:, :6].max() == 0
+    c = np.array([[1000, 2000], [3000, 4000]], np.uint16)
+    g = ir_gain_jump(c, 0.5)
+    assert g.dtype == np.uint16 and np.array_equal(g, [[1750, 2250], [2750, 3250]])
 
 
 def test_ground_vehicle_height(small_seq, tmp_path):

@@ -18,7 +18,7 @@ import numpy as np
 NR = 17   # robot state size: p 0:3, q 3:7, v 7:10, b_g 10:13, b_a 13:16, k 16
 NPOSE = 7  # the projection depends on p and q only
 NL = 6    # landmark state size
-GRAVITY = np.array([0.0, 0.0, -9.81])
+GRAVITY = np.array([0.0, 0.0, -9.80665])  # the generator's (tarmac.scene.imu)
 
 
 def quat_mul(a, b):

@@ -8,8 +8,11 @@ Faults handled (each logged in the per-frame ``events`` column):
 * ``flat``: an image with (almost) no contrast (NUC shutter frame): no search, no new landmark,
   prediction only.
 * ``lost``: fewer than 2 landmarks matched: prediction only, the map ages.
-* gain jumps of the thermal camera need no special case: ZNCC is invariant to gain and offset;
-  the statistics show the match rate across them.
+* ``gainR``: the raw contrast changed by the factor R (outside 0.75..1.33) since the previous
+  frame (a thermal AGC gain switch): no special case, ZNCC is invariant to gain and offset; the
+  statistics show the match rate across it.
+* ``blur``: the mean x or y gradient fell below 0.6x the recent frames' (motion blur): the search
+  goes on, but no new landmark takes its signature from this frame.
 
 Fault injection for tests and the robustness table (``faults``): ``drop:K`` removes frame K,
 ``flat:K`` replaces frame K by a constant image, ``gain:K:A:B`` maps every frame from K on through
@@ -230,7 +233,8 @@ class Slam:
         t_prev = None
         period = float(np.median(np.diff(self.seq.times))) if len(self.seq) > 1 else 1 / 30
         it = self.frames()
-        spread_ref = None
+        spread_ref = spread_prev = sharp_ref = None
+        blurred = False
         for i, t, img, tags, spread in tqdm(it, total=len(self.seq), desc="tarmac slam", unit="frame", disable=not progress):
             ev = list(tags)
             tm = {}
@@ -251,6 +255,7 @@ class Slam:
             t_prev = t
             c1 = time.perf_counter()
             tm["predict"] = c1 - c0
+            blurred = False
             stat = dict(frame=i, t=t, searched=0, matched=0, inliers=0, rescued=0, new=0, deleted=0)
             # flat = NUC shutter frame: raw contrast collapses against the recent frames' (the
             # 8-bit stretch would blow its noise up to full range)
@@ -260,6 +265,20 @@ class Slam:
             if flat:
                 ev.append("flat")
             else:
+                # thermal AGC gain switch: the raw contrast jumps between consecutive frames (ZNCC
+                # is gain / offset invariant, so the search goes on; logged)
+                if spread_prev and not 0.75 < spread / spread_prev < 1.33:
+                    ev.append(f"gain{spread / spread_prev:.2f}")
+                spread_prev = spread
+                # motion blur: the mean gradient along x or y collapses against the recent frames'
+                # (search goes on at the same threshold; no signature is taken from such a frame)
+                gx = float(np.abs(cv2.Sobel(img, cv2.CV_16S, 1, 0)).mean())
+                gy = float(np.abs(cv2.Sobel(img, cv2.CV_16S, 0, 1)).mean())
+                blurred = sharp_ref is not None and min(gx / max(sharp_ref[0], 1e-6), gy / max(sharp_ref[1], 1e-6)) < 0.6
+                if blurred:
+                    ev.append("blur")
+                else:
+                    sharp_ref = (gx, gy) if sharp_ref is None else (0.8 * sharp_ref[0] + 0.2 * gx, 0.8 * sharp_ref[1] + 0.2 * gy)
                 self._observe(ekf, img, meta, stat, ev, tm)
             if cfg.ground_points > 0 and not flat:
                 stat["ground"] = self._ground_points(ekf, meta, z_ground)
@@ -276,7 +295,7 @@ class Slam:
                 m = meta.pop(j)
                 lm_log[m["id"]] = dict(m, state=ekf.landmarks()[j].copy())
             ekf.remove_landmarks(gone)
-            if not flat and ekf.n_landmarks < cfg.max_landmarks:
+            if not flat and not blurred and ekf.n_landmarks < cfg.max_landmarks:
                 next_id = self._init_landmarks(ekf, img, meta, stat, next_id, i)
             tm["manage"] = time.perf_counter() - c2
             stat["landmarks"] = ekf.n_landmarks
