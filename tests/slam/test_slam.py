@@ -258,3 +258,64 @@ def test_ground_vehicle_height(small_seq, tmp_path):
     assert _run(small_seq, out, "--camera", "ir", "--ground-sigma", "0.02").returncode == 0
     err, est = _pos_err(out, small_seq)
     assert np.abs(est[:, 3] - est[0, 3]).max() < 0.05 and err.max() < 0.5
+
+
+def test_imu_biases_estimated_in_the_state():
+    """--motion imu: gyro and accelerometer biases are states (random walks).  A vehicle taxiing
+    with a biased IMU (25 Hz here, to keep the test short) and a pose fix every 0.2 s (standing in
+    for the camera): the filter recovers the yaw-gyro and forward-accelerometer biases and tracks
+    better than the bias-free model."""
+    from tarmac.scene.imu import ImuNoise, simulate_imu
+    from tarmac.scene.trajectory import taxi_profile
+    from tarmac.slam.run import Motion
+
+    noise = ImuNoise(gyro_bias_sigma=2e-3, accel_bias_sigma=5e-2, gyro_bias_walk=0.0, accel_bias_walk=0.0)
+    prof = taxi_profile(3)
+    imu = simulate_imu(prof, 10.0, 26.0, noise=noise, seed=3, rate=25.0)
+    st = prof.sample(imu.t)
+
+    class Seq:
+        path, odometry, meta = "synthetic", None, {"imu_noise": noise.as_dict()}
+    Seq.imu = imu
+    results = {}
+    for bias in (True, False):
+        m = Motion(Seq, "imu", estimate_bias=bias)
+        q0 = E.quat_exp(np.array([0.0, 0.0, st.yaw[0]]))
+        v0 = np.array([np.cos(st.yaw[0]), np.sin(st.yaw[0]), 0.0]) * st.speed[0]
+        r0 = np.concatenate([st.position[0], q0, v0, np.zeros(7)])
+        ekf = E.EKF(r0, np.diag(np.concatenate([[1e-6] * 7, [1e-4] * 3, m.P_bias])))
+        err = []
+        for k in range(1, len(imu.t)):
+            dt = imu.t[k] - imu.t[k - 1]
+            ekf.predict(E.step_imu, m.u[k], dt, m.Qu, m.q_add(dt))
+            if k % 5 == 0:
+                H = np.zeros((7, len(ekf.x)))
+                H[:, :7] = np.eye(7)
+                q = E.quat_exp(np.array([0.0, 0.0, st.yaw[k]]))
+                q = q if q @ ekf.x[3:7] > 0 else -q
+                ekf.update(H, np.concatenate([st.position[k], q]) - ekf.x[:7],
+                           np.diag([0.02 ** 2] * 3 + [1e-3 ** 2] * 4))
+                err.append(np.linalg.norm(ekf.x[:3] - st.position[k]))
+        results[bias] = (ekf.x.copy(), float(np.sqrt(np.mean(np.square(err[-20:])))))
+    x, _ = results[True]
+    assert abs(x[12] - imu.gyro_bias[-1, 2]) < 0.3 * abs(imu.gyro_bias[-1, 2]) + 2e-4
+    assert abs(x[13] - imu.accel_bias[-1, 0]) < 0.3 * abs(imu.accel_bias[-1, 0]) + 5e-3
+    assert np.allclose(results[False][0][10:], 0)
+    assert results[True][1] < results[False][1]
+
+
+def test_zncc_fast_equals_model():
+    """The Numba kernel the host runs gives the model's integers, and search the same result."""
+    from tarmac.slam import zncc_fast
+    rng = np.random.default_rng(6)
+    for trial in range(12):
+        sig = rng.integers(0, 256, (11, 11), dtype=np.uint8)
+        if trial % 4 == 0:
+            sig[:] = 200
+        reg = rng.integers(0, 256, tuple(rng.integers(11, 50, 2)), dtype=np.uint8)
+        if trial % 3 == 0:
+            reg[:15, :15] = 9
+        assert np.array_equal(zncc_fast.zncc_map(sig, reg), zncc.zncc_map(sig, reg))
+        img = rng.integers(0, 256, (60, 70), dtype=np.uint8)
+        img[20:31, 30:41] = sig
+        assert zncc_fast.search(sig, img, 25, 15, 45, 40) == zncc.search(sig, img, 25, 15, 45, 40)

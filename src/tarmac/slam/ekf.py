@@ -75,6 +75,10 @@ class Camera:
 def project(cam: Camera, r, L):
     """Pixels (N, 2) and camera depth sign (N,) of landmarks L (N, 6) seen from robot state r."""
     R_wc, t_wc = cam.world_pose(r)
+    return _project_pose(cam, R_wc, t_wc, L)
+
+
+def _project_pose(cam: Camera, R_wc, t_wc, L):
     m = direction(L[:, 3], L[:, 4])
     hc = (L[:, 5:6] * (L[:, :3] - t_wc) + m) @ R_wc  # = R_cw (rho (x0 - t) + m), rows
     z = hc[:, 2]
@@ -96,10 +100,11 @@ def project_jac(cam: Camera, r, L, eps=1e-6):
         d[k] = eps
         Hr[:, :, k] = (project(cam, r + d, L)[0] - project(cam, r - d, L)[0]) / (2 * eps)
     Hl = np.empty((n, 2, NL))
+    R_wc, t_wc = cam.world_pose(r)   # the landmark columns do not move the camera
     for k in range(NL):
         d = np.zeros(NL)
         d[k] = eps
-        Hl[:, :, k] = (project(cam, r, L + d)[0] - project(cam, r, L - d)[0]) / (2 * eps)
+        Hl[:, :, k] = (_project_pose(cam, R_wc, t_wc, L + d)[0] - _project_pose(cam, R_wc, t_wc, L - d)[0]) / (2 * eps)
     return h, z, Hr, Hl
 
 

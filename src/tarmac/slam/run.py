@@ -29,7 +29,7 @@ import numpy as np
 
 from tarmac.errors import TarmacError
 from tarmac.slam import ekf as E
-from tarmac.slam import features, zncc
+from tarmac.slam import features, zncc, zncc_fast
 
 
 @dataclass
@@ -179,6 +179,10 @@ class Slam:
         self.rng = np.random.default_rng(cfg.seed)
         self.R1 = np.eye(2) * cfg.pixel_sigma ** 2
         self.faults = cfg.faults
+        import os
+        self.debug = [] if os.environ.get("TARMAC_SLAM_DEBUG") else None   # matches, for diagnosis
+        self._frame = 0
+        self.debug_used = set()
         if not cfg.tile:
             cfg.tile = max(16, int(round(size[0] / 12)))
 
@@ -238,6 +242,7 @@ class Slam:
         for i, t, img, tags, spread in tqdm(it, total=len(self.seq), desc="tarmac slam", unit="frame", disable=not progress):
             ev = list(tags)
             tm = {}
+            self._frame = i
             c0 = time.perf_counter()
             if ekf is None:
                 r0, P0 = self.initial_state(t)
@@ -342,7 +347,7 @@ class Slam:
             hw = int(np.clip(np.ceil(3 * np.sqrt(S[0, 0])), cfg.box_min, cfg.box_max))
             hh = int(np.clip(np.ceil(3 * np.sqrt(S[1, 1])), cfg.box_min, cfg.box_max))
             cx, cy = int(round(h[i, 0])), int(round(h[i, 1]))
-            res = zncc.search(meta[i]["sig"], img, cx - hw, cy - hh, cx + hw, cy + hh)
+            res = zncc_fast.search(meta[i]["sig"], img, cx - hw, cy - hh, cx + hw, cy + hh)
             meta[i]["searched"] += 1
             stat["searched"] += 1
             if res is None:
@@ -350,6 +355,8 @@ class Slam:
             x, y, best, second, dx, dy = res
             if best >= thr:
                 obs.append((i, np.array([x + dx, y + dy])))
+                if self.debug is not None:
+                    self.debug.append((self._frame, meta[i]["id"], x + dx, y + dy, h[i, 0], h[i, 1]))
         stat["matched"] = len(obs)
         c1 = time.perf_counter()
         tm["search"] = c1 - c0
@@ -383,6 +390,8 @@ class Slam:
         stat["inliers"] = len(rows)
         for i in rows:
             meta[i]["matched"] += 1
+            if self.debug is not None:
+                self.debug_used.add((self._frame, meta[i]["id"]))
         # rescue the high-innovation matches that the updated state now explains
         rest = [k for k in range(len(obs)) if k not in set(best_in)]
         if rest:
@@ -400,6 +409,8 @@ class Slam:
                 ekf.update(H, y, np.eye(len(y)) * cfg.pixel_sigma ** 2)
                 for i in rr:
                     meta[i]["matched"] += 1
+                    if self.debug is not None:
+                        self.debug_used.add((self._frame, meta[i]["id"]))
                 stat["rescued"] = len(ok)
         tm["update"] = time.perf_counter() - c1
 
@@ -489,7 +500,7 @@ class Slam:
             Jr = E.numjac(lambda s: E.init_landmark(self.cam, s, uv, rho0), r)
             Jz = E.numjac(lambda q: E.init_landmark(self.cam, r, q, rho0), uv)
             ekf.add_landmark(lm, Jr, Jz, self.R1, cfg.sigma_rho)
-            meta.append(dict(id=next_id, sig=sig, searched=0, matched=0, born=frame,
+            meta.append(dict(id=next_id, sig=sig, searched=0, matched=0, born=frame, uv=(xi, yi),
                              ground="candidate" if ground else ""))
             next_id += 1
             stat["new"] += 1

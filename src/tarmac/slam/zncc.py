@@ -76,18 +76,19 @@ def zncc_reference(sig: np.ndarray, win: np.ndarray) -> float:
     return 0.0 if d == 0 else float((a * b).sum() / d)
 
 
-def search(sig: np.ndarray, image: np.ndarray, x0: int, y0: int, x1: int, y1: int):
+def search(sig: np.ndarray, image: np.ndarray, x0: int, y0: int, x1: int, y1: int, score_map=None):
     """Best match of ``sig`` for patch centres in the rectangle [x0, x1] x [y0, y1] (inclusive,
     clipped to the image): ``(x, y, score, second, dx, dy)`` with (x, y) the integer centre, the
     best and second-best Q2.14 scores (second best outside the best's 3x3 neighbourhood) and the
-    parabolic sub-pixel offset; None when the rectangle holds no complete patch."""
+    parabolic sub-pixel offset; None when the rectangle holds no complete patch.  ``score_map``:
+    another implementation of :func:`zncc_map` (the Numba one of ``tarmac.slam.zncc_fast``)."""
     h, w = image.shape
     x0, y0 = max(int(x0), HALF), max(int(y0), HALF)
     x1, y1 = min(int(x1), w - 1 - HALF), min(int(y1), h - 1 - HALF)
     if x1 < x0 or y1 < y0:
         return None
     region = image[y0 - HALF:y1 + HALF + 1, x0 - HALF:x1 + HALF + 1]
-    s = zncc_map(sig, region)
+    s = (score_map or zncc_map)(sig, region)
     iy, ix = np.unravel_index(int(np.argmax(s)), s.shape)  # first maximum in raster order
     best = int(s[iy, ix])
     masked = s.copy()
