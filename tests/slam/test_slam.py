@@ -255,9 +255,15 @@ def test_generator_blur_and_gain_jump():
 def test_ground_vehicle_height(small_seq, tmp_path):
     """--ground-sigma holds the height of a taxiing vehicle (the apron is flat)."""
     out = tmp_path / "g"
-    assert _run(small_seq, out, "--camera", "ir", "--ground-sigma", "0.02").returncode == 0
+    assert _run(small_seq, out, "--camera", "ir", "--ground-sigma", "0.02", "--level-sigma", "0.005",
+                "--ground-points", "0.05").returncode == 0
     err, est = _pos_err(out, small_seq)
     assert np.abs(est[:, 3] - est[0, 3]).max() < 0.05 and err.max() < 0.5
+    assert np.abs(est[:, 4:6]).max() < 0.01                     # level: q_x, q_y (roll / 2, pitch / 2)
+    import csv
+    lm = list(csv.DictReader((out / "landmarks.csv").read_text().splitlines()))
+    assert sum(r["ground"] != "" for r in lm) >= 5                    # rays below the horizon start on the ground
+    assert all(abs(float(r["z"])) < 0.3 for r in lm if r["ground"] == "ground")  # confirmed ones stay there
 
 
 def test_imu_biases_estimated_in_the_state():

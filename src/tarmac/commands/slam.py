@@ -32,6 +32,8 @@ def register(sub):
     p.add_argument("--sigma-rho", type=float, default=0.08, help="its standard deviation, 1/m (default 0.08)")
     p.add_argument("--ground-sigma", type=float, default=0.0, metavar="M",
                    help="ground vehicle: hold the height to the start's within M metres (default 0: off)")
+    p.add_argument("--level-sigma", type=float, default=0.0, metavar="RAD",
+                   help="with --ground-sigma: also hold roll and pitch to 0 within RAD (flat apron; default 0: off)")
     p.add_argument("--ground-points", type=float, default=0.0, metavar="M",
                    help="flat ground: start landmarks below the horizon on the ground plane and hold confirmed "
                         "ground points to it within M metres (metric scale from the camera height; default 0: off)")
@@ -55,13 +57,15 @@ def run(args) -> int:
         raise TarmacError("--backend rtl: the active-search core is not built yet (use --backend model)")
     if not (args.rho0 >= 0 and args.sigma_rho > 0):
         raise TarmacError("--rho0 must be >= 0 and --sigma-rho > 0")
-    if args.ground_sigma < 0 or args.ground_points < 0:
+    if args.level_sigma and not args.ground_sigma:
+        raise TarmacError("--level-sigma needs --ground-sigma")
+    if args.ground_sigma < 0 or args.ground_points < 0 or args.level_sigma < 0:
         raise TarmacError("--ground-sigma and --ground-points must be >= 0")
     if args.max_landmarks < 1:
         raise TarmacError("--max-landmarks must be >= 1")
     cfg = SlamConfig(camera=args.camera, motion=args.motion, max_landmarks=args.max_landmarks, seed=args.seed,
                      rho0=args.rho0, ground_sigma=args.ground_sigma, ground_points=args.ground_points,
-                     estimate_bias=not args.no_bias, sigma_rho=args.sigma_rho, faults=parse_faults(args.fault))
+                     level_sigma=args.level_sigma, estimate_bias=not args.no_bias, sigma_rho=args.sigma_rho, faults=parse_faults(args.fault))
     single_thread_blas()
     seq = load_sequence(args.seq_dir)
     if args.frames is not None:
@@ -74,7 +78,7 @@ def run(args) -> int:
     dt = time.perf_counter() - t0
     events = [f"{r['frame']}:{r['events']}" for r in rows if r["events"]]
     summary = dict(sequence=str(seq.path), camera=cfg.camera, motion=cfg.motion, ground_sigma=cfg.ground_sigma, ground_points=cfg.ground_points,
-                   estimate_bias=cfg.estimate_bias, backend=args.backend,
+                   level_sigma=cfg.level_sigma, estimate_bias=cfg.estimate_bias, backend=args.backend,
                    feature_detector=features.BACKEND, frames=len(rows), max_landmarks=cfg.max_landmarks,
                    landmarks_initialised=len(lm), faults=list(args.fault),
                    mean_matched=float(sum(r["matched"] for r in rows) / len(rows)),

@@ -50,6 +50,7 @@ class SlamConfig:
     rescue_chi2: float = 5.99      # 95 % for 2 dof
     drop_ratio: float = 0.4        # landmarks matched in less than this share of >= 6 searches go
     ground_sigma: float = 0.0      # > 0: ground vehicle, height held to the start's (m, pseudo-measurement)
+    level_sigma: float = 0.0       # > 0 with ground_sigma: roll and pitch held to 0 within this (rad)
     ground_points: float = 0.0     # > 0: landmarks on the flat ground, held to it within this (m): metric scale
     ground_range: float = 60.0     # ground-plane depth prior only for rays meeting the ground nearer than this
     estimate_bias: bool = True     # IMU biases / odometry yaw bias and speed scale in the state
@@ -288,10 +289,18 @@ class Slam:
             if cfg.ground_points > 0 and not flat:
                 stat["ground"] = self._ground_points(ekf, meta, z_ground)
             if cfg.ground_sigma > 0:
-                # a taxiing aircraft stays on the (flat) apron: its height is a measurement too
-                H = np.zeros((1, len(ekf.x)))
-                H[0, 2] = 1.0
-                ekf.update(H, np.array([z_ground - ekf.x[2]]), np.array([[cfg.ground_sigma ** 2]]))
+                # a taxiing aircraft stays on the (flat) apron: its height is a measurement too,
+                # and (cfg.level_sigma) so is its level attitude: q = (cos, 0, 0, sin) of the yaw
+                # alone, i.e. q_x = q_y = 0 (roll / pitch / 2)
+                if cfg.level_sigma > 0:
+                    H = np.zeros((3, len(ekf.x)))
+                    H[0, 2], H[1, 4], H[2, 5] = 1.0, 1.0, 1.0
+                    y = np.array([z_ground - ekf.x[2], -ekf.x[4], -ekf.x[5]])
+                    ekf.update(H, y, np.diag([cfg.ground_sigma ** 2] + [(0.5 * cfg.level_sigma) ** 2] * 2))
+                else:
+                    H = np.zeros((1, len(ekf.x)))
+                    H[0, 2] = 1.0
+                    ekf.update(H, np.array([z_ground - ekf.x[2]]), np.array([[cfg.ground_sigma ** 2]]))
             c2 = time.perf_counter()
             # landmark management: out of view / unreliable go, free slots get new points
             gone = self._prune(ekf, meta)
