@@ -45,6 +45,10 @@ def test_scene_then_show(tmp_path, capsys):
 def test_cli_errors(tmp_path, capsys):
     assert main(["scene", "--preset", "clear", str(tmp_path / "x")]) == 2
     assert "--frames N is required" in capsys.readouterr().err
+    for bad, msg in ((["--fps", "0"], "--fps must be positive"), (["--blur", "x"], "--blur: expected frame numbers"),
+                     (["--gain-jump", "3"], "--gain-jump: expected K:A"), (["--gain-jump", "3:-1"], "gain jump: expected")):
+        assert main(["scene", "--frames", "4", "--no-progress", *bad, str(tmp_path / "y")]) == 2
+        assert msg in capsys.readouterr().err
     seq = tmp_path / "s"
     assert main(["scene", "--frames", "1", "--scale", "0.25", "--no-progress", str(seq)]) == 0
     capsys.readouterr()
