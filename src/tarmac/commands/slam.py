@@ -37,8 +37,9 @@ def register(sub):
     p.add_argument("--ground-points", type=float, default=0.0, metavar="M",
                    help="flat ground: start landmarks below the horizon on the ground plane and hold confirmed "
                         "ground points to it within M metres (metric scale from the camera height; default 0: off)")
-    p.add_argument("--no-bias", action="store_true",
-                   help="leave the IMU biases / odometry yaw-rate bias and speed scale out of the state")
+    p.add_argument("--bias", choices=("auto", "on", "off"), default="auto",
+                   help="IMU biases / odometry yaw-rate bias and speed scale in the state "
+                        "(auto, the default: on with --motion imu, off with odometry)")
     p.add_argument("--frames", type=int, default=None, metavar="N", help="only the first N frames")
     p.add_argument("--fault", action="append", default=[], metavar="SPEC",
                    help="inject a fault: drop:K, flat:K, gain:K:A:B (repeatable)")
@@ -65,7 +66,7 @@ def run(args) -> int:
         raise TarmacError("--max-landmarks must be >= 1")
     cfg = SlamConfig(camera=args.camera, motion=args.motion, max_landmarks=args.max_landmarks, seed=args.seed,
                      rho0=args.rho0, ground_sigma=args.ground_sigma, ground_points=args.ground_points,
-                     level_sigma=args.level_sigma, estimate_bias=not args.no_bias, sigma_rho=args.sigma_rho, faults=parse_faults(args.fault))
+                     level_sigma=args.level_sigma, estimate_bias={"auto": None, "on": True, "off": False}[args.bias], sigma_rho=args.sigma_rho, faults=parse_faults(args.fault))
     single_thread_blas()
     seq = load_sequence(args.seq_dir)
     if args.frames is not None:

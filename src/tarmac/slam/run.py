@@ -53,7 +53,8 @@ class SlamConfig:
     level_sigma: float = 0.0       # > 0 with ground_sigma: roll and pitch held to 0 within this (rad)
     ground_points: float = 0.0     # > 0: landmarks on the flat ground, held to it within this (m): metric scale
     ground_range: float = 60.0     # ground-plane depth prior only for rays meeting the ground nearer than this
-    estimate_bias: bool = True     # IMU biases / odometry yaw bias and speed scale in the state
+    estimate_bias: bool | None = None  # biases in the state; None: for the IMU yes, for odometry no
+                                       # (measured better on the 60 s drives, docs/slam_results.md)
     seed: int = 0
     faults: list = field(default_factory=list)
 
@@ -176,6 +177,8 @@ class Slam:
         dist = np.asarray(cal.dist_coeffs, float).ravel()
         self.maps = cv2.initUndistortRectifyMap(K, dist, None, K, size, cv2.CV_16SC2)
         self.cam = E.Camera(K, size, seq.T_vehicle_camera[cfg.camera])
+        if cfg.estimate_bias is None:
+            cfg.estimate_bias = cfg.motion == "imu"
         self.motion = Motion(seq, cfg.motion, cfg.estimate_bias)
         self.rng = np.random.default_rng(cfg.seed)
         self.R1 = np.eye(2) * cfg.pixel_sigma ** 2
