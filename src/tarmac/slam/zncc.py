@@ -1,5 +1,6 @@
-"""Fixed-point zero-mean normalised cross-correlation (ZNCC) of 11x11 patches: the model the
-active-search core will implement bit for bit.
+"""Fixed-point zero-mean normalised cross-correlation (ZNCC) of 11x11 patches: the score the
+active-search core implements bit for bit (``rtl/active_search``; the definition lives in its
+model :mod:`tarmac.models.active_search`, imported here).
 
 Definition (all integer, 8-bit pixels a = signature, b = image window, n = 121):
 
@@ -20,50 +21,22 @@ from __future__ import annotations
 
 import numpy as np
 
+from tarmac.models.active_search import ONE, isqrt64  # noqa: F401  (re-exported)
+from tarmac.models.active_search import zncc_map as _core_zncc_map
+
 PATCH = 11
 HALF = PATCH // 2
-ONE = 1 << 14  # score of a perfect match
-
-
-def isqrt64(x: np.ndarray) -> np.ndarray:
-    """Exact floor(sqrt(x)) of int64 values 0 <= x < 2^62 (float estimate, then integer fix-up)."""
-    x = np.asarray(x, dtype=np.int64)
-    r = np.floor(np.sqrt(x.astype(np.float64))).astype(np.int64)
-    r = np.where(r * r > x, r - 1, r)
-    r = np.where(r * r > x, r - 1, r)
-    r = np.where((r + 1) * (r + 1) <= x, r + 1, r)
-    r = np.where((r + 1) * (r + 1) <= x, r + 1, r)
-    return r
 
 
 def zncc_map(sig: np.ndarray, region: np.ndarray) -> np.ndarray:
     """Q2.14 ZNCC of the 11x11 uint8 signature ``sig`` at every position of ``region`` (uint8,
     H x W >= 11 x 11): ``(H-10) x (W-10)`` int32, entry (y, x) for the window whose top-left is
-    (y, x)."""
+    (y, x).  The definition is the active-search core's (:mod:`tarmac.models.active_search`)."""
     sig = np.asarray(sig)
     region = np.asarray(region)
     if sig.shape != (PATCH, PATCH) or sig.dtype != np.uint8 or region.dtype != np.uint8:
         raise ValueError("zncc_map: 11x11 uint8 signature and uint8 region expected")
-    n = PATCH * PATCH
-    a = sig.astype(np.int64)
-    sa, saa = int(a.sum()), int((a * a).sum())
-    # box sums from 2-D running sums (exact int64); the cross term as a float64 matrix-vector
-    # product, exact because every partial sum is an integer below 2^23 (<< 2^53)
-    r = region.astype(np.int64)
-    def box(img):
-        c = np.zeros((img.shape[0] + 1, img.shape[1] + 1), np.int64)
-        c[1:, 1:] = img.cumsum(0).cumsum(1)
-        return c[PATCH:, PATCH:] - c[:-PATCH, PATCH:] - c[PATCH:, :-PATCH] + c[:-PATCH, :-PATCH]
-    sb, sbb = box(r), box(r * r)
-    win = np.lib.stride_tricks.sliding_window_view(region.astype(np.float64), (PATCH, PATCH))
-    sab = np.rint(np.tensordot(win, a.astype(np.float64), axes=([2, 3], [0, 1]))).astype(np.int64)
-    num = n * sab - sa * sb
-    va = n * saa - sa * sa
-    vb = n * sbb - sb * sb
-    den = isqrt64(va * vb)
-    safe = np.where(den == 0, 1, den)
-    q = (np.abs(num) << 14) // safe
-    return np.where(den == 0, 0, np.sign(num) * q).astype(np.int32)
+    return _core_zncc_map(sig, region)
 
 
 def zncc_reference(sig: np.ndarray, win: np.ndarray) -> float:

@@ -1,0 +1,255 @@
+"""Active search (thesis §2.12, §4.7.3): bit-exact model of ``rtl/active_search``.
+
+The host sends, for each frame, a set of *requests*: a landmark signature (a PH x PW patch of
+8-bit pixels: 8 x 16 as the thesis, 11 x 11 as RT-SLAM) and a rectangle of candidate
+positions (the bounding box of the landmark's predicted uncertainty ellipse).  The core
+scores the signature at every position of the rectangle in that frame and returns, per
+request, the best position, its score, the second-best score and the four neighbour scores
+the host needs for a sub-pixel offset.
+
+Positions are the *top-left corner* of the patch in frame coordinates: request
+``(x0, y0, nx, ny)`` scores the windows ``frame[y:y+PH, x:x+PW]`` for ``x0 <= x < x0+nx``,
+``y0 <= y < y0+ny``; every such window must lie inside the frame (the host clips).
+
+Scores (all integers, a = signature, b = window, n = PW*PH):
+
+* **SAD** (mode 0): ``sum |a - b|`` (0 .. 255 n); lower is better.
+* **ZNCC** (mode 1), Q2.14 (+1.0 = 16384)::
+
+      Sa = sum a, Sb = sum b, Saa = sum a^2, Sbb = sum b^2, Sab = sum a*b      (exact)
+      num = n*Sab - Sa*Sb,  va = n*Saa - Sa^2,  vb = n*Sbb - Sb^2
+      den = isqrt(va * vb)                                (floor of the exact square root)
+      score = 0 if den == 0 else sign(num) * ((|num| << 14) // den)
+
+  |score| <= 16384 because |num| <= den (Cauchy-Schwarz); higher is better.  A flat
+  signature or window scores 0.  This is the definition :mod:`tarmac.slam.zncc` uses (it
+  imports it from here).
+
+Ranking key: ``-SAD`` or ZNCC; best = largest key, the first in raster order (y, then x) on
+ties.  Second best = largest key among positions outside the best's 3 x 3 neighbourhood
+(``max(|x-bx|, |y-by|) >= 2``); absent (flag 0, value 0) when there is none.  Neighbours:
+scores at (bx-1, by), (bx+1, by), (bx, by-1), (bx, by+1), each with a valid flag (absent
+outside the rectangle).  Host sub-pixel formula (:func:`subpixel`): parabola through
+(left, best, right) in key units, ``d = 0.5 (l - r) / (l - 2 c + r)``, clipped to
+[-0.5, 0.5], 0 when a neighbour is absent or the curvature is not negative.
+
+Packets (AXI4-Stream, 32-bit words, tlast on each packet's last word):
+
+request (3 + ceil(PW*PH/4) words)::
+
+    w0  [1:0] mode (0 SAD, 1 ZNCC)   [31] last request of the set
+    w1  [15:0] x0   [31:16] y0
+    w2  [15:0] nx   [31:16] ny       (>= 1 each)
+    w3. signature bytes in raster order, byte k in bits 8*(k%4) of word 3 + k//4 (pad 0)
+
+result (8 words, in request order)::
+
+    w0  [7:0] request index  [9:8] mode  [16] second valid  [17] left [18] right
+        [19] up  [20] down valid
+    w1  [15:0] best x  [31:16] best y   (top-left of the best window, frame coordinates)
+    w2  best score      w3 second-best score
+    w4  left   w5 right   w6 up   w7 down      (scores, two's complement 32-bit; 0 if absent)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+SAD, ZNCC = 0, 1
+ONE = 1 << 14  # ZNCC score of a perfect match
+RESULT_WORDS = 8
+LAST_FLAG = 1 << 31
+
+
+def isqrt64(x: np.ndarray) -> np.ndarray:
+    """Exact floor(sqrt(x)) of int64 values 0 <= x < 2^62 (float estimate, integer fix-up)."""
+    x = np.asarray(x, dtype=np.int64)
+    r = np.floor(np.sqrt(x.astype(np.float64))).astype(np.int64)
+    for _ in range(2):
+        r = np.where(r * r > x, r - 1, r)
+    for _ in range(2):
+        r = np.where((r + 1) * (r + 1) <= x, r + 1, r)
+    return r
+
+
+def _box(img: np.ndarray, ph: int, pw: int) -> np.ndarray:
+    c = np.zeros((img.shape[0] + 1, img.shape[1] + 1), np.int64)
+    c[1:, 1:] = img.cumsum(0).cumsum(1)
+    return c[ph:, pw:] - c[:-ph, pw:] - c[ph:, :-pw] + c[:-ph, :-pw]
+
+
+def zncc_map(sig: np.ndarray, region: np.ndarray) -> np.ndarray:
+    """Q2.14 ZNCC of the PH x PW uint8 signature at every window of ``region`` (uint8):
+    ``(H-PH+1) x (W-PW+1)`` int32, entry (y, x) for the window whose top-left is (y, x)."""
+    sig, region = np.asarray(sig), np.asarray(region)
+    if sig.dtype != np.uint8 or region.dtype != np.uint8 or sig.ndim != 2 or region.ndim != 2:
+        raise ValueError("zncc_map: 2-D uint8 signature and region expected")
+    ph, pw = sig.shape
+    if region.shape[0] < ph or region.shape[1] < pw:
+        raise ValueError("zncc_map: region smaller than the signature")
+    n = ph * pw
+    a = sig.astype(np.int64)
+    sa, saa = int(a.sum()), int((a * a).sum())
+    r = region.astype(np.int64)
+    sb, sbb = _box(r, ph, pw), _box(r * r, ph, pw)
+    # cross term: float64 tensordot, exact since every partial sum is an integer < 2^53
+    win = np.lib.stride_tricks.sliding_window_view(region.astype(np.float64), (ph, pw))
+    sab = np.rint(np.tensordot(win, a.astype(np.float64), axes=([2, 3], [0, 1]))).astype(np.int64)
+    num = n * sab - sa * sb
+    va = n * saa - sa * sa
+    vb = n * sbb - sb * sb
+    den = isqrt64(va * vb)
+    q = (np.abs(num) << 14) // np.where(den == 0, 1, den)
+    return np.where(den == 0, 0, np.sign(num) * q).astype(np.int32)
+
+
+def sad_map(sig: np.ndarray, region: np.ndarray) -> np.ndarray:
+    """Sum of absolute differences at every window of ``region`` (same layout as zncc_map)."""
+    sig, region = np.asarray(sig), np.asarray(region)
+    ph, pw = sig.shape
+    win = np.lib.stride_tricks.sliding_window_view(region.astype(np.int32), (ph, pw))
+    return np.abs(win - sig.astype(np.int32)).sum(axis=(2, 3)).astype(np.int32)
+
+
+def score_map(mode: int, sig: np.ndarray, region: np.ndarray) -> np.ndarray:
+    """Scores (SAD or ZNCC) of every window of ``region``."""
+    if mode == SAD:
+        return sad_map(sig, region)
+    if mode == ZNCC:
+        return zncc_map(sig, region)
+    raise ValueError(f"unknown mode {mode}")
+
+
+@dataclass(frozen=True)
+class Request:
+    """One search: ``sig`` PH x PW uint8, positions x0 <= x < x0+nx, y0 <= y < y0+ny."""
+
+    mode: int
+    x0: int
+    y0: int
+    nx: int
+    ny: int
+    sig: np.ndarray
+
+
+@dataclass(frozen=True)
+class Result:
+    """What the core returns for one request (scores in score units: SAD or Q2.14 ZNCC)."""
+
+    index: int
+    mode: int
+    x: int
+    y: int
+    score: int
+    second: int | None
+    left: int | None
+    right: int | None
+    up: int | None
+    down: int | None
+
+
+def check_request(req: Request, shape, pw: int, ph: int, cap_bytes: int, max_pos: int) -> None:
+    """Raise ValueError when the core cannot take ``req`` for a frame of ``shape``."""
+    h, w = shape[:2]
+    if req.sig.shape != (ph, pw) or req.sig.dtype != np.uint8:
+        raise ValueError(f"signature must be {ph}x{pw} uint8")
+    if req.mode not in (SAD, ZNCC) or req.nx < 1 or req.ny < 1:
+        raise ValueError("bad mode or empty rectangle")
+    if req.x0 < 0 or req.y0 < 0 or req.x0 + req.nx + pw - 1 > w or req.y0 + req.ny + ph - 1 > h:
+        raise ValueError("search windows leave the frame (the host clips)")
+    if (req.nx + pw - 1) * (req.ny + ph - 1) > cap_bytes or req.nx * req.ny > max_pos:
+        raise ValueError("rectangle exceeds the core's capture memory or position count")
+
+
+def search(frame: np.ndarray, req: Request, index: int = 0) -> Result:
+    """The core's answer to one request on one frame."""
+    ph, pw = req.sig.shape
+    region = frame[req.y0:req.y0 + req.ny + ph - 1, req.x0:req.x0 + req.nx + pw - 1]
+    s = score_map(req.mode, req.sig, region).astype(np.int64)
+    key = -s if req.mode == SAD else s
+    iy, ix = np.unravel_index(int(np.argmax(key)), key.shape)  # first maximum, raster order
+    yy, xx = np.mgrid[0:key.shape[0], 0:key.shape[1]]
+    far = np.maximum(np.abs(yy - iy), np.abs(xx - ix)) >= 2
+    second = int(s[far][np.argmax(key[far])]) if far.any() else None
+
+    def at(y, x):
+        return int(s[y, x]) if 0 <= y < s.shape[0] and 0 <= x < s.shape[1] else None
+
+    return Result(index, req.mode, req.x0 + int(ix), req.y0 + int(iy), int(s[iy, ix]), second,
+                  at(iy, ix - 1), at(iy, ix + 1), at(iy - 1, ix), at(iy + 1, ix))
+
+
+def search_frame(frame: np.ndarray, reqs) -> list[Result]:
+    """All results of one frame, in request order."""
+    return [search(frame, r, i) for i, r in enumerate(reqs)]
+
+
+def subpixel(res: Result) -> tuple[float, float]:
+    """Host formula: parabolic sub-pixel offset (dx, dy) of the best position, in pixels."""
+    sgn = -1 if res.mode == SAD else 1
+
+    def parab(m, p):
+        if m is None or p is None:
+            return 0.0
+        c = sgn * res.score
+        m, p = sgn * m, sgn * p
+        d = m - 2 * c + p
+        return 0.0 if d >= 0 else float(np.clip(0.5 * (m - p) / d, -0.5, 0.5))
+
+    return parab(res.left, res.right), parab(res.up, res.down)
+
+
+# ---- packets ---------------------------------------------------------------------------
+
+def request_words(req: Request, last: bool) -> list[int]:
+    """The 32-bit words of one request packet."""
+    flat = req.sig.astype(np.int64).ravel()
+    flat = np.concatenate([flat, np.zeros((-len(flat)) % 4, np.int64)])
+    sigw = (flat[0::4] | flat[1::4] << 8 | flat[2::4] << 16 | flat[3::4] << 24).tolist()
+    return [req.mode | (LAST_FLAG if last else 0), req.x0 | req.y0 << 16,
+            req.nx | req.ny << 16] + [int(v) for v in sigw]
+
+
+def request_beats(reqs) -> list[tuple[int, int, int]]:
+    """A request set as AXI4-Stream beats (data, tuser=0, tlast)."""
+    beats = []
+    for i, r in enumerate(reqs):
+        words = request_words(r, i == len(reqs) - 1)
+        beats += [(w, 0, int(k == len(words) - 1)) for k, w in enumerate(words)]
+    return beats
+
+
+def _u32(v: int | None) -> int:
+    return 0 if v is None else int(v) & 0xFFFFFFFF
+
+
+def result_words(res: Result) -> list[int]:
+    """The 8 words of one result packet."""
+    flags = 0
+    for bit, v in zip(range(16, 21), (res.second, res.left, res.right, res.up, res.down)):
+        flags |= (v is not None) << bit
+    return [res.index | res.mode << 8 | flags, res.x | res.y << 16, _u32(res.score),
+            _u32(res.second), _u32(res.left), _u32(res.right), _u32(res.up), _u32(res.down)]
+
+
+def parse_result(words) -> Result:
+    """Inverse of :func:`result_words`."""
+    w = [int(v) & 0xFFFFFFFF for v in words]
+
+    def s32(v):
+        return v - (1 << 32) if v & (1 << 31) else v
+
+    def opt(bit, v):
+        return s32(v) if w[0] >> bit & 1 else None
+
+    return Result(w[0] & 0xFF, w[0] >> 8 & 3, w[1] & 0xFFFF, w[1] >> 16, s32(w[2]),
+                  opt(16, w[3]), opt(17, w[4]), opt(18, w[5]), opt(19, w[6]), opt(20, w[7]))
+
+
+def engine_cycles(reqs, pw: int, ph: int, overhead: int = 8) -> int:
+    """Clocks the sequential engine spends on a request set (datasheet formula, one
+    pixel-operation per clock): sum over requests of positions x (PW*PH + overhead) plus
+    one pass over the scores and the result packet."""
+    return sum(r.nx * r.ny * (pw * ph + overhead) + r.nx * r.ny + 40 for r in reqs)
