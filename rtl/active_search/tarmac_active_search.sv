@@ -1,0 +1,561 @@
+// SPDX-License-Identifier: Apache-2.0
+// Active search (thesis §2.12, §4.7.3): landmark signatures correlated against the video stream
+// inside host-given rectangles; SAD or Q2.14 ZNCC; per request the best position, its score,
+// the second-best score and the four neighbour scores. Golden model and packet layouts:
+// tarmac.models.active_search; datasheet docs/cores/active_search.md.
+//
+// Structure: (1) a request loader takes packets on s_req into the load bank (signatures in a
+// block RAM, rectangles in registers); a complete set becomes active at the next video SOF
+// handshake (double buffering). (2) NREQ capture memories, one per request slot, take the
+// pixels of their rectangle (plus the patch margin) as they pass: the video input never waits
+// inside a frame. (3) One sequential engine scores the slots in order, one pixel operation per
+// clock, starting on slot k as soon as the last row of its rectangle has passed; an iterative
+// post unit (shift-add multiplies, digit-by-digit square root, restoring division) turns the
+// five sums of a candidate into its ZNCC while the next candidate accumulates. (4) A pass over
+// the stored scores finds the second best and the neighbours; an 8-word packet goes out on
+// m_axis. The next frame's SOF is held (s_axis_tready low on a tuser beat) only while the
+// engine is still busy with the previous frame.
+module tarmac_active_search #(
+  parameter int PW     = 11,  // patch width
+  parameter int PH     = 11,  // patch height
+  parameter int NREQ   = 16,  // requests per frame (slots)
+  parameter int CAP_AW = 11,  // capture bytes per slot: 2^CAP_AW >= (nx+PW-1)*(ny+PH-1)
+  parameter int POS_AW = 10,  // positions per request: nx*ny <= 2^POS_AW
+  parameter int XW     = 12   // coordinate width: frames up to 2^XW - 1 pixels wide and tall
+) (
+  input  logic        clk,
+  input  logic        rst,
+  input  logic [7:0]  s_axis_tdata,   // video, 8-bit grey
+  input  logic        s_axis_tvalid,
+  output logic        s_axis_tready,
+  input  logic        s_axis_tuser,
+  input  logic        s_axis_tlast,
+  input  logic [31:0] s_req_tdata,    // request packets
+  input  logic        s_req_tvalid,
+  output logic        s_req_tready,
+  input  logic        s_req_tlast,
+  output logic [31:0] m_axis_tdata,   // result packets
+  output logic        m_axis_tvalid,
+  input  logic        m_axis_tready,
+  output logic        m_axis_tlast,
+  input  logic        err_clear,
+  output logic        status_err,     // sticky: a request packet of the wrong length, or too many
+  output logic        status_busy     // the engine works on the current frame's requests
+);
+
+  localparam int PN     = PW * PH;
+  localparam int SIGW   = (PN + 3) / 4;                 // signature words per request
+  localparam int SIG_AW = (SIGW > 1) ? $clog2(SIGW) : 1;
+  localparam int NW     = 3 + SIGW;                     // words per request packet
+  localparam int WC_W   = $clog2(NW + 1);
+  localparam int SLW    = (NREQ > 1) ? $clog2(NREQ) : 1;
+  localparam int CNW    = $clog2(NREQ + 1);
+  localparam int SRA_W  = 1 + SLW + SIG_AW;             // signature RAM address
+  localparam int LPN    = $clog2(PN + 1);
+  localparam int SW     = 8 + LPN;                      // sum of pixels
+  localparam int QW     = 16 + LPN;                     // sum of products
+  localparam int NQW    = QW + LPN;                     // n * sum of products
+  localparam int PSW    = 2 * SW;                       // product of two sums
+  localparam int VW     = (NQW > PSW) ? NQW : PSW;      // va, vb
+  localparam int NUMW   = VW + 1;                       // num, signed
+  localparam int DVW    = ((NUMW + 14) > (VW + 14)) ? (NUMW + 14) : (VW + 14);
+  localparam int KW0    = 8 + LPN + 1;
+  localparam int KW     = (KW0 > 16) ? KW0 : 16;        // ranking key, signed
+  localparam int MW     = (SW > VW) ? SW : VW;          // iteration counter range
+  localparam int ITW    = $clog2(MW + 1);
+  localparam int PIW    = $clog2(PN);
+  localparam int W32    = 32;
+  localparam int W16    = 16;
+  localparam int W8     = 8;
+
+  if (PN < 2 || NREQ < 1 || NREQ > 256) begin : gen_bad
+    $fatal(1, "tarmac_active_search: PW*PH >= 2 and 1 <= NREQ <= 256");
+  end
+
+  // n * x as shifts and adds (n = PN, a constant)
+  function automatic logic [NQW-1:0] mul_pn(input logic [QW-1:0] x);
+    logic [NQW-1:0] acc;
+    acc = '0;
+    for (int b = 0; b < LPN; b++) begin
+      if (((PN >> b) & 1) != 0) acc = acc + (NQW'(x) << b);
+    end
+    return acc;
+  endfunction
+
+  // =========================================================================== request loader
+  logic [1:0]          bank_act;      // unused bit 1 keeps the index two-valued in lint
+  logic                abank;         // active bank
+  logic [CNW-1:0]      acount;        // requests of the active set
+  logic [CNW-1:0]      lcount;        // requests loaded into the other bank
+  logic                sealed;        // the load bank holds a complete set
+  logic [WC_W-1:0]     wc;            // word of the current request packet
+  logic                h_mode;
+  logic                h_last;
+  logic [XW-1:0]       h_x0, h_y0, h_nx, h_ny;
+  logic [XW-1:0]       r_x0 [2][NREQ];
+  logic [XW-1:0]       r_y0 [2][NREQ];
+  logic [XW-1:0]       r_xe [2][NREQ];
+  logic [XW-1:0]       r_ye [2][NREQ];
+  logic                r_md [2][NREQ];
+  logic                req_hs, req_end, req_ok, set_end;
+  logic                sof_hs, sof_pend;
+  logic                busy;
+
+  assign bank_act     = {1'b0, abank};
+  assign s_req_tready = !sealed;
+  assign req_hs       = s_req_tvalid && s_req_tready;
+  assign req_end      = req_hs && s_req_tlast;
+  assign req_ok       = (wc == WC_W'(NW - 1)) && (lcount < CNW'(NREQ));
+  assign set_end      = (wc == '0) ? s_req_tdata[31] : h_last;
+
+  logic            sig_we;
+  logic [SRA_W-1:0] sig_waddr;
+  assign sig_we    = req_hs && (wc >= WC_W'(3)) && (wc < WC_W'(NW)) && (lcount < CNW'(NREQ));
+  assign sig_waddr = {!abank, SLW'(lcount), SIG_AW'(wc - WC_W'(3))};
+
+  assign s_axis_tready = !(s_axis_tuser && busy);
+  assign sof_hs        = s_axis_tvalid && s_axis_tready && s_axis_tuser;
+  assign sof_pend      = s_axis_tvalid && s_axis_tuser;
+
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      wc <= '0; lcount <= '0; sealed <= 1'b0; abank <= 1'b0; acount <= '0;
+      status_err <= 1'b0;
+      h_mode <= 1'b0; h_last <= 1'b0; h_x0 <= '0; h_y0 <= '0; h_nx <= '0; h_ny <= '0;
+    end else begin
+      if (err_clear) status_err <= 1'b0;
+      if (req_hs) begin
+        case (wc)
+          WC_W'(0): begin h_mode <= s_req_tdata[0]; h_last <= s_req_tdata[31]; end
+          WC_W'(1): begin h_x0 <= s_req_tdata[XW-1:0]; h_y0 <= s_req_tdata[16 +: XW]; end
+          WC_W'(2): begin h_nx <= s_req_tdata[XW-1:0]; h_ny <= s_req_tdata[16 +: XW]; end
+          default: ;
+        endcase
+        if (wc != WC_W'(NW)) wc <= wc + 1'b1;
+        if (req_end) begin
+          wc <= '0;
+          if (req_ok) begin
+            r_x0[!abank][SLW'(lcount)] <= h_x0;
+            r_y0[!abank][SLW'(lcount)] <= h_y0;
+            r_xe[!abank][SLW'(lcount)] <= h_x0 + h_nx + XW'(PW - 1);
+            r_ye[!abank][SLW'(lcount)] <= h_y0 + h_ny + XW'(PH - 1);
+            r_md[!abank][SLW'(lcount)] <= h_mode;
+            lcount <= lcount + 1'b1;
+          end else begin
+            status_err <= 1'b1;
+          end
+          if (set_end) sealed <= 1'b1;
+        end
+      end
+      // the set becomes active at the SOF handshake (the loader is blocked while sealed)
+      if (sof_hs) begin
+        if (sealed) begin
+          abank  <= !abank;
+          acount <= lcount;
+          lcount <= '0;
+          sealed <= 1'b0;
+        end else begin
+          acount <= '0;
+        end
+      end
+    end
+  end
+
+  // signature RAM: {bank, slot, word}, four pixels per word
+  logic [SRA_W-1:0] sig_raddr;
+  logic [31:0]      sig_q;
+  tarmac_sdp_ram #(.DATA_W(32), .DEPTH(1 << SRA_W)) u_sig (
+    .clk(clk), .wr_en(sig_we), .wr_addr(sig_waddr), .wr_data(s_req_tdata),
+    .rd_en(1'b1), .rd_addr(sig_raddr), .rd_data(sig_q));
+
+  // =========================================================================== capture
+  logic [XW-1:0]  vx, vy, px_in, py_in;
+  logic           s1_v, s1_sof, s1_last;
+  logic [7:0]     s1_d;
+  logic [XW-1:0]  s1_x, s1_y, rows_done;
+  logic [CAP_AW-1:0] wptr [NREQ];
+
+  assign px_in = s_axis_tuser ? '0 : vx;
+  assign py_in = s_axis_tuser ? '0 : vy;
+
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      vx <= '0; vy <= '0; s1_v <= 1'b0; s1_sof <= 1'b0; s1_last <= 1'b0; rows_done <= '0;
+      s1_d <= '0; s1_x <= '0; s1_y <= '0;
+    end else begin
+      s1_v <= s_axis_tvalid && s_axis_tready;
+      if (s_axis_tvalid && s_axis_tready) begin
+        s1_d <= s_axis_tdata; s1_x <= px_in; s1_y <= py_in;
+        s1_sof <= s_axis_tuser; s1_last <= s_axis_tlast;
+        if (s_axis_tlast) begin vx <= '0; vy <= py_in + 1'b1; end
+        else begin vx <= px_in + 1'b1; vy <= py_in; end
+      end
+      if (s1_v && s1_last) rows_done <= s1_y + 1'b1;
+      if (sof_hs) rows_done <= '0;
+    end
+  end
+
+  logic [7:0] cap_q [NREQ];
+  logic [CAP_AW-1:0] cap_raddr;
+
+  for (genvar k = 0; k < NREQ; k++) begin : gen_slot
+    logic inwin, we;
+    logic [CAP_AW-1:0] wa;
+    assign inwin = (s1_x >= r_x0[abank][k]) && (s1_x < r_xe[abank][k])
+                && (s1_y >= r_y0[abank][k]) && (s1_y < r_ye[abank][k]);
+    assign wa = s1_sof ? '0 : wptr[k];
+    assign we = s1_v && inwin && (CNW'(k) < acount);
+    always_ff @(posedge clk) begin
+      if (rst) wptr[k] <= '0;
+      else if (s1_v) wptr[k] <= wa + CAP_AW'(inwin);
+    end
+    tarmac_sdp_ram #(.DATA_W(8), .DEPTH(1 << CAP_AW)) u_cap (
+      .clk(clk), .wr_en(we), .wr_addr(wa), .wr_data(s1_d),
+      .rd_en(1'b1), .rd_addr(cap_raddr), .rd_data(cap_q[k]));
+  end
+
+  // =========================================================================== engine
+  typedef enum logic [2:0] {E_IDLE, E_WAIT, E_SETUP, E_ISSUE, E_DRAIN, E_FINISH, E_SCAN, E_OUT}
+    e_state_t;
+  e_state_t e_state;
+
+  logic [SLW-1:0]    e_slot;
+  logic [XW-1:0]     e_x0, e_y0, e_xe, e_ye, cw, nx, ny;
+  logic              e_md;
+  logic [XW-1:0]     px, py;
+  logic [POS_AW-1:0] pidx;
+  logic [CAP_AW-1:0] pbase, prow, rbase, raddr;
+  logic [XW-1:0]     ci, cj;
+  logic [PIW-1:0]    sidx;
+  logic              cand_last, complete;
+  logic              p_start;
+
+  assign complete  = (rows_done >= r_ye[abank][e_slot]) || sof_pend;
+  assign cap_raddr = raddr;
+  assign sig_raddr = {abank, e_slot, SIG_AW'(sidx >> 2)};
+  assign cand_last = (px == nx - 1'b1) && (py == ny - 1'b1);
+
+  // pixel pipeline tags: issue (t0) -> RAM (t1) -> operands (t2) -> terms (t3) -> sums
+  logic       t0_v, t1_v, t2_v, t3_v;
+  logic       t0_f, t1_f, t2_f, t3_f;
+  logic       t0_l, t1_l, t2_l, t3_l;
+  logic [1:0] t1_b;
+  assign t0_v = (e_state == E_ISSUE);
+  assign t0_f = (sidx == '0);
+  assign t0_l = (sidx == PIW'(PN - 1));
+
+  logic [7:0]  a2, b2;
+  logic [7:0]  a3, b3, d3;
+  logic [15:0] aa3, bb3, ab3;
+  logic [SW-1:0] acc_sa, acc_sb, acc_sad;
+  logic [QW-1:0] acc_saa, acc_sbb, acc_sab;
+  logic          acc_valid;
+
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      t1_v <= 1'b0; t2_v <= 1'b0; t3_v <= 1'b0; acc_valid <= 1'b0;
+    end else begin
+      t1_v <= t0_v; t2_v <= t1_v; t3_v <= t2_v;
+      if (t3_v && t3_l) acc_valid <= 1'b1;
+      if (p_start) acc_valid <= 1'b0;
+    end
+    t1_f <= t0_f; t1_l <= t0_l; t1_b <= sidx[1:0];
+    t2_f <= t1_f; t2_l <= t1_l;
+    a2 <= sig_q[8 * t1_b +: 8];
+    b2 <= cap_q[e_slot];
+    t3_f <= t2_f; t3_l <= t2_l;
+    a3 <= a2; b3 <= b2;
+    d3 <= (a2 > b2) ? a2 - b2 : b2 - a2;
+    aa3 <= a2 * a2; bb3 <= b2 * b2; ab3 <= a2 * b2;
+    if (t3_v) begin
+      acc_sa  <= (t3_f ? '0 : acc_sa)  + SW'(a3);
+      acc_sb  <= (t3_f ? '0 : acc_sb)  + SW'(b3);
+      acc_sad <= (t3_f ? '0 : acc_sad) + SW'(d3);
+      acc_saa <= (t3_f ? '0 : acc_saa) + QW'(aa3);
+      acc_sbb <= (t3_f ? '0 : acc_sbb) + QW'(bb3);
+      acc_sab <= (t3_f ? '0 : acc_sab) + QW'(ab3);
+    end
+  end
+
+  // ---- post unit: sums -> ranking key, score RAM write, best so far
+  typedef enum logic [2:0] {P_IDLE, P_MUL1, P_SUB, P_MUL2, P_SQRT, P_DIV, P_WR} p_state_t;
+  p_state_t p_state;
+  assign p_start = (e_state == E_DRAIN) && acc_valid && (p_state == P_IDLE);
+
+  logic [ITW-1:0]    it;
+  logic              c_last, c_first;
+  logic [XW-1:0]     c_px, c_py;
+  logic [POS_AW-1:0] c_pidx;
+  logic [QW-1:0]     m_saa, m_sbb, m_sab;
+  logic [PSW-1:0]    sh_sa, sh_sb, p_ab, p_aa, p_bb;
+  logic [SW-1:0]     bt_sa, bt_sb;
+  logic              neg;
+  logic [NUMW-1:0]   absnum;
+  logic [VW-1:0]     va, vb_sh;
+  logic [2*VW-1:0]   va_sh, prod;
+  logic [VW+3:0]     rem;
+  logic [VW-1:0]     root;
+  logic [DVW-1:0]    dn, dd;
+  logic [13:0]       q;
+  logic signed [KW-1:0] key;
+  logic              p_done;          // the last candidate of the slot has been written
+  logic signed [KW-1:0] best_key;
+  logic [XW-1:0]     best_px, best_py;
+
+  logic signed [NUMW-1:0] num_c;
+  logic [NUMW-1:0]        va_c, vb_c;
+  logic [VW+3:0]          rem_n, trial;
+  logic [14:0]            q_fin;
+  assign q_fin = (dn >= dd) ? {q[13:0], 1'b1} : {q[13:0], 1'b0};
+  assign num_c = $signed(NUMW'(mul_pn(m_sab))) - $signed(NUMW'(p_ab));
+  assign va_c  = NUMW'(mul_pn(m_saa)) - NUMW'(p_aa);
+  assign vb_c  = NUMW'(mul_pn(m_sbb)) - NUMW'(p_bb);
+  assign rem_n = {rem[VW+1:0], prod[2*VW-1 -: 2]};
+  assign trial = {2'b00, root, 2'b01};
+
+  logic            sc_we;
+  logic [POS_AW-1:0] sc_raddr;
+  logic [KW-1:0]   sc_q;
+  assign sc_we = (p_state == P_WR);
+  tarmac_sdp_ram #(.DATA_W(KW), .DEPTH(1 << POS_AW)) u_score (
+    .clk(clk), .wr_en(sc_we), .wr_addr(c_pidx), .wr_data(key),
+    .rd_en(1'b1), .rd_addr(sc_raddr), .rd_data(sc_q));
+
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      p_state <= P_IDLE; p_done <= 1'b0;
+    end else begin
+      case (p_state)
+        P_IDLE: if (p_start) begin
+          m_saa <= acc_saa; m_sbb <= acc_sbb; m_sab <= acc_sab;
+          c_last <= cand_last; c_first <= (pidx == '0);
+          c_px <= px; c_py <= py; c_pidx <= pidx;
+          sh_sa <= PSW'(acc_sa); sh_sb <= PSW'(acc_sb); bt_sa <= acc_sa; bt_sb <= acc_sb;
+          p_ab <= '0; p_aa <= '0; p_bb <= '0; it <= '0;
+          if (e_md) p_state <= P_MUL1;
+          else begin
+            key <= -$signed(KW'(acc_sad));
+            p_state <= P_WR;
+          end
+        end
+        P_MUL1: begin                               // Sa*Sb, Sa*Sa, Sb*Sb, one bit a clock
+          if (bt_sb[0]) p_ab <= p_ab + sh_sa;
+          if (bt_sa[0]) p_aa <= p_aa + sh_sa;
+          if (bt_sb[0]) p_bb <= p_bb + sh_sb;
+          sh_sa <= sh_sa << 1; sh_sb <= sh_sb << 1;
+          bt_sa <= bt_sa >> 1; bt_sb <= bt_sb >> 1;
+          it <= it + 1'b1;
+          if (it == ITW'(SW - 1)) p_state <= P_SUB;
+        end
+        P_SUB: begin
+          neg    <= num_c[NUMW-1];
+          absnum <= num_c[NUMW-1] ? NUMW'(-num_c) : NUMW'(num_c);
+          va     <= VW'(va_c);
+          va_sh  <= (2 * VW)'(VW'(va_c));
+          vb_sh  <= VW'(vb_c);
+          prod   <= '0;
+          it     <= '0;
+          if (va_c == '0 || vb_c == '0) begin
+            key <= '0;
+            p_state <= P_WR;
+          end else p_state <= P_MUL2;
+        end
+        P_MUL2: begin                               // va*vb
+          if (vb_sh[0]) prod <= prod + va_sh;
+          va_sh <= va_sh << 1; vb_sh <= vb_sh >> 1;
+          it <= it + 1'b1;
+          if (it == ITW'(VW - 1)) begin
+            it <= '0; rem <= '0; root <= '0;
+            p_state <= P_SQRT;
+          end
+        end
+        P_SQRT: begin                               // floor(sqrt(prod)), two bits a clock in
+          if (rem_n >= trial) begin
+            rem <= rem_n - trial; root <= {root[VW-2:0], 1'b1};
+          end else begin
+            rem <= rem_n; root <= {root[VW-2:0], 1'b0};
+          end
+          prod <= prod << 2;
+          it <= it + 1'b1;
+          if (it == ITW'(VW - 1)) begin
+            it <= '0;
+            p_state <= P_DIV;
+          end
+        end
+        P_DIV: begin                                // (|num| << 14) / den, 15 quotient bits
+          if (it == '0) begin
+            dn <= DVW'(absnum) << 14;
+            dd <= DVW'(root) << 14;
+            q  <= '0;
+            it <= it + 1'b1;
+          end else begin
+            if (dn >= dd) begin
+              dn <= dn - dd; q <= {q[12:0], 1'b1};
+            end else q <= {q[12:0], 1'b0};
+            dd <= dd >> 1;
+            it <= it + 1'b1;
+            if (it == ITW'(15)) begin
+              key <= neg ? -$signed(KW'(q_fin)) : $signed(KW'(q_fin));
+              p_state <= P_WR;
+            end
+          end
+        end
+        P_WR: begin
+          p_state <= P_IDLE;
+          p_done  <= c_last;
+        end
+        default: p_state <= P_IDLE;
+      endcase
+      if (e_state == E_SETUP) p_done <= 1'b0;
+    end
+  end
+
+  always_ff @(posedge clk) begin
+    if (p_state == P_WR && (c_first || key > best_key)) begin
+      best_key <= key; best_px <= c_px; best_py <= c_py;
+    end
+  end
+
+  // ---- scan of the stored scores: second best outside the 3x3, the four neighbours
+  logic [XW-1:0]     sx, sy, qx, qy;
+  logic [POS_AW-1:0] sp;
+  logic              s_iss, s_v, s_lastv, s_last_iss;
+  logic              sec_v, lf_v, rt_v, up_v, dn_v;
+  logic signed [KW-1:0] sec_k, lf_k, rt_k, up_k, dn_k, sk;
+  logic              far;
+  assign sc_raddr   = sp;
+  assign s_iss      = (e_state == E_SCAN) && !s_lastv;
+  assign s_last_iss = (sx == nx - 1'b1) && (sy == ny - 1'b1);
+  assign sk         = $signed(sc_q);
+  assign far = (qx > best_px + 1'b1) || (qx + 1'b1 < best_px)
+            || (qy > best_py + 1'b1) || (qy + 1'b1 < best_py);
+
+  logic [2:0] oi;                                   // output word
+  logic s_done;
+
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      e_state <= E_IDLE; busy <= 1'b0; e_slot <= '0; s_v <= 1'b0; s_lastv <= 1'b0;
+      s_done <= 1'b0; oi <= '0;
+    end else begin
+      s_v <= s_iss;
+      if (sof_hs && (sealed ? lcount : CNW'(0)) != '0) begin
+        busy <= 1'b1; e_slot <= '0;
+      end
+      case (e_state)
+        E_IDLE: if (busy) e_state <= E_WAIT;
+        E_WAIT: begin
+          e_x0 <= r_x0[abank][e_slot]; e_y0 <= r_y0[abank][e_slot];
+          e_xe <= r_xe[abank][e_slot]; e_ye <= r_ye[abank][e_slot];
+          e_md <= r_md[abank][e_slot];
+          if (complete) e_state <= E_SETUP;
+        end
+        E_SETUP: begin
+          cw <= e_xe - e_x0;
+          nx <= e_xe - e_x0 - XW'(PW - 1);
+          ny <= e_ye - e_y0 - XW'(PH - 1);
+          px <= '0; py <= '0; pidx <= '0;
+          pbase <= '0; prow <= '0; rbase <= '0; raddr <= '0;
+          ci <= '0; cj <= '0; sidx <= '0;
+          e_state <= E_ISSUE;
+        end
+        E_ISSUE: begin
+          sidx <= sidx + 1'b1;
+          if (ci == XW'(PW - 1)) begin
+            ci <= '0; cj <= cj + 1'b1;
+            rbase <= rbase + CAP_AW'(cw);
+            raddr <= rbase + CAP_AW'(cw);
+          end else begin
+            ci <= ci + 1'b1;
+            raddr <= raddr + 1'b1;
+          end
+          if (t0_l) e_state <= E_DRAIN;
+        end
+        E_DRAIN: if (p_start) begin
+          pidx <= pidx + 1'b1;
+          sidx <= '0; ci <= '0; cj <= '0;
+          if (px == nx - 1'b1) begin
+            px <= '0; py <= py + 1'b1;
+            prow <= prow + CAP_AW'(cw);
+            pbase <= prow + CAP_AW'(cw); rbase <= prow + CAP_AW'(cw); raddr <= prow + CAP_AW'(cw);
+          end else begin
+            px <= px + 1'b1;
+            pbase <= pbase + 1'b1; rbase <= pbase + 1'b1; raddr <= pbase + 1'b1;
+          end
+          e_state <= cand_last ? E_FINISH : E_ISSUE;
+        end
+        E_FINISH: if (p_state == P_IDLE && p_done) begin
+          sp <= '0; sx <= '0; sy <= '0; s_lastv <= 1'b0; s_done <= 1'b0;
+          sec_v <= 1'b0; lf_v <= 1'b0; rt_v <= 1'b0; up_v <= 1'b0; dn_v <= 1'b0;
+          e_state <= E_SCAN;
+        end
+        E_SCAN: begin
+          if (s_iss) begin
+            sp <= sp + 1'b1;
+            qx <= sx; qy <= sy;
+            if (sx == nx - 1'b1) begin sx <= '0; sy <= sy + 1'b1; end
+            else sx <= sx + 1'b1;
+            if (s_last_iss) s_lastv <= 1'b1;
+          end
+          if (s_v) begin
+            if (far && (!sec_v || sk > sec_k)) begin sec_v <= 1'b1; sec_k <= sk; end
+            if (qy == best_py && qx + 1'b1 == best_px) begin lf_v <= 1'b1; lf_k <= sk; end
+            if (qy == best_py && qx == best_px + 1'b1) begin rt_v <= 1'b1; rt_k <= sk; end
+            if (qx == best_px && qy + 1'b1 == best_py) begin up_v <= 1'b1; up_k <= sk; end
+            if (qx == best_px && qy == best_py + 1'b1) begin dn_v <= 1'b1; dn_k <= sk; end
+          end
+          if (s_lastv && !s_v) begin
+            oi <= '0;
+            e_state <= E_OUT;
+          end
+        end
+        E_OUT: if (m_axis_tready) begin
+          oi <= oi + 1'b1;
+          if (oi == 3'd7) begin
+            if (CNW'(e_slot) + 1'b1 == acount) begin
+              busy <= 1'b0;
+              e_state <= E_IDLE;
+            end else begin
+              e_slot <= e_slot + 1'b1;
+              e_state <= E_WAIT;
+            end
+          end
+        end
+        default: e_state <= E_IDLE;
+      endcase
+    end
+  end
+
+  // ---- result packet
+  function automatic logic [31:0] score32(input logic signed [KW-1:0] k, input logic v,
+                                          input logic md);
+    logic signed [KW-1:0] s;
+    s = md ? k : -k;
+    return v ? W32'(s) : 32'd0;
+  endfunction
+
+  logic [XW-1:0] bx_abs, by_abs;
+  assign bx_abs = e_x0 + best_px;
+  assign by_abs = e_y0 + best_py;
+
+  always_comb begin
+    case (oi)
+      3'd0: m_axis_tdata = {11'd0, dn_v, up_v, rt_v, lf_v, sec_v, 6'd0, 1'b0, e_md, W8'(e_slot)};
+      3'd1: m_axis_tdata = {W16'(by_abs), W16'(bx_abs)};
+      3'd2: m_axis_tdata = score32(best_key, 1'b1, e_md);
+      3'd3: m_axis_tdata = score32(sec_k, sec_v, e_md);
+      3'd4: m_axis_tdata = score32(lf_k, lf_v, e_md);
+      3'd5: m_axis_tdata = score32(rt_k, rt_v, e_md);
+      3'd6: m_axis_tdata = score32(up_k, up_v, e_md);
+      default: m_axis_tdata = score32(dn_k, dn_v, e_md);
+    endcase
+  end
+  assign m_axis_tvalid = (e_state == E_OUT);
+  assign m_axis_tlast  = (oi == 3'd7);
+  assign status_busy   = busy;
+
+  // unused bits
+  logic unused;
+  assign unused = ^{bank_act, s_req_tdata[30:1], s_done, e_ye, va, cw[XW-1], rem[VW+3:VW+2]};
+
+endmodule
