@@ -56,7 +56,7 @@ module tarmac_active_search #(
   localparam int QW     = 16 + LPN;                     // sum of products
   localparam int NQW    = QW + LPN;                     // n * sum of products
   localparam int PSW    = 2 * SW;                       // product of two sums
-  localparam int VW     = (NQW > PSW) ? NQW : PSW;      // va, vb
+  localparam int VW     = $clog2(PN * PN * 16257 + 1);  // va, vb <= n^2 * 127.5^2
   localparam int NUMW   = VW + 1;                       // num, signed
   localparam int DVW    = ((NUMW + 14) > (VW + 14)) ? (NUMW + 14) : (VW + 14);
   localparam int KW0    = 8 + LPN + 1;
@@ -68,19 +68,10 @@ module tarmac_active_search #(
   localparam int W16    = 16;
   localparam int W8     = 8;
 
-  if (PN < 2 || NREQ < 1 || NREQ > 256) begin : gen_bad
-    $fatal(1, "tarmac_active_search: PW*PH >= 2 and 1 <= NREQ <= 256");
+  if (PN < 2 || PN > 256 || NREQ < 1 || NREQ > 256) begin : gen_bad
+    $fatal(1, "tarmac_active_search: 2 <= PW*PH <= 256 and 1 <= NREQ <= 256");
   end
 
-  // n * x as shifts and adds (n = PN, a constant)
-  function automatic logic [NQW-1:0] mul_pn(input logic [QW-1:0] x);
-    logic [NQW-1:0] acc;
-    acc = '0;
-    for (int b = 0; b < LPN; b++) begin
-      if (((PN >> b) & 1) != 0) acc = acc + (NQW'(x) << b);
-    end
-    return acc;
-  endfunction
 
   // =========================================================================== request loader
   logic [1:0]          bank_act;      // unused bit 1 keeps the index two-valued in lint
@@ -278,7 +269,8 @@ module tarmac_active_search #(
   end
 
   // ---- post unit: sums -> ranking key, score RAM write, best so far
-  typedef enum logic [2:0] {P_IDLE, P_MUL1, P_SUB, P_MUL2, P_SQRT, P_DIV, P_WR} p_state_t;
+  typedef enum logic [3:0] {P_IDLE, P_MUL1, P_SUB, P_ABS, P_MUL2, P_SQRT, P_DIV, P_NEG, P_WR}
+    p_state_t;
   p_state_t p_state;
   assign p_start = (e_state == E_DRAIN) && acc_valid && (p_state == P_IDLE);
 
@@ -286,30 +278,28 @@ module tarmac_active_search #(
   logic              c_last, c_first;
   logic [XW-1:0]     c_px, c_py;
   logic [POS_AW-1:0] c_pidx;
-  logic [QW-1:0]     m_saa, m_sbb, m_sab;
+  logic [NQW-1:0]    sh_saa, sh_sbb, sh_sab, n_saa, n_sbb, n_sab;
+  logic [LPN-1:0]    bt_n;
   logic [PSW-1:0]    sh_sa, sh_sb, p_ab, p_aa, p_bb;
   logic [SW-1:0]     bt_sa, bt_sb;
   logic              neg;
-  logic [NUMW-1:0]   absnum;
-  logic [VW-1:0]     va, vb_sh;
+  logic [NUMW-1:0]   num, absnum;
+  logic [VW-1:0]     va, vb, vb_sh;
   logic [2*VW-1:0]   va_sh, prod;
   logic [VW+3:0]     rem;
   logic [VW-1:0]     root;
   logic [DVW-1:0]    dn, dd;
   logic [13:0]       q;
+  logic [14:0]       qf;
   logic signed [KW-1:0] key;
   logic              p_done;          // the last candidate of the slot has been written
   logic signed [KW-1:0] best_key;
   logic [XW-1:0]     best_px, best_py;
 
-  logic signed [NUMW-1:0] num_c;
-  logic [NUMW-1:0]        va_c, vb_c;
   logic [VW+3:0]          rem_n, trial;
   logic [14:0]            q_fin;
+  localparam logic [LPN-1:0] PNV = LPN'(PN);
   assign q_fin = (dn >= dd) ? {q[13:0], 1'b1} : {q[13:0], 1'b0};
-  assign num_c = $signed(NUMW'(mul_pn(m_sab))) - $signed(NUMW'(p_ab));
-  assign va_c  = NUMW'(mul_pn(m_saa)) - NUMW'(p_aa);
-  assign vb_c  = NUMW'(mul_pn(m_sbb)) - NUMW'(p_bb);
   assign rem_n = {rem[VW+1:0], prod[2*VW-1 -: 2]};
   assign trial = {2'b00, root, 2'b01};
 
@@ -327,35 +317,46 @@ module tarmac_active_search #(
     end else begin
       case (p_state)
         P_IDLE: if (p_start) begin
-          m_saa <= acc_saa; m_sbb <= acc_sbb; m_sab <= acc_sab;
           c_last <= cand_last; c_first <= (pidx == '0);
           c_px <= px; c_py <= py; c_pidx <= pidx;
           sh_sa <= PSW'(acc_sa); sh_sb <= PSW'(acc_sb); bt_sa <= acc_sa; bt_sb <= acc_sb;
-          p_ab <= '0; p_aa <= '0; p_bb <= '0; it <= '0;
+          sh_saa <= NQW'(acc_saa); sh_sbb <= NQW'(acc_sbb); sh_sab <= NQW'(acc_sab);
+          bt_n <= PNV;
+          p_ab <= '0; p_aa <= '0; p_bb <= '0; n_saa <= '0; n_sbb <= '0; n_sab <= '0;
+          it <= '0;
           if (e_md) p_state <= P_MUL1;
           else begin
             key <= -$signed(KW'(acc_sad));
             p_state <= P_WR;
           end
         end
-        P_MUL1: begin                               // Sa*Sb, Sa*Sa, Sb*Sb, one bit a clock
+        P_MUL1: begin   // Sa*Sb, Sa*Sa, Sb*Sb and n*Sab, n*Saa, n*Sbb, one bit a clock
           if (bt_sb[0]) p_ab <= p_ab + sh_sa;
           if (bt_sa[0]) p_aa <= p_aa + sh_sa;
           if (bt_sb[0]) p_bb <= p_bb + sh_sb;
+          if (bt_n[0]) begin
+            n_sab <= n_sab + sh_sab; n_saa <= n_saa + sh_saa; n_sbb <= n_sbb + sh_sbb;
+          end
           sh_sa <= sh_sa << 1; sh_sb <= sh_sb << 1;
-          bt_sa <= bt_sa >> 1; bt_sb <= bt_sb >> 1;
+          sh_saa <= sh_saa << 1; sh_sbb <= sh_sbb << 1; sh_sab <= sh_sab << 1;
+          bt_sa <= bt_sa >> 1; bt_sb <= bt_sb >> 1; bt_n <= bt_n >> 1;
           it <= it + 1'b1;
           if (it == ITW'(SW - 1)) p_state <= P_SUB;
         end
-        P_SUB: begin
-          neg    <= num_c[NUMW-1];
-          absnum <= num_c[NUMW-1] ? NUMW'(-num_c) : NUMW'(num_c);
-          va     <= VW'(va_c);
-          va_sh  <= (2 * VW)'(VW'(va_c));
-          vb_sh  <= VW'(vb_c);
+        P_SUB: begin    // modulo 2^NUMW: the true values fit (|num| <= den < 2^VW)
+          num <= NUMW'(n_sab) - NUMW'(p_ab);
+          va  <= VW'(NUMW'(n_saa) - NUMW'(p_aa));
+          vb  <= VW'(NUMW'(n_sbb) - NUMW'(p_bb));
+          p_state <= P_ABS;
+        end
+        P_ABS: begin
+          neg    <= num[NUMW-1];
+          absnum <= num[NUMW-1] ? -num : num;
+          va_sh  <= (2 * VW)'(va);
+          vb_sh  <= vb;
           prod   <= '0;
           it     <= '0;
-          if (va_c == '0 || vb_c == '0) begin
+          if (va == '0 || vb == '0) begin
             key <= '0;
             p_state <= P_WR;
           end else p_state <= P_MUL2;
@@ -395,10 +396,14 @@ module tarmac_active_search #(
             dd <= dd >> 1;
             it <= it + 1'b1;
             if (it == ITW'(15)) begin
-              key <= neg ? -$signed(KW'(q_fin)) : $signed(KW'(q_fin));
-              p_state <= P_WR;
+              qf <= q_fin;
+              p_state <= P_NEG;
             end
           end
+        end
+        P_NEG: begin
+          key <= neg ? -$signed(KW'(qf)) : $signed(KW'(qf));
+          p_state <= P_WR;
         end
         P_WR: begin
           p_state <= P_IDLE;
@@ -556,6 +561,6 @@ module tarmac_active_search #(
 
   // unused bits
   logic unused;
-  assign unused = ^{bank_act, s_req_tdata[30:1], s_done, e_ye, va, cw[XW-1], rem[VW+3:VW+2]};
+  assign unused = ^{bank_act, s_req_tdata[30:1], s_done, e_ye, cw[XW-1], rem[VW+3:VW+2]};
 
 endmodule

@@ -127,6 +127,7 @@ def test_euroc_random_requests(shared_data, kind):
         assert tready_low_inside_frames(res, [f.shape for f in frames]) == []
 
 
+@pytest.mark.slow
 def test_thesis_patch_16x8(shared_data):
     rng = np.random.default_rng(20)
     frames = euroc_frames(shared_data, 2, 40, 72, seed=7)
