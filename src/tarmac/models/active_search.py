@@ -248,8 +248,12 @@ def parse_result(words) -> Result:
                   opt(16, w[3]), opt(17, w[4]), opt(18, w[5]), opt(19, w[6]), opt(20, w[7]))
 
 
-def engine_cycles(reqs, pw: int, ph: int, overhead: int = 8) -> int:
-    """Clocks the sequential engine spends on a request set (datasheet formula, one
-    pixel-operation per clock): sum over requests of positions x (PW*PH + overhead) plus
-    one pass over the scores and the result packet."""
-    return sum(r.nx * r.ny * (pw * ph + overhead) + r.nx * r.ny + 40 for r in reqs)
+def engine_cycles(req: Request) -> int:
+    """Clocks the core's engine spends on one request once its rectangle has been captured
+    (measured on the RTL, 1 pixel operation per clock): PW*PH + 4 per position (issue and
+    pipeline drain; the ZNCC post unit, SW + 2 VW + 21 clocks, runs beside the next
+    position), one clock per position for the score pass, and a tail (the last position's
+    post unit, state changes, the 8-word packet) of about 104 clocks for ZNCC, 14 for SAD."""
+    ph, pw = req.sig.shape
+    n = req.nx * req.ny
+    return n * (pw * ph + 4) + n + (104 if req.mode == ZNCC else 14)
