@@ -14,8 +14,7 @@ import numpy as np
 import pytest
 
 from tarmac.models import active_search as am
-from tarmac.sim.check import assert_stream
-from tarmac.sim.video_tb import In, Out, VideoTB
+from tarmac.sim.active_search_rtl import active_search_tb, search_rtl
 
 pytestmark = pytest.mark.rtl
 
@@ -71,22 +70,10 @@ def random_requests(rng, frame, cfg, n=16, max_side=6):
 
 
 def run_search(config, frames, sets, stalls, seed=1, first_blank=4000, blank=0, watch=()):
-    cfg = CONFIGS[config]
-    tb = VideoTB("active_search", config,
-                 inputs=[In("s_axis"), In("s_req", bits=32, video=False)],
-                 outputs=[Out("m_axis", bits=32)], status=["status_err"], clear="err_clear",
-                 status_after="last", watch=watch)
-    want = []
-    for k, (img, reqs) in enumerate(zip(frames, sets)):
-        tb.beats(am.request_beats(reqs), port="s_req")
-        tb.frame(img, port="s_axis", blank=first_blank if k == 0 else blank)
-        tb.expect_beats(am.RESULT_WORDS * len(reqs), port="m_axis")
-        res_k = am.search_frame(img, reqs)
-        words = [w for r in res_k for w in am.result_words(r)]
-        last = [int(i % am.RESULT_WORDS == am.RESULT_WORDS - 1) for i in range(len(words))]
-        want.append(np.array([[w, 0, t] for w, t in zip(words, last)], np.int64))
+    tb, want = active_search_tb(config, frames, sets, first_blank=first_blank, blank=blank,
+                                watch=watch)
     res = tb.run(stalls, seed=seed, timeout_cycles=2_000_000)
-    return res, want, cfg
+    return res, want, CONFIGS[config]
 
 
 def assert_results(res, want):
@@ -170,3 +157,11 @@ def test_model_packets_round_trip():
     assert am.parse_result(am.result_words(r)) == r
     words = am.request_words(req, last=True)
     assert len(words) == 3 + 31 and words[0] >> 31 == 1
+
+
+def test_search_rtl_backend(shared_data):
+    """The RTL backend returns the model's Result objects."""
+    rng = np.random.default_rng(50)
+    frames = euroc_frames(shared_data, 1, 48, 64, seed=50)
+    sets = [random_requests(rng, frames[0], CONFIGS["p11"], n=3)]
+    assert search_rtl(frames, sets) == [am.search_frame(frames[0], sets[0])]
