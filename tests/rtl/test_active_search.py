@@ -165,3 +165,34 @@ def test_search_rtl_backend(shared_data):
     frames = euroc_frames(shared_data, 1, 48, 64, seed=50)
     sets = [random_requests(rng, frames[0], CONFIGS["p11"], n=3)]
     assert search_rtl(frames, sets) == [am.search_frame(frames[0], sets[0])]
+
+
+def test_malformed_and_excess_requests(shared_data):
+    """A request packet cut short and a 17th request are dropped (sticky flag); the others
+    keep their order and are exact; the next frame's set is unaffected."""
+    from tarmac.sim.video_tb import In, Out, VideoTB
+    rng = np.random.default_rng(60)
+    frames = euroc_frames(shared_data, 2, 48, 64, seed=60)
+    cfg = CONFIGS["p11"]
+    reqs = random_requests(rng, frames[0], cfg, n=18)
+    w0, w1 = am.request_words(reqs[0], False), am.request_words(reqs[1], False)[:-1]
+    beats = [(w, 0, int(k == len(w0) - 1)) for k, w in enumerate(w0)]
+    beats += [(w, 0, int(k == len(w1) - 1)) for k, w in enumerate(w1)]  # one word short
+    good = [reqs[0]] + reqs[2:18]                      # 17 intact requests: 16 fit
+    beats += am.request_beats(reqs[2:18])
+    sets1 = random_requests(rng, frames[1], cfg, n=4)
+    tb = VideoTB("active_search", "p11", inputs=[In("s_axis"), In("s_req", bits=32, video=False)],
+                 outputs=[Out("m_axis", bits=32)], status=["status_err"], clear="err_clear",
+                 status_after="last")
+    tb.beats(beats, port="s_req")
+    tb.frame(frames[0], port="s_axis", blank=4000)
+    tb.expect_beats(8 * 16, port="m_axis")
+    tb.beats(am.request_beats(sets1), port="s_req")
+    tb.frame(frames[1], port="s_axis")
+    tb.expect_beats(8 * 4, port="m_axis")
+    res = tb.run(("random", "none", "random"), seed=6, timeout_cycles=2_000_000)
+    want = [am.search_frame(frames[0], good[:16]), am.search_frame(frames[1], sets1)]
+    got = [[am.parse_result(f[i:i + 8, 0]) for i in range(0, len(f), 8)] for f in res.frames["m_axis"]]
+    assert not res.errors, res.errors
+    assert got == want
+    assert res.status["status_err"][-1] == 1
