@@ -64,7 +64,6 @@ module tarmac_active_search #(
   localparam int MW     = (SW > VW) ? SW : VW;          // iteration counter range
   localparam int ITW    = $clog2(MW + 1);
   localparam int PIW    = $clog2(PN);
-  localparam int W32    = 32;
   localparam int W16    = 16;
   localparam int W8     = 8;
 
@@ -534,9 +533,9 @@ module tarmac_active_search #(
   // ---- result packet
   function automatic logic [31:0] score32(input logic signed [KW-1:0] k, input logic v,
                                           input logic md);
-    logic signed [KW-1:0] s;
-    s = md ? k : -k;
-    return v ? W32'(s) : 32'd0;
+    logic signed [KW-1:0] sv;
+    sv = md ? k : -k;
+    score32 = v ? {{(32 - KW){sv[KW-1]}}, sv} : 32'd0;
   endfunction
 
   logic [XW-1:0] bx_abs, by_abs;
