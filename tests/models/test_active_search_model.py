@@ -64,3 +64,24 @@ def test_requests_checked():
         am.check_request(am.Request(0, 0, 0, 31, 20, sig), img.shape, 11, 11, 2048, 1024)
     with pytest.raises(ValueError):
         am.check_request(am.Request(0, 0, 0, 30, 20, sig), img.shape, 11, 11, 1024, 1024)
+
+
+def test_slam_host_search_agrees_with_the_core_model():
+    """``tarmac.slam.zncc.search`` (patch centres, inclusive box) and the core model (top-left
+    positions) give the same best position, score, second best and sub-pixel offset."""
+    from tarmac.slam import zncc
+    rng = np.random.default_rng(7)
+    img = cv2.GaussianBlur(rng.integers(0, 256, (80, 100), dtype=np.uint8), (5, 5), 1.2)
+    for _ in range(20):
+        cx, cy = int(rng.integers(10, 90)), int(rng.integers(10, 70))
+        sig = img[cy - 5:cy + 6, cx - 5:cx + 6].copy()
+        x0, y0 = cx - int(rng.integers(1, 6)), cy - int(rng.integers(1, 6))
+        x1, y1 = x0 + int(rng.integers(3, 9)), y0 + int(rng.integers(3, 9))
+        host = zncc.search(sig, img, x0, y0, x1, y1)
+        hx0, hy0 = max(x0, 5), max(y0, 5)
+        hx1, hy1 = min(x1, 94), min(y1, 74)
+        r = am.search(img, am.Request(am.ZNCC, hx0 - 5, hy0 - 5, hx1 - hx0 + 1, hy1 - hy0 + 1, sig))
+        assert (host[0], host[1], host[2]) == (r.x + 5, r.y + 5, r.score)
+        if r.second is not None:
+            assert host[3] == r.second
+        assert np.allclose(host[4:], am.subpixel(r))
