@@ -153,7 +153,8 @@ module tarmac_active_search #(
 
   // signature RAM: {bank, slot, word}, four pixels per word
   logic [SRA_W-1:0] sig_raddr;
-  logic [31:0]      sig_q;
+  logic [31:0]      sig_q, sig_qr;   // sig_qr: registered right after the RAM (two-clock read)
+  always_ff @(posedge clk) sig_qr <= sig_q;
   tarmac_sdp_ram #(.DATA_W(32), .DEPTH(1 << SRA_W)) u_sig (
     .clk(clk), .wr_en(sig_we), .wr_addr(sig_waddr), .wr_data(s_req_tdata),
     .rd_en(1'b1), .rd_addr(sig_raddr), .rd_data(sig_q));
@@ -199,9 +200,9 @@ module tarmac_active_search #(
       if (rst) wptr[k] <= '0;
       else if (s1_v) wptr[k] <= wa + CAP_AW'(inwin);
     end
-    tarmac_sdp_ram #(.DATA_W(8), .DEPTH(1 << CAP_AW)) u_cap (
+    tarmac_sdp_ram_oreg #(.DATA_W(8), .DEPTH(1 << CAP_AW)) u_cap (
       .clk(clk), .wr_en(we), .wr_addr(wa), .wr_data(s1_d),
-      .rd_en(1'b1), .rd_addr(cap_raddr), .rd_data(cap_q[k]));
+      .rd_en(1'b1), .rd_addr(cap_raddr), .out_en(1'b1), .rd_data(cap_q[k]));
   end
 
   // =========================================================================== engine
@@ -225,11 +226,12 @@ module tarmac_active_search #(
   assign sig_raddr = {abank, e_slot, SIG_AW'(sidx >> 2)};
   assign cand_last = (px == nx - 1'b1) && (py == ny - 1'b1);
 
-  // pixel pipeline tags: issue (t0) -> RAM (t1) -> operands (t2) -> terms (t3) -> sums
-  logic       t0_v, t1_v, t2_v, t3_v;
-  logic       t0_f, t1_f, t2_f, t3_f;
-  logic       t0_l, t1_l, t2_l, t3_l;
-  logic [1:0] t1_b;
+  // pixel pipeline tags: issue (t0) -> RAM (t1) -> RAM output register (t1b) -> operands (t2)
+  // -> terms (t3) -> sums
+  logic       t0_v, t1_v, t1b_v, t2_v, t3_v;
+  logic       t0_f, t1_f, t1b_f, t2_f, t3_f;
+  logic       t0_l, t1_l, t1b_l, t2_l, t3_l;
+  logic [1:0] t1_b, t1b_b;
   assign t0_v = (e_state == E_ISSUE);
   assign t0_f = (sidx == '0);
   assign t0_l = (sidx == PIW'(PN - 1));
@@ -243,15 +245,16 @@ module tarmac_active_search #(
 
   always_ff @(posedge clk) begin
     if (rst) begin
-      t1_v <= 1'b0; t2_v <= 1'b0; t3_v <= 1'b0; acc_valid <= 1'b0;
+      t1_v <= 1'b0; t1b_v <= 1'b0; t2_v <= 1'b0; t3_v <= 1'b0; acc_valid <= 1'b0;
     end else begin
-      t1_v <= t0_v; t2_v <= t1_v; t3_v <= t2_v;
+      t1_v <= t0_v; t1b_v <= t1_v; t2_v <= t1b_v; t3_v <= t2_v;
       if (t3_v && t3_l) acc_valid <= 1'b1;
       if (p_start) acc_valid <= 1'b0;
     end
     t1_f <= t0_f; t1_l <= t0_l; t1_b <= sidx[1:0];
-    t2_f <= t1_f; t2_l <= t1_l;
-    a2 <= sig_q[8 * t1_b +: 8];
+    t1b_f <= t1_f; t1b_l <= t1_l; t1b_b <= t1_b;
+    t2_f <= t1b_f; t2_l <= t1b_l;
+    a2 <= sig_qr[8 * t1b_b +: 8];
     b2 <= cap_q[e_slot];
     t3_f <= t2_f; t3_l <= t2_l;
     a3 <= a2; b3 <= b2;
@@ -306,9 +309,9 @@ module tarmac_active_search #(
   logic [POS_AW-1:0] sc_raddr;
   logic [KW-1:0]   sc_q;
   assign sc_we = (p_state == P_WR);
-  tarmac_sdp_ram #(.DATA_W(KW), .DEPTH(1 << POS_AW)) u_score (
+  tarmac_sdp_ram_oreg #(.DATA_W(KW), .DEPTH(1 << POS_AW)) u_score (
     .clk(clk), .wr_en(sc_we), .wr_addr(c_pidx), .wr_data(key),
-    .rd_en(1'b1), .rd_addr(sc_raddr), .rd_data(sc_q));
+    .rd_en(1'b1), .rd_addr(sc_raddr), .out_en(1'b1), .rd_data(sc_q));
 
   always_ff @(posedge clk) begin
     if (rst) begin
@@ -421,9 +424,9 @@ module tarmac_active_search #(
   end
 
   // ---- scan of the stored scores: second best outside the 3x3, the four neighbours
-  logic [XW-1:0]     sx, sy, qx, qy;
+  logic [XW-1:0]     sx, sy, qx, qy, q1x, q1y;
   logic [POS_AW-1:0] sp;
-  logic              s_iss, s_v, s_lastv, s_last_iss;
+  logic              s_iss, s_v, s_v2, s_lastv, s_last_iss;
   logic              sec_v, lf_v, rt_v, up_v, dn_v;
   logic signed [KW-1:0] sec_k, lf_k, rt_k, up_k, dn_k, sk;
   logic              far;
@@ -439,10 +442,11 @@ module tarmac_active_search #(
 
   always_ff @(posedge clk) begin
     if (rst) begin
-      e_state <= E_IDLE; busy <= 1'b0; e_slot <= '0; s_v <= 1'b0; s_lastv <= 1'b0;
+      e_state <= E_IDLE; busy <= 1'b0; e_slot <= '0; s_v <= 1'b0; s_v2 <= 1'b0; s_lastv <= 1'b0;
       s_done <= 1'b0; oi <= '0;
     end else begin
-      s_v <= s_iss;
+      s_v <= s_iss; s_v2 <= s_v;
+      q1x <= sx; q1y <= sy; qx <= q1x; qy <= q1y;      // position of the word on sc_q
       if (sof_hs && (sealed ? lcount : CNW'(0)) != '0) begin
         busy <= 1'b1; e_slot <= '0;
       end
@@ -496,19 +500,18 @@ module tarmac_active_search #(
         E_SCAN: begin
           if (s_iss) begin
             sp <= sp + 1'b1;
-            qx <= sx; qy <= sy;
             if (sx == nx - 1'b1) begin sx <= '0; sy <= sy + 1'b1; end
             else sx <= sx + 1'b1;
             if (s_last_iss) s_lastv <= 1'b1;
           end
-          if (s_v) begin
+          if (s_v2) begin
             if (far && (!sec_v || sk > sec_k)) begin sec_v <= 1'b1; sec_k <= sk; end
             if (qy == best_py && qx + 1'b1 == best_px) begin lf_v <= 1'b1; lf_k <= sk; end
             if (qy == best_py && qx == best_px + 1'b1) begin rt_v <= 1'b1; rt_k <= sk; end
             if (qx == best_px && qy + 1'b1 == best_py) begin up_v <= 1'b1; up_k <= sk; end
             if (qx == best_px && qy == best_py + 1'b1) begin dn_v <= 1'b1; dn_k <= sk; end
           end
-          if (s_lastv && !s_v) begin
+          if (s_lastv && !s_v && !s_v2) begin
             oi <= '0;
             e_state <= E_OUT;
           end

@@ -250,10 +250,10 @@ def parse_result(words) -> Result:
 
 def engine_cycles(req: Request) -> int:
     """Clocks the core's engine spends on one request once its rectangle has been captured
-    (measured on the RTL, 1 pixel operation per clock): PW*PH + 4 per position (issue and
+    (measured on the RTL, 1 pixel operation per clock): PW*PH + 5 per position (issue and
     pipeline drain; the ZNCC post unit, SW + 2 VW + 21 clocks, runs beside the next
     position), one clock per position for the score pass, and a tail (the last position's
-    post unit, state changes, the 8-word packet) of about 104 clocks for ZNCC, 14 for SAD."""
+    post unit, state changes, the 8-word packet) of 105 clocks for ZNCC, 15 for SAD."""
     ph, pw = req.sig.shape
     n = req.nx * req.ny
-    return n * (pw * ph + 4) + n + (104 if req.mode == ZNCC else 14)
+    return n * (pw * ph + 5) + n + (105 if req.mode == ZNCC else 15)
