@@ -1,0 +1,435 @@
+// SPDX-License-Identifier: Apache-2.0
+// Ground / obstacle classifier (thesis §2.9.1, §4.5.2, §5.5.2; Ibarra Manzano's texture/colour
+// classifier): RGB888 in, one class byte per pixel out (1 = obstacle, 0 = ground / border).
+//
+// Front (6 clocks, one enable): sRGB decode ROM, fixed-point XYZ/white matrix, CIE f() ROM,
+// L8 a8 b8 (OpenCV's 8-bit Lab layout). Then an 8x8 tarmac_window of {b8, a8, L8}, of which
+// only the two newest columns are used: per row the pair (x-1, x) of q = L8 >> 3 gives
+// s = q + q_left, |d|, s^2, d^2 and HLUT[|d|]; column sums; window sums kept incrementally
+// (each accepted column added, the one 8 columns older subtracted: exact in modular
+// arithmetic); Unser features (S1, D2, HS, C2 +- 64 D2 with C2 = 64 S2 - S1^2) and the
+// colour sums; N_STUMPS stumps {feature, threshold, le, gt} from the STUMPS parameter,
+// summed weights > 0 = obstacle. Position (x, y) carries the class of the window whose
+// bottom-right corner is (x, y): 0 unless x >= 8 and y >= 7. Golden model:
+// tarmac.models.texture (stream_mask); contract docs/cores/texture.md.
+module tarmac_texture
+  import tarmac_texture_pkg::*;
+#(
+  parameter int MAX_W = 1024,  // widest frame (>= 2)
+  parameter int MAX_H = 768,   // tallest frame
+  parameter logic [64*N_STUMPS-1:0] STUMPS = DEFAULT_STUMPS,
+  localparam int XW = $clog2(MAX_W + 1),
+  localparam int YW = $clog2(MAX_H + 1)
+) (
+  input  logic          clk,
+  input  logic          rst,
+  input  logic [XW-1:0] cfg_width,      // } captured at the SOF handshake (carried with the beat)
+  input  logic [YW-1:0] cfg_height,     // }
+  input  logic [23:0]   s_axis_tdata,   // R [7:0], G [15:8], B [23:16]
+  input  logic          s_axis_tvalid,
+  output logic          s_axis_tready,
+  input  logic          s_axis_tuser,
+  input  logic          s_axis_tlast,
+  output logic [7:0]    m_axis_tdata,   // 1 = obstacle
+  output logic          m_axis_tvalid,
+  input  logic          m_axis_tready,
+  output logic          m_axis_tuser,
+  output logic          m_axis_tlast,
+  input  logic          err_clear,
+  output logic          err_frame
+);
+
+  localparam int W12 = 12;
+  localparam int W14 = 14;
+  localparam int W16 = 16;
+  localparam int W18 = 18;
+  localparam int W24 = 24;
+  localparam int W27 = 27;
+  localparam int W6  = 6;
+  localparam int W9  = 9;
+  localparam int W10 = 10;
+  localparam int W11 = 11;
+  localparam int W13 = 13;
+  localparam int W15 = 15;
+  localparam int W19 = 19;
+  localparam int W21 = 21;
+  localparam int W25 = 25;
+  localparam int W26 = 26;
+  localparam int FB  = XW + YW + 2;   // carried beside the front's data: width, height, user, last
+
+  // ------------------------------------------------------------------ tables
+  logic [11:0] gamma_rom [256];
+  logic [12:0] f_rom     [4096];
+  initial begin
+    for (int i = 0; i < 256; i++) gamma_rom[i] = GAMMA[12*i +: 12];
+    for (int i = 0; i < 4096; i++) f_rom[i] = FLUT[13*i +: 13];
+  end
+
+  // ------------------------------------------------------------------ front (enable ce)
+  logic          ce, win_in_ready;
+  logic [5:0]    fv_q;
+  logic [FB-1:0] fb_q [6];
+  assign ce            = win_in_ready || !fv_q[5];
+  assign s_axis_tready = ce;
+
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      fv_q <= '0;
+    end else if (ce) begin
+      fv_q <= {fv_q[4:0], s_axis_tvalid};
+    end
+  end
+  always_ff @(posedge clk) begin
+    if (ce) begin
+      fb_q[0] <= {cfg_width, cfg_height, s_axis_tuser, s_axis_tlast};
+      for (int k = 1; k < 6; k++) fb_q[k] <= fb_q[k-1];
+    end
+  end
+
+  // f1: sRGB decode
+  logic [11:0] lin_q [3];
+  always_ff @(posedge clk) begin
+    if (ce) begin
+      lin_q[0] <= gamma_rom[s_axis_tdata[7:0]];
+      lin_q[1] <= gamma_rom[s_axis_tdata[15:8]];
+      lin_q[2] <= gamma_rom[s_axis_tdata[23:16]];
+    end
+  end
+  // f2: matrix products
+  logic [24:0] prod_q [9];
+  always_ff @(posedge clk) begin
+    if (ce) begin
+      for (int i = 0; i < 3; i++) begin
+        for (int j = 0; j < 3; j++) begin
+          prod_q[3*i+j] <= W25'(lin_q[j]) * W25'(MAT[13*(3*i+j) +: 13]);
+        end
+      end
+    end
+  end
+  // f3: sums, round, clip to 12 bits
+  logic [26:0] tsum [3];
+  logic [11:0] t_q  [3];
+  always_comb begin
+    for (int i = 0; i < 3; i++) begin
+      tsum[i] = W27'(prod_q[3*i]) + W27'(prod_q[3*i+1]) + W27'(prod_q[3*i+2]) + 27'd2048;
+    end
+  end
+  always_ff @(posedge clk) begin
+    if (ce) begin
+      for (int i = 0; i < 3; i++) begin
+        t_q[i] <= (tsum[i][26:24] != 3'd0) ? 12'hfff : tsum[i][23:12];
+      end
+    end
+  end
+  // f4: f() ROM
+  logic [12:0] f_q [3];
+  always_ff @(posedge clk) begin
+    if (ce) begin
+      for (int i = 0; i < 3; i++) f_q[i] <= f_rom[t_q[i]];
+    end
+  end
+  // f5: products
+  logic        [25:0] pl_q;
+  logic signed [23:0] pa_q, pb_q;
+  logic signed [13:0] dxy, dyz;
+  assign dxy = $signed({1'b0, f_q[0]}) - $signed({1'b0, f_q[1]});
+  assign dyz = $signed({1'b0, f_q[1]}) - $signed({1'b0, f_q[2]});
+  always_ff @(posedge clk) begin
+    if (ce) begin
+      pl_q <= W26'(f_q[1]) * W26'(L_K1);
+      pa_q <= W24'(dxy) * 24'sd500;
+      pb_q <= W24'(dyz) * 24'sd200;
+    end
+  end
+  // f6: L8, a8, b8
+  logic signed [27:0] lsh;
+  logic signed [24:0] ash, bsh;
+  logic [7:0]         l8_q, a8_q, b8_q;
+  always_comb begin
+    lsh = ($signed({2'b0, pl_q}) - 28'sd2673869 + 28'sd32768) >>> 16;
+    ash = (($signed({pa_q[23], pa_q}) + 25'sd2048) >>> 12) + 25'sd128;
+    bsh = (($signed({pb_q[23], pb_q}) + 25'sd2048) >>> 12) + 25'sd128;
+  end
+  always_ff @(posedge clk) begin
+    if (ce) begin
+      l8_q <= (lsh < 0) ? 8'd0 : (lsh > 255) ? 8'd255 : lsh[7:0];
+      a8_q <= (ash < 0) ? 8'd0 : (ash > 255) ? 8'd255 : ash[7:0];
+      b8_q <= (bsh < 0) ? 8'd0 : (bsh > 255) ? 8'd255 : bsh[7:0];
+    end
+  end
+
+  // ------------------------------------------------------------------ window
+  logic [8*8*24-1:0] win;
+  logic              win_valid, win_user, win_last, win_full, win_eof, adv;
+  logic [XW-1:0]     win_x, win_w;
+  logic [YW-1:0]     win_y, win_h;
+  logic              win_cfg;
+
+  tarmac_window #(
+    .DATA_W (24),
+    .MAX_W  (MAX_W),
+    .MAX_H  (MAX_H),
+    .SIZE   (8),
+    .CFG_W  (1)
+  ) u_window (
+    .clk           (clk),
+    .rst           (rst),
+    .cfg_width     (fb_q[5][FB-1 -: XW]),
+    .cfg_height    (fb_q[5][2 +: YW]),
+    .s_cfg         (1'b0),
+    .s_axis_tdata  ({b8_q, a8_q, l8_q}),
+    .s_axis_tvalid (fv_q[5]),
+    .s_axis_tready (win_in_ready),
+    .s_axis_tuser  (fb_q[5][1]),
+    .s_axis_tlast  (fb_q[5][0]),
+    .m_axis_tdata  (win),
+    .m_axis_tvalid (win_valid),
+    .m_axis_tready (adv),
+    .m_axis_tuser  (win_user),
+    .m_axis_tlast  (win_last),
+    .m_x           (win_x),
+    .m_y           (win_y),
+    .m_full        (win_full),
+    .m_eof         (win_eof),
+    .m_width       (win_w),
+    .m_height      (win_h),
+    .m_cfg         (win_cfg),
+    .err_clear     (err_clear),
+    .err_frame     (err_frame)
+  );
+
+  // ------------------------------------------------------------------ back (enable adv)
+  // flags per stage: valid, user, last, full
+  logic [8:0] bv_q;
+  logic [3:0] bf_q [9];   // {user, last, full, -}
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      bv_q <= '0;
+    end else if (adv) begin
+      bv_q <= {bv_q[7:0], win_valid};
+    end
+  end
+  always_ff @(posedge clk) begin
+    if (adv) begin
+      bf_q[0] <= {win_user, win_last, win_full && (win_x != XW'(7)), 1'b0};
+      for (int k = 1; k < 9; k++) bf_q[k] <= bf_q[k-1];
+    end
+  end
+
+  // b1: per row pair sums / differences, colour column sums
+  logic [5:0]  s_q  [8];
+  logic [4:0]  ad_q [8];
+  logic [10:0] cl1_q, ca1_q, cb1_q;
+  logic [10:0] cl1, ca1, cb1;
+  for (genvar r = 0; r < 8; r++) begin : gen_row
+    logic [4:0] qn, qp;
+    assign qn = win[24*(8*r + 7) + 3 +: 5];
+    assign qp = win[24*(8*r + 6) + 3 +: 5];
+    always_ff @(posedge clk) begin
+      if (adv) begin
+        s_q[r]  <= W6'(qn) + W6'(qp);
+        ad_q[r] <= (qn >= qp) ? qn - qp : qp - qn;
+      end
+    end
+  end
+  always_comb begin
+    cl1 = '0;
+    ca1 = '0;
+    cb1 = '0;
+    for (int r = 0; r < 8; r++) begin
+      cl1 = cl1 + W11'(win[24*(8*r + 7) +: 8]);
+      ca1 = ca1 + W11'(win[24*(8*r + 7) + 8 +: 8]);
+      cb1 = cb1 + W11'(win[24*(8*r + 7) + 16 +: 8]);
+    end
+  end
+  always_ff @(posedge clk) begin
+    if (adv) begin
+      cl1_q <= cl1;
+      ca1_q <= ca1;
+      cb1_q <= cb1;
+    end
+  end
+
+  // b2: squares and homogeneity terms; sum of s
+  logic [11:0] ss_q [8];
+  logic [9:0]  dd_q [8];
+  logic [7:0]  hh_q [8];
+  logic [8:0]  cs1_q;
+  logic [10:0] cl2_q, ca2_q, cb2_q;
+  always_ff @(posedge clk) begin
+    if (adv) begin
+      for (int r = 0; r < 8; r++) begin
+        ss_q[r] <= W12'(s_q[r]) * W12'(s_q[r]);
+        dd_q[r] <= W10'(ad_q[r]) * W10'(ad_q[r]);
+        hh_q[r] <= HLUT[8*ad_q[r] +: 8];
+      end
+      cs1_q <= W9'(s_q[0]) + W9'(s_q[1]) + W9'(s_q[2]) + W9'(s_q[3])
+             + W9'(s_q[4]) + W9'(s_q[5]) + W9'(s_q[6]) + W9'(s_q[7]);
+      cl2_q <= cl1_q;
+      ca2_q <= ca1_q;
+      cb2_q <= cb1_q;
+    end
+  end
+
+  // b3: column sums
+  localparam int ColW = 11 + 11 + 11 + 9 + 15 + 13 + 11;   // 81
+  logic [ColW-1:0] col_q;
+  logic [14:0]     cs2;
+  logic [12:0]     cd2;
+  logic [10:0]     ch;
+  always_comb begin
+    cs2 = '0;
+    cd2 = '0;
+    ch  = '0;
+    for (int r = 0; r < 8; r++) begin
+      cs2 = cs2 + W15'(ss_q[r]);
+      cd2 = cd2 + W13'(dd_q[r]);
+      ch  = ch + W11'(hh_q[r]);
+    end
+  end
+  always_ff @(posedge clk) begin
+    if (adv) col_q <= {cl2_q, ca2_q, cb2_q, cs1_q, cs2, cd2, ch};
+  end
+
+  // b4: window sums over the last 8 valid columns (a column enters only with a valid beat)
+  logic [ColW-1:0] dl_q [8];
+  logic [13:0]     ls_q, as_q, bs_q, hs_q;
+  logic [11:0]     s1_q;
+  logic [17:0]     s2_q;
+  logic [15:0]     d2_q;
+  logic [ColW-1:0] old;
+  assign old = dl_q[7];
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      for (int k = 0; k < 8; k++) dl_q[k] <= '0;
+      ls_q <= '0;
+      as_q <= '0;
+      bs_q <= '0;
+      s1_q <= '0;
+      s2_q <= '0;
+      d2_q <= '0;
+      hs_q <= '0;
+    end else if (adv && bv_q[2]) begin
+      dl_q[0] <= col_q;
+      for (int k = 1; k < 8; k++) dl_q[k] <= dl_q[k-1];
+      ls_q <= ls_q + W14'(col_q[80:70]) - W14'(old[80:70]);
+      as_q <= as_q + W14'(col_q[69:59]) - W14'(old[69:59]);
+      bs_q <= bs_q + W14'(col_q[58:48]) - W14'(old[58:48]);
+      s1_q <= s1_q + W12'(col_q[47:39]) - W12'(old[47:39]);
+      s2_q <= s2_q + W18'(col_q[38:24]) - W18'(old[38:24]);
+      d2_q <= d2_q + W16'(col_q[23:11]) - W16'(old[23:11]);
+      hs_q <= hs_q + W14'(col_q[10:0]) - W14'(old[10:0]);
+    end
+  end
+
+  // b5: S1^2, scaled S2 and D2
+  logic [23:0] sq_q, s2s_q;
+  logic [21:0] d2s_q;
+  logic [13:0] ls5_q, as5_q, bs5_q, hs5_q;
+  logic [11:0] s15_q;
+  logic [15:0] d25_q;
+  always_ff @(posedge clk) begin
+    if (adv) begin
+      sq_q  <= W24'(s1_q) * W24'(s1_q);
+      s2s_q <= {s2_q, 6'd0};
+      d2s_q <= {d2_q, 6'd0};
+      ls5_q <= ls_q;
+      as5_q <= as_q;
+      bs5_q <= bs_q;
+      hs5_q <= hs_q;
+      s15_q <= s1_q;
+      d25_q <= d2_q;
+    end
+  end
+
+  // b6: C2; b7: features
+  logic [23:0] c2_q;
+  logic [21:0] d2s6_q;
+  logic [13:0] ls6_q, as6_q, bs6_q, hs6_q;
+  logic [11:0] s16_q;
+  logic [15:0] d26_q;
+  always_ff @(posedge clk) begin
+    if (adv) begin
+      c2_q   <= s2s_q - sq_q;
+      d2s6_q <= d2s_q;
+      ls6_q  <= ls5_q;
+      as6_q  <= as5_q;
+      bs6_q  <= bs5_q;
+      hs6_q  <= hs5_q;
+      s16_q  <= s15_q;
+      d26_q  <= d25_q;
+    end
+  end
+  logic signed [W27-1:0] feat_q [8];
+  always_ff @(posedge clk) begin
+    if (adv) begin
+      feat_q[0] <= W27'(ls6_q);
+      feat_q[1] <= W27'(as6_q);
+      feat_q[2] <= W27'(bs6_q);
+      feat_q[3] <= W27'(s16_q);
+      feat_q[4] <= W27'(d26_q);
+      feat_q[5] <= W27'(hs6_q);
+      feat_q[6] <= W27'(c2_q) + W27'(d2s6_q);
+      feat_q[7] <= W27'(c2_q) - W27'(d2s6_q);
+    end
+  end
+
+  // b8: stumps (feature index and fields are constants: one compare and a 2:1 mux each)
+  logic signed [15:0] sel_q [N_STUMPS];
+  for (genvar m = 0; m < N_STUMPS; m++) begin : gen_stump
+    localparam logic [63:0] St = STUMPS[64*m +: 64];
+    localparam int K = int'(St[62:60]);
+    logic signed [27:0] thr;
+    logic signed [15:0] wle, wgt;
+    assign thr = St[59:32];
+    assign wle = St[31:16];
+    assign wgt = St[15:0];
+    always_ff @(posedge clk) begin
+      if (adv) sel_q[m] <= ($signed({feat_q[K][W27-1], feat_q[K]}) <= thr) ? wle : wgt;
+    end
+  end
+  // b9: partial sums of 8; then the total and the class into the output slice
+  logic signed [18:0] part_q [N_STUMPS/8];
+  logic signed [18:0] part   [N_STUMPS/8];
+  always_comb begin
+    for (int g = 0; g < N_STUMPS / 8; g++) begin
+      part[g] = '0;
+      for (int m = 0; m < 8; m++) part[g] = part[g] + W19'(sel_q[8*g + m]);
+    end
+  end
+  always_ff @(posedge clk) begin
+    if (adv) begin
+      for (int g = 0; g < N_STUMPS / 8; g++) part_q[g] <= part[g];
+    end
+  end
+  logic signed [20:0] total;
+  always_comb begin
+    total = '0;
+    for (int g = 0; g < N_STUMPS / 8; g++) total = total + W21'(part_q[g]);
+  end
+  logic [7:0] cls;
+  assign cls = (bf_q[8][1] && total > 0) ? 8'd1 : 8'd0;
+
+  logic [9:0] out_word;
+  tarmac_skid_buffer #(
+    .DATA_W (10)
+  ) u_out (
+    .clk           (clk),
+    .rst           (rst),
+    .s_axis_tdata  ({bf_q[8][3], bf_q[8][2], cls}),
+    .s_axis_tvalid (bv_q[8]),
+    .s_axis_tready (adv),
+    .m_axis_tdata  (out_word),
+    .m_axis_tvalid (m_axis_tvalid),
+    .m_axis_tready (m_axis_tready)
+  );
+
+  assign m_axis_tdata = out_word[7:0];
+  assign m_axis_tlast = out_word[8];
+  assign m_axis_tuser = out_word[9];
+
+  logic unused;
+  assign unused = ^{win_eof, win_w, win_h, win_y, win_cfg, bf_q[8][0], win, tsum[0][11:0],
+                   tsum[1][11:0], tsum[2][11:0], lsh[27:8], ash[24:8], bsh[24:8]};
+
+endmodule
