@@ -1,0 +1,62 @@
+"""``tarmac train-ground SEQ_DIR... -o model.json``: train the ground / obstacle classifier.
+
+The per-camera classifier of the camera belt (thesis §2.9.1, §5.5.2; docs/cores/texture.md):
+integer L*a*b* colour and Unser sum/difference texture attributes over an 8 x 8 window, then
+boosted decision stumps. Samples: the visible camera's pixels with truth in every frame of
+every sequence (``truth/vis/NNNNNN_obstacle.png`` = 1, ``_ground.png`` = 0, sky left out),
+balanced, up to ``--per-frame`` a frame; scikit-learn AdaBoost (SAMME, depth-1 trees; install
+the ``train`` extra: ``pip install -e '.[train]'``); the stumps rounded to the integers the
+model and the RTL use. The model file is read by ``tarmac.models.texture.load_model``;
+``--sv`` also writes the RTL package with this model as the core's default stumps.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+
+def register(sub):
+    p = sub.add_parser("train-ground", help="train the ground/obstacle classifier (boosted stumps) on sequences",
+                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("seq_dirs", metavar="SEQ_DIR", nargs="+", help="sequences with truth/vis/")
+    p.add_argument("-o", "--output", required=True, metavar="model.json")
+    p.add_argument("--stumps", type=int, default=32, help="boosting rounds, 1 ... 32 (default 32)")
+    p.add_argument("--per-frame", type=int, default=20000, help="samples per frame, half each class (default 20000)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--sv", metavar="PKG.sv", help="also write the RTL package with this model as default")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from pathlib import Path
+
+    import numpy as np
+
+    from tarmac.errors import TarmacError
+    from tarmac.eval import texture as tx
+    from tarmac.models import texture as tm
+
+    if not 1 <= args.stumps <= tm.MAX_STUMPS:
+        raise TarmacError(f"--stumps must be 1 ... {tm.MAX_STUMPS} (got {args.stumps})")
+    try:
+        import sklearn  # noqa: F401
+    except ImportError:
+        raise TarmacError("train-ground needs scikit-learn: pip install -e '.[train]'") from None
+    try:
+        smp = tx.collect(args.seq_dirs, args.per_frame, args.seed)
+        clf = tx.fit(smp, args.stumps, args.seed)
+    except ValueError as e:
+        raise TarmacError(f"train-ground: {e}") from None
+    names = [Path(d).name for d in args.seq_dirs]
+    model = tx.to_model(clf, {"sequences": names, "samples": int(len(smp.y)),
+                              "obstacle_samples": int((smp.y == 1).sum()), "seed": args.seed})
+    acc = float(((tm.score(smp.x, model) > 0) == (smp.y == 1)).mean())
+    model.meta["train_accuracy"] = round(acc, 4)
+    model.meta["summary"] = f"{len(model.feature)} stumps, {len(names)} sequences, train acc {acc:.3f}"
+    model.save(args.output)
+    if args.sv:
+        Path(args.sv).write_text(tm.sv_package(model))
+    used = ", ".join(f"{tm.FEATURES[k]} x{int(n)}" for k, n in zip(*np.unique(model.feature, return_counts=True)))
+    print(f"{len(smp.y)} samples ({int((smp.y == 1).sum())} obstacle) from {len(names)} sequences: "
+          f"{len(model.feature)} stumps ({used}), balanced training accuracy {acc:.3f} -> {args.output}")
+    return 0

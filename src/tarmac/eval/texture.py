@@ -1,0 +1,152 @@
+"""Training and evaluation of the ground / obstacle classifier (``tarmac.models.texture``).
+
+Training (``tarmac train-ground``): per-pixel samples from sequences with truth
+(``truth/<cam>/NNNNNN_obstacle.png``, ``_ground.png``; docs/scene.md): the integer features
+of the window centred on each labelled pixel (``centred_features``), obstacle pixels = 1,
+ground pixels = 0, sky and the window border left out; a balanced random subset; scikit-learn
+AdaBoost (SAMME) over depth-1 trees; each stump turned into integers: threshold
+``floor(t)`` (the features are integers, so ``x <= t`` is ``x <= floor(t)``) and the weights
+``+-alpha`` scaled so that the largest is 4096, rounded.
+
+The float reference (benchmark, quality): the same attributes computed in float64 from
+OpenCV's float L*a*b* and box filters (:func:`float_features`), classified by the fitted
+scikit-learn ensemble.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from tarmac.models import texture as tm
+
+
+@dataclass
+class Samples:
+    x: np.ndarray      # N x 8 int64 features
+    y: np.ndarray      # N, 1 = obstacle
+
+
+def frame_labels(seq, i: int, cam: str = "vis"):
+    """RGB frame, its labels (1 obstacle, 0 ground, -1 neither) of sequence ``seq``."""
+    rgb = np.ascontiguousarray(seq.vis(i)[..., ::-1]) if cam == "vis" else None
+    t = seq.truth(i, cam)
+    lab = np.full(t.ground.shape, -1, np.int8)
+    lab[t.ground] = 0
+    lab[t.obstacle] = 1
+    return rgb, lab
+
+
+def iter_frames(seq_dirs, cam: str = "vis"):
+    from tarmac.scene.sequence import load_sequence
+
+    for d in seq_dirs:
+        seq = load_sequence(d)
+        for i in range(len(seq)):
+            yield d, i, *frame_labels(seq, i, cam)
+
+
+def collect(seq_dirs, per_frame: int = 20000, seed: int = 0) -> Samples:
+    """Balanced samples: up to ``per_frame // 2`` obstacle and as many ground pixels a frame."""
+    rng = np.random.default_rng(seed)
+    xs, ys = [], []
+    for _, _, rgb, lab in iter_frames(seq_dirs):
+        f, full = tm.centred_features(rgb)
+        for cls in (0, 1):
+            idx = np.flatnonzero((lab.ravel() == cls) & full.ravel())
+            if len(idx) > per_frame // 2:
+                idx = rng.choice(idx, per_frame // 2, replace=False)
+            xs.append(f.reshape(-1, tm.N_FEATURES)[idx])
+            ys.append(np.full(len(idx), cls, np.int8))
+    if not xs:
+        raise ValueError("no labelled pixels in these sequences")
+    return Samples(np.concatenate(xs), np.concatenate(ys))
+
+
+def fit(samples: Samples, n_stumps: int = tm.MAX_STUMPS, seed: int = 0):
+    """scikit-learn AdaBoost (SAMME, depth-1 trees) on balanced samples."""
+    from sklearn.ensemble import AdaBoostClassifier
+    from sklearn.tree import DecisionTreeClassifier
+
+    x, y = samples.x.astype(np.float64), samples.y
+    n1 = int((y == 1).sum())
+    n0 = int((y == 0).sum())
+    if n1 == 0 or n0 == 0:
+        raise ValueError(f"training needs both classes (obstacle {n1}, ground {n0} samples)")
+    w = np.where(y == 1, 0.5 / n1, 0.5 / n0)
+    clf = AdaBoostClassifier(DecisionTreeClassifier(max_depth=1), n_estimators=n_stumps, random_state=seed)
+    clf.fit(x, y, sample_weight=w)
+    return clf
+
+
+def to_model(clf, meta: dict | None = None) -> tm.Model:
+    """Integer stumps of a fitted ensemble (classes 0 / 1)."""
+    feats, thrs, les, gts, alphas = [], [], [], [], []
+    for est, alpha in zip(clf.estimators_, clf.estimator_weights_):
+        tr = est.tree_
+        if tr.node_count < 3 or alpha <= 0:
+            continue
+        cls = est.classes_
+        left = cls[int(np.argmax(tr.value[tr.children_left[0]]))]
+        right = cls[int(np.argmax(tr.value[tr.children_right[0]]))]
+        feats.append(int(tr.feature[0]))
+        thrs.append(int(np.floor(tr.threshold[0])))
+        les.append(1.0 if left == 1 else -1.0)
+        gts.append(1.0 if right == 1 else -1.0)
+        alphas.append(float(alpha))
+    a = np.array(alphas)
+    scale = 4096.0 / a.max() if len(a) else 1.0
+    le = np.round(np.array(les) * a * scale).astype(np.int64)
+    gt = np.round(np.array(gts) * a * scale).astype(np.int64)
+    return tm.Model(feats, thrs, le, gt, dict(meta or {}))
+
+
+# ---------------------------------------------------------------- float reference
+
+def float_features(rgb: np.ndarray) -> np.ndarray:
+    """The attributes of ``centred_features`` in float64 from OpenCV: float L*a*b*
+    (scaled to the 8-bit layout), grey level L8 / 8 without rounding, box sums of the same
+    windows; H x W x 8 (border values meaningless)."""
+    import cv2
+
+    lab = cv2.cvtColor(rgb.astype(np.float32) / 255, cv2.COLOR_RGB2Lab).astype(np.float64)
+    L8 = lab[..., 0] * 2.55
+    a8 = lab[..., 1] + 128
+    b8 = lab[..., 2] + 128
+    q = np.floor(np.clip(L8, 0, 255)) / 8
+    q = np.floor(q)
+    ql = np.zeros_like(q)
+    ql[:, 1:] = q[:, :-1]
+    s, d = q + ql, q - ql
+
+    def box(v, shift_x=0):
+        # sum over rows yc-3 ... yc+4 and columns xc-3+shift ... xc+4 (the model's window)
+        k = np.ones((tm.WIN, tm.WIN))
+        return cv2.filter2D(v, cv2.CV_64F, k, anchor=(3, 3), borderType=cv2.BORDER_CONSTANT)
+
+    hom = 255 / (1 + d * d)
+    S1, S2, D2, HS = box(s), box(s * s), box(d * d), box(hom)
+    C2 = 64 * S2 - S1 * S1
+    return np.stack([box(L8), box(a8), box(b8), S1, D2, HS, C2 + 64 * D2, C2 - 64 * D2], -1)
+
+
+def float_classify(rgb: np.ndarray, clf) -> np.ndarray:
+    """Float features + scikit-learn predict: H x W uint8 mask (border 0, as the model)."""
+    f = float_features(rgb)
+    h, w = rgb.shape[:2]
+    out = np.zeros((h, w), np.uint8)
+    ys, xs = slice(3, h - 4), slice(4, w - 4)
+    inner = f[ys, xs].reshape(-1, tm.N_FEATURES)
+    if inner.size:
+        out[ys, xs] = clf.predict(inner).reshape(f[ys, xs].shape[:2]).astype(np.uint8)
+    return out
+
+
+def pr(mask: np.ndarray, lab: np.ndarray) -> tuple[int, int, int]:
+    """(true positives, false positives, false negatives) of obstacle pixels, sky left out."""
+    m = mask.astype(bool)
+    tp = int((m & (lab == 1)).sum())
+    fp = int((m & (lab == 0)).sum())
+    fn = int((~m & (lab == 1)).sum())
+    return tp, fp, fn

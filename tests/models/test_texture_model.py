@@ -1,0 +1,121 @@
+"""Golden model of the ground / obstacle classifier (``tarmac.models.texture``).
+
+Colour against OpenCV's float CIE L*a*b*, the window features against a direct loop over
+each window from their definitions, the class against the stumps evaluated one by one, the
+model file and the RTL package (generated, checked up to date), and ``tarmac train-ground``
+end to end on a tiny rendered sequence (needs scikit-learn, the ``train`` extra).
+"""
+
+from __future__ import annotations
+
+import json
+
+import cv2
+import numpy as np
+import pytest
+
+from tarmac.models import texture as tm
+from tarmac.paths import RTL_DIR
+
+
+def test_lab_against_opencv_float():
+    c = np.stack(np.meshgrid(np.arange(256), np.arange(256), np.arange(0, 256, 3), indexing="ij"), -1)
+    rgb = c.reshape(-1, 1, 3).astype(np.uint8)
+    got = tm.lab8(rgb).astype(np.float64)
+    f = cv2.cvtColor(rgb.astype(np.float32) / 255, cv2.COLOR_RGB2Lab).astype(np.float64)
+    ref = np.stack([f[..., 0] * 2.55, f[..., 1] + 128, f[..., 2] + 128], -1)
+    inside = (ref >= 0) & (ref <= 255)          # a*, b* beyond the 8-bit range saturate
+    err = np.where(inside, np.abs(got - ref), 0).reshape(-1, 3)
+    assert err.max() <= 2.0, err.max(0)
+    assert err.mean(0).max() <= 0.4, err.mean(0)
+    # and the 8-bit OpenCV conversion (its own fixed point): within 3 levels
+    assert np.abs(got - cv2.cvtColor(rgb, cv2.COLOR_RGB2Lab)).max() <= 3
+
+
+def _features_loop(rgb, y, x):
+    lab = tm.lab8(rgb).astype(np.int64)
+    q = lab[..., 0] >> 3
+    s = [q[r, c] + q[r, c - 1] for r in range(y - 7, y + 1) for c in range(x - 7, x + 1)]
+    d = [q[r, c] - q[r, c - 1] for r in range(y - 7, y + 1) for c in range(x - 7, x + 1)]
+    col = lab[y - 7:y + 1, x - 7:x + 1].reshape(-1, 3).sum(0)
+    S1, S2 = sum(s), sum(v * v for v in s)
+    D2 = sum(v * v for v in d)
+    HS = sum(int(round(255 / (1 + v * v))) for v in d)
+    C2 = 64 * S2 - S1 * S1
+    return [*col, S1, D2, HS, C2 + 64 * D2, C2 - 64 * D2]
+
+
+def test_features_against_definition():
+    rng = np.random.default_rng(1)
+    rgb = rng.integers(0, 256, (20, 23, 3), dtype=np.uint8)
+    rgb[5:15, 3:12] = (90, 120, 30)
+    f, full = tm.stream_features(rgb)
+    assert full.sum() == (20 - 7) * (23 - 8)
+    for y in range(7, 20):
+        for x in range(8, 23):
+            assert f[y, x].tolist() == _features_loop(rgb, y, x), (y, x)
+    # Unser's identities: variance >= |correlation|, both from the sum/difference moments
+    assert (f[full][:, 6] >= np.abs(f[full][:, 7])).all()
+
+
+def _model(seed=2):
+    rng = np.random.default_rng(seed)
+    k = rng.integers(0, tm.N_FEATURES, 12)
+    img = rng.integers(0, 256, (40, 40, 3), dtype=np.uint8)
+    f, full = tm.stream_features(img)
+    thr = [int(np.median(f[full][:, kk])) for kk in k]
+    return tm.Model(k, thr, rng.integers(-500, 500, 12), rng.integers(-500, 500, 12), {"x": 1}), img
+
+
+def test_classify_stumps_and_border():
+    m, img = _model()
+    f, full = tm.stream_features(img)
+    st = tm.stream_mask(img, m)
+    for y, x in [(7, 8), (20, 30), (39, 39)]:
+        sc = sum(int(a) if f[y, x, k] <= t else int(b) for k, t, a, b in zip(m.feature, m.threshold, m.le, m.gt))
+        assert st[y, x] == int(sc > 0)
+    assert not st[~full].any()
+    c = tm.classify(img, m)
+    assert np.array_equal(c[:-4, :-4], st[4:, 4:]) and not c[-4:].any() and not c[:, -4:].any()
+    assert not c[:3].any() and not c[:, :4].any()
+    assert st.any() and not st[full].all()
+
+
+def test_model_file_and_param(tmp_path):
+    m, img = _model(3)
+    m.save(tmp_path / "m.json")
+    m2 = tm.load_model(tmp_path / "m.json")
+    assert np.array_equal(tm.classify(img, m), tm.classify(img, m2))
+    p = m.param()
+    for i in range(len(m.feature)):
+        w = (p >> (64 * i)) & ((1 << 64) - 1)
+        assert w >> 60 == m.feature[i]
+        t = (w >> 32) & ((1 << 28) - 1)
+        assert t - (1 << 28) * (t >> 27) == m.threshold[i]
+        assert ((w >> 16) & 0xFFFF) - 0x10000 * ((w >> 31) & 1) == m.le[i]
+    d = json.loads((tmp_path / "m.json").read_text())
+    d["window"] = 16
+    (tmp_path / "bad.json").write_text(json.dumps(d))
+    with pytest.raises(ValueError, match="not a tarmac-texture"):
+        tm.load_model(tmp_path / "bad.json")
+    with pytest.raises(ValueError):
+        tm.Model([9], [0], [1], [1], {})
+
+
+def test_rtl_package_up_to_date():
+    path = RTL_DIR / "texture" / "tarmac_texture_pkg.sv"
+    assert path.read_text() == tm.sv_package(), "regenerate: python -m tarmac.models.texture --sv"
+
+
+def test_train_ground_cli(tmp_path):
+    pytest.importorskip("sklearn")
+    from tarmac.cli import main
+
+    seq = tmp_path / "seq"
+    assert main(["scene", "--preset", "clear", "--frames", "1", "--seed", "11", "--start", "5", "--scale", "0.25",
+                 "--no-progress", str(seq)]) == 0
+    out = tmp_path / "m.json"
+    assert main(["train-ground", str(seq), "-o", str(out), "--stumps", "8", "--per-frame", "4000"]) == 0
+    m = tm.load_model(out)
+    assert 1 <= len(m.feature) <= 8
+    assert m.meta["train_accuracy"] > 0.7
