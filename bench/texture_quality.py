@@ -1,0 +1,113 @@
+"""Per-pixel quality of the ground / obstacle classifier on scenes not used for training.
+
+    .venv/bin/python bench/texture_quality.py [--scenes out/scenes] [--out bench/results/texture_quality.md]
+                                              [--model-out src/tarmac/models/texture_default.json]
+
+Renders (when absent) small sequences of the four weathers with ``tarmac scene --scale 0.5``:
+training seeds 11-14 and test seeds 21-24 (other airports: obstacles, textures and route
+positions all differ), two frames each. Trains one model on every training sequence
+(``tarmac train-ground``'s code, 32 stumps), then on each test frame counts obstacle
+pixels found (TP), ground pixels called obstacle (FP) and obstacle pixels missed (FN), sky
+and the 4-pixel window border left out, for the integer model (= the RTL) and for the float
+reference (the same attributes from OpenCV float Lab and box filters, scikit-learn's
+``predict`` of the same fitted ensemble).
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from machine import machine_lines, write_result
+
+import numpy as np
+
+from tarmac.eval import texture as tx
+from tarmac.models import texture as tm
+
+WEATHERS = ("clear", "night", "fog", "rain")
+TRAIN = [(11, 5), (12, 20), (13, 35), (14, 3)]
+TEST = [(21, 12), (22, 28), (23, 5), (24, 16)]
+
+
+def render(root: Path, kind: str, weather: str, seed: int, start: float) -> Path:
+    d = root / f"{kind}_{weather}_{seed}"
+    if not (d / "meta.yaml").exists():
+        subprocess.run([str(Path(sys.executable).with_name("tarmac")), "scene", "--preset", weather, "--frames", "2",
+                        "--seed", str(seed), "--start", str(start), "--scale", "0.5", "--no-progress", "--force",
+                        str(d)], check=True, stdout=subprocess.DEVNULL)
+    return d
+
+
+def prf(tp, fp, fn):
+    p = tp / (tp + fp) if tp + fp else float("nan")
+    r = tp / (tp + fn) if tp + fn else float("nan")
+    f = 2 * p * r / (p + r) if tp else 0.0
+    return p, r, f
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--scenes", default="out/scenes")
+    ap.add_argument("--out")
+    ap.add_argument("--model-out", help="also save the trained model here")
+    args = ap.parse_args()
+    root = Path(args.scenes)
+    train = [render(root, "train", w, s, t) for w in WEATHERS for s, t in TRAIN]
+    test = {w: [render(root, "test", w, s, t) for s, t in TEST] for w in WEATHERS}
+    t0 = time.perf_counter()
+    smp = tx.collect(train, 20000, 0)
+    clf = tx.fit(smp, tm.MAX_STUMPS, 0)
+    model = tx.to_model(clf, {"sequences": [d.name for d in train], "samples": int(len(smp.y)),
+                              "obstacle_samples": int((smp.y == 1).sum()), "seed": 0})
+    acc = float(((tm.score(smp.x, model) > 0) == (smp.y == 1)).mean())
+    model.meta["train_accuracy"] = round(acc, 4)
+    model.meta["summary"] = f"{len(model.feature)} stumps, {len(train)} sequences (bench/texture_quality.py), train acc {acc:.3f}"
+    t_train = time.perf_counter() - t0
+    if args.model_out:
+        model.save(args.model_out)
+    rows, agree = [], []
+    tot = {"int": np.zeros(3, np.int64), "float": np.zeros(3, np.int64)}
+    for w in WEATHERS:
+        c = {"int": np.zeros(3, np.int64), "float": np.zeros(3, np.int64)}
+        nobs = 0
+        for _, _, rgb, lab in tx.iter_frames(test[w]):
+            lab = lab.copy()
+            lab[:3] = -1
+            lab[-4:] = -1
+            lab[:, :4] = -1
+            lab[:, -4:] = -1
+            mi = tm.classify(rgb, model)
+            mf = tx.float_classify(rgb, clf)
+            agree.append(float((mi == mf).mean()))
+            c["int"] += tx.pr(mi, lab)
+            c["float"] += tx.pr(mf, lab)
+            nobs += int((lab == 1).sum())
+        for k in c:
+            tot[k] += c[k]
+        rows.append((w, nobs, *prf(*c["int"]), *prf(*c["float"])))
+    rows.append(("all", int(tot["int"][0] + tot["int"][2]), *prf(*tot["int"]), *prf(*tot["float"])))
+    used = ", ".join(f"{tm.FEATURES[k]} ×{int(n)}" for k, n in zip(*np.unique(model.feature, return_counts=True)))
+    lines = ["# Ground / obstacle classifier: per-pixel quality on unseen scenes", "",
+             "Command: `.venv/bin/python bench/texture_quality.py` (from the repository root; renders the "
+             "scenes into `out/scenes` when absent).", "",
+             f"Training: {len(train)} sequences (seeds 11–14, the four weathers, 2 frames each, visible camera "
+             f"480×360), {len(smp.y)} balanced samples ({int((smp.y == 1).sum())} obstacle), 32 AdaBoost rounds "
+             f"in {t_train:.0f} s; stumps kept {len(model.feature)} ({used}); accuracy on the training samples "
+             f"{acc:.3f}.", "",
+             "Test: seeds 21–24 (other airports), 2 frames each, per weather; pixels of obstacles (truth "
+             "`_obstacle.png`) and of the ground (`_ground.png`); sky and the window border left out.", "",
+             "| weather | obstacle px | precision (int = RTL) | recall | F1 | precision (float + sklearn) | recall | F1 |",
+             "|---|---|---|---|---|---|---|---|"]
+    for w, n, p, r, f, pf, rf, ff in rows:
+        lines.append(f"| {w} | {n} | {p:.3f} | {r:.3f} | {f:.3f} | {pf:.3f} | {rf:.3f} | {ff:.3f} |")
+    lines += ["", f"Integer model and float reference agree on {100 * np.mean(agree):.2f} % of the pixels "
+              f"(mean over {len(agree)} test frames).", ""] + machine_lines("the model is single-threaded NumPy") + [""]
+    write_result("\n".join(lines), args.out)
+
+
+if __name__ == "__main__":
+    main()
