@@ -42,6 +42,46 @@ def render(root: Path, kind: str, weather: str, seed: int, start: float) -> Path
     return d
 
 
+def ipm_compare(root: Path, model) -> list[str]:
+    """Texture vs the IPM detector (``tarmac ipm`` mono, its defaults) on the same frames, in
+    the IPM's ground grid: the texture mask resampled into the grid (nearest), both against
+    the grid truth (grid pixels whose visible pixel sees an obstacle: the current frame's,
+    and IPM's own yardstick, the current or the earlier view's), inside the IPM's valid area."""
+    import cv2
+
+    from tarmac.ipm.pipeline import Ipm, IpmSettings
+    from tarmac.ipm.truth import GridTruth
+    from tarmac.scene.sequence import load_sequence
+
+    out = ["| weather | frames | truth | texture precision | recall | IPM precision | recall |",
+           "|---|---|---|---|---|---|---|"]
+    for w in WEATHERS:
+        d = root / f"ipm_{w}_21"
+        if not (d / "meta.yaml").exists():
+            subprocess.run([str(Path(sys.executable).with_name("tarmac")), "scene", "--preset", w, "--frames", "6",
+                            "--seed", "21", "--start", "12", "--scale", "0.5", "--no-progress", "--force", str(d)],
+                           check=True, stdout=subprocess.DEVNULL)
+        seq = load_sequence(d)
+        ipm = Ipm(seq, IpmSettings())
+        gt = GridTruth(ipm)
+        mx, my = ipm.maps["vis"]
+        c = {k: np.zeros((2, 2, 3), np.int64) for k in ("cur", "region")}
+        fr = list(ipm.frames())
+        for i in fr:
+            det = ipm.detect(i)
+            rgb = np.ascontiguousarray(seq.vis(i)[..., ::-1])
+            tex = cv2.remap(tm.classify(rgb, model), mx, my, cv2.INTER_NEAREST, borderMode=cv2.BORDER_CONSTANT) > 0
+            for name, truth in (("cur", gt.ids("vis", i) > 0), ("region", gt.region(i) > 0)):
+                lab = np.where(det.valid, truth.astype(np.int8), -1)
+                c[name][0, 0] += tx.pr(tex, lab)
+                c[name][1, 0] += tx.pr(det.mask > 0, lab)
+        for name, label in (("cur", "current view"), ("region", "current ∪ earlier view")):
+            pt, rt, _ = prf(*c[name][0, 0])
+            pi, ri, _ = prf(*c[name][1, 0])
+            out.append(f"| {w} | {len(fr)} | {label} | {pt:.3f} | {rt:.3f} | {pi:.3f} | {ri:.3f} |")
+    return out
+
+
 def prf(tp, fp, fn):
     p = tp / (tp + fp) if tp + fp else float("nan")
     r = tp / (tp + fn) if tp + fn else float("nan")
@@ -54,6 +94,7 @@ def main():
     ap.add_argument("--scenes", default="out/scenes")
     ap.add_argument("--out")
     ap.add_argument("--model-out", help="also save the trained model here")
+    ap.add_argument("--no-ipm", action="store_true", help="skip the comparison with the IPM detector")
     args = ap.parse_args()
     root = Path(args.scenes)
     train = [render(root, "train", w, s, t) for w in WEATHERS for s, t in TRAIN]
@@ -105,7 +146,15 @@ def main():
     for w, n, p, r, f, pf, rf, ff in rows:
         lines.append(f"| {w} | {n} | {p:.3f} | {r:.3f} | {f:.3f} | {pf:.3f} | {rf:.3f} | {ff:.3f} |")
     lines += ["", f"Integer model and float reference agree on {100 * np.mean(agree):.2f} % of the pixels "
-              f"(mean over {len(agree)} test frames).", ""] + machine_lines("the model is single-threaded NumPy") + [""]
+              f"(mean over {len(agree)} test frames).", ""]
+    if not args.no_ipm:
+        lines += ["## Against the IPM detector, same frames", "",
+                  "Sequences `ipm_<weather>_21` (seed 21, a test airport, 6 frames from 12 s): `tarmac ipm` mono "
+                  "with its defaults (frame n against n − 4, true motion, threshold 16, erode 3, dilate 5, blobs "
+                  "≥ 12 px) on frames 4 and 5; the texture mask of the same frame resampled into IPM's ground "
+                  "grid (4–30 m ahead, ±8 m, 0.1 m/px; nearest); per grid pixel inside IPM's valid area.", ""]
+        lines += ipm_compare(root, model) + [""]
+    lines += machine_lines("the model is single-threaded NumPy") + [""]
     write_result("\n".join(lines), args.out)
 
 

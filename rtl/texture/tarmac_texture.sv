@@ -12,12 +12,10 @@
 // summed weights > 0 = obstacle. Position (x, y) carries the class of the window whose
 // bottom-right corner is (x, y): 0 unless x >= 8 and y >= 7. Golden model:
 // tarmac.models.texture (stream_mask); contract docs/cores/texture.md.
-module tarmac_texture
-  import tarmac_texture_pkg::*;
-#(
+module tarmac_texture #(
   parameter int MAX_W = 1024,  // widest frame (>= 2)
   parameter int MAX_H = 768,   // tallest frame
-  parameter logic [64*N_STUMPS-1:0] STUMPS = DEFAULT_STUMPS,
+  parameter logic [64*tarmac_texture_pkg::N_STUMPS-1:0] STUMPS = tarmac_texture_pkg::DEFAULT_STUMPS,
   localparam int XW = $clog2(MAX_W + 1),
   localparam int YW = $clog2(MAX_H + 1)
 ) (
@@ -39,6 +37,12 @@ module tarmac_texture
   output logic          err_frame
 );
 
+  localparam int N_STUMPS = tarmac_texture_pkg::N_STUMPS;
+  localparam logic [12*256-1:0]  GAMMA = tarmac_texture_pkg::GAMMA;
+  localparam logic [13*4096-1:0] FLUT  = tarmac_texture_pkg::FLUT;
+  localparam logic [8*32-1:0]    HLUT  = tarmac_texture_pkg::HLUT;
+  localparam logic [13*9-1:0]    MAT   = tarmac_texture_pkg::MAT;
+  localparam int                 L_K1  = tarmac_texture_pkg::L_K1;
   localparam int W12 = 12;
   localparam int W14 = 14;
   localparam int W16 = 16;
