@@ -2,7 +2,7 @@
 // Ground / obstacle classifier (thesis §2.9.1, §4.5.2, §5.5.2; Ibarra Manzano's texture/colour
 // classifier): RGB888 in, one class byte per pixel out (1 = obstacle, 0 = ground / border).
 //
-// Front (6 clocks, one enable): sRGB decode ROM, fixed-point XYZ/white matrix, CIE f() ROM,
+// Front (8 clocks, one enable): sRGB decode ROM, fixed-point XYZ/white matrix, CIE f() ROM,
 // L8 a8 b8 (OpenCV's 8-bit Lab layout). Then an 8x8 tarmac_window of {b8, a8, L8}, of which
 // only the two newest columns are used: per row the pair (x-1, x) of q = L8 >> 3 gives
 // s = q + q_left, |d|, s^2, d^2 and HLUT[|d|]; column sums; window sums kept incrementally
@@ -71,22 +71,22 @@ module tarmac_texture #(
 
   // ------------------------------------------------------------------ front (enable ce)
   logic          ce, win_in_ready;
-  logic [5:0]    fv_q;
-  logic [FB-1:0] fb_q [6];
-  assign ce            = win_in_ready || !fv_q[5];
+  logic [7:0]    fv_q;
+  logic [FB-1:0] fb_q [8];
+  assign ce            = win_in_ready || !fv_q[7];
   assign s_axis_tready = ce;
 
   always_ff @(posedge clk) begin
     if (rst) begin
       fv_q <= '0;
     end else if (ce) begin
-      fv_q <= {fv_q[4:0], s_axis_tvalid};
+      fv_q <= {fv_q[6:0], s_axis_tvalid};
     end
   end
   always_ff @(posedge clk) begin
     if (ce) begin
       fb_q[0] <= {cfg_width, cfg_height, s_axis_tuser, s_axis_tlast};
-      for (int k = 1; k < 6; k++) fb_q[k] <= fb_q[k-1];
+      for (int k = 1; k < 8; k++) fb_q[k] <= fb_q[k-1];
     end
   end
 
@@ -99,13 +99,18 @@ module tarmac_texture #(
       lin_q[2] <= gamma_rom[s_axis_tdata[23:16]];
     end
   end
+  // f1b: the ROM output registered again (keeps the block RAM's slow output off the multiplies)
+  logic [11:0] lin_r [3];
+  always_ff @(posedge clk) begin
+    if (ce) lin_r <= lin_q;
+  end
   // f2: matrix products
   logic [24:0] prod_q [9];
   always_ff @(posedge clk) begin
     if (ce) begin
       for (int i = 0; i < 3; i++) begin
         for (int j = 0; j < 3; j++) begin
-          prod_q[3*i+j] <= W25'(lin_q[j]) * W25'(MAT[13*(3*i+j) +: 13]);
+          prod_q[3*i+j] <= W25'(lin_r[j]) * W25'(MAT[13*(3*i+j) +: 13]);
         end
       end
     end
@@ -132,15 +137,20 @@ module tarmac_texture #(
       for (int i = 0; i < 3; i++) f_q[i] <= f_rom[t_q[i]];
     end
   end
+  // f4b: registered again (as f1b)
+  logic [12:0] f_r [3];
+  always_ff @(posedge clk) begin
+    if (ce) f_r <= f_q;
+  end
   // f5: products
   logic        [25:0] pl_q;
   logic signed [23:0] pa_q, pb_q;
   logic signed [13:0] dxy, dyz;
-  assign dxy = $signed({1'b0, f_q[0]}) - $signed({1'b0, f_q[1]});
-  assign dyz = $signed({1'b0, f_q[1]}) - $signed({1'b0, f_q[2]});
+  assign dxy = $signed({1'b0, f_r[0]}) - $signed({1'b0, f_r[1]});
+  assign dyz = $signed({1'b0, f_r[1]}) - $signed({1'b0, f_r[2]});
   always_ff @(posedge clk) begin
     if (ce) begin
-      pl_q <= W26'(f_q[1]) * W26'(L_K1);
+      pl_q <= W26'(f_r[1]) * W26'(L_K1);
       pa_q <= W24'(dxy) * 24'sd500;
       pb_q <= W24'(dyz) * 24'sd200;
     end
@@ -178,14 +188,14 @@ module tarmac_texture #(
   ) u_window (
     .clk           (clk),
     .rst           (rst),
-    .cfg_width     (fb_q[5][FB-1 -: XW]),
-    .cfg_height    (fb_q[5][2 +: YW]),
+    .cfg_width     (fb_q[7][FB-1 -: XW]),
+    .cfg_height    (fb_q[7][2 +: YW]),
     .s_cfg         (1'b0),
     .s_axis_tdata  ({b8_q, a8_q, l8_q}),
-    .s_axis_tvalid (fv_q[5]),
+    .s_axis_tvalid (fv_q[7]),
     .s_axis_tready (win_in_ready),
-    .s_axis_tuser  (fb_q[5][1]),
-    .s_axis_tlast  (fb_q[5][0]),
+    .s_axis_tuser  (fb_q[7][1]),
+    .s_axis_tlast  (fb_q[7][0]),
     .m_axis_tdata  (win),
     .m_axis_tvalid (win_valid),
     .m_axis_tready (adv),
