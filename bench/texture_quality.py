@@ -42,6 +42,16 @@ def render(root: Path, kind: str, weather: str, seed: int, start: float) -> Path
     return d
 
 
+IPM_TEXT = ("Sequences `ipm_<weather>_0` (seed 0, not a training airport; 30 frames from 3 s in: the tug, a "
+            "person and cones ahead, as `bench/ipm_detection.py`): `tarmac ipm` mono with its defaults (frame n "
+            "against n − 4, true motion, threshold 16, erode 3, dilate 5, blobs ≥ 12 px) on frames 4, 9, … 29; the "
+            "texture mask of the same frame (the default stumps) resampled into IPM's ground grid (4–30 m ahead, "
+            "±8 m, 0.1 m/px; nearest); per grid pixel inside IPM's valid area.")
+IPM_NOTE = ("A grid pixel is an obstacle in the truth when the visible pixel it samples sees an obstacle (the "
+            "obstacle's image stretched over the ground behind it, as IPM sees it), in the current view or, for "
+            "IPM's own yardstick, in the current or the earlier view (`tarmac.ipm.truth.GridTruth.region`).")
+
+
 def ipm_compare(root: Path, model) -> list[str]:
     """Texture vs the IPM detector (``tarmac ipm`` mono, its defaults) on the same frames, in
     the IPM's ground grid: the texture mask resampled into the grid (nearest), both against
@@ -56,17 +66,17 @@ def ipm_compare(root: Path, model) -> list[str]:
     out = ["| weather | frames | truth | texture precision | recall | IPM precision | recall |",
            "|---|---|---|---|---|---|---|"]
     for w in WEATHERS:
-        d = root / f"ipm_{w}_21"
+        d = root / f"ipm_{w}_0"
         if not (d / "meta.yaml").exists():
-            subprocess.run([str(Path(sys.executable).with_name("tarmac")), "scene", "--preset", w, "--frames", "6",
-                            "--seed", "21", "--start", "12", "--scale", "0.5", "--no-progress", "--force", str(d)],
+            subprocess.run([str(Path(sys.executable).with_name("tarmac")), "scene", "--preset", w, "--frames", "30",
+                            "--seed", "0", "--start", "3", "--scale", "0.5", "--no-progress", "--force", str(d)],
                            check=True, stdout=subprocess.DEVNULL)
         seq = load_sequence(d)
         ipm = Ipm(seq, IpmSettings())
         gt = GridTruth(ipm)
         mx, my = ipm.maps["vis"]
         c = {k: np.zeros((2, 2, 3), np.int64) for k in ("cur", "region")}
-        fr = list(ipm.frames())
+        fr = list(ipm.frames())[::5]
         for i in fr:
             det = ipm.detect(i)
             rgb = np.ascontiguousarray(seq.vis(i)[..., ::-1])
@@ -95,8 +105,17 @@ def main():
     ap.add_argument("--out")
     ap.add_argument("--model-out", help="also save the trained model here")
     ap.add_argument("--no-ipm", action="store_true", help="skip the comparison with the IPM detector")
+    ap.add_argument("--ipm-only", metavar="MODEL", help="only the IPM comparison, with this model file "
+                    "(writes --out, e.g. bench/results/texture_vs_ipm.md)")
     args = ap.parse_args()
     root = Path(args.scenes)
+    if args.ipm_only:
+        lines = ["# Ground / obstacle classifier against the IPM detector, same frames", "",
+                 f"Command: `.venv/bin/python bench/texture_quality.py --ipm-only {args.ipm_only}` (from the "
+                 "repository root). " + IPM_TEXT, ""]
+        lines += ipm_compare(root, tm.load_model(args.ipm_only)) + ["", IPM_NOTE, ""]
+        write_result("\n".join(lines + machine_lines("the model is single-threaded NumPy") + [""]), args.out)
+        return
     train = [render(root, "train", w, s, t) for w in WEATHERS for s, t in TRAIN]
     test = {w: [render(root, "test", w, s, t) for s, t in TEST] for w in WEATHERS}
     t0 = time.perf_counter()
@@ -148,12 +167,8 @@ def main():
     lines += ["", f"Integer model and float reference agree on {100 * np.mean(agree):.2f} % of the pixels "
               f"(mean over {len(agree)} test frames).", ""]
     if not args.no_ipm:
-        lines += ["## Against the IPM detector, same frames", "",
-                  "Sequences `ipm_<weather>_21` (seed 21, a test airport, 6 frames from 12 s): `tarmac ipm` mono "
-                  "with its defaults (frame n against n − 4, true motion, threshold 16, erode 3, dilate 5, blobs "
-                  "≥ 12 px) on frames 4 and 5; the texture mask of the same frame resampled into IPM's ground "
-                  "grid (4–30 m ahead, ±8 m, 0.1 m/px; nearest); per grid pixel inside IPM's valid area.", ""]
-        lines += ipm_compare(root, model) + [""]
+        lines += ["## Against the IPM detector, same frames", "", IPM_TEXT, ""]
+        lines += ipm_compare(root, model) + ["", IPM_NOTE, ""]
     lines += machine_lines("the model is single-threaded NumPy") + [""]
     write_result("\n".join(lines), args.out)
 
