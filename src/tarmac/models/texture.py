@@ -210,9 +210,10 @@ def stream_mask(rgb: np.ndarray, model: Model) -> np.ndarray:
     return ((score(f, model) > 0) & full).astype(np.uint8)
 
 
-def classify(rgb: np.ndarray, model: Model) -> np.ndarray:
-    """Centred obstacle mask of an H x W x 3 uint8 image (uint8: 1 = obstacle, 0 = ground/border)."""
-    st = stream_mask(rgb, model)
+def classify(rgb: np.ndarray, model: Model | None = None) -> np.ndarray:
+    """Centred obstacle mask of an H x W x 3 uint8 image (uint8: 1 = obstacle, 0 = ground/border);
+    ``model`` None: the built-in stumps (``default_model()``, the RTL's default)."""
+    st = stream_mask(rgb, default_model() if model is None else model)
     out = np.zeros_like(st)
     h, w = st.shape
     if h > RADIUS and w > RADIUS:
