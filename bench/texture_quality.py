@@ -92,6 +92,26 @@ def ipm_compare(root: Path, model) -> list[str]:
     return out
 
 
+def pictures(root: Path, model) -> None:
+    """Per weather, frame 0 of test seed 23: the frame, then obstacles found (red), missed
+    (blue) and ground called obstacle (yellow) over the grey frame; truth outlines in green."""
+    import cv2
+
+    out = Path(__file__).resolve().parents[1] / "docs" / "cores" / "img"
+    for w in WEATHERS:
+        d = render(root, "test", w, 23, 5)
+        _, _, rgb, lab = next(iter(tx.iter_frames([d])))
+        m = tm.classify(rgb, model).astype(bool)
+        g = np.repeat(cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY)[..., None], 3, 2) // 2
+        g[m & (lab == 1)] = (255, 40, 40)
+        g[~m & (lab == 1)] = (40, 80, 255)
+        g[m & (lab == 0)] = (230, 200, 0)
+        edge = cv2.morphologyEx((lab == 1).astype(np.uint8), cv2.MORPH_GRADIENT, np.ones((3, 3), np.uint8)) > 0
+        g[edge] = (0, 255, 0)
+        cv2.imwrite(str(out / f"texture_{w}.png"), np.concatenate([rgb, g], 1)[..., ::-1])
+        print(f"wrote {out / f'texture_{w}.png'}")
+
+
 def prf(tp, fp, fn):
     p = tp / (tp + fp) if tp + fp else float("nan")
     r = tp / (tp + fn) if tp + fn else float("nan")
@@ -105,10 +125,15 @@ def main():
     ap.add_argument("--out")
     ap.add_argument("--model-out", help="also save the trained model here")
     ap.add_argument("--no-ipm", action="store_true", help="skip the comparison with the IPM detector")
+    ap.add_argument("--pictures", metavar="MODEL", help="only write docs/cores/img/texture_<weather>.png: "
+                    "a test frame per weather classified with this model, and exit")
     ap.add_argument("--ipm-only", metavar="MODEL", help="only the IPM comparison, with this model file "
                     "(writes --out, e.g. bench/results/texture_vs_ipm.md)")
     args = ap.parse_args()
     root = Path(args.scenes)
+    if args.pictures:
+        pictures(root, tm.load_model(args.pictures))
+        return
     if args.ipm_only:
         lines = ["# Ground / obstacle classifier against the IPM detector, same frames", "",
                  f"Command: `.venv/bin/python bench/texture_quality.py --ipm-only {args.ipm_only}` (from the "
