@@ -2,7 +2,7 @@
 // Ground / obstacle classifier (thesis §2.9.1, §4.5.2, §5.5.2; Ibarra Manzano's texture/colour
 // classifier): RGB888 in, one class byte per pixel out (1 = obstacle, 0 = ground / border).
 //
-// Front (8 clocks, one enable): sRGB decode ROM, fixed-point XYZ/white matrix, CIE f() ROM,
+// Front (9 clocks, one enable): sRGB decode ROM, fixed-point XYZ/white matrix, CIE f() ROM,
 // L8 a8 b8 (OpenCV's 8-bit Lab layout). Then an 8x8 tarmac_window of {b8, a8, L8}, of which
 // only the two newest columns are used: per row the pair (x-1, x) of q = L8 >> 3 gives
 // s = q + q_left, |d|, s^2, d^2 and HLUT[|d|]; column sums; window sums kept incrementally
@@ -71,22 +71,22 @@ module tarmac_texture #(
 
   // ------------------------------------------------------------------ front (enable ce)
   logic          ce, win_in_ready;
-  logic [7:0]    fv_q;
-  logic [FB-1:0] fb_q [8];
-  assign ce            = win_in_ready || !fv_q[7];
+  logic [8:0]    fv_q;
+  logic [FB-1:0] fb_q [9];
+  assign ce            = win_in_ready || !fv_q[8];
   assign s_axis_tready = ce;
 
   always_ff @(posedge clk) begin
     if (rst) begin
       fv_q <= '0;
     end else if (ce) begin
-      fv_q <= {fv_q[6:0], s_axis_tvalid};
+      fv_q <= {fv_q[7:0], s_axis_tvalid};
     end
   end
   always_ff @(posedge clk) begin
     if (ce) begin
       fb_q[0] <= {cfg_width, cfg_height, s_axis_tuser, s_axis_tlast};
-      for (int k = 1; k < 8; k++) fb_q[k] <= fb_q[k-1];
+      for (int k = 1; k < 9; k++) fb_q[k] <= fb_q[k-1];
     end
   end
 
@@ -142,15 +142,22 @@ module tarmac_texture #(
   always_ff @(posedge clk) begin
     if (ce) f_r <= f_q;
   end
+  // f4c: the differences (their own clock: ECP5 119 MHz with difference and product in one)
+  logic signed [13:0] dxy, dyz;
+  logic        [12:0] fy_q;
+  always_ff @(posedge clk) begin
+    if (ce) begin
+      dxy  <= $signed({1'b0, f_r[0]}) - $signed({1'b0, f_r[1]});
+      dyz  <= $signed({1'b0, f_r[1]}) - $signed({1'b0, f_r[2]});
+      fy_q <= f_r[1];
+    end
+  end
   // f5: products
   logic        [25:0] pl_q;
   logic signed [23:0] pa_q, pb_q;
-  logic signed [13:0] dxy, dyz;
-  assign dxy = $signed({1'b0, f_r[0]}) - $signed({1'b0, f_r[1]});
-  assign dyz = $signed({1'b0, f_r[1]}) - $signed({1'b0, f_r[2]});
   always_ff @(posedge clk) begin
     if (ce) begin
-      pl_q <= W26'(f_r[1]) * W26'(L_K1);
+      pl_q <= W26'(fy_q) * W26'(L_K1);
       pa_q <= W24'(dxy) * 24'sd500;
       pb_q <= W24'(dyz) * 24'sd200;
     end
@@ -188,14 +195,14 @@ module tarmac_texture #(
   ) u_window (
     .clk           (clk),
     .rst           (rst),
-    .cfg_width     (fb_q[7][FB-1 -: XW]),
-    .cfg_height    (fb_q[7][2 +: YW]),
+    .cfg_width     (fb_q[8][FB-1 -: XW]),
+    .cfg_height    (fb_q[8][2 +: YW]),
     .s_cfg         (1'b0),
     .s_axis_tdata  ({b8_q, a8_q, l8_q}),
-    .s_axis_tvalid (fv_q[7]),
+    .s_axis_tvalid (fv_q[8]),
     .s_axis_tready (win_in_ready),
-    .s_axis_tuser  (fb_q[7][1]),
-    .s_axis_tlast  (fb_q[7][0]),
+    .s_axis_tuser  (fb_q[8][1]),
+    .s_axis_tlast  (fb_q[8][0]),
     .m_axis_tdata  (win),
     .m_axis_tvalid (win_valid),
     .m_axis_tready (adv),
