@@ -55,7 +55,7 @@ module tarmac_texture #(
   localparam int W11 = 11;
   localparam int W13 = 13;
   localparam int W15 = 15;
-  localparam int W19 = 19;
+  localparam int W20 = 20;
   localparam int W21 = 21;
   localparam int W25 = 25;
   localparam int W26 = 26;
@@ -221,19 +221,19 @@ module tarmac_texture #(
 
   // ------------------------------------------------------------------ back (enable adv)
   // flags per stage: valid, user, last, full
-  logic [8:0] bv_q;
-  logic [3:0] bf_q [9];   // {user, last, full, -}
+  logic [9:0] bv_q;
+  logic [3:0] bf_q [10];   // {user, last, full, -}
   always_ff @(posedge clk) begin
     if (rst) begin
       bv_q <= '0;
     end else if (adv) begin
-      bv_q <= {bv_q[7:0], win_valid};
+      bv_q <= {bv_q[8:0], win_valid};
     end
   end
   always_ff @(posedge clk) begin
     if (adv) begin
       bf_q[0] <= {win_user, win_last, win_full && (win_x != XW'(7)), 1'b0};
-      for (int k = 1; k < 9; k++) bf_q[k] <= bf_q[k-1];
+      for (int k = 1; k < 10; k++) bf_q[k] <= bf_q[k-1];
     end
   end
 
@@ -409,27 +409,40 @@ module tarmac_texture #(
       if (adv) sel_q[m] <= ($signed({feat_q[K][W27-1], feat_q[K]}) <= thr) ? wle : wgt;
     end
   end
-  // b9: partial sums of 8; then the total and the class into the output slice
-  logic signed [18:0] part_q [N_STUMPS/8];
-  logic signed [18:0] part   [N_STUMPS/8];
+  // b9: partial sums of 4; b10: sums of 4 partials; then the total (of 2) and the class into
+  // the output slice (ECP5 131.5 MHz with 8 weights summed in one clock)
+  localparam int NP = N_STUMPS / 4;
+  logic signed [17:0] part_q [NP];
+  logic signed [17:0] part   [NP];
   always_comb begin
-    for (int g = 0; g < N_STUMPS / 8; g++) begin
+    for (int g = 0; g < NP; g++) begin
       part[g] = '0;
-      for (int m = 0; m < 8; m++) part[g] = part[g] + W19'(sel_q[8*g + m]);
+      for (int m = 0; m < 4; m++) part[g] = part[g] + W18'(sel_q[4*g + m]);
     end
   end
   always_ff @(posedge clk) begin
     if (adv) begin
-      for (int g = 0; g < N_STUMPS / 8; g++) part_q[g] <= part[g];
+      for (int g = 0; g < NP; g++) part_q[g] <= part[g];
+    end
+  end
+  logic signed [19:0] half_q [2];
+  logic signed [19:0] half   [2];
+  always_comb begin
+    for (int h = 0; h < 2; h++) begin
+      half[h] = '0;
+      for (int g = 0; g < NP / 2; g++) half[h] = half[h] + W20'(part_q[NP / 2 * h + g]);
+    end
+  end
+  always_ff @(posedge clk) begin
+    if (adv) begin
+      half_q[0] <= half[0];
+      half_q[1] <= half[1];
     end
   end
   logic signed [20:0] total;
-  always_comb begin
-    total = '0;
-    for (int g = 0; g < N_STUMPS / 8; g++) total = total + W21'(part_q[g]);
-  end
+  assign total = W21'(half_q[0]) + W21'(half_q[1]);
   logic [7:0] cls;
-  assign cls = (bf_q[8][1] && total > 0) ? 8'd1 : 8'd0;
+  assign cls = (bf_q[9][1] && total > 0) ? 8'd1 : 8'd0;
 
   logic [9:0] out_word;
   tarmac_skid_buffer #(
@@ -437,8 +450,8 @@ module tarmac_texture #(
   ) u_out (
     .clk           (clk),
     .rst           (rst),
-    .s_axis_tdata  ({bf_q[8][3], bf_q[8][2], cls}),
-    .s_axis_tvalid (bv_q[8]),
+    .s_axis_tdata  ({bf_q[9][3], bf_q[9][2], cls}),
+    .s_axis_tvalid (bv_q[9]),
     .s_axis_tready (adv),
     .m_axis_tdata  (out_word),
     .m_axis_tvalid (m_axis_tvalid),
@@ -450,7 +463,7 @@ module tarmac_texture #(
   assign m_axis_tuser = out_word[9];
 
   logic unused;
-  assign unused = ^{win_eof, win_w, win_h, win_y, win_cfg, bf_q[8][0], win, tsum[0][11:0],
+  assign unused = ^{win_eof, win_w, win_h, win_y, win_cfg, bf_q[9][0], win, tsum[0][11:0],
                    tsum[1][11:0], tsum[2][11:0], lsh[27:8], ash[24:8], bsh[24:8]};
 
 endmodule
