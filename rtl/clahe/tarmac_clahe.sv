@@ -99,11 +99,16 @@ module tarmac_clahe #(
 
   logic        adv;             // the pixel pipeline moves
   logic        hs;              // input handshake
-  logic        build_busy, build_done, build_commit, build_flat;
+  logic        build_busy_next, build_done, build_commit, build_flat;
   logic        busy;            // a build is running or about to start
+  logic        busy_q;          // = build busy || start_q || start_clear_q, as a register
 
   assign hs   = s_axis_tvalid && adv;
-  assign busy = build_busy || start_q || start_clear_q;
+  // busy drives the start decision at a frame's end, the SOF bookkeeping and the build's
+  // cancel; from the build's state decode it was the ECP5 critical path (11 levels into
+  // start_clear_q, 134.8 MHz), so it is a register holding exactly that OR one clock early:
+  // the build's next busy, or a start pulse next clock (after reset, or at any frame end).
+  assign busy = busy_q;
 
   // ------------------------------------------------------------------ input beat decode
   logic        sof, take, row_end, frame_end, beat_err;
@@ -154,11 +159,13 @@ module tarmac_clahe #(
       err_q         <= '0;
       start_q       <= 1'b0;
       start_clear_q <= 1'b1;   // clear the histogram RAM after reset
+      busy_q        <= 1'b1;
       hist_dirty_q  <= 1'b1;
       f_clean_q     <= 1'b0;
     end else begin
       start_q       <= 1'b0;
       start_clear_q <= 1'b0;
+      busy_q        <= build_busy_next || (hs && frame_end);  // frame_end: start_q or start_clear_q
       if (err_clear) err_q <= '0;
       if (build_done) hist_dirty_q <= 1'b0;
       if (build_flat) err_q[2] <= 1'b1;
@@ -389,7 +396,7 @@ module tarmac_clahe #(
     .l_wr_en     (bl_wr_en),
     .l_wr_addr   (bl_wr_addr),
     .l_wr_data   (bl_wr_data),
-    .busy        (build_busy),
+    .busy_next   (build_busy_next),
     .done        (build_done),
     .commit      (build_commit),
     .flat        (build_flat)

@@ -54,7 +54,7 @@ module tarmac_clahe_build #(
   output logic               l_wr_en,
   output logic [LADDR_W-1:0] l_wr_addr,
   output logic [7:0]         l_wr_data,
-  output logic               busy,
+  output logic               busy_next,    // the build is busy (not idle) at the next clock
   output logic               done,         // pulse: a build or clear finished (not canceled)
   output logic               commit,       // pulse with done: swap LUT pages
   output logic               flat          // pulse with done: flat frame, LUTs kept
@@ -65,7 +65,7 @@ module tarmac_clahe_build #(
   localparam int RFrac   = 24;
   localparam int PreWait = 3;   // lets the last pixels' histogram writes land first
   localparam int ATail   = 3;   // read latency of the histogram words (RAM, its output register, mux register)
-  localparam int BTail   = 11;  // pass B pipeline depth after the last read (write at b9)
+  localparam int BTail   = 12;  // pass B pipeline depth after the last read (write at b10)
 
   typedef enum logic [3:0] {
     S_IDLE, S_PRE, S_CLEAR, S_INIT, S_NT, S_BETA, S_BETA2, S_PASSA, S_ATAIL, S_DIVR, S_DIV,
@@ -100,8 +100,10 @@ module tarmac_clahe_build #(
   logic             a_v1_q, a_v2_q, a_v_q;
   logic [14:0]      nclip_q;    // (n*clip) >> 18
   // pass B pipeline
-  logic             b0_v_q, b1_v_q, b2_v_q, b3_v_q, b4_v_q, b5_v_q, b6_v_q, b7_v_q, b8_v_q, b9_v_q;
-  logic [9:0]       b0_i_q, b1_i_q, b2_i_q, b3_i_q, b4_i_q, b5_i_q, b6_i_q, b7_i_q, b8_i_q;
+  logic             b0_v_q, b1_v_q, b2_v_q, b3_v_q, b4_v_q, b5_v_q, b6_v_q, b7_v_q, b8_v_q, b9_v_q,
+                    b10_v_q;
+  logic [9:0]       b0_i_q, b1_i_q, b2_i_q, b3_i_q, b4_i_q, b5_i_q, b6_i_q, b7_i_q, b8_i_q,
+                    b9_i_q;
   logic [CNT_W-1:0] clip3_q, cdf_q;
   logic [7:0]       old2_q, old3_q, old4_q, old5_q, old6_q;
   logic [47:0]      plo_q, phi_q;
@@ -160,8 +162,11 @@ module tarmac_clahe_build #(
 
   // Temporal smoothing: move the old entry towards the new one by max(1, (|d| + 2^(k-1)) >> k)
   // (a plain (old*(2^k - 1) + new) >> k would stall up to 2^(k-1) levels short).
-  // Three stages (b6: |d|, b7: rounded step, b8: old +- step) and a registered write (b9):
-  // in one clock this chain was the ECP5 critical path (87.7 MHz).
+  // Four stages (b6: |d|, b7: |d| + 2^(k-1), b8: >> k and max(1, .), b9: old +- step) and a
+  // registered write (b10). In one clock this chain was the ECP5 critical path (87.7 MHz);
+  // with the rounding add and the variable shift in one stage (b7), from the frame's
+  // f_smooth, it was again (7.4 ns, 134.8 MHz), so the shift and its constant come from
+  // registers (k and 2^(k-1): f_smooth is stable during a build) and the add has its stage.
   logic signed [8:0] sm_d;
   logic [7:0]        sm_mag;
   /* verilator lint_off UNUSEDSIGNAL */  // after >> k the step fits 8 bits
@@ -169,19 +174,25 @@ module tarmac_clahe_build #(
   /* verilator lint_on UNUSEDSIGNAL */
   logic [7:0]        sm_step;
   logic [7:0]        blended;
-  logic [7:0]        raw6_q, raw7_q, old7_q, mag7_q, raw8_q, old8_q, step8_q;
-  logic              neg7_q, neg8_q;
+  logic [7:0]        raw6_q, raw7_q, old7_q, mag7_q, raw8_q, old8_q, raw9_q, old9_q, step9_q;
+  logic [8:0]        sum8_q;     // |d| + 2^(k-1)
+  logic              nz8_q;      // d != 0
+  logic              neg7_q, neg8_q, neg9_q;
+  logic [2:0]        k_q;        // f_smooth, registered
+  logic [7:0]        half_q;     // 2^(k-1) (0 for k = 0)
   logic              bypass_q;   // no smoothing for this build (f_smooth = 0 or no old LUTs)
   logic [LADDR_W-1:0] l_wr_addr_q;
   logic [7:0]        l_wr_data_q;
   assign sm_d     = $signed({1'b0, raw6_q}) - $signed({1'b0, old6_q});
   assign sm_mag   = sm_d[8] ? 8'(-sm_d) : sm_d[7:0];
-  assign sm_round = (9'(mag7_q) + ((9'd1 << f_smooth) >> 1)) >> f_smooth;
-  assign sm_step  = (sm_round[7:0] == 8'd0 && mag7_q != 8'd0) ? 8'd1 : sm_round[7:0];
-  assign blended  = bypass_q ? raw8_q : (neg8_q ? old8_q - step8_q : old8_q + step8_q);
+  assign sm_round = sum8_q >> k_q;
+  assign sm_step  = (sm_round[7:0] == 8'd0 && nz8_q) ? 8'd1 : sm_round[7:0];
+  assign blended  = bypass_q ? raw9_q : (neg9_q ? old9_q - step9_q : old9_q + step9_q);
 
   always_ff @(posedge clk) begin
     bypass_q <= (f_smooth == 3'd0 || !smooth_ok);  // both stable during a build
+    k_q      <= f_smooth;
+    half_q   <= 8'((9'd1 << f_smooth) >> 1);
     raw6_q   <= raw3;
     raw7_q   <= raw6_q;
     old7_q   <= old6_q;
@@ -189,10 +200,15 @@ module tarmac_clahe_build #(
     neg7_q   <= sm_d[8];
     raw8_q   <= raw7_q;
     old8_q   <= old7_q;
-    step8_q  <= sm_step;
+    sum8_q   <= 9'(mag7_q) + 9'(half_q);
+    nz8_q    <= (mag7_q != 8'd0);
     neg8_q   <= neg7_q;
+    raw9_q   <= raw8_q;
+    old9_q   <= old8_q;
+    step9_q  <= sm_step;
+    neg9_q   <= neg8_q;
     l_wr_data_q <= blended;
-    l_wr_addr_q <= lut_wr_base + LADDR_W'(b8_i_q);
+    l_wr_addr_q <= lut_wr_base + LADDR_W'(b9_i_q);
   end
 
   always_comb begin
@@ -228,7 +244,7 @@ module tarmac_clahe_build #(
       default: ;
     endcase
     if (b2_v_q) h_wr_en = 1'b1;  // zero the bin whose word is here (step 5)
-    if (b9_v_q) l_wr_en = 1'b1;
+    if (b10_v_q) l_wr_en = 1'b1;
     if (cancel) begin
       h_wr_en = 1'b0;
       l_wr_en = 1'b0;
@@ -251,6 +267,7 @@ module tarmac_clahe_build #(
       b7_v_q  <= 1'b0;
       b8_v_q  <= 1'b0;
       b9_v_q  <= 1'b0;
+      b10_v_q <= 1'b0;
     end else begin
       a_v1_q <= (state_q == S_PASSA);
       a_v2_q <= a_v1_q;
@@ -265,6 +282,7 @@ module tarmac_clahe_build #(
       b7_v_q <= b6_v_q;
       b8_v_q <= b7_v_q;
       b9_v_q <= b8_v_q;
+      b10_v_q <= b9_v_q;
       unique case (state_q)
         S_IDLE: begin
           if (start || start_clear) begin
@@ -379,6 +397,7 @@ module tarmac_clahe_build #(
     b6_i_q <= b5_i_q;
     b7_i_q <= b6_i_q;
     b8_i_q <= b7_i_q;
+    b9_i_q <= b8_i_q;
     // b1: the old LUT entry (old1); b2: the bin; b3: the clipped bin (registered apart from
     // the cdf adder: two carry chains and a compare in one clock were too slow for 150 MHz
     // on ECP5); b4: cdf; b5: cdf*R; b6: LUT entry
@@ -395,7 +414,11 @@ module tarmac_clahe_build #(
     phi_q  <= (48'(cdf_q) * 48'(r_q[31:16])) << 16;
   end
 
-  assign busy   = (state_q != S_IDLE);
+  // Busy means state_q != S_IDLE; the caller keeps it as a register, so it gets the next
+  // value, from the state register's update: reset or cancel -> idle; idle leaves on a start;
+  // finish returns to idle; every other state (all 16 codes are states) goes to a busy one.
+  assign busy_next = !(rst || cancel)
+                     && ((state_q == S_IDLE) ? (start || start_clear) : (state_q != S_FINISH));
   assign done   = (state_q == S_FINISH) && !cancel;
   assign commit = done && !clear_mode_q && !(f_flat != 11'd0 && fs_q < f_flat);
   assign flat   = done && !clear_mode_q && (f_flat != 11'd0 && fs_q < f_flat);

@@ -308,9 +308,9 @@ module tarmac_harris #(
     tarmac_harris_tiles #(
       .XW (XW), .YW (YW), .TILE_LOG2 (TILE_LOG2), .TILES_X (TILES_X), .TILES_Y (TILES_Y)
     ) u_tiles (
-      .clk (clk), .rst (rst), .s_valid (t_valid), .s_cand (t_cand), .m_wr_en (wr_en),
-      .m_wr_tile (wr_tile), .m_wr_data (wr_data), .m_eof (w_eof), .m_ntx (w_ntx), .m_nty (w_nty),
-      .m_new_best (new_best)
+      .clk (clk), .rst (rst), .s_valid (t_valid), .s_cand (t_cand), .s_next_r (p_r),
+      .m_wr_en (wr_en), .m_wr_tile (wr_tile), .m_wr_data (wr_data), .m_eof (w_eof),
+      .m_ntx (w_ntx), .m_nty (w_nty), .m_new_best (new_best)
     );
   end else begin : gen_k_best
     tarmac_harris_tiles_k #(

@@ -31,6 +31,8 @@ module tarmac_harris_tiles #(
   input  logic                 rst,
   input  logic                 s_valid,      // one beat (centre or not) this clock
   input  logic [CANDW-1:0]     s_cand,
+  input  logic signed [31:0]   s_next_r,     // the response s_cand carries next clock (s_cand
+                                             // must be a register loaded every clock)
   output logic                 m_wr_en,      // the bank write of a tile (its last row)
   output logic [TAW-1:0]       m_wr_tile,
   output logic [WDW-1:0]       m_wr_data,    // K entries {valid, R, x, y}, best first
@@ -67,14 +69,22 @@ module tarmac_harris_tiles #(
 
   assign live = s_valid && s_c_ok;
 
-  // seg_r_q < s_r (signed) as two 16-bit compares side by side: this compare closes the
-  // segment loop (seg_r_q -> compare -> select -> seg_*_q) and was the ECP5 critical path as
-  // one 32-bit carry chain (33 levels, 7.3 ns at 137.1 MHz)
-  logic hi_lt, hi_eq, lo_lt, seg_lt;
-  assign hi_lt  = $signed(seg_r_q[31:16]) < $signed(s_r[31:16]);
-  assign hi_eq  = seg_r_q[31:16] == s_r[31:16];
-  assign lo_lt  = seg_r_q[15:0] < s_r[15:0];
-  assign seg_lt = hi_lt || (hi_eq && lo_lt);
+  // seg_lt = (seg_r_q < s_r), computed a beat ahead: this compare closes the segment loop
+  // (seg_r_q -> compare -> select -> seg_*_q), the ECP5 critical path as one 32-bit carry
+  // chain (7.3 ns, 137.1 MHz) and as two 16-bit halves (6.95 ns, 143.8 MHz). The next beat's
+  // response (s_next_r) is compared with both values the segment best can take at this
+  // clock's edge, the current beat's response and the held best, and the select of this
+  // clock picks one: seg_lt_q is then seg_r_q < s_r at every clock (s_cand is reloaded every
+  // clock), and the loop is one register and a select.
+  logic seg_lt, seg_take, lt_cur_next, lt_seg_next;
+  logic seg_lt_q;
+  assign seg_lt      = seg_lt_q;
+  assign seg_take    = live && (s_seg_start || seg_lt);
+  assign lt_cur_next = s_r < s_next_r;
+  assign lt_seg_next = seg_r_q < s_next_r;
+  always_ff @(posedge clk) begin
+    seg_lt_q <= seg_take ? lt_cur_next : lt_seg_next;
+  end
   always_comb begin
     seg_r_d = seg_r_q;
     seg_x_d = seg_x_q;

@@ -128,7 +128,7 @@ module tarmac_warp_coord #(
 
   // ------------------------------------------------------------------ pipeline
   // Valid bits and the carried frame data (row, first-word flag, source limits).
-  localparam int NS = 13;
+  localparam int NS = 14;
   logic [NS:1] v_q;
   logic [NS:1] sof_q;
   logic [HW-1:0] y_p [NS:1];
@@ -172,14 +172,16 @@ module tarmac_warp_coord #(
   logic       ok4_q;
   logic signed [22:0] xn4_q, yn4_q;
   logic [23:0] dm4_q;
-  // p5: seed read; p6: Dm·r0 (two partial products); p7: delta; p8: r0·delta; p9: R;
+  // p5: seed read (the block RAM's read register); p5b: a register after the block RAM, so
+  // its slow clock-to-out (ECP5 DP16KD without its output register: 4.26 ns) meets no logic;
+  // p6: Dm·r0 (two partial products); p7: delta; p8: r0·delta; p9: R;
   // p10: partial products of Xn·R, Yn·R; p11: their sums; p12: rounding; p13: the word.
   // The wide products are split at bit 17 of the unsigned operand, so each partial product fits
   // one DSP48E1 (25x18) and the sum of the partial products gets a stage of its own (timing).
-  logic       ok5_q, ok6_q, ok7_q, ok8_q, ok9_q, ok10_q, ok11_q, ok12_q;
-  logic signed [22:0] xn5_q, yn5_q, xn6_q, yn6_q, xn7_q, yn7_q, xn8_q, yn8_q, xn9_q, yn9_q;
-  logic [23:0] dm5_q;
-  logic [13:0] r05_q, r06_q, r07_q, r08_q;
+  logic       ok5_q, ok5b_q, ok6_q, ok7_q, ok8_q, ok9_q, ok10_q, ok11_q, ok12_q;
+  logic signed [22:0] xn5_q, yn5_q, xn5b_q, yn5b_q, xn6_q, yn6_q, xn7_q, yn7_q, xn8_q, yn8_q, xn9_q, yn9_q;
+  logic [23:0] dm5_q, dm5b_q;
+  logic [13:0] r05_q, r05b_q, r06_q, r07_q, r08_q;
   logic [30:0] t6l_q;          // Dm[16:0]·r0
   logic [20:0] t6h_q;          // Dm[23:17]·r0
   logic signed [17:0] dl7_q;
@@ -222,12 +224,17 @@ module tarmac_warp_coord #(
       xn5_q <= xn4_q;  yn5_q <= yn4_q;
       dm5_q <= dm4_q;
       r05_q <= seed_rom[dm4_q[22:13]];
+      // p5b: the seed out of the block RAM into the fabric
+      ok5b_q <= ok5_q;
+      xn5b_q <= xn5_q;  yn5b_q <= yn5_q;
+      dm5b_q <= dm5_q;
+      r05b_q <= r05_q;
       // p6: t = Dm·r0
-      ok6_q <= ok5_q;
-      xn6_q <= xn5_q;  yn6_q <= yn5_q;
-      r06_q <= r05_q;
-      t6l_q <= 31'(dm5_q[16:0]) * 31'(r05_q);
-      t6h_q <= 21'(dm5_q[23:17]) * 21'(r05_q);
+      ok6_q <= ok5b_q;
+      xn6_q <= xn5b_q;  yn6_q <= yn5b_q;
+      r06_q <= r05b_q;
+      t6l_q <= 31'(dm5b_q[16:0]) * 31'(r05b_q);
+      t6h_q <= 21'(dm5b_q[23:17]) * 21'(r05b_q);
       // p7: delta = (2^37 - t) >> 10 (fits s18: |delta| < 2^16, datasheet)
       ok7_q <= ok6_q;
       xn7_q <= xn6_q;  yn7_q <= yn6_q;
@@ -257,7 +264,7 @@ module tarmac_warp_coord #(
       wx12_q <= 21'(((px11_q >>> 23) + 48'sd8) >>> 4);
       wy12_q <= 21'(((py11_q >>> 23) + 48'sd8) >>> 4);
       // p13: fill test against the source (step 6) and the word
-      word13_q <= make_word(ok12_q, wx12_q, wy12_q, y_p[12], swm1_p[12], shm1_p[12]);
+      word13_q <= make_word(ok12_q, wx12_q, wy12_q, y_p[NS-1], swm1_p[NS-1], shm1_p[NS-1]);
     end
   end
 
