@@ -128,7 +128,7 @@ module tarmac_warp_coord #(
 
   // ------------------------------------------------------------------ pipeline
   // Valid bits and the carried frame data (row, first-word flag, source limits).
-  localparam int NS = 14;
+  localparam int NS = 15;
   logic [NS:1] v_q;
   logic [NS:1] sof_q;
   logic [HW-1:0] y_p [NS:1];
@@ -175,7 +175,8 @@ module tarmac_warp_coord #(
   // p5: seed read (the block RAM's read register); p5b: a register after the block RAM, so
   // its slow clock-to-out (ECP5 DP16KD without its output register: 4.26 ns) meets no logic;
   // p6: Dm·r0 (two partial products); p7: delta; p8: r0·delta; p9: R;
-  // p10: partial products of Xn·R, Yn·R; p11: their sums; p12: rounding; p13: the word.
+  // p10: partial products of Xn·R, Yn·R; p11: their sums; p12: rounding; p13: fill tests and
+  // dy; p14: the clamp of dy and the word.
   // The wide products are split at bit 17 of the unsigned operand, so each partial product fits
   // one DSP48E1 (25x18) and the sum of the partial products gets a stage of its own (timing).
   logic       ok5_q, ok5b_q, ok6_q, ok7_q, ok8_q, ok9_q, ok10_q, ok11_q, ok12_q;
@@ -192,7 +193,11 @@ module tarmac_warp_coord #(
   logic signed [31:0] pxh_q, pyh_q;   // Xn·Rh (s23 x u8)
   logic signed [47:0] px11_q, py11_q;
   logic signed [20:0] wx12_q, wy12_q;
-  logic [31:0] word13_q;
+  logic        in13_q;
+  logic signed [14:0] dy13_q;
+  logic signed [20:0] wx13_q;
+  logic [5:0]  wy13_q;
+  logic [31:0] word14_q;
 
   always_ff @(posedge clk) begin
     if (adv) begin
@@ -263,22 +268,34 @@ module tarmac_warp_coord #(
       ok12_q <= ok11_q;
       wx12_q <= 21'(((px11_q >>> 23) + 48'sd8) >>> 4);
       wy12_q <= 21'(((py11_q >>> 23) + 48'sd8) >>> 4);
-      // p13: fill test against the source (step 6) and the word
-      word13_q <= make_word(ok12_q, wx12_q, wy12_q, y_p[NS-1], swm1_p[NS-1], shm1_p[NS-1]);
+      // p13: fill test against the source (step 6) and the row offset dy
+      in13_q   <= in_source(ok12_q, wx12_q, wy12_q, swm1_p[NS-2], shm1_p[NS-2]);
+      dy13_q   <= $signed({1'b0, wy12_q[19:6]}) - $signed({1'b0, 14'(y_p[NS-2])});
+      wx13_q   <= wx12_q;
+      wy13_q   <= wy12_q[5:0];
+      // p14: dy clamped to 9 bits, and the word (subtract, compares and clamp in one clock
+      // were the ECP5 critical path after the seed register: 9.5 ns, 105.8 MHz, one seed)
+      word14_q <= make_word(in13_q, wx13_q, wy13_q, dy13_q);
     end
   end
 
-  function automatic logic [31:0] make_word(input logic ok, input logic signed [20:0] wx,
-                                            input logic signed [20:0] wy, input logic [HW-1:0] y,
-                                            input logic [WW-1:0] swm1, input logic [HW-1:0] shm1);
+  function automatic logic in_source(input logic ok, input logic signed [20:0] wx,
+                                     input logic signed [20:0] wy, input logic [WW-1:0] swm1,
+                                     input logic [HW-1:0] shm1);
+    in_source = ok && !wx[20] && !wy[20] && (wx <= $signed({4'b0, 11'(swm1), 6'b0}))
+                && (wy <= $signed({3'b0, 12'(shm1), 6'b0}));
+  endfunction
+
+  /* verilator lint_off UNUSEDSIGNAL */  // the word keeps wx[16:0]
+  function automatic logic [31:0] make_word(input logic in_src, input logic signed [20:0] wx,
+                                            input logic [5:0] wy_frac,
+                                            input logic signed [14:0] dy_in);
+  /* verilator lint_on UNUSEDSIGNAL */
     logic signed [14:0] dy;
-    logic in_src;
-    in_src = ok && !wx[20] && !wy[20] && (wx <= $signed({4'b0, 11'(swm1), 6'b0}))
-             && (wy <= $signed({3'b0, 12'(shm1), 6'b0}));
-    dy = $signed({1'b0, wy[19:6]}) - $signed({1'b0, 14'(y)});
+    dy = dy_in;
     if (dy < -15'sd256) dy = -15'sd256;
     if (dy > 15'sd255) dy = 15'sd255;
-    make_word = in_src ? {wx[16:6], dy[8:0], wx[5:0], wy[5:0]} : FILL_WORD;
+    make_word = in_src ? {wx[16:6], dy[8:0], wx[5:0], wy_frac} : FILL_WORD;
   endfunction
 
   // ------------------------------------------------------------------ output slice
@@ -288,7 +305,7 @@ module tarmac_warp_coord #(
   ) u_out_skid (
     .clk           (clk),
     .rst           (rst),
-    .s_axis_tdata  ({sof_q[NS], word13_q}),
+    .s_axis_tdata  ({sof_q[NS], word14_q}),
     .s_axis_tvalid (v_q[NS]),
     .s_axis_tready (out_ready),
     .m_axis_tdata  ({m_coef_tuser, m_coef_tdata}),
