@@ -102,8 +102,8 @@ def project_points(points, rvec, tvec, K, D, model: str) -> np.ndarray:
     """Pixel positions (N x 2) of 3-D points through the lens model."""
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 1, 3)
     if model == "fisheye":
-        out, _ = cv2.fisheye.projectPoints(pts, np.asarray(rvec, np.float64).reshape(3, 1),
-                                           np.asarray(tvec, np.float64).reshape(3, 1),
+        out, _ = cv2.fisheye.projectPoints(pts, np.ascontiguousarray(rvec, np.float64).reshape(3, 1),
+                                           np.ascontiguousarray(tvec, np.float64).reshape(3, 1),
                                            np.asarray(K, np.float64),
                                            np.asarray(D, np.float64).reshape(4, 1))
     else:

@@ -41,6 +41,9 @@ def register(sub):
                    help="LWIR NUC shutter frame every K frames (default 0: none)")
     p.add_argument("--drop", default="", metavar="K[,K...]",
                    help="camera frames lost in transmission (not written; a time-stamp gap in the sequence)")
+    p.add_argument("--rig", choices=("car", "belt"), default="car",
+                   help="car: the LWIR + visible pair (default); belt: four fisheye visible cameras "
+                        "(front, rear, left, right) and a ground-truth occupancy grid per frame")
     p.add_argument("--stereo", action="store_true",
                    help="also render the right visible camera vis_right/ (stereo IPM, census stereo)")
     p.add_argument("--baseline", type=float, default=None, metavar="M",
@@ -93,7 +96,11 @@ def run(args) -> int:
         raise TarmacError(f"--nuc-period must be >= 0 (got {args.nuc_period})")
     if args.baseline is not None and not args.stereo:
         raise TarmacError("--baseline is for --stereo")
-    cams = ("ir", "vis", "vis_right") if args.stereo else ("ir", "vis")
+    from tarmac.scene.generate import RIGS
+
+    if args.rig == "belt" and args.stereo:
+        raise TarmacError("--stereo is for the car rig (--rig belt has its own four cameras)")
+    cams = ("ir", "vis", "vis_right") if args.stereo else RIGS[args.rig]
     try:
         drops = [int(v) for v in args.drop.split(",") if v.strip()]
     except ValueError:

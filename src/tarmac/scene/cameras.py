@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
+from tarmac.calib import lens
 from tarmac.calib.camfile import CameraCalibration
 from tarmac.errors import TarmacError
 
@@ -31,8 +32,24 @@ from tarmac.errors import TarmacError
 VIS_CORNER_DISTORTION = 0.28
 
 
+def _fisheye_theta_d(theta, d):
+    k1, k2, k3, k4 = d
+    t2 = theta * theta
+    return theta * (1.0 + t2 * (k1 + t2 * (k2 + t2 * (k3 + t2 * k4))))
+
+
 def distort(x, y, d):
-    """OpenCV's 5-coefficient model on normalised coordinates (same formula as projectPoints)."""
+    """The lens model on normalised pinhole coordinates: OpenCV's 5-coefficient model (same
+    formula as ``cv2.projectPoints``), or, for 4 coefficients, OpenCV's fisheye model (same
+    formula as ``cv2.fisheye.projectPoints``: ``θ = atan(r)``, ``r_d = θ_d``)."""
+    if len(d) == 4:
+        x = np.asarray(x, dtype=np.float64)
+        y = np.asarray(y, dtype=np.float64)
+        r = np.hypot(x, y)
+        theta = np.arctan(r)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            s = np.where(r > 1e-12, _fisheye_theta_d(theta, d) / r, 1.0)
+        return x * s, y * s
     k1, k2, p1, p2, k3 = d
     r2 = x * x + y * y
     radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3))
@@ -61,6 +78,8 @@ def undistort_normalized(xd: np.ndarray, yd: np.ndarray, dist: np.ndarray, *, to
     """
     xd = np.asarray(xd, dtype=np.float64)
     yd = np.asarray(yd, dtype=np.float64)
+    if len(dist) == 4:
+        return _undistort_fisheye(xd, yd, dist, tol, max_iter)
     x = xd.copy()
     y = yd.copy()
     for _ in range(max_iter):
@@ -76,12 +95,37 @@ def undistort_normalized(xd: np.ndarray, yd: np.ndarray, dist: np.ndarray, *, to
     return x, y
 
 
+def _undistort_fisheye(xd, yd, d, tol, max_iter):
+    """Fisheye inverse: Newton on ``θ_d(θ) = r_d`` (radial only), then ``r = tan θ``."""
+    rd = np.hypot(xd, yd)
+    th = rd.copy()
+    k1, k2, k3, k4 = d
+    for _ in range(max_iter):
+        e = _fisheye_theta_d(th, d) - rd
+        if np.max(np.abs(e), initial=0.0) < tol:
+            break
+        t2 = th * th
+        de = 1.0 + t2 * (3.0 * k1 + t2 * (5.0 * k2 + t2 * (7.0 * k3 + t2 * 9.0 * k4)))
+        th = th - e / de
+    th = np.clip(th, 0.0, np.radians(89.9))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.where(rd > 1e-12, np.tan(th) / rd, 1.0)
+    return xd * s, yd * s
+
+
 def monotone_radius(dist: np.ndarray, r_search: float = 4.0) -> float:
     """Largest pinhole radius up to which ``r -> r * radial(r)`` is increasing.
 
     Points projecting beyond it fold back into the image under the polynomial model (a
     property of the model, not of a lens); :meth:`SceneCamera.project` reports them invisible.
     """
+    if len(dist) == 4:  # fisheye: θ_d increasing, and θ below 89° (rays stored with z = 1)
+        th = np.linspace(0.0, np.radians(89.0), 40001)
+        k1, k2, k3, k4 = dist
+        t2 = th * th
+        deriv = 1.0 + t2 * (3.0 * k1 + t2 * (5.0 * k2 + t2 * (7.0 * k3 + t2 * 9.0 * k4)))
+        bad = np.nonzero(deriv <= 0.0)[0]
+        return float(np.tan(th[bad[0] - 1] if bad.size else th[-1]))
     k1, k2, _, _, k3 = dist
     r = np.linspace(0.0, r_search, 40001)
     r2 = r * r
@@ -143,7 +187,7 @@ class SceneCamera:
         K[0, 2] = (K[0, 2] + 0.5) * factor - 0.5
         K[1, 2] = (K[1, 2] + 0.5) * factor - 0.5
         size = (int(round(self.width * factor)), int(round(self.height * factor)))
-        cal = CameraCalibration(K, self.calib.dist_coeffs.copy(), size)
+        cal = CameraCalibration(K, self.calib.dist_coeffs.copy(), size, model=self.calib.model)
         return SceneCamera(name or self.name, cal, self.T_vehicle_camera.copy(), self.band)
 
     def T_world_camera(self, T_world_vehicle: np.ndarray) -> np.ndarray:
@@ -164,9 +208,8 @@ class SceneCamera:
         if P.shape[0] == 0:
             return np.zeros((0, 2)), np.zeros(0), np.zeros(0, dtype=bool)
         rvec, _ = cv2.Rodrigues(T_cw[:3, :3])
-        uv, _ = cv2.projectPoints(P.reshape(-1, 1, 3), rvec, T_cw[:3, 3].reshape(3, 1),
-                                  self.calib.camera_matrix, self.calib.dist_coeffs)
-        uv = uv.reshape(-1, 2)
+        uv = lens.project_points(P, rvec, np.ascontiguousarray(T_cw[:3, 3]), self.calib.camera_matrix,
+                                 self.calib.dist_coeffs, self.calib.model)
         with np.errstate(divide="ignore", invalid="ignore"):
             r = np.hypot(Pc[:, 0], Pc[:, 1]) / z
         vis = (z > 0.01) & (r < self.r_monotone)
@@ -260,3 +303,34 @@ def corner_distortion(camera: SceneCamera) -> float:
     xd = (-0.5 - K[0, 2]) / K[0, 0]
     yd = (-0.5 - K[1, 2]) / K[1, 1]
     return float(1.0 - np.hypot(xd, yd) / np.hypot(x[0], y[0]))
+
+
+# --------------------------------------------------------------------------- camera belt
+
+#: The four cameras of the camera belt (§4.5.2, Fig. 5.19), in their sequence folder names.
+BELT_CAMERAS = ("belt_front", "belt_rear", "belt_left", "belt_right")
+#: Belt mount: height of the cameras above the ground (m), their pitch below the horizon (deg),
+#: and the half length / half width of the vehicle body they sit on (m).
+BELT_HEIGHT, BELT_PITCH_DEG, BELT_HALF_LENGTH, BELT_HALF_WIDTH = 2.0, 35.0, 2.0, 1.0
+
+
+def _belt_intrinsics():
+    # 640 x 480, fisheye (equidistant + small higher-order terms): 136 deg x 102 deg field,
+    # the image corner 83 deg off axis (inside the 89 deg a z = 1 ray can hold)
+    w, h, f = 640, 480, 270.0
+    K = np.array([[f, 0, (w - 1) / 2.0], [0, f, (h - 1) / 2.0], [0, 0, 1.0]])
+    return CameraCalibration(K, [0.015, -0.004, 0.0008, -0.0001], (w, h), model="fisheye")
+
+
+def default_belt_camera(name: str) -> SceneCamera:
+    """One camera of the belt: 640x480 visible, fisheye lens, ``BELT_HEIGHT`` m up on the
+    middle of one side of a ``2 BELT_HALF_LENGTH x 2 BELT_HALF_WIDTH`` m body, looking out
+    (front +x, rear -x, left +y, right -y) and ``BELT_PITCH_DEG`` down."""
+    dirs = {"belt_front": ((1.0, 0.0), (BELT_HALF_LENGTH, 0.0)), "belt_rear": ((-1.0, 0.0), (-BELT_HALF_LENGTH, 0.0)),
+            "belt_left": ((0.0, 1.0), (0.0, BELT_HALF_WIDTH)), "belt_right": ((0.0, -1.0), (0.0, -BELT_HALF_WIDTH))}
+    if name not in dirs:
+        raise TarmacError(f"unknown belt camera {name!r} (choose from {', '.join(BELT_CAMERAS)})")
+    (dx, dy), (px, py) = dirs[name]
+    p = np.radians(BELT_PITCH_DEG)
+    R = look_rotation([np.cos(p) * dx, np.cos(p) * dy, -np.sin(p)])
+    return SceneCamera(name, _belt_intrinsics(), make_transform(R, [px, py, BELT_HEIGHT]), "vis")

@@ -25,7 +25,9 @@ from tarmac.scene.sequence import Landmarks, SequenceWriter, atomic_write_bytes,
 from tarmac.scene.trajectory import taxi_trajectory
 
 #: Name of each camera in the sequence -> its index in the noise seeds.
-_CAMERA_INDEX = {"ir": 1, "vis": 2, "vis_right": 3}
+_CAMERA_INDEX = {"ir": 1, "vis": 2, "vis_right": 3, "belt_front": 4, "belt_rear": 5, "belt_left": 6, "belt_right": 7}
+#: Camera sets of ``tarmac scene --rig``: the car's LWIR + visible pair, or the camera belt.
+RIGS = {"car": ("ir", "vis"), "belt": ("belt_front", "belt_rear", "belt_left", "belt_right")}
 
 
 def scene_cameras(scale: float = 1.0, cameras=("ir", "vis"), baseline: float | None = None) -> dict:
@@ -34,16 +36,18 @@ def scene_cameras(scale: float = 1.0, cameras=("ir", "vis"), baseline: float | N
     ``vis_right`` is the optional right visible camera, ``baseline`` m to the right of ``vis``.
     """
     from tarmac.scene.cameras import (
-        DEFAULT_VIS_BASELINE, default_ir_camera, default_vis_camera, default_vis_right_camera)
+        BELT_CAMERAS, DEFAULT_VIS_BASELINE, default_belt_camera, default_ir_camera, default_vis_camera,
+        default_vis_right_camera)
 
     if not (0.05 <= scale <= 1.0):
         raise TarmacError(f"scale must be in [0.05, 1] (got {scale})")
     b = DEFAULT_VIS_BASELINE if baseline is None else baseline
-    make = {"ir": default_ir_camera, "vis": default_vis_camera, "vis_right": lambda: default_vis_right_camera(b)}
+    make = {"ir": default_ir_camera, "vis": default_vis_camera, "vis_right": lambda: default_vis_right_camera(b),
+            **{n: (lambda n=n: default_belt_camera(n)) for n in BELT_CAMERAS}}
     out = {}
     for name in cameras:
         if name not in make:
-            raise TarmacError(f"unknown camera '{name}' (choose from ir, vis, vis_right)")
+            raise TarmacError(f"unknown camera '{name}' (choose from {', '.join(make)})")
         cam = make[name]()
         out[name] = cam if scale == 1.0 else cam.scaled(scale)
     return out
@@ -92,7 +96,8 @@ def _plain(x):
 def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progress: bool = True,
                       nuc_period: int | None = None, scale: float = 1.0, start: float = 0.0,
                       fps: float = 30.0, imu_rate: float = 200.0, force: bool = False,
-                      cameras=("ir", "vis"), baseline: float | None = None, drop_frames=()) -> Path:
+                      cameras=("ir", "vis"), baseline: float | None = None, drop_frames=(),
+                      occupancy=None) -> Path:
     """Render a sequence of ``frames`` frames of the taxi route in weather ``preset`` into ``out_dir``.
 
     Parameters
@@ -109,6 +114,9 @@ def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progr
         transmission: they are not written, so the sequence's frame times jump there (a
         time-stamp gap, as a real recorder shows a dropped frame); ``frames`` frames are
         still written. The cameras' frame counters (NUC period, noise seeds) keep counting.
+    occupancy : a :class:`~tarmac.scene.occupancy.GridSpec` to write the ground-truth occupancy
+        grid of every frame (``truth/occupancy/``); None: one by default when the camera belt
+        is among the cameras, else none.
     """
     from tqdm import tqdm
 
@@ -143,6 +151,12 @@ def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progr
     writer.write_odometry(odo)
     writer.write_landmarks(Landmarks(np.asarray(lm["id"]).astype(np.int64), [str(k) for k in lm["kind"]],
                                      np.column_stack([lm["x"], lm["y"], lm["z"]])))
+    from tarmac.scene.occupancy import DEFAULT_CLEARANCE_M, GridSpec, footprint_grid
+
+    if occupancy is None and any(c.startswith("belt_") for c in cams):
+        occupancy = GridSpec()
+    if occupancy is not None:
+        writer.write_occupancy_spec(occupancy, DEFAULT_CLEARANCE_M)
     writer.write_meta(_plain({
         "generator": "tarmac scene",
         "preset": preset, "seed": int(seed), "frames": frames, "fps": float(fps), "start_time": float(start),
@@ -157,10 +171,13 @@ def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progr
         "imu_initial_bias": {"gyro": imu.gyro_bias[0], "accel": imu.accel_bias[0]},
         "odometry_noise": odo_noise.as_dict(),
         "weather": {"visibility_m": getattr(weather, "visibility_m", None)},
+        **({"occupancy_grid": occupancy.as_dict()} if occupancy is not None else {}),
     }))
     for i in tqdm(range(frames), desc=f"tarmac scene {preset}", unit="frame", disable=not progress):
         images, truth = render_views(airport, cams, weather, traj.poses[i], frame=int(counter[i]), seed=seed,
                                      nuc_period=nuc)
+        if occupancy is not None:
+            writer.write_occupancy(i, footprint_grid(airport, traj.poses[i], occupancy, DEFAULT_CLEARANCE_M))
         writer.write_frame(i, images, truth)
     return writer.root
 

@@ -48,6 +48,7 @@ _PNG_KINDS = {
     "ir": ({(16, 0)}, "16-bit single-channel"),
     "vis": ({(8, 0), (8, 2)}, "8-bit grey or colour"),
     "vis_right": ({(8, 0), (8, 2)}, "8-bit grey or colour"),
+    **{c: ({(8, 0), (8, 2)}, "8-bit grey or colour") for c in ("belt_front", "belt_rear", "belt_left", "belt_right")},
     "mask": ({(8, 0)}, "8-bit single-channel"),
     "object": ({(16, 0)}, "16-bit single-channel"),
 }

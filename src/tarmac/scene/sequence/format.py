@@ -13,7 +13,12 @@ import numpy as np
 FORMAT_NAME = "tarmac-sequence"
 FORMAT_VERSION = 1
 #: Camera folders the format knows, in the order they are listed.
-CAMERAS = ("ir", "vis", "vis_right")  # vis_right: optional second visible camera (stereo)
+CAMERAS = ("ir", "vis", "vis_right",  # vis_right: optional second visible camera (stereo)
+           "belt_front", "belt_rear", "belt_left", "belt_right")  # the camera belt (tarmac scene --rig belt)
+#: The visible (8-bit) cameras among them.
+VIS_CAMERAS = tuple(c for c in CAMERAS if c != "ir")
+#: Folder of the per-frame ground-truth occupancy grids (``truth/occupancy/NNNNNN.png`` + ``grid.yaml``).
+OCCUPANCY_DIR = "occupancy"
 #: Per-frame truth files per camera: kind -> accepted extensions (the writer uses the first).
 TRUTH_FILES = {
     "obstacle": (".png",),
@@ -32,7 +37,7 @@ ODOMETRY_COLUMNS = ("t", "speed", "yaw_rate")
 ODOMETRY_POSE_COLUMNS = ("x", "y", "yaw")
 LANDMARK_COLUMNS = ("id", "kind", "x", "y", "z")
 #: Everything a writer creates (and ``--force`` may remove) at the top of a sequence folder.
-OWNED_ENTRIES = ("ir", "vis", "vis_right", "truth", "calib", "extrinsics.yaml", "groundtruth.csv", "odometry.csv",
+OWNED_ENTRIES = ("ir", "vis", "vis_right", "belt_front", "belt_rear", "belt_left", "belt_right", "truth", "calib", "extrinsics.yaml", "groundtruth.csv", "odometry.csv",
                  "imu.csv", "landmarks.csv", "meta.yaml", "rig.yaml", "ir_poses.csv", "vis_poses.csv")
 
 FRAME_RE = re.compile(r"^(\d{6})\.png$")

@@ -37,6 +37,8 @@ class Sequence:
         self.calib = parts["calib"]
         self.T_vehicle_camera = parts["extrinsics"]
         self.meta = parts["meta"]
+        #: :class:`~tarmac.scene.occupancy.GridSpec` of ``truth/occupancy/`` (None: no occupancy truth)
+        self.occupancy_spec = parts.get("occupancy_spec")
         self._n = parts["frames"]
         gt = parts.get("groundtruth")
         if gt is not None:
@@ -115,6 +117,14 @@ class Sequence:
         return FrameTruth(obstacle=None if obst is None else obst > 0,
                           ground=None if ground is None else ground > 0,
                           depth=depth, object_id=obj)
+
+    def occupancy(self, i: int) -> np.ndarray:
+        """Ground-truth occupancy grid of frame ``i`` (bool (rows, cols), vehicle frame,
+        grid ``occupancy_spec``); raises TarmacError if the sequence has none."""
+        i = self._index(i)
+        if self.occupancy_spec is None:
+            raise TarmacError(f"{self.path}: no occupancy truth (truth/occupancy/ absent)")
+        return decode_png(self.path / "truth" / "occupancy" / f"{i:06d}.png", self.path) > 0
 
     def camera_pose(self, camera: str, i: int) -> np.ndarray:
         """``T_world_camera`` of frame ``i`` (needs ``groundtruth.csv``)."""

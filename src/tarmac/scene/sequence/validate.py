@@ -10,7 +10,7 @@ import yaml
 from tarmac.calib.camfile import load_calibration
 from tarmac.errors import TarmacError
 from tarmac.scene.sequence.format import (
-    CAMERAS, GT_COLUMNS, IMU_COLUMNS, LANDMARK_COLUMNS, ODOMETRY_COLUMNS,
+    CAMERAS, GT_COLUMNS, IMU_COLUMNS, OCCUPANCY_DIR, LANDMARK_COLUMNS, ODOMETRY_COLUMNS,
     ODOMETRY_POSE_COLUMNS, SequenceReport, TRUTH_FILES,
 )
 from tarmac.scene.sequence.files import (
@@ -132,6 +132,24 @@ def scan(path, decode: str, progress: bool = False):
                 else:
                     check_png(f, "object" if k == "object" else "mask", sizes[cam], root, full)
         present.append(f"truth/{cam}/ ({', '.join(kinds)})")
+
+    odir = truth_dir / OCCUPANCY_DIR
+    if odir.is_dir():
+        from tarmac.scene.occupancy import read_grid_spec
+
+        spec = read_grid_spec(odir / "grid.yaml")
+        for p in odir.iterdir():
+            if p.name.endswith(".tmp"):
+                raise TarmacError(f"{rel(root, p)}: left-over temporary file (an interrupted write?)")
+        for i in frames_of("checking truth/occupancy/"):
+            f = odir / f"{i:06d}.png"
+            if not f.is_file():
+                raise TarmacError(f"{rel(root, f)} is missing (one occupancy grid per frame)")
+            check_png(f, "mask", (spec.cols, spec.rows), root, decode == "all" or (decode == "first" and i == 0))
+        parts["occupancy_spec"] = spec
+        present.append(f"truth/{OCCUPANCY_DIR}/ ({spec.rows}x{spec.cols} cells of {spec.resolution_m:g} m)")
+    elif any(c.startswith("belt_") for c in cameras):  # only the belt's sequences are expected to have one
+        absent.append(f"truth/{OCCUPANCY_DIR}/")
 
     p = root / "meta.yaml"
     meta = {}

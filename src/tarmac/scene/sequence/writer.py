@@ -14,7 +14,7 @@ from tarmac import __version__
 from tarmac.calib.camfile import save_calibration
 from tarmac.errors import TarmacError
 from tarmac.scene.sequence.format import (
-    CAMERAS, DEPTH_TIFF_PARAMS, FORMAT_NAME, FORMAT_VERSION, GT_COLUMNS, IMU_COLUMNS,
+    CAMERAS, DEPTH_TIFF_PARAMS, OCCUPANCY_DIR, VIS_CAMERAS, FORMAT_NAME, FORMAT_VERSION, GT_COLUMNS, IMU_COLUMNS,
     LANDMARK_COLUMNS, Landmarks, ODOMETRY_COLUMNS, ODOMETRY_POSE_COLUMNS, OWNED_ENTRIES,
 )
 from tarmac.scene.sequence.quaternions import quat_from_matrix
@@ -117,11 +117,25 @@ class SequenceWriter:
                 raise TarmacError(f"{cam} frame {i}: image is {img.shape[1]}x{img.shape[0]}, calibration {w}x{h}")
             if cam == "ir" and (img.dtype != np.uint16 or img.ndim != 2):
                 raise TarmacError(f"ir frame {i}: must be uint16 single-channel (got {img.dtype} {img.shape})")
-            if cam in ("vis", "vis_right") and img.dtype != np.uint8:
+            if cam in VIS_CAMERAS and img.dtype != np.uint8:
                 raise TarmacError(f"vis frame {i}: must be uint8 (got {img.dtype})")
             if truth and cam in truth:
                 self._write_truth(cam, i, truth[cam])
             atomic_write_bytes(self.root / cam / f"{i:06d}.png", encode_png(img))
+
+    def write_occupancy_spec(self, spec, clearance_m: float) -> None:
+        """``truth/occupancy/grid.yaml``: the grid of the occupancy truth (see ``tarmac.scene.occupancy``)."""
+        from tarmac.scene.occupancy import write_grid_spec
+
+        d = self.root / "truth" / OCCUPANCY_DIR
+        d.mkdir(parents=True, exist_ok=True)
+        write_grid_spec(d / "grid.yaml", spec, clearance_m)
+
+    def write_occupancy(self, i: int, occupied) -> None:
+        """``truth/occupancy/NNNNNN.png``: 8-bit, 255 where the cell is under an obstacle."""
+        d = self.root / "truth" / OCCUPANCY_DIR
+        d.mkdir(parents=True, exist_ok=True)
+        atomic_write_bytes(d / f"{i:06d}.png", encode_png(np.where(np.asarray(occupied, bool), 255, 0).astype(np.uint8)))
 
     def _write_truth(self, cam, i, t):
         tdir = self.root / "truth" / cam
