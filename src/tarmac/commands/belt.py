@@ -1,0 +1,72 @@
+"""``tarmac belt``: the camera belt's occupancy grid from a belt sequence (docs/belt.md).
+
+    tarmac belt SEQ_DIR OUT_DIR [--detector texture|ipm|truth] [--model MODEL.json]
+                [--frame robot|world] [--backend model|rtl] [--pose odometry|truth]
+                [--sources 1|2] [--frames A:B]
+
+Every frame: each belt camera's image is classified ground/obstacle (``texture``: the
+colour/texture classifier, needs ``--model``; ``ipm``: mono inverse perspective mapping
+against the frame ``--ipm-step`` earlier; ``truth``: the renderer's masks, the upper bound),
+one table fetches every grid cell's source pixel(s) and combines them into a log-odds
+measurement, the odometry moves it into the robot or world frame and the grid accumulates.
+Writes ``OUT_DIR/grid/NNNNNN.{png,npy}`` (accumulated int8 log-odds, 1/16 nat),
+``OUT_DIR/measure/NNNNNN.npy`` (this frame's measurement, robot frame),
+``OUT_DIR/picture/NNNNNN.png`` (cameras + grid, like the thesis's Fig. 5.21),
+``OUT_DIR/belt.gif`` and ``OUT_DIR/metrics.json`` (grid IoU per frame and accumulated, when
+the sequence has ``truth/occupancy/``).
+"""
+
+from __future__ import annotations
+
+import argparse
+
+
+def _frames(text: str):
+    try:
+        a, _, b = text.partition(":")
+        return int(a or 0), (int(b) if b else None)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected A:B frame numbers, got {text!r}") from None
+
+
+def register(sub):
+    p = sub.add_parser("belt", help="camera belt: four classified cameras fused into an occupancy grid",
+                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("seq_dir", metavar="SEQ_DIR", help="a belt sequence (tarmac scene --rig belt)")
+    p.add_argument("out_dir", metavar="OUT_DIR", help="output folder")
+    p.add_argument("--detector", choices=("texture", "ipm", "truth"), default="texture",
+                   help="per-camera ground/obstacle classification (default texture)")
+    p.add_argument("--model", default=None, metavar="MODEL.json", help="texture: the trained classifier")
+    p.add_argument("--frame", choices=("robot", "world"), default="robot", help="frame of the accumulated grid")
+    p.add_argument("--backend", choices=("model", "rtl"), default="model", help="grid stages: model (default) or rtl")
+    p.add_argument("--pose", choices=("odometry", "truth"), default="odometry",
+                   help="motion from the wheel odometry (default) or the ground-truth poses")
+    p.add_argument("--sources", type=int, choices=(1, 2), default=2,
+                   help="pixels per cell: 1 = the thesis's table, 2 = combine two cameras (default)")
+    p.add_argument("--max-range", type=float, default=14.0, metavar="M", help="reach of a camera on the ground (m)")
+    p.add_argument("--world-cells", type=int, default=600, metavar="N", help="world grid N x N cells (default 600)")
+    p.add_argument("--ipm-step", type=int, default=2, metavar="K", help="ipm: frames between the two views")
+    p.add_argument("--ipm-threshold", type=int, default=24, metavar="T", help="ipm: |now - before| >= T")
+    p.add_argument("--frames", type=_frames, default=(0, None), metavar="A:B", help="frame range")
+    p.add_argument("--no-gif", action="store_true", help="no animation")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from tarmac.belt import BeltSettings, run_belt
+
+    s = BeltSettings(detector=args.detector, frame=args.frame, backend=args.backend, pose=args.pose,
+                     model_path=args.model, sources=args.sources, max_range_m=args.max_range,
+                     world_cells=args.world_cells, ipm_step=args.ipm_step, ipm_thresh=args.ipm_threshold,
+                     frames=tuple(args.frames), gif=not args.no_gif)
+    r = run_belt(args.seq_dir, args.out_dir, s, progress=not args.no_progress)
+    m = r.metrics
+    print(f"{m['frames']} frames -> {r.out_dir} (table: {m['table_coverage_cells']} cells seen, "
+          f"{m['table_two_source_cells']} by two cameras)")
+    if "final_accumulated" in m:
+        fa = m["final_accumulated"]
+        fmt = lambda v: "-" if v is None else f"{v:.3f}"  # noqa: E731
+        print(f"grid IoU: measurement mean {fmt(m['mean_measure_iou'])}, accumulated (last frame) {fmt(fa['iou'])} "
+              f"(precision {fmt(fa['precision'])}, recall {fmt(fa['recall'])})")
+    return 0

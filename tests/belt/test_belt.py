@@ -1,0 +1,103 @@
+"""tarmac belt: the fetcher table, the frame change and the command on a small belt sequence."""
+
+import json
+
+import numpy as np
+import pytest
+
+from tarmac.errors import TarmacError
+
+
+@pytest.fixture(scope="module")
+def belt_seq(tmp_path_factory):
+    from tarmac.scene.generate import RIGS, generate_sequence
+
+    root = tmp_path_factory.mktemp("beltseq") / "seq"
+    generate_sequence(root, preset="clear", frames=4, seed=0, progress=False, scale=0.25, start=4.0,
+                      cameras=RIGS["belt"])
+    return root
+
+
+def test_table_sources(belt_seq):
+    from tarmac.belt import build_table
+    from tarmac.scene.sequence import load_sequence
+
+    seq = load_sequence(belt_seq)
+    spec = seq.occupancy_spec
+    t2 = build_table(seq.calib, seq.T_vehicle_camera, spec, seq.cameras)
+    t1 = build_table(seq.calib, seq.T_vehicle_camera, spec, seq.cameras, sources=1)
+    assert np.array_equal(t1.words[..., 0], t2.words[..., 0]) and not t1.words[..., 1].any()
+    n = t2.sources()
+    assert (n == 2).sum() > 1000 and (n == 1).sum() > 1000
+    prim = t2.camera_of(0)
+    # ahead of the vehicle the front camera is the primary source, behind it the rear one, etc.
+    x, y = spec.centres()
+    for k, sel in enumerate([(x > 6) & (np.abs(y) < 1), (x < -6) & (np.abs(y) < 1),
+                             (y > 5) & (np.abs(x) < 1), (y < -5) & (np.abs(x) < 1)]):
+        assert np.all(prim[sel & t2.coverage] == k) and (sel & t2.coverage).sum() > 50
+    # a secondary source is never the primary's camera
+    both = n == 2
+    assert np.all(t2.camera_of(1)[both] != prim[both])
+
+
+def test_rigid_map_moves_the_grid():
+    from tarmac.belt.pipeline import planar, pose4, rigid_map
+    from tarmac.models import belt as bm
+    from tarmac.scene.occupancy import GridSpec
+
+    spec = GridSpec(0.1, 50, 40, 2.5, 2.0)
+    src = np.zeros(spec.shape, np.int8)
+    src[10, 20] = 100  # a cell 1.05 m ahead, 0.05 m right
+    T_old, T_new = pose4(3.0, 1.0, 0.2), pose4(3.0, 1.0, 0.2) @ pose4(0.5, 0.0, 0.0)  # moved 0.5 m forward
+    q = bm.quantize_rigid(rigid_map(spec, spec, np.linalg.inv(planar(T_old)) @ planar(T_new)))
+    out = bm.rigid_fetch(src, q, spec.shape)
+    assert list(zip(*np.nonzero(out))) == [(15, 20)]  # now 5 cells nearer
+
+
+def test_belt_command_truth_detector(belt_seq, tmp_path):
+    from tarmac.cli import main
+
+    out = tmp_path / "out"
+    assert main(["belt", str(belt_seq), str(out), "--detector", "truth", "--no-progress"]) == 0
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["frames"] == 4 and len(m["per_frame"]) == 4
+    for f in m["per_frame"]:
+        # every footprint cell the table covers is classified obstacle (its pixel sees the obstacle)
+        assert f["measure"]["recall"] > 0.9
+    g = np.load(out / "grid" / "000003.npy")
+    assert g.dtype == np.int8 and g.shape == (300, 300)
+    assert (out / "grid" / "000003.png").is_file() and (out / "picture" / "000000.png").is_file()
+    assert (out / "belt.gif").stat().st_size > 1000
+    # accumulation: a cell seen free in every frame is more certain than after one frame
+    m0 = np.load(out / "measure" / "000000.npy")
+    assert g.min() < m0.min() and g.max() > m0.max()
+
+
+def test_belt_command_world_frame(belt_seq, tmp_path):
+    from tarmac.cli import main
+
+    out = tmp_path / "w"
+    assert main(["belt", str(belt_seq), str(out), "--detector", "truth", "--frame", "world", "--pose", "truth",
+                 "--world-cells", "400", "--no-gif", "--no-progress"]) == 0
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["world_grid"]["rows"] == 400 and m["final_accumulated"]["recall"] > 0.9
+    assert np.load(out / "grid" / "000003.npy").shape == (400, 400)
+
+
+def test_belt_command_errors(belt_seq, tmp_path):
+    from tarmac.belt import BeltSettings, run_belt
+
+    with pytest.raises(TarmacError, match="no RTL"):
+        run_belt(belt_seq, tmp_path / "r", BeltSettings(detector="truth", backend="rtl"), progress=False)
+    with pytest.raises(TarmacError, match="texture"):
+        run_belt(belt_seq, tmp_path / "t", BeltSettings(detector="texture", model_path=str(tmp_path / "no.json")),
+                 progress=False)
+
+
+def test_belt_ipm_detector_runs(belt_seq, tmp_path):
+    from tarmac.belt import BeltSettings, run_belt
+
+    r = run_belt(belt_seq, tmp_path / "i", BeltSettings(detector="ipm", ipm_step=2, gif=False), progress=False)
+    # the first two frames have no earlier view: no measurement at all
+    assert not np.load(tmp_path / "i" / "measure" / "000001.npy").any()
+    assert len(r.frames) == 4
