@@ -60,7 +60,7 @@ class TextureDetector:
 class IpmDetector:
     name = "ipm"
 
-    def __init__(self, seq, poses, *, step: int = 2, thresh: int = 24, range_m: float = 20.0, opening: int = 3):
+    def __init__(self, seq, poses, *, step: int = 4, thresh: int = 8, range_m: float = 20.0, opening: int = 3):
         from tarmac.scene.cameras import SceneCamera
 
         self.seq, self.poses, self.step, self.thresh, self.opening = seq, poses, int(step), int(thresh), int(opening)
@@ -86,7 +86,7 @@ class IpmDetector:
         g = self.ground[cam]
         P = g.reshape(-1, 3) @ rel[:3, :3].T + rel[:3, 3]
         c = self.cams[cam]
-        uv, _, vis = c.project(P, np.eye(4))
+        uv, vis = _project_vehicle(c, P)
         H, W = c.height, c.width
         mx = np.where(vis, uv[:, 0], -10.0).reshape(H, W).astype(np.float32)
         my = np.where(vis, uv[:, 1], -10.0).reshape(H, W).astype(np.float32)
@@ -100,7 +100,29 @@ class IpmDetector:
         return d.astype(np.uint8)
 
 
-def make_detector(name: str, seq, poses, *, model_path=None, ipm_step: int = 2, ipm_thresh: int = 24):
+def _project_vehicle(cam, P):
+    """Pixels of vehicle-frame points (N, 3) and the in-front-and-inside mask: the lens model's
+    own formula (``tarmac.scene.cameras.distort``, no Jacobians), ``cam.project`` for others."""
+    from tarmac.scene.cameras import distort
+
+    d = cam.calib.dist_coeffs
+    if len(d) not in (4, 5):
+        uv, _, vis = cam.project(P, np.eye(4))
+        return uv, vis
+    T = cam.T_vehicle_camera
+    Pc = (P - T[:3, 3]) @ T[:3, :3]
+    z = Pc[:, 2]
+    zs = np.where(z > 0.01, z, 1.0)
+    xd, yd = distort(Pc[:, 0] / zs, Pc[:, 1] / zs, d)
+    K = cam.calib.camera_matrix
+    u = K[0, 0] * xd + K[0, 1] * yd + K[0, 2]
+    v = K[1, 1] * yd + K[1, 2]
+    r = np.hypot(Pc[:, 0], Pc[:, 1]) / zs
+    vis = (z > 0.01) & (r < cam.r_monotone) & (u >= -0.5) & (u < cam.width - 0.5) & (v >= -0.5) & (v < cam.height - 0.5)
+    return np.column_stack([u, v]), vis
+
+
+def make_detector(name: str, seq, poses, *, model_path=None, ipm_step: int = 4, ipm_thresh: int = 8):
     if name == "truth":
         return TruthDetector(seq)
     if name == "texture":

@@ -24,10 +24,12 @@ class BeltSettings:
     pose: str = "odometry"          # odometry | truth
     model_path: str | None = None   # texture model
     sources: int = 2                # 1: the thesis's one-pixel table; 2: combine two cameras
+    l_occ: int = bm.L_OCC           # evidence of an obstacle pixel (1/16 nat)
+    l_free: int = bm.L_FREE         # evidence of a ground pixel
     max_range_m: float = 14.0
     world_cells: int = 600          # world grid: world_cells^2 cells of the robot grid's resolution
-    ipm_step: int = 2
-    ipm_thresh: int = 24
+    ipm_step: int = 4
+    ipm_thresh: int = 8
     frames: tuple = (0, None)
     gif: bool = True
 
@@ -190,7 +192,7 @@ def run_belt(seq_dir, out_dir, settings: BeltSettings = BeltSettings(), *, progr
         t0 = time.perf_counter()
         classified = [det(i, c, img) for c, img in zip(cams, images)]
         t1 = time.perf_counter()
-        m = bm.fetch_combine(table.words, classified) if any(c is not None for c in classified) \
+        m = bm.fetch_combine(table.words, classified, s.l_occ, s.l_free) if any(c is not None for c in classified) \
             else np.zeros(spec.shape, np.int8)
         if s.frame == "world":
             q = bm.quantize_rigid(rigid_map(wspec, spec, np.linalg.inv(planar(poses[i]))))

@@ -43,10 +43,13 @@ def register(sub):
                    help="motion from the wheel odometry (default) or the ground-truth poses")
     p.add_argument("--sources", type=int, choices=(1, 2), default=2,
                    help="pixels per cell: 1 = the thesis's table, 2 = combine two cameras (default)")
+    p.add_argument("--evidence", type=int, nargs=2, default=(14, -6), metavar=("OCC", "FREE"),
+                   help="log-odds of an obstacle / a ground pixel in 1/16 nat (default 14 -6: on two "
+                        "disagreeing cameras the obstacle wins; e.g. 6 -14: the ground wins)")
     p.add_argument("--max-range", type=float, default=14.0, metavar="M", help="reach of a camera on the ground (m)")
     p.add_argument("--world-cells", type=int, default=600, metavar="N", help="world grid N x N cells (default 600)")
-    p.add_argument("--ipm-step", type=int, default=2, metavar="K", help="ipm: frames between the two views")
-    p.add_argument("--ipm-threshold", type=int, default=24, metavar="T", help="ipm: |now - before| >= T")
+    p.add_argument("--ipm-step", type=int, default=4, metavar="K", help="ipm: frames between the two views")
+    p.add_argument("--ipm-threshold", type=int, default=8, metavar="T", help="ipm: |now - before| >= T")
     p.add_argument("--frames", type=_frames, default=(0, None), metavar="A:B", help="frame range")
     p.add_argument("--no-gif", action="store_true", help="no animation")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -57,7 +60,8 @@ def run(args) -> int:
     from tarmac.belt import BeltSettings, run_belt
 
     s = BeltSettings(detector=args.detector, frame=args.frame, backend=args.backend, pose=args.pose,
-                     model_path=args.model, sources=args.sources, max_range_m=args.max_range,
+                     model_path=args.model, sources=args.sources,
+                     l_occ=args.evidence[0], l_free=args.evidence[1], max_range_m=args.max_range,
                      world_cells=args.world_cells, ipm_step=args.ipm_step, ipm_thresh=args.ipm_threshold,
                      frames=tuple(args.frames), gif=not args.no_gif)
     r = run_belt(args.seq_dir, args.out_dir, s, progress=not args.no_progress)
