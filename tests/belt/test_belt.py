@@ -61,6 +61,8 @@ def test_belt_command_truth_detector(belt_seq, tmp_path):
     assert main(["belt", str(belt_seq), str(out), "--detector", "truth", "--no-progress"]) == 0
     m = json.loads((out / "metrics.json").read_text())
     assert m["frames"] == 4 and len(m["per_frame"]) == 4
+    hit, n = m["footprints_hit_within_1m"]
+    assert n >= 4 and hit == n  # perfect pixel labels mark every footprint the table covers
     for f in m["per_frame"]:
         # every footprint cell the table covers is classified obstacle (its pixel sees the obstacle)
         assert f["measure"]["recall"] > 0.9

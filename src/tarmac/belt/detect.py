@@ -8,7 +8,8 @@
   motion between two frames: every pixel's ground point (vehicle frame, from its ray) is moved
   by the odometry motion to where it was ``step`` frames earlier and projected into that
   earlier image (bilinear, ``cv2.remap``); the ``ipm_diff`` model thresholds
-  ``|now − before|``, pixels whose ray misses the ground or reaches beyond ``range_m`` are
+  ``|now − before|``, pixels whose ray misses the ground or reaches beyond ``range_m``
+  (8 m: farther, thin paint lines alias at 320 x 240 and differ between the views) are
   ground, and the ``morph`` model opens the mask (erode then dilate). Anything not on the
   ground plane moves differently from it and differs; paint and texture do not. The first
   ``step`` frames have no earlier frame: no measurement.
@@ -60,7 +61,7 @@ class TextureDetector:
 class IpmDetector:
     name = "ipm"
 
-    def __init__(self, seq, poses, *, step: int = 4, thresh: int = 8, range_m: float = 20.0, opening: int = 3):
+    def __init__(self, seq, poses, *, step: int = 4, thresh: int = 8, range_m: float = 8.0, opening: int = 3):
         from tarmac.scene.cameras import SceneCamera
 
         self.seq, self.poses, self.step, self.thresh, self.opening = seq, poses, int(step), int(thresh), int(opening)
@@ -122,11 +123,12 @@ def _project_vehicle(cam, P):
     return np.column_stack([u, v]), vis
 
 
-def make_detector(name: str, seq, poses, *, model_path=None, ipm_step: int = 4, ipm_thresh: int = 8):
+def make_detector(name: str, seq, poses, *, model_path=None, ipm_step: int = 4, ipm_thresh: int = 8,
+                  ipm_range_m: float = 8.0):
     if name == "truth":
         return TruthDetector(seq)
     if name == "texture":
         return TextureDetector(seq, model_path)
     if name == "ipm":
-        return IpmDetector(seq, poses, step=ipm_step, thresh=ipm_thresh)
+        return IpmDetector(seq, poses, step=ipm_step, thresh=ipm_thresh, range_m=ipm_range_m)
     raise TarmacError(f"unknown detector {name!r} (choose texture, ipm or truth)")

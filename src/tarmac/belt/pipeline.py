@@ -30,6 +30,7 @@ class BeltSettings:
     world_cells: int = 600          # world grid: world_cells^2 cells of the robot grid's resolution
     ipm_step: int = 4
     ipm_thresh: int = 8
+    ipm_range_m: float = 8.0
     frames: tuple = (0, None)
     gif: bool = True
 
@@ -101,6 +102,18 @@ def _iou(pred, truth, where):
             "cells_truth": int(t.sum())}
 
 
+def _near(pred, truth, cells: int) -> dict:
+    """Object-level reading: predicted cells within ``cells`` of a footprint, and footprints
+    (connected components of the truth) with a predicted cell within ``cells``."""
+    k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * cells + 1, 2 * cells + 1))
+    td = cv2.dilate(truth.astype(np.uint8), k) > 0
+    pd = cv2.dilate(pred.astype(np.uint8), k) > 0
+    n, lab = cv2.connectedComponents(truth.astype(np.uint8))
+    hit = sum(bool(pd[lab == j].any()) for j in range(1, n))
+    return {"pred_near_truth": float((pred & td).sum() / pred.sum()) if pred.any() else None,
+            "footprints": int(n - 1), "footprints_hit": int(hit)}
+
+
 def grid_picture(L: np.ndarray, truth=None, body=None) -> np.ndarray:
     """BGR picture of a log-odds grid: unknown grey, free light, occupied dark red; the truth
     footprint outlined in green, the vehicle body in cyan."""
@@ -169,7 +182,8 @@ def run_belt(seq_dir, out_dir, settings: BeltSettings = BeltSettings(), *, progr
     have_truth = seq.occupancy_spec is not None
     poses = sequence_poses(seq, s.pose)
     true_poses = seq.poses
-    det = make_detector(s.detector, seq, poses, model_path=s.model_path, ipm_step=s.ipm_step, ipm_thresh=s.ipm_thresh)
+    det = make_detector(s.detector, seq, poses, model_path=s.model_path, ipm_step=s.ipm_step, ipm_thresh=s.ipm_thresh,
+                         ipm_range_m=s.ipm_range_m)
     table = build_table(seq.calib, seq.T_vehicle_camera, spec, cams, max_range_m=s.max_range_m, sources=s.sources)
     a, b = s.frames
     b = len(seq) if b is None else min(int(b), len(seq))
@@ -225,6 +239,7 @@ def run_belt(seq_dir, out_dir, settings: BeltSettings = BeltSettings(), *, progr
         cv2.imwrite(str(out / "grid" / f"{i:06d}.png"), pic)
         if truth is not None:
             row["measure"] = _iou(m > 0, truth, cov)
+            row["measure"].update(_near(m > 0, truth & cov, int(round(1.0 / spec.resolution_m))))
             if s.frame == "robot":
                 row["accumulated"] = _iou(acc > 0, truth, acc != 0)
             else:
@@ -247,6 +262,10 @@ def run_belt(seq_dir, out_dir, settings: BeltSettings = BeltSettings(), *, progr
         run.metrics["final_accumulated"] = last["accumulated"]
         ious = [f["measure"]["iou"] for f in run.frames if f["measure"]["iou"] is not None]
         run.metrics["mean_measure_iou"] = float(np.mean(ious)) if ious else None
+        near = [f["measure"]["pred_near_truth"] for f in run.frames if f["measure"]["pred_near_truth"] is not None]
+        run.metrics["mean_pred_within_1m"] = float(np.mean(near)) if near else None
+        run.metrics["footprints_hit_within_1m"] = [sum(f["measure"]["footprints_hit"] for f in run.frames),
+                                                   sum(f["measure"]["footprints"] for f in run.frames)]
     (out / "metrics.json").write_text(json.dumps(run.metrics, indent=1))
     if anim:
         from tarmac.scene.sheet import write_gif

@@ -50,6 +50,8 @@ def register(sub):
     p.add_argument("--world-cells", type=int, default=600, metavar="N", help="world grid N x N cells (default 600)")
     p.add_argument("--ipm-step", type=int, default=4, metavar="K", help="ipm: frames between the two views")
     p.add_argument("--ipm-threshold", type=int, default=8, metavar="T", help="ipm: |now - before| >= T")
+    p.add_argument("--ipm-range", type=float, default=8.0, metavar="M",
+                   help="ipm: pixels whose ground point is farther than M from the camera are ground")
     p.add_argument("--frames", type=_frames, default=(0, None), metavar="A:B", help="frame range")
     p.add_argument("--no-gif", action="store_true", help="no animation")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -62,7 +64,7 @@ def run(args) -> int:
     s = BeltSettings(detector=args.detector, frame=args.frame, backend=args.backend, pose=args.pose,
                      model_path=args.model, sources=args.sources,
                      l_occ=args.evidence[0], l_free=args.evidence[1], max_range_m=args.max_range,
-                     world_cells=args.world_cells, ipm_step=args.ipm_step, ipm_thresh=args.ipm_threshold,
+                     world_cells=args.world_cells, ipm_step=args.ipm_step, ipm_thresh=args.ipm_threshold, ipm_range_m=args.ipm_range,
                      frames=tuple(args.frames), gif=not args.no_gif)
     r = run_belt(args.seq_dir, args.out_dir, s, progress=not args.no_progress)
     m = r.metrics
@@ -73,4 +75,7 @@ def run(args) -> int:
         fmt = lambda v: "-" if v is None else f"{v:.3f}"  # noqa: E731
         print(f"grid IoU: measurement mean {fmt(m['mean_measure_iou'])}, accumulated (last frame) {fmt(fa['iou'])} "
               f"(precision {fmt(fa['precision'])}, recall {fmt(fa['recall'])})")
+        h, n = m["footprints_hit_within_1m"]
+        print(f"object level: {fmt(m['mean_pred_within_1m'])} of the marked cells within 1 m of a footprint, "
+              f"{h} of {n} footprint sightings marked within 1 m")
     return 0
