@@ -184,7 +184,9 @@ def run_belt(seq_dir, out_dir, settings: BeltSettings = BeltSettings(), *, progr
     true_poses = seq.poses
     det = make_detector(s.detector, seq, poses, model_path=s.model_path, ipm_step=s.ipm_step, ipm_thresh=s.ipm_thresh,
                          ipm_range_m=s.ipm_range_m)
-    table = build_table(seq.calib, seq.T_vehicle_camera, spec, cams, max_range_m=s.max_range_m, sources=s.sources)
+    # the IPM detector calls everything beyond its range ground: the table must not read it
+    reach = min(s.max_range_m, s.ipm_range_m) if s.detector == "ipm" else s.max_range_m
+    table = build_table(seq.calib, seq.T_vehicle_camera, spec, cams, max_range_m=reach, sources=s.sources)
     a, b = s.frames
     b = len(seq) if b is None else min(int(b), len(seq))
     if not 0 <= a < b:

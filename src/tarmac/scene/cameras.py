@@ -1,4 +1,5 @@
-"""Cameras of the synthetic scene: OpenCV pinhole + 5-coefficient distortion, mounted on the vehicle.
+"""Cameras of the synthetic scene: OpenCV pinhole + 5-coefficient distortion (or the fisheye model
+for the camera belt, 4 coefficients), mounted on the vehicle.
 
 Frames (see ``docs/scene.md``, section *Renderer*):
 
