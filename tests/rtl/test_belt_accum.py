@@ -41,7 +41,7 @@ def pair(rng, h, w):
 LMAX = [127, 100, 1, 64, 3]
 
 
-def test_random_pairs(stalls3):
+def _random_pairs(stalls3):
     rng = np.random.default_rng(hash(stall_id(stalls3)) % 1000)
     t, want = tb(), []
     for k, (h, w) in enumerate([(9, 31), (4, 5), (16, 20)]):
@@ -52,6 +52,21 @@ def test_random_pairs(stalls3):
     res = t.run(stalls3, seed=1)
     assert_stream(res, want, stalls=stalls3)
     assert res.final["err_sync"] == 0
+
+
+MIXES = SMOKE3 + [("periodic", "random", "none"), ("none", "periodic", "random"), ("random", "none", "periodic")]
+
+
+@pytest.mark.parametrize("stalls", MIXES, ids=stall_id)
+def test_random_pairs(stalls):
+    """Five stall mixes in the default run (each input stalled alone, all, none)."""
+    _random_pairs(stalls)
+
+
+@pytest.mark.slow
+def test_random_pairs_every_stall_mix(stalls3):
+    """All 27 mixes of the two inputs and the output."""
+    _random_pairs(stalls3)
 
 
 def test_saturation_ends():

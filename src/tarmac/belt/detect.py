@@ -85,7 +85,7 @@ class IpmDetector:
             return None
         rel = np.linalg.inv(self.poses[j]) @ self.poses[i]  # vehicle_i -> vehicle_j
         g = self.ground[cam]
-        P = g.reshape(-1, 3) @ rel[:3, :3].T + rel[:3, 3]
+        P = _affine(g.reshape(-1, 3), rel[:3, :3], rel[:3, 3])
         c = self.cams[cam]
         uv, vis = _project_vehicle(c, P)
         H, W = c.height, c.width
@@ -101,6 +101,15 @@ class IpmDetector:
         return d.astype(np.uint8)
 
 
+def _affine(P, R, t):
+    """``P @ R.T + t`` for (N, 3) points by columns (a BLAS call on N x 3 is slow on a loaded
+    machine: its threads compete with everything else)."""
+    out = np.empty_like(P)
+    for k in range(3):
+        out[:, k] = P[:, 0] * R[k, 0] + P[:, 1] * R[k, 1] + P[:, 2] * R[k, 2] + t[k]
+    return out
+
+
 def _project_vehicle(cam, P):
     """Pixels of vehicle-frame points (N, 3) and the in-front-and-inside mask: the lens model's
     own formula (``tarmac.scene.cameras.distort``, no Jacobians), ``cam.project`` for others."""
@@ -111,7 +120,7 @@ def _project_vehicle(cam, P):
         uv, _, vis = cam.project(P, np.eye(4))
         return uv, vis
     T = cam.T_vehicle_camera
-    Pc = (P - T[:3, 3]) @ T[:3, :3]
+    Pc = _affine(P, T[:3, :3].T, -T[:3, :3].T @ T[:3, 3])
     z = Pc[:, 2]
     zs = np.where(z > 0.01, z, 1.0)
     xd, yd = distort(Pc[:, 0] / zs, Pc[:, 1] / zs, d)
