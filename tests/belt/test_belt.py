@@ -89,8 +89,8 @@ def test_belt_command_world_frame(belt_seq, tmp_path):
 def test_belt_command_errors(belt_seq, tmp_path):
     from tarmac.belt import BeltSettings, run_belt
 
-    with pytest.raises(TarmacError, match="no RTL"):
-        run_belt(belt_seq, tmp_path / "r", BeltSettings(detector="truth", backend="rtl"), progress=False)
+    with pytest.raises(TarmacError, match="backend"):
+        run_belt(belt_seq, tmp_path / "r", BeltSettings(detector="truth", backend="fpga"), progress=False)
     with pytest.raises(TarmacError, match="texture"):
         run_belt(belt_seq, tmp_path / "t", BeltSettings(detector="texture", model_path=str(tmp_path / "no.json")),
                  progress=False)
@@ -103,3 +103,16 @@ def test_belt_ipm_detector_runs(belt_seq, tmp_path):
     # the first two frames have no earlier view: no measurement at all
     assert not np.load(tmp_path / "i" / "measure" / "000001.npy").any()
     assert len(r.frames) == 4
+
+
+@pytest.mark.rtl
+def test_belt_backend_rtl_equals_model(belt_seq, tmp_path):
+    """--backend rtl: the accumulation through the simulated tarmac_belt_accum, same grids."""
+    from tarmac.belt import BeltSettings, run_belt
+
+    for b in ("model", "rtl"):
+        run_belt(belt_seq, tmp_path / b, BeltSettings(detector="truth", backend=b, frames=(0, 2), gif=False),
+                 progress=False)
+    for i in range(2):
+        assert np.array_equal(np.load(tmp_path / "model" / "grid" / f"{i:06d}.npy"),
+                              np.load(tmp_path / "rtl" / "grid" / f"{i:06d}.npy"))

@@ -159,6 +159,16 @@ def mosaic(images: list, classified: list, height: int) -> np.ndarray:
     return cv2.resize(m, (int(round(m.shape[1] * height / m.shape[0])), height), interpolation=cv2.INTER_AREA)
 
 
+def _accumulate(acc, m, backend: str):
+    """Stage 3 on the model or on the simulated ``tarmac_belt_accum`` (the fetcher/combiner and
+    the rigid fetch have no RTL: they always run on the model)."""
+    from tarmac import stages
+
+    out, _ = stages.run("belt_accum", {"grid": np.ascontiguousarray(acc, np.int8), "meas": np.ascontiguousarray(m, np.int8)},
+                        {"l_max": bm.L_MAX}, backend=backend)
+    return out
+
+
 def run_belt(seq_dir, out_dir, settings: BeltSettings = BeltSettings(), *, progress: bool = True) -> BeltRun:
     from tqdm import tqdm
 
@@ -169,10 +179,7 @@ def run_belt(seq_dir, out_dir, settings: BeltSettings = BeltSettings(), *, progr
     s = settings
     if s.frame not in ("robot", "world"):
         raise TarmacError(f"--frame must be robot or world (got {s.frame})")
-    if s.backend == "rtl":
-        raise TarmacError("--backend rtl: the belt's grid stages have no RTL yet (docs/belt.md, 'Hardware'); "
-                          "use --backend model")
-    if s.backend != "model":
+    if s.backend not in ("model", "rtl"):
         raise TarmacError(f"--backend must be model or rtl (got {s.backend})")
     seq = load_sequence(seq_dir)
     cams = tuple(c for c in seq.cameras if c.startswith("belt_"))
@@ -212,12 +219,12 @@ def run_belt(seq_dir, out_dir, settings: BeltSettings = BeltSettings(), *, progr
             else np.zeros(spec.shape, np.int8)
         if s.frame == "world":
             q = bm.quantize_rigid(rigid_map(wspec, spec, np.linalg.inv(planar(poses[i]))))
-            acc = bm.accumulate(acc, bm.rigid_fetch(m, q, wspec.shape, 0))
+            acc = _accumulate(acc, bm.rigid_fetch(m, q, wspec.shape, 0), s.backend)
         else:
             if prev is not None:
                 q = bm.quantize_rigid(rigid_map(spec, spec, np.linalg.inv(planar(poses[prev])) @ planar(poses[i])))
                 acc = bm.rigid_fetch(acc, q, spec.shape, 0)
-            acc = bm.accumulate(acc, m)
+            acc = _accumulate(acc, m, s.backend)
         t2 = time.perf_counter()
         t_stage["detect"] += t1 - t0
         t_stage["grid"] += t2 - t1
