@@ -86,3 +86,13 @@ def test_accumulate_saturates():
     m = np.array([14, -12, -6, 8], np.int8)
     assert bm.accumulate(a, m).tolist() == [127, -127, -6, 13]
     assert bm.accumulate(a, m, l_max=100).tolist() == [100, -100, -6, 13]
+
+
+def test_rigid_addresses_are_what_rigid_fetch_reads():
+    rng = np.random.default_rng(4)
+    src = rng.integers(-127, 128, (30, 40)).astype(np.int8)
+    q = bm.quantize_rigid([[np.cos(0.7), -np.sin(0.7), 12.0], [np.sin(0.7), np.cos(0.7), -5.0]])
+    words = bm.rigid_addresses(q, (25, 33), src.shape)
+    ok = (words & bm.ADDR_VALID) != 0
+    got = np.where(ok, src[(words >> 12) & 0xFFF, words & 0xFFF], 0).astype(np.int8)
+    assert np.array_equal(got, bm.rigid_fetch(src, q, (25, 33))) and 0.3 < ok.mean() < 1

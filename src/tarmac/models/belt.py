@@ -148,3 +148,24 @@ def accumulate(acc: np.ndarray, m: np.ndarray, l_max: int = L_MAX) -> np.ndarray
         raise TarmacError("belt: L_MAX must be in 1..127")
     s = np.asarray(acc, np.int16) + np.asarray(m, np.int16)
     return np.clip(s, -l_max, l_max).astype(np.int8)
+
+
+#: Address word of the rigid address generator (``tarmac_belt_rigid``):
+#: ``valid[24] | row[23:12] | col[11:0]`` of the source cell, 0 when outside the source grid.
+ADDR_VALID = 1 << 24
+
+
+def rigid_addresses(q: np.ndarray, out_shape, src_shape) -> np.ndarray:
+    """The source cell of every output cell as the address generator emits it, (rows, cols)
+    int64 words (see :data:`ADDR_VALID`); the same arithmetic as :func:`rigid_fetch`."""
+    q = np.asarray(q, dtype=np.int64)
+    rows, cols = (int(v) for v in out_shape)
+    sh, sw = (int(v) for v in src_shape)
+    if not (1 <= sw <= 4095 and 1 <= sh <= 4095):
+        raise TarmacError(f"rigid_addresses: source grid {sw}x{sh} beyond 4095 cells")
+    r, c = np.mgrid[0:rows, 0:cols].astype(np.int64)
+    X = q[0, 0] * c + q[0, 1] * r + q[0, 2]
+    Y = q[1, 0] * c + q[1, 1] * r + q[1, 2]
+    sc, sr = (X + (1 << 15)) >> 16, (Y + (1 << 15)) >> 16
+    ok = (sc >= 0) & (sc < sw) & (sr >= 0) & (sr < sh)
+    return np.where(ok, ADDR_VALID | (sr << 12) | sc, 0).astype(np.int64)
