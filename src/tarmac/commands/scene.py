@@ -48,6 +48,9 @@ def register(sub):
     p.add_argument("--blur-px", type=int, default=9, metavar="N", help="motion blur length in pixels (default 9)")
     p.add_argument("--gain-jump", default="", metavar="K:A",
                    help="thermal AGC gain switch by factor A from camera frame K on")
+    p.add_argument("--rig", choices=("car", "belt"), default="car",
+                   help="car: the LWIR + visible pair (default); belt: four fisheye visible cameras "
+                        "(front, rear, left, right) and a ground-truth occupancy grid per frame")
     p.add_argument("--stereo", action="store_true",
                    help="also render the right visible camera vis_right/ (stereo IPM, census stereo)")
     p.add_argument("--baseline", type=float, default=None, metavar="M",
@@ -102,7 +105,11 @@ def run(args) -> int:
         raise TarmacError(f"--nuc-period must be >= 0 (got {args.nuc_period})")
     if args.baseline is not None and not args.stereo:
         raise TarmacError("--baseline is for --stereo")
-    cams = ("ir", "vis", "vis_right") if args.stereo else ("ir", "vis")
+    from tarmac.scene.generate import RIGS
+
+    if args.rig == "belt" and args.stereo:
+        raise TarmacError("--stereo is for the car rig (--rig belt has its own four cameras)")
+    cams = ("ir", "vis", "vis_right") if args.stereo else RIGS[args.rig]
     try:
         drops = [int(v) for v in args.drop.split(",") if v.strip()]
     except ValueError:
