@@ -1,17 +1,20 @@
 // SPDX-License-Identifier: Apache-2.0
-// Stream-contract checker of tarmac_ipm_diff, bound into every instance
-// (tarmac_ipm_diff.formal.yaml).
+// Stream-contract checker of a pixel core that joins two 8-bit streams beat by beat
+// (tarmac_ipm_diff, tarmac_belt_accum), bound by their *.formal.yaml; a core whose ports have
+// other names maps them onto s_a_* / s_b_* with the manifest's `connect`.
 //
 // * s_a_axis, s_b_axis: handshake rules assumed, framing free (the core joins any two streams
 //   beat by beat); m_axis: handshake rules asserted.
 // * count/order: one output beat per joined pair taken inside a frame (`acc && keep`: pairs
 //   before the first SOF are dropped, datasheet "Malformed input"), in order, carrying a's
-//   tuser/tlast. Occupancy = the four stage valid bits plus the output slice (through the bind).
+//   tuser/tlast. Occupancy = the STAGES stage valid bits plus the output slice (through the bind).
 // * join: a's and b's ready are one signal, so a pair is taken on both inputs in one clock.
 // * resp: while both inputs are valid inside a frame and the output is ready, an output beat
 //   at least every Resp clocks; the join ready (`adv`: each input's tready is `adv` and the
 //   other's tvalid) within RespIn clocks of a ready output.
-module tarmac_ipm_diff_checker (
+module tarmac_join2_checker #(
+  parameter int STAGES = 4      // pipeline registers between the join and the output slice
+) (
   input logic       clk,
   input logic       rst,
   input logic [7:0] s_a_axis_tdata,
@@ -32,17 +35,13 @@ module tarmac_ipm_diff_checker (
   input logic       acc,           // a pair is taken this clock
   input logic       keep,          // ... and it belongs to a frame (SOF or a frame is open)
   input logic       adv,           // the pipeline moves: both inputs ready when both are valid
-  input logic       v1_q,          // stage valid bits
-  input logic       v2_q,
-  input logic       v3_q,
-  input logic       v4_q,
+  input logic [STAGES-1:0] f_v,     // stage valid bits
   input logic       f_out_valid,   // u_out.out_valid_q
   input logic       f_skid_valid   // u_out.skid_valid_q
 );
 
-  // Four stages and the output slice (ready a clock after reset).
-  localparam int Stages = 4;
-  localparam int Resp   = Stages + 4;
+  // The stages and the output slice (ready a clock after reset).
+  localparam int Resp   = STAGES + 4;
   localparam int RespIn = 3;
 
 `ifdef FORMAL
@@ -76,10 +75,15 @@ module tarmac_ipm_diff_checker (
     .frame_w ('0), .frame_h ('0), .beat (m_beat), .frame_end (e2)
   );
 
-  assign occ = 4'(v1_q) + 4'(v2_q) + 4'(v3_q) + 4'(v4_q) + 4'(f_out_valid) + 4'(f_skid_valid);
+  always_comb begin
+    occ = 4'(f_out_valid) + 4'(f_skid_valid);
+    for (int k = 0; k < STAGES; k++) begin
+      occ = occ + 4'(f_v[k]);
+    end
+  end
 
   tarmac_axis_flow_props #(
-    .KEY_W (2), .CAP (Stages + 2), .OCC_W (4), .RESP (Resp), .RESP_IN (RespIn)
+    .KEY_W (2), .CAP (STAGES + 2), .OCC_W (4), .RESP (Resp), .RESP_IN (RespIn)
   ) u_flow (
     .clk (clk), .rst (rst), .pick (f_pick),
     .in_beat (acc && keep && !rst), .in_key ({s_a_axis_tuser, s_a_axis_tlast}),
