@@ -116,3 +116,23 @@ def test_belt_backend_rtl_equals_model(belt_seq, tmp_path):
     for i in range(2):
         assert np.array_equal(np.load(tmp_path / "model" / "grid" / f"{i:06d}.npy"),
                               np.load(tmp_path / "rtl" / "grid" / f"{i:06d}.npy"))
+
+
+def test_belt_texture_detector_default_stumps_and_training_cameras(belt_seq, tmp_path):
+    """No --model: the core's built-in stumps classify every belt camera (a real mask, same as
+    the model function); train-ground's samples come from the four belt cameras."""
+    from tarmac.belt import BeltSettings, run_belt
+    from tarmac.eval import texture as tx
+    from tarmac.models import texture as tm
+    from tarmac.scene.sequence import load_sequence
+
+    r = run_belt(belt_seq, tmp_path / "x", BeltSettings(detector="texture", gif=False), progress=False)
+    assert len(r.frames) == 4
+    seq = load_sequence(belt_seq)
+    assert tx.colour_cameras(seq) == [c for c in seq.cameras if c.startswith("belt_")] and len(seq.cameras) == 4
+    frames = list(tx.iter_frames([belt_seq], None))
+    assert len(frames) == 4 * len(seq)
+    _, _, rgb, lab = frames[0]
+    assert rgb.shape[:2] == lab.shape and (lab == 1).any() and (lab == 0).any()
+    mask = tm.classify(rgb)
+    assert mask.shape == lab.shape and set(np.unique(mask)) <= {0, 1}

@@ -44,14 +44,13 @@ class TextureDetector:
         except ImportError as exc:
             raise TarmacError(f"--detector texture needs the texture classifier (tarmac.models.texture), "
                               f"which is not installed in this tree ({exc})") from None
-        if model_path is None:
-            raise TarmacError("--detector texture needs --model MODEL.json (train one with tarmac train-ground)")
         from pathlib import Path
 
-        if not Path(model_path).is_file():
+        if model_path is not None and not Path(model_path).is_file():
             raise TarmacError(f"texture model {model_path} does not exist (train one with tarmac train-ground)")
         self.texture = texture
-        self.model = texture.load_model(model_path)
+        # No --model: the stumps built into the RTL (trained on the front cameras' scenes).
+        self.model = texture.default_model() if model_path is None else texture.load_model(model_path)
 
     def __call__(self, i, cam, bgr):
         rgb = cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB) if bgr.ndim == 3 else np.repeat(bgr[..., None], 3, 2)

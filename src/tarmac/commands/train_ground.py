@@ -3,7 +3,8 @@
 The per-camera classifier of the camera belt (thesis §2.9.1, §5.5.2; docs/cores/texture.md):
 integer L*a*b* colour and Unser sum/difference texture attributes over an 8 x 8 window, then
 boosted decision stumps. Samples: the visible camera's pixels with truth in every frame of
-every sequence (``truth/vis/NNNNNN_obstacle.png`` = 1, ``_ground.png`` = 0, sky left out),
+every sequence (``truth/vis/NNNNNN_obstacle.png`` = 1, ``_ground.png`` = 0, sky left out; a
+camera-belt sequence, ``tarmac scene --rig belt``: its four cameras' truth instead),
 balanced, up to ``--per-frame`` a frame; scikit-learn AdaBoost (SAMME, depth-1 trees; install
 the ``train`` extra: ``pip install -e '.[train]'``); the stumps rounded to the integers the
 model and the RTL use. The model file is read by ``tarmac.models.texture.load_model``;
@@ -18,7 +19,7 @@ import argparse
 def register(sub):
     p = sub.add_parser("train-ground", help="train the ground/obstacle classifier (boosted stumps) on sequences",
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("seq_dirs", metavar="SEQ_DIR", nargs="+", help="sequences with truth/vis/")
+    p.add_argument("seq_dirs", metavar="SEQ_DIR", nargs="+", help="sequences with truth/vis/ (or truth/belt_*/)")
     p.add_argument("-o", "--output", required=True, metavar="model.json")
     p.add_argument("--stumps", type=int, default=32, help="boosting rounds, 1 ... 32 (default 32)")
     p.add_argument("--per-frame", type=int, default=20000, help="samples per frame, half each class (default 20000)")

@@ -30,7 +30,7 @@ class Samples:
 
 def frame_labels(seq, i: int, cam: str = "vis"):
     """RGB frame, its labels (1 obstacle, 0 ground, -1 neither) of sequence ``seq``."""
-    rgb = np.ascontiguousarray(seq.vis(i)[..., ::-1]) if cam == "vis" else None
+    rgb = np.ascontiguousarray(seq.image(cam, i)[..., ::-1]) if cam != "ir" else None
     t = seq.truth(i, cam)
     lab = np.full(t.ground.shape, -1, np.int8)
     lab[t.ground] = 0
@@ -38,20 +38,30 @@ def frame_labels(seq, i: int, cam: str = "vis"):
     return rgb, lab
 
 
-def iter_frames(seq_dirs, cam: str = "vis"):
+def colour_cameras(seq) -> list[str]:
+    """The cameras a classifier is trained on: ``vis`` when the sequence has it (the car rig),
+    else every camera-belt camera (``belt_*``)."""
+    if "vis" in seq.cameras:
+        return ["vis"]
+    return [c for c in seq.cameras if c.startswith("belt_")]
+
+
+def iter_frames(seq_dirs, cam: str | None = "vis"):
+    """``(dir, frame, rgb, labels)`` of every frame; ``cam`` None: every :func:`colour_cameras`."""
     from tarmac.scene.sequence import load_sequence
 
     for d in seq_dirs:
         seq = load_sequence(d)
-        for i in range(len(seq)):
-            yield d, i, *frame_labels(seq, i, cam)
+        for c in ([cam] if cam is not None else colour_cameras(seq)):
+            for i in range(len(seq)):
+                yield d, i, *frame_labels(seq, i, c)
 
 
 def collect(seq_dirs, per_frame: int = 20000, seed: int = 0) -> Samples:
     """Balanced samples: up to ``per_frame // 2`` obstacle and as many ground pixels a frame."""
     rng = np.random.default_rng(seed)
     xs, ys = [], []
-    for _, _, rgb, lab in iter_frames(seq_dirs):
+    for _, _, rgb, lab in iter_frames(seq_dirs, None):
         f, full = tm.centred_features(rgb)
         for cls in (0, 1):
             idx = np.flatnonzero((lab.ravel() == cls) & full.ravel())
