@@ -64,7 +64,8 @@ module tarmac_clahe_build #(
   localparam int NTiles  = MAX_NTX * MAX_NTY;
   localparam int RFrac   = 24;
   localparam int PreWait = 3;   // lets the last pixels' histogram writes land first
-  localparam int ATail   = 3;   // read latency of the histogram words (RAM, its output register, mux register)
+  localparam int ATail   = 4;   // read latency of the histogram words (RAM, its output register,
+                                // mux register) and the registered excess and counts
   localparam int BTail   = 12;  // pass B pipeline depth after the last read (write at b10)
 
   typedef enum logic [3:0] {
@@ -97,7 +98,12 @@ module tarmac_clahe_build #(
   logic [10:0]      nb_q, s_q, fs_q;
   logic [31:0]      r_q;
   logic [CNT_W-1:0] incr_q;
-  logic             a_v1_q, a_v2_q, a_v_q;
+  logic             a_v1_q, a_v2_q, a_v_q, a_v4_q;
+  // pass A: one bin's share, registered before the sums (the compare, the subtraction and
+  // the accumulator in one clock were two carry chains deep, like the clip)
+  logic [CNT_W-1:0] ex4_q;      // max(h - beta, 0)
+  logic             lt4_q;      // h < beta
+  logic             sg4_q;      // h > thr
   logic [14:0]      nclip_q;    // (n*clip) >> 18
   // pass B pipeline
   logic             b0_v_q, b1_v_q, b2_v_q, b3_v_q, b4_v_q, b5_v_q, b6_v_q, b7_v_q, b8_v_q, b9_v_q,
@@ -145,12 +151,19 @@ module tarmac_clahe_build #(
   logic [CNT_W-1:0] h_a;
   assign h_a = h_rd_data;
 
-  // Pass B data path
+  // Pass B data path. h' = min(h + incr, beta), beta where h >= beta. The sum and the
+  // compare run side by side from the bin word: h + incr > beta is h > beta - incr, a
+  // threshold fixed per tile (bmi_q, registered after the divide; always true when
+  // incr > beta: big_q), and it covers h >= beta too (h = beta with incr = 0 gives
+  // h + incr = beta either way). Summing first and comparing the sum was the ECP5 critical
+  // path (two carry chains, 7.1 ns, 140 MHz).
   logic [CNT_W-1:0] clipped;
-  logic [CNT_W:0]   raised;
+  logic [CNT_W-1:0] raised;
+  logic [CNT_W-1:0] bmi_q;       // beta - incr (when incr <= beta)
+  logic             big_q;       // incr > beta: every bin clips
   logic [7:0]       old1;
-  assign raised  = {1'b0, h_rd_data} + {1'b0, incr_q};
-  assign clipped = (h_rd_data >= beta_q || raised > {1'b0, beta_q}) ? beta_q : raised[CNT_W-1:0];
+  assign raised  = h_rd_data + incr_q;  // used only where it is <= beta
+  assign clipped = (big_q || h_rd_data > bmi_q) ? beta_q : raised;
   assign old1    = l_rd_data[8*l_bank +: 8];
 
   /* verilator lint_off UNUSEDSIGNAL */  // the fraction below 2^24 and the zero top bits
@@ -257,6 +270,7 @@ module tarmac_clahe_build #(
       a_v1_q  <= 1'b0;
       a_v2_q  <= 1'b0;
       a_v_q   <= 1'b0;
+      a_v4_q  <= 1'b0;
       b0_v_q  <= 1'b0;
       b1_v_q  <= 1'b0;
       b2_v_q  <= 1'b0;
@@ -272,6 +286,7 @@ module tarmac_clahe_build #(
       a_v1_q <= (state_q == S_PASSA);
       a_v2_q <= a_v1_q;
       a_v_q  <= a_v2_q;
+      a_v4_q <= a_v_q;
       b0_v_q <= (state_q == S_PASSB);
       b1_v_q <= b0_v_q;
       b2_v_q <= b1_v_q;
@@ -351,6 +366,8 @@ module tarmac_clahe_build #(
         end
         S_DRAIN: begin
           i_q   <= '0;  // cdf_q clears in the pass B data pipeline below (one driver)
+          bmi_q <= beta_q - incr_q;
+          big_q <= (incr_q > beta_q);
           if (pipe_empty) state_q <= S_PASSB;
         end
         S_PASSB: begin
@@ -377,13 +394,20 @@ module tarmac_clahe_build #(
         S_FINISH: state_q <= S_IDLE;
         default:  state_q <= S_IDLE;
       endcase
-      // pass A accumulation (data of the read issued one clock earlier)
-      if (a_v_q) begin
-        if (h_a > beta_q) e_q <= e_q + (h_a - beta_q);
-        if (h_a < beta_q) nb_q <= nb_q + 11'd1;
-        if (17'(h_a) > thr_q) s_q <= s_q + 11'd1;
+      // pass A accumulation (the shares of the word registered one clock earlier)
+      if (a_v4_q) begin
+        e_q <= e_q + ex4_q;
+        if (lt4_q) nb_q <= nb_q + 11'd1;
+        if (sg4_q) s_q <= s_q + 11'd1;
       end
     end
+  end
+
+  // Pass A shares (no reset: qualified by a_v4_q).
+  always_ff @(posedge clk) begin
+    ex4_q <= (h_a > beta_q) ? h_a - beta_q : '0;
+    lt4_q <= (h_a < beta_q);
+    sg4_q <= (17'(h_a) > thr_q);
   end
 
   // Pass B data pipeline (no reset: qualified by the b*_v_q bits).

@@ -87,9 +87,9 @@ def check_tile(tile_w: int, tile_h: int) -> None:
 
 
 #: Clocks per tile of a normal build (RTL FSM ``tarmac_clahe_build``): set-up 4, pass A
-#: 1024 reads + 3 tail, divider hand-over 1 + 33, drain check 1, pass B 1024 reads + 12
-#: pipeline, next-tile 1.
-TILE_CLOCKS = 4 + BINS + 3 + 1 + 33 + 1 + BINS + 12 + 1
+#: 1024 reads + 4 tail (3 of read latency, 1 of registered shares), divider hand-over
+#: 1 + 33, drain check 1, pass B 1024 reads + 12 pipeline, next-tile 1.
+TILE_CLOCKS = 4 + BINS + 4 + 1 + 33 + 1 + BINS + 12 + 1
 #: Fixed clocks around a build: start pulse 1, pre-wait 3 (last histogram writes land), finish 1.
 BUILD_OVERHEAD = 5
 
