@@ -93,6 +93,7 @@ module tarmac_clahe #(
   logic        start_q, start_clear_q;
   // settings of the current input frame
   logic [15:0] f_w_q, f_h_q, f_clip_q, f_ntx_q, f_nty_q;
+  logic [15:0] f_wm1_q, f_hm1_q;  // f_w_q - 1, f_h_q - 1 (loaded with them at SOF)
   logic [2:0]  f_smooth_q, f_hs_q, f_lks_q;
   logic [10:0] f_flat_q;
   logic        f_clean_q, f_page_q, f_lkv_q;
@@ -112,7 +113,8 @@ module tarmac_clahe #(
 
   // ------------------------------------------------------------------ input beat decode
   logic        sof, take, row_end, frame_end, beat_err;
-  logic [15:0] px, py, cur_w, cur_h;
+  logic        px_last, py_last;  // px == width - 1, py == height - 1
+  logic [15:0] px, py;
   logic [TXW-1:0] cur_ntx;
   logic [TYW-1:0] cur_nty;
   logic [2:0]  cur_hs, cur_lks;
@@ -134,20 +136,23 @@ module tarmac_clahe #(
     take     = sof || in_frame_q;
     px       = sof ? 16'd0 : x_q;
     py       = sof ? 16'd0 : y_q;
-    cur_w    = sof ? new_w : f_w_q;
-    cur_h    = sof ? new_h : f_h_q;
     cur_ntx  = TXW'(sof ? new_ntx : f_ntx_q);  // <= MaxNtx: the clamped width
     cur_nty  = TYW'(sof ? new_nty : f_nty_q);
     cur_hs   = sof ? hist_shift_q : f_hs_q;
     cur_lks  = sof ? lut_shift_q : f_lks_q;
     cur_page = sof ? active_page_q : f_page_q;
     cur_lkv  = sof ? (lut_valid_q && lut_ntx_q == new_ntx && lut_nty_q == new_nty) : f_lkv_q;
-    row_end  = s_axis_tlast || (px == cur_w - 16'd1);
-    frame_end = take && row_end && (py == cur_h - 16'd1);
+    // Last column and row: at SOF px = py = 0, so they are new_w == 1 and new_h == 1; else
+    // the counters against the frame's size - 1 from registers (f_w_q - 1 subtracted in the
+    // path, through beat_err into start_q, was the ECP5 critical path at 138 MHz).
+    px_last  = sof ? (new_w == 16'd1) : (x_q == f_wm1_q);
+    py_last  = sof ? (new_h == 16'd1) : (y_q == f_hm1_q);
+    row_end  = s_axis_tlast || px_last;
+    frame_end = take && row_end && py_last;
     // a beat outside any frame, a start of frame cutting the previous one short or with a
     // size out of range, or a tlast that disagrees with the width
     beat_err = !take || (sof && (in_frame_q || cfg_bad))
-            || (take && (s_axis_tlast != (px == cur_w - 16'd1)));
+            || (take && (s_axis_tlast != px_last));
   end
 
   always_ff @(posedge clk) begin
@@ -177,6 +182,8 @@ module tarmac_clahe #(
           if (busy || in_frame_q) hist_dirty_q <= 1'b1;
           f_w_q      <= new_w;
           f_h_q      <= new_h;
+          f_wm1_q    <= new_w - 16'd1;
+          f_hm1_q    <= new_h - 16'd1;
           f_clip_q   <= cfg_clip;
           f_smooth_q <= cfg_smooth;
           f_flat_q   <= cfg_flat_bins;
