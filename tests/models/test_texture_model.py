@@ -3,7 +3,7 @@
 Colour against OpenCV's float CIE L*a*b*, the window features against a direct loop over
 each window from their definitions, the class against the stumps evaluated one by one, the
 model file and the RTL package (generated, checked up to date), and ``tarmac train-ground``
-end to end on a tiny rendered sequence (needs scikit-learn, the ``train`` extra).
+end to end on a tiny rendered sequence (needs scikit-learn: the ``test`` and ``train`` extras).
 """
 
 from __future__ import annotations
