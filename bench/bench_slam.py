@@ -21,7 +21,7 @@ import cv2
 import numpy as np
 
 from tarmac.scene.sequence import load_sequence
-from tarmac.slam import single_thread_blas, zncc, zncc_fast
+from tarmac.slam import single_thread_blas, zncc
 from tarmac.slam.run import Slam, SlamConfig
 
 
@@ -39,7 +39,7 @@ def main():
     slam = Slam(seq, SlamConfig(camera=args.camera, max_landmarks=30))
     frames = list(slam.frames())
     boxes = []
-    real_search = zncc_fast.search
+    real_search = zncc.search
 
     def spy(sig, img, x0, y0, x1, y1):
         boxes.append((sig, img, x0, y0, x1, y1))
@@ -47,13 +47,13 @@ def main():
 
     slam.frames = lambda: iter(frames)
     import tarmac.slam.run as R
-    zncc_fast.search(frames[0][2][:11, :11].copy(), frames[0][2], 5, 5, 20, 20)  # Numba compile, untimed
-    R.zncc_fast.search = spy
+    zncc.search(frames[0][2][:11, :11].copy(), frames[0][2], 5, 5, 20, 20)  # Numba compile, untimed
+    R.zncc.search = spy
     t0 = time.perf_counter()
     try:
         _, _, rows, _ = slam.run()
     finally:
-        R.zncc_fast.search = real_search
+        R.zncc.search = real_search
     total = time.perf_counter() - t0
     n = len(rows)
     steady = [r for r in rows if r["landmarks"] >= 25]
@@ -70,10 +70,6 @@ def main():
     for sig, img, x0, y0, x1, y1 in boxes:
         real_search(sig, img, x0, y0, x1, y1)
     t_model = time.perf_counter() - t2
-    t3 = time.perf_counter()
-    for sig, img, x0, y0, x1, y1 in boxes:
-        zncc.search(sig, img, x0, y0, x1, y1)
-    t_numpy = time.perf_counter() - t3
     text = "\n".join([
         "# EKF-SLAM step speed (bench/bench_slam.py)", "", f"* {machine_line()}",
         f"* Sequence {seq.path.name}, camera {args.camera}, {n} frames, map bounded at 30 landmarks; "
@@ -82,8 +78,8 @@ def main():
         "", "| step | mean ms / frame |", "|---|---:|",
         *[f"| {k} | {v:.2f} |" for k, v in ms.items()],
         f"| **whole step** | **{1e3 * total / n:.2f}** ({n / total:.1f} frames/s) |", "",
-        f"Active search alone, {len(boxes)} boxes: fixed-point model with the Numba kernel (what the run uses) "
-        f"{1e3 * t_model / n:.2f} ms/frame, the NumPy model {1e3 * t_numpy / n:.2f} ms/frame, "
+        f"Active search alone, {len(boxes)} boxes: fixed-point model (its Numba engine, what the run uses) "
+        f"{1e3 * t_model / n:.2f} ms/frame, "
         f"cv2.matchTemplate float ZNCC {1e3 * t_cv / n:.2f} ms/frame (Numba model / OpenCV = {t_model / max(t_cv, 1e-9):.1f}x).", ""])
     print(text)
     if args.out:

@@ -193,28 +193,6 @@ def test_euroc_static_stays_put(shared_data, tmp_path):
     assert np.linalg.norm(est[:, 1:4] - est[0, 1:4], axis=1).max() < 0.01
 
 
-def test_zncc_map_equals_direct_integer_formula():
-    """The fast path (running sums + float64 product) is the integer definition, bit for bit."""
-    rng = np.random.default_rng(5)
-    for trial in range(20):
-        sig = rng.integers(0, 256, (11, 11), dtype=np.uint8)
-        if trial % 5 == 0:
-            sig[:] = 255 if trial % 2 else sig[0, 0]  # flat signatures
-        h, w = rng.integers(11, 60, 2)
-        reg = rng.integers(0, 256, (h, w), dtype=np.uint8)
-        if trial % 3 == 0:
-            reg[:20, :20] = 0  # flat windows
-        a = sig.astype(np.int64)
-        W = np.lib.stride_tricks.sliding_window_view(reg.astype(np.int64), (11, 11))
-        sa, saa = int(a.sum()), int((a * a).sum())
-        sb, sbb = W.sum((2, 3)), (W * W).sum((2, 3))
-        sab = np.einsum("ijkl,kl->ij", W, a)
-        num = 121 * sab - sa * sb
-        den = np.array([[math.isqrt(int(v)) for v in row] for row in (121 * saa - sa * sa) * (121 * sbb - sb * sb)])
-        want = np.where(den == 0, 0, np.sign(num) * ((np.abs(num) << 14) // np.where(den == 0, 1, den)))
-        assert np.array_equal(zncc.zncc_map(sig, reg), want)
-
-
 def test_rendered_faults_nuc_drop_blur_gain(tmp_path):
     """Faults rendered by the scene generator (NUC shutter frames, a frame lost in transmission,
     motion blur, a thermal AGC gain switch) are recognised from the data alone (flat by contrast,
@@ -310,18 +288,31 @@ def test_imu_biases_estimated_in_the_state():
     assert results[True][1] < results[False][1]
 
 
-def test_zncc_fast_equals_model():
-    """The Numba kernel the host runs gives the model's integers, and search the same result."""
+def test_zncc_engine_any_patch_equals_direct_integer_formula():
+    """The model's one Numba engine (which ``zncc``, ``zncc_fast`` and the active-search core's
+    model all run) is the integer definition for any PH x PW, flat cases included; the host's
+    search on it finds a planted signature."""
+    from tarmac.models import active_search as am
     from tarmac.slam import zncc_fast
+    assert zncc_fast.zncc_map is zncc.zncc_map and zncc_fast.search is zncc.search
     rng = np.random.default_rng(6)
-    for trial in range(12):
-        sig = rng.integers(0, 256, (11, 11), dtype=np.uint8)
+    for trial, (ph, pw) in enumerate([(11, 11), (11, 11), (8, 16), (16, 8), (5, 7), (1, 1), (3, 1)] * 4):
+        sig = rng.integers(0, 256, (ph, pw), dtype=np.uint8)
         if trial % 4 == 0:
             sig[:] = 200
-        reg = rng.integers(0, 256, tuple(rng.integers(11, 50, 2)), dtype=np.uint8)
+        reg = rng.integers(0, 256, (ph + int(rng.integers(0, 30)), pw + int(rng.integers(0, 30))), dtype=np.uint8)
         if trial % 3 == 0:
-            reg[:15, :15] = 9
-        assert np.array_equal(zncc_fast.zncc_map(sig, reg), zncc.zncc_map(sig, reg))
-        img = rng.integers(0, 256, (60, 70), dtype=np.uint8)
-        img[20:31, 30:41] = sig
-        assert zncc_fast.search(sig, img, 25, 15, 45, 40) == zncc.search(sig, img, 25, 15, 45, 40)
+            reg[:ph + 4, :pw + 4] = 9
+        n = ph * pw
+        a = sig.astype(np.int64)
+        W = np.lib.stride_tricks.sliding_window_view(reg.astype(np.int64), (ph, pw))
+        sa, saa = int(a.sum()), int((a * a).sum())
+        sb, sbb = W.sum((2, 3)), (W * W).sum((2, 3))
+        num = n * np.einsum("ijkl,kl->ij", W, a) - sa * sb
+        den = np.array([[math.isqrt(int(v)) for v in row] for row in (n * saa - sa * sa) * (n * sbb - sb * sb)])
+        want = np.where(den == 0, 0, np.sign(num) * ((np.abs(num) << 14) // np.where(den == 0, 1, den)))
+        assert np.array_equal(am.zncc_map(sig, reg), want), (ph, pw)
+    sig = rng.integers(0, 256, (11, 11), dtype=np.uint8)
+    img = rng.integers(0, 256, (60, 70), dtype=np.uint8)
+    img[20:31, 30:41] = sig
+    assert zncc.search(sig, img, 25, 15, 45, 40)[:3] == (35, 25, zncc.ONE)

@@ -55,54 +55,90 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 SAD, ZNCC = 0, 1
 ONE = 1 << 14  # ZNCC score of a perfect match
 RESULT_WORDS = 8
 LAST_FLAG = 1 << 31
+MAX_PATCH_PIXELS = 400  # PW*PH above this, va*vb can leave int64 (n^4 * 127.5^4 < 2^63)
 
 
-def isqrt64(x: np.ndarray) -> np.ndarray:
-    """Exact floor(sqrt(x)) of int64 values 0 <= x < 2^62 (float estimate, integer fix-up)."""
-    x = np.asarray(x, dtype=np.int64)
-    r = np.floor(np.sqrt(x.astype(np.float64))).astype(np.int64)
-    for _ in range(2):
-        r = np.where(r * r > x, r - 1, r)
-    for _ in range(2):
-        r = np.where((r + 1) * (r + 1) <= x, r + 1, r)
+@numba.njit(cache=True)
+def _isqrt(x):
+    """Exact floor(sqrt(x)) of one int64 0 <= x < 2^63 (float estimate, integer fix-up)."""
+    r = np.int64(np.sqrt(np.float64(x)))
+    while r * r > x:
+        r -= 1
+    while (r + 1) * (r + 1) <= x:
+        r += 1
     return r
 
 
-def _box(img: np.ndarray, ph: int, pw: int) -> np.ndarray:
-    c = np.zeros((img.shape[0] + 1, img.shape[1] + 1), np.int64)
-    c[1:, 1:] = img.cumsum(0).cumsum(1)
-    return c[ph:, pw:] - c[:-ph, pw:] - c[ph:, :-pw] + c[:-ph, :-pw]
+@numba.njit(cache=True)
+def _isqrt_all(x):
+    out = np.empty_like(x)
+    for k in range(x.size):
+        out[k] = _isqrt(x[k])
+    return out
+
+
+def isqrt64(x: np.ndarray) -> np.ndarray:
+    """Exact floor(sqrt(x)) of int64 values 0 <= x < 2^63, element by element (the kernel's root)."""
+    x = np.asarray(x, dtype=np.int64)
+    return _isqrt_all(np.ascontiguousarray(x).ravel()).reshape(x.shape)
+
+
+@numba.njit(cache=True)
+def _zncc_kernel(sig, region):
+    ph, pw = sig.shape
+    n = np.int64(ph * pw)
+    sa = np.int64(0)
+    saa = np.int64(0)
+    for i in range(ph):
+        for j in range(pw):
+            a = np.int64(sig[i, j])
+            sa += a
+            saa += a * a
+    va = n * saa - sa * sa
+    h, w = region.shape[0] - ph + 1, region.shape[1] - pw + 1
+    out = np.zeros((h, w), np.int32)
+    for y in range(h):
+        for x in range(w):
+            sb = np.int64(0)
+            sbb = np.int64(0)
+            sab = np.int64(0)
+            for i in range(ph):
+                for j in range(pw):
+                    b = np.int64(region[y + i, x + j])
+                    sb += b
+                    sbb += b * b
+                    sab += b * np.int64(sig[i, j])
+            num = n * sab - sa * sb
+            den = _isqrt(va * (n * sbb - sb * sb))
+            if den != 0:
+                q = (abs(num) << 14) // den
+                out[y, x] = q if num >= 0 else -q
+    return out
 
 
 def zncc_map(sig: np.ndarray, region: np.ndarray) -> np.ndarray:
     """Q2.14 ZNCC of the PH x PW uint8 signature at every window of ``region`` (uint8):
-    ``(H-PH+1) x (W-PW+1)`` int32, entry (y, x) for the window whose top-left is (y, x)."""
+    ``(H-PH+1) x (W-PW+1)`` int32, entry (y, x) for the window whose top-left is (y, x).
+
+    The one engine of the definition above (Numba; the host's active search in
+    :mod:`tarmac.slam.zncc` runs it too): every window's five sums formed directly in int64
+    (exact), the root the exact integer floor, the division truncated toward zero."""
     sig, region = np.asarray(sig), np.asarray(region)
     if sig.dtype != np.uint8 or region.dtype != np.uint8 or sig.ndim != 2 or region.ndim != 2:
         raise ValueError("zncc_map: 2-D uint8 signature and region expected")
     ph, pw = sig.shape
     if region.shape[0] < ph or region.shape[1] < pw:
         raise ValueError("zncc_map: region smaller than the signature")
-    n = ph * pw
-    a = sig.astype(np.int64)
-    sa, saa = int(a.sum()), int((a * a).sum())
-    r = region.astype(np.int64)
-    sb, sbb = _box(r, ph, pw), _box(r * r, ph, pw)
-    # cross term: float64 tensordot, exact since every partial sum is an integer < 2^53
-    win = np.lib.stride_tricks.sliding_window_view(region.astype(np.float64), (ph, pw))
-    sab = np.rint(np.tensordot(win, a.astype(np.float64), axes=([2, 3], [0, 1]))).astype(np.int64)
-    num = n * sab - sa * sb
-    va = n * saa - sa * sa
-    vb = n * sbb - sb * sb
-    den = isqrt64(va * vb)
-    q = (np.abs(num) << 14) // np.where(den == 0, 1, den)
-    return np.where(den == 0, 0, np.sign(num) * q).astype(np.int32)
+    if ph * pw > MAX_PATCH_PIXELS:
+        raise ValueError(f"zncc_map: at most {MAX_PATCH_PIXELS} signature pixels (int64 sums)")
+    return _zncc_kernel(np.ascontiguousarray(sig), np.ascontiguousarray(region))
 
 
 def sad_map(sig: np.ndarray, region: np.ndarray) -> np.ndarray:

@@ -29,7 +29,7 @@ import numpy as np
 
 from tarmac.errors import TarmacError
 from tarmac.slam import ekf as E
-from tarmac.slam import features, zncc, zncc_fast
+from tarmac.slam import features, zncc
 
 
 @dataclass
@@ -359,7 +359,7 @@ class Slam:
             hw = int(np.clip(np.ceil(3 * np.sqrt(S[0, 0])), cfg.box_min, cfg.box_max))
             hh = int(np.clip(np.ceil(3 * np.sqrt(S[1, 1])), cfg.box_min, cfg.box_max))
             cx, cy = int(round(h[i, 0])), int(round(h[i, 1]))
-            res = zncc_fast.search(meta[i]["sig"], img, cx - hw, cy - hh, cx + hw, cy + hh)
+            res = zncc.search(meta[i]["sig"], img, cx - hw, cy - hh, cx + hw, cy + hh)
             meta[i]["searched"] += 1
             stat["searched"] += 1
             if res is None:

@@ -54,7 +54,7 @@ def search(sig: np.ndarray, image: np.ndarray, x0: int, y0: int, x1: int, y1: in
     clipped to the image): ``(x, y, score, second, dx, dy)`` with (x, y) the integer centre, the
     best and second-best Q2.14 scores (second best outside the best's 3x3 neighbourhood) and the
     parabolic sub-pixel offset; None when the rectangle holds no complete patch.  ``score_map``:
-    another implementation of :func:`zncc_map` (the Numba one of ``tarmac.slam.zncc_fast``)."""
+    another implementation of :func:`zncc_map` (a test's reference, say)."""
     h, w = image.shape
     x0, y0 = max(int(x0), HALF), max(int(y0), HALF)
     x1, y1 = min(int(x1), w - 1 - HALF), min(int(y1), h - 1 - HALF)
