@@ -189,6 +189,8 @@ class Slam:
         self.debug_used = set()
         if not cfg.tile:
             cfg.tile = max(16, int(round(size[0] / 12)))
+        self.period = float(np.median(np.diff(seq.times))) if len(seq) > 1 else 1 / 30
+        self.start()
 
     # ------------------------------------------------------------ frames
     def frames(self):
@@ -230,102 +232,134 @@ class Slam:
         return r0, P0
 
     # ------------------------------------------------------------ run
+    def start(self):
+        """Forget the filter: the next :meth:`step` starts it again from the sequence's first pose."""
+        self.ekf = None
+        self.dr_x = None        # dead reckoning: the motion model alone
+        self.meta = []          # per landmark: dict(id, sig, searched, matched, born, uv, ground)
+        self.lm_log = {}        # landmark id -> its record when it left the map
+        self.next_id = 0
+        self.t_prev = None
+        self.z_ground = 0.0
+        self._spread_ref = self._spread_prev = self._sharp_ref = None
+
     def run(self, progress=False):
+        """The whole sequence, one :meth:`step` a frame: ``(trajectory, dead reckoning, per-frame
+        statistics, landmark log)``."""
         from tqdm import tqdm
 
-        cfg = self.cfg
-        traj, dr, rows, lm_log = [], [], [], {}
-        ekf = dr_ekf = None
-        meta = []          # per landmark: dict(id, sig, searched, matched, born)
-        next_id = 0
-        t_prev = None
-        period = float(np.median(np.diff(self.seq.times))) if len(self.seq) > 1 else 1 / 30
+        self.start()
+        traj, dr, rows = [], [], []
         it = self.frames()
-        spread_ref = spread_prev = sharp_ref = None
-        blurred = False
         for i, t, img, tags, spread in tqdm(it, total=len(self.seq), desc="tarmac slam", unit="frame", disable=not progress):
-            ev = list(tags)
-            tm = {}
-            self._frame = i
-            c0 = time.perf_counter()
-            if ekf is None:
-                r0, P0 = self.initial_state(t)
-                ekf, dr_x = E.EKF(r0, P0), r0.copy()
-                z_ground = float(r0[2])      # the vehicle frame's origin is on the ground
-                self.z_ground = z_ground
-            else:
-                if t - t_prev > 1.5 * period:
-                    ev.append(f"gap{t - t_prev:.3f}s")
-                Qa = self.motion.q_add(t - t_prev)
-                steps = self.motion.samples(t_prev, t)
-                for u, dt in steps:
-                    ekf.predict(self.motion.step, u, dt, self.motion.Qu, Qa * (dt / max(t - t_prev, 1e-9)))
-                    dr_x = self.motion.step(dr_x, u, dt)
-            t_prev = t
-            c1 = time.perf_counter()
-            tm["predict"] = c1 - c0
+            rows.append(self.step(i, t, img, tags=tags, spread=spread))
+            traj.append((t, self.ekf.x[:E.NR].copy()))
+            dr.append((t, self.dr_x.copy()))
+        if self.ekf is None:
+            raise TarmacError(f"{self.seq.path}: no frames to process")
+        for j, m in enumerate(self.meta):
+            self.lm_log[m["id"]] = dict(m, state=self.ekf.landmarks()[j].copy())
+        return traj, dr, rows, self.lm_log
+
+    def step(self, i, t, img, *, tags=(), spread=None, flat=None, points=None) -> dict:
+        """One frame through the filter: prediction from the motion samples since the previous
+        frame (a dropped frame is a longer prediction), active search with 1-point RANSAC,
+        the ground constraints, landmark pruning, new landmarks.  Returns the frame's
+        statistics row (``frames.csv``); the state is :attr:`ekf`, :attr:`meta`.
+
+        ``img``: the 8-bit undistorted image of the filter's camera (:attr:`cam`).  ``flat``
+        None: the frame's faults are told from the data (``spread`` the raw contrast of
+        :meth:`frames`: NUC shutter, gain switch, motion blur); a bool: the caller has told
+        whether the frame is flat (no search, no new landmark) and no other test is made.
+        ``points``: (k, 2) candidate points for new landmarks, strongest first (e.g. the Harris
+        core's); None: :func:`tarmac.slam.features.detect` on ``img``.  ``tags``: events the
+        caller logs first (injected faults)."""
+        cfg = self.cfg
+        ev = list(tags)
+        tm = {}
+        self._frame = i
+        c0 = time.perf_counter()
+        if self.ekf is None:
+            r0, P0 = self.initial_state(t)
+            self.ekf, self.dr_x = E.EKF(r0, P0), r0.copy()
+            self.z_ground = float(r0[2])      # the vehicle frame's origin is on the ground
+        else:
+            dtt = t - self.t_prev
+            if dtt > 1.5 * self.period:
+                ev.append(f"gap{dtt:.3f}s")
+            Qa = self.motion.q_add(dtt)
+            for u, dt in self.motion.samples(self.t_prev, t):
+                self.ekf.predict(self.motion.step, u, dt, self.motion.Qu, Qa * (dt / max(dtt, 1e-9)))
+                self.dr_x = self.motion.step(self.dr_x, u, dt)
+        self.t_prev = t
+        ekf, meta, z_ground = self.ekf, self.meta, self.z_ground
+        c1 = time.perf_counter()
+        tm["predict"] = c1 - c0
+        stat = dict(frame=i, t=t, searched=0, matched=0, inliers=0, rescued=0, new=0, deleted=0)
+        if flat is None:
+            flat, blurred = self._image_faults(img, spread, ev)
+        else:
             blurred = False
-            stat = dict(frame=i, t=t, searched=0, matched=0, inliers=0, rescued=0, new=0, deleted=0)
-            # flat = NUC shutter frame: raw contrast collapses against the recent frames' (the
-            # 8-bit stretch would blow its noise up to full range)
-            flat = spread_ref is not None and spread < 0.3 * spread_ref or spread == 0
-            if not flat:
-                spread_ref = spread if spread_ref is None else 0.8 * spread_ref + 0.2 * spread
             if flat:
                 ev.append("flat")
+        if not flat:
+            self._observe(ekf, img, meta, stat, ev, tm)
+        if cfg.ground_points > 0 and not flat:
+            stat["ground"] = self._ground_points(ekf, meta, z_ground)
+        if cfg.ground_sigma > 0:
+            # a taxiing aircraft stays on the (flat) apron: its height is a measurement too,
+            # and (cfg.level_sigma) so is its level attitude: q = (cos, 0, 0, sin) of the yaw
+            # alone, i.e. q_x = q_y = 0 (roll / pitch / 2)
+            if cfg.level_sigma > 0:
+                H = np.zeros((3, len(ekf.x)))
+                H[0, 2], H[1, 4], H[2, 5] = 1.0, 1.0, 1.0
+                y = np.array([z_ground - ekf.x[2], -ekf.x[4], -ekf.x[5]])
+                ekf.update(H, y, np.diag([cfg.ground_sigma ** 2] + [(0.5 * cfg.level_sigma) ** 2] * 2))
             else:
-                # thermal AGC gain switch: the raw contrast jumps between consecutive frames (ZNCC
-                # is gain / offset invariant, so the search goes on; logged)
-                if spread_prev and not 0.75 < spread / spread_prev < 1.33:
-                    ev.append(f"gain{spread / spread_prev:.2f}")
-                spread_prev = spread
-                # motion blur: the mean gradient along x or y collapses against the recent frames'
-                # (search goes on at the same threshold; no signature is taken from such a frame)
-                gx = float(np.abs(cv2.Sobel(img, cv2.CV_16S, 1, 0)).mean())
-                gy = float(np.abs(cv2.Sobel(img, cv2.CV_16S, 0, 1)).mean())
-                blurred = sharp_ref is not None and min(gx / max(sharp_ref[0], 1e-6), gy / max(sharp_ref[1], 1e-6)) < 0.6
-                if blurred:
-                    ev.append("blur")
-                else:
-                    sharp_ref = (gx, gy) if sharp_ref is None else (0.8 * sharp_ref[0] + 0.2 * gx, 0.8 * sharp_ref[1] + 0.2 * gy)
-                self._observe(ekf, img, meta, stat, ev, tm)
-            if cfg.ground_points > 0 and not flat:
-                stat["ground"] = self._ground_points(ekf, meta, z_ground)
-            if cfg.ground_sigma > 0:
-                # a taxiing aircraft stays on the (flat) apron: its height is a measurement too,
-                # and (cfg.level_sigma) so is its level attitude: q = (cos, 0, 0, sin) of the yaw
-                # alone, i.e. q_x = q_y = 0 (roll / pitch / 2)
-                if cfg.level_sigma > 0:
-                    H = np.zeros((3, len(ekf.x)))
-                    H[0, 2], H[1, 4], H[2, 5] = 1.0, 1.0, 1.0
-                    y = np.array([z_ground - ekf.x[2], -ekf.x[4], -ekf.x[5]])
-                    ekf.update(H, y, np.diag([cfg.ground_sigma ** 2] + [(0.5 * cfg.level_sigma) ** 2] * 2))
-                else:
-                    H = np.zeros((1, len(ekf.x)))
-                    H[0, 2] = 1.0
-                    ekf.update(H, np.array([z_ground - ekf.x[2]]), np.array([[cfg.ground_sigma ** 2]]))
-            c2 = time.perf_counter()
-            # landmark management: out of view / unreliable go, free slots get new points
-            gone = self._prune(ekf, meta)
-            stat["deleted"] = len(gone)
-            for j in sorted(gone, reverse=True):
-                m = meta.pop(j)
-                lm_log[m["id"]] = dict(m, state=ekf.landmarks()[j].copy())
-            ekf.remove_landmarks(gone)
-            if not flat and not blurred and ekf.n_landmarks < cfg.max_landmarks:
-                next_id = self._init_landmarks(ekf, img, meta, stat, next_id, i)
-            tm["manage"] = time.perf_counter() - c2
-            stat["landmarks"] = ekf.n_landmarks
-            stat["events"] = " ".join(ev)
-            stat.update({f"ms_{k}": 1e3 * v for k, v in tm.items()})
-            rows.append(stat)
-            traj.append((t, ekf.x[:E.NR].copy()))
-            dr.append((t, dr_x.copy()))
-        if ekf is None:
-            raise TarmacError(f"{self.seq.path}: no frames to process")
-        for j, m in enumerate(meta):
-            lm_log[m["id"]] = dict(m, state=ekf.landmarks()[j].copy())
-        return traj, dr, rows, lm_log
+                H = np.zeros((1, len(ekf.x)))
+                H[0, 2] = 1.0
+                ekf.update(H, np.array([z_ground - ekf.x[2]]), np.array([[cfg.ground_sigma ** 2]]))
+        c2 = time.perf_counter()
+        # landmark management: out of view / unreliable go, free slots get new points
+        gone = self._prune(ekf, meta)
+        stat["deleted"] = len(gone)
+        for j in sorted(gone, reverse=True):
+            m = meta.pop(j)
+            self.lm_log[m["id"]] = dict(m, state=ekf.landmarks()[j].copy())
+        ekf.remove_landmarks(gone)
+        if not flat and not blurred and ekf.n_landmarks < cfg.max_landmarks:
+            self._init_landmarks(ekf, img, meta, stat, i, points)
+        tm["manage"] = time.perf_counter() - c2
+        stat["landmarks"] = ekf.n_landmarks
+        stat["events"] = " ".join(ev)
+        stat.update({f"ms_{k}": 1e3 * v for k, v in tm.items()})
+        return stat
+
+    def _image_faults(self, img, spread, ev):
+        """``(flat, blurred)`` of a frame told from its data, the events logged in ``ev``."""
+        # flat = NUC shutter frame: raw contrast collapses against the recent frames' (the
+        # 8-bit stretch would blow its noise up to full range)
+        flat = self._spread_ref is not None and spread < 0.3 * self._spread_ref or spread == 0
+        if flat:
+            ev.append("flat")
+            return True, False
+        self._spread_ref = spread if self._spread_ref is None else 0.8 * self._spread_ref + 0.2 * spread
+        # thermal AGC gain switch: the raw contrast jumps between consecutive frames (ZNCC
+        # is gain / offset invariant, so the search goes on; logged)
+        if self._spread_prev and not 0.75 < spread / self._spread_prev < 1.33:
+            ev.append(f"gain{spread / self._spread_prev:.2f}")
+        self._spread_prev = spread
+        # motion blur: the mean gradient along x or y collapses against the recent frames'
+        # (search goes on at the same threshold; no signature is taken from such a frame)
+        gx = float(np.abs(cv2.Sobel(img, cv2.CV_16S, 1, 0)).mean())
+        gy = float(np.abs(cv2.Sobel(img, cv2.CV_16S, 0, 1)).mean())
+        ref = self._sharp_ref
+        blurred = ref is not None and min(gx / max(ref[0], 1e-6), gy / max(ref[1], 1e-6)) < 0.6
+        if blurred:
+            ev.append("blur")
+        else:
+            self._sharp_ref = (gx, gy) if ref is None else (0.8 * ref[0] + 0.2 * gx, 0.8 * ref[1] + 0.2 * gy)
+        return False, blurred
 
     # ------------------------------------------------------------ steps
     def _predict_all(self, ekf):
@@ -475,11 +509,18 @@ class Slam:
                 gone.append(j)
         return gone
 
-    def _init_landmarks(self, ekf, img, meta, stat, next_id, frame):
+    def _init_landmarks(self, ekf, img, meta, stat, frame, points=None):
+        """New landmarks in the tiles no landmark projects into, from ``points`` (strongest
+        first, those inside the border) or from :func:`tarmac.slam.features.detect`."""
         cfg = self.cfg
-        pts = features.detect(img, tile=cfg.tile, border=zncc.HALF + 8)
+        b = zncc.HALF + 8
+        if points is None:
+            pts = features.detect(img, tile=cfg.tile, border=b)
+        else:
+            pts = [p for p in np.asarray(points, float).reshape(-1, 2)
+                   if b <= p[0] < self.cam.w - b and b <= p[1] < self.cam.h - b]
         if not len(pts):
-            return next_id
+            return
         occupied = set()
         L = ekf.landmarks()
         if len(L):
@@ -491,8 +532,8 @@ class Slam:
         room = min(cfg.max_landmarks - ekf.n_landmarks, cfg.new_per_frame)
         r = ekf.x[:E.NR]
         R_wc, t_wc = self.cam.world_pose(r)
-        for x, y, _ in free[:room]:
-            xi, yi = int(round(x)), int(round(y))
+        for p in free[:room]:
+            xi, yi = int(round(p[0])), int(round(p[1]))
             sig = img[yi - zncc.HALF:yi + zncc.HALF + 1, xi - zncc.HALF:xi + zncc.HALF + 1].copy()
             if sig.shape != (zncc.PATCH, zncc.PATCH) or sig.std() < 4:
                 continue
@@ -512,8 +553,7 @@ class Slam:
             Jr = E.numjac(lambda s: E.init_landmark(self.cam, s, uv, rho0), r)
             Jz = E.numjac(lambda q: E.init_landmark(self.cam, r, q, rho0), uv)
             ekf.add_landmark(lm, Jr, Jz, self.R1, cfg.sigma_rho)
-            meta.append(dict(id=next_id, sig=sig, searched=0, matched=0, born=frame, uv=(xi, yi),
+            meta.append(dict(id=self.next_id, sig=sig, searched=0, matched=0, born=frame, uv=(xi, yi),
                              ground="candidate" if ground else ""))
-            next_id += 1
+            self.next_id += 1
             stat["new"] += 1
-        return next_id
