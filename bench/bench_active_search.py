@@ -18,9 +18,8 @@ measured on the RTL) and what they mean at 150 MHz. OpenCV runs on one thread.
 
 from __future__ import annotations
 
-import argparse
 
-from machine import machine_lines, median_times, write_result
+from machine import machine_lines, median_times, speed_args, write_result
 
 import cv2
 import numpy as np
@@ -69,11 +68,7 @@ def cv_search(img, reqs, method):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--repeats", type=int, default=20)
-    ap.add_argument("--out")
-    args = ap.parse_args()
-    cv2.setNumThreads(1)
+    args = speed_args(__doc__, repeats=20)
     img, src = frame()
     rows = []
     for side in SIDES:

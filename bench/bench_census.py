@@ -14,9 +14,8 @@ calls interleaved so that a change of the machine's load hits all alike. Rows:
 
 from __future__ import annotations
 
-import argparse
 
-from machine import machine_lines, median_times, write_result  # bench/machine.py: scripts run from bench/
+from machine import median_times, speed_args, speed_footer, write_result  # bench/machine.py: scripts run from bench/
 
 import cv2
 import numpy as np
@@ -45,11 +44,7 @@ def pair(w, h):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--repeats", type=int, default=15)
-    ap.add_argument("--out", help="also write the result as Markdown to this file")
-    args = ap.parse_args()
-    cv2.setNumThreads(1)
+    args = speed_args(__doc__, repeats=15)
     rows, src = [], ""
     for (w, h), D in CASES:
         left, right, src = pair(w, h)
@@ -75,13 +70,7 @@ def main():
     for size, D, tb, t5, t9, tsg, tsgm in rows:
         lines.append(f"| {size} | {D} | {tb * 1e3:.1f} | {t5 * 1e3:.1f} | {t5 / tb:.2f} | {t9 * 1e3:.1f} | "
                      f"{t9 / tb:.2f} | {tsg * 1e3:.1f} | {tsgm * 1e3:.1f} | {tsgm / tsg:.2f} |")
-    lines += [
-        "",
-        "Ratios are time ratios (> 1: the model is slower).",
-        "",
-        *machine_lines(),
-        f"* pair: {src}",
-    ]
+    lines += speed_footer(f"* pair: {src}")
     write_result("\n".join(lines) + "\n", args.out)
 
 

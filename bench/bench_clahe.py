@@ -18,9 +18,8 @@ Each figure is the median of ``--repeats`` calls after a warm-up, the peers inte
 
 from __future__ import annotations
 
-import argparse
 
-from machine import machine_lines, median_times, write_result  # bench/machine.py: scripts run from bench/
+from machine import median_times, speed_args, speed_footer, write_result  # bench/machine.py: scripts run from bench/
 
 import cv2
 import numpy as np
@@ -44,11 +43,7 @@ def frames():
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--repeats", type=int, default=30)
-    ap.add_argument("--out", help="also write the result as Markdown to this file")
-    args = ap.parse_args()
-    cv2.setNumThreads(1)
+    args = speed_args(__doc__, repeats=30)
     c = clip_factor(50, 64)
     sets, source = frames()
     rows = []
@@ -85,14 +80,9 @@ def main():
     for name, t16, t8, tm, n in rows:
         lines.append(f"| {name} | {t16 * 1e3:.2f} | {t8 * 1e3:.2f} | {tm * 1e3:.2f} | {n / tm / 1e6:.0f} | "
                      f"{tm / t16:.2f} | {tm / t8:.2f} |")
-    lines += [
-        "",
+    lines += speed_footer(f"* frames: {source}", note=(
         "Ratios are time ratios (< 1: the model is faster). The model's figure is a whole frame of the core: "
-        "interpolated output through the previous frame's LUTs, the 1024-bin tile histograms and the LUT build.",
-        "",
-        *machine_lines(),
-        f"* frames: {source}",
-    ]
+        "interpolated output through the previous frame's LUTs, the 1024-bin tile histograms and the LUT build."))
     write_result("\n".join(lines) + "\n", args.out)
 
 

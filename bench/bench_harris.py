@@ -14,10 +14,9 @@ Numba; medians of ``--repeats`` interleaved calls after a warm-up.
 
 from __future__ import annotations
 
-import argparse
 import os
 
-from machine import machine_line, median_times, write_result  # bench/machine.py: scripts run from bench/
+from machine import machine_line, median_times, speed_args, write_result  # bench/machine.py: scripts run from bench/
 
 import cv2
 import numpy as np
@@ -41,11 +40,7 @@ def frames(w, h):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--repeats", type=int, default=30)
-    ap.add_argument("--out")
-    args = ap.parse_args()
-    cv2.setNumThreads(1)
+    args = speed_args(__doc__, repeats=30)
     rows, src = [], ""
     for w, h in SIZES:
         g, _, src = frames(w, h)

@@ -15,11 +15,10 @@ OpenCV runs one thread; figures are medians of the calling thread's CPU time
 
 from __future__ import annotations
 
-import argparse
 import os
 import time
 
-from machine import machine_line, median_times, write_result  # bench/machine.py: scripts run from bench/
+from machine import machine_line, median_times, speed_args, write_result  # bench/machine.py: scripts run from bench/
 
 import cv2
 import numpy as np
@@ -30,11 +29,7 @@ from tarmac.models.morph import morph_model, morph_stream_model
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--repeats", type=int, default=30)
-    ap.add_argument("--out")
-    args = ap.parse_args()
-    cv2.setNumThreads(1)
+    args = speed_args(__doc__, repeats=30)
     rng = np.random.default_rng(0)
     w, h = 1024, 768
     grey = cv2.GaussianBlur(rng.integers(0, 256, (h, w), dtype=np.uint8), (5, 5), 1.5)

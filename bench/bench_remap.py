@@ -17,9 +17,8 @@ calls interleaved.
 
 from __future__ import annotations
 
-import argparse
 
-from machine import machine_lines, median_times, write_result  # bench/machine.py: scripts run from bench/
+from machine import median_times, speed_args, speed_footer, write_result  # bench/machine.py: scripts run from bench/
 
 import cv2
 import numpy as np
@@ -54,11 +53,7 @@ def test_frames(w, h):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--repeats", type=int, default=50)
-    ap.add_argument("--out", help="also write the result as Markdown to this file")
-    args = ap.parse_args()
-    cv2.setNumThreads(1)
+    args = speed_args(__doc__, repeats=50)
     rows = []
     source = ""
     for w, h in SIZES:
@@ -85,13 +80,7 @@ def main():
     for size, kind, tf, tx, tm, n in rows:
         lines.append(f"| {size} | {kind} | {tf * 1e3:.2f} | {tx * 1e3:.2f} | {tm * 1e3:.2f} | {n / tm / 1e6:.0f} | "
                      f"{tm / tf:.2f} | {tm / tx:.2f} |")
-    lines += [
-        "",
-        "Ratios are time ratios (> 1: the model is slower).",
-        "",
-        *machine_lines(),
-        f"* frames: {source}; maps: lens undistortion k1 = −0.28, f = 0.84·W",
-    ]
+    lines += speed_footer(f"* frames: {source}; maps: lens undistortion k1 = −0.28, f = 0.84·W")
     write_result("\n".join(lines) + "\n", args.out)
 
 

@@ -13,9 +13,8 @@ from __future__ import annotations
 
 import argparse
 import time
-from pathlib import Path
 
-from machine import machine_line  # bench/machine.py: scripts run from bench/
+from machine import machine_line, write_result  # bench/machine.py: scripts run from bench/
 
 import cv2
 import numpy as np
@@ -81,9 +80,7 @@ def main():
         f"Active search alone, {len(boxes)} boxes: fixed-point model (its Numba engine, what the run uses) "
         f"{1e3 * t_model / n:.2f} ms/frame, "
         f"cv2.matchTemplate float ZNCC {1e3 * t_cv / n:.2f} ms/frame (Numba model / OpenCV = {t_model / max(t_cv, 1e-9):.1f}x).", ""])
-    print(text)
-    if args.out:
-        Path(args.out).write_text(text, encoding="utf-8")
+    write_result(text, args.out)
 
 
 if __name__ == "__main__":

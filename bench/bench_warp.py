@@ -20,10 +20,9 @@ mostly does not, which biases a wall-clock ratio; the wall-clock medians are rep
 
 from __future__ import annotations
 
-import argparse
 import time
 
-from machine import machine_lines, median_times, write_result  # bench/machine.py: scripts run from bench/
+from machine import median_times, speed_args, speed_footer, write_result  # bench/machine.py: scripts run from bench/
 
 import cv2
 import numpy as np
@@ -51,11 +50,7 @@ def frames(w, h):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--repeats", type=int, default=30)
-    ap.add_argument("--out", help="also write the result as Markdown to this file")
-    args = ap.parse_args()
-    cv2.setNumThreads(1)
+    args = speed_args(__doc__, repeats=30)
     rows, source = [], ""
     for w, h in SIZES:
         mono, rgb, source = frames(w, h)
@@ -89,13 +84,7 @@ def main():
     for size, hname, kind, tc, tm, tw, tr, n, wall in rows:
         lines.append(f"| {size} | {hname} | {kind} | {tc * 1e3:.2f} | {tm * 1e3:.2f} | {tw * 1e3:.2f} | {tr * 1e3:.2f} | "
                      f"{n / tm / 1e6:.0f} | {tm / tc:.2f} | {wall:.2f} |")
-    lines += [
-        "",
-        "Ratios are time ratios (> 1: the model is slower).",
-        "",
-        *machine_lines(),
-        f"* frames: {source}",
-    ]
+    lines += speed_footer(f"* frames: {source}")
     write_result("\n".join(lines) + "\n", args.out)
 
 

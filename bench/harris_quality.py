@@ -20,9 +20,8 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
-from machine import machine_line
+from machine import machine_line, write_result
 
 import cv2
 import numpy as np
@@ -118,9 +117,7 @@ def main():
               "ORB adds FAST points with a scale pyramid and orientation, which graf's viewpoint change "
               "(about 20° and 30°) rewards. The precision gap is the price of the hardware-friendly choice."]
     text = "\n".join(lines) + "\n"
-    print(text)
-    if args.out:
-        Path(args.out).write_text(text, encoding="utf-8")
+    write_result(text, args.out)
 
 
 if __name__ == "__main__":

@@ -87,3 +87,25 @@ def write_result(text: str, out) -> None:
     if out:
         Path(out).parent.mkdir(parents=True, exist_ok=True)
         Path(out).write_text(text, encoding="utf-8")
+
+
+def speed_args(doc: str, repeats: int = 30):
+    """The command line of a speed bench (``--repeats``, ``--out``), parsed; OpenCV is held
+    to one thread, as every model here is single-threaded."""
+    import argparse
+
+    import cv2
+
+    ap = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--repeats", type=int, default=repeats, help=f"timed calls of each peer (default {repeats})")
+    ap.add_argument("--out", help="also write the result as Markdown to this file")
+    args = ap.parse_args()
+    cv2.setNumThreads(1)
+    return args
+
+
+def speed_footer(*facts: str, note: str = "Ratios are time ratios (> 1: the model is slower).",
+                 threads_note: str = "the model is single-threaded Numba") -> list[str]:
+    """The lines a speed table ends with: how to read its ratios, the machine, then ``facts``
+    (the input frames, ...)."""
+    return ["", note, "", *machine_lines(threads_note), *facts]

@@ -16,10 +16,10 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import cv2
 import numpy as np
+from machine import write_result  # bench/machine.py: scripts run from bench/
 
 from tarmac.geometry import homography as g
 from tarmac.models import warp as wm
@@ -97,9 +97,7 @@ def main():
         lines.append(f"| {r[0]} | {r[1]} | {r[2]:.0f} | {r[3]:.3f} | {100 * r[4]:.1f} % | {r[5]:.2f} | {r[6]:.3f} | "
                      f"{r[7]:.2f} | {r[8]:.3f} | {r[9]:.0f} | {r[10]:.2f} |")
     text = "\n".join(lines) + "\n"
-    print(text)
-    if args.out:
-        Path(args.out).write_text(text, encoding="utf-8")
+    write_result(text, args.out)
 
 
 if __name__ == "__main__":

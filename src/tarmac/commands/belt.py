@@ -19,20 +19,11 @@ simulated ``tarmac_belt_accum`` core; the fetcher and the frame change have no R
 
 from __future__ import annotations
 
-import argparse
-
-
-def _frames(text: str):
-    try:
-        a, _, b = text.partition(":")
-        return int(a or 0), (int(b) if b else None)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected A:B frame numbers, got {text!r}") from None
+from tarmac.commands import add_command, frame_range
 
 
 def register(sub):
-    p = sub.add_parser("belt", help="camera belt: four classified cameras fused into an occupancy grid",
-                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = add_command(sub, "belt", "camera belt: four classified cameras fused into an occupancy grid", __doc__)
     p.add_argument("seq_dir", metavar="SEQ_DIR", help="a belt sequence (tarmac scene --rig belt)")
     p.add_argument("out_dir", metavar="OUT_DIR", help="output folder")
     p.add_argument("--detector", choices=("texture", "ipm", "truth"), default="texture",
@@ -54,7 +45,7 @@ def register(sub):
     p.add_argument("--ipm-threshold", type=int, default=8, metavar="T", help="ipm: |now - before| >= T")
     p.add_argument("--ipm-range", type=float, default=8.0, metavar="M",
                    help="ipm: pixels whose ground point is farther than M from the camera are ground")
-    p.add_argument("--frames", type=_frames, default=(0, None), metavar="A:B", help="frame range")
+    p.add_argument("--frames", type=frame_range, default=(0, None), metavar="A:B", help="frame range")
     p.add_argument("--no-gif", action="store_true", help="no animation")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run)

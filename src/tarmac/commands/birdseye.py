@@ -12,12 +12,12 @@ percentiles, as ``tarmac show``). Writes ``OUT_DIR/NNNNNN.png`` per frame.
 
 from __future__ import annotations
 
-import argparse
+from tarmac.commands import add_command
+
 
 
 def register(sub):
-    p = sub.add_parser("birdseye", help="bird's-eye views of a sequence (lens + ground homography in one remap table)",
-                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = add_command(sub, "birdseye", "bird's-eye views of a sequence (lens + ground homography in one remap table)", __doc__)
     p.add_argument("seq_dir", metavar="SEQ_DIR")
     p.add_argument("out_dir", metavar="OUT_DIR")
     p.add_argument("--camera", choices=("vis", "ir", "vis_right"), default="vis")

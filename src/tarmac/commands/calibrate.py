@@ -17,19 +17,14 @@ reprojection error is far above the others' is dropped, and listed in the output
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
+from tarmac.commands import add_command
 from tarmac.errors import TarmacError
 
 
 def register(sub):
-    p = sub.add_parser(
-        "calibrate",
-        help="calibrate a camera (or a stereo pair) from chessboard images; write OpenCV YAML",
-        description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
+    p = add_command(sub, "calibrate", "calibrate a camera (or a stereo pair) from chessboard images; write OpenCV YAML", __doc__)
     p.add_argument("images", nargs="*", metavar="IMAGES", help="chessboard images of one camera")
     p.add_argument("--board", required=True, metavar="COLSxROWS", help="inner corners of the board, e.g. 9x6")
     p.add_argument("--square", required=True, type=float, metavar="MM", help="square side in millimetres")

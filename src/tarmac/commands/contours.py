@@ -10,14 +10,13 @@ core's 32-bit output words (contour << 24 | B << 16 | G << 8 | R).
 
 from __future__ import annotations
 
-import argparse
 
+from tarmac.commands import add_command
 from tarmac.errors import TarmacError
 
 
 def register(sub):
-    p = sub.add_parser("contours", help="Sobel contours (model or RTL) as a grey image",
-                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = add_command(sub, "contours", "Sobel contours (model or RTL) as a grey image", __doc__)
     p.add_argument("input", metavar="IN", help="8-bit grey or colour image")
     p.add_argument("output", metavar="OUT", help="contour byte image")
     p.add_argument("--threshold", type=int, default=0, help="0 (default): magnitude; 1 ... 255: binary contours")

@@ -11,15 +11,14 @@ for a point too close to the border) with ``--brief 128|256``.
 
 from __future__ import annotations
 
-import argparse
 import json
 
+from tarmac.commands import add_command
 from tarmac.errors import TarmacError
 
 
 def register(sub):
-    p = sub.add_parser("corners", help="Harris points, best per tile (model or RTL), drawn and as JSON",
-                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = add_command(sub, "corners", "Harris points, best per tile (model or RTL), drawn and as JSON", __doc__)
     p.add_argument("input", metavar="IN", help="8-bit grey or colour image")
     p.add_argument("output", metavar="OUT.png", help="the input with the points drawn as squares")
     p.add_argument("--json", metavar="points.json", help="also write the points as JSON")

@@ -11,9 +11,10 @@ and the third output written. Clip limit from eq. 2.16: ``--clip`` α (0…100) 
 
 from __future__ import annotations
 
-import argparse
 import time
 from pathlib import Path
+
+from tarmac.commands import add_command
 
 SUFFIXES = (".png", ".tif", ".tiff")
 
@@ -21,12 +22,7 @@ SUFFIXES = (".png", ".tif", ".tiff")
 def register(sub):
     from tarmac.models.clahe import DEFAULT_ALPHA, DEFAULT_FLAT_BINS, DEFAULT_SMAX
 
-    p = sub.add_parser(
-        "enhance",
-        help="16-bit thermal frames -> 8-bit CLAHE (golden model or RTL)",
-        description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
+    p = add_command(sub, "enhance", "16-bit thermal frames -> 8-bit CLAHE (golden model or RTL)", __doc__)
     p.add_argument("input", metavar="IN", help="16-bit grayscale PNG/TIFF, or a folder with --sequence")
     p.add_argument("output", metavar="OUT", help="8-bit output image, or a folder with --sequence")
     p.add_argument("--sequence", action="store_true", help="IN and OUT are folders: every frame in name order")

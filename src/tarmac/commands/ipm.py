@@ -17,20 +17,11 @@ metres, vehicle frame) and, when the sequence has ground truth, ``OUT_DIR/object
 
 from __future__ import annotations
 
-import argparse
-
-
-def _frames(text: str) -> tuple[int, int | None]:
-    try:
-        a, _, b = text.partition(":")
-        return int(a or 0), (int(b) if b else None)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected A:B frame numbers, got {text!r}") from None
+from tarmac.commands import add_command, frame_range
 
 
 def register(sub):
-    p = sub.add_parser("ipm", help="obstacle detection by inverse perspective mapping (mono or stereo)",
-                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = add_command(sub, "ipm", "obstacle detection by inverse perspective mapping (mono or stereo)", __doc__)
     p.add_argument("seq_dir", metavar="SEQ_DIR")
     p.add_argument("out_dir", metavar="OUT_DIR")
     p.add_argument("--mode", choices=("mono", "stereo"), default="mono")
@@ -46,7 +37,7 @@ def register(sub):
     p.add_argument("--range-m", type=float, nargs=4, default=(4.0, 30.0, -8.0, 8.0),
                    metavar=("XMIN", "XMAX", "YMIN", "YMAX"), help="ground grid in metres (default 4 30 -8 8)")
     p.add_argument("--resolution-m", type=float, default=0.1, metavar="R", help="metres per grid pixel (default 0.1)")
-    p.add_argument("--frames", type=_frames, default=(0, None), metavar="A:B", help="frames A … B-1 only")
+    p.add_argument("--frames", type=frame_range, default=(0, None), metavar="A:B", help="frames A … B-1 only")
     p.add_argument("--backend", choices=("model", "rtl"), default="model")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=run)

@@ -8,21 +8,16 @@ horizontal lines every 32 rows, to check by eye.
 
 from __future__ import annotations
 
-import argparse
 import time
 
 import numpy as np
 
+from tarmac.commands import add_command
 from tarmac.stages import BACKENDS
 
 
 def register(sub):
-    p = sub.add_parser(
-        "rectify",
-        help="rectify a stereo pair (golden model or RTL) from two stereo calibration files",
-        description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
+    p = add_command(sub, "rectify", "rectify a stereo pair (golden model or RTL) from two stereo calibration files", __doc__)
     p.add_argument("--calib-left", required=True, metavar="L.yaml", help="left camera file (with R and P)")
     p.add_argument("--calib-right", required=True, metavar="R.yaml", help="right camera file (with R and P)")
     p.add_argument("left", metavar="LEFT", help="left image")

@@ -21,9 +21,9 @@ Writes OUT_DIR/display.mp4, hmi_NNNNNN.png (exact display frames) and frame_NNNN
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
+from tarmac.commands import add_command
 from tarmac.errors import TarmacError
 
 PRESETS = ("clear", "night", "fog", "night-fog", "rain")
@@ -32,8 +32,7 @@ PRESETS = ("clear", "night", "fog", "night-fog", "rain")
 def register(sub):
     from tarmac.sart.aircraft import AIRCRAFT
 
-    p = sub.add_parser("run", help="the SART system end to end: cameras -> LDF -> pilot's display, video, report",
-                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = add_command(sub, "run", "the SART system end to end: cameras -> LDF -> pilot's display, video, report", __doc__)
     p.add_argument("seq_dir", metavar="SEQ_DIR", nargs="?",
                    help="sequence folder (default: render the built-in sequence into OUT_DIR/sequence)")
     p.add_argument("-o", "--out", default="out/run", metavar="OUT_DIR", help="output folder (default out/run)")

@@ -18,17 +18,16 @@ The same arguments always give byte-identical files. A non-empty OUT_DIR is refu
 
 from __future__ import annotations
 
-import argparse
 import time
 
+from tarmac.commands import add_command
 from tarmac.errors import TarmacError
 
 PRESETS = ("clear", "night", "fog", "night-fog", "rain")
 
 
 def register(sub):
-    p = sub.add_parser("scene", help="render a synthetic airport sequence (IR + visible + ground truth) or a calibration rig",
-                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = add_command(sub, "scene", "render a synthetic airport sequence (IR + visible + ground truth) or a calibration rig", __doc__)
     p.add_argument("out_dir", metavar="OUT_DIR", help="output folder (created; must be empty unless --force)")
     p.add_argument("--preset", choices=PRESETS, default="clear", help="weather (default: clear)")
     p.add_argument("--frames", type=int, metavar="N", help="number of frames (required for a sequence)")

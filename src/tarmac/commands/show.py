@@ -11,17 +11,16 @@ with the truth columns marked absent.
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
 import cv2
 
+from tarmac.commands import add_command
 from tarmac.errors import TarmacError
 
 
 def register(sub):
-    p = sub.add_parser("show", help="validate a sequence folder and write a contact sheet / GIF of IR, visible and truth",
-                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = add_command(sub, "show", "validate a sequence folder and write a contact sheet / GIF of IR, visible and truth", __doc__)
     p.add_argument("seq_dir", metavar="SEQ_DIR", help="sequence folder (see docs/scene.md)")
     p.add_argument("-o", "--output", metavar="PNG", help="contact sheet (default: SEQ_DIR_sheet.png next to the folder)")
     p.add_argument("--gif", metavar="GIF", help="also write an animation of the selected frames")

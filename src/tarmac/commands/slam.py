@@ -12,16 +12,15 @@ ground-truth pose of the first frame when the sequence has one (else the identit
 
 from __future__ import annotations
 
-import argparse
 import time
 from pathlib import Path
 
+from tarmac.commands import add_command
 from tarmac.errors import TarmacError
 
 
 def register(sub):
-    p = sub.add_parser("slam", help="EKF-SLAM over a sequence: TUM trajectory, landmark map, statistics",
-                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = add_command(sub, "slam", "EKF-SLAM over a sequence: TUM trajectory, landmark map, statistics", __doc__)
     p.add_argument("seq_dir", metavar="SEQ_DIR")
     p.add_argument("-o", "--out", required=True, metavar="OUT_DIR")
     p.add_argument("--camera", choices=("ir", "vis"), default="ir")

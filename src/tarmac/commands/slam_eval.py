@@ -8,17 +8,16 @@ writes ``OUT_DIR/eval.yaml`` and ``OUT_DIR/trajectory.png``.
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
 import yaml
 
+from tarmac.commands import add_command
 from tarmac.errors import TarmacError
 
 
 def register(sub):
-    p = sub.add_parser("slam-eval", help="ATE / RPE of a tarmac slam run against ground truth (evo) + plot",
-                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = add_command(sub, "slam-eval", "ATE / RPE of a tarmac slam run against ground truth (evo) + plot", __doc__)
     p.add_argument("out_dir", metavar="OUT_DIR")
     p.add_argument("seq_dir", metavar="SEQ_DIR")
     p.add_argument("--rpe-frames", type=int, default=30, help="RPE interval in frames (default 30 = 1 s)")

@@ -11,10 +11,10 @@ backend. Colour images are converted to grey (BT.601) before anything else.
 
 from __future__ import annotations
 
-import argparse
 import time
 from pathlib import Path
 
+from tarmac.commands import add_command
 from tarmac.stages import BACKENDS
 from tarmac.models.census import AGGREGATIONS
 
@@ -53,12 +53,7 @@ def config_from_args(args):
 
 
 def register(sub):
-    p = sub.add_parser(
-        "stereo",
-        help="disparity map (×16, 16-bit PNG) of a stereo pair with the census core, optionally rectifying first",
-        description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
+    p = add_command(sub, "stereo", "disparity map (×16, 16-bit PNG) of a stereo pair with the census core, optionally rectifying first", __doc__)
     p.add_argument("left", metavar="LEFT", help="left image (8-bit grey or colour)")
     p.add_argument("right", metavar="RIGHT", help="right image, same size")
     p.add_argument("out", metavar="OUT.png", help="disparity ×16 as a 16-bit PNG (OUT_color.png is written beside it)")

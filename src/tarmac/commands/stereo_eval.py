@@ -8,17 +8,13 @@ a file as well.
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
+
+from tarmac.commands import add_command
 
 
 def register(sub):
-    p = sub.add_parser(
-        "stereo-eval",
-        help="bad-pixel table of the census core on the Middlebury pairs, next to StereoBM/SGBM",
-        description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
+    p = add_command(sub, "stereo-eval", "bad-pixel table of the census core on the Middlebury pairs, next to StereoBM/SGBM", __doc__)
     p.add_argument("--data", default=None,
                    help="folder of the Middlebury pairs (default ../shared/data/stereo_middlebury)")
     p.add_argument("--disparities", "-D", type=int, nargs="+", default=[64, 128], help="D values (default 64 128)")

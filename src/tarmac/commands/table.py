@@ -10,9 +10,9 @@ rectification R and projection P (stereo). They are encoded into 32-bit words
 
 from __future__ import annotations
 
-import argparse
 
 from tarmac.calib.tables import NEW_CAMERA_CHOICES
+from tarmac.commands import add_command
 
 
 def add_table_options(p, rectify_option=True):
@@ -27,12 +27,7 @@ def add_table_options(p, rectify_option=True):
 
 
 def register(sub):
-    p = sub.add_parser(
-        "table",
-        help="make a remap coefficient table (.npy, .hex) from a calibration file",
-        description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
+    p = add_command(sub, "table", "make a remap coefficient table (.npy, .hex) from a calibration file", __doc__)
     p.add_argument("--calib", required=True, metavar="CAM.yaml", help="calibration file (OpenCV YAML)")
     add_table_options(p)
     p.add_argument("-o", "--output", required=True, metavar="TABLE.npy", help="table as .npy (uint32 H×W)")

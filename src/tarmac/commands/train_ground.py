@@ -13,12 +13,12 @@ model and the RTL use. The model file is read by ``tarmac.models.texture.load_mo
 
 from __future__ import annotations
 
-import argparse
+from tarmac.commands import add_command
+
 
 
 def register(sub):
-    p = sub.add_parser("train-ground", help="train the ground/obstacle classifier (boosted stumps) on sequences",
-                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = add_command(sub, "train-ground", "train the ground/obstacle classifier (boosted stumps) on sequences", __doc__)
     p.add_argument("seq_dirs", metavar="SEQ_DIR", nargs="+", help="sequences with truth/vis/ (or truth/belt_*/)")
     p.add_argument("-o", "--output", required=True, metavar="model.json")
     p.add_argument("--stumps", type=int, default=32, help="boosting rounds, 1 ... 32 (default 32)")

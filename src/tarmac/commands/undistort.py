@@ -8,20 +8,15 @@ images the RGB888 path. The image must have the calibration's size.
 
 from __future__ import annotations
 
-import argparse
 import time
 
+from tarmac.commands import add_command
 from tarmac.stages import BACKENDS
 from tarmac.commands.table import add_table_options, describe
 
 
 def register(sub):
-    p = sub.add_parser(
-        "undistort",
-        help="undistort an image (golden model or RTL) from a calibration file",
-        description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
+    p = add_command(sub, "undistort", "undistort an image (golden model or RTL) from a calibration file", __doc__)
     p.add_argument("--calib", required=True, metavar="CAM.yaml", help="calibration file (OpenCV YAML)")
     p.add_argument("input", metavar="IN", help="input image (8-bit grayscale or colour)")
     p.add_argument("output", metavar="OUT", help="output image")

@@ -14,6 +14,8 @@ import argparse
 import re
 import time
 
+from tarmac.commands import add_command
+
 BACKENDS = ("model", "rtl")
 
 
@@ -25,12 +27,7 @@ def _size(text: str) -> tuple[int, int]:
 
 
 def register(sub):
-    p = sub.add_parser(
-        "warp",
-        help="warp an image by a homography (golden model or RTL)",
-        description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
+    p = add_command(sub, "warp", "warp an image by a homography (golden model or RTL)", __doc__)
     p.add_argument("--homography", required=True, metavar="H.txt",
                    help="3x3 text matrix, source -> output pixel coordinates (cv2.warpPerspective's H)")
     p.add_argument("input", metavar="IN", help="input image (8-bit grayscale or colour)")
