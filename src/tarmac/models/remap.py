@@ -291,24 +291,37 @@ def _combine(g, frac, idx, fill, orow):
 
 
 @njit(cache=True, nogil=True, boundscheck=False)
+def _plane_quads(planes):
+    # The 2×2 quads of every plane, (planes, H·W) words: what the interpolation reads.
+    h, w = planes[0].shape
+    q = np.empty((len(planes), h * w), np.uint32)
+    for c in range(len(planes)):
+        _quads(planes[c], q[c].reshape(h, w))
+    return q
+
+
+@njit(cache=True, nogil=True, boundscheck=False)
+def _interpolate_row(q, idx, frac, g, fill, outs, y):
+    # Output row y of every plane from its decoded source indices and fractions.
+    for c in range(q.shape[0]):
+        _gather(q[c], idx, g)
+        _combine(g, frac, idx, fill[c], outs[c][y])
+
+
+@njit(cache=True, nogil=True, boundscheck=False)
 def _remap_planes(planes, table, outs, reach_up, reach_down, fill):
     # planes, outs: tuples of H×W uint8 planes (1 for mono8, 3 for RGB888: each channel
     # is interpolated alone, with the same words). Returns (reach count, first index).
     h, w = planes[0].shape
-    nc = len(planes)
     span = np.uint32(reach_up + reach_down)
-    q = np.empty((nc, h * w), np.uint32)
-    for c in range(nc):
-        _quads(planes[c], q[c].reshape(h, w))
+    q = _plane_quads(planes)
     idx = np.empty(w, np.int32)
     frac = np.empty(w, np.uint32)
     g = np.empty(w, np.uint32)
     count = 0
     for y in range(h):
         count += _decode_row(table[y], y, w, h, w, reach_up, span, idx, frac)
-        for c in range(nc):
-            _gather(q[c], idx, g)
-            _combine(g, frac, idx, fill[c], outs[c][y])
+        _interpolate_row(q, idx, frac, g, fill, outs, y)
     first = _first_reach(table, reach_up, span) if count else -1
     return count, first
 

@@ -45,7 +45,7 @@ from tarmac.errors import TarmacError
 from tarmac.models.remap import FILL_WORD, reach
 # The remap back end's row kernels: the fused warp kernel runs exactly remap_model's
 # arithmetic on each row of generated words.
-from tarmac.models.remap import _combine, _decode_row, _gather, _quads  # noqa: PLC2701
+from tarmac.models.remap import _decode_row, _interpolate_row, _plane_quads  # noqa: PLC2701
 
 #: Fraction bits of the numerator coefficients (rows 0, 1 of M) and of the denominator (row 2).
 FN, FD = 28, 36
@@ -201,11 +201,8 @@ def _warp_planes(planes, n, d, ws, hs, seed, outs, reach_up, reach_down, fill):
     # so the result is remap_model(frame, warp_words(...)) by construction): a row of words
     # never leaves the L1 cache. Returns (reach count, first reach index).
     h, w = planes[0].shape
-    nc = len(planes)
     span = np.uint32(reach_up + reach_down)
-    q = np.empty((nc, h * w), np.uint32)
-    for c in range(nc):
-        _quads(planes[c], q[c].reshape(h, w))
+    q = _plane_quads(planes)
     words = np.empty(w, np.uint32)
     idx = np.empty(w, np.int32)
     frac = np.empty(w, np.uint32)
@@ -221,9 +218,7 @@ def _warp_planes(planes, n, d, ws, hs, seed, outs, reach_up, reach_down, fill):
                     first = y * w + x
                     break
         count += k
-        for c in range(nc):
-            _gather(q[c], idx, g)
-            _combine(g, frac, idx, fill[c], outs[c][y])
+        _interpolate_row(q, idx, frac, g, fill, outs, y)
     return count, first
 
 
