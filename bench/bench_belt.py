@@ -2,33 +2,29 @@
 
     .venv/bin/python bench/bench_belt.py [--repeats 20] [--out bench/results/belt.md]
 
-A belt sequence is rendered first (full size: four 640×480 fisheye cameras, 3 frames, clear,
-taxiing at cruise speed; a few seconds), then per frame:
+On the camera-belt case of ``bench/belt_case.py`` (a belt sequence rendered at full size: four
+640×480 fisheye cameras, 3 frames, clear, taxiing at cruise speed), per frame:
 
-* ``fetch_combine``: the table (300×300 cells, two sources) over four classified images;
-* ``rigid_fetch`` + ``accumulate``: the frame change into the world grid (600×600) and the
-  log-odds update; robot frame: the previous grid moved by the motion (300×300);
+* ``fetch_combine``: the table (300×300 cells, two sources) over four classified images,
+  against the same fetch as NumPy fancy indexing;
 * the IPM detector on the four cameras (remap table per frame, ``ipm_diff``, ``morph``);
-* the whole step (detector + grid) with the truth detector and with the IPM detector.
+* the whole step (detector + grid) with the truth detector and with the IPM detector;
+* the two grid cores' models as their own benches time them (``bench_belt_rigid.py``: the frame
+  change against ``cv2.warpAffine``; ``bench_belt_accum.py``: the log-odds update against NumPy).
 
-Peers: the same fetch as NumPy fancy indexing, the frame change as ``cv2.warpAffine``
-(``INTER_NEAREST``, float maps; its rounding differs from the model's fixed point in a few
-cells), accumulation as NumPy ``clip``. OpenCV on one thread; medians of interleaved calls.
+OpenCV on one thread; medians of interleaved calls.
 """
 
 from __future__ import annotations
 
-import argparse
-import tempfile
+import bench_belt_accum
+import bench_belt_rigid
+from belt_case import belt_case, describe
+from machine import machine_lines, median_times, speed_args, write_result
 
-from machine import machine_lines, median_times, write_result
-
-import cv2
 import numpy as np
 
-from tarmac.belt import build_table
 from tarmac.belt.detect import IpmDetector
-from tarmac.belt.pipeline import planar, rigid_map, sequence_poses, world_spec
 from tarmac.models import belt as bm
 
 
@@ -48,78 +44,38 @@ def np_fetch(words, planes):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--repeats", type=int, default=20)
-    ap.add_argument("--out")
-    args = ap.parse_args()
-    cv2.setNumThreads(1)
-    from tarmac.scene.generate import RIGS, generate_sequence
-    from tarmac.scene.sequence import load_sequence
-
-    tmp = tempfile.mkdtemp(prefix="bench_belt_")
-    generate_sequence(f"{tmp}/seq", preset="clear", frames=3, seed=0, progress=False, start=12.0, cameras=RIGS["belt"])
-    seq = load_sequence(f"{tmp}/seq")
-    cams = seq.cameras
-    spec = seq.occupancy_spec
-    poses = sequence_poses(seq, "odometry")
-    table = build_table(seq.calib, seq.T_vehicle_camera, spec, cams)
-    wspec = world_spec(spec, poses[0], 600)
-    i = 2
-    imgs = [seq.image(c, i) for c in cams]
-    truth_cls = [seq.truth(i, c).obstacle.astype(np.uint8) for c in cams]
-    det = IpmDetector(seq, poses, step=2)
-    m = bm.fetch_combine(table.words, truth_cls)
-    if not np.array_equal(m, np_fetch(table.words, truth_cls)):
+    args = speed_args(__doc__, repeats=20)
+    c = belt_case()
+    seq, cams, i, wspec, table = c.seq, c.cams, c.i, c.wspec, c.table
+    imgs = [seq.image(k, i) for k in cams]
+    det = IpmDetector(seq, c.poses, step=2)
+    if not np.array_equal(c.m, np_fetch(table.words, c.truth_cls)):
         raise SystemExit("fetch_combine differs from the NumPy fetch")
-    Mw = rigid_map(wspec, spec, np.linalg.inv(planar(poses[i])))
-    qw = bm.quantize_rigid(Mw)
-    Mr = rigid_map(spec, spec, np.linalg.inv(planar(poses[i - 1])) @ planar(poses[i]))
-    qr = bm.quantize_rigid(Mr)
     accw = np.zeros(wspec.shape, np.int8)
-    accr = np.zeros(spec.shape, np.int8)
-    # cv2.warpAffine wants the destination -> source map with WARP_INVERSE_MAP
-    cv_w = lambda: cv2.warpAffine(m, Mw, wspec.shape[::-1], flags=cv2.INTER_NEAREST | cv2.WARP_INVERSE_MAP,  # noqa: E731
-                                  borderValue=0)
-    wm = bm.rigid_fetch(m, qw, wspec.shape)
-    agree = float(np.mean(cv_w() == wm))
 
-    def step_truth():
-        cl = [seq.truth(i, c).obstacle.astype(np.uint8) for c in cams]
-        mm = bm.fetch_combine(table.words, cl)
-        return bm.accumulate(accw, bm.rigid_fetch(mm, bm.quantize_rigid(Mw), wspec.shape))
+    def step(classify):
+        mm = bm.fetch_combine(table.words, classify())
+        return bm.accumulate(accw, bm.rigid_fetch(mm, bm.quantize_rigid(c.Mw), wspec.shape))
 
-    def step_ipm():
-        cl = [det(i, c, im) for c, im in zip(cams, imgs)]
-        mm = bm.fetch_combine(table.words, cl)
-        return bm.accumulate(accw, bm.rigid_fetch(mm, bm.quantize_rigid(Mw), wspec.shape))
-
-    names = ["fetch_combine (300×300, 2 sources)", "NumPy fetch (same)",
-             "rigid_fetch world (600×600)", "cv2.warpAffine nearest (same)",
-             "rigid_fetch robot (300×300)", "accumulate world (600×600)", "NumPy add + clip (same)",
-             "IPM detector, 4 cameras", "belt step, truth masks (read 4 PNGs + grid, world)",
-             "belt step, IPM detector (grid, world)"]
+    names = ["fetch_combine (300×300, 2 sources)", "NumPy fetch (same)", "IPM detector, 4 cameras",
+             "belt step, truth masks (read 4 PNGs + grid, world)", "belt step, IPM detector (grid, world)"]
     t = median_times([
-        lambda: bm.fetch_combine(table.words, truth_cls),
-        lambda: np_fetch(table.words, truth_cls),
-        lambda: bm.rigid_fetch(m, qw, wspec.shape),
-        cv_w,
-        lambda: bm.rigid_fetch(accr, qr, spec.shape),
-        lambda: bm.accumulate(accw, wm),
-        lambda: np.clip(accw.astype(np.int16) + wm, -127, 127).astype(np.int8),
-        lambda: [det(i, c, im) for c, im in zip(cams, imgs)],
-        step_truth,
-        step_ipm,
+        lambda: bm.fetch_combine(table.words, c.truth_cls),
+        lambda: np_fetch(table.words, c.truth_cls),
+        lambda: [det(i, k, im) for k, im in zip(cams, imgs)],
+        lambda: step(lambda: [seq.truth(i, k).obstacle.astype(np.uint8) for k in cams]),
+        lambda: step(lambda: [det(i, k, im) for k, im in zip(cams, imgs)]),
     ], args.repeats)
+    rigid_rows, agree = bench_belt_rigid.measure(c, args.repeats)
     lines = ["# Camera belt model speed per frame", "",
-             f"Command: `.venv/bin/python bench/bench_belt.py --repeats {args.repeats}` (from the repository root); "
-             f"medians of {args.repeats} interleaved calls after a warm-up. Belt: four {seq.calib[cams[0]].width}×"
-             f"{seq.calib[cams[0]].height} fisheye cameras (tarmac scene --rig belt, clear, 12 s in), robot grid "
-             f"{spec.rows}×{spec.cols} cells of {spec.resolution_m} m ({int(table.coverage.sum())} covered, "
-             f"{int((table.sources() == 2).sum())} by two cameras), world grid 600×600.", "",
+             describe(c, ".venv/bin/python bench/bench_belt.py", args.repeats), "",
              *machine_lines(), "",
              "| stage | ms per frame |", "|---|---|"]
     lines += [f"| {n} | {v * 1e3:.2f} |" for n, v in zip(names, t)]
-    lines += ["", f"`fetch_combine` equals the NumPy fetch (checked in this run); `cv2.warpAffine` (float map) "
+    lines += ["", "The two grid cores in the same run (`bench/bench_belt_rigid.py`, `bench/bench_belt_accum.py` "
+              "time them alone):", "", *bench_belt_rigid.table(rigid_rows), "",
+              *bench_belt_accum.table(bench_belt_accum.measure(c, args.repeats)), "",
+              f"`fetch_combine` equals the NumPy fetch (checked in this run); `cv2.warpAffine` (float map) "
               f"agrees with the fixed-point `rigid_fetch` on {100 * agree:.3f} % of the world cells."]
     write_result("\n".join(lines) + "\n", args.out)
 
