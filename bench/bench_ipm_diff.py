@@ -14,7 +14,7 @@ from __future__ import annotations
 import time
 
 from bench_morph import ipm_frames
-from machine import machine_lines, median_times, speed_args, write_result
+from machine import median_times, speed_args, speed_page, write_result
 
 import cv2
 import numpy as np
@@ -45,12 +45,11 @@ def table(rows) -> list[str]:
 
 def main():
     args = speed_args(__doc__, repeats=30)
-    lines = ["# ipm_diff model speed against OpenCV", "",
-             f"Command: `.venv/bin/python bench/bench_ipm_diff.py --repeats {args.repeats}` (from the repository "
-             f"root); 1024×768, CPU ms per call, median of {args.repeats}; OpenCV one thread.", "",
-             *machine_lines(), "", *table(measure(args.repeats)), "",
-             "Gain 1: the model's mask equals OpenCV's (checked in this run); gain 1.2: the peer only timed."]
-    write_result("\n".join(lines) + "\n", args.out)
+    write_result(speed_page("ipm_diff model speed against OpenCV", ".venv/bin/python bench/bench_ipm_diff.py",
+                            args.repeats, f"1024×768, CPU ms per call, median of {args.repeats}; OpenCV one thread.",
+                            table(measure(args.repeats)),
+                            "Gain 1: the model's mask equals OpenCV's (checked in this run); gain 1.2: the peer only timed."),
+                 args.out)
 
 
 if __name__ == "__main__":

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import time
 
-from machine import machine_lines, median_times, speed_args, write_result
+from machine import median_times, speed_args, speed_page, write_result
 
 import cv2
 import numpy as np
@@ -53,12 +53,10 @@ def table(rows) -> list[str]:
 
 def main():
     args = speed_args(__doc__, repeats=30)
-    lines = ["# morph model speed against OpenCV", "",
-             f"Command: `.venv/bin/python bench/bench_morph.py --repeats {args.repeats}` (from the repository root); "
-             f"1024×768, CPU ms per call, median of {args.repeats}; OpenCV one thread.", "",
-             *machine_lines("the model is single-threaded NumPy"), "", *table(measure(args.repeats)), "",
-             "Every model result was checked equal to OpenCV's in the run."]
-    write_result("\n".join(lines) + "\n", args.out)
+    write_result(speed_page("morph model speed against OpenCV", ".venv/bin/python bench/bench_morph.py",
+                            args.repeats, f"1024×768, CPU ms per call, median of {args.repeats}; OpenCV one thread.",
+                            table(measure(args.repeats)), "Every model result was checked equal to OpenCV's in the run.",
+                            threads_note="the model is single-threaded NumPy"), args.out)
 
 
 if __name__ == "__main__":

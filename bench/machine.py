@@ -109,3 +109,11 @@ def speed_footer(*facts: str, note: str = "Ratios are time ratios (> 1: the mode
     """The lines a speed table ends with: how to read its ratios, the machine, then ``facts``
     (the input frames, ...)."""
     return ["", note, "", *machine_lines(threads_note), *facts]
+
+
+def speed_page(title: str, command: str, repeats: int, what: str, table: list[str], *notes: str,
+               threads_note: str = "the model is single-threaded Numba") -> str:
+    """A speed result page: title, the command that made it (run from the repository root) and
+    what was timed, the machine, the table, then ``notes``."""
+    return "\n".join([f"# {title}", "", f"Command: `{command} --repeats {repeats}` (from the repository root); {what}",
+                      "", *machine_lines(threads_note), "", *table, "", *notes]) + "\n"
