@@ -21,3 +21,15 @@ def shared_data():
             pytest.skip(str(exc))
 
     return get
+
+
+@pytest.fixture(scope="session")
+def belt_seq(tmp_path_factory):
+    """A small camera-belt sequence (``tarmac scene --rig belt``: four quarter-size fisheye
+    cameras, 4 frames, clear, 4 s along the route, occupancy truth), rendered once a session."""
+    from tarmac.scene.generate import RIGS, generate_sequence
+
+    root = tmp_path_factory.mktemp("beltseq") / "seq"
+    generate_sequence(root, preset="clear", frames=4, seed=0, progress=False, scale=0.25, start=4.0,
+                      cameras=RIGS["belt"])
+    return root

@@ -8,16 +8,6 @@ import pytest
 from tarmac.errors import TarmacError
 
 
-@pytest.fixture(scope="module")
-def belt_seq(tmp_path_factory):
-    from tarmac.scene.generate import RIGS, generate_sequence
-
-    root = tmp_path_factory.mktemp("beltseq") / "seq"
-    generate_sequence(root, preset="clear", frames=4, seed=0, progress=False, scale=0.25, start=4.0,
-                      cameras=RIGS["belt"])
-    return root
-
-
 def test_table_sources(belt_seq):
     from tarmac.belt import build_table
     from tarmac.scene.sequence import load_sequence

@@ -1,7 +1,6 @@
 """The camera-belt rig of the scene generator: fisheye cameras, per-camera truth, occupancy truth."""
 
 import numpy as np
-import pytest
 
 from tarmac.calib import lens
 from tarmac.scene.cameras import BELT_CAMERAS, default_belt_camera
@@ -39,16 +38,6 @@ def test_footprint_of_a_box():
     x, y = spec.centres()
     expect = (x >= 0.52) & (x <= 1.48) & (np.abs(y) <= 0.27)
     assert np.array_equal(occ, expect) and occ.sum() == 10 * 6
-
-
-@pytest.fixture(scope="module")
-def belt_seq(tmp_path_factory):
-    from tarmac.scene.generate import RIGS, generate_sequence
-
-    root = tmp_path_factory.mktemp("belt") / "seq"
-    generate_sequence(root, preset="clear", frames=2, seed=0, progress=False, scale=0.25, start=4.0,
-                      cameras=RIGS["belt"])
-    return root
 
 
 def test_belt_sequence_valid(belt_seq):
