@@ -87,3 +87,33 @@ def write_result(text: str, out) -> None:
     if out:
         Path(out).parent.mkdir(parents=True, exist_ok=True)
         Path(out).write_text(text, encoding="utf-8")
+
+
+def speed_args(doc: str, repeats: int = 30):
+    """The command line of a speed bench (``--repeats``, ``--out``), parsed; OpenCV is held
+    to one thread, as every model here is single-threaded."""
+    import argparse
+
+    import cv2
+
+    ap = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--repeats", type=int, default=repeats, help=f"timed calls of each peer (default {repeats})")
+    ap.add_argument("--out", help="also write the result as Markdown to this file")
+    args = ap.parse_args()
+    cv2.setNumThreads(1)
+    return args
+
+
+def speed_footer(*facts: str, note: str = "Ratios are time ratios (> 1: the model is slower).",
+                 threads_note: str = "the model is single-threaded Numba") -> list[str]:
+    """The lines a speed table ends with: how to read its ratios, the machine, then ``facts``
+    (the input frames, ...)."""
+    return ["", note, "", *machine_lines(threads_note), *facts]
+
+
+def speed_page(title: str, command: str, repeats: int, what: str, table: list[str], *notes: str,
+               threads_note: str = "the model is single-threaded Numba") -> str:
+    """A speed result page: title, the command that made it (run from the repository root) and
+    what was timed, the machine, the table, then ``notes``."""
+    return "\n".join([f"# {title}", "", f"Command: `{command} --repeats {repeats}` (from the repository root); {what}",
+                      "", *machine_lines(threads_note), "", *table, "", *notes]) + "\n"
