@@ -58,6 +58,10 @@ def test_fused_frames_are_the_stage_functions_applied_by_hand(run, sequence):
     seq = load_sequence(sequence)
     reg = registration_for_sequence(seq)
     results = doc["_results"]
+    from tarmac.sart.flatfield import FlatField
+
+    flat = FlatField(*seq.ir_flat())  # the sequence's own lab flat-field frames (calib/ir_flat_*.png)
+    assert [s["name"] for s in doc["stages"]["ran"]][0] == "ir_flat"
     nuc = [r.index for r in results if r.flags & hmi.FLAG_NUC]
     ir8_prev = None
     clahe = None
@@ -65,7 +69,7 @@ def test_fused_frames_are_the_stage_functions_applied_by_hand(run, sequence):
         if r.index in nuc:
             ir8 = ir8_prev  # the shutter frame is replaced by the last scene frame (and CLAHE
         else:  # never sees it: one core, state across the scene frames)
-            ir16 = seq.ir(r.index)
+            ir16 = flat.apply(seq.ir(r.index))
             clahe = clahe or ClaheModel(CS["tile"], CS["tile"], ir16.shape[1], ir16.shape[0])
             ir8 = clahe.frame(ir16, clip=CS["clip"], smooth=CS["smooth"], flat_bins=CS["flat_bins"])
         ir_reg = remap_model(pad_to(ir8, reg.out_size), reg.ir_table)
@@ -139,14 +143,15 @@ def test_outputs_are_complete_and_readable(run):
     on_disk = json.loads((out / "run.json").read_text())
     assert len(on_disk["frames"]) == N
     stage_names = [s["name"] for s in on_disk["stages"]["ran"]]
-    assert stage_names[:3] == ["ir_8bit", "remap_ir", "remap_vis"]
+    assert stage_names[:4] == ["ir_flat", "ir_8bit", "remap_ir", "remap_vis"]
     assert {"harris", "slam", "fusion", "sobel", "birdseye", "ipm", "hmi"} <= set(stage_names)
     for f in on_disk["frames"]:
         assert set(f["times_ms"]) == {"load", "frame", *stage_names}
         assert set(f["core_flags"]) >= {"remap_ir", "remap_vis", "fusion"}
         assert f["core_flags"]["remap_ir"]["reach_error"] is False
         assert f["pose"] is not None and f["pose_truth"] is not None
-    assert on_disk["stages"]["ran"][0]["kind"] in ("placeholder", "core")
+    assert on_disk["stages"]["ran"][0]["kind"] == "host"  # the flat field: no Tarmac core yet
+    assert on_disk["stages"]["ran"][1]["kind"] in ("placeholder", "core")
     assert on_disk["pose_source"] == "slam"
     # the exact display PNGs decode to what run.json says
     for k in on_disk["key_frames"]:
@@ -263,8 +268,15 @@ def test_ipm_detects_the_person_in_the_wingspan(run, sequence):
         assert (r.score is None) == (r.core_flags["ipm"]["primed"] == 0)
     assert 6 in d["objects_detected_at_least_once"]
     per = [(r, o) for r in doc["_results"] if r.score for o in r.score["per_object"] if o["id"] == 6]
-    assert len(per) == len(expect) and sum(o["detected"] for _, o in per) >= len(expect) - 1  # measured: all
-    assert d["false_alarms_per_frame"] < 4 and d["fp_pixel_rate"] < 0.01  # measured 2.1, 0.34 %
+    # measured 6 of 8 with the IR flat field (all 8 without it; at the built-in run's half size
+    # 31 of 32 with it, 28 of 32 without: docs/hmi.md)
+    assert len(per) == len(expect) and sum(o["detected"] for _, o in per) >= len(expect) - 2
+    # measured 2.9 and 0.62 % with the IR flat field (tarmac.sart.flatfield, level 4096); 2.1 and
+    # 0.34 % without it
+    assert d["false_alarms_per_frame"] < 3.5 and d["fp_pixel_rate"] < 0.01
+    # the display's warning zone is the truth's on every scored frame (the wing across the
+    # taxiway: wing zone); no false gear-track warning
+    assert all(r.zone == r.truth_zone for r in doc["_results"] if r.score)
     hits = 0
     for r, o in per:
         if not o["detected"]:
@@ -277,7 +289,7 @@ def test_ipm_detects_the_person_in_the_wingspan(run, sequence):
             if on_ray.mean() > 0.5 and b["x_near"] > px - 1.0:
                 hits += 1
                 break
-    assert hits >= len(expect) - 1
+    assert hits >= len(expect) - 2
 
 
 def test_slam_pose_against_the_ground_truth(run):

@@ -45,6 +45,8 @@ def register(sub):
     p.add_argument("--aircraft", default="A320", choices=sorted(AIRCRAFT), help="envelope of this type (default A320)")
     p.add_argument("--lookahead", type=float, default=40.0, metavar="M", help="envelope length ahead (default 40 m)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--no-flat-field", action="store_true",
+                   help="skip the IR flat-field correction (calib/ir_flat_*.png) before CLAHE, to compare")
     p.set_defaults(func=run)
 
 
@@ -65,7 +67,8 @@ def run(args) -> int:
         if out.resolve() == seq_dir.resolve():
             raise TarmacError("OUT_DIR must not be the sequence folder")
     doc = run_sequence(seq_dir, out, frames=args.frames, backend=args.backend, aircraft=args.aircraft,
-                       lookahead=args.lookahead, progress=not args.no_progress)
+                       lookahead=args.lookahead, progress=not args.no_progress,
+                       flat_field=not args.no_flat_field)
     print(doc["summary"])
     m = doc["metrics"]
     if "registration_ground_error_ir_px" in m:

@@ -170,7 +170,7 @@ class Pipeline:
     """The per-frame LDF of one sequence (both cameras ``ir`` and ``vis`` required)."""
 
     def __init__(self, seq, envelope: Envelope, *, backend: str = "model", fusion_mode: str = "max",
-                 threads: int = 2, metrics: bool = True):
+                 threads: int = 2, metrics: bool = True, flat_field: bool = True):
         for cam in ("ir", "vis"):
             if cam not in seq.cameras:
                 raise TarmacError(f"{seq.path}: tarmac run needs the ir/ and vis/ cameras "
@@ -194,6 +194,18 @@ class Pipeline:
             from tarmac.geometry.ground import pixel_rays
             self.rays = pixel_rays(self.cal_vis)
         self.available = stages.list_stages()
+        #: the IR camera's two-point flat field (lens vignette + residual fixed pattern) from the
+        #: sequence's calib/ir_flat_*.png, before CLAHE (tarmac.sart.flatfield); None: not applied
+        self.flat = None
+        self.flat_note = "off (flat_field=False)" if not flat_field else "the sequence has no calib/ir_flat_*.png"
+        if flat_field:
+            frames = seq.ir_flat()
+            if frames is not None:
+                from tarmac.sart.flatfield import FlatField
+                self.flat = FlatField(*frames)
+                lo, hi = self.flat.gain_range
+                self.flat_note = f"from calib/ir_flat_cold.png, ir_flat_hot.png: gains {lo:.3f} .. {hi:.3f}"
+        self.table_info["ir_flat"] = self.flat_note
         self.gaps = frame_gaps(seq.times)
         from tarmac.geometry.homography import BirdsEye
         self.bev = BirdsEye(BEV_X, BEV_Y, BEV_RES)
@@ -245,6 +257,11 @@ class Pipeline:
 
     def _stage_list(self):
         s = []
+        if self.flat is not None:
+            s.append((StageInfo("ir_flat", "host", None,
+                                "two-point flat field of the IR counts (lens vignette, residual fixed pattern; "
+                                "Q2.14 gain + offset per pixel, tarmac.sart.flatfield): " + self.flat_note),
+                      self._ir_flat))
         if "clahe" in self.available:
             s.append((StageInfo("ir_8bit", "core", "clahe", "pre-histogram + CLAHE (16 -> 8 bit)"), self._ir_clahe))
         else:
@@ -350,12 +367,15 @@ class Pipeline:
         self._spreads.append(spread)
         return False
 
+    def _ir_flat(self, f):
+        f["ir16_flat"] = self.flat.apply(f["ir16"])
+
     def _hold_or(self, f, make):
-        if self._nuc_check(f):
+        if self._nuc_check(f):  # on the raw counts: the shutter is inside the lens (no vignette)
             # the shutter frame carries no scene: the display keeps the last scene frame
             f["ir8"] = self._ir_prev if self._ir_prev is not None else np.zeros_like(f["ir16"], np.uint8)
             return
-        f["ir8"] = make(f["ir16"])
+        f["ir8"] = make(f.get("ir16_flat", f["ir16"]))
         self._ir_prev = f["ir8"]
 
     def _ir_stretch(self, f):

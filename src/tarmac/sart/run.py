@@ -52,7 +52,7 @@ def _key_frames(results, n_frames):
 
 def run_sequence(seq_dir, out_dir, *, frames: int | None = None, backend: str = "model",
                  aircraft: str = "A320", lookahead: float = 40.0, progress: bool = True,
-                 keep_arrays: bool = False, log=print) -> dict:
+                 keep_arrays: bool = False, log=print, flat_field: bool = True) -> dict:
     """Run the SART pipeline on a sequence folder; returns the ``run.json`` document
     (with ``_results``, the per-frame :class:`FrameResult` objects, when ``keep_arrays``)."""
     from tqdm import tqdm
@@ -71,7 +71,7 @@ def run_sequence(seq_dir, out_dir, *, frames: int | None = None, backend: str = 
     n = len(seq) if frames is None else int(frames)
     if not 1 <= n <= len(seq):
         raise TarmacError(f"--frames must be within 1 .. {len(seq)} for this sequence (got {frames})")
-    pipe = Pipeline(seq, env, backend=backend)
+    pipe = Pipeline(seq, env, backend=backend, flat_field=flat_field)
     notes = []
     if not pipe.has_truth:
         notes.append("this sequence has no ground truth (truth/vis/ absent): obstacle and registration "

@@ -186,6 +186,10 @@ def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progr
     imu = simulate_imu(traj.profile, traj.times[0], traj.times[-1], rate=imu_rate, noise=imu_noise, seed=seed)
     odo = simulate_odometry(traj.profile, traj.times, noise=odo_noise, seed=seed)
     lm = airport.landmarks()
+    if "ir" in cams:
+        from tarmac.scene.flat import FLAT_FRAMES, FLAT_TEMPS_K, flat_frames
+
+        writer.write_ir_flat(flat_frames(cams["ir"], seed))
     writer.write_groundtruth(traj.times, traj.poses)
     writer.write_imu(imu)
     writer.write_odometry(odo)
@@ -204,6 +208,9 @@ def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progr
         **({"blurred_frames": blurs, "blur_px": int(blur_px)} if blurs else {}),
         **({"ir_gain_jump": {"frame": int(gain_jump[0]), "factor": float(gain_jump[1])}} if gain_jump else {}),
         "cameras": list(cams),
+        **({"ir_flat_field": {"files": ["calib/ir_flat_cold.png", "calib/ir_flat_hot.png"],
+                              "black_body_K": list(FLAT_TEMPS_K), "frames_averaged": FLAT_FRAMES}}
+           if "ir" in cams else {}),
         **({"stereo_baseline_m": float(-cams["vis_right"].T_vehicle_camera[1, 3] + cams["vis"].T_vehicle_camera[1, 3])}
            if "vis_right" in cams and "vis" in cams else {}),
         "image_size": {n: list(c.calib.image_size) for n, c in cams.items()},

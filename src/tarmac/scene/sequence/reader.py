@@ -93,6 +93,24 @@ class Sequence:
     def vis(self, i: int) -> np.ndarray:
         return self.image("vis", i)
 
+    def ir_flat(self):
+        """The IR camera's flat-field frames ``(cold, hot)`` (uint16, ``calib/ir_flat_*.png``,
+        ``tarmac.scene.flat``), or None when the sequence has none."""
+        from tarmac.scene.flat import FLAT_FILES
+
+        paths = [self.path / "calib" / n for n in FLAT_FILES]
+        if "ir" not in self.cameras or not all(p.is_file() for p in paths):
+            return None
+        cal = self.calib["ir"]
+        out = []
+        for p in paths:
+            img = decode_png(p, self.path)
+            if img.shape != (cal.height, cal.width) or img.dtype != np.uint16:
+                raise TarmacError(f"calib/{p.name}: must be uint16 {cal.width}x{cal.height} "
+                                  f"(got {img.dtype} {img.shape[1::-1]})")
+            out.append(img)
+        return tuple(out)
+
     def vis_right(self, i: int) -> np.ndarray:
         """Frame ``i`` of the optional right visible camera (stereo sequences)."""
         return self.image("vis_right", i)

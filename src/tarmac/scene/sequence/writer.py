@@ -173,6 +173,18 @@ class SequenceWriter:
         for (path, _, _), data in zip(jobs, blobs):
             atomic_write_bytes(path, data)
 
+    def write_ir_flat(self, frames) -> None:
+        """The IR camera's flat-field frames ``[cold, hot]`` (uint16, the IR frame size) as
+        ``calib/ir_flat_cold.png`` / ``calib/ir_flat_hot.png`` (``tarmac.scene.flat``)."""
+        from tarmac.scene.flat import FLAT_FILES
+
+        w, h = self.calib["ir"].image_size
+        for name, img in zip(FLAT_FILES, frames):
+            img = np.asarray(img)
+            if img.shape != (h, w) or img.dtype != np.uint16:
+                raise TarmacError(f"calib/{name}: must be uint16 {w}x{h} (got {img.dtype} {img.shape})")
+            atomic_write_bytes(self.root / "calib" / name, encode_png(img, PNG_FRAME_PARAMS["grey"]))
+
     def write_occupancy_spec(self, spec, clearance_m: float) -> None:
         """``truth/occupancy/grid.yaml``: the grid of the occupancy truth (see ``tarmac.scene.occupancy``)."""
         from tarmac.scene.occupancy import write_grid_spec
