@@ -27,6 +27,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from numba import njit
 
 SEED = 20120901  # fixed: changing it changes every descriptor and the RTL package
 PATCH = 25
@@ -36,10 +37,20 @@ MARGIN = RADIUS + SMOOTH_RADIUS
 N_BITS = (128, 256)
 
 
+_PATTERNS: dict = {}
+
+
 def pattern(n_bits: int = 256, seed: int = SEED) -> np.ndarray:
     """The comparison pairs, ``n_bits x 4`` int64: ``dx1, dy1, dx2, dy2``."""
     if n_bits not in N_BITS:
         raise ValueError(f"n_bits must be 128 or 256 (got {n_bits})")
+    key = (n_bits, seed)
+    if key not in _PATTERNS:  # drawn once per process (a copy each call: callers may write)
+        _PATTERNS[key] = _draw_pattern(n_bits, seed)
+    return _PATTERNS[key].copy()
+
+
+def _draw_pattern(n_bits: int, seed: int) -> np.ndarray:
     rng = np.random.default_rng(seed)
     pairs = []
     while len(pairs) < 256:
@@ -55,16 +66,30 @@ def smooth(img: np.ndarray) -> np.ndarray:
     img = np.asarray(img)
     if img.ndim != 2 or img.dtype != np.uint8:
         raise ValueError(f"expected an H x W uint8 image, got {img.dtype} {img.shape}")
-    k = np.array([1, 4, 6, 4, 1], np.int64)
-    f = img.astype(np.int64)
-    h, w = f.shape
     out = img.copy()
+    h, w = img.shape
     if h < 5 or w < 5:
         return out
-    rows = sum(k[i] * f[:, i:w - 4 + i] for i in range(5))
-    s = sum(k[j] * rows[j:h - 4 + j] for j in range(5))
-    out[2:h - 2, 2:w - 2] = ((s + 128) >> 8).astype(np.uint8)
+    _smooth(np.ascontiguousarray(img), out)
     return out
+
+
+@njit(cache=True, nogil=True)
+def _smooth(img, out):
+    # the row pass of rows y-2 .. y+2 kept in a ring of five (sums < 2^16 * 16: int32), then the
+    # column pass; the same integers as the separable formula, so the same rounding
+    h, w = img.shape
+    ring = np.zeros((5, w), np.int32)
+    for y in range(h):
+        r = ring[y % 5]
+        row = img[y]
+        for x in range(2, w - 2):
+            r[x] = (np.int32(row[x - 2]) + row[x + 2]) + 4 * (np.int32(row[x - 1]) + row[x + 1]) + 6 * np.int32(row[x])
+        if y >= 4:
+            r0, r1, r2, r3, r4 = ring[(y - 4) % 5], ring[(y - 3) % 5], ring[(y - 2) % 5], ring[(y - 1) % 5], r
+            o = out[y - 2]
+            for x in range(2, w - 2):
+                o[x] = ((r0[x] + r4[x]) + 4 * (r1[x] + r3[x]) + 6 * r2[x] + 128) >> 8
 
 
 def describable(shape, xs, ys) -> np.ndarray:

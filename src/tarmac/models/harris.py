@@ -58,7 +58,7 @@ def check_image(img) -> np.ndarray:
     return img
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _gradients(img, ix, iy):
     h, w = img.shape
     for y in range(1, h - 1):
@@ -70,30 +70,42 @@ def _gradients(img, ix, iy):
             iy[y, x] = (np.int32(r2[x - 1]) + r2[x] + r2[x + 1]) - (np.int32(r0[x - 1]) + r0[x] + r0[x + 1])
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _response(ix, iy, k_num, k_shift, out):
     h, w = ix.shape
-    # products fit int32 (u20, s21), and so do their weighted sums (< 2^27)
-    pxx = ix * ix
-    pyy = iy * iy
-    pxy = ix * iy
-    half = np.int64(1) << (M_SHIFT - 1)
-    vxx = np.empty(w, np.int64)
-    vyy = np.empty(w, np.int64)
-    vxy = np.empty(w, np.int64)
+    # Ix^2, Iy^2 (u20), Ix*Iy (s21) and their 3x3 weighted sums (< 2^28) all fit int32; only
+    # the response's products need 64 bits. One pass per row: the three column sums of the
+    # products over rows y-1..y+1, then the mask as 10 * box + 6 * plus + 10 * centre.
+    half = np.int32(1) << (M_SHIFT - 1)
+    vxx = np.zeros(w, np.int32)
+    vyy = np.zeros(w, np.int32)
+    vxy = np.zeros(w, np.int32)
+    cxx = np.zeros(w, np.int32)
+    cyy = np.zeros(w, np.int32)
+    cxy = np.zeros(w, np.int32)
     for y in range(2, h - 2):
-        # column sums of three rows; the mask is 10 * box + 6 * plus + 10 * centre
+        a0 = ix[y - 1]
+        a1 = ix[y]
+        a2 = ix[y + 1]
+        b0 = iy[y - 1]
+        b1 = iy[y]
+        b2 = iy[y + 1]
         for x in range(1, w - 1):
-            vxx[x] = np.int64(pxx[y - 1, x]) + pxx[y, x] + pxx[y + 1, x]
-            vyy[x] = np.int64(pyy[y - 1, x]) + pyy[y, x] + pyy[y + 1, x]
-            vxy[x] = np.int64(pxy[y - 1, x]) + pxy[y, x] + pxy[y + 1, x]
+            p0, p1, p2 = a0[x], a1[x], a2[x]
+            q0, q1, q2 = b0[x], b1[x], b2[x]
+            cxx[x] = p1 * p1
+            cyy[x] = q1 * q1
+            cxy[x] = p1 * q1
+            vxx[x] = p0 * p0 + cxx[x] + p2 * p2
+            vyy[x] = q0 * q0 + cyy[x] + q2 * q2
+            vxy[x] = p0 * q0 + cxy[x] + p2 * q2
         for x in range(2, w - 2):
-            sxx = 10 * (vxx[x - 1] + vxx[x] + vxx[x + 1]) + 6 * (vxx[x] + pxx[y, x - 1] + pxx[y, x + 1]) + 10 * np.int64(pxx[y, x])
-            syy = 10 * (vyy[x - 1] + vyy[x] + vyy[x + 1]) + 6 * (vyy[x] + pyy[y, x - 1] + pyy[y, x + 1]) + 10 * np.int64(pyy[y, x])
-            sxy = 10 * (vxy[x - 1] + vxy[x] + vxy[x + 1]) + 6 * (vxy[x] + pxy[y, x - 1] + pxy[y, x + 1]) + 10 * np.int64(pxy[y, x])
-            a = (sxx + half) >> M_SHIFT
-            c = (syy + half) >> M_SHIFT
-            b = (sxy + half) >> M_SHIFT
+            sxx = 10 * (vxx[x - 1] + vxx[x] + vxx[x + 1]) + 6 * (vxx[x] + cxx[x - 1] + cxx[x + 1]) + 10 * cxx[x]
+            syy = 10 * (vyy[x - 1] + vyy[x] + vyy[x + 1]) + 6 * (vyy[x] + cyy[x - 1] + cyy[x + 1]) + 10 * cyy[x]
+            sxy = 10 * (vxy[x - 1] + vxy[x] + vxy[x + 1]) + 6 * (vxy[x] + cxy[x - 1] + cxy[x + 1]) + 10 * cxy[x]
+            a = np.int64((sxx + half) >> M_SHIFT)
+            c = np.int64((syy + half) >> M_SHIFT)
+            b = np.int64((sxy + half) >> M_SHIFT)
             t = a + c
             out[y, x] = a * c - b * b - ((k_num * t * t) >> k_shift)
 
