@@ -186,6 +186,22 @@ MAP = (468, DATA_LINES + 576, 300, HEIGHT - DATA_LINES - 576)
 MAP_RES = 0.4
 
 
+_PLANES: dict = {}
+
+
+def _blend(img: np.ndarray, mask: np.ndarray, colour, alpha: float) -> None:
+    """``img = (1 - alpha) img + alpha colour`` (rounded) where ``mask`` is non-zero, in place:
+    whole-image OpenCV passes instead of boolean indexing (which costs ~15 ms at 768x576)."""
+    if not mask.any():
+        return
+    key = (img.shape, tuple(colour))
+    plane = _PLANES.get(key)
+    if plane is None:
+        plane = _PLANES[key] = np.full(img.shape, colour, np.uint8)
+    tinted = cv2.addWeighted(img, 1.0 - alpha, plane, alpha, 0.0)
+    cv2.copyTo(tinted, mask, img)
+
+
 def compose(f: dict, pipeline) -> np.ndarray:
     """The display frame (binary result lines + picture) of one processed frame."""
     env = pipeline.envelope
@@ -196,11 +212,12 @@ def compose(f: dict, pipeline) -> np.ndarray:
     img = np.zeros((HEIGHT, WIDTH, 3), np.uint8)
     x, y, w, h = VIEW
     sx, sy = w / pipeline.view_size[0], h / pipeline.view_size[1]
-    view = cv2.resize(f["fused"], (w, h), interpolation=cv2.INTER_AREA)
+    # bilinear for the 3/4 scale: 1.1 ms against INTER_AREA's 5.4 ms (one core, 1024x768 RGB)
+    view = cv2.resize(f["fused"], (w, h), interpolation=cv2.INTER_LINEAR)
     if "contour" in f:
         # the Sobel core's binary contours, kept where any source pixel of a display pixel is one
-        c = cv2.resize(cv2.dilate(f["contour"], np.ones((2, 2), np.uint8)), (w, h), interpolation=cv2.INTER_NEAREST) > 0
-        view[c] = (0.5 * view[c] + 0.5 * np.array(CONTOUR_COLOUR)).astype(np.uint8)
+        c = cv2.resize(cv2.dilate(f["contour"], np.ones((2, 2), np.uint8)), (w, h), interpolation=cv2.INTER_NEAREST)
+        _blend(view, c, CONTOUR_COLOUR, 0.5)
     for o in f.get("obstacles", []):
         col = ZONE_COLOURS[o["zone"]]
         for cnt in o.get("_outlines", []):
@@ -222,10 +239,10 @@ def compose(f: dict, pipeline) -> np.ndarray:
         bev = np.zeros((bh, bw, 3), np.uint8)
     det = f.get("ipm")
     if det is not None:
-        m = det["mask"] > 0
+        m = (det["mask"] > 0).astype(np.uint8)
         if m.shape != (bh, bw):
-            m = cv2.resize(m.astype(np.uint8), (bw, bh), interpolation=cv2.INTER_NEAREST) > 0
-        bev[m] = (0.4 * bev[m] + 0.6 * np.array((255, 0, 255))).astype(np.uint8)
+            m = cv2.resize(m, (bw, bh), interpolation=cv2.INTER_NEAREST)
+        _blend(bev, m, (255, 0, 255), 0.6)
     draw_envelope(bev, pipeline.bev, env)
     for o in f.get("obstacles", []):
         g = o.get("_ground")

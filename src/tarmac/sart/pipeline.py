@@ -238,6 +238,12 @@ class Pipeline:
         #: 2: the visible lane (remap_vis, Harris, SLAM, truth) on a second thread beside the
         #: IR / fusion / bird's-eye / IPM lane, and the next frame's files read ahead; 1: in order
         self.threads = int(threads)
+        # one BLAS thread: the filter's matrices are ~200 x 200, and OpenBLAS's worker threads
+        # only spin against the two lanes on a 2-core machine (measured: SLAM 26 -> 17 ms CPU of
+        # its thread, the process 150 -> 129 ms per full-size frame); restored by close()
+        from threadpoolctl import threadpool_limits
+
+        self._blas_limit = threadpool_limits(1, user_api="blas")
         self._pool = None
         self._next = None
         self.stages = self._stage_list()
@@ -628,6 +634,9 @@ class Pipeline:
         if self._pool is not None:
             self._pool.shutdown(wait=True)
             self._pool = None
+        if self._blas_limit is not None:
+            self._blas_limit.restore_original_limits()
+            self._blas_limit = None
 
     def run_frame(self, i: int, keep_arrays: bool = False) -> FrameResult:
         import threading
