@@ -196,10 +196,12 @@ def _words(n, d, w, h, ws, hs, seed, out):
 
 
 @njit(cache=True, nogil=True, boundscheck=False)
-def _warp_planes(planes, n, d, ws, hs, seed, outs, reach_up, reach_down, fill):
+def _warp_planes(planes, n, d, ws, hs, seed, outs, reach_up, reach_down, fill, out_w, out_h):
     # The generator and the remap back end fused row by row (same kernels as remap_model,
     # so the result is remap_model(frame, warp_words(...)) by construction): a row of words
-    # never leaves the L1 cache. Returns (reach count, first reach index).
+    # never leaves the L1 cache. Returns (reach count, first reach index). Every word of the
+    # streamed frame is generated and decoded (the reach flags count them all), but only the
+    # out_w x out_h pixels the model returns are interpolated (outs is garbage elsewhere).
     h, w = planes[0].shape
     nc = len(planes)
     span = np.uint32(reach_up + reach_down)
@@ -221,9 +223,10 @@ def _warp_planes(planes, n, d, ws, hs, seed, outs, reach_up, reach_down, fill):
                     first = y * w + x
                     break
         count += k
-        for c in range(nc):
-            _gather(q[c], idx, g)
-            _combine(g, frac, idx, fill[c], outs[c][y])
+        if y < out_h:
+            for c in range(nc):
+                _gather(q[c], idx[:out_w], g[:out_w])
+                _combine(g[:out_w], frac[:out_w], idx[:out_w], fill[c], outs[c][y][:out_w])
     return count, first
 
 
@@ -352,9 +355,9 @@ def warp_model(frame, h_src_to_out, *, size=None, n_lines: int = 256, fill=0, re
         planes = tuple(np.ascontiguousarray(p) for p in cv2.split(np.ascontiguousarray(f)))
     outs = tuple(np.empty((fh, fw), np.uint8) for _ in planes)
     count, first = _warp_planes(planes, np.ascontiguousarray(coefs.n), np.ascontiguousarray(coefs.d), src[0], src[1],
-                                SEED, outs, up, down, np.ascontiguousarray(fill_arr, dtype=np.uint8))
-    out = outs[0] if nc == 1 else cv2.merge(outs)
-    out = np.ascontiguousarray(out[:out_h, :out_w])
+                                SEED, outs, up, down, np.ascontiguousarray(fill_arr, dtype=np.uint8), out_w, out_h)
+    outs = tuple(o[:out_h, :out_w] for o in outs)
+    out = np.ascontiguousarray(outs[0]) if nc == 1 else cv2.merge(outs)
     flags = {"reach_error": bool(count > 0), "reach_pixels": int(count),
              "first_reach_pixel": (int(first % fw), int(first // fw)) if count else None}
     return (out, flags) if return_flags else out
