@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import cv2
 import numpy as np
+from numba import njit
 
 from tarmac import stages
 from tarmac.geometry.homography import planar_motion, relative_planar_motion
@@ -40,8 +41,17 @@ def pose_matrix(x, y, yaw) -> np.ndarray:
 
 def grey(rgb: np.ndarray) -> np.ndarray:
     """``(29 B + 150 G + 77 R + 128) >> 8`` of an RGB frame (``tarmac.ipm.pipeline.luma``'s weights)."""
-    r, g, b = (rgb[..., k].astype(np.uint16) for k in range(3))
-    return ((29 * b + 150 * g + 77 * r + 128) >> 8).astype(np.uint8)
+    rgb = np.ascontiguousarray(rgb)
+    out = np.empty(rgb.shape[:2], np.uint8)
+    _grey(rgb.reshape(-1, 3), out.reshape(-1))
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _grey(rgb, out):
+    # one pass (the NumPy form made six full-frame uint16 temporaries: 3.5 ms at 1024x768)
+    for i in range(out.shape[0]):
+        out[i] = (29 * np.int32(rgb[i, 2]) + 150 * np.int32(rgb[i, 1]) + 77 * np.int32(rgb[i, 0]) + 128) >> 8
 
 
 class BevIpm:
@@ -76,9 +86,16 @@ class BevIpm:
         mot = relative_planar_motion(prev[1], pose_T)
         H = self.grid_motion(*mot)
         wset = {"size": None, "n_lines": self.s.n_lines, "fill": 0}
-        b, winfo = stages.run("warp", {"frame": prev[0], "homography": H}, wset, backend=self.backend)
-        vprev, _ = stages.run("warp", {"frame": self.valid.astype(np.uint8) * 255, "homography": H}, wset,
-                              backend="model")
+        mask = self.valid.astype(np.uint8) * 255
+        if self.backend == "model":
+            # frame and mask as two planes of one RGB888 frame: the warp interpolates each plane
+            # alone with the same words, so these are the two mono8 warps' pixels and flags, for
+            # one coefficient generation instead of two
+            both, winfo = stages.run("warp", {"frame": np.dstack([prev[0], mask, mask]), "homography": H}, wset)
+            b, vprev = np.ascontiguousarray(both[..., 0]), both[..., 1]
+        else:
+            b, winfo = stages.run("warp", {"frame": prev[0], "homography": H}, wset, backend=self.backend)
+            vprev, _ = stages.run("warp", {"frame": mask, "homography": H}, wset, backend="model")
         valid = self.valid & (vprev == 255)
         # the two instants' photometry matched (CLAHE's tables and the cameras' gains move)
         gain, offset = photometric_gain_offset(a, b, valid)

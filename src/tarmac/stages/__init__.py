@@ -31,6 +31,7 @@ into a clear message, and an RTL build or simulation failure into one line.
 from __future__ import annotations
 
 import importlib
+import os
 import pkgutil
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -56,9 +57,25 @@ def _module_name(core: str) -> str:
     return core.replace("/", "_")
 
 
+_LISTED: dict = {}
+
+
 def list_stages() -> list[str]:
-    """Names of the cores that have an entry point (module names, ``_`` for ``/``)."""
-    return sorted(m.name for m in pkgutil.iter_modules(__path__) if not m.name.startswith("_"))
+    """Names of the cores that have an entry point (module names, ``_`` for ``/``).
+
+    Kept per search path and the folders' modification times: ``tarmac run`` calls a stage
+    about ten times a frame, and a folder scan each time cost ~2 ms per frame."""
+    try:
+        key = tuple((p, os.stat(p).st_mtime_ns) for p in __path__)
+    except OSError:
+        key = None
+    names = _LISTED.get(key) if key is not None else None
+    if names is None:
+        names = sorted(m.name for m in pkgutil.iter_modules(__path__) if not m.name.startswith("_"))
+        if key is not None:
+            _LISTED.clear()
+            _LISTED[key] = names
+    return list(names)
 
 
 def get_stage(core: str) -> Stage:
