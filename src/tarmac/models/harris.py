@@ -159,7 +159,7 @@ class TilePoints:
                  "tile": int(e) // self.k} for e in self.in_frame() if self.valid[e]]
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _tiles(r, inner, tile_log2, tiles_x, n_tiles, bx, by, br):
     h, w = r.shape
     for y in range(h):

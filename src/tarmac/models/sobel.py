@@ -30,7 +30,7 @@ def grey(rgb: np.ndarray) -> np.ndarray:
     return ((77 * c[..., 0] + 150 * c[..., 1] + 29 * c[..., 2] + 128) >> 8).astype(np.uint8)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _magnitude(y, out):
     h, w = y.shape
     for j in range(1, h - 1):
@@ -56,7 +56,7 @@ def magnitude(y: np.ndarray) -> np.ndarray:
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _contour(mag, threshold, out):
     h, w = mag.shape
     for j in range(h):

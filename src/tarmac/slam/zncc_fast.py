@@ -20,7 +20,7 @@ except ImportError:  # pragma: no cover
     numba = None
 
 if numba is not None:
-    @numba.njit(cache=True)
+    @numba.njit(cache=True, nogil=True)
     def _isqrt(x):
         r = np.int64(np.sqrt(np.float64(x)))
         while r * r > x:
@@ -29,7 +29,7 @@ if numba is not None:
             r += 1
         return r
 
-    @numba.njit(cache=True)
+    @numba.njit(cache=True, nogil=True)
     def _zncc_map(sig, region):
         P = 11
         n = P * P
