@@ -67,6 +67,9 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--frames", type=int, default=10)
     ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results" / "run.md")
+    ap.add_argument("--seq", type=Path, help="run on this full-size sequence folder (rendered by an earlier run of "
+                    "this script's generate_sequence call) instead of rendering one; the renderer is then not timed")
+    ap.add_argument("--repeats", type=int, default=1, help="runs of each pipeline configuration (medians over all)")
     args = ap.parse_args(argv)
     if args.frames < 8:
         ap.error("--frames must be >= 8 (IPM runs from frame 6 on: CLAHE's table, then frame n - 4)")
@@ -76,18 +79,34 @@ def main(argv=None) -> int:
     from tarmac.scene.sequence import load_sequence
 
     with tempfile.TemporaryDirectory() as tmp:
-        t0 = time.perf_counter()
-        generate_sequence(Path(tmp) / "s", preset="night-fog", frames=args.frames, start=16.5, progress=False)
-        render_fps = args.frames / (time.perf_counter() - t0)
-        seq = load_sequence(Path(tmp) / "s")
-        pipe, (per, cpu), walls1, cpus1, full = _run(seq, 1, args.frames)
-        _, _, walls2, cpus2, full2 = _run(seq, 2, args.frames)
+        render_fps = None
+        if args.seq is None:
+            t0 = time.perf_counter()
+            generate_sequence(Path(tmp) / "s", preset="night-fog", frames=args.frames, start=16.5, progress=False)
+            render_fps = args.frames / (time.perf_counter() - t0)
+            seq = load_sequence(Path(tmp) / "s")
+        else:
+            seq = load_sequence(args.seq)
+            args.frames = min(args.frames, len(seq))
+        per, cpu, walls1, cpus1, full, walls2, cpus2, full2 = {}, {}, [], [], [], [], [], []
+        for rep in range(args.repeats):  # alternate the two configurations (the load drifts)
+            pipe, (p1, c1), w1, u1, f1 = _run(seq, 1, args.frames)
+            for d, src in ((per, p1), (cpu, c1)):
+                for k, v in src.items():
+                    d.setdefault(k, []).extend(v)
+            walls1 += [w1[i] for i in f1]
+            cpus1 += [u1[i] for i in f1]
+            full = f1
+            _, _, w2, u2, f2 = _run(seq, 2, args.frames)
+            walls2 += [w2[i] for i in f2]
+            cpus2 += [u2[i] for i in f2]
+            full2 = f2
         model = {k: float(np.median(v)) for k, v in per.items() if k != "frame"}
         model_cpu = {k: float(np.median(v)) for k, v in cpu.items()}
-        seq_frame = float(np.median([walls1[i] for i in full]))
-        two_frame = float(np.median([walls2[i] for i in full2]))
-        cpu1 = float(np.median([cpus1[i] for i in full]))
-        cpu2 = float(np.median([cpus2[i] for i in full2]))
+        seq_frame = float(np.median(walls1))
+        two_frame = float(np.median(walls2))
+        cpu1 = float(np.median(cpus1))
+        cpu2 = float(np.median(cpus2))
 
         # the OpenCV chain on the same inputs and geometry
         k = full[-1]
@@ -170,7 +189,8 @@ def main(argv=None) -> int:
     w, h = reg.out_size
     lines = ["# `tarmac run` frame at full size, stage by stage (bench/bench_run.py)", "", machine_line(), "",
              f"IR 1024x768 + visible 960x720 (night-fog, rendered), common view {w}x{h}; {args.frames} frames, "
-             f"medians over the {len(full)} frames where every stage runs (frames {full[0]}..{full[-1]}); "
+             f"medians over the {len(full)} frames where every stage runs (frames {full[0]}..{full[-1]}) "
+             f"of {args.repeats} run(s) of each configuration; "
              "model backend, no truth stages; OpenCV one thread.", "",
              "The machine was shared (load average in the header's run far above its 2 cores): wall times "
              "measure the share this process got, CPU times (`time.thread_time` of the thread that ran the "
@@ -183,7 +203,8 @@ def main(argv=None) -> int:
              "| whole frame | wall (ms) | frames/s | CPU time of the process (ms) |", "|---|---:|---:|---:|",
              f"| in order, one thread | {seq_frame:.1f} | {1e3 / seq_frame:.2f} | {cpu1:.1f} |",
              f"| two lanes on two threads + read-ahead | {two_frame:.1f} | {1e3 / two_frame:.2f} | {cpu2:.1f} |", "",
-             f"Renderer (both cameras, full size, with truth): {render_fps:.2f} frames/s.", "",
+             ("Renderer: not timed in this run (--seq)." if render_fps is None else
+              f"Renderer (both cameras, full size, with truth): {render_fps:.2f} frames/s."), "",
              "## What stands in the way of 30 frames/s (33.3 ms per frame)", ""]
     ranked = sorted(model_cpu.items(), key=lambda kv: -kv[1])
     lines += ["Stages by CPU time: " + ", ".join(f"{k} {v:.1f} ms" for k, v in ranked[:8]) + ".", ""]
@@ -200,14 +221,15 @@ def main(argv=None) -> int:
               f"30 landmarks) and the display {model_cpu.get('hmi', 0):.0f} ms.",
               f"* Two lanes: the visible lane (remap_vis, Harris, SLAM) {lane_b:.0f} ms, the other "
               f"{lane_a:.0f} ms; on two idle cores a frame could take no less than {bound:.0f} ms "
-              f"({1e3 / bound:.1f} frames/s) — the GIL-holding stages (Harris, Sobel, the filter, the display) "
-              "serialise part of that. On this shared machine the lanes' gain is the wall-time row above.",
+              f"({1e3 / bound:.1f} frames/s) — the GIL-holding parts (the filter's NumPy / Python, the display's "
+              "Python, the morphology model) serialise part of that. On this shared machine the lanes' gain "
+              "is the wall-time row above.",
               "* For 30 frames/s (33 ms) the CPU work must shrink about "
-              f"{stage_cpu / 33.3 / 2:.1f}x even with both cores: Harris (a Numba loop "
-              f"{model_cpu['harris'] / peers_cpu['harris']:.1f}x its OpenCV peer, no `nogil`), the filter "
-              "(numerical Jacobians, a full covariance update per frame), the display (OpenCV drawing and "
-              "the map crop), the bird's-eye view (the warp model streams its frame at max(source, output), "
-              "the whole 1024x768 view for a 384x480 output: "
+              f"{stage_cpu / 33.3 / 2:.1f}x even with both cores (and the lanes split evenly): Harris + BRIEF "
+              f"{model_cpu['harris'] / peers_cpu['harris']:.1f}x `cornerHarris` (which computes no tile "
+              "maxima nor descriptors), the filter (numerical Jacobians, a full covariance update per "
+              "frame), the display (OpenCV drawing and the map crop), the bird's-eye view (the warp model "
+              "streams its frame at max(source, output), the whole 1024x768 view for a 384x480 output: "
               f"{model_cpu['birdseye'] / peers_cpu['birdseye']:.0f}x `warpPerspective`).",
               "* `load` is PNG decoding of the synthetic sequence (read ahead on a third thread in the two-lane "
               "run); a camera link has none.",
