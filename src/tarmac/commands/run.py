@@ -6,7 +6,7 @@ Without SEQ_DIR it first renders the built-in sequence into OUT_DIR/sequence: 40
 the synthetic airport (default weather night-fog) at half sensor size (IR 512x384, visible
 480x360), taxiing at ~7 m/s from 16.5 s into the route past a person 4 m left of the centre
 line towards an aircraft wing across the taxiway, with one IR NUC shutter frame and one dropped
-frame; about 25 s of CPU time on 2 cores.
+frame; about 21 s of CPU time on 2 cores (2026-12-24).
 With SEQ_DIR it runs on that sequence folder (``docs/scene.md``), a real drive without
 ground truth included (the metrics that need truth are then skipped, said once).
 
