@@ -6,7 +6,7 @@ Without SEQ_DIR it first renders the built-in sequence into OUT_DIR/sequence: 40
 the synthetic airport (default weather night-fog) at half sensor size (IR 512x384, visible
 480x360), taxiing at ~7 m/s from 16.5 s into the route past a person 4 m left of the centre
 line towards an aircraft wing across the taxiway, with one IR NUC shutter frame and one dropped
-frame; about 25 s of CPU time on 2 cores.
+frame; about 21 s of CPU time on 2 cores (2026-12-24).
 With SEQ_DIR it runs on that sequence folder (``docs/scene.md``), a real drive without
 ground truth included (the metrics that need truth are then skipped, said once).
 
@@ -44,6 +44,8 @@ def register(sub):
     p.add_argument("--aircraft", default="A320", choices=sorted(AIRCRAFT), help="envelope of this type (default A320)")
     p.add_argument("--lookahead", type=float, default=40.0, metavar="M", help="envelope length ahead (default 40 m)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--no-flat-field", action="store_true",
+                   help="skip the IR flat-field correction (calib/ir_flat_*.png) before CLAHE, to compare")
     p.set_defaults(func=run)
 
 
@@ -64,7 +66,8 @@ def run(args) -> int:
         if out.resolve() == seq_dir.resolve():
             raise TarmacError("OUT_DIR must not be the sequence folder")
     doc = run_sequence(seq_dir, out, frames=args.frames, backend=args.backend, aircraft=args.aircraft,
-                       lookahead=args.lookahead, progress=not args.no_progress)
+                       lookahead=args.lookahead, progress=not args.no_progress,
+                       flat_field=not args.no_flat_field)
     print(doc["summary"])
     m = doc["metrics"]
     if "registration_ground_error_ir_px" in m:

@@ -65,7 +65,7 @@ LAST_FLAG = 1 << 31
 MAX_PATCH_PIXELS = 400  # PW*PH above this, va*vb can leave int64 (n^4 * 127.5^4 < 2^63)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _isqrt(x):
     """Exact floor(sqrt(x)) of one int64 0 <= x < 2^63 (float estimate, integer fix-up)."""
     r = np.int64(np.sqrt(np.float64(x)))
@@ -76,7 +76,7 @@ def _isqrt(x):
     return r
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _isqrt_all(x):
     out = np.empty_like(x)
     for k in range(x.size):
@@ -90,7 +90,7 @@ def isqrt64(x: np.ndarray) -> np.ndarray:
     return _isqrt_all(np.ascontiguousarray(x).ravel()).reshape(x.shape)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _zncc_kernel(sig, region):
     ph, pw = sig.shape
     n = np.int64(ph * pw)

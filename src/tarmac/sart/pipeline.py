@@ -170,7 +170,7 @@ class Pipeline:
     """The per-frame LDF of one sequence (both cameras ``ir`` and ``vis`` required)."""
 
     def __init__(self, seq, envelope: Envelope, *, backend: str = "model", fusion_mode: str = "max",
-                 threads: int = 2, metrics: bool = True):
+                 threads: int = 2, metrics: bool = True, flat_field: bool = True):
         for cam in ("ir", "vis"):
             if cam not in seq.cameras:
                 raise TarmacError(f"{seq.path}: tarmac run needs the ir/ and vis/ cameras "
@@ -194,6 +194,18 @@ class Pipeline:
             from tarmac.geometry.ground import pixel_rays
             self.rays = pixel_rays(self.cal_vis)
         self.available = stages.list_stages()
+        #: the IR camera's two-point flat field (lens vignette + residual fixed pattern) from the
+        #: sequence's calib/ir_flat_*.png, before CLAHE (tarmac.sart.flatfield); None: not applied
+        self.flat = None
+        self.flat_note = "off (flat_field=False)" if not flat_field else "the sequence has no calib/ir_flat_*.png"
+        if flat_field:
+            frames = seq.ir_flat()
+            if frames is not None:
+                from tarmac.sart.flatfield import FlatField
+                self.flat = FlatField(*frames)
+                lo, hi = self.flat.gain_range
+                self.flat_note = f"from calib/ir_flat_cold.png, ir_flat_hot.png: gains {lo:.3f} .. {hi:.3f}"
+        self.table_info["ir_flat"] = self.flat_note
         self.gaps = frame_gaps(seq.times)
         from tarmac.geometry.homography import BirdsEye
         self.bev = BirdsEye(BEV_X, BEV_Y, BEV_RES)
@@ -226,6 +238,12 @@ class Pipeline:
         #: 2: the visible lane (remap_vis, Harris, SLAM, truth) on a second thread beside the
         #: IR / fusion / bird's-eye / IPM lane, and the next frame's files read ahead; 1: in order
         self.threads = int(threads)
+        # one BLAS thread: the filter's matrices are ~200 x 200, and OpenBLAS's worker threads
+        # only spin against the two lanes on a 2-core machine (measured: SLAM 26 -> 17 ms CPU of
+        # its thread, the process 150 -> 129 ms per full-size frame); restored by close()
+        from threadpoolctl import threadpool_limits
+
+        self._blas_limit = threadpool_limits(1, user_api="blas")
         self._pool = None
         self._next = None
         self.stages = self._stage_list()
@@ -245,6 +263,11 @@ class Pipeline:
 
     def _stage_list(self):
         s = []
+        if self.flat is not None:
+            s.append((StageInfo("ir_flat", "host", None,
+                                "two-point flat field of the IR counts (lens vignette, residual fixed pattern; "
+                                "Q2.14 gain + offset per pixel, tarmac.sart.flatfield): " + self.flat_note),
+                      self._ir_flat))
         if "clahe" in self.available:
             s.append((StageInfo("ir_8bit", "core", "clahe", "pre-histogram + CLAHE (16 -> 8 bit)"), self._ir_clahe))
         else:
@@ -350,12 +373,15 @@ class Pipeline:
         self._spreads.append(spread)
         return False
 
+    def _ir_flat(self, f):
+        f["ir16_flat"] = self.flat.apply(f["ir16"])
+
     def _hold_or(self, f, make):
-        if self._nuc_check(f):
+        if self._nuc_check(f):  # on the raw counts: the shutter is inside the lens (no vignette)
             # the shutter frame carries no scene: the display keeps the last scene frame
             f["ir8"] = self._ir_prev if self._ir_prev is not None else np.zeros_like(f["ir16"], np.uint8)
             return
-        f["ir8"] = make(f["ir16"])
+        f["ir8"] = make(f.get("ir16_flat", f["ir16"]))
         self._ir_prev = f["ir8"]
 
     def _ir_stretch(self, f):
@@ -608,6 +634,9 @@ class Pipeline:
         if self._pool is not None:
             self._pool.shutdown(wait=True)
             self._pool = None
+        if self._blas_limit is not None:
+            self._blas_limit.restore_original_limits()
+            self._blas_limit = None
 
     def run_frame(self, i: int, keep_arrays: bool = False) -> FrameResult:
         import threading
