@@ -301,11 +301,12 @@ def _plane_quads(planes):
 
 
 @njit(cache=True, nogil=True, boundscheck=False)
-def _interpolate_row(q, idx, frac, g, fill, outs, y):
-    # Output row y of every plane from its decoded source indices and fractions.
+def _interpolate_row(q, idx, frac, g, fill, outs, y, w):
+    # Pixels 0..w-1 of output row y of every plane from their decoded source indices and
+    # fractions (the warp interpolates only the part of the row its caller keeps).
     for c in range(q.shape[0]):
-        _gather(q[c], idx, g)
-        _combine(g, frac, idx, fill[c], outs[c][y])
+        _gather(q[c], idx[:w], g[:w])
+        _combine(g[:w], frac[:w], idx[:w], fill[c], outs[c][y][:w])
 
 
 @njit(cache=True, nogil=True, boundscheck=False)
@@ -321,7 +322,7 @@ def _remap_planes(planes, table, outs, reach_up, reach_down, fill):
     count = 0
     for y in range(h):
         count += _decode_row(table[y], y, w, h, w, reach_up, span, idx, frac)
-        _interpolate_row(q, idx, frac, g, fill, outs, y)
+        _interpolate_row(q, idx, frac, g, fill, outs, y, w)
     first = _first_reach(table, reach_up, span) if count else -1
     return count, first
 

@@ -220,14 +220,8 @@ def _warp_planes(planes, n, d, ws, hs, seed, outs, reach_up, reach_down, fill, o
                     first = y * w + x
                     break
         count += k
-<<<<<<< HEAD
-        _interpolate_row(q, idx, frac, g, fill, outs, y)
-=======
         if y < out_h:
-            for c in range(nc):
-                _gather(q[c], idx[:out_w], g[:out_w])
-                _combine(g[:out_w], frac[:out_w], idx[:out_w], fill[c], outs[c][y][:out_w])
->>>>>>> s9-run
+            _interpolate_row(q, idx, frac, g, fill, outs, y, out_w)
     return count, first
 
 
