@@ -30,11 +30,15 @@ def test_fast_path_matches_model(stall):
     host = SartHost("small")
     m = SartModel(t, t, {k: int(v) for k, v in host.parameters.items()})
     want = [m.frame(a, b, s) for a, b, s in zip(irs, viss, sets)]
-    r = host.run(irs, viss, t, t, sets, stall_permille=stall, seed=2)
-    assert r.status_err == 0
+    r = host.run(irs, viss, t, t, sets, stall_permille=stall, seed=2, taps=True)
+    assert r.status_err == 0 and r.status == [0] * 4
     for k, f in enumerate(want):
         assert np.array_equal(r.displays[k], f.display), f"display {k}"
         assert np.array_equal(r.points[k], f.points), f"points {k}"
+        # the taps: the top's internal streams (tarmac --backend rtl reads its views there)
+        assert np.array_equal(r.ir8[k], f.ir8), f"ir8 {k}"
+        assert np.array_equal(r.ir_reg[k], f.ir_reg), f"ir_reg {k}"
+        assert np.array_equal(r.vis_reg[k], f.vis_reg), f"vis_reg {k}"
     assert len(r.points) == 4
 
 

@@ -89,6 +89,21 @@ def ir_spread(ir16: np.ndarray) -> float:
     return float(hi - lo)
 
 
+def nuc_frames(ir16s) -> list[bool]:
+    """Which frames of a run from its first frame are NUC shutter frames (the rule of
+    :meth:`Pipeline._nuc_check`: the spread below ``NUC_SPREAD_RATIO`` of the median of the
+    last eight scene frames')."""
+    spreads, out = [], []
+    for ir in ir16s:
+        s = ir_spread(ir)
+        ref = float(np.median(spreads[-8:])) if spreads else None
+        nuc = ref is not None and s < NUC_SPREAD_RATIO * ref
+        if not nuc:
+            spreads.append(s)
+        out.append(bool(nuc))
+    return out
+
+
 def frame_gaps(times) -> np.ndarray:
     """Frames lost before each frame (0 for the first), from the frame times."""
     if times is None or len(times) < 2:
@@ -207,6 +222,12 @@ class Pipeline:
             from tarmac.sart.slam_step import SlamStep
             self.slam = SlamStep(seq, self.K_view, self.view_size, self.T_vis, tile=1 << self.harris_tile_log2)
         self.pose_source = self._pose_source()
+        #: --backend rtl: the stages the SART top covers run on the compiled top
+        #: (tarmac.sart.frontend), the others on their per-core RTL
+        self.top = None
+        if backend == "rtl":
+            from tarmac.sart.frontend import TopFrontEnd
+            self.top = TopFrontEnd(self, len(seq))
         # mono IPM on the bird's-eye view, ego motion from dead reckoning (else the SLAM pose)
         self.ipm = None
         self.ipm_motion = "none"
@@ -243,18 +264,30 @@ class Pipeline:
             return "ground truth"
         return "none"
 
+    def plan(self, frames: int) -> None:
+        """The number of frames the run takes from frame 0 (the top runs them in one go)."""
+        if self.top is not None:
+            from tarmac.sart.frontend import TopFrontEnd
+            self.top = TopFrontEnd(self, int(frames))
+
     def _stage_list(self):
         s = []
-        if "clahe" in self.available:
+        if self.top is not None:
+            s.append((StageInfo("sart_top", "core", "sart",
+                                "tarmac_sart_top on the compiled Verilator fast path (tarmac.sart.host): "
+                                "pre-histogram + CLAHE -> remap IR, remap visible, fusion "
+                                f"(mode {self.fusion_mode}), the sequence streamed from reset"), self._sart_top))
+        elif "clahe" in self.available:
             s.append((StageInfo("ir_8bit", "core", "clahe", "pre-histogram + CLAHE (16 -> 8 bit)"), self._ir_clahe))
         else:
             s.append((StageInfo("ir_8bit", "placeholder", None,
                                 "percentile stretch 1..99 % -> 0..255 (tarmac.scene.render.ir_to_uint8; stands in for prehist + CLAHE)"),
                       self._ir_stretch))
-        s.append((StageInfo("remap_ir", "core", "remap", "IR lens + ground registration onto the visible view"),
-                  self._remap_ir))
-        s.append((StageInfo("remap_vis", "core", "remap", "visible lens correction"), self._remap_vis))
-        s.append((StageInfo("fusion", "core", "fusion", f"mode {self.fusion_mode}"), self._fusion))
+        if self.top is None:
+            s.append((StageInfo("remap_ir", "core", "remap", "IR lens + ground registration onto the visible view"),
+                      self._remap_ir))
+            s.append((StageInfo("remap_vis", "core", "remap", "visible lens correction"), self._remap_vis))
+            s.append((StageInfo("fusion", "core", "fusion", f"mode {self.fusion_mode}"), self._fusion))
         if "warp" in self.available:
             s.append((StageInfo("birdseye", "core", "warp", "bird's-eye view of the fused frame"), self._birdseye))
         if self.slam is not None:
@@ -313,9 +346,12 @@ class Pipeline:
         return part in self.available
 
     def stage_report(self) -> dict:
-        return {"ran": [vars(i) for i, _ in self.stages],
-                "absent": {k: v for k, v in PLUGGABLE.items() if not self._runs(k)},
-                "available_on_this_checkout": self.available}
+        rep = {"ran": [vars(i) for i, _ in self.stages],
+               "absent": {k: v for k, v in PLUGGABLE.items() if not self._runs(k)},
+               "available_on_this_checkout": self.available}
+        if self.top is not None:
+            rep["rtl_top"] = dict(self.top.report, notes=list(self.top.notes))
+        return rep
 
     def warm_up(self):
         """Compile the model kernels once so the first frame's stage times are not compile times."""
@@ -382,6 +418,16 @@ class Pipeline:
         f["ir_first"] = self._clahe.lut is None
         self._hold_or(f, lambda ir: self._clahe.frame(ir, clip=cs["clip"], smooth=cs["smooth"],
                                                        flat_bins=cs["flat_bins"]))
+
+    def _sart_top(self, f):
+        # one run of the whole planned sequence on the top (its state lives across frames);
+        # this frame's views and flags from it
+        t = self.top.frame(f["index"])
+        if t["nuc"]:
+            f["flags"] |= hmi.FLAG_NUC
+        f["ir_first"] = f["index"] == 0
+        f["ir8"], f["ir_reg"], f["vis_u"], f["fused"] = t["ir8"], t["ir_reg"], t["vis_u"], t["fused"]
+        f["core_flags"].update(t["flags"])
 
     def _remap_ir(self, f):
         from tarmac.geometry.registration import pad_to
@@ -592,11 +638,14 @@ class Pipeline:
 
     # -- the loop ------------------------------------------------------------------------------
     #: The visible lane: stages that only need the visible frame (and the truth files).
-    LANE_B = ("remap_vis", "harris", "slam", "truth_read", "truth_obstacles")
+    LANE_B = ("sart_top", "remap_vis", "harris", "slam", "truth_read", "truth_obstacles")
 
     def _waits(self) -> dict:
         """Stage of the main lane -> what it waits for in the visible lane."""
         w = {"fusion": "remap_vis", "truth_score": "*", "envelope": "*", "pose": "*", "hmi": "*"}
+        if self.top is not None:
+            # the top gives the fused view (and both remapped views) in the visible lane
+            w.update({"birdseye": "sart_top", "sobel": "sart_top", "ipm": "sart_top"})
         if self.ipm_motion == "slam":
             w["ipm"] = "slam"
         return w

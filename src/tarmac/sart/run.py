@@ -72,7 +72,17 @@ def run_sequence(seq_dir, out_dir, *, frames: int | None = None, backend: str = 
     if not 1 <= n <= len(seq):
         raise TarmacError(f"--frames must be within 1 .. {len(seq)} for this sequence (got {frames})")
     pipe = Pipeline(seq, env, backend=backend)
+    pipe.plan(n)
     notes = []
+    if pipe.top is not None:
+        from tarmac.sart.frontend import COVERS, NOT_COVERED
+
+        notes.append(f"--backend rtl: {', '.join(COVERS)} on the SART top (tarmac_sart_top, compiled Verilator "
+                     f"fast path, {n} frames from reset, build {pipe.top.params}); on their per-core RTL: "
+                     + "; ".join(f"{k}: {v}" for k, v in NOT_COVERED.items()))
+        notes += pipe.top.notes
+        for t in notes[-1 - len(pipe.top.notes):]:
+            log("note: " + t)
     if not pipe.has_truth:
         notes.append("this sequence has no ground truth (truth/vis/ absent): obstacle and registration "
                      "metrics are skipped")
@@ -104,6 +114,10 @@ def run_sequence(seq_dir, out_dir, *, frames: int | None = None, backend: str = 
         video.close()
         pipe.close()
     wall = time.perf_counter() - t0
+    if pipe.top is not None and pipe.top.report:
+        t = pipe.top.report
+        log(f"SART top: {t['cycles']} cycles in {t['sim_s']:.1f} s = {t['cycles_per_s'] / 1e6:.3f} M cycles/s "
+            f"({t['cycles_per_frame']:.0f} per frame), status_err 0x{t['status_err']:04x}")
     keys = _key_frames(results, n)
     key_imgs = {}
     for i, label in keys.items():

@@ -2,13 +2,16 @@
 // Fast path of the SART top: a compiled Verilator harness (no cocotb) that streams frames from
 // files through tarmac_sart_top and writes its outputs to files.
 //
-//   sart_fast DIR W H N [STALL_PERMILLE SEED]
+//   sart_fast DIR W H N [STALL_PERMILLE SEED TAPS]
 // DIR holds ir.bin (N*H*W uint16), vis.bin (N*H*W*3 uint8 RGB), ir_table.bin and
 // vis_table.bin (H*W uint32, one table sent once per frame), regs.bin (per frame: uint32 count
 // then count (address, data) pairs, written through AXI4-Lite while the IR camera waits before
 // that frame). Writes display.bin (N*H*W*3 uint8) and points.bin (uint64 words; bit 0 of
 // flags.bin per word: tuser, bit 1: tlast), and prints one line: cycles, seconds, cycles/s.
 // With STALL_PERMILLE > 0 every input idles and every output refuses with that probability.
+// status.bin: status_err (uint16) after each display frame's last beat. With TAPS = 1 also
+// ir8.bin (CLAHE out), ir_reg.bin (IR remap out), vis_reg.bin (visible remap out, RGB): the
+// handshakes of the top's internal streams (taps.vlt makes them readable).
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -19,6 +22,7 @@
 #include <vector>
 
 #include "Vtarmac_sart_top.h"
+#include "Vtarmac_sart_top___024root.h"
 #include "verilated.h"
 
 template <typename T>
@@ -35,7 +39,7 @@ static std::vector<T> load(const std::string &path, size_t n) {
 
 int main(int argc, char **argv) {
   if (argc < 5) {
-    std::fprintf(stderr, "usage: %s DIR W H N [STALL_PERMILLE SEED]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s DIR W H N [STALL_PERMILLE SEED TAPS]\n", argv[0]);
     return 2;
   }
   const std::string dir = argv[1];
@@ -43,6 +47,7 @@ int main(int argc, char **argv) {
   const size_t N = std::strtoul(argv[4], nullptr, 10);
   const unsigned stall = argc > 5 ? std::strtoul(argv[5], nullptr, 10) : 0;
   std::mt19937 rng(argc > 6 ? std::strtoul(argv[6], nullptr, 10) : 1);
+  const bool taps = argc > 7 && std::strtoul(argv[7], nullptr, 10) != 0;
   auto stalled = [&]() { return stall && (rng() % 1000) < stall; };
   const size_t P = W * H;
 
@@ -69,6 +74,14 @@ int main(int argc, char **argv) {
   disp.reserve(N * P * 3);
   std::vector<uint64_t> pts;
   std::vector<uint8_t> flags;
+  std::vector<uint16_t> status;
+  std::vector<uint8_t> t_ir8, t_ir_reg, t_vis_reg;
+  if (taps) {
+    t_ir8.reserve(N * P);
+    t_ir_reg.reserve(N * P);
+    t_vis_reg.reserve(N * P * 3);
+  }
+  auto *rp = top->rootp;
 
   // reset
   top->rst = 1;
@@ -146,6 +159,17 @@ int main(int argc, char **argv) {
       disp.push_back(d & 0xFF); disp.push_back((d >> 8) & 0xFF); disp.push_back((d >> 16) & 0xFF);
       n_out++;
       last_progress = cycle;
+      if (n_out % P == 0) status.push_back(top->status_err);
+    }
+    if (taps) {
+      if (rp->tarmac_sart_top__DOT__ce_tvalid && rp->tarmac_sart_top__DOT__ce_tready)
+        t_ir8.push_back(rp->tarmac_sart_top__DOT__ce_tdata);
+      if (rp->tarmac_sart_top__DOT__ri_tvalid && rp->tarmac_sart_top__DOT__ri_tready)
+        t_ir_reg.push_back(rp->tarmac_sart_top__DOT__ri_tdata);
+      if (rp->tarmac_sart_top__DOT__rv_tvalid && rp->tarmac_sart_top__DOT__rv_tready) {
+        const uint32_t d = rp->tarmac_sart_top__DOT__rv_tdata;
+        t_vis_reg.push_back(d & 0xFF); t_vis_reg.push_back((d >> 8) & 0xFF); t_vis_reg.push_back((d >> 16) & 0xFF);
+      }
     }
     if (top->m_pts_axis_tvalid && rdy_pts) {
       pts.push_back(top->m_pts_axis_tdata);
@@ -182,6 +206,16 @@ int main(int argc, char **argv) {
     cycle++;
   }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  auto save = [&](const char *name, const void *data, size_t size, size_t n) {
+    FILE *o = std::fopen((dir + "/" + name).c_str(), "wb");
+    if (o) { std::fwrite(data, size, n, o); std::fclose(o); }
+  };
+  save("status.bin", status.data(), 2, status.size());
+  if (taps) {
+    save("ir8.bin", t_ir8.data(), 1, t_ir8.size());
+    save("ir_reg.bin", t_ir_reg.data(), 1, t_ir_reg.size());
+    save("vis_reg.bin", t_vis_reg.data(), 1, t_vis_reg.size());
+  }
   FILE *f = std::fopen((dir + "/display.bin").c_str(), "wb");
   std::fwrite(disp.data(), 1, disp.size(), f);
   std::fclose(f);
