@@ -729,6 +729,7 @@ module tarmac_sart_regs (
             readback_data_var[15:0] = hwif_in.STATUS.err.next;
             readback_data_var[16] = hwif_in.STATUS.clahe_busy.next;
             readback_data_var[17] = hwif_in.STATUS.lut_valid.next;
+            readback_data_var[18] = hwif_in.STATUS.vis_cut.next;
         end
         if(rd_mux_addr == 6'h24) begin
             readback_data_var[15:0] = hwif_in.FRAMES.frames_in.next;

@@ -88,7 +88,7 @@ module tarmac_sart_top #(
   output logic        m_pts_axis_tuser,
   output logic        m_pts_axis_tlast,
   // status (also in the STATUS register)
-  output logic [15:0] status_err,    // sticky flags, bit map in the datasheet
+  output logic [16:0] status_err,    // sticky flags, bit map in the datasheet
   output logic        status_busy    // CLAHE LUT build in progress
 );
   localparam int WW = $clog2(MAX_W + 1);
@@ -283,10 +283,33 @@ module tarmac_sart_top #(
   logic        rv_tvalid, rv_tready, rv_tuser, rv_tlast;
   logic [3:0]  remap_vis_err;
 
-  assign qv_empty          = q_empty[1];
-  assign vis_hold          = s_vis_axis_tuser && qv_empty;
-  assign s_vis_axis_tready = vis_in_ready && !vis_hold;
-  assign pop_v             = s_vis_axis_tvalid && s_vis_axis_tready && s_vis_axis_tuser;
+  // the completer closes a visible frame cut short before its SOF is held (below)
+  logic [23:0] vc_tdata;
+  logic        vc_tvalid, vc_tready, vc_tuser, vc_tlast, vis_cut;
+
+  tarmac_sart_complete #(.DATA_W(24), .WW(WW), .HW(HW)) u_vis_complete (
+    .clk           (clk),
+    .rst           (rst),
+    .cfg_width     (qv_out[QV_W-1 -: WW]),
+    .cfg_height    (qv_out[24 +: HW]),
+    .s_axis_tdata  (s_vis_axis_tdata),
+    .s_axis_tvalid (s_vis_axis_tvalid),
+    .s_axis_tready (s_vis_axis_tready),
+    .s_axis_tuser  (s_vis_axis_tuser),
+    .s_axis_tlast  (s_vis_axis_tlast),
+    .m_axis_tdata  (vc_tdata),
+    .m_axis_tvalid (vc_tvalid),
+    .m_axis_tready (vc_tready),
+    .m_axis_tuser  (vc_tuser),
+    .m_axis_tlast  (vc_tlast),
+    .err_clear     (err_clear),
+    .err_cut       (vis_cut)
+  );
+
+  assign qv_empty  = q_empty[1];
+  assign vis_hold  = vc_tuser && qv_empty;
+  assign vc_tready = vis_in_ready && !vis_hold;
+  assign pop_v     = vc_tvalid && vc_tready && vc_tuser;
 
   tarmac_remap #(
     .DATA_W  (24),
@@ -299,11 +322,11 @@ module tarmac_sart_top #(
     .cfg_width     (qv_out[QV_W-1 -: WW]),
     .cfg_height    (qv_out[24 +: HW]),
     .cfg_fill      (qv_out[23:0]),
-    .s_axis_tdata  (s_vis_axis_tdata),
-    .s_axis_tvalid (s_vis_axis_tvalid && !vis_hold),
+    .s_axis_tdata  (vc_tdata),
+    .s_axis_tvalid (vc_tvalid && !vis_hold),
     .s_axis_tready (vis_in_ready),
-    .s_axis_tuser  (s_vis_axis_tuser),
-    .s_axis_tlast  (s_vis_axis_tlast),
+    .s_axis_tuser  (vc_tuser),
+    .s_axis_tlast  (vc_tlast),
     .s_coef_tdata  (s_vis_coef_tdata),
     .s_coef_tvalid (s_vis_coef_tvalid),
     .s_coef_tready (s_vis_coef_tready),
@@ -437,11 +460,12 @@ module tarmac_sart_top #(
     end
   end
 
-  assign status_err  = {pts_err, harris_err, fusion_err, remap_vis_err, remap_ir_err, clahe_err};
+  assign status_err  = {vis_cut, pts_err, harris_err, fusion_err, remap_vis_err, remap_ir_err, clahe_err};
   assign status_busy = clahe_busy;
 
   always_comb begin
-    hwif_in.STATUS.err.next        = status_err;
+    hwif_in.STATUS.err.next        = status_err[15:0];
+    hwif_in.STATUS.vis_cut.next    = status_err[16];
     hwif_in.STATUS.clahe_busy.next = clahe_busy;
     hwif_in.STATUS.lut_valid.next  = clahe_lut_valid;
     hwif_in.FRAMES.frames_in.next  = frames_in_q;

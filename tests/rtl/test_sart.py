@@ -230,3 +230,101 @@ def test_hold_fails_without_the_settings_queue(tmp_path):
     res, frames = _queue_run(tb)
     wrong = [k for k, f in enumerate(frames) if not np.array_equal(res.frames[OUT][k], f.display)]
     assert wrong, "the live-register copy passed: the script does not exercise the queues"
+
+
+# ---------------------------------------------------------------- malformed camera frames
+#: Malformed frames on the camera ports, each between two good frames: (frame index, camera,
+#: kind). short: row 5 ends 5 pixels early (tlast); long: row 5 runs 5 pixels past W with its
+#: tlast on the last; no_tlast: row 5 has no tlast; cut: the frame stops in row 9 (no tlast on
+#: its last beat) and the next frame's start of frame follows at once (an early SOF).
+MALFORMED = [(1, "ir", "short"), (3, "vis", "short"), (5, "ir", "long"), (7, "vis", "long"),
+             (9, "ir", "no_tlast"), (11, "vis", "no_tlast"), (13, "ir", "cut"), (15, "vis", "cut")]
+
+
+def _malformed_beats(words: np.ndarray, kind: str) -> np.ndarray:
+    """A frame's words (H x W) as raw (data, tuser, tlast) beats, broken as ``kind`` says."""
+    h, w = words.shape
+    rows = []
+    for y in range(h):
+        d = words[y].astype(np.int64)
+        last = np.zeros(w, np.int64)
+        last[-1] = 1
+        if y == 5 and kind == "short":
+            d, last = d[:-5], last[5:]
+        elif y == 5 and kind == "long":
+            d, last = np.r_[d, d[:5]], np.r_[np.zeros(w, np.int64), last[-5:]]
+        elif y == 5 and kind == "no_tlast":
+            last[-1] = 0
+        elif y == 9 and kind == "cut":
+            d, last = d[:7], np.zeros(7, np.int64)
+        rows.append(np.stack([d, np.zeros_like(d), last], axis=1))
+        if y == 9 and kind == "cut":
+            break
+    b = np.concatenate(rows)
+    b[0, 1] = 1
+    return b
+
+
+def _malformed_run(n, bad, h=16, timeout=400_000):
+    """Queue ``n`` frame pairs, ``bad = {k: (camera, kind)}`` malformed; run with random stalls.
+    Returns the run and the model's frames (None where malformed)."""
+    import copy
+
+    from tarmac.sim.sart_rtl import IR, IRC, VIS, VISC
+    from tarmac.sim.video_tb import pack_lanes
+
+    irs, viss, t = _small_frames(n, seed=12, h=h)
+    tb = sart_tb("small")
+    model = SartModel(t, t, {k: int(v) for k, v in tb.parameters.items()})
+    s = SartSettings(mode="max")
+    want = []
+    for k in range(n):
+        cam, kind = bad.get(k, (None, None))
+        after_cut = bad.get(k - 1) == ("ir", "cut")
+        snap = copy.deepcopy(model._clahe) if cam == "ir" or after_cut else None
+        f = model.frame(irs[k], viss[k], s)
+        if snap is not None:
+            model._clahe = snap  # no LUT commit (malformed, or dirty after an early SOF)
+        want.append(None if cam else f)
+        regs_k = s.registers(64, h)
+        if cam == "ir":
+            tb.beats(_malformed_beats(pack_lanes(irs[k], 1, 16), kind), regs_k, port=IR)
+        else:
+            tb.frame(irs[k], regs_k, port=IR)
+        if cam == "vis":
+            tb.beats(_malformed_beats(pack_lanes(viss[k], 3, 8), kind), port=VIS)
+        else:
+            tb.frame(viss[k], port=VIS)
+        tb.frame(t, port=IRC)
+        tb.frame(t, port=VISC)
+        tb.expect(h, 64, port=OUT)
+        tb.expect_beats(len(f.points), port=PTS)
+    return tb.run("random", seed=6, timeout_cycles=timeout), want
+
+
+def test_malformed_camera_frames_recover():
+    """Short line, long line, missing tlast, a frame cut short by an early SOF, on each camera
+    (small build, 64x16 frames, random stalls): no hang, every frame still gives one display
+    frame and one points packet, the STATUS register (read through AXI4-Lite) flags the camera
+    whose frame was malformed (CLAHE bit 0 for the IR; the visible remap's line-length bit,
+    and vis_cut for the visible frame the top completed), and every well-formed frame pair
+    after a malformed one equals the model. Before the visible port's completer
+    (tarmac_sart_complete) the visible cut frame hung the top.
+
+    Model of the malformed frames' effect: a malformed IR frame never commits its CLAHE LUTs,
+    nor does the frame that its early SOF starts (its histograms are dirty), so the model's
+    CLAHE state is restored across those frames; nothing else carries over (fusion max mode,
+    Harris per frame, the remaps' buffers refill)."""
+    n = 17
+    res, want = _malformed_run(n, {k: (cam, kind) for k, cam, kind in MALFORMED})
+    assert_stream(res, [None if w is None else w.display for w in want], port=OUT)
+    assert_stream(res, [None if w is None else w.points for w in want], port=PTS)
+    st = regs.decode("STATUS", res.final[regs.axil_name("STATUS")])
+    assert st["err"] | st["vis_cut"] << 16 == res.final["status_err"]
+    assert st["err"] & 0b1, f"IR camera flag (CLAHE malformed) missing: {st['err']:#06x}"
+    assert st["err"] & (0b1 << 7), f"visible camera flag (remap line length) missing: {st['err']:#06x}"
+    assert st["vis_cut"] == 1, "the completed visible frame is flagged"
+    fr = regs.decode("FRAMES", res.final[regs.axil_name("FRAMES")])
+    assert (fr["frames_in"], fr["frames_out"]) == (n, n)
+    print(f"malformed frames: status_err {st['err']:#06x}, {res.n_cycles} cycles")
+

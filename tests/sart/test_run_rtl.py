@@ -26,7 +26,8 @@ def test_top_parameters_and_status_decoding():
     assert top_params((101, 77), 4)["MAX_W"] == 102  # the top's widths are even
     s = decode_status(1 << 6 | 1 << 8 | 1 << 12 | 1)
     assert s["remap_ir"] == {"status_err": 8, "reach_error": True}
-    assert s["remap_vis"] == {"status_err": 2, "reach_error": False}
+    assert s["remap_vis"] == {"status_err": 2, "reach_error": False, "error": False}
+    assert decode_status(1 << 16)["remap_vis"]["error"] is True
     assert s["fusion"] == {"status": 2} and s["clahe"] == {"status_err": 1}
 
 

@@ -62,7 +62,8 @@ def decode_status(err: int) -> dict:
     ir, vis = (e >> 3) & 0xF, (e >> 7) & 0xF
     return {"clahe": {"status_err": e & 0x7},
             "remap_ir": {"status_err": ir, "reach_error": bool(ir & 0x8)},
-            "remap_vis": {"status_err": vis, "reach_error": bool(vis & 0x8)},
+            # error: a visible frame cut short, completed with black by the top (tarmac_sart_complete)
+            "remap_vis": {"status_err": vis, "reach_error": bool(vis & 0x8), "error": bool(e >> 16 & 1)},
             "fusion": {"status": (e >> 11) & 0x7}}
 
 

@@ -37,6 +37,7 @@ REGISTERS = {
         'err': (0, 16, 'r', None, False),
         'clahe_busy': (16, 1, 'r', None, False),
         'lut_valid': (17, 1, 'r', None, False),
+        'vis_cut': (18, 1, 'r', None, False),
     }),
     'FRAMES': (0x24, {
         'frames_in': (0, 16, 'r', None, False),

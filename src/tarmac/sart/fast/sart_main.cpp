@@ -9,7 +9,7 @@
 // that frame). Writes display.bin (N*H*W*3 uint8) and points.bin (uint64 words; bit 0 of
 // flags.bin per word: tuser, bit 1: tlast), and prints one line: cycles, seconds, cycles/s.
 // With STALL_PERMILLE > 0 every input idles and every output refuses with that probability.
-// status.bin: status_err (uint16) after each display frame's last beat. With TAPS = 1 also
+// status.bin: status_err (uint32) after each display frame's last beat. With TAPS = 1 also
 // ir8.bin (CLAHE out), ir_reg.bin (IR remap out), vis_reg.bin (visible remap out, RGB): the
 // handshakes of the top's internal streams (taps.vlt makes them readable).
 #include <chrono>
@@ -74,7 +74,7 @@ int main(int argc, char **argv) {
   disp.reserve(N * P * 3);
   std::vector<uint64_t> pts;
   std::vector<uint8_t> flags;
-  std::vector<uint16_t> status;
+  std::vector<uint32_t> status;
   std::vector<uint8_t> t_ir8, t_ir_reg, t_vis_reg;
   if (taps) {
     t_ir8.reserve(N * P);
@@ -210,7 +210,7 @@ int main(int argc, char **argv) {
     FILE *o = std::fopen((dir + "/" + name).c_str(), "wb");
     if (o) { std::fwrite(data, size, n, o); std::fclose(o); }
   };
-  save("status.bin", status.data(), 2, status.size());
+  save("status.bin", status.data(), 4, status.size());
   if (taps) {
     save("ir8.bin", t_ir8.data(), 1, t_ir8.size());
     save("ir_reg.bin", t_ir_reg.data(), 1, t_ir_reg.size());
