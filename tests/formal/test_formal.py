@@ -36,8 +36,6 @@ def test_every_block_is_bound():
 #: Tops that have no binding yet, with the reason; each is a known gap named in docs/formal.md,
 #: and the test below fails as soon as one gets a binding (so the list cannot go stale).
 NOT_YET_BOUND = {
-    # six streams and an AXI4-Lite port: its cores are bound inside it in simulation
-    "tarmac_sart_top": "system top; its cores carry their own bindings in simulation",
     # video in, request/result packets in and out: needs a packet-side checker
     "tarmac_active_search": "video + request/result packet ports; no packet checker yet",
     # one beat out per beat in, no frame size of its own: needs a flow checker with its drop rule
