@@ -111,7 +111,8 @@ def main() -> int:
         ok = all(np.array_equal(d, f.display) for d, f in zip(r.displays, want)) and \
             all(np.array_equal(p, f.points) for p, f in zip(r.points, want))
         rtl_rows.append(f"| {name} | fast path (C++) | {a.frames} | {r.cycles} | {r.sim_s:.2f} | "
-                        f"{r.cycles / r.sim_s / 1e6:.3f} | {'yes' if ok else 'NO'} |")
+                        f"{r.cycles / r.sim_s / 1e6:.3f} | {r.cpu_s:.2f} | {r.cycles / r.cpu_s / 1e6:.3f} | "
+                        f"{'yes' if ok else 'NO'} |")
         print(rtl_rows[-1], f"(build {tb_build:.0f} s)", flush=True)
         if not a.skip_cocotb and scale < 1:
             from tarmac.sim.sart_rtl import OUT, PTS, queue_frames, sart_tb
@@ -123,7 +124,8 @@ def main() -> int:
             ok = all(np.array_equal(g, f.display) for g, f in zip(res.frames[OUT], fr)) and \
                 all(np.array_equal(g, f.points) for g, f in zip(res.frames[PTS], fr))
             rtl_rows.append(f"| {name} | cocotb VideoTB | {a.frames} | {res.n_cycles} | {res.wall_s:.2f} | "
-                            f"{res.n_cycles / res.wall_s / 1e6:.3f} | {'yes' if ok else 'NO'} |")
+                            f"{res.n_cycles / res.wall_s / 1e6:.3f} | {res.cpu_s:.2f} | "
+                            f"{res.n_cycles / res.cpu_s / 1e6:.3f} | {'yes' if ok else 'NO'} |")
             print(rtl_rows[-1], flush=True)
     load = os.getloadavg()
     text = "\n".join([
@@ -142,12 +144,15 @@ def main() -> int:
         "",
         "## Simulated top: clock cycles per second",
         "",
-        "| size | harness | frames | cycles | seconds | M cycles/s | == model |",
-        "|---|---|---|---|---|---|---|",
+        "| size | harness | frames | cycles | seconds | M cycles/s | CPU s | M cycles / CPU s | == model |",
+        "|---|---|---|---|---|---|---|---|---|",
         *rtl_rows,
         "",
         "Seconds: the clock loop only (the fast path's own timer; VideoTB's wall time of the run,",
-        "build excluded). The cocotb build binds the formal stream checkers; the fast path has none.",
+        "build excluded). CPU s: the fast path's process (user + system, its file I/O included);",
+        "VideoTB's simulator process. On this shared machine the CPU figure is the one to compare",
+        "with the issue's 2 M cycles/s (the wall figure also counts the other jobs). The cocotb",
+        "build binds the formal stream checkers; the fast path has none.",
         "",
         f"Machine: {machine_line()} Load average at the end {load[0]:.2f} / {load[1]:.2f} / {load[2]:.2f}.",
         "",

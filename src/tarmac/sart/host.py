@@ -11,6 +11,7 @@ sequences (``bench/bench_sart.py`` measures both).
 from __future__ import annotations
 
 import hashlib
+import resource
 import subprocess
 import tempfile
 import time
@@ -45,6 +46,9 @@ class FastResult:
     sim_s: float                # the binary's own clock loop
     wall_s: float               # with file I/O and process start
     status_err: int
+    #: CPU time (user + system) of the harness process, file I/O and start included: on a
+    #: shared machine the clock loop's wall time ``sim_s`` also counts the other jobs
+    cpu_s: float = 0.0
     #: status_err after each display frame (sticky: what had been flagged by then)
     status: list[int] | None = None
     #: with ``taps``: the top's internal streams per frame (CLAHE out, IR remap out, visible
@@ -130,14 +134,17 @@ class SartHost:
                 for name, v in regs.items():
                     words += [int(name.split("@")[1], 0), int(v)]
             np.asarray(words, dtype="<u4").tofile(d / "regs.bin")
+            ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
             proc = subprocess.run([str(exe), str(d), str(w), str(h), str(n), str(int(stall_permille)),
                                    str(int(seed)), str(int(bool(taps)))], capture_output=True, text=True)
+            ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+            cpu = (ru1.ru_utime - ru0.ru_utime) + (ru1.ru_stime - ru0.ru_stime)
             if proc.returncode != 0:
                 raise TarmacError(f"fast-path run failed ({proc.returncode}): {proc.stderr.strip()[-2000:]}")
             disp = np.fromfile(d / "display.bin", dtype=np.uint8).reshape(n, h, w, 3)
             pts = np.fromfile(d / "points.bin", dtype="<u8").astype(np.int64)
             flg = np.fromfile(d / "flags.bin", dtype=np.uint8)
-            status = [int(v) for v in np.fromfile(d / "status.bin", dtype="<u2")]
+            status = [int(v) for v in np.fromfile(d / "status.bin", dtype="<u4")]
             tapped = {}
             if taps:
                 for name, shape in (("ir8", (h, w)), ("ir_reg", (h, w)), ("vis_reg", (h, w, 3))):
@@ -150,7 +157,7 @@ class SartHost:
         starts = np.flatnonzero(beats[:, 1])
         packets = [beats[a:b] for a, b in zip(starts, list(starts[1:]) + [len(beats)])]
         return FastResult(list(disp), packets, int(f["cycles"]), float(f["seconds"]),
-                          time.perf_counter() - t0, int(f["status_err"]), status, **tapped)
+                          time.perf_counter() - t0, int(f["status_err"]), cpu, status, **tapped)
 
 
 __all__ = ["FastResult", "SartHost", "offset"]
