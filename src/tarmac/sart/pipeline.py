@@ -290,7 +290,8 @@ class Pipeline:
 
     def _stage_list(self):
         s = []
-        if self.flat is not None:
+        # with the top, its front end applies the flat field to the frames it streams
+        if self.flat is not None and self.top is None:
             s.append((StageInfo("ir_flat", "host", None,
                                 "two-point flat field of the IR counts (lens vignette, residual fixed pattern; "
                                 "Q2.14 gain + offset per pixel, tarmac.sart.flatfield): " + self.flat_note),
