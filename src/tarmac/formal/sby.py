@@ -177,7 +177,9 @@ def job_text(b: Binding, proof: Proof, sources: list[Path], bind_file: Path) -> 
         f"smtbmc {proof.solver}",
         "",
         "[script]",
-        f"read_slang -j 1 {defines} {gparams} --top {b.module} {files}",
+        # texture's 4096-entry ROM table is filled by a loop in an initial block: above
+        # slang's default unroll limit of 4000.
+        f"read_slang -j 1 --unroll-limit=65536 {defines} {gparams} --top {b.module} {files}",
         "setundef -undriven -anyseq",
         f"prep -top {b.module}",
         "",

@@ -29,6 +29,7 @@ _FIFO = "tarmac_sync_fifo.sv"
 _THRESH = "tarmac_threshold.sv"
 _WINDOW = "tarmac_window.sv"
 _IPM_DIFF = "tarmac_ipm_diff.sv"
+_BELT_RIGID = "tarmac_belt_rigid.sv"
 _REMAP = ""  # whichever remap source holds the line (the core is being split into files)
 
 VARIANTS: tuple[Variant, ...] = (
@@ -66,6 +67,16 @@ VARIANTS: tuple[Variant, ...] = (
             "pairs taken before the first SOF go down the pipeline: output beats for input "
             "the core must drop",
             (Patch(_IPM_DIFF, "      v1_q <= both && keep;", "      v1_q <= both;"),)),
+    Variant("edge_cell", "belt_rigid", "d15", "geom",
+            "the range check lets the column one past the source grid through (col <= src_w): "
+            "an address outside the grid",
+            (Patch(_BELT_RIGID, "(sc1_q < $signed({20'd0, w1_q}))",
+                   "(sc1_q <= $signed({20'd0, w1_q}))"),)),
+    Variant("presof_beats", "belt_rigid", "d15", "count",
+            "beats taken before the first SOF go down the pipeline: addresses for input the "
+            "core must drop",
+            (Patch(_BELT_RIGID, "      v1_q <= s_axis_tvalid && keep;",
+                   "      v1_q <= s_axis_tvalid;"),)),
     Variant("long_line", "remap", "w8h4n8", "geom",
             "output lines of W + 1 beats (tlast one column late)",
             (Patch(_REMAP, "assign eol_px     = (ox_q == cur_wm1_q);",
