@@ -11,3 +11,5 @@ proofs:
   # the default run's budget. The binding checks every CLAHE simulation as well.
   - {name: w4h4t2, mode: bmc, depth: 20, solver: yices, slow: true,
      parameters: {MAX_W: 4, MAX_H: 4, TILE_W: 2, TILE_H: 2}}
+  - {name: cover2, mode: cover, depth: 40, solver: yices, slow: true,
+     parameters: {MAX_W: 4, MAX_H: 4, TILE_W: 2, TILE_H: 2}}

@@ -52,6 +52,11 @@ class Proof:
     solver: str = "z3"
     #: Property kind -> why this proof says nothing about it (shown instead of a verdict).
     caveats: tuple[tuple[str, str], ...] = ()
+    #: Yosys selections made cut points after elaboration (``cutpoint``: the wire's driver is
+    #: replaced by a free value each clock). An over-approximation: the proof covers every
+    #: value the cut logic could produce and more, so a pass holds for the real design; for
+    #: properties that do not depend on those values (warp's coordinate arithmetic).
+    cutpoints: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -130,6 +135,7 @@ def _load(manifest: Path) -> Binding:
             defines=tuple(pr.get("defines", [])),
             solver=str(pr.get("solver", "z3")),
             caveats=tuple((str(k), str(v)) for k, v in (pr.get("caveats") or {}).items()),
+            cutpoints=tuple(str(c) for c in pr.get("cutpoints", [])),
         ))
     return Binding(
         name=str(doc.get("name", _short_name(manifest))),

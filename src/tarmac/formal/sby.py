@@ -163,6 +163,20 @@ def _apply_patches(sources: list[Path], patches: list[Patch], dst: Path) -> list
     return out
 
 
+def _kill_session(sid: int) -> None:
+    """End every process of the session the proof started (sby runs yosys-smtbmc in a
+    process group of its own, so killing sby's group alone left the solver running)."""
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        pid = int(entry.name)
+        try:
+            if os.getsid(pid) == sid:
+                os.kill(pid, signal.SIGKILL)
+        except (ProcessLookupError, PermissionError):
+            pass
+
+
 def job_text(b: Binding, proof: Proof, sources: list[Path], bind_file: Path) -> str:
     """The .sby file of one proof."""
     gparams = " ".join(f"-G {k}={v}" for k, v in proof.parameters.items())
@@ -182,6 +196,8 @@ def job_text(b: Binding, proof: Proof, sources: list[Path], bind_file: Path) -> 
         f"read_slang -j 1 --unroll-limit=65536 {defines} {gparams} --top {b.module} {files}",
         "setundef -undriven -anyseq",
         f"prep -top {b.module}",
+        *(f"cutpoint {c}" for c in proof.cutpoints),
+        *(["opt_clean"] if proof.cutpoints else []),
         "",
     ])
 
@@ -253,7 +269,7 @@ def run_proof(
         try:
             out, _ = proc.communicate(timeout=timeout_s)
         except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
+            _kill_session(proc.pid)
             out, _ = proc.communicate()
             status = "TIMEOUT"
     seconds = time.monotonic() - t_lock
