@@ -74,6 +74,18 @@ def test_bind_text():
     assert ".f_mem(u_ram.gen_mem.mem_q)" in text
 
 
+def test_cutpoints_in_job_text(tmp_path):
+    """A proof's cut points become yosys `cutpoint` commands after elaboration."""
+    b, pr = _proof("harris", "w4h4_cut")
+    assert pr.cutpoints == ("w:r",)
+    text = sby.job_text(b, pr, list(b.sources), tmp_path / "bind.sv")
+    script = text.split("[script]")[1].splitlines()
+    assert script.index("cutpoint w:r") == script.index("prep -top tarmac_harris") + 1
+    assert "opt_clean" in script
+    _, plain = _proof("harris", "w4h4")
+    assert "\ncutpoint " not in sby.job_text(b, plain, list(b.sources), tmp_path / "bind.sv")
+
+
 @pytest.mark.formal
 @pytest.mark.parametrize(
     "core,proof",

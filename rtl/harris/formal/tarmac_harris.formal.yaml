@@ -6,9 +6,9 @@ forward: {IN_W: 8, OUT_W: 32, MAX_W: MAX_W, MAX_H: MAX_H, CW: XW, CH: YW, RESP: 
 connect: {m_side: "1'b0"}
 properties: [stable, reset, geom, resp, cover]
 proofs:
-  # Two whole output frames are reached at step 19 (cover2); the bounded check reaches less
+  # Two whole output frames are reached at step 20 (cover2); the bounded check reaches less
   # in its time (docs/formal.md "Results").
-  - {name: w4h4, mode: bmc, depth: 20, solver: yices, slow: true,
+  - {name: w4h4, mode: bmc, depth: 21, solver: yices, slow: true,
      parameters: {MAX_W: 4, MAX_H: 4, TILE_LOG2: 2},
      caveats: {resp: "bound 20 clocks after the first SOF > depth; checked in simulation"}}
   - {name: cover2, mode: cover, depth: 30, solver: yices, slow: true,
@@ -16,7 +16,7 @@ proofs:
   # The same with the response value a cut point (docs/formal.md "Cut points"): the products
   # of gradients, and the window data that feeds only them, leave the model; the stream's
   # control (window framing, pipeline, output slice) is the core's own.
-  - {name: w4h4_cut, mode: bmc, depth: 20, solver: yices, slow: true,
+  - {name: w4h4_cut, mode: bmc, depth: 21, solver: yices, slow: true,
      parameters: {MAX_W: 4, MAX_H: 4, TILE_LOG2: 2}, cutpoints: ["w:r"],
      caveats: {resp: "bound 20 clocks after the first SOF > depth; checked in simulation"}}
   - {name: cover2_cut, mode: cover, depth: 30, solver: yices, slow: true,
