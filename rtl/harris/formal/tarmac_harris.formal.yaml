@@ -16,8 +16,8 @@ proofs:
   # The same with the response value a cut point (docs/formal.md "Cut points"): the products
   # of gradients, and the window data that feeds only them, leave the model; the stream's
   # control (window framing, pipeline, output slice) is the core's own.
-  - {name: w4h4_cut, mode: bmc, depth: 21, solver: yices, slow: true,
+  - {name: w4h4_cut, mode: bmc, depth: 21, solver: boolector, slow: true,
      parameters: {MAX_W: 4, MAX_H: 4, TILE_LOG2: 2}, cutpoints: ["w:r"],
      caveats: {resp: "bound 20 clocks after the first SOF > depth; checked in simulation"}}
-  - {name: cover2_cut, mode: cover, depth: 30, solver: yices, slow: true,
+  - {name: cover2_cut, mode: cover, depth: 30, solver: boolector, slow: true,
      parameters: {MAX_W: 4, MAX_H: 4, TILE_LOG2: 2}, cutpoints: ["w:r"]}

@@ -12,7 +12,7 @@ proofs:
   # The same with the class value a cut point (docs/formal.md "Cut points"): the colour
   # conversion, the window's data and the stumps leave the model; the window's framing, the
   # pipeline and the output slice stay.
-  - {name: w4h3_cut, mode: bmc, depth: 30, solver: yices, slow: true,
+  - {name: w4h3_cut, mode: bmc, depth: 30, solver: boolector, slow: true,
      parameters: {MAX_W: 4, MAX_H: 3}, cutpoints: ["w:cls"]}
-  - {name: cover2_cut, mode: cover, depth: 40, solver: yices, slow: true,
+  - {name: cover2_cut, mode: cover, depth: 40, solver: boolector, slow: true,
      parameters: {MAX_W: 4, MAX_H: 3}, cutpoints: ["w:cls"]}

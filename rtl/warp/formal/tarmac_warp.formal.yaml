@@ -28,10 +28,10 @@ proofs:
   - name: w4h2n8_cut
     mode: bmc
     depth: 40
-    solver: yices
+    solver: boolector
     slow: true
     parameters: {DATA_W: 8, MAX_W: 4, MAX_H: 2, N_LINES: 8}
     cutpoints: ["w:u_coord.word14_q"]
     caveats: {resp: "bound 84 clocks > depth; checked in simulation"}
-  - {name: cover2_w4h2n8_cut, mode: cover, depth: 60, solver: yices, slow: true,
+  - {name: cover2_w4h2n8_cut, mode: cover, depth: 60, solver: boolector, slow: true,
      parameters: {DATA_W: 8, MAX_W: 4, MAX_H: 2, N_LINES: 8}, cutpoints: ["w:u_coord.word14_q"]}

@@ -26,7 +26,7 @@ def register(sub):
                    help="also run the proofs marked slow (deep bounded checks of the cores)")
     p.add_argument("--depth", metavar="N", type=int,
                    help="override the depth of every proof run")
-    p.add_argument("--solver", choices=("z3", "yices"),
+    p.add_argument("--solver", choices=("z3", "yices", "boolector"),
                    help="SMT solver for yosys-smtbmc (default: each proof's own)")
     p.add_argument("--broken", action="store_true",
                    help="run the deliberately broken variants instead: each must fail")
