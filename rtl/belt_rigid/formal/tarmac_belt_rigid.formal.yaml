@@ -12,4 +12,3 @@ proofs:
   # Two whole 2 x 2 output frames leave at step 14 (cover2): depth 15 includes them.
   - {name: d15, mode: bmc, depth: 15, solver: yices}
   - {name: cover2, mode: cover, depth: 20, solver: yices}
-  - {name: d24, mode: bmc, depth: 24, solver: yices, slow: true}

@@ -19,5 +19,5 @@ proofs:
   - {name: w4h4_cut, mode: bmc, depth: 21, solver: boolector, slow: true,
      parameters: {MAX_W: 4, MAX_H: 4, TILE_LOG2: 2}, cutpoints: ["w:r"],
      caveats: {resp: "bound 20 clocks after the first SOF > depth; checked in simulation"}}
-  - {name: cover2_cut, mode: cover, depth: 30, solver: boolector, slow: true,
+  - {name: cover2_cut, mode: cover, depth: 30, solver: yices, slow: true,
      parameters: {MAX_W: 4, MAX_H: 4, TILE_LOG2: 2}, cutpoints: ["w:r"]}
