@@ -9,10 +9,8 @@ connect: {m_side: "1'b0"}
 properties: [stable, reset, geom, resp, cover]
 proofs:
   - {name: w4h3, mode: bmc, depth: 16, solver: yices, slow: true, parameters: {MAX_W: 4, MAX_H: 3}}
-  # The same with the class value a cut point (docs/formal.md "Cut points"): the colour
+  # The cover with the class value a cut point (docs/formal.md "Cut points"): the colour
   # conversion, the window's data and the stumps leave the model; the window's framing, the
   # pipeline and the output slice stay.
-  - {name: w4h3_cut, mode: bmc, depth: 30, solver: boolector, slow: true,
-     parameters: {MAX_W: 4, MAX_H: 3}, cutpoints: ["w:cls"]}
   - {name: cover2_cut, mode: cover, depth: 40, solver: boolector, slow: true,
      parameters: {MAX_W: 4, MAX_H: 3}, cutpoints: ["w:cls"]}

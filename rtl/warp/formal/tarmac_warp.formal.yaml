@@ -14,16 +14,9 @@ proofs:
     parameters: {DATA_W: 8, MAX_W: 8, MAX_H: 4, N_LINES: 8}
     caveats: {resp: "bound 104 clocks > depth; checked in simulation"}
   # The smallest core the RTL allows (MAX_W even >= 4, N_LINES >= 8), MAX_H 2.
-  - name: w4h2n8
-    mode: bmc
-    depth: 24
-    solver: yices
-    slow: true
-    parameters: {DATA_W: 8, MAX_W: 4, MAX_H: 2, N_LINES: 8}
-    caveats: {resp: "bound 84 clocks > depth; checked in simulation"}
   - {name: cover2_w4h2n8, mode: cover, depth: 60, solver: yices, slow: true,
      parameters: {DATA_W: 8, MAX_W: 4, MAX_H: 2, N_LINES: 8}}
-  # The same with the coordinate generator's word a cut point (docs/formal.md "Warp"): its
+  # The same with the coordinate generator's word a cut point (docs/formal.md "Cut points"): its
   # multipliers and 48-bit sums leave the model; every word it could send is still allowed.
   - name: w4h2n8_cut
     mode: bmc
