@@ -18,10 +18,10 @@ proofs:
      parameters: {DATA_W: 8, MAX_W: 4, MAX_H: 2, N_LINES: 8}}
   # The same with the coordinate generator's word a cut point (docs/formal.md "Cut points"): its
   # multipliers and 48-bit sums leave the model; every word it could send is still allowed.
-  - name: w4h2n8_cut
+  - name: w4h2n8_cut      # yices: steps 0..14 in 60 s, boolector 0..12 (load 9)
     mode: bmc
     depth: 40
-    solver: boolector
+    solver: yices
     slow: true
     parameters: {DATA_W: 8, MAX_W: 4, MAX_H: 2, N_LINES: 8}
     cutpoints: ["w:u_coord.word14_q"]
