@@ -38,8 +38,6 @@ def test_every_block_is_bound():
 NOT_YET_BOUND = {
     # video in, request/result packets in and out: needs a packet-side checker
     "tarmac_active_search": "video + request/result packet ports; no packet checker yet",
-    # one beat out per beat in, no frame size of its own: needs a flow checker with its drop rule
-    "tarmac_belt_rigid": "address generator; a flow checker with its pre-SOF drop rule not written",
 }
 
 
@@ -72,6 +70,18 @@ def test_bind_text():
     assert text.startswith("bind tarmac_sync_fifo tarmac_sync_fifo_checker #(.DATA_W(DATA_W), "
                            ".DEPTH(DEPTH))"), text
     assert ".f_mem(u_ram.gen_mem.mem_q)" in text
+
+
+def test_cutpoints_in_job_text(tmp_path):
+    """A proof's cut points become yosys `cutpoint` commands after elaboration."""
+    b, pr = _proof("harris", "w4h4_cut")
+    assert pr.cutpoints == ("w:r",)
+    text = sby.job_text(b, pr, list(b.sources), tmp_path / "bind.sv")
+    script = text.split("[script]")[1].splitlines()
+    assert script.index("cutpoint w:r") == script.index("prep -top tarmac_harris") + 1
+    assert "opt_clean" in script
+    _, plain = _proof("harris", "w4h4")
+    assert "\ncutpoint " not in sby.job_text(b, plain, list(b.sources), tmp_path / "bind.sv")
 
 
 @pytest.mark.formal
