@@ -2,7 +2,7 @@
 
 The common blocks prove by k-induction in seconds (default run); the cores' deep bounded checks
 and remap's broken variant take minutes and are marked slow. The default-run proofs take
-seconds: they run capped at a minute (sby.SHORT_JOB_S), which the machine's rules let run
+seconds: they run capped at three minutes (sby.SHORT_JOB_S), which the machine's rules let run
 without the tool lock; the slow ones wait for it.
 """
 

@@ -33,8 +33,10 @@ LOCK_PATH = Path("/tmp/tarmac-synth.lock")
 #: Property kinds, from the assertion labels' prefixes (docs/formal.md).
 KINDS = ("stable", "reset", "geom", "count", "order", "resp", "ram", "inv", "cover")
 DEFAULT_TIMEOUT_S = 1800.0
-#: A proof run with a timeout up to this (seconds) does not take the machine's lock.
-SHORT_JOB_S = 60.0
+#: A proof run with a timeout up to this (seconds) does not take the machine's lock. The
+#: default-run proofs finish in 2-25 s on a quiet machine; the cap is 3 minutes because on a
+#: loaded one (load 18, 2 cores) morph:w4h3s3 needed more than one.
+SHORT_JOB_S = 180.0
 
 
 @dataclass
