@@ -7,10 +7,10 @@
 //      itself; robot frame: the previous grid already moved by the rigid frame change)
 //   m: the measurement of the cell (fetcher/combiner output, moved into the same frame)
 //
-// The inputs are joined as in tarmac_ipm_diff: a beat leaves when both are valid; framing is
-// g's; a pair whose tuser or tlast differ, and pairs before the first SOF since reset, set
-// the sticky err_sync (the latter are dropped). cfg_lmax (1 ... 127; 0 is read as 1; it
-// is a 7-bit field) is captured at the joined SOF handshake. Golden model:
+// The inputs are joined by tarmac_join2 as in tarmac_ipm_diff: a beat leaves when both are
+// valid; framing is g's; a pair whose tuser or tlast differ, and pairs before the first SOF
+// since reset, set the sticky err_sync (the latter are dropped). cfg_lmax (1 ... 127; 0 is
+// read as 1; it is a 7-bit field) is captured at the joined SOF handshake. Golden model:
 // tarmac.models.belt.accumulate. No multiplier; one pixel per clock, latency 3 clocks
 // (sum, saturation, output slice).
 module tarmac_belt_accum (
@@ -36,33 +36,39 @@ module tarmac_belt_accum (
   output logic              err_sync        // sticky: inputs out of step, beats before a SOF
 );
 
-  logic adv, both, acc, keep, sof;
-  logic in_frame_q, err_q;
-
-  assign both            = s_g_axis_tvalid && s_m_axis_tvalid;
-  assign s_g_axis_tready = adv && s_m_axis_tvalid;
-  assign s_m_axis_tready = adv && s_g_axis_tvalid;
-  assign acc             = both && adv;
-  assign sof             = s_g_axis_tuser;
-  assign keep            = sof || in_frame_q;
-
-  logic [6:0] lmax_q, lmax;
-  assign lmax = sof ? ((cfg_lmax == 7'd0) ? 7'd1 : cfg_lmax) : lmax_q;
-  always_ff @(posedge clk) begin
-    if (acc && sof) lmax_q <= (cfg_lmax == 7'd0) ? 7'd1 : cfg_lmax;
-  end
-
-  always_ff @(posedge clk) begin
-    if (rst) begin
-      in_frame_q <= 1'b0;
-      err_q      <= 1'b0;
-    end else begin
-      if (acc && sof) in_frame_q <= 1'b1;
-      err_q <= (err_q && !err_clear)
-            || (acc && (!keep || s_g_axis_tuser != s_m_axis_tuser || s_g_axis_tlast != s_m_axis_tlast));
-    end
-  end
-  assign err_sync = err_q;
+  // ---- the join (rtl/common/tarmac_join2.sv), as in tarmac_ipm_diff; 0 is read as 1
+  // before the settings word reaches it
+  logic       adv, pv, pu, pl;
+  logic [7:0] pg, pm;
+  logic [6:0] lmax_in, lmax;
+  assign lmax_in = (cfg_lmax == 7'd0) ? 7'd1 : cfg_lmax;
+  tarmac_join2 #(
+    .A_W   (8),
+    .B_W   (8),
+    .CFG_W (7)
+  ) u_join (
+    .clk             (clk),
+    .rst             (rst),
+    .s_a_axis_tdata  (s_g_axis_tdata),
+    .s_a_axis_tvalid (s_g_axis_tvalid),
+    .s_a_axis_tready (s_g_axis_tready),
+    .s_a_axis_tuser  (s_g_axis_tuser),
+    .s_a_axis_tlast  (s_g_axis_tlast),
+    .s_b_axis_tdata  (s_m_axis_tdata),
+    .s_b_axis_tvalid (s_m_axis_tvalid),
+    .s_b_axis_tready (s_m_axis_tready),
+    .s_b_axis_tuser  (s_m_axis_tuser),
+    .s_b_axis_tlast  (s_m_axis_tlast),
+    .m_axis_tdata    ({pm, pg}),
+    .m_axis_tvalid   (pv),
+    .m_axis_tready   (adv),
+    .m_axis_tuser    (pu),
+    .m_axis_tlast    (pl),
+    .cfg_frame       (lmax_in),
+    .m_cfg           (lmax),
+    .err_clear       (err_clear),
+    .err_sync        (err_sync)
+  );
 
   // ---- stage 1: 9-bit signed sum
   logic              v1_q, u1_q, l1_q;
@@ -72,15 +78,15 @@ module tarmac_belt_accum (
     if (rst) begin
       v1_q <= 1'b0;
     end else if (adv) begin
-      v1_q <= both && keep;
+      v1_q <= pv;
     end
   end
   always_ff @(posedge clk) begin
     if (adv) begin
-      sum1_q  <= 9'($signed(s_g_axis_tdata)) + 9'($signed(s_m_axis_tdata));
+      sum1_q  <= 9'($signed(pg)) + 9'($signed(pm));
       lmax1_q <= lmax;
-      u1_q    <= s_g_axis_tuser;
-      l1_q    <= s_g_axis_tlast;
+      u1_q    <= pu;
+      l1_q    <= pl;
     end
   end
 

@@ -6,7 +6,7 @@
 //
 // a: the current bird's-eye view (mono) or the right camera's (stereo); b: the previous view
 // warped by the ego motion, or the left camera's on the same ground grid. The two inputs are
-// joined beat by beat (a beat leaves when both are valid); framing (tuser, tlast) is a's,
+// joined beat by beat (tarmac_join2: a beat leaves when both are valid); framing is a's,
 // and a beat pair whose tuser or tlast differ sets the sticky err_sync (the streams are out
 // of step; the output keeps a's framing). Settings are captured at the joined stream's SOF
 // handshake and used for the whole frame; beats before the first SOF since reset are
@@ -43,47 +43,44 @@ module tarmac_ipm_diff (
 
   localparam int W18 = 18;
 
-  logic adv;                      // the pipeline moves (output slice ready)
-  logic both, acc, keep, sof;
-  logic in_frame_q, err_q;
-
-  assign both            = s_a_axis_tvalid && s_b_axis_tvalid;
-  assign s_a_axis_tready = adv && s_b_axis_tvalid;
-  assign s_b_axis_tready = adv && s_a_axis_tvalid;
-  assign acc             = both && adv;
-  assign sof             = s_a_axis_tuser;
-  assign keep            = sof || in_frame_q;
-
-  // ---- settings: the SOF beat uses the pins (what the handshake captures), later beats the copy
-  logic [7:0] thr_q, lo_q, hi_q, thr, lo, hi;
-  logic [9:0] gain_q, gain;
-  logic [8:0] off_q, off;
-  assign thr  = sof ? cfg_thresh : thr_q;
-  assign gain = sof ? cfg_gain   : gain_q;
-  assign off  = sof ? cfg_offset : off_q;
-  assign lo   = sof ? cfg_lo     : lo_q;
-  assign hi   = sof ? cfg_hi     : hi_q;
-  always_ff @(posedge clk) begin
-    if (acc && sof) begin
-      thr_q  <= cfg_thresh;
-      gain_q <= cfg_gain;
-      off_q  <= cfg_offset;
-      lo_q   <= cfg_lo;
-      hi_q   <= cfg_hi;
-    end
-  end
-
-  always_ff @(posedge clk) begin
-    if (rst) begin
-      in_frame_q <= 1'b0;
-      err_q      <= 1'b0;
-    end else begin
-      if (acc && sof) in_frame_q <= 1'b1;
-      err_q <= (err_q && !err_clear)
-            || (acc && (!keep || s_a_axis_tuser != s_b_axis_tuser || s_a_axis_tlast != s_b_axis_tlast));
-    end
-  end
-  assign err_sync = err_q;
+  // ---- the join (rtl/common/tarmac_join2.sv): pairs, settings captured at the joined SOF
+  // handshake and carried with the pair, err_sync. The pipeline moves when the output slice
+  // is ready (adv), which is the join's ready.
+  logic        adv, pv, pu, pl;
+  logic [7:0]  pa, pb;
+  logic [42:0] cfg_word, pcfg;
+  logic [7:0]  thr, lo, hi;
+  logic [9:0]  gain;
+  logic [8:0]  off;
+  assign cfg_word = {cfg_hi, cfg_lo, cfg_offset, cfg_gain, cfg_thresh};
+  tarmac_join2 #(
+    .A_W   (8),
+    .B_W   (8),
+    .CFG_W (43)
+  ) u_join (
+    .clk             (clk),
+    .rst             (rst),
+    .s_a_axis_tdata  (s_a_axis_tdata),
+    .s_a_axis_tvalid (s_a_axis_tvalid),
+    .s_a_axis_tready (s_a_axis_tready),
+    .s_a_axis_tuser  (s_a_axis_tuser),
+    .s_a_axis_tlast  (s_a_axis_tlast),
+    .s_b_axis_tdata  (s_b_axis_tdata),
+    .s_b_axis_tvalid (s_b_axis_tvalid),
+    .s_b_axis_tready (s_b_axis_tready),
+    .s_b_axis_tuser  (s_b_axis_tuser),
+    .s_b_axis_tlast  (s_b_axis_tlast),
+    .m_axis_tdata    ({pb, pa}),
+    .m_axis_tvalid   (pv),
+    .m_axis_tready   (adv),
+    .m_axis_tuser    (pu),
+    .m_axis_tlast    (pl),
+    .cfg_frame       (cfg_word),
+    .m_cfg           (pcfg),
+    .err_clear       (err_clear),
+    .err_sync        (err_sync)
+  );
+  assign {hi, lo, off, gain, thr} = pcfg;
 
   // ---- stage 1: b's product
   logic        v1_q, u1_q, l1_q;
@@ -94,19 +91,19 @@ module tarmac_ipm_diff (
     if (rst) begin
       v1_q <= 1'b0;
     end else if (adv) begin
-      v1_q <= both && keep;
+      v1_q <= pv;
     end
   end
   always_ff @(posedge clk) begin
     if (adv) begin
-      a1_q    <= s_a_axis_tdata;
-      prod1_q <= W18'(s_b_axis_tdata) * W18'(gain);
+      a1_q    <= pa;
+      prod1_q <= W18'(pb) * W18'(gain);
       off1_q  <= off;
       thr1_q  <= thr;
       lo1_q   <= lo;
       hi1_q   <= hi;
-      u1_q    <= s_a_axis_tuser;
-      l1_q    <= s_a_axis_tlast;
+      u1_q    <= pu;
+      l1_q    <= pl;
     end
   end
 

@@ -15,6 +15,8 @@ connect:
   s_b_axis_tready: s_m_axis_tready
   s_b_axis_tuser: s_m_axis_tuser
   s_b_axis_tlast: s_m_axis_tlast
+  acc: u_join.acc                 # the join's (rtl/common/tarmac_join2.sv)
+  keep: u_join.keep
   f_v: "{v2_q, v1_q}"
   f_out_valid: u_out.out_valid_q
   f_skid_valid: u_out.skid_valid_q

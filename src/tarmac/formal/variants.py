@@ -28,7 +28,7 @@ _SKID = "tarmac_skid_buffer.sv"
 _FIFO = "tarmac_sync_fifo.sv"
 _THRESH = "tarmac_threshold.sv"
 _WINDOW = "tarmac_window.sv"
-_IPM_DIFF = "tarmac_ipm_diff.sv"
+_JOIN2 = "tarmac_join2.sv"  # the join of ipm_diff and belt_accum
 _REMAP = ""  # whichever remap source holds the line (the core is being split into files)
 
 VARIANTS: tuple[Variant, ...] = (
@@ -65,7 +65,8 @@ VARIANTS: tuple[Variant, ...] = (
     Variant("presof_pixels", "ipm_diff", "d10", "count",
             "pairs taken before the first SOF go down the pipeline: output beats for input "
             "the core must drop",
-            (Patch(_IPM_DIFF, "      v1_q <= both && keep;", "      v1_q <= both;"),)),
+            (Patch(_JOIN2, "  assign m_axis_tvalid = both && keep;",
+                   "  assign m_axis_tvalid = both;"),)),
     Variant("long_line", "remap", "w8h4n8", "geom",
             "output lines of W + 1 beats (tlast one column late)",
             (Patch(_REMAP, "assign eol_px     = (ox_q == cur_wm1_q);",
