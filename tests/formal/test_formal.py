@@ -29,7 +29,7 @@ def test_every_block_is_bound():
     for m in ("tarmac_skid_buffer", "tarmac_sync_fifo", "tarmac_line_buffer", "tarmac_sdp_ram",
               "tarmac_sdp_ram_oreg", "tarmac_threshold", "tarmac_window", "tarmac_remap",
               "tarmac_fusion", "tarmac_warp", "tarmac_sobel", "tarmac_harris", "tarmac_clahe",
-              "tarmac_census"):
+              "tarmac_census", "tarmac_join2"):
         assert m in modules, f"{m} has no *.formal.yaml binding"
 
 
