@@ -28,8 +28,8 @@ _SKID = "tarmac_skid_buffer.sv"
 _FIFO = "tarmac_sync_fifo.sv"
 _THRESH = "tarmac_threshold.sv"
 _WINDOW = "tarmac_window.sv"
-_IPM_DIFF = "tarmac_ipm_diff.sv"
 _BELT_RIGID = "tarmac_belt_rigid.sv"
+_JOIN2 = "tarmac_join2.sv"  # the join of ipm_diff and belt_accum
 _REMAP = ""  # whichever remap source holds the line (the core is being split into files)
 
 VARIANTS: tuple[Variant, ...] = (
@@ -66,7 +66,16 @@ VARIANTS: tuple[Variant, ...] = (
     Variant("presof_pixels", "ipm_diff", "d10", "count",
             "pairs taken before the first SOF go down the pipeline: output beats for input "
             "the core must drop",
-            (Patch(_IPM_DIFF, "      v1_q <= both && keep;", "      v1_q <= both;"),)),
+            (Patch(_JOIN2, "  assign m_axis_tvalid = both && keep;",
+                   "  assign m_axis_tvalid = both;"),)),
+    Variant("join_presof", "join2", "a3b2c2", "count",
+            "the join passes pairs taken before the first SOF on (it must drop them)",
+            (Patch(_JOIN2, "  assign m_axis_tvalid = both && keep;",
+                   "  assign m_axis_tvalid = both;"),)),
+    Variant("join_b_user", "join2", "a3b2c2", "order",
+            "the join passes b's tuser instead of a's",
+            (Patch(_JOIN2, "  assign m_axis_tuser  = s_a_axis_tuser;",
+                   "  assign m_axis_tuser  = s_b_axis_tuser;"),)),
     Variant("edge_cell", "belt_rigid", "d15", "geom",
             "the range check lets the column one past the source grid through (col <= src_w): "
             "an address outside the grid",
