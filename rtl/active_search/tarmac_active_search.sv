@@ -87,6 +87,14 @@ module tarmac_active_search #(
   logic [XW-1:0]       r_xe [2][NREQ];
   logic [XW-1:0]       r_ye [2][NREQ];
   logic                r_md [2][NREQ];
+  // registered copy of the active set's rectangles, taken at the SOF handshake (the capture
+  // compares and the engine read these, never the two-bank array through the bank select)
+  logic [XW-1:0]       c_x0 [NREQ];
+  logic [XW-1:0]       c_y0 [NREQ];
+  logic [XW-1:0]       c_xe [NREQ];
+  logic [XW-1:0]       c_ye [NREQ];
+  logic                c_md [NREQ];
+  logic                c_en [NREQ];
   logic                req_hs, req_end, req_ok, set_end;
   logic                sof_hs, sof_pend;
   logic                busy;
@@ -151,6 +159,18 @@ module tarmac_active_search #(
     end
   end
 
+  always_ff @(posedge clk) begin
+    for (int k = 0; k < NREQ; k++) begin
+      if (rst) c_en[k] <= 1'b0;
+      else if (sof_hs) c_en[k] <= sealed && (CNW'(k) < lcount);
+      if (sof_hs && sealed) begin
+        c_x0[k] <= r_x0[!abank][k]; c_y0[k] <= r_y0[!abank][k];
+        c_xe[k] <= r_xe[!abank][k]; c_ye[k] <= r_ye[!abank][k];
+        c_md[k] <= r_md[!abank][k];
+      end
+    end
+  end
+
   // signature RAM: {bank, slot, word}, four pixels per word
   logic [SRA_W-1:0] sig_raddr;
   logic [31:0]      sig_q, sig_qr;   // sig_qr: registered right after the RAM (two-clock read)
@@ -165,6 +185,8 @@ module tarmac_active_search #(
   logic [7:0]     s1_d;
   logic [XW-1:0]  s1_x, s1_y, rows_done;
   logic [CAP_AW-1:0] wptr [NREQ];
+  logic           s2_v, s2_sof;                  // stage 2: the window flags registered
+  logic [7:0]     s2_d;
 
   assign px_in = s_axis_tuser ? '0 : vx;
   assign py_in = s_axis_tuser ? '0 : vy;
@@ -185,6 +207,13 @@ module tarmac_active_search #(
       if (sof_hs) rows_done <= '0;
     end
   end
+  // rows_done counts rows past stage 1; their last pixel is written one clock later (stage
+  // 2), still two clocks before the engine's first read of them (E_WAIT, E_SETUP, E_ISSUE)
+  always_ff @(posedge clk) begin
+    if (rst) begin s2_v <= 1'b0; s2_sof <= 1'b0; end
+    else begin s2_v <= s1_v; s2_sof <= s1_sof; end
+    s2_d <= s1_d;
+  end
 
   logic [7:0] cap_q [NREQ];
   logic [CAP_AW-1:0] cap_raddr;
@@ -192,16 +221,18 @@ module tarmac_active_search #(
   for (genvar k = 0; k < NREQ; k++) begin : gen_slot
     logic inwin, we;
     logic [CAP_AW-1:0] wa;
-    assign inwin = (s1_x >= r_x0[abank][k]) && (s1_x < r_xe[abank][k])
-                && (s1_y >= r_y0[abank][k]) && (s1_y < r_ye[abank][k]);
-    assign wa = s1_sof ? '0 : wptr[k];
-    assign we = s1_v && inwin && (CNW'(k) < acount);
+    always_ff @(posedge clk) begin          // stage 1 -> 2: the window compare, registered
+      inwin <= c_en[k] && (s1_x >= c_x0[k]) && (s1_x < c_xe[k])
+                       && (s1_y >= c_y0[k]) && (s1_y < c_ye[k]);
+    end
+    assign wa = s2_sof ? '0 : wptr[k];
+    assign we = s2_v && inwin;
     always_ff @(posedge clk) begin
       if (rst) wptr[k] <= '0;
-      else if (s1_v) wptr[k] <= wa + CAP_AW'(inwin);
+      else if (s2_v) wptr[k] <= wa + CAP_AW'(inwin);
     end
     tarmac_sdp_ram_oreg #(.DATA_W(8), .DEPTH(1 << CAP_AW)) u_cap (
-      .clk(clk), .wr_en(we), .wr_addr(wa), .wr_data(s1_d),
+      .clk(clk), .wr_en(we), .wr_addr(wa), .wr_data(s2_d),
       .rd_en(1'b1), .rd_addr(cap_raddr), .out_en(1'b1), .rd_data(cap_q[k]));
   end
 
@@ -221,7 +252,7 @@ module tarmac_active_search #(
   logic              cand_last, complete;
   logic              p_start;
 
-  assign complete  = (rows_done >= r_ye[abank][e_slot]) || sof_pend;
+  assign complete  = (rows_done >= c_ye[e_slot]) || sof_pend;
   assign cap_raddr = raddr;
   assign sig_raddr = {abank, e_slot, SIG_AW'(sidx >> 2)};
   assign cand_last = (px == nx - 1'b1) && (py == ny - 1'b1);
@@ -453,9 +484,9 @@ module tarmac_active_search #(
       case (e_state)
         E_IDLE: if (busy) e_state <= E_WAIT;
         E_WAIT: begin
-          e_x0 <= r_x0[abank][e_slot]; e_y0 <= r_y0[abank][e_slot];
-          e_xe <= r_xe[abank][e_slot]; e_ye <= r_ye[abank][e_slot];
-          e_md <= r_md[abank][e_slot];
+          e_x0 <= c_x0[e_slot]; e_y0 <= c_y0[e_slot];
+          e_xe <= c_xe[e_slot]; e_ye <= c_ye[e_slot];
+          e_md <= c_md[e_slot];
           if (complete) e_state <= E_SETUP;
         end
         E_SETUP: begin
