@@ -38,8 +38,6 @@ def test_every_block_is_bound():
 NOT_YET_BOUND = {
     # six streams and an AXI4-Lite port: its cores are bound inside it in simulation
     "tarmac_sart_top": "system top; its cores carry their own bindings in simulation",
-    # video in, request/result packets in and out: needs a packet-side checker
-    "tarmac_active_search": "video + request/result packet ports; no packet checker yet",
     # one beat out per beat in, no frame size of its own: needs a flow checker with its drop rule
     "tarmac_belt_rigid": "address generator; a flow checker with its pre-SOF drop rule not written",
 }
