@@ -63,7 +63,14 @@ module tarmac_active_search #(
   localparam int KW     = (KW0 > 16) ? KW0 : 16;        // ranking key, signed
   localparam int MW     = (SW > VW) ? SW : VW;          // iteration counter range
   localparam int ITW    = $clog2(MW + 1);
-  localparam int PIW    = $clog2(PN);
+  // BRIEF mode: NB descriptor bits (the request's signature words carry them), 2 NB points
+  localparam int NB     = (32 * SIGW < 128) ? 32 * SIGW : 128;
+  localparam int NPT    = 2 * NB;
+  localparam int SMAX   = (PN > NPT) ? PN : NPT;            // pixel operations per position
+  localparam int PIW    = $clog2(SMAX);
+  localparam int AJW    = $clog2(NPT);
+  localparam int RW     = (PH > 1) ? $clog2(PH) : 1;
+  localparam int CLW    = (PW > 1) ? $clog2(PW) : 1;
   localparam int W16    = 16;
   localparam int W8     = 8;
 
@@ -79,21 +86,21 @@ module tarmac_active_search #(
   logic [CNW-1:0]      lcount;        // requests loaded into the other bank
   logic                sealed;        // the load bank holds a complete set
   logic [WC_W-1:0]     wc;            // word of the current request packet
-  logic                h_mode;
+  logic [1:0]          h_mode;        // 0 SAD, 1 ZNCC, 2 BRIEF
   logic                h_last;
   logic [XW-1:0]       h_x0, h_y0, h_nx, h_ny;
   logic [XW-1:0]       r_x0 [2][NREQ];
   logic [XW-1:0]       r_y0 [2][NREQ];
   logic [XW-1:0]       r_xe [2][NREQ];
   logic [XW-1:0]       r_ye [2][NREQ];
-  logic                r_md [2][NREQ];
+  logic [1:0]          r_md [2][NREQ];
   // registered copy of the active set's rectangles, taken at the SOF handshake (the capture
   // compares and the engine read these, never the two-bank array through the bank select)
   logic [XW-1:0]       c_x0 [NREQ];
   logic [XW-1:0]       c_y0 [NREQ];
   logic [XW-1:0]       c_xe [NREQ];
   logic [XW-1:0]       c_ye [NREQ];
-  logic                c_md [NREQ];
+  logic [1:0]          c_md [NREQ];
   logic                c_en [NREQ];
   logic                req_hs, req_end, req_ok, set_end;
   logic                sof_hs, sof_pend;
@@ -119,12 +126,12 @@ module tarmac_active_search #(
     if (rst) begin
       wc <= '0; lcount <= '0; sealed <= 1'b0; abank <= 1'b0; acount <= '0;
       status_err <= 1'b0;
-      h_mode <= 1'b0; h_last <= 1'b0; h_x0 <= '0; h_y0 <= '0; h_nx <= '0; h_ny <= '0;
+      h_mode <= '0; h_last <= 1'b0; h_x0 <= '0; h_y0 <= '0; h_nx <= '0; h_ny <= '0;
     end else begin
       if (err_clear) status_err <= 1'b0;
       if (req_hs) begin
         case (wc)
-          WC_W'(0): begin h_mode <= s_req_tdata[0]; h_last <= s_req_tdata[31]; end
+          WC_W'(0): begin h_mode <= s_req_tdata[1:0]; h_last <= s_req_tdata[31]; end
           WC_W'(1): begin h_x0 <= s_req_tdata[XW-1:0]; h_y0 <= s_req_tdata[16 +: XW]; end
           WC_W'(2): begin h_nx <= s_req_tdata[XW-1:0]; h_ny <= s_req_tdata[16 +: XW]; end
           default: ;
@@ -237,13 +244,14 @@ module tarmac_active_search #(
   end
 
   // =========================================================================== engine
-  typedef enum logic [2:0] {E_IDLE, E_WAIT, E_SETUP, E_ISSUE, E_DRAIN, E_FINISH, E_SCAN, E_OUT}
-    e_state_t;
+  typedef enum logic [3:0] {E_IDLE, E_WAIT, E_SETUP, E_ROWS, E_BPRE, E_ISSUE, E_DRAIN, E_FINISH,
+                            E_SCAN, E_OUT} e_state_t;
   e_state_t e_state;
 
   logic [SLW-1:0]    e_slot;
   logic [XW-1:0]     e_x0, e_y0, e_xe, e_ye, cw, nx, ny;
-  logic              e_md;
+  logic [1:0]        e_md;
+  logic              is_br, is_zn;
   logic [XW-1:0]     px, py;
   logic [POS_AW-1:0] pidx;
   logic [CAP_AW-1:0] pbase, prow, rbase, raddr;
@@ -254,7 +262,11 @@ module tarmac_active_search #(
 
   assign complete  = (rows_done >= c_ye[e_slot]) || sof_pend;
   assign cap_raddr = raddr;
-  assign sig_raddr = {abank, e_slot, SIG_AW'(sidx >> 2)};
+  logic [PIW+5:0] sidx_w;
+  assign sidx_w    = (PIW + 6)'(sidx);
+  assign is_br     = (e_md == 2'd2);
+  assign is_zn     = (e_md == 2'd1);
+  assign sig_raddr = {abank, e_slot, SIG_AW'(is_br ? (sidx_w >> 6) : (sidx_w >> 2))};
   assign cand_last = (px == nx - 1'b1) && (py == ny - 1'b1);
 
   // pixel pipeline tags: issue (t0) -> RAM (t1) -> RAM output register (t1b) -> operands (t2)
@@ -262,13 +274,15 @@ module tarmac_active_search #(
   logic       t0_v, t1_v, t1b_v, t2_v, t3_v;
   logic       t0_f, t1_f, t1b_f, t2_f, t3_f;
   logic       t0_l, t1_l, t1b_l, t2_l, t3_l;
-  logic [1:0] t1_b, t1b_b;
+  logic [4:0] t1_b, t1b_b;       // byte of the signature word (BRIEF: bit of the descriptor word)
+  logic       t1_o, t1b_o, t2_o, t3_o;   // BRIEF: second point of a pair
   assign t0_v = (e_state == E_ISSUE);
   assign t0_f = (sidx == '0);
-  assign t0_l = (sidx == PIW'(PN - 1));
+  assign t0_l = (sidx == (is_br ? PIW'(NPT - 1) : PIW'(PN - 1)));
 
   logic [7:0]  a2, b2;
   logic [7:0]  a3, b3, d3;
+  logic        d2_br, d3_br, lt3;   // BRIEF: descriptor bit, b(first point) < b(second point)
   logic [15:0] aa3, bb3, ab3;
   logic [SW-1:0] acc_sa, acc_sb, acc_sad;
   logic [QW-1:0] acc_saa, acc_sbb, acc_sab;
@@ -282,19 +296,23 @@ module tarmac_active_search #(
       if (t3_v && t3_l) acc_valid <= 1'b1;
       if (p_start) acc_valid <= 1'b0;
     end
-    t1_f <= t0_f; t1_l <= t0_l; t1_b <= sidx[1:0];
-    t1b_f <= t1_f; t1b_l <= t1_l; t1b_b <= t1_b;
-    t2_f <= t1b_f; t2_l <= t1b_l;
-    a2 <= sig_qr[8 * t1b_b +: 8];
+    t1_f <= t0_f; t1_l <= t0_l; t1_b <= is_br ? sidx_w[5:1] : {3'b000, sidx_w[1:0]};
+    t1_o <= sidx_w[0];
+    t1b_f <= t1_f; t1b_l <= t1_l; t1b_b <= t1_b; t1b_o <= t1_o;
+    t2_f <= t1b_f; t2_l <= t1b_l; t2_o <= t1b_o;
+    a2 <= sig_qr[8 * t1b_b[1:0] +: 8];
+    d2_br <= sig_qr[t1b_b];
     b2 <= cap_q[e_slot];
-    t3_f <= t2_f; t3_l <= t2_l;
+    t3_f <= t2_f; t3_l <= t2_l; t3_o <= t2_o;
     a3 <= a2; b3 <= b2;
+    d3_br <= d2_br;
+    lt3 <= (b3 < b2);   // b3: the previous point's pixel (the pair's first when t2_o)
     d3 <= (a2 > b2) ? a2 - b2 : b2 - a2;
     aa3 <= a2 * a2; bb3 <= b2 * b2; ab3 <= a2 * b2;
     if (t3_v) begin
       acc_sa  <= (t3_f ? '0 : acc_sa)  + SW'(a3);
       acc_sb  <= (t3_f ? '0 : acc_sb)  + SW'(b3);
-      acc_sad <= (t3_f ? '0 : acc_sad) + SW'(d3);
+      acc_sad <= (t3_f ? '0 : acc_sad) + (is_br ? SW'(t3_o && (lt3 != d3_br)) : SW'(d3));
       acc_saa <= (t3_f ? '0 : acc_saa) + QW'(aa3);
       acc_sbb <= (t3_f ? '0 : acc_sbb) + QW'(bb3);
       acc_sab <= (t3_f ? '0 : acc_sab) + QW'(ab3);
@@ -357,7 +375,7 @@ module tarmac_active_search #(
           bt_n <= PNV;
           p_ab <= '0; p_aa <= '0; p_bb <= '0; n_saa <= '0; n_sbb <= '0; n_sab <= '0;
           it <= '0;
-          if (e_md) p_state <= P_MUL1;
+          if (is_zn) p_state <= P_MUL1;
           else begin
             key <= -$signed(KW'(acc_sad));
             p_state <= P_WR;
@@ -469,6 +487,30 @@ module tarmac_active_search #(
             || (qy > best_py + 1'b1) || (qy + 1'b1 < best_py);
 
   logic [2:0] oi;                                   // output word
+
+  // ---- BRIEF test points: pair i = points 2i, 2i+1, the Harris BRIEF pairs
+  // (tarmac_brief_pattern_pkg, offsets -12..12 in a 25 x 25 patch) scaled onto the PH x PW
+  // patch (tarmac.models.active_search.brief_points); constants, a ROM indexed by aj
+  localparam int BP = tarmac_brief_pattern_pkg::PATCH;
+  localparam int BR = tarmac_brief_pattern_pkg::RADIUS;
+  logic [RW-1:0]     br_r [NPT];
+  logic [CLW-1:0]    br_c [NPT];
+  for (genvar j = 0; j < NPT; j++) begin : gen_bpt
+    localparam logic [4:0] FX = (j % 2 == 0) ? tarmac_brief_pattern_pkg::DX1[5*(j/2) +: 5]
+                                             : tarmac_brief_pattern_pkg::DX2[5*(j/2) +: 5];
+    localparam logic [4:0] FY = (j % 2 == 0) ? tarmac_brief_pattern_pkg::DY1[5*(j/2) +: 5]
+                                             : tarmac_brief_pattern_pkg::DY2[5*(j/2) +: 5];
+    localparam int DX = FX[4] ? int'(FX) - 32 : int'(FX);
+    localparam int DY = FY[4] ? int'(FY) - 32 : int'(FY);
+    assign br_c[j] = CLW'(((DX + BR) * PW) / BP);
+    assign br_r[j] = RW'(((DY + BR) * PH) / BP);
+  end
+  logic [AJW-1:0]    aj;                            // point whose address is being made
+  logic [1:0]        bp;
+  logic [RW-1:0]     ar, ri;
+  logic [CLW-1:0]    ac;
+  logic [CAP_AW-1:0] aoff, racc;
+  logic [CAP_AW-1:0] rowoff [PH];
   logic s_done;
 
   always_ff @(posedge clk) begin
@@ -496,7 +538,18 @@ module tarmac_active_search #(
           px <= '0; py <= '0; pidx <= '0;
           pbase <= '0; prow <= '0; rbase <= '0; raddr <= '0;
           ci <= '0; cj <= '0; sidx <= '0;
-          e_state <= E_ISSUE;
+          ri <= '0; racc <= '0;
+          e_state <= is_br ? E_ROWS : E_ISSUE;
+        end
+        E_ROWS: begin                          // BRIEF: row offsets r * cw of the capture
+          rowoff[ri] <= racc;
+          racc <= racc + CAP_AW'(cw);
+          ri <= ri + 1'b1;
+          if (ri == RW'(PH - 1)) begin aj <= '0; bp <= '0; e_state <= E_BPRE; end
+        end
+        E_BPRE: begin                          // BRIEF: fill the address pipeline (3 clocks)
+          bp <= bp + 1'b1;
+          if (bp == 2'd2) e_state <= E_ISSUE;
         end
         E_ISSUE: begin
           sidx <= sidx + 1'b1;
@@ -521,7 +574,8 @@ module tarmac_active_search #(
             px <= px + 1'b1;
             pbase <= pbase + 1'b1; rbase <= pbase + 1'b1; raddr <= pbase + 1'b1;
           end
-          e_state <= cand_last ? E_FINISH : E_ISSUE;
+          aj <= '0; bp <= '0;
+          e_state <= cand_last ? E_FINISH : (is_br ? E_BPRE : E_ISSUE);
         end
         E_FINISH: if (p_state == P_IDLE && p_done) begin
           sp <= '0; sx <= '0; sy <= '0; s_lastv <= 1'b0; s_done <= 1'b0;
@@ -561,6 +615,13 @@ module tarmac_active_search #(
         end
         default: e_state <= E_IDLE;
       endcase
+      // BRIEF address generator: point aj -> (row, column) -> row offset + column -> address
+      if (e_state == E_BPRE || e_state == E_ISSUE) begin
+        if (aj != AJW'(NPT - 1)) aj <= aj + 1'b1;
+        ar <= br_r[aj]; ac <= br_c[aj];
+        aoff <= rowoff[ar] + CAP_AW'(ac);
+        if (is_br) raddr <= pbase + aoff;
+      end
     end
   end
 
@@ -578,14 +639,14 @@ module tarmac_active_search #(
 
   always_comb begin
     case (oi)
-      3'd0: m_axis_tdata = {11'd0, dn_v, up_v, rt_v, lf_v, sec_v, 6'd0, 1'b0, e_md, W8'(e_slot)};
+      3'd0: m_axis_tdata = {11'd0, dn_v, up_v, rt_v, lf_v, sec_v, 6'd0, e_md, W8'(e_slot)};
       3'd1: m_axis_tdata = {W16'(by_abs), W16'(bx_abs)};
-      3'd2: m_axis_tdata = score32(best_key, 1'b1, e_md);
-      3'd3: m_axis_tdata = score32(sec_k, sec_v, e_md);
-      3'd4: m_axis_tdata = score32(lf_k, lf_v, e_md);
-      3'd5: m_axis_tdata = score32(rt_k, rt_v, e_md);
-      3'd6: m_axis_tdata = score32(up_k, up_v, e_md);
-      default: m_axis_tdata = score32(dn_k, dn_v, e_md);
+      3'd2: m_axis_tdata = score32(best_key, 1'b1, is_zn);
+      3'd3: m_axis_tdata = score32(sec_k, sec_v, is_zn);
+      3'd4: m_axis_tdata = score32(lf_k, lf_v, is_zn);
+      3'd5: m_axis_tdata = score32(rt_k, rt_v, is_zn);
+      3'd6: m_axis_tdata = score32(up_k, up_v, is_zn);
+      default: m_axis_tdata = score32(dn_k, dn_v, is_zn);
     endcase
   end
   assign m_axis_tvalid = (e_state == E_OUT);
@@ -594,6 +655,6 @@ module tarmac_active_search #(
 
   // unused bits
   logic unused;
-  assign unused = ^{bank_act, s_req_tdata[30:1], s_done, e_ye, cw[XW-1], rem[VW+3:VW+2]};
+  assign unused = ^{bank_act, s_req_tdata[30:2], sidx_w[PIW+5:6], s_done, e_ye, cw[XW-1], rem[VW+3:VW+2]};
 
 endmodule

@@ -63,7 +63,7 @@ def random_requests(rng, frame, cfg, n=16, max_side=6):
             sig = rng.integers(0, 256, (ph, pw), dtype=np.uint8)
         else:
             sig = np.full((ph, pw), int(rng.integers(0, 256)), np.uint8)
-        r = am.Request(int(rng.integers(0, 2)), x0, y0, nx, ny, sig)
+        r = am.Request(int(rng.integers(0, 3)), x0, y0, nx, ny, sig)   # SAD, ZNCC, BRIEF
         am.check_request(r, frame.shape, pw, ph, cfg["cap"], cfg["pos"])
         reqs.append(r)
     return reqs
@@ -196,3 +196,27 @@ def test_malformed_and_excess_requests(shared_data):
     assert not res.errors, res.errors
     assert got == want
     assert res.status["status_err"][-1] == 1
+
+
+def test_engine_clocks_per_request(shared_data):
+    """The engine's clocks per request once its capture is complete, measured between the
+    last words of consecutive result packets (no stalls), equal ``engine_cycles`` in every
+    mode; BRIEF requests with a host descriptor that is not a window's (random bits)."""
+    rng = np.random.default_rng(70)
+    frame = euroc_frames(shared_data, 1, 48, 64, seed=70)[0]
+    nb = am.brief_bits(11, 11)
+    reqs = []
+    for k, (mode, nx, ny) in enumerate([(am.SAD, 3, 2), (am.SAD, 2, 3), (am.ZNCC, 3, 2),
+                                        (am.BRIEF, 3, 2), (am.BRIEF, 2, 1), (am.ZNCC, 1, 1),
+                                        (am.SAD, 1, 1), (am.BRIEF, 4, 2)]):
+        x0 = 4 * k
+        desc = rng.random(nb) < 0.5 if k == 7 else None
+        reqs.append(am.Request(mode, x0, 0, nx, ny, frame[1:12, x0 + 1:x0 + 12].copy(), desc))
+    res, want, _ = run_search("p11", [frame], [reqs], ("none", "none", "none"), seed=1,
+                              watch=["m_axis_tlast"])
+    assert_results(res, want)
+    ch = res.watch["m_axis_tlast"]
+    ends = ch[ch[:, 1] == 1, 0]
+    assert len(ends) == len(reqs)
+    got = np.diff(ends).tolist()
+    assert got == [am.engine_cycles(r) for r in reqs[1:]]

@@ -24,8 +24,12 @@ Scores (all integers, a = signature, b = window, n = PW*PH):
   |score| <= 16384 because |num| <= den (Cauchy-Schwarz); higher is better.  A flat
   signature or window scores 0.  This is the definition :mod:`tarmac.slam.zncc` uses (it
   imports it from here).
+* **BRIEF** (mode 2): Hamming distance (0 .. NB) between the NB-bit descriptor the request
+  carries and the candidate window's, bit i = ``b[p(2i)] < b[p(2i+1)]`` on the unsmoothed
+  pixels, the points :func:`brief_points` (the Harris BRIEF pairs scaled onto the patch),
+  NB = :func:`brief_bits` (128 for 11 x 11 and 16 x 8); lower is better.
 
-Ranking key: ``-SAD`` or ZNCC; best = largest key, the first in raster order (y, then x) on
+Ranking key: ``-SAD``, ZNCC or ``-distance``; best = largest key, the first in raster order (y, then x) on
 ties.  Second best = largest key among positions outside the best's 3 x 3 neighbourhood
 (``max(|x-bx|, |y-by|) >= 2``); absent (flag 0, value 0) when there is none.  Neighbours:
 scores at (bx-1, by), (bx+1, by), (bx, by-1), (bx, by+1), each with a valid flag (absent
@@ -37,10 +41,11 @@ Packets (AXI4-Stream, 32-bit words, tlast on each packet's last word):
 
 request (3 + ceil(PW*PH/4) words)::
 
-    w0  [1:0] mode (0 SAD, 1 ZNCC)   [31] last request of the set
+    w0  [1:0] mode (0 SAD, 1 ZNCC, 2 BRIEF)   [31] last request of the set
     w1  [15:0] x0   [31:16] y0
     w2  [15:0] nx   [31:16] ny       (>= 1 each)
-    w3. signature bytes in raster order, byte k in bits 8*(k%4) of word 3 + k//4 (pad 0)
+    w3. signature bytes in raster order, byte k in bits 8*(k%4) of word 3 + k//4 (pad 0);
+        BRIEF: descriptor bit i in bit i%32 of word 3 + i//32, the other words 0
 
 result (8 words, in request order)::
 
@@ -57,8 +62,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-SAD, ZNCC = 0, 1
+SAD, ZNCC, BRIEF = 0, 1, 2
+MODES = (SAD, ZNCC, BRIEF)
 ONE = 1 << 14  # ZNCC score of a perfect match
+BRIEF_MAX_BITS = 128
 RESULT_WORDS = 8
 LAST_FLAG = 1 << 31
 
@@ -113,18 +120,74 @@ def sad_map(sig: np.ndarray, region: np.ndarray) -> np.ndarray:
     return np.abs(win - sig.astype(np.int32)).sum(axis=(2, 3)).astype(np.int32)
 
 
-def score_map(mode: int, sig: np.ndarray, region: np.ndarray) -> np.ndarray:
-    """Scores (SAD or ZNCC) of every window of ``region``."""
+# ---- BRIEF Hamming mode -------------------------------------------------------------------
+
+def brief_bits(pw: int, ph: int) -> int:
+    """Descriptor length of the BRIEF mode: 128 bits, fewer when the request's signature words
+    (ceil(PW*PH/4) of 32 bits) cannot carry them."""
+    return min(BRIEF_MAX_BITS, 32 * ((pw * ph + 3) // 4))
+
+
+def brief_points(pw: int, ph: int) -> np.ndarray:
+    """The BRIEF mode's test points in the PH x PW patch, ``2*NB x 2`` int64 (row, column):
+    point 2i and 2i+1 are pair i. They are the first NB pairs of the Harris BRIEF pattern
+    (:func:`tarmac.models.brief.pattern`, offsets -12..12 in a 25 x 25 patch) scaled onto the
+    patch: column ``(dx + 12) * PW // 25``, row ``(dy + 12) * PH // 25``. A pair whose two
+    points fall on one pixel (small patches) is a constant 0 bit."""
+    from tarmac.models import brief as _brief   # noqa: PLC0415
+
+    nb = brief_bits(pw, ph)
+    pat = _brief.pattern(256)[:nb]
+    r = _brief.RADIUS
+    pts = np.empty((2 * nb, 2), np.int64)
+    pts[0::2, 0] = (pat[:, 1] + r) * ph // _brief.PATCH
+    pts[0::2, 1] = (pat[:, 0] + r) * pw // _brief.PATCH
+    pts[1::2, 0] = (pat[:, 3] + r) * ph // _brief.PATCH
+    pts[1::2, 1] = (pat[:, 2] + r) * pw // _brief.PATCH
+    return pts
+
+
+def patch_descriptor(patch: np.ndarray) -> np.ndarray:
+    """BRIEF descriptor of one PH x PW uint8 patch (the request's and the candidate's),
+    NB bools: bit i = patch[p(2i)] < patch[p(2i+1)] on the unsmoothed pixels."""
+    patch = np.asarray(patch)
+    ph, pw = patch.shape
+    pts = brief_points(pw, ph)
+    v = patch[pts[:, 0], pts[:, 1]].astype(np.int32)
+    return v[0::2] < v[1::2]
+
+
+def brief_map(desc: np.ndarray, region: np.ndarray, pw: int, ph: int) -> np.ndarray:
+    """Hamming distance between ``desc`` (NB bools) and the descriptor of every PH x PW
+    window of ``region`` (same layout as zncc_map)."""
+    pts = brief_points(pw, ph)
+    win = np.lib.stride_tricks.sliding_window_view(np.asarray(region), (ph, pw))
+    v = win[:, :, pts[:, 0], pts[:, 1]].astype(np.int32)
+    bits = v[..., 0::2] < v[..., 1::2]
+    return (bits != np.asarray(desc, bool)).sum(axis=2).astype(np.int32)
+
+
+def request_descriptor(req) -> np.ndarray:
+    """The descriptor a BRIEF request carries: ``req.desc``, else that of ``req.sig``."""
+    return patch_descriptor(req.sig) if req.desc is None else np.asarray(req.desc, bool)
+
+
+def score_map(mode: int, sig: np.ndarray, region: np.ndarray, desc=None) -> np.ndarray:
+    """Scores (SAD, ZNCC or BRIEF Hamming distance) of every window of ``region``."""
     if mode == SAD:
         return sad_map(sig, region)
     if mode == ZNCC:
         return zncc_map(sig, region)
+    if mode == BRIEF:
+        ph, pw = np.asarray(sig).shape
+        return brief_map(patch_descriptor(sig) if desc is None else desc, region, pw, ph)
     raise ValueError(f"unknown mode {mode}")
 
 
 @dataclass(frozen=True)
 class Request:
-    """One search: ``sig`` PH x PW uint8, positions x0 <= x < x0+nx, y0 <= y < y0+ny."""
+    """One search: ``sig`` PH x PW uint8, positions x0 <= x < x0+nx, y0 <= y < y0+ny.
+    BRIEF requests carry ``desc`` (NB bools) when given, else the descriptor of ``sig``."""
 
     mode: int
     x0: int
@@ -132,6 +195,7 @@ class Request:
     nx: int
     ny: int
     sig: np.ndarray
+    desc: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -155,8 +219,10 @@ def check_request(req: Request, shape, pw: int, ph: int, cap_bytes: int, max_pos
     h, w = shape[:2]
     if req.sig.shape != (ph, pw) or req.sig.dtype != np.uint8:
         raise ValueError(f"signature must be {ph}x{pw} uint8")
-    if req.mode not in (SAD, ZNCC) or req.nx < 1 or req.ny < 1:
+    if req.mode not in MODES or req.nx < 1 or req.ny < 1:
         raise ValueError("bad mode or empty rectangle")
+    if req.desc is not None and np.asarray(req.desc).shape != (brief_bits(pw, ph),):
+        raise ValueError(f"descriptor must have {brief_bits(pw, ph)} bits")
     if req.x0 < 0 or req.y0 < 0 or req.x0 + req.nx + pw - 1 > w or req.y0 + req.ny + ph - 1 > h:
         raise ValueError("search windows leave the frame (the host clips)")
     if (req.nx + pw - 1) * (req.ny + ph - 1) > cap_bytes or req.nx * req.ny > max_pos:
@@ -167,8 +233,9 @@ def search(frame: np.ndarray, req: Request, index: int = 0) -> Result:
     """The core's answer to one request on one frame."""
     ph, pw = req.sig.shape
     region = frame[req.y0:req.y0 + req.ny + ph - 1, req.x0:req.x0 + req.nx + pw - 1]
-    s = score_map(req.mode, req.sig, region).astype(np.int64)
-    key = -s if req.mode == SAD else s
+    desc = request_descriptor(req) if req.mode == BRIEF else None
+    s = score_map(req.mode, req.sig, region, desc).astype(np.int64)
+    key = s if req.mode == ZNCC else -s
     iy, ix = np.unravel_index(int(np.argmax(key)), key.shape)  # first maximum, raster order
     yy, xx = np.mgrid[0:key.shape[0], 0:key.shape[1]]
     far = np.maximum(np.abs(yy - iy), np.abs(xx - ix)) >= 2
@@ -188,7 +255,7 @@ def search_frame(frame: np.ndarray, reqs) -> list[Result]:
 
 def subpixel(res: Result) -> tuple[float, float]:
     """Host formula: parabolic sub-pixel offset (dx, dy) of the best position, in pixels."""
-    sgn = -1 if res.mode == SAD else 1
+    sgn = 1 if res.mode == ZNCC else -1
 
     def parab(m, p):
         if m is None or p is None:
@@ -204,10 +271,16 @@ def subpixel(res: Result) -> tuple[float, float]:
 # ---- packets ---------------------------------------------------------------------------
 
 def request_words(req: Request, last: bool) -> list[int]:
-    """The 32-bit words of one request packet."""
+    """The 32-bit words of one request packet (BRIEF: the descriptor's bit i in bit i % 32 of
+    word 3 + i // 32, the rest of the signature words 0)."""
     flat = req.sig.astype(np.int64).ravel()
     flat = np.concatenate([flat, np.zeros((-len(flat)) % 4, np.int64)])
     sigw = (flat[0::4] | flat[1::4] << 8 | flat[2::4] << 16 | flat[3::4] << 24).tolist()
+    if req.mode == BRIEF:
+        bits = request_descriptor(req)
+        sigw = [0] * len(sigw)
+        for i in np.nonzero(bits)[0]:
+            sigw[i // 32] |= 1 << (i % 32)
     return [req.mode | (LAST_FLAG if last else 0), req.x0 | req.y0 << 16,
             req.nx | req.ny << 16] + [int(v) for v in sigw]
 
@@ -256,4 +329,6 @@ def engine_cycles(req: Request) -> int:
     post unit, state changes, the 8-word packet) of 105 clocks for ZNCC, 15 for SAD."""
     ph, pw = req.sig.shape
     n = req.nx * req.ny
+    if req.mode == BRIEF:   # 2 NB point reads, 3 clocks of address pipeline, PH row offsets
+        return n * (2 * brief_bits(pw, ph) + 8) + n + 15 + ph
     return n * (pw * ph + 5) + n + (105 if req.mode == ZNCC else 15)
