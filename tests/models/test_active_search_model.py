@@ -85,3 +85,35 @@ def test_slam_host_search_agrees_with_the_core_model():
         if r.second is not None:
             assert host[3] == r.second
         assert np.allclose(host[4:], am.subpixel(r))
+
+
+def test_brief_mode_brute_force_and_true_match():
+    """BRIEF mode: the points are the Harris pattern's first 128 pairs scaled onto the patch;
+    brief_map equals the Hamming distance of patch_descriptor at every window (brute force);
+    the window the descriptor came from scores 0 and wins; a host descriptor is sent as given."""
+    from tarmac.models import brief
+
+    pts = am.brief_points(11, 11)
+    pat = brief.pattern(256)[:128]
+    assert am.brief_bits(11, 11) == 128 and am.brief_bits(2, 2) == 32 and pts.shape == (256, 2)
+    assert pts[:, 0].max() <= 10 and pts[:, 1].max() <= 10 and pts.min() >= 0
+    assert pts[0].tolist() == [(pat[0, 1] + 12) * 11 // 25, (pat[0, 0] + 12) * 11 // 25]
+    rng = np.random.default_rng(5)
+    img = rng.integers(0, 256, (28, 36), dtype=np.uint8)
+    sig = img[9:20, 13:24].copy()
+    req = am.Request(am.BRIEF, 8, 5, 12, 10, sig)
+    region = img[5:5 + 10 + 10, 8:8 + 12 + 10]
+    got = am.brief_map(am.patch_descriptor(sig), region, 11, 11)
+    want = np.array([[int((am.patch_descriptor(region[y:y + 11, x:x + 11])
+                           != am.patch_descriptor(sig)).sum()) for x in range(12)]
+                     for y in range(10)])
+    assert np.array_equal(got, want)
+    r = am.search(img, req)
+    assert (r.x, r.y, r.score, r.mode) == (13, 9, 0, am.BRIEF) and r.second > 0
+    desc = rng.random(128) < 0.5
+    words = am.request_words(am.Request(am.BRIEF, 8, 5, 12, 10, sig, desc), last=False)
+    bits = [(words[3 + i // 32] >> (i % 32)) & 1 for i in range(128)]
+    assert bits == desc.astype(int).tolist() and not any(words[7:])
+    with pytest.raises(ValueError):
+        am.check_request(am.Request(am.BRIEF, 0, 0, 1, 1, sig, desc[:64]), img.shape, 11, 11,
+                         512, 64)
