@@ -220,3 +220,29 @@ def test_engine_clocks_per_request(shared_data):
     assert len(ends) == len(reqs)
     got = np.diff(ends).tolist()
     assert got == [am.engine_cycles(r) for r in reqs[1:]]
+
+
+@pytest.mark.formal
+def test_bound_checker_rejects_a_result_word_moving_while_stalled(shared_data, tmp_path):
+    """The formal checker is in every simulation of the core: a copy of the RTL whose result
+    word advances while m_axis is stalled stops the run with the checker's stable_out."""
+    from tarmac.sim.runner import SimulationFailed
+    from tarmac.syn.cores import core_sources
+    from tarmac.sim.video_tb import In, Out, VideoTB
+
+    srcs = core_sources("active_search")
+    top = next(p for p in srcs if p.name == "tarmac_active_search.sv")
+    good = "        E_OUT: if (m_axis_tready) begin"
+    assert top.read_text().count(good) == 1
+    bad = tmp_path / top.name
+    bad.write_text(top.read_text().replace(good, "        E_OUT: begin"))
+    rng = np.random.default_rng(80)
+    frame = euroc_frames(shared_data, 1, 48, 64, seed=80)[0]
+    reqs = random_requests(rng, frame, CONFIGS["p11"], n=2)
+    tb = VideoTB("active_search", "p11", inputs=[In("s_axis"), In("s_req", bits=32, video=False)],
+                 outputs=[Out("m_axis", bits=32)], sources=[p if p != top else bad for p in srcs])
+    tb.beats(am.request_beats(reqs), port="s_req")
+    tb.frame(frame, port="s_axis", blank=4000)
+    tb.expect_beats(8 * len(reqs), port="m_axis")
+    with pytest.raises(SimulationFailed, match="stable_out"):
+        tb.run(("none", "none", "random"), seed=3, timeout_cycles=2_000_000)
