@@ -96,12 +96,10 @@ module tarmac_active_search #(
   logic [1:0]          r_md [2][NREQ];
   // registered copy of the active set's rectangles, taken at the SOF handshake (the capture
   // compares and the engine read these, never the two-bank array through the bank select)
-  logic [XW-1:0]       c_x0 [NREQ];
-  logic [XW-1:0]       c_y0 [NREQ];
-  logic [XW-1:0]       c_xe [NREQ];
-  logic [XW-1:0]       c_ye [NREQ];
-  logic [1:0]          c_md [NREQ];
-  logic                c_en [NREQ];
+  // (packed: registers, not a memory with NREQ write ports)
+  logic [NREQ-1:0][XW-1:0] c_x0, c_y0, c_xe, c_ye;
+  logic [NREQ-1:0][1:0]    c_md;
+  logic [NREQ-1:0]         c_en;
   logic                req_hs, req_end, req_ok, set_end;
   logic                sof_hs, sof_pend;
   logic                busy;
@@ -510,7 +508,7 @@ module tarmac_active_search #(
   logic [RW-1:0]     ar, ri;
   logic [CLW-1:0]    ac;
   logic [CAP_AW-1:0] aoff, racc;
-  logic [CAP_AW-1:0] rowoff [PH];
+  logic [PH-1:0][CAP_AW-1:0] rowoff;
   logic s_done;
 
   always_ff @(posedge clk) begin

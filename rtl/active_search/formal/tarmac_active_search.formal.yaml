@@ -7,5 +7,5 @@ checker: tarmac_active_search_checker
 forward: [XW]
 properties: [stable, reset, geom]
 proofs:
-  - {name: tiny, mode: bmc, depth: 24, solver: yices,
+  - {name: tiny, mode: bmc, depth: 24, solver: yices, slow: true,
      parameters: {PW: 2, PH: 1, NREQ: 1, CAP_AW: 3, POS_AW: 2, XW: 3}}
