@@ -88,7 +88,7 @@ module tarmac_active_search #(
   logic [WC_W-1:0]     wc;            // word of the current request packet
   logic [1:0]          h_mode;        // 0 SAD, 1 ZNCC, 2 BRIEF
   logic                h_last;
-  logic [XW-1:0]       h_x0, h_y0, h_nx, h_ny;
+  logic [XW-1:0]       h_x0, h_y0, h_xe, h_ye;   // h_xe, h_ye: x0 + nx + PW - 1, y0 + ny + PH - 1
   logic [XW-1:0]       r_x0 [2][NREQ];
   logic [XW-1:0]       r_y0 [2][NREQ];
   logic [XW-1:0]       r_xe [2][NREQ];
@@ -124,14 +124,17 @@ module tarmac_active_search #(
     if (rst) begin
       wc <= '0; lcount <= '0; sealed <= 1'b0; abank <= 1'b0; acount <= '0;
       status_err <= 1'b0;
-      h_mode <= '0; h_last <= 1'b0; h_x0 <= '0; h_y0 <= '0; h_nx <= '0; h_ny <= '0;
+      h_mode <= '0; h_last <= 1'b0; h_x0 <= '0; h_y0 <= '0; h_xe <= '0; h_ye <= '0;
     end else begin
       if (err_clear) status_err <= 1'b0;
       if (req_hs) begin
         case (wc)
           WC_W'(0): begin h_mode <= s_req_tdata[1:0]; h_last <= s_req_tdata[31]; end
           WC_W'(1): begin h_x0 <= s_req_tdata[XW-1:0]; h_y0 <= s_req_tdata[16 +: XW]; end
-          WC_W'(2): begin h_nx <= s_req_tdata[XW-1:0]; h_ny <= s_req_tdata[16 +: XW]; end
+          WC_W'(2): begin
+            h_xe <= h_x0 + s_req_tdata[XW-1:0] + XW'(PW - 1);
+            h_ye <= h_y0 + s_req_tdata[16 +: XW] + XW'(PH - 1);
+          end
           default: ;
         endcase
         if (wc != WC_W'(NW)) wc <= wc + 1'b1;
@@ -140,8 +143,8 @@ module tarmac_active_search #(
           if (req_ok) begin
             r_x0[!abank][SLW'(lcount)] <= h_x0;
             r_y0[!abank][SLW'(lcount)] <= h_y0;
-            r_xe[!abank][SLW'(lcount)] <= h_x0 + h_nx + XW'(PW - 1);
-            r_ye[!abank][SLW'(lcount)] <= h_y0 + h_ny + XW'(PH - 1);
+            r_xe[!abank][SLW'(lcount)] <= h_xe;
+            r_ye[!abank][SLW'(lcount)] <= h_ye;
             r_md[!abank][SLW'(lcount)] <= h_mode;
             lcount <= lcount + 1'b1;
           end else begin
@@ -471,18 +474,24 @@ module tarmac_active_search #(
   end
 
   // ---- scan of the stored scores: second best outside the 3x3, the four neighbours
-  logic [XW-1:0]     sx, sy, qx, qy, q1x, q1y;
+  logic [XW-1:0]     sx, sy, q1x, q1y;
   logic [POS_AW-1:0] sp;
   logic              s_iss, s_v, s_v2, s_lastv, s_last_iss;
   logic              sec_v, lf_v, rt_v, up_v, dn_v;
   logic signed [KW-1:0] sec_k, lf_k, rt_k, up_k, dn_k, sk;
-  logic              far;
+  logic              far, lf_h, rt_h, up_h, dn_h;   // of the word on sc_q (registered from q1)
   assign sc_raddr   = sp;
   assign s_iss      = (e_state == E_SCAN) && !s_lastv;
   assign s_last_iss = (sx == nx - 1'b1) && (sy == ny - 1'b1);
   assign sk         = $signed(sc_q);
-  assign far = (qx > best_px + 1'b1) || (qx + 1'b1 < best_px)
-            || (qy > best_py + 1'b1) || (qy + 1'b1 < best_py);
+  always_ff @(posedge clk) begin   // best_px, best_py hold during the scan
+    far  <= (q1x > best_px + 1'b1) || (q1x + 1'b1 < best_px)
+         || (q1y > best_py + 1'b1) || (q1y + 1'b1 < best_py);
+    lf_h <= (q1y == best_py) && (q1x + 1'b1 == best_px);
+    rt_h <= (q1y == best_py) && (q1x == best_px + 1'b1);
+    up_h <= (q1x == best_px) && (q1y + 1'b1 == best_py);
+    dn_h <= (q1x == best_px) && (q1y == best_py + 1'b1);
+  end
 
   logic [2:0] oi;                                   // output word
 
@@ -517,7 +526,7 @@ module tarmac_active_search #(
       s_done <= 1'b0; oi <= '0;
     end else begin
       s_v <= s_iss; s_v2 <= s_v;
-      q1x <= sx; q1y <= sy; qx <= q1x; qy <= q1y;      // position of the word on sc_q
+      q1x <= sx; q1y <= sy;      // position of the word one clock before sc_q
       if (sof_hs && (sealed ? lcount : CNW'(0)) != '0) begin
         busy <= 1'b1; e_slot <= '0;
       end
@@ -589,10 +598,10 @@ module tarmac_active_search #(
           end
           if (s_v2) begin
             if (far && (!sec_v || sk > sec_k)) begin sec_v <= 1'b1; sec_k <= sk; end
-            if (qy == best_py && qx + 1'b1 == best_px) begin lf_v <= 1'b1; lf_k <= sk; end
-            if (qy == best_py && qx == best_px + 1'b1) begin rt_v <= 1'b1; rt_k <= sk; end
-            if (qx == best_px && qy + 1'b1 == best_py) begin up_v <= 1'b1; up_k <= sk; end
-            if (qx == best_px && qy == best_py + 1'b1) begin dn_v <= 1'b1; dn_k <= sk; end
+            if (lf_h) begin lf_v <= 1'b1; lf_k <= sk; end
+            if (rt_h) begin rt_v <= 1'b1; rt_k <= sk; end
+            if (up_h) begin up_v <= 1'b1; up_k <= sk; end
+            if (dn_h) begin dn_v <= 1'b1; dn_k <= sk; end
           end
           if (s_lastv && !s_v && !s_v2) begin
             oi <= '0;
