@@ -89,11 +89,9 @@ module tarmac_active_search #(
   logic [1:0]          h_mode;        // 0 SAD, 1 ZNCC, 2 BRIEF
   logic                h_last;
   logic [XW-1:0]       h_x0, h_y0, h_xe, h_ye;   // h_xe, h_ye: x0 + nx + PW - 1, y0 + ny + PH - 1
-  logic [XW-1:0]       r_x0 [2][NREQ];
-  logic [XW-1:0]       r_y0 [2][NREQ];
-  logic [XW-1:0]       r_xe [2][NREQ];
-  logic [XW-1:0]       r_ye [2][NREQ];
-  logic [1:0]          r_md [2][NREQ];
+  // the set being loaded (registers: packed, so Yosys keeps them out of memory mapping)
+  logic [NREQ-1:0][XW-1:0] r_x0, r_y0, r_xe, r_ye;
+  logic [NREQ-1:0][1:0]    r_md;
   // registered copy of the active set's rectangles, taken at the SOF handshake (the capture
   // compares and the engine read these, never the two-bank array through the bank select)
   // (packed: registers, not a memory with NREQ write ports)
@@ -141,11 +139,11 @@ module tarmac_active_search #(
         if (req_end) begin
           wc <= '0;
           if (req_ok) begin
-            r_x0[!abank][SLW'(lcount)] <= h_x0;
-            r_y0[!abank][SLW'(lcount)] <= h_y0;
-            r_xe[!abank][SLW'(lcount)] <= h_xe;
-            r_ye[!abank][SLW'(lcount)] <= h_ye;
-            r_md[!abank][SLW'(lcount)] <= h_mode;
+            r_x0[SLW'(lcount)] <= h_x0;
+            r_y0[SLW'(lcount)] <= h_y0;
+            r_xe[SLW'(lcount)] <= h_xe;
+            r_ye[SLW'(lcount)] <= h_ye;
+            r_md[SLW'(lcount)] <= h_mode;
             lcount <= lcount + 1'b1;
           end else begin
             status_err <= 1'b1;
@@ -172,9 +170,9 @@ module tarmac_active_search #(
       if (rst) c_en[k] <= 1'b0;
       else if (sof_hs) c_en[k] <= sealed && (CNW'(k) < lcount);
       if (sof_hs && sealed) begin
-        c_x0[k] <= r_x0[!abank][k]; c_y0[k] <= r_y0[!abank][k];
-        c_xe[k] <= r_xe[!abank][k]; c_ye[k] <= r_ye[!abank][k];
-        c_md[k] <= r_md[!abank][k];
+        c_x0[k] <= r_x0[k]; c_y0[k] <= r_y0[k];
+        c_xe[k] <= r_xe[k]; c_ye[k] <= r_ye[k];
+        c_md[k] <= r_md[k];
       end
     end
   end
