@@ -36,8 +36,6 @@ def test_every_block_is_bound():
 #: Tops that have no binding yet, with the reason; each is a known gap named in docs/formal.md,
 #: and the test below fails as soon as one gets a binding (so the list cannot go stale).
 NOT_YET_BOUND = {
-    # video in, request/result packets in and out: needs a packet-side checker
-    "tarmac_active_search": "video + request/result packet ports; no packet checker yet",
 }
 
 
