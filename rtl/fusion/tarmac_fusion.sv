@@ -172,22 +172,23 @@ module tarmac_fusion #(
     end
   end
 
-  // Fields carried unchanged down the pipeline: c<k> holds them for stage k (aligned with
-  // the p<k> registers); a field is born at the stage that computes it (y at 4, hot at 5, ymax at 6).
+  // Fields carried unchanged down the first stages: c<k> holds them for stage k (aligned with
+  // the p<k> registers); hot is born at stage 5. After stage 6 nothing of the input pixel
+  // travels but one 24-bit word (p<k>_px) and the mode.
   typedef struct packed {
     logic [7:0] ir, r, g, b;
     logic [1:0] mode;
     logic [8:0] w;
     logic       hot;
-    logic [7:0] v, y, ymax;
+    logic [7:0] v;
     logic [10:0] ir6;  // 6 IR: the IR as a hue (hsv mode), formed early off the multiplier path
   } carry_t;
-  carry_t c2, c3, c4, c5, c6, c7, c8, c9, c10;
-  // The last stage reads only some of the carried fields.
+  carry_t c2, c3, c4, c5;
+  // Stage 6 reads only the mode and the weight of its carry.
   /* verilator lint_off UNUSEDSIGNAL */
-  carry_t c11;
+  carry_t c6;
   /* verilator lint_on UNUSEDSIGNAL */
-  carry_t c2_d, c4_d, c5_d, c6_d;
+  carry_t c2_d, c5_d;
 
   // p1: the joined beat and its frame's settings.
   logic [7:0]  p1_ir, p1_r, p1_g, p1_b;
@@ -206,8 +207,9 @@ module tarmac_fusion #(
 
   // Every multiplier sits alone between two registers (its operands registered, its full
   // product registered; the rounding shift and any sum in the next stage): ECP5 reached 90 MHz
-  // with a multiply and its sum in one clock. Fields a stage does not change ride along in
-  // the `c<k>` registers below.
+  // with a multiply and its sum in one clock. The mode holds for a frame, so the two
+  // multipliers of stage 5 serve every mode: hsv's S and hue products, the ycbcr mix, the
+  // inlay's dimmed G and B. The later ones (the hsv mix, p, S f, q or t) serve hsv alone.
 
   // p2: weighted colour terms (shift-add: 77 = 64+8+4+1, 150 = 128+16+4+2, 29 = 16+8+4+1),
   // hexcone extremes.
@@ -261,24 +263,23 @@ module tarmac_fusion #(
     end
   end
 
-  // p3: luma, reciprocal lookups (256-entry ROMs, round(65536 / d)), read as block-RAM ROMs
-  // (the address register is the RAM's own, p2_mx and p2_dl feed it); p4 registers the RAM
-  // outputs in the fabric before the multipliers. As a LUT decode the table took 7.5 ns on
-  // ECP5 (134 MHz); read straight into a multiplier, the RAM's clock-to-output (4.3 ns
-  // without its output register) left 106 MHz.
-  // (Yosys would build the tables from LUTs on xc6v without the attribute.)
-  (* rom_style = "block" *) logic [16:0] recip_mx_rom [256];
-  (* rom_style = "block" *) logic [16:0] recip_dl_rom [256];
+  // p3: luma, reciprocal lookups (256-entry ROM, round(65536 / d)), read as one block-RAM
+  // ROM with two read ports (the address registers are the RAM's own, p2_mx and p2_dl feed
+  // them); p4 registers the RAM outputs in the fabric before the multipliers. As a LUT decode
+  // the table took 7.5 ns on ECP5 (134 MHz); read straight into a multiplier, the RAM's
+  // clock-to-output (4.3 ns without its output register) left 106 MHz.
+  // (Yosys would build the table from LUTs on xc6v without the attribute.)
+  (* rom_style = "block" *) logic [16:0] recip_rom [256];
   initial begin
     for (int d = 0; d < 256; d++) begin
-      recip_mx_rom[d] = (d == 0) ? 17'd0 : 17'((65536 + d / 2) / d);
-      recip_dl_rom[d] = (d == 0) ? 17'd0 : 17'((65536 + d / 2) / d);
+      recip_rom[d] = (d == 0) ? 17'd0 : 17'((65536 + d / 2) / d);
     end
   end
   logic [7:0]  p3_y, p3_dl;
   logic [10:0] p3_base;
   logic signed [8:0] p3_num;
   logic [16:0] p3_rmx, p3_rdl;
+  logic [8:0]  p3_wop;  // the luma modes' first-multiplier operand: w (ycbcr) or 256 - w
   // Full-width sums and products: the low byte is the rounding remainder (>> 8) and the top
   // bits are zero by the ranges in tarmac.models.fusion.
   /* verilator lint_off UNUSEDSIGNAL */
@@ -288,8 +289,8 @@ module tarmac_fusion #(
   // The ROM reads, alone in their process (a block-RAM read port with its clock enable).
   always_ff @(posedge clk) begin
     if (adv) begin
-      p3_rmx <= recip_mx_rom[p2_mx];
-      p3_rdl <= recip_dl_rom[p2_dl];
+      p3_rmx <= recip_rom[p2_mx];
+      p3_rdl <= recip_rom[p2_dl];
     end
   end
   always_ff @(posedge clk) begin
@@ -298,59 +299,79 @@ module tarmac_fusion #(
       p3_dl   <= p2_dl;
       p3_base <= p2_base;
       p3_num  <= p2_num;
+      p3_wop  <= (c2.mode == 2'd0) ? c2.w : 9'd256 - c2.w;
     end
   end
 
-  // p4: the reciprocals in fabric registers (the RAM's output register in effect).
-  logic [7:0]  p4_dl;
+  // p4: the operands of the two stage-5 multipliers, per mode (one LUT after the RAM):
+  //   hsv:   dl x R16[max] (S),   num x R16[dl] (hue)
+  //   ycbcr: w x (IR - Y)  (the mix w IR + (256 - w) Y = 256 Y + w (IR - Y))
+  //   inlay: (256 - w) x G,       (256 - w) x B     (the hot pixels' dimmed G and B)
+  // and the max mode's luma change max(IR, Y) - Y = max(IR - Y, 0).
+  logic signed [17:0] p4_a1, p4_a2;
+  logic signed [9:0]  p4_b1, p4_b2;
   logic [10:0] p4_base;
-  logic signed [8:0] p4_num;
-  logic [16:0] p4_rmx, p4_rdl;
+  logic        p4_gray;
+  logic [7:0]  p4_dmax;
+  logic signed [9:0] dly;  // IR - Y
+  assign dly = $signed({2'b0, c3.ir}) - $signed({2'b0, p3_y});
   always_ff @(posedge clk) begin
     if (adv) begin
-      p4_dl   <= p3_dl;
       p4_base <= p3_base;
-      p4_num  <= p3_num;
-      p4_rmx  <= p3_rmx;
-      p4_rdl  <= p3_rdl;
+      p4_gray <= p3_dl == 8'd0;
+      p4_dmax <= dly[9] ? 8'd0 : dly[7:0];
+      if (c3.mode == 2'd1) begin
+        p4_a1 <= $signed({1'b0, p3_rmx});
+        p4_b1 <= $signed({2'b0, p3_dl});
+        p4_a2 <= $signed({1'b0, p3_rdl});
+        p4_b2 <= $signed({p3_num[8], p3_num});
+      end else begin
+        p4_a1 <= $signed({9'b0, p3_wop});
+        p4_b1 <= (c3.mode == 2'd0) ? dly : $signed({2'b0, c3.g});
+        p4_a2 <= $signed({9'b0, p3_wop});
+        p4_b2 <= $signed({2'b0, c3.b});
+      end
     end
   end
 
-  // p5: saturation and hue products; the max mode's luma.
-  logic [24:0] p5_sraw;
-  logic signed [26:0] p5_fraw;
+  // p5: the two products; the hot decision is born into the carry.
+  logic signed [27:0] p5_m1, p5_m2;
   logic [10:0] p5_base;
   logic        p5_gray;
-  logic [7:0]  p5_ymax;
+  logic [7:0]  p5_dmax;
   logic signed [12:0] p5_e0, p5_e1;
   always_ff @(posedge clk) begin
     if (adv) begin
-      p5_sraw <= 25'(p4_dl) * 25'(p4_rmx);
-      p5_fraw <= 27'(p4_num) * 27'($signed({1'b0, p4_rdl}));
+      p5_m1   <= p4_a1 * p4_b1;
+      p5_m2   <= p4_a2 * p4_b2;
       p5_base <= p4_base;
-      p5_gray <= p4_dl == 8'd0;
-      p5_ymax <= (c4.ir > c4.y) ? c4.ir : c4.y;
+      p5_gray <= p4_gray;
+      p5_dmax <= p4_dmax;
       // 6 IR - H for both outcomes of the hue's wrap-around, but for the product's share.
       p5_e0   <= $signed({2'b0, c4.ir6}) - $signed({2'b0, p4_base});
       p5_e1   <= $signed({2'b0, c4.ir6}) - $signed({2'b0, p4_base}) - 13'sd1536;
     end
   end
 
-  // p6: S and H (rounded, hue wrapped to 0..1535), and the operands of the mix
-  // w a + (256 - w) b = 256 b + w (a - b): ycbcr a = IR, b = Y; hsv a = 6 IR (the IR as a
-  // hue), b = H. The difference for hsv is formed beside H (from p5_e0/p5_e1), not after it.
+  // p6: hsv: S and H (rounded, hue wrapped to 0..1535), and the operands of the hue mix
+  // w 6 IR + (256 - w) H = 256 H + w (6 IR - H), the difference formed beside H (from
+  // p5_e0/p5_e1), not after it. Every mode: the pixel word and the luma change dy that the
+  // next stage adds to each channel (ycbcr: (w (IR - Y) + 128) >> 8; max: max(IR - Y, 0);
+  // inlay: the pixel, hot or not, and dy = 0; hsv: V alone).
   logic [8:0]  p6_s;
   logic [10:0] p6_b;
   logic signed [11:0] p6_d;
+  logic [23:0] p6_px;
+  logic signed [9:0] p6_dy;
   /* verilator lint_off UNUSEDSIGNAL */
-  logic [24:0] s_round;
-  logic signed [26:0] f_round;
+  logic signed [27:0] s_round, f_round, y_round;
   logic signed [12:0] d0, d1;  // within -1535..1530
   /* verilator lint_on UNUSEDSIGNAL */
   logic signed [11:0] h_raw, fr8;
   always_comb begin
-    s_round = p5_sraw + 25'd128;
-    f_round = p5_fraw + 27'sd128;
+    s_round = p5_m1 + 28'sd128;
+    y_round = p5_m1 + 28'sd128;
+    f_round = p5_m2 + 28'sd128;
     fr8     = 12'(f_round >>> 8);
     h_raw   = $signed({1'b0, p5_base}) + fr8;
     d0      = p5_e0 - 13'(fr8);
@@ -359,10 +380,7 @@ module tarmac_fusion #(
   always_ff @(posedge clk) begin
     if (adv) begin
       p6_s <= s_round[16:8];
-      if (c5.mode != 2'd1) begin
-        p6_b <= 11'(c5.y);
-        p6_d <= $signed({4'b0, c5.ir}) - $signed({4'b0, c5.y});
-      end else if (p5_gray) begin
+      if (p5_gray) begin
         p6_b <= 11'd0;
         p6_d <= $signed({1'b0, c5.ir6});
       end else if (h_raw < 0) begin
@@ -372,26 +390,57 @@ module tarmac_fusion #(
         p6_b <= 11'(h_raw);
         p6_d <= d0[11:0];
       end
+      unique case (c5.mode)
+        2'd0:    p6_dy <= 10'(y_round >>> 8);
+        2'd3:    p6_dy <= $signed({2'b0, p5_dmax});
+        default: p6_dy <= '0;
+      endcase
+      unique case (c5.mode)
+        2'd1:    p6_px <= {16'd0, c5.v};
+        2'd2:    p6_px <= c5.hot ? {p5_m2[15:8], p5_m1[15:8], (c5.ir > c5.r) ? c5.ir : c5.r}
+                                 : {c5.b, c5.g, c5.r};
+        default: p6_px <= {c5.b, c5.g, c5.r};
+      endcase
     end
   end
 
-  // p7: the mix product (one multiplier for both modes: the mode holds for a frame);
-  // 256 - S for the HSV products.
+  // p7: the hue mix product (hsv); 256 - S for the HSV products; the luma modes' colour
+  // c + dy, saturated (dy = 0 leaves the inlay's and hsv's word as it is).
   logic signed [21:0] p7_m;   // w (a - b), |.| <= 256 * 1535
   logic [10:0] p7_b;
   logic [8:0]  p7_s, p7_nots;
+  logic [23:0] p7_px;
+  function automatic logic [7:0] sat8(input logic signed [9:0] x);
+    sat8 = (x < 0) ? 8'd0 : (x > 10'sd255) ? 8'd255 : x[7:0];
+  endfunction
   always_ff @(posedge clk) begin
     if (adv) begin
       p7_m    <= $signed({1'b0, c6.w}) * p6_d;  // signed 10 x 12 bits: one DSP
       p7_b    <= p6_b;
       p7_s    <= p6_s;
       p7_nots <= 9'd256 - p6_s;
+      p7_px   <= {sat8($signed({2'b0, p6_px[23:16]}) + p6_dy),
+                  sat8($signed({2'b0, p6_px[15:8]}) + p6_dy),
+                  sat8($signed({2'b0, p6_px[7:0]}) + p6_dy)};
     end
   end
 
-  // p8: the mixed luma (ycbcr) or hue (hsv).
+  // The mode of stages 7..11 (the output picks hsv's channels or the pixel word).
+  logic [1:0] md7, md8, md9, md10, md11;
+  always_ff @(posedge clk) begin
+    if (adv) begin
+      md7  <= c6.mode;
+      md8  <= md7;
+      md9  <= md8;
+      md10 <= md9;
+      md11 <= md10;
+    end
+  end
+
+  // p8: the mixed hue.
   logic [10:0] p8_h2;
   logic [8:0]  p8_s, p8_nots;
+  logic [23:0] p8_px;
   /* verilator lint_off UNUSEDSIGNAL */
   logic [21:0] mix_sum;  // w a + (256 - w) b + 128 >= 0, below 2^19
   /* verilator lint_on UNUSEDSIGNAL */
@@ -401,46 +450,53 @@ module tarmac_fusion #(
       p8_h2   <= mix_sum[18:8];
       p8_s    <= p7_s;
       p8_nots <= p7_nots;
+      p8_px   <= p7_px;
     end
   end
 
-  // p9: HSV -> RGB first products (p = V(256 - S), S f); the luma modes' change Yf - Y.
-  /* verilator lint_off UNUSEDSIGNAL */
-  logic [16:0] p9_praw;  // V (256 - S) <= 255 * 256: bits 15:8, the rest rounding
-  /* verilator lint_on UNUSEDSIGNAL */
+  // p9: HSV -> RGB first products. S f on a multiplier; p = V(256 - S) >> 8 (needed only at
+  // the output, so it has time) by quarter squares from a block-RAM table, no multiplier:
+  // a b = floor((a + b)^2 / 4) - floor((a - b)^2 / 4) exactly (a + b and a - b have the same
+  // parity), with a = V <= 255 and b = 256 - S <= 256, so a + b <= 511. The table's two read
+  // ports take a + b and |a - b| (the RAM's address registers are the p9 stage), p10 registers
+  // its outputs in the fabric, p11 holds the difference's bits 15:8. V is the pixel word's low
+  // byte.
+  (* rom_style = "block" *) logic [15:0] qsq_rom [512];
+  initial begin
+    for (int k = 0; k < 512; k++) qsq_rom[k] = 16'((k * k) / 4);
+  end
+  logic [8:0]  qs_sum, qs_dif;
+  logic [15:0] p9_qs_a, p9_qs_b;
+  assign qs_sum = 9'(p8_px[7:0]) + p8_nots;
+  assign qs_dif = (9'(p8_px[7:0]) >= p8_nots) ? 9'(p8_px[7:0]) - p8_nots : p8_nots - 9'(p8_px[7:0]);
+  always_ff @(posedge clk) begin
+    if (adv) begin
+      p9_qs_a <= qsq_rom[qs_sum];
+      p9_qs_b <= qsq_rom[qs_dif];
+    end
+  end
   logic [16:0] p9_sfraw;
   logic [8:0]  p9_s;
   logic [2:0]  p9_sec;
-  logic signed [9:0] p9_dy;
-  logic [7:0]  yf8;
-  always_comb begin
-    yf8 = (c8.mode == 2'd0) ? p8_h2[7:0] : c8.ymax;
-  end
+  logic [23:0] p9_px;
   always_ff @(posedge clk) begin
     if (adv) begin
-      p9_praw  <= 17'(c8.v) * 17'(p8_nots);
       p9_sfraw <= 17'(p8_s) * 17'(p8_h2[7:0]);
       p9_s     <= p8_s;
       p9_sec   <= p8_h2[10:8];
-      p9_dy    <= $signed({2'b0, yf8}) - $signed({2'b0, c8.y});
+      p9_px    <= p8_px;
     end
   end
 
-  // p10: S f and S (256 - f) (= 256 S - S f), and the operands of the last two multipliers:
-  // hsv's q = V(256 - S f) and t = V(256 - S(256 - f)), or the inlay's dimmed G and B.
-  // From here one 24-bit word carries what the frame's mode still needs of the pixel (the
-  // luma modes' result, the inlay's visible pixel with its red already max(R, IR) if hot, or
-  // hsv's V), instead of IR, R, G, B, V and the luma result side by side.
-  logic [7:0]  p10_p, p10_qa, p10_ta;
-  logic [8:0]  p10_qb, p10_tb;
+  // p10: S f and S (256 - f) (= 256 S - S f); each hexcone sector uses one of
+  // q = V(256 - S f) and t = V(256 - S(256 - f)) (q in the odd sectors, t in the even), so
+  // one multiplier forms the one the pixel needs.
+  logic [15:0] p10_qs_a, p10_qs_b;
+  logic [8:0]  p10_x;
   logic [2:0]  p10_sec;
   logic [23:0] p10_px;
   logic [7:0]  sf;
   logic [8:0]  sf2;
-  logic [23:0] luma9;  // the luma modes' colour: c + Yf - Y, saturated
-  function automatic logic [7:0] sat8(input logic signed [9:0] x);
-    sat8 = (x < 0) ? 8'd0 : (x > 10'sd255) ? 8'd255 : x[7:0];
-  endfunction
   /* verilator lint_off UNUSEDSIGNAL */
   logic [16:0] sf2_raw;
   /* verilator lint_on UNUSEDSIGNAL */
@@ -448,73 +504,55 @@ module tarmac_fusion #(
     sf      = p9_sfraw[15:8];
     sf2_raw = {p9_s, 8'd0} - p9_sfraw;
     sf2     = sf2_raw[16:8];
-    luma9   = {sat8($signed({2'b0, c9.b}) + p9_dy), sat8($signed({2'b0, c9.g}) + p9_dy),
-               sat8($signed({2'b0, c9.r}) + p9_dy)};
   end
   always_ff @(posedge clk) begin
     if (adv) begin
-      p10_p    <= p9_praw[15:8];
-      p10_sec  <= p9_sec;
-      unique case (c9.mode)
-        2'd1:    p10_px <= {16'd0, c9.v};
-        2'd2:    p10_px <= {c9.b, c9.g, (c9.hot && c9.ir > c9.r) ? c9.ir : c9.r};
-        default: p10_px <= luma9;
-      endcase
-      if (c9.mode == 2'd1) begin
-        p10_qa <= c9.v;
-        p10_ta <= c9.v;
-        p10_qb <= 9'd256 - 9'(sf);
-        p10_tb <= 9'd256 - sf2;
-      end else begin
-        p10_qa <= c9.g;
-        p10_ta <= c9.b;
-        p10_qb <= 9'd256 - c9.w;
-        p10_tb <= 9'd256 - c9.w;
-      end
+      p10_qs_a <= p9_qs_a;
+      p10_qs_b <= p9_qs_b;
+      p10_sec <= p9_sec;
+      p10_px  <= p9_px;
+      p10_x   <= p9_sec[0] ? 9'd256 - 9'(sf) : 9'd256 - sf2;
     end
   end
 
-  // p11: the last products.
+  // p11: the last product.
   /* verilator lint_off UNUSEDSIGNAL */
-  logic [16:0] p11_qraw, p11_traw;  // products <= 255 * 256: bits 15:8, the rest rounding
+  logic [16:0] p11_qtraw;  // product <= 255 * 256: bits 15:8, the rest rounding
   /* verilator lint_on UNUSEDSIGNAL */
   logic [7:0]  p11_p;
+  /* verilator lint_off UNUSEDSIGNAL */
+  logic [15:0] pdiff;  // V (256 - S) <= 255 * 256: bits 15:8, the rest rounding
+  /* verilator lint_on UNUSEDSIGNAL */
+  assign pdiff = p10_qs_a - p10_qs_b;
   logic [2:0]  p11_sec;
   logic [23:0] p11_px;
   always_ff @(posedge clk) begin
     if (adv) begin
-      p11_qraw <= 17'(p10_qa) * 17'(p10_qb);
-      p11_traw <= 17'(p10_ta) * 17'(p10_tb);
-      p11_p    <= p10_p;
-      p11_sec  <= p10_sec;
-      p11_px   <= p10_px;
+      p11_qtraw <= 17'(p10_px[7:0]) * 17'(p10_x);
+      p11_p     <= pdiff[15:8];
+      p11_sec   <= p10_sec;
+      p11_px    <= p10_px;
     end
   end
 
-  // p12: the hexcone sector's channel order, the inlay, and the output word.
-  logic [23:0] p12_rgb, hsv_rgb, inlay_rgb;
-  logic [7:0]  q8, t8, v11;
+  // p12: the hexcone sector's channel order (hsv), else the pixel word.
+  logic [23:0] p12_rgb, hsv_rgb;
+  logic [7:0]  qt8, v11;
   always_comb begin
-    q8  = p11_qraw[15:8];
-    t8  = p11_traw[15:8];
+    qt8 = p11_qtraw[15:8];
     v11 = p11_px[7:0];
     unique case (p11_sec)
-      3'd0:    hsv_rgb = {p11_p, t8, v11};
-      3'd1:    hsv_rgb = {p11_p, v11, q8};
-      3'd2:    hsv_rgb = {t8, v11, p11_p};
-      3'd3:    hsv_rgb = {v11, q8, p11_p};
-      3'd4:    hsv_rgb = {v11, p11_p, t8};
-      default: hsv_rgb = {q8, p11_p, v11};
+      3'd0:    hsv_rgb = {p11_p, qt8, v11};
+      3'd1:    hsv_rgb = {p11_p, v11, qt8};
+      3'd2:    hsv_rgb = {qt8, v11, p11_p};
+      3'd3:    hsv_rgb = {v11, qt8, p11_p};
+      3'd4:    hsv_rgb = {v11, p11_p, qt8};
+      default: hsv_rgb = {qt8, p11_p, v11};
     endcase
-    inlay_rgb = c11.hot ? {t8, q8, p11_px[7:0]} : p11_px;
   end
   always_ff @(posedge clk) begin
     if (adv) begin
-      unique case (c11.mode)
-        2'd1:    p12_rgb <= hsv_rgb;
-        2'd2:    p12_rgb <= inlay_rgb;
-        default: p12_rgb <= p11_px;
-      endcase
+      p12_rgb <= (md11 == 2'd1) ? hsv_rgb : p11_px;
     end
   end
 
@@ -529,25 +567,16 @@ module tarmac_fusion #(
     c2_d.hot  = 1'b0;
     c2_d.v    = mx1;
     c2_d.ir6  = (11'(p1_ir) << 2) + (11'(p1_ir) << 1);
-    c4_d      = c3;
-    c4_d.y    = p3_y;
     c5_d      = c4;
     c5_d.hot  = {4'd0, c4.ir, 4'd0} > p4_thr;
-    c6_d      = c5;
-    c6_d.ymax = p5_ymax;
   end
   always_ff @(posedge clk) begin
     if (adv) begin
-      c2  <= c2_d;
-      c3  <= c2;
-      c4  <= c4_d;
-      c5  <= c5_d;
-      c6  <= c6_d;
-      c7  <= c6;
-      c8  <= c7;
-      c9  <= c8;
-      c10 <= c9;
-      c11 <= c10;
+      c2 <= c2_d;
+      c3 <= c2;
+      c4 <= c3;
+      c5 <= c5_d;
+      c6 <= c5;
     end
   end
 

@@ -7,7 +7,8 @@
 //   m16     = floor(16 * sum / n)          (12-bit quotient, 12 steps, during q256's last 12)
 //   q256    = floor(256 * sumsq / n)       (24-bit quotient, 24 steps)
 //   sigma16 = isqrt(max(q256 - m16^2, 0))  (12 steps)
-// exactly as tarmac.models.fusion.ir_stats: StatsClocks = 1 + 24 + 1 + 12 = 38. Long division
+// exactly as tarmac.models.fusion.ir_stats: StatsClocks = 2 + 1 + 24 + 1 + 12 = 40 (the
+// first two: the IR^2 ROM read). Long division
 // needs no divider: both quotients are bounded (the mean is at most 255), so the remainder
 // stays below 2n. A frame_done while the engine runs restarts it with the new frame (the
 // unfinished statistics are dropped, never mixed).
@@ -36,25 +37,58 @@ module tarmac_fusion_stats #(
   logic [S2W-1:0]   sum2;
   logic [PIX_W-1:0] sumn;
 
-  // Totals including the pixel of this clock (frame_done may come with the last pixel).
+  // IR^2 from a 256-entry block-RAM ROM instead of a multiplier. The pixel stream (valid,
+  // first, frame_done and the pixel) is delayed by the two clocks of the read: the RAM's own
+  // address register, then a fabric register on its output before the 36-bit sum.
+  (* rom_style = "block" *) logic [15:0] sq_rom [256];
+  initial begin
+    for (int k = 0; k < 256; k++) sq_rom[k] = 16'(k * k);
+  end
+  logic [15:0] sq1_q, sq2_q;
+  logic [7:0]  pix1_q, pix2_q;
+  logic        v1_q, v2_q, f1_q, f2_q, d1_q, d2_q;
+  always_ff @(posedge clk) begin
+    sq1_q <= sq_rom[pix];  // alone in its process: a block-RAM read port
+  end
+  always_ff @(posedge clk) begin
+    sq2_q  <= sq1_q;
+    pix1_q <= pix;
+    pix2_q <= pix1_q;
+    f1_q   <= pix_first;
+    f2_q   <= f1_q;
+    if (rst) begin
+      v1_q <= 1'b0;
+      v2_q <= 1'b0;
+      d1_q <= 1'b0;
+      d2_q <= 1'b0;
+    end else begin
+      v1_q <= pix_valid;
+      v2_q <= v1_q;
+      d1_q <= frame_done;
+      d2_q <= d1_q;
+    end
+  end
+
+  // Totals including the (delayed) pixel of this clock (frame_done may come with the last
+  // pixel).
   always_comb begin
-    sum1 = pix_first ? '0 : acc1_q;
-    sum2 = pix_first ? '0 : acc2_q;
-    sumn = pix_first ? '0 : accn_q;
-    if (pix_valid) begin
-      sum1 = sum1 + S1W'(pix);
-      sum2 = sum2 + S2W'(16'(pix) * 16'(pix));
+    sum1 = f2_q ? '0 : acc1_q;
+    sum2 = f2_q ? '0 : acc2_q;
+    sumn = f2_q ? '0 : accn_q;
+    if (v2_q) begin
+      sum1 = sum1 + S1W'(pix2_q);
+      sum2 = sum2 + S2W'(sq2_q);
       sumn = sumn + PIX_W'(1);
     end
   end
 
-  // The engine starts one clock after the frame's last pixel, from the registered totals: the
-  // end-of-frame decision (line count against cfg_height) then never reaches the engine's
-  // 44-bit registers in the same clock.
+  // The engine starts one clock after the frame's (delayed) last pixel, from the registered
+  // totals: the end-of-frame decision (line count against cfg_height) then never reaches the
+  // engine's 44-bit registers in the same clock.
   logic start_q;
   always_ff @(posedge clk) begin
     if (rst) start_q <= 1'b0;
-    else start_q <= frame_done;
+    else start_q <= d2_q;
   end
 
   always_ff @(posedge clk) begin
@@ -62,7 +96,7 @@ module tarmac_fusion_stats #(
       acc1_q <= '0;
       acc2_q <= '0;
       accn_q <= '0;
-    end else if (pix_valid) begin
+    end else if (v2_q) begin
       acc1_q <= sum1;
       acc2_q <= sum2;
       accn_q <= sumn;
@@ -184,7 +218,7 @@ module tarmac_fusion_stats #(
     end
   end
 
-  assign busy        = state_q != S_IDLE || start_q;  // a start pending counts
+  assign busy        = state_q != S_IDLE || start_q || d1_q || d2_q;  // a start pending counts
   assign stats_valid = valid_q;
   assign m16         = m16_q;
   assign sigma16     = sigma16_q;

@@ -30,7 +30,7 @@ DEFAULT_STALLS = [("none", "none", "none"), ("random", "random", "random"),
 #: The datasheet's minimum blanking: clocks from a frame's last IR handshake to the next
 #: frame's SOF handshake from which the next frame sees this frame's statistics. With
 #: ``lead`` idle clocks after the last handshake, the SOF handshake comes ``lead + 1`` later.
-MIN_BLANK = 39
+MIN_BLANK = 41
 
 
 def random_pairs(rng, n, h=H, w=W):
