@@ -59,7 +59,6 @@ module tarmac_fusion #(
   localparam int PixW   = $clog2(MAX_W * MAX_H + 1);
   localparam int RowW   = $clog2(MAX_H + 1);
   localparam int Stages = 12;  // registers from the join to the output skid buffer
-  localparam logic [15:0] NoneHot = 16'hFFFF;  // threshold no 16*IR (<= 4080) exceeds
 
   // ----------------------------------------------------------------------- join
   logic adv;  // the pipeline moves (output skid buffer has room)
@@ -173,22 +172,20 @@ module tarmac_fusion #(
   end
 
   // Fields carried unchanged down the first stages: c<k> holds them for stage k (aligned with
-  // the p<k> registers); hot is born at stage 5. After stage 6 nothing of the input pixel
+  // the p<k> registers); hot is born at stage 4. After stage 6 nothing of the input pixel
   // travels but one 24-bit word (p<k>_px) and the mode.
   typedef struct packed {
     logic [7:0] ir, r, g, b;
     logic [1:0] mode;
     logic [8:0] w;
     logic       hot;
-    logic [7:0] v;
-    logic [10:0] ir6;  // 6 IR: the IR as a hue (hsv mode), formed early off the multiplier path
   } carry_t;
   carry_t c2, c3, c4, c5;
   // Stage 6 reads only the mode and the weight of its carry.
   /* verilator lint_off UNUSEDSIGNAL */
   carry_t c6;
   /* verilator lint_on UNUSEDSIGNAL */
-  carry_t c2_d, c5_d;
+  carry_t c2_d, c4_d;
 
   // p1: the joined beat and its frame's settings.
   logic [7:0]  p1_ir, p1_r, p1_g, p1_b;
@@ -244,22 +241,22 @@ module tarmac_fusion #(
   end
 
   // The inlay threshold of the pixel at each stage (the frame's captured values hold for the
-  // pixels in p1): k4 sigma16 by shift-add (k4 has 4 bits; a multiplier for a per-frame
-  // constant), two partial sums at 2, their sum at 3, the threshold at 4, the comparison born
-  // into the carry at 5.
-  logic [15:0] p2_ks_hi, p2_ks_lo, p3_ks, p4_thr;
-  logic [11:0] p2_m16, p3_m16;
+  // pixels in p1), m16 + ((k4 sigma16) >> 2) by shift-add (k4 has 4 bits; a multiplier for a
+  // per-frame constant): k4 sigma16 = 4 (2 k4[3] + k4[2]) sigma16 + (2 k4[1] + k4[0]) sigma16,
+  // so the threshold is m16 + (2 k4[3] + k4[2]) sigma16 + (((2 k4[1] + k4[0]) sigma16) >> 2):
+  // the first sum and the low part at 2, the threshold at 3, the comparison born into the
+  // carry at 4. Below 2^15 (m16 <= 4080, sigma16 <= 2040).
+  logic [14:0] p2_thr_hi, p3_thr;
+  logic [13:0] p2_ks_lo;
   logic        p2_stats, p3_stats;
   always_ff @(posedge clk) begin
     if (adv) begin
-      p2_ks_hi <= (k4_f[3] ? 16'(sigma16_f) << 3 : 16'd0) + (k4_f[2] ? 16'(sigma16_f) << 2 : 16'd0);
-      p2_ks_lo <= (k4_f[1] ? 16'(sigma16_f) << 1 : 16'd0) + (k4_f[0] ? 16'(sigma16_f) : 16'd0);
-      p2_m16   <= m16_f;
-      p2_stats <= stats_f;
-      p3_ks    <= p2_ks_hi + p2_ks_lo;
-      p3_m16   <= p2_m16;
-      p3_stats <= p2_stats;
-      p4_thr   <= p3_stats ? 16'(p3_m16) + (p3_ks >> 2) : NoneHot;
+      p2_thr_hi <= 15'(m16_f) + (k4_f[3] ? 15'(sigma16_f) << 1 : 15'd0)
+                              + (k4_f[2] ? 15'(sigma16_f) : 15'd0);
+      p2_ks_lo  <= (k4_f[1] ? 14'(sigma16_f) << 1 : 14'd0) + (k4_f[0] ? 14'(sigma16_f) : 14'd0);
+      p2_stats  <= stats_f;
+      p3_thr    <= p2_thr_hi + 15'(p2_ks_lo >> 2);
+      p3_stats  <= p2_stats;
     end
   end
 
@@ -334,12 +331,14 @@ module tarmac_fusion #(
     end
   end
 
-  // p5: the two products; the hot decision is born into the carry.
+  // p5: the two products.
   logic signed [27:0] p5_m1, p5_m2;
   logic [10:0] p5_base;
   logic        p5_gray;
   logic [7:0]  p5_dmax;
   logic signed [12:0] p5_e0, p5_e1;
+  logic [10:0] p5_ir6, ir6;  // 6 IR: the IR as a hue (hsv mode)
+  assign ir6 = (11'(c4.ir) << 2) + (11'(c4.ir) << 1);
   always_ff @(posedge clk) begin
     if (adv) begin
       p5_m1   <= p4_a1 * p4_b1;
@@ -348,8 +347,9 @@ module tarmac_fusion #(
       p5_gray <= p4_gray;
       p5_dmax <= p4_dmax;
       // 6 IR - H for both outcomes of the hue's wrap-around, but for the product's share.
-      p5_e0   <= $signed({2'b0, c4.ir6}) - $signed({2'b0, p4_base});
-      p5_e1   <= $signed({2'b0, c4.ir6}) - $signed({2'b0, p4_base}) - 13'sd1536;
+      p5_ir6  <= ir6;
+      p5_e0   <= $signed({2'b0, ir6}) - $signed({2'b0, p4_base});
+      p5_e1   <= $signed({2'b0, ir6}) - $signed({2'b0, p4_base}) - 13'sd1536;
     end
   end
 
@@ -357,7 +357,7 @@ module tarmac_fusion #(
   // w 6 IR + (256 - w) H = 256 H + w (6 IR - H), the difference formed beside H (from
   // p5_e0/p5_e1), not after it. Every mode: the pixel word and the luma change dy that the
   // next stage adds to each channel (ycbcr: (w (IR - Y) + 128) >> 8; max: max(IR - Y, 0);
-  // inlay: the pixel, hot or not, and dy = 0; hsv: V alone).
+  // inlay: the pixel, hot or not, and dy = 0; hsv: V, in the red byte since stage 2).
   logic [8:0]  p6_s;
   logic [10:0] p6_b;
   logic signed [11:0] p6_d;
@@ -382,7 +382,7 @@ module tarmac_fusion #(
       p6_s <= s_round[16:8];
       if (p5_gray) begin
         p6_b <= 11'd0;
-        p6_d <= $signed({1'b0, c5.ir6});
+        p6_d <= $signed({1'b0, p5_ir6});
       end else if (h_raw < 0) begin
         p6_b <= 11'(h_raw + 12'sd1536);
         p6_d <= d1[11:0];
@@ -396,7 +396,6 @@ module tarmac_fusion #(
         default: p6_dy <= '0;
       endcase
       unique case (c5.mode)
-        2'd1:    p6_px <= {16'd0, c5.v};
         2'd2:    p6_px <= c5.hot ? {p5_m2[15:8], p5_m1[15:8], (c5.ir > c5.r) ? c5.ir : c5.r}
                                  : {c5.b, c5.g, c5.r};
         default: p6_px <= {c5.b, c5.g, c5.r};
@@ -559,23 +558,21 @@ module tarmac_fusion #(
   always_comb begin
     c2_d      = '0;
     c2_d.ir   = p1_ir;
-    c2_d.r    = p1_r;
+    c2_d.r    = (p1_mode == 2'd1) ? mx1 : p1_r;  // hsv needs V alone, in the red field
     c2_d.g    = p1_g;
     c2_d.b    = p1_b;
     c2_d.mode = p1_mode;
     c2_d.w    = p1_w;
     c2_d.hot  = 1'b0;
-    c2_d.v    = mx1;
-    c2_d.ir6  = (11'(p1_ir) << 2) + (11'(p1_ir) << 1);
-    c5_d      = c4;
-    c5_d.hot  = {4'd0, c4.ir, 4'd0} > p4_thr;
+    c4_d      = c3;
+    c4_d.hot  = p3_stats && ({3'd0, c3.ir, 4'd0} > p3_thr);
   end
   always_ff @(posedge clk) begin
     if (adv) begin
       c2 <= c2_d;
       c3 <= c2;
-      c4 <= c3;
-      c5 <= c5_d;
+      c4 <= c4_d;
+      c5 <= c4;
       c6 <= c5;
     end
   end
