@@ -2,7 +2,7 @@
 
 The common blocks prove by k-induction in seconds (default run); the cores' deep bounded checks
 and remap's broken variant take minutes and are marked slow. The default-run proofs take
-seconds: they run capped at a minute (sby.SHORT_JOB_S), which the machine's rules let run
+seconds: they run capped at three minutes (sby.SHORT_JOB_S), which the machine's rules let run
 without the tool lock; the slow ones wait for it.
 """
 
@@ -29,19 +29,13 @@ def test_every_block_is_bound():
     for m in ("tarmac_skid_buffer", "tarmac_sync_fifo", "tarmac_line_buffer", "tarmac_sdp_ram",
               "tarmac_sdp_ram_oreg", "tarmac_threshold", "tarmac_window", "tarmac_remap",
               "tarmac_fusion", "tarmac_warp", "tarmac_sobel", "tarmac_harris", "tarmac_clahe",
-              "tarmac_census"):
+              "tarmac_census", "tarmac_join2"):
         assert m in modules, f"{m} has no *.formal.yaml binding"
 
 
 #: Tops that have no binding yet, with the reason; each is a known gap named in docs/formal.md,
 #: and the test below fails as soon as one gets a binding (so the list cannot go stale).
 NOT_YET_BOUND = {
-    # six streams and an AXI4-Lite port: its cores are bound inside it in simulation
-    "tarmac_sart_top": "system top; its cores carry their own bindings in simulation",
-    # video in, request/result packets in and out: needs a packet-side checker
-    "tarmac_active_search": "video + request/result packet ports; no packet checker yet",
-    # one beat out per beat in, no frame size of its own: needs a flow checker with its drop rule
-    "tarmac_belt_rigid": "address generator; a flow checker with its pre-SOF drop rule not written",
 }
 
 
@@ -74,6 +68,18 @@ def test_bind_text():
     assert text.startswith("bind tarmac_sync_fifo tarmac_sync_fifo_checker #(.DATA_W(DATA_W), "
                            ".DEPTH(DEPTH))"), text
     assert ".f_mem(u_ram.gen_mem.mem_q)" in text
+
+
+def test_cutpoints_in_job_text(tmp_path):
+    """A proof's cut points become yosys `cutpoint` commands after elaboration."""
+    b, pr = _proof("harris", "w4h4_cut")
+    assert pr.cutpoints == ("w:r",)
+    text = sby.job_text(b, pr, list(b.sources), tmp_path / "bind.sv")
+    script = text.split("[script]")[1].splitlines()
+    assert script.index("cutpoint w:r") == script.index("prep -top tarmac_harris") + 1
+    assert "opt_clean" in script
+    _, plain = _proof("harris", "w4h4")
+    assert "\ncutpoint " not in sby.job_text(b, plain, list(b.sources), tmp_path / "bind.sv")
 
 
 @pytest.mark.formal

@@ -28,7 +28,8 @@ _SKID = "tarmac_skid_buffer.sv"
 _FIFO = "tarmac_sync_fifo.sv"
 _THRESH = "tarmac_threshold.sv"
 _WINDOW = "tarmac_window.sv"
-_IPM_DIFF = "tarmac_ipm_diff.sv"
+_BELT_RIGID = "tarmac_belt_rigid.sv"
+_JOIN2 = "tarmac_join2.sv"  # the join of ipm_diff and belt_accum
 _REMAP = ""  # whichever remap source holds the line (the core is being split into files)
 
 VARIANTS: tuple[Variant, ...] = (
@@ -65,7 +66,26 @@ VARIANTS: tuple[Variant, ...] = (
     Variant("presof_pixels", "ipm_diff", "d10", "count",
             "pairs taken before the first SOF go down the pipeline: output beats for input "
             "the core must drop",
-            (Patch(_IPM_DIFF, "      v1_q <= both && keep;", "      v1_q <= both;"),)),
+            (Patch(_JOIN2, "  assign m_axis_tvalid = both && keep;",
+                   "  assign m_axis_tvalid = both;"),)),
+    Variant("join_presof", "join2", "a3b2c2", "count",
+            "the join passes pairs taken before the first SOF on (it must drop them)",
+            (Patch(_JOIN2, "  assign m_axis_tvalid = both && keep;",
+                   "  assign m_axis_tvalid = both;"),)),
+    Variant("join_b_user", "join2", "a3b2c2", "order",
+            "the join passes b's tuser instead of a's",
+            (Patch(_JOIN2, "  assign m_axis_tuser  = s_a_axis_tuser;",
+                   "  assign m_axis_tuser  = s_b_axis_tuser;"),)),
+    Variant("edge_cell", "belt_rigid", "d15", "geom",
+            "the range check lets the column one past the source grid through (col <= src_w): "
+            "an address outside the grid",
+            (Patch(_BELT_RIGID, "(sc1_q < $signed({20'd0, w1_q}))",
+                   "(sc1_q <= $signed({20'd0, w1_q}))"),)),
+    Variant("presof_beats", "belt_rigid", "d15", "count",
+            "beats taken before the first SOF go down the pipeline: addresses for input the "
+            "core must drop",
+            (Patch(_BELT_RIGID, "      v1_q <= s_axis_tvalid && keep;",
+                   "      v1_q <= s_axis_tvalid;"),)),
     Variant("long_line", "remap", "w8h4n8", "geom",
             "output lines of W + 1 beats (tlast one column late)",
             (Patch(_REMAP, "assign eol_px     = (ox_q == cur_wm1_q);",

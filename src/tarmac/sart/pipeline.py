@@ -89,6 +89,21 @@ def ir_spread(ir16: np.ndarray) -> float:
     return float(hi - lo)
 
 
+def nuc_frames(ir16s) -> list[bool]:
+    """Which frames of a run from its first frame are NUC shutter frames (the rule of
+    :meth:`Pipeline._nuc_check`: the spread below ``NUC_SPREAD_RATIO`` of the median of the
+    last eight scene frames')."""
+    spreads, out = [], []
+    for ir in ir16s:
+        s = ir_spread(ir)
+        ref = float(np.median(spreads[-8:])) if spreads else None
+        nuc = ref is not None and s < NUC_SPREAD_RATIO * ref
+        if not nuc:
+            spreads.append(s)
+        out.append(bool(nuc))
+    return out
+
+
 def frame_gaps(times) -> np.ndarray:
     """Frames lost before each frame (0 for the first), from the frame times."""
     if times is None or len(times) < 2:
@@ -170,7 +185,7 @@ class Pipeline:
     """The per-frame LDF of one sequence (both cameras ``ir`` and ``vis`` required)."""
 
     def __init__(self, seq, envelope: Envelope, *, backend: str = "model", fusion_mode: str = "max",
-                 threads: int = 2, metrics: bool = True):
+                 threads: int = 2, metrics: bool = True, flat_field: bool = True):
         for cam in ("ir", "vis"):
             if cam not in seq.cameras:
                 raise TarmacError(f"{seq.path}: tarmac run needs the ir/ and vis/ cameras "
@@ -194,6 +209,18 @@ class Pipeline:
             from tarmac.geometry.ground import pixel_rays
             self.rays = pixel_rays(self.cal_vis)
         self.available = stages.list_stages()
+        #: the IR camera's two-point flat field (lens vignette + residual fixed pattern) from the
+        #: sequence's calib/ir_flat_*.png, before CLAHE (tarmac.sart.flatfield); None: not applied
+        self.flat = None
+        self.flat_note = "off (flat_field=False)" if not flat_field else "the sequence has no calib/ir_flat_*.png"
+        if flat_field:
+            frames = seq.ir_flat()
+            if frames is not None:
+                from tarmac.sart.flatfield import FlatField
+                self.flat = FlatField(*frames)
+                lo, hi = self.flat.gain_range
+                self.flat_note = f"from calib/ir_flat_cold.png, ir_flat_hot.png: gains {lo:.3f} .. {hi:.3f}"
+        self.table_info["ir_flat"] = self.flat_note
         self.gaps = frame_gaps(seq.times)
         from tarmac.geometry.homography import BirdsEye
         self.bev = BirdsEye(BEV_X, BEV_Y, BEV_RES)
@@ -207,6 +234,12 @@ class Pipeline:
             from tarmac.sart.slam_step import SlamStep
             self.slam = SlamStep(seq, self.K_view, self.view_size, self.T_vis, tile=1 << self.harris_tile_log2)
         self.pose_source = self._pose_source()
+        #: --backend rtl: the stages the SART top covers run on the compiled top
+        #: (tarmac.sart.frontend), the others on their per-core RTL
+        self.top = None
+        if backend == "rtl":
+            from tarmac.sart.frontend import TopFrontEnd
+            self.top = TopFrontEnd(self, len(seq))
         # mono IPM on the bird's-eye view, ego motion from dead reckoning (else the SLAM pose)
         self.ipm = None
         self.ipm_motion = "none"
@@ -226,6 +259,12 @@ class Pipeline:
         #: 2: the visible lane (remap_vis, Harris, SLAM, truth) on a second thread beside the
         #: IR / fusion / bird's-eye / IPM lane, and the next frame's files read ahead; 1: in order
         self.threads = int(threads)
+        # one BLAS thread: the filter's matrices are ~200 x 200, and OpenBLAS's worker threads
+        # only spin against the two lanes on a 2-core machine (measured: SLAM 26 -> 17 ms CPU of
+        # its thread, the process 150 -> 129 ms per full-size frame); restored by close()
+        from threadpoolctl import threadpool_limits
+
+        self._blas_limit = threadpool_limits(1, user_api="blas")
         self._pool = None
         self._next = None
         self.stages = self._stage_list()
@@ -243,18 +282,36 @@ class Pipeline:
             return "ground truth"
         return "none"
 
+    def plan(self, frames: int) -> None:
+        """The number of frames the run takes from frame 0 (the top runs them in one go)."""
+        if self.top is not None:
+            from tarmac.sart.frontend import TopFrontEnd
+            self.top = TopFrontEnd(self, int(frames))
+
     def _stage_list(self):
         s = []
-        if "clahe" in self.available:
+        # with the top, its front end applies the flat field to the frames it streams
+        if self.flat is not None and self.top is None:
+            s.append((StageInfo("ir_flat", "host", None,
+                                "two-point flat field of the IR counts (lens vignette, residual fixed pattern; "
+                                "Q2.14 gain + offset per pixel, tarmac.sart.flatfield): " + self.flat_note),
+                      self._ir_flat))
+        if self.top is not None:
+            s.append((StageInfo("sart_top", "core", "sart",
+                                "tarmac_sart_top on the compiled Verilator fast path (tarmac.sart.host): "
+                                "pre-histogram + CLAHE -> remap IR, remap visible, fusion "
+                                f"(mode {self.fusion_mode}), the sequence streamed from reset"), self._sart_top))
+        elif "clahe" in self.available:
             s.append((StageInfo("ir_8bit", "core", "clahe", "pre-histogram + CLAHE (16 -> 8 bit)"), self._ir_clahe))
         else:
             s.append((StageInfo("ir_8bit", "placeholder", None,
                                 "percentile stretch 1..99 % -> 0..255 (tarmac.scene.render.ir_to_uint8; stands in for prehist + CLAHE)"),
                       self._ir_stretch))
-        s.append((StageInfo("remap_ir", "core", "remap", "IR lens + ground registration onto the visible view"),
-                  self._remap_ir))
-        s.append((StageInfo("remap_vis", "core", "remap", "visible lens correction"), self._remap_vis))
-        s.append((StageInfo("fusion", "core", "fusion", f"mode {self.fusion_mode}"), self._fusion))
+        if self.top is None:
+            s.append((StageInfo("remap_ir", "core", "remap", "IR lens + ground registration onto the visible view"),
+                      self._remap_ir))
+            s.append((StageInfo("remap_vis", "core", "remap", "visible lens correction"), self._remap_vis))
+            s.append((StageInfo("fusion", "core", "fusion", f"mode {self.fusion_mode}"), self._fusion))
         if "warp" in self.available:
             s.append((StageInfo("birdseye", "core", "warp", "bird's-eye view of the fused frame"), self._birdseye))
         if self.slam is not None:
@@ -313,9 +370,12 @@ class Pipeline:
         return part in self.available
 
     def stage_report(self) -> dict:
-        return {"ran": [vars(i) for i, _ in self.stages],
-                "absent": {k: v for k, v in PLUGGABLE.items() if not self._runs(k)},
-                "available_on_this_checkout": self.available}
+        rep = {"ran": [vars(i) for i, _ in self.stages],
+               "absent": {k: v for k, v in PLUGGABLE.items() if not self._runs(k)},
+               "available_on_this_checkout": self.available}
+        if self.top is not None:
+            rep["rtl_top"] = dict(self.top.report, notes=list(self.top.notes))
+        return rep
 
     def warm_up(self):
         """Compile the model kernels once so the first frame's stage times are not compile times."""
@@ -350,12 +410,15 @@ class Pipeline:
         self._spreads.append(spread)
         return False
 
+    def _ir_flat(self, f):
+        f["ir16_flat"] = self.flat.apply(f["ir16"])
+
     def _hold_or(self, f, make):
-        if self._nuc_check(f):
+        if self._nuc_check(f):  # on the raw counts: the shutter is inside the lens (no vignette)
             # the shutter frame carries no scene: the display keeps the last scene frame
             f["ir8"] = self._ir_prev if self._ir_prev is not None else np.zeros_like(f["ir16"], np.uint8)
             return
-        f["ir8"] = make(f["ir16"])
+        f["ir8"] = make(f.get("ir16_flat", f["ir16"]))
         self._ir_prev = f["ir8"]
 
     def _ir_stretch(self, f):
@@ -382,6 +445,16 @@ class Pipeline:
         f["ir_first"] = self._clahe.lut is None
         self._hold_or(f, lambda ir: self._clahe.frame(ir, clip=cs["clip"], smooth=cs["smooth"],
                                                        flat_bins=cs["flat_bins"]))
+
+    def _sart_top(self, f):
+        # one run of the whole planned sequence on the top (its state lives across frames);
+        # this frame's views and flags from it
+        t = self.top.frame(f["index"])
+        if t["nuc"]:
+            f["flags"] |= hmi.FLAG_NUC
+        f["ir_first"] = f["index"] == 0
+        f["ir8"], f["ir_reg"], f["vis_u"], f["fused"] = t["ir8"], t["ir_reg"], t["vis_u"], t["fused"]
+        f["core_flags"].update(t["flags"])
 
     def _remap_ir(self, f):
         from tarmac.geometry.registration import pad_to
@@ -592,11 +665,14 @@ class Pipeline:
 
     # -- the loop ------------------------------------------------------------------------------
     #: The visible lane: stages that only need the visible frame (and the truth files).
-    LANE_B = ("remap_vis", "harris", "slam", "truth_read", "truth_obstacles")
+    LANE_B = ("sart_top", "remap_vis", "harris", "slam", "truth_read", "truth_obstacles")
 
     def _waits(self) -> dict:
         """Stage of the main lane -> what it waits for in the visible lane."""
         w = {"fusion": "remap_vis", "truth_score": "*", "envelope": "*", "pose": "*", "hmi": "*"}
+        if self.top is not None:
+            # the top gives the fused view (and both remapped views) in the visible lane
+            w.update({"birdseye": "sart_top", "sobel": "sart_top", "ipm": "sart_top"})
         if self.ipm_motion == "slam":
             w["ipm"] = "slam"
         return w
@@ -608,6 +684,9 @@ class Pipeline:
         if self._pool is not None:
             self._pool.shutdown(wait=True)
             self._pool = None
+        if self._blas_limit is not None:
+            self._blas_limit.restore_original_limits()
+            self._blas_limit = None
 
     def run_frame(self, i: int, keep_arrays: bool = False) -> FrameResult:
         import threading

@@ -52,7 +52,7 @@ def _key_frames(results, n_frames):
 
 def run_sequence(seq_dir, out_dir, *, frames: int | None = None, backend: str = "model",
                  aircraft: str = "A320", lookahead: float = 40.0, progress: bool = True,
-                 keep_arrays: bool = False, log=print) -> dict:
+                 keep_arrays: bool = False, log=print, flat_field: bool = True) -> dict:
     """Run the SART pipeline on a sequence folder; returns the ``run.json`` document
     (with ``_results``, the per-frame :class:`FrameResult` objects, when ``keep_arrays``)."""
     from tqdm import tqdm
@@ -71,8 +71,18 @@ def run_sequence(seq_dir, out_dir, *, frames: int | None = None, backend: str = 
     n = len(seq) if frames is None else int(frames)
     if not 1 <= n <= len(seq):
         raise TarmacError(f"--frames must be within 1 .. {len(seq)} for this sequence (got {frames})")
-    pipe = Pipeline(seq, env, backend=backend)
+    pipe = Pipeline(seq, env, backend=backend, flat_field=flat_field)
+    pipe.plan(n)
     notes = []
+    if pipe.top is not None:
+        from tarmac.sart.frontend import COVERS, NOT_COVERED
+
+        notes.append(f"--backend rtl: {', '.join(COVERS)} on the SART top (tarmac_sart_top, compiled Verilator "
+                     f"fast path, {n} frames from reset, build {pipe.top.params}); on their per-core RTL: "
+                     + "; ".join(f"{k}: {v}" for k, v in NOT_COVERED.items()))
+        notes += pipe.top.notes
+        for t in notes[-1 - len(pipe.top.notes):]:
+            log("note: " + t)
     if not pipe.has_truth:
         notes.append("this sequence has no ground truth (truth/vis/ absent): obstacle and registration "
                      "metrics are skipped")
@@ -104,6 +114,10 @@ def run_sequence(seq_dir, out_dir, *, frames: int | None = None, backend: str = 
         video.close()
         pipe.close()
     wall = time.perf_counter() - t0
+    if pipe.top is not None and pipe.top.report:
+        t = pipe.top.report
+        log(f"SART top: {t['cycles']} cycles in {t['sim_s']:.1f} s = {t['cycles_per_s'] / 1e6:.3f} M cycles/s "
+            f"({t['cycles_per_frame']:.0f} per frame), status_err 0x{t['status_err']:04x}")
     keys = _key_frames(results, n)
     key_imgs = {}
     for i, label in keys.items():
