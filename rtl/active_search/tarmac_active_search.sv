@@ -139,12 +139,7 @@ module tarmac_active_search #(
         if (req_end) begin
           wc <= '0;
           if (req_ok) begin
-            r_x0[SLW'(lcount)] <= h_x0;
-            r_y0[SLW'(lcount)] <= h_y0;
-            r_xe[SLW'(lcount)] <= h_xe;
-            r_ye[SLW'(lcount)] <= h_ye;
-            r_md[SLW'(lcount)] <= h_mode;
-            lcount <= lcount + 1'b1;
+            lcount <= lcount + 1'b1;  // the slot itself is written below, by a decoded compare
           end else begin
             status_err <= 1'b1;
           end
@@ -161,6 +156,21 @@ module tarmac_active_search #(
         end else begin
           acount <= '0;
         end
+      end
+    end
+  end
+
+  // The load set's slot writes, one decoded compare per slot: written as r_x0[lcount] <= ...
+  // into the packed array, Yosys built a shift by lcount * XW (a MULT18X18D on ECP5, the
+  // 12 ns critical path).
+  logic load_we;
+  assign load_we = !rst && req_end && req_ok;
+  always_ff @(posedge clk) begin
+    for (int k = 0; k < NREQ; k++) begin
+      if (load_we && (lcount == CNW'(k))) begin
+        r_x0[k] <= h_x0; r_y0[k] <= h_y0;
+        r_xe[k] <= h_xe; r_ye[k] <= h_ye;
+        r_md[k] <= h_mode;
       end
     end
   end
@@ -547,7 +557,7 @@ module tarmac_active_search #(
           e_state <= is_br ? E_ROWS : E_ISSUE;
         end
         E_ROWS: begin                          // BRIEF: row offsets r * cw of the capture
-          rowoff[ri] <= racc;
+          for (int r = 0; r < PH; r++) if (ri == RW'(r)) rowoff[r] <= racc;  // decoded (see r_x0)
           racc <= racc + CAP_AW'(cw);
           ri <= ri + 1'b1;
           if (ri == RW'(PH - 1)) begin aj <= '0; bp <= '0; e_state <= E_BPRE; end
