@@ -15,7 +15,7 @@ calls interleaved so that a change of the machine's load hits all alike. Rows:
 from __future__ import annotations
 
 
-from machine import median_times, speed_args, speed_footer, write_result  # bench/machine.py: scripts run from bench/
+from machine import median_times, speed_args, write_with_footer  # bench/machine.py: scripts run from bench/
 
 import cv2
 import numpy as np
@@ -70,8 +70,7 @@ def main():
     for size, D, tb, t5, t9, tsg, tsgm in rows:
         lines.append(f"| {size} | {D} | {tb * 1e3:.1f} | {t5 * 1e3:.1f} | {t5 / tb:.2f} | {t9 * 1e3:.1f} | "
                      f"{t9 / tb:.2f} | {tsg * 1e3:.1f} | {tsgm * 1e3:.1f} | {tsgm / tsg:.2f} |")
-    lines += speed_footer(f"* pair: {src}")
-    write_result("\n".join(lines) + "\n", args.out)
+    write_with_footer(lines, args.out, f"* pair: {src}")
 
 
 if __name__ == "__main__":

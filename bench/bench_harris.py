@@ -14,9 +14,7 @@ Numba; medians of ``--repeats`` interleaved calls after a warm-up.
 
 from __future__ import annotations
 
-import os
-
-from machine import machine_line, median_times, speed_args, write_result  # bench/machine.py: scripts run from bench/
+from machine import interleaved_header, load_note, median_times, speed_args, write_notes  # bench/machine.py: scripts run from bench/
 
 import cv2
 import numpy as np
@@ -50,19 +48,16 @@ def main():
             lambda: hm.tile_best(hm.response(g), 7),
         ], args.repeats)
         rows.append((f"{w}×{h}", *t))
-    lines = ["# Harris golden model speed", "",
-             f"Command: `.venv/bin/python bench/bench_harris.py --repeats {args.repeats}` (from the repository "
-             f"root); medians of {args.repeats} interleaved calls after a warm-up.", "",
-             machine_line() + f" OpenCV on 1 thread; frames: {src}.", "",
-             "| size | cv2.cornerHarris ms | harris.response ms | ratio | response + tile_best ms | ratio |",
-             "|---|---|---|---|---|---|"]
-    for size, ch, hr, ht in rows:
-        lines.append(f"| {size} | {ch * 1e3:.2f} | {hr * 1e3:.2f} | {hr / ch:.2f} | {ht * 1e3:.2f} | {ht / ch:.2f} |")
-    load = os.getloadavg()
-    lines += ["", "Ratios are model time / OpenCV time (> 1: the model is slower). cornerHarris computes a float "
-              "response with a box window; the model an integer one with the Gaussian of eq. 4.3, bit-exact with "
-              f"the RTL. Load average at the end: {load[0]:.2f} / {load[1]:.2f} / {load[2]:.2f}."]
-    write_result("\n".join(lines) + "\n", args.out)
+    lines = interleaved_header("Harris golden model speed", "bench_harris.py", args.repeats,
+                               f"OpenCV on 1 thread; frames: {src}.")
+    lines += ["| size | cv2.cornerHarris ms | harris.response ms | ratio | response + tile_best ms | ratio |",
+              "|---|---|---|---|---|---|",
+              *(f"| {size} | {ch * 1e3:.2f} | {hr * 1e3:.2f} | {hr / ch:.2f} | {ht * 1e3:.2f} | {ht / ch:.2f} |"
+                for size, ch, hr, ht in rows)]
+    write_notes(lines, args.out,
+                "Ratios are model time / OpenCV time (> 1: the model is slower). cornerHarris computes a float "
+                "response with a box window; the model an integer one with the Gaussian of eq. 4.3, bit-exact "
+                "with the RTL. " + load_note())
 
 
 if __name__ == "__main__":

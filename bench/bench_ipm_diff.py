@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import time
 
-from bench_morph import ipm_frames
-from machine import median_times, speed_args, speed_page, write_result
+from bench_morph import WHAT, ipm_frames
+from machine import bench_page_main, median_times
 
 import cv2
 import numpy as np
@@ -44,12 +44,8 @@ def table(rows) -> list[str]:
 
 
 def main():
-    args = speed_args(__doc__, repeats=30)
-    write_result(speed_page("ipm_diff model speed against OpenCV", ".venv/bin/python bench/bench_ipm_diff.py",
-                            args.repeats, f"1024×768, CPU ms per call, median of {args.repeats}; OpenCV one thread.",
-                            table(measure(args.repeats)),
-                            "Gain 1: the model's mask equals OpenCV's (checked in this run); gain 1.2: the peer only timed."),
-                 args.out)
+    bench_page_main(__doc__, "ipm_diff model speed against OpenCV", "bench_ipm_diff.py", WHAT, measure, table,
+                    "Gain 1: the model's mask equals OpenCV's (checked in this run); gain 1.2: the peer only timed.")
 
 
 if __name__ == "__main__":

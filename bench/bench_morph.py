@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import time
 
-from machine import median_times, speed_args, speed_page, write_result
+from machine import bench_page_main, median_times
 
 import cv2
 import numpy as np
@@ -46,17 +46,18 @@ def measure(repeats):
     return rows
 
 
+WHAT = "1024×768, CPU ms per call, median of {repeats}; OpenCV one thread."  # also bench_ipm_diff
+
+
 def table(rows) -> list[str]:
     return ["| operation | OpenCV ms | model ms | model / OpenCV | stream form (RTL timing) ms |", "|---|---|---|---|---|",
             *[f"| {n} | {tc * 1e3:.2f} | {tm * 1e3:.2f} | {tm / tc:.1f} | {ts * 1e3:.2f} |" for n, tc, tm, ts in rows]]
 
 
 def main():
-    args = speed_args(__doc__, repeats=30)
-    write_result(speed_page("morph model speed against OpenCV", ".venv/bin/python bench/bench_morph.py",
-                            args.repeats, f"1024×768, CPU ms per call, median of {args.repeats}; OpenCV one thread.",
-                            table(measure(args.repeats)), "Every model result was checked equal to OpenCV's in the run.",
-                            threads_note="the model is single-threaded NumPy"), args.out)
+    bench_page_main(__doc__, "morph model speed against OpenCV", "bench_morph.py", WHAT, measure, table,
+                    "Every model result was checked equal to OpenCV's in the run.",
+                    threads_note="the model is single-threaded NumPy")
 
 
 if __name__ == "__main__":

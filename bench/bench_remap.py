@@ -18,7 +18,7 @@ calls interleaved.
 from __future__ import annotations
 
 
-from machine import median_times, speed_args, speed_footer, write_result  # bench/machine.py: scripts run from bench/
+from machine import median_times, speed_args, write_with_footer  # bench/machine.py: scripts run from bench/
 
 import cv2
 import numpy as np
@@ -80,8 +80,7 @@ def main():
     for size, kind, tf, tx, tm, n in rows:
         lines.append(f"| {size} | {kind} | {tf * 1e3:.2f} | {tx * 1e3:.2f} | {tm * 1e3:.2f} | {n / tm / 1e6:.0f} | "
                      f"{tm / tf:.2f} | {tm / tx:.2f} |")
-    lines += speed_footer(f"* frames: {source}; maps: lens undistortion k1 = −0.28, f = 0.84·W")
-    write_result("\n".join(lines) + "\n", args.out)
+    write_with_footer(lines, args.out, f"* frames: {source}; maps: lens undistortion k1 = −0.28, f = 0.84·W")
 
 
 if __name__ == "__main__":

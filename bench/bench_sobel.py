@@ -18,10 +18,8 @@ Numba; medians of ``--repeats`` interleaved calls after a warm-up.
 
 from __future__ import annotations
 
-import os
-
 from bench_harris import frames  # bench/: scripts run from bench/
-from machine import machine_line, median_times, speed_args, write_result
+from machine import interleaved_header, load_note, median_times, speed_args, write_notes
 
 import cv2
 import numpy as np
@@ -55,22 +53,19 @@ def main():
             lambda: sm.contour(sm.magnitude(g), 60),
         ], args.repeats)
         rows.append((f"{w}×{h}", *t))
-    lines = ["# Sobel golden model speed", "",
-             f"Command: `.venv/bin/python bench/bench_sobel.py --repeats {args.repeats}` (from the repository "
-             f"root); medians of {args.repeats} interleaved calls after a warm-up.", "",
-             machine_line() + f" OpenCV on 1 thread; frames: {src}.", "",
-             "| size | cv2.Sobel L1 ms | sobel.magnitude ms | ratio | cvtColor + Sobel L1 ms | "
+    lines = interleaved_header("Sobel golden model speed", "bench_sobel.py", args.repeats,
+                               f"OpenCV on 1 thread; frames: {src}.")
+    lines += ["| size | cv2.Sobel L1 ms | sobel.magnitude ms | ratio | cvtColor + Sobel L1 ms | "
              "sobel_words (RGB) ms | ratio | Sobel L1 + threshold ms | magnitude + contour ms | ratio |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
-    for size, cs, mg, cr, sw, ct, mc in rows:
-        lines.append(f"| {size} | {cs * 1e3:.2f} | {mg * 1e3:.2f} | {mg / cs:.2f} | {cr * 1e3:.2f} | "
-                     f"{sw * 1e3:.2f} | {sw / cr:.2f} | {ct * 1e3:.2f} | {mc * 1e3:.2f} | {mc / ct:.2f} |")
-    load = os.getloadavg()
-    lines += ["", "Ratios are model time / OpenCV time (> 1: the model is slower). `sobel.magnitude` equals "
-              "the OpenCV L1 byte inside the frame (checked in this run); `sobel_words` also computes the "
-              "grey level and packs the contour byte beside RGB in 32 bits, which OpenCV's peer does not. "
-              f"Load average at the end: {load[0]:.2f} / {load[1]:.2f} / {load[2]:.2f}."]
-    write_result("\n".join(lines) + "\n", args.out)
+             "|---|---|---|---|---|---|---|---|---|---|",
+              *(f"| {size} | {cs * 1e3:.2f} | {mg * 1e3:.2f} | {mg / cs:.2f} | {cr * 1e3:.2f} | "
+                f"{sw * 1e3:.2f} | {sw / cr:.2f} | {ct * 1e3:.2f} | {mc * 1e3:.2f} | {mc / ct:.2f} |"
+                for size, cs, mg, cr, sw, ct, mc in rows)]
+    write_notes(lines, args.out,
+                "Ratios are model time / OpenCV time (> 1: the model is slower). `sobel.magnitude` equals "
+                "the OpenCV L1 byte inside the frame (checked in this run); `sobel_words` also computes the "
+                "grey level and packs the contour byte beside RGB in 32 bits, which OpenCV's peer does not. "
+                + load_note())
 
 
 if __name__ == "__main__":

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import time
 
-from machine import median_times, speed_args, speed_footer, write_result  # bench/machine.py: scripts run from bench/
+from machine import median_times, speed_args, write_with_footer  # bench/machine.py: scripts run from bench/
 
 import cv2
 import numpy as np
@@ -84,8 +84,7 @@ def main():
     for size, hname, kind, tc, tm, tw, tr, n, wall in rows:
         lines.append(f"| {size} | {hname} | {kind} | {tc * 1e3:.2f} | {tm * 1e3:.2f} | {tw * 1e3:.2f} | {tr * 1e3:.2f} | "
                      f"{n / tm / 1e6:.0f} | {tm / tc:.2f} | {wall:.2f} |")
-    lines += speed_footer(f"* frames: {source}")
-    write_result("\n".join(lines) + "\n", args.out)
+    write_with_footer(lines, args.out, f"* frames: {source}")
 
 
 if __name__ == "__main__":

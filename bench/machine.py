@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 import platform
 from pathlib import Path
 
@@ -117,3 +119,37 @@ def speed_page(title: str, command: str, repeats: int, what: str, table: list[st
     what was timed, the machine, the table, then ``notes``."""
     return "\n".join([f"# {title}", "", f"Command: `{command} --repeats {repeats}` (from the repository root); {what}",
                       "", *machine_lines(threads_note), "", *table, "", *notes]) + "\n"
+
+
+def interleaved_header(title: str, script: str, repeats: int, facts: str) -> list[str]:
+    """The first lines of a page of interleaved medians: title, the command (``bench/<script>``,
+    run from the repository root), the machine, then ``facts`` (threads, input frames)."""
+    return [f"# {title}", "",
+            f"Command: `.venv/bin/python bench/{script} --repeats {repeats}` (from the repository "
+            f"root); medians of {repeats} interleaved calls after a warm-up.", "",
+            machine_line() + " " + facts, ""]
+
+
+def load_note() -> str:
+    load = os.getloadavg()
+    return f"Load average at the end: {load[0]:.2f} / {load[1]:.2f} / {load[2]:.2f}."
+
+
+def write_with_footer(lines: list[str], out, *facts: str, **footer) -> None:
+    """Write ``lines`` followed by :func:`speed_footer` (its ``facts`` and keywords)."""
+    write_result("\n".join(lines + speed_footer(*facts, **footer)) + "\n", out)
+
+
+def bench_page_main(doc: str, title: str, script: str, what: str, measure, table, *notes: str,
+                    repeats: int = 30, threads_note: str = "the model is single-threaded Numba") -> None:
+    """The whole main() of a one-table speed page: arguments, ``table(measure(repeats))``, the
+    page (:func:`speed_page`; ``{repeats}`` in ``what`` is filled in) written to ``--out``."""
+    args = speed_args(doc, repeats=repeats)
+    write_result(speed_page(title, f".venv/bin/python bench/{script}", args.repeats,
+                            what.format(repeats=args.repeats), table(measure(args.repeats)), *notes,
+                            threads_note=threads_note), args.out)
+
+
+def write_notes(lines: list[str], out, *notes: str) -> None:
+    """Write ``lines``, a blank line, then ``notes`` (the reading of the table) to ``out``."""
+    write_result("\n".join([*lines, "", *notes]) + "\n", out)

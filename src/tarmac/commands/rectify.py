@@ -13,7 +13,7 @@ import time
 import numpy as np
 
 from tarmac.commands import add_command
-from tarmac.stages import BACKENDS
+from tarmac.commands.table import add_remap_io_options, checked_fill
 
 
 def register(sub):
@@ -24,13 +24,10 @@ def register(sub):
     p.add_argument("right", metavar="RIGHT", help="right image")
     p.add_argument("out_left", metavar="OUT_L", help="rectified left image")
     p.add_argument("out_right", metavar="OUT_R", help="rectified right image")
-    p.add_argument("--backend", choices=BACKENDS, default="model",
-                   help="model = golden model on the CPU (default); rtl = the Verilator-simulated core")
+    add_remap_io_options(p, "also write the rectified pair side by side with row lines")
     p.add_argument("--n-lines", type=int, default=256, help="N_LINES of the core (sets its reach; default 256)")
     p.add_argument("--allow-reach-fill", action="store_true",
                    help="write pixels beyond the core's reach as fill instead of failing")
-    p.add_argument("--fill", type=int, default=0, help="value of pixels with no source (0 … 255, default 0)")
-    p.add_argument("--compare", metavar="PNG", help="also write the rectified pair side by side with row lines")
     p.set_defaults(func=run)
 
 
@@ -43,8 +40,7 @@ def run(args) -> int:
     from tarmac.commands.table import describe
     from tarmac.errors import TarmacError
 
-    if not 0 <= args.fill <= 255:
-        raise TarmacError(f"--fill must be 0 … 255 (got {args.fill})")
+    checked_fill(args.fill)
     outs = []
     for side, cal_path, in_path, out_path in (("left", args.calib_left, args.left, args.out_left),
                                               ("right", args.calib_right, args.right, args.out_right)):

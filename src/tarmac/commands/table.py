@@ -55,3 +55,22 @@ def run(args) -> int:
         write_hex(args.hex, table)
         print(f"wrote {args.hex}")
     return 0
+
+
+def add_remap_io_options(p, compare_help: str) -> None:
+    """The options undistort and rectify share around the remap core: backend, fill, --compare."""
+    from tarmac.stages import BACKENDS
+
+    p.add_argument("--backend", choices=BACKENDS, default="model",
+                   help="model = golden model on the CPU (default); rtl = the Verilator-simulated core")
+    p.add_argument("--fill", type=int, default=0, help="value of pixels with no source (0 … 255, default 0)")
+    p.add_argument("--compare", metavar="PNG", help=compare_help)
+
+
+def checked_fill(fill: int) -> int:
+    """``--fill`` as the core takes it (one byte), else a TarmacError before anything is read."""
+    from tarmac.errors import TarmacError
+
+    if not 0 <= fill <= 255:
+        raise TarmacError(f"--fill must be 0 … 255 (got {fill})")
+    return fill

@@ -11,8 +11,7 @@ from __future__ import annotations
 import time
 
 from tarmac.commands import add_command
-from tarmac.stages import BACKENDS
-from tarmac.commands.table import add_table_options, describe
+from tarmac.commands.table import add_remap_io_options, add_table_options, checked_fill, describe
 
 
 def register(sub):
@@ -20,11 +19,8 @@ def register(sub):
     p.add_argument("--calib", required=True, metavar="CAM.yaml", help="calibration file (OpenCV YAML)")
     p.add_argument("input", metavar="IN", help="input image (8-bit grayscale or colour)")
     p.add_argument("output", metavar="OUT", help="output image")
-    p.add_argument("--backend", choices=BACKENDS, default="model",
-                   help="model = golden model on the CPU (default); rtl = the Verilator-simulated core")
+    add_remap_io_options(p, "also write a before/after side-by-side picture")
     add_table_options(p, rectify_option=False)
-    p.add_argument("--fill", type=int, default=0, help="value of pixels with no source (0 … 255, default 0)")
-    p.add_argument("--compare", metavar="PNG", help="also write a before/after side-by-side picture")
     p.set_defaults(func=run)
 
 
@@ -34,10 +30,8 @@ def run(args) -> int:
     from tarmac.calib.images import check_size, side_by_side
     from tarmac.calib.tables import undistort_table
     from tarmac.images import read_image, write_image
-    from tarmac.errors import TarmacError
 
-    if not 0 <= args.fill <= 255:
-        raise TarmacError(f"--fill must be 0 … 255 (got {args.fill})")
+    checked_fill(args.fill)
     cal = load_calibration(args.calib)
     img = read_image(args.input)
     check_size(img, cal, args.input, args.calib)

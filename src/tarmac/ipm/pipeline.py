@@ -30,6 +30,24 @@ from tarmac.geometry.birdseye import birdseye_table, render_birdseye
 from tarmac.geometry.homography import BirdsEye, homography_maps, planar_motion, relative_planar_motion
 
 
+def components(m: np.ndarray, min_area: int):
+    """The 8-connected components of ``m > 0`` with at least ``min_area`` pixels, in label order
+    (the blobs of an IPM mask; also ``tarmac.sart.detect``): ``(mask, [(area, (x0, y0, w, h), sel)])``
+    with ``mask`` 255 on every kept component and ``sel`` a component's pixels in its box."""
+    import cv2
+
+    n, lab, st, _ = cv2.connectedComponentsWithStats((m > 0).astype(np.uint8), connectivity=8)
+    mask = np.zeros_like(m)
+    out = []
+    for k in range(1, n):
+        if st[k, cv2.CC_STAT_AREA] < min_area:
+            continue
+        x0, y0, w, h = (int(v) for v in st[k, :4])
+        sel = lab[y0:y0 + h, x0:x0 + w] == k
+        mask[y0:y0 + h, x0:x0 + w][sel] = 255
+        out.append((int(st[k, cv2.CC_STAT_AREA]), (x0, y0, w, h), sel))
+    return mask, out
+
 @dataclass(frozen=True)
 class IpmSettings:
     """What ``tarmac ipm`` takes (defaults tuned on the clear scene, docs/cores/ipm.md)."""
@@ -208,18 +226,11 @@ class Ipm:
         return Detection(i, a, b, valid, raw, mask, blobs, gain, offset, mot)
 
     def blobs(self, m: np.ndarray) -> tuple[np.ndarray, list[Blob]]:
-        import cv2
-
-        n, lab, st, _ = cv2.connectedComponentsWithStats((m > 0).astype(np.uint8), connectivity=8)
-        mask = np.zeros_like(m)
+        mask, comps = components(m, self.s.min_area)
         out = []
-        for k in range(1, n):
-            if st[k, cv2.CC_STAT_AREA] < self.s.min_area:
-                continue
-            sel = lab == k
-            mask[sel] = 255
+        for area, (x0, y0, w, h), sel in comps:
             ys, xs = np.nonzero(sel)
             j = int(np.argmax(ys))  # bottom row = nearest the vehicle
-            gx, gy = self.view.ground_of_pixel([[xs[j], ys[j]]])[0]
-            out.append(Blob(int(st[k, cv2.CC_STAT_AREA]), tuple(int(v) for v in st[k, :4]), (float(gx), float(gy))))
+            gx, gy = self.view.ground_of_pixel([[xs[j] + x0, ys[j] + y0]])[0]
+            out.append(Blob(area, (x0, y0, w, h), (float(gx), float(gy))))
         return mask, out

@@ -25,7 +25,7 @@ from numba import njit
 
 from tarmac import stages
 from tarmac.geometry.homography import planar_motion, relative_planar_motion
-from tarmac.ipm.pipeline import IpmSettings, morph_aligned
+from tarmac.ipm.pipeline import IpmSettings, components, morph_aligned
 from tarmac.models.ipm_diff import photometric_gain_offset
 
 #: The part of a blob that counts for its zone: grid points up to this far beyond its nearest.
@@ -107,20 +107,14 @@ class BevIpm:
             m = morph_aligned(m, self.s.erode, "erode", self.backend)
         if self.s.dilate:
             m = morph_aligned(m, self.s.dilate, "dilate", self.backend)
-        n, lab, st, _ = cv2.connectedComponentsWithStats((m > 0).astype(np.uint8), connectivity=8)
-        mask = np.zeros_like(m)
+        mask, comps = components(m, self.s.min_area)
         blobs = []
-        for k in range(1, n):
-            if st[k, cv2.CC_STAT_AREA] < self.s.min_area:
-                continue
-            x0, y0, w, h = (int(v) for v in st[k, :4])
-            sel = lab[y0:y0 + h, x0:x0 + w] == k
-            mask[y0:y0 + h, x0:x0 + w][sel] = 255
+        for area, (x0, y0, w, h), sel in comps:
             ys, xs = np.nonzero(sel)
             g = self.view.ground_of_pixel(np.c_[xs + x0, ys + y0])
             cs, _ = cv2.findContours(sel.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE,
                                      offset=(x0, y0))
-            blobs.append({"area": int(st[k, cv2.CC_STAT_AREA]), "bbox_grid": [x0, y0, w, h], "ground": g,
+            blobs.append({"area": area, "bbox_grid": [x0, y0, w, h], "ground": g,
                           "contours": [c.reshape(-1, 2).astype(np.float64) for c in cs]})
         det = {"frame": i, "mask": mask, "valid": valid, "blobs": blobs, "motion": mot}
         return det, {"warp": winfo, "ipm_diff": dinfo}
