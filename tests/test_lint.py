@@ -36,6 +36,9 @@ def test_verilator_lint(sv: Path):
     text = sv.read_text()
     modules = _MODULE_RE.findall(text)
     cmd = ["verilator", "--lint-only", "-Wall", "-y", str(RTL_DIR / "common"), "-y", str(sv.parent)]
+    # a core's formal checker builds on the shared checkers (rtl/common/formal)
+    if sv.parent.name == "formal" and sv.parent != RTL_DIR / "common" / "formal":
+        cmd += ["-y", str(RTL_DIR / "common" / "formal")]
     # a core built on another core (warp on remap) finds it in its folder
     for d in sorted(p for p in RTL_DIR.iterdir() if p.is_dir() and p not in (sv.parent, RTL_DIR / "common")):
         cmd += ["-y", str(d)]
