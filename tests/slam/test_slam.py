@@ -289,12 +289,10 @@ def test_imu_biases_estimated_in_the_state():
 
 
 def test_zncc_engine_any_patch_equals_direct_integer_formula():
-    """The model's one Numba engine (which ``zncc``, ``zncc_fast`` and the active-search core's
+    """The model's one Numba engine (which ``zncc`` and the active-search core's
     model all run) is the integer definition for any PH x PW, flat cases included; the host's
     search on it finds a planted signature."""
     from tarmac.models import active_search as am
-    from tarmac.slam import zncc_fast
-    assert zncc_fast.zncc_map is zncc.zncc_map and zncc_fast.search is zncc.search
     rng = np.random.default_rng(6)
     for trial, (ph, pw) in enumerate([(11, 11), (11, 11), (8, 16), (16, 8), (5, 7), (1, 1), (3, 1)] * 4):
         sig = rng.integers(0, 256, (ph, pw), dtype=np.uint8)
