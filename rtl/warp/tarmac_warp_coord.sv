@@ -128,7 +128,7 @@ module tarmac_warp_coord #(
 
   // ------------------------------------------------------------------ pipeline
   // Valid bits and the carried frame data (row, first-word flag, source limits).
-  localparam int NS = 15;
+  localparam int NS = 16;
   logic [NS:1] v_q;
   logic [NS:1] sof_q;
   logic [HW-1:0] y_p [NS:1];
@@ -175,11 +175,11 @@ module tarmac_warp_coord #(
   // p5: seed read (the block RAM's read register); p5b: a register after the block RAM, so
   // its slow clock-to-out (ECP5 DP16KD without its output register: 4.26 ns) meets no logic;
   // p6: Dm·r0 (two partial products); p7: delta; p8: r0·delta; p9: R;
-  // p10: partial products of Xn·R, Yn·R; p11: their sums; p12: rounding; p13: fill tests and
-  // dy; p14: the clamp of dy and the word.
+  // p10: partial products of Xn·R, Yn·R; p11, p11b: their sums; p12: rounding; p13: fill
+  // tests and dy; p14: the clamp of dy and the word.
   // The wide products are split at bit 17 of the unsigned operand, so each partial product fits
   // one DSP48E1 (25x18) and the sum of the partial products gets a stage of its own (timing).
-  logic       ok5_q, ok5b_q, ok6_q, ok7_q, ok8_q, ok9_q, ok10_q, ok11_q, ok12_q;
+  logic       ok5_q, ok5b_q, ok6_q, ok7_q, ok8_q, ok9_q, ok10_q, ok11_q, ok11b_q, ok12_q;
   logic signed [22:0] xn5_q, yn5_q, xn5b_q, yn5b_q, xn6_q, yn6_q, xn7_q, yn7_q, xn8_q, yn8_q, xn9_q, yn9_q;
   logic [23:0] dm5_q, dm5b_q;
   logic [13:0] r05_q, r05b_q, r06_q, r07_q, r08_q;
@@ -188,9 +188,15 @@ module tarmac_warp_coord #(
   logic signed [17:0] dl7_q;
   logic signed [32:0] p8_q;
   logic [24:0] r9_q;
-  // R = Rh·2^17 + Rl (Rl = R[16:0], Rh = R[24:17])
-  logic signed [40:0] pxl_q, pyl_q;   // Xn·Rl (s23 x u17)
-  logic signed [31:0] pxh_q, pyh_q;   // Xn·Rh (s23 x u8)
+  // R = Rh·2^17 + Rl (Rl = R[16:0], Rh = R[24:17]) and Xn = Xh·2^17 + Xl (Xl = Xn[16:0]
+  // unsigned, Xh = Xn[22:17] signed), so each partial product is at most 18 x 18 (one ECP5
+  // MULT18X18D; the s23 x u17 product of one stage took two and a fabric sum: 7.86 ns).
+  logic [33:0]        pxll_q, pyll_q;   // Xl·Rl (u17 x u17)
+  logic [24:0]        pxlh_q, pylh_q;   // Xl·Rh (u17 x u8)
+  logic signed [22:0] pxhl_q, pyhl_q;   // Xh·Rl (s6 x u17)
+  logic signed [13:0] pxhh_q, pyhh_q;   // Xh·Rh (s6 x u8)
+  logic signed [47:0] pxlo11_q, pylo11_q;   // Xl·R
+  logic signed [47:0] pxhi11_q, pyhi11_q;   // Xh·R
   logic signed [47:0] px11_q, py11_q;
   logic signed [20:0] wx12_q, wy12_q;
   logic        in13_q;
@@ -256,16 +262,26 @@ module tarmac_warp_coord #(
       r9_q  <= 25'({1'b0, r08_q, 10'b0}) + 25'(p8_q >>> 17);
       // p10: partial products of the source point times 2^33 (step 5)
       ok10_q <= ok9_q;
-      pxl_q <= 41'(xn9_q) * $signed({24'b0, r9_q[16:0]});
-      pyl_q <= 41'(yn9_q) * $signed({24'b0, r9_q[16:0]});
-      pxh_q <= 32'(xn9_q) * $signed({24'b0, r9_q[24:17]});
-      pyh_q <= 32'(yn9_q) * $signed({24'b0, r9_q[24:17]});
-      // p11: Xn·R = Xn·Rl + Xn·Rh·2^17
-      ok11_q <= ok10_q;
-      px11_q <= 48'(pxl_q) + (48'(pxh_q) <<< 17);
-      py11_q <= 48'(pyl_q) + (48'(pyh_q) <<< 17);
+      pxll_q <= 34'(xn9_q[16:0]) * 34'(r9_q[16:0]);
+      pyll_q <= 34'(yn9_q[16:0]) * 34'(r9_q[16:0]);
+      pxlh_q <= 25'(xn9_q[16:0]) * 25'(r9_q[24:17]);
+      pylh_q <= 25'(yn9_q[16:0]) * 25'(r9_q[24:17]);
+      pxhl_q <= 23'($signed(xn9_q[22:17])) * $signed({6'b0, r9_q[16:0]});
+      pyhl_q <= 23'($signed(yn9_q[22:17])) * $signed({6'b0, r9_q[16:0]});
+      pxhh_q <= 14'($signed(xn9_q[22:17])) * $signed({6'b0, r9_q[24:17]});
+      pyhh_q <= 14'($signed(yn9_q[22:17])) * $signed({6'b0, r9_q[24:17]});
+      // p11: Xl·R = Xl·Rl + Xl·Rh·2^17 and Xh·R = Xh·Rl + Xh·Rh·2^17
+      ok11_q   <= ok10_q;
+      pxlo11_q <= $signed({14'b0, pxll_q}) + $signed({6'b0, pxlh_q, 17'b0});
+      pylo11_q <= $signed({14'b0, pyll_q}) + $signed({6'b0, pylh_q, 17'b0});
+      pxhi11_q <= 48'(pxhl_q) + (48'(pxhh_q) <<< 17);
+      pyhi11_q <= 48'(pyhl_q) + (48'(pyhh_q) <<< 17);
+      // p11b: Xn·R = Xl·R + Xh·R·2^17
+      ok11b_q <= ok11_q;
+      px11_q  <= pxlo11_q + (pxhi11_q <<< 17);
+      py11_q  <= pylo11_q + (pyhi11_q <<< 17);
       // p12: (q + 8) >> 4 with q = p >> 23, i.e. 1/64 px rounded half up
-      ok12_q <= ok11_q;
+      ok12_q <= ok11b_q;
       wx12_q <= 21'(((px11_q >>> 23) + 48'sd8) >>> 4);
       wy12_q <= 21'(((py11_q >>> 23) + 48'sd8) >>> 4);
       // p13: fill test against the source (step 6) and the row offset dy
