@@ -485,6 +485,47 @@ def test_sun_shadows_are_where_the_sun_is_blocked(airport, vis_small):
     assert g[sh].mean() < 0.8 * g[lit].mean()
 
 
+def test_ego_shadow_is_the_vehicle_box_projected_along_the_sun(airport, vis_small):
+    """render_frame(ego_body=...): the vehicle's own shadow is exactly the ground points whose
+    ray toward the sun meets the body box; it darkens the asphalt, leaves the truth masks alone,
+    moves with the vehicle, and the default sun is the old constant (existing scenes unchanged)."""
+    assert np.allclose(PRESETS["clear"].sun_dir, R.SUN_DIR, rtol=0, atol=0)
+    w = get_weather("clear", sun_elevation_deg=30.0, sun_azimuth_deg=180.0)
+    body = (-2.5, 1.6, -1.0, 1.0, 3.0)
+    for T in (pose(0.0, 0.0, 0.0), pose(40.0, 1.0, 5.0)):
+        geo = R.cast(airport, vis_small, T)
+        base = R.ground_shadow(airport, vis_small, geo, w.sun_dir)
+        geo["ego_corners"] = R.ego_corners(body, T)
+        sh = R.ground_shadow(airport, vis_small, geo, w.sun_dir) & ~base
+        assert sh.sum() > 500
+        # slab test of the ray g + t s (vehicle frame), 0 <= t <= h / s_z, against the box
+        gv = (geo["points"][geo["kind"] == R.KIND_GROUND] - T[:3, 3]) @ T[:3, :3]
+        sv = w.sun_dir @ T[:3, :3]
+        x0, x1, y0, y1, h = body
+        lo, hi = np.zeros(len(gv)), np.full(len(gv), h / sv[2])
+        for k, (a0, a1) in enumerate(((x0, x1), (y0, y1))):
+            if abs(sv[k]) < 1e-12:
+                inside = (gv[:, k] >= a0) & (gv[:, k] <= a1)
+                hi = np.where(inside, hi, -1.0)
+                continue
+            ta, tb = (a0 - gv[:, k]) / sv[k], (a1 - gv[:, k]) / sv[k]
+            lo, hi = np.maximum(lo, np.minimum(ta, tb)), np.minimum(hi, np.maximum(ta, tb))
+        hit = lo <= hi
+        got = sh[geo["kind"] == R.KIND_GROUND]
+        assert (got != hit).sum() <= 2  # (a point on the hull's boundary may round either way)
+        a = R.render_frame(airport, T, vis_small, w, rng=np.random.default_rng(0), ego_body=body)
+        b = R.render_frame(airport, T, vis_small, w, rng=np.random.default_rng(0))
+        ga, gb = (x["image"].astype(float).mean(axis=2) for x in (a, b))
+        assert ga[sh].mean() < 0.85 * gb[sh].mean()
+        assert np.array_equal(ga[~sh & ~base], gb[~sh & ~base])
+        for k in ("obstacle_mask", "ground_mask", "object_id", "depth"):
+            assert np.array_equal(a[k], b[k])
+    with pytest.raises(TarmacError, match="ego body"):
+        R.ego_corners((1.0, 0.0, -1.0, 1.0, 2.0), np.eye(4))
+    with pytest.raises(TarmacError, match="sun elevation"):
+        get_weather("clear", sun_elevation_deg=-5.0)
+
+
 def test_the_wing_is_an_elevated_obstacle(airport, vis_small):
     """The parked aircraft's wing hangs 3.3-3.7 m above the taxiway, above the cameras: its
     pixels are above the horizon yet at finite depth, which no flat-ground reading explains."""

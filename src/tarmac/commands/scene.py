@@ -24,6 +24,9 @@ from tarmac.commands import add_command
 from tarmac.errors import TarmacError
 
 PRESETS = ("clear", "night", "fog", "night-fog", "rain")
+#: The ego vehicle's body for --ego-shadow, (x0, x1, y0, y1, height) m in the vehicle frame: a 3 m high
+#: service truck whose front carries the visible camera (mounted at x = 1.5 m, 1.6 m up).
+EGO_BODY = (-2.5, 1.6, -1.0, 1.0, 3.0)
 
 
 def register(sub):
@@ -54,6 +57,13 @@ def register(sub):
                    help="also render the right visible camera vis_right/ (stereo IPM, census stereo)")
     p.add_argument("--baseline", type=float, default=None, metavar="M",
                    help="with --stereo: distance from vis to vis_right in metres (default 0.3)")
+    p.add_argument("--sun", default="", metavar="ELEV,AZ",
+                   help="sun elevation and azimuth in degrees (default 40,-135; azimuth in the world frame "
+                        "from +x toward +y, the route starts heading +x: 15,180 is a low sun behind the vehicle)")
+    p.add_argument("--ego-shadow", action="store_true",
+                   help=f"the vehicle casts its own sun shadow (a {EGO_BODY[1] - EGO_BODY[0]:g} x "
+                        f"{EGO_BODY[3] - EGO_BODY[2]:g} x {EGO_BODY[4]:g} m box from x = {EGO_BODY[0]:g} to "
+                        f"{EGO_BODY[1]:g} m in the vehicle frame; shadow only, not seen by the cameras)")
     p.add_argument("--calibration-rig", action="store_true", help="render chessboard views instead of a sequence")
     p.add_argument("--camera", choices=("ir", "vis", "both"), default="both", help="rig: which camera(s) (default both)")
     p.add_argument("--views", type=int, default=15, help="rig: chessboard views per camera (default 15)")
@@ -124,12 +134,20 @@ def run(args) -> int:
             gain = (int(k), float(a))
         except ValueError:
             raise TarmacError(f"--gain-jump: expected K:A such as 40:0.6 (got {args.gain_jump!r})") from None
+    sun = None
+    if args.sun:
+        try:
+            e, a = (float(v) for v in args.sun.split(","))
+        except ValueError:
+            raise TarmacError(f"--sun: expected ELEV,AZ in degrees such as 15,180 (got {args.sun!r})") from None
+        sun = (e, a)
     t0 = time.perf_counter()
     root = generate_sequence(args.out_dir, preset=args.preset, frames=args.frames, seed=args.seed,
                              progress=not args.no_progress, nuc_period=args.nuc_period, scale=args.scale,
                              start=args.start, force=args.force, cameras=cams, baseline=args.baseline,
                              drop_frames=drops, fps=args.fps,
-                             blur_frames=blurs, blur_px=args.blur_px, gain_jump=gain)
+                             blur_frames=blurs, blur_px=args.blur_px, gain_jump=gain, sun=sun,
+                             ego_body=EGO_BODY if args.ego_shadow else None)
     dt = time.perf_counter() - t0
     rep = validate_sequence(root, decode="none")
     print(rep.describe())

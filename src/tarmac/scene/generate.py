@@ -75,7 +75,7 @@ def _render_pool():
 
 
 def render_views(airport, cams: dict, weather, T_world_vehicle, *, frame: int, seed: int, nuc_period: int = 0,
-                 parallel: bool = True):
+                 parallel: bool = True, ego_body=None):
     """Render every camera at one pose: ``(images, truth)`` as the sequence writer takes them
     (visible converted from the renderer's RGB to OpenCV's BGR). ``parallel``: the cameras
     are rendered on a few threads (same frames either way)."""
@@ -83,7 +83,7 @@ def render_views(airport, cams: dict, weather, T_world_vehicle, *, frame: int, s
 
     def one(name, cam):
         return render_frame(airport, T_world_vehicle, cam, weather, frame_index=frame,
-                            rng=frame_rng(seed, frame, name), nuc_period=nuc_period)
+                            rng=frame_rng(seed, frame, name), nuc_period=nuc_period, ego_body=ego_body)
 
     if parallel and len(cams) > 1:
         ground_maps(airport)  # the airport's static ground maps, built once before the threads share them
@@ -126,7 +126,7 @@ def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progr
                       fps: float = 30.0, imu_rate: float = 200.0, force: bool = False,
                       cameras=("ir", "vis"), baseline: float | None = None, drop_frames=(),
                       blur_frames=(), blur_px: int = 9, gain_jump: tuple | None = None,
-                      occupancy=None) -> Path:
+                      occupancy=None, sun: tuple | None = None, ego_body=None) -> Path:
     """Render a sequence of ``frames`` frames of the taxi route in weather ``preset`` into ``out_dir``.
 
     Parameters
@@ -152,13 +152,22 @@ def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progr
     occupancy : a :class:`~tarmac.scene.occupancy.GridSpec` to write the ground-truth occupancy
         grid of every frame (``truth/occupancy/``); None: one by default when the camera belt
         is among the cameras, else none.
+    sun : ``(elevation, azimuth)`` degrees replacing the preset's sun direction (default 40°,
+        −135°; world azimuth from ``+x`` toward ``+y``; the route starts heading ``+x``).
+    ego_body : ``(x0, x1, y0, y1, height)`` m, a box in the vehicle frame that casts the
+        vehicle's own sun shadow (shadow only; see ``render_frame``); None: no ego vehicle.
     """
     from tqdm import tqdm
 
     from tarmac.scene.weather import get_weather
     from tarmac.scene.world import build_airport
 
-    weather = get_weather(preset)
+    weather = get_weather(preset) if sun is None else get_weather(
+        preset, sun_elevation_deg=float(sun[0]), sun_azimuth_deg=float(sun[1]))
+    if ego_body is not None:
+        from tarmac.scene.render import ego_corners
+
+        ego_corners(ego_body, np.eye(4))  # checks the box
     frames = int(frames)
     nuc = int(nuc_period or 0)
     if nuc < 0:
@@ -219,7 +228,12 @@ def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progr
         "imu_rate": float(imu_rate), "imu_noise": imu_noise.as_dict(),
         "imu_initial_bias": {"gyro": imu.gyro_bias[0], "accel": imu.accel_bias[0]},
         "odometry_noise": odo_noise.as_dict(),
-        "weather": {"visibility_m": getattr(weather, "visibility_m", None)},
+        "weather": {"visibility_m": getattr(weather, "visibility_m", None),
+                    **({"sun_elevation_deg": weather.sun_elevation_deg, "sun_azimuth_deg": weather.sun_azimuth_deg}
+                       if sun is not None else {})},
+        **({"ego_body": {"box_m": [float(v) for v in ego_body],
+                         "note": "x0 x1 y0 y1 height in the vehicle frame; casts the own sun shadow only"}}
+           if ego_body is not None else {}),
         **({"occupancy_grid": occupancy.as_dict()} if occupancy is not None else {}),
     }))
     # frame i is written on a background thread while frame i + 1 renders (one write at a time,
@@ -230,7 +244,7 @@ def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progr
         pending = None
         for i in tqdm(range(frames), desc=f"tarmac scene {preset}", unit="frame", disable=not progress):
             images, truth = render_views(airport, cams, weather, traj.poses[i], frame=int(counter[i]), seed=seed,
-                                         nuc_period=nuc)
+                                         nuc_period=nuc, ego_body=ego_body)
             k = int(counter[i])
             if k in blurs:
                 images = {n: motion_blur(im, blur_px) for n, im in images.items()}

@@ -46,6 +46,16 @@ class Weather:
     read_noise: float = 0.002  # visible read noise, fraction of full scale
     shot_noise: float = 0.004  # visible shot noise scale: sigma = shot_noise * sqrt(signal)
     ir_netd_K: float = 0.05  # LWIR temporal noise (NETD)
+    sun_elevation_deg: float = 40.0  # the sun's direction (shading and shadows, docs/scene.md)
+    sun_azimuth_deg: float = -135.0  # world frame, from +x toward +y
+
+    @property
+    def sun_dir(self):
+        """Unit vector toward the sun (world frame, ``z`` up)."""
+        import numpy as np
+
+        e, a = np.radians(self.sun_elevation_deg), np.radians(self.sun_azimuth_deg)
+        return np.array([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
 
 
 def _beta(vis_m: float) -> float:
@@ -92,4 +102,6 @@ def get_weather(name: str, **overrides) -> Weather:
         ratio = w.beta_vis / w.beta_ir
         overrides.setdefault("beta_vis", _beta(v))
         overrides.setdefault("beta_ir", _beta(v) / ratio)
+    if "sun_elevation_deg" in overrides and not 0 < float(overrides["sun_elevation_deg"]) <= 90:
+        raise TarmacError(f"sun elevation must be within (0, 90] degrees, got {overrides['sun_elevation_deg']}")
     return replace(w, **overrides) if overrides else w

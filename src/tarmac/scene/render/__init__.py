@@ -43,14 +43,15 @@ from tarmac.scene.render.shading import apply_ir_sensor, ir_to_uint8, sensor_fpn
 
 __all__ = [
     "GroundMaps", "IR_COUNTS_PER_K", "IR_GAIN", "IR_MAX_COUNT", "IR_OFFSET", "KIND_GROUND",
-    "KIND_OBSTACLE", "KIND_SKY", "SUN_DIR", "apply_ir_sensor", "band_radiance", "cast",
+    "KIND_OBSTACLE", "KIND_SKY", "SUN_DIR", "apply_ir_sensor", "band_radiance", "cast", "ego_corners",
     "ground_maps", "ground_shadow", "ir_to_uint8", "mirror_cast", "planck_band_radiance",
     "radiance_to_temperature", "render_frame", "sensor_fpn", "temperature_to_counts",
 ]
 
 
 def render_frame(airport: Airport, T_world_vehicle, camera: SceneCamera, weather: Weather, *,
-                 frame_index: int = 0, rng: np.random.Generator | None = None, nuc_period: int = 0) -> dict:
+                 frame_index: int = 0, rng: np.random.Generator | None = None, nuc_period: int = 0,
+                 ego_body=None) -> dict:
     """Render one frame of ``camera`` at vehicle pose ``T_world_vehicle``.
 
     Parameters
@@ -62,6 +63,11 @@ def render_frame(airport: Airport, T_world_vehicle, camera: SceneCamera, weather
         LWIR only: every ``nuc_period``-th frame (``frame_index % nuc_period == nuc_period - 1``)
         is a NUC shutter frame (uniform shutter at air temperature + 4 K seen through the FPN).
         0 disables it.
+    ego_body
+        ``(x0, x1, y0, y1, height)`` m: a box in the vehicle frame (``x`` forward, ``y`` left,
+        from the ground up to ``height``) that casts the vehicle's own sun shadow on the ground.
+        It casts a shadow only: the cameras do not see the body and the truth masks do not
+        include it. None (default): no ego vehicle.
 
     Returns
     -------
@@ -77,6 +83,8 @@ def render_frame(airport: Airport, T_world_vehicle, camera: SceneCamera, weather
     if rng is None:
         rng = np.random.default_rng(np.random.SeedSequence([int(frame_index), zlib.crc32(camera.name.encode())]))
     geo = cast(airport, camera, T_world_vehicle)
+    if ego_body is not None:
+        geo["ego_corners"] = ego_corners(ego_body, T_world_vehicle)
     if camera.band == "vis":
         image = shade_vis(airport, camera, T_world_vehicle, weather, geo, rng)
         nuc = False
@@ -88,3 +96,12 @@ def render_frame(airport: Airport, T_world_vehicle, camera: SceneCamera, weather
                 obstacle_mask=(kind == KIND_OBSTACLE).astype(np.uint8),
                 ground_mask=(kind == KIND_GROUND).astype(np.uint8),
                 object_id=geo["object_id"], nuc_frame=nuc)
+
+
+def ego_corners(ego_body, T_world_vehicle) -> np.ndarray:
+    """World coordinates (8, 3) of the ego body's box corners (see :func:`render_frame`)."""
+    x0, x1, y0, y1, h = (float(v) for v in ego_body)
+    if not (x0 < x1 and y0 < y1 and h > 0):
+        raise TarmacError(f"ego body must be x0 < x1, y0 < y1, height > 0 (got {tuple(ego_body)})")
+    c = np.array([[x, y, z, 1.0] for x in (x0, x1) for y in (y0, y1) for z in (0.0, h)])
+    return (c @ np.asarray(T_world_vehicle, np.float64).T)[:, :3]

@@ -233,8 +233,11 @@ def ground_shadow(airport: Airport, camera: SceneCamera, geo: dict, sun_dir: np.
         return shadow
     ground = geo["kind"] == KIND_GROUND
     pts = geo["points"]
-    for _, p in geo["prims"]:
-        q = _primitive_samples(p)
+    # the primitives' sample points, then the ego vehicle's body (shadow only, render_frame's ego_body)
+    solids = [_primitive_samples(p) for _, p in geo["prims"]]
+    if geo.get("ego_corners") is not None:
+        solids.append(geo["ego_corners"])
+    for q in solids:
         g = q[:, :2] - (q[:, 2:3] / sun_dir[2]) * sun_dir[:2]
         hull = cv2.convexHull(g.astype(np.float64).astype(np.float32)).reshape(-1, 2).astype(np.float64)
         if len(hull) < 3:

@@ -13,7 +13,7 @@ from tarmac.scene.world import Airport, Primitive
 from tarmac.scene.render.radiometry import (
     IR_COUNTS_PER_K, IR_GAIN, IR_MAX_COUNT, IR_OFFSET, band_radiance, temperature_to_counts,
 )
-from tarmac.scene.render.ground import MARK_RES, PAVE_RES, SUN_DIR, ground_maps
+from tarmac.scene.render.ground import MARK_RES, PAVE_RES, ground_maps
 from tarmac.scene.render.kernels import (
     ground_fields, ir_counts, ir_radiance, ir_temperatures, norm3, shade_vis_surfaces, vis_exposure_noise,
 )
@@ -191,7 +191,7 @@ def shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
     trans = np.exp(-weather.beta_vis * dist)
     # ground texture fields, per ground pixel in raster order
     sel, x, y, pave, paint, nz = _ground_fields(airport, geo, weather)
-    lit = ~ground_shadow(airport, camera, geo)[sel] if E_sun > 0 else np.ones(pave.shape, bool)
+    lit = ~ground_shadow(airport, camera, geo, weather.sun_dir)[sel] if E_sun > 0 else np.ones(pave.shape, bool)
     refl = np.zeros(1)
     mirrored = np.zeros((1, 3))
     if weather.rain and weather.wet_reflectance > 0:
@@ -205,7 +205,7 @@ def shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
         if hit.any():
             albm = np.array([geo["prims"][gi][0].material.albedo for gi in range(len(geo["prims"]))])[pm[sel][hit]]
             nmh = nm[sel][hit]
-            Lm = albm * (E_amb * (0.55 + 0.45 * nmh[:, 2]) + E_sun * np.clip(nmh @ SUN_DIR, 0.0, None))[:, None]
+            Lm = albm * (E_amb * (0.55 + 0.45 * nmh[:, 2]) + E_sun * np.clip(nmh @ weather.sun_dir, 0.0, None))[:, None]
             # the reflected path beyond the ground point is attenuated like any other
             extra = (tm[sel][hit] - geo["t"][sel][hit]) * ray_len[sel][hit]
             tr_m = np.exp(-weather.beta_vis * extra)[:, None]
@@ -220,7 +220,7 @@ def shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
                        np.array(weather.sky_horizon_rgb, np.float64), pave, paint, nz, lit,
                        np.ascontiguousarray(refl, np.float64), np.ascontiguousarray(mirrored, np.float64),
                        bool(weather.rain), bool(weather.rain and weather.wet_reflectance > 0), float(E_amb), float(E_sun),
-                       float(E_sun * max(SUN_DIR[2], 0.0)), SUN_DIR, alb, pat, gm, _PATTERN_FG_TABLE, L)
+                       float(E_sun * max(weather.sun_dir[2], 0.0)), weather.sun_dir, alb, pat, gm, _PATTERN_FG_TABLE, L)
     # lights (emissive discs of fixed metric size), their halo in fog, their wet mirror image
     f = camera.calib.camera_matrix[0, 0]
     for lt, u, v, z, dl in _visible_lights(airport, camera, T_wv, geo):
@@ -267,7 +267,7 @@ def shade_ir(airport, camera, T_wv, weather: Weather, geo, rng, nuc: bool) -> np
         d = geo["dirs"]
         elev = _elevation(d)
         sel, x, y, pave, paint, nz = _ground_fields(airport, geo, weather)
-        shadow = ground_shadow(airport, camera, geo)[sel] if weather.sun else np.zeros(1, bool)
+        shadow = ground_shadow(airport, camera, geo, weather.sun_dir)[sel] if weather.sun else np.zeros(1, bool)
         # surface temperature and emissivity per pixel (kernels.ir_temperatures):
         #   ground: T = T_grass + (T_asphalt - T_grass) pave + 1.6 noise - (1.2 K sun | 0.3 K) paint
         #           - 3 K pave in shadow (shaded asphalt lags the sunlit one by a few kelvin),
@@ -281,7 +281,7 @@ def shade_ir(airport, camera, T_wv, weather: Weather, geo, rng, nuc: bool) -> np
         prim_emis = np.array([ob.material.emissivity for ob, _ in prims], np.float64)
         ir_temperatures(kind, geo["prim"], geo["normal"], _sky_temp(weather, elev[kind == KIND_SKY]), pave, paint,
                         nz, shadow, float(weather.grass_temp_K), float(weather.ground_temp_K - weather.grass_temp_K),
-                        1.2 if weather.sun else 0.3, 3.0, bool(weather.rain), bool(weather.sun), SUN_DIR,
+                        1.2 if weather.sun else 0.3, 3.0, bool(weather.rain), bool(weather.sun), weather.sun_dir,
                         prim_temp, prim_emis, T, eps)
         # Planck band radiance of all temperatures at once (table lookup), reflected sky of the
         # ground, reflected surround of obstacles: half sky (at 17 deg elevation), half air
