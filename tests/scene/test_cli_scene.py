@@ -46,12 +46,16 @@ def test_cli_errors(tmp_path, capsys):
     assert main(["scene", "--preset", "clear", str(tmp_path / "x")]) == 2
     assert "--frames N is required" in capsys.readouterr().err
     for bad, msg in ((["--fps", "0"], "--fps must be positive"), (["--blur", "x"], "--blur: expected frame numbers"),
-                     (["--gain-jump", "3"], "--gain-jump: expected K:A"), (["--gain-jump", "3:-1"], "gain jump: expected")):
+                     (["--gain-jump", "3"], "--gain-jump: expected K:A"), (["--gain-jump", "3:-1"], "gain jump: expected"),
+                     (["--sun", "30"], "--sun: expected ELEV,AZ"), (["--sun=-5,0"], "sun elevation must be")):
         assert main(["scene", "--frames", "4", "--no-progress", *bad, str(tmp_path / "y")]) == 2
         assert msg in capsys.readouterr().err
     seq = tmp_path / "s"
-    assert main(["scene", "--frames", "1", "--scale", "0.25", "--no-progress", str(seq)]) == 0
+    assert main(["scene", "--frames", "1", "--scale", "0.25", "--no-progress", "--sun", "30,180", "--ego-shadow",
+                 str(seq)]) == 0
     capsys.readouterr()
+    meta = (seq / "meta.yaml").read_text()
+    assert "ego_body" in meta and "sun_elevation_deg: 30.0" in meta and "sun_azimuth_deg: 180.0" in meta
     assert main(["scene", "--frames", "1", "--scale", "0.25", "--no-progress", str(seq)]) == 2
     assert "is not empty (use --force" in capsys.readouterr().err
     assert main(["scene", "--frames", "1", "--scale", "0.25", "--no-progress", "--force", "--preset", "night", str(seq)]) == 0
