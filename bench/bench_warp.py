@@ -7,9 +7,11 @@ zoom, and a bird's-eye keystone of a 30° pitch):
 
 * ``cv2.warpPerspective`` INTER_LINEAR, BORDER_CONSTANT (OpenCV's fixed-point bilinear path,
   1/32 px interpolation table);
-* ``warp_model`` (Numba, integer arithmetic, bit-exact with the RTL): the coordinate
-  generator (``warp_words``) then the remap back end (``remap_model``), timed whole and
-  split into the two stages.
+* ``warp_model`` (Numba, bit-exact with the RTL): the coordinate generator (``warp_words``,
+  exact float64 over whole rows so that its loops vectorise) then the remap back end
+  (``remap_model``), timed whole and split into the two stages; and the generator's
+  pixel-by-pixel integer reference kernel (``warp_words_reference``, the former model) for
+  comparison.
 
 OpenCV is limited to one thread (``cv2.setNumThreads(1)``) since the model is single threaded;
 each figure is the median of ``--repeats`` calls after a warm-up, the peers' calls interleaved.
@@ -29,7 +31,7 @@ import numpy as np
 
 from tarmac.geometry.homography import rotation_about, tilt
 from tarmac.models.remap import remap_model
-from tarmac.models.warp import quantize, warp_model, warp_words
+from tarmac.models.warp import quantize, warp_model, warp_words, warp_words_reference
 
 SIZES = [(640, 480), (1024, 768)]
 
@@ -60,16 +62,17 @@ def main():
             co = quantize(H, (w, h))
             words = warp_words(co)
             for kind, img in (("mono8", mono), ("RGB888", rgb)):
-                t_cv, t_model, t_words, t_remap = median_times([
+                t_cv, t_model, t_words, t_remap, t_ref = median_times([
                     lambda: cv2.warpPerspective(img, H, (w, h), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT),
                     lambda: warp_model(img, co),
                     lambda: warp_words(co),
                     lambda: remap_model(img, words),
+                    lambda: warp_words_reference(co),
                 ], args.repeats, clock=time.thread_time)
                 w_cv, w_model = median_times([
                     lambda: cv2.warpPerspective(img, H, (w, h), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT),
                     lambda: warp_model(img, co)], args.repeats, clock=time.perf_counter)
-                rows.append((f"{w}×{h}", hname, kind, t_cv, t_model, t_words, t_remap, w * h, w_model / w_cv))
+                rows.append((f"{w}×{h}", hname, kind, t_cv, t_model, t_words, t_remap, t_ref, w * h, w_model / w_cv))
     lines = [
         "# warp golden model speed",
         "",
@@ -78,11 +81,11 @@ def main():
         "",
         "CPU time per call (ms):",
         "",
-        "| size | homography | format | cv2.warpPerspective | model (fused) | coordinates alone (`warp_words`) | remap alone (`remap_model`) | model Mpx/s | model / cv2 | same, wall clock |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| size | homography | format | cv2.warpPerspective | model (fused) | coordinates alone (`warp_words`) | same, integer reference kernel | remap alone (`remap_model`) | model Mpx/s | model / cv2 | same, wall clock |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
-    for size, hname, kind, tc, tm, tw, tr, n, wall in rows:
-        lines.append(f"| {size} | {hname} | {kind} | {tc * 1e3:.2f} | {tm * 1e3:.2f} | {tw * 1e3:.2f} | {tr * 1e3:.2f} | "
+    for size, hname, kind, tc, tm, tw, tr, tref, n, wall in rows:
+        lines.append(f"| {size} | {hname} | {kind} | {tc * 1e3:.2f} | {tm * 1e3:.2f} | {tw * 1e3:.2f} | {tref * 1e3:.2f} | {tr * 1e3:.2f} | "
                      f"{n / tm / 1e6:.0f} | {tm / tc:.2f} | {wall:.2f} |")
     write_with_footer(lines, args.out, f"* frames: {source}")
 

@@ -170,3 +170,30 @@ def test_fused_kernel_is_words_then_remap(channels):
         ref, rflags = remap_model(img, wm.warp_words(co), n_lines=32, fill=17, return_flags=True)
         np.testing.assert_array_equal(out, ref)
         assert flags == rflags
+
+
+def test_vectorised_generator_equals_integer_reference():
+    """warp_words (float64 rows, vectorised) == the pixel-by-pixel integer kernel, on random
+    homographies and on raw coefficients anywhere in the register ranges (D <= 0, overflow,
+    every bit length of D)."""
+    rng = np.random.default_rng(5)
+    size = (203, 61)
+    cos = [wm.quantize(g.random_homography(kind, size, rng), size) for kind in KINDS for _ in range(3)]
+    for k in range(0, 34):
+        # the same maps scaled down by 2^k (D's bit length from 40 down to a few bits), with
+        # noise in the low bits; and raw random coefficients (mostly D <= 0 or overflow)
+        base = cos[k % 9]
+        n = (base.n >> k) + rng.integers(-3, 4, (2, 3))
+        d = (base.d >> k) + rng.integers(-3, 4, 3)
+        cos.append(wm.WarpCoefficients(n, d, size, size))
+        n = rng.integers(-(1 << 35), 1 << 35, (2, 3))
+        n[:, 2] = rng.integers(-(1 << 44), 1 << 44, 2)
+        d = rng.integers(-(1 << 27), 1 << 27, 3)
+        d[2] = rng.integers(-(1 << 20), 1 << 37)
+        cos.append(wm.WarpCoefficients(n, d, size, size))
+    inside = 0
+    for co in cos:
+        want = wm.warp_words_reference(co)
+        np.testing.assert_array_equal(wm.warp_words(co), want)
+        inside += int((want != FILL_WORD).sum())
+    assert inside > len(cos) * size[0] * size[1] // 4

@@ -26,6 +26,10 @@ Arithmetic per output pixel ``(x, y)`` (all integers; ``>>`` is an arithmetic sh
    ``fy = wy & 63``, ``dy = (wy >> 6) − y`` saturated to the word's s9 (−256 … 255; a
    saturated ``dy`` is beyond the reach of every core, which then fills and flags it).
 
+The kernel (:func:`_word_row`) evaluates these integer steps in float64 over whole rows, which
+is exact (every value is below 2^53) and lets the loops vectorise; :func:`_word_row_int` is the
+same steps pixel by pixel in int64, the reference the tests hold it to.
+
 The host side (:func:`quantize`) turns ``H`` (``cv2.warpPerspective``'s meaning: source →
 output) into the core's coefficients: ``M = H⁻¹``, signed and scaled so that ``D`` is
 positive where the source is in front and its largest value over the output frame's corners
@@ -57,6 +61,7 @@ QFRAC = 10
 SEED_BITS = 10
 SEED = np.array([((1 << 26) + (2049 + 2 * i)) // (2 * (2049 + 2 * i)) for i in range(1 << SEED_BITS)],
                 dtype=np.int64)
+SEED_F = SEED.astype(np.float64)
 #: Largest source or output dimension (the word's x0 field; column 2047 stays outside).
 MAX_DIM_W, MAX_DIM_H = 2047, 4096
 # Corner bounds the host guarantees (one bit of headroom below the register range).
@@ -164,8 +169,10 @@ def _divide(X, Y, D, b, seed):
 
 
 @njit(cache=True, nogil=True, boundscheck=False)
-def _word_row(n, d, y, w, xmax, ymax, seed, out):
-    """The generator's words of output row ``y`` (datasheet steps 1-6) into ``out[:w]``."""
+def _word_row_int(n, d, y, w, xmax, ymax, seed, out):
+    """The generator's words of output row ``y`` (datasheet steps 1-6) into ``out[:w]``: the
+    integer reference, pixel by pixel as the datasheet states it (the tests hold
+    :func:`_word_row` to it)."""
     X = n[0, 1] * y + n[0, 2]
     Y = n[1, 1] * y + n[1, 2]
     D = d[1] * y + d[2]
@@ -188,15 +195,89 @@ def _word_row(n, d, y, w, xmax, ymax, seed, out):
         D += d[0]
 
 
+class _RowBuffers:
+    """Scratch rows of the vectorised generator (one set per call)."""
+
+    def __init__(self, w: int):
+        self.xs = np.arange(w, dtype=np.float64)
+        self.f = np.empty((5, w), np.float64)
+        self.i = np.empty((3, w), np.int32)
+
+
 @njit(cache=True, nogil=True, boundscheck=False)
-def _words(n, d, w, h, ws, hs, seed, out):
+def _word_row(n, d, y, w, xmax, ymax, seedf, xs, fb, ib, out):
+    """:func:`_word_row_int`'s words, computed in float64 over whole rows so that the loops
+    vectorise. Exact: every value below is an integer, or one scaled by a power of two, under
+    2^53 in magnitude (|X|, |Y| < 2^47, D < 2^39, x·n00 the difference of two in-range sums,
+    Xn·R < 2^47), so each product, sum and floor equals the integer step it stands for; the
+    bit length comes from the float's exponent field. ``fb`` (5, ≥ w) float64 and ``ib``
+    (3, ≥ w) int32 are scratch; ``xs[x] = x``; ``seedf`` the seed table as float64."""
+    Xb, Yb, Db, Pb, Rb = fb[0], fb[1], fb[2], fb[3], fb[4]
+    Ki, Kj, Ok = ib[0], ib[1], ib[2]
+    X0 = float(n[0, 1] * y + n[0, 2])
+    Y0 = float(n[1, 1] * y + n[1, 2])
+    D0 = float(d[1] * y + d[2])
+    a, c, e = float(n[0, 0]), float(n[1, 0]), float(d[0])
+    for x in range(w):  # step 1 (x as a float from xs: AVX2 has no int64 -> double conversion)
+        Xb[x] = X0 + xs[x] * a
+        Yb[x] = Y0 + xs[x] * c
+        Db[x] = D0 + xs[x] * e
+    Di = Db.view(np.int64)
+    Pi = Pb.view(np.int64)
+    for x in range(w):  # step 3: D in [2^(B-1), 2^B) has exponent field B + 1022; 2^(18-B) has 2063 minus it
+        Pi[x] = (np.int64(2063) << 52) - (Di[x] & np.int64(0x7FF0000000000000))
+    for x in range(w):  # step 2: D <= 0 -> scale 0 (filled below)
+        Pb[x] = Pb[x] if Db[x] > 0.0 else 0.0
+    for x in range(w):  # Dm = (D·2^23) >> (B-1), and its seed index
+        dm = np.floor(Db[x] * Pb[x] * 64.0)
+        Db[x] = dm
+        Ki[x] = np.int32(dm * (1.0 / 8192.0)) & np.int32(1023)
+    for x in range(w):  # step 4: r0
+        Rb[x] = seedf[Ki[x]]
+    for x in range(w):  # delta = (2^37 - Dm·r0) >> 10, R = (r0 << 10) + ((r0·delta) >> 17)
+        r0 = Rb[x]
+        dl = np.floor((137438953472.0 - Db[x] * r0) * (1.0 / 1024.0))
+        Rb[x] = r0 * 1024.0 + np.floor(r0 * dl * (1.0 / 131072.0))
+    for x in range(w):  # steps 3, 5: Xn = (X·2^17) >> (B-1); wx = (((Xn·R) >> 23) + 8) >> 4
+        inv = Pb[x]
+        # |Xn| >= 2^22 is sig(X) > B + 4 (no source); the clamp keeps the products exact
+        xc = np.minimum(np.maximum(np.floor(Xb[x] * inv), -4194305.0), 4194304.0)
+        yc = np.minimum(np.maximum(np.floor(Yb[x] * inv), -4194305.0), 4194304.0)
+        r = Rb[x]
+        Xb[x] = np.floor((xc * r + 67108864.0) * (1.0 / 134217728.0))
+        Yb[x] = np.floor((yc * r + 67108864.0) * (1.0 / 134217728.0))
+        # < 2^22 exactly when -2^22 <= Xn, Yn < 2^22 and D > 0
+        Db[x] = np.maximum(np.abs(xc + 0.5), np.abs(yc + 0.5)) + 4194304.0 * (inv == 0.0)
+    for x in range(w):
+        Ki[x] = np.int32(Xb[x])
+        Kj[x] = np.int32(Yb[x])
+        Ok[x] = np.int32(Db[x] < 4194304.0)
+    yi = np.int32(y)
+    for x in range(w):  # step 6: fill tests and the word
+        wx = Ki[x]
+        wy = Kj[x]
+        inside = (Ok[x] != 0) & (wx >= 0) & (wx <= xmax) & (wy >= 0) & (wy <= ymax)
+        dy = min(max((wy >> 6) - yi, np.int32(-256)), np.int32(255))
+        word = ((np.uint32(wx >> 6) << np.uint32(21)) | (np.uint32(dy & 511) << np.uint32(12))
+                | (np.uint32(wx & 63) << np.uint32(6)) | np.uint32(wy & 63))
+        out[x] = word if inside else np.uint32(FILL_WORD)
+
+
+@njit(cache=True, nogil=True, boundscheck=False)
+def _words(n, d, w, h, ws, hs, seedf, xs, fb, ib, out):
     # One thread: on a shared machine the threads of a parallel loop cost more than they give.
     for y in range(h):
-        _word_row(n, d, y, w, 64 * (ws - 1), 64 * (hs - 1), seed, out[y])
+        _word_row(n, d, y, w, np.int32(64 * (ws - 1)), np.int32(64 * (hs - 1)), seedf, xs, fb, ib, out[y])
 
 
 @njit(cache=True, nogil=True, boundscheck=False)
-def _warp_planes(planes, n, d, ws, hs, seed, outs, reach_up, reach_down, fill, out_w, out_h):
+def _words_int(n, d, w, h, ws, hs, seed, out):
+    for y in range(h):
+        _word_row_int(n, d, y, w, 64 * (ws - 1), 64 * (hs - 1), seed, out[y])
+
+
+@njit(cache=True, nogil=True, boundscheck=False)
+def _warp_planes(planes, n, d, ws, hs, seedf, xs, fb, ib, outs, reach_up, reach_down, fill, out_w, out_h):
     # The generator and the remap back end fused row by row (same kernels as remap_model,
     # so the result is remap_model(frame, warp_words(...)) by construction): a row of words
     # never leaves the L1 cache. Returns (reach count, first reach index). Every word of the
@@ -211,7 +292,7 @@ def _warp_planes(planes, n, d, ws, hs, seed, outs, reach_up, reach_down, fill, o
     g = np.empty(w, np.uint32)
     count, first = 0, -1
     for y in range(h):
-        _word_row(n, d, y, w, 64 * (ws - 1), 64 * (hs - 1), seed, words)
+        _word_row(n, d, y, w, np.int32(64 * (ws - 1)), np.int32(64 * (hs - 1)), seedf, xs, fb, ib, words)
         k = _decode_row(words, y, w, h, w, reach_up, span, idx, frac)
         if k and first < 0:
             for x in range(w):
@@ -245,7 +326,18 @@ def warp_words(coefs: WarpCoefficients) -> np.ndarray:
     w, h = coefs.out_size
     ws, hs = coefs.src_size
     out = np.empty((h, w), dtype=np.uint32)
-    _words(np.ascontiguousarray(coefs.n), np.ascontiguousarray(coefs.d), w, h, ws, hs, SEED, out)
+    b = _RowBuffers(w)
+    _words(np.ascontiguousarray(coefs.n), np.ascontiguousarray(coefs.d), w, h, ws, hs, SEED_F, b.xs, b.f, b.i, out)
+    return out
+
+
+def warp_words_reference(coefs: WarpCoefficients) -> np.ndarray:
+    """:func:`warp_words` by the integer reference kernel (pixel by pixel, the datasheet's
+    steps as written); the tests hold the vectorised kernel to it."""
+    w, h = coefs.out_size
+    ws, hs = coefs.src_size
+    out = np.empty((h, w), dtype=np.uint32)
+    _words_int(np.ascontiguousarray(coefs.n), np.ascontiguousarray(coefs.d), w, h, ws, hs, SEED, out)
     return out
 
 
@@ -349,8 +441,9 @@ def warp_model(frame, h_src_to_out, *, size=None, n_lines: int = 256, fill=0, re
     else:
         planes = tuple(np.ascontiguousarray(p) for p in cv2.split(np.ascontiguousarray(f)))
     outs = tuple(np.empty((fh, fw), np.uint8) for _ in planes)
+    b = _RowBuffers(fw)
     count, first = _warp_planes(planes, np.ascontiguousarray(coefs.n), np.ascontiguousarray(coefs.d), src[0], src[1],
-                                SEED, outs, up, down, np.ascontiguousarray(fill_arr, dtype=np.uint8), out_w, out_h)
+                                SEED_F, b.xs, b.f, b.i, outs, up, down, np.ascontiguousarray(fill_arr, dtype=np.uint8), out_w, out_h)
     outs = tuple(o[:out_h, :out_w] for o in outs)
     out = np.ascontiguousarray(outs[0]) if nc == 1 else cv2.merge(outs)
     flags = {"reach_error": bool(count > 0), "reach_pixels": int(count),
