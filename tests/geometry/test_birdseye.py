@@ -62,3 +62,14 @@ def test_birdseye_command(tmp_path):
     assert out.shape[:2] == (250, 160) and out.max() > 0
     r = run(seq, tmp_path / "bev_ir", "--camera", "ir")
     assert r.returncode != 0 and "no ir/ camera" in r.stderr
+    # the single-image form with the sequence's calibration and extrinsics files: the same view
+    one = tmp_path / "one.png"
+    r = run(seq / "vis" / "000000.png", one, "--calib", seq / "calib" / "vis.yaml",
+            "--extrinsics", seq / "extrinsics.yaml")
+    assert r.returncode == 0, r.stderr
+    assert np.array_equal(cv2.imread(str(one)), out)
+    r = run(seq / "vis" / "000000.png", one, "--calib", seq / "calib" / "vis.yaml")
+    assert r.returncode != 0 and "needs --calib CAM.yaml and --extrinsics" in r.stderr
+    r = run(seq / "vis" / "000000.png", one, "--calib", seq / "calib" / "vis.yaml",
+            "--extrinsics", seq / "extrinsics.yaml", "--camera", "ir")
+    assert r.returncode != 0 and "T_vehicle_ir" in r.stderr
