@@ -94,7 +94,7 @@ def _run_broken(args, selected) -> int:
 
     names = {b.name for b in selected}
     bad = 0
-    with sby.machine_lock() if args.timeout > sby.SHORT_JOB_S else contextlib.nullcontext():
+    with sby.machine_lock() if args.timeout > sby.LOCK_ABOVE_S else contextlib.nullcontext():
         bad = _run_variants(args, selected, names)
     return 1 if bad else 0
 
@@ -141,7 +141,7 @@ def run(args) -> int:
             and (not p.slow or args.slow or args.proof)]
     results = []
     # A batch waits for the machine's lock once (run_proof re-enters it), not between proofs.
-    lock = (sby.machine_lock() if todo and args.timeout > sby.SHORT_JOB_S
+    lock = (sby.machine_lock() if todo and args.timeout > sby.LOCK_ABOVE_S
             else contextlib.nullcontext())
     with lock:
         for b, p in todo:

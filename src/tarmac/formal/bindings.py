@@ -58,6 +58,11 @@ class Proof:
     #: value the cut logic could produce and more, so a pass holds for the real design; for
     #: properties that do not depend on those values (warp's coordinate arithmetic).
     cutpoints: tuple[str, ...] = ()
+    #: Memories as registers (``memory_map -formal`` after elaboration and the cut points)
+    #: instead of SMT arrays. The same model bit for bit (a word not yet written starts at a
+    #: free value either way); the solvers' array reasoning was what stopped Harris's bounded
+    #: check at step 19 (docs/formal.md "Memories as registers").
+    nomem: bool = False
 
 
 @dataclass(frozen=True)
@@ -137,6 +142,7 @@ def _load(manifest: Path) -> Binding:
             solver=str(pr.get("solver", "z3")),
             caveats=tuple((str(k), str(v)) for k, v in (pr.get("caveats") or {}).items()),
             cutpoints=tuple(str(c) for c in pr.get("cutpoints", [])),
+            nomem=bool(pr.get("nomem", False)),
         ))
     return Binding(
         name=str(doc.get("name", _short_name(manifest))),
