@@ -2,13 +2,14 @@
 
 The common blocks prove by k-induction in seconds (default run); the cores' deep bounded checks
 and remap's broken variant take minutes and are marked slow. The default-run proofs take
-seconds: they run capped at three minutes (sby.SHORT_JOB_S), which the machine's rules let run
-without the tool lock; the slow ones wait for it.
+seconds: they run capped at three minutes (sby.DEFAULT_RUN_CAP_S), at or below the machine-lock
+threshold (sby.LOCK_ABOVE_S), so they run without the tool lock; the slow ones wait for it.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import re
 
 import pytest
 
@@ -73,13 +74,31 @@ def test_bind_text():
 def test_cutpoints_in_job_text(tmp_path):
     """A proof's cut points become yosys `cutpoint` commands after elaboration."""
     b, pr = _proof("harris", "w4h4_cut")
-    assert pr.cutpoints == ("w:r",)
+    assert pr.cutpoints[0] == "w:r"
     text = sby.job_text(b, pr, list(b.sources), tmp_path / "bind.sv")
     script = text.split("[script]")[1].splitlines()
     assert script.index("cutpoint w:r") == script.index("prep -top tarmac_harris") + 1
     assert "opt_clean" in script
     _, plain = _proof("harris", "w4h4")
     assert "\ncutpoint " not in sby.job_text(b, plain, list(b.sources), tmp_path / "bind.sv")
+
+
+def test_default_run_cap_below_lock_threshold():
+    """The default-run proofs' cap and the machine-lock threshold are two numbers; the first
+    may not exceed the second, or the default run would wait behind synthesis for the lock."""
+    assert sby.DEFAULT_RUN_CAP_S <= sby.LOCK_ABOVE_S < sby.DEFAULT_TIMEOUT_S
+
+
+def test_nomem_in_job_text(tmp_path):
+    """A proof with `nomem` maps the memories to registers after the cut points."""
+    b, pr = _proof("harris", "w4h4_cut")
+    assert pr.nomem
+    script = sby.job_text(b, pr, list(b.sources), tmp_path / "bind.sv").split("[script]")[1]
+    lines = script.splitlines()
+    assert lines.index("memory_map -formal") > max(i for i, ln in enumerate(lines)
+                                                   if ln.startswith("cutpoint "))
+    _, plain = _proof("harris", "w4h4")
+    assert "memory_map" not in sby.job_text(b, plain, list(b.sources), tmp_path / "bind.sv")
 
 
 @pytest.mark.formal
@@ -91,13 +110,15 @@ def test_cutpoints_in_job_text(tmp_path):
 )
 def test_proof(core, proof):
     b, pr = _proof(core, proof)
-    r = sby.run_proof(b, pr, timeout_s=sby.DEFAULT_TIMEOUT_S if pr.slow else sby.SHORT_JOB_S)
+    r = sby.run_proof(b, pr, timeout_s=sby.DEFAULT_TIMEOUT_S if pr.slow else sby.DEFAULT_RUN_CAP_S)
     assert r.status == "PASS", (
         f"{core}:{proof} {r.status}: failed {r.failed} at step {r.step}, trace {r.trace}\n"
         f"{r.log_tail}")
     if pr.mode == "cover":
-        # The cover names the step at which two whole output frames have left the core.
-        assert r.cell("cover").startswith("reached: cover_two_frames at step"), r.cell("cover")
+        # The cover names the step at which two whole output frames (active search: result
+        # packets) have left the core.
+        assert r.cell("cover").startswith("reached: "), r.cell("cover")
+        assert re.search(r"cover_two_(frames|packets) at step \d+", r.cell("cover")), r.cell("cover")
     else:
         assert r.cell("stable") == ("proven" if pr.mode == "prove"
                                     else f"bounded to depth {pr.depth}")
@@ -115,7 +136,7 @@ def test_broken_variant_is_rejected(variant):
     pr = dataclasses.replace(pr, mode="bmc", depth=variant.depth,
                              defines=(*pr.defines, "TARMAC_FORMAL_NO_INV"))
     r = sby.run_proof(b, pr, patches=list(variant.patches), variant=variant.name,
-                      timeout_s=sby.DEFAULT_TIMEOUT_S if variant.slow else sby.SHORT_JOB_S)
+                      timeout_s=sby.DEFAULT_TIMEOUT_S if variant.slow else sby.DEFAULT_RUN_CAP_S)
     assert r.status == "FAIL", f"{variant.name}: {r.status}, expected FAIL\n{r.log_tail}"
     assert variant.kind in r.failed_kinds(), (
         f"{variant.name}: failed {r.failed}, expected a {variant.kind}_* property")
@@ -128,7 +149,7 @@ def test_patch_must_apply():
     b, pr = _proof("skid_buffer", "w4")
     with pytest.raises(Exception, match="text not found in exactly one source"):
         sby.run_proof(b, pr, patches=[sby.Patch("tarmac_skid_buffer.sv", "no such line", "")],
-                      variant="nopatch", timeout_s=sby.SHORT_JOB_S)
+                      variant="nopatch", timeout_s=sby.DEFAULT_RUN_CAP_S)
 
 
 @pytest.mark.formal

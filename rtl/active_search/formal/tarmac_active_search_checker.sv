@@ -12,7 +12,10 @@
 //     on beat W-1 and only there, W the length of that frame's first line;
 //   * packet geometry of the output (asserted): every result packet is RESULT_WORDS words,
 //     tlast on its last word and only there, and the first word carries the request index,
-//     0, 1, 2, ... within the frame's set (geom_pkt_index).
+//     0, 1, 2, ... within the frame's set (geom_pkt_index);
+//   * covers: one and two whole result packets left the core (cover_one_packet,
+//     cover_two_packets; with NREQ = 1 the second is a later frame's), so a bounded check
+//     says how deep it must go to hold them.
 module tarmac_active_search_checker #(
   parameter int XW = 12,
   parameter int RESULT_WORDS = 8
@@ -97,6 +100,16 @@ module tarmac_active_search_checker #(
     end
   end
 
+  // Result packets completed since reset (saturating), for the covers.
+  logic [1:0] f_pkts_q;
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      f_pkts_q <= '0;
+    end else if (m_beat && m_axis_tlast && f_pkts_q != 2'd3) begin
+      f_pkts_q <= f_pkts_q + 2'd1;
+    end
+  end
+
   logic f_started_q;
   initial f_started_q = 1'b0;
   always_ff @(posedge clk) f_started_q <= 1'b1;
@@ -107,6 +120,10 @@ module tarmac_active_search_checker #(
       geom_eol_in: assume (ok_veol);
       geom_pkt_last: assert (ok_mlast);
       geom_pkt_index: assert (ok_midx);
+      if (!rst) begin
+        cover_one_packet: cover (f_pkts_q == 2'd1);
+        cover_two_packets: cover (f_pkts_q == 2'd2);
+      end
     end
   end
 

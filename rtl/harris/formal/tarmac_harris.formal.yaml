@@ -15,9 +15,15 @@ proofs:
      parameters: {MAX_W: 4, MAX_H: 4, TILE_LOG2: 2}}
   # The same with the response value a cut point (docs/formal.md "Cut points"): the products
   # of gradients, and the window data that feeds only them, leave the model; the stream's
-  # control (window framing, pipeline, output slice) is the core's own.
-  - {name: w4h4_cut, mode: bmc, depth: 21, solver: boolector, slow: true,
-     parameters: {MAX_W: 4, MAX_H: 4, TILE_LOG2: 2}, cutpoints: ["w:r"],
-     caveats: {resp: "bound 20 clocks after the first SOF > depth; checked in simulation"}}
-  - {name: cover2_cut, mode: cover, depth: 30, solver: yices, slow: true,
-     parameters: {MAX_W: 4, MAX_H: 4, TILE_LOG2: 2}, cutpoints: ["w:r"]}
+  # control (window framing, pipeline, output slice) is the core's own. The result-bank
+  # outputs no property reads are cut too (the tile logic and its banks leave the model), and
+  # the memories are registers (`nomem`): boolector then passes depth 25 (two whole frames
+  # need 21) in under a minute, where it stopped at step 19 before (docs/formal.md "Memories as registers").
+  - {name: w4h4_cut, mode: bmc, depth: 25, solver: boolector, slow: true, nomem: true,
+     parameters: {MAX_W: 4, MAX_H: 4, TILE_LOG2: 2},
+     cutpoints: ["w:r", "w:rd_data", "w:rd_frame", "w:res_frame", "w:res_tiles_x",
+                 "w:res_tiles_y"]}
+  - {name: cover2_cut, mode: cover, depth: 30, solver: boolector, slow: true, nomem: true,
+     parameters: {MAX_W: 4, MAX_H: 4, TILE_LOG2: 2},
+     cutpoints: ["w:r", "w:rd_data", "w:rd_frame", "w:res_frame", "w:res_tiles_x",
+                 "w:res_tiles_y"]}
