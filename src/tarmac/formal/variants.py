@@ -91,6 +91,11 @@ VARIANTS: tuple[Variant, ...] = (
             (Patch(_REMAP, "assign eol_px     = (ox_q == cur_wm1_q);",
                    "assign eol_px     = (ox_q == cur_w_q);"),),
             depth=24, slow=True),
+    Variant("short_packet", "active_search", "tiny_d58", "geom",
+            "result packets of 7 words (tlast on word 6, not on the last)",
+            (Patch("tarmac_active_search.sv", "assign m_axis_tlast  = (oi == 3'd7);",
+                   "assign m_axis_tlast  = (oi == 3'd6);"),),
+            depth=34, slow=True),
 )
 
 
