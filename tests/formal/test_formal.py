@@ -79,7 +79,7 @@ def test_cutpoints_in_job_text(tmp_path):
     script = text.split("[script]")[1].splitlines()
     assert script.index("cutpoint w:r") == script.index("prep -top tarmac_harris") + 1
     assert "opt_clean" in script
-    _, plain = _proof("harris", "w4h4")
+    _, plain = _proof("harris", "cover2")
     assert "\ncutpoint " not in sby.job_text(b, plain, list(b.sources), tmp_path / "bind.sv")
 
 
@@ -97,7 +97,7 @@ def test_nomem_in_job_text(tmp_path):
     lines = script.splitlines()
     assert lines.index("memory_map -formal") > max(i for i, ln in enumerate(lines)
                                                    if ln.startswith("cutpoint "))
-    _, plain = _proof("harris", "w4h4")
+    _, plain = _proof("harris", "cover2")
     assert "memory_map" not in sby.job_text(b, plain, list(b.sources), tmp_path / "bind.sv")
 
 

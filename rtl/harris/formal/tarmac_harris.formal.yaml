@@ -6,11 +6,14 @@ forward: {IN_W: 8, OUT_W: 32, MAX_W: MAX_W, MAX_H: MAX_H, CW: XW, CH: YW, RESP: 
 connect: {m_side: "1'b0"}
 properties: [stable, reset, geom, resp, cover]
 proofs:
-  # Two whole output frames are reached at step 20 (cover2); the bounded check reaches less
-  # in its time (docs/formal.md "Results").
-  - {name: w4h4, mode: bmc, depth: 21, solver: yices, slow: true,
+  # Two whole output frames are reached at step 20 (cover2): depth 25 holds them.
+  # The whole datapath, memories as registers (docs/formal.md "Memories as registers"); the
+  # result-bank outputs, which no property reads, are cut, so the tile logic and its banks
+  # leave the model (exact for these properties). With the memories as SMT arrays yices had
+  # reached step 16 in 7 minutes.
+  - {name: w4h4, mode: bmc, depth: 25, solver: boolector, slow: true, nomem: true,
      parameters: {MAX_W: 4, MAX_H: 4, TILE_LOG2: 2},
-     caveats: {resp: "bound 20 clocks after the first SOF > depth; checked in simulation"}}
+     cutpoints: ["w:rd_data", "w:rd_frame", "w:res_frame", "w:res_tiles_x", "w:res_tiles_y"]}
   - {name: cover2, mode: cover, depth: 30, solver: yices, slow: true,
      parameters: {MAX_W: 4, MAX_H: 4, TILE_LOG2: 2}}
   # The same with the response value a cut point (docs/formal.md "Cut points"): the products
