@@ -10,5 +10,6 @@ connect: {f_v: "{v2_q, v1_q}", f_out_valid: u_out.out_valid_q, f_skid_valid: u_o
 properties: [stable, reset, geom, count, order, resp, cover]
 proofs:
   # Two whole 2 x 2 output frames leave at step 14 (cover2): depth 15 includes them.
-  - {name: d15, mode: bmc, depth: 15, solver: yices}
+  # Memories as registers with boolector: 15 s, yices with arrays 21 s (load about 8).
+  - {name: d15, mode: bmc, depth: 15, solver: boolector, nomem: true}
   - {name: cover2, mode: cover, depth: 20, solver: yices}

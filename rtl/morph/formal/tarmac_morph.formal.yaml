@@ -10,7 +10,9 @@ properties: [stable, reset, geom, resp, cover]
 proofs:
   # The smallest window is 3x3, so the smallest useful frame is 4x3 (as Sobel's slow proof).
   # Two whole output frames are reached at step 14 (cover2): depth 16 checks steps 0..15.
-  - {name: w4h3s3, mode: bmc, depth: 16, solver: yices,
+  # Memories as registers with boolector (docs/formal.md "Memories as registers"): 7 s where
+  # yices with the memories as arrays took 54 s (24 Dec, load about 8).
+  - {name: w4h3s3, mode: bmc, depth: 16, solver: boolector, nomem: true,
      parameters: {DATA_W: 1, MAX_W: 4, MAX_H: 3, SIZE: 3}}
   - {name: cover2, mode: cover, depth: 30, solver: yices,
      parameters: {DATA_W: 1, MAX_W: 4, MAX_H: 3, SIZE: 3}}

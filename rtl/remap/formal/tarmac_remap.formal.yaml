@@ -6,9 +6,10 @@ forward: [DATA_W, MAX_W, MAX_H, N_LINES]
 properties: [stable, reset, geom, resp, cover]
 proofs:
   - name: w4h2n8
-    mode: bmc              # default run (24 s): smallest frames, the first outputs
+    mode: bmc              # default run: smallest frames, the first outputs
     depth: 20
-    solver: yices
+    solver: boolector      # memories as registers: 11 s; yices with arrays 19 s (load about 8)
+    nomem: true
     parameters: {DATA_W: 8, MAX_W: 4, MAX_H: 2, N_LINES: 8}
     caveats: {resp: "bound 52 clocks > depth; checked in simulation"}
   - name: w8h4n8
