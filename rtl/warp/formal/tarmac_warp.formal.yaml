@@ -18,6 +18,16 @@ proofs:
      parameters: {DATA_W: 8, MAX_W: 4, MAX_H: 2, N_LINES: 8}}
   # The same with the coordinate generator's word a cut point (docs/formal.md "Cut points"): its
   # multipliers and 48-bit sums leave the model; every word it could send is still allowed.
+  # Uncut, memories as registers (docs/formal.md "Memories as registers"): depth 39 holds two
+  # whole frames (step 38, cover2_w4h2n8).
+  - name: w4h2n8
+    mode: bmc
+    depth: 39
+    solver: boolector
+    nomem: true
+    slow: true
+    parameters: {DATA_W: 8, MAX_W: 4, MAX_H: 2, N_LINES: 8}
+    caveats: {resp: "bound 84 clocks > depth; checked in simulation"}
   # The coordinate word cut (docs/formal.md "Cut points") and the memories as registers
   # ("Memories as registers"): depth 39 holds two whole frames (step 38, cover2_w4h2n8).
   # With the memories as SMT arrays yices reached step 20 in 10 minutes.
