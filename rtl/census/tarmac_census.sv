@@ -29,7 +29,8 @@ module tarmac_census #(
   parameter int WIN_W  = 9,     // census window width: 9 (default), 7 or 5
   parameter int WIN_H  = 7,     // census window height: 7 (default) or 5
   parameter int MEDIAN = 1,     // 1: 3x3 median post-filter
-  parameter int AGG    = 0      // cost aggregation: 0 none, 1 SGM along the left-to-right path
+  parameter int AGG    = 0,     // cost aggregation: 0 none, 1 SGM along the left-to-right path
+  parameter int LR     = 0      // 1: left-right consistency check (one more row of latency)
 ) (
   input  logic                       clk,
   input  logic                       rst,
@@ -40,6 +41,7 @@ module tarmac_census #(
   input  logic                       cfg_subpixel,
   input  logic [5:0]                 cfg_p1,          // SGM penalty of a 1-disparity step (AGG = 1)
   input  logic [5:0]                 cfg_p2,          // SGM penalty of a larger step, >= cfg_p1 (AGG = 1)
+  input  logic [1:0]                 cfg_lr_max,      // largest accepted |dL - dR| (LR = 1)
 
   input  logic [7:0]                 s_axis_l_tdata,
   input  logic                       s_axis_l_tvalid,
@@ -94,6 +96,9 @@ module tarmac_census #(
   end
   if (AGG != 0 && AGG != 1) begin : gen_bad_agg
     $fatal(1, "tarmac_census: AGG must be 0 or 1 (got %0d)", AGG);
+  end
+  if (LR != 0 && LR != 1) begin : gen_bad_lr
+    $fatal(1, "tarmac_census: LR must be 0 or 1 (got %0d)", LR);
   end
   if (MEDIAN != 0 && MEDIAN != 1) begin : gen_bad_median
     $fatal(1, "tarmac_census: MEDIAN must be 0 or 1 (got %0d)", MEDIAN);
@@ -191,7 +196,7 @@ module tarmac_census #(
 
   // ---- per-frame settings queue across the input slice and the line buffer (at most 6
   // starts of frame inside them: 2 in the slice, 4 in the line buffer)
-  localparam int QW = 20;  // {p2, p1, subpixel, uniqueness}
+  localparam int QW = 22;  // {lr_max, p2, p1, subpixel, uniqueness}
   logic [7:0][QW-1:0] cfgq_q;
   logic [2:0]    cfgq_wr_q, cfgq_rd_q;
   logic [QW-1:0] cfg_head, cfg_cur_q;
@@ -222,7 +227,7 @@ module tarmac_census #(
   end
   always_ff @(posedge clk) begin
     for (int i = 0; i < 8; i++) begin
-      if (take && pass && sof && cfgq_wr_q == 3'(i)) cfgq_q[i] <= {cfg_p2, cfg_p1, cfg_subpixel, uniq_in};
+      if (take && pass && sof && cfgq_wr_q == 3'(i)) cfgq_q[i] <= {cfg_lr_max, cfg_p2, cfg_p1, cfg_subpixel, uniq_in};
     end
     if (adv && lb_m_valid && lb_m_user) cfg_cur_q <= cfg_head;
   end
@@ -395,6 +400,7 @@ module tarmac_census #(
 
   logic [DN*CW-1:0] cost_d, p_cost_q;
   logic             p_valid_q, p_user_q, p_last_q, p_ok_q, p_fresh_q;
+  logic [D-1:0]     p_xv_q;             // the right code of each cost exists (LR check)
   logic [QW-1:0]    p_cfg_q;
 
   for (genvar d = 0; d < DN; d++) begin : gen_cost
@@ -408,6 +414,7 @@ module tarmac_census #(
   always_ff @(posedge clk) begin
     if (adv) begin
       p_cost_q  <= cost_d;
+      p_xv_q    <= p2_xv_q;
       p_user_q  <= p1_user_q[1];
       p_last_q  <= p1_last_q[1];
       p_ok_q    <= p1_ok_q[1];
@@ -418,7 +425,8 @@ module tarmac_census #(
 
   // ================================================================== stage G: SGM path (AGG = 1)
   logic [DN*CW-1:0] a_cost;                // the costs the trees see
-  logic             a_user, a_last, a_ok;
+  logic             a_user, a_last, a_ok, a_valid;
+  logic [D-1:0]     a_xv;
   logic [QW-1:0]    a_cfg;
 
   if (AGG == 1) begin : gen_sgm
@@ -428,6 +436,7 @@ module tarmac_census #(
     logic [DN*CW-1:0] l_q, l_d;
     logic             g_user_q, g_last_q, g_ok_q;
     logic [QW-1:0]    g_cfg_q;
+    logic [D-1:0]     g_xv_q;
     logic [CW-1:0]    m, p1, p2;
     logic             fresh;
 
@@ -492,13 +501,51 @@ module tarmac_census #(
         g_last_q <= p_last_q;
         g_ok_q   <= p_ok_q;
         g_cfg_q  <= p_cfg_q;
+        g_xv_q   <= p_xv_q;
       end
     end
     assign a_cost = l_q;
-    assign {a_user, a_last, a_ok, a_cfg} = {g_user_q, g_last_q, g_ok_q, g_cfg_q};
+    assign {a_user, a_last, a_ok, a_cfg, a_xv} = {g_user_q, g_last_q, g_ok_q, g_cfg_q, g_xv_q};
   end else begin : gen_no_agg
     assign a_cost = p_cost_q;
-    assign {a_user, a_last, a_ok, a_cfg} = {p_user_q, p_last_q, p_ok_q, p_cfg_q};
+    assign {a_user, a_last, a_ok, a_cfg, a_xv} = {p_user_q, p_last_q, p_ok_q, p_cfg_q, p_xv_q};
+  end
+
+  // ================================================================== stage R: right winners (LR = 1)
+  // The right image's winner dR(xr) = argmin_d S(xr + d, d) collects its costs along a
+  // diagonal: S(xr + d, d) arrives d beats after xr. A systolic chain of D running minima
+  // r[k] (the one for the right pixel k beats back) takes one cost each per beat, r[k] =
+  // min(r[k-1], S(x, k)) with ties to the smaller d, so r[D-1] is final: the winner of the
+  // right pixel D-1 beats back. A cost whose right code does not exist (the row's first
+  // columns) is not taken, so the end of a row's chain (its last D-1 right pixels, whose
+  // diagonals the row cuts short, as in the model) runs on through the next row's first
+  // beats: r[D-1] is the winner of the beat D-1 beats back, always.
+  logic [DW-1:0] r_win;                   // dR of the pixel D-1 valid beats back
+  if (LR == 1) begin : gen_right
+    logic [D-1:0][CW-1:0] rc_q, rc_d;
+    logic [D-1:0][DW-1:0] ri_q, ri_d;
+    always_comb begin : chain
+      rc_d[0] = a_cost[0 +: CW];
+      ri_d[0] = '0;
+      for (int d = 1; d < D; d++) begin
+        if (a_xv[d] && (a_cost[CW*d +: CW] < rc_q[d-1])) begin
+          rc_d[d] = a_cost[CW*d +: CW];
+          ri_d[d] = DW'(d);
+        end else begin
+          rc_d[d] = rc_q[d-1];
+          ri_d[d] = ri_q[d-1];
+        end
+      end
+    end
+    always_ff @(posedge clk) begin
+      if (adv && a_valid) begin
+        rc_q <= rc_d;
+        ri_q <= ri_d;
+      end
+    end
+    assign r_win = ri_d[D-1];
+  end else begin : gen_no_right
+    assign r_win = '0;
   end
 
   // ================================================================== stage T: winner-take-all
@@ -506,13 +553,14 @@ module tarmac_census #(
   // sub-pixel step is off), so the winner's come out of the tree with it: no D-way
   // multiplexer after the tree.
   localparam int LV  = $clog2(DN);              // tree levels = clocks per tree
-  localparam int S1W = DN * CW + 3 + QW;
+  localparam int S1W = DN * CW + DW + 3 + QW;
   logic [DN*2*CW-1:0] a_pay;
   logic [CW-1:0]      t_best;
   logic [DW-1:0]      t_idx;
   logic [2*CW-1:0]    t_pay;
   logic [S1W-1:0]     t_side;
   logic [DN*CW-1:0]   t_cost;
+  logic [DW-1:0]      t_rwin;
   logic               t_user, t_last, t_ok;
   logic [QW-1:0]      t_cfg;
 
@@ -537,13 +585,13 @@ module tarmac_census #(
     .en        (adv),
     .costs     (a_cost),
     .pay       (a_pay),
-    .side      ({a_cost, a_user, a_last, a_ok, a_cfg}),
+    .side      ({a_cost, r_win, a_user, a_last, a_ok, a_cfg}),
     .best_cost (t_best),
     .best_idx  (t_idx),
     .best_pay  (t_pay),
     .side_out  (t_side)
   );
-  assign {t_cost, t_user, t_last, t_ok, t_cfg} = t_side;
+  assign {t_cost, t_rwin, t_user, t_last, t_ok, t_cfg} = t_side;
 
   // ================================================================== stage M: mask
   // Candidates of the uniqueness test: |d - dL| > 1, decoded from dL directly (d is a
@@ -558,7 +606,7 @@ module tarmac_census #(
 
   logic [DN*CW-1:0] m_masked_q;
   logic [CW-1:0]    m_best_q, m_nbm_q, m_nbp_q;
-  logic [DW-1:0]    m_idx_q;
+  logic [DW-1:0]    m_idx_q, m_rwin_q;
   logic             m_user_q, m_last_q, m_ok_q;
   logic [QW-1:0]    m_cfg_q;
 
@@ -567,6 +615,7 @@ module tarmac_census #(
       m_masked_q <= masked;
       m_best_q   <= t_best;
       m_idx_q    <= t_idx;
+      m_rwin_q   <= t_rwin;
       {m_nbp_q, m_nbm_q} <= t_pay;
       m_user_q   <= t_user;
       m_last_q   <= t_last;
@@ -576,12 +625,13 @@ module tarmac_census #(
   end
 
   // ================================================================== stage U: uniqueness tree
-  localparam int S2W = DW + 3 + 8;
+  localparam int S2W = DW + DW + 2 + 3 + 8;
   logic [CW-1:0]  u_c2;
   logic [DW-1:0]  u_idx_unused;
   logic           u_pay_unused;
   logic [S2W-1:0] u_side;
-  logic [DW-1:0]  u_dl;
+  logic [DW-1:0]  u_dl, u_rwin;
+  logic [1:0]     u_lr;
   logic           u_user, u_last, u_ok, u_sp;
   logic [6:0]     u_pct;
 
@@ -595,13 +645,13 @@ module tarmac_census #(
     .en        (adv),
     .costs     (m_masked_q),
     .pay       ('0),
-    .side      ({m_idx_q, m_user_q, m_last_q, m_ok_q, m_cfg_q[7:0]}),
+    .side      ({m_idx_q, m_rwin_q, m_cfg_q[21:20], m_user_q, m_last_q, m_ok_q, m_cfg_q[7:0]}),
     .best_cost (u_c2),
     .best_idx  (u_idx_unused),
     .best_pay  (u_pay_unused),
     .side_out  (u_side)
   );
-  assign {u_dl, u_user, u_last, u_ok, u_sp, u_pct} = u_side;
+  assign {u_dl, u_rwin, u_lr, u_user, u_last, u_ok, u_sp, u_pct} = u_side;
 
   // ---- beside the second tree (LV clocks, LV >= 4): the sub-pixel offset and (100+U)*C(dL)
   // Sub-pixel: q = (16|m - p| + den) div (2 den), den = m + p - 2 C(dL) >= |m - p|, so
@@ -691,6 +741,8 @@ module tarmac_census #(
   logic [RW-1:0] f1_lhs_q, f1_rhs_q;
   logic [OW-1:0] f1_val_q;
   logic          f1_ok_q, f1_uoff_q, f1_user_q, f1_last_q;
+  logic [DW-1:0] f1_dl_q, f1_rwin_q;
+  logic [1:0]    f1_lr_q;
   logic [OW-1:0] val;
 
   always_comb begin : value
@@ -709,11 +761,16 @@ module tarmac_census #(
       f1_uoff_q <= u_pct == '0;
       f1_user_q <= u_user;
       f1_last_q <= u_last;
+      f1_dl_q   <= u_dl;
+      f1_rwin_q <= u_rwin;
+      f1_lr_q   <= u_lr;
     end
   end
 
   logic          f_valid_q, f_user_q, f_last_q;
   logic [OW-1:0] f_data_q;
+  logic [DW-1:0] f_dl_q, f_rwin_q;
+  logic [1:0]    f_lr_q;
   logic          seg_ready;
 
   always_ff @(posedge clk) begin
@@ -721,13 +778,19 @@ module tarmac_census #(
       f_data_q <= (f1_ok_q && (f1_uoff_q || f1_lhs_q > f1_rhs_q)) ? f1_val_q : '0;
       f_user_q <= f1_user_q;
       f_last_q <= f1_last_q;
+      f_dl_q   <= f1_dl_q;
+      f_rwin_q <= f1_rwin_q;
+      f_lr_q   <= f1_lr_q;
     end
   end
 
-  // ---- valid bits of the whole block: W, C, P1, P2, P (G), tree 1, M, tree 2, F1, F
-  // (v_q[0]: stage W)
-  localparam int DEPTH = 5 + AGG + LV + 1 + LV + 2;
+  // ---- valid bits of the whole block: W, C, P1, P2, P (G), tree 1, M, tree 2, F1, F (L1,
+  // L2, L3) (v_q[0]: stage W)
+  localparam int DF    = 5 + AGG + LV + 1 + LV + 2;   // stage F is v_q[DF-1]
+  localparam int DEPTH = DF + 3 * LR;
   logic [DEPTH-1:0] v_q;
+  logic [OW-1:0]    e_data;                            // what leaves the block
+  logic             e_valid, e_user, e_last;
 
   always_ff @(posedge clk) begin
     if (rst) begin
@@ -738,8 +801,117 @@ module tarmac_census #(
   end
   assign c_valid_q = v_q[1];
   assign p_valid_q = v_q[4];
-  assign f_valid_q = v_q[DEPTH-1];
-  assign adv       = !f_valid_q || seg_ready;
+  assign a_valid   = v_q[4 + AGG];
+  assign f_valid_q = v_q[DF-1];
+  assign e_valid   = v_q[DEPTH-1];
+  assign adv       = !e_valid || seg_ready;
+
+  // ================================================================== stages L1-L3: left-right check
+  // The check of the left pixel of beat n needs the right winners of its D candidates,
+  // dR(x - dL) for dL = 0 .. D-1, the last of which is final D-1 beats later: each left
+  // decision waits in a D-deep shift register (LD) next to the right winners of the same
+  // beats (Q, newest first), so when it leaves, Q[dL] is dR(x - dL). The checked value is
+  // written into a row memory at its column and read back one row later at the same column:
+  // the output is the map one row later (the model's shift_y is one more). Nothing in the
+  // memory is read before it is written: a column that can hold a valid disparity (x >=
+  // BORDER, so w > D + 2) is written D-1 beats after its own beat and read w beats after.
+  if (LR == 1) begin : gen_lr
+    localparam int LDW = OW + DW;
+    logic [D-1:0][LDW-1:0] ld_q;           // {value, dL}, newest first
+    logic [D-1:0][1:0]     lf_q;           // their {tuser, tlast}
+    logic [D-1:0][DW-1:0]  q_q;            // right winners, newest first
+    logic [XW-1:0] rcol_q, rcol, wcol_q, wcol;
+    logic          row1_q, row1;
+    logic [OW-1:0] rd_data, wr_data;
+    logic          l1_keep_q, l1_user_q, l1_last_q;
+    logic [1:0]    l1_lr_q;
+    logic [DW-1:0] l2_sel_q, l2_dl_q, sel, diff;
+    logic [OW-1:0] l2_val_q, l2_rd_q;
+    logic [XW-1:0] l2_wa_q;
+    logic          l2_we_q, l2_user_q, l2_last_q;
+    logic [1:0]    l2_lr_q;
+    logic [OW-1:0] l3_data_q;
+    logic          l3_user_q, l3_last_q;
+
+    // the position of the beat at stage F (the read side) and of the decision leaving LD
+    assign rcol = f_user_q ? '0 : rcol_q;
+    assign row1 = f_user_q ? 1'b0 : row1_q;      // row >= 1
+    assign wcol = lf_q[D-1][1] ? '0 : wcol_q;
+
+    always_comb begin : pick
+      // Q[dL] by decoded compares (no index multiplier, see the settings queue)
+      sel = '0;
+      for (int k = 0; k < D; k++) begin
+        if (ld_q[D-1][DW-1:0] == DW'(k)) sel = q_q[k];
+      end
+    end
+    assign diff    = (l2_sel_q >= l2_dl_q) ? l2_sel_q - l2_dl_q : l2_dl_q - l2_sel_q;
+    assign wr_data = (diff <= DW'(l2_lr_q)) ? l2_val_q : '0;
+
+    always_ff @(posedge clk) begin
+      if (rst) begin
+        rcol_q <= '0;
+        row1_q <= 1'b0;
+        wcol_q <= '0;
+        lf_q   <= {D{2'b10}};  // tuser: what leaves LD before the first frame goes to column 0
+      end else if (adv) begin
+        if (f_valid_q) begin
+          rcol_q <= f_last_q ? '0 : rcol + 1'b1;
+          row1_q <= f_last_q ? 1'b1 : row1;
+          lf_q   <= {lf_q[D-2:0], {f_user_q, f_last_q}};
+        end
+        if (v_q[DF]) wcol_q <= lf_q[D-1][0] ? '0 : wcol + 1'b1;
+      end
+    end
+
+    always_ff @(posedge clk) begin
+      if (adv && f_valid_q) begin
+        ld_q <= {ld_q[D-2:0], {f_data_q, f_dl_q}};
+        q_q  <= {q_q[D-2:0], f_rwin_q};
+      end
+      if (adv) begin
+        // L1: the read of the row memory is under way
+        l1_keep_q <= row1 && (XE'(rcol) >= XE'(BORDER));
+        l1_user_q <= f_user_q;
+        l1_last_q <= f_last_q;
+        l1_lr_q   <= f_lr_q;
+        // L2: the decision leaving LD and its right winner; the value read one row back
+        l2_sel_q  <= sel;
+        l2_dl_q   <= ld_q[D-1][DW-1:0];
+        l2_val_q  <= ld_q[D-1][DW +: OW];
+        l2_wa_q   <= wcol;
+        l2_we_q   <= v_q[DF];
+        l2_rd_q   <= l1_keep_q ? rd_data : '0;
+        l2_user_q <= l1_user_q;
+        l2_last_q <= l1_last_q;
+        l2_lr_q   <= l1_lr_q;
+        // L3
+        l3_data_q <= l2_rd_q;
+        l3_user_q <= l2_user_q;
+        l3_last_q <= l2_last_q;
+      end
+    end
+
+    tarmac_sdp_ram #(
+      .DATA_W   (OW),
+      .DEPTH    (MAX_W),
+      .ADDR_W   (XW),
+      .RW_CHECK (1'b0)   // a colliding read is of a column that cannot be valid (see above)
+    ) u_row (
+      .clk     (clk),
+      .wr_en   (adv && l2_we_q),
+      .wr_addr (l2_wa_q),
+      .wr_data (wr_data),
+      .rd_en   (adv),
+      .rd_addr (rcol),
+      .rd_data (rd_data)
+    );
+    assign {e_data, e_user, e_last} = {l3_data_q, l3_user_q, l3_last_q};
+  end else begin : gen_no_lr
+    assign {e_data, e_user, e_last} = {f_data_q, f_user_q, f_last_q};
+    logic unused_lr;
+    assign unused_lr = ^{f_dl_q, f_rwin_q, f_lr_q, a_xv, a_valid, f_valid_q};
+  end
 
   // ================================================================== output
   logic [OW-1:0] o_data;
@@ -752,11 +924,11 @@ module tarmac_census #(
     ) u_median (
       .clk           (clk),
       .rst           (rst),
-      .s_axis_tdata  (f_data_q),
-      .s_axis_tvalid (f_valid_q),
+      .s_axis_tdata  (e_data),
+      .s_axis_tvalid (e_valid),
       .s_axis_tready (seg_ready),
-      .s_axis_tuser  (f_user_q),
-      .s_axis_tlast  (f_last_q),
+      .s_axis_tuser  (e_user),
+      .s_axis_tlast  (e_last),
       .m_axis_tdata  (o_data),
       .m_axis_tvalid (o_valid),
       .m_axis_tready (m_axis_tready),
@@ -772,8 +944,8 @@ module tarmac_census #(
     ) u_out (
       .clk           (clk),
       .rst           (rst),
-      .s_axis_tdata  ({f_user_q, f_last_q, f_data_q}),
-      .s_axis_tvalid (f_valid_q),
+      .s_axis_tdata  ({e_user, e_last, e_data}),
+      .s_axis_tvalid (e_valid),
       .s_axis_tready (seg_ready),
       .m_axis_tdata  (skid_out),
       .m_axis_tvalid (o_valid),
@@ -791,6 +963,6 @@ module tarmac_census #(
   // The second tree's index is not needed (only its cost); without AGG the path's inputs
   // (stage P's valid bit and column, the penalties) are not either.
   logic unused;
-  assign unused = ^{u_idx_unused, u_pay_unused, m_cfg_q[QW-1:8], p_valid_q, p_fresh_q};
+  assign unused = ^{u_idx_unused, u_pay_unused, m_cfg_q[QW-3:8], p_valid_q, p_fresh_q, a_xv[0]};
 
 endmodule

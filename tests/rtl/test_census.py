@@ -45,18 +45,21 @@ def random_pair(rng, h=H, w=W, shift=5):
     return left, np.clip(right.astype(np.int64) + noise, 0, 255).astype(np.uint8)
 
 
-def cfg_with(base: StereoConfig, uniqueness: int, subpixel: bool, p1: int = 4, p2: int = 24) -> StereoConfig:
+def cfg_with(base: StereoConfig, uniqueness: int, subpixel: bool, p1: int = 4, p2: int = 24,
+             lr_max: int | None = None) -> StereoConfig:
     return StereoConfig(disparities=base.disparities, window=base.window, median=base.median,
                         aggregation=base.aggregation, paths=base.paths,
-                        uniqueness=uniqueness, subpixel=subpixel, p1=p1, p2=p2)
+                        uniqueness=uniqueness, subpixel=subpixel, p1=p1, p2=p2,
+                        lr_max=base.lr_max if lr_max is None else lr_max)
 
 
 def run_frames(params, frames, base: StereoConfig, stalls, seed: int):
-    """``frames``: (left, right, uniqueness, subpixel[, p1, p2]) sent in order, settings
-    scrambled after each SOF; every output frame exact, status_err 0 after each."""
+    """``frames``: (left, right, uniqueness, subpixel[, p1, p2[, lr_max]]) sent in order,
+    settings scrambled after each SOF; every output frame exact, status_err 0 after each."""
     tb = census_tb(params, scramble=True)
     want = []
     for left, right, u, sp, *pen in frames:
+        pen = list(pen) + [4, 24, base.lr_max][len(pen):]
         add_pair(tb, left, right, u, sp, *pen)
         want.append(to_stream(stereo_model(left, right, cfg_with(base, u, sp, *pen)), base)
                     .astype(np.int64))
@@ -95,6 +98,55 @@ def test_sgm_path_random_pairs(stalls):
                0, False, 0, 63),
               random_pair(rng, CROP_H, CROP_W, 20) + (0, False, 2, 16)]
     run_frames(CROP, frames, CROP_CFG, stalls, seed=6)
+
+
+LR_CFG = StereoConfig(disparities=16, window=(5, 5), median=True, lr_max=0)
+LR_SMALL = parameters(LR_CFG, W, H)
+
+
+def occluded_pair(rng, h=H, w=W, shift=5):
+    """A random pair whose right image has a foreground band at another disparity: the band
+    occludes background in one view, so the left-right check has something to reject."""
+    left, right = random_pair(rng, h, w, shift)
+    band = rng.integers(0, 256, (h, 10), dtype=np.uint8)
+    left[:, 30:40] = band
+    right[:, 30 - 2 * shift:40 - 2 * shift] = band
+    return left, right
+
+
+@pytest.mark.parametrize("stalls", [("none", "none", "none"), ("random", "periodic", "random")],
+                         ids=["none", "random-periodic-random"])
+def test_left_right_check(stalls):
+    """LR = 1: lr_max 0 … 3 changed per frame, with uniqueness and sub-pixel, a tiny frame
+    and a frame narrower than D + 2 between; every frame exact and the check rejects pixels
+    the same settings without it keep."""
+    rng = np.random.default_rng(50)
+    frames = [occluded_pair(rng) + (0, True, 4, 24, 0),
+              (rng.integers(0, 256, (1, 1), dtype=np.uint8), rng.integers(0, 256, (1, 1), dtype=np.uint8),
+               0, True, 4, 24, 2),
+              occluded_pair(rng, shift=3) + (10, False, 4, 24, 1),
+              random_pair(rng, 6, 17, 2) + (0, True, 4, 24, 3),
+              (rng.integers(0, 256, (H, W), dtype=np.uint8), rng.integers(0, 256, (H, W), dtype=np.uint8),
+               0, True, 4, 24, 0)]
+    res = run_frames(LR_SMALL, frames, LR_CFG, stalls, seed=8)
+    for k in (0, 4):
+        left, right = frames[k][:2]
+        without = stereo_model(left, right, cfg_with(LR_CFG, frames[k][2], frames[k][3], lr_max=-1))
+        with_lr = stereo_model(left, right, cfg_with(LR_CFG, frames[k][2], frames[k][3], lr_max=0))
+        assert ((without > 0) & (with_lr == 0)).any(), f"frame {k}: the check rejected nothing"
+        assert (with_lr > 0).any() or k == 4
+    assert (res.frames[OUT][0] > 0).mean() > 0.2
+
+
+@pytest.mark.slow
+def test_left_right_check_sgm_crops(shared_data):
+    """LR = 1 with the SGM path (9x7, D = 32) on the Middlebury crops under random stalls."""
+    cfg = StereoConfig(disparities=32, window=(9, 7), median=False, aggregation="sgm", paths=1, lr_max=1)
+    frames = []
+    for name, folder, lf, rf, f, y0, x0 in CROPS:
+        left, right = middlebury_crop(shared_data, name, folder, lf, rf, f, y0, x0, CROP_H, CROP_W)
+        frames.append((left, right, 10, True, 4, 24, 1))
+    run_frames(parameters(cfg, CROP_W, CROP_H), frames, cfg, ("random", "random", "random"), seed=4)
 
 
 def test_one_pixel_per_clock_through_the_stage():

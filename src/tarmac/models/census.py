@@ -25,7 +25,8 @@ The contract is ``docs/cores/census.md``. In short, for a rectified pair (left L
    that 0 keeps meaning invalid (OpenCV's ×16 convention, ``uint16``).
 7. **Median** (option): 3×3 median of the ×16 map (invalid zeros included), 0 on the map's
    one-pixel frame.
-8. The last ``shift_y`` rows and ``shift_x`` columns are 0: the core never outputs them.
+8. The last ``shift_y`` rows and ``shift_x`` columns are 0: the core never outputs them
+   (with the left-right check ``shift_y`` is one more: the core delays its map by a row).
 
 :func:`stereo_model` returns the map aligned with the left image. The RTL streams the same
 map delayed by ``(shift_x, shift_y)`` pixels (its windows are anchored at the newest pixel, so
@@ -110,8 +111,11 @@ class StereoConfig:
 
     @property
     def shift_y(self) -> int:
-        """Rows by which the RTL's output stream lags the left image."""
-        return self.window[1] // 2 + self.agg_radius + (1 if self.median else 0)
+        """Rows by which the RTL's output stream lags the left image (the left-right check
+        holds its results for one row: a left pixel's check waits for right winners up to
+        D-1 columns to its right, and a row's last D-1 of them end with the row)."""
+        return (self.window[1] // 2 + self.agg_radius + (1 if self.median else 0)
+                + (1 if self.lr_max >= 0 else 0))
 
     @property
     def left_border(self) -> int:

@@ -27,23 +27,22 @@ def rtl_supports(cfg: StereoConfig) -> str | None:
     if cfg.aggregation == "box" or (cfg.aggregation == "sgm" and cfg.paths != 1):
         what = "box" if cfg.aggregation == "box" else f"sgm with {cfg.paths} paths"
         return f"aggregation {what} is in the model only; the RTL core has none or sgm with 1 path"
-    if cfg.lr_max >= 0:
-        return "the left-right check is in the model only (lr_max must be -1 for the RTL)"
     return None
 
 
 def parameters(cfg: StereoConfig, max_w: int, max_h: int) -> dict[str, int]:
     return {"MAX_W": max(16, int(max_w)), "MAX_H": max(1, int(max_h)), "D": cfg.disparities,
             "WIN_W": cfg.window[0], "WIN_H": cfg.window[1], "MEDIAN": int(cfg.median),
-            "AGG": int(cfg.aggregation == "sgm")}
+            "AGG": int(cfg.aggregation == "sgm"), "LR": int(cfg.lr_max >= 0)}
 
 
 def settings(width: int, height: int, uniqueness: int = 0, subpixel: bool = True,
-             p1: int = 4, p2: int = 24) -> dict[str, int]:
-    """The ``cfg_*`` pins of one frame (``width``/``height``: the framing the core checks)."""
+             p1: int = 4, p2: int = 24, lr_max: int = 0) -> dict[str, int]:
+    """The ``cfg_*`` pins of one frame (``width``/``height``: the framing the core checks;
+    ``lr_max``: the left-right limit of a build with ``LR = 1``, -1 (no check) drives 0)."""
     return {"cfg_width": int(width), "cfg_height": int(height),
             "cfg_uniqueness": int(uniqueness), "cfg_subpixel": int(bool(subpixel)),
-            "cfg_p1": int(p1), "cfg_p2": int(p2)}
+            "cfg_p1": int(p1), "cfg_p2": int(p2), "cfg_lr_max": max(0, int(lr_max))}
 
 
 def census_tb(params: dict[str, int], *, scramble: bool = False, lead: int = 1,
@@ -59,10 +58,10 @@ def census_tb(params: dict[str, int], *, scramble: bool = False, lead: int = 1,
 
 
 def add_pair(tb: VideoTB, left: np.ndarray, right: np.ndarray, uniqueness: int = 0,
-             subpixel: bool = True, p1: int = 4, p2: int = 24) -> VideoTB:
+             subpixel: bool = True, p1: int = 4, p2: int = 24, lr_max: int = 0) -> VideoTB:
     """Queue one well-formed pair with its settings and expect its H×W disparity frame."""
     h, w = np.shape(left)
-    tb.frame(left, settings(w, h, uniqueness, subpixel, p1, p2), port=L)
+    tb.frame(left, settings(w, h, uniqueness, subpixel, p1, p2, lr_max), port=L)
     tb.frame(right, port=R)
     return tb.expect(h, w, port=OUT)
 
@@ -86,7 +85,7 @@ def run_census_rtl(left, right, cfg: StereoConfig, *, stalls: Sequence[str] = ("
     if w < 16 or w > 4096 or h > 4096:
         raise TarmacError(f"image {w}x{h}: the RTL core takes widths 16 … 4096 and heights up to 4096")
     params = parameters(cfg, w, h)
-    tb = add_pair(census_tb(params), lg, rg, cfg.uniqueness, cfg.subpixel, cfg.p1, cfg.p2)
+    tb = add_pair(census_tb(params), lg, rg, cfg.uniqueness, cfg.subpixel, cfg.p1, cfg.p2, cfg.lr_max)
     res = tb.run(stalls=list(stalls), seed=seed)
     if res.errors:
         raise SimulationFailed(f"RTL stream protocol errors:\n{res.errors}")
