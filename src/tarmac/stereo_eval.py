@@ -147,6 +147,7 @@ def table_settings(disparities: int) -> list[StereoConfig]:
         StereoConfig(window=(7, 7), **base),
         StereoConfig(window=(9, 7), uniqueness=10, **base),
         StereoConfig(window=(9, 7), lr_max=1, **base),
+        StereoConfig(window=(9, 7), aggregation="sgm", paths=1, lr_max=1, **base),
         StereoConfig(window=(9, 7), median=False, **base),
         StereoConfig(window=(5, 5), aggregation="box", box_radius=2, **base),
         StereoConfig(window=(5, 5), aggregation="sgm", paths=2, **base),

@@ -185,19 +185,33 @@ def _census(img, ww, wh):
     if n <= 0:
         return out
     acc = np.zeros(n, np.uint64)
+    byte = np.zeros(n, np.uint8)
     # Loops over slices from 0: Numba then knows no index is negative (no wrap-around code)
-    # and LLVM vectorises them, one window offset at a time over the whole row.
+    # and LLVM vectorises them, one window offset at a time over the whole row. The bits
+    # are gathered eight at a time in bytes (64 lanes per AVX-512 operation, against 8 for
+    # 64-bit words) and only whole bytes are shifted into the 64-bit codes.
     for y in range(ry, h - ry):
         c = img[y, rx:w - rx]
         for x in range(n):
             acc[x] = 0
+        k = 0
         for j in range(-ry, ry + 1):
             for i in range(-rx, rx + 1):
                 if i == 0 and j == 0:
                     continue
                 src = img[y + j, rx + i:rx + i + n]
                 for x in range(n):
-                    acc[x] = (acc[x] << np.uint64(1)) | np.uint64(src[x] < c[x])
+                    byte[x] = (byte[x] << np.uint8(1)) | np.uint8(src[x] < c[x])
+                k += 1
+                if k == 8:
+                    for x in range(n):
+                        acc[x] = (acc[x] << np.uint64(8)) | np.uint64(byte[x])
+                        byte[x] = 0
+                    k = 0
+        if k:
+            for x in range(n):
+                acc[x] = (acc[x] << np.uint64(k)) | np.uint64(byte[x])
+                byte[x] = 0
         o = out[y, rx:w - rx]
         for x in range(n):
             o[x] = acc[x]
