@@ -314,17 +314,19 @@ def test_picasso_chain(shared_data, tmp_path):
     assert (want > 0).mean() > 0.2
 
 
-def test_stereo_command_rtl_backend(tmp_path):
-    """``tarmac stereo --backend rtl`` writes the model's map (the SMALL build, 48x24)."""
+@pytest.mark.parametrize("lr", [[], ["--lr-check", "1"]], ids=["plain", "lr-check"])
+def test_stereo_command_rtl_backend(tmp_path, lr):
+    """``tarmac stereo --backend rtl`` writes the model's map (the SMALL build, 48x24; with
+    ``--lr-check`` the LR = 1 build of ``test_left_right_check``)."""
     from tarmac.cli import main
 
     rng = np.random.default_rng(30)
-    left, right = random_pair(rng)
+    left, right = occluded_pair(rng) if lr else random_pair(rng)
     cv2.imwrite(str(tmp_path / "l.png"), left)
     cv2.imwrite(str(tmp_path / "r.png"), right)
     for backend in ("rtl", "model"):
         assert main(["stereo", str(tmp_path / "l.png"), str(tmp_path / "r.png"), str(tmp_path / f"{backend}.png"),
-                     "-D", "16", "--window", "5x5", "--uniqueness", "10", "--backend", backend]) == 0
+                     "-D", "16", "--window", "5x5", "--uniqueness", "10", *lr, "--backend", backend]) == 0
     got = cv2.imread(str(tmp_path / "rtl.png"), cv2.IMREAD_UNCHANGED)
     want = cv2.imread(str(tmp_path / "model.png"), cv2.IMREAD_UNCHANGED)
     assert np.array_equal(got, want) and (want > 0).any()
