@@ -522,18 +522,21 @@ module tarmac_census #(
   // beats: r[D-1] is the winner of the beat D-1 beats back, always.
   logic [DW-1:0] r_win;                   // dR of the pixel D-1 valid beats back
   if (LR == 1) begin : gen_right
-    logic [D-1:0][CW-1:0] rc_q, rc_d;
-    logic [D-1:0][DW-1:0] ri_q, ri_d;
+    // flat vectors, entry k at [W*k +: W] (Yosys cannot size a packed 2-D array assigned by
+    // entry inside a generate block)
+    logic [D*CW-1:0] rc_q, rc_d;
+    logic [D*DW-1:0] ri_q, ri_d;
     always_comb begin : chain
-      rc_d[0] = a_cost[0 +: CW];
-      ri_d[0] = '0;
+      rc_d = '0;
+      ri_d = '0;
+      rc_d[0 +: CW] = a_cost[0 +: CW];
       for (int d = 1; d < D; d++) begin
-        if (a_xv[d] && (a_cost[CW*d +: CW] < rc_q[d-1])) begin
-          rc_d[d] = a_cost[CW*d +: CW];
-          ri_d[d] = DW'(d);
+        if (a_xv[d] && (a_cost[CW*d +: CW] < rc_q[CW*(d-1) +: CW])) begin
+          rc_d[CW*d +: CW] = a_cost[CW*d +: CW];
+          ri_d[DW*d +: DW] = DW'(d);
         end else begin
-          rc_d[d] = rc_q[d-1];
-          ri_d[d] = ri_q[d-1];
+          rc_d[CW*d +: CW] = rc_q[CW*(d-1) +: CW];
+          ri_d[DW*d +: DW] = ri_q[DW*(d-1) +: DW];
         end
       end
     end
@@ -543,7 +546,7 @@ module tarmac_census #(
         ri_q <= ri_d;
       end
     end
-    assign r_win = ri_d[D-1];
+    assign r_win = ri_d[DW*(D-1) +: DW];
   end else begin : gen_no_right
     assign r_win = '0;
   end
@@ -817,9 +820,12 @@ module tarmac_census #(
   // BORDER, so w > D + 2) is written D-1 beats after its own beat and read w beats after.
   if (LR == 1) begin : gen_lr
     localparam int LDW = OW + DW;
-    logic [D-1:0][LDW-1:0] ld_q;           // {value, dL}, newest first
-    logic [D-1:0][1:0]     lf_q;           // their {tuser, tlast}
-    logic [D-1:0][DW-1:0]  q_q;            // right winners, newest first
+    // flat vectors as in the chain above, newest first
+    logic [D*LDW-1:0] ld_q;                // {value, dL}
+    logic [2*D-1:0]   lf_q;                // their {tuser, tlast}
+    logic [D*DW-1:0]  q_q;                 // right winners
+    logic [LDW-1:0]   ld_out;              // the decision leaving LD
+    logic [1:0]       lf_out;
     logic [XW-1:0] rcol_q, rcol, wcol_q, wcol;
     logic          row1_q, row1;
     logic [OW-1:0] rd_data, wr_data;
@@ -836,13 +842,15 @@ module tarmac_census #(
     // the position of the beat at stage F (the read side) and of the decision leaving LD
     assign rcol = f_user_q ? '0 : rcol_q;
     assign row1 = f_user_q ? 1'b0 : row1_q;      // row >= 1
-    assign wcol = lf_q[D-1][1] ? '0 : wcol_q;
+    assign ld_out = ld_q[LDW*(D-1) +: LDW];
+    assign lf_out = lf_q[2*(D-1) +: 2];
+    assign wcol   = lf_out[1] ? '0 : wcol_q;
 
     always_comb begin : pick
       // Q[dL] by decoded compares (no index multiplier, see the settings queue)
       sel = '0;
       for (int k = 0; k < D; k++) begin
-        if (ld_q[D-1][DW-1:0] == DW'(k)) sel = q_q[k];
+        if (ld_out[DW-1:0] == DW'(k)) sel = q_q[DW*k +: DW];
       end
     end
     assign diff    = (l2_sel_q >= l2_dl_q) ? l2_sel_q - l2_dl_q : l2_dl_q - l2_sel_q;
@@ -858,16 +866,16 @@ module tarmac_census #(
         if (f_valid_q) begin
           rcol_q <= f_last_q ? '0 : rcol + 1'b1;
           row1_q <= f_last_q ? 1'b1 : row1;
-          lf_q   <= {lf_q[D-2:0], {f_user_q, f_last_q}};
+          lf_q   <= {lf_q[2*D-3:0], f_user_q, f_last_q};
         end
-        if (v_q[DF]) wcol_q <= lf_q[D-1][0] ? '0 : wcol + 1'b1;
+        if (v_q[DF]) wcol_q <= lf_out[0] ? '0 : wcol + 1'b1;
       end
     end
 
     always_ff @(posedge clk) begin
       if (adv && f_valid_q) begin
-        ld_q <= {ld_q[D-2:0], {f_data_q, f_dl_q}};
-        q_q  <= {q_q[D-2:0], f_rwin_q};
+        ld_q <= {ld_q[(D-1)*LDW-1:0], f_data_q, f_dl_q};
+        q_q  <= {q_q[(D-1)*DW-1:0], f_rwin_q};
       end
       if (adv) begin
         // L1: the read of the row memory is under way
@@ -877,8 +885,8 @@ module tarmac_census #(
         l1_lr_q   <= f_lr_q;
         // L2: the decision leaving LD and its right winner; the value read one row back
         l2_sel_q  <= sel;
-        l2_dl_q   <= ld_q[D-1][DW-1:0];
-        l2_val_q  <= ld_q[D-1][DW +: OW];
+        l2_dl_q   <= ld_out[DW-1:0];
+        l2_val_q  <= ld_out[DW +: OW];
         l2_wa_q   <= wcol;
         l2_we_q   <= v_q[DF];
         l2_rd_q   <= l1_keep_q ? rd_data : '0;
