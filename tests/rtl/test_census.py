@@ -6,11 +6,12 @@ through :func:`tarmac.sim.check.assert_stream` (first mismatch with its coordina
 and the sink's framing check). The core runs on the declarative testbench
 (:func:`tarmac.sim.census_rtl.census_tb`): settings on the left port, written one clock
 before each start of frame and, where the frames are well formed, complemented right after
-each SOF handshake. Builds are cached per parameter set; the default run uses two: SMALL
+each SOF handshake. Builds are cached per parameter set; the default run uses three: SMALL
 (5x5, D = 16, median, no aggregation, 48x24) for random pairs, stalls, settings, tiny and
-malformed frames, and CROP (9x7, D = 32, no median, SGM along the left-to-right path, 112x64)
-for real Middlebury crops, random pairs under stalls and tiny frames. Full-size pairs and the
-PICASSO chain are ``slow``.
+malformed frames, LR_SMALL (the same with the left-right check, LR = 1), and CROP (9x7,
+D = 32, no median, SGM along the left-to-right path, 112x64) for real Middlebury crops,
+random pairs under stalls and tiny frames. Full-size pairs, the PICASSO chain and the
+left-right check with the SGM path are ``slow``.
 """
 
 from __future__ import annotations
