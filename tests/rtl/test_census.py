@@ -6,11 +6,12 @@ through :func:`tarmac.sim.check.assert_stream` (first mismatch with its coordina
 and the sink's framing check). The core runs on the declarative testbench
 (:func:`tarmac.sim.census_rtl.census_tb`): settings on the left port, written one clock
 before each start of frame and, where the frames are well formed, complemented right after
-each SOF handshake. Builds are cached per parameter set; the default run uses two: SMALL
+each SOF handshake. Builds are cached per parameter set; the default run uses three: SMALL
 (5x5, D = 16, median, no aggregation, 48x24) for random pairs, stalls, settings, tiny and
-malformed frames, and CROP (9x7, D = 32, no median, SGM along the left-to-right path, 112x64)
-for real Middlebury crops, random pairs under stalls and tiny frames. Full-size pairs and the
-PICASSO chain are ``slow``.
+malformed frames, LR_SMALL (the same with the left-right check, LR = 1), and CROP (9x7,
+D = 32, no median, SGM along the left-to-right path, 112x64) for real Middlebury crops,
+random pairs under stalls and tiny frames. Full-size pairs, the PICASSO chain and the
+left-right check with the SGM path are ``slow``.
 """
 
 from __future__ import annotations
@@ -45,18 +46,21 @@ def random_pair(rng, h=H, w=W, shift=5):
     return left, np.clip(right.astype(np.int64) + noise, 0, 255).astype(np.uint8)
 
 
-def cfg_with(base: StereoConfig, uniqueness: int, subpixel: bool, p1: int = 4, p2: int = 24) -> StereoConfig:
+def cfg_with(base: StereoConfig, uniqueness: int, subpixel: bool, p1: int = 4, p2: int = 24,
+             lr_max: int | None = None) -> StereoConfig:
     return StereoConfig(disparities=base.disparities, window=base.window, median=base.median,
                         aggregation=base.aggregation, paths=base.paths,
-                        uniqueness=uniqueness, subpixel=subpixel, p1=p1, p2=p2)
+                        uniqueness=uniqueness, subpixel=subpixel, p1=p1, p2=p2,
+                        lr_max=base.lr_max if lr_max is None else lr_max)
 
 
 def run_frames(params, frames, base: StereoConfig, stalls, seed: int):
-    """``frames``: (left, right, uniqueness, subpixel[, p1, p2]) sent in order, settings
-    scrambled after each SOF; every output frame exact, status_err 0 after each."""
+    """``frames``: (left, right, uniqueness, subpixel[, p1, p2[, lr_max]]) sent in order,
+    settings scrambled after each SOF; every output frame exact, status_err 0 after each."""
     tb = census_tb(params, scramble=True)
     want = []
     for left, right, u, sp, *pen in frames:
+        pen = list(pen) + [4, 24, base.lr_max][len(pen):]
         add_pair(tb, left, right, u, sp, *pen)
         want.append(to_stream(stereo_model(left, right, cfg_with(base, u, sp, *pen)), base)
                     .astype(np.int64))
@@ -95,6 +99,55 @@ def test_sgm_path_random_pairs(stalls):
                0, False, 0, 63),
               random_pair(rng, CROP_H, CROP_W, 20) + (0, False, 2, 16)]
     run_frames(CROP, frames, CROP_CFG, stalls, seed=6)
+
+
+LR_CFG = StereoConfig(disparities=16, window=(5, 5), median=True, lr_max=0)
+LR_SMALL = parameters(LR_CFG, W, H)
+
+
+def occluded_pair(rng, h=H, w=W, shift=5):
+    """A random pair whose right image has a foreground band at another disparity: the band
+    occludes background in one view, so the left-right check has something to reject."""
+    left, right = random_pair(rng, h, w, shift)
+    band = rng.integers(0, 256, (h, 10), dtype=np.uint8)
+    left[:, 30:40] = band
+    right[:, 30 - 2 * shift:40 - 2 * shift] = band
+    return left, right
+
+
+@pytest.mark.parametrize("stalls", [("none", "none", "none"), ("random", "periodic", "random")],
+                         ids=["none", "random-periodic-random"])
+def test_left_right_check(stalls):
+    """LR = 1: lr_max 0 … 3 changed per frame, with uniqueness and sub-pixel, a tiny frame
+    and a frame narrower than D + 2 between; every frame exact and the check rejects pixels
+    the same settings without it keep."""
+    rng = np.random.default_rng(50)
+    frames = [occluded_pair(rng) + (0, True, 4, 24, 0),
+              (rng.integers(0, 256, (1, 1), dtype=np.uint8), rng.integers(0, 256, (1, 1), dtype=np.uint8),
+               0, True, 4, 24, 2),
+              occluded_pair(rng, shift=3) + (10, False, 4, 24, 1),
+              random_pair(rng, 6, 17, 2) + (0, True, 4, 24, 3),
+              (rng.integers(0, 256, (H, W), dtype=np.uint8), rng.integers(0, 256, (H, W), dtype=np.uint8),
+               0, True, 4, 24, 0)]
+    res = run_frames(LR_SMALL, frames, LR_CFG, stalls, seed=8)
+    for k in (0, 4):
+        left, right = frames[k][:2]
+        without = stereo_model(left, right, cfg_with(LR_CFG, frames[k][2], frames[k][3], lr_max=-1))
+        with_lr = stereo_model(left, right, cfg_with(LR_CFG, frames[k][2], frames[k][3], lr_max=0))
+        assert ((without > 0) & (with_lr == 0)).any(), f"frame {k}: the check rejected nothing"
+        assert (with_lr > 0).any() or k == 4
+    assert (res.frames[OUT][0] > 0).mean() > 0.2
+
+
+@pytest.mark.slow
+def test_left_right_check_sgm_crops(shared_data):
+    """LR = 1 with the SGM path (9x7, D = 32) on the Middlebury crops under random stalls."""
+    cfg = StereoConfig(disparities=32, window=(9, 7), median=False, aggregation="sgm", paths=1, lr_max=1)
+    frames = []
+    for name, folder, lf, rf, f, y0, x0 in CROPS:
+        left, right = middlebury_crop(shared_data, name, folder, lf, rf, f, y0, x0, CROP_H, CROP_W)
+        frames.append((left, right, 10, True, 4, 24, 1))
+    run_frames(parameters(cfg, CROP_W, CROP_H), frames, cfg, ("random", "random", "random"), seed=4)
 
 
 def test_one_pixel_per_clock_through_the_stage():
@@ -262,17 +315,19 @@ def test_picasso_chain(shared_data, tmp_path):
     assert (want > 0).mean() > 0.2
 
 
-def test_stereo_command_rtl_backend(tmp_path):
-    """``tarmac stereo --backend rtl`` writes the model's map (the SMALL build, 48x24)."""
+@pytest.mark.parametrize("lr", [[], ["--lr-check", "1"]], ids=["plain", "lr-check"])
+def test_stereo_command_rtl_backend(tmp_path, lr):
+    """``tarmac stereo --backend rtl`` writes the model's map (the SMALL build, 48x24; with
+    ``--lr-check`` the LR = 1 build of ``test_left_right_check``)."""
     from tarmac.cli import main
 
     rng = np.random.default_rng(30)
-    left, right = random_pair(rng)
+    left, right = occluded_pair(rng) if lr else random_pair(rng)
     cv2.imwrite(str(tmp_path / "l.png"), left)
     cv2.imwrite(str(tmp_path / "r.png"), right)
     for backend in ("rtl", "model"):
         assert main(["stereo", str(tmp_path / "l.png"), str(tmp_path / "r.png"), str(tmp_path / f"{backend}.png"),
-                     "-D", "16", "--window", "5x5", "--uniqueness", "10", "--backend", backend]) == 0
+                     "-D", "16", "--window", "5x5", "--uniqueness", "10", *lr, "--backend", backend]) == 0
     got = cv2.imread(str(tmp_path / "rtl.png"), cv2.IMREAD_UNCHANGED)
     want = cv2.imread(str(tmp_path / "model.png"), cv2.IMREAD_UNCHANGED)
     assert np.array_equal(got, want) and (want > 0).any()
