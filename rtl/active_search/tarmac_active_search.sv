@@ -258,7 +258,8 @@ module tarmac_active_search #(
   e_state_t e_state;
 
   logic [SLW-1:0]    e_slot;
-  logic [XW-1:0]     e_x0, e_y0, e_xe, e_ye, cw, nx, ny;
+  logic [XW-1:0]     e_x0, e_y0, e_xe, e_ye, cw, nxm, nym;   // nxm, nym: nx - 1, ny - 1
+  logic              px_end, py_end;   // px == nx - 1, py == ny - 1, registered (see below)
   logic [1:0]        e_md;
   logic              is_br, is_zn;
   logic [XW-1:0]     px, py;
@@ -276,7 +277,14 @@ module tarmac_active_search #(
   assign is_br     = (e_md == 2'd2);
   assign is_zn     = (e_md == 2'd1);
   assign sig_raddr = {abank, e_slot, SIG_AW'(is_br ? (sidx_w >> 6) : (sidx_w >> 2))};
-  assign cand_last = (px == nx - 1'b1) && (py == ny - 1'b1);
+  // px and py change only in E_SETUP and on the E_DRAIN handshake, and at least PW*PH >= 2
+  // clocks of E_ISSUE (or 3 of E_BPRE) pass before the next E_DRAIN reads the flags: a
+  // registered compare is current whenever it is read (no clock added)
+  always_ff @(posedge clk) begin
+    px_end <= (px == nxm);
+    py_end <= (py == nym);
+  end
+  assign cand_last = px_end && py_end;
 
   // pixel pipeline tags: issue (t0) -> RAM (t1) -> RAM output register (t1b) -> operands (t2)
   // -> terms (t3) -> sums
@@ -490,7 +498,7 @@ module tarmac_active_search #(
   logic              far, lf_h, rt_h, up_h, dn_h;   // of the word on sc_q (registered from q1)
   assign sc_raddr   = sp;
   assign s_iss      = (e_state == E_SCAN) && !s_lastv;
-  assign s_last_iss = (sx == nx - 1'b1) && (sy == ny - 1'b1);
+  assign s_last_iss = (sx == nxm) && (sy == nym);
   assign sk         = $signed(sc_q);
   always_ff @(posedge clk) begin   // best_px, best_py hold during the scan
     far  <= (q1x > best_px + 1'b1) || (q1x + 1'b1 < best_px)
@@ -548,8 +556,8 @@ module tarmac_active_search #(
         end
         E_SETUP: begin
           cw <= e_xe - e_x0;
-          nx <= e_xe - e_x0 - XW'(PW - 1);
-          ny <= e_ye - e_y0 - XW'(PH - 1);
+          nxm <= e_xe - e_x0 - XW'(PW);
+          nym <= e_ye - e_y0 - XW'(PH);
           px <= '0; py <= '0; pidx <= '0;
           pbase <= '0; prow <= '0; rbase <= '0; raddr <= '0;
           ci <= '0; cj <= '0; sidx <= '0;
@@ -581,7 +589,7 @@ module tarmac_active_search #(
         E_DRAIN: if (p_start) begin
           pidx <= pidx + 1'b1;
           sidx <= '0; ci <= '0; cj <= '0;
-          if (px == nx - 1'b1) begin
+          if (px_end) begin
             px <= '0; py <= py + 1'b1;
             prow <= prow + CAP_AW'(cw);
             pbase <= prow + CAP_AW'(cw); rbase <= prow + CAP_AW'(cw); raddr <= prow + CAP_AW'(cw);
@@ -600,7 +608,7 @@ module tarmac_active_search #(
         E_SCAN: begin
           if (s_iss) begin
             sp <= sp + 1'b1;
-            if (sx == nx - 1'b1) begin sx <= '0; sy <= sy + 1'b1; end
+            if (sx == nxm) begin sx <= '0; sy <= sy + 1'b1; end
             else sx <= sx + 1'b1;
             if (s_last_iss) s_lastv <= 1'b1;
           end
