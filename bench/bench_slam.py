@@ -20,7 +20,8 @@ import cv2
 import numpy as np
 
 from tarmac.scene.sequence import load_sequence
-from tarmac.slam import single_thread_blas, zncc
+from tarmac.models import active_search as am
+from tarmac.slam import single_thread_blas
 from tarmac.slam.run import Slam, SlamConfig
 
 
@@ -37,38 +38,37 @@ def main():
     seq._n = min(seq._n, args.frames)
     slam = Slam(seq, SlamConfig(camera=args.camera, max_landmarks=30))
     frames = list(slam.frames())
-    boxes = []
-    real_search = zncc.search
+    boxes = []   # (image, requests) of each frame's active search
+    real_search = slam.searcher
 
-    def spy(sig, img, x0, y0, x1, y1):
-        boxes.append((sig, img, x0, y0, x1, y1))
-        return real_search(sig, img, x0, y0, x1, y1)
+    def spy(img, reqs):
+        boxes.append((img, reqs))
+        return real_search(img, reqs)
 
     slam.frames = lambda: iter(frames)
-    import tarmac.slam.run as R
-    zncc.search(frames[0][2][:11, :11].copy(), frames[0][2], 5, 5, 20, 20)  # Numba compile, untimed
-    R.zncc.search = spy
+    sig = frames[0][2][:11, :11].copy()
+    am.search_frame(frames[0][2], [am.Request(am.ZNCC, 5, 5, 8, 8, sig)])  # Numba compile, untimed
+    slam.searcher = spy
     t0 = time.perf_counter()
     try:
         _, _, rows, _ = slam.run()
     finally:
-        R.zncc.search = real_search
+        slam.searcher = real_search
     total = time.perf_counter() - t0
     n = len(rows)
     steady = [r for r in rows if r["landmarks"] >= 25]
     ms = {k: float(np.mean([r.get(f"ms_{k}", 0.0) for r in rows])) for k in ("predict", "search", "update", "manage")}
-    # peer: float ZNCC of OpenCV over the same boxes
+    # peer: float ZNCC of OpenCV over the same boxes (the request's windows)
     t1 = time.perf_counter()
-    for sig, img, x0, y0, x1, y1 in boxes:
-        h, w = img.shape
-        x0, y0, x1, y1 = max(x0, 5), max(y0, 5), min(x1, w - 6), min(y1, h - 6)
-        if x1 >= x0 and y1 >= y0:
-            cv2.matchTemplate(img[y0 - 5:y1 + 6, x0 - 5:x1 + 6], sig, cv2.TM_CCOEFF_NORMED)
+    for img, reqs in boxes:
+        for r in reqs:
+            cv2.matchTemplate(img[r.y0:r.y0 + r.ny + 10, r.x0:r.x0 + r.nx + 10], r.sig, cv2.TM_CCOEFF_NORMED)
     t_cv = time.perf_counter() - t1
     t2 = time.perf_counter()
-    for sig, img, x0, y0, x1, y1 in boxes:
-        real_search(sig, img, x0, y0, x1, y1)
+    for img, reqs in boxes:
+        real_search(img, reqs)
     t_model = time.perf_counter() - t2
+    nbox = sum(len(reqs) for _, reqs in boxes)
     text = "\n".join([
         "# EKF-SLAM step speed (bench/bench_slam.py)", "", f"* {machine_line()}",
         f"* Sequence {seq.path.name}, camera {args.camera}, {n} frames, map bounded at 30 landmarks; "
@@ -77,7 +77,7 @@ def main():
         "", "| step | mean ms / frame |", "|---|---:|",
         *[f"| {k} | {v:.2f} |" for k, v in ms.items()],
         f"| **whole step** | **{1e3 * total / n:.2f}** ({n / total:.1f} frames/s) |", "",
-        f"Active search alone, {len(boxes)} boxes: fixed-point model (its Numba engine, what the run uses) "
+        f"Active search alone, {nbox} boxes: fixed-point model (its Numba engine, what the run uses) "
         f"{1e3 * t_model / n:.2f} ms/frame, "
         f"cv2.matchTemplate float ZNCC {1e3 * t_cv / n:.2f} ms/frame (Numba model / OpenCV = {t_model / max(t_cv, 1e-9):.1f}x).", ""])
     write_result(text, args.out)

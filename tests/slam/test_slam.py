@@ -168,9 +168,42 @@ def test_slam_eval_writes_metrics(small_seq, tmp_path):
     assert (out / "trajectory.png").stat().st_size > 1000
 
 
+def _same_run(a, b):
+    """Two output folders hold the same estimate: trajectory, dead reckoning, landmark map and
+    the per-frame counts (not the timings)."""
+    import csv
+    for f in ("trajectory.tum", "dead_reckoning.tum", "landmarks.csv"):
+        assert (a / f).read_text() == (b / f).read_text(), f
+    keys = ("frame", "searched", "matched", "inliers", "rescued", "new", "deleted", "landmarks", "events")
+    ra = [{k: r[k] for k in keys} for r in csv.DictReader((a / "frames.csv").read_text().splitlines())]
+    rb = [{k: r[k] for k in keys} for r in csv.DictReader((b / "frames.csv").read_text().splitlines())]
+    assert ra == rb
+
+
+def test_slam_rtl_backend_equals_model_short(small_seq, tmp_path):
+    """``--backend rtl``: the frames' active searches on the core (Verilator), 3 frames (two of
+    them searched): the same estimate as the model backend (about 10 s of CPU)."""
+    p = _run(small_seq, tmp_path / "r", "--camera", "ir", "--backend", "rtl", "--frames", "3")
+    assert p.returncode == 0, p.stderr
+    assert _run(small_seq, tmp_path / "m", "--camera", "ir", "--frames", "3").returncode == 0
+    _same_run(tmp_path / "r", tmp_path / "m")
+    import csv
+    rows = list(csv.DictReader((tmp_path / "r" / "frames.csv").read_text().splitlines()))
+    assert sum(int(r["matched"]) for r in rows) >= 6      # the core really found the landmarks
+
+
+@pytest.mark.slow
+def test_slam_rtl_backend_equals_model(small_seq, tmp_path):
+    """The whole 24-frame drive with a thermal gain jump on the RTL backend (about 100 s of CPU,
+    one simulation a frame): trajectory, map and per-frame counts == the model backend's."""
+    extra = ("--camera", "ir", "--fault", "gain:12:0.6:40")
+    p = _run(small_seq, tmp_path / "r", *extra, "--backend", "rtl")
+    assert p.returncode == 0, p.stderr
+    assert _run(small_seq, tmp_path / "m", *extra).returncode == 0
+    _same_run(tmp_path / "r", tmp_path / "m")
+
+
 def test_slam_bad_input(small_seq, tmp_path):
-    p = _run(small_seq, tmp_path / "x", "--backend", "rtl")
-    assert p.returncode != 0 and "not built" in p.stderr and not (tmp_path / "x").exists()
     p = _run(small_seq, tmp_path / "y", "--fault", "bogus")
     assert p.returncode != 0 and "--fault" in p.stderr and not (tmp_path / "y").exists()
     p = _run(small_seq, tmp_path / "g", "--ground-sigma", "-1")

@@ -1,13 +1,16 @@
 """``tarmac slam``: monocular EKF-SLAM (RT-SLAM style) over a sequence folder.
 
-    tarmac slam SEQ_DIR -o OUT_DIR [--camera ir|vis] [--motion imu|odometry|none] [--backend model]
+    tarmac slam SEQ_DIR -o OUT_DIR [--camera ir|vis] [--motion imu|odometry|none] [--backend model|rtl]
                         [--fault drop:K] [--fault flat:K] [--fault gain:K:A:B]
 
 writes ``OUT_DIR/trajectory.tum`` (vehicle in the world frame, TUM), ``dead_reckoning.tum`` (the
 same motion model without vision), ``landmarks.csv`` (map), ``frames.csv`` (per-frame statistics,
 step timings and events such as gap / flat / lost) and ``stats.yaml``.  The filter starts at the
 ground-truth pose of the first frame when the sequence has one (else the identity).
-``--backend rtl`` (active search in the RTL core) is not built yet and is refused.
+``--backend rtl``: each frame's active search runs on the active-search RTL core (Verilator +
+cocotb, :func:`tarmac.sim.active_search_rtl.slam_searcher`: 32 requests a frame, 4 KiB capture),
+one simulation a frame; bit-exact with the model, so the trajectory is the model backend's
+(``tests/slam/test_slam.py::test_slam_rtl_backend_equals_model``), only slower.
 """
 
 from __future__ import annotations
@@ -53,8 +56,6 @@ def run(args) -> int:
     from tarmac.slam.output import write_all
     from tarmac.slam.run import Slam, SlamConfig, parse_faults
 
-    if args.backend == "rtl":
-        raise TarmacError("--backend rtl: the active-search core is not built yet (use --backend model)")
     if not (args.rho0 >= 0 and args.sigma_rho > 0):
         raise TarmacError("--rho0 must be >= 0 and --sigma-rho > 0")
     if args.level_sigma and not args.ground_sigma:
@@ -65,7 +66,8 @@ def run(args) -> int:
         raise TarmacError("--max-landmarks must be >= 1")
     cfg = SlamConfig(camera=args.camera, motion=args.motion, max_landmarks=args.max_landmarks, seed=args.seed,
                      rho0=args.rho0, ground_sigma=args.ground_sigma, ground_points=args.ground_points,
-                     level_sigma=args.level_sigma, estimate_bias={"auto": None, "on": True, "off": False}[args.bias], sigma_rho=args.sigma_rho, faults=parse_faults(args.fault))
+                     level_sigma=args.level_sigma, estimate_bias={"auto": None, "on": True, "off": False}[args.bias], sigma_rho=args.sigma_rho, faults=parse_faults(args.fault),
+                     backend=args.backend)
     single_thread_blas()
     seq = load_sequence(args.seq_dir)
     if args.frames is not None:

@@ -34,11 +34,37 @@ def active_search_tb(config, frames, sets, *, first_blank=4000, blank=0, watch=(
     return tb, want
 
 
+# The SLAM host's build (``tarmac slam --backend rtl``): 11 x 11 patches, 32 requests a frame
+# (the default map of 30 landmarks in one pass), 4 KiB of capture and 4096 positions per
+# request (a 49 x 49 box, the host's box_max 24), frames up to 2047 pixels.
+SLAM_CONFIG = dict(PW=11, PH=11, NREQ=32, CAP_AW=12, POS_AW=12, XW=11)
+
+
 def search_rtl(frames, sets, config="p11", stalls="none", seed=1):
     """Results of the RTL per frame (lists of :class:`~tarmac.models.active_search.Result`)."""
     tb, _ = active_search_tb(config, frames, sets)
-    res = tb.run(stalls, seed=seed, timeout_cycles=2_000_000)
+    # the wait for one result packet: the engine's clocks for every request of a set (the
+    # results come in request order) plus the frame
+    worst = max([sum(am.engine_cycles(r) for r in reqs) + img.size for img, reqs in zip(frames, sets)] + [0])
+    res = tb.run(stalls, seed=seed, timeout_cycles=max(2_000_000, 2 * worst))
     if res.errors:
         raise RuntimeError(res.errors)
     return [[am.parse_result(f[i:i + am.RESULT_WORDS, 0]) for i in range(0, len(f), am.RESULT_WORDS)]
             for f in res.frames["m_axis"]]
+
+
+def slam_searcher(config=None):
+    """A ``searcher(img, reqs) -> results`` for the SLAM host on the RTL (``config``: default
+    :data:`SLAM_CONFIG`): one simulation a frame; a frame with more requests than the build's
+    NREQ slots is sent again for the rest (each pass is one frame of the core)."""
+    config = dict(SLAM_CONFIG if config is None else config)
+    nreq = int(config["NREQ"])
+
+    def searcher(img, reqs):
+        if not reqs:
+            return []
+        chunks = [reqs[k:k + nreq] for k in range(0, len(reqs), nreq)]
+        out = search_rtl([img] * len(chunks), chunks, config=config)
+        return [r for rs in out for r in rs]
+
+    return searcher

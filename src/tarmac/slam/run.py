@@ -28,6 +28,7 @@ import cv2
 import numpy as np
 
 from tarmac.errors import TarmacError
+from tarmac.models import active_search as am
 from tarmac.slam import ekf as E
 from tarmac.slam import features, zncc
 
@@ -57,6 +58,7 @@ class SlamConfig:
                                        # (measured better on the 60 s drives, docs/slam_results.md)
     seed: int = 0
     faults: list = field(default_factory=list)
+    backend: str = "model"         # active search: "model" (tarmac.models.active_search) or "rtl" (the core)
 
 
 def to8(img: np.ndarray) -> np.ndarray:
@@ -183,6 +185,13 @@ class Slam:
         self.rng = np.random.default_rng(cfg.seed)
         self.R1 = np.eye(2) * cfg.pixel_sigma ** 2
         self.faults = cfg.faults
+        if cfg.backend == "model":
+            self.searcher = am.search_frame
+        elif cfg.backend == "rtl":
+            from tarmac.sim.active_search_rtl import slam_searcher
+            self.searcher = slam_searcher()
+        else:
+            raise TarmacError(f"backend must be model or rtl (got {cfg.backend!r})")
         import os
         self.debug = [] if os.environ.get("TARMAC_SLAM_DEBUG") else None   # matches, for diagnosis
         self._frame = 0
@@ -388,18 +397,29 @@ class Slam:
         vis = self._visible(h, z)
         obs = []   # (landmark index, measured uv)
         thr = int(round(cfg.min_score * zncc.ONE))
+        # one request per visible landmark: the 3-sigma box of patch centres, clipped so that
+        # every window lies in the image, as the core's top-left positions (all boxes come from
+        # the predicted state, so the frame's searches go to the core as one set)
+        hh_img, hw_img = img.shape
+        H2 = zncc.HALF
+        reqs, owner = [], []
         for i in np.nonzero(vis)[0]:
             S = self._S(ekf, i, Hr[i], Hl[i])
             hw = int(np.clip(np.ceil(3 * np.sqrt(S[0, 0])), cfg.box_min, cfg.box_max))
             hh = int(np.clip(np.ceil(3 * np.sqrt(S[1, 1])), cfg.box_min, cfg.box_max))
             cx, cy = int(round(h[i, 0])), int(round(h[i, 1]))
-            res = zncc.search(meta[i]["sig"], img, cx - hw, cy - hh, cx + hw, cy + hh)
             meta[i]["searched"] += 1
             stat["searched"] += 1
-            if res is None:
+            x0, y0 = max(cx - hw, H2), max(cy - hh, H2)
+            x1, y1 = min(cx + hw, hw_img - 1 - H2), min(cy + hh, hh_img - 1 - H2)
+            if x1 < x0 or y1 < y0:
                 continue
-            x, y, best, second, dx, dy = res
-            if best >= thr:
+            reqs.append(am.Request(am.ZNCC, x0 - H2, y0 - H2, x1 - x0 + 1, y1 - y0 + 1, meta[i]["sig"]))
+            owner.append(i)
+        for i, res in zip(owner, self.searcher(img, reqs)):
+            if res.score >= thr:
+                dx, dy = am.subpixel(res)
+                x, y = res.x + H2, res.y + H2
                 obs.append((i, np.array([x + dx, y + dy])))
                 if self.debug is not None:
                     self.debug.append((self._frame, meta[i]["id"], x + dx, y + dy, h[i, 0], h[i, 1]))
