@@ -349,3 +349,67 @@ def test_zncc_engine_any_patch_equals_direct_integer_formula():
     img = rng.integers(0, 256, (60, 70), dtype=np.uint8)
     img[20:31, 30:41] = sig
     assert zncc.search(sig, img, 25, 15, 45, 40)[:3] == (35, 25, zncc.ONE)
+
+
+def test_fast_helpers_bit_exact():
+    """The float-scalar helpers and the Jacobians that skip known columns give bit for bit what
+    the plain NumPy forms give (the speed-ups of bench/bench_slam.py change no result)."""
+    def rot_ref(q):
+        w, x, y, z = q / np.linalg.norm(q)
+        return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                         [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                         [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+
+    def qexp_ref(v):
+        a = float(np.linalg.norm(v))
+        if a < 1e-12:
+            return np.array([1.0, 0.5 * v[0], 0.5 * v[1], 0.5 * v[2]])
+        s = np.sin(0.5 * a) / a
+        return np.array([np.cos(0.5 * a), s * v[0], s * v[1], s * v[2]])
+
+    def qmul_ref(a, b):
+        w1, x1, y1, z1 = a
+        w2, x2, y2, z2 = b
+        return np.array([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                         w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])
+
+    def odo_ref(r, u, dt):
+        q = r[3:7] / np.linalg.norm(r[3:7])
+        sp, w = u[0] * (1.0 + r[16]), u[1] - r[12]
+        p = r[:3] + rot_ref(qmul_ref(q, qexp_ref(np.array([0.0, 0.0, 0.5 * w * dt])))) @ np.array([sp * dt, 0.0, 0.0])
+        q = qmul_ref(q, qexp_ref(np.array([0.0, 0.0, w * dt])))
+        return np.concatenate([p, q, rot_ref(q) @ np.array([sp, 0.0, 0.0]), r[10:E.NR]])
+
+    def numjac_ref(f, x0, eps=1e-6):
+        J = np.empty((len(f(x0)), len(x0)))
+        for k in range(len(x0)):
+            d = np.zeros(len(x0))
+            d[k] = eps
+            J[:, k] = (f(x0 + d) - f(x0 - d)) / (2 * eps)
+        return J
+
+    rng = np.random.default_rng(3)
+    cam = E.Camera([[200.0, 0, 128], [0, 200.0, 96], [0, 0, 1]], (256, 192), np.eye(4))
+    for _ in range(100):
+        q = rng.normal(size=4) * rng.choice([1e-3, 1.0, 10.0])
+        v = rng.normal(size=3) * rng.choice([1e-13, 1e-6, 1.0])
+        a, b = rng.normal(size=4), rng.normal(size=4)
+        r = rng.normal(size=E.NR)
+        u, dt = rng.normal(size=2), float(rng.choice([1 / 30, 0.2]))
+        assert np.array_equal(E.rot(q), rot_ref(q)) and np.array_equal(E.quat_exp(v), qexp_ref(v))
+        assert np.array_equal(E.quat_mul(a, b), qmul_ref(a, b))
+        assert np.array_equal(E.step_odometry(r, u, dt), odo_ref(r, u, dt))
+        for step in (E.step_odometry, E.step_imu, E.step_constant_velocity):
+            uu = rng.normal(size=6 if step is E.step_imu else 2)
+            cols, copy = step.jac_cols
+            assert np.array_equal(E.numjac(lambda s: step(s, uu, dt), r, cols=cols, copy=copy),
+                                  numjac_ref(lambda s: step(s, uu, dt), r))
+    r = np.concatenate([[1.0, 2.0, 1.5], [0.5, -0.5, 0.5, -0.5], np.zeros(10)])
+    L = np.column_stack([rng.normal(size=(8, 3)), rng.uniform(-0.3, 0.3, 8), rng.uniform(-0.2, 0.2, 8),
+                         rng.uniform(0.02, 0.2, 8)])
+    h, z, Hr, Hl = E.project_jac(cam, r, L)
+    for i in range(8):    # per landmark, against the plain Jacobian of the 2-pixel projection
+        Jr = numjac_ref(lambda s: E.project(cam, s, L)[0][i], r)
+        Jl = numjac_ref(lambda l: E.project(cam, r, np.vstack([L[:i], l, L[i + 1:]]))[0][i], L[i])
+        assert np.array_equal(Hr[i], Jr) and np.array_equal(h[i], E.project(cam, r, L)[0][i])
+        assert np.array_equal(Hl[i], Jl)

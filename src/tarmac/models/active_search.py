@@ -273,8 +273,8 @@ def search(frame: np.ndarray, req: Request, index: int = 0) -> Result:
     s = score_map(req.mode, req.sig, region, desc).astype(np.int64)
     key = s if req.mode == ZNCC else -s
     iy, ix = np.unravel_index(int(np.argmax(key)), key.shape)  # first maximum, raster order
-    yy, xx = np.mgrid[0:key.shape[0], 0:key.shape[1]]
-    far = np.maximum(np.abs(yy - iy), np.abs(xx - ix)) >= 2
+    far = np.ones(key.shape, bool)                           # max(|y-iy|, |x-ix|) >= 2
+    far[max(iy - 1, 0):iy + 2, max(ix - 1, 0):ix + 2] = False
     second = int(s[far][np.argmax(key[far])]) if far.any() else None
 
     def at(y, x):
@@ -299,7 +299,7 @@ def subpixel(res: Result) -> tuple[float, float]:
         c = sgn * res.score
         m, p = sgn * m, sgn * p
         d = m - 2 * c + p
-        return 0.0 if d >= 0 else float(np.clip(0.5 * (m - p) / d, -0.5, 0.5))
+        return 0.0 if d >= 0 else min(max(0.5 * (m - p) / d, -0.5), 0.5)   # d < 0: no NaN
 
     return parab(res.left, res.right), parab(res.up, res.down)
 

@@ -13,6 +13,8 @@ vectorised over landmarks (a landmark's projection depends only on the robot and
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 NR = 17   # robot state size: p 0:3, q 3:7, v 7:10, b_g 10:13, b_a 13:16, k 16
@@ -21,28 +23,60 @@ NL = 6    # landmark state size
 GRAVITY = np.array([0.0, 0.0, -9.80665])  # the generator's (tarmac.scene.imu)
 
 
-def quat_mul(a, b):
+# The small helpers below work on Python floats (IEEE double, the same operations as NumPy's
+# float64 scalars, without their per-operation overhead); a norm stays NumPy's dot (its
+# summation order), so every result is bit for bit that of the former NumPy-scalar code
+# (tests/slam/test_slam.py::test_fast_helpers_bit_exact).
+
+def _norm(v):
+    """``np.linalg.norm(v)`` of a 1-D float array (the same dot, the same square root)."""
+    v = np.asarray(v, float)
+    return math.sqrt(float(v.dot(v)))
+
+
+def _qmul(a, b):
     w1, x1, y1, z1 = a
     w2, x2, y2, z2 = b
-    return np.array([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])
+    return (w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2)
+
+
+def quat_mul(a, b):
+    return np.array(_qmul(np.asarray(a, float).tolist(), np.asarray(b, float).tolist()))
+
+
+def _qexp(v):
+    """quat_exp of a 3-vector given as floats (the norm as NumPy's)."""
+    a = _norm(np.array(v, float))
+    if a < 1e-12:
+        return (1.0, 0.5 * v[0], 0.5 * v[1], 0.5 * v[2])
+    s = float(np.sin(0.5 * a)) / a       # NumPy's sin and cos (its own kernels), not libm's
+    return (float(np.cos(0.5 * a)), s * v[0], s * v[1], s * v[2])
 
 
 def quat_exp(v):
-    a = float(np.linalg.norm(v))
-    if a < 1e-12:
-        return np.array([1.0, 0.5 * v[0], 0.5 * v[1], 0.5 * v[2]])
-    s = np.sin(0.5 * a) / a
-    return np.array([np.cos(0.5 * a), s * v[0], s * v[1], s * v[2]])
+    return np.array(_qexp(np.asarray(v, float).tolist()))
+
+
+def _rot(q):
+    """Rows of :func:`rot` as float tuples."""
+    q = np.asarray(q, float)
+    n = _norm(q)
+    w, x, y, z = (c / n for c in q.tolist())
+    return ((1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)),
+            (2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)),
+            (2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)))
 
 
 def rot(q):
     """Rotation matrix of a (not necessarily unit) quaternion w x y z: normalised first, so that
     numerical Jacobians see the constraint."""
-    w, x, y, z = q / np.linalg.norm(q)
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+    return np.array(_rot(q))
+
+
+def direction(az, el):
+    ce = np.cos(el)
+    return np.stack([ce * np.cos(az), ce * np.sin(az), np.sin(el)], axis=-1)
 
 
 def quat_from_rot(R):
@@ -62,6 +96,7 @@ class Camera:
     def __init__(self, K, size, T_vehicle_camera):
         self.K = np.asarray(K, float)
         self.fx, self.fy, self.cx, self.cy = self.K[0, 0], self.K[1, 1], self.K[0, 2], self.K[1, 2]
+        self.f2, self.c2 = np.array([self.fx, self.fy]), np.array([self.cx, self.cy])
         self.w, self.h = int(size[0]), int(size[1])
         self.R_vc = np.asarray(T_vehicle_camera, float)[:3, :3]
         self.t_vc = np.asarray(T_vehicle_camera, float)[:3, 3]
@@ -78,33 +113,41 @@ def project(cam: Camera, r, L):
     return _project_pose(cam, R_wc, t_wc, L)
 
 
-def _project_pose(cam: Camera, R_wc, t_wc, L):
-    m = direction(L[:, 3], L[:, 4])
+def _project_pose(cam: Camera, R_wc, t_wc, L, m=None):
+    """``m``: ``direction(L[:, 3], L[:, 4])`` when the caller has it (the numerical Jacobians
+    reuse it for every column that does not move az or el)."""
+    if m is None:
+        m = direction(L[:, 3], L[:, 4])
     hc = (L[:, 5:6] * (L[:, :3] - t_wc) + m) @ R_wc  # = R_cw (rho (x0 - t) + m), rows
     z = hc[:, 2]
     zs = np.where(np.abs(z) < 1e-9, 1e-9, z)
-    u = cam.fx * hc[:, 0] / zs + cam.cx
-    v = cam.fy * hc[:, 1] / zs + cam.cy
-    return np.column_stack([u, v]), z
+    # u = fx hc_x / z + cx, v = fy hc_y / z + cy: the same three operations per element
+    return hc[:, :2] * cam.f2 / zs[:, None] + cam.c2, z
 
 
 def project_jac(cam: Camera, r, L, eps=1e-6):
     """h (N,2), depth (N,), dh/dr (N,2,NR), dh/dL (N,2,6) by central differences (over p and q
     only: the projection does not depend on velocity, biases or scale)."""
     r = _robot(r)
-    h, z = project(cam, r, L)
+    m = direction(L[:, 3], L[:, 4])
+    R_wc, t_wc = cam.world_pose(r)
+    h, z = _project_pose(cam, R_wc, t_wc, L, m)
     n = len(L)
     Hr = np.zeros((n, 2, NR))
+    d = np.zeros(NR)
     for k in range(NPOSE):
-        d = np.zeros(NR)
         d[k] = eps
-        Hr[:, :, k] = (project(cam, r + d, L)[0] - project(cam, r - d, L)[0]) / (2 * eps)
+        Rp, tp = cam.world_pose(r + d)
+        Rm, tm = cam.world_pose(r - d)
+        Hr[:, :, k] = (_project_pose(cam, Rp, tp, L, m)[0] - _project_pose(cam, Rm, tm, L, m)[0]) / (2 * eps)
+        d[k] = 0.0
     Hl = np.empty((n, 2, NL))
-    R_wc, t_wc = cam.world_pose(r)   # the landmark columns do not move the camera
-    for k in range(NL):
-        d = np.zeros(NL)
-        d[k] = eps
-        Hl[:, :, k] = (_project_pose(cam, R_wc, t_wc, L + d)[0] - _project_pose(cam, R_wc, t_wc, L - d)[0]) / (2 * eps)
+    dl = np.zeros(NL)
+    for k in range(NL):   # the landmark columns do not move the camera; only az, el move m
+        dl[k] = eps
+        mk = None if k in (3, 4) else m
+        Hl[:, :, k] = (_project_pose(cam, R_wc, t_wc, L + dl, mk)[0] - _project_pose(cam, R_wc, t_wc, L - dl, mk)[0]) / (2 * eps)
+        dl[k] = 0.0
     return h, z, Hr, Hl
 
 
@@ -115,13 +158,26 @@ def init_landmark(cam: Camera, r, uv, rho):
     return np.array([t_wc[0], t_wc[1], t_wc[2], np.arctan2(d[1], d[0]), np.arctan2(d[2], np.hypot(d[0], d[1])), rho])
 
 
-def numjac(f, x0, eps=1e-6):
+def numjac(f, x0, eps=1e-6, cols=None, copy=()):
+    """Central-difference Jacobian of ``f`` at ``x0``.  ``cols``: the only columns ``f`` depends
+    on (the others are exactly 0, as the differences would give); ``copy``: columns whose input
+    ``f`` only passes through to the same output index (their one entry is the difference
+    quotient of the identity, computed as the full difference would).  Both only skip calls
+    whose result is known bit for bit."""
     y0 = f(x0)
-    J = np.empty((len(y0), len(x0)))
-    for k in range(len(x0)):
-        d = np.zeros(len(x0))
+    n = len(x0)
+    J = np.zeros((len(y0), n))
+    d = np.zeros(n)
+    for k in (range(n) if cols is None else cols):
         d[k] = eps
         J[:, k] = (f(x0 + d) - f(x0 - d)) / (2 * eps)
+        d[k] = 0.0
+    for k in copy:
+        if cols is not None and k in cols:
+            continue
+        d[k] = eps
+        J[k, k] = ((x0 + d)[k] - (x0 - d)[k]) / (2 * eps)
+        d[k] = 0.0
     return J
 
 
@@ -140,12 +196,21 @@ def step_odometry(r, u, dt):
     without the forward-Euler bias).  Biases and scale are constant (their random walk is in the
     additive noise)."""
     r = _robot(r)
-    q = r[3:7] / np.linalg.norm(r[3:7])
-    sp, w = u[0] * (1.0 + r[16]), u[1] - r[12]
-    p = r[:3] + rot(quat_mul(q, quat_exp(np.array([0.0, 0.0, 0.5 * w * dt])))) @ np.array([sp * dt, 0.0, 0.0])
-    q = quat_mul(q, quat_exp(np.array([0.0, 0.0, w * dt])))
-    v = rot(q) @ np.array([sp, 0.0, 0.0])
-    return np.concatenate([p, q, v, r[10:NR]])
+    qa = r[3:7]
+    n = _norm(qa)
+    q = tuple(c / n for c in qa.tolist())
+    sp, w = float(u[0]) * (1.0 + float(r[16])), float(u[1]) - float(r[12])
+    # R @ (a, 0, 0) is a * R's first column (the zero products add exactly nothing)
+    R = _rot(np.array(_qmul(q, _qexp([0.0, 0.0, 0.5 * w * dt]))))
+    a = sp * dt
+    q2 = _qmul(q, _qexp([0.0, 0.0, w * dt]))
+    R2 = _rot(np.array(q2))
+    out = np.empty(NR)
+    out[0:3] = (float(r[0]) + R[0][0] * a, float(r[1]) + R[1][0] * a, float(r[2]) + R[2][0] * a)
+    out[3:7] = q2
+    out[7:10] = (R2[0][0] * sp, R2[1][0] * sp, R2[2][0] * sp)
+    out[10:NR] = r[10:NR]
+    return out
 
 
 def step_imu(r, u, dt):
@@ -164,6 +229,14 @@ def step_constant_velocity(r, u, dt):
     """No motion sensor: constant velocity, constant orientation (u unused)."""
     r = _robot(r)
     return np.concatenate([r[:3] + r[7:10] * dt, r[3:7], r[7:NR]])
+
+
+# Which robot-state columns each motion model reads (numjac skips the rest: exactly 0) and
+# which it passes through unchanged (biases, scale; velocity and orientation for constant
+# velocity): the Jacobian is the full central difference, bit for bit, in fewer calls.
+step_odometry.jac_cols = ((0, 1, 2, 3, 4, 5, 6, 12, 16), tuple(range(10, NR)))
+step_imu.jac_cols = (tuple(range(16)), tuple(range(10, NR)))
+step_constant_velocity.jac_cols = ((0, 1, 2, 7, 8, 9), tuple(range(3, NR)))
 
 
 def ground_height(L):
@@ -199,7 +272,8 @@ class EKF:
         """Propagate the robot through ``step(r, u, dt)``; Qu: input noise covariance,
         Qadd: additive robot noise (10x10) for what the model ignores (bumps, roll, pitch)."""
         r = self.x[:NR]
-        F = numjac(lambda s: step(s, u, dt), r)
+        cols, copy = getattr(step, "jac_cols", (None, ()))
+        F = numjac(lambda s: step(s, u, dt), r, cols=cols, copy=copy)
         G = numjac(lambda uu: step(r, uu, dt), np.asarray(u, float))
         self.x[:NR] = step(r, u, dt)
         P = self.P

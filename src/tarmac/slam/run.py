@@ -21,6 +21,7 @@ Fault injection for tests and the robustness table (``faults``): ``drop:K`` remo
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 
@@ -185,6 +186,7 @@ class Slam:
         self.rng = np.random.default_rng(cfg.seed)
         self.R1 = np.eye(2) * cfg.pixel_sigma ** 2
         self.faults = cfg.faults
+        self._S_idx = {}        # landmark index -> state indices of the robot and that landmark
         if cfg.backend == "model":
             self.searcher = am.search_frame
         elif cfg.backend == "rtl":
@@ -287,7 +289,7 @@ class Slam:
         ev = list(tags)
         tm = {}
         self._frame = i
-        c0 = time.perf_counter()
+        c0 = time.process_time()
         if self.ekf is None:
             r0, P0 = self.initial_state(t)
             self.ekf, self.dr_x = E.EKF(r0, P0), r0.copy()
@@ -302,7 +304,7 @@ class Slam:
                 self.dr_x = self.motion.step(self.dr_x, u, dt)
         self.t_prev = t
         ekf, meta, z_ground = self.ekf, self.meta, self.z_ground
-        c1 = time.perf_counter()
+        c1 = time.process_time()
         tm["predict"] = c1 - c0
         stat = dict(frame=i, t=t, searched=0, matched=0, inliers=0, rescued=0, new=0, deleted=0)
         if flat is None:
@@ -328,7 +330,7 @@ class Slam:
                 H = np.zeros((1, len(ekf.x)))
                 H[0, 2] = 1.0
                 ekf.update(H, np.array([z_ground - ekf.x[2]]), np.array([[cfg.ground_sigma ** 2]]))
-        c2 = time.perf_counter()
+        c2 = time.process_time()
         # landmark management: out of view / unreliable go, free slots get new points
         gone = self._prune(ekf, meta)
         stat["deleted"] = len(gone)
@@ -338,7 +340,7 @@ class Slam:
         ekf.remove_landmarks(gone)
         if not flat and not blurred and ekf.n_landmarks < cfg.max_landmarks:
             self._init_landmarks(ekf, img, meta, stat, i, points)
-        tm["manage"] = time.perf_counter() - c2
+        tm["manage"] = time.process_time() - c2
         stat["landmarks"] = ekf.n_landmarks
         stat["events"] = " ".join(ev)
         stat.update({f"ms_{k}": 1e3 * v for k, v in tm.items()})
@@ -384,12 +386,15 @@ class Slam:
 
     def _S(self, ekf, i, Hr, Hl):
         H = np.hstack([Hr, Hl])
-        idx = np.r_[0:E.NR, ekf.lm_slice(i)]
-        return H @ ekf.P[np.ix_(idx, idx)] @ H.T + self.R1
+        idx = self._S_idx.get(i)
+        if idx is None:
+            sl = ekf.lm_slice(i)
+            idx = self._S_idx[i] = np.concatenate([np.arange(E.NR), np.arange(sl.start, sl.stop)])
+        return H @ ekf.P[idx[:, None], idx] @ H.T + self.R1
 
     def _observe(self, ekf, img, meta, stat, ev, tm):
         cfg = self.cfg
-        c0 = time.perf_counter()
+        c0 = time.process_time()
         pr = self._predict_all(ekf)
         if pr is None:
             return
@@ -405,8 +410,8 @@ class Slam:
         reqs, owner = [], []
         for i in np.nonzero(vis)[0]:
             S = self._S(ekf, i, Hr[i], Hl[i])
-            hw = int(np.clip(np.ceil(3 * np.sqrt(S[0, 0])), cfg.box_min, cfg.box_max))
-            hh = int(np.clip(np.ceil(3 * np.sqrt(S[1, 1])), cfg.box_min, cfg.box_max))
+            hw = min(max(math.ceil(3 * math.sqrt(S[0, 0])), cfg.box_min), cfg.box_max)
+            hh = min(max(math.ceil(3 * math.sqrt(S[1, 1])), cfg.box_min), cfg.box_max)
             cx, cy = int(round(h[i, 0])), int(round(h[i, 1]))
             meta[i]["searched"] += 1
             stat["searched"] += 1
@@ -424,7 +429,7 @@ class Slam:
                 if self.debug is not None:
                     self.debug.append((self._frame, meta[i]["id"], x + dx, y + dy, h[i, 0], h[i, 1]))
         stat["matched"] = len(obs)
-        c1 = time.perf_counter()
+        c1 = time.process_time()
         tm["search"] = c1 - c0
         if len(obs) < 2:
             ev.append("lost")
@@ -478,7 +483,7 @@ class Slam:
                     if self.debug is not None:
                         self.debug_used.add((self._frame, meta[i]["id"]))
                 stat["rescued"] = len(ok)
-        tm["update"] = time.perf_counter() - c1
+        tm["update"] = time.process_time() - c1
 
     def _ground_points(self, ekf, meta, z_ground):
         """Hold tracked landmarks that lie on the flat ground to it: the camera's height above the
@@ -570,7 +575,7 @@ class Slam:
                     if 0 < dist < cfg.ground_range:
                         rho0, ground = 1.0 / dist, True
             lm = E.init_landmark(self.cam, r, uv, rho0)
-            Jr = E.numjac(lambda s: E.init_landmark(self.cam, s, uv, rho0), r)
+            Jr = E.numjac(lambda s: E.init_landmark(self.cam, s, uv, rho0), r, cols=range(E.NPOSE))  # p, q only
             Jz = E.numjac(lambda q: E.init_landmark(self.cam, r, q, rho0), uv)
             ekf.add_landmark(lm, Jr, Jz, self.R1, cfg.sigma_rho)
             meta.append(dict(id=self.next_id, sig=sig, searched=0, matched=0, born=frame, uv=(xi, yi),
