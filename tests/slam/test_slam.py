@@ -203,7 +203,20 @@ def test_slam_rtl_backend_equals_model(small_seq, tmp_path):
     _same_run(tmp_path / "r", tmp_path / "m")
 
 
+def test_slam_min_margin_rejects_ambiguous_matches(small_seq, tmp_path):
+    """--min-margin: a match whose second best comes within the margin of the best is refused;
+    with a margin of 2 (the whole ZNCC range) nothing is accepted and the filter coasts."""
+    import csv
+    p = _run(small_seq, tmp_path / "m", "--camera", "ir", "--frames", "4", "--min-margin", "2")
+    assert p.returncode == 0, p.stderr
+    rows = list(csv.DictReader((tmp_path / "m" / "frames.csv").read_text().splitlines()))
+    assert all(r["matched"] == "0" for r in rows) and all("lost" in r["events"] for r in rows[1:])
+    assert int(rows[1]["searched"]) >= 3
+
+
 def test_slam_bad_input(small_seq, tmp_path):
+    p = _run(small_seq, tmp_path / "mm", "--min-margin", "-1")
+    assert p.returncode != 0 and "--min-margin" in p.stderr
     p = _run(small_seq, tmp_path / "y", "--fault", "bogus")
     assert p.returncode != 0 and "--fault" in p.stderr and not (tmp_path / "y").exists()
     p = _run(small_seq, tmp_path / "g", "--ground-sigma", "-1")

@@ -42,6 +42,8 @@ class SlamConfig:
     new_per_frame: int = 6
     tile: int = 0                  # tile side for new points (0: image width / 12)
     min_score: float = 0.80        # ZNCC acceptance (x 16384 in the fixed-point score)
+    min_margin: float = 0.0        # > 0: also reject a match whose second best (outside the best's 3x3)
+                                   # scores within this of the best (an edge: the aperture problem)
     pixel_sigma: float = 1.0
     box_max: int = 24              # half-size cap of a search box (px)
     box_min: int = 3
@@ -421,8 +423,9 @@ class Slam:
                 continue
             reqs.append(am.Request(am.ZNCC, x0 - H2, y0 - H2, x1 - x0 + 1, y1 - y0 + 1, meta[i]["sig"]))
             owner.append(i)
+        margin = int(round(cfg.min_margin * zncc.ONE))
         for i, res in zip(owner, self.searcher(img, reqs)):
-            if res.score >= thr:
+            if res.score >= thr and not (margin > 0 and res.second is not None and res.score - res.second < margin):
                 dx, dy = am.subpixel(res)
                 x, y = res.x + H2, res.y + H2
                 obs.append((i, np.array([x + dx, y + dy])))
