@@ -490,23 +490,26 @@ module tarmac_active_search #(
   end
 
   // ---- scan of the stored scores: second best outside the 3x3, the four neighbours
-  logic [XW-1:0]     sx, sy, q1x, q1y;
+  logic [XW-1:0]     sx, sy, q1x, q1y, q2x, q2y;
   logic [POS_AW-1:0] sp;
-  logic              s_iss, s_v, s_v2, s_lastv, s_last_iss;
+  logic              s_iss, s_v, s_v2, s_v3, s_lastv, s_last_iss;
   logic              sec_v, lf_v, rt_v, up_v, dn_v;
   logic signed [KW-1:0] sec_k, lf_k, rt_k, up_k, dn_k, sk;
-  logic              far, lf_h, rt_h, up_h, dn_h;   // of the word on sc_q (registered from q1)
+  logic              far, lf_h, rt_h, up_h, dn_h;   // of the word in sk (registered from q2)
   assign sc_raddr   = sp;
   assign s_iss      = (e_state == E_SCAN) && !s_lastv;
   assign s_last_iss = (sx == nxm) && (sy == nym);
-  assign sk         = $signed(sc_q);
+  // the score RAM's output is registered once more (sk) before the second-best compare: the
+  // DP16KD output through the key compare was the critical path (one more clock per request)
   always_ff @(posedge clk) begin   // best_px, best_py hold during the scan
-    far  <= (q1x > best_px + 1'b1) || (q1x + 1'b1 < best_px)
-         || (q1y > best_py + 1'b1) || (q1y + 1'b1 < best_py);
-    lf_h <= (q1y == best_py) && (q1x + 1'b1 == best_px);
-    rt_h <= (q1y == best_py) && (q1x == best_px + 1'b1);
-    up_h <= (q1x == best_px) && (q1y + 1'b1 == best_py);
-    dn_h <= (q1x == best_px) && (q1y == best_py + 1'b1);
+    sk   <= $signed(sc_q);
+    q2x  <= q1x; q2y <= q1y;
+    far  <= (q2x > best_px + 1'b1) || (q2x + 1'b1 < best_px)
+         || (q2y > best_py + 1'b1) || (q2y + 1'b1 < best_py);
+    lf_h <= (q2y == best_py) && (q2x + 1'b1 == best_px);
+    rt_h <= (q2y == best_py) && (q2x == best_px + 1'b1);
+    up_h <= (q2x == best_px) && (q2y + 1'b1 == best_py);
+    dn_h <= (q2x == best_px) && (q2y == best_py + 1'b1);
   end
 
   logic [2:0] oi;                                   // output word
@@ -538,10 +541,10 @@ module tarmac_active_search #(
 
   always_ff @(posedge clk) begin
     if (rst) begin
-      e_state <= E_IDLE; busy <= 1'b0; e_slot <= '0; s_v <= 1'b0; s_v2 <= 1'b0; s_lastv <= 1'b0;
+      e_state <= E_IDLE; busy <= 1'b0; e_slot <= '0; s_v <= 1'b0; s_v2 <= 1'b0; s_v3 <= 1'b0; s_lastv <= 1'b0;
       s_done <= 1'b0; oi <= '0;
     end else begin
-      s_v <= s_iss; s_v2 <= s_v;
+      s_v <= s_iss; s_v2 <= s_v; s_v3 <= s_v2;
       q1x <= sx; q1y <= sy;      // position of the word one clock before sc_q
       if (sof_hs && (sealed ? lcount : CNW'(0)) != '0) begin
         busy <= 1'b1; e_slot <= '0;
@@ -612,14 +615,14 @@ module tarmac_active_search #(
             else sx <= sx + 1'b1;
             if (s_last_iss) s_lastv <= 1'b1;
           end
-          if (s_v2) begin
+          if (s_v3) begin
             if (far && (!sec_v || sk > sec_k)) begin sec_v <= 1'b1; sec_k <= sk; end
             if (lf_h) begin lf_v <= 1'b1; lf_k <= sk; end
             if (rt_h) begin rt_v <= 1'b1; rt_k <= sk; end
             if (up_h) begin up_v <= 1'b1; up_k <= sk; end
             if (dn_h) begin dn_v <= 1'b1; dn_k <= sk; end
           end
-          if (s_lastv && !s_v && !s_v2) begin
+          if (s_lastv && !s_v && !s_v2 && !s_v3) begin
             oi <= '0;
             e_state <= E_OUT;
           end

@@ -362,9 +362,9 @@ def engine_cycles(req: Request) -> int:
     (measured on the RTL, 1 pixel operation per clock): PW*PH + 5 per position (issue and
     pipeline drain; the ZNCC post unit, SW + 2 VW + 21 clocks, runs beside the next
     position), one clock per position for the score pass, and a tail (the last position's
-    post unit, state changes, the 8-word packet) of 105 clocks for ZNCC, 15 for SAD."""
+    post unit, state changes, the 8-word packet) of 106 clocks for ZNCC, 16 for SAD."""
     ph, pw = req.sig.shape
     n = req.nx * req.ny
     if req.mode == BRIEF:   # 2 NB point reads, 3 clocks of address pipeline, PH row offsets
-        return n * (2 * brief_bits(pw, ph) + 8) + n + 15 + ph
-    return n * (pw * ph + 5) + n + (105 if req.mode == ZNCC else 15)
+        return n * (2 * brief_bits(pw, ph) + 8) + n + 16 + ph
+    return n * (pw * ph + 5) + n + (106 if req.mode == ZNCC else 16)
