@@ -1,13 +1,16 @@
 """``tarmac slam``: monocular EKF-SLAM (RT-SLAM style) over a sequence folder.
 
-    tarmac slam SEQ_DIR -o OUT_DIR [--camera ir|vis] [--motion imu|odometry|none] [--backend model]
+    tarmac slam SEQ_DIR -o OUT_DIR [--camera ir|vis] [--motion imu|odometry|none] [--backend model|rtl]
                         [--fault drop:K] [--fault flat:K] [--fault gain:K:A:B]
 
 writes ``OUT_DIR/trajectory.tum`` (vehicle in the world frame, TUM), ``dead_reckoning.tum`` (the
 same motion model without vision), ``landmarks.csv`` (map), ``frames.csv`` (per-frame statistics,
 step timings and events such as gap / flat / lost) and ``stats.yaml``.  The filter starts at the
 ground-truth pose of the first frame when the sequence has one (else the identity).
-``--backend rtl`` (active search in the RTL core) is not built yet and is refused.
+``--backend rtl``: each frame's active search runs on the active-search RTL core (Verilator +
+cocotb, :func:`tarmac.sim.active_search_rtl.slam_searcher`: 32 requests a frame, 4 KiB capture),
+one simulation a frame; bit-exact with the model, so the trajectory is the model backend's
+(``tests/slam/test_slam.py::test_slam_rtl_backend_equals_model``), only slower.
 """
 
 from __future__ import annotations
@@ -39,6 +42,9 @@ def register(sub):
     p.add_argument("--bias", choices=("auto", "on", "off"), default="auto",
                    help="IMU biases / odometry yaw-rate bias and speed scale in the state "
                         "(auto, the default: on with --motion imu, off with odometry)")
+    p.add_argument("--min-margin", type=float, default=0.0, metavar="Z",
+                   help="reject a match whose second-best score (outside the best's 3x3) is within Z of the best "
+                        "(ZNCC units; an edge-like, ambiguous match; default 0: off; docs/slam_results.md)")
     p.add_argument("--frames", type=int, default=None, metavar="N", help="only the first N frames")
     p.add_argument("--fault", action="append", default=[], metavar="SPEC",
                    help="inject a fault: drop:K, flat:K, gain:K:A:B (repeatable)")
@@ -53,19 +59,20 @@ def run(args) -> int:
     from tarmac.slam.output import write_all
     from tarmac.slam.run import Slam, SlamConfig, parse_faults
 
-    if args.backend == "rtl":
-        raise TarmacError("--backend rtl: the active-search core is not built yet (use --backend model)")
     if not (args.rho0 >= 0 and args.sigma_rho > 0):
         raise TarmacError("--rho0 must be >= 0 and --sigma-rho > 0")
     if args.level_sigma and not args.ground_sigma:
         raise TarmacError("--level-sigma needs --ground-sigma")
     if args.ground_sigma < 0 or args.ground_points < 0 or args.level_sigma < 0:
         raise TarmacError("--ground-sigma and --ground-points must be >= 0")
+    if not 0 <= args.min_margin <= 2:
+        raise TarmacError("--min-margin must be in [0, 2]")
     if args.max_landmarks < 1:
         raise TarmacError("--max-landmarks must be >= 1")
     cfg = SlamConfig(camera=args.camera, motion=args.motion, max_landmarks=args.max_landmarks, seed=args.seed,
                      rho0=args.rho0, ground_sigma=args.ground_sigma, ground_points=args.ground_points,
-                     level_sigma=args.level_sigma, estimate_bias={"auto": None, "on": True, "off": False}[args.bias], sigma_rho=args.sigma_rho, faults=parse_faults(args.fault))
+                     level_sigma=args.level_sigma, estimate_bias={"auto": None, "on": True, "off": False}[args.bias], sigma_rho=args.sigma_rho, faults=parse_faults(args.fault),
+                     backend=args.backend, min_margin=args.min_margin)
     single_thread_blas()
     seq = load_sequence(args.seq_dir)
     if args.frames is not None:

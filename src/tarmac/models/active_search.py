@@ -273,8 +273,8 @@ def search(frame: np.ndarray, req: Request, index: int = 0) -> Result:
     s = score_map(req.mode, req.sig, region, desc).astype(np.int64)
     key = s if req.mode == ZNCC else -s
     iy, ix = np.unravel_index(int(np.argmax(key)), key.shape)  # first maximum, raster order
-    yy, xx = np.mgrid[0:key.shape[0], 0:key.shape[1]]
-    far = np.maximum(np.abs(yy - iy), np.abs(xx - ix)) >= 2
+    far = np.ones(key.shape, bool)                           # max(|y-iy|, |x-ix|) >= 2
+    far[max(iy - 1, 0):iy + 2, max(ix - 1, 0):ix + 2] = False
     second = int(s[far][np.argmax(key[far])]) if far.any() else None
 
     def at(y, x):
@@ -299,7 +299,7 @@ def subpixel(res: Result) -> tuple[float, float]:
         c = sgn * res.score
         m, p = sgn * m, sgn * p
         d = m - 2 * c + p
-        return 0.0 if d >= 0 else float(np.clip(0.5 * (m - p) / d, -0.5, 0.5))
+        return 0.0 if d >= 0 else min(max(0.5 * (m - p) / d, -0.5), 0.5)   # d < 0: no NaN
 
     return parab(res.left, res.right), parab(res.up, res.down)
 
@@ -362,9 +362,9 @@ def engine_cycles(req: Request) -> int:
     (measured on the RTL, 1 pixel operation per clock): PW*PH + 5 per position (issue and
     pipeline drain; the ZNCC post unit, SW + 2 VW + 21 clocks, runs beside the next
     position), one clock per position for the score pass, and a tail (the last position's
-    post unit, state changes, the 8-word packet) of 105 clocks for ZNCC, 15 for SAD."""
+    post unit, state changes, the 8-word packet) of 106 clocks for ZNCC, 16 for SAD."""
     ph, pw = req.sig.shape
     n = req.nx * req.ny
     if req.mode == BRIEF:   # 2 NB point reads, 3 clocks of address pipeline, PH row offsets
-        return n * (2 * brief_bits(pw, ph) + 8) + n + 15 + ph
-    return n * (pw * ph + 5) + n + (105 if req.mode == ZNCC else 15)
+        return n * (2 * brief_bits(pw, ph) + 8) + n + 16 + ph
+    return n * (pw * ph + 5) + n + (106 if req.mode == ZNCC else 16)

@@ -21,6 +21,7 @@ Fault injection for tests and the robustness table (``faults``): ``drop:K`` remo
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 
@@ -28,6 +29,7 @@ import cv2
 import numpy as np
 
 from tarmac.errors import TarmacError
+from tarmac.models import active_search as am
 from tarmac.slam import ekf as E
 from tarmac.slam import features, zncc
 
@@ -40,6 +42,8 @@ class SlamConfig:
     new_per_frame: int = 6
     tile: int = 0                  # tile side for new points (0: image width / 12)
     min_score: float = 0.80        # ZNCC acceptance (x 16384 in the fixed-point score)
+    min_margin: float = 0.0        # > 0: also reject a match whose second best (outside the best's 3x3)
+                                   # scores within this of the best (an edge: the aperture problem)
     pixel_sigma: float = 1.0
     box_max: int = 24              # half-size cap of a search box (px)
     box_min: int = 3
@@ -57,6 +61,7 @@ class SlamConfig:
                                        # (measured better on the 60 s drives, docs/slam_results.md)
     seed: int = 0
     faults: list = field(default_factory=list)
+    backend: str = "model"         # active search: "model" (tarmac.models.active_search) or "rtl" (the core)
 
 
 def to8(img: np.ndarray) -> np.ndarray:
@@ -183,6 +188,14 @@ class Slam:
         self.rng = np.random.default_rng(cfg.seed)
         self.R1 = np.eye(2) * cfg.pixel_sigma ** 2
         self.faults = cfg.faults
+        self._S_idx = {}        # landmark index -> state indices of the robot and that landmark
+        if cfg.backend == "model":
+            self.searcher = am.search_frame
+        elif cfg.backend == "rtl":
+            from tarmac.sim.active_search_rtl import slam_searcher
+            self.searcher = slam_searcher()
+        else:
+            raise TarmacError(f"backend must be model or rtl (got {cfg.backend!r})")
         import os
         self.debug = [] if os.environ.get("TARMAC_SLAM_DEBUG") else None   # matches, for diagnosis
         self._frame = 0
@@ -278,7 +291,7 @@ class Slam:
         ev = list(tags)
         tm = {}
         self._frame = i
-        c0 = time.perf_counter()
+        c0 = time.process_time()
         if self.ekf is None:
             r0, P0 = self.initial_state(t)
             self.ekf, self.dr_x = E.EKF(r0, P0), r0.copy()
@@ -293,7 +306,7 @@ class Slam:
                 self.dr_x = self.motion.step(self.dr_x, u, dt)
         self.t_prev = t
         ekf, meta, z_ground = self.ekf, self.meta, self.z_ground
-        c1 = time.perf_counter()
+        c1 = time.process_time()
         tm["predict"] = c1 - c0
         stat = dict(frame=i, t=t, searched=0, matched=0, inliers=0, rescued=0, new=0, deleted=0)
         if flat is None:
@@ -319,7 +332,7 @@ class Slam:
                 H = np.zeros((1, len(ekf.x)))
                 H[0, 2] = 1.0
                 ekf.update(H, np.array([z_ground - ekf.x[2]]), np.array([[cfg.ground_sigma ** 2]]))
-        c2 = time.perf_counter()
+        c2 = time.process_time()
         # landmark management: out of view / unreliable go, free slots get new points
         gone = self._prune(ekf, meta)
         stat["deleted"] = len(gone)
@@ -329,7 +342,7 @@ class Slam:
         ekf.remove_landmarks(gone)
         if not flat and not blurred and ekf.n_landmarks < cfg.max_landmarks:
             self._init_landmarks(ekf, img, meta, stat, i, points)
-        tm["manage"] = time.perf_counter() - c2
+        tm["manage"] = time.process_time() - c2
         stat["landmarks"] = ekf.n_landmarks
         stat["events"] = " ".join(ev)
         stat.update({f"ms_{k}": 1e3 * v for k, v in tm.items()})
@@ -375,12 +388,15 @@ class Slam:
 
     def _S(self, ekf, i, Hr, Hl):
         H = np.hstack([Hr, Hl])
-        idx = np.r_[0:E.NR, ekf.lm_slice(i)]
-        return H @ ekf.P[np.ix_(idx, idx)] @ H.T + self.R1
+        idx = self._S_idx.get(i)
+        if idx is None:
+            sl = ekf.lm_slice(i)
+            idx = self._S_idx[i] = np.concatenate([np.arange(E.NR), np.arange(sl.start, sl.stop)])
+        return H @ ekf.P[idx[:, None], idx] @ H.T + self.R1
 
     def _observe(self, ekf, img, meta, stat, ev, tm):
         cfg = self.cfg
-        c0 = time.perf_counter()
+        c0 = time.process_time()
         pr = self._predict_all(ekf)
         if pr is None:
             return
@@ -388,23 +404,35 @@ class Slam:
         vis = self._visible(h, z)
         obs = []   # (landmark index, measured uv)
         thr = int(round(cfg.min_score * zncc.ONE))
+        # one request per visible landmark: the 3-sigma box of patch centres, clipped so that
+        # every window lies in the image, as the core's top-left positions (all boxes come from
+        # the predicted state, so the frame's searches go to the core as one set)
+        hh_img, hw_img = img.shape
+        H2 = zncc.HALF
+        reqs, owner = [], []
         for i in np.nonzero(vis)[0]:
             S = self._S(ekf, i, Hr[i], Hl[i])
-            hw = int(np.clip(np.ceil(3 * np.sqrt(S[0, 0])), cfg.box_min, cfg.box_max))
-            hh = int(np.clip(np.ceil(3 * np.sqrt(S[1, 1])), cfg.box_min, cfg.box_max))
+            hw = min(max(math.ceil(3 * math.sqrt(S[0, 0])), cfg.box_min), cfg.box_max)
+            hh = min(max(math.ceil(3 * math.sqrt(S[1, 1])), cfg.box_min), cfg.box_max)
             cx, cy = int(round(h[i, 0])), int(round(h[i, 1]))
-            res = zncc.search(meta[i]["sig"], img, cx - hw, cy - hh, cx + hw, cy + hh)
             meta[i]["searched"] += 1
             stat["searched"] += 1
-            if res is None:
+            x0, y0 = max(cx - hw, H2), max(cy - hh, H2)
+            x1, y1 = min(cx + hw, hw_img - 1 - H2), min(cy + hh, hh_img - 1 - H2)
+            if x1 < x0 or y1 < y0:
                 continue
-            x, y, best, second, dx, dy = res
-            if best >= thr:
+            reqs.append(am.Request(am.ZNCC, x0 - H2, y0 - H2, x1 - x0 + 1, y1 - y0 + 1, meta[i]["sig"]))
+            owner.append(i)
+        margin = int(round(cfg.min_margin * zncc.ONE))
+        for i, res in zip(owner, self.searcher(img, reqs)):
+            if res.score >= thr and not (margin > 0 and res.second is not None and res.score - res.second < margin):
+                dx, dy = am.subpixel(res)
+                x, y = res.x + H2, res.y + H2
                 obs.append((i, np.array([x + dx, y + dy])))
                 if self.debug is not None:
                     self.debug.append((self._frame, meta[i]["id"], x + dx, y + dy, h[i, 0], h[i, 1]))
         stat["matched"] = len(obs)
-        c1 = time.perf_counter()
+        c1 = time.process_time()
         tm["search"] = c1 - c0
         if len(obs) < 2:
             ev.append("lost")
@@ -458,7 +486,7 @@ class Slam:
                     if self.debug is not None:
                         self.debug_used.add((self._frame, meta[i]["id"]))
                 stat["rescued"] = len(ok)
-        tm["update"] = time.perf_counter() - c1
+        tm["update"] = time.process_time() - c1
 
     def _ground_points(self, ekf, meta, z_ground):
         """Hold tracked landmarks that lie on the flat ground to it: the camera's height above the
@@ -550,7 +578,7 @@ class Slam:
                     if 0 < dist < cfg.ground_range:
                         rho0, ground = 1.0 / dist, True
             lm = E.init_landmark(self.cam, r, uv, rho0)
-            Jr = E.numjac(lambda s: E.init_landmark(self.cam, s, uv, rho0), r)
+            Jr = E.numjac(lambda s: E.init_landmark(self.cam, s, uv, rho0), r, cols=range(E.NPOSE))  # p, q only
             Jz = E.numjac(lambda q: E.init_landmark(self.cam, r, q, rho0), uv)
             ekf.add_landmark(lm, Jr, Jz, self.R1, cfg.sigma_rho)
             meta.append(dict(id=self.next_id, sig=sig, searched=0, matched=0, born=frame, uv=(xi, yi),
