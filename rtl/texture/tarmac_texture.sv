@@ -38,11 +38,12 @@ module tarmac_texture #(
 );
 
   localparam int N_STUMPS = tarmac_texture_pkg::N_STUMPS;
-  localparam logic [12*256-1:0]  GAMMA = tarmac_texture_pkg::GAMMA;
+  localparam logic [72*256-1:0]  PROD0 = tarmac_texture_pkg::PROD0;
+  localparam logic [72*256-1:0]  PROD1 = tarmac_texture_pkg::PROD1;
+  localparam logic [72*256-1:0]  PROD2 = tarmac_texture_pkg::PROD2;
+  localparam logic [12*64-1:0]   SQ    = tarmac_texture_pkg::SQ;
   localparam logic [13*4096-1:0] FLUT  = tarmac_texture_pkg::FLUT;
   localparam logic [8*32-1:0]    HLUT  = tarmac_texture_pkg::HLUT;
-  localparam logic [13*9-1:0]    MAT   = tarmac_texture_pkg::MAT;
-  localparam int                 L_K1  = tarmac_texture_pkg::L_K1;
   localparam int W12 = 12;
   localparam int W14 = 14;
   localparam int W16 = 16;
@@ -62,10 +63,16 @@ module tarmac_texture #(
   localparam int FB  = XW + YW + 2;   // carried beside the front's data: width, height, user, last
 
   // ------------------------------------------------------------------ tables
-  logic [11:0] gamma_rom [256];
+  // prod_rom_j[v] = {GAMMA[v] * MAT[2][j], GAMMA[v] * MAT[1][j], GAMMA[v] * MAT[0][j]}: the
+  // sRGB decode and the matrix products in one table per channel (no multiplier)
+  logic [71:0] prod_rom0 [256];
+  logic [71:0] prod_rom1 [256];
+  logic [71:0] prod_rom2 [256];
   logic [12:0] f_rom     [4096];
   initial begin
-    for (int i = 0; i < 256; i++) gamma_rom[i] = GAMMA[12*i +: 12];
+    for (int i = 0; i < 256; i++) prod_rom0[i] = PROD0[72*i +: 72];
+    for (int i = 0; i < 256; i++) prod_rom1[i] = PROD1[72*i +: 72];
+    for (int i = 0; i < 256; i++) prod_rom2[i] = PROD2[72*i +: 72];
     for (int i = 0; i < 4096; i++) f_rom[i] = FLUT[13*i +: 13];
   end
 
@@ -90,27 +97,27 @@ module tarmac_texture #(
     end
   end
 
-  // f1: sRGB decode
-  logic [11:0] lin_q [3];
+  // f1: sRGB decode and matrix products (table per channel)
+  logic [71:0] lin_q [3];
   always_ff @(posedge clk) begin
     if (ce) begin
-      lin_q[0] <= gamma_rom[s_axis_tdata[7:0]];
-      lin_q[1] <= gamma_rom[s_axis_tdata[15:8]];
-      lin_q[2] <= gamma_rom[s_axis_tdata[23:16]];
+      lin_q[0] <= prod_rom0[s_axis_tdata[7:0]];
+      lin_q[1] <= prod_rom1[s_axis_tdata[15:8]];
+      lin_q[2] <= prod_rom2[s_axis_tdata[23:16]];
     end
   end
-  // f1b: the ROM output registered again (keeps the block RAM's slow output off the multiplies)
-  logic [11:0] lin_r [3];
+  // f1b: the ROM output registered again (keeps the block RAM's slow output off the sums)
+  logic [71:0] lin_r [3];
   always_ff @(posedge clk) begin
     if (ce) lin_r <= lin_q;
   end
-  // f2: matrix products
+  // f2: the products of row i (X, Y, Z), registered once more (as the multiplies were)
   logic [24:0] prod_q [9];
   always_ff @(posedge clk) begin
     if (ce) begin
       for (int i = 0; i < 3; i++) begin
         for (int j = 0; j < 3; j++) begin
-          prod_q[3*i+j] <= W25'(lin_r[j]) * W25'(MAT[13*(3*i+j) +: 13]);
+          prod_q[3*i+j] <= W25'(lin_r[j][24*i +: 24]);
         end
       end
     end
@@ -152,14 +159,19 @@ module tarmac_texture #(
       fy_q <= f_r[1];
     end
   end
-  // f5: products
+  // f5: products by constants as shifts and adds (no multiplier):
+  // 4733 = 4096 + 512 + 128 - 2 - 1, 500 = 512 - 16 + 4, 200 = 128 + 64 + 8
   logic        [25:0] pl_q;
   logic signed [23:0] pa_q, pb_q;
+  logic signed [23:0] dxy24, dyz24;
+  assign dxy24 = W24'(dxy);
+  assign dyz24 = W24'(dyz);
   always_ff @(posedge clk) begin
     if (ce) begin
-      pl_q <= W26'(fy_q) * W26'(L_K1);
-      pa_q <= W24'(dxy) * 24'sd500;
-      pb_q <= W24'(dyz) * 24'sd200;
+      pl_q <= (W26'(fy_q) << 12) + (W26'(fy_q) << 9) + (W26'(fy_q) << 7)
+            - (W26'(fy_q) << 1) - W26'(fy_q);
+      pa_q <= (dxy24 <<< 9) - (dxy24 <<< 4) + (dxy24 <<< 2);
+      pb_q <= (dyz24 <<< 7) + (dyz24 <<< 6) + (dyz24 <<< 3);
     end
   end
   // f6: L8, a8, b8
@@ -280,8 +292,8 @@ module tarmac_texture #(
   always_ff @(posedge clk) begin
     if (adv) begin
       for (int r = 0; r < 8; r++) begin
-        ss_q[r] <= W12'(s_q[r]) * W12'(s_q[r]);
-        dd_q[r] <= W10'(ad_q[r]) * W10'(ad_q[r]);
+        ss_q[r] <= SQ[12*s_q[r] +: 12];           // squares from a table (no multiplier)
+        dd_q[r] <= SQ[12*ad_q[r] +: 10];
         hh_q[r] <= HLUT[8*ad_q[r] +: 8];
       end
       cs1_q <= W9'(s_q[0]) + W9'(s_q[1]) + W9'(s_q[2]) + W9'(s_q[3])
@@ -343,16 +355,28 @@ module tarmac_texture #(
     end
   end
 
-  // b5: S1^2, scaled S2 and D2
-  logic [23:0] sq_q, s2s_q;
+  // b5: S1 = 64 h + l: 64 S2 - l^2, h^2, h l (squares from the table, h l by shifts and adds;
+  // no multiplier), scaled D2
+  logic [23:0] s2s_q;
+  logic [11:0] hh5_q;
+  logic [11:0] hl5_q;
+  logic [11:0] hl;
+  logic [5:0]  s1h, s1l;
   logic [21:0] d2s_q;
+  assign s1h = s1_q[11:6];
+  assign s1l = s1_q[5:0];
+  always_comb begin
+    hl = '0;
+    for (int k = 0; k < 6; k++) if (s1l[k]) hl = hl + (W12'(s1h) << k);
+  end
   logic [13:0] ls5_q, as5_q, bs5_q, hs5_q;
   logic [11:0] s15_q;
   logic [15:0] d25_q;
   always_ff @(posedge clk) begin
     if (adv) begin
-      sq_q  <= W24'(s1_q) * W24'(s1_q);
-      s2s_q <= {s2_q, 6'd0};
+      s2s_q <= {s2_q, 6'd0} - W24'(SQ[12*s1l +: 12]);
+      hh5_q <= SQ[12*s1h +: 12];
+      hl5_q <= hl;
       d2s_q <= {d2_q, 6'd0};
       ls5_q <= ls_q;
       as5_q <= as_q;
@@ -371,7 +395,7 @@ module tarmac_texture #(
   logic [15:0] d26_q;
   always_ff @(posedge clk) begin
     if (adv) begin
-      c2_q   <= s2s_q - sq_q;
+      c2_q   <= s2s_q - {hh5_q, 12'd0} - {5'd0, hl5_q, 7'd0};   // 64 S2 - S1^2
       d2s6_q <= d2s_q;
       ls6_q  <= ls5_q;
       as6_q  <= as5_q;

@@ -86,6 +86,10 @@ GAMMA = np.round(4095 * _srgb_to_linear(np.arange(256) / 255)).astype(np.int64)
 MAT = np.round(_M / np.array([[_XN], [1.0], [_ZN]]) * 4096).astype(np.int64)
 FLUT = np.round(4096 * _f(np.arange(4096) / 4095)).astype(np.int64)
 HLUT = np.round(255 / (1 + np.arange(32) ** 2)).astype(np.int64)
+# RTL-only tables (no multiplier in the core): the matrix products GAMMA[v] * MAT[i, j] per
+# input channel j (entry v: rows i = 0, 1, 2 in 24-bit fields) and the squares of 0 ... 63.
+PROD = GAMMA[:, None, None] * MAT.T[None, :, :]                    # v, j, i
+SQ = np.arange(64, dtype=np.int64) ** 2
 L_K1, L_K0 = 4733, 2673869
 
 
@@ -263,6 +267,11 @@ def sv_package(model: Model | None = None) -> str:
         f"  localparam logic [12*256-1:0] GAMMA = {_hex(GAMMA, 12)};",
         f"  localparam logic [13*4096-1:0] FLUT = {_hex(FLUT, 13)};",
         f"  localparam logic [8*32-1:0] HLUT = {_hex(HLUT, 8)};",
+        "  // GAMMA[v] * MAT[i, j] of input channel j (R, G, B): entry v = {row 2, row 1, row 0}, 24 bits each",
+        *[f"  localparam logic [72*256-1:0] PROD{j} = {_hex([(int(PROD[v, j, 2]) << 48) | (int(PROD[v, j, 1]) << 24) | int(PROD[v, j, 0]) for v in range(256)], 72)};"
+          for j in range(3)],
+        "  // squares of 0 ... 63 (the pair terms s^2, d^2 and the halves of S1^2)",
+        f"  localparam logic [12*64-1:0] SQ = {_hex(SQ, 12)};",
         f"  // default model: {model.meta.get('summary', 'see texture_default.json')}",
         f"  localparam logic [64*N_STUMPS-1:0] DEFAULT_STUMPS = 2048'h{model.param():0512x};",
         "endpackage",
