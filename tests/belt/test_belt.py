@@ -109,7 +109,7 @@ def test_belt_backend_rtl_equals_model(belt_seq, tmp_path):
 
 
 def test_belt_texture_detector_default_stumps_and_training_cameras(belt_seq, tmp_path):
-    """No --model: the core's built-in stumps classify every belt camera (a real mask, same as
+    """No --model: the belt's stumps (texture_belt.json) classify every belt camera (a real mask, same as
     the model function); train-ground's samples come from the four belt cameras."""
     from tarmac.belt import BeltSettings, run_belt
     from tarmac.eval import texture as tx
@@ -126,3 +126,36 @@ def test_belt_texture_detector_default_stumps_and_training_cameras(belt_seq, tmp
     assert rgb.shape[:2] == lab.shape and (lab == 1).any() and (lab == 0).any()
     mask = tm.classify(rgb)
     assert mask.shape == lab.shape and set(np.unique(mask)) <= {0, 1}
+
+
+def test_train_ground_cells_weighting_and_bias(belt_seq, tmp_path):
+    """--weight cells (the default on belt sequences): samples only from pixels the grid's table
+    reads, the counts are the table's; the chosen bias is folded into stump 0 exactly."""
+    pytest.importorskip("sklearn")
+    from tarmac.belt import build_table
+    from tarmac.cli import main
+    from tarmac.eval import texture as tx
+    from tarmac.models import texture as tm
+    from tarmac.scene.sequence import load_sequence
+
+    seq = load_sequence(belt_seq)
+    cnt = tx.cell_counts(seq)
+    cams = [c for c in seq.cameras if c.startswith("belt_")]
+    t = build_table(seq.calib, seq.T_vehicle_camera, seq.occupancy_spec, cams)
+    assert sum(int(c.sum()) for c in cnt.values()) == int(t.sources().sum())
+    assert all(cnt[c].max() > 0 for c in cams)
+    smp = tx.collect([belt_seq], 2000, 0, "cells")
+    assert smp.mass.shape == (1, 2) and smp.mass[0, 0] > 50 * smp.mass[0, 1] > 0 and (smp.group == 0).all()
+    rgb, _ = tx.frame_labels(seq, 0, cams[0])
+    f, full = tm.centred_features(rgb)
+    assert ((cnt[cams[0]] > 0) & full).sum() < full.sum()  # the grid leaves pixels out
+    m = tm.Model([0, 3, 5], [5000, 1500, 9000], [3000, -2000, 1000], [-1000, 2500, -4000], {})
+    b = tx.choose_bias(m, smp)
+    mb = tx.with_bias(m, b)
+    sc = tm.score(smp.x, m)
+    assert np.array_equal(tm.score(smp.x, mb) > 0, sc > b) and mb.meta["bias"] == b
+    out = tmp_path / "m.json"
+    assert main(["train-ground", str(belt_seq), "-o", str(out), "--stumps", "4", "--per-frame", "2000"]) == 0
+    mm = tm.load_model(out)
+    assert mm.meta["weight"] == "cells"
+    assert main(["train-ground", str(belt_seq), "-o", str(out), "--bias", "x"]) != 0

@@ -49,8 +49,9 @@ class TextureDetector:
         if model_path is not None and not Path(model_path).is_file():
             raise TarmacError(f"texture model {model_path} does not exist (train one with tarmac train-ground)")
         self.texture = texture
-        # No --model: the stumps built into the RTL (trained on the front cameras' scenes).
-        self.model = texture.default_model() if model_path is None else texture.load_model(model_path)
+        # No --model: the belt's stumps (texture_belt.json: trained on belt sequences for the
+        # grid, `tarmac train-ground --weight cells`), not the RTL's built-in front-camera ones.
+        self.model = texture.belt_model() if model_path is None else texture.load_model(model_path)
 
     def __call__(self, i, cam, bgr):
         rgb = cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB) if bgr.ndim == 3 else np.repeat(bgr[..., None], 3, 2)

@@ -5,7 +5,7 @@
                 [--sources 1|2] [--frames A:B]
 
 Every frame: each belt camera's image is classified ground/obstacle (``texture``: the
-colour/texture classifier, ``--model`` or the core's built-in stumps; ``ipm``: mono inverse perspective mapping
+colour/texture classifier, ``--model`` or the belt's stumps (``texture_belt.json``); ``ipm``: mono inverse perspective mapping
 against the frame ``--ipm-step`` earlier; ``truth``: the renderer's masks, the upper bound),
 one table fetches every grid cell's source pixel(s) and combines them into a log-odds
 measurement, the odometry moves it into the robot or world frame and the grid accumulates.
@@ -28,7 +28,8 @@ def register(sub):
     p.add_argument("out_dir", metavar="OUT_DIR", help="output folder")
     p.add_argument("--detector", choices=("texture", "ipm", "truth"), default="texture",
                    help="per-camera ground/obstacle classification (default texture)")
-    p.add_argument("--model", default=None, metavar="MODEL.json", help="texture: the trained classifier (default: the stumps built into the RTL core)")
+    p.add_argument("--model", default=None, metavar="MODEL.json", help="texture: the trained classifier (default: the belt's stumps, "
+                   "src/tarmac/models/texture_belt.json, trained on belt sequences for the grid)")
     p.add_argument("--frame", choices=("robot", "world"), default="robot", help="frame of the accumulated grid")
     p.add_argument("--backend", choices=("model", "rtl"), default="model", help="accumulation on the model (default) or the simulated tarmac_belt_accum RTL "
                         "(the fetcher and the frame change have no RTL and run on the model)")

@@ -9,6 +9,13 @@ balanced, up to ``--per-frame`` a frame; scikit-learn AdaBoost (SAMME, depth-1 t
 the ``train`` extra: ``pip install -e '.[train]'``); the stumps rounded to the integers the
 model and the RTL use. The model file is read by ``tarmac.models.texture.load_model``;
 ``--sv`` also writes the RTL package with this model as the core's default stumps.
+
+For the belt's occupancy grid (``--weight cells``, the default on camera-belt sequences) the
+samples are the pixels the grid reads, drawn as often as grid cells read them, and the
+decision threshold is moved to the score that maximises the cell-weighted IoU of obstacles on
+the training samples (``--bias auto``; folded into stump 0, the core still decides
+``score > 0``): the grid needs a low false-alarm rate on the ground far more than the balanced
+pixel accuracy AdaBoost optimises (docs/belt.md, *Detectors*).
 """
 
 from __future__ import annotations
@@ -24,6 +31,12 @@ def register(sub):
     p.add_argument("--stumps", type=int, default=32, help="boosting rounds, 1 ... 32 (default 32)")
     p.add_argument("--per-frame", type=int, default=20000, help="samples per frame, half each class (default 20000)")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--weight", choices=("pixels", "cells"), default=None,
+                   help="pixels: balanced pixels; cells: the pixels the belt's grid reads, as often as "
+                        "cells read them (default: cells for camera-belt sequences, else pixels)")
+    p.add_argument("--bias", default=None, metavar="auto|N",
+                   help="obstacle = score > N; auto: the N of best cell-weighted IoU on the training "
+                        "samples (default: auto with --weight cells, else 0)")
     p.add_argument("--sv", metavar="PKG.sv", help="also write the RTL package with this model as default")
     p.set_defaults(func=run)
 
@@ -43,14 +56,31 @@ def run(args) -> int:
         import sklearn  # noqa: F401
     except ImportError:
         raise TarmacError("train-ground needs scikit-learn: pip install -e '.[train]'") from None
+    weight = args.weight
+    if weight is None:
+        from tarmac.scene.sequence import load_sequence
+
+        belt = all(not any(c == "vis" for c in load_sequence(d).cameras) for d in args.seq_dirs)
+        weight = "cells" if belt else "pixels"
+    bias = args.bias if args.bias is not None else ("auto" if weight == "cells" else "0")
+    if bias != "auto":
+        try:
+            bias = int(bias)
+        except ValueError:
+            raise TarmacError(f"--bias must be auto or an integer (got {args.bias!r})") from None
     try:
-        smp = tx.collect(args.seq_dirs, args.per_frame, args.seed)
+        smp = tx.collect(args.seq_dirs, args.per_frame, args.seed, weight)
         clf = tx.fit(smp, args.stumps, args.seed)
+        names = [Path(d).name for d in args.seq_dirs]
+        model = tx.to_model(clf, {"sequences": names, "samples": int(len(smp.y)),
+                                  "obstacle_samples": int((smp.y == 1).sum()), "seed": args.seed,
+                                  "weight": weight})
+        if bias == "auto":
+            bias = tx.choose_bias(model, smp)
+        if bias:
+            model = tx.with_bias(model, bias)
     except ValueError as e:
         raise TarmacError(f"train-ground: {e}") from None
-    names = [Path(d).name for d in args.seq_dirs]
-    model = tx.to_model(clf, {"sequences": names, "samples": int(len(smp.y)),
-                              "obstacle_samples": int((smp.y == 1).sum()), "seed": args.seed})
     acc = float(((tm.score(smp.x, model) > 0) == (smp.y == 1)).mean())
     model.meta["train_accuracy"] = round(acc, 4)
     model.meta["summary"] = f"{len(model.feature)} stumps, {len(names)} sequences, train acc {acc:.3f}"
@@ -59,5 +89,5 @@ def run(args) -> int:
         Path(args.sv).write_text(tm.sv_package(model))
     used = ", ".join(f"{tm.FEATURES[k]} x{int(n)}" for k, n in zip(*np.unique(model.feature, return_counts=True)))
     print(f"{len(smp.y)} samples ({int((smp.y == 1).sum())} obstacle) from {len(names)} sequences: "
-          f"{len(model.feature)} stumps ({used}), balanced training accuracy {acc:.3f} -> {args.output}")
+          f"{len(model.feature)} stumps ({used}), {weight}, bias {bias}, training accuracy {acc:.3f} -> {args.output}")
     return 0

@@ -26,6 +26,11 @@ from tarmac.models import texture as tm
 class Samples:
     x: np.ndarray      # N x 8 int64 features
     y: np.ndarray      # N, 1 = obstacle
+    #: ``weight="cells"``: the sequence of each sample (N) and, per sequence, the mass of the
+    #: population its samples were drawn from (G x 2: grid cells reading ground / obstacle
+    #: pixels); None: pixels, balanced
+    group: np.ndarray | None = None
+    mass: np.ndarray | None = None
 
 
 def frame_labels(seq, i: int, cam: str = "vis"):
@@ -57,21 +62,112 @@ def iter_frames(seq_dirs, cam: str | None = "vis"):
                 yield d, i, *frame_labels(seq, i, c)
 
 
-def collect(seq_dirs, per_frame: int = 20000, seed: int = 0) -> Samples:
-    """Balanced samples: up to ``per_frame // 2`` obstacle and as many ground pixels a frame."""
+def cell_counts(seq) -> dict:
+    """Per belt camera, an (H, W) int64 image: how many cells of the belt's default fetcher
+    table (``tarmac.belt.build_table``, both sources) read each pixel; 0 = a pixel the grid
+    never uses (sky, the far field, the vehicle's body)."""
+    from tarmac.belt.table import build_table
+    from tarmac.models.belt import ADDR_MASK, CAM_SHIFT, VALID_BIT
+    from tarmac.scene.occupancy import GridSpec
+
+    cams = tuple(c for c in seq.cameras if c.startswith("belt_"))
+    t = build_table(seq.calib, seq.T_vehicle_camera, seq.occupancy_spec or GridSpec(), cams)
+    w = t.words.reshape(-1).astype(np.int64)
+    w = w[(w & VALID_BIT) != 0]
+    out = {}
+    for k, c in enumerate(cams):
+        W, H = seq.calib[c].image_size
+        a = w[((w >> CAM_SHIFT) & 3) == k] & ADDR_MASK
+        out[c] = np.bincount(a, minlength=W * H)[:W * H].reshape(H, W)
+    return out
+
+
+def collect(seq_dirs, per_frame: int = 20000, seed: int = 0, weight: str = "pixels") -> Samples:
+    """Samples, up to ``per_frame // 2`` obstacle and as many ground pixels a frame (camera).
+
+    ``weight="pixels"``: drawn uniformly from each class (balanced). ``weight="cells"`` (belt
+    sequences): only pixels the occupancy grid reads (:func:`cell_counts`), each drawn with a
+    probability proportional to the number of cells that read it, so that the classifier is
+    trained on the ground the grid sees, as often as the grid sees it; the classes' cell
+    masses are kept (``Samples.mass``) for :func:`choose_bias`."""
+    from tarmac.scene.sequence import load_sequence
+
+    if weight not in ("pixels", "cells"):
+        raise ValueError(f"weight must be pixels or cells (got {weight!r})")
     rng = np.random.default_rng(seed)
-    xs, ys = [], []
-    for _, _, rgb, lab in iter_frames(seq_dirs, None):
-        f, full = tm.centred_features(rgb)
-        for cls in (0, 1):
-            idx = np.flatnonzero((lab.ravel() == cls) & full.ravel())
-            if len(idx) > per_frame // 2:
-                idx = rng.choice(idx, per_frame // 2, replace=False)
-            xs.append(f.reshape(-1, tm.N_FEATURES)[idx])
-            ys.append(np.full(len(idx), cls, np.int8))
+    xs, ys, gs = [], [], []
+    mass = np.zeros((len(seq_dirs), 2))
+    for g, d in enumerate(seq_dirs):
+        seq = load_sequence(d)
+        cams = colour_cameras(seq)
+        if weight == "cells":
+            if not all(c.startswith("belt_") for c in cams):
+                raise ValueError(f"{d}: weight cells needs a camera-belt sequence (tarmac scene --rig belt)")
+            counts = cell_counts(seq)
+        for c in cams:
+            for i in range(len(seq)):
+                rgb, lab = frame_labels(seq, i, c)
+                f, full = tm.centred_features(rgb)
+                ok = full.ravel()
+                if weight == "cells":
+                    ok = ok & (counts[c].ravel() > 0)
+                for cls in (0, 1):
+                    idx = np.flatnonzero((lab.ravel() == cls) & ok)
+                    k = min(len(idx), per_frame // 2)
+                    if weight == "cells" and len(idx):
+                        p = counts[c].ravel()[idx].astype(np.float64)
+                        mass[g, cls] += p.sum()
+                        idx = rng.choice(idx, k, replace=True, p=p / p.sum())
+                    elif len(idx) > k:
+                        idx = rng.choice(idx, k, replace=False)
+                    xs.append(f.reshape(-1, tm.N_FEATURES)[idx])
+                    ys.append(np.full(len(idx), cls, np.int8))
+                    gs.append(np.full(len(idx), g, np.int32))
     if not xs:
         raise ValueError("no labelled pixels in these sequences")
-    return Samples(np.concatenate(xs), np.concatenate(ys))
+    cells = weight == "cells"
+    return Samples(np.concatenate(xs), np.concatenate(ys), np.concatenate(gs) if cells else None,
+                   mass if cells else None)
+
+
+def choose_bias(model: tm.Model, samples: Samples, step: int = 256) -> int:
+    """The score threshold B (``score > B`` = obstacle) that maximises the mean over the
+    training sequences of the IoU of obstacle cells, each sample weighted by the cell mass it
+    stands for (``Samples.mass``): the grid's measure, not the balanced pixel accuracy AdaBoost
+    optimises; the mean over sequences keeps one weather (fog: low-contrast obstacles) from
+    being traded for the others. Multiples of ``step`` within the scores' range; ties: the
+    smallest."""
+    if samples.mass is None:
+        raise ValueError("choose_bias needs samples drawn with weight='cells'")
+    sc = tm.score(samples.x, model)
+    y1 = samples.y == 1
+    g = samples.group
+    n = np.zeros((len(samples.mass), 2))
+    np.add.at(n, (g, y1.astype(int)), 1)
+    w = samples.mass[g, y1.astype(int)] / np.maximum(n[g, y1.astype(int)], 1)
+    has = samples.mass[:, 1] > 0          # sequences without obstacle cells have no IoU
+    best, best_iou = 0, -1.0
+    lo, hi = int(sc.min()) // step * step - step, int(sc.max()) // step * step + step
+    G = len(samples.mass)
+    for b in range(lo, hi + 1, step):
+        p = sc > b
+        tp = np.bincount(g[p & y1], w[p & y1], G)
+        fp = np.bincount(g[p & ~y1], w[p & ~y1], G)
+        fn = np.bincount(g[~p & y1], w[~p & y1], G)
+        den = tp + fp + fn
+        iou = float(np.mean(np.where(den > 0, tp / np.maximum(den, 1e-30), 0.0)[has])) if has.any() else 0.0
+        if iou > best_iou + 1e-12:
+            best, best_iou = b, iou
+    return best
+
+
+def with_bias(model: tm.Model, b: int) -> tm.Model:
+    """The same model deciding ``score > b``: -b folded into both weights of stump 0 (the
+    core's rule stays ``score > 0``)."""
+    le, gt = model.le.copy(), model.gt.copy()
+    le[0] -= b
+    gt[0] -= b
+    return tm.Model(model.feature, model.threshold, le, gt, dict(model.meta, bias=int(b)))
 
 
 def fit(samples: Samples, n_stumps: int = tm.MAX_STUMPS, seed: int = 0):

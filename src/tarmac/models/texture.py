@@ -249,6 +249,12 @@ def default_model() -> Model:
     return load_model(Path(__file__).with_name("texture_default.json"))
 
 
+def belt_model() -> Model:
+    """The camera belt's stumps (``src/tarmac/models/texture_belt.json``: ``tarmac train-ground
+    --weight cells`` on belt sequences, docs/belt.md); an RTL build takes them as ``STUMPS``."""
+    return load_model(Path(__file__).with_name("texture_belt.json"))
+
+
 def sv_package(model: Model | None = None) -> str:
     """``rtl/texture/tarmac_texture_pkg.sv``: the tables and the default stumps."""
     model = default_model() if model is None else model
