@@ -190,7 +190,12 @@ def main():
     for w, n, p, r, f, pf, rf, ff in rows:
         lines.append(f"| {w} | {n} | {p:.3f} | {r:.3f} | {f:.3f} | {pf:.3f} | {rf:.3f} | {ff:.3f} |")
     lines += ["", f"Integer model and float reference agree on {100 * np.mean(agree):.2f} % of the pixels "
-              f"(mean over {len(agree)} test frames).", ""]
+              f"(mean over {len(agree)} test frames).", "",
+              "These are the car rig's front-camera stumps (the core's built-in ones). On the camera belt they "
+              "fail (grid IoU 0.04); the belt's stumps, trained for the grid (`tarmac train-ground --weight cells "
+              "--bias auto`), and their grid IoU per weather: `bench/belt_texture.py` → `texture_belt.md`; "
+              "cluster shade / prominence, measured as extra features: `bench/texture_cluster.py` → "
+              "`texture_cluster.md`.", ""]
     if not args.no_ipm:
         lines += ["## Against the IPM detector, same frames", "", IPM_TEXT, ""]
         lines += ipm_compare(root, model) + ["", IPM_NOTE, ""]

@@ -119,3 +119,25 @@ def test_train_ground_cli(tmp_path):
     m = tm.load_model(out)
     assert 1 <= len(m.feature) <= 8
     assert m.meta["train_accuracy"] > 0.7
+
+
+def test_cluster_features_exact():
+    """Cluster shade / prominence (not in the core): the integer expansions equal the central
+    moments of the window's pair sums, computed directly in exact rationals."""
+    from fractions import Fraction
+
+    from tarmac.eval.texture import cluster_features
+
+    rng = np.random.default_rng(8)
+    rgb = rng.integers(0, 256, (14, 17, 3), dtype=np.uint8)
+    rgb[2:9, 3:12] = (200, 40, 40)
+    cf = cluster_features(rgb)
+    _, full = tm.centred_features(rgb)
+    q = tm.lab8(rgb)[..., 0].astype(np.int64) >> 3
+    for yc, xc in [(3, 4), (6, 8), (9, 12), (5, 6)]:
+        assert full[yc, xc]
+        s = [int(q[y, x] + q[y, x - 1]) for y in range(yc - 3, yc + 5) for x in range(xc - 3, xc + 5)]
+        mu = Fraction(sum(s), 64)
+        m3 = sum((Fraction(v) - mu) ** 3 for v in s) / 64
+        m4 = sum((Fraction(v) - mu) ** 4 for v in s) / 64
+        assert cf[yc, xc, 0] == (m3 * 64 ** 3) // 128 and cf[yc, xc, 1] == (m4 * 64 ** 4) // 2 ** 18

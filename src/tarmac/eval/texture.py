@@ -256,3 +256,33 @@ def pr(mask: np.ndarray, lab: np.ndarray) -> tuple[int, int, int]:
     fp = int((m & (lab == 0)).sum())
     fn = int((~m & (lab == 1)).sum())
     return tp, fp, fn
+
+
+# ---------------------------------------------------------------- cluster shade / prominence
+
+def cluster_features(rgb: np.ndarray) -> np.ndarray:
+    """Unser's cluster shade and prominence of every centred window (H x W x 2 int64, aligned
+    as :func:`tarmac.models.texture.centred_features`), in integers, exactly, from the window
+    moments S_k = sum s^k (k = 1 ... 4) of the pair sums s (n = 64 pairs; 2 mu = S1 / n):
+
+    * shade: ``n^3 sum (s - 2mu)^3 / n = n^2 S3 - 3 n S1 S2 + 2 S1^3`` (|.| < 2^33), floor-shifted
+      right by 7: ``2^11 x`` the attribute, signed 27 bits;
+    * prominence: ``n^4 sum (s - 2mu)^4 / n = n^3 S4 - 4 n^2 S1 S3 + 6 n S1^2 S2 - 3 S1^4``
+      (0 ... < 2^44), shifted right by 18: ``2^6 x`` the attribute, 26 bits.
+
+    Not in the core (docs/cores/texture.md: what they are worth, what they would cost)."""
+    lab = tm.lab8(rgb).astype(np.int64)
+    q = lab[..., 0] >> 3
+    ql = np.zeros_like(q)
+    ql[:, 1:] = q[:, :-1]
+    s = q + ql
+    s[:, 0] = 0
+    S1, S2, S3, S4 = (tm._box_rows_cols(s ** k, tm.WIN) for k in (1, 2, 3, 4))
+    shade = (4096 * S3 - 192 * S1 * S2 + 2 * S1 ** 3) >> 7
+    prom = (262144 * S4 - 16384 * S1 * S3 + 384 * S1 * S1 * S2 - 3 * S1 ** 4) >> 18
+    f = np.stack([shade, prom], -1)
+    out = np.zeros_like(f)
+    h, w = f.shape[:2]
+    if h > tm.RADIUS and w > tm.RADIUS:
+        out[:h - tm.RADIUS, :w - tm.RADIUS] = f[tm.RADIUS:, tm.RADIUS:]
+    return out
