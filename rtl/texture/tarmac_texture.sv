@@ -233,19 +233,19 @@ module tarmac_texture #(
 
   // ------------------------------------------------------------------ back (enable adv)
   // flags per stage: valid, user, last, full
-  logic [9:0] bv_q;
-  logic [3:0] bf_q [10];   // {user, last, full, -}
+  logic [10:0] bv_q;
+  logic [3:0]  bf_q [11];  // {user, last, full, -}
   always_ff @(posedge clk) begin
     if (rst) begin
       bv_q <= '0;
     end else if (adv) begin
-      bv_q <= {bv_q[8:0], win_valid};
+      bv_q <= {bv_q[9:0], win_valid};
     end
   end
   always_ff @(posedge clk) begin
     if (adv) begin
       bf_q[0] <= {win_user, win_last, win_full && (win_x != XW'(7)), 1'b0};
-      for (int k = 1; k < 10; k++) bf_q[k] <= bf_q[k-1];
+      for (int k = 1; k < 11; k++) bf_q[k] <= bf_q[k-1];
     end
   end
 
@@ -355,19 +355,19 @@ module tarmac_texture #(
     end
   end
 
-  // b5: S1 = 64 h + l: 64 S2 - l^2, h^2, h l (squares from the table, h l by shifts and adds;
-  // no multiplier), scaled D2
+  // b5: S1 = 64 h + l: 64 S2 - l^2, h^2 (squares from the table), h l in two halves of three
+  // conditional adds each (no multiplier; six chained adds in one clock: ECP5 80 MHz), D2 << 6
   logic [23:0] s2s_q;
   logic [11:0] hh5_q;
-  logic [11:0] hl5_q;
-  logic [11:0] hl;
+  logic [8:0]  hlo5_q, hhi5_q;
+  logic [8:0]  hlo, hhi;
   logic [5:0]  s1h, s1l;
   logic [21:0] d2s_q;
   assign s1h = s1_q[11:6];
   assign s1l = s1_q[5:0];
   always_comb begin
-    hl = '0;
-    for (int k = 0; k < 6; k++) if (s1l[k]) hl = hl + (W12'(s1h) << k);
+    hlo = (s1l[0] ? W9'(s1h) : 9'd0) + (s1l[1] ? W9'(s1h) << 1 : 9'd0) + (s1l[2] ? W9'(s1h) << 2 : 9'd0);
+    hhi = (s1l[3] ? W9'(s1h) : 9'd0) + (s1l[4] ? W9'(s1h) << 1 : 9'd0) + (s1l[5] ? W9'(s1h) << 2 : 9'd0);
   end
   logic [13:0] ls5_q, as5_q, bs5_q, hs5_q;
   logic [11:0] s15_q;
@@ -376,7 +376,8 @@ module tarmac_texture #(
     if (adv) begin
       s2s_q <= {s2_q, 6'd0} - W24'(SQ[12*s1l +: 12]);
       hh5_q <= SQ[12*s1h +: 12];
-      hl5_q <= hl;
+      hlo5_q <= hlo;
+      hhi5_q <= hhi;
       d2s_q <= {d2_q, 6'd0};
       ls5_q <= ls_q;
       as5_q <= as_q;
@@ -384,6 +385,27 @@ module tarmac_texture #(
       hs5_q <= hs_q;
       s15_q <= s1_q;
       d25_q <= d2_q;
+    end
+  end
+
+  // b5b: 64 S2 - l^2 - 4096 h^2, h l = hlo + 8 hhi (one add each)
+  logic [23:0] x5b_q;
+  logic [11:0] hl5b_q;
+  logic [21:0] d2s5b_q;
+  logic [13:0] ls5b_q, as5b_q, bs5b_q, hs5b_q;
+  logic [11:0] s15b_q;
+  logic [15:0] d25b_q;
+  always_ff @(posedge clk) begin
+    if (adv) begin
+      x5b_q   <= s2s_q - {hh5_q, 12'd0};
+      hl5b_q  <= W12'(hlo5_q) + (W12'(hhi5_q) << 3);
+      d2s5b_q <= d2s_q;
+      ls5b_q  <= ls5_q;
+      as5b_q  <= as5_q;
+      bs5b_q  <= bs5_q;
+      hs5b_q  <= hs5_q;
+      s15b_q  <= s15_q;
+      d25b_q  <= d25_q;
     end
   end
 
@@ -395,14 +417,14 @@ module tarmac_texture #(
   logic [15:0] d26_q;
   always_ff @(posedge clk) begin
     if (adv) begin
-      c2_q   <= s2s_q - {hh5_q, 12'd0} - {5'd0, hl5_q, 7'd0};   // 64 S2 - S1^2
-      d2s6_q <= d2s_q;
-      ls6_q  <= ls5_q;
-      as6_q  <= as5_q;
-      bs6_q  <= bs5_q;
-      hs6_q  <= hs5_q;
-      s16_q  <= s15_q;
-      d26_q  <= d25_q;
+      c2_q   <= x5b_q - {5'd0, hl5b_q, 7'd0};   // 64 S2 - S1^2
+      d2s6_q <= d2s5b_q;
+      ls6_q  <= ls5b_q;
+      as6_q  <= as5b_q;
+      bs6_q  <= bs5b_q;
+      hs6_q  <= hs5b_q;
+      s16_q  <= s15b_q;
+      d26_q  <= d25b_q;
     end
   end
   logic signed [W27-1:0] feat_q [8];
@@ -466,7 +488,7 @@ module tarmac_texture #(
   logic signed [20:0] total;
   assign total = W21'(half_q[0]) + W21'(half_q[1]);
   logic [7:0] cls;
-  assign cls = (bf_q[9][1] && total > 0) ? 8'd1 : 8'd0;
+  assign cls = (bf_q[10][1] && total > 0) ? 8'd1 : 8'd0;
 
   logic [9:0] out_word;
   tarmac_skid_buffer #(
@@ -474,8 +496,8 @@ module tarmac_texture #(
   ) u_out (
     .clk           (clk),
     .rst           (rst),
-    .s_axis_tdata  ({bf_q[9][3], bf_q[9][2], cls}),
-    .s_axis_tvalid (bv_q[9]),
+    .s_axis_tdata  ({bf_q[10][3], bf_q[10][2], cls}),
+    .s_axis_tvalid (bv_q[10]),
     .s_axis_tready (adv),
     .m_axis_tdata  (out_word),
     .m_axis_tvalid (m_axis_tvalid),
@@ -487,7 +509,7 @@ module tarmac_texture #(
   assign m_axis_tuser = out_word[9];
 
   logic unused;
-  assign unused = ^{win_eof, win_w, win_h, win_y, win_cfg, bf_q[9][0], win, tsum[0][11:0],
+  assign unused = ^{win_eof, win_w, win_h, win_y, win_cfg, bf_q[10][0], win, tsum[0][11:0],
                    tsum[1][11:0], tsum[2][11:0], lsh[27:8], ash[24:8], bsh[24:8]};
 
 endmodule
