@@ -52,7 +52,6 @@ module tarmac_texture #(
   localparam int W27 = 27;
   localparam int W6  = 6;
   localparam int W9  = 9;
-  localparam int W10 = 10;
   localparam int W11 = 11;
   localparam int W13 = 13;
   localparam int W15 = 15;
