@@ -169,3 +169,56 @@ def rigid_addresses(q: np.ndarray, out_shape, src_shape) -> np.ndarray:
     sc, sr = (X + (1 << 15)) >> 16, (Y + (1 << 15)) >> 16
     ok = (sc >= 0) & (sc < sw) & (sr >= 0) & (sr < sh)
     return np.where(ok, ADDR_VALID | (sr << 12) | sc, 0).astype(np.int64)
+
+
+#: Camera-enable mask of the fetcher/combiner core: bit k set when camera k has an image.
+CAM_ALL = 0xF
+
+
+def pack_classified(classified) -> tuple[np.ndarray, int]:
+    """The four classified images as the fetcher core's image stream takes them: one (H, W)
+    word per pixel position, bit k = camera k's pixel is an obstacle (``!= 0``), and the
+    camera-enable mask (bit k clear for a missing camera, None). The cameras present must
+    share one size (the belt's do; the core stores them side by side)."""
+    present = [np.asarray(c) for c in classified if c is not None]
+    if not present or len(classified) > 4:
+        raise TarmacError("belt fetch: one to four classified images, at least one present")
+    shape = present[0].shape
+    if any(c.ndim != 2 or c.shape != shape or c.dtype != np.uint8 for c in present):
+        raise TarmacError("belt fetch: the classified images must be uint8 (H, W) of one size")
+    words = np.zeros(shape, np.int64)
+    en = 0
+    for k, c in enumerate(classified):
+        if c is not None:
+            words |= (np.asarray(c) != 0).astype(np.int64) << (8 * k)
+            en |= 1 << k
+    return words, en
+
+
+def fetch_core(table_words: np.ndarray, pixels: np.ndarray, cam_en: int, pix_n: int,
+               l_occ: int = L_OCC, l_free: int = L_FREE) -> np.ndarray:
+    """Golden model of the fetcher/combiner core ``tarmac_belt_fetch`` on what its ports see.
+
+    ``table_words``: (N, 2) uint32, the table beats of one grid frame (primary, secondary);
+    ``pixels``: (M,) int, the image beats of the frame loaded before it in arrival order, lane
+    k (bits ``8k+7:8k``) camera k's pixel (nonzero = obstacle); ``cam_en``: the mask captured
+    at that image's SOF; ``pix_n``: the core's image store (``PIX_N`` pixels per camera):
+    beats beyond it are not stored. The arithmetic is :func:`fetch_combine`'s (the same
+    kernel): every enabled camera holds the first ``min(M, pix_n)`` pixels, a disabled one
+    none, so a source reads as no source unless its camera is enabled and its address is
+    below the stored count. Returns (N,) int8.
+    """
+    w = np.ascontiguousarray(table_words, np.uint32).reshape(-1, 2)
+    if not (-64 <= l_free <= 0 <= l_occ <= 63):
+        raise TarmacError("belt: L_OCC must be in 0..63 and L_FREE in -64..0 (two sources fit in int8)")
+    p = np.asarray(pixels, np.int64).ravel()[:pix_n]
+    n = max(p.size, 1)
+    planes = np.zeros((4, n), np.uint8)
+    sizes = np.zeros(4, np.int64)
+    for k in range(4):
+        if cam_en >> k & 1:
+            planes[k, :p.size] = ((p >> (8 * k)) & 0xFF) != 0
+            sizes[k] = p.size
+    out = np.empty(w.shape[0], np.int8)
+    _fetch_combine(w, planes, sizes, int(l_occ), int(l_free), out)
+    return out
