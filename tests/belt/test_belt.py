@@ -97,15 +97,18 @@ def test_belt_ipm_detector_runs(belt_seq, tmp_path):
 
 @pytest.mark.rtl
 def test_belt_backend_rtl_equals_model(belt_seq, tmp_path):
-    """--backend rtl: the accumulation through the simulated tarmac_belt_accum, same grids."""
+    """--backend rtl: the fetch/combine and the accumulation through the simulated
+    tarmac_belt_fetch and tarmac_belt_accum, same measurements and grids."""
     from tarmac.belt import BeltSettings, run_belt
 
     for b in ("model", "rtl"):
         run_belt(belt_seq, tmp_path / b, BeltSettings(detector="truth", backend=b, frames=(0, 2), gif=False),
                  progress=False)
     for i in range(2):
-        assert np.array_equal(np.load(tmp_path / "model" / "grid" / f"{i:06d}.npy"),
-                              np.load(tmp_path / "rtl" / "grid" / f"{i:06d}.npy"))
+        for d in ("measure", "grid"):
+            assert np.array_equal(np.load(tmp_path / "model" / d / f"{i:06d}.npy"),
+                                  np.load(tmp_path / "rtl" / d / f"{i:06d}.npy"))
+    assert np.load(tmp_path / "model" / "measure" / "000001.npy").any()
 
 
 def test_belt_texture_detector_default_stumps_and_training_cameras(belt_seq, tmp_path):

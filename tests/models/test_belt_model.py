@@ -38,6 +38,30 @@ def test_fetch_combine_matches_reference():
     assert set(np.unique(got)) <= {0, -6, 14, -12, 8, 28}
 
 
+def test_fetch_core_is_fetch_combine_on_what_the_core_stores():
+    """The core's model (flattened image beats, enable mask, store size) against the plain
+    reference: packed images equal fetch_combine; a store smaller than the image keeps its
+    first pix_n pixels; a disabled camera is no source."""
+    rng = np.random.default_rng(2)
+    planes = [(rng.random((9, 11)) < 0.3).astype(np.uint8) * np.uint8(rng.integers(1, 256)) for _ in range(4)]
+    planes[1] = None
+    words = np.where(rng.random((15, 13, 2)) < 0.8, 1 << 31, 0) | (rng.integers(0, 4, (15, 13, 2)) << 28) \
+        | rng.integers(0, 110, (15, 13, 2))
+    words = words.astype(np.uint32)
+    packed, en = bm.pack_classified(planes)
+    assert en == 0b1101 and packed.shape == (9, 11)
+    got = bm.fetch_core(words.reshape(-1, 2), packed.ravel(), en, 99).reshape(15, 13)
+    assert np.array_equal(got, bm.fetch_combine(words, planes))
+    assert np.array_equal(got, _ref_fetch(words, planes))
+    small = bm.fetch_core(words.reshape(-1, 2), packed.ravel(), en, 40).reshape(15, 13)
+    cut = [None if p is None else p.ravel()[:40] for p in planes]
+    assert np.array_equal(small, _ref_fetch(words, cut))
+    none = bm.fetch_core(words.reshape(-1, 2), packed.ravel(), 0, 99)
+    assert not none.any()
+    with pytest.raises(TarmacError, match="one size"):
+        bm.pack_classified([planes[0], np.zeros((3, 3), np.uint8)])
+
+
 def test_one_source_table_is_the_thesis_fetcher():
     img = np.array([[0, 1], [1, 0]], np.uint8)
     words = np.zeros((1, 4, 2), np.uint32)

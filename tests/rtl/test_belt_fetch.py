@@ -21,6 +21,7 @@ from tarmac.sim.video_tb import In, Out, VideoTB, unpack_lanes
 pytestmark = pytest.mark.rtl
 
 PIX_N = 64   # the test_p64 store
+LATENCY = 3  # clocks, datasheet
 
 
 def tb(lead: int = 1, config="p64", status_after: str = "each") -> VideoTB:
@@ -89,9 +90,13 @@ def _random_frames(stalls, seed):
         ph = res.watch["fetch_phase"]
         rises = ph[ph[:, 1] == 1, 0]
         assert (rises - res.sof_cycles["s_img_axis"] == np.array(loads)).all(), (rises, res.sof_cycles)
+    if all(s == "none" for s in stalls):
+        # latency: table SOF handshake to its output beat
+        lat = res.cycles["m_axis"][:, 0] - res.sof_cycles["s_tab_axis"]
+        assert (lat == LATENCY).all(), lat
 
 
-MIXES = SMOKE3 + [("periodic", "periodic", "periodic"), ("none", "random", "periodic"), ("random", "none", "random")]
+MIXES = SMOKE3 + [("none", "random", "periodic"), ("random", "none", "random")]
 
 
 @pytest.mark.parametrize("stalls", MIXES, ids=stall_id)
@@ -152,8 +157,8 @@ def pack(tab):
     return t[..., 0] | (t[..., 1] << 32)
 
 
-@pytest.mark.parametrize("stalls,lead", [(("none", "none", "none"), 0), (("random", "none", "random"), 1),
-                                         (("none", "periodic", "none"), 0)], ids=lambda v: str(v))
+@pytest.mark.parametrize("stalls,lead", [(("none", "none", "none"), 0), (("random", "periodic", "random"), 1)],
+                         ids=lambda v: str(v))
 def test_tiny_frames_settings_per_frame(stalls, lead):
     rng = np.random.default_rng(21)
     t, want = tb(lead=lead), []

@@ -159,9 +159,19 @@ def mosaic(images: list, classified: list, height: int) -> np.ndarray:
     return cv2.resize(m, (int(round(m.shape[1] * height / m.shape[0])), height), interpolation=cv2.INTER_AREA)
 
 
+def _fetch(words, classified, l_occ: int, l_free: int, backend: str):
+    """Stage 1 on the model or on the simulated ``tarmac_belt_fetch`` (the four classified
+    images loaded into its block RAM, the table streamed through it)."""
+    from tarmac import stages
+
+    out, _ = stages.run("belt_fetch", {"table": words, "classified": classified},
+                        {"l_occ": int(l_occ), "l_free": int(l_free)}, backend=backend)
+    return out
+
+
 def _accumulate(acc, m, backend: str):
-    """Stage 3 on the model or on the simulated ``tarmac_belt_accum`` (the fetcher/combiner and
-    the rigid fetch have no RTL: they always run on the model)."""
+    """Stage 3 on the model or on the simulated ``tarmac_belt_accum`` (the rigid fetch has no
+    memory reader in RTL: it always runs on the model)."""
     from tarmac import stages
 
     out, _ = stages.run("belt_accum", {"grid": np.ascontiguousarray(acc, np.int8), "meas": np.ascontiguousarray(m, np.int8)},
@@ -215,7 +225,7 @@ def run_belt(seq_dir, out_dir, settings: BeltSettings = BeltSettings(), *, progr
         t0 = time.perf_counter()
         classified = [det(i, c, img) for c, img in zip(cams, images)]
         t1 = time.perf_counter()
-        m = bm.fetch_combine(table.words, classified, s.l_occ, s.l_free) if any(c is not None for c in classified) \
+        m = _fetch(table.words, classified, s.l_occ, s.l_free, s.backend) if any(c is not None for c in classified) \
             else np.zeros(spec.shape, np.int8)
         if s.frame == "world":
             q = bm.quantize_rigid(rigid_map(wspec, spec, np.linalg.inv(planar(poses[i]))))

@@ -13,8 +13,9 @@ Writes ``OUT_DIR/grid/NNNNNN.{png,npy}`` (accumulated int8 log-odds, 1/16 nat),
 ``OUT_DIR/measure/NNNNNN.npy`` (this frame's measurement, robot frame),
 ``OUT_DIR/picture/NNNNNN.png`` (cameras + grid, like the thesis's Fig. 5.21),
 ``OUT_DIR/belt.gif`` and ``OUT_DIR/metrics.json`` (grid IoU per frame and accumulated, when
-the sequence has ``truth/occupancy/``). ``--backend rtl`` runs the accumulation through the
-simulated ``tarmac_belt_accum`` core; the fetcher and the frame change have no RTL yet.
+the sequence has ``truth/occupancy/``). ``--backend rtl`` runs the fetcher/combiner and the
+accumulation through the simulated ``tarmac_belt_fetch`` and ``tarmac_belt_accum`` cores; the
+frame change's grid read has no RTL yet and runs on the model.
 """
 
 from __future__ import annotations
@@ -30,8 +31,8 @@ def register(sub):
                    help="per-camera ground/obstacle classification (default texture)")
     p.add_argument("--model", default=None, metavar="MODEL.json", help="texture: the trained classifier (default: the stumps built into the RTL core)")
     p.add_argument("--frame", choices=("robot", "world"), default="robot", help="frame of the accumulated grid")
-    p.add_argument("--backend", choices=("model", "rtl"), default="model", help="accumulation on the model (default) or the simulated tarmac_belt_accum RTL "
-                        "(the fetcher and the frame change have no RTL and run on the model)")
+    p.add_argument("--backend", choices=("model", "rtl"), default="model", help="fetch/combine and accumulation on the model (default) or the simulated "
+                        "tarmac_belt_fetch and tarmac_belt_accum RTL (the frame change runs on the model)")
     p.add_argument("--pose", choices=("odometry", "truth"), default="odometry",
                    help="motion from the wheel odometry (default) or the ground-truth poses")
     p.add_argument("--sources", type=int, choices=(1, 2), default=2,

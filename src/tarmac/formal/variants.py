@@ -29,6 +29,7 @@ _FIFO = "tarmac_sync_fifo.sv"
 _THRESH = "tarmac_threshold.sv"
 _WINDOW = "tarmac_window.sv"
 _BELT_RIGID = "tarmac_belt_rigid.sv"
+_BELT_FETCH = "tarmac_belt_fetch.sv"
 _JOIN2 = "tarmac_join2.sv"  # the join of ipm_diff and belt_accum
 _REMAP = ""  # whichever remap source holds the line (the core is being split into files)
 
@@ -86,6 +87,16 @@ VARIANTS: tuple[Variant, ...] = (
             "core must drop",
             (Patch(_BELT_RIGID, "      v1_q <= s_axis_tvalid && keep;",
                    "      v1_q <= s_axis_tvalid;"),)),
+    Variant("early_fetch", "belt_fetch", "d14", "geom",
+            "the image load ends one line early: the table is read while the image's last "
+            "line is still to come (and that line's beats wait for the next load)",
+            (Patch(_BELT_FETCH, "(13'(irow) + 13'd1 >= 13'(img_h))",
+                   "(13'(irow) + 13'd2 >= 13'(img_h))"),)),
+    Variant("presof_cells", "belt_fetch", "d14", "count",
+            "table beats taken before the frame's SOF go down the pipeline: cells for input "
+            "the core must drop",
+            (Patch(_BELT_FETCH, "      v1_q <= s_tab_axis_tvalid && fetch_q && tab_keep;",
+                   "      v1_q <= s_tab_axis_tvalid && fetch_q;"),)),
     Variant("long_line", "remap", "w8h4n8", "geom",
             "output lines of W + 1 beats (tlast one column late)",
             (Patch(_REMAP, "assign eol_px     = (ox_q == cur_wm1_q);",

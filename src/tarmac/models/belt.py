@@ -186,13 +186,13 @@ def pack_classified(classified) -> tuple[np.ndarray, int]:
     shape = present[0].shape
     if any(c.ndim != 2 or c.shape != shape or c.dtype != np.uint8 for c in present):
         raise TarmacError("belt fetch: the classified images must be uint8 (H, W) of one size")
-    words = np.zeros(shape, np.int64)
+    lanes = np.zeros((*shape, 4), np.uint8)
     en = 0
     for k, c in enumerate(classified):
         if c is not None:
-            words |= (np.asarray(c) != 0).astype(np.int64) << (8 * k)
+            np.not_equal(c, 0, out=lanes[..., k], casting="unsafe")
             en |= 1 << k
-    return words, en
+    return lanes.view("<u4")[..., 0].astype(np.int64), en
 
 
 def fetch_core(table_words: np.ndarray, pixels: np.ndarray, cam_en: int, pix_n: int,
@@ -211,14 +211,11 @@ def fetch_core(table_words: np.ndarray, pixels: np.ndarray, cam_en: int, pix_n: 
     w = np.ascontiguousarray(table_words, np.uint32).reshape(-1, 2)
     if not (-64 <= l_free <= 0 <= l_occ <= 63):
         raise TarmacError("belt: L_OCC must be in 0..63 and L_FREE in -64..0 (two sources fit in int8)")
-    p = np.asarray(pixels, np.int64).ravel()[:pix_n]
-    n = max(p.size, 1)
-    planes = np.zeros((4, n), np.uint8)
-    sizes = np.zeros(4, np.int64)
-    for k in range(4):
-        if cam_en >> k & 1:
-            planes[k, :p.size] = ((p >> (8 * k)) & 0xFF) != 0
-            sizes[k] = p.size
+    p = np.asarray(pixels).ravel()[:pix_n]
+    lanes = np.ascontiguousarray(p.astype("<u4")).view(np.uint8).reshape(-1, 4)  # lane k = camera k
+    planes = np.zeros((4, max(p.size, 1)), np.uint8)
+    planes[:, :p.size] = lanes.T != 0
+    sizes = np.array([p.size if cam_en >> k & 1 else 0 for k in range(4)], np.int64)
     out = np.empty(w.shape[0], np.int8)
     _fetch_combine(w, planes, sizes, int(l_occ), int(l_free), out)
     return out
