@@ -19,7 +19,8 @@
 // In each phase, beats before its port's SOF are dropped (err_sof); a SOF inside an
 // unfinished frame restarts it (err_sof); image beats beyond PIX_N are not stored (err_ovf).
 // Golden model: tarmac.models.belt.fetch_core (the kernel of fetch_combine). One cell per
-// clock, latency 3 clocks (read, combine, output slice); one pixel per clock while loading.
+// clock, latency 4 clocks (read, pixel select, sum, output slice); one pixel per clock while
+// loading.
 module tarmac_belt_fetch #(
   parameter int PIX_N = 76800,                  // pixels per camera image (block RAM depth)
   parameter int AW    = $clog2(PIX_N)           // derived: pixel address width
@@ -201,11 +202,10 @@ module tarmac_belt_fetch #(
     end
   end
 
-  // ---- stage 2: evidence of each source, the sum
-  logic              v2_q, u2_q, l2_q;
-  logic signed [7:0] sum2_q, e0, e1;
-  assign e0 = !ok0_q ? 8'sd0 : rd0[cam0_q] ? $signed({2'b00, occ1_q}) : $signed({free1_q[6], free1_q});
-  assign e1 = !ok1_q ? 8'sd0 : rd1[cam1_q] ? $signed({2'b00, occ1_q}) : $signed({free1_q[6], free1_q});
+  // ---- stage 2: each source's pixel (the store's read-out multiplexer, then the camera bit)
+  logic       v2_q, u2_q, l2_q, ok0_2q, ok1_2q, px0_2q, px1_2q;
+  logic [5:0] occ2_q;
+  logic [6:0] free2_q;
   always_ff @(posedge clk) begin
     if (rst) begin
       v2_q <= 1'b0;
@@ -215,9 +215,34 @@ module tarmac_belt_fetch #(
   end
   always_ff @(posedge clk) begin
     if (adv) begin
-      sum2_q <= e0 + e1;
-      u2_q   <= u1_q;
-      l2_q   <= l1_q;
+      px0_2q  <= rd0[cam0_q];
+      px1_2q  <= rd1[cam1_q];
+      ok0_2q  <= ok0_q;
+      ok1_2q  <= ok1_q;
+      occ2_q  <= occ1_q;
+      free2_q <= free1_q;
+      u2_q    <= u1_q;
+      l2_q    <= l1_q;
+    end
+  end
+
+  // ---- stage 3: evidence of each source, the sum
+  logic              v3_q, u3_q, l3_q;
+  logic signed [7:0] sum3_q, e0, e1;
+  assign e0 = !ok0_2q ? 8'sd0 : px0_2q ? $signed({2'b00, occ2_q}) : $signed({free2_q[6], free2_q});
+  assign e1 = !ok1_2q ? 8'sd0 : px1_2q ? $signed({2'b00, occ2_q}) : $signed({free2_q[6], free2_q});
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      v3_q <= 1'b0;
+    end else if (adv) begin
+      v3_q <= v2_q;
+    end
+  end
+  always_ff @(posedge clk) begin
+    if (adv) begin
+      sum3_q <= e0 + e1;
+      u3_q   <= u2_q;
+      l3_q   <= l2_q;
     end
   end
 
@@ -227,8 +252,8 @@ module tarmac_belt_fetch #(
   ) u_out (
     .clk           (clk),
     .rst           (rst),
-    .s_axis_tdata  ({u2_q, l2_q, sum2_q}),
-    .s_axis_tvalid (v2_q),
+    .s_axis_tdata  ({u3_q, l3_q, sum3_q}),
+    .s_axis_tvalid (v3_q),
     .s_axis_tready (adv),
     .m_axis_tdata  (out_word),
     .m_axis_tvalid (m_axis_tvalid),

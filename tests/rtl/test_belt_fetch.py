@@ -21,7 +21,7 @@ from tarmac.sim.video_tb import In, Out, VideoTB, unpack_lanes
 pytestmark = pytest.mark.rtl
 
 PIX_N = 64   # the test_p64 store
-LATENCY = 3  # clocks, datasheet
+LATENCY = 4  # clocks, datasheet
 
 
 def tb(lead: int = 1, config="p64", status_after: str = "each") -> VideoTB:
