@@ -20,11 +20,12 @@ from tarmac.sim.video_tb import In, Out, VideoTB, unpack_lanes
 
 pytestmark = pytest.mark.rtl
 
-PIX_N = 64   # the test_p64 store
+PIX_N = 19200  # the test_p19200 store (the belt fixture's 160 x 120 cameras: one build with
+               # tarmac belt --backend rtl in tests/belt)
 LATENCY = 4  # clocks, datasheet
 
 
-def tb(lead: int = 1, config="p64", status_after: str = "each") -> VideoTB:
+def tb(lead: int = 1, config="p19200", status_after: str = "each") -> VideoTB:
     return VideoTB("belt_fetch", config,
                    inputs=[In("s_img_axis", lanes=4, bits=8, cfg_lead=lead, cfg_scramble=True),
                            In("s_tab_axis", lanes=2, bits=32, cfg_lead=lead, cfg_scramble=True)],
@@ -120,9 +121,11 @@ def test_malformed_frames(stalls):
     stray = np.array([[int(v), 0, 0] for v in table(rng, 1, 2, 16).ravel()[:2]])
     t.beats(np.concatenate([stray, frames_to_beats(pack(tab))]), tab_cfg(3), port="s_tab_axis").expect(3, 5)
     want.append(model(tab, pixels(img), 0xF))
-    # 1: an image of 9 x 8 = 72 pixels into a 64-pixel store (the last 8 are not stored)
-    img, tab = image(rng, 9, 8), table(rng, 4, 4, 80)
-    t.frame(img, img_cfg(9), port="s_img_axis").frame(tab, tab_cfg(4), port="s_tab_axis").expect(4, 4)
+    # 1: an image of 121 x 160 = 19 360 pixels into the 19 200-pixel store (the last 160 are not
+    #    stored), the table reading around the store's end
+    img, tab = image(rng, 121, 160), table(rng, 6, 8, 16)
+    tab = (tab & ~0x3FFFFF) | rng.integers(PIX_N - 100, PIX_N + 160, tab.shape)
+    t.frame(img, img_cfg(121), port="s_img_axis").frame(tab, tab_cfg(6), port="s_tab_axis").expect(6, 8)
     want.append(model(tab, pixels(img), 0xF))
     # 2: an image restarted by a SOF after 3 of its 5 lines: the second one counts
     part, img, tab = image(rng, 3, 8), image(rng, 5, 8), table(rng, 5, 6, 44)
@@ -194,7 +197,7 @@ def test_equals_fetch_combine_on_a_belt_like_table():
 def test_full_size_frames(stalls3):
     """Two 120 x 160 images (four cameras) and 100 x 100 tables."""
     rng = np.random.default_rng(41)
-    t, want = tb(config={"PIX_N": 19200}), []
+    t, want = tb(), []
     for k in range(2):
         img, tab = image(rng, 120, 160, p=0.2), table(rng, 100, 100, 19300)
         t.frame(img, img_cfg(120, EN[k]), port="s_img_axis")
