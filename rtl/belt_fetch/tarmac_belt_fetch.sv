@@ -19,8 +19,8 @@
 // In each phase, beats before its port's SOF are dropped (err_sof); a SOF inside an
 // unfinished frame restarts it (err_sof); image beats beyond PIX_N are not stored (err_ovf).
 // Golden model: tarmac.models.belt.fetch_core (the kernel of fetch_combine). One cell per
-// clock, latency 4 clocks (read, pixel select, sum, output slice); one pixel per clock while
-// loading.
+// clock, latency 5 clocks (read, camera bit, bank, sum, output slice); one pixel per clock
+// while loading.
 module tarmac_belt_fetch #(
   parameter int PIX_N = 76800,                  // pixels per camera image (block RAM depth)
   parameter int AW    = $clog2(PIX_N)           // derived: pixel address width
@@ -161,22 +161,44 @@ module tarmac_belt_fetch #(
   assign err_ovf = err_ovf_q;
 
   // ======================================================================== image store
-  // Two copies (one read port per source), written alike; 1 bit per camera per pixel. A read
-  // is issued at the table beat's handshake, so the last read of a frame is done before the
-  // next image's first write (the phases never overlap: no read-during-write).
-  logic [3:0] rd0, rd1;
-  tarmac_sdp_ram #(.DATA_W (4), .DEPTH (PIX_N), .ADDR_W (AW), .RW_CHECK (1'b0)) u_ram0 (
-    .clk (clk), .wr_en (img_store), .wr_addr (waddr[AW-1:0]), .wr_data (img_bits),
-    .rd_en (tab_acc), .rd_addr (w0[AW-1:0]), .rd_data (rd0)
-  );
-  tarmac_sdp_ram #(.DATA_W (4), .DEPTH (PIX_N), .ADDR_W (AW), .RW_CHECK (1'b0)) u_ram1 (
-    .clk (clk), .wr_en (img_store), .wr_addr (waddr[AW-1:0]), .wr_data (img_bits),
-    .rd_en (tab_acc), .rd_addr (w1[AW-1:0]), .rd_data (rd1)
-  );
+  // Two copies (one read port per source), written alike; 1 bit per camera per pixel, in
+  // NB banks of BANK words (4096 x 4: one DP16KD each), so that no wide multiplexer follows
+  // a block RAM's slow output: each bank's camera bit is registered first (stage 2), the
+  // bank is chosen from those registers (stage 3). A read is issued at the table beat's
+  // handshake, so the last read of a frame is done before the next image's first write
+  // (the phases never overlap: no read-during-write).
+  localparam int BANK = (PIX_N < 4096) ? PIX_N : 4096;
+  localparam int NB   = (PIX_N + BANK - 1) / BANK;
+  localparam int BW   = $clog2(BANK);
+  localparam int NBW  = (NB > 1) ? $clog2(NB) : 1;
+  logic [NB-1:0][3:0] rd0, rd1;
+  logic [NBW-1:0]     wbank, rbank0, rbank1;
+  if (NB > 1) begin : gen_banks
+    assign wbank  = NBW'(waddr[AW-1:BW]);
+    assign rbank0 = NBW'(w0[AW-1:BW]);
+    assign rbank1 = NBW'(w1[AW-1:BW]);
+  end else begin : gen_one_bank
+    assign wbank  = '0;
+    assign rbank0 = '0;
+    assign rbank1 = '0;
+  end
+  for (genvar b = 0; b < NB; b++) begin : gen_store
+    logic we;
+    assign we = img_store && (wbank == NBW'(b));
+    tarmac_sdp_ram #(.DATA_W (4), .DEPTH (BANK), .ADDR_W (BW), .RW_CHECK (1'b0)) u_ram0 (
+      .clk (clk), .wr_en (we), .wr_addr (waddr[BW-1:0]), .wr_data (img_bits),
+      .rd_en (tab_acc), .rd_addr (w0[BW-1:0]), .rd_data (rd0[b])
+    );
+    tarmac_sdp_ram #(.DATA_W (4), .DEPTH (BANK), .ADDR_W (BW), .RW_CHECK (1'b0)) u_ram1 (
+      .clk (clk), .wr_en (we), .wr_addr (waddr[BW-1:0]), .wr_data (img_bits),
+      .rd_en (tab_acc), .rd_addr (w1[BW-1:0]), .rd_data (rd1[b])
+    );
+  end
 
   // ---- stage 1 (with the RAM read): which sources count
   logic       v1_q, u1_q, l1_q, ok0_q, ok1_q;
   logic [1:0] cam0_q, cam1_q;
+  logic [NBW-1:0] bank0_q, bank1_q;
   logic [5:0] occ1_q;
   logic [6:0] free1_q;
   logic       ok0, ok1;
@@ -195,6 +217,8 @@ module tarmac_belt_fetch #(
       ok1_q   <= ok1;
       cam0_q  <= w0[29:28];
       cam1_q  <= w1[29:28];
+      bank0_q <= rbank0;
+      bank1_q <= rbank1;
       occ1_q  <= occ;
       free1_q <= free;
       u1_q    <= s_tab_axis_tuser;
@@ -202,10 +226,12 @@ module tarmac_belt_fetch #(
     end
   end
 
-  // ---- stage 2: each source's pixel (the store's read-out multiplexer, then the camera bit)
-  logic       v2_q, u2_q, l2_q, ok0_2q, ok1_2q, px0_2q, px1_2q;
-  logic [5:0] occ2_q;
-  logic [6:0] free2_q;
+  // ---- stage 2: the camera's bit of every bank's word
+  logic              v2_q, u2_q, l2_q, ok0_2q, ok1_2q;
+  logic [NB-1:0]     pb0_2q, pb1_2q;
+  logic [NBW-1:0]    bank0_2q, bank1_2q;
+  logic [5:0]        occ2_q;
+  logic [6:0]        free2_q;
   always_ff @(posedge clk) begin
     if (rst) begin
       v2_q <= 1'b0;
@@ -215,22 +241,25 @@ module tarmac_belt_fetch #(
   end
   always_ff @(posedge clk) begin
     if (adv) begin
-      px0_2q  <= rd0[cam0_q];
-      px1_2q  <= rd1[cam1_q];
-      ok0_2q  <= ok0_q;
-      ok1_2q  <= ok1_q;
-      occ2_q  <= occ1_q;
-      free2_q <= free1_q;
-      u2_q    <= u1_q;
-      l2_q    <= l1_q;
+      for (int b = 0; b < NB; b++) begin
+        pb0_2q[b] <= rd0[b][cam0_q];
+        pb1_2q[b] <= rd1[b][cam1_q];
+      end
+      bank0_2q <= bank0_q;
+      bank1_2q <= bank1_q;
+      ok0_2q   <= ok0_q;
+      ok1_2q   <= ok1_q;
+      occ2_q   <= occ1_q;
+      free2_q  <= free1_q;
+      u2_q     <= u1_q;
+      l2_q     <= l1_q;
     end
   end
 
-  // ---- stage 3: evidence of each source, the sum
-  logic              v3_q, u3_q, l3_q;
-  logic signed [7:0] sum3_q, e0, e1;
-  assign e0 = !ok0_2q ? 8'sd0 : px0_2q ? $signed({2'b00, occ2_q}) : $signed({free2_q[6], free2_q});
-  assign e1 = !ok1_2q ? 8'sd0 : px1_2q ? $signed({2'b00, occ2_q}) : $signed({free2_q[6], free2_q});
+  // ---- stage 3: the bank's bit (an address below the stored size names an existing bank)
+  logic       v3_q, u3_q, l3_q, ok0_3q, ok1_3q, px0_3q, px1_3q;
+  logic [5:0] occ3_q;
+  logic [6:0] free3_q;
   always_ff @(posedge clk) begin
     if (rst) begin
       v3_q <= 1'b0;
@@ -240,9 +269,34 @@ module tarmac_belt_fetch #(
   end
   always_ff @(posedge clk) begin
     if (adv) begin
-      sum3_q <= e0 + e1;
-      u3_q   <= u2_q;
-      l3_q   <= l2_q;
+      px0_3q  <= pb0_2q[bank0_2q];
+      px1_3q  <= pb1_2q[bank1_2q];
+      ok0_3q  <= ok0_2q;
+      ok1_3q  <= ok1_2q;
+      occ3_q  <= occ2_q;
+      free3_q <= free2_q;
+      u3_q    <= u2_q;
+      l3_q    <= l2_q;
+    end
+  end
+
+  // ---- stage 4: evidence of each source, the sum
+  logic              v4_q, u4_q, l4_q;
+  logic signed [7:0] sum4_q, e0, e1;
+  assign e0 = !ok0_3q ? 8'sd0 : px0_3q ? $signed({2'b00, occ3_q}) : $signed({free3_q[6], free3_q});
+  assign e1 = !ok1_3q ? 8'sd0 : px1_3q ? $signed({2'b00, occ3_q}) : $signed({free3_q[6], free3_q});
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      v4_q <= 1'b0;
+    end else if (adv) begin
+      v4_q <= v3_q;
+    end
+  end
+  always_ff @(posedge clk) begin
+    if (adv) begin
+      sum4_q <= e0 + e1;
+      u4_q   <= u3_q;
+      l4_q   <= l3_q;
     end
   end
 
@@ -252,8 +306,8 @@ module tarmac_belt_fetch #(
   ) u_out (
     .clk           (clk),
     .rst           (rst),
-    .s_axis_tdata  ({u3_q, l3_q, sum3_q}),
-    .s_axis_tvalid (v3_q),
+    .s_axis_tdata  ({u4_q, l4_q, sum4_q}),
+    .s_axis_tvalid (v4_q),
     .s_axis_tready (adv),
     .m_axis_tdata  (out_word),
     .m_axis_tvalid (m_axis_tvalid),

@@ -22,7 +22,7 @@ pytestmark = pytest.mark.rtl
 
 PIX_N = 19200  # the test_p19200 store (the belt fixture's 160 x 120 cameras: one build with
                # tarmac belt --backend rtl in tests/belt)
-LATENCY = 4  # clocks, datasheet
+LATENCY = 5  # clocks, datasheet
 
 
 def tb(lead: int = 1, config="p19200", status_after: str = "each") -> VideoTB:

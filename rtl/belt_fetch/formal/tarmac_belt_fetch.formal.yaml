@@ -7,7 +7,7 @@ name: belt_fetch
 core: belt_fetch
 checker: tarmac_belt_fetch_checker
 forward: [PIX_N]
-connect: {f_v: "{v3_q, v2_q, v1_q}", f_out_valid: u_out.out_valid_q, f_skid_valid: u_out.skid_valid_q}
+connect: {f_v: "{v4_q, v3_q, v2_q, v1_q}", f_out_valid: u_out.out_valid_q, f_skid_valid: u_out.skid_valid_q}
 properties: [stable, reset, geom, ram, count, order, resp, cover]
 proofs:
   - {name: d14, mode: bmc, depth: 14, solver: yices, parameters: {PIX_N: 4}}

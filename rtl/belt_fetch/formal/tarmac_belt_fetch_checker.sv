@@ -12,7 +12,7 @@
 //   s_tab_axis_tready only in FETCH; ram_no_overlap: never both (no image write while a
 //   table read is issued: the store has one write and one read port per copy).
 // * count/order: tarmac_axis_flow_props from the kept table beats to m_axis (occupancy: the
-//   three stage valid bits and the output slice, through the bind); key tuser/tlast: the
+//   four stage valid bits and the output slice, through the bind); key tuser/tlast: the
 //   output frame is the table frame beat for beat.
 // * resp: in FETCH with a kept table beat offered and the output ready, an output beat
 //   within Resp clocks; resp_tab_ready: in FETCH with the output ready, s_tab_axis_tready
@@ -43,12 +43,12 @@ module tarmac_belt_fetch_checker #(
   input logic        m_axis_tlast,
   input logic [11:0] cfg_img_h,
   input logic [11:0] cfg_grid_h,
-  input logic [2:0]  f_v,           // {v3_q, v2_q, v1_q}: the three stage valid bits
+  input logic [3:0]  f_v,           // {v4_q, v3_q, v2_q, v1_q}: the four stage valid bits
   input logic        f_out_valid,   // u_out.out_valid_q
   input logic        f_skid_valid   // u_out.skid_valid_q
 );
 
-  localparam int Resp   = 7;
+  localparam int Resp   = 8;
   localparam int RespIn = 3;
 
 `ifdef FORMAL
@@ -120,9 +120,9 @@ module tarmac_belt_fetch_checker #(
   logic [3:0] occ, f_ahead, f_inside;
   logic [1:0] f_key;
   logic       f_track;
-  assign occ = 4'(f_v[0]) + 4'(f_v[1]) + 4'(f_v[2]) + 4'(f_out_valid) + 4'(f_skid_valid);
+  assign occ = 4'(f_v[0]) + 4'(f_v[1]) + 4'(f_v[2]) + 4'(f_v[3]) + 4'(f_out_valid) + 4'(f_skid_valid);
   tarmac_axis_flow_props #(
-    .KEY_W (2), .CAP (5), .OCC_W (4), .RESP (Resp), .RESP_IN (0)
+    .KEY_W (2), .CAP (6), .OCC_W (4), .RESP (Resp), .RESP_IN (0)
   ) u_flow (
     .clk (clk), .rst (rst), .pick (f_pick),
     .in_beat (t_beat && t_keep), .in_key ({s_tab_axis_tuser, s_tab_axis_tlast}),
