@@ -5,8 +5,10 @@
 // Per valid centre (cx, cy): the best point of the current row segment of its tile (the
 // pixels of one row inside one tile) is kept in a register: the segment's first pixel loads
 // it, a later one replaces it only with a strictly greater response. At the segment's end
-// the segment best is merged (over three clocks: the tie compare, then the threshold compare,
-// each in its own clock; with both in one clock ECP5 reached 100.8 MHz) with the tile's running best of the rows above (one register per tile column),
+// the segment best is merged (over two clocks: the tie compare and the threshold compares of
+// both candidates, each from registers into a flag, then the select; with the compares and
+// the select in one clock ECP5 reached 100.8 / 140.3 MHz) with the tile's running best of the
+// rows above (one register per tile column),
 // the earlier point winning a tie: together that is Algorithm 1 in raster order. The tile's
 // first row starts a fresh running best (its first pixel initialises the point). On the
 // tile's last row the merged point is written into the write bank at tile index
@@ -167,16 +169,17 @@ module tarmac_harris_tiles #(
     end
   end
 
-  // t2: the merged point (one 32-bit compare after t1's registers)
-  logic               keep_acc;
-  logic               t2_q, t2_merge_q, t2_rend_q, t2_eof_q;
-  logic signed [31:0] t2_r_q, t2_thr_q;
-  logic [XW-1:0]      t2_x_q, t2_ntx_q;
-  logic [YW-1:0]      t2_y_q, t2_nty_q;
+  // t2: the three compares, each from t1's registers into one flag: the merge (the rows above
+  // win a tie) and the threshold of both candidates. The select of the merged point and its
+  // valid bit follows in t2, from registers (with the merge's 32-bit compare and the select of
+  // 53 bits in one clock, ECP5 reached 140.3 MHz). The point still reaches the running best
+  // and the bank two clocks after the segment end.
+  logic               t2_q, t2_merge_q, t2_rend_q, t2_eof_q, t2_keep_q, t2_sv_q, t2_av_q;
+  logic signed [31:0] t2_sr_q, t2_ar_q;
+  logic [XW-1:0]      t2_sx_q, t2_ax_q, t2_ntx_q;
+  logic [YW-1:0]      t2_sy_q, t2_ay_q, t2_nty_q;
   logic [TXW-1:0]     t2_tx_q;
   logic [TYW-1:0]     t2_ty_q;
-
-  assign keep_acc = !t1_row0_q && !(t1_ar_q < t1_r_q);
 
   always_ff @(posedge clk) begin
     if (rst) t2_q <= 1'b0;
@@ -186,37 +189,49 @@ module tarmac_harris_tiles #(
     t2_merge_q <= t1_merge_q;
     t2_rend_q  <= t1_rend_q;
     t2_eof_q   <= t1_eof_q;
-    t2_r_q     <= keep_acc ? t1_ar_q : t1_r_q;
-    t2_x_q     <= keep_acc ? t1_ax_q : t1_x_q;
-    t2_y_q     <= keep_acc ? t1_ay_q : t1_y_q;
-    t2_thr_q   <= t1_thr_q;
+    t2_keep_q  <= !t1_row0_q && !(t1_ar_q < t1_r_q);
+    t2_sv_q    <= (t1_r_q != RMin) && (t1_r_q >= t1_thr_q);
+    t2_av_q    <= (t1_ar_q != RMin) && (t1_ar_q >= t1_thr_q);
+    t2_sr_q    <= t1_r_q;
+    t2_sx_q    <= t1_x_q;
+    t2_sy_q    <= t1_y_q;
+    t2_ar_q    <= t1_ar_q;
+    t2_ax_q    <= t1_ax_q;
+    t2_ay_q    <= t1_ay_q;
     t2_tx_q    <= t1_tx_q;
     t2_ty_q    <= t1_ty_q;
     t2_ntx_q   <= t1_ntx_q;
     t2_nty_q   <= t1_nty_q;
   end
 
-  // t3 (into the running best and the bank): the valid bit (the threshold compare)
+  // the merged point and its valid bit (response above INT32_MIN and >= the threshold), into
+  // the running best and the bank
+  logic signed [31:0] mg_r;
+  logic [XW-1:0]      mg_x;
+  logic [YW-1:0]      mg_y;
   logic               f_valid;
   logic               wr_en;
   logic [TAW-1:0]     wr_tile;
 
-  assign f_valid  = (t2_r_q != RMin) && (t2_r_q >= t2_thr_q);
+  assign mg_r     = t2_keep_q ? t2_ar_q : t2_sr_q;
+  assign mg_x     = t2_keep_q ? t2_ax_q : t2_sx_q;
+  assign mg_y     = t2_keep_q ? t2_ay_q : t2_sy_q;
+  assign f_valid  = t2_keep_q ? t2_av_q : t2_sv_q;
   assign wr_en    = t2_q && t2_merge_q && t2_rend_q;
   assign wr_tile  = TAW'(W32'(t2_ty_q) * TILES_X + W32'(t2_tx_q));
 
   always_ff @(posedge clk) begin
     if (t2_q && t2_merge_q) begin
-      acc_r[t2_tx_q] <= t2_r_q;
-      acc_x[t2_tx_q] <= t2_x_q;
-      acc_y[t2_tx_q] <= t2_y_q;
+      acc_r[t2_tx_q] <= mg_r;
+      acc_x[t2_tx_q] <= mg_x;
+      acc_y[t2_tx_q] <= mg_y;
     end
   end
 
   // ---- into the banks (tarmac_harris_banks)
   assign m_wr_en   = wr_en;
   assign m_wr_tile = wr_tile;
-  assign m_wr_data = {f_valid, t2_r_q, t2_x_q, t2_y_q};
+  assign m_wr_data = {f_valid, mg_r, mg_x, mg_y};
   assign m_eof     = t2_q && t2_eof_q;
   assign m_ntx     = t2_ntx_q;
   assign m_nty     = t2_nty_q;
