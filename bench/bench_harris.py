@@ -9,12 +9,18 @@ Peers on the same frames (graf img1 scaled to the size, or texture without the d
   ``response + tile_best`` (the whole core: response and the best point of each 128x128 tile).
 
 OpenCV runs on one thread (``cv2.setNumThreads(1)``) as the models are single-threaded
-Numba; medians of ``--repeats`` interleaved calls after a warm-up.
+Numba; medians of ``--repeats`` interleaved calls after a warm-up, each timed as the calling
+thread's CPU time (``time.thread_time``: on a machine shared by many jobs, wall time mostly
+measures who was preempted). Large buffers are kept on the heap (``steady_heap``): otherwise
+glibc maps every 1024x768 buffer afresh and whichever peer's call follows a free pays its page
+faults (up to 3x a call's time, depending on the order of the calls, not on the code).
 """
 
 from __future__ import annotations
 
 from machine import interleaved_header, load_note, median_times, speed_args, write_notes  # bench/machine.py: scripts run from bench/
+
+import time
 
 import cv2
 import numpy as np
@@ -22,6 +28,18 @@ import numpy as np
 from tarmac.models import harris as hm, sobel as sm
 
 SIZES = [(640, 480), (1024, 768)]
+
+
+def steady_heap():
+    """glibc: serve large allocations from the heap and never trim it (mallopt
+    M_MMAP_THRESHOLD / M_TRIM_THRESHOLD at 1 GiB), so that repeated calls reuse warm pages."""
+    import ctypes
+
+    try:
+        libc = ctypes.CDLL("libc.so.6")
+        return bool(libc.mallopt(-3, 1 << 30)) and bool(libc.mallopt(-1, 1 << 30))
+    except (OSError, AttributeError):
+        return False
 
 
 def frames(w, h):
@@ -39,6 +57,7 @@ def frames(w, h):
 
 def main():
     args = speed_args(__doc__, repeats=30)
+    heap = steady_heap()
     rows, src = [], ""
     for w, h in SIZES:
         g, _, src = frames(w, h)
@@ -46,10 +65,10 @@ def main():
             lambda: cv2.cornerHarris(g, 3, 3, 0.04),
             lambda: hm.response(g),
             lambda: hm.tile_best(hm.response(g), 7),
-        ], args.repeats)
+        ], args.repeats, clock=time.thread_time)
         rows.append((f"{w}×{h}", *t))
     lines = interleaved_header("Harris golden model speed", "bench_harris.py", args.repeats,
-                               f"OpenCV on 1 thread; frames: {src}.")
+                               f"OpenCV on 1 thread; CPU time of the calling thread; large buffers on the heap: {heap}; frames: {src}.")
     lines += ["| size | cv2.cornerHarris ms | harris.response ms | ratio | response + tile_best ms | ratio |",
               "|---|---|---|---|---|---|",
               *(f"| {size} | {ch * 1e3:.2f} | {hr * 1e3:.2f} | {hr / ch:.2f} | {ht * 1e3:.2f} | {ht / ch:.2f} |"

@@ -13,13 +13,17 @@ Peers on the same frames (graf img1 scaled to the size, or texture without the d
   on ``sobel.magnitude``.
 
 OpenCV runs on one thread (``cv2.setNumThreads(1)``) as the models are single-threaded
-Numba; medians of ``--repeats`` interleaved calls after a warm-up.
+Numba; medians of ``--repeats`` interleaved calls after a warm-up, each timed as the calling
+thread's CPU time (``time.thread_time``: on a machine shared by many jobs, wall time mostly
+measures who was preempted); large buffers on the heap (``bench_harris.steady_heap``).
 """
 
 from __future__ import annotations
 
-from bench_harris import frames  # bench/: scripts run from bench/
+from bench_harris import frames, steady_heap  # bench/: scripts run from bench/
 from machine import interleaved_header, load_note, median_times, speed_args, write_notes
+
+import time
 
 import cv2
 import numpy as np
@@ -37,6 +41,7 @@ def cv_sobel(g):
 
 def main():
     args = speed_args(__doc__, repeats=30)
+    heap = steady_heap()
     rows, src = [], ""
     for w, h in SIZES:
         g, rgb, src = frames(w, h)
@@ -51,10 +56,10 @@ def main():
             lambda: sm.sobel_words(rgb, 0),
             lambda: cv2.threshold(cv_sobel(g), 59, 255, cv2.THRESH_BINARY),
             lambda: sm.contour(sm.magnitude(g), 60),
-        ], args.repeats)
+        ], args.repeats, clock=time.thread_time)
         rows.append((f"{w}×{h}", *t))
     lines = interleaved_header("Sobel golden model speed", "bench_sobel.py", args.repeats,
-                               f"OpenCV on 1 thread; frames: {src}.")
+                               f"OpenCV on 1 thread; CPU time of the calling thread; large buffers on the heap: {heap}; frames: {src}.")
     lines += ["| size | cv2.Sobel L1 ms | sobel.magnitude ms | ratio | cvtColor + Sobel L1 ms | "
              "sobel_words (RGB) ms | ratio | Sobel L1 + threshold ms | magnitude + contour ms | ratio |",
              "|---|---|---|---|---|---|---|---|---|---|",

@@ -70,35 +70,45 @@ def _gradients(img, ix, iy):
             iy[y, x] = (np.int32(r2[x - 1]) + r2[x] + r2[x + 1]) - (np.int32(r0[x - 1]) + r0[x] + r0[x + 1])
 
 
-@njit(cache=True, nogil=True)
-def _response(ix, iy, k_num, k_shift, out):
-    h, w = ix.shape
+@njit(cache=True, nogil=True, boundscheck=False)
+def _response(img, k_num, k_shift, out):
+    h, w = img.shape
     # Ix^2, Iy^2 (u20), Ix*Iy (s21) and their 3x3 weighted sums (< 2^28) all fit int32; only
-    # the response's products need 64 bits. One pass per row: the three column sums of the
-    # products over rows y-1..y+1, then the mask as 10 * box + 6 * plus + 10 * centre.
+    # the response's products need 64 bits. One pass over the rows: the gradients of row y
+    # (eq. 2.28/2.29) and their products go into a ring of three rows, each computed once;
+    # then centre row y-1 gets the three column sums over rows y-2..y and the mask as
+    # 10 * box + 6 * plus + 10 * centre.
     half = np.int32(1) << (M_SHIFT - 1)
+    pxx = np.zeros((3, w), np.int32)
+    pyy = np.zeros((3, w), np.int32)
+    pxy = np.zeros((3, w), np.int32)
     vxx = np.zeros(w, np.int32)
     vyy = np.zeros(w, np.int32)
     vxy = np.zeros(w, np.int32)
-    cxx = np.zeros(w, np.int32)
-    cyy = np.zeros(w, np.int32)
-    cxy = np.zeros(w, np.int32)
-    for y in range(2, h - 2):
-        a0 = ix[y - 1]
-        a1 = ix[y]
-        a2 = ix[y + 1]
-        b0 = iy[y - 1]
-        b1 = iy[y]
-        b2 = iy[y + 1]
+    for y in range(1, h - 1):
+        r0 = img[y - 1]
+        r1 = img[y]
+        r2 = img[y + 1]
+        qxx = pxx[y % 3]
+        qyy = pyy[y % 3]
+        qxy = pxy[y % 3]
         for x in range(1, w - 1):
-            p0, p1, p2 = a0[x], a1[x], a2[x]
-            q0, q1, q2 = b0[x], b1[x], b2[x]
-            cxx[x] = p1 * p1
-            cyy[x] = q1 * q1
-            cxy[x] = p1 * q1
-            vxx[x] = p0 * p0 + cxx[x] + p2 * p2
-            vyy[x] = q0 * q0 + cyy[x] + q2 * q2
-            vxy[x] = p0 * q0 + cxy[x] + p2 * q2
+            gx = (np.int32(r0[x + 1]) + r1[x + 1] + r2[x + 1]) - (np.int32(r0[x - 1]) + r1[x - 1] + r2[x - 1])
+            gy = (np.int32(r2[x - 1]) + r2[x] + r2[x + 1]) - (np.int32(r0[x - 1]) + r0[x] + r0[x + 1])
+            qxx[x] = gx * gx
+            qyy[x] = gy * gy
+            qxy[x] = gx * gy
+        yc = y - 1  # the centre row: its 5x5 neighbourhood inside the frame
+        if yc < 2 or yc > h - 3:
+            continue
+        axx, cxx, bxx = pxx[(y - 2) % 3], pxx[yc % 3], qxx
+        ayy, cyy, byy = pyy[(y - 2) % 3], pyy[yc % 3], qyy
+        axy, cxy, bxy = pxy[(y - 2) % 3], pxy[yc % 3], qxy
+        for x in range(1, w - 1):
+            vxx[x] = axx[x] + cxx[x] + bxx[x]
+            vyy[x] = ayy[x] + cyy[x] + byy[x]
+            vxy[x] = axy[x] + cxy[x] + bxy[x]
+        oy = out[yc]
         for x in range(2, w - 2):
             sxx = 10 * (vxx[x - 1] + vxx[x] + vxx[x + 1]) + 6 * (vxx[x] + cxx[x - 1] + cxx[x + 1]) + 10 * cxx[x]
             syy = 10 * (vyy[x - 1] + vyy[x] + vyy[x + 1]) + 6 * (vyy[x] + cyy[x - 1] + cyy[x + 1]) + 10 * cyy[x]
@@ -107,7 +117,7 @@ def _response(ix, iy, k_num, k_shift, out):
             c = np.int64((syy + half) >> M_SHIFT)
             b = np.int64((sxy + half) >> M_SHIFT)
             t = a + c
-            out[y, x] = a * c - b * b - ((k_num * t * t) >> k_shift)
+            oy[x] = a * c - b * b - ((k_num * t * t) >> k_shift)
 
 
 def gradients(img) -> tuple[np.ndarray, np.ndarray]:
@@ -129,9 +139,9 @@ def response(img, k_num: int = K_NUM, k_shift: int = K_SHIFT) -> np.ndarray:
     (4, 4)
     """
     check_k(k_num, k_shift)
-    ix, iy = gradients(img)
-    out = np.zeros(ix.shape, np.int32)
-    _response(ix, iy, np.int64(k_num), np.int64(k_shift), out)
+    img = np.ascontiguousarray(check_image(img))
+    out = np.zeros(img.shape, np.int32)
+    _response(img, np.int64(k_num), np.int64(k_shift), out)
     return out
 
 
@@ -159,20 +169,39 @@ class TilePoints:
                  "tile": int(e) // self.k} for e in self.in_frame() if self.valid[e]]
 
 
-@njit(cache=True, nogil=True)
-def _tiles(r, inner, tile_log2, tiles_x, n_tiles, bx, by, br):
+@njit(cache=True, nogil=True, boundscheck=False)
+def _tiles(r, cand, use_cand, hh, ww, tile_log2, tiles_x, bx, by, br):
+    # Algorithm 1 over the centres 0 ... ww-1 x 0 ... hh-1, a row segment (one row of one
+    # tile) at a time, as the RTL does: the segment's best is the first of its strictly
+    # greatest responses (its first pixel when nothing beats INT32_MIN: border and, with
+    # use_cand, non-candidates count as INT32_MIN), merged into the tile's point when the
+    # segment opens the tile or beats it (the earlier rows win ties).
     h, w = r.shape
-    for y in range(h):
+    t_side = 1 << tile_log2
+    rmin = np.int64(-(1 << 31))
+    for y in range(hh):
         ty = y >> tile_log2
-        for x in range(w):
-            tx = x >> tile_log2
-            t = ty * tiles_x + tx
-            v = np.int64(r[y, x]) if inner[y, x] else np.int64(-(1 << 31))
-            first = ((x & ((1 << tile_log2) - 1)) == 0) and ((y & ((1 << tile_log2) - 1)) == 0)
-            if first or br[t] < v:
-                br[t] = v
-                bx[t] = x
+        row_in = RADIUS <= y < h - RADIUS
+        ry = r[y]
+        cy = cand[y if use_cand else 0]
+        first_row = (y & (t_side - 1)) == 0
+        x0 = 0
+        while x0 < ww:
+            x1 = min(ww, x0 + t_side)
+            t = ty * tiles_x + (x0 >> tile_log2)
+            sb = rmin
+            sx = x0
+            if row_in:
+                for x in range(max(x0, RADIUS), min(x1, w - RADIUS)):
+                    v = np.int64(ry[x])
+                    if v > sb and (not use_cand or cy[x]):
+                        sb = v
+                        sx = x
+            if first_row or br[t] < sb:
+                br[t] = sb
+                bx[t] = sx
                 by[t] = y
+            x0 = x1
 
 
 def tiles_x_of(max_w: int, tile_log2: int = TILE_LOG2) -> int:
@@ -211,8 +240,6 @@ def tile_best(r: np.ndarray, tile_log2: int = TILE_LOG2, max_w: int | None = Non
     (:func:`local_max`) take part, and the centres span 0 ... W-4 x 0 ... H-4 (the NMS window
     lags one more pixel and row): ``ceil((W-3)/T)`` x ``ceil((H-3)/T)`` tiles.
     """
-    from tarmac.models.window import inner_mask
-
     r = np.asarray(r)
     h, w = r.shape
     t = 1 << tile_log2
@@ -225,11 +252,10 @@ def tile_best(r: np.ndarray, tile_log2: int = TILE_LOG2, max_w: int | None = Non
     by = np.zeros(n, np.int64)
     br = np.full(n, INT32_MIN, np.int64)
     if grid[0] and grid[1]:
-        cand = inner_mask(h, w, RADIUS)
-        if nms:
-            cand &= local_max(r)
-        _tiles(np.ascontiguousarray(r[:h - ofs, :w - ofs]), np.ascontiguousarray(cand[:h - ofs, :w - ofs]),
-               tile_log2, tiles_x, n, bx, by, br)
+        # candidates: the centres whose 5x5 neighbourhood is inside the frame (the border,
+        # RADIUS px, takes part as INT32_MIN) and, with nms, the 3x3 local maxima
+        cand = local_max(r) if nms else np.zeros((1, 1), np.bool_)
+        _tiles(np.ascontiguousarray(r), cand, nms, h - ofs, w - ofs, tile_log2, tiles_x, bx, by, br)
     valid = (br > INT32_MIN) & (br >= threshold)
     return TilePoints(bx, by, br, valid, tiles_x, grid)
 

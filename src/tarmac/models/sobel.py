@@ -30,20 +30,30 @@ def grey(rgb: np.ndarray) -> np.ndarray:
     return ((77 * c[..., 0] + 150 * c[..., 1] + 29 * c[..., 2] + 128) >> 8).astype(np.uint8)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, boundscheck=False)
 def _magnitude(y, out):
+    # separable, as eq. 2.34/2.35 factor: per row the vertical [1 2 1] sum s and the vertical
+    # difference d of every column (int16 row buffers), then Gx = s(i+1) - s(i-1) and
+    # Gy = d(i-1) + 2 d(i) + d(i+1); the loops vectorise (|Gx|, |Gy| <= 1020)
     h, w = y.shape
+    s = np.empty(w, np.int16)
+    d = np.empty(w, np.int16)
     for j in range(1, h - 1):
         r0 = y[j - 1]
         r1 = y[j]
         r2 = y[j + 1]
+        oj = out[j]
+        for i in range(w):
+            a = np.int16(r0[i])
+            b = np.int16(r1[i])
+            c = np.int16(r2[i])
+            s[i] = a + b + b + c
+            d[i] = c - a
         for i in range(1, w - 1):
-            gx = (np.int32(r0[i + 1]) + 2 * np.int32(r1[i + 1]) + r2[i + 1]) \
-                - (np.int32(r0[i - 1]) + 2 * np.int32(r1[i - 1]) + r2[i - 1])
-            gy = (np.int32(r2[i - 1]) + 2 * np.int32(r2[i]) + r2[i + 1]) \
-                - (np.int32(r0[i - 1]) + 2 * np.int32(r0[i]) + r0[i + 1])
-            m = abs(gx) + abs(gy)
-            out[j, i] = 255 if m > 255 else m
+            gx = s[i + 1] - s[i - 1]
+            gy = d[i - 1] + d[i] + d[i] + d[i + 1]
+            m = (gx if gx >= 0 else -gx) + (gy if gy >= 0 else -gy)
+            oj[i] = np.uint8(m if m < 255 else 255)
 
 
 def magnitude(y: np.ndarray) -> np.ndarray:
@@ -93,17 +103,20 @@ def _words(flat, w, threshold, out):
             b = np.uint32(rj[3 * i + 2])
             yj[i] = np.int16((77 * r + 150 * g + 29 * b + 128) >> 8)
             oj[i] = (b << 16) | (g << 8) | r
+    s = np.empty(w, np.int16)
+    d = np.empty(w, np.int16)
     for j in range(1, h - 1):
         y0 = y[j - 1]
         y1 = y[j]
         y2 = y[j + 1]
         oj = out[j]
+        for i in range(w):  # separable, as in _magnitude
+            s[i] = y0[i] + y1[i] + y1[i] + y2[i]
+            d[i] = y2[i] - y0[i]
         for i in range(1, w - 1):
-            gx = (np.int32(y0[i + 1]) + 2 * np.int32(y1[i + 1]) + y2[i + 1]) \
-                - (np.int32(y0[i - 1]) + 2 * np.int32(y1[i - 1]) + y2[i - 1])
-            gy = (np.int32(y2[i - 1]) + 2 * np.int32(y2[i]) + y2[i + 1]) \
-                - (np.int32(y0[i - 1]) + 2 * np.int32(y0[i]) + y0[i + 1])
-            a = abs(gx) + abs(gy)
+            gx = s[i + 1] - s[i - 1]
+            gy = d[i - 1] + d[i] + d[i] + d[i + 1]
+            a = (gx if gx >= 0 else -gx) + (gy if gy >= 0 else -gy)
             m = np.uint32(255 if a > 255 else a)
             if threshold != 0:
                 m = np.uint32(255) if m >= threshold else np.uint32(0)
