@@ -9,7 +9,8 @@
 // valid beat (so only nine multipliers: three rows x Ix^2, Iy^2, IxIy).
 // Arithmetic and widths: tarmac.models.harris / docs/cores/harris.md:
 //   s1 Ix, Iy s11 (eq. 2.28/2.29)      s2 products u20 / s21       s3 product column shift
-//   s4 corner / edge / centre sums     s5 A, C u16, B s17 = (sum w.P + 2^10) >> 11 (eq. 4.3)
+//   s4 corner / edge sums, 26 x centre + 2^10
+//   s5 A, C u16, B s17 = (sum w.P + 2^10) >> 11 (eq. 4.3)
 //   s6 A*C, B*B, T = A + C             s7 D = AC - BB (s32), T^2 u34
 //   s8 K_NUM * T^2 in two halves       s9 KT = (K_NUM * T^2) >> K_SHIFT   s10 R = D - KT, s32
 module tarmac_harris_response #(
@@ -119,39 +120,36 @@ module tarmac_harris_response #(
 
   // ---- s4: corner, edge and centre sums of the 3x3 products
   logic        [21:0] xx_cor_q, xx_edg_q, yy_cor_q, yy_edg_q;
-  logic        [19:0] xx_ctr_q, yy_ctr_q;
+  logic        [26:0] xx_ctr_q, yy_ctr_q;      // 26 x centre + 2^10 (the rounding term)
   logic signed [22:0] xy_cor_q, xy_edg_q;
-  logic signed [20:0] xy_ctr_q;
+  logic signed [27:0] xy_ctr_q;
   always_ff @(posedge clk) begin
     if (en) begin
       xx_cor_q <= W22'(cxx_q[0][0]) + W22'(cxx_q[2][0]) + W22'(cxx_q[0][2]) + W22'(cxx_q[2][2]);
       xx_edg_q <= W22'(cxx_q[1][0]) + W22'(cxx_q[1][2]) + W22'(cxx_q[0][1]) + W22'(cxx_q[2][1]);
-      xx_ctr_q <= cxx_q[1][1];
+      xx_ctr_q <= (W27'(cxx_q[1][1]) << 4) + (W27'(cxx_q[1][1]) << 3)
+                + (W27'(cxx_q[1][1]) << 1) + 27'd1024;
       yy_cor_q <= W22'(cyy_q[0][0]) + W22'(cyy_q[2][0]) + W22'(cyy_q[0][2]) + W22'(cyy_q[2][2]);
       yy_edg_q <= W22'(cyy_q[1][0]) + W22'(cyy_q[1][2]) + W22'(cyy_q[0][1]) + W22'(cyy_q[2][1]);
-      yy_ctr_q <= cyy_q[1][1];
+      yy_ctr_q <= (W27'(cyy_q[1][1]) << 4) + (W27'(cyy_q[1][1]) << 3)
+                + (W27'(cyy_q[1][1]) << 1) + 27'd1024;
       xy_cor_q <= W23'(cxy_q[0][0]) + W23'(cxy_q[2][0]) + W23'(cxy_q[0][2]) + W23'(cxy_q[2][2]);
       xy_edg_q <= W23'(cxy_q[1][0]) + W23'(cxy_q[1][2]) + W23'(cxy_q[0][1]) + W23'(cxy_q[2][1]);
-      xy_ctr_q <= cxy_q[1][1];
+      xy_ctr_q <= (W28'(cxy_q[1][1]) <<< 4) + (W28'(cxy_q[1][1]) <<< 3)
+                + (W28'(cxy_q[1][1]) <<< 1) + 28'sd1024;
     end
   end
 
-  // ---- s5: Gaussian weights 10 / 16 / 26 (eq. 4.3, shifts and adds), /128 and /16, rounded
-  logic        [26:0] sxx, syy;
-  logic signed [27:0] sxy;
+  // ---- s5: Gaussian weights 10 / 16 / 26 (eq. 4.3, shifts and adds), /128 and /16, rounded;
+  // the centre's 26 x P + 2^10 comes ready from s4, so each sum here has four terms
   logic        [15:0] a_q, c_q;
   logic signed [16:0] b_q;
-  assign sxx = (W27'(xx_cor_q) << 3) + (W27'(xx_cor_q) << 1) + (W27'(xx_edg_q) << 4)
-             + (W27'(xx_ctr_q) << 4) + (W27'(xx_ctr_q) << 3) + (W27'(xx_ctr_q) << 1);
-  assign syy = (W27'(yy_cor_q) << 3) + (W27'(yy_cor_q) << 1) + (W27'(yy_edg_q) << 4)
-             + (W27'(yy_ctr_q) << 4) + (W27'(yy_ctr_q) << 3) + (W27'(yy_ctr_q) << 1);
-  assign sxy = (W28'(xy_cor_q) <<< 3) + (W28'(xy_cor_q) <<< 1) + (W28'(xy_edg_q) <<< 4)
-             + (W28'(xy_ctr_q) <<< 4) + (W28'(xy_ctr_q) <<< 3) + (W28'(xy_ctr_q) <<< 1);
   logic        [26:0] sxx_r, syy_r;
   logic signed [27:0] sxy_r;
-  assign sxx_r = sxx + 27'd1024;
-  assign syy_r = syy + 27'd1024;
-  assign sxy_r = sxy + 28'sd1024;
+  assign sxx_r = (W27'(xx_cor_q) << 3) + (W27'(xx_cor_q) << 1) + (W27'(xx_edg_q) << 4) + xx_ctr_q;
+  assign syy_r = (W27'(yy_cor_q) << 3) + (W27'(yy_cor_q) << 1) + (W27'(yy_edg_q) << 4) + yy_ctr_q;
+  assign sxy_r = (W28'(xy_cor_q) <<< 3) + (W28'(xy_cor_q) <<< 1) + (W28'(xy_edg_q) <<< 4)
+               + xy_ctr_q;
   always_ff @(posedge clk) begin
     if (en) begin
       a_q <= sxx_r[26:11];
