@@ -56,6 +56,12 @@ def check_table(table: np.ndarray) -> np.ndarray:
     return t
 
 
+def check_log_odds(l_occ: int, l_free: int) -> None:
+    """The log-odds steps the combiner (model and core) takes: two sources must fit in int8."""
+    if not (-64 <= l_free <= 0 <= l_occ <= 63):
+        raise TarmacError("belt: L_OCC must be in 0..63 and L_FREE in -64..0 (two sources fit in int8)")
+
+
 @njit(cache=True, nogil=True)
 def _fetch_combine(words, planes, sizes, l_occ, l_free, out):
     n = words.shape[0]
@@ -78,8 +84,7 @@ def fetch_combine(table: np.ndarray, classified, l_occ: int = L_OCC, l_free: int
     in the table's camera order; a missing camera (None) reads as no source.
     """
     t = check_table(table)
-    if not (-64 <= l_free <= 0 <= l_occ <= 63):
-        raise TarmacError("belt: L_OCC must be in 0..63 and L_FREE in -64..0 (two sources fit in int8)")
+    check_log_odds(l_occ, l_free)
     sizes = np.zeros(4, np.int64)
     n_max = max((np.asarray(c).size for c in classified if c is not None), default=1)
     planes = np.zeros((4, n_max), np.uint8)
@@ -209,8 +214,7 @@ def fetch_core(table_words: np.ndarray, pixels: np.ndarray, cam_en: int, pix_n: 
     below the stored count. Returns (N,) int8.
     """
     w = np.ascontiguousarray(table_words, np.uint32).reshape(-1, 2)
-    if not (-64 <= l_free <= 0 <= l_occ <= 63):
-        raise TarmacError("belt: L_OCC must be in 0..63 and L_FREE in -64..0 (two sources fit in int8)")
+    check_log_odds(l_occ, l_free)
     p = np.asarray(pixels).ravel()[:pix_n]
     lanes = np.ascontiguousarray(p.astype("<u4")).view(np.uint8).reshape(-1, 4)  # lane k = camera k
     planes = np.zeros((4, max(p.size, 1)), np.uint8)

@@ -10,32 +10,22 @@ INPUTS = ("table", "classified")
 SETTINGS = {"l_occ": 14, "l_free": -6}
 
 
-def _check_table(inputs, settings):
-    t = np.asarray(inputs["table"])
-    if t.ndim != 3 or t.shape[2] != 2 or t.dtype != np.uint32:
-        raise ValueError(f"belt_fetch: table must be (rows, cols, 2) uint32, got {t.dtype} {t.shape}")
-    occ, free = int(settings["l_occ"]), int(settings["l_free"])
-    if not (-64 <= free <= 0 <= occ <= 63):
-        raise ValueError("belt_fetch: l_occ must be in 0 … 63 and l_free in −64 … 0")
-    return t, occ, free
-
-
 def _check(inputs, settings):
+    """The model's own checks (TarmacError, which ``stages.run`` passes on) before a build."""
     from tarmac.models import belt as bm  # noqa: PLC0415
 
-    t, occ, free = _check_table(inputs, settings)
-    try:
-        words, en = bm.pack_classified(list(inputs["classified"]))
-    except Exception as exc:  # TarmacError: a user error here
-        raise ValueError(str(exc)) from None
+    t = bm.check_table(inputs["table"])
+    occ, free = int(settings["l_occ"]), int(settings["l_free"])
+    bm.check_log_odds(occ, free)
+    words, en = bm.pack_classified(list(inputs["classified"]))
     return t, words, en, occ, free
 
 
 def model(inputs, settings):
     from tarmac.models.belt import fetch_combine  # noqa: PLC0415
 
-    t, occ, free = _check_table(inputs, settings)
-    return fetch_combine(t, list(inputs["classified"]), occ, free), {}
+    return fetch_combine(inputs["table"], list(inputs["classified"]), int(settings["l_occ"]),
+                         int(settings["l_free"])), {}
 
 
 def rtl(inputs, settings):
