@@ -18,7 +18,7 @@ faults (up to 3x a call's time, depending on the order of the calls, not on the 
 
 from __future__ import annotations
 
-from machine import interleaved_header, load_note, median_times, speed_args, write_notes  # bench/machine.py: scripts run from bench/
+from machine import interleaved_header, load_note, median_times, speed_args, steady_heap, write_notes  # bench/machine.py: scripts run from bench/
 
 import time
 
@@ -28,18 +28,6 @@ import numpy as np
 from tarmac.models import harris as hm, sobel as sm
 
 SIZES = [(640, 480), (1024, 768)]
-
-
-def steady_heap():
-    """glibc: serve large allocations from the heap and never trim it (mallopt
-    M_MMAP_THRESHOLD / M_TRIM_THRESHOLD at 1 GiB), so that repeated calls reuse warm pages."""
-    import ctypes
-
-    try:
-        libc = ctypes.CDLL("libc.so.6")
-        return bool(libc.mallopt(-3, 1 << 30)) and bool(libc.mallopt(-1, 1 << 30))
-    except (OSError, AttributeError):
-        return False
 
 
 def frames(w, h):

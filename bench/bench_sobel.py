@@ -15,13 +15,13 @@ Peers on the same frames (graf img1 scaled to the size, or texture without the d
 OpenCV runs on one thread (``cv2.setNumThreads(1)``) as the models are single-threaded
 Numba; medians of ``--repeats`` interleaved calls after a warm-up, each timed as the calling
 thread's CPU time (``time.thread_time``: on a machine shared by many jobs, wall time mostly
-measures who was preempted); large buffers on the heap (``bench_harris.steady_heap``).
+measures who was preempted); large buffers on the heap (``machine.steady_heap``).
 """
 
 from __future__ import annotations
 
-from bench_harris import frames, steady_heap  # bench/: scripts run from bench/
-from machine import interleaved_header, load_note, median_times, speed_args, write_notes
+from bench_harris import frames  # bench/: scripts run from bench/
+from machine import interleaved_header, load_note, median_times, speed_args, steady_heap, write_notes
 
 import time
 

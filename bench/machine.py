@@ -153,3 +153,15 @@ def bench_page_main(doc: str, title: str, script: str, what: str, measure, table
 def write_notes(lines: list[str], out, *notes: str) -> None:
     """Write ``lines``, a blank line, then ``notes`` (the reading of the table) to ``out``."""
     write_result("\n".join([*lines, "", *notes]) + "\n", out)
+
+
+def steady_heap():
+    """glibc: serve large allocations from the heap and never trim it (mallopt
+    M_MMAP_THRESHOLD / M_TRIM_THRESHOLD at 1 GiB), so that repeated calls reuse warm pages."""
+    import ctypes
+
+    try:
+        libc = ctypes.CDLL("libc.so.6")
+        return bool(libc.mallopt(-3, 1 << 30)) and bool(libc.mallopt(-1, 1 << 30))
+    except (OSError, AttributeError):
+        return False
