@@ -222,6 +222,7 @@ def test_engine_clocks_per_request(shared_data):
     assert got == [am.engine_cycles(r) for r in reqs[1:]]
 
 
+@pytest.mark.slow
 @pytest.mark.formal
 def test_bound_checker_rejects_a_result_word_moving_while_stalled(shared_data, tmp_path):
     """The formal checker is in every simulation of the core: a copy of the RTL whose result

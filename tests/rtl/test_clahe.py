@@ -355,15 +355,11 @@ def _full_res(shared_data, stalls):
     assert res.final["status_err"] == 0
 
 
-def test_csq_full_resolution(shared_data):
-    """1024x768 CSQ frames, 256x256 tiles (4x3, thesis §4.2.2.2), three frames, no stalls."""
-    _full_res(shared_data, NONE)
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize("stalls", [s for s in STALLS2 if s != NONE],
-                         ids=[stall_id(s) for s in STALLS2 if s != NONE])
-def test_csq_full_resolution_stalls(shared_data, stalls):
+@pytest.mark.parametrize("stalls", STALLS2, ids=[stall_id(s) for s in STALLS2])
+def test_csq_full_resolution(shared_data, stalls):
+    """1024x768 CSQ frames, 256x256 tiles (4x3, thesis §4.2.2.2), three frames (a build of its own:
+    slow; the default run has the CSQ frames in 64x48 windows)."""
     _full_res(shared_data, stalls)
 
 

@@ -170,23 +170,25 @@ def _run_real(shared_data, name, stalls):
     assert int(res.status["status_err"][0]) == 0 and not flags["reach_error"]
 
 
-DEFAULT_REAL = SMOKE3
+# One real image per build in the default run (the big mono build under random stalls, the
+# RGB build without stalls, which also checks 1.00 px/clk); every other image x stall mix is slow.
+DEFAULT_REAL = [("fisheye_sinus", SMOKE3[1]), ("graf_rgb_rotate", SMOKE3[0])]
+SLOW_REAL = [(n, s) for n in REAL for s in ALL_STALLS if (n, s) not in DEFAULT_REAL]
 
 
-@pytest.mark.parametrize("stalls", DEFAULT_REAL, ids=stall_id)
-@pytest.mark.parametrize("name", list(REAL))
-def test_real_image(shared_data, name, stalls):
-    _run_real(shared_data, name, stalls)
+def _real_id(case):
+    return f"{case[0]}-{stall_id(case[1])}"
 
 
-SLOW_REAL = [s for s in ALL_STALLS if s not in DEFAULT_REAL]
+@pytest.mark.parametrize("case", DEFAULT_REAL, ids=_real_id)
+def test_real_image(shared_data, case):
+    _run_real(shared_data, *case)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("stalls", SLOW_REAL, ids=stall_id)
-@pytest.mark.parametrize("name", list(REAL))
-def test_real_image_all_stalls(shared_data, name, stalls):
-    _run_real(shared_data, name, stalls)
+@pytest.mark.parametrize("case", SLOW_REAL, ids=_real_id)
+def test_real_image_all_stalls(shared_data, case):
+    _run_real(shared_data, *case)
 
 
 def test_run_remap_rtl_api():
