@@ -79,3 +79,35 @@ def test_ground_fields_kernel_equals_numpy(airport):
 def test_norm3_equals_numpy():
     a = np.random.default_rng(1).standard_normal((30, 20, 3))
     assert np.array_equal(K.norm3(a), np.linalg.norm(a, axis=-1))
+
+
+def test_band_radiance_kernel_equals_np_interp():
+    from tarmac.scene.render import radiometry as R
+
+    rng = np.random.default_rng(3)
+    x = np.concatenate([rng.uniform(150.0, 450.0, 200_000), R._T_TABLE, np.nextafter(R._T_TABLE, 0.0),
+                        np.nextafter(R._T_TABLE, 1e9), [np.nan, -np.inf, np.inf, 0.0]])
+    out = np.empty_like(x)
+    K.interp_table(x, R._T_TABLE, R._L_TABLE, R._SLOPES, R._INV_STEP, out)
+    ref = np.interp(x, R._T_TABLE, R._L_TABLE)
+    assert np.array_equal(out, ref, equal_nan=True)
+    assert np.array_equal(R.band_radiance(x[:200_000].reshape(400, 500)), ref[:200_000].reshape(400, 500))
+
+
+def test_gamma_thresholds_give_numpy_codes():
+    """The 8-bit gamma by thresholds (kernels.vis_sensor) equals rint(255 power(I, 1/2.2)): the code
+    is non-decreasing across each threshold (2^15 doubles either side of each), and on random I."""
+    from tarmac.scene.render import shading as S
+
+    thr = S.gamma_thresholds()
+    assert thr.shape == (255,) and np.all(np.diff(thr) > 0) and 0.0 < thr[0] and thr[-1] <= 1.0
+    bits = thr.view(np.int64)[:, None] + np.arange(-(1 << 15), 1 << 15)[None, :]
+    near = np.clip(bits, 0, np.array(1.0).view(np.int64)).view(np.float64)
+    I = np.concatenate([near.ravel(), np.random.default_rng(5).random(300_000), [0.0, 1.0]])
+    ref = S._gamma_codes(I).astype(np.uint8)
+    # through the kernel: L = I, exposure 1, no streaks, no noise
+    L = I.reshape(-1, 1, 1).repeat(3, axis=2)
+    out = np.empty(L.shape, np.uint8)
+    K.vis_sensor(L, 1.0, np.zeros((1, 1), np.float32), np.zeros(L.shape), 0.0, 0.0, thr, out)
+    assert np.array_equal(out[:, 0, 0], ref)
+    assert np.array_equal(np.searchsorted(thr, I, side="right"), ref)

@@ -499,12 +499,16 @@ def hit_points(t, d, o, kind, ground_kind):
 
 
 @njit(**_JIT)
-def vis_exposure_noise(L, exposure, streak, normals, shot2, read2, out):
-    """Visible sensor before the gamma: ``I = max(L exposure [streaks], 0)``, shot + read noise
+def vis_sensor(L, exposure, streak, normals, shot2, read2, gamma_thr, out):
+    """Visible sensor: ``I = max(L exposure [streaks], 0)``, shot + read noise
     ``sigma = sqrt(shot^2 min(I, 1) + read^2)`` from the given standard normals, clipped to [0, 1]
-    (the arithmetic of ``shading.shade_vis``; ``streak`` of shape (1, 1): no rain)."""
+    (the arithmetic of ``shading.shade_vis``; ``streak`` of shape (1, 1): no rain), then the
+    8-bit gamma ``round(255 I^(1/2.2))`` as the number of thresholds ``gamma_thr`` (255
+    increasing) at or below ``I`` (``shading.gamma_thresholds``: the same codes as NumPy's
+    ``rint(255 * power(I, 1/2.2))``), into ``out`` (uint8)."""
     H, W, C = L.shape
     rain = streak.shape[0] > 1
+    nt = gamma_thr.shape[0]
     for v in range(H):
         for u in range(W):
             if rain:
@@ -517,7 +521,16 @@ def vis_exposure_noise(L, exposure, streak, normals, shot2, read2, out):
                     i = i * a + b
                 i = max(i, 0.0)
                 sig = math.sqrt(shot2 * min(i, 1.0) + read2)
-                out[v, u, c] = min(max(i + normals[v, u, c] * sig, 0.0), 1.0)
+                i = min(max(i + normals[v, u, c] * sig, 0.0), 1.0)
+                lo = 0
+                hi = nt
+                while lo < hi:
+                    mid = (lo + hi) >> 1
+                    if gamma_thr[mid] <= i:
+                        lo = mid + 1
+                    else:
+                        hi = mid
+                out[v, u, c] = np.uint8(lo)
 
 
 @njit(**_JIT)
@@ -553,3 +566,47 @@ def ground_plane_hits(d, oz, ground_kind, sky_kind):
             kind[v, u] = ground_kind if np.isfinite(tg) else sky_kind
             normal[v, u, 2] = 1.0
     return t, kind, object_id, prim, normal, face
+
+
+@njit(**_JIT)
+def interp_table(x, xp, fp, slopes, inv_step, out):
+    """``np.interp(x, xp, fp)`` (default ``left``/``right``) into ``out``, both any shape.
+
+    NumPy's algorithm number for number (``compiled_base.c``, ``arr_interp``): the interval ``j``
+    with ``xp[j] <= x < xp[j + 1]``, ``fp[j]`` where ``x == xp[j]`` (and at the last point),
+    else ``slopes[j] (x - xp[j]) + fp[j]`` with ``slopes[j] = (fp[j+1] - fp[j]) / (xp[j+1] - xp[j])``
+    and NumPy's fall-backs for a NaN result; NaN in, NaN out. The interval is found from the
+    guess ``(x - xp[0]) * inv_step`` (exact for a uniform table, corrected by comparisons
+    against ``xp`` otherwise), where NumPy searches; the interval found is the same."""
+    xf = x.ravel()
+    of = out.ravel()
+    n = xp.shape[0]
+    x0 = xp[0]
+    xl = xp[n - 1]
+    for i in range(xf.shape[0]):
+        xv = xf[i]
+        if np.isnan(xv):
+            of[i] = xv
+            continue
+        if xv < x0:
+            of[i] = fp[0]
+            continue
+        if xv >= xl:
+            of[i] = fp[n - 1]  # (x > xp[-1]: right = fp[-1]; x == xp[-1]: fp[-1])
+            continue
+        g = (xv - x0) * inv_step
+        j = np.int64(g) if g < n - 2 else n - 2
+        while j > 0 and xp[j] > xv:
+            j -= 1
+        while j < n - 2 and xp[j + 1] <= xv:
+            j += 1
+        if xp[j] == xv:
+            of[i] = fp[j]
+            continue
+        s = slopes[j]
+        r = s * (xv - xp[j]) + fp[j]
+        if np.isnan(r):
+            r = s * (xv - xp[j + 1]) + fp[j + 1]
+            if np.isnan(r) and fp[j] == fp[j + 1]:
+                r = fp[j]
+        of[i] = r

@@ -19,9 +19,24 @@ _T_TABLE = np.linspace(180.0, 420.0, 961)
 _L_TABLE = planck_band_radiance(_T_TABLE)
 
 
+_SLOPES = (_L_TABLE[1:] - _L_TABLE[:-1]) / (_T_TABLE[1:] - _T_TABLE[:-1])
+_INV_STEP = float((len(_T_TABLE) - 1) / (_T_TABLE[-1] - _T_TABLE[0]))
+
+
 def band_radiance(T) -> np.ndarray:
-    """Fast table lookup of :func:`planck_band_radiance` (linear interpolation, 0.25 K steps)."""
-    return np.interp(np.asarray(T, dtype=np.float64), _T_TABLE, _L_TABLE)
+    """Fast table lookup of :func:`planck_band_radiance` (linear interpolation, 0.25 K steps).
+
+    ``np.interp``'s numbers exactly; arrays of more than a few thousand values go through the
+    Numba kernel ``kernels.interp_table`` (NumPy's algorithm, the interval found from the
+    uniform step instead of a binary search: 5-10x faster on a frame)."""
+    T = np.asarray(T, dtype=np.float64)
+    if T.size < 4096:
+        return np.interp(T, _T_TABLE, _L_TABLE)
+    from tarmac.scene.render.kernels import interp_table
+
+    out = np.empty(T.shape)
+    interp_table(np.ascontiguousarray(T), _T_TABLE, _L_TABLE, _SLOPES, _INV_STEP, out)
+    return out
 
 
 def radiance_to_temperature(L) -> np.ndarray:

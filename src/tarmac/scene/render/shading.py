@@ -15,7 +15,7 @@ from tarmac.scene.render.radiometry import (
 )
 from tarmac.scene.render.ground import MARK_RES, PAVE_RES, ground_maps
 from tarmac.scene.render.kernels import (
-    ground_fields, ir_counts, ir_radiance, ir_temperatures, norm3, shade_vis_surfaces, vis_exposure_noise,
+    ground_fields, ir_counts, ir_radiance, ir_temperatures, norm3, shade_vis_surfaces, vis_sensor,
 )
 from tarmac.scene.render.raycast import (
     KIND_GROUND, KIND_OBSTACLE, KIND_SKY, ground_shadow, mirror_cast,
@@ -238,7 +238,7 @@ def shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
             tr = np.exp(-weather.beta_vis * dl)
             sig = max(0.8, f * lt.radius_m / z / 1.5)
             _splat(L, u, v, sig, 3.5 * sig, weather.wet_reflectance * 0.5 * lt.intensity * np.array(lt.color) * tr)
-    # sensor: exposure, rain streaks on the lens, shot + read noise (kernels.vis_exposure_noise), gamma
+    # sensor: exposure, rain streaks on the lens, shot + read noise, gamma to 8 bits (kernels.vis_sensor)
     streak = np.zeros((1, 1), np.float32)
     if weather.rain:
         streak = np.zeros((H, W), np.float32)
@@ -247,13 +247,40 @@ def shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
             x0, y0 = rng.uniform(0, W), rng.uniform(0, H)
             ln = rng.uniform(15, 45) * scale
             cv2.line(streak, (int(x0), int(y0)), (int(x0 + 0.15 * ln), int(y0 + ln)), 1.0, 1, cv2.LINE_AA)
-    I = L  # (in place: each pixel is read before it is written)
-    vis_exposure_noise(L, float(weather.exposure), streak, rng.standard_normal((H, W, 3)),
-                       float(weather.shot_noise ** 2), float(weather.read_noise ** 2), I)
-    # round(255 I^(1/2.2)) to 8 bits, in place
-    np.power(I, 1 / 2.2, out=I)
-    np.multiply(255.0, I, out=I)
-    return np.rint(I, out=I).astype(np.uint8)
+    out = np.empty((H, W, 3), np.uint8)
+    vis_sensor(L, float(weather.exposure), streak, rng.standard_normal((H, W, 3)),
+               float(weather.shot_noise ** 2), float(weather.read_noise ** 2), gamma_thresholds(), out)
+    return out
+
+
+def _gamma_codes(I: np.ndarray) -> np.ndarray:
+    """The visible camera's 8-bit code of linear values ``I`` in [0, 1]: ``round(255 I^(1/2.2))``
+    (NumPy's ``power`` and ``rint``, the definition the frames are made with)."""
+    return np.rint(np.multiply(255.0, np.power(I, 1 / 2.2)))
+
+
+_GAMMA_THR = None
+
+
+def gamma_thresholds() -> np.ndarray:
+    """``thr[k - 1]``, k = 1..255: the smallest float64 ``I`` in [0, 1] whose 8-bit code
+    (:func:`_gamma_codes`) is at least ``k``, found by bisection on the bit patterns of the
+    doubles (ordered like their values for ``I >= 0``) with NumPy's own ``power`` and ``rint``.
+    The code of any ``I`` is then the number of thresholds at or below it (``kernels.vis_sensor``),
+    the same as computing the power: the code is non-decreasing in ``I``
+    (``tests/scene/test_render_kernels.py`` checks it around every threshold)."""
+    global _GAMMA_THR
+    if _GAMMA_THR is None:
+        k = np.arange(1, 256, dtype=np.float64)
+        lo = np.zeros(255, np.int64)  # bits of 0.0: code 0 < k
+        hi = np.full(255, np.array(1.0).view(np.int64))  # bits of 1.0: code 255 >= k
+        while np.any(hi - lo > 1):
+            mid = lo + (hi - lo) // 2
+            ok = _gamma_codes(mid.view(np.float64)) >= k
+            hi = np.where(ok, mid, hi)
+            lo = np.where(ok, lo, mid)
+        _GAMMA_THR = hi.view(np.float64).copy()
+    return _GAMMA_THR
 
 
 def shade_ir(airport, camera, T_wv, weather: Weather, geo, rng, nuc: bool) -> np.ndarray:
@@ -285,7 +312,7 @@ def shade_ir(airport, camera, T_wv, weather: Weather, geo, rng, nuc: bool) -> np
                         prim_temp, prim_emis, T, eps)
         # Planck band radiance of all temperatures at once (table lookup), reflected sky of the
         # ground, reflected surround of obstacles: half sky (at 17 deg elevation), half air
-        LB = band_radiance(T)
+        LB = band_radiance(T)  # (kernels.interp_table: np.interp's numbers)
         L_refl = band_radiance(_sky_temp(weather, -elev[sel]))
         T_env = 0.5 * _sky_temp(weather, np.full(1, 0.3)) + 0.5 * weather.air_temp_K
         L_env = float(band_radiance(T_env)[0])
