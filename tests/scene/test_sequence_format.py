@@ -314,3 +314,26 @@ def test_real_euroc_recording_loads(shared_data, tmp_path):
     assert np.ptp(seq.poses[:, :3, 3], axis=0).max() < 0.01
     assert np.linalg.norm(seq.imu.accel, axis=1).mean() == pytest.approx(9.81, abs=0.2)
     assert seq.T_vehicle_camera["vis"][0, 3] == pytest.approx(-0.0216401454975)
+
+
+@pytest.mark.parametrize("shape", [(30, 40), (7, 5), (48, 33), (16, 16)])
+def test_depth_tiff_encoder_reads_back_exactly(tmp_path, shape):
+    """The writer's own TIFF encoder (deflate + floating-point predictor, 16-row strips; one strip
+    for small maps): libtiff (cv2) decodes it to the same float32 values, sky (inf) and
+    negatives to 0, and the header check reads its tags."""
+    from tarmac.scene.sequence.files import read_depth, tiff_header
+    from tarmac.scene.sequence.writer import _encode_depth
+
+    rng = np.random.default_rng(shape[0])
+    d = (rng.uniform(0.5, 300.0, shape) * (rng.random(shape) < 0.9)).astype(np.float32)
+    d[0, :2] = [np.inf, -1.0]
+    p = tmp_path / "d.tiff"
+    p.write_bytes(_encode_depth(d))
+    want = np.where(np.isfinite(d) & (d > 0), d, 0).astype(np.float32)
+    back = read_depth(p)
+    assert back.dtype == np.float32 and np.array_equal(back, want)
+    assert tiff_header(p) == {"width": shape[1], "height": shape[0], "bits": 32, "format": 3, "channels": 1}
+    from tarmac.scene.sequence import DEPTH_TIFF_PARAMS
+
+    ok, ref = cv2.imencode(".tiff", want, DEPTH_TIFF_PARAMS)  # libtiff's encoding of the same map
+    assert np.array_equal(cv2.imdecode(ref, cv2.IMREAD_UNCHANGED), back)

@@ -26,8 +26,10 @@ TRUTH_FILES = {
     "object": (".png",),
     "depth": (".tiff", ".npy"),
 }
-#: How depth TIFFs are written: deflate with the floating-point predictor (lossless, ~6x smaller
-#: than raw float32 on these scenes; libtiff writes no time stamp, so files are reproducible).
+#: How depth TIFFs are stored: deflate with the floating-point predictor (lossless, ~6x smaller
+#: than raw float32 on these scenes), as libtiff writes them with these OpenCV flags; the
+#: sequence writer encodes the same layout itself (``writer._encode_depth``, faster), with no
+#: time stamp, so files are reproducible.
 DEPTH_TIFF_PARAMS = [cv2.IMWRITE_TIFF_COMPRESSION, cv2.IMWRITE_TIFF_COMPRESSION_ADOBE_DEFLATE,
                      cv2.IMWRITE_TIFF_PREDICTOR, cv2.IMWRITE_TIFF_PREDICTOR_FLOATINGPOINT,
                      cv2.IMWRITE_TIFF_COMPRESSION_LEVEL, 3]
