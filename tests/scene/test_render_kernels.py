@@ -108,6 +108,6 @@ def test_gamma_thresholds_give_numpy_codes():
     # through the kernel: L = I, exposure 1, no streaks, no noise
     L = I.reshape(-1, 1, 1).repeat(3, axis=2)
     out = np.empty(L.shape, np.uint8)
-    K.vis_sensor(L, 1.0, np.zeros((1, 1), np.float32), np.zeros(L.shape), 0.0, 0.0, thr, out)
+    K.vis_sensor(L, 1.0, np.zeros((1, 1), np.float32), np.zeros(L.shape), 0.0, 0.0, *S.gamma_tables(), out)
     assert np.array_equal(out[:, 0, 0], ref)
     assert np.array_equal(np.searchsorted(thr, I, side="right"), ref)

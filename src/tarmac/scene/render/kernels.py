@@ -499,16 +499,19 @@ def hit_points(t, d, o, kind, ground_kind):
 
 
 @njit(**_JIT)
-def vis_sensor(L, exposure, streak, normals, shot2, read2, gamma_thr, out):
+def vis_sensor(L, exposure, streak, normals, shot2, read2, gamma_thr, gamma_base, out):
     """Visible sensor: ``I = max(L exposure [streaks], 0)``, shot + read noise
     ``sigma = sqrt(shot^2 min(I, 1) + read^2)`` from the given standard normals, clipped to [0, 1]
     (the arithmetic of ``shading.shade_vis``; ``streak`` of shape (1, 1): no rain), then the
     8-bit gamma ``round(255 I^(1/2.2))`` as the number of thresholds ``gamma_thr`` (255
     increasing) at or below ``I`` (``shading.gamma_thresholds``: the same codes as NumPy's
-    ``rint(255 * power(I, 1/2.2))``), into ``out`` (uint8)."""
+    ``rint(255 * power(I, 1/2.2))``), into ``out`` (uint8). ``gamma_base[b]`` is that number at
+    ``b / nb`` (``nb = len(gamma_base) - 1``, a power of two, so ``b = floor(I nb)`` is exact),
+    and the few thresholds inside the bin are counted from there."""
     H, W, C = L.shape
     rain = streak.shape[0] > 1
     nt = gamma_thr.shape[0]
+    nb = gamma_base.shape[0] - 1
     for v in range(H):
         for u in range(W):
             if rain:
@@ -522,15 +525,10 @@ def vis_sensor(L, exposure, streak, normals, shot2, read2, gamma_thr, out):
                 i = max(i, 0.0)
                 sig = math.sqrt(shot2 * min(i, 1.0) + read2)
                 i = min(max(i + normals[v, u, c] * sig, 0.0), 1.0)
-                lo = 0
-                hi = nt
-                while lo < hi:
-                    mid = (lo + hi) >> 1
-                    if gamma_thr[mid] <= i:
-                        lo = mid + 1
-                    else:
-                        hi = mid
-                out[v, u, c] = np.uint8(lo)
+                code = np.int64(gamma_base[np.int64(i * nb)])
+                while code < nt and gamma_thr[code] <= i:
+                    code += 1
+                out[v, u, c] = np.uint8(code)
 
 
 @njit(**_JIT)

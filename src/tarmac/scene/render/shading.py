@@ -249,7 +249,7 @@ def shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
             cv2.line(streak, (int(x0), int(y0)), (int(x0 + 0.15 * ln), int(y0 + ln)), 1.0, 1, cv2.LINE_AA)
     out = np.empty((H, W, 3), np.uint8)
     vis_sensor(L, float(weather.exposure), streak, rng.standard_normal((H, W, 3)),
-               float(weather.shot_noise ** 2), float(weather.read_noise ** 2), gamma_thresholds(), out)
+               float(weather.shot_noise ** 2), float(weather.read_noise ** 2), *gamma_tables(), out)
     return out
 
 
@@ -260,6 +260,21 @@ def _gamma_codes(I: np.ndarray) -> np.ndarray:
 
 
 _GAMMA_THR = None
+_GAMMA_BASE = None
+#: Bins of ``gamma_tables``' base table over [0, 1] (a power of two).
+GAMMA_BINS = 1 << 16
+
+
+def gamma_tables():
+    """``(thresholds, base)`` for ``kernels.vis_sensor``: :func:`gamma_thresholds` and, per bin
+    ``b`` of ``GAMMA_BINS`` over [0, 1] (and ``b = GAMMA_BINS`` for ``I = 1``), the code at the
+    bin's lower edge ``b / GAMMA_BINS`` (uint8)."""
+    global _GAMMA_BASE
+    thr = gamma_thresholds()
+    if _GAMMA_BASE is None:
+        edges = np.arange(GAMMA_BINS + 1, dtype=np.float64) / GAMMA_BINS
+        _GAMMA_BASE = np.searchsorted(thr, edges, side="right").astype(np.uint8)
+    return thr, _GAMMA_BASE
 
 
 def gamma_thresholds() -> np.ndarray:
