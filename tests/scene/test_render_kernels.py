@@ -111,3 +111,22 @@ def test_gamma_thresholds_give_numpy_codes():
     K.vis_sensor(L, 1.0, np.zeros((1, 1), np.float32), np.zeros(L.shape), 0.0, 0.0, *S.gamma_tables(), out)
     assert np.array_equal(out[:, 0, 0], ref)
     assert np.array_equal(np.searchsorted(thr, I, side="right"), ref)
+
+
+def test_sky_fields_kernel_equals_numpy():
+    """kernels.sky_fields against the NumPy expressions it replaced (arcsin, exp: bit-identical
+    on a CPU where NumPy calls the C library for float64, as this machine; see docs/scene.md)."""
+    from tarmac.scene.render import shading as S
+
+    rng = np.random.default_rng(11)
+    d = rng.standard_normal((40, 50, 3))
+    t = rng.uniform(0.5, 500.0, (40, 50))
+    t[rng.random(t.shape) < 0.2] = np.inf
+    kind = rng.integers(0, 3, t.shape).astype(np.uint8)
+    ray_len = K.norm3(d)
+    w_sky, w_ground, trans = K.sky_fields(d, t, ray_len, kind, -0.003, 0.25, 0, 1, True)
+    elev = np.arcsin(np.clip(d[..., 2] / K.norm3(d), -1.0, 1.0))
+    assert np.array_equal(w_sky, 1.0 - np.exp(-np.maximum(elev[kind == 0], 0.0) / 0.25))
+    assert np.array_equal(w_ground, 1.0 - np.exp(-np.maximum(-elev[kind == 1], 0.0) / 0.25))
+    assert np.array_equal(trans, np.exp(-0.003 * np.where(np.isfinite(t), t * ray_len, np.inf)))
+    assert K.sky_fields(d, t, ray_len, kind, -0.003, 0.25, 0, 1, False)[1].shape == (0,)

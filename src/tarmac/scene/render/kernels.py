@@ -608,3 +608,49 @@ def interp_table(x, xp, fp, slopes, inv_step, out):
             if np.isnan(r) and fp[j] == fp[j + 1]:
                 r = fp[j]
         of[i] = r
+
+
+@njit(**_JIT)
+def sky_fields(d, t, ray_len, kind, neg_beta, scale, sky_kind, ground_kind, want_ground):
+    """Per pixel of a view: the ray's elevation ``e = arcsin(clip(d_z / |d|, -1, 1))``, the sky
+    gradient weight ``1 - exp(-max(e, 0) / scale)`` of the sky pixels and (``want_ground``) of
+    the mirrored ray ``-e`` of the ground pixels, both in raster order, and the transmittance
+    ``exp(neg_beta dist)``, ``dist = t ray_len`` (inf where ``t`` is not finite).
+
+    The arithmetic of ``shading._elevation``, ``_sky_vis``/``_sky_temp`` and the Koschmieder
+    factor; ``math.asin``/``math.exp`` are the C library's, the functions NumPy's ``arcsin``
+    and ``exp`` call for float64 on a CPU without AVX-512 (``tests/scene/test_render_kernels.py``
+    compares this kernel with the NumPy expressions)."""
+    H, W, _ = d.shape
+    n_sky = 0
+    n_ground = 0
+    for v in range(H):
+        for u in range(W):
+            k = kind[v, u]
+            if k == sky_kind:
+                n_sky += 1
+            elif k == ground_kind:
+                n_ground += 1
+    w_sky = np.empty(n_sky)
+    w_ground = np.empty(n_ground if want_ground else 0)
+    trans = np.empty((H, W))
+    j = 0
+    g = 0
+    for v in range(H):
+        for u in range(W):
+            k = kind[v, u]
+            if k == sky_kind or (want_ground and k == ground_kind):
+                x = d[v, u, 0]
+                y = d[v, u, 1]
+                z = d[v, u, 2]
+                e = math.asin(min(max(z / math.sqrt(x * x + y * y + z * z), -1.0), 1.0))
+                if k == sky_kind:
+                    w_sky[j] = 1.0 - math.exp(-max(e, 0.0) / scale)
+                    j += 1
+                else:
+                    w_ground[g] = 1.0 - math.exp(-max(-e, 0.0) / scale)
+                    g += 1
+            tv = t[v, u]
+            dist = tv * ray_len[v, u] if np.isfinite(tv) else np.inf
+            trans[v, u] = math.exp(neg_beta * dist)
+    return w_sky, w_ground, trans

@@ -15,22 +15,34 @@ from tarmac.scene.render.radiometry import (
 )
 from tarmac.scene.render.ground import MARK_RES, PAVE_RES, ground_maps
 from tarmac.scene.render.kernels import (
-    ground_fields, ir_counts, ir_radiance, ir_temperatures, norm3, shade_vis_surfaces, vis_sensor,
+    ground_fields, ir_counts, ir_radiance, ir_temperatures, norm3, shade_vis_surfaces, sky_fields, vis_sensor,
 )
 from tarmac.scene.render.raycast import (
     KIND_GROUND, KIND_OBSTACLE, KIND_SKY, ground_shadow, mirror_cast,
 )
 
 
+#: Elevation scale (rad) of the sky gradient, visible and LWIR.
+SKY_SCALE_VIS, SKY_SCALE_IR = 0.25, 0.2
+
+
 def _sky_vis(weather: Weather, elev: np.ndarray) -> np.ndarray:
+    return _sky_vis_w(weather, 1.0 - np.exp(-np.maximum(elev, 0.0) / SKY_SCALE_VIS))
+
+
+def _sky_vis_w(weather: Weather, w: np.ndarray) -> np.ndarray:
+    """Sky colour from the gradient weight ``w = 1 - exp(-max(elev, 0) / 0.25)``."""
     zen = np.array(weather.sky_zenith_rgb)
     hor = np.array(weather.sky_horizon_rgb)
-    w = 1.0 - np.exp(-np.maximum(elev, 0.0) / 0.25)
     return hor + (zen - hor) * w[..., None]
 
 
 def _sky_temp(weather: Weather, elev: np.ndarray) -> np.ndarray:
-    w = 1.0 - np.exp(-np.maximum(elev, 0.0) / 0.2)
+    return _sky_temp_w(weather, 1.0 - np.exp(-np.maximum(elev, 0.0) / SKY_SCALE_IR))
+
+
+def _sky_temp_w(weather: Weather, w: np.ndarray) -> np.ndarray:
+    """Sky temperature from the gradient weight ``w = 1 - exp(-max(elev, 0) / 0.2)``."""
     return weather.air_temp_K - (weather.air_temp_K - weather.sky_temp_K) * w
 
 
@@ -180,25 +192,23 @@ def shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
     kind = geo["kind"]
     d = geo["dirs"]
     ray_len = _ray_len(camera)
-    elev = _elevation(d)
     E_amb = weather.ambient
     E_sun = weather.sun_irradiance if weather.sun else 0.0
-    sky = kind == KIND_SKY
-    # sky gradient weight and Koschmieder transmittance (Euclidean distance along the ray),
-    # full-frame NumPy (the transcendental functions the images are defined with)
-    w_sky = 1.0 - np.exp(-np.maximum(elev[sky], 0.0) / 0.25)
-    dist = np.where(np.isfinite(geo["t"]), geo["t"] * ray_len, np.inf)
-    trans = np.exp(-weather.beta_vis * dist)
+    wet = bool(weather.rain and weather.wet_reflectance > 0)
+    # sky gradient weight (sky pixels; the mirrored sky of wet ground pixels) and Koschmieder
+    # transmittance (Euclidean distance along the ray): one Numba pass (kernels.sky_fields)
+    w_sky, w_mirror, trans = sky_fields(d, geo["t"], ray_len, kind, -weather.beta_vis, SKY_SCALE_VIS, KIND_SKY,
+                                        KIND_GROUND, wet)
     # ground texture fields, per ground pixel in raster order
     sel, x, y, pave, paint, nz = _ground_fields(airport, geo, weather)
     lit = ~ground_shadow(airport, camera, geo, weather.sun_dir)[sel] if E_sun > 0 else np.ones(pave.shape, bool)
     refl = np.zeros(1)
     mirrored = np.zeros((1, 3))
-    if weather.rain and weather.wet_reflectance > 0:
+    if wet:
         cos_i = np.abs(d[sel][:, 2]) / np.linalg.norm(d[sel], axis=-1)
         fres = 0.02 + 0.98 * (1 - cos_i) ** 5
         refl = weather.wet_reflectance * np.clip(fres * 4.0, 0.05, 1.0) * pave
-        mirrored = _sky_vis(weather, -elev[sel])
+        mirrored = _sky_vis_w(weather, w_mirror)  # (_sky_vis of -elev)
         # obstacles mirrored by the wet pavement (what disturbs IPM in rain, §5.5.1)
         tm, pm, nm = mirror_cast(camera, geo, sel & np.isfinite(geo["t"]) & (kind == KIND_GROUND))
         hit = pm[sel] >= 0
@@ -307,7 +317,9 @@ def shade_ir(airport, camera, T_wv, weather: Weather, geo, rng, nuc: bool) -> np
     else:
         kind = geo["kind"]
         d = geo["dirs"]
-        elev = _elevation(d)
+        # sky gradient weights (sky pixels; mirrored rays of ground pixels) and transmittance
+        w_sky, w_mirror, trans = sky_fields(d, geo["t"], _ray_len(camera), kind, -weather.beta_ir, SKY_SCALE_IR,
+                                            KIND_SKY, KIND_GROUND, True)
         sel, x, y, pave, paint, nz = _ground_fields(airport, geo, weather)
         shadow = ground_shadow(airport, camera, geo, weather.sun_dir)[sel] if weather.sun else np.zeros(1, bool)
         # surface temperature and emissivity per pixel (kernels.ir_temperatures):
@@ -321,18 +333,16 @@ def shade_ir(airport, camera, T_wv, weather: Weather, geo, rng, nuc: bool) -> np
         prims = geo["prims"]
         prim_temp = np.array([ob.material.temperature_K + p.dT_K for ob, p in prims], np.float64)
         prim_emis = np.array([ob.material.emissivity for ob, _ in prims], np.float64)
-        ir_temperatures(kind, geo["prim"], geo["normal"], _sky_temp(weather, elev[kind == KIND_SKY]), pave, paint,
+        ir_temperatures(kind, geo["prim"], geo["normal"], _sky_temp_w(weather, w_sky), pave, paint,
                         nz, shadow, float(weather.grass_temp_K), float(weather.ground_temp_K - weather.grass_temp_K),
                         1.2 if weather.sun else 0.3, 3.0, bool(weather.rain), bool(weather.sun), weather.sun_dir,
                         prim_temp, prim_emis, T, eps)
         # Planck band radiance of all temperatures at once (table lookup), reflected sky of the
         # ground, reflected surround of obstacles: half sky (at 17 deg elevation), half air
         LB = band_radiance(T)  # (kernels.interp_table: np.interp's numbers)
-        L_refl = band_radiance(_sky_temp(weather, -elev[sel]))
+        L_refl = band_radiance(_sky_temp_w(weather, w_mirror))  # (_sky_temp of -elev)
         T_env = 0.5 * _sky_temp(weather, np.full(1, 0.3)) + 0.5 * weather.air_temp_K
         L_env = float(band_radiance(T_env)[0])
-        dist = np.where(np.isfinite(geo["t"]), geo["t"] * _ray_len(camera), np.inf)
-        trans = np.exp(-weather.beta_ir * dist)
         L_air = float(band_radiance(weather.air_temp_K))
         Lr = np.empty((H, W))
         ir_radiance(kind, LB, eps, L_refl, L_env, trans, L_air, Lr)
