@@ -58,6 +58,33 @@ def frame_rng(seed: int, frame: int, camera: str) -> np.random.Generator:
 
 
 _RENDER_POOL = None
+_HEAP = None
+
+
+def steady_heap() -> bool:
+    """Keep the renderer's large buffers on the heap (glibc ``mallopt``: ``M_MMAP_THRESHOLD``
+    and ``M_TRIM_THRESHOLD`` at 1 GiB), once per process; True if set.
+
+    A view allocates some 100 MB of full-frame arrays (hit buffers, normals, texture fields,
+    noise); by default glibc maps each from the kernel and unmaps it when freed, so every
+    frame pays the page faults of fresh zeroed pages again (a ray cast: 62-81 ms instead of
+    21-25 ms). With the thresholds raised, freed buffers stay in the process and the next frame
+    reuses warm pages; the process keeps its peak memory (a few hundred MB) until it exits.
+    Results are unchanged. ``TARMAC_STEADY_HEAP=0`` leaves glibc's defaults; no-op where the C
+    library is not glibc."""
+    global _HEAP
+    if _HEAP is None:
+        import ctypes
+        import os
+
+        _HEAP = False
+        if os.environ.get("TARMAC_STEADY_HEAP", "1") != "0":
+            try:
+                libc = ctypes.CDLL("libc.so.6")
+                _HEAP = bool(libc.mallopt(-3, 1 << 30)) and bool(libc.mallopt(-1, 1 << 30))  # M_MMAP_, M_TRIM_THRESHOLD
+            except (OSError, AttributeError):
+                _HEAP = False
+    return _HEAP
 
 
 def _render_pool():
@@ -78,8 +105,11 @@ def render_views(airport, cams: dict, weather, T_world_vehicle, *, frame: int, s
                  parallel: bool = True, ego_body=None):
     """Render every camera at one pose: ``(images, truth)`` as the sequence writer takes them
     (visible converted from the renderer's RGB to OpenCV's BGR). ``parallel``: the cameras
-    are rendered on a few threads (same frames either way)."""
+    are rendered on a few threads (same frames either way). Sets :func:`steady_heap` for the
+    process on the first call."""
     from tarmac.scene.render import ground_maps, render_frame
+
+    steady_heap()
 
     def one(name, cam):
         return render_frame(airport, T_world_vehicle, cam, weather, frame_index=frame,
