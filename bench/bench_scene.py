@@ -6,7 +6,10 @@
 For each preset, the generator's own loop is timed piece by piece on the same poses
 (``--frames`` frames from ``--start`` s along the route, so the turn and the runway crossing
 are in view): LWIR render (1024x768), visible render (960x720), writing the frame (PNG
-encoding of images and masks, depth .npy, atomic renames). One end-to-end
+encoding of images and masks, depth TIFFs, atomic renames), then ``generate_sequence``'s own
+frame loop over the same poses (cameras on threads, writing on a background thread while the
+next frame renders): its CPU time per frame gives the one-core figure, its wall time the
+two-core figure of this (shared) machine. One end-to-end
 ``generate_sequence`` (clear) run checks that the pieces add up. The first frame of each
 camera is a warm-up (ray tables and ground maps are cached per camera/airport) and is timed
 separately.
@@ -98,7 +101,27 @@ def bench_preset(preset, frames, start, seed, tmp):
     size = sum(p.stat().st_size for d in ("ir", "vis", "truth") for p in (tmp / preset / d).rglob("*") if p.is_file())
     med = {k: float(np.median(v)) for k, v in per.items()}
     med["mb"] = size / (frames + 1) / 1e6
+    med["loop"], med["loop_cpu"] = generator_loop(airport, cams, weather, traj, frames, seed, tmp / f"{preset}_loop")
     return med, warm
+
+
+def generator_loop(airport, cams, weather, traj, frames, seed, out):
+    """``generate_sequence``'s own frame loop on the same (warm) poses: both cameras through
+    ``render_views`` (on threads), frame i written on a background thread while frame i + 1
+    renders. Returns (wall, CPU) seconds per frame."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    w = SequenceWriter(out, {n: c.calib for n, c in cams.items()}, {n: c.T_vehicle_camera for n, c in cams.items()})
+    with ThreadPoolExecutor(max_workers=1) as background:
+        pending = None
+        t, c = time.perf_counter(), time.process_time()
+        for i in range(1, frames + 1):
+            images, truth = render_views(airport, cams, weather, traj.poses[i], frame=i, seed=seed)
+            if pending is not None:
+                pending.result()
+            pending = background.submit(w.write_frame, i, images, truth)
+        pending.result()
+        return (time.perf_counter() - t) / frames, (time.process_time() - c) / frames
 
 
 def _fps(med):
@@ -108,9 +131,9 @@ def _fps(med):
 
 def _row_line(label, med, warm, peer):
     fw, fc = _fps(med)
-    ms = " | ".join(f"{med[k] * 1e3:.0f} ({med[k + '_cpu'] * 1e3:.0f})" for k in ("ir", "vis", "both", "write"))
-    return (f"| {label} | {ms} | **{fw:.2f}** | {fc:.2f} | {warm['ir']:.2f}, {warm['vis']:.2f} | {med['mb']:.2f} | "
-            f"{peer * 1e3:.2f} | {1 / fw / peer:.0f} |")
+    ms = " | ".join(f"{med[k] * 1e3:.0f} ({med[k + '_cpu'] * 1e3:.0f})" for k in ("ir", "vis", "both", "write", "loop"))
+    return (f"| {label} | {ms} | **{1 / med['loop_cpu']:.2f}** | {1 / med['loop']:.2f} | {fw:.2f} | {fc:.2f} | "
+            f"{warm['ir']:.2f}, {warm['vis']:.2f} | {med['mb']:.2f} | {peer * 1e3:.2f} | {med['loop_cpu'] / peer:.0f} |")
 
 
 def _run_baseline(src: Path, preset, args, tmp):
@@ -158,7 +181,8 @@ def main():
             rows.append((preset, med, warm, peer, base))
             fw, fc = _fps(med)
             print(f"{preset}: ir {med['ir'] * 1e3:.0f} ms, vis {med['vis'] * 1e3:.0f} ms, both {med['both'] * 1e3:.0f} ms, "
-                  f"write {med['write'] * 1e3:.0f} ms -> {fw:.2f} frames/s (from CPU time {fc:.2f})"
+                  f"write {med['write'] * 1e3:.0f} ms -> {fw:.2f} frames/s (from CPU time {fc:.2f}); generator loop "
+                  f"{med['loop'] * 1e3:.0f} ms wall, {med['loop_cpu'] * 1e3:.0f} ms CPU / frame"
                   + (f"; {args.baseline_name}: {_fps(base[0])[0]:.2f} ({_fps(base[0])[1]:.2f})" if base else ""),
                   flush=True)
         if args.json is not None:
@@ -182,15 +206,20 @@ def main():
         "after one warm-up frame.",
         "",
         "Each time is wall clock, with the process's CPU time (all threads) in brackets. *both* is one call of "
-        "`render_views` for the two cameras (what `generate_sequence` does: the cameras on threads since the Numba "
-        "renderer, one after the other before); frames/s = 1 / (both + write), wall clock; *from CPU time* is the "
-        "same from CPU time, what one otherwise idle core gives (on a loaded shared machine the wall figure is "
-        "lower, on an idle multi-core one higher).",
+        "`render_views` for the two cameras (the cameras on threads since the Numba renderer, one after the other "
+        "before); *write* one `SequenceWriter.write_frame`; *generator loop* is `generate_sequence`'s own loop over "
+        "the same poses (both cameras + truth, frame i written on a background thread while frame i + 1 renders), "
+        "per frame. **One core** = 1 / (CPU time per frame of the generator loop, all threads): what one otherwise "
+        "idle core gives. *Two cores, wall* = 1 / (wall time per frame of the loop) on this shared machine "
+        "(its other jobs take most of both cores: see the load below; on an idle 2-core machine it approaches "
+        "twice the one-core figure, as the two cameras and the writer run side by side). The two serial columns "
+        "are 1 / (both + write) wall and CPU (the figures of the earlier tables).",
         "",
-        "| preset | LWIR 1024×768 ms | visible 960×720 ms | both cameras ms | write ms | frames/s (both cameras + "
-        "truth + write) | frames/s from CPU time | warm-up frame s (ir, vis) | MB on disk / frame | cv2.remap peer ms "
-        "| frame / remap |",
-        "|---|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|",
+        "| preset | LWIR 1024×768 ms | visible 960×720 ms | both cameras ms | write ms | generator loop ms / frame | "
+        "**frames/s, one core** (1 / CPU) | frames/s, two cores, wall (loaded machine) | frames/s serial, wall | "
+        "frames/s serial, from CPU | warm-up frame s (ir, vis) | MB on disk / frame | cv2.remap peer ms | "
+        "frame CPU / remap |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|",
     ]
     for preset, med, warm, peer, base in rows:
         lines.append(_row_line(preset, med, warm, peer))
@@ -206,6 +235,8 @@ def main():
         "lossless float32 depth TIFFs (deflate + floating-point predictor), encoded side by side on a few threads, "
         "each written through a temporary file and a rename.",
         "",
+        "The last column is (CPU time of one frame of the generator loop) / (one remap).",
+        "",
         "Peer (same run): `cv2.remap` of a 1024×768 RGB frame, float maps, INTER_LINEAR, median of 20, timed just "
         "before and just after each preset (the faster of the two is shown); the last column is (one sequence "
         "frame) / (one remap). On a loaded shared machine the figures move by tens of per cent between runs.",
@@ -215,7 +246,8 @@ def main():
         f"shared with other jobs (load average at the end {la[0]:.2f} / {la[1]:.2f} / {la[2]:.2f})",
         f"* Python {platform.python_version()}, NumPy {np.__version__}, Numba {numba.__version__}, OpenCV "
         f"{cv2.__version__} (default threads: {cv2.getNumThreads()}); the renderer is NumPy + single-threaded "
-        "Numba kernels, the writer encodes on up to 4 threads",
+        "Numba kernels, one thread per camera, the writer encodes on up to 4 threads; glibc heap kept "
+        "(`generate.steady_heap`, this tree's renderer sets it)",
         f"* Date: {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}",
     ]
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)

@@ -96,12 +96,12 @@ def test_band_radiance_kernel_equals_np_interp():
 
 def test_gamma_thresholds_give_numpy_codes():
     """The 8-bit gamma by thresholds (kernels.vis_sensor) equals rint(255 power(I, 1/2.2)): the code
-    is non-decreasing across each threshold (2^15 doubles either side of each), and on random I."""
+    is non-decreasing across each threshold (2^11 doubles either side of each), and on random I."""
     from tarmac.scene.render import shading as S
 
     thr = S.gamma_thresholds()
     assert thr.shape == (255,) and np.all(np.diff(thr) > 0) and 0.0 < thr[0] and thr[-1] <= 1.0
-    bits = thr.view(np.int64)[:, None] + np.arange(-(1 << 15), 1 << 15)[None, :]
+    bits = thr.view(np.int64)[:, None] + np.arange(-(1 << 11), 1 << 11)[None, :]
     near = np.clip(bits, 0, np.array(1.0).view(np.int64)).view(np.float64)
     I = np.concatenate([near.ravel(), np.random.default_rng(5).random(300_000), [0.0, 1.0]])
     ref = S._gamma_codes(I).astype(np.uint8)

@@ -68,6 +68,14 @@ def _encoder_pool():
     return _POOL
 
 
+def _mask_u8(mask) -> np.ndarray:
+    """A truth mask as 8-bit 0 / 255 (without an int64 temporary: True -> 1 -> 255)."""
+    m = np.asarray(mask)
+    if m.dtype != np.bool_:
+        m = m != 0
+    return np.multiply(np.ascontiguousarray(m).view(np.uint8), np.uint8(255))
+
+
 #: Rows per strip of the depth TIFFs (each strip deflated on its own, as TIFF readers expect).
 DEPTH_ROWS_PER_STRIP = 16
 
@@ -244,10 +252,10 @@ class SequenceWriter:
         jobs = []
         if t.get("obstacle") is not None:
             jobs.append((tdir / f"{i:06d}_obstacle.png", encode_png,
-                         (np.where(t["obstacle"], 255, 0).astype(np.uint8), PNG_FRAME_PARAMS["mask"])))
+                         (_mask_u8(t["obstacle"]), PNG_FRAME_PARAMS["mask"])))
         if t.get("ground") is not None:
             jobs.append((tdir / f"{i:06d}_ground.png", encode_png,
-                         (np.where(t["ground"], 255, 0).astype(np.uint8), PNG_FRAME_PARAMS["mask"])))
+                         (_mask_u8(t["ground"]), PNG_FRAME_PARAMS["mask"])))
         if t.get("object_id") is not None:
             jobs.append((tdir / f"{i:06d}_object.png", encode_png,
                          (np.asarray(t["object_id"]).astype(np.uint16), PNG_FRAME_PARAMS["labels"])))
