@@ -634,6 +634,7 @@ def sky_fields(d, t, ray_len, kind, neg_beta, scale, sky_kind, ground_kind, want
     w_sky = np.empty(n_sky)
     w_ground = np.empty(n_ground if want_ground else 0)
     trans = np.empty((H, W))
+    tr_inf = math.exp(neg_beta * np.inf)  # (no surface: the same exp(neg_beta * inf) for every such pixel)
     j = 0
     g = 0
     for v in range(H):
@@ -651,6 +652,8 @@ def sky_fields(d, t, ray_len, kind, neg_beta, scale, sky_kind, ground_kind, want
                     w_ground[g] = 1.0 - math.exp(-max(-e, 0.0) / scale)
                     g += 1
             tv = t[v, u]
-            dist = tv * ray_len[v, u] if np.isfinite(tv) else np.inf
-            trans[v, u] = math.exp(neg_beta * dist)
+            if np.isfinite(tv):
+                trans[v, u] = math.exp(neg_beta * (tv * ray_len[v, u]))
+            else:
+                trans[v, u] = tr_inf
     return w_sky, w_ground, trans
