@@ -132,4 +132,6 @@ def test_sky_fields_kernel_equals_numpy():
     assert K.sky_fields(d, t, ray_len, kind, -0.003, 0.25, 0, 1, False)[1].shape == (0,)
     # no attenuation (beta = 0): NaN where the distance is infinite, as NumPy's -0.0 * inf
     trans0 = K.sky_fields(d, t, ray_len, kind, -0.0, 0.25, 0, 1, False)[2]
-    assert np.array_equal(trans0, np.exp(-0.0 * np.where(np.isfinite(t), t * ray_len, np.inf)), equal_nan=True)
+    with np.errstate(invalid="ignore"):
+        ref0 = np.exp(-0.0 * np.where(np.isfinite(t), t * ray_len, np.inf))
+    assert np.isnan(ref0).any() and np.array_equal(trans0, ref0, equal_nan=True)
