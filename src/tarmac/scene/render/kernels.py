@@ -82,6 +82,12 @@ def ground_fields(x, y, depth, pave_map, pave_x0, pave_y0, pave_res, slot, tiles
         wy = _F32(gy - my)
         acc0 = _F32(0.0)
         acc1 = _F32(0.0)
+        # the tiles of the cells (mx + dx, my + dy), dx, dy in {0, 1}: (mx + 1) // T from mx // T
+        # without a second integer division (the same integers)
+        tx0 = mx // T
+        ty0 = my // T
+        tx1 = tx0 + 1 if mx + 1 - tx0 * T == T else tx0
+        ty1 = ty0 + 1 if my + 1 - ty0 * T == T else ty0
         for corner in range(4):
             dy = corner >> 1
             dx = corner & 1
@@ -95,8 +101,8 @@ def ground_fields(x, y, depth, pave_map, pave_x0, pave_y0, pave_res, slot, tiles
                 w = wx * wy
             cx = mx + dx
             cy = my + dy
-            tx = cx // T
-            ty = cy // T
+            tx = tx1 if dx else tx0
+            ty = ty1 if dy else ty0
             s = 0
             if tx >= 0 and tx < ntx and ty >= 0 and ty < nty:
                 s = slot[ty, tx]
