@@ -135,3 +135,18 @@ def test_sky_fields_kernel_equals_numpy():
     with np.errstate(invalid="ignore"):
         ref0 = np.exp(-0.0 * np.where(np.isfinite(t), t * ray_len, np.inf))
     assert np.isnan(ref0).any() and np.array_equal(trans0, ref0, equal_nan=True)
+
+
+def test_wet_ground_kernel_equals_numpy():
+    rng = np.random.default_rng(13)
+    d = rng.standard_normal((30, 40, 3))
+    kind = rng.integers(0, 3, (30, 40)).astype(np.uint8)
+    sel = kind == 1
+    pave = rng.random(int(sel.sum())).astype(np.float32)
+    w = rng.random(pave.shape)
+    zen, hor = np.array([0.3, 0.4, 0.6]), np.array([0.5, 0.55, 0.6])
+    refl, mirrored = K.wet_ground(d, kind, 1, pave, w, 0.6, zen, hor)
+    cos_i = np.abs(d[sel][:, 2]) / np.linalg.norm(d[sel], axis=-1)
+    fres = 0.02 + 0.98 * (1 - cos_i) ** 5
+    assert np.array_equal(refl, 0.6 * np.clip(fres * 4.0, 0.05, 1.0) * pave)
+    assert np.array_equal(mirrored, hor + (zen - hor) * w[..., None])

@@ -663,3 +663,36 @@ def sky_fields(d, t, ray_len, kind, neg_beta, scale, sky_kind, ground_kind, want
             else:
                 trans[v, u] = tr_inf
     return w_sky, w_ground, trans
+
+
+@njit(**_JIT)
+def wet_ground(d, kind, ground_kind, pave, w_mirror, wet_reflectance, zen, hor):
+    """Wet ground, per ground pixel in raster order: the mirror's reflectance
+    ``wet_reflectance clip(4 (0.02 + 0.98 (1 - cos_i)^5), 0.05, 1) pave`` (Schlick's Fresnel,
+    ``cos_i = |d_z| / |d|``) and the mirrored sky colour ``hor + (zen - hor) w_mirror`` (the
+    arithmetic of ``shading.shade_vis``; ``math.pow`` is the C library's, as NumPy's
+    ``power`` for float64 here). Returns ``(refl (n,), mirrored (n, 3))``."""
+    H, W, _ = d.shape
+    n = pave.shape[0]
+    refl = np.empty(n)
+    mirrored = np.empty((n, 3))
+    dz0 = zen[0] - hor[0]
+    dz1 = zen[1] - hor[1]
+    dz2 = zen[2] - hor[2]
+    k = 0
+    for v in range(H):
+        for u in range(W):
+            if kind[v, u] != ground_kind:
+                continue
+            x = d[v, u, 0]
+            y = d[v, u, 1]
+            z = d[v, u, 2]
+            cos_i = abs(z) / math.sqrt(x * x + y * y + z * z)
+            fres = 0.02 + 0.98 * math.pow(1.0 - cos_i, 5.0)
+            refl[k] = (wet_reflectance * min(max(fres * 4.0, 0.05), 1.0)) * np.float64(pave[k])
+            w = w_mirror[k]
+            mirrored[k, 0] = hor[0] + dz0 * w
+            mirrored[k, 1] = hor[1] + dz1 * w
+            mirrored[k, 2] = hor[2] + dz2 * w
+            k += 1
+    return refl, mirrored

@@ -16,6 +16,7 @@ from tarmac.scene.render.radiometry import (
 from tarmac.scene.render.ground import MARK_RES, PAVE_RES, ground_maps
 from tarmac.scene.render.kernels import (
     ground_fields, ir_counts, ir_radiance, ir_temperatures, norm3, shade_vis_surfaces, sky_fields, vis_sensor,
+    wet_ground,
 )
 from tarmac.scene.render.raycast import (
     KIND_GROUND, KIND_OBSTACLE, KIND_SKY, ground_shadow, mirror_cast,
@@ -205,10 +206,11 @@ def shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
     refl = np.zeros(1)
     mirrored = np.zeros((1, 3))
     if wet:
-        cos_i = np.abs(d[sel][:, 2]) / np.linalg.norm(d[sel], axis=-1)
-        fres = 0.02 + 0.98 * (1 - cos_i) ** 5
-        refl = weather.wet_reflectance * np.clip(fres * 4.0, 0.05, 1.0) * pave
-        mirrored = _sky_vis_w(weather, w_mirror)  # (_sky_vis of -elev)
+        # Fresnel reflectance of the wet pavement, cos_i = |d_z| / |d|, and the mirrored sky
+        # (_sky_vis of -elev), per ground pixel: one Numba pass (kernels.wet_ground)
+        refl, mirrored = wet_ground(d, kind, KIND_GROUND, pave, w_mirror, float(weather.wet_reflectance),
+                                    np.array(weather.sky_zenith_rgb, np.float64),
+                                    np.array(weather.sky_horizon_rgb, np.float64))
         # obstacles mirrored by the wet pavement (what disturbs IPM in rain, §5.5.1)
         tm, pm, nm = mirror_cast(camera, geo, sel & np.isfinite(geo["t"]) & (kind == KIND_GROUND))
         hit = pm[sel] >= 0
