@@ -234,12 +234,11 @@ def main():
         "`write` is the frame's share of `SequenceWriter.write_frame`: two 16/8-bit PNG images, six mask PNGs and two "
         "lossless float32 depth TIFFs (deflate + floating-point predictor), encoded side by side on a few threads, "
         "each written through a temporary file and a rename.",
-        "",
-        "The last column is (CPU time of one frame of the generator loop) / (one remap).",
+
         "",
         "Peer (same run): `cv2.remap` of a 1024×768 RGB frame, float maps, INTER_LINEAR, median of 20, timed just "
-        "before and just after each preset (the faster of the two is shown); the last column is (one sequence "
-        "frame) / (one remap). On a loaded shared machine the figures move by tens of per cent between runs.",
+        "before and just after each preset (the faster of the two is shown); the last column is (CPU time of one "
+        "frame of the generator loop) / (one remap). On a loaded shared machine the figures move by tens of per cent between runs.",
         "",
         "Machine:",
         f"* CPU: {platform.processor() or platform.machine()} ({cpu_model()}), {os.cpu_count()} logical cores, "

@@ -69,7 +69,8 @@ def steady_heap() -> bool:
     noise); by default glibc maps each from the kernel and unmaps it when freed, so every
     frame pays the page faults of fresh zeroed pages again (a ray cast: 62-81 ms instead of
     21-25 ms). With the thresholds raised, freed buffers stay in the process and the next frame
-    reuses warm pages; the process keeps its peak memory (a few hundred MB) until it exits.
+    reuses warm pages; the process keeps its peak memory until it exits (full size: 677 MB
+    peak RSS, 641 MB with glibc's defaults).
     Results are unchanged. ``TARMAC_STEADY_HEAP=0`` leaves glibc's defaults; no-op where the C
     library is not glibc."""
     global _HEAP
