@@ -79,3 +79,74 @@ def test_ground_fields_kernel_equals_numpy(airport):
 def test_norm3_equals_numpy():
     a = np.random.default_rng(1).standard_normal((30, 20, 3))
     assert np.array_equal(K.norm3(a), np.linalg.norm(a, axis=-1))
+
+
+def test_band_radiance_kernel_equals_np_interp():
+    from tarmac.scene.render import radiometry as R
+
+    rng = np.random.default_rng(3)
+    x = np.concatenate([rng.uniform(150.0, 450.0, 200_000), R._T_TABLE, np.nextafter(R._T_TABLE, 0.0),
+                        np.nextafter(R._T_TABLE, 1e9), [np.nan, -np.inf, np.inf, 0.0]])
+    out = np.empty_like(x)
+    K.interp_table(x, R._T_TABLE, R._L_TABLE, R._SLOPES, R._INV_STEP, out)
+    ref = np.interp(x, R._T_TABLE, R._L_TABLE)
+    assert np.array_equal(out, ref, equal_nan=True)
+    assert np.array_equal(R.band_radiance(x[:200_000].reshape(400, 500)), ref[:200_000].reshape(400, 500))
+
+
+def test_gamma_thresholds_give_numpy_codes():
+    """The 8-bit gamma by thresholds (kernels.vis_sensor) equals rint(255 power(I, 1/2.2)): the code
+    is non-decreasing across each threshold (2^11 doubles either side of each), and on random I."""
+    from tarmac.scene.render import shading as S
+
+    thr = S.gamma_thresholds()
+    assert thr.shape == (255,) and np.all(np.diff(thr) > 0) and 0.0 < thr[0] and thr[-1] <= 1.0
+    bits = thr.view(np.int64)[:, None] + np.arange(-(1 << 11), 1 << 11)[None, :]
+    near = np.clip(bits, 0, np.array(1.0).view(np.int64)).view(np.float64)
+    I = np.concatenate([near.ravel(), np.random.default_rng(5).random(300_000), [0.0, 1.0]])
+    ref = S._gamma_codes(I).astype(np.uint8)
+    # through the kernel: L = I, exposure 1, no streaks, no noise
+    L = I.reshape(-1, 1, 1).repeat(3, axis=2)
+    out = np.empty(L.shape, np.uint8)
+    K.vis_sensor(L, 1.0, np.zeros((1, 1), np.float32), np.zeros(L.shape), 0.0, 0.0, *S.gamma_tables(), out)
+    assert np.array_equal(out[:, 0, 0], ref)
+    assert np.array_equal(np.searchsorted(thr, I, side="right"), ref)
+
+
+def test_sky_fields_kernel_equals_numpy():
+    """kernels.sky_fields against the NumPy expressions it replaced (arcsin, exp: bit-identical
+    on a CPU where NumPy calls the C library for float64, as this machine; see docs/scene.md)."""
+    from tarmac.scene.render import shading as S
+
+    rng = np.random.default_rng(11)
+    d = rng.standard_normal((40, 50, 3))
+    t = rng.uniform(0.5, 500.0, (40, 50))
+    t[rng.random(t.shape) < 0.2] = np.inf
+    kind = rng.integers(0, 3, t.shape).astype(np.uint8)
+    ray_len = K.norm3(d)
+    w_sky, w_ground, trans = K.sky_fields(d, t, ray_len, kind, -0.003, 0.25, 0, 1, True)
+    elev = np.arcsin(np.clip(d[..., 2] / K.norm3(d), -1.0, 1.0))
+    assert np.array_equal(w_sky, 1.0 - np.exp(-np.maximum(elev[kind == 0], 0.0) / 0.25))
+    assert np.array_equal(w_ground, 1.0 - np.exp(-np.maximum(-elev[kind == 1], 0.0) / 0.25))
+    assert np.array_equal(trans, np.exp(-0.003 * np.where(np.isfinite(t), t * ray_len, np.inf)))
+    assert K.sky_fields(d, t, ray_len, kind, -0.003, 0.25, 0, 1, False)[1].shape == (0,)
+    # no attenuation (beta = 0): NaN where the distance is infinite, as NumPy's -0.0 * inf
+    trans0 = K.sky_fields(d, t, ray_len, kind, -0.0, 0.25, 0, 1, False)[2]
+    with np.errstate(invalid="ignore"):
+        ref0 = np.exp(-0.0 * np.where(np.isfinite(t), t * ray_len, np.inf))
+    assert np.isnan(ref0).any() and np.array_equal(trans0, ref0, equal_nan=True)
+
+
+def test_wet_ground_kernel_equals_numpy():
+    rng = np.random.default_rng(13)
+    d = rng.standard_normal((30, 40, 3))
+    kind = rng.integers(0, 3, (30, 40)).astype(np.uint8)
+    sel = kind == 1
+    pave = rng.random(int(sel.sum())).astype(np.float32)
+    w = rng.random(pave.shape)
+    zen, hor = np.array([0.3, 0.4, 0.6]), np.array([0.5, 0.55, 0.6])
+    refl, mirrored = K.wet_ground(d, kind, 1, pave, w, 0.6, zen, hor)
+    cos_i = np.abs(d[sel][:, 2]) / np.linalg.norm(d[sel], axis=-1)
+    fres = 0.02 + 0.98 * (1 - cos_i) ** 5
+    assert np.array_equal(refl, 0.6 * np.clip(fres * 4.0, 0.05, 1.0) * pave)
+    assert np.array_equal(mirrored, hor + (zen - hor) * w[..., None])

@@ -82,6 +82,12 @@ def ground_fields(x, y, depth, pave_map, pave_x0, pave_y0, pave_res, slot, tiles
         wy = _F32(gy - my)
         acc0 = _F32(0.0)
         acc1 = _F32(0.0)
+        # the tiles of the cells (mx + dx, my + dy), dx, dy in {0, 1}: (mx + 1) // T from mx // T
+        # without a second integer division (the same integers)
+        tx0 = mx // T
+        ty0 = my // T
+        tx1 = tx0 + 1 if mx + 1 - tx0 * T == T else tx0
+        ty1 = ty0 + 1 if my + 1 - ty0 * T == T else ty0
         for corner in range(4):
             dy = corner >> 1
             dx = corner & 1
@@ -95,8 +101,8 @@ def ground_fields(x, y, depth, pave_map, pave_x0, pave_y0, pave_res, slot, tiles
                 w = wx * wy
             cx = mx + dx
             cy = my + dy
-            tx = cx // T
-            ty = cy // T
+            tx = tx1 if dx else tx0
+            ty = ty1 if dy else ty0
             s = 0
             if tx >= 0 and tx < ntx and ty >= 0 and ty < nty:
                 s = slot[ty, tx]
@@ -499,12 +505,19 @@ def hit_points(t, d, o, kind, ground_kind):
 
 
 @njit(**_JIT)
-def vis_exposure_noise(L, exposure, streak, normals, shot2, read2, out):
-    """Visible sensor before the gamma: ``I = max(L exposure [streaks], 0)``, shot + read noise
+def vis_sensor(L, exposure, streak, normals, shot2, read2, gamma_thr, gamma_base, out):
+    """Visible sensor: ``I = max(L exposure [streaks], 0)``, shot + read noise
     ``sigma = sqrt(shot^2 min(I, 1) + read^2)`` from the given standard normals, clipped to [0, 1]
-    (the arithmetic of ``shading.shade_vis``; ``streak`` of shape (1, 1): no rain)."""
+    (the arithmetic of ``shading.shade_vis``; ``streak`` of shape (1, 1): no rain), then the
+    8-bit gamma ``round(255 I^(1/2.2))`` as the number of thresholds ``gamma_thr`` (255
+    increasing) at or below ``I`` (``shading.gamma_thresholds``: the same codes as NumPy's
+    ``rint(255 * power(I, 1/2.2))``), into ``out`` (uint8). ``gamma_base[b]`` is that number at
+    ``b / nb`` (``nb = len(gamma_base) - 1``, a power of two, so ``b = floor(I nb)`` is exact),
+    and the few thresholds inside the bin are counted from there."""
     H, W, C = L.shape
     rain = streak.shape[0] > 1
+    nt = gamma_thr.shape[0]
+    nb = gamma_base.shape[0] - 1
     for v in range(H):
         for u in range(W):
             if rain:
@@ -517,7 +530,11 @@ def vis_exposure_noise(L, exposure, streak, normals, shot2, read2, out):
                     i = i * a + b
                 i = max(i, 0.0)
                 sig = math.sqrt(shot2 * min(i, 1.0) + read2)
-                out[v, u, c] = min(max(i + normals[v, u, c] * sig, 0.0), 1.0)
+                i = min(max(i + normals[v, u, c] * sig, 0.0), 1.0)
+                code = np.int64(gamma_base[np.int64(i * nb)])
+                while code < nt and gamma_thr[code] <= i:
+                    code += 1
+                out[v, u, c] = np.uint8(code)
 
 
 @njit(**_JIT)
@@ -553,3 +570,129 @@ def ground_plane_hits(d, oz, ground_kind, sky_kind):
             kind[v, u] = ground_kind if np.isfinite(tg) else sky_kind
             normal[v, u, 2] = 1.0
     return t, kind, object_id, prim, normal, face
+
+
+@njit(**_JIT)
+def interp_table(x, xp, fp, slopes, inv_step, out):
+    """``np.interp(x, xp, fp)`` (default ``left``/``right``) into ``out``, both any shape.
+
+    NumPy's algorithm number for number (``compiled_base.c``, ``arr_interp``): the interval ``j``
+    with ``xp[j] <= x < xp[j + 1]``, ``fp[j]`` where ``x == xp[j]`` (and at the last point),
+    else ``slopes[j] (x - xp[j]) + fp[j]`` with ``slopes[j] = (fp[j+1] - fp[j]) / (xp[j+1] - xp[j])``
+    and NumPy's fall-backs for a NaN result; NaN in, NaN out. The interval is found from the
+    guess ``(x - xp[0]) * inv_step`` (exact for a uniform table, corrected by comparisons
+    against ``xp`` otherwise), where NumPy searches; the interval found is the same."""
+    xf = x.ravel()
+    of = out.ravel()
+    n = xp.shape[0]
+    x0 = xp[0]
+    xl = xp[n - 1]
+    for i in range(xf.shape[0]):
+        xv = xf[i]
+        if np.isnan(xv):
+            of[i] = xv
+            continue
+        if xv < x0:
+            of[i] = fp[0]
+            continue
+        if xv >= xl:
+            of[i] = fp[n - 1]  # (x > xp[-1]: right = fp[-1]; x == xp[-1]: fp[-1])
+            continue
+        g = (xv - x0) * inv_step
+        j = np.int64(g) if g < n - 2 else n - 2
+        while j > 0 and xp[j] > xv:
+            j -= 1
+        while j < n - 2 and xp[j + 1] <= xv:
+            j += 1
+        if xp[j] == xv:
+            of[i] = fp[j]
+            continue
+        s = slopes[j]
+        r = s * (xv - xp[j]) + fp[j]
+        if np.isnan(r):
+            r = s * (xv - xp[j + 1]) + fp[j + 1]
+            if np.isnan(r) and fp[j] == fp[j + 1]:
+                r = fp[j]
+        of[i] = r
+
+
+@njit(**_JIT)
+def sky_fields(d, t, ray_len, kind, neg_beta, scale, sky_kind, ground_kind, want_ground):
+    """Per pixel of a view: the ray's elevation ``e = arcsin(clip(d_z / |d|, -1, 1))``, the sky
+    gradient weight ``1 - exp(-max(e, 0) / scale)`` of the sky pixels and (``want_ground``) of
+    the mirrored ray ``-e`` of the ground pixels, both in raster order, and the transmittance
+    ``exp(neg_beta dist)``, ``dist = t ray_len`` (inf where ``t`` is not finite).
+
+    The arithmetic of ``shading._elevation``, ``_sky_vis``/``_sky_temp`` and the Koschmieder
+    factor; ``math.asin``/``math.exp`` are the C library's, the functions NumPy's ``arcsin``
+    and ``exp`` call for float64 on a CPU without AVX-512 (``tests/scene/test_render_kernels.py``
+    compares this kernel with the NumPy expressions)."""
+    H, W, _ = d.shape
+    n_sky = 0
+    n_ground = 0
+    for v in range(H):
+        for u in range(W):
+            k = kind[v, u]
+            if k == sky_kind:
+                n_sky += 1
+            elif k == ground_kind:
+                n_ground += 1
+    w_sky = np.empty(n_sky)
+    w_ground = np.empty(n_ground if want_ground else 0)
+    trans = np.empty((H, W))
+    tr_inf = math.exp(neg_beta * np.inf)  # (no surface: the same exp(neg_beta * inf) for every such pixel)
+    j = 0
+    g = 0
+    for v in range(H):
+        for u in range(W):
+            k = kind[v, u]
+            if k == sky_kind or (want_ground and k == ground_kind):
+                x = d[v, u, 0]
+                y = d[v, u, 1]
+                z = d[v, u, 2]
+                e = math.asin(min(max(z / math.sqrt(x * x + y * y + z * z), -1.0), 1.0))
+                if k == sky_kind:
+                    w_sky[j] = 1.0 - math.exp(-max(e, 0.0) / scale)
+                    j += 1
+                else:
+                    w_ground[g] = 1.0 - math.exp(-max(-e, 0.0) / scale)
+                    g += 1
+            tv = t[v, u]
+            if np.isfinite(tv):
+                trans[v, u] = math.exp(neg_beta * (tv * ray_len[v, u]))
+            else:
+                trans[v, u] = tr_inf
+    return w_sky, w_ground, trans
+
+
+@njit(**_JIT)
+def wet_ground(d, kind, ground_kind, pave, w_mirror, wet_reflectance, zen, hor):
+    """Wet ground, per ground pixel in raster order: the mirror's reflectance
+    ``wet_reflectance clip(4 (0.02 + 0.98 (1 - cos_i)^5), 0.05, 1) pave`` (Schlick's Fresnel,
+    ``cos_i = |d_z| / |d|``) and the mirrored sky colour ``hor + (zen - hor) w_mirror`` (the
+    arithmetic of ``shading.shade_vis``; ``math.pow`` is the C library's, as NumPy's
+    ``power`` for float64 here). Returns ``(refl (n,), mirrored (n, 3))``."""
+    H, W, _ = d.shape
+    n = pave.shape[0]
+    refl = np.empty(n)
+    mirrored = np.empty((n, 3))
+    dz0 = zen[0] - hor[0]
+    dz1 = zen[1] - hor[1]
+    dz2 = zen[2] - hor[2]
+    k = 0
+    for v in range(H):
+        for u in range(W):
+            if kind[v, u] != ground_kind:
+                continue
+            x = d[v, u, 0]
+            y = d[v, u, 1]
+            z = d[v, u, 2]
+            cos_i = abs(z) / math.sqrt(x * x + y * y + z * z)
+            fres = 0.02 + 0.98 * math.pow(1.0 - cos_i, 5.0)
+            refl[k] = (wet_reflectance * min(max(fres * 4.0, 0.05), 1.0)) * np.float64(pave[k])
+            w = w_mirror[k]
+            mirrored[k, 0] = hor[0] + dz0 * w
+            mirrored[k, 1] = hor[1] + dz1 * w
+            mirrored[k, 2] = hor[2] + dz2 * w
+            k += 1
+    return refl, mirrored

@@ -15,22 +15,35 @@ from tarmac.scene.render.radiometry import (
 )
 from tarmac.scene.render.ground import MARK_RES, PAVE_RES, ground_maps
 from tarmac.scene.render.kernels import (
-    ground_fields, ir_counts, ir_radiance, ir_temperatures, norm3, shade_vis_surfaces, vis_exposure_noise,
+    ground_fields, ir_counts, ir_radiance, ir_temperatures, norm3, shade_vis_surfaces, sky_fields, vis_sensor,
+    wet_ground,
 )
 from tarmac.scene.render.raycast import (
     KIND_GROUND, KIND_OBSTACLE, KIND_SKY, ground_shadow, mirror_cast,
 )
 
 
+#: Elevation scale (rad) of the sky gradient, visible and LWIR.
+SKY_SCALE_VIS, SKY_SCALE_IR = 0.25, 0.2
+
+
 def _sky_vis(weather: Weather, elev: np.ndarray) -> np.ndarray:
+    return _sky_vis_w(weather, 1.0 - np.exp(-np.maximum(elev, 0.0) / SKY_SCALE_VIS))
+
+
+def _sky_vis_w(weather: Weather, w: np.ndarray) -> np.ndarray:
+    """Sky colour from the gradient weight ``w = 1 - exp(-max(elev, 0) / 0.25)``."""
     zen = np.array(weather.sky_zenith_rgb)
     hor = np.array(weather.sky_horizon_rgb)
-    w = 1.0 - np.exp(-np.maximum(elev, 0.0) / 0.25)
     return hor + (zen - hor) * w[..., None]
 
 
 def _sky_temp(weather: Weather, elev: np.ndarray) -> np.ndarray:
-    w = 1.0 - np.exp(-np.maximum(elev, 0.0) / 0.2)
+    return _sky_temp_w(weather, 1.0 - np.exp(-np.maximum(elev, 0.0) / SKY_SCALE_IR))
+
+
+def _sky_temp_w(weather: Weather, w: np.ndarray) -> np.ndarray:
+    """Sky temperature from the gradient weight ``w = 1 - exp(-max(elev, 0) / 0.2)``."""
     return weather.air_temp_K - (weather.air_temp_K - weather.sky_temp_K) * w
 
 
@@ -180,25 +193,24 @@ def shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
     kind = geo["kind"]
     d = geo["dirs"]
     ray_len = _ray_len(camera)
-    elev = _elevation(d)
     E_amb = weather.ambient
     E_sun = weather.sun_irradiance if weather.sun else 0.0
-    sky = kind == KIND_SKY
-    # sky gradient weight and Koschmieder transmittance (Euclidean distance along the ray),
-    # full-frame NumPy (the transcendental functions the images are defined with)
-    w_sky = 1.0 - np.exp(-np.maximum(elev[sky], 0.0) / 0.25)
-    dist = np.where(np.isfinite(geo["t"]), geo["t"] * ray_len, np.inf)
-    trans = np.exp(-weather.beta_vis * dist)
+    wet = bool(weather.rain and weather.wet_reflectance > 0)
+    # sky gradient weight (sky pixels; the mirrored sky of wet ground pixels) and Koschmieder
+    # transmittance (Euclidean distance along the ray): one Numba pass (kernels.sky_fields)
+    w_sky, w_mirror, trans = sky_fields(d, geo["t"], ray_len, kind, -weather.beta_vis, SKY_SCALE_VIS, KIND_SKY,
+                                        KIND_GROUND, wet)
     # ground texture fields, per ground pixel in raster order
     sel, x, y, pave, paint, nz = _ground_fields(airport, geo, weather)
     lit = ~ground_shadow(airport, camera, geo, weather.sun_dir)[sel] if E_sun > 0 else np.ones(pave.shape, bool)
     refl = np.zeros(1)
     mirrored = np.zeros((1, 3))
-    if weather.rain and weather.wet_reflectance > 0:
-        cos_i = np.abs(d[sel][:, 2]) / np.linalg.norm(d[sel], axis=-1)
-        fres = 0.02 + 0.98 * (1 - cos_i) ** 5
-        refl = weather.wet_reflectance * np.clip(fres * 4.0, 0.05, 1.0) * pave
-        mirrored = _sky_vis(weather, -elev[sel])
+    if wet:
+        # Fresnel reflectance of the wet pavement, cos_i = |d_z| / |d|, and the mirrored sky
+        # (_sky_vis of -elev), per ground pixel: one Numba pass (kernels.wet_ground)
+        refl, mirrored = wet_ground(d, kind, KIND_GROUND, pave, w_mirror, float(weather.wet_reflectance),
+                                    np.array(weather.sky_zenith_rgb, np.float64),
+                                    np.array(weather.sky_horizon_rgb, np.float64))
         # obstacles mirrored by the wet pavement (what disturbs IPM in rain, §5.5.1)
         tm, pm, nm = mirror_cast(camera, geo, sel & np.isfinite(geo["t"]) & (kind == KIND_GROUND))
         hit = pm[sel] >= 0
@@ -238,7 +250,7 @@ def shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
             tr = np.exp(-weather.beta_vis * dl)
             sig = max(0.8, f * lt.radius_m / z / 1.5)
             _splat(L, u, v, sig, 3.5 * sig, weather.wet_reflectance * 0.5 * lt.intensity * np.array(lt.color) * tr)
-    # sensor: exposure, rain streaks on the lens, shot + read noise (kernels.vis_exposure_noise), gamma
+    # sensor: exposure, rain streaks on the lens, shot + read noise, gamma to 8 bits (kernels.vis_sensor)
     streak = np.zeros((1, 1), np.float32)
     if weather.rain:
         streak = np.zeros((H, W), np.float32)
@@ -247,13 +259,55 @@ def shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
             x0, y0 = rng.uniform(0, W), rng.uniform(0, H)
             ln = rng.uniform(15, 45) * scale
             cv2.line(streak, (int(x0), int(y0)), (int(x0 + 0.15 * ln), int(y0 + ln)), 1.0, 1, cv2.LINE_AA)
-    I = L  # (in place: each pixel is read before it is written)
-    vis_exposure_noise(L, float(weather.exposure), streak, rng.standard_normal((H, W, 3)),
-                       float(weather.shot_noise ** 2), float(weather.read_noise ** 2), I)
-    # round(255 I^(1/2.2)) to 8 bits, in place
-    np.power(I, 1 / 2.2, out=I)
-    np.multiply(255.0, I, out=I)
-    return np.rint(I, out=I).astype(np.uint8)
+    out = np.empty((H, W, 3), np.uint8)
+    vis_sensor(L, float(weather.exposure), streak, rng.standard_normal((H, W, 3)),
+               float(weather.shot_noise ** 2), float(weather.read_noise ** 2), *gamma_tables(), out)
+    return out
+
+
+def _gamma_codes(I: np.ndarray) -> np.ndarray:
+    """The visible camera's 8-bit code of linear values ``I`` in [0, 1]: ``round(255 I^(1/2.2))``
+    (NumPy's ``power`` and ``rint``, the definition the frames are made with)."""
+    return np.rint(np.multiply(255.0, np.power(I, 1 / 2.2)))
+
+
+_GAMMA_THR = None
+_GAMMA_BASE = None
+#: Bins of ``gamma_tables``' base table over [0, 1] (a power of two).
+GAMMA_BINS = 1 << 16
+
+
+def gamma_tables():
+    """``(thresholds, base)`` for ``kernels.vis_sensor``: :func:`gamma_thresholds` and, per bin
+    ``b`` of ``GAMMA_BINS`` over [0, 1] (and ``b = GAMMA_BINS`` for ``I = 1``), the code at the
+    bin's lower edge ``b / GAMMA_BINS`` (uint8)."""
+    global _GAMMA_BASE
+    thr = gamma_thresholds()
+    if _GAMMA_BASE is None:
+        edges = np.arange(GAMMA_BINS + 1, dtype=np.float64) / GAMMA_BINS
+        _GAMMA_BASE = np.searchsorted(thr, edges, side="right").astype(np.uint8)
+    return thr, _GAMMA_BASE
+
+
+def gamma_thresholds() -> np.ndarray:
+    """``thr[k - 1]``, k = 1..255: the smallest float64 ``I`` in [0, 1] whose 8-bit code
+    (:func:`_gamma_codes`) is at least ``k``, found by bisection on the bit patterns of the
+    doubles (ordered like their values for ``I >= 0``) with NumPy's own ``power`` and ``rint``.
+    The code of any ``I`` is then the number of thresholds at or below it (``kernels.vis_sensor``),
+    the same as computing the power: the code is non-decreasing in ``I``
+    (``tests/scene/test_render_kernels.py`` checks it around every threshold)."""
+    global _GAMMA_THR
+    if _GAMMA_THR is None:
+        k = np.arange(1, 256, dtype=np.float64)
+        lo = np.zeros(255, np.int64)  # bits of 0.0: code 0 < k
+        hi = np.full(255, np.array(1.0).view(np.int64))  # bits of 1.0: code 255 >= k
+        while np.any(hi - lo > 1):
+            mid = lo + (hi - lo) // 2
+            ok = _gamma_codes(mid.view(np.float64)) >= k
+            hi = np.where(ok, mid, hi)
+            lo = np.where(ok, lo, mid)
+        _GAMMA_THR = hi.view(np.float64).copy()
+    return _GAMMA_THR
 
 
 def shade_ir(airport, camera, T_wv, weather: Weather, geo, rng, nuc: bool) -> np.ndarray:
@@ -265,7 +319,9 @@ def shade_ir(airport, camera, T_wv, weather: Weather, geo, rng, nuc: bool) -> np
     else:
         kind = geo["kind"]
         d = geo["dirs"]
-        elev = _elevation(d)
+        # sky gradient weights (sky pixels; mirrored rays of ground pixels) and transmittance
+        w_sky, w_mirror, trans = sky_fields(d, geo["t"], _ray_len(camera), kind, -weather.beta_ir, SKY_SCALE_IR,
+                                            KIND_SKY, KIND_GROUND, True)
         sel, x, y, pave, paint, nz = _ground_fields(airport, geo, weather)
         shadow = ground_shadow(airport, camera, geo, weather.sun_dir)[sel] if weather.sun else np.zeros(1, bool)
         # surface temperature and emissivity per pixel (kernels.ir_temperatures):
@@ -279,18 +335,16 @@ def shade_ir(airport, camera, T_wv, weather: Weather, geo, rng, nuc: bool) -> np
         prims = geo["prims"]
         prim_temp = np.array([ob.material.temperature_K + p.dT_K for ob, p in prims], np.float64)
         prim_emis = np.array([ob.material.emissivity for ob, _ in prims], np.float64)
-        ir_temperatures(kind, geo["prim"], geo["normal"], _sky_temp(weather, elev[kind == KIND_SKY]), pave, paint,
+        ir_temperatures(kind, geo["prim"], geo["normal"], _sky_temp_w(weather, w_sky), pave, paint,
                         nz, shadow, float(weather.grass_temp_K), float(weather.ground_temp_K - weather.grass_temp_K),
                         1.2 if weather.sun else 0.3, 3.0, bool(weather.rain), bool(weather.sun), weather.sun_dir,
                         prim_temp, prim_emis, T, eps)
         # Planck band radiance of all temperatures at once (table lookup), reflected sky of the
         # ground, reflected surround of obstacles: half sky (at 17 deg elevation), half air
-        LB = band_radiance(T)
-        L_refl = band_radiance(_sky_temp(weather, -elev[sel]))
+        LB = band_radiance(T)  # (kernels.interp_table: np.interp's numbers)
+        L_refl = band_radiance(_sky_temp_w(weather, w_mirror))  # (_sky_temp of -elev)
         T_env = 0.5 * _sky_temp(weather, np.full(1, 0.3)) + 0.5 * weather.air_temp_K
         L_env = float(band_radiance(T_env)[0])
-        dist = np.where(np.isfinite(geo["t"]), geo["t"] * _ray_len(camera), np.inf)
-        trans = np.exp(-weather.beta_ir * dist)
         L_air = float(band_radiance(weather.air_temp_K))
         Lr = np.empty((H, W))
         ir_radiance(kind, LB, eps, L_refl, L_env, trans, L_air, Lr)
