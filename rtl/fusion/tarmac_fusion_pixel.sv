@@ -35,19 +35,20 @@ module tarmac_fusion_pixel #(
     end
   end
 
-  // Fields carried unchanged down the first stages (aligned with the p<k> registers): in
-  // registers where a stage reads them (c2: IR, G, B, mode, weight; c3: IR, G, B, mode; c4: IR
-  // and the hot flag born there), and all of them (IR, R or V, G, B, mode, weight) once more
-  // for stage 5 from a distributed-RAM delay line written beside c2 (u_c5: no flip-flops for
-  // the untapped stages 3 and 4). Stage 6 reads the mode and weight (c6_*). After stage 6
-  // nothing of the input pixel travels but one 24-bit word and the mode.
+  // Fields carried unchanged down the first stages (aligned with the p<k> registers): the
+  // mode in registers (c2, c3: it selects operands), the weight to stage 2; IR, G and B for
+  // stage 3 from a distributed-RAM delay line written beside c2 (u_c3), IR once more in c4
+  // (with the hot flag born there); all of them (IR, R or V, G, B, mode, weight) for stage 5
+  // from a second delay line written beside c2 (u_c5: no flip-flops for stages 3 and 4).
+  // Stage 6 reads the mode and weight (c6_*). After stage 6 nothing of the input pixel
+  // travels but one 24-bit word and the mode.
   typedef struct packed {
     logic [7:0] ir, r, g, b;
     logic [1:0] mode;
     logic [8:0] w;
   } carry_t;
   carry_t     c2_d, c5;
-  logic [7:0] c2_ir, c2_g, c2_b, c3_ir, c3_g, c3_b, c4_ir;
+  logic [7:0] c3_ir, c3_g, c3_b, c4_ir;
   logic [1:0] c2_mode, c3_mode, c6_mode;
   logic [8:0] c2_w, c6_w;
   logic       c4_hot, c5_hot;
@@ -435,14 +436,8 @@ module tarmac_fusion_pixel #(
   end
   always_ff @(posedge clk) begin
     if (adv) begin
-      c2_ir   <= p1_ir;
-      c2_g    <= p1_g;
-      c2_b    <= p1_b;
       c2_mode <= p1_mode;
       c2_w    <= p1_w;
-      c3_ir   <= c2_ir;
-      c3_g    <= c2_g;
-      c3_b    <= c2_b;
       c3_mode <= c2_mode;
       c4_ir   <= c3_ir;
       c4_hot  <= p3_stats && ({3'd0, c3_ir, 4'd0} > p3_thr);
@@ -451,6 +446,17 @@ module tarmac_fusion_pixel #(
       c6_w    <= c5.w;
     end
   end
+  // Stage 3's IR, G and B, written with stage 2, read 2 enabled clocks later.
+  tarmac_fusion_dly #(
+    .DATA_W (24),
+    .DEPTH  (2)
+  ) u_c3 (
+    .clk (clk),
+    .rst (rst),
+    .en  (adv),
+    .d   ({p1_ir, p1_g, p1_b}),
+    .q   ({c3_ir, c3_g, c3_b})
+  );
   // Stage 5's fields, written with stage 2, read 4 enabled clocks later.
   tarmac_fusion_dly #(
     .DATA_W ($bits(carry_t)),
