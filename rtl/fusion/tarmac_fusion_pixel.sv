@@ -459,7 +459,7 @@ module tarmac_fusion_pixel #(
   );
   // Stage 5's fields, written with stage 2, read 4 enabled clocks later.
   tarmac_fusion_dly #(
-    .DATA_W ($bits(carry_t)),
+    .DATA_W (43),  // $bits(carry_t): IR, R, G, B, mode, weight (Yosys reads no $bits here)
     .DEPTH  (4)
   ) u_c5 (
     .clk (clk),
