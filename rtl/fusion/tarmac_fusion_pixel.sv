@@ -80,10 +80,39 @@ module tarmac_fusion_pixel #(
   logic [7:0]  p2_mx, p2_dl;
   logic [10:0] p2_base;
   logic signed [8:0] p2_num;
-  logic [7:0]  mx1, mn1;
+  // The hexcone's extremes and sector from the six pairwise differences, all formed in
+  // parallel from the stage-1 registers: each difference's borrow is a compare (x >= y), the
+  // flags pick the maximum, the sector and max - min among values already formed, so one carry
+  // chain and a few LUTs lie between stage 1 and stage 2 (comparing, then muxing, then
+  // comparing the maximum again for the sector placed at 132.8 MHz on ECP5).
+  logic [8:0]  d_rg, d_gr, d_rb, d_br, d_gb, d_bg;  // {borrow, x - y}
+  logic        ge_rg, ge_gr, ge_rb, ge_br, ge_gb, ge_bg;
+  logic        r_max, g_max, r_min, g_min;
+  logic [7:0]  mx1, dl1;
   always_comb begin
-    mx1 = (p1_r >= p1_g) ? ((p1_r >= p1_b) ? p1_r : p1_b) : ((p1_g >= p1_b) ? p1_g : p1_b);
-    mn1 = (p1_r <= p1_g) ? ((p1_r <= p1_b) ? p1_r : p1_b) : ((p1_g <= p1_b) ? p1_g : p1_b);
+    d_rg  = {1'b0, p1_r} - {1'b0, p1_g};
+    d_gr  = {1'b0, p1_g} - {1'b0, p1_r};
+    d_rb  = {1'b0, p1_r} - {1'b0, p1_b};
+    d_br  = {1'b0, p1_b} - {1'b0, p1_r};
+    d_gb  = {1'b0, p1_g} - {1'b0, p1_b};
+    d_bg  = {1'b0, p1_b} - {1'b0, p1_g};
+    ge_rg = !d_rg[8];
+    ge_gr = !d_gr[8];
+    ge_rb = !d_rb[8];
+    ge_br = !d_br[8];
+    ge_gb = !d_gb[8];
+    ge_bg = !d_bg[8];
+    // First maximum in R, G, B order (the model's sector order); the minimum's value alone
+    // matters, so any order does for it.
+    r_max = ge_rg && ge_rb;
+    g_max = !r_max && ge_gb;
+    r_min = ge_gr && ge_br;
+    g_min = !r_min && ge_bg;
+    mx1   = r_max ? p1_r : g_max ? p1_g : p1_b;
+    // max - min: the difference of the two (0 when one channel is both, i.e. all equal).
+    if (r_max) dl1 = r_min ? 8'd0 : g_min ? d_rg[7:0] : d_rb[7:0];
+    else if (g_max) dl1 = r_min ? d_gr[7:0] : d_gb[7:0];
+    else dl1 = r_min ? d_br[7:0] : g_min ? d_bg[7:0] : 8'd0;
   end
   always_ff @(posedge clk) begin
     if (adv) begin
@@ -91,17 +120,17 @@ module tarmac_fusion_pixel #(
       p2_yg  <= (16'(p1_g) << 7) + (16'(p1_g) << 4) + (16'(p1_g) << 2) + (16'(p1_g) << 1);
       p2_yb  <= (16'(p1_b) << 4) + (16'(p1_b) << 3) + (16'(p1_b) << 2) + 16'(p1_b);
       p2_mx  <= mx1;
-      p2_dl  <= mx1 - mn1;
-      // First maximum in R, G, B order picks the hexcone sector (as the model).
-      if (mx1 == p1_r) begin
+      p2_dl  <= dl1;
+      // The sector's base and numerator (G - B, B - R or R - G, 9-bit two's complement).
+      if (r_max) begin
         p2_base <= 11'd0;
-        p2_num  <= $signed({1'b0, p1_g}) - $signed({1'b0, p1_b});
-      end else if (mx1 == p1_g) begin
+        p2_num  <= $signed(d_gb);
+      end else if (g_max) begin
         p2_base <= 11'd512;
-        p2_num  <= $signed({1'b0, p1_b}) - $signed({1'b0, p1_r});
+        p2_num  <= $signed(d_br);
       end else begin
         p2_base <= 11'd1024;
-        p2_num  <= $signed({1'b0, p1_r}) - $signed({1'b0, p1_g});
+        p2_num  <= $signed(d_rg);
       end
     end
   end
