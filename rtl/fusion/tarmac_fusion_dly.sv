@@ -3,18 +3,19 @@
 //
 // Behaves as DEPTH registers in a row that all load on `en` (q is the last one), but holds the
 // words in a 16-entry RAM with an asynchronous read (ECP5 TRELLIS_DPR16X4, Virtex-6 LUT RAM)
-// instead of DEPTH x DATA_W flip-flops: each enabled clock writes d at the write pointer and
-// advances it; q reads the word written DEPTH - 1 enabled clocks before the last one, at the
-// pointer minus DEPTH. Nothing of the middle stages can be tapped. Like an unreset register
-// row the words hold whatever the RAM held until DEPTH words have been written (callers carry
-// validity separately); only the pointer is reset.
+// instead of DEPTH x DATA_W flip-flops: each enabled clock writes d at the write pointer `wa`
+// (which the caller advances by one on every `en`, one pointer shared by all its delay lines);
+// q reads the word written DEPTH - 1 enabled clocks before the last one, at `wa` minus DEPTH.
+// Nothing of the middle stages can be tapped. Like an unreset register row the words hold
+// whatever the RAM held until DEPTH words have been written (callers carry validity
+// separately).
 module tarmac_fusion_dly #(
   parameter int DATA_W = 8,
   parameter int DEPTH  = 4   // 1..16
 ) (
   input  logic              clk,
-  input  logic              rst,
   input  logic              en,
+  input  logic [3:0]        wa,  // write pointer: +1 on every en
   input  logic [DATA_W-1:0] d,
   output logic [DATA_W-1:0] q
 );
@@ -24,15 +25,10 @@ module tarmac_fusion_dly #(
   end
 
   logic [DATA_W-1:0] mem_q [16];
-  logic [3:0]        wa_q;
 
   always_ff @(posedge clk) begin
-    if (en) mem_q[wa_q] <= d;
+    if (en) mem_q[wa] <= d;
   end
-  always_ff @(posedge clk) begin
-    if (rst) wa_q <= '0;
-    else if (en) wa_q <= wa_q + 4'd1;
-  end
-  assign q = mem_q[wa_q - 4'(DEPTH)];
+  assign q = mem_q[wa - 4'(DEPTH)];
 
 endmodule

@@ -26,26 +26,30 @@ module tarmac_fusion_pixel #(
   output logic [SB_W-1:0] sb_out
 );
 
-  localparam int UlStages = 6;  // side-band in registers to stage 6, then in u_px7 (RAM)
-
-  logic [UlStages-1:0][SB_W-1:0] sb_q;  // side-band of stages 1..6
+  // The delay lines' shared write pointer (one for all three: they advance together).
+  logic [3:0] wa_q;
   always_ff @(posedge clk) begin
-    if (adv) begin
-      sb_q <= {sb_q[UlStages-2:0], sb_in};
-    end
+    if (rst) wa_q <= '0;
+    else if (adv) wa_q <= wa_q + 4'd1;
   end
+
+  // The side-band: a register at stage 1 (p1_sb), in u_c5 to stage 5, a register at stage 6
+  // (c6_sb), in u_px7 to stage 11.
+  logic [SB_W-1:0] p1_sb, c6_sb;
 
   // Fields carried unchanged down the first stages (aligned with the p<k> registers): the
   // mode in registers (c2, c3: it selects operands), the weight to stage 2; IR, G and B for
   // stage 3 from a distributed-RAM delay line written beside c2 (u_c3), IR once more in c4
   // (with the hot flag born there); all of them (IR, R or V, G, B, mode, weight) for stage 5
-  // from a second delay line written beside c2 (u_c5: no flip-flops for stages 3 and 4).
+  // from a second delay line written beside c2 (u_c5: no flip-flops for stages 3 and 4), with
+  // the side-band.
   // Stage 6 reads the mode and weight (c6_*). After stage 6 nothing of the input pixel
   // travels but one 24-bit word and the mode.
   typedef struct packed {
     logic [7:0] ir, r, g, b;
     logic [1:0] mode;
     logic [8:0] w;
+    logic [SB_W-1:0] sb;
   } carry_t;
   carry_t     c2_d, c5;
   logic [7:0] c3_ir, c3_g, c3_b, c4_ir;
@@ -65,6 +69,7 @@ module tarmac_fusion_pixel #(
       p1_b    <= rgb[23:16];
       p1_mode <= mode;
       p1_w    <= weight;
+      p1_sb   <= sb_in;
     end
   end
 
@@ -333,9 +338,9 @@ module tarmac_fusion_pixel #(
     .DEPTH  (5)
   ) u_px7 (
     .clk (clk),
-    .rst (rst),
     .en  (adv),
-    .d   ({sb_q[UlStages-1], c6_mode, px7_d[23:8]}),
+    .wa  (wa_q),
+    .d   ({c6_sb, c6_mode, px7_d[23:8]}),
     .q   ({sb_out, md11, px11_hi})
   );
 
@@ -462,6 +467,7 @@ module tarmac_fusion_pixel #(
     c2_d.b    = p1_b;
     c2_d.mode = p1_mode;
     c2_d.w    = p1_w;
+    c2_d.sb   = p1_sb;
   end
   always_ff @(posedge clk) begin
     if (adv) begin
@@ -473,6 +479,7 @@ module tarmac_fusion_pixel #(
       c5_hot  <= c4_hot;
       c6_mode <= c5.mode;
       c6_w    <= c5.w;
+      c6_sb   <= c5.sb;
     end
   end
   // Stage 3's IR, G and B, written with stage 2, read 2 enabled clocks later.
@@ -481,19 +488,20 @@ module tarmac_fusion_pixel #(
     .DEPTH  (2)
   ) u_c3 (
     .clk (clk),
-    .rst (rst),
     .en  (adv),
+    .wa  (wa_q),
     .d   ({p1_ir, p1_g, p1_b}),
     .q   ({c3_ir, c3_g, c3_b})
   );
   // Stage 5's fields, written with stage 2, read 4 enabled clocks later.
   tarmac_fusion_dly #(
-    .DATA_W (43),  // $bits(carry_t): IR, R, G, B, mode, weight (Yosys reads no $bits here)
+    .DATA_W (43 + SB_W),  // $bits(carry_t): IR, R, G, B, mode, weight, side-band (Yosys
+                          // reads no $bits of a typedef here)
     .DEPTH  (4)
   ) u_c5 (
     .clk (clk),
-    .rst (rst),
     .en  (adv),
+    .wa  (wa_q),
     .d   (c2_d),
     .q   (c5)
   );
