@@ -41,6 +41,45 @@ def cv_max(ir, vis):
     return cv2.add(vis, cv2.merge([d, d, d]))
 
 
+def simulated_period(pipe, cost: dict, workers: int = 2, frames: int = 60) -> float:
+    """The frame period (ms) of :meth:`Pipeline.run_frames`' scheduler on ``workers`` idle cores
+    with stage times ``cost`` (ms; the measured CPU times): an event simulation of the same rule
+    (a free worker takes the ready task of the earliest frame, stages in order; a task is ready
+    when the stages it reads are done for its frame and it is done for the previous frame; at
+    most ``IN_FLIGHT`` frames beyond the last finished one). Ignores the GIL and the memory the
+    two cores share: a bound, not a measurement."""
+    order = ["load"] + [info.name for info, _ in pipe.stages]
+    deps = {"load": (), **{n: ("load",) + d for n, d in pipe._deps().items()}}
+    done = [set() for _ in range(frames)]
+    started = [set() for _ in range(frames)]
+    running = []  # (end, frame, stage)
+    now, admitted, finish = 0.0, min(frames, pipe.IN_FLIGHT), []
+    while len(finish) < frames:
+        picked = True
+        while len(running) < workers and picked:
+            picked = False
+            for k in range(admitted):
+                if len(done[k]) == len(order):
+                    continue
+                for n in order:
+                    if n in started[k] or (k and n not in done[k - 1]) or not all(d in done[k] for d in deps[n]):
+                        continue
+                    started[k].add(n)
+                    running.append((now + cost.get(n, 0.0), k, n))
+                    picked = True
+                    break
+                if picked:
+                    break
+        running.sort()
+        now, k, n = running.pop(0)
+        done[k].add(n)
+        while len(finish) < frames and len(done[len(finish)]) == len(order):
+            finish.append(now)
+            admitted = min(frames, len(finish) + pipe.IN_FLIGHT)
+    half = frames // 2
+    return (finish[-1] - finish[half]) / (frames - 1 - half)
+
+
 def _run(seq, threads, frames):
     from tarmac.sart.aircraft import envelope_for
     from tarmac.sart.pipeline import Pipeline
@@ -48,10 +87,11 @@ def _run(seq, threads, frames):
     pipe = Pipeline(seq, envelope_for("A320"), threads=threads, metrics=False)
     pipe.warm_up()
     per, cpu, walls, cpus, full = {}, {}, [], [], []
-    for i in range(frames):
-        c0 = time.process_time()
-        r = pipe.run_frame(i)
-        cpus.append((time.process_time() - c0) * 1e3)
+    c0 = time.process_time()
+    for i, r in enumerate(pipe.run_frames(range(frames))):
+        c1 = time.process_time()
+        cpus.append((c1 - c0) * 1e3)  # the process's CPU time from the last frame's result to this one's
+        c0 = c1
         walls.append(r.times_ms["frame"])
         if r.core_flags.get("ipm", {}).get("primed"):
             full.append(i)
@@ -103,6 +143,7 @@ def main(argv=None) -> int:
             full2 = f2
         model = {k: float(np.median(v)) for k, v in per.items() if k != "frame"}
         model_cpu = {k: float(np.median(v)) for k, v in cpu.items()}
+        load_cpu = model_cpu.pop("load", 0.0)  # PNG decoding of the sequence's files: no stage
         seq_frame = float(np.median(walls1))
         two_frame = float(np.median(walls2))
         cpu1 = float(np.median(cpus1))
@@ -175,6 +216,10 @@ def main(argv=None) -> int:
                     "sobel": sobel, "birdseye": lambda: cv2.warpPerspective(fused, pipe.bev_h, pipe.bev.size),
                     "ipm": ipm}
         peers_cpu = {k: cpu_ms(fn) for k, fn in peer_fns.items()}
+    from tarmac.sart.pipeline import Pipeline as _P
+
+    sim_link = simulated_period(pipe, model_cpu)
+    sim_files = simulated_period(pipe, {**model_cpu, "load": load_cpu})
     rows = []
     for k, v in model.items():
         p, c, pc = peers.get(k), model_cpu.get(k), peers_cpu.get(k)
@@ -202,7 +247,15 @@ def main(argv=None) -> int:
              f"{core_cv:.1f} ({1e3 / core_cv:.1f} frames/s) | {core_model / core_cv:.2f} |", "",
              "| whole frame | wall (ms) | frames/s | CPU time of the process (ms) |", "|---|---:|---:|---:|",
              f"| in order, one thread | {seq_frame:.1f} | {1e3 / seq_frame:.2f} | {cpu1:.1f} |",
-             f"| two lanes on two threads + read-ahead | {two_frame:.1f} | {1e3 / two_frame:.2f} | {cpu2:.1f} |", "",
+             f"| two threads, scheduler, {_P.IN_FLIGHT} frames in flight | {two_frame:.1f} | {1e3 / two_frame:.2f} "
+             f"| {cpu2:.1f} |", "",
+             f"Reading the files (PNG decoding, a task of the scheduler; a camera link has none): "
+             f"{load_cpu:.1f} ms CPU per frame.", "",
+             "The scheduler on two idle cores (event simulation of its rule with the CPU times above, "
+             "`simulated_period`; no GIL, no shared memory bandwidth: a bound):", "",
+             "| input | frame period (ms) | frames/s |", "|---|---:|---:|",
+             f"| frames in memory (camera link) | {sim_link:.1f} | {1e3 / sim_link:.1f} |",
+             f"| frames read from the PNG files | {sim_files:.1f} | {1e3 / sim_files:.1f} |", "",
              ("Renderer: not timed in this run (--seq)." if render_fps is None else
               f"Renderer (both cameras, full size, with truth): {render_fps:.2f} frames/s."), "",
              "## What stands in the way of 30 frames/s (33.3 ms per frame)", ""]

@@ -305,20 +305,24 @@ def test_slam_pose_against_the_ground_truth(run):
 
 
 def test_two_lanes_give_the_frames_of_one_thread(sequence):
-    """The visible lane on its own thread and the read-ahead change nothing: display frames,
-    poses, flags and scores equal the in-order run, through the IPM's first frame (6)."""
+    """The two-thread scheduler changes nothing, frame by frame (``run_frame``) or with frames
+    in flight (``run_frames``: frame n + 1's front end beside frame n's back end): display
+    frames, poses, flags and scores equal the in-order run, through the IPM's first frame (6)."""
     from tarmac.sart.aircraft import envelope_for
     from tarmac.sart.pipeline import Pipeline
     from tarmac.scene.sequence import load_sequence
 
     seq = load_sequence(sequence)
     out = {}
-    for th in (1, 2):
+    for th, pipelined in ((1, False), (2, False), (2, True)):
         p = Pipeline(seq, envelope_for("A320"), threads=th)
         p.warm_up()
-        out[th] = [p.run_frame(i) for i in range(7)]
+        out[th, pipelined] = list(p.run_frames(range(7))) if pipelined else [p.run_frame(i) for i in range(7)]
         p.close()
-    for a, b in zip(out[1], out[2]):
-        assert np.array_equal(a.arrays["display"], b.arrays["display"]), a.index
-        assert (a.pose, a.flags, a.zone, a.score) == (b.pose, b.flags, b.zone, b.score), a.index
-    assert out[2][6].score is not None
+    for other in ((2, False), (2, True)):
+        assert [r.index for r in out[other]] == list(range(7))
+        for a, b in zip(out[1, False], out[other]):
+            assert np.array_equal(a.arrays["display"], b.arrays["display"]), (other, a.index)
+            assert (a.pose, a.flags, a.zone, a.score) == (b.pose, b.flags, b.zone, b.score), (other, a.index)
+            assert a.core_flags == b.core_flags and a.obstacles.__len__() == b.obstacles.__len__(), (other, a.index)
+    assert out[2, True][6].score is not None

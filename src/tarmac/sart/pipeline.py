@@ -256,8 +256,9 @@ class Pipeline:
         if self.ipm is not None and self.has_truth and seq.poses is not None:
             from tarmac.sart.detect import truth_scorer
             self.scorer = truth_scorer(self.truth_seq, self.bev, self.ipm.s.step)
-        #: 2: the visible lane (remap_vis, Harris, SLAM, truth) on a second thread beside the
-        #: IR / fusion / bird's-eye / IPM lane, and the next frame's files read ahead; 1: in order
+        #: 2: the stages on two worker threads, each as soon as the stages it reads are done
+        #: (IR and visible front ends side by side, frame n + 1 beside frame n's back end:
+        #: :meth:`run_frames`); 1: in order on the calling thread
         self.threads = int(threads)
         # one BLAS thread: the filter's matrices are ~200 x 200, and OpenBLAS's worker threads
         # only spin against the two lanes on a 2-core machine (measured: SLAM 26 -> 17 ms CPU of
@@ -265,8 +266,6 @@ class Pipeline:
         from threadpoolctl import threadpool_limits
 
         self._blas_limit = threadpool_limits(1, user_api="blas")
-        self._pool = None
-        self._next = None
         self.stages = self._stage_list()
         self._spreads: list[float] = []
         self._ir_prev: np.ndarray | None = None
@@ -665,43 +664,43 @@ class Pipeline:
 
     # -- the loop ------------------------------------------------------------------------------
     #: The visible lane: stages that only need the visible frame (and the truth files).
+    #: (The bench's two-lane bound; the scheduler of :meth:`run_frames` uses :meth:`_deps`.)
     LANE_B = ("sart_top", "remap_vis", "harris", "slam", "truth_read", "truth_obstacles")
+    #: Frames in flight in :meth:`run_frames` with two threads: frame n + 1's stages start
+    #: while frame n's back end (bird's-eye view, IPM, display) runs.
+    IN_FLIGHT = 2
 
-    def _waits(self) -> dict:
-        """Stage of the main lane -> what it waits for in the visible lane."""
-        w = {"fusion": "remap_vis", "truth_score": "*", "envelope": "*", "pose": "*", "hmi": "*"}
+    def _deps(self) -> dict:
+        """Stage -> the stages of the same frame whose results it reads (``"*"``: all before it).
+
+        Every stage also runs after the same stage of the previous frame (the filters' state:
+        CLAHE's tables, the NUC test's spreads, SLAM, the IPM history, the display's track)."""
+        names = [info.name for info, _ in self.stages]
+        d = {"ir_8bit": ("ir_flat",), "remap_ir": ("ir_8bit",), "fusion": ("remap_ir", "remap_vis"),
+             "birdseye": ("fusion",), "sobel": ("fusion",), "harris": ("remap_vis",), "slam": ("harris",),
+             "ipm": ("birdseye",), "truth_obstacles": ("truth_read",), "truth_score": ("ipm", "truth_read"),
+             "envelope": "*", "pose": "*", "hmi": "*"}
         if self.top is not None:
-            # the top gives the fused view (and both remapped views) in the visible lane
-            w.update({"birdseye": "sart_top", "sobel": "sart_top", "ipm": "sart_top"})
+            # the top gives the fused view (and both remapped views, the NUC flag)
+            d.update({"birdseye": ("sart_top",), "sobel": ("sart_top",), "harris": ("sart_top",)})
         if self.ipm_motion == "slam":
-            w["ipm"] = "slam"
-        return w
+            d["ipm"] = d["ipm"] + ("slam",)
+        out = {}
+        for k, n in enumerate(names):
+            w = d.get(n, ())
+            out[n] = tuple(names[:k]) if w == "*" else tuple(m for m in w if m in names)
+        return out
 
     def _load(self, i):
         return self.seq.ir(i), self.seq.vis(i), (self.seq.truth(i, "vis") if self.has_truth else None)
 
     def close(self):
-        if self._pool is not None:
-            self._pool.shutdown(wait=True)
-            self._pool = None
         if self._blas_limit is not None:
             self._blas_limit.restore_original_limits()
             self._blas_limit = None
 
-    def run_frame(self, i: int, keep_arrays: bool = False) -> FrameResult:
-        import threading
-        from concurrent.futures import ThreadPoolExecutor
-
-        t0 = time.perf_counter()
-        if self.threads > 1 and self._pool is None:
-            self._pool = ThreadPoolExecutor(2, thread_name_prefix="tarmac-run")
-        if self._next is not None and self._next[0] == i:
-            ir16, vis, truth = self._next[1].result()
-        else:
-            ir16, vis, truth = self._load(i)
-        self._next = None
-        if self._pool is not None and i + 1 < len(self.seq):
-            self._next = (i + 1, self._pool.submit(self._load, i + 1))  # read ahead beside this frame
+    def _frame_state(self, i: int, loaded) -> dict:
+        ir16, vis, truth = loaded
         f = {"index": i, "flags": 0, "core_flags": {}, "obstacles": [],
              "time": None if self.seq.times is None else float(self.seq.times[i]),
              "ir16": ir16, "vis": vis}
@@ -711,46 +710,10 @@ class Pipeline:
         if lost:
             f["flags"] |= hmi.FLAG_GAP
         f["lost"] = lost
-        times = {"load": (time.perf_counter() - t0) * 1e3}
-        cpu = {}  # CPU time of the thread that ran each stage (a loaded machine's wall time is not the work)
-        if self._pool is None:
-            for info, fn in self.stages:
-                t, c = time.perf_counter(), time.thread_time()
-                fn(f)
-                times[info.name] = (time.perf_counter() - t) * 1e3
-                cpu[info.name] = (time.thread_time() - c) * 1e3
-        else:
-            lane_b = [(info, fn) for info, fn in self.stages if info.name in self.LANE_B]
-            done = {info.name: threading.Event() for info, _ in lane_b}
+        return f
 
-            def run_b():
-                for info, fn in lane_b:
-                    t, c = time.perf_counter(), time.thread_time()
-                    fn(f)
-                    times[info.name] = (time.perf_counter() - t) * 1e3
-                    cpu[info.name] = (time.thread_time() - c) * 1e3
-                    done[info.name].set()
-
-            fut = self._pool.submit(run_b)
-            waits = self._waits()
-            for info, fn in self.stages:
-                if info.name in self.LANE_B:
-                    continue
-                w = waits.get(info.name)
-                if w == "*":
-                    fut.result()
-                elif w in done:
-                    while not done[w].wait(0.02):
-                        if fut.done():
-                            fut.result()  # the visible lane failed: raise its error here
-                            break
-                t, c = time.perf_counter(), time.thread_time()
-                fn(f)
-                times[info.name] = (time.perf_counter() - t) * 1e3
-                cpu[info.name] = (time.thread_time() - c) * 1e3
-            fut.result()
-        times["frame"] = (time.perf_counter() - t0) * 1e3
-        r = FrameResult(index=i, time=f["time"], flags=f["flags"], frames_lost_before=lost,
+    def _result(self, f, times, cpu, keep_arrays) -> FrameResult:
+        r = FrameResult(index=f["index"], time=f["time"], flags=f["flags"], frames_lost_before=f["lost"],
                         zone=f.get("zone", CLEAR), pose=f.get("pose"), pose_truth=f.get("pose_truth"),
                         obstacles=f["obstacles"], core_flags=f["core_flags"], times_ms=times,
                         truth_obstacle_pixels=f.get("truth_obstacle_pixels"),
@@ -765,6 +728,143 @@ class Pipeline:
                 if k in f:
                     r.arrays[k] = f[k]
         return r
+
+    def run_frame(self, i: int, keep_arrays: bool = False) -> FrameResult:
+        """One frame (the filters' state moves on: call it for frames in order)."""
+        return next(self.run_frames([i], keep_arrays=keep_arrays))
+
+    def run_frames(self, indices, keep_arrays: bool = False):
+        """The frames ``indices`` (in order), yielded as :class:`FrameResult` as each finishes.
+
+        One thread: every stage in order. Two (``threads=2``): a scheduler on two worker
+        threads runs any stage whose inputs are ready, earliest frame first, with up to
+        :data:`IN_FLIGHT` frames in flight (frame n + 1 is read and its IR / visible front end
+        runs beside frame n's back end); the dependencies (:meth:`_deps`) and the order of each
+        stage across frames make its results those of the one-thread run (tested). The
+        model kernels release the GIL (Numba ``nogil``, OpenCV), so the two threads use the
+        two cores.
+
+        ``times_ms`` per stage: wall time; ``times_ms["frame"]``: from the previous frame's
+        result to this one's (the frame period of the run; the first: from the call);
+        ``times_ms["load"]``: reading the frame's files. ``cpu_ms``: the CPU time of the thread
+        that ran each stage and the load (``time.thread_time``).
+        """
+        indices = list(indices)
+        if self.threads <= 1:
+            for i in indices:
+                t0, c0 = time.perf_counter(), time.thread_time()
+                f = self._frame_state(i, self._load(i))
+                times = {"load": (time.perf_counter() - t0) * 1e3}
+                # CPU time of the thread that ran each stage (a loaded machine's wall time is not the work)
+                cpu = {"load": (time.thread_time() - c0) * 1e3}
+                for info, fn in self.stages:
+                    t, c = time.perf_counter(), time.thread_time()
+                    fn(f)
+                    times[info.name] = (time.perf_counter() - t) * 1e3
+                    cpu[info.name] = (time.thread_time() - c) * 1e3
+                times["frame"] = (time.perf_counter() - t0) * 1e3
+                yield self._result(f, times, cpu, keep_arrays)
+            return
+        yield from _Scheduler(self, indices, keep_arrays).run()
+
+
+class _Scheduler:
+    """The two-thread frame loop of :meth:`Pipeline.run_frames`: tasks ``(frame, stage)`` and
+    a ``load`` task per frame; a task is ready when the stages it reads are done for its
+    frame and the same task is done for the previous frame of the run."""
+
+    def __init__(self, pipe: Pipeline, indices, keep_arrays: bool, workers: int = 2):
+        import threading
+
+        self.p, self.idx, self.keep, self.workers = pipe, indices, keep_arrays, workers
+        self.fns = {info.name: fn for info, fn in pipe.stages}
+        self.order = ["load"] + [info.name for info, _ in pipe.stages]
+        deps = pipe._deps()
+        self.deps = {"load": (), **{n: ("load",) + deps[n] for n in self.order[1:]}}
+        self.cond = threading.Condition()
+        self.done: list[set] = [set() for _ in indices]  # per position in the run
+        self.started: list[set] = [set() for _ in indices]
+        self.frames: list = [None] * len(indices)  # the frame state dicts
+        self.times: list = [{} for _ in indices]
+        self.cpu: list = [{} for _ in indices]
+        self.admitted = 0  # positions 0 .. admitted-1 may run
+        self.error: BaseException | None = None
+        self.stop = False
+
+    def _ready(self):
+        # earliest frame first, then the stage order (the caller holds the lock)
+        for k in range(self.admitted):
+            done, started = self.done[k], self.started[k]
+            if len(done) == len(self.order):
+                continue
+            for n in self.order:
+                if n in started:
+                    continue
+                if k > 0 and n not in self.done[k - 1]:
+                    continue
+                if all(d in done for d in self.deps[n]):
+                    return k, n
+        return None
+
+    def _work(self):
+        while True:
+            with self.cond:
+                task = None
+                while not self.stop and (task := self._ready()) is None:
+                    self.cond.wait()
+                if self.stop:
+                    return
+                k, n = task
+                self.started[k].add(n)
+            try:
+                t, c = time.perf_counter(), time.thread_time()
+                if n == "load":
+                    i = self.idx[k]
+                    self.frames[k] = self.p._frame_state(i, self.p._load(i))
+                else:
+                    self.fns[n](self.frames[k])
+                self.times[k][n] = (time.perf_counter() - t) * 1e3
+                self.cpu[k][n] = (time.thread_time() - c) * 1e3
+            except BaseException as exc:  # noqa: BLE001 - handed to the caller's thread
+                with self.cond:
+                    self.error, self.stop = exc, True
+                    self.cond.notify_all()
+                return
+            with self.cond:
+                self.done[k].add(n)
+                self.cond.notify_all()
+
+    def run(self):
+        import threading
+
+        threads = [threading.Thread(target=self._work, name=f"tarmac-run-{w}", daemon=True)
+                   for w in range(self.workers)]
+        t_prev = time.perf_counter()
+        try:
+            with self.cond:
+                self.admitted = min(len(self.idx), self.p.IN_FLIGHT)
+            for t in threads:
+                t.start()
+            for k in range(len(self.idx)):
+                with self.cond:
+                    while self.error is None and len(self.done[k]) < len(self.order):
+                        self.cond.wait()
+                    if self.error is not None:
+                        raise self.error
+                    self.admitted = min(len(self.idx), k + 1 + self.p.IN_FLIGHT)
+                    self.cond.notify_all()
+                    f, times, cpu = self.frames[k], self.times[k], self.cpu[k]
+                    self.frames[k] = None
+                now = time.perf_counter()
+                times["frame"] = (now - t_prev) * 1e3
+                t_prev = now
+                yield self.p._result(f, times, cpu, self.keep)
+        finally:
+            with self.cond:
+                self.stop = True
+                self.cond.notify_all()
+            for t in threads:
+                t.join()
 
 
 def _flags(info: dict) -> dict:

@@ -100,9 +100,10 @@ def run_sequence(seq_dir, out_dir, *, frames: int | None = None, backend: str = 
     results = []
     t0 = time.perf_counter()
     bar = tqdm(range(n), desc="tarmac run", unit="frame", disable=not progress)
+    # frames in flight on the pipeline's two threads while this one writes the video
+    frames = pipe.run_frames(range(n), keep_arrays=keep_arrays)
     try:
-        for i in bar:
-            r = pipe.run_frame(i, keep_arrays=keep_arrays)
+        for i, r in zip(bar, frames):
             res = hmi.decode_results(r.arrays["display"])
             video.write(hmi.picture_form(r.arrays["display"], res))
             results.append(r)
@@ -111,6 +112,7 @@ def run_sequence(seq_dir, out_dir, *, frames: int | None = None, backend: str = 
                 keep = i in (0, n - 1) or first_warning or r.flags & (hmi.FLAG_NUC | hmi.FLAG_GAP)
                 r.arrays = {"display": r.arrays["display"]} if keep else {}
     finally:
+        frames.close()
         video.close()
         pipe.close()
     wall = time.perf_counter() - t0
