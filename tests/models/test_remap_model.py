@@ -343,3 +343,37 @@ def test_encode_maps_dy_beyond_the_word():
     # one the word cannot hold is filled without fill_beyond_reach
     assert stats["beyond_reach"] == 2
     assert [int(v) for v in unpack_words(table[599, 1])] == [1, -256, 0, 0]
+
+
+def _planar_engine(img, table, n_lines, fill):
+    """The engine remap_model had before the decoded tables (quads, per-row decode and gather)."""
+    from tarmac.models.remap import _remap_planes
+
+    up, down = reach(n_lines)
+    nc = 1 if img.ndim == 2 else 3
+    fills = np.ascontiguousarray(np.broadcast_to(np.asarray(fill, np.int64), (nc,)), dtype=np.uint8)
+    planes = (img,) if img.ndim == 2 else tuple(np.ascontiguousarray(img[..., c]) for c in range(3))
+    outs = tuple(np.empty(img.shape[:2], np.uint8) for _ in planes)
+    count, first = _remap_planes(planes, table, outs, up, down, fills)
+    return (outs[0] if img.ndim == 2 else np.dstack(outs)), count, first
+
+
+@pytest.mark.parametrize("shape,n_lines", [((23, 31), 8), ((40, 40), 16), ((9, 50, 3), 8), ((1, 5, 3), 8), ((7, 1), 8)])
+def test_decoded_table_equals_words_and_the_planar_engine(shape, n_lines):
+    from tarmac.models.remap import DecodedTable
+
+    rng = np.random.default_rng(3 * sum(shape) + n_lines)
+    h, w = shape[:2]
+    table = random_table(rng, h, w, n_lines)
+    dec = DecodedTable(table, n_lines)
+    fill = 9 if len(shape) == 2 else (3, 200, 17)
+    for _ in range(2):  # one decoded table, several frames
+        img = rng.integers(0, 256, shape, dtype=np.uint8)
+        want, count, first = _planar_engine(img, table, n_lines, fill)
+        for tab in (table, dec):
+            got, flags = remap_model(img, tab, n_lines=n_lines, fill=fill, return_flags=True)
+            np.testing.assert_array_equal(got, want)
+            assert flags["reach_pixels"] == count
+            assert flags["first_reach_pixel"] == (None if count == 0 else (first % w, first // w))
+    with pytest.raises(ValueError, match="decoded for n_lines"):
+        remap_model(img, dec, n_lines=2 * n_lines)

@@ -208,7 +208,10 @@ class BirdsEye:
 
     def pixel_of_ground(self, xy) -> np.ndarray:
         """Output pixel coordinates of ground points ``(X, Y)`` (N×2)."""
-        return apply(np.linalg.inv(self.A), xy)
+        inv = self.__dict__.get("_A_inv")
+        if inv is None or inv[0] is not self.A:  # the inverse once (the display asks every frame)
+            inv = self.__dict__["_A_inv"] = (self.A, np.linalg.inv(self.A))
+        return apply(inv[1], xy)
 
     def homography(self, camera_matrix, T_vehicle_camera) -> np.ndarray:
         """Source (undistorted camera) → bird's-eye homography, ``cv2.warpPerspective``'s meaning."""

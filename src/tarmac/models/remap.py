@@ -327,6 +327,82 @@ def _remap_planes(planes, table, outs, reach_up, reach_down, fill):
     return count, first
 
 
+#: Bit 31 of a decoded pixel's ``frac`` word: the pixel is filled (no source).
+_FILL_FLAG = np.uint32(0x80000000)
+
+
+@njit(cache=True, nogil=True, boundscheck=False)
+def _decode_table(table, reach_up, reach_down, idx, frac):
+    # Steps 1-2 of every word (_decode_row, row by row), kept for the whole frame: a fill
+    # pixel gets source index 0 (a valid address: the gather needs no test) and the fill flag
+    # in frac. Returns (reach count, first index).
+    h, w = table.shape
+    span = np.uint32(reach_up + reach_down)
+    count = 0
+    first = -1
+    for y in range(h):
+        irow = idx[y]
+        frow = frac[y]
+        k = _decode_row(table[y], y, w, h, w, reach_up, span, irow, frow)
+        if k and first < 0:
+            first = y * w + _first_reach(table[y:y + 1], reach_up, span)
+        count += k
+        for x in range(w):
+            f = irow[x] < 0
+            frow[x] = _FILL_FLAG if f else frow[x]
+            irow[x] = 0 if f else irow[x]
+    return count, first
+
+
+@njit(cache=True, nogil=True, boundscheck=False)
+def _remap_decoded(planes, idx, frac, outs, fill):
+    # Steps 3-4 from a decoded table (_decode_table): per row and plane, the branch-free
+    # gather of the 2x2 quads (vectorises) and the weights and sum of _combine.
+    h, w = planes[0].shape
+    q = _plane_quads(planes)
+    g = np.empty(w, np.uint32)
+    for y in range(h):
+        irow = idx[y]
+        frow = frac[y]
+        for c in range(q.shape[0]):
+            qc = q[c]
+            for x in range(w):
+                g[x] = qc[irow[x]]
+            orow = outs[c][y]
+            fc = fill[c]
+            for x in range(w):
+                v = g[x]
+                fr = frow[x]
+                p = np.uint8(bilinear_px(np.int32(v & np.uint32(255)), np.int32((v >> np.uint32(16)) & np.uint32(255)),
+                                         np.int32((v >> np.uint32(8)) & np.uint32(255)), np.int32(v >> np.uint32(24)),
+                                         np.int32((fr >> np.uint32(6)) & np.uint32(63)), np.int32(fr & np.uint32(63))))
+                orow[x] = p if fr < _FILL_FLAG else fc
+
+
+class DecodedTable:
+    """A coefficient table with every word's fill tests and border rule done once (steps 1-2
+    of :func:`remap_model`) for a core with ``n_lines`` lines: pass it to :func:`remap_model`
+    instead of the words when the same table remaps every frame of a sequence (the
+    registration's tables in ``tarmac run``). ``words`` is the table itself (what the RTL
+    reads); the decoded form is 8 bytes per pixel."""
+
+    def __init__(self, table, n_lines: int = 256):
+        t = np.asarray(table)
+        if t.dtype != np.uint32 or t.ndim != 2:
+            raise ValueError(f"table must be uint32 coefficient words H×W, got {t.dtype} {t.shape}")
+        self.words = np.ascontiguousarray(t)
+        self.n_lines = int(n_lines)
+        up, down = reach(self.n_lines)
+        h, w = t.shape
+        self.idx = np.empty((h, w), np.int32)
+        self.frac = np.empty((h, w), np.uint32)
+        self.reach_pixels, self.first_reach = _decode_table(self.words, up, down, self.idx, self.frac)
+
+    @property
+    def shape(self):
+        return self.words.shape
+
+
 def check_frame_and_table(frame, table) -> tuple[np.ndarray, np.ndarray, int]:
     """Check an image and its coefficient table as the core takes them (model and RTL alike).
 
@@ -361,8 +437,9 @@ def remap_model(frame, table, *, n_lines: int = 256, fill=0, return_flags: bool 
     frame : np.ndarray
         uint8, H×W (mono8, ``DATA_W = 8``) or H×W×3 (RGB888, ``DATA_W = 24``; each
         channel interpolated alone).
-    table : np.ndarray
-        uint32 coefficient words, H×W (the output has the input's size).
+    table : np.ndarray or DecodedTable
+        uint32 coefficient words, H×W (the output has the input's size), or the same words
+        decoded once by :class:`DecodedTable` (for ``n_lines``; the same output and flags).
     n_lines : int
         The core's ``N_LINES``; sets the reach ``−(N_LINES/2 − 1) ≤ dy ≤ N_LINES/2 − 2``.
     fill : int or sequence of 3 ints
@@ -395,23 +472,28 @@ def remap_model(frame, table, *, n_lines: int = 256, fill=0, return_flags: bool 
     The model has no latency: the RTL's line delay (≈ REACH_DOWN + 2 lines) and its
     stall behaviour do not change the pixel values, only when they appear.
     """
-    frame, table, nc = check_frame_and_table(frame, table)
+    decoded = table if isinstance(table, DecodedTable) else None
+    frame, table, nc = check_frame_and_table(frame, table if decoded is None else decoded.words)
     h, w = frame.shape[:2]
     up, down = reach(n_lines)
+    if decoded is not None and decoded.n_lines != n_lines:
+        raise ValueError(f"the table was decoded for n_lines = {decoded.n_lines}, not {n_lines}")
     fill_arr = np.broadcast_to(np.asarray(fill, dtype=np.int64), (nc,)) if np.ndim(fill) == 0 else np.asarray(fill, dtype=np.int64)
     if fill_arr.shape != (nc,) or fill_arr.min() < 0 or fill_arr.max() > 255:
         raise ValueError(f"fill must be an int 0..255 or {nc} such values, got {fill!r}")
     fill_u8 = np.ascontiguousarray(fill_arr, dtype=np.uint8)
-    tab = np.ascontiguousarray(table)
+    if decoded is None:
+        decoded = DecodedTable(table, n_lines)
+    count, first = decoded.reach_pixels, decoded.first_reach
     if frame.ndim == 2:
         out = np.empty((h, w), np.uint8)
-        count, first = _remap_planes((np.ascontiguousarray(frame),), tab, (out,), up, down, fill_u8)
+        _remap_decoded((np.ascontiguousarray(frame),), decoded.idx, decoded.frac, (out,), fill_u8)
     else:
         # Planar in the kernel: cv2.split/merge are SIMD copies, and the planes let the
         # arithmetic loop vectorise.
         planes = tuple(np.ascontiguousarray(p) for p in cv2.split(np.ascontiguousarray(frame)))
         outs = tuple(np.empty((h, w), np.uint8) for _ in range(3))
-        count, first = _remap_planes(planes, tab, outs, up, down, fill_u8)
+        _remap_decoded(planes, decoded.idx, decoded.frac, outs, fill_u8)
         out = cv2.merge(outs)
     if not return_flags:
         return out

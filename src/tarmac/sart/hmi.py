@@ -64,14 +64,17 @@ def encode_results(res: dict) -> bytes:
     if len(obs) > MAX_OBSTACLES:
         raise TarmacError(f"{len(obs)} obstacles do not fit the {DATA_LINES} result lines (max {MAX_OBSTACLES})")
     pose = res.get("pose") or (float("nan"),) * 3
+    def clip(v, hi):  # np.clip's result for one number, without NumPy's per-call cost
+        return int(min(max(v, 0), hi))
+
     body = b"".join(_OBST.pack(int(o["id"]), OBST_SOURCES[o["source"]], int(o["zone"]),
                                o["x_near"], o["x_far"], o["y_min"], o["y_max"],
-                               *(int(np.clip(round(v), 0, 65535)) for v in o["bbox"]), int(o["pixels"]))
+                               *(clip(round(v), 65535) for v in o["bbox"]), int(o["pixels"]))
                     for o in obs)
 
     ldf = res.get("ldf") or {}
     sig = ldf.get("sigma") or (float("nan"),) * 3
-    block = _LDF.pack(*(int(np.clip(ldf.get(k, 0), 0, 2**32 - 1 if k == "contour_px" else 65535)) for k in LDF_FIELDS),
+    block = _LDF.pack(*(clip(ldf.get(k, 0), 2**32 - 1 if k == "contour_px" else 65535) for k in LDF_FIELDS),
                       0, *(float(v) for v in sig))
     body = block + body
 
@@ -354,13 +357,30 @@ def draw_map(img, f, pipeline) -> None:
     img[my:my + mh, mx:mx + mw] = panel
 
 
+_ENVELOPE_LINES: dict = {}
+
+
+def _envelope_lines(birdseye, env, width: int) -> list:
+    """The envelope's lines (end points, colour) on a ``width``-pixel-wide bird's-eye image;
+    fixed for a run, so kept per (bird's eye, envelope, width)."""
+    key = (id(birdseye), birdseye.A.tobytes(), birdseye.width, env.span, env.track, env.x_min, env.lookahead, width)
+    lines = _ENVELOPE_LINES.get(key)
+    if lines is None:
+        lines = []
+        s = width / birdseye.width
+        for half, col in ((env.span / 2, ZONE_COLOURS[1]), (env.track / 2, ZONE_COLOURS[2])):
+            for side in (-1, 1):
+                a = birdseye.pixel_of_ground([[env.x_min, side * half], [env.x_min + env.lookahead, side * half]])
+                lines.append((tuple(int(v) for v in a[0] * s), tuple(int(v) for v in a[1] * s), col))
+        a = birdseye.pixel_of_ground([[env.x_min + env.lookahead, -env.span / 2], [env.x_min + env.lookahead, env.span / 2]])
+        lines.append((tuple(int(v) for v in a[0] * s), tuple(int(v) for v in a[1] * s), ZONE_COLOURS[1]))
+        if len(_ENVELOPE_LINES) > 16:
+            _ENVELOPE_LINES.clear()
+        _ENVELOPE_LINES[key] = lines
+    return lines
+
+
 def draw_envelope(bev: np.ndarray, birdseye, env) -> None:
     """Wing-tip and gear-track lines of the envelope on a bird's-eye image."""
-    for half, col in ((env.span / 2, ZONE_COLOURS[1]), (env.track / 2, ZONE_COLOURS[2])):
-        for side in (-1, 1):
-            a = birdseye.pixel_of_ground([[env.x_min, side * half], [env.x_min + env.lookahead, side * half]])
-            s = bev.shape[1] / birdseye.width
-            cv2.line(bev, tuple(int(v) for v in a[0] * s), tuple(int(v) for v in a[1] * s), col, 1, cv2.LINE_AA)
-    a = birdseye.pixel_of_ground([[env.x_min + env.lookahead, -env.span / 2], [env.x_min + env.lookahead, env.span / 2]])
-    s = bev.shape[1] / birdseye.width
-    cv2.line(bev, tuple(int(v) for v in a[0] * s), tuple(int(v) for v in a[1] * s), ZONE_COLOURS[1], 1, cv2.LINE_AA)
+    for p0, p1, col in _envelope_lines(birdseye, env, bev.shape[1]):
+        cv2.line(bev, p0, p1, col, 1, cv2.LINE_AA)

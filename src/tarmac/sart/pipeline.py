@@ -455,10 +455,21 @@ class Pipeline:
         f["ir8"], f["ir_reg"], f["vis_u"], f["fused"] = t["ir8"], t["ir_reg"], t["vis_u"], t["fused"]
         f["core_flags"].update(t["flags"])
 
+    def _table(self, cam: str):
+        """The registration's remap table of ``cam``, decoded once for the run (the remap
+        model's :class:`~tarmac.models.remap.DecodedTable`: the same words, the same output)."""
+        from tarmac.models.remap import DecodedTable
+        from tarmac.stages.remap import SETTINGS as REMAP_SETTINGS
+
+        cache = self.__dict__.setdefault("_tables", {})
+        if cam not in cache:
+            cache[cam] = DecodedTable(getattr(self.reg, f"{cam}_table"), REMAP_SETTINGS["n_lines"])
+        return cache[cam]
+
     def _remap_ir(self, f):
         from tarmac.geometry.registration import pad_to
 
-        out, info = stages.run("remap", {"frame": pad_to(f["ir8"], self.view_size), "table": self.reg.ir_table},
+        out, info = stages.run("remap", {"frame": pad_to(f["ir8"], self.view_size), "table": self._table("ir")},
                                {"fill": 0}, backend=self.backend)
         f["ir_reg"] = out
         f["core_flags"]["remap_ir"] = _flags(info)
@@ -467,7 +478,7 @@ class Pipeline:
         rgb = cv2.cvtColor(f["vis"], cv2.COLOR_BGR2RGB) if f["vis"].ndim == 3 else cv2.cvtColor(f["vis"], cv2.COLOR_GRAY2RGB)
         from tarmac.geometry.registration import pad_to
 
-        out, info = stages.run("remap", {"frame": pad_to(rgb, self.view_size), "table": self.reg.vis_table},
+        out, info = stages.run("remap", {"frame": pad_to(rgb, self.view_size), "table": self._table("vis")},
                                {"fill": 0}, backend=self.backend)
         f["vis_u"] = out
         f["core_flags"]["remap_vis"] = _flags(info)

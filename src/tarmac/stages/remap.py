@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-#: ``frame``: uint8 H×W (mono8) or H×W×3 (RGB888); ``table``: uint32 H×W coefficient words.
+#: ``frame``: uint8 H×W (mono8) or H×W×3 (RGB888); ``table``: uint32 H×W coefficient words
+#: (or a :class:`tarmac.models.remap.DecodedTable` of them: decoded once per sequence).
 INPUTS = ("frame", "table")
 #: ``n_lines``: the core's N_LINES (its reach); ``fill``: value of pixels with no source.
 SETTINGS = {"n_lines": 256, "fill": 0}
@@ -22,7 +23,8 @@ def rtl(inputs, settings):
     """tarmac_remap under Verilator; ``info`` as :func:`tarmac.sim.remap_rtl.run_remap_rtl`."""
     from tarmac.sim.remap_rtl import run_remap_rtl  # noqa: PLC0415
 
-    return run_remap_rtl(inputs["frame"], inputs["table"], n_lines=settings["n_lines"],
+    table = inputs["table"]
+    return run_remap_rtl(inputs["frame"], getattr(table, "words", table), n_lines=settings["n_lines"],
                          fill=settings["fill"])
 
 
