@@ -7,8 +7,9 @@ Renders a full-size sequence (IR 1024x768 + visible 960x720, night-fog, 16.5 s i
 ``--frames`` frames), then runs it through :class:`tarmac.sart.pipeline.Pipeline` (model
 backend, after a warm-up, without the truth stages: what a camera link runs) twice: in order on
 one thread (the time of each stage: median over the frames where every stage runs, i.e. mono
-IPM has its frame n - 4 and CLAHE its table), and in two lanes on two threads with the next
-frame read ahead (the frame's wall time). The filters' state (CLAHE tables, SLAM, IPM history)
+IPM has its frame n - 4 and CLAHE its table), and on the two-thread scheduler of
+``Pipeline.run_frames`` with two frames in flight (the frame period); the scheduler's period on
+two idle cores is also simulated from the measured stage times (``simulated_period``). The filters' state (CLAHE tables, SLAM, IPM history)
 runs across the frames, so every frame is a real step of the sequence, not a repeat.
 
 The OpenCV peer chain on the same frame: ``np.percentile`` + ``convertScaleAbs`` for the IR
@@ -44,7 +45,8 @@ def cv_max(ir, vis):
 def simulated_period(pipe, cost: dict, workers: int = 2, frames: int = 60) -> float:
     """The frame period (ms) of :meth:`Pipeline.run_frames`' scheduler on ``workers`` idle cores
     with stage times ``cost`` (ms; the measured CPU times): an event simulation of the same rule
-    (a free worker takes the ready task of the earliest frame, stages in order; a task is ready
+    (a free worker reads the next admitted frame's files if it may, else takes the ready task of
+    the earliest frame, stages in order; a task is ready
     when the stages it reads are done for its frame and it is done for the previous frame; at
     most ``IN_FLIGHT`` frames beyond the last finished one). Ignores the GIL and the memory the
     two cores share: a bound, not a measurement."""
@@ -58,6 +60,14 @@ def simulated_period(pipe, cost: dict, workers: int = 2, frames: int = 60) -> fl
         picked = True
         while len(running) < workers and picked:
             picked = False
+            for k in range(admitted):  # the files first (the scheduler's read-ahead)
+                if "load" not in started[k] and (k == 0 or "load" in done[k - 1]):
+                    started[k].add("load")
+                    running.append((now + cost.get("load", 0.0), k, "load"))
+                    picked = True
+                    break
+            if picked:
+                continue
             for k in range(admitted):
                 if len(done[k]) == len(order):
                     continue
@@ -263,29 +273,29 @@ def main(argv=None) -> int:
     lines += ["Stages by CPU time: " + ", ".join(f"{k} {v:.1f} ms" for k, v in ranked[:8]) + ".", ""]
     import os
 
-    from tarmac.sart.pipeline import Pipeline as _P
-
-    lane_b = sum(model_cpu.get(k, 0.0) for k in _P.LANE_B)
-    lane_a = stage_cpu - lane_b
-    bound = max(lane_a, lane_b)
     lines += [f"* The work: {stage_cpu:.0f} ms of CPU per frame for the stages ({1e3 / stage_cpu:.1f} frames/s on "
               f"one idle core), of which the cores' models {core_model:.0f} ms (their OpenCV peers "
               f"{core_cv:.0f} ms), the SLAM filter {model_cpu.get('slam', 0):.0f} ms (Python / NumPy EKF, "
-              f"30 landmarks) and the display {model_cpu.get('hmi', 0):.0f} ms.",
-              f"* Two lanes: the visible lane (remap_vis, Harris, SLAM) {lane_b:.0f} ms, the other "
-              f"{lane_a:.0f} ms; on two idle cores a frame could take no less than {bound:.0f} ms "
-              f"({1e3 / bound:.1f} frames/s) — the GIL-holding parts (the filter's NumPy / Python, the display's "
-              "Python, the morphology model) serialise part of that. On this shared machine the lanes' gain "
-              "is the wall-time row above.",
-              "* For 30 frames/s (33 ms) the CPU work must shrink about "
-              f"{stage_cpu / 33.3 / 2:.1f}x even with both cores (and the lanes split evenly): Harris + BRIEF "
-              f"{model_cpu['harris'] / peers_cpu['harris']:.1f}x `cornerHarris` (which computes no tile "
-              "maxima nor descriptors), the filter (numerical Jacobians, a full covariance update per "
-              "frame), the display (OpenCV drawing and the map crop), the bird's-eye view (the warp model "
-              "streams its frame at max(source, output), the whole 1024x768 view for a 384x480 output: "
-              f"{model_cpu['birdseye'] / peers_cpu['birdseye']:.0f}x `warpPerspective`).",
-              "* `load` is PNG decoding of the synthetic sequence (read ahead on a third thread in the two-lane "
-              "run); a camera link has none.",
+              f"30 landmarks) and the display {model_cpu.get('hmi', 0):.0f} ms; reading the PNG files "
+              f"{load_cpu:.0f} ms more.",
+              f"* Two cores: the scheduler keeps both busy (frame n + 1's front end beside frame n's back "
+              f"end), so its period on two idle cores is about half the work: {sim_link:.1f} ms "
+              f"({1e3 / sim_link:.1f} frames/s) with the frames in memory, as from a camera link, "
+              f"{sim_files:.1f} ms ({1e3 / sim_files:.1f} frames/s) with the PNG decoding of a stored "
+              "sequence. The simulation ignores the GIL (the filter's and the display's Python hold it, "
+              "the Numba kernels and OpenCV release it) and the memory bandwidth the cores share; on this "
+              "shared machine the wall time is the row above, a share of the cores, not the work.",
+              f"* 30 frames/s on two cores needs the work under 66.7 ms per frame (with the files: "
+              f"{66.7 - load_cpu:.0f} ms of stages). The largest remaining items: the bird's-eye warp "
+              f"{model_cpu.get('birdseye', 0):.1f} ms "
+              f"({model_cpu.get('birdseye', 0) / peers_cpu['birdseye']:.0f}x `warpPerspective`: the warp model "
+              "generates every word of the 1024x768 streamed frame for the reach flags) and the IPM's "
+              f"{model_cpu.get('ipm', 0):.1f} ms (a second warp-model pass), the visible remap "
+              f"{model_cpu.get('remap_vis', 0):.1f} ms, the filter, Harris + BRIEF "
+              f"{model_cpu.get('harris', 0):.1f} ms ({model_cpu['harris'] / peers_cpu['harris']:.1f}x "
+              "`cornerHarris`, which computes no tile maxima nor descriptors), CLAHE "
+              f"{model_cpu.get('ir_8bit', 0):.1f} ms, the display, fusion {model_cpu.get('fusion', 0):.1f} ms "
+              f"({model_cpu.get('fusion', 0) / peers_cpu['fusion']:.1f}x its OpenCV peer).",
               "* On the FPGA every core streams at 1 pixel/clock: 1024x768 at the ECP5 Fmax of remap "
               "(>= 150 MHz, `syn/`) is about 5.2 ms per frame, the cores running concurrently; the host keeps "
               "SLAM and the display.", ""]

@@ -70,6 +70,7 @@ def test_rtl_backend_contract_and_failure(monkeypatch):
     calls = []
 
     def fake_ok(frame, table, *, n_lines=256, fill=0, **kw):
+        assert isinstance(table, np.ndarray) and table.dtype == np.uint32  # the words, never a DecodedTable
         calls.append((frame.shape, table.shape, n_lines, fill))
         return np.zeros_like(frame), {"status_err": 0}
 
@@ -83,6 +84,10 @@ def test_rtl_backend_contract_and_failure(monkeypatch):
     out, info = stages.run("remap", {"frame": img, "table": table}, {"n_lines": 128, "fill": 3},
                            backend="rtl")
     assert calls == [((12, 16), (12, 16), 128, 3)] and info == {"status_err": 0}
+    from tarmac.models.remap import DecodedTable
+
+    stages.run("remap", {"frame": img, "table": DecodedTable(table, 128)}, {"n_lines": 128, "fill": 3}, backend="rtl")
+    assert calls[-1] == ((12, 16), (12, 16), 128, 3)
     mod.run_remap_rtl = fake_fail
     with pytest.raises(TarmacError, match=r"^the RTL backend failed: Verilator build failed$"):
         stages.run("remap", {"frame": img, "table": table}, backend="rtl")

@@ -748,7 +748,8 @@ class Pipeline:
         """The frames ``indices`` (in order), yielded as :class:`FrameResult` as each finishes.
 
         One thread: every stage in order. Two (``threads=2``): a scheduler on two worker
-        threads runs any stage whose inputs are ready, earliest frame first, with up to
+        threads reads the next frame's files as soon as it may and runs any stage whose inputs
+        are ready, earliest frame first, with up to
         :data:`IN_FLIGHT` frames in flight (frame n + 1 is read and its IR / visible front end
         runs beside frame n's back end); the dependencies (:meth:`_deps`) and the order of each
         stage across frames make its results those of the one-thread run (tested). The
@@ -803,7 +804,11 @@ class _Scheduler:
         self.stop = False
 
     def _ready(self):
-        # earliest frame first, then the stage order (the caller holds the lock)
+        # the next admitted frame's files first (the read-ahead: its whole frame waits for
+        # them), then the earliest frame's first ready stage (the caller holds the lock)
+        for k in range(self.admitted):
+            if "load" not in self.started[k] and (k == 0 or "load" in self.done[k - 1]):
+                return k, "load"
         for k in range(self.admitted):
             done, started = self.done[k], self.started[k]
             if len(done) == len(self.order):
