@@ -7,8 +7,9 @@ Renders a full-size sequence (IR 1024x768 + visible 960x720, night-fog, 16.5 s i
 ``--frames`` frames), then runs it through :class:`tarmac.sart.pipeline.Pipeline` (model
 backend, after a warm-up, without the truth stages: what a camera link runs) twice: in order on
 one thread (the time of each stage: median over the frames where every stage runs, i.e. mono
-IPM has its frame n - 4 and CLAHE its table), and in two lanes on two threads with the next
-frame read ahead (the frame's wall time). The filters' state (CLAHE tables, SLAM, IPM history)
+IPM has its frame n - 4 and CLAHE its table), and on the two-thread scheduler of
+``Pipeline.run_frames`` with two frames in flight (the frame period); the scheduler's period on
+two idle cores is also simulated from the measured stage times (``simulated_period``). The filters' state (CLAHE tables, SLAM, IPM history)
 runs across the frames, so every frame is a real step of the sequence, not a repeat.
 
 The OpenCV peer chain on the same frame: ``np.percentile`` + ``convertScaleAbs`` for the IR
@@ -41,6 +42,54 @@ def cv_max(ir, vis):
     return cv2.add(vis, cv2.merge([d, d, d]))
 
 
+def simulated_period(pipe, cost: dict, workers: int = 2, frames: int = 60) -> float:
+    """The frame period (ms) of :meth:`Pipeline.run_frames`' scheduler on ``workers`` idle cores
+    with stage times ``cost`` (ms; the measured CPU times): an event simulation of the same rule
+    (a free worker reads the next admitted frame's files if it may, else takes the ready task of
+    the earliest frame, stages in order; a task is ready
+    when the stages it reads are done for its frame and it is done for the previous frame; at
+    most ``IN_FLIGHT`` frames beyond the last finished one). Ignores the GIL and the memory the
+    two cores share: a bound, not a measurement."""
+    order = ["load"] + [info.name for info, _ in pipe.stages]
+    deps = {"load": (), **{n: ("load",) + d for n, d in pipe._deps().items()}}
+    done = [set() for _ in range(frames)]
+    started = [set() for _ in range(frames)]
+    running = []  # (end, frame, stage)
+    now, admitted, finish = 0.0, min(frames, pipe.IN_FLIGHT), []
+    while len(finish) < frames:
+        picked = True
+        while len(running) < workers and picked:
+            picked = False
+            for k in range(admitted):  # the files first (the scheduler's read-ahead)
+                if "load" not in started[k] and (k == 0 or "load" in done[k - 1]):
+                    started[k].add("load")
+                    running.append((now + cost.get("load", 0.0), k, "load"))
+                    picked = True
+                    break
+            if picked:
+                continue
+            for k in range(admitted):
+                if len(done[k]) == len(order):
+                    continue
+                for n in order:
+                    if n in started[k] or (k and n not in done[k - 1]) or not all(d in done[k] for d in deps[n]):
+                        continue
+                    started[k].add(n)
+                    running.append((now + cost.get(n, 0.0), k, n))
+                    picked = True
+                    break
+                if picked:
+                    break
+        running.sort()
+        now, k, n = running.pop(0)
+        done[k].add(n)
+        while len(finish) < frames and len(done[len(finish)]) == len(order):
+            finish.append(now)
+            admitted = min(frames, len(finish) + pipe.IN_FLIGHT)
+    half = frames // 2
+    return (finish[-1] - finish[half]) / (frames - 1 - half)
+
+
 def _run(seq, threads, frames):
     from tarmac.sart.aircraft import envelope_for
     from tarmac.sart.pipeline import Pipeline
@@ -48,10 +97,11 @@ def _run(seq, threads, frames):
     pipe = Pipeline(seq, envelope_for("A320"), threads=threads, metrics=False)
     pipe.warm_up()
     per, cpu, walls, cpus, full = {}, {}, [], [], []
-    for i in range(frames):
-        c0 = time.process_time()
-        r = pipe.run_frame(i)
-        cpus.append((time.process_time() - c0) * 1e3)
+    c0 = time.process_time()
+    for i, r in enumerate(pipe.run_frames(range(frames))):
+        c1 = time.process_time()
+        cpus.append((c1 - c0) * 1e3)  # the process's CPU time from the last frame's result to this one's
+        c0 = c1
         walls.append(r.times_ms["frame"])
         if r.core_flags.get("ipm", {}).get("primed"):
             full.append(i)
@@ -103,6 +153,7 @@ def main(argv=None) -> int:
             full2 = f2
         model = {k: float(np.median(v)) for k, v in per.items() if k != "frame"}
         model_cpu = {k: float(np.median(v)) for k, v in cpu.items()}
+        load_cpu = model_cpu.pop("load", 0.0)  # PNG decoding of the sequence's files: no stage
         seq_frame = float(np.median(walls1))
         two_frame = float(np.median(walls2))
         cpu1 = float(np.median(cpus1))
@@ -175,6 +226,10 @@ def main(argv=None) -> int:
                     "sobel": sobel, "birdseye": lambda: cv2.warpPerspective(fused, pipe.bev_h, pipe.bev.size),
                     "ipm": ipm}
         peers_cpu = {k: cpu_ms(fn) for k, fn in peer_fns.items()}
+    from tarmac.sart.pipeline import Pipeline as _P
+
+    sim_link = simulated_period(pipe, model_cpu)
+    sim_files = simulated_period(pipe, {**model_cpu, "load": load_cpu})
     rows = []
     for k, v in model.items():
         p, c, pc = peers.get(k), model_cpu.get(k), peers_cpu.get(k)
@@ -202,7 +257,15 @@ def main(argv=None) -> int:
              f"{core_cv:.1f} ({1e3 / core_cv:.1f} frames/s) | {core_model / core_cv:.2f} |", "",
              "| whole frame | wall (ms) | frames/s | CPU time of the process (ms) |", "|---|---:|---:|---:|",
              f"| in order, one thread | {seq_frame:.1f} | {1e3 / seq_frame:.2f} | {cpu1:.1f} |",
-             f"| two lanes on two threads + read-ahead | {two_frame:.1f} | {1e3 / two_frame:.2f} | {cpu2:.1f} |", "",
+             f"| two threads, scheduler, {_P.IN_FLIGHT} frames in flight | {two_frame:.1f} | {1e3 / two_frame:.2f} "
+             f"| {cpu2:.1f} |", "",
+             f"Reading the files (PNG decoding, a task of the scheduler; a camera link has none): "
+             f"{load_cpu:.1f} ms CPU per frame.", "",
+             "The scheduler on two idle cores (event simulation of its rule with the CPU times above, "
+             "`simulated_period`; no GIL, no shared memory bandwidth: a bound):", "",
+             "| input | frame period (ms) | frames/s |", "|---|---:|---:|",
+             f"| frames in memory (camera link) | {sim_link:.1f} | {1e3 / sim_link:.1f} |",
+             f"| frames read from the PNG files | {sim_files:.1f} | {1e3 / sim_files:.1f} |", "",
              ("Renderer: not timed in this run (--seq)." if render_fps is None else
               f"Renderer (both cameras, full size, with truth): {render_fps:.2f} frames/s."), "",
              "## What stands in the way of 30 frames/s (33.3 ms per frame)", ""]
@@ -210,29 +273,29 @@ def main(argv=None) -> int:
     lines += ["Stages by CPU time: " + ", ".join(f"{k} {v:.1f} ms" for k, v in ranked[:8]) + ".", ""]
     import os
 
-    from tarmac.sart.pipeline import Pipeline as _P
-
-    lane_b = sum(model_cpu.get(k, 0.0) for k in _P.LANE_B)
-    lane_a = stage_cpu - lane_b
-    bound = max(lane_a, lane_b)
     lines += [f"* The work: {stage_cpu:.0f} ms of CPU per frame for the stages ({1e3 / stage_cpu:.1f} frames/s on "
               f"one idle core), of which the cores' models {core_model:.0f} ms (their OpenCV peers "
               f"{core_cv:.0f} ms), the SLAM filter {model_cpu.get('slam', 0):.0f} ms (Python / NumPy EKF, "
-              f"30 landmarks) and the display {model_cpu.get('hmi', 0):.0f} ms.",
-              f"* Two lanes: the visible lane (remap_vis, Harris, SLAM) {lane_b:.0f} ms, the other "
-              f"{lane_a:.0f} ms; on two idle cores a frame could take no less than {bound:.0f} ms "
-              f"({1e3 / bound:.1f} frames/s) — the GIL-holding parts (the filter's NumPy / Python, the display's "
-              "Python, the morphology model) serialise part of that. On this shared machine the lanes' gain "
-              "is the wall-time row above.",
-              "* For 30 frames/s (33 ms) the CPU work must shrink about "
-              f"{stage_cpu / 33.3 / 2:.1f}x even with both cores (and the lanes split evenly): Harris + BRIEF "
-              f"{model_cpu['harris'] / peers_cpu['harris']:.1f}x `cornerHarris` (which computes no tile "
-              "maxima nor descriptors), the filter (numerical Jacobians, a full covariance update per "
-              "frame), the display (OpenCV drawing and the map crop), the bird's-eye view (the warp model "
-              "streams its frame at max(source, output), the whole 1024x768 view for a 384x480 output: "
-              f"{model_cpu['birdseye'] / peers_cpu['birdseye']:.0f}x `warpPerspective`).",
-              "* `load` is PNG decoding of the synthetic sequence (read ahead on a third thread in the two-lane "
-              "run); a camera link has none.",
+              f"30 landmarks) and the display {model_cpu.get('hmi', 0):.0f} ms; reading the PNG files "
+              f"{load_cpu:.0f} ms more.",
+              f"* Two cores: the scheduler keeps both busy (frame n + 1's front end beside frame n's back "
+              f"end), so its period on two idle cores is about half the work: {sim_link:.1f} ms "
+              f"({1e3 / sim_link:.1f} frames/s) with the frames in memory, as from a camera link, "
+              f"{sim_files:.1f} ms ({1e3 / sim_files:.1f} frames/s) with the PNG decoding of a stored "
+              "sequence. The simulation ignores the GIL (the filter's and the display's Python hold it, "
+              "the Numba kernels and OpenCV release it) and the memory bandwidth the cores share; on this "
+              "shared machine the wall time is the row above, a share of the cores, not the work.",
+              f"* 30 frames/s on two cores needs the work under 66.7 ms per frame (with the files: "
+              f"{66.7 - load_cpu:.0f} ms of stages). The largest remaining items: the bird's-eye warp "
+              f"{model_cpu.get('birdseye', 0):.1f} ms "
+              f"({model_cpu.get('birdseye', 0) / peers_cpu['birdseye']:.0f}x `warpPerspective`: the warp model "
+              "generates every word of the 1024x768 streamed frame for the reach flags) and the IPM's "
+              f"{model_cpu.get('ipm', 0):.1f} ms (a second warp-model pass), the visible remap "
+              f"{model_cpu.get('remap_vis', 0):.1f} ms, the filter, Harris + BRIEF "
+              f"{model_cpu.get('harris', 0):.1f} ms ({model_cpu['harris'] / peers_cpu['harris']:.1f}x "
+              "`cornerHarris`, which computes no tile maxima nor descriptors), CLAHE "
+              f"{model_cpu.get('ir_8bit', 0):.1f} ms, the display, fusion {model_cpu.get('fusion', 0):.1f} ms "
+              f"({model_cpu.get('fusion', 0) / peers_cpu['fusion']:.1f}x its OpenCV peer).",
               "* On the FPGA every core streams at 1 pixel/clock: 1024x768 at the ECP5 Fmax of remap "
               "(>= 150 MHz, `syn/`) is about 5.2 ms per frame, the cores running concurrently; the host keeps "
               "SLAM and the display.", ""]
