@@ -62,7 +62,7 @@ module tarmac_belt_fetch #(
   localparam int CW = AW + 1;                   // stored count 0 ... PIX_N
   localparam logic [CW-1:0] PixN = CW'(PIX_N);
 
-  logic fetch_q, adv;
+  logic fetch_q, adv, wlast_q;
   logic err_sof_q, err_ovf_q;
   assign fetch_phase = fetch_q;
 
@@ -109,7 +109,9 @@ module tarmac_belt_fetch #(
   logic [31:0] w0, w1;                         // bits 30, 27:22 are not used
   /* verilator lint_on UNUSEDSIGNAL */
 
-  assign s_tab_axis_tready = fetch_q && adv;
+  // Not in the first FETCH clock: the image's last pixel is written then (the write side is
+  // registered), so no read may meet it.
+  assign s_tab_axis_tready = fetch_q && !wlast_q && adv;
   assign tab_acc  = s_tab_axis_tvalid && s_tab_axis_tready;
   assign tab_sof  = s_tab_axis_tuser;
   assign tab_keep = tab_sof || tab_open_q;
@@ -182,15 +184,33 @@ module tarmac_belt_fetch #(
     assign rbank0 = '0;
     assign rbank1 = '0;
   end
+  // The write side is registered (address, data, one enable per bank a clock after the
+  // beat): the write counter's compare with PIX_N and the bank decode do not reach the block
+  // RAMs' enables in the same clock. The last pixel of an image is therefore written in the
+  // first FETCH clock, in which the table port is held (wlast_q).
+  logic [NB-1:0]  we_q;
+  logic [BW-1:0]  waddr_q;
+  logic [3:0]     wbits_q;
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      we_q    <= '0;
+      wlast_q <= 1'b0;
+    end else begin
+      for (int b = 0; b < NB; b++) we_q[b] <= img_store && (wbank == NBW'(b));
+      wlast_q <= img_end;
+    end
+  end
+  always_ff @(posedge clk) begin
+    waddr_q <= waddr[BW-1:0];
+    wbits_q <= img_bits;
+  end
   for (genvar b = 0; b < NB; b++) begin : gen_store
-    logic we;
-    assign we = img_store && (wbank == NBW'(b));
     tarmac_sdp_ram #(.DATA_W (4), .DEPTH (BANK), .ADDR_W (BW), .RW_CHECK (1'b0)) u_ram0 (
-      .clk (clk), .wr_en (we), .wr_addr (waddr[BW-1:0]), .wr_data (img_bits),
+      .clk (clk), .wr_en (we_q[b]), .wr_addr (waddr_q), .wr_data (wbits_q),
       .rd_en (tab_acc), .rd_addr (w0[BW-1:0]), .rd_data (rd0[b])
     );
     tarmac_sdp_ram #(.DATA_W (4), .DEPTH (BANK), .ADDR_W (BW), .RW_CHECK (1'b0)) u_ram1 (
-      .clk (clk), .wr_en (we), .wr_addr (waddr[BW-1:0]), .wr_data (img_bits),
+      .clk (clk), .wr_en (we_q[b]), .wr_addr (waddr_q), .wr_data (wbits_q),
       .rd_en (tab_acc), .rd_addr (w1[BW-1:0]), .rd_data (rd1[b])
     );
   end
@@ -208,7 +228,7 @@ module tarmac_belt_fetch #(
     if (rst) begin
       v1_q <= 1'b0;
     end else if (adv) begin
-      v1_q <= s_tab_axis_tvalid && fetch_q && tab_keep;
+      v1_q <= tab_acc && tab_keep;
     end
   end
   always_ff @(posedge clk) begin
