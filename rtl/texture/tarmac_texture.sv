@@ -173,20 +173,22 @@ module tarmac_texture #(
       pb_q <= (dyz24 <<< 7) + (dyz24 <<< 6) + (dyz24 <<< 3);
     end
   end
-  // f6: L8, a8, b8
+  // f6: L8, a8, b8. The offsets folded into one constant each (a8 = floor((pa + 2048) / 4096)
+  // + 128 = floor((pa + 2048 + 128 * 4096) / 4096)), the clip by the top bits of the sum
+  // (negative: the sign; above 255: any bit above the 8 of the result) instead of compares
   logic signed [27:0] lsh;
   logic signed [24:0] ash, bsh;
   logic [7:0]         l8_q, a8_q, b8_q;
   always_comb begin
-    lsh = ($signed({2'b0, pl_q}) - 28'sd2673869 + 28'sd32768) >>> 16;
-    ash = (($signed({pa_q[23], pa_q}) + 25'sd2048) >>> 12) + 25'sd128;
-    bsh = (($signed({pb_q[23], pb_q}) + 25'sd2048) >>> 12) + 25'sd128;
+    lsh = $signed({2'b0, pl_q}) - 28'sd2641101;                 // - 2673869 + 32768
+    ash = $signed({pa_q[23], pa_q}) + 25'sd526336;               // + 2048 + 128 * 4096
+    bsh = $signed({pb_q[23], pb_q}) + 25'sd526336;
   end
   always_ff @(posedge clk) begin
     if (ce) begin
-      l8_q <= (lsh < 0) ? 8'd0 : (lsh > 255) ? 8'd255 : lsh[7:0];
-      a8_q <= (ash < 0) ? 8'd0 : (ash > 255) ? 8'd255 : ash[7:0];
-      b8_q <= (bsh < 0) ? 8'd0 : (bsh > 255) ? 8'd255 : bsh[7:0];
+      l8_q <= lsh[27] ? 8'd0 : (|lsh[26:24]) ? 8'd255 : lsh[23:16];
+      a8_q <= ash[24] ? 8'd0 : (|ash[23:20]) ? 8'd255 : ash[19:12];
+      b8_q <= bsh[24] ? 8'd0 : (|bsh[23:20]) ? 8'd255 : bsh[19:12];
     end
   end
 
@@ -509,6 +511,6 @@ module tarmac_texture #(
 
   logic unused;
   assign unused = ^{win_eof, win_w, win_h, win_y, win_cfg, bf_q[10][0], win, tsum[0][11:0],
-                   tsum[1][11:0], tsum[2][11:0], lsh[27:8], ash[24:8], bsh[24:8]};
+                   tsum[1][11:0], tsum[2][11:0], lsh[15:0], ash[11:0], bsh[11:0]};
 
 endmodule
