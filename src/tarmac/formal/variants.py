@@ -95,8 +95,8 @@ VARIANTS: tuple[Variant, ...] = (
     Variant("presof_cells", "belt_fetch", "d14", "count",
             "table beats taken before the frame's SOF go down the pipeline: cells for input "
             "the core must drop",
-            (Patch(_BELT_FETCH, "      v1_q <= s_tab_axis_tvalid && fetch_q && tab_keep;",
-                   "      v1_q <= s_tab_axis_tvalid && fetch_q;"),)),
+            (Patch(_BELT_FETCH, "      v1_q <= tab_acc && tab_keep;",
+                   "      v1_q <= tab_acc;"),)),
     Variant("long_line", "remap", "w8h4n8", "geom",
             "output lines of W + 1 beats (tlast one column late)",
             (Patch(_REMAP, "assign eol_px     = (ox_q == cur_wm1_q);",
