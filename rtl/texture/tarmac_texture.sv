@@ -9,13 +9,17 @@
 // (each accepted column added, the one 8 columns older subtracted: exact in modular
 // arithmetic); Unser features (S1, D2, HS, C2 +- 64 D2 with C2 = 64 S2 - S1^2) and the
 // colour sums; N_STUMPS stumps {feature, threshold, le, gt} from the STUMPS parameter,
-// summed weights > 0 = obstacle. Position (x, y) carries the class of the window whose
+// summed weights > 0 = obstacle. CLUSTER = 1 adds Unser's cluster shade and prominence
+// (features 8, 9: central moments of s from S3 = sum s^3, S4 = sum s^4, exact modulo 2^34 /
+// 2^45; the model's cluster variant, tarmac.models.texture.stream_features(cluster=True)). Position (x, y) carries the class of the window whose
 // bottom-right corner is (x, y): 0 unless x >= 8 and y >= 7. Golden model:
 // tarmac.models.texture (stream_mask); contract docs/cores/texture.md.
 module tarmac_texture #(
   parameter int MAX_W = 1024,  // widest frame (>= 2)
   parameter int MAX_H = 768,   // tallest frame
-  parameter logic [64*tarmac_texture_pkg::N_STUMPS-1:0] STUMPS = tarmac_texture_pkg::DEFAULT_STUMPS,
+  parameter bit CLUSTER = 1'b0, // 1: also cluster shade and prominence (features 8, 9)
+  parameter logic [64*tarmac_texture_pkg::N_STUMPS-1:0] STUMPS =
+    CLUSTER ? tarmac_texture_pkg::CLUSTER_STUMPS : tarmac_texture_pkg::DEFAULT_STUMPS,
   localparam int XW = $clog2(MAX_W + 1),
   localparam int YW = $clog2(MAX_H + 1)
 ) (
@@ -410,6 +414,137 @@ module tarmac_texture #(
     end
   end
 
+  // ---- cluster shade / prominence (CLUSTER = 1), beside b2 ... b7, same enables:
+  // shade = (4096 S3 - 192 S1 S2 + 2 S1^3) >> 7 (modulo 2^34, |value| < 2^33),
+  // prom  = (2^18 S4 - 2^14 S1 S3 + 384 S1^2 S2 - 3 S1^4) >> 18 (modulo 2^45, 0 ... < 2^44);
+  // each product kept only to the bits its term needs modulo the result's width.
+  logic signed [W27-1:0] featc_q [2];
+  if (CLUSTER) begin : gen_cluster
+    localparam logic [18*64-1:0] CUBE = tarmac_texture_pkg::CUBE;
+    localparam logic [24*64-1:0] QUAD = tarmac_texture_pkg::QUAD;
+    // b2: s^3, s^4 per row (tables)
+    logic [17:0] s3_q [8];
+    logic [23:0] s4_q [8];
+    always_ff @(posedge clk) begin
+      if (adv) begin
+        for (int r = 0; r < 8; r++) begin
+          s3_q[r] <= CUBE[18*s_q[r] +: 18];
+          s4_q[r] <= QUAD[24*s_q[r] +: 24];
+        end
+      end
+    end
+    // b3: column sums
+    logic [20:0] c3, c3_q;
+    logic [26:0] c4, c4_q;
+    always_comb begin
+      c3 = '0;
+      c4 = '0;
+      for (int r = 0; r < 8; r++) begin
+        c3 = c3 + 21'(s3_q[r]);
+        c4 = c4 + 27'(s4_q[r]);
+      end
+    end
+    always_ff @(posedge clk) begin
+      if (adv) begin
+        c3_q <= c3;
+        c4_q <= c4;
+      end
+    end
+    // b4: window sums S3, S4 (as the others: the column 8 valid columns older subtracted)
+    logic [47:0] dlc_q [8];
+    logic [23:0] w3_q;
+    logic [29:0] w4_q;
+    always_ff @(posedge clk) begin
+      if (rst) begin
+        for (int k = 0; k < 8; k++) dlc_q[k] <= '0;
+        w3_q <= '0;
+        w4_q <= '0;
+      end else if (adv && bv_q[2]) begin
+        dlc_q[0] <= {c3_q, c4_q};
+        for (int k = 1; k < 8; k++) dlc_q[k] <= dlc_q[k-1];
+        w3_q <= w3_q + 24'(c3_q) - 24'(dlc_q[7][47:27]);
+        w4_q <= w4_q + 30'(c4_q) - 30'(dlc_q[7][26:0]);
+      end
+    end
+    // b5: S1^2, S1 S2 (mod 2^28), S1 S3 (mod 2^31)
+    logic [29:0] m12;
+    logic [35:0] m13;
+    assign m12 = 30'(s1_q) * 30'(s2_q);
+    assign m13 = 36'(s1_q) * 36'(w3_q);
+    logic [23:0] p11_q;
+    logic [27:0] p12_q;
+    logic [30:0] p13_q;
+    logic [11:0] a1_q;
+    logic [17:0] a2_q;
+    logic [23:0] a3_q;
+    logic [29:0] a4_q;
+    always_ff @(posedge clk) begin
+      if (adv) begin
+        p11_q <= 24'(s1_q) * 24'(s1_q);
+        p12_q <= m12[27:0];
+        p13_q <= m13[30:0];
+        a1_q  <= s1_q;
+        a2_q  <= s2_q;
+        a3_q  <= w3_q;
+        a4_q  <= w4_q;
+      end
+    end
+    // b5b: S1^3 (mod 2^33), S1^2 S2 (mod 2^38), S1^4 (mod 2^45)
+    logic [35:0] m111;
+    logic [41:0] m112;
+    logic [47:0] m1111;
+    assign m111  = 36'(p11_q) * 36'(a1_q);
+    assign m112  = 42'(p11_q) * 42'(a2_q);
+    assign m1111 = 48'(p11_q) * 48'(p11_q);
+    logic [32:0] p111_q;
+    logic [37:0] p112_q;
+    logic [44:0] p1111_q;
+    logic [27:0] p12b_q;
+    logic [30:0] p13b_q;
+    logic [23:0] a3b_q;
+    logic [29:0] a4b_q;
+    always_ff @(posedge clk) begin
+      if (adv) begin
+        p111_q  <= m111[32:0];
+        p112_q  <= m112[37:0];
+        p1111_q <= m1111[44:0];
+        p12b_q  <= p12_q;
+        p13b_q  <= p13_q;
+        a3b_q   <= a3_q;
+        a4b_q   <= a4_q;
+      end
+    end
+    // b6: the terms in two partial sums each (constants as shifts)
+    logic [33:0] sha_q, shb_q;
+    logic [44:0] pra_q, prb_q;
+    always_ff @(posedge clk) begin
+      if (adv) begin
+        sha_q <= {a3b_q[21:0], 12'd0} - ({p12b_q, 6'd0} + {p12b_q[26:0], 7'd0});
+        shb_q <= {p111_q, 1'b0};
+        pra_q <= {a4b_q[26:0], 18'd0} - {p13b_q, 14'd0};
+        prb_q <= ({p112_q[36:0], 8'd0} + {p112_q, 7'd0}) - ({p1111_q[43:0], 1'b0} + p1111_q);
+      end
+    end
+    // b7: the features (floor shifts of the exact values)
+    logic [33:0] sh;
+    logic [44:0] pr;
+    assign sh = sha_q + shb_q;
+    assign pr = pra_q + prb_q;
+    always_ff @(posedge clk) begin
+      if (adv) begin
+        featc_q[0] <= $signed(sh[33:7]);
+        featc_q[1] <= $signed(pr[44:18]);
+      end
+    end
+    logic unused_c;
+    assign unused_c = ^{m12[29:28], m13[35:31], m111[35:33], m112[41:38], m1111[47:45],
+                        a3b_q[23:22], a4b_q[29:27], p12b_q[27], p112_q[37], p1111_q[44],
+                        sh[6:0], pr[17:0]};
+  end else begin : gen_no_cluster
+    assign featc_q[0] = '0;
+    assign featc_q[1] = '0;
+  end
+
   // b6: C2; b7: features
   logic [23:0] c2_q;
   logic [21:0] d2s6_q;
@@ -446,14 +581,23 @@ module tarmac_texture #(
   logic signed [15:0] sel_q [N_STUMPS];
   for (genvar m = 0; m < N_STUMPS; m++) begin : gen_stump
     localparam logic [63:0] St = STUMPS[64*m +: 64];
-    localparam int K = int'(St[62:60]);
+    localparam int K = int'(St[63:60]);
+    if (K > 9 || (K > 7 && !CLUSTER)) begin : gen_bad_feature
+      $fatal(1, "tarmac_texture: stump %0d reads feature %0d (0 ... 7; 8, 9 need CLUSTER = 1)", m, K);
+    end
+    logic signed [W27-1:0] fk;
+    if (K < 8) begin : gen_base
+      assign fk = feat_q[K];
+    end else begin : gen_cl
+      assign fk = (K == 8) ? featc_q[0] : featc_q[1];
+    end
     logic signed [27:0] thr;
     logic signed [15:0] wle, wgt;
     assign thr = St[59:32];
     assign wle = St[31:16];
     assign wgt = St[15:0];
     always_ff @(posedge clk) begin
-      if (adv) sel_q[m] <= ($signed({feat_q[K][W27-1], feat_q[K]}) <= thr) ? wle : wgt;
+      if (adv) sel_q[m] <= ($signed({fk[W27-1], fk}) <= thr) ? wle : wgt;
     end
   end
   // b9: partial sums of 4; b10: sums of 4 partials; then the total (of 2) and the class into
@@ -510,7 +654,7 @@ module tarmac_texture #(
   assign m_axis_tuser = out_word[9];
 
   logic unused;
-  assign unused = ^{win_eof, win_w, win_h, win_y, win_cfg, bf_q[10][0], win, tsum[0][11:0],
+  assign unused = ^{win_eof, win_w, win_h, win_y, win_cfg, bf_q[10][0], win, featc_q[0], featc_q[1], tsum[0][11:0],
                    tsum[1][11:0], tsum[2][11:0], lsh[15:0], ash[11:0], bsh[11:0]};
 
 endmodule

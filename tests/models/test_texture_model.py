@@ -99,7 +99,7 @@ def test_model_file_and_param(tmp_path):
     with pytest.raises(ValueError, match="not a tarmac-texture"):
         tm.load_model(tmp_path / "bad.json")
     with pytest.raises(ValueError):
-        tm.Model([9], [0], [1], [1], {})
+        tm.Model([10], [0], [1], [1], {})  # 8, 9: the cluster variant
 
 
 def test_rtl_package_up_to_date():
@@ -122,7 +122,7 @@ def test_train_ground_cli(tmp_path):
 
 
 def test_cluster_features_exact():
-    """Cluster shade / prominence (not in the core): the integer expansions equal the central
+    """Cluster shade / prominence (features 8, 9 of the cluster variant): the integer expansions equal the central
     moments of the window's pair sums, computed directly in exact rationals."""
     from fractions import Fraction
 
@@ -141,3 +141,26 @@ def test_cluster_features_exact():
         m3 = sum((Fraction(v) - mu) ** 3 for v in s) / 64
         m4 = sum((Fraction(v) - mu) ** 4 for v in s) / 64
         assert cf[yc, xc, 0] == (m3 * 64 ** 3) // 128 and cf[yc, xc, 1] == (m4 * 64 ** 4) // 2 ** 18
+
+
+def test_cluster_variant_model(tmp_path):
+    """The cluster variant: features 0 ... 7 unchanged, 8 and 9 = cluster_features (stream
+    aligned); a model reading them is flagged, packs the feature in the 4-bit field, and
+    survives its JSON file; feature 10 is refused."""
+    from tarmac.eval.texture import cluster_features
+
+    rng = np.random.default_rng(12)
+    rgb = rng.integers(0, 256, (13, 15, 3), dtype=np.uint8)
+    f8, full = tm.stream_features(rgb)
+    f10, full10 = tm.stream_features(rgb, cluster=True)
+    assert f10.shape[-1] == tm.N_CLUSTER and (f10[..., :8] == f8).all() and (full10 == full).all()
+    assert (tm.centred_features(rgb, cluster=True)[0][..., 8:] == cluster_features(rgb)).all()
+    m = tm.Model([3, 9, 8], [100, 5000, -20], [5, -7, 9], [-5, 7, -9], {})
+    assert m.cluster and not tm.Model([3], [1], [1], [-1], {}).cluster
+    assert (m.param() >> (64 + 60)) & 0xF == 9
+    m.save(tmp_path / "c.json")
+    m2 = tm.load_model(tmp_path / "c.json")
+    assert m2.cluster and m2.to_json()["stumps"][1]["name"] == "prom"
+    assert (tm.stream_mask(rgb, m2) == ((tm.score(f10, m) > 0) & full)).all()
+    with pytest.raises(ValueError):
+        tm.Model([10], [0], [1], [1], {})

@@ -5,7 +5,8 @@ compared with the model's stream (``stream_mask``), framing and handshakes check
 monitors, frame size scrambled right after each start-of-frame handshake, 1.00 pixel per
 clock without stalls. Small builds (MAX 48x32) with the built-in (trained) stumps and with a
 model whose thresholds sit on the features of the test frames (so that every stump flips
-inside a frame); full size ``slow``.
+inside a frame); the cluster variant (CLUSTER = 1, shade and prominence) with stumps on all
+ten features; full size ``slow``.
 """
 
 from __future__ import annotations
@@ -33,13 +34,19 @@ def _textured(rng, h, w):
     return img
 
 
-def _busy_model(imgs, seed=0):
-    """Stumps with thresholds at feature quantiles of these frames, random weights."""
+def _busy_model(imgs, seed=0, cluster=False):
+    """Stumps with thresholds at feature quantiles of these frames, random weights
+    (``cluster``: over the 10 features of the cluster variant)."""
     rng = np.random.default_rng(seed)
-    fv = np.concatenate([tm.stream_features(i)[0][tm.stream_features(i)[1]] for i in imgs])
-    k = np.arange(tm.MAX_STUMPS) % tm.N_FEATURES
+    fv = np.concatenate([f[full] for f, full in (tm.stream_features(i, cluster) for i in imgs)])
+    k = np.arange(tm.MAX_STUMPS) % (tm.N_CLUSTER if cluster else tm.N_FEATURES)
     thr = [int(np.quantile(fv[:, kk], rng.uniform(0.2, 0.8))) for kk in k]
-    return tm.Model(k, thr, rng.integers(-3000, 3000, tm.MAX_STUMPS), rng.integers(-3000, 3000, tm.MAX_STUMPS), {})
+    le, gt = rng.integers(-3000, 3000, tm.MAX_STUMPS), rng.integers(-3000, 3000, tm.MAX_STUMPS)
+    if cluster:  # the median score folded into stump 0: both classes about equally often
+        b = int(np.median(tm.score(fv, tm.Model(k, thr, le, gt, {}))))
+        le[0] -= b
+        gt[0] -= b
+    return tm.Model(k, thr, le, gt, {})
 
 
 def _frames(seed):
@@ -80,6 +87,24 @@ def test_real_images(shared_data):
     model = _busy_model(imgs, 5)
     res = run_frames(imgs, MW, MH, model, stalls=("random", "random"), seed=5)
     assert_stream(res, [tm.stream_mask(i, model) for i in imgs])
+
+
+def test_cluster_variant():
+    """CLUSTER = 1 (shade, prominence as features 8, 9) == the model's cluster variant, with
+    stumps on all ten features flipping inside the frames, under random stalls and without
+    stalls (1.00 pixel per clock)."""
+    imgs = _frames(9)
+    model = _busy_model(imgs, 9, cluster=True)
+    assert model.cluster and {8, 9} <= set(model.feature.tolist())
+    want = [tm.stream_mask(i, model) for i in imgs]
+    # the two attributes decide: without the stumps on them the classes differ
+    off = model.feature >= 8
+    base = tm.Model(model.feature, model.threshold, np.where(off, 0, model.le), np.where(off, 0, model.gt), {})
+    assert any((tm.stream_mask(i, base) != w).any() for i, w in zip(imgs, want))
+    for stalls, seed in ((("random", "random"), 10), (("none", "none"), 11)):
+        res = run_frames(imgs, MW, MH, model, stalls=stalls, seed=seed)
+        assert_stream(res, want, stalls=stalls)
+        assert res.final["err_frame"] == 0
 
 
 def test_malformed_frames():

@@ -9,6 +9,8 @@ balanced, up to ``--per-frame`` a frame; scikit-learn AdaBoost (SAMME, depth-1 t
 the ``train`` extra: ``pip install -e '.[train]'``); the stumps rounded to the integers the
 model and the RTL use. The model file is read by ``tarmac.models.texture.load_model``;
 ``--sv`` also writes the RTL package with this model as the core's default stumps.
+``--cluster`` adds cluster shade and prominence (features 8, 9; a model using them needs the
+core's ``CLUSTER = 1`` build).
 
 For the belt's occupancy grid (``--weight cells``, the default on camera-belt sequences) the
 samples are the pixels the grid reads, drawn as often as grid cells read them, and the
@@ -37,6 +39,8 @@ def register(sub):
     p.add_argument("--bias", default=None, metavar="auto|N",
                    help="obstacle = score > N; auto: the N of best cell-weighted IoU on the training "
                         "samples (default: auto with --weight cells, else 0)")
+    p.add_argument("--cluster", action="store_true",
+                   help="also cluster shade and prominence (features 8, 9: the RTL's CLUSTER = 1 build)")
     p.add_argument("--sv", metavar="PKG.sv", help="also write the RTL package with this model as default")
     p.set_defaults(func=run)
 
@@ -69,12 +73,12 @@ def run(args) -> int:
         except ValueError:
             raise TarmacError(f"--bias must be auto or an integer (got {args.bias!r})") from None
     try:
-        smp = tx.collect(args.seq_dirs, args.per_frame, args.seed, weight)
+        smp = tx.collect(args.seq_dirs, args.per_frame, args.seed, weight, args.cluster)
         clf = tx.fit(smp, args.stumps, args.seed)
         names = [Path(d).name for d in args.seq_dirs]
         model = tx.to_model(clf, {"sequences": names, "samples": int(len(smp.y)),
                                   "obstacle_samples": int((smp.y == 1).sum()), "seed": args.seed,
-                                  "weight": weight})
+                                  "weight": weight, "cluster": bool(args.cluster)})
         if bias == "auto":
             bias = tx.choose_bias(model, smp)
         if bias:
@@ -87,7 +91,7 @@ def run(args) -> int:
     model.save(args.output)
     if args.sv:
         Path(args.sv).write_text(tm.sv_package(model))
-    used = ", ".join(f"{tm.FEATURES[k]} x{int(n)}" for k, n in zip(*np.unique(model.feature, return_counts=True)))
+    used = ", ".join(f"{tm.CLUSTER_FEATURES[k]} x{int(n)}" for k, n in zip(*np.unique(model.feature, return_counts=True)))
     print(f"{len(smp.y)} samples ({int((smp.y == 1).sum())} obstacle) from {len(names)} sequences: "
           f"{len(model.feature)} stumps ({used}), {weight}, bias {bias}, training accuracy {acc:.3f} -> {args.output}")
     return 0

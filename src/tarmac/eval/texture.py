@@ -82,7 +82,8 @@ def cell_counts(seq) -> dict:
     return out
 
 
-def collect(seq_dirs, per_frame: int = 20000, seed: int = 0, weight: str = "pixels") -> Samples:
+def collect(seq_dirs, per_frame: int = 20000, seed: int = 0, weight: str = "pixels",
+            cluster: bool = False) -> Samples:
     """Samples, up to ``per_frame // 2`` obstacle and as many ground pixels a frame (camera).
 
     ``weight="pixels"``: drawn uniformly from each class (balanced). ``weight="cells"`` (belt
@@ -107,7 +108,7 @@ def collect(seq_dirs, per_frame: int = 20000, seed: int = 0, weight: str = "pixe
         for c in cams:
             for i in range(len(seq)):
                 rgb, lab = frame_labels(seq, i, c)
-                f, full = tm.centred_features(rgb)
+                f, full = tm.centred_features(rgb, cluster)
                 ok = full.ravel()
                 if weight == "cells":
                     ok = ok & (counts[c].ravel() > 0)
@@ -120,7 +121,7 @@ def collect(seq_dirs, per_frame: int = 20000, seed: int = 0, weight: str = "pixe
                         idx = rng.choice(idx, k, replace=True, p=p / p.sum())
                     elif len(idx) > k:
                         idx = rng.choice(idx, k, replace=False)
-                    xs.append(f.reshape(-1, tm.N_FEATURES)[idx])
+                    xs.append(f.reshape(-1, f.shape[-1])[idx])
                     ys.append(np.full(len(idx), cls, np.int8))
                     gs.append(np.full(len(idx), g, np.int32))
     if not xs:
@@ -270,19 +271,5 @@ def cluster_features(rgb: np.ndarray) -> np.ndarray:
     * prominence: ``n^4 sum (s - 2mu)^4 / n = n^3 S4 - 4 n^2 S1 S3 + 6 n S1^2 S2 - 3 S1^4``
       (0 ... < 2^44), shifted right by 18: ``2^6 x`` the attribute, 26 bits.
 
-    Not in the core (docs/cores/texture.md: what they are worth, what they would cost)."""
-    lab = tm.lab8(rgb).astype(np.int64)
-    q = lab[..., 0] >> 3
-    ql = np.zeros_like(q)
-    ql[:, 1:] = q[:, :-1]
-    s = q + ql
-    s[:, 0] = 0
-    S1, S2, S3, S4 = (tm._box_rows_cols(s ** k, tm.WIN) for k in (1, 2, 3, 4))
-    shade = (4096 * S3 - 192 * S1 * S2 + 2 * S1 ** 3) >> 7
-    prom = (262144 * S4 - 16384 * S1 * S3 + 384 * S1 * S1 * S2 - 3 * S1 ** 4) >> 18
-    f = np.stack([shade, prom], -1)
-    out = np.zeros_like(f)
-    h, w = f.shape[:2]
-    if h > tm.RADIUS and w > tm.RADIUS:
-        out[:h - tm.RADIUS, :w - tm.RADIUS] = f[tm.RADIUS:, tm.RADIUS:]
-    return out
+    The features k = 8, 9 of the model's cluster variant (the RTL's ``CLUSTER = 1`` build)."""
+    return tm.centred_features(rgb, cluster=True)[0][..., tm.N_FEATURES:]

@@ -38,6 +38,13 @@ integers, ``C2 = 64 S2 - S1^2 = n^2 var(s)``):
  7   cor    C2 - 64 D2                                     correlation, unnormalised (x 2 n^2)
 ===  =====  =============================================  ==========================
 
+Cluster variant (the RTL's ``CLUSTER = 1`` build; a model whose stumps read k = 8 or 9):
+two more of Unser's attributes, central moments of s, exact from S3 = sum s^3, S4 = sum s^4:
+
+* 8 ``shade``: ``(n^2 S3 - 3 n S1 S2 + 2 S1^3) >> 7`` (= n^3 x cluster shade / 128, s27);
+* 9 ``prom``: ``(n^3 S4 - 4 n^2 S1 S3 + 6 n S1^2 S2 - 3 S1^4) >> 18`` (= n^4 x cluster
+  prominence / 2^18, u26).
+
 A window is *full* when x >= 8 and y >= 7. Classifier: ``score = sum_m (f[k_m] <= t_m ?
 le_m : gt_m)`` over the stumps (16-bit signed weights), obstacle = ``score > 0``.
 
@@ -60,6 +67,8 @@ RADIUS = 4         # stream delay of the centred mask
 LEVELS = 32        # grey levels of the texture attributes
 N_FEATURES = 8
 FEATURES = ("L", "a", "b", "mean", "con", "hom", "var", "cor")
+N_CLUSTER = 10     # features of the cluster variant (the RTL's CLUSTER = 1)
+CLUSTER_FEATURES = FEATURES + ("shade", "prom")
 MAX_STUMPS = 32    # stumps the RTL evaluates (unused ones weigh 0)
 FEAT_W = 27        # signed width of a feature in the RTL
 THR_W = 28         # signed width of a threshold
@@ -90,6 +99,8 @@ HLUT = np.round(255 / (1 + np.arange(32) ** 2)).astype(np.int64)
 # input channel j (entry v: rows i = 0, 1, 2 in 24-bit fields) and the squares of 0 ... 63.
 PROD = GAMMA[:, None, None] * MAT.T[None, :, :]                    # v, j, i
 SQ = np.arange(64, dtype=np.int64) ** 2
+CUBE = np.arange(64, dtype=np.int64) ** 3   # the cluster variant's pair terms s^3, s^4
+QUAD = np.arange(64, dtype=np.int64) ** 4
 L_K1, L_K0 = 4733, 2673869
 
 
@@ -124,8 +135,9 @@ def _box_rows_cols(v: np.ndarray, n: int) -> np.ndarray:
     return c[y1][:, x1] - c[ys][:, x1] - c[y1][:, xs] + c[ys][:, xs]
 
 
-def stream_features(rgb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Features of the window ending at every pixel: (H x W x 8 int64, H x W bool full)."""
+def stream_features(rgb: np.ndarray, cluster: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """Features of the window ending at every pixel: (H x W x 8 int64, H x W bool full);
+    ``cluster``: H x W x 10, with shade and prominence (k = 8, 9)."""
     lab = lab8(rgb).astype(np.int64)
     h, w = lab.shape[:2]
     q = lab[..., 0] >> 3
@@ -137,8 +149,13 @@ def stream_features(rgb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     box = lambda v: _box_rows_cols(v, WIN)  # noqa: E731
     S1, S2, D2, HS = box(s), box(s * s), box(d * d), box(HLUT[np.abs(d)])
     C2 = 64 * S2 - S1 * S1
-    f = np.stack([box(lab[..., 0]), box(lab[..., 1]), box(lab[..., 2]), S1, D2, HS,
-                  C2 + 64 * D2, C2 - 64 * D2], -1)
+    cols = [box(lab[..., 0]), box(lab[..., 1]), box(lab[..., 2]), S1, D2, HS,
+            C2 + 64 * D2, C2 - 64 * D2]
+    if cluster:
+        S3, S4 = box(s ** 3), box(s ** 4)
+        cols += [(4096 * S3 - 192 * S1 * S2 + 2 * S1 ** 3) >> 7,
+                 (262144 * S4 - 16384 * S1 * S3 + 384 * S1 * S1 * S2 - 3 * S1 ** 4) >> 18]
+    f = np.stack(cols, -1)
     full = np.zeros((h, w), bool)
     full[WIN - 1:, WIN:] = True
     return f, full
@@ -162,17 +179,22 @@ class Model:
         n = len(self.feature)
         if not (len(self.threshold) == len(self.le) == len(self.gt) == n) or n > MAX_STUMPS:
             raise ValueError(f"a model has 0 ... {MAX_STUMPS} stumps of equal-length fields")
-        if n and (self.feature.min() < 0 or self.feature.max() >= N_FEATURES):
-            raise ValueError(f"stump features must be 0 ... {N_FEATURES - 1}")
+        if n and (self.feature.min() < 0 or self.feature.max() >= N_CLUSTER):
+            raise ValueError(f"stump features must be 0 ... {N_CLUSTER - 1} (8, 9: the cluster variant)")
         tl = 1 << (THR_W - 1)
         wl = 1 << (WEIGHT_W - 1)
         if n and (np.abs(self.threshold).max() >= tl or max(np.abs(self.le).max(), np.abs(self.gt).max()) >= wl):
             raise ValueError("threshold or weight out of range")
 
+    @property
+    def cluster(self) -> bool:
+        """True if a stump reads shade or prominence (the RTL needs ``CLUSTER = 1``)."""
+        return bool(len(self.feature)) and int(self.feature.max()) >= N_FEATURES
+
     def to_json(self) -> dict:
         return {"format": "tarmac-texture", "version": 1, "window": WIN, "levels": LEVELS,
-                "features": list(FEATURES),
-                "stumps": [{"feature": int(k), "name": FEATURES[k], "threshold": int(t), "le": int(a), "gt": int(b)}
+                "features": list(CLUSTER_FEATURES if self.cluster else FEATURES),
+                "stumps": [{"feature": int(k), "name": CLUSTER_FEATURES[k], "threshold": int(t), "le": int(a), "gt": int(b)}
                            for k, t, a, b in zip(self.feature, self.threshold, self.le, self.gt)],
                 "meta": self.meta}
 
@@ -201,7 +223,7 @@ def load_model(path) -> Model:
 
 
 def score(features: np.ndarray, model: Model) -> np.ndarray:
-    """Summed stump weights of every feature vector (... x 8 -> ... int64)."""
+    """Summed stump weights of every feature vector (... x 8 or 10 -> ... int64)."""
     out = np.zeros(features.shape[:-1], np.int64)
     for k, t, a, b in zip(model.feature, model.threshold, model.le, model.gt):
         out += np.where(features[..., k] <= t, a, b)
@@ -210,7 +232,7 @@ def score(features: np.ndarray, model: Model) -> np.ndarray:
 
 def stream_mask(rgb: np.ndarray, model: Model) -> np.ndarray:
     """What the core emits, position by position: class of the window ending there (uint8)."""
-    f, full = stream_features(rgb)
+    f, full = stream_features(rgb, model.cluster)
     return ((score(f, model) > 0) & full).astype(np.uint8)
 
 
@@ -225,9 +247,9 @@ def classify(rgb: np.ndarray, model: Model | None = None) -> np.ndarray:
     return out
 
 
-def centred_features(rgb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def centred_features(rgb: np.ndarray, cluster: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Features and full flag aligned with the pixels (as ``classify``'s mask)."""
-    f, full = stream_features(rgb)
+    f, full = stream_features(rgb, cluster)
     fo = np.zeros_like(f)
     vo = np.zeros_like(full)
     h, w = full.shape
@@ -255,9 +277,20 @@ def belt_model() -> Model:
     return load_model(Path(__file__).with_name("texture_belt.json"))
 
 
+def cluster_model() -> Model:
+    """The default stumps of the RTL's ``CLUSTER = 1`` build (``CLUSTER_STUMPS``;
+    ``src/tarmac/models/texture_cluster.json``: ``tarmac train-ground --cluster`` on belt
+    sequences, see its ``meta``); they read shade and prominence."""
+    return load_model(Path(__file__).with_name("texture_cluster.json"))
+
+
 def sv_package(model: Model | None = None) -> str:
-    """``rtl/texture/tarmac_texture_pkg.sv``: the tables and the default stumps."""
+    """``rtl/texture/tarmac_texture_pkg.sv``: the tables and the default stumps (``model``,
+    default ``default_model()``; the ``CLUSTER = 1`` build's: ``cluster_model()``)."""
     model = default_model() if model is None else model
+    if model.cluster:
+        raise ValueError("the default stumps read features 0 ... 7 (the CLUSTER = 0 build)")
+    cmodel = cluster_model()
     lines = [
         "// SPDX-License-Identifier: Apache-2.0",
         "// Texture classifier tables: GENERATED by `python -m tarmac.models.texture --sv` from",
@@ -278,8 +311,13 @@ def sv_package(model: Model | None = None) -> str:
           for j in range(3)],
         "  // squares of 0 ... 63 (the pair terms s^2, d^2 and the halves of S1^2)",
         f"  localparam logic [12*64-1:0] SQ = {_hex(SQ, 12)};",
+        "  // cubes and fourth powers of 0 ... 63 (the cluster variant's s^3, s^4)",
+        f"  localparam logic [18*64-1:0] CUBE = {_hex(CUBE, 18)};",
+        f"  localparam logic [24*64-1:0] QUAD = {_hex(QUAD, 24)};",
         f"  // default model: {model.meta.get('summary', 'see texture_default.json')}",
         f"  localparam logic [64*N_STUMPS-1:0] DEFAULT_STUMPS = 2048'h{model.param():0512x};",
+        f"  // CLUSTER = 1 build's default: {cmodel.meta.get('summary', 'see texture_cluster.json')}",
+        f"  localparam logic [64*N_STUMPS-1:0] CLUSTER_STUMPS = 2048'h{cmodel.param():0512x};",
         "endpackage",
         "/* verilator lint_on UNUSEDPARAM */",
         "",

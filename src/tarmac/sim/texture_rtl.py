@@ -1,7 +1,8 @@
 """Run the ``tarmac_texture`` RTL (Verilator + cocotb) on the declarative video testbench
 (:class:`tarmac.sim.video_tb.VideoTB`): RGB888 in with the frame size captured at each
 start-of-frame handshake (scrambled after it), one class byte per pixel out. The stumps are
-a build parameter (``STUMPS``): a model other than the built-in default is its own build.
+a build parameter (``STUMPS``): a model other than the built-in default is its own build;
+a model reading shade or prominence (features 8, 9) builds with ``CLUSTER = 1``.
 """
 
 from __future__ import annotations
@@ -21,6 +22,8 @@ def params(max_w: int, max_h: int, model: tm.Model | None = None) -> dict:
     p = {"MAX_W": int(max_w), "MAX_H": int(max_h)}
     if model is not None:
         p["STUMPS"] = f"{64 * tm.MAX_STUMPS}'h{model.param():x}"
+        if model.cluster:
+            p["CLUSTER"] = 1
     return p
 
 
