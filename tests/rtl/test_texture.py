@@ -5,8 +5,8 @@ compared with the model's stream (``stream_mask``), framing and handshakes check
 monitors, frame size scrambled right after each start-of-frame handshake, 1.00 pixel per
 clock without stalls. Small builds (MAX 48x32) with the built-in (trained) stumps and with a
 model whose thresholds sit on the features of the test frames (so that every stump flips
-inside a frame); the cluster variant (CLUSTER = 1, shade and prominence) with stumps on all
-ten features; full size ``slow``.
+inside a frame); the cluster variant (CLUSTER = 1, shade and prominence) on real crops and
+synthetic frames with stumps on all ten features; full size ``slow``.
 """
 
 from __future__ import annotations
@@ -77,31 +77,26 @@ def test_default_model_and_tiny_frames():
     assert_stream(res, [tm.stream_mask(i, BUSY) for i in tiny])
 
 
-def test_real_images(shared_data):
+def test_real_images_and_cluster_variant(shared_data):
+    """Real crops and synthetic frames through the CLUSTER = 1 build (shade, prominence as
+    features 8, 9) == the model's cluster variant, with stumps on all ten features flipping
+    inside the frames (features 0 ... 7 are the default build's datapath), under random
+    stalls and without (1.00 pixel per clock). One build for both."""
     rng = np.random.default_rng(4)
     imgs = []
     for rel in ("homography_oxford_graf/graf/img2.png", "ir_vis_roadscene/vis/FLIR_00006.jpg"):
         img = cv2.imread(str(shared_data(rel)), cv2.IMREAD_COLOR)[..., ::-1]
         y, x = rng.integers(0, img.shape[0] - 32), rng.integers(0, img.shape[1] - 48)
         imgs.append(np.ascontiguousarray(img[y:y + 32, x:x + 48]))
-    model = _busy_model(imgs, 5)
-    res = run_frames(imgs, MW, MH, model, stalls=("random", "random"), seed=5)
-    assert_stream(res, [tm.stream_mask(i, model) for i in imgs])
-
-
-def test_cluster_variant():
-    """CLUSTER = 1 (shade, prominence as features 8, 9) == the model's cluster variant, with
-    stumps on all ten features flipping inside the frames, under random stalls and without
-    stalls (1.00 pixel per clock)."""
-    imgs = _frames(9)
-    model = _busy_model(imgs, 9, cluster=True)
+    imgs += _frames(9)
+    model = _busy_model(imgs, 5, cluster=True)
     assert model.cluster and {8, 9} <= set(model.feature.tolist())
     want = [tm.stream_mask(i, model) for i in imgs]
     # the two attributes decide: without the stumps on them the classes differ
     off = model.feature >= 8
     base = tm.Model(model.feature, model.threshold, np.where(off, 0, model.le), np.where(off, 0, model.gt), {})
-    assert any((tm.stream_mask(i, base) != w).any() for i, w in zip(imgs, want))
-    for stalls, seed in ((("random", "random"), 10), (("none", "none"), 11)):
+    assert sum(int((tm.stream_mask(i, base) != w).sum()) for i, w in zip(imgs, want)) > 100
+    for stalls, seed in ((("random", "random"), 5), (("none", "none"), 11)):
         res = run_frames(imgs, MW, MH, model, stalls=stalls, seed=seed)
         assert_stream(res, want, stalls=stalls)
         assert res.final["err_frame"] == 0
