@@ -270,7 +270,21 @@ module tarmac_active_search #(
   logic              cand_last, complete;
   logic              p_start;
 
-  assign complete  = (rows_done >= c_ye[e_slot]) || sof_pend;
+  // w_ye: the y end of the slot that e_slot holds in E_WAIT, registered ahead so that E_WAIT's
+  // "its rectangle has passed" test compares two registers (the 16-to-1 choice c_ye[e_slot]
+  // in front of that compare was the critical path). e_slot changes only at the SOF handshake
+  // (to slot 0 of the set that becomes active: r_ye[0], copied into c_ye[0] at the same edge)
+  // and on E_OUT's last word (to e_slot + 1: w_ye takes c_ye[e_slot + 1] on every clock of
+  // E_OUT, where e_slot and c_ye hold); the SOF handshake never falls in E_OUT (busy holds the
+  // SOF). So w_ye == c_ye[e_slot] on every clock of E_WAIT: no clock added.
+  logic [XW-1:0] w_ye;
+  logic [SLW-1:0] e_slot_n;
+  assign e_slot_n = e_slot + 1'b1;
+  always_ff @(posedge clk) begin
+    if (sof_hs) w_ye <= r_ye[0];
+    else if (e_state == E_OUT) w_ye <= c_ye[e_slot_n];
+  end
+  assign complete  = (rows_done >= w_ye) || sof_pend;
   assign cap_raddr = raddr;
   logic [PIW+5:0] sidx_w;
   assign sidx_w    = (PIW + 6)'(sidx);
