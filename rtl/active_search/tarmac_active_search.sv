@@ -545,34 +545,13 @@ module tarmac_active_search #(
     assign br_c[j] = CLW'(((DX + BR) * PW) / BP);
     assign br_r[j] = RW'(((DY + BR) * PH) / BP);
   end
-  logic [AJW-1:0]    aj, aj_n;                      // point whose address is being made; next
+  logic [AJW-1:0]    aj;                            // point whose address is being made
   logic [1:0]        bp;
   logic [RW-1:0]     ar, ri;
   logic [CLW-1:0]    ac;
   logic [CAP_AW-1:0] aoff, racc;
   logic [PH-1:0][CAP_AW-1:0] rowoff;
   logic s_done;
-
-  // aj's next value: 0 when a position's points start (E_ROWS' last clock, the E_DRAIN
-  // handshake), +1 a clock in E_BPRE and E_ISSUE up to the last point. The point table is read
-  // in two steps without a clock more: bg_r/bg_c hold the 16 entries of aj's group of 16 points
-  // (taken from aj_n's upper bits, so they change on the same edge as aj), and the address
-  // pipeline picks aj's entry among them (the 256-to-1 constant choice br_r[aj] into ar was the
-  // ECP5 critical path).
-  always_comb begin
-    aj_n = aj;
-    if ((e_state == E_ROWS && ri == RW'(PH - 1)) || (e_state == E_DRAIN && p_start)) aj_n = '0;
-    else if ((e_state == E_BPRE || e_state == E_ISSUE) && aj != AJW'(NPT - 1)) aj_n = aj + 1'b1;
-  end
-  logic [RW-1:0]  bg_r [16];
-  logic [CLW-1:0] bg_c [16];
-  always_ff @(posedge clk) begin
-    aj <= aj_n;
-    for (int l = 0; l < 16; l++) begin
-      bg_r[l] <= br_r[{aj_n[AJW-1:4], 4'(l)}];
-      bg_c[l] <= br_c[{aj_n[AJW-1:4], 4'(l)}];
-    end
-  end
 
   always_ff @(posedge clk) begin
     if (rst) begin
@@ -606,7 +585,7 @@ module tarmac_active_search #(
           for (int r = 0; r < PH; r++) if (ri == RW'(r)) rowoff[r] <= racc;  // decoded (see r_x0)
           racc <= racc + CAP_AW'(cw);
           ri <= ri + 1'b1;
-          if (ri == RW'(PH - 1)) begin bp <= '0; e_state <= E_BPRE; end
+          if (ri == RW'(PH - 1)) begin aj <= '0; bp <= '0; e_state <= E_BPRE; end
         end
         E_BPRE: begin                          // BRIEF: fill the address pipeline (3 clocks)
           bp <= bp + 1'b1;
@@ -635,7 +614,7 @@ module tarmac_active_search #(
             px <= px + 1'b1;
             pbase <= pbase + 1'b1; rbase <= pbase + 1'b1; raddr <= pbase + 1'b1;
           end
-          bp <= '0;
+          aj <= '0; bp <= '0;
           e_state <= cand_last ? E_FINISH : (is_br ? E_BPRE : E_ISSUE);
         end
         E_FINISH: if (p_state == P_IDLE && p_done) begin
@@ -678,7 +657,8 @@ module tarmac_active_search #(
       endcase
       // BRIEF address generator: point aj -> (row, column) -> row offset + column -> address
       if (e_state == E_BPRE || e_state == E_ISSUE) begin
-        ar <= bg_r[aj[3:0]]; ac <= bg_c[aj[3:0]];
+        if (aj != AJW'(NPT - 1)) aj <= aj + 1'b1;
+        ar <= br_r[aj]; ac <= br_c[aj];
         aoff <= rowoff[ar] + CAP_AW'(ac);
         if (is_br) raddr <= pbase + aoff;
       end
