@@ -214,7 +214,29 @@ def test_slam_min_margin_rejects_ambiguous_matches(small_seq, tmp_path):
     assert int(rows[1]["searched"]) >= 3
 
 
+def test_self_match_tells_edges_from_corners():
+    """The birth test (--birth-distinct): a point on a straight edge matches itself shifted along
+    the edge (second best outside the 3x3 near +1); a corner does not."""
+    from tarmac.slam.run import self_match
+    rng = np.random.default_rng(3)
+    img = np.full((60, 60), 40, np.uint8)
+    img[30:, :] = 200                                   # a horizontal edge across the image
+    img[5:25, 5:25] = 220                               # a square: corner at (24, 24)
+    img = np.clip(img.astype(int) + rng.integers(-2, 3, img.shape), 0, 255).astype(np.uint8)
+
+    def sig(x, y):
+        return img[y - zncc.HALF:y + zncc.HALF + 1, x - zncc.HALF:x + zncc.HALF + 1].copy()
+
+    edge = self_match(sig(40, 30), img, 40, 30, 4)
+    corner = self_match(sig(24, 24), img, 24, 24, 4)
+    assert edge >= 0.97 * zncc.ONE
+    assert corner < 0.9 * zncc.ONE
+    assert self_match(sig(40, 30), img[:11, :11], 5, 5, 4) == -zncc.ONE   # no window 2 px away fits
+
+
 def test_slam_bad_input(small_seq, tmp_path):
+    p = _run(small_seq, tmp_path / "bd", "--birth-distinct", "1.5")
+    assert p.returncode != 0 and "--birth-distinct" in p.stderr
     p = _run(small_seq, tmp_path / "mm", "--min-margin", "-1")
     assert p.returncode != 0 and "--min-margin" in p.stderr
     p = _run(small_seq, tmp_path / "y", "--fault", "bogus")

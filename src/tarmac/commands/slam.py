@@ -45,6 +45,9 @@ def register(sub):
     p.add_argument("--min-margin", type=float, default=0.0, metavar="Z",
                    help="reject a match whose second-best score (outside the best's 3x3) is within Z of the best "
                         "(ZNCC units; an edge-like, ambiguous match; default 0: off; docs/slam_results.md)")
+    p.add_argument("--birth-distinct", type=float, default=0.0, metavar="Z",
+                   help="refuse a new landmark whose signature scores Z or more against its own frame 2..4 px "
+                        "away (an edge point, the aperture problem; default 0: off; docs/slam_results.md)")
     p.add_argument("--frames", type=int, default=None, metavar="N", help="only the first N frames")
     p.add_argument("--fault", action="append", default=[], metavar="SPEC",
                    help="inject a fault: drop:K, flat:K, gain:K:A:B (repeatable)")
@@ -65,6 +68,8 @@ def run(args) -> int:
         raise TarmacError("--level-sigma needs --ground-sigma")
     if args.ground_sigma < 0 or args.ground_points < 0 or args.level_sigma < 0:
         raise TarmacError("--ground-sigma and --ground-points must be >= 0")
+    if not 0 <= args.birth_distinct <= 1:
+        raise TarmacError("--birth-distinct must be in [0, 1]")
     if not 0 <= args.min_margin <= 2:
         raise TarmacError("--min-margin must be in [0, 2]")
     if args.max_landmarks < 1:
@@ -72,7 +77,8 @@ def run(args) -> int:
     cfg = SlamConfig(camera=args.camera, motion=args.motion, max_landmarks=args.max_landmarks, seed=args.seed,
                      rho0=args.rho0, ground_sigma=args.ground_sigma, ground_points=args.ground_points,
                      level_sigma=args.level_sigma, estimate_bias={"auto": None, "on": True, "off": False}[args.bias], sigma_rho=args.sigma_rho, faults=parse_faults(args.fault),
-                     backend=args.backend, min_margin=args.min_margin)
+                     backend=args.backend, min_margin=args.min_margin,
+                     birth_distinct=args.birth_distinct)
     single_thread_blas()
     seq = load_sequence(args.seq_dir)
     if args.frames is not None:

@@ -44,6 +44,9 @@ class SlamConfig:
     min_score: float = 0.80        # ZNCC acceptance (x 16384 in the fixed-point score)
     min_margin: float = 0.0        # > 0: also reject a match whose second best (outside the best's 3x3)
                                    # scores within this of the best (an edge: the aperture problem)
+    birth_distinct: float = 0.0    # > 0: refuse a new point whose signature matches its own frame at this
+                                   # ZNCC or more 2..birth_radius px away (outside the 3x3): an edge point
+    birth_radius: int = 4
     pixel_sigma: float = 1.0
     box_max: int = 24              # half-size cap of a search box (px)
     box_min: int = 3
@@ -62,6 +65,15 @@ class SlamConfig:
     seed: int = 0
     faults: list = field(default_factory=list)
     backend: str = "model"         # active search: "model" (tarmac.models.active_search) or "rtl" (the core)
+
+
+def self_match(sig: np.ndarray, img: np.ndarray, x: int, y: int, radius: int) -> int:
+    """Best Q2.14 ZNCC of the signature ``sig`` (taken at (x, y) of ``img``) against ``img`` at
+    patch centres 2..``radius`` px away (outside the 3x3 around its own place, the core's second
+    best): near +1 for a point on a straight edge (the signature matches itself shifted along the
+    edge, the aperture problem), lower for a corner; -ONE when no such window fits."""
+    res = zncc.search(sig, img, x - radius, y - radius, x + radius, y + radius)
+    return -zncc.ONE if res is None else int(res[3])
 
 
 def to8(img: np.ndarray) -> np.ndarray:
@@ -565,6 +577,12 @@ class Slam:
             sig = img[yi - zncc.HALF:yi + zncc.HALF + 1, xi - zncc.HALF:xi + zncc.HALF + 1].copy()
             if sig.shape != (zncc.PATCH, zncc.PATCH) or sig.std() < 4:
                 continue
+            if cfg.birth_distinct > 0:
+                # the aperture test at birth: the signature against its own frame around the point;
+                # on an edge it matches itself shifted along the edge (the second best, outside the
+                # 3x3, as the core reports it), and such a point later slides along that edge
+                if self_match(sig, img, xi, yi, cfg.birth_radius) >= cfg.birth_distinct * zncc.ONE:
+                    continue
             uv = np.array([xi, yi], float)
             rho0, ground = cfg.rho0, False
             if cfg.ground_points > 0:
