@@ -8,6 +8,9 @@
 //   header (tuser = 1): [15:0] tiles_x, [31:16] tiles_y, [47:32] res_frame, [63:48] 0
 //   one beat per tile, raster order of tiles: [31:0] response (signed), [46:32] x,
 //                       [61:47] y, [62] valid, [63] 0
+// With descriptors (DW > 0: tarmac_harris BRIEF = 64 * DW) each tile's beat is followed by
+// DW descriptor beats, bits [64k+63:64k] of the descriptor in the k-th (bit i = BRIEF pair i;
+// 0 where the point is too near the border to have one); a tile then takes 2 + DW clocks.
 // tlast on the packet's last beat (the header alone when the frame has no tile). A frame whose
 // packet does not fit in the FIFO's free space is dropped whole (dropped count, sticky flag):
 // the bank cannot wait, and a partial packet would be worse than none.
@@ -17,14 +20,15 @@ module tarmac_sart_points #(
   parameter int TILES_X = 8,    // tile columns of the bank index (harris TILES_X)
   parameter int TAW     = 6,    // bank address bits (harris RAW, K_BEST = 1)
   parameter int NT      = 48,   // bank entries
-  parameter int DEPTH   = 128   // FIFO words, >= NT + 2 (one whole packet and a spare)
+  parameter int DW      = 0,    // 64-bit descriptor words per tile (tarmac_harris BRIEF / 64)
+  parameter int DEPTH   = 128   // FIFO words, >= NT * (1 + DW) + 2 (one whole packet and a spare)
 ) (
   input  logic                    clk,
   input  logic                    rst,
   // tarmac_harris result bank
   output logic                    rd_en,
   output logic [TAW-1:0]          rd_addr,
-  input  logic [1+32+XW+YW-1:0]   rd_data,
+  input  logic [64*DW+1+32+XW+YW-1:0] rd_data,
   input  logic [15:0]             res_frame,
   input  logic [XW-1:0]           res_tiles_x,
   input  logic [YW-1:0]           res_tiles_y,
@@ -41,10 +45,15 @@ module tarmac_sart_points #(
   output logic                    err_drop    // sticky: a packet was dropped
 );
   localparam int CW = $clog2(DEPTH + 1);
-  localparam int NW = $clog2(NT + 2);
+  localparam int NW = $clog2(NT * (1 + DW) + 2);
+  localparam int EW = 1 + 32 + XW + YW;
+  localparam int KW = (DW > 1) ? $clog2(DW + 1) : 1;
 
-  if (DEPTH < NT + 2) begin : gen_bad_depth  // a packet plus the one-word margin of room_q
-    $fatal(1, "tarmac_sart_points: DEPTH %0d cannot hold a packet of %0d beats and a spare", DEPTH, NT + 1);
+  if (DEPTH < NT * (1 + DW) + 2) begin : gen_bad_depth  // a packet plus the one-word margin of room_q
+    $fatal(1, "tarmac_sart_points: DEPTH %0d cannot hold a packet of %0d beats and a spare", DEPTH, NT * (1 + DW) + 1);
+  end
+  if (DW < 0 || DW > 4) begin : gen_bad_dw
+    $fatal(1, "tarmac_sart_points: DW must be 0 ... 4 (descriptors of up to 256 bits)");
   end
   if (XW > 15 || YW > 15) begin : gen_bad_coord
     $fatal(1, "tarmac_sart_points: coordinates wider than the 15-bit packet fields");
@@ -66,6 +75,11 @@ module tarmac_sart_points #(
   logic [15:0]    sent_q, dropped_q;
   logic           last_tile;
   logic           room;
+  logic           issue;                 // a bank read this clock
+  // descriptor beats of the tile read last (DW > 0): left_q still to push, desc_q the rest
+  logic [KW-1:0]  left_q;
+  logic [(DW > 0 ? 64 * DW : 64)-1:0] desc_q;
+  logic           desc_last_q;           // they end the packet
 
   // The bank's frame tag, grid and the FIFO's free space are registered before the header
   // decision: the product and the comparison were the critical path on ECP5 (81.6 MHz,
@@ -90,16 +104,19 @@ module tarmac_sart_points #(
       frame_q <= res_frame;
       txs_q   <= res_tiles_x;
       tys_q   <= res_tiles_y;
-      need_q  <= NW'(res_tiles_x) * NW'(res_tiles_y) + NW'(1);
+      need_q  <= NW'(res_tiles_x) * NW'(res_tiles_y) * NW'(1 + DW) + NW'(1);
       room_q  <= (CW + 1)'(DEPTH) - (CW + 1)'(count) >= (CW + 1)'(need_q) + (CW + 1)'(1);
     end
   end
   // a newly published frame, once the previous packet's last bank word is in the FIFO and
   // room_q has been computed from this frame's need (one more clock after frame_q changes)
-  assign hdr_v     = !busy_q && !pend_q && (frame_q != seen_q) && settle_q;
+  assign hdr_v     = !busy_q && !pend_q && (left_q == '0) && (frame_q != seen_q) && settle_q;
   assign room      = room_q;
   assign last_tile = (tx_q == ntx_q - XW'(1)) && (ty_q == nty_q - YW'(1));
-  assign rd_en     = busy_q;
+  // without descriptors a read every clock; with them the next read waits for the tile's
+  // descriptor beats (the clock its point beat is pushed and the DW after it)
+  assign issue     = busy_q && (DW == 0 || (!pend_q && left_q == '0));
+  assign rd_en     = issue;
   assign rd_addr   = row_base_q + TAW'(tx_q);
 
   always_ff @(posedge clk) begin
@@ -117,8 +134,8 @@ module tarmac_sart_points #(
       sent_q      <= '0;
       dropped_q   <= '0;
     end else begin
-      pend_q      <= busy_q;   // rd_data follows rd_en by one clock
-      pend_last_q <= busy_q && last_tile;
+      pend_q      <= issue;    // rd_data follows rd_en by one clock
+      pend_last_q <= issue && last_tile;
       if (err_clear) err_q <= 1'b0;
       if (hdr_v) begin
         seen_q <= frame_q;
@@ -134,7 +151,7 @@ module tarmac_sart_points #(
           dropped_q <= dropped_q + 16'd1;
           err_q     <= 1'b1;
         end
-      end else if (busy_q) begin
+      end else if (issue) begin
         if (last_tile) begin
           busy_q <= 1'b0;
         end else if (tx_q == ntx_q - XW'(1)) begin
@@ -153,6 +170,27 @@ module tarmac_sart_points #(
   logic hdr_go;
   assign hdr_go = hdr_v && room;
 
+  if (DW > 0) begin : gen_desc
+    always_ff @(posedge clk) begin
+      if (rst) begin
+        left_q      <= '0;
+        desc_q      <= '0;
+        desc_last_q <= 1'b0;
+      end else if (pend_q) begin
+        left_q      <= KW'(DW);
+        desc_q      <= rd_data[EW +: 64 * DW];
+        desc_last_q <= pend_last_q;
+      end else if (left_q != '0) begin
+        left_q <= left_q - KW'(1);
+        desc_q <= desc_q >> 64;
+      end
+    end
+  end else begin : gen_no_desc
+    assign left_q      = '0;
+    assign desc_q      = '0;
+    assign desc_last_q = 1'b0;
+  end
+
   always_comb begin
     push_v = 1'b0;
     push_d = '0;
@@ -160,7 +198,11 @@ module tarmac_sart_points #(
       push_v = 1'b1;
       push_d[63:0] = {1'b0, rd_data[XW+YW+32], 15'(rd_data[YW-1:0]), 15'(rd_data[XW+YW-1:YW]),
                       rd_data[XW+YW+31:XW+YW]};
-      push_d[64]   = pend_last_q;
+      push_d[64]   = pend_last_q && DW == 0;
+    end else if (left_q != '0) begin
+      push_v = 1'b1;
+      push_d[63:0] = desc_q[63:0];
+      push_d[64]   = desc_last_q && left_q == KW'(1);
     end else if (hdr_go) begin
       push_v = 1'b1;
       push_d[63:0] = {16'd0, frame_q, 16'(tys_q), 16'(txs_q)};

@@ -5,7 +5,7 @@
 //   table from s_ir_coef) ─► fork ─┬─► tarmac_fusion ◄─ tarmac_remap (visible, RGB888, table
 //                                  │        │               from s_vis_coef) ◄─ s_vis_axis
 //                                  │        └─► m_axis (display, RGB888)
-//                                  └─► tarmac_harris ─► tarmac_sart_points ─► m_pts_axis
+//                                  └─► tarmac_harris (+ BRIEF) ─► tarmac_sart_points ─► m_pts_axis
 //
 // Every link is AXI4-Stream with backpressure; nothing in the top buffers a frame. Control is
 // the AXI4-Lite register block generated from tarmac_sart_regs.rdl (datasheet docs/cores/sart.md).
@@ -29,7 +29,8 @@ module tarmac_sart_top #(
   parameter int CLAHE_TILE  = 256,   // CLAHE tile side (thesis: 256), power of two
   parameter int N_LINES     = 256,   // remap line buffer of each camera (its vertical reach)
   parameter int HARRIS_TILE = 7,     // Harris tile side 2^HARRIS_TILE (thesis: 128)
-  parameter int PTS_DEPTH   = 128,   // points FIFO words (>= tiles + 2)
+  parameter int BRIEF       = 256,   // BRIEF descriptor bits per point: 0, 128 or 256
+  parameter int PTS_DEPTH   = 512,   // points FIFO words (>= tiles * (1 + BRIEF / 64) + 2)
   parameter int CFG_DEPTH   = 4      // frames a settings queue holds (power of two)
 ) (
   input  logic        clk,
@@ -81,7 +82,7 @@ module tarmac_sart_top #(
   input  logic        m_axis_tready,
   output logic        m_axis_tuser,
   output logic        m_axis_tlast,
-  // Harris points, one packet per frame (tarmac_sart_points)
+  // Harris points and their BRIEF descriptors, one packet per frame (tarmac_sart_points)
   output logic [63:0] m_pts_axis_tdata,
   output logic        m_pts_axis_tvalid,
   input  logic        m_pts_axis_tready,
@@ -99,7 +100,7 @@ module tarmac_sart_top #(
   localparam int TILES_Y = (MAX_H - 2 + HT - 1) / HT;
   localparam int NT      = TILES_X * TILES_Y;
   localparam int TAW     = (NT > 1) ? $clog2(NT) : 1;
-  localparam int EW      = 1 + 32 + WW + HW;
+  localparam int EW      = 1 + 32 + WW + HW + BRIEF;
 
   if (MAX_W > 2046 || MAX_W < 4 || MAX_W % 2 != 0) begin : gen_bad_max_w
     $fatal(1, "tarmac_sart_top: MAX_W must be even within 4..2046 (got %0d)", MAX_W);
@@ -391,7 +392,8 @@ module tarmac_sart_top #(
   tarmac_harris #(
     .MAX_W     (MAX_W),
     .MAX_H     (MAX_H),
-    .TILE_LOG2 (HARRIS_TILE)
+    .TILE_LOG2 (HARRIS_TILE),
+    .BRIEF     (BRIEF)
   ) u_harris (
     .clk           (clk),
     .rst           (rst),
@@ -426,6 +428,7 @@ module tarmac_sart_top #(
     .TILES_X (TILES_X),
     .TAW     (TAW),
     .NT      (NT),
+    .DW      (BRIEF / 64),
     .DEPTH   (PTS_DEPTH)
   ) u_points (
     .clk           (clk),

@@ -6,13 +6,14 @@ import numpy as np
 import pytest
 
 from tarmac.errors import TarmacError
+from tarmac.models import brief as bm
 from tarmac.models import harris as hm
 from tarmac.models.clahe import ClaheModel
 from tarmac.models.fusion import FusionSettings, fuse_sequence
 from tarmac.models.remap import encode_maps, remap_model
 from tarmac.models.sart import SartModel, SartSettings, decode_points
 
-P = {"MAX_W": 64, "MAX_H": 48, "CLAHE_TILE": 16, "N_LINES": 16, "HARRIS_TILE": 4}
+P = {"MAX_W": 64, "MAX_H": 48, "CLAHE_TILE": 16, "N_LINES": 16, "HARRIS_TILE": 4, "BRIEF": 256}
 
 
 def _data(n=3, seed=0):
@@ -39,9 +40,26 @@ def test_pipeline_is_the_composition_of_the_core_models():
         assert np.array_equal(g.ir8, ir8[k]) and np.array_equal(g.ir_reg, ir_reg[k])
         assert np.array_equal(g.display, disp[k]), f"display {k}"
         tp = hm.tile_best(hm.response(ir_reg[k]), 4, 64)
-        assert decode_points(g.points) == tp.points()
+        got_pts = decode_points(g.points, 256)
+        assert [{k: v for k, v in q.items() if k != "descriptor"} for q in got_pts] == tp.points()
+        # each tile's point is followed by its BRIEF-256 descriptor on the remapped IR frame
+        for q in got_pts:
+            d, ok = bm.describe(ir_reg[k], [q["x"]], [q["y"]], 256)
+            assert q["descriptor"] == (int.from_bytes(bytes(d[0]), "little") if ok[0] else 0)
+        assert any(q["descriptor"] for q in got_pts), "some points have a descriptor"
+        assert len(g.points) == 1 + 5 * len(tp.in_frame())
         assert g.points[0, 0] >> 32 == k + 1, "header carries the published-frame count"
         assert g.points[0, 1] == 1 and g.points[-1, 2] == 1 and g.points[:, 1].sum() == 1
+
+
+def test_points_without_descriptors():
+    irs, viss, t = _data(1)
+    g = SartModel(t, t, {**P, "BRIEF": 0}).frame(irs[0], viss[0])
+    tp = hm.tile_best(hm.response(g.ir_reg), 4, 64)
+    assert len(g.points) == 1 + len(tp.in_frame())
+    assert [{k: v for k, v in q.items() if k != "descriptor"} for q in decode_points(g.points, 0)] == tp.points()
+    with pytest.raises(TarmacError, match="not whole"):
+        decode_points(g.points[:4], 256)
 
 
 def test_bad_frames_are_refused():

@@ -17,7 +17,7 @@ import pytest
 
 from tarmac.models import harris as hm
 from tarmac.models.remap import encode_maps
-from tarmac.models.sart import SartModel, SartSettings
+from tarmac.models.sart import SartModel, SartSettings, decode_points
 from tarmac.sart import regs
 from tarmac.sart.regmap import REGISTERS
 from tarmac.sim.axis import HOLD_CYCLES
@@ -86,8 +86,11 @@ def test_scene_matches_model(scene, stalls):
     _check(res, frames)
     # the checks see something: valid points in every frame, and frame 1's threshold (1000)
     # invalidates some tiles but not all
-    valid = [int(((f.points[1:, 0] >> 62) & 1).sum()) for f in frames]
-    assert valid[0] == valid[2] == len(frames[0].points) - 1 and 0 < valid[1] < valid[0], valid
+    brief = int(tb.parameters["BRIEF"])
+    valid = [len(decode_points(f.points, brief)) for f in frames]
+    tiles = (len(frames[0].points) - 1) // (1 + brief // 64)
+    assert valid[0] == valid[2] == tiles and 0 < valid[1] < valid[0], valid
+    assert sum(1 for q in decode_points(frames[0].points, brief) if q["descriptor"]) >= tiles // 2
 
 
 @pytest.mark.parametrize("held", [OUT, PTS])

@@ -22,7 +22,7 @@ def seq1(tmp_path_factory):
 def test_top_parameters_and_status_decoding():
     p = top_params((102, 77), 4)
     assert (p["MAX_W"], p["MAX_H"], p["CLAHE_TILE"], p["N_LINES"]) == (102, 77, 256, 256)
-    assert p["PTS_DEPTH"] >= 7 * 5 + 2 and p["PTS_DEPTH"] & (p["PTS_DEPTH"] - 1) == 0
+    assert p["PTS_DEPTH"] >= 7 * 5 * 5 + 2 and p["BRIEF"] == 256 and p["PTS_DEPTH"] & (p["PTS_DEPTH"] - 1) == 0
     assert top_params((101, 77), 4)["MAX_W"] == 102  # the top's widths are even
     s = decode_status(1 << 6 | 1 << 8 | 1 << 12 | 1)
     assert s["remap_ir"] == {"status_err": 8, "reach_error": True}

@@ -11,7 +11,10 @@ Per frame (thesis §5.10, Fig. 5.37):
   ``K_BEST = 1``, no NMS) of the remapped IR frame, as the packet ``tarmac_sart_points``
   sends: a header ``tiles_x | tiles_y << 16 | frame << 32`` (frame: published frames since
   reset, from 1) and one word per tile of the frame's grid in raster order,
-  ``R & 0xFFFFFFFF | x << 32 | y << 47 | valid << 62``.
+  ``R & 0xFFFFFFFF | x << 32 | y << 47 | valid << 62``, each followed by ``BRIEF / 64``
+  words of the point's BRIEF descriptor (``tarmac.models.brief.describe`` on the remapped IR
+  frame; bit i = pair i, word k holds bits 64k ... 64k + 63; all 0 where the point is too
+  near the border to have one).
 
 Settings are one :class:`SartSettings` per frame, the values the registers hold when the
 frame's IR start of frame is accepted. The top holds that SOF while CLAHE builds its LUTs,
@@ -35,7 +38,7 @@ from tarmac.models.remap import remap_model
 
 #: Parameters of the top (``rtl/sart/tarmac_sart.core``), full size.
 PARAMS = {"MAX_W": 1024, "MAX_H": 768, "CLAHE_TILE": 256, "N_LINES": 256, "HARRIS_TILE": 7,
-          "PTS_DEPTH": 128, "CFG_DEPTH": 4}
+          "BRIEF": 256, "PTS_DEPTH": 512, "CFG_DEPTH": 4}
 
 
 @dataclass(frozen=True)
@@ -70,17 +73,37 @@ def point_word(valid: bool, response: int, x: int, y: int) -> int:
     return (int(response) & 0xFFFFFFFF) | int(x) << 32 | int(y) << 47 | int(bool(valid)) << 62
 
 
-def decode_points(beats: np.ndarray) -> list[dict]:
-    """A points packet (n×3 data, tuser, tlast) -> valid points ``{"x","y","response","tile"}``."""
+def decode_points(beats: np.ndarray, brief: int = PARAMS["BRIEF"]) -> list[dict]:
+    """A points packet (n×3 data, tuser, tlast) of a build with ``BRIEF`` bits -> valid points
+    ``{"x","y","response","tile","descriptor"}`` (descriptor: an int, bit i = pair i)."""
     b = np.asarray(beats, dtype=np.int64)
+    step = 1 + int(brief) // 64
+    words = [int(w) & (2**64 - 1) for w in b[1:, 0].tolist()]
+    if len(words) % step:
+        raise TarmacError(f"a points packet of {len(words)} words after its header is not whole "
+                          f"tiles of {step} words (BRIEF = {brief})")
     out = []
-    for k, w in enumerate(b[1:, 0].tolist()):
+    for k in range(len(words) // step):
+        w = words[k * step]
         r = w & 0xFFFFFFFF
         r = r - (1 << 32) if r >= 1 << 31 else r
         if (w >> 62) & 1:
+            d = sum(v << (64 * j) for j, v in enumerate(words[k * step + 1:(k + 1) * step]))
             out.append({"x": (w >> 32) & 0x7FFF, "y": (w >> 47) & 0x7FFF, "response": r,
-                        "tile": k})
+                        "tile": k, "descriptor": d})
     return out
+
+
+def descriptor_words(img: np.ndarray, tp: hm.TilePoints, brief: int) -> np.ndarray:
+    """Per bank entry the ``brief / 64`` descriptor words of its point (uint64, E × brief/64)."""
+    from tarmac.models import brief as bm  # noqa: PLC0415
+
+    n = int(brief) // 64
+    if n == 0:
+        return np.zeros((len(tp.x), 0), np.uint64)
+    desc, ok = bm.describe(img, tp.x, tp.y, int(brief))
+    desc[~ok] = 0
+    return np.ascontiguousarray(desc).view("<u8").reshape(len(tp.x), n)
 
 
 @dataclass
@@ -138,11 +161,14 @@ class SartModel:
         self._published += 1
         tp = hm.tile_best(hm.response(ir_reg), p["HARRIS_TILE"], p["MAX_W"], s.threshold)
         rows, cols = tp.grid
+        dw = descriptor_words(ir_reg, tp, p["BRIEF"])
         words = [header_word(cols, rows, self._published)]
-        words += [point_word(tp.valid[e], tp.response[e], tp.x[e], tp.y[e]) for e in tp.in_frame()]
+        for e in tp.in_frame():
+            words.append(point_word(tp.valid[e], tp.response[e], tp.x[e], tp.y[e]))
+            words += [int(v) for v in dw[e]]
         n = len(words)
         beats = np.zeros((n, 3), dtype=np.int64)
-        beats[:, 0] = words
+        beats[:, 0] = [v - (1 << 64) if v >= 1 << 63 else v for v in words]  # the same 64 bits
         beats[0, 1] = 1
         beats[-1, 2] = 1
         return SartFrame(display, beats, ir8, ir_reg, vis_reg)

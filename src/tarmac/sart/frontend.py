@@ -34,14 +34,15 @@ from tarmac.errors import TarmacError
 COVERS = ("ir_8bit", "remap_ir", "remap_vis", "fusion")
 NOT_COVERED = {
     "birdseye": "warp (not in the top yet)",
-    "harris": "Harris + BRIEF on the visible view for SLAM (the top's Harris runs on the IR view, "
-              "without BRIEF: its points packet is counted, not used)",
+    "harris": "Harris + BRIEF on the visible view for SLAM (the top's Harris + BRIEF-256 runs on the "
+              "IR view: its points packet is counted, not used)",
     "sobel": "Sobel (not in the top yet)",
     "ipm": "warp + ipm_diff + morph (not in the top yet)",
 }
 
 
-def top_params(view_size, harris_tile_log2: int, *, clahe_tile: int = 256, n_lines: int = 256) -> dict:
+def top_params(view_size, harris_tile_log2: int, *, clahe_tile: int = 256, n_lines: int = 256,
+               brief: int = 256) -> dict:
     """Build parameters of the top for one registration grid (frame size = the grid)."""
     w, h = (int(v) for v in view_size)
     max_w = w + (w & 1)
@@ -50,10 +51,10 @@ def top_params(view_size, harris_tile_log2: int, *, clahe_tile: int = 256, n_lin
     ht = 1 << int(harris_tile_log2)
     nt = ((max_w - 2 + ht - 1) // ht) * ((h - 2 + ht - 1) // ht)
     depth = 32
-    while depth < nt + 2:
+    while depth < nt * (1 + brief // 64) + 2:
         depth *= 2
     return {"MAX_W": max_w, "MAX_H": h, "CLAHE_TILE": int(clahe_tile), "N_LINES": int(n_lines),
-            "HARRIS_TILE": int(harris_tile_log2), "PTS_DEPTH": depth, "CFG_DEPTH": 4}
+            "HARRIS_TILE": int(harris_tile_log2), "BRIEF": int(brief), "PTS_DEPTH": depth, "CFG_DEPTH": 4}
 
 
 def decode_status(err: int) -> dict:
@@ -138,6 +139,7 @@ class TopFrontEnd:
 
     def frame(self, i: int) -> dict:
         """The top's views of frame ``i`` and its per-core flags."""
+        from tarmac.models.sart import decode_points
         if not 0 <= i < self.n:
             raise TarmacError(f"frame {i} beyond the {self.n} frames the top ran (Pipeline.plan)")
         if self.result is None:
@@ -145,7 +147,7 @@ class TopFrontEnd:
         r = self.result
         flags = decode_status(r.status[i] if i < len(r.status) else r.status_err)
         pts = r.points[i] if i < len(r.points) else np.zeros((0, 3), np.int64)
-        valid = int(np.count_nonzero((pts[1:, 0] >> 62) & 1)) if len(pts) > 1 else 0
+        valid = len(decode_points(pts, self.params["BRIEF"])) if len(pts) > 1 else 0
         flags["sart_top"] = {"status_err": int(r.status[i] if i < len(r.status) else r.status_err),
                              "ir_points": valid, "nuc_resent": int(i in self.sent_instead)}
         return {"ir8": r.ir8[i], "ir_reg": r.ir_reg[i], "vis_u": r.vis_reg[i], "fused": r.displays[i],

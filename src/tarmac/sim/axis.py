@@ -587,13 +587,15 @@ class AxisSink:
     async def recv_beats(self, n: int, timeout_cycles: int | None = None) -> np.ndarray:
         """Return the next ``n`` beats as an ``n x 3`` int64 array of (data, tuser, tlast).
 
-        ``timeout_cycles`` defaults to ``64*n + 100000``; TimeoutError when exceeded.
+        ``timeout_cycles`` defaults to ``64*n + 100000``; TimeoutError when exceeded. A 64-bit
+        tdata with bit 63 set comes back as its two's-complement int64 (the same bits).
         """
         if timeout_cycles is None:
             timeout_cycles = 64 * n + 100_000
         await self._wait_beats(n, timeout_cycles)
         a, b = self._consume(n, (n,))
-        return np.array([self._data[a:b], self._user[a:b], self._last[a:b]],
+        data = [v - (1 << 64) if (1 << 63) <= v < (1 << 64) else v for v in self._data[a:b]]
+        return np.array([data, self._user[a:b], self._last[a:b]],
                         dtype=np.int64).T.reshape(n, 3)
 
     async def recv_frame(self, width: int, height: int,
