@@ -95,6 +95,9 @@ extern "C" {
 #define TARMAC_SART_REGS__STATUS__VIS_CUT_bm 0x40000
 #define TARMAC_SART_REGS__STATUS__VIS_CUT_bp 18
 #define TARMAC_SART_REGS__STATUS__VIS_CUT_bw 1
+#define TARMAC_SART_REGS__STATUS__SOBEL_ERR_bm 0x80000
+#define TARMAC_SART_REGS__STATUS__SOBEL_ERR_bp 19
+#define TARMAC_SART_REGS__STATUS__SOBEL_ERR_bw 1
 
 // reg - tarmac_sart_regs::FRAMES
 #define TARMAC_SART_REGS__FRAMES__FRAMES_IN_bm 0xffff
@@ -112,6 +115,12 @@ extern "C" {
 #define TARMAC_SART_REGS__POINTS__DROPPED_bp 16
 #define TARMAC_SART_REGS__POINTS__DROPPED_bw 16
 
+// reg - tarmac_sart_regs::SOBEL
+#define TARMAC_SART_REGS__SOBEL__THRESHOLD_bm 0xff
+#define TARMAC_SART_REGS__SOBEL__THRESHOLD_bp 0
+#define TARMAC_SART_REGS__SOBEL__THRESHOLD_bw 8
+#define TARMAC_SART_REGS__SOBEL__THRESHOLD_reset 0x60
+
 // addrmap - tarmac_sart_regs
 typedef struct __attribute__ ((__packed__)) {
     uint32_t ID;
@@ -125,10 +134,11 @@ typedef struct __attribute__ ((__packed__)) {
     uint32_t STATUS;
     uint32_t FRAMES;
     uint32_t POINTS;
+    uint32_t SOBEL;
 } tarmac_sart_regs_t;
 
 
-static_assert(sizeof(tarmac_sart_regs_t) == 0x2c, "Packing error");
+static_assert(sizeof(tarmac_sart_regs_t) == 0x30, "Packing error");
 
 #ifdef __cplusplus
 }

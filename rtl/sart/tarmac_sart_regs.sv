@@ -237,6 +237,7 @@ module tarmac_sart_regs (
         logic STATUS;
         logic FRAMES;
         logic POINTS;
+        logic SOBEL;
     } decoded_reg_strb_t;
     decoded_reg_strb_t decoded_reg_strb;
     logic decoded_err;
@@ -262,6 +263,7 @@ module tarmac_sart_regs (
         decoded_reg_strb.STATUS = cpuif_req_masked & (cpuif_addr == 6'h20) & !cpuif_req_is_wr;
         decoded_reg_strb.FRAMES = cpuif_req_masked & (cpuif_addr == 6'h24) & !cpuif_req_is_wr;
         decoded_reg_strb.POINTS = cpuif_req_masked & (cpuif_addr == 6'h28) & !cpuif_req_is_wr;
+        decoded_reg_strb.SOBEL = cpuif_req_masked & (cpuif_addr == 6'h2c);
         decoded_err = '0;
     end
 
@@ -338,6 +340,12 @@ module tarmac_sart_regs (
                 logic load_next;
             } threshold;
         } HARRIS;
+        struct packed {
+            struct packed {
+                logic [7:0] next;
+                logic load_next;
+            } threshold;
+        } SOBEL;
     } field_combo_t;
     field_combo_t field_combo;
 
@@ -392,6 +400,11 @@ module tarmac_sart_regs (
                 logic [31:0] value;
             } threshold;
         } HARRIS;
+        struct packed {
+            struct packed {
+                logic [7:0] value;
+            } threshold;
+        } SOBEL;
     } field_storage_t;
     field_storage_t field_storage;
 
@@ -674,6 +687,29 @@ module tarmac_sart_regs (
         end
     end
     assign hwif_out.HARRIS.threshold.value = field_storage.HARRIS.threshold.value;
+    // Field: tarmac_sart_regs.SOBEL.threshold
+    always_comb begin
+        automatic logic [7:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.SOBEL.threshold.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.SOBEL && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.SOBEL.threshold.value & ~decoded_wr_biten[7:0]) | (decoded_wr_data[7:0] & decoded_wr_biten[7:0]);
+            load_next_c = '1;
+        end
+        field_combo.SOBEL.threshold.next = next_c;
+        field_combo.SOBEL.threshold.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.SOBEL.threshold.value <= 8'h60;
+        end else begin
+            if(field_combo.SOBEL.threshold.load_next) begin
+                field_storage.SOBEL.threshold.value <= field_combo.SOBEL.threshold.next;
+            end
+        end
+    end
+    assign hwif_out.SOBEL.threshold.value = field_storage.SOBEL.threshold.value;
 
     //--------------------------------------------------------------------------
     // Write response
@@ -730,6 +766,7 @@ module tarmac_sart_regs (
             readback_data_var[16] = hwif_in.STATUS.clahe_busy.next;
             readback_data_var[17] = hwif_in.STATUS.lut_valid.next;
             readback_data_var[18] = hwif_in.STATUS.vis_cut.next;
+            readback_data_var[19] = hwif_in.STATUS.sobel_err.next;
         end
         if(rd_mux_addr == 6'h24) begin
             readback_data_var[15:0] = hwif_in.FRAMES.frames_in.next;
@@ -738,6 +775,9 @@ module tarmac_sart_regs (
         if(rd_mux_addr == 6'h28) begin
             readback_data_var[15:0] = hwif_in.POINTS.sent.next;
             readback_data_var[31:16] = hwif_in.POINTS.dropped.next;
+        end
+        if(rd_mux_addr == 6'h2c) begin
+            readback_data_var[7:0] = field_storage.SOBEL.threshold.value;
         end
         readback_data = readback_data_var;
         readback_done = decoded_req & ~decoded_req_is_wr;

@@ -6,7 +6,7 @@ package tarmac_sart_regs_pkg;
 
     localparam TARMAC_SART_REGS_DATA_WIDTH = 32;
     localparam TARMAC_SART_REGS_MIN_ADDR_WIDTH = 6;
-    localparam TARMAC_SART_REGS_SIZE = 'h2c;
+    localparam TARMAC_SART_REGS_SIZE = 'h30;
 
     typedef struct packed {
         logic [15:0] next;
@@ -25,10 +25,15 @@ package tarmac_sart_regs_pkg;
     } tarmac_sart_regs__STATUS__vis_cut__in_t;
 
     typedef struct packed {
+        logic next;
+    } tarmac_sart_regs__STATUS__sobel_err__in_t;
+
+    typedef struct packed {
         tarmac_sart_regs__STATUS__err__in_t err;
         tarmac_sart_regs__STATUS__clahe_busy__in_t clahe_busy;
         tarmac_sart_regs__STATUS__lut_valid__in_t lut_valid;
         tarmac_sart_regs__STATUS__vis_cut__in_t vis_cut;
+        tarmac_sart_regs__STATUS__sobel_err__in_t sobel_err;
     } tarmac_sart_regs__STATUS__in_t;
 
     typedef struct packed {
@@ -145,6 +150,14 @@ package tarmac_sart_regs_pkg;
     } tarmac_sart_regs__HARRIS__out_t;
 
     typedef struct packed {
+        logic [7:0] value;
+    } tarmac_sart_regs__SOBEL__threshold__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__SOBEL__threshold__out_t threshold;
+    } tarmac_sart_regs__SOBEL__out_t;
+
+    typedef struct packed {
         tarmac_sart_regs__CTRL__out_t CTRL;
         tarmac_sart_regs__FRAME__out_t FRAME;
         tarmac_sart_regs__CLAHE__out_t CLAHE;
@@ -152,5 +165,6 @@ package tarmac_sart_regs_pkg;
         tarmac_sart_regs__FILL_VIS__out_t FILL_VIS;
         tarmac_sart_regs__FUSION__out_t FUSION;
         tarmac_sart_regs__HARRIS__out_t HARRIS;
+        tarmac_sart_regs__SOBEL__out_t SOBEL;
     } tarmac_sart_regs__out_t;
 endpackage

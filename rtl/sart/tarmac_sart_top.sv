@@ -4,7 +4,8 @@
 //   s_ir_axis (16-bit) ─► tarmac_clahe (pre-histogram 16→10, CLAHE 10→8) ─► tarmac_remap (IR
 //   table from s_ir_coef) ─► fork ─┬─► tarmac_fusion ◄─ tarmac_remap (visible, RGB888, table
 //                                  │        │               from s_vis_coef) ◄─ s_vis_axis
-//                                  │        └─► m_axis (display, RGB888)
+//                                  │        └─► fork ─┬─► m_axis (display, RGB888)
+//                                  │                  └─► tarmac_sobel ─► m_cnt_axis (contours)
 //                                  └─► tarmac_harris (+ BRIEF) ─► tarmac_sart_points ─► m_pts_axis
 //
 // Every link is AXI4-Stream with backpressure; nothing in the top buffers a frame. Control is
@@ -82,6 +83,13 @@ module tarmac_sart_top #(
   input  logic        m_axis_tready,
   output logic        m_axis_tuser,
   output logic        m_axis_tlast,
+  // Sobel contour byte of the display (SOBEL register), W x H per frame; position (x, y)
+  // carries the contour of display pixel (x-1, y-1), 0 in row 0 and column 0 (tarmac_sobel)
+  output logic [7:0]  m_cnt_axis_tdata,
+  output logic        m_cnt_axis_tvalid,
+  input  logic        m_cnt_axis_tready,
+  output logic        m_cnt_axis_tuser,
+  output logic        m_cnt_axis_tlast,
   // Harris points and their BRIEF descriptors, one packet per frame (tarmac_sart_points)
   output logic [63:0] m_pts_axis_tdata,
   output logic        m_pts_axis_tvalid,
@@ -89,7 +97,7 @@ module tarmac_sart_top #(
   output logic        m_pts_axis_tuser,
   output logic        m_pts_axis_tlast,
   // status (also in the STATUS register)
-  output logic [16:0] status_err,    // sticky flags, bit map in the datasheet
+  output logic [17:0] status_err,    // sticky flags, bit map in the datasheet
   output logic        status_busy    // CLAHE LUT build in progress
 );
   localparam int WW = $clog2(MAX_W + 1);
@@ -151,16 +159,18 @@ module tarmac_sart_top #(
   localparam int QV_W = WW + HW + 24;       // visible remap
   localparam int QF_W = 2 + 9 + 4 + HW;     // fusion: mode, weight, k4, height
   localparam int QH_W = WW + HW + 32;       // harris: width, height, threshold
+  localparam int QS_W = WW + HW + 8;        // sobel: width, height, threshold
 
   logic            ir_sof_hs;
-  logic [3:0]      q_full;
+  logic [4:0]      q_full;
   logic            qv_empty;
-  logic [3:0]      q_empty;   // [1] is qv_empty; the others are never empty at their core's SOF
+  logic [4:0]      q_empty;   // [1] is qv_empty; the others are never empty at their core's SOF
   logic [QR_W-1:0] qr_out;
   logic [QV_W-1:0] qv_out;
   logic [QF_W-1:0] qf_out;
   logic [QH_W-1:0] qh_out;
-  logic            pop_r, pop_v, pop_f, pop_h;
+  logic [QS_W-1:0] qs_out;
+  logic            pop_r, pop_v, pop_f, pop_h, pop_s;
 
   tarmac_sart_cfg_queue #(.W(QR_W), .DEPTH(CFG_DEPTH)) u_q_remap_ir (
     .clk (clk), .rst (rst), .push (ir_sof_hs),
@@ -181,6 +191,11 @@ module tarmac_sart_top #(
     .clk (clk), .rst (rst), .push (ir_sof_hs),
     .din ({reg_w, reg_h, hwif_out.HARRIS.threshold.value}),
     .pop (pop_h), .dout (qh_out), .empty (q_empty[3]), .full (q_full[3])
+  );
+  tarmac_sart_cfg_queue #(.W(QS_W), .DEPTH(CFG_DEPTH)) u_q_sobel (
+    .clk (clk), .rst (rst), .push (ir_sof_hs),
+    .din ({reg_w, reg_h, hwif_out.SOBEL.threshold.value}),
+    .pop (pop_s), .dout (qs_out), .empty (q_empty[4]), .full (q_full[4])
   );
 
   // ------------------------------------------------------------------ IR chain: CLAHE
@@ -341,8 +356,10 @@ module tarmac_sart_top #(
     .status_err    (remap_vis_err)
   );
 
-  // ------------------------------------------------------------------ fusion -> display
-  logic [2:0] fusion_err;
+  // ------------------------------------------------------------------ fusion -> display, Sobel
+  logic [2:0]  fusion_err;
+  logic [23:0] fu_tdata;
+  logic        fu_tvalid, fu_tready, fu_tuser, fu_tlast;
 
   assign pop_f = fi_tvalid && fi_tready && fi_word[9];
 
@@ -366,14 +383,60 @@ module tarmac_sart_top #(
     .s_vis_axis_tready (rv_tready),
     .s_vis_axis_tuser  (rv_tuser),
     .s_vis_axis_tlast  (rv_tlast),
-    .m_axis_tdata      (m_axis_tdata),
-    .m_axis_tvalid     (m_axis_tvalid),
-    .m_axis_tready     (m_axis_tready),
-    .m_axis_tuser      (m_axis_tuser),
-    .m_axis_tlast      (m_axis_tlast),
+    .m_axis_tdata      (fu_tdata),
+    .m_axis_tvalid     (fu_tvalid),
+    .m_axis_tready     (fu_tready),
+    .m_axis_tuser      (fu_tuser),
+    .m_axis_tlast      (fu_tlast),
     .err_clear         (err_clear),
     .status_err        (fusion_err)
   );
+
+  logic [25:0] so_word;
+  logic        so_tvalid, so_tready;
+  logic [31:0] so_out;
+  logic        sobel_err;
+
+  tarmac_sart_fork #(.W(26)) u_fork_disp (
+    .clk            (clk),
+    .rst            (rst),
+    .s_axis_tdata   ({fu_tuser, fu_tlast, fu_tdata}),
+    .s_axis_tvalid  (fu_tvalid),
+    .s_axis_tready  (fu_tready),
+    .m0_axis_tdata  ({m_axis_tuser, m_axis_tlast, m_axis_tdata}),
+    .m0_axis_tvalid (m_axis_tvalid),
+    .m0_axis_tready (m_axis_tready),
+    .m1_axis_tdata  (so_word),
+    .m1_axis_tvalid (so_tvalid),
+    .m1_axis_tready (so_tready)
+  );
+
+  assign pop_s = so_tvalid && so_tready && so_word[25];
+
+  tarmac_sobel #(
+    .MAX_W (MAX_W),
+    .MAX_H (MAX_H)
+  ) u_sobel (
+    .clk           (clk),
+    .rst           (rst),
+    .cfg_width     (qs_out[QS_W-1 -: WW]),
+    .cfg_height    (qs_out[8 +: HW]),
+    .cfg_threshold (qs_out[7:0]),
+    .s_axis_tdata  (so_word[23:0]),
+    .s_axis_tvalid (so_tvalid),
+    .s_axis_tready (so_tready),
+    .s_axis_tuser  (so_word[25]),
+    .s_axis_tlast  (so_word[24]),
+    .m_axis_tdata  (so_out),
+    .m_axis_tvalid (m_cnt_axis_tvalid),
+    .m_axis_tready (m_cnt_axis_tready),
+    .m_axis_tuser  (m_cnt_axis_tuser),
+    .m_axis_tlast  (m_cnt_axis_tlast),
+    .err_clear     (err_clear),
+    .err_frame     (sobel_err)
+  );
+  // the contour byte only: the centre's RGB beside it is the display stream's, one line back
+  assign m_cnt_axis_tdata = so_out[31:24];
 
   // ------------------------------------------------------------------ Harris -> points
   logic           h_rd_en;
@@ -463,12 +526,13 @@ module tarmac_sart_top #(
     end
   end
 
-  assign status_err  = {vis_cut, pts_err, harris_err, fusion_err, remap_vis_err, remap_ir_err, clahe_err};
+  assign status_err  = {sobel_err, vis_cut, pts_err, harris_err, fusion_err, remap_vis_err, remap_ir_err, clahe_err};
   assign status_busy = clahe_busy;
 
   always_comb begin
     hwif_in.STATUS.err.next        = status_err[15:0];
     hwif_in.STATUS.vis_cut.next    = status_err[16];
+    hwif_in.STATUS.sobel_err.next  = status_err[17];
     hwif_in.STATUS.clahe_busy.next = clahe_busy;
     hwif_in.STATUS.lut_valid.next  = clahe_lut_valid;
     hwif_in.FRAMES.frames_in.next  = frames_in_q;
@@ -478,5 +542,5 @@ module tarmac_sart_top #(
   end
 
   // The response stream and the bank's frame tag are not used by the top (see u_harris).
-  wire unused_ok = &{1'b0, h_resp, h_resp_valid, h_resp_user, h_resp_last, h_rd_frame, q_empty[0], q_empty[3:2]};
+  wire unused_ok = &{1'b0, h_resp, h_resp_valid, h_resp_user, h_resp_last, h_rd_frame, q_empty[0], q_empty[4:2], so_out[23:0]};
 endmodule

@@ -22,12 +22,12 @@ from tarmac.sart import regs
 from tarmac.sart.regmap import REGISTERS
 from tarmac.sim.axis import HOLD_CYCLES
 from tarmac.sim.check import assert_stream
-from tarmac.sim.sart_rtl import OUT, PTS, queue_frames, sart_tb
+from tarmac.sim.sart_rtl import CNT, OUT, PTS, queue_frames, sart_tb
 from tarmac.sim.tb_axil import run_ops
 
 SETTINGS = [SartSettings(mode="max"),
-            SartSettings(mode="hsv", weight=160, fill_ir=17, fill_vis=0x102030, threshold=1000),
-            SartSettings(mode="ycbcr", weight=200, clip=4096, smooth=2)]
+            SartSettings(mode="hsv", weight=160, fill_ir=17, fill_vis=0x102030, threshold=1000, sobel=40),
+            SartSettings(mode="ycbcr", weight=200, clip=4096, smooth=2, sobel=0)]
 
 
 @pytest.fixture(scope="module")
@@ -66,6 +66,7 @@ def _small_frames(n: int, seed: int = 0, h: int = 48):
 
 def _check(res, frames, flags: int = 0):
     assert_stream(res, [f.points for f in frames], port=PTS)
+    assert_stream(res, [f.contour for f in frames], port=CNT)
     n = len(frames)
     assert res.final["status_err"] == flags, f"status_err {res.final['status_err']:#06x}"
     fr = regs.decode("FRAMES", res.final[regs.axil_name("FRAMES")])
@@ -82,10 +83,12 @@ def test_scene_matches_model(scene, stalls):
     model = SartModel(ir_t, vis_t, {k: int(v) for k, v in tb.parameters.items()})
     frames = queue_frames(tb, model, irs, viss, SETTINGS)
     res = tb.run(stalls, seed=5)
-    assert_stream(res, [f.display for f in frames], port=OUT, stalls=[stalls] * 6)
+    assert_stream(res, [f.display for f in frames], port=OUT, stalls=[stalls] * 7)
     _check(res, frames)
-    # the checks see something: valid points in every frame, and frame 1's threshold (1000)
-    # invalidates some tiles but not all
+    # the checks see something: contours (binary at thresholds 96, 40; the magnitude at 0)
+    assert all(np.count_nonzero(f.contour) > 100 for f in frames)
+    assert set(np.unique(frames[0].contour)) == {0, 255} and len(np.unique(frames[2].contour)) > 10
+    # valid points in every frame, and frame 1's threshold (1000) invalidates some tiles but not all
     brief = int(tb.parameters["BRIEF"])
     valid = [len(decode_points(f.points, brief)) for f in frames]
     tiles = (len(frames[0].points) - 1) // (1 + brief // 64)
@@ -93,7 +96,7 @@ def test_scene_matches_model(scene, stalls):
     assert sum(1 for q in decode_points(frames[0].points, brief) if q["descriptor"]) >= tiles // 2
 
 
-@pytest.mark.parametrize("held", [OUT, PTS])
+@pytest.mark.parametrize("held", [OUT, PTS, CNT])
 def test_long_hold(held):
     """One output blocked for 50 000 clocks at a time (HOLD_CYCLES), the other streams random:
     the chain backs up and resumes, nothing lost or reordered (two point packets fit the FIFO)."""
@@ -101,7 +104,7 @@ def test_long_hold(held):
     tb = sart_tb("small")
     model = SartModel(t, t, {k: int(v) for k, v in tb.parameters.items()})
     frames = queue_frames(tb, model, irs, viss, SETTINGS[:2])
-    stalls = {p: "random" for p in ("s_ir_axis", "s_vis_axis", "s_ir_coef", "s_vis_coef", OUT, PTS)}
+    stalls = {p: "random" for p in ("s_ir_axis", "s_vis_axis", "s_ir_coef", "s_vis_coef", OUT, PTS, CNT)}
     stalls[held] = "hold"
     res = tb.run(stalls, seed=2, timeout_cycles=600_000)
     assert_stream(res, [f.display for f in frames], port=OUT)
@@ -112,15 +115,16 @@ def test_long_hold(held):
 #: Four short frames (64x4: two fit the remap buffers) with different fusion modes and Harris
 #: thresholds, the display held: frames N+1 and N+2 enter, and their registers are written,
 #: while fusion and Harris are still on frame N.
-QUEUE_SETS = [SartSettings(mode="max", threshold=0), SartSettings(mode="hsv", threshold=50),
-              SartSettings(mode="ycbcr", weight=40, threshold=-(1 << 31)), SartSettings(mode="hsv", weight=250)]
+QUEUE_SETS = [SartSettings(mode="max", threshold=0, sobel=0), SartSettings(mode="hsv", threshold=50, sobel=200),
+              SartSettings(mode="ycbcr", weight=40, threshold=-(1 << 31), sobel=20),
+              SartSettings(mode="hsv", weight=250)]
 
 
 def _queue_run(tb):
     irs, viss, t = _small_frames(4, seed=8, h=4)
     model = SartModel(t, t, {k: int(v) for k, v in tb.parameters.items()})
     frames = queue_frames(tb, model, irs, viss, QUEUE_SETS)
-    stalls = {p: "none" for p in ("s_ir_axis", "s_vis_axis", "s_ir_coef", "s_vis_coef", OUT, PTS)}
+    stalls = {p: "none" for p in ("s_ir_axis", "s_vis_axis", "s_ir_coef", "s_vis_coef", OUT, PTS, CNT)}
     stalls[OUT] = "hold"
     return tb.run(stalls, seed=2, timeout_cycles=600_000), frames
 
@@ -143,7 +147,7 @@ def test_small_frames_settings_change():
     sets = SETTINGS + [SartSettings(mode="inlay", weight=256, k4=2, flat_bins=0, threshold=0)]
     frames = queue_frames(tb, model, irs, viss, sets)
     res = tb.run("none", seed=1)
-    assert_stream(res, [f.display for f in frames], port=OUT, stalls=["none"] * 6)
+    assert_stream(res, [f.display for f in frames], port=OUT, stalls=["none"] * 7)
     _check(res, frames)
 
 
@@ -206,6 +210,7 @@ def test_ir_pixels_before_sof_are_dropped():
     res = tb.run("random", seed=4)
     assert_stream(res, [f.display for f in frames], port=OUT)
     assert_stream(res, [f.points for f in frames], port=PTS)
+    assert_stream(res, [f.contour for f in frames], port=CNT)
     assert res.final["status_err"] == 0b1, f"status_err {res.final['status_err']:#06x}"
     fr = regs.decode("FRAMES", res.final[regs.axil_name("FRAMES")])
     assert (fr["frames_in"], fr["frames_out"]) == (2, 2)
@@ -229,7 +234,8 @@ def test_hold_fails_without_the_settings_queue(tmp_path):
     _, sources, _ = core_spec("sart", "small")
     sources = [path if p.name == "tarmac_sart_top.sv" else p for p in sources]
     tb = VideoTB("sart", "small", inputs=[In(IR, bits=16, cfg_lead=64), In(VIS, lanes=3), In(IRC), In(VISC)],
-                 outputs=[Out(OUT, lanes=3, dtype=np.uint8), Out(PTS)], axil="s_axil", sources=sources)
+                 outputs=[Out(OUT, lanes=3, dtype=np.uint8), Out(PTS), Out(CNT, dtype=np.uint8)], axil="s_axil",
+                 sources=sources)
     res, frames = _queue_run(tb)
     wrong = [k for k, f in enumerate(frames) if not np.array_equal(res.frames[OUT][k], f.display)]
     assert wrong, "the live-register copy passed: the script does not exercise the queues"
@@ -302,6 +308,7 @@ def _malformed_run(n, bad, h=16, timeout=400_000):
         tb.frame(t, port=VISC)
         tb.expect(h, 64, port=OUT)
         tb.expect_beats(len(f.points), port=PTS)
+        tb.expect(h, 64, port=CNT)
     return tb.run("random", seed=6, timeout_cycles=timeout), want
 
 
@@ -322,8 +329,10 @@ def test_malformed_camera_frames_recover():
     res, want = _malformed_run(n, {k: (cam, kind) for k, cam, kind in MALFORMED})
     assert_stream(res, [None if w is None else w.display for w in want], port=OUT)
     assert_stream(res, [None if w is None else w.points for w in want], port=PTS)
+    assert_stream(res, [None if w is None else w.contour for w in want], port=CNT)
     st = regs.decode("STATUS", res.final[regs.axil_name("STATUS")])
-    assert st["err"] | st["vis_cut"] << 16 == res.final["status_err"]
+    assert st["err"] | st["vis_cut"] << 16 | st["sobel_err"] << 17 == res.final["status_err"]
+    assert st["sobel_err"] == 0, "the top hands Sobel whole display frames"
     assert st["err"] & 0b1, f"IR camera flag (CLAHE malformed) missing: {st['err']:#06x}"
     assert st["err"] & (0b1 << 7), f"visible camera flag (remap line length) missing: {st['err']:#06x}"
     assert st["vis_cut"] == 1, "the completed visible frame is flagged"

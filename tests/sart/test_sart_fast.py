@@ -35,6 +35,7 @@ def test_fast_path_matches_model(stall):
     for k, f in enumerate(want):
         assert np.array_equal(r.displays[k], f.display), f"display {k}"
         assert np.array_equal(r.points[k], f.points), f"points {k}"
+        assert np.array_equal(r.contours[k], f.contour), f"contour {k}"
         # the taps: the top's internal streams (tarmac --backend rtl reads its views there)
         assert np.array_equal(r.ir8[k], f.ir8), f"ir8 {k}"
         assert np.array_equal(r.ir_reg[k], f.ir_reg), f"ir_reg {k}"

@@ -71,5 +71,6 @@ def test_read_only_fields_are_refused():
 
 def test_frame_settings_name_every_per_frame_register():
     s = regs.frame_settings(256, 192, mode="hsv")
-    assert set(s) == {regs.axil_name(n) for n in ("FRAME", "CLAHE", "FILL_IR", "FILL_VIS", "FUSION", "HARRIS")}
+    assert set(s) == {regs.axil_name(n) for n in ("FRAME", "CLAHE", "FILL_IR", "FILL_VIS", "FUSION", "HARRIS", "SOBEL")}
+    assert regs.decode("SOBEL", regs.frame_settings(8, 8, sobel=40)[regs.axil_name("SOBEL")]) == {"threshold": 40}
     assert regs.decode("FUSION", s[regs.axil_name("FUSION")])["mode"] == 1

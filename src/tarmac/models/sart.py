@@ -7,6 +7,9 @@ Per frame (thesis §5.10, Fig. 5.37):
 * visible (RGB888, R in bits 7:0): ``remap_model`` with the visible table;
 * display: ``fuse_frame`` of the two remapped frames, the IR statistics of the previous frame
   (inlay mode) as ``fuse_sequence`` hands them on;
+* contours (``m_cnt_axis``): the contour byte of ``tarmac.models.sobel.stream_words`` of the
+  display with the SOBEL threshold, as the core emits it (position (x, y) carries display
+  pixel (x-1, y-1)'s contour, 0 in row 0, column 0);
 * points: ``harris.response`` + ``tile_best`` (Algorithm 1, ``TILE_LOG2 = HARRIS_TILE``,
   ``K_BEST = 1``, no NMS) of the remapped IR frame, as the packet ``tarmac_sart_points``
   sends: a header ``tiles_x | tiles_y << 16 | frame << 32`` (frame: published frames since
@@ -35,6 +38,7 @@ from tarmac.models import harris as hm
 from tarmac.models.clahe import ClaheModel
 from tarmac.models.fusion import FusionSettings, fuse_frame, ir_stats
 from tarmac.models.remap import remap_model
+from tarmac.models.sobel import stream_words
 
 #: Parameters of the top (``rtl/sart/tarmac_sart.core``), full size.
 PARAMS = {"MAX_W": 1024, "MAX_H": 768, "CLAHE_TILE": 256, "N_LINES": 256, "HARRIS_TILE": 7,
@@ -54,6 +58,7 @@ class SartSettings:
     weight: int = 128
     k4: int = 8
     threshold: int = hm.INT32_MIN
+    sobel: int = 96            # Sobel contour threshold (0: magnitude)
 
     def registers(self, width: int, height: int) -> dict[str, int]:
         """The register words (``{"axil@0x08": word}``) for a frame of this size."""
@@ -62,7 +67,7 @@ class SartSettings:
         return frame_settings(width, height, clip=self.clip, smooth=self.smooth,
                               flat_bins=self.flat_bins, fill_ir=self.fill_ir,
                               fill_vis=self.fill_vis, mode=self.mode, weight=self.weight,
-                              k4=self.k4, threshold=self.threshold)
+                              k4=self.k4, threshold=self.threshold, sobel=self.sobel)
 
 
 def header_word(tiles_x: int, tiles_y: int, frame: int) -> int:
@@ -113,6 +118,7 @@ class SartFrame:
     ir8: np.ndarray       # CLAHE output
     ir_reg: np.ndarray    # remapped IR (fusion and Harris input)
     vis_reg: np.ndarray   # remapped visible
+    contour: np.ndarray   # H×W uint8 contour stream (m_cnt_axis)
 
 
 @dataclass
@@ -157,6 +163,7 @@ class SartModel:
         fv = [(s.fill_vis >> (8 * c)) & 0xFF for c in range(3)]
         vis_reg = remap_model(vis, self.vis_table, n_lines=p["N_LINES"], fill=fv)
         display = fuse_frame(ir_reg, vis_reg, FusionSettings(s.mode, s.weight, s.k4), self._stats)
+        contour = (stream_words(display, s.sobel) >> 24).astype(np.uint8)
         self._stats = ir_stats(ir_reg)
         self._published += 1
         tp = hm.tile_best(hm.response(ir_reg), p["HARRIS_TILE"], p["MAX_W"], s.threshold)
@@ -171,4 +178,4 @@ class SartModel:
         beats[:, 0] = [v - (1 << 64) if v >= 1 << 63 else v for v in words]  # the same 64 bits
         beats[0, 1] = 1
         beats[-1, 2] = 1
-        return SartFrame(display, beats, ir8, ir_reg, vis_reg)
+        return SartFrame(display, beats, ir8, ir_reg, vis_reg, contour)

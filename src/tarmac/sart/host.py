@@ -3,7 +3,7 @@
 :class:`SartHost` builds ``tarmac_sart_top`` with ``fast/sart_main.cpp`` (cached by a hash of
 sources, parameters and harness), writes a sequence to files (16-bit IR frames, RGB visible
 frames, both remap tables, each frame's register words from :mod:`tarmac.sart.regs`), runs
-the binary and reads the display frames and points packets back. The cocotb harness
+the binary and reads the display frames, points packets and contour frames back. The cocotb harness
 (``tarmac.sim.sart_rtl``) stays for the stall and protocol tests; this one is for whole
 sequences (``bench/bench_sart.py`` measures both).
 """
@@ -51,6 +51,8 @@ class FastResult:
     cpu_s: float = 0.0
     #: status_err after each display frame (sticky: what had been flagged by then)
     status: list[int] | None = None
+    #: the Sobel contour stream per frame (H×W uint8, as m_cnt_axis emits it)
+    contours: list[np.ndarray] | None = None
     #: with ``taps``: the top's internal streams per frame (CLAHE out, IR remap out, visible
     #: remap out), as the next core took them
     ir8: list[np.ndarray] | None = None
@@ -145,6 +147,9 @@ class SartHost:
             pts = np.fromfile(d / "points.bin", dtype="<u8").astype(np.int64)
             flg = np.fromfile(d / "flags.bin", dtype=np.uint8)
             status = [int(v) for v in np.fromfile(d / "status.bin", dtype="<u4")]
+            cnt = np.fromfile(d / "contour.bin", dtype=np.uint8)
+            if cnt.size != n * h * w:
+                raise TarmacError(f"fast path: the contour stream holds {cnt.size} bytes, not {n} frames")
             tapped = {}
             if taps:
                 for name, shape in (("ir8", (h, w)), ("ir_reg", (h, w)), ("vis_reg", (h, w, 3))):
@@ -157,7 +162,8 @@ class SartHost:
         starts = np.flatnonzero(beats[:, 1])
         packets = [beats[a:b] for a, b in zip(starts, list(starts[1:]) + [len(beats)])]
         return FastResult(list(disp), packets, int(f["cycles"]), float(f["seconds"]),
-                          time.perf_counter() - t0, int(f["status_err"]), cpu, status, **tapped)
+                          time.perf_counter() - t0, int(f["status_err"]), cpu, status,
+                          list(cnt.reshape(n, h, w)), **tapped)
 
 
 __all__ = ["FastResult", "SartHost", "offset"]

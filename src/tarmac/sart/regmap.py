@@ -38,6 +38,7 @@ REGISTERS = {
         'clahe_busy': (16, 1, 'r', None, False),
         'lut_valid': (17, 1, 'r', None, False),
         'vis_cut': (18, 1, 'r', None, False),
+        'sobel_err': (19, 1, 'r', None, False),
     }),
     'FRAMES': (0x24, {
         'frames_in': (0, 16, 'r', None, False),
@@ -47,5 +48,8 @@ REGISTERS = {
         'sent': (0, 16, 'r', None, False),
         'dropped': (16, 16, 'r', None, False),
     }),
+    'SOBEL': (0x2C, {
+        'threshold': (0, 8, 'rw', 96, False),
+    }),
 }
-SIZE = 0x2C
+SIZE = 0x30

@@ -81,7 +81,7 @@ def axil_name(name: str) -> str:
 
 def frame_settings(width: int, height: int, *, clip: int = 8320, smooth: int = 0, flat_bins: int = 4,
                    fill_ir: int = 0, fill_vis: int = 0, mode: str = "max", weight: int = 128,
-                   k4: int = 8, threshold: int = -(1 << 31)) -> dict[str, int]:
+                   k4: int = 8, threshold: int = -(1 << 31), sobel: int = 96) -> dict[str, int]:
     """Every per-frame register of one frame, as ``{"axil@0x08": word, ...}`` for VideoTB."""
     if mode not in MODES:
         raise TarmacError(f"fusion mode {mode!r} not in {sorted(MODES)}")
@@ -92,6 +92,7 @@ def frame_settings(width: int, height: int, *, clip: int = 8320, smooth: int = 0
         "FILL_VIS": encode("FILL_VIS", fill=fill_vis),
         "FUSION": encode("FUSION", mode=MODES[mode], weight=weight, k4=k4),
         "HARRIS": encode("HARRIS", threshold=threshold),
+        "SOBEL": encode("SOBEL", threshold=sobel),
     }
     return {axil_name(k): v for k, v in words.items()}
 

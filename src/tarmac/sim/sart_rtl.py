@@ -4,7 +4,7 @@
 the IR camera ``s_ir_axis`` (16-bit) carries each frame's register words, written through the
 AXI4-Lite port ``s_axil`` while the camera is idle before that frame's start of frame; the
 visible camera ``s_vis_axis`` (RGB888), the two table streams ``s_ir_coef`` / ``s_vis_coef``,
-the display ``m_axis`` and the points ``m_pts_axis``. :func:`queue_frames` adds frames with
+the display ``m_axis``, the points ``m_pts_axis`` and the display's Sobel contours ``m_cnt_axis``. :func:`queue_frames` adds frames with
 the expectations the model pipeline (:class:`tarmac.models.sart.SartModel`) gives.
 """
 
@@ -18,6 +18,7 @@ from tarmac.sim.video_tb import In, Out, VideoTB
 
 CORE = "sart"
 IR, VIS, IRC, VISC, OUT, PTS = "s_ir_axis", "s_vis_axis", "s_ir_coef", "s_vis_coef", "m_axis", "m_pts_axis"
+CNT = "m_cnt_axis"
 #: Clocks with the IR camera idle before each frame, in which its register writes complete
 #: (six AXI4-Lite writes of at most 5 clocks each in cocotbext-axi's master).
 LEAD = 64
@@ -28,7 +29,7 @@ STATUS = ["status_err", axil_name("STATUS"), axil_name("FRAMES"), axil_name("POI
 def sart_tb(config: str | dict = "small", lead: int = LEAD) -> VideoTB:
     return VideoTB(CORE, config,
                    inputs=[In(IR, bits=16, cfg_lead=lead), In(VIS, lanes=3), In(IRC), In(VISC)],
-                   outputs=[Out(OUT, lanes=3, dtype=np.uint8), Out(PTS)],
+                   outputs=[Out(OUT, lanes=3, dtype=np.uint8), Out(PTS), Out(CNT, dtype=np.uint8)],
                    status=STATUS, axil="s_axil")
 
 
@@ -52,5 +53,6 @@ def queue_frames(tb: VideoTB, model: SartModel, irs, viss, settings=None) -> lis
         tb.frame(model.vis_table, port=VISC)
         tb.expect(h, w, port=OUT)
         tb.expect_beats(len(f.points), port=PTS)
+        tb.expect(h, w, port=CNT)
         out.append(f)
     return out

@@ -11,7 +11,8 @@
 // With STALL_PERMILLE > 0 every input idles and every output refuses with that probability.
 // status.bin: status_err (uint32) after each display frame's last beat. With TAPS = 1 also
 // ir8.bin (CLAHE out), ir_reg.bin (IR remap out), vis_reg.bin (visible remap out, RGB): the
-// handshakes of the top's internal streams (taps.vlt makes them readable).
+// handshakes of the top's internal streams (taps.vlt makes them readable). contour.bin:
+// the Sobel contour stream m_cnt_axis (N*H*W uint8, as the top emits it).
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -73,6 +74,8 @@ int main(int argc, char **argv) {
   std::vector<uint8_t> disp;
   disp.reserve(N * P * 3);
   std::vector<uint64_t> pts;
+  std::vector<uint8_t> cnt;
+  cnt.reserve(N * P);
   std::vector<uint8_t> flags;
   std::vector<uint32_t> status;
   std::vector<uint8_t> t_ir8, t_ir_reg, t_vis_reg;
@@ -140,9 +143,10 @@ int main(int argc, char **argv) {
     top->s_vis_coef_tvalid = v_visc;
     top->s_vis_coef_tdata = vist[k_visc % P];
     top->s_vis_coef_tuser = (k_visc % P) == 0;
-    const bool rdy_out = !stalled(), rdy_pts = !stalled();
+    const bool rdy_out = !stalled(), rdy_pts = !stalled(), rdy_cnt = !stalled();
     top->m_axis_tready = rdy_out;
     top->m_pts_axis_tready = rdy_pts;
+    top->m_cnt_axis_tready = rdy_cnt;
 
     top->clk = 0;
     top->eval();
@@ -175,6 +179,7 @@ int main(int argc, char **argv) {
       pts.push_back(top->m_pts_axis_tdata);
       flags.push_back((top->m_pts_axis_tuser ? 1 : 0) | (top->m_pts_axis_tlast ? 2 : 0));
     }
+    if (top->m_cnt_axis_tvalid && rdy_cnt) cnt.push_back(top->m_cnt_axis_tdata);
     top->clk = 1;
     top->eval();
     cycle++;
@@ -193,15 +198,17 @@ int main(int argc, char **argv) {
       return 3;
     }
   }
-  // let the last points packet out
+  // let the last points packet and the last contour line out
   for (int i = 0; i < 4096; i++) {
     top->m_axis_tready = 1;
     top->m_pts_axis_tready = 1;
+    top->m_cnt_axis_tready = 1;
     top->clk = 0; top->eval();
     if (top->m_pts_axis_tvalid) {
       pts.push_back(top->m_pts_axis_tdata);
       flags.push_back((top->m_pts_axis_tuser ? 1 : 0) | (top->m_pts_axis_tlast ? 2 : 0));
     }
+    if (top->m_cnt_axis_tvalid) cnt.push_back(top->m_cnt_axis_tdata);
     top->clk = 1; top->eval();
     cycle++;
   }
@@ -211,6 +218,7 @@ int main(int argc, char **argv) {
     if (o) { std::fwrite(data, size, n, o); std::fclose(o); }
   };
   save("status.bin", status.data(), 4, status.size());
+  save("contour.bin", cnt.data(), 1, cnt.size());
   if (taps) {
     save("ir8.bin", t_ir8.data(), 1, t_ir8.size());
     save("ir_reg.bin", t_ir_reg.data(), 1, t_ir_reg.size());
