@@ -767,6 +767,8 @@ module tarmac_sart_regs (
             readback_data_var[17] = hwif_in.STATUS.lut_valid.next;
             readback_data_var[18] = hwif_in.STATUS.vis_cut.next;
             readback_data_var[19] = hwif_in.STATUS.sobel_err.next;
+            readback_data_var[20] = hwif_in.STATUS.search_err.next;
+            readback_data_var[21] = hwif_in.STATUS.search_busy.next;
         end
         if(rd_mux_addr == 6'h24) begin
             readback_data_var[15:0] = hwif_in.FRAMES.frames_in.next;

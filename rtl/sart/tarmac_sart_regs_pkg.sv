@@ -29,11 +29,21 @@ package tarmac_sart_regs_pkg;
     } tarmac_sart_regs__STATUS__sobel_err__in_t;
 
     typedef struct packed {
+        logic next;
+    } tarmac_sart_regs__STATUS__search_err__in_t;
+
+    typedef struct packed {
+        logic next;
+    } tarmac_sart_regs__STATUS__search_busy__in_t;
+
+    typedef struct packed {
         tarmac_sart_regs__STATUS__err__in_t err;
         tarmac_sart_regs__STATUS__clahe_busy__in_t clahe_busy;
         tarmac_sart_regs__STATUS__lut_valid__in_t lut_valid;
         tarmac_sart_regs__STATUS__vis_cut__in_t vis_cut;
         tarmac_sart_regs__STATUS__sobel_err__in_t sobel_err;
+        tarmac_sart_regs__STATUS__search_err__in_t search_err;
+        tarmac_sart_regs__STATUS__search_busy__in_t search_busy;
     } tarmac_sart_regs__STATUS__in_t;
 
     typedef struct packed {

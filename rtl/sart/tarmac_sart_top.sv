@@ -4,6 +4,8 @@
 //   s_ir_axis (16-bit) ─► tarmac_clahe (pre-histogram 16→10, CLAHE 10→8) ─► tarmac_remap (IR
 //   table from s_ir_coef) ─► fork ─┬─► tarmac_fusion ◄─ tarmac_remap (visible, RGB888, table
 //                                  │        │               from s_vis_coef) ◄─ s_vis_axis
+//                                  │        │                      └─► fork ─► grey ─► tarmac_active_search
+//                                  │        │                   (s_req_axis requests, m_res_axis results) ◄─┘
 //                                  │        └─► fork ─┬─► m_axis (display, RGB888)
 //                                  │                  └─► tarmac_sobel ─► m_cnt_axis (contours)
 //                                  └─► tarmac_harris (+ BRIEF) ─► tarmac_sart_points ─► m_pts_axis
@@ -32,7 +34,13 @@ module tarmac_sart_top #(
   parameter int HARRIS_TILE = 7,     // Harris tile side 2^HARRIS_TILE (thesis: 128)
   parameter int BRIEF       = 256,   // BRIEF descriptor bits per point: 0, 128 or 256
   parameter int PTS_DEPTH   = 512,   // points FIFO words (>= tiles * (1 + BRIEF / 64) + 2)
-  parameter int CFG_DEPTH   = 4      // frames a settings queue holds (power of two)
+  parameter int CFG_DEPTH   = 4,     // frames a settings queue holds (power of two)
+  // active search on the grey level of the remapped visible view (the view SLAM tracks in)
+  parameter int AS_PW       = 11,    // patch width
+  parameter int AS_PH       = 11,    // patch height
+  parameter int AS_NREQ     = 16,    // requests per frame
+  parameter int AS_CAP_AW   = 11,    // capture bytes per request: 2^AS_CAP_AW >= (nx+PW-1)*(ny+PH-1)
+  parameter int AS_POS_AW   = 10     // positions per request: nx*ny <= 2^AS_POS_AW
 ) (
   input  logic        clk,
   input  logic        rst,
@@ -90,6 +98,16 @@ module tarmac_sart_top #(
   input  logic        m_cnt_axis_tready,
   output logic        m_cnt_axis_tuser,
   output logic        m_cnt_axis_tlast,
+  // active search requests (tarmac_active_search packets, tlast ends a request) for the
+  // visible frame after the set's last request is taken, and one 8-word result per request
+  input  logic [31:0] s_req_axis_tdata,
+  input  logic        s_req_axis_tvalid,
+  output logic        s_req_axis_tready,
+  input  logic        s_req_axis_tlast,
+  output logic [31:0] m_res_axis_tdata,
+  output logic        m_res_axis_tvalid,
+  input  logic        m_res_axis_tready,
+  output logic        m_res_axis_tlast,
   // Harris points and their BRIEF descriptors, one packet per frame (tarmac_sart_points)
   output logic [63:0] m_pts_axis_tdata,
   output logic        m_pts_axis_tvalid,
@@ -97,7 +115,7 @@ module tarmac_sart_top #(
   output logic        m_pts_axis_tuser,
   output logic        m_pts_axis_tlast,
   // status (also in the STATUS register)
-  output logic [17:0] status_err,    // sticky flags, bit map in the datasheet
+  output logic [18:0] status_err,    // sticky flags, bit map in the datasheet
   output logic        status_busy    // CLAHE LUT build in progress
 );
   localparam int WW = $clog2(MAX_W + 1);
@@ -356,6 +374,58 @@ module tarmac_sart_top #(
     .status_err    (remap_vis_err)
   );
 
+  // ------------------------------------------------------------------ visible view: fusion, search
+  logic [25:0] fv_word, av_word;
+  logic        fv_tvalid, fv_tready, av_tvalid, av_tready;
+  logic [15:0] av_ysum;
+  logic        as_err, as_busy;
+
+  tarmac_sart_fork #(.W(26)) u_fork_vis (
+    .clk            (clk),
+    .rst            (rst),
+    .s_axis_tdata   ({rv_tuser, rv_tlast, rv_tdata}),
+    .s_axis_tvalid  (rv_tvalid),
+    .s_axis_tready  (rv_tready),
+    .m0_axis_tdata  (fv_word),
+    .m0_axis_tvalid (fv_tvalid),
+    .m0_axis_tready (fv_tready),
+    .m1_axis_tdata  (av_word),
+    .m1_axis_tvalid (av_tvalid),
+    .m1_axis_tready (av_tready)
+  );
+
+  // grey level (29 B + 150 G + 77 R + 128) >> 8, as the host's SLAM takes it (tarmac.sart.detect.grey)
+  assign av_ysum = 16'(av_word[7:0]) * 16'd77 + 16'(av_word[15:8]) * 16'd150
+                 + 16'(av_word[23:16]) * 16'd29 + 16'd128;
+
+  tarmac_active_search #(
+    .PW     (AS_PW),
+    .PH     (AS_PH),
+    .NREQ   (AS_NREQ),
+    .CAP_AW (AS_CAP_AW),
+    .POS_AW (AS_POS_AW),
+    .XW     (12)
+  ) u_search (
+    .clk           (clk),
+    .rst           (rst),
+    .s_axis_tdata  (av_ysum[15:8]),
+    .s_axis_tvalid (av_tvalid),
+    .s_axis_tready (av_tready),
+    .s_axis_tuser  (av_word[25]),
+    .s_axis_tlast  (av_word[24]),
+    .s_req_tdata   (s_req_axis_tdata),
+    .s_req_tvalid  (s_req_axis_tvalid),
+    .s_req_tready  (s_req_axis_tready),
+    .s_req_tlast   (s_req_axis_tlast),
+    .m_axis_tdata  (m_res_axis_tdata),
+    .m_axis_tvalid (m_res_axis_tvalid),
+    .m_axis_tready (m_res_axis_tready),
+    .m_axis_tlast  (m_res_axis_tlast),
+    .err_clear     (err_clear),
+    .status_err    (as_err),
+    .status_busy   (as_busy)
+  );
+
   // ------------------------------------------------------------------ fusion -> display, Sobel
   logic [2:0]  fusion_err;
   logic [23:0] fu_tdata;
@@ -378,11 +448,11 @@ module tarmac_sart_top #(
     .s_ir_axis_tready  (fi_tready),
     .s_ir_axis_tuser   (fi_word[9]),
     .s_ir_axis_tlast   (fi_word[8]),
-    .s_vis_axis_tdata  (rv_tdata),
-    .s_vis_axis_tvalid (rv_tvalid),
-    .s_vis_axis_tready (rv_tready),
-    .s_vis_axis_tuser  (rv_tuser),
-    .s_vis_axis_tlast  (rv_tlast),
+    .s_vis_axis_tdata  (fv_word[23:0]),
+    .s_vis_axis_tvalid (fv_tvalid),
+    .s_vis_axis_tready (fv_tready),
+    .s_vis_axis_tuser  (fv_word[25]),
+    .s_vis_axis_tlast  (fv_word[24]),
     .m_axis_tdata      (fu_tdata),
     .m_axis_tvalid     (fu_tvalid),
     .m_axis_tready     (fu_tready),
@@ -526,13 +596,15 @@ module tarmac_sart_top #(
     end
   end
 
-  assign status_err  = {sobel_err, vis_cut, pts_err, harris_err, fusion_err, remap_vis_err, remap_ir_err, clahe_err};
+  assign status_err  = {as_err, sobel_err, vis_cut, pts_err, harris_err, fusion_err, remap_vis_err, remap_ir_err, clahe_err};
   assign status_busy = clahe_busy;
 
   always_comb begin
     hwif_in.STATUS.err.next        = status_err[15:0];
     hwif_in.STATUS.vis_cut.next    = status_err[16];
     hwif_in.STATUS.sobel_err.next  = status_err[17];
+    hwif_in.STATUS.search_err.next = status_err[18];
+    hwif_in.STATUS.search_busy.next = as_busy;
     hwif_in.STATUS.clahe_busy.next = clahe_busy;
     hwif_in.STATUS.lut_valid.next  = clahe_lut_valid;
     hwif_in.FRAMES.frames_in.next  = frames_in_q;
@@ -542,5 +614,5 @@ module tarmac_sart_top #(
   end
 
   // The response stream and the bank's frame tag are not used by the top (see u_harris).
-  wire unused_ok = &{1'b0, h_resp, h_resp_valid, h_resp_user, h_resp_last, h_rd_frame, q_empty[0], q_empty[4:2], so_out[23:0]};
+  wire unused_ok = &{1'b0, h_resp, h_resp_valid, h_resp_user, h_resp_last, h_rd_frame, q_empty[0], q_empty[4:2], so_out[23:0], av_ysum[7:0]};
 endmodule

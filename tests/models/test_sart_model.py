@@ -62,6 +62,23 @@ def test_points_without_descriptors():
         decode_points(g.points[:4], 256)
 
 
+def test_search_results_on_the_remapped_visible_grey():
+    from tarmac.models import active_search as am
+    from tarmac.sart.detect import grey
+
+    irs, viss, t = _data(1)
+    m = SartModel(t, t, {**P, "AS_CAP_AW": 9, "AS_POS_AW": 6})
+    g = grey(remap_model(viss[0], t, n_lines=16))
+    reqs = [am.Request(k, 3 + 7 * k, 5 + 4 * k, 6, 5, g[9:20, 8:19].copy()) for k in range(3)]
+    f = m.frame(irs[0], viss[0], SartSettings(), reqs)
+    assert f.results[:, 0].tolist() == [w for r in am.search_frame(g, reqs) for w in am.result_words(r)]
+    assert f.results[:, 2].tolist() == [0] * 7 + [1] + [0] * 7 + [1] + [0] * 7 + [1]
+    assert am.parse_result(f.results[:8, 0]).score == 0, "the signature's own window: SAD 0"
+    assert len(m.frame(irs[0], viss[0]).results) == 0
+    with pytest.raises(ValueError, match="capture"):
+        m.frame(irs[0], viss[0], SartSettings(), [am.Request(0, 0, 0, 20, 20, g[:11, :11].copy())])
+
+
 def test_bad_frames_are_refused():
     irs, viss, t = _data(1)
     m = SartModel(t, t, P)

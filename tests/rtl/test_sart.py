@@ -16,13 +16,15 @@ import numpy as np
 import pytest
 
 from tarmac.models import harris as hm
-from tarmac.models.remap import encode_maps
-from tarmac.models.sart import SartModel, SartSettings, decode_points
+from tarmac.models.remap import encode_maps, remap_model
+from tarmac.models.sart import PARAMS, SartModel, SartSettings, decode_points
 from tarmac.sart import regs
 from tarmac.sart.regmap import REGISTERS
 from tarmac.sim.axis import HOLD_CYCLES
 from tarmac.sim.check import assert_stream
-from tarmac.sim.sart_rtl import CNT, OUT, PTS, queue_frames, sart_tb
+from tarmac.models import active_search as am
+from tarmac.sart.detect import grey
+from tarmac.sim.sart_rtl import CNT, OUT, PTS, RES, queue_frames, sart_tb
 from tarmac.sim.tb_axil import run_ops
 
 SETTINGS = [SartSettings(mode="max"),
@@ -64,9 +66,40 @@ def _small_frames(n: int, seed: int = 0, h: int = 48):
     return irs, viss, t
 
 
+def _requests(rng, viss, table, sets, tb, n: int = 6, side: int = 8, rows: int | None = None):
+    """One active search set per frame: ``n`` windows within the build's capture memory and
+    position count, every mode, signatures cut near the window from the grey level of the
+    remapped visible frame the search sees, inside the window (so the best position is the
+    signature's own: SAD 0). ``side``: the largest window side in positions; ``rows``: the
+    windows end above this row."""
+    p = {**PARAMS, **{k: int(v) for k, v in tb.parameters.items()}}
+    pw, ph, cap, pos = p["AS_PW"], p["AS_PH"], 1 << p["AS_CAP_AW"], 1 << p["AS_POS_AW"]
+    out = []
+    for vis, s in zip(viss, sets):
+        g = grey(remap_model(vis, table, n_lines=p["N_LINES"], fill=[(s.fill_vis >> (8 * c)) & 0xFF for c in range(3)]))
+        h, w = g.shape
+        reqs = []
+        for k in range(n):
+            nx = int(rng.integers(1, side + 1))
+            ny = int(rng.integers(1, side + 1))
+            while nx * ny > pos or (nx + pw - 1) * (ny + ph - 1) > cap:
+                nx, ny = max(1, nx - 1), max(1, ny - 1)
+            x0 = int(rng.integers(0, w - (nx + pw - 1) + 1))
+            y0 = int(rng.integers(0, (rows or h) - (ny + ph - 1) + 1))
+            sx = x0 + int(rng.integers(0, nx))
+            sy = y0 + int(rng.integers(0, ny))
+            r = am.Request(k % 3, x0, y0, nx, ny, g[sy:sy + ph, sx:sx + pw].copy())
+            am.check_request(r, g.shape, pw, ph, cap, pos)
+            reqs.append(r)
+        out.append(reqs)
+    return out
+
+
 def _check(res, frames, flags: int = 0):
     assert_stream(res, [f.points for f in frames], port=PTS)
     assert_stream(res, [f.contour for f in frames], port=CNT)
+    if any(len(f.results) for f in frames):
+        assert_stream(res, [f.results for f in frames], port=RES)
     n = len(frames)
     assert res.final["status_err"] == flags, f"status_err {res.final['status_err']:#06x}"
     fr = regs.decode("FRAMES", res.final[regs.axil_name("FRAMES")])
@@ -81,9 +114,9 @@ def test_scene_matches_model(scene, stalls):
     irs, viss, ir_t, vis_t = scene
     tb = sart_tb("qxga")
     model = SartModel(ir_t, vis_t, {k: int(v) for k, v in tb.parameters.items()})
-    frames = queue_frames(tb, model, irs, viss, SETTINGS)
+    frames = queue_frames(tb, model, irs, viss, SETTINGS, _requests(np.random.default_rng(4), viss, vis_t, SETTINGS, tb, 16))
     res = tb.run(stalls, seed=5)
-    assert_stream(res, [f.display for f in frames], port=OUT, stalls=[stalls] * 7)
+    assert_stream(res, [f.display for f in frames], port=OUT, stalls=[stalls] * 9)
     _check(res, frames)
     # the checks see something: contours (binary at thresholds 96, 40; the magnitude at 0)
     assert all(np.count_nonzero(f.contour) > 100 for f in frames)
@@ -96,15 +129,16 @@ def test_scene_matches_model(scene, stalls):
     assert sum(1 for q in decode_points(frames[0].points, brief) if q["descriptor"]) >= tiles // 2
 
 
-@pytest.mark.parametrize("held", [OUT, PTS, CNT])
+@pytest.mark.parametrize("held", [OUT, PTS, CNT, RES])
 def test_long_hold(held):
     """One output blocked for 50 000 clocks at a time (HOLD_CYCLES), the other streams random:
     the chain backs up and resumes, nothing lost or reordered (two point packets fit the FIFO)."""
     irs, viss, t = _small_frames(2, seed=7)
     tb = sart_tb("small")
     model = SartModel(t, t, {k: int(v) for k, v in tb.parameters.items()})
-    frames = queue_frames(tb, model, irs, viss, SETTINGS[:2])
-    stalls = {p: "random" for p in ("s_ir_axis", "s_vis_axis", "s_ir_coef", "s_vis_coef", OUT, PTS, CNT)}
+    frames = queue_frames(tb, model, irs, viss, SETTINGS[:2], _requests(np.random.default_rng(7), viss, t, SETTINGS[:2], tb))
+    stalls = {p: "random" for p in ("s_ir_axis", "s_vis_axis", "s_ir_coef", "s_vis_coef", "s_req_axis",
+                                    OUT, PTS, CNT, RES)}
     stalls[held] = "hold"
     res = tb.run(stalls, seed=2, timeout_cycles=600_000)
     assert_stream(res, [f.display for f in frames], port=OUT)
@@ -140,14 +174,21 @@ def test_settings_travel_with_their_frame():
 
 
 def test_small_frames_settings_change():
-    """Small build, four frames whose every setting changes, no stall: exact and 1 px/clock."""
+    """Small build, four frames whose every setting changes, no stall: exact and 1 px/clock.
+    Three one-position searches a frame (every mode) in the frame's top half: the engine
+    finishes them (668 clocks) before the frame ends, so the search core never holds the next visible SOF (it would, and the display
+    with it, when a frame's requests take longer than the frame: docs/cores/sart.md)."""
     irs, viss, t = _small_frames(4, seed=3)
     tb = sart_tb("small")
     model = SartModel(t, t, {k: int(v) for k, v in tb.parameters.items()})
     sets = SETTINGS + [SartSettings(mode="inlay", weight=256, k4=2, flat_bins=0, threshold=0)]
-    frames = queue_frames(tb, model, irs, viss, sets)
+    frames = queue_frames(tb, model, irs, viss, sets, _requests(np.random.default_rng(3), viss, t, sets, tb, 3, side=1, rows=24))
     res = tb.run("none", seed=1)
-    assert_stream(res, [f.display for f in frames], port=OUT, stalls=["none"] * 7)
+    assert_stream(res, [f.display for f in frames], port=OUT, stalls=["none"] * 9)
+    # the search sees the frames: every SAD request finds its signature's own window
+    sad = [r for f in frames for r in [am.parse_result(f.results[k:k + 8, 0])
+                                       for k in range(0, len(f.results), 8)] if r.mode == am.SAD]
+    assert len(sad) == 4 and all(r.score == 0 for r in sad), sad
     _check(res, frames)
 
 
@@ -331,7 +372,7 @@ def test_malformed_camera_frames_recover():
     assert_stream(res, [None if w is None else w.points for w in want], port=PTS)
     assert_stream(res, [None if w is None else w.contour for w in want], port=CNT)
     st = regs.decode("STATUS", res.final[regs.axil_name("STATUS")])
-    assert st["err"] | st["vis_cut"] << 16 | st["sobel_err"] << 17 == res.final["status_err"]
+    assert st["err"] | st["vis_cut"] << 16 | st["sobel_err"] << 17 | st["search_err"] << 18 == res.final["status_err"]
     assert st["sobel_err"] == 0, "the top hands Sobel whole display frames"
     assert st["err"] & 0b1, f"IR camera flag (CLAHE malformed) missing: {st['err']:#06x}"
     assert st["err"] & (0b1 << 7), f"visible camera flag (remap line length) missing: {st['err']:#06x}"

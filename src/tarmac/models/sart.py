@@ -7,6 +7,10 @@ Per frame (thesis §5.10, Fig. 5.37):
 * visible (RGB888, R in bits 7:0): ``remap_model`` with the visible table;
 * display: ``fuse_frame`` of the two remapped frames, the IR statistics of the previous frame
   (inlay mode) as ``fuse_sequence`` hands them on;
+* search results (``m_res_axis``): ``tarmac.models.active_search.search_frame`` of the frame's
+  request set on the grey level of the remapped visible frame (``tarmac.sart.detect.grey``,
+  the view SLAM tracks in), the 8-word result packets in request order; a frame without a
+  set gives none;
 * contours (``m_cnt_axis``): the contour byte of ``tarmac.models.sobel.stream_words`` of the
   display with the SOBEL threshold, as the core emits it (position (x, y) carries display
   pixel (x-1, y-1)'s contour, 0 in row 0, column 0);
@@ -42,7 +46,8 @@ from tarmac.models.sobel import stream_words
 
 #: Parameters of the top (``rtl/sart/tarmac_sart.core``), full size.
 PARAMS = {"MAX_W": 1024, "MAX_H": 768, "CLAHE_TILE": 256, "N_LINES": 256, "HARRIS_TILE": 7,
-          "BRIEF": 256, "PTS_DEPTH": 512, "CFG_DEPTH": 4}
+          "BRIEF": 256, "PTS_DEPTH": 512, "CFG_DEPTH": 4, "AS_PW": 11, "AS_PH": 11, "AS_NREQ": 16,
+          "AS_CAP_AW": 11, "AS_POS_AW": 10}
 
 
 @dataclass(frozen=True)
@@ -119,6 +124,7 @@ class SartFrame:
     ir_reg: np.ndarray    # remapped IR (fusion and Harris input)
     vis_reg: np.ndarray   # remapped visible
     contour: np.ndarray   # H×W uint8 contour stream (m_cnt_axis)
+    results: np.ndarray   # n×3 int64 beats (data, 0, tlast) of the search results (m_res_axis)
 
 
 @dataclass
@@ -144,8 +150,10 @@ class SartModel:
             raise TarmacError(f"IR table {self.ir_table.shape} and visible table "
                               f"{self.vis_table.shape} differ: both cameras share one frame size")
 
-    def frame(self, ir16: np.ndarray, vis_rgb: np.ndarray, s: SartSettings = SartSettings()) -> SartFrame:
-        """One frame pair through the model (IR uint16 H×W, visible uint8 H×W×3 RGB)."""
+    def frame(self, ir16: np.ndarray, vis_rgb: np.ndarray, s: SartSettings = SartSettings(),
+              requests=None) -> SartFrame:
+        """One frame pair through the model (IR uint16 H×W, visible uint8 H×W×3 RGB), with the
+        active search request set (``tarmac.models.active_search.Request`` list) of the frame."""
         p = self.params
         ir16 = np.asarray(ir16)
         vis = np.asarray(vis_rgb)
@@ -164,6 +172,7 @@ class SartModel:
         vis_reg = remap_model(vis, self.vis_table, n_lines=p["N_LINES"], fill=fv)
         display = fuse_frame(ir_reg, vis_reg, FusionSettings(s.mode, s.weight, s.k4), self._stats)
         contour = (stream_words(display, s.sobel) >> 24).astype(np.uint8)
+        results = self.search(vis_reg, requests or [])
         self._stats = ir_stats(ir_reg)
         self._published += 1
         tp = hm.tile_best(hm.response(ir_reg), p["HARRIS_TILE"], p["MAX_W"], s.threshold)
@@ -178,4 +187,21 @@ class SartModel:
         beats[:, 0] = [v - (1 << 64) if v >= 1 << 63 else v for v in words]  # the same 64 bits
         beats[0, 1] = 1
         beats[-1, 2] = 1
-        return SartFrame(display, beats, ir8, ir_reg, vis_reg, contour)
+        return SartFrame(display, beats, ir8, ir_reg, vis_reg, contour, results)
+
+    def search(self, vis_reg: np.ndarray, requests) -> np.ndarray:
+        """The result beats of one request set on a remapped visible frame."""
+        from tarmac.models import active_search as am  # noqa: PLC0415
+        from tarmac.sart.detect import grey  # noqa: PLC0415
+
+        p = self.params
+        g = grey(vis_reg)
+        for r in requests:
+            am.check_request(r, g.shape, p["AS_PW"], p["AS_PH"], 1 << p["AS_CAP_AW"], 1 << p["AS_POS_AW"])
+        if len(requests) > p["AS_NREQ"]:
+            raise TarmacError(f"{len(requests)} requests, the top takes {p['AS_NREQ']} per frame")
+        words = [w for r in am.search_frame(g, requests) for w in am.result_words(r)]
+        beats = np.zeros((len(words), 3), np.int64)
+        beats[:, 0] = words
+        beats[am.RESULT_WORDS - 1::am.RESULT_WORDS, 2] = 1
+        return beats

@@ -36,7 +36,7 @@ NOT_COVERED = {
     "birdseye": "warp (not in the top yet)",
     "harris": "Harris + BRIEF on the visible view for SLAM (the top's Harris + BRIEF-256 runs on the "
               "IR view: its points packet is counted, not used)",
-    "sobel": "Sobel (not in the top yet)",
+    "sobel": "Sobel on its per-core RTL (the top's contour stream m_cnt_axis, == model, is not wired into the loop yet)",
     "ipm": "warp + ipm_diff + morph (not in the top yet)",
 }
 

@@ -39,6 +39,8 @@ REGISTERS = {
         'lut_valid': (17, 1, 'r', None, False),
         'vis_cut': (18, 1, 'r', None, False),
         'sobel_err': (19, 1, 'r', None, False),
+        'search_err': (20, 1, 'r', None, False),
+        'search_busy': (21, 1, 'r', None, False),
     }),
     'FRAMES': (0x24, {
         'frames_in': (0, 16, 'r', None, False),

@@ -92,6 +92,8 @@ int main(int argc, char **argv) {
     top->clk = 0; top->eval(); top->clk = 1; top->eval();
   }
   top->rst = 0;
+  top->s_req_axis_tvalid = 0;  // no active search requests: the harness sends none
+  top->m_res_axis_tready = 1;
 
   size_t k_ir = 0, k_vis = 0, k_irc = 0, k_visc = 0;  // words sent on each input
   size_t n_out = 0;
