@@ -4,8 +4,11 @@
 //   s_ir_axis (16-bit) ─► tarmac_clahe (pre-histogram 16→10, CLAHE 10→8) ─► tarmac_remap (IR
 //   table from s_ir_coef) ─► fork ─┬─► tarmac_fusion ◄─ tarmac_remap (visible, RGB888, table
 //                                  │        │               from s_vis_coef) ◄─ s_vis_axis
-//                                  │        └─► m_axis (display, RGB888)
-//                                  └─► tarmac_harris ─► tarmac_sart_points ─► m_pts_axis
+//                                  │        │                      └─► fork ─► grey ─► tarmac_active_search
+//                                  │        │                   (s_req_axis requests, m_res_axis results) ◄─┘
+//                                  │        └─► fork ─┬─► m_axis (display, RGB888)
+//                                  │                  └─► tarmac_sobel ─► m_cnt_axis (contours)
+//                                  └─► tarmac_harris (+ BRIEF) ─► tarmac_sart_points ─► m_pts_axis
 //
 // Every link is AXI4-Stream with backpressure; nothing in the top buffers a frame. Control is
 // the AXI4-Lite register block generated from tarmac_sart_regs.rdl (datasheet docs/cores/sart.md).
@@ -29,8 +32,15 @@ module tarmac_sart_top #(
   parameter int CLAHE_TILE  = 256,   // CLAHE tile side (thesis: 256), power of two
   parameter int N_LINES     = 256,   // remap line buffer of each camera (its vertical reach)
   parameter int HARRIS_TILE = 7,     // Harris tile side 2^HARRIS_TILE (thesis: 128)
-  parameter int PTS_DEPTH   = 128,   // points FIFO words (>= tiles + 2)
-  parameter int CFG_DEPTH   = 4      // frames a settings queue holds (power of two)
+  parameter int BRIEF       = 256,   // BRIEF descriptor bits per point: 0, 128 or 256
+  parameter int PTS_DEPTH   = 512,   // points FIFO words (>= tiles * (1 + BRIEF / 64) + 2)
+  parameter int CFG_DEPTH   = 4,     // frames a settings queue holds (power of two)
+  // active search on the grey level of the remapped visible view (the view SLAM tracks in)
+  parameter int AS_PW       = 11,    // patch width
+  parameter int AS_PH       = 11,    // patch height
+  parameter int AS_NREQ     = 16,    // requests per frame
+  parameter int AS_CAP_AW   = 11,    // capture bytes per request: 2^AS_CAP_AW >= (nx+PW-1)*(ny+PH-1)
+  parameter int AS_POS_AW   = 10     // positions per request: nx*ny <= 2^AS_POS_AW
 ) (
   input  logic        clk,
   input  logic        rst,
@@ -81,14 +91,31 @@ module tarmac_sart_top #(
   input  logic        m_axis_tready,
   output logic        m_axis_tuser,
   output logic        m_axis_tlast,
-  // Harris points, one packet per frame (tarmac_sart_points)
+  // Sobel contour byte of the display (SOBEL register), W x H per frame; position (x, y)
+  // carries the contour of display pixel (x-1, y-1), 0 in row 0 and column 0 (tarmac_sobel)
+  output logic [7:0]  m_cnt_axis_tdata,
+  output logic        m_cnt_axis_tvalid,
+  input  logic        m_cnt_axis_tready,
+  output logic        m_cnt_axis_tuser,
+  output logic        m_cnt_axis_tlast,
+  // active search requests (tarmac_active_search packets, tlast ends a request) for the
+  // visible frame after the set's last request is taken, and one 8-word result per request
+  input  logic [31:0] s_req_axis_tdata,
+  input  logic        s_req_axis_tvalid,
+  output logic        s_req_axis_tready,
+  input  logic        s_req_axis_tlast,
+  output logic [31:0] m_res_axis_tdata,
+  output logic        m_res_axis_tvalid,
+  input  logic        m_res_axis_tready,
+  output logic        m_res_axis_tlast,
+  // Harris points and their BRIEF descriptors, one packet per frame (tarmac_sart_points)
   output logic [63:0] m_pts_axis_tdata,
   output logic        m_pts_axis_tvalid,
   input  logic        m_pts_axis_tready,
   output logic        m_pts_axis_tuser,
   output logic        m_pts_axis_tlast,
   // status (also in the STATUS register)
-  output logic [16:0] status_err,    // sticky flags, bit map in the datasheet
+  output logic [18:0] status_err,    // sticky flags, bit map in the datasheet
   output logic        status_busy    // CLAHE LUT build in progress
 );
   localparam int WW = $clog2(MAX_W + 1);
@@ -99,7 +126,7 @@ module tarmac_sart_top #(
   localparam int TILES_Y = (MAX_H - 2 + HT - 1) / HT;
   localparam int NT      = TILES_X * TILES_Y;
   localparam int TAW     = (NT > 1) ? $clog2(NT) : 1;
-  localparam int EW      = 1 + 32 + WW + HW;
+  localparam int EW      = 1 + 32 + WW + HW + BRIEF;
 
   if (MAX_W > 2046 || MAX_W < 4 || MAX_W % 2 != 0) begin : gen_bad_max_w
     $fatal(1, "tarmac_sart_top: MAX_W must be even within 4..2046 (got %0d)", MAX_W);
@@ -150,16 +177,18 @@ module tarmac_sart_top #(
   localparam int QV_W = WW + HW + 24;       // visible remap
   localparam int QF_W = 2 + 9 + 4 + HW;     // fusion: mode, weight, k4, height
   localparam int QH_W = WW + HW + 32;       // harris: width, height, threshold
+  localparam int QS_W = WW + HW + 8;        // sobel: width, height, threshold
 
   logic            ir_sof_hs;
-  logic [3:0]      q_full;
+  logic [4:0]      q_full;
   logic            qv_empty;
-  logic [3:0]      q_empty;   // [1] is qv_empty; the others are never empty at their core's SOF
+  logic [4:0]      q_empty;   // [1] is qv_empty; the others are never empty at their core's SOF
   logic [QR_W-1:0] qr_out;
   logic [QV_W-1:0] qv_out;
   logic [QF_W-1:0] qf_out;
   logic [QH_W-1:0] qh_out;
-  logic            pop_r, pop_v, pop_f, pop_h;
+  logic [QS_W-1:0] qs_out;
+  logic            pop_r, pop_v, pop_f, pop_h, pop_s;
 
   tarmac_sart_cfg_queue #(.W(QR_W), .DEPTH(CFG_DEPTH)) u_q_remap_ir (
     .clk (clk), .rst (rst), .push (ir_sof_hs),
@@ -180,6 +209,11 @@ module tarmac_sart_top #(
     .clk (clk), .rst (rst), .push (ir_sof_hs),
     .din ({reg_w, reg_h, hwif_out.HARRIS.threshold.value}),
     .pop (pop_h), .dout (qh_out), .empty (q_empty[3]), .full (q_full[3])
+  );
+  tarmac_sart_cfg_queue #(.W(QS_W), .DEPTH(CFG_DEPTH)) u_q_sobel (
+    .clk (clk), .rst (rst), .push (ir_sof_hs),
+    .din ({reg_w, reg_h, hwif_out.SOBEL.threshold.value}),
+    .pop (pop_s), .dout (qs_out), .empty (q_empty[4]), .full (q_full[4])
   );
 
   // ------------------------------------------------------------------ IR chain: CLAHE
@@ -340,8 +374,62 @@ module tarmac_sart_top #(
     .status_err    (remap_vis_err)
   );
 
-  // ------------------------------------------------------------------ fusion -> display
-  logic [2:0] fusion_err;
+  // ------------------------------------------------------------------ visible view: fusion, search
+  logic [25:0] fv_word, av_word;
+  logic        fv_tvalid, fv_tready, av_tvalid, av_tready;
+  logic [15:0] av_ysum;
+  logic        as_err, as_busy;
+
+  tarmac_sart_fork #(.W(26)) u_fork_vis (
+    .clk            (clk),
+    .rst            (rst),
+    .s_axis_tdata   ({rv_tuser, rv_tlast, rv_tdata}),
+    .s_axis_tvalid  (rv_tvalid),
+    .s_axis_tready  (rv_tready),
+    .m0_axis_tdata  (fv_word),
+    .m0_axis_tvalid (fv_tvalid),
+    .m0_axis_tready (fv_tready),
+    .m1_axis_tdata  (av_word),
+    .m1_axis_tvalid (av_tvalid),
+    .m1_axis_tready (av_tready)
+  );
+
+  // grey level (29 B + 150 G + 77 R + 128) >> 8, as the host's SLAM takes it (tarmac.sart.detect.grey)
+  assign av_ysum = 16'(av_word[7:0]) * 16'd77 + 16'(av_word[15:8]) * 16'd150
+                 + 16'(av_word[23:16]) * 16'd29 + 16'd128;
+
+  tarmac_active_search #(
+    .PW     (AS_PW),
+    .PH     (AS_PH),
+    .NREQ   (AS_NREQ),
+    .CAP_AW (AS_CAP_AW),
+    .POS_AW (AS_POS_AW),
+    .XW     (12)
+  ) u_search (
+    .clk           (clk),
+    .rst           (rst),
+    .s_axis_tdata  (av_ysum[15:8]),
+    .s_axis_tvalid (av_tvalid),
+    .s_axis_tready (av_tready),
+    .s_axis_tuser  (av_word[25]),
+    .s_axis_tlast  (av_word[24]),
+    .s_req_tdata   (s_req_axis_tdata),
+    .s_req_tvalid  (s_req_axis_tvalid),
+    .s_req_tready  (s_req_axis_tready),
+    .s_req_tlast   (s_req_axis_tlast),
+    .m_axis_tdata  (m_res_axis_tdata),
+    .m_axis_tvalid (m_res_axis_tvalid),
+    .m_axis_tready (m_res_axis_tready),
+    .m_axis_tlast  (m_res_axis_tlast),
+    .err_clear     (err_clear),
+    .status_err    (as_err),
+    .status_busy   (as_busy)
+  );
+
+  // ------------------------------------------------------------------ fusion -> display, Sobel
+  logic [2:0]  fusion_err;
+  logic [23:0] fu_tdata;
+  logic        fu_tvalid, fu_tready, fu_tuser, fu_tlast;
 
   assign pop_f = fi_tvalid && fi_tready && fi_word[9];
 
@@ -360,19 +448,65 @@ module tarmac_sart_top #(
     .s_ir_axis_tready  (fi_tready),
     .s_ir_axis_tuser   (fi_word[9]),
     .s_ir_axis_tlast   (fi_word[8]),
-    .s_vis_axis_tdata  (rv_tdata),
-    .s_vis_axis_tvalid (rv_tvalid),
-    .s_vis_axis_tready (rv_tready),
-    .s_vis_axis_tuser  (rv_tuser),
-    .s_vis_axis_tlast  (rv_tlast),
-    .m_axis_tdata      (m_axis_tdata),
-    .m_axis_tvalid     (m_axis_tvalid),
-    .m_axis_tready     (m_axis_tready),
-    .m_axis_tuser      (m_axis_tuser),
-    .m_axis_tlast      (m_axis_tlast),
+    .s_vis_axis_tdata  (fv_word[23:0]),
+    .s_vis_axis_tvalid (fv_tvalid),
+    .s_vis_axis_tready (fv_tready),
+    .s_vis_axis_tuser  (fv_word[25]),
+    .s_vis_axis_tlast  (fv_word[24]),
+    .m_axis_tdata      (fu_tdata),
+    .m_axis_tvalid     (fu_tvalid),
+    .m_axis_tready     (fu_tready),
+    .m_axis_tuser      (fu_tuser),
+    .m_axis_tlast      (fu_tlast),
     .err_clear         (err_clear),
     .status_err        (fusion_err)
   );
+
+  logic [25:0] so_word;
+  logic        so_tvalid, so_tready;
+  logic [31:0] so_out;
+  logic        sobel_err;
+
+  tarmac_sart_fork #(.W(26)) u_fork_disp (
+    .clk            (clk),
+    .rst            (rst),
+    .s_axis_tdata   ({fu_tuser, fu_tlast, fu_tdata}),
+    .s_axis_tvalid  (fu_tvalid),
+    .s_axis_tready  (fu_tready),
+    .m0_axis_tdata  ({m_axis_tuser, m_axis_tlast, m_axis_tdata}),
+    .m0_axis_tvalid (m_axis_tvalid),
+    .m0_axis_tready (m_axis_tready),
+    .m1_axis_tdata  (so_word),
+    .m1_axis_tvalid (so_tvalid),
+    .m1_axis_tready (so_tready)
+  );
+
+  assign pop_s = so_tvalid && so_tready && so_word[25];
+
+  tarmac_sobel #(
+    .MAX_W (MAX_W),
+    .MAX_H (MAX_H)
+  ) u_sobel (
+    .clk           (clk),
+    .rst           (rst),
+    .cfg_width     (qs_out[QS_W-1 -: WW]),
+    .cfg_height    (qs_out[8 +: HW]),
+    .cfg_threshold (qs_out[7:0]),
+    .s_axis_tdata  (so_word[23:0]),
+    .s_axis_tvalid (so_tvalid),
+    .s_axis_tready (so_tready),
+    .s_axis_tuser  (so_word[25]),
+    .s_axis_tlast  (so_word[24]),
+    .m_axis_tdata  (so_out),
+    .m_axis_tvalid (m_cnt_axis_tvalid),
+    .m_axis_tready (m_cnt_axis_tready),
+    .m_axis_tuser  (m_cnt_axis_tuser),
+    .m_axis_tlast  (m_cnt_axis_tlast),
+    .err_clear     (err_clear),
+    .err_frame     (sobel_err)
+  );
+  // the contour byte only: the centre's RGB beside it is the display stream's, one line back
+  assign m_cnt_axis_tdata = so_out[31:24];
 
   // ------------------------------------------------------------------ Harris -> points
   logic           h_rd_en;
@@ -391,7 +525,8 @@ module tarmac_sart_top #(
   tarmac_harris #(
     .MAX_W     (MAX_W),
     .MAX_H     (MAX_H),
-    .TILE_LOG2 (HARRIS_TILE)
+    .TILE_LOG2 (HARRIS_TILE),
+    .BRIEF     (BRIEF)
   ) u_harris (
     .clk           (clk),
     .rst           (rst),
@@ -426,6 +561,7 @@ module tarmac_sart_top #(
     .TILES_X (TILES_X),
     .TAW     (TAW),
     .NT      (NT),
+    .DW      (BRIEF / 64),
     .DEPTH   (PTS_DEPTH)
   ) u_points (
     .clk           (clk),
@@ -460,12 +596,15 @@ module tarmac_sart_top #(
     end
   end
 
-  assign status_err  = {vis_cut, pts_err, harris_err, fusion_err, remap_vis_err, remap_ir_err, clahe_err};
+  assign status_err  = {as_err, sobel_err, vis_cut, pts_err, harris_err, fusion_err, remap_vis_err, remap_ir_err, clahe_err};
   assign status_busy = clahe_busy;
 
   always_comb begin
     hwif_in.STATUS.err.next        = status_err[15:0];
     hwif_in.STATUS.vis_cut.next    = status_err[16];
+    hwif_in.STATUS.sobel_err.next  = status_err[17];
+    hwif_in.STATUS.search_err.next = status_err[18];
+    hwif_in.STATUS.search_busy.next = as_busy;
     hwif_in.STATUS.clahe_busy.next = clahe_busy;
     hwif_in.STATUS.lut_valid.next  = clahe_lut_valid;
     hwif_in.FRAMES.frames_in.next  = frames_in_q;
@@ -475,5 +614,5 @@ module tarmac_sart_top #(
   end
 
   // The response stream and the bank's frame tag are not used by the top (see u_harris).
-  wire unused_ok = &{1'b0, h_resp, h_resp_valid, h_resp_user, h_resp_last, h_rd_frame, q_empty[0], q_empty[3:2]};
+  wire unused_ok = &{1'b0, h_resp, h_resp_valid, h_resp_user, h_resp_last, h_rd_frame, q_empty[0], q_empty[4:2], so_out[23:0], av_ysum[7:0]};
 endmodule

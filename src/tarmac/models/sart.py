@@ -7,11 +7,21 @@ Per frame (thesis §5.10, Fig. 5.37):
 * visible (RGB888, R in bits 7:0): ``remap_model`` with the visible table;
 * display: ``fuse_frame`` of the two remapped frames, the IR statistics of the previous frame
   (inlay mode) as ``fuse_sequence`` hands them on;
+* search results (``m_res_axis``): ``tarmac.models.active_search.search_frame`` of the frame's
+  request set on the grey level of the remapped visible frame (``tarmac.sart.detect.grey``,
+  the view SLAM tracks in), the 8-word result packets in request order; a frame without a
+  set gives none;
+* contours (``m_cnt_axis``): the contour byte of ``tarmac.models.sobel.stream_words`` of the
+  display with the SOBEL threshold, as the core emits it (position (x, y) carries display
+  pixel (x-1, y-1)'s contour, 0 in row 0, column 0);
 * points: ``harris.response`` + ``tile_best`` (Algorithm 1, ``TILE_LOG2 = HARRIS_TILE``,
   ``K_BEST = 1``, no NMS) of the remapped IR frame, as the packet ``tarmac_sart_points``
   sends: a header ``tiles_x | tiles_y << 16 | frame << 32`` (frame: published frames since
   reset, from 1) and one word per tile of the frame's grid in raster order,
-  ``R & 0xFFFFFFFF | x << 32 | y << 47 | valid << 62``.
+  ``R & 0xFFFFFFFF | x << 32 | y << 47 | valid << 62``, each followed by ``BRIEF / 64``
+  words of the point's BRIEF descriptor (``tarmac.models.brief.describe`` on the remapped IR
+  frame; bit i = pair i, word k holds bits 64k ... 64k + 63; all 0 where the point is too
+  near the border to have one).
 
 Settings are one :class:`SartSettings` per frame, the values the registers hold when the
 frame's IR start of frame is accepted. The top holds that SOF while CLAHE builds its LUTs,
@@ -32,10 +42,12 @@ from tarmac.models import harris as hm
 from tarmac.models.clahe import ClaheModel
 from tarmac.models.fusion import FusionSettings, fuse_frame, ir_stats
 from tarmac.models.remap import remap_model
+from tarmac.models.sobel import stream_words
 
 #: Parameters of the top (``rtl/sart/tarmac_sart.core``), full size.
 PARAMS = {"MAX_W": 1024, "MAX_H": 768, "CLAHE_TILE": 256, "N_LINES": 256, "HARRIS_TILE": 7,
-          "PTS_DEPTH": 128, "CFG_DEPTH": 4}
+          "BRIEF": 256, "PTS_DEPTH": 512, "CFG_DEPTH": 4, "AS_PW": 11, "AS_PH": 11, "AS_NREQ": 16,
+          "AS_CAP_AW": 11, "AS_POS_AW": 10}
 
 
 @dataclass(frozen=True)
@@ -51,6 +63,7 @@ class SartSettings:
     weight: int = 128
     k4: int = 8
     threshold: int = hm.INT32_MIN
+    sobel: int = 96            # Sobel contour threshold (0: magnitude)
 
     def registers(self, width: int, height: int) -> dict[str, int]:
         """The register words (``{"axil@0x08": word}``) for a frame of this size."""
@@ -59,7 +72,7 @@ class SartSettings:
         return frame_settings(width, height, clip=self.clip, smooth=self.smooth,
                               flat_bins=self.flat_bins, fill_ir=self.fill_ir,
                               fill_vis=self.fill_vis, mode=self.mode, weight=self.weight,
-                              k4=self.k4, threshold=self.threshold)
+                              k4=self.k4, threshold=self.threshold, sobel=self.sobel)
 
 
 def header_word(tiles_x: int, tiles_y: int, frame: int) -> int:
@@ -70,17 +83,37 @@ def point_word(valid: bool, response: int, x: int, y: int) -> int:
     return (int(response) & 0xFFFFFFFF) | int(x) << 32 | int(y) << 47 | int(bool(valid)) << 62
 
 
-def decode_points(beats: np.ndarray) -> list[dict]:
-    """A points packet (n×3 data, tuser, tlast) -> valid points ``{"x","y","response","tile"}``."""
+def decode_points(beats: np.ndarray, brief: int = PARAMS["BRIEF"]) -> list[dict]:
+    """A points packet (n×3 data, tuser, tlast) of a build with ``BRIEF`` bits -> valid points
+    ``{"x","y","response","tile","descriptor"}`` (descriptor: an int, bit i = pair i)."""
     b = np.asarray(beats, dtype=np.int64)
+    step = 1 + int(brief) // 64
+    words = [int(w) & (2**64 - 1) for w in b[1:, 0].tolist()]
+    if len(words) % step:
+        raise TarmacError(f"a points packet of {len(words)} words after its header is not whole "
+                          f"tiles of {step} words (BRIEF = {brief})")
     out = []
-    for k, w in enumerate(b[1:, 0].tolist()):
+    for k in range(len(words) // step):
+        w = words[k * step]
         r = w & 0xFFFFFFFF
         r = r - (1 << 32) if r >= 1 << 31 else r
         if (w >> 62) & 1:
+            d = sum(v << (64 * j) for j, v in enumerate(words[k * step + 1:(k + 1) * step]))
             out.append({"x": (w >> 32) & 0x7FFF, "y": (w >> 47) & 0x7FFF, "response": r,
-                        "tile": k})
+                        "tile": k, "descriptor": d})
     return out
+
+
+def descriptor_words(img: np.ndarray, tp: hm.TilePoints, brief: int) -> np.ndarray:
+    """Per bank entry the ``brief / 64`` descriptor words of its point (uint64, E × brief/64)."""
+    from tarmac.models import brief as bm  # noqa: PLC0415
+
+    n = int(brief) // 64
+    if n == 0:
+        return np.zeros((len(tp.x), 0), np.uint64)
+    desc, ok = bm.describe(img, tp.x, tp.y, int(brief))
+    desc[~ok] = 0
+    return np.ascontiguousarray(desc).view("<u8").reshape(len(tp.x), n)
 
 
 @dataclass
@@ -90,6 +123,8 @@ class SartFrame:
     ir8: np.ndarray       # CLAHE output
     ir_reg: np.ndarray    # remapped IR (fusion and Harris input)
     vis_reg: np.ndarray   # remapped visible
+    contour: np.ndarray   # H×W uint8 contour stream (m_cnt_axis)
+    results: np.ndarray   # n×3 int64 beats (data, 0, tlast) of the search results (m_res_axis)
 
 
 @dataclass
@@ -115,8 +150,10 @@ class SartModel:
             raise TarmacError(f"IR table {self.ir_table.shape} and visible table "
                               f"{self.vis_table.shape} differ: both cameras share one frame size")
 
-    def frame(self, ir16: np.ndarray, vis_rgb: np.ndarray, s: SartSettings = SartSettings()) -> SartFrame:
-        """One frame pair through the model (IR uint16 H×W, visible uint8 H×W×3 RGB)."""
+    def frame(self, ir16: np.ndarray, vis_rgb: np.ndarray, s: SartSettings = SartSettings(),
+              requests=None) -> SartFrame:
+        """One frame pair through the model (IR uint16 H×W, visible uint8 H×W×3 RGB), with the
+        active search request set (``tarmac.models.active_search.Request`` list) of the frame."""
         p = self.params
         ir16 = np.asarray(ir16)
         vis = np.asarray(vis_rgb)
@@ -134,15 +171,37 @@ class SartModel:
         fv = [(s.fill_vis >> (8 * c)) & 0xFF for c in range(3)]
         vis_reg = remap_model(vis, self.vis_table, n_lines=p["N_LINES"], fill=fv)
         display = fuse_frame(ir_reg, vis_reg, FusionSettings(s.mode, s.weight, s.k4), self._stats)
+        contour = (stream_words(display, s.sobel) >> 24).astype(np.uint8)
+        results = self.search(vis_reg, requests or [])
         self._stats = ir_stats(ir_reg)
         self._published += 1
         tp = hm.tile_best(hm.response(ir_reg), p["HARRIS_TILE"], p["MAX_W"], s.threshold)
         rows, cols = tp.grid
+        dw = descriptor_words(ir_reg, tp, p["BRIEF"])
         words = [header_word(cols, rows, self._published)]
-        words += [point_word(tp.valid[e], tp.response[e], tp.x[e], tp.y[e]) for e in tp.in_frame()]
+        for e in tp.in_frame():
+            words.append(point_word(tp.valid[e], tp.response[e], tp.x[e], tp.y[e]))
+            words += [int(v) for v in dw[e]]
         n = len(words)
         beats = np.zeros((n, 3), dtype=np.int64)
-        beats[:, 0] = words
+        beats[:, 0] = [v - (1 << 64) if v >= 1 << 63 else v for v in words]  # the same 64 bits
         beats[0, 1] = 1
         beats[-1, 2] = 1
-        return SartFrame(display, beats, ir8, ir_reg, vis_reg)
+        return SartFrame(display, beats, ir8, ir_reg, vis_reg, contour, results)
+
+    def search(self, vis_reg: np.ndarray, requests) -> np.ndarray:
+        """The result beats of one request set on a remapped visible frame."""
+        from tarmac.models import active_search as am  # noqa: PLC0415
+        from tarmac.sart.detect import grey  # noqa: PLC0415
+
+        p = self.params
+        g = grey(vis_reg)
+        for r in requests:
+            am.check_request(r, g.shape, p["AS_PW"], p["AS_PH"], 1 << p["AS_CAP_AW"], 1 << p["AS_POS_AW"])
+        if len(requests) > p["AS_NREQ"]:
+            raise TarmacError(f"{len(requests)} requests, the top takes {p['AS_NREQ']} per frame")
+        words = [w for r in am.search_frame(g, requests) for w in am.result_words(r)]
+        beats = np.zeros((len(words), 3), np.int64)
+        beats[:, 0] = words
+        beats[am.RESULT_WORDS - 1::am.RESULT_WORDS, 2] = 1
+        return beats
