@@ -126,6 +126,58 @@ module tarmac_remap_banks #(
 
   assign ram_addr = adv ? q3_addr : q4_addr;
 
+`ifdef TARMAC_FAST_FLAT_BANKS
+  // Fast-path simulation only (tarmac.sart.host sets this define; synthesis and every other
+  // simulation build the sub-RAMs below). Each bank is one RAM of DEPTH words read at the
+  // full address, with the same q4 -> q5 -> q6 -> q7 stages: the same q7_d as the sub-RAMs,
+  // cycle for cycle. The sub-RAM selected by q5_sel/q6_sel is the one the full address
+  // names, its latch read that address, and a colliding write poisons it exactly when the
+  // full addresses are equal (wc_en_q of that sub-RAM and the same low address). What it
+  // saves: the 32 sub-RAMs per bank of a full-size build are 256 RAM reads, collision checks
+  // and write decodes per clock that Verilator evaluates whether or not they are selected.
+  for (genvar k = 0; k < 4; k++) begin : gen_bank
+    logic              wf_en_q;
+    logic [AW-1:0]     wf_addr_q;
+    logic [DATA_W-1:0] q5_w, q6_w;
+
+    always_ff @(posedge clk) begin
+      if (rst) begin
+        wf_en_q <= 1'b0;
+      end else begin
+        wf_en_q <= wr_en_q[k];
+      end
+    end
+    always_ff @(posedge clk) begin
+      wf_addr_q <= wr_addr_q;
+    end
+
+    tarmac_sdp_ram_oreg #(
+      .DATA_W (DATA_W),
+      .DEPTH  (DEPTH),
+      .ADDR_W (AW)
+    ) u_ram (
+      .clk     (clk),
+      .wr_en   (wf_en_q),
+      .wr_addr (wf_addr_q),
+      .wr_data (wc_data_q),
+      .rd_en   (1'b1),
+      .rd_addr (ram_addr[k]),
+      .out_en  (adv),
+      .rd_data (q5_w)
+    );
+
+    always_ff @(posedge clk) begin
+      if (adv) begin
+        q6_w    <= q5_w;
+        q7_d[k] <= q6_w;
+      end
+    end
+  end
+  /* verilator lint_off UNUSEDSIGNAL */
+  logic unused_flat;
+  assign unused_flat = ^wc_addr_q;
+  /* verilator lint_on UNUSEDSIGNAL */
+`else
   for (genvar k = 0; k < 4; k++) begin : gen_bank
     logic [NSUB*DATA_W-1:0] q5_sub;     // flat: Yosys cannot size packed arrays declared here
     logic [NGRP*DATA_W-1:0] q6_grp;
@@ -184,5 +236,7 @@ module tarmac_remap_banks #(
       end
     end
   end
+
+`endif
 
 endmodule

@@ -11,23 +11,26 @@ from tarmac.models.sart import SartModel, SartSettings
 from tarmac.sart.host import SartHost
 
 
-def _frames(n, seed=3):
-    h, w = 48, 64
+def _frames(n, seed=3, h=48, w=64, n_lines=16):
     rng = np.random.default_rng(seed)
     mx, my = np.meshgrid(np.arange(w, dtype=np.float32) * 0.98 + 0.3, np.arange(h, dtype=np.float32) * 0.97 + 0.5)
-    t, _ = encode_maps(mx, my, n_lines=16)
+    t, _ = encode_maps(mx, my, n_lines=n_lines)
     irs = [(rng.integers(0, 4000, (h, w)) + 3000 * k).astype(np.uint16) for k in range(n)]
     viss = [rng.integers(0, 256, (h, w, 3), dtype=np.uint8) for _ in range(n)]
     return irs, viss, t
 
 
-@pytest.mark.slow  # its own Verilator build (about 80 s)
-@pytest.mark.parametrize("stall", [0, 300])
-def test_fast_path_matches_model(stall):
-    irs, viss, t = _frames(4)
+@pytest.mark.slow  # its own Verilator build (about 80 s; qxga about 3 min)
+@pytest.mark.parametrize("config,stall", [("small", 0), ("small", 300), ("qxga", 300)])
+def test_fast_path_matches_model(config, stall):
+    # qxga: 256x192 with 64-line remaps, two sub-RAMs per line-buffer bank, so the fast
+    # path's one-RAM banks (TARMAC_FAST_FLAT_BANKS) stand in for a multiplexed bank here
+    # under stalls (the small build's banks are one sub-RAM each)
+    size = {"small": (48, 64, 16), "qxga": (192, 256, 64)}[config]
+    irs, viss, t = _frames(4, h=size[0], w=size[1], n_lines=size[2])
     sets = [SartSettings(mode="max"), SartSettings(mode="hsv", fill_ir=9, threshold=1000),
             SartSettings(mode="ycbcr", weight=200, smooth=2), SartSettings(mode="inlay", k4=2)]
-    host = SartHost("small")
+    host = SartHost(config)
     m = SartModel(t, t, {k: int(v) for k, v in host.parameters.items()})
     want = [m.frame(a, b, s) for a, b, s in zip(irs, viss, sets)]
     r = host.run(irs, viss, t, t, sets, stall_permille=stall, seed=2, taps=True)
