@@ -35,11 +35,18 @@ TAPS = Path(__file__).parent / "fast" / "taps.vlt"
 #: TARMAC_FAST_FLAT_BANKS: each remap line-buffer bank as one RAM instead of its sub-RAMs
 #: (rtl/remap/tarmac_remap_banks.sv: the same q7_d cycle for cycle; 2.4x fewer CPU seconds
 #: per full-size frame, docs/cores/sart.md "Fast path"). Every other build keeps the sub-RAMs.
-BUILD_FLAGS = ("--cc", "--exe", "--build", "-O3", "--x-assign", "fast", "--x-initial", "fast",
+BUILD_FLAGS = ("--cc", "--exe", "-O3", "--x-assign", "fast", "--x-initial", "fast",
                "-DTARMAC_FAST_FLAT_BANKS",
                "-Wno-fatal", "-Wno-lint", "-Wno-style",
-               "-CFLAGS", "-march=native", "-MAKEFLAGS", "OPT_FAST=-O3",
-               "-MAKEFLAGS", "CFG_CXXFLAGS_PCH_I=-include")
+               "-CFLAGS", "-march=native")
+#: The C++ build (make on Verilator's output). With ``pgo`` (the default) it is compiled
+#: twice, GCC profile-guided: once instrumented, run on one synthetic frame of the build's
+#: size (:meth:`SartHost._train`), then again with that profile (hot code laid out together:
+#: the clocked block is larger than the instruction cache).
+MAKE_VARS = ("CFG_CXXFLAGS_PCH_I=-include",)
+OPT = "-O3"
+PGO_GEN = ("OPT_FAST=-O3 -fprofile-generate -fprofile-update=single", "LDFLAGS=-fprofile-generate")
+PGO_USE = ("OPT_FAST=-O3 -fprofile-use -fprofile-correction -Wno-missing-profile",)
 
 
 @dataclass
@@ -69,9 +76,10 @@ class FastResult:
 class SartHost:
     """One build of the top (a ``test_<config>`` of ``rtl/sart/tarmac_sart.core`` or parameters)."""
 
-    def __init__(self, config: str | dict = "xga", *, jobs: int = 2) -> None:
+    def __init__(self, config: str | dict = "xga", *, jobs: int = 2, pgo: bool = True) -> None:
         self.toplevel, self.sources, self.parameters = core_spec("sart", config)
         self.jobs = int(jobs)
+        self.pgo = bool(pgo)
         self._exe: Path | None = None
 
     def _hash(self) -> str:
@@ -79,8 +87,31 @@ class SartHost:
         for p in [*self.sources, HARNESS, TAPS]:
             h.update(Path(p).read_bytes())
         h.update(repr(sorted(self.parameters.items())).encode())
-        h.update(" ".join(BUILD_FLAGS).encode())
+        h.update(" ".join([*BUILD_FLAGS, *MAKE_VARS, OPT, *(PGO_GEN + PGO_USE if self.pgo else ())]).encode())
         return h.hexdigest()[:16]
+
+    def _make(self, obj: Path, *variables: str) -> None:
+        for f in [*obj.glob("*.o"), *obj.glob("*.a")]:
+            f.unlink()
+        proc = subprocess.run(["make", "-C", str(obj), "-f", f"V{self.toplevel}.mk", "-j", str(self.jobs),
+                               *MAKE_VARS, *variables], capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise TarmacError(f"fast-path build failed:\n{(proc.stdout + proc.stderr)[-3000:]}")
+
+    def _train(self) -> None:
+        """One synthetic frame of the build's size through the instrumented harness: a
+        textured IR frame, a random visible one, a slightly scaled and shifted remap."""
+        from tarmac.models.remap import encode_maps
+
+        w, h = int(self.parameters["MAX_W"]), int(self.parameters["MAX_H"])
+        rng = np.random.default_rng(1)
+        yy, xx = np.mgrid[0:h, 0:w]
+        ir = (8000 + 20 * xx + 10 * yy + rng.integers(0, 3000, (h, w))).astype(np.uint16)
+        vis = rng.integers(0, 256, (h, w, 3), dtype=np.uint8)
+        mx = (xx * 0.98 + 0.3).astype(np.float32)
+        my = (yy * 0.97 + 0.5).astype(np.float32)
+        t, _ = encode_maps(mx, my, n_lines=int(self.parameters["N_LINES"]))
+        self.run([ir], [vis], t, t)
 
     def build(self) -> Path:
         """Compile (once per hash) and return the harness executable."""
@@ -91,13 +122,28 @@ class SartHost:
         if not exe.exists():
             setup_verilator()
             out.mkdir(parents=True, exist_ok=True)
-            cmd = ["verilator", *BUILD_FLAGS, "--top-module", self.toplevel, "--Mdir", str(out / "obj"),
-                   "-o", str(exe), "-j", str(self.jobs)]
+            obj = out / "obj"
+            tmp = out / "sart_fast.tmp"
+            cmd = ["verilator", *BUILD_FLAGS, "--top-module", self.toplevel, "--Mdir", str(obj),
+                   "-o", str(tmp)]
             cmd += [f"-G{k}={v}" for k, v in self.parameters.items()]
             cmd += [str(TAPS)] + [str(s) for s in self.sources] + [str(HARNESS)]
             proc = subprocess.run(cmd, capture_output=True, text=True)
-            if proc.returncode != 0 or not exe.exists():
+            if proc.returncode != 0:
                 raise TarmacError(f"fast-path build failed:\n{(proc.stdout + proc.stderr)[-3000:]}")
+            if self.pgo:
+                for f in obj.glob("*.gcda"):
+                    f.unlink()
+                self._make(obj, *PGO_GEN)
+                self._exe = tmp
+                try:
+                    self._train()
+                finally:
+                    self._exe = None
+                self._make(obj, *PGO_USE)
+            else:
+                self._make(obj, f"OPT_FAST={OPT}")
+            tmp.replace(exe)
         self._exe = exe
         return exe
 
