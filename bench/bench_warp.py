@@ -7,11 +7,16 @@ zoom, and a bird's-eye keystone of a 30° pitch):
 
 * ``cv2.warpPerspective`` INTER_LINEAR, BORDER_CONSTANT (OpenCV's fixed-point bilinear path,
   1/32 px interpolation table);
-* ``warp_model`` (Numba, bit-exact with the RTL): the coordinate generator (``warp_words``,
-  exact float64 over whole rows so that its loops vectorise) then the remap back end
-  (``remap_model``), timed whole and split into the two stages; and the generator's
-  pixel-by-pixel integer reference kernel (``warp_words_reference``, the former model) for
-  comparison.
+* ``warp_model`` (Numba, bit-exact with the RTL): one pass per row, the generator's source
+  points (exact float64 over the row so that the loops vectorise; when ``D`` is constant
+  along the row — affine maps, pure pitch tilts — its reciprocal once per row) straight
+  into remap's fill tests, gather and bilinear sum, no table of words; for comparison the
+  two stages apart, as the RTL tests use them (``warp_words``: the generator's words;
+  ``remap_model``: the back end on those words) and the generator's pixel-by-pixel integer
+  reference kernel (``warp_words_reference``).
+
+The third homography (a 5 % perspective term along both axes) has its horizon oblique to the
+rows, so ``D`` changes along every row: the model's general path.
 
 OpenCV is limited to one thread (``cv2.setNumThreads(1)``) since the model is single threaded;
 each figure is the median of ``--repeats`` calls after a warm-up, the peers' calls interleaved.
@@ -56,8 +61,12 @@ def main():
     rows, source = [], ""
     for w, h in SIZES:
         mono, rgb, source = frames(w, h)
-        hs = {"rotation 5°": rotation_about(((w - 1) / 2, (h - 1) / 2), np.radians(5), 1.05),
-              "bird's eye 30°": tilt((w, h), np.radians(-30), f=w)}
+        c = ((w - 1) / 2, (h - 1) / 2)
+        hs = {"rotation 5°": rotation_about(c, np.radians(5), 1.05),
+              "bird's eye 30°": tilt((w, h), np.radians(-30), f=w),
+              # a horizon not parallel to the rows (D varies along each row: the general path)
+              "perspective, rolled": rotation_about(c, np.radians(5), 1.05)
+              @ np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.3 / w, 0.15 / h, 1.0]])}
         for hname, H in hs.items():
             co = quantize(H, (w, h))
             words = warp_words(co)

@@ -197,3 +197,36 @@ def test_vectorised_generator_equals_integer_reference():
         np.testing.assert_array_equal(wm.warp_words(co), want)
         inside += int((want != FILL_WORD).sum())
     assert inside > len(cos) * size[0] * size[1] // 4
+
+
+def test_fused_kernel_on_raw_coefficients():
+    """warp_model == remap_model(frame, integer reference words) over coefficients anywhere in
+    the register ranges, half of them with d0 = 0 (D constant along each row: the fused
+    kernel's once-per-row reciprocal) and half not: D <= 0 rows, overflow, every bit length of
+    D, sources beyond a small cache's reach."""
+    rng = np.random.default_rng(11)
+    size = (97, 43)
+    img = rng.integers(0, 256, (size[1], size[0], 3), dtype=np.uint8)
+    cos = []
+    for k in range(34):
+        base = wm.quantize(g.random_homography(KINDS[k % len(KINDS)], size, rng), size)
+        n = (base.n >> k) + rng.integers(-3, 4, (2, 3))
+        d = (base.d >> k) + rng.integers(-3, 4, 3)
+        n2 = rng.integers(-(1 << 35), 1 << 35, (2, 3))
+        n2[:, 2] = rng.integers(-(1 << 44), 1 << 44, 2)
+        d2 = rng.integers(-(1 << 27), 1 << 27, 3)
+        d2[2] = rng.integers(-(1 << 20), 1 << 37)
+        for dd in (d, d2):
+            if k % 2:
+                dd[0] = 0
+        cos += [wm.WarpCoefficients(n, d, size, size), wm.WarpCoefficients(n2, d2, size, size)]
+    kept = 0
+    for i, co in enumerate(cos):
+        frame = img if i % 3 else np.ascontiguousarray(img[..., 1])
+        words = wm.warp_words_reference(co)
+        out, flags = wm.warp_model(frame, co, n_lines=16, fill=(5, 6, 7) if frame.ndim == 3 else 9, return_flags=True)
+        ref, rflags = remap_model(frame, words, n_lines=16, fill=(5, 6, 7) if frame.ndim == 3 else 9, return_flags=True)
+        np.testing.assert_array_equal(out, ref)
+        assert flags == rflags
+        kept += int((words != FILL_WORD).sum())
+    assert kept > len(cos) * size[0] * size[1] // 4

@@ -48,8 +48,8 @@ from numba import njit
 from tarmac.errors import TarmacError
 from tarmac.models.remap import FILL_WORD, reach
 # The remap back end's row kernels: the fused warp kernel runs exactly remap_model's
-# arithmetic on each row of generated words.
-from tarmac.models.remap import _decode_row, _interpolate_row, _plane_quads  # noqa: PLC2701
+# arithmetic on each row of source points.
+from tarmac.models.remap import _interpolate_row, _plane_quads  # noqa: PLC2701
 
 #: Fraction bits of the numerator coefficients (rows 0, 1 of M) and of the denominator (row 2).
 FN, FD = 28, 36
@@ -277,30 +277,136 @@ def _words_int(n, d, w, h, ws, hs, seed, out):
 
 
 @njit(cache=True, nogil=True, boundscheck=False)
-def _warp_planes(planes, n, d, ws, hs, seedf, xs, fb, ib, outs, reach_up, reach_down, fill, out_w, out_h):
-    # The generator and the remap back end fused row by row (same kernels as remap_model,
-    # so the result is remap_model(frame, warp_words(...)) by construction): a row of words
-    # never leaves the L1 cache. Returns (reach count, first reach index). Every word of the
-    # streamed frame is generated and decoded (the reach flags count them all), but only the
-    # out_w x out_h pixels the model returns are interpolated (outs is garbage elsewhere).
+def _scale_row(n, d, y, w, seed, seedf, xs, fb):
+    """Steps 1-4 of output row ``y`` in float64 over the row (exact, as :func:`_word_row`):
+    ``fb[0], fb[1]`` = X, Y; ``fb[3]`` = 2^(18−B) (0 where D ≤ 0), ``fb[4]`` = R.
+
+    When ``d0 = 0`` (affine maps, and every homography whose horizon is parallel to the rows,
+    e.g. a pure pitch tilt) ``D`` is constant along the row: its normalisation, seed and
+    Newton step are then done once, in integers, for the whole row."""
+    Xb, Yb, Db, Pb, Rb = fb[0], fb[1], fb[2], fb[3], fb[4]
+    X0 = float(n[0, 1] * y + n[0, 2])
+    Y0 = float(n[1, 1] * y + n[1, 2])
+    Dy = d[1] * y + d[2]
+    a, c, e = float(n[0, 0]), float(n[1, 0]), float(d[0])
+    for x in range(w):  # step 1
+        Xb[x] = X0 + xs[x] * a
+        Yb[x] = Y0 + xs[x] * c
+    if d[0] == 0:
+        inv, r = 0.0, 0.0
+        if Dy > 0:
+            b = _bitlength_from(Dy, 1)
+            sh = b - 1
+            dm = (Dy << 23) >> sh
+            r0 = seed[(dm >> 13) & 1023]
+            dl = ((np.int64(1) << 37) - dm * r0) >> 10
+            r = float((r0 << 10) + ((r0 * dl) >> 17))
+            inv = 2.0 ** (18 - b)
+        for x in range(w):
+            Pb[x] = inv
+            Rb[x] = r
+    else:
+        D0 = float(Dy)
+        for x in range(w):
+            Db[x] = D0 + xs[x] * e
+        Di = Db.view(np.int64)
+        Pi = Pb.view(np.int64)
+        for x in range(w):  # 2^(18-B) from D's exponent field (B + 1022)
+            Pi[x] = (np.int64(2063) << 52) - (Di[x] & np.int64(0x7FF0000000000000))
+        for x in range(w):  # D <= 0 -> scale 0 (no source)
+            Pb[x] = Pb[x] if Db[x] > 0.0 else 0.0
+        for x in range(w):
+            Db[x] = np.floor(Db[x] * Pb[x] * 64.0)
+        for x in range(w):
+            Rb[x] = seedf[np.int32(Db[x] * (1.0 / 8192.0)) & np.int32(1023)]
+        for x in range(w):
+            r0 = Rb[x]
+            dl = np.floor((137438953472.0 - Db[x] * r0) * (1.0 / 1024.0))
+            Rb[x] = r0 * 1024.0 + np.floor(r0 * dl * (1.0 / 131072.0))
+@njit(cache=True, nogil=True, boundscheck=False)
+def _source_row(n, d, y, w, seed, seedf, xs, fb):
+    """Steps 1-5 of output row ``y``: leaves ``fb[0][x] = wx``, ``fb[1][x] = wy`` (1/64 px, as
+    floats) and ``fb[2][x] < 2^22`` exactly where ``D > 0`` and ``−2^22 ≤ Xn, Yn < 2^22``."""
+    _scale_row(n, d, y, w, seed, seedf, xs, fb)
+    Xb, Yb, Db, Pb, Rb = fb[0], fb[1], fb[2], fb[3], fb[4]
+    for x in range(w):  # steps 3, 5
+        inv = Pb[x]
+        xc = np.minimum(np.maximum(np.floor(Xb[x] * inv), -4194305.0), 4194304.0)
+        yc = np.minimum(np.maximum(np.floor(Yb[x] * inv), -4194305.0), 4194304.0)
+        r = Rb[x]
+        Xb[x] = np.floor((xc * r + 67108864.0) * (1.0 / 134217728.0))
+        Yb[x] = np.floor((yc * r + 67108864.0) * (1.0 / 134217728.0))
+        Db[x] = np.maximum(np.abs(xc + 0.5), np.abs(yc + 0.5)) + 4194304.0 * (inv == 0.0)
+
+
+@njit(cache=True, nogil=True, boundscheck=False)
+def _decode_source_row(n, d, y, w, h, ws, hs, up, span, seed, seedf, xs, fb, idx, frac):
+    """Steps 1-6 of output row ``y`` (:func:`_scale_row`, then step 5 as in
+    :func:`_source_row`) and remap's ``_decode_row`` (fill tests, reach, border rule) in one
+    loop, without packing and unpacking the word: ``idx[x]`` = ``y0·w + x0`` or −1 (fill),
+    ``frac[x] = fx << 6 | fy``. Returns how many words are beyond the reach (a filled word's
+    ``dy`` is 0: never beyond it)."""
+    _scale_row(n, d, y, w, seed, seedf, xs, fb)
+    Xb, Yb, Pb, Rb = fb[0], fb[1], fb[3], fb[4]
+    xmax = np.int32(64 * (ws - 1))
+    ymax = np.int32(64 * (hs - 1))
+    wm1 = np.int32(w - 1)
+    hm1 = np.int32(h - 1)
+    yi = np.int32(y)
+    k = np.int32(0)
+    for x in range(w):
+        inv = Pb[x]
+        xc = np.minimum(np.maximum(np.floor(Xb[x] * inv), -4194305.0), 4194304.0)
+        yc = np.minimum(np.maximum(np.floor(Yb[x] * inv), -4194305.0), 4194304.0)
+        r = Rb[x]
+        wx = np.int32(np.floor((xc * r + 67108864.0) * (1.0 / 134217728.0)))
+        wy = np.int32(np.floor((yc * r + 67108864.0) * (1.0 / 134217728.0)))
+        ok = (np.maximum(np.abs(xc + 0.5), np.abs(yc + 0.5)) < 4194304.0) & (inv != 0.0)
+        inside = ok & (wx >= 0) & (wx <= xmax) & (wy >= 0) & (wy <= ymax)
+        y0 = wy >> np.int32(6)
+        x0 = wx >> np.int32(6)
+        # dy = y0 − y needs no s9 clamp here: a clamped dy is beyond every reach anyway
+        in_reach = np.uint32(y0 - yi + up) <= span
+        k += np.int32(inside & (not in_reach))
+        fx = np.uint32(0) if x0 >= wm1 else np.uint32(wx & np.int32(63))
+        fy = np.uint32(0) if y0 >= hm1 else np.uint32(wy & np.int32(63))
+        idx[x] = (y0 * np.int32(w) + x0) if (inside & in_reach) else np.int32(-1)
+        frac[x] = (fx << np.uint32(6)) | fy
+    return k
+
+
+@njit(cache=True, nogil=True, boundscheck=False)
+def _warp_planes(planes, n, d, ws, hs, seed, seedf, xs, fb, outs, reach_up, reach_down, fill, out_w, out_h):
+    """The generator and the remap back end fused row by row, without the words: each row's
+    source points (:func:`_source_row`) go through remap's fill tests, border rule, gather and
+    bilinear sum (``_interpolate_row``, the kernels of ``remap_model``) while they are in the
+    L1 cache. Every word of the streamed frame is generated and tested (the reach flags count
+    them all), only the out_w × out_h pixels kept are interpolated (``outs`` is garbage
+    elsewhere). Returns (reach count, first reach index)."""
     h, w = planes[0].shape
+    up = np.int32(reach_up)
     span = np.uint32(reach_up + reach_down)
     q = _plane_quads(planes)
-    words = np.empty(w, np.uint32)
     idx = np.empty(w, np.int32)
     frac = np.empty(w, np.uint32)
     g = np.empty(w, np.uint32)
     count, first = 0, -1
     for y in range(h):
-        _word_row(n, d, y, w, np.int32(64 * (ws - 1)), np.int32(64 * (hs - 1)), seedf, xs, fb, ib, words)
-        k = _decode_row(words, y, w, h, w, reach_up, span, idx, frac)
-        if k and first < 0:
-            for x in range(w):
-                dy = np.int32(((words[x] >> np.uint32(12)) & np.uint32(0x1FF)) ^ np.uint32(0x100)) - np.int32(0x100)
-                if np.uint32(dy + np.int32(reach_up)) > span:
-                    first = y * w + x
-                    break
-        count += k
+        k = _decode_source_row(n, d, y, w, h, ws, hs, up, span, seed, seedf, xs, fb, idx, frac)
+        if k:
+            count += k
+            if first < 0:
+                # the first word beyond the reach: the row's source points again (rare)
+                _source_row(n, d, y, w, seed, seedf, xs, fb)
+                ymin = y - reach_up
+                for x in range(w):
+                    if idx[x] < 0:
+                        wx = np.int32(fb[0][x])
+                        wy = np.int32(fb[1][x])
+                        if ((fb[2][x] < 4194304.0) and wx >= 0 and wx <= 64 * (ws - 1) and wy >= 0
+                                and wy <= 64 * (hs - 1) and np.uint32((wy >> 6) - ymin) > span):
+                            first = y * w + x
+                            break
         if y < out_h:
             _interpolate_row(q, idx, frac, g, fill, outs, y, out_w)
     return count, first
@@ -443,7 +549,8 @@ def warp_model(frame, h_src_to_out, *, size=None, n_lines: int = 256, fill=0, re
     outs = tuple(np.empty((fh, fw), np.uint8) for _ in planes)
     b = _RowBuffers(fw)
     count, first = _warp_planes(planes, np.ascontiguousarray(coefs.n), np.ascontiguousarray(coefs.d), src[0], src[1],
-                                SEED_F, b.xs, b.f, b.i, outs, up, down, np.ascontiguousarray(fill_arr, dtype=np.uint8), out_w, out_h)
+                                SEED, SEED_F, b.xs, b.f, outs, up, down, np.ascontiguousarray(fill_arr, dtype=np.uint8),
+                                out_w, out_h)
     outs = tuple(o[:out_h, :out_w] for o in outs)
     out = np.ascontiguousarray(outs[0]) if nc == 1 else cv2.merge(outs)
     flags = {"reach_error": bool(count > 0), "reach_pixels": int(count),
