@@ -63,7 +63,9 @@ module tarmac_remap_writer #(
   // with every beat (only the SOF beat's copy is used), clamped on the way in (a size outside
   // 1..MAX becomes the nearest valid one), so a frame waiting in the slice keeps its own
   // settings whatever cfg_* does meanwhile.
-  localparam int BW = WW + HW + DATA_W + 2 + DATA_W;  // {w, h, fill, tuser, tlast, data}
+  // With them go four flags, w == 1, w == 2, h == 1, h == 2, so the row-end tests below start
+  // from flip-flops.
+  localparam int BW = WW + HW + 4 + DATA_W + 2 + DATA_W;  // {w, h, flags, fill, tuser, tlast, data}
 
   logic [WW-1:0]     cap_w;
   logic [HW-1:0]     cap_h;
@@ -75,6 +77,7 @@ module tarmac_remap_writer #(
   logic [WW-1:0]     sof_w;      // settings of the frame whose SOF is at the slice output
   logic [HW-1:0]     sof_h;
   logic [DATA_W-1:0] sof_fill;
+  logic              sof_w1, sof_w2, sof_h1, sof_h2;   // sof_w == 1, == 2, sof_h == 1, == 2
 
   assign cap_w = (cfg_width == '0) ? WW'(1) : (cfg_width > WW'(MAX_W)) ? WW'(MAX_W) : cfg_width;
   assign cap_h = (cfg_height == '0) ? HW'(1) : (cfg_height > HW'(MAX_H)) ? HW'(MAX_H) : cfg_height;
@@ -84,7 +87,8 @@ module tarmac_remap_writer #(
   ) u_in_skid (
     .clk           (clk),
     .rst           (rst),
-    .s_axis_tdata  ({cap_w, cap_h, cfg_fill, s_axis_tuser, s_axis_tlast, s_axis_tdata}),
+    .s_axis_tdata  ({cap_w, cap_h, cap_w == WW'(1), cap_w == WW'(2), cap_h == HW'(1),
+                     cap_h == HW'(2), cfg_fill, s_axis_tuser, s_axis_tlast, s_axis_tdata}),
     .s_axis_tvalid (s_axis_tvalid),
     .s_axis_tready (s_axis_tready),
     .m_axis_tdata  (in_beat),
@@ -92,7 +96,7 @@ module tarmac_remap_writer #(
     .m_axis_tready (in_take)
   );
 
-  assign {sof_w, sof_h, sof_fill, in_user, in_last, in_data} = in_beat;
+  assign {sof_w, sof_h, sof_w1, sof_w2, sof_h1, sof_h2, sof_fill, in_user, in_last, in_data} = in_beat;
 
   logic [GW-1:0]     rows_done_q;            // input rows complete (global count)
   logic              in_run_q, in_run_d;     // inside a frame (after its SOF)
@@ -100,6 +104,9 @@ module tarmac_remap_writer #(
   logic [WW-1:0]     in_left_q, in_left_d;   // columns after it in the line (W - 1 - x)
   logic [HW-1:0]     in_rows_q, in_rows_d;   // rows after the current one (H - 1 - y)
   logic [WW-1:0]     in_wm1_q, in_wm1_d;     // W - 1 of the frame being written
+  // in_left_q == 0, in_rows_q == 0, in_wm1_q == 0 as registers, kept with them (the compares
+  // after the take decision were the warp core's ECP5 critical path: in_ptr_q -> in_rows_q)
+  logic              left0_q, left0_d, rows0_q, rows0_d, wm1z_q, wm1z_d;
   logic [GW-1:0]     in_end_q, in_end_d;     // global index one past its last row
   logic [GW-1:0]     rows_done_d;
   logic              drop_q, drop_d;         // dropping the tail of an over-long line
@@ -137,6 +144,9 @@ module tarmac_remap_writer #(
     in_left_d   = in_left_q;
     in_rows_d   = in_rows_q;
     in_wm1_d    = in_wm1_q;
+    left0_d     = left0_q;
+    rows0_d     = rows0_q;
+    wm1z_d      = wm1z_q;
     in_end_d    = in_end_q;
     rows_done_d = rows_done_q;
     drop_d      = drop_q;
@@ -168,6 +178,7 @@ module tarmac_remap_writer #(
           drop_d    = 1'b0;
           in_run_d  = 1'b1;
           in_wm1_d  = sof_w - WW'(1);
+          wm1z_d    = sof_w1;
           in_end_d  = rows_done_q + GW'(sof_h);
           in_ptr_d  = ~in_ptr_q;
         end
@@ -186,12 +197,13 @@ module tarmac_remap_writer #(
     end
 
     px_col     = px_sof ? '0 : in_x_q;
-    px_eol     = px_sof ? (sof_w == WW'(1)) : (in_left_q == '0);
-    px_lastrow = px_sof ? (sof_h == HW'(1)) : (in_rows_q == '0);
+    px_eol     = px_sof ? sof_w1 : left0_q;
+    px_lastrow = px_sof ? sof_h1 : rows0_q;
 
     if (px_write) begin
       if (px_sof) begin
         in_rows_d = sof_h - HW'(1);
+        rows0_d   = sof_h1;
       end
       if (in_last || px_eol) begin
         // Row complete: normal end, early tlast (rest padded with stale pixels), or cut.
@@ -203,16 +215,19 @@ module tarmac_remap_writer #(
         end
         in_x_d      = '0;
         in_left_d   = px_sof ? sof_w - WW'(1) : in_wm1_q;
+        left0_d     = px_sof ? sof_w1 : wm1z_q;
         row_inc_d   = 1'b1;
         rows_done_d = rows_done_q + GW'(1);
         if (px_lastrow) begin
           in_run_d = 1'b0;
         end else begin
           in_rows_d = px_sof ? sof_h - HW'(2) : in_rows_q - HW'(1);
+          rows0_d   = px_sof ? sof_h2 : (in_rows_q == HW'(1));
         end
       end else begin
         in_x_d     = px_col + WW'(1);
         in_left_d  = px_sof ? sof_w - WW'(2) : in_left_q - WW'(1);
+        left0_d    = px_sof ? sof_w2 : (in_left_q == WW'(1));
       end
     end
   end
@@ -224,6 +239,9 @@ module tarmac_remap_writer #(
       in_left_q   <= '0;
       in_rows_q   <= '0;
       in_wm1_q    <= '0;
+      left0_q     <= 1'b1;
+      rows0_q     <= 1'b1;
+      wm1z_q      <= 1'b1;
       in_end_q    <= '0;
       rows_done_q <= '0;
       drop_q      <= 1'b0;
@@ -237,6 +255,9 @@ module tarmac_remap_writer #(
       in_left_q   <= in_left_d;
       in_rows_q   <= in_rows_d;
       in_wm1_q    <= in_wm1_d;
+      left0_q     <= left0_d;
+      rows0_q     <= rows0_d;
+      wm1z_q      <= wm1z_d;
       in_end_q    <= in_end_d;
       rows_done_q <= rows_done_d;
       drop_q      <= drop_d;

@@ -47,14 +47,30 @@ module tarmac_warp_coord #(
     $fatal(1, "tarmac_warp_coord: MAX_H must be within 1..4096 (got %0d)", MAX_H);
   end
 
-  // Bit length of a non-negative value (0 for 0): a priority encoder.
-  function automatic logic [5:0] bitlen(input logic [NW-1:0] v);
+  // Bit length of a non-negative value (0 for 0), a priority encoder over two stages (one
+  // stage was the ECP5 critical path, 7.61 ns): p2a takes the bit length within each byte,
+  // p2 the highest non-zero byte's, plus 8 per byte below it.
+  localparam int NG = NW / 8;
+  function automatic logic [3:0] bitlen8(input logic [7:0] v);
+    logic [3:0] b;
+    b = '0;
+    for (int i = 0; i < 8; i++) begin
+      if (v[i]) b = 4'(i + 1);
+    end
+    bitlen8 = b;
+  endfunction
+  function automatic logic [4*NG-1:0] bitlen_bytes(input logic [NW-1:0] v);
+    for (int g = 0; g < NG; g++) begin
+      bitlen_bytes[4*g +: 4] = bitlen8(v[8*g +: 8]);
+    end
+  endfunction
+  function automatic logic [5:0] bitlen_join(input logic [4*NG-1:0] l);
     logic [5:0] b;
     b = '0;
-    for (int i = 0; i < NW; i++) begin
-      if (v[i]) b = 6'(i + 1);
+    for (int g = 0; g < NG; g++) begin
+      if (l[4*g +: 4] != 4'd0) b = 6'(8 * g) + 6'(l[4*g +: 4]);
     end
-    bitlen = b;
+    bitlen_join = b;
   endfunction
 
   // Reciprocal seeds, SEED[i] = round(2^25 / (2049 + 2i)) ~ 2^14 / (1 + (i + 0.5)/1024):
@@ -69,8 +85,8 @@ module tarmac_warp_coord #(
   // ------------------------------------------------------------------ issue
   logic adv;                 // the whole pipeline moves this clock
   logic active_q;            // a frame is being issued
-  logic [WW-1:0] x_q, wm1_q;
-  logic [HW-1:0] y_q, hm1_q;
+  logic [WW-1:0] x_q;
+  logic [HW-1:0] y_q;
   logic [WW-1:0] swm1_q;
   logic [HW-1:0] shm1_q;
   logic signed [NW-1:0] n00_q, n01_q, n10_q, n11_q;
@@ -78,6 +94,13 @@ module tarmac_warp_coord #(
   logic signed [NW-1:0] xr_q, yr_q, xc_q, yc_q;   // row start and current pixel sums
   logic signed [DW-1:0] dr_q, dc_q;
   logic issue;
+  // End-of-row / end-of-frame flags, registered (x_q == W - 1, y_q == H - 1): the ~300 row
+  // and pixel sum registers' enable and select then come from flip-flops (the compare in
+  // front of that fan-out was the ECP5 critical path, 7.87 ns). wm2_q, hm2_q: size - 2,
+  // compared with the counters ahead of time.
+  logic xlast_q, ylast_q, w1_q;
+  logic [WW-1:0] wm2_q;
+  logic [HW-1:0] hm2_q;
 
   assign issue      = adv && active_q;
   assign desc_ready = !active_q && desc_valid;
@@ -87,7 +110,7 @@ module tarmac_warp_coord #(
       active_q <= 1'b0;
     end else if (desc_ready) begin
       active_q <= 1'b1;
-    end else if (issue && x_q == wm1_q && y_q == hm1_q) begin
+    end else if (issue && xlast_q && ylast_q) begin
       active_q <= 1'b0;
     end
   end
@@ -107,18 +130,24 @@ module tarmac_warp_coord #(
       xc_q  <= desc_n02;  yc_q  <= desc_n12;  dc_q <= desc_d2;
       x_q   <= '0;
       y_q   <= '0;
-      wm1_q <= desc_w - WW'(1);
-      hm1_q <= desc_h - HW'(1);
+      wm2_q <= desc_w - WW'(2);
+      hm2_q <= desc_h - HW'(2);
+      w1_q    <= desc_w == WW'(1);
+      xlast_q <= desc_w == WW'(1);
+      ylast_q <= desc_h == HW'(1);
       swm1_q <= desc_sw - WW'(1);
       shm1_q <= desc_sh - HW'(1);
     end else if (issue) begin
-      if (x_q == wm1_q) begin
+      if (xlast_q) begin
         x_q  <= '0;
         y_q  <= y_q + HW'(1);
+        xlast_q <= w1_q;
+        ylast_q <= y_q == hm2_q;
         xr_q <= xr_next;  yr_q <= yr_next;  dr_q <= dr_next;
         xc_q <= xr_next;  yc_q <= yr_next;  dc_q <= dr_next;
       end else begin
         x_q  <= x_q + WW'(1);
+        xlast_q <= x_q == wm2_q;
         xc_q <= xc_q + n00_q;
         yc_q <= yc_q + n10_q;
         dc_q <= dc_q + d0_q;
@@ -128,7 +157,7 @@ module tarmac_warp_coord #(
 
   // ------------------------------------------------------------------ pipeline
   // Valid bits and the carried frame data (row, first-word flag, source limits).
-  localparam int NS = 16;
+  localparam int NS = 17;
   logic [NS:1] v_q;
   logic [NS:1] sof_q;
   logic [HW-1:0] y_p [NS:1];
@@ -160,7 +189,10 @@ module tarmac_warp_coord #(
   // p1: the pixel's sums (model step 1).
   logic signed [NW-1:0] x1_q, y1_q;
   logic signed [DW-1:0] d1s_q;
-  // p2: bit lengths (step 3).
+  // p2a: bit lengths within each byte; p2: bit lengths (step 3).
+  logic signed [NW-1:0] x2a_q, y2a_q;
+  logic signed [DW-1:0] d2a_q;
+  logic [4*NG-1:0] lb2a_q, lx2a_q, ly2a_q;
   logic signed [NW-1:0] x2_q, y2_q;
   logic signed [DW-1:0] d2_q;
   logic [5:0] b2_q, sx2_q, sy2_q;
@@ -211,13 +243,20 @@ module tarmac_warp_coord #(
       x1_q  <= xc_q;
       y1_q  <= yc_q;
       d1s_q <= dc_q;
+      // p2a
+      x2a_q  <= x1_q;
+      y2a_q  <= y1_q;
+      d2a_q  <= d1s_q;
+      lb2a_q <= bitlen_bytes(NW'(d1s_q));
+      lx2a_q <= bitlen_bytes(x1_q ^ {NW{x1_q[NW-1]}});
+      ly2a_q <= bitlen_bytes(y1_q ^ {NW{y1_q[NW-1]}});
       // p2
-      x2_q  <= x1_q;
-      y2_q  <= y1_q;
-      d2_q  <= d1s_q;
-      b2_q  <= bitlen(NW'(d1s_q));
-      sx2_q <= bitlen(x1_q ^ {NW{x1_q[NW-1]}});
-      sy2_q <= bitlen(y1_q ^ {NW{y1_q[NW-1]}});
+      x2_q  <= x2a_q;
+      y2_q  <= y2a_q;
+      d2_q  <= d2a_q;
+      b2_q  <= bitlen_join(lb2a_q);
+      sx2_q <= bitlen_join(lx2a_q);
+      sy2_q <= bitlen_join(ly2a_q);
       // p3: (b - 1) >> 3 selects the coarse shift; D <= 0 or sig(X) > b + 4 -> no source
       ok3_q  <= !d2_q[DW-1] && (d2_q != '0) && ({1'b0, sx2_q} <= {1'b0, b2_q} + 7'd4)
                 && ({1'b0, sy2_q} <= {1'b0, b2_q} + 7'd4);
