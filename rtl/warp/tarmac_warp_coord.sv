@@ -346,11 +346,13 @@ module tarmac_warp_coord #(
                                             input logic [5:0] wy_frac,
                                             input logic signed [14:0] dy_in);
   /* verilator lint_on UNUSEDSIGNAL */
-    logic signed [14:0] dy;
-    dy = dy_in;
-    if (dy < -15'sd256) dy = -15'sd256;
-    if (dy > 15'sd255) dy = 15'sd255;
-    make_word = in_src ? {wx[16:6], dy[8:0], wx[5:0], wy_frac} : FILL_WORD;
+    // dy fits s9 exactly when its bits 14..8 are all equal; else it saturates by its sign.
+    // (Two clamp compares in series, two carry chains, were the ECP5 critical path at
+    // 5ad478a: 6.98 ns, 143.4 MHz, seed 1.)
+    logic [8:0] dy;
+    dy = (dy_in[14:8] == 7'h00 || dy_in[14:8] == 7'h7F) ? dy_in[8:0]
+         : (dy_in[14] ? 9'h100 : 9'h0FF);
+    make_word = in_src ? {wx[16:6], dy, wx[5:0], wy_frac} : FILL_WORD;
   endfunction
 
   // ------------------------------------------------------------------ output slice
