@@ -204,6 +204,22 @@ class _RowBuffers:
         self.i = np.empty((3, w), np.int32)
 
 
+@njit(cache=True, inline="always")
+def _source_points_row(w, fb):
+    """Steps 3 and 5 over a row: Xn = (X·2^17) >> (B−1), wx = (((Xn·R) >> 23) + 8) >> 4 (and
+    the same for y) into ``fb[0], fb[1]``; ``fb[2] < 2^22`` exactly where −2^22 ≤ Xn, Yn < 2^22
+    and D > 0. |Xn| ≥ 2^22 means sig(X) > B + 4 (no source); the clamp keeps the products exact."""
+    Xb, Yb, Db, Pb, Rb = fb[0], fb[1], fb[2], fb[3], fb[4]
+    for x in range(w):
+        inv = Pb[x]
+        xc = np.minimum(np.maximum(np.floor(Xb[x] * inv), -4194305.0), 4194304.0)
+        yc = np.minimum(np.maximum(np.floor(Yb[x] * inv), -4194305.0), 4194304.0)
+        r = Rb[x]
+        Xb[x] = np.floor((xc * r + 67108864.0) * (1.0 / 134217728.0))
+        Yb[x] = np.floor((yc * r + 67108864.0) * (1.0 / 134217728.0))
+        Db[x] = np.maximum(np.abs(xc + 0.5), np.abs(yc + 0.5)) + 4194304.0 * (inv == 0.0)
+
+
 @njit(cache=True, nogil=True, boundscheck=False)
 def _word_row(n, d, y, w, xmax, ymax, seedf, xs, fb, ib, out):
     """:func:`_word_row_int`'s words, computed in float64 over whole rows so that the loops
@@ -238,16 +254,7 @@ def _word_row(n, d, y, w, xmax, ymax, seedf, xs, fb, ib, out):
         r0 = Rb[x]
         dl = np.floor((137438953472.0 - Db[x] * r0) * (1.0 / 1024.0))
         Rb[x] = r0 * 1024.0 + np.floor(r0 * dl * (1.0 / 131072.0))
-    for x in range(w):  # steps 3, 5: Xn = (X·2^17) >> (B-1); wx = (((Xn·R) >> 23) + 8) >> 4
-        inv = Pb[x]
-        # |Xn| >= 2^22 is sig(X) > B + 4 (no source); the clamp keeps the products exact
-        xc = np.minimum(np.maximum(np.floor(Xb[x] * inv), -4194305.0), 4194304.0)
-        yc = np.minimum(np.maximum(np.floor(Yb[x] * inv), -4194305.0), 4194304.0)
-        r = Rb[x]
-        Xb[x] = np.floor((xc * r + 67108864.0) * (1.0 / 134217728.0))
-        Yb[x] = np.floor((yc * r + 67108864.0) * (1.0 / 134217728.0))
-        # < 2^22 exactly when -2^22 <= Xn, Yn < 2^22 and D > 0
-        Db[x] = np.maximum(np.abs(xc + 0.5), np.abs(yc + 0.5)) + 4194304.0 * (inv == 0.0)
+    _source_points_row(w, fb)
     for x in range(w):
         Ki[x] = np.int32(Xb[x])
         Kj[x] = np.int32(Yb[x])
@@ -328,15 +335,7 @@ def _source_row(n, d, y, w, seed, seedf, xs, fb):
     """Steps 1-5 of output row ``y``: leaves ``fb[0][x] = wx``, ``fb[1][x] = wy`` (1/64 px, as
     floats) and ``fb[2][x] < 2^22`` exactly where ``D > 0`` and ``−2^22 ≤ Xn, Yn < 2^22``."""
     _scale_row(n, d, y, w, seed, seedf, xs, fb)
-    Xb, Yb, Db, Pb, Rb = fb[0], fb[1], fb[2], fb[3], fb[4]
-    for x in range(w):  # steps 3, 5
-        inv = Pb[x]
-        xc = np.minimum(np.maximum(np.floor(Xb[x] * inv), -4194305.0), 4194304.0)
-        yc = np.minimum(np.maximum(np.floor(Yb[x] * inv), -4194305.0), 4194304.0)
-        r = Rb[x]
-        Xb[x] = np.floor((xc * r + 67108864.0) * (1.0 / 134217728.0))
-        Yb[x] = np.floor((yc * r + 67108864.0) * (1.0 / 134217728.0))
-        Db[x] = np.maximum(np.abs(xc + 0.5), np.abs(yc + 0.5)) + 4194304.0 * (inv == 0.0)
+    _source_points_row(w, fb)
 
 
 @njit(cache=True, nogil=True, boundscheck=False)
