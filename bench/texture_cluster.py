@@ -78,7 +78,7 @@ def main() -> int:
         use = ", ".join(f"{names[i]} ×{n}" for i, n in enumerate(used) if n)
         rows.append(f"| {label} | {0.5 * (rec + 1 - fpr):.4f} | {rec:.3f} | {fpr:.4f} | {use} | {t:.0f} s |")
     text = "\n".join([
-        "# Texture classifier: cluster shade and prominence (not in the core) — do they help?",
+        "# Texture classifier: cluster shade and prominence (in the core as its CLUSTER = 1 build since 2026-12-24) — do they help?",
         "",
         "Command: `.venv/bin/python bench/texture_cluster.py` (after `bench/belt_texture.py`, whose sequences it reads).",
         "",
