@@ -170,9 +170,10 @@ def _run_real(shared_data, name, stalls):
     assert int(res.status["status_err"][0]) == 0 and not flags["reach_error"]
 
 
-# One real image per build in the default run (the big mono build under random stalls, the
-# RGB build without stalls, which also checks 1.00 px/clk); every other image x stall mix is slow.
-DEFAULT_REAL = [("fisheye_sinus", SMOKE3[1]), ("graf_rgb_rotate", SMOKE3[0])]
+# One real image per build in the default run (the big mono build under random stalls, with the
+# 640x480 image as a run-time size; the RGB build without stalls, which also checks 1.00 px/clk);
+# every other image x stall mix is slow.
+DEFAULT_REAL = [("left01_undistort", SMOKE3[1]), ("graf_rgb_rotate", SMOKE3[0])]
 SLOW_REAL = [(n, s) for n in REAL for s in ALL_STALLS if (n, s) not in DEFAULT_REAL]
 
 

@@ -188,7 +188,9 @@ REAL = ["graf_H1to2p", "chessboard_birdseye", "fisheye_rotation"]
 REAL_STALLS = [("none", "none"), ("random", "random"), ("periodic", "periodic"), ("none", "random"), ("random", "none")]
 
 
-DEFAULT_REAL = {("chessboard_birdseye", NONE), ("chessboard_birdseye", ("random", "random"))}
+# default: one real image without stalls (W·H clocks); the real images under stalls are slow (the
+# default run has the 9 stall mixes on random H)
+DEFAULT_REAL = {("chessboard_birdseye", NONE)}
 REAL_CASES = [pytest.param(n, s, id=f"{n}-{stall_id(s)}",
                            marks=() if (n, s) in DEFAULT_REAL else pytest.mark.slow)
               for n in REAL for s in REAL_STALLS]
