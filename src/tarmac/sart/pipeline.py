@@ -674,9 +674,6 @@ class Pipeline:
         f["display"] = hmi.compose(f, self)
 
     # -- the loop ------------------------------------------------------------------------------
-    #: The visible lane: stages that only need the visible frame (and the truth files).
-    #: (The bench's two-lane bound; the scheduler of :meth:`run_frames` uses :meth:`_deps`.)
-    LANE_B = ("sart_top", "remap_vis", "harris", "slam", "truth_read", "truth_obstacles")
     #: Frames in flight in :meth:`run_frames` with two threads: frame n + 1's stages start
     #: while frame n's back end (bird's-eye view, IPM, display) runs.
     IN_FLIGHT = 2
