@@ -14,7 +14,7 @@ from tarmac import __version__
 from tarmac.calib.camfile import save_calibration
 from tarmac.errors import TarmacError
 from tarmac.scene.sequence.format import (
-    CAMERAS, DEPTH_TIFF_PARAMS, OCCUPANCY_DIR, VIS_CAMERAS, FORMAT_NAME, FORMAT_VERSION, GT_COLUMNS, IMU_COLUMNS,
+    CAMERAS, OCCUPANCY_DIR, VIS_CAMERAS, FORMAT_NAME, FORMAT_VERSION, GT_COLUMNS, IMU_COLUMNS,
     LANDMARK_COLUMNS, Landmarks, ODOMETRY_COLUMNS, ODOMETRY_POSE_COLUMNS, OWNED_ENTRIES,
 )
 from tarmac.scene.sequence.quaternions import quat_from_matrix
