@@ -38,7 +38,6 @@ is 1, then rounded to the formats above.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import cv2
