@@ -25,6 +25,7 @@ thread, as the model.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import tempfile
 import time
@@ -90,16 +91,25 @@ def simulated_period(pipe, cost: dict, workers: int = 2, frames: int = 60) -> fl
     return (finish[-1] - finish[half]) / (frames - 1 - half)
 
 
-def _run(seq, threads, frames):
+def _run(seq, threads, frames, in_memory=False):
+    """One run of ``frames`` frames; ``in_memory``: the frames decoded before the run and
+    handed to the pipeline from memory (as a camera link gives them: no PNG decoding).
+    Also returns the wall clock of the frames where every stage runs (first to last result,
+    the frame period of the run as a user sees it) and the load average around the run."""
     from tarmac.sart.aircraft import envelope_for
     from tarmac.sart.pipeline import Pipeline
 
     pipe = Pipeline(seq, envelope_for("A320"), threads=threads, metrics=False)
     pipe.warm_up()
-    per, cpu, walls, cpus, full = {}, {}, [], [], []
+    if in_memory:
+        cache = {i: (seq.ir(i), seq.vis(i), None) for i in range(frames)}
+        pipe._load = cache.__getitem__  # the scheduler's load task then only picks the frame up
+    per, cpu, walls, cpus, full, ends = {}, {}, [], [], [], []
+    load0 = os.getloadavg()[0]
     c0 = time.process_time()
     for i, r in enumerate(pipe.run_frames(range(frames))):
         c1 = time.process_time()
+        ends.append(time.perf_counter())
         cpus.append((c1 - c0) * 1e3)  # the process's CPU time from the last frame's result to this one's
         c0 = c1
         walls.append(r.times_ms["frame"])
@@ -110,7 +120,11 @@ def _run(seq, threads, frames):
             for k, v in r.cpu_ms.items():
                 cpu.setdefault(k, []).append(v)
     pipe.close()
-    return pipe, (per, cpu), walls, cpus, full
+    load1 = os.getloadavg()[0]
+    # the wall period over the steady frames: from the first full frame's result to the last's
+    span = (ends[full[-1]] - ends[full[0]]) * 1e3 / max(len(full) - 1, 1) if len(full) > 1 else float("nan")
+    return pipe, (per, cpu), walls, cpus, full, {"period": span, "load": (load0 + load1) / 2,
+                                                 "cpu": float(np.median([cpus[i] for i in full[1:]]))}
 
 
 def main(argv=None) -> int:
@@ -139,18 +153,23 @@ def main(argv=None) -> int:
             seq = load_sequence(args.seq)
             args.frames = min(args.frames, len(seq))
         per, cpu, walls1, cpus1, full, walls2, cpus2, full2 = {}, {}, [], [], [], [], [], []
-        for rep in range(args.repeats):  # alternate the two configurations (the load drifts)
-            pipe, (p1, c1), w1, u1, f1 = _run(seq, 1, args.frames)
+        #: the wall clock of each configuration's runs: the steady period, the load around it
+        clock = {"one thread, files": [], "two threads, files": [], "two threads, frames in memory": []}
+        for rep in range(args.repeats):  # alternate the configurations (the load drifts)
+            pipe, (p1, c1), w1, u1, f1, m1 = _run(seq, 1, args.frames)
             for d, src in ((per, p1), (cpu, c1)):
                 for k, v in src.items():
                     d.setdefault(k, []).extend(v)
             walls1 += [w1[i] for i in f1]
             cpus1 += [u1[i] for i in f1]
             full = f1
-            _, _, w2, u2, f2 = _run(seq, 2, args.frames)
+            clock["one thread, files"].append(m1)
+            _, _, w2, u2, f2, m2 = _run(seq, 2, args.frames)
             walls2 += [w2[i] for i in f2]
             cpus2 += [u2[i] for i in f2]
             full2 = f2
+            clock["two threads, files"].append(m2)
+            clock["two threads, frames in memory"].append(_run(seq, 2, args.frames, in_memory=True)[-1])
         model = {k: float(np.median(v)) for k, v in per.items() if k != "frame"}
         model_cpu = {k: float(np.median(v)) for k, v in cpu.items()}
         load_cpu = model_cpu.pop("load", 0.0)  # PNG decoding of the sequence's files: no stage
@@ -259,6 +278,13 @@ def main(argv=None) -> int:
              f"| in order, one thread | {seq_frame:.1f} | {1e3 / seq_frame:.2f} | {cpu1:.1f} |",
              f"| two threads, scheduler, {_P.IN_FLIGHT} frames in flight | {two_frame:.1f} | {1e3 / two_frame:.2f} "
              f"| {cpu2:.1f} |", "",
+             "Measured on the wall clock (the real runs: from the first to the last result of the frames "
+             "where every stage runs, per frame; each run's load average, the mean of the 1-minute figure "
+             "before and after it; the process's CPU time per frame):", "",
+             "| run | wall period (ms) | frames/s | load average (2 cores) | process CPU per frame (ms) |",
+             "|---|---:|---:|---:|---:|",
+             *[f"| {name}, run {n + 1} | {m['period']:.1f} | {1e3 / m['period']:.1f} | {m['load']:.1f} | {m['cpu']:.1f} |"
+               for name, ms in clock.items() for n, m in enumerate(ms)], "",
              f"Reading the files (PNG decoding, a task of the scheduler; a camera link has none): "
              f"{load_cpu:.1f} ms CPU per frame.", "",
              "The scheduler on two idle cores (event simulation of its rule with the CPU times above, "
