@@ -13,6 +13,7 @@ from tarmac.models.clahe import (
     FLAG_FLAT,
     FLAG_SHORT_BLANK,
     ClaheModel,
+    _apply,
     _build,
     _histograms,
     clahe_image,
@@ -99,6 +100,35 @@ def test_histograms_follow_tiles_and_saturate():
     assert mx == 65535
     assert hist[0, 0, 0] == 256 and hist[0, 1, 1023] == 256  # 5000 >> 2 = 1250 -> 1023
     assert hist[1, 2].sum() == 4 * 4 and hist[1, 2, 1023] == 16  # partial corner tile
+
+
+@pytest.mark.parametrize("tile,size", [((256, 256), (1024, 768)), ((16, 8), (70, 37)), ((2, 4), (9, 13))])
+def test_apply_matches_hand_interpolation(tile, size):
+    """The output pass against the four-LUT bilinear interpolation written out in NumPy (the
+    datasheet's weights in 1/(2·TILE), border tiles clamped, one rounding half up)."""
+    rng = np.random.default_rng(tile[0] + size[0])
+    (tw, th), (w, h) = tile, size
+    ntx, nty = -(-w // tw), -(-h // th)
+    lut = rng.integers(0, 256, (nty, ntx, 1024)).astype(np.int64)
+    frame = rng.integers(0, 65536, (h, w), dtype=np.uint16)
+    shift = 5
+    out = np.empty((h, w), np.uint8)
+    _apply(frame, lut, shift, tw, th, out)
+
+    def axis(n, t, nt):
+        fb = int(np.ceil(np.log2(2 * t)))
+        d = 2 * np.arange(n) + 1 - t
+        t0 = d >> fb
+        return np.clip(t0, 0, nt - 1), np.clip(t0 + 1, 0, nt - 1), d & ((1 << fb) - 1), fb
+
+    xa, xb, fx, fbx = axis(w, tw, ntx)
+    ya, yb, fy, fby = axis(h, th, nty)
+    v = np.minimum(frame.astype(np.int64) >> shift, 1023)
+    Y = np.arange(h)[:, None]
+    top = lut[ya[Y], xa[None, :], v] * ((1 << fbx) - fx) + lut[ya[Y], xb[None, :], v] * fx
+    bot = lut[yb[Y], xa[None, :], v] * ((1 << fbx) - fx) + lut[yb[Y], xb[None, :], v] * fx
+    want = (top * ((1 << fby) - fy[:, None]) + bot * fy[:, None] + (1 << (fbx + fby - 1))) >> (fbx + fby)
+    assert np.array_equal(out, want.astype(np.uint8))
 
 
 def test_first_frames_and_steady_state(shared_data):

@@ -206,26 +206,39 @@ def _axis_table(n, tile, ntiles):
 
 @njit(cache=True, nogil=True, boundscheck=False)
 def _apply(frame, lut, shift, tile_w, tile_h, out):
+    # Per row, the two tile rows' LUTs are blended along y once (``r[t, v] = la[t, v]·(1 − wy)
+    # + lb[t, v]·wy``, ntx·1024 entries, a loop that vectorises); each pixel then reads two
+    # entries instead of four. The integers are the same: ``r[a]·(1 − wx) + r[b]·wx`` is the
+    # interpolation's ``top·(1 − wy) + bot·wy`` regrouped (exact, no rounding before the end).
     h, w = frame.shape
-    nty, ntx, _ = lut.shape
+    nty, ntx, nb = lut.shape
     xa, xb, fx, fbx = _axis_table(w, tile_w, ntx)
     ya, yb, fy, fby = _axis_table(h, tile_h, nty)
     one_x = np.int64(1) << fbx
     one_y = np.int64(1) << fby
     half = np.int64(1) << (fbx + fby - 1)
     sh = fbx + fby
+    # entries <= 255, weights <= 2^9 (tiles <= 256): a blended entry < 2^17 fits int32
+    lut32 = lut.astype(np.int32)
+    gx = np.empty(w, np.int64)
+    for x in range(w):
+        gx[x] = one_x - fx[x]
+    r = np.empty((ntx, nb), np.int32)
     for y in range(h):
-        la = lut[ya[y]]
-        lb = lut[yb[y]]
-        wy = fy[y]
+        la = lut32[ya[y]]
+        lb = lut32[yb[y]]
+        wy = np.int32(fy[y])
+        gy = np.int32(one_y) - wy
+        for t in range(ntx):
+            for k in range(nb):
+                r[t, k] = la[t, k] * gy + lb[t, k] * wy
+        row = frame[y]
+        o = out[y]
         for x in range(w):
-            v = np.int64(frame[y, x]) >> shift
+            v = np.int64(row[x]) >> shift
             if v > BINS - 1:
                 v = BINS - 1
-            a, b, wx = xa[x], xb[x], fx[x]
-            top = la[a, v] * (one_x - wx) + la[b, v] * wx
-            bot = lb[a, v] * (one_x - wx) + lb[b, v] * wx
-            out[y, x] = (top * (one_y - wy) + bot * wy + half) >> sh
+            o[x] = (r[xa[x], v] * gx[x] + r[xb[x], v] * fx[x] + half) >> sh
 
 
 @njit(cache=True, nogil=True, boundscheck=False)
