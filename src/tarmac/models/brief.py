@@ -107,7 +107,7 @@ def describe(img: np.ndarray, xs, ys, n_bits: int = 256) -> tuple[np.ndarray, np
     ``ok`` marks the points far enough from the border to have one (others are all zero).
     """
     pat = pattern(n_bits)
-    s = smooth(img).astype(np.int16)
+    s = smooth(img)  # uint8: the tests compare it as it is (no widening copy of the frame)
     h, w = s.shape
     xs = np.asarray(xs, np.int64)
     ys = np.asarray(ys, np.int64)

@@ -244,6 +244,8 @@ def fuse_sequence(irs, viss, settings, stats_from=None) -> list[np.ndarray]:
     src = list(stats_from) if stats_from is not None else [None] + list(range(len(irs) - 1))
     if len(src) != len(irs) or any(j is not None and not 0 <= j < k for k, j in enumerate(src)):
         raise TarmacError(f"stats_from must name an earlier frame for each frame (got {src})")
-    stats = [ir_stats(ir) for ir in irs]
-    return [fuse_frame(ir, vis, s, None if j is None else stats[j])
-            for ir, vis, s, j in zip(irs, viss, per, src)]
+    # only the inlay mode reads statistics: the frames it reads them from (two full-frame
+    # int64 passes each, most of the max mode's time when computed for every frame)
+    need = {j for s, j in zip(per, src) if j is not None and s.mode == "inlay"}
+    stats = {j: ir_stats(irs[j]) for j in sorted(need)}
+    return [fuse_frame(ir, vis, s, stats.get(j)) for ir, vis, s, j in zip(irs, viss, per, src)]

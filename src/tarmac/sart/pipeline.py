@@ -475,10 +475,18 @@ class Pipeline:
         f["core_flags"]["remap_ir"] = _flags(info)
 
     def _remap_vis(self, f):
-        rgb = cv2.cvtColor(f["vis"], cv2.COLOR_BGR2RGB) if f["vis"].ndim == 3 else cv2.cvtColor(f["vis"], cv2.COLOR_GRAY2RGB)
-        from tarmac.geometry.registration import pad_to
-
-        out, info = stages.run("remap", {"frame": pad_to(rgb, self.view_size), "table": self._table("vis")},
+        vis = f["vis"]
+        w, h = self.view_size
+        fh, fw = vis.shape[:2]
+        if fw > w or fh > h:
+            raise TarmacError(f"frame {fw}x{fh} is larger than the registration grid {w}x{h}")
+        # pad_to's frame (the image top-left, zeros beyond), the colour conversion written
+        # straight into it (one pass, no intermediate frame)
+        rgb = np.zeros((h, w, 3), np.uint8)
+        got = cv2.cvtColor(vis, cv2.COLOR_BGR2RGB if vis.ndim == 3 else cv2.COLOR_GRAY2RGB, dst=rgb[:fh, :fw])
+        if not np.shares_memory(got, rgb):  # OpenCV made a new array (it could not write there)
+            rgb[:fh, :fw] = got
+        out, info = stages.run("remap", {"frame": rgb, "table": self._table("vis")},
                                {"fill": 0}, backend=self.backend)
         f["vis_u"] = out
         f["core_flags"]["remap_vis"] = _flags(info)
