@@ -43,15 +43,17 @@ def grey(rgb: np.ndarray) -> np.ndarray:
     """``(29 B + 150 G + 77 R + 128) >> 8`` of an RGB frame (``tarmac.ipm.pipeline.luma``'s weights)."""
     rgb = np.ascontiguousarray(rgb)
     out = np.empty(rgb.shape[:2], np.uint8)
-    _grey(rgb.reshape(-1, 3), out.reshape(-1))
+    _grey(rgb.reshape(-1), out.reshape(-1))
     return out
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, boundscheck=False)
 def _grey(rgb, out):
-    # one pass (the NumPy form made six full-frame uint16 temporaries: 3.5 ms at 1024x768)
+    # one pass (the NumPy form made six full-frame uint16 temporaries: 3.5 ms at 1024x768);
+    # unsigned 32-bit sums (< 2^17) on the flat samples vectorise: 1.0 -> 0.2 ms
     for i in range(out.shape[0]):
-        out[i] = (29 * np.int32(rgb[i, 2]) + 150 * np.int32(rgb[i, 1]) + 77 * np.int32(rgb[i, 0]) + 128) >> 8
+        out[i] = (np.uint32(29) * rgb[3 * i + 2] + np.uint32(150) * rgb[3 * i + 1] + np.uint32(77) * rgb[3 * i]
+                  + np.uint32(128)) >> np.uint32(8)
 
 
 class BevIpm:
