@@ -309,8 +309,13 @@ def main(argv=None) -> int:
               f"({1e3 / sim_link:.1f} frames/s) with the frames in memory, as from a camera link, "
               f"{sim_files:.1f} ms ({1e3 / sim_files:.1f} frames/s) with the PNG decoding of a stored "
               "sequence. The simulation ignores the GIL (the filter's and the display's Python hold it, "
-              "the Numba kernels and OpenCV release it) and the memory bandwidth the cores share; on this "
-              "shared machine the wall time is the row above, a share of the cores, not the work.",
+              "the Numba kernels, libdeflate and OpenCV release it) and the memory bandwidth the cores "
+              "share. The real runs' wall clock is the table above: "
+              + "; ".join(f"{name} {float(np.median([m['period'] for m in ms])):.1f} ms "
+                          f"({1e3 / float(np.median([m['period'] for m in ms])):.1f} frames/s) at load "
+                          f"{float(np.median([m['load'] for m in ms])):.1f}" for name, ms in clock.items())
+              + " — on a machine whose load is above its two cores that is the share of the cores this "
+              "process got, not the period on two idle cores.",
               f"* 30 frames/s on two cores needs the work under 66.7 ms per frame (with the files: "
               f"{66.7 - load_cpu:.0f} ms of stages). The largest remaining items: the bird's-eye warp "
               f"{model_cpu.get('birdseye', 0):.1f} ms "
