@@ -112,11 +112,23 @@ def describe(img: np.ndarray, xs, ys, n_bits: int = 256) -> tuple[np.ndarray, np
     xs = np.asarray(xs, np.int64)
     ys = np.asarray(ys, np.int64)
     ok = describable((h, w), xs, ys)
-    bits = np.zeros((len(xs), len(pat)), bool)
-    if ok.any():   # (only those: a frame smaller than the patch has no index to stand in)
-        xc, yc = xs[ok][:, None], ys[ok][:, None]
-        bits[ok] = s[yc + pat[:, 1], xc + pat[:, 0]] < s[yc + pat[:, 3], xc + pat[:, 2]]
-    return np.packbits(bits, axis=1, bitorder="little"), ok
+    desc = np.zeros((len(xs), len(pat) // 8), np.uint8)
+    # (only the describable points: a frame smaller than the patch has no index to stand in)
+    _describe(s, xs, ys, ok, np.ascontiguousarray(pat), desc)
+    return desc, ok
+
+
+@njit(cache=True, nogil=True, boundscheck=False)
+def _describe(s, xs, ys, ok, pat, desc):
+    # bit i of point k = S(x + dx1, y + dy1) < S(x + dx2, y + dy2), packed as bit i % 8 of
+    # byte i // 8 (np.packbits' little bit order): the tests of the pattern, one loop
+    for k in range(xs.shape[0]):
+        if not ok[k]:
+            continue
+        x, y = xs[k], ys[k]
+        for i in range(pat.shape[0]):
+            if s[y + pat[i, 1], x + pat[i, 0]] < s[y + pat[i, 3], x + pat[i, 2]]:
+                desc[k, i >> 3] |= np.uint8(1 << (i & 7))
 
 
 def to_hex(desc_row: np.ndarray) -> str:
