@@ -85,12 +85,13 @@ def contour(mag: np.ndarray, threshold: int = 0) -> np.ndarray:
     return out
 
 
-@njit(cache=True, boundscheck=False)
+@njit(cache=True, nogil=True, boundscheck=False)
 def _words(flat, w, threshold, out):
     # flat: the image as H x 3W bytes. Pass 1: grey level (int16 plane) and the RGB bytes of
     # every word; pass 2: gradient, threshold and the contour byte of the inner pixels (the
     # 1-px border keeps contour 0). Row views, unsigned arithmetic in pass 1 and no bounds
     # checks let LLVM vectorise both loops: about 10x faster than indexing the 3-D array.
+    # Without the GIL: tarmac run's other thread runs its Python (SLAM, display) meanwhile.
     h = flat.shape[0]
     y = np.empty((h, w), np.int16)
     for j in range(h):
