@@ -337,3 +337,39 @@ def test_depth_tiff_encoder_reads_back_exactly(tmp_path, shape):
 
     ok, ref = cv2.imencode(".tiff", want, DEPTH_TIFF_PARAMS)  # libtiff's encoding of the same map
     assert np.array_equal(cv2.imdecode(ref, cv2.IMREAD_UNCHANGED), back)
+
+
+@pytest.mark.parametrize("backend", ["isal", "zlib"])
+def test_frame_png_encoder_reads_back_exactly(monkeypatch, backend):
+    """The writer's own PNG encoder (NumPy row filters + ISA-L deflate, or zlib without isal):
+    every kind of frame file decodes to the same array, dtype and channel order through
+    libpng (cv2) and Pillow, for every filter type, odd sizes and extreme values."""
+    from PIL import Image
+    import io
+
+    from tarmac.scene.sequence import png
+    from tarmac.scene.sequence.writer import PNG_FRAME_PARAMS, encode_frame_png
+
+    if backend == "zlib":
+        monkeypatch.setattr(png, "_isal", None)
+    elif png._isal is None:
+        pytest.skip("isal is not installed")
+    assert png.deflate_backend() == backend
+    rng = np.random.default_rng(7)
+    cases = {
+        "grey": rng.integers(0, 65536, (37, 53), dtype=np.uint16),
+        "colour": rng.integers(0, 256, (29, 41, 3), dtype=np.uint8),
+        "mask": (rng.random((31, 17)) < 0.3).astype(np.uint8) * 255,
+        "labels": rng.integers(0, 65536, (9, 70), dtype=np.uint16),
+    }
+    cases["grey"][0, :3] = [0, 65535, 256]
+    for kind, img in cases.items():
+        variants = [encode_frame_png(img, kind)] + [png.png_bytes(img, f, lvl, bgr=img.ndim == 3)
+                                                    for f in (png.FILTER_NONE, png.FILTER_SUB, png.FILTER_UP)
+                                                    for lvl in (0, 3)]
+        assert kind in PNG_FRAME_PARAMS
+        for data in variants:
+            back = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_UNCHANGED)
+            assert back.dtype == img.dtype and np.array_equal(back, img), kind
+            pil = np.asarray(Image.open(io.BytesIO(data)))  # RGB order for colour
+            assert np.array_equal(pil[..., ::-1] if img.ndim == 3 else pil, img), kind

@@ -17,6 +17,7 @@ from tarmac.scene.sequence.format import (
     CAMERAS, OCCUPANCY_DIR, VIS_CAMERAS, FORMAT_NAME, FORMAT_VERSION, GT_COLUMNS, IMU_COLUMNS,
     LANDMARK_COLUMNS, Landmarks, ODOMETRY_COLUMNS, ODOMETRY_POSE_COLUMNS, OWNED_ENTRIES,
 )
+from tarmac.scene.sequence.png import FILTER_NONE, FILTER_SUB, FILTER_UP, png_bytes, zlib_stream
 from tarmac.scene.sequence.quaternions import quat_from_matrix
 
 
@@ -38,22 +39,27 @@ def encode_png(img: np.ndarray, params=None) -> bytes:
     return buf.tobytes()
 
 
-#: PNG settings of the sequence writer, chosen by measurement (``bench/results/scene.md``):
-#: camera frames are noisy, so deflate's string matching finds little and Huffman coding of the
-#: row-filtered bytes alone is 3.6-4x faster than zlib level 3 at about the same size (LWIR +2 %,
-#: visible -15 %; one fixed filter: the adaptive choice per row costs more than it saves); masks
-#: and ids are long runs (run-length deflate, unfiltered / left-difference rows). Lossless
-#: whatever the settings, read by any PNG decoder.
+#: PNG settings of the sequence writer's frame files (``kind -> (filter type, deflate level)``,
+#: ``png.png_bytes``), chosen by measurement (``bench/results/scene.md``): camera frames are
+#: noisy, so deflate's string matching finds little; ISA-L's level 2 on one fixed filter per
+#: image (LWIR 16-bit: up, the rows are alike; visible: sub) is 3-4x faster than zlib's
+#: Huffman-only coding through OpenCV at about the same size (LWIR +2 %, visible +20 %); masks
+#: and ids are long runs (unfiltered, level 1). Lossless whatever the settings, read by any
+#: PNG decoder.
 PNG_FRAME_PARAMS = {
-    "colour": [cv2.IMWRITE_PNG_COMPRESSION, 1, cv2.IMWRITE_PNG_STRATEGY, cv2.IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY,
-               cv2.IMWRITE_PNG_FILTER, cv2.IMWRITE_PNG_FILTER_SUB],
-    "grey": [cv2.IMWRITE_PNG_COMPRESSION, 1, cv2.IMWRITE_PNG_STRATEGY, cv2.IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY,
-             cv2.IMWRITE_PNG_FILTER, cv2.IMWRITE_PNG_FILTER_UP],
-    "mask": [cv2.IMWRITE_PNG_COMPRESSION, 1, cv2.IMWRITE_PNG_STRATEGY, cv2.IMWRITE_PNG_STRATEGY_RLE,
-             cv2.IMWRITE_PNG_FILTER, cv2.IMWRITE_PNG_FILTER_NONE],
-    "labels": [cv2.IMWRITE_PNG_COMPRESSION, 1, cv2.IMWRITE_PNG_STRATEGY, cv2.IMWRITE_PNG_STRATEGY_RLE,
-               cv2.IMWRITE_PNG_FILTER, cv2.IMWRITE_PNG_FILTER_SUB],
+    "colour": (FILTER_SUB, 2),
+    "grey": (FILTER_UP, 2),
+    "mask": (FILTER_NONE, 1),
+    "labels": (FILTER_NONE, 1),
 }
+
+
+def encode_frame_png(img: np.ndarray, kind: str) -> bytes:
+    """PNG bytes of a frame file of ``kind`` (:data:`PNG_FRAME_PARAMS`); colour images are in
+    OpenCV's BGR order (stored as PNG's RGB, as ``cv2.imwrite`` does)."""
+    f, level = PNG_FRAME_PARAMS[kind]
+    return png_bytes(img, f, level, bgr=np.ndim(img) == 3)
+
 
 _POOL = None
 
@@ -80,17 +86,21 @@ def _mask_u8(mask) -> np.ndarray:
 DEPTH_ROWS_PER_STRIP = 16
 
 
-def _encode_depth(depth) -> bytes:
+#: Deflate level of the depth TIFFs' strips (``png.zlib_stream``: ISA-L 0-3).
+DEPTH_DEFLATE_LEVEL = 2
+
+
+def _encode_depth(depth, level: int = DEPTH_DEFLATE_LEVEL) -> bytes:
     """Depth map as a single-channel float32 TIFF, deflate with the floating-point predictor
     (TIFF Technical Note 3; what libtiff writes with ``DEPTH_TIFF_PARAMS``), encoded here with
-    NumPy and zlib level 1 instead of through OpenCV/libtiff at level 3: 1.8x faster and
-    ~15 % smaller on these maps (libtiff's fixed 2-row strips deflate worse than 16-row ones).
+    NumPy and ISA-L level 2 (``png.zlib_stream``) instead of through OpenCV/libtiff at zlib
+    level 3: ~4x faster and ~15 % smaller on these maps (libtiff's fixed 2-row strips deflate
+    worse than 16-row ones).
 
     Predictor: per row, the float32s' bytes split into four planes, most significant first,
     then each byte minus the one before it in the row (mod 256); libtiff, GDAL, tifffile and
     ``cv2.imread`` decode it (``tests/scene/test_sequence.py`` reads it back exactly)."""
     import struct
-    import zlib
 
     d = np.asarray(depth, dtype=np.float32)
     d = np.where(np.isfinite(d) & (d > 0), d, np.float32(0.0)).astype("<f4")
@@ -104,8 +114,7 @@ def _encode_depth(depth) -> bytes:
     rows = DEPTH_ROWS_PER_STRIP
     strips = []
     for r0 in range(0, H, rows):
-        c = zlib.compressobj(1, zlib.DEFLATED, 15, 9, zlib.Z_DEFAULT_STRATEGY)
-        strips.append(c.compress(pred[r0:r0 + rows].tobytes()) + c.flush())
+        strips.append(zlib_stream(pred[r0:r0 + rows], level))
     n = len(strips)
     # little-endian TIFF: header, one directory (tags in ascending order), strip tables, strips
     short = [(256, W), (257, H), (258, 32), (259, 8), (262, 1), (277, 1), (278, rows), (284, 1), (317, 3), (339, 3)]
@@ -212,8 +221,7 @@ class SequenceWriter:
                 raise TarmacError(f"vis frame {i}: must be uint8 (got {img.dtype})")
             if truth and cam in truth:
                 jobs += self._truth_jobs(cam, i, truth[cam])
-            params = PNG_FRAME_PARAMS["colour" if img.ndim == 3 else "grey"]
-            jobs.append((self.root / cam / f"{i:06d}.png", encode_png, (img, params)))
+            jobs.append((self.root / cam / f"{i:06d}.png", encode_frame_png, (img, "colour" if img.ndim == 3 else "grey")))
         pool = _encoder_pool()
         futures = [pool.submit(fn, *args) for _, fn, args in jobs]
         blobs = [f.result() for f in futures]
@@ -230,7 +238,7 @@ class SequenceWriter:
             img = np.asarray(img)
             if img.shape != (h, w) or img.dtype != np.uint16:
                 raise TarmacError(f"calib/{name}: must be uint16 {w}x{h} (got {img.dtype} {img.shape})")
-            atomic_write_bytes(self.root / "calib" / name, encode_png(img, PNG_FRAME_PARAMS["grey"]))
+            atomic_write_bytes(self.root / "calib" / name, encode_frame_png(img, "grey"))
 
     def write_occupancy_spec(self, spec, clearance_m: float) -> None:
         """``truth/occupancy/grid.yaml``: the grid of the occupancy truth (see ``tarmac.scene.occupancy``)."""
@@ -251,14 +259,12 @@ class SequenceWriter:
         tdir.mkdir(parents=True, exist_ok=True)
         jobs = []
         if t.get("obstacle") is not None:
-            jobs.append((tdir / f"{i:06d}_obstacle.png", encode_png,
-                         (_mask_u8(t["obstacle"]), PNG_FRAME_PARAMS["mask"])))
+            jobs.append((tdir / f"{i:06d}_obstacle.png", encode_frame_png, (_mask_u8(t["obstacle"]), "mask")))
         if t.get("ground") is not None:
-            jobs.append((tdir / f"{i:06d}_ground.png", encode_png,
-                         (_mask_u8(t["ground"]), PNG_FRAME_PARAMS["mask"])))
+            jobs.append((tdir / f"{i:06d}_ground.png", encode_frame_png, (_mask_u8(t["ground"]), "mask")))
         if t.get("object_id") is not None:
-            jobs.append((tdir / f"{i:06d}_object.png", encode_png,
-                         (np.asarray(t["object_id"]).astype(np.uint16), PNG_FRAME_PARAMS["labels"])))
+            jobs.append((tdir / f"{i:06d}_object.png", encode_frame_png,
+                         (np.asarray(t["object_id"]).astype(np.uint16), "labels")))
         if t.get("depth") is not None:
             jobs.append((tdir / f"{i:06d}_depth.tiff", _encode_depth, (t["depth"],)))
         return jobs
