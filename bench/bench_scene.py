@@ -65,7 +65,7 @@ def remap_peer(repeats=20) -> float:
     return float(np.median(ts))
 
 
-def bench_preset(preset, frames, start, seed, tmp):
+def bench_preset(preset, frames, start, seed, tmp, workers=2):
     cams = scene_cameras(1.0)
     airport = build_airport(seed)
     weather = get_weather(preset)
@@ -102,6 +102,11 @@ def bench_preset(preset, frames, start, seed, tmp):
     med = {k: float(np.median(v)) for k, v in per.items()}
     med["mb"] = size / (frames + 1) / 1e6
     med["loop"], med["loop_cpu"] = generator_loop(airport, cams, weather, traj, frames, seed, tmp / f"{preset}_loop")
+    if workers > 1:
+        la0 = os.getloadavg()[0]
+        med["proc"], med["proc_cpu"] = generator_workers(airport, cams, weather, traj, frames, seed,
+                                                         tmp / f"{preset}_proc", workers)
+        med["proc_load"] = 0.5 * (la0 + os.getloadavg()[0])
     return med, warm
 
 
@@ -124,6 +129,36 @@ def generator_loop(airport, cams, weather, traj, frames, seed, out):
         return (time.perf_counter() - t) / frames, (time.process_time() - c) / frames
 
 
+def generator_workers(airport, cams, weather, traj, frames, seed, out, workers=2):
+    """``generate_sequence``'s frame loop with ``workers`` forked worker processes on the same
+    poses (each renders and encodes whole frames, this process writes them in order), from
+    starting the pool to the last file written and the workers joined. Returns (wall, CPU)
+    seconds per frame; CPU = this process + its workers (``RUSAGE_CHILDREN``)."""
+    import multiprocessing
+    import resource
+
+    import tarmac.scene.generate as gen
+
+    w = SequenceWriter(out, {n: c.calib for n, c in cams.items()}, {n: c.T_vehicle_camera for n, c in cams.items()})
+    counter = np.arange(frames + 1)
+    gen._JOB = dict(airport=airport, cams=cams, weather=weather, poses=traj.poses, counter=counter, seed=seed, nuc=0,
+                    ego_body=None, blurs=[], blur_px=9, gain_jump=None, occupancy=None, writer=w)
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t, c = time.perf_counter(), time.process_time()
+    try:
+        with multiprocessing.get_context("fork").Pool(workers) as pool:
+            for files in pool.imap(gen._frame_files, range(1, frames + 1)):
+                w.write_encoded(files)
+            pool.close()
+            pool.join()
+    finally:
+        gen._JOB = None
+    wall, cpu = time.perf_counter() - t, time.process_time() - c
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu += (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+    return wall / frames, cpu / frames
+
+
 def _fps(med):
     """frames/s from wall clock (both cameras as render_views does it + write) and from CPU time."""
     return 1 / (med["both"] + med["write"]), 1 / (med["both_cpu"] + med["write_cpu"])
@@ -132,7 +167,12 @@ def _fps(med):
 def _row_line(label, med, warm, peer):
     fw, fc = _fps(med)
     ms = " | ".join(f"{med[k] * 1e3:.0f} ({med[k + '_cpu'] * 1e3:.0f})" for k in ("ir", "vis", "both", "write", "loop"))
-    return (f"| {label} | {ms} | **{1 / med['loop_cpu']:.2f}** | {1 / med['loop']:.2f} | {fw:.2f} | {fc:.2f} | "
+    if "proc" in med:
+        proc = (f"{med['proc'] * 1e3:.0f} ({med['proc_cpu'] * 1e3:.0f}) | **{1 / med['proc']:.2f}** | "
+                f"{2 / med['proc_cpu']:.2f} | {med['proc_load']:.1f}")
+    else:
+        proc = "— | — | — | —"
+    return (f"| {label} | {ms} | {proc} | {1 / med['loop_cpu']:.2f} | {1 / med['loop']:.2f} | {fw:.2f} | {fc:.2f} | "
             f"{warm['ir']:.2f}, {warm['vis']:.2f} | {med['mb']:.2f} | {peer * 1e3:.2f} | {med['loop_cpu'] / peer:.0f} |")
 
 
@@ -145,7 +185,8 @@ def _run_baseline(src: Path, preset, args, tmp):
     out = tmp / f"baseline_{preset}.json"
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(src / "src"), os.environ.get("PYTHONPATH", "")]))
     subprocess.run([sys.executable, str(Path(__file__).resolve()), "--presets", preset, "--frames", str(args.frames),
-                    "--start", str(args.start), "--seed", str(args.seed), "--json", str(out), "--no-e2e"],
+                    "--start", str(args.start), "--seed", str(args.seed), "--json", str(out), "--no-e2e",
+                    "--workers", "1"],
                    env=env, check=True, cwd=Path(__file__).resolve().parent)
     r = json.loads(out.read_text())[0]
     return r["med"], r["warm"], r["peer"]
@@ -161,6 +202,8 @@ def main():
                     help="source tree of another renderer version to time in the same run")
     ap.add_argument("--baseline-name", default="baseline", help="label of the baseline rows")
     ap.add_argument("--json", type=Path, default=None, help=argparse.SUPPRESS)  # child of --baseline-src
+    ap.add_argument("--workers", type=int, default=2,
+                    help="worker processes of the process loop (1: skip it; the baseline child runs with 1)")
     ap.add_argument("--no-e2e", action="store_true", help="skip the end-to-end generate_sequence run")
     ap.add_argument("--out", default=str(Path(__file__).resolve().parent / "results" / "scene.md"))
     args = ap.parse_args()
@@ -174,7 +217,7 @@ def main():
             if args.baseline_src is not None and k % 2 == 0:
                 base = _run_baseline(args.baseline_src, preset, args, tmp)
             peer = remap_peer()  # just before each preset: the load of the shared machine drifts
-            med, warm = bench_preset(preset, args.frames, args.start, args.seed, tmp)
+            med, warm = bench_preset(preset, args.frames, args.start, args.seed, tmp, args.workers)
             peer = min(peer, remap_peer())
             if args.baseline_src is not None and k % 2 == 1:
                 base = _run_baseline(args.baseline_src, preset, args, tmp)
@@ -183,6 +226,8 @@ def main():
             print(f"{preset}: ir {med['ir'] * 1e3:.0f} ms, vis {med['vis'] * 1e3:.0f} ms, both {med['both'] * 1e3:.0f} ms, "
                   f"write {med['write'] * 1e3:.0f} ms -> {fw:.2f} frames/s (from CPU time {fc:.2f}); generator loop "
                   f"{med['loop'] * 1e3:.0f} ms wall, {med['loop_cpu'] * 1e3:.0f} ms CPU / frame"
+                  + (f"; {args.workers} processes {med['proc'] * 1e3:.0f} ms wall, {med['proc_cpu'] * 1e3:.0f} ms CPU / "
+                     f"frame -> {1 / med['proc']:.2f} frames/s (load {med['proc_load']:.1f})" if "proc" in med else "")
                   + (f"; {args.baseline_name}: {_fps(base[0])[0]:.2f} ({_fps(base[0])[1]:.2f})" if base else ""),
                   flush=True)
         if args.json is not None:
@@ -206,20 +251,23 @@ def main():
         "after one warm-up frame.",
         "",
         "Each time is wall clock, with the process's CPU time (all threads) in brackets. *both* is one call of "
-        "`render_views` for the two cameras (the cameras on threads since the Numba renderer, one after the other "
-        "before); *write* one `SequenceWriter.write_frame`; *generator loop* is `generate_sequence`'s own loop over "
-        "the same poses (both cameras + truth, frame i written on a background thread while frame i + 1 renders), "
-        "per frame. **One core** = 1 / (CPU time per frame of the generator loop, all threads): what one otherwise "
-        "idle core gives. *Two cores, wall* = 1 / (wall time per frame of the loop) on this shared machine "
-        "(its other jobs take most of both cores: see the load below; on an idle 2-core machine it approaches "
-        "twice the one-core figure, as the two cameras and the writer run side by side). The two serial columns "
-        "are 1 / (both + write) wall and CPU (the figures of the earlier tables).",
+        "`render_views` for the two cameras (on threads); *write* one `SequenceWriter.write_frame`; *threads loop* "
+        "is `generate_sequence`'s one-process loop over the same poses (both cameras on threads, frame i written on "
+        "a background thread while frame i + 1 renders), per frame. *2 processes* is its default loop for "
+        "full-size sequences (`workers`: two forked worker processes, each rendering and encoding whole frames, "
+        "the parent writing them in order), from starting the workers to the last file written, per frame, CPU "
+        "of the parent and both workers in brackets: **its wall clock is the figure of the goal (5 frames/s on "
+        "this 2-core machine)**, measured with the machine's other jobs running (*load*: the 1-min load average "
+        "during it; above 2 the workers get less than the two cores); *from CPU* = 2 / (CPU per frame), what "
+        "two otherwise idle cores give. *One core* = 1 / (CPU per frame of the threads loop). The two serial "
+        "columns are 1 / (both + write) wall and CPU (the figures of the earlier tables).",
         "",
-        "| preset | LWIR 1024×768 ms | visible 960×720 ms | both cameras ms | write ms | generator loop ms / frame | "
-        "**frames/s, one core** (1 / CPU) | frames/s, two cores, wall (loaded machine) | frames/s serial, wall | "
+        "| preset | LWIR 1024×768 ms | visible 960×720 ms | both cameras ms | write ms | threads loop ms / frame | "
+        "2 processes ms / frame | **frames/s, 2 processes, wall** | frames/s, 2 processes, from CPU (idle 2 cores) | "
+        "load | frames/s, one core (1 / CPU) | frames/s, threads loop, wall | frames/s serial, wall | "
         "frames/s serial, from CPU | warm-up frame s (ir, vis) | MB on disk / frame | cv2.remap peer ms | "
         "frame CPU / remap |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|",
     ]
     for preset, med, warm, peer, base in rows:
         lines.append(_row_line(preset, med, warm, peer))
@@ -232,8 +280,9 @@ def main():
     lines += [
         "",
         "`write` is the frame's share of `SequenceWriter.write_frame`: two 16/8-bit PNG images, six mask PNGs and two "
-        "lossless float32 depth TIFFs (deflate + floating-point predictor), encoded side by side on a few threads, "
-        "each written through a temporary file and a rename.",
+        "lossless float32 depth TIFFs (deflate + floating-point predictor), rows filtered with NumPy and deflated by "
+        "ISA-L (`tarmac.scene.sequence.png`), encoded side by side on a few threads (in a worker process: one "
+        "after the other), each written through a temporary file and a rename.",
 
         "",
         "Peer (same run): `cv2.remap` of a 1024×768 RGB frame, float maps, INTER_LINEAR, median of 20, timed just "
@@ -245,7 +294,8 @@ def main():
         f"shared with other jobs (load average at the end {la[0]:.2f} / {la[1]:.2f} / {la[2]:.2f})",
         f"* Python {platform.python_version()}, NumPy {np.__version__}, Numba {numba.__version__}, OpenCV "
         f"{cv2.__version__} (default threads: {cv2.getNumThreads()}); the renderer is NumPy + single-threaded "
-        "Numba kernels, one thread per camera, the writer encodes on up to 4 threads; glibc heap kept "
+        "Numba kernels, one thread per camera (threads loop) or one process per frame (2 processes), the writer "
+        "encodes on up to 4 threads, deflate by ISA-L (isal); glibc heap kept "
         "(`generate.steady_heap`, this tree's renderer sets it)",
         f"* Date: {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}",
     ]

@@ -226,3 +226,61 @@ def test_marking_corner_landmarks_lie_on_the_rendered_ground(night, cam):
                 assert win.min() * (1 - 1e-4) <= zj <= win.max() * (1 + 1e-4), (cam, i, zj, win)
                 checked += 1
     assert checked >= 20, checked
+
+
+def test_worker_processes_write_the_same_files(tmp_path):
+    """Two worker processes (forced at a small size) write byte-identical files to one process
+    with the cameras on threads, dropped / blurred frames and a gain jump included."""
+    from tarmac.scene.generate import frame_workers, scene_cameras
+
+    kw = dict(preset="rain", frames=5, seed=3, scale=0.2, start=20.0, progress=False, nuc_period=3,
+              drop_frames=(2,), blur_frames=(1,), gain_jump=(3, 0.7))
+    generate_sequence(tmp_path / "one", workers=1, **kw)
+    generate_sequence(tmp_path / "two", workers=2, **kw)
+    ha, hb = _hashes(tmp_path / "one"), _hashes(tmp_path / "two")
+    assert len(ha) > 40 and ha == hb
+    assert frame_workers(None, 40, scene_cameras(0.25)) == 1  # small frames: one process
+    assert frame_workers(None, 1, scene_cameras(1.0)) == 1  # one frame: one process
+
+
+def test_worker_error_stops_cleanly(tmp_path, monkeypatch):
+    """A user error raised in a worker process reaches the caller as that error; the frames
+    before it are written whole, in order, nothing after it, no temporary file."""
+    import tarmac.scene.generate as gen
+    from tarmac.errors import TarmacError
+
+    real = gen.render_views
+
+    def failing(*args, frame, **kw):
+        if frame == 3:
+            raise TarmacError("frame 3 failed")
+        return real(*args, frame=frame, **kw)
+
+    monkeypatch.setattr(gen, "render_views", failing)  # (inherited by the forked workers)
+    root = tmp_path / "s"
+    with pytest.raises(TarmacError, match="frame 3 failed"):
+        generate_sequence(root, preset="clear", frames=6, scale=0.2, progress=False, workers=2)
+    assert not list(root.rglob("*.tmp"))
+    assert sorted(p.name for p in (root / "vis").iterdir()) == ["000000.png", "000001.png", "000002.png"]
+    with pytest.raises(TarmacError, match="workers must be"):
+        generate_sequence(tmp_path / "w", preset="clear", frames=2, scale=0.2, progress=False, workers=0)
+
+
+def test_dead_worker_is_a_clean_error(tmp_path, monkeypatch):
+    """A worker process that dies (here: exits mid-frame) ends the run with a clear error instead
+    of waiting for it forever."""
+    import os
+
+    import tarmac.scene.generate as gen
+    from tarmac.errors import TarmacError
+
+    real = gen.render_views
+
+    def dying(*args, frame, **kw):
+        if frame == 2:
+            os._exit(3)
+        return real(*args, frame=frame, **kw)
+
+    monkeypatch.setattr(gen, "render_views", dying)
+    with pytest.raises(TarmacError, match="worker process died"):
+        generate_sequence(tmp_path / "s", preset="clear", frames=4, scale=0.2, progress=False, workers=2)

@@ -71,6 +71,9 @@ def register(sub):
     p.add_argument("--square", type=float, default=None, metavar="MM",
                    help="rig: square side in mm (default: 40 for the visible board, 30 for the IR one)")
     p.add_argument("--force", action="store_true", help="replace a sequence already in OUT_DIR")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="processes rendering frames side by side (default: one per core, at most 2, "
+                        "for sequences of 0.25 Mpixel a frame or more; 1: one process, the cameras on threads)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -147,7 +150,7 @@ def run(args) -> int:
                              start=args.start, force=args.force, cameras=cams, baseline=args.baseline,
                              drop_frames=drops, fps=args.fps,
                              blur_frames=blurs, blur_px=args.blur_px, gain_jump=gain, sun=sun,
-                             ego_body=EGO_BODY if args.ego_shadow else None)
+                             ego_body=EGO_BODY if args.ego_shadow else None, workers=args.workers)
     dt = time.perf_counter() - t0
     rep = validate_sequence(root, decode="none")
     print(rep.describe())

@@ -157,7 +157,7 @@ def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progr
                       fps: float = 30.0, imu_rate: float = 200.0, force: bool = False,
                       cameras=("ir", "vis"), baseline: float | None = None, drop_frames=(),
                       blur_frames=(), blur_px: int = 9, gain_jump: tuple | None = None,
-                      occupancy=None, sun: tuple | None = None, ego_body=None) -> Path:
+                      occupancy=None, sun: tuple | None = None, ego_body=None, workers: int | None = None) -> Path:
     """Render a sequence of ``frames`` frames of the taxi route in weather ``preset`` into ``out_dir``.
 
     Parameters
@@ -187,6 +187,8 @@ def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progr
         −135°; world azimuth from ``+x`` toward ``+y``; the route starts heading ``+x``).
     ego_body : ``(x0, x1, y0, y1, height)`` m, a box in the vehicle frame that casts the
         vehicle's own sun shadow (shadow only; see ``render_frame``); None: no ego vehicle.
+    workers : processes rendering whole frames side by side (:func:`frame_workers`; None: one
+        per core, at most 2, for full-size sequences). The files are the same whatever the number.
     """
     from tqdm import tqdm
 
@@ -204,6 +206,7 @@ def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progr
     if nuc < 0:
         raise TarmacError(f"nuc period must be >= 0 (got {nuc_period})")
     cams = scene_cameras(scale, cameras, baseline)
+    n_workers = frame_workers(workers, frames, cams)
     drops = sorted({int(k) for k in drop_frames})
     if drops and (drops[0] < 1 or drops[-1] >= frames + len(drops) - 1):
         raise TarmacError(f"dropped frames must lie strictly inside the sequence's camera frames "
@@ -235,7 +238,7 @@ def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progr
     writer.write_odometry(odo)
     writer.write_landmarks(Landmarks(np.asarray(lm["id"]).astype(np.int64), [str(k) for k in lm["kind"]],
                                      np.column_stack([lm["x"], lm["y"], lm["z"]])))
-    from tarmac.scene.occupancy import DEFAULT_CLEARANCE_M, GridSpec, footprint_grid
+    from tarmac.scene.occupancy import DEFAULT_CLEARANCE_M, GridSpec
 
     if occupancy is None and any(c.startswith("belt_") for c in cams):
         occupancy = GridSpec()
@@ -267,28 +270,118 @@ def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progr
            if ego_body is not None else {}),
         **({"occupancy_grid": occupancy.as_dict()} if occupancy is not None else {}),
     }))
-    # frame i is written on a background thread while frame i + 1 renders (one write at a time,
-    # in order; every file still goes through a temporary name and a rename)
+    job = dict(airport=airport, cams=cams, weather=weather, poses=traj.poses, counter=counter, seed=seed, nuc=nuc,
+               ego_body=ego_body, blurs=blurs, blur_px=int(blur_px), gain_jump=gain_jump, occupancy=occupancy,
+               writer=writer)
+    bar = dict(desc=f"tarmac scene {preset}", unit="frame", disable=not progress)
+    if n_workers > 1:
+        # worker processes (forked: they share the airport, cameras and caches built here), each
+        # rendering and encoding whole frames on its own core; this process writes the files
+        # of frame i, in order, as they arrive
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+        from concurrent.futures.process import BrokenProcessPool
+
+        global _JOB
+        _JOB = job
+        _warm_caches(airport, cams)  # (built once here, shared by the forked workers)
+        pool = ProcessPoolExecutor(n_workers, mp_context=multiprocessing.get_context("fork"))
+        try:
+            for files in tqdm(pool.map(_frame_files, range(frames)), total=frames, **bar):
+                writer.write_encoded(files)
+        except BrokenProcessPool:
+            raise TarmacError("a frame worker process died (out of memory?); the frames before it are "
+                              "written, rerun with --workers 1 to see the cause") from None
+        finally:
+            _JOB = None
+            pool.shutdown(wait=True, cancel_futures=True)
+        return writer.root
+    # one process: the cameras of frame i + 1 render on threads while frame i is encoded and
+    # written on a background thread (one write at a time, in order; every file still goes
+    # through a temporary name and a rename)
     from concurrent.futures import ThreadPoolExecutor
 
     with ThreadPoolExecutor(max_workers=1, thread_name_prefix="tarmac-write") as background:
         pending = None
-        for i in tqdm(range(frames), desc=f"tarmac scene {preset}", unit="frame", disable=not progress):
-            images, truth = render_views(airport, cams, weather, traj.poses[i], frame=int(counter[i]), seed=seed,
-                                         nuc_period=nuc, ego_body=ego_body)
-            k = int(counter[i])
-            if k in blurs:
-                images = {n: motion_blur(im, blur_px) for n, im in images.items()}
-            if gain_jump is not None and k >= int(gain_jump[0]) and "ir" in images:
-                images["ir"] = ir_gain_jump(images["ir"], float(gain_jump[1]))
-            if occupancy is not None:
-                writer.write_occupancy(i, footprint_grid(airport, traj.poses[i], occupancy, DEFAULT_CLEARANCE_M))
+        for i in tqdm(range(frames), **bar):
+            images, truth, occ = _frame_views(job, i, parallel=True)
+            if occ is not None:
+                writer.write_occupancy(i, occ)
             if pending is not None:
                 pending.result()
             pending = background.submit(writer.write_frame, i, images, truth)
         if pending is not None:
             pending.result()
     return writer.root
+
+
+#: What the worker processes of ``generate_sequence`` render (set before they are forked).
+_JOB = None
+#: Frames per worker process below which ``generate_sequence`` keeps to one process.
+MIN_FRAMES_PER_WORKER = 2
+
+
+def frame_workers(workers, frames: int, cams: dict) -> int:
+    """Worker processes of ``generate_sequence``: ``workers`` if given (1 = one process, the
+    cameras on threads), else one per core (at most 2; what each process costs to start pays
+    only on sequences of a few full frames per worker: 1 below ``MIN_FRAMES_PER_WORKER`` frames
+    each or ~0.25 Mpixel a frame). Worker processes need ``fork`` (Linux, macOS)."""
+    import multiprocessing
+    import os
+
+    if workers is not None:
+        n = int(workers)
+        if n < 1:
+            raise TarmacError(f"workers must be >= 1 (got {workers})")
+    else:
+        pixels = sum(c.width * c.height for c in cams.values())
+        n = min(2, os.cpu_count() or 1) if pixels >= 250_000 else 1
+        n = max(1, min(n, frames // MIN_FRAMES_PER_WORKER))
+    if n > 1 and "fork" not in multiprocessing.get_all_start_methods():
+        n = 1
+    return n
+
+
+def _warm_caches(airport, cams: dict) -> None:
+    """Build the renderer's per-airport and per-camera caches (ground maps; ray tables, their
+    bounds and lengths; the LWIR fixed pattern) in this process."""
+    from tarmac.scene.render import ground_maps, sensor_fpn
+    from tarmac.scene.render.raycast import _ray_bounds
+    from tarmac.scene.render.shading import _ray_len
+
+    ground_maps(airport)
+    for cam in cams.values():
+        cam.rays()
+        _ray_bounds(cam)
+        _ray_len(cam)
+        if cam.band != "vis":
+            sensor_fpn(cam)
+
+
+def _frame_views(job: dict, i: int, *, parallel: bool):
+    """Frame i of a ``generate_sequence`` job: ``(images, truth, occupancy grid or None)``."""
+    k = int(job["counter"][i])
+    images, truth = render_views(job["airport"], job["cams"], job["weather"], job["poses"][i], frame=k,
+                                 seed=job["seed"], nuc_period=job["nuc"], ego_body=job["ego_body"], parallel=parallel)
+    if k in job["blurs"]:
+        images = {n: motion_blur(im, job["blur_px"]) for n, im in images.items()}
+    gj = job["gain_jump"]
+    if gj is not None and k >= int(gj[0]) and "ir" in images:
+        images["ir"] = ir_gain_jump(images["ir"], float(gj[1]))
+    occ = None
+    if job["occupancy"] is not None:
+        from tarmac.scene.occupancy import DEFAULT_CLEARANCE_M, footprint_grid
+
+        occ = footprint_grid(job["airport"], job["poses"][i], job["occupancy"], DEFAULT_CLEARANCE_M)
+    return images, truth, occ
+
+
+def _frame_files(i: int) -> list:
+    """In a worker process: frame i rendered and encoded, ``[(path, bytes), ...]`` in writing order."""
+    job = _JOB
+    images, truth, occ = _frame_views(job, i, parallel=False)
+    w = job["writer"]
+    return (w.encode_occupancy(i, occ) if occ is not None else []) + w.encode_frame(i, images, truth, parallel=False)
 
 
 def motion_blur(img: np.ndarray, length: int) -> np.ndarray:

@@ -207,8 +207,16 @@ class SequenceWriter:
         (H, W)) and optionally ``truth[camera]`` = dict with any of ``obstacle``, ``ground`` (bool),
         ``object_id`` (uint16), ``depth`` (float32 m, 0 = no surface).
 
-        The files are encoded side by side on a few threads, then written one by one (each
-        camera's truth before its image), each through a temporary name and a rename."""
+        The files are encoded side by side on a few threads (:meth:`encode_frame`), then written
+        one by one (each camera's truth before its image), each through a temporary name and a
+        rename (:meth:`write_encoded`)."""
+        self.write_encoded(self.encode_frame(i, images, truth))
+
+    def encode_frame(self, i: int, images: dict, truth: dict | None = None, *, parallel: bool = True) -> list:
+        """Frame ``i``'s files as ``[(path, bytes), ...]`` in writing order (see :meth:`write_frame`),
+        nothing written yet (the truth folders are created). ``parallel``: encode on a few
+        threads, else one after the other in the calling thread (a worker process of
+        ``generate_sequence``)."""
         jobs = []  # (path, function, argument): encoded in parallel, written in this order
         for cam in self.cameras:
             img = np.asarray(images[cam])
@@ -222,10 +230,18 @@ class SequenceWriter:
             if truth and cam in truth:
                 jobs += self._truth_jobs(cam, i, truth[cam])
             jobs.append((self.root / cam / f"{i:06d}.png", encode_frame_png, (img, "colour" if img.ndim == 3 else "grey")))
-        pool = _encoder_pool()
-        futures = [pool.submit(fn, *args) for _, fn, args in jobs]
-        blobs = [f.result() for f in futures]
-        for (path, _, _), data in zip(jobs, blobs):
+        if parallel:
+            pool = _encoder_pool()
+            futures = [pool.submit(fn, *args) for _, fn, args in jobs]
+            blobs = [f.result() for f in futures]
+        else:
+            blobs = [fn(*args) for _, fn, args in jobs]
+        return [(path, data) for (path, _, _), data in zip(jobs, blobs)]
+
+    @staticmethod
+    def write_encoded(files) -> None:
+        """Write ``[(path, bytes), ...]`` (from :meth:`encode_frame`) in order, each atomically."""
+        for path, data in files:
             atomic_write_bytes(path, data)
 
     def write_ir_flat(self, frames) -> None:
@@ -250,9 +266,13 @@ class SequenceWriter:
 
     def write_occupancy(self, i: int, occupied) -> None:
         """``truth/occupancy/NNNNNN.png``: 8-bit, 255 where the cell is under an obstacle."""
+        self.write_encoded(self.encode_occupancy(i, occupied))
+
+    def encode_occupancy(self, i: int, occupied) -> list:
+        """``[(path, bytes)]`` of :meth:`write_occupancy` (the folder is created)."""
         d = self.root / "truth" / OCCUPANCY_DIR
         d.mkdir(parents=True, exist_ok=True)
-        atomic_write_bytes(d / f"{i:06d}.png", encode_png(np.where(np.asarray(occupied, bool), 255, 0).astype(np.uint8)))
+        return [(d / f"{i:06d}.png", encode_png(np.where(np.asarray(occupied, bool), 255, 0).astype(np.uint8)))]
 
     def _truth_jobs(self, cam, i, t):
         tdir = self.root / "truth" / cam
