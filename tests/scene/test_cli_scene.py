@@ -47,7 +47,8 @@ def test_cli_errors(tmp_path, capsys):
     assert "--frames N is required" in capsys.readouterr().err
     for bad, msg in ((["--fps", "0"], "--fps must be positive"), (["--blur", "x"], "--blur: expected frame numbers"),
                      (["--gain-jump", "3"], "--gain-jump: expected K:A"), (["--gain-jump", "3:-1"], "gain jump: expected"),
-                     (["--sun", "30"], "--sun: expected ELEV,AZ"), (["--sun=-5,0"], "sun elevation must be")):
+                     (["--sun", "30"], "--sun: expected ELEV,AZ"), (["--sun=-5,0"], "sun elevation must be"),
+                     (["--workers", "0"], "workers must be >= 1")):
         assert main(["scene", "--frames", "4", "--no-progress", *bad, str(tmp_path / "y")]) == 2
         assert msg in capsys.readouterr().err
     seq = tmp_path / "s"
