@@ -106,6 +106,8 @@ def bench_preset(preset, frames, start, seed, tmp, workers=2):
         la0 = os.getloadavg()[0]
         med["proc"], med["proc_cpu"] = generator_workers(airport, cams, weather, traj, frames, seed,
                                                          tmp / f"{preset}_proc", workers)
+        med["steady"], med["steady_cpu"] = generator_workers_steady(airport, cams, weather, traj, frames, seed,
+                                                                     tmp / f"{preset}_steady", workers)
         med["proc_load"] = 0.5 * (la0 + os.getloadavg()[0])
     return med, warm
 
@@ -159,6 +161,51 @@ def generator_workers(airport, cams, weather, traj, frames, seed, out, workers=2
     return wall / frames, cpu / frames
 
 
+def _warm_worker(barrier):
+    """Worker initializer of the steady-state loop: one warm-up frame (Numba kernels loaded, the
+    worker's buffers faulted in; its files are not written), then wait for the other workers."""
+    import tarmac.scene.generate as gen
+
+    gen._frame_files(0)
+    barrier.wait()
+
+
+def _timed_frame(i):
+    import tarmac.scene.generate as gen
+
+    c = time.process_time()
+    files = gen._frame_files(i)
+    return files, time.process_time() - c
+
+
+def generator_workers_steady(airport, cams, weather, traj, frames, seed, out, workers=2):
+    """The worker-process loop of :func:`generator_workers` once the workers are warm (each has
+    rendered a warm-up frame first): what a long sequence gives per frame. Wall from the first
+    frame submitted to the last written; CPU = this process's + each frame's in its worker."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    import tarmac.scene.generate as gen
+
+    w = SequenceWriter(out, {n: c.calib for n, c in cams.items()}, {n: c.T_vehicle_camera for n, c in cams.items()})
+    gen._JOB = dict(airport=airport, cams=cams, weather=weather, poses=traj.poses, counter=np.arange(frames + 1),
+                    seed=seed, nuc=0, ego_body=None, blurs=[], blur_px=9, gain_jump=None, occupancy=None, writer=w)
+    ctx = multiprocessing.get_context("fork")
+    try:
+        with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_warm_worker,
+                                 initargs=(ctx.Barrier(workers),)) as pool:
+            pool.submit(os.getpid).result()  # (returns once every worker is warm)
+            t, c = time.perf_counter(), time.process_time()
+            worker_cpu = 0.0
+            for files, dc in pool.map(_timed_frame, range(1, frames + 1)):
+                w.write_encoded(files)
+                worker_cpu += dc
+            wall, cpu = time.perf_counter() - t, time.process_time() - c + worker_cpu
+    finally:
+        gen._JOB = None
+    return wall / frames, cpu / frames
+
+
 def _fps(med):
     """frames/s from wall clock (both cameras as render_views does it + write) and from CPU time."""
     return 1 / (med["both"] + med["write"]), 1 / (med["both_cpu"] + med["write_cpu"])
@@ -168,10 +215,11 @@ def _row_line(label, med, warm, peer):
     fw, fc = _fps(med)
     ms = " | ".join(f"{med[k] * 1e3:.0f} ({med[k + '_cpu'] * 1e3:.0f})" for k in ("ir", "vis", "both", "write", "loop"))
     if "proc" in med:
-        proc = (f"{med['proc'] * 1e3:.0f} ({med['proc_cpu'] * 1e3:.0f}) | **{1 / med['proc']:.2f}** | "
-                f"{2 / med['proc_cpu']:.2f} | {med['proc_load']:.1f}")
+        proc = (f"{med['proc'] * 1e3:.0f} ({med['proc_cpu'] * 1e3:.0f}) | {med['steady'] * 1e3:.0f} "
+                f"({med['steady_cpu'] * 1e3:.0f}) | **{1 / med['steady']:.2f}** ({1 / med['proc']:.2f}) | "
+                f"**{2 / med['steady_cpu']:.2f}** ({2 / med['proc_cpu']:.2f}) | {med['proc_load']:.1f}")
     else:
-        proc = "— | — | — | —"
+        proc = "— | — | — | — | —"
     return (f"| {label} | {ms} | {proc} | {1 / med['loop_cpu']:.2f} | {1 / med['loop']:.2f} | {fw:.2f} | {fc:.2f} | "
             f"{warm['ir']:.2f}, {warm['vis']:.2f} | {med['mb']:.2f} | {peer * 1e3:.2f} | {med['loop_cpu'] / peer:.0f} |")
 
@@ -227,7 +275,9 @@ def main():
                   f"write {med['write'] * 1e3:.0f} ms -> {fw:.2f} frames/s (from CPU time {fc:.2f}); generator loop "
                   f"{med['loop'] * 1e3:.0f} ms wall, {med['loop_cpu'] * 1e3:.0f} ms CPU / frame"
                   + (f"; {args.workers} processes {med['proc'] * 1e3:.0f} ms wall, {med['proc_cpu'] * 1e3:.0f} ms CPU / "
-                     f"frame -> {1 / med['proc']:.2f} frames/s (load {med['proc_load']:.1f})" if "proc" in med else "")
+                     f"frame -> {1 / med['proc']:.2f} frames/s, warm {med['steady'] * 1e3:.0f} ms wall, "
+                     f"{med['steady_cpu'] * 1e3:.0f} ms CPU -> {1 / med['steady']:.2f} frames/s, from CPU "
+                     f"{2 / med['steady_cpu']:.2f} (load {med['proc_load']:.1f})" if "proc" in med else "")
                   + (f"; {args.baseline_name}: {_fps(base[0])[0]:.2f} ({_fps(base[0])[1]:.2f})" if base else ""),
                   flush=True)
         if args.json is not None:
@@ -256,18 +306,23 @@ def main():
         "a background thread while frame i + 1 renders), per frame. *2 processes* is its default loop for "
         "full-size sequences (`workers`: two forked worker processes, each rendering and encoding whole frames, "
         "the parent writing them in order), from starting the workers to the last file written, per frame, CPU "
-        "of the parent and both workers in brackets: **its wall clock is the figure of the goal (5 frames/s on "
+        "of the parent and both workers in brackets (so it includes starting two workers: each loads the Numba "
+        "kernels and faults in its ~100 MB of buffers once, ~0.25 s of CPU); *2 processes, warm*: the same "
+        "loop once each worker has rendered a warm-up frame (what a long sequence gives per frame; CPU = the "
+        "parent's + each frame's in its worker). **Their wall clock is the figure of the goal (5 frames/s on "
         "this 2-core machine)**, measured with the machine's other jobs running (*load*: the 1-min load average "
-        "during it; above 2 the workers get less than the two cores); *from CPU* = 2 / (CPU per frame), what "
-        "two otherwise idle cores give. *One core* = 1 / (CPU per frame of the threads loop). The two serial "
-        "columns are 1 / (both + write) wall and CPU (the figures of the earlier tables).",
+        "during it; above 2 the workers get less than the two cores: the wall figures then say little); *from "
+        "CPU* = 2 / (CPU per frame), what two otherwise idle cores give (warm, and in brackets from the cold "
+        "loop). *One core* = 1 / (CPU per frame of the threads loop). The two serial columns are 1 / (both + "
+        "write) wall and CPU (the figures of the earlier tables).",
         "",
         "| preset | LWIR 1024×768 ms | visible 960×720 ms | both cameras ms | write ms | threads loop ms / frame | "
-        "2 processes ms / frame | **frames/s, 2 processes, wall** | frames/s, 2 processes, from CPU (idle 2 cores) | "
+        "2 processes ms / frame | 2 processes, warm, ms / frame | **frames/s, 2 processes, wall, warm** (cold) | "
+        "**frames/s, 2 processes, from CPU (idle 2 cores), warm** (cold) | "
         "load | frames/s, one core (1 / CPU) | frames/s, threads loop, wall | frames/s serial, wall | "
         "frames/s serial, from CPU | warm-up frame s (ir, vis) | MB on disk / frame | cv2.remap peer ms | "
         "frame CPU / remap |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|",
     ]
     for preset, med, warm, peer, base in rows:
         lines.append(_row_line(preset, med, warm, peer))
