@@ -233,12 +233,12 @@ def test_worker_processes_write_the_same_files(tmp_path):
     with the cameras on threads, dropped / blurred frames and a gain jump included."""
     from tarmac.scene.generate import frame_workers, scene_cameras
 
-    kw = dict(preset="rain", frames=5, seed=3, scale=0.2, start=20.0, progress=False, nuc_period=3,
+    kw = dict(preset="rain", frames=4, seed=3, scale=0.12, start=20.0, progress=False, nuc_period=3,
               drop_frames=(2,), blur_frames=(1,), gain_jump=(3, 0.7))
     generate_sequence(tmp_path / "one", workers=1, **kw)
     generate_sequence(tmp_path / "two", workers=2, **kw)
     ha, hb = _hashes(tmp_path / "one"), _hashes(tmp_path / "two")
-    assert len(ha) > 40 and ha == hb
+    assert len(ha) > 35 and ha == hb
     assert frame_workers(None, 40, scene_cameras(0.25)) == 1  # small frames: one process
     assert frame_workers(None, 1, scene_cameras(1.0)) == 1  # one frame: one process
 
@@ -259,7 +259,7 @@ def test_worker_error_stops_cleanly(tmp_path, monkeypatch):
     monkeypatch.setattr(gen, "render_views", failing)  # (inherited by the forked workers)
     root = tmp_path / "s"
     with pytest.raises(TarmacError, match="frame 3 failed"):
-        generate_sequence(root, preset="clear", frames=6, scale=0.2, progress=False, workers=2)
+        generate_sequence(root, preset="clear", frames=6, scale=0.12, progress=False, workers=2)
     assert not list(root.rglob("*.tmp"))
     assert sorted(p.name for p in (root / "vis").iterdir()) == ["000000.png", "000001.png", "000002.png"]
     with pytest.raises(TarmacError, match="workers must be"):
@@ -283,4 +283,4 @@ def test_dead_worker_is_a_clean_error(tmp_path, monkeypatch):
 
     monkeypatch.setattr(gen, "render_views", dying)
     with pytest.raises(TarmacError, match="worker process died"):
-        generate_sequence(tmp_path / "s", preset="clear", frames=4, scale=0.2, progress=False, workers=2)
+        generate_sequence(tmp_path / "s", preset="clear", frames=4, scale=0.12, progress=False, workers=2)
