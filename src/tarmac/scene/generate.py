@@ -2,9 +2,10 @@
 
 Determinism: everything is a function of ``(preset, frames, seed, scale, start, fps)``. Each
 frame's temporal noise comes from a generator seeded with ``(seed, frame, camera)``, so a frame
-does not depend on which frames were rendered before it; PNGs carry no time stamps (OpenCV
-writes none), CSV floats are written with ``repr`` (shortest exact form), YAML with sorted keys.
-Same arguments -> byte-identical files.
+does not depend on which frames were rendered before it (nor on how many worker processes
+render them); PNGs carry no time stamps (the writer's encoder writes no ancillary chunk), CSV
+floats are written with ``repr`` (shortest exact form), YAML with sorted keys. Same arguments
+(and the same deflate library, ``isal`` pinned) -> byte-identical files.
 
 Crash safety: the tables (``groundtruth.csv``, IMU, odometry, landmarks, ``meta.yaml``) are
 written first and every file goes through a temporary name and a rename, so an interrupted run
@@ -285,16 +286,27 @@ def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progr
         global _JOB
         _JOB = job
         _warm_caches(airport, cams)  # (built once here, shared by the forked workers)
-        pool = ProcessPoolExecutor(n_workers, mp_context=multiprocessing.get_context("fork"))
+        pool = ProcessPoolExecutor(n_workers, mp_context=multiprocessing.get_context("fork"),
+                                   initializer=_worker_init)
         try:
             for files in tqdm(pool.map(_frame_files, range(frames)), total=frames, **bar):
                 writer.write_encoded(files)
-        except BrokenProcessPool:
-            raise TarmacError("a frame worker process died (out of memory?); the frames before it are "
-                              "written, rerun with --workers 1 to see the cause") from None
+        except BaseException as e:
+            # an error, a dead worker or Ctrl-C (which only this process sees): stop the workers
+            # now rather than after the frames already queued for them
+            procs = list((getattr(pool, "_processes", None) or {}).values())  # (no public terminate before 3.14)
+            pool.shutdown(wait=False, cancel_futures=True)
+            for p in procs:
+                p.terminate()
+            for p in procs:
+                p.join()
+            if isinstance(e, BrokenProcessPool):
+                raise TarmacError("a frame worker process died (out of memory?); the frames before it are "
+                                  "written, rerun with --workers 1 to see the cause") from None
+            raise
         finally:
             _JOB = None
-            pool.shutdown(wait=True, cancel_futures=True)
+        pool.shutdown(wait=True)
         return writer.root
     # one process: the cameras of frame i + 1 render on threads while frame i is encoded and
     # written on a background thread (one write at a time, in order; every file still goes
@@ -374,6 +386,13 @@ def _frame_views(job: dict, i: int, *, parallel: bool):
 
         occ = footprint_grid(job["airport"], job["poses"][i], job["occupancy"], DEFAULT_CLEARANCE_M)
     return images, truth, occ
+
+
+def _worker_init() -> None:
+    """A worker process ignores Ctrl-C: the parent gets it and stops the workers."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _frame_files(i: int) -> list:
