@@ -284,3 +284,28 @@ def test_dead_worker_is_a_clean_error(tmp_path, monkeypatch):
     monkeypatch.setattr(gen, "render_views", dying)
     with pytest.raises(TarmacError, match="worker process died"):
         generate_sequence(tmp_path / "s", preset="clear", frames=4, scale=0.12, progress=False, workers=2)
+
+
+def test_interrupt_stops_the_workers(tmp_path, monkeypatch):
+    """Ctrl-C in the parent (here: raised while it writes frame 1) reaches the caller and leaves
+    no worker process behind; frame 0 is whole, no temporary file."""
+    import multiprocessing
+
+    from tarmac.scene.sequence import SequenceWriter
+
+    real = SequenceWriter.write_encoded
+    written = []
+
+    def interrupted(files):
+        if written:
+            raise KeyboardInterrupt
+        written.append(1)
+        real(files)
+
+    monkeypatch.setattr(SequenceWriter, "write_encoded", staticmethod(interrupted))
+    root = tmp_path / "s"
+    with pytest.raises(KeyboardInterrupt):
+        generate_sequence(root, preset="clear", frames=8, scale=0.12, progress=False, workers=2)
+    assert not multiprocessing.active_children()
+    assert not list(root.rglob("*.tmp"))
+    assert sorted(p.name for p in (root / "vis").iterdir()) == ["000000.png"]
