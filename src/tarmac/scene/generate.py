@@ -280,33 +280,35 @@ def generate_sequence(out_dir, *, preset: str, frames: int, seed: int = 0, progr
         # rendering and encoding whole frames on its own core; this process writes the files
         # of frame i, in order, as they arrive
         import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor
-        from concurrent.futures.process import BrokenProcessPool
 
         global _JOB
         _JOB = job
         _warm_caches(airport, cams)  # (built once here, shared by the forked workers)
-        pool = ProcessPoolExecutor(n_workers, mp_context=multiprocessing.get_context("fork"),
-                                   initializer=_worker_init)
+        others = {p.pid for p in multiprocessing.active_children()}
+        pool = multiprocessing.get_context("fork").Pool(n_workers, initializer=_worker_init)
         try:
-            for files in tqdm(pool.map(_frame_files, range(frames)), total=frames, **bar):
+            started = {p.pid for p in multiprocessing.active_children()} - others  # (the pool's workers)
+            results = pool.imap(_frame_files, range(frames))
+            for _ in tqdm(range(frames), **bar):
+                while True:
+                    try:
+                        files = results.next(timeout=1.0)
+                        break
+                    except multiprocessing.TimeoutError:
+                        # a worker that died never returns its frame (the pool would replace it)
+                        if not started <= {p.pid for p in multiprocessing.active_children()}:
+                            raise TarmacError("a frame worker process died (out of memory?); the frames "
+                                              "before it are written, rerun with --workers 1 to see the cause")
                 writer.write_encoded(files)
-        except BaseException as e:
-            # an error, a dead worker or Ctrl-C (which only this process sees): stop the workers
-            # now rather than after the frames already queued for them
-            procs = list((getattr(pool, "_processes", None) or {}).values())  # (no public terminate before 3.14)
-            pool.shutdown(wait=False, cancel_futures=True)
-            for p in procs:
-                p.terminate()
-            for p in procs:
-                p.join()
-            if isinstance(e, BrokenProcessPool):
-                raise TarmacError("a frame worker process died (out of memory?); the frames before it are "
-                                  "written, rerun with --workers 1 to see the cause") from None
+        except BaseException:
+            # an error, a dead worker or Ctrl-C (which only this process sees): stop the workers now
+            pool.terminate()
+            pool.join()
             raise
         finally:
             _JOB = None
-        pool.shutdown(wait=True)
+        pool.close()
+        pool.join()
         return writer.root
     # one process: the cameras of frame i + 1 render on threads while frame i is encoded and
     # written on a background thread (one write at a time, in order; every file still goes
