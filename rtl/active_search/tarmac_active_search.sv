@@ -545,7 +545,25 @@ module tarmac_active_search #(
     assign br_c[j] = CLW'(((DX + BR) * PW) / BP);
     assign br_r[j] = RW'(((DY + BR) * PH) / BP);
   end
-  logic [AJW-1:0]    aj;                            // point whose address is being made
+  // The table is read in two registered steps with no clock added: gr[g] holds entry
+  // 16 g + aj[3:0] of every group g (a 4-input function of aj per bit, one LUT level), then
+  // ar, ac take gr[aj_d >> 4] (a 16-to-1 choice of registers); aj runs one point ahead of
+  // the single-step read (it is 0 on the clock before E_BPRE, 1 on E_BPRE's first), so ar, ac
+  // hold point k on the same clock as before. (The 256-to-1 constant choice br_c[aj] in one
+  // clock was the critical path at 2c06bd2; the step from aj's next value in b20290e put the
+  // post unit's handshake in front of it.)
+  localparam int NG = NPT / 16;                     // NPT = 2 NB is a multiple of 64
+  logic [RW+CLW-1:0] br_rc [NPT];
+  for (genvar j = 0; j < NPT; j++) begin : gen_brc
+    assign br_rc[j] = {br_r[j], br_c[j]};
+  end
+  logic [AJW-1:0]    aj;                            // point entering the table
+  logic [AJW-5:0]    aj_d;                          // its group, one clock later
+  logic [NG-1:0][RW+CLW-1:0] gr;
+  always_ff @(posedge clk) begin
+    aj_d <= aj[AJW-1:4];
+    for (int g = 0; g < NG; g++) gr[g] <= br_rc[AJW'(16 * g) | AJW'(aj[3:0])];
+  end
   logic [1:0]        bp;
   logic [RW-1:0]     ar, ri;
   logic [CLW-1:0]    ac;
@@ -578,14 +596,15 @@ module tarmac_active_search #(
           px <= '0; py <= '0; pidx <= '0;
           pbase <= '0; prow <= '0; rbase <= '0; raddr <= '0;
           ci <= '0; cj <= '0; sidx <= '0;
-          ri <= '0; racc <= '0;
+          ri <= '0; racc <= '0; aj <= '0;
           e_state <= is_br ? E_ROWS : E_ISSUE;
         end
         E_ROWS: begin                          // BRIEF: row offsets r * cw of the capture
           for (int r = 0; r < PH; r++) if (ri == RW'(r)) rowoff[r] <= racc;  // decoded (see r_x0)
           racc <= racc + CAP_AW'(cw);
           ri <= ri + 1'b1;
-          if (ri == RW'(PH - 1)) begin aj <= '0; bp <= '0; e_state <= E_BPRE; end
+          // aj was 0 since E_SETUP: point 0 enters the table on this clock
+          if (ri == RW'(PH - 1)) begin aj <= AJW'(1); bp <= '0; e_state <= E_BPRE; end
         end
         E_BPRE: begin                          // BRIEF: fill the address pipeline (3 clocks)
           bp <= bp + 1'b1;
@@ -614,7 +633,7 @@ module tarmac_active_search #(
             px <= px + 1'b1;
             pbase <= pbase + 1'b1; rbase <= pbase + 1'b1; raddr <= pbase + 1'b1;
           end
-          aj <= '0; bp <= '0;
+          aj <= AJW'(1); bp <= '0;   // aj is 0 in E_DRAIN (below): point 0 entered the table
           e_state <= cand_last ? E_FINISH : (is_br ? E_BPRE : E_ISSUE);
         end
         E_FINISH: if (p_state == P_IDLE && p_done) begin
@@ -655,10 +674,11 @@ module tarmac_active_search #(
         end
         default: e_state <= E_IDLE;
       endcase
-      // BRIEF address generator: point aj -> (row, column) -> row offset + column -> address
+      // BRIEF address generator: point aj -> gr -> (row, column) -> row offset + column -> address
       if (e_state == E_BPRE || e_state == E_ISSUE) begin
         if (aj != AJW'(NPT - 1)) aj <= aj + 1'b1;
-        ar <= br_r[aj]; ac <= br_c[aj];
+        if (e_state == E_ISSUE && t0_l) aj <= '0;   // the last point left the table long ago
+        {ar, ac} <= gr[aj_d];
         aoff <= rowoff[ar] + CAP_AW'(ac);
         if (is_br) raddr <= pbase + aoff;
       end
