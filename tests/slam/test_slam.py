@@ -312,6 +312,84 @@ def test_ground_vehicle_height(small_seq, tmp_path):
     assert all(abs(float(r["z"])) < 0.3 for r in lm if r["ground"] == "ground")  # confirmed ones stay there
 
 
+def test_level_hold_alone_is_the_odometry_default(small_seq, tmp_path):
+    """The level hold (roll = pitch = 0 within --level-sigma) works without the height hold and is
+    on by default with the odometry (the planar ground-vehicle model), off with --level-sigma 0."""
+    import yaml
+    for name, extra in (("d", ()), ("off", ("--level-sigma", "0"))):
+        assert _run(small_seq, tmp_path / name, "--camera", "vis", *extra).returncode == 0
+    on, off = (np.loadtxt(tmp_path / n / "trajectory.tum") for n in ("d", "off"))
+    assert yaml.safe_load((tmp_path / "d" / "stats.yaml").read_text())["level_sigma"] == 0.005
+    assert np.abs(on[:, 4:6]).max() < 0.004                   # q_x, q_y: roll / 2, pitch / 2 within 0.46 deg
+    assert np.abs(off[:, 4:6]).max() > np.abs(on[:, 4:6]).max()
+
+
+def test_flat_field_removes_the_image_fixed_vignette(small_seq):
+    """--flat-field: the lab two-point correction (calib/ir_flat_*.png) before the 8-bit stretch.
+    The lens vignette (dark corners, fixed in the image: tracked as points at infinity it holds
+    the heading while the vehicle turns) is in the raw counts of a uniform black body and gone
+    after the correction; the frames the filter sees are the corrected ones."""
+    import cv2
+    from tarmac.scene.sequence import load_sequence
+    from tarmac.slam.run import Slam, SlamConfig, to8
+    seq = load_sequence(small_seq)
+    assert Slam(seq, SlamConfig(camera="ir")).flat is None
+    sl = Slam(seq, SlamConfig(camera="ir", flat_field=True))
+    assert sl.flat is not None
+    hot = seq.ir_flat()[1]
+
+    def falloff(img):
+        f = img.astype(float) - 4096.0 * (img is not hot)   # counts above the corrected level / raw
+        h, w = f.shape
+        return np.mean([f[:6, :6].mean(), f[-6:, -6:].mean()]) / f[h // 2 - 8:h // 2 + 8, w // 2 - 8:w // 2 + 8].mean()
+    assert falloff(hot) < 0.97                              # the raw black body: dark corners
+    assert abs(falloff(sl.flat.apply(hot)) - 1.0) < 0.01    # flat after the correction
+    i, _, img, _, _ = next(sl.frames())
+    ref = cv2.remap(to8(sl.flat.apply(seq.image("ir", 0))), *sl.maps, cv2.INTER_LINEAR)
+    assert i == 0 and np.array_equal(img, ref)
+
+
+def test_aperture_covariance_of_edges_and_corners():
+    """--aperture-max: an edge signature's measurement sigma grows along the edge (up to the
+    factor), a corner's stays isotropic-ish; across the edge it is pixel_sigma."""
+    from tarmac.slam.run import Slam
+    sl = Slam.__new__(Slam)
+    from tarmac.slam.run import SlamConfig
+    sl.cfg = SlamConfig(aperture_max=4.0, pixel_sigma=1.0)
+    rng = np.random.default_rng(0)
+    edge = np.full((11, 11), 40.0)
+    edge[6:, :] = 200                                      # horizontal edge: slides along x
+    corner = np.full((11, 11), 40.0)
+    corner[6:, 6:] = 200
+    R_e = sl._aperture_R((edge + rng.normal(0, 1, edge.shape)).clip(0, 255).astype(np.uint8))
+    R_c = sl._aperture_R(corner.astype(np.uint8))
+    assert np.isclose(R_e[0, 0], 16.0, rtol=0.05) and np.isclose(R_e[1, 1], 1.0, rtol=0.05)
+    lam = np.linalg.eigvalsh(R_c)
+    assert lam.max() < 4.0 and np.isclose(lam.min(), 1.0)
+
+
+def test_min_separation_refuses_duplicate_births(small_seq):
+    """--min-separation: the tile test alone lets a corner on a tile border be born again next to
+    its own landmark (projected a fraction of a pixel into the neighbouring tile); with it every
+    new landmark's projection at birth lies at least PX from every other landmark's."""
+    from tarmac.scene.sequence import load_sequence
+    from tarmac.slam.run import Slam, SlamConfig
+    seq = load_sequence(small_seq)
+    sl = Slam(seq, SlamConfig(camera="vis", min_separation=4.0))
+    born = 0
+    for i, t, img, tags, spread in sl.frames():
+        if i >= 10:
+            break
+        st = sl.step(i, t, img, tags=tags, spread=spread)
+        h, z = E.project(sl.cam, sl.ekf.x[:E.NR], sl.ekf.landmarks())
+        n = len(h)
+        for k in range(n - st["new"], n):
+            d = np.hypot(*(h[:k] - h[k]).T)
+            assert len(d) == 0 or d.min() >= 4.0 - 1e-6
+        born += st["new"]
+    assert born >= 10
+
+
 def test_imu_biases_estimated_in_the_state():
     """--motion imu: gyro and accelerometer biases are states (random walks).  A vehicle taxiing
     with a biased IMU (25 Hz here, to keep the test short) and a pose fix every 0.2 s (standing in

@@ -34,8 +34,9 @@ def register(sub):
     p.add_argument("--sigma-rho", type=float, default=0.08, help="its standard deviation, 1/m (default 0.08)")
     p.add_argument("--ground-sigma", type=float, default=0.0, metavar="M",
                    help="ground vehicle: hold the height to the start's within M metres (default 0: off)")
-    p.add_argument("--level-sigma", type=float, default=0.0, metavar="RAD",
-                   help="with --ground-sigma: also hold roll and pitch to 0 within RAD (flat apron; default 0: off)")
+    p.add_argument("--level-sigma", type=float, default=None, metavar="RAD",
+                   help="hold roll and pitch to 0 within RAD (a vehicle on a flat apron; default: 0.005 with "
+                        "--motion odometry, the planar ground-vehicle model, else 0: off)")
     p.add_argument("--ground-points", type=float, default=0.0, metavar="M",
                    help="flat ground: start landmarks below the horizon on the ground plane and hold confirmed "
                         "ground points to it within M metres (metric scale from the camera height; default 0: off)")
@@ -45,9 +46,22 @@ def register(sub):
     p.add_argument("--min-margin", type=float, default=0.0, metavar="Z",
                    help="reject a match whose second-best score (outside the best's 3x3) is within Z of the best "
                         "(ZNCC units; an edge-like, ambiguous match; default 0: off; docs/slam_results.md)")
-    p.add_argument("--birth-distinct", type=float, default=0.0, metavar="Z",
+    p.add_argument("--birth-distinct", type=float, default=0.97, metavar="Z",
                    help="refuse a new landmark whose signature scores Z or more against its own frame 2..4 px "
-                        "away (an edge point, the aperture problem; default 0: off; docs/slam_results.md)")
+                        "away (an edge point, the aperture problem; default 0.97, 0: off; docs/slam_results.md)")
+    p.add_argument("--aperture-max", type=float, default=0.0, metavar="A",
+                   help="> 1: a landmark's pixel sigma along its signature's weak gradient direction grows "
+                        "up to A times (structure tensor; default 0: off; docs/slam_results.md)")
+    p.add_argument("--min-separation", type=float, default=0.0, metavar="PX",
+                   help="no new landmark within PX pixels of a landmark's projection (default 0: the tile test only)")
+    p.add_argument("--flat-field", choices=("on", "off"), default="off",
+                   help="IR: the lab two-point flat field (calib/ir_flat_*.png) before the 8-bit stretch; removes "
+                        "the lens vignette and fixed pattern, which are fixed in the image (default off; "
+                        "docs/slam_results.md)")
+    p.add_argument("--clahe-clip", type=float, default=None, metavar="C",
+                   help="local contrast (CLAHE, 4x4 tiles) of the 8-bit frame with this clip limit (0: off)")
+    p.add_argument("--corner-quality", type=float, default=None, metavar="Q",
+                   help="a new point's Harris response must exceed Q x the frame's best")
     p.add_argument("--frames", type=int, default=None, metavar="N", help="only the first N frames")
     p.add_argument("--fault", action="append", default=[], metavar="SPEC",
                    help="inject a fault: drop:K, flat:K, gain:K:A:B (repeatable)")
@@ -64,10 +78,14 @@ def run(args) -> int:
 
     if not (args.rho0 >= 0 and args.sigma_rho > 0):
         raise TarmacError("--rho0 must be >= 0 and --sigma-rho > 0")
-    if args.level_sigma and not args.ground_sigma:
-        raise TarmacError("--level-sigma needs --ground-sigma")
-    if args.ground_sigma < 0 or args.ground_points < 0 or args.level_sigma < 0:
-        raise TarmacError("--ground-sigma and --ground-points must be >= 0")
+    if args.ground_sigma < 0 or args.ground_points < 0 or (args.level_sigma or 0) < 0:
+        raise TarmacError("--ground-sigma, --ground-points and --level-sigma must be >= 0")
+    if args.level_sigma is None:    # the odometry model is a planar ground vehicle's: level too
+        args.level_sigma = 0.005 if args.motion == "odometry" else 0.0
+    if args.aperture_max < 0 or args.min_separation < 0:
+        raise TarmacError("--aperture-max and --min-separation must be >= 0")
+    if (args.clahe_clip or 0) < 0 or not 0 < (args.corner_quality if args.corner_quality is not None else 0.5) < 1:
+        raise TarmacError("--clahe-clip must be >= 0 and --corner-quality in (0, 1)")
     if not 0 <= args.birth_distinct <= 1:
         raise TarmacError("--birth-distinct must be in [0, 1]")
     if not 0 <= args.min_margin <= 2:
@@ -78,7 +96,10 @@ def run(args) -> int:
                      rho0=args.rho0, ground_sigma=args.ground_sigma, ground_points=args.ground_points,
                      level_sigma=args.level_sigma, estimate_bias={"auto": None, "on": True, "off": False}[args.bias], sigma_rho=args.sigma_rho, faults=parse_faults(args.fault),
                      backend=args.backend, min_margin=args.min_margin,
-                     birth_distinct=args.birth_distinct)
+                     birth_distinct=args.birth_distinct, flat_field=args.flat_field == "on",
+                     aperture_max=args.aperture_max, min_separation=args.min_separation,
+                     **{k: v for k, v in (("clahe_clip", args.clahe_clip), ("corner_quality", args.corner_quality))
+                        if v is not None})
     single_thread_blas()
     seq = load_sequence(args.seq_dir)
     if args.frames is not None:
@@ -91,7 +112,8 @@ def run(args) -> int:
     dt = time.perf_counter() - t0
     events = [f"{r['frame']}:{r['events']}" for r in rows if r["events"]]
     summary = dict(sequence=str(seq.path), camera=cfg.camera, motion=cfg.motion, ground_sigma=cfg.ground_sigma, ground_points=cfg.ground_points,
-                   level_sigma=cfg.level_sigma, estimate_bias=cfg.estimate_bias, backend=args.backend,
+                   level_sigma=cfg.level_sigma, flat_field=slam.flat is not None, clahe_clip=cfg.clahe_clip,
+                   corner_quality=cfg.corner_quality, birth_distinct=cfg.birth_distinct, estimate_bias=cfg.estimate_bias, backend=args.backend,
                    feature_detector=features.BACKEND, frames=len(rows), max_landmarks=cfg.max_landmarks,
                    landmarks_initialised=len(lm), faults=list(args.fault),
                    mean_matched=float(sum(r["matched"] for r in rows) / len(rows)),

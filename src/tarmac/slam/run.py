@@ -41,12 +41,19 @@ class SlamConfig:
     max_landmarks: int = 30
     new_per_frame: int = 6
     tile: int = 0                  # tile side for new points (0: image width / 12)
+    aperture_max: float = 0.0      # > 1: a landmark's pixel sigma along its signature's weak gradient
+                                   # direction grows up to this factor (edge points, _aperture_R)
+    clahe_clip: float = 0.0        # > 0: local contrast (CLAHE, 4 x 4 tiles, this clip limit) after the 8-bit stretch
+    min_separation: float = 0.0    # > 0: no new point within this many px of a landmark's projection
+    corner_quality: float = 0.01   # a tile's corner must exceed this share of the frame's best Harris response
     min_score: float = 0.80        # ZNCC acceptance (x 16384 in the fixed-point score)
     min_margin: float = 0.0        # > 0: also reject a match whose second best (outside the best's 3x3)
                                    # scores within this of the best (an edge: the aperture problem)
     birth_distinct: float = 0.0    # > 0: refuse a new point whose signature matches its own frame at this
                                    # ZNCC or more 2..birth_radius px away (outside the 3x3): an edge point
     birth_radius: int = 4
+    flat_field: bool = False       # IR: the two-point flat field of calib/ir_flat_*.png before the 8-bit
+                                   # stretch (the lens vignette and fixed pattern are fixed in the image)
     pixel_sigma: float = 1.0
     box_max: int = 24              # half-size cap of a search box (px)
     box_min: int = 3
@@ -57,7 +64,7 @@ class SlamConfig:
     rescue_chi2: float = 5.99      # 95 % for 2 dof
     drop_ratio: float = 0.4        # landmarks matched in less than this share of >= 6 searches go
     ground_sigma: float = 0.0      # > 0: ground vehicle, height held to the start's (m, pseudo-measurement)
-    level_sigma: float = 0.0       # > 0 with ground_sigma: roll and pitch held to 0 within this (rad)
+    level_sigma: float = 0.0       # > 0: roll and pitch held to 0 within this (rad), a vehicle on a flat apron
     ground_points: float = 0.0     # > 0: landmarks on the flat ground, held to it within this (m): metric scale
     ground_range: float = 60.0     # ground-plane depth prior only for rays meeting the ground nearer than this
     estimate_bias: bool | None = None  # biases in the state; None: for the IMU yes, for odometry no
@@ -193,6 +200,16 @@ class Slam:
         size = tuple(int(s) for s in cal.image_size)
         dist = np.asarray(cal.dist_coeffs, float).ravel()
         self.maps = cv2.initUndistortRectifyMap(K, dist, None, K, size, cv2.CV_16SC2)
+        # features fixed in the image (not in the world) are read as points at infinity, which hold
+        # the heading still while the vehicle turns: the IR lens vignette (dark corners) and the
+        # column fixed pattern; the lab flat field removes both (tarmac.sart.flatfield)
+        self.clahe = cv2.createCLAHE(clipLimit=cfg.clahe_clip, tileGridSize=(4, 4)) if cfg.clahe_clip > 0 else None
+        self.flat = None
+        if cfg.flat_field and cfg.camera == "ir":
+            frames = seq.ir_flat()
+            if frames is not None:
+                from tarmac.sart.flatfield import FlatField
+                self.flat = FlatField(*frames)
         self.cam = E.Camera(K, size, seq.T_vehicle_camera[cfg.camera])
         if cfg.estimate_bias is None:
             cfg.estimate_bias = cfg.motion == "imu"
@@ -232,9 +249,15 @@ class Slam:
             tags = []
             if i in flat:
                 raw = np.full_like(raw, int(raw.mean()))
+            # the fault tests read the raw contrast (a NUC shutter frame has no vignette, so its
+            # raw spread collapses; the flat-fielded scene's spread swings with the hot objects)
             lo, hi = np.percentile(raw[::4, ::4], (0.5, 99.5))
             spread = float(hi - lo)
+            if self.flat is not None and raw.dtype == np.uint16:
+                raw = self.flat.apply(raw)
             img = to8(raw)
+            if self.clahe is not None and i not in flat:
+                img = self.clahe.apply(img)
             if i in flat:
                 tags.append("inject-flat")
             for _, k, a, b in gains:
@@ -331,19 +354,19 @@ class Slam:
             self._observe(ekf, img, meta, stat, ev, tm)
         if cfg.ground_points > 0 and not flat:
             stat["ground"] = self._ground_points(ekf, meta, z_ground)
-        if cfg.ground_sigma > 0:
-            # a taxiing aircraft stays on the (flat) apron: its height is a measurement too,
-            # and (cfg.level_sigma) so is its level attitude: q = (cos, 0, 0, sin) of the yaw
-            # alone, i.e. q_x = q_y = 0 (roll / pitch / 2)
+        if cfg.ground_sigma > 0 or cfg.level_sigma > 0:
+            # a taxiing aircraft stays on the (flat) apron: its height is a measurement too
+            # (cfg.ground_sigma), and (cfg.level_sigma) so is its level attitude: q = (cos, 0, 0, sin)
+            # of the yaw alone, i.e. q_x = q_y = 0 (roll / pitch / 2); either one alone or both
+            rows_, y_, r_ = [], [], []
+            if cfg.ground_sigma > 0:
+                rows_.append(2); y_.append(z_ground - ekf.x[2]); r_.append(cfg.ground_sigma ** 2)
             if cfg.level_sigma > 0:
-                H = np.zeros((3, len(ekf.x)))
-                H[0, 2], H[1, 4], H[2, 5] = 1.0, 1.0, 1.0
-                y = np.array([z_ground - ekf.x[2], -ekf.x[4], -ekf.x[5]])
-                ekf.update(H, y, np.diag([cfg.ground_sigma ** 2] + [(0.5 * cfg.level_sigma) ** 2] * 2))
-            else:
-                H = np.zeros((1, len(ekf.x)))
-                H[0, 2] = 1.0
-                ekf.update(H, np.array([z_ground - ekf.x[2]]), np.array([[cfg.ground_sigma ** 2]]))
+                for k in (4, 5):
+                    rows_.append(k); y_.append(-ekf.x[k]); r_.append((0.5 * cfg.level_sigma) ** 2)
+            H = np.zeros((len(rows_), len(ekf.x)))
+            H[np.arange(len(rows_)), rows_] = 1.0
+            ekf.update(H, np.array(y_), np.diag(r_))
         c2 = time.process_time()
         # landmark management: out of view / unreliable go, free slots get new points
         gone = self._prune(ekf, meta)
@@ -404,7 +427,30 @@ class Slam:
         if idx is None:
             sl = ekf.lm_slice(i)
             idx = self._S_idx[i] = np.concatenate([np.arange(E.NR), np.arange(sl.start, sl.stop)])
-        return H @ ekf.P[idx[:, None], idx] @ H.T + self.R1
+        return H @ ekf.P[idx[:, None], idx] @ H.T + self.meta[i].get("R", self.R1)
+
+    def _aperture_R(self, sig):
+        """Measurement covariance of a signature from its structure tensor (the aperture problem):
+        ``pixel_sigma^2`` across its strongest gradient direction, and along the weakest
+        ``pixel_sigma^2 * min(l1 / l2, aperture_max^2)`` (an edge's match slides along it, a
+        corner's does not).  Used in the search box, the update and the rescue; the 1-point RANSAC
+        consensus keeps its isotropic ``ransac_px``."""
+        f = sig.astype(np.float64)
+        gx = 0.5 * (f[1:-1, 2:] - f[1:-1, :-2])
+        gy = 0.5 * (f[2:, 1:-1] - f[:-2, 1:-1])
+        T = np.array([[np.sum(gx * gx), np.sum(gx * gy)], [np.sum(gx * gy), np.sum(gy * gy)]])
+        lam, V = np.linalg.eigh(T)            # ascending
+        l2, l1 = max(lam[0], 1e-9), max(lam[1], 1e-9)
+        a = min(l1 / l2, self.cfg.aperture_max ** 2)
+        s2 = self.cfg.pixel_sigma ** 2
+        return s2 * (V @ np.diag([a, 1.0]) @ V.T)
+
+    def _R_blocks(self, rows):
+        """Block-diagonal measurement covariance of the landmarks ``rows`` (2 x 2 each)."""
+        R = np.zeros((2 * len(rows), 2 * len(rows)))
+        for j, i in enumerate(rows):
+            R[2 * j:2 * j + 2, 2 * j:2 * j + 2] = self.meta[i].get("R", self.R1)
+        return R
 
     def _observe(self, ekf, img, meta, stat, ev, tm):
         cfg = self.cfg
@@ -461,7 +507,7 @@ class Slam:
             i = idx[k]
             sl = ekf.lm_slice(i)
             PHt = ekf.P[:, :E.NR] @ Hr[i].T + ekf.P[:, sl] @ Hl[i].T   # only H's non-zero columns
-            S = Hr[i] @ PHt[:E.NR] + Hl[i] @ PHt[sl] + self.R1
+            S = Hr[i] @ PHt[:E.NR] + Hl[i] @ PHt[sl] + meta[i].get("R", self.R1)
             K = np.linalg.solve(S, PHt.T).T
             xs = ekf.x + K @ (zs[k] - h[i])
             rs, Ls = xs[:E.NR], xs[E.NR:].reshape(-1, E.NL)
@@ -472,7 +518,7 @@ class Slam:
         rows = list(idx[best_in])
         H = ekf.dense_H(rows, Hr[idx[best_in]], Hl[idx[best_in]])
         y = (zs[best_in] - h[idx[best_in]]).ravel()
-        ekf.update(H, y, np.eye(len(y)) * cfg.pixel_sigma ** 2)
+        ekf.update(H, y, self._R_blocks(rows))
         stat["inliers"] = len(rows)
         for i in rows:
             meta[i]["matched"] += 1
@@ -492,7 +538,7 @@ class Slam:
                 rr = [idx[rest[j]] for j in ok]
                 H = ekf.dense_H(rr, Hr2[ok], Hl2[ok])
                 y = np.concatenate([zs[rest[j]] - h2[j] for j in ok])
-                ekf.update(H, y, np.eye(len(y)) * cfg.pixel_sigma ** 2)
+                ekf.update(H, y, self._R_blocks(rr))
                 for i in rr:
                     meta[i]["matched"] += 1
                     if self.debug is not None:
@@ -555,7 +601,7 @@ class Slam:
         cfg = self.cfg
         b = zncc.HALF + 8
         if points is None:
-            pts = features.detect(img, tile=cfg.tile, border=b)
+            pts = features.detect(img, tile=cfg.tile, border=b, quality=cfg.corner_quality)
         else:
             pts = [p for p in np.asarray(points, float).reshape(-1, 2)
                    if b <= p[0] < self.cam.w - b and b <= p[1] < self.cam.h - b]
@@ -563,12 +609,26 @@ class Slam:
             return
         occupied = set()
         L = ekf.landmarks()
+        near = np.zeros((0, 2))
         if len(L):
             h, z = E.project(self.cam, ekf.x[:E.NR], L)
             for (u, v), zz in zip(h, z):
                 if zz > 0:
                     occupied.add((int(u) // cfg.tile, int(v) // cfg.tile))
+            near = h[z > 0]
         free = [p for p in pts if (int(p[0]) // cfg.tile, int(p[1]) // cfg.tile) not in occupied]
+        if cfg.min_separation > 0:
+            # the tile test alone lets a corner on a tile border be born again every frame next to
+            # its own landmark (projected a fraction of a pixel into the neighbouring tile): the
+            # same image point then enters the update several times as if independent
+            keep = []
+            for p in free:
+                q = np.asarray(p[:2], float)
+                if len(near) and np.min(np.sum((near - q) ** 2, axis=1)) < cfg.min_separation ** 2:
+                    continue
+                keep.append(p)
+                near = np.vstack([near, q[None]])
+            free = keep
         room = min(cfg.max_landmarks - ekf.n_landmarks, cfg.new_per_frame)
         r = ekf.x[:E.NR]
         R_wc, t_wc = self.cam.world_pose(r)
@@ -599,7 +659,10 @@ class Slam:
             Jr = E.numjac(lambda s: E.init_landmark(self.cam, s, uv, rho0), r, cols=range(E.NPOSE))  # p, q only
             Jz = E.numjac(lambda q: E.init_landmark(self.cam, r, q, rho0), uv)
             ekf.add_landmark(lm, Jr, Jz, self.R1, cfg.sigma_rho)
-            meta.append(dict(id=self.next_id, sig=sig, searched=0, matched=0, born=frame, uv=(xi, yi),
-                             ground="candidate" if ground else ""))
+            rec = dict(id=self.next_id, sig=sig, searched=0, matched=0, born=frame, uv=(xi, yi),
+                       ground="candidate" if ground else "")
+            if cfg.aperture_max > 1:
+                rec["R"] = self._aperture_R(sig)
+            meta.append(rec)
             self.next_id += 1
             stat["new"] += 1
