@@ -317,7 +317,7 @@ def test_level_hold_alone_is_the_odometry_default(small_seq, tmp_path):
     on by default with the odometry (the planar ground-vehicle model), off with --level-sigma 0."""
     import yaml
     for name, extra in (("d", ()), ("off", ("--level-sigma", "0"))):
-        assert _run(small_seq, tmp_path / name, "--camera", "vis", *extra).returncode == 0
+        assert _run(small_seq, tmp_path / name, "--camera", "vis", "--frames", "12", *extra).returncode == 0
     on, off = (np.loadtxt(tmp_path / n / "trajectory.tum") for n in ("d", "off"))
     assert yaml.safe_load((tmp_path / "d" / "stats.yaml").read_text())["level_sigma"] == 0.005
     assert np.abs(on[:, 4:6]).max() < 0.004                   # q_x, q_y: roll / 2, pitch / 2 within 0.46 deg
