@@ -390,6 +390,22 @@ def test_min_separation_refuses_duplicate_births(small_seq):
     assert born >= 10
 
 
+def test_ransac_tiebreak_makes_the_seed_irrelevant(small_seq):
+    """--ransac-tiebreak: with at most ransac_hyp matches every one is a hypothesis, and equal
+    consensus sizes are decided by the inliers' residuals, not by the draw order: two RANSAC
+    seeds give the same trajectory."""
+    from tarmac.scene.sequence import load_sequence
+    from tarmac.slam.run import Slam, SlamConfig
+    seq = load_sequence(small_seq)
+    out = []
+    for seed in (0, 1):
+        sl = Slam(seq, SlamConfig(camera="vis", max_landmarks=20, ransac_tiebreak=True, seed=seed))
+        traj, _, rows, _ = sl.run()
+        out.append(np.array([x for _, x in traj]))
+        assert sum(r["inliers"] for r in rows) >= 20
+    assert np.array_equal(out[0], out[1])
+
+
 def test_imu_biases_estimated_in_the_state():
     """--motion imu: gyro and accelerometer biases are states (random walks).  A vehicle taxiing
     with a biased IMU (25 Hz here, to keep the test short) and a pose fix every 0.2 s (standing in

@@ -52,6 +52,9 @@ def register(sub):
     p.add_argument("--aperture-max", type=float, default=0.0, metavar="A",
                    help="> 1: a landmark's pixel sigma along its signature's weak gradient direction grows "
                         "up to A times (structure tensor; default 0: off; docs/slam_results.md)")
+    p.add_argument("--ransac-tiebreak", action="store_true",
+                   help="1-point RANSAC: among hypotheses with equal consensus the one whose inliers fit best "
+                        "wins (default: the first drawn, i.e. the --seed decides; docs/slam_results.md)")
     p.add_argument("--min-separation", type=float, default=0.0, metavar="PX",
                    help="no new landmark within PX pixels of a landmark's projection (default 0: the tile test only)")
     p.add_argument("--flat-field", choices=("on", "off"), default="off",
@@ -98,6 +101,7 @@ def run(args) -> int:
                      backend=args.backend, min_margin=args.min_margin,
                      birth_distinct=args.birth_distinct, flat_field=args.flat_field == "on",
                      aperture_max=args.aperture_max, min_separation=args.min_separation,
+                     ransac_tiebreak=args.ransac_tiebreak,
                      **{k: v for k, v in (("clahe_clip", args.clahe_clip), ("corner_quality", args.corner_quality))
                         if v is not None})
     single_thread_blas()

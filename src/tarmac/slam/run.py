@@ -61,6 +61,7 @@ class SlamConfig:
     sigma_rho: float = 0.08
     ransac_hyp: int = 20
     ransac_px: float = 2.0
+    ransac_tiebreak: bool = False  # equal consensus sizes: the smaller sum of squared residuals wins
     rescue_chi2: float = 5.99      # 95 % for 2 dof
     drop_ratio: float = 0.4        # landmarks matched in less than this share of >= 6 searches go
     ground_sigma: float = 0.0      # > 0: ground vehicle, height held to the start's (m, pseudo-measurement)
@@ -512,8 +513,15 @@ class Slam:
             xs = ekf.x + K @ (zs[k] - h[i])
             rs, Ls = xs[:E.NR], xs[E.NR:].reshape(-1, E.NL)
             hp, _ = E.project(self.cam, rs, Ls[idx])
-            inl = np.nonzero(np.linalg.norm(hp - zs, axis=1) < cfg.ransac_px)[0]
-            if best_in is None or len(inl) > len(best_in):
+            dist = np.linalg.norm(hp - zs, axis=1)
+            inl = np.nonzero(dist < cfg.ransac_px)[0]
+            if cfg.ransac_tiebreak:
+                # equal consensus sizes are common; the draw order (the seed) would pick among
+                # them: take the one whose inliers fit best instead
+                score = (len(inl), -float(np.sum(dist[inl] ** 2)))
+                if best_in is None or score > best_score:
+                    best_in, best_score = inl, score
+            elif best_in is None or len(inl) > len(best_in):
                 best_in = inl
         rows = list(idx[best_in])
         H = ekf.dense_H(rows, Hr[idx[best_in]], Hl[idx[best_in]])
