@@ -109,6 +109,7 @@ module tarmac_harris_brief #(
 `endif
 
   // ---- the comparisons: bit i = S(c + (dx1, dy1)) < S(c + (dx2, dy2))
+`ifndef TARMAC_FAST_BRIEF
   logic [N_BITS-1:0] bits;
   for (genvar i = 0; i < N_BITS; i++) begin : gen_pair
     localparam logic [4:0] FX1 = tarmac_brief_pattern_pkg::DX1[5*i +: 5];
@@ -121,6 +122,7 @@ module tarmac_harris_brief #(
                      + (C + (FX2[4] ? int'(FX2) - 32 : int'(FX2)));
     assign bits[i] = win[9*A +: 8] < win[9*B +: 8];
   end
+`endif
 
   // ---- capture
   logic              centre_new, has_centre, described;
@@ -130,7 +132,11 @@ module tarmac_harris_brief #(
   logic [YW-1:0]     cy_q;
   logic [SW-1:0]     stamp_q, stamp, pub_stamp_q, rd_stamp_q;
 
+`ifndef TARMAC_FAST_BRIEF
   assign centre_new = win[9*(C*P + C) + 8];
+`else
+  assign centre_new = u_patch.win_q[C][C][8];
+`endif
   // the patch centre is an image centre (the beats before them carry s_new = 0 anyway)
   assign has_centre = (w_x >= XW'(OFS)) && (w_y >= YW'(OFS));
   // its patch and smoothing lie inside the frame (right and bottom: never reached otherwise)
@@ -150,8 +156,33 @@ module tarmac_harris_brief #(
       if (pub_q) pub_stamp_q <= stamp_q;
     end
   end
+`ifndef TARMAC_FAST_BRIEF
   always_ff @(posedge clk) begin
     desc_q <= described ? bits : '0;
+  end
+`else
+  // Fast-path simulation only (tarmac.sart.host sets this define; synthesis and every other
+  // simulation build the comparisons above). The same descriptor on every bank write: desc_q
+  // goes nowhere but u_banks' wr_data, written only when cap_q, and cap_q is 1 exactly in the
+  // clock after one with w_valid && has_centre && centre_new (rst forces it to 0), so loading
+  // desc_q only in those clocks, with the same value (each pair read from the window register
+  // that m_axis_tdata packs, win[9*(r*P + c) +: 9] = u_patch.win_q[r][c]), leaves every write
+  // as it was; in the other clocks desc_q holds a stale value no one reads. It saves what the
+  // C++ model did every clock: pack the 625 window words into one 5625-bit vector and compare
+  // 256 pairs of its slices, for the few clocks in which a tile's running best passes.
+  always_ff @(posedge clk) begin
+    if (w_valid && has_centre && centre_new) begin
+      for (int i = 0; i < N_BITS; i++) begin
+        desc_q[i] <= described &&
+          (u_patch.win_q[C + int'($signed(tarmac_brief_pattern_pkg::DY1[5*i +: 5]))]
+                        [C + int'($signed(tarmac_brief_pattern_pkg::DX1[5*i +: 5]))][7:0]
+           < u_patch.win_q[C + int'($signed(tarmac_brief_pattern_pkg::DY2[5*i +: 5]))]
+                          [C + int'($signed(tarmac_brief_pattern_pkg::DX2[5*i +: 5]))][7:0]);
+      end
+    end
+  end
+`endif
+  always_ff @(posedge clk) begin
     cx_q   <= w_x - XW'(OFS);
     cy_q   <= w_y - YW'(OFS);
   end
@@ -184,6 +215,10 @@ module tarmac_harris_brief #(
                       && rd_word[N_BITS +: YW] == rd_py) ? rd_word[N_BITS-1:0] : '0;
 
   logic unused;
+`ifndef TARMAC_FAST_BRIEF
   assign unused = ^{w_last, w_full, w_w, w_h, w_cfg, w_err, win};
+`else
+  assign unused = ^{w_last, w_full, w_w, w_h, w_cfg, w_err};
+`endif
 
 endmodule

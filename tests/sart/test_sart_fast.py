@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from tarmac.errors import TarmacError
+from tarmac.models import active_search as am
 from tarmac.models.remap import encode_maps
 from tarmac.models.sart import SartModel, SartSettings
 from tarmac.sart.host import SartHost
@@ -20,6 +21,31 @@ def _frames(n, seed=3, h=48, w=64, n_lines=16):
     return irs, viss, t
 
 
+def _requests(rng, vis_regs, params, n=5, side=6):
+    """One search set per frame: ``n`` windows in every mode, each signature cut from the grey
+    level of the remapped visible frame inside its own window (the search core's view)."""
+    from tarmac.models.sart import PARAMS
+    from tarmac.sart.detect import grey
+
+    p = {**PARAMS, **params}
+    pw, ph, cap, pos = p["AS_PW"], p["AS_PH"], 1 << p["AS_CAP_AW"], 1 << p["AS_POS_AW"]
+    sets = []
+    for v in vis_regs:
+        g = grey(v)
+        h, w = g.shape
+        reqs = []
+        for k in range(n):
+            nx, ny = int(rng.integers(1, side + 1)), int(rng.integers(1, side + 1))
+            while nx * ny > pos or (nx + pw - 1) * (ny + ph - 1) > cap:
+                nx, ny = max(1, nx - 1), max(1, ny - 1)
+            x0 = int(rng.integers(0, w - (nx + pw - 1) + 1))
+            y0 = int(rng.integers(0, h - (ny + ph - 1) + 1))
+            sx, sy = x0 + int(rng.integers(0, nx)), y0 + int(rng.integers(0, ny))
+            reqs.append(am.Request(k % 3, x0, y0, nx, ny, g[sy:sy + ph, sx:sx + pw].copy()))
+        sets.append(reqs)
+    return sets
+
+
 @pytest.mark.slow  # its own Verilator build (about 80 s; qxga about 3 min)
 @pytest.mark.parametrize("config,stall", [("small", 0), ("small", 300), ("qxga", 300)])
 def test_fast_path_matches_model(config, stall):
@@ -31,14 +57,20 @@ def test_fast_path_matches_model(config, stall):
     sets = [SartSettings(mode="max"), SartSettings(mode="hsv", fill_ir=9, threshold=1000),
             SartSettings(mode="ycbcr", weight=200, smooth=2), SartSettings(mode="inlay", k4=2)]
     host = SartHost(config)
-    m = SartModel(t, t, {k: int(v) for k, v in host.parameters.items()})
-    want = [m.frame(a, b, s) for a, b, s in zip(irs, viss, sets)]
-    r = host.run(irs, viss, t, t, sets, stall_permille=stall, seed=2, taps=True)
+    params = {k: int(v) for k, v in host.parameters.items()}
+    m = SartModel(t, t, params)
+    views = [m.frame(a, b, s).vis_reg for a, b, s in zip(irs, viss, sets)]
+    reqs = _requests(np.random.default_rng(5), views, params)
+    m = SartModel(t, t, params)  # again from reset, with the request sets
+    want = [m.frame(a, b, s, q) for a, b, s, q in zip(irs, viss, sets, reqs)]
+    r = host.run(irs, viss, t, t, sets, stall_permille=stall, seed=2, taps=True, requests=reqs)
     assert r.status_err == 0 and r.status == [0] * 4
     for k, f in enumerate(want):
         assert np.array_equal(r.displays[k], f.display), f"display {k}"
         assert np.array_equal(r.points[k], f.points), f"points {k}"
         assert np.array_equal(r.contours[k], f.contour), f"contour {k}"
+        # active search on the top's s_req_axis / m_res_axis, every mode
+        assert len(f.results) == 8 * 5 and np.array_equal(r.results[k], f.results), f"results {k}"
         # the taps: the top's internal streams (tarmac --backend rtl reads its views there)
         assert np.array_equal(r.ir8[k], f.ir8), f"ir8 {k}"
         assert np.array_equal(r.ir_reg[k], f.ir_reg), f"ir_reg {k}"
@@ -55,3 +87,5 @@ def test_bad_inputs_are_refused_before_building():
         host.run(irs, viss, t[:10], t)
     with pytest.raises(TarmacError, match="as many"):
         host.run(irs, viss + viss, t, t)
+    with pytest.raises(TarmacError, match="request set per frame"):
+        host.run(irs, viss, t, t, requests=[[]])

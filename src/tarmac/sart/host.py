@@ -35,8 +35,10 @@ TAPS = Path(__file__).parent / "fast" / "taps.vlt"
 #: TARMAC_FAST_FLAT_BANKS: each remap line-buffer bank as one RAM instead of its sub-RAMs
 #: (rtl/remap/tarmac_remap_banks.sv: the same q7_d cycle for cycle; 2.4x fewer CPU seconds
 #: per full-size frame, docs/cores/sart.md "Fast path"). Every other build keeps the sub-RAMs.
+#: TARMAC_FAST_BRIEF: Harris's BRIEF comparisons only in the clocks whose descriptor a bank
+#: write takes (rtl/harris/tarmac_harris_brief.sv: the same bank writes cycle for cycle).
 BUILD_FLAGS = ("--cc", "--exe", "-O3", "--x-assign", "fast", "--x-initial", "fast",
-               "-DTARMAC_FAST_FLAT_BANKS",
+               "-DTARMAC_FAST_FLAT_BANKS", "-DTARMAC_FAST_BRIEF",
                "-Wno-fatal", "-Wno-lint", "-Wno-style",
                "-CFLAGS", "-march=native")
 #: The C++ build (make on Verilator's output). With ``pgo`` (the default) it is compiled
@@ -69,6 +71,9 @@ class FastResult:
     ir8: list[np.ndarray] | None = None
     ir_reg: list[np.ndarray] | None = None
     vis_reg: list[np.ndarray] | None = None
+    #: with ``requests``: the active search results per frame (m_res_axis), n×3 int64 beats
+    #: (data, 0, tlast) as :meth:`tarmac.models.sart.SartModel.search` gives them
+    results: list[np.ndarray] | None = None
 
     @property
     def cycles_per_s(self) -> float:
@@ -129,7 +134,11 @@ class SartHost:
             cmd = ["verilator", *BUILD_FLAGS, "--top-module", self.toplevel, "--Mdir", str(obj),
                    "-o", str(tmp)]
             cmd += [f"-G{k}={v}" for k, v in self.parameters.items()]
-            cmd += [str(TAPS)] + [str(s) for s in self.sources] + [str(HARNESS)]
+            # the harness as hashed: a copy, so that an edit during the (two-pass) build cannot
+            # mix two versions (the profile-guided pass would refuse the changed source)
+            harness = out / HARNESS.name
+            harness.write_bytes(HARNESS.read_bytes())
+            cmd += [str(TAPS)] + [str(s) for s in self.sources] + [str(harness)]
             proc = subprocess.run(cmd, capture_output=True, text=True)
             if proc.returncode != 0:
                 raise TarmacError(f"fast-path build failed:\n{(proc.stdout + proc.stderr)[-3000:]}")
@@ -150,10 +159,13 @@ class SartHost:
         return exe
 
     def run(self, irs, viss, ir_table, vis_table, settings=None, *, stall_permille: int = 0,
-            seed: int = 1, taps: bool = False) -> FastResult:
+            seed: int = 1, taps: bool = False, requests=None) -> FastResult:
         """Stream a sequence through the top; one :class:`SartSettings` or one per frame.
 
-        ``taps``: also return the top's internal streams (``ir8``, ``ir_reg``, ``vis_reg``)."""
+        ``taps``: also return the top's internal streams (``ir8``, ``ir_reg``, ``vis_reg``).
+        ``requests``: one active search request set per frame (``tarmac.models.active_search.Request``
+        lists, none empty: the sets go out back to back on ``s_req_axis``); their results come
+        back in ``FastResult.results``."""
         irs = [np.asarray(f) for f in irs]
         viss = [np.asarray(f) for f in viss]
         if not irs or len(irs) != len(viss):
@@ -170,6 +182,11 @@ class SartHost:
             if np.shape(t) != (h, w):
                 raise TarmacError(f"tables must be {h}x{w} uint32, got {np.shape(t)}")
         per = list(settings) if isinstance(settings, (list, tuple)) else [settings or SartSettings()] * len(irs)
+        if requests is not None:
+            requests = [list(r) for r in requests]
+            if len(requests) != len(irs) or not all(requests):
+                raise TarmacError("requests: one non-empty request set per frame (each set becomes active "
+                                  "at the next visible SOF after its last request)")
         exe = self.build()
         n = len(irs)
         t0 = time.perf_counter()
@@ -186,6 +203,8 @@ class SartHost:
                 for name, v in regs.items():
                     words += [int(name.split("@")[1], 0), int(v)]
             np.asarray(words, dtype="<u4").tofile(d / "regs.bin")
+            if requests is not None:
+                _request_file(d / "req.bin", requests)
             ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
             proc = subprocess.run([str(exe), str(d), str(w), str(h), str(n), str(int(stall_permille)),
                                    str(int(seed)), str(int(bool(taps)))], capture_output=True, text=True)
@@ -201,6 +220,8 @@ class SartHost:
             if cnt.size != n * h * w:
                 raise TarmacError(f"fast path: the contour stream holds {cnt.size} bytes, not {n} frames")
             tapped = {}
+            if requests is not None:
+                tapped["results"] = _results(d, [len(r) for r in requests])
             if taps:
                 for name, shape in (("ir8", (h, w)), ("ir_reg", (h, w)), ("vis_reg", (h, w, 3))):
                     a = np.fromfile(d / f"{name}.bin", dtype=np.uint8)
@@ -214,6 +235,33 @@ class SartHost:
         return FastResult(list(disp), packets, int(f["cycles"]), float(f["seconds"]),
                           time.perf_counter() - t0, int(f["status_err"]), cpu, status,
                           list(cnt.reshape(n, h, w)), **tapped)
+
+
+def _request_file(path: Path, requests) -> None:
+    """req.bin: per frame the word count, then (word, tlast) pairs of its request set."""
+    from tarmac.models.active_search import request_beats
+
+    words = []
+    for reqs in requests:
+        beats = request_beats(reqs)
+        words.append(len(beats))
+        for data, _, last in beats:
+            words += [int(data) & 0xFFFFFFFF, int(last)]
+    np.asarray(words, dtype="<u4").tofile(path)
+
+
+def _results(d: Path, counts) -> list[np.ndarray]:
+    """results.bin + res_last.bin -> per frame the beats (data, 0, tlast) of its requests."""
+    from tarmac.models.active_search import RESULT_WORDS
+
+    data = np.fromfile(d / "results.bin", dtype="<u4").astype(np.int64)
+    last = np.fromfile(d / "res_last.bin", dtype=np.uint8).astype(np.int64)
+    if data.size != RESULT_WORDS * sum(counts) or int(last.sum()) != sum(counts):
+        raise TarmacError(f"fast path: {data.size} result words ({int(last.sum())} packets) for "
+                          f"{sum(counts)} requests")
+    beats = np.stack([data, np.zeros_like(data), last], axis=1)
+    ends = np.cumsum([RESULT_WORDS * c for c in counts])
+    return [beats[a:b] for a, b in zip([0, *ends[:-1]], ends)]
 
 
 __all__ = ["FastResult", "SartHost", "offset"]

@@ -12,7 +12,11 @@
 // status.bin: status_err (uint32) after each display frame's last beat. With TAPS = 1 also
 // ir8.bin (CLAHE out), ir_reg.bin (IR remap out), vis_reg.bin (visible remap out, RGB): the
 // handshakes of the top's internal streams (taps.vlt makes them readable). contour.bin:
-// the Sobel contour stream m_cnt_axis (N*H*W uint8, as the top emits it).
+// the Sobel contour stream m_cnt_axis (N*H*W uint8, as the top emits it). With req.bin in DIR
+// (the active search request sets, one per frame: uint32 count then count (word, tlast)
+// pairs; every frame needs a set, as the sets go out back to back and each becomes active at
+// the next visible SOF after its last request is taken) the request words are streamed on
+// s_req_axis; results.bin: the m_res_axis words (uint32), res_last.bin: their tlast bytes.
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -68,6 +72,23 @@ int main(int argc, char **argv) {
     }
     if (f) std::fclose(f);
   }
+  // active search request words, all sets back to back (data, tlast)
+  std::vector<std::pair<uint32_t, uint32_t>> req;
+  {
+    FILE *f = std::fopen((dir + "/req.bin").c_str(), "rb");
+    for (size_t i = 0; f && i < N; i++) {
+      uint32_t c = 0;
+      if (std::fread(&c, 4, 1, f) != 1) break;
+      for (uint32_t k = 0; k < c; k++) {
+        std::pair<uint32_t, uint32_t> w;
+        if (std::fread(&w.first, 4, 1, f) != 1 || std::fread(&w.second, 4, 1, f) != 1) return 2;
+        req.push_back(w);
+      }
+    }
+    if (f) std::fclose(f);
+  }
+  std::vector<uint32_t> res;
+  std::vector<uint8_t> res_last;
 
   auto ctx = std::make_unique<VerilatedContext>();
   auto top = std::make_unique<Vtarmac_sart_top>(ctx.get());
@@ -92,15 +113,15 @@ int main(int argc, char **argv) {
     top->clk = 0; top->eval(); top->clk = 1; top->eval();
   }
   top->rst = 0;
-  top->s_req_axis_tvalid = 0;  // no active search requests: the harness sends none
+  top->s_req_axis_tvalid = 0;
   top->m_res_axis_tready = 1;
 
-  size_t k_ir = 0, k_vis = 0, k_irc = 0, k_visc = 0;  // words sent on each input
+  size_t k_ir = 0, k_vis = 0, k_irc = 0, k_visc = 0, k_req = 0;  // words sent on each input
   size_t n_out = 0;
   // register writes of the next IR frame: index into regs[frame], AXI4-Lite phase
   size_t reg_frame = 0, reg_i = 0;
   bool aw_done = false, w_done = false, b_wait = false;
-  bool v_ir = false, v_vis = false, v_irc = false, v_visc = false;
+  bool v_ir = false, v_vis = false, v_irc = false, v_visc = false, v_req = false;
   uint64_t cycle = 0, last_progress = 0;
   const auto t0 = std::chrono::steady_clock::now();
 
@@ -130,6 +151,7 @@ int main(int argc, char **argv) {
     if (!v_vis) v_vis = k_vis < N * P && !stalled();
     if (!v_irc) v_irc = k_irc < N * P && !stalled();
     if (!v_visc) v_visc = k_visc < N * P && !stalled();
+    if (!v_req) v_req = k_req < req.size() && !stalled();
     top->s_ir_axis_tvalid = v_ir;
     top->s_ir_axis_tdata = k_ir < N * P ? ir[k_ir] : 0;
     top->s_ir_axis_tuser = (k_ir % P) == 0;
@@ -145,10 +167,14 @@ int main(int argc, char **argv) {
     top->s_vis_coef_tvalid = v_visc;
     top->s_vis_coef_tdata = vist[k_visc % P];
     top->s_vis_coef_tuser = (k_visc % P) == 0;
-    const bool rdy_out = !stalled(), rdy_pts = !stalled(), rdy_cnt = !stalled();
+    top->s_req_axis_tvalid = v_req;
+    top->s_req_axis_tdata = k_req < req.size() ? req[k_req].first : 0;
+    top->s_req_axis_tlast = k_req < req.size() ? req[k_req].second : 0;
+    const bool rdy_out = !stalled(), rdy_pts = !stalled(), rdy_cnt = !stalled(), rdy_res = !stalled();
     top->m_axis_tready = rdy_out;
     top->m_pts_axis_tready = rdy_pts;
     top->m_cnt_axis_tready = rdy_cnt;
+    top->m_res_axis_tready = rdy_res;
 
     top->clk = 0;
     top->eval();
@@ -157,6 +183,7 @@ int main(int argc, char **argv) {
     const bool f_vis = v_vis && top->s_vis_axis_tready;
     const bool f_irc = v_irc && top->s_ir_coef_tready;
     const bool f_visc = v_visc && top->s_vis_coef_tready;
+    const bool f_req = v_req && top->s_req_axis_tready;
     const bool f_aw = top->s_axil_awvalid && top->s_axil_awready;
     const bool f_w = top->s_axil_wvalid && top->s_axil_wready;
     const bool f_b = top->s_axil_bready && top->s_axil_bvalid;
@@ -182,6 +209,10 @@ int main(int argc, char **argv) {
       flags.push_back((top->m_pts_axis_tuser ? 1 : 0) | (top->m_pts_axis_tlast ? 2 : 0));
     }
     if (top->m_cnt_axis_tvalid && rdy_cnt) cnt.push_back(top->m_cnt_axis_tdata);
+    if (top->m_res_axis_tvalid && rdy_res) {
+      res.push_back(top->m_res_axis_tdata);
+      res_last.push_back(top->m_res_axis_tlast);
+    }
     top->clk = 1;
     top->eval();
     cycle++;
@@ -190,6 +221,7 @@ int main(int argc, char **argv) {
     if (f_vis) { k_vis++; v_vis = false; }
     if (f_irc) { k_irc++; v_irc = false; }
     if (f_visc) { k_visc++; v_visc = false; }
+    if (f_req) { k_req++; v_req = false; }
     if (f_aw) aw_done = true;
     if (f_w) w_done = true;
     if (aw_done && w_done && !b_wait) b_wait = true;
@@ -200,17 +232,32 @@ int main(int argc, char **argv) {
       return 3;
     }
   }
-  // let the last points packet and the last contour line out
-  for (int i = 0; i < 4096; i++) {
+  // let the last points packet, the last contour line and the last results out (the search
+  // engine may still be scoring the last frame's requests: one result packet per request)
+  top->s_req_axis_tvalid = 0;
+  size_t n_req = 0, n_res = 0;
+  for (const auto &w : req) n_req += w.second != 0;
+  for (uint8_t l : res_last) n_res += l;
+  for (uint64_t i = 0; i < 4096 || n_res < n_req; i++) {
+    if (i > 50'000'000ULL) {
+      std::fprintf(stderr, "sart_fast: %zu of %zu search results after 50M cycles\n", n_res, n_req);
+      return 3;
+    }
     top->m_axis_tready = 1;
     top->m_pts_axis_tready = 1;
     top->m_cnt_axis_tready = 1;
+    top->m_res_axis_tready = 1;
     top->clk = 0; top->eval();
     if (top->m_pts_axis_tvalid) {
       pts.push_back(top->m_pts_axis_tdata);
       flags.push_back((top->m_pts_axis_tuser ? 1 : 0) | (top->m_pts_axis_tlast ? 2 : 0));
     }
     if (top->m_cnt_axis_tvalid) cnt.push_back(top->m_cnt_axis_tdata);
+    if (top->m_res_axis_tvalid) {
+      res.push_back(top->m_res_axis_tdata);
+      res_last.push_back(top->m_res_axis_tlast);
+      n_res += top->m_res_axis_tlast;
+    }
     top->clk = 1; top->eval();
     cycle++;
   }
@@ -221,6 +268,8 @@ int main(int argc, char **argv) {
   };
   save("status.bin", status.data(), 4, status.size());
   save("contour.bin", cnt.data(), 1, cnt.size());
+  save("results.bin", res.data(), 4, res.size());
+  save("res_last.bin", res_last.data(), 1, res_last.size());
   if (taps) {
     save("ir8.bin", t_ir8.data(), 1, t_ir8.size());
     save("ir_reg.bin", t_ir_reg.data(), 1, t_ir_reg.size());
