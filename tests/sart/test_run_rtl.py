@@ -47,7 +47,8 @@ def test_rtl_backend_stage_list(seq1):
     p = Pipeline(seq1, envelope_for("A320"), backend="rtl", threads=1)
     names = [i.name for i, _ in p.stages]
     assert names[0] == "sart_top" and not set(COVERS) & set(names)
-    assert "sobel" in names  # not in the top: its per-core RTL
+    assert "sobel" in COVERS and "sobel" not in names  # the top's contour stream
+    assert "sobel" in {i.name for i, _ in Pipeline(seq1, envelope_for("A320"), backend="model", threads=1).stages}
     m = Pipeline(seq1, envelope_for("A320"), backend="model", threads=1)
     assert m.top is None and {"ir_8bit", "remap_ir", "remap_vis", "fusion"} <= {i.name for i, _ in m.stages}
 

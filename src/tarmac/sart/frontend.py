@@ -4,10 +4,11 @@ The part of the frame loop that ``tarmac_sart_top`` covers — pre-histogram + C
 and visible remaps, fusion — runs on the compiled Verilator top (:class:`tarmac.sart.host.SartHost`,
 the fast path): the host driver writes each frame's registers through the AXI4-Lite port and
 streams the whole sequence from reset, as the accelerator would see it from two cameras and
-a table reader. The display stream is the fused view; the CLAHE output and both remapped
-views are read at the top's internal stream handshakes (``fast/taps.vlt``), so every view
-the later stages use comes out of the top. The stages the top does not have yet (warp for
-the bird's-eye view, Sobel, Harris + BRIEF on the visible view for SLAM, IPM) stay on their
+a table reader. The display stream is the fused view, the contour stream ``m_cnt_axis`` the
+Sobel stage's contours; the CLAHE output and both remapped views are read at the top's
+internal stream handshakes (``fast/taps.vlt``), so every view the later stages use comes out
+of the top. The stages the top does not have yet (warp for the bird's-eye view, Harris +
+BRIEF on the visible view for SLAM, IPM) stay on their
 per-core RTL (:func:`tarmac.stages.run`, ``backend="rtl"``).
 
 Host side, as on the model backend: a NUC shutter frame (its IR spread collapses,
@@ -31,12 +32,11 @@ import numpy as np
 from tarmac.errors import TarmacError
 
 #: The loop stages the top replaces, and those it leaves to the per-core RTL.
-COVERS = ("ir_8bit", "remap_ir", "remap_vis", "fusion")
+COVERS = ("ir_8bit", "remap_ir", "remap_vis", "fusion", "sobel")
 NOT_COVERED = {
     "birdseye": "warp (not in the top yet)",
     "harris": "Harris + BRIEF on the visible view for SLAM (the top's Harris + BRIEF-256 runs on the "
               "IR view: its points packet is counted, not used)",
-    "sobel": "Sobel on its per-core RTL (the top's contour stream m_cnt_axis, == model, is not wired into the loop yet)",
     "ipm": "warp + ipm_diff + morph (not in the top yet)",
 }
 
@@ -74,6 +74,7 @@ class TopFrontEnd:
     def __init__(self, pipeline, frames: int) -> None:
         from tarmac.models.sart import SartSettings
         from tarmac.sart.host import SartHost
+        from tarmac.sart.pipeline import SOBEL_THRESHOLD
         from tarmac.stages.clahe import SETTINGS as CS
         from tarmac.stages.fusion import SETTINGS as FS
 
@@ -82,7 +83,7 @@ class TopFrontEnd:
         self.params = top_params(pipeline.view_size, pipeline.harris_tile_log2, clahe_tile=CS["tile"])
         self.settings = SartSettings(clip=CS["clip"], smooth=CS["smooth"], flat_bins=CS["flat_bins"],
                                      fill_ir=0, fill_vis=0, mode=pipeline.fusion_mode,
-                                     weight=FS["weight"], k4=FS["k4"])
+                                     weight=FS["weight"], k4=FS["k4"], sobel=SOBEL_THRESHOLD)
         self.host = SartHost(self.params)
         self.result = None
         self.nuc: list[bool] = []
@@ -150,5 +151,12 @@ class TopFrontEnd:
         valid = len(decode_points(pts, self.params["BRIEF"])) if len(pts) > 1 else 0
         flags["sart_top"] = {"status_err": int(r.status[i] if i < len(r.status) else r.status_err),
                              "ir_points": valid, "nuc_resent": int(i in self.sent_instead)}
+        # the contours: the top's m_cnt_axis (Sobel of the display stream, SOBEL register). The
+        # stream carries pixel (x-1, y-1)'s contour at (x, y) (tarmac.models.sobel.stream_words);
+        # the loop's are centred (sobel_words). Their frame edge is 0 (the 3x3 window leaves the
+        # frame), so the centred frame is the stream moved up and left with a zero last row and column.
+        contour = np.zeros_like(r.contours[i])
+        contour[:-1, :-1] = r.contours[i][1:, 1:]
+        flags["sobel"] = {"contour_px": int(np.count_nonzero(contour))}
         return {"ir8": r.ir8[i], "ir_reg": r.ir_reg[i], "vis_u": r.vis_reg[i], "fused": r.displays[i],
-                "flags": flags, "nuc": bool(self.nuc[i])}
+                "contour": contour, "flags": flags, "nuc": bool(self.nuc[i])}

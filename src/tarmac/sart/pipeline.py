@@ -320,8 +320,9 @@ class Pipeline:
             s.append((StageInfo("slam", "host", None,
                                 "EKF-SLAM (tarmac.slam): active search by ZNCC, new landmarks from the Harris points"),
                       self._slam))
-        s.append((StageInfo("sobel", "core", "sobel", f"contours of the fused view (threshold {SOBEL_THRESHOLD})"),
-                  self._sobel))
+        if self.top is None:  # with the top: its contour stream (m_cnt_axis), in _sart_top
+            s.append((StageInfo("sobel", "core", "sobel", f"contours of the fused view (threshold {SOBEL_THRESHOLD})"),
+                      self._sobel))
         if self.ipm is not None:
             s.append((StageInfo("ipm", "core", "warp+ipm_diff+morph",
                                 f"mono IPM on the bird's-eye view: frame n against n-{self.ipm.s.step} "
@@ -453,6 +454,7 @@ class Pipeline:
             f["flags"] |= hmi.FLAG_NUC
         f["ir_first"] = f["index"] == 0
         f["ir8"], f["ir_reg"], f["vis_u"], f["fused"] = t["ir8"], t["ir_reg"], t["vis_u"], t["fused"]
+        f["contour"] = t["contour"]
         f["core_flags"].update(t["flags"])
 
     def _table(self, cam: str):
