@@ -75,6 +75,7 @@ def main() -> int:
     ap.add_argument("--skip-cocotb", action="store_true")
     a = ap.parse_args()
     cv2.setNumThreads(1)
+    load0 = os.getloadavg()
     rows, rtl_rows = [], []
     for name, scale, n_lines, config in (("256×192", 0.25, 64, "qxga"), ("1024×768", 1.0, 256, "xga")):
         irs, viss, reg = scene(scale, a.frames, n_lines)
@@ -109,7 +110,8 @@ def main() -> int:
         tb_build = time.perf_counter() - t0
         r = host.run(irs, viss, reg.ir_table, reg.vis_table)
         ok = all(np.array_equal(d, f.display) for d, f in zip(r.displays, want)) and \
-            all(np.array_equal(p, f.points) for p, f in zip(r.points, want))
+            all(np.array_equal(p, f.points) for p, f in zip(r.points, want)) and \
+            all(np.array_equal(c, f.contour) for c, f in zip(r.contours, want))
         rtl_rows.append(f"| {name} | fast path (C++) | {a.frames} | {r.cycles} | {r.sim_s:.2f} | "
                         f"{r.cycles / r.sim_s / 1e6:.3f} | {r.cpu_s:.2f} | {r.cycles / r.cpu_s / 1e6:.3f} | "
                         f"{'yes' if ok else 'NO'} |")
@@ -152,9 +154,11 @@ def main() -> int:
         "build excluded). CPU s: the fast path's process (user + system, its file I/O included);",
         "VideoTB's simulator process. On this shared machine the CPU figure is the one to compare",
         "with the issue's 2 M cycles/s (the wall figure also counts the other jobs). The cocotb",
-        "build binds the formal stream checkers; the fast path has none.",
+        "build binds the formal stream checkers; the fast path has none. == model: display, points +",
+        "descriptors (and on the fast path the contour stream) bit for bit.",
         "",
-        f"Machine: {machine_line()} Load average at the end {load[0]:.2f} / {load[1]:.2f} / {load[2]:.2f}.",
+        f"Machine: {machine_line()} Load average (1 / 5 / 15 min) at the start {load0[0]:.2f} / "
+        f"{load0[1]:.2f} / {load0[2]:.2f}, at the end {load[0]:.2f} / {load[1]:.2f} / {load[2]:.2f}.",
         "",
     ])
     (HERE / "results" / "sart.md").write_text(text)
