@@ -48,9 +48,8 @@ def test_rtl_backend_stage_list(seq1):
     names = [i.name for i, _ in p.stages]
     assert names[0] == "sart_top" and not set(COVERS) & set(names)
     assert "sobel" in COVERS and "sobel" not in names  # the top's contour stream
-    assert "sobel" in {i.name for i, _ in Pipeline(seq1, envelope_for("A320"), backend="model", threads=1).stages}
     m = Pipeline(seq1, envelope_for("A320"), backend="model", threads=1)
-    assert m.top is None and {"ir_8bit", "remap_ir", "remap_vis", "fusion"} <= {i.name for i, _ in m.stages}
+    assert m.top is None and {"ir_8bit", "remap_ir", "remap_vis", "fusion", "sobel"} <= {i.name for i, _ in m.stages}
 
 
 @pytest.mark.slow
