@@ -42,13 +42,14 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
-from numba import njit
+from llvmlite import ir as llvm_ir
+from numba import njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 from tarmac.errors import TarmacError
+from tarmac.models.bilinear import bilinear_px
 from tarmac.models.remap import FILL_WORD, reach
-# The remap back end's row kernels: the fused warp kernel runs exactly remap_model's
-# arithmetic on each row of source points.
-from tarmac.models.remap import _interpolate_row, _plane_quads  # noqa: PLC2701
 
 #: Fraction bits of the numerator coefficients (rows 0, 1 of M) and of the denominator (row 2).
 FN, FD = 28, 36
@@ -282,131 +283,365 @@ def _words_int(n, d, w, h, ws, hs, seed, out):
         _word_row_int(n, d, y, w, 64 * (ws - 1), 64 * (hs - 1), seed, out[y])
 
 
-@njit(cache=True, nogil=True, boundscheck=False)
-def _scale_row(n, d, y, w, seed, seedf, xs, fb):
-    """Steps 1-4 of output row ``y`` in float64 over the row (exact, as :func:`_word_row`):
-    ``fb[0], fb[1]`` = X, Y; ``fb[3]`` = 2^(18−B) (0 where D ≤ 0), ``fb[4]`` = R.
+# ---------------------------------------------------------------------------------------
+# The fused kernel of warp_model: generator, fill tests, reach and bilinear sum per row.
+#
+# Per output row the exact integers X, Y, D are linear in x, so each of the conditions
+# "D > 0", "x_s ≥ c", "x_s ≤ c" (x_s = 256·X / D, the exact source column; likewise y_s) is a
+# half-line of x, decided exactly in int64 (_half_line). That splits the row into
+#   * pixels that are certainly filled (D ≤ 0, or the exact source point more than 2 px
+#     outside the source): not computed at all, since the core's point is within 0.02 px of
+#     the exact one (datasheet "Coordinate error"; step 5's rounding included) and fills them;
+#   * "clean" pixels, whose exact source point is at least 1 px inside the source with its
+#     row within the reach: no fill test, reach flag or border rule can apply, and no
+#     overflow (|x_s| < 2^11 < 2^12): steps 1, 3-5 only (_clean_const, _clean_var);
+#   * the pixels in between (a few per row, and rows beyond the reach), with every test of
+#     steps 2-6 and remap's decode (_edge_const, _edge_var).
+# The arithmetic is float64 on values that are integers (or integers times powers of two)
+# below 2^53, so every product, sum and floor equals the integer step it stands for, as in
+# _word_row; the bit length B (a power of two 2^(18-B) per span) is constant over spans of
+# the row computed exactly from D's linear form. The seed of step 4 is computed, not looked
+# up: SEED[i] = round(2^25 / m), m = 2049 + 2i, is floor(fl(2^25 / m) + 0.5) (2^25/m + 1/2 is
+# at least 1/(2m) > 2^-13 from an integer, the float division's error below 2^-38), which
+# keeps the loop free of a table gather so it vectorises (tests: _seed_by_division).
+#
+# The neighbours come straight from the frame (no table of 2x2 quads): two unaligned 16-bit
+# loads per pixel, A|C and B|D. The border rule (fx := 0 at x0 = W-1, fy := 0 at y0 = H-1)
+# is applied as its equivalent x0 := W-2, fx := 64 (resp. y0 := H-2, fy := 64), which gives
+# the same sum and keeps every load inside the frame (frames narrower or lower than 2 are
+# padded by replication first); fx and fy are therefore 7-bit in ``frac`` (fx << 7 | fy).
 
-    When ``d0 = 0`` (affine maps, and every homography whose horizon is parallel to the rows,
-    e.g. a pure pitch tilt) ``D`` is constant along the row: its normalisation, seed and
-    Newton step are then done once, in integers, for the whole row."""
-    Xb, Yb, Db, Pb, Rb = fb[0], fb[1], fb[2], fb[3], fb[4]
-    X0 = float(n[0, 1] * y + n[0, 2])
-    Y0 = float(n[1, 1] * y + n[1, 2])
-    Dy = d[1] * y + d[2]
-    a, c, e = float(n[0, 0]), float(n[1, 0]), float(d[0])
-    for x in range(w):  # step 1
-        Xb[x] = X0 + xs[x] * a
-        Yb[x] = Y0 + xs[x] * c
-    if d[0] == 0:
-        inv, r = 0.0, 0.0
-        if Dy > 0:
-            b = _bitlength_from(Dy, 1)
-            sh = b - 1
-            dm = (Dy << 23) >> sh
-            r0 = seed[(dm >> 13) & 1023]
-            dl = ((np.int64(1) << 37) - dm * r0) >> 10
-            r = float((r0 << 10) + ((r0 * dl) >> 17))
-            inv = 2.0 ** (18 - b)
-        for x in range(w):
-            Pb[x] = inv
-            Rb[x] = r
-    else:
-        D0 = float(Dy)
-        for x in range(w):
-            Db[x] = D0 + xs[x] * e
-        Di = Db.view(np.int64)
-        Pi = Pb.view(np.int64)
-        for x in range(w):  # 2^(18-B) from D's exponent field (B + 1022)
-            Pi[x] = (np.int64(2063) << 52) - (Di[x] & np.int64(0x7FF0000000000000))
-        for x in range(w):  # D <= 0 -> scale 0 (no source)
-            Pb[x] = Pb[x] if Db[x] > 0.0 else 0.0
-        for x in range(w):
-            Db[x] = np.floor(Db[x] * Pb[x] * 64.0)
-        for x in range(w):
-            Rb[x] = seedf[np.int32(Db[x] * (1.0 / 8192.0)) & np.int32(1023)]
-        for x in range(w):
-            r0 = Rb[x]
-            dl = np.floor((137438953472.0 - Db[x] * r0) * (1.0 / 1024.0))
-            Rb[x] = r0 * 1024.0 + np.floor(r0 * dl * (1.0 / 131072.0))
-@njit(cache=True, nogil=True, boundscheck=False)
-def _source_row(n, d, y, w, seed, seedf, xs, fb):
-    """Steps 1-5 of output row ``y``: leaves ``fb[0][x] = wx``, ``fb[1][x] = wy`` (1/64 px, as
-    floats) and ``fb[2][x] < 2^22`` exactly where ``D > 0`` and ``−2^22 ≤ Xn, Yn < 2^22``."""
-    _scale_row(n, d, y, w, seed, seedf, xs, fb)
-    _source_points_row(w, fb)
+_FILL_FLAG = np.uint32(0x80000000)
+_SEED_NUM = float(1 << 25)
 
 
-@njit(cache=True, nogil=True, boundscheck=False)
-def _decode_source_row(n, d, y, w, h, ws, hs, up, span, seed, seedf, xs, fb, idx, frac):
-    """Steps 1-6 of output row ``y`` (:func:`_scale_row`, then step 5 as in
-    :func:`_source_row`) and remap's ``_decode_row`` (fill tests, reach, border rule) in one
-    loop, without packing and unpacking the word: ``idx[x]`` = ``y0·w + x0`` or −1 (fill),
-    ``frac[x] = fx << 6 | fy``. Returns how many words are beyond the reach (a filled word's
-    ``dy`` is 0: never beyond it)."""
-    _scale_row(n, d, y, w, seed, seedf, xs, fb)
-    Xb, Yb, Pb, Rb = fb[0], fb[1], fb[3], fb[4]
-    xmax = np.int32(64 * (ws - 1))
-    ymax = np.int32(64 * (hs - 1))
-    wm1 = np.int32(w - 1)
-    hm1 = np.int32(h - 1)
-    yi = np.int32(y)
+def _unaligned_load(bits):
+    def load(typingctx, arr, i):
+        if not (isinstance(arr, types.Array) and arr.dtype == types.uint8 and arr.layout == "C"
+                and isinstance(i, types.Integer)):
+            return None
+
+        def codegen(context, builder, signature, args):
+            ary = context.make_array(signature.args[0])(context, builder, args[0])
+            idx = context.cast(builder, args[1], signature.args[1], types.intp)
+            ptr = builder.bitcast(builder.gep(ary.data, [idx]), llvm_ir.IntType(bits).as_pointer())
+            return builder.load(ptr, align=1)
+
+        return getattr(types, f"uint{bits}")(arr, i), codegen
+
+    load.__doc__ = (f"``arr[i] | arr[i + 1] << 8 …`` ({bits // 8} bytes of a C-contiguous uint8 array, little "
+                    f"endian) as one unaligned {bits}-bit load (the caller keeps them in bounds).")
+    return intrinsic(load)
+
+
+_load_u16 = _unaligned_load(16)
+_load_u32 = _unaligned_load(32)
+
+
+@intrinsic
+def _prefetch(typingctx, arr, i):
+    """Prefetch the cache line of ``arr[i]`` (llvm.prefetch; no effect on any value)."""
+    if not (isinstance(arr, types.Array) and isinstance(i, types.Integer)):
+        return None
+
+    def codegen(context, builder, signature, args):
+        ary = context.make_array(signature.args[0])(context, builder, args[0])
+        idx = context.cast(builder, args[1], signature.args[1], types.intp)
+        i8p = llvm_ir.IntType(8).as_pointer()
+        i32 = llvm_ir.IntType(32)
+        fn = cgutils.get_or_insert_function(builder.module, llvm_ir.FunctionType(llvm_ir.VoidType(), [i8p, i32, i32, i32]),
+                                            "llvm.prefetch.p0")
+        builder.call(fn, [builder.bitcast(builder.gep(ary.data, [idx]), i8p), i32(0), i32(3), i32(1)])
+        return context.get_dummy_value()
+
+    return types.none(arr, i), codegen
+
+
+@njit(cache=True, inline="always")
+def _seed_of(dq):
+    """SEED[(Dm >> 13) & 1023] from ``dq = Dm / 2^13`` (float), by one division."""
+    return np.floor(_SEED_NUM / (np.floor(dq) * 2.0 + 1.0) + 0.5)
+
+
+@njit(cache=True, inline="always")
+def _newton(dq, r0):
+    """Step 4's R / 2^27 from ``dq = Dm / 2^13`` and the seed r0 (exact in float64)."""
+    dm = np.floor(dq * 8192.0)
+    dl = np.floor(134217728.0 - dm * (r0 * (1.0 / 1024.0)))  # (2^37 - Dm·r0) >> 10
+    return r0 * (1.0 / 131072.0) + np.floor(r0 * dl * (1.0 / 131072.0)) * (1.0 / 134217728.0)
+
+
+@njit(cache=True, inline="always")
+def _floor22(v):
+    """floor(v) clamped to [-2^22 - 1, 2^22] (keeps step 5's products exact; outside
+    [-2^22, 2^22) is overflow)."""
+    v = np.floor(v)
+    v = v if v > -4194305.0 else -4194305.0
+    return v if v < 4194304.0 else 4194304.0
+
+
+@njit(cache=True, inline="always")
+def _edge_pixel(xc, yc, r, x, xmax, ymax, wm1, hm1, yi, up, span, stride, idx, frac):
+    """Steps 5-6 and remap's decode for one pixel from Xn, Yn (clamped) and R / 2^27:
+    ``idx[x]``, ``frac[x]``; returns 1 for a point inside the source beyond the reach."""
+    wx = np.int32(np.floor(xc * r + 0.5))  # ((Xn·R >> 23) + 8) >> 4
+    wy = np.int32(np.floor(yc * r + 0.5))
+    ax = xc + 0.5
+    ax = -ax if ax < 0.0 else ax
+    ay = yc + 0.5
+    ay = -ay if ay < 0.0 else ay
+    am = ax if ax > ay else ay
+    inside = (am < 4194304.0) & (wx >= 0) & (wx <= xmax) & (wy >= 0) & (wy <= ymax)
+    y0 = wy >> np.int32(6)
+    x0 = wx >> np.int32(6)
+    # dy = y0 − y needs no s9 clamp here: a clamped dy is beyond every reach anyway
+    in_reach = np.uint32(y0 - yi + up) <= span
+    bx = x0 >= wm1  # border rule, as x0 - 1 with fx = 64
+    by = y0 >= hm1
+    fx = np.uint32(64) if bx else np.uint32(wx & np.int32(63))
+    fy = np.uint32(64) if by else np.uint32(wy & np.int32(63))
+    good = inside & in_reach
+    idx[x] = ((y0 - np.int32(by)) * stride + x0 - np.int32(bx)) if good else np.int32(0)
+    frac[x] = ((fx << np.uint32(7)) | fy) if good else _FILL_FLAG
+    return np.int32(inside & (not in_reach))
+
+
+@njit(cache=True, nogil=True, boundscheck=False, fastmath={"contract"})
+def _edge_const(x1, x2, X0, Y0, a, c, inv, r, xs, xmax, ymax, wm1, hm1, yi, up, span, stride, idx, frac):
+    """Pixels x1..x2-1 of a row with constant D (scale ``inv`` = 2^(18-B), R / 2^27 = r),
+    every test applied; returns the beyond-reach count."""
     k = np.int32(0)
-    for x in range(w):
-        inv = Pb[x]
-        xc = np.minimum(np.maximum(np.floor(Xb[x] * inv), -4194305.0), 4194304.0)
-        yc = np.minimum(np.maximum(np.floor(Yb[x] * inv), -4194305.0), 4194304.0)
-        r = Rb[x]
-        wx = np.int32(np.floor((xc * r + 67108864.0) * (1.0 / 134217728.0)))
-        wy = np.int32(np.floor((yc * r + 67108864.0) * (1.0 / 134217728.0)))
-        ok = (np.maximum(np.abs(xc + 0.5), np.abs(yc + 0.5)) < 4194304.0) & (inv != 0.0)
-        inside = ok & (wx >= 0) & (wx <= xmax) & (wy >= 0) & (wy <= ymax)
-        y0 = wy >> np.int32(6)
-        x0 = wx >> np.int32(6)
-        # dy = y0 − y needs no s9 clamp here: a clamped dy is beyond every reach anyway
-        in_reach = np.uint32(y0 - yi + up) <= span
-        k += np.int32(inside & (not in_reach))
-        fx = np.uint32(0) if x0 >= wm1 else np.uint32(wx & np.int32(63))
-        fy = np.uint32(0) if y0 >= hm1 else np.uint32(wy & np.int32(63))
-        idx[x] = (y0 * np.int32(w) + x0) if (inside & in_reach) else np.int32(-1)
-        frac[x] = (fx << np.uint32(6)) | fy
+    xs, idx, frac = xs[x1:x2], idx[x1:x2], frac[x1:x2]
+    X0, Y0, a, c = X0 * inv, Y0 * inv, a * inv, c * inv
+    for x in range(xs.shape[0]):
+        xf = xs[x]
+        k += _edge_pixel(_floor22(X0 + xf * a), _floor22(Y0 + xf * c), r, x, xmax, ymax, wm1, hm1, yi, up, span,
+                         stride, idx, frac)
     return k
 
 
+@njit(cache=True, nogil=True, boundscheck=False, error_model="numpy", fastmath={"contract"})
+def _edge_var(x1, x2, X0, Y0, D0, a, c, e, inv, xs, xmax, ymax, wm1, hm1, yi, up, span, stride, idx, frac):
+    """As :func:`_edge_const` with D = D0 + e·x varying (one bit length B over the span)."""
+    k = np.int32(0)
+    xs, idx, frac = xs[x1:x2], idx[x1:x2], frac[x1:x2]
+    X0, Y0, a, c = X0 * inv, Y0 * inv, a * inv, c * inv
+    D0, e = D0 * (inv * (64.0 / 8192.0)), e * (inv * (64.0 / 8192.0))
+    for x in range(xs.shape[0]):
+        xf = xs[x]
+        dq = D0 + xf * e  # Dm / 2^13, Dm = (D·2^23) >> (B-1)
+        r = _newton(dq, _seed_of(dq))
+        k += _edge_pixel(_floor22(X0 + xf * a), _floor22(Y0 + xf * c), r, x, xmax, ymax, wm1, hm1, yi, up, span,
+                         stride, idx, frac)
+    return k
+
+
+@njit(cache=True, nogil=True, boundscheck=False, fastmath={"contract"})
+def _clean_const(x1, x2, X0, Y0, a, c, inv, r, xs, stride, idx, frac):
+    """Clean pixels x1..x2-1 of a row with constant D: the point, no test (all > 0, so the
+    float to int conversion's truncation is the floor)."""
+    xs, idx, frac = xs[x1:x2], idx[x1:x2], frac[x1:x2]
+    X0, Y0, a, c = X0 * inv, Y0 * inv, a * inv, c * inv
+    for x in range(xs.shape[0]):
+        xf = xs[x]
+        wx = np.int32(np.floor(X0 + xf * a) * r + 0.5)
+        wy = np.int32(np.floor(Y0 + xf * c) * r + 0.5)
+        idx[x] = (wy >> np.int32(6)) * stride + (wx >> np.int32(6))
+        frac[x] = (np.uint32(wx & np.int32(63)) << np.uint32(7)) | np.uint32(wy & np.int32(63))
+
+
+@njit(cache=True, nogil=True, boundscheck=False, error_model="numpy", fastmath={"contract"})
+def _clean_var(x1, x2, X0, Y0, D0, a, c, e, inv, xs, stride, idx, frac):
+    """As :func:`_clean_const` with D varying (one bit length over the span)."""
+    xs, idx, frac = xs[x1:x2], idx[x1:x2], frac[x1:x2]
+    X0, Y0, a, c = X0 * inv, Y0 * inv, a * inv, c * inv
+    D0, e = D0 * (inv * (64.0 / 8192.0)), e * (inv * (64.0 / 8192.0))
+    for x in range(xs.shape[0]):
+        xf = xs[x]
+        dq = D0 + xf * e
+        r = _newton(dq, _seed_of(dq))
+        wx = np.int32(np.floor(X0 + xf * a) * r + 0.5)
+        wy = np.int32(np.floor(Y0 + xf * c) * r + 0.5)
+        idx[x] = (wy >> np.int32(6)) * stride + (wx >> np.int32(6))
+        frac[x] = (np.uint32(wx & np.int32(63)) << np.uint32(7)) | np.uint32(wy & np.int32(63))
+
+
+@njit(cache=True, inline="always")
+def _half_line(alpha, beta, lo, hi):
+    """[lo, hi] narrowed to the x with alpha + beta·x ≥ 0 (exact int64; empty: hi < lo)."""
+    if beta == 0:
+        return (lo, hi) if alpha >= 0 else (lo, lo - 1)
+    if beta > 0:
+        return max(lo, -(alpha // beta)), hi  # x ≥ ceil(-alpha / beta)
+    return lo, min(hi, alpha // (-beta))  # x ≤ floor(alpha / -beta)
+
+
+@njit(cache=True, inline="always")
+def _within(Xy, Yy, Dy, a, c, e, xl, xh, yl, yh, lo, hi):
+    """[lo, hi] narrowed to D ≥ 1, xl ≤ x_s ≤ xh, yl ≤ y_s ≤ yh (exact: x_s = 256·X/D)."""
+    lo, hi = _half_line(Dy - 1, e, lo, hi)
+    lo, hi = _half_line(256 * Xy - xl * Dy, 256 * a - xl * e, lo, hi)
+    lo, hi = _half_line(xh * Dy - 256 * Xy, xh * e - 256 * a, lo, hi)
+    lo, hi = _half_line(256 * Yy - yl * Dy, 256 * c - yl * e, lo, hi)
+    return _half_line(yh * Dy - 256 * Yy, yh * e - 256 * c, lo, hi)
+
+
 @njit(cache=True, nogil=True, boundscheck=False)
-def _warp_planes(planes, n, d, ws, hs, seed, seedf, xs, fb, outs, reach_up, reach_down, fill, out_w, out_h):
-    """The generator and the remap back end fused row by row, without the words: each row's
-    source points (:func:`_source_row`) go through remap's fill tests, border rule, gather and
-    bilinear sum (``_interpolate_row``, the kernels of ``remap_model``) while they are in the
-    L1 cache. Every word of the streamed frame is generated and tested (the reach flags count
-    them all), only the out_w × out_h pixels kept are interpolated (``outs`` is garbage
-    elsewhere). Returns (reach count, first reach index)."""
-    h, w = planes[0].shape
-    up = np.int32(reach_up)
+def _row_points(n, d, y, w, ws, hs, pw, ph, up, down, seed, xs, idx, frac):
+    """Output row y's decoded source points (``idx``: index into the planes, row stride
+    ``pw``; ``frac``: fx << 7 | fy or the fill flag) over [x1, x2); every other pixel of the
+    row is filled. Returns (x1, x2, how many points are inside the source beyond the reach)."""
+    Xy = n[0, 1] * y + n[0, 2]
+    Yy = n[1, 1] * y + n[1, 2]
+    Dy = d[1] * y + d[2]
+    a, c, e = n[0, 0], n[1, 0], d[0]
+    lo, hi = _within(Xy, Yy, Dy, a, c, e, -2, ws + 1, -2, hs + 1, 0, w - 1)
+    if hi < lo:
+        return 0, 0, 0
+    lo2, hi2 = _within(Xy, Yy, Dy, a, c, e, 1, ws - 2, max(1, y - up + 1), min(hs - 2, y + down), lo, hi)
+    xmax, ymax = np.int32(64 * (ws - 1)), np.int32(64 * (hs - 1))
+    wm1, hm1 = np.int32(pw - 1), np.int32(ph - 1)
+    yi, upi, span, stride = np.int32(y), np.int32(up), np.uint32(up + down), np.int32(pw)
+    X0, Y0, D0, af, cf, ef = float(Xy), float(Yy), float(Dy), float(a), float(c), float(e)
+    inv, r = 0.0, 0.0
+    if e == 0:  # D constant along the row: its reciprocal once (integer steps 3-4)
+        b = _bitlength_from(Dy, 1)
+        dm = (Dy << 23) >> (b - 1)
+        r0 = seed[(dm >> 13) & 1023]
+        dl = ((np.int64(1) << 37) - dm * r0) >> 10
+        r = float((r0 << 10) + ((r0 * dl) >> 17)) * (1.0 / 134217728.0)
+        inv = 2.0 ** (18 - b)
+    k = 0
+    x = lo
+    while x <= hi:
+        xe = hi + 1
+        if e != 0:  # the span of x over which D keeps its bit length b
+            b = _bitlength_from(Dy + e * x, 1)
+            inv = 2.0 ** (18 - b)
+            if e > 0:  # first x with D ≥ 2^b
+                xe = min(xe, -(((Dy - (np.int64(1) << b))) // e))
+            else:  # first x with D < 2^(b-1)
+                xe = min(xe, (Dy - (np.int64(1) << (b - 1))) // (-e) + 1)
+        clean = lo2 <= x <= hi2
+        xe = min(xe, lo2) if x < lo2 else (min(xe, hi2 + 1) if clean else xe)
+        if clean and e == 0:
+            _clean_const(x, xe, X0, Y0, af, cf, inv, r, xs, stride, idx, frac)
+        elif clean:
+            _clean_var(x, xe, X0, Y0, D0, af, cf, ef, inv, xs, stride, idx, frac)
+        elif e == 0:
+            k += _edge_const(x, xe, X0, Y0, af, cf, inv, r, xs, xmax, ymax, wm1, hm1, yi, upi, span, stride, idx,
+                             frac)
+        else:
+            k += _edge_var(x, xe, X0, Y0, D0, af, cf, ef, inv, xs, xmax, ymax, wm1, hm1, yi, upi, span, stride, idx,
+                           frac)
+        x = xe
+    return lo, hi + 1, k
+
+
+@njit(cache=True, nogil=True, boundscheck=False)
+def _interpolate(planes, stride, idx, frac, x1, x2, fill, outs, y, out_w, g):
+    """Output row y of every plane: fill outside [x1, x2), there the gather (A|C, B|D by two
+    16-bit loads) and the bilinear sum (``bilinear_px``, remap's arithmetic; vectorises)."""
+    x2 = min(x2, out_w)
+    x1 = min(x1, x2)
+    idx, frac, g = idx[x1:x2], frac[x1:x2], g[x1:x2]
+    for ch in range(len(planes)):
+        p = planes[ch]
+        orow = outs[ch][y]
+        fc = fill[ch]
+        orow[:x1] = fc
+        orow[x2:out_w] = fc
+        orow = orow[x1:x2]
+        for x in range(idx.shape[0]):
+            i = idx[x]
+            g[x] = np.uint32(_load_u16(p, i)) | (np.uint32(_load_u16(p, i + stride)) << np.uint32(16))
+        for x in range(idx.shape[0]):
+            v = g[x]
+            fr = frac[x]
+            px = np.uint8(bilinear_px(np.int32(v & np.uint32(255)), np.int32((v >> np.uint32(16)) & np.uint32(255)),
+                                      np.int32((v >> np.uint32(8)) & np.uint32(255)), np.int32(v >> np.uint32(24)),
+                                      np.int32((fr >> np.uint32(7)) & np.uint32(127)), np.int32(fr & np.uint32(127))))
+            orow[x] = px if fr < _FILL_FLAG else fc
+
+
+@njit(cache=True, nogil=True, boundscheck=False)
+def _interpolate_rgb(frame, stride, idx, frac, x1, x2, fill, outs, y, out_w, g):
+    """:func:`_interpolate` for RGB888 straight from the interleaved frame (no split into
+    planes): per pixel A, C of the three channels in one 32- and one 16-bit load (bytes 0-3:
+    A_r A_g A_b C_r; 4-5: C_g C_b), the same for B, D; ``g`` (4, w) scratch."""
+    x2 = min(x2, out_w)
+    x1 = min(x1, x2)
+    idx, frac = idx[x1:x2], frac[x1:x2]
+    la, lb, ha, hb = g[0, x1:x2], g[1, x1:x2], g[2, x1:x2], g[3, x1:x2]
+    s3 = 3 * stride
+    for x in range(idx.shape[0]):
+        j = 3 * idx[x]
+        la[x] = _load_u32(frame, j)
+        lb[x] = np.uint32(_load_u16(frame, j + 4))
+        ha[x] = _load_u32(frame, j + s3)
+        hb[x] = np.uint32(_load_u16(frame, j + s3 + 4))
+    m = np.uint32(255)
+    for ch in range(3):
+        orow = outs[ch][y]
+        fc = fill[ch]
+        orow[:x1] = fc
+        orow[x2:out_w] = fc
+        orow = orow[x1:x2]
+        sa = np.uint32(8 * ch)
+        for x in range(idx.shape[0]):
+            fr = frac[x]
+            a_ = (la[x] >> sa) & m
+            b_ = (ha[x] >> sa) & m
+            if ch == 0:
+                c_, d_ = la[x] >> np.uint32(24), ha[x] >> np.uint32(24)
+            else:
+                sc = np.uint32(8 * ch - 8)
+                c_, d_ = (lb[x] >> sc) & m, (hb[x] >> sc) & m
+            px = np.uint8(bilinear_px(np.int32(a_), np.int32(b_), np.int32(c_), np.int32(d_),
+                                      np.int32((fr >> np.uint32(7)) & np.uint32(127)), np.int32(fr & np.uint32(127))))
+            orow[x] = px if fr < _FILL_FLAG else fc
+
+
+@njit(cache=True, nogil=True, boundscheck=False)
+def _warp_frame(planes, pw, ph, n, d, w, h, ws, hs, seed, xs, outs, reach_up, reach_down, fill, out_w, out_h):
+    """The whole frame (w × h words, the core's stream): the out_w × out_h pixels kept into
+    ``outs``; ``planes`` flat uint8 frames pw × ph (≥ 2 × 2). Returns (reach count, first
+    reach index). Row y + 1's points are computed before row y is interpolated, so that the
+    source lines row y + 1 reads can be prefetched a row ahead (a rotation reads a slanted
+    line of the source: short runs of many rows, which the hardware prefetcher misses)."""
+    idx = np.empty((2, w), np.int32)
+    frac = np.empty((2, w), np.uint32)
+    ends = np.zeros((2, 2), np.int64)
+    g = np.empty((4, w), np.uint32)
+    words = np.empty(w, np.uint32)
     span = np.uint32(reach_up + reach_down)
-    q = _plane_quads(planes)
-    idx = np.empty(w, np.int32)
-    frac = np.empty(w, np.uint32)
-    g = np.empty(w, np.uint32)
+    nb = 3 if len(outs) == 3 else 1  # bytes per pixel of planes[0]
     count, first = 0, -1
-    for y in range(h):
-        k = _decode_source_row(n, d, y, w, h, ws, hs, up, span, seed, seedf, xs, fb, idx, frac)
-        if k:
-            count += k
-            if first < 0:
-                # the first word beyond the reach: the row's source points again (rare)
-                _source_row(n, d, y, w, seed, seedf, xs, fb)
-                ymin = y - reach_up
-                for x in range(w):
-                    if idx[x] < 0:
-                        wx = np.int32(fb[0][x])
-                        wy = np.int32(fb[1][x])
-                        if ((fb[2][x] < 4194304.0) and wx >= 0 and wx <= 64 * (ws - 1) and wy >= 0
-                                and wy <= 64 * (hs - 1) and np.uint32((wy >> 6) - ymin) > span):
+    for y in range(h + 1):
+        if y < h:  # points of row y into buffer y & 1
+            b = y & 1
+            x1, x2, k = _row_points(n, d, y, w, ws, hs, pw, ph, reach_up, reach_down, seed, xs, idx[b], frac[b])
+            ends[b, 0], ends[b, 1] = x1, min(x2, out_w)
+            if k:
+                count += k
+                if first < 0:  # the first word beyond the reach: the row's words again (rare)
+                    _word_row_int(n, d, y, w, 64 * (ws - 1), 64 * (hs - 1), seed, words)
+                    for x in range(w):
+                        dy = np.int32(((words[x] >> np.uint32(12)) & np.uint32(0x1FF)) ^ np.uint32(0x100)) - np.int32(0x100)
+                        if np.uint32(dy + np.int32(reach_up)) > span:
                             first = y * w + x
                             break
-        if y < out_h:
-            _interpolate_row(q, idx, frac, g, fill, outs, y, out_w)
+            if y < out_h:
+                ib = idx[b]
+                for x in range(ends[b, 0], ends[b, 1], 8):
+                    _prefetch(planes[0], nb * ib[x])
+                    _prefetch(planes[0], nb * (ib[x] + pw))
+        if 1 <= y <= out_h:  # interpolate row y - 1
+            b = (y - 1) & 1
+            if nb == 3:
+                _interpolate_rgb(planes[0], pw, idx[b], frac[b], ends[b, 0], ends[b, 1], fill, outs, y - 1, out_w, g)
+            else:
+                _interpolate(planes, pw, idx[b], frac[b], ends[b, 0], ends[b, 1], fill, outs, y - 1, out_w, g[0])
     return count, first
 
 
@@ -540,17 +775,15 @@ def warp_model(frame, h_src_to_out, *, size=None, n_lines: int = 256, fill=0, re
         pad = np.zeros((fh, fw) + f.shape[2:], np.uint8)
         pad[: src[1], : src[0]] = f
         f = pad
-    if nc == 1:
-        planes = (np.ascontiguousarray(f),)
-    else:
-        planes = tuple(np.ascontiguousarray(p) for p in cv2.split(np.ascontiguousarray(f)))
-    outs = tuple(np.empty((fh, fw), np.uint8) for _ in planes)
-    b = _RowBuffers(fw)
-    count, first = _warp_planes(planes, np.ascontiguousarray(coefs.n), np.ascontiguousarray(coefs.d), src[0], src[1],
-                                SEED, SEED_F, b.xs, b.f, outs, up, down, np.ascontiguousarray(fill_arr, dtype=np.uint8),
-                                out_w, out_h)
-    outs = tuple(o[:out_h, :out_w] for o in outs)
-    out = np.ascontiguousarray(outs[0]) if nc == 1 else cv2.merge(outs)
+    if fw < 2 or fh < 2:  # the kernel reads 2 × 2 neighbours: replicate the one column / row
+        f = np.pad(f, ((0, max(0, 2 - fh)), (0, max(0, 2 - fw))) + ((0, 0),) * (f.ndim - 2), mode="edge")
+    ph, pw = f.shape[:2]
+    planes = (np.ascontiguousarray(f).reshape(-1),)  # mono8, or RGB888 interleaved
+    outs = tuple(np.empty((out_h, out_w), np.uint8) for _ in range(nc))
+    count, first = _warp_frame(planes, pw, ph, np.ascontiguousarray(coefs.n), np.ascontiguousarray(coefs.d), fw, fh,
+                               src[0], src[1], SEED, np.arange(fw, dtype=np.float64), outs, up, down,
+                               np.ascontiguousarray(fill_arr, dtype=np.uint8), out_w, out_h)
+    out = outs[0] if nc == 1 else cv2.merge(outs)
     flags = {"reach_error": bool(count > 0), "reach_pixels": int(count),
              "first_reach_pixel": (int(first % fw), int(first // fw)) if count else None}
     return (out, flags) if return_flags else out
