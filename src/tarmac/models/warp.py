@@ -568,11 +568,11 @@ def _interpolate(planes, stride, idx, frac, x1, x2, fill, outs, y, out_w, g):
 def _interpolate_rgb(frame, stride, idx, frac, x1, x2, fill, outs, y, out_w, g):
     """:func:`_interpolate` for RGB888 straight from the interleaved frame (no split into
     planes): per pixel A, C of the three channels in one 32- and one 16-bit load (bytes 0-3:
-    A_r A_g A_b C_r; 4-5: C_g C_b), the same for B, D; ``g`` (4, w) scratch."""
+    A_r A_g A_b C_r; 4-5: C_g C_b), the same for B, D; ``g`` 4 scratch rows."""
     x2 = min(x2, out_w)
     x1 = min(x1, x2)
     idx, frac = idx[x1:x2], frac[x1:x2]
-    la, lb, ha, hb = g[0, x1:x2], g[1, x1:x2], g[2, x1:x2], g[3, x1:x2]
+    la, lb, ha, hb = g[0][x1:x2], g[1][x1:x2], g[2][x1:x2], g[3][x1:x2]
     s3 = 3 * stride
     for x in range(idx.shape[0]):
         j = 3 * idx[x]
@@ -580,26 +580,28 @@ def _interpolate_rgb(frame, stride, idx, frac, x1, x2, fill, outs, y, out_w, g):
         lb[x] = np.uint32(_load_u16(frame, j + 4))
         ha[x] = _load_u32(frame, j + s3)
         hb[x] = np.uint32(_load_u16(frame, j + s3 + 4))
-    m = np.uint32(255)
     for ch in range(3):
         orow = outs[ch][y]
-        fc = fill[ch]
-        orow[:x1] = fc
-        orow[x2:out_w] = fc
-        orow = orow[x1:x2]
-        sa = np.uint32(8 * ch)
-        for x in range(idx.shape[0]):
-            fr = frac[x]
-            a_ = (la[x] >> sa) & m
-            b_ = (ha[x] >> sa) & m
-            if ch == 0:
-                c_, d_ = la[x] >> np.uint32(24), ha[x] >> np.uint32(24)
-            else:
-                sc = np.uint32(8 * ch - 8)
-                c_, d_ = (lb[x] >> sc) & m, (hb[x] >> sc) & m
-            px = np.uint8(bilinear_px(np.int32(a_), np.int32(b_), np.int32(c_), np.int32(d_),
-                                      np.int32((fr >> np.uint32(7)) & np.uint32(127)), np.int32(fr & np.uint32(127))))
-            orow[x] = px if fr < _FILL_FLAG else fc
+        orow[:x1] = fill[ch]
+        orow[x2:out_w] = fill[ch]
+    m = np.uint32(255)
+    r_row, g_row, b_row = outs[0][y][x1:x2], outs[1][y][x1:x2], outs[2][y][x1:x2]
+    for x in range(idx.shape[0]):
+        # red: A, C in la (bytes 0, 3), B, D in ha; green: A in la byte 1, C in lb byte 0;
+        # blue: A in la byte 2, C in lb byte 1
+        a, b, c, d, fr = la[x], ha[x], lb[x], hb[x], frac[x]
+        r_row[x] = _bilinear_or_fill(a & m, b & m, a >> np.uint32(24), b >> np.uint32(24), fr, fill[0])
+        g_row[x] = _bilinear_or_fill((a >> np.uint32(8)) & m, (b >> np.uint32(8)) & m, c & m, d & m, fr, fill[1])
+        b_row[x] = _bilinear_or_fill((a >> np.uint32(16)) & m, (b >> np.uint32(16)) & m, c >> np.uint32(8),
+                                     d >> np.uint32(8), fr, fill[2])
+
+
+@njit(cache=True, inline="always")
+def _bilinear_or_fill(a, b, c, d, fr, fc):
+    # one pixel from its neighbours (uint32 0..255) and frac (fx << 7 | fy, or the fill flag)
+    px = np.uint8(bilinear_px(np.int32(a), np.int32(b), np.int32(c), np.int32(d),
+                              np.int32((fr >> np.uint32(7)) & np.uint32(127)), np.int32(fr & np.uint32(127))))
+    return px if fr < _FILL_FLAG else fc
 
 
 @njit(cache=True, nogil=True, boundscheck=False)
@@ -612,7 +614,7 @@ def _warp_frame(planes, pw, ph, n, d, w, h, ws, hs, seed, xs, outs, reach_up, re
     idx = np.empty((2, w), np.int32)
     frac = np.empty((2, w), np.uint32)
     ends = np.zeros((2, 2), np.int64)
-    g = np.empty((4, w), np.uint32)
+    g = (np.empty(w, np.uint32), np.empty(w, np.uint32), np.empty(w, np.uint32), np.empty(w, np.uint32))
     words = np.empty(w, np.uint32)
     span = np.uint32(reach_up + reach_down)
     nb = 3 if len(outs) == 3 else 1  # bytes per pixel of planes[0]
