@@ -7,13 +7,14 @@ zoom, and a bird's-eye keystone of a 30° pitch):
 
 * ``cv2.warpPerspective`` INTER_LINEAR, BORDER_CONSTANT (OpenCV's fixed-point bilinear path,
   1/32 px interpolation table);
-* ``warp_model`` (Numba, bit-exact with the RTL): one pass per row, the generator's source
-  points (exact float64 over the row so that the loops vectorise; when ``D`` is constant
-  along the row — affine maps, pure pitch tilts — its reciprocal once per row) straight
-  into remap's fill tests, gather and bilinear sum, no table of words; for comparison the
-  two stages apart, as the RTL tests use them (``warp_words``: the generator's words;
-  ``remap_model``: the back end on those words) and the generator's pixel-by-pixel integer
-  reference kernel (``warp_words_reference``).
+* ``warp_model`` (Numba, bit-exact with the RTL): one fused kernel per row — the row's
+  certainly-filled, clean and edge pixels found exactly from the linear forms of X, Y, D,
+  the clean ones' source points (exact float64, vectorised; the reciprocal once per row when
+  ``D`` is constant along it) and their bilinear sum straight from the frame's bytes (two
+  unaligned 16-bit loads per pixel, the next row's source lines prefetched), no table of
+  words or quads; for comparison the two stages apart, as the RTL tests use them
+  (``warp_words``: the generator's words; ``remap_model``: the back end on those words) and
+  the generator's pixel-by-pixel integer reference kernel (``warp_words_reference``).
 
 The third homography (a 5 % perspective term along both axes) has its horizon oblique to the
 rows, so ``D`` changes along every row: the model's general path.

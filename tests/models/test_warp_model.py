@@ -230,3 +230,22 @@ def test_fused_kernel_on_raw_coefficients():
         assert flags == rflags
         kept += int((words != FILL_WORD).sum())
     assert kept > len(cos) * size[0] * size[1] // 4
+
+
+def test_seed_and_newton_in_float():
+    """The fused kernel's step 4 (float64, seed by one division instead of the table):
+    SEED exactly for every index, and R == the integer Newton step for every 24-bit Dm."""
+    from numba import njit
+
+    @njit(cache=False)
+    def r_float(dm):
+        out = np.empty(dm.shape[0], np.int64)
+        for k in range(dm.shape[0]):
+            dq = dm[k] / 8192.0
+            out[k] = np.int64(wm._newton(dq, wm._seed_of(dq)) * 134217728.0)
+        return out
+
+    dm = np.arange(1 << 23, 1 << 24, dtype=np.int64)
+    r0 = wm.SEED[(dm >> 13) & 1023]
+    want = (r0 << 10) + ((r0 * (((1 << 37) - dm * r0) >> 10)) >> 17)
+    np.testing.assert_array_equal(r_float(dm.astype(np.float64)), want)

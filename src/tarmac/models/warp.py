@@ -28,7 +28,9 @@ Arithmetic per output pixel ``(x, y)`` (all integers; ``>>`` is an arithmetic sh
 
 The kernel (:func:`_word_row`) evaluates these integer steps in float64 over whole rows, which
 is exact (every value is below 2^53) and lets the loops vectorise; :func:`_word_row_int` is the
-same steps pixel by pixel in int64, the reference the tests hold it to.
+same steps pixel by pixel in int64, the reference the tests hold it to. :func:`warp_model`
+runs both stages fused, one row at a time, without the words (:func:`_warp_frame`, see the
+comment above it); the tests hold it to ``remap_model(frame, warp_words_reference(...))``.
 
 The host side (:func:`quantize`) turns ``H`` (``cv2.warpPerspective``'s meaning: source →
 output) into the core's coefficients: ``M = H⁻¹``, signed and scaled so that ``D`` is
@@ -303,7 +305,7 @@ def _words_int(n, d, w, h, ws, hs, seed, out):
 # the row computed exactly from D's linear form. The seed of step 4 is computed, not looked
 # up: SEED[i] = round(2^25 / m), m = 2049 + 2i, is floor(fl(2^25 / m) + 0.5) (2^25/m + 1/2 is
 # at least 1/(2m) > 2^-13 from an integer, the float division's error below 2^-38), which
-# keeps the loop free of a table gather so it vectorises (tests: _seed_by_division).
+# keeps the loop free of a table gather so it vectorises (test_seed_and_newton_in_float, every Dm).
 #
 # The neighbours come straight from the frame (no table of 2x2 quads): two unaligned 16-bit
 # loads per pixel, A|C and B|D. The border rule (fx := 0 at x0 = W-1, fy := 0 at y0 = H-1)
@@ -349,8 +351,8 @@ def _prefetch(typingctx, arr, i):
         idx = context.cast(builder, args[1], signature.args[1], types.intp)
         i8p = llvm_ir.IntType(8).as_pointer()
         i32 = llvm_ir.IntType(32)
-        fn = cgutils.get_or_insert_function(builder.module, llvm_ir.FunctionType(llvm_ir.VoidType(), [i8p, i32, i32, i32]),
-                                            "llvm.prefetch.p0")
+        fnty = llvm_ir.FunctionType(llvm_ir.VoidType(), [i8p, i32, i32, i32])
+        fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.prefetch.p0")
         builder.call(fn, [builder.bitcast(builder.gep(ary.data, [idx]), i8p), i32(0), i32(3), i32(1)])
         return context.get_dummy_value()
 
@@ -629,7 +631,8 @@ def _warp_frame(planes, pw, ph, n, d, w, h, ws, hs, seed, xs, outs, reach_up, re
                 if first < 0:  # the first word beyond the reach: the row's words again (rare)
                     _word_row_int(n, d, y, w, 64 * (ws - 1), 64 * (hs - 1), seed, words)
                     for x in range(w):
-                        dy = np.int32(((words[x] >> np.uint32(12)) & np.uint32(0x1FF)) ^ np.uint32(0x100)) - np.int32(0x100)
+                        dy = (np.int32(((words[x] >> np.uint32(12)) & np.uint32(0x1FF)) ^ np.uint32(0x100))
+                              - np.int32(0x100))
                         if np.uint32(dy + np.int32(reach_up)) > span:
                             first = y * w + x
                             break
