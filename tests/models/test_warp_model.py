@@ -5,6 +5,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 import pytest
+from numba import njit
 
 from tarmac.errors import TarmacError
 from tarmac.geometry import homography as g
@@ -14,9 +15,20 @@ from tarmac.models.remap import FILL_WORD, reach, remap_model
 KINDS = ("rotation", "perspective", "birdseye")
 
 
+@njit(cache=True)
+def _reciprocal_in_float(dm):
+    # step 4 as warp_model's fused kernel computes it (float64, the seed by one division)
+    out = np.empty(dm.shape[0], np.int64)
+    for k in range(dm.shape[0]):
+        dq = dm[k] / 8192.0
+        out[k] = np.int64(wm._newton(dq, wm._seed_of(dq)) * 134217728.0)
+    return out
+
+
 def test_reciprocal_exhaustive():
     """Every 24-bit normalised denominator: the Newton step's delta fits its s18 register, R
-    fits u25 and is within 2^-21 of 2^47 / Dm (datasheet "Projective division")."""
+    fits u25 and is within 2^-21 of 2^47 / Dm (datasheet "Projective division"); the fused
+    kernel's float64 form (seed by division instead of the table) gives the same R."""
     dm = np.arange(1 << 23, 1 << 24, dtype=np.int64)
     r0 = wm.SEED[(dm >> 13) & 1023]
     delta = ((1 << 37) - dm * r0) >> 10
@@ -25,6 +37,7 @@ def test_reciprocal_exhaustive():
     assert r.max() < 1 << 25
     rel = np.abs(r / (2.0 ** 47 / dm) - 1)
     assert rel.max() < 2.0 ** -21
+    np.testing.assert_array_equal(_reciprocal_in_float(dm.astype(np.float64)), r)
 
 
 def test_seed_table_matches_formula():
@@ -231,21 +244,3 @@ def test_fused_kernel_on_raw_coefficients():
         kept += int((words != FILL_WORD).sum())
     assert kept > len(cos) * size[0] * size[1] // 4
 
-
-def test_seed_and_newton_in_float():
-    """The fused kernel's step 4 (float64, seed by one division instead of the table):
-    SEED exactly for every index, and R == the integer Newton step for every 24-bit Dm."""
-    from numba import njit
-
-    @njit(cache=False)
-    def r_float(dm):
-        out = np.empty(dm.shape[0], np.int64)
-        for k in range(dm.shape[0]):
-            dq = dm[k] / 8192.0
-            out[k] = np.int64(wm._newton(dq, wm._seed_of(dq)) * 134217728.0)
-        return out
-
-    dm = np.arange(1 << 23, 1 << 24, dtype=np.int64)
-    r0 = wm.SEED[(dm >> 13) & 1023]
-    want = (r0 << 10) + ((r0 * (((1 << 37) - dm * r0) >> 10)) >> 17)
-    np.testing.assert_array_equal(r_float(dm.astype(np.float64)), want)

@@ -305,7 +305,7 @@ def _words_int(n, d, w, h, ws, hs, seed, out):
 # the row computed exactly from D's linear form. The seed of step 4 is computed, not looked
 # up: SEED[i] = round(2^25 / m), m = 2049 + 2i, is floor(fl(2^25 / m) + 0.5) (2^25/m + 1/2 is
 # at least 1/(2m) > 2^-13 from an integer, the float division's error below 2^-38), which
-# keeps the loop free of a table gather so it vectorises (test_seed_and_newton_in_float, every Dm).
+# keeps the loop free of a table gather so it vectorises (test_reciprocal_exhaustive, every Dm).
 #
 # The neighbours come straight from the frame (no table of 2x2 quads): two unaligned 16-bit
 # loads per pixel, A|C and B|D. The border rule (fx := 0 at x0 = W-1, fy := 0 at y0 = H-1)
