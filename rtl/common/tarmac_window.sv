@@ -73,10 +73,11 @@ module tarmac_window #(
 
   // ---------------------------------------------------------------- input gate
   logic              in_frame_q;
-  logic [XW-1:0]     gx_q, gw_q;
-  logic [YW-1:0]     gy_q, gh_q;
-  logic [XW-1:0]     gx, gw;
-  logic [YW-1:0]     gy, gh;
+  logic [XW-1:0]     gx_q, gwm1_q;    // column; width - 1 of the frame in progress
+  logic [YW-1:0]     gy_q, ghm1_q;    // row; height - 1
+  logic [XW-1:0]     gx;
+  logic [YW-1:0]     gy;
+  logic              sof_last_x, sof_last_y;
   logic              pass, sof_acc, acc, lb_tready, lb_tlast, frame_end;
   logic              fifo_full;
   logic              err_q;
@@ -87,24 +88,30 @@ module tarmac_window #(
   assign sof_acc       = acc && s_axis_tuser;
   assign gx            = s_axis_tuser ? '0 : gx_q;
   assign gy            = s_axis_tuser ? '0 : gy_q;
-  assign gw            = s_axis_tuser ? cfg_width : gw_q;
-  assign gh            = s_axis_tuser ? cfg_height : gh_q;
-  assign lb_tlast      = (gx == gw - 1'b1);
-  assign frame_end     = lb_tlast && (gy == gh - 1'b1);
+  // The last column/row tests compare with width - 1 and height - 1 held in registers; at the
+  // start of frame (x = y = 0) they reduce to width == 1 and height == 1. Same values as
+  // comparing with cfg - 1 there, for every cfg (0 included), without a subtractor on the
+  // tuser -> ready -> counter paths.
+  assign sof_last_x    = (cfg_width == XW'(1));
+  assign sof_last_y    = (cfg_height == YW'(1));
+  assign lb_tlast      = s_axis_tuser ? sof_last_x : (gx_q == gwm1_q);
+  assign frame_end     = lb_tlast && (s_axis_tuser ? sof_last_y : (gy_q == ghm1_q));
 
   always_ff @(posedge clk) begin
     if (rst) begin
       in_frame_q <= 1'b0;
       gx_q       <= '0;
       gy_q       <= '0;
-      gw_q       <= XW'(1);
-      gh_q       <= YW'(1);
+      gwm1_q     <= '0;
+      ghm1_q     <= '0;
       err_q      <= 1'b0;
     end else begin
       if (err_clear) err_q <= 1'b0;
       if (acc && pass) begin
-        gw_q <= gw;
-        gh_q <= gh;
+        if (s_axis_tuser) begin
+          gwm1_q <= cfg_width - 1'b1;
+          ghm1_q <= cfg_height - 1'b1;
+        end
         if (s_axis_tlast != lb_tlast) err_q <= 1'b1;
         if (s_axis_tuser && in_frame_q) err_q <= 1'b1;   // frame cut short
         if (frame_end) begin
@@ -176,7 +183,7 @@ module tarmac_window #(
   logic [DATA_W-1:0] win_q [SIZE][SIZE];   // [row][column]
   logic              valid_q, user_q, last_q, full_q, eof_q;
   logic [XW-1:0]     x_q, nx_q, w_q;
-  logic [YW-1:0]     y_q, ny_q, h_q;
+  logic [YW-1:0]     y_q, ny_q, h_q, hm1_q;
   logic [CFG_W-1:0]  cfg_q;
   logic              take;
   logic [XW-1:0]     cx, cw;
@@ -221,8 +228,10 @@ module tarmac_window #(
       y_q    <= cy;
       w_q    <= cw;
       h_q    <= ch;
+      hm1_q  <= ch - 1'b1;
       full_q <= (cx >= XW'(SIZE - 1)) && (cy >= YW'(SIZE - 1));
-      eof_q  <= col_last && (cy == ch - 1'b1);
+      // cy == ch - 1: at a start of frame cy = 0, so the head's height == 1; else hm1_q
+      eof_q  <= col_last && (col_user ? (fifo_head[CFG_W +: YW] == YW'(1)) : (ny_q == hm1_q));
       if (col_user) cfg_q <= fifo_head[CFG_W-1:0];
     end
   end
