@@ -466,70 +466,89 @@ module tarmac_texture #(
         w4_q <= w4_q + 30'(c4_q) - 30'(dlc_q[7][26:0]);
       end
     end
-    // b5: S1^2, S1 S2 (mod 2^28), S1 S3 (mod 2^31)
-    logic [29:0] m12;
-    logic [35:0] m13;
-    assign m12 = 30'(s1_q) * 30'(s2_q);
-    assign m13 = 36'(s1_q) * 36'(w3_q);
+    // b5: S1^2, S1 S2 (mod 2^28), S1 S3 as two partial products (S3 = 2^18 hi + lo)
+    // The products are split so each is one MULT18X18D (at most 18 x 18 bits) straight into
+    // a register; the partial sums move into the adders of the next stage.
+    logic [29:0] m12, m13l;
+    logic [17:0] m13h;
+    assign m12  = 30'(s1_q) * 30'(s2_q);
+    assign m13l = 30'(s1_q) * 30'(w3_q[17:0]);
+    assign m13h = 18'(s1_q) * 18'(w3_q[23:18]);
     logic [23:0] p11_q;
     logic [27:0] p12_q;
-    logic [30:0] p13_q;
+    logic [29:0] p13l_q;
+    logic [12:0] p13h_q;
     logic [11:0] a1_q;
     logic [17:0] a2_q;
     logic [23:0] a3_q;
     logic [29:0] a4_q;
     always_ff @(posedge clk) begin
       if (adv) begin
-        p11_q <= 24'(s1_q) * 24'(s1_q);
-        p12_q <= m12[27:0];
-        p13_q <= m13[30:0];
-        a1_q  <= s1_q;
-        a2_q  <= s2_q;
-        a3_q  <= w3_q;
-        a4_q  <= w4_q;
+        p11_q  <= 24'(s1_q) * 24'(s1_q);
+        p12_q  <= m12[27:0];
+        p13l_q <= m13l;
+        p13h_q <= m13h[12:0];
+        a1_q   <= s1_q;
+        a2_q   <= s2_q;
+        a3_q   <= w3_q;
+        a4_q   <= w4_q;
       end
     end
-    // b5b: S1^3 (mod 2^33), S1^2 S2 (mod 2^38), S1^4 (mod 2^45)
-    logic [35:0] m111;
-    logic [41:0] m112;
-    logic [47:0] m1111;
-    assign m111  = 36'(p11_q) * 36'(a1_q);
-    assign m112  = 42'(p11_q) * 42'(a2_q);
-    assign m1111 = 48'(p11_q) * 48'(p11_q);
-    logic [32:0] p111_q;
-    logic [37:0] p112_q;
-    logic [44:0] p1111_q;
+    // b5b: with S1^2 = 2^12 H + L (H, L 12 bits), the partial products of
+    //   S1^3     = 2^12 H S1 + L S1                      (mod 2^33)
+    //   S1^2 S2  = 2^12 H S2 + L S2                      (mod 2^38)
+    //   S1^4     = 2^24 H^2 + 2^13 H L + L^2             (mod 2^45)
+    // and S1 S3 = 2^18 S1 hi + S1 lo (mod 2^31) summed
+    logic [11:0] qh, ql;
+    assign qh = p11_q[23:12];
+    assign ql = p11_q[11:0];
+    logic [23:0] qhh_q, qhl_q, qll_q, qha1_q, qla1_q;
+    logic [29:0] qha2_q, qla2_q;
     logic [27:0] p12b_q;
     logic [30:0] p13b_q;
     logic [23:0] a3b_q;
     logic [29:0] a4b_q;
     always_ff @(posedge clk) begin
       if (adv) begin
-        p111_q  <= m111[32:0];
-        p112_q  <= m112[37:0];
-        p1111_q <= m1111[44:0];
-        p12b_q  <= p12_q;
-        p13b_q  <= p13_q;
-        a3b_q   <= a3_q;
-        a4b_q   <= a4_q;
+        qhh_q   <= 24'(qh) * 24'(qh);
+        qhl_q   <= 24'(qh) * 24'(ql);
+        qll_q   <= 24'(ql) * 24'(ql);
+        qha1_q  <= 24'(qh) * 24'(a1_q);
+        qla1_q  <= 24'(ql) * 24'(a1_q);
+        qha2_q  <= 30'(qh) * 30'(a2_q);
+        qla2_q  <= 30'(ql) * 30'(a2_q);
+        p12b_q <= p12_q;
+        p13b_q <= {p13h_q, 18'd0} + 31'(p13l_q);
+        a3b_q  <= a3_q;
+        a4b_q  <= a4_q;
       end
     end
-    // b6: the terms in two partial sums each (constants as shifts)
+    // b6: the terms in partial sums (constants as shifts):
+    //   shade: sha = 4096 S3 - 192 S1 S2, shb = 2 S1^3
+    //   prom:  pra = 2^18 S4 - 2^14 S1 S3 - 3 * 2^13 H L, prb = 384 S1^2 S2,
+    //          prc = 3 (2^24 H^2 + L^2)
+    logic [32:0] p111;
+    logic [44:0] hhll;
+    assign p111 = {qha1_q[20:0], 12'd0} + 33'(qla1_q);
+    assign hhll = {qhh_q[20:0], qll_q};
     logic [33:0] sha_q, shb_q;
-    logic [44:0] pra_q, prb_q;
+    logic [44:0] pra_q, prb_q, prc_q;
     always_ff @(posedge clk) begin
       if (adv) begin
         sha_q <= {a3b_q[21:0], 12'd0} - ({p12b_q, 6'd0} + {p12b_q[26:0], 7'd0});
-        shb_q <= {p111_q, 1'b0};
-        pra_q <= {a4b_q[26:0], 18'd0} - {p13b_q, 14'd0};
-        prb_q <= ({p112_q[36:0], 8'd0} + {p112_q, 7'd0}) - ({p1111_q[43:0], 1'b0} + p1111_q);
+        shb_q <= {p111, 1'b0};
+        pra_q <= ({a4b_q[26:0], 18'd0} - {p13b_q, 14'd0})
+               - (45'({qhl_q, 14'd0}) + 45'({qhl_q, 13'd0}));
+        prb_q <= ({qha2_q[24:0], 20'd0} + {qha2_q[25:0], 19'd0})
+               + (45'({qla2_q, 8'd0}) + 45'({qla2_q, 7'd0}));
+        prc_q <= {hhll[43:0], 1'b0} + hhll;
       end
     end
     // b7: the features (floor shifts of the exact values)
     logic [33:0] sh;
     logic [44:0] pr;
     assign sh = sha_q + shb_q;
-    assign pr = pra_q + prb_q;
+    assign pr = pra_q + prb_q - prc_q;
     always_ff @(posedge clk) begin
       if (adv) begin
         featc_q[0] <= $signed(sh[33:7]);
@@ -537,9 +556,8 @@ module tarmac_texture #(
       end
     end
     logic unused_c;
-    assign unused_c = ^{m12[29:28], m13[35:31], m111[35:33], m112[41:38], m1111[47:45],
-                        a3b_q[23:22], a4b_q[29:27], p12b_q[27], p112_q[37], p1111_q[44],
-                        sh[6:0], pr[17:0]};
+    assign unused_c = ^{m12[29:28], m13h[17:13], qha1_q[23:21], qhh_q[23:21], qha2_q[29:25],
+                        a3b_q[23:22], a4b_q[29:27], p12b_q[27], sh[6:0], pr[17:0]};
   end else begin : gen_no_cluster
     assign featc_q[0] = '0;
     assign featc_q[1] = '0;
