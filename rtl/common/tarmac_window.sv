@@ -130,24 +130,37 @@ module tarmac_window #(
   end
 
   // ---------------------------------------------------------------- settings FIFO
+  // fifo_full is a register: (wp - rp) == FifoD after this clock's push and pop, chosen
+  // among three compares of the registered pointers, so the handshake (push = sof_acc,
+  // pop) only drives the last LUT. The slot at wp is free unless the FIFO is full, so it is
+  // written whenever a start of frame is offered (not only when it is taken): the value
+  // left there is the one of the beat taken, and the memory's enable does not wait for
+  // s_axis_tready. Same contents in every occupied slot, clock for clock.
   logic [FcfgW-1:0]  fifo_mem [FifoD];
-  logic [FifoAW:0]   fifo_wp_q, fifo_rp_q;
-  logic              fifo_pop;
+  logic [FifoAW:0]   fifo_wp_q, fifo_rp_q, fifo_cnt;
+  logic              fifo_pop, fifo_full_q;
   logic [FcfgW-1:0]  fifo_head;
 
-  assign fifo_full = (fifo_wp_q - fifo_rp_q) == (FifoAW + 1)'(FifoD);
+  assign fifo_cnt  = fifo_wp_q - fifo_rp_q;
+  assign fifo_full = fifo_full_q;
   assign fifo_head = fifo_mem[fifo_rp_q[FifoAW-1:0]];
 
   always_ff @(posedge clk) begin
-    if (sof_acc) fifo_mem[fifo_wp_q[FifoAW-1:0]] <= {cfg_width, cfg_height, s_cfg};
+    if (s_axis_tvalid && s_axis_tuser && !fifo_full_q) begin
+      fifo_mem[fifo_wp_q[FifoAW-1:0]] <= {cfg_width, cfg_height, s_cfg};
+    end
   end
   always_ff @(posedge clk) begin
     if (rst) begin
-      fifo_wp_q <= '0;
-      fifo_rp_q <= '0;
+      fifo_wp_q   <= '0;
+      fifo_rp_q   <= '0;
+      fifo_full_q <= 1'b0;
     end else begin
       if (sof_acc) fifo_wp_q <= fifo_wp_q + 1'b1;
       if (fifo_pop) fifo_rp_q <= fifo_rp_q + 1'b1;
+      if (sof_acc && !fifo_pop)      fifo_full_q <= (fifo_cnt == (FifoAW + 1)'(FifoD - 1));
+      else if (fifo_pop && !sof_acc) fifo_full_q <= (fifo_cnt == (FifoAW + 1)'(FifoD + 1));
+      else                           fifo_full_q <= (fifo_cnt == (FifoAW + 1)'(FifoD));
     end
   end
 
