@@ -7,7 +7,7 @@ Renders (when absent) the training sequences (``tarmac scene --rig belt --scale 
 1-4 x clear, night, fog, rain, 4 frames 5 s apart from 2 + 3 seed s) and the test runs (seed 0,
 not a training airport: 45 frames from 3 s, the run of docs/belt.md, each weather). Trains the
 belt's stumps with ``tarmac train-ground`` (``--weight cells``, ``--bias auto``: its defaults on
-belt sequences) and runs ``tarmac belt`` (robot frame) on every test run with those stumps, with
+belt sequences; ``--colour-norm``: per-frame saturation normalisation, for fog) and runs ``tarmac belt`` (robot frame) on every test run with those stumps, with
 the front camera's built-in stumps (``texture_default.json``) and with the truth masks (the
 upper bound of the grid stages); per run the measurement IoU per frame (mean, min, median,
 max) and the accumulated grid's IoU / precision / recall at the last frame.
@@ -52,7 +52,8 @@ def main() -> int:
     test = {w: render(root / f"eval_{w}", "--preset", w, "--frames", 45, "--start", 3) for w in WEATHERS}
     model = root / "texture_belt.json"
     t0 = time.perf_counter()
-    r = subprocess.run([TARMAC, "train-ground", *map(str, train), "-o", str(model), "--per-frame", "4000"],
+    r = subprocess.run([TARMAC, "train-ground", *map(str, train), "-o", str(model), "--per-frame", "4000",
+                        "--colour-norm"],
                        check=True, capture_output=True, text=True)
     t_train = time.perf_counter() - t0
     if a.model_out:
@@ -79,7 +80,7 @@ def main() -> int:
         "",
         f"Training: `tarmac train-ground` on 16 belt sequences (seeds 1–4 × clear, night, fog, rain; 4 frames each, "
         f"four 320×240 fisheye cameras), `--weight cells --bias auto` (its defaults on belt sequences), "
-        f"`--per-frame 4000`: {meta['samples']} samples ({meta['obstacle_samples']} obstacle), bias {meta.get('bias', 0)}, "
+        f"`--per-frame 4000 --colour-norm` (one saturation gain per frame, `normalise_colour`; the belt applies it too): {meta['samples']} samples ({meta['obstacle_samples']} obstacle), bias {meta.get('bias', 0)}, "
         f"{t_train:.0f} s. {r.stdout.strip()}",
         "",
         "Test: seed 0 (not a training airport), 45 frames from 3 s in (docs/belt.md's run), robot frame, default table "

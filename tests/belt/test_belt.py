@@ -160,5 +160,20 @@ def test_train_ground_cells_weighting_and_bias(belt_seq, tmp_path):
     out = tmp_path / "m.json"
     assert main(["train-ground", str(belt_seq), "-o", str(out), "--stumps", "4", "--per-frame", "2000"]) == 0
     mm = tm.load_model(out)
-    assert mm.meta["weight"] == "cells"
+    assert mm.meta["weight"] == "cells" and not mm.meta["colour_norm"]
     assert main(["train-ground", str(belt_seq), "-o", str(out), "--bias", "x"]) != 0
+    # --colour-norm: samples of the normalised frames, recorded in the model; the belt's texture
+    # detector then classifies normalise_colour(frame)
+    sn = tx.collect([belt_seq], 2000, 0, "cells", colour_norm=True)
+    fn, _ = tm.centred_features(tm.normalise_colour(rgb))
+    rows = {tuple(r) for r in fn.reshape(-1, fn.shape[-1]).tolist()}
+    assert len(sn.y) == len(smp.y) and all(tuple(r) in rows for r in sn.x[:50].tolist())
+    assert main(["train-ground", str(belt_seq), "-o", str(out), "--stumps", "4", "--per-frame", "2000",
+                 "--colour-norm"]) == 0
+    mn = tm.load_model(out)
+    assert mn.meta["colour_norm"] is True
+    from tarmac.belt.detect import TextureDetector
+
+    bgr = np.ascontiguousarray(rgb[..., ::-1])
+    det = TextureDetector(seq, out)
+    assert np.array_equal(det(0, cams[0], bgr), tm.classify(tm.normalise_colour(rgb), mn))

@@ -164,3 +164,30 @@ def test_cluster_variant_model(tmp_path):
     assert (tm.stream_mask(rgb, m2) == ((tm.score(f10, m) > 0) & full)).all()
     with pytest.raises(ValueError):
         tm.Model([10], [0], [1], [1], {})
+
+
+def test_normalise_colour_gain_per_frame():
+    """normalise_colour: one saturation gain per frame from the 95th percentile of its chroma
+    (the core's own Lab), about each pixel's grey, in integers; a colourful frame unchanged."""
+    rng = np.random.default_rng(3)
+    grey = rng.integers(60, 200, (24, 32, 1))
+    colour = np.concatenate([grey + 40, grey - 10, grey - 40], -1)          # saturated orange-ish
+    vivid = np.clip(np.where(rng.random((24, 32, 1)) < 0.3, colour, grey.repeat(3, -1)), 0, 255).astype(np.uint8)
+    assert np.array_equal(tm.normalise_colour(vivid), vivid)               # p95 chroma >= CHROMA_REF: gain 1
+    # washed out like fog: the same frame pulled towards each pixel's grey by 1/6
+    v = vivid.astype(np.int64)
+    m = v.sum(-1, keepdims=True) // 3
+    faded = (m + (v - m) // 6).astype(np.uint8)
+    lab = tm.lab8(faded).astype(int)
+    p = np.percentile(np.abs(lab[..., 1] - 128) + np.abs(lab[..., 2] - 128), 95)
+    k16 = int(np.clip(round(16 * tm.CHROMA_REF / p), 16, 16 * tm.CHROMA_GAIN_MAX))
+    assert 16 < k16 <= 16 * tm.CHROMA_GAIN_MAX
+    fm = faded.astype(np.int64)
+    mm = fm.sum(-1, keepdims=True) // 3
+    want = np.clip(mm + ((k16 * (fm - mm) + 8) >> 4), 0, 255).astype(np.uint8)
+    out = tm.normalise_colour(faded)
+    assert np.array_equal(out, want)
+    chroma = lambda im: np.percentile(np.abs(tm.lab8(im)[..., 1:].astype(int) - 128).sum(-1), 95)  # noqa: E731
+    assert chroma(out) > 3 * chroma(faded)                                  # colour restored towards vivid's
+    with pytest.raises(ValueError):
+        tm.normalise_colour(faded[..., 0])

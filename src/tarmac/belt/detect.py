@@ -55,6 +55,8 @@ class TextureDetector:
 
     def __call__(self, i, cam, bgr):
         rgb = cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB) if bgr.ndim == 3 else np.repeat(bgr[..., None], 3, 2)
+        if self.model.meta.get("colour_norm"):   # trained on normalised frames (train-ground --colour-norm)
+            rgb = self.texture.normalise_colour(np.ascontiguousarray(rgb))
         return (np.asarray(self.texture.classify(rgb, self.model)) != 0).astype(np.uint8)
 
 

@@ -10,7 +10,10 @@ the ``train`` extra: ``pip install -e '.[train]'``); the stumps rounded to the i
 model and the RTL use. The model file is read by ``tarmac.models.texture.load_model``;
 ``--sv`` also writes the RTL package with this model as the core's default stumps.
 ``--cluster`` adds cluster shade and prominence (features 8, 9; a model using them needs the
-core's ``CLUSTER = 1`` build).
+core's ``CLUSTER = 1`` build). ``--colour-norm`` trains on frames whose colour saturation is
+normalised per frame (``tarmac.models.texture.normalise_colour``, for fog; recorded in the
+model's ``meta``, and ``tarmac belt`` then normalises its frames the same way before the
+classifier).
 
 For the belt's occupancy grid (``--weight cells``, the default on camera-belt sequences) the
 samples are the pixels the grid reads, drawn as often as grid cells read them, and the
@@ -41,6 +44,9 @@ def register(sub):
                         "samples (default: auto with --weight cells, else 0)")
     p.add_argument("--cluster", action="store_true",
                    help="also cluster shade and prominence (features 8, 9: the RTL's CLUSTER = 1 build)")
+    p.add_argument("--colour-norm", action="store_true",
+                   help="train on colour-normalised frames (tarmac.models.texture.normalise_colour: one "
+                        "saturation gain per frame, for fog); the model records it and tarmac belt applies it")
     p.add_argument("--sv", metavar="PKG.sv", help="also write the RTL package with this model as default")
     p.set_defaults(func=run)
 
@@ -73,12 +79,13 @@ def run(args) -> int:
         except ValueError:
             raise TarmacError(f"--bias must be auto or an integer (got {args.bias!r})") from None
     try:
-        smp = tx.collect(args.seq_dirs, args.per_frame, args.seed, weight, args.cluster)
+        smp = tx.collect(args.seq_dirs, args.per_frame, args.seed, weight, args.cluster, args.colour_norm)
         clf = tx.fit(smp, args.stumps, args.seed)
         names = [Path(d).name for d in args.seq_dirs]
         model = tx.to_model(clf, {"sequences": names, "samples": int(len(smp.y)),
                                   "obstacle_samples": int((smp.y == 1).sum()), "seed": args.seed,
-                                  "weight": weight, "cluster": bool(args.cluster)})
+                                  "weight": weight, "cluster": bool(args.cluster),
+                                  "colour_norm": bool(args.colour_norm)})
         if bias == "auto":
             bias = tx.choose_bias(model, smp)
         if bias:

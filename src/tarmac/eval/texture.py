@@ -83,14 +83,15 @@ def cell_counts(seq) -> dict:
 
 
 def collect(seq_dirs, per_frame: int = 20000, seed: int = 0, weight: str = "pixels",
-            cluster: bool = False) -> Samples:
+            cluster: bool = False, colour_norm: bool = False) -> Samples:
     """Samples, up to ``per_frame // 2`` obstacle and as many ground pixels a frame (camera).
 
     ``weight="pixels"``: drawn uniformly from each class (balanced). ``weight="cells"`` (belt
     sequences): only pixels the occupancy grid reads (:func:`cell_counts`), each drawn with a
     probability proportional to the number of cells that read it, so that the classifier is
     trained on the ground the grid sees, as often as the grid sees it; the classes' cell
-    masses are kept (``Samples.mass``) for :func:`choose_bias`."""
+    masses are kept (``Samples.mass``) for :func:`choose_bias`. ``colour_norm``: features of
+    ``tm.normalise_colour(rgb)`` (a model trained so records ``meta["colour_norm"]``)."""
     from tarmac.scene.sequence import load_sequence
 
     if weight not in ("pixels", "cells"):
@@ -108,6 +109,8 @@ def collect(seq_dirs, per_frame: int = 20000, seed: int = 0, weight: str = "pixe
         for c in cams:
             for i in range(len(seq)):
                 rgb, lab = frame_labels(seq, i, c)
+                if colour_norm:
+                    rgb = tm.normalise_colour(rgb)
                 f, full = tm.centred_features(rgb, cluster)
                 ok = full.ravel()
                 if weight == "cells":

@@ -117,6 +117,33 @@ def lab8(rgb: np.ndarray) -> np.ndarray:
     return np.stack([L, a, b], -1).astype(np.uint8)
 
 
+# Colour normalisation in front of the classifier (host side; the core itself is unchanged).
+CHROMA_REF = 36        # 95th percentile of |a8 - 128| + |b8 - 128| over a clear-daylight belt frame
+CHROMA_GAIN_MAX = 8    # largest saturation gain (fog frames: 95th percentile 4 -> gain 8)
+
+
+def normalise_colour(rgb: np.ndarray) -> np.ndarray:
+    """The image with its colour saturation scaled so that the 95th percentile of the frame's
+    chroma ``|a8 - 128| + |b8 - 128|`` (its own fixed-point Lab, :func:`lab8`) becomes
+    ``CHROMA_REF``: gain ``g = clip(round(16 CHROMA_REF / p95) / 16, 1, CHROMA_GAIN_MAX)``,
+    applied about each pixel's grey ``m = (R + G + B) // 3``: ``clip(m + (16 g (v - m) + 8) >> 4)``.
+    Fog (and diffuse light) washes the whole frame's colour out by about the same factor
+    (belt frames: p95 36 clear, 33 night, 15 rain, 4 fog), and the stumps decide mostly on
+    colour (docs/belt.md); a frame already as colourful as clear daylight is left as it is
+    (``g = 1``). One gain per frame; integer arithmetic, so any implementation gives the same
+    bytes."""
+    rgb = _check_rgb(rgb)
+    lab = lab8(rgb).astype(np.int32)
+    ch = np.abs(lab[..., 1] - 128) + np.abs(lab[..., 2] - 128)
+    p = max(float(np.percentile(ch, 95)), 1.0)
+    k16 = int(np.clip(round(16 * CHROMA_REF / p), 16, 16 * CHROMA_GAIN_MAX))
+    if k16 == 16:
+        return rgb.copy()
+    v = rgb.astype(np.int32)
+    m = v.sum(-1, keepdims=True) // 3
+    return np.clip(m + ((k16 * (v - m) + 8) >> 4), 0, 255).astype(np.uint8)
+
+
 def _check_rgb(rgb):
     rgb = np.asarray(rgb)
     if rgb.ndim != 3 or rgb.shape[2] != 3 or rgb.dtype != np.uint8:
