@@ -14,7 +14,7 @@ extern "C" {
 #define TARMAC_SART_REGS__ID__VERSION_bm 0xff
 #define TARMAC_SART_REGS__ID__VERSION_bp 0
 #define TARMAC_SART_REGS__ID__VERSION_bw 8
-#define TARMAC_SART_REGS__ID__VERSION_reset 0x1
+#define TARMAC_SART_REGS__ID__VERSION_reset 0x2
 #define TARMAC_SART_REGS__ID__MAGIC_bm 0xffffff00
 #define TARMAC_SART_REGS__ID__MAGIC_bp 8
 #define TARMAC_SART_REGS__ID__MAGIC_bw 24
@@ -104,6 +104,18 @@ extern "C" {
 #define TARMAC_SART_REGS__STATUS__SEARCH_BUSY_bm 0x200000
 #define TARMAC_SART_REGS__STATUS__SEARCH_BUSY_bp 21
 #define TARMAC_SART_REGS__STATUS__SEARCH_BUSY_bw 1
+#define TARMAC_SART_REGS__STATUS__BEV_ERR_bm 0x3c00000
+#define TARMAC_SART_REGS__STATUS__BEV_ERR_bp 22
+#define TARMAC_SART_REGS__STATUS__BEV_ERR_bw 4
+#define TARMAC_SART_REGS__STATUS__EGO_ERR_bm 0x3c000000
+#define TARMAC_SART_REGS__STATUS__EGO_ERR_bp 26
+#define TARMAC_SART_REGS__STATUS__EGO_ERR_bw 4
+#define TARMAC_SART_REGS__STATUS__IPM_ERR_bm 0x40000000
+#define TARMAC_SART_REGS__STATUS__IPM_ERR_bp 30
+#define TARMAC_SART_REGS__STATUS__IPM_ERR_bw 1
+#define TARMAC_SART_REGS__STATUS__MORPH_ERR_bm 0x80000000
+#define TARMAC_SART_REGS__STATUS__MORPH_ERR_bp 31
+#define TARMAC_SART_REGS__STATUS__MORPH_ERR_bw 1
 
 // reg - tarmac_sart_regs::FRAMES
 #define TARMAC_SART_REGS__FRAMES__FRAMES_IN_bm 0xffff
@@ -127,6 +139,250 @@ extern "C" {
 #define TARMAC_SART_REGS__SOBEL__THRESHOLD_bw 8
 #define TARMAC_SART_REGS__SOBEL__THRESHOLD_reset 0x60
 
+// reg - tarmac_sart_regs::IPM
+#define TARMAC_SART_REGS__IPM__ENABLE_bm 0x1
+#define TARMAC_SART_REGS__IPM__ENABLE_bp 0
+#define TARMAC_SART_REGS__IPM__ENABLE_bw 1
+#define TARMAC_SART_REGS__IPM__ENABLE_reset 0x0
+#define TARMAC_SART_REGS__IPM__THRESH_bm 0xff00
+#define TARMAC_SART_REGS__IPM__THRESH_bp 8
+#define TARMAC_SART_REGS__IPM__THRESH_bw 8
+#define TARMAC_SART_REGS__IPM__THRESH_reset 0x10
+#define TARMAC_SART_REGS__IPM__FILL_BEV_bm 0xff0000
+#define TARMAC_SART_REGS__IPM__FILL_BEV_bp 16
+#define TARMAC_SART_REGS__IPM__FILL_BEV_bw 8
+#define TARMAC_SART_REGS__IPM__FILL_BEV_reset 0x0
+#define TARMAC_SART_REGS__IPM__FILL_EGO_bm 0xff000000
+#define TARMAC_SART_REGS__IPM__FILL_EGO_bp 24
+#define TARMAC_SART_REGS__IPM__FILL_EGO_bw 8
+#define TARMAC_SART_REGS__IPM__FILL_EGO_reset 0x0
+
+// reg - tarmac_sart_regs::IPM_NORM
+#define TARMAC_SART_REGS__IPM_NORM__GAIN_bm 0x3ff
+#define TARMAC_SART_REGS__IPM_NORM__GAIN_bp 0
+#define TARMAC_SART_REGS__IPM_NORM__GAIN_bw 10
+#define TARMAC_SART_REGS__IPM_NORM__GAIN_reset 0x100
+#define TARMAC_SART_REGS__IPM_NORM__OFFSET_bm 0x1ff0000
+#define TARMAC_SART_REGS__IPM_NORM__OFFSET_bp 16
+#define TARMAC_SART_REGS__IPM_NORM__OFFSET_bw 9
+#define TARMAC_SART_REGS__IPM_NORM__OFFSET_reset 0x0
+
+// reg - tarmac_sart_regs::BEV_M00_LO
+#define TARMAC_SART_REGS__BEV_M00_LO__VALUE_bm 0xffffffff
+#define TARMAC_SART_REGS__BEV_M00_LO__VALUE_bp 0
+#define TARMAC_SART_REGS__BEV_M00_LO__VALUE_bw 32
+#define TARMAC_SART_REGS__BEV_M00_LO__VALUE_reset 0x10000000
+
+// reg - tarmac_sart_regs::BEV_M00_HI
+#define TARMAC_SART_REGS__BEV_M00_HI__VALUE_bm 0xffff
+#define TARMAC_SART_REGS__BEV_M00_HI__VALUE_bp 0
+#define TARMAC_SART_REGS__BEV_M00_HI__VALUE_bw 16
+#define TARMAC_SART_REGS__BEV_M00_HI__VALUE_reset 0x0
+
+// reg - tarmac_sart_regs::BEV_M01_LO
+#define TARMAC_SART_REGS__BEV_M01_LO__VALUE_bm 0xffffffff
+#define TARMAC_SART_REGS__BEV_M01_LO__VALUE_bp 0
+#define TARMAC_SART_REGS__BEV_M01_LO__VALUE_bw 32
+#define TARMAC_SART_REGS__BEV_M01_LO__VALUE_reset 0x0
+
+// reg - tarmac_sart_regs::BEV_M01_HI
+#define TARMAC_SART_REGS__BEV_M01_HI__VALUE_bm 0xffff
+#define TARMAC_SART_REGS__BEV_M01_HI__VALUE_bp 0
+#define TARMAC_SART_REGS__BEV_M01_HI__VALUE_bw 16
+#define TARMAC_SART_REGS__BEV_M01_HI__VALUE_reset 0x0
+
+// reg - tarmac_sart_regs::BEV_M02_LO
+#define TARMAC_SART_REGS__BEV_M02_LO__VALUE_bm 0xffffffff
+#define TARMAC_SART_REGS__BEV_M02_LO__VALUE_bp 0
+#define TARMAC_SART_REGS__BEV_M02_LO__VALUE_bw 32
+#define TARMAC_SART_REGS__BEV_M02_LO__VALUE_reset 0x0
+
+// reg - tarmac_sart_regs::BEV_M02_HI
+#define TARMAC_SART_REGS__BEV_M02_HI__VALUE_bm 0xffff
+#define TARMAC_SART_REGS__BEV_M02_HI__VALUE_bp 0
+#define TARMAC_SART_REGS__BEV_M02_HI__VALUE_bw 16
+#define TARMAC_SART_REGS__BEV_M02_HI__VALUE_reset 0x0
+
+// reg - tarmac_sart_regs::BEV_M10_LO
+#define TARMAC_SART_REGS__BEV_M10_LO__VALUE_bm 0xffffffff
+#define TARMAC_SART_REGS__BEV_M10_LO__VALUE_bp 0
+#define TARMAC_SART_REGS__BEV_M10_LO__VALUE_bw 32
+#define TARMAC_SART_REGS__BEV_M10_LO__VALUE_reset 0x0
+
+// reg - tarmac_sart_regs::BEV_M10_HI
+#define TARMAC_SART_REGS__BEV_M10_HI__VALUE_bm 0xffff
+#define TARMAC_SART_REGS__BEV_M10_HI__VALUE_bp 0
+#define TARMAC_SART_REGS__BEV_M10_HI__VALUE_bw 16
+#define TARMAC_SART_REGS__BEV_M10_HI__VALUE_reset 0x0
+
+// reg - tarmac_sart_regs::BEV_M11_LO
+#define TARMAC_SART_REGS__BEV_M11_LO__VALUE_bm 0xffffffff
+#define TARMAC_SART_REGS__BEV_M11_LO__VALUE_bp 0
+#define TARMAC_SART_REGS__BEV_M11_LO__VALUE_bw 32
+#define TARMAC_SART_REGS__BEV_M11_LO__VALUE_reset 0x10000000
+
+// reg - tarmac_sart_regs::BEV_M11_HI
+#define TARMAC_SART_REGS__BEV_M11_HI__VALUE_bm 0xffff
+#define TARMAC_SART_REGS__BEV_M11_HI__VALUE_bp 0
+#define TARMAC_SART_REGS__BEV_M11_HI__VALUE_bw 16
+#define TARMAC_SART_REGS__BEV_M11_HI__VALUE_reset 0x0
+
+// reg - tarmac_sart_regs::BEV_M12_LO
+#define TARMAC_SART_REGS__BEV_M12_LO__VALUE_bm 0xffffffff
+#define TARMAC_SART_REGS__BEV_M12_LO__VALUE_bp 0
+#define TARMAC_SART_REGS__BEV_M12_LO__VALUE_bw 32
+#define TARMAC_SART_REGS__BEV_M12_LO__VALUE_reset 0x0
+
+// reg - tarmac_sart_regs::BEV_M12_HI
+#define TARMAC_SART_REGS__BEV_M12_HI__VALUE_bm 0xffff
+#define TARMAC_SART_REGS__BEV_M12_HI__VALUE_bp 0
+#define TARMAC_SART_REGS__BEV_M12_HI__VALUE_bw 16
+#define TARMAC_SART_REGS__BEV_M12_HI__VALUE_reset 0x0
+
+// reg - tarmac_sart_regs::BEV_M20_LO
+#define TARMAC_SART_REGS__BEV_M20_LO__VALUE_bm 0xffffffff
+#define TARMAC_SART_REGS__BEV_M20_LO__VALUE_bp 0
+#define TARMAC_SART_REGS__BEV_M20_LO__VALUE_bw 32
+#define TARMAC_SART_REGS__BEV_M20_LO__VALUE_reset 0x0
+
+// reg - tarmac_sart_regs::BEV_M20_HI
+#define TARMAC_SART_REGS__BEV_M20_HI__VALUE_bm 0xff
+#define TARMAC_SART_REGS__BEV_M20_HI__VALUE_bp 0
+#define TARMAC_SART_REGS__BEV_M20_HI__VALUE_bw 8
+#define TARMAC_SART_REGS__BEV_M20_HI__VALUE_reset 0x0
+
+// reg - tarmac_sart_regs::BEV_M21_LO
+#define TARMAC_SART_REGS__BEV_M21_LO__VALUE_bm 0xffffffff
+#define TARMAC_SART_REGS__BEV_M21_LO__VALUE_bp 0
+#define TARMAC_SART_REGS__BEV_M21_LO__VALUE_bw 32
+#define TARMAC_SART_REGS__BEV_M21_LO__VALUE_reset 0x0
+
+// reg - tarmac_sart_regs::BEV_M21_HI
+#define TARMAC_SART_REGS__BEV_M21_HI__VALUE_bm 0xff
+#define TARMAC_SART_REGS__BEV_M21_HI__VALUE_bp 0
+#define TARMAC_SART_REGS__BEV_M21_HI__VALUE_bw 8
+#define TARMAC_SART_REGS__BEV_M21_HI__VALUE_reset 0x0
+
+// reg - tarmac_sart_regs::BEV_M22_LO
+#define TARMAC_SART_REGS__BEV_M22_LO__VALUE_bm 0xffffffff
+#define TARMAC_SART_REGS__BEV_M22_LO__VALUE_bp 0
+#define TARMAC_SART_REGS__BEV_M22_LO__VALUE_bw 32
+#define TARMAC_SART_REGS__BEV_M22_LO__VALUE_reset 0x0
+
+// reg - tarmac_sart_regs::BEV_M22_HI
+#define TARMAC_SART_REGS__BEV_M22_HI__VALUE_bm 0xff
+#define TARMAC_SART_REGS__BEV_M22_HI__VALUE_bp 0
+#define TARMAC_SART_REGS__BEV_M22_HI__VALUE_bw 8
+#define TARMAC_SART_REGS__BEV_M22_HI__VALUE_reset 0x10
+
+// reg - tarmac_sart_regs::EGO_M00_LO
+#define TARMAC_SART_REGS__EGO_M00_LO__VALUE_bm 0xffffffff
+#define TARMAC_SART_REGS__EGO_M00_LO__VALUE_bp 0
+#define TARMAC_SART_REGS__EGO_M00_LO__VALUE_bw 32
+#define TARMAC_SART_REGS__EGO_M00_LO__VALUE_reset 0x10000000
+
+// reg - tarmac_sart_regs::EGO_M00_HI
+#define TARMAC_SART_REGS__EGO_M00_HI__VALUE_bm 0xffff
+#define TARMAC_SART_REGS__EGO_M00_HI__VALUE_bp 0
+#define TARMAC_SART_REGS__EGO_M00_HI__VALUE_bw 16
+#define TARMAC_SART_REGS__EGO_M00_HI__VALUE_reset 0x0
+
+// reg - tarmac_sart_regs::EGO_M01_LO
+#define TARMAC_SART_REGS__EGO_M01_LO__VALUE_bm 0xffffffff
+#define TARMAC_SART_REGS__EGO_M01_LO__VALUE_bp 0
+#define TARMAC_SART_REGS__EGO_M01_LO__VALUE_bw 32
+#define TARMAC_SART_REGS__EGO_M01_LO__VALUE_reset 0x0
+
+// reg - tarmac_sart_regs::EGO_M01_HI
+#define TARMAC_SART_REGS__EGO_M01_HI__VALUE_bm 0xffff
+#define TARMAC_SART_REGS__EGO_M01_HI__VALUE_bp 0
+#define TARMAC_SART_REGS__EGO_M01_HI__VALUE_bw 16
+#define TARMAC_SART_REGS__EGO_M01_HI__VALUE_reset 0x0
+
+// reg - tarmac_sart_regs::EGO_M02_LO
+#define TARMAC_SART_REGS__EGO_M02_LO__VALUE_bm 0xffffffff
+#define TARMAC_SART_REGS__EGO_M02_LO__VALUE_bp 0
+#define TARMAC_SART_REGS__EGO_M02_LO__VALUE_bw 32
+#define TARMAC_SART_REGS__EGO_M02_LO__VALUE_reset 0x0
+
+// reg - tarmac_sart_regs::EGO_M02_HI
+#define TARMAC_SART_REGS__EGO_M02_HI__VALUE_bm 0xffff
+#define TARMAC_SART_REGS__EGO_M02_HI__VALUE_bp 0
+#define TARMAC_SART_REGS__EGO_M02_HI__VALUE_bw 16
+#define TARMAC_SART_REGS__EGO_M02_HI__VALUE_reset 0x0
+
+// reg - tarmac_sart_regs::EGO_M10_LO
+#define TARMAC_SART_REGS__EGO_M10_LO__VALUE_bm 0xffffffff
+#define TARMAC_SART_REGS__EGO_M10_LO__VALUE_bp 0
+#define TARMAC_SART_REGS__EGO_M10_LO__VALUE_bw 32
+#define TARMAC_SART_REGS__EGO_M10_LO__VALUE_reset 0x0
+
+// reg - tarmac_sart_regs::EGO_M10_HI
+#define TARMAC_SART_REGS__EGO_M10_HI__VALUE_bm 0xffff
+#define TARMAC_SART_REGS__EGO_M10_HI__VALUE_bp 0
+#define TARMAC_SART_REGS__EGO_M10_HI__VALUE_bw 16
+#define TARMAC_SART_REGS__EGO_M10_HI__VALUE_reset 0x0
+
+// reg - tarmac_sart_regs::EGO_M11_LO
+#define TARMAC_SART_REGS__EGO_M11_LO__VALUE_bm 0xffffffff
+#define TARMAC_SART_REGS__EGO_M11_LO__VALUE_bp 0
+#define TARMAC_SART_REGS__EGO_M11_LO__VALUE_bw 32
+#define TARMAC_SART_REGS__EGO_M11_LO__VALUE_reset 0x10000000
+
+// reg - tarmac_sart_regs::EGO_M11_HI
+#define TARMAC_SART_REGS__EGO_M11_HI__VALUE_bm 0xffff
+#define TARMAC_SART_REGS__EGO_M11_HI__VALUE_bp 0
+#define TARMAC_SART_REGS__EGO_M11_HI__VALUE_bw 16
+#define TARMAC_SART_REGS__EGO_M11_HI__VALUE_reset 0x0
+
+// reg - tarmac_sart_regs::EGO_M12_LO
+#define TARMAC_SART_REGS__EGO_M12_LO__VALUE_bm 0xffffffff
+#define TARMAC_SART_REGS__EGO_M12_LO__VALUE_bp 0
+#define TARMAC_SART_REGS__EGO_M12_LO__VALUE_bw 32
+#define TARMAC_SART_REGS__EGO_M12_LO__VALUE_reset 0x0
+
+// reg - tarmac_sart_regs::EGO_M12_HI
+#define TARMAC_SART_REGS__EGO_M12_HI__VALUE_bm 0xffff
+#define TARMAC_SART_REGS__EGO_M12_HI__VALUE_bp 0
+#define TARMAC_SART_REGS__EGO_M12_HI__VALUE_bw 16
+#define TARMAC_SART_REGS__EGO_M12_HI__VALUE_reset 0x0
+
+// reg - tarmac_sart_regs::EGO_M20_LO
+#define TARMAC_SART_REGS__EGO_M20_LO__VALUE_bm 0xffffffff
+#define TARMAC_SART_REGS__EGO_M20_LO__VALUE_bp 0
+#define TARMAC_SART_REGS__EGO_M20_LO__VALUE_bw 32
+#define TARMAC_SART_REGS__EGO_M20_LO__VALUE_reset 0x0
+
+// reg - tarmac_sart_regs::EGO_M20_HI
+#define TARMAC_SART_REGS__EGO_M20_HI__VALUE_bm 0xff
+#define TARMAC_SART_REGS__EGO_M20_HI__VALUE_bp 0
+#define TARMAC_SART_REGS__EGO_M20_HI__VALUE_bw 8
+#define TARMAC_SART_REGS__EGO_M20_HI__VALUE_reset 0x0
+
+// reg - tarmac_sart_regs::EGO_M21_LO
+#define TARMAC_SART_REGS__EGO_M21_LO__VALUE_bm 0xffffffff
+#define TARMAC_SART_REGS__EGO_M21_LO__VALUE_bp 0
+#define TARMAC_SART_REGS__EGO_M21_LO__VALUE_bw 32
+#define TARMAC_SART_REGS__EGO_M21_LO__VALUE_reset 0x0
+
+// reg - tarmac_sart_regs::EGO_M21_HI
+#define TARMAC_SART_REGS__EGO_M21_HI__VALUE_bm 0xff
+#define TARMAC_SART_REGS__EGO_M21_HI__VALUE_bp 0
+#define TARMAC_SART_REGS__EGO_M21_HI__VALUE_bw 8
+#define TARMAC_SART_REGS__EGO_M21_HI__VALUE_reset 0x0
+
+// reg - tarmac_sart_regs::EGO_M22_LO
+#define TARMAC_SART_REGS__EGO_M22_LO__VALUE_bm 0xffffffff
+#define TARMAC_SART_REGS__EGO_M22_LO__VALUE_bp 0
+#define TARMAC_SART_REGS__EGO_M22_LO__VALUE_bw 32
+#define TARMAC_SART_REGS__EGO_M22_LO__VALUE_reset 0x0
+
+// reg - tarmac_sart_regs::EGO_M22_HI
+#define TARMAC_SART_REGS__EGO_M22_HI__VALUE_bm 0xff
+#define TARMAC_SART_REGS__EGO_M22_HI__VALUE_bp 0
+#define TARMAC_SART_REGS__EGO_M22_HI__VALUE_bw 8
+#define TARMAC_SART_REGS__EGO_M22_HI__VALUE_reset 0x10
+
 // addrmap - tarmac_sart_regs
 typedef struct __attribute__ ((__packed__)) {
     uint32_t ID;
@@ -141,10 +397,48 @@ typedef struct __attribute__ ((__packed__)) {
     uint32_t FRAMES;
     uint32_t POINTS;
     uint32_t SOBEL;
+    uint32_t IPM;
+    uint32_t IPM_NORM;
+    uint32_t BEV_M00_LO;
+    uint32_t BEV_M00_HI;
+    uint32_t BEV_M01_LO;
+    uint32_t BEV_M01_HI;
+    uint32_t BEV_M02_LO;
+    uint32_t BEV_M02_HI;
+    uint32_t BEV_M10_LO;
+    uint32_t BEV_M10_HI;
+    uint32_t BEV_M11_LO;
+    uint32_t BEV_M11_HI;
+    uint32_t BEV_M12_LO;
+    uint32_t BEV_M12_HI;
+    uint32_t BEV_M20_LO;
+    uint32_t BEV_M20_HI;
+    uint32_t BEV_M21_LO;
+    uint32_t BEV_M21_HI;
+    uint32_t BEV_M22_LO;
+    uint32_t BEV_M22_HI;
+    uint32_t EGO_M00_LO;
+    uint32_t EGO_M00_HI;
+    uint32_t EGO_M01_LO;
+    uint32_t EGO_M01_HI;
+    uint32_t EGO_M02_LO;
+    uint32_t EGO_M02_HI;
+    uint32_t EGO_M10_LO;
+    uint32_t EGO_M10_HI;
+    uint32_t EGO_M11_LO;
+    uint32_t EGO_M11_HI;
+    uint32_t EGO_M12_LO;
+    uint32_t EGO_M12_HI;
+    uint32_t EGO_M20_LO;
+    uint32_t EGO_M20_HI;
+    uint32_t EGO_M21_LO;
+    uint32_t EGO_M21_HI;
+    uint32_t EGO_M22_LO;
+    uint32_t EGO_M22_HI;
 } tarmac_sart_regs_t;
 
 
-static_assert(sizeof(tarmac_sart_regs_t) == 0x30, "Packing error");
+static_assert(sizeof(tarmac_sart_regs_t) == 0xc8, "Packing error");
 
 #ifdef __cplusplus
 }

@@ -83,28 +83,36 @@ module tarmac_sart_points #(
 
   // The bank's frame tag, grid and the FIFO's free space are registered before the header
   // decision: the product and the comparison were the critical path on ECP5 (81.6 MHz,
-  // 46 levels from res_tiles_x to the FIFO). All three move together (one clock late), and
-  // room_q keeps one word of margin for the push of the clock before (count lags it).
+  // 46 levels from res_tiles_x to the FIFO; then 78.7 MHz through the two multipliers of
+  // res_tiles_x * res_tiles_y * (1 + DW) in one clock). The packet length is a per-frame
+  // constant, so it is built over three clocks: the grid registered, its product, times the
+  // words per tile; the room check one more. settle_q waits for all of them after a new
+  // frame tag. room_q keeps one word of margin for the push of the clock before (count lags it).
   logic [15:0]   frame_q;
   logic [XW-1:0] txs_q;
   logic [YW-1:0] tys_q;
+  logic [NW-1:0] tiles_q;    // txs_q * tys_q
   logic [NW-1:0] need_q;
   logic          room_q;
-  logic          settle_q;   // frame_q unchanged since the last clock: need_q, room_q are its
+  logic [2:0]    stab_q;     // frame_q equal to the bank's tag for the last 1, 2, 3 clocks
+  logic          settle_q;   // tiles_q, need_q and room_q are this frame's
+  assign settle_q = &stab_q;
   always_ff @(posedge clk) begin
     if (rst) begin
-      settle_q <= 1'b0;
+      stab_q  <= '0;
       frame_q <= '0;
       txs_q   <= '0;
       tys_q   <= '0;
+      tiles_q <= '0;
       need_q  <= NW'(1);
       room_q  <= 1'b0;
     end else begin
-      settle_q <= (frame_q == res_frame);
+      stab_q  <= {stab_q[1:0], frame_q == res_frame};
       frame_q <= res_frame;
       txs_q   <= res_tiles_x;
       tys_q   <= res_tiles_y;
-      need_q  <= NW'(res_tiles_x) * NW'(res_tiles_y) * NW'(1 + DW) + NW'(1);
+      tiles_q <= NW'(txs_q) * NW'(tys_q);
+      need_q  <= tiles_q * NW'(1 + DW) + NW'(1);
       room_q  <= (CW + 1)'(DEPTH) - (CW + 1)'(count) >= (CW + 1)'(need_q) + (CW + 1)'(1);
     end
   end

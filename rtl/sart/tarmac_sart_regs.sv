@@ -8,7 +8,7 @@ module tarmac_sart_regs (
 
         output logic s_axil_awready,
         input wire s_axil_awvalid,
-        input wire [5:0] s_axil_awaddr,
+        input wire [7:0] s_axil_awaddr,
         input wire [2:0] s_axil_awprot,
         output logic s_axil_wready,
         input wire s_axil_wvalid,
@@ -19,7 +19,7 @@ module tarmac_sart_regs (
         output logic [1:0] s_axil_bresp,
         output logic s_axil_arready,
         input wire s_axil_arvalid,
-        input wire [5:0] s_axil_araddr,
+        input wire [7:0] s_axil_araddr,
         input wire [2:0] s_axil_arprot,
         input wire s_axil_rready,
         output logic s_axil_rvalid,
@@ -35,7 +35,7 @@ module tarmac_sart_regs (
     //--------------------------------------------------------------------------
     logic cpuif_req;
     logic cpuif_req_is_wr;
-    logic [5:0] cpuif_addr;
+    logic [7:0] cpuif_addr;
     logic [31:0] cpuif_wr_data;
     logic [31:0] cpuif_wr_biten;
     logic cpuif_req_stall_wr;
@@ -52,10 +52,10 @@ module tarmac_sart_regs (
     logic [1:0] axil_n_in_flight;
     logic axil_prev_was_rd;
     logic axil_arvalid;
-    logic [5:0] axil_araddr;
+    logic [7:0] axil_araddr;
     logic axil_ar_accept;
     logic axil_awvalid;
-    logic [5:0] axil_awaddr;
+    logic [7:0] axil_awaddr;
     logic axil_wvalid;
     logic [31:0] axil_wdata;
     logic [3:0] axil_wstrb;
@@ -133,17 +133,17 @@ module tarmac_sart_regs (
             if(axil_arvalid && !axil_prev_was_rd) begin
                 cpuif_req = '1;
                 cpuif_req_is_wr = '0;
-                cpuif_addr = {axil_araddr[5:2], 2'b0};
+                cpuif_addr = {axil_araddr[7:2], 2'b0};
                 if(!cpuif_req_stall_rd) axil_ar_accept = '1;
             end else if(axil_awvalid && axil_wvalid) begin
                 cpuif_req = '1;
                 cpuif_req_is_wr = '1;
-                cpuif_addr = {axil_awaddr[5:2], 2'b0};
+                cpuif_addr = {axil_awaddr[7:2], 2'b0};
                 if(!cpuif_req_stall_wr) axil_aw_accept = '1;
             end else if(axil_arvalid) begin
                 cpuif_req = '1;
                 cpuif_req_is_wr = '0;
-                cpuif_addr = {axil_araddr[5:2], 2'b0};
+                cpuif_addr = {axil_araddr[7:2], 2'b0};
                 if(!cpuif_req_stall_rd) axil_ar_accept = '1;
             end
         end
@@ -238,10 +238,48 @@ module tarmac_sart_regs (
         logic FRAMES;
         logic POINTS;
         logic SOBEL;
+        logic IPM;
+        logic IPM_NORM;
+        logic BEV_M00_LO;
+        logic BEV_M00_HI;
+        logic BEV_M01_LO;
+        logic BEV_M01_HI;
+        logic BEV_M02_LO;
+        logic BEV_M02_HI;
+        logic BEV_M10_LO;
+        logic BEV_M10_HI;
+        logic BEV_M11_LO;
+        logic BEV_M11_HI;
+        logic BEV_M12_LO;
+        logic BEV_M12_HI;
+        logic BEV_M20_LO;
+        logic BEV_M20_HI;
+        logic BEV_M21_LO;
+        logic BEV_M21_HI;
+        logic BEV_M22_LO;
+        logic BEV_M22_HI;
+        logic EGO_M00_LO;
+        logic EGO_M00_HI;
+        logic EGO_M01_LO;
+        logic EGO_M01_HI;
+        logic EGO_M02_LO;
+        logic EGO_M02_HI;
+        logic EGO_M10_LO;
+        logic EGO_M10_HI;
+        logic EGO_M11_LO;
+        logic EGO_M11_HI;
+        logic EGO_M12_LO;
+        logic EGO_M12_HI;
+        logic EGO_M20_LO;
+        logic EGO_M20_HI;
+        logic EGO_M21_LO;
+        logic EGO_M21_HI;
+        logic EGO_M22_LO;
+        logic EGO_M22_HI;
     } decoded_reg_strb_t;
     decoded_reg_strb_t decoded_reg_strb;
     logic decoded_err;
-    logic [5:0] decoded_addr;
+    logic [7:0] decoded_addr;
     logic decoded_req;
     logic decoded_req_is_wr;
     logic [31:0] decoded_wr_data;
@@ -252,18 +290,56 @@ module tarmac_sart_regs (
         automatic logic is_valid_rw;
         is_valid_addr = '1; // No valid address check
         is_valid_rw = '1; // No valid RW check
-        decoded_reg_strb.ID = cpuif_req_masked & (cpuif_addr == 6'h0) & !cpuif_req_is_wr;
-        decoded_reg_strb.CTRL = cpuif_req_masked & (cpuif_addr == 6'h4);
-        decoded_reg_strb.FRAME = cpuif_req_masked & (cpuif_addr == 6'h8);
-        decoded_reg_strb.CLAHE = cpuif_req_masked & (cpuif_addr == 6'hc);
-        decoded_reg_strb.FILL_IR = cpuif_req_masked & (cpuif_addr == 6'h10);
-        decoded_reg_strb.FILL_VIS = cpuif_req_masked & (cpuif_addr == 6'h14);
-        decoded_reg_strb.FUSION = cpuif_req_masked & (cpuif_addr == 6'h18);
-        decoded_reg_strb.HARRIS = cpuif_req_masked & (cpuif_addr == 6'h1c);
-        decoded_reg_strb.STATUS = cpuif_req_masked & (cpuif_addr == 6'h20) & !cpuif_req_is_wr;
-        decoded_reg_strb.FRAMES = cpuif_req_masked & (cpuif_addr == 6'h24) & !cpuif_req_is_wr;
-        decoded_reg_strb.POINTS = cpuif_req_masked & (cpuif_addr == 6'h28) & !cpuif_req_is_wr;
-        decoded_reg_strb.SOBEL = cpuif_req_masked & (cpuif_addr == 6'h2c);
+        decoded_reg_strb.ID = cpuif_req_masked & (cpuif_addr == 8'h0) & !cpuif_req_is_wr;
+        decoded_reg_strb.CTRL = cpuif_req_masked & (cpuif_addr == 8'h4);
+        decoded_reg_strb.FRAME = cpuif_req_masked & (cpuif_addr == 8'h8);
+        decoded_reg_strb.CLAHE = cpuif_req_masked & (cpuif_addr == 8'hc);
+        decoded_reg_strb.FILL_IR = cpuif_req_masked & (cpuif_addr == 8'h10);
+        decoded_reg_strb.FILL_VIS = cpuif_req_masked & (cpuif_addr == 8'h14);
+        decoded_reg_strb.FUSION = cpuif_req_masked & (cpuif_addr == 8'h18);
+        decoded_reg_strb.HARRIS = cpuif_req_masked & (cpuif_addr == 8'h1c);
+        decoded_reg_strb.STATUS = cpuif_req_masked & (cpuif_addr == 8'h20) & !cpuif_req_is_wr;
+        decoded_reg_strb.FRAMES = cpuif_req_masked & (cpuif_addr == 8'h24) & !cpuif_req_is_wr;
+        decoded_reg_strb.POINTS = cpuif_req_masked & (cpuif_addr == 8'h28) & !cpuif_req_is_wr;
+        decoded_reg_strb.SOBEL = cpuif_req_masked & (cpuif_addr == 8'h2c);
+        decoded_reg_strb.IPM = cpuif_req_masked & (cpuif_addr == 8'h30);
+        decoded_reg_strb.IPM_NORM = cpuif_req_masked & (cpuif_addr == 8'h34);
+        decoded_reg_strb.BEV_M00_LO = cpuif_req_masked & (cpuif_addr == 8'h38);
+        decoded_reg_strb.BEV_M00_HI = cpuif_req_masked & (cpuif_addr == 8'h3c);
+        decoded_reg_strb.BEV_M01_LO = cpuif_req_masked & (cpuif_addr == 8'h40);
+        decoded_reg_strb.BEV_M01_HI = cpuif_req_masked & (cpuif_addr == 8'h44);
+        decoded_reg_strb.BEV_M02_LO = cpuif_req_masked & (cpuif_addr == 8'h48);
+        decoded_reg_strb.BEV_M02_HI = cpuif_req_masked & (cpuif_addr == 8'h4c);
+        decoded_reg_strb.BEV_M10_LO = cpuif_req_masked & (cpuif_addr == 8'h50);
+        decoded_reg_strb.BEV_M10_HI = cpuif_req_masked & (cpuif_addr == 8'h54);
+        decoded_reg_strb.BEV_M11_LO = cpuif_req_masked & (cpuif_addr == 8'h58);
+        decoded_reg_strb.BEV_M11_HI = cpuif_req_masked & (cpuif_addr == 8'h5c);
+        decoded_reg_strb.BEV_M12_LO = cpuif_req_masked & (cpuif_addr == 8'h60);
+        decoded_reg_strb.BEV_M12_HI = cpuif_req_masked & (cpuif_addr == 8'h64);
+        decoded_reg_strb.BEV_M20_LO = cpuif_req_masked & (cpuif_addr == 8'h68);
+        decoded_reg_strb.BEV_M20_HI = cpuif_req_masked & (cpuif_addr == 8'h6c);
+        decoded_reg_strb.BEV_M21_LO = cpuif_req_masked & (cpuif_addr == 8'h70);
+        decoded_reg_strb.BEV_M21_HI = cpuif_req_masked & (cpuif_addr == 8'h74);
+        decoded_reg_strb.BEV_M22_LO = cpuif_req_masked & (cpuif_addr == 8'h78);
+        decoded_reg_strb.BEV_M22_HI = cpuif_req_masked & (cpuif_addr == 8'h7c);
+        decoded_reg_strb.EGO_M00_LO = cpuif_req_masked & (cpuif_addr == 8'h80);
+        decoded_reg_strb.EGO_M00_HI = cpuif_req_masked & (cpuif_addr == 8'h84);
+        decoded_reg_strb.EGO_M01_LO = cpuif_req_masked & (cpuif_addr == 8'h88);
+        decoded_reg_strb.EGO_M01_HI = cpuif_req_masked & (cpuif_addr == 8'h8c);
+        decoded_reg_strb.EGO_M02_LO = cpuif_req_masked & (cpuif_addr == 8'h90);
+        decoded_reg_strb.EGO_M02_HI = cpuif_req_masked & (cpuif_addr == 8'h94);
+        decoded_reg_strb.EGO_M10_LO = cpuif_req_masked & (cpuif_addr == 8'h98);
+        decoded_reg_strb.EGO_M10_HI = cpuif_req_masked & (cpuif_addr == 8'h9c);
+        decoded_reg_strb.EGO_M11_LO = cpuif_req_masked & (cpuif_addr == 8'ha0);
+        decoded_reg_strb.EGO_M11_HI = cpuif_req_masked & (cpuif_addr == 8'ha4);
+        decoded_reg_strb.EGO_M12_LO = cpuif_req_masked & (cpuif_addr == 8'ha8);
+        decoded_reg_strb.EGO_M12_HI = cpuif_req_masked & (cpuif_addr == 8'hac);
+        decoded_reg_strb.EGO_M20_LO = cpuif_req_masked & (cpuif_addr == 8'hb0);
+        decoded_reg_strb.EGO_M20_HI = cpuif_req_masked & (cpuif_addr == 8'hb4);
+        decoded_reg_strb.EGO_M21_LO = cpuif_req_masked & (cpuif_addr == 8'hb8);
+        decoded_reg_strb.EGO_M21_HI = cpuif_req_masked & (cpuif_addr == 8'hbc);
+        decoded_reg_strb.EGO_M22_LO = cpuif_req_masked & (cpuif_addr == 8'hc0);
+        decoded_reg_strb.EGO_M22_HI = cpuif_req_masked & (cpuif_addr == 8'hc4);
         decoded_err = '0;
     end
 
@@ -346,6 +422,250 @@ module tarmac_sart_regs (
                 logic load_next;
             } threshold;
         } SOBEL;
+        struct packed {
+            struct packed {
+                logic next;
+                logic load_next;
+            } enable;
+            struct packed {
+                logic [7:0] next;
+                logic load_next;
+            } thresh;
+            struct packed {
+                logic [7:0] next;
+                logic load_next;
+            } fill_bev;
+            struct packed {
+                logic [7:0] next;
+                logic load_next;
+            } fill_ego;
+        } IPM;
+        struct packed {
+            struct packed {
+                logic [9:0] next;
+                logic load_next;
+            } gain;
+            struct packed {
+                logic [8:0] next;
+                logic load_next;
+            } offset;
+        } IPM_NORM;
+        struct packed {
+            struct packed {
+                logic [31:0] next;
+                logic load_next;
+            } value;
+        } BEV_M00_LO;
+        struct packed {
+            struct packed {
+                logic [15:0] next;
+                logic load_next;
+            } value;
+        } BEV_M00_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] next;
+                logic load_next;
+            } value;
+        } BEV_M01_LO;
+        struct packed {
+            struct packed {
+                logic [15:0] next;
+                logic load_next;
+            } value;
+        } BEV_M01_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] next;
+                logic load_next;
+            } value;
+        } BEV_M02_LO;
+        struct packed {
+            struct packed {
+                logic [15:0] next;
+                logic load_next;
+            } value;
+        } BEV_M02_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] next;
+                logic load_next;
+            } value;
+        } BEV_M10_LO;
+        struct packed {
+            struct packed {
+                logic [15:0] next;
+                logic load_next;
+            } value;
+        } BEV_M10_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] next;
+                logic load_next;
+            } value;
+        } BEV_M11_LO;
+        struct packed {
+            struct packed {
+                logic [15:0] next;
+                logic load_next;
+            } value;
+        } BEV_M11_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] next;
+                logic load_next;
+            } value;
+        } BEV_M12_LO;
+        struct packed {
+            struct packed {
+                logic [15:0] next;
+                logic load_next;
+            } value;
+        } BEV_M12_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] next;
+                logic load_next;
+            } value;
+        } BEV_M20_LO;
+        struct packed {
+            struct packed {
+                logic [7:0] next;
+                logic load_next;
+            } value;
+        } BEV_M20_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] next;
+                logic load_next;
+            } value;
+        } BEV_M21_LO;
+        struct packed {
+            struct packed {
+                logic [7:0] next;
+                logic load_next;
+            } value;
+        } BEV_M21_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] next;
+                logic load_next;
+            } value;
+        } BEV_M22_LO;
+        struct packed {
+            struct packed {
+                logic [7:0] next;
+                logic load_next;
+            } value;
+        } BEV_M22_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] next;
+                logic load_next;
+            } value;
+        } EGO_M00_LO;
+        struct packed {
+            struct packed {
+                logic [15:0] next;
+                logic load_next;
+            } value;
+        } EGO_M00_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] next;
+                logic load_next;
+            } value;
+        } EGO_M01_LO;
+        struct packed {
+            struct packed {
+                logic [15:0] next;
+                logic load_next;
+            } value;
+        } EGO_M01_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] next;
+                logic load_next;
+            } value;
+        } EGO_M02_LO;
+        struct packed {
+            struct packed {
+                logic [15:0] next;
+                logic load_next;
+            } value;
+        } EGO_M02_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] next;
+                logic load_next;
+            } value;
+        } EGO_M10_LO;
+        struct packed {
+            struct packed {
+                logic [15:0] next;
+                logic load_next;
+            } value;
+        } EGO_M10_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] next;
+                logic load_next;
+            } value;
+        } EGO_M11_LO;
+        struct packed {
+            struct packed {
+                logic [15:0] next;
+                logic load_next;
+            } value;
+        } EGO_M11_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] next;
+                logic load_next;
+            } value;
+        } EGO_M12_LO;
+        struct packed {
+            struct packed {
+                logic [15:0] next;
+                logic load_next;
+            } value;
+        } EGO_M12_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] next;
+                logic load_next;
+            } value;
+        } EGO_M20_LO;
+        struct packed {
+            struct packed {
+                logic [7:0] next;
+                logic load_next;
+            } value;
+        } EGO_M20_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] next;
+                logic load_next;
+            } value;
+        } EGO_M21_LO;
+        struct packed {
+            struct packed {
+                logic [7:0] next;
+                logic load_next;
+            } value;
+        } EGO_M21_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] next;
+                logic load_next;
+            } value;
+        } EGO_M22_LO;
+        struct packed {
+            struct packed {
+                logic [7:0] next;
+                logic load_next;
+            } value;
+        } EGO_M22_HI;
     } field_combo_t;
     field_combo_t field_combo;
 
@@ -405,6 +725,208 @@ module tarmac_sart_regs (
                 logic [7:0] value;
             } threshold;
         } SOBEL;
+        struct packed {
+            struct packed {
+                logic value;
+            } enable;
+            struct packed {
+                logic [7:0] value;
+            } thresh;
+            struct packed {
+                logic [7:0] value;
+            } fill_bev;
+            struct packed {
+                logic [7:0] value;
+            } fill_ego;
+        } IPM;
+        struct packed {
+            struct packed {
+                logic [9:0] value;
+            } gain;
+            struct packed {
+                logic [8:0] value;
+            } offset;
+        } IPM_NORM;
+        struct packed {
+            struct packed {
+                logic [31:0] value;
+            } value;
+        } BEV_M00_LO;
+        struct packed {
+            struct packed {
+                logic [15:0] value;
+            } value;
+        } BEV_M00_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] value;
+            } value;
+        } BEV_M01_LO;
+        struct packed {
+            struct packed {
+                logic [15:0] value;
+            } value;
+        } BEV_M01_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] value;
+            } value;
+        } BEV_M02_LO;
+        struct packed {
+            struct packed {
+                logic [15:0] value;
+            } value;
+        } BEV_M02_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] value;
+            } value;
+        } BEV_M10_LO;
+        struct packed {
+            struct packed {
+                logic [15:0] value;
+            } value;
+        } BEV_M10_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] value;
+            } value;
+        } BEV_M11_LO;
+        struct packed {
+            struct packed {
+                logic [15:0] value;
+            } value;
+        } BEV_M11_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] value;
+            } value;
+        } BEV_M12_LO;
+        struct packed {
+            struct packed {
+                logic [15:0] value;
+            } value;
+        } BEV_M12_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] value;
+            } value;
+        } BEV_M20_LO;
+        struct packed {
+            struct packed {
+                logic [7:0] value;
+            } value;
+        } BEV_M20_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] value;
+            } value;
+        } BEV_M21_LO;
+        struct packed {
+            struct packed {
+                logic [7:0] value;
+            } value;
+        } BEV_M21_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] value;
+            } value;
+        } BEV_M22_LO;
+        struct packed {
+            struct packed {
+                logic [7:0] value;
+            } value;
+        } BEV_M22_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] value;
+            } value;
+        } EGO_M00_LO;
+        struct packed {
+            struct packed {
+                logic [15:0] value;
+            } value;
+        } EGO_M00_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] value;
+            } value;
+        } EGO_M01_LO;
+        struct packed {
+            struct packed {
+                logic [15:0] value;
+            } value;
+        } EGO_M01_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] value;
+            } value;
+        } EGO_M02_LO;
+        struct packed {
+            struct packed {
+                logic [15:0] value;
+            } value;
+        } EGO_M02_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] value;
+            } value;
+        } EGO_M10_LO;
+        struct packed {
+            struct packed {
+                logic [15:0] value;
+            } value;
+        } EGO_M10_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] value;
+            } value;
+        } EGO_M11_LO;
+        struct packed {
+            struct packed {
+                logic [15:0] value;
+            } value;
+        } EGO_M11_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] value;
+            } value;
+        } EGO_M12_LO;
+        struct packed {
+            struct packed {
+                logic [15:0] value;
+            } value;
+        } EGO_M12_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] value;
+            } value;
+        } EGO_M20_LO;
+        struct packed {
+            struct packed {
+                logic [7:0] value;
+            } value;
+        } EGO_M20_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] value;
+            } value;
+        } EGO_M21_LO;
+        struct packed {
+            struct packed {
+                logic [7:0] value;
+            } value;
+        } EGO_M21_HI;
+        struct packed {
+            struct packed {
+                logic [31:0] value;
+            } value;
+        } EGO_M22_LO;
+        struct packed {
+            struct packed {
+                logic [7:0] value;
+            } value;
+        } EGO_M22_HI;
     } field_storage_t;
     field_storage_t field_storage;
 
@@ -710,6 +1232,972 @@ module tarmac_sart_regs (
         end
     end
     assign hwif_out.SOBEL.threshold.value = field_storage.SOBEL.threshold.value;
+    // Field: tarmac_sart_regs.IPM.enable
+    always_comb begin
+        automatic logic [0:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.IPM.enable.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.IPM && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.IPM.enable.value & ~decoded_wr_biten[0:0]) | (decoded_wr_data[0:0] & decoded_wr_biten[0:0]);
+            load_next_c = '1;
+        end
+        field_combo.IPM.enable.next = next_c;
+        field_combo.IPM.enable.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.IPM.enable.value <= 1'h0;
+        end else begin
+            if(field_combo.IPM.enable.load_next) begin
+                field_storage.IPM.enable.value <= field_combo.IPM.enable.next;
+            end
+        end
+    end
+    assign hwif_out.IPM.enable.value = field_storage.IPM.enable.value;
+    // Field: tarmac_sart_regs.IPM.thresh
+    always_comb begin
+        automatic logic [7:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.IPM.thresh.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.IPM && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.IPM.thresh.value & ~decoded_wr_biten[15:8]) | (decoded_wr_data[15:8] & decoded_wr_biten[15:8]);
+            load_next_c = '1;
+        end
+        field_combo.IPM.thresh.next = next_c;
+        field_combo.IPM.thresh.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.IPM.thresh.value <= 8'h10;
+        end else begin
+            if(field_combo.IPM.thresh.load_next) begin
+                field_storage.IPM.thresh.value <= field_combo.IPM.thresh.next;
+            end
+        end
+    end
+    assign hwif_out.IPM.thresh.value = field_storage.IPM.thresh.value;
+    // Field: tarmac_sart_regs.IPM.fill_bev
+    always_comb begin
+        automatic logic [7:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.IPM.fill_bev.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.IPM && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.IPM.fill_bev.value & ~decoded_wr_biten[23:16]) | (decoded_wr_data[23:16] & decoded_wr_biten[23:16]);
+            load_next_c = '1;
+        end
+        field_combo.IPM.fill_bev.next = next_c;
+        field_combo.IPM.fill_bev.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.IPM.fill_bev.value <= 8'h0;
+        end else begin
+            if(field_combo.IPM.fill_bev.load_next) begin
+                field_storage.IPM.fill_bev.value <= field_combo.IPM.fill_bev.next;
+            end
+        end
+    end
+    assign hwif_out.IPM.fill_bev.value = field_storage.IPM.fill_bev.value;
+    // Field: tarmac_sart_regs.IPM.fill_ego
+    always_comb begin
+        automatic logic [7:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.IPM.fill_ego.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.IPM && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.IPM.fill_ego.value & ~decoded_wr_biten[31:24]) | (decoded_wr_data[31:24] & decoded_wr_biten[31:24]);
+            load_next_c = '1;
+        end
+        field_combo.IPM.fill_ego.next = next_c;
+        field_combo.IPM.fill_ego.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.IPM.fill_ego.value <= 8'h0;
+        end else begin
+            if(field_combo.IPM.fill_ego.load_next) begin
+                field_storage.IPM.fill_ego.value <= field_combo.IPM.fill_ego.next;
+            end
+        end
+    end
+    assign hwif_out.IPM.fill_ego.value = field_storage.IPM.fill_ego.value;
+    // Field: tarmac_sart_regs.IPM_NORM.gain
+    always_comb begin
+        automatic logic [9:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.IPM_NORM.gain.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.IPM_NORM && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.IPM_NORM.gain.value & ~decoded_wr_biten[9:0]) | (decoded_wr_data[9:0] & decoded_wr_biten[9:0]);
+            load_next_c = '1;
+        end
+        field_combo.IPM_NORM.gain.next = next_c;
+        field_combo.IPM_NORM.gain.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.IPM_NORM.gain.value <= 10'h100;
+        end else begin
+            if(field_combo.IPM_NORM.gain.load_next) begin
+                field_storage.IPM_NORM.gain.value <= field_combo.IPM_NORM.gain.next;
+            end
+        end
+    end
+    assign hwif_out.IPM_NORM.gain.value = field_storage.IPM_NORM.gain.value;
+    // Field: tarmac_sart_regs.IPM_NORM.offset
+    always_comb begin
+        automatic logic [8:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.IPM_NORM.offset.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.IPM_NORM && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.IPM_NORM.offset.value & ~decoded_wr_biten[24:16]) | (decoded_wr_data[24:16] & decoded_wr_biten[24:16]);
+            load_next_c = '1;
+        end
+        field_combo.IPM_NORM.offset.next = next_c;
+        field_combo.IPM_NORM.offset.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.IPM_NORM.offset.value <= 9'h0;
+        end else begin
+            if(field_combo.IPM_NORM.offset.load_next) begin
+                field_storage.IPM_NORM.offset.value <= field_combo.IPM_NORM.offset.next;
+            end
+        end
+    end
+    assign hwif_out.IPM_NORM.offset.value = field_storage.IPM_NORM.offset.value;
+    // Field: tarmac_sart_regs.BEV_M00_LO.value
+    always_comb begin
+        automatic logic [31:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.BEV_M00_LO.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.BEV_M00_LO && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.BEV_M00_LO.value.value & ~decoded_wr_biten[31:0]) | (decoded_wr_data[31:0] & decoded_wr_biten[31:0]);
+            load_next_c = '1;
+        end
+        field_combo.BEV_M00_LO.value.next = next_c;
+        field_combo.BEV_M00_LO.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.BEV_M00_LO.value.value <= 32'h10000000;
+        end else begin
+            if(field_combo.BEV_M00_LO.value.load_next) begin
+                field_storage.BEV_M00_LO.value.value <= field_combo.BEV_M00_LO.value.next;
+            end
+        end
+    end
+    assign hwif_out.BEV_M00_LO.value.value = field_storage.BEV_M00_LO.value.value;
+    // Field: tarmac_sart_regs.BEV_M00_HI.value
+    always_comb begin
+        automatic logic [15:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.BEV_M00_HI.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.BEV_M00_HI && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.BEV_M00_HI.value.value & ~decoded_wr_biten[15:0]) | (decoded_wr_data[15:0] & decoded_wr_biten[15:0]);
+            load_next_c = '1;
+        end
+        field_combo.BEV_M00_HI.value.next = next_c;
+        field_combo.BEV_M00_HI.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.BEV_M00_HI.value.value <= 16'h0;
+        end else begin
+            if(field_combo.BEV_M00_HI.value.load_next) begin
+                field_storage.BEV_M00_HI.value.value <= field_combo.BEV_M00_HI.value.next;
+            end
+        end
+    end
+    assign hwif_out.BEV_M00_HI.value.value = field_storage.BEV_M00_HI.value.value;
+    // Field: tarmac_sart_regs.BEV_M01_LO.value
+    always_comb begin
+        automatic logic [31:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.BEV_M01_LO.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.BEV_M01_LO && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.BEV_M01_LO.value.value & ~decoded_wr_biten[31:0]) | (decoded_wr_data[31:0] & decoded_wr_biten[31:0]);
+            load_next_c = '1;
+        end
+        field_combo.BEV_M01_LO.value.next = next_c;
+        field_combo.BEV_M01_LO.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.BEV_M01_LO.value.value <= 32'h0;
+        end else begin
+            if(field_combo.BEV_M01_LO.value.load_next) begin
+                field_storage.BEV_M01_LO.value.value <= field_combo.BEV_M01_LO.value.next;
+            end
+        end
+    end
+    assign hwif_out.BEV_M01_LO.value.value = field_storage.BEV_M01_LO.value.value;
+    // Field: tarmac_sart_regs.BEV_M01_HI.value
+    always_comb begin
+        automatic logic [15:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.BEV_M01_HI.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.BEV_M01_HI && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.BEV_M01_HI.value.value & ~decoded_wr_biten[15:0]) | (decoded_wr_data[15:0] & decoded_wr_biten[15:0]);
+            load_next_c = '1;
+        end
+        field_combo.BEV_M01_HI.value.next = next_c;
+        field_combo.BEV_M01_HI.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.BEV_M01_HI.value.value <= 16'h0;
+        end else begin
+            if(field_combo.BEV_M01_HI.value.load_next) begin
+                field_storage.BEV_M01_HI.value.value <= field_combo.BEV_M01_HI.value.next;
+            end
+        end
+    end
+    assign hwif_out.BEV_M01_HI.value.value = field_storage.BEV_M01_HI.value.value;
+    // Field: tarmac_sart_regs.BEV_M02_LO.value
+    always_comb begin
+        automatic logic [31:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.BEV_M02_LO.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.BEV_M02_LO && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.BEV_M02_LO.value.value & ~decoded_wr_biten[31:0]) | (decoded_wr_data[31:0] & decoded_wr_biten[31:0]);
+            load_next_c = '1;
+        end
+        field_combo.BEV_M02_LO.value.next = next_c;
+        field_combo.BEV_M02_LO.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.BEV_M02_LO.value.value <= 32'h0;
+        end else begin
+            if(field_combo.BEV_M02_LO.value.load_next) begin
+                field_storage.BEV_M02_LO.value.value <= field_combo.BEV_M02_LO.value.next;
+            end
+        end
+    end
+    assign hwif_out.BEV_M02_LO.value.value = field_storage.BEV_M02_LO.value.value;
+    // Field: tarmac_sart_regs.BEV_M02_HI.value
+    always_comb begin
+        automatic logic [15:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.BEV_M02_HI.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.BEV_M02_HI && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.BEV_M02_HI.value.value & ~decoded_wr_biten[15:0]) | (decoded_wr_data[15:0] & decoded_wr_biten[15:0]);
+            load_next_c = '1;
+        end
+        field_combo.BEV_M02_HI.value.next = next_c;
+        field_combo.BEV_M02_HI.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.BEV_M02_HI.value.value <= 16'h0;
+        end else begin
+            if(field_combo.BEV_M02_HI.value.load_next) begin
+                field_storage.BEV_M02_HI.value.value <= field_combo.BEV_M02_HI.value.next;
+            end
+        end
+    end
+    assign hwif_out.BEV_M02_HI.value.value = field_storage.BEV_M02_HI.value.value;
+    // Field: tarmac_sart_regs.BEV_M10_LO.value
+    always_comb begin
+        automatic logic [31:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.BEV_M10_LO.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.BEV_M10_LO && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.BEV_M10_LO.value.value & ~decoded_wr_biten[31:0]) | (decoded_wr_data[31:0] & decoded_wr_biten[31:0]);
+            load_next_c = '1;
+        end
+        field_combo.BEV_M10_LO.value.next = next_c;
+        field_combo.BEV_M10_LO.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.BEV_M10_LO.value.value <= 32'h0;
+        end else begin
+            if(field_combo.BEV_M10_LO.value.load_next) begin
+                field_storage.BEV_M10_LO.value.value <= field_combo.BEV_M10_LO.value.next;
+            end
+        end
+    end
+    assign hwif_out.BEV_M10_LO.value.value = field_storage.BEV_M10_LO.value.value;
+    // Field: tarmac_sart_regs.BEV_M10_HI.value
+    always_comb begin
+        automatic logic [15:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.BEV_M10_HI.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.BEV_M10_HI && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.BEV_M10_HI.value.value & ~decoded_wr_biten[15:0]) | (decoded_wr_data[15:0] & decoded_wr_biten[15:0]);
+            load_next_c = '1;
+        end
+        field_combo.BEV_M10_HI.value.next = next_c;
+        field_combo.BEV_M10_HI.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.BEV_M10_HI.value.value <= 16'h0;
+        end else begin
+            if(field_combo.BEV_M10_HI.value.load_next) begin
+                field_storage.BEV_M10_HI.value.value <= field_combo.BEV_M10_HI.value.next;
+            end
+        end
+    end
+    assign hwif_out.BEV_M10_HI.value.value = field_storage.BEV_M10_HI.value.value;
+    // Field: tarmac_sart_regs.BEV_M11_LO.value
+    always_comb begin
+        automatic logic [31:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.BEV_M11_LO.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.BEV_M11_LO && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.BEV_M11_LO.value.value & ~decoded_wr_biten[31:0]) | (decoded_wr_data[31:0] & decoded_wr_biten[31:0]);
+            load_next_c = '1;
+        end
+        field_combo.BEV_M11_LO.value.next = next_c;
+        field_combo.BEV_M11_LO.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.BEV_M11_LO.value.value <= 32'h10000000;
+        end else begin
+            if(field_combo.BEV_M11_LO.value.load_next) begin
+                field_storage.BEV_M11_LO.value.value <= field_combo.BEV_M11_LO.value.next;
+            end
+        end
+    end
+    assign hwif_out.BEV_M11_LO.value.value = field_storage.BEV_M11_LO.value.value;
+    // Field: tarmac_sart_regs.BEV_M11_HI.value
+    always_comb begin
+        automatic logic [15:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.BEV_M11_HI.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.BEV_M11_HI && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.BEV_M11_HI.value.value & ~decoded_wr_biten[15:0]) | (decoded_wr_data[15:0] & decoded_wr_biten[15:0]);
+            load_next_c = '1;
+        end
+        field_combo.BEV_M11_HI.value.next = next_c;
+        field_combo.BEV_M11_HI.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.BEV_M11_HI.value.value <= 16'h0;
+        end else begin
+            if(field_combo.BEV_M11_HI.value.load_next) begin
+                field_storage.BEV_M11_HI.value.value <= field_combo.BEV_M11_HI.value.next;
+            end
+        end
+    end
+    assign hwif_out.BEV_M11_HI.value.value = field_storage.BEV_M11_HI.value.value;
+    // Field: tarmac_sart_regs.BEV_M12_LO.value
+    always_comb begin
+        automatic logic [31:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.BEV_M12_LO.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.BEV_M12_LO && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.BEV_M12_LO.value.value & ~decoded_wr_biten[31:0]) | (decoded_wr_data[31:0] & decoded_wr_biten[31:0]);
+            load_next_c = '1;
+        end
+        field_combo.BEV_M12_LO.value.next = next_c;
+        field_combo.BEV_M12_LO.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.BEV_M12_LO.value.value <= 32'h0;
+        end else begin
+            if(field_combo.BEV_M12_LO.value.load_next) begin
+                field_storage.BEV_M12_LO.value.value <= field_combo.BEV_M12_LO.value.next;
+            end
+        end
+    end
+    assign hwif_out.BEV_M12_LO.value.value = field_storage.BEV_M12_LO.value.value;
+    // Field: tarmac_sart_regs.BEV_M12_HI.value
+    always_comb begin
+        automatic logic [15:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.BEV_M12_HI.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.BEV_M12_HI && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.BEV_M12_HI.value.value & ~decoded_wr_biten[15:0]) | (decoded_wr_data[15:0] & decoded_wr_biten[15:0]);
+            load_next_c = '1;
+        end
+        field_combo.BEV_M12_HI.value.next = next_c;
+        field_combo.BEV_M12_HI.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.BEV_M12_HI.value.value <= 16'h0;
+        end else begin
+            if(field_combo.BEV_M12_HI.value.load_next) begin
+                field_storage.BEV_M12_HI.value.value <= field_combo.BEV_M12_HI.value.next;
+            end
+        end
+    end
+    assign hwif_out.BEV_M12_HI.value.value = field_storage.BEV_M12_HI.value.value;
+    // Field: tarmac_sart_regs.BEV_M20_LO.value
+    always_comb begin
+        automatic logic [31:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.BEV_M20_LO.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.BEV_M20_LO && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.BEV_M20_LO.value.value & ~decoded_wr_biten[31:0]) | (decoded_wr_data[31:0] & decoded_wr_biten[31:0]);
+            load_next_c = '1;
+        end
+        field_combo.BEV_M20_LO.value.next = next_c;
+        field_combo.BEV_M20_LO.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.BEV_M20_LO.value.value <= 32'h0;
+        end else begin
+            if(field_combo.BEV_M20_LO.value.load_next) begin
+                field_storage.BEV_M20_LO.value.value <= field_combo.BEV_M20_LO.value.next;
+            end
+        end
+    end
+    assign hwif_out.BEV_M20_LO.value.value = field_storage.BEV_M20_LO.value.value;
+    // Field: tarmac_sart_regs.BEV_M20_HI.value
+    always_comb begin
+        automatic logic [7:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.BEV_M20_HI.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.BEV_M20_HI && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.BEV_M20_HI.value.value & ~decoded_wr_biten[7:0]) | (decoded_wr_data[7:0] & decoded_wr_biten[7:0]);
+            load_next_c = '1;
+        end
+        field_combo.BEV_M20_HI.value.next = next_c;
+        field_combo.BEV_M20_HI.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.BEV_M20_HI.value.value <= 8'h0;
+        end else begin
+            if(field_combo.BEV_M20_HI.value.load_next) begin
+                field_storage.BEV_M20_HI.value.value <= field_combo.BEV_M20_HI.value.next;
+            end
+        end
+    end
+    assign hwif_out.BEV_M20_HI.value.value = field_storage.BEV_M20_HI.value.value;
+    // Field: tarmac_sart_regs.BEV_M21_LO.value
+    always_comb begin
+        automatic logic [31:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.BEV_M21_LO.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.BEV_M21_LO && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.BEV_M21_LO.value.value & ~decoded_wr_biten[31:0]) | (decoded_wr_data[31:0] & decoded_wr_biten[31:0]);
+            load_next_c = '1;
+        end
+        field_combo.BEV_M21_LO.value.next = next_c;
+        field_combo.BEV_M21_LO.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.BEV_M21_LO.value.value <= 32'h0;
+        end else begin
+            if(field_combo.BEV_M21_LO.value.load_next) begin
+                field_storage.BEV_M21_LO.value.value <= field_combo.BEV_M21_LO.value.next;
+            end
+        end
+    end
+    assign hwif_out.BEV_M21_LO.value.value = field_storage.BEV_M21_LO.value.value;
+    // Field: tarmac_sart_regs.BEV_M21_HI.value
+    always_comb begin
+        automatic logic [7:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.BEV_M21_HI.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.BEV_M21_HI && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.BEV_M21_HI.value.value & ~decoded_wr_biten[7:0]) | (decoded_wr_data[7:0] & decoded_wr_biten[7:0]);
+            load_next_c = '1;
+        end
+        field_combo.BEV_M21_HI.value.next = next_c;
+        field_combo.BEV_M21_HI.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.BEV_M21_HI.value.value <= 8'h0;
+        end else begin
+            if(field_combo.BEV_M21_HI.value.load_next) begin
+                field_storage.BEV_M21_HI.value.value <= field_combo.BEV_M21_HI.value.next;
+            end
+        end
+    end
+    assign hwif_out.BEV_M21_HI.value.value = field_storage.BEV_M21_HI.value.value;
+    // Field: tarmac_sart_regs.BEV_M22_LO.value
+    always_comb begin
+        automatic logic [31:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.BEV_M22_LO.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.BEV_M22_LO && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.BEV_M22_LO.value.value & ~decoded_wr_biten[31:0]) | (decoded_wr_data[31:0] & decoded_wr_biten[31:0]);
+            load_next_c = '1;
+        end
+        field_combo.BEV_M22_LO.value.next = next_c;
+        field_combo.BEV_M22_LO.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.BEV_M22_LO.value.value <= 32'h0;
+        end else begin
+            if(field_combo.BEV_M22_LO.value.load_next) begin
+                field_storage.BEV_M22_LO.value.value <= field_combo.BEV_M22_LO.value.next;
+            end
+        end
+    end
+    assign hwif_out.BEV_M22_LO.value.value = field_storage.BEV_M22_LO.value.value;
+    // Field: tarmac_sart_regs.BEV_M22_HI.value
+    always_comb begin
+        automatic logic [7:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.BEV_M22_HI.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.BEV_M22_HI && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.BEV_M22_HI.value.value & ~decoded_wr_biten[7:0]) | (decoded_wr_data[7:0] & decoded_wr_biten[7:0]);
+            load_next_c = '1;
+        end
+        field_combo.BEV_M22_HI.value.next = next_c;
+        field_combo.BEV_M22_HI.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.BEV_M22_HI.value.value <= 8'h10;
+        end else begin
+            if(field_combo.BEV_M22_HI.value.load_next) begin
+                field_storage.BEV_M22_HI.value.value <= field_combo.BEV_M22_HI.value.next;
+            end
+        end
+    end
+    assign hwif_out.BEV_M22_HI.value.value = field_storage.BEV_M22_HI.value.value;
+    // Field: tarmac_sart_regs.EGO_M00_LO.value
+    always_comb begin
+        automatic logic [31:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.EGO_M00_LO.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.EGO_M00_LO && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.EGO_M00_LO.value.value & ~decoded_wr_biten[31:0]) | (decoded_wr_data[31:0] & decoded_wr_biten[31:0]);
+            load_next_c = '1;
+        end
+        field_combo.EGO_M00_LO.value.next = next_c;
+        field_combo.EGO_M00_LO.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.EGO_M00_LO.value.value <= 32'h10000000;
+        end else begin
+            if(field_combo.EGO_M00_LO.value.load_next) begin
+                field_storage.EGO_M00_LO.value.value <= field_combo.EGO_M00_LO.value.next;
+            end
+        end
+    end
+    assign hwif_out.EGO_M00_LO.value.value = field_storage.EGO_M00_LO.value.value;
+    // Field: tarmac_sart_regs.EGO_M00_HI.value
+    always_comb begin
+        automatic logic [15:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.EGO_M00_HI.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.EGO_M00_HI && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.EGO_M00_HI.value.value & ~decoded_wr_biten[15:0]) | (decoded_wr_data[15:0] & decoded_wr_biten[15:0]);
+            load_next_c = '1;
+        end
+        field_combo.EGO_M00_HI.value.next = next_c;
+        field_combo.EGO_M00_HI.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.EGO_M00_HI.value.value <= 16'h0;
+        end else begin
+            if(field_combo.EGO_M00_HI.value.load_next) begin
+                field_storage.EGO_M00_HI.value.value <= field_combo.EGO_M00_HI.value.next;
+            end
+        end
+    end
+    assign hwif_out.EGO_M00_HI.value.value = field_storage.EGO_M00_HI.value.value;
+    // Field: tarmac_sart_regs.EGO_M01_LO.value
+    always_comb begin
+        automatic logic [31:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.EGO_M01_LO.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.EGO_M01_LO && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.EGO_M01_LO.value.value & ~decoded_wr_biten[31:0]) | (decoded_wr_data[31:0] & decoded_wr_biten[31:0]);
+            load_next_c = '1;
+        end
+        field_combo.EGO_M01_LO.value.next = next_c;
+        field_combo.EGO_M01_LO.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.EGO_M01_LO.value.value <= 32'h0;
+        end else begin
+            if(field_combo.EGO_M01_LO.value.load_next) begin
+                field_storage.EGO_M01_LO.value.value <= field_combo.EGO_M01_LO.value.next;
+            end
+        end
+    end
+    assign hwif_out.EGO_M01_LO.value.value = field_storage.EGO_M01_LO.value.value;
+    // Field: tarmac_sart_regs.EGO_M01_HI.value
+    always_comb begin
+        automatic logic [15:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.EGO_M01_HI.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.EGO_M01_HI && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.EGO_M01_HI.value.value & ~decoded_wr_biten[15:0]) | (decoded_wr_data[15:0] & decoded_wr_biten[15:0]);
+            load_next_c = '1;
+        end
+        field_combo.EGO_M01_HI.value.next = next_c;
+        field_combo.EGO_M01_HI.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.EGO_M01_HI.value.value <= 16'h0;
+        end else begin
+            if(field_combo.EGO_M01_HI.value.load_next) begin
+                field_storage.EGO_M01_HI.value.value <= field_combo.EGO_M01_HI.value.next;
+            end
+        end
+    end
+    assign hwif_out.EGO_M01_HI.value.value = field_storage.EGO_M01_HI.value.value;
+    // Field: tarmac_sart_regs.EGO_M02_LO.value
+    always_comb begin
+        automatic logic [31:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.EGO_M02_LO.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.EGO_M02_LO && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.EGO_M02_LO.value.value & ~decoded_wr_biten[31:0]) | (decoded_wr_data[31:0] & decoded_wr_biten[31:0]);
+            load_next_c = '1;
+        end
+        field_combo.EGO_M02_LO.value.next = next_c;
+        field_combo.EGO_M02_LO.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.EGO_M02_LO.value.value <= 32'h0;
+        end else begin
+            if(field_combo.EGO_M02_LO.value.load_next) begin
+                field_storage.EGO_M02_LO.value.value <= field_combo.EGO_M02_LO.value.next;
+            end
+        end
+    end
+    assign hwif_out.EGO_M02_LO.value.value = field_storage.EGO_M02_LO.value.value;
+    // Field: tarmac_sart_regs.EGO_M02_HI.value
+    always_comb begin
+        automatic logic [15:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.EGO_M02_HI.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.EGO_M02_HI && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.EGO_M02_HI.value.value & ~decoded_wr_biten[15:0]) | (decoded_wr_data[15:0] & decoded_wr_biten[15:0]);
+            load_next_c = '1;
+        end
+        field_combo.EGO_M02_HI.value.next = next_c;
+        field_combo.EGO_M02_HI.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.EGO_M02_HI.value.value <= 16'h0;
+        end else begin
+            if(field_combo.EGO_M02_HI.value.load_next) begin
+                field_storage.EGO_M02_HI.value.value <= field_combo.EGO_M02_HI.value.next;
+            end
+        end
+    end
+    assign hwif_out.EGO_M02_HI.value.value = field_storage.EGO_M02_HI.value.value;
+    // Field: tarmac_sart_regs.EGO_M10_LO.value
+    always_comb begin
+        automatic logic [31:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.EGO_M10_LO.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.EGO_M10_LO && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.EGO_M10_LO.value.value & ~decoded_wr_biten[31:0]) | (decoded_wr_data[31:0] & decoded_wr_biten[31:0]);
+            load_next_c = '1;
+        end
+        field_combo.EGO_M10_LO.value.next = next_c;
+        field_combo.EGO_M10_LO.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.EGO_M10_LO.value.value <= 32'h0;
+        end else begin
+            if(field_combo.EGO_M10_LO.value.load_next) begin
+                field_storage.EGO_M10_LO.value.value <= field_combo.EGO_M10_LO.value.next;
+            end
+        end
+    end
+    assign hwif_out.EGO_M10_LO.value.value = field_storage.EGO_M10_LO.value.value;
+    // Field: tarmac_sart_regs.EGO_M10_HI.value
+    always_comb begin
+        automatic logic [15:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.EGO_M10_HI.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.EGO_M10_HI && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.EGO_M10_HI.value.value & ~decoded_wr_biten[15:0]) | (decoded_wr_data[15:0] & decoded_wr_biten[15:0]);
+            load_next_c = '1;
+        end
+        field_combo.EGO_M10_HI.value.next = next_c;
+        field_combo.EGO_M10_HI.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.EGO_M10_HI.value.value <= 16'h0;
+        end else begin
+            if(field_combo.EGO_M10_HI.value.load_next) begin
+                field_storage.EGO_M10_HI.value.value <= field_combo.EGO_M10_HI.value.next;
+            end
+        end
+    end
+    assign hwif_out.EGO_M10_HI.value.value = field_storage.EGO_M10_HI.value.value;
+    // Field: tarmac_sart_regs.EGO_M11_LO.value
+    always_comb begin
+        automatic logic [31:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.EGO_M11_LO.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.EGO_M11_LO && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.EGO_M11_LO.value.value & ~decoded_wr_biten[31:0]) | (decoded_wr_data[31:0] & decoded_wr_biten[31:0]);
+            load_next_c = '1;
+        end
+        field_combo.EGO_M11_LO.value.next = next_c;
+        field_combo.EGO_M11_LO.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.EGO_M11_LO.value.value <= 32'h10000000;
+        end else begin
+            if(field_combo.EGO_M11_LO.value.load_next) begin
+                field_storage.EGO_M11_LO.value.value <= field_combo.EGO_M11_LO.value.next;
+            end
+        end
+    end
+    assign hwif_out.EGO_M11_LO.value.value = field_storage.EGO_M11_LO.value.value;
+    // Field: tarmac_sart_regs.EGO_M11_HI.value
+    always_comb begin
+        automatic logic [15:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.EGO_M11_HI.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.EGO_M11_HI && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.EGO_M11_HI.value.value & ~decoded_wr_biten[15:0]) | (decoded_wr_data[15:0] & decoded_wr_biten[15:0]);
+            load_next_c = '1;
+        end
+        field_combo.EGO_M11_HI.value.next = next_c;
+        field_combo.EGO_M11_HI.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.EGO_M11_HI.value.value <= 16'h0;
+        end else begin
+            if(field_combo.EGO_M11_HI.value.load_next) begin
+                field_storage.EGO_M11_HI.value.value <= field_combo.EGO_M11_HI.value.next;
+            end
+        end
+    end
+    assign hwif_out.EGO_M11_HI.value.value = field_storage.EGO_M11_HI.value.value;
+    // Field: tarmac_sart_regs.EGO_M12_LO.value
+    always_comb begin
+        automatic logic [31:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.EGO_M12_LO.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.EGO_M12_LO && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.EGO_M12_LO.value.value & ~decoded_wr_biten[31:0]) | (decoded_wr_data[31:0] & decoded_wr_biten[31:0]);
+            load_next_c = '1;
+        end
+        field_combo.EGO_M12_LO.value.next = next_c;
+        field_combo.EGO_M12_LO.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.EGO_M12_LO.value.value <= 32'h0;
+        end else begin
+            if(field_combo.EGO_M12_LO.value.load_next) begin
+                field_storage.EGO_M12_LO.value.value <= field_combo.EGO_M12_LO.value.next;
+            end
+        end
+    end
+    assign hwif_out.EGO_M12_LO.value.value = field_storage.EGO_M12_LO.value.value;
+    // Field: tarmac_sart_regs.EGO_M12_HI.value
+    always_comb begin
+        automatic logic [15:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.EGO_M12_HI.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.EGO_M12_HI && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.EGO_M12_HI.value.value & ~decoded_wr_biten[15:0]) | (decoded_wr_data[15:0] & decoded_wr_biten[15:0]);
+            load_next_c = '1;
+        end
+        field_combo.EGO_M12_HI.value.next = next_c;
+        field_combo.EGO_M12_HI.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.EGO_M12_HI.value.value <= 16'h0;
+        end else begin
+            if(field_combo.EGO_M12_HI.value.load_next) begin
+                field_storage.EGO_M12_HI.value.value <= field_combo.EGO_M12_HI.value.next;
+            end
+        end
+    end
+    assign hwif_out.EGO_M12_HI.value.value = field_storage.EGO_M12_HI.value.value;
+    // Field: tarmac_sart_regs.EGO_M20_LO.value
+    always_comb begin
+        automatic logic [31:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.EGO_M20_LO.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.EGO_M20_LO && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.EGO_M20_LO.value.value & ~decoded_wr_biten[31:0]) | (decoded_wr_data[31:0] & decoded_wr_biten[31:0]);
+            load_next_c = '1;
+        end
+        field_combo.EGO_M20_LO.value.next = next_c;
+        field_combo.EGO_M20_LO.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.EGO_M20_LO.value.value <= 32'h0;
+        end else begin
+            if(field_combo.EGO_M20_LO.value.load_next) begin
+                field_storage.EGO_M20_LO.value.value <= field_combo.EGO_M20_LO.value.next;
+            end
+        end
+    end
+    assign hwif_out.EGO_M20_LO.value.value = field_storage.EGO_M20_LO.value.value;
+    // Field: tarmac_sart_regs.EGO_M20_HI.value
+    always_comb begin
+        automatic logic [7:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.EGO_M20_HI.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.EGO_M20_HI && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.EGO_M20_HI.value.value & ~decoded_wr_biten[7:0]) | (decoded_wr_data[7:0] & decoded_wr_biten[7:0]);
+            load_next_c = '1;
+        end
+        field_combo.EGO_M20_HI.value.next = next_c;
+        field_combo.EGO_M20_HI.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.EGO_M20_HI.value.value <= 8'h0;
+        end else begin
+            if(field_combo.EGO_M20_HI.value.load_next) begin
+                field_storage.EGO_M20_HI.value.value <= field_combo.EGO_M20_HI.value.next;
+            end
+        end
+    end
+    assign hwif_out.EGO_M20_HI.value.value = field_storage.EGO_M20_HI.value.value;
+    // Field: tarmac_sart_regs.EGO_M21_LO.value
+    always_comb begin
+        automatic logic [31:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.EGO_M21_LO.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.EGO_M21_LO && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.EGO_M21_LO.value.value & ~decoded_wr_biten[31:0]) | (decoded_wr_data[31:0] & decoded_wr_biten[31:0]);
+            load_next_c = '1;
+        end
+        field_combo.EGO_M21_LO.value.next = next_c;
+        field_combo.EGO_M21_LO.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.EGO_M21_LO.value.value <= 32'h0;
+        end else begin
+            if(field_combo.EGO_M21_LO.value.load_next) begin
+                field_storage.EGO_M21_LO.value.value <= field_combo.EGO_M21_LO.value.next;
+            end
+        end
+    end
+    assign hwif_out.EGO_M21_LO.value.value = field_storage.EGO_M21_LO.value.value;
+    // Field: tarmac_sart_regs.EGO_M21_HI.value
+    always_comb begin
+        automatic logic [7:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.EGO_M21_HI.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.EGO_M21_HI && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.EGO_M21_HI.value.value & ~decoded_wr_biten[7:0]) | (decoded_wr_data[7:0] & decoded_wr_biten[7:0]);
+            load_next_c = '1;
+        end
+        field_combo.EGO_M21_HI.value.next = next_c;
+        field_combo.EGO_M21_HI.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.EGO_M21_HI.value.value <= 8'h0;
+        end else begin
+            if(field_combo.EGO_M21_HI.value.load_next) begin
+                field_storage.EGO_M21_HI.value.value <= field_combo.EGO_M21_HI.value.next;
+            end
+        end
+    end
+    assign hwif_out.EGO_M21_HI.value.value = field_storage.EGO_M21_HI.value.value;
+    // Field: tarmac_sart_regs.EGO_M22_LO.value
+    always_comb begin
+        automatic logic [31:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.EGO_M22_LO.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.EGO_M22_LO && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.EGO_M22_LO.value.value & ~decoded_wr_biten[31:0]) | (decoded_wr_data[31:0] & decoded_wr_biten[31:0]);
+            load_next_c = '1;
+        end
+        field_combo.EGO_M22_LO.value.next = next_c;
+        field_combo.EGO_M22_LO.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.EGO_M22_LO.value.value <= 32'h0;
+        end else begin
+            if(field_combo.EGO_M22_LO.value.load_next) begin
+                field_storage.EGO_M22_LO.value.value <= field_combo.EGO_M22_LO.value.next;
+            end
+        end
+    end
+    assign hwif_out.EGO_M22_LO.value.value = field_storage.EGO_M22_LO.value.value;
+    // Field: tarmac_sart_regs.EGO_M22_HI.value
+    always_comb begin
+        automatic logic [7:0] next_c;
+        automatic logic load_next_c;
+        next_c = field_storage.EGO_M22_HI.value.value;
+        load_next_c = '0;
+        if(decoded_reg_strb.EGO_M22_HI && decoded_req_is_wr) begin // SW write
+            next_c = (field_storage.EGO_M22_HI.value.value & ~decoded_wr_biten[7:0]) | (decoded_wr_data[7:0] & decoded_wr_biten[7:0]);
+            load_next_c = '1;
+        end
+        field_combo.EGO_M22_HI.value.next = next_c;
+        field_combo.EGO_M22_HI.value.load_next = load_next_c;
+    end
+    always_ff @(posedge clk) begin
+        if(rst) begin
+            field_storage.EGO_M22_HI.value.value <= 8'h10;
+        end else begin
+            if(field_combo.EGO_M22_HI.value.load_next) begin
+                field_storage.EGO_M22_HI.value.value <= field_combo.EGO_M22_HI.value.next;
+            end
+        end
+    end
+    assign hwif_out.EGO_M22_HI.value.value = field_storage.EGO_M22_HI.value.value;
 
     //--------------------------------------------------------------------------
     // Write response
@@ -722,7 +2210,7 @@ module tarmac_sart_regs (
     // Readback
     //--------------------------------------------------------------------------
 
-    logic [5:0] rd_mux_addr;
+    logic [7:0] rd_mux_addr;
     assign rd_mux_addr = decoded_addr;
 
     logic readback_err;
@@ -731,37 +2219,37 @@ module tarmac_sart_regs (
     always_comb begin
         automatic logic [31:0] readback_data_var;
         readback_data_var = '0;
-        if(rd_mux_addr == 6'h0) begin
-            readback_data_var[7:0] = 8'h1;
+        if(rd_mux_addr == 8'h0) begin
+            readback_data_var[7:0] = 8'h2;
             readback_data_var[31:8] = 24'h534152;
         end
-        if(rd_mux_addr == 6'h4) begin
+        if(rd_mux_addr == 8'h4) begin
             readback_data_var[0] = field_storage.CTRL.err_clear.value;
         end
-        if(rd_mux_addr == 6'h8) begin
+        if(rd_mux_addr == 8'h8) begin
             readback_data_var[15:0] = field_storage.FRAME.width.value;
             readback_data_var[31:16] = field_storage.FRAME.height.value;
         end
-        if(rd_mux_addr == 6'hc) begin
+        if(rd_mux_addr == 8'hc) begin
             readback_data_var[15:0] = field_storage.CLAHE.clip.value;
             readback_data_var[18:16] = field_storage.CLAHE.smooth.value;
             readback_data_var[30:20] = field_storage.CLAHE.flat_bins.value;
         end
-        if(rd_mux_addr == 6'h10) begin
+        if(rd_mux_addr == 8'h10) begin
             readback_data_var[7:0] = field_storage.FILL_IR.fill.value;
         end
-        if(rd_mux_addr == 6'h14) begin
+        if(rd_mux_addr == 8'h14) begin
             readback_data_var[23:0] = field_storage.FILL_VIS.fill.value;
         end
-        if(rd_mux_addr == 6'h18) begin
+        if(rd_mux_addr == 8'h18) begin
             readback_data_var[1:0] = field_storage.FUSION.mode.value;
             readback_data_var[12:4] = field_storage.FUSION.weight.value;
             readback_data_var[19:16] = field_storage.FUSION.k4.value;
         end
-        if(rd_mux_addr == 6'h1c) begin
+        if(rd_mux_addr == 8'h1c) begin
             readback_data_var[31:0] = field_storage.HARRIS.threshold.value;
         end
-        if(rd_mux_addr == 6'h20) begin
+        if(rd_mux_addr == 8'h20) begin
             readback_data_var[15:0] = hwif_in.STATUS.err.next;
             readback_data_var[16] = hwif_in.STATUS.clahe_busy.next;
             readback_data_var[17] = hwif_in.STATUS.lut_valid.next;
@@ -769,17 +2257,139 @@ module tarmac_sart_regs (
             readback_data_var[19] = hwif_in.STATUS.sobel_err.next;
             readback_data_var[20] = hwif_in.STATUS.search_err.next;
             readback_data_var[21] = hwif_in.STATUS.search_busy.next;
+            readback_data_var[25:22] = hwif_in.STATUS.bev_err.next;
+            readback_data_var[29:26] = hwif_in.STATUS.ego_err.next;
+            readback_data_var[30] = hwif_in.STATUS.ipm_err.next;
+            readback_data_var[31] = hwif_in.STATUS.morph_err.next;
         end
-        if(rd_mux_addr == 6'h24) begin
+        if(rd_mux_addr == 8'h24) begin
             readback_data_var[15:0] = hwif_in.FRAMES.frames_in.next;
             readback_data_var[31:16] = hwif_in.FRAMES.frames_out.next;
         end
-        if(rd_mux_addr == 6'h28) begin
+        if(rd_mux_addr == 8'h28) begin
             readback_data_var[15:0] = hwif_in.POINTS.sent.next;
             readback_data_var[31:16] = hwif_in.POINTS.dropped.next;
         end
-        if(rd_mux_addr == 6'h2c) begin
+        if(rd_mux_addr == 8'h2c) begin
             readback_data_var[7:0] = field_storage.SOBEL.threshold.value;
+        end
+        if(rd_mux_addr == 8'h30) begin
+            readback_data_var[0] = field_storage.IPM.enable.value;
+            readback_data_var[15:8] = field_storage.IPM.thresh.value;
+            readback_data_var[23:16] = field_storage.IPM.fill_bev.value;
+            readback_data_var[31:24] = field_storage.IPM.fill_ego.value;
+        end
+        if(rd_mux_addr == 8'h34) begin
+            readback_data_var[9:0] = field_storage.IPM_NORM.gain.value;
+            readback_data_var[24:16] = field_storage.IPM_NORM.offset.value;
+        end
+        if(rd_mux_addr == 8'h38) begin
+            readback_data_var[31:0] = field_storage.BEV_M00_LO.value.value;
+        end
+        if(rd_mux_addr == 8'h3c) begin
+            readback_data_var[15:0] = field_storage.BEV_M00_HI.value.value;
+        end
+        if(rd_mux_addr == 8'h40) begin
+            readback_data_var[31:0] = field_storage.BEV_M01_LO.value.value;
+        end
+        if(rd_mux_addr == 8'h44) begin
+            readback_data_var[15:0] = field_storage.BEV_M01_HI.value.value;
+        end
+        if(rd_mux_addr == 8'h48) begin
+            readback_data_var[31:0] = field_storage.BEV_M02_LO.value.value;
+        end
+        if(rd_mux_addr == 8'h4c) begin
+            readback_data_var[15:0] = field_storage.BEV_M02_HI.value.value;
+        end
+        if(rd_mux_addr == 8'h50) begin
+            readback_data_var[31:0] = field_storage.BEV_M10_LO.value.value;
+        end
+        if(rd_mux_addr == 8'h54) begin
+            readback_data_var[15:0] = field_storage.BEV_M10_HI.value.value;
+        end
+        if(rd_mux_addr == 8'h58) begin
+            readback_data_var[31:0] = field_storage.BEV_M11_LO.value.value;
+        end
+        if(rd_mux_addr == 8'h5c) begin
+            readback_data_var[15:0] = field_storage.BEV_M11_HI.value.value;
+        end
+        if(rd_mux_addr == 8'h60) begin
+            readback_data_var[31:0] = field_storage.BEV_M12_LO.value.value;
+        end
+        if(rd_mux_addr == 8'h64) begin
+            readback_data_var[15:0] = field_storage.BEV_M12_HI.value.value;
+        end
+        if(rd_mux_addr == 8'h68) begin
+            readback_data_var[31:0] = field_storage.BEV_M20_LO.value.value;
+        end
+        if(rd_mux_addr == 8'h6c) begin
+            readback_data_var[7:0] = field_storage.BEV_M20_HI.value.value;
+        end
+        if(rd_mux_addr == 8'h70) begin
+            readback_data_var[31:0] = field_storage.BEV_M21_LO.value.value;
+        end
+        if(rd_mux_addr == 8'h74) begin
+            readback_data_var[7:0] = field_storage.BEV_M21_HI.value.value;
+        end
+        if(rd_mux_addr == 8'h78) begin
+            readback_data_var[31:0] = field_storage.BEV_M22_LO.value.value;
+        end
+        if(rd_mux_addr == 8'h7c) begin
+            readback_data_var[7:0] = field_storage.BEV_M22_HI.value.value;
+        end
+        if(rd_mux_addr == 8'h80) begin
+            readback_data_var[31:0] = field_storage.EGO_M00_LO.value.value;
+        end
+        if(rd_mux_addr == 8'h84) begin
+            readback_data_var[15:0] = field_storage.EGO_M00_HI.value.value;
+        end
+        if(rd_mux_addr == 8'h88) begin
+            readback_data_var[31:0] = field_storage.EGO_M01_LO.value.value;
+        end
+        if(rd_mux_addr == 8'h8c) begin
+            readback_data_var[15:0] = field_storage.EGO_M01_HI.value.value;
+        end
+        if(rd_mux_addr == 8'h90) begin
+            readback_data_var[31:0] = field_storage.EGO_M02_LO.value.value;
+        end
+        if(rd_mux_addr == 8'h94) begin
+            readback_data_var[15:0] = field_storage.EGO_M02_HI.value.value;
+        end
+        if(rd_mux_addr == 8'h98) begin
+            readback_data_var[31:0] = field_storage.EGO_M10_LO.value.value;
+        end
+        if(rd_mux_addr == 8'h9c) begin
+            readback_data_var[15:0] = field_storage.EGO_M10_HI.value.value;
+        end
+        if(rd_mux_addr == 8'ha0) begin
+            readback_data_var[31:0] = field_storage.EGO_M11_LO.value.value;
+        end
+        if(rd_mux_addr == 8'ha4) begin
+            readback_data_var[15:0] = field_storage.EGO_M11_HI.value.value;
+        end
+        if(rd_mux_addr == 8'ha8) begin
+            readback_data_var[31:0] = field_storage.EGO_M12_LO.value.value;
+        end
+        if(rd_mux_addr == 8'hac) begin
+            readback_data_var[15:0] = field_storage.EGO_M12_HI.value.value;
+        end
+        if(rd_mux_addr == 8'hb0) begin
+            readback_data_var[31:0] = field_storage.EGO_M20_LO.value.value;
+        end
+        if(rd_mux_addr == 8'hb4) begin
+            readback_data_var[7:0] = field_storage.EGO_M20_HI.value.value;
+        end
+        if(rd_mux_addr == 8'hb8) begin
+            readback_data_var[31:0] = field_storage.EGO_M21_LO.value.value;
+        end
+        if(rd_mux_addr == 8'hbc) begin
+            readback_data_var[7:0] = field_storage.EGO_M21_HI.value.value;
+        end
+        if(rd_mux_addr == 8'hc0) begin
+            readback_data_var[31:0] = field_storage.EGO_M22_LO.value.value;
+        end
+        if(rd_mux_addr == 8'hc4) begin
+            readback_data_var[7:0] = field_storage.EGO_M22_HI.value.value;
         end
         readback_data = readback_data_var;
         readback_done = decoded_req & ~decoded_req_is_wr;

@@ -5,8 +5,8 @@
 package tarmac_sart_regs_pkg;
 
     localparam TARMAC_SART_REGS_DATA_WIDTH = 32;
-    localparam TARMAC_SART_REGS_MIN_ADDR_WIDTH = 6;
-    localparam TARMAC_SART_REGS_SIZE = 'h30;
+    localparam TARMAC_SART_REGS_MIN_ADDR_WIDTH = 8;
+    localparam TARMAC_SART_REGS_SIZE = 'hc8;
 
     typedef struct packed {
         logic [15:0] next;
@@ -37,6 +37,22 @@ package tarmac_sart_regs_pkg;
     } tarmac_sart_regs__STATUS__search_busy__in_t;
 
     typedef struct packed {
+        logic [3:0] next;
+    } tarmac_sart_regs__STATUS__bev_err__in_t;
+
+    typedef struct packed {
+        logic [3:0] next;
+    } tarmac_sart_regs__STATUS__ego_err__in_t;
+
+    typedef struct packed {
+        logic next;
+    } tarmac_sart_regs__STATUS__ipm_err__in_t;
+
+    typedef struct packed {
+        logic next;
+    } tarmac_sart_regs__STATUS__morph_err__in_t;
+
+    typedef struct packed {
         tarmac_sart_regs__STATUS__err__in_t err;
         tarmac_sart_regs__STATUS__clahe_busy__in_t clahe_busy;
         tarmac_sart_regs__STATUS__lut_valid__in_t lut_valid;
@@ -44,6 +60,10 @@ package tarmac_sart_regs_pkg;
         tarmac_sart_regs__STATUS__sobel_err__in_t sobel_err;
         tarmac_sart_regs__STATUS__search_err__in_t search_err;
         tarmac_sart_regs__STATUS__search_busy__in_t search_busy;
+        tarmac_sart_regs__STATUS__bev_err__in_t bev_err;
+        tarmac_sart_regs__STATUS__ego_err__in_t ego_err;
+        tarmac_sart_regs__STATUS__ipm_err__in_t ipm_err;
+        tarmac_sart_regs__STATUS__morph_err__in_t morph_err;
     } tarmac_sart_regs__STATUS__in_t;
 
     typedef struct packed {
@@ -168,6 +188,330 @@ package tarmac_sart_regs_pkg;
     } tarmac_sart_regs__SOBEL__out_t;
 
     typedef struct packed {
+        logic value;
+    } tarmac_sart_regs__IPM__enable__out_t;
+
+    typedef struct packed {
+        logic [7:0] value;
+    } tarmac_sart_regs__IPM__thresh__out_t;
+
+    typedef struct packed {
+        logic [7:0] value;
+    } tarmac_sart_regs__IPM__fill_bev__out_t;
+
+    typedef struct packed {
+        logic [7:0] value;
+    } tarmac_sart_regs__IPM__fill_ego__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__IPM__enable__out_t enable;
+        tarmac_sart_regs__IPM__thresh__out_t thresh;
+        tarmac_sart_regs__IPM__fill_bev__out_t fill_bev;
+        tarmac_sart_regs__IPM__fill_ego__out_t fill_ego;
+    } tarmac_sart_regs__IPM__out_t;
+
+    typedef struct packed {
+        logic [9:0] value;
+    } tarmac_sart_regs__IPM_NORM__gain__out_t;
+
+    typedef struct packed {
+        logic [8:0] value;
+    } tarmac_sart_regs__IPM_NORM__offset__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__IPM_NORM__gain__out_t gain;
+        tarmac_sart_regs__IPM_NORM__offset__out_t offset;
+    } tarmac_sart_regs__IPM_NORM__out_t;
+
+    typedef struct packed {
+        logic [31:0] value;
+    } tarmac_sart_regs__BEV_M00_LO__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__BEV_M00_LO__value__out_t value;
+    } tarmac_sart_regs__BEV_M00_LO__out_t;
+
+    typedef struct packed {
+        logic [15:0] value;
+    } tarmac_sart_regs__BEV_M00_HI__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__BEV_M00_HI__value__out_t value;
+    } tarmac_sart_regs__BEV_M00_HI__out_t;
+
+    typedef struct packed {
+        logic [31:0] value;
+    } tarmac_sart_regs__BEV_M01_LO__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__BEV_M01_LO__value__out_t value;
+    } tarmac_sart_regs__BEV_M01_LO__out_t;
+
+    typedef struct packed {
+        logic [15:0] value;
+    } tarmac_sart_regs__BEV_M01_HI__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__BEV_M01_HI__value__out_t value;
+    } tarmac_sart_regs__BEV_M01_HI__out_t;
+
+    typedef struct packed {
+        logic [31:0] value;
+    } tarmac_sart_regs__BEV_M02_LO__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__BEV_M02_LO__value__out_t value;
+    } tarmac_sart_regs__BEV_M02_LO__out_t;
+
+    typedef struct packed {
+        logic [15:0] value;
+    } tarmac_sart_regs__BEV_M02_HI__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__BEV_M02_HI__value__out_t value;
+    } tarmac_sart_regs__BEV_M02_HI__out_t;
+
+    typedef struct packed {
+        logic [31:0] value;
+    } tarmac_sart_regs__BEV_M10_LO__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__BEV_M10_LO__value__out_t value;
+    } tarmac_sart_regs__BEV_M10_LO__out_t;
+
+    typedef struct packed {
+        logic [15:0] value;
+    } tarmac_sart_regs__BEV_M10_HI__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__BEV_M10_HI__value__out_t value;
+    } tarmac_sart_regs__BEV_M10_HI__out_t;
+
+    typedef struct packed {
+        logic [31:0] value;
+    } tarmac_sart_regs__BEV_M11_LO__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__BEV_M11_LO__value__out_t value;
+    } tarmac_sart_regs__BEV_M11_LO__out_t;
+
+    typedef struct packed {
+        logic [15:0] value;
+    } tarmac_sart_regs__BEV_M11_HI__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__BEV_M11_HI__value__out_t value;
+    } tarmac_sart_regs__BEV_M11_HI__out_t;
+
+    typedef struct packed {
+        logic [31:0] value;
+    } tarmac_sart_regs__BEV_M12_LO__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__BEV_M12_LO__value__out_t value;
+    } tarmac_sart_regs__BEV_M12_LO__out_t;
+
+    typedef struct packed {
+        logic [15:0] value;
+    } tarmac_sart_regs__BEV_M12_HI__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__BEV_M12_HI__value__out_t value;
+    } tarmac_sart_regs__BEV_M12_HI__out_t;
+
+    typedef struct packed {
+        logic [31:0] value;
+    } tarmac_sart_regs__BEV_M20_LO__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__BEV_M20_LO__value__out_t value;
+    } tarmac_sart_regs__BEV_M20_LO__out_t;
+
+    typedef struct packed {
+        logic [7:0] value;
+    } tarmac_sart_regs__BEV_M20_HI__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__BEV_M20_HI__value__out_t value;
+    } tarmac_sart_regs__BEV_M20_HI__out_t;
+
+    typedef struct packed {
+        logic [31:0] value;
+    } tarmac_sart_regs__BEV_M21_LO__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__BEV_M21_LO__value__out_t value;
+    } tarmac_sart_regs__BEV_M21_LO__out_t;
+
+    typedef struct packed {
+        logic [7:0] value;
+    } tarmac_sart_regs__BEV_M21_HI__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__BEV_M21_HI__value__out_t value;
+    } tarmac_sart_regs__BEV_M21_HI__out_t;
+
+    typedef struct packed {
+        logic [31:0] value;
+    } tarmac_sart_regs__BEV_M22_LO__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__BEV_M22_LO__value__out_t value;
+    } tarmac_sart_regs__BEV_M22_LO__out_t;
+
+    typedef struct packed {
+        logic [7:0] value;
+    } tarmac_sart_regs__BEV_M22_HI__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__BEV_M22_HI__value__out_t value;
+    } tarmac_sart_regs__BEV_M22_HI__out_t;
+
+    typedef struct packed {
+        logic [31:0] value;
+    } tarmac_sart_regs__EGO_M00_LO__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__EGO_M00_LO__value__out_t value;
+    } tarmac_sart_regs__EGO_M00_LO__out_t;
+
+    typedef struct packed {
+        logic [15:0] value;
+    } tarmac_sart_regs__EGO_M00_HI__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__EGO_M00_HI__value__out_t value;
+    } tarmac_sart_regs__EGO_M00_HI__out_t;
+
+    typedef struct packed {
+        logic [31:0] value;
+    } tarmac_sart_regs__EGO_M01_LO__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__EGO_M01_LO__value__out_t value;
+    } tarmac_sart_regs__EGO_M01_LO__out_t;
+
+    typedef struct packed {
+        logic [15:0] value;
+    } tarmac_sart_regs__EGO_M01_HI__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__EGO_M01_HI__value__out_t value;
+    } tarmac_sart_regs__EGO_M01_HI__out_t;
+
+    typedef struct packed {
+        logic [31:0] value;
+    } tarmac_sart_regs__EGO_M02_LO__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__EGO_M02_LO__value__out_t value;
+    } tarmac_sart_regs__EGO_M02_LO__out_t;
+
+    typedef struct packed {
+        logic [15:0] value;
+    } tarmac_sart_regs__EGO_M02_HI__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__EGO_M02_HI__value__out_t value;
+    } tarmac_sart_regs__EGO_M02_HI__out_t;
+
+    typedef struct packed {
+        logic [31:0] value;
+    } tarmac_sart_regs__EGO_M10_LO__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__EGO_M10_LO__value__out_t value;
+    } tarmac_sart_regs__EGO_M10_LO__out_t;
+
+    typedef struct packed {
+        logic [15:0] value;
+    } tarmac_sart_regs__EGO_M10_HI__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__EGO_M10_HI__value__out_t value;
+    } tarmac_sart_regs__EGO_M10_HI__out_t;
+
+    typedef struct packed {
+        logic [31:0] value;
+    } tarmac_sart_regs__EGO_M11_LO__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__EGO_M11_LO__value__out_t value;
+    } tarmac_sart_regs__EGO_M11_LO__out_t;
+
+    typedef struct packed {
+        logic [15:0] value;
+    } tarmac_sart_regs__EGO_M11_HI__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__EGO_M11_HI__value__out_t value;
+    } tarmac_sart_regs__EGO_M11_HI__out_t;
+
+    typedef struct packed {
+        logic [31:0] value;
+    } tarmac_sart_regs__EGO_M12_LO__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__EGO_M12_LO__value__out_t value;
+    } tarmac_sart_regs__EGO_M12_LO__out_t;
+
+    typedef struct packed {
+        logic [15:0] value;
+    } tarmac_sart_regs__EGO_M12_HI__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__EGO_M12_HI__value__out_t value;
+    } tarmac_sart_regs__EGO_M12_HI__out_t;
+
+    typedef struct packed {
+        logic [31:0] value;
+    } tarmac_sart_regs__EGO_M20_LO__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__EGO_M20_LO__value__out_t value;
+    } tarmac_sart_regs__EGO_M20_LO__out_t;
+
+    typedef struct packed {
+        logic [7:0] value;
+    } tarmac_sart_regs__EGO_M20_HI__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__EGO_M20_HI__value__out_t value;
+    } tarmac_sart_regs__EGO_M20_HI__out_t;
+
+    typedef struct packed {
+        logic [31:0] value;
+    } tarmac_sart_regs__EGO_M21_LO__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__EGO_M21_LO__value__out_t value;
+    } tarmac_sart_regs__EGO_M21_LO__out_t;
+
+    typedef struct packed {
+        logic [7:0] value;
+    } tarmac_sart_regs__EGO_M21_HI__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__EGO_M21_HI__value__out_t value;
+    } tarmac_sart_regs__EGO_M21_HI__out_t;
+
+    typedef struct packed {
+        logic [31:0] value;
+    } tarmac_sart_regs__EGO_M22_LO__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__EGO_M22_LO__value__out_t value;
+    } tarmac_sart_regs__EGO_M22_LO__out_t;
+
+    typedef struct packed {
+        logic [7:0] value;
+    } tarmac_sart_regs__EGO_M22_HI__value__out_t;
+
+    typedef struct packed {
+        tarmac_sart_regs__EGO_M22_HI__value__out_t value;
+    } tarmac_sart_regs__EGO_M22_HI__out_t;
+
+    typedef struct packed {
         tarmac_sart_regs__CTRL__out_t CTRL;
         tarmac_sart_regs__FRAME__out_t FRAME;
         tarmac_sart_regs__CLAHE__out_t CLAHE;
@@ -176,5 +520,43 @@ package tarmac_sart_regs_pkg;
         tarmac_sart_regs__FUSION__out_t FUSION;
         tarmac_sart_regs__HARRIS__out_t HARRIS;
         tarmac_sart_regs__SOBEL__out_t SOBEL;
+        tarmac_sart_regs__IPM__out_t IPM;
+        tarmac_sart_regs__IPM_NORM__out_t IPM_NORM;
+        tarmac_sart_regs__BEV_M00_LO__out_t BEV_M00_LO;
+        tarmac_sart_regs__BEV_M00_HI__out_t BEV_M00_HI;
+        tarmac_sart_regs__BEV_M01_LO__out_t BEV_M01_LO;
+        tarmac_sart_regs__BEV_M01_HI__out_t BEV_M01_HI;
+        tarmac_sart_regs__BEV_M02_LO__out_t BEV_M02_LO;
+        tarmac_sart_regs__BEV_M02_HI__out_t BEV_M02_HI;
+        tarmac_sart_regs__BEV_M10_LO__out_t BEV_M10_LO;
+        tarmac_sart_regs__BEV_M10_HI__out_t BEV_M10_HI;
+        tarmac_sart_regs__BEV_M11_LO__out_t BEV_M11_LO;
+        tarmac_sart_regs__BEV_M11_HI__out_t BEV_M11_HI;
+        tarmac_sart_regs__BEV_M12_LO__out_t BEV_M12_LO;
+        tarmac_sart_regs__BEV_M12_HI__out_t BEV_M12_HI;
+        tarmac_sart_regs__BEV_M20_LO__out_t BEV_M20_LO;
+        tarmac_sart_regs__BEV_M20_HI__out_t BEV_M20_HI;
+        tarmac_sart_regs__BEV_M21_LO__out_t BEV_M21_LO;
+        tarmac_sart_regs__BEV_M21_HI__out_t BEV_M21_HI;
+        tarmac_sart_regs__BEV_M22_LO__out_t BEV_M22_LO;
+        tarmac_sart_regs__BEV_M22_HI__out_t BEV_M22_HI;
+        tarmac_sart_regs__EGO_M00_LO__out_t EGO_M00_LO;
+        tarmac_sart_regs__EGO_M00_HI__out_t EGO_M00_HI;
+        tarmac_sart_regs__EGO_M01_LO__out_t EGO_M01_LO;
+        tarmac_sart_regs__EGO_M01_HI__out_t EGO_M01_HI;
+        tarmac_sart_regs__EGO_M02_LO__out_t EGO_M02_LO;
+        tarmac_sart_regs__EGO_M02_HI__out_t EGO_M02_HI;
+        tarmac_sart_regs__EGO_M10_LO__out_t EGO_M10_LO;
+        tarmac_sart_regs__EGO_M10_HI__out_t EGO_M10_HI;
+        tarmac_sart_regs__EGO_M11_LO__out_t EGO_M11_LO;
+        tarmac_sart_regs__EGO_M11_HI__out_t EGO_M11_HI;
+        tarmac_sart_regs__EGO_M12_LO__out_t EGO_M12_LO;
+        tarmac_sart_regs__EGO_M12_HI__out_t EGO_M12_HI;
+        tarmac_sart_regs__EGO_M20_LO__out_t EGO_M20_LO;
+        tarmac_sart_regs__EGO_M20_HI__out_t EGO_M20_HI;
+        tarmac_sart_regs__EGO_M21_LO__out_t EGO_M21_LO;
+        tarmac_sart_regs__EGO_M21_HI__out_t EGO_M21_HI;
+        tarmac_sart_regs__EGO_M22_LO__out_t EGO_M22_LO;
+        tarmac_sart_regs__EGO_M22_HI__out_t EGO_M22_HI;
     } tarmac_sart_regs__out_t;
 endpackage

@@ -7,8 +7,18 @@
 //                                  │        │                      └─► fork ─► grey ─► tarmac_active_search
 //                                  │        │                   (s_req_axis requests, m_res_axis results) ◄─┘
 //                                  │        └─► fork ─┬─► m_axis (display, RGB888)
-//                                  │                  └─► tarmac_sobel ─► m_cnt_axis (contours)
+//                                  │                  └─► fork ─┬─► tarmac_sobel ─► m_cnt_axis (contours)
+//                                  │                            └─► gate (IPM.enable) ─► grey ─► tarmac_warp
+//                                  │                                (bird's-eye grid) ─► fork ─┬─► m_fb_axis
+//                                  │   s_prev_axis ─► tarmac_warp (ego motion) ─► tarmac_ipm_diff ◄─┘
+//                                  │                  ─► tarmac_morph (erode) ─► tarmac_morph (dilate) ─► m_obs_axis
 //                                  └─► tarmac_harris (+ BRIEF) ─► tarmac_sart_points ─► m_pts_axis
+//
+// Mono IPM (thesis eq. 4.1, §4.5.1) on the bird's-eye grid, as tarmac.sart.detect does it: the
+// current frame's grid (the grey level of the display warped by the BEV_* homography) goes out
+// on m_fb_axis to be written to the frame buffer; the previous frame's grid comes back from it
+// on s_prev_axis, is warped onto the current grid by the ego motion (EGO_*), normalised and
+// differenced against the current grid, thresholded, eroded and dilated: m_obs_axis.
 //
 // Every link is AXI4-Stream with backpressure; nothing in the top buffers a frame. Control is
 // the AXI4-Lite register block generated from tarmac_sart_regs.rdl (datasheet docs/cores/sart.md).
@@ -40,14 +50,19 @@ module tarmac_sart_top #(
   parameter int AS_PH       = 11,    // patch height
   parameter int AS_NREQ     = 16,    // requests per frame
   parameter int AS_CAP_AW   = 11,    // capture bytes per request: 2^AS_CAP_AW >= (nx+PW-1)*(ny+PH-1)
-  parameter int AS_POS_AW   = 10     // positions per request: nx*ny <= 2^AS_POS_AW
+  parameter int AS_POS_AW   = 10,    // positions per request: nx*ny <= 2^AS_POS_AW
+  // mono IPM on the bird's-eye grid
+  parameter int BEV_LINES   = 256,   // line cache of the bird's-eye warp (its vertical reach)
+  parameter int EGO_LINES   = 32,    // line cache of the ego-motion warp of the previous grid
+  parameter int MORPH_ERODE = 3,     // erosion square side (3, 5, 7)
+  parameter int MORPH_DILATE = 5     // dilation square side (3, 5, 7)
 ) (
   input  logic        clk,
   input  logic        rst,
   // AXI4-Lite control (tarmac_sart_regs.rdl)
   input  logic        s_axil_awvalid,
   output logic        s_axil_awready,
-  input  logic [5:0]  s_axil_awaddr,
+  input  logic [7:0]  s_axil_awaddr,
   input  logic [2:0]  s_axil_awprot,
   input  logic        s_axil_wvalid,
   output logic        s_axil_wready,
@@ -58,7 +73,7 @@ module tarmac_sart_top #(
   output logic [1:0]  s_axil_bresp,
   input  logic        s_axil_arvalid,
   output logic        s_axil_arready,
-  input  logic [5:0]  s_axil_araddr,
+  input  logic [7:0]  s_axil_araddr,
   input  logic [2:0]  s_axil_arprot,
   output logic        s_axil_rvalid,
   input  logic        s_axil_rready,
@@ -114,8 +129,28 @@ module tarmac_sart_top #(
   input  logic        m_pts_axis_tready,
   output logic        m_pts_axis_tuser,
   output logic        m_pts_axis_tlast,
+  // previous frame's bird's-eye grid (8-bit grey), read from the frame buffer: one frame per
+  // IPM-enabled frame (its start of frame waits until that frame has entered the top)
+  input  logic [7:0]  s_prev_axis_tdata,
+  input  logic        s_prev_axis_tvalid,
+  output logic        s_prev_axis_tready,
+  input  logic        s_prev_axis_tuser,
+  input  logic        s_prev_axis_tlast,
+  // current frame's bird's-eye grid (8-bit grey), to be written to the frame buffer
+  output logic [7:0]  m_fb_axis_tdata,
+  output logic        m_fb_axis_tvalid,
+  input  logic        m_fb_axis_tready,
+  output logic        m_fb_axis_tuser,
+  output logic        m_fb_axis_tlast,
+  // obstacle map on the grid, 0 / 255 (position (x, y): the cleaned mask at (x - r, y - r),
+  // r = (MORPH_ERODE + MORPH_DILATE) / 2 - 1, the two streaming windows' shift)
+  output logic [7:0]  m_obs_axis_tdata,
+  output logic        m_obs_axis_tvalid,
+  input  logic        m_obs_axis_tready,
+  output logic        m_obs_axis_tuser,
+  output logic        m_obs_axis_tlast,
   // status (also in the STATUS register)
-  output logic [18:0] status_err,    // sticky flags, bit map in the datasheet
+  output logic [28:0] status_err,    // sticky flags, bit map in the datasheet
   output logic        status_busy    // CLAHE LUT build in progress
 );
   localparam int WW = $clog2(MAX_W + 1);
@@ -178,6 +213,9 @@ module tarmac_sart_top #(
   localparam int QF_W = 2 + 9 + 4 + HW;     // fusion: mode, weight, k4, height
   localparam int QH_W = WW + HW + 32;       // harris: width, height, threshold
   localparam int QS_W = WW + HW + 8;        // sobel: width, height, threshold
+  localparam int QW_W = 6 * 48 + 3 * 40 + 8 + WW + HW;  // a warp: m00 .. m22, fill, width, height
+  localparam int QI_W = 8 + 10 + 9;         // ipm_diff: threshold, gain, offset
+  localparam int QM_W = WW + HW;            // morphology: width, height
 
   logic            ir_sof_hs;
   logic [4:0]      q_full;
@@ -189,6 +227,14 @@ module tarmac_sart_top #(
   logic [QH_W-1:0] qh_out;
   logic [QS_W-1:0] qs_out;
   logic            pop_r, pop_v, pop_f, pop_h, pop_s;
+  // the IPM chain's queues: gate (every frame), then only frames with IPM.enable
+  logic            ipm_en, ipm_push;
+  logic [5:0]      qi_full, qi_empty;
+  logic            qg_out;
+  logic [QW_W-1:0] qw_out, qe_out;
+  logic [QI_W-1:0] qi_out;
+  logic [QM_W-1:0] qm_out, qd_out;
+  logic            pop_g, pop_w, pop_e, pop_i, pop_m, pop_d;
 
   tarmac_sart_cfg_queue #(.W(QR_W), .DEPTH(CFG_DEPTH)) u_q_remap_ir (
     .clk (clk), .rst (rst), .push (ir_sof_hs),
@@ -216,6 +262,51 @@ module tarmac_sart_top #(
     .pop (pop_s), .dout (qs_out), .empty (q_empty[4]), .full (q_full[4])
   );
 
+  assign ipm_en   = hwif_out.IPM.enable.value;
+  assign ipm_push = ir_sof_hs && ipm_en;
+
+  // a warp's settings: its matrix from 18 registers (rows 0, 1 48-bit, row 2 40-bit, two's
+  // complement, HI:LO), its fill, the frame size
+  logic [QW_W-1:0] bev_set, ego_set;
+  assign bev_set = {
+      hwif_out.BEV_M00_HI.value.value, hwif_out.BEV_M00_LO.value.value, hwif_out.BEV_M01_HI.value.value, hwif_out.BEV_M01_LO.value.value, hwif_out.BEV_M02_HI.value.value, hwif_out.BEV_M02_LO.value.value,
+      hwif_out.BEV_M10_HI.value.value, hwif_out.BEV_M10_LO.value.value, hwif_out.BEV_M11_HI.value.value, hwif_out.BEV_M11_LO.value.value, hwif_out.BEV_M12_HI.value.value, hwif_out.BEV_M12_LO.value.value,
+      hwif_out.BEV_M20_HI.value.value, hwif_out.BEV_M20_LO.value.value, hwif_out.BEV_M21_HI.value.value, hwif_out.BEV_M21_LO.value.value, hwif_out.BEV_M22_HI.value.value, hwif_out.BEV_M22_LO.value.value,
+      hwif_out.IPM.fill_bev.value, reg_w, reg_h};
+  assign ego_set = {
+      hwif_out.EGO_M00_HI.value.value, hwif_out.EGO_M00_LO.value.value, hwif_out.EGO_M01_HI.value.value, hwif_out.EGO_M01_LO.value.value, hwif_out.EGO_M02_HI.value.value, hwif_out.EGO_M02_LO.value.value,
+      hwif_out.EGO_M10_HI.value.value, hwif_out.EGO_M10_LO.value.value, hwif_out.EGO_M11_HI.value.value, hwif_out.EGO_M11_LO.value.value, hwif_out.EGO_M12_HI.value.value, hwif_out.EGO_M12_LO.value.value,
+      hwif_out.EGO_M20_HI.value.value, hwif_out.EGO_M20_LO.value.value, hwif_out.EGO_M21_HI.value.value, hwif_out.EGO_M21_LO.value.value, hwif_out.EGO_M22_HI.value.value, hwif_out.EGO_M22_LO.value.value,
+      hwif_out.IPM.fill_ego.value, reg_w, reg_h};
+
+  tarmac_sart_cfg_queue #(.W(1), .DEPTH(CFG_DEPTH)) u_q_gate (
+    .clk (clk), .rst (rst), .push (ir_sof_hs), .din (ipm_en),
+    .pop (pop_g), .dout (qg_out), .empty (qi_empty[0]), .full (qi_full[0])
+  );
+  tarmac_sart_cfg_queue #(.W(QW_W), .DEPTH(CFG_DEPTH)) u_q_warp_bev (
+    .clk (clk), .rst (rst), .push (ipm_push),
+    .din (bev_set),
+    .pop (pop_w), .dout (qw_out), .empty (qi_empty[1]), .full (qi_full[1])
+  );
+  tarmac_sart_cfg_queue #(.W(QW_W), .DEPTH(CFG_DEPTH)) u_q_warp_ego (
+    .clk (clk), .rst (rst), .push (ipm_push),
+    .din (ego_set),
+    .pop (pop_e), .dout (qe_out), .empty (qi_empty[2]), .full (qi_full[2])
+  );
+  tarmac_sart_cfg_queue #(.W(QI_W), .DEPTH(CFG_DEPTH)) u_q_ipm (
+    .clk (clk), .rst (rst), .push (ipm_push),
+    .din ({hwif_out.IPM.thresh.value, hwif_out.IPM_NORM.gain.value, hwif_out.IPM_NORM.offset.value}),
+    .pop (pop_i), .dout (qi_out), .empty (qi_empty[3]), .full (qi_full[3])
+  );
+  tarmac_sart_cfg_queue #(.W(QM_W), .DEPTH(CFG_DEPTH)) u_q_erode (
+    .clk (clk), .rst (rst), .push (ipm_push), .din ({reg_w, reg_h}),
+    .pop (pop_m), .dout (qm_out), .empty (qi_empty[4]), .full (qi_full[4])
+  );
+  tarmac_sart_cfg_queue #(.W(QM_W), .DEPTH(CFG_DEPTH)) u_q_dilate (
+    .clk (clk), .rst (rst), .push (ipm_push), .din ({reg_w, reg_h}),
+    .pop (pop_d), .dout (qd_out), .empty (qi_empty[5]), .full (qi_full[5])
+  );
+
   // ------------------------------------------------------------------ IR chain: CLAHE
   logic clahe_busy, clahe_lut_valid, ir_hold;
   logic clahe_in_valid, clahe_in_ready;
@@ -223,7 +314,7 @@ module tarmac_sart_top #(
   logic [7:0] ce_tdata;
   logic       ce_tvalid, ce_tready, ce_tuser, ce_tlast;
 
-  assign ir_hold          = s_ir_axis_tuser && (clahe_busy || (|q_full));
+  assign ir_hold          = s_ir_axis_tuser && (clahe_busy || (|q_full) || (|qi_full));
   assign clahe_in_valid   = s_ir_axis_tvalid && !ir_hold;
   assign s_ir_axis_tready = clahe_in_ready && !ir_hold;
   assign ir_sof_hs        = s_ir_axis_tvalid && s_ir_axis_tready && s_ir_axis_tuser;
@@ -462,8 +553,8 @@ module tarmac_sart_top #(
     .status_err        (fusion_err)
   );
 
-  logic [25:0] so_word;
-  logic        so_tvalid, so_tready;
+  logic [25:0] so_word, dx_word, gx_word;
+  logic        so_tvalid, so_tready, dx_tvalid, dx_tready, gx_tvalid, gx_tready;
   logic [31:0] so_out;
   logic        sobel_err;
 
@@ -476,9 +567,24 @@ module tarmac_sart_top #(
     .m0_axis_tdata  ({m_axis_tuser, m_axis_tlast, m_axis_tdata}),
     .m0_axis_tvalid (m_axis_tvalid),
     .m0_axis_tready (m_axis_tready),
-    .m1_axis_tdata  (so_word),
-    .m1_axis_tvalid (so_tvalid),
-    .m1_axis_tready (so_tready)
+    .m1_axis_tdata  (dx_word),
+    .m1_axis_tvalid (dx_tvalid),
+    .m1_axis_tready (dx_tready)
+  );
+
+  // the display once more: Sobel, and the bird's-eye branch
+  tarmac_sart_fork #(.W(26)) u_fork_cnt (
+    .clk            (clk),
+    .rst            (rst),
+    .s_axis_tdata   (dx_word),
+    .s_axis_tvalid  (dx_tvalid),
+    .s_axis_tready  (dx_tready),
+    .m0_axis_tdata  (so_word),
+    .m0_axis_tvalid (so_tvalid),
+    .m0_axis_tready (so_tready),
+    .m1_axis_tdata  (gx_word),
+    .m1_axis_tvalid (gx_tvalid),
+    .m1_axis_tready (gx_tready)
   );
 
   assign pop_s = so_tvalid && so_tready && so_word[25];
@@ -507,6 +613,231 @@ module tarmac_sart_top #(
   );
   // the contour byte only: the centre's RGB beside it is the display stream's, one line back
   assign m_cnt_axis_tdata = so_out[31:24];
+
+  // ------------------------------------------------------------------ bird's-eye grid + mono IPM
+  // The gate takes the frame's IPM.enable from its queue at the branch's start of frame: an
+  // enabled frame goes on to the bird's-eye warp, a disabled one is consumed here (and no
+  // settings of it are in the IPM queues, nor does it take a previous frame).
+  logic g_sof, g_en, g_en_q, gw_tvalid, gw_tready;
+  logic [15:0] gw_ysum;
+
+  assign g_sof     = gx_word[25];
+  assign g_en      = g_sof ? qg_out : g_en_q;
+  assign gw_tvalid = gx_tvalid && g_en;
+  assign gx_tready = g_en ? gw_tready : 1'b1;
+  assign pop_g     = gx_tvalid && gx_tready && g_sof;
+
+  always_ff @(posedge clk) begin
+    if (rst)        g_en_q <= 1'b0;
+    else if (pop_g) g_en_q <= qg_out;
+  end
+
+  // grey level of the display, (29 B + 150 G + 77 R + 128) >> 8 (tarmac.sart.detect.grey)
+  assign gw_ysum = 16'(gx_word[7:0]) * 16'd77 + 16'(gx_word[15:8]) * 16'd150
+                 + 16'(gx_word[23:16]) * 16'd29 + 16'd128;
+
+  // the warps' settings entries: m00 .. m22, fill, width, height (bev_set's layout)
+  localparam int QO_M = QW_W - 1;
+  localparam int QO_F = WW + HW;        // fill at [QO_F +: 8]
+
+  logic [7:0] bv_tdata;
+  logic       bv_tvalid, bv_tready, bv_tuser, bv_tlast;
+  logic [3:0] warp_bev_err;
+
+  assign pop_w = gw_tvalid && gw_tready && g_sof;
+
+  tarmac_warp #(
+    .DATA_W  (8),
+    .MAX_W   (MAX_W),
+    .MAX_H   (MAX_H),
+    .N_LINES (BEV_LINES)
+  ) u_warp_bev (
+    .clk            (clk),
+    .rst            (rst),
+    .cfg_width      (qw_out[HW +: WW]),
+    .cfg_height     (qw_out[HW-1:0]),
+    .cfg_src_width  (qw_out[HW +: WW]),
+    .cfg_src_height (qw_out[HW-1:0]),
+    .cfg_fill       (qw_out[QO_F +: 8]),
+    .cfg_m00        (qw_out[QO_M -: 48]),
+    .cfg_m01        (qw_out[QO_M - 48 -: 48]),
+    .cfg_m02        (qw_out[QO_M - 96 -: 48]),
+    .cfg_m10        (qw_out[QO_M - 144 -: 48]),
+    .cfg_m11        (qw_out[QO_M - 192 -: 48]),
+    .cfg_m12        (qw_out[QO_M - 240 -: 48]),
+    .cfg_m20        (qw_out[QO_M - 288 -: 40]),
+    .cfg_m21        (qw_out[QO_M - 328 -: 40]),
+    .cfg_m22        (qw_out[QO_M - 368 -: 40]),
+    .s_axis_tdata   (gw_ysum[15:8]),
+    .s_axis_tvalid  (gw_tvalid),
+    .s_axis_tready  (gw_tready),
+    .s_axis_tuser   (gx_word[25]),
+    .s_axis_tlast   (gx_word[24]),
+    .m_axis_tdata   (bv_tdata),
+    .m_axis_tvalid  (bv_tvalid),
+    .m_axis_tready  (bv_tready),
+    .m_axis_tuser   (bv_tuser),
+    .m_axis_tlast   (bv_tlast),
+    .err_clear      (err_clear),
+    .status_err     (warp_bev_err)
+  );
+
+  // the current grid: to the frame buffer, and IPM's a
+  logic [9:0] ia_word;
+  logic       ia_tvalid, ia_tready;
+
+  tarmac_sart_fork #(.W(10)) u_fork_bev (
+    .clk            (clk),
+    .rst            (rst),
+    .s_axis_tdata   ({bv_tuser, bv_tlast, bv_tdata}),
+    .s_axis_tvalid  (bv_tvalid),
+    .s_axis_tready  (bv_tready),
+    .m0_axis_tdata  ({m_fb_axis_tuser, m_fb_axis_tlast, m_fb_axis_tdata}),
+    .m0_axis_tvalid (m_fb_axis_tvalid),
+    .m0_axis_tready (m_fb_axis_tready),
+    .m1_axis_tdata  (ia_word),
+    .m1_axis_tvalid (ia_tvalid),
+    .m1_axis_tready (ia_tready)
+  );
+
+  // the previous grid, warped by the ego motion onto the current one; its start of frame
+  // waits until its frame has entered (its settings are queued)
+  logic       prev_hold, prev_in_ready;
+  logic [7:0] eg_tdata;
+  logic       eg_tvalid, eg_tready, eg_tuser, eg_tlast;
+  logic [3:0] warp_ego_err;
+
+  assign prev_hold          = s_prev_axis_tuser && qi_empty[2];
+  assign s_prev_axis_tready = prev_in_ready && !prev_hold;
+  assign pop_e              = s_prev_axis_tvalid && s_prev_axis_tready && s_prev_axis_tuser;
+
+  tarmac_warp #(
+    .DATA_W  (8),
+    .MAX_W   (MAX_W),
+    .MAX_H   (MAX_H),
+    .N_LINES (EGO_LINES)
+  ) u_warp_ego (
+    .clk            (clk),
+    .rst            (rst),
+    .cfg_width      (qe_out[HW +: WW]),
+    .cfg_height     (qe_out[HW-1:0]),
+    .cfg_src_width  (qe_out[HW +: WW]),
+    .cfg_src_height (qe_out[HW-1:0]),
+    .cfg_fill       (qe_out[QO_F +: 8]),
+    .cfg_m00        (qe_out[QO_M -: 48]),
+    .cfg_m01        (qe_out[QO_M - 48 -: 48]),
+    .cfg_m02        (qe_out[QO_M - 96 -: 48]),
+    .cfg_m10        (qe_out[QO_M - 144 -: 48]),
+    .cfg_m11        (qe_out[QO_M - 192 -: 48]),
+    .cfg_m12        (qe_out[QO_M - 240 -: 48]),
+    .cfg_m20        (qe_out[QO_M - 288 -: 40]),
+    .cfg_m21        (qe_out[QO_M - 328 -: 40]),
+    .cfg_m22        (qe_out[QO_M - 368 -: 40]),
+    .s_axis_tdata   (s_prev_axis_tdata),
+    .s_axis_tvalid  (s_prev_axis_tvalid && !prev_hold),
+    .s_axis_tready  (prev_in_ready),
+    .s_axis_tuser   (s_prev_axis_tuser),
+    .s_axis_tlast   (s_prev_axis_tlast),
+    .m_axis_tdata   (eg_tdata),
+    .m_axis_tvalid  (eg_tvalid),
+    .m_axis_tready  (eg_tready),
+    .m_axis_tuser   (eg_tuser),
+    .m_axis_tlast   (eg_tlast),
+    .err_clear      (err_clear),
+    .status_err     (warp_ego_err)
+  );
+
+  // |a - normalise(b)| >= thresh -> 0 / 255
+  logic [7:0] id_tdata;
+  logic       id_tvalid, id_tready, id_tuser, id_tlast;
+  logic       ipm_err;
+
+  assign pop_i = ia_tvalid && ia_tready && ia_word[9];
+
+  tarmac_ipm_diff u_ipm (
+    .clk             (clk),
+    .rst             (rst),
+    .s_a_axis_tdata  (ia_word[7:0]),
+    .s_a_axis_tvalid (ia_tvalid),
+    .s_a_axis_tready (ia_tready),
+    .s_a_axis_tuser  (ia_word[9]),
+    .s_a_axis_tlast  (ia_word[8]),
+    .s_b_axis_tdata  (eg_tdata),
+    .s_b_axis_tvalid (eg_tvalid),
+    .s_b_axis_tready (eg_tready),
+    .s_b_axis_tuser  (eg_tuser),
+    .s_b_axis_tlast  (eg_tlast),
+    .m_axis_tdata    (id_tdata),
+    .m_axis_tvalid   (id_tvalid),
+    .m_axis_tready   (id_tready),
+    .m_axis_tuser    (id_tuser),
+    .m_axis_tlast    (id_tlast),
+    .cfg_thresh      (qi_out[26:19]),
+    .cfg_gain        (qi_out[18:9]),
+    .cfg_offset      (qi_out[8:0]),
+    .cfg_lo          (8'd0),
+    .cfg_hi          (8'd255),
+    .err_clear       (err_clear),
+    .err_sync        (ipm_err)
+  );
+
+  // clean-up: erosion, then dilation (streaming windows, no flush: the map is shifted)
+  logic [7:0] er_tdata;
+  logic       er_tvalid, er_tready, er_tuser, er_tlast;
+  logic       erode_err, dilate_err;
+
+  assign pop_m = id_tvalid && id_tready && id_tuser;
+  assign pop_d = er_tvalid && er_tready && er_tuser;
+
+  tarmac_morph #(
+    .DATA_W (8),
+    .MAX_W  (MAX_W),
+    .MAX_H  (MAX_H),
+    .SIZE   (MORPH_ERODE)
+  ) u_erode (
+    .clk           (clk),
+    .rst           (rst),
+    .cfg_width     (qm_out[HW +: WW]),
+    .cfg_height    (qm_out[HW-1:0]),
+    .cfg_dilate    (1'b0),
+    .s_axis_tdata  (id_tdata),
+    .s_axis_tvalid (id_tvalid),
+    .s_axis_tready (id_tready),
+    .s_axis_tuser  (id_tuser),
+    .s_axis_tlast  (id_tlast),
+    .m_axis_tdata  (er_tdata),
+    .m_axis_tvalid (er_tvalid),
+    .m_axis_tready (er_tready),
+    .m_axis_tuser  (er_tuser),
+    .m_axis_tlast  (er_tlast),
+    .err_clear     (err_clear),
+    .err_frame     (erode_err)
+  );
+
+  tarmac_morph #(
+    .DATA_W (8),
+    .MAX_W  (MAX_W),
+    .MAX_H  (MAX_H),
+    .SIZE   (MORPH_DILATE)
+  ) u_dilate (
+    .clk           (clk),
+    .rst           (rst),
+    .cfg_width     (qd_out[HW +: WW]),
+    .cfg_height    (qd_out[HW-1:0]),
+    .cfg_dilate    (1'b1),
+    .s_axis_tdata  (er_tdata),
+    .s_axis_tvalid (er_tvalid),
+    .s_axis_tready (er_tready),
+    .s_axis_tuser  (er_tuser),
+    .s_axis_tlast  (er_tlast),
+    .m_axis_tdata  (m_obs_axis_tdata),
+    .m_axis_tvalid (m_obs_axis_tvalid),
+    .m_axis_tready (m_obs_axis_tready),
+    .m_axis_tuser  (m_obs_axis_tuser),
+    .m_axis_tlast  (m_obs_axis_tlast),
+    .err_clear     (err_clear),
+    .err_frame     (dilate_err)
+  );
 
   // ------------------------------------------------------------------ Harris -> points
   logic           h_rd_en;
@@ -596,7 +927,7 @@ module tarmac_sart_top #(
     end
   end
 
-  assign status_err  = {as_err, sobel_err, vis_cut, pts_err, harris_err, fusion_err, remap_vis_err, remap_ir_err, clahe_err};
+  assign status_err  = {erode_err || dilate_err, ipm_err, warp_ego_err, warp_bev_err, as_err, sobel_err, vis_cut, pts_err, harris_err, fusion_err, remap_vis_err, remap_ir_err, clahe_err};
   assign status_busy = clahe_busy;
 
   always_comb begin
@@ -605,6 +936,10 @@ module tarmac_sart_top #(
     hwif_in.STATUS.sobel_err.next  = status_err[17];
     hwif_in.STATUS.search_err.next = status_err[18];
     hwif_in.STATUS.search_busy.next = as_busy;
+    hwif_in.STATUS.bev_err.next    = status_err[22:19];
+    hwif_in.STATUS.ego_err.next    = status_err[26:23];
+    hwif_in.STATUS.ipm_err.next    = status_err[27];
+    hwif_in.STATUS.morph_err.next  = status_err[28];
     hwif_in.STATUS.clahe_busy.next = clahe_busy;
     hwif_in.STATUS.lut_valid.next  = clahe_lut_valid;
     hwif_in.FRAMES.frames_in.next  = frames_in_q;
@@ -614,5 +949,5 @@ module tarmac_sart_top #(
   end
 
   // The response stream and the bank's frame tag are not used by the top (see u_harris).
-  wire unused_ok = &{1'b0, h_resp, h_resp_valid, h_resp_user, h_resp_last, h_rd_frame, q_empty[0], q_empty[4:2], so_out[23:0], av_ysum[7:0]};
+  wire unused_ok = &{1'b0, h_resp, h_resp_valid, h_resp_user, h_resp_last, h_rd_frame, q_empty[0], q_empty[4:2], so_out[23:0], av_ysum[7:0], gw_ysum[7:0], qi_empty[1:0], qi_empty[5:3]};
 endmodule

@@ -24,7 +24,7 @@ from tarmac.sim.axis import HOLD_CYCLES
 from tarmac.sim.check import assert_stream
 from tarmac.models import active_search as am
 from tarmac.sart.detect import grey
-from tarmac.sim.sart_rtl import CNT, OUT, PTS, RES, queue_frames, sart_tb
+from tarmac.sim.sart_rtl import CNT, FB, OBS, OUT, PREV, PTS, RES, queue_frames, sart_tb
 from tarmac.sim.tb_axil import run_ops
 
 SETTINGS = [SartSettings(mode="max"),
@@ -52,6 +52,32 @@ def scene():
         irs.append(pad_to(im["ir"], reg.out_size))
         viss.append(pad_to(cv2.cvtColor(im["vis"], cv2.COLOR_BGR2RGB), reg.out_size))
     return irs, viss, reg.ir_table, reg.vis_table
+
+
+def _warp_regs(H, w: int, h: int) -> tuple:
+    from tarmac.models.warp import quantize
+
+    return tuple(quantize(np.asarray(H, np.float64), (w, h), (w, h)).registers())
+
+
+def _ipm_sets(sets, w: int, h: int, seed: int = 0, **kw):
+    """The settings with IPM on: a keystone bird's-eye homography within the small build's
+    16-line caches, and per frame a small ego motion (rotation about the grid's centre and
+    a shift of 1 .. 2 px), threshold, normalisation and fills varying."""
+    import dataclasses
+
+    rng = np.random.default_rng(seed)
+    bev = _warp_regs([[1.0, 0.06, -1.5], [0.01, 0.93, 1.0], [0.0, 6e-4, 1.0]], w, h)
+    out = []
+    for k, s in enumerate(sets):
+        a = np.deg2rad(rng.uniform(-1.5, 1.5))
+        tx, ty = rng.uniform(-2, 2), rng.uniform(1, 2)
+        c, sn, cx, cy = np.cos(a), np.sin(a), w / 2, h / 2
+        ego = _warp_regs([[c, -sn, cx - c * cx + sn * cy + tx], [sn, c, cy - sn * cx - c * cy + ty], [0, 0, 1]], w, h)
+        out.append(dataclasses.replace(s, ipm=True, bev=bev, ego=ego, ipm_thresh=[12, 30, 0, 20][k % 4],
+                                       ipm_gain=[256, 240, 300, 256][k % 4], ipm_offset=[0, 5, -7, 0][k % 4],
+                                       fill_bev=[0, 9][k % 2], fill_ego=[0, 9][k % 2], **kw))
+    return out
 
 
 def _small_frames(n: int, seed: int = 0, h: int = 48):
@@ -100,8 +126,13 @@ def _check(res, frames, flags: int = 0):
     assert_stream(res, [f.contour for f in frames], port=CNT)
     if any(len(f.results) for f in frames):
         assert_stream(res, [f.results for f in frames], port=RES)
+    if any(f.obs is not None for f in frames):
+        assert_stream(res, [f.bev for f in frames if f.bev is not None], port=FB)
+        assert_stream(res, [f.obs for f in frames if f.obs is not None], port=OBS)
     n = len(frames)
-    assert res.final["status_err"] == flags, f"status_err {res.final['status_err']:#06x}"
+    for f in frames:
+        flags |= f.status
+    assert res.final["status_err"] == flags, f"status_err {res.final['status_err']:#06x}, expected {flags:#06x}"
     fr = regs.decode("FRAMES", res.final[regs.axil_name("FRAMES")])
     assert (fr["frames_in"], fr["frames_out"]) == (n, n)
     pts = regs.decode("POINTS", res.final[regs.axil_name("POINTS")])
@@ -132,21 +163,34 @@ def test_scene_matches_model(scene, stalls):
     assert sum(1 for q in decode_points(frames[0].points, brief) if q["descriptor"]) >= 10
 
 
-@pytest.mark.parametrize("held", [OUT, PTS, CNT, RES])
+#: Clocks before each IPM frame for its register writes (up to 47 of them: 36 warp coefficients).
+IPM_LEAD = 320
+
+
+@pytest.mark.parametrize("held", [OUT, PTS, CNT, RES, FB, OBS])
 def test_long_hold(held):
-    """One output blocked for 50 000 clocks at a time (HOLD_CYCLES), the other streams random:
-    the chain backs up and resumes, nothing lost or reordered (two point packets fit the FIFO)."""
+    """One output blocked for 50 000 clocks at a time (HOLD_CYCLES), the other streams random
+    (the previous-grid input too): the chain backs up and resumes, nothing lost or reordered
+    (two point packets fit the FIFO). Both frames with the bird's-eye grid and mono IPM: the
+    grid (m_fb_axis) and obstacle map (m_obs_axis) equal the model's; the second frame's
+    previous grid is the first's, as the frame buffer gives it back."""
     irs, viss, t = _small_frames(2, seed=7)
-    tb = sart_tb("small")
+    tb = sart_tb("small", lead=IPM_LEAD)
     model = SartModel(t, t, {k: int(v) for k, v in tb.parameters.items()})
-    frames = queue_frames(tb, model, irs, viss, SETTINGS[:2], _requests(np.random.default_rng(7), viss, t, SETTINGS[:2], tb))
-    stalls = {p: "random" for p in ("s_ir_axis", "s_vis_axis", "s_ir_coef", "s_vis_coef", "s_req_axis",
-                                    OUT, PTS, CNT, RES)}
+    sets = _ipm_sets(SETTINGS[:2], 64, 48, seed=7)
+    rng = np.random.default_rng(70)
+    prevs = [rng.integers(0, 256, (48, 64), dtype=np.uint8), None]
+    frames = queue_frames(tb, model, irs, viss, sets, _requests(np.random.default_rng(7), viss, t, sets, tb), prevs)
+    stalls = {p: "random" for p in ("s_ir_axis", "s_vis_axis", "s_ir_coef", "s_vis_coef", "s_req_axis", PREV,
+                                    OUT, PTS, CNT, RES, FB, OBS)}
     stalls[held] = "hold"
-    res = tb.run(stalls, seed=2, timeout_cycles=600_000)
+    res = tb.run(stalls, seed=2, timeout_cycles=900_000)
     assert_stream(res, [f.display for f in frames], port=OUT)
     _check(res, frames)
     assert res.n_cycles > HOLD_CYCLES
+    # the map is neither empty nor full, and the previous grid reached frame 1 from frame 0
+    assert all(0 < np.count_nonzero(f.obs) < f.obs.size for f in frames)
+    assert np.array_equal(frames[1].prev, frames[0].bev)
 
 
 #: Four short frames (64x4: two fit the remap buffers) with different fusion modes and Harris
@@ -228,7 +272,7 @@ def test_registers():
                                        for f, v in fs.items()}
     idv, ctrl, status, frames = data[-6], data[-4], data[-2], data[-1]
     assert idv == regs.reset_value("ID"), "ID is read-only"
-    assert regs.decode("ID", idv) == {"version": 1, "magic": 0x534152}
+    assert regs.decode("ID", idv) == {"version": 2, "magic": 0x534152}
     assert ctrl == 0, "err_clear is a one-clock pulse, it reads back 0"
     st = regs.decode("STATUS", status)
     assert st["err"] == 0 and st["clahe_busy"] == 0, st

@@ -21,7 +21,17 @@ Per frame (thesis §5.10, Fig. 5.37):
   ``R & 0xFFFFFFFF | x << 32 | y << 47 | valid << 62``, each followed by ``BRIEF / 64``
   words of the point's BRIEF descriptor (``tarmac.models.brief.describe`` on the remapped IR
   frame; bit i = pair i, word k holds bits 64k ... 64k + 63; all 0 where the point is too
-  near the border to have one).
+  near the border to have one);
+* bird's-eye grid and mono IPM (thesis eq. 4.1, §4.5.1), for a frame with ``SartSettings.ipm``:
+  the grid ``bev`` (``m_fb_axis``) is ``tarmac.models.warp.warp_model`` of the display's grey
+  level (``tarmac.sart.detect.grey``) with the BEV coefficients, ``BEV_LINES`` and the BEV
+  fill, output = source = the frame size; the previous grid streamed in (``s_prev_axis``) is
+  warped the same way with the EGO coefficients and ``EGO_LINES``; then
+  ``tarmac.models.ipm_diff.ipm_diff_model`` (current grid a, warped previous b, threshold,
+  gain, offset, 0 / 255) and ``tarmac.models.morph.morph_stream_model`` erosion
+  (``MORPH_ERODE``) then dilation (``MORPH_DILATE``), as the streaming cores emit them
+  (``m_obs_axis``). A warp's reach flag (a source row beyond its cache) is its
+  ``status_err`` bit 3 (top bits 22 and 26): :attr:`SartFrame.status`.
 
 Settings are one :class:`SartSettings` per frame, the values the registers hold when the
 frame's IR start of frame is accepted. The top holds that SOF while CLAHE builds its LUTs,
@@ -47,7 +57,12 @@ from tarmac.models.sobel import stream_words
 #: Parameters of the top (``rtl/sart/tarmac_sart.core``), full size.
 PARAMS = {"MAX_W": 1024, "MAX_H": 768, "CLAHE_TILE": 256, "N_LINES": 256, "HARRIS_TILE": 7,
           "BRIEF": 256, "PTS_DEPTH": 512, "CFG_DEPTH": 4, "AS_PW": 11, "AS_PH": 11, "AS_NREQ": 16,
-          "AS_CAP_AW": 11, "AS_POS_AW": 10}
+          "AS_CAP_AW": 11, "AS_POS_AW": 10, "BEV_LINES": 256, "EGO_LINES": 32, "MORPH_ERODE": 3,
+          "MORPH_DILATE": 5}
+#: The warps' register words of the identity (m00 = m11 = 2^28, m22 = 2^36: their reset).
+WARP_IDENTITY = (1 << 28, 0, 0, 0, 1 << 28, 0, 0, 0, 1 << 36)
+#: status_err bits of the two warps' reach flags (bit 3 of each warp's flags).
+BEV_REACH_BIT, EGO_REACH_BIT = 19 + 3, 23 + 3
 
 
 @dataclass(frozen=True)
@@ -64,6 +79,14 @@ class SartSettings:
     k4: int = 8
     threshold: int = hm.INT32_MIN
     sobel: int = 96            # Sobel contour threshold (0: magnitude)
+    ipm: bool = False          # IPM.enable: bird's-eye grid, mono IPM, morphology
+    ipm_thresh: int = 16
+    ipm_gain: int = 256        # 1/256
+    ipm_offset: int = 0
+    fill_bev: int = 0
+    fill_ego: int = 0
+    bev: tuple = WARP_IDENTITY  # the bird's-eye warp's nine coefficients (WarpCoefficients.registers())
+    ego: tuple = WARP_IDENTITY  # the ego-motion warp's
 
     def registers(self, width: int, height: int) -> dict[str, int]:
         """The register words (``{"axil@0x08": word}``) for a frame of this size."""
@@ -72,7 +95,21 @@ class SartSettings:
         return frame_settings(width, height, clip=self.clip, smooth=self.smooth,
                               flat_bins=self.flat_bins, fill_ir=self.fill_ir,
                               fill_vis=self.fill_vis, mode=self.mode, weight=self.weight,
-                              k4=self.k4, threshold=self.threshold, sobel=self.sobel)
+                              k4=self.k4, threshold=self.threshold, sobel=self.sobel,
+                              ipm=self.ipm, ipm_thresh=self.ipm_thresh, ipm_gain=self.ipm_gain,
+                              ipm_offset=self.ipm_offset, fill_bev=self.fill_bev,
+                              fill_ego=self.fill_ego, bev=self.bev, ego=self.ego)
+
+    def coefficients(self, which: str, size):
+        """The ``"bev"`` or ``"ego"`` warp's :class:`~tarmac.models.warp.WarpCoefficients` for a
+        ``(W, H)`` frame (source = output = the frame)."""
+        from tarmac.models.warp import WarpCoefficients  # noqa: PLC0415
+
+        r = [int(v) for v in getattr(self, which)]
+        if len(r) != 9:
+            raise TarmacError(f"{which}: nine coefficients, got {len(r)}")
+        size = (int(size[0]), int(size[1]))
+        return WarpCoefficients(np.array(r[:6], np.int64).reshape(2, 3), np.array(r[6:], np.int64), size, size)
 
 
 def header_word(tiles_x: int, tiles_y: int, frame: int) -> int:
@@ -125,6 +162,11 @@ class SartFrame:
     vis_reg: np.ndarray   # remapped visible
     contour: np.ndarray   # H×W uint8 contour stream (m_cnt_axis)
     results: np.ndarray   # n×3 int64 beats (data, 0, tlast) of the search results (m_res_axis)
+    bev: np.ndarray | None = None    # H×W uint8 bird's-eye grid (m_fb_axis), IPM frames only
+    prev: np.ndarray | None = None   # the previous grid the frame was given (s_prev_axis)
+    diff: np.ndarray | None = None   # ipm_diff's mask, before the morphology
+    obs: np.ndarray | None = None    # H×W uint8 obstacle map (m_obs_axis)
+    status: int = 0                  # the status_err bits the frame raises (the warps' reach flags)
 
 
 @dataclass
@@ -138,6 +180,7 @@ class SartModel:
     _clahe: ClaheModel | None = field(default=None, repr=False)
     _stats: object = field(default=None, repr=False)
     _published: int = 0
+    _prev_bev: np.ndarray | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         p = {**PARAMS, **self.params}
@@ -151,9 +194,13 @@ class SartModel:
                               f"{self.vis_table.shape} differ: both cameras share one frame size")
 
     def frame(self, ir16: np.ndarray, vis_rgb: np.ndarray, s: SartSettings = SartSettings(),
-              requests=None) -> SartFrame:
+              requests=None, prev: np.ndarray | None = None) -> SartFrame:
         """One frame pair through the model (IR uint16 H×W, visible uint8 H×W×3 RGB), with the
-        active search request set (``tarmac.models.active_search.Request`` list) of the frame."""
+        active search request set (``tarmac.models.active_search.Request`` list) of the frame.
+
+        ``prev``: the previous grid streamed on ``s_prev_axis`` for an IPM frame (H×W uint8);
+        default the grid of the model's last IPM frame (what the frame buffer holds), zeros
+        for the first."""
         p = self.params
         ir16 = np.asarray(ir16)
         vis = np.asarray(vis_rgb)
@@ -187,7 +234,34 @@ class SartModel:
         beats[:, 0] = [v - (1 << 64) if v >= 1 << 63 else v for v in words]  # the same 64 bits
         beats[0, 1] = 1
         beats[-1, 2] = 1
-        return SartFrame(display, beats, ir8, ir_reg, vis_reg, contour, results)
+        out = SartFrame(display, beats, ir8, ir_reg, vis_reg, contour, results)
+        if s.ipm:
+            self.ipm(out, display, s, prev)
+        return out
+
+    def ipm(self, out: SartFrame, display: np.ndarray, s: SartSettings, prev=None) -> None:
+        """The bird's-eye grid and the mono IPM chain of one frame, into ``out``."""
+        from tarmac.models.ipm_diff import ipm_diff_model  # noqa: PLC0415
+        from tarmac.models.morph import morph_stream_model  # noqa: PLC0415
+        from tarmac.models.warp import warp_model  # noqa: PLC0415
+        from tarmac.sart.detect import grey  # noqa: PLC0415
+
+        p = self.params
+        h, w = display.shape[:2]
+        if prev is None:
+            prev = self._prev_bev if self._prev_bev is not None else np.zeros((h, w), np.uint8)
+        prev = np.asarray(prev)
+        if prev.dtype != np.uint8 or prev.shape != (h, w):
+            raise TarmacError(f"previous grid must be {h}x{w} uint8, got {prev.dtype} {prev.shape}")
+        bev, fb = warp_model(grey(display), s.coefficients("bev", (w, h)), n_lines=p["BEV_LINES"],
+                             fill=s.fill_bev, return_flags=True)
+        eg, fe = warp_model(prev, s.coefficients("ego", (w, h)), n_lines=p["EGO_LINES"],
+                            fill=s.fill_ego, return_flags=True)
+        d = ipm_diff_model(bev, eg, s.ipm_thresh, s.ipm_gain, s.ipm_offset)
+        obs = morph_stream_model(morph_stream_model(d, p["MORPH_ERODE"], "erode"), p["MORPH_DILATE"], "dilate")
+        out.bev, out.prev, out.diff, out.obs = bev, prev, d, obs
+        out.status |= (int(fb["reach_error"]) << BEV_REACH_BIT) | (int(fe["reach_error"]) << EGO_REACH_BIT)
+        self._prev_bev = bev
 
     def search(self, vis_reg: np.ndarray, requests) -> np.ndarray:
         """The result beats of one request set on a remapped visible frame."""

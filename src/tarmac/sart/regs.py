@@ -81,8 +81,14 @@ def axil_name(name: str) -> str:
 
 def frame_settings(width: int, height: int, *, clip: int = 8320, smooth: int = 0, flat_bins: int = 4,
                    fill_ir: int = 0, fill_vis: int = 0, mode: str = "max", weight: int = 128,
-                   k4: int = 8, threshold: int = -(1 << 31), sobel: int = 96) -> dict[str, int]:
-    """Every per-frame register of one frame, as ``{"axil@0x08": word, ...}`` for VideoTB."""
+                   k4: int = 8, threshold: int = -(1 << 31), sobel: int = 96, ipm: bool = False,
+                   ipm_thresh: int = 16, ipm_gain: int = 256, ipm_offset: int = 0, fill_bev: int = 0,
+                   fill_ego: int = 0, bev=None, ego=None) -> dict[str, int]:
+    """Every per-frame register of one frame, as ``{"axil@0x08": word, ...}`` for VideoTB.
+
+    With ``ipm`` also the normalisation and the two warps' coefficients (``bev``, ``ego``:
+    nine ints each, ``tarmac.models.warp.WarpCoefficients.registers()``; None: the reset's
+    identity); without, only ``IPM`` (its enable 0)."""
     if mode not in MODES:
         raise TarmacError(f"fusion mode {mode!r} not in {sorted(MODES)}")
     words = {
@@ -93,8 +99,36 @@ def frame_settings(width: int, height: int, *, clip: int = 8320, smooth: int = 0
         "FUSION": encode("FUSION", mode=MODES[mode], weight=weight, k4=k4),
         "HARRIS": encode("HARRIS", threshold=threshold),
         "SOBEL": encode("SOBEL", threshold=sobel),
+        "IPM": encode("IPM", enable=int(bool(ipm)), thresh=ipm_thresh, fill_bev=fill_bev, fill_ego=fill_ego),
     }
+    if ipm:
+        words["IPM_NORM"] = encode("IPM_NORM", gain=ipm_gain, offset=int(ipm_offset) & 0x1FF)
+        for pre, m in (("BEV", bev), ("EGO", ego)):
+            words.update(warp_words(pre, m))
     return {axil_name(k): v for k, v in words.items()}
+
+
+#: The warps' coefficient names, in WarpCoefficients.registers() order.
+WARP_COEFS = ("M00", "M01", "M02", "M10", "M11", "M12", "M20", "M21", "M22")
+
+
+def warp_words(prefix: str, coefs=None) -> dict[str, int]:
+    """The 18 register words (``{"BEV_M00_LO": word, ...}``) of a warp's nine coefficients
+    (rows 0, 1: signed 48 bits; row 2: signed 40 bits; None: the identity)."""
+    from tarmac.models.sart import WARP_IDENTITY  # noqa: PLC0415
+
+    vals = [int(v) for v in (WARP_IDENTITY if coefs is None else coefs)]
+    if len(vals) != 9:
+        raise TarmacError(f"{prefix}: nine coefficients, got {len(vals)}")
+    out = {}
+    for n, v in zip(WARP_COEFS, vals):
+        bits = 48 if n[1] in "01" else 40
+        if not -(1 << (bits - 1)) <= v < (1 << (bits - 1)):
+            raise TarmacError(f"{prefix}_{n} = {v} does not fit signed {bits} bits")
+        u = v & ((1 << bits) - 1)
+        out[f"{prefix}_{n}_LO"] = encode(f"{prefix}_{n}_LO", value=u & 0xFFFFFFFF)
+        out[f"{prefix}_{n}_HI"] = encode(f"{prefix}_{n}_HI", value=u >> 32)
+    return out
 
 
 class SartRegs:

@@ -4,7 +4,7 @@
 the IR camera ``s_ir_axis`` (16-bit) carries each frame's register words, written through the
 AXI4-Lite port ``s_axil`` while the camera is idle before that frame's start of frame; the
 visible camera ``s_vis_axis`` (RGB888), the two table streams ``s_ir_coef`` / ``s_vis_coef``,
-the active search requests ``s_req_axis`` and results ``m_res_axis``, the display ``m_axis``, the points ``m_pts_axis`` and the display's Sobel contours ``m_cnt_axis``. :func:`queue_frames` adds frames with
+the active search requests ``s_req_axis`` and results ``m_res_axis``, the display ``m_axis``, the points ``m_pts_axis`` and the display's Sobel contours ``m_cnt_axis``; the previous bird's-eye grid ``s_prev_axis``, the current one ``m_fb_axis`` and the obstacle map ``m_obs_axis``. :func:`queue_frames` adds frames with
 the expectations the model pipeline (:class:`tarmac.models.sart.SartModel`) gives.
 """
 
@@ -19,6 +19,7 @@ from tarmac.sim.video_tb import In, Out, VideoTB
 CORE = "sart"
 IR, VIS, IRC, VISC, OUT, PTS = "s_ir_axis", "s_vis_axis", "s_ir_coef", "s_vis_coef", "m_axis", "m_pts_axis"
 CNT, REQ, RES = "m_cnt_axis", "s_req_axis", "m_res_axis"
+PREV, FB, OBS = "s_prev_axis", "m_fb_axis", "m_obs_axis"
 #: Clocks with the IR camera idle before each frame, in which its register writes complete
 #: (six AXI4-Lite writes of at most 5 clocks each in cocotbext-axi's master).
 LEAD = 64
@@ -29,9 +30,9 @@ STATUS = ["status_err", axil_name("STATUS"), axil_name("FRAMES"), axil_name("POI
 def sart_tb(config: str | dict = "small", lead: int = LEAD) -> VideoTB:
     return VideoTB(CORE, config,
                    inputs=[In(IR, bits=16, cfg_lead=lead), In(VIS, lanes=3), In(IRC), In(VISC),
-                           In(REQ, bits=32, video=False)],
+                           In(REQ, bits=32, video=False), In(PREV)],
                    outputs=[Out(OUT, lanes=3, dtype=np.uint8), Out(PTS), Out(CNT, dtype=np.uint8),
-                            Out(RES, bits=32)],
+                            Out(RES, bits=32), Out(FB, dtype=np.uint8), Out(OBS, dtype=np.uint8)],
                    status=STATUS, axil="s_axil")
 
 
@@ -39,8 +40,12 @@ def to_model_params(tb: VideoTB) -> dict:
     return {k: int(v) for k, v in tb.parameters.items()}
 
 
-def queue_frames(tb: VideoTB, model: SartModel, irs, viss, settings=None, requests=None) -> list:
+def queue_frames(tb: VideoTB, model: SartModel, irs, viss, settings=None, requests=None, prevs=None) -> list:
     """Queue frame pairs (and a table pair per frame) with the model's expectations.
+
+    An IPM frame (``SartSettings.ipm``) also streams its previous grid on ``s_prev_axis``
+    (``prevs[k]`` if given, else the model's: the last IPM frame's grid, as the frame buffer
+    would hold it) and expects its grid on ``m_fb_axis`` and its obstacle map on ``m_obs_axis``.
 
     ``requests``: one active search request set per frame (all frames: the sets go out back
     to back on ``s_req_axis``, each taken before its frame reaches the search core), or None.
@@ -52,9 +57,10 @@ def queue_frames(tb: VideoTB, model: SartModel, irs, viss, settings=None, reques
     from tarmac.models.active_search import request_beats  # noqa: PLC0415
 
     sets = list(requests) if requests is not None else [None] * len(irs)
-    for ir, vis, s, reqs in zip(irs, viss, per, sets):
+    prevs = list(prevs) if prevs is not None else [None] * len(irs)
+    for ir, vis, s, reqs, prev in zip(irs, viss, per, sets, prevs):
         h, w = ir.shape
-        f = model.frame(ir, vis, s, reqs)
+        f = model.frame(ir, vis, s, reqs, prev)
         if reqs:
             tb.beats(request_beats(reqs), port=REQ)
             tb.expect_beats(len(f.results), port=RES)
@@ -65,5 +71,9 @@ def queue_frames(tb: VideoTB, model: SartModel, irs, viss, settings=None, reques
         tb.expect(h, w, port=OUT)
         tb.expect_beats(len(f.points), port=PTS)
         tb.expect(h, w, port=CNT)
+        if s.ipm:
+            tb.frame(f.prev, port=PREV)
+            tb.expect(h, w, port=FB)
+            tb.expect(h, w, port=OBS)
         out.append(f)
     return out
