@@ -27,6 +27,9 @@ from tarmac.sart.detect import grey
 from tarmac.sim.sart_rtl import CNT, FB, OBS, OUT, PREV, PTS, RES, queue_frames, sart_tb
 from tarmac.sim.tb_axil import run_ops
 
+#: Clocks before each IPM frame for its register writes (up to 46 of them: 36 warp coefficients).
+IPM_LEAD = 320
+
 SETTINGS = [SartSettings(mode="max"),
             SartSettings(mode="hsv", weight=160, fill_ir=17, fill_vis=0x102030, threshold=1000, sobel=40),
             SartSettings(mode="ycbcr", weight=200, clip=4096, smooth=2, sobel=0)]
@@ -34,7 +37,8 @@ SETTINGS = [SartSettings(mode="max"),
 
 @pytest.fixture(scope="module")
 def scene():
-    """Three frames of the night taxi scene at a quarter of the full sensor size."""
+    """Three frames of the night taxi scene at a quarter of the full sensor size, with the
+    bird's-eye homography of its visible view and the ego motions between the frames."""
     from tarmac.geometry.registration import pad_to, registration_tables
     from tarmac.scene.generate import render_views, scene_cameras
     from tarmac.scene.trajectory import taxi_trajectory
@@ -51,7 +55,26 @@ def scene():
         im, _ = render_views(airport, cams, weather, traj.poses[i], frame=i, seed=3)
         irs.append(pad_to(im["ir"], reg.out_size))
         viss.append(pad_to(cv2.cvtColor(im["vis"], cv2.COLOR_BGR2RGB), reg.out_size))
-    return irs, viss, reg.ir_table, reg.vis_table
+    return irs, viss, reg.ir_table, reg.vis_table, _scene_ipm(reg, cams, traj)
+
+
+def _scene_ipm(reg, cams, traj, n_lines: int = 128):
+    """The grid of the quarter-size view: 4 .. 28 m ahead at 0.125 m (256 x 192), moved down
+    in the warp's frame so that its 128-line cache reaches the source rows
+    (``cache_row_offset``, as ``tarmac run`` places its view); per frame the grid motion
+    ``A'^-1 M^-1 A'`` from the previous pose (``BevIpm.grid_motion`` on the shifted grid)."""
+    from tarmac.geometry.homography import BirdsEye, cache_row_offset, planar_motion, relative_planar_motion
+
+    w, h = reg.out_size
+    r = 24.0 / h
+    bev = BirdsEye((4.0, 28.0), (-w * r / 2, w * r / 2), r)
+    H = bev.homography(reg.K_out, cams["vis"].T_vehicle_camera)
+    H2, _, off, fits = cache_row_offset(H, (w, h), (w, h), n_lines)
+    assert fits
+    A = bev.A @ np.array([[1.0, 0, 0], [0, 1, -off], [0, 0, 1]])
+    egos = [np.eye(3)] + [np.linalg.inv(A) @ np.linalg.inv(planar_motion(*relative_planar_motion(traj.poses[i - 1], traj.poses[i]))) @ A
+                          for i in range(1, 3)]
+    return _warp_regs(H2, w, h), [_warp_regs(m, w, h) for m in egos]
 
 
 def _warp_regs(H, w: int, h: int) -> tuple:
@@ -142,15 +165,30 @@ def _check(res, frames, flags: int = 0):
 @pytest.mark.slow  # about 2 minutes each on the shared machine (the default run has the small build)
 @pytest.mark.parametrize("stalls", ["none", "random"])
 def test_scene_matches_model(scene, stalls):
-    irs, viss, ir_t, vis_t = scene
+    """Three scene frames through the whole top, every chain: display, contours, points and
+    descriptors, search results, and (IPM on) the bird's-eye grid of the visible view's ground
+    and the obstacle map of each frame against the previous frame's grid warped by the
+    trajectory's motion (frame 0 against a black grid)."""
+    import dataclasses
+
+    irs, viss, ir_t, vis_t, (bev, egos) = scene
     # 16 searches of up to 2x2 positions a frame in its top half: the engine (at most 16 x 1087
     # clocks) is done before the frame ends, so the display keeps 1 px/clk without stalls
-    tb = sart_tb("qxga")
+    tb = sart_tb("qxga", lead=IPM_LEAD)
     model = SartModel(ir_t, vis_t, {k: int(v) for k, v in tb.parameters.items()})
-    frames = queue_frames(tb, model, irs, viss, SETTINGS, _requests(np.random.default_rng(4), viss, vis_t, SETTINGS, tb, 16, side=2, rows=96))
+    sets = [dataclasses.replace(s, ipm=True, bev=bev, ego=e, ipm_thresh=16 + 8 * k, ipm_gain=256 - 4 * k)
+            for k, (s, e) in enumerate(zip(SETTINGS, egos))]
+    frames = queue_frames(tb, model, irs, viss, sets, _requests(np.random.default_rng(4), viss, vis_t, SETTINGS, tb, 16, side=2, rows=96))
     res = tb.run(stalls, seed=5)
     assert_stream(res, [f.display for f in frames], port=OUT, stalls=[stalls] * 9)
     _check(res, frames)
+    # the grid shows the ground (most of it is seen; its top rows, ground beyond 28 m, lie
+    # beyond the 128-line cache: filled, STATUS.bev_err bit 3, as the model predicts), and
+    # frame 1's motion-compensated difference marks almost nothing where frame 0's against
+    # black marks the whole seen ground (frame 2's display changes its fusion mode: ycbcr)
+    assert all(np.count_nonzero(f.bev) > 0.5 * f.bev.size for f in frames)
+    assert all(f.status == 1 << 22 for f in frames)
+    assert np.count_nonzero(frames[1].diff) < 0.05 * np.count_nonzero(frames[0].diff)
     # the checks see something: contours (binary at thresholds 96, 40; the magnitude at 0)
     assert all(np.count_nonzero(f.contour) > 100 for f in frames)
     assert set(np.unique(frames[0].contour)) == {0, 255} and len(np.unique(frames[2].contour)) > 10
@@ -161,10 +199,6 @@ def test_scene_matches_model(scene, stalls):
     assert valid[0] == valid[2] == tiles and 0 < valid[1] < valid[0], valid
     # and descriptors: 18 of the 48 tile points of frame 0 lie far enough from the border
     assert sum(1 for q in decode_points(frames[0].points, brief) if q["descriptor"]) >= 10
-
-
-#: Clocks before each IPM frame for its register writes (up to 47 of them: 36 warp coefficients).
-IPM_LEAD = 320
 
 
 @pytest.mark.parametrize("held", [OUT, PTS, CNT, RES, FB, OBS])

@@ -71,6 +71,34 @@ def test_read_only_fields_are_refused():
 
 def test_frame_settings_name_every_per_frame_register():
     s = regs.frame_settings(256, 192, mode="hsv")
-    assert set(s) == {regs.axil_name(n) for n in ("FRAME", "CLAHE", "FILL_IR", "FILL_VIS", "FUSION", "HARRIS", "SOBEL")}
+    base = ("FRAME", "CLAHE", "FILL_IR", "FILL_VIS", "FUSION", "HARRIS", "SOBEL", "IPM")
+    assert set(s) == {regs.axil_name(n) for n in base}
+    assert regs.decode("IPM", s[regs.axil_name("IPM")])["enable"] == 0
+    # with IPM: the normalisation and both warps' 18 coefficient words too
+    si = regs.frame_settings(256, 192, ipm=True)
+    coefs = [f"{p}_{m}_{h}" for p in ("BEV", "EGO") for m in regs.WARP_COEFS for h in ("LO", "HI")]
+    assert set(si) == {regs.axil_name(n) for n in base + ("IPM_NORM", *coefs)}
+    assert regs.decode("IPM", si[regs.axil_name("IPM")])["enable"] == 1
     assert regs.decode("SOBEL", regs.frame_settings(8, 8, sobel=40)[regs.axil_name("SOBEL")]) == {"threshold": 40}
     assert regs.decode("FUSION", s[regs.axil_name("FUSION")])["mode"] == 1
+
+
+def test_warp_coefficients_split_into_lo_hi_words():
+    """Signed 48-bit (rows 0, 1) and 40-bit (row 2) coefficients as two's complement HI:LO, the
+    identity as the registers' reset; a value beyond its width is refused."""
+    from tarmac.models.sart import WARP_IDENTITY
+
+    vals = [-(1 << 47), (1 << 47) - 1, -5, 123456789012, -1, 0, -(1 << 39), (1 << 39) - 1, -2]
+    w = regs.warp_words("EGO", vals)
+    for n, v in zip(regs.WARP_COEFS, vals):
+        bits = 48 if n[1] in "01" else 40
+        lo, hi = w[f"EGO_{n}_LO"], w[f"EGO_{n}_HI"]
+        u = lo | hi << 32
+        assert u < 1 << bits and (u - (1 << bits) if u >> (bits - 1) else u) == v, n
+    ident = regs.warp_words("BEV", None)
+    assert all(ident[k] == regs.reset_value(k) for k in ident), "the reset is the identity"
+    assert ident == regs.warp_words("BEV", WARP_IDENTITY)
+    with pytest.raises(TarmacError):
+        regs.warp_words("BEV", [1 << 47] + [0] * 8)
+    with pytest.raises(TarmacError):
+        regs.warp_words("BEV", [0] * 6 + [1 << 39, 0, 0])

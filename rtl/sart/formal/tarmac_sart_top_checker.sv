@@ -9,8 +9,9 @@
 //   register at the IR SOF (the top queues it from there); the visible frame's is its
 //   settings-queue entry at its SOF. No response bound: the IR SOF waits for the CLAHE
 //   build and the remaps fill rows before the first display pixel (datasheet).
-// * the two coefficient inputs and the points output: AXI4-Stream handshake rules
-//   (tarmac_axis_props; assumptions on the inputs, assertions on the output).
+// * the two coefficient inputs, the previous bird's-eye grid input, and the points, grid and
+//   obstacle-map outputs: AXI4-Stream handshake rules (tarmac_axis_props; assumptions on the
+//   inputs, assertions on the outputs).
 module tarmac_sart_top_checker #(
   parameter int MAX_W = 1024,
   parameter int MAX_H = 768,
@@ -50,7 +51,22 @@ module tarmac_sart_top_checker #(
   input logic          m_pts_axis_tvalid,
   input logic          m_pts_axis_tready,
   input logic          m_pts_axis_tuser,
-  input logic          m_pts_axis_tlast
+  input logic          m_pts_axis_tlast,
+  input logic [7:0]    s_prev_axis_tdata,
+  input logic          s_prev_axis_tvalid,
+  input logic          s_prev_axis_tready,
+  input logic          s_prev_axis_tuser,
+  input logic          s_prev_axis_tlast,
+  input logic [7:0]    m_fb_axis_tdata,
+  input logic          m_fb_axis_tvalid,
+  input logic          m_fb_axis_tready,
+  input logic          m_fb_axis_tuser,
+  input logic          m_fb_axis_tlast,
+  input logic [7:0]    m_obs_axis_tdata,
+  input logic          m_obs_axis_tvalid,
+  input logic          m_obs_axis_tready,
+  input logic          m_obs_axis_tuser,
+  input logic          m_obs_axis_tlast
 );
   tarmac_video_checker #(
     .IN_W (16), .OUT_W (24), .MAX_W (MAX_W), .MAX_H (MAX_H), .CW (CW), .CH (CH),
@@ -76,7 +92,7 @@ module tarmac_sart_top_checker #(
     .m_axis_tuser (m_axis_tuser), .m_axis_tlast (m_axis_tlast), .m_side (1'b0)
   );
 
-  logic [5:0] unused_pulses;
+  logic [11:0] unused_pulses;
   logic       unused;
   assign unused = ^unused_pulses;
 
@@ -94,5 +110,20 @@ module tarmac_sart_top_checker #(
     .clk (clk), .rst (rst), .tdata (m_pts_axis_tdata), .tvalid (m_pts_axis_tvalid),
     .tready (m_pts_axis_tready), .tuser (m_pts_axis_tuser), .tlast (m_pts_axis_tlast),
     .frame_w ('0), .frame_h ('0), .beat (unused_pulses[4]), .frame_end (unused_pulses[5])
+  );
+  tarmac_axis_props #(.DATA_W (8), .INPUT (1'b1)) u_prev (
+    .clk (clk), .rst (rst), .tdata (s_prev_axis_tdata), .tvalid (s_prev_axis_tvalid),
+    .tready (s_prev_axis_tready), .tuser (s_prev_axis_tuser), .tlast (s_prev_axis_tlast),
+    .frame_w ('0), .frame_h ('0), .beat (unused_pulses[6]), .frame_end (unused_pulses[7])
+  );
+  tarmac_axis_props #(.DATA_W (8), .INPUT (1'b0)) u_fb (
+    .clk (clk), .rst (rst), .tdata (m_fb_axis_tdata), .tvalid (m_fb_axis_tvalid),
+    .tready (m_fb_axis_tready), .tuser (m_fb_axis_tuser), .tlast (m_fb_axis_tlast),
+    .frame_w ('0), .frame_h ('0), .beat (unused_pulses[8]), .frame_end (unused_pulses[9])
+  );
+  tarmac_axis_props #(.DATA_W (8), .INPUT (1'b0)) u_obs (
+    .clk (clk), .rst (rst), .tdata (m_obs_axis_tdata), .tvalid (m_obs_axis_tvalid),
+    .tready (m_obs_axis_tready), .tuser (m_obs_axis_tuser), .tlast (m_obs_axis_tlast),
+    .frame_w ('0), .frame_h ('0), .beat (unused_pulses[10]), .frame_end (unused_pulses[11])
   );
 endmodule
