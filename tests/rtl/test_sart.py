@@ -201,7 +201,12 @@ def test_scene_matches_model(scene, stalls):
     assert sum(1 for q in decode_points(frames[0].points, brief) if q["descriptor"]) >= 10
 
 
-@pytest.mark.parametrize("held", [OUT, PTS, CNT, RES, FB, OBS])
+# Each case costs about two minutes of cocotb (12 streams, the IPM chain on): the default run
+# holds the display, the points packets and the obstacle map (the IPM chain's end, which
+# also backs up the grid's fork); contours, search results and the grid port hold in `slow`.
+@pytest.mark.parametrize("held", [OUT, PTS, pytest.param(CNT, marks=pytest.mark.slow),
+                                  pytest.param(RES, marks=pytest.mark.slow),
+                                  pytest.param(FB, marks=pytest.mark.slow), OBS])
 def test_long_hold(held):
     """One output blocked for 50 000 clocks at a time (HOLD_CYCLES), the other streams random
     (the previous-grid input too): the chain backs up and resumes, nothing lost or reordered
