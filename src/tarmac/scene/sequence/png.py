@@ -16,6 +16,7 @@ import zlib
 import numpy as np
 
 from tarmac.errors import TarmacError
+from tarmac.png import SIGNATURE  # the decoder's: one copy of the format's constants
 
 try:  # ISA-L: standard deflate streams, much faster than zlib at its low levels
     from isal import isal_zlib as _isal
@@ -24,7 +25,6 @@ except ImportError:  # pragma: no cover - isal is a dependency; keep writing wit
 
 #: PNG filter types (ISO/IEC 15948, 9.2).
 FILTER_NONE, FILTER_SUB, FILTER_UP = 0, 1, 2
-_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 
 def deflate_backend() -> str:
@@ -79,4 +79,4 @@ def png_bytes(img: np.ndarray, filter_type: int, level: int, *, bgr: bool = Fals
     rows = filtered_rows(a, filter_type, bgr=bgr)
     H, W = a.shape[:2]
     ihdr = struct.pack(">IIBBBBB", W, H, 8 * a.dtype.itemsize, 2 if a.ndim == 3 else 0, 0, 0, 0)
-    return _SIGNATURE + _chunk(b"IHDR", ihdr) + _chunk(b"IDAT", zlib_stream(rows, level)) + _chunk(b"IEND", b"")
+    return SIGNATURE + _chunk(b"IHDR", ihdr) + _chunk(b"IDAT", zlib_stream(rows, level)) + _chunk(b"IEND", b"")
