@@ -102,7 +102,9 @@ def _run(seq, threads, frames, in_memory=False):
     pipe = Pipeline(seq, envelope_for("A320"), threads=threads, metrics=False)
     pipe.warm_up()
     if in_memory:
-        cache = {i: (seq.ir(i), seq.vis(i), None) for i in range(frames)}
+        # the frames as the load task leaves them (the visible frame already in the remap
+        # core's padded RGB frame, as a camera link's DMA would write it)
+        cache = {i: pipe._load(i) for i in range(frames)}
         pipe._load = cache.__getitem__  # the scheduler's load task then only picks the frame up
     per, cpu, walls, cpus, full, ends = {}, {}, [], [], [], []
     load0 = os.getloadavg()[0]

@@ -67,6 +67,56 @@ def test_every_filter_equals_opencv(dtype, ch):
     assert np.array_equal(got, want)
 
 
+
+@pytest.mark.parametrize("dtype,ch", [(np.uint8, 1), (np.uint8, 3), (np.uint8, 4), (np.uint16, 1), (np.uint16, 3)])
+def test_rgb_order_and_into_a_window(dtype, ch):
+    """``rgb=True`` gives the file's samples; ``out`` (a window of a larger frame) is filled
+    with them and returned, the frame beyond it untouched; an ``out`` of another shape or
+    dtype is ignored (a new array is returned)."""
+    rng = np.random.default_rng(10 + ch)
+    top = 65536 if dtype == np.uint16 else 256
+    shape = (19, 13) if ch == 1 else (19, 13, ch)
+    img = rng.integers(0, top, shape).astype(dtype)
+    data = _encode(img, {1: 0, 3: 2, 4: 6}[ch])
+    got = decode_png_bytes(data, rgb=True)
+    assert got.dtype == img.dtype and np.array_equal(got, img)
+    big = np.full((24, 20) + shape[2:], 7, dtype)
+    win = big[:19, :13]
+    assert decode_png_bytes(data, rgb=True, out=win) is win
+    assert np.array_equal(win, img)
+    rest = big.copy()
+    rest[:19, :13] = 7
+    assert np.all(rest == 7)  # nothing written beyond the window
+    # BGR into a window: OpenCV's array, written there
+    win2 = np.zeros((24, 20) + shape[2:], dtype)[:19, :13]
+    assert np.array_equal(decode_png_bytes(data, out=win2), _cv(data))
+    assert np.array_equal(win2, _cv(data))
+    other = np.zeros((19, 14) + shape[2:], dtype)
+    got = decode_png_bytes(data, rgb=True, out=other)
+    assert got is not other and np.array_equal(got, img) and not other.any()
+    # every other column: an 8-bit grey window takes the rows through its strides; in the others a
+    # pixel's bytes are not contiguous, so the window is refused (a new array)
+    strided = np.zeros((19, 26) + shape[2:], dtype)[:, ::2]
+    got = decode_png_bytes(data, rgb=True, out=strided)
+    assert np.array_equal(got, img)
+    takes = ch == 1 and dtype == np.uint8
+    assert (got is strided) == takes
+    assert np.array_equal(strided, img) == takes
+
+
+def test_one_idat_and_many_give_the_same(tmp_path):
+    """The single-IDAT path (its view inflated) and the joined chunks of a split stream."""
+    img = np.random.default_rng(3).integers(0, 256, (16, 21, 3)).astype(np.uint8)
+    one = _encode(img, 2)
+    # split the IDAT body into three chunks
+    pos = one.index(b"IDAT") - 4
+    n = struct.unpack_from(">I", one, pos)[0]
+    body = one[pos + 8:pos + 8 + n]
+    parts = [body[:5], body[5:40], body[40:]]
+    split = one[:pos] + b"".join(_chunk(b"IDAT", b) for b in parts) + one[pos + 12 + n:]
+    assert np.array_equal(decode_png_bytes(one), decode_png_bytes(split))
+    assert np.array_equal(decode_png_bytes(split), _cv(split))
+
 def test_opencv_written_files(tmp_path):
     rng = np.random.default_rng(0)
     for img in (rng.integers(0, 65536, (30, 41), dtype=np.uint16), rng.integers(0, 256, (30, 41, 3), dtype=np.uint8),

@@ -19,6 +19,7 @@ the caller then decodes it with OpenCV.
 from __future__ import annotations
 
 import struct
+import sys
 
 import cv2
 import numpy as np
@@ -93,9 +94,15 @@ def _unfilter(raw, h, stride, bpp, out):
     return -1
 
 
-def decode_png_bytes(data) -> np.ndarray | None:
+def decode_png_bytes(data, *, rgb: bool = False, out: np.ndarray | None = None) -> np.ndarray | None:
     """The image of a plain PNG file's bytes as ``cv2.imdecode(..., IMREAD_UNCHANGED)`` gives
     it, or None when the file is a PNG this reader leaves to OpenCV (see the module).
+
+    ``rgb``: colour samples in the file's order (RGB / RGBA) instead of OpenCV's BGR / BGRA, so
+    a caller that works in RGB converts nothing. ``out``: an array the rows are written into
+    when it has the image's shape and dtype (it may be a window of a larger frame, e.g. the
+    top-left of a padded frame; it is then returned); otherwise ignored (the caller tells by
+    ``result is out``). The 16-bit samples are put in native order in place (no second array).
 
     Raises
     ------
@@ -144,19 +151,43 @@ def decode_png_bytes(data) -> np.ndarray | None:
     stride = w * bpp
     try:
         size = h * (stride + 1)
-        raw = deflate.zlib_decompress(b"".join(idat), size)
+        # one IDAT (what the sequence writer makes): its view inflated, no copy of the stream
+        raw = deflate.zlib_decompress(idat[0] if len(idat) == 1 else b"".join(idat), size)
         if len(raw) != size:  # fewer bytes: the wrapper returns what the stream held
             raise deflate.DeflateError("short")
     except deflate.DeflateError:
         raise TarmacError(f"the image data does not inflate to {h} rows of {w} pixels "
                           "(truncated or damaged)") from None
-    out = np.empty((h, stride), np.uint8)
-    bad = _unfilter(np.frombuffer(raw, np.uint8), h, stride, bpp, out)
+    shape = (h, w) if ch == 1 else (h, w, ch)
+    dtype = np.dtype(np.uint16 if depth == 16 else np.uint8)
+    convert = ch > 1 and not rgb  # to OpenCV's BGR / BGRA after the rows
+    img = out if (out is not None and not convert and out.shape == shape and out.dtype == dtype) else None
+    rows = None
+    if img is not None:
+        # the window's rows as bytes (a view; a window whose rows are not contiguous is refused)
+        try:
+            rows = img.view(np.uint8).reshape(h, stride)
+        except ValueError:
+            rows = None
+        if rows is None or not np.may_share_memory(rows, img):
+            img, rows = None, None
+    if img is None:
+        img = np.empty(shape, dtype)
+        rows = img.view(np.uint8).reshape(h, stride)
+    bad = _unfilter(np.frombuffer(raw, np.uint8), h, stride, bpp, rows)
     if bad >= 0:
         raise TarmacError(f"row {bad} has an unknown filter type")
-    img = out.view(">u2").astype(np.uint16) if depth == 16 else out
-    img = img.reshape(h, w, ch)
-    if ch == 1:
-        return img.reshape(h, w)
+    if depth == 16 and sys.byteorder == "little":
+        img.byteswap(inplace=True)  # the file's big-endian samples, in place
+    if not convert:
+        return img
     # OpenCV's order: BGR / BGRA
-    return cv2.cvtColor(img, cv2.COLOR_RGB2BGR if ch == 3 else cv2.COLOR_RGBA2BGRA)
+    code = cv2.COLOR_RGB2BGR if ch == 3 else cv2.COLOR_RGBA2BGRA
+    if out is not None and out.shape == shape and out.dtype == dtype:
+        return cv2.cvtColor(img, code, dst=out) if out.flags.c_contiguous else _assign(out, cv2.cvtColor(img, code))
+    return cv2.cvtColor(img, code)
+
+
+def _assign(out, img):
+    out[...] = img
+    return out

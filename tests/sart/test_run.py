@@ -326,3 +326,24 @@ def test_two_lanes_give_the_frames_of_one_thread(sequence):
             assert (a.pose, a.flags, a.zone, a.score) == (b.pose, b.flags, b.zone, b.score), (other, a.index)
             assert a.core_flags == b.core_flags and a.obstacles.__len__() == b.obstacles.__len__(), (other, a.index)
     assert out[2, True][6].score is not None
+
+
+def test_visible_frame_is_read_into_the_remap_frame(sequence):
+    """The load decodes the visible PNG straight into the remap core's padded RGB frame: the
+    same array as the stored frame converted and padded (``pad_to``), which is what the remap
+    stage took before; a frame the fast reader leaves (here: grey) is handed on as stored."""
+    from tarmac.geometry.registration import pad_to
+    from tarmac.sart.aircraft import envelope_for
+    from tarmac.sart.pipeline import PaddedRGB, Pipeline
+    from tarmac.scene.sequence import load_sequence
+
+    seq = load_sequence(sequence)
+    p = Pipeline(seq, envelope_for("A320"), threads=1, metrics=False)
+    v = p._load_vis(2)
+    assert isinstance(v, PaddedRGB)
+    assert np.array_equal(v.rgb, pad_to(cv2.cvtColor(seq.vis(2), cv2.COLOR_BGR2RGB), p.view_size))
+    p.seq = type("GreyVis", (), {"calib": seq.calib, "vis": lambda self, i: seq.vis(i)[..., 1],
+                                 "image": lambda self, cam, i, **kw: seq.vis(i)[..., 1]})()
+    g = p._load_vis(2)
+    assert not isinstance(g, PaddedRGB) and g.ndim == 2
+    p.close()

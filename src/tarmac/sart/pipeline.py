@@ -58,6 +58,14 @@ class StageInfo:
 
 
 @dataclass
+class PaddedRGB:
+    """A visible frame already in the remap core's input form: RGB, the view's size, the
+    camera image top-left and zeros beyond (what ``pad_to`` of the RGB frame gives)."""
+
+    rgb: np.ndarray
+
+
+@dataclass
 class FrameResult:
     """Everything one frame produced (arrays are dropped before ``run.json``)."""
 
@@ -478,6 +486,12 @@ class Pipeline:
 
     def _remap_vis(self, f):
         vis = f["vis"]
+        if isinstance(vis, PaddedRGB):  # decoded into the core's frame by the load (_load_vis)
+            out, info = stages.run("remap", {"frame": vis.rgb, "table": self._table("vis")},
+                                   {"fill": 0}, backend=self.backend)
+            f["vis_u"] = out
+            f["core_flags"]["remap_vis"] = _flags(info)
+            return
         w, h = self.view_size
         fh, fw = vis.shape[:2]
         if fw > w or fh > h:
@@ -710,7 +724,24 @@ class Pipeline:
         return out
 
     def _load(self, i):
-        return self.seq.ir(i), self.seq.vis(i), (self.seq.truth(i, "vis") if self.has_truth else None)
+        return self.seq.ir(i), self._load_vis(i), (self.seq.truth(i, "vis") if self.has_truth else None)
+
+    def _load_vis(self, i):
+        """The visible frame decoded straight into the remap core's padded RGB frame (the image
+        top-left, zeros beyond: ``pad_to``'s frame) when the file allows it (a colour PNG of
+        the plain kind, not larger than the view): a :class:`PaddedRGB`. Otherwise the frame
+        as stored (BGR or grey), which :meth:`_remap_vis` converts."""
+        cal = self.seq.calib["vis"]
+        w, h = self.view_size
+        if cal.width > w or cal.height > h:
+            return self.seq.vis(i)  # _remap_vis says what is wrong
+        rgb = np.zeros((h, w, 3), np.uint8)
+        win = rgb[:cal.height, :cal.width]
+        img = self.seq.image("vis", i, rgb=True, out=win)
+        if img is win:
+            return PaddedRGB(rgb)
+        # another kind of file (grey, OpenCV's decoder): as stored, in BGR as seq.vis gives it
+        return img if img.ndim == 2 else cv2.cvtColor(img, cv2.COLOR_RGB2BGR)
 
     def close(self):
         if self._blas_limit is not None:

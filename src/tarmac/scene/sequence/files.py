@@ -66,11 +66,13 @@ def check_png(path: Path, kind: str, size: tuple[int, int], root: Path, decode: 
         decode_png(path, root)
 
 
-def decode_png(path: Path, root: Path) -> np.ndarray:
+def decode_png(path: Path, root: Path, *, rgb: bool = False, out: np.ndarray | None = None) -> np.ndarray:
     """A sequence's PNG as ``cv2.imdecode(..., IMREAD_UNCHANGED)`` gives it: the plain files a
     sequence stores through :func:`tarmac.png.decode_png_bytes` (libdeflate + a Numba
     unfilter, 0.6x the CPU of OpenCV's decoder on a full-size frame pair, the same arrays),
-    any other through OpenCV."""
+    any other through OpenCV. ``rgb``: colour in RGB / RGBA order instead of BGR / BGRA;
+    ``out``: filled and returned when it has the image's shape and dtype (the plain files only;
+    see ``decode_png_bytes``)."""
     from tarmac.png import decode_png_bytes
 
     try:
@@ -78,8 +80,12 @@ def decode_png(path: Path, root: Path) -> np.ndarray:
             data = path.read_bytes()
         except OSError:
             data = b""  # decode_image says what is wrong with the path
-        img = decode_png_bytes(data)
-        return decode_image(path) if img is None else img
+        img = decode_png_bytes(data, rgb=rgb, out=out)
+        if img is None:
+            img = decode_image(path)
+            if rgb and img.ndim == 3:
+                img = cv2.cvtColor(img, cv2.COLOR_BGR2RGB if img.shape[2] == 3 else cv2.COLOR_BGRA2RGBA)
+        return img
     except TarmacError as exc:
         raise TarmacError(f"{rel(root, path)}: corrupt PNG ({exc})") from None
 

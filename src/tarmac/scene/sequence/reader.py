@@ -74,13 +74,15 @@ class Sequence:
             raise TarmacError(f"{self.path}: frame {i} out of range (0 .. {self._n - 1})")
         return i
 
-    def image(self, camera: str, i: int) -> np.ndarray:
-        """Frame ``i`` of ``camera`` as stored: IR uint16 (H, W); visible uint8 (H, W, 3) BGR or (H, W)."""
+    def image(self, camera: str, i: int, *, rgb: bool = False, out: np.ndarray | None = None) -> np.ndarray:
+        """Frame ``i`` of ``camera`` as stored: IR uint16 (H, W); visible uint8 (H, W, 3) BGR or (H, W).
+        ``rgb``: a colour frame in RGB order; ``out``: filled and returned when it has the
+        frame's shape and dtype (``files.decode_png``), else a new array is returned."""
         if camera not in self.cameras:
             raise TarmacError(f"{self.path}: no {camera}/ camera in this sequence (has: {', '.join(self.cameras)})")
         i = self._index(i)
         p = self.path / camera / f"{i:06d}.png"
-        img = decode_png(p, self.path)
+        img = decode_png(p, self.path, rgb=rgb, out=out)
         cal = self.calib[camera]
         if img.shape[1] != cal.width or img.shape[0] != cal.height:
             raise TarmacError(f"{camera}/{i:06d}.png: image is {img.shape[1]}x{img.shape[0]}, "
