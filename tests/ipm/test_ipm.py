@@ -151,3 +151,42 @@ def test_command_without_truth(scene, tmp_path):
     assert "no metrics" in r.stdout
     assert sorted(p.name for p in (tmp_path / "out" / "mask").iterdir()) == ["000005.png", "000006.png"]
     assert not (tmp_path / "out" / "metrics.json").exists()
+
+
+def test_components_equal_opencv_with_stats():
+    """``components``: the labels of ``cv2.connectedComponents`` with the boxes and areas of a
+    Numba pass; the blobs (order, area, box, pixels) and the mask are those the same function
+    gives from ``cv2.connectedComponentsWithStats``, on random masks of many densities and
+    shapes (single rows and columns, touching the borders, empty, full)."""
+    import cv2
+
+    from tarmac.ipm.pipeline import components
+
+    def reference(m, min_area):
+        n, lab, st, _ = cv2.connectedComponentsWithStats((m > 0).astype(np.uint8), connectivity=8)
+        mask, out = np.zeros_like(m), []
+        for k in range(1, n):
+            if st[k, cv2.CC_STAT_AREA] < min_area:
+                continue
+            x0, y0, w, h = (int(v) for v in st[k, :4])
+            sel = lab[y0:y0 + h, x0:x0 + w] == k
+            mask[y0:y0 + h, x0:x0 + w][sel] = 255
+            out.append((int(st[k, cv2.CC_STAT_AREA]), (x0, y0, w, h), sel))
+        return mask, out
+
+    rng = np.random.default_rng(5)
+    masks = [np.zeros((7, 9), np.uint8), np.full((5, 4), 255, np.uint8), np.ones((1, 13), np.uint8),
+             np.ones((11, 1), np.uint8)]
+    for _ in range(200):
+        h, w = (int(v) for v in rng.integers(1, 50, 2))
+        masks.append(((rng.random((h, w)) < rng.uniform(0.02, 0.8)) * rng.integers(1, 256)).astype(np.uint8))
+    found = 0
+    for m in masks:
+        for min_area in (1, 12):
+            got, want = components(m, min_area), reference(m, min_area)
+            assert np.array_equal(got[0], want[0])
+            assert len(got[1]) == len(want[1])
+            for a, b in zip(got[1], want[1]):
+                assert a[:2] == b[:2] and np.array_equal(a[2], b[2])
+            found += len(got[1])
+    assert found > 500  # the masks really have blobs

@@ -23,6 +23,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 
 from tarmac import stages
 from tarmac.errors import TarmacError
@@ -30,22 +31,58 @@ from tarmac.geometry.birdseye import birdseye_table, render_birdseye
 from tarmac.geometry.homography import BirdsEye, homography_maps, planar_motion, relative_planar_motion
 
 
+@njit(cache=True, nogil=True, boundscheck=False)
+def _label_stats(lab, n):
+    # per label: left, top, width, height, area (OpenCV's CC_STAT_* columns) from one pass
+    st = np.zeros((n, 5), np.int32)
+    x1 = np.full(n, -1, np.int32)
+    y1 = np.full(n, -1, np.int32)
+    for k in range(n):
+        st[k, 0] = lab.shape[1]
+        st[k, 1] = lab.shape[0]
+    for y in range(lab.shape[0]):
+        row = lab[y]
+        for x in range(lab.shape[1]):
+            k = row[x]
+            if k == 0:
+                continue
+            if x < st[k, 0]:
+                st[k, 0] = x
+            if x > x1[k]:
+                x1[k] = x
+            if y < st[k, 1]:
+                st[k, 1] = y
+            y1[k] = y
+            st[k, 4] += 1
+    for k in range(1, n):
+        st[k, 2] = x1[k] - st[k, 0] + 1
+        st[k, 3] = y1[k] - st[k, 1] + 1
+    return st
+
+
 def components(m: np.ndarray, min_area: int):
     """The 8-connected components of ``m > 0`` with at least ``min_area`` pixels, in label order
     (the blobs of an IPM mask; also ``tarmac.sart.detect``): ``(mask, [(area, (x0, y0, w, h), sel)])``
-    with ``mask`` 255 on every kept component and ``sel`` a component's pixels in its box."""
+    with ``mask`` 255 on every kept component and ``sel`` a component's pixels in its box.
+
+    The labels are ``cv2.connectedComponents``' (the same labelling as
+    ``connectedComponentsWithStats``, whose statistics pass cost 1.2 ms a 384x480 grid even
+    when empty); the boxes and areas come from one Numba pass over them (tested equal)."""
     import cv2
 
-    n, lab, st, _ = cv2.connectedComponentsWithStats((m > 0).astype(np.uint8), connectivity=8)
+    n, lab = cv2.connectedComponents((m > 0).astype(np.uint8), connectivity=8, ltype=cv2.CV_32S)
     mask = np.zeros_like(m)
     out = []
+    if n <= 1:
+        return mask, out
+    st = _label_stats(lab, n)
     for k in range(1, n):
-        if st[k, cv2.CC_STAT_AREA] < min_area:
+        if st[k, 4] < min_area:
             continue
         x0, y0, w, h = (int(v) for v in st[k, :4])
         sel = lab[y0:y0 + h, x0:x0 + w] == k
         mask[y0:y0 + h, x0:x0 + w][sel] = 255
-        out.append((int(st[k, cv2.CC_STAT_AREA]), (x0, y0, w, h), sel))
+        out.append((int(st[k, 4]), (x0, y0, w, h), sel))
     return mask, out
 
 @dataclass(frozen=True)

@@ -73,7 +73,9 @@ def photometric_gain_offset(a, b, valid) -> tuple[int, int]:
     m = np.asarray(valid, bool)
     if m.sum() < 16:
         return GAIN_ONE, 0
-    av, bv = np.asarray(a, np.float64)[m], np.asarray(b, np.float64)[m]
+    # the selected samples, then float64 (the same values as converting the frames first,
+    # without two full-frame float64 copies)
+    av, bv = np.asarray(a)[m].astype(np.float64), np.asarray(b)[m].astype(np.float64)
     sb = bv.std()
     g = av.std() / sb if sb > 1e-6 else 1.0
     gain = int(np.clip(round(g * GAIN_ONE), 0, GAIN_MAX))
