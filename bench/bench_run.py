@@ -1,7 +1,8 @@
 """Speed of the whole ``tarmac run`` frame at full size, stage by stage, against the same
 chain written with OpenCV calls, in one run.
 
-    python bench/bench_run.py [--frames 10] [--out bench/results/run.md]
+    python bench/bench_run.py [--frames 10] [--out bench/results/run.md] [--seq DIR]
+                              [--repeats N] [--in-flight N] [--switch-interval MS]
 
 Renders a full-size sequence (IR 1024x768 + visible 960x720, night-fog, 16.5 s into the route,
 ``--frames`` frames), then runs it through :class:`tarmac.sart.pipeline.Pipeline` (model
@@ -11,6 +12,13 @@ IPM has its frame n - 4 and CLAHE its table), and on the two-thread scheduler of
 ``Pipeline.run_frames`` with two frames in flight (the frame period); the scheduler's period on
 two idle cores is also simulated from the measured stage times (``simulated_period``). The filters' state (CLAHE tables, SLAM, IPM history)
 runs across the frames, so every frame is a real step of the sequence, not a repeat.
+
+One more two-thread run with the frames in memory times every stage three ways in the thread
+that runs it (``_lanes_run``): CPU time, the time it waited for a core (the run queue,
+``/proc/thread-self/schedstat``) and the rest of its wall time, in which it was blocked — the
+stages do no I/O there, so that is the time it waited for the GIL. ``--in-flight`` and
+``--switch-interval`` change the scheduler's frames in flight and the interpreter's GIL switch
+interval for all runs (to try them on idle cores; the outputs do not depend on either).
 
 The OpenCV peer chain on the same frame: ``np.percentile`` + ``convertScaleAbs`` for the IR
 (CLAHE's peer: ``cv2.createCLAHE`` on the 8-bit frame); ``cv2.remap`` of both cameras with the
@@ -129,6 +137,74 @@ def _run(seq, threads, frames, in_memory=False):
                                                  "cpu": float(np.median([cpus[i] for i in full[1:]]))}
 
 
+def _schedstat():
+    """(wall ns, this thread's CPU ns, its run-queue wait ns): ``/proc/thread-self/schedstat``'s
+    second field is the time the thread was runnable but waited for a core (Linux)."""
+    with open("/proc/thread-self/schedstat") as fh:
+        wait = int(fh.read().split()[1])
+    return time.perf_counter_ns(), time.thread_time_ns(), wait
+
+
+def _lanes_run(seq, frames):
+    """One two-thread run with the frames in memory in which every stage (and the load) is timed
+    by the thread that runs it three ways: its wall time, its CPU time, and the time it waited
+    for a core (run queue). The rest of its wall time it was blocked; the stages do no I/O here
+    (frames in memory), so that is the time it waited for the GIL held by the other lane (or the
+    main thread). Medians per stage over the frames where every stage runs; the probe's own
+    cost (two reads of a /proc file per stage) makes this run's wall clock no measurement."""
+    from tarmac.sart.aircraft import envelope_for
+    from tarmac.sart.pipeline import Pipeline
+
+    pipe = Pipeline(seq, envelope_for("A320"), threads=2, metrics=False)
+    pipe.warm_up()
+    cache = {i: pipe._load(i) for i in range(frames)}
+    rec: dict = {}
+
+    def timed(name, fn):
+        def run(*a):
+            t0, c0, q0 = _schedstat()
+            out = fn(*a)
+            t1, c1, q1 = _schedstat()
+            idx = a[0] if name == "load" else a[0]["index"]
+            rec.setdefault(name, {})[idx] = ((t1 - t0) / 1e6, (c1 - c0) / 1e6, (q1 - q0) / 1e6)
+            return out
+        return run
+
+    pipe.stages = [(info, timed(info.name, fn)) for info, fn in pipe.stages]
+    pipe._load = timed("load", cache.__getitem__)
+    full = [r.index for r in pipe.run_frames(range(frames)) if r.core_flags.get("ipm", {}).get("primed")]
+    pipe.close()
+    out = {}
+    for name in ["load"] + [info.name for info, _ in pipe.stages]:
+        by_frame = rec.get(name, {})
+        a = np.array([by_frame[i] for i in full if i in by_frame])
+        if len(a):
+            wall, cpu, rq = (float(np.median(a[:, k])) for k in range(3))
+            out[name] = {"cpu": cpu, "rq": rq, "gil": float(np.median(a[:, 0] - a[:, 1] - a[:, 2])),
+                         "gil_mean": float(np.mean(a[:, 0] - a[:, 1] - a[:, 2]))}
+    return out
+
+
+def _lanes_lines(lanes, one_thread_cpu):
+    if not lanes:
+        return ["(No per-thread scheduler statistics on this system: the lanes' waits are not measured.)", ""]
+    rows = []
+    for name, v in lanes.items():
+        c1 = one_thread_cpu.get(name)
+        rows.append(f"| {name} | " + ("—" if c1 is None else f"{c1:.2f}") + f" | {v['cpu']:.2f} | {v['rq']:.2f} | "
+                    f"{v['gil']:.2f} | {v['gil_mean']:.2f} |")
+    tot = {k: sum(v[k] for v in lanes.values()) for k in ("cpu", "rq", "gil", "gil_mean")}
+    return ["Where the two lanes wait (one more two-thread run, frames in memory; each stage timed by "
+            "the thread that runs it: CPU time, the time it was runnable but waited for a core — "
+            "`/proc/thread-self/schedstat` — and the rest of its wall time, in which it was blocked: "
+            "the stages do no I/O here, so that is waiting for the GIL; medians over the frames where "
+            "every stage runs, and the mean of the GIL wait):", "",
+            "| stage | CPU, one thread (ms) | CPU, two threads (ms) | waiting for a core (ms) | "
+            "waiting for the GIL (ms, median) | (mean) |", "|---|---:|---:|---:|---:|---:|", *rows,
+            f"| all stages | {sum(one_thread_cpu.get(k, 0.0) for k in lanes):.1f} | {tot['cpu']:.1f} | "
+            f"{tot['rq']:.1f} | {tot['gil']:.1f} | {tot['gil_mean']:.1f} |", ""]
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--frames", type=int, default=10)
@@ -136,10 +212,23 @@ def main(argv=None) -> int:
     ap.add_argument("--seq", type=Path, help="run on this full-size sequence folder (rendered by an earlier run of "
                     "this script's generate_sequence call) instead of rendering one; the renderer is then not timed")
     ap.add_argument("--repeats", type=int, default=1, help="runs of each pipeline configuration (medians over all)")
+    ap.add_argument("--in-flight", type=int, default=None,
+                    help="frames in flight of the two-thread scheduler (default: Pipeline.IN_FLIGHT)")
+    ap.add_argument("--switch-interval", type=float, default=None,
+                    help="the interpreter's GIL switch interval in ms for the runs (default: Python's, 5 ms): "
+                         "how long a thread that wants the GIL waits before the holder must let it go")
     args = ap.parse_args(argv)
     if args.frames < 8:
         ap.error("--frames must be >= 8 (IPM runs from frame 6 on: CLAHE's table, then frame n - 4)")
     cv2.setNumThreads(1)
+    from tarmac.sart.pipeline import Pipeline as _Pipe
+
+    if args.in_flight is not None:
+        if args.in_flight < 1:
+            ap.error("--in-flight must be >= 1")
+        _Pipe.IN_FLIGHT = args.in_flight
+    if args.switch_interval is not None:
+        sys.setswitchinterval(args.switch_interval / 1e3)
     from tarmac.geometry.registration import pad_to, table_source_points
     from tarmac.scene.generate import generate_sequence
     from tarmac.scene.sequence import load_sequence
@@ -172,6 +261,7 @@ def main(argv=None) -> int:
             full2 = f2
             clock["two threads, files"].append(m2)
             clock["two threads, frames in memory"].append(_run(seq, 2, args.frames, in_memory=True)[-1])
+        lanes = _lanes_run(seq, args.frames) if os.path.exists("/proc/thread-self/schedstat") else None
         model = {k: float(np.median(v)) for k, v in per.items() if k != "frame"}
         model_cpu = {k: float(np.median(v)) for k, v in cpu.items()}
         load_cpu = model_cpu.pop("load", 0.0)  # PNG decoding of the sequence's files: no stage
@@ -267,7 +357,8 @@ def main(argv=None) -> int:
              f"IR 1024x768 + visible 960x720 (night-fog, rendered), common view {w}x{h}; {args.frames} frames, "
              f"medians over the {len(full)} frames where every stage runs (frames {full[0]}..{full[-1]}) "
              f"of {args.repeats} run(s) of each configuration; "
-             "model backend, no truth stages; OpenCV one thread.", "",
+             "model backend, no truth stages; OpenCV one thread; "
+             f"GIL switch interval {sys.getswitchinterval() * 1e3:g} ms.", "",
              "The machine was shared (load average in the header's run far above its 2 cores): wall times "
              "measure the share this process got, CPU times (`time.thread_time` of the thread that ran the "
              "stage) the work. The ratio column compares CPU times.", "",
@@ -294,12 +385,12 @@ def main(argv=None) -> int:
              "| input | frame period (ms) | frames/s |", "|---|---:|---:|",
              f"| frames in memory (camera link) | {sim_link:.1f} | {1e3 / sim_link:.1f} |",
              f"| frames read from the PNG files | {sim_files:.1f} | {1e3 / sim_files:.1f} |", "",
+             *_lanes_lines(lanes, model_cpu),
              ("Renderer: not timed in this run (--seq)." if render_fps is None else
               f"Renderer (both cameras, full size, with truth): {render_fps:.2f} frames/s."), "",
              "## What stands in the way of 30 frames/s (33.3 ms per frame)", ""]
     ranked = sorted(model_cpu.items(), key=lambda kv: -kv[1])
     lines += ["Stages by CPU time: " + ", ".join(f"{k} {v:.1f} ms" for k, v in ranked[:8]) + ".", ""]
-    import os
 
     lines += [f"* The work: {stage_cpu:.0f} ms of CPU per frame for the stages ({1e3 / stage_cpu:.1f} frames/s on "
               f"one idle core), of which the cores' models {core_model:.0f} ms (their OpenCV peers "
