@@ -66,6 +66,9 @@ class BevIpm:
         # strict: a grid pixel next to the seen region's border mixes fill into its taps
         self.valid = cv2.erode(valid.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
         self.history: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # frame -> (grid grey, pose 4x4)
+        self._mask255 = self.valid.astype(np.uint8) * 255
+        #: the warp's three-plane input: the previous grid view, then the seen mask twice
+        self._planes = np.dstack([np.zeros_like(self._mask255), self._mask255, self._mask255])
 
     def grid_motion(self, dx, dy, dyaw) -> np.ndarray:
         A = self.view.A
@@ -88,12 +91,14 @@ class BevIpm:
         mot = relative_planar_motion(prev[1], pose_T)
         H = self.grid_motion(*mot)
         wset = {"size": None, "n_lines": self.s.n_lines, "fill": 0}
-        mask = self.valid.astype(np.uint8) * 255
+        mask = self._mask255
         if self.backend == "model":
             # frame and mask as two planes of one RGB888 frame: the warp interpolates each plane
             # alone with the same words, so these are the two mono8 warps' pixels and flags, for
-            # one coefficient generation instead of two
-            both, winfo = stages.run("warp", {"frame": np.dstack([prev[0], mask, mask]), "homography": H}, wset)
+            # one coefficient generation instead of two (the mask planes are fixed: only the
+            # frame's plane is written each time; detect runs for one frame at a time)
+            self._planes[..., 0] = prev[0]
+            both, winfo = stages.run("warp", {"frame": self._planes, "homography": H}, wset)
             b, vprev = np.ascontiguousarray(both[..., 0]), both[..., 1]
         else:
             b, winfo = stages.run("warp", {"frame": prev[0], "homography": H}, wset, backend=self.backend)

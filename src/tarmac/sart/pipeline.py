@@ -402,7 +402,15 @@ class Pipeline:
         if self.slam is not None:
             stages.run("harris", {"image": z}, {"tile_log2": 4, "brief": 256})
         stages.run("sobel", {"rgb": np.zeros((8, 8, 3), np.uint8)}, {"threshold": SOBEL_THRESHOLD})
+        # the PNG rows written into a window of the padded visible frame (_load_vis: a strided
+        # destination, its own compiled form of the unfilter)
+        from tarmac.png import _unfilter
+
+        _unfilter(np.zeros(8, np.uint8), 2, 3, 3, np.zeros((2, 6), np.uint8)[:, :3])
         if self.ipm is not None:
+            from tarmac.ipm.pipeline import components
+
+            components(np.eye(4, dtype=np.uint8), 1)
             stages.run("ipm_diff", {"a": z, "b": z}, {"thresh": 16})
             for k in (self.ipm.s.erode, self.ipm.s.dilate):
                 if k:
