@@ -215,8 +215,9 @@ def main(argv=None) -> int:
     ap.add_argument("--in-flight", type=int, default=None,
                     help="frames in flight of the two-thread scheduler (default: Pipeline.IN_FLIGHT)")
     ap.add_argument("--switch-interval", type=float, default=None,
-                    help="the interpreter's GIL switch interval in ms for the runs (default: Python's, 5 ms): "
-                         "how long a thread that wants the GIL waits before the holder must let it go")
+                    help="the GIL switch interval in ms of the two-thread runs (default: Pipeline.SWITCH_INTERVAL; "
+                         "0 or less: Python's own, 5 ms): how long a thread that wants the GIL waits before the "
+                         "holder must let it go")
     args = ap.parse_args(argv)
     if args.frames < 8:
         ap.error("--frames must be >= 8 (IPM runs from frame 6 on: CLAHE's table, then frame n - 4)")
@@ -228,7 +229,9 @@ def main(argv=None) -> int:
             ap.error("--in-flight must be >= 1")
         _Pipe.IN_FLIGHT = args.in_flight
     if args.switch_interval is not None:
-        sys.setswitchinterval(args.switch_interval / 1e3)
+        # the two-thread runs' interval (the scheduler sets it while it runs; the one-thread
+        # runs do not switch threads)
+        _Pipe.SWITCH_INTERVAL = args.switch_interval / 1e3 if args.switch_interval > 0 else None
     from tarmac.geometry.registration import pad_to, table_source_points
     from tarmac.scene.generate import generate_sequence
     from tarmac.scene.sequence import load_sequence
@@ -358,7 +361,9 @@ def main(argv=None) -> int:
              f"medians over the {len(full)} frames where every stage runs (frames {full[0]}..{full[-1]}) "
              f"of {args.repeats} run(s) of each configuration; "
              "model backend, no truth stages; OpenCV one thread; "
-             f"GIL switch interval {sys.getswitchinterval() * 1e3:g} ms.", "",
+             "GIL switch interval of the two-thread runs "
+             + (f"Python's, {sys.getswitchinterval() * 1e3:g} ms" if _P.SWITCH_INTERVAL is None
+                else f"{_P.SWITCH_INTERVAL * 1e3:g} ms") + ".", "",
              "The machine was shared (load average in the header's run far above its 2 cores): wall times "
              "measure the share this process got, CPU times (`time.thread_time` of the thread that ran the "
              "stage) the work. The ratio column compares CPU times.", "",

@@ -314,11 +314,14 @@ def test_two_lanes_give_the_frames_of_one_thread(sequence):
 
     seq = load_sequence(sequence)
     out = {}
+    interval = sys.getswitchinterval()
     for th, pipelined in ((1, False), (2, False), (2, True)):
         p = Pipeline(seq, envelope_for("A320"), threads=th)
         p.warm_up()
         out[th, pipelined] = list(p.run_frames(range(7))) if pipelined else [p.run_frame(i) for i in range(7)]
         p.close()
+        # the scheduler's GIL switch interval (Pipeline.SWITCH_INTERVAL) holds only while it runs
+        assert sys.getswitchinterval() == interval
     for other in ((2, False), (2, True)):
         assert [r.index for r in out[other]] == list(range(7))
         for a, b in zip(out[1, False], out[other]):

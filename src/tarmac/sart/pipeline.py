@@ -15,6 +15,7 @@ stretch, odometry pose, truth obstacles labelled as such).
 
 from __future__ import annotations
 
+import sys
 import time
 from dataclasses import dataclass, field
 
@@ -709,6 +710,13 @@ class Pipeline:
     #: Frames in flight in :meth:`run_frames` with two threads: frame n + 1's stages start
     #: while frame n's back end (bird's-eye view, IPM, display) runs.
     IN_FLIGHT = 2
+    #: The interpreter's GIL switch interval (s) while the two threads run (restored after;
+    #: None: leave it). A thread back from a kernel that released the GIL waits for the other
+    #: thread's Python (the filter, the display) to let it go, up to this long: with Python's
+    #: 5 ms a core can stand idle that long at each such hand-over. ``bench/bench_run.py``
+    #: measures the lanes' wait for the GIL (``bench/results/run.md``: the evidence so far is
+    #: from a loaded machine); the outputs do not depend on it (tested).
+    SWITCH_INTERVAL = 0.001
 
     def _deps(self) -> dict:
         """Stage -> the stages of the same frame whose results it reads (``"*"``: all before it).
@@ -902,7 +910,10 @@ class _Scheduler:
         threads = [threading.Thread(target=self._work, name=f"tarmac-run-{w}", daemon=True)
                    for w in range(self.workers)]
         t_prev = time.perf_counter()
+        interval = sys.getswitchinterval()
         try:
+            if self.p.SWITCH_INTERVAL is not None:
+                sys.setswitchinterval(self.p.SWITCH_INTERVAL)
             with self.cond:
                 self.admitted = min(len(self.idx), self.p.IN_FLIGHT)
             for t in threads:
@@ -927,6 +938,7 @@ class _Scheduler:
                 self.cond.notify_all()
             for t in threads:
                 t.join()
+            sys.setswitchinterval(interval)
 
 
 def _flags(info: dict) -> dict:
