@@ -94,6 +94,10 @@ def test_rgb_order_and_into_a_window(dtype, ch):
     other = np.zeros((19, 14) + shape[2:], dtype)
     got = decode_png_bytes(data, rgb=True, out=other)
     assert got is not other and np.array_equal(got, img) and not other.any()
+    frozen = np.zeros(shape, dtype)
+    frozen.flags.writeable = False
+    got = decode_png_bytes(data, rgb=True, out=frozen)
+    assert got is not frozen and np.array_equal(got, img) and not frozen.any()
     # every other column: an 8-bit grey window takes the rows through its strides; in the others a
     # pixel's bytes are not contiguous, so the window is refused (a new array)
     strided = np.zeros((19, 26) + shape[2:], dtype)[:, ::2]

@@ -161,7 +161,8 @@ def decode_png_bytes(data, *, rgb: bool = False, out: np.ndarray | None = None) 
     shape = (h, w) if ch == 1 else (h, w, ch)
     dtype = np.dtype(np.uint16 if depth == 16 else np.uint8)
     convert = ch > 1 and not rgb  # to OpenCV's BGR / BGRA after the rows
-    img = out if (out is not None and not convert and out.shape == shape and out.dtype == dtype) else None
+    fits = out is not None and out.shape == shape and out.dtype == dtype and out.flags.writeable
+    img = out if (fits and not convert) else None
     rows = None
     if img is not None:
         # the window's rows as bytes (a view; a window whose rows are not contiguous is refused)
@@ -183,7 +184,7 @@ def decode_png_bytes(data, *, rgb: bool = False, out: np.ndarray | None = None) 
         return img
     # OpenCV's order: BGR / BGRA
     code = cv2.COLOR_RGB2BGR if ch == 3 else cv2.COLOR_RGBA2BGRA
-    if out is not None and out.shape == shape and out.dtype == dtype:
+    if fits:
         return cv2.cvtColor(img, code, dst=out) if out.flags.c_contiguous else _assign(out, cv2.cvtColor(img, code))
     return cv2.cvtColor(img, code)
 
