@@ -15,6 +15,7 @@ stretch, odometry pose, truth obstacles labelled as such).
 
 from __future__ import annotations
 
+import sys
 import time
 from dataclasses import dataclass, field
 
@@ -55,6 +56,14 @@ class StageInfo:
     kind: str  # core | host | placeholder
     core: str | None
     note: str
+
+
+@dataclass
+class PaddedRGB:
+    """A visible frame already in the remap core's input form: RGB, the view's size, the
+    camera image top-left and zeros beyond (what ``pad_to`` of the RGB frame gives)."""
+
+    rgb: np.ndarray
 
 
 @dataclass
@@ -394,7 +403,15 @@ class Pipeline:
         if self.slam is not None:
             stages.run("harris", {"image": z}, {"tile_log2": 4, "brief": 256})
         stages.run("sobel", {"rgb": np.zeros((8, 8, 3), np.uint8)}, {"threshold": SOBEL_THRESHOLD})
+        # the PNG rows written into a window of the padded visible frame (_load_vis: a strided
+        # destination, its own compiled form of the unfilter)
+        from tarmac.png import _unfilter
+
+        _unfilter(np.zeros(8, np.uint8), 2, 3, 3, np.zeros((2, 6), np.uint8)[:, :3])
         if self.ipm is not None:
+            from tarmac.ipm.pipeline import components
+
+            components(np.eye(4, dtype=np.uint8), 1)
             stages.run("ipm_diff", {"a": z, "b": z}, {"thresh": 16})
             for k in (self.ipm.s.erode, self.ipm.s.dilate):
                 if k:
@@ -478,6 +495,12 @@ class Pipeline:
 
     def _remap_vis(self, f):
         vis = f["vis"]
+        if isinstance(vis, PaddedRGB):  # decoded into the core's frame by the load (_load_vis)
+            out, info = stages.run("remap", {"frame": vis.rgb, "table": self._table("vis")},
+                                   {"fill": 0}, backend=self.backend)
+            f["vis_u"] = out
+            f["core_flags"]["remap_vis"] = _flags(info)
+            return
         w, h = self.view_size
         fh, fw = vis.shape[:2]
         if fw > w or fh > h:
@@ -687,6 +710,13 @@ class Pipeline:
     #: Frames in flight in :meth:`run_frames` with two threads: frame n + 1's stages start
     #: while frame n's back end (bird's-eye view, IPM, display) runs.
     IN_FLIGHT = 2
+    #: The interpreter's GIL switch interval (s) while the two threads run (restored after;
+    #: None: leave it). A thread back from a kernel that released the GIL waits for the other
+    #: thread's Python (the filter, the display) to let it go, up to this long: with Python's
+    #: 5 ms a core can stand idle that long at each such hand-over. ``bench/bench_run.py``
+    #: measures the lanes' wait for the GIL (``bench/results/run.md``: the evidence so far is
+    #: from a loaded machine); the outputs do not depend on it (tested).
+    SWITCH_INTERVAL = 0.001
 
     def _deps(self) -> dict:
         """Stage -> the stages of the same frame whose results it reads (``"*"``: all before it).
@@ -710,7 +740,24 @@ class Pipeline:
         return out
 
     def _load(self, i):
-        return self.seq.ir(i), self.seq.vis(i), (self.seq.truth(i, "vis") if self.has_truth else None)
+        return self.seq.ir(i), self._load_vis(i), (self.seq.truth(i, "vis") if self.has_truth else None)
+
+    def _load_vis(self, i):
+        """The visible frame decoded straight into the remap core's padded RGB frame (the image
+        top-left, zeros beyond: ``pad_to``'s frame) when the file allows it (a colour PNG of
+        the plain kind, not larger than the view): a :class:`PaddedRGB`. Otherwise the frame
+        as stored (BGR or grey), which :meth:`_remap_vis` converts."""
+        cal = self.seq.calib["vis"]
+        w, h = self.view_size
+        if cal.width > w or cal.height > h:
+            return self.seq.vis(i)  # _remap_vis says what is wrong
+        rgb = np.zeros((h, w, 3), np.uint8)
+        win = rgb[:cal.height, :cal.width]
+        img = self.seq.image("vis", i, rgb=True, out=win)
+        if img is win:
+            return PaddedRGB(rgb)
+        # another kind of file (grey, OpenCV's decoder): as stored, in BGR as seq.vis gives it
+        return img if img.ndim == 2 else cv2.cvtColor(img, cv2.COLOR_RGB2BGR)
 
     def close(self):
         if self._blas_limit is not None:
@@ -863,7 +910,10 @@ class _Scheduler:
         threads = [threading.Thread(target=self._work, name=f"tarmac-run-{w}", daemon=True)
                    for w in range(self.workers)]
         t_prev = time.perf_counter()
+        interval = sys.getswitchinterval()
         try:
+            if self.p.SWITCH_INTERVAL is not None:
+                sys.setswitchinterval(self.p.SWITCH_INTERVAL)
             with self.cond:
                 self.admitted = min(len(self.idx), self.p.IN_FLIGHT)
             for t in threads:
@@ -888,6 +938,7 @@ class _Scheduler:
                 self.cond.notify_all()
             for t in threads:
                 t.join()
+            sys.setswitchinterval(interval)
 
 
 def _flags(info: dict) -> dict:
