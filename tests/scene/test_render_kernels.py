@@ -108,7 +108,8 @@ def test_gamma_thresholds_give_numpy_codes():
     # through the kernel: L = I, exposure 1, no streaks, no noise
     L = I.reshape(-1, 1, 1).repeat(3, axis=2)
     out = np.empty(L.shape, np.uint8)
-    K.vis_sensor(L, 1.0, np.zeros((1, 1), np.float32), np.zeros(L.shape), 0.0, 0.0, *S.gamma_tables(), out)
+    K.vis_sensor(L, 1.0, np.zeros((1, 1), np.float32), np.zeros(L.shape), 0.0, 0.0, *S.gamma_tables(), out,
+                np.zeros(0, np.uint64))
     assert np.array_equal(out[:, 0, 0], ref)
     assert np.array_equal(np.searchsorted(thr, I, side="right"), ref)
 
@@ -150,3 +151,50 @@ def test_wet_ground_kernel_equals_numpy():
     fres = 0.02 + 0.98 * (1 - cos_i) ** 5
     assert np.array_equal(refl, 0.6 * np.clip(fres * 4.0, 0.05, 1.0) * pave)
     assert np.array_equal(mirrored, hor + (zen - hor) * w[..., None])
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_pcg64_normals_equal_numpy(seed):
+    """kernels.pcg64_standard_normal draws NumPy's standard_normal deviates of a PCG64 generator
+    (3 million: ~20 000 take the ziggurat's wedge or tail path) and leaves the generator where
+    NumPy would (the next draws of every kind agree)."""
+    mine = np.random.default_rng(np.random.SeedSequence([seed, 99]))
+    ref = np.random.default_rng(np.random.SeedSequence([seed, 99]))
+    mine.integers(0, 10, 3), ref.integers(0, 10, 3)  # (a 32-bit buffered draw before: kept as NumPy keeps it)
+    st = K.pcg64_state(mine)
+    out = np.empty((1000, 1000, 3))
+    K.pcg64_standard_normal(st, out)
+    K.pcg64_set_state(mine, st)
+    want = ref.standard_normal(out.shape)
+    assert np.array_equal(out, want)
+    assert np.abs(want).max() > 4.5  # (the tail was drawn)
+    assert mine.bit_generator.state == ref.bit_generator.state
+    assert np.array_equal(mine.random(5), ref.random(5)) and np.array_equal(mine.integers(0, 1 << 40, 5),
+                                                                           ref.integers(0, 1 << 40, 5))
+    assert K.pcg64_state(np.random.Generator(np.random.MT19937(seed))) is None
+
+
+def test_sensor_kernels_draw_the_normals_numpy_draws():
+    """vis_sensor / ir_counts drawing their deviates from the PCG64 state give the images of the
+    same kernels fed with rng.standard_normal, and advance the generator alike."""
+    from tarmac.scene.render import shading as S
+
+    rng = np.random.default_rng(4)
+    L = rng.random((60, 70, 3)) * 1.2
+    streak = rng.random((60, 70)).astype(np.float32)
+    a, b = np.empty(L.shape, np.uint8), np.empty(L.shape, np.uint8)
+    r1, r2 = np.random.default_rng(11), np.random.default_rng(11)
+    K.vis_sensor(L, 0.9, streak, r1.standard_normal(L.shape), 0.01, 0.0004, *S.gamma_tables(), a, np.zeros(0, np.uint64))
+    st, dummy = S._sensor_normals(r2, L.shape)
+    K.vis_sensor(L, 0.9, streak, dummy, 0.01, 0.0004, *S.gamma_tables(), b, st)
+    S._sensor_normals_done(r2, st)
+    assert np.array_equal(a, b) and r1.bit_generator.state == r2.bit_generator.state
+    Lr = 30.0 + rng.random((50, 40))
+    ones = np.ones(Lr.shape)
+    c, d = np.empty(Lr.shape, np.uint16), np.empty(Lr.shape, np.uint16)
+    K.ir_counts(Lr, ones, ones, ones, r1.standard_normal(Lr.shape), 3.0, 100.0, 200.0, 8000.0, 16383.0, c,
+                np.zeros(0, np.uint64))
+    st, dummy = S._sensor_normals(r2, Lr.shape)
+    K.ir_counts(Lr, ones, ones, ones, dummy, 3.0, 100.0, 200.0, 8000.0, 16383.0, d, st)
+    S._sensor_normals_done(r2, st)
+    assert np.array_equal(c, d) and r1.bit_generator.state == r2.bit_generator.state

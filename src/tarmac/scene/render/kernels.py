@@ -19,6 +19,131 @@ _JIT = dict(cache=True, nogil=True, boundscheck=False, error_model="numpy")
 SHAPE_BOX, SHAPE_CYLINDER, SHAPE_CONE = 0, 1, 2
 
 
+# --- standard normal deviates of NumPy's PCG64 generator, drawn inside the sensor kernels -------
+#
+# The sensor noise is ``rng.standard_normal`` of a NumPy ``Generator`` on a PCG64 bit generator
+# (``generate.frame_rng``). Drawing the deviates inside the sensor loops instead of into a
+# full-frame array first gives the same numbers if the kernel runs the same two algorithms:
+# PCG64 (128-bit LCG ``s = s * M + inc``, then the XSL-RR output ``rotr64(hi ^ lo, hi >> 58)``,
+# NumPy's ``pcg64.h``) and NumPy's 256-layer ziggurat for doubles (``distributions.c``,
+# ``random_standard_normal``: one 64-bit draw per deviate on 99.3 % of them; the wedge and tail
+# use ``exp``/``log1p``, the C library's on both sides). The ziggurat tables are NumPy's, as
+# Numba ships them for its own Generator support. The state is read from and written back to
+# the bit generator (``pcg64_state``/``pcg64_set_state``), so the generator continues exactly
+# as if NumPy had drawn the deviates (``tests/scene/test_render_kernels.py`` compares millions
+# of deviates and the state after).
+
+from llvmlite import ir as _ir  # noqa: E402
+from numba.core import types as _types  # noqa: E402
+from numba.extending import intrinsic as _intrinsic  # noqa: E402
+from numba.np.random import _constants as _zig  # noqa: E402
+
+_U64 = np.uint64
+_PCG_MULT_HI = np.uint64(0x2360ED051FC65DA4)
+_PCG_MULT_LO = np.uint64(0x4385DF649FCCF645)
+_ZIG_KI = np.ascontiguousarray(_zig.ki_double, np.uint64)
+_ZIG_WI = np.ascontiguousarray(_zig.wi_double, np.float64)
+_ZIG_FI = np.ascontiguousarray(_zig.fi_double, np.float64)
+_ZIG_R = float(_zig.ziggurat_nor_r)
+_ZIG_INV_R = float(_zig.ziggurat_nor_inv_r)
+
+
+@_intrinsic
+def _umulhi(typingctx, a, b):
+    """High 64 bits of the 128-bit product of two uint64."""
+    sig = _types.uint64(_types.uint64, _types.uint64)
+
+    def codegen(context, builder, signature, args):
+        i128 = _ir.IntType(128)
+        p = builder.mul(builder.zext(args[0], i128), builder.zext(args[1], i128))
+        return builder.trunc(builder.lshr(p, _ir.Constant(i128, 64)), _ir.IntType(64))
+
+    return sig, codegen
+
+
+@njit(inline="always", **_JIT)
+def _pcg64_next(sh, sl, ih, il):
+    """One PCG64 step from state ``(sh, sl)`` with increment ``(ih, il)``: (output, sh, sl)."""
+    lo = sl * _PCG_MULT_LO
+    hi = _umulhi(sl, _PCG_MULT_LO) + sh * _PCG_MULT_LO + sl * _PCG_MULT_HI
+    lo2 = lo + il
+    hi = hi + ih + (_U64(1) if lo2 < lo else _U64(0))
+    x = hi ^ lo2
+    r = hi >> _U64(58)
+    return (x >> r) | (x << ((_U64(0) - r) & _U64(63))), hi, lo2
+
+
+@njit(inline="always", **_JIT)
+def _next_double(sh, sl, ih, il):
+    r, sh, sl = _pcg64_next(sh, sl, ih, il)
+    return np.float64(r >> _U64(11)) * (1.0 / 9007199254740992.0), sh, sl
+
+
+@njit(inline="always", **_JIT)
+def _std_normal(sh, sl, ih, il):
+    """NumPy's ``random_standard_normal`` on the PCG64 state: (deviate, sh, sl)."""
+    while True:
+        r, sh, sl = _pcg64_next(sh, sl, ih, il)
+        idx = np.int64(r & _U64(0xFF))
+        r = r >> _U64(8)
+        rabs = (r >> _U64(1)) & _U64(0x000FFFFFFFFFFFFF)
+        x = np.float64(rabs) * _ZIG_WI[idx]
+        if r & _U64(1):
+            x = -x
+        if rabs < _ZIG_KI[idx]:
+            return x, sh, sl
+        if idx == 0:
+            while True:
+                u, sh, sl = _next_double(sh, sl, ih, il)
+                xx = -_ZIG_INV_R * math.log1p(-u)
+                u, sh, sl = _next_double(sh, sl, ih, il)
+                yy = -math.log1p(-u)
+                if yy + yy > xx * xx:
+                    if (rabs >> _U64(8)) & _U64(1):
+                        return -(_ZIG_R + xx), sh, sl
+                    return _ZIG_R + xx, sh, sl
+        else:
+            u, sh, sl = _next_double(sh, sl, ih, il)
+            if (_ZIG_FI[idx - 1] - _ZIG_FI[idx]) * u + _ZIG_FI[idx] < math.exp(-0.5 * x * x):
+                return x, sh, sl
+
+
+@njit(**_JIT)
+def pcg64_standard_normal(state, out):
+    """``out`` (any shape, C order) filled with NumPy's ``standard_normal`` deviates of the PCG64
+    state ``state`` (uint64[4]: state high, low, increment high, low), which is advanced."""
+    sh = state[0]
+    sl = state[1]
+    ih = state[2]
+    il = state[3]
+    of = out.ravel()
+    for i in range(of.shape[0]):
+        x, sh, sl = _std_normal(sh, sl, ih, il)
+        of[i] = x
+    state[0] = sh
+    state[1] = sl
+
+
+def pcg64_state(rng) -> np.ndarray | None:
+    """The PCG64 state of a NumPy ``Generator`` as uint64[4] for the kernels, or None when its
+    bit generator is not NumPy's PCG64 (the caller then draws with NumPy)."""
+    bg = getattr(rng, "bit_generator", None)
+    if type(bg) is not np.random.PCG64:
+        return None
+    s = bg.state["state"]
+    m = (1 << 64) - 1
+    return np.array([s["state"] >> 64, s["state"] & m, s["inc"] >> 64, s["inc"] & m], np.uint64)
+
+
+def pcg64_set_state(rng, state: np.ndarray) -> None:
+    """Write a state advanced by the kernels back to ``rng``'s PCG64 (the 32-bit buffer of
+    ``has_uint32``/``uinteger`` is left as it was: 64-bit draws do not touch it)."""
+    bg = rng.bit_generator
+    st = bg.state
+    st["state"]["state"] = (int(state[0]) << 64) | int(state[1])
+    bg.state = st
+
+
 @njit(inline="always", **_JIT)
 def _smooth(f):
     return f * f * (3 - 2 * f)
@@ -505,7 +630,7 @@ def hit_points(t, d, o, kind, ground_kind):
 
 
 @njit(**_JIT)
-def vis_sensor(L, exposure, streak, normals, shot2, read2, gamma_thr, gamma_base, out):
+def vis_sensor(L, exposure, streak, normals, shot2, read2, gamma_thr, gamma_base, out, state):
     """Visible sensor: ``I = max(L exposure [streaks], 0)``, shot + read noise
     ``sigma = sqrt(shot^2 min(I, 1) + read^2)`` from the given standard normals, clipped to [0, 1]
     (the arithmetic of ``shading.shade_vis``; ``streak`` of shape (1, 1): no rain), then the
@@ -513,11 +638,18 @@ def vis_sensor(L, exposure, streak, normals, shot2, read2, gamma_thr, gamma_base
     increasing) at or below ``I`` (``shading.gamma_thresholds``: the same codes as NumPy's
     ``rint(255 * power(I, 1/2.2))``), into ``out`` (uint8). ``gamma_base[b]`` is that number at
     ``b / nb`` (``nb = len(gamma_base) - 1``, a power of two, so ``b = floor(I nb)`` is exact),
-    and the few thresholds inside the bin are counted from there."""
+    and the few thresholds inside the bin are counted from there. ``state`` (uint64[4], see
+    :func:`pcg64_state`): the deviates are drawn here from that PCG64 state (advanced) in
+    ``normals``' raster order, as ``rng.standard_normal(L.shape)`` would; empty: ``normals``."""
     H, W, C = L.shape
     rain = streak.shape[0] > 1
     nt = gamma_thr.shape[0]
     nb = gamma_base.shape[0] - 1
+    draw = state.shape[0] == 4
+    sh = state[0] if draw else _U64(0)
+    sl = state[1] if draw else _U64(0)
+    ih = state[2] if draw else _U64(0)
+    il = state[3] if draw else _U64(0)
     for v in range(H):
         for u in range(W):
             if rain:
@@ -530,25 +662,45 @@ def vis_sensor(L, exposure, streak, normals, shot2, read2, gamma_thr, gamma_base
                     i = i * a + b
                 i = max(i, 0.0)
                 sig = math.sqrt(shot2 * min(i, 1.0) + read2)
-                i = min(max(i + normals[v, u, c] * sig, 0.0), 1.0)
+                if draw:
+                    g, sh, sl = _std_normal(sh, sl, ih, il)
+                else:
+                    g = normals[v, u, c]
+                i = min(max(i + g * sig, 0.0), 1.0)
                 code = np.int64(gamma_base[np.int64(i * nb)])
                 while code < nt and gamma_thr[code] <= i:
                     code += 1
                 out[v, u, c] = np.uint8(code)
+    if draw:
+        state[0] = sh
+        state[1] = sl
 
 
 @njit(**_JIT)
-def ir_counts(Lr, vig, gain_map, offset_map, normals, noise_counts, offset, gain, ref, max_count, out):
+def ir_counts(Lr, vig, gain_map, offset_map, normals, noise_counts, offset, gain, ref, max_count, out, state):
     """LWIR detector: ``counts = offset + gain L vig``, residual non-uniformity about the 300 K
     level ``ref``, temporal noise, rounding (half to even) and the 14-bit clip, into uint16
-    (the arithmetic of ``shading.shade_ir`` and ``apply_ir_sensor``)."""
+    (the arithmetic of ``shading.shade_ir`` and ``apply_ir_sensor``); ``state``: as in
+    :func:`vis_sensor` (the deviates drawn here, or ``normals`` when empty)."""
     H, W = Lr.shape
+    draw = state.shape[0] == 4
+    sh = state[0] if draw else _U64(0)
+    sl = state[1] if draw else _U64(0)
+    ih = state[2] if draw else _U64(0)
+    il = state[3] if draw else _U64(0)
     for v in range(H):
         for u in range(W):
             c = offset + gain * Lr[v, u] * vig[v, u]
-            c = ref + (c - ref) * gain_map[v, u] + offset_map[v, u] + noise_counts * normals[v, u]
+            if draw:
+                g, sh, sl = _std_normal(sh, sl, ih, il)
+            else:
+                g = normals[v, u]
+            c = ref + (c - ref) * gain_map[v, u] + offset_map[v, u] + noise_counts * g
             c = np.rint(c)
             out[v, u] = np.uint16(min(max(c, 0.0), max_count))
+    if draw:
+        state[0] = sh
+        state[1] = sl
 
 
 @njit(**_JIT)
@@ -696,3 +848,4 @@ def wet_ground(d, kind, ground_kind, pave, w_mirror, wet_reflectance, zen, hor):
             mirrored[k, 2] = hor[2] + dz2 * w
             k += 1
     return refl, mirrored
+

@@ -15,8 +15,8 @@ from tarmac.scene.render.radiometry import (
 )
 from tarmac.scene.render.ground import MARK_RES, PAVE_RES, ground_maps
 from tarmac.scene.render.kernels import (
-    ground_fields, ir_counts, ir_radiance, ir_temperatures, norm3, shade_vis_surfaces, sky_fields, vis_sensor,
-    wet_ground,
+    ground_fields, ir_counts, ir_radiance, ir_temperatures, norm3, pcg64_set_state, pcg64_state, shade_vis_surfaces,
+    sky_fields, vis_sensor, wet_ground,
 )
 from tarmac.scene.render.raycast import (
     KIND_GROUND, KIND_OBSTACLE, KIND_SKY, ground_shadow, mirror_cast,
@@ -260,9 +260,31 @@ def shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
             ln = rng.uniform(15, 45) * scale
             cv2.line(streak, (int(x0), int(y0)), (int(x0 + 0.15 * ln), int(y0 + ln)), 1.0, 1, cv2.LINE_AA)
     out = np.empty((H, W, 3), np.uint8)
-    vis_sensor(L, float(weather.exposure), streak, rng.standard_normal((H, W, 3)),
-               float(weather.shot_noise ** 2), float(weather.read_noise ** 2), *gamma_tables(), out)
+    st, normals = _sensor_normals(rng, (H, W, 3))
+    vis_sensor(L, float(weather.exposure), streak, normals, float(weather.shot_noise ** 2),
+               float(weather.read_noise ** 2), *gamma_tables(), out, st)
+    _sensor_normals_done(rng, st)
     return out
+
+
+_NO_STATE = np.zeros(0, np.uint64)
+
+
+def _sensor_normals(rng, shape):
+    """The sensor noise's standard normals for ``kernels.vis_sensor``/``ir_counts``:
+    ``(state, dummy)`` to draw them inside the kernel from ``rng``'s PCG64 state (the same
+    deviates as ``rng.standard_normal(shape)``, without the full-frame array), or
+    ``(empty, rng.standard_normal(shape))`` for another bit generator."""
+    st = pcg64_state(rng)
+    if st is None:
+        return _NO_STATE, rng.standard_normal(shape)
+    return st, np.zeros((1,) * len(shape))
+
+
+def _sensor_normals_done(rng, st) -> None:
+    """Advance ``rng`` past the deviates a kernel drew (:func:`_sensor_normals`)."""
+    if st.shape[0]:
+        pcg64_set_state(rng, st)
 
 
 def _gamma_codes(I: np.ndarray) -> np.ndarray:
@@ -359,8 +381,10 @@ def shade_ir(airport, camera, T_wv, weather: Weather, geo, rng, nuc: bool) -> np
         # counts = IR_OFFSET + IR_GAIN L vig, then apply_ir_sensor's arithmetic (kernels.ir_counts)
         gain_map, offset_map, _ = sensor_fpn(camera)
         out = np.empty((H, W), np.uint16)
-        ir_counts(Lr, vig, gain_map, offset_map, rng.standard_normal((H, W)), float(netd_counts), IR_OFFSET, IR_GAIN,
-                  float(temperature_to_counts(300.0)), float(IR_MAX_COUNT), out)
+        st, normals = _sensor_normals(rng, (H, W))
+        ir_counts(Lr, vig, gain_map, offset_map, normals, float(netd_counts), IR_OFFSET, IR_GAIN,
+                  float(temperature_to_counts(300.0)), float(IR_MAX_COUNT), out, st)
+        _sensor_normals_done(rng, st)
         return out
     return apply_ir_sensor(camera, counts, rng, netd_counts)
 
