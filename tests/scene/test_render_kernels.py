@@ -198,3 +198,38 @@ def test_sensor_kernels_draw_the_normals_numpy_draws():
     K.ir_counts(Lr, ones, ones, ones, dummy, 3.0, 100.0, 200.0, 8000.0, 16383.0, d, st)
     S._sensor_normals_done(r2, st)
     assert np.array_equal(c, d) and r1.bit_generator.state == r2.bit_generator.state
+
+
+def test_view_maps_give_the_per_frame_kernels_numbers(airport):
+    """The sky weights, transmittance and wet-ground terms from the maps kept per camera rotation
+    (kernels.sky_maps / fresnel_map, reused while the rotation and height stay bit-identical)
+    equal kernels.sky_fields / wet_ground computed afresh, on views with obstacles in front."""
+    from tarmac.scene.generate import scene_cameras
+    from tarmac.scene.render import shading as S
+    from tarmac.scene.trajectory import taxi_trajectory
+
+    cams = scene_cameras(0.25)
+    traj = taxi_trajectory(40, seed=0, t0=20.0)
+    for cam in cams.values():
+        views = []
+        for i in (3, 31, 3):  # straight: the same rotation; then a pose seen before
+            geo = RC.cast(airport, cam, traj.poses[i])
+            views.append(geo["view"])
+            assert (geo["kind"] == RC.KIND_OBSTACLE).any()
+            ray_len = S._ray_len(cam)
+            for beta, scale, want in ((-1.956e-3, 0.25, True), (-0.0, 0.2, False)):
+                got = S._sky_fields(geo, ray_len, beta, scale, want)
+                ref = K.sky_fields(geo["dirs"], geo["t"], ray_len, geo["kind"], beta, scale, RC.KIND_SKY,
+                                   RC.KIND_GROUND, want)
+                assert all(np.array_equal(a, b, equal_nan=True) for a, b in zip(got, ref))  # (beta 0: NaN for sky)
+            n = int((geo["kind"] == RC.KIND_GROUND).sum())
+            pave = np.random.default_rng(i).random(n).astype(np.float32)
+            w = got[1] if got[1].size else np.random.default_rng(0).random(n)
+            zen, hor = np.array([0.2, 0.3, 0.5]), np.array([0.6, 0.6, 0.65])
+            fres = S._view_map(geo, ("fresnel",), K.fresnel_map, geo["view"].oz)
+            got = K.wet_ground_mapped(geo["kind"], RC.KIND_GROUND, fres, pave, w, 0.35, zen, hor)
+            ref = K.wet_ground(geo["dirs"], geo["kind"], RC.KIND_GROUND, pave, w, 0.35, zen, hor)
+            assert all(np.array_equal(a, b) for a, b in zip(got, ref))
+        assert views[0] is views[1] is views[2] and not views[0].dirs.flags.writeable
+    turn = RC.cast(airport, cams["vis"], taxi_trajectory(2, seed=0, t0=30.0).poses[0])["view"]
+    assert turn is not views[0] and cams["vis"].__dict__["_view_geometry"] is turn

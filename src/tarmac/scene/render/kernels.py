@@ -703,6 +703,12 @@ def ir_counts(Lr, vig, gain_map, offset_map, normals, noise_counts, offset, gain
         state[1] = sl
 
 
+@njit(inline="always", **_JIT)
+def _ground_t(dz, oz):
+    """Ray parameter of the ground plane ``z = 0`` (inf for rays not going down)."""
+    return -oz / dz if dz < -1e-12 else np.inf
+
+
 @njit(**_JIT)
 def ground_plane_hits(d, oz, ground_kind, sky_kind):
     """Hit buffers initialised with the ground plane ``z = 0``: ``t = -oz / d_z`` for rays going
@@ -716,8 +722,7 @@ def ground_plane_hits(d, oz, ground_kind, sky_kind):
     face = np.full((H, W, 2), np.nan)
     for v in range(H):
         for u in range(W):
-            dz = d[v, u, 2]
-            tg = -oz / dz if dz < -1e-12 else np.inf
+            tg = _ground_t(d[v, u, 2], oz)
             t[v, u] = tg
             kind[v, u] = ground_kind if np.isfinite(tg) else sky_kind
             normal[v, u, 2] = 1.0
@@ -849,3 +854,121 @@ def wet_ground(d, kind, ground_kind, pave, w_mirror, wet_reflectance, zen, hor):
             k += 1
     return refl, mirrored
 
+
+
+@njit(inline="always", **_JIT)
+def _elevation(x, y, z):
+    return math.asin(min(max(z / math.sqrt(x * x + y * y + z * z), -1.0), 1.0))
+
+
+@njit(**_JIT)
+def sky_maps(d, oz, ray_len, neg_beta, scale, want_ground):
+    """The per-pixel parts of :func:`sky_fields` that depend on the ray directions and the
+    camera height alone, for the ground plane's view (``ground_plane_hits``: a pixel is ground
+    where the plane's ``t`` is finite, else sky): ``w`` (H, W), the sky gradient weight of a sky
+    pixel and (``want_ground``, else 0) the mirrored ray's of a ground pixel, and ``tr`` (H, W),
+    the transmittance over the plane's ``t`` (``exp(neg_beta * inf)`` for sky). An obstacle only
+    replaces a pixel's kind and ``t``, so :func:`sky_fields_mapped` gives :func:`sky_fields`'s
+    numbers from these maps for any set of obstacles (the same operations on the same values)."""
+    H, W, _ = d.shape
+    w = np.zeros((H, W))
+    tr = np.empty((H, W))
+    tr_inf = math.exp(neg_beta * np.inf)
+    for v in range(H):
+        for u in range(W):
+            x = d[v, u, 0]
+            y = d[v, u, 1]
+            z = d[v, u, 2]
+            tg = _ground_t(z, oz)
+            if np.isfinite(tg):
+                if want_ground:
+                    w[v, u] = 1.0 - math.exp(-max(-_elevation(x, y, z), 0.0) / scale)
+                tr[v, u] = math.exp(neg_beta * (tg * ray_len[v, u]))
+            else:
+                w[v, u] = 1.0 - math.exp(-max(_elevation(x, y, z), 0.0) / scale)
+                tr[v, u] = tr_inf
+    return w, tr
+
+
+@njit(**_JIT)
+def sky_fields_mapped(kind, t, ray_len, neg_beta, w_map, tr_map, sky_kind, ground_kind, want_ground):
+    """:func:`sky_fields` of a view from the maps of :func:`sky_maps` (same camera, rotation,
+    height, ``neg_beta``, ``scale`` and ``want_ground``): sky and ground pixels take the maps'
+    values, obstacle pixels' transmittance is computed from their ``t``."""
+    H, W = kind.shape
+    n_sky = 0
+    n_ground = 0
+    for v in range(H):
+        for u in range(W):
+            k = kind[v, u]
+            if k == sky_kind:
+                n_sky += 1
+            elif k == ground_kind:
+                n_ground += 1
+    w_sky = np.empty(n_sky)
+    w_ground = np.empty(n_ground if want_ground else 0)
+    trans = np.empty((H, W))
+    tr_inf = math.exp(neg_beta * np.inf)
+    j = 0
+    g = 0
+    for v in range(H):
+        for u in range(W):
+            k = kind[v, u]
+            if k == sky_kind:
+                w_sky[j] = w_map[v, u]
+                j += 1
+                trans[v, u] = tr_map[v, u]
+            elif k == ground_kind:
+                if want_ground:
+                    w_ground[g] = w_map[v, u]
+                    g += 1
+                trans[v, u] = tr_map[v, u]
+            else:
+                tv = t[v, u]
+                if np.isfinite(tv):
+                    trans[v, u] = math.exp(neg_beta * (tv * ray_len[v, u]))
+                else:
+                    trans[v, u] = tr_inf
+    return w_sky, w_ground, trans
+
+
+@njit(**_JIT)
+def fresnel_map(d, oz):
+    """Schlick's term ``0.02 + 0.98 (1 - cos_i)^5`` (``cos_i = |d_z| / |d|``) of :func:`wet_ground`
+    at every ground pixel of the ground plane's view (0 elsewhere)."""
+    H, W, _ = d.shape
+    out = np.zeros((H, W))
+    for v in range(H):
+        for u in range(W):
+            x = d[v, u, 0]
+            y = d[v, u, 1]
+            z = d[v, u, 2]
+            if np.isfinite(_ground_t(z, oz)):
+                cos_i = abs(z) / math.sqrt(x * x + y * y + z * z)
+                out[v, u] = 0.02 + 0.98 * math.pow(1.0 - cos_i, 5.0)
+    return out
+
+
+@njit(**_JIT)
+def wet_ground_mapped(kind, ground_kind, fres_map, pave, w_mirror, wet_reflectance, zen, hor):
+    """:func:`wet_ground` with the Fresnel term from :func:`fresnel_map` (the same view's)."""
+    H, W = kind.shape
+    n = pave.shape[0]
+    refl = np.empty(n)
+    mirrored = np.empty((n, 3))
+    dz0 = zen[0] - hor[0]
+    dz1 = zen[1] - hor[1]
+    dz2 = zen[2] - hor[2]
+    k = 0
+    for v in range(H):
+        for u in range(W):
+            if kind[v, u] != ground_kind:
+                continue
+            fres = fres_map[v, u]
+            refl[k] = (wet_reflectance * min(max(fres * 4.0, 0.05), 1.0)) * np.float64(pave[k])
+            w = w_mirror[k]
+            mirrored[k, 0] = hor[0] + dz0 * w
+            mirrored[k, 1] = hor[1] + dz1 * w
+            mirrored[k, 2] = hor[2] + dz2 * w
+            k += 1
+    return refl, mirrored

@@ -62,6 +62,37 @@ def _pixel_window(camera: SceneCamera, T_cw: np.ndarray, corners_world: np.ndarr
     return v0, v1, u0, u1
 
 
+class ViewGeometry:
+    """What a view of a camera computes from its world rotation ``R`` and height ``oz`` alone:
+    the world ray directions ``dirs = rays @ R.T`` (read-only), and per-pixel maps of the ground
+    plane's view that the shading fills in on first use (``maps``: the sky-gradient weights,
+    the ground plane's transmittance, the wet ground's Fresnel term; ``shading``). On flat
+    ground a vehicle driving straight keeps its rotation and height exactly, so consecutive
+    frames of a straight stretch reuse all of it; any change of ``R`` or ``oz``, bit for bit,
+    starts a new one (:func:`view_geometry`), so the numbers are those computed afresh."""
+
+    __slots__ = ("key", "oz", "dirs", "maps")
+
+    def __init__(self, key: bytes, oz: float, dirs: np.ndarray):
+        self.key = key
+        self.oz = oz
+        self.dirs = dirs
+        self.maps: dict = {}
+
+
+def view_geometry(camera: SceneCamera, R: np.ndarray, oz: float) -> ViewGeometry:
+    """The camera's :class:`ViewGeometry` for world rotation ``R`` and height ``oz``: the one of
+    its previous view when both are bit-identical, else a new one (kept for the next view)."""
+    key = np.ascontiguousarray(R, np.float64).tobytes() + np.float64(oz).tobytes()
+    g = camera.__dict__.get("_view_geometry")
+    if g is None or g.key != key:
+        d = camera.rays() @ R.T
+        d.setflags(write=False)
+        g = ViewGeometry(key, float(oz), d)
+        camera.__dict__["_view_geometry"] = g
+    return g
+
+
 def _intersect(p: Primitive, o: np.ndarray, d: np.ndarray):
     """Nearest positive hit of rays ``o + t d`` (d: (..., 3)) with a primitive.
 
@@ -181,7 +212,8 @@ def cast(airport: Airport, camera: SceneCamera, T_world_vehicle: np.ndarray) -> 
     Returns a dict with ``t`` (depth along the optical axis, inf = sky), ``kind``
     (0 sky, 1 ground, 2 obstacle), ``object_id``, ``prim`` (global primitive index, -1 = none),
     ``normal`` (world, (H, W, 3)), ``face`` (printed-face coordinates), ``points`` (world hits),
-    ``dirs`` (world ray directions with camera-z component 1) and ``origin``.
+    ``dirs`` (world ray directions with camera-z component 1, read-only), ``origin`` and ``view``
+    (the :class:`ViewGeometry` of the camera's rotation and height).
     """
     T_wc = camera.T_world_camera(T_world_vehicle)
     T_cw = np.linalg.inv(T_wc)
@@ -190,7 +222,8 @@ def cast(airport: Airport, camera: SceneCamera, T_world_vehicle: np.ndarray) -> 
     if o[2] <= 0:
         raise TarmacError(f"camera {camera.name} is at height {o[2]:.3f} m, must be above the ground")
     rays = camera.rays()
-    d = rays @ R.T
+    view = view_geometry(camera, R, float(o[2]))  # (d = rays @ R.T, kept while R and o_z stay the same)
+    d = view.dirs
     # the ground plane z = 0 first (t = -o_z / d_z for rays going down, else sky), then the obstacles
     t, kind, object_id, prim_idx, normal, face = ground_plane_hits(d, float(o[2]), KIND_GROUND, KIND_SKY)
     prims = []
@@ -204,7 +237,7 @@ def cast(airport: Airport, camera: SceneCamera, T_world_vehicle: np.ndarray) -> 
     # points = o + t d (0 for t = inf), and the ground pixels' (x, y, t) in raster order
     points, gx, gy, gt = hit_points(t, d, np.asarray(o, np.float64), kind, KIND_GROUND)
     return dict(t=t, kind=kind, object_id=object_id, prim=prim_idx, prims=prims, normal=normal, face=face,
-                points=points, dirs=d, origin=o, T_cw=T_cw, rays=rays, ground_xyt=(gx, gy, gt))
+                points=points, dirs=d, origin=o, T_cw=T_cw, rays=rays, ground_xyt=(gx, gy, gt), view=view)
 
 
 def _primitive_samples(p: Primitive) -> np.ndarray:
@@ -265,7 +298,13 @@ def mirror_cast(camera: SceneCamera, geo: dict, select: np.ndarray):
     """
     H, W = camera.height, camera.width
     o = geo["origin"] * [1.0, 1.0, -1.0]
-    d = geo["dirs"] * [1.0, 1.0, -1.0]
+    view = geo.get("view")
+    d = None if view is None else view.maps.get("mirror_dirs")
+    if d is None:
+        d = geo["dirs"] * [1.0, 1.0, -1.0]
+        if view is not None:  # (the same for every frame of this camera rotation)
+            d.setflags(write=False)
+            view.maps["mirror_dirs"] = d
     t = np.full((H, W), np.inf)
     prim = np.full((H, W), -1, np.int32)
     normal = np.zeros((H, W, 3))

@@ -15,8 +15,8 @@ from tarmac.scene.render.radiometry import (
 )
 from tarmac.scene.render.ground import MARK_RES, PAVE_RES, ground_maps
 from tarmac.scene.render.kernels import (
-    ground_fields, ir_counts, ir_radiance, ir_temperatures, norm3, pcg64_set_state, pcg64_state, shade_vis_surfaces,
-    sky_fields, vis_sensor, wet_ground,
+    fresnel_map, ground_fields, ir_counts, ir_radiance, ir_temperatures, norm3, pcg64_set_state, pcg64_state,
+    shade_vis_surfaces, sky_fields_mapped, sky_maps, vis_sensor, wet_ground_mapped,
 )
 from tarmac.scene.render.raycast import (
     KIND_GROUND, KIND_OBSTACLE, KIND_SKY, ground_shadow, mirror_cast,
@@ -175,6 +175,31 @@ def _ray_len(camera: SceneCamera) -> np.ndarray:
     return r
 
 
+def _view_map(geo: dict, key: tuple, build, *args):
+    """A per-pixel map of the view's ray directions, ``build(dirs, *args)``, kept on the view's
+    ``ViewGeometry`` (``raycast.view_geometry``) for the next frames with the same camera
+    rotation and height; ``key`` names the map and its parameters."""
+    maps = geo["view"].maps
+    m = maps.get(key)
+    if m is None:
+        if len(maps) >= 8:  # (parameters changing under a fixed rotation: keep the memory bounded)
+            maps.clear()
+        m = build(geo["view"].dirs, *args)
+        maps[key] = m
+    return m
+
+
+def _sky_fields(geo: dict, ray_len: np.ndarray, neg_beta: float, scale: float, want_ground: bool):
+    """``kernels.sky_fields`` of the view (sky gradient weights of the sky pixels and, with
+    ``want_ground``, of the ground pixels' mirrored rays, in raster order; the transmittance),
+    the direction-only parts from maps kept per camera rotation (``kernels.sky_maps``)."""
+    key = ("sky", float(neg_beta).hex(), float(scale).hex(), bool(want_ground))
+    w_map, tr_map = _view_map(geo, key, sky_maps, geo["view"].oz, ray_len, float(neg_beta), float(scale),
+                              bool(want_ground))
+    return sky_fields_mapped(geo["kind"], geo["t"], ray_len, float(neg_beta), w_map, tr_map, KIND_SKY, KIND_GROUND,
+                             bool(want_ground))
+
+
 def _prim_tables(geo: dict):
     """Per global primitive: albedo (P, 3), printed-face pattern index (-1 = none), (hy, z0, z1)."""
     prims = geo["prims"]
@@ -198,8 +223,7 @@ def shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
     wet = bool(weather.rain and weather.wet_reflectance > 0)
     # sky gradient weight (sky pixels; the mirrored sky of wet ground pixels) and Koschmieder
     # transmittance (Euclidean distance along the ray): one Numba pass (kernels.sky_fields)
-    w_sky, w_mirror, trans = sky_fields(d, geo["t"], ray_len, kind, -weather.beta_vis, SKY_SCALE_VIS, KIND_SKY,
-                                        KIND_GROUND, wet)
+    w_sky, w_mirror, trans = _sky_fields(geo, ray_len, -weather.beta_vis, SKY_SCALE_VIS, wet)
     # ground texture fields, per ground pixel in raster order
     sel, x, y, pave, paint, nz = _ground_fields(airport, geo, weather)
     lit = ~ground_shadow(airport, camera, geo, weather.sun_dir)[sel] if E_sun > 0 else np.ones(pave.shape, bool)
@@ -208,9 +232,10 @@ def shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
     if wet:
         # Fresnel reflectance of the wet pavement, cos_i = |d_z| / |d|, and the mirrored sky
         # (_sky_vis of -elev), per ground pixel: one Numba pass (kernels.wet_ground)
-        refl, mirrored = wet_ground(d, kind, KIND_GROUND, pave, w_mirror, float(weather.wet_reflectance),
-                                    np.array(weather.sky_zenith_rgb, np.float64),
-                                    np.array(weather.sky_horizon_rgb, np.float64))
+        refl, mirrored = wet_ground_mapped(kind, KIND_GROUND, _view_map(geo, ("fresnel",), fresnel_map, geo["view"].oz),
+                                           pave, w_mirror, float(weather.wet_reflectance),
+                                           np.array(weather.sky_zenith_rgb, np.float64),
+                                           np.array(weather.sky_horizon_rgb, np.float64))
         # obstacles mirrored by the wet pavement (what disturbs IPM in rain, §5.5.1)
         tm, pm, nm = mirror_cast(camera, geo, sel & np.isfinite(geo["t"]) & (kind == KIND_GROUND))
         hit = pm[sel] >= 0
@@ -342,8 +367,7 @@ def shade_ir(airport, camera, T_wv, weather: Weather, geo, rng, nuc: bool) -> np
         kind = geo["kind"]
         d = geo["dirs"]
         # sky gradient weights (sky pixels; mirrored rays of ground pixels) and transmittance
-        w_sky, w_mirror, trans = sky_fields(d, geo["t"], _ray_len(camera), kind, -weather.beta_ir, SKY_SCALE_IR,
-                                            KIND_SKY, KIND_GROUND, True)
+        w_sky, w_mirror, trans = _sky_fields(geo, _ray_len(camera), -weather.beta_ir, SKY_SCALE_IR, True)
         sel, x, y, pave, paint, nz = _ground_fields(airport, geo, weather)
         shadow = ground_shadow(airport, camera, geo, weather.sun_dir)[sel] if weather.sun else np.zeros(1, bool)
         # surface temperature and emissivity per pixel (kernels.ir_temperatures):
