@@ -168,13 +168,40 @@ def _value_noise(lat, x, y, cell):
     return (a + (b - a) * fx) * (1 - fy) + (c + (d - c) * fx) * fy
 
 
+#: Ground points per block of :func:`ground_fields` (its scratch arrays stay in the L1/L2 cache).
+_GF_BLOCK = 256
+
+
+@njit(inline="always", **_JIT)
+def _lerp2(lat, ix, iy, fx, fy):
+    """The bilinear blend of ``_value_noise`` from its lattice cell and smoothed fractions."""
+    ix1 = (ix + 1) & 255
+    iy1 = (iy + 1) & 255
+    a = lat[iy, ix]
+    b = lat[iy, ix1]
+    c = lat[iy1, ix]
+    d = lat[iy1, ix1]
+    return (a + (b - a) * fx) * (1 - fy) + (c + (d - c) * fx) * fy
+
+
+@njit(inline="always", **_JIT)
+def _tile_div(a, T):
+    """``a // T`` (floor division); the marking raster's 200-cell tiles by a constant divisor."""
+    if T == 200:
+        return a // 200
+    return a // T
+
+
 @njit(**_JIT)
 def ground_fields(x, y, depth, pave_map, pave_x0, pave_y0, pave_res, slot, tiles, mark_x0, mark_y0,
                   mark_res, lat):
     """Pavement coverage, (yellow, white) paint coverage and the texture noise at ground points.
 
     The same numbers as ``GroundMaps.pavement``, ``GroundMaps.markings`` and the three octaves
-    of ``value_noise`` in ``shading._ground_fields``."""
+    of ``value_noise`` in ``shading._ground_fields``. Points go in blocks: first the point-wise
+    arithmetic (the eleven divisions, floors, smoothstep weights, distance fade) in branch-free
+    loops that the compiler vectorises (IEEE division and floor are exact in any lane), then
+    the raster and lattice look-ups point by point with the same operations as before."""
     n = x.shape[0]
     pave = np.empty(n, np.float32)
     paint = np.empty((2, n), np.float32)
@@ -183,67 +210,111 @@ def ground_fields(x, y, depth, pave_map, pave_x0, pave_y0, pave_res, slot, tiles
     nty, ntx = slot.shape
     T = tiles.shape[2]
     one = _F32(1.0)
-    for k in range(n):
-        xk = x[k]
-        yk = y[k]
-        # pavement: bilinear on the coverage raster (ground._bilinear)
-        gx = min(max((xk - pave_x0) / pave_res - 0.5, 0.0), pw - 1.001)
-        gy = min(max((yk - pave_y0) / pave_res - 0.5, 0.0), ph - 1.001)
-        ix = np.int64(gx)
-        iy = np.int64(gy)
-        fx = gx - ix
-        fy = gy - iy
-        a = pave_map[iy, ix]
-        b = pave_map[iy, ix + 1]
-        c = pave_map[iy + 1, ix]
-        d = pave_map[iy + 1, ix + 1]
-        pave[k] = _F32((a + (b - a) * fx) * (1 - fy) + (c + (d - c) * fx) * fy)
-        # markings: bilinear on the tiled 4 cm coverage raster (GroundMaps.markings)
-        gx = (xk - mark_x0) / mark_res - 0.5
-        gy = (yk - mark_y0) / mark_res - 0.5
-        mx = np.int64(math.floor(gx))
-        my = np.int64(math.floor(gy))
-        wx = _F32(gx - mx)
-        wy = _F32(gy - my)
-        acc0 = _F32(0.0)
-        acc1 = _F32(0.0)
-        # the tiles of the cells (mx + dx, my + dy), dx, dy in {0, 1}: (mx + 1) // T from mx // T
-        # without a second integer division (the same integers)
-        tx0 = mx // T
-        ty0 = my // T
-        tx1 = tx0 + 1 if mx + 1 - tx0 * T == T else tx0
-        ty1 = ty0 + 1 if my + 1 - ty0 * T == T else ty0
-        for corner in range(4):
-            dy = corner >> 1
-            dx = corner & 1
-            if corner == 0:
-                w = (one - wx) * (one - wy)
-            elif corner == 1:
-                w = wx * (one - wy)
-            elif corner == 2:
-                w = (one - wx) * wy
+    B = _GF_BLOCK
+    pgx = np.empty(B)
+    pgy = np.empty(B)
+    mgx = np.empty(B)
+    mgy = np.empty(B)
+    nfx = np.empty((3, B))
+    nfy = np.empty((3, B))
+    nix = np.empty((3, B), np.int64)
+    niy = np.empty((3, B), np.int64)
+    fine = np.empty(B, np.float32)
+    pw_max = pw - 1.001
+    ph_max = ph - 1.001
+    for k0 in range(0, n, B):
+        m = min(B, n - k0)
+        # point-wise arithmetic of the block
+        for i in range(m):
+            xk = x[k0 + i]
+            yk = y[k0 + i]
+            pgx[i] = min(max((xk - pave_x0) / pave_res - 0.5, 0.0), pw_max)
+            pgy[i] = min(max((yk - pave_y0) / pave_res - 0.5, 0.0), ph_max)
+            mgx[i] = (xk - mark_x0) / mark_res - 0.5
+            mgy[i] = (yk - mark_y0) / mark_res - 0.5
+            fine[i] = _F32(min(max(1.0 - depth[k0 + i] / 40.0, 0.0), 1.0))
+        for o in range(3):
+            if o == 0:
+                sx, sy, cell = 0.0, 0.0, 3.1
+            elif o == 1:
+                sx, sy, cell = 17.3, -5.1, 0.7
             else:
-                w = wx * wy
-            cx = mx + dx
-            cy = my + dy
-            tx = tx1 if dx else tx0
-            ty = ty1 if dy else ty0
-            s = 0
-            if tx >= 0 and tx < ntx and ty >= 0 and ty < nty:
-                s = slot[ty, tx]
-            if s == 0:
-                continue  # the empty tile (all 0): adds exactly 0
-            ly = cy - ty * T
-            lx = cx - tx * T
-            acc0 += w * _F32(tiles[s, 0, ly, lx])
-            acc1 += w * _F32(tiles[s, 1, ly, lx])
-        paint[0, k] = acc0 / _F32(255.0)
-        paint[1, k] = acc1 / _F32(255.0)
-        # three octaves of value noise, the finest faded out with distance
-        fine = _F32(min(max(1.0 - depth[k] / 40.0, 0.0), 1.0))
-        v = (0.5 * _value_noise(lat, xk, yk, 3.1) + 0.3 * _value_noise(lat, xk + 17.3, yk - 5.1, 0.7)
-             + (_F32(0.2) * fine) * _value_noise(lat, xk - 3.7, yk + 9.9, 0.13) + _F32(0.1) * (one - fine)) - 0.5
-        noise[k] = _F32(v)
+                sx, sy, cell = -3.7, 9.9, 0.13
+            for i in range(m):
+                # _value_noise(lat, x + sx, y + sy, cell) up to the look-ups (octave 0: x, y as they are)
+                xo = x[k0 + i] + sx if o else x[k0 + i]
+                yo = y[k0 + i] + sy if o else y[k0 + i]
+                gx = xo / cell
+                gy = yo / cell
+                fx0 = math.floor(gx)
+                fy0 = math.floor(gy)
+                nfx[o, i] = _smooth(gx - fx0)
+                nfy[o, i] = _smooth(gy - fy0)
+                nix[o, i] = np.int64(fx0) & 255
+                niy[o, i] = np.int64(fy0) & 255
+        # look-ups, point by point
+        for i in range(m):
+            k = k0 + i
+            # pavement: bilinear on the coverage raster (ground._bilinear)
+            gx = pgx[i]
+            gy = pgy[i]
+            ix = np.int64(gx)
+            iy = np.int64(gy)
+            fx = gx - ix
+            fy = gy - iy
+            a = pave_map[iy, ix]
+            b = pave_map[iy, ix + 1]
+            c = pave_map[iy + 1, ix]
+            d = pave_map[iy + 1, ix + 1]
+            pave[k] = _F32((a + (b - a) * fx) * (1 - fy) + (c + (d - c) * fx) * fy)
+            # markings: bilinear on the tiled 4 cm coverage raster (GroundMaps.markings)
+            gx = mgx[i]
+            gy = mgy[i]
+            mx = np.int64(math.floor(gx))
+            my = np.int64(math.floor(gy))
+            wx = _F32(gx - mx)
+            wy = _F32(gy - my)
+            acc0 = _F32(0.0)
+            acc1 = _F32(0.0)
+            # the tiles of the cells (mx + dx, my + dy), dx, dy in {0, 1}: (mx + 1) // T from mx // T
+            # without a second integer division (the same integers)
+            tx0 = _tile_div(mx, T)
+            ty0 = _tile_div(my, T)
+            tx1 = tx0 + 1 if mx + 1 - tx0 * T == T else tx0
+            ty1 = ty0 + 1 if my + 1 - ty0 * T == T else ty0
+            for corner in range(4):
+                dy = corner >> 1
+                dx = corner & 1
+                if corner == 0:
+                    w = (one - wx) * (one - wy)
+                elif corner == 1:
+                    w = wx * (one - wy)
+                elif corner == 2:
+                    w = (one - wx) * wy
+                else:
+                    w = wx * wy
+                cx = mx + dx
+                cy = my + dy
+                tx = tx1 if dx else tx0
+                ty = ty1 if dy else ty0
+                s = 0
+                if tx >= 0 and tx < ntx and ty >= 0 and ty < nty:
+                    s = slot[ty, tx]
+                if s == 0:
+                    continue  # the empty tile (all 0): adds exactly 0
+                ly = cy - ty * T
+                lx = cx - tx * T
+                acc0 += w * _F32(tiles[s, 0, ly, lx])
+                acc1 += w * _F32(tiles[s, 1, ly, lx])
+            paint[0, k] = acc0 / _F32(255.0)
+            paint[1, k] = acc1 / _F32(255.0)
+            # three octaves of value noise, the finest faded out with distance
+            fi = fine[i]
+            n0 = _lerp2(lat, nix[0, i], niy[0, i], nfx[0, i], nfy[0, i])
+            n1 = _lerp2(lat, nix[1, i], niy[1, i], nfx[1, i], nfy[1, i])
+            n2 = _lerp2(lat, nix[2, i], niy[2, i], nfx[2, i], nfy[2, i])
+            v = (0.5 * n0 + 0.3 * n1 + (_F32(0.2) * fi) * n2 + _F32(0.1) * (one - fi)) - 0.5
+            noise[k] = _F32(v)
     return pave, paint, noise
 
 
