@@ -1043,3 +1043,36 @@ def wet_ground_mapped(kind, ground_kind, fres_map, pave, w_mirror, wet_reflectan
             mirrored[k, 2] = hor[2] + dz2 * w
             k += 1
     return refl, mirrored
+
+
+@njit(**_JIT)
+def mirror_hits(kind, ground_kind, prim, t_mirror, t, ray_len, normal):
+    """The ground pixels whose mirrored ray hits an obstacle (``prim >= 0``), in raster order:
+    their index among the ground pixels, the primitive, the world normal (m, 3) and the extra
+    path ``(t_mirror - t) ray_len`` beyond the ground point (``shading.shade_vis``'s
+    ``tm[sel][hit]``... expressions, without the full-frame gathers)."""
+    H, W = kind.shape
+    m = 0
+    for v in range(H):
+        for u in range(W):
+            if kind[v, u] == ground_kind and prim[v, u] >= 0:
+                m += 1
+    idx = np.empty(m, np.int64)
+    gi = np.empty(m, np.int64)
+    nrm = np.empty((m, 3))
+    extra = np.empty(m)
+    k = 0
+    j = 0
+    for v in range(H):
+        for u in range(W):
+            if kind[v, u] != ground_kind:
+                continue
+            if prim[v, u] >= 0:
+                idx[j] = k
+                gi[j] = prim[v, u]
+                for c in range(3):
+                    nrm[j, c] = normal[v, u, c]
+                extra[j] = (t_mirror[v, u] - t[v, u]) * ray_len[v, u]
+                j += 1
+            k += 1
+    return idx, gi, nrm, extra

@@ -15,7 +15,7 @@ from tarmac.scene.render.radiometry import (
 )
 from tarmac.scene.render.ground import MARK_RES, PAVE_RES, ground_maps
 from tarmac.scene.render.kernels import (
-    fresnel_map, ground_fields, ir_counts, ir_radiance, ir_temperatures, norm3, pcg64_set_state, pcg64_state,
+    fresnel_map, ground_fields, ir_counts, mirror_hits, ir_radiance, ir_temperatures, norm3, pcg64_set_state, pcg64_state,
     shade_vis_surfaces, sky_fields_mapped, sky_maps, vis_sensor, wet_ground_mapped,
 )
 from tarmac.scene.render.raycast import (
@@ -237,14 +237,14 @@ def shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
                                            np.array(weather.sky_zenith_rgb, np.float64),
                                            np.array(weather.sky_horizon_rgb, np.float64))
         # obstacles mirrored by the wet pavement (what disturbs IPM in rain, §5.5.1)
-        tm, pm, nm = mirror_cast(camera, geo, sel & np.isfinite(geo["t"]) & (kind == KIND_GROUND))
-        hit = pm[sel] >= 0
-        if hit.any():
-            albm = np.array([geo["prims"][gi][0].material.albedo for gi in range(len(geo["prims"]))])[pm[sel][hit]]
-            nmh = nm[sel][hit]
+        # (the ground pixels: their t is finite, as the ground plane's hits are)
+        tm, pm, nm = mirror_cast(camera, geo, sel)
+        # the ground pixels (raster order) whose mirrored ray meets an obstacle (kernels.mirror_hits)
+        hit, pmh, nmh, extra = mirror_hits(kind, KIND_GROUND, pm, tm, geo["t"], ray_len, nm)
+        if hit.size:
+            albm = np.array([geo["prims"][gi][0].material.albedo for gi in range(len(geo["prims"]))])[pmh]
             Lm = albm * (E_amb * (0.55 + 0.45 * nmh[:, 2]) + E_sun * np.clip(nmh @ weather.sun_dir, 0.0, None))[:, None]
-            # the reflected path beyond the ground point is attenuated like any other
-            extra = (tm[sel][hit] - geo["t"][sel][hit]) * ray_len[sel][hit]
+            # the reflected path beyond the ground point (extra) is attenuated like any other
             tr_m = np.exp(-weather.beta_vis * extra)[:, None]
             mirrored[hit] = Lm * tr_m + np.array(weather.sky_horizon_rgb) * (1 - tr_m)
     # sky, ground (albedo of grass / asphalt / paint, ambient + sun outside shadows, wet mirror),
