@@ -63,7 +63,7 @@ def child(preset: str, start: float, frames: int) -> dict:
                 per.append(time.process_time() - c)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
-    return dict(cpu=float(np.median(per)), src=str(Path(gen.__file__).resolve().parents[2]))
+    return dict(cpu=float(np.median(per)), src=str(Path(gen.__file__).resolve().parents[3]))
 
 
 def run_child(src: Path | None, preset: str, start: float, frames: int) -> dict:
