@@ -110,7 +110,8 @@ def main(argv=None) -> int:
                 loads.append(os.getloadavg()[0])
                 print(f"round {r + 1} {p} t={s:g}: this {res[(p, s, 'this')][-1] * 1e3:.0f} ms, "
                       f"{args.baseline_name} {res[(p, s, 'base')][-1] * 1e3:.0f} ms (load {loads[-1]:.1f})", flush=True)
-    label = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=HERE).stdout.strip()
+    label = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
+                           cwd=HERE).stdout.strip()
     lines = [
         f"# CPU per full-size frame, worker loop: this tree ({label}) against {args.baseline_name}",
         "",
@@ -122,21 +123,24 @@ def main(argv=None) -> int:
         "written, as one worker process of `generate_sequence` does; median CPU time (`time.process_time`) over "
         f"{args.frames} consecutive frames after a warm-up frame, seed 0, in a fresh process per measurement; the "
         "two trees alternate within each round; the table shows the median over the rounds (each round's "
-        "figures in brackets). Start 20 s: the first straight (camera rotation the same every frame); 28 s: the "
-        "turn (rotation changes every frame). *2 / CPU*: frames/s that two otherwise idle cores would give "
-        "with two workers if a frame costs this CPU there (the idle-machine wall figure is `bench_scene.py`'s).",
+        "figures in brackets); *change* is the median over the rounds of each round's ratio (this / "
+        f"{args.baseline_name}, measured back to back), the range in brackets. Start 20 s: the first straight "
+        "(camera rotation the same every frame); 28 s: the turn (rotation changes every frame). Two worker "
+        "processes on two idle cores cost more CPU per frame than this one process alone (they share the "
+        "memory system), so 2 / CPU here is not the idle two-worker rate: that is `bench_scene.py`'s figure.",
         "",
-        f"| preset | start s | {args.baseline_name} ms / frame | this tree ms / frame | change | "
-        f"2 / CPU, {args.baseline_name} | 2 / CPU, this tree |",
-        "|---|---:|---:|---:|---:|---:|---:|",
+        f"| preset | start s | {args.baseline_name} ms / frame | this tree ms / frame | change |",
+        "|---|---:|---:|---:|---:|",
     ]
     for p in presets:
         for s in starts:
             b, n = res[(p, s, "base")], res[(p, s, "this")]
             mb, mn = float(np.median(b)), float(np.median(n))
+            ratio = [x / y - 1 for x, y in zip(n, b)]
             lines.append(f"| {p} | {s:g} | {mb * 1e3:.0f} ({', '.join(f'{x * 1e3:.0f}' for x in b)}) | "
-                         f"{mn * 1e3:.0f} ({', '.join(f'{x * 1e3:.0f}' for x in n)}) | {100 * (mn / mb - 1):+.0f} % | "
-                         f"{2 / mb:.2f} | {2 / mn:.2f} |")
+                         f"{mn * 1e3:.0f} ({', '.join(f'{x * 1e3:.0f}' for x in n)}) | "
+                         f"{100 * float(np.median(ratio)):+.0f} % "
+                         f"({100 * min(ratio):+.0f} … {100 * max(ratio):+.0f} %) |")
     lines += ["", f"1-min load average after each pair: {min(loads):.1f}–{max(loads):.1f} (the machine's two cores "
               "were shared with other jobs: CPU times of both trees are inflated alike; compare the ratio)."]
     text = "\n".join(lines) + "\n"

@@ -184,7 +184,8 @@ def test_sensor_kernels_draw_the_normals_numpy_draws():
     streak = rng.random((60, 70)).astype(np.float32)
     a, b = np.empty(L.shape, np.uint8), np.empty(L.shape, np.uint8)
     r1, r2 = np.random.default_rng(11), np.random.default_rng(11)
-    K.vis_sensor(L, 0.9, streak, r1.standard_normal(L.shape), 0.01, 0.0004, *S.gamma_tables(), a, np.zeros(0, np.uint64))
+    K.vis_sensor(L, 0.9, streak, r1.standard_normal(L.shape), 0.01, 0.0004, *S.gamma_tables(), a,
+                 np.zeros(0, np.uint64))
     st, dummy = S._sensor_normals(r2, L.shape)
     K.vis_sensor(L, 0.9, streak, dummy, 0.01, 0.0004, *S.gamma_tables(), b, st)
     S._sensor_normals_done(r2, st)
@@ -201,9 +202,10 @@ def test_sensor_kernels_draw_the_normals_numpy_draws():
 
 
 def test_view_maps_give_the_per_frame_kernels_numbers(airport):
-    """The sky weights, transmittance and wet-ground terms from the maps kept per camera rotation
-    (kernels.sky_maps / fresnel_map, reused while the rotation and height stay bit-identical)
-    equal kernels.sky_fields / wet_ground computed afresh, on views with obstacles in front."""
+    """The sky weights, transmittance and wet-ground terms of a view (computed directly on its
+    first frame, then from the maps kept per camera rotation, kernels.sky_maps / fresnel_map,
+    while the rotation and height stay bit-identical) equal kernels.sky_fields / wet_ground
+    computed afresh, on views with obstacles in front."""
     from tarmac.scene.generate import scene_cameras
     from tarmac.scene.render import shading as S
     from tarmac.scene.trajectory import taxi_trajectory
@@ -211,10 +213,11 @@ def test_view_maps_give_the_per_frame_kernels_numbers(airport):
     cams = scene_cameras(0.25)
     traj = taxi_trajectory(40, seed=0, t0=20.0)
     for cam in cams.values():
-        views = []
-        for i in (3, 31, 3):  # straight: the same rotation; then a pose seen before
+        views, reused = [], []
+        for i in (3, 31, 3):  # straight: the same rotation (maps built on its second view and kept)
             geo = RC.cast(airport, cam, traj.poses[i])
             views.append(geo["view"])
+            reused.append(geo["view"].reused)
             assert (geo["kind"] == RC.KIND_OBSTACLE).any()
             ray_len = S._ray_len(cam)
             for beta, scale, want in ((-1.956e-3, 0.25, True), (-0.0, 0.2, False)):
@@ -231,5 +234,6 @@ def test_view_maps_give_the_per_frame_kernels_numbers(airport):
             ref = K.wet_ground(geo["dirs"], geo["kind"], RC.KIND_GROUND, pave, w, 0.35, zen, hor)
             assert all(np.array_equal(a, b) for a, b in zip(got, ref))
         assert views[0] is views[1] is views[2] and not views[0].dirs.flags.writeable
+        assert reused == [False, True, True] and views[0].maps
     turn = RC.cast(airport, cams["vis"], taxi_trajectory(2, seed=0, t0=30.0).poses[0])["view"]
     assert turn is not views[0] and cams["vis"].__dict__["_view_geometry"] is turn

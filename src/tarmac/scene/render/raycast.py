@@ -65,24 +65,28 @@ def _pixel_window(camera: SceneCamera, T_cw: np.ndarray, corners_world: np.ndarr
 class ViewGeometry:
     """What a view of a camera computes from its world rotation ``R`` and height ``oz`` alone:
     the world ray directions ``dirs = rays @ R.T`` (read-only), and per-pixel maps of the ground
-    plane's view that the shading fills in on first use (``maps``: the sky-gradient weights,
-    the ground plane's transmittance, the wet ground's Fresnel term; ``shading``). On flat
-    ground a vehicle driving straight keeps its rotation and height exactly, so consecutive
-    frames of a straight stretch reuse all of it; any change of ``R`` or ``oz``, bit for bit,
-    starts a new one (:func:`view_geometry`), so the numbers are those computed afresh."""
+    plane's view that the shading builds once the same rotation comes back (``maps``: the
+    sky-gradient weights, the ground plane's transmittance, the wet ground's Fresnel term, the
+    mirrored rays; ``shading``). On flat ground a vehicle driving straight keeps its rotation
+    and height exactly, so consecutive frames of a straight stretch reuse all of it; any change
+    of ``R`` or ``oz``, bit for bit, starts a new one (:func:`view_geometry`), so the numbers are
+    those computed afresh. ``reused``: the camera's previous view had the same rotation and
+    height (a view seen once, as every frame in a turn, computes per frame and builds no map)."""
 
-    __slots__ = ("key", "oz", "dirs", "maps")
+    __slots__ = ("key", "oz", "dirs", "maps", "reused")
 
     def __init__(self, key: bytes, oz: float, dirs: np.ndarray):
         self.key = key
         self.oz = oz
         self.dirs = dirs
         self.maps: dict = {}
+        self.reused = False
 
 
 def view_geometry(camera: SceneCamera, R: np.ndarray, oz: float) -> ViewGeometry:
     """The camera's :class:`ViewGeometry` for world rotation ``R`` and height ``oz``: the one of
-    its previous view when both are bit-identical, else a new one (kept for the next view)."""
+    its previous view when both are bit-identical (then ``reused``), else a new one (kept for
+    the next view)."""
     key = np.ascontiguousarray(R, np.float64).tobytes() + np.float64(oz).tobytes()
     g = camera.__dict__.get("_view_geometry")
     if g is None or g.key != key:
@@ -90,6 +94,8 @@ def view_geometry(camera: SceneCamera, R: np.ndarray, oz: float) -> ViewGeometry
         d.setflags(write=False)
         g = ViewGeometry(key, float(oz), d)
         camera.__dict__["_view_geometry"] = g
+    else:
+        g.reused = True
     return g
 
 
@@ -302,7 +308,7 @@ def mirror_cast(camera: SceneCamera, geo: dict, select: np.ndarray):
     d = None if view is None else view.maps.get("mirror_dirs")
     if d is None:
         d = geo["dirs"] * [1.0, 1.0, -1.0]
-        if view is not None:  # (the same for every frame of this camera rotation)
+        if view is not None and view.reused:  # (the same for every frame of this camera rotation)
             d.setflags(write=False)
             view.maps["mirror_dirs"] = d
     t = np.full((H, W), np.inf)

@@ -15,8 +15,9 @@ from tarmac.scene.render.radiometry import (
 )
 from tarmac.scene.render.ground import MARK_RES, PAVE_RES, ground_maps
 from tarmac.scene.render.kernels import (
-    fresnel_map, ground_fields, ir_counts, mirror_hits, ir_radiance, ir_temperatures, norm3, pcg64_set_state, pcg64_state,
-    shade_vis_surfaces, sky_fields_mapped, sky_maps, vis_sensor, wet_ground_mapped,
+    fresnel_map, ground_fields, ir_counts, ir_radiance, ir_temperatures, mirror_hits, norm3, pcg64_set_state,
+    pcg64_state, shade_vis_surfaces, sky_fields, sky_fields_mapped, sky_maps, vis_sensor, wet_ground,
+    wet_ground_mapped,
 )
 from tarmac.scene.render.raycast import (
     KIND_GROUND, KIND_OBSTACLE, KIND_SKY, ground_shadow, mirror_cast,
@@ -191,13 +192,30 @@ def _view_map(geo: dict, key: tuple, build, *args):
 
 def _sky_fields(geo: dict, ray_len: np.ndarray, neg_beta: float, scale: float, want_ground: bool):
     """``kernels.sky_fields`` of the view (sky gradient weights of the sky pixels and, with
-    ``want_ground``, of the ground pixels' mirrored rays, in raster order; the transmittance),
-    the direction-only parts from maps kept per camera rotation (``kernels.sky_maps``)."""
+    ``want_ground``, of the ground pixels' mirrored rays, in raster order; the transmittance).
+    A view whose rotation came back (``ViewGeometry.reused``: a straight stretch) takes the
+    direction-only parts from maps kept for it (``kernels.sky_maps``, ``sky_fields_mapped``:
+    the same numbers); a view seen for the first time computes them directly."""
+    view = geo["view"]
+    if not view.reused:
+        return sky_fields(view.dirs, geo["t"], ray_len, geo["kind"], float(neg_beta), float(scale), KIND_SKY,
+                          KIND_GROUND, bool(want_ground))
     key = ("sky", float(neg_beta).hex(), float(scale).hex(), bool(want_ground))
-    w_map, tr_map = _view_map(geo, key, sky_maps, geo["view"].oz, ray_len, float(neg_beta), float(scale),
-                              bool(want_ground))
+    w_map, tr_map = _view_map(geo, key, sky_maps, view.oz, ray_len, float(neg_beta), float(scale), bool(want_ground))
     return sky_fields_mapped(geo["kind"], geo["t"], ray_len, float(neg_beta), w_map, tr_map, KIND_SKY, KIND_GROUND,
                              bool(want_ground))
+
+
+def _wet_ground(geo: dict, pave, w_mirror, weather: Weather):
+    """``kernels.wet_ground`` of the view (the wet pavement's reflectance and mirrored sky per
+    ground pixel), the Fresnel term from a map kept for a view whose rotation came back."""
+    zen = np.array(weather.sky_zenith_rgb, np.float64)
+    hor = np.array(weather.sky_horizon_rgb, np.float64)
+    view = geo["view"]
+    if not view.reused:
+        return wet_ground(view.dirs, geo["kind"], KIND_GROUND, pave, w_mirror, float(weather.wet_reflectance), zen, hor)
+    fres = _view_map(geo, ("fresnel",), fresnel_map, view.oz)
+    return wet_ground_mapped(geo["kind"], KIND_GROUND, fres, pave, w_mirror, float(weather.wet_reflectance), zen, hor)
 
 
 def _prim_tables(geo: dict):
@@ -216,7 +234,6 @@ _PATTERN_FG_TABLE = np.array(list(_PATTERN_FG.values()), np.float64)
 def shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
     H, W = camera.height, camera.width
     kind = geo["kind"]
-    d = geo["dirs"]
     ray_len = _ray_len(camera)
     E_amb = weather.ambient
     E_sun = weather.sun_irradiance if weather.sun else 0.0
@@ -232,10 +249,7 @@ def shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
     if wet:
         # Fresnel reflectance of the wet pavement, cos_i = |d_z| / |d|, and the mirrored sky
         # (_sky_vis of -elev), per ground pixel: one Numba pass (kernels.wet_ground)
-        refl, mirrored = wet_ground_mapped(kind, KIND_GROUND, _view_map(geo, ("fresnel",), fresnel_map, geo["view"].oz),
-                                           pave, w_mirror, float(weather.wet_reflectance),
-                                           np.array(weather.sky_zenith_rgb, np.float64),
-                                           np.array(weather.sky_horizon_rgb, np.float64))
+        refl, mirrored = _wet_ground(geo, pave, w_mirror, weather)
         # obstacles mirrored by the wet pavement (what disturbs IPM in rain, §5.5.1)
         # (the ground pixels: their t is finite, as the ground plane's hits are)
         tm, pm, nm = mirror_cast(camera, geo, sel)
@@ -365,7 +379,6 @@ def shade_ir(airport, camera, T_wv, weather: Weather, geo, rng, nuc: bool) -> np
         counts = np.full((H, W), float(temperature_to_counts(weather.air_temp_K + 4.0)))
     else:
         kind = geo["kind"]
-        d = geo["dirs"]
         # sky gradient weights (sky pixels; mirrored rays of ground pixels) and transmittance
         w_sky, w_mirror, trans = _sky_fields(geo, _ray_len(camera), -weather.beta_ir, SKY_SCALE_IR, True)
         sel, x, y, pave, paint, nz = _ground_fields(airport, geo, weather)
