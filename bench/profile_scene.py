@@ -129,7 +129,8 @@ def main(argv=None) -> int:
         "",
         machine_line(),
         "",
-        f"Command: `python bench/profile_scene.py --preset {args.preset} --frames {args.frames}`; IR 1024×768 + "
+        f"Command: `python bench/profile_scene.py --preset {args.preset} --frames {args.frames}"
+        + (f" --start {args.start:g}" if args.start != 20.0 else "") + "`; IR 1024×768 + "
         f"visible 960×720 with truth, poses from t = {args.start:g} s, median CPU time per frame over {args.frames} "
         "frames after a warm-up frame, each stage exclusive of the stages it calls.",
         "",
