@@ -19,6 +19,131 @@ _JIT = dict(cache=True, nogil=True, boundscheck=False, error_model="numpy")
 SHAPE_BOX, SHAPE_CYLINDER, SHAPE_CONE = 0, 1, 2
 
 
+# --- standard normal deviates of NumPy's PCG64 generator, drawn inside the sensor kernels -------
+#
+# The sensor noise is ``rng.standard_normal`` of a NumPy ``Generator`` on a PCG64 bit generator
+# (``generate.frame_rng``). Drawing the deviates inside the sensor loops instead of into a
+# full-frame array first gives the same numbers if the kernel runs the same two algorithms:
+# PCG64 (128-bit LCG ``s = s * M + inc``, then the XSL-RR output ``rotr64(hi ^ lo, hi >> 58)``,
+# NumPy's ``pcg64.h``) and NumPy's 256-layer ziggurat for doubles (``distributions.c``,
+# ``random_standard_normal``: one 64-bit draw per deviate on 99.3 % of them; the wedge and tail
+# use ``exp``/``log1p``, the C library's on both sides). The ziggurat tables are NumPy's, as
+# Numba ships them for its own Generator support. The state is read from and written back to
+# the bit generator (``pcg64_state``/``pcg64_set_state``), so the generator continues exactly
+# as if NumPy had drawn the deviates (``tests/scene/test_render_kernels.py`` compares millions
+# of deviates and the state after).
+
+from llvmlite import ir as _ir  # noqa: E402
+from numba.core import types as _types  # noqa: E402
+from numba.extending import intrinsic as _intrinsic  # noqa: E402
+from numba.np.random import _constants as _zig  # noqa: E402
+
+_U64 = np.uint64
+_PCG_MULT_HI = np.uint64(0x2360ED051FC65DA4)
+_PCG_MULT_LO = np.uint64(0x4385DF649FCCF645)
+_ZIG_KI = np.ascontiguousarray(_zig.ki_double, np.uint64)
+_ZIG_WI = np.ascontiguousarray(_zig.wi_double, np.float64)
+_ZIG_FI = np.ascontiguousarray(_zig.fi_double, np.float64)
+_ZIG_R = float(_zig.ziggurat_nor_r)
+_ZIG_INV_R = float(_zig.ziggurat_nor_inv_r)
+
+
+@_intrinsic
+def _umulhi(typingctx, a, b):
+    """High 64 bits of the 128-bit product of two uint64."""
+    sig = _types.uint64(_types.uint64, _types.uint64)
+
+    def codegen(context, builder, signature, args):
+        i128 = _ir.IntType(128)
+        p = builder.mul(builder.zext(args[0], i128), builder.zext(args[1], i128))
+        return builder.trunc(builder.lshr(p, _ir.Constant(i128, 64)), _ir.IntType(64))
+
+    return sig, codegen
+
+
+@njit(inline="always", **_JIT)
+def _pcg64_next(sh, sl, ih, il):
+    """One PCG64 step from state ``(sh, sl)`` with increment ``(ih, il)``: (output, sh, sl)."""
+    lo = sl * _PCG_MULT_LO
+    hi = _umulhi(sl, _PCG_MULT_LO) + sh * _PCG_MULT_LO + sl * _PCG_MULT_HI
+    lo2 = lo + il
+    hi = hi + ih + (_U64(1) if lo2 < lo else _U64(0))
+    x = hi ^ lo2
+    r = hi >> _U64(58)
+    return (x >> r) | (x << ((_U64(0) - r) & _U64(63))), hi, lo2
+
+
+@njit(inline="always", **_JIT)
+def _next_double(sh, sl, ih, il):
+    r, sh, sl = _pcg64_next(sh, sl, ih, il)
+    return np.float64(r >> _U64(11)) * (1.0 / 9007199254740992.0), sh, sl
+
+
+@njit(inline="always", **_JIT)
+def _std_normal(sh, sl, ih, il):
+    """NumPy's ``random_standard_normal`` on the PCG64 state: (deviate, sh, sl)."""
+    while True:
+        r, sh, sl = _pcg64_next(sh, sl, ih, il)
+        idx = np.int64(r & _U64(0xFF))
+        r = r >> _U64(8)
+        rabs = (r >> _U64(1)) & _U64(0x000FFFFFFFFFFFFF)
+        x = np.float64(rabs) * _ZIG_WI[idx]
+        if r & _U64(1):
+            x = -x
+        if rabs < _ZIG_KI[idx]:
+            return x, sh, sl
+        if idx == 0:
+            while True:
+                u, sh, sl = _next_double(sh, sl, ih, il)
+                xx = -_ZIG_INV_R * math.log1p(-u)
+                u, sh, sl = _next_double(sh, sl, ih, il)
+                yy = -math.log1p(-u)
+                if yy + yy > xx * xx:
+                    if (rabs >> _U64(8)) & _U64(1):
+                        return -(_ZIG_R + xx), sh, sl
+                    return _ZIG_R + xx, sh, sl
+        else:
+            u, sh, sl = _next_double(sh, sl, ih, il)
+            if (_ZIG_FI[idx - 1] - _ZIG_FI[idx]) * u + _ZIG_FI[idx] < math.exp(-0.5 * x * x):
+                return x, sh, sl
+
+
+@njit(**_JIT)
+def pcg64_standard_normal(state, out):
+    """``out`` (any shape, C order) filled with NumPy's ``standard_normal`` deviates of the PCG64
+    state ``state`` (uint64[4]: state high, low, increment high, low), which is advanced."""
+    sh = state[0]
+    sl = state[1]
+    ih = state[2]
+    il = state[3]
+    of = out.ravel()
+    for i in range(of.shape[0]):
+        x, sh, sl = _std_normal(sh, sl, ih, il)
+        of[i] = x
+    state[0] = sh
+    state[1] = sl
+
+
+def pcg64_state(rng) -> np.ndarray | None:
+    """The PCG64 state of a NumPy ``Generator`` as uint64[4] for the kernels, or None when its
+    bit generator is not NumPy's PCG64 (the caller then draws with NumPy)."""
+    bg = getattr(rng, "bit_generator", None)
+    if type(bg) is not np.random.PCG64:
+        return None
+    s = bg.state["state"]
+    m = (1 << 64) - 1
+    return np.array([s["state"] >> 64, s["state"] & m, s["inc"] >> 64, s["inc"] & m], np.uint64)
+
+
+def pcg64_set_state(rng, state: np.ndarray) -> None:
+    """Write a state advanced by the kernels back to ``rng``'s PCG64 (the 32-bit buffer of
+    ``has_uint32``/``uinteger`` is left as it was: 64-bit draws do not touch it)."""
+    bg = rng.bit_generator
+    st = bg.state
+    st["state"]["state"] = (int(state[0]) << 64) | int(state[1])
+    bg.state = st
+
+
 @njit(inline="always", **_JIT)
 def _smooth(f):
     return f * f * (3 - 2 * f)
@@ -43,13 +168,40 @@ def _value_noise(lat, x, y, cell):
     return (a + (b - a) * fx) * (1 - fy) + (c + (d - c) * fx) * fy
 
 
+#: Ground points per block of :func:`ground_fields` (its scratch arrays stay in the L1/L2 cache).
+_GF_BLOCK = 256
+
+
+@njit(inline="always", **_JIT)
+def _lerp2(lat, ix, iy, fx, fy):
+    """The bilinear blend of ``_value_noise`` from its lattice cell and smoothed fractions."""
+    ix1 = (ix + 1) & 255
+    iy1 = (iy + 1) & 255
+    a = lat[iy, ix]
+    b = lat[iy, ix1]
+    c = lat[iy1, ix]
+    d = lat[iy1, ix1]
+    return (a + (b - a) * fx) * (1 - fy) + (c + (d - c) * fx) * fy
+
+
+@njit(inline="always", **_JIT)
+def _tile_div(a, T):
+    """``a // T`` (floor division); the marking raster's 200-cell tiles by a constant divisor."""
+    if T == 200:
+        return a // 200
+    return a // T
+
+
 @njit(**_JIT)
 def ground_fields(x, y, depth, pave_map, pave_x0, pave_y0, pave_res, slot, tiles, mark_x0, mark_y0,
                   mark_res, lat):
     """Pavement coverage, (yellow, white) paint coverage and the texture noise at ground points.
 
     The same numbers as ``GroundMaps.pavement``, ``GroundMaps.markings`` and the three octaves
-    of ``value_noise`` in ``shading._ground_fields``."""
+    of ``value_noise`` in ``shading._ground_fields``. Points go in blocks: first the point-wise
+    arithmetic (the eleven divisions, floors, smoothstep weights, distance fade) in branch-free
+    loops that the compiler vectorises (IEEE division and floor are exact in any lane), then
+    the raster and lattice look-ups point by point with the same operations as before."""
     n = x.shape[0]
     pave = np.empty(n, np.float32)
     paint = np.empty((2, n), np.float32)
@@ -58,67 +210,111 @@ def ground_fields(x, y, depth, pave_map, pave_x0, pave_y0, pave_res, slot, tiles
     nty, ntx = slot.shape
     T = tiles.shape[2]
     one = _F32(1.0)
-    for k in range(n):
-        xk = x[k]
-        yk = y[k]
-        # pavement: bilinear on the coverage raster (ground._bilinear)
-        gx = min(max((xk - pave_x0) / pave_res - 0.5, 0.0), pw - 1.001)
-        gy = min(max((yk - pave_y0) / pave_res - 0.5, 0.0), ph - 1.001)
-        ix = np.int64(gx)
-        iy = np.int64(gy)
-        fx = gx - ix
-        fy = gy - iy
-        a = pave_map[iy, ix]
-        b = pave_map[iy, ix + 1]
-        c = pave_map[iy + 1, ix]
-        d = pave_map[iy + 1, ix + 1]
-        pave[k] = _F32((a + (b - a) * fx) * (1 - fy) + (c + (d - c) * fx) * fy)
-        # markings: bilinear on the tiled 4 cm coverage raster (GroundMaps.markings)
-        gx = (xk - mark_x0) / mark_res - 0.5
-        gy = (yk - mark_y0) / mark_res - 0.5
-        mx = np.int64(math.floor(gx))
-        my = np.int64(math.floor(gy))
-        wx = _F32(gx - mx)
-        wy = _F32(gy - my)
-        acc0 = _F32(0.0)
-        acc1 = _F32(0.0)
-        # the tiles of the cells (mx + dx, my + dy), dx, dy in {0, 1}: (mx + 1) // T from mx // T
-        # without a second integer division (the same integers)
-        tx0 = mx // T
-        ty0 = my // T
-        tx1 = tx0 + 1 if mx + 1 - tx0 * T == T else tx0
-        ty1 = ty0 + 1 if my + 1 - ty0 * T == T else ty0
-        for corner in range(4):
-            dy = corner >> 1
-            dx = corner & 1
-            if corner == 0:
-                w = (one - wx) * (one - wy)
-            elif corner == 1:
-                w = wx * (one - wy)
-            elif corner == 2:
-                w = (one - wx) * wy
+    B = _GF_BLOCK
+    pgx = np.empty(B)
+    pgy = np.empty(B)
+    mgx = np.empty(B)
+    mgy = np.empty(B)
+    nfx = np.empty((3, B))
+    nfy = np.empty((3, B))
+    nix = np.empty((3, B), np.int64)
+    niy = np.empty((3, B), np.int64)
+    fine = np.empty(B, np.float32)
+    pw_max = pw - 1.001
+    ph_max = ph - 1.001
+    for k0 in range(0, n, B):
+        m = min(B, n - k0)
+        # point-wise arithmetic of the block
+        for i in range(m):
+            xk = x[k0 + i]
+            yk = y[k0 + i]
+            pgx[i] = min(max((xk - pave_x0) / pave_res - 0.5, 0.0), pw_max)
+            pgy[i] = min(max((yk - pave_y0) / pave_res - 0.5, 0.0), ph_max)
+            mgx[i] = (xk - mark_x0) / mark_res - 0.5
+            mgy[i] = (yk - mark_y0) / mark_res - 0.5
+            fine[i] = _F32(min(max(1.0 - depth[k0 + i] / 40.0, 0.0), 1.0))
+        for o in range(3):
+            if o == 0:
+                sx, sy, cell = 0.0, 0.0, 3.1
+            elif o == 1:
+                sx, sy, cell = 17.3, -5.1, 0.7
             else:
-                w = wx * wy
-            cx = mx + dx
-            cy = my + dy
-            tx = tx1 if dx else tx0
-            ty = ty1 if dy else ty0
-            s = 0
-            if tx >= 0 and tx < ntx and ty >= 0 and ty < nty:
-                s = slot[ty, tx]
-            if s == 0:
-                continue  # the empty tile (all 0): adds exactly 0
-            ly = cy - ty * T
-            lx = cx - tx * T
-            acc0 += w * _F32(tiles[s, 0, ly, lx])
-            acc1 += w * _F32(tiles[s, 1, ly, lx])
-        paint[0, k] = acc0 / _F32(255.0)
-        paint[1, k] = acc1 / _F32(255.0)
-        # three octaves of value noise, the finest faded out with distance
-        fine = _F32(min(max(1.0 - depth[k] / 40.0, 0.0), 1.0))
-        v = (0.5 * _value_noise(lat, xk, yk, 3.1) + 0.3 * _value_noise(lat, xk + 17.3, yk - 5.1, 0.7)
-             + (_F32(0.2) * fine) * _value_noise(lat, xk - 3.7, yk + 9.9, 0.13) + _F32(0.1) * (one - fine)) - 0.5
-        noise[k] = _F32(v)
+                sx, sy, cell = -3.7, 9.9, 0.13
+            for i in range(m):
+                # _value_noise(lat, x + sx, y + sy, cell) up to the look-ups (octave 0: x, y as they are)
+                xo = x[k0 + i] + sx if o else x[k0 + i]
+                yo = y[k0 + i] + sy if o else y[k0 + i]
+                gx = xo / cell
+                gy = yo / cell
+                fx0 = math.floor(gx)
+                fy0 = math.floor(gy)
+                nfx[o, i] = _smooth(gx - fx0)
+                nfy[o, i] = _smooth(gy - fy0)
+                nix[o, i] = np.int64(fx0) & 255
+                niy[o, i] = np.int64(fy0) & 255
+        # look-ups, point by point
+        for i in range(m):
+            k = k0 + i
+            # pavement: bilinear on the coverage raster (ground._bilinear)
+            gx = pgx[i]
+            gy = pgy[i]
+            ix = np.int64(gx)
+            iy = np.int64(gy)
+            fx = gx - ix
+            fy = gy - iy
+            a = pave_map[iy, ix]
+            b = pave_map[iy, ix + 1]
+            c = pave_map[iy + 1, ix]
+            d = pave_map[iy + 1, ix + 1]
+            pave[k] = _F32((a + (b - a) * fx) * (1 - fy) + (c + (d - c) * fx) * fy)
+            # markings: bilinear on the tiled 4 cm coverage raster (GroundMaps.markings)
+            gx = mgx[i]
+            gy = mgy[i]
+            mx = np.int64(math.floor(gx))
+            my = np.int64(math.floor(gy))
+            wx = _F32(gx - mx)
+            wy = _F32(gy - my)
+            acc0 = _F32(0.0)
+            acc1 = _F32(0.0)
+            # the tiles of the cells (mx + dx, my + dy), dx, dy in {0, 1}: (mx + 1) // T from mx // T
+            # without a second integer division (the same integers)
+            tx0 = _tile_div(mx, T)
+            ty0 = _tile_div(my, T)
+            tx1 = tx0 + 1 if mx + 1 - tx0 * T == T else tx0
+            ty1 = ty0 + 1 if my + 1 - ty0 * T == T else ty0
+            for corner in range(4):
+                dy = corner >> 1
+                dx = corner & 1
+                if corner == 0:
+                    w = (one - wx) * (one - wy)
+                elif corner == 1:
+                    w = wx * (one - wy)
+                elif corner == 2:
+                    w = (one - wx) * wy
+                else:
+                    w = wx * wy
+                cx = mx + dx
+                cy = my + dy
+                tx = tx1 if dx else tx0
+                ty = ty1 if dy else ty0
+                s = 0
+                if tx >= 0 and tx < ntx and ty >= 0 and ty < nty:
+                    s = slot[ty, tx]
+                if s == 0:
+                    continue  # the empty tile (all 0): adds exactly 0
+                ly = cy - ty * T
+                lx = cx - tx * T
+                acc0 += w * _F32(tiles[s, 0, ly, lx])
+                acc1 += w * _F32(tiles[s, 1, ly, lx])
+            paint[0, k] = acc0 / _F32(255.0)
+            paint[1, k] = acc1 / _F32(255.0)
+            # three octaves of value noise, the finest faded out with distance
+            fi = fine[i]
+            n0 = _lerp2(lat, nix[0, i], niy[0, i], nfx[0, i], nfy[0, i])
+            n1 = _lerp2(lat, nix[1, i], niy[1, i], nfx[1, i], nfy[1, i])
+            n2 = _lerp2(lat, nix[2, i], niy[2, i], nfx[2, i], nfy[2, i])
+            v = (0.5 * n0 + 0.3 * n1 + (_F32(0.2) * fi) * n2 + _F32(0.1) * (one - fi)) - 0.5
+            noise[k] = _F32(v)
     return pave, paint, noise
 
 
@@ -505,7 +701,7 @@ def hit_points(t, d, o, kind, ground_kind):
 
 
 @njit(**_JIT)
-def vis_sensor(L, exposure, streak, normals, shot2, read2, gamma_thr, gamma_base, out):
+def vis_sensor(L, exposure, streak, normals, shot2, read2, gamma_thr, gamma_base, out, state):
     """Visible sensor: ``I = max(L exposure [streaks], 0)``, shot + read noise
     ``sigma = sqrt(shot^2 min(I, 1) + read^2)`` from the given standard normals, clipped to [0, 1]
     (the arithmetic of ``shading.shade_vis``; ``streak`` of shape (1, 1): no rain), then the
@@ -513,11 +709,18 @@ def vis_sensor(L, exposure, streak, normals, shot2, read2, gamma_thr, gamma_base
     increasing) at or below ``I`` (``shading.gamma_thresholds``: the same codes as NumPy's
     ``rint(255 * power(I, 1/2.2))``), into ``out`` (uint8). ``gamma_base[b]`` is that number at
     ``b / nb`` (``nb = len(gamma_base) - 1``, a power of two, so ``b = floor(I nb)`` is exact),
-    and the few thresholds inside the bin are counted from there."""
+    and the few thresholds inside the bin are counted from there. ``state`` (uint64[4], see
+    :func:`pcg64_state`): the deviates are drawn here from that PCG64 state (advanced) in
+    ``normals``' raster order, as ``rng.standard_normal(L.shape)`` would; empty: ``normals``."""
     H, W, C = L.shape
     rain = streak.shape[0] > 1
     nt = gamma_thr.shape[0]
     nb = gamma_base.shape[0] - 1
+    draw = state.shape[0] == 4
+    sh = state[0] if draw else _U64(0)
+    sl = state[1] if draw else _U64(0)
+    ih = state[2] if draw else _U64(0)
+    il = state[3] if draw else _U64(0)
     for v in range(H):
         for u in range(W):
             if rain:
@@ -530,25 +733,51 @@ def vis_sensor(L, exposure, streak, normals, shot2, read2, gamma_thr, gamma_base
                     i = i * a + b
                 i = max(i, 0.0)
                 sig = math.sqrt(shot2 * min(i, 1.0) + read2)
-                i = min(max(i + normals[v, u, c] * sig, 0.0), 1.0)
+                if draw:
+                    g, sh, sl = _std_normal(sh, sl, ih, il)
+                else:
+                    g = normals[v, u, c]
+                i = min(max(i + g * sig, 0.0), 1.0)
                 code = np.int64(gamma_base[np.int64(i * nb)])
                 while code < nt and gamma_thr[code] <= i:
                     code += 1
                 out[v, u, c] = np.uint8(code)
+    if draw:
+        state[0] = sh
+        state[1] = sl
 
 
 @njit(**_JIT)
-def ir_counts(Lr, vig, gain_map, offset_map, normals, noise_counts, offset, gain, ref, max_count, out):
+def ir_counts(Lr, vig, gain_map, offset_map, normals, noise_counts, offset, gain, ref, max_count, out, state):
     """LWIR detector: ``counts = offset + gain L vig``, residual non-uniformity about the 300 K
     level ``ref``, temporal noise, rounding (half to even) and the 14-bit clip, into uint16
-    (the arithmetic of ``shading.shade_ir`` and ``apply_ir_sensor``)."""
+    (the arithmetic of ``shading.shade_ir`` and ``apply_ir_sensor``); ``state``: as in
+    :func:`vis_sensor` (the deviates drawn here, or ``normals`` when empty)."""
     H, W = Lr.shape
+    draw = state.shape[0] == 4
+    sh = state[0] if draw else _U64(0)
+    sl = state[1] if draw else _U64(0)
+    ih = state[2] if draw else _U64(0)
+    il = state[3] if draw else _U64(0)
     for v in range(H):
         for u in range(W):
             c = offset + gain * Lr[v, u] * vig[v, u]
-            c = ref + (c - ref) * gain_map[v, u] + offset_map[v, u] + noise_counts * normals[v, u]
+            if draw:
+                g, sh, sl = _std_normal(sh, sl, ih, il)
+            else:
+                g = normals[v, u]
+            c = ref + (c - ref) * gain_map[v, u] + offset_map[v, u] + noise_counts * g
             c = np.rint(c)
             out[v, u] = np.uint16(min(max(c, 0.0), max_count))
+    if draw:
+        state[0] = sh
+        state[1] = sl
+
+
+@njit(inline="always", **_JIT)
+def _ground_t(dz, oz):
+    """Ray parameter of the ground plane ``z = 0`` (inf for rays not going down)."""
+    return -oz / dz if dz < -1e-12 else np.inf
 
 
 @njit(**_JIT)
@@ -564,8 +793,7 @@ def ground_plane_hits(d, oz, ground_kind, sky_kind):
     face = np.full((H, W, 2), np.nan)
     for v in range(H):
         for u in range(W):
-            dz = d[v, u, 2]
-            tg = -oz / dz if dz < -1e-12 else np.inf
+            tg = _ground_t(d[v, u, 2], oz)
             t[v, u] = tg
             kind[v, u] = ground_kind if np.isfinite(tg) else sky_kind
             normal[v, u, 2] = 1.0
@@ -696,3 +924,155 @@ def wet_ground(d, kind, ground_kind, pave, w_mirror, wet_reflectance, zen, hor):
             mirrored[k, 2] = hor[2] + dz2 * w
             k += 1
     return refl, mirrored
+
+
+
+@njit(inline="always", **_JIT)
+def _elevation(x, y, z):
+    return math.asin(min(max(z / math.sqrt(x * x + y * y + z * z), -1.0), 1.0))
+
+
+@njit(**_JIT)
+def sky_maps(d, oz, ray_len, neg_beta, scale, want_ground):
+    """The per-pixel parts of :func:`sky_fields` that depend on the ray directions and the
+    camera height alone, for the ground plane's view (``ground_plane_hits``: a pixel is ground
+    where the plane's ``t`` is finite, else sky): ``w`` (H, W), the sky gradient weight of a sky
+    pixel and (``want_ground``, else 0) the mirrored ray's of a ground pixel, and ``tr`` (H, W),
+    the transmittance over the plane's ``t`` (``exp(neg_beta * inf)`` for sky). An obstacle only
+    replaces a pixel's kind and ``t``, so :func:`sky_fields_mapped` gives :func:`sky_fields`'s
+    numbers from these maps for any set of obstacles (the same operations on the same values)."""
+    H, W, _ = d.shape
+    w = np.zeros((H, W))
+    tr = np.empty((H, W))
+    tr_inf = math.exp(neg_beta * np.inf)
+    for v in range(H):
+        for u in range(W):
+            x = d[v, u, 0]
+            y = d[v, u, 1]
+            z = d[v, u, 2]
+            tg = _ground_t(z, oz)
+            if np.isfinite(tg):
+                if want_ground:
+                    w[v, u] = 1.0 - math.exp(-max(-_elevation(x, y, z), 0.0) / scale)
+                tr[v, u] = math.exp(neg_beta * (tg * ray_len[v, u]))
+            else:
+                w[v, u] = 1.0 - math.exp(-max(_elevation(x, y, z), 0.0) / scale)
+                tr[v, u] = tr_inf
+    return w, tr
+
+
+@njit(**_JIT)
+def sky_fields_mapped(kind, t, ray_len, neg_beta, w_map, tr_map, sky_kind, ground_kind, want_ground):
+    """:func:`sky_fields` of a view from the maps of :func:`sky_maps` (same camera, rotation,
+    height, ``neg_beta``, ``scale`` and ``want_ground``): sky and ground pixels take the maps'
+    values, obstacle pixels' transmittance is computed from their ``t``."""
+    H, W = kind.shape
+    n_sky = 0
+    n_ground = 0
+    for v in range(H):
+        for u in range(W):
+            k = kind[v, u]
+            if k == sky_kind:
+                n_sky += 1
+            elif k == ground_kind:
+                n_ground += 1
+    w_sky = np.empty(n_sky)
+    w_ground = np.empty(n_ground if want_ground else 0)
+    trans = np.empty((H, W))
+    tr_inf = math.exp(neg_beta * np.inf)
+    j = 0
+    g = 0
+    for v in range(H):
+        for u in range(W):
+            k = kind[v, u]
+            if k == sky_kind:
+                w_sky[j] = w_map[v, u]
+                j += 1
+                trans[v, u] = tr_map[v, u]
+            elif k == ground_kind:
+                if want_ground:
+                    w_ground[g] = w_map[v, u]
+                    g += 1
+                trans[v, u] = tr_map[v, u]
+            else:
+                tv = t[v, u]
+                if np.isfinite(tv):
+                    trans[v, u] = math.exp(neg_beta * (tv * ray_len[v, u]))
+                else:
+                    trans[v, u] = tr_inf
+    return w_sky, w_ground, trans
+
+
+@njit(**_JIT)
+def fresnel_map(d, oz):
+    """Schlick's term ``0.02 + 0.98 (1 - cos_i)^5`` (``cos_i = |d_z| / |d|``) of :func:`wet_ground`
+    at every ground pixel of the ground plane's view (0 elsewhere)."""
+    H, W, _ = d.shape
+    out = np.zeros((H, W))
+    for v in range(H):
+        for u in range(W):
+            x = d[v, u, 0]
+            y = d[v, u, 1]
+            z = d[v, u, 2]
+            if np.isfinite(_ground_t(z, oz)):
+                cos_i = abs(z) / math.sqrt(x * x + y * y + z * z)
+                out[v, u] = 0.02 + 0.98 * math.pow(1.0 - cos_i, 5.0)
+    return out
+
+
+@njit(**_JIT)
+def wet_ground_mapped(kind, ground_kind, fres_map, pave, w_mirror, wet_reflectance, zen, hor):
+    """:func:`wet_ground` with the Fresnel term from :func:`fresnel_map` (the same view's)."""
+    H, W = kind.shape
+    n = pave.shape[0]
+    refl = np.empty(n)
+    mirrored = np.empty((n, 3))
+    dz0 = zen[0] - hor[0]
+    dz1 = zen[1] - hor[1]
+    dz2 = zen[2] - hor[2]
+    k = 0
+    for v in range(H):
+        for u in range(W):
+            if kind[v, u] != ground_kind:
+                continue
+            fres = fres_map[v, u]
+            refl[k] = (wet_reflectance * min(max(fres * 4.0, 0.05), 1.0)) * np.float64(pave[k])
+            w = w_mirror[k]
+            mirrored[k, 0] = hor[0] + dz0 * w
+            mirrored[k, 1] = hor[1] + dz1 * w
+            mirrored[k, 2] = hor[2] + dz2 * w
+            k += 1
+    return refl, mirrored
+
+
+@njit(**_JIT)
+def mirror_hits(kind, ground_kind, prim, t_mirror, t, ray_len, normal):
+    """The ground pixels whose mirrored ray hits an obstacle (``prim >= 0``), in raster order:
+    their index among the ground pixels, the primitive, the world normal (m, 3) and the extra
+    path ``(t_mirror - t) ray_len`` beyond the ground point (``shading.shade_vis``'s
+    ``tm[sel][hit]``... expressions, without the full-frame gathers)."""
+    H, W = kind.shape
+    m = 0
+    for v in range(H):
+        for u in range(W):
+            if kind[v, u] == ground_kind and prim[v, u] >= 0:
+                m += 1
+    idx = np.empty(m, np.int64)
+    gi = np.empty(m, np.int64)
+    nrm = np.empty((m, 3))
+    extra = np.empty(m)
+    k = 0
+    j = 0
+    for v in range(H):
+        for u in range(W):
+            if kind[v, u] != ground_kind:
+                continue
+            if prim[v, u] >= 0:
+                idx[j] = k
+                gi[j] = prim[v, u]
+                for c in range(3):
+                    nrm[j, c] = normal[v, u, c]
+                extra[j] = (t_mirror[v, u] - t[v, u]) * ray_len[v, u]
+                j += 1
+            k += 1
+    return idx, gi, nrm, extra

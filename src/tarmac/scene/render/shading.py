@@ -15,8 +15,9 @@ from tarmac.scene.render.radiometry import (
 )
 from tarmac.scene.render.ground import MARK_RES, PAVE_RES, ground_maps
 from tarmac.scene.render.kernels import (
-    ground_fields, ir_counts, ir_radiance, ir_temperatures, norm3, shade_vis_surfaces, sky_fields, vis_sensor,
-    wet_ground,
+    fresnel_map, ground_fields, ir_counts, ir_radiance, ir_temperatures, mirror_hits, norm3, pcg64_set_state,
+    pcg64_state, shade_vis_surfaces, sky_fields, sky_fields_mapped, sky_maps, vis_sensor, wet_ground,
+    wet_ground_mapped,
 )
 from tarmac.scene.render.raycast import (
     KIND_GROUND, KIND_OBSTACLE, KIND_SKY, ground_shadow, mirror_cast,
@@ -175,6 +176,48 @@ def _ray_len(camera: SceneCamera) -> np.ndarray:
     return r
 
 
+def _view_map(geo: dict, key: tuple, build, *args):
+    """A per-pixel map of the view's ray directions, ``build(dirs, *args)``, kept on the view's
+    ``ViewGeometry`` (``raycast.view_geometry``) for the next frames with the same camera
+    rotation and height; ``key`` names the map and its parameters."""
+    maps = geo["view"].maps
+    m = maps.get(key)
+    if m is None:
+        if len(maps) >= 8:  # (parameters changing under a fixed rotation: keep the memory bounded)
+            maps.clear()
+        m = build(geo["view"].dirs, *args)
+        maps[key] = m
+    return m
+
+
+def _sky_fields(geo: dict, ray_len: np.ndarray, neg_beta: float, scale: float, want_ground: bool):
+    """``kernels.sky_fields`` of the view (sky gradient weights of the sky pixels and, with
+    ``want_ground``, of the ground pixels' mirrored rays, in raster order; the transmittance).
+    A view whose rotation came back (``ViewGeometry.reused``: a straight stretch) takes the
+    direction-only parts from maps kept for it (``kernels.sky_maps``, ``sky_fields_mapped``:
+    the same numbers); a view seen for the first time computes them directly."""
+    view = geo["view"]
+    if not view.reused:
+        return sky_fields(view.dirs, geo["t"], ray_len, geo["kind"], float(neg_beta), float(scale), KIND_SKY,
+                          KIND_GROUND, bool(want_ground))
+    key = ("sky", float(neg_beta).hex(), float(scale).hex(), bool(want_ground))
+    w_map, tr_map = _view_map(geo, key, sky_maps, view.oz, ray_len, float(neg_beta), float(scale), bool(want_ground))
+    return sky_fields_mapped(geo["kind"], geo["t"], ray_len, float(neg_beta), w_map, tr_map, KIND_SKY, KIND_GROUND,
+                             bool(want_ground))
+
+
+def _wet_ground(geo: dict, pave, w_mirror, weather: Weather):
+    """``kernels.wet_ground`` of the view (the wet pavement's reflectance and mirrored sky per
+    ground pixel), the Fresnel term from a map kept for a view whose rotation came back."""
+    zen = np.array(weather.sky_zenith_rgb, np.float64)
+    hor = np.array(weather.sky_horizon_rgb, np.float64)
+    view = geo["view"]
+    if not view.reused:
+        return wet_ground(view.dirs, geo["kind"], KIND_GROUND, pave, w_mirror, float(weather.wet_reflectance), zen, hor)
+    fres = _view_map(geo, ("fresnel",), fresnel_map, view.oz)
+    return wet_ground_mapped(geo["kind"], KIND_GROUND, fres, pave, w_mirror, float(weather.wet_reflectance), zen, hor)
+
+
 def _prim_tables(geo: dict):
     """Per global primitive: albedo (P, 3), printed-face pattern index (-1 = none), (hy, z0, z1)."""
     prims = geo["prims"]
@@ -191,15 +234,13 @@ _PATTERN_FG_TABLE = np.array(list(_PATTERN_FG.values()), np.float64)
 def shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
     H, W = camera.height, camera.width
     kind = geo["kind"]
-    d = geo["dirs"]
     ray_len = _ray_len(camera)
     E_amb = weather.ambient
     E_sun = weather.sun_irradiance if weather.sun else 0.0
     wet = bool(weather.rain and weather.wet_reflectance > 0)
     # sky gradient weight (sky pixels; the mirrored sky of wet ground pixels) and Koschmieder
     # transmittance (Euclidean distance along the ray): one Numba pass (kernels.sky_fields)
-    w_sky, w_mirror, trans = sky_fields(d, geo["t"], ray_len, kind, -weather.beta_vis, SKY_SCALE_VIS, KIND_SKY,
-                                        KIND_GROUND, wet)
+    w_sky, w_mirror, trans = _sky_fields(geo, ray_len, -weather.beta_vis, SKY_SCALE_VIS, wet)
     # ground texture fields, per ground pixel in raster order
     sel, x, y, pave, paint, nz = _ground_fields(airport, geo, weather)
     lit = ~ground_shadow(airport, camera, geo, weather.sun_dir)[sel] if E_sun > 0 else np.ones(pave.shape, bool)
@@ -208,18 +249,16 @@ def shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
     if wet:
         # Fresnel reflectance of the wet pavement, cos_i = |d_z| / |d|, and the mirrored sky
         # (_sky_vis of -elev), per ground pixel: one Numba pass (kernels.wet_ground)
-        refl, mirrored = wet_ground(d, kind, KIND_GROUND, pave, w_mirror, float(weather.wet_reflectance),
-                                    np.array(weather.sky_zenith_rgb, np.float64),
-                                    np.array(weather.sky_horizon_rgb, np.float64))
+        refl, mirrored = _wet_ground(geo, pave, w_mirror, weather)
         # obstacles mirrored by the wet pavement (what disturbs IPM in rain, §5.5.1)
-        tm, pm, nm = mirror_cast(camera, geo, sel & np.isfinite(geo["t"]) & (kind == KIND_GROUND))
-        hit = pm[sel] >= 0
-        if hit.any():
-            albm = np.array([geo["prims"][gi][0].material.albedo for gi in range(len(geo["prims"]))])[pm[sel][hit]]
-            nmh = nm[sel][hit]
+        # (the ground pixels: their t is finite, as the ground plane's hits are)
+        tm, pm, nm = mirror_cast(camera, geo, sel)
+        # the ground pixels (raster order) whose mirrored ray meets an obstacle (kernels.mirror_hits)
+        hit, pmh, nmh, extra = mirror_hits(kind, KIND_GROUND, pm, tm, geo["t"], ray_len, nm)
+        if hit.size:
+            albm = np.array([geo["prims"][gi][0].material.albedo for gi in range(len(geo["prims"]))])[pmh]
             Lm = albm * (E_amb * (0.55 + 0.45 * nmh[:, 2]) + E_sun * np.clip(nmh @ weather.sun_dir, 0.0, None))[:, None]
-            # the reflected path beyond the ground point is attenuated like any other
-            extra = (tm[sel][hit] - geo["t"][sel][hit]) * ray_len[sel][hit]
+            # the reflected path beyond the ground point (extra) is attenuated like any other
             tr_m = np.exp(-weather.beta_vis * extra)[:, None]
             mirrored[hit] = Lm * tr_m + np.array(weather.sky_horizon_rgb) * (1 - tr_m)
     # sky, ground (albedo of grass / asphalt / paint, ambient + sun outside shadows, wet mirror),
@@ -260,9 +299,31 @@ def shade_vis(airport, camera, T_wv, weather: Weather, geo, rng) -> np.ndarray:
             ln = rng.uniform(15, 45) * scale
             cv2.line(streak, (int(x0), int(y0)), (int(x0 + 0.15 * ln), int(y0 + ln)), 1.0, 1, cv2.LINE_AA)
     out = np.empty((H, W, 3), np.uint8)
-    vis_sensor(L, float(weather.exposure), streak, rng.standard_normal((H, W, 3)),
-               float(weather.shot_noise ** 2), float(weather.read_noise ** 2), *gamma_tables(), out)
+    st, normals = _sensor_normals(rng, (H, W, 3))
+    vis_sensor(L, float(weather.exposure), streak, normals, float(weather.shot_noise ** 2),
+               float(weather.read_noise ** 2), *gamma_tables(), out, st)
+    _sensor_normals_done(rng, st)
     return out
+
+
+_NO_STATE = np.zeros(0, np.uint64)
+
+
+def _sensor_normals(rng, shape):
+    """The sensor noise's standard normals for ``kernels.vis_sensor``/``ir_counts``:
+    ``(state, dummy)`` to draw them inside the kernel from ``rng``'s PCG64 state (the same
+    deviates as ``rng.standard_normal(shape)``, without the full-frame array), or
+    ``(empty, rng.standard_normal(shape))`` for another bit generator."""
+    st = pcg64_state(rng)
+    if st is None:
+        return _NO_STATE, rng.standard_normal(shape)
+    return st, np.zeros((1,) * len(shape))
+
+
+def _sensor_normals_done(rng, st) -> None:
+    """Advance ``rng`` past the deviates a kernel drew (:func:`_sensor_normals`)."""
+    if st.shape[0]:
+        pcg64_set_state(rng, st)
 
 
 def _gamma_codes(I: np.ndarray) -> np.ndarray:
@@ -318,10 +379,8 @@ def shade_ir(airport, camera, T_wv, weather: Weather, geo, rng, nuc: bool) -> np
         counts = np.full((H, W), float(temperature_to_counts(weather.air_temp_K + 4.0)))
     else:
         kind = geo["kind"]
-        d = geo["dirs"]
         # sky gradient weights (sky pixels; mirrored rays of ground pixels) and transmittance
-        w_sky, w_mirror, trans = sky_fields(d, geo["t"], _ray_len(camera), kind, -weather.beta_ir, SKY_SCALE_IR,
-                                            KIND_SKY, KIND_GROUND, True)
+        w_sky, w_mirror, trans = _sky_fields(geo, _ray_len(camera), -weather.beta_ir, SKY_SCALE_IR, True)
         sel, x, y, pave, paint, nz = _ground_fields(airport, geo, weather)
         shadow = ground_shadow(airport, camera, geo, weather.sun_dir)[sel] if weather.sun else np.zeros(1, bool)
         # surface temperature and emissivity per pixel (kernels.ir_temperatures):
@@ -359,8 +418,10 @@ def shade_ir(airport, camera, T_wv, weather: Weather, geo, rng, nuc: bool) -> np
         # counts = IR_OFFSET + IR_GAIN L vig, then apply_ir_sensor's arithmetic (kernels.ir_counts)
         gain_map, offset_map, _ = sensor_fpn(camera)
         out = np.empty((H, W), np.uint16)
-        ir_counts(Lr, vig, gain_map, offset_map, rng.standard_normal((H, W)), float(netd_counts), IR_OFFSET, IR_GAIN,
-                  float(temperature_to_counts(300.0)), float(IR_MAX_COUNT), out)
+        st, normals = _sensor_normals(rng, (H, W))
+        ir_counts(Lr, vig, gain_map, offset_map, normals, float(netd_counts), IR_OFFSET, IR_GAIN,
+                  float(temperature_to_counts(300.0)), float(IR_MAX_COUNT), out, st)
+        _sensor_normals_done(rng, st)
         return out
     return apply_ir_sensor(camera, counts, rng, netd_counts)
 
