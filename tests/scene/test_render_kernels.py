@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -114,9 +116,16 @@ def test_gamma_thresholds_give_numpy_codes():
     assert np.array_equal(np.searchsorted(thr, I, side="right"), ref)
 
 
+def _libm(f, x):
+    """f of the C library (Python's math module calls it, as the Numba kernels do), element by
+    element: NumPy's own float64 exp/arcsin/power differ from it by an ulp on CPUs where NumPy
+    takes its AVX-512 code paths, so they cannot be the reference of a bit-exact test."""
+    return np.vectorize(f, otypes=[np.float64])(x)
+
+
 def test_sky_fields_kernel_equals_numpy():
-    """kernels.sky_fields against the NumPy expressions it replaced (arcsin, exp: bit-identical
-    on a CPU where NumPy calls the C library for float64, as this machine; see docs/scene.md)."""
+    """kernels.sky_fields against the expressions it replaced, with the C library's arcsin and
+    exp (see docs/scene.md)."""
     from tarmac.scene.render import shading as S
 
     rng = np.random.default_rng(11)
@@ -126,10 +135,10 @@ def test_sky_fields_kernel_equals_numpy():
     kind = rng.integers(0, 3, t.shape).astype(np.uint8)
     ray_len = K.norm3(d)
     w_sky, w_ground, trans = K.sky_fields(d, t, ray_len, kind, -0.003, 0.25, 0, 1, True)
-    elev = np.arcsin(np.clip(d[..., 2] / K.norm3(d), -1.0, 1.0))
-    assert np.array_equal(w_sky, 1.0 - np.exp(-np.maximum(elev[kind == 0], 0.0) / 0.25))
-    assert np.array_equal(w_ground, 1.0 - np.exp(-np.maximum(-elev[kind == 1], 0.0) / 0.25))
-    assert np.array_equal(trans, np.exp(-0.003 * np.where(np.isfinite(t), t * ray_len, np.inf)))
+    elev = _libm(math.asin, np.clip(d[..., 2] / K.norm3(d), -1.0, 1.0))
+    assert np.array_equal(w_sky, 1.0 - _libm(math.exp, -np.maximum(elev[kind == 0], 0.0) / 0.25))
+    assert np.array_equal(w_ground, 1.0 - _libm(math.exp, -np.maximum(-elev[kind == 1], 0.0) / 0.25))
+    assert np.array_equal(trans, _libm(math.exp, -0.003 * np.where(np.isfinite(t), t * ray_len, np.inf)))
     assert K.sky_fields(d, t, ray_len, kind, -0.003, 0.25, 0, 1, False)[1].shape == (0,)
     # no attenuation (beta = 0): NaN where the distance is infinite, as NumPy's -0.0 * inf
     trans0 = K.sky_fields(d, t, ray_len, kind, -0.0, 0.25, 0, 1, False)[2]
@@ -148,7 +157,7 @@ def test_wet_ground_kernel_equals_numpy():
     zen, hor = np.array([0.3, 0.4, 0.6]), np.array([0.5, 0.55, 0.6])
     refl, mirrored = K.wet_ground(d, kind, 1, pave, w, 0.6, zen, hor)
     cos_i = np.abs(d[sel][:, 2]) / np.linalg.norm(d[sel], axis=-1)
-    fres = 0.02 + 0.98 * (1 - cos_i) ** 5
+    fres = 0.02 + 0.98 * _libm(lambda c: (1 - c) ** 5, cos_i)
     assert np.array_equal(refl, 0.6 * np.clip(fres * 4.0, 0.05, 1.0) * pave)
     assert np.array_equal(mirrored, hor + (zen - hor) * w[..., None])
 
