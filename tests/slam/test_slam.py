@@ -406,6 +406,25 @@ def test_ransac_tiebreak_makes_the_seed_irrelevant(small_seq):
     assert np.array_equal(out[0], out[1])
 
 
+def test_default_ransac_does_not_depend_on_the_seed(small_seq):
+    """The default 1-point RANSAC (MSAC cost, every match a hypothesis in match order): two
+    seeds give one trajectory.  The same two seeds with the drawn hypotheses and the plain count
+    (ransac_all=0, "count", fewer hypotheses than matches) give two, so the check can fail."""
+    from tarmac.scene.sequence import load_sequence
+    from tarmac.slam.run import Slam, SlamConfig
+    seq = load_sequence(small_seq)
+
+    def traj(**kw):
+        sl = Slam(seq, SlamConfig(camera="vis", max_landmarks=20, **kw))
+        t, _, rows, _ = sl.run()
+        assert sum(r["inliers"] for r in rows) >= 20
+        return np.array([x for _, x in t])
+
+    assert np.array_equal(traj(seed=0), traj(seed=1))
+    drawn = dict(ransac_all=0, ransac_score="count", ransac_hyp=3)
+    assert not np.array_equal(traj(seed=0, **drawn), traj(seed=1, **drawn))
+
+
 def test_imu_biases_estimated_in_the_state():
     """--motion imu: gyro and accelerometer biases are states (random walks).  A vehicle taxiing
     with a biased IMU (25 Hz here, to keep the test short) and a pose fix every 0.2 s (standing in

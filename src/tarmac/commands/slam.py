@@ -52,9 +52,14 @@ def register(sub):
     p.add_argument("--aperture-max", type=float, default=0.0, metavar="A",
                    help="> 1: a landmark's pixel sigma along its signature's weak gradient direction grows "
                         "up to A times (structure tensor; default 0: off; docs/slam_results.md)")
-    p.add_argument("--ransac-tiebreak", action="store_true",
-                   help="1-point RANSAC: among hypotheses with equal consensus the one whose inliers fit best "
-                        "wins (default: the first drawn, i.e. the --seed decides; docs/slam_results.md)")
+    p.add_argument("--ransac-score", choices=("msac", "tiebreak", "count"), default="msac",
+                   help="1-point RANSAC hypothesis score: msac (default) the smallest sum over all matches of "
+                        "min(d^2, t^2); tiebreak the most inliers, then their smallest squared residuals; count the "
+                        "most inliers, the first drawn of equal counts (the --seed decides; docs/slam_results.md)")
+    p.add_argument("--ransac-tiebreak", action="store_true", help="the same as --ransac-score tiebreak")
+    p.add_argument("--ransac-all", type=int, default=64, metavar="N",
+                   help="up to N matches every match is a RANSAC hypothesis, in match order, and the seed does "
+                        "not enter (default 64; 0: always draw 20 hypotheses with --seed)")
     p.add_argument("--min-separation", type=float, default=0.0, metavar="PX",
                    help="no new landmark within PX pixels of a landmark's projection (default 0: the tile test only)")
     p.add_argument("--flat-field", choices=("on", "off"), default="off",
@@ -93,6 +98,8 @@ def run(args) -> int:
         raise TarmacError("--birth-distinct must be in [0, 1]")
     if not 0 <= args.min_margin <= 2:
         raise TarmacError("--min-margin must be in [0, 2]")
+    if args.ransac_all < 0:
+        raise TarmacError("--ransac-all must be >= 0")
     if args.max_landmarks < 1:
         raise TarmacError("--max-landmarks must be >= 1")
     cfg = SlamConfig(camera=args.camera, motion=args.motion, max_landmarks=args.max_landmarks, seed=args.seed,
@@ -101,7 +108,7 @@ def run(args) -> int:
                      backend=args.backend, min_margin=args.min_margin,
                      birth_distinct=args.birth_distinct, flat_field=args.flat_field == "on",
                      aperture_max=args.aperture_max, min_separation=args.min_separation,
-                     ransac_tiebreak=args.ransac_tiebreak,
+                     ransac_score="tiebreak" if args.ransac_tiebreak else args.ransac_score, ransac_all=args.ransac_all,
                      **{k: v for k, v in (("clahe_clip", args.clahe_clip), ("corner_quality", args.corner_quality))
                         if v is not None})
     single_thread_blas()

@@ -49,7 +49,7 @@ class SlamConfig:
     min_score: float = 0.80        # ZNCC acceptance (x 16384 in the fixed-point score)
     min_margin: float = 0.0        # > 0: also reject a match whose second best (outside the best's 3x3)
                                    # scores within this of the best (an edge: the aperture problem)
-    birth_distinct: float = 0.0    # > 0: refuse a new point whose signature matches its own frame at this
+    birth_distinct: float = 0.97   # > 0: refuse a new point whose signature matches its own frame at this
                                    # ZNCC or more 2..birth_radius px away (outside the 3x3): an edge point
     birth_radius: int = 4
     flat_field: bool = False       # IR: the two-point flat field of calib/ir_flat_*.png before the 8-bit
@@ -61,11 +61,18 @@ class SlamConfig:
     sigma_rho: float = 0.08
     ransac_hyp: int = 20
     ransac_px: float = 2.0
-    ransac_tiebreak: bool = False  # equal consensus sizes: the smaller sum of squared residuals wins
+    ransac_score: str = "msac"     # how a 1-point RANSAC hypothesis is scored (Slam._update):
+                                   # "count": most inliers, the first drawn of equal counts wins (the seed decides);
+                                   # "tiebreak": most inliers, then the smallest sum of their squared residuals;
+                                   # "msac": smallest sum over all matches of min(d^2, ransac_px^2)
+    ransac_tiebreak: bool = False  # the old switch: True means ransac_score = "tiebreak"
+    ransac_all: int = 64           # up to this many matches every match is a hypothesis, in match order
+                                   # (no draw: the seed does not enter); more: ransac_hyp drawn by the seed
     rescue_chi2: float = 5.99      # 95 % for 2 dof
     drop_ratio: float = 0.4        # landmarks matched in less than this share of >= 6 searches go
     ground_sigma: float = 0.0      # > 0: ground vehicle, height held to the start's (m, pseudo-measurement)
-    level_sigma: float = 0.0       # > 0: roll and pitch held to 0 within this (rad), a vehicle on a flat apron
+    level_sigma: float | None = None  # > 0: roll and pitch held to 0 within this (rad), a vehicle on a flat
+                                   # apron; None: 0.005 with odometry (a planar model), else 0
     ground_points: float = 0.0     # > 0: landmarks on the flat ground, held to it within this (m): metric scale
     ground_range: float = 60.0     # ground-plane depth prior only for rays meeting the ground nearer than this
     estimate_bias: bool | None = None  # biases in the state; None: for the IMU yes, for odometry no
@@ -195,6 +202,8 @@ class Slam:
             raise TarmacError(f"{seq.path}: no {cfg.camera}/ camera in this sequence (has {', '.join(seq.cameras)})")
         if seq.times is None:
             raise TarmacError(f"{seq.path}: no frame times (groundtruth.csv or meta fps)")
+        if cfg.ransac_score not in ("msac", "tiebreak", "count"):
+            raise TarmacError(f"unknown RANSAC score '{cfg.ransac_score}' (msac, tiebreak or count)")
         self.seq, self.cfg = seq, cfg
         cal = seq.calib[cfg.camera]
         K = np.asarray(cal.camera_matrix, float)
@@ -214,6 +223,8 @@ class Slam:
         self.cam = E.Camera(K, size, seq.T_vehicle_camera[cfg.camera])
         if cfg.estimate_bias is None:
             cfg.estimate_bias = cfg.motion == "imu"
+        if cfg.level_sigma is None:
+            cfg.level_sigma = 0.005 if cfg.motion == "odometry" else 0.0
         self.motion = Motion(seq, cfg.motion, cfg.estimate_bias)
         self.rng = np.random.default_rng(cfg.seed)
         self.R1 = np.eye(2) * cfg.pixel_sigma ** 2
@@ -503,7 +514,12 @@ class Slam:
         best_in = None
         r = ekf.x[:E.NR]
         L = ekf.landmarks()
-        hyps = self.rng.permutation(len(obs))[:cfg.ransac_hyp]
+        if len(obs) <= cfg.ransac_all:
+            hyps = range(len(obs))
+        else:
+            hyps = self.rng.permutation(len(obs))[:cfg.ransac_hyp]
+        mode = "tiebreak" if cfg.ransac_tiebreak else cfg.ransac_score
+        t2 = cfg.ransac_px ** 2
         for k in hyps:
             i = idx[k]
             sl = ekf.lm_slice(i)
@@ -515,14 +531,17 @@ class Slam:
             hp, _ = E.project(self.cam, rs, Ls[idx])
             dist = np.linalg.norm(hp - zs, axis=1)
             inl = np.nonzero(dist < cfg.ransac_px)[0]
-            if cfg.ransac_tiebreak:
-                # equal consensus sizes are common; the draw order (the seed) would pick among
-                # them: take the one whose inliers fit best instead
+            if mode == "msac":
+                # truncated quadratic (MSAC, Torr & Zisserman 2000): an inlier costs its squared
+                # residual, an outlier the threshold's; a strict "<" keeps the first of equal costs
+                score = (-float(np.sum(np.minimum(dist * dist, t2))),)
+            elif mode == "tiebreak":
+                # equal consensus sizes are common: the one whose inliers fit best
                 score = (len(inl), -float(np.sum(dist[inl] ** 2)))
-                if best_in is None or score > best_score:
-                    best_in, best_score = inl, score
-            elif best_in is None or len(inl) > len(best_in):
-                best_in = inl
+            else:
+                score = (len(inl),)
+            if best_in is None or score > best_score:
+                best_in, best_score = inl, score
         rows = list(idx[best_in])
         H = ekf.dense_H(rows, Hr[idx[best_in]], Hl[idx[best_in]])
         y = (zs[best_in] - h[idx[best_in]]).ravel()
