@@ -22,7 +22,18 @@ from dataclasses import dataclass, replace
 from tarmac.errors import TarmacError
 
 KOSCHMIEDER = 3.912  # -ln(0.02)
-FOG_IR_RATIO = 8.0  # beta_vis / beta_ir in fog
+FOG_IR_RATIO = 8.0  # beta_vis / beta_ir in fog (checked against droplet physics in docs/scene.md)
+
+# Visible illumination at night.  The day presets' diffuse ambient 0.45 stands for the clear
+# sky's diffuse horizontal illuminance, about 15 klx.  The route is a taxiway: ICAO Annex 14
+# floodlights aprons, not taxiways, whose own lights (edge, centreline) are signals of a few tens
+# of candela that light the pavement only within a metre or two.  What lights the scene at night
+# is then the sky: a full moon high in the sky gives about 0.25 lx (a clear moonless sky about
+# 0.002 lx), so the night's ambient and sky radiance are the day's times 0.25 / 15000 (the full
+# moon: the brightest natural night, the case most favourable to the visible camera).
+DAY_DIFFUSE_LUX = 15000.0
+NIGHT_LUX = 0.25
+NIGHT_SCALE = NIGHT_LUX / DAY_DIFFUSE_LUX
 
 
 @dataclass(frozen=True)
@@ -69,13 +80,17 @@ def _make(name, vis_m, beta_ir, **kw) -> Weather:
 _DAY = dict(sun=True, ambient=0.45, sun_irradiance=0.75, sky_zenith_rgb=(0.25, 0.42, 0.85),
             sky_horizon_rgb=(0.72, 0.80, 0.92), air_temp_K=291.0, sky_temp_K=240.0,
             ground_temp_K=301.0, grass_temp_K=295.0, exposure=0.9)
-_NIGHT = dict(sun=False, ambient=0.004, sun_irradiance=0.0, sky_zenith_rgb=(0.0003, 0.0004, 0.0008),
-              sky_horizon_rgb=(0.0009, 0.0009, 0.0012), air_temp_K=283.0, sky_temp_K=235.0,
+def _night(rgb):
+    return tuple(c * NIGHT_SCALE for c in rgb)
+
+
+_NIGHT = dict(sun=False, ambient=0.45 * NIGHT_SCALE, sun_irradiance=0.0, sky_zenith_rgb=_night(_DAY["sky_zenith_rgb"]),
+              sky_horizon_rgb=_night(_DAY["sky_horizon_rgb"]), air_temp_K=283.0, sky_temp_K=235.0,
               ground_temp_K=285.5, grass_temp_K=280.0, exposure=25.0, read_noise=0.006)
 _FOG_DAY = dict(_DAY, sun=False, ambient=0.35, sun_irradiance=0.0, sky_zenith_rgb=(0.62, 0.63, 0.65),
                 sky_horizon_rgb=(0.62, 0.63, 0.65), sky_temp_K=289.5, ground_temp_K=290.5, grass_temp_K=289.0,
                 exposure=1.1)
-_FOG_NIGHT = dict(_NIGHT, sky_zenith_rgb=(0.001, 0.001, 0.0011), sky_horizon_rgb=(0.001, 0.001, 0.0011),
+_FOG_NIGHT = dict(_NIGHT, sky_zenith_rgb=_night(_FOG_DAY["sky_zenith_rgb"]), sky_horizon_rgb=_night(_FOG_DAY["sky_horizon_rgb"]),
                   sky_temp_K=282.5, ground_temp_K=284.0, grass_temp_K=282.5)
 _RAIN = dict(_DAY, sun=False, ambient=0.3, sun_irradiance=0.0, sky_zenith_rgb=(0.38, 0.40, 0.44),
              sky_horizon_rgb=(0.5, 0.52, 0.55), air_temp_K=287.0, sky_temp_K=275.0, ground_temp_K=287.5,
