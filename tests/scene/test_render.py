@@ -336,7 +336,10 @@ def test_night_keeps_lights_visible(airport, vis_small):
         out = R.render_frame(airport, T, vis_small, PRESETS[name], rng=np.random.default_rng(0))
         gray = out["image"].astype(np.float64).mean(axis=2)
         bg = np.median(gray)
-        assert bg < 55, (name, bg)  # dark: 55/255 is 3 % of full scale in linear light
+        # moonlit (docs/scene.md, Night illumination): only the read noise and the lights' halos
+        # off the lights; measured 10.3 (night) / 13.0 (night-fog); the old ~130 lx night gave
+        # 36.3 / 45.7 here (20/255 is 0.1 % of full scale in linear light)
+        assert bg < 20, (name, bg)
         P = np.array([lt.position for lt in airport.lights])
         uv, z, vis = vis_small.project(P, T)
         near = np.nonzero(vis & (z < (60.0 if name == "night" else 40.0)))[0]
