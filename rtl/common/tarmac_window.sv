@@ -193,7 +193,19 @@ module tarmac_window #(
   );
 
   // ---------------------------------------------------------------- window register
+`ifndef TARMAC_FAST_WINDOW
   logic [DATA_W-1:0] win_q [SIZE][SIZE];   // [row][column]
+`else
+  // Fast-path simulation only (tarmac.sart.host sets this define; synthesis and every other
+  // simulation build the unpacked register above). The same registers packed, win_q[r][c] at
+  // bits DATA_W*(r*SIZE + c), which is m_axis_tdata's layout: each row shifts as one
+  // part-select ({new pixel, columns SIZE-1 ... 1}), so win_q[r][c] takes win_q[r][c+1] and
+  // win_q[r][SIZE-1] the line buffer's slice on every take, as in the loop below, and
+  // m_axis_tdata is win_q itself. Verilator built the loop as one delayed assignment per
+  // element (a value, a flag and a test for each of SIZE*SIZE registers every clock: 625
+  // for the BRIEF patch); the part-selects are a few word moves per row.
+  logic [SIZE-1:0][SIZE-1:0][DATA_W-1:0] win_q;   // [row][column]
+`endif
   logic              valid_q, user_q, last_q, full_q, eof_q;
   logic [XW-1:0]     x_q, nx_q, w_q;
   logic [YW-1:0]     y_q, ny_q, h_q, hm1_q;
@@ -228,6 +240,7 @@ module tarmac_window #(
 
   always_ff @(posedge clk) begin
     if (take) begin
+`ifndef TARMAC_FAST_WINDOW
       for (int r = 0; r < SIZE; r++) begin
         for (int c = 0; c < SIZE - 1; c++) begin
           win_q[r][c] <= win_q[r][c+1];
@@ -235,6 +248,11 @@ module tarmac_window #(
         // line buffer slice i is row y - i: the bottom window row is slice 0
         win_q[r][SIZE-1] <= col[DATA_W*(SIZE-1-r) +: DATA_W];
       end
+`else
+      for (int r = 0; r < SIZE; r++) begin
+        win_q[r] <= {col[DATA_W*(SIZE-1-r) +: DATA_W], win_q[r][SIZE-1:1]};
+      end
+`endif
       user_q <= col_user;
       last_q <= col_last;
       x_q    <= cx;
@@ -249,6 +267,7 @@ module tarmac_window #(
     end
   end
 
+`ifndef TARMAC_FAST_WINDOW
   always_comb begin
     for (int r = 0; r < SIZE; r++) begin
       for (int c = 0; c < SIZE; c++) begin
@@ -256,6 +275,9 @@ module tarmac_window #(
       end
     end
   end
+`else
+  assign m_axis_tdata = win_q;
+`endif
 
   assign m_axis_tvalid = valid_q;
   assign m_axis_tuser  = user_q;

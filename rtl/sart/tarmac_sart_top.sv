@@ -615,6 +615,29 @@ module tarmac_sart_top #(
   assign m_cnt_axis_tdata = so_out[31:24];
 
   // ------------------------------------------------------------------ bird's-eye grid + mono IPM
+  // The chain's clock. Fast-path simulation only (tarmac.sart.host sets TARMAC_FAST_NO_IPM;
+  // synthesis and every other simulation clock the chain with clk): the fast harness has no
+  // frame buffer (s_prev_axis idle, m_fb_axis and m_obs_axis never ready) and runs every
+  // frame with IPM.enable = 0 (SartHost refuses others), so no beat ever enters the chain:
+  // gw_tvalid = gx_tvalid && g_en is 0 (every gate entry is 0) and s_prev_axis_tvalid is 0.
+  // The six cores then take their reset (ipm_clk ticks with clk while rst is high) and hold
+  // it: their outputs stay at the reset values they keep anyway while no beat arrives (no
+  // m_*valid, no error, no queue pop: pop_w, pop_e, pop_i, pop_m, pop_d need a valid beat),
+  // and the rest of the top reads nothing else of them (gx_tready takes gw_tready only when
+  // g_en). Verilator evaluated the two warps, IPM difference and both morphology windows
+  // every clock (about 30 % of a full-size frame's CPU time); the check below stops the run
+  // if a beat ever comes.
+  logic ipm_clk;
+`ifndef TARMAC_FAST_NO_IPM
+  assign ipm_clk = clk;
+`else
+  assign ipm_clk = clk && rst;
+  always_ff @(posedge clk) begin
+    if (!rst && (ipm_push || s_prev_axis_tvalid))
+      $fatal(1, "tarmac_sart_top: TARMAC_FAST_NO_IPM build, but a frame with IPM.enable or an s_prev beat came");
+  end
+`endif
+
   // The gate takes the frame's IPM.enable from its queue at the branch's start of frame: an
   // enabled frame goes on to the bird's-eye warp, a disabled one is consumed here (and no
   // settings of it are in the IPM queues, nor does it take a previous frame).
@@ -652,7 +675,7 @@ module tarmac_sart_top #(
     .MAX_H   (MAX_H),
     .N_LINES (BEV_LINES)
   ) u_warp_bev (
-    .clk            (clk),
+    .clk            (ipm_clk),
     .rst            (rst),
     .cfg_width      (qw_out[HW +: WW]),
     .cfg_height     (qw_out[HW-1:0]),
@@ -687,7 +710,7 @@ module tarmac_sart_top #(
   logic       ia_tvalid, ia_tready;
 
   tarmac_sart_fork #(.W(10)) u_fork_bev (
-    .clk            (clk),
+    .clk            (ipm_clk),
     .rst            (rst),
     .s_axis_tdata   ({bv_tuser, bv_tlast, bv_tdata}),
     .s_axis_tvalid  (bv_tvalid),
@@ -717,7 +740,7 @@ module tarmac_sart_top #(
     .MAX_H   (MAX_H),
     .N_LINES (EGO_LINES)
   ) u_warp_ego (
-    .clk            (clk),
+    .clk            (ipm_clk),
     .rst            (rst),
     .cfg_width      (qe_out[HW +: WW]),
     .cfg_height     (qe_out[HW-1:0]),
@@ -755,7 +778,7 @@ module tarmac_sart_top #(
   assign pop_i = ia_tvalid && ia_tready && ia_word[9];
 
   tarmac_ipm_diff u_ipm (
-    .clk             (clk),
+    .clk             (ipm_clk),
     .rst             (rst),
     .s_a_axis_tdata  (ia_word[7:0]),
     .s_a_axis_tvalid (ia_tvalid),
@@ -795,7 +818,7 @@ module tarmac_sart_top #(
     .MAX_H  (MAX_H),
     .SIZE   (MORPH_ERODE)
   ) u_erode (
-    .clk           (clk),
+    .clk           (ipm_clk),
     .rst           (rst),
     .cfg_width     (qm_out[HW +: WW]),
     .cfg_height    (qm_out[HW-1:0]),
@@ -820,7 +843,7 @@ module tarmac_sart_top #(
     .MAX_H  (MAX_H),
     .SIZE   (MORPH_DILATE)
   ) u_dilate (
-    .clk           (clk),
+    .clk           (ipm_clk),
     .rst           (rst),
     .cfg_width     (qd_out[HW +: WW]),
     .cfg_height    (qd_out[HW-1:0]),

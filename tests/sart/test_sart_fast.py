@@ -89,3 +89,5 @@ def test_bad_inputs_are_refused_before_building():
         host.run(irs, viss + viss, t, t)
     with pytest.raises(TarmacError, match="request set per frame"):
         host.run(irs, viss, t, t, requests=[[]])
+    with pytest.raises(TarmacError, match="IPM.enable = 0 only"):
+        host.run(irs, viss, t, t, SartSettings(ipm=True))

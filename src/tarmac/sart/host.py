@@ -37,8 +37,14 @@ TAPS = Path(__file__).parent / "fast" / "taps.vlt"
 #: per full-size frame, docs/cores/sart.md "Fast path"). Every other build keeps the sub-RAMs.
 #: TARMAC_FAST_BRIEF: Harris's BRIEF comparisons only in the clocks whose descriptor a bank
 #: write takes (rtl/harris/tarmac_harris_brief.sv: the same bank writes cycle for cycle).
+#: TARMAC_FAST_WINDOW: the window unit's register packed, each row shifted as one part-select
+#: (rtl/common/tarmac_window.sv: the same registers, m_axis_tdata their bits as they are).
+#: TARMAC_FAST_NO_IPM: the IPM chain (two warps, IPM difference, morphology) clocked only in
+#: reset (rtl/sart/tarmac_sart_top.sv): this harness has no frame buffer and runs IPM.enable = 0
+#: frames only (:meth:`SartHost.run` refuses others), so no beat ever enters the chain.
 BUILD_FLAGS = ("--cc", "--exe", "-O3", "--x-assign", "fast", "--x-initial", "fast",
-               "-DTARMAC_FAST_FLAT_BANKS", "-DTARMAC_FAST_BRIEF",
+               "-DTARMAC_FAST_FLAT_BANKS", "-DTARMAC_FAST_BRIEF", "-DTARMAC_FAST_WINDOW",
+               "-DTARMAC_FAST_NO_IPM",
                "-Wno-fatal", "-Wno-lint", "-Wno-style",
                "-CFLAGS", "-march=native")
 #: The C++ build (make on Verilator's output). With ``pgo`` (the default) it is compiled
@@ -182,6 +188,11 @@ class SartHost:
             if np.shape(t) != (h, w):
                 raise TarmacError(f"tables must be {h}x{w} uint32, got {np.shape(t)}")
         per = list(settings) if isinstance(settings, (list, tuple)) else [settings or SartSettings()] * len(irs)
+        if any(s.ipm for s in per):
+            # no frame buffer in this harness (s_prev_axis idle, m_fb_axis / m_obs_axis never
+            # ready): an IPM frame would stall the top, and the build holds the IPM chain in
+            # reset (TARMAC_FAST_NO_IPM); the IPM chain runs on its cores' own harnesses
+            raise TarmacError("the fast path runs frames with IPM.enable = 0 only (SartSettings(ipm=True) given)")
         if requests is not None:
             requests = [list(r) for r in requests]
             if len(requests) != len(irs) or not all(requests):
