@@ -73,11 +73,13 @@ module tarmac_window #(
 
   // ---------------------------------------------------------------- input gate
   logic              in_frame_q;
-  logic [XW-1:0]     gx_q, gwm1_q;    // column; width - 1 of the frame in progress
-  logic [YW-1:0]     gy_q, ghm1_q;    // row; height - 1
+  logic [XW-1:0]     gx_q, gwm2_q;    // column; width - 2 of the frame in progress
+  logic [YW-1:0]     gy_q, ghm2_q;    // row; height - 2
+  logic              xl_q, yl_q;      // gx_q == width - 1, gy_q == height - 1 (a beat ahead)
+  logic              w1_q, h1_q;      // width == 1, height == 1
   logic [XW-1:0]     gx;
   logic [YW-1:0]     gy;
-  logic              sof_last_x, sof_last_y;
+  logic              sof_last_x, sof_last_y, sof_w2, sof_h2, w1, h1, xl_n, yl_n;
   logic              pass, sof_acc, acc, lb_tready, lb_tlast, frame_end;
   logic              fifo_full;
   logic              err_q;
@@ -88,29 +90,45 @@ module tarmac_window #(
   assign sof_acc       = acc && s_axis_tuser;
   assign gx            = s_axis_tuser ? '0 : gx_q;
   assign gy            = s_axis_tuser ? '0 : gy_q;
-  // The last column/row tests compare with width - 1 and height - 1 held in registers; at the
-  // start of frame (x = y = 0) they reduce to width == 1 and height == 1. Same values as
-  // comparing with cfg - 1 there, for every cfg (0 included), without a subtractor on the
-  // tuser -> ready -> counter paths.
+  // The last column/row flags are registers computed a beat ahead: xl_q == (gx_q == width - 1)
+  // and yl_q == (gy_q == height - 1) on every clock (reset included), from the counters' next
+  // values: a new line starts at column 0 (last when width == 1), a column advances to gx + 1
+  // (last when gx == width - 2, held in a register, modulo 2^XW like width - 1); the row
+  // likewise. At the start of frame (x = y = 0) the tests read cfg directly (width == 1,
+  // width == 2, ...). Same values as comparing the counters with cfg - 1, for every cfg (0
+  // included), without a compare or subtractor on the tuser -> ready -> counter paths.
   assign sof_last_x    = (cfg_width == XW'(1));
   assign sof_last_y    = (cfg_height == YW'(1));
-  assign lb_tlast      = s_axis_tuser ? sof_last_x : (gx_q == gwm1_q);
-  assign frame_end     = lb_tlast && (s_axis_tuser ? sof_last_y : (gy_q == ghm1_q));
+  assign sof_w2        = (cfg_width == XW'(2));
+  assign sof_h2        = (cfg_height == YW'(2));
+  assign w1            = s_axis_tuser ? sof_last_x : w1_q;
+  assign h1            = s_axis_tuser ? sof_last_y : h1_q;
+  assign lb_tlast      = s_axis_tuser ? sof_last_x : xl_q;
+  assign frame_end     = lb_tlast && (s_axis_tuser ? sof_last_y : yl_q);
+  assign xl_n          = lb_tlast ? w1 : (s_axis_tuser ? sof_w2 : (gx_q == gwm2_q));
+  assign yl_n          = lb_tlast ? (s_axis_tuser ? sof_h2 : (gy_q == ghm2_q))
+                                  : (s_axis_tuser ? sof_last_y : yl_q);
 
   always_ff @(posedge clk) begin
     if (rst) begin
       in_frame_q <= 1'b0;
       gx_q       <= '0;
       gy_q       <= '0;
-      gwm1_q     <= '0;
-      ghm1_q     <= '0;
+      gwm2_q     <= '1;                    // as a width of 1: width - 2 = -1 modulo 2^XW
+      ghm2_q     <= '1;
+      xl_q       <= 1'b1;
+      yl_q       <= 1'b1;
+      w1_q       <= 1'b1;
+      h1_q       <= 1'b1;
       err_q      <= 1'b0;
     end else begin
       if (err_clear) err_q <= 1'b0;
       if (acc && pass) begin
         if (s_axis_tuser) begin
-          gwm1_q <= cfg_width - 1'b1;
-          ghm1_q <= cfg_height - 1'b1;
+          gwm2_q <= cfg_width - XW'(2);
+          ghm2_q <= cfg_height - YW'(2);
+          w1_q   <= sof_last_x;
+          h1_q   <= sof_last_y;
         end
         if (s_axis_tlast != lb_tlast) err_q <= 1'b1;
         if (s_axis_tuser && in_frame_q) err_q <= 1'b1;   // frame cut short
@@ -118,10 +136,14 @@ module tarmac_window #(
           in_frame_q <= 1'b0;
           gx_q       <= '0;
           gy_q       <= '0;
+          xl_q       <= w1;
+          yl_q       <= h1;
         end else begin
           in_frame_q <= 1'b1;
           gx_q       <= lb_tlast ? '0 : gx + 1'b1;
           gy_q       <= lb_tlast ? gy + 1'b1 : gy;
+          xl_q       <= xl_n;
+          yl_q       <= yl_n;
         end
       end else if (acc) begin
         err_q <= 1'b1;                                    // beat outside any frame: dropped
