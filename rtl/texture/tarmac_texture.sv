@@ -422,14 +422,16 @@ module tarmac_texture #(
   if (CLUSTER) begin : gen_cluster
     localparam logic [18*64-1:0] CUBE = tarmac_texture_pkg::CUBE;
     localparam logic [24*64-1:0] QUAD = tarmac_texture_pkg::QUAD;
-    // b2: s^3, s^4 per row (tables)
-    logic [17:0] s3_q [8];
-    logic [23:0] s4_q [8];
+    // b2: s^3, s^4 per row (tables), summed in row pairs (2r, 2r + 1): the column sums of
+    // b3 then add four operands, not eight (the eight-operand S3 sum into c3_q was the
+    // critical path at 4f50773); same sums, same clock
+    logic [18:0] s3_q [4];
+    logic [24:0] s4_q [4];
     always_ff @(posedge clk) begin
       if (adv) begin
-        for (int r = 0; r < 8; r++) begin
-          s3_q[r] <= CUBE[18*s_q[r] +: 18];
-          s4_q[r] <= QUAD[24*s_q[r] +: 24];
+        for (int r = 0; r < 4; r++) begin
+          s3_q[r] <= 19'(CUBE[18*s_q[2*r] +: 18]) + 19'(CUBE[18*s_q[2*r+1] +: 18]);
+          s4_q[r] <= 25'(QUAD[24*s_q[2*r] +: 24]) + 25'(QUAD[24*s_q[2*r+1] +: 24]);
         end
       end
     end
@@ -439,7 +441,7 @@ module tarmac_texture #(
     always_comb begin
       c3 = '0;
       c4 = '0;
-      for (int r = 0; r < 8; r++) begin
+      for (int r = 0; r < 4; r++) begin
         c3 = c3 + 21'(s3_q[r]);
         c4 = c4 + 27'(s4_q[r]);
       end
