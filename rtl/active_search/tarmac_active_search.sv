@@ -309,7 +309,19 @@ module tarmac_active_search #(
   logic       t1_o, t1b_o, t2_o, t3_o;   // BRIEF: second point of a pair
   assign t0_v = (e_state == E_ISSUE);
   assign t0_f = (sidx == '0);
-  assign t0_l = (sidx == (is_br ? PIW'(NPT - 1) : PIW'(PN - 1)));
+  // t0_l == (sidx == last index) on every clock it is read (E_ISSUE), as a register computed a
+  // beat ahead: sidx is set to 0 in E_SETUP and on the E_DRAIN handshake (never the last
+  // index: PN >= 2, NPT >= 64) and steps by one in E_ISSUE (last next when sidx == last - 1);
+  // e_md, hence is_br, holds from E_SETUP on. The compare of sidx with the mode's last index
+  // in front of aj's and the state's next values was the critical path at 4f50773.
+  logic t0_lq;
+  assign t0_l = t0_lq;
+  always_ff @(posedge clk) begin
+    if (rst) t0_lq <= 1'b0;
+    else if (e_state == E_SETUP) t0_lq <= 1'b0;
+    else if (e_state == E_ISSUE) t0_lq <= (sidx == (is_br ? PIW'(NPT - 2) : PIW'(PN - 2)));
+    else if (e_state == E_DRAIN && p_start) t0_lq <= 1'b0;
+  end
 
   logic [7:0]  a2, b2;
   logic [7:0]  a3, b3, d3;
