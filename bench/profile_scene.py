@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from machine import machine_line  # bench/machine.py: scripts run from bench/
+from machine import machine_line, write_result  # bench/machine.py: scripts run from bench/
 
 STAGES = (
     ("cast", "ray casting: ground plane + obstacle primitives in their pixel windows, hit points"),
@@ -141,10 +141,7 @@ def main(argv=None) -> int:
         lines.append(f"| {k} | {med[k] * 1e3:.1f} | {100 * med[k] / total:.0f} % | {what} |")
     lines += ["", f"Total {total * 1e3:.0f} ms of CPU per frame: {1 / total:.2f} frames/s on one idle core. "
               f"Load average at the end: {' / '.join(f'{x:.2f}' for x in os.getloadavg())}."]
-    text = "\n".join(lines) + "\n"
-    print(text)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(text, encoding="utf-8")
+    write_result("\n".join(lines) + "\n", args.out)
     return 0
 
 

@@ -34,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from machine import machine_line  # bench/machine.py: scripts run from bench/
+from machine import machine_line, write_result  # bench/machine.py: scripts run from bench/
 
 HERE = Path(__file__).resolve().parent
 
@@ -158,10 +158,7 @@ def main(argv=None) -> int:
                      f"({100 * q[0]:+.0f} %, {100 * q[2]:+.0f} %) |")
     lines += ["", f"1-min load average at the end of each preset: {min(loads):.1f}–{max(loads):.1f} (the two "
               "cores were shared with other jobs: the CPU times of both trees are inflated alike, the ratio holds)."]
-    text = "\n".join(lines) + "\n"
-    print(text)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(text, encoding="utf-8")
+    write_result("\n".join(lines) + "\n", args.out)
     return 0
 
 

@@ -845,6 +845,22 @@ def interp_table(x, xp, fp, slopes, inv_step, out):
 
 
 @njit(**_JIT)
+def _count_kinds(kind, sky_kind, ground_kind):
+    """How many pixels of ``kind`` are sky and how many ground (the sizes of the raster-order
+    outputs of :func:`sky_fields` and :func:`sky_fields_mapped`)."""
+    n_sky = 0
+    n_ground = 0
+    for v in range(kind.shape[0]):
+        for u in range(kind.shape[1]):
+            k = kind[v, u]
+            if k == sky_kind:
+                n_sky += 1
+            elif k == ground_kind:
+                n_ground += 1
+    return n_sky, n_ground
+
+
+@njit(**_JIT)
 def sky_fields(d, t, ray_len, kind, neg_beta, scale, sky_kind, ground_kind, want_ground):
     """Per pixel of a view: the ray's elevation ``e = arcsin(clip(d_z / |d|, -1, 1))``, the sky
     gradient weight ``1 - exp(-max(e, 0) / scale)`` of the sky pixels and (``want_ground``) of
@@ -854,17 +870,9 @@ def sky_fields(d, t, ray_len, kind, neg_beta, scale, sky_kind, ground_kind, want
     The arithmetic of ``shading._elevation``, ``_sky_vis``/``_sky_temp`` and the Koschmieder
     factor; ``math.asin``/``math.exp`` are the C library's, the functions NumPy's ``arcsin``
     and ``exp`` call for float64 on a CPU without AVX-512 (``tests/scene/test_render_kernels.py``
-    compares this kernel with the NumPy expressions)."""
+    compares this kernel with the C library's functions element by element)."""
     H, W, _ = d.shape
-    n_sky = 0
-    n_ground = 0
-    for v in range(H):
-        for u in range(W):
-            k = kind[v, u]
-            if k == sky_kind:
-                n_sky += 1
-            elif k == ground_kind:
-                n_ground += 1
+    n_sky, n_ground = _count_kinds(kind, sky_kind, ground_kind)
     w_sky = np.empty(n_sky)
     w_ground = np.empty(n_ground if want_ground else 0)
     trans = np.empty((H, W))
@@ -967,15 +975,7 @@ def sky_fields_mapped(kind, t, ray_len, neg_beta, w_map, tr_map, sky_kind, groun
     height, ``neg_beta``, ``scale`` and ``want_ground``): sky and ground pixels take the maps'
     values, obstacle pixels' transmittance is computed from their ``t``."""
     H, W = kind.shape
-    n_sky = 0
-    n_ground = 0
-    for v in range(H):
-        for u in range(W):
-            k = kind[v, u]
-            if k == sky_kind:
-                n_sky += 1
-            elif k == ground_kind:
-                n_ground += 1
+    n_sky, n_ground = _count_kinds(kind, sky_kind, ground_kind)
     w_sky = np.empty(n_sky)
     w_ground = np.empty(n_ground if want_ground else 0)
     trans = np.empty((H, W))
