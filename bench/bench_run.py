@@ -392,7 +392,10 @@ def main(argv=None) -> int:
              f"| frames read from the PNG files | {sim_files:.1f} | {1e3 / sim_files:.1f} |", "",
              *_lanes_lines(lanes, model_cpu),
              ("Renderer: not timed in this run (--seq)." if render_fps is None else
-              f"Renderer (both cameras, full size, with truth): {render_fps:.2f} frames/s."), "",
+              f"Renderer (both cameras, full size, with truth): {render_fps:.2f} frames/s for this "
+              f"{args.frames}-frame sequence, its one-off set-up included (camera rays and sky caches, "
+              "flat-field frames, starting the workers and loading their Numba kernels: several seconds); "
+              "the per-frame rate of a long sequence is `bench_scene.py`'s."), "",
              "## What stands in the way of 30 frames/s (33.3 ms per frame)", ""]
     ranked = sorted(model_cpu.items(), key=lambda kv: -kv[1])
     lines += ["Stages by CPU time: " + ", ".join(f"{k} {v:.1f} ms" for k, v in ranked[:8]) + ".", ""]
