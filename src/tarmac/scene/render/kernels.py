@@ -145,6 +145,18 @@ def pcg64_set_state(rng, state: np.ndarray) -> None:
 
 
 @njit(inline="always", **_JIT)
+def _lerp2(lat, ix, iy, fx, fy):
+    """The bilinear blend of value noise (``_value_noise``) from its lattice cell and smoothed fractions."""
+    ix1 = (ix + 1) & 255
+    iy1 = (iy + 1) & 255
+    a = lat[iy, ix]
+    b = lat[iy, ix1]
+    c = lat[iy1, ix]
+    d = lat[iy1, ix1]
+    return (a + (b - a) * fx) * (1 - fy) + (c + (d - c) * fx) * fy
+
+
+@njit(inline="always", **_JIT)
 def _smooth(f):
     return f * f * (3 - 2 * f)
 
@@ -157,31 +169,11 @@ def _value_noise(lat, x, y, cell):
     fy0 = math.floor(gy)
     fx = _smooth(gx - fx0)
     fy = _smooth(gy - fy0)
-    ix = np.int64(fx0) & 255
-    iy = np.int64(fy0) & 255
-    ix1 = (ix + 1) & 255
-    iy1 = (iy + 1) & 255
-    a = lat[iy, ix]
-    b = lat[iy, ix1]
-    c = lat[iy1, ix]
-    d = lat[iy1, ix1]
-    return (a + (b - a) * fx) * (1 - fy) + (c + (d - c) * fx) * fy
+    return _lerp2(lat, np.int64(fx0) & 255, np.int64(fy0) & 255, fx, fy)
 
 
 #: Ground points per block of :func:`ground_fields` (its scratch arrays stay in the L1/L2 cache).
 _GF_BLOCK = 256
-
-
-@njit(inline="always", **_JIT)
-def _lerp2(lat, ix, iy, fx, fy):
-    """The bilinear blend of ``_value_noise`` from its lattice cell and smoothed fractions."""
-    ix1 = (ix + 1) & 255
-    iy1 = (iy + 1) & 255
-    a = lat[iy, ix]
-    b = lat[iy, ix1]
-    c = lat[iy1, ix]
-    d = lat[iy1, ix1]
-    return (a + (b - a) * fx) * (1 - fy) + (c + (d - c) * fx) * fy
 
 
 @njit(inline="always", **_JIT)
@@ -860,6 +852,14 @@ def _count_kinds(kind, sky_kind, ground_kind):
     return n_sky, n_ground
 
 
+@njit(inline="always", **_JIT)
+def _transmittance(tv, rl, neg_beta, tr_inf):
+    """Koschmieder's ``exp(neg_beta t |d|)`` over a hit's ``t`` (``tr_inf``, the sky's, for no hit)."""
+    if np.isfinite(tv):
+        return math.exp(neg_beta * (tv * rl))
+    return tr_inf
+
+
 @njit(**_JIT)
 def sky_fields(d, t, ray_len, kind, neg_beta, scale, sky_kind, ground_kind, want_ground):
     """Per pixel of a view: the ray's elevation ``e = arcsin(clip(d_z / |d|, -1, 1))``, the sky
@@ -893,22 +893,22 @@ def sky_fields(d, t, ray_len, kind, neg_beta, scale, sky_kind, ground_kind, want
                 else:
                     w_ground[g] = 1.0 - math.exp(-max(-e, 0.0) / scale)
                     g += 1
-            tv = t[v, u]
-            if np.isfinite(tv):
-                trans[v, u] = math.exp(neg_beta * (tv * ray_len[v, u]))
-            else:
-                trans[v, u] = tr_inf
+            trans[v, u] = _transmittance(t[v, u], ray_len[v, u], neg_beta, tr_inf)
     return w_sky, w_ground, trans
 
 
+@njit(inline="always", **_JIT)
+def _schlick(x, y, z):
+    """Schlick's Fresnel term ``0.02 + 0.98 (1 - cos_i)^5`` of a ray ``(x, y, z)``, ``cos_i = |z| / |d|``."""
+    cos_i = abs(z) / math.sqrt(x * x + y * y + z * z)
+    return 0.02 + 0.98 * math.pow(1.0 - cos_i, 5.0)
+
+
 @njit(**_JIT)
-def wet_ground(d, kind, ground_kind, pave, w_mirror, wet_reflectance, zen, hor):
-    """Wet ground, per ground pixel in raster order: the mirror's reflectance
-    ``wet_reflectance clip(4 (0.02 + 0.98 (1 - cos_i)^5), 0.05, 1) pave`` (Schlick's Fresnel,
-    ``cos_i = |d_z| / |d|``) and the mirrored sky colour ``hor + (zen - hor) w_mirror`` (the
-    arithmetic of ``shading.shade_vis``; ``math.pow`` is the C library's, as NumPy's
-    ``power`` for float64 here). Returns ``(refl (n,), mirrored (n, 3))``."""
-    H, W, _ = d.shape
+def _wet_ground(d, fres_map, use_map, kind, ground_kind, pave, w_mirror, wet_reflectance, zen, hor):
+    """The body of :func:`wet_ground` (``use_map`` false: the Fresnel term from the rays ``d``)
+    and :func:`wet_ground_mapped` (true: from ``fres_map``)."""
+    H, W = kind.shape
     n = pave.shape[0]
     refl = np.empty(n)
     mirrored = np.empty((n, 3))
@@ -920,11 +920,10 @@ def wet_ground(d, kind, ground_kind, pave, w_mirror, wet_reflectance, zen, hor):
         for u in range(W):
             if kind[v, u] != ground_kind:
                 continue
-            x = d[v, u, 0]
-            y = d[v, u, 1]
-            z = d[v, u, 2]
-            cos_i = abs(z) / math.sqrt(x * x + y * y + z * z)
-            fres = 0.02 + 0.98 * math.pow(1.0 - cos_i, 5.0)
+            if use_map:
+                fres = fres_map[v, u]
+            else:
+                fres = _schlick(d[v, u, 0], d[v, u, 1], d[v, u, 2])
             refl[k] = (wet_reflectance * min(max(fres * 4.0, 0.05), 1.0)) * np.float64(pave[k])
             w = w_mirror[k]
             mirrored[k, 0] = hor[0] + dz0 * w
@@ -933,6 +932,19 @@ def wet_ground(d, kind, ground_kind, pave, w_mirror, wet_reflectance, zen, hor):
             k += 1
     return refl, mirrored
 
+
+_NO_RAYS = np.zeros((1, 1, 3))
+_NO_MAP = np.zeros((1, 1))
+
+
+@njit(**_JIT)
+def wet_ground(d, kind, ground_kind, pave, w_mirror, wet_reflectance, zen, hor):
+    """Wet ground, per ground pixel in raster order: the mirror's reflectance
+    ``wet_reflectance clip(4 (0.02 + 0.98 (1 - cos_i)^5), 0.05, 1) pave`` (Schlick's Fresnel,
+    ``cos_i = |d_z| / |d|``) and the mirrored sky colour ``hor + (zen - hor) w_mirror`` (the
+    arithmetic of ``shading.shade_vis``; ``math.pow`` is the C library's, as NumPy's
+    ``power`` for float64 here). Returns ``(refl (n,), mirrored (n, 3))``."""
+    return _wet_ground(d, _NO_MAP, False, kind, ground_kind, pave, w_mirror, wet_reflectance, zen, hor)
 
 
 @njit(inline="always", **_JIT)
@@ -995,11 +1007,7 @@ def sky_fields_mapped(kind, t, ray_len, neg_beta, w_map, tr_map, sky_kind, groun
                     g += 1
                 trans[v, u] = tr_map[v, u]
             else:
-                tv = t[v, u]
-                if np.isfinite(tv):
-                    trans[v, u] = math.exp(neg_beta * (tv * ray_len[v, u]))
-                else:
-                    trans[v, u] = tr_inf
+                trans[v, u] = _transmittance(t[v, u], ray_len[v, u], neg_beta, tr_inf)
     return w_sky, w_ground, trans
 
 
@@ -1011,38 +1019,15 @@ def fresnel_map(d, oz):
     out = np.zeros((H, W))
     for v in range(H):
         for u in range(W):
-            x = d[v, u, 0]
-            y = d[v, u, 1]
-            z = d[v, u, 2]
-            if np.isfinite(_ground_t(z, oz)):
-                cos_i = abs(z) / math.sqrt(x * x + y * y + z * z)
-                out[v, u] = 0.02 + 0.98 * math.pow(1.0 - cos_i, 5.0)
+            if np.isfinite(_ground_t(d[v, u, 2], oz)):
+                out[v, u] = _schlick(d[v, u, 0], d[v, u, 1], d[v, u, 2])
     return out
 
 
 @njit(**_JIT)
 def wet_ground_mapped(kind, ground_kind, fres_map, pave, w_mirror, wet_reflectance, zen, hor):
     """:func:`wet_ground` with the Fresnel term from :func:`fresnel_map` (the same view's)."""
-    H, W = kind.shape
-    n = pave.shape[0]
-    refl = np.empty(n)
-    mirrored = np.empty((n, 3))
-    dz0 = zen[0] - hor[0]
-    dz1 = zen[1] - hor[1]
-    dz2 = zen[2] - hor[2]
-    k = 0
-    for v in range(H):
-        for u in range(W):
-            if kind[v, u] != ground_kind:
-                continue
-            fres = fres_map[v, u]
-            refl[k] = (wet_reflectance * min(max(fres * 4.0, 0.05), 1.0)) * np.float64(pave[k])
-            w = w_mirror[k]
-            mirrored[k, 0] = hor[0] + dz0 * w
-            mirrored[k, 1] = hor[1] + dz1 * w
-            mirrored[k, 2] = hor[2] + dz2 * w
-            k += 1
-    return refl, mirrored
+    return _wet_ground(_NO_RAYS, fres_map, True, kind, ground_kind, pave, w_mirror, wet_reflectance, zen, hor)
 
 
 @njit(**_JIT)
