@@ -106,12 +106,18 @@ module tarmac_active_search #(
   assign s_req_tready = !sealed;
   assign req_hs       = s_req_tvalid && s_req_tready;
   assign req_end      = req_hs && s_req_tlast;
-  assign req_ok       = (wc == WC_W'(NW - 1)) && (lcount < CNW'(NREQ));
+  // wc == NW - 1, lcount < NREQ and lcount == k as flip-flops computed a beat ahead (below):
+  // the compares wc -> req_ok -> load_we -> the slot registers' clock enables were the ECP5
+  // critical path of the thesis build (149.1 MHz median at 7e726f7, 5 LUT levels).
+  logic                wc_last_q;     // wc == NW - 1
+  logic                lc_ok_q;       // lcount < NREQ
+  logic [NREQ-1:0]     l_hot_q;       // bit k: lcount == k
+  assign req_ok       = wc_last_q && lc_ok_q;
   assign set_end      = (wc == '0) ? s_req_tdata[31] : h_last;
 
   logic            sig_we;
   logic [SRA_W-1:0] sig_waddr;
-  assign sig_we    = req_hs && (wc >= WC_W'(3)) && (wc < WC_W'(NW)) && (lcount < CNW'(NREQ));
+  assign sig_we    = req_hs && (wc >= WC_W'(3)) && (wc < WC_W'(NW)) && lc_ok_q;
   assign sig_waddr = {!abank, SLW'(lcount), SIG_AW'(wc - WC_W'(3))};
 
   assign s_axis_tready = !(s_axis_tuser && busy);
@@ -160,6 +166,26 @@ module tarmac_active_search #(
     end
   end
 
+  // The flags' next values follow wc's and lcount's updates above: wc steps (saturating at NW)
+  // on a request beat and returns to 0 on its last, so it is NW - 1 after a beat that is not
+  // the last exactly when it was NW - 2; lcount steps on an accepted request and returns to 0
+  // when a sealed set goes active (the two never meet: the loader is blocked while sealed).
+  logic [CNW-1:0] lcount_d;
+  always_comb begin
+    lcount_d = lcount;
+    if (req_end && req_ok) lcount_d = lcount + 1'b1;
+    if (sof_hs && sealed) lcount_d = '0;
+  end
+  always_ff @(posedge clk) begin
+    if (rst) begin
+      wc_last_q <= 1'b0; lc_ok_q <= 1'b1; l_hot_q <= NREQ'(1);
+    end else begin
+      if (req_hs) wc_last_q <= !s_req_tlast && (wc == WC_W'(NW - 2));
+      lc_ok_q <= lcount_d < CNW'(NREQ);
+      for (int k = 0; k < NREQ; k++) l_hot_q[k] <= lcount_d == CNW'(k);
+    end
+  end
+
   // The load set's slot writes, one decoded compare per slot: written as r_x0[lcount] <= ...
   // into the packed array, Yosys built a shift by lcount * XW (a MULT18X18D on ECP5, the
   // 12 ns critical path).
@@ -167,7 +193,7 @@ module tarmac_active_search #(
   assign load_we = !rst && req_end && req_ok;
   always_ff @(posedge clk) begin
     for (int k = 0; k < NREQ; k++) begin
-      if (load_we && (lcount == CNW'(k))) begin
+      if (load_we && l_hot_q[k]) begin
         r_x0[k] <= h_x0; r_y0[k] <= h_y0;
         r_xe[k] <= h_xe; r_ye[k] <= h_ye;
         r_md[k] <= h_mode;
