@@ -559,3 +559,55 @@ def test_fast_helpers_bit_exact():
         Jl = numjac_ref(lambda l: E.project(cam, r, np.vstack([L[:i], l, L[i + 1:]]))[0][i], L[i])
         assert np.array_equal(Hr[i], Jr) and np.array_equal(h[i], E.project(cam, r, L)[0][i])
         assert np.array_equal(Hl[i], Jl)
+
+
+def test_image_fixed_landmarks_leave_and_their_pixels_refuse_births(small_seq):
+    """--fixed-px: after the dead reckoning has turned the camera by more than PX pixels' worth, a
+    landmark still matched at its birth pixel is fixed in the image (a sensor feature: it would
+    say "no rotation" whatever the vehicle does): it is left out of the update, leaves the map
+    and no new point is born at its pixel; a match where the rotation puts a point at infinity
+    is kept, and below PX nothing is judged."""
+    from tarmac.scene.sequence import load_sequence
+    from tarmac.slam.run import Slam, SlamConfig
+    seq = load_sequence(small_seq)
+    sl = Slam(seq, SlamConfig(camera="ir", fixed_px=5.0))
+    i, t, img, tags, spread = next(sl.frames())
+    sl.step(i, t, img, tags=tags, spread=spread)
+    assert sl.ekf.n_landmarks >= 2
+    a, b = 0, 1
+    q0 = sl.dr_x[3:7].copy()
+
+    def turn(deg):                       # the dead reckoning's camera turned by deg about the vertical
+        h = math.radians(deg) / 2
+        sl.dr_x[3:7] = E.quat_mul(q0, np.array([math.cos(h), 0.0, 0.0, math.sin(h)]))
+        R_wc, _ = sl.cam.world_pose(sl.dr_x)
+        hc = sl.meta[b]["track"][0][2] @ R_wc
+        return hc[:2] * sl.cam.f2 / hc[2] + sl.cam.c2   # where b's birth ray (a point at infinity) is now
+
+    uva, uvb = (np.asarray(sl.meta[k]["uv"], float) for k in (a, b))
+    inf_b = turn(0.5)                    # ~1.5 px at f = 176: too little rotation to judge
+    assert np.linalg.norm(inf_b - uvb) < 5.0
+    ev = []
+    kept = sl._drop_image_fixed([(a, uva + 0.2), (b, inf_b)], sl.meta, {}, ev)
+    assert [k for k, _ in kept] == [a, b] and not ev
+    inf_b = turn(3.0)                    # ~9 px
+    assert np.linalg.norm(inf_b - uvb) > 5.0
+    kept = sl._drop_image_fixed([(a, uva + 0.2), (b, inf_b)], sl.meta, {}, ev)
+    assert [k for k, _ in kept] == [b] and ev == ["fixed1"]
+    assert sl.meta[a].get("fixed") and not sl.meta[b].get("fixed") and sl.n_fixed == 1
+    assert a in sl._prune(sl.ekf, sl.meta) and b not in sl._prune(sl.ekf, sl.meta)
+    assert np.allclose(sl.fixed_pixels, [uva])
+    # with a gone, a new point on its pixel is refused; the same point once the pixel is no
+    # longer marked is born (so the refusal is the mark's, not the tile's or the birth tests')
+    sl.dr_x[3:7] = q0
+    gone = sl._prune(sl.ekf, sl.meta)
+    for j in sorted(gone, reverse=True):
+        sl.meta.pop(j)
+    sl.ekf.remove_landmarks(gone)
+    n = sl.ekf.n_landmarks
+    stat = dict(new=0)
+    sl._init_landmarks(sl.ekf, img, sl.meta, stat, 1, points=np.array([uva + [0.5, 0.5]]))
+    assert stat["new"] == 0 and sl.ekf.n_landmarks == n
+    sl.fixed_pixels = np.zeros((0, 2))
+    sl._init_landmarks(sl.ekf, img, sl.meta, stat, 1, points=np.array([uva + [0.5, 0.5]]))
+    assert stat["new"] == 1 and sl.ekf.n_landmarks == n + 1

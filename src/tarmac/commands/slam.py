@@ -60,6 +60,21 @@ def register(sub):
     p.add_argument("--ransac-all", type=int, default=64, metavar="N",
                    help="up to N matches every match is a RANSAC hypothesis, in match order, and the seed does "
                         "not enter (default 64; 0: always draw 20 hypotheses with --seed)")
+    p.add_argument("--fixed-px", type=float, default=5.0, metavar="PX",
+                   help="retire a landmark whose match stays within --fixed-tol px of its birth pixel while the "
+                        "odometry's rotation alone moves a point at infinity there by PX px or more (a feature "
+                        "fixed in the image: sensor pattern, vignette), and take no new point at that pixel "
+                        "(default 5, 0: off; docs/slam.md, docs/slam_results.md session 14)")
+    p.add_argument("--fixed-tol", type=float, default=1.0, metavar="PX", help="see --fixed-px (default 1)")
+    p.add_argument("--fixed-window", type=float, default=0.0, metavar="S",
+                   help="see --fixed-px: the rotation over the last S seconds of the landmark's track "
+                        "(default 0: since its birth)")
+    p.add_argument("--fixed-nsigma", type=float, default=0.0, metavar="N",
+                   help="see --fixed-px: the rotation must also exceed --fixed-tol + N sigmas of the odometry's "
+                        "rotation error over the baseline (its yaw-rate noise and bias; default 0: off)")
+    p.add_argument("--fixed-hits", type=int, default=1, metavar="N",
+                   help="see --fixed-px: N consecutive image-fixed matches (each left out of the update) retire "
+                        "the landmark (default 1)")
     p.add_argument("--min-separation", type=float, default=0.0, metavar="PX",
                    help="no new landmark within PX pixels of a landmark's projection (default 0: the tile test only)")
     p.add_argument("--flat-field", choices=("on", "off"), default="off",
@@ -90,8 +105,8 @@ def run(args) -> int:
         raise TarmacError("--ground-sigma, --ground-points and --level-sigma must be >= 0")
     if args.level_sigma is None:    # the odometry model is a planar ground vehicle's: level too
         args.level_sigma = 0.005 if args.motion == "odometry" else 0.0
-    if args.aperture_max < 0 or args.min_separation < 0:
-        raise TarmacError("--aperture-max and --min-separation must be >= 0")
+    if args.aperture_max < 0 or args.min_separation < 0 or args.fixed_px < 0 or args.fixed_tol <= 0:
+        raise TarmacError("--aperture-max, --min-separation and --fixed-px must be >= 0, --fixed-tol > 0")
     if (args.clahe_clip or 0) < 0 or not 0 < (args.corner_quality if args.corner_quality is not None else 0.5) < 1:
         raise TarmacError("--clahe-clip must be >= 0 and --corner-quality in (0, 1)")
     if not 0 <= args.birth_distinct <= 1:
@@ -108,6 +123,7 @@ def run(args) -> int:
                      backend=args.backend, min_margin=args.min_margin,
                      birth_distinct=args.birth_distinct, flat_field=args.flat_field == "on",
                      aperture_max=args.aperture_max, min_separation=args.min_separation,
+                     fixed_px=args.fixed_px, fixed_tol=args.fixed_tol, fixed_hits=args.fixed_hits, fixed_window=args.fixed_window, fixed_nsigma=args.fixed_nsigma,
                      ransac_score="tiebreak" if args.ransac_tiebreak else args.ransac_score, ransac_all=args.ransac_all,
                      **{k: v for k, v in (("clahe_clip", args.clahe_clip), ("corner_quality", args.corner_quality))
                         if v is not None})
@@ -127,6 +143,7 @@ def run(args) -> int:
                    corner_quality=cfg.corner_quality, birth_distinct=cfg.birth_distinct, estimate_bias=cfg.estimate_bias, backend=args.backend,
                    feature_detector=features.BACKEND, frames=len(rows), max_landmarks=cfg.max_landmarks,
                    landmarks_initialised=len(lm), faults=list(args.fault),
+                   fixed_px=cfg.fixed_px, landmarks_image_fixed=slam.n_fixed,
                    mean_matched=float(sum(r["matched"] for r in rows) / len(rows)),
                    mean_inliers=float(sum(r["inliers"] for r in rows) / len(rows)),
                    frames_lost=sum("lost" in r["events"] for r in rows),

@@ -54,6 +54,18 @@ class SlamConfig:
     birth_radius: int = 4
     flat_field: bool = False       # IR: the two-point flat field of calib/ir_flat_*.png before the 8-bit
                                    # stretch (the lens vignette and fixed pattern are fixed in the image)
+    fixed_px: float = 5.0          # > 0: a landmark whose match stays within fixed_tol px of its birth pixel
+                                   # while the odometry's rotation alone (no vision) would have moved even a
+                                   # point at infinity by fixed_px px or more is fixed in the image (sensor
+                                   # pattern, vignette): it leaves the map, its pixel takes no new landmark
+    fixed_tol: float = 1.0
+    fixed_nsigma: float = 0.0      # > 0: the rotation must also exceed fixed_tol + this many sigmas of the
+                                   # motion model's rotation error over the baseline (Motion.yaw_sigma)
+    fixed_window: float = 0.0      # > 0: the rotation over the last this many seconds of the track, else since birth
+    fixed_hits: int = 1            # consecutive image-fixed matches before the landmark leaves (each is
+                                   # kept out of the update; a real point's parallax cancels its rotation
+                                   # only for a while)
+    fixed_radius: float = 3.0      # no new point within this many px of a pixel found image-fixed
     pixel_sigma: float = 1.0
     box_max: int = 24              # half-size cap of a search box (px)
     box_min: int = 3
@@ -129,6 +141,15 @@ class Motion:
         self.kind = kind
         meta = getattr(seq, "meta", None) or {}
         self.walk = np.zeros(7)          # random walk (per sqrt s) of b_g, b_a, k
+        # the yaw-rate noise of the sequence's model (white per sample, bias per drive), the
+        # image-fixed test's bound on how far the dead reckoning's rotation can be off
+        n = meta.get("odometry_noise" if kind == "odometry" else "imu_noise") or {}
+        if kind == "odometry":
+            self.yaw_white = float(n.get("yaw_rate_sigma", 5e-3))
+            self.yaw_bias = float(n.get("yaw_rate_bias_sigma", 2e-3))
+        else:
+            self.yaw_white = float(n.get("gyro_noise_density", 1.7e-4)) * math.sqrt(200.0)
+            self.yaw_bias = float(n.get("gyro_bias_sigma", 1e-3))
         self.P_bias = np.zeros(7)        # prior variance of b_g, b_a, k (0: not estimated)
         if kind == "odometry":
             if seq.odometry is None:
@@ -167,6 +188,14 @@ class Motion:
             self.Qu = np.zeros((1, 1))
         else:
             raise TarmacError(f"unknown motion model {kind!r}")
+
+    def yaw_sigma(self, dt):
+        """Standard deviation (rad) of the rotation this model integrates over ``dt`` s: the
+        yaw-rate bias times ``dt`` and the white noise's random walk (per sample period)."""
+        if self.t is None or len(self.t) < 2:
+            return math.inf
+        ts = float(np.median(np.diff(self.t)))
+        return math.sqrt((self.yaw_bias * dt) ** 2 + self.yaw_white ** 2 * dt * ts)
 
     def samples(self, t0, t1):
         """(u, dt) steps covering (t0, t1]."""
@@ -302,6 +331,8 @@ class Slam:
         self.t_prev = None
         self.z_ground = 0.0
         self._spread_ref = self._spread_prev = self._sharp_ref = None
+        self.fixed_pixels = np.zeros((0, 2))   # pixels where image-fixed landmarks were found
+        self.n_fixed = 0
 
     def run(self, progress=False):
         """The whole sequence, one :meth:`step` a frame: ``(trajectory, dead reckoning, per-frame
@@ -501,6 +532,8 @@ class Slam:
                 obs.append((i, np.array([x + dx, y + dy])))
                 if self.debug is not None:
                     self.debug.append((self._frame, meta[i]["id"], x + dx, y + dy, h[i, 0], h[i, 1]))
+        if cfg.fixed_px > 0 and obs:
+            obs = self._drop_image_fixed(obs, meta, stat, ev)
         stat["matched"] = len(obs)
         c1 = time.process_time()
         tm["search"] = c1 - c0
@@ -573,6 +606,58 @@ class Slam:
                 stat["rescued"] = len(ok)
         tm["update"] = time.process_time() - c1
 
+    def _ray_dr(self, uv):
+        """World direction of pixel ``uv`` from the dead-reckoning pose (the motion model alone)."""
+        R_wc, _ = self.cam.world_pose(self.dr_x)
+        d = R_wc @ np.array([(uv[0] - self.cam.cx) / self.cam.fx, (uv[1] - self.cam.cy) / self.cam.fy, 1.0])
+        return d / np.linalg.norm(d)
+
+    def _drop_image_fixed(self, obs, meta, stat, ev):
+        """The parallax test of the image-fixed features: a point of the world at any depth moves in
+        the image at least as the camera's rotation moves a point at infinity (less only when
+        translation parallax cancels it); a feature of the sensor (fixed pattern, vignette) does
+        not move at all.  The rotation is the dead reckoning's (wheel odometry, no vision: the
+        filter's own heading is what these points corrupt), over the last ``fixed_window`` s of
+        the landmark's track (0: since its birth; the odometry's yaw-rate bias makes the dead
+        reckoning's rotation drift ~0.1 deg/s, so a long baseline flags far points on the
+        straights).  A match within ``fixed_tol`` px of the reference pixel while that rotation
+        moves the reference ray by ``fixed_px`` px or more is left out of the update; after
+        ``fixed_hits`` in a row the landmark leaves the map (``_prune``) and its pixel refuses new
+        points."""
+        cfg = self.cfg
+        R_wc, _ = self.cam.world_pose(self.dr_x)
+        t = self.t_prev
+        keep = []
+        for i, z in obs:
+            m = meta[i]
+            tr = m.get("track")
+            if not tr:
+                keep.append((i, z))
+                continue
+            if cfg.fixed_window > 0:
+                while len(tr) > 1 and tr[1][0] <= t - cfg.fixed_window + 1e-9:
+                    tr.pop(0)
+            t0, uv0, d = tr[0]
+            need = max(cfg.fixed_px, cfg.fixed_tol + cfg.fixed_nsigma * self.cam.fx * self.motion.yaw_sigma(t - t0))
+            tr.append((t, np.asarray(z, float), self._ray_dr(z)))
+            hc = d @ R_wc
+            if hc[2] <= 1e-6:
+                keep.append((i, z))
+                continue
+            inf = hc[:2] * self.cam.f2 / hc[2] + self.cam.c2
+            if np.linalg.norm(inf - uv0) >= need and np.linalg.norm(z - uv0) < cfg.fixed_tol:
+                m["fixed_hits"] = m.get("fixed_hits", 0) + 1
+                if m["fixed_hits"] >= cfg.fixed_hits:
+                    m["fixed"] = True
+                    self.fixed_pixels = np.vstack([self.fixed_pixels, uv0[None]])
+                    self.n_fixed += 1
+                continue
+            m["fixed_hits"] = 0
+            keep.append((i, z))
+        if len(keep) < len(obs):
+            ev.append(f"fixed{len(obs) - len(keep)}")
+        return keep
+
     def _ground_points(self, ekf, meta, z_ground):
         """Hold tracked landmarks that lie on the flat ground to it: the camera's height above the
         ground is known (extrinsics), so this makes the metric scale observable to the camera
@@ -618,7 +703,7 @@ class Slam:
         gone = []
         for j, m in enumerate(meta):
             bad = m["searched"] >= 6 and m["matched"] < self.cfg.drop_ratio * m["searched"]
-            if not vis[j] or bad or L[j, 5] < -0.02:
+            if not vis[j] or bad or L[j, 5] < -0.02 or m.get("fixed"):
                 gone.append(j)
         return gone
 
@@ -644,6 +729,9 @@ class Slam:
                     occupied.add((int(u) // cfg.tile, int(v) // cfg.tile))
             near = h[z > 0]
         free = [p for p in pts if (int(p[0]) // cfg.tile, int(p[1]) // cfg.tile) not in occupied]
+        if len(self.fixed_pixels):
+            r2 = cfg.fixed_radius ** 2
+            free = [p for p in free if np.min(np.sum((self.fixed_pixels - np.asarray(p[:2], float)) ** 2, axis=1)) >= r2]
         if cfg.min_separation > 0:
             # the tile test alone lets a corner on a tile border be born again every frame next to
             # its own landmark (projected a fraction of a pixel into the neighbouring tile): the
@@ -690,6 +778,8 @@ class Slam:
                        ground="candidate" if ground else "")
             if cfg.aperture_max > 1:
                 rec["R"] = self._aperture_R(sig)
+            if cfg.fixed_px > 0:
+                rec["track"] = [(self.t_prev, uv, self._ray_dr(uv))]
             meta.append(rec)
             self.next_id += 1
             stat["new"] += 1
