@@ -144,11 +144,11 @@ class Motion:
         # the yaw-rate noise of the sequence's model (white per sample, bias per drive), the
         # image-fixed test's bound on how far the dead reckoning's rotation can be off
         n = meta.get("odometry_noise" if kind == "odometry" else "imu_noise") or {}
-        if kind == "odometry":
+        if kind == "odometry":   # white: sigma per sample (its variance x the period = rad^2 / s)
             self.yaw_white = float(n.get("yaw_rate_sigma", 5e-3))
             self.yaw_bias = float(n.get("yaw_rate_bias_sigma", 2e-3))
-        else:
-            self.yaw_white = float(n.get("gyro_noise_density", 1.7e-4)) * math.sqrt(200.0)
+        else:                    # white: the gyro's noise density (rad / s / sqrt(Hz))
+            self.yaw_white = float(n.get("gyro_noise_density", 1.7e-4))
             self.yaw_bias = float(n.get("gyro_bias_sigma", 1e-3))
         self.P_bias = np.zeros(7)        # prior variance of b_g, b_a, k (0: not estimated)
         if kind == "odometry":
@@ -194,8 +194,8 @@ class Motion:
         yaw-rate bias times ``dt`` and the white noise's random walk (per sample period)."""
         if self.t is None or len(self.t) < 2:
             return math.inf
-        ts = float(np.median(np.diff(self.t)))
-        return math.sqrt((self.yaw_bias * dt) ** 2 + self.yaw_white ** 2 * dt * ts)
+        psd = self.yaw_white ** 2 * (float(np.median(np.diff(self.t))) if self.kind == "odometry" else 1.0)
+        return math.sqrt((self.yaw_bias * dt) ** 2 + psd * dt)
 
     def samples(self, t0, t1):
         """(u, dt) steps covering (t0, t1]."""
@@ -619,8 +619,8 @@ class Slam:
         not move at all.  The rotation is the dead reckoning's (wheel odometry, no vision: the
         filter's own heading is what these points corrupt), over the last ``fixed_window`` s of
         the landmark's track (0: since its birth; the odometry's yaw-rate bias makes the dead
-        reckoning's rotation drift ~0.1 deg/s, so a long baseline flags far points on the
-        straights).  A match within ``fixed_tol`` px of the reference pixel while that rotation
+        reckoning's rotation drift, ~0.1 deg/s on the 60 s drives, which a long baseline adds
+        to what the threshold must exceed).  A match within ``fixed_tol`` px of the reference pixel while that rotation
         moves the reference ray by ``fixed_px`` px or more is left out of the update; after
         ``fixed_hits`` in a row the landmark leaves the map (``_prune``) and its pixel refuses new
         points."""
@@ -638,8 +638,11 @@ class Slam:
                 while len(tr) > 1 and tr[1][0] <= t - cfg.fixed_window + 1e-9:
                     tr.pop(0)
             t0, uv0, d = tr[0]
-            need = max(cfg.fixed_px, cfg.fixed_tol + cfg.fixed_nsigma * self.cam.fx * self.motion.yaw_sigma(t - t0))
-            tr.append((t, np.asarray(z, float), self._ray_dr(z)))
+            need = cfg.fixed_px
+            if cfg.fixed_nsigma > 0:
+                need = max(need, cfg.fixed_tol + cfg.fixed_nsigma * self.cam.fx * self.motion.yaw_sigma(t - t0))
+            if cfg.fixed_window > 0:   # since birth only the first entry is ever used
+                tr.append((t, np.asarray(z, float), self._ray_dr(z)))
             hc = d @ R_wc
             if hc[2] <= 1e-6:
                 keep.append((i, z))
