@@ -100,6 +100,8 @@ def run(args) -> int:
     core = synth.get_core(args.core, rtl_dir)
     config = args.config or core.default_config
     params = core.config_params(config)
+    cfg = core.syn_configs.get(config)
+    nextpnr_args = list(cfg.nextpnr) if cfg else []
     extra = dict(synth.parse_param(p) for p in args.param)
     params.update(extra)
     if extra:
@@ -107,7 +109,7 @@ def run(args) -> int:
     job = synth.SynthJob(
         top=core.top, target=args.target, params=params, core=core.name, config=config,
         freq_mhz=args.freq, seed=args.seed, seeds=_seeds(args.seeds), timeout_s=args.timeout,
-        rtl_dir=rtl_dir, rtl_commit=rtl_commit,
+        rtl_dir=rtl_dir, rtl_commit=rtl_commit, nextpnr_args=nextpnr_args,
     )
     report = synth.run_synth(job)
     argv = ["tarmac", "synth", *sys.argv[2:]] if sys.argv[1:2] == ["synth"] else None

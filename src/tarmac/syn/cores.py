@@ -57,6 +57,19 @@ class SynConfig:
     #: Targets of ``targets`` whose report is not committed yet (``tools.tarmac.pending``):
     #: ``syn/run_reports.sh`` still runs them; the report check does not expect them.
     pending: tuple[str, ...] = ()
+    #: Extra ``nextpnr-ecp5`` options for this configuration (``tools.tarmac.nextpnr``, e.g.
+    #: ``[--router, router2]``), appended to the flow's own; empty for most configurations.
+    nextpnr: tuple[str, ...] = ()
+
+
+#: nextpnr options the flow sets itself (device, files, seed, clock target, threads):
+#: a configuration's ``tools.tarmac.nextpnr`` may not repeat or override them.
+FLOW_NEXTPNR_OPTIONS = frozenset({
+    "--12k", "--25k", "--45k", "--85k", "--um-25k", "--um-45k", "--um-85k", "--um5g-25k",
+    "--um5g-45k", "--um5g-85k", "--package", "--speed", "--out-of-context", "--json",
+    "--freq", "--seed", "--timing-allow-fail", "--threads", "--report", "-l", "--log",
+    "--textcfg", "--write", "-o", "--quiet", "-q",
+})
 
 
 @dataclass(frozen=True)
@@ -172,6 +185,23 @@ def _params(path: Path, target: str, items, declared: dict) -> dict[str, int | s
     return out
 
 
+def _nextpnr_args(path: Path, target: str, items, targets: tuple[str, ...]) -> tuple[str, ...]:
+    """``tools.tarmac.nextpnr``: a list of strings (options and their values), ECP5 only."""
+    if items is None:
+        return ()
+    where = f"{path}: target {target!r}: tools.{_TARMAC_TOOL}.nextpnr"
+    if not isinstance(items, list) or not all(isinstance(x, str) and x.strip() for x in items):
+        raise TarmacError(f"{where} must be a list of non-empty strings, got {items!r}")
+    if "ecp5" not in targets:
+        raise TarmacError(f"{where}: the configuration is not run on ecp5 (targets {list(targets)})")
+    if not items[0].startswith("-"):
+        raise TarmacError(f"{where}: {items[0]!r} is not an option (options start with '-')")
+    clash = [x for x in items if x.split("=", 1)[0] in FLOW_NEXTPNR_OPTIONS]
+    if clash:
+        raise TarmacError(f"{where}: {', '.join(clash)} is set by the flow itself")
+    return tuple(items)
+
+
 def parse_core(path: Path) -> Core:
     """Parse one ``.core`` file (CAPI2); raise TarmacError naming the file when malformed."""
     path = Path(path).resolve()
@@ -239,7 +269,8 @@ def parse_core(path: Path) -> Core:
             if any(x not in tg for x in pend):
                 raise TarmacError(f"{path}: target {tname!r}: tools.tarmac.pending {list(pend)} "
                                   f"must be among its targets {list(tg)}")
-            syn[cfg] = SynConfig(cfg, params, tg, str(t.get("description", "")), pend)
+            pnr = _nextpnr_args(path, tname, tarmac.get("nextpnr"), tg)
+            syn[cfg] = SynConfig(cfg, params, tg, str(t.get("description", "")), pend, pnr)
             if tarmac.get("default"):
                 default_cfgs.append(cfg)
         elif tname.startswith(_TEST_PREFIX):
