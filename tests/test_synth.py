@@ -117,6 +117,59 @@ def test_yosys_script_sets_all_params_in_one_chparam():
     assert "synth_xilinx -family xc6v -top tarmac_x -flatten -noiopad -noclkbuf" in script
 
 
+def test_nextpnr_argv_appends_configuration_options():
+    job = synth.SynthJob(top="tarmac_x", target="ecp5", freq_mhz=120.0)
+    base = synth.nextpnr_argv(job, 3, "_s3")
+    assert base[-4:] == ["--report", "report_s3.json", "-l", "nextpnr_s3.log"]
+    assert "--router" not in base and base[base.index("--seed") + 1] == "3"
+    job.nextpnr_args = ["--router", "router2"]
+    argv = synth.nextpnr_argv(job, 3, "_s3")
+    # The configuration's options come after the flow's, before report and log names.
+    assert argv == base[:-4] + ["--router", "router2"] + base[-4:]
+
+
+def test_core_nextpnr_options(tmp_path):
+    # The integrated top's VGA configuration routes with router2; the other
+    # configurations (and cores) keep nextpnr's defaults.
+    sart = synth.get_core("sart")
+    assert sart.syn_configs["vga"].nextpnr == ("--router", "router2")
+    assert all(c.nextpnr == () for c in synth.get_core("remap").syn_configs.values())
+    fixture = (FIXTURES / "tarmac_fixture_pipe2.core").read_text()
+    (tmp_path / "tarmac_fixture_pipe2.sv").write_text("")
+    line = "  syn_w7: {default_tool: yosys, filesets: [rtl], toplevel: tarmac_fixture_pipe2, " \
+           "parameters: [DATA_W=7]}"
+    assert line in fixture
+
+    def parse(tools: str):
+        core = tmp_path / "tarmac_fixture_pipe2.core"
+        core.write_text(fixture.replace(line, line[:-1] + f", tools: {{tarmac: {tools}}}}}"))
+        return synth.parse_core(core).syn_configs["w7"]
+
+    assert parse("{nextpnr: [--router, router2, --placer, heap]}").nextpnr == (
+        "--router", "router2", "--placer", "heap")
+    for bad, msg in (("{nextpnr: --router}", "must be a list"),
+                     ("{nextpnr: [--router, 2]}", "must be a list"),
+                     ("{nextpnr: [router2]}", "is not an option"),
+                     ("{nextpnr: [--seed, '4']}", "--seed is set by the flow"),
+                     ("{nextpnr: [--threads=2]}", "--threads=2 is set by the flow"),
+                     ("{targets: [xc6v], nextpnr: [--router, router2]}", "not run on ecp5")):
+        with pytest.raises(TarmacError, match=msg):
+            parse(bad)
+
+
+def test_cli_passes_configuration_nextpnr_options(monkeypatch, capsys):
+    seen = []
+
+    def fake_run(job):
+        seen.append(job)
+        raise TarmacError("stop here")
+
+    monkeypatch.setattr(synth, "run_synth", fake_run)
+    assert cli.main(["synth", "sart", "--config", "vga", "--target", "ecp5"]) == 2
+    assert cli.main(["synth", "remap", "--config", "vga", "--target", "ecp5"]) == 2
+    assert [j.nextpnr_args for j in seen] == [["--router", "router2"], []]
+
+
 # ------------------------------------------------------------------ real tool runs
 
 

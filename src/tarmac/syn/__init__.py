@@ -9,7 +9,9 @@ Two targets, both from PyPI-packaged open tools:
     ISE's: expect the same order of magnitude, not the same numbers. No timing.
 ``ecp5``
     Yosys ``synth_ecp5`` then ``nextpnr-ecp5 --85k --package CABGA381 --speed 8
-    --out-of-context`` (no I/O buffers, so the core's port count does not limit placement).
+    --out-of-context`` (no I/O buffers, so the core's port count does not limit placement),
+    plus the configuration's own options if its ``.core`` gives some
+    (``tools.tarmac.nextpnr``, e.g. another router).
     Gives the packed resource use (TRELLIS_COMB, TRELLIS_FF, DP16KD, MULT18X18D) and the
     achieved Fmax of every clock after routing, plus the critical path with the HDL source
     locations nextpnr attaches to its nets.
