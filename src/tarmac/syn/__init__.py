@@ -9,7 +9,9 @@ Two targets, both from PyPI-packaged open tools:
     ISE's: expect the same order of magnitude, not the same numbers. No timing.
 ``ecp5``
     Yosys ``synth_ecp5`` then ``nextpnr-ecp5 --85k --package CABGA381 --speed 8
-    --out-of-context`` (no I/O buffers, so the core's port count does not limit placement).
+    --out-of-context`` (no I/O buffers, so the core's port count does not limit placement),
+    plus the configuration's own options if its ``.core`` gives some
+    (``tools.tarmac.nextpnr``, e.g. another router).
     Gives the packed resource use (TRELLIS_COMB, TRELLIS_FF, DP16KD, MULT18X18D) and the
     achieved Fmax of every clock after routing, plus the critical path with the HDL source
     locations nextpnr attaches to its nets.
@@ -46,6 +48,7 @@ from tarmac.syn.flow import (
     ECP5_DEVICE,
     TARGETS,
     SynthJob,
+    nextpnr_argv,
     parse_param,
     run_synth,
     target_define,
@@ -66,7 +69,7 @@ __all__ = [
     "BUILD_DIR", "DEFAULT_FREQ_MHZ", "DEFAULT_TIMEOUT_S", "ECP5_DEVICE", "REPO_ROOT", "RTL_DIR",
     "TARGETS", "Core", "SynConfig", "SynthJob", "core_sources", "ecp5_resources", "find_cores",
     "find_tool", "format_table", "get_core", "list_cores", "markdown_summary",
-    "parse_core", "parse_nextpnr_log", "parse_nextpnr_report", "parse_param",
+    "nextpnr_argv", "parse_core", "parse_nextpnr_log", "parse_nextpnr_report", "parse_param",
     "parse_yosys_stat", "run_synth", "run_tool", "snapshot_provenance", "snapshot_rtl",
     "source_provenance", "summary_rows", "syn_jobs", "target_define", "tool_version",
     "xc6v_resources", "yosys_script",
