@@ -2,7 +2,7 @@
 // Ground / obstacle classifier (thesis §2.9.1, §4.5.2, §5.5.2; Ibarra Manzano's texture/colour
 // classifier): RGB888 in, one class byte per pixel out (1 = obstacle, 0 = ground / border).
 //
-// Front (9 clocks, one enable): sRGB decode ROM, fixed-point XYZ/white matrix, CIE f() ROM,
+// Front (9 clocks, one enable, then a register slice): sRGB decode ROM, fixed-point XYZ/white matrix, CIE f() ROM,
 // L8 a8 b8 (OpenCV's 8-bit Lab layout). Then an 8x8 tarmac_window of {b8, a8, L8}, of which
 // only the two newest columns are used: per row the pair (x-1, x) of q = L8 >> 3 gives
 // s = q + q_left, |d|, s^2, d^2 and HLUT[|d|]; column sums; window sums kept incrementally
@@ -68,22 +68,21 @@ module tarmac_texture #(
   // ------------------------------------------------------------------ tables
   // prod_rom_j[v] = {GAMMA[v] * MAT[2][j], GAMMA[v] * MAT[1][j], GAMMA[v] * MAT[0][j]}: the
   // sRGB decode and the matrix products in one table per channel (no multiplier)
-  logic [71:0] prod_rom0 [256];
-  logic [71:0] prod_rom1 [256];
-  logic [71:0] prod_rom2 [256];
+  // (tarmac_texture_rom: read latch and the block RAM's own output register, f1 and f1b below)
   logic [12:0] f_rom     [4096];
   initial begin
-    for (int i = 0; i < 256; i++) prod_rom0[i] = PROD0[72*i +: 72];
-    for (int i = 0; i < 256; i++) prod_rom1[i] = PROD1[72*i +: 72];
-    for (int i = 0; i < 256; i++) prod_rom2[i] = PROD2[72*i +: 72];
     for (int i = 0; i < 4096; i++) f_rom[i] = FLUT[13*i +: 13];
   end
 
   // ------------------------------------------------------------------ front (enable ce)
-  logic          ce, win_in_ready;
+  // ce comes from flip-flops only: the register slice between the front and the window
+  // (u_front_out) gives a registered ready, so the window's ready chain (line buffer ready ->
+  // SOF gate -> s_axis_tready) no longer runs into the enables of the front's 9 stages and
+  // block RAMs (the ECP5 critical path of xga_cluster at aabddd6: 6.84 ns into prod_rom2 CEB)
+  logic          ce, win_in_ready, front_ready;
   logic [8:0]    fv_q;
   logic [FB-1:0] fb_q [9];
-  assign ce            = win_in_ready || !fv_q[8];
+  assign ce            = front_ready || !fv_q[8];
   assign s_axis_tready = ce;
 
   always_ff @(posedge clk) begin
@@ -100,20 +99,16 @@ module tarmac_texture #(
     end
   end
 
-  // f1: sRGB decode and matrix products (table per channel)
-  logic [71:0] lin_q [3];
-  always_ff @(posedge clk) begin
-    if (ce) begin
-      lin_q[0] <= prod_rom0[s_axis_tdata[7:0]];
-      lin_q[1] <= prod_rom1[s_axis_tdata[15:8]];
-      lin_q[2] <= prod_rom2[s_axis_tdata[23:16]];
-    end
-  end
-  // f1b: the ROM output registered again (keeps the block RAM's slow output off the sums)
+  // f1: sRGB decode and matrix products (table per channel, read latch);
+  // f1b: the table's output register (on ECP5 the DP16KD's own: its slow unregistered
+  // output, 4.1 ns, no longer reaches a fabric flip-flop)
   logic [71:0] lin_r [3];
-  always_ff @(posedge clk) begin
-    if (ce) lin_r <= lin_q;
-  end
+  tarmac_texture_rom #(.DATA_W (72), .DEPTH (256), .INIT (PROD0)) u_prod0 (
+    .clk (clk), .rd_en (ce), .out_en (ce), .addr (s_axis_tdata[7:0]), .rd_data (lin_r[0]));
+  tarmac_texture_rom #(.DATA_W (72), .DEPTH (256), .INIT (PROD1)) u_prod1 (
+    .clk (clk), .rd_en (ce), .out_en (ce), .addr (s_axis_tdata[15:8]), .rd_data (lin_r[1]));
+  tarmac_texture_rom #(.DATA_W (72), .DEPTH (256), .INIT (PROD2)) u_prod2 (
+    .clk (clk), .rd_en (ce), .out_en (ce), .addr (s_axis_tdata[23:16]), .rd_data (lin_r[2]));
   // f2: the products of row i (X, Y, Z), registered once more (as the multiplies were)
   logic [24:0] prod_q [9];
   always_ff @(posedge clk) begin
@@ -196,6 +191,23 @@ module tarmac_texture #(
     end
   end
 
+  // ------------------------------------------------------------------ front -> window slice
+  // one clock more latency (25): {size, user, last, b8, a8, L8} through a skid buffer
+  logic [FB+23:0] fw_data;
+  logic           fw_valid;
+  tarmac_skid_buffer #(
+    .DATA_W (FB + 24)
+  ) u_front_out (
+    .clk           (clk),
+    .rst           (rst),
+    .s_axis_tdata  ({fb_q[8], b8_q, a8_q, l8_q}),
+    .s_axis_tvalid (fv_q[8]),
+    .s_axis_tready (front_ready),
+    .m_axis_tdata  (fw_data),
+    .m_axis_tvalid (fw_valid),
+    .m_axis_tready (win_in_ready)
+  );
+
   // ------------------------------------------------------------------ window
   logic [8*8*24-1:0] win;
   logic              win_valid, win_user, win_last, win_full, win_eof, adv;
@@ -212,14 +224,14 @@ module tarmac_texture #(
   ) u_window (
     .clk           (clk),
     .rst           (rst),
-    .cfg_width     (fb_q[8][FB-1 -: XW]),
-    .cfg_height    (fb_q[8][2 +: YW]),
+    .cfg_width     (fw_data[FB+23 -: XW]),
+    .cfg_height    (fw_data[26 +: YW]),
     .s_cfg         (1'b0),
-    .s_axis_tdata  ({b8_q, a8_q, l8_q}),
-    .s_axis_tvalid (fv_q[8]),
+    .s_axis_tdata  (fw_data[23:0]),
+    .s_axis_tvalid (fw_valid),
     .s_axis_tready (win_in_ready),
-    .s_axis_tuser  (fb_q[8][1]),
-    .s_axis_tlast  (fb_q[8][0]),
+    .s_axis_tuser  (fw_data[25]),
+    .s_axis_tlast  (fw_data[24]),
     .m_axis_tdata  (win),
     .m_axis_tvalid (win_valid),
     .m_axis_tready (adv),

@@ -1,0 +1,101 @@
+"""tarmac_texture_rom's ECP5 branch (DP16KD with its output register, instantiated) holds the
+table it is given, in the layout Yosys's own block-RAM mapping uses.
+
+DP16KD is a black box to the open simulators, so the RTL simulations run the portable branch
+(inferred array + fabric register) and cannot see a wrong INITVAL. Instead: (1) the
+instantiated primitives' INITVALs, decoded with the x18 layout of Yosys's
+share/lattice/brams_map_16kd.v (word w in INITVAL_(w // 16), bits 20 (w % 16) ... + 17), give
+back every word, through the DOB pins wired to the right rd_data bits; (2) for one x18 tile
+the INITVALs and the read address pins equal those of the DP16KD Yosys infers itself from the
+portable branch, which ties that layout to Yosys's (and so to nextpnr's reading of it).
+"""
+
+from __future__ import annotations
+
+import json
+import random
+
+import pytest
+
+from tarmac import syn as synth
+
+SOURCE = next(s for s in synth.core_sources("texture") if s.name == "tarmac_texture_rom.sv")
+
+
+def _netlist(params: dict, primitives: bool, out) -> dict:
+    job = synth.SynthJob(top="tarmac_texture_rom", target="ecp5", params=params,
+                         sources=[SOURCE], build_dir=out, primitives=primitives, pnr=False)
+    synth.run_synth(job)
+    return json.loads((out / "netlist.json").read_text())["modules"]["tarmac_texture_rom"]
+
+
+def _table(data_w: int, depth: int, seed: int) -> tuple[list[int], dict]:
+    rng = random.Random(seed)
+    words = [rng.getrandbits(data_w) for _ in range(depth)]
+    init = sum(w << (data_w * i) for i, w in enumerate(words))
+    params = {"DATA_W": data_w, "DEPTH": depth, "INIT": f"{data_w * depth}'h{init:x}"}
+    return words, params
+
+
+def _names(mod: dict) -> dict:
+    return {b: (port, i) for port, p in mod["ports"].items() for i, b in enumerate(p["bits"])}
+
+
+def _initval(cell: dict, k: int) -> int:
+    v = cell["parameters"].get(f"INITVAL_{k:02X}", "0")
+    return int(v, 2) if set(v) <= {"0", "1"} else int(v, 16)
+
+
+def _rams(mod: dict) -> list[dict]:
+    return [c for c in mod["cells"].values() if c["type"] == "DP16KD"]
+
+
+@pytest.mark.parametrize("data_w, depth", [(40, 200), (72, 256)])
+def test_primitives_hold_the_table(tmp_path, data_w, depth):
+    words, params = _table(data_w, depth, seed=data_w)
+    mod = _netlist(params, True, tmp_path)
+    names = _names(mod)
+    rams = _rams(mod)
+    assert len(rams) == (data_w + 17) // 18
+    # no fabric register: the output register is the RAM's own
+    assert not [c for c in mod["cells"].values() if c["type"] == "TRELLIS_FF"]
+    got = [0] * depth
+    seen = set()
+    for c in rams:
+        p, con = c["parameters"], c["connections"]
+        assert p["REGMODE_B"] == "OUTREG"
+        assert int(p["DATA_WIDTH_B"], 2) == 18
+        assert names[con["CEB"][0]] == ("rd_en", 0)
+        assert names[con["OCEB"][0]] == ("out_en", 0)
+        assert names[con["CLKB"][0]] == ("clk", 0)
+        aw = (depth - 1).bit_length()
+        for j in range(4, 14):
+            b = con[f"ADB{j}"][0]
+            assert (names[b] == ("addr", j - 4)) if j - 4 < aw else b == "0"
+        for i in range(18):
+            b = con[f"DOB{i}"][0]
+            if b not in names:
+                continue
+            port, bit = names[b]
+            assert port == "rd_data"
+            seen.add(bit)
+            for w in range(depth):
+                got[w] |= ((_initval(c, w // 16) >> (20 * (w % 16) + i)) & 1) << bit
+    assert seen == set(range(data_w))
+    assert got == words
+
+
+def test_layout_is_yosys_own(tmp_path):
+    _, params = _table(18, 256, seed=7)
+    ours = _rams(_netlist(params, True, tmp_path / "prim"))
+    theirs_mod = _netlist(params, False, tmp_path / "infer")
+    theirs = _rams(theirs_mod)
+    assert len(ours) == len(theirs) == 1
+    for k in range(64):
+        assert _initval(ours[0], k) == _initval(theirs[0], k), f"INITVAL_{k:02X}"
+    assert int(theirs[0]["parameters"]["DATA_WIDTH_A"], 2) == 18
+    # Yosys reads through port A, the instance through port B: the same address pins
+    names = _names(theirs_mod)
+    for j in range(4, 14):
+        b = theirs[0]["connections"][f"ADA{j}"][0]
+        assert (names.get(b) == ("addr", j - 4)) if j < 12 else b == "0"
