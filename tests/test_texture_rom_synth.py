@@ -3,10 +3,10 @@ table it is given, in the layout Yosys's own block-RAM mapping uses.
 
 DP16KD is a black box to the open simulators, so the RTL simulations run the portable branch
 (inferred array + fabric register) and cannot see a wrong INITVAL. Instead: (1) the
-instantiated primitives' INITVALs, decoded with the x18 layout of Yosys's
-share/lattice/brams_map_16kd.v (word w in INITVAL_(w // 16), bits 20 (w % 16) ... + 17), give
-back every word, through the DOB pins wired to the right rd_data bits; (2) for one x18 tile
-the INITVALs and the read address pins equal those of the DP16KD Yosys infers itself from the
+instantiated primitives' INITVALs, decoded with the layout of Yosys's mapping (see the RTL's
+header: x18 word w in INITVAL_(w // 16), bits 20 (w % 16) ... + 17; x4 words four to a row,
+two to each 9-bit byte), give back every word, through the DOB pins wired to the right
+rd_data bits; (2) for one x18 and one x4 tile the INITVALs and the read address pins equal those of the DP16KD Yosys infers itself from the
 portable branch, which ties that layout to Yosys's (and so to nextpnr's reading of it).
 """
 
@@ -50,13 +50,15 @@ def _rams(mod: dict) -> list[dict]:
     return [c for c in mod["cells"].values() if c["type"] == "DP16KD"]
 
 
-@pytest.mark.parametrize("data_w, depth", [(40, 200), (72, 256)])
+@pytest.mark.parametrize("data_w, depth", [(40, 200), (72, 256), (13, 4096), (6, 3000)])
 def test_primitives_hold_the_table(tmp_path, data_w, depth):
     words, params = _table(data_w, depth, seed=data_w)
     mod = _netlist(params, True, tmp_path)
     names = _names(mod)
     rams = _rams(mod)
-    assert len(rams) == (data_w + 17) // 18
+    tw = 18 if depth <= 1024 else 4
+    wpr = 18 // tw
+    assert len(rams) == (data_w + tw - 1) // tw
     # no fabric register: the output register is the RAM's own
     assert not [c for c in mod["cells"].values() if c["type"] == "TRELLIS_FF"]
     got = [0] * depth
@@ -64,15 +66,16 @@ def test_primitives_hold_the_table(tmp_path, data_w, depth):
     for c in rams:
         p, con = c["parameters"], c["connections"]
         assert p["REGMODE_B"] == "OUTREG"
-        assert int(p["DATA_WIDTH_B"], 2) == 18
+        assert int(p["DATA_WIDTH_B"], 2) == tw
         assert names[con["CEB"][0]] == ("rd_en", 0)
         assert names[con["OCEB"][0]] == ("out_en", 0)
         assert names[con["CLKB"][0]] == ("clk", 0)
         aw = (depth - 1).bit_length()
-        for j in range(4, 14):
+        lo = 4 if tw == 18 else 2   # the word address sits in ADB[13:lo]
+        for j in range(lo, 14):
             b = con[f"ADB{j}"][0]
-            assert (names[b] == ("addr", j - 4)) if j - 4 < aw else b == "0"
-        for i in range(18):
+            assert (names[b] == ("addr", j - lo)) if j - lo < aw else b == "0"
+        for i in range(tw):
             b = con[f"DOB{i}"][0]
             if b not in names:
                 continue
@@ -80,22 +83,26 @@ def test_primitives_hold_the_table(tmp_path, data_w, depth):
             assert port == "rd_data"
             seen.add(bit)
             for w in range(depth):
-                got[w] |= ((_initval(c, w // 16) >> (20 * (w % 16) + i)) & 1) << bit
+                r, j = divmod(w, wpr)
+                pos = i if tw == 18 else 9 * (j // 2) + 4 * (j % 2) + i
+                got[w] |= ((_initval(c, r // 16) >> (20 * (r % 16) + pos)) & 1) << bit
     assert seen == set(range(data_w))
     assert got == words
 
 
-def test_layout_is_yosys_own(tmp_path):
-    _, params = _table(18, 256, seed=7)
+@pytest.mark.parametrize("data_w, depth", [(18, 256), (4, 4096)])
+def test_layout_is_yosys_own(tmp_path, data_w, depth):
+    _, params = _table(data_w, depth, seed=7)
     ours = _rams(_netlist(params, True, tmp_path / "prim"))
     theirs_mod = _netlist(params, False, tmp_path / "infer")
     theirs = _rams(theirs_mod)
     assert len(ours) == len(theirs) == 1
     for k in range(64):
         assert _initval(ours[0], k) == _initval(theirs[0], k), f"INITVAL_{k:02X}"
-    assert int(theirs[0]["parameters"]["DATA_WIDTH_A"], 2) == 18
+    assert int(theirs[0]["parameters"]["DATA_WIDTH_A"], 2) == data_w
     # Yosys reads through port A, the instance through port B: the same address pins
     names = _names(theirs_mod)
-    for j in range(4, 14):
+    lo, aw = (4, 8) if data_w == 18 else (2, 12)
+    for j in range(lo, 14):
         b = theirs[0]["connections"][f"ADA{j}"][0]
-        assert (names.get(b) == ("addr", j - 4)) if j < 12 else b == "0"
+        assert (names.get(b) == ("addr", j - lo)) if j - lo < aw else b == "0"

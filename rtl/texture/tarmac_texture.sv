@@ -68,11 +68,8 @@ module tarmac_texture #(
   // ------------------------------------------------------------------ tables
   // prod_rom_j[v] = {GAMMA[v] * MAT[2][j], GAMMA[v] * MAT[1][j], GAMMA[v] * MAT[0][j]}: the
   // sRGB decode and the matrix products in one table per channel (no multiplier)
-  // (tarmac_texture_rom: read latch and the block RAM's own output register, f1 and f1b below)
-  logic [12:0] f_rom     [4096];
-  initial begin
-    for (int i = 0; i < 4096; i++) f_rom[i] = FLUT[13*i +: 13];
-  end
+  // (tarmac_texture_rom: read latch and the block RAM's own output register, f1 / f1b and
+  // f4 / f4b below; the f() table once per channel)
 
   // ------------------------------------------------------------------ front (enable ce)
   // ce comes from flip-flops only: the register slice between the front and the window
@@ -135,17 +132,11 @@ module tarmac_texture #(
       end
     end
   end
-  // f4: f() ROM
-  logic [12:0] f_q [3];
-  always_ff @(posedge clk) begin
-    if (ce) begin
-      for (int i = 0; i < 3; i++) f_q[i] <= f_rom[t_q[i]];
-    end
-  end
-  // f4b: registered again (as f1b)
+  // f4: f() table (read latch); f4b: its output register (as f1b)
   logic [12:0] f_r [3];
-  always_ff @(posedge clk) begin
-    if (ce) f_r <= f_q;
+  for (genvar i = 0; i < 3; i++) begin : gen_f
+    tarmac_texture_rom #(.DATA_W (13), .DEPTH (4096), .INIT (FLUT)) u_f (
+      .clk (clk), .rd_en (ce), .out_en (ce), .addr (t_q[i]), .rd_data (f_r[i]));
   end
   // f4c: the differences (their own clock: ECP5 119 MHz with difference and product in one)
   logic signed [13:0] dxy, dyz;

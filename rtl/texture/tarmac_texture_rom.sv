@@ -9,14 +9,16 @@
 // fabric register after it into the RAM's output register, so the 4.1 ns clock-to-output of a
 // DP16KD without that register (REGMODE NOREG) plus the wire to the fabric was the texture
 // core's ECP5 critical path (seed 3 at aabddd6: 6.76 ns). With TARMAC_TARGET_ECP5 the primitive
-// is instantiated with REGMODE_B = OUTREG, x18 tiles side by side; the initial contents are
-// written in the layout Yosys's own DP16KD mapping uses (share/lattice/brams_map_16kd.v: word
-// w of a x18 port in INITVAL_(w / 16), bits 20 (w % 16) ... + 17).
+// is instantiated with REGMODE_B = OUTREG, tiles side by side (x18 for DEPTH <= 1024, x4 for
+// DEPTH <= 4096); the initial contents are written in the layout Yosys's own DP16KD mapping
+// uses (share/lattice/brams_map_16kd.v): 1024 rows of 18 bits, row r in INITVAL_(r / 16) bits
+// 20 (r % 16) ... + 17; a x18 word w is row w; a x4 word w is in row w / 4, nibble j = w % 4
+// at bits 9 (j / 2) + 4 (j % 2) ... + 3 of the row (two nibbles to each 9-bit byte).
 // tests/test_texture_rom_synth.py checks both branches against Yosys's own mapping.
 // Elsewhere (simulation, xc6v) the table is an inferred array plus a fabric register.
 module tarmac_texture_rom #(
   parameter int DATA_W = 72,
-  parameter int DEPTH  = 256,     // <= 1024 for the ECP5 branch (one x18 tile deep)
+  parameter int DEPTH  = 256,     // <= 4096 for the ECP5 branch (one tile deep)
   parameter logic [DATA_W*DEPTH-1:0] INIT = '0,  // word i in bits DATA_W*i +: DATA_W
   localparam int AW = $clog2(DEPTH)
 ) (
@@ -26,21 +28,28 @@ module tarmac_texture_rom #(
   input  logic [AW-1:0]     addr,
   output logic [DATA_W-1:0] rd_data
 );
-  localparam int NT = (DATA_W + 17) / 18;   // x18 tiles side by side
+  localparam int TW  = (DEPTH <= 1024) ? 18 : 4;   // tile width (x18 or x4)
+  localparam int WPR = 18 / TW;                     // words in an 18-bit row: 1 or 4
+  localparam int NT  = (DATA_W + TW - 1) / TW;      // tiles side by side
 `ifdef TARMAC_TARGET_ECP5
-  localparam bit Vendor = (DEPTH <= 1024);
+  localparam bit Vendor = (DEPTH <= 4096);
 `else
   localparam bit Vendor = 1'b0;
 `endif
 
-  // INITVAL_k of tile t: words 16 k ... 16 k + 15, bits 18 t ... 18 t + 17 of each
+  // INITVAL_k of tile t: rows 16 k ... 16 k + 15, bits TW t ... TW t + TW - 1 of each word
   function automatic logic [319:0] initval(input int t, input int k);
     logic [319:0] v;
+    int w, pos;
     v = '0;
     for (int i = 0; i < 16; i++) begin
-      for (int b = 0; b < 18; b++) begin
-        if (16 * k + i < DEPTH && 18 * t + b < DATA_W) begin
-          v[20 * i + b] = INIT[DATA_W * (16 * k + i) + 18 * t + b];
+      for (int j = 0; j < WPR; j++) begin
+        w = WPR * (16 * k + i) + j;
+        for (int b = 0; b < TW; b++) begin
+          pos = (TW == 18) ? b : 9 * (j / 2) + 4 * (j % 2) + b;
+          if (w < DEPTH && TW * t + b < DATA_W) begin
+            v[20 * i + pos] = INIT[DATA_W * w + TW * t + b];
+          end
         end
       end
     end
@@ -48,17 +57,18 @@ module tarmac_texture_rom #(
   endfunction
 
   if (Vendor) begin : gen_prim
-    logic [NT*18-1:0] rd_word;
+    logic [NT*TW-1:0] rd_word;
     logic [13:0]      ad;
-    assign ad      = {10'(addr), 4'b0000};   // x18: the word address in [13:4]
+    // the word address in [13:4] (x18) or [13:2] (x4)
+    assign ad      = (TW == 18) ? {10'(addr), 4'b0000} : {12'(addr), 2'b00};
     assign rd_data = rd_word[DATA_W-1:0];
     for (genvar t = 0; t < NT; t++) begin : gen_tile
       logic [17:0] dout;
-      assign rd_word[18*t +: 18] = dout;
+      assign rd_word[TW*t +: TW] = dout[TW-1:0];
 `ifdef TARMAC_TARGET_ECP5
       DP16KD #(
-        .DATA_WIDTH_A (18),
-        .DATA_WIDTH_B (18),
+        .DATA_WIDTH_A (TW),
+        .DATA_WIDTH_B (TW),
         .REGMODE_A    ("NOREG"),
         .REGMODE_B    ("OUTREG"),
         .RESETMODE    ("SYNC"),
