@@ -50,6 +50,7 @@ def _rams(mod: dict) -> list[dict]:
     return [c for c in mod["cells"].values() if c["type"] == "DP16KD"]
 
 
+@pytest.mark.synth
 @pytest.mark.parametrize("data_w, depth", [(40, 200), (72, 256), (13, 4096), (6, 3000)])
 def test_primitives_hold_the_table(tmp_path, data_w, depth):
     words, params = _table(data_w, depth, seed=data_w)
@@ -90,6 +91,7 @@ def test_primitives_hold_the_table(tmp_path, data_w, depth):
     assert got == words
 
 
+@pytest.mark.synth
 @pytest.mark.parametrize("data_w, depth", [(18, 256), (4, 4096)])
 def test_layout_is_yosys_own(tmp_path, data_w, depth):
     _, params = _table(data_w, depth, seed=7)
