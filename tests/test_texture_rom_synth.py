@@ -50,8 +50,14 @@ def _rams(mod: dict) -> list[dict]:
     return [c for c in mod["cells"].values() if c["type"] == "DP16KD"]
 
 
+# Each case is a Yosys run of 2-3 minutes (its INITVAL functions are evaluated by Yosys): the
+# default run keeps one x4 case; the x18 tiles and the others are slow.
+_SLOW = pytest.mark.slow
+
+
 @pytest.mark.synth
-@pytest.mark.parametrize("data_w, depth", [(40, 200), (72, 256), (13, 4096), (6, 3000)])
+@pytest.mark.parametrize("data_w, depth", [pytest.param(40, 200, marks=_SLOW), pytest.param(72, 256, marks=_SLOW),
+                                           pytest.param(13, 4096, marks=_SLOW), (6, 3000)])
 def test_primitives_hold_the_table(tmp_path, data_w, depth):
     words, params = _table(data_w, depth, seed=data_w)
     mod = _netlist(params, True, tmp_path)
@@ -92,7 +98,7 @@ def test_primitives_hold_the_table(tmp_path, data_w, depth):
 
 
 @pytest.mark.synth
-@pytest.mark.parametrize("data_w, depth", [(18, 256), (4, 4096)])
+@pytest.mark.parametrize("data_w, depth", [pytest.param(18, 256, marks=_SLOW), pytest.param(4, 4096, marks=_SLOW)])
 def test_layout_is_yosys_own(tmp_path, data_w, depth):
     _, params = _table(data_w, depth, seed=7)
     ours = _rams(_netlist(params, True, tmp_path / "prim"))
