@@ -19,7 +19,11 @@
 module tarmac_texture_rom #(
   parameter int DATA_W = 72,
   parameter int DEPTH  = 256,     // <= 4096 for the ECP5 branch (one tile deep)
+  // the whole table in one parameter: its '0 default is a fill wider than Verilator's
+  // replication limit (8192 bits), which it flags as suspect
+  /* verilator lint_off WIDTHCONCAT */
   parameter logic [DATA_W*DEPTH-1:0] INIT = '0,  // word i in bits DATA_W*i +: DATA_W
+  /* verilator lint_on WIDTHCONCAT */
   localparam int AW = $clog2(DEPTH)
 ) (
   input  logic              clk,
