@@ -611,3 +611,13 @@ def test_image_fixed_landmarks_leave_and_their_pixels_refuse_births(small_seq):
     sl.fixed_pixels = np.zeros((0, 2))
     sl._init_landmarks(sl.ekf, img, sl.meta, stat, 1, points=np.array([uva + [0.5, 0.5]]))
     assert stat["new"] == 1 and sl.ekf.n_landmarks == n + 1
+
+
+def test_image_fixed_pixels_keep_only_the_newest(small_seq):
+    """The list of image-fixed pixels is bounded (fixed_keep): the newest stay, the count goes on."""
+    from tarmac.scene.sequence import load_sequence
+    from tarmac.slam.run import Slam, SlamConfig
+    sl = Slam(load_sequence(small_seq), SlamConfig(camera="ir", fixed_keep=2))
+    for k in range(5):
+        sl._mark_fixed((10.0 * k, 1.0 + k))
+    assert np.array_equal(sl.fixed_pixels, [[30.0, 4.0], [40.0, 5.0]]) and sl.n_fixed == 5

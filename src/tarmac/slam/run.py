@@ -66,6 +66,9 @@ class SlamConfig:
                                    # kept out of the update; a real point's parallax cancels its rotation
                                    # only for a while)
     fixed_radius: float = 3.0      # no new point within this many px of a pixel found image-fixed
+    fixed_keep: int = 512          # the newest this many image-fixed pixels are remembered (a long drive
+                                   # must not grow the list, and the birth test's cost, without bound;
+                                   # a 60 s drive finds at most 144)
     pixel_sigma: float = 1.0
     box_max: int = 24              # half-size cap of a search box (px)
     box_min: int = 3
@@ -612,6 +615,12 @@ class Slam:
         d = R_wc @ np.array([(uv[0] - self.cam.cx) / self.cam.fx, (uv[1] - self.cam.cy) / self.cam.fy, 1.0])
         return d / np.linalg.norm(d)
 
+    def _mark_fixed(self, uv):
+        """Remember an image-fixed pixel (births near it are refused), the newest ``fixed_keep``."""
+        keep = max(int(self.cfg.fixed_keep), 1)
+        self.fixed_pixels = np.vstack([self.fixed_pixels, np.asarray(uv, float)[None]])[-keep:]
+        self.n_fixed += 1
+
     def _drop_image_fixed(self, obs, meta, stat, ev):
         """The parallax test of the image-fixed features: a point of the world at any depth moves in
         the image at least as the camera's rotation moves a point at infinity (less only when
@@ -652,8 +661,7 @@ class Slam:
                 m["fixed_hits"] = m.get("fixed_hits", 0) + 1
                 if m["fixed_hits"] >= cfg.fixed_hits:
                     m["fixed"] = True
-                    self.fixed_pixels = np.vstack([self.fixed_pixels, uv0[None]])
-                    self.n_fixed += 1
+                    self._mark_fixed(uv0)
                 continue
             m["fixed_hits"] = 0
             keep.append((i, z))
