@@ -106,7 +106,7 @@ def main() -> int:
 
         host = SartHost(config)
         t0 = time.perf_counter()
-        host.build()
+        host.build(search=False)  # no request sets in this bench: the build without the search core
         tb_build = time.perf_counter() - t0
         r = host.run(irs, viss, reg.ir_table, reg.vis_table)
         ok = all(np.array_equal(d, f.display) for d, f in zip(r.displays, want)) and \

@@ -489,6 +489,28 @@ module tarmac_sart_top #(
   assign av_ysum = 16'(av_word[7:0]) * 16'd77 + 16'(av_word[15:8]) * 16'd150
                  + 16'(av_word[23:16]) * 16'd29 + 16'd128;
 
+  // The search's clock. Fast-path simulation only (tarmac.sart.host sets TARMAC_FAST_NO_SEARCH
+  // for a run without request sets; synthesis, every other simulation and the fast path's runs
+  // with requests clock the core with clk): with s_req_axis_tvalid 0 on every clock the core's
+  // loader never takes a beat, so `sealed`, `lcount` and status_err keep their reset values,
+  // `busy` is never set (it needs a SOF handshake while sealed with lcount != 0) and e_state
+  // stays E_IDLE. Its outputs are then the reset-state values on every clock: s_axis_tready =
+  // !(tuser && busy) = 1, s_req_tready = !sealed = 1, m_axis_tvalid = (e_state == E_OUT) = 0,
+  // status_err = status_busy = 0 (m_axis_tdata is read by no one while m_axis_tvalid is 0).
+  // Held in its reset (search_clk ticks with clk while rst is high) it gives those same values
+  // and Verilator no longer evaluates its capture memories, window compares and engine on
+  // every clock; the check below stops the run if a request beat ever comes.
+  logic search_clk;
+`ifndef TARMAC_FAST_NO_SEARCH
+  assign search_clk = clk;
+`else
+  assign search_clk = clk && rst;
+  always_ff @(posedge clk) begin
+    if (!rst && s_req_axis_tvalid)
+      $fatal(1, "tarmac_sart_top: TARMAC_FAST_NO_SEARCH build, but an s_req_axis beat came");
+  end
+`endif
+
   tarmac_active_search #(
     .PW     (AS_PW),
     .PH     (AS_PH),
@@ -497,7 +519,7 @@ module tarmac_sart_top #(
     .POS_AW (AS_POS_AW),
     .XW     (12)
   ) u_search (
-    .clk           (clk),
+    .clk           (search_clk),
     .rst           (rst),
     .s_axis_tdata  (av_ysum[15:8]),
     .s_axis_tvalid (av_tvalid),

@@ -78,6 +78,30 @@ def test_fast_path_matches_model(config, stall):
     assert len(r.points) == 4
 
 
+@pytest.mark.slow  # its own Verilator build of the small top without the search core (about 80 s)
+def test_fast_path_without_requests_takes_the_build_without_search():
+    # no request sets: SartHost.run takes the TARMAC_FAST_NO_SEARCH build (the search core
+    # held in reset), which must still give the model's outputs and the taps bit for bit,
+    # under stalls, with no search status raised; its executable is not the full build's
+    irs, viss, t = _frames(3, seed=4)
+    sets = [SartSettings(mode="hsv", fill_ir=9, threshold=1000), SartSettings(mode="max"),
+            SartSettings(mode="ycbcr", weight=200, smooth=2)]
+    host = SartHost("small")
+    m = SartModel(t, t, {k: int(v) for k, v in host.parameters.items()})
+    want = [m.frame(a, b, s) for a, b, s in zip(irs, viss, sets)]
+    r = host.run(irs, viss, t, t, sets, stall_permille=300, seed=3, taps=True)
+    assert host._hash(False) != host._hash(True) and True not in host._exes  # the full build: not made
+    assert r.results is None and r.status_err == 0 and r.status == [0] * 3
+    for k, f in enumerate(want):
+        assert np.array_equal(r.displays[k], f.display), f"display {k}"
+        assert np.array_equal(r.points[k], f.points), f"points {k}"
+        assert np.array_equal(r.contours[k], f.contour), f"contour {k}"
+        assert np.array_equal(r.ir8[k], f.ir8), f"ir8 {k}"
+        assert np.array_equal(r.ir_reg[k], f.ir_reg), f"ir_reg {k}"
+        assert np.array_equal(r.vis_reg[k], f.vis_reg), f"vis_reg {k}"
+    assert "NO_SEARCH" not in " ".join(host._flags(True)) and "NO_SEARCH" in " ".join(host._flags(False))
+
+
 def test_bad_inputs_are_refused_before_building():
     irs, viss, t = _frames(1)
     host = SartHost("small")

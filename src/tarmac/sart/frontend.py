@@ -123,7 +123,7 @@ class TopFrontEnd:
             viss.append(pad_to(rgb, p.view_size))
         t_load = time.perf_counter() - t0
         t1 = time.perf_counter()
-        exe = self.host.build()
+        exe = self.host.build(search=False)  # the run below sends no request sets
         t_build = time.perf_counter() - t1
         r = self.host.run(irs, viss, p.reg.ir_table, p.reg.vis_table, self.settings, taps=True)
         self.result = r

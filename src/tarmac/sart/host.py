@@ -42,6 +42,9 @@ TAPS = Path(__file__).parent / "fast" / "taps.vlt"
 #: TARMAC_FAST_NO_IPM: the IPM chain (two warps, IPM difference, morphology) clocked only in
 #: reset (rtl/sart/tarmac_sart_top.sv): this harness has no frame buffer and runs IPM.enable = 0
 #: frames only (:meth:`SartHost.run` refuses others), so no beat ever enters the chain.
+#: TARMAC_FAST_NO_SEARCH (:data:`NO_SEARCH`, only the build for runs without request sets):
+#: the active search core clocked only in reset (rtl/sart/tarmac_sart_top.sv): with no
+#: s_req_axis beat its outputs keep their reset values (ready, no result, no status).
 BUILD_FLAGS = ("--cc", "--exe", "-O3", "--x-assign", "fast", "--x-initial", "fast",
                "-DTARMAC_FAST_FLAT_BANKS", "-DTARMAC_FAST_BRIEF", "-DTARMAC_FAST_WINDOW",
                "-DTARMAC_FAST_NO_IPM",
@@ -55,6 +58,9 @@ MAKE_VARS = ("CFG_CXXFLAGS_PCH_I=-include",)
 OPT = "-O3"
 PGO_GEN = ("OPT_FAST=-O3 -fprofile-generate -fprofile-update=single", "LDFLAGS=-fprofile-generate")
 PGO_USE = ("OPT_FAST=-O3 -fprofile-use -fprofile-correction -Wno-missing-profile",)
+#: The define of the build that :meth:`SartHost.run` takes when no ``requests`` are given
+#: (``tarmac run --backend rtl``, the bench): 12-20 % fewer CPU seconds per full-size frame.
+NO_SEARCH = "-DTARMAC_FAST_NO_SEARCH"
 
 
 @dataclass
@@ -93,14 +99,18 @@ class SartHost:
         self.toplevel, self.sources, self.parameters = core_spec("sart", config)
         self.jobs = int(jobs)
         self.pgo = bool(pgo)
-        self._exe: Path | None = None
+        #: the built executables: key True with the search core, False without (NO_SEARCH)
+        self._exes: dict[bool, Path] = {}
 
-    def _hash(self) -> str:
+    def _flags(self, search: bool) -> tuple[str, ...]:
+        return BUILD_FLAGS if search else (*BUILD_FLAGS, NO_SEARCH)
+
+    def _hash(self, search: bool = True) -> str:
         h = hashlib.sha256()
         for p in [*self.sources, HARNESS, TAPS]:
             h.update(Path(p).read_bytes())
         h.update(repr(sorted(self.parameters.items())).encode())
-        h.update(" ".join([*BUILD_FLAGS, *MAKE_VARS, OPT, *(PGO_GEN + PGO_USE if self.pgo else ())]).encode())
+        h.update(" ".join([*self._flags(search), *MAKE_VARS, OPT, *(PGO_GEN + PGO_USE if self.pgo else ())]).encode())
         return h.hexdigest()[:16]
 
     def _make(self, obj: Path, *variables: str) -> None:
@@ -111,7 +121,7 @@ class SartHost:
         if proc.returncode != 0:
             raise TarmacError(f"fast-path build failed:\n{(proc.stdout + proc.stderr)[-3000:]}")
 
-    def _train(self) -> None:
+    def _train(self, exe: Path) -> None:
         """One synthetic frame of the build's size through the instrumented harness: a
         textured IR frame, a random visible one, a slightly scaled and shifted remap."""
         from tarmac.models.remap import encode_maps
@@ -124,20 +134,22 @@ class SartHost:
         mx = (xx * 0.98 + 0.3).astype(np.float32)
         my = (yy * 0.97 + 0.5).astype(np.float32)
         t, _ = encode_maps(mx, my, n_lines=int(self.parameters["N_LINES"]))
-        self.run([ir], [vis], t, t)
+        self.run([ir], [vis], t, t, _exe=exe)
 
-    def build(self) -> Path:
-        """Compile (once per hash) and return the harness executable."""
-        if self._exe is not None:
-            return self._exe
-        out = paths.BUILD_DIR / "sart_fast" / self._hash()
+    def build(self, search: bool = True) -> Path:
+        """Compile (once per hash) and return the harness executable; ``search=False``: the
+        build without the active search core's evaluation (:data:`NO_SEARCH`), for runs
+        without request sets."""
+        if search in self._exes:
+            return self._exes[search]
+        out = paths.BUILD_DIR / "sart_fast" / self._hash(search)
         exe = out / "sart_fast"
         if not exe.exists():
             setup_verilator()
             out.mkdir(parents=True, exist_ok=True)
             obj = out / "obj"
             tmp = out / "sart_fast.tmp"
-            cmd = ["verilator", *BUILD_FLAGS, "--top-module", self.toplevel, "--Mdir", str(obj),
+            cmd = ["verilator", *self._flags(search), "--top-module", self.toplevel, "--Mdir", str(obj),
                    "-o", str(tmp)]
             cmd += [f"-G{k}={v}" for k, v in self.parameters.items()]
             # the harness as hashed: a copy, so that an edit during the (two-pass) build cannot
@@ -152,26 +164,24 @@ class SartHost:
                 for f in obj.glob("*.gcda"):
                     f.unlink()
                 self._make(obj, *PGO_GEN)
-                self._exe = tmp
-                try:
-                    self._train()
-                finally:
-                    self._exe = None
+                self._train(tmp)
                 self._make(obj, *PGO_USE)
             else:
                 self._make(obj, f"OPT_FAST={OPT}")
             tmp.replace(exe)
-        self._exe = exe
+        self._exes[search] = exe
         return exe
 
     def run(self, irs, viss, ir_table, vis_table, settings=None, *, stall_permille: int = 0,
-            seed: int = 1, taps: bool = False, requests=None) -> FastResult:
+            seed: int = 1, taps: bool = False, requests=None, _exe: Path | None = None) -> FastResult:
         """Stream a sequence through the top; one :class:`SartSettings` or one per frame.
 
         ``taps``: also return the top's internal streams (``ir8``, ``ir_reg``, ``vis_reg``).
         ``requests``: one active search request set per frame (``tarmac.models.active_search.Request``
         lists, none empty: the sets go out back to back on ``s_req_axis``); their results come
-        back in ``FastResult.results``."""
+        back in ``FastResult.results``. Without ``requests`` the run takes the build without
+        the search core (:data:`NO_SEARCH`; the port idle, its outputs as in reset), with them
+        the full one: two builds, each compiled once."""
         irs = [np.asarray(f) for f in irs]
         viss = [np.asarray(f) for f in viss]
         if not irs or len(irs) != len(viss):
@@ -198,7 +208,7 @@ class SartHost:
             if len(requests) != len(irs) or not all(requests):
                 raise TarmacError("requests: one non-empty request set per frame (each set becomes active "
                                   "at the next visible SOF after its last request)")
-        exe = self.build()
+        exe = _exe or self.build(search=requests is not None)
         n = len(irs)
         t0 = time.perf_counter()
         with tempfile.TemporaryDirectory(prefix="sart_fast_") as tmp:
