@@ -279,31 +279,47 @@ module tarmac_sart_top #(
       hwif_out.EGO_M20_HI.value.value, hwif_out.EGO_M20_LO.value.value, hwif_out.EGO_M21_HI.value.value, hwif_out.EGO_M21_LO.value.value, hwif_out.EGO_M22_HI.value.value, hwif_out.EGO_M22_LO.value.value,
       hwif_out.IPM.fill_ego.value, reg_w, reg_h};
 
+  // The IPM chain's clock (its comment at the chain below). The five queues that only frames
+  // with IPM.enable push (warps, IPM difference, erosion, dilation) take it too: in the
+  // TARMAC_FAST_NO_IPM build ipm_push is 0 on every clock (the check below), so their counters
+  // keep the reset value (empty, not full: the IR SOF is never held by them) and their pops
+  // change nothing; only the gate's queue, pushed at every IR SOF, stays on clk.
+  logic ipm_clk;
+`ifndef TARMAC_FAST_NO_IPM
+  assign ipm_clk = clk;
+`else
+  assign ipm_clk = clk && rst;
+  always_ff @(posedge clk) begin
+    if (!rst && (ipm_push || s_prev_axis_tvalid))
+      $fatal(1, "tarmac_sart_top: TARMAC_FAST_NO_IPM build, but a frame with IPM.enable or an s_prev beat came");
+  end
+`endif
+
   tarmac_sart_cfg_queue #(.W(1), .DEPTH(CFG_DEPTH)) u_q_gate (
     .clk (clk), .rst (rst), .push (ir_sof_hs), .din (ipm_en),
     .pop (pop_g), .dout (qg_out), .empty (qi_empty[0]), .full (qi_full[0])
   );
   tarmac_sart_cfg_queue #(.W(QW_W), .DEPTH(CFG_DEPTH)) u_q_warp_bev (
-    .clk (clk), .rst (rst), .push (ipm_push),
+    .clk (ipm_clk), .rst (rst), .push (ipm_push),
     .din (bev_set),
     .pop (pop_w), .dout (qw_out), .empty (qi_empty[1]), .full (qi_full[1])
   );
   tarmac_sart_cfg_queue #(.W(QW_W), .DEPTH(CFG_DEPTH)) u_q_warp_ego (
-    .clk (clk), .rst (rst), .push (ipm_push),
+    .clk (ipm_clk), .rst (rst), .push (ipm_push),
     .din (ego_set),
     .pop (pop_e), .dout (qe_out), .empty (qi_empty[2]), .full (qi_full[2])
   );
   tarmac_sart_cfg_queue #(.W(QI_W), .DEPTH(CFG_DEPTH)) u_q_ipm (
-    .clk (clk), .rst (rst), .push (ipm_push),
+    .clk (ipm_clk), .rst (rst), .push (ipm_push),
     .din ({hwif_out.IPM.thresh.value, hwif_out.IPM_NORM.gain.value, hwif_out.IPM_NORM.offset.value}),
     .pop (pop_i), .dout (qi_out), .empty (qi_empty[3]), .full (qi_full[3])
   );
   tarmac_sart_cfg_queue #(.W(QM_W), .DEPTH(CFG_DEPTH)) u_q_erode (
-    .clk (clk), .rst (rst), .push (ipm_push), .din ({reg_w, reg_h}),
+    .clk (ipm_clk), .rst (rst), .push (ipm_push), .din ({reg_w, reg_h}),
     .pop (pop_m), .dout (qm_out), .empty (qi_empty[4]), .full (qi_full[4])
   );
   tarmac_sart_cfg_queue #(.W(QM_W), .DEPTH(CFG_DEPTH)) u_q_dilate (
-    .clk (clk), .rst (rst), .push (ipm_push), .din ({reg_w, reg_h}),
+    .clk (ipm_clk), .rst (rst), .push (ipm_push), .din ({reg_w, reg_h}),
     .pop (pop_d), .dout (qd_out), .empty (qi_empty[5]), .full (qi_full[5])
   );
 
@@ -649,16 +665,6 @@ module tarmac_sart_top #(
   // g_en). Verilator evaluated the two warps, IPM difference and both morphology windows
   // every clock (about 30 % of a full-size frame's CPU time); the check below stops the run
   // if a beat ever comes.
-  logic ipm_clk;
-`ifndef TARMAC_FAST_NO_IPM
-  assign ipm_clk = clk;
-`else
-  assign ipm_clk = clk && rst;
-  always_ff @(posedge clk) begin
-    if (!rst && (ipm_push || s_prev_axis_tvalid))
-      $fatal(1, "tarmac_sart_top: TARMAC_FAST_NO_IPM build, but a frame with IPM.enable or an s_prev beat came");
-  end
-`endif
 
   // The gate takes the frame's IPM.enable from its queue at the branch's start of frame: an
   // enabled frame goes on to the bird's-eye warp, a disabled one is consumed here (and no
