@@ -64,6 +64,10 @@ module tarmac_texture #(
   localparam int W25 = 25;
   localparam int W26 = 26;
   localparam int FB  = XW + YW + 2;   // carried beside the front's data: width, height, user, last
+  // CLUSTER = 1: one back-end stage more (the s^3 / s^4 table reads registered per row before
+  // the row-pair sums), the base features delayed to match (latency 26 instead of 25)
+  localparam int CL  = CLUSTER ? 1 : 0;
+  localparam int NB  = 11 + CL;       // back-end stages carrying valid / flags
 
   // ------------------------------------------------------------------ tables
   // prod_rom_j[v] = {GAMMA[v] * MAT[2][j], GAMMA[v] * MAT[1][j], GAMMA[v] * MAT[0][j]}: the
@@ -241,19 +245,19 @@ module tarmac_texture #(
 
   // ------------------------------------------------------------------ back (enable adv)
   // flags per stage: valid, user, last, full
-  logic [10:0] bv_q;
-  logic [3:0]  bf_q [11];  // {user, last, full, -}
+  logic [NB-1:0] bv_q;
+  logic [3:0]    bf_q [NB];  // {user, last, full, -}
   always_ff @(posedge clk) begin
     if (rst) begin
       bv_q <= '0;
     end else if (adv) begin
-      bv_q <= {bv_q[9:0], win_valid};
+      bv_q <= {bv_q[NB-2:0], win_valid};
     end
   end
   always_ff @(posedge clk) begin
     if (adv) begin
       bf_q[0] <= {win_user, win_last, win_full && (win_x != XW'(7)), 1'b0};
-      for (int k = 1; k < 11; k++) bf_q[k] <= bf_q[k-1];
+      for (int k = 1; k < NB; k++) bf_q[k] <= bf_q[k-1];
     end
   end
 
@@ -425,20 +429,32 @@ module tarmac_texture #(
   if (CLUSTER) begin : gen_cluster
     localparam logic [18*64-1:0] CUBE = tarmac_texture_pkg::CUBE;
     localparam logic [24*64-1:0] QUAD = tarmac_texture_pkg::QUAD;
-    // b2: s^3, s^4 per row (tables), summed in row pairs (2r, 2r + 1): the column sums of
-    // b3 then add four operands, not eight (the eight-operand S3 sum into c3_q was the
-    // critical path at 4f50773); same sums, same clock
+    // b2: s^3, s^4 per row (tables), each straight into a register (with the row-pair add in
+    // the same clock, table and adder after the window register were the ECP5 critical path
+    // at a0b69a2: 6.83 ns into s4_q)
+    logic [17:0] t3_q [8];
+    logic [23:0] t4_q [8];
+    always_ff @(posedge clk) begin
+      if (adv) begin
+        for (int r = 0; r < 8; r++) begin
+          t3_q[r] <= CUBE[18*s_q[r] +: 18];
+          t4_q[r] <= QUAD[24*s_q[r] +: 24];
+        end
+      end
+    end
+    // b2b: summed in row pairs (2r, 2r + 1): the column sums of b3 then add four operands,
+    // not eight (the eight-operand S3 sum into c3_q was the critical path at 4f50773)
     logic [18:0] s3_q [4];
     logic [24:0] s4_q [4];
     always_ff @(posedge clk) begin
       if (adv) begin
         for (int r = 0; r < 4; r++) begin
-          s3_q[r] <= 19'(CUBE[18*s_q[2*r] +: 18]) + 19'(CUBE[18*s_q[2*r+1] +: 18]);
-          s4_q[r] <= 25'(QUAD[24*s_q[2*r] +: 24]) + 25'(QUAD[24*s_q[2*r+1] +: 24]);
+          s3_q[r] <= 19'(t3_q[2*r]) + 19'(t3_q[2*r+1]);
+          s4_q[r] <= 25'(t4_q[2*r]) + 25'(t4_q[2*r+1]);
         end
       end
     end
-    // b3: column sums
+    // b3: column sums (one clock after the base pipeline's)
     logic [20:0] c3, c3_q;
     logic [26:0] c4, c4_q;
     always_comb begin
@@ -455,7 +471,8 @@ module tarmac_texture #(
         c4_q <= c4;
       end
     end
-    // b4: window sums S3, S4 (as the others: the column 8 valid columns older subtracted)
+    // b4: window sums S3, S4 (as the others: the column 8 valid columns older subtracted),
+    // one clock after S1, S2: a column enters with its valid flag one stage further on
     logic [47:0] dlc_q [8];
     logic [23:0] w3_q;
     logic [29:0] w4_q;
@@ -464,21 +481,29 @@ module tarmac_texture #(
         for (int k = 0; k < 8; k++) dlc_q[k] <= '0;
         w3_q <= '0;
         w4_q <= '0;
-      end else if (adv && bv_q[2]) begin
+      end else if (adv && bv_q[3]) begin
         dlc_q[0] <= {c3_q, c4_q};
         for (int k = 1; k < 8; k++) dlc_q[k] <= dlc_q[k-1];
         w3_q <= w3_q + 24'(c3_q) - 24'(dlc_q[7][47:27]);
         w4_q <= w4_q + 30'(c4_q) - 30'(dlc_q[7][26:0]);
       end
     end
+    // S1, S2 one clock later (s15_q is S1 of the clock before; S2 likewise): the window
+    // sums of the same columns as S3, S4
+    logic [17:0] s2d_q;
+    always_ff @(posedge clk) begin
+      if (adv) s2d_q <= s2_q;
+    end
+    logic [11:0] s1d;
+    assign s1d = s15_q;
     // b5: S1^2, S1 S2 (mod 2^28), S1 S3 as two partial products (S3 = 2^18 hi + lo)
     // The products are split so each is one MULT18X18D (at most 18 x 18 bits) straight into
     // a register; the partial sums move into the adders of the next stage.
     logic [29:0] m12, m13l;
     logic [17:0] m13h;
-    assign m12  = 30'(s1_q) * 30'(s2_q);
-    assign m13l = 30'(s1_q) * 30'(w3_q[17:0]);
-    assign m13h = 18'(s1_q) * 18'(w3_q[23:18]);
+    assign m12  = 30'(s1d) * 30'(s2d_q);
+    assign m13l = 30'(s1d) * 30'(w3_q[17:0]);
+    assign m13h = 18'(s1d) * 18'(w3_q[23:18]);
     logic [23:0] p11_q;
     logic [27:0] p12_q;
     logic [29:0] p13l_q;
@@ -489,12 +514,12 @@ module tarmac_texture #(
     logic [29:0] a4_q;
     always_ff @(posedge clk) begin
       if (adv) begin
-        p11_q  <= 24'(s1_q) * 24'(s1_q);
+        p11_q  <= 24'(s1d) * 24'(s1d);
         p12_q  <= m12[27:0];
         p13l_q <= m13l;
         p13h_q <= m13h[12:0];
-        a1_q   <= s1_q;
-        a2_q   <= s2_q;
+        a1_q   <= s1d;
+        a2_q   <= s2d_q;
         a3_q   <= w3_q;
         a4_q   <= w4_q;
       end
@@ -599,6 +624,17 @@ module tarmac_texture #(
       feat_q[7] <= W27'(c2_q) - W27'(d2s6_q);
     end
   end
+  // CLUSTER = 1: the base features one clock more, beside the cluster's b7
+  logic signed [W27-1:0] featb [8];
+  if (CLUSTER) begin : gen_feat_delay
+    logic signed [W27-1:0] featd_q [8];
+    always_ff @(posedge clk) begin
+      if (adv) featd_q <= feat_q;
+    end
+    assign featb = featd_q;
+  end else begin : gen_feat_direct
+    assign featb = feat_q;
+  end
 
   // b8: stumps (feature index and fields are constants: one compare and a 2:1 mux each)
   logic signed [15:0] sel_q [N_STUMPS];
@@ -610,7 +646,7 @@ module tarmac_texture #(
     end
     logic signed [W27-1:0] fk;
     if (K < 8) begin : gen_base
-      assign fk = feat_q[K];
+      assign fk = featb[K];
     end else begin : gen_cl
       assign fk = (K == 8) ? featc_q[0] : featc_q[1];
     end
@@ -656,7 +692,7 @@ module tarmac_texture #(
   logic signed [20:0] total;
   assign total = W21'(half_q[0]) + W21'(half_q[1]);
   logic [7:0] cls;
-  assign cls = (bf_q[10][1] && total > 0) ? 8'd1 : 8'd0;
+  assign cls = (bf_q[NB-1][1] && total > 0) ? 8'd1 : 8'd0;
 
   logic [9:0] out_word;
   tarmac_skid_buffer #(
@@ -664,8 +700,8 @@ module tarmac_texture #(
   ) u_out (
     .clk           (clk),
     .rst           (rst),
-    .s_axis_tdata  ({bf_q[10][3], bf_q[10][2], cls}),
-    .s_axis_tvalid (bv_q[10]),
+    .s_axis_tdata  ({bf_q[NB-1][3], bf_q[NB-1][2], cls}),
+    .s_axis_tvalid (bv_q[NB-1]),
     .s_axis_tready (adv),
     .m_axis_tdata  (out_word),
     .m_axis_tvalid (m_axis_tvalid),
@@ -677,7 +713,7 @@ module tarmac_texture #(
   assign m_axis_tuser = out_word[9];
 
   logic unused;
-  assign unused = ^{win_eof, win_w, win_h, win_y, win_cfg, bf_q[10][0], win, featc_q[0], featc_q[1], tsum[0][11:0],
+  assign unused = ^{win_eof, win_w, win_h, win_y, win_cfg, bf_q[NB-1][0], win, featc_q[0], featc_q[1], tsum[0][11:0],
                    tsum[1][11:0], tsum[2][11:0], lsh[15:0], ash[11:0], bsh[11:0]};
 
 endmodule
