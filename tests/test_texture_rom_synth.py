@@ -1,4 +1,5 @@
-"""tarmac_texture_rom's ECP5 branch (DP16KD with its output register, instantiated) holds the
+"""tarmac_sdp_ram_oreg with contents (HAS_INIT = 1, INIT; the texture core's tables, write
+port tied off): its ECP5 branch (DP16KD with its output register, instantiated) holds the
 table it is given, in the layout Yosys's own block-RAM mapping uses.
 
 DP16KD is a black box to the open simulators, so the RTL simulations run the portable branch
@@ -19,14 +20,40 @@ import pytest
 
 from tarmac import syn as synth
 
-SOURCE = next(s for s in synth.core_sources("texture") if s.name == "tarmac_texture_rom.sv")
+SOURCES = [s for s in synth.core_sources("texture") if s.name in ("tarmac_sdp_ram.sv", "tarmac_sdp_ram_oreg.sv")]
+assert len(SOURCES) == 2
+
+# the table as the texture core instantiates it: contents given, write port tied off
+WRAPPER = """
+module rom_under_test #(
+  parameter int DATA_W = 8,
+  parameter int DEPTH  = 256,
+  parameter logic [DATA_W*DEPTH-1:0] INIT = '0
+) (
+  input  logic                     clk,
+  input  logic                     rd_en,
+  input  logic                     out_en,
+  input  logic [$clog2(DEPTH)-1:0] addr,
+  output logic [DATA_W-1:0]        rd_data
+);
+  tarmac_sdp_ram_oreg #(.DATA_W (DATA_W), .DEPTH (DEPTH), .HAS_INIT (1'b1), .INIT (INIT)) u_rom (
+    .clk (clk), .wr_en (1'b0), .wr_addr ('0), .wr_data ('0),
+    .rd_en (rd_en), .rd_addr (addr), .out_en (out_en), .rd_data (rd_data));
+endmodule
+"""
 
 
 def _netlist(params: dict, primitives: bool, out) -> dict:
-    job = synth.SynthJob(top="tarmac_texture_rom", target="ecp5", params=params,
-                         sources=[SOURCE], build_dir=out, primitives=primitives, pnr=False)
+    out.mkdir(parents=True, exist_ok=True)
+    wrapper = out / "rom_under_test.sv"
+    wrapper.write_text(WRAPPER)
+    job = synth.SynthJob(top="rom_under_test", target="ecp5", params=params,
+                         sources=[*SOURCES, wrapper], build_dir=out, primitives=primitives, pnr=False)
     synth.run_synth(job)
-    return json.loads((out / "netlist.json").read_text())["modules"]["tarmac_texture_rom"]
+    mods = json.loads((out / "netlist.json").read_text())["modules"]
+    # the top keeps its parameterised name ($paramod$...\rom_under_test); flattened
+    (top,) = [m for name, m in mods.items() if name.split("\\")[-1] == "rom_under_test"]
+    return top
 
 
 def _table(data_w: int, depth: int, seed: int) -> tuple[list[int], dict]:

@@ -22,11 +22,27 @@
 // A read that collides with a write to the same address returns an undefined word (the array
 // carries Yosys's no_rw_check). Callers must never use it; simulation returns the inverse of
 // the word being written, so a caller that does fails its bit-exact tests.
-// No reset, no initial value: callers track validity.
+// No reset. No initial value unless HAS_INIT = 1 (then callers track validity).
+//
+// Initial contents (HAS_INIT = 1, INIT; a table when the caller ties the write port off, as
+// the texture core does): word i is INIT[DATA_W*i +: DATA_W]. On ECP5 the tiles are then x18
+// for DEPTH <= 1024 and x4 up to 4096 (not x9), and the INITVALs are written in the layout of
+// Yosys's own DP16KD mapping (share/lattice/brams_map_16kd.v): 1024 rows of 18 bits, row r in
+// INITVAL_(r / 16) bits 20 (r % 16) ... + 17; a x18 word w is row w; a x4 word w sits in row
+// w / 4, nibble j = w % 4 at bits 9 (j / 2) + 4 (j % 2) ... + 3 (two nibbles to each 9-bit
+// byte). tests/test_texture_rom_synth.py checks both widths against Yosys's mapping. On xc6v
+// (and in simulation) the array is inferred with INIT as its initial value, plus the fabric
+// output register. HAS_INIT = 0 (every other caller): nothing changes.
 module tarmac_sdp_ram_oreg #(
   parameter int DATA_W = 8,               // word width in bits
   parameter int DEPTH  = 2048,            // number of words (need not be a power of two)
-  parameter int ADDR_W = $clog2(DEPTH)    // address width; derived, override only to widen
+  parameter int ADDR_W = $clog2(DEPTH),   // address width; derived, override only to widen
+  parameter bit HAS_INIT = 1'b0,          // 1: the array starts as INIT (see the header)
+  // the whole table in one parameter: its '0 default is a fill wider than Verilator's
+  // replication limit (8192 bits), which it flags as suspect
+  /* verilator lint_off WIDTHCONCAT */
+  parameter logic [DATA_W*DEPTH-1:0] INIT = '0   // word i in bits DATA_W*i +: DATA_W
+  /* verilator lint_on WIDTHCONCAT */
 ) (
   input  logic              clk,
   input  logic              wr_en,
@@ -51,20 +67,51 @@ module tarmac_sdp_ram_oreg #(
   end
 
   localparam int IdxW = $clog2(DEPTH);                    // bits that select a word
-  localparam int TW   = (DEPTH <= 1024) ? 18 : 9;         // primitive data width per tile
-  localparam int TAW  = (TW == 18) ? 10 : 11;             // primitive word-address bits
+  // primitive data width per tile (x4 instead of x9 with contents: the tested ROM layout)
+  localparam int TW   = (DEPTH <= 1024) ? 18 : HAS_INIT ? 4 : 9;
+  localparam int TAW  = (TW == 18) ? 10 : (TW == 9) ? 11 : 12;   // primitive word-address bits
   localparam int NT   = (DATA_W + TW - 1) / TW;           // tiles side by side
+  localparam int WPR  = 18 / TW;                          // words in an 18-bit INITVAL row
 
 `ifdef TARMAC_TARGET_ECP5
-  localparam bit Vendor = (DEPTH <= 2048);
+  localparam bit Vendor = (DEPTH <= (HAS_INIT ? 4096 : 2048));
   localparam bit ByteEnInAddr = 1'b1;
 `elsif TARMAC_TARGET_XC6V
-  localparam bit Vendor = (DEPTH <= 2048);
+  localparam bit Vendor = (DEPTH <= 2048) && !HAS_INIT;
   localparam bit ByteEnInAddr = 1'b0;
 `else
   localparam bit Vendor = 1'b0;
   localparam bit ByteEnInAddr = 1'b0;
 `endif
+
+  // INITVAL_k of tile t: rows 16 k ... 16 k + 15, bits TW t ... TW t + TW - 1 of each word
+  // (one part-select per word, not per bit: Yosys evaluates these 64 x NT calls itself;
+  // HAS_INIT = 0 skips the loop body)
+  /* verilator lint_off WIDTHCONCAT */
+  localparam logic [DATA_W*DEPTH+TW-1:0] InitP = {TW'(0), INIT};   // the top tile's spare bits 0
+  /* verilator lint_on WIDTHCONCAT */
+  function automatic logic [319:0] initval(input int t, input int k);
+    logic [319:0] v;
+    logic [TW-1:0] m;
+    int w, nb;
+    v  = '0;
+    nb = DATA_W - TW * t;                                    // bits of tile t that exist
+    m  = (nb >= TW) ? '1 : TW'((1 << nb) - 1);
+    for (int i = 0; i < 16; i++) begin
+      for (int j = 0; j < WPR; j++) begin
+        w = WPR * (16 * k + i) + j;
+        if (HAS_INIT && w < DEPTH) begin   // HAS_INIT = 0: all zero (the DP16KD default)
+          v[20 * i + ((TW == 18) ? 0 : 9 * (j / 2) + 4 * (j % 2)) +: TW] =
+            InitP[DATA_W * w + TW * t +: TW] & m;
+        end
+      end
+    end
+    initval = v;
+  endfunction
+
+  if (HAS_INIT && TW == 9) begin : gen_bad_init
+    $fatal(1, "tarmac_sdp_ram_oreg: no x9 INIT layout");   // unreachable: TW is 4 then
+  end
 
   if (Vendor) begin : gen_prim
     // Tiles of TW bits; the top tile's spare bits are written 0 and never read.
@@ -88,8 +135,17 @@ module tarmac_sdp_ram_oreg #(
       assign rd_word[t*TW +: TW] = dout[TW-1:0];
       // The primitives take a bit-granular 14-bit address: a x9 word address sits in [13:3],
       // a x18 one in [13:4]; ECP5 uses [1:0] of a x18 port as byte enables (both = wr_en).
-      assign ad_w = (TW == 18) ? {wa, 2'b00, {2{wr_en & ByteEnInAddr}}} : {wa, 3'b000};
-      assign ad_r = (TW == 18) ? {ra, 4'b0000} : {ra, 3'b000};
+      // (x4: [13:2])
+      if (TW == 18) begin : gen_a18
+        assign ad_w = {wa, 2'b00, {2{wr_en & ByteEnInAddr}}};
+        assign ad_r = {ra, 4'b0000};
+      end else if (TW == 9) begin : gen_a9
+        assign ad_w = {wa, 3'b000};
+        assign ad_r = {ra, 3'b000};
+      end else begin : gen_a4
+        assign ad_w = {wa, 2'b00};
+        assign ad_r = {ra, 2'b00};
+      end
 
 `ifdef TARMAC_TARGET_ECP5
       DP16KD #(
@@ -103,7 +159,29 @@ module tarmac_sdp_ram_oreg #(
         .CSDECODE_B   ("0b000"),
         .WRITEMODE_A  ("READBEFOREWRITE"),
         .WRITEMODE_B  ("READBEFOREWRITE"),
-        .GSR          ("AUTO")
+        .GSR          ("AUTO"),
+        .INITVAL_00 (initval(t, 8'h00)), .INITVAL_01 (initval(t, 8'h01)), .INITVAL_02 (initval(t, 8'h02)),
+        .INITVAL_03 (initval(t, 8'h03)), .INITVAL_04 (initval(t, 8'h04)), .INITVAL_05 (initval(t, 8'h05)),
+        .INITVAL_06 (initval(t, 8'h06)), .INITVAL_07 (initval(t, 8'h07)), .INITVAL_08 (initval(t, 8'h08)),
+        .INITVAL_09 (initval(t, 8'h09)), .INITVAL_0A (initval(t, 8'h0a)), .INITVAL_0B (initval(t, 8'h0b)),
+        .INITVAL_0C (initval(t, 8'h0c)), .INITVAL_0D (initval(t, 8'h0d)), .INITVAL_0E (initval(t, 8'h0e)),
+        .INITVAL_0F (initval(t, 8'h0f)), .INITVAL_10 (initval(t, 8'h10)), .INITVAL_11 (initval(t, 8'h11)),
+        .INITVAL_12 (initval(t, 8'h12)), .INITVAL_13 (initval(t, 8'h13)), .INITVAL_14 (initval(t, 8'h14)),
+        .INITVAL_15 (initval(t, 8'h15)), .INITVAL_16 (initval(t, 8'h16)), .INITVAL_17 (initval(t, 8'h17)),
+        .INITVAL_18 (initval(t, 8'h18)), .INITVAL_19 (initval(t, 8'h19)), .INITVAL_1A (initval(t, 8'h1a)),
+        .INITVAL_1B (initval(t, 8'h1b)), .INITVAL_1C (initval(t, 8'h1c)), .INITVAL_1D (initval(t, 8'h1d)),
+        .INITVAL_1E (initval(t, 8'h1e)), .INITVAL_1F (initval(t, 8'h1f)), .INITVAL_20 (initval(t, 8'h20)),
+        .INITVAL_21 (initval(t, 8'h21)), .INITVAL_22 (initval(t, 8'h22)), .INITVAL_23 (initval(t, 8'h23)),
+        .INITVAL_24 (initval(t, 8'h24)), .INITVAL_25 (initval(t, 8'h25)), .INITVAL_26 (initval(t, 8'h26)),
+        .INITVAL_27 (initval(t, 8'h27)), .INITVAL_28 (initval(t, 8'h28)), .INITVAL_29 (initval(t, 8'h29)),
+        .INITVAL_2A (initval(t, 8'h2a)), .INITVAL_2B (initval(t, 8'h2b)), .INITVAL_2C (initval(t, 8'h2c)),
+        .INITVAL_2D (initval(t, 8'h2d)), .INITVAL_2E (initval(t, 8'h2e)), .INITVAL_2F (initval(t, 8'h2f)),
+        .INITVAL_30 (initval(t, 8'h30)), .INITVAL_31 (initval(t, 8'h31)), .INITVAL_32 (initval(t, 8'h32)),
+        .INITVAL_33 (initval(t, 8'h33)), .INITVAL_34 (initval(t, 8'h34)), .INITVAL_35 (initval(t, 8'h35)),
+        .INITVAL_36 (initval(t, 8'h36)), .INITVAL_37 (initval(t, 8'h37)), .INITVAL_38 (initval(t, 8'h38)),
+        .INITVAL_39 (initval(t, 8'h39)), .INITVAL_3A (initval(t, 8'h3a)), .INITVAL_3B (initval(t, 8'h3b)),
+        .INITVAL_3C (initval(t, 8'h3c)), .INITVAL_3D (initval(t, 8'h3d)), .INITVAL_3E (initval(t, 8'h3e)),
+        .INITVAL_3F (initval(t, 8'h3f))
       ) u_ebr (
         .CLKA (clk), .CEA (1'b1), .OCEA (1'b1), .WEA (wr_en), .RSTA (1'b0),
         .CSA0 (1'b0), .CSA1 (1'b0), .CSA2 (1'b0),
@@ -158,6 +236,38 @@ module tarmac_sdp_ram_oreg #(
         .DOBDO (dob), .DOPBDOP (dopb)
       );
 `endif
+    end
+  end else if (HAS_INIT) begin : gen_infer   // (one name for both: the formal bind reads gen_infer.lat)
+    // As gen_infer below, with the array's initial value: the collision rule waived and
+    // poisoned in simulation (as tarmac_sdp_ram with RW_CHECK = 0)
+    logic [IdxW-1:0]   wr_idx, rd_idx;
+    logic [DATA_W-1:0] lat;
+    (* no_rw_check *) logic [DATA_W-1:0] mem_q [DEPTH];
+
+    assign wr_idx = wr_addr[IdxW-1:0];
+    assign rd_idx = rd_addr[IdxW-1:0];
+    initial begin
+      for (int i = 0; i < DEPTH; i++) mem_q[i] = INIT[DATA_W*i +: DATA_W];
+    end
+    always_ff @(posedge clk) begin
+      if (wr_en) begin
+        mem_q[wr_idx] <= wr_data;
+      end
+    end
+    always_ff @(posedge clk) begin
+      if (rd_en) begin
+        lat <= mem_q[rd_idx];
+`ifndef SYNTHESIS
+        if (wr_en && wr_idx == rd_idx) begin
+          lat <= ~wr_data;  // undefined in hardware: poison it (see the header)
+        end
+`endif
+      end
+    end
+    always_ff @(posedge clk) begin
+      if (out_en) begin
+        rd_data <= lat;
+      end
     end
   end else begin : gen_infer
     // The read latch is tarmac_sdp_ram's registered read (collision rule waived, and

@@ -72,8 +72,9 @@ module tarmac_texture #(
   // ------------------------------------------------------------------ tables
   // prod_rom_j[v] = {GAMMA[v] * MAT[2][j], GAMMA[v] * MAT[1][j], GAMMA[v] * MAT[0][j]}: the
   // sRGB decode and the matrix products in one table per channel (no multiplier)
-  // (tarmac_texture_rom: read latch and the block RAM's own output register, f1 / f1b and
-  // f4 / f4b below; the f() table once per channel)
+  // (tarmac_sdp_ram_oreg with its contents, HAS_INIT = 1, and the write port tied off: read
+  // latch and the block RAM's own output register, f1 / f1b and f4 / f4b below; the f()
+  // table once per channel)
 
   // ------------------------------------------------------------------ front (enable ce)
   // ce comes from flip-flops only: the register slice between the front and the window
@@ -104,12 +105,15 @@ module tarmac_texture #(
   // f1b: the table's output register (on ECP5 the DP16KD's own: its slow unregistered
   // output, 4.1 ns, no longer reaches a fabric flip-flop)
   logic [71:0] lin_r [3];
-  tarmac_texture_rom #(.DATA_W (72), .DEPTH (256), .INIT (PROD0)) u_prod0 (
-    .clk (clk), .rd_en (ce), .out_en (ce), .addr (s_axis_tdata[7:0]), .rd_data (lin_r[0]));
-  tarmac_texture_rom #(.DATA_W (72), .DEPTH (256), .INIT (PROD1)) u_prod1 (
-    .clk (clk), .rd_en (ce), .out_en (ce), .addr (s_axis_tdata[15:8]), .rd_data (lin_r[1]));
-  tarmac_texture_rom #(.DATA_W (72), .DEPTH (256), .INIT (PROD2)) u_prod2 (
-    .clk (clk), .rd_en (ce), .out_en (ce), .addr (s_axis_tdata[23:16]), .rd_data (lin_r[2]));
+  tarmac_sdp_ram_oreg #(.DATA_W (72), .DEPTH (256), .HAS_INIT (1'b1), .INIT (PROD0)) u_prod0 (
+    .clk (clk), .wr_en (1'b0), .wr_addr ('0), .wr_data ('0),
+    .rd_en (ce), .rd_addr (s_axis_tdata[7:0]), .out_en (ce), .rd_data (lin_r[0]));
+  tarmac_sdp_ram_oreg #(.DATA_W (72), .DEPTH (256), .HAS_INIT (1'b1), .INIT (PROD1)) u_prod1 (
+    .clk (clk), .wr_en (1'b0), .wr_addr ('0), .wr_data ('0),
+    .rd_en (ce), .rd_addr (s_axis_tdata[15:8]), .out_en (ce), .rd_data (lin_r[1]));
+  tarmac_sdp_ram_oreg #(.DATA_W (72), .DEPTH (256), .HAS_INIT (1'b1), .INIT (PROD2)) u_prod2 (
+    .clk (clk), .wr_en (1'b0), .wr_addr ('0), .wr_data ('0),
+    .rd_en (ce), .rd_addr (s_axis_tdata[23:16]), .out_en (ce), .rd_data (lin_r[2]));
   // f2: the products of row i (X, Y, Z), registered once more (as the multiplies were)
   logic [24:0] prod_q [9];
   always_ff @(posedge clk) begin
@@ -139,8 +143,9 @@ module tarmac_texture #(
   // f4: f() table (read latch); f4b: its output register (as f1b)
   logic [12:0] f_r [3];
   for (genvar i = 0; i < 3; i++) begin : gen_f
-    tarmac_texture_rom #(.DATA_W (13), .DEPTH (4096), .INIT (FLUT)) u_f (
-      .clk (clk), .rd_en (ce), .out_en (ce), .addr (t_q[i]), .rd_data (f_r[i]));
+    tarmac_sdp_ram_oreg #(.DATA_W (13), .DEPTH (4096), .HAS_INIT (1'b1), .INIT (FLUT)) u_f (
+      .clk (clk), .wr_en (1'b0), .wr_addr ('0), .wr_data ('0),
+      .rd_en (ce), .rd_addr (t_q[i]), .out_en (ce), .rd_data (f_r[i]));
   end
   // f4c: the differences (their own clock: ECP5 119 MHz with difference and product in one)
   logic signed [13:0] dxy, dyz;
