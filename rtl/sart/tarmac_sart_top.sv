@@ -281,19 +281,18 @@ module tarmac_sart_top #(
 
   // The IPM chain's clock (its comment at the chain below). The five queues that only frames
   // with IPM.enable push (warps, IPM difference, erosion, dilation) take it too: in the
-  // TARMAC_FAST_NO_IPM build ipm_push is 0 on every clock (the check below), so their counters
+  // TARMAC_FAST_NO_IPM build ipm_push is 0 on every clock (u_ipm_clk checks it), so their counters
   // keep the reset value (empty, not full: the IR SOF is never held by them) and their pops
   // change nothing; only the gate's queue, pushed at every IR SOF, stays on clk.
   logic ipm_clk;
 `ifndef TARMAC_FAST_NO_IPM
-  assign ipm_clk = clk;
+  localparam bit HOLD_IPM = 1'b0;
 `else
-  assign ipm_clk = clk && rst;
-  always_ff @(posedge clk) begin
-    if (!rst && (ipm_push || s_prev_axis_tvalid))
-      $fatal(1, "tarmac_sart_top: TARMAC_FAST_NO_IPM build, but a frame with IPM.enable or an s_prev beat came");
-  end
+  localparam bit HOLD_IPM = 1'b1;
 `endif
+  tarmac_sart_hold_clk #(.HOLD(HOLD_IPM)) u_ipm_clk (
+    .clk (clk), .rst (rst), .beat (ipm_push || s_prev_axis_tvalid), .gclk (ipm_clk)
+  );
 
   tarmac_sart_cfg_queue #(.W(1), .DEPTH(CFG_DEPTH)) u_q_gate (
     .clk (clk), .rst (rst), .push (ir_sof_hs), .din (ipm_en),
@@ -515,17 +514,16 @@ module tarmac_sart_top #(
   // status_err = status_busy = 0 (m_axis_tdata is read by no one while m_axis_tvalid is 0).
   // Held in its reset (search_clk ticks with clk while rst is high) it gives those same values
   // and Verilator no longer evaluates its capture memories, window compares and engine on
-  // every clock; the check below stops the run if a request beat ever comes.
+  // every clock; u_search_clk stops the run if a request beat ever comes.
   logic search_clk;
 `ifndef TARMAC_FAST_NO_SEARCH
-  assign search_clk = clk;
+  localparam bit HOLD_SEARCH = 1'b0;
 `else
-  assign search_clk = clk && rst;
-  always_ff @(posedge clk) begin
-    if (!rst && s_req_axis_tvalid)
-      $fatal(1, "tarmac_sart_top: TARMAC_FAST_NO_SEARCH build, but an s_req_axis beat came");
-  end
+  localparam bit HOLD_SEARCH = 1'b1;
 `endif
+  tarmac_sart_hold_clk #(.HOLD(HOLD_SEARCH)) u_search_clk (
+    .clk (clk), .rst (rst), .beat (s_req_axis_tvalid), .gclk (search_clk)
+  );
 
   tarmac_active_search #(
     .PW     (AS_PW),
@@ -663,7 +661,7 @@ module tarmac_sart_top #(
   // m_*valid, no error, no queue pop: pop_w, pop_e, pop_i, pop_m, pop_d need a valid beat),
   // and the rest of the top reads nothing else of them (gx_tready takes gw_tready only when
   // g_en). Verilator evaluated the two warps, IPM difference and both morphology windows
-  // every clock (about 30 % of a full-size frame's CPU time); the check below stops the run
+  // every clock (about 30 % of a full-size frame's CPU time); u_ipm_clk (above) stops the run
   // if a beat ever comes.
 
   // The gate takes the frame's IPM.enable from its queue at the branch's start of frame: an
