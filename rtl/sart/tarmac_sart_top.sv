@@ -284,12 +284,18 @@ module tarmac_sart_top #(
   // TARMAC_FAST_NO_IPM build ipm_push is 0 on every clock (u_ipm_clk checks it), so their counters
   // keep the reset value (empty, not full: the IR SOF is never held by them) and their pops
   // change nothing; only the gate's queue, pushed at every IR SOF, stays on clk.
-  logic ipm_clk;
-`ifndef TARMAC_FAST_NO_IPM
-  localparam bit HOLD_IPM = 1'b0;
-`else
+  // The fast path's held parts (host.py's build flags; tarmac_sart_hold_clk)
+`ifdef TARMAC_FAST_NO_IPM
   localparam bit HOLD_IPM = 1'b1;
+`else
+  localparam bit HOLD_IPM = 1'b0;
 `endif
+`ifdef TARMAC_FAST_NO_SEARCH
+  localparam bit HOLD_SEARCH = 1'b1;
+`else
+  localparam bit HOLD_SEARCH = 1'b0;
+`endif
+  logic ipm_clk;
   tarmac_sart_hold_clk #(.HOLD(HOLD_IPM)) u_ipm_clk (
     .clk (clk), .rst (rst), .beat (ipm_push || s_prev_axis_tvalid), .gclk (ipm_clk)
   );
@@ -516,11 +522,6 @@ module tarmac_sart_top #(
   // and Verilator no longer evaluates its capture memories, window compares and engine on
   // every clock; u_search_clk stops the run if a request beat ever comes.
   logic search_clk;
-`ifndef TARMAC_FAST_NO_SEARCH
-  localparam bit HOLD_SEARCH = 1'b0;
-`else
-  localparam bit HOLD_SEARCH = 1'b1;
-`endif
   tarmac_sart_hold_clk #(.HOLD(HOLD_SEARCH)) u_search_clk (
     .clk (clk), .rst (rst), .beat (s_req_axis_tvalid), .gclk (search_clk)
   );
