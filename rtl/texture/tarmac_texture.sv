@@ -509,22 +509,40 @@ module tarmac_texture #(
     assign m12  = 30'(s1d) * 30'(s2d_q);
     assign m13l = 30'(s1d) * 30'(w3_q[17:0]);
     assign m13h = 18'(s1d) * 18'(w3_q[23:18]);
-    logic [23:0] p11_q;
+    // S1^2 = 2^12 H + L is registered once per multiplier of b5b (H for hh, hl, ha1, ha2; L
+    // for hl, ll, la1, la2), as are S1 and S2 (two multipliers each): one register per DSP
+    // operand, placed by the DSP it feeds, instead of one register fanning out to four DSPs
+    // along the column (the ECP5 critical path of xga_cluster at e75e234: ql -> qhl_q,
+    // 7.28 ns). (* keep *) on each block: Yosys's opt_merge would otherwise fold the copies
+    // back into one (they have the same input).
+    logic [23:0] p11;
+    assign p11 = 24'(s1d) * 24'(s1d);
+    logic [11:0] qh_hh_q, qh_hl_q, qh_a1_q, qh_a2_q;
+    logic [11:0] ql_hl_q, ql_ll_q, ql_a1_q, ql_a2_q;
+    logic [11:0] a1h_q, a1l_q;
+    logic [17:0] a2h_q, a2l_q;
+    (* keep *) always_ff @(posedge clk) if (adv) qh_hh_q <= p11[23:12];
+    (* keep *) always_ff @(posedge clk) if (adv) qh_hl_q <= p11[23:12];
+    (* keep *) always_ff @(posedge clk) if (adv) qh_a1_q <= p11[23:12];
+    (* keep *) always_ff @(posedge clk) if (adv) qh_a2_q <= p11[23:12];
+    (* keep *) always_ff @(posedge clk) if (adv) ql_hl_q <= p11[11:0];
+    (* keep *) always_ff @(posedge clk) if (adv) ql_ll_q <= p11[11:0];
+    (* keep *) always_ff @(posedge clk) if (adv) ql_a1_q <= p11[11:0];
+    (* keep *) always_ff @(posedge clk) if (adv) ql_a2_q <= p11[11:0];
+    (* keep *) always_ff @(posedge clk) if (adv) a1h_q <= s1d;
+    (* keep *) always_ff @(posedge clk) if (adv) a1l_q <= s1d;
+    (* keep *) always_ff @(posedge clk) if (adv) a2h_q <= s2d_q;
+    (* keep *) always_ff @(posedge clk) if (adv) a2l_q <= s2d_q;
     logic [27:0] p12_q;
     logic [29:0] p13l_q;
     logic [12:0] p13h_q;
-    logic [11:0] a1_q;
-    logic [17:0] a2_q;
     logic [23:0] a3_q;
     logic [29:0] a4_q;
     always_ff @(posedge clk) begin
       if (adv) begin
-        p11_q  <= 24'(s1d) * 24'(s1d);
         p12_q  <= m12[27:0];
         p13l_q <= m13l;
         p13h_q <= m13h[12:0];
-        a1_q   <= s1d;
-        a2_q   <= s2d_q;
         a3_q   <= w3_q;
         a4_q   <= w4_q;
       end
@@ -534,9 +552,6 @@ module tarmac_texture #(
     //   S1^2 S2  = 2^12 H S2 + L S2                      (mod 2^38)
     //   S1^4     = 2^24 H^2 + 2^13 H L + L^2             (mod 2^45)
     // and S1 S3 = 2^18 S1 hi + S1 lo (mod 2^31) summed
-    logic [11:0] qh, ql;
-    assign qh = p11_q[23:12];
-    assign ql = p11_q[11:0];
     logic [23:0] qhh_q, qhl_q, qll_q, qha1_q, qla1_q;
     logic [29:0] qha2_q, qla2_q;
     logic [27:0] p12b_q;
@@ -545,13 +560,13 @@ module tarmac_texture #(
     logic [29:0] a4b_q;
     always_ff @(posedge clk) begin
       if (adv) begin
-        qhh_q   <= 24'(qh) * 24'(qh);
-        qhl_q   <= 24'(qh) * 24'(ql);
-        qll_q   <= 24'(ql) * 24'(ql);
-        qha1_q  <= 24'(qh) * 24'(a1_q);
-        qla1_q  <= 24'(ql) * 24'(a1_q);
-        qha2_q  <= 30'(qh) * 30'(a2_q);
-        qla2_q  <= 30'(ql) * 30'(a2_q);
+        qhh_q   <= 24'(qh_hh_q) * 24'(qh_hh_q);
+        qhl_q   <= 24'(qh_hl_q) * 24'(ql_hl_q);
+        qll_q   <= 24'(ql_ll_q) * 24'(ql_ll_q);
+        qha1_q  <= 24'(qh_a1_q) * 24'(a1h_q);
+        qla1_q  <= 24'(ql_a1_q) * 24'(a1l_q);
+        qha2_q  <= 30'(qh_a2_q) * 30'(a2h_q);
+        qla2_q  <= 30'(ql_a2_q) * 30'(a2l_q);
         p12b_q <= p12_q;
         p13b_q <= {p13h_q, 18'd0} + 31'(p13l_q);
         a3b_q  <= a3_q;
