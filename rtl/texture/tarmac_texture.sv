@@ -304,7 +304,7 @@ module tarmac_texture #(
   logic [11:0] ss_q [8];
   logic [9:0]  dd_q [8];
   logic [7:0]  hh_q [8];
-  logic [8:0]  cs1_q;
+  logic [7:0]  cs1a_q, cs1b_q;  // sum of s in two halves (rows 0-3, 4-7); added in b3
   logic [10:0] cl2_q, ca2_q, cb2_q;
   always_ff @(posedge clk) begin
     if (adv) begin
@@ -313,8 +313,11 @@ module tarmac_texture #(
         dd_q[r] <= SQ[12*ad_q[r] +: 10];
         hh_q[r] <= HLUT[8*ad_q[r] +: 8];
       end
-      cs1_q <= W9'(s_q[0]) + W9'(s_q[1]) + W9'(s_q[2]) + W9'(s_q[3])
-             + W9'(s_q[4]) + W9'(s_q[5]) + W9'(s_q[6]) + W9'(s_q[7]);
+      // two 4-operand sums here, their sum in b3 beside the other column sums: the
+      // 8-operand sum in one clock was an ECP5 critical path (s_q -> cs1_q, 7.04 ns, 7
+      // levels, xga_cluster seed 3 at c5d45a1; xga seed 2 at e75e234)
+      cs1a_q <= 8'(s_q[0]) + 8'(s_q[1]) + 8'(s_q[2]) + 8'(s_q[3]);
+      cs1b_q <= 8'(s_q[4]) + 8'(s_q[5]) + 8'(s_q[6]) + 8'(s_q[7]);
       cl2_q <= cl1_q;
       ca2_q <= ca1_q;
       cb2_q <= cb1_q;
@@ -338,7 +341,7 @@ module tarmac_texture #(
     end
   end
   always_ff @(posedge clk) begin
-    if (adv) col_q <= {cl2_q, ca2_q, cb2_q, cs1_q, cs2, cd2, ch};
+    if (adv) col_q <= {cl2_q, ca2_q, cb2_q, W9'(cs1a_q) + W9'(cs1b_q), cs2, cd2, ch};
   end
 
   // b4: window sums over the last 8 valid columns (a column enters only with a valid beat)
