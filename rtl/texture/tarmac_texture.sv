@@ -304,7 +304,7 @@ module tarmac_texture #(
   logic [11:0] ss_q [8];
   logic [9:0]  dd_q [8];
   logic [7:0]  hh_q [8];
-  logic [8:0]  cs1_q;
+  logic [7:0]  cs1a_q, cs1b_q;  // sum of s in two halves (rows 0-3, 4-7); added in b3
   logic [10:0] cl2_q, ca2_q, cb2_q;
   always_ff @(posedge clk) begin
     if (adv) begin
@@ -313,8 +313,11 @@ module tarmac_texture #(
         dd_q[r] <= SQ[12*ad_q[r] +: 10];
         hh_q[r] <= HLUT[8*ad_q[r] +: 8];
       end
-      cs1_q <= W9'(s_q[0]) + W9'(s_q[1]) + W9'(s_q[2]) + W9'(s_q[3])
-             + W9'(s_q[4]) + W9'(s_q[5]) + W9'(s_q[6]) + W9'(s_q[7]);
+      // two 4-operand sums here, their sum in b3 beside the other column sums: the
+      // 8-operand sum in one clock was an ECP5 critical path (s_q -> cs1_q, 7.04 ns, 7
+      // levels, xga_cluster seed 3 at c5d45a1; xga seed 2 at e75e234)
+      cs1a_q <= 8'(s_q[0]) + 8'(s_q[1]) + 8'(s_q[2]) + 8'(s_q[3]);
+      cs1b_q <= 8'(s_q[4]) + 8'(s_q[5]) + 8'(s_q[6]) + 8'(s_q[7]);
       cl2_q <= cl1_q;
       ca2_q <= ca1_q;
       cb2_q <= cb1_q;
@@ -338,7 +341,7 @@ module tarmac_texture #(
     end
   end
   always_ff @(posedge clk) begin
-    if (adv) col_q <= {cl2_q, ca2_q, cb2_q, cs1_q, cs2, cd2, ch};
+    if (adv) col_q <= {cl2_q, ca2_q, cb2_q, W9'(cs1a_q) + W9'(cs1b_q), cs2, cd2, ch};
   end
 
   // b4: window sums over the last 8 valid columns (a column enters only with a valid beat)
@@ -509,22 +512,40 @@ module tarmac_texture #(
     assign m12  = 30'(s1d) * 30'(s2d_q);
     assign m13l = 30'(s1d) * 30'(w3_q[17:0]);
     assign m13h = 18'(s1d) * 18'(w3_q[23:18]);
-    logic [23:0] p11_q;
+    // S1^2 = 2^12 H + L is registered once per multiplier of b5b (H for hh, hl, ha1, ha2; L
+    // for hl, ll, la1, la2), as are S1 and S2 (two multipliers each): one register per DSP
+    // operand, placed by the DSP it feeds, instead of one register fanning out to four DSPs
+    // along the column (the ECP5 critical path of xga_cluster at e75e234: ql -> qhl_q,
+    // 7.28 ns). (* keep *) on each block: Yosys's opt_merge would otherwise fold the copies
+    // back into one (they have the same input).
+    logic [23:0] p11;
+    assign p11 = 24'(s1d) * 24'(s1d);
+    logic [11:0] qh_hh_q, qh_hl_q, qh_a1_q, qh_a2_q;
+    logic [11:0] ql_hl_q, ql_ll_q, ql_a1_q, ql_a2_q;
+    logic [11:0] a1h_q, a1l_q;
+    logic [17:0] a2h_q, a2l_q;
+    (* keep *) always_ff @(posedge clk) if (adv) qh_hh_q <= p11[23:12];
+    (* keep *) always_ff @(posedge clk) if (adv) qh_hl_q <= p11[23:12];
+    (* keep *) always_ff @(posedge clk) if (adv) qh_a1_q <= p11[23:12];
+    (* keep *) always_ff @(posedge clk) if (adv) qh_a2_q <= p11[23:12];
+    (* keep *) always_ff @(posedge clk) if (adv) ql_hl_q <= p11[11:0];
+    (* keep *) always_ff @(posedge clk) if (adv) ql_ll_q <= p11[11:0];
+    (* keep *) always_ff @(posedge clk) if (adv) ql_a1_q <= p11[11:0];
+    (* keep *) always_ff @(posedge clk) if (adv) ql_a2_q <= p11[11:0];
+    (* keep *) always_ff @(posedge clk) if (adv) a1h_q <= s1d;
+    (* keep *) always_ff @(posedge clk) if (adv) a1l_q <= s1d;
+    (* keep *) always_ff @(posedge clk) if (adv) a2h_q <= s2d_q;
+    (* keep *) always_ff @(posedge clk) if (adv) a2l_q <= s2d_q;
     logic [27:0] p12_q;
     logic [29:0] p13l_q;
     logic [12:0] p13h_q;
-    logic [11:0] a1_q;
-    logic [17:0] a2_q;
     logic [23:0] a3_q;
     logic [29:0] a4_q;
     always_ff @(posedge clk) begin
       if (adv) begin
-        p11_q  <= 24'(s1d) * 24'(s1d);
         p12_q  <= m12[27:0];
         p13l_q <= m13l;
         p13h_q <= m13h[12:0];
-        a1_q   <= s1d;
-        a2_q   <= s2d_q;
         a3_q   <= w3_q;
         a4_q   <= w4_q;
       end
@@ -534,9 +555,6 @@ module tarmac_texture #(
     //   S1^2 S2  = 2^12 H S2 + L S2                      (mod 2^38)
     //   S1^4     = 2^24 H^2 + 2^13 H L + L^2             (mod 2^45)
     // and S1 S3 = 2^18 S1 hi + S1 lo (mod 2^31) summed
-    logic [11:0] qh, ql;
-    assign qh = p11_q[23:12];
-    assign ql = p11_q[11:0];
     logic [23:0] qhh_q, qhl_q, qll_q, qha1_q, qla1_q;
     logic [29:0] qha2_q, qla2_q;
     logic [27:0] p12b_q;
@@ -545,13 +563,13 @@ module tarmac_texture #(
     logic [29:0] a4b_q;
     always_ff @(posedge clk) begin
       if (adv) begin
-        qhh_q   <= 24'(qh) * 24'(qh);
-        qhl_q   <= 24'(qh) * 24'(ql);
-        qll_q   <= 24'(ql) * 24'(ql);
-        qha1_q  <= 24'(qh) * 24'(a1_q);
-        qla1_q  <= 24'(ql) * 24'(a1_q);
-        qha2_q  <= 30'(qh) * 30'(a2_q);
-        qla2_q  <= 30'(ql) * 30'(a2_q);
+        qhh_q   <= 24'(qh_hh_q) * 24'(qh_hh_q);
+        qhl_q   <= 24'(qh_hl_q) * 24'(ql_hl_q);
+        qll_q   <= 24'(ql_ll_q) * 24'(ql_ll_q);
+        qha1_q  <= 24'(qh_a1_q) * 24'(a1h_q);
+        qla1_q  <= 24'(ql_a1_q) * 24'(a1l_q);
+        qha2_q  <= 30'(qh_a2_q) * 30'(a2h_q);
+        qla2_q  <= 30'(ql_a2_q) * 30'(a2l_q);
         p12b_q <= p12_q;
         p13b_q <= {p13h_q, 18'd0} + 31'(p13l_q);
         a3b_q  <= a3_q;
