@@ -129,11 +129,10 @@ def test_nextpnr_argv_appends_configuration_options():
 
 
 def test_core_nextpnr_options(tmp_path):
-    # The integrated top's VGA configuration routes with router2; the other
-    # configurations (and cores) keep nextpnr's defaults.
-    sart = synth.get_core("sart")
-    assert sart.syn_configs["vga"].nextpnr == ("--router", "router2")
-    assert all(c.nextpnr == () for c in synth.get_core("remap").syn_configs.values())
+    # The committed configurations keep nextpnr's defaults (the top's VGA build routes with
+    # router1 since its remaps have 32 lines); a configuration's own options parse as below.
+    for name in ("sart", "remap"):
+        assert all(c.nextpnr == () for c in synth.get_core(name).syn_configs.values())
     fixture = (FIXTURES / "tarmac_fixture_pipe2.core").read_text()
     (tmp_path / "tarmac_fixture_pipe2.sv").write_text("")
     line = "  syn_w7: {default_tool: yosys, filesets: [rtl], toplevel: tarmac_fixture_pipe2, " \
@@ -164,7 +163,19 @@ def test_cli_passes_configuration_nextpnr_options(monkeypatch, capsys):
         seen.append(job)
         raise TarmacError("stop here")
 
+    import dataclasses
+    real_get_core = synth.get_core
+
+    def get_core(name, root=None):   # sart's vga configuration as if its .core asked for router2
+        core = real_get_core(name, root)
+        if core.name != "sart":
+            return core
+        cfgs = dict(core.syn_configs)
+        cfgs["vga"] = dataclasses.replace(cfgs["vga"], nextpnr=("--router", "router2"))
+        return dataclasses.replace(core, syn_configs=cfgs)
+
     monkeypatch.setattr(synth, "run_synth", fake_run)
+    monkeypatch.setattr(synth, "get_core", get_core)
     assert cli.main(["synth", "sart", "--config", "vga", "--target", "ecp5"]) == 2
     assert cli.main(["synth", "remap", "--config", "vga", "--target", "ecp5"]) == 2
     assert [j.nextpnr_args for j in seen] == [["--router", "router2"], []]
