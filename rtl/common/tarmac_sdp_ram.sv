@@ -18,13 +18,18 @@
 // inverse of the word being written, so a caller that does use such a read fails its
 // bit-exact tests instead of passing on the simulator's luck.
 //
-// The array has no reset and no initial value (block RAM cannot be reset); rd_data is not reset
-// either, so callers track validity separately.
+// The array has no reset and no initial value (block RAM cannot be reset) unless HAS_INIT = 1:
+// then it starts as INIT, word i in INIT[DATA_W*i +: DATA_W] (tables: tarmac_sdp_ram_oreg).
+// rd_data is not reset either, so callers track validity separately.
 module tarmac_sdp_ram #(
   parameter int DATA_W = 8,               // word width in bits
   parameter int DEPTH  = 1024,            // number of words (need not be a power of two)
   parameter int ADDR_W = $clog2(DEPTH),   // address width; derived, override only to widen
-  parameter bit RW_CHECK = 1'b1          // 1: a read colliding with a write returns the old word; 0: undefined (caller never uses it)
+  parameter bit RW_CHECK = 1'b1,         // 1: a read colliding with a write returns the old word; 0: undefined (caller never uses it)
+  parameter bit HAS_INIT = 1'b0,          // 1: the array starts as INIT
+  /* verilator lint_off WIDTHCONCAT */    // (a '0 wider than Verilator's replication limit)
+  parameter logic [DATA_W*DEPTH-1:0] INIT = '0
+  /* verilator lint_on WIDTHCONCAT */
 ) (
   input  logic              clk,
   input  logic              wr_en,
@@ -59,8 +64,14 @@ module tarmac_sdp_ram #(
   // parameterised); they share the block name, so the ports below reach either one.
   if (!RW_CHECK) begin : gen_mem
     (* no_rw_check *) logic [DATA_W-1:0] mem_q [DEPTH];
+    if (HAS_INIT) begin : gen_init
+      initial for (int i = 0; i < DEPTH; i++) mem_q[i] = INIT[DATA_W*i +: DATA_W];
+    end
   end else begin : gen_mem
     logic [DATA_W-1:0] mem_q [DEPTH];
+    if (HAS_INIT) begin : gen_init
+      initial for (int i = 0; i < DEPTH; i++) mem_q[i] = INIT[DATA_W*i +: DATA_W];
+    end
   end
 
   always_ff @(posedge clk) begin

@@ -237,48 +237,19 @@ module tarmac_sdp_ram_oreg #(
       );
 `endif
     end
-  end else if (HAS_INIT) begin : gen_infer   // (one name for both: the formal bind reads gen_infer.lat)
-    // As gen_infer below, with the array's initial value: the collision rule waived and
-    // poisoned in simulation (as tarmac_sdp_ram with RW_CHECK = 0)
-    logic [IdxW-1:0]   wr_idx, rd_idx;
-    logic [DATA_W-1:0] lat;
-    (* no_rw_check *) logic [DATA_W-1:0] mem_q [DEPTH];
-
-    assign wr_idx = wr_addr[IdxW-1:0];
-    assign rd_idx = rd_addr[IdxW-1:0];
-    initial begin
-      for (int i = 0; i < DEPTH; i++) mem_q[i] = INIT[DATA_W*i +: DATA_W];
-    end
-    always_ff @(posedge clk) begin
-      if (wr_en) begin
-        mem_q[wr_idx] <= wr_data;
-      end
-    end
-    always_ff @(posedge clk) begin
-      if (rd_en) begin
-        lat <= mem_q[rd_idx];
-`ifndef SYNTHESIS
-        if (wr_en && wr_idx == rd_idx) begin
-          lat <= ~wr_data;  // undefined in hardware: poison it (see the header)
-        end
-`endif
-      end
-    end
-    always_ff @(posedge clk) begin
-      if (out_en) begin
-        rd_data <= lat;
-      end
-    end
   end else begin : gen_infer
     // The read latch is tarmac_sdp_ram's registered read (collision rule waived, and
-    // poisoned in simulation there); the output register is an ordinary flip-flop.
+    // poisoned in simulation there; its initial value INIT with HAS_INIT); the output
+    // register is an ordinary flip-flop.
     logic [DATA_W-1:0] lat;
 
     tarmac_sdp_ram #(
       .DATA_W   (DATA_W),
       .DEPTH    (DEPTH),
       .ADDR_W   (ADDR_W),
-      .RW_CHECK (1'b0)
+      .RW_CHECK (1'b0),
+      .HAS_INIT (HAS_INIT),
+      .INIT     (INIT)
     ) u_array (
       .clk     (clk),
       .wr_en   (wr_en),
