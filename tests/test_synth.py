@@ -421,3 +421,26 @@ def test_tool_timeout_is_a_clean_error(tmp_path):
     job = _fixture_job("tarmac_fixture_pipe2", "xc6v", tmp_path, timeout_s=0.05)
     with pytest.raises(TarmacError, match=r"yosys did not finish within 0.05 s; log: .*yosys\.out"):
         synth.run_synth(job)
+
+
+def test_rtl_snapshot_survives_a_concurrent_extraction(tmp_path, monkeypatch):
+    # Two `tarmac synth --rtl-rev R` runs started together (ECP5 and xc6v of one revision)
+    # extract the same snapshot: the second to finish must take the first one's copy, not
+    # fail on the rename (it did: "Directory not empty") nor delete the other's files.
+    from tarmac.syn import provenance
+    monkeypatch.setattr(provenance, "BUILD_DIR", tmp_path)
+    real_open = provenance.tarfile.open
+    nested = {}
+
+    def open_while_another_run_finishes(*args, **kw):
+        if not nested:  # the other run starts after this one and ends before it
+            nested["result"] = None
+            nested["result"] = provenance.snapshot_rtl("HEAD")
+        return real_open(*args, **kw)
+
+    monkeypatch.setattr(provenance.tarfile, "open", open_while_another_run_finishes)
+    rtl, commit = provenance.snapshot_rtl("HEAD")
+    assert nested["result"] == (rtl, commit)
+    assert (rtl / "common" / "tarmac_skid_buffer.sv").is_file()
+    # no temporary folder is left beside the snapshot
+    assert [p.name for p in rtl.parent.parent.iterdir()] == [commit[:12]]

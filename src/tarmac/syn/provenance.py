@@ -10,6 +10,7 @@ import io
 import shutil
 import subprocess
 import tarfile
+import tempfile
 from pathlib import Path
 
 from tarmac.errors import TarmacError
@@ -78,17 +79,26 @@ def snapshot_rtl(rev: str) -> tuple[Path, str]:
     commit = p.stdout.strip()
     dest = BUILD_DIR / "synth" / "rtl_snapshots" / commit[:12]
     if not (dest / "rtl").is_dir():
-        tmp = dest.with_name(dest.name + ".tmp")
-        shutil.rmtree(tmp, ignore_errors=True)
-        tmp.mkdir(parents=True)
-        arch = git("archive", "--format=tar", commit, "rtl")
-        if arch.returncode != 0:
-            raise TarmacError(f"git archive {commit[:12]} rtl failed: "
-                              f"{arch.stderr.decode(errors='replace').strip()}")
-        with tarfile.open(fileobj=io.BytesIO(arch.stdout)) as tar:
+        # A private temporary folder per call: two synth runs of one revision (two targets
+        # side by side) may extract at the same time; the first to rename wins, the other
+        # finds the same files there and drops its copy.
+        dest.parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=dest.name + ".", dir=dest.parent))
+        try:
+            arch = git("archive", "--format=tar", commit, "rtl")
+            if arch.returncode != 0:
+                raise TarmacError(f"git archive {commit[:12]} rtl failed: "
+                                  f"{arch.stderr.decode(errors='replace').strip()}")
+            with tarfile.open(fileobj=io.BytesIO(arch.stdout)) as tar:
+                try:
+                    tar.extractall(tmp, filter="data")
+                except TypeError:  # Python < 3.10.12 has no extraction filters; git's own tar
+                    tar.extractall(tmp)
             try:
-                tar.extractall(tmp, filter="data")
-            except TypeError:  # Python < 3.10.12 has no extraction filters; git's own tar
-                tar.extractall(tmp)
-        tmp.rename(dest)
+                tmp.rename(dest)
+            except OSError:
+                if not (dest / "rtl").is_dir():
+                    raise TarmacError(f"cannot create the RTL snapshot {dest}") from None
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
     return dest / "rtl", commit
