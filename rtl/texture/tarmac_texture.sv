@@ -505,45 +505,30 @@ module tarmac_texture #(
     logic [11:0] s1d;
     assign s1d = s15_q;
     // b5: S1^2, S1 S2 (mod 2^28), S1 S3 as two partial products (S3 = 2^18 hi + lo)
-    // The products are split so each is one MULT18X18D (at most 18 x 18 bits) straight into
-    // a register; the partial sums move into the adders of the next stage.
-    logic [29:0] m12, m13l;
+    // Each product is one MULT18X18D (at most 18 x 18 bits). S1^2 and S1 S2 use the DSP's
+    // own operand registers, loaded from s1_q and s2_q (the D of s15_q and s2d_q: each DSP
+    // holds its own copy of S1, S2 of this stage); S1 S2 also its product register (= the
+    // p12 register). At 782169e the products between fabric registers were the ECP5 critical
+    // paths of xga_cluster (s15_q -> S1^2 -> the S1^2 registers 6.93 ns, 3.07 ns of it inside
+    // the MULT18X18D: Yosys never moves a fabric register into the DSP).
+    logic [29:0] m13l;
     logic [17:0] m13h;
-    assign m12  = 30'(s1d) * 30'(s2d_q);
     assign m13l = 30'(s1d) * 30'(w3_q[17:0]);
     assign m13h = 18'(s1d) * 18'(w3_q[23:18]);
-    // S1^2 = 2^12 H + L is registered once per multiplier of b5b (H for hh, hl, ha1, ha2; L
-    // for hl, ll, la1, la2), as are S1 and S2 (two multipliers each): one register per DSP
-    // operand, placed by the DSP it feeds, instead of one register fanning out to four DSPs
-    // along the column (the ECP5 critical path of xga_cluster at e75e234: ql -> qhl_q,
-    // 7.28 ns). (* keep *) on each block: Yosys's opt_merge would otherwise fold the copies
-    // back into one (they have the same input).
     logic [23:0] p11;
-    assign p11 = 24'(s1d) * 24'(s1d);
-    logic [11:0] qh_hh_q, qh_hl_q, qh_a1_q, qh_a2_q;
-    logic [11:0] ql_hl_q, ql_ll_q, ql_a1_q, ql_a2_q;
-    logic [11:0] a1h_q, a1l_q;
-    logic [17:0] a2h_q, a2l_q;
-    (* keep *) always_ff @(posedge clk) if (adv) qh_hh_q <= p11[23:12];
-    (* keep *) always_ff @(posedge clk) if (adv) qh_hl_q <= p11[23:12];
-    (* keep *) always_ff @(posedge clk) if (adv) qh_a1_q <= p11[23:12];
-    (* keep *) always_ff @(posedge clk) if (adv) qh_a2_q <= p11[23:12];
-    (* keep *) always_ff @(posedge clk) if (adv) ql_hl_q <= p11[11:0];
-    (* keep *) always_ff @(posedge clk) if (adv) ql_ll_q <= p11[11:0];
-    (* keep *) always_ff @(posedge clk) if (adv) ql_a1_q <= p11[11:0];
-    (* keep *) always_ff @(posedge clk) if (adv) ql_a2_q <= p11[11:0];
-    (* keep *) always_ff @(posedge clk) if (adv) a1h_q <= s1d;
-    (* keep *) always_ff @(posedge clk) if (adv) a1l_q <= s1d;
-    (* keep *) always_ff @(posedge clk) if (adv) a2h_q <= s2d_q;
-    (* keep *) always_ff @(posedge clk) if (adv) a2l_q <= s2d_q;
+    tarmac_mult_reg #(.A_W(12), .B_W(12), .P_W(24), .OREG(1'b0)) u_p11 (
+      .clk (clk), .en (adv), .a (s1_q), .b (s1_q), .p (p11)
+    );
     logic [27:0] p12_q;
+    tarmac_mult_reg #(.A_W(12), .B_W(18), .P_W(28), .OREG(1'b1)) u_p12 (
+      .clk (clk), .en (adv), .a (s1_q), .b (s2_q), .p (p12_q)
+    );
     logic [29:0] p13l_q;
     logic [12:0] p13h_q;
     logic [23:0] a3_q;
     logic [29:0] a4_q;
     always_ff @(posedge clk) begin
       if (adv) begin
-        p12_q  <= m12[27:0];
         p13l_q <= m13l;
         p13h_q <= m13h[12:0];
         a3_q   <= w3_q;
@@ -554,22 +539,43 @@ module tarmac_texture #(
     //   S1^3     = 2^12 H S1 + L S1                      (mod 2^33)
     //   S1^2 S2  = 2^12 H S2 + L S2                      (mod 2^38)
     //   S1^4     = 2^24 H^2 + 2^13 H L + L^2             (mod 2^45)
-    // and S1 S3 = 2^18 S1 hi + S1 lo (mod 2^31) summed
+    // and S1 S3 = 2^18 S1 hi + S1 lo (mod 2^31) summed. Each partial product is a MULT18X18D
+    // with its operand and product registers (the b5 -> b5b and b5b -> b6 registers): its
+    // operand registers are the per-DSP copies of H, L, S1, S2 (at e75e234 one register
+    // fanning out to four DSPs was the critical path), and no multiplier delay is left
+    // between fabric registers.
+    logic [11:0] p11h, p11l;
+    assign p11h = p11[23:12];
+    assign p11l = p11[11:0];
     logic [23:0] qhh_q, qhl_q, qll_q, qha1_q, qla1_q;
     logic [29:0] qha2_q, qla2_q;
+    tarmac_mult_reg #(.A_W(12), .B_W(12), .P_W(24)) u_qhh (
+      .clk (clk), .en (adv), .a (p11h), .b (p11h), .p (qhh_q)
+    );
+    tarmac_mult_reg #(.A_W(12), .B_W(12), .P_W(24)) u_qhl (
+      .clk (clk), .en (adv), .a (p11h), .b (p11l), .p (qhl_q)
+    );
+    tarmac_mult_reg #(.A_W(12), .B_W(12), .P_W(24)) u_qll (
+      .clk (clk), .en (adv), .a (p11l), .b (p11l), .p (qll_q)
+    );
+    tarmac_mult_reg #(.A_W(12), .B_W(12), .P_W(24)) u_qha1 (
+      .clk (clk), .en (adv), .a (p11h), .b (s1d), .p (qha1_q)
+    );
+    tarmac_mult_reg #(.A_W(12), .B_W(12), .P_W(24)) u_qla1 (
+      .clk (clk), .en (adv), .a (p11l), .b (s1d), .p (qla1_q)
+    );
+    tarmac_mult_reg #(.A_W(12), .B_W(18), .P_W(30)) u_qha2 (
+      .clk (clk), .en (adv), .a (p11h), .b (s2d_q), .p (qha2_q)
+    );
+    tarmac_mult_reg #(.A_W(12), .B_W(18), .P_W(30)) u_qla2 (
+      .clk (clk), .en (adv), .a (p11l), .b (s2d_q), .p (qla2_q)
+    );
     logic [27:0] p12b_q;
     logic [30:0] p13b_q;
     logic [23:0] a3b_q;
     logic [29:0] a4b_q;
     always_ff @(posedge clk) begin
       if (adv) begin
-        qhh_q   <= 24'(qh_hh_q) * 24'(qh_hh_q);
-        qhl_q   <= 24'(qh_hl_q) * 24'(ql_hl_q);
-        qll_q   <= 24'(ql_ll_q) * 24'(ql_ll_q);
-        qha1_q  <= 24'(qh_a1_q) * 24'(a1h_q);
-        qla1_q  <= 24'(ql_a1_q) * 24'(a1l_q);
-        qha2_q  <= 30'(qh_a2_q) * 30'(a2h_q);
-        qla2_q  <= 30'(ql_a2_q) * 30'(a2l_q);
         p12b_q <= p12_q;
         p13b_q <= {p13h_q, 18'd0} + 31'(p13l_q);
         a3b_q  <= a3_q;
@@ -609,7 +615,7 @@ module tarmac_texture #(
       end
     end
     logic unused_c;
-    assign unused_c = ^{m12[29:28], m13h[17:13], qha1_q[23:21], qhh_q[23:21], qha2_q[29:25],
+    assign unused_c = ^{m13h[17:13], qha1_q[23:21], qhh_q[23:21], qha2_q[29:25],
                         a3b_q[23:22], a4b_q[29:27], p12b_q[27], sh[6:0], pr[17:0]};
   end else begin : gen_no_cluster
     assign featc_q[0] = '0;
