@@ -82,17 +82,11 @@ module tarmac_mult_reg #(
     .C7 (1'b0), .C8 (1'b0), .C9 (1'b0), .C10 (1'b0), .C11 (1'b0), .C12 (1'b0), .C13 (1'b0),
     .C14 (1'b0), .C15 (1'b0), .C16 (1'b0), .C17 (1'b0),
     .SIGNEDA (1'b0), .SIGNEDB (1'b0), .SOURCEA (1'b0), .SOURCEB (1'b0),
-    .CLK0 (clk), .CLK1 (1'b0), .CLK2 (1'b0), .CLK3 (1'b0),
-    .CE0 (en), .CE1 (1'b0), .CE2 (1'b0), .CE3 (1'b0),
-    .RST0 (1'b0), .RST1 (1'b0), .RST2 (1'b0), .RST3 (1'b0),
-    .SRIA0 (1'b0), .SRIA1 (1'b0), .SRIA2 (1'b0), .SRIA3 (1'b0), .SRIA4 (1'b0), .SRIA5 (1'b0),
-    .SRIA6 (1'b0), .SRIA7 (1'b0), .SRIA8 (1'b0), .SRIA9 (1'b0), .SRIA10 (1'b0),
-    .SRIA11 (1'b0), .SRIA12 (1'b0), .SRIA13 (1'b0), .SRIA14 (1'b0), .SRIA15 (1'b0),
-    .SRIA16 (1'b0), .SRIA17 (1'b0),
-    .SRIB0 (1'b0), .SRIB1 (1'b0), .SRIB2 (1'b0), .SRIB3 (1'b0), .SRIB4 (1'b0), .SRIB5 (1'b0),
-    .SRIB6 (1'b0), .SRIB7 (1'b0), .SRIB8 (1'b0), .SRIB9 (1'b0), .SRIB10 (1'b0),
-    .SRIB11 (1'b0), .SRIB12 (1'b0), .SRIB13 (1'b0), .SRIB14 (1'b0), .SRIB15 (1'b0),
-    .SRIB16 (1'b0), .SRIB17 (1'b0),
+    // Clock, enable and reset 1 ... 3 and the shift inputs SRIA / SRIB left unconnected, as
+    // Yosys's own mapping leaves them: with all of them tied to 0 (a6e422e) nextpnr's router
+    // found no route for the constant net to one of these pins (not isolated which; the shift
+    // inputs come by the DSP chain's own wires), and the design failed to route.
+    .CLK0 (clk), .CE0 (en), .RST0 (1'b0),
     .P0 (p36[0]), .P1 (p36[1]), .P2 (p36[2]), .P3 (p36[3]), .P4 (p36[4]), .P5 (p36[5]),
     .P6 (p36[6]), .P7 (p36[7]), .P8 (p36[8]), .P9 (p36[9]), .P10 (p36[10]), .P11 (p36[11]),
     .P12 (p36[12]), .P13 (p36[13]), .P14 (p36[14]), .P15 (p36[15]), .P16 (p36[16]),
