@@ -16,7 +16,6 @@ The portable branch is the one the RTL simulations run (tests/rtl/test_texture.p
 
 from __future__ import annotations
 
-import json
 
 import pytest
 
@@ -29,25 +28,14 @@ FREE_PARAMS = {"GSR"}
 
 
 def netlist(params: dict, primitives: bool, out) -> dict:
-    job = synth.SynthJob(top="tarmac_mult_reg", target="ecp5", params=params, sources=SOURCES,
-                         build_dir=out, primitives=primitives, pnr=False)
-    synth.run_synth(job)
-    data = json.loads((out / "netlist.json").read_text())
-    return data["modules"]["tarmac_mult_reg"]
-
-
-def bit_names(mod: dict) -> dict:
-    names = {}
-    for port, p in mod["ports"].items():
-        for i, b in enumerate(p["bits"]):
-            names[b] = f"{port}[{i}]"
-    return names
+    return synth.synth_netlist(synth.SynthJob(top="tarmac_mult_reg", target="ecp5", params=params,
+                                              sources=SOURCES, build_dir=out, primitives=primitives))
 
 
 def mult_view(mod: dict) -> dict:
     """The one MULT18X18D: {pin[i]: (source, via flip-flop enable or None)}, product pins
     {P[i]: (p bit, enable or None)}, other pins, parameters."""
-    names = bit_names(mod)
+    names = synth.port_bit_names(mod)
     ff_by_q, ff_by_d = {}, {}
     for c in mod["cells"].values():
         if c["type"] == "TRELLIS_FF":

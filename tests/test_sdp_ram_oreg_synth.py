@@ -11,7 +11,6 @@ the RTL simulations run (tests/rtl/test_common_sdp_ram_oreg.py).
 
 from __future__ import annotations
 
-import json
 
 import pytest
 
@@ -34,19 +33,9 @@ FREE_PARAMS = {"RESETMODE", "ASYNC_RESET_RELEASE", "CLKAMUX", "CLKBMUX", "SRVAL_
 
 
 def netlist(target: str, params: dict, primitives: bool, out) -> dict:
-    job = synth.SynthJob(top="tarmac_sdp_ram_oreg", target=target, params=params,
-                         sources=SOURCES, build_dir=out, primitives=primitives, pnr=False)
-    synth.run_synth(job)
-    data = json.loads((out / "netlist.json").read_text())
-    return data["modules"]["tarmac_sdp_ram_oreg"]
-
-
-def bit_names(mod: dict) -> dict:
-    names = {}
-    for port, p in mod["ports"].items():
-        for i, b in enumerate(p["bits"]):
-            names[b] = f"{port}[{i}]"
-    return names
+    return synth.synth_netlist(synth.SynthJob(top="tarmac_sdp_ram_oreg", target=target,
+                                              params=params, sources=SOURCES, build_dir=out,
+                                              primitives=primitives))
 
 
 def param_value(v):
@@ -58,7 +47,7 @@ def param_value(v):
 
 def ram_view(mod: dict, target: str) -> list[dict]:
     """Each block RAM as {pin: source names}, its outputs as {pin[i]: rd_data bit}, params."""
-    names = bit_names(mod)
+    names = synth.port_bit_names(mod)
     ffs = {}
     for c in mod["cells"].values():
         if c["type"] in FF_PINS:

@@ -13,7 +13,6 @@ portable branch, which ties that layout to Yosys's (and so to nextpnr's reading 
 
 from __future__ import annotations
 
-import json
 import random
 
 import pytest
@@ -47,14 +46,9 @@ def _netlist(params: dict, primitives: bool, out) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     wrapper = out / "rom_under_test.sv"
     wrapper.write_text(WRAPPER)
-    job = synth.SynthJob(top="rom_under_test", target="ecp5", params=params,
-                         sources=[*SOURCES, wrapper], build_dir=out, primitives=primitives, pnr=False)
-    synth.run_synth(job)
-    mods = json.loads((out / "netlist.json").read_text())["modules"]
-    # the top keeps its parameterised name ($paramod$...\rom_under_test); flattened
-    (top,) = [m for name, m in mods.items() if name.split("\\")[-1] == "rom_under_test"]
-    return top
-
+    return synth.synth_netlist(synth.SynthJob(top="rom_under_test", target="ecp5", params=params,
+                                              sources=[*SOURCES, wrapper], build_dir=out,
+                                              primitives=primitives))
 
 def _table(data_w: int, depth: int, seed: int) -> tuple[list[int], dict]:
     rng = random.Random(seed)

@@ -50,7 +50,9 @@ from tarmac.syn.flow import (
     SynthJob,
     nextpnr_argv,
     parse_param,
+    port_bit_names,
     run_synth,
+    synth_netlist,
     target_define,
     yosys_script,
 )
@@ -70,7 +72,7 @@ __all__ = [
     "TARGETS", "Core", "SynConfig", "SynthJob", "core_sources", "ecp5_resources", "find_cores",
     "find_tool", "format_table", "get_core", "list_cores", "markdown_summary",
     "nextpnr_argv", "parse_core", "parse_nextpnr_log", "parse_nextpnr_report", "parse_param",
-    "parse_yosys_stat", "run_synth", "run_tool", "snapshot_provenance", "snapshot_rtl",
-    "source_provenance", "summary_rows", "syn_jobs", "target_define", "tool_version",
+    "parse_yosys_stat", "port_bit_names", "run_synth", "run_tool", "snapshot_provenance", "snapshot_rtl",
+    "source_provenance", "summary_rows", "syn_jobs", "synth_netlist", "target_define", "tool_version",
     "xc6v_resources", "yosys_script",
 ]

@@ -10,7 +10,7 @@ import json
 import os
 import re
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from tarmac.errors import TarmacError
@@ -254,3 +254,23 @@ def run_synth(job: SynthJob) -> dict:
             for sd, fm, _ in runs
         ]
     return report
+
+
+def synth_netlist(job: SynthJob) -> dict:
+    """Run Yosys alone (``job.pnr`` is ignored) and return the top module of its JSON netlist.
+
+    For tests that read the mapped cells: the top is found by its own name, also when Yosys
+    gave it a parameterised one (``$paramod$...\\top``).
+    """
+    out = Path(job.build_dir) if job.build_dir else BUILD_DIR / "synth" / _slug(job)
+    run_synth(replace(job, pnr=False, build_dir=out))
+    mods = json.loads((out / "netlist.json").read_text())["modules"]
+    tops = [m for name, m in mods.items() if name.split("\\")[-1] == job.top]
+    if len(tops) != 1:
+        raise TarmacError(f"netlist of {job.top}: {len(tops)} modules of that name")
+    return tops[0]
+
+
+def port_bit_names(mod: dict) -> dict:
+    """Yosys netlist bit number -> ``port[i]`` for the module's ports."""
+    return {b: f"{port}[{i}]" for port, p in mod["ports"].items() for i, b in enumerate(p["bits"])}
