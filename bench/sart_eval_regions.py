@@ -98,11 +98,7 @@ def main() -> int:
     obj = d / "obj"
     harness = d / "sart_main.cpp"
     harness.write_text(patch_harness(a.harness.read_text()))
-    cmd = ["verilator", *host._flags(False), "--top-module", host.toplevel, "--Mdir", str(obj),
-           "-o", str(d / "sart_fast")]
-    cmd += [f"-G{k}={v}" for k, v in host.parameters.items()]
-    cmd += [str(H.TAPS)] + [str(s) for s in host.sources] + [str(harness)]
-    subprocess.run(cmd, check=True, capture_output=True)
+    host.verilate(obj, d / "sart_fast", harness, search=False)
     n = patch_generated(obj, host.toplevel)
     if n != len(COUNTED):
         print(f"warning: {n} of {len(COUNTED)} generated functions found (some may not exist in this build)")

@@ -16,7 +16,6 @@ The portable branch is the one the RTL simulations run (tests/rtl/test_texture.p
 
 from __future__ import annotations
 
-
 import pytest
 
 from tarmac import syn as synth
@@ -94,7 +93,7 @@ def test_primitive_matches_yosys_mapping(a_w, b_w, p_w, oreg, tmp_path):
 
     # Operands: the same port bit on each pin (Yosys may put either operand on A), through
     # an en flip-flop in the portable netlist, straight in the primitive's.
-    a_ops = {k: v for k, v in inferred["operands"].items()}
+    a_ops = inferred["operands"]
     assert all(ce == "en[0]" for name, ce in a_ops.values() if name[:2] in ("a[", "b["))
     assert all(ce is None for _, ce in prim["operands"].values())
     plain = {k: name for k, (name, _) in a_ops.items()}

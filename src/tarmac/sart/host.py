@@ -136,6 +136,17 @@ class SartHost:
         t, _ = encode_maps(mx, my, n_lines=int(self.parameters["N_LINES"]))
         self.run([ir], [vis], t, t, _exe=exe)
 
+    def verilate(self, obj: Path, exe: Path, harness: Path, search: bool = True) -> None:
+        """Verilator's C++ of this build and ``harness`` into ``obj`` (``make`` follows), the
+        executable to be ``exe``; also for instrumented copies (bench/sart_eval_regions.py)."""
+        cmd = ["verilator", *self._flags(search), "--top-module", self.toplevel, "--Mdir", str(obj),
+               "-o", str(exe)]
+        cmd += [f"-G{k}={v}" for k, v in self.parameters.items()]
+        cmd += [str(TAPS)] + [str(s) for s in self.sources] + [str(harness)]
+        proc = subprocess.run(cmd, capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise TarmacError(f"fast-path build failed:\n{(proc.stdout + proc.stderr)[-3000:]}")
+
     def build(self, search: bool = True) -> Path:
         """Compile (once per hash) and return the harness executable; ``search=False``: the
         build without the active search core's evaluation (:data:`NO_SEARCH`), for runs
@@ -149,17 +160,11 @@ class SartHost:
             out.mkdir(parents=True, exist_ok=True)
             obj = out / "obj"
             tmp = out / "sart_fast.tmp"
-            cmd = ["verilator", *self._flags(search), "--top-module", self.toplevel, "--Mdir", str(obj),
-                   "-o", str(tmp)]
-            cmd += [f"-G{k}={v}" for k, v in self.parameters.items()]
             # the harness as hashed: a copy, so that an edit during the (two-pass) build cannot
             # mix two versions (the profile-guided pass would refuse the changed source)
             harness = out / HARNESS.name
             harness.write_bytes(HARNESS.read_bytes())
-            cmd += [str(TAPS)] + [str(s) for s in self.sources] + [str(harness)]
-            proc = subprocess.run(cmd, capture_output=True, text=True)
-            if proc.returncode != 0:
-                raise TarmacError(f"fast-path build failed:\n{(proc.stdout + proc.stderr)[-3000:]}")
+            self.verilate(obj, tmp, harness, search)
             if self.pgo:
                 for f in obj.glob("*.gcda"):
                     f.unlink()
