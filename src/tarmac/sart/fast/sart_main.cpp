@@ -44,9 +44,21 @@
 // fails at link time, not silently). Reset and the drain at the end keep eval().
 bool Vtarmac_sart_top___024root___eval_phase__act(Vtarmac_sart_top___024root *vlSelf);
 bool Vtarmac_sart_top___024root___eval_phase__nba(Vtarmac_sart_top___024root *vlSelf);
+// Bounded like eval()'s own loops (Verilator's default --converge-limit, 100): a design
+// whose regions kept triggering each other stops the run with a message instead of hanging.
 static inline void posedge_without_ico(Vtarmac_sart_top___024root *r) {
+  int nba = 0;
   do {
+    int act = 0;
     while (Vtarmac_sart_top___024root___eval_phase__act(r)) {
+      if (++act > 100) {
+        std::fprintf(stderr, "sart_fast: active region did not converge\n");
+        std::exit(3);
+      }
+    }
+    if (++nba > 100) {
+      std::fprintf(stderr, "sart_fast: NBA region did not converge\n");
+      std::exit(3);
     }
   } while (Vtarmac_sart_top___024root___eval_phase__nba(r));
 }
