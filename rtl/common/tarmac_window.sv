@@ -215,6 +215,7 @@ module tarmac_window #(
   );
 
   // ---------------------------------------------------------------- window register
+  localparam int RW = $clog2(SIZE);   // a row or column index
 `ifndef TARMAC_FAST_WINDOW
   logic [DATA_W-1:0] win_q [SIZE][SIZE];   // [row][column]
 `else
@@ -227,7 +228,38 @@ module tarmac_window #(
   // element (a value, a flag and a test for each of SIZE*SIZE registers every clock: 625
   // for the BRIEF patch); the part-selects are a few word moves per row.
   logic [SIZE-1:0][SIZE-1:0][DATA_W-1:0] win_q;   // [row][column]
+  // A large window (SIZE >= 16: BRIEF's 25x25 patch) keeps no shifting register at all but a
+  // ring of its SIZE columns, each as the line buffer gave it (slice i = window row SIZE-1-i):
+  // a take writes one column, ring_q[wp_q], and moves wp_q on, so ring_q[(wp_q + c) mod SIZE]
+  // is window column c. The shifted packed register still moved every one of its 5625 bits
+  // a clock (Verilator copied the whole vector into a shadow and back, 352 words, then
+  // shifted each row); the ring moves one column. Its reader, BRIEF's fast variant, takes
+  // pixels through pix() in the few clocks it compares, and m_axis_tdata is gathered from
+  // the ring (the same values as the register's, read by no core in the fast build, so the
+  // generated model drops it). wp_q is reset so every index is in range; the columns, like the
+  // register, are not: until a line has written them they hold older pixels, which no core
+  // reads (m_full).
+  localparam bit Ring = (SIZE >= 16);
+  logic [ColW-1:0] ring_q [SIZE];
+  logic [RW-1:0]   wp_q;
 `endif
+
+  // Window pixel (row r, column c), for a core that reads single pixels hierarchically
+  // (BRIEF's fast variant: u_patch.pix(r, c)); the same element as m_axis_tdata's slice.
+  function automatic logic [DATA_W-1:0] pix(logic [RW-1:0] r, logic [RW-1:0] c);
+`ifndef TARMAC_FAST_WINDOW
+    return win_q[r][c];
+`else
+    if (Ring) begin
+      logic [RW:0] k;
+      k = (RW + 1)'(wp_q) + (RW + 1)'(c);
+      if (k >= (RW + 1)'(SIZE)) k = k - (RW + 1)'(SIZE);
+      return ring_q[k[RW-1:0]][DATA_W*(SIZE-1-int'(r)) +: DATA_W];
+    end else begin
+      return win_q[r][c];
+    end
+`endif
+  endfunction
   logic              valid_q, user_q, last_q, full_q, eof_q;
   logic [XW-1:0]     x_q, nx_q, w_q;
   logic [YW-1:0]     y_q, ny_q, h_q, hm1_q;
@@ -271,8 +303,12 @@ module tarmac_window #(
         win_q[r][SIZE-1] <= col[DATA_W*(SIZE-1-r) +: DATA_W];
       end
 `else
-      for (int r = 0; r < SIZE; r++) begin
-        win_q[r] <= {col[DATA_W*(SIZE-1-r) +: DATA_W], win_q[r][SIZE-1:1]};
+      if (Ring) begin
+        ring_q[wp_q] <= col;
+      end else begin
+        for (int r = 0; r < SIZE; r++) begin
+          win_q[r] <= {col[DATA_W*(SIZE-1-r) +: DATA_W], win_q[r][SIZE-1:1]};
+        end
       end
 `endif
       user_q <= col_user;
@@ -298,7 +334,21 @@ module tarmac_window #(
     end
   end
 `else
-  assign m_axis_tdata = win_q;
+  always_ff @(posedge clk) begin
+    if (rst) wp_q <= '0;
+    else if (Ring && take) wp_q <= (wp_q == RW'(SIZE - 1)) ? '0 : wp_q + 1'b1;
+  end
+  if (Ring) begin : gen_ring_out
+    always_comb begin
+      for (int r = 0; r < SIZE; r++) begin
+        for (int c = 0; c < SIZE; c++) begin
+          m_axis_tdata[DATA_W*(r*SIZE + c) +: DATA_W] = pix(RW'(r), RW'(c));
+        end
+      end
+    end
+  end else begin : gen_reg_out
+    assign m_axis_tdata = win_q;
+  end
 `endif
 
   assign m_axis_tvalid = valid_q;

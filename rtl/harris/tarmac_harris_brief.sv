@@ -135,7 +135,9 @@ module tarmac_harris_brief #(
 `ifndef TARMAC_FAST_BRIEF
   assign centre_new = win[9*(C*P + C) + 8];
 `else
-  assign centre_new = u_patch.win_q[C][C][8];
+  logic [8:0] centre_pix;
+  assign centre_pix = u_patch.pix(5'(C), 5'(C));   // P = 25: 5-bit indices
+  assign centre_new = centre_pix[8];
 `endif
   // the patch centre is an image centre (the beats before them carry s_new = 0 anyway)
   assign has_centre = (w_x >= XW'(OFS)) && (w_y >= YW'(OFS));
@@ -165,19 +167,27 @@ module tarmac_harris_brief #(
   // simulation build the comparisons above). The same descriptor on every bank write: desc_q
   // goes nowhere but u_banks' wr_data, written only when cap_q, and cap_q is 1 exactly in the
   // clock after one with w_valid && has_centre && centre_new (rst forces it to 0), so loading
-  // desc_q only in those clocks, with the same value (each pair read from the window register
-  // that m_axis_tdata packs, win[9*(r*P + c) +: 9] = u_patch.win_q[r][c]), leaves every write
+  // desc_q only in those clocks, with the same value (each pair read through u_patch.pix(r, c),
+  // the element that m_axis_tdata packs at win[9*(r*P + c) +: 9]), leaves every write
   // as it was; in the other clocks desc_q holds a stale value no one reads. It saves what the
   // C++ model did every clock: pack the 625 window words into one 5625-bit vector and compare
   // 256 pairs of its slices, for the few clocks in which a tile's running best passes.
-  always_ff @(posedge clk) begin
-    if (w_valid && has_centre && centre_new) begin
-      for (int i = 0; i < N_BITS; i++) begin
-        desc_q[i] <= described &&
-          (u_patch.win_q[C + int'($signed(tarmac_brief_pattern_pkg::DY1[5*i +: 5]))]
-                        [C + int'($signed(tarmac_brief_pattern_pkg::DX1[5*i +: 5]))][7:0]
-           < u_patch.win_q[C + int'($signed(tarmac_brief_pattern_pkg::DY2[5*i +: 5]))]
-                          [C + int'($signed(tarmac_brief_pattern_pkg::DX2[5*i +: 5]))][7:0]);
+  // One block per pair, unrolled (a loop of 256 kept Verilator's loop with the pattern looked
+  // up at run time: 23 000 instructions a capture); each reads its two pixels through the
+  // window's pix() only in a capture clock.
+  logic cap_next;
+  assign cap_next = w_valid && has_centre && centre_new;
+  for (genvar i = 0; i < N_BITS; i++) begin : gen_fast_pair
+    localparam int R1 = C + int'($signed(tarmac_brief_pattern_pkg::DY1[5*i +: 5]));
+    localparam int C1 = C + int'($signed(tarmac_brief_pattern_pkg::DX1[5*i +: 5]));
+    localparam int R2 = C + int'($signed(tarmac_brief_pattern_pkg::DY2[5*i +: 5]));
+    localparam int C2 = C + int'($signed(tarmac_brief_pattern_pkg::DX2[5*i +: 5]));
+    always_ff @(posedge clk) begin
+      if (cap_next) begin : cmp
+        logic [8:0] a, b;
+        a = u_patch.pix(5'(R1), 5'(C1));
+        b = u_patch.pix(5'(R2), 5'(C2));
+        desc_q[i] <= described && (a[7:0] < b[7:0]);
       end
     end
   end

@@ -38,7 +38,8 @@ TAPS = Path(__file__).parent / "fast" / "taps.vlt"
 #: TARMAC_FAST_BRIEF: Harris's BRIEF comparisons only in the clocks whose descriptor a bank
 #: write takes (rtl/harris/tarmac_harris_brief.sv: the same bank writes cycle for cycle).
 #: TARMAC_FAST_WINDOW: the window unit's register packed, each row shifted as one part-select
-#: (rtl/common/tarmac_window.sv: the same registers, m_axis_tdata their bits as they are).
+#: (rtl/common/tarmac_window.sv: the same registers, m_axis_tdata their bits as they are); a
+#: window of SIZE >= 16 (BRIEF's patch) as a ring of columns, one column written a clock.
 #: TARMAC_FAST_NO_IPM: the IPM chain (two warps, IPM difference, morphology) clocked only in
 #: reset (rtl/sart/tarmac_sart_top.sv): this harness has no frame buffer and runs IPM.enable = 0
 #: frames only (:meth:`SartHost.run` refuses others), so no beat ever enters the chain.
@@ -121,9 +122,10 @@ class SartHost:
         if proc.returncode != 0:
             raise TarmacError(f"fast-path build failed:\n{(proc.stdout + proc.stderr)[-3000:]}")
 
-    def _train(self, exe: Path) -> None:
+    def _train(self, exe: Path) -> FastResult:
         """One synthetic frame of the build's size through the instrumented harness: a
-        textured IR frame, a random visible one, a slightly scaled and shifted remap."""
+        textured IR frame, a random visible one, a slightly scaled and shifted remap (also
+        the frame of bench/sart_eval_regions.py and bench/sart_instructions.py)."""
         from tarmac.models.remap import encode_maps
 
         w, h = int(self.parameters["MAX_W"]), int(self.parameters["MAX_H"])
@@ -134,7 +136,7 @@ class SartHost:
         mx = (xx * 0.98 + 0.3).astype(np.float32)
         my = (yy * 0.97 + 0.5).astype(np.float32)
         t, _ = encode_maps(mx, my, n_lines=int(self.parameters["N_LINES"]))
-        self.run([ir], [vis], t, t, _exe=exe)
+        return self.run([ir], [vis], t, t, _exe=exe)
 
     def verilate(self, obj: Path, exe: Path, harness: Path, search: bool = True) -> None:
         """Verilator's C++ of this build and ``harness`` into ``obj`` (``make`` follows), the
