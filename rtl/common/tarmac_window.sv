@@ -246,6 +246,8 @@ module tarmac_window #(
 
   // Window pixel (row r, column c), for a core that reads single pixels hierarchically
   // (BRIEF's fast variant: u_patch.pix(r, c)); the same element as m_axis_tdata's slice.
+  // Simulation only: no synthesized core calls it (and Yosys parses no such function).
+`ifndef SYNTHESIS
   function automatic logic [DATA_W-1:0] pix(logic [RW-1:0] r, logic [RW-1:0] c);
 `ifndef TARMAC_FAST_WINDOW
     return win_q[r][c];
@@ -260,6 +262,7 @@ module tarmac_window #(
     end
 `endif
   endfunction
+`endif
   logic              valid_q, user_q, last_q, full_q, eof_q;
   logic [XW-1:0]     x_q, nx_q, w_q;
   logic [YW-1:0]     y_q, ny_q, h_q, hm1_q;

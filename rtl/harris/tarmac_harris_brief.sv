@@ -135,8 +135,9 @@ module tarmac_harris_brief #(
 `ifndef TARMAC_FAST_BRIEF
   assign centre_new = win[9*(C*P + C) + 8];
 `else
+  localparam int PW = $clog2(P);   // the width of the window's pix() indices
   logic [8:0] centre_pix;
-  assign centre_pix = u_patch.pix(5'(C), 5'(C));   // P = 25: 5-bit indices
+  assign centre_pix = u_patch.pix(PW'(C), PW'(C));
   assign centre_new = centre_pix[8];
 `endif
   // the patch centre is an image centre (the beats before them carry s_new = 0 anyway)
@@ -185,8 +186,8 @@ module tarmac_harris_brief #(
     always_ff @(posedge clk) begin
       if (cap_next) begin : cmp
         logic [8:0] a, b;
-        a = u_patch.pix(5'(R1), 5'(C1));
-        b = u_patch.pix(5'(R2), 5'(C2));
+        a = u_patch.pix(PW'(R1), PW'(C1));
+        b = u_patch.pix(PW'(R2), PW'(C2));
         desc_q[i] <= described && (a[7:0] < b[7:0]);
       end
     end
