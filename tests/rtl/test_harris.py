@@ -39,9 +39,9 @@ REAL = [("homography_oxford_graf/graf/img1.png", 0), ("ir_vis_roadscene/ir/FLIR_
         ("stereo_middlebury", 1)]
 
 
-def script(params, imgs, thresholds=None, scramble=True):
+def script(params, imgs, thresholds=None, scramble=True, build_args=()):
     """A testbench with the frames queued and their response streams expected."""
-    tb = harris_tb(params, scramble=scramble)
+    tb = harris_tb(params, scramble=scramble, build_args=build_args)
     for k, img in enumerate(imgs):
         tb.frame(img, settings(img, hm.INT32_MIN if thresholds is None else thresholds[k]))
         tb.expect(*img.shape)
@@ -248,6 +248,22 @@ def test_brief_descriptors_in_the_stream(shared_data, stalls):
     check_frames(res, imgs, BRIEF256, thr, stalls=stalls)
     check_brief(res, imgs, BRIEF256, thr)
     assert final(res, "res_frame") == len(imgs)
+
+
+#: the fast path's defines that change this core (tarmac.sart.host.BUILD_FLAGS): BRIEF compares
+#: only in capture clocks and reads single pixels through the window's pix(), the windows
+#: packed, the 25x25 patch a ring of columns
+FAST = ("-DTARMAC_FAST_BRIEF", "-DTARMAC_FAST_WINDOW")
+
+
+def test_brief_fast_path_build(shared_data):
+    """The fast path's build of the core (its two simulation-only defines) under random
+    stalls: response stream and descriptors == the model, as the plain build's."""
+    rng = np.random.default_rng(23)
+    imgs = brief_frames(shared_data, rng)[:3]
+    res = run(script(BRIEF256, imgs, build_args=FAST), BRIEF256, stalls=("random", "random"), seed=7)
+    check_frames(res, imgs, BRIEF256, [hm.INT32_MIN] * 3, stalls=("random", "random"))
+    check_brief(res, imgs, BRIEF256)
 
 
 def test_brief_128_bits(shared_data):

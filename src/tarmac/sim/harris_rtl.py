@@ -74,13 +74,15 @@ def settings(img: np.ndarray, threshold: int = hm.INT32_MIN) -> dict[str, int]:
     return {"cfg_width": int(w), "cfg_height": int(h), "cfg_threshold": int(threshold) & 0xFFFFFFFF}
 
 
-def harris_tb(params: dict[str, int], *, scramble: bool = True, read_banks: bool = True) -> VideoTB:
+def harris_tb(params: dict[str, int], *, scramble: bool = True, read_banks: bool = True,
+              build_args: tuple[str, ...] = ()) -> VideoTB:
     """A testbench of the core: settings scrambled after each SOF handshake (``scramble``),
-    the banks read every clock (``read_banks``), status pins sampled after each frame."""
+    the banks read every clock (``read_banks``), status pins sampled after each frame;
+    ``build_args``: extra Verilator arguments (the fast path's defines)."""
     readers = [Reader(range(n_tiles(params)), tag="rd_frame")] if read_banks else []
     return VideoTB("harris", params, inputs=[In("s_axis", cfg_scramble=scramble)],
                    outputs=[Out("m_axis", bits=32)], status=list(STATUS),
-                   pins={"err_clear": 0}, readers=readers)
+                   pins={"err_clear": 0}, readers=readers, build_args=build_args)
 
 
 def run(tb: VideoTB, params: dict[str, int], stalls=None, seed: int = 1) -> Result:

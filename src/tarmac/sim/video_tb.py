@@ -295,6 +295,9 @@ class VideoTB:
         cocotbext-axi master) instead of pins; a segment's register writes start when its
         settings are due and must complete within the port's ``cfg_lead`` clocks
         (``cfg_scramble`` applies to pins only).
+    build_args
+        Extra Verilator arguments of the build (``-DTARMAC_FAST_WINDOW``: a simulation-only
+        variant of the RTL checked on this bench); the build is cached per argument list.
     """
 
     def __init__(self, core: str, config: str | Mapping[str, Any] | None = None, *,
@@ -306,8 +309,10 @@ class VideoTB:
                  sources: Sequence[Path] | None = None,
                  watch: Sequence[str] = (),
                  status_after: str = "each",
-                 readers: Sequence[Reader] = (), axil: str | None = None) -> None:
+                 readers: Sequence[Reader] = (), axil: str | None = None,
+                 build_args: Sequence[str] = ()) -> None:
         self.core = core
+        self.build_args = list(build_args)
         self.axil = axil
         self.toplevel, core_srcs, self.parameters = core_spec(core, config)
         self.inputs = [p if isinstance(p, In) else In(p) for p in inputs]
@@ -483,7 +488,7 @@ class VideoTB:
         """
         raw = run_sim(self.toplevel, self._sources, self.parameters, TB_MODULE,
                       self.serialise(stalls, seed, timeout_cycles, settle), timeout_s=timeout_s,
-                      keep=keep)
+                      keep=keep, build_args=self.build_args)
         return self._decode(raw)
 
     def _decode(self, raw: dict[str, Any]) -> Result:
