@@ -45,13 +45,7 @@ STATEMENT = re.compile(r"\s*(vlSelfRef\.|if \(|\} else|__V|tarmac_sart_top__|for
 
 
 def build(host: H.SartHost, d: Path) -> Path:
-    flags = tuple("-march=x86-64-v3" if f == "-march=native" else f for f in H.BUILD_FLAGS)
-    saved = H.BUILD_FLAGS
-    H.BUILD_FLAGS = flags
-    try:
-        host.verilate(d / "obj", d / "sart_fast", H.HARNESS, search=False)
-    finally:
-        H.BUILD_FLAGS = saved
+    host.verilate(d / "obj", d / "sart_fast", H.HARNESS, search=False, march="x86-64-v3")
     host._make(d / "obj", f"OPT_FAST={H.OPT} -g")
     return d / "sart_fast"
 

@@ -138,10 +138,13 @@ class SartHost:
         t, _ = encode_maps(mx, my, n_lines=int(self.parameters["N_LINES"]))
         return self.run([ir], [vis], t, t, _exe=exe)
 
-    def verilate(self, obj: Path, exe: Path, harness: Path, search: bool = True) -> None:
+    def verilate(self, obj: Path, exe: Path, harness: Path, search: bool = True,
+                 march: str = "native") -> None:
         """Verilator's C++ of this build and ``harness`` into ``obj`` (``make`` follows), the
-        executable to be ``exe``; also for instrumented copies (bench/sart_eval_regions.py)."""
-        cmd = ["verilator", *self._flags(search), "--top-module", self.toplevel, "--Mdir", str(obj),
+        executable to be ``exe``; also for instrumented copies (bench/sart_eval_regions.py,
+        bench/sart_instructions.py: ``march="x86-64-v3"``, valgrind decodes no AVX-512)."""
+        flags = [f"-march={march}" if f == "-march=native" else f for f in self._flags(search)]
+        cmd = ["verilator", *flags, "--top-module", self.toplevel, "--Mdir", str(obj),
                "-o", str(exe)]
         cmd += [f"-G{k}={v}" for k, v in self.parameters.items()]
         cmd += [str(TAPS)] + [str(s) for s in self.sources] + [str(harness)]
