@@ -9,14 +9,18 @@ build without the search core, plain ``-O3``, no PGO) in which
   held ``ipm_clk``, the combinational logic after the NBA pass (``nba_comb``), the active and
   ico phases (a counter line is inserted at the top of each generated function);
 * the harness (a copy of ``src/tarmac/sart/fast/sart_main.cpp``) reads the time-stamp counter
-  around each ``eval()`` / posedge call of its main loop and around the whole loop.
+  around each of the two scheduler calls of its main loop (``clk = 0``, the rising edge) and
+  around the whole loop.
 
 Then it runs one synthetic frame of the build's size (the same frame ``SartHost`` trains PGO
 with) and prints the counts per clock and the shares of the loop's TSC ticks: the clk = 0
-``eval()``, the rising edge, and the rest (the harness). Nothing here is used by the
-project's builds; the counts are exact, the shares move with the machine's load.
+call, the rising edge (the harness's ``tb_step`` runs inside it, called by the wrapper
+``sart_fast_tb.sv``), and the rest. Nothing here is used by the project's builds; the counts
+are exact, the shares move with the machine's load. The figures in ``docs/cores/sart.md``
+taken before the wrapper (2026-12-25) came from this script as it was then
+(``git show 93f0dcf:bench/sart_eval_regions.py``, with that commit's harness).
 
-Run: ``python bench/sart_eval_regions.py [--config xga] [--keep DIR] [--harness FILE]``.
+Run: ``python bench/sart_eval_regions.py [--config xga] [--keep DIR]``.
 """
 
 from __future__ import annotations
@@ -58,20 +62,21 @@ def patch_harness(src: str) -> str:
     s = src.replace('#include "verilated.h"\n',
                     '#include "verilated.h"\n#include <x86intrin.h>\nuint64_t g_cnt[16];\n'
                     'static uint64_t t_neg, t_pos;\n', 1)
-    neg = "    top->clk = 0;\n    top->eval();\n    // ---- handshakes"
-    assert neg in s, "harness changed: clk = 0 eval of the main loop not found"
-    s = s.replace(neg, "    top->clk = 0;\n    { const uint64_t a = __rdtsc(); top->eval(); t_neg += __rdtsc() - a; }\n"
-                  "    // ---- handshakes")
-    m = re.search(r"    top->clk = 1;\n    (\S[^\n]*;)([^\n]*)\n    cycle\+\+;\n\n    if \(f_ir\)", s)
-    assert m, "harness changed: rising edge of the main loop not found"
-    s = s[:m.start()] + ("    top->clk = 1;\n    { const uint64_t a = __rdtsc(); %s t_pos += __rdtsc() - a; }\n"
-                         "    cycle++;\n\n    if (f_ir)" % m.group(1)) + s[m.end():]
-    loop = "  while (n_out < N * P) {"
-    s = s.replace(loop, "  uint64_t c0[16];\n  for (int i = 0; i < 16; i++) c0[i] = g_cnt[i];\n"
-                  "  const uint64_t t_loop0 = __rdtsc();\n" + loop, 1)
+    loop = re.search(r"  while \(!t\.done && !t\.fail\) \{\n    top->clk = 0; (\w+\(root\));\n"
+                     r"    top->clk = 1; (\w+\(root\));[^\n]*\n  \}\n", s)
+    assert loop, "harness changed: the main loop's two calls not found"
     names = ", ".join(f'"{n}"' for n in COUNTED)
-    s = s.replace("  // let the last points packet", """  {
-    const uint64_t t_loop = __rdtsc() - t_loop0;
+    s = s[:loop.start()] + """  uint64_t c0[16];
+  for (int i = 0; i < 16; i++) c0[i] = g_cnt[i];
+  const uint64_t c_start = t.cycle, t_loop0 = __rdtsc();
+  while (!t.done && !t.fail) {
+    top->clk = 0;
+    { const uint64_t a = __rdtsc(); %s; t_neg += __rdtsc() - a; }
+    top->clk = 1;
+    { const uint64_t a = __rdtsc(); %s; t_pos += __rdtsc() - a; }
+  }
+  {
+    const uint64_t t_loop = __rdtsc() - t_loop0, cycle = t.cycle - c_start;
     const char *nm[] = {%s};
     std::fprintf(stderr, "loop_clocks %%llu\\n", (unsigned long long)cycle);
     for (unsigned i = 0; i < sizeof nm / sizeof nm[0]; i++)
@@ -80,7 +85,7 @@ def patch_harness(src: str) -> str:
     std::fprintf(stderr, "tsc loop %%llu neg %%llu pos %%llu\\n", (unsigned long long)t_loop,
                  (unsigned long long)t_neg, (unsigned long long)t_pos);
   }
-  // let the last points packet""" % names, 1)
+""" % (loop.group(1), loop.group(2), names) + s[loop.end():]
     return s
 
 
@@ -88,8 +93,6 @@ def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--config", default="xga")
     ap.add_argument("--keep", type=Path, help="build here and keep it (default: a temporary folder)")
-    ap.add_argument("--harness", type=Path, default=H.HARNESS,
-                    help="the harness to instrument (default: the project's; an earlier one from git show)")
     a = ap.parse_args()
     host = H.SartHost(a.config, pgo=False)
     d = a.keep or Path(tempfile.mkdtemp(prefix="sart_regions_"))
@@ -97,9 +100,9 @@ def main() -> int:
     setup_verilator()
     obj = d / "obj"
     harness = d / "sart_main.cpp"
-    harness.write_text(patch_harness(a.harness.read_text()))
+    harness.write_text(patch_harness(H.HARNESS.read_text()))
     host.verilate(obj, d / "sart_fast", harness, search=False)
-    n = patch_generated(obj, host.toplevel)
+    n = patch_generated(obj, H.FAST_TOP)
     if n != len(COUNTED):
         print(f"warning: {n} of {len(COUNTED)} generated functions found (some may not exist in this build)")
     host._make(obj, f"OPT_FAST={H.OPT}")
@@ -128,8 +131,8 @@ def main() -> int:
             print(f"  {name:22s} {int(c):>10d}  {float(per):.3f} per clock")
     t = next(ln.split() for ln in lines if ln.startswith("tsc "))
     loop, neg, pos = int(t[2]), int(t[4]), int(t[6])
-    print(f"  TSC shares of the loop: clk=0 eval {100 * neg / loop:.1f} %, rising edge "
-          f"{100 * pos / loop:.1f} %, harness {100 * (loop - neg - pos) / loop:.1f} %; TSC ticks per clock: "
+    print(f"  TSC shares of the loop: clk=0 eval {100 * neg / loop:.1f} %, rising edge (tb_step in it) "
+          f"{100 * pos / loop:.1f} %, the loop itself {100 * (loop - neg - pos) / loop:.1f} %; TSC ticks per clock: "
           f"loop {loop / clocks:.0f}, clk=0 eval {neg / clocks:.0f}, rising edge {pos / clocks:.0f}")
     if not a.keep:
         shutil.rmtree(d, ignore_errors=True)

@@ -9,7 +9,7 @@ flags and defines, the build without the search core, plain ``-O3`` with ``-g``,
 ``-march=x86-64-v3`` in place of ``native``: valgrind 3.19 decodes no AVX-512), runs the PGO
 training frame of the configuration's size through it under ``valgrind --tool=callgrind``,
 and attributes every line of the generated model's annotated source to the design instance
-that its statement assigns or tests: the instance of the first ``tarmac_sart_top__DOT__...``
+that its statement assigns or tests: the instance of the first ``...u_top__DOT__...``
 name of the statement, cut to ``--depth`` levels of hierarchy ("top" for the top's own
 signals and for a statement that names none; Verilator's temporaries of a statement count
 with it). Lines of the harness and of Verilator's runtime are counted in the total, not in
@@ -39,9 +39,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from tarmac.sart import host as H  # noqa: E402
 from tarmac.sim.toolchain import setup_verilator  # noqa: E402
 
-TOP_PREFIX = "tarmac_sart_top__DOT__"
+#: the top inside the harness's wrapper (src/tarmac/sart/fast/sart_fast_tb.sv)
+TOP_PREFIX = f"{H.FAST_TOP}__DOT__u_top__DOT__"
+#: the wrapper's own signals (its input registers), counted as "(wrapper)"
+WRAPPER = f"{H.FAST_TOP}__DOT__"
 #: a line that starts a statement of the generated model (the others continue one)
-STATEMENT = re.compile(r"\s*(vlSelfRef\.|if \(|\} else|__V|tarmac_sart_top__|for \(|while \(|[A-Z]Data)")
+STATEMENT = re.compile(r"\s*(vlSelfRef\.|if \(|\} else|__V|tarmac_sart_(?:top|fast_tb)__|for \(|while \(|[A-Z]Data)")
 
 
 def build(host: H.SartHost, d: Path) -> Path:
@@ -89,12 +92,12 @@ def by_instance(counts: dict[tuple[str, int], int], base: Path, depth: int) -> c
             names = re.findall(TOP_PREFIX + r"(\w+)", src)
             if STATEMENT.match(src):
                 pending = not names
-                owner = instance_of(names[0], depth) if names else "top"
+                owner = instance_of(names[0], depth) if names else ("(wrapper)" if WRAPPER in src else "top")
             elif pending and names:
                 owner = instance_of(names[0], depth)
                 pending = False
             c = counts.get((f, i))
-            if c and "Vtarmac_sart_top___024root___" not in src:   # not a call line
+            if c and f"V{H.FAST_TOP}___024root___" not in src:   # not a call line
                 agg[owner] += c
     return agg
 

@@ -115,3 +115,59 @@ def test_bad_inputs_are_refused_before_building():
         host.run(irs, viss, t, t, requests=[[]])
     with pytest.raises(TarmacError, match="IPM.enable = 0 only"):
         host.run(irs, viss, t, t, SartSettings(ipm=True))
+
+
+def test_wrapper_passes_every_top_parameter(tmp_path, monkeypatch):
+    # The harness's wrapper repeats the top's parameter list; SartHost gives every one with -G
+    # (the top's default where the configuration has none), and refuses a wrapper whose list
+    # is not the top's, before Verilator runs.
+    from pathlib import Path
+
+    from tarmac.sart import host as H
+
+    top = next(Path(f) for f in SartHost("small").sources if Path(f).name == "tarmac_sart_top.sv")
+    params = H.header_parameters(top, "tarmac_sart_top")
+    assert H.header_parameters(H.WRAPPER, H.FAST_TOP) == params and "MORPH_DILATE" in params
+    bad = tmp_path / "sart_fast_tb.sv"
+    bad.write_text(H.WRAPPER.read_text().replace("parameter int MORPH_DILATE = 5", "parameter int MORPH_X = 5"))
+    monkeypatch.setattr(H, "WRAPPER", bad)
+    ran = []
+    monkeypatch.setattr(H.subprocess, "run", lambda *a, **k: ran.append(a))
+    with pytest.raises(TarmacError, match="MORPH_DILATE"):
+        SartHost("small").verilate(tmp_path / "obj", tmp_path / "exe", H.HARNESS)
+    assert not ran
+
+
+def test_harness_progress_lines_move_the_bar_and_errors_come_back(tmp_path, monkeypatch):
+    # SartHost reads the harness's stderr as it runs: "frame K" lines move the progress bar,
+    # every other line is kept for the error message; stdout (one line) is read at the end.
+    import sys
+
+    import tqdm
+
+    from tarmac.sart import host as H
+
+    fake = tmp_path / "harness.py"
+    fake.write_text("import sys\nfor k in range(1, 4):\n    print(f'frame {k}', file=sys.stderr, flush=True)\n"
+                    "print('sart_fast: no display beat', file=sys.stderr)\nprint('cycles 7 seconds 0.1')\n"
+                    "sys.exit(3)\n")
+    seen = []
+
+    class Bar:
+        def __init__(self, total, disable, **kw):
+            seen.append(("total", total, disable))
+
+        def update(self, k):
+            seen.append(("update", k))
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *a):
+            return False
+
+    monkeypatch.setattr(tqdm, "tqdm", Bar)
+    rc, out, err = H._run_harness([sys.executable, str(fake)], 3, True)
+    assert rc == 3 and out.strip() == "cycles 7 seconds 0.1"
+    assert err.strip() == "sart_fast: no display beat"
+    assert seen == [("total", 3, False), ("update", 1), ("update", 1), ("update", 1)]
