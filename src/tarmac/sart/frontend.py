@@ -6,8 +6,8 @@ the fast path): the host driver writes each frame's registers through the AXI4-L
 streams the whole sequence from reset, as the accelerator would see it from two cameras and
 a table reader. The display stream is the fused view, the contour stream ``m_cnt_axis`` the
 Sobel stage's contours; the CLAHE output and both remapped views are read at the top's
-internal stream handshakes (``fast/taps.vlt``), so every view the later stages use comes out
-of the top. The stages the top does not have yet (warp for the bird's-eye view, Harris +
+internal stream handshakes (read by ``fast/sart_fast_tb.sv``), so every view the later
+stages use comes out of the top. The stages the top does not have yet (warp for the bird's-eye view, Harris +
 BRIEF on the visible view for SLAM, IPM) stay on their
 per-core RTL (:func:`tarmac.stages.run`, ``backend="rtl"``).
 
@@ -24,6 +24,7 @@ pad, the model's does not; said in the run's notes) and the fusion mode is not `
 
 from __future__ import annotations
 
+import sys
 import time
 
 import cv2
@@ -57,6 +58,12 @@ def top_params(view_size, harris_tile_log2: int, *, clahe_tile: int = 256, n_lin
             "HARRIS_TILE": int(harris_tile_log2), "BRIEF": int(brief), "PTS_DEPTH": depth, "CFG_DEPTH": 4}
 
 
+def _stderr(msg: str) -> None:
+    from tqdm import tqdm
+
+    tqdm.write(f"note: {msg}", file=sys.stderr)  # above tarmac run's bar, not inside it
+
+
 def decode_status(err: int) -> dict:
     """``status_err`` of the top -> the loop's per-core flags (bit map in docs/cores/sart.md)."""
     e = int(err)
@@ -86,6 +93,8 @@ class TopFrontEnd:
                                      weight=FS["weight"], k4=FS["k4"], sobel=SOBEL_THRESHOLD)
         self.host = SartHost(self.params)
         self.result = None
+        #: a progress bar of the frames through the top (tarmac run sets it from its own flag)
+        self.progress = True
         self.nuc: list[bool] = []
         self.sent_instead: dict[int, int] = {}  # NUC frame -> the scene frame sent in its place
         self.report: dict = {}
@@ -123,9 +132,10 @@ class TopFrontEnd:
             viss.append(pad_to(rgb, p.view_size))
         t_load = time.perf_counter() - t0
         t1 = time.perf_counter()
-        exe = self.host.build(search=False)  # the run below sends no request sets
+        exe = self.host.build(search=False, log=_stderr if self.progress else None)  # no request sets below
         t_build = time.perf_counter() - t1
-        r = self.host.run(irs, viss, p.reg.ir_table, p.reg.vis_table, self.settings, taps=True)
+        r = self.host.run(irs, viss, p.reg.ir_table, p.reg.vis_table, self.settings, taps=True,
+                          progress=self.progress)
         self.result = r
         w, h = p.view_size
         self.report = {

@@ -73,6 +73,8 @@ def run_sequence(seq_dir, out_dir, *, frames: int | None = None, backend: str = 
         raise TarmacError(f"--frames must be within 1 .. {len(seq)} for this sequence (got {frames})")
     pipe = Pipeline(seq, env, backend=backend, flat_field=flat_field)
     pipe.plan(n)
+    if pipe.top is not None:
+        pipe.top.progress = progress
     notes = []
     if pipe.top is not None:
         from tarmac.sart.frontend import COVERS, NOT_COVERED
