@@ -73,10 +73,9 @@ def run_sequence(seq_dir, out_dir, *, frames: int | None = None, backend: str = 
         raise TarmacError(f"--frames must be within 1 .. {len(seq)} for this sequence (got {frames})")
     pipe = Pipeline(seq, env, backend=backend, flat_field=flat_field)
     pipe.plan(n)
-    if pipe.top is not None:
-        pipe.top.progress = progress
     notes = []
     if pipe.top is not None:
+        pipe.top.progress = progress
         from tarmac.sart.frontend import COVERS, NOT_COVERED
 
         notes.append(f"--backend rtl: {', '.join(COVERS)} on the SART top (tarmac_sart_top, compiled Verilator "
