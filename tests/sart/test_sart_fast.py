@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -102,6 +104,26 @@ def test_fast_path_without_requests_takes_the_build_without_search():
     assert "NO_SEARCH" not in " ".join(host._flags(True)) and "NO_SEARCH" in " ".join(host._flags(False))
 
 
+@pytest.mark.slow  # the build of the test above (cached by its hash), one frame
+def test_an_output_the_harness_cannot_write_fails_the_run(monkeypatch):
+    # display.bin taken by a folder: the harness says which file and exits 4, rather than
+    # leaving SartHost a short or missing file to read
+    import tempfile
+
+    from tarmac.sart import host as H
+
+    class Taken(tempfile.TemporaryDirectory):
+        def __enter__(self):
+            name = super().__enter__()
+            (Path(name) / "display.bin").mkdir()
+            return name
+
+    irs, viss, t = _frames(1, seed=4)
+    monkeypatch.setattr(H.tempfile, "TemporaryDirectory", Taken)
+    with pytest.raises(TarmacError, match=r"failed \(4\).*cannot write .*display\.bin"):
+        SartHost("small").run(irs, viss, t, t)
+
+
 def test_bad_inputs_are_refused_before_building():
     irs, viss, t = _frames(1)
     host = SartHost("small")
@@ -121,8 +143,6 @@ def test_wrapper_passes_every_top_parameter(tmp_path, monkeypatch):
     # The harness's wrapper repeats the top's parameter list; SartHost gives every one with -G
     # (the top's default where the configuration has none), and refuses a wrapper whose list
     # is not the top's, before Verilator runs.
-    from pathlib import Path
-
     from tarmac.sart import host as H
 
     top = next(Path(f) for f in SartHost("small").sources if Path(f).name == "tarmac_sart_top.sv")

@@ -115,7 +115,7 @@ void tb_step(uint32_t seen, uint32_t m_data, unsigned long long p_data, uint32_t
   Harness &t = tb;
   const uint32_t d = t.drive;
   const size_t NP = t.N * t.P;
-  tb.err = err;
+  t.err = err;
   // ---- this edge's handshakes and output beats
   if ((seen & SEEN_M_VALID) && (d & DRIVE_M_READY)) {
     t.disp.push_back(m_data & 0xFF); t.disp.push_back((m_data >> 8) & 0xFF);
@@ -305,9 +305,16 @@ int main(int argc, char **argv) {
   }
   if (t.fail) return t.fail;
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // an output that cannot be written whole fails the run (exit 4), never a short file read back
+  int write_fail = 0;
   auto save = [&](const char *name, const void *data, size_t size, size_t n) {
     FILE *o = std::fopen((dir + "/" + name).c_str(), "wb");
-    if (o) { std::fwrite(data, size, n, o); std::fclose(o); }
+    bool ok = o && std::fwrite(data, size, n, o) == n;
+    if (o && std::fclose(o) != 0) ok = false;
+    if (!ok) {
+      std::fprintf(stderr, "sart_fast: cannot write %s/%s\n", dir.c_str(), name);
+      write_fail = 4;
+    }
   };
   save("status.bin", t.status.data(), 4, t.status.size());
   save("contour.bin", t.cnt.data(), 1, t.cnt.size());
@@ -321,6 +328,7 @@ int main(int argc, char **argv) {
   save("display.bin", t.disp.data(), 1, t.disp.size());
   save("points.bin", t.pts.data(), 8, t.pts.size());
   save("flags.bin", t.flags.data(), 1, t.flags.size());
+  if (write_fail) return write_fail;
   std::printf("cycles %llu seconds %.6f cycles_per_s %.1f status_err %u\n", (unsigned long long)t.cycle, s,
               t.cycle / s, (unsigned)t.err);
   top->final();
